@@ -1,0 +1,104 @@
+cmake_minimum_required(VERSION 3.25)
+project(cartomatic VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release by default: the benchmarks and the simulator are only meaningful optimised.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+include(CTest)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Warnings are errors on project code only (third-party headers are SYSTEM).
+set(CARTOMATIC_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+
+# ---------------------------------------------------------------------------
+# Layers (docs/architecture.md). Every library declares its layer; a build-time
+# check rejects includes that the layer may not use, so a core file that
+# includes a DDS, Beast or SQLite header fails to build.
+#   core      : standard library + Eigen only
+#   algorithm : core + OpenCV, still no I/O transports
+#   adapter   : anything (files, DDS, SQLite, HTTP)
+#   app       : executables
+# ---------------------------------------------------------------------------
+set(CARTOMATIC_LAYER_CHECK ${CMAKE_SOURCE_DIR}/tests/layering/check_layer.cmake)
+
+function(cartomatic_library name)
+  cmake_parse_arguments(ARG "" "LAYER" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  if(NOT ARG_LAYER MATCHES "^(core|algorithm|adapter)$")
+    message(FATAL_ERROR "cartomatic_library(${name}): LAYER must be core, algorithm or adapter")
+  endif()
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${CARTOMATIC_WARNINGS})
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  set_target_properties(${name} PROPERTIES CARTOMATIC_LAYER ${ARG_LAYER})
+  if(NOT ARG_LAYER STREQUAL "adapter")
+    # Headers of the folder are checked too, not only the listed sources.
+    file(GLOB _headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
+    set(_checked ${ARG_SOURCES} ${_headers})
+    list(TRANSFORM _checked PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ REGEX "^[^/]")
+    set(_stamp ${CMAKE_CURRENT_BINARY_DIR}/${name}.layer_ok)
+    add_custom_command(
+      OUTPUT ${_stamp}
+      COMMAND ${CMAKE_COMMAND} -DLAYER=${ARG_LAYER} "-DFILES=${_checked}" -DSTAMP=${_stamp}
+              -P ${CARTOMATIC_LAYER_CHECK}
+      DEPENDS ${_checked} ${CARTOMATIC_LAYER_CHECK}
+      COMMENT "Checking layer '${ARG_LAYER}' includes of ${name}"
+      VERBATIM)
+    add_custom_target(${name}_layer_check DEPENDS ${_stamp})
+    add_dependencies(${name} ${name}_layer_check)
+  endif()
+endfunction()
+
+function(cartomatic_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${CARTOMATIC_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+endfunction()
+
+# add_unit_test(NAME foo_test SOURCES foo_test.cpp DEPS lib...)
+function(add_unit_test)
+  if(NOT BUILD_TESTING)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_compile_options(${ARG_NAME} PRIVATE ${CARTOMATIC_WARNINGS})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} cartomatic_testing GTest::gmock_main)
+  set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  # Tests that read ../shared/data get it through one setting.
+  add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
+  set_tests_properties(${ARG_NAME} PROPERTIES
+    ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}"
+    LABELS "unit;${ARG_LABELS}" TIMEOUT 300)
+endfunction()
+
+# Reference data (../shared/data) lives outside the repository; one setting.
+if(DEFINED ENV{CARTOMATIC_DATA})
+  set(_data_default $ENV{CARTOMATIC_DATA})
+else()
+  get_filename_component(_data_default ${CMAKE_SOURCE_DIR}/../shared/data ABSOLUTE)
+endif()
+set(CARTOMATIC_DATA ${_data_default} CACHE PATH "Reference data folder (floor plans, SLAM logs)")
+
+add_subdirectory(shared)
+add_subdirectory(robot)
+add_subdirectory(gcs_server)
+add_subdirectory(tests)

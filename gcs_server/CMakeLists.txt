@@ -1,0 +1,1 @@
+# Ground station libraries land here (fleet, storage, http); see docs/architecture.md.

@@ -1,0 +1,18 @@
+# Layer 1: core types, no I/O. Standard library and Eigen only.
+cartomatic_library(cartomatic_core LAYER core
+  SOURCES
+    status.cpp
+    pose2.cpp
+    map_limits.cpp
+    map_tiles.cpp
+    occupancy_grid.cpp
+    distance_map.cpp
+  PUBLIC_DEPS Eigen3::Eigen)
+
+add_unit_test(NAME core_status_test SOURCES status_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_pose2_test SOURCES pose2_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_map_limits_test SOURCES map_limits_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_grid_traversal_test SOURCES grid_traversal_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_occupancy_grid_test SOURCES occupancy_grid_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_distance_map_test SOURCES distance_map_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_map_tiles_test SOURCES map_tiles_test.cpp DEPS cartomatic_core)

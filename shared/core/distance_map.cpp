@@ -1,0 +1,174 @@
+#include "shared/core/distance_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cartomatic {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// 1D squared distance transform of sampled function f (Felzenszwalb &
+// Huttenlocher, Algorithm "DT(f)"): d[q] = min_p (q - p)² + f[p].
+// v, z: scratch of size n and n + 1.
+void Dt1d(const float* f, int n, float* d, int* v, float* z) {
+  // Only finite samples are parabolas; +inf ones never win.
+  int first = 0;
+  while (first < n && f[first] == kInf) ++first;
+  if (first == n) {
+    std::fill(d, d + n, kInf);
+    return;
+  }
+  auto intersect = [f](int q, int p) {
+    return ((f[q] + float(q) * q) - (f[p] + float(p) * p)) / (2.0f * float(q - p));
+  };
+  int k = 0;
+  v[0] = first;
+  z[0] = -kInf;
+  z[1] = kInf;
+  for (int q = first + 1; q < n; ++q) {
+    if (f[q] == kInf) continue;
+    float s = intersect(q, v[k]);
+    while (s <= z[k]) {  // z[0] = -inf ends the loop at k = 0.
+      --k;
+      s = intersect(q, v[k]);
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = kInf;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < float(q)) ++k;
+    const float dq = float(q - v[k]);
+    d[q] = dq * dq + f[v[k]];
+  }
+}
+
+}  // namespace
+
+Grid2D<float> SquaredDistanceTransform(const Grid2D<uint8_t>& obstacles) {
+  const int w = obstacles.width();
+  const int h = obstacles.height();
+  Grid2D<float> out(obstacles.limits(), kInf);
+  const int n = std::max(w, h);
+  std::vector<float> f(n), d(n), z(n + 1);
+  std::vector<int> v(n);
+  // Columns (along j) first, then rows (along i).
+  for (int i = 0; i < w; ++i) {
+    for (int j = 0; j < h; ++j) f[j] = obstacles.at(i, j) ? 0.0f : kInf;
+    Dt1d(f.data(), h, d.data(), v.data(), z.data());
+    for (int j = 0; j < h; ++j) out.at(i, j) = d[j];
+  }
+  for (int j = 0; j < h; ++j) {
+    float* row = &out.at(0, j);
+    std::copy_n(row, w, f.begin());
+    Dt1d(f.data(), w, row, v.data(), z.data());
+  }
+  return out;
+}
+
+DistanceLut::DistanceLut(int radius_cells) : radius_cells_(radius_cells) {
+  CARTO_CHECK(radius_cells >= 0);
+  const int r2 = radius_cells * radius_cells;
+  for (int dy = -radius_cells; dy <= radius_cells; ++dy) {
+    for (int dx = -radius_cells; dx <= radius_cells; ++dx) {
+      const int d2 = dx * dx + dy * dy;
+      if (d2 > r2) continue;
+      entries_.push_back({dx, dy, std::sqrt(static_cast<float>(d2))});
+    }
+  }
+  std::sort(entries_.begin(), entries_.end(),
+            [](const Entry& a, const Entry& b) { return a.distance_cells < b.distance_cells; });
+}
+
+DistanceMap::DistanceMap(const MapLimits& limits, double max_distance)
+    : max_distance_(max_distance),
+      max_distance_f_(static_cast<float>(max_distance)),
+      lut_(static_cast<int>(std::floor(max_distance / limits.resolution()))),
+      distance_(limits, static_cast<float>(max_distance)),
+      obstacles_(limits, 0) {
+  CARTO_CHECK(max_distance >= limits.resolution());
+}
+
+DistanceMap DistanceMap::ComputeExact(const Grid2D<uint8_t>& obstacles, double max_distance) {
+  DistanceMap map(obstacles.limits(), max_distance);
+  const Grid2D<float> sq = SquaredDistanceTransform(obstacles);
+  const double res = obstacles.limits().resolution();
+  for (size_t k = 0; k < sq.data().size(); ++k) {
+    const double d = std::sqrt(static_cast<double>(sq.data()[k])) * res;
+    map.distance_.data()[k] = static_cast<float>(std::min(d, max_distance));
+    map.obstacles_.data()[k] = obstacles.data()[k] != 0;
+  }
+  return map;
+}
+
+void DistanceMap::Stamp(const CellIndex& c, int i_min, int i_max, int j_min, int j_max) {
+  const float res = static_cast<float>(limits().resolution());
+  for (const DistanceLut::Entry& e : lut_.entries()) {
+    const int i = c.x() + e.dx;
+    const int j = c.y() + e.dy;
+    if (i < i_min || i > i_max || j < j_min || j > j_max) continue;
+    float& d = distance_.at(i, j);
+    d = std::min(d, std::min(e.distance_cells * res, max_distance_f_));
+  }
+}
+
+void DistanceMap::AddObstacle(const CellIndex& c) {
+  if (!distance_.Contains(c)) return;
+  obstacles_.at(c) = 1;
+  Stamp(c, 0, limits().width() - 1, 0, limits().height() - 1);
+}
+
+void DistanceMap::RemoveObstacle(const CellIndex& c) {
+  if (!distance_.Contains(c) || !obstacles_.at(c)) return;
+  obstacles_.at(c) = 0;
+  const int r = lut_.radius_cells();
+  const int i_min = std::max(0, c.x() - r), i_max = std::min(limits().width() - 1, c.x() + r);
+  const int j_min = std::max(0, c.y() - r), j_max = std::min(limits().height() - 1, c.y() + r);
+  for (int j = j_min; j <= j_max; ++j) {
+    for (int i = i_min; i <= i_max; ++i) distance_.at(i, j) = max_distance_f_;
+  }
+  // Any obstacle that can reach the cleared window lies within r of it.
+  for (int j = std::max(0, j_min - r); j <= std::min(limits().height() - 1, j_max + r); ++j) {
+    for (int i = std::max(0, i_min - r); i <= std::min(limits().width() - 1, i_max + r); ++i) {
+      if (obstacles_.at(i, j)) Stamp(CellIndex(i, j), i_min, i_max, j_min, j_max);
+    }
+  }
+}
+
+double DistanceMap::Interpolate(const Eigen::Vector2d& world) const {
+  // Cell centres sit at half-integer grid coordinates.
+  const Eigen::Vector2d g = limits().WorldToGrid(world).array() - 0.5;
+  const int i = static_cast<int>(std::floor(g.x()));
+  const int j = static_cast<int>(std::floor(g.y()));
+  const double fx = g.x() - i;
+  const double fy = g.y() - j;
+  const double d00 = At(CellIndex(i, j)), d10 = At(CellIndex(i + 1, j));
+  const double d01 = At(CellIndex(i, j + 1)), d11 = At(CellIndex(i + 1, j + 1));
+  return (1 - fy) * ((1 - fx) * d00 + fx * d10) + fy * ((1 - fx) * d01 + fx * d11);
+}
+
+void DistanceMap::Regrid(const MapLimits& limits) {
+  CARTO_CHECK(limits.resolution() == this->limits().resolution());
+  const Eigen::Vector2d shift_m = (this->limits().origin() - limits.origin()) / limits.resolution();
+  const CellIndex shift(static_cast<int>(std::lround(shift_m.x())),
+                        static_cast<int>(std::lround(shift_m.y())));
+  Grid2D<float> distance(limits, max_distance_f_);
+  Grid2D<uint8_t> obstacles(limits, 0);
+  const MapLimits& old = this->limits();
+  for (int j = 0; j < old.height(); ++j) {
+    for (int i = 0; i < old.width(); ++i) {
+      const CellIndex n(i + shift.x(), j + shift.y());
+      if (!limits.Contains(n)) continue;
+      distance.at(n) = distance_.at(i, j);
+      obstacles.at(n) = obstacles_.at(i, j);
+    }
+  }
+  distance_ = std::move(distance);
+  obstacles_ = std::move(obstacles);
+}
+
+}  // namespace cartomatic

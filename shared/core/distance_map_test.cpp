@@ -1,0 +1,116 @@
+#include "shared/core/distance_map.h"
+
+#include <gmock/gmock.h>
+
+#include <random>
+
+namespace cartomatic {
+namespace {
+
+// Brute-force oracle: min over all obstacles of the Euclidean cell distance.
+Grid2D<float> BruteForce(const Grid2D<uint8_t>& obstacles, double max_distance) {
+  const double res = obstacles.limits().resolution();
+  Grid2D<float> out(obstacles.limits(), static_cast<float>(max_distance));
+  for (int j = 0; j < obstacles.height(); ++j)
+    for (int i = 0; i < obstacles.width(); ++i) {
+      double best = max_distance;
+      for (int q = 0; q < obstacles.height(); ++q)
+        for (int p = 0; p < obstacles.width(); ++p)
+          if (obstacles.at(p, q)) best = std::min(best, std::hypot(p - i, q - j) * res);
+      out.at(i, j) = static_cast<float>(best);
+    }
+  return out;
+}
+
+Grid2D<uint8_t> RandomObstacles(int w, int h, double density, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::bernoulli_distribution b(density);
+  Grid2D<uint8_t> g(MapLimits(0.05, Eigen::Vector2d::Zero(), w, h), 0);
+  for (auto& v : g.data()) v = b(rng);
+  return g;
+}
+
+TEST(DistanceMapTest, ExactMatchesBruteForce) {
+  for (uint32_t seed = 0; seed < 6; ++seed) {
+    const auto obstacles = RandomObstacles(37, 23, seed % 2 ? 0.02 : 0.005, seed);
+    const double max_d = 100.0;  // Larger than the grid: no clamping.
+    const DistanceMap exact = DistanceMap::ComputeExact(obstacles, max_d);
+    const Grid2D<float> oracle = BruteForce(obstacles, max_d);
+    for (size_t k = 0; k < oracle.data().size(); ++k) {
+      ASSERT_NEAR(exact.distances().data()[k], oracle.data()[k], 1e-4) << "seed " << seed;
+    }
+  }
+}
+
+TEST(DistanceMapTest, EmptyGridIsAtMaximumEverywhere) {
+  const Grid2D<uint8_t> none(MapLimits(0.05, Eigen::Vector2d::Zero(), 10, 10), 0);
+  const DistanceMap d = DistanceMap::ComputeExact(none, 0.5);
+  for (float v : d.distances().data()) EXPECT_FLOAT_EQ(v, 0.5f);
+}
+
+// The paper's look-up-table update (b) equals the exact recompute (a),
+// clamped at the LUT radius, whatever order obstacles arrive in.
+TEST(DistanceMapTest, IncrementalLutEqualsExactClampedAtRadius) {
+  for (uint32_t seed = 0; seed < 8; ++seed) {
+    const auto obstacles = RandomObstacles(150, 90, 0.001 + 0.004 * (seed % 4), 100 + seed);
+    const double max_d = 0.05 * (3 + 4 * (seed % 3));  // 3, 7 and 11 cells.
+    DistanceMap incremental(obstacles.limits(), max_d);
+    std::vector<CellIndex> cells;
+    for (int j = 0; j < obstacles.height(); ++j)
+      for (int i = 0; i < obstacles.width(); ++i)
+        if (obstacles.at(i, j)) cells.emplace_back(i, j);
+    std::shuffle(cells.begin(), cells.end(), std::mt19937(seed));
+    for (const auto& c : cells) incremental.AddObstacle(c);
+    const DistanceMap exact = DistanceMap::ComputeExact(obstacles, max_d);
+    for (size_t k = 0; k < obstacles.data().size(); ++k) {
+      ASSERT_NEAR(incremental.distances().data()[k], exact.distances().data()[k], 1e-5)
+          << "seed " << seed << " cell " << k;
+    }
+  }
+}
+
+TEST(DistanceMapTest, RemoveObstacleRestoresExactMap) {
+  auto obstacles = RandomObstacles(80, 60, 0.01, 42);
+  const double max_d = 0.4;
+  DistanceMap incremental = DistanceMap::ComputeExact(obstacles, max_d);
+  std::mt19937 rng(1);
+  int removed = 0;
+  for (int j = 0; j < obstacles.height() && removed < 20; ++j)
+    for (int i = 0; i < obstacles.width() && removed < 20; ++i)
+      if (obstacles.at(i, j) && rng() % 2) {
+        obstacles.at(i, j) = 0;
+        incremental.RemoveObstacle(CellIndex(i, j));
+        ++removed;
+      }
+  ASSERT_EQ(removed, 20);
+  const DistanceMap exact = DistanceMap::ComputeExact(obstacles, max_d);
+  for (size_t k = 0; k < obstacles.data().size(); ++k) {
+    ASSERT_NEAR(incremental.distances().data()[k], exact.distances().data()[k], 1e-5) << k;
+  }
+}
+
+TEST(DistanceMapTest, InterpolatesBetweenCellCentres) {
+  Grid2D<uint8_t> obstacles(MapLimits(1.0, Eigen::Vector2d::Zero(), 10, 3), 0);
+  obstacles.at(0, 1) = 1;
+  const DistanceMap d = DistanceMap::ComputeExact(obstacles, 20.0);
+  // Along row 1 the distance is linear in x: halfway between centres 3 and 4.
+  EXPECT_NEAR(d.Interpolate({4.0, 1.5}), 3.5, 1e-9);
+  EXPECT_NEAR(d.Interpolate({0.5, 1.5}), 0.0, 1e-9);
+  EXPECT_NEAR(d.Interpolate({-50.0, 1.5}), 20.0, 1e-9);  // Outside: max.
+}
+
+TEST(DistanceMapTest, RegridKeepsValuesAtTheSameWorldPlace) {
+  Grid2D<uint8_t> obstacles(MapLimits(0.1, Eigen::Vector2d::Zero(), 20, 20), 0);
+  obstacles.at(5, 5) = 1;
+  DistanceMap d = DistanceMap::ComputeExact(obstacles, 0.5);
+  const Eigen::Vector2d p(0.75, 0.55);
+  const float before = d.At(d.limits().WorldToCell(p));
+  d.Regrid(MapLimits(0.1, Eigen::Vector2d(-1.0, -2.0), 40, 50));
+  EXPECT_FLOAT_EQ(d.At(d.limits().WorldToCell(p)), before);
+  EXPECT_TRUE(d.IsObstacle(d.limits().WorldToCell({0.55, 0.55})));
+  d.AddObstacle(d.limits().WorldToCell({-0.95, -1.95}));
+  EXPECT_FLOAT_EQ(d.At(CellIndex(0, 0)), 0.0f);
+}
+
+}  // namespace
+}  // namespace cartomatic

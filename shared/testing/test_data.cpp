@@ -1,0 +1,29 @@
+#include "shared/testing/test_data.h"
+
+#include <cstdlib>
+#include <unistd.h>
+
+#include <filesystem>
+
+namespace cartomatic::testing {
+
+std::optional<std::string> DataFile(const std::string& relative) {
+  const char* root = std::getenv("CARTOMATIC_DATA");
+  const std::filesystem::path base = root && *root ? root : "../shared/data";
+  const std::filesystem::path p = base / relative;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(p, ec)) return std::nullopt;
+  return std::filesystem::absolute(p, ec).string();
+}
+
+std::string TempDir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "test";
+  const std::filesystem::path p =
+      std::filesystem::temp_directory_path() / ("cartomatic_" + std::to_string(::getpid())) / name;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+}  // namespace cartomatic::testing
