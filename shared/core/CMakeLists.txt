@@ -7,6 +7,7 @@ cartomatic_library(cartomatic_core LAYER core
     map_tiles.cpp
     occupancy_grid.cpp
     distance_map.cpp
+    ray_casting.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 
 add_unit_test(NAME core_status_test SOURCES status_test.cpp DEPS cartomatic_core)

@@ -87,7 +87,6 @@ DistanceLut::DistanceLut(int radius_cells) : radius_cells_(radius_cells) {
 DistanceMap::DistanceMap(const MapLimits& limits, double max_distance)
     : max_distance_(max_distance),
       max_distance_f_(static_cast<float>(max_distance)),
-      lut_(static_cast<int>(std::floor(max_distance / limits.resolution()))),
       distance_(limits, static_cast<float>(max_distance)),
       obstacles_(limits, 0) {
   CARTO_CHECK(max_distance >= limits.resolution());
@@ -105,9 +104,14 @@ DistanceMap DistanceMap::ComputeExact(const Grid2D<uint8_t>& obstacles, double m
   return map;
 }
 
+const DistanceLut& DistanceMap::Lut() {
+  if (!lut_) lut_.emplace(static_cast<int>(std::floor(max_distance_ / limits().resolution())));
+  return *lut_;
+}
+
 void DistanceMap::Stamp(const CellIndex& c, int i_min, int i_max, int j_min, int j_max) {
   const float res = static_cast<float>(limits().resolution());
-  for (const DistanceLut::Entry& e : lut_.entries()) {
+  for (const DistanceLut::Entry& e : Lut().entries()) {
     const int i = c.x() + e.dx;
     const int j = c.y() + e.dy;
     if (i < i_min || i > i_max || j < j_min || j > j_max) continue;
@@ -125,7 +129,7 @@ void DistanceMap::AddObstacle(const CellIndex& c) {
 void DistanceMap::RemoveObstacle(const CellIndex& c) {
   if (!distance_.Contains(c) || !obstacles_.at(c)) return;
   obstacles_.at(c) = 0;
-  const int r = lut_.radius_cells();
+  const int r = Lut().radius_cells();
   const int i_min = std::max(0, c.x() - r), i_max = std::min(limits().width() - 1, c.x() + r);
   const int j_min = std::max(0, c.y() - r), j_max = std::min(limits().height() - 1, c.y() + r);
   for (int j = j_min; j <= j_max; ++j) {

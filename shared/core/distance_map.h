@@ -12,6 +12,7 @@
 #define CARTOMATIC_SHARED_CORE_DISTANCE_MAP_H_
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "shared/core/grid2d.h"
@@ -77,7 +78,9 @@ class DistanceMap {
 
   double max_distance_;
   float max_distance_f_;
-  DistanceLut lut_;
+  const DistanceLut& Lut();  // Built on first incremental update.
+
+  std::optional<DistanceLut> lut_;
   Grid2D<float> distance_;    // Metres.
   Grid2D<uint8_t> obstacles_;  // What has been stamped.
 };
