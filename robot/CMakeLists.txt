@@ -1,2 +1,1 @@
-add_subdirectory(sim)
-add_subdirectory(apps)
+add_subdirectory(slam)

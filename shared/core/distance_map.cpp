@@ -105,7 +105,9 @@ DistanceMap DistanceMap::ComputeExact(const Grid2D<uint8_t>& obstacles, double m
 }
 
 const DistanceLut& DistanceMap::Lut() {
-  if (!lut_) lut_.emplace(static_cast<int>(std::floor(max_distance_ / limits().resolution())));
+  // The epsilon keeps 0.3 / 0.05 = 5.999... from losing the last ring.
+  if (!lut_)
+    lut_.emplace(static_cast<int>(std::floor(max_distance_ / limits().resolution() + 1e-9)));
   return *lut_;
 }
 
@@ -173,6 +175,21 @@ void DistanceMap::Regrid(const MapLimits& limits) {
   }
   distance_ = std::move(distance);
   obstacles_ = std::move(obstacles);
+  // Obstacles near the old border could not stamp cells beyond it; now they can.
+  const int r = Lut().radius_cells();
+  for (int j = 0; j < old.height(); ++j) {
+    const bool near_row = j < r || j >= old.height() - r;
+    for (int i = 0; i < old.width(); ++i) {
+      if (!near_row && i >= r && i < old.width() - r) {
+        i = old.width() - r - 1;  // Skip the interior of the row.
+        continue;
+      }
+      const CellIndex n(i + shift.x(), j + shift.y());
+      if (limits.Contains(n) && obstacles_.at(n)) {
+        Stamp(n, 0, limits.width() - 1, 0, limits.height() - 1);
+      }
+    }
+  }
 }
 
 }  // namespace cartomatic

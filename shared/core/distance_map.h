@@ -81,7 +81,7 @@ class DistanceMap {
   const DistanceLut& Lut();  // Built on first incremental update.
 
   std::optional<DistanceLut> lut_;
-  Grid2D<float> distance_;    // Metres.
+  Grid2D<float> distance_;     // Metres.
   Grid2D<uint8_t> obstacles_;  // What has been stamped.
 };
 

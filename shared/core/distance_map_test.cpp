@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 
+#include <array>
 #include <random>
 
 namespace cartomatic {
@@ -53,7 +54,8 @@ TEST(DistanceMapTest, EmptyGridIsAtMaximumEverywhere) {
 TEST(DistanceMapTest, IncrementalLutEqualsExactClampedAtRadius) {
   for (uint32_t seed = 0; seed < 8; ++seed) {
     const auto obstacles = RandomObstacles(150, 90, 0.001 + 0.004 * (seed % 4), 100 + seed);
-    const double max_d = 0.05 * (3 + 4 * (seed % 3));  // 3, 7 and 11 cells.
+    // 0.3 m at 0.05 m: 0.3 / 0.05 rounds to 5.999..., the LUT must keep 6 rings.
+    const double max_d = std::array<double, 4>{0.15, 0.3, 0.35, 0.55}[seed % 4];
     DistanceMap incremental(obstacles.limits(), max_d);
     std::vector<CellIndex> cells;
     for (int j = 0; j < obstacles.height(); ++j)
@@ -108,6 +110,12 @@ TEST(DistanceMapTest, RegridKeepsValuesAtTheSameWorldPlace) {
   d.Regrid(MapLimits(0.1, Eigen::Vector2d(-1.0, -2.0), 40, 50));
   EXPECT_FLOAT_EQ(d.At(d.limits().WorldToCell(p)), before);
   EXPECT_TRUE(d.IsObstacle(d.limits().WorldToCell({0.55, 0.55})));
+  // An obstacle at the old border now reaches the cells beyond it.
+  Grid2D<uint8_t> edge(MapLimits(0.1, Eigen::Vector2d::Zero(), 20, 20), 0);
+  edge.at(0, 10) = 1;
+  DistanceMap e = DistanceMap::ComputeExact(edge, 0.5);
+  e.Regrid(MapLimits(0.1, Eigen::Vector2d(-1.0, 0.0), 30, 20));
+  EXPECT_NEAR(e.At(CellIndex(7, 10)), 0.3, 1e-6);  // World x = -0.25, 3 cells left of it.
   d.AddObstacle(d.limits().WorldToCell({-0.95, -1.95}));
   EXPECT_FLOAT_EQ(d.At(CellIndex(0, 0)), 0.0f);
 }

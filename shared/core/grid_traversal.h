@@ -20,7 +20,8 @@ namespace cartomatic {
 template <typename Visit>
 bool TraverseGridSegment(const Eigen::Vector2d& start, const Eigen::Vector2d& end, Visit&& visit) {
   CellIndex cell(static_cast<int>(std::floor(start.x())), static_cast<int>(std::floor(start.y())));
-  const CellIndex last(static_cast<int>(std::floor(end.x())), static_cast<int>(std::floor(end.y())));
+  const CellIndex last(static_cast<int>(std::floor(end.x())),
+                       static_cast<int>(std::floor(end.y())));
   const Eigen::Vector2d d = end - start;
   const int step_x = d.x() > 0 ? 1 : -1;
   const int step_y = d.y() > 0 ? 1 : -1;

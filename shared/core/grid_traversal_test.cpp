@@ -101,9 +101,8 @@ TEST(GridTraversalTest, NeverLeaksThroughDiagonalWall) {
 
 TEST(GridTraversalTest, StopsWhenVisitorSaysSo) {
   int n = 0;
-  const bool done = TraverseGridSegment({0.5, 0.5}, {9.5, 0.5}, [&](const CellIndex&) {
-    return ++n < 3;
-  });
+  const bool done =
+      TraverseGridSegment({0.5, 0.5}, {9.5, 0.5}, [&](const CellIndex&) { return ++n < 3; });
   EXPECT_FALSE(done);
   EXPECT_EQ(n, 3);
 }

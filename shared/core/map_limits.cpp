@@ -4,8 +4,8 @@
 
 namespace cartomatic {
 
-Result<MapLimits> MapLimits::Create(double resolution, const Eigen::Vector2d& origin,
-                                    int64_t width, int64_t height, int64_t max_cells) {
+Result<MapLimits> MapLimits::Create(double resolution, const Eigen::Vector2d& origin, int64_t width,
+                                    int64_t height, int64_t max_cells) {
   if (!(resolution > 0.0) || !std::isfinite(resolution)) {
     return InvalidArgumentError("resolution must be a positive finite number, got " +
                                 std::to_string(resolution));

@@ -36,7 +36,7 @@ struct TileKeyHash {
 
 struct MapTile {
   TileKey key;
-  int level = 0;        // 0 = full resolution, n = sub-sampled by 2^n.
+  int level = 0;         // 0 = full resolution, n = sub-sampled by 2^n.
   uint64_t version = 0;  // Increases on every change of the tile.
   double resolution = 0.05;
   // Row-major, row 0 at the tile's lowest y; kUnknownCell where unobserved.
@@ -50,7 +50,9 @@ CellIndex GlobalCellOffset(const MapLimits& limits);
 
 // Tile containing a global cell index.
 inline TileKey TileOfGlobalCell(const CellIndex& g) {
-  auto floor_div = [](int a) { return a >= 0 ? a / kTileSize : -((-a + kTileSize - 1) / kTileSize); };
+  auto floor_div = [](int a) {
+    return a >= 0 ? a / kTileSize : -((-a + kTileSize - 1) / kTileSize);
+  };
   return TileKey{floor_div(g.x()), floor_div(g.y())};
 }
 

@@ -49,7 +49,7 @@ TEST(MapTilesTest, SubSampleKeepsThinWallsAndUnknown) {
   Grid2D<uint8_t> g(MapLimits(0.05, Eigen::Vector2d::Zero(), 8, 8), kUnknownCell);
   for (int j = 0; j < 8; ++j)
     for (int i = 0; i < 4; ++i) g.at(i, j) = 0;  // Left half free.
-  g.at(1, 5) = 100;                               // One wall cell.
+  g.at(1, 5) = 100;                              // One wall cell.
   const Grid2D<uint8_t> s = SubSample(g, 4);
   ASSERT_EQ(s.width(), 2);
   EXPECT_DOUBLE_EQ(s.limits().resolution(), 0.2);

@@ -54,8 +54,7 @@ void OccupancyGrid::Update(const CellIndex& c, double delta) {
   if (changed) tiles_.MarkDirty(TileOfGlobalCell(c + global_offset_));
 }
 
-void OccupancyGrid::InsertRay(const Eigen::Vector2d& origin, const Eigen::Vector2d& end,
-                              bool hit) {
+void OccupancyGrid::InsertRay(const Eigen::Vector2d& origin, const Eigen::Vector2d& end, bool hit) {
   const MapLimits& l = limits();
   const CellIndex end_cell = l.WorldToCell(end);
   TraverseWorldSegment(l, origin, end, [&](const CellIndex& c) {
@@ -74,14 +73,13 @@ bool OccupancyGrid::GrowToInclude(const Eigen::Vector2d& p, double margin) {
       hi.y() < old.max().y()) {
     return false;
   }
-  OccupancyGrid grown = Covering(old.resolution(), old.origin().cwiseMin(lo),
-                                 old.max().cwiseMax(hi), options_);
+  OccupancyGrid grown =
+      Covering(old.resolution(), old.origin().cwiseMin(lo), old.max().cwiseMax(hi), options_);
   const CellIndex shift = GlobalCellOffset(old) - grown.global_offset_;
   for (int j = 0; j < old.height(); ++j) {
     const int64_t src = int64_t{j} * old.width();
     const int64_t dst = grown.limits().Index(CellIndex(shift.x(), shift.y() + j));
-    std::copy_n(log_odds_.data().begin() + src, old.width(),
-                grown.log_odds_.data().begin() + dst);
+    std::copy_n(log_odds_.data().begin() + src, old.width(), grown.log_odds_.data().begin() + dst);
     std::copy_n(known_.data().begin() + src, old.width(), grown.known_.data().begin() + dst);
   }
   // Pending obstacle changes move with the content.

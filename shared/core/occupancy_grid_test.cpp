@@ -5,9 +5,7 @@
 namespace cartomatic {
 namespace {
 
-OccupancyGrid MakeGrid() {
-  return OccupancyGrid(MapLimits(0.1, Eigen::Vector2d::Zero(), 128, 64));
-}
+OccupancyGrid MakeGrid() { return OccupancyGrid(MapLimits(0.1, Eigen::Vector2d::Zero(), 128, 64)); }
 
 TEST(OccupancyGridTest, StartsUnknown) {
   const OccupancyGrid g = MakeGrid();

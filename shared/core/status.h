@@ -68,7 +68,7 @@ inline Status InternalError(std::string m) { return Status(StatusCode::kInternal
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : data_(std::move(value)) {}  // NOLINT: implicit by design.
+  Result(T value) : data_(std::move(value)) {}        // NOLINT: implicit by design.
   Result(Status status) : data_(std::move(status)) {  // NOLINT: implicit by design.
     if (std::get<Status>(data_).ok()) {
       std::fprintf(stderr, "Result constructed from an OK status without a value\n");
@@ -107,18 +107,18 @@ class [[nodiscard]] Result {
 }  // namespace cartomatic
 
 // Invariant checks: a failure is a bug, so print where and abort.
-#define CARTO_CHECK(cond)                                                                 \
-  do {                                                                                    \
-    if (!(cond)) {                                                                        \
-      std::fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond);       \
-      std::abort();                                                                       \
-    }                                                                                     \
+#define CARTO_CHECK(cond)                                                           \
+  do {                                                                              \
+    if (!(cond)) {                                                                  \
+      std::fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond); \
+      std::abort();                                                                 \
+    }                                                                               \
   } while (0)
 
-#define CARTO_RETURN_IF_ERROR(expr)        \
-  do {                                     \
-    ::cartomatic::Status _st = (expr);     \
-    if (!_st.ok()) return _st;             \
+#define CARTO_RETURN_IF_ERROR(expr)    \
+  do {                                 \
+    ::cartomatic::Status _st = (expr); \
+    if (!_st.ok()) return _st;         \
   } while (0)
 
 #endif  // CARTOMATIC_SHARED_CORE_STATUS_H_

@@ -1,1 +1,24 @@
+# Layer 3 (adapter): file formats in and out of the core types — ROS map_server
+# maps, CARMEN and Paris Mines SLAM logs, PLY point clouds.
+find_package(ZLIB REQUIRED)
 
+cartomatic_library(cartomatic_io LAYER adapter
+  SOURCES
+    file_util.cpp
+    text_fields.cpp
+    ros_map.cpp
+    carmen_log.cpp
+    mines_log.cpp
+    ply_writer.cpp
+  PUBLIC_DEPS cartomatic_core
+  PRIVATE_DEPS opencv_core opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
+
+add_unit_test(NAME io_file_util_test SOURCES file_util_test.cpp DEPS cartomatic_io)
+add_unit_test(NAME io_text_fields_test SOURCES text_fields_test.cpp DEPS cartomatic_io)
+# The map tests hand-make 16-bit, RGB and alpha PNGs with OpenCV.
+add_unit_test(NAME io_ros_map_test SOURCES ros_map_test.cpp
+  DEPS cartomatic_io opencv_core opencv_imgcodecs yaml-cpp)
+# The CARMEN tests write a small .gz with zlib.
+add_unit_test(NAME io_carmen_log_test SOURCES carmen_log_test.cpp DEPS cartomatic_io ZLIB::ZLIB)
+add_unit_test(NAME io_mines_log_test SOURCES mines_log_test.cpp DEPS cartomatic_io)
+add_unit_test(NAME io_ply_writer_test SOURCES ply_writer_test.cpp DEPS cartomatic_io)

@@ -18,19 +18,25 @@ MATCHER_P2(IsNearly, expected, tol,
                expected.DebugString()) {
   const double dt = (arg.translation() - expected.translation()).norm();
   const double dr = std::abs(NormalizeAngle(arg.theta() - expected.theta()));
-  *result_listener << "pose " << arg.DebugString() << ", distance " << dt << " m, " << dr
-                   << " rad";
+  *result_listener << "pose " << arg.DebugString() << ", distance " << dt << " m, " << dr << " rad";
   return dt <= tol && dr <= tol;
 }
 
+// The status of a Status or of a Result<T>.
+inline Status StatusOf(const Status& s) { return s; }
+template <typename T>
+Status StatusOf(const Result<T>& r) {
+  return r.status();
+}
+
 MATCHER(IsOk, "is OK") {
-  *result_listener << arg.status().ToString();
+  *result_listener << StatusOf(arg).ToString();
   return arg.ok();
 }
 
 // EXPECT_THAT(result, StatusIs(StatusCode::kDataLoss, HasSubstr("line 3")))
 MATCHER_P2(StatusIs, code, message_matcher, "") {
-  const Status s = arg.status();
+  const Status s = StatusOf(arg);
   *result_listener << "status " << s.ToString();
   return s.code() == code &&
          ::testing::ExplainMatchResult(message_matcher, s.message(), result_listener);

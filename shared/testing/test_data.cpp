@@ -1,8 +1,8 @@
 #include "shared/testing/test_data.h"
 
-#include <cstdlib>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 
 namespace cartomatic::testing {

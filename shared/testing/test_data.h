@@ -20,13 +20,14 @@ std::string TempDir();
 
 }  // namespace cartomatic::testing
 
-#define CARTO_REQUIRE_DATA_FILE(var, relative)                                              \
-  std::string var;                                                                          \
-  do {                                                                                      \
-    auto _p = ::cartomatic::testing::DataFile(relative);                                    \
-    if (!_p) GTEST_SKIP() << "reference data " << relative                                  \
-                          << " not found (set CARTOMATIC_DATA to the ../shared/data folder)"; \
-    var = *_p;                                                                              \
+#define CARTO_REQUIRE_DATA_FILE(var, relative)                                         \
+  std::string var;                                                                     \
+  do {                                                                                 \
+    auto _p = ::cartomatic::testing::DataFile(relative);                               \
+    if (!_p)                                                                           \
+      GTEST_SKIP() << "reference data " << relative                                    \
+                   << " not found (set CARTOMATIC_DATA to the ../shared/data folder)"; \
+    var = *_p;                                                                         \
   } while (0)
 
 #endif  // CARTOMATIC_SHARED_TESTING_TEST_DATA_H_

@@ -1,0 +1,59 @@
+// Slam-O-matic scan-to-map matching (paper §II, Eq. 1; patent FR1155625 [11]).
+//
+// The pose of a scan is the minimum of
+//     Cd(x, y, psi) = sum_i min(D(T(x, y, psi) * p_i), truncation)
+// where p_i are the scan end points in the robot frame and D is the distance map
+// (distance to the nearest obstacle cell), read with bilinear interpolation.
+// The paper sums the exact distances; the truncation keeps end points that see
+// space the map does not know yet (a new room, a door just opened) from
+// dragging the pose: past the truncation radius a point adds a constant and no
+// gradient. The minimiser is Nelder–Mead (no derivatives), restarted from its
+// own result to escape a collapsed simplex ("global search of local minima").
+//
+// Pure function of its inputs: no state, no I/O.
+#ifndef CARTOMATIC_ROBOT_SLAM_NELDER_MEAD_SCAN_MATCHER_H_
+#define CARTOMATIC_ROBOT_SLAM_NELDER_MEAD_SCAN_MATCHER_H_
+
+#include <Eigen/Core>
+#include <span>
+
+#include "robot/slam/nelder_mead.h"
+#include "shared/core/distance_map.h"
+#include "shared/core/pose2.h"
+
+namespace cartomatic::slam {
+
+struct ScanMatcherOptions {
+  double truncation = 0.30;           // Per-point cost cap (m); also capped by the map's radius.
+  double initial_step_xy = 0.05;      // Initial simplex edge in x and y (m).
+  double initial_step_theta = 0.035;  // Initial simplex edge in heading (rad, ~2°).
+  int restarts = 1;                   // Extra Nelder–Mead runs from the best pose so far.
+  NelderMeadOptions nelder_mead;      // Coefficients, tolerances, iteration cap.
+  // Confidence: the cost slope (mean metres of cost per metre of displacement,
+  // i.e. the fraction of points that "feel" a shift) in the weakest direction.
+  double probe_step = 0.10;             // Displacement used to probe the slopes (m).
+  double probe_step_theta = 0.035;      // Rotation used to probe (rad).
+  double min_translation_slope = 0.08;  // Below: translation is weakly constrained.
+};
+
+struct ScanMatchResult {
+  Pose2 pose;                    // Best pose found (world frame of the map).
+  double score = 0.0;            // Mean truncated distance per point (m): Cd / n.
+  int iterations = 0;            // Nelder–Mead iterations over all runs.
+  int evaluations = 0;           // Objective evaluations (runs and probes).
+  double translation_slope = 0;  // Weakest translational constraint (see options).
+  double rotation_slope = 0;     // Cost slope for rotation (m of cost per rad).
+  bool low_confidence = false;   // Weak constraint (featureless corridor) or no points.
+};
+
+// Cd / n at `pose`: mean truncated interpolated distance of the points.
+double MeanPointDistance(const DistanceMap& map, std::span<const Eigen::Vector2f> points,
+                         const Pose2& pose, double truncation);
+
+// REQUIRES: points in the robot frame (metres).
+ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2f> points,
+                          const Pose2& initial, const ScanMatcherOptions& options = {});
+
+}  // namespace cartomatic::slam
+
+#endif  // CARTOMATIC_ROBOT_SLAM_NELDER_MEAD_SCAN_MATCHER_H_

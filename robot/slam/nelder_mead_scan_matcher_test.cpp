@@ -1,0 +1,123 @@
+#include "robot/slam/nelder_mead_scan_matcher.h"
+
+#include <gmock/gmock.h>
+
+#include <random>
+
+#include "robot/slam/slam_test_util.h"
+#include "shared/testing/matchers.h"
+
+namespace cartomatic::slam {
+namespace {
+
+using ::cartomatic::testing::IsNearly;
+using testing::AddBox;
+using testing::EmptyWorld;
+using testing::PerfectScan;
+
+std::vector<Eigen::Vector2f> Points(const LaserScan& s) {
+  std::vector<Eigen::Vector2f> p;
+  for (size_t k = 0; k < s.ranges.size(); ++k) {
+    if (!s.IsReturn(k)) continue;
+    const double a = s.BeamAngle(k);
+    p.emplace_back(s.ranges[k] * std::cos(a), s.ranges[k] * std::sin(a));
+  }
+  return p;
+}
+
+// Obstacle mask of the cells holding the end points of scans from `poses`.
+Grid2D<uint8_t> MapOfPoints(const MapLimits& limits, const std::vector<Pose2>& poses,
+                            const RayCaster& caster) {
+  Grid2D<uint8_t> mask(limits, 0);
+  for (const Pose2& pose : poses) {
+    for (const Eigen::Vector2f& p : Points(PerfectScan(caster, pose, 0.0))) {
+      const CellIndex c = limits.WorldToCell(pose * p.cast<double>());
+      if (mask.Contains(c)) mask.at(c) = 1;
+    }
+  }
+  return mask;
+}
+
+// An 8 x 6 m room with a pillar and a box, so every direction is constrained.
+Grid2D<uint8_t> Room() {
+  Grid2D<uint8_t> g = EmptyWorld(8.0, 6.0, 0.05);
+  AddBox(g, 5.0, 4.0, 5.4, 4.4);
+  AddBox(g, 1.0, 1.0, 1.6, 1.3);
+  AddBox(g, 3.9, 0.0, 4.1, 1.5);
+  return g;
+}
+
+TEST(ScanMatcherTest, ZeroCostAtTruePoseOnPerfectMap) {
+  const Grid2D<uint8_t> walls = Room();
+  const RayCaster caster{Grid2D<uint8_t>(walls)};
+  const DistanceMap map = DistanceMap::ComputeExact(walls, 0.3);
+  const Pose2 truth(3.0, 3.0, 0.3);
+  const auto points = Points(PerfectScan(caster, truth, 0.0));
+  // End points lie on the boundary of wall cells, within half a cell of a centre.
+  EXPECT_LT(MeanPointDistance(map, points, truth, 0.3), 0.03);
+  EXPECT_GT(MeanPointDistance(map, points, Pose2(3.2, 3.0, 0.3), 0.3), 0.07);
+}
+
+TEST(ScanMatcherTest, RecoversPerturbationsOf30cmAnd10Degrees) {
+  const Grid2D<uint8_t> walls = Room();
+  const RayCaster caster{Grid2D<uint8_t>(walls)};
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ScanMatcherOptions options;
+  options.truncation = 0.5;
+  options.restarts = 2;
+  options.nelder_mead.max_iterations = 150;
+  int recovered = 0;
+  const int trials = 30;
+  for (int k = 0; k < trials; ++k) {
+    const Pose2 truth(2.5 + u(rng), 3.0 + u(rng), u(rng) * 3.0);
+    const auto points = Points(PerfectScan(caster, truth, 0.0));
+    // The map is what the robot saw from nearby (as in SLAM): the cells of the
+    // end points of two scans taken 10 cm around the truth.
+    const DistanceMap map = DistanceMap::ComputeExact(
+        MapOfPoints(walls.limits(),
+                    {Pose2(truth.x() - 0.1, truth.y(), truth.theta() + 0.05),
+                     Pose2(truth.x(), truth.y() + 0.1, truth.theta() - 0.05)},
+                    caster),
+        0.5);
+    const Pose2 initial(truth.x() + 0.3 * (k % 2 ? 1 : -1), truth.y() + 0.3 * u(rng),
+                        truth.theta() + DegToRad(10.0) * (k % 3 ? 1 : -1));
+    const ScanMatchResult r = MatchScan(map, points, initial, options);
+    const double dt = (r.pose.translation() - truth.translation()).norm();
+    const double dr = std::abs(NormalizeAngle(r.pose.theta() - truth.theta()));
+    // Rays end on the faces of wall cells, so the map's optimum may sit up to
+    // half a cell diagonal (0.035 m) off the truth; the search itself must
+    // find a pose at least as good as the truth.
+    const double truth_score = MeanPointDistance(map, points, truth, options.truncation);
+    if (dt < 0.036 && dr < DegToRad(0.5) && r.score <= truth_score + 1e-4) ++recovered;
+    EXPECT_FALSE(r.low_confidence) << "trial " << k;
+  }
+  // Nelder–Mead is a local method: demand it recovers nearly all, not all.
+  EXPECT_GE(recovered, trials - 2) << recovered << " of " << trials;
+}
+
+TEST(ScanMatcherTest, FeaturelessCorridorIsLowConfidence) {
+  // A 2 m wide corridor, 200 m long: longer than the 30 m range both ways.
+  Grid2D<uint8_t> walls(MapLimits(0.05, Eigen::Vector2d::Zero(), 4000, 60), 0);
+  for (int i = 0; i < walls.width(); ++i) walls.at(i, 10) = walls.at(i, 50) = 1;
+  const RayCaster caster{Grid2D<uint8_t>(walls)};
+  const DistanceMap map = DistanceMap::ComputeExact(walls, 0.3);
+  const Pose2 truth(100.0, 1.5, 0.0);
+  const auto points = Points(PerfectScan(caster, truth, 0.0));
+  const ScanMatchResult r = MatchScan(map, points, Pose2(100.2, 1.55, 0.02));
+  EXPECT_TRUE(r.low_confidence);
+  EXPECT_LT(r.translation_slope, 0.02);
+  // Across the corridor and in heading it is still right.
+  EXPECT_NEAR(r.pose.y(), truth.y(), 0.03);  // Half a cell: the rays end on cell faces.
+  EXPECT_NEAR(r.pose.theta(), truth.theta(), DegToRad(0.5));
+}
+
+TEST(ScanMatcherTest, NoPointsIsLowConfidenceAndKeepsInitial) {
+  const DistanceMap map(MapLimits(0.05, Eigen::Vector2d::Zero(), 10, 10), 0.3);
+  const ScanMatchResult r = MatchScan(map, {}, Pose2(1, 2, 3));
+  EXPECT_TRUE(r.low_confidence);
+  EXPECT_THAT(r.pose, IsNearly(Pose2(1, 2, 3), 1e-12));
+}
+
+}  // namespace
+}  // namespace cartomatic::slam

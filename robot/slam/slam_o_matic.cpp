@@ -1,0 +1,119 @@
+#include "robot/slam/slam_o_matic.h"
+
+#include <cmath>
+
+namespace cartomatic::slam {
+
+SlamOMatic::SlamOMatic(const SlamOptions& options, const Pose2& start)
+    : options_(options),
+      grid_(OccupancyGrid::Covering(
+          options.resolution, start.translation().array() - options.grow_margin,
+          start.translation().array() + options.grow_margin, options.occupancy)),
+      distance_(grid_.limits(), options.distance_radius),
+      pose_(start),
+      previous_pose_(start),
+      last_keyframe_pose_(start) {}
+
+std::vector<Eigen::Vector2f> SlamOMatic::ScanPoints(const LaserScan& scan) const {
+  std::vector<Eigen::Vector2f> points;
+  points.reserve(scan.ranges.size());
+  const double spacing2 = options_.min_point_spacing * options_.min_point_spacing;
+  Eigen::Vector2d last(1e9, 1e9);
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    if (!scan.IsReturn(k) || scan.ranges[k] > options_.max_insert_range) continue;
+    const double a = scan.BeamAngle(k);
+    const Eigen::Vector2d p =
+        options_.sensor_in_robot *
+        Eigen::Vector2d(scan.ranges[k] * std::cos(a), scan.ranges[k] * std::sin(a));
+    if ((p - last).squaredNorm() < spacing2) continue;
+    last = p;
+    points.push_back(p.cast<float>());
+  }
+  return points;
+}
+
+Pose2 SlamOMatic::Predict(Time stamp, const std::optional<Pose2>& odometry) const {
+  if (odometry && odometry_) {
+    // The odometry increment since the last scan, applied to the estimate.
+    return pose_ * Between(*odometry_, *odometry);
+  }
+  if (scans_ < 2) return pose_;
+  // Constant velocity: repeat the last motion, scaled to this scan's interval.
+  const double dt_prev = ToSeconds(stamp_ - previous_stamp_);
+  const double dt = ToSeconds(stamp - stamp_);
+  if (!(dt_prev > 1e-6) || !(dt > 0.0)) return pose_;
+  const double ratio = std::min(dt / dt_prev, 3.0);
+  const Pose2 delta = Between(previous_pose_, pose_);
+  return pose_ * Pose2(delta.translation() * ratio, delta.theta() * ratio);
+}
+
+SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>& odometry) {
+  SlamUpdate update;
+  update.predicted = Predict(scan.stamp, odometry);
+  if (scans_ == 0) {
+    update.pose = pose_;
+  } else {
+    const std::vector<Eigen::Vector2f> points = ScanPoints(scan);
+    update.match = MatchScan(distance_, points, update.predicted, options_.matcher);
+    update.pose = update.match.pose;
+  }
+  previous_pose_ = pose_;
+  previous_stamp_ = stamp_;
+  pose_ = update.pose;
+  stamp_ = scan.stamp;
+  if (odometry) odometry_ = odometry;
+
+  const Pose2 moved = Between(last_keyframe_pose_, pose_);
+  const bool keyframe = scans_ == 0 || moved.translation().norm() >= options_.keyframe_distance ||
+                        std::abs(moved.theta()) >= options_.keyframe_angle ||
+                        ToSeconds(scan.stamp - last_keyframe_stamp_) >= options_.keyframe_interval;
+  if (keyframe) {
+    Insert(scan, pose_);
+    last_keyframe_pose_ = pose_;
+    last_keyframe_stamp_ = scan.stamp;
+    ++keyframes_;
+    update.inserted = true;
+  }
+  ++scans_;
+  return update;
+}
+
+void SlamOMatic::Insert(const LaserScan& scan, const Pose2& pose) {
+  const Pose2 sensor = pose * options_.sensor_in_robot;
+  const Eigen::Vector2d origin = sensor.translation();
+  // Returns are hits; max-range beams and returns beyond max_insert_range only
+  // clear, up to clear_range; readings below range_min are dropped.
+  struct Beam {
+    Eigen::Vector2d end;
+    bool hit;
+  };
+  std::vector<Beam> beams;
+  beams.reserve(scan.ranges.size());
+  Eigen::Vector2d lo = origin, hi = origin;
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    const float range = scan.ranges[k];
+    if (!(range >= scan.range_min)) continue;
+    const bool hit = scan.IsReturn(k) && range <= options_.max_insert_range;
+    const double r = hit ? range : std::min<double>(options_.clear_range, range);
+    const double a = scan.BeamAngle(k);
+    const Eigen::Vector2d end = sensor * Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
+    lo = lo.cwiseMin(end);
+    hi = hi.cwiseMax(end);
+    beams.push_back({end, hit});
+  }
+  // Grow once for the whole scan, then re-lay the distance map over it.
+  const bool grew_lo = grid_.GrowToInclude(lo, options_.grow_margin);
+  const bool grew_hi = grid_.GrowToInclude(hi, options_.grow_margin);
+  if (grew_lo || grew_hi) distance_.Regrid(grid_.limits());
+  for (const Beam& b : beams) grid_.InsertRay(origin, b.end, b.hit);
+  // A cell can flip more than once within a scan: follow its final state.
+  // Removals first, so that their local recompute sees only old obstacles.
+  for (const CellIndex& c : grid_.TakeClearedObstacles()) {
+    if (!grid_.IsObstacle(c)) distance_.RemoveObstacle(c);
+  }
+  for (const CellIndex& c : grid_.TakeNewObstacles()) {
+    if (grid_.IsObstacle(c)) distance_.AddObstacle(c);
+  }
+}
+
+}  // namespace cartomatic::slam

@@ -1,0 +1,92 @@
+// Slam-O-matic (paper §II): odometry-free SLAM by scan-to-map matching.
+//
+// For each scan: predict the pose (constant velocity from the last two poses,
+// or wheel odometry if given), match the scan against the distance map with
+// Nelder–Mead (nelder_mead_scan_matcher.h), and, at keyframes, insert the scan
+// into the log-odds grid with its matched pose and stamp the new obstacles into
+// the distance map with the look-up table (§II, Fig. 1). No loop closure.
+//
+// The map grows in whole tiles as the robot goes: no size to guess.
+// Not thread-safe; owned by the SLAM loop.
+#ifndef CARTOMATIC_ROBOT_SLAM_SLAM_O_MATIC_H_
+#define CARTOMATIC_ROBOT_SLAM_SLAM_O_MATIC_H_
+
+#include <optional>
+#include <vector>
+
+#include "robot/slam/nelder_mead_scan_matcher.h"
+#include "shared/core/distance_map.h"
+#include "shared/core/occupancy_grid.h"
+#include "shared/core/sensor_data.h"
+
+namespace cartomatic::slam {
+
+struct SlamOptions {
+  double resolution = 0.05;  // Grid cell size (m).
+  // Log-odds model. One hit (p = 0.9, log-odds 2.2) passes half of the maximum
+  // (3.5 / 2), so the first scan already gives the matcher a map; two misses
+  // take a single hit back out.
+  OccupancyGridOptions occupancy = {
+      .hit_probability = 0.9, .miss_probability = 0.4, .min_log_odds = -2.0, .max_log_odds = 3.5};
+  double distance_radius = 0.30;    // Look-up-table radius of the distance map (m).
+  double clear_range = 8.0;         // Max-range beams clear free space up to here (m).
+  double max_insert_range = 25.0;   // Returns beyond this are not inserted (m).
+  double min_point_spacing = 0.03;  // Scan points closer than this to the last kept one are
+                                    // skipped for matching (m).
+  double keyframe_distance = 0.10;  // Insert a scan after this much travel (m)...
+  double keyframe_angle = 0.087;    // ...or this much rotation (rad, 5°)...
+  double keyframe_interval = 5.0;   // ...or this much time (s).
+  double grow_margin = 2.0;         // Room kept between the map edge and any new point (m).
+  Pose2 sensor_in_robot;            // LIDAR mount in the robot frame.
+  ScanMatcherOptions matcher;       // Nelder–Mead matching.
+};
+
+struct SlamUpdate {
+  Pose2 pose;             // Robot pose estimate for this scan.
+  Pose2 predicted;        // Where the prediction put it.
+  ScanMatchResult match;  // Matcher result (iterations 0 for the first scan).
+  bool inserted = false;  // Scan went into the map (keyframe).
+};
+
+class SlamOMatic {
+ public:
+  explicit SlamOMatic(const SlamOptions& options = {}, const Pose2& start = Pose2());
+
+  SlamOMatic(const SlamOMatic&) = delete;
+  SlamOMatic& operator=(const SlamOMatic&) = delete;
+
+  // odometry: the robot's wheel-odometry pose at the scan's time, if the caller
+  // wants it as the initial guess (its increments are used, not its frame).
+  SlamUpdate AddScan(const LaserScan& scan, const std::optional<Pose2>& odometry = std::nullopt);
+
+  const OccupancyGrid& grid() const { return grid_; }
+  OccupancyGrid& mutable_grid() { return grid_; }
+  const DistanceMap& distance_map() const { return distance_; }
+  const Pose2& pose() const { return pose_; }
+  int scans() const { return scans_; }
+  int keyframes() const { return keyframes_; }
+
+  // End points of a scan in the robot frame, thinned by min_point_spacing.
+  std::vector<Eigen::Vector2f> ScanPoints(const LaserScan& scan) const;
+
+ private:
+  void Insert(const LaserScan& scan, const Pose2& pose);
+  Pose2 Predict(Time stamp, const std::optional<Pose2>& odometry) const;
+
+  SlamOptions options_;
+  OccupancyGrid grid_;
+  DistanceMap distance_;
+  Pose2 pose_;
+  Pose2 previous_pose_;
+  Time stamp_{};
+  Time previous_stamp_{};
+  std::optional<Pose2> odometry_;
+  Pose2 last_keyframe_pose_;
+  Time last_keyframe_stamp_{};
+  int scans_ = 0;
+  int keyframes_ = 0;
+};
+
+}  // namespace cartomatic::slam
+
+#endif  // CARTOMATIC_ROBOT_SLAM_SLAM_O_MATIC_H_

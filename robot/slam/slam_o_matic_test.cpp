@@ -1,0 +1,84 @@
+#include "robot/slam/slam_o_matic.h"
+
+#include <gmock/gmock.h>
+
+#include "robot/slam/slam_test_util.h"
+#include "shared/testing/matchers.h"
+
+namespace cartomatic::slam {
+namespace {
+
+using testing::AddBox;
+using testing::EmptyWorld;
+using testing::PerfectScan;
+
+Grid2D<uint8_t> Office() {
+  Grid2D<uint8_t> g = EmptyWorld(20.0, 10.0, 0.05);
+  AddBox(g, 6.0, 0.0, 6.1, 4.0);  // Partition walls with doors.
+  AddBox(g, 6.0, 5.0, 6.1, 10.0);
+  AddBox(g, 13.0, 0.0, 13.1, 4.0);
+  AddBox(g, 13.0, 5.0, 13.1, 10.0);
+  AddBox(g, 3.0, 7.0, 3.5, 7.5);  // Furniture.
+  AddBox(g, 9.0, 2.0, 10.0, 2.3);
+  AddBox(g, 16.0, 3.0, 16.4, 3.4);
+  return g;
+}
+
+TEST(SlamOMaticTest, TracksADriveThroughAnOfficeWithoutOdometry) {
+  const Grid2D<uint8_t> walls = Office();
+  const RayCaster caster{Grid2D<uint8_t>(walls)};
+  const Pose2 start(2.0, 4.5, 0.0);
+  SlamOMatic slam(SlamOptions{}, start);
+  // Drive along y = 4.5 through both doors at 0.5 m/s, scans at 40 Hz, with
+  // a slow weave in heading.
+  double max_error = 0.0;
+  Pose2 truth = start;
+  const int n = 1000;  // 25 s, 12.5 m.
+  for (int k = 0; k < n; ++k) {
+    const double t = k / 40.0;
+    truth = Pose2(2.0 + 0.5 * t, 4.5 + 0.3 * std::sin(0.4 * t), 0.2 * std::sin(0.5 * t));
+    const SlamUpdate u = slam.AddScan(PerfectScan(caster, truth, t));
+    max_error = std::max(max_error, (u.pose.translation() - truth.translation()).norm());
+  }
+  EXPECT_LT(max_error, 0.05);
+  EXPECT_LT((slam.pose().translation() - truth.translation()).norm(), 0.05);
+  EXPECT_LT(std::abs(NormalizeAngle(slam.pose().theta() - truth.theta())), DegToRad(1.0));
+  // Keyframes: travel of 12.5 m at 0.1 m spacing, far fewer than scans.
+  EXPECT_LT(slam.keyframes(), n / 4);
+  EXPECT_GT(slam.keyframes(), 50);
+}
+
+TEST(SlamOMaticTest, MapGrowsAndMatchesTheWorld) {
+  const Grid2D<uint8_t> walls = Office();
+  const RayCaster caster{Grid2D<uint8_t>(walls)};
+  SlamOMatic slam(SlamOptions{}, Pose2(2.0, 4.5, 0.0));
+  const MapLimits initial = slam.grid().limits();
+  for (int k = 0; k < 600; ++k) {
+    const double t = k / 40.0;
+    slam.AddScan(PerfectScan(caster, Pose2(2.0 + 0.5 * t, 4.5, 0.0), t));
+  }
+  EXPECT_GT(slam.grid().limits().num_cells(), initial.num_cells());
+  // Every mapped obstacle is within one cell of a true wall.
+  int obstacles = 0, near_wall = 0;
+  const OccupancyGrid& g = slam.grid();
+  for (int j = 0; j < g.limits().height(); ++j)
+    for (int i = 0; i < g.limits().width(); ++i) {
+      if (!g.IsObstacle(CellIndex(i, j))) continue;
+      ++obstacles;
+      const CellIndex w = walls.limits().WorldToCell(g.limits().CellCenter(CellIndex(i, j)));
+      bool ok = false;
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) ok |= walls.ValueOr(w + CellIndex(di, dj), 1) != 0;
+      near_wall += ok;
+    }
+  EXPECT_GT(obstacles, 500);
+  EXPECT_GE(near_wall, obstacles * 0.98);
+  // The distance map agrees with the grid it was stamped from.
+  const DistanceMap exact = DistanceMap::ComputeExact(g.ObstacleMask(), 0.3);
+  for (size_t k = 0; k < exact.distances().data().size(); ++k) {
+    ASSERT_NEAR(slam.distance_map().distances().data()[k], exact.distances().data()[k], 1e-5);
+  }
+}
+
+}  // namespace
+}  // namespace cartomatic::slam

@@ -1,0 +1,232 @@
+#include "shared/io/carmen_log.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "shared/testing/matchers.h"
+#include "shared/testing/test_data.h"
+
+namespace cartomatic::io {
+namespace {
+
+using ::cartomatic::testing::IsNearly;
+using ::cartomatic::testing::IsOk;
+using ::cartomatic::testing::StatusIs;
+using ::testing::AllOf;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+constexpr double kPi = std::numbers::pi;
+
+Result<CarmenLog> Parse(const std::string& text) {
+  std::istringstream in(text);
+  return ParseCarmenLog(in, "test.clf");
+}
+
+// A FLASER line with n beams of `range` each.
+std::string Flaser(int n, const std::string& range = "1.5",
+                   const std::string& tail = "1 2 0.5 3 4 0.25 100.5 host 0.1") {
+  std::string s = "FLASER " + std::to_string(n);
+  for (int k = 0; k < n; ++k) s += " " + range;
+  return s + " " + tail;
+}
+
+TEST(ParseCarmenLogTest, ReadsFlaserOdomAndSkipsTheRest) {
+  const Result<CarmenLog> log = Parse(
+      "# message formats defined: PARAM SYNC ODOM FLASER\n"
+      "PARAM robot_frontlaser_offset 0.0 nohost 0\n"
+      "\n"
+      "ODOM 0.5 -1 3.0 0.2 -0.1 0 99.25 host 99.3\n"
+      "FLASER 3 1.0 2.5 81.91 1 2 0.5 3 4 0.25 100.5 host 0.1\r\n"
+      "SYNC whatever\n"
+      "NEFF 1 2 3\n"
+      "TRUEPOS 1 2 3\n"
+      "BRANDNEW 1 2\n");
+  ASSERT_THAT(log, IsOk());
+  EXPECT_EQ(log->skipped_lines, 7u);
+  ASSERT_EQ(log->odometry.size(), 1u);
+  EXPECT_DOUBLE_EQ(log->odometry[0].timestamp, 99.25);
+  EXPECT_THAT(log->odometry[0].pose, IsNearly(Pose2(0.5, -1, 3.0), 1e-12));
+  EXPECT_DOUBLE_EQ(log->odometry[0].tv, 0.2);
+  EXPECT_DOUBLE_EQ(log->odometry[0].rv, -0.1);
+
+  ASSERT_EQ(log->scans.size(), 1u);
+  const LaserScan& scan = log->scans[0];
+  EXPECT_DOUBLE_EQ(scan.timestamp, 100.5);
+  EXPECT_THAT(scan.ranges, ElementsAre(1.0f, 2.5f, 81.91f));
+  EXPECT_DOUBLE_EQ(scan.angle_min, -kPi / 2);
+  EXPECT_DOUBLE_EQ(scan.angle_increment, kPi / 2);  // 3 beams over 180 degrees.
+  EXPECT_THAT(scan.pose, IsNearly(Pose2(1, 2, 0.5), 1e-12));
+  EXPECT_TRUE(scan.has_odometry);
+  EXPECT_THAT(scan.odometry, IsNearly(Pose2(3, 4, 0.25), 1e-12));
+  EXPECT_FALSE(IsNoReturn(scan.ranges[1], scan.range_max));
+  EXPECT_TRUE(IsNoReturn(scan.ranges[2], scan.range_max));
+}
+
+TEST(ParseCarmenLogTest, FlaserAngularStepsFollowCarmen) {
+  for (const auto& [n, step_deg] :
+       std::vector<std::pair<int, double>>{{181, 1.0}, {361, 0.5}, {180, 1.0}, {360, 0.5}}) {
+    const Result<CarmenLog> log = Parse(Flaser(n) + "\n");
+    ASSERT_THAT(log, IsOk());
+    const LaserScan& scan = log->scans.at(0);
+    EXPECT_NEAR(scan.angle_increment, DegToRad(step_deg), 1e-12) << n;
+    EXPECT_NEAR(BeamAngle(scan, 0), -kPi / 2, 1e-12) << n;
+  }
+}
+
+TEST(ParseCarmenLogTest, ReadsRobotLaser) {
+  // type start fov res max accuracy remission_mode n r.. m rem.. laser(3) robot(3)
+  // tv rv fsd ssd turn_axis ipc host logger.
+  const Result<CarmenLog> log = Parse(
+      "ROBOTLASER1 0 -1.5 3.0 0.75 30 0.01 0 5 1 2 3 4 5 2 9 9 "
+      "1.1 2.2 0.3 1.0 2.0 0.25 0.1 0.0 0.5 0.3 1e6 42.5 host 42.6\n");
+  ASSERT_THAT(log, IsOk());
+  ASSERT_EQ(log->scans.size(), 1u);
+  const LaserScan& scan = log->scans[0];
+  EXPECT_EQ(scan.ranges.size(), 5u);
+  EXPECT_DOUBLE_EQ(scan.angle_min, -1.5);
+  EXPECT_DOUBLE_EQ(scan.angle_increment, 0.75);
+  EXPECT_DOUBLE_EQ(scan.range_max, 30.0);
+  EXPECT_THAT(scan.pose, IsNearly(Pose2(1.1, 2.2, 0.3), 1e-12));
+  EXPECT_THAT(scan.odometry, IsNearly(Pose2(1.0, 2.0, 0.25), 1e-12));
+  EXPECT_DOUBLE_EQ(scan.timestamp, 42.5);
+}
+
+// ---------------------------------------------------------------------------
+// Errors name the file, the line and the field.
+
+TEST(ParseCarmenLogTest, TruncatedLine) {
+  std::string line = Flaser(10);
+  line.resize(line.size() - 20);
+  EXPECT_THAT(Parse("# header\n" + line + "\n"),
+              StatusIs(StatusCode::kDataLoss,
+                       AllOf(HasSubstr("test.clf:2"), HasSubstr("FLASER"), HasSubstr("truncated"),
+                             HasSubstr("num_readings = 10"))));
+}
+
+TEST(ParseCarmenLogTest, BeamCountThatDoesNotMatch) {
+  std::string line = Flaser(10);
+  line.replace(0, 9, "FLASER 9 ");
+  EXPECT_THAT(
+      Parse(line + "\n"),
+      StatusIs(StatusCode::kDataLoss, AllOf(HasSubstr("test.clf:1"), HasSubstr("does not match"))));
+}
+
+TEST(ParseCarmenLogTest, AbsurdBeamCounts) {
+  for (const char* n : {"0", "-3", "20000"}) {
+    EXPECT_THAT(Parse(std::string("FLASER ") + n + " 1 2 3\n"),
+                StatusIs(StatusCode::kOutOfRange,
+                         AllOf(HasSubstr("test.clf:1"), HasSubstr("'num_readings'"))))
+        << n;
+  }
+  EXPECT_THAT(Parse("FLASER many 1 2 3\n"),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("'num_readings': not an integer")));
+}
+
+TEST(ParseCarmenLogTest, NonNumericRangeNamesTheBeam) {
+  std::string line = "FLASER 20";
+  for (int k = 1; k <= 20; ++k) line += k == 17 ? " 1.2x" : " 1.0";
+  line += " 1 2 0.5 3 4 0.25 100.5 host 0.1";
+  EXPECT_THAT(Parse(Flaser(3) + "\n" + line + "\n"),
+              StatusIs(StatusCode::kDataLoss,
+                       AllOf(HasSubstr("test.clf:2"), HasSubstr("'range 17'"), HasSubstr("1.2x"))));
+}
+
+TEST(ParseCarmenLogTest, NonFiniteAndNegativeRanges) {
+  EXPECT_THAT(Parse(Flaser(3, "nan") + "\n"),
+              StatusIs(StatusCode::kDataLoss, AllOf(HasSubstr("'range 1'"), HasSubstr("finite"))));
+  EXPECT_THAT(Parse(Flaser(3, "inf") + "\n"), StatusIs(StatusCode::kDataLoss, HasSubstr("finite")));
+  EXPECT_THAT(
+      Parse(Flaser(3, "-0.5") + "\n"),
+      StatusIs(StatusCode::kOutOfRange, AllOf(HasSubstr("'range 1'"), HasSubstr("negative"))));
+}
+
+TEST(ParseCarmenLogTest, NonNumericPoseAndTimestampFields) {
+  EXPECT_THAT(
+      Parse(Flaser(3, "1", "1 2 0.5 3 4 0.25 soon host 0.1") + "\n"),
+      StatusIs(StatusCode::kDataLoss, AllOf(HasSubstr("'ipc_timestamp'"), HasSubstr("soon"))));
+  EXPECT_THAT(Parse(Flaser(3, "1", "1 2 0.5 3 y 0.25 100 host 0.1") + "\n"),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("'odom_y'")));
+  EXPECT_THAT(Parse("ODOM 0 0 0 0 0 0 1.0 host\n"),
+              StatusIs(StatusCode::kDataLoss, AllOf(HasSubstr("ODOM"), HasSubstr("truncated"))));
+  EXPECT_THAT(Parse("ODOM 0 0 0 fast 0 0 1.0 host 1.0\n"),
+              StatusIs(StatusCode::kDataLoss, AllOf(HasSubstr("ODOM"), HasSubstr("'tv'"))));
+}
+
+// ---------------------------------------------------------------------------
+// Files.
+
+TEST(ReadCarmenLogTest, MissingFileIsNotFound) {
+  EXPECT_THAT(ReadCarmenLog(::cartomatic::testing::TempDir() + "/none.clf"),
+              StatusIs(StatusCode::kNotFound, HasSubstr("none.clf")));
+}
+
+TEST(ReadCarmenLogTest, ReadsGzipAndReportsTruncatedGzip) {
+  const std::string dir = ::cartomatic::testing::TempDir();
+  std::string text;
+  for (int k = 0; k < 200; ++k) text += Flaser(181, "2.25") + "\nODOM 0 0 0 0 0 0 1 h 1\n";
+  gzFile gz = gzopen((dir + "/log.gz").c_str(), "wb");
+  ASSERT_NE(gz, nullptr);
+  ASSERT_EQ(gzwrite(gz, text.data(), static_cast<unsigned>(text.size())),
+            static_cast<int>(text.size()));
+  ASSERT_EQ(gzclose(gz), Z_OK);
+
+  const Result<CarmenLog> log = ReadCarmenLog(dir + "/log.gz");
+  ASSERT_THAT(log, IsOk());
+  EXPECT_EQ(log->scans.size(), 200u);
+  EXPECT_EQ(log->odometry.size(), 200u);
+
+  std::ifstream in(dir + "/log.gz", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(dir + "/cut.gz", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  EXPECT_THAT(ReadCarmenLog(dir + "/cut.gz"),
+              StatusIs(StatusCode::kDataLoss, AllOf(HasSubstr("cut.gz"), HasSubstr("gzip"))));
+}
+
+TEST(ReadCarmenLogTest, MitCsail) {
+  CARTO_REQUIRE_DATA_FILE(path, "slam/mit-csail.clf");
+  const auto start = std::chrono::steady_clock::now();
+  const Result<CarmenLog> log = ReadCarmenLog(path);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_THAT(log, IsOk());
+  RecordProperty("parse_ms", std::to_string(ms));
+  EXPECT_LT(ms, 1000.0);  // Gross regression guard; it takes a few tens of ms.
+
+  ASSERT_EQ(log->scans.size(), 1988u);
+  EXPECT_TRUE(log->odometry.empty());  // The raw MIT log has odometry inside FLASER only.
+  const LaserScan& first = log->scans.front();
+  EXPECT_EQ(first.ranges.size(), 361u);
+  EXPECT_NEAR(first.angle_increment, DegToRad(0.5), 1e-12);
+  EXPECT_NEAR(first.angle_min, -kPi / 2, 1e-12);
+  EXPECT_FLOAT_EQ(first.ranges[0], 1.40f);
+  EXPECT_THAT(first.pose, IsNearly(Pose2(576.536523, 0.106594, -2.255213), 1e-9));
+  EXPECT_DOUBLE_EQ(first.timestamp, 1134864629.895182);
+  EXPECT_NEAR(log->scans.back().timestamp - first.timestamp, 424.0, 1.0);
+  EXPECT_TRUE(std::is_sorted(
+      log->scans.begin(), log->scans.end(),
+      [](const LaserScan& a, const LaserScan& b) { return a.timestamp < b.timestamp; }));
+  EXPECT_TRUE(IsNoReturn(first.ranges[24], first.range_max));  // 81.91 in the file.
+}
+
+TEST(ReadCarmenLogTest, IntelCorrectedGzip) {
+  CARTO_REQUIRE_DATA_FILE(path, "slam/intel-corrected.log.gz");
+  const Result<CarmenLog> log = ReadCarmenLog(path);
+  ASSERT_THAT(log, IsOk());
+  ASSERT_EQ(log->scans.size(), 910u);
+  EXPECT_EQ(log->scans[0].ranges.size(), 180u);
+  EXPECT_NEAR(log->scans[0].angle_increment, DegToRad(1.0), 1e-12);
+  EXPECT_FALSE(log->odometry.empty());
+  EXPECT_GT(log->skipped_lines, 0u);  // NEFF, PARAM and comments.
+}
+
+}  // namespace
+}  // namespace cartomatic::io
