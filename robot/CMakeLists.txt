@@ -1,1 +1,3 @@
 add_subdirectory(slam)
+add_subdirectory(sim)
+add_subdirectory(apps)

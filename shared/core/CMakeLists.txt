@@ -17,3 +17,4 @@ add_unit_test(NAME core_grid_traversal_test SOURCES grid_traversal_test.cpp DEPS
 add_unit_test(NAME core_occupancy_grid_test SOURCES occupancy_grid_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_distance_map_test SOURCES distance_map_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_map_tiles_test SOURCES map_tiles_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_ray_casting_test SOURCES ray_casting_test.cpp DEPS cartomatic_core ${OpenCV_LIBS})

@@ -123,8 +123,8 @@ double FlaserIncrement(int n) {
   return n > 1 ? kPi / (n - 1) : kPi;
 }
 
-Result<LaserScan> ParseFlaser(const Position& at, const std::vector<std::string_view>& f,
-                              const CarmenOptions& options) {
+Result<LogScan> ParseFlaser(const Position& at, const std::vector<std::string_view>& f,
+                            const CarmenOptions& options) {
   constexpr size_t kTrailing = 9;  // x y theta odom_x odom_y odom_theta ipc host logger.
   if (f.size() < 2) return LineError(at, "truncated: no num_readings field");
   FieldReader read(at, f);
@@ -132,24 +132,26 @@ Result<LaserScan> ParseFlaser(const Position& at, const std::vector<std::string_
   if (!read.ok()) return read.status();
   CARTO_RETURN_IF_ERROR(CheckFieldCount(at, f.size(), 2 + n + kTrailing,
                                         StrCat({"num_readings = ", std::to_string(n)})));
-  LaserScan scan;
-  scan.angle_min = -std::numbers::pi / 2.0;
-  scan.angle_increment = FlaserIncrement(n);
-  scan.range_max = options.flaser_range_max;
-  scan.ranges.resize(static_cast<size_t>(n));
-  for (int k = 0; k < n; ++k) scan.ranges[k] = read.Range(2 + k, k + 1);
+  LogScan scan;
+  scan.laser.angle_min = -std::numbers::pi / 2.0;
+  scan.laser.angle_increment = FlaserIncrement(n);
+  scan.laser.range_max = options.flaser_range_max;
+  scan.laser.ranges.resize(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) scan.laser.ranges[k] = read.Range(2 + k, k + 1);
   const size_t t = 2 + n;
   scan.pose = read.PoseAt(t, "x", "y", "theta");
   scan.odometry = read.PoseAt(t + 3, "odom_x", "odom_y", "odom_theta");
   scan.has_odometry = true;
   scan.timestamp = read.Finite(t + 6, "ipc_timestamp");
+  scan.laser.stamp = TimeFromSeconds(scan.timestamp);
+  scan.laser.range_min = kLogRangeMin;
   read.Finite(t + 8, "logger_timestamp");
   if (!read.ok()) return read.status();
   return scan;
 }
 
-Result<LaserScan> ParseRobotLaser(const Position& at, const std::vector<std::string_view>& f,
-                                  const CarmenOptions& options) {
+Result<LogScan> ParseRobotLaser(const Position& at, const std::vector<std::string_view>& f,
+                                const CarmenOptions& options) {
   // laser_type start_angle fov resolution max_range accuracy remission_mode.
   constexpr size_t kHead = 8;
   // laser pose (3), robot pose (3), tv rv forward_safety side_safety turn_axis,
@@ -157,11 +159,11 @@ Result<LaserScan> ParseRobotLaser(const Position& at, const std::vector<std::str
   constexpr size_t kTrailing = 14;
   if (f.size() < kHead + 1) return LineError(at, "truncated: no num_readings field");
   FieldReader read(at, f);
-  LaserScan scan;
-  scan.angle_min = read.Finite(2, "start_angle");
+  LogScan scan;
+  scan.laser.angle_min = read.Finite(2, "start_angle");
   read.Finite(3, "field_of_view");
-  scan.angle_increment = read.Finite(4, "angular_resolution");
-  scan.range_max = read.Finite(5, "maximum_range");
+  scan.laser.angle_increment = read.Finite(4, "angular_resolution");
+  scan.laser.range_max = read.Finite(5, "maximum_range");
   const int n = read.Count(kHead, "num_readings", 1, options.max_beams);
   if (!read.ok()) return read.status();
   if (f.size() < kHead + 1 + n + 1) {
@@ -174,13 +176,15 @@ Result<LaserScan> ParseRobotLaser(const Position& at, const std::vector<std::str
   CARTO_RETURN_IF_ERROR(CheckFieldCount(
       at, f.size(), remissions_at + 1 + m + kTrailing,
       StrCat({"num_readings = ", std::to_string(n), " and num_remissions = ", std::to_string(m)})));
-  scan.ranges.resize(static_cast<size_t>(n));
-  for (int k = 0; k < n; ++k) scan.ranges[k] = read.Range(kHead + 1 + k, k + 1);
+  scan.laser.ranges.resize(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) scan.laser.ranges[k] = read.Range(kHead + 1 + k, k + 1);
   const size_t t = remissions_at + 1 + m;
   scan.pose = read.PoseAt(t, "laser_pose_x", "laser_pose_y", "laser_pose_theta");
   scan.odometry = read.PoseAt(t + 3, "robot_pose_x", "robot_pose_y", "robot_pose_theta");
   scan.has_odometry = true;
   scan.timestamp = read.Finite(t + 11, "ipc_timestamp");
+  scan.laser.stamp = TimeFromSeconds(scan.timestamp);
+  scan.laser.range_min = kLogRangeMin;
   read.Finite(t + 13, "logger_timestamp");
   if (!read.ok()) return read.status();
   return scan;
@@ -250,11 +254,11 @@ Result<CarmenLog> ParseCarmenLog(std::istream& in, std::string_view source_name,
     }
     at.record = fields[0];
     if (fields[0] == "FLASER") {
-      Result<LaserScan> scan = ParseFlaser(at, fields, options);
+      Result<LogScan> scan = ParseFlaser(at, fields, options);
       if (!scan.ok()) return scan.status();
       log.scans.push_back(std::move(scan).value());
     } else if (fields[0] == "ROBOTLASER1") {
-      Result<LaserScan> scan = ParseRobotLaser(at, fields, options);
+      Result<LogScan> scan = ParseRobotLaser(at, fields, options);
       if (!scan.ok()) return scan.status();
       log.scans.push_back(std::move(scan).value());
     } else if (fields[0] == "ODOM") {

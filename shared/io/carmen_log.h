@@ -13,7 +13,7 @@
 // spanning 180 degrees (1 / 0.5 degree steps) and n = 180 / 360 beams the same
 // steps without the last beam. Other counts are taken to span 180 degrees.
 // FLASER's x y theta is the laser pose in the log's corrected world frame and
-// becomes LaserScan::pose; odom_* becomes LaserScan::odometry. For ROBOTLASER1,
+// becomes LogScan::pose; odom_* becomes LogScan::odometry. For ROBOTLASER1,
 // pose = laser_pose and odometry = robot_pose.
 #ifndef CARTOMATIC_SHARED_IO_CARMEN_LOG_H_
 #define CARTOMATIC_SHARED_IO_CARMEN_LOG_H_
@@ -38,7 +38,7 @@ struct OdometryRecord {
 };
 
 struct CarmenLog {
-  std::vector<LaserScan> scans;          // FLASER and ROBOTLASER1, in file order.
+  std::vector<LogScan> scans;            // FLASER and ROBOTLASER1, in file order.
   std::vector<OdometryRecord> odometry;  // ODOM, in file order.
   size_t skipped_lines = 0;              // Comments, blank lines and other records.
 };

@@ -59,16 +59,16 @@ TEST(ParseCarmenLogTest, ReadsFlaserOdomAndSkipsTheRest) {
   EXPECT_DOUBLE_EQ(log->odometry[0].rv, -0.1);
 
   ASSERT_EQ(log->scans.size(), 1u);
-  const LaserScan& scan = log->scans[0];
+  const LogScan& scan = log->scans[0];
   EXPECT_DOUBLE_EQ(scan.timestamp, 100.5);
-  EXPECT_THAT(scan.ranges, ElementsAre(1.0f, 2.5f, 81.91f));
-  EXPECT_DOUBLE_EQ(scan.angle_min, -kPi / 2);
-  EXPECT_DOUBLE_EQ(scan.angle_increment, kPi / 2);  // 3 beams over 180 degrees.
+  EXPECT_THAT(scan.laser.ranges, ElementsAre(1.0f, 2.5f, 81.91f));
+  EXPECT_DOUBLE_EQ(scan.laser.angle_min, -kPi / 2);
+  EXPECT_DOUBLE_EQ(scan.laser.angle_increment, kPi / 2);  // 3 beams over 180 degrees.
   EXPECT_THAT(scan.pose, IsNearly(Pose2(1, 2, 0.5), 1e-12));
   EXPECT_TRUE(scan.has_odometry);
   EXPECT_THAT(scan.odometry, IsNearly(Pose2(3, 4, 0.25), 1e-12));
-  EXPECT_FALSE(IsNoReturn(scan.ranges[1], scan.range_max));
-  EXPECT_TRUE(IsNoReturn(scan.ranges[2], scan.range_max));
+  EXPECT_FALSE(!scan.laser.IsReturn(1));
+  EXPECT_TRUE(!scan.laser.IsReturn(2));
 }
 
 TEST(ParseCarmenLogTest, FlaserAngularStepsFollowCarmen) {
@@ -76,9 +76,9 @@ TEST(ParseCarmenLogTest, FlaserAngularStepsFollowCarmen) {
        std::vector<std::pair<int, double>>{{181, 1.0}, {361, 0.5}, {180, 1.0}, {360, 0.5}}) {
     const Result<CarmenLog> log = Parse(Flaser(n) + "\n");
     ASSERT_THAT(log, IsOk());
-    const LaserScan& scan = log->scans.at(0);
-    EXPECT_NEAR(scan.angle_increment, DegToRad(step_deg), 1e-12) << n;
-    EXPECT_NEAR(BeamAngle(scan, 0), -kPi / 2, 1e-12) << n;
+    const LogScan& scan = log->scans.at(0);
+    EXPECT_NEAR(scan.laser.angle_increment, DegToRad(step_deg), 1e-12) << n;
+    EXPECT_NEAR(scan.laser.BeamAngle(0), -kPi / 2, 1e-12) << n;
   }
 }
 
@@ -90,11 +90,11 @@ TEST(ParseCarmenLogTest, ReadsRobotLaser) {
       "1.1 2.2 0.3 1.0 2.0 0.25 0.1 0.0 0.5 0.3 1e6 42.5 host 42.6\n");
   ASSERT_THAT(log, IsOk());
   ASSERT_EQ(log->scans.size(), 1u);
-  const LaserScan& scan = log->scans[0];
-  EXPECT_EQ(scan.ranges.size(), 5u);
-  EXPECT_DOUBLE_EQ(scan.angle_min, -1.5);
-  EXPECT_DOUBLE_EQ(scan.angle_increment, 0.75);
-  EXPECT_DOUBLE_EQ(scan.range_max, 30.0);
+  const LogScan& scan = log->scans[0];
+  EXPECT_EQ(scan.laser.ranges.size(), 5u);
+  EXPECT_DOUBLE_EQ(scan.laser.angle_min, -1.5);
+  EXPECT_DOUBLE_EQ(scan.laser.angle_increment, 0.75);
+  EXPECT_DOUBLE_EQ(scan.laser.range_max, 30.0);
   EXPECT_THAT(scan.pose, IsNearly(Pose2(1.1, 2.2, 0.3), 1e-12));
   EXPECT_THAT(scan.odometry, IsNearly(Pose2(1.0, 2.0, 0.25), 1e-12));
   EXPECT_DOUBLE_EQ(scan.timestamp, 42.5);
@@ -203,18 +203,18 @@ TEST(ReadCarmenLogTest, MitCsail) {
 
   ASSERT_EQ(log->scans.size(), 1988u);
   EXPECT_TRUE(log->odometry.empty());  // The raw MIT log has odometry inside FLASER only.
-  const LaserScan& first = log->scans.front();
-  EXPECT_EQ(first.ranges.size(), 361u);
-  EXPECT_NEAR(first.angle_increment, DegToRad(0.5), 1e-12);
-  EXPECT_NEAR(first.angle_min, -kPi / 2, 1e-12);
-  EXPECT_FLOAT_EQ(first.ranges[0], 1.40f);
+  const LogScan& first = log->scans.front();
+  EXPECT_EQ(first.laser.ranges.size(), 361u);
+  EXPECT_NEAR(first.laser.angle_increment, DegToRad(0.5), 1e-12);
+  EXPECT_NEAR(first.laser.angle_min, -kPi / 2, 1e-12);
+  EXPECT_FLOAT_EQ(first.laser.ranges[0], 1.40f);
   EXPECT_THAT(first.pose, IsNearly(Pose2(576.536523, 0.106594, -2.255213), 1e-9));
   EXPECT_DOUBLE_EQ(first.timestamp, 1134864629.895182);
   EXPECT_NEAR(log->scans.back().timestamp - first.timestamp, 424.0, 1.0);
-  EXPECT_TRUE(std::is_sorted(
-      log->scans.begin(), log->scans.end(),
-      [](const LaserScan& a, const LaserScan& b) { return a.timestamp < b.timestamp; }));
-  EXPECT_TRUE(IsNoReturn(first.ranges[24], first.range_max));  // 81.91 in the file.
+  EXPECT_TRUE(
+      std::is_sorted(log->scans.begin(), log->scans.end(),
+                     [](const LogScan& a, const LogScan& b) { return a.timestamp < b.timestamp; }));
+  EXPECT_TRUE(!first.laser.IsReturn(24));  // 81.91 in the file.
 }
 
 TEST(ReadCarmenLogTest, IntelCorrectedGzip) {
@@ -222,8 +222,8 @@ TEST(ReadCarmenLogTest, IntelCorrectedGzip) {
   const Result<CarmenLog> log = ReadCarmenLog(path);
   ASSERT_THAT(log, IsOk());
   ASSERT_EQ(log->scans.size(), 910u);
-  EXPECT_EQ(log->scans[0].ranges.size(), 180u);
-  EXPECT_NEAR(log->scans[0].angle_increment, DegToRad(1.0), 1e-12);
+  EXPECT_EQ(log->scans[0].laser.ranges.size(), 180u);
+  EXPECT_NEAR(log->scans[0].laser.angle_increment, DegToRad(1.0), 1e-12);
   EXPECT_FALSE(log->odometry.empty());
   EXPECT_GT(log->skipped_lines, 0u);  // NEFF, PARAM and comments.
 }

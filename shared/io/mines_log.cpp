@@ -96,12 +96,14 @@ Result<MinesLog> ParseMinesLog(std::istream& in, std::string_view source_name,
     const std::optional<int64_t> right = parse.Int(kRightTicksColumn, "right ticks");
     if (!parse.status().ok()) return parse.status();
 
-    LaserScan scan;
+    LogScan scan;
     scan.timestamp = static_cast<double>(*micros) * 1e-6;
-    scan.angle_min = angle_min;
-    scan.angle_increment = angle_increment;
-    scan.range_max = options.range_max;
-    scan.ranges.resize(static_cast<size_t>(options.num_beams));
+    scan.laser.stamp = Time(Duration(*micros));
+    scan.laser.range_min = kLogRangeMin;
+    scan.laser.angle_min = angle_min;
+    scan.laser.angle_increment = angle_increment;
+    scan.laser.range_max = options.range_max;
+    scan.laser.ranges.resize(static_cast<size_t>(options.num_beams));
     for (int k = 0; k < options.num_beams; ++k) {
       const size_t column = kFirstRangeColumn + k;
       const std::optional<int64_t> mm = ParseInt(fields[column - 1]);
@@ -115,7 +117,7 @@ Result<MinesLog> ParseMinesLog(std::istream& in, std::string_view source_name,
         return parse.Error(StatusCode::kOutOfRange, column, name,
                            StrCat({"negative range ", std::to_string(*mm), " mm"}));
       }
-      scan.ranges[k] = static_cast<float>(static_cast<double>(*mm) * 1e-3);
+      scan.laser.ranges[k] = static_cast<float>(static_cast<double>(*mm) * 1e-3);
     }
     const Ticks ticks{*left, *right};
     if (!log.scans.empty()) odometry = odometry * OdometryStep(previous, ticks, options);

@@ -17,8 +17,8 @@
 //
 // Odometry: differential drive from the tick deltas (2000 ticks per wheel
 // turn, wheel radius 77 mm, half axle 165 mm), integrated along arcs; the pose
-// at the first scan is the identity. LaserScan::odometry is the axle-centre
-// pose; LaserScan::pose is odometry * laser_offset (the log has no corrected
+// at the first scan is the identity. LogScan::odometry is the axle-centre
+// pose; LogScan::pose is odometry * laser_offset (the log has no corrected
 // pose, so this is odometry, not ground truth).
 #ifndef CARTOMATIC_SHARED_IO_MINES_LOG_H_
 #define CARTOMATIC_SHARED_IO_MINES_LOG_H_
@@ -45,8 +45,8 @@ struct MinesLogOptions {
 };
 
 struct MinesLog {
-  std::vector<LaserScan> scans;  // One per line, in file order.
-  Pose2 laser_offset;            // Laser pose in the robot (axle) frame.
+  std::vector<LogScan> scans;  // One per line, in file order.
+  Pose2 laser_offset;          // Laser pose in the robot (axle) frame.
 };
 
 // Parses a whole log. Errors are kDataLoss naming "source_name:line: column c

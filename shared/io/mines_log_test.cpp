@@ -45,16 +45,16 @@ TEST(ParseMinesLogTest, ReadsTimestampsRangesAndBeamGeometry) {
       Parse(Line(1'000'000, 0, 0, 1234, 5, "0") + Line(1'100'000, 0, 0, 5580));
   ASSERT_THAT(log, IsOk());
   ASSERT_EQ(log->scans.size(), 2u);
-  const LaserScan& scan = log->scans[0];
+  const LogScan& scan = log->scans[0];
   EXPECT_DOUBLE_EQ(scan.timestamp, 1.0);
   EXPECT_DOUBLE_EQ(log->scans[1].timestamp, 1.1);
-  ASSERT_EQ(scan.ranges.size(), 682u);
-  EXPECT_FLOAT_EQ(scan.ranges[0], 1.234f);
-  EXPECT_TRUE(IsNoReturn(scan.ranges[5], scan.range_max));  // 0 mm.
-  EXPECT_FALSE(IsNoReturn(scan.ranges[6], scan.range_max));
-  EXPECT_FALSE(IsNoReturn(log->scans[1].ranges[0], scan.range_max));  // 5.58 m is a return.
-  EXPECT_NEAR(BeamAngle(scan, 0), DegToRad(-120.0), 1e-12);
-  EXPECT_NEAR(BeamAngle(scan, 681), DegToRad(120.0), 1e-12);
+  ASSERT_EQ(scan.laser.ranges.size(), 682u);
+  EXPECT_FLOAT_EQ(scan.laser.ranges[0], 1.234f);
+  EXPECT_TRUE(!scan.laser.IsReturn(5));  // 0 mm.
+  EXPECT_FALSE(!scan.laser.IsReturn(6));
+  EXPECT_FALSE(!log->scans[1].laser.IsReturn(0));  // 5.58 m is a return.
+  EXPECT_NEAR(scan.laser.BeamAngle(0), DegToRad(-120.0), 1e-12);
+  EXPECT_NEAR(scan.laser.BeamAngle(681), DegToRad(120.0), 1e-12);
   EXPECT_THAT(log->laser_offset, IsNearly(Pose2(0.145, 0, 0), 1e-12));
 }
 
@@ -114,10 +114,10 @@ TEST(ReadMinesLogTest, Exp2) {
   ASSERT_EQ(log->scans.size(), 641u);  // One line per scan.
   double length = 0.0;
   for (size_t k = 0; k < log->scans.size(); ++k) {
-    const LaserScan& scan = log->scans[k];
-    ASSERT_EQ(scan.ranges.size(), 682u);
+    const LogScan& scan = log->scans[k];
+    ASSERT_EQ(scan.laser.ranges.size(), 682u);
     if (k == 0) continue;
-    const LaserScan& prev = log->scans[k - 1];
+    const LogScan& prev = log->scans[k - 1];
     ASSERT_GT(scan.timestamp, prev.timestamp) << "line " << k + 1;
     length += (scan.odometry.translation() - prev.odometry.translation()).norm();
   }

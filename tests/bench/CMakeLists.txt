@@ -1,1 +1,16 @@
+# Benchmarks (Google Benchmark). Each is also a CTest smoke run labelled
+# `bench` (a few milliseconds per case) so CI builds and runs them; run the
+# binaries from bin/ directly for real figures. Benchmark 1.7.1 (Debian 12)
+# takes --benchmark_min_time as plain seconds.
+if(NOT BUILD_TESTING)
+  return()
+endif()
 
+foreach(_bench raycast_bench distance_map_bench)
+  add_executable(${_bench} ${_bench}.cpp)
+  target_compile_options(${_bench} PRIVATE ${CARTOMATIC_WARNINGS})
+  target_link_libraries(${_bench} PRIVATE cartomatic_core benchmark::benchmark ${OpenCV_LIBS})
+  add_test(NAME ${_bench} COMMAND ${_bench} --benchmark_min_time=0.01)
+  set_tests_properties(${_bench} PROPERTIES
+    ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)
+endforeach()

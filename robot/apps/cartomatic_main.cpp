@@ -1,0 +1,35 @@
+// `cartomatic`: the offline command-line tool (maps, simulator benchmarks;
+// later SLAM on logs, evaluation and whole missions).
+#include <cstdio>
+
+#include "robot/apps/commands.h"
+
+namespace cartomatic::apps {
+
+int ReportError(const Status& status) {
+  std::fprintf(stderr, "error: %s\n", status.ToString().c_str());
+  switch (status.code()) {
+    case StatusCode::kInvalidArgument:
+      return 2;
+    case StatusCode::kNotFound:
+      return 3;
+    case StatusCode::kDataLoss:
+      return 4;
+    default:
+      return 1;
+  }
+}
+
+}  // namespace cartomatic::apps
+
+int main(int argc, char** argv) {
+  using namespace cartomatic::apps;
+  CLI::App app{"Cart-O-matic offline tools"};
+  app.require_subcommand(1);
+  CommandRunner runner;
+  AddMapInfoCommand(app, runner);
+  AddGenBuildingCommand(app, runner);
+  AddSimBenchCommand(app, runner);
+  CLI11_PARSE(app, argc, argv);
+  return runner.has_command() ? runner.Run() : 0;
+}

@@ -1,0 +1,188 @@
+#include "robot/sim/sensors.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <utility>
+
+#include "robot/sim/geometry.h"
+#include "shared/core/status.h"
+
+namespace cartomatic::sim {
+namespace {
+
+constexpr double kGravity = 9.81;
+
+// Distance to the nearest of the other bodies along a ray, or `limit`.
+double NearestBody(const Eigen::Vector2d& origin, const Eigen::Vector2d& direction,
+                   std::span<const Pose2> bodies, double side, double limit) {
+  double best = limit;
+  for (const Pose2& body : bodies) {
+    if (const auto t = RaySquareDistance(origin, direction, body, side)) best = std::min(best, *t);
+  }
+  return best;
+}
+
+}  // namespace
+
+LaserScan SimulateLaserScan(const World& world, const Pose2& sensor_pose,
+                            std::span<const Pose2> other_bodies, double body_side,
+                            const LidarOptions& options, std::mt19937_64& rng, Time stamp) {
+  CARTO_CHECK(options.num_beams > 0 && options.range_max > options.range_min);
+  LaserScan scan;
+  scan.stamp = stamp;
+  scan.angle_min = options.angle_min;
+  scan.angle_increment = options.angle_increment;
+  scan.range_min = options.range_min;
+  scan.range_max = options.range_max;
+  scan.ranges.resize(static_cast<size_t>(options.num_beams));
+  const Eigen::Vector2d origin = sensor_pose.translation();
+  const double start = sensor_pose.theta() + options.angle_min;
+  world.ray_caster().CastScan(origin, start, options.angle_increment, options.range_max,
+                              scan.ranges);
+
+  // Bodies that could be within range, nearest first does not matter: min over all.
+  std::vector<Pose2> visible;
+  for (const Pose2& body : other_bodies) {
+    if ((body.translation() - origin).norm() < options.range_max + body_side) {
+      visible.push_back(body);
+    }
+  }
+  // Largest real return: a reading just under range_max stays a return.
+  const float max_return = std::nextafter(static_cast<float>(options.range_max), 0.0f);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    double range = scan.ranges[k];
+    if (!visible.empty()) {
+      const double a = start + static_cast<double>(k) * options.angle_increment;
+      range =
+          NearestBody(origin, Eigen::Vector2d(std::cos(a), std::sin(a)), visible, body_side, range);
+    }
+    // One normal per beam whatever the outcome keeps the random stream aligned.
+    const double noise =
+        unit(rng) * (range < options.near_limit ? options.near_sigma : options.far_sigma);
+    if (range >= options.range_max) {
+      scan.ranges[k] = static_cast<float>(options.range_max);
+      continue;
+    }
+    const double measured = range + noise;
+    if (measured < options.range_min) {
+      scan.ranges[k] = 0.0f;
+    } else {
+      scan.ranges[k] = std::min(static_cast<float>(measured), max_return);
+    }
+  }
+  return scan;
+}
+
+TrackOdometry TrackEncoders::Read(double left_travel, double right_travel, Time stamp) {
+  const double k = options_.ticks_per_metre();
+  TrackOdometry odom;
+  odom.stamp = stamp;
+  odom.left_ticks = static_cast<int64_t>(std::floor(left_travel * k));
+  odom.right_ticks = static_cast<int64_t>(std::floor(right_travel * k));
+  if (has_previous_) {
+    CARTO_CHECK(stamp > previous_.stamp);
+    const double dt = ToSeconds(stamp - previous_.stamp);
+    odom.left_speed = static_cast<double>(odom.left_ticks - previous_.left_ticks) / k / dt;
+    odom.right_speed = static_cast<double>(odom.right_ticks - previous_.right_ticks) / k / dt;
+  }
+  previous_ = odom;
+  has_previous_ = true;
+  return odom;
+}
+
+double MotorPower(const TrackSpeeds& speeds, const TrackSpeeds& acceleration,
+                  const MiniRexOptions& body, const BatteryOptions& options) {
+  // Each track carries half the weight and accelerates half the mass.
+  const double half_mass = 0.5 * options.robot_mass;
+  double mechanical = 0.0;
+  for (const auto& [v, a] : std::array{std::pair{speeds.left, acceleration.left},
+                                       std::pair{speeds.right, acceleration.right}}) {
+    const double force = half_mass * (kGravity * options.rolling_resistance * (v > 0 ? 1 : -1) + a);
+    mechanical += std::max(0.0, force * v);
+  }
+  // Skid-steering: the tracks scrape sideways; the resisting moment of a
+  // uniformly loaded contact patch is mu * m * g * L / 4.
+  const double yaw_rate = std::abs(TrackKinematics(speeds, body).angular);
+  const double moment =
+      options.turning_resistance * options.robot_mass * kGravity * options.track_contact_length / 4;
+  mechanical += moment * yaw_rate;
+  return mechanical / options.drivetrain_efficiency;
+}
+
+double LiPoCellVoltage(double soc) {
+  // Typical Li-Po discharge curve at low C rate, every 10% of charge.
+  static constexpr std::array<double, 11> kVolts = {3.30, 3.68, 3.73, 3.77, 3.80, 3.84,
+                                                    3.87, 3.93, 4.00, 4.08, 4.20};
+  const double x = std::clamp(soc, 0.0, 1.0) * 10.0;
+  const int i = std::min(9, static_cast<int>(x));
+  return kVolts[i] + (x - i) * (kVolts[i + 1] - kVolts[i]);
+}
+
+Battery::Battery(const BatteryOptions& options)
+    : options_(options), state_of_charge_(options.initial_state_of_charge) {
+  CARTO_CHECK(options.capacity_ah > 0.0 && options.usable_fraction > 0.0);
+  CARTO_CHECK(options.series_cells > 0);
+}
+
+void Battery::Discharge(double motor_power, Duration dt) {
+  const double power = options_.electronics_power + std::max(0.0, motor_power);
+  const double open_circuit = options_.series_cells * LiPoCellVoltage(state_of_charge_);
+  const double r = options_.internal_resistance;
+  // P = (Voc - I R) I, the smaller root.
+  const double disc = std::max(0.0, open_circuit * open_circuit - 4.0 * r * power);
+  current_ = r > 0.0 ? (open_circuit - std::sqrt(disc)) / (2.0 * r) : power / open_circuit;
+  const double hours = ToSeconds(dt) / 3600.0;
+  state_of_charge_ = std::max(
+      0.0, state_of_charge_ - current_ * hours / (options_.capacity_ah * options_.usable_fraction));
+}
+
+double Battery::voltage() const {
+  return options_.series_cells * LiPoCellVoltage(state_of_charge_) -
+         current_ * options_.internal_resistance;
+}
+
+BatteryState Battery::Read(Time stamp, std::mt19937_64& rng) const {
+  std::normal_distribution<double> noise(0.0, options_.voltage_noise);
+  BatteryState state;
+  state.stamp = stamp;
+  state.voltage = voltage() + noise(rng);
+  state.state_of_charge = state_of_charge_;
+  state.current = current_;
+  return state;
+}
+
+SonarReading SimulateSonar(const World& world, const Pose2& robot_pose,
+                           std::span<const Pose2> other_bodies, double body_side,
+                           const SonarOptions& options, std::mt19937_64& rng, Time stamp) {
+  CARTO_CHECK(options.rays_per_cone >= 1);
+  SonarReading reading;
+  reading.stamp = stamp;
+  reading.range_min = options.range_min;
+  reading.range_max = options.range_max;
+  std::normal_distribution<double> noise(0.0, options.sigma);
+  for (const Pose2& mount : options.mounts) {
+    const Pose2 sensor = robot_pose * mount;
+    double nearest = options.range_max;
+    for (int k = 0; k < options.rays_per_cone; ++k) {
+      const double offset =
+          options.rays_per_cone == 1
+              ? 0.0
+              : options.cone_angle * (static_cast<double>(k) / (options.rays_per_cone - 1) - 0.5);
+      const double a = sensor.theta() + offset;
+      double r = world.ray_caster().Cast(sensor.translation(), a, options.range_max).range;
+      r = NearestBody(sensor.translation(), Eigen::Vector2d(std::cos(a), std::sin(a)), other_bodies,
+                      body_side, r);
+      nearest = std::min(nearest, r);
+    }
+    const double n = noise(rng);
+    const double measured = nearest >= options.range_max
+                                ? options.range_max
+                                : std::clamp(nearest + n, options.range_min, options.range_max);
+    reading.ranges.push_back(static_cast<float>(measured));
+  }
+  return reading;
+}
+
+}  // namespace cartomatic::sim

@@ -1,0 +1,162 @@
+#include "robot/sim/sensors.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "robot/sim/test_worlds.h"
+
+namespace cartomatic::sim {
+namespace {
+
+// Distance from p along angle a to the border of the box [lo, hi] (p inside).
+double RangeInBox(const Eigen::Vector2d& p, double a, const Eigen::Vector2d& lo,
+                  const Eigen::Vector2d& hi) {
+  const Eigen::Vector2d d(std::cos(a), std::sin(a));
+  double t = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 2; ++k) {
+    if (d[k] > 0) t = std::min(t, (hi[k] - p[k]) / d[k]);
+    if (d[k] < 0) t = std::min(t, (lo[k] - p[k]) / d[k]);
+  }
+  return t;
+}
+
+TEST(LidarTest, RectangleRoomRangesWithinNoise) {
+  const double res = 0.05;
+  const World world(testing::BoxRoom(6.0, 4.0, res));
+  const Eigen::Vector2d lo(res, res), hi(res + 6.0, res + 4.0);
+  const Pose2 pose(2.0, 1.5, 0.3);
+  const LidarOptions options;
+  std::mt19937_64 rng(3);
+  const LaserScan scan = SimulateLaserScan(world, pose, {}, 0.25, options, rng, Time());
+  ASSERT_EQ(scan.ranges.size(), 1081u);
+  EXPECT_DOUBLE_EQ(scan.angle_min, -0.75 * std::numbers::pi);
+  EXPECT_NEAR(scan.BeamAngle(1080), 0.75 * std::numbers::pi, 1e-12);
+  double sum = 0.0, sum2 = 0.0;
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    ASSERT_TRUE(scan.IsReturn(k));
+    const double expected =
+        RangeInBox(pose.translation(), pose.theta() + scan.BeamAngle(k), lo, hi);
+    const double error = scan.ranges[k] - expected;
+    EXPECT_NEAR(error, 0.0, 5 * options.near_sigma) << "beam " << k;
+    sum += error;
+    sum2 += error * error;
+  }
+  const double n = static_cast<double>(scan.ranges.size());
+  EXPECT_NEAR(sum / n, 0.0, 0.002);
+  EXPECT_NEAR(std::sqrt(sum2 / n), options.near_sigma, 0.002);
+}
+
+TEST(LidarTest, OtherRobotsAreVisible) {
+  const World world(testing::BoxRoom(6.0, 4.0, 0.05));
+  const Pose2 pose(1.0, 2.0, 0.0);
+  const std::vector<Pose2> others = {Pose2(3.0, 2.0, 0.0)};
+  LidarOptions options;
+  options.near_sigma = 0.0;
+  std::mt19937_64 rng(3);
+  const LaserScan scan = SimulateLaserScan(world, pose, others, 0.25, options, rng, Time());
+  const size_t ahead = 540;  // Beam at 0°.
+  EXPECT_NEAR(scan.BeamAngle(ahead), 0.0, 1e-12);
+  EXPECT_NEAR(scan.ranges[ahead], 2.0 - 0.125, 1e-5);
+  // 10° off, the ray passes beside the robot and reaches the far wall.
+  EXPECT_GT(scan.ranges[ahead + 40], 4.0);
+}
+
+TEST(LidarTest, NoReturnReadsRangeMaxAndTooCloseReadsZero) {
+  // A 40 m long, 2 m wide hall: along it nothing within 30 m.
+  const World world(testing::BoxRoom(40.0, 2.0, 0.1));
+  const LidarOptions options;
+  std::mt19937_64 rng(3);
+  const LaserScan scan =
+      SimulateLaserScan(world, Pose2(2.0, 1.0, 0.0), {}, 0.25, options, rng, Time());
+  EXPECT_EQ(scan.ranges[540], 30.0f);
+  EXPECT_FALSE(scan.IsReturn(540));
+  EXPECT_TRUE(scan.IsReturn(0));  // To the right, the wall 1 m away.
+  // 5 cm from the west wall: the beam backwards is under range_min.
+  const LaserScan close = SimulateLaserScan(world, Pose2(0.15, 1.0, std::numbers::pi / 2), {}, 0.25,
+                                            options, rng, Time());
+  EXPECT_EQ(close.ranges[1080], 0.0f);  // +135°: towards the wall, 0.05/sin(45°) ~ 0.07 m.
+  EXPECT_FALSE(close.IsReturn(1080));
+}
+
+TEST(TrackEncodersTest, TicksAndMeasuredSpeed) {
+  const EncoderOptions options;
+  EXPECT_NEAR(options.ticks_per_metre(), 2048 * 19 / (2 * std::numbers::pi * 0.025), 1e-6);
+  TrackEncoders encoders(options);
+  const TrackOdometry first = encoders.Read(0.0, 0.0, Time());
+  EXPECT_EQ(first.left_ticks, 0);
+  const TrackOdometry second = encoders.Read(0.01, -0.005, Time() + std::chrono::milliseconds(20));
+  EXPECT_EQ(second.left_ticks, static_cast<int64_t>(std::floor(0.01 * options.ticks_per_metre())));
+  EXPECT_NEAR(second.left_speed, 0.5, 1e-3);
+  EXPECT_NEAR(second.right_speed, -0.25, 1e-3);
+}
+
+TEST(BatteryTest, FullAndEmptyVoltages) {
+  EXPECT_DOUBLE_EQ(6 * LiPoCellVoltage(1.0), 25.2);
+  EXPECT_NEAR(6 * LiPoCellVoltage(0.0), 19.8, 1e-9);
+  for (double soc = 0.0; soc < 1.0; soc += 0.01) {
+    EXPECT_LT(LiPoCellVoltage(soc), LiPoCellVoltage(soc + 0.01));
+  }
+}
+
+// Hours until empty at a constant motor load.
+double RunTimeHours(double motor_power) {
+  const BatteryOptions options;
+  Battery battery(options);
+  int seconds = 0;
+  while (!battery.empty() && seconds < 10 * 3600) {
+    battery.Discharge(motor_power, std::chrono::seconds(1));
+    ++seconds;
+  }
+  return seconds / 3600.0;
+}
+
+TEST(BatteryTest, RunTimeAtTypicalLoad) {
+  const MiniRexOptions body;
+  const BatteryOptions options;
+  // Exploring: cruising at 0.3 m/s, a turn in place at 1 rad/s a fifth of the time.
+  const double cruise = MotorPower({0.3, 0.3}, {0.0, 0.0}, body, options);
+  const double turn = MotorPower({-0.133, 0.133}, {0.0, 0.0}, body, options);
+  const double typical = 0.8 * cruise + 0.2 * turn;
+  EXPECT_GT(typical, 2.0);
+  EXPECT_LT(typical, 15.0);
+  const double hours = RunTimeHours(typical);
+  EXPECT_GT(hours, 1.5);
+  EXPECT_LT(hours, 3.0);
+  // Standing still lasts longer, flat out shorter.
+  EXPECT_GT(RunTimeHours(0.0), hours);
+  EXPECT_LT(RunTimeHours(MotorPower({0.5, 0.5}, {1.0, 1.0}, body, options)), hours);
+}
+
+TEST(BatteryTest, VoltageSagsUnderLoadAndReadsWithNoise) {
+  Battery battery(BatteryOptions{});
+  battery.Discharge(0.0, std::chrono::seconds(1));
+  std::mt19937_64 rng(1);
+  const BatteryState state = battery.Read(Time(), rng);
+  EXPECT_LT(battery.voltage(), 25.2);
+  EXPECT_NEAR(state.voltage, battery.voltage(), 0.1);
+  EXPECT_NEAR(state.current, 48.0 / battery.voltage(), 0.01);
+  EXPECT_LT(state.state_of_charge, 1.0);
+}
+
+TEST(SonarTest, NearestEchoPerSensorIncludingRobots) {
+  const World world(testing::BoxRoom(6.0, 4.0, 0.05));
+  SonarOptions options;
+  options.sigma = 0.0;
+  std::mt19937_64 rng(1);
+  // Facing +x from (2.05, 2.05): the east wall 4 m away (beyond 3 m), west 2 m.
+  const std::vector<Pose2> others = {Pose2(2.05, 3.05, 0.0)};  // 1 m to the left.
+  const SonarReading r =
+      SimulateSonar(world, Pose2(2.05, 2.05, 0.0), others, 0.25, options, rng, Time());
+  ASSERT_EQ(r.ranges.size(), 4u);
+  EXPECT_EQ(r.ranges[0], 3.0f);                         // Front: no echo.
+  EXPECT_NEAR(r.ranges[1], 1.0 - 0.125 - 0.125, 1e-5);  // Left: the other robot.
+  EXPECT_NEAR(r.ranges[2], 2.0 - 0.125, 1e-5);          // Rear: the west wall.
+  EXPECT_NEAR(r.ranges[3], 2.0 - 0.125, 1e-5);          // Right: the south wall.
+}
+
+}  // namespace
+}  // namespace cartomatic::sim
