@@ -6,7 +6,9 @@ cartomatic_executable(cartomatic
     map_info_command.cpp
     gen_building_command.cpp
     sim_bench_command.cpp
-  DEPS cartomatic_io cartomatic_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+    slam_command.cpp
+    eval_command.cpp
+  DEPS cartomatic_io cartomatic_sim cartomatic_slam cartomatic_evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 cartomatic_executable(cartomatic-sim
   SOURCES

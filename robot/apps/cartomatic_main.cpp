@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
   AddMapInfoCommand(app, runner);
   AddGenBuildingCommand(app, runner);
   AddSimBenchCommand(app, runner);
+  AddEvalCommand(app, runner);
+  AddSlamCommand(app, runner);
   CLI11_PARSE(app, argc, argv);
   return runner.has_command() ? runner.Run() : 0;
 }

@@ -30,6 +30,8 @@ int ReportError(const Status& status);
 void AddMapInfoCommand(CLI::App& app, CommandRunner& runner);
 void AddGenBuildingCommand(CLI::App& app, CommandRunner& runner);
 void AddSimBenchCommand(CLI::App& app, CommandRunner& runner);
+void AddEvalCommand(CLI::App& app, CommandRunner& runner);
+void AddSlamCommand(CLI::App& app, CommandRunner& runner);
 
 }  // namespace cartomatic::apps
 

@@ -55,16 +55,22 @@ ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2
   Eigen::Vector3d best(initial.x(), initial.y(), initial.theta());
   double best_value = cost(best);
   result.evaluations = 1;
-  for (int run = 0; run <= options.restarts; ++run) {
+  // One simplex per seed; the best end point then gets the restarts.
+  const Eigen::Vector3d predicted = best;
+  for (int k = -options.heading_seeds; k <= options.heading_seeds; ++k) {
+    const Eigen::Vector3d seed = predicted + Eigen::Vector3d(0, 0, k * options.heading_seed_step);
+    const NelderMeadResult<3> nm = MinimizeNelderMead<3>(cost, seed, step, options.nelder_mead);
+    result.iterations += nm.iterations;
+    result.evaluations += nm.evaluations;
+    if (nm.value < best_value) best_value = nm.value, best = nm.x;
+  }
+  for (int run = 0; run < options.restarts; ++run) {
     const NelderMeadResult<3> nm = MinimizeNelderMead<3>(cost, best, step, options.nelder_mead);
     result.iterations += nm.iterations;
     result.evaluations += nm.evaluations;
-    if (nm.value < best_value) {
-      best_value = nm.value;
-      best = nm.x;
-    } else if (run > 0) {
-      break;  // A restart that finds nothing better ends the search.
-    }
+    if (!(nm.value < best_value)) break;  // A restart that finds nothing better ends the search.
+    best_value = nm.value;
+    best = nm.x;
   }
   result.pose = Pose2(best.x(), best.y(), best.z());
   result.score = best_value;

@@ -28,7 +28,13 @@ struct ScanMatcherOptions {
   double initial_step_xy = 0.05;      // Initial simplex edge in x and y (m).
   double initial_step_theta = 0.035;  // Initial simplex edge in heading (rad, ~2°).
   int restarts = 1;                   // Extra Nelder–Mead runs from the best pose so far.
-  NelderMeadOptions nelder_mead;      // Coefficients, tolerances, iteration cap.
+  // Global search of local minima: besides the predicted pose, the simplex is
+  // also started from the predicted heading +-k * heading_seed_step
+  // (k = 1..heading_seeds) and the best end point wins. Fast turns that the
+  // prediction misses by more than the simplex can travel are recovered so.
+  int heading_seeds = 1;
+  double heading_seed_step = 0.26;  // rad (15°).
+  NelderMeadOptions nelder_mead;    // Coefficients, tolerances, iteration cap.
   // Confidence: the cost slope (mean metres of cost per metre of displacement,
   // i.e. the fraction of points that "feel" a shift) in the weakest direction.
   double probe_step = 0.10;             // Displacement used to probe the slopes (m).

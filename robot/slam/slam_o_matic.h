@@ -33,8 +33,11 @@ struct SlamOptions {
   double max_insert_range = 25.0;   // Returns beyond this are not inserted (m).
   double min_point_spacing = 0.03;  // Scan points closer than this to the last kept one are
                                     // skipped for matching (m).
-  double keyframe_distance = 0.10;  // Insert a scan after this much travel (m)...
-  double keyframe_angle = 0.087;    // ...or this much rotation (rad, 5°)...
+  // Keyframes: every insertion also erodes walls a little (misses along
+  // grazing beams), so inserting less often drifts less; on MIT CSAIL 0.5 m /
+  // 15° beat 0.1 m / 5° (docs/slam.md).
+  double keyframe_distance = 0.50;  // Insert a scan after this much travel (m)...
+  double keyframe_angle = 0.26;     // ...or this much rotation (rad, 15°)...
   double keyframe_interval = 5.0;   // ...or this much time (s).
   double grow_margin = 2.0;         // Room kept between the map edge and any new point (m).
   Pose2 sensor_in_robot;            // LIDAR mount in the robot frame.

@@ -43,9 +43,10 @@ TEST(SlamOMaticTest, TracksADriveThroughAnOfficeWithoutOdometry) {
   EXPECT_LT(max_error, 0.05);
   EXPECT_LT((slam.pose().translation() - truth.translation()).norm(), 0.05);
   EXPECT_LT(std::abs(NormalizeAngle(slam.pose().theta() - truth.theta())), DegToRad(1.0));
-  // Keyframes: travel of 12.5 m at 0.1 m spacing, far fewer than scans.
-  EXPECT_LT(slam.keyframes(), n / 4);
-  EXPECT_GT(slam.keyframes(), 50);
+  // Keyframes: about one per keyframe_distance of the 12.5 m travelled.
+  const double travelled = 12.5;
+  EXPECT_GE(slam.keyframes(), 0.8 * travelled / SlamOptions{}.keyframe_distance);
+  EXPECT_LE(slam.keyframes(), 2.0 * travelled / SlamOptions{}.keyframe_distance + 2);
 }
 
 TEST(SlamOMaticTest, MapGrowsAndMatchesTheWorld) {

@@ -10,6 +10,8 @@ cartomatic_library(cartomatic_io LAYER adapter
     carmen_log.cpp
     mines_log.cpp
     ply_writer.cpp
+    trajectory_file.cpp
+    relations_file.cpp
   PUBLIC_DEPS cartomatic_core
   PRIVATE_DEPS opencv_core opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
 
@@ -22,3 +24,5 @@ add_unit_test(NAME io_ros_map_test SOURCES ros_map_test.cpp
 add_unit_test(NAME io_carmen_log_test SOURCES carmen_log_test.cpp DEPS cartomatic_io ZLIB::ZLIB)
 add_unit_test(NAME io_mines_log_test SOURCES mines_log_test.cpp DEPS cartomatic_io)
 add_unit_test(NAME io_ply_writer_test SOURCES ply_writer_test.cpp DEPS cartomatic_io)
+add_unit_test(NAME io_trajectory_file_test SOURCES trajectory_file_test.cpp DEPS cartomatic_io)
+add_unit_test(NAME io_relations_file_test SOURCES relations_file_test.cpp DEPS cartomatic_io)

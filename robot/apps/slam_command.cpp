@@ -1,0 +1,161 @@
+// `cartomatic slam --log FILE --out DIR [--odometry none|log] [--config FILE]`:
+// Slam-O-matic (paper §II) on a recorded log, offline. Writes the map (ROS
+// map_server PGM + YAML, PNG), the trajectory (one pose per scan) and stats.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "robot/apps/commands.h"
+#include "robot/slam/slam_o_matic.h"
+#include "robot/slam/slam_options_json.h"
+#include "shared/io/carmen_log.h"
+#include "shared/io/file_util.h"
+#include "shared/io/mines_log.h"
+#include "shared/io/ros_map.h"
+#include "shared/io/trajectory_file.h"
+
+namespace cartomatic::apps {
+namespace {
+
+struct LoadedLog {
+  std::vector<io::LogScan> scans;
+  Pose2 laser_in_robot;  // Mounting offset of the laser, if the format knows it.
+  std::string format;
+};
+
+Result<LoadedLog> LoadLog(const std::string& path) {
+  LoadedLog log;
+  if (std::filesystem::path(path).extension() == ".dat") {
+    Result<io::MinesLog> mines = io::ReadMinesLog(path);
+    if (!mines.ok()) return mines.status();
+    log.scans = std::move(mines->scans);
+    log.laser_in_robot = mines->laser_offset;
+    log.format = "mines";
+  } else {
+    Result<io::CarmenLog> carmen = io::ReadCarmenLog(path);
+    if (!carmen.ok()) return carmen.status();
+    log.scans = std::move(carmen->scans);
+    log.format = "carmen";
+  }
+  if (log.scans.empty()) return DataLossError(path + ": no laser scans in the log");
+  return log;
+}
+
+void DrawProgress(size_t done, size_t total) {
+  constexpr int kWidth = 40;
+  const int filled = static_cast<int>(kWidth * done / std::max<size_t>(total, 1));
+  std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu scans", filled,
+               "########################################", kWidth - filled, "", done, total);
+  if (done == total) std::fprintf(stderr, "\n");
+}
+
+int RunSlam(const std::string& log_path, const std::string& out, const std::string& odometry,
+            const std::string& config_path) {
+  slam::SlamOptions options;
+  if (!config_path.empty()) {
+    Result<std::string> text = io::ReadFileToString(config_path);
+    if (!text.ok()) return ReportError(text.status());
+    nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded()) return ReportError(DataLossError(config_path + ": not valid JSON"));
+    Result<slam::SlamOptions> parsed = ParseSlamOptions(j, options);
+    if (!parsed.ok()) return ReportError(parsed.status().WithContext(config_path));
+    options = *parsed;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Result<LoadedLog> log = LoadLog(log_path);
+  if (!log.ok()) return ReportError(log.status());
+  const auto t_parsed = std::chrono::steady_clock::now();
+  options.sensor_in_robot = log->laser_in_robot;
+  const bool use_odometry = odometry == "log";
+
+  slam::SlamOMatic slam(options);
+  std::vector<io::TrajectoryPose> trajectory;
+  trajectory.reserve(log->scans.size());
+  int64_t iterations = 0, matched = 0, low_confidence = 0;
+  const bool tty = isatty(STDERR_FILENO);
+  const size_t n = log->scans.size();
+  for (size_t k = 0; k < n; ++k) {
+    const io::LogScan& s = log->scans[k];
+    std::optional<Pose2> odom;
+    if (use_odometry && s.has_odometry) odom = s.odometry;
+    const slam::SlamUpdate u = slam.AddScan(s.laser, odom);
+    if (k > 0) {
+      iterations += u.match.iterations;
+      ++matched;
+      low_confidence += u.match.low_confidence;
+    }
+    trajectory.push_back({s.timestamp, u.pose});
+    if (tty && (k % 50 == 0 || k + 1 == n)) DrawProgress(k + 1, n);
+  }
+  const auto t_slam = std::chrono::steady_clock::now();
+
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) return ReportError(UnavailableError("cannot create " + out + ": " + ec.message()));
+  const Grid2D<uint8_t> map = slam.grid().Encode();
+  if (Status s = io::WriteRosMap(out, "map", map); !s.ok()) return ReportError(s);
+  if (Status s = io::WritePng(out + "/map.png", map); !s.ok()) return ReportError(s);
+  if (Status s = io::WriteTrajectory(out + "/trajectory.txt", trajectory); !s.ok()) {
+    return ReportError(s);
+  }
+  const auto t_end = std::chrono::steady_clock::now();
+
+  auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double wall = seconds(t0, t_end);
+  const nlohmann::json stats = {
+      {"log", log_path},
+      {"format", log->format},
+      {"odometry", use_odometry ? "log" : "none"},
+      {"scans", n},
+      {"keyframes", slam.keyframes()},
+      {"wall_s", wall},
+      {"parse_s", seconds(t0, t_parsed)},
+      {"slam_s", seconds(t_parsed, t_slam)},
+      {"write_s", seconds(t_slam, t_end)},
+      {"scans_per_s", n / wall},
+      {"mean_matcher_iterations", matched ? double(iterations) / matched : 0.0},
+      {"low_confidence_scans", low_confidence},
+      {"peak_memory_mb", usage.ru_maxrss / 1024.0},
+      {"map_cells", {map.width(), map.height()}},
+      {"options", slam::SlamOptionsToJson(options)},
+  };
+  if (Status s = io::WriteFileAtomically(out + "/stats.json", stats.dump(2) + "\n"); !s.ok()) {
+    return ReportError(s);
+  }
+  std::printf(
+      "%zu scans (%d keyframes) in %.2f s wall (%.0f scans/s), %.1f matcher iterations "
+      "per scan, %lld low-confidence, peak %.0f MB\nwrote %s/{map.pgm,map.yaml,map.png,"
+      "trajectory.txt,stats.json}\n",
+      n, slam.keyframes(), wall, n / wall, matched ? double(iterations) / matched : 0.0,
+      static_cast<long long>(low_confidence), usage.ru_maxrss / 1024.0, out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddSlamCommand(CLI::App& app, CommandRunner& runner) {
+  struct Flags {
+    std::string log, out, odometry = "none", config;
+  };
+  auto flags = std::make_shared<Flags>();
+  CLI::App* cmd =
+      app.add_subcommand("slam", "Slam-O-matic on a log (CARMEN .clf/.log[.gz], Mines .dat)");
+  cmd->add_option("--log", flags->log, "Log file")->required();
+  cmd->add_option("--out", flags->out, "Output folder (created)")->required();
+  cmd->add_option("--odometry", flags->odometry,
+                  "Initial guess: none (constant velocity) or log (wheel odometry)")
+      ->check(CLI::IsMember({"none", "log"}))
+      ->capture_default_str();
+  cmd->add_option("--config", flags->config, "JSON file of SlamOptions overrides");
+  cmd->callback([flags, &runner] {
+    runner.Set([flags] { return RunSlam(flags->log, flags->out, flags->odometry, flags->config); });
+  });
+}
+
+}  // namespace cartomatic::apps

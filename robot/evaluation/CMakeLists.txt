@@ -1,0 +1,14 @@
+# Layer 2: SLAM accuracy evaluation (Kümmerle et al. 2009 relation metric). No I/O.
+cartomatic_library(cartomatic_evaluation LAYER algorithm
+  SOURCES
+    relation_metric.cpp
+    reference_relations.cpp
+  PUBLIC_DEPS cartomatic_core)
+
+add_unit_test(NAME evaluation_relation_metric_test SOURCES relation_metric_test.cpp
+  DEPS cartomatic_evaluation)
+add_unit_test(NAME evaluation_reference_relations_test SOURCES reference_relations_test.cpp
+  DEPS cartomatic_evaluation)
+# Real logs (../shared/data/slam): reads them with the io readers.
+add_unit_test(NAME evaluation_real_data_test SOURCES real_data_test.cpp
+  DEPS cartomatic_evaluation cartomatic_io)

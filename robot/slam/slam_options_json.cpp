@@ -1,0 +1,150 @@
+#include "robot/slam/slam_options_json.h"
+
+#include <functional>
+#include <map>
+#include <string>
+
+namespace cartomatic::slam {
+namespace {
+
+// One table of (key -> field) per struct, used both to read and to write.
+using Readers = std::map<std::string, std::function<Status(const nlohmann::json&)>>;
+
+template <typename T>
+std::function<Status(const nlohmann::json&)> Field(T* field, std::string path) {
+  return [field, path](const nlohmann::json& v) -> Status {
+    if constexpr (std::is_same_v<T, int>) {
+      if (!v.is_number_integer()) return InvalidArgumentError(path + ": expected an integer");
+      *field = v.get<int>();
+    } else {
+      if (!v.is_number()) return InvalidArgumentError(path + ": expected a number");
+      *field = v.get<double>();
+      if (!std::isfinite(*field)) return InvalidArgumentError(path + ": not finite");
+    }
+    return Status::Ok();
+  };
+}
+
+Status ReadObject(const nlohmann::json& j, const std::string& where, const Readers& readers) {
+  if (!j.is_object()) return InvalidArgumentError(where + ": expected an object");
+  for (const auto& [key, value] : j.items()) {
+    const std::string path = where.empty() ? key : where + "." + key;
+    auto it = readers.find(key);
+    if (it == readers.end()) return InvalidArgumentError(path + ": unknown option");
+    CARTO_RETURN_IF_ERROR(it->second(value));
+  }
+  return Status::Ok();
+}
+
+Readers NelderMeadReaders(NelderMeadOptions& o, const std::string& w) {
+  return {{"reflection", Field(&o.reflection, w + ".reflection")},
+          {"expansion", Field(&o.expansion, w + ".expansion")},
+          {"contraction", Field(&o.contraction, w + ".contraction")},
+          {"shrink", Field(&o.shrink, w + ".shrink")},
+          {"max_iterations", Field(&o.max_iterations, w + ".max_iterations")},
+          {"value_tolerance", Field(&o.value_tolerance, w + ".value_tolerance")},
+          {"size_tolerance_ratio", Field(&o.size_tolerance_ratio, w + ".size_tolerance_ratio")}};
+}
+
+}  // namespace
+
+Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions& defaults) {
+  SlamOptions o = defaults;
+  ScanMatcherOptions& m = o.matcher;
+  const Readers nm = NelderMeadReaders(m.nelder_mead, "matcher.nelder_mead");
+  const Readers matcher = {
+      {"truncation", Field(&m.truncation, "matcher.truncation")},
+      {"initial_step_xy", Field(&m.initial_step_xy, "matcher.initial_step_xy")},
+      {"initial_step_theta", Field(&m.initial_step_theta, "matcher.initial_step_theta")},
+      {"restarts", Field(&m.restarts, "matcher.restarts")},
+      {"heading_seeds", Field(&m.heading_seeds, "matcher.heading_seeds")},
+      {"heading_seed_step", Field(&m.heading_seed_step, "matcher.heading_seed_step")},
+      {"probe_step", Field(&m.probe_step, "matcher.probe_step")},
+      {"probe_step_theta", Field(&m.probe_step_theta, "matcher.probe_step_theta")},
+      {"min_translation_slope", Field(&m.min_translation_slope, "matcher.min_translation_slope")},
+      {"nelder_mead",
+       [&](const nlohmann::json& v) { return ReadObject(v, "matcher.nelder_mead", nm); }},
+  };
+  OccupancyGridOptions& g = o.occupancy;
+  const Readers occupancy = {
+      {"hit_probability", Field(&g.hit_probability, "occupancy.hit_probability")},
+      {"miss_probability", Field(&g.miss_probability, "occupancy.miss_probability")},
+      {"min_log_odds", Field(&g.min_log_odds, "occupancy.min_log_odds")},
+      {"max_log_odds", Field(&g.max_log_odds, "occupancy.max_log_odds")},
+  };
+  const Readers top = {
+      {"resolution", Field(&o.resolution, "resolution")},
+      {"distance_radius", Field(&o.distance_radius, "distance_radius")},
+      {"clear_range", Field(&o.clear_range, "clear_range")},
+      {"max_insert_range", Field(&o.max_insert_range, "max_insert_range")},
+      {"min_point_spacing", Field(&o.min_point_spacing, "min_point_spacing")},
+      {"keyframe_distance", Field(&o.keyframe_distance, "keyframe_distance")},
+      {"keyframe_angle", Field(&o.keyframe_angle, "keyframe_angle")},
+      {"keyframe_interval", Field(&o.keyframe_interval, "keyframe_interval")},
+      {"grow_margin", Field(&o.grow_margin, "grow_margin")},
+      {"matcher", [&](const nlohmann::json& v) { return ReadObject(v, "matcher", matcher); }},
+      {"occupancy", [&](const nlohmann::json& v) { return ReadObject(v, "occupancy", occupancy); }},
+  };
+  CARTO_RETURN_IF_ERROR(ReadObject(j, "", top));
+  // Ranges the algorithms rely on.
+  if (!(o.resolution > 0.0)) return InvalidArgumentError("resolution: must be > 0");
+  if (o.distance_radius < o.resolution) {
+    return InvalidArgumentError("distance_radius: must be at least one cell (resolution)");
+  }
+  if (!(g.hit_probability > 0.5 && g.hit_probability < 1.0)) {
+    return InvalidArgumentError("occupancy.hit_probability: must be in (0.5, 1)");
+  }
+  if (!(g.miss_probability > 0.0 && g.miss_probability < 0.5)) {
+    return InvalidArgumentError("occupancy.miss_probability: must be in (0, 0.5)");
+  }
+  if (!(g.min_log_odds < 0.0 && g.max_log_odds > 0.0)) {
+    return InvalidArgumentError("occupancy: need min_log_odds < 0 < max_log_odds");
+  }
+  if (m.restarts < 0 || m.nelder_mead.max_iterations < 1) {
+    return InvalidArgumentError("matcher: restarts >= 0 and nelder_mead.max_iterations >= 1");
+  }
+  if (!(m.initial_step_xy > 0.0 && m.initial_step_theta > 0.0)) {
+    return InvalidArgumentError("matcher: initial steps must be > 0");
+  }
+  return o;
+}
+
+nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
+  const NelderMeadOptions& n = o.matcher.nelder_mead;
+  return {
+      {"resolution", o.resolution},
+      {"distance_radius", o.distance_radius},
+      {"clear_range", o.clear_range},
+      {"max_insert_range", o.max_insert_range},
+      {"min_point_spacing", o.min_point_spacing},
+      {"keyframe_distance", o.keyframe_distance},
+      {"keyframe_angle", o.keyframe_angle},
+      {"keyframe_interval", o.keyframe_interval},
+      {"grow_margin", o.grow_margin},
+      {"occupancy",
+       {{"hit_probability", o.occupancy.hit_probability},
+        {"miss_probability", o.occupancy.miss_probability},
+        {"min_log_odds", o.occupancy.min_log_odds},
+        {"max_log_odds", o.occupancy.max_log_odds}}},
+      {"matcher",
+       {{"truncation", o.matcher.truncation},
+        {"initial_step_xy", o.matcher.initial_step_xy},
+        {"initial_step_theta", o.matcher.initial_step_theta},
+        {"restarts", o.matcher.restarts},
+        {"heading_seeds", o.matcher.heading_seeds},
+        {"heading_seed_step", o.matcher.heading_seed_step},
+        {"probe_step", o.matcher.probe_step},
+        {"probe_step_theta", o.matcher.probe_step_theta},
+        {"min_translation_slope", o.matcher.min_translation_slope},
+        {"nelder_mead",
+         {{"reflection", n.reflection},
+          {"expansion", n.expansion},
+          {"contraction", n.contraction},
+          {"shrink", n.shrink},
+          {"max_iterations", n.max_iterations},
+          {"value_tolerance", n.value_tolerance},
+          {"size_tolerance_ratio", n.size_tolerance_ratio}}}}},
+  };
+}
+
+}  // namespace cartomatic::slam

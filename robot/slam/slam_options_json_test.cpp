@@ -1,0 +1,49 @@
+#include "robot/slam/slam_options_json.h"
+
+#include <gmock/gmock.h>
+
+#include "shared/testing/matchers.h"
+
+namespace cartomatic::slam {
+namespace {
+
+using ::cartomatic::testing::StatusIs;
+using ::testing::HasSubstr;
+
+TEST(SlamOptionsJsonTest, OverridesOnlyWhatIsGiven) {
+  const auto j = nlohmann::json::parse(
+      R"({"resolution": 0.025, "matcher": {"restarts": 3, "nelder_mead": {"max_iterations": 9}}})");
+  const Result<SlamOptions> o = ParseSlamOptions(j);
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_DOUBLE_EQ(o->resolution, 0.025);
+  EXPECT_EQ(o->matcher.restarts, 3);
+  EXPECT_EQ(o->matcher.nelder_mead.max_iterations, 9);
+  EXPECT_DOUBLE_EQ(o->distance_radius, SlamOptions{}.distance_radius);
+}
+
+TEST(SlamOptionsJsonTest, RoundTripsThroughJson) {
+  SlamOptions a;
+  a.keyframe_distance = 0.2;
+  a.matcher.truncation = 0.4;
+  const Result<SlamOptions> b = ParseSlamOptions(SlamOptionsToJson(a));
+  ASSERT_TRUE(b.ok());
+  EXPECT_EQ(SlamOptionsToJson(*b), SlamOptionsToJson(a));
+}
+
+TEST(SlamOptionsJsonTest, RejectsUnknownKeysWrongTypesAndBadRanges) {
+  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"resolutoin": 0.05})")),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("resolutoin: unknown option")));
+  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"matcher": {"restarts": "two"}})")),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("matcher.restarts")));
+  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"matcher": {"nelder_mead": 3}})")),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("matcher.nelder_mead")));
+  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"resolution": -1})")),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("resolution")));
+  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"occupancy": {"hit_probability": 0.3}})")),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("hit_probability")));
+  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse("[1, 2]")),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("expected an object")));
+}
+
+}  // namespace
+}  // namespace cartomatic::slam

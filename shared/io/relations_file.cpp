@@ -1,0 +1,66 @@
+#include "shared/io/relations_file.h"
+
+#include <array>
+#include <cmath>
+#include <optional>
+
+#include "shared/io/file_util.h"
+#include "shared/io/text_fields.h"
+
+namespace cartomatic::io {
+namespace {
+
+constexpr std::array<std::string_view, 8> kFieldNames = {"t1", "t2",   "x",     "y",
+                                                         "z",  "roll", "pitch", "yaw"};
+constexpr size_t kRoll = 5;
+constexpr size_t kPitch = 6;
+
+}  // namespace
+
+Result<std::vector<RelationRecord>> ParseRelations(std::string_view text,
+                                                   std::string_view source_name) {
+  std::vector<RelationRecord> relations;
+  std::vector<std::string_view> fields;
+  size_t line_number = 0;
+  while (!text.empty()) {
+    const size_t eol = text.find('\n');
+    std::string_view line = text.substr(0, eol);
+    text.remove_prefix(eol == std::string_view::npos ? text.size() : eol + 1);
+    ++line_number;
+    line = line.substr(0, line.find('#'));
+    SplitFields(line, &fields);
+    if (fields.empty()) continue;
+    const std::string where = StrCat({source_name, ":", std::to_string(line_number), ": "});
+    if (fields.size() != kFieldNames.size()) {
+      return DataLossError(StrCat({where, "expected 8 fields (t1 t2 x y z roll pitch yaw), got ",
+                                   std::to_string(fields.size())}));
+    }
+    std::array<double, 8> v{};
+    for (size_t f = 0; f < fields.size(); ++f) {
+      const std::optional<double> value = ParseDouble(fields[f]);
+      if (!value || !std::isfinite(*value)) {
+        return DataLossError(
+            StrCat({where, "field '", kFieldNames[f], "': ", value ? "not finite" : "not a number",
+                    ": '", fields[f], "'"}));
+      }
+      v[f] = *value;
+    }
+    for (size_t f : {kRoll, kPitch}) {
+      if (std::abs(v[f]) > kPlanarTolerance) {
+        return OutOfRangeError(StrCat({where, "field '", kFieldNames[f], "': ", fields[f],
+                                       " is not 0; only planar relations can be evaluated"}));
+      }
+    }
+    relations.push_back(
+        {.t1 = v[0], .t2 = v[1], .delta = Pose2(v[2], v[3], v[7]), .line = line_number});
+  }
+  return relations;
+}
+
+Result<std::vector<RelationRecord>> ReadRelations(const std::string& path) {
+  Result<std::string> text = ReadFileToString(path);
+  if (!text.ok()) return text.status();
+  return ParseRelations(*text, path);
+}
+
+}  // namespace cartomatic::io
