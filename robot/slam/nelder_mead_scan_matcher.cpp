@@ -55,14 +55,21 @@ ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2
   Eigen::Vector3d best(initial.x(), initial.y(), initial.theta());
   double best_value = cost(best);
   result.evaluations = 1;
-  // One simplex per seed; the best end point then gets the restarts.
+  // The predicted pose first; the other heading seeds only when that match is
+  // poor (most scans match well from the prediction, so this saves two thirds
+  // of the work). The best end point then gets the restarts.
   const Eigen::Vector3d predicted = best;
-  for (int k = -options.heading_seeds; k <= options.heading_seeds; ++k) {
-    const Eigen::Vector3d seed = predicted + Eigen::Vector3d(0, 0, k * options.heading_seed_step);
+  auto run_from = [&](const Eigen::Vector3d& seed) {
     const NelderMeadResult<3> nm = MinimizeNelderMead<3>(cost, seed, step, options.nelder_mead);
     result.iterations += nm.iterations;
     result.evaluations += nm.evaluations;
     if (nm.value < best_value) best_value = nm.value, best = nm.x;
+  };
+  run_from(predicted);
+  if (best_value > options.seed_score_threshold) {
+    for (int k = -options.heading_seeds; k <= options.heading_seeds; ++k) {
+      if (k != 0) run_from(predicted + Eigen::Vector3d(0, 0, k * options.heading_seed_step));
+    }
   }
   for (int run = 0; run < options.restarts; ++run) {
     const NelderMeadResult<3> nm = MinimizeNelderMead<3>(cost, best, step, options.nelder_mead);

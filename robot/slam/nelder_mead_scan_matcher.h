@@ -33,6 +33,7 @@ struct ScanMatcherOptions {
   // (k = 1..heading_seeds) and the best end point wins. Fast turns that the
   // prediction misses by more than the simplex can travel are recovered so.
   int heading_seeds = 1;
+  double seed_score_threshold = 0.03;  // Seeds only when the first match scores above (m).
   double heading_seed_step = 0.26;  // rad (15°).
   NelderMeadOptions nelder_mead;    // Coefficients, tolerances, iteration cap.
   // Confidence: the cost slope (mean metres of cost per metre of displacement,
