@@ -14,3 +14,10 @@ foreach(_bench raycast_bench distance_map_bench)
   set_tests_properties(${_bench} PROPERTIES
     ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)
 endforeach()
+
+add_executable(scan_matcher_bench scan_matcher_bench.cpp)
+target_compile_options(scan_matcher_bench PRIVATE ${CARTOMATIC_WARNINGS})
+target_link_libraries(scan_matcher_bench PRIVATE cartomatic_slam benchmark::benchmark ${OpenCV_LIBS})
+add_test(NAME scan_matcher_bench COMMAND scan_matcher_bench --benchmark_min_time=0.01)
+set_tests_properties(scan_matcher_bench PROPERTIES
+  ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)
