@@ -18,5 +18,5 @@ set_tests_properties(layering_core_accepts_eigen PROPERTIES LABELS unit)
 
 # Cross-library checks that run in one process (no DDS).
 add_unit_test(NAME slam_sim_drive_test SOURCES slam_sim_drive_test.cpp
-  DEPS cartomatic_sim cartomatic_slam cartomatic_io LABELS integration)
+  DEPS cartomatic_sim cartomatic_slam cartomatic_evaluation cartomatic_io LABELS integration)
 add_subdirectory(bench)

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <variant>
 
+#include "robot/evaluation/map_accuracy.h"
 #include "robot/sim/simulator.h"
 #include "robot/sim/wander.h"
 #include "robot/slam/slam_o_matic.h"
@@ -24,6 +25,7 @@ struct DriveResult {
   double max_error = 0.0;     // m.
   double distance = 0.0;      // m driven.
   double wall_precision = 0;  // Mapped obstacle cells within one cell of a true wall.
+  double wall_recall = 0;     // Seen wall cells within one cell of a mapped obstacle.
   int scans = 0;
 };
 
@@ -61,19 +63,10 @@ DriveResult Drive(Grid2D<uint8_t> occupancy, const Eigen::Vector2d& near, double
   }
   r.ate_rmse = std::sqrt(sum_sq / std::max(1, r.scans));
   r.distance = sim.DistanceTravelled(robot);
-  int mapped = 0, near_wall = 0;
-  const OccupancyGrid& g = slam.grid();
-  for (int j = 0; j < g.limits().height(); ++j)
-    for (int i = 0; i < g.limits().width(); ++i) {
-      if (!g.IsObstacle(CellIndex(i, j))) continue;
-      ++mapped;
-      const CellIndex w = walls.limits().WorldToCell(g.limits().CellCenter(CellIndex(i, j)));
-      bool ok = false;
-      for (int dj = -1; dj <= 1 && !ok; ++dj)
-        for (int di = -1; di <= 1 && !ok; ++di) ok = walls.ValueOr(w + CellIndex(di, dj), 1) != 0;
-      near_wall += ok;
-    }
-  r.wall_precision = mapped ? double(near_wall) / mapped : 0.0;
+  const evaluation::MapAccuracy accuracy =
+      evaluation::CompareWithFloorPlan(slam.grid().ObstacleMask(), slam.grid().FreeMask(), walls);
+  r.wall_precision = accuracy.precision();
+  r.wall_recall = accuracy.recall();
   return r;
 }
 
@@ -87,15 +80,17 @@ TEST(SlamSimDriveTest, HospitalOneMinuteOdometryFree) {
   const Eigen::Vector2d near = sim::World(Grid2D<uint8_t>(map->occupancy)).MostClearPoint();
   const DriveResult r = Drive(std::move(map->occupancy), near, 60.0, 7);
   std::printf(
-      "hospital drive: %.1f m, %d scans, ATE RMSE %.4f m, max %.4f m, wall precision %.3f\n",
-      r.distance, r.scans, r.ate_rmse, r.max_error, r.wall_precision);
+      "hospital drive: %.1f m, %d scans, ATE RMSE %.4f m, max %.4f m, walls: precision %.3f "
+      "recall %.3f\n",
+      r.distance, r.scans, r.ate_rmse, r.max_error, r.wall_precision, r.wall_recall);
   ASSERT_GT(r.distance, 5.0) << "the robot hardly moved; the test proves nothing";
   EXPECT_EQ(r.scans, 2400);  // 40 Hz for 60 s: a pose for every scan.
   // Targets (issue 3, 5-minute drive): ATE <= 0.03 m, walls >= 95 %. Measured
-  // here: 0.018 m and 0.93; CI allows a little more.
+  // here: ATE 0.016 m, precision 1.00; CI allows a little more.
   EXPECT_LT(r.ate_rmse, 0.035);
   EXPECT_LT(r.max_error, 0.08);
   EXPECT_GT(r.wall_precision, 0.88);
+  EXPECT_GT(r.wall_recall, 0.80);  // Measured 0.86; the target is 0.95 (docs/slam.md).
 }
 
 }  // namespace

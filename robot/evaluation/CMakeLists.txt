@@ -3,6 +3,7 @@ cartomatic_library(cartomatic_evaluation LAYER algorithm
   SOURCES
     relation_metric.cpp
     reference_relations.cpp
+    map_accuracy.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME evaluation_relation_metric_test SOURCES relation_metric_test.cpp
@@ -12,3 +13,5 @@ add_unit_test(NAME evaluation_reference_relations_test SOURCES reference_relatio
 # Real logs (../shared/data/slam): reads them with the io readers.
 add_unit_test(NAME evaluation_real_data_test SOURCES real_data_test.cpp
   DEPS cartomatic_evaluation cartomatic_io)
+add_unit_test(NAME evaluation_map_accuracy_test SOURCES map_accuracy_test.cpp
+  DEPS cartomatic_evaluation)

@@ -9,5 +9,6 @@ cartomatic_library(cartomatic_slam LAYER algorithm
 add_unit_test(NAME slam_nelder_mead_test SOURCES nelder_mead_test.cpp DEPS cartomatic_slam)
 add_unit_test(NAME slam_scan_matcher_test SOURCES nelder_mead_scan_matcher_test.cpp
   DEPS cartomatic_slam)
-add_unit_test(NAME slam_slam_o_matic_test SOURCES slam_o_matic_test.cpp DEPS cartomatic_slam)
+add_unit_test(NAME slam_slam_o_matic_test SOURCES slam_o_matic_test.cpp
+  DEPS cartomatic_slam cartomatic_evaluation)
 add_unit_test(NAME slam_options_json_test SOURCES slam_options_json_test.cpp DEPS cartomatic_slam)

@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 
+#include "robot/evaluation/map_accuracy.h"
 #include "robot/slam/slam_test_util.h"
 #include "shared/testing/matchers.h"
 
@@ -59,21 +60,15 @@ TEST(SlamOMaticTest, MapGrowsAndMatchesTheWorld) {
     slam.AddScan(PerfectScan(caster, Pose2(2.0 + 0.5 * t, 4.5, 0.0), t));
   }
   EXPECT_GT(slam.grid().limits().num_cells(), initial.num_cells());
-  // Every mapped obstacle is within one cell of a true wall.
-  int obstacles = 0, near_wall = 0;
+  // Every mapped obstacle is within one cell of a true wall, and the walls
+  // the robot saw are mapped.
   const OccupancyGrid& g = slam.grid();
-  for (int j = 0; j < g.limits().height(); ++j)
-    for (int i = 0; i < g.limits().width(); ++i) {
-      if (!g.IsObstacle(CellIndex(i, j))) continue;
-      ++obstacles;
-      const CellIndex w = walls.limits().WorldToCell(g.limits().CellCenter(CellIndex(i, j)));
-      bool ok = false;
-      for (int dj = -1; dj <= 1; ++dj)
-        for (int di = -1; di <= 1; ++di) ok |= walls.ValueOr(w + CellIndex(di, dj), 1) != 0;
-      near_wall += ok;
-    }
+  const evaluation::MapAccuracy accuracy =
+      evaluation::CompareWithFloorPlan(g.ObstacleMask(), g.FreeMask(), walls);
+  const int64_t obstacles = accuracy.mapped_obstacles;
   EXPECT_GT(obstacles, 500);
-  EXPECT_GE(near_wall, obstacles * 0.98);
+  EXPECT_GE(accuracy.precision(), 0.98);
+  EXPECT_GE(accuracy.recall(), 0.90);
   // The distance map agrees with the grid it was stamped from.
   const DistanceMap exact = DistanceMap::ComputeExact(g.ObstacleMask(), 0.3);
   for (size_t k = 0; k < exact.distances().data().size(); ++k) {

@@ -121,4 +121,12 @@ Grid2D<uint8_t> OccupancyGrid::ObstacleMask() const {
   return out;
 }
 
+Grid2D<uint8_t> OccupancyGrid::FreeMask() const {
+  Grid2D<uint8_t> out(limits(), 0);
+  for (size_t k = 0; k < out.data().size(); ++k) {
+    out.data()[k] = known_.data()[k] && log_odds_.data()[k] <= obstacle_threshold_;
+  }
+  return out;
+}
+
 }  // namespace cartomatic

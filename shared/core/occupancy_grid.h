@@ -91,6 +91,8 @@ class OccupancyGrid {
   Grid2D<uint8_t> Encode() const;
   // 1 where the cell is an obstacle.
   Grid2D<uint8_t> ObstacleMask() const;
+  // 1 where the cell is known and free.
+  Grid2D<uint8_t> FreeMask() const;
 
  private:
   OccupancyGridOptions options_;

@@ -103,6 +103,10 @@ TEST(OccupancyGridTest, EncodeUsesPercentAndUnknown) {
   const Grid2D<uint8_t> mask = g.ObstacleMask();
   EXPECT_EQ(mask.at(2, 1), 1);
   EXPECT_EQ(mask.at(1, 1), 0);
+  const Grid2D<uint8_t> free = g.FreeMask();
+  EXPECT_EQ(free.at(1, 1), 1);
+  EXPECT_EQ(free.at(2, 1), 0);
+  EXPECT_EQ(free.at(0, 0), 0);  // Unknown is not free.
 }
 
 }  // namespace
