@@ -20,16 +20,10 @@ constexpr size_t kPitch = 6;
 Result<std::vector<RelationRecord>> ParseRelations(std::string_view text,
                                                    std::string_view source_name) {
   std::vector<RelationRecord> relations;
-  std::vector<std::string_view> fields;
-  size_t line_number = 0;
-  while (!text.empty()) {
-    const size_t eol = text.find('\n');
-    std::string_view line = text.substr(0, eol);
-    text.remove_prefix(eol == std::string_view::npos ? text.size() : eol + 1);
-    ++line_number;
-    line = line.substr(0, line.find('#'));
-    SplitFields(line, &fields);
-    if (fields.empty()) continue;
+  FieldLines lines(text);
+  while (lines.Next()) {
+    const std::vector<std::string_view>& fields = lines.fields();
+    const size_t line_number = lines.line_number();
     const std::string where = StrCat({source_name, ":", std::to_string(line_number), ": "});
     if (fields.size() != kFieldNames.size()) {
       return DataLossError(StrCat({where, "expected 8 fields (t1 t2 x y z roll pitch yaw), got ",

@@ -30,6 +30,19 @@ void SplitFields(std::string_view line, std::vector<std::string_view>* fields) {
   }
 }
 
+bool FieldLines::Next() {
+  while (!rest_.empty()) {
+    const size_t eol = rest_.find('\n');
+    std::string_view line = rest_.substr(0, eol);
+    rest_.remove_prefix(eol == std::string_view::npos ? rest_.size() : eol + 1);
+    ++line_number_;
+    SplitFields(line.substr(0, line.find('#')), &fields_);
+    if (!fields_.empty()) return true;
+  }
+  fields_.clear();
+  return false;
+}
+
 std::optional<double> ParseDouble(std::string_view token) {
   token = StripPlus(token);
   double value = 0.0;

@@ -17,6 +17,24 @@ namespace cartomatic::io {
 // `line`). Reuses the vector's storage so per-line parsing does not allocate.
 void SplitFields(std::string_view line, std::vector<std::string_view>* fields);
 
+// Walks a text line by line (LF or CRLF), each split into fields; blank lines
+// and '#' comments (to the end of a line) are skipped.
+//   FieldLines lines(text);
+//   while (lines.Next()) Use(lines.line_number(), lines.fields());
+class FieldLines {
+ public:
+  explicit FieldLines(std::string_view text) : rest_(text) {}
+  // Moves to the next line that has fields; false at the end of the text.
+  bool Next();
+  const std::vector<std::string_view>& fields() const { return fields_; }
+  size_t line_number() const { return line_number_; }  // 1-based.
+
+ private:
+  std::string_view rest_;
+  std::vector<std::string_view> fields_;
+  size_t line_number_ = 0;
+};
+
 // The whole token as a number, or nullopt (empty, trailing characters,
 // overflow). "nan" and "inf" parse; callers that need finite values check.
 std::optional<double> ParseDouble(std::string_view token);

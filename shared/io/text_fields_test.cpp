@@ -21,6 +21,21 @@ TEST(SplitFieldsTest, SplitsOnAnyWhitespace) {
   EXPECT_THAT(fields, IsEmpty());
 }
 
+TEST(FieldLinesTest, SkipsBlankLinesAndCommentsAndCountsLines) {
+  FieldLines lines("a b\r\n\n# only a comment\n  c  # trailing\nd");
+  ASSERT_TRUE(lines.Next());
+  EXPECT_EQ(lines.line_number(), 1u);
+  EXPECT_THAT(lines.fields(), ElementsAre("a", "b"));
+  ASSERT_TRUE(lines.Next());
+  EXPECT_EQ(lines.line_number(), 4u);
+  EXPECT_THAT(lines.fields(), ElementsAre("c"));
+  ASSERT_TRUE(lines.Next());
+  EXPECT_EQ(lines.line_number(), 5u);
+  EXPECT_THAT(lines.fields(), ElementsAre("d"));
+  EXPECT_FALSE(lines.Next());
+  EXPECT_FALSE(FieldLines("").Next());
+}
+
 TEST(ParseNumberTest, WholeTokensOnly) {
   EXPECT_THAT(ParseDouble("81.91"), Optional(81.91));
   EXPECT_THAT(ParseDouble("-2.5e-3"), Optional(-2.5e-3));
