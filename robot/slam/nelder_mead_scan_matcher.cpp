@@ -19,23 +19,27 @@ double MeanPointDistance(const DistanceMap& map, std::span<const Eigen::Vector2f
   const float by = static_cast<float>((pose.y() - l.origin().y()) / l.resolution() - 0.5);
   const int w = l.width(), h = l.height();
   const float* d = map.distances().data().data();
-  double sum = 0.0;
+  // The hot loop of the whole SLAM (about 60 % of its instructions): no libm
+  // floor (truncation is floor for the non-negative coordinates that can be
+  // inside the grid), one bounds test, float arithmetic.
+  const float max_gx = static_cast<float>(w - 1), max_gy = static_cast<float>(h - 1);
+  float sum_f = 0.0f;
   for (const Eigen::Vector2f& p : points) {
     const float gx = c * p.x() - s * p.y() + bx;
     const float gy = s * p.x() + c * p.y() + by;
-    const float fx = std::floor(gx), fy = std::floor(gy);
-    const int i = static_cast<int>(fx), j = static_cast<int>(fy);
-    if (i < 0 || j < 0 || i + 1 >= w || j + 1 >= h) {
-      sum += trunc;
+    if (!(gx >= 0.0f && gy >= 0.0f && gx < max_gx && gy < max_gy)) {
+      sum_f += trunc;
       continue;
     }
-    const float ax = gx - fx, ay = gy - fy;
+    const int i = static_cast<int>(gx), j = static_cast<int>(gy);
+    const float ax = gx - static_cast<float>(i), ay = gy - static_cast<float>(j);
     const float* r0 = d + static_cast<size_t>(j) * w + i;
     const float* r1 = r0 + w;
-    const float v =
-        (1 - ay) * ((1 - ax) * r0[0] + ax * r0[1]) + ay * ((1 - ax) * r1[0] + ax * r1[1]);
-    sum += std::min(v, trunc);
+    const float top = r0[0] + ax * (r0[1] - r0[0]);
+    const float bottom = r1[0] + ax * (r1[1] - r1[0]);
+    sum_f += std::min(top + ay * (bottom - top), trunc);
   }
+  const double sum = sum_f;
   return sum / static_cast<double>(points.size());
 }
 
