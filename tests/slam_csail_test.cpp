@@ -1,0 +1,48 @@
+// Slam-O-matic on the real MIT CSAIL log (Freiburg SLAM benchmark), scored
+// with the Kümmerle et al. 2009 metric against the official relations: the CI
+// form of the issue 3 benchmark (`cartomatic slam` + `cartomatic eval`), with
+// thresholds a little looser than what is measured so that a regression fails.
+#include <gmock/gmock.h>
+
+#include "robot/evaluation/relation_metric.h"
+#include "robot/slam/slam_o_matic.h"
+#include "shared/io/carmen_log.h"
+#include "shared/io/relations_file.h"
+#include "shared/testing/test_data.h"
+
+namespace cartomatic {
+namespace {
+
+TEST(SlamCsailTest, OdometryFreeDefaultOptionsScoreOnOfficialRelations) {
+  CARTO_REQUIRE_DATA_FILE(log_path, "slam/mit-csail.clf");
+  CARTO_REQUIRE_DATA_FILE(relations_path, "slam/mit-csail.relations");
+  const Result<io::CarmenLog> log = io::ReadCarmenLog(log_path);
+  ASSERT_TRUE(log.ok()) << log.status().ToString();
+  const Result<std::vector<io::RelationRecord>> records = io::ReadRelations(relations_path);
+  ASSERT_TRUE(records.ok()) << records.status().ToString();
+
+  slam::SlamOMatic slam;  // Default options: the ones every log gets.
+  std::vector<evaluation::TimedPose> trajectory;
+  for (const io::LogScan& scan : log->scans) {
+    trajectory.push_back({scan.timestamp, slam.AddScan(scan.laser).pose});
+  }
+  std::vector<evaluation::Relation> relations;
+  for (const io::RelationRecord& r : *records) relations.push_back({r.t1, r.t2, r.delta});
+  const evaluation::RelationErrors e = evaluation::Evaluate(trajectory, relations);
+
+  std::printf("CSAIL: all %.4f m %.3f deg, local %.4f m, loop %.4f m (%zu relations)\n",
+              e.all.translation_m.mean, e.all.rotation_deg.mean, e.local.translation_m.mean,
+              e.loop.translation_m.mean, e.all.n);
+  EXPECT_EQ(e.unmatched.size(), 0u);  // A pose for every scan: every relation is evaluated.
+  EXPECT_EQ(e.all.n, 1172u);
+  // Measured (docs/benchmarks.md): 0.0286 m, 0.330°, local 0.0258 m, loop 0.051 m.
+  // Targets: 0.025 m, 0.30°, loop 0.035 m. CI thresholds catch regressions.
+  EXPECT_LT(e.all.translation_m.mean, 0.035);
+  EXPECT_LT(e.all.rotation_deg.mean, 0.40);
+  EXPECT_LT(e.local.translation_m.mean, 0.030);
+  EXPECT_LT(e.loop.translation_m.mean, 0.070);
+  EXPECT_LT(e.all.translation_m.max, 0.50);
+}
+
+}  // namespace
+}  // namespace cartomatic
