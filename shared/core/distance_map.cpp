@@ -112,13 +112,24 @@ const DistanceLut& DistanceMap::Lut() {
 }
 
 void DistanceMap::Stamp(const CellIndex& c, int i_min, int i_max, int j_min, int j_max) {
-  const float res = static_cast<float>(limits().resolution());
-  for (const DistanceLut::Entry& e : Lut().entries()) {
-    const int i = c.x() + e.dx;
-    const int j = c.y() + e.dy;
-    if (i < i_min || i > i_max || j < j_min || j > j_max) continue;
-    float& d = distance_.at(i, j);
-    d = std::min(d, std::min(e.distance_cells * res, max_distance_f_));
+  const int r = Lut().radius_cells();
+  const int side = 2 * r + 1;
+  if (disc_.empty()) {
+    // The look-up table as a dense square (cells beyond the radius hold the
+    // maximum, a no-op under min), so that a stamp is a few contiguous rows.
+    const float res = static_cast<float>(limits().resolution());
+    disc_.assign(static_cast<size_t>(side) * side, max_distance_f_);
+    for (const DistanceLut::Entry& e : Lut().entries()) {
+      disc_[static_cast<size_t>(e.dy + r) * side + (e.dx + r)] =
+          std::min(e.distance_cells * res, max_distance_f_);
+    }
+  }
+  const int x0 = std::max(i_min, c.x() - r), x1 = std::min(i_max, c.x() + r);
+  const int y0 = std::max(j_min, c.y() - r), y1 = std::min(j_max, c.y() + r);
+  for (int j = y0; j <= y1; ++j) {
+    float* row = &distance_.at(0, j);
+    const float* lut = &disc_[static_cast<size_t>(j - c.y() + r) * side + r - c.x()];
+    for (int i = x0; i <= x1; ++i) row[i] = std::min(row[i], lut[i]);
   }
 }
 

@@ -81,6 +81,8 @@ class DistanceMap {
   const DistanceLut& Lut();  // Built on first incremental update.
 
   std::optional<DistanceLut> lut_;
+  // The LUT as a dense (2r + 1)² square of metric distances (max beyond r).
+  std::vector<float> disc_;
   Grid2D<float> distance_;     // Metres.
   Grid2D<uint8_t> obstacles_;  // What has been stamped.
 };

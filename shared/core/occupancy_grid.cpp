@@ -18,6 +18,8 @@ OccupancyGrid::OccupancyGrid(const MapLimits& limits, const OccupancyGridOptions
       hit_log_odds_(ProbabilityToLogOdds(options.hit_probability)),
       miss_log_odds_(ProbabilityToLogOdds(options.miss_probability)),
       obstacle_threshold_(0.5 * options.max_log_odds),
+      min_log_odds_f_(static_cast<float>(options.min_log_odds)),
+      max_log_odds_f_(static_cast<float>(options.max_log_odds)),
       log_odds_(limits, 0.0f),
       known_(limits, 0),
       global_offset_(GlobalCellOffset(limits)) {
@@ -42,6 +44,12 @@ OccupancyGrid OccupancyGrid::Covering(double resolution, const Eigen::Vector2d& 
 void OccupancyGrid::Update(const CellIndex& c, double delta) {
   const int64_t idx = limits().Index(c);
   float& lo = log_odds_.data()[idx];
+  // Fast path: most updates push a saturated cell against its clamp (free
+  // space seen again and again) and change nothing.
+  if (known_.data()[idx] &&
+      ((delta < 0.0 && lo <= min_log_odds_f_) || (delta > 0.0 && lo >= max_log_odds_f_))) {
+    return;
+  }
   const bool was_obstacle = known_.data()[idx] && lo > obstacle_threshold_;
   const float updated = static_cast<float>(
       std::clamp(static_cast<double>(lo) + delta, options_.min_log_odds, options_.max_log_odds));

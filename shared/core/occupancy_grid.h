@@ -99,6 +99,8 @@ class OccupancyGrid {
   double hit_log_odds_;
   double miss_log_odds_;
   double obstacle_threshold_;
+  float min_log_odds_f_;  // The clamps as stored (float), for the fast path.
+  float max_log_odds_f_;
   Grid2D<float> log_odds_;
   Grid2D<uint8_t> known_;
   CellIndex global_offset_;
