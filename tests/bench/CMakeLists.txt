@@ -21,3 +21,10 @@ target_link_libraries(scan_matcher_bench PRIVATE cartomatic_slam benchmark::benc
 add_test(NAME scan_matcher_bench COMMAND scan_matcher_bench --benchmark_min_time=0.01)
 set_tests_properties(scan_matcher_bench PROPERTIES
   ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)
+
+add_executable(minpos_bench minpos_bench.cpp)
+target_compile_options(minpos_bench PRIVATE ${CARTOMATIC_WARNINGS})
+target_link_libraries(minpos_bench PRIVATE cartomatic_exploration cartomatic_sim benchmark::benchmark)
+add_test(NAME minpos_bench COMMAND minpos_bench --benchmark_min_time=0.01)
+set_tests_properties(minpos_bench PROPERTIES
+  ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)

@@ -1,0 +1,20 @@
+# Layer 2: multi-robot frontier exploration (paper §V, docs/exploration.md). No I/O.
+cartomatic_library(cartomatic_exploration LAYER algorithm
+  SOURCES
+    frontiers.cpp
+    frontier_blacklist.cpp
+    cost_matrix.cpp
+    allocator.cpp
+    minpos_allocator.cpp
+    nearest_frontier_allocator.cpp
+    greedy_utility_allocator.cpp
+  PUBLIC_DEPS cartomatic_core)
+
+add_unit_test(NAME exploration_frontiers_test SOURCES frontiers_test.cpp
+  DEPS cartomatic_exploration)
+add_unit_test(NAME exploration_frontier_blacklist_test SOURCES frontier_blacklist_test.cpp
+  DEPS cartomatic_exploration)
+add_unit_test(NAME exploration_cost_matrix_test SOURCES cost_matrix_test.cpp
+  DEPS cartomatic_exploration)
+add_unit_test(NAME exploration_allocator_test SOURCES allocator_test.cpp
+  DEPS cartomatic_exploration)

@@ -1,0 +1,200 @@
+#include "robot/exploration/allocator.h"
+
+#include <gmock/gmock.h>
+
+#include "robot/exploration/greedy_utility_allocator.h"
+#include "robot/exploration/minpos_allocator.h"
+#include "robot/exploration/nearest_frontier_allocator.h"
+#include "robot/exploration/test_maps.h"
+#include "shared/testing/matchers.h"
+
+namespace cartomatic::exploration {
+namespace {
+
+using ::cartomatic::testing::IsOk;
+using ::cartomatic::testing::StatusIs;
+using ::testing::HasSubstr;
+using namespace ::cartomatic::exploration::testing;
+
+const ExplorationMapOptions kMapOptions{.robot_radius = 0.15};
+
+// A hall with two corridors into the unknown: A to the east (frontier at
+// i = 44), B to the north (frontier at j = 54). Robot 0 at (18, 15) is 26
+// cells from A and 37 + 2 sqrt2 from B; robot 1 at (16, 17) is 27 + sqrt2
+// from A and 37 from B. Both are nearer to A, but robot 1 is first for B.
+struct TwoCorridors {
+  TwoCorridors() : map(Build()), frontiers(DetectFrontiers(map, robots)) {}
+  static ExplorationMap Build() {
+    Grid2D<uint8_t> g = UnknownMap(60, 70);
+    Room(&g, 5, 5, 25, 25);
+    Fill(&g, 25, 12, 45, 19, kWallCell);
+    Fill(&g, 25, 13, 45, 18, kFreeCell);  // Corridor A.
+    Fill(&g, 12, 25, 19, 55, kWallCell);
+    Fill(&g, 13, 25, 18, 55, kFreeCell);  // Corridor B.
+    return BuildExplorationMap(g, kMapOptions);
+  }
+  AllocationInput Input(int own) const {
+    return AllocationInput{
+        .passable = map.passable, .robot_cells = robots, .own = own, .frontiers = frontiers};
+  }
+  // "A" or "B" for an assignment.
+  std::string Corridor(const Result<Assignment>& a) const {
+    if (!a.ok()) return a.status().ToString();
+    return frontiers[a->frontier].target.x() >= 40 ? "A" : "B";
+  }
+
+  std::vector<CellIndex> robots = {CellIndex(18, 15), CellIndex(16, 17)};
+  ExplorationMap map;
+  std::vector<Frontier> frontiers;
+};
+
+TEST(AllocatorTest, TwoCloseRobotsSplitUnderMinPosAndShareUnderNearest) {
+  const TwoCorridors world;
+  ASSERT_EQ(world.frontiers.size(), 2u);
+  const auto minpos = CreateAllocator("minpos");
+  const auto nearest = CreateAllocator("nearest");
+  ASSERT_THAT(minpos, IsOk());
+  ASSERT_THAT(nearest, IsOk());
+  EXPECT_EQ(world.Corridor((*minpos)->Allocate(world.Input(0))), "A");
+  EXPECT_EQ(world.Corridor((*minpos)->Allocate(world.Input(1))), "B");
+  EXPECT_EQ(world.Corridor((*nearest)->Allocate(world.Input(0))), "A");
+  EXPECT_EQ(world.Corridor((*nearest)->Allocate(world.Input(1))), "A");
+  const Result<Assignment> r1 = (*minpos)->Allocate(world.Input(1));
+  ASSERT_THAT(r1, IsOk());
+  EXPECT_EQ(r1->rank, 0);
+  EXPECT_NEAR(r1->cost, 3.7, 1e-4);  // 37 cells straight up corridor B.
+}
+
+TEST(AllocatorTest, GreedySplitsTheTwoRobotsToo) {
+  const TwoCorridors world;
+  const GreedyUtilityAllocator greedy;
+  EXPECT_EQ(world.Corridor(greedy.Allocate(world.Input(0))), "A");
+  EXPECT_EQ(world.Corridor(greedy.Allocate(world.Input(1))), "B");
+}
+
+TEST(AllocatorTest, BothMinPosCostMethodsAndASharedMatrixAgree) {
+  const TwoCorridors world;
+  const CostMatrix shared =
+      CostsFromRobotWavefronts(world.map.passable, world.robots, world.frontiers);
+  for (int own = 0; own < 2; ++own) {
+    const MinPosAllocator paper(CostMethod::kFrontierWavefronts);
+    const MinPosAllocator robots(CostMethod::kRobotWavefronts);
+    AllocationInput with_costs = world.Input(own);
+    with_costs.costs = &shared;
+    const std::string expected = world.Corridor(paper.Allocate(world.Input(own)));
+    EXPECT_EQ(world.Corridor(robots.Allocate(world.Input(own))), expected);
+    EXPECT_EQ(world.Corridor(paper.Allocate(with_costs)), expected);
+  }
+}
+
+// Paper Algorithm 1 on a hand-made matrix: the lowest rank wins over the
+// lowest cost.
+TEST(MinPosTest, PrefersTheFrontierWhereItIsFirst) {
+  CostMatrix c(3, 3);
+  const float costs[3][3] = {{5, 2, 9}, {6, 1, 10}, {7, 3, 8}};
+  for (int k = 0; k < 3; ++k) {
+    for (int j = 0; j < 3; ++j) c.at(k, j) = costs[k][j];
+  }
+  const std::vector<Frontier> f(3);
+  const Result<Assignment> a = AssignMinPos(c, 0, f);
+  ASSERT_THAT(a, IsOk());
+  EXPECT_EQ(a->frontier, 0);
+  EXPECT_EQ(a->rank, 0);
+  const Result<Assignment> n = AssignNearestFrontier(c, 0, f);
+  ASSERT_THAT(n, IsOk());
+  EXPECT_EQ(n->frontier, 1);
+  EXPECT_EQ(n->rank, 1);
+}
+
+TEST(MinPosTest, BreaksRankTiesByCostThenIndex) {
+  CostMatrix c(2, 4);
+  const float costs[2][4] = {{5, 4, 4, CostMatrix::kInfinity}, {9, 9, 9, 1}};
+  for (int k = 0; k < 2; ++k) {
+    for (int j = 0; j < 4; ++j) c.at(k, j) = costs[k][j];
+  }
+  const std::vector<Frontier> f(4);
+  const Result<Assignment> a = AssignMinPos(c, 0, f);
+  ASSERT_THAT(a, IsOk());
+  EXPECT_EQ(a->frontier, 1);
+  EXPECT_FLOAT_EQ(a->cost, 4.0f);
+}
+
+// Burgard et al. 2005: once robot 0 takes F0, F1 (0.5 m away) is mostly seen
+// already, so robot 1 prefers the fresh F2 although F1 is nearer; without the
+// discount it takes F1.
+TEST(GreedyUtilityTest, DiscountsFrontiersNearAnAssignedOne) {
+  const MapLimits limits(kTestResolution, Eigen::Vector2d::Zero(), 100, 100);
+  std::vector<Frontier> f(3);
+  f[0].target = CellIndex(10, 10);
+  f[1].target = CellIndex(15, 10);
+  f[2].target = CellIndex(10, 60);
+  CostMatrix c(2, 3);
+  for (int k = 0; k < 2; ++k) {
+    c.at(k, 0) = 3.0f;
+    c.at(k, 1) = 3.5f;
+    c.at(k, 2) = 6.0f;
+  }
+  const GreedyUtilityOptions discounting{.beta = 0.1, .visibility_range = 5.0};
+  const GreedyUtilityOptions no_discount{.beta = 0.1, .visibility_range = 0.01};
+  const Result<Assignment> r0 = AssignGreedyUtility(c, 0, f, limits, discounting);
+  const Result<Assignment> r1 = AssignGreedyUtility(c, 1, f, limits, discounting);
+  const Result<Assignment> r1_plain = AssignGreedyUtility(c, 1, f, limits, no_discount);
+  ASSERT_THAT(r0, IsOk());
+  ASSERT_THAT(r1, IsOk());
+  ASSERT_THAT(r1_plain, IsOk());
+  EXPECT_EQ(r0->frontier, 0);
+  EXPECT_EQ(r1->frontier, 2);
+  EXPECT_EQ(r1_plain->frontier, 1);
+}
+
+TEST(AllocatorTest, NoFrontierIsATypedFailure) {
+  const TwoCorridors world;
+  for (const char* name : {"minpos", "nearest", "greedy"}) {
+    const auto allocator = CreateAllocator(name);
+    ASSERT_THAT(allocator, IsOk());
+    AllocationInput none = world.Input(0);
+    none.frontiers = {};
+    EXPECT_THAT((*allocator)->Allocate(none),
+                StatusIs(StatusCode::kNotFound, HasSubstr("no frontier")))
+        << name;
+    // A robot walled in a closet reaches none of the frontiers.
+    Grid2D<uint8_t> g = UnknownMap(60, 70);
+    Room(&g, 5, 5, 25, 25);
+    Room(&g, 40, 40, 50, 50);
+    Fill(&g, 25, 13, 26, 18, kFreeCell);
+    const ExplorationMap closet = BuildExplorationMap(g, kMapOptions);
+    const std::vector<CellIndex> robots = {CellIndex(45, 45), CellIndex(10, 10)};
+    const std::vector<Frontier> f = DetectFrontiers(closet, robots);
+    ASSERT_EQ(f.size(), 1u);
+    const AllocationInput stuck{
+        .passable = closet.passable, .robot_cells = robots, .own = 0, .frontiers = f};
+    EXPECT_THAT((*allocator)->Allocate(stuck),
+                StatusIs(StatusCode::kNotFound, HasSubstr("robot 0")))
+        << name;
+  }
+}
+
+TEST(AllocatorTest, RejectsABadOwnIndexOrCostMatrix) {
+  const TwoCorridors world;
+  const MinPosAllocator minpos;
+  EXPECT_THAT(minpos.Allocate(world.Input(2)),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("own robot index 2")));
+  const CostMatrix wrong(1, 2);
+  AllocationInput input = world.Input(0);
+  input.costs = &wrong;
+  EXPECT_THAT(minpos.Allocate(input),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("cost matrix is 1 x 2")));
+}
+
+TEST(AllocatorTest, FactoryKnowsThreeStrategies) {
+  for (const char* name : {"minpos", "nearest", "greedy"}) {
+    const auto allocator = CreateAllocator(name);
+    ASSERT_THAT(allocator, IsOk());
+    EXPECT_EQ((*allocator)->name(), name);
+  }
+  EXPECT_THAT(CreateAllocator("hungarian"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("minpos, nearest or greedy")));
+}
+
+}  // namespace
+}  // namespace cartomatic::exploration
