@@ -82,7 +82,6 @@ function(add_unit_test)
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_compile_options(${ARG_NAME} PRIVATE ${CARTOMATIC_WARNINGS})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} cartomatic_testing GTest::gmock_main)
-  set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   # Tests that read ../shared/data get it through one setting.
   add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
   set_tests_properties(${ARG_NAME} PROPERTIES
