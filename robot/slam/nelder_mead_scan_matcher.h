@@ -34,8 +34,8 @@ struct ScanMatcherOptions {
   // prediction misses by more than the simplex can travel are recovered so.
   int heading_seeds = 1;
   double seed_score_threshold = 0.03;  // Seeds only when the first match scores above (m).
-  double heading_seed_step = 0.26;  // rad (15°).
-  NelderMeadOptions nelder_mead;    // Coefficients, tolerances, iteration cap.
+  double heading_seed_step = 0.26;     // rad (15°).
+  NelderMeadOptions nelder_mead;       // Coefficients, tolerances, iteration cap.
   // Confidence: the cost slope (mean metres of cost per metre of displacement,
   // i.e. the fraction of points that "feel" a shift) in the weakest direction.
   double probe_step = 0.10;             // Displacement used to probe the slopes (m).

@@ -33,14 +33,21 @@ std::vector<Eigen::Vector2f> SlamOMatic::ScanPoints(const LaserScan& scan) const
 }
 
 Pose2 SlamOMatic::Predict(Time stamp, const std::optional<Pose2>& odometry) const {
+  const double dt = ToSeconds(stamp - stamp_);
   if (odometry && odometry_) {
-    // The odometry increment since the last scan, applied to the estimate.
-    return pose_ * Between(*odometry_, *odometry);
+    // The odometry increment since the last scan, applied to the estimate,
+    // unless it is faster than the robot can move (encoder glitches: the
+    // CSAIL log's odometry jumps by 50° in one scan); then constant velocity.
+    const Pose2 step = Between(*odometry_, *odometry);
+    const double span = std::max(dt, 1e-3);
+    if (step.translation().norm() <= options_.max_odometry_speed * span &&
+        std::abs(step.theta()) <= options_.max_odometry_turn_rate * span) {
+      return pose_ * step;
+    }
   }
   if (scans_ < 2) return pose_;
   // Constant velocity: repeat the last motion, scaled to this scan's interval.
   const double dt_prev = ToSeconds(stamp_ - previous_stamp_);
-  const double dt = ToSeconds(stamp - stamp_);
   if (!(dt_prev > 1e-6) || !(dt > 0.0)) return pose_;
   const double ratio = std::min(dt / dt_prev, 3.0);
   const Pose2 delta = Between(previous_pose_, pose_);

@@ -36,12 +36,14 @@ struct SlamOptions {
   // Keyframes: every insertion also erodes walls a little (misses along
   // grazing beams), so inserting less often drifts less; on MIT CSAIL 0.5 m /
   // 15° beat 0.1 m / 5° (docs/slam.md).
-  double keyframe_distance = 0.50;  // Insert a scan after this much travel (m)...
-  double keyframe_angle = 0.26;     // ...or this much rotation (rad, 15°)...
-  double keyframe_interval = 5.0;   // ...or this much time (s).
-  double grow_margin = 2.0;         // Room kept between the map edge and any new point (m).
-  Pose2 sensor_in_robot;            // LIDAR mount in the robot frame.
-  ScanMatcherOptions matcher;       // Nelder–Mead matching.
+  double keyframe_distance = 0.50;      // Insert a scan after this much travel (m)...
+  double keyframe_angle = 0.26;         // ...or this much rotation (rad, 15°)...
+  double keyframe_interval = 5.0;       // ...or this much time (s).
+  double grow_margin = 2.0;             // Room kept between the map edge and any new point (m).
+  Pose2 sensor_in_robot;                // LIDAR mount in the robot frame.
+  double max_odometry_speed = 2.0;      // Odometry steps faster than this are glitches (m/s).
+  double max_odometry_turn_rate = 3.0;  // ...or turning faster than this (rad/s).
+  ScanMatcherOptions matcher;           // Nelder–Mead matching.
 };
 
 struct SlamUpdate {

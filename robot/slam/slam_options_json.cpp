@@ -83,6 +83,8 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"keyframe_angle", Field(&o.keyframe_angle, "keyframe_angle")},
       {"keyframe_interval", Field(&o.keyframe_interval, "keyframe_interval")},
       {"grow_margin", Field(&o.grow_margin, "grow_margin")},
+      {"max_odometry_speed", Field(&o.max_odometry_speed, "max_odometry_speed")},
+      {"max_odometry_turn_rate", Field(&o.max_odometry_turn_rate, "max_odometry_turn_rate")},
       {"matcher", [&](const nlohmann::json& v) { return ReadObject(v, "matcher", matcher); }},
       {"occupancy", [&](const nlohmann::json& v) { return ReadObject(v, "occupancy", occupancy); }},
   };
@@ -122,6 +124,8 @@ nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
       {"keyframe_angle", o.keyframe_angle},
       {"keyframe_interval", o.keyframe_interval},
       {"grow_margin", o.grow_margin},
+      {"max_odometry_speed", o.max_odometry_speed},
+      {"max_odometry_turn_rate", o.max_odometry_turn_rate},
       {"occupancy",
        {{"hit_probability", o.occupancy.hit_probability},
         {"miss_probability", o.occupancy.miss_probability},
