@@ -8,7 +8,14 @@ cartomatic_executable(cartomatic
     sim_bench_command.cpp
     slam_command.cpp
     eval_command.cpp
-  DEPS cartomatic_io cartomatic_sim cartomatic_slam cartomatic_evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
+    bench_plan_command.cpp
+  DEPS cartomatic_io cartomatic_sim cartomatic_slam cartomatic_evaluation cartomatic_planning
+       CLI11::CLI11 nlohmann_json::nlohmann_json)
+if(BUILD_TESTING)
+  # Smoke run of the planning benchmark (paper §VI) on a small generated building.
+  add_test(NAME bench_plan_smoke COMMAND cartomatic bench-plan --points 6 --none-points 3 --seed 1 --rooms 4 --length 16)
+  set_tests_properties(bench_plan_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()
 
 cartomatic_executable(cartomatic-sim
   SOURCES

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   AddSimBenchCommand(app, runner);
   AddEvalCommand(app, runner);
   AddSlamCommand(app, runner);
+  AddBenchPlanCommand(app, runner);
   CLI11_PARSE(app, argc, argv);
   return runner.has_command() ? runner.Run() : 0;
 }

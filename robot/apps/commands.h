@@ -32,6 +32,7 @@ void AddGenBuildingCommand(CLI::App& app, CommandRunner& runner);
 void AddSimBenchCommand(CLI::App& app, CommandRunner& runner);
 void AddEvalCommand(CLI::App& app, CommandRunner& runner);
 void AddSlamCommand(CLI::App& app, CommandRunner& runner);
+void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner);
 
 }  // namespace cartomatic::apps
 
