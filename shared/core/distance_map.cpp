@@ -12,7 +12,9 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // 1D squared distance transform of sampled function f (Felzenszwalb &
 // Huttenlocher, Algorithm "DT(f)"): d[q] = min_p (q - p)² + f[p].
 // v, z: scratch of size n and n + 1.
-void Dt1d(const float* f, int n, float* d, int* v, float* z) {
+// The parabola intersections are computed in double: in float, q² + f loses
+// integer exactness past 4096 cells, which could misorder the lower envelope.
+void Dt1d(const float* f, int n, float* d, int* v, double* z) {
   // Only finite samples are parabolas; +inf ones never win.
   int first = 0;
   while (first < n && f[first] == kInf) ++first;
@@ -21,15 +23,16 @@ void Dt1d(const float* f, int n, float* d, int* v, float* z) {
     return;
   }
   auto intersect = [f](int q, int p) {
-    return ((f[q] + float(q) * q) - (f[p] + float(p) * p)) / (2.0f * float(q - p));
+    return ((double(f[q]) + double(q) * q) - (double(f[p]) + double(p) * p)) / (2.0 * (q - p));
   };
   int k = 0;
   v[0] = first;
-  z[0] = -kInf;
-  z[1] = kInf;
+  constexpr double kInfD = std::numeric_limits<double>::infinity();
+  z[0] = -kInfD;
+  z[1] = kInfD;
   for (int q = first + 1; q < n; ++q) {
     if (f[q] == kInf) continue;
-    float s = intersect(q, v[k]);
+    double s = intersect(q, v[k]);
     while (s <= z[k]) {  // z[0] = -inf ends the loop at k = 0.
       --k;
       s = intersect(q, v[k]);
@@ -37,13 +40,13 @@ void Dt1d(const float* f, int n, float* d, int* v, float* z) {
     ++k;
     v[k] = q;
     z[k] = s;
-    z[k + 1] = kInf;
+    z[k + 1] = kInfD;
   }
   k = 0;
   for (int q = 0; q < n; ++q) {
-    while (z[k + 1] < float(q)) ++k;
-    const float dq = float(q - v[k]);
-    d[q] = dq * dq + f[v[k]];
+    while (z[k + 1] < double(q)) ++k;
+    const double dq = double(q - v[k]);
+    d[q] = static_cast<float>(dq * dq + f[v[k]]);
   }
 }
 
@@ -54,7 +57,8 @@ Grid2D<float> SquaredDistanceTransform(const Grid2D<uint8_t>& obstacles) {
   const int h = obstacles.height();
   Grid2D<float> out(obstacles.limits(), kInf);
   const int n = std::max(w, h);
-  std::vector<float> f(n), d(n), z(n + 1);
+  std::vector<float> f(n), d(n);
+  std::vector<double> z(n + 1);
   std::vector<int> v(n);
   // Columns (along j) first, then rows (along i).
   for (int i = 0; i < w; ++i) {

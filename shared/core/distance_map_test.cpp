@@ -43,6 +43,20 @@ TEST(DistanceMapTest, ExactMatchesBruteForce) {
   }
 }
 
+TEST(DistanceMapTest, ExactOnLongGrids) {
+  // 9000 cells long: squared distances pass 2^24, beyond float's integers.
+  Grid2D<uint8_t> obstacles(MapLimits(1.0, Eigen::Vector2d::Zero(), 9000, 3), 0);
+  const std::array<int, 4> at = {0, 3001, 3002, 8999};
+  for (int x : at) obstacles.at(x, 1) = 1;
+  const Grid2D<float> sq = SquaredDistanceTransform(obstacles);
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 9000; i += 7) {
+      double best = 1e30;
+      for (int x : at) best = std::min(best, double(i - x) * (i - x) + double(j - 1) * (j - 1));
+      ASSERT_EQ(sq.at(i, j), static_cast<float>(best)) << i << "," << j;
+    }
+}
+
 TEST(DistanceMapTest, EmptyGridIsAtMaximumEverywhere) {
   const Grid2D<uint8_t> none(MapLimits(0.05, Eigen::Vector2d::Zero(), 10, 10), 0);
   const DistanceMap d = DistanceMap::ComputeExact(none, 0.5);
