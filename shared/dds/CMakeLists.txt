@@ -1,0 +1,41 @@
+# Layer 3 (adapter): a small RAII layer over the Cyclone DDS C API, the QoS
+# profiles, the one-DDS-thread loop, and the conversions between the messages
+# of shared/msgs and the core types (docs/protocol.md).
+find_package(ZLIB REQUIRED)
+
+cartomatic_library(cartomatic_dds LAYER adapter
+  SOURCES
+    participant.cpp
+    qos.cpp
+    entities.cpp
+    waitset.cpp
+    counters.cpp
+    conversions.cpp
+    dds_loop.cpp
+  PUBLIC_DEPS cartomatic_core cartomatic_msgs CycloneDDS::ddsc
+  PRIVATE_DEPS ZLIB::ZLIB)
+
+if(BUILD_TESTING)
+  # Every DDS test executable runs on its own domain id (docs/protocol.md:
+  # 80..94 belong to these tests; dds_entities_test also uses 91), so parallel tests never see each other.
+  function(dds_unit_test name domain)
+    add_unit_test(NAME ${name} ${ARGN})
+    target_compile_definitions(${name} PRIVATE CARTOMATIC_TEST_DOMAIN=${domain})
+  endfunction()
+
+  # The liveliness test SIGKILLs this peer process to prove lost-writer detection.
+  add_executable(dds_test_peer dds_test_peer.cpp)
+  target_compile_options(dds_test_peer PRIVATE ${CARTOMATIC_WARNINGS})
+  target_link_libraries(dds_test_peer PRIVATE cartomatic_dds)
+
+  dds_unit_test(dds_conversions_test 80 SOURCES conversions_test.cpp DEPS cartomatic_dds ZLIB::ZLIB)
+  dds_unit_test(dds_entities_test 81 SOURCES entities_test.cpp DEPS cartomatic_dds)
+  target_compile_definitions(dds_entities_test PRIVATE
+    CARTOMATIC_DEPLOY_CYCLONEDDS_XML="${CMAKE_SOURCE_DIR}/deploy/cyclonedds.xml")
+  dds_unit_test(dds_qos_test 82 SOURCES qos_test.cpp DEPS cartomatic_dds)
+  dds_unit_test(dds_liveliness_test 83 SOURCES liveliness_test.cpp DEPS cartomatic_dds)
+  target_compile_definitions(dds_liveliness_test PRIVATE
+    CARTOMATIC_DDS_TEST_PEER="$<TARGET_FILE:dds_test_peer>")
+  add_dependencies(dds_liveliness_test dds_test_peer)
+  dds_unit_test(dds_loop_test 84 SOURCES dds_loop_test.cpp DEPS cartomatic_dds)
+endif()

@@ -1,0 +1,175 @@
+// Conversions between the DDS messages (shared/msgs) and the core types, in one
+// place. To-message conversions return an owned Sample<T>; from-message
+// conversions validate and return Result<...> with an error naming the topic,
+// the robot and the field ("LaserScan robot 3: range[17] is NaN"), so that a
+// malformed or out-of-range sample is dropped and counted (DropCounter), never
+// trusted. Pure functions; safe from any thread.
+#ifndef CARTOMATIC_SHARED_DDS_CONVERSIONS_H_
+#define CARTOMATIC_SHARED_DDS_CONVERSIONS_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "shared/core/map_tiles.h"
+#include "shared/core/pose2.h"
+#include "shared/core/sensor_data.h"
+#include "shared/core/status.h"
+#include "shared/core/time.h"
+#include "shared/dds/entities.h"
+#include "shared/msgs/cartomatic.h"
+
+namespace cartomatic::dds {
+
+// What a receiver accepts.
+struct MessageLimits {
+  int max_robots = 0;             // Robot ids must be in [0, max_robots); 0 = any id >= 0.
+  size_t max_scan_beams = 8192;   // LaserScan / Keyframe beams.
+  double max_range = 1000.0;      // m, for range_max and positions' sanity.
+  double max_track_speed = 5.0;   // m/s, |TrackCommand| and |TrackOdometry| speeds.
+  int max_tile_level = 8;         // MapTile.level.
+  double max_coordinate = 1.0e5;  // m, |x|, |y| of poses and targets.
+};
+
+// A core value and the robot it belongs to (the topic's robot_id key).
+template <typename T>
+struct RobotSample {
+  int robot_id = 0;
+  T data;
+};
+
+struct SimClockState {
+  Time stamp;
+  double speed_factor = 1.0;
+  bool paused = false;
+};
+
+// Ultrasonic ring and bumper (Proximity).
+struct ProximityReading {
+  Time stamp;
+  double range_min = 0.0;
+  double range_max = 0.0;
+  std::vector<float> sonar_ranges;  // m, in mount order.
+  bool bumper_pressed = false;
+};
+
+struct TrackCommand {
+  Time stamp;
+  double left_speed = 0.0;  // m/s.
+  double right_speed = 0.0;
+};
+
+enum class RobotMode : uint8_t {
+  kIdle = cartomatic_msgs_ROBOT_MODE_IDLE,
+  kExploring = cartomatic_msgs_ROBOT_MODE_EXPLORING,
+  kReturning = cartomatic_msgs_ROBOT_MODE_RETURNING,
+  kDone = cartomatic_msgs_ROBOT_MODE_DONE,
+  kAborted = cartomatic_msgs_ROBOT_MODE_ABORTED,
+  kStuck = cartomatic_msgs_ROBOT_MODE_STUCK,
+  kFailed = cartomatic_msgs_ROBOT_MODE_FAILED,
+};
+std::string_view RobotModeName(RobotMode mode);
+
+inline constexpr size_t kMaxPathPoints = cartomatic_msgs_MAX_PATH_POINTS;
+inline constexpr size_t kMaxDetailLength = cartomatic_msgs_MAX_DETAIL_LENGTH;
+inline constexpr size_t kMaxStrategyLength = cartomatic_msgs_MAX_STRATEGY_LENGTH;
+inline constexpr size_t kMaxSonars = cartomatic_msgs_MAX_SONARS;
+
+struct RobotStatus {
+  int robot_id = 0;
+  Time stamp;
+  Pose2 pose;
+  double linear_velocity = 0.0;
+  double angular_velocity = 0.0;
+  double battery_soc = 1.0;
+  RobotMode mode = RobotMode::kIdle;
+  bool has_target = false;
+  Eigen::Vector2d target = Eigen::Vector2d::Zero();
+  // The planned path; ToMessage sub-samples it to kMaxPathPoints (keeping both ends).
+  std::vector<Eigen::Vector2d> path;
+  double distance_travelled = 0.0;
+  uint32_t frontiers_left = 0;
+  uint32_t dropped_samples = 0;
+  std::string detail;  // Truncated to kMaxDetailLength.
+};
+
+// Pose + scan for the GCS's keyframe store. Ranges travel as millimetres:
+// invalid returns (below range_min, not finite) as 0, no return as range_max.
+struct Keyframe {
+  uint32_t seq = 0;
+  Pose2 pose;
+  LaserScan scan;
+};
+
+enum class MissionCommandKind : uint8_t {
+  kStart = cartomatic_msgs_MISSION_START,
+  kAbort = cartomatic_msgs_MISSION_ABORT,
+  kStopRobot = cartomatic_msgs_MISSION_STOP_ROBOT,
+  kReturnHome = cartomatic_msgs_MISSION_RETURN_HOME,
+};
+inline constexpr int kAllRobots = cartomatic_msgs_ALL_ROBOTS;
+
+struct MissionCommand {
+  uint32_t mission_id = 0;
+  MissionCommandKind command = MissionCommandKind::kStart;
+  int robot_id = kAllRobots;  // kAllRobots or one robot.
+  double time_limit_s = 0.0;  // 0 = none.
+  std::string strategy;       // Empty = the node's default; truncated to kMaxStrategyLength.
+  Time stamp;
+};
+
+struct StampedPose {
+  Time stamp;
+  Pose2 pose;
+};
+
+enum class TileEncoding : uint8_t {
+  kRaw = cartomatic_msgs_TILE_ENCODING_RAW,
+  kZlib = cartomatic_msgs_TILE_ENCODING_ZLIB,
+};
+
+// --- To messages. -----------------------------------------------------------
+Sample<cartomatic_msgs_SimClock> ToMessage(const SimClockState& clock);
+Sample<cartomatic_msgs_LaserScan> ToMessage(int robot_id, const LaserScan& scan);
+Sample<cartomatic_msgs_TrackOdometry> ToMessage(int robot_id, const TrackOdometry& odometry);
+Sample<cartomatic_msgs_BatteryState> ToMessage(int robot_id, const BatteryState& battery);
+Sample<cartomatic_msgs_Proximity> ToMessage(int robot_id, const ProximityReading& proximity);
+Sample<cartomatic_msgs_TrackCommand> ToMessage(int robot_id, const TrackCommand& command);
+Sample<cartomatic_msgs_RobotState> ToMessage(const RobotStatus& status);
+// kZlib deflates the cells, and falls back to kRaw when that is not smaller.
+Sample<cartomatic_msgs_MapTile> ToMessage(int robot_id, const MapTile& tile,
+                                          TileEncoding encoding = TileEncoding::kZlib);
+Sample<cartomatic_msgs_Keyframe> ToMessage(int robot_id, const Keyframe& keyframe);
+Sample<cartomatic_msgs_MissionCommand> ToMessage(const MissionCommand& command);
+Sample<cartomatic_msgs_GroundTruthPose> ToMessage(int robot_id, const StampedPose& pose);
+
+// --- From messages: validate, then convert. --------------------------------
+Result<SimClockState> FromMessage(const cartomatic_msgs_SimClock& m, const MessageLimits& limits);
+Result<RobotSample<LaserScan>> FromMessage(const cartomatic_msgs_LaserScan& m,
+                                           const MessageLimits& limits);
+Result<RobotSample<TrackOdometry>> FromMessage(const cartomatic_msgs_TrackOdometry& m,
+                                               const MessageLimits& limits);
+Result<RobotSample<BatteryState>> FromMessage(const cartomatic_msgs_BatteryState& m,
+                                              const MessageLimits& limits);
+Result<RobotSample<ProximityReading>> FromMessage(const cartomatic_msgs_Proximity& m,
+                                                  const MessageLimits& limits);
+Result<RobotSample<TrackCommand>> FromMessage(const cartomatic_msgs_TrackCommand& m,
+                                              const MessageLimits& limits);
+Result<RobotStatus> FromMessage(const cartomatic_msgs_RobotState& m, const MessageLimits& limits);
+// Inflates zlib tiles; exactly kTileCells cells of 0..100 or kUnknownCell.
+Result<RobotSample<MapTile>> FromMessage(const cartomatic_msgs_MapTile& m,
+                                         const MessageLimits& limits);
+Result<RobotSample<Keyframe>> FromMessage(const cartomatic_msgs_Keyframe& m,
+                                          const MessageLimits& limits);
+Result<MissionCommand> FromMessage(const cartomatic_msgs_MissionCommand& m,
+                                   const MessageLimits& limits);
+Result<RobotSample<StampedPose>> FromMessage(const cartomatic_msgs_GroundTruthPose& m,
+                                             const MessageLimits& limits);
+
+// Microseconds of the mission clock <-> Time.
+inline int64_t ToMicros(Time t) { return t.time_since_epoch().count(); }
+inline Time FromMicros(int64_t us) { return Time(Duration(us)); }
+
+}  // namespace cartomatic::dds
+
+#endif  // CARTOMATIC_SHARED_DDS_CONVERSIONS_H_

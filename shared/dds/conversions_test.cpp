@@ -1,0 +1,440 @@
+#include "shared/dds/conversions.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "shared/dds/counters.h"
+#include "shared/testing/matchers.h"
+
+namespace cartomatic::dds {
+namespace {
+
+using ::cartomatic::testing::IsNearly;
+using ::cartomatic::testing::IsOk;
+using ::cartomatic::testing::StatusIs;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+LaserScan MakeScan(int beams = 5) {
+  LaserScan scan;
+  scan.stamp = Time(std::chrono::microseconds(123456));
+  scan.angle_min = -1.0;
+  scan.angle_increment = 0.05;
+  scan.range_min = 0.1;
+  scan.range_max = 30.0;
+  for (int k = 0; k < beams; ++k) scan.ranges.push_back(1.0f + 0.25f * static_cast<float>(k));
+  return scan;
+}
+
+MessageLimits Fleet(int robots) {
+  MessageLimits limits;
+  limits.max_robots = robots;
+  return limits;
+}
+
+TEST(LaserScanConversion, RoundTrips) {
+  const LaserScan scan = MakeScan();
+  const auto msg = ToMessage(3, scan);
+  auto back = FromMessage(msg.get(), Fleet(4));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->robot_id, 3);
+  EXPECT_EQ(back->data.stamp, scan.stamp);
+  EXPECT_DOUBLE_EQ(back->data.angle_min, scan.angle_min);
+  EXPECT_DOUBLE_EQ(back->data.angle_increment, scan.angle_increment);
+  EXPECT_FLOAT_EQ(back->data.range_min, 0.1f);
+  EXPECT_EQ(back->data.ranges, scan.ranges);
+}
+
+TEST(LaserScanConversion, RejectsMalformedScans) {
+  const MessageLimits limits = Fleet(4);
+  {
+    auto msg = ToMessage(3, MakeScan(20));
+    msg->ranges._buffer[17] = kNaN;
+    EXPECT_THAT(FromMessage(msg.get(), limits),
+                StatusIs(StatusCode::kDataLoss, "LaserScan robot 3: range[17] is NaN"));
+  }
+  {
+    auto msg = ToMessage(3, MakeScan());
+    msg->ranges._buffer[2] = std::numeric_limits<float>::infinity();
+    EXPECT_THAT(FromMessage(msg.get(), limits),
+                StatusIs(StatusCode::kDataLoss, HasSubstr("range[2] is infinite")));
+  }
+  {
+    auto msg = ToMessage(3, MakeScan());
+    msg->ranges._buffer[1] = -1.0f;
+    EXPECT_THAT(FromMessage(msg.get(), limits),
+                StatusIs(StatusCode::kDataLoss, HasSubstr("range[1] = -1 is negative")));
+  }
+  EXPECT_THAT(FromMessage(ToMessage(3, MakeScan(0)).get(), limits),
+              StatusIs(StatusCode::kDataLoss, "LaserScan robot 3: empty scan"));
+  {
+    LaserScan scan = MakeScan();
+    scan.angle_increment = 0.0;
+    EXPECT_THAT(FromMessage(ToMessage(3, scan).get(), limits),
+                StatusIs(StatusCode::kDataLoss, HasSubstr("angle_increment is 0")));
+    scan.angle_increment = std::nan("");
+    EXPECT_THAT(FromMessage(ToMessage(3, scan).get(), limits),
+                StatusIs(StatusCode::kDataLoss, HasSubstr("angle_increment is NaN")));
+  }
+  {
+    LaserScan scan = MakeScan();
+    scan.range_max = 0.05;
+    EXPECT_THAT(FromMessage(ToMessage(3, scan).get(), limits),
+                StatusIs(StatusCode::kDataLoss, HasSubstr("range_max 0.05 <= range_min 0.1")));
+  }
+  {
+    LaserScan scan = MakeScan(100);
+    scan.angle_increment = 0.1;  // 9.9 rad.
+    EXPECT_THAT(FromMessage(ToMessage(3, scan).get(), limits),
+                StatusIs(StatusCode::kOutOfRange, HasSubstr("span more than a turn")));
+  }
+  {
+    MessageLimits few = limits;
+    few.max_scan_beams = 4;
+    EXPECT_THAT(FromMessage(ToMessage(3, MakeScan()).get(), few),
+                StatusIs(StatusCode::kOutOfRange, HasSubstr("5 beams, more than 4")));
+  }
+  EXPECT_THAT(FromMessage(ToMessage(7, MakeScan()).get(), limits),
+              StatusIs(StatusCode::kOutOfRange, "LaserScan: unknown robot id 7 (fleet of 4)"));
+  EXPECT_THAT(FromMessage(ToMessage(-1, MakeScan()).get(), MessageLimits{}),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("unknown robot id -1")));
+  // Without a fleet size any non-negative id is accepted.
+  EXPECT_THAT(FromMessage(ToMessage(70, MakeScan()).get(), MessageLimits{}), IsOk());
+}
+
+TEST(SensorConversions, OdometryBatteryProximityRoundTripAndValidate) {
+  const MessageLimits limits = Fleet(2);
+  TrackOdometry odo;
+  odo.stamp = Time(std::chrono::microseconds(5));
+  odo.left_ticks = -123456789012;
+  odo.right_ticks = 42;
+  odo.left_speed = 0.4;
+  odo.right_speed = -0.3;
+  auto odo_back = FromMessage(ToMessage(1, odo).get(), limits);
+  ASSERT_THAT(odo_back, IsOk());
+  EXPECT_EQ(odo_back->data.left_ticks, odo.left_ticks);
+  EXPECT_EQ(odo_back->data.right_ticks, 42);
+  EXPECT_DOUBLE_EQ(odo_back->data.right_speed, -0.3);
+  odo.left_speed = 50.0;
+  EXPECT_THAT(FromMessage(ToMessage(1, odo).get(), limits),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("TrackOdometry robot 1: left_speed")));
+
+  BatteryState battery;
+  battery.voltage = 24.1;
+  battery.state_of_charge = 0.8;
+  battery.current = 3.0;
+  auto bat_back = FromMessage(ToMessage(0, battery).get(), limits);
+  ASSERT_THAT(bat_back, IsOk());
+  EXPECT_NEAR(bat_back->data.voltage, 24.1, 1e-5);
+  battery.state_of_charge = 1.5;
+  EXPECT_THAT(FromMessage(ToMessage(0, battery).get(), limits),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("state_of_charge = 1.5")));
+
+  ProximityReading prox;
+  prox.range_min = 0.03;
+  prox.range_max = 3.0;
+  prox.sonar_ranges = {0.5f, 3.0f, 1.25f, 0.03f};
+  prox.bumper_pressed = true;
+  auto prox_back = FromMessage(ToMessage(1, prox).get(), limits);
+  ASSERT_THAT(prox_back, IsOk());
+  EXPECT_EQ(prox_back->data.sonar_ranges, prox.sonar_ranges);
+  EXPECT_TRUE(prox_back->data.bumper_pressed);
+  prox.sonar_ranges[2] = kNaN;
+  EXPECT_THAT(FromMessage(ToMessage(1, prox).get(), limits),
+              StatusIs(StatusCode::kDataLoss, "Proximity robot 1: sonar_ranges[2] is NaN"));
+}
+
+TEST(TrackCommandConversion, RoundTripsAndRejectsNaN) {
+  auto back =
+      FromMessage(ToMessage(1, TrackCommand{TimeFromSeconds(2.0), 0.5, -0.5}).get(), Fleet(2));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->data.stamp, TimeFromSeconds(2.0));
+  EXPECT_DOUBLE_EQ(back->data.left_speed, 0.5);
+  EXPECT_THAT(FromMessage(ToMessage(1, TrackCommand{Time(), std::nan(""), 0.0}).get(), Fleet(2)),
+              StatusIs(StatusCode::kDataLoss, "TrackCommand robot 1: left_speed is NaN"));
+}
+
+RobotStatus MakeStatus() {
+  RobotStatus s;
+  s.robot_id = 2;
+  s.stamp = TimeFromSeconds(12.5);
+  s.pose = Pose2(1.5, -2.0, 0.7);
+  s.linear_velocity = 0.3;
+  s.battery_soc = 0.75;
+  s.mode = RobotMode::kReturning;
+  s.has_target = true;
+  s.target = Eigen::Vector2d(4.0, 5.0);
+  s.path = {Eigen::Vector2d(1.5, -2.0), Eigen::Vector2d(3.0, 1.0), Eigen::Vector2d(4.0, 5.0)};
+  s.distance_travelled = 17.25;
+  s.frontiers_left = 9;
+  s.dropped_samples = 3;
+  s.detail = "heading home";
+  return s;
+}
+
+TEST(RobotStateConversion, RoundTrips) {
+  const RobotStatus s = MakeStatus();
+  auto back = FromMessage(ToMessage(s).get(), Fleet(3));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->robot_id, 2);
+  EXPECT_EQ(back->stamp, s.stamp);
+  EXPECT_THAT(back->pose, IsNearly(s.pose, 1e-12));
+  EXPECT_EQ(back->mode, RobotMode::kReturning);
+  EXPECT_TRUE(back->has_target);
+  EXPECT_EQ(back->target, s.target);
+  EXPECT_EQ(back->path, s.path);
+  EXPECT_EQ(back->frontiers_left, 9u);
+  EXPECT_EQ(back->dropped_samples, 3u);
+  EXPECT_EQ(back->detail, "heading home");
+  EXPECT_EQ(RobotModeName(back->mode), "returning");
+}
+
+TEST(RobotStateConversion, BoundsPathAndDetail) {
+  RobotStatus s = MakeStatus();
+  s.path.clear();
+  for (int i = 0; i < 1000; ++i) s.path.emplace_back(i, -i);
+  s.detail = std::string(300, 'x');
+  auto back = FromMessage(ToMessage(s).get(), Fleet(3));
+  ASSERT_THAT(back, IsOk());
+  ASSERT_EQ(back->path.size(), kMaxPathPoints);
+  EXPECT_EQ(back->path.front(), Eigen::Vector2d(0, 0));
+  EXPECT_EQ(back->path.back(), Eigen::Vector2d(999, -999));
+  EXPECT_EQ(back->detail.size(), kMaxDetailLength);
+}
+
+TEST(RobotStateConversion, RejectsNaNPoseUnknownModeAndBadPath) {
+  auto msg = ToMessage(MakeStatus());
+  msg->x = std::nan("");
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, "RobotState robot 2: pose x is NaN"));
+  msg->x = 0.0;
+  msg->mode = 42;
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, "RobotState robot 2: unknown mode 42"));
+  msg->mode = cartomatic_msgs_ROBOT_MODE_STUCK;
+  msg->path._buffer[1].y = kNaN;
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, "RobotState robot 2: path[1].y is NaN"));
+  msg->path._buffer[1].y = 0.0f;
+  msg->battery_soc = -0.5f;
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("battery_soc")));
+  msg->battery_soc = 0.5f;
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(2)),
+              StatusIs(StatusCode::kOutOfRange, "RobotState: unknown robot id 2 (fleet of 2)"));
+}
+
+MapTile MakeTile() {
+  MapTile tile;
+  tile.key = TileKey{-3, 7};
+  tile.level = 1;
+  tile.version = 99;
+  tile.resolution = 0.1;
+  tile.cells.fill(kUnknownCell);
+  for (int k = 0; k < 64; ++k) tile.cells[k * 65] = 100;  // A diagonal wall.
+  return tile;
+}
+
+// A hand-made zlib tile payload of n bytes.
+Sample<cartomatic_msgs_MapTile> ZlibTileOf(size_t n) {
+  std::vector<uint8_t> raw(n, 0);
+  std::vector<uint8_t> packed(compressBound(n));
+  uLongf size = packed.size();
+  EXPECT_EQ(compress2(packed.data(), &size, raw.data(), n, 6), Z_OK);
+  auto msg = ToMessage(1, MakeTile(), TileEncoding::kRaw);
+  msg->encoding = cartomatic_msgs_TILE_ENCODING_ZLIB;
+  AssignSequence(&msg->data, std::span<const uint8_t>(packed.data(), size));
+  return msg;
+}
+
+TEST(MapTileConversion, CompressesAndRoundTrips) {
+  const MapTile tile = MakeTile();
+  const auto msg = ToMessage(1, tile);
+  EXPECT_EQ(msg->encoding, cartomatic_msgs_TILE_ENCODING_ZLIB);
+  EXPECT_LT(msg->data._length, 400u);  // 4096 mostly-unknown cells.
+  auto back = FromMessage(msg.get(), Fleet(2));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->robot_id, 1);
+  EXPECT_EQ(back->data.key, tile.key);
+  EXPECT_EQ(back->data.level, 1);
+  EXPECT_EQ(back->data.version, 99u);
+  EXPECT_DOUBLE_EQ(back->data.resolution, static_cast<float>(0.1));
+  EXPECT_EQ(back->data.cells, tile.cells);
+
+  auto raw = FromMessage(ToMessage(1, tile, TileEncoding::kRaw).get(), Fleet(2));
+  ASSERT_THAT(raw, IsOk());
+  EXPECT_EQ(raw->data.cells, tile.cells);
+}
+
+TEST(MapTileConversion, NeverSendsMoreThanRaw) {
+  MapTile tile = MakeTile();
+  std::mt19937 rng(1);
+  for (auto& c : tile.cells) c = static_cast<uint8_t>(rng() % 101);
+  const auto msg = ToMessage(1, tile);
+  EXPECT_LT(msg->data._length, static_cast<uint32_t>(kTileCells));
+  auto back = FromMessage(msg.get(), Fleet(2));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->data.cells, tile.cells);
+  // Bytes that do not deflate go raw.
+  for (auto& c : tile.cells) c = static_cast<uint8_t>(rng());
+  const auto raw = ToMessage(1, tile);
+  EXPECT_EQ(raw->encoding, cartomatic_msgs_TILE_ENCODING_RAW);
+  EXPECT_EQ(raw->data._length, static_cast<uint32_t>(kTileCells));
+}
+
+TEST(MapTileConversion, RejectsMalformedTiles) {
+  const MessageLimits limits = Fleet(2);
+  EXPECT_THAT(FromMessage(ZlibTileOf(4095).get(), limits),
+              StatusIs(StatusCode::kDataLoss,
+                       "MapTile robot 1 tile (-3,7) level 1: 4095 cells after inflate, expected "
+                       "4096"));
+  EXPECT_THAT(FromMessage(ZlibTileOf(4097).get(), limits),
+              StatusIs(StatusCode::kDataLoss, HasSubstr(": 4097 cells after inflate")));
+  EXPECT_THAT(FromMessage(ZlibTileOf(100000).get(), limits),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("more than 4096 cells after inflate")));
+  {
+    auto msg = ZlibTileOf(4096);
+    msg->data._length -= 4;  // Cut the stream.
+    EXPECT_THAT(FromMessage(msg.get(), limits), StatusIs(StatusCode::kDataLoss, HasSubstr("zlib")));
+    msg->data._buffer[0] = 0x00;  // Not a zlib header.
+    EXPECT_THAT(FromMessage(msg.get(), limits),
+                StatusIs(StatusCode::kDataLoss, HasSubstr("corrupt zlib data")));
+  }
+  {
+    auto msg = ToMessage(1, MakeTile(), TileEncoding::kRaw);
+    msg->data._length = 100;
+    EXPECT_THAT(FromMessage(msg.get(), limits),
+                StatusIs(StatusCode::kDataLoss, HasSubstr("100 raw cells, expected 4096")));
+  }
+  {
+    auto msg = ToMessage(1, MakeTile(), TileEncoding::kRaw);
+    msg->data._buffer[5] = 180;
+    EXPECT_THAT(
+        FromMessage(msg.get(), limits),
+        StatusIs(StatusCode::kDataLoss, HasSubstr("cell[5] = 180, expected 0..100 or 255")));
+    msg->data._buffer[5] = 0;
+    msg->encoding = 9;
+    EXPECT_THAT(FromMessage(msg.get(), limits),
+                StatusIs(StatusCode::kDataLoss, HasSubstr("unknown encoding 9")));
+    msg->encoding = cartomatic_msgs_TILE_ENCODING_RAW;
+    msg->resolution = 0.0f;
+    EXPECT_THAT(FromMessage(msg.get(), limits),
+                StatusIs(StatusCode::kOutOfRange, HasSubstr("resolution 0")));
+    msg->resolution = kNaN;
+    EXPECT_THAT(FromMessage(msg.get(), limits),
+                StatusIs(StatusCode::kDataLoss, HasSubstr("resolution is NaN")));
+  }
+}
+
+TEST(KeyframeConversion, RangesTravelAsMillimetres) {
+  Keyframe kf;
+  kf.seq = 41;
+  kf.pose = Pose2(3.0, 4.0, -1.0);
+  kf.scan = MakeScan();
+  kf.scan.ranges = {1.2344f, 0.0f, 30.0f, 45.0f, kNaN};  // return, invalid, no return x2, NaN.
+  const auto msg = ToMessage(2, kf);
+  EXPECT_THAT(std::vector<uint16_t>(msg->ranges_mm._buffer, msg->ranges_mm._buffer + 5),
+              ElementsAre(1234, 0, 30000, 30000, 0));
+  auto back = FromMessage(msg.get(), Fleet(3));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->robot_id, 2);
+  EXPECT_EQ(back->data.seq, 41u);
+  EXPECT_THAT(back->data.pose, IsNearly(kf.pose, 1e-12));
+  EXPECT_NEAR(back->data.scan.ranges[0], 1.234f, 1e-6);
+  EXPECT_FALSE(back->data.scan.IsReturn(1));
+  EXPECT_FALSE(back->data.scan.IsReturn(2));
+  EXPECT_FALSE(back->data.scan.IsReturn(4));
+
+  auto bad = ToMessage(2, kf);
+  bad->theta = std::nan("");
+  EXPECT_THAT(FromMessage(bad.get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, "Keyframe robot 2 seq 41: pose theta is NaN"));
+  kf.scan.ranges.clear();
+  EXPECT_THAT(FromMessage(ToMessage(2, kf).get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("empty scan")));
+}
+
+TEST(MissionCommandConversion, RoundTripsAndValidates) {
+  MissionCommand cmd;
+  cmd.mission_id = 12;
+  cmd.command = MissionCommandKind::kStopRobot;
+  cmd.robot_id = 1;
+  cmd.time_limit_s = 1800;
+  cmd.strategy = "minpos";
+  cmd.stamp = TimeFromSeconds(3);
+  auto back = FromMessage(ToMessage(cmd).get(), Fleet(3));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->mission_id, 12u);
+  EXPECT_EQ(back->command, MissionCommandKind::kStopRobot);
+  EXPECT_EQ(back->robot_id, 1);
+  EXPECT_EQ(back->strategy, "minpos");
+  EXPECT_DOUBLE_EQ(back->time_limit_s, 1800);
+
+  cmd.robot_id = kAllRobots;
+  EXPECT_THAT(FromMessage(ToMessage(cmd).get(), Fleet(3)), IsOk());
+  cmd.robot_id = 5;
+  EXPECT_THAT(FromMessage(ToMessage(cmd).get(), Fleet(3)),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("unknown robot id 5")));
+  cmd.robot_id = -2;
+  EXPECT_THAT(FromMessage(ToMessage(cmd).get(), Fleet(3)),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("unknown robot id -2")));
+  auto msg = ToMessage(MissionCommand{});
+  msg->command = 7;
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, "MissionCommand 0: unknown command 7"));
+  cmd.robot_id = 0;
+  cmd.strategy = std::string(100, 's');
+  auto truncated = FromMessage(ToMessage(cmd).get(), Fleet(3));
+  ASSERT_THAT(truncated, IsOk());
+  EXPECT_EQ(truncated->strategy.size(), kMaxStrategyLength);
+}
+
+TEST(GroundTruthAndClockConversion, RoundTripAndValidate) {
+  auto gt =
+      FromMessage(ToMessage(0, StampedPose{TimeFromSeconds(1), Pose2(1, 2, 3)}).get(), Fleet(1));
+  ASSERT_THAT(gt, IsOk());
+  EXPECT_THAT(gt->data.pose, IsNearly(Pose2(1, 2, 3), 1e-12));
+  EXPECT_THAT(FromMessage(ToMessage(0, StampedPose{Time(), Pose2(1e9, 0, 0)}).get(), Fleet(1)),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("pose x")));
+
+  auto clock = FromMessage(ToMessage(SimClockState{TimeFromSeconds(9), 4.0, true}).get(), {});
+  ASSERT_THAT(clock, IsOk());
+  EXPECT_EQ(clock->stamp, TimeFromSeconds(9));
+  EXPECT_DOUBLE_EQ(clock->speed_factor, 4.0);
+  EXPECT_TRUE(clock->paused);
+  EXPECT_THAT(FromMessage(ToMessage(SimClockState{Time(), -1.0, false}).get(), {}),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("speed_factor")));
+}
+
+TEST(DropCounter, CountsPerTopicWithLastError) {
+  DropCounter drops;
+  drops.Count("cartomatic/LaserScan", DataLossError("LaserScan robot 1: empty scan"));
+  drops.Count("cartomatic/LaserScan", DataLossError("LaserScan robot 1: range[3] is NaN"));
+  drops.Count("cartomatic/MapTile", DataLossError("MapTile: bad"));
+  EXPECT_EQ(drops.count("cartomatic/LaserScan"), 2u);
+  EXPECT_EQ(drops.count("cartomatic/Keyframe"), 0u);
+  EXPECT_EQ(drops.total(), 3u);
+  EXPECT_THAT(drops.Snapshot().at("cartomatic/LaserScan").last_error, HasSubstr("range[3] is NaN"));
+  EXPECT_THAT(drops.Summary(), HasSubstr("cartomatic/MapTile: 1 (last: DATA_LOSS: MapTile: bad)"));
+}
+
+TEST(BytesCounter, SumsSamplesAndBytes) {
+  BytesCounter bytes;
+  bytes.Add("a", 10);
+  bytes.Add("a", 5);
+  bytes.Add("b", 1);
+  EXPECT_EQ(bytes.Of("a").samples, 2u);
+  EXPECT_EQ(bytes.Of("a").bytes, 15u);
+  EXPECT_EQ(bytes.Total().bytes, 16u);
+  EXPECT_EQ(bytes.Total().samples, 3u);
+}
+
+}  // namespace
+}  // namespace cartomatic::dds

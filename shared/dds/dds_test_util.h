@@ -1,0 +1,28 @@
+// Test helpers for DDS tests: the executable's own domain id and waits with a
+// timeout (never fixed sleeps as assertions).
+#ifndef CARTOMATIC_SHARED_DDS_DDS_TEST_UTIL_H_
+#define CARTOMATIC_SHARED_DDS_DDS_TEST_UTIL_H_
+
+#include <chrono>
+#include <cstdint>
+#include <thread>
+
+namespace cartomatic::dds::testing {
+
+// Set per test executable in shared/dds/CMakeLists.txt (dds_unit_test).
+inline uint32_t TestDomainId() { return CARTOMATIC_TEST_DOMAIN; }
+
+// Polls `pred` every 5 ms until it holds or `timeout` passes; returns its last value.
+template <typename Pred>
+bool WaitUntil(Pred pred, std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() >= deadline) return pred();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+}  // namespace cartomatic::dds::testing
+
+#endif  // CARTOMATIC_SHARED_DDS_DDS_TEST_UTIL_H_
