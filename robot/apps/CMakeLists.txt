@@ -22,3 +22,10 @@ cartomatic_executable(cartomatic-sim
     sim_main.cpp
     map_loading.cpp
   DEPS cartomatic_io cartomatic_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+cartomatic_executable(minirex-node
+  SOURCES
+    minirex_node_main.cpp
+    minirex_node.cpp
+  DEPS cartomatic_node cartomatic_dds cartomatic_io cartomatic_process CLI11::CLI11
+       nlohmann_json::nlohmann_json)

@@ -4,6 +4,7 @@ cartomatic_library(cartomatic_evaluation LAYER algorithm
     relation_metric.cpp
     reference_relations.cpp
     map_accuracy.cpp
+    coverage.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME evaluation_relation_metric_test SOURCES relation_metric_test.cpp
@@ -15,3 +16,4 @@ add_unit_test(NAME evaluation_real_data_test SOURCES real_data_test.cpp
   DEPS cartomatic_evaluation cartomatic_io)
 add_unit_test(NAME evaluation_map_accuracy_test SOURCES map_accuracy_test.cpp
   DEPS cartomatic_evaluation)
+add_unit_test(NAME evaluation_coverage_test SOURCES coverage_test.cpp DEPS cartomatic_evaluation)

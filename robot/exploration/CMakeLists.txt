@@ -8,6 +8,7 @@ cartomatic_library(cartomatic_exploration LAYER algorithm
     minpos_allocator.cpp
     nearest_frontier_allocator.cpp
     greedy_utility_allocator.cpp
+    target_selection.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME exploration_frontiers_test SOURCES frontiers_test.cpp
@@ -17,4 +18,6 @@ add_unit_test(NAME exploration_frontier_blacklist_test SOURCES frontier_blacklis
 add_unit_test(NAME exploration_cost_matrix_test SOURCES cost_matrix_test.cpp
   DEPS cartomatic_exploration)
 add_unit_test(NAME exploration_allocator_test SOURCES allocator_test.cpp
+  DEPS cartomatic_exploration)
+add_unit_test(NAME exploration_target_selection_test SOURCES target_selection_test.cpp
   DEPS cartomatic_exploration)

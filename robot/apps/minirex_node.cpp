@@ -1,0 +1,293 @@
+#include "robot/apps/minirex_node.h"
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "shared/io/file_util.h"
+#include "shared/io/ros_map.h"
+
+namespace cartomatic::apps {
+namespace {
+
+// The protocol's front sonar is the first mount (docs/protocol.md, Proximity).
+constexpr size_t kFrontSonar = 0;
+
+dds::RobotMode ToMode(node::MissionState s) {
+  // node::MissionState values are the wire values (mission_state.h).
+  return static_cast<dds::RobotMode>(static_cast<uint8_t>(s));
+}
+
+std::optional<node::MissionState> FromMode(dds::RobotMode m) {
+  return node::MissionStateFromWire(static_cast<uint8_t>(m));
+}
+
+template <typename T>
+Status Assign(Result<T> r, std::optional<T>* out) {
+  if (!r.ok()) return r.status();
+  out->emplace(std::move(r).value());
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<std::unique_ptr<MinirexNode>> MinirexNode::Create(const MinirexNodeOptions& options) {
+  CARTO_RETURN_IF_ERROR(node::ValidateRobotNodeOptions(options.node));
+  if (options.robot < 0 || options.robot >= options.max_robots) {
+    return InvalidArgumentError("robot id " + std::to_string(options.robot) + " outside 0.." +
+                                std::to_string(options.max_robots - 1));
+  }
+  std::unique_ptr<MinirexNode> n(new MinirexNode(options));
+  Result<dds::Participant> participant = dds::Participant::Create(options.domain);
+  if (!participant.ok()) return participant.status();
+  n->participant_.emplace(std::move(participant).value());
+  CARTO_RETURN_IF_ERROR(n->Subscribe());
+  return n;
+}
+
+MinirexNode::MinirexNode(const MinirexNodeOptions& options)
+    : options_(options), node_(options.robot, options.start, options.node) {}
+
+MinirexNode::~MinirexNode() = default;
+
+Status MinirexNode::Subscribe() {
+  const dds::Participant& p = *participant_;
+  using namespace dds;
+  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_SimClock>::Create(p), &clock_topic_));
+  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_LaserScan>::Create(p), &scan_topic_));
+  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_BatteryState>::Create(p), &battery_topic_));
+  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_Proximity>::Create(p), &proximity_topic_));
+  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_TrackCommand>::Create(p), &command_topic_));
+  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_RobotState>::Create(p), &state_topic_));
+  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_MapTile>::Create(p), &tile_topic_));
+  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_Keyframe>::Create(p), &keyframe_topic_));
+  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_MissionCommand>::Create(p), &mission_topic_));
+
+  CARTO_RETURN_IF_ERROR(
+      Assign(Reader<cartomatic_msgs_SimClock>::Create(p, *clock_topic_), &clock_reader_));
+  CARTO_RETURN_IF_ERROR(
+      Assign(Reader<cartomatic_msgs_LaserScan>::Create(p, *scan_topic_), &scan_reader_));
+  CARTO_RETURN_IF_ERROR(
+      Assign(Reader<cartomatic_msgs_BatteryState>::Create(p, *battery_topic_), &battery_reader_));
+  CARTO_RETURN_IF_ERROR(
+      Assign(Reader<cartomatic_msgs_Proximity>::Create(p, *proximity_topic_), &proximity_reader_));
+  CARTO_RETURN_IF_ERROR(
+      Assign(Reader<cartomatic_msgs_RobotState>::Create(p, *state_topic_), &state_reader_));
+  CARTO_RETURN_IF_ERROR(
+      Assign(Reader<cartomatic_msgs_MapTile>::Create(p, *tile_topic_), &tile_reader_));
+  CARTO_RETURN_IF_ERROR(
+      Assign(Reader<cartomatic_msgs_MissionCommand>::Create(p, *mission_topic_), &mission_reader_));
+
+  CARTO_RETURN_IF_ERROR(
+      Assign(Writer<cartomatic_msgs_TrackCommand>::Create(p, *command_topic_, {}, &bytes_),
+             &command_writer_));
+  CARTO_RETURN_IF_ERROR(Assign(
+      Writer<cartomatic_msgs_RobotState>::Create(p, *state_topic_, {}, &bytes_), &state_writer_));
+  CARTO_RETURN_IF_ERROR(
+      Assign(Writer<cartomatic_msgs_MapTile>::Create(p, *tile_topic_, {}, &bytes_), &tile_writer_));
+  CARTO_RETURN_IF_ERROR(
+      Assign(Writer<cartomatic_msgs_Keyframe>::Create(p, *keyframe_topic_, {}, &bytes_),
+             &keyframe_writer_));
+
+  DdsLoopOptions loop_options;
+  loop_options.limits.max_robots = options_.max_robots;
+  loop_options.wait_timeout = std::chrono::milliseconds(100);
+  Result<std::unique_ptr<DdsLoop>> loop = DdsLoop::Create(p, &drops_, loop_options);
+  if (!loop.ok()) return loop.status();
+  loop_ = std::move(loop).value();
+  const int self = options_.robot;
+
+  // Sensors: only this robot's (the topics carry every robot's samples).
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&*scan_reader_, [this, self](RobotSample<LaserScan> s) {
+    if (s.robot_id != self) return;
+    node_.OnScan(s.data);
+    ++scans_;
+    trajectory_.push_back(io::TrajectoryPose{ToSeconds(s.data.stamp), node_.pose()});
+  }));
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&*battery_reader_, [this, self](RobotSample<BatteryState> s) {
+        if (s.robot_id == self) node_.OnBattery(s.data);
+      }));
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&*proximity_reader_, [this, self](RobotSample<ProximityReading> s) {
+        if (s.robot_id != self) return;
+        std::optional<double> front;
+        if (s.data.sonar_ranges.size() > kFrontSonar &&
+            s.data.sonar_ranges[kFrontSonar] < s.data.range_max) {
+          front = s.data.sonar_ranges[kFrontSonar];
+        }
+        node_.OnProximity(front, s.data.bumper_pressed);
+      }));
+  // The simulator's clock drives control (lockstep: one answer per clock).
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&*clock_reader_, [this](SimClockState c) { OnClock(c.stamp); }));
+
+  // The fleet.
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
+      &*state_reader_,
+      [this, self](RobotStatus s) {
+        if (s.robot_id == self) return;
+        const std::optional<node::MissionState> state = FromMode(s.mode);
+        if (!state) return;  // kFailed or newer: not a robot to rank against.
+        node_.OnPeerState(node::PeerState{s.robot_id, s.stamp, s.pose, *state});
+      },
+      [this, self](const InstanceChange& change) {
+        if (change.robot_id && *change.robot_id != self) {
+          std::fprintf(stderr, "minirex-node %d: robot %d is gone (%s)\n", self, *change.robot_id,
+                       change.state == InstanceState::kDisposed ? "stopped" : "no writer");
+          node_.OnPeerLost(*change.robot_id);
+        }
+      }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&*tile_reader_, [this, self](RobotSample<MapTile> t) {
+    if (t.robot_id == self) return;
+    if (Status s = node_.OnPeerTile(t.robot_id, t.data); !s.ok()) drops_.Count("MapTile", s);
+  }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&*mission_reader_, [this, self](MissionCommand c) {
+    if (c.robot_id != kAllRobots && c.robot_id != self) return;
+    node::MissionCommand command;
+    command.robot = c.robot_id;
+    switch (c.command) {
+      case MissionCommandKind::kStart:
+        command.kind = node::MissionCommand::Kind::kStart;
+        if (c.time_limit_s > 0.0) command.time_limit = FromSeconds(c.time_limit_s);
+        if (!c.strategy.empty()) command.strategy = c.strategy;
+        break;
+      case MissionCommandKind::kAbort:
+      case MissionCommandKind::kStopRobot:
+        command.kind = node::MissionCommand::Kind::kAbort;
+        break;
+      case MissionCommandKind::kReturnHome:
+        command.kind = node::MissionCommand::Kind::kReturnHome;
+        break;
+    }
+    // Transient-local history: a late or restarted node receives the
+    // mission's earlier commands again; act on each mission's newest only once.
+    if (c.mission_id < last_mission_id_) return;
+    last_mission_id_ = c.mission_id;
+    const Status s = node_.OnCommand(command, last_clock_.value_or(c.stamp));
+    std::fprintf(stderr, "minirex-node %d: mission %u command %d: %s\n", self, c.mission_id,
+                 static_cast<int>(c.command), s.ok() ? "ok" : s.ToString().c_str());
+  }));
+  return Status::Ok();
+}
+
+void MinirexNode::OnClock(Time stamp) {
+  if (last_clock_ && stamp <= *last_clock_) {
+    if (stamp < *last_clock_ - std::chrono::seconds(1)) {
+      // The simulator restarted: its world starts again at t = 0. Keep the map
+      // and the mission; follow the new time base.
+      ++clock_regressions_;
+      std::fprintf(stderr, "minirex-node %d: simulated time went back from %.2f to %.2f s\n",
+                   options_.robot, ToSeconds(*last_clock_), ToSeconds(stamp));
+    } else {
+      return;  // A repeated clock (the sim re-publishes while it waits).
+    }
+  }
+  last_clock_ = stamp;
+  const control::TrackCommand cmd = node_.Tick(stamp);
+  dds::TrackCommand command{stamp, cmd.left, cmd.right};
+  if (!command_writer_->Write(dds::ToMessage(options_.robot, command)).ok()) ++write_errors_;
+
+  if (last_state_ == Time() || stamp - last_state_ >= FromSeconds(options_.state_period) ||
+      stamp < last_state_) {
+    PublishState(stamp);
+  }
+  for (const MapTile& tile : node_.TakeTiles(stamp)) {
+    if (!tile_writer_->Write(dds::ToMessage(options_.robot, tile)).ok()) ++write_errors_;
+  }
+  for (const node::Keyframe& k : node_.TakeKeyframes()) {
+    const dds::Keyframe keyframe{k.seq, k.pose, k.scan};
+    if (!keyframe_writer_->Write(dds::ToMessage(options_.robot, keyframe)).ok()) ++write_errors_;
+  }
+}
+
+void MinirexNode::PublishState(Time now) {
+  last_state_ = now;
+  const node::RobotStatus s = node_.status();
+  dds::RobotStatus m;
+  m.robot_id = options_.robot;
+  m.stamp = now;
+  m.pose = s.pose;
+  m.linear_velocity = s.linear_velocity;
+  m.angular_velocity = s.angular_velocity;
+  m.battery_soc = s.state_of_charge;
+  m.mode = ToMode(s.state);
+  m.has_target = s.target.has_value();
+  if (s.target) m.target = *s.target;
+  m.path = s.path;
+  m.distance_travelled = s.distance;
+  m.frontiers_left = static_cast<uint32_t>(s.frontiers);
+  m.dropped_samples = static_cast<uint32_t>(drops_.total());
+  m.detail = s.detail;
+  if (!state_writer_->Write(dds::ToMessage(m)).ok()) ++write_errors_;
+}
+
+Status MinirexNode::Run(const process::ShutdownSignal& shutdown) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  std::fprintf(stderr, "minirex-node %d: up on DDS domain %u, start %s\n", options_.robot,
+               options_.domain, options_.start.DebugString().c_str());
+  while (!shutdown.requested()) {
+    Result<int> handled = loop_->RunOnce(std::chrono::milliseconds(100));
+    if (!handled.ok()) return handled.status();
+  }
+  wall_seconds_ =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  // Tell the others at once rather than after the liveliness lease.
+  if (last_clock_) PublishState(*last_clock_);
+  cartomatic_msgs_RobotState key{};
+  key.robot_id = options_.robot;
+  if (!state_writer_->Dispose(key).ok()) ++write_errors_;
+  return WriteOutputs();
+}
+
+Status MinirexNode::WriteOutputs() const {
+  if (options_.out_dir.empty()) return Status::Ok();
+  const std::string dir = options_.out_dir + "/robot_" + std::to_string(options_.robot);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return UnavailableError("cannot create " + dir + ": " + ec.message());
+  const Grid2D<uint8_t> map = node_.slam().grid().Encode();
+  CARTO_RETURN_IF_ERROR(io::WriteRosMap(dir, "map", map));
+  CARTO_RETURN_IF_ERROR(io::WritePng(dir + "/map.png", map));
+  CARTO_RETURN_IF_ERROR(io::WriteTrajectory(dir + "/trajectory.txt", trajectory_));
+
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double cpu = usage.ru_utime.tv_sec + usage.ru_utime.tv_usec * 1e-6 + usage.ru_stime.tv_sec +
+                     usage.ru_stime.tv_usec * 1e-6;
+  nlohmann::json bytes = nlohmann::json::object();
+  for (const auto& [topic, count] : bytes_.Snapshot()) {
+    bytes[topic] = {{"samples", count.samples}, {"bytes", count.bytes}};
+  }
+  nlohmann::json dropped = nlohmann::json::object();
+  for (const auto& [topic, entry] : drops_.Snapshot()) {
+    dropped[topic] = {{"count", entry.count}, {"last_error", entry.last_error}};
+  }
+  const node::RobotStatus s = node_.status();
+  const nlohmann::json stats = {
+      {"robot", options_.robot},
+      {"state", node::MissionStateName(s.state)},
+      {"detail", s.detail},
+      {"simulated_seconds", last_clock_ ? ToSeconds(*last_clock_) : 0.0},
+      {"wall_seconds", wall_seconds_},
+      {"cpu_seconds", cpu},
+      {"peak_memory_mb", usage.ru_maxrss / 1024.0},
+      {"scans", scans_},
+      {"keyframes", node_.slam().keyframes()},
+      {"distance", s.distance},
+      {"goals_reached", s.goals_reached},
+      {"goals_failed", s.goals_failed},
+      {"recoveries", s.recoveries},
+      {"clock_regressions", clock_regressions_},
+      {"write_errors", write_errors_},
+      {"dds_bytes_written", bytes},
+      {"dds_bytes_written_total", bytes_.Total().bytes},
+      {"dropped_samples", dropped},
+  };
+  return io::WriteFileAtomically(dir + "/stats.json", stats.dump(2) + "\n");
+}
+
+}  // namespace cartomatic::apps

@@ -1,0 +1,102 @@
+// `minirex-node`: one MiniRex's on-board software on DDS (robot/node wired by
+// minirex_node.h): Slam-O-matic, MinPos exploration, 4D A*, control and the
+// mission state machine.
+//
+//   minirex-node --robot 2 --start 1.5,3.0,0 [--config node.json] [--domain 7] [--out DIR]
+//
+// It waits idle for a MissionCommand start and runs until SIGINT/SIGTERM.
+// Exit codes: 0 clean stop, 2 bad flags or config, 1 a runtime failure.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "robot/apps/minirex_node.h"
+#include "robot/node/robot_node_options_json.h"
+#include "shared/dds/participant.h"
+#include "shared/io/file_util.h"
+#include "shared/io/text_fields.h"
+#include "shared/process/shutdown_signal.h"
+
+namespace cartomatic::apps {
+namespace {
+
+int Fail(const Status& s, int code) {
+  std::fprintf(stderr, "minirex-node: error: %s\n", s.ToString().c_str());
+  return code;
+}
+
+Result<Pose2> ParseStart(const std::string& text) {
+  std::string spaced = text;
+  std::replace(spaced.begin(), spaced.end(), ',', ' ');
+  std::vector<std::string_view> fields;
+  io::SplitFields(spaced, &fields);
+  if (fields.size() != 3) {
+    return InvalidArgumentError("--start '" + text + "': expected X,Y,THETA (m, m, rad)");
+  }
+  double v[3];
+  for (int k = 0; k < 3; ++k) {
+    const std::optional<double> d = io::ParseDouble(fields[k]);
+    if (!d || !std::isfinite(*d)) {
+      return InvalidArgumentError("--start '" + text + "': field " + std::to_string(k + 1) +
+                                  " is not a number");
+    }
+    v[k] = *d;
+  }
+  return Pose2(v[0], v[1], v[2]);
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{"minirex-node: one robot of the Cart-O-matic fleet on DDS"};
+  MinirexNodeOptions options;
+  std::string start = "0,0,0";
+  std::string config;
+  int domain = -1;
+  app.add_option("--robot", options.robot, "This robot's id")->required();
+  app.add_option("--start", start, "Known start pose in the mission frame: X,Y,THETA")->required();
+  app.add_option("--config", config, "JSON file of node options (docs/operations.md)");
+  app.add_option("--domain", domain, "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN or 0)");
+  app.add_option("--max-robots", options.max_robots, "Highest robot id + 1 accepted on the wire");
+  app.add_option("--out", options.out_dir, "Write map, trajectory and stats here at exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  Result<Pose2> pose = ParseStart(start);
+  if (!pose.ok()) return Fail(pose.status(), 2);
+  options.start = *pose;
+  if (!config.empty()) {
+    Result<std::string> text = io::ReadFileToString(config);
+    if (!text.ok()) return Fail(text.status(), 2);
+    const nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded()) return Fail(InvalidArgumentError(config + ": not valid JSON"), 2);
+    Result<node::RobotNodeOptions> parsed = node::ParseRobotNodeOptions(j);
+    if (!parsed.ok()) return Fail(parsed.status().WithContext(config), 2);
+    options.node = *parsed;
+  }
+  if (domain >= 0) {
+    options.domain = static_cast<uint32_t>(domain);
+  } else {
+    Result<uint32_t> d = dds::DomainIdFromEnvironment();
+    if (!d.ok()) return Fail(d.status(), 2);
+    options.domain = *d;
+  }
+
+  process::ShutdownSignal shutdown;  // Before the DDS threads start.
+  Result<std::unique_ptr<MinirexNode>> node = MinirexNode::Create(options);
+  if (!node.ok()) {
+    return Fail(node.status(), node.status().code() == StatusCode::kInvalidArgument ? 2 : 1);
+  }
+  const Status run = (*node)->Run(shutdown);
+  if (!run.ok()) return Fail(run, 1);
+  std::fprintf(stderr, "minirex-node %d: stopped\n", options.robot);
+  return 0;
+}
+
+}  // namespace
+}  // namespace cartomatic::apps
+
+int main(int argc, char** argv) { return cartomatic::apps::Main(argc, argv); }

@@ -1,0 +1,15 @@
+# Layer 2: one robot's on-board software without transport (robot_node.h).
+cartomatic_library(cartomatic_node LAYER algorithm
+  SOURCES
+    mission_state.cpp
+    fleet_map.cpp
+    robot_node.cpp
+    robot_node_options_json.cpp
+  PUBLIC_DEPS cartomatic_core cartomatic_slam cartomatic_exploration cartomatic_planning
+              cartomatic_control nlohmann_json::nlohmann_json)
+
+add_unit_test(NAME node_fleet_map_test SOURCES fleet_map_test.cpp DEPS cartomatic_node)
+add_unit_test(NAME node_robot_node_test SOURCES robot_node_test.cpp
+  DEPS cartomatic_node cartomatic_sim cartomatic_evaluation)
+add_unit_test(NAME node_robot_node_options_json_test SOURCES robot_node_options_json_test.cpp
+  DEPS cartomatic_node)

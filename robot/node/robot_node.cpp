@@ -1,0 +1,532 @@
+#include "robot/node/robot_node.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "shared/core/distance_map.h"
+
+namespace cartomatic::node {
+namespace {
+
+constexpr size_t kMaxKeyframes = 512;      // Kept when nobody takes them (oldest dropped).
+constexpr size_t kMaxPathPoints = 64;      // RobotState.path bound.
+constexpr double kArrivalBlacklist = 1.0;  // A frontier at a reached goal is unobservable.
+
+// Obstacles for the planner: known cells at or above the exploration threshold.
+// Unknown space is not an obstacle (the goal is a frontier, next to unknown
+// space); the robot re-plans as it sees more and the follower's safety stops
+// guard against what the map does not show yet.
+Grid2D<uint8_t> KnownObstacles(const Grid2D<uint8_t>& merged, int occupied_percent) {
+  Grid2D<uint8_t> obstacles(merged.limits(), 0);
+  for (size_t k = 0; k < merged.data().size(); ++k) {
+    const uint8_t v = merged.data()[k];
+    obstacles.data()[k] = v != kUnknownCell && v >= occupied_percent;
+  }
+  return obstacles;
+}
+
+// Robots see each other: a peer's body is an obstacle in the maps of the robots
+// that saw it, and the cells under a robot's own body are unknown to its own
+// LIDAR. Where a robot stands now is neither a wall nor unexplored.
+constexpr double kFootprintRadius = 0.25;  // Circumscribes MiniRex's 0.25 m square, with margin.
+
+void ClearFootprints(const std::vector<Eigen::Vector2d>& centres, Grid2D<uint8_t>* map) {
+  const MapLimits& limits = map->limits();
+  const int r = static_cast<int>(std::ceil(kFootprintRadius / limits.resolution()));
+  for (const Eigen::Vector2d& p : centres) {
+    const CellIndex c = limits.WorldToCell(p);
+    for (int dj = -r; dj <= r; ++dj) {
+      for (int di = -r; di <= r; ++di) {
+        const CellIndex cell(c.x() + di, c.y() + dj);
+        if (!limits.Contains(cell)) continue;
+        if ((limits.CellCenter(cell) - p).norm() > kFootprintRadius) continue;
+        map->at(cell) = 0;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
+  if (o.share_level < 0 || o.share_level > 4) {
+    return InvalidArgumentError("share_level " + std::to_string(o.share_level) + " outside 0..4");
+  }
+  for (const auto& [name, value] :
+       {std::pair<const char*, double>{"replan_period", o.replan_period},
+        {"reselect_period", o.reselect_period},
+        {"tile_period", o.tile_period},
+        {"progress_timeout", o.progress_timeout},
+        {"home_tolerance", o.home_tolerance},
+        {"return_speed", o.return_speed},
+        {"peer_timeout", o.peer_timeout},
+        {"blocked_timeout", o.blocked_timeout},
+        {"recovery_speed", o.recovery_speed},
+        {"recovery_time", o.recovery_time}}) {
+    if (!(value > 0.0) || !std::isfinite(value)) {
+      return InvalidArgumentError(std::string(name) +
+                                  " must be a positive number of seconds/metres");
+    }
+  }
+  if (o.max_failures < 1) return InvalidArgumentError("max_failures must be at least 1");
+  if (o.default_time_limit <= Duration::zero()) {
+    return InvalidArgumentError("default_time_limit must be positive");
+  }
+  Result<std::unique_ptr<exploration::FrontierAllocator>> allocator =
+      exploration::CreateAllocator(o.strategy, o.allocator);
+  if (!allocator.ok()) return allocator.status();
+  return planning::ValidateLatticeOptions(o.planner.lattice);
+}
+
+RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& options)
+    : robot_(robot),
+      start_(start),
+      options_(options),
+      slam_(options.slam, start),
+      fleet_(robot, options.slam.resolution * (1 << options.share_level)),
+      blacklist_(options.blacklist),
+      follower_(options.follower),
+      last_pose_(start) {
+  const Status valid = ValidateRobotNodeOptions(options);
+  CARTO_CHECK(valid.ok());
+  allocator_ = std::move(exploration::CreateAllocator(options.strategy, options.allocator).value());
+  time_limit_ = options.default_time_limit;
+}
+
+RobotNode::~RobotNode() = default;
+
+void RobotNode::OnScan(const LaserScan& scan) {
+  const slam::SlamUpdate u = slam_.AddScan(scan);
+  if (last_pose_stamp_ != Time() && scan.stamp > last_pose_stamp_) {
+    const double dt = ToSeconds(scan.stamp) - ToSeconds(last_pose_stamp_);
+    const double step = (u.pose.translation() - last_pose_.translation()).norm();
+    const double turn = NormalizeAngle(u.pose.theta() - last_pose_.theta());
+    // Exponential smoothing over a few scans: the estimates are for the
+    // operator and the planner's start speed, not for control.
+    constexpr double kAlpha = 0.3;
+    linear_velocity_ += kAlpha * (step / dt - linear_velocity_);
+    angular_velocity_ += kAlpha * (turn / dt - angular_velocity_);
+    distance_ += step;
+  }
+  last_pose_ = u.pose;
+  last_pose_stamp_ = scan.stamp;
+  if (u.inserted) {
+    if (keyframes_.size() >= kMaxKeyframes) keyframes_.erase(keyframes_.begin());
+    keyframes_.push_back(Keyframe{keyframe_seq_++, u.pose, scan});
+  }
+}
+
+void RobotNode::OnBattery(const BatteryState& battery) {
+  state_of_charge_ = battery.state_of_charge;
+}
+
+void RobotNode::OnProximity(std::optional<double> front_range, bool bumper) {
+  front_range_ = front_range;
+  bumper_ = bumper;
+}
+
+void RobotNode::OnPeerState(const PeerState& peer) {
+  if (peer.robot == robot_) return;
+  Peer& p = peers_[peer.robot];
+  // Out of order, unless far older (the peer's clock restarted).
+  if (peer.stamp < p.state.stamp && peer.stamp > p.state.stamp - std::chrono::seconds(1)) return;
+  p.state = peer;
+  p.lost = false;
+}
+
+void RobotNode::OnPeerLost(int robot) {
+  auto it = peers_.find(robot);
+  if (it != peers_.end()) it->second.lost = true;
+}
+
+Status RobotNode::OnPeerTile(int robot, const MapTile& tile) {
+  if (robot == robot_) return Status::Ok();  // Our own tiles come back over DDS.
+  if (tile.level != options_.share_level) {
+    return InvalidArgumentError("map tile of robot " + std::to_string(robot) + " at level " +
+                                std::to_string(tile.level) + ", the fleet shares level " +
+                                std::to_string(options_.share_level));
+  }
+  return fleet_.Update(robot, tile);
+}
+
+Status RobotNode::OnCommand(const MissionCommand& command, Time now) {
+  if (command.robot != -1 && command.robot != robot_) return Status::Ok();
+  switch (command.kind) {
+    case MissionCommand::Kind::kStart: {
+      if (state_ == MissionState::kExploring || state_ == MissionState::kReturning) {
+        return FailedPreconditionError("robot " + std::to_string(robot_) +
+                                       " is already on a mission");
+      }
+      if (command.strategy) {
+        Result<std::unique_ptr<exploration::FrontierAllocator>> allocator =
+            exploration::CreateAllocator(*command.strategy, options_.allocator);
+        if (!allocator.ok()) return allocator.status();
+        allocator_ = std::move(allocator).value();
+      }
+      if (command.time_limit && *command.time_limit <= Duration::zero()) {
+        return InvalidArgumentError("mission time limit must be positive");
+      }
+      time_limit_ = command.time_limit.value_or(options_.default_time_limit);
+      mission_start_ = now;
+      goal_.reset();
+      path_.clear();
+      follower_.SetTrajectory({});
+      consecutive_failures_ = 0;
+      no_frontier_since_.reset();
+      last_select_ = Time();
+      Transition(MissionState::kExploring, "mission started");
+      return Status::Ok();
+    }
+    case MissionCommand::Kind::kAbort:
+      goal_.reset();
+      path_.clear();
+      follower_.SetTrajectory({});
+      Transition(MissionState::kAborted, "aborted by command");
+      return Status::Ok();
+    case MissionCommand::Kind::kReturnHome:
+      if (state_ != MissionState::kExploring) {
+        return FailedPreconditionError("robot " + std::to_string(robot_) + " is " +
+                                       std::string(MissionStateName(state_)) + ", not exploring");
+      }
+      GoHome(now, "return commanded");
+      return Status::Ok();
+  }
+  return InternalError("unknown mission command");
+}
+
+void RobotNode::Transition(MissionState next, std::string why) {
+  state_ = next;
+  detail_ = std::move(why);
+}
+
+control::TrackCommand RobotNode::Stop() {
+  follower_.SetTrajectory({});
+  follower_state_ = control::FollowerState::kIdle;
+  recovery_until_.reset();
+  return control::TrackCommand{};
+}
+
+void RobotNode::RefreshOwnTiles() {
+  const std::vector<TileKey> dirty = slam_.mutable_grid().tiles().TakeDirty();
+  if (dirty.empty()) return;
+  for (MapTile& tile : ExtractLevelTiles(slam_.grid(), dirty, options_.share_level)) {
+    const Status s = fleet_.Update(robot_, tile);
+    CARTO_CHECK(s.ok());  // Same resolution by construction.
+    own_tiles_pending_.push_back(std::move(tile));
+  }
+}
+
+std::vector<MapTile> RobotNode::TakeTiles(Time now) {
+  if (last_tiles_ != Time() && now - last_tiles_ < FromSeconds(options_.tile_period)) return {};
+  last_tiles_ = now;
+  RefreshOwnTiles();
+  // Latest version of each key only.
+  std::vector<MapTile> out;
+  std::map<std::pair<int, int>, size_t> index;
+  for (MapTile& t : own_tiles_pending_) {
+    auto [it, inserted] = index.try_emplace({t.key.tx, t.key.ty}, out.size());
+    if (inserted) {
+      out.push_back(std::move(t));
+    } else if (t.version > out[it->second].version) {
+      out[it->second] = std::move(t);
+    }
+  }
+  own_tiles_pending_.clear();
+  return out;
+}
+
+std::vector<Keyframe> RobotNode::TakeKeyframes() {
+  std::vector<Keyframe> out;
+  out.swap(keyframes_);
+  return out;
+}
+
+bool RobotNode::TimeToGoHome(Time now) const {
+  const double elapsed = ToSeconds(now) - ToSeconds(mission_start_);
+  // Path length home is not known without planning; 1.5 x the straight line
+  // is a fair guess in an office (checked again as the robot drives).
+  const double home = 1.5 * (slam_.pose().translation() - start_.translation()).norm();
+  return elapsed + home / options_.return_speed + options_.return_margin >= ToSeconds(time_limit_);
+}
+
+void RobotNode::GoHome(Time now, const std::string& why) {
+  goal_ = Goal{start_.translation(), true, now, now, std::numeric_limits<double>::infinity()};
+  path_.clear();
+  Transition(MissionState::kReturning, why);
+  PlanToGoal(now);
+}
+
+void RobotNode::GiveUpGoal(Time now, const std::string& why) {
+  if (!goal_) return;
+  if (!goal_->home) blacklist_.Add(goal_->point, now);
+  ++goals_failed_;
+  ++consecutive_failures_;
+  detail_ = why;
+  const bool home = goal_->home;
+  goal_.reset();
+  path_.clear();
+  follower_.SetTrajectory({});
+  if (consecutive_failures_ >= options_.max_failures) {
+    Transition(MissionState::kStuck,
+               why + "; " + std::to_string(consecutive_failures_) + " goals failed in a row");
+    return;
+  }
+  // Try again once the map has had time to change (a robot in a doorway moves on).
+  retry_after_ = now + FromSeconds(options_.replan_period);
+  if (home) detail_ = why + "; will retry the way home";
+}
+
+bool RobotNode::PeerActive(const Peer& peer, Time now) const {
+  return !peer.lost && ToSeconds(now) - ToSeconds(peer.state.stamp) <= options_.peer_timeout;
+}
+
+Grid2D<uint8_t> RobotNode::FleetView(Time now) {
+  RefreshOwnTiles();
+  Grid2D<uint8_t> merged = fleet_.Merge();
+  std::vector<Eigen::Vector2d> bodies = {slam_.pose().translation()};
+  for (const auto& [id, peer] : peers_) {
+    if (PeerActive(peer, now)) bodies.push_back(peer.state.pose.translation());
+  }
+  ClearFootprints(bodies, &merged);
+  return merged;
+}
+
+bool RobotNode::SelectFrontier(Time now) {
+  last_select_ = now;
+  const Grid2D<uint8_t> merged = FleetView(now);
+  if (merged.limits().num_cells() == 0) return false;
+  const exploration::ExplorationMap map = exploration::BuildExplorationMap(merged, options_.map);
+  const MapLimits& limits = map.passable.limits();
+  const int search = static_cast<int>(std::ceil(0.6 / limits.resolution()));
+
+  std::vector<CellIndex> cells;
+  const std::optional<CellIndex> own = exploration::NearestPassable(
+      map.passable, limits.WorldToCell(slam_.pose().translation()), search);
+  if (!own) {
+    detail_ = "own position is not passable in the merged map";
+    return false;
+  }
+  cells.push_back(*own);
+  for (const auto& [id, peer] : peers_) {
+    if (!PeerActive(peer, now) || peer.state.state != MissionState::kExploring) continue;
+    const std::optional<CellIndex> c = exploration::NearestPassable(
+        map.passable, limits.WorldToCell(peer.state.pose.translation()), search);
+    if (c) cells.push_back(*c);
+  }
+
+  Result<exploration::TargetChoice> choice =
+      exploration::ChooseTarget(map, cells, 0, blacklist_, now, *allocator_, options_.targets);
+  if (!choice.ok()) {
+    frontiers_seen_ = 0;
+    if (!no_frontier_since_) no_frontier_since_ = now;
+    if (ToSeconds(now) - ToSeconds(*no_frontier_since_) >= options_.no_frontier_grace) {
+      GoHome(now, "no frontier left");
+    } else {
+      detail_ = choice.status().message();
+    }
+    return false;
+  }
+  no_frontier_since_.reset();
+  frontiers_seen_ = choice->frontiers_seen;
+  const Eigen::Vector2d target = limits.CellCenter(choice->assignment.target);
+  if (goal_ && !goal_->home && (goal_->point - target).norm() < 0.3) return true;  // Same goal.
+  goal_ = Goal{target, false, now, now, std::numeric_limits<double>::infinity()};
+  detail_ = "frontier at (" + std::to_string(target.x()) + ", " + std::to_string(target.y()) +
+            "), rank " + std::to_string(choice->assignment.rank);
+  path_.clear();
+  return PlanToGoal(now);
+}
+
+bool RobotNode::PlanToGoal(Time now) {
+  if (!goal_) return false;
+  last_plan_ = now;
+  const Grid2D<uint8_t> merged = FleetView(now);
+  if (merged.limits().num_cells() == 0) return false;
+  const double max_distance =
+      std::max(options_.planner.penalty_distance, options_.planner.inflation_radius) +
+      2.0 * merged.limits().resolution();
+  const DistanceMap distances = DistanceMap::ComputeExact(
+      KnownObstacles(merged, options_.map.occupied_percent), max_distance);
+  planning::LatticePlanner planner(distances, options_.planner);
+
+  // The coarse merged map thickens walls by up to a cell: a robot hugging a
+  // wall or a goal beside one may fall inside the inflation. Plan from / to the
+  // nearest clear point instead; the follower closes the gap.
+  auto clear_point = [&](const Eigen::Vector2d& p) -> std::optional<Eigen::Vector2d> {
+    if (planner.IsClear(p)) return p;
+    const MapLimits& lattice = planner.passable().limits();
+    const std::optional<CellIndex> c =
+        exploration::NearestPassable(planner.passable(), lattice.WorldToCell(p),
+                                     static_cast<int>(std::ceil(0.5 / lattice.resolution())));
+    if (!c) return std::nullopt;
+    return lattice.CellCenter(*c);
+  };
+  const std::optional<Eigen::Vector2d> start = clear_point(slam_.pose().translation());
+  const std::optional<Eigen::Vector2d> goal = clear_point(goal_->point);
+  planning::PlanRequest request;
+  request.start = Pose2(start.value_or(slam_.pose().translation()), slam_.pose().theta());
+  request.start_speed = std::max(0.0, linear_velocity_);
+  request.goal = goal.value_or(goal_->point);
+  const planning::PlanResult result = planner.Plan(request, planning::Heuristic::kWavefront);
+  if (!result.ok()) {
+    GiveUpGoal(now, "planning failed: " + result.message);
+    return false;
+  }
+  path_ = result.trajectory;
+  follower_.SetTrajectory(result.trajectory);
+  return true;
+}
+
+void RobotNode::RebaseTime(Duration shift) {
+  for (Time* t : {&mission_start_, &last_plan_, &last_select_, &retry_after_, &last_tiles_,
+                  &motion_anchor_stamp_}) {
+    if (*t != Time()) *t += shift;
+  }
+  if (goal_) {
+    goal_->since += shift;
+    goal_->last_progress += shift;
+  }
+  if (no_frontier_since_) *no_frontier_since_ += shift;
+  if (recovery_until_) *recovery_until_ += shift;
+  for (auto& [id, peer] : peers_) peer.state.stamp += shift;
+}
+
+control::TrackCommand RobotNode::Tick(Time now) {
+  if (ticked_ && now < last_tick_ - std::chrono::seconds(1)) {
+    // The clock restarted (a simulator restart): keep map and mission, move
+    // every deadline to the new time base.
+    RebaseTime(now - last_tick_);
+    last_tick_ = now;
+  }
+  const double dt = ticked_ ? std::clamp(ToSeconds(now) - ToSeconds(last_tick_), 0.0, 0.5) : 0.05;
+  ticked_ = true;
+  last_tick_ = now;
+  if (state_ != MissionState::kExploring && state_ != MissionState::kReturning) return Stop();
+
+  if (!goal_ && now < retry_after_) return Stop();
+  if (state_ == MissionState::kExploring) {
+    if (state_of_charge_ < options_.battery_return_soc) {
+      GoHome(now, "battery low");
+    } else if (TimeToGoHome(now)) {
+      GoHome(now, "time nearly up");
+    } else if (!goal_ || ToSeconds(now) - ToSeconds(last_select_) >= options_.reselect_period) {
+      SelectFrontier(now);
+    }
+  }
+  if (state_ != MissionState::kExploring && state_ != MissionState::kReturning) return Stop();
+  if (!goal_) {
+    if (state_ == MissionState::kReturning) GoHome(now, detail_);
+    if (!goal_) return Stop();
+  }
+
+  const double to_goal = (slam_.pose().translation() - goal_->point).norm();
+  if (goal_->home && to_goal < options_.home_tolerance) {
+    Transition(MissionState::kDone, "back at the start");
+    goal_.reset();
+    path_.clear();
+    return Stop();
+  }
+  if (to_goal < goal_->best_distance - options_.progress_distance) {
+    goal_->best_distance = to_goal;
+    goal_->last_progress = now;
+  }
+  if (ToSeconds(now) - ToSeconds(goal_->last_progress) > options_.progress_timeout) {
+    GiveUpGoal(now, "no progress towards the goal");
+    return Stop();
+  }
+  if (path_.empty() || ToSeconds(now) - ToSeconds(last_plan_) >= options_.replan_period) {
+    if (!PlanToGoal(now)) return Stop();
+  }
+  control::TrackCommand command =
+      follower_.Update(slam_.pose(), dt, &slam_.distance_map(), front_range_);
+  follower_state_ = command.state;
+  if (std::optional<control::TrackCommand> recovery = Recover(now, command)) return *recovery;
+  if (command.state == control::FollowerState::kArrived) {
+    if (goal_->home) {
+      // The lattice end point may sit short of the start; plan the rest.
+      path_.clear();
+      return Stop();
+    }
+    ++goals_reached_;
+    consecutive_failures_ = 0;
+    // We stood on this frontier: if it is still a frontier it cannot be seen
+    // from here, so do not pick it again for a while.
+    if (to_goal < kArrivalBlacklist) blacklist_.Add(goal_->point, now);
+    goal_.reset();
+    path_.clear();
+    return Stop();
+  }
+  return command;
+}
+
+std::optional<control::TrackCommand> RobotNode::Recover(Time now,
+                                                        const control::TrackCommand& command) {
+  if (recovery_until_) {
+    if (now < *recovery_until_) {
+      const double v = options_.recovery_speed;
+      const double turn = options_.recovery_speed;
+      switch (recovery_phase_ % 3) {
+        case 0:
+          return control::TrackCommand{-v, -v, control::FollowerState::kStoppedByMap};
+        case 1:
+          return control::TrackCommand{-turn, turn, control::FollowerState::kTurningInPlace};
+        default:
+          return control::TrackCommand{turn, -turn, control::FollowerState::kTurningInPlace};
+      }
+    }
+    recovery_until_.reset();
+    ++recovery_phase_;
+    path_.clear();  // Re-plan from where the robot ended up.
+    motion_anchor_ = slam_.pose();
+    motion_anchor_stamp_ = now;
+    return std::nullopt;
+  }
+  const Pose2& pose = slam_.pose();
+  const bool moved = (pose.translation() - motion_anchor_.translation()).norm() > 0.05 ||
+                     std::abs(NormalizeAngle(pose.theta() - motion_anchor_.theta())) > 0.15;
+  const bool idle = command.state == control::FollowerState::kIdle ||
+                    command.state == control::FollowerState::kArrived;
+  if (moved || idle || motion_anchor_stamp_ == Time()) {
+    motion_anchor_ = pose;
+    motion_anchor_stamp_ = now;
+    if (moved) recovery_phase_ = 0;
+    return std::nullopt;
+  }
+  if (ToSeconds(now) - ToSeconds(motion_anchor_stamp_) < options_.blocked_timeout) {
+    return std::nullopt;
+  }
+  ++recoveries_;
+  recovery_until_ = now + FromSeconds(options_.recovery_time);
+  return Recover(now, command);
+}
+
+RobotStatus RobotNode::status() const {
+  RobotStatus s;
+  s.robot = robot_;
+  s.stamp = std::max(last_tick_, last_pose_stamp_);
+  s.pose = slam_.pose();
+  s.linear_velocity = linear_velocity_;
+  s.angular_velocity = angular_velocity_;
+  s.state_of_charge = state_of_charge_;
+  s.state = state_;
+  if (goal_) s.target = goal_->point;
+  if (!path_.empty()) {
+    const size_t stride = (path_.size() + kMaxPathPoints - 1) / kMaxPathPoints;
+    for (size_t k = 0; k < path_.size(); k += stride) {
+      s.path.push_back(path_[k].pose.translation());
+    }
+    if (s.path.size() < kMaxPathPoints) s.path.push_back(path_.back().pose.translation());
+  }
+  s.distance = distance_;
+  s.frontiers = frontiers_seen_;
+  s.goals_reached = goals_reached_;
+  s.goals_failed = goals_failed_;
+  s.recoveries = recoveries_;
+  s.follower = follower_state_;
+  s.detail = detail_;
+  return s;
+}
+
+}  // namespace cartomatic::node

@@ -1,0 +1,239 @@
+// One MiniRex's on-board software without its transport: Slam-O-matic (paper
+// §II), multi-robot frontier exploration with MinPos (§V), 4D A* planning (§VI),
+// trajectory following and the mission state machine (§VII). minirex-node wires
+// it to DDS; tests drive it in-process from the simulator.
+//
+// Everything is driven by the stamps of the data it is given (simulated or
+// hardware time), never by a clock of its own, so a run is reproducible.
+#ifndef CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
+#define CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
+
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "robot/control/trajectory_follower.h"
+#include "robot/exploration/allocator.h"
+#include "robot/exploration/frontier_blacklist.h"
+#include "robot/exploration/frontiers.h"
+#include "robot/exploration/target_selection.h"
+#include "robot/node/fleet_map.h"
+#include "robot/node/mission_state.h"
+#include "robot/planning/lattice_planner.h"
+#include "robot/slam/slam_o_matic.h"
+#include "shared/core/pose2.h"
+#include "shared/core/sensor_data.h"
+#include "shared/core/status.h"
+#include "shared/core/time.h"
+
+namespace cartomatic::node {
+
+struct RobotNodeOptions {
+  slam::SlamOptions slam;                       // Mapping and localisation (robot/slam).
+  int share_level = 1;                          // Broadcast map = SLAM grid sub-sampled by 2^this.
+  exploration::ExplorationMapOptions map;       // Obstacle threshold and footprint for exploration.
+  exploration::TargetSelectionOptions targets;  // Frontier clustering.
+  exploration::FrontierBlacklistOptions blacklist;
+  std::string strategy = "minpos";  // Allocator: minpos, nearest or greedy.
+  exploration::AllocatorOptions allocator;
+  planning::LatticePlannerOptions planner;      // 4D A* on the merged map.
+  control::TrajectoryFollowerOptions follower;  // Pure pursuit and safety stops.
+  double replan_period = 2.0;        // Re-plan the path to the current goal this often (s).
+  double reselect_period = 6.0;      // Re-run the allocator this often even if not arrived (s).
+  double tile_period = 1.0;          // Broadcast changed map tiles this often (s).
+  double progress_timeout = 12.0;    // No progress towards the goal for this long: give it up (s).
+  double progress_distance = 0.25;   // Getting this much closer to the goal is progress (m).
+  int max_failures = 6;              // Consecutive goals given up before the robot is stuck.
+  double no_frontier_grace = 4.0;    // No frontier for this long before going home (s).
+  double home_tolerance = 0.35;      // Back at the start within this distance (m).
+  double battery_return_soc = 0.15;  // Go home below this state of charge.
+  double return_speed = 0.25;        // Assumed mean speed home, for the time limit (m/s).
+  double return_margin = 30.0;       // Leave for home this long before the time is up (s).
+  double peer_timeout = 3.0;         // A peer silent for this long (simulated s) leaves the ranks.
+  double blocked_timeout = 2.0;      // Stopped by a safety check or not moving for this long (s)...
+  double recovery_speed = 0.10;      // ...backs off at this speed (m/s) for recovery_time (s).
+  double recovery_time = 1.5;
+  Duration default_time_limit = std::chrono::minutes(30);  // Contest rule, if the command has none.
+};
+
+// Validates the options (periods positive, strategy known, planner lattice valid).
+Status ValidateRobotNodeOptions(const RobotNodeOptions& options);
+
+// What a peer says about itself (RobotState on the wire).
+struct PeerState {
+  int robot = 0;
+  Time stamp{};
+  Pose2 pose;
+  MissionState state = MissionState::kIdle;
+};
+
+struct MissionCommand {
+  enum class Kind { kStart, kAbort, kReturnHome };
+  Kind kind = Kind::kStart;
+  int robot = -1;                       // -1: every robot.
+  std::optional<Duration> time_limit;   // kStart: mission length (default: options).
+  std::optional<std::string> strategy;  // kStart: allocator override.
+
+  static MissionCommand Of(Kind kind, int robot = -1) {
+    MissionCommand c;
+    c.kind = kind;
+    c.robot = robot;
+    return c;
+  }
+};
+
+// A scan with the pose it was inserted at, for the ground station's map.
+struct Keyframe {
+  uint32_t seq = 0;
+  Pose2 pose;
+  LaserScan scan;
+};
+
+// The robot's report of itself (RobotState on the wire).
+struct RobotStatus {
+  int robot = 0;
+  Time stamp{};
+  Pose2 pose;
+  double linear_velocity = 0.0;   // m/s, from the pose estimates.
+  double angular_velocity = 0.0;  // rad/s.
+  double state_of_charge = 1.0;
+  MissionState state = MissionState::kIdle;
+  std::optional<Eigen::Vector2d> target;
+  std::vector<Eigen::Vector2d> path;  // Planned path, at most 64 points.
+  double distance = 0.0;              // Travelled, from the pose estimates (m).
+  int frontiers = 0;                  // Frontiers seen at the last allocation.
+  int goals_reached = 0;
+  int goals_failed = 0;
+  int recoveries = 0;  // Times the robot backed off a blocked position.
+  control::FollowerState follower = control::FollowerState::kIdle;  // Last control step.
+  std::string detail;  // Why the last transition happened.
+};
+
+// Not thread-safe: owned by one thread (minirex-node's DDS thread).
+class RobotNode {
+ public:
+  // REQUIRES: ValidateRobotNodeOptions(options).ok(). `start` is the robot's
+  // known pose in the mission frame.
+  RobotNode(int robot, const Pose2& start, const RobotNodeOptions& options);
+  RobotNode(const RobotNode&) = delete;
+  RobotNode& operator=(const RobotNode&) = delete;
+  ~RobotNode();
+
+  // --- sensors ---
+  void OnScan(const LaserScan& scan);
+  void OnBattery(const BatteryState& battery);
+  // Front ultrasonic range (m, nullopt: no echo) and bumper.
+  void OnProximity(std::optional<double> front_range, bool bumper);
+
+  // --- fleet ---
+  void OnPeerState(const PeerState& peer);
+  // The peer's writer is gone (DDS liveliness lost): out of the ranks now.
+  void OnPeerLost(int robot);
+  Status OnPeerTile(int robot, const MapTile& tile);
+  Status OnCommand(const MissionCommand& command, Time now);
+
+  // --- control, at the control rate (20 Hz) ---
+  // Runs the state machine, allocates and plans when needed and returns the
+  // track speeds to command.
+  control::TrackCommand Tick(Time now);
+
+  // --- outputs ---
+  RobotStatus status() const;
+  // Changed tiles of the own map at share_level, due every tile_period (the
+  // first call after a start returns every tile).
+  std::vector<MapTile> TakeTiles(Time now);
+  std::vector<Keyframe> TakeKeyframes();
+
+  MissionState state() const { return state_; }
+  const Pose2& pose() const { return slam_.pose(); }
+  const slam::SlamOMatic& slam() const { return slam_; }
+  // The merged map at share_level: own tiles as of the last broadcast or
+  // allocation, peers' as received.
+  Grid2D<uint8_t> MergedMap() const { return fleet_.Merge(); }
+
+ private:
+  struct Goal {
+    Eigen::Vector2d point;
+    bool home = false;
+    Time since{};          // When it was chosen.
+    Time last_progress{};  // Last time the distance to it shrank by progress_distance.
+    double best_distance = 0.0;
+  };
+  struct Peer {
+    PeerState state;
+    bool lost = false;
+  };
+
+  void Transition(MissionState next, std::string why);
+  void RebaseTime(Duration shift);
+  void RefreshOwnTiles();
+  bool PeerActive(const Peer& peer, Time now) const;
+  // The merged map with every active robot's footprint cleared.
+  Grid2D<uint8_t> FleetView(Time now);
+  // Chooses a frontier with the allocator; false when none is left.
+  bool SelectFrontier(Time now);
+  // Plans from the current pose to goal_; false (and counts a failure) if it cannot.
+  bool PlanToGoal(Time now);
+  void GiveUpGoal(Time now, const std::string& why);
+  void GoHome(Time now, const std::string& why);
+  bool TimeToGoHome(Time now) const;
+  control::TrackCommand Stop();
+  // Watches for a robot that commands motion but does not move (wedged against
+  // a door jamb, or a safety stop that does not clear) and backs it off.
+  std::optional<control::TrackCommand> Recover(Time now, const control::TrackCommand& command);
+
+  int robot_;
+  Pose2 start_;
+  RobotNodeOptions options_;
+  slam::SlamOMatic slam_;
+  FleetMap fleet_;
+  exploration::FrontierBlacklist blacklist_;
+  std::unique_ptr<exploration::FrontierAllocator> allocator_;
+  control::TrajectoryFollower follower_;
+
+  MissionState state_ = MissionState::kIdle;
+  std::string detail_ = "waiting for a start command";
+  Time mission_start_{};
+  Duration time_limit_{};
+  std::optional<Goal> goal_;
+  planning::Trajectory path_;
+  Time last_plan_{};
+  Time last_select_{};
+  std::optional<Time> no_frontier_since_;
+  Time retry_after_{};  // After a failed goal, no new one before this.
+  int consecutive_failures_ = 0;
+  int goals_reached_ = 0;
+  int goals_failed_ = 0;
+  int frontiers_seen_ = 0;
+
+  std::map<int, Peer> peers_;
+  std::vector<MapTile> own_tiles_pending_;  // Extracted, not yet taken for broadcast.
+  bool broadcast_all_ = true;
+  Time last_tiles_{};
+  std::vector<Keyframe> keyframes_;
+  uint32_t keyframe_seq_ = 0;
+
+  Time last_tick_{};
+  bool ticked_ = false;
+  Pose2 last_pose_;
+  Time last_pose_stamp_{};
+  double linear_velocity_ = 0.0;
+  double angular_velocity_ = 0.0;
+  double distance_ = 0.0;
+  double state_of_charge_ = 1.0;
+  std::optional<double> front_range_;
+  bool bumper_ = false;
+  control::FollowerState follower_state_ = control::FollowerState::kIdle;
+  Pose2 motion_anchor_;         // Pose when the robot was last seen moving...
+  Time motion_anchor_stamp_{};  // ...and when.
+  std::optional<Time> recovery_until_;
+  int recovery_phase_ = 0;  // Cycles through back off, turn left, turn right.
+  int recoveries_ = 0;
+};
+
+}  // namespace cartomatic::node
+
+#endif  // CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
