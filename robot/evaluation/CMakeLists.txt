@@ -5,6 +5,7 @@ cartomatic_library(cartomatic_evaluation LAYER algorithm
     reference_relations.cpp
     map_accuracy.cpp
     coverage.cpp
+    map_agreement.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME evaluation_relation_metric_test SOURCES relation_metric_test.cpp
@@ -17,3 +18,5 @@ add_unit_test(NAME evaluation_real_data_test SOURCES real_data_test.cpp
 add_unit_test(NAME evaluation_map_accuracy_test SOURCES map_accuracy_test.cpp
   DEPS cartomatic_evaluation)
 add_unit_test(NAME evaluation_coverage_test SOURCES coverage_test.cpp DEPS cartomatic_evaluation)
+add_unit_test(NAME evaluation_map_agreement_test SOURCES map_agreement_test.cpp
+  DEPS cartomatic_evaluation)
