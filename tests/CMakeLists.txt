@@ -21,4 +21,40 @@ add_unit_test(NAME slam_sim_drive_test SOURCES slam_sim_drive_test.cpp
   DEPS cartomatic_sim cartomatic_slam cartomatic_evaluation cartomatic_io LABELS integration)
 add_unit_test(NAME slam_csail_test SOURCES slam_csail_test.cpp
   DEPS cartomatic_slam cartomatic_evaluation cartomatic_io LABELS integration)
+# Multi-process: the built cartomatic-sim on DDS, driven by the test as a fake
+# fleet (docs/simulator.md). Domains 40..42 (--domain per case).
+add_unit_test(NAME sim_dds_test SOURCES sim_dds_test.cpp
+  DEPS cartomatic_dds cartomatic_process nlohmann_json::nlohmann_json LABELS integration)
+if(BUILD_TESTING)
+  add_dependencies(sim_dds_test cartomatic-sim)
+  set_tests_properties(sim_dds_test PROPERTIES TIMEOUT 120
+    ENVIRONMENT "CARTOMATIC_DDS_DOMAIN=40;CARTOMATIC_DATA=${CARTOMATIC_DATA}")
+endif()
+# Multi-process: whole missions through the built `cartomatic mission` (the
+# simulator and 3 minirex-node processes, lockstep; tests/mission_test.cpp). One
+# CTest case per scenario, each on its own DDS domain (60..64). They share one
+# RESOURCE_LOCK: each mission runs five busy processes, so two at once on a
+# 2-core machine would only make both slower.
+if(BUILD_TESTING)
+  add_executable(mission_test mission_test.cpp)
+  target_compile_options(mission_test PRIVATE ${CARTOMATIC_WARNINGS})
+  target_link_libraries(mission_test PRIVATE cartomatic_io cartomatic_process
+    nlohmann_json::nlohmann_json GTest::gmock_main)
+  add_dependencies(mission_test cartomatic cartomatic-sim minirex-node)
+  set(_mission_cases
+    "cover:ThreeRobotsCoverTheBuilding:60"
+    "abort:AbortStopsEveryRobotWithinASecond:61"
+    "interrupt:InterruptAbortsStopsEverythingAndWritesTheOutputs:62"
+    "kill_robot:KilledRobotIsRecordedAndTheOthersFinishTheMap:63"
+    "bad_scenario:BadScenarioFailsWithAClearMessage:64")
+  foreach(_case IN LISTS _mission_cases)
+    string(REPLACE ":" ";" _parts ${_case})
+    list(GET _parts 0 _name)
+    list(GET _parts 1 _gtest)
+    list(GET _parts 2 _domain)
+    add_test(NAME mission_${_name} COMMAND mission_test --gtest_filter=MissionTest.${_gtest})
+    set_tests_properties(mission_${_name} PROPERTIES LABELS mission TIMEOUT 600
+      RESOURCE_LOCK cartomatic_mission ENVIRONMENT "CARTOMATIC_TEST_DOMAIN=${_domain}")
+  endforeach()
+endif()
 add_subdirectory(bench)

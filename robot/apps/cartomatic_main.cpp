@@ -1,5 +1,5 @@
 // `cartomatic`: the offline command-line tool (maps, simulator benchmarks;
-// later SLAM on logs, evaluation and whole missions).
+// SLAM on logs, evaluation, benchmarks and whole missions: `cartomatic mission`).
 #include <cstdio>
 
 #include "robot/apps/commands.h"
@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   AddEvalCommand(app, runner);
   AddSlamCommand(app, runner);
   AddBenchPlanCommand(app, runner);
+  AddBenchExploreCommand(app, runner);
+  AddMissionCommand(app, runner);
   CLI11_PARSE(app, argc, argv);
   return runner.has_command() ? runner.Run() : 0;
 }

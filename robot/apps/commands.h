@@ -33,6 +33,8 @@ void AddSimBenchCommand(CLI::App& app, CommandRunner& runner);
 void AddEvalCommand(CLI::App& app, CommandRunner& runner);
 void AddSlamCommand(CLI::App& app, CommandRunner& runner);
 void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner);
+void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner);
+void AddMissionCommand(CLI::App& app, CommandRunner& runner);
 
 }  // namespace cartomatic::apps
 

@@ -2,9 +2,13 @@
 //
 //   cartomatic-sim wander --map MAP.yaml --robots 5 --duration 60 --headless --out DIR
 //
+//   cartomatic-sim run --scenario FILE [--map MAP.yaml --robots N --speed X --seed S]
+//                      [--domain D] [--duration SIM_SECONDS] [--stats FILE.json]
+//
 // `wander` drives every robot with the scripted wander controller (no SLAM, no
 // DDS) and writes the world with each robot's path (world.png) and a summary.
-// The fleet-over-DDS mode comes with the fleet issue.
+// `run` is the simulator behind the DDS sensor topics (sim_dds_runner.h,
+// docs/simulator.md). A bad scenario, map or flag exits with code 2.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -18,12 +22,16 @@
 #include <thread>
 
 #include "robot/apps/map_loading.h"
+#include "robot/apps/scenario_loading.h"
+#include "robot/apps/sim_dds_runner.h"
 #include "robot/sim/building_generator.h"
 #include "robot/sim/real_time_pacer.h"
 #include "robot/sim/render.h"
 #include "robot/sim/simulator.h"
 #include "robot/sim/wander.h"
+#include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
+#include "shared/process/shutdown_signal.h"
 
 namespace cartomatic::apps {
 namespace {
@@ -183,6 +191,93 @@ int RunWander(const WanderFlags& flags) {
   return 0;
 }
 
+struct RunFlags {
+  std::string scenario;
+  std::string map;
+  std::optional<int> robots;
+  std::optional<double> speed;
+  std::optional<uint64_t> seed;
+  std::optional<int> domain;
+  std::optional<double> duration;  // Simulated seconds.
+  std::string stats;
+  double lockstep_timeout = 2.0;  // Wall seconds.
+  std::optional<int> wait_robots;
+  double attach_timeout = 60.0;  // Wall seconds.
+};
+
+// A bad scenario, map or flag: the message and exit code 2.
+int BadInput(const Status& s) {
+  std::fprintf(stderr, "cartomatic-sim run: %s\n", s.ToString().c_str());
+  return 2;
+}
+
+// The scenario file (or the defaults) with the command-line overrides, checked
+// by the same parser.
+Result<sim::Scenario> ScenarioFromFlags(const RunFlags& flags) {
+  sim::Scenario scenario;
+  if (!flags.scenario.empty()) {
+    Result<sim::Scenario> loaded = LoadScenarioFile(flags.scenario);
+    if (!loaded.ok()) return loaded.status();
+    scenario = std::move(loaded).value();
+  }
+  nlohmann::json j = sim::ScenarioToJson(scenario);
+  if (!flags.map.empty()) {
+    j.erase("building");
+    j["map"] = flags.map;
+  }
+  if (flags.robots) j["robots"] = *flags.robots;
+  if (flags.speed) j["speed"] = *flags.speed;
+  if (flags.seed) j["seed"] = *flags.seed;
+  Result<sim::Scenario> out = sim::ParseScenario(j);
+  if (!out.ok()) return out.status().WithContext("with the command-line overrides");
+  return out;
+}
+
+int Run(const RunFlags& flags) {
+  process::ShutdownSignal shutdown;  // Early, so that an early Ctrl-C is not lost.
+  Result<sim::Scenario> scenario = ScenarioFromFlags(flags);
+  if (!scenario.ok()) return BadInput(scenario.status());
+  uint32_t domain = 0;
+  if (flags.domain) {
+    domain = static_cast<uint32_t>(*flags.domain);
+  } else {
+    Result<uint32_t> env = dds::DomainIdFromEnvironment();
+    if (!env.ok()) return BadInput(env.status());
+    domain = *env;
+  }
+  Result<LoadedScenario> world = LoadScenarioWorld(*scenario);
+  if (!world.ok()) return BadInput(world.status());
+
+  SimRunOptions options;
+  options.domain_id = domain;
+  if (flags.duration) options.duration = FromSeconds(*flags.duration);
+  options.lockstep_timeout =
+      std::chrono::milliseconds(static_cast<int64_t>(flags.lockstep_timeout * 1000.0));
+  options.attach_timeout =
+      std::chrono::milliseconds(static_cast<int64_t>(flags.attach_timeout * 1000.0));
+  options.wait_robots = flags.wait_robots.value_or(-1);
+  Result<std::unique_ptr<SimDdsRunner>> runner =
+      SimDdsRunner::Create(std::move(world).value(), options, &shutdown);
+  if (!runner.ok()) {
+    std::fprintf(stderr, "cartomatic-sim run: %s\n", runner.status().ToString().c_str());
+    return 1;
+  }
+  const Status run = (*runner)->Run();
+  int code = 0;
+  if (!run.ok()) {
+    std::fprintf(stderr, "cartomatic-sim run: %s\n", run.ToString().c_str());
+    code = 1;
+  }
+  if (!flags.stats.empty()) {
+    if (Status s = io::WriteFileAtomically(flags.stats, (*runner)->Stats().dump(2) + "\n");
+        !s.ok()) {
+      std::fprintf(stderr, "cartomatic-sim run: %s\n", s.ToString().c_str());
+      code = 1;
+    }
+  }
+  return code;
+}
+
 }  // namespace
 }  // namespace cartomatic::apps
 
@@ -208,7 +303,41 @@ int main(int argc, char** argv) {
   wander->add_flag("--headless", flags.headless, "No display (the only mode today)");
   wander->add_option("--seed", flags.seed, "Seed of every random stream")->capture_default_str();
   wander->add_option("--out", flags.out, "Output folder")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+
+  RunFlags run_flags;
+  CLI::App* run = app.add_subcommand("run", "The simulator on DDS (sensor topics, TrackCommand)");
+  run->add_option("--scenario", run_flags.scenario, "Scenario file (.json, .yaml or .yml)");
+  run->add_option("--map", run_flags.map, "ROS map YAML instead of the scenario's floor plan");
+  run->add_option("--robots", run_flags.robots, "Number of robots")
+      ->check(CLI::Range(1, cartomatic::sim::kMaxScenarioRobots));
+  run->add_option("--speed", run_flags.speed, "Real-time factor; 0 = lockstep")
+      ->check(CLI::Range(0.0, 1000.0));
+  run->add_option("--seed", run_flags.seed, "Seed of the simulator's random streams");
+  run->add_option("--domain", run_flags.domain, "DDS domain (default $CARTOMATIC_DDS_DOMAIN or 0)")
+      ->check(CLI::Range(0, static_cast<int>(cartomatic::dds::kMaxDomainId)));
+  run->add_option("--duration", run_flags.duration,
+                  "Simulated seconds to run (default: the scenario's time limit)")
+      ->check(CLI::Range(0.001, 86400.0));
+  run->add_option("--stats", run_flags.stats, "Write run statistics (JSON) here at exit");
+  run->add_option("--lockstep-timeout", run_flags.lockstep_timeout,
+                  "Wall seconds an attached robot has to answer a SimClock")
+      ->check(CLI::Range(0.01, 3600.0))
+      ->capture_default_str();
+  run->add_option("--wait-robots", run_flags.wait_robots,
+                  "Robots to wait for at t = 0 (default: all in lockstep, 0 in free run)")
+      ->check(CLI::Range(0, cartomatic::sim::kMaxScenarioRobots));
+  run->add_option("--attach-timeout", run_flags.attach_timeout,
+                  "Wall seconds to wait for them before running with whoever is attached")
+      ->check(CLI::Range(0.0, 86400.0))
+      ->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help prints and exits 0; a bad flag is a bad input: code 2.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (run->parsed()) return Run(run_flags);
   if (flags.map.empty() && flags.generate_building == 0) {
     std::fprintf(stderr, "cartomatic-sim wander: give --map MAP.yaml or --generate-building N\n");
     return 2;

@@ -21,3 +21,11 @@ add_unit_test(NAME exploration_allocator_test SOURCES allocator_test.cpp
   DEPS cartomatic_exploration)
 add_unit_test(NAME exploration_target_selection_test SOURCES target_selection_test.cpp
   DEPS cartomatic_exploration)
+
+# The in-process exploration simulation (issue 4, paper Fig. 6): a target of its
+# own so the robot's exploration library does not depend on the simulator.
+cartomatic_library(cartomatic_exploration_sim LAYER algorithm
+  SOURCES exploration_sim.cpp
+  PUBLIC_DEPS cartomatic_exploration cartomatic_sim cartomatic_evaluation)
+add_unit_test(NAME exploration_sim_test SOURCES exploration_sim_test.cpp
+  DEPS cartomatic_exploration_sim)

@@ -5,8 +5,18 @@
 namespace cartomatic::exploration {
 
 void FrontierBlacklist::Add(const Eigen::Vector2d& point, Time now) {
-  std::erase_if(entries_, [now](const Entry& e) { return e.expires <= now; });
-  entries_.push_back(Entry{point, now + options_.duration});
+  // A place that fails again stays out twice as long each time (up to 32 x):
+  // frontiers that cannot be reached or seen from anywhere would otherwise be
+  // retried every `duration` for the rest of the mission.
+  const double r2 = options_.radius * options_.radius;
+  for (Entry& e : entries_) {
+    if ((e.point - point).squaredNorm() > r2) continue;
+    e.strikes = std::min(e.strikes + 1, 5);
+    e.point = point;
+    e.expires = std::max(e.expires, now + options_.duration * (1 << e.strikes));
+    return;
+  }
+  entries_.push_back(Entry{point, now + options_.duration, 0});
 }
 
 bool FrontierBlacklist::Contains(const Eigen::Vector2d& point, Time now) const {

@@ -17,7 +17,7 @@
 namespace cartomatic::exploration {
 
 struct FrontierBlacklistOptions {
-  Duration duration = std::chrono::seconds(60);  // How long a failed target stays out.
+  Duration duration = std::chrono::seconds(60);  // How long a failed target stays out (first time).
   double radius = 0.5;  // A frontier whose target is this close to a failed one matches (m).
 };
 
@@ -45,6 +45,7 @@ class FrontierBlacklist {
   struct Entry {
     Eigen::Vector2d point;
     Time expires;
+    int strikes = 0;  // Times the place was added again; doubles the duration each time.
   };
   FrontierBlacklistOptions options_;
   std::vector<Entry> entries_;

@@ -40,9 +40,26 @@ TEST(FrontierBlacklistTest, AddingAgainExtendsTheWindow) {
   FrontierBlacklist blacklist(kOptions);
   const Eigen::Vector2d p(0.0, 0.0);
   blacklist.Add(p, TimeFromSeconds(0));
-  blacklist.Add(p, TimeFromSeconds(50));
+  blacklist.Add(p, TimeFromSeconds(50));  // Second strike: twice the duration from now.
   EXPECT_TRUE(blacklist.Contains(p, TimeFromSeconds(100)));
-  EXPECT_FALSE(blacklist.Contains(p, TimeFromSeconds(110)));
+  EXPECT_TRUE(blacklist.Contains(p, TimeFromSeconds(169)));
+  EXPECT_FALSE(blacklist.Contains(p, TimeFromSeconds(171)));
+  EXPECT_EQ(blacklist.size(TimeFromSeconds(100)), 1);
+}
+
+TEST(FrontierBlacklistTest, APlaceThatKeepsFailingStaysOutLongerUpToACap) {
+  FrontierBlacklist blacklist(kOptions);
+  const Eigen::Vector2d p(1.0, 1.0);
+  double t = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    blacklist.Add(p, TimeFromSeconds(t));
+    t += 1.0;
+  }
+  // Capped at 32 x the 60 s duration after the last add (t = 7).
+  EXPECT_TRUE(blacklist.Contains(p, TimeFromSeconds(7 + 32 * 60 - 1)));
+  EXPECT_FALSE(blacklist.Contains(p, TimeFromSeconds(7 + 32 * 60 + 1)));
+  // Elsewhere is unaffected.
+  EXPECT_FALSE(blacklist.Contains(Eigen::Vector2d(5.0, 5.0), TimeFromSeconds(8)));
 }
 
 }  // namespace

@@ -31,8 +31,13 @@ Grid2D<uint8_t> KnownObstacles(const Grid2D<uint8_t>& merged, int occupied_perce
 // that saw it, and the cells under a robot's own body are unknown to its own
 // LIDAR. Where a robot stands now is neither a wall nor unexplored.
 constexpr double kFootprintRadius = 0.25;  // Circumscribes MiniRex's 0.25 m square, with margin.
+// Returns this close to a peer's reported position are off its body: half its
+// diagonal (0.18 m) plus 0.4 m/s over the 0.2 s between RobotStates, plus margin.
+constexpr double kPeerFilterRadius = 0.33;
 
-void ClearFootprints(const std::vector<Eigen::Vector2d>& centres, Grid2D<uint8_t>* map) {
+// Sets the cells within kFootprintRadius of each centre to `value`.
+void StampFootprints(const std::vector<Eigen::Vector2d>& centres, uint8_t value,
+                     Grid2D<uint8_t>* map) {
   const MapLimits& limits = map->limits();
   const int r = static_cast<int>(std::ceil(kFootprintRadius / limits.resolution()));
   for (const Eigen::Vector2d& p : centres) {
@@ -42,7 +47,7 @@ void ClearFootprints(const std::vector<Eigen::Vector2d>& centres, Grid2D<uint8_t
         const CellIndex cell(c.x() + di, c.y() + dj);
         if (!limits.Contains(cell)) continue;
         if ((limits.CellCenter(cell) - p).norm() > kFootprintRadius) continue;
-        map->at(cell) = 0;
+        map->at(cell) = value;
       }
     }
   }
@@ -88,7 +93,8 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       fleet_(robot, options.slam.resolution * (1 << options.share_level)),
       blacklist_(options.blacklist),
       follower_(options.follower),
-      last_pose_(start) {
+      last_pose_(start),
+      distance_anchor_(start.translation()) {
   const Status valid = ValidateRobotNodeOptions(options);
   CARTO_CHECK(valid.ok());
   allocator_ = std::move(exploration::CreateAllocator(options.strategy, options.allocator).value());
@@ -98,6 +104,37 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
 RobotNode::~RobotNode() = default;
 
 void RobotNode::OnScan(const LaserScan& scan) {
+  // Robots see each other. A peer's body is not a wall: returns off it would
+  // stay in the map as obstacles after it has driven on (in a doorway, they
+  // block the way), so they are dropped (set below range_min) before SLAM.
+  std::vector<Eigen::Vector2d> peers;
+  for (const auto& [id, peer] : peers_) {
+    if (PeerActive(peer, scan.stamp)) peers.push_back(peer.state.pose.translation());
+  }
+  if (peers.empty()) {
+    AddScanToSlam(scan);
+    return;
+  }
+  LaserScan filtered = scan;
+  const Pose2 sensor = slam_.pose() * options_.slam.sensor_in_robot;
+  const double r2 = kPeerFilterRadius * kPeerFilterRadius;
+  for (size_t k = 0; k < filtered.ranges.size(); ++k) {
+    if (!filtered.IsReturn(k)) continue;
+    const double a = filtered.BeamAngle(k);
+    const Eigen::Vector2d end = sensor * Eigen::Vector2d(filtered.ranges[k] * std::cos(a),
+                                                         filtered.ranges[k] * std::sin(a));
+    for (const Eigen::Vector2d& p : peers) {
+      if ((end - p).squaredNorm() < r2) {
+        filtered.ranges[k] = 0.0f;
+        ++beams_on_peers_;
+        break;
+      }
+    }
+  }
+  AddScanToSlam(filtered);
+}
+
+void RobotNode::AddScanToSlam(const LaserScan& scan) {
   const slam::SlamUpdate u = slam_.AddScan(scan);
   if (last_pose_stamp_ != Time() && scan.stamp > last_pose_stamp_) {
     const double dt = ToSeconds(scan.stamp) - ToSeconds(last_pose_stamp_);
@@ -108,7 +145,13 @@ void RobotNode::OnScan(const LaserScan& scan) {
     constexpr double kAlpha = 0.3;
     linear_velocity_ += kAlpha * (step / dt - linear_velocity_);
     angular_velocity_ += kAlpha * (turn / dt - angular_velocity_);
-    distance_ += step;
+  }
+  // Distance in steps of at least 5 cm: summing every scan's step would add the
+  // estimate's jitter (a centimetre per scan at 40 Hz) to the distance.
+  const double moved = (u.pose.translation() - distance_anchor_).norm();
+  if (moved >= 0.05) {
+    distance_ += moved;
+    distance_anchor_ = u.pose.translation();
   }
   last_pose_ = u.pose;
   last_pose_stamp_ = scan.stamp;
@@ -248,7 +291,9 @@ bool RobotNode::TimeToGoHome(Time now) const {
   // Path length home is not known without planning; 1.5 x the straight line
   // is a fair guess in an office (checked again as the robot drives).
   const double home = 1.5 * (slam_.pose().translation() - start_.translation()).norm();
-  return elapsed + home / options_.return_speed + options_.return_margin >= ToSeconds(time_limit_);
+  // The margin is at most a tenth of the mission, so that short missions explore at all.
+  const double margin = std::min(options_.return_margin, 0.1 * ToSeconds(time_limit_));
+  return elapsed + home / options_.return_speed + margin >= ToSeconds(time_limit_);
 }
 
 void RobotNode::GoHome(Time now, const std::string& why) {
@@ -269,8 +314,16 @@ void RobotNode::GiveUpGoal(Time now, const std::string& why) {
   path_.clear();
   follower_.SetTrajectory({});
   if (consecutive_failures_ >= options_.max_failures) {
-    Transition(MissionState::kStuck,
-               why + "; " + std::to_string(consecutive_failures_) + " goals failed in a row");
+    const std::string summary =
+        why + "; " + std::to_string(consecutive_failures_) + " goals failed in a row";
+    if (home) {
+      Transition(MissionState::kStuck, summary);
+      return;
+    }
+    // The frontiers left are out of reach (behind glass, too narrow, or the
+    // robot keeps getting wedged on the way): what could be explored is.
+    consecutive_failures_ = 0;
+    GoHome(now, summary + ", going home");
     return;
   }
   // Try again once the map has had time to change (a robot in a doorway moves on).
@@ -285,11 +338,19 @@ bool RobotNode::PeerActive(const Peer& peer, Time now) const {
 Grid2D<uint8_t> RobotNode::FleetView(Time now) {
   RefreshOwnTiles();
   Grid2D<uint8_t> merged = fleet_.Merge();
-  std::vector<Eigen::Vector2d> bodies = {slam_.pose().translation()};
+  // Where a robot drives now is free; where one is parked (idle, done,
+  // aborted, stuck) is an obstacle for as long as it stays there. The SLAM maps
+  // do not hold robot bodies (OnScan drops the returns off peers).
+  std::vector<Eigen::Vector2d> moving = {slam_.pose().translation()};
+  std::vector<Eigen::Vector2d> parked;
   for (const auto& [id, peer] : peers_) {
-    if (PeerActive(peer, now)) bodies.push_back(peer.state.pose.translation());
+    if (!PeerActive(peer, now)) continue;
+    const bool drives = peer.state.state == MissionState::kExploring ||
+                        peer.state.state == MissionState::kReturning;
+    (drives ? moving : parked).push_back(peer.state.pose.translation());
   }
-  ClearFootprints(bodies, &merged);
+  StampFootprints(moving, 0, &merged);
+  StampFootprints(parked, 100, &merged);
   return merged;
 }
 
@@ -367,9 +428,17 @@ bool RobotNode::PlanToGoal(Time now) {
   const std::optional<Eigen::Vector2d> goal = clear_point(goal_->point);
   planning::PlanRequest request;
   request.start = Pose2(start.value_or(slam_.pose().translation()), slam_.pose().theta());
-  request.start_speed = std::max(0.0, linear_velocity_);
+  // The speed the robot is commanded to keep (the estimate jitters by a few
+  // cm/s at rest, and a plan from a moving start cannot turn in place).
+  const double commanded = 0.5 * (last_command_.left + last_command_.right);
+  request.start_speed = commanded >= 0.1 ? commanded : 0.0;
   request.goal = goal.value_or(goal_->point);
-  const planning::PlanResult result = planner.Plan(request, planning::Heuristic::kWavefront);
+  planning::PlanResult result = planner.Plan(request, planning::Heuristic::kWavefront);
+  if (!result.ok() && request.start_speed > 0.0 &&
+      result.outcome != planning::PlanOutcome::kGoalOccupied) {
+    request.start_speed = 0.0;  // Brake and start again from rest.
+    result = planner.Plan(request, planning::Heuristic::kWavefront);
+  }
   if (!result.ok()) {
     GiveUpGoal(now, "planning failed: " + result.message);
     return false;
@@ -394,6 +463,11 @@ void RobotNode::RebaseTime(Duration shift) {
 }
 
 control::TrackCommand RobotNode::Tick(Time now) {
+  last_command_ = Step(now);
+  return last_command_;
+}
+
+control::TrackCommand RobotNode::Step(Time now) {
   if (ticked_ && now < last_tick_ - std::chrono::seconds(1)) {
     // The clock restarted (a simulator restart): keep map and mission, move
     // every deadline to the new time base.
@@ -467,10 +541,16 @@ std::optional<control::TrackCommand> RobotNode::Recover(Time now,
     if (now < *recovery_until_) {
       const double v = options_.recovery_speed;
       const double turn = options_.recovery_speed;
-      switch (recovery_phase_ % 3) {
+      // Straight moves first, towards more clearance and then the other way (a
+      // wedged body cannot turn: its corners sweep 0.18 m), then turns.
+      switch (recovery_phase_ % 4) {
         case 0:
-          return control::TrackCommand{-v, -v, control::FollowerState::kStoppedByMap};
+          return control::TrackCommand{recovery_sign_ * v, recovery_sign_ * v,
+                                       control::FollowerState::kStoppedByMap};
         case 1:
+          return control::TrackCommand{-recovery_sign_ * v, -recovery_sign_ * v,
+                                       control::FollowerState::kStoppedByMap};
+        case 2:
           return control::TrackCommand{-turn, turn, control::FollowerState::kTurningInPlace};
         default:
           return control::TrackCommand{turn, -turn, control::FollowerState::kTurningInPlace};
@@ -499,6 +579,13 @@ std::optional<control::TrackCommand> RobotNode::Recover(Time now,
   }
   ++recoveries_;
   recovery_until_ = now + FromSeconds(options_.recovery_time);
+  // Forward or backward, whichever leads away from the nearest obstacle in the
+  // own (fine) distance map.
+  const Eigen::Vector2d heading(pose.cos_theta(), pose.sin_theta());
+  const DistanceMap& distances = slam_.distance_map();
+  const double ahead = distances.Interpolate(pose.translation() + 0.1 * heading);
+  const double behind = distances.Interpolate(pose.translation() - 0.1 * heading);
+  recovery_sign_ = ahead > behind ? 1.0 : -1.0;
   return Recover(now, command);
 }
 
@@ -524,6 +611,7 @@ RobotStatus RobotNode::status() const {
   s.goals_reached = goals_reached_;
   s.goals_failed = goals_failed_;
   s.recoveries = recoveries_;
+  s.beams_on_peers = beams_on_peers_;
   s.follower = follower_state_;
   s.detail = detail_;
   return s;

@@ -107,7 +107,8 @@ struct RobotStatus {
   int frontiers = 0;                  // Frontiers seen at the last allocation.
   int goals_reached = 0;
   int goals_failed = 0;
-  int recoveries = 0;  // Times the robot backed off a blocked position.
+  int recoveries = 0;          // Times the robot backed off a blocked position.
+  int64_t beams_on_peers = 0;  // LIDAR returns dropped because they hit another robot.
   control::FollowerState follower = control::FollowerState::kIdle;  // Last control step.
   std::string detail;  // Why the last transition happened.
 };
@@ -167,6 +168,8 @@ class RobotNode {
     bool lost = false;
   };
 
+  control::TrackCommand Step(Time now);  // Tick without the bookkeeping.
+  void AddScanToSlam(const LaserScan& scan);
   void Transition(MissionState next, std::string why);
   void RebaseTime(Duration shift);
   void RefreshOwnTiles();
@@ -223,6 +226,8 @@ class RobotNode {
   double linear_velocity_ = 0.0;
   double angular_velocity_ = 0.0;
   double distance_ = 0.0;
+  Eigen::Vector2d distance_anchor_ = Eigen::Vector2d::Zero();
+  control::TrackCommand last_command_;
   double state_of_charge_ = 1.0;
   std::optional<double> front_range_;
   bool bumper_ = false;
@@ -230,8 +235,10 @@ class RobotNode {
   Pose2 motion_anchor_;         // Pose when the robot was last seen moving...
   Time motion_anchor_stamp_{};  // ...and when.
   std::optional<Time> recovery_until_;
-  int recovery_phase_ = 0;  // Cycles through back off, turn left, turn right.
+  int recovery_phase_ = 0;       // Cycles through away, back, turn left, turn right.
+  double recovery_sign_ = -1.0;  // +1 forward, -1 backward: away from the nearest obstacle.
   int recoveries_ = 0;
+  int64_t beams_on_peers_ = 0;
 };
 
 }  // namespace cartomatic::node

@@ -11,7 +11,8 @@ cartomatic_library(cartomatic_sim LAYER algorithm
     building_generator.cpp
     floor_plan_image.cpp
     render.cpp
-  PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS})
+    scenario.cpp
+  PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME sim_geometry_test SOURCES geometry_test.cpp DEPS cartomatic_sim)
 add_unit_test(NAME sim_world_test SOURCES world_test.cpp DEPS cartomatic_sim)
@@ -22,3 +23,4 @@ add_unit_test(NAME sim_wander_test SOURCES wander_test.cpp DEPS cartomatic_sim $
 add_unit_test(NAME sim_building_generator_test SOURCES building_generator_test.cpp
   DEPS cartomatic_sim)
 add_unit_test(NAME sim_render_test SOURCES render_test.cpp DEPS cartomatic_sim)
+add_unit_test(NAME sim_scenario_test SOURCES scenario_test.cpp DEPS cartomatic_sim)

@@ -12,8 +12,9 @@ cartomatic_library(cartomatic_io LAYER adapter
     ply_writer.cpp
     trajectory_file.cpp
     relations_file.cpp
+    line_plot.cpp
   PUBLIC_DEPS cartomatic_core
-  PRIVATE_DEPS opencv_core opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
 
 add_unit_test(NAME io_file_util_test SOURCES file_util_test.cpp DEPS cartomatic_io)
 add_unit_test(NAME io_text_fields_test SOURCES text_fields_test.cpp DEPS cartomatic_io)
@@ -26,3 +27,6 @@ add_unit_test(NAME io_mines_log_test SOURCES mines_log_test.cpp DEPS cartomatic_
 add_unit_test(NAME io_ply_writer_test SOURCES ply_writer_test.cpp DEPS cartomatic_io)
 add_unit_test(NAME io_trajectory_file_test SOURCES trajectory_file_test.cpp DEPS cartomatic_io)
 add_unit_test(NAME io_relations_file_test SOURCES relations_file_test.cpp DEPS cartomatic_io)
+# The plot tests decode the PNG with OpenCV.
+add_unit_test(NAME io_line_plot_test SOURCES line_plot_test.cpp
+  DEPS cartomatic_io opencv_core opencv_imgcodecs)

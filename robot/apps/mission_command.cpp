@@ -1,0 +1,208 @@
+// `cartomatic mission`: a whole headless mission (docs/operations.md, "Missions").
+//
+//   cartomatic mission --map MAP.yaml --robots 5 --headless --out DIR
+//   cartomatic mission --scenario FILE [--robots N] [--strategy S] [--speed X] --out DIR
+//
+// Flags -> resolved scenario (scenario_loading.h) -> RunMission
+// (mission_runner.h), which launches the simulator and the nodes.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "robot/apps/commands.h"
+#include "robot/apps/mission_runner.h"
+#include "robot/apps/scenario_loading.h"
+#include "shared/dds/participant.h"
+#include "shared/io/text_fields.h"
+
+namespace cartomatic::apps {
+namespace {
+
+struct MissionFlags {
+  std::string scenario;
+  std::string map;
+  std::optional<int> generate_building;  // Rooms.
+  std::optional<int> robots;
+  std::optional<std::string> strategy;
+  std::optional<double> speed;
+  std::optional<uint64_t> seed;
+  std::optional<double> time_limit;  // Simulated seconds.
+  std::optional<int> domain;
+  bool headless = false;
+  std::string kill_robot_after;  // "K:SECONDS"
+  std::string bin_dir;
+  MissionRunOptions run;
+  double coverage_period = 2.0;
+  double progress_period = 10.0;
+};
+
+// The scenario file (or the defaults) with the command-line overrides, checked
+// by the scenario parser itself.
+Result<sim::Scenario> ScenarioFromFlags(const MissionFlags& flags) {
+  sim::Scenario scenario;
+  if (!flags.scenario.empty()) {
+    Result<sim::Scenario> loaded = LoadScenarioFile(flags.scenario);
+    if (!loaded.ok()) return loaded.status();
+    scenario = std::move(loaded).value();
+  }
+  nlohmann::json j = sim::ScenarioToJson(scenario);
+  if (!flags.map.empty()) {
+    j.erase("building");
+    j["map"] = flags.map;
+  }
+  if (flags.generate_building) {
+    j.erase("map");
+    nlohmann::json building = j.value("building", nlohmann::json::object());
+    building["rooms"] = *flags.generate_building;
+    j["building"] = building;
+  }
+  if (flags.robots) {
+    j["robots"] = *flags.robots;
+    if (j.contains("starts") && j["starts"].size() != static_cast<size_t>(*flags.robots)) {
+      j.erase("starts");  // The file's starts were for another fleet size.
+    }
+  }
+  if (flags.strategy) j["strategy"] = *flags.strategy;
+  if (flags.speed) j["speed"] = *flags.speed;
+  if (flags.seed) j["seed"] = *flags.seed;
+  if (flags.time_limit) j["time_limit_s"] = *flags.time_limit;
+  Result<sim::Scenario> out = sim::ParseScenario(j);
+  if (!out.ok()) return out.status().WithContext("scenario with the command-line overrides");
+  return out;
+}
+
+Result<std::pair<int, double>> ParseKill(const std::string& text, int robots) {
+  const size_t colon = text.find(':');
+  const std::optional<int64_t> robot =
+      colon == std::string::npos ? std::nullopt : io::ParseInt(text.substr(0, colon));
+  const std::optional<double> seconds =
+      colon == std::string::npos ? std::nullopt : io::ParseDouble(text.substr(colon + 1));
+  if (!robot || !seconds || *robot < 0 || *robot >= robots || *seconds < 0) {
+    return InvalidArgumentError("--kill-robot-after '" + text +
+                                "': expected ROBOT:SECONDS with ROBOT in 0.." +
+                                std::to_string(robots - 1));
+  }
+  return std::make_pair(static_cast<int>(*robot), *seconds);
+}
+
+// The folder of the running executable (cartomatic-sim and minirex-node sit beside it).
+std::string OwnFolder() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : exe.parent_path().string();
+}
+
+int RunMissionCommand(MissionFlags& flags) {
+  Result<sim::Scenario> scenario = ScenarioFromFlags(flags);
+  if (!scenario.ok()) return ReportError(scenario.status());
+  Result<LoadedScenario> world = LoadScenarioWorld(*scenario);
+  if (!world.ok()) return ReportError(world.status());
+
+  MissionRunOptions& run = flags.run;
+  if (flags.domain) {
+    run.domain = static_cast<uint32_t>(*flags.domain);
+  } else if (const char* env = std::getenv("CARTOMATIC_DDS_DOMAIN"); env && *env) {
+    Result<uint32_t> d = dds::DomainIdFromEnvironment();
+    if (!d.ok()) return ReportError(d.status());
+    run.domain = *d;
+  } else {
+    // A free-ish id of its own so that two missions on one machine do not
+    // meet: 1..39 (tests use 40..94, 0 is everyone's default).
+    run.domain = 1 + static_cast<uint32_t>(getpid() % 39);
+  }
+  if (!flags.kill_robot_after.empty()) {
+    Result<std::pair<int, double>> kill = ParseKill(flags.kill_robot_after, scenario->robots);
+    if (!kill.ok()) return ReportError(kill.status());
+    run.kill_robot_after = *kill;
+  }
+  run.bin_dir = flags.bin_dir.empty() ? OwnFolder() : flags.bin_dir;
+  for (const char* program : {"cartomatic-sim", "minirex-node"}) {
+    const std::string path = run.bin_dir + "/" + program;
+    if (access(path.c_str(), X_OK) != 0) {
+      return ReportError(NotFoundError(path + " not found or not executable (build it, or pass "
+                                              "--bin-dir)"));
+    }
+  }
+  if (!run.node_config.empty() && !std::filesystem::exists(run.node_config)) {
+    return ReportError(NotFoundError("--node-config " + run.node_config + ": no such file"));
+  }
+  if (!run.node_config.empty()) run.node_config = std::filesystem::absolute(run.node_config);
+  run.out_dir = std::filesystem::absolute(run.out_dir).lexically_normal().string();
+  run.coverage_period = FromSeconds(flags.coverage_period);
+  run.progress_period = FromSeconds(flags.progress_period);
+  if (!flags.headless) {
+    std::fprintf(stderr, "mission: no ground station yet: running headless\n");
+  }
+  return RunMission(*world, run);
+}
+
+}  // namespace
+
+void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
+  auto flags = std::make_shared<MissionFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "mission", "Run a whole mission: the simulator and N robot nodes as processes");
+  auto* scenario =
+      cmd->add_option("--scenario", flags->scenario, "Scenario file (.json, .yaml or .yml)");
+  auto* map = cmd->add_option("--map", flags->map, "ROS map YAML of the floor plan");
+  auto* gen = cmd->add_option("--generate-building", flags->generate_building,
+                              "A generated building with this many rooms")
+                  ->check(CLI::Range(1, 64));
+  map->excludes(gen);
+  scenario->excludes(map);
+  cmd->add_option("--robots", flags->robots, "Number of robots")
+      ->check(CLI::Range(1, sim::kMaxScenarioRobots));
+  cmd->add_option("--strategy", flags->strategy, "Frontier allocation: minpos, nearest, greedy");
+  cmd->add_option("--speed", flags->speed, "Real-time factor; 0 = lockstep")
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--seed", flags->seed, "Seed of the simulator (and of a generated building)");
+  cmd->add_option("--time-limit", flags->time_limit,
+                  "Mission time limit in simulated seconds (default: the scenario's, 1800)")
+      ->check(CLI::Range(1.0, 86400.0));
+  cmd->add_flag("--headless", flags->headless,
+                "No ground station or browser (the only mode today)");
+  cmd->add_option("--out", flags->run.out_dir, "Output folder")->required();
+  cmd->add_option("--domain", flags->domain,
+                  "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN, else 1 + pid % 39)")
+      ->check(CLI::Range(0, 101));
+  cmd->add_option("--node-config", flags->run.node_config, "minirex-node --config file (JSON)");
+  cmd->add_option("--lockstep-timeout", flags->run.lockstep_timeout_s,
+                  "Wall seconds a node has to answer the simulator's clock")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  cmd->add_option("--startup-timeout", flags->run.startup_timeout_s,
+                  "Wall seconds for every node to come up idle")
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str();
+  cmd->add_option("--stop-grace", flags->run.stop_grace_s,
+                  "Wall seconds between SIGTERM and SIGKILL at the end")
+      ->check(CLI::Range(0.1, 600.0))
+      ->capture_default_str();
+  cmd->add_flag("--keep-going", flags->run.keep_going,
+                "Start with the nodes that came up; a crashed node does not fail the exit code");
+  cmd->add_option("--coverage-period", flags->coverage_period,
+                  "Coverage sampling period (simulated s)")
+      ->check(CLI::Range(0.1, 600.0))
+      ->capture_default_str();
+  cmd->add_option("--progress-period", flags->progress_period, "Progress line period (simulated s)")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  cmd->add_option("--robot-radius", flags->run.robot_radius,
+                  "Footprint radius for the reachable area (m)")
+      ->check(CLI::Range(0.01, 2.0))
+      ->capture_default_str();
+  cmd->add_option("--bin-dir", flags->bin_dir,
+                  "Folder of cartomatic-sim and minirex-node (default: this program's)");
+  // Test hooks (tests/mission_test.cpp).
+  cmd->add_option("--abort-after", flags->run.abort_after_s,
+                  "Test: abort this many simulated seconds after the start")
+      ->check(CLI::Range(0.0, 86400.0));
+  cmd->add_option("--kill-robot-after", flags->kill_robot_after,
+                  "Test: SIGKILL robot K's node SECONDS (simulated) after the start: K:SECONDS");
+  cmd->callback([flags, &runner] { runner.Set([flags] { return RunMissionCommand(*flags); }); });
+}
+
+}  // namespace cartomatic::apps

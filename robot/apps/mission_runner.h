@@ -1,0 +1,55 @@
+// `cartomatic mission`'s supervisor: launches the simulator and one
+// minirex-node per robot as child processes (shared/process), starts the
+// mission over DDS, follows it with a MissionMonitor (robot/mission) until it
+// is over, stops everything and writes the mission's outputs
+// (docs/operations.md, "Missions").
+#ifndef CARTOMATIC_ROBOT_APPS_MISSION_RUNNER_H_
+#define CARTOMATIC_ROBOT_APPS_MISSION_RUNNER_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "robot/apps/scenario_loading.h"
+#include "shared/core/status.h"
+#include "shared/core/time.h"
+
+namespace cartomatic::apps {
+
+struct MissionRunOptions {
+  std::string out_dir;         // Everything is written here (created).
+  std::string bin_dir;         // cartomatic-sim and minirex-node live here.
+  uint32_t domain = 0;         // DDS domain of every process.
+  std::string node_config;     // minirex-node --config; empty = the node's defaults.
+  double robot_radius = 0.18;  // Footprint for the reachable area (m).
+  Duration coverage_period = std::chrono::seconds(2);   // Coverage sampling (simulated).
+  Duration progress_period = std::chrono::seconds(10);  // Progress line (simulated).
+  double lockstep_timeout_s = 10.0;    // Wall seconds a node has to answer a SimClock.
+  double startup_timeout_s = 120.0;    // Wall seconds for every node to report idle.
+  double stop_grace_s = 15.0;          // Wall seconds for SIGTERM before SIGKILL.
+  double abort_settle_s = 2.0;         // Simulated seconds to watch the robots after an abort.
+  double abort_wall_timeout_s = 30.0;  // ...but at most this long in wall time.
+  // Start with the robots that came up, and do not fail the exit code when a
+  // robot crashes.
+  bool keep_going = false;
+  // Test hooks: abort this many simulated seconds after the start; SIGKILL a
+  // robot's process this many simulated seconds after the start.
+  std::optional<double> abort_after_s;
+  std::optional<std::pair<int, double>> kill_robot_after;
+};
+
+// Exit codes of `cartomatic mission`.
+inline constexpr int kMissionOk = 0;
+inline constexpr int kMissionFailed = 1;  // The simulator crashed, startup or DDS failed.
+inline constexpr int kMissionBadInput = 2;
+inline constexpr int kMissionRobotCrashed = 3;  // Completed, but a node crashed.
+
+// Runs a resolved scenario (every start explicit) to its end. Returns the exit
+// code; outputs are written whenever the mission got as far as starting the
+// processes. 128 + signal when interrupted (after a clean stop and the outputs).
+int RunMission(const LoadedScenario& world, const MissionRunOptions& options);
+
+}  // namespace cartomatic::apps
+
+#endif  // CARTOMATIC_ROBOT_APPS_MISSION_RUNNER_H_

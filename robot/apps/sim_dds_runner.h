@@ -1,0 +1,132 @@
+// `cartomatic-sim run`: the simulator behind the DDS sensor topics
+// (docs/simulator.md, "cartomatic-sim run"; docs/protocol.md, "Lockstep").
+//
+// Per robot it publishes LaserScan, TrackOdometry, BatteryState, Proximity
+// (sonars + bumper) and GroundTruthPose, and SimClock after every control
+// period; it applies TrackCommand samples with their stamps, so the
+// simulator's watchdog stops a robot whose commands stop. Lockstep (speed 0):
+// after each period it waits for every attached robot's answer to the clock;
+// free run (speed > 0): paced by RealTimePacer, commands applied as they come.
+#ifndef CARTOMATIC_ROBOT_APPS_SIM_DDS_RUNNER_H_
+#define CARTOMATIC_ROBOT_APPS_SIM_DDS_RUNNER_H_
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "robot/apps/scenario_loading.h"
+#include "robot/sim/simulator.h"
+#include "shared/core/status.h"
+#include "shared/core/time.h"
+#include "shared/dds/conversions.h"
+#include "shared/dds/counters.h"
+#include "shared/dds/dds_loop.h"
+#include "shared/dds/entities.h"
+#include "shared/dds/participant.h"
+#include "shared/msgs/cartomatic.h"
+#include "shared/process/shutdown_signal.h"
+
+namespace cartomatic::apps {
+
+struct SimRunOptions {
+  uint32_t domain_id = 0;            // DDS domain.
+  std::optional<Duration> duration;  // Simulated time to run; none = the scenario's limit.
+  Duration control_period = std::chrono::milliseconds(50);        // Step and SimClock period.
+  Duration ground_truth_period = std::chrono::milliseconds(100);  // GroundTruthPose, 10 Hz.
+  // Lockstep: wall time an attached robot has to answer a SimClock before it
+  // is detached.
+  std::chrono::milliseconds lockstep_timeout{2000};
+  // Robots to wait for at t = 0 before running; -1 = all in lockstep, none in free run.
+  int wait_robots = -1;
+  std::chrono::milliseconds attach_timeout{60000};  // Wall time of that wait.
+  // Wall period of SimClock repeats while holding or waiting for answers (a
+  // best-effort clock sample may be lost).
+  std::chrono::milliseconds clock_repeat{100};
+  bool log = true;  // Progress and attach/detach lines on stderr.
+};
+
+// Not thread-safe: one thread creates it and calls Run; the DDS samples are
+// taken on that same thread (DdsLoop::RunOnce), so the simulator needs no lock.
+// `shutdown` is borrowed and must outlive the runner.
+class SimDdsRunner {
+ public:
+  static Result<std::unique_ptr<SimDdsRunner>> Create(LoadedScenario world,
+                                                      const SimRunOptions& options,
+                                                      const process::ShutdownSignal* shutdown);
+  SimDdsRunner(const SimDdsRunner&) = delete;
+  SimDdsRunner& operator=(const SimDdsRunner&) = delete;
+  ~SimDdsRunner();
+
+  // Runs until the duration or time limit (simulated) or a shutdown request.
+  Status Run();
+
+  // Simulated and wall seconds, real-time factor, per-robot distance and
+  // attachment, dropped samples and bytes written per topic.
+  nlohmann::json Stats() const;
+
+ private:
+  struct RobotLink {
+    bool attached = false;
+    Time answered = Time::min();  // Latest TrackCommand stamp.
+    int64_t commands = 0;         // Valid commands applied.
+    int64_t detached_count = 0;   // Lockstep timeouts.
+    std::vector<float> sonar_ranges;
+    bool bumper_pressed = false;
+  };
+
+  SimDdsRunner(LoadedScenario world, const SimRunOptions& options,
+               const process::ShutdownSignal* shutdown);
+  Status Wire();
+  void OnCommand(const dds::RobotSample<dds::TrackCommand>& command);
+  Status Hold();
+  Status WaitForAnswers();
+  Status PaceFreeRun(std::chrono::steady_clock::time_point run_start);
+  void PublishPeriod();
+  void PublishClock(bool paused);
+  template <typename T>
+  void Write(dds::Writer<T>& writer, const dds::Sample<T>& sample);
+  int AttachedCount() const;
+  Duration WallSince(std::chrono::steady_clock::time_point t) const;
+
+  sim::Scenario scenario_;
+  std::string source_;
+  SimRunOptions options_;
+  const process::ShutdownSignal* shutdown_;
+  sim::Simulator simulator_;
+  std::vector<RobotLink> links_;
+  Time next_ground_truth_;
+  std::string stop_reason_ = "not started";
+  double hold_wall_s_ = 0.0;
+  double run_wall_s_ = 0.0;
+  int64_t write_errors_ = 0;
+  std::string last_write_error_;
+
+  dds::DropCounter drops_;
+  dds::BytesCounter bytes_;
+  // Declaration order = destruction in reverse: the loop and entities go
+  // before the participant.
+  std::optional<dds::Participant> participant_;
+  std::optional<dds::Topic<cartomatic_msgs_SimClock>> clock_topic_;
+  std::optional<dds::Topic<cartomatic_msgs_LaserScan>> scan_topic_;
+  std::optional<dds::Topic<cartomatic_msgs_TrackOdometry>> odometry_topic_;
+  std::optional<dds::Topic<cartomatic_msgs_BatteryState>> battery_topic_;
+  std::optional<dds::Topic<cartomatic_msgs_Proximity>> proximity_topic_;
+  std::optional<dds::Topic<cartomatic_msgs_GroundTruthPose>> truth_topic_;
+  std::optional<dds::Topic<cartomatic_msgs_TrackCommand>> command_topic_;
+  std::optional<dds::Writer<cartomatic_msgs_SimClock>> clock_writer_;
+  std::optional<dds::Writer<cartomatic_msgs_LaserScan>> scan_writer_;
+  std::optional<dds::Writer<cartomatic_msgs_TrackOdometry>> odometry_writer_;
+  std::optional<dds::Writer<cartomatic_msgs_BatteryState>> battery_writer_;
+  std::optional<dds::Writer<cartomatic_msgs_Proximity>> proximity_writer_;
+  std::optional<dds::Writer<cartomatic_msgs_GroundTruthPose>> truth_writer_;
+  std::optional<dds::Reader<cartomatic_msgs_TrackCommand>> command_reader_;
+  std::unique_ptr<dds::DdsLoop> loop_;
+};
+
+}  // namespace cartomatic::apps
+
+#endif  // CARTOMATIC_ROBOT_APPS_SIM_DDS_RUNNER_H_

@@ -1,0 +1,194 @@
+// What a supervisor (`cartomatic mission`, later the ground station) learns
+// about a running mission from the fleet's topics: the merged map, coverage of
+// the floor plan over simulated time (paper §V, Fig. 6 "time to explore"), each
+// robot's estimated and true trajectory and their error, distances and final
+// states, and when the mission is over.
+//
+// Fed with converted samples (core types, no DDS): the app turns RobotState,
+// MapTile, GroundTruthPose and SimClock into these calls. Every decision is
+// taken on the stamps it is given (simulated time), never on a clock of its own,
+// so the same samples give the same result.
+#ifndef CARTOMATIC_ROBOT_MISSION_MISSION_MONITOR_H_
+#define CARTOMATIC_ROBOT_MISSION_MISSION_MONITOR_H_
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "robot/node/fleet_map.h"
+#include "shared/core/grid2d.h"
+#include "shared/core/map_tiles.h"
+#include "shared/core/pose2.h"
+#include "shared/core/status.h"
+#include "shared/core/time.h"
+
+namespace cartomatic::mission {
+
+// A robot's mission phase as RobotState reports it (the wire's ROBOT_MODE_*).
+enum class RobotPhase : uint8_t {
+  kIdle,
+  kExploring,
+  kReturning,
+  kDone,
+  kAborted,
+  kStuck,
+  kFailed,
+};
+std::string_view RobotPhaseName(RobotPhase phase);
+// The robot no longer moves on its own: done, aborted, stuck or failed.
+bool IsFinal(RobotPhase phase);
+
+// One RobotState sample.
+struct RobotReport {
+  int robot = 0;
+  Time stamp{};
+  Pose2 pose;  // Estimated, mission frame.
+  RobotPhase phase = RobotPhase::kIdle;
+  double distance = 0.0;  // Travelled since the start, from the pose estimates (m).
+  std::string detail;     // Why the last transition happened.
+};
+
+struct StampedPose2 {
+  Time stamp{};
+  Pose2 pose;
+};
+
+struct MissionMonitorOptions {
+  int robots = 1;                                      // Robot ids 0..robots-1.
+  int tile_level = 1;                                  // MapTile level merged (others are ignored).
+  Duration coverage_period = std::chrono::seconds(2);  // Coverage sampled this often (sim).
+  Duration time_limit = Duration::zero();              // Mission length from Start(); 0 = none.
+  // An estimate is paired with the truth interpolated between the two truth
+  // samples around its stamp when they are at most this far apart.
+  Duration max_truth_gap = std::chrono::milliseconds(250);
+};
+
+struct CoverageSample {
+  double time_s = 0.0;    // Simulated seconds since Start().
+  double fraction = 0.0;  // Known part of the reachable area, 0..1.
+  int64_t known_cells = 0;
+};
+
+// Position error of the estimated trajectory against the ground truth.
+struct TrajectoryError {
+  int pairs = 0;      // Estimates with a truth to compare with.
+  double rmse = 0.0;  // m.
+  double max = 0.0;   // m.
+};
+
+struct TrajectoryPair {
+  Time stamp{};
+  Pose2 estimated;
+  Pose2 truth;  // Interpolated at stamp.
+};
+
+enum class DoneReason {
+  kAllFinished,  // Every robot is final or lost.
+  kTimeLimit,    // The time limit passed.
+};
+std::string_view DoneReasonName(DoneReason reason);
+
+// What is known about one robot.
+struct RobotRecord {
+  int robot = 0;
+  bool seen = false;  // At least one RobotReport arrived.
+  bool lost = false;  // Its process or its DDS writer is gone.
+  std::string lost_reason;
+  RobotPhase phase = RobotPhase::kIdle;  // Last reported.
+  std::string detail;
+  Time last_report{};
+  double distance_estimated = 0.0;      // Last reported (m).
+  double distance_truth = 0.0;          // Summed over the ground-truth samples (m).
+  std::optional<Time> final_at;         // First report in a final phase.
+  std::optional<Time> aborted_at;       // First report in kAborted.
+  std::vector<StampedPose2> estimated;  // RobotReport poses, in stamp order.
+  std::vector<StampedPose2> truth;      // Ground-truth poses, in stamp order.
+};
+
+// Not thread-safe: owned by the thread that feeds it (the app's DDS thread).
+class MissionMonitor {
+ public:
+  // `reachable`: mask of the floor plan's reachable area (evaluation::ReachableArea).
+  // REQUIRES: options.robots >= 1, options.coverage_period > 0.
+  MissionMonitor(Grid2D<uint8_t> reachable, const MissionMonitorOptions& options);
+  MissionMonitor(const MissionMonitor&) = delete;
+  MissionMonitor& operator=(const MissionMonitor&) = delete;
+  ~MissionMonitor();
+
+  // --- inputs (samples for unknown robot ids are refused or ignored) ---
+  // Simulated time now (SimClock); samples coverage when it is due.
+  void OnClock(Time now);
+  Status OnRobotReport(const RobotReport& report);
+  // Tiles of other levels than options.tile_level are ignored (Ok).
+  Status OnMapTile(int robot, const MapTile& tile);
+  Status OnGroundTruth(int robot, const StampedPose2& pose);
+  // The robot's process died or its writer lost liveliness: it counts as
+  // finished, with the reason kept.
+  void OnRobotLost(int robot, std::string reason);
+
+  // The start command went out at `now`: coverage time counts from here.
+  void Start(Time now);
+  // The abort command went out at `now`.
+  void MarkAborted(Time now);
+  // Takes a last coverage sample at the current time (end of the mission).
+  void Finish();
+
+  // --- state ---
+  bool started() const { return start_.has_value(); }
+  std::optional<Time> start_time() const { return start_; }
+  std::optional<Time> abort_time() const { return abort_; }
+  Time now() const { return now_; }
+  // Simulated seconds since Start() (0 before).
+  double elapsed_s() const;
+  int robots_seen() const;
+  // Every robot has reported in `phase` (last report) — e.g. all idle before the start.
+  bool AllIn(RobotPhase phase) const;
+  // Every robot is final or lost.
+  bool AllFinished() const;
+  // The mission is over (only once started).
+  std::optional<DoneReason> Done() const;
+
+  const RobotRecord& robot(int id) const;
+  int num_robots() const { return options_.robots; }
+
+  // --- results ---
+  // The merged map of every robot's tiles at options.tile_level; empty before
+  // the first tile.
+  Grid2D<uint8_t> MergedMap() const;
+  const std::vector<CoverageSample>& coverage() const { return coverage_; }
+  // Last sampled coverage fraction (0 before any sample).
+  double last_coverage() const { return coverage_.empty() ? 0.0 : coverage_.back().fraction; }
+  // Simulated seconds since Start() of the first coverage sample at or above
+  // `fraction`; nullopt if never reached.
+  std::optional<double> TimeToCoverage(double fraction) const;
+  // Each estimate with the truth at its stamp (see max_truth_gap).
+  std::vector<TrajectoryPair> PairedTrajectory(int robot) const;
+  TrajectoryError TrajectoryErrorOf(int robot) const;
+  // Largest distance (m) of the robot's true position from where it was at
+  // `since` (the first truth sample at or after it), over the later samples; 0
+  // without samples.
+  double MovementAfter(int robot, Time since) const;
+
+ private:
+  void SampleCoverage();
+  bool ValidRobot(int robot) const { return robot >= 0 && robot < options_.robots; }
+
+  MissionMonitorOptions options_;
+  Grid2D<uint8_t> reachable_;
+  std::unique_ptr<node::FleetMap> fleet_map_;  // Created with the first tile's resolution.
+  std::vector<RobotRecord> robots_;
+  std::vector<CoverageSample> coverage_;
+  Time now_{};
+  std::optional<Time> start_;
+  std::optional<Time> abort_;
+  Time next_coverage_{};
+  bool tiles_changed_ = true;  // Since the last coverage sample.
+};
+
+}  // namespace cartomatic::mission
+
+#endif  // CARTOMATIC_ROBOT_MISSION_MISSION_MONITOR_H_

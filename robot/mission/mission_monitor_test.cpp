@@ -1,0 +1,179 @@
+#include "robot/mission/mission_monitor.h"
+
+#include <gmock/gmock.h>
+
+#include "shared/testing/matchers.h"
+
+namespace cartomatic::mission {
+namespace {
+
+using ::testing::DoubleNear;
+using testing::IsOk;
+using ::testing::Not;
+using ::testing::Optional;
+
+constexpr double kTileResolution = 0.1;
+
+// A reachable mask of 12.8 x 6.4 m (two level-1 tiles side by side at 0.1 m),
+// at 0.05 m like a floor plan.
+Grid2D<uint8_t> Reachable() {
+  return Grid2D<uint8_t>(MapLimits(0.05, Eigen::Vector2d(0.0, 0.0), 256, 128), 1);
+}
+
+MapTile Tile(int tx, uint64_t version, uint8_t fill, int level = 1) {
+  MapTile t;
+  t.key = TileKey{tx, 0};
+  t.level = level;
+  t.version = version;
+  t.resolution = kTileResolution;
+  t.cells.fill(fill);
+  return t;
+}
+
+RobotReport Report(int robot, double t, RobotPhase phase, double x = 0.0, double distance = 0.0) {
+  RobotReport r;
+  r.robot = robot;
+  r.stamp = TimeFromSeconds(t);
+  r.pose = Pose2(x, 0.0, 0.0);
+  r.phase = phase;
+  r.distance = distance;
+  return r;
+}
+
+MissionMonitorOptions Options(int robots) {
+  MissionMonitorOptions o;
+  o.robots = robots;
+  o.coverage_period = std::chrono::seconds(1);
+  return o;
+}
+
+TEST(MissionMonitorTest, CoverageGrowsWithTilesOfAnyRobotAndTimesAreFromTheStart) {
+  MissionMonitor m(Reachable(), Options(2));
+  m.Start(TimeFromSeconds(10.0));
+  ASSERT_EQ(m.coverage().size(), 1u);
+  EXPECT_EQ(m.coverage()[0].fraction, 0.0);
+
+  ASSERT_THAT(m.OnMapTile(0, Tile(0, 1, 0)), IsOk());  // Left half known.
+  m.OnClock(TimeFromSeconds(11.0));
+  ASSERT_EQ(m.coverage().size(), 2u);
+  EXPECT_NEAR(m.coverage()[1].time_s, 1.0, 1e-9);
+  EXPECT_NEAR(m.coverage()[1].fraction, 0.5, 1e-9);
+  EXPECT_EQ(m.TimeToCoverage(0.9), std::nullopt);
+
+  ASSERT_THAT(m.OnMapTile(1, Tile(1, 1, 100)), IsOk());  // The other robot, right half.
+  m.OnClock(TimeFromSeconds(11.5));                      // Not due yet.
+  EXPECT_EQ(m.coverage().size(), 2u);
+  m.OnClock(TimeFromSeconds(12.0));
+  EXPECT_NEAR(m.last_coverage(), 1.0, 1e-9);
+  EXPECT_THAT(m.TimeToCoverage(0.9), Optional(DoubleNear(2.0, 1e-9)));
+  EXPECT_THAT(m.TimeToCoverage(0.99), Optional(DoubleNear(2.0, 1e-9)));
+
+  const Grid2D<uint8_t> merged = m.MergedMap();
+  EXPECT_EQ(merged.width(), 2 * kTileSize);
+  EXPECT_NEAR(merged.limits().resolution(), kTileResolution, 1e-12);
+}
+
+TEST(MissionMonitorTest, TilesOfOtherLevelsAreIgnored) {
+  MissionMonitor m(Reachable(), Options(1));
+  m.Start(Time());
+  ASSERT_THAT(m.OnMapTile(0, Tile(0, 1, 0, /*level=*/0)), IsOk());
+  EXPECT_EQ(m.MergedMap().limits().num_cells(), 0);
+  m.OnClock(TimeFromSeconds(1.0));
+  EXPECT_EQ(m.last_coverage(), 0.0);
+}
+
+TEST(MissionMonitorTest, UnknownRobotsAreRefused) {
+  MissionMonitor m(Reachable(), Options(2));
+  EXPECT_THAT(m.OnRobotReport(Report(2, 0.0, RobotPhase::kIdle)), Not(IsOk()));
+  EXPECT_THAT(m.OnMapTile(-1, Tile(0, 1, 0)), Not(IsOk()));
+  EXPECT_THAT(m.OnGroundTruth(5, {}), Not(IsOk()));
+}
+
+TEST(MissionMonitorTest, DoneWhenEveryRobotIsFinalOrLost) {
+  MissionMonitor m(Reachable(), Options(3));
+  for (int r = 0; r < 3; ++r)
+    ASSERT_THAT(m.OnRobotReport(Report(r, 0.0, RobotPhase::kIdle)), IsOk());
+  EXPECT_TRUE(m.AllIn(RobotPhase::kIdle));
+  EXPECT_EQ(m.Done(), std::nullopt);  // Not started.
+  m.Start(TimeFromSeconds(0.2));
+  ASSERT_THAT(m.OnRobotReport(Report(0, 5.0, RobotPhase::kDone)), IsOk());
+  ASSERT_THAT(m.OnRobotReport(Report(1, 5.0, RobotPhase::kStuck)), IsOk());
+  ASSERT_THAT(m.OnRobotReport(Report(2, 5.0, RobotPhase::kExploring)), IsOk());
+  EXPECT_EQ(m.Done(), std::nullopt);
+  m.OnRobotLost(2, "robot_2 (pid 1) killed by SIGKILL");
+  EXPECT_EQ(m.Done(), DoneReason::kAllFinished);
+  EXPECT_TRUE(m.robot(2).lost);
+  EXPECT_EQ(m.robot(2).phase, RobotPhase::kExploring);
+  EXPECT_THAT(m.robot(0).final_at, Optional(TimeFromSeconds(5.0)));
+}
+
+TEST(MissionMonitorTest, DoneWhenTheTimeLimitPasses) {
+  MissionMonitorOptions o = Options(1);
+  o.time_limit = std::chrono::seconds(30);
+  MissionMonitor m(Reachable(), o);
+  ASSERT_THAT(m.OnRobotReport(Report(0, 0.0, RobotPhase::kExploring)), IsOk());
+  m.Start(TimeFromSeconds(1.0));
+  m.OnClock(TimeFromSeconds(30.9));
+  EXPECT_EQ(m.Done(), std::nullopt);
+  m.OnClock(TimeFromSeconds(31.0));
+  EXPECT_EQ(m.Done(), DoneReason::kTimeLimit);
+}
+
+TEST(MissionMonitorTest, StaleReportsDoNotOverwriteNewerOnes) {
+  MissionMonitor m(Reachable(), Options(1));
+  ASSERT_THAT(m.OnRobotReport(Report(0, 2.0, RobotPhase::kAborted, 0.0, 3.0)), IsOk());
+  ASSERT_THAT(m.OnRobotReport(Report(0, 1.0, RobotPhase::kExploring, 0.0, 2.0)), IsOk());
+  EXPECT_EQ(m.robot(0).phase, RobotPhase::kAborted);
+  EXPECT_EQ(m.robot(0).distance_estimated, 3.0);
+  EXPECT_THAT(m.robot(0).aborted_at, Optional(TimeFromSeconds(2.0)));
+}
+
+TEST(MissionMonitorTest, EstimatesArePairedWithTruthInterpolatedAtTheirStamps) {
+  MissionMonitor m(Reachable(), Options(1));
+  m.Start(Time());
+  // Truth at 10 Hz moving along x at 1 m/s; estimates at 5 Hz, offset in stamp
+  // by 50 ms and in position by a known error.
+  for (int i = 0; i <= 20; ++i) {
+    const double t = 0.1 * i;
+    ASSERT_THAT(m.OnGroundTruth(0, {TimeFromSeconds(t), Pose2(t, 0.0, 0.0)}), IsOk());
+  }
+  const double errors[] = {0.0, 0.3, 0.0, 0.4};
+  for (int i = 0; i < 4; ++i) {
+    const double t = 0.05 + 0.2 * i;
+    ASSERT_THAT(m.OnRobotReport(Report(0, t, RobotPhase::kExploring, t + errors[i])), IsOk());
+  }
+  // An estimate after the last truth sample has nothing to compare with.
+  ASSERT_THAT(m.OnRobotReport(Report(0, 2.5, RobotPhase::kExploring, 2.5)), IsOk());
+
+  const std::vector<TrajectoryPair> pairs = m.PairedTrajectory(0);
+  ASSERT_EQ(pairs.size(), 4u);
+  EXPECT_NEAR(pairs[1].truth.x(), 0.25, 1e-9);
+  const TrajectoryError e = m.TrajectoryErrorOf(0);
+  EXPECT_EQ(e.pairs, 4);
+  EXPECT_NEAR(e.max, 0.4, 1e-9);
+  EXPECT_NEAR(e.rmse, std::sqrt((0.09 + 0.16) / 4.0), 1e-9);
+  EXPECT_NEAR(m.robot(0).distance_truth, 2.0, 1e-9);
+}
+
+TEST(MissionMonitorTest, TruthTooSparseIsNotInterpolated) {
+  MissionMonitor m(Reachable(), Options(1));
+  m.Start(Time());
+  ASSERT_THAT(m.OnGroundTruth(0, {TimeFromSeconds(0.0), Pose2()}), IsOk());
+  ASSERT_THAT(m.OnGroundTruth(0, {TimeFromSeconds(1.0), Pose2(1.0, 0.0, 0.0)}), IsOk());
+  ASSERT_THAT(m.OnRobotReport(Report(0, 0.5, RobotPhase::kExploring, 0.5)), IsOk());
+  EXPECT_EQ(m.TrajectoryErrorOf(0).pairs, 0);
+}
+
+TEST(MissionMonitorTest, MovementAfterMeasuresHowFarTheRobotStillWent) {
+  MissionMonitor m(Reachable(), Options(1));
+  const double xs[] = {0.0, 0.2, 0.4, 0.45, 0.45, 0.44};
+  for (int i = 0; i < 6; ++i) {
+    ASSERT_THAT(m.OnGroundTruth(0, {TimeFromSeconds(0.1 * i), Pose2(xs[i], 0.0, 0.0)}), IsOk());
+  }
+  EXPECT_NEAR(m.MovementAfter(0, TimeFromSeconds(0.0)), 0.45, 1e-9);
+  EXPECT_NEAR(m.MovementAfter(0, TimeFromSeconds(0.3)), 0.01, 1e-9);
+  EXPECT_EQ(m.MovementAfter(0, TimeFromSeconds(9.0)), 0.0);
+}
+
+}  // namespace
+}  // namespace cartomatic::mission

@@ -1,0 +1,80 @@
+// A simulation scenario: the floor plan (a map file or a generated building),
+// the robots and their start poses in the contest start area, the mission time
+// limit, the speed factor and the seed (docs/simulator.md, "Scenarios").
+//
+// Algorithm layer: parsed from and written to an nlohmann::json value; reading
+// the file (JSON or YAML) and the map is the adapter's job
+// (robot/apps/scenario_loading.h).
+#ifndef CARTOMATIC_ROBOT_SIM_SCENARIO_H_
+#define CARTOMATIC_ROBOT_SIM_SCENARIO_H_
+
+#include <Eigen/Core>
+#include <chrono>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "robot/sim/building_generator.h"
+#include "robot/sim/world.h"
+#include "shared/core/pose2.h"
+#include "shared/core/status.h"
+#include "shared/core/time.h"
+
+namespace cartomatic::sim {
+
+inline constexpr int kMaxScenarioRobots = 16;
+
+struct Scenario {
+  std::string map_path;                            // ROS map YAML; empty = the generated building.
+  BuildingOptions generated;                       // The building when map_path is empty.
+  int robots = 1;                                  // 1..kMaxScenarioRobots.
+  std::vector<Pose2> starts;                       // One per robot; empty = World::StartArea.
+  std::optional<Eigen::Vector2d> start_near;       // Centre of the start area; none = default.
+  Duration time_limit = std::chrono::minutes(30);  // Mission time limit (contest rule).
+  double speed = 0.0;  // 0 = lockstep (as fast as the nodes allow); > 0 = real-time factor.
+  uint64_t seed = 1;   // Simulator noise (and the building when generated.seed is unset).
+  std::string strategy = "minpos";  // Frontier allocation of the robots: minpos, nearest, greedy.
+};
+
+// Parses a scenario object. Keys (all optional but `robots` unless `starts`
+// gives the count):
+//   map          string   ROS map YAML (relative paths are the loader's business)
+//   building     object   BuildingOptions fields: seed, rooms, resolution, length,
+//                         corridor_width, min_room_depth, max_room_depth,
+//                         min_room_width, door_width, door_inset, wall_cells,
+//                         margin; not with `map`. Its seed defaults to `seed`.
+//   robots       integer  1..16
+//   starts       array    [[x, y, theta], ...] or [{"x":, "y":, "theta":}, ...]
+//   start_near   array    [x, y]; not with `starts`
+//   time_limit_s number   (0, 86400], default 1800
+//   speed        number   0 (lockstep) or a real-time factor in (0, 1000]
+//   seed         integer  >= 0
+//   strategy     string   minpos | nearest | greedy
+// Errors are kInvalidArgument naming the key: "scenario: robots must be
+// 1..16, got 40", "scenario: unknown key 'robot'".
+Result<Scenario> ParseScenario(const nlohmann::json& json);
+
+// The scenario as ParseScenario reads it back (every field explicit; the
+// building only when there is no map, with its seed).
+nlohmann::json ScenarioToJson(const Scenario& scenario);
+
+struct ResolveStartsOptions {
+  StartAreaOptions start_area;  // Spacing, footprint and margin of generated layouts.
+  // Where the start area goes when the scenario has no start_near (the
+  // generated building's start); none = the world's most clear point.
+  std::optional<Eigen::Vector2d> default_near;
+};
+
+// The robots' start poses: the scenario's explicit starts, validated (inside
+// the map, footprint clear of walls, no two footprints overlapping), or a
+// start area near start_near / options.default_near / the most clear point.
+// Errors: kOutOfRange (a start off the map), kFailedPrecondition (in a wall,
+// overlapping), kNotFound (no start area fits), each naming the robot.
+Result<std::vector<Pose2>> ResolveStarts(const World& world, const Scenario& scenario,
+                                         const ResolveStartsOptions& options = {});
+
+}  // namespace cartomatic::sim
+
+#endif  // CARTOMATIC_ROBOT_SIM_SCENARIO_H_

@@ -1,0 +1,234 @@
+// Multi-process tests of `cartomatic mission` (issue 5 §5): the built
+// cartomatic, cartomatic-sim and minirex-node (found next to this test) run a
+// whole mission in lockstep on a generated 6-room building with 3 robots, so
+// the simulated outcome does not depend on the machine's speed. Each test runs
+// on its own DDS domain (CARTOMATIC_TEST_DOMAIN, set per CTest case, 60..79).
+#include <gmock/gmock.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "shared/io/file_util.h"
+#include "shared/process/process_group.h"
+
+namespace cartomatic {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string BinDir() { return fs::read_symlink("/proc/self/exe").parent_path().string(); }
+
+int Domain(int fallback) {
+  const char* env = std::getenv("CARTOMATIC_TEST_DOMAIN");
+  return env && *env ? std::atoi(env) : fallback;
+}
+
+// A fresh output folder under the test's working directory.
+std::string OutDir(const std::string& name) {
+  const fs::path dir = fs::current_path() / "mission_test_out" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
+  return dir.string();
+}
+
+// The test scenario: a generated building of 6 rooms along an 18 m corridor,
+// 3 robots, lockstep, a budget of simulated time.
+std::string WriteScenario(const std::string& dir, double time_limit_s) {
+  fs::create_directories(dir);
+  const json scenario = {
+      {"building",
+       {{"rooms", 6}, {"length", 18.0}, {"resolution", 0.05}, {"seed", 3}, {"wall_cells", 3}}},
+      {"robots", 3},
+      {"speed", 0.0},
+      {"seed", 1},
+      {"time_limit_s", time_limit_s},
+      {"strategy", "minpos"}};
+  const std::string path = dir + "/../" + fs::path(dir).filename().string() + "_scenario.json";
+  EXPECT_TRUE(io::WriteFileAtomically(path, scenario.dump(2)).ok());
+  return path;
+}
+
+struct MissionRun {
+  std::optional<process::ChildExit> exit;
+  std::string log;
+  json summary;
+};
+
+// Runs `cartomatic mission ARGS --out out --domain D`, waiting up to
+// timeout (wall). `during` (optional) is called with the group while it runs.
+MissionRun RunMission(
+    std::vector<std::string> args, const std::string& out, int domain,
+    std::chrono::seconds timeout = std::chrono::seconds(540),
+    const std::function<void(process::ProcessGroup&, const std::string&)>& during = {}) {
+  std::vector<std::string> argv = {BinDir() + "/cartomatic", "mission"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  for (const std::string& a :
+       {std::string("--out"), out, std::string("--domain"), std::to_string(domain),
+        std::string("--lockstep-timeout"), std::string("30")}) {
+    argv.push_back(a);
+  }
+  fs::create_directories(fs::path(out).parent_path());
+  const std::string log = out + ".log";
+  process::ProcessGroup group;
+  MissionRun run;
+  Result<pid_t> pid = group.Spawn({.name = "mission", .argv = argv, .log_path = log});
+  EXPECT_TRUE(pid.ok()) << pid.status().ToString();
+  if (!pid.ok()) return run;
+  if (during) during(group, log);
+  run.exit = group.WaitAny(timeout);
+  if (!run.exit) {
+    ADD_FAILURE() << "cartomatic mission did not end within " << timeout.count() << " s";
+    group.StopAll(std::chrono::seconds(20));
+  }
+  Result<std::string> text = io::ReadFileToString(log);
+  run.log = text.ok() ? *text : "";
+  Result<std::string> summary = io::ReadFileToString(out + "/summary.json");
+  if (summary.ok()) run.summary = json::parse(*summary, nullptr, false);
+  return run;
+}
+
+// No process of the mission outlives it.
+void ExpectNoOrphans(const json& summary) {
+  ASSERT_TRUE(summary.contains("processes"));
+  for (const json& p : summary["processes"]) {
+    const int pid = p["pid"].get<int>();
+    EXPECT_TRUE(p.contains("description")) << p.dump() << " has no recorded exit";
+    EXPECT_NE(kill(pid, 0), 0) << p["name"] << " (pid " << pid << ") is still running";
+  }
+}
+
+void ExpectOutputs(const std::string& out, int robots) {
+  for (const char* f : {"scenario.json", "merged_map.pgm", "merged_map.yaml", "merged_map.png",
+                        "coverage.csv", "coverage.png", "summary.json", "logs/sim.log"}) {
+    EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  }
+  for (int r = 0; r < robots; ++r) {
+    const std::string name = "robot_" + std::to_string(r);
+    EXPECT_TRUE(fs::exists(out + "/trajectories/" + name + "_estimated.txt")) << name;
+    EXPECT_TRUE(fs::exists(out + "/trajectories/" + name + "_truth.txt")) << name;
+    EXPECT_TRUE(fs::exists(out + "/logs/" + name + ".log")) << name;
+  }
+}
+
+TEST(MissionTest, ThreeRobotsCoverTheBuilding) {
+  const std::string out = OutDir("cover");
+  const std::string scenario = WriteScenario(out, 900.0);
+  const MissionRun run = RunMission({"--scenario", scenario, "--headless"}, out, Domain(60));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  ASSERT_TRUE(run.summary.is_object()) << run.log;
+  EXPECT_GE(run.summary["coverage"].get<double>(), 0.95) << run.summary.dump(2);
+  EXPECT_FALSE(run.summary["time_to_90_s"].is_null());
+  ASSERT_EQ(run.summary["robots"].size(), 3u);
+  for (const json& r : run.summary["robots"]) {
+    EXPECT_FALSE(r["lost"].get<bool>()) << r.dump();
+    EXPECT_GT(r["distance_m"].get<double>(), 1.0) << r.dump();
+    EXPECT_LT(r["trajectory_rmse_m"].get<double>(), 0.5) << r.dump();
+    EXPECT_GT(r["dds"]["fleet_bytes_per_sim_s"].get<double>(), 0.0) << r.dump();
+  }
+  EXPECT_GT(run.summary["map_accuracy"]["precision"].get<double>(), 0.5);
+  EXPECT_EQ(run.summary["missing_robot_files"].size(), 0u) << run.summary.dump(2);
+  ExpectOutputs(out, 3);
+  ExpectNoOrphans(run.summary);
+}
+
+TEST(MissionTest, AbortStopsEveryRobotWithinASecond) {
+  const std::string out = OutDir("abort");
+  const std::string scenario = WriteScenario(out, 900.0);
+  const MissionRun run =
+      RunMission({"--scenario", scenario, "--headless", "--abort-after", "25"}, out, Domain(61));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  ASSERT_TRUE(run.summary.is_object()) << run.log;
+  EXPECT_EQ(run.summary["outcome"], "aborted");
+  for (const json& r : run.summary["robots"]) {
+    EXPECT_EQ(r["final_state"], "aborted") << r.dump();
+    ASSERT_TRUE(r.contains("abort")) << r.dump();
+    ASSERT_FALSE(r["abort"]["aborted_after_s"].is_null()) << r.dump();
+    EXPECT_LE(r["abort"]["aborted_after_s"].get<double>(), 1.0) << r.dump();
+    // Ground truth: still after 1 s of simulated time.
+    EXPECT_LE(r["abort"]["moved_after_1s_m"].get<double>(), 0.02) << r.dump();
+  }
+  ExpectNoOrphans(run.summary);
+}
+
+TEST(MissionTest, InterruptAbortsStopsEverythingAndWritesTheOutputs) {
+  const std::string out = OutDir("interrupt");
+  const std::string scenario = WriteScenario(out, 900.0);
+  auto interrupt_once_started = [](process::ProcessGroup& group, const std::string& log) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+    while (std::chrono::steady_clock::now() < deadline) {
+      Result<std::string> text = io::ReadFileToString(log);
+      if (text.ok() && text->find("mission:     20 s") != std::string::npos) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    EXPECT_TRUE(group.Kill("mission", SIGINT).ok());
+  };
+  const MissionRun run =
+      RunMission({"--scenario", scenario, "--headless", "--progress-period", "10"}, out, Domain(62),
+                 std::chrono::seconds(540), interrupt_once_started);
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_EQ(run.exit->kind, process::ChildExit::Kind::kExited) << run.exit->ToString();
+  EXPECT_EQ(run.exit->exit_code, 128 + SIGINT) << run.log;
+  ASSERT_TRUE(run.summary.is_object()) << run.log;
+  EXPECT_EQ(run.summary["outcome"], "interrupted");
+  for (const json& r : run.summary["robots"]) EXPECT_EQ(r["final_state"], "aborted") << r.dump();
+  ExpectOutputs(out, 3);
+  ExpectNoOrphans(run.summary);
+}
+
+TEST(MissionTest, KilledRobotIsRecordedAndTheOthersFinishTheMap) {
+  const std::string out = OutDir("kill");
+  const std::string scenario = WriteScenario(out, 900.0);
+  const MissionRun run = RunMission(
+      {"--scenario", scenario, "--headless", "--kill-robot-after", "1:30"}, out, Domain(63));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  ASSERT_TRUE(run.summary.is_object()) << run.log;
+  EXPECT_GE(run.summary["coverage"].get<double>(), 0.95) << run.summary.dump(2);
+  const json& killed = run.summary["robots"][1];
+  EXPECT_TRUE(killed["lost"].get<bool>()) << killed.dump();
+  EXPECT_THAT(killed["lost_reason"].get<std::string>(), testing::HasSubstr("SIGKILL"));
+  bool recorded = false;
+  for (const json& p : run.summary["processes"]) {
+    if (p["name"] == "robot_1") {
+      recorded = true;
+      EXPECT_EQ(p["signal"], "SIGKILL") << p.dump();
+      EXPECT_TRUE(p["during_mission"].get<bool>()) << p.dump();
+      EXPECT_TRUE(p["killed_by_test"].get<bool>()) << p.dump();
+    } else {
+      EXPECT_TRUE(p["clean"].get<bool>()) << p.dump();
+    }
+  }
+  EXPECT_TRUE(recorded);
+  ExpectNoOrphans(run.summary);
+}
+
+TEST(MissionTest, BadScenarioFailsWithAClearMessage) {
+  const std::string out = OutDir("bad");
+  const std::string path = out + "_scenario.json";
+  ASSERT_TRUE(io::WriteFileAtomically(path, R"({"building": {"rooms": 4}, "robots": 40})").ok());
+  const MissionRun run =
+      RunMission({"--scenario", path, "--headless"}, out, Domain(64), std::chrono::seconds(60));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_EQ(run.exit->kind, process::ChildExit::Kind::kExited);
+  EXPECT_NE(run.exit->exit_code, 0);
+  EXPECT_THAT(run.log, testing::HasSubstr("robots must be 1..16, got 40"));
+
+  const MissionRun missing_map = RunMission({"--map", out + "/no_such_map.yaml", "--headless"}, out,
+                                            Domain(64), std::chrono::seconds(60));
+  ASSERT_TRUE(missing_map.exit.has_value());
+  EXPECT_NE(missing_map.exit->exit_code, 0);
+  EXPECT_THAT(missing_map.log, testing::HasSubstr("no_such_map.yaml"));
+}
+
+}  // namespace
+}  // namespace cartomatic
