@@ -56,5 +56,9 @@ if(BUILD_TESTING)
     set_tests_properties(mission_${_name} PROPERTIES LABELS mission TIMEOUT 600
       RESOURCE_LOCK cartomatic_mission ENVIRONMENT "CARTOMATIC_TEST_DOMAIN=${_domain}")
   endforeach()
+  # A node survives the simulator's exit and restart (issue 5 §4), domain 65.
+  add_test(NAME node_sim_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/node_sim_restart_test.sh
+    $<TARGET_FILE_DIR:minirex-node> ${CMAKE_CURRENT_BINARY_DIR}/node_sim_restart 65)
+  set_tests_properties(node_sim_restart PROPERTIES LABELS mission TIMEOUT 300)
 endif()
 add_subdirectory(bench)

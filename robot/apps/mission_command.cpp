@@ -42,36 +42,9 @@ struct MissionFlags {
 // The scenario file (or the defaults) with the command-line overrides, checked
 // by the scenario parser itself.
 Result<sim::Scenario> ScenarioFromFlags(const MissionFlags& flags) {
-  sim::Scenario scenario;
-  if (!flags.scenario.empty()) {
-    Result<sim::Scenario> loaded = LoadScenarioFile(flags.scenario);
-    if (!loaded.ok()) return loaded.status();
-    scenario = std::move(loaded).value();
-  }
-  nlohmann::json j = sim::ScenarioToJson(scenario);
-  if (!flags.map.empty()) {
-    j.erase("building");
-    j["map"] = flags.map;
-  }
-  if (flags.generate_building) {
-    j.erase("map");
-    nlohmann::json building = j.value("building", nlohmann::json::object());
-    building["rooms"] = *flags.generate_building;
-    j["building"] = building;
-  }
-  if (flags.robots) {
-    j["robots"] = *flags.robots;
-    if (j.contains("starts") && j["starts"].size() != static_cast<size_t>(*flags.robots)) {
-      j.erase("starts");  // The file's starts were for another fleet size.
-    }
-  }
-  if (flags.strategy) j["strategy"] = *flags.strategy;
-  if (flags.speed) j["speed"] = *flags.speed;
-  if (flags.seed) j["seed"] = *flags.seed;
-  if (flags.time_limit) j["time_limit_s"] = *flags.time_limit;
-  Result<sim::Scenario> out = sim::ParseScenario(j);
-  if (!out.ok()) return out.status().WithContext("scenario with the command-line overrides");
-  return out;
+  return ScenarioWithOverrides(ScenarioOverrides{flags.scenario, flags.map, flags.generate_building,
+                                                 flags.robots, flags.strategy, flags.speed,
+                                                 flags.seed, flags.time_limit});
 }
 
 Result<std::pair<int, double>> ParseKill(const std::string& text, int robots) {

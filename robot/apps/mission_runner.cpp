@@ -17,6 +17,7 @@
 
 #include "robot/evaluation/coverage.h"
 #include "robot/evaluation/map_accuracy.h"
+#include "robot/evaluation/map_agreement.h"
 #include "robot/mission/mission_monitor.h"
 #include "robot/sim/world.h"
 #include "shared/core/map_tiles.h"
@@ -37,6 +38,41 @@ namespace {
 
 using mission::RobotPhase;
 using nlohmann::json;
+
+// How much the robots' own maps disagree (issue 5 §3): every pair of the
+// full-resolution maps the nodes wrote, compared in the mission frame
+// (evaluation/map_agreement.h). A robot without a map is left out.
+json MapAgreementJson(const std::string& dir) {
+  std::vector<std::pair<int, Grid2D<uint8_t>>> maps;
+  for (int r = 0;; ++r) {
+    const std::string yaml = dir + "/robot_" + std::to_string(r) + "/map.yaml";
+    if (!std::filesystem::exists(dir + "/robot_" + std::to_string(r))) break;
+    Result<io::LoadedMap> map = io::LoadRosMap(yaml);
+    if (map.ok()) maps.emplace_back(r, std::move(map->occupancy));
+  }
+  json pairs = json::array();
+  double worst_conflict = 0.0;
+  double worst_match = 1.0;
+  for (size_t a = 0; a < maps.size(); ++a) {
+    for (size_t b = a + 1; b < maps.size(); ++b) {
+      const evaluation::MapAgreement m = evaluation::CompareMaps(maps[a].second, maps[b].second);
+      if (m.both_known == 0) continue;
+      pairs.push_back({{"robots", {maps[a].first, maps[b].first}},
+                       {"cells_both_known", m.both_known},
+                       {"conflict_fraction", m.conflict_fraction()},
+                       {"wall_match", m.wall_match()}});
+      worst_conflict = std::max(worst_conflict, m.conflict_fraction());
+      worst_match = std::min(worst_match, m.wall_match());
+    }
+  }
+  return {{"pairs", pairs},
+          {"worst_conflict_fraction", worst_conflict},
+          {"worst_wall_match", worst_match},
+          {"note",
+           "conflict: cells both maps know where one says wall and the other free; wall_match: "
+           "share of the first map's walls with a wall of the other within 0.10 m"}};
+}
+
 using SteadyClock = std::chrono::steady_clock;
 
 double WallSince(SteadyClock::time_point t) {
@@ -889,6 +925,7 @@ Status Mission::WriteOutputs() {
     }
   }
   summary["missing_robot_files"] = missing;
+  summary["map_agreement"] = MapAgreementJson(dir);
   CARTO_RETURN_IF_ERROR(io::WriteFileAtomically(dir + "/summary.json", summary.dump(2) + "\n"));
 
   std::fprintf(stderr, "mission: %s after %.0f s simulated (%.0f s wall): coverage %.1f %%",

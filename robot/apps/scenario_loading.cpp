@@ -139,4 +139,38 @@ Result<LoadedScenario> LoadScenarioWorld(const sim::Scenario& scenario) {
   return out;
 }
 
+Result<sim::Scenario> ScenarioWithOverrides(const ScenarioOverrides& o) {
+  sim::Scenario scenario;
+  if (!o.scenario_file.empty()) {
+    Result<sim::Scenario> loaded = LoadScenarioFile(o.scenario_file);
+    if (!loaded.ok()) return loaded.status();
+    scenario = std::move(loaded).value();
+  }
+  nlohmann::json j = sim::ScenarioToJson(scenario);
+  if (!o.map.empty()) {
+    j.erase("building");
+    j["map"] = o.map;
+  }
+  if (o.generate_building) {
+    j.erase("map");
+    nlohmann::json building = j.value("building", nlohmann::json::object());
+    building["rooms"] = *o.generate_building;
+    j["building"] = building;
+  }
+  if (o.robots) {
+    j["robots"] = *o.robots;
+    if (o.drop_mismatched_starts && j.contains("starts") &&
+        j["starts"].size() != static_cast<size_t>(*o.robots)) {
+      j.erase("starts");  // The file's starts were for another fleet size.
+    }
+  }
+  if (o.strategy) j["strategy"] = *o.strategy;
+  if (o.speed) j["speed"] = *o.speed;
+  if (o.seed) j["seed"] = *o.seed;
+  if (o.time_limit_s) j["time_limit_s"] = *o.time_limit_s;
+  Result<sim::Scenario> out = sim::ParseScenario(j);
+  if (!out.ok()) return out.status().WithContext("scenario with the command-line overrides");
+  return out;
+}
+
 }  // namespace cartomatic::apps

@@ -31,6 +31,23 @@ Result<nlohmann::json> ParseScenarioText(std::string_view text, std::string_view
 // working directory). Errors name the file.
 Result<sim::Scenario> LoadScenarioFile(const std::string& path);
 
+// A scenario file (or the defaults) with command-line flags on top; the result
+// goes through ParseScenario again, so an override is checked like a file key.
+struct ScenarioOverrides {
+  std::string scenario_file;             // Empty: the defaults.
+  std::string map;                       // Replaces the file's map or building.
+  std::optional<int> generate_building;  // Rooms of a generated building instead of a map.
+  std::optional<int> robots;             // Drops the file's starts if they are for another count.
+  std::optional<std::string> strategy;
+  std::optional<double> speed;
+  std::optional<uint64_t> seed;
+  std::optional<double> time_limit_s;
+  // With `robots`: drop the file's starts if they are for another count (a
+  // launcher places the new fleet itself); false keeps them, which is then an error.
+  bool drop_mismatched_starts = true;
+};
+Result<sim::Scenario> ScenarioWithOverrides(const ScenarioOverrides& overrides);
+
 // Writes ScenarioToJson(scenario) as JSON, atomically (`cartomatic mission`
 // writes the resolved scenario, with explicit starts, for the simulator).
 Status WriteScenarioFile(const std::string& path, const sim::Scenario& scenario);

@@ -214,23 +214,14 @@ int BadInput(const Status& s) {
 // The scenario file (or the defaults) with the command-line overrides, checked
 // by the same parser.
 Result<sim::Scenario> ScenarioFromFlags(const RunFlags& flags) {
-  sim::Scenario scenario;
-  if (!flags.scenario.empty()) {
-    Result<sim::Scenario> loaded = LoadScenarioFile(flags.scenario);
-    if (!loaded.ok()) return loaded.status();
-    scenario = std::move(loaded).value();
-  }
-  nlohmann::json j = sim::ScenarioToJson(scenario);
-  if (!flags.map.empty()) {
-    j.erase("building");
-    j["map"] = flags.map;
-  }
-  if (flags.robots) j["robots"] = *flags.robots;
-  if (flags.speed) j["speed"] = *flags.speed;
-  if (flags.seed) j["seed"] = *flags.seed;
-  Result<sim::Scenario> out = sim::ParseScenario(j);
-  if (!out.ok()) return out.status().WithContext("with the command-line overrides");
-  return out;
+  ScenarioOverrides o;
+  o.scenario_file = flags.scenario;
+  o.map = flags.map;
+  o.robots = flags.robots;
+  o.speed = flags.speed;
+  o.seed = flags.seed;
+  o.drop_mismatched_starts = false;  // The simulator runs what it is given.
+  return ScenarioWithOverrides(o);
 }
 
 int Run(const RunFlags& flags) {

@@ -69,7 +69,9 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
         {"peer_timeout", o.peer_timeout},
         {"blocked_timeout", o.blocked_timeout},
         {"recovery_speed", o.recovery_speed},
-        {"recovery_time", o.recovery_time}}) {
+        {"recovery_time", o.recovery_time},
+        {"stale_timeout", o.stale_timeout},
+        {"growth_area", o.growth_area}}) {
     if (!(value > 0.0) || !std::isfinite(value)) {
       return InvalidArgumentError(std::string(name) +
                                   " must be a positive number of seconds/metres");
@@ -219,6 +221,7 @@ Status RobotNode::OnCommand(const MissionCommand& command, Time now) {
       consecutive_failures_ = 0;
       no_frontier_since_.reset();
       last_select_ = Time();
+      known_anchor_stamp_ = Time();
       Transition(MissionState::kExploring, "mission started");
       return Status::Ok();
     }
@@ -358,6 +361,23 @@ bool RobotNode::SelectFrontier(Time now) {
   last_select_ = now;
   const Grid2D<uint8_t> merged = FleetView(now);
   if (merged.limits().num_cells() == 0) return false;
+  // Frontiers that no robot can resolve (pockets seen only through gaps, noise
+  // at wall edges) would keep the fleet exploring forever: when the fleet's map
+  // has not grown by growth_area for stale_timeout, what can be explored is.
+  const int64_t known = std::count_if(merged.data().begin(), merged.data().end(),
+                                      [](uint8_t v) { return v != kUnknownCell; });
+  const double cell_area = merged.limits().resolution() * merged.limits().resolution();
+  const double growth = std::max(options_.growth_area,
+                                 options_.growth_fraction * static_cast<double>(known) * cell_area);
+  if (known_anchor_stamp_ == Time() ||
+      static_cast<double>(known - known_anchor_) * cell_area >= growth) {
+    known_anchor_ = known;
+    known_anchor_stamp_ = now;
+  } else if (ToSeconds(now) - ToSeconds(known_anchor_stamp_) >= options_.stale_timeout) {
+    GoHome(now, "no new area mapped for " +
+                    std::to_string(static_cast<int>(options_.stale_timeout)) + " s");
+    return false;
+  }
   const exploration::ExplorationMap map = exploration::BuildExplorationMap(merged, options_.map);
   const MapLimits& limits = map.passable.limits();
   const int search = static_cast<int>(std::ceil(0.6 / limits.resolution()));
@@ -450,7 +470,7 @@ bool RobotNode::PlanToGoal(Time now) {
 
 void RobotNode::RebaseTime(Duration shift) {
   for (Time* t : {&mission_start_, &last_plan_, &last_select_, &retry_after_, &last_tiles_,
-                  &motion_anchor_stamp_}) {
+                  &motion_anchor_stamp_, &known_anchor_stamp_}) {
     if (*t != Time()) *t += shift;
   }
   if (goal_) {

@@ -56,6 +56,9 @@ struct RobotNodeOptions {
   double blocked_timeout = 2.0;      // Stopped by a safety check or not moving for this long (s)...
   double recovery_speed = 0.10;      // ...backs off at this speed (m/s) for recovery_time (s).
   double recovery_time = 1.5;
+  double stale_timeout = 120.0;    // The fleet's map grew by less than the larger of growth_area
+  double growth_area = 2.0;        // (m²) and growth_fraction of its known area for this long: go
+  double growth_fraction = 0.005;  // home, whatever frontiers are left (edge noise keeps growing).
   Duration default_time_limit = std::chrono::minutes(30);  // Contest rule, if the command has none.
 };
 
@@ -239,6 +242,8 @@ class RobotNode {
   double recovery_sign_ = -1.0;  // +1 forward, -1 backward: away from the nearest obstacle.
   int recoveries_ = 0;
   int64_t beams_on_peers_ = 0;
+  int64_t known_anchor_ = 0;   // Known cells of the fleet's map when it last grew...
+  Time known_anchor_stamp_{};  // ...and when.
 };
 
 }  // namespace cartomatic::node

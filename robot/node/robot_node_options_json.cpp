@@ -111,6 +111,9 @@ Result<RobotNodeOptions> ParseRobotNodeOptions(const nlohmann::json& j,
       {"blocked_timeout", Number(&o.blocked_timeout)},
       {"recovery_speed", Number(&o.recovery_speed)},
       {"recovery_time", Number(&o.recovery_time)},
+      {"stale_timeout", Number(&o.stale_timeout)},
+      {"growth_area", Number(&o.growth_area)},
+      {"growth_fraction", Number(&o.growth_fraction)},
       {"default_time_limit", Seconds(&o.default_time_limit)},
   };
   CARTO_RETURN_IF_ERROR(ReadObject(j, "", top));
