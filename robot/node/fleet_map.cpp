@@ -17,7 +17,8 @@ FleetMap::FleetMap(int own_robot, double resolution) : own_(own_robot), resoluti
 }
 
 Status FleetMap::Update(int robot, const MapTile& tile) {
-  if (std::abs(tile.resolution - resolution_) > 1e-9 * resolution_) {
+  // Resolutions travel as float on the wire (0.1f != 0.1): compare to float precision.
+  if (std::abs(tile.resolution - resolution_) > 1e-5 * resolution_) {
     char message[160];
     std::snprintf(message, sizeof(message),
                   "map tile (%d, %d) of robot %d: resolution %.4f m, this fleet map holds %.4f m",

@@ -66,6 +66,13 @@ TEST(FleetMapTest, StaleVersionsAreIgnored) {
   EXPECT_EQ(map.TileCount(3), 1);
 }
 
+TEST(FleetMapTest, AcceptsTheResolutionAsItTravelsOnTheWire) {
+  FleetMap map(0, 0.1);
+  // MapTile.resolution is a float on DDS: 0.1f is 0.100000001490116.
+  ASSERT_THAT(map.Update(2, Tile(0, 0, 1, 40, static_cast<double>(0.1f))), IsOk());
+  EXPECT_EQ(map.TileCount(2), 1);
+}
+
 TEST(FleetMapTest, RejectsAnotherResolution) {
   FleetMap map(0, 0.1);
   const Status s = map.Update(4, Tile(0, 0, 1, 40, 0.05));

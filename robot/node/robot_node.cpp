@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "shared/core/distance_map.h"
+#include "shared/core/wavefront.h"
 
 namespace cartomatic::node {
 namespace {
@@ -35,22 +36,61 @@ constexpr double kFootprintRadius = 0.25;  // Circumscribes MiniRex's 0.25 m squ
 // diagonal (0.18 m) plus 0.4 m/s over the 0.2 s between RobotStates, plus margin.
 constexpr double kPeerFilterRadius = 0.33;
 
-// Sets the cells within kFootprintRadius of each centre to `value`.
-void StampFootprints(const std::vector<Eigen::Vector2d>& centres, uint8_t value,
+// A parked robot as an obstacle: its body (half-side 0.125 m) plus margin, but
+// no more: robots park 0.6 m apart in the start area, and the planner inflates
+// obstacles by another 0.20 m, so a larger disc would cover a neighbour's home.
+constexpr double kParkedRadius = 0.15;
+
+// Sets the cells within `radius` of each centre to `value`.
+void StampFootprints(const std::vector<Eigen::Vector2d>& centres, double radius, uint8_t value,
                      Grid2D<uint8_t>* map) {
   const MapLimits& limits = map->limits();
-  const int r = static_cast<int>(std::ceil(kFootprintRadius / limits.resolution()));
+  const int r = static_cast<int>(std::ceil(radius / limits.resolution()));
   for (const Eigen::Vector2d& p : centres) {
     const CellIndex c = limits.WorldToCell(p);
     for (int dj = -r; dj <= r; ++dj) {
       for (int di = -r; di <= r; ++di) {
         const CellIndex cell(c.x() + di, c.y() + dj);
         if (!limits.Contains(cell)) continue;
-        if ((limits.CellCenter(cell) - p).norm() > kFootprintRadius) continue;
+        if ((limits.CellCenter(cell) - p).norm() > radius) continue;
         map->at(cell) = value;
       }
     }
   }
+}
+
+constexpr double kStageDistance = 10.0;  // m of 2D path per A* stage.
+
+// The point kStageDistance along the shortest 8-connected path from `start` to
+// `goal` over `passable`, or nullopt when the goal is closer than 1.2 x that
+// (plan straight to it) or no path is found (let A* report it).
+std::optional<Eigen::Vector2d> Waypoint(const Grid2D<uint8_t>& passable,
+                                        const Eigen::Vector2d& start, const Eigen::Vector2d& goal) {
+  if ((goal - start).norm() < 1.2 * kStageDistance) return std::nullopt;
+  const MapLimits& limits = passable.limits();
+  const std::optional<CellIndex> from =
+      exploration::NearestPassable(passable, limits.WorldToCell(start), 3);
+  const std::optional<CellIndex> to =
+      exploration::NearestPassable(passable, limits.WorldToCell(goal), 3);
+  if (!from || !to) return std::nullopt;
+  const CellIndex sources[] = {*to};
+  const Wavefront wave = Wavefront::Propagate(passable, sources, {}, *from);
+  const float total = wave.Distance(*from);
+  if (total == Wavefront::kUnreached || total < 1.2 * kStageDistance) return std::nullopt;
+  // Descend the distance field from the start until kStageDistance is covered.
+  CellIndex c = *from;
+  while (total - wave.Distance(c) < kStageDistance) {
+    CellIndex best = c;
+    for (int dj = -1; dj <= 1; ++dj) {
+      for (int di = -1; di <= 1; ++di) {
+        const CellIndex n(c.x() + di, c.y() + dj);
+        if (wave.Distance(n) < wave.Distance(best)) best = n;
+      }
+    }
+    if ((best == c).all()) break;  // No lower neighbour: cannot happen in an exact field.
+    c = best;
+  }
+  return limits.CellCenter(c);
 }
 
 }  // namespace
@@ -352,8 +392,8 @@ Grid2D<uint8_t> RobotNode::FleetView(Time now) {
                         peer.state.state == MissionState::kReturning;
     (drives ? moving : parked).push_back(peer.state.pose.translation());
   }
-  StampFootprints(moving, 0, &merged);
-  StampFootprints(parked, 100, &merged);
+  StampFootprints(moving, kFootprintRadius, 0, &merged);
+  StampFootprints(parked, kParkedRadius, 100, &merged);
   return merged;
 }
 
@@ -453,6 +493,16 @@ bool RobotNode::PlanToGoal(Time now) {
   const double commanded = 0.5 * (last_command_.left + last_command_.right);
   request.start_speed = commanded >= 0.1 ? commanded : 0.0;
   request.goal = goal.value_or(goal_->point);
+  // Far goals go in stages: A* to a waypoint kStageDistance along the 2D
+  // wavefront path, re-planned as the robot drives. One long search can exhaust
+  // its budget where the 2D heuristic runs into a place the lattice cannot
+  // pass; a short one stays cheap, and the map changes on the way anyway.
+  planned_to_waypoint_ = false;
+  if (std::optional<Eigen::Vector2d> waypoint =
+          Waypoint(planner.passable(), request.start.translation(), request.goal)) {
+    request.goal = *waypoint;
+    planned_to_waypoint_ = true;
+  }
   planning::PlanResult result = planner.Plan(request, planning::Heuristic::kWavefront);
   if (!result.ok() && request.start_speed > 0.0 &&
       result.outcome != planning::PlanOutcome::kGoalOccupied) {
@@ -537,6 +587,10 @@ control::TrackCommand RobotNode::Step(Time now) {
       follower_.Update(slam_.pose(), dt, &slam_.distance_map(), front_range_);
   follower_state_ = command.state;
   if (std::optional<control::TrackCommand> recovery = Recover(now, command)) return *recovery;
+  if (command.state == control::FollowerState::kArrived && planned_to_waypoint_) {
+    path_.clear();  // At a waypoint: plan the next stage.
+    return Stop();
+  }
   if (command.state == control::FollowerState::kArrived) {
     if (goal_->home) {
       // The lattice end point may sit short of the start; plan the rest.

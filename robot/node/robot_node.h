@@ -206,6 +206,7 @@ class RobotNode {
   Duration time_limit_{};
   std::optional<Goal> goal_;
   planning::Trajectory path_;
+  bool planned_to_waypoint_ = false;  // path_ ends at a stage waypoint, not at the goal.
   Time last_plan_{};
   Time last_select_{};
   std::optional<Time> no_frontier_since_;
