@@ -36,3 +36,22 @@ carto_build() {
   say "Building (ninja, $(nproc) jobs)"
   cmake --build "$CARTO_BUILD" -- -j"$(nproc)"
 }
+
+# Builds the dashboard (web/ -> web/dist) with the locked npm packages. npm ci
+# runs only when node_modules is missing or older than the lock file.
+carto_build_web() {
+  local web="$CARTO_ROOT/web"
+  if ! command -v npm >/dev/null 2>&1; then
+    say "npm not found: installing Debian's npm"
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends npm
+  fi
+  if [ ! -f "$web/node_modules/.package-lock.json" ] ||
+     [ "$web/package-lock.json" -nt "$web/node_modules/.package-lock.json" ]; then
+    say "Installing the dashboard's npm packages (npm ci)"
+    (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+  say "Building the dashboard (web/dist)"
+  (cd "$web" && npm run --silent build >/dev/null)
+}

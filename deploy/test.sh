@@ -6,6 +6,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 carto_install_packages
 carto_build
+carto_build_web
 
 if [ ! -d "$CARTOMATIC_DATA" ]; then
   say "Reference data not found at $CARTOMATIC_DATA: tests that need it will be skipped"

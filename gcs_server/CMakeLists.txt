@@ -1,1 +1,7 @@
-# Ground station libraries land here (fleet, storage, http); see docs/architecture.md.
+# Ground station (docs/architecture.md): fleet model (algorithm), storage
+# (SQLite adapter), http (Beast adapter), app (gcs-server executable).
+foreach(sub fleet storage http app)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()

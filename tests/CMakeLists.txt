@@ -40,13 +40,14 @@ if(BUILD_TESTING)
   target_compile_options(mission_test PRIVATE ${CARTOMATIC_WARNINGS})
   target_link_libraries(mission_test PRIVATE cartomatic_io cartomatic_process
     nlohmann_json::nlohmann_json GTest::gmock_main)
-  add_dependencies(mission_test cartomatic cartomatic-sim minirex-node)
+  add_dependencies(mission_test cartomatic cartomatic-sim minirex-node gcs-server)
   set(_mission_cases
     "cover:ThreeRobotsCoverTheBuilding:60"
     "abort:AbortStopsEveryRobotWithinASecond:61"
     "interrupt:InterruptAbortsStopsEverythingAndWritesTheOutputs:62"
     "kill_robot:KilledRobotIsRecordedAndTheOthersFinishTheMap:63"
-    "bad_scenario:BadScenarioFailsWithAClearMessage:64")
+    "bad_scenario:BadScenarioFailsWithAClearMessage:64"
+    "gcs:GroundStationStartsRecordsAndServesTheMission:66")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)
@@ -60,5 +61,16 @@ if(BUILD_TESTING)
   add_test(NAME node_sim_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/node_sim_restart_test.sh
     $<TARGET_FILE_DIR:minirex-node> ${CMAKE_CURRENT_BINARY_DIR}/node_sim_restart 65)
   set_tests_properties(node_sim_restart PROPERTIES LABELS mission TIMEOUT 300)
+  # The operator's dashboard in headless Chromium against the real processes
+  # (issue 6 §7), domain 67; screenshots in test-artifacts/dashboard_e2e.
+  # Skips (77) without chromium or a built web/dist.
+  find_program(NODE_EXECUTABLE node)
+  if(NODE_EXECUTABLE)
+    add_test(NAME dashboard_e2e COMMAND ${NODE_EXECUTABLE}
+      ${CMAKE_CURRENT_SOURCE_DIR}/e2e/dashboard_e2e.mjs --bin $<TARGET_FILE_DIR:cartomatic>
+      --out ${CMAKE_BINARY_DIR}/test-artifacts/dashboard_e2e --domain 67)
+    set_tests_properties(dashboard_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 600
+      SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
+  endif()
 endif()
 add_subdirectory(bench)

@@ -57,6 +57,18 @@ std::string WriteScenario(const std::string& dir, double time_limit_s) {
   return path;
 }
 
+// Stdout of a shell command (the archive is checked with Info-ZIP's unzip).
+std::string Shell(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
+  pclose(pipe);
+  return out;
+}
+
 struct MissionRun {
   std::optional<process::ChildExit> exit;
   std::string log;
@@ -239,4 +251,48 @@ TEST(MissionTest, BadScenarioFailsWithAClearMessage) {
 }
 
 }  // namespace
+// With the ground station (no --headless): the runner starts the mission
+// through gcs-server's REST API, follows the MissionCommand it publishes, and
+// at the end downloads the station's archive; the station's SQLite file holds
+// the mission, its map and the commands with who gave them.
+TEST(MissionTest, GroundStationStartsRecordsAndServesTheMission) {
+  const std::string out = OutDir("gcs");
+  const std::string scenario = WriteScenario(out, 900.0);
+  const MissionRun run = RunMission({"--scenario", scenario, "--abort-after", "40"}, out, Domain(66));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  ASSERT_TRUE(run.summary.contains("gcs")) << run.log;
+  EXPECT_EQ(run.summary["outcome"], "aborted") << run.log;
+  ASSERT_TRUE(run.summary["gcs"]["bundle"].is_string()) << run.log;
+  const std::string bundle = run.summary["gcs"]["bundle"];
+  EXPECT_TRUE(fs::exists(out + "/gcs/missions.db"));
+  EXPECT_TRUE(fs::exists(out + "/gcs/token"));
+  EXPECT_EQ(fs::status(out + "/gcs/token").permissions() & (fs::perms::group_all | fs::perms::others_all),
+            fs::perms::none);
+  // The archive holds the map, its YAML and the event log (checked by Info-ZIP).
+  const std::string list = Shell("unzip -l " + bundle);
+  for (const char* f : {"map.pgm", "map.yaml", "map.png", "trajectories.json", "events.json",
+                        "coverage.json", "mission.json"}) {
+    EXPECT_NE(list.find(f), std::string::npos) << f << " not in " << bundle << ":\n" << list;
+  }
+  const std::string pgm = Shell("unzip -p " + bundle + " '*/map.pgm' | head -c 2");
+  EXPECT_EQ(pgm, "P5");
+  const json events = json::parse(Shell("unzip -p " + bundle + " '*/events.json'"), nullptr, false);
+  ASSERT_TRUE(events.is_object());
+  int starts = 0, aborts = 0;
+  for (const json& e : events["events"]) {
+    if (e["kind"] != "command") continue;
+    EXPECT_EQ(e["who"], "bearer");
+    const std::string m = e["message"];
+    starts += m.rfind("start", 0) == 0 ? 1 : 0;
+    aborts += m.rfind("abort", 0) == 0 ? 1 : 0;
+  }
+  EXPECT_EQ(starts, 1);
+  EXPECT_EQ(aborts, 1);
+  const json mission = json::parse(Shell("unzip -p " + bundle + " '*/mission.json'"), nullptr, false);
+  EXPECT_EQ(mission["state"], "aborted");
+  EXPECT_GT(mission["explored_m2"].get<double>(), 20.0);  // 40 s of three robots exploring.
+  ExpectNoOrphans(run.summary);
+}
+
 }  // namespace cartomatic

@@ -32,6 +32,10 @@ struct MissionFlags {
   std::optional<double> time_limit;  // Simulated seconds.
   std::optional<int> domain;
   bool headless = false;
+  int gcs_port = 0;
+  std::string gcs_bind = "127.0.0.1";
+  bool operator_start = false;
+  bool stay = false;
   std::string kill_robot_after;  // "K:SECONDS"
   std::string bin_dir;
   MissionRunOptions run;
@@ -92,7 +96,8 @@ int RunMissionCommand(MissionFlags& flags) {
     run.kill_robot_after = *kill;
   }
   run.bin_dir = flags.bin_dir.empty() ? OwnFolder() : flags.bin_dir;
-  for (const char* program : {"cartomatic-sim", "minirex-node"}) {
+  for (const char* program : {"cartomatic-sim", "minirex-node", "gcs-server"}) {
+    if (flags.headless && std::string_view(program) == "gcs-server") continue;
     const std::string path = run.bin_dir + "/" + program;
     if (access(path.c_str(), X_OK) != 0) {
       return ReportError(NotFoundError(path + " not found or not executable (build it, or pass "
@@ -106,8 +111,14 @@ int RunMissionCommand(MissionFlags& flags) {
   run.out_dir = std::filesystem::absolute(run.out_dir).lexically_normal().string();
   run.coverage_period = FromSeconds(flags.coverage_period);
   run.progress_period = FromSeconds(flags.progress_period);
-  if (!flags.headless) {
-    std::fprintf(stderr, "mission: no ground station yet: running headless\n");
+  run.gcs = !flags.headless;
+  run.gcs_port = static_cast<uint16_t>(flags.gcs_port);
+  run.gcs_bind = flags.gcs_bind;
+  run.operator_start = flags.operator_start;
+  run.stay_after = flags.operator_start || flags.stay;
+  if (run.operator_start && !run.gcs) {
+    return ReportError(
+        InvalidArgumentError("--operator needs the ground station (drop --headless)"));
   }
   return RunMission(*world, run);
 }
@@ -136,7 +147,13 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
                   "Mission time limit in simulated seconds (default: the scenario's, 1800)")
       ->check(CLI::Range(1.0, 86400.0));
   cmd->add_flag("--headless", flags->headless,
-                "No ground station or browser (the only mode today)");
+                "No ground station: the runner starts the mission over DDS itself");
+  cmd->add_option("--gcs-port", flags->gcs_port, "Ground station port (default: a free one)")
+      ->check(CLI::Range(0, 65535));
+  cmd->add_option("--gcs-bind", flags->gcs_bind, "Ground station address (default 127.0.0.1)");
+  cmd->add_flag("--operator", flags->operator_start,
+                "Wait for the operator to start the mission from the dashboard; stay up after it");
+  cmd->add_flag("--stay", flags->stay, "After the mission, keep everything up until Ctrl-C");
   cmd->add_option("--out", flags->run.out_dir, "Output folder")->required();
   cmd->add_option("--domain", flags->domain,
                   "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN, else 1 + pid % 39)")

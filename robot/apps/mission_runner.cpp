@@ -1,8 +1,12 @@
 #include "robot/apps/mission_runner.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -14,7 +18,9 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
+#include <thread>
 
+#include "gcs_server/http/http_client.h"
 #include "robot/evaluation/coverage.h"
 #include "robot/evaluation/map_accuracy.h"
 #include "robot/evaluation/map_agreement.h"
@@ -176,6 +182,12 @@ class Mission {
   Status SpawnAll();
   void HandleExit(const process::ChildExit& exit, bool during_mission);
   Status PublishCommand(dds::MissionCommandKind kind);
+  Status SpawnGcs();
+  Result<gcs::HttpClientReply> GcsCall(const std::string& method, const std::string& target,
+                                       const std::string& body = {});
+  void OnObservedCommand(const dds::MissionCommand& c);
+  void FollowStartup();
+  Status DownloadBundle();
   bool ReadyToStart() const;
   void StartMission();
   void BeginAbort(const std::string& why);
@@ -225,7 +237,25 @@ class Mission {
   std::optional<dds::Reader<cartomatic_msgs_MapTile>> tile_reader_;
   std::optional<dds::Reader<cartomatic_msgs_GroundTruthPose>> truth_reader_;
   std::optional<dds::Writer<cartomatic_msgs_MissionCommand>> mission_writer_;
+  std::optional<dds::Reader<cartomatic_msgs_MissionCommand>> mission_reader_;
   std::unique_ptr<dds::DdsLoop> loop_;
+
+  // Ground station (options_.gcs).
+  std::optional<ChildRecord> gcs_child_;
+  uint16_t gcs_port_ = 0;
+  std::string gcs_token_;
+  bool start_requested_ = false;
+  std::optional<SteadyClock::time_point> first_start_try_;
+  SteadyClock::time_point next_start_try_{};
+  bool operator_prompted_ = false;
+  struct ObservedStart {
+    uint32_t mission_id = 0;
+    std::vector<int> robots;  // Empty = every robot.
+    SteadyClock::time_point first_seen;
+  };
+  std::optional<ObservedStart> observed_start_;
+  bool observed_abort_ = false;
+  std::string gcs_bundle_;  // Downloaded archive, empty if none.
 };
 
 Status Mission::Prepare() {
@@ -297,6 +327,7 @@ Status Mission::WireDds() {
       dds::Writer<cartomatic_msgs_MissionCommand>::Create(*participant_, *mission_topic_);
   if (!writer.ok()) return writer.status();
   mission_writer_.emplace(std::move(writer).value());
+  CARTO_RETURN_IF_ERROR(reader(mission_reader_, mission_topic_));
 
   dds::DdsLoopOptions loop_options;
   loop_options.limits.max_robots = robots_;
@@ -306,6 +337,8 @@ Status Mission::WireDds() {
   loop_ = std::move(loop).value();
   const dds::MessageLimits limits = loop_options.limits;
 
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&*mission_reader_, [this](dds::MissionCommand c) { OnObservedCommand(c); }));
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(&*clock_reader_, [this](dds::SimClockState c) {
     if (!clock_ || c.stamp > *clock_) clock_ = c.stamp;
     monitor_->OnClock(c.stamp);
@@ -367,6 +400,7 @@ Status Mission::WireDds() {
 Status Mission::SpawnAll() {
   const std::string domain = std::to_string(options_.domain);
   const std::vector<std::pair<std::string, std::string>> env = {{"CARTOMATIC_DDS_DOMAIN", domain}};
+  if (options_.gcs) CARTO_RETURN_IF_ERROR(SpawnGcs());
   const double duration =
       ToSeconds(world_.scenario.time_limit) + 300.0;  // The mission decides when to stop.
   ChildRecord sim;
@@ -415,7 +449,170 @@ Status Mission::SpawnAll() {
     node.pid = *p;
     children_.push_back(node);
   }
+  // After the robots: children_[1 + r] stays robot r.
+  if (gcs_child_) children_.push_back(*gcs_child_);
   return Status::Ok();
+}
+
+// A free TCP port on the loopback (the kernel's choice; released at once, so
+// another process could take it first — the server then fails to bind, loudly).
+static uint16_t FreeLoopbackPort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return 0;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof addr;
+  uint16_t port = 0;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+      getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
+    port = ntohs(addr.sin_port);
+  }
+  close(fd);
+  return port;
+}
+
+Status Mission::SpawnGcs() {
+  gcs_port_ = options_.gcs_port != 0 ? options_.gcs_port : FreeLoopbackPort();
+  if (gcs_port_ == 0) return UnavailableError("no free TCP port for the ground station");
+  const std::string data_dir = options_.out_dir + "/gcs";
+  ChildRecord gcs;
+  gcs.name = "gcs";
+  gcs.robot = -2;
+  gcs.log_path = options_.out_dir + "/logs/gcs.log";
+  char area[32];
+  std::snprintf(area, sizeof(area), "%.3f", reachable_m2_);
+  Result<pid_t> pid =
+      group_.Spawn({.name = gcs.name,
+                    .argv = {options_.bin_dir + "/gcs-server", "--data-dir", data_dir, "--bind",
+                             options_.gcs_bind, "--port", std::to_string(gcs_port_), "--domain",
+                             std::to_string(options_.domain), "--reference-area", area},
+                    .log_path = gcs.log_path});
+  if (!pid.ok()) return pid.status();
+  gcs.pid = *pid;
+  gcs_child_ = gcs;
+  // The token file appears at the server's first start; health answers once it listens.
+  const auto deadline = SteadyClock::now() + std::chrono::seconds(30);
+  while (SteadyClock::now() < deadline) {
+    if (gcs_token_.empty()) {
+      Result<std::string> token = io::ReadFileToString(data_dir + "/token");
+      if (token.ok()) {
+        gcs_token_ = *token;
+        while (!gcs_token_.empty() && std::isspace(static_cast<unsigned char>(gcs_token_.back()))) {
+          gcs_token_.pop_back();
+        }
+      }
+    }
+    if (!gcs_token_.empty()) {
+      Result<gcs::HttpClientReply> health = GcsCall("GET", "/api/v1/health");
+      if (health.ok() && health->status == 200) {
+        std::fprintf(stderr, "mission: ground station at http://%s:%u/ (data in %s)\n",
+                     options_.gcs_bind.c_str(), gcs_port_, data_dir.c_str());
+        return Status::Ok();
+      }
+    }
+    if (std::optional<process::ChildExit> exit = group_.Poll()) {
+      return UnavailableError("gcs-server exited at startup (" + exit->ToString() + "); see " +
+                              gcs.log_path + ":\n" + LogTail(gcs.log_path, 5));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return UnavailableError("gcs-server did not answer within 30 s; see " + gcs.log_path);
+}
+
+Result<gcs::HttpClientReply> Mission::GcsCall(const std::string& method, const std::string& target,
+                                              const std::string& body) {
+  gcs::HttpClientRequest request;
+  request.method = method;
+  request.target = target;
+  request.body = body;
+  request.headers.push_back({"Authorization", "Bearer " + gcs_token_});
+  return gcs::HttpFetch(options_.gcs_bind, gcs_port_, request, std::chrono::seconds(10));
+}
+
+// The MissionCommands on the bus (ours, the ground station's or anyone's).
+void Mission::OnObservedCommand(const dds::MissionCommand& c) {
+  if (!options_.gcs) return;
+  if (c.command == dds::MissionCommandKind::kStart) {
+    if (observed_start_ && c.mission_id < observed_start_->mission_id) return;  // History.
+    if (!observed_start_ || c.mission_id != observed_start_->mission_id) {
+      observed_start_ = ObservedStart{c.mission_id, {}, SteadyClock::now()};
+    }
+    if (c.robot_id != dds::kAllRobots) observed_start_->robots.push_back(c.robot_id);
+  } else if (c.command == dds::MissionCommandKind::kAbort && observed_start_ &&
+             c.mission_id == observed_start_->mission_id) {
+    observed_abort_ = true;
+  }
+}
+
+// Startup with a ground station: ask it to start (or wait for the operator),
+// then follow the start it publishes.
+void Mission::FollowStartup() {
+  if (observed_start_) {
+    // Addressed starts come one per robot: give the last ones a moment.
+    if (!observed_start_->robots.empty() &&
+        SteadyClock::now() - observed_start_->first_seen < std::chrono::milliseconds(500)) {
+      return;
+    }
+    mission_id_ = observed_start_->mission_id;
+    if (!observed_start_->robots.empty()) {
+      for (int r = 0; r < robots_; ++r) {
+        const auto& in = observed_start_->robots;
+        if (std::find(in.begin(), in.end(), r) == in.end()) {
+          monitor_->OnRobotLost(r, "not in the mission");
+        }
+      }
+    }
+    monitor_->Start(*clock_);
+    wall_mission_start_ = SteadyClock::now();
+    next_progress_ = *clock_ + options_.progress_period;
+    stage_ = Stage::kRunning;
+    std::fprintf(stderr, "mission: mission %u started through the ground station at t = %.1f s\n",
+                 mission_id_, ToSeconds(*clock_));
+    return;
+  }
+  if (options_.operator_start) {
+    if (!operator_prompted_) {
+      operator_prompted_ = true;
+      std::fprintf(stderr,
+                   "\n  Dashboard: http://%s:%u/\n  Operator token: %s\n  The robots are "
+                   "ready: log in and start the mission from the dashboard (Ctrl-C to quit).\n\n",
+                   options_.gcs_bind.c_str(), gcs_port_, gcs_token_.c_str());
+    }
+    return;
+  }
+  if (start_requested_ || SteadyClock::now() < next_start_try_) return;
+  json body{{"robots", robots_}, {"time_limit_s", ToSeconds(world_.scenario.time_limit)}};
+  if (!world_.scenario.strategy.empty()) body["strategy"] = world_.scenario.strategy;
+  Result<gcs::HttpClientReply> reply = GcsCall("POST", "/api/v1/missions", body.dump());
+  if (reply.ok() && reply->status == 201) {
+    start_requested_ = true;
+    return;
+  }
+  // The station may not have heard from every robot yet (503): try again for a while.
+  if (!first_start_try_) first_start_try_ = SteadyClock::now();
+  const bool retry = reply.ok() && reply->status == 503 &&
+                     SteadyClock::now() - *first_start_try_ < std::chrono::seconds(30);
+  if (retry) {
+    next_start_try_ = SteadyClock::now() + std::chrono::milliseconds(500);
+    return;
+  }
+  failure_ = "the ground station refused the start: " +
+             (reply.ok() ? std::to_string(reply->status) + " " + reply->body
+                         : reply.status().ToString());
+  Finish("failed");
+}
+
+Status Mission::DownloadBundle() {
+  Result<gcs::HttpClientReply> reply =
+      GcsCall("GET", "/api/v1/missions/" + std::to_string(mission_id_) + "/bundle.zip");
+  if (!reply.ok()) return reply.status();
+  if (reply->status != 200) {
+    return UnavailableError("bundle.zip: HTTP " + std::to_string(reply->status) + " " +
+                            reply->body);
+  }
+  gcs_bundle_ = options_.out_dir + "/gcs_bundle.zip";
+  return io::WriteFileAtomically(gcs_bundle_, reply->body);
 }
 
 void Mission::HandleExit(const process::ChildExit& exit, bool during_mission) {
@@ -425,6 +622,13 @@ void Mission::HandleExit(const process::ChildExit& exit, bool during_mission) {
   it->exit = exit;
   it->exited_during_mission = during_mission;
   if (!during_mission) return;
+  if (it->name == "gcs") {
+    std::fprintf(stderr, "mission: the ground station stopped: %s; see %s\n",
+                 exit.ToString().c_str(), it->log_path.c_str());
+    failure_ = "the ground station stopped: " + exit.ToString();
+    Finish("gcs_crashed");
+    return;
+  }
   if (it->robot < 0) {
     // The world is gone: nothing can continue.
     const std::string tail = LogTail(it->log_path, 5);
@@ -482,8 +686,21 @@ void Mission::StartMission() {
 }
 
 void Mission::BeginAbort(const std::string& why) {
-  if (Status s = PublishCommand(dds::MissionCommandKind::kAbort); !s.ok()) {
-    std::fprintf(stderr, "mission: cannot publish the abort: %s\n", s.ToString().c_str());
+  bool sent = false;
+  if (options_.gcs && !observed_abort_) {
+    Result<gcs::HttpClientReply> reply =
+        GcsCall("POST", "/api/v1/missions/" + std::to_string(mission_id_) + "/abort");
+    sent = reply.ok() && reply->status == 200;
+    if (!sent) {
+      std::fprintf(
+          stderr, "mission: the ground station did not take the abort (%s): publishing it\n",
+          reply.ok() ? std::to_string(reply->status).c_str() : reply.status().ToString().c_str());
+    }
+  }
+  if (!sent && !observed_abort_) {
+    if (Status s = PublishCommand(dds::MissionCommandKind::kAbort); !s.ok()) {
+      std::fprintf(stderr, "mission: cannot publish the abort: %s\n", s.ToString().c_str());
+    }
   }
   monitor_->MarkAborted(monitor_->now());
   wall_abort_ = SteadyClock::now();
@@ -565,7 +782,9 @@ int Mission::Run() {
 
     switch (stage_) {
       case Stage::kStartup:
-        if (ReadyToStart()) {
+        if (options_.gcs && clock_ && (observed_start_ || ReadyToStart())) {
+          FollowStartup();
+        } else if (ReadyToStart()) {
           StartMission();
         } else if (WallSince(wall_start_) > options_.startup_timeout_s) {
           std::string missing;
@@ -609,7 +828,10 @@ int Mission::Run() {
             std::fprintf(stderr, "mission: %s\n", s.ToString().c_str());
           }
         }
-        if (options_.abort_after_s && elapsed >= *options_.abort_after_s) {
+        if (observed_abort_) {
+          std::fprintf(stderr, "mission: aborted from the ground station\n");
+          BeginAbort("aborted");
+        } else if (options_.abort_after_s && elapsed >= *options_.abort_after_s) {
           BeginAbort("aborted");
         } else if (std::optional<mission::DoneReason> done = monitor_->Done()) {
           Finish(std::string(mission::DoneReasonName(*done)));
@@ -640,6 +862,35 @@ int Mission::Run() {
   }
   if (wall_mission_start_) mission_wall_s_ = WallSince(*wall_mission_start_);
   PrintProgress();
+
+  if (options_.gcs && monitor_->started() && gcs_child_) {
+    // Give the station a moment to close its mission record, then fetch the
+    // archive an operator would download (a real check that downloads work).
+    const auto deadline = SteadyClock::now() + std::chrono::seconds(10);
+    while (SteadyClock::now() < deadline) {
+      Result<gcs::HttpClientReply> m =
+          GcsCall("GET", "/api/v1/missions/" + std::to_string(mission_id_));
+      if (m.ok() && m->status == 200 && m->body.find("\"state\":\"running\"") == std::string::npos)
+        break;
+      (void)loop_->RunOnce(std::chrono::milliseconds(100));
+    }
+    if (Status s = DownloadBundle(); !s.ok()) {
+      std::fprintf(stderr, "mission: downloading the ground station's bundle: %s\n",
+                   s.ToString().c_str());
+      if (failure_.empty()) failure_ = "ground station download: " + s.ToString();
+    } else {
+      std::fprintf(stderr, "mission: ground station archive: %s\n", gcs_bundle_.c_str());
+    }
+  }
+  if (options_.stay_after && options_.gcs && interrupted_by_ == 0 && !shutdown.requested()) {
+    std::fprintf(stderr,
+                 "mission: %s. The dashboard stays up at http://%s:%u/ for downloads; Ctrl-C to "
+                 "stop everything.\n",
+                 outcome_.c_str(), options_.gcs_bind.c_str(), gcs_port_);
+    while (!shutdown.WaitFor(std::chrono::milliseconds(200))) {
+      (void)loop_->RunOnce(std::chrono::milliseconds(0));
+    }
+  }
 
   // Stop everything: SIGTERM (the nodes write their files), then SIGKILL.
   SampleCpu();
@@ -821,6 +1072,13 @@ json Mission::Summary() const {
       {"dropped_samples", drops_.total()},
   };
   if (monitor_) {
+    if (options_.gcs) {
+      summary["gcs"] = {
+          {"url", "http://" + options_.gcs_bind + ":" + std::to_string(gcs_port_) + "/"},
+          {"data_dir", options_.out_dir + "/gcs"},
+          {"mission_id", mission_id_},
+          {"bundle", gcs_bundle_.empty() ? json(nullptr) : json(gcs_bundle_)}};
+    }
     summary["coverage"] = monitor_->last_coverage();
     summary["coverage_percent"] = 100.0 * monitor_->last_coverage();
     summary["time_to_90_s"] = OptionalSeconds(monitor_->TimeToCoverage(0.90));

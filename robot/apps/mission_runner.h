@@ -37,6 +37,16 @@ struct MissionRunOptions {
   // robot's process this many simulated seconds after the start.
   std::optional<double> abort_after_s;
   std::optional<std::pair<int, double>> kill_robot_after;
+
+  // The ground station (gcs-server) as one more process, started before the
+  // robots so that it sees every keyframe. The mission is then started through
+  // its REST API — or, with operator_start, by the operator in the dashboard —
+  // and the runner follows the MissionCommands it publishes.
+  bool gcs = false;
+  std::string gcs_bind = "127.0.0.1";
+  uint16_t gcs_port = 0;        // 0 = a free port.
+  bool operator_start = false;  // Wait for a start from the dashboard.
+  bool stay_after = false;      // After the mission, keep everything up until SIGINT.
 };
 
 // Exit codes of `cartomatic mission`.

@@ -13,6 +13,7 @@ cartomatic_library(cartomatic_io LAYER adapter
     trajectory_file.cpp
     relations_file.cpp
     line_plot.cpp
+    zip_archive.cpp
   PUBLIC_DEPS cartomatic_core
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
 
@@ -30,3 +31,5 @@ add_unit_test(NAME io_relations_file_test SOURCES relations_file_test.cpp DEPS c
 # The plot tests decode the PNG with OpenCV.
 add_unit_test(NAME io_line_plot_test SOURCES line_plot_test.cpp
   DEPS cartomatic_io opencv_core opencv_imgcodecs)
+# Checked against Info-ZIP's unzip, when installed.
+add_unit_test(NAME io_zip_archive_test SOURCES zip_archive_test.cpp DEPS cartomatic_io)

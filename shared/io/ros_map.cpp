@@ -423,8 +423,8 @@ Result<LoadedMap> LoadRosMap(const std::string& yaml_path, const LoadOptions& op
   return LoadedMap{std::move(meta).value(), image_path.string(), std::move(grid).value()};
 }
 
-Status WriteRosMap(const std::string& dir, const std::string& basename,
-                   const Grid2D<uint8_t>& occupancy, const WriteOptions& options) {
+Result<EncodedRosMap> EncodeRosMap(const std::string& basename, const Grid2D<uint8_t>& occupancy,
+                                   const WriteOptions& options) {
   if (basename.empty() || basename.find('/') != std::string::npos ||
       std::any_of(basename.begin(), basename.end(),
                   [](char c) { return static_cast<unsigned char>(c) < 0x20; })) {
@@ -434,35 +434,47 @@ Status WriteRosMap(const std::string& dir, const std::string& basename,
   const Result<cv::Mat> gray = ToGray(occupancy, options);
   if (!gray.ok()) return gray.status().WithContext("writing map " + basename);
 
-  const std::filesystem::path folder(dir);
+  EncodedRosMap out;
   const std::string pgm_name = basename + ".pgm";
-  std::string pgm = StrCat(
-      {"P5\n# CREATOR: cartomatic WriteRosMap ", FormatDouble(occupancy.limits().resolution()),
-       " m/pix\n", std::to_string(gray->cols), " ", std::to_string(gray->rows), "\n255\n"});
-  pgm.append(reinterpret_cast<const char*>(gray->data), gray->total());
-  CARTO_RETURN_IF_ERROR(WriteFileAtomically((folder / pgm_name).string(), pgm));
+  out.pgm = StrCat({"P5\n# CREATOR: cartomatic WriteRosMap ",
+                    FormatDouble(occupancy.limits().resolution()), " m/pix\n",
+                    std::to_string(gray->cols), " ", std::to_string(gray->rows), "\n255\n"});
+  out.pgm.append(reinterpret_cast<const char*>(gray->data), gray->total());
 
   const Eigen::Vector2d& origin = occupancy.limits().origin();
-  const std::string yaml =
-      StrCat({"image: ", YamlQuoted(pgm_name),
-              "\nmode: trinary\nresolution: ", FormatDouble(occupancy.limits().resolution()),
-              "\norigin: [", FormatDouble(origin.x()), ", ", FormatDouble(origin.y()),
-              ", 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"});
-  return WriteFileAtomically((folder / (basename + ".yaml")).string(), yaml);
+  out.yaml = StrCat({"image: ", YamlQuoted(pgm_name),
+                     "\nmode: trinary\nresolution: ", FormatDouble(occupancy.limits().resolution()),
+                     "\norigin: [", FormatDouble(origin.x()), ", ", FormatDouble(origin.y()),
+                     ", 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"});
+  return out;
+}
+
+Status WriteRosMap(const std::string& dir, const std::string& basename,
+                   const Grid2D<uint8_t>& occupancy, const WriteOptions& options) {
+  Result<EncodedRosMap> encoded = EncodeRosMap(basename, occupancy, options);
+  if (!encoded.ok()) return encoded.status();
+  const std::filesystem::path folder(dir);
+  CARTO_RETURN_IF_ERROR(WriteFileAtomically((folder / (basename + ".pgm")).string(), encoded->pgm));
+  return WriteFileAtomically((folder / (basename + ".yaml")).string(), encoded->yaml);
+}
+
+Result<std::string> EncodePng(const Grid2D<uint8_t>& occupancy, const WriteOptions& options) {
+  const Result<cv::Mat> gray = ToGray(occupancy, options);
+  if (!gray.ok()) return gray.status();
+  std::vector<uchar> png;
+  try {
+    if (!cv::imencode(".png", *gray, png)) return InternalError("PNG encoding failed");
+  } catch (const cv::Exception& e) {
+    return InternalError(std::string("PNG encoding failed: ") + e.what());
+  }
+  return std::string(reinterpret_cast<const char*>(png.data()), png.size());
 }
 
 Status WritePng(const std::string& path, const Grid2D<uint8_t>& occupancy,
                 const WriteOptions& options) {
-  const Result<cv::Mat> gray = ToGray(occupancy, options);
-  if (!gray.ok()) return gray.status().WithContext(path);
-  std::vector<uchar> png;
-  try {
-    if (!cv::imencode(".png", *gray, png)) return InternalError(path + ": PNG encoding failed");
-  } catch (const cv::Exception& e) {
-    return InternalError(path + ": PNG encoding failed: " + e.what());
-  }
-  return WriteFileAtomically(
-      path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  Result<std::string> png = EncodePng(occupancy, options);
+  if (!png.ok()) return png.status().WithContext(path);
+  return WriteFileAtomically(path, *png);
 }
 
 }  // namespace cartomatic::io

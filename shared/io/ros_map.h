@@ -71,6 +71,18 @@ struct WriteOptions {
   int occupied_min_percent = 65;  // Cells at or above this percent are written occupied (0).
 };
 
+// The two files of WriteRosMap, in memory (downloads). The YAML names
+// `basename.pgm` as its image.
+struct EncodedRosMap {
+  std::string pgm;
+  std::string yaml;
+};
+Result<EncodedRosMap> EncodeRosMap(const std::string& basename, const Grid2D<uint8_t>& occupancy,
+                                   const WriteOptions& options = {});
+
+// The PNG of WritePng, in memory.
+Result<std::string> EncodePng(const Grid2D<uint8_t>& occupancy, const WriteOptions& options = {});
+
 // Writes `dir/basename.pgm` (binary P5, like map_saver: 0 = occupied,
 // 254 = free, 205 = unknown or in between) and `dir/basename.yaml` (trinary,
 // occupied_thresh 0.65, free_thresh 0.196, negate 0, origin of the grid), each

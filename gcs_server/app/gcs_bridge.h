@@ -1,0 +1,60 @@
+// The ground station's DDS side (docs/protocol.md): subscribes to RobotState,
+// MapTile, Keyframe and GroundTruthPose and feeds the GroundStation; publishes
+// MissionCommand. Malformed samples are dropped and counted (shared/dds), a
+// RobotState instance without a live writer raises "robot lost".
+#ifndef CARTOMATIC_GCS_SERVER_APP_GCS_BRIDGE_H_
+#define CARTOMATIC_GCS_SERVER_APP_GCS_BRIDGE_H_
+
+#include <memory>
+#include <optional>
+
+#include "gcs_server/app/ground_station.h"
+#include "shared/dds/counters.h"
+#include "shared/dds/dds_loop.h"
+#include "shared/dds/entities.h"
+#include "shared/dds/participant.h"
+
+namespace cartomatic::gcs {
+
+struct GcsBridgeOptions {
+  int domain = 0;
+  int max_robots = 64;  // Robot ids must be below this.
+};
+
+// Threading: Create, then station->... inputs run on the bridge's DDS thread
+// after Start(). Publish may be called from any thread. Not movable.
+class GcsBridge {
+ public:
+  static Result<std::unique_ptr<GcsBridge>> Create(const GcsBridgeOptions& options);
+  GcsBridge(const GcsBridge&) = delete;
+  GcsBridge& operator=(const GcsBridge&) = delete;
+  ~GcsBridge();
+
+  // `station` is borrowed and must outlive the bridge (or Stop()).
+  Status Start(GroundStation* station);
+  void Stop();
+  Status Publish(const OutgoingCommand& command);
+  uint64_t dropped() const { return drops_.total(); }
+
+ private:
+  GcsBridge() = default;
+
+  GcsBridgeOptions options_;
+  dds::DropCounter drops_;
+  std::optional<dds::Participant> participant_;
+  std::optional<dds::Topic<cartomatic_msgs_RobotState>> state_topic_;
+  std::optional<dds::Topic<cartomatic_msgs_MapTile>> tile_topic_;
+  std::optional<dds::Topic<cartomatic_msgs_Keyframe>> keyframe_topic_;
+  std::optional<dds::Topic<cartomatic_msgs_GroundTruthPose>> truth_topic_;
+  std::optional<dds::Topic<cartomatic_msgs_MissionCommand>> mission_topic_;
+  std::optional<dds::Reader<cartomatic_msgs_RobotState>> state_reader_;
+  std::optional<dds::Reader<cartomatic_msgs_MapTile>> tile_reader_;
+  std::optional<dds::Reader<cartomatic_msgs_Keyframe>> keyframe_reader_;
+  std::optional<dds::Reader<cartomatic_msgs_GroundTruthPose>> truth_reader_;
+  std::optional<dds::Writer<cartomatic_msgs_MissionCommand>> mission_writer_;
+  std::unique_ptr<dds::DdsLoop> loop_;
+};
+
+}  // namespace cartomatic::gcs
+
+#endif  // CARTOMATIC_GCS_SERVER_APP_GCS_BRIDGE_H_

@@ -1,0 +1,210 @@
+// `gcs-server`: the ground control station (docs/api.md, docs/operations.md).
+// Flags -> options -> wire (store, station, DDS bridge, HTTP server) -> run ->
+// clean shutdown on SIGINT/SIGTERM (style §12).
+//
+//   gcs-server [--bind 127.0.0.1] [--port 8080] [--data-dir DIR] [--web-root web/dist]
+//              [--domain D] [--config gcs.json] [--reference-area M2] [--in-memory]
+//
+// At first start it creates DIR/token (mode 0600) and prints it once. A mission
+// that was running when the server stopped is resumed from DIR/missions.db.
+// Exit codes: 0 clean stop, 2 bad flags or config, 1 a runtime failure.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "gcs_server/app/gcs_bridge.h"
+#include "gcs_server/app/ground_station.h"
+#include "gcs_server/http/auth.h"
+#include "gcs_server/http/live_hub.h"
+#include "gcs_server/http/server.h"
+#include "gcs_server/storage/mission_store.h"
+#include "shared/dds/participant.h"
+#include "shared/io/file_util.h"
+#include "shared/process/shutdown_signal.h"
+
+namespace cartomatic::gcs {
+namespace {
+
+int Fail(const Status& s, int code) {
+  std::fprintf(stderr, "gcs-server: error: %s\n", s.ToString().c_str());
+  return code;
+}
+
+// The hub of the HTTP layer as the station's live output.
+class HubOutput final : public LiveOutput {
+ public:
+  explicit HubOutput(LiveHub& hub) : hub_(hub) {}
+  void PublishFleet(std::string text) override { hub_.PublishFleet(std::move(text)); }
+  void PublishText(std::string text) override { hub_.PublishText(std::move(text)); }
+  void PublishTiles(int64_t mission, std::string frame) override {
+    hub_.PublishTiles(mission, std::move(frame));
+  }
+
+ private:
+  LiveHub& hub_;
+};
+
+struct Flags {
+  std::string bind = "127.0.0.1";
+  int port = 8080;
+  std::string data_dir = "gcs-data";
+  std::string web_root = CARTOMATIC_WEB_ROOT;
+  int domain = -1;
+  double reference_area = 0.0;
+  bool in_memory = false;
+  int io_threads = 2;
+  double tick_hz = 10.0;
+  int batch_window_ms = 200;
+};
+
+// Config file keys are the flags' long names with '_' for '-'; flags win.
+Status ApplyConfig(const std::string& path, Flags* f, const CLI::App& app) {
+  Result<std::string> text = io::ReadFileToString(path);
+  if (!text.ok()) return text.status();
+  const nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return InvalidArgumentError(path + ": not a JSON object");
+  for (const auto& [key, value] : j.items()) {
+    const std::string flag = "--" + [&] {
+      std::string k = key;
+      std::replace(k.begin(), k.end(), '_', '-');
+      return k;
+    }();
+    if (app.count(flag) > 0) continue;  // Given on the command line.
+    auto wrong = [&](const char* what) {
+      return InvalidArgumentError(path + ": key '" + key + "': expected " + what);
+    };
+    if (key == "bind" || key == "data_dir" || key == "web_root") {
+      if (!value.is_string()) return wrong("a string");
+      (key == "bind"       ? f->bind
+       : key == "data_dir" ? f->data_dir
+                           : f->web_root) = value.get<std::string>();
+    } else if (key == "port" || key == "domain" || key == "io_threads" ||
+               key == "batch_window_ms") {
+      if (!value.is_number_integer()) return wrong("an integer");
+      (key == "port"         ? f->port
+       : key == "domain"     ? f->domain
+       : key == "io_threads" ? f->io_threads
+                             : f->batch_window_ms) = value.get<int>();
+    } else if (key == "reference_area" || key == "tick_hz") {
+      if (!value.is_number()) return wrong("a number");
+      (key == "reference_area" ? f->reference_area : f->tick_hz) = value.get<double>();
+    } else {
+      return InvalidArgumentError(path + ": unknown key '" + key + "'");
+    }
+  }
+  return Status::Ok();
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{"gcs-server: the Cart-O-matic ground control station"};
+  Flags f;
+  std::string config;
+  app.add_option("--config", config, "JSON file with any of the options below");
+  app.add_option("--bind", f.bind, "Address to listen on (default 127.0.0.1)");
+  app.add_option("--port", f.port, "TCP port (0 = any free port, printed)");
+  app.add_option("--data-dir", f.data_dir, "Folder of missions.db and the operator token");
+  app.add_option("--web-root", f.web_root, "The built dashboard (web/dist)");
+  app.add_option("--domain", f.domain, "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN or 0)");
+  app.add_option("--reference-area", f.reference_area,
+                 "Reachable area of the floor plan (m², evaluation only): coverage fractions");
+  app.add_flag("--in-memory", f.in_memory,
+               "Keep missions in memory only (nothing survives a restart)");
+  app.add_option("--io-threads", f.io_threads, "HTTP/WebSocket threads");
+  app.add_option("--tick-hz", f.tick_hz, "Fleet-state rate to browsers (Hz)");
+  app.add_option("--batch-window-ms", f.batch_window_ms,
+                 "SQLite commit window (ms): the most a crash can lose");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (!config.empty()) {
+    if (Status s = ApplyConfig(config, &f, app); !s.ok()) return Fail(s, 2);
+  }
+  if (f.port < 0 || f.port > 65535) return Fail(InvalidArgumentError("--port must be 0..65535"), 2);
+  if (!(f.tick_hz > 0 && f.tick_hz <= 100))
+    return Fail(InvalidArgumentError("--tick-hz must be in (0, 100]"), 2);
+  if (f.io_threads < 1 || f.io_threads > 64)
+    return Fail(InvalidArgumentError("--io-threads must be 1..64"), 2);
+  if (f.batch_window_ms < 1) return Fail(InvalidArgumentError("--batch-window-ms must be >= 1"), 2);
+  if (f.domain < 0) {
+    Result<uint32_t> d = dds::DomainIdFromEnvironment();
+    if (!d.ok()) return Fail(d.status(), 2);
+    f.domain = static_cast<int>(*d);
+  }
+
+  std::error_code ec;
+  std::filesystem::create_directories(f.data_dir, ec);
+  if (ec)
+    return Fail(UnavailableError("cannot create --data-dir " + f.data_dir + ": " + ec.message()),
+                1);
+  Result<OperatorToken> token = LoadOrCreateToken(f.data_dir);
+  if (!token.ok()) return Fail(token.status(), 1);
+  if (token->created) {
+    std::fprintf(stderr, "gcs-server: operator token: %s (stored in %s/token; shown once)\n",
+                 token->token.c_str(), f.data_dir.c_str());
+  }
+
+  std::unique_ptr<MissionStore> store;
+  if (f.in_memory) {
+    store = NewMemoryMissionStore();
+  } else {
+    SqliteStoreOptions store_options;
+    store_options.batch_window = std::chrono::milliseconds(f.batch_window_ms);
+    Result<std::unique_ptr<MissionStore>> opened =
+        OpenSqliteMissionStore(f.data_dir + "/missions.db", store_options);
+    if (!opened.ok()) return Fail(opened.status(), 1);
+    store = std::move(opened).value();
+  }
+
+  process::ShutdownSignal shutdown;  // Before any thread starts.
+  Result<std::unique_ptr<GcsBridge>> bridge = GcsBridge::Create({.domain = f.domain});
+  if (!bridge.ok()) return Fail(bridge.status(), 1);
+  WallClock clock;
+  GroundStationOptions station_options;
+  station_options.reference_area_m2 = f.reference_area;
+  GroundStation station(
+      std::move(store), [&](const OutgoingCommand& c) { return (*bridge)->Publish(c); }, &clock,
+      station_options);
+  if (Status s = station.Resume(); !s.ok()) return Fail(s, 1);
+
+  Authenticator auth(token->token);
+  ServerOptions server_options;
+  server_options.bind_address = f.bind;
+  server_options.port = static_cast<uint16_t>(f.port);
+  server_options.web_root = f.web_root;
+  server_options.io_threads = f.io_threads;
+  if (!std::filesystem::exists(std::filesystem::path(f.web_root) / "index.html")) {
+    std::fprintf(stderr,
+                 "gcs-server: warning: no dashboard at %s (build web/ with npm run build)\n",
+                 f.web_root.c_str());
+  }
+  Server server(server_options, station, auth);
+  if (Status s = server.Start(); !s.ok()) return Fail(s, 1);
+  HubOutput output(server.hub());
+  station.SetLiveSink(&output);
+  if (Status s = (*bridge)->Start(&station); !s.ok()) return Fail(s, 1);
+  std::fprintf(stderr, "gcs-server: listening on http://%s:%u/ (DDS domain %d)\n", f.bind.c_str(),
+               server.port(), f.domain);
+  std::fflush(stderr);
+
+  const Duration period = FromSeconds(1.0 / f.tick_hz);
+  while (!shutdown.WaitFor(period)) station.Tick();
+
+  std::fprintf(stderr, "gcs-server: stopping\n");
+  (*bridge)->Stop();
+  server.Stop();
+  station.SetLiveSink(nullptr);
+  if (Status s = station.FlushStore(); !s.ok()) return Fail(s, 1);
+  std::fprintf(stderr, "gcs-server: stopped\n");
+  return 0;
+}
+
+}  // namespace
+}  // namespace cartomatic::gcs
+
+int main(int argc, char** argv) { return cartomatic::gcs::Main(argc, argv); }

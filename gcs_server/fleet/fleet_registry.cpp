@@ -1,0 +1,97 @@
+#include "gcs_server/fleet/fleet_registry.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace cartomatic::gcs {
+namespace {
+
+std::string Percent(double fraction) {
+  char buffer[16];
+  std::snprintf(buffer, sizeof buffer, "%.0f %%", 100.0 * fraction);
+  return buffer;
+}
+
+std::string RobotName(int robot) { return "robot " + std::to_string(robot); }
+
+}  // namespace
+
+bool IsFinalMode(const std::string& mode) {
+  return mode == "done" || mode == "aborted" || mode == "stuck" || mode == "failed";
+}
+
+FleetRegistry::FleetRegistry(const FleetRegistryOptions& options) : options_(options) {}
+
+std::vector<FleetEvent> FleetRegistry::OnState(const RobotSnapshot& state, Time wall) {
+  std::vector<FleetEvent> events;
+  auto [it, joined] = robots_.try_emplace(state.id);
+  RobotEntry& entry = it->second;
+  const std::string name = RobotName(state.id);
+  if (joined) {
+    events.push_back({"robot", "info", state.id, name + " joined (" + state.mode + ")"});
+  } else if (!entry.alive) {
+    events.push_back({"robot", "info", state.id, name + " is back"});
+  } else if (entry.silent) {
+    events.push_back({"robot", "info", state.id, name + " is talking again"});
+  }
+  if (!joined && entry.last.mode != state.mode) {
+    const bool bad = state.mode == "stuck" || state.mode == "failed";
+    std::string message = name + " " + entry.last.mode + " -> " + state.mode;
+    if (!state.detail.empty()) message += ": " + state.detail;
+    events.push_back({bad ? "alert" : "robot", bad ? "error" : "info", state.id, message});
+  } else if (joined && (state.mode == "stuck" || state.mode == "failed")) {
+    events.push_back(
+        {"alert", "error", state.id,
+         name + " is " + state.mode + (state.detail.empty() ? "" : ": " + state.detail)});
+  }
+  if (state.battery < options_.battery_low && !entry.battery_alerted) {
+    events.push_back(
+        {"alert", "warning", state.id, name + " battery low (" + Percent(state.battery) + ")"});
+    entry.battery_alerted = true;
+  } else if (state.battery >= options_.battery_low + 0.05) {
+    entry.battery_alerted = false;  // Hysteresis: a noisy reading does not re-raise.
+  }
+  entry.last = state;
+  entry.last_seen = wall;
+  entry.alive = true;
+  entry.lost_reason.clear();
+  entry.silent = false;
+  return events;
+}
+
+std::vector<FleetEvent> FleetRegistry::OnLost(int robot, const std::string& reason) {
+  auto it = robots_.find(robot);
+  if (it == robots_.end() || !it->second.alive) return {};
+  it->second.alive = false;
+  it->second.lost_reason = reason;
+  return {{"alert", "error", robot, RobotName(robot) + " lost: " + reason}};
+}
+
+std::vector<FleetEvent> FleetRegistry::Tick(Time wall) {
+  std::vector<FleetEvent> events;
+  for (auto& [id, entry] : robots_) {
+    if (!entry.alive || entry.silent) continue;
+    if (wall - entry.last_seen >= options_.silent_after) {
+      entry.silent = true;
+      char buffer[64];
+      std::snprintf(buffer, sizeof buffer, " silent for %.1f s", ToSeconds(wall - entry.last_seen));
+      events.push_back({"alert", "warning", id, RobotName(id) + buffer});
+    }
+  }
+  return events;
+}
+
+std::vector<int> FleetRegistry::AliveRobots() const {
+  std::vector<int> out;
+  for (const auto& [id, entry] : robots_) {
+    if (entry.alive && !entry.silent) out.push_back(id);
+  }
+  return out;
+}
+
+double FleetRegistry::SecondsSinceSeen(int robot, Time wall) const {
+  auto it = robots_.find(robot);
+  return it == robots_.end() ? std::nan("") : ToSeconds(wall - it->second.last_seen);
+}
+
+}  // namespace cartomatic::gcs

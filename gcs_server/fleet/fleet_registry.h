@@ -1,0 +1,90 @@
+// The ground station's view of the fleet: each robot's latest state, whether
+// it is alive (DDS liveliness of its writer, and how long it has been silent),
+// and the alerts an operator must see — robot lost, silent, stuck or failed,
+// battery low. Alerts are raised once when the condition starts and cleared
+// when it ends, so a stuck robot is one alert, not one per sample.
+//
+// Fed with plain values (the app converts DDS samples); decisions are taken on
+// the `wall` times it is given, so tests drive it with a fake clock.
+#ifndef CARTOMATIC_GCS_SERVER_FLEET_FLEET_REGISTRY_H_
+#define CARTOMATIC_GCS_SERVER_FLEET_FLEET_REGISTRY_H_
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "shared/core/pose2.h"
+#include "shared/core/time.h"
+
+namespace cartomatic::gcs {
+
+// One RobotState sample, as the station keeps it.
+struct RobotSnapshot {
+  int id = 0;
+  double t = 0.0;  // Mission clock of the sample (s).
+  Pose2 pose;
+  double v = 0.0;             // m/s.
+  double w = 0.0;             // rad/s.
+  double battery = 1.0;       // 0..1.
+  std::string mode = "idle";  // docs/api.md modes.
+  std::optional<Eigen::Vector2d> target;
+  std::vector<Eigen::Vector2d> path;
+  double distance = 0.0;
+  uint32_t frontiers = 0;
+  std::string detail;
+};
+
+// A robot no longer moves on its own in these modes.
+bool IsFinalMode(const std::string& mode);
+
+struct FleetEvent {
+  std::string kind;      // "robot" (mode change, joined) or "alert".
+  std::string severity;  // "info", "warning", "error".
+  int robot = 0;
+  std::string message;
+};
+
+struct FleetRegistryOptions {
+  Duration silent_after = std::chrono::seconds(3);  // No sample for this long: alert (wall).
+  double battery_low = 0.20;                        // Alert below this state of charge.
+};
+
+struct RobotEntry {
+  RobotSnapshot last;
+  Time last_seen{};  // Wall (the injected clock).
+  bool alive = true;
+  std::string lost_reason;
+  // Conditions currently raised (for raise-once/clear).
+  bool silent = false;
+  bool battery_alerted = false;
+};
+
+// Not thread-safe: owned by the station's state lock.
+class FleetRegistry {
+ public:
+  explicit FleetRegistry(const FleetRegistryOptions& options = {});
+
+  // A RobotState sample arrived at wall time `wall`.
+  std::vector<FleetEvent> OnState(const RobotSnapshot& state, Time wall);
+  // Its writer lost liveliness (process gone, network cut).
+  std::vector<FleetEvent> OnLost(int robot, const std::string& reason);
+  // Periodic check for silent robots.
+  std::vector<FleetEvent> Tick(Time wall);
+
+  const std::map<int, RobotEntry>& robots() const { return robots_; }
+  std::vector<int> AliveRobots() const;
+  bool Knows(int robot) const { return robots_.count(robot) != 0; }
+  // Seconds since the robot's last sample at wall time `wall`.
+  double SecondsSinceSeen(int robot, Time wall) const;
+
+ private:
+  FleetRegistryOptions options_;
+  std::map<int, RobotEntry> robots_;
+};
+
+}  // namespace cartomatic::gcs
+
+#endif  // CARTOMATIC_GCS_SERVER_FLEET_FLEET_REGISTRY_H_

@@ -1,0 +1,72 @@
+#include "gcs_server/fleet/fleet_registry.h"
+
+#include <gtest/gtest.h>
+
+namespace cartomatic::gcs {
+namespace {
+
+Time Wall(double s) { return TimeFromSeconds(s); }
+
+RobotSnapshot State(int id, const std::string& mode, double battery = 0.9, double t = 1.0) {
+  RobotSnapshot s;
+  s.id = id;
+  s.mode = mode;
+  s.battery = battery;
+  s.t = t;
+  return s;
+}
+
+int CountAlerts(const std::vector<FleetEvent>& events) {
+  int n = 0;
+  for (const FleetEvent& e : events) n += e.kind == "alert" ? 1 : 0;
+  return n;
+}
+
+TEST(FleetRegistryTest, JoinModeChangesAndStuckAlertOnce) {
+  FleetRegistry fleet;
+  std::vector<FleetEvent> e = fleet.OnState(State(2, "idle"), Wall(0));
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].kind, "robot");
+  EXPECT_EQ(CountAlerts(fleet.OnState(State(2, "exploring"), Wall(0.2))), 0);
+  RobotSnapshot stuck = State(2, "stuck");
+  stuck.detail = "no path home";
+  e = fleet.OnState(stuck, Wall(0.4));
+  ASSERT_EQ(CountAlerts(e), 1);
+  EXPECT_EQ(e[0].severity, "error");
+  EXPECT_NE(e[0].message.find("no path home"), std::string::npos);
+  EXPECT_TRUE(fleet.OnState(stuck, Wall(0.6)).empty());  // Once, not per sample.
+}
+
+TEST(FleetRegistryTest, BatteryLowRaisedOnceWithHysteresis) {
+  FleetRegistry fleet;
+  fleet.OnState(State(0, "exploring", 0.5), Wall(0));
+  EXPECT_EQ(CountAlerts(fleet.OnState(State(0, "exploring", 0.19), Wall(1))), 1);
+  EXPECT_EQ(CountAlerts(fleet.OnState(State(0, "exploring", 0.21), Wall(2))), 0);
+  EXPECT_EQ(CountAlerts(fleet.OnState(State(0, "exploring", 0.18), Wall(3))), 0);
+  fleet.OnState(State(0, "exploring", 0.5), Wall(4));
+  EXPECT_EQ(CountAlerts(fleet.OnState(State(0, "exploring", 0.1), Wall(5))), 1);
+}
+
+TEST(FleetRegistryTest, SilentThenBackAndLost) {
+  FleetRegistry fleet;
+  fleet.OnState(State(1, "exploring"), Wall(10));
+  fleet.OnState(State(3, "exploring"), Wall(10));
+  EXPECT_TRUE(fleet.Tick(Wall(12.9)).empty());
+  fleet.OnState(State(3, "exploring"), Wall(12.9));
+  std::vector<FleetEvent> e = fleet.Tick(Wall(13.1));
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].robot, 1);
+  EXPECT_EQ(fleet.AliveRobots(), std::vector<int>{3});
+  EXPECT_TRUE(fleet.Tick(Wall(20)).size() == 1u);  // Robot 3 now; robot 1 not again.
+  EXPECT_EQ(fleet.OnState(State(1, "exploring"), Wall(21))[0].message, "robot 1 is talking again");
+
+  e = fleet.OnLost(1, "liveliness lost");
+  ASSERT_EQ(CountAlerts(e), 1);
+  EXPECT_TRUE(fleet.OnLost(1, "again").empty());
+  EXPECT_FALSE(fleet.robots().at(1).alive);
+  EXPECT_TRUE(fleet.OnLost(9, "never seen").empty());
+  EXPECT_NEAR(fleet.SecondsSinceSeen(3, Wall(22)), 22 - 12.9, 1e-9);
+}
+
+}  // namespace
+}  // namespace cartomatic::gcs

@@ -1,0 +1,179 @@
+#include "gcs_server/fleet/global_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+namespace cartomatic::gcs {
+namespace {
+
+uint8_t EncodeCell(const OccupancyGrid& grid, const CellIndex& c) {
+  if (!grid.IsKnown(c)) return kUnknownCell;
+  return static_cast<uint8_t>(std::lround(100.0 * grid.Probability(c)));
+}
+
+// One tile straight from the log-odds grid (cheaper than encoding the whole map).
+MapTile ExtractFromGrid(const OccupancyGrid& grid, const TileKey& key) {
+  MapTile tile;
+  tile.key = key;
+  tile.resolution = grid.limits().resolution();
+  tile.cells.fill(kUnknownCell);
+  const CellIndex offset = GlobalCellOffset(grid.limits());
+  const int i0 = key.tx * kTileSize - offset.x();
+  const int j0 = key.ty * kTileSize - offset.y();
+  for (int r = 0; r < kTileSize; ++r) {
+    const int j = j0 + r;
+    if (j < 0 || j >= grid.limits().height()) continue;
+    for (int col = 0; col < kTileSize; ++col) {
+      const int i = i0 + col;
+      if (i < 0 || i >= grid.limits().width()) continue;
+      tile.cells[r * kTileSize + col] = EncodeCell(grid, CellIndex(i, j));
+    }
+  }
+  return tile;
+}
+
+}  // namespace
+
+GlobalMap::GlobalMap(const GlobalMapOptions& options) : options_(options) {}
+
+Status GlobalMap::Insert(const Pose2& pose, const LaserScan& scan, double t) {
+  if (scan.ranges.empty()) return InvalidArgumentError("keyframe scan has no beams");
+  if (scan.ranges.size() > options_.max_beams) {
+    return InvalidArgumentError("keyframe scan has " + std::to_string(scan.ranges.size()) +
+                                " beams, more than " + std::to_string(options_.max_beams));
+  }
+  if (!(std::abs(scan.angle_increment) > 0.0) || !std::isfinite(scan.angle_min)) {
+    return InvalidArgumentError("keyframe scan has a zero or non-finite angle increment");
+  }
+  const Eigen::Vector2d p = pose.translation();
+  if (!p.allFinite() || !std::isfinite(pose.theta()) ||
+      p.cwiseAbs().maxCoeff() > options_.max_coordinate) {
+    return InvalidArgumentError("keyframe pose is not finite or beyond " +
+                                std::to_string(options_.max_coordinate) + " m");
+  }
+  const Pose2 sensor = pose * options_.sensor_in_robot;
+  const Eigen::Vector2d origin = sensor.translation();
+  struct Beam {
+    Eigen::Vector2d end;
+    bool hit;
+  };
+  std::vector<Beam> beams;
+  beams.reserve(scan.ranges.size());
+  Eigen::Vector2d lo = origin, hi = origin;
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    const float range = scan.ranges[k];
+    if (!(range >= scan.range_min) || !std::isfinite(range)) continue;
+    const bool hit = scan.IsReturn(k) && range <= options_.max_insert_range;
+    const double r = hit ? range : std::min<double>(options_.clear_range, range);
+    const double a = scan.BeamAngle(k);
+    const Eigen::Vector2d end = sensor * Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
+    lo = lo.cwiseMin(end);
+    hi = hi.cwiseMax(end);
+    beams.push_back({end, hit});
+  }
+  if (!grid_) {
+    grid_ = OccupancyGrid::Covering(options_.resolution, lo.array() - options_.grow_margin,
+                                    hi.array() + options_.grow_margin);
+  }
+  grid_->GrowToInclude(lo, options_.grow_margin);
+  grid_->GrowToInclude(hi, options_.grow_margin);
+  for (const Beam& b : beams) grid_->InsertRay(origin, b.end, b.hit);
+  // The SLAM-side obstacle feeds are not used here; keep them from growing.
+  grid_->TakeNewObstacles();
+  grid_->TakeClearedObstacles();
+  ++keyframes_;
+  last_t_ = t;
+  return Status::Ok();
+}
+
+std::vector<VersionedTile> GlobalMap::TakeChanged() {
+  std::vector<VersionedTile> out;
+  if (!grid_) return out;
+  std::vector<TileKey> dirty = grid_->tiles().TakeDirty();
+  // Deterministic order (the tracker's is insertion order, which is too, but
+  // sorting keeps versions independent of how cells were visited).
+  std::sort(dirty.begin(), dirty.end(), [](const TileKey& a, const TileKey& b) {
+    return a.ty != b.ty ? a.ty < b.ty : a.tx < b.tx;
+  });
+  for (const TileKey& key : dirty) {
+    MapTile tile = ExtractFromGrid(*grid_, key);
+    auto it = latest_.find(key);
+    // Log-odds moved but no cell's percent changed: nothing new to send.
+    if (it != latest_.end() && it->second.tile.cells == tile.cells) continue;
+    tile.version = ++sequence_;
+    VersionedTile versioned{tile, last_t_};
+    latest_[key] = versioned;
+    out.push_back(std::move(versioned));
+  }
+  return out;
+}
+
+std::vector<VersionedTile> GlobalMap::TilesSince(uint64_t since) const {
+  std::vector<VersionedTile> out;
+  for (const auto& [key, versioned] : latest_) {
+    if (versioned.tile.version > since) out.push_back(versioned);
+  }
+  std::sort(out.begin(), out.end(), [](const VersionedTile& a, const VersionedTile& b) {
+    return a.tile.version < b.tile.version;
+  });
+  return out;
+}
+
+Grid2D<uint8_t> GlobalMap::Encoded() const {
+  if (!grid_)
+    return Grid2D<uint8_t>(MapLimits(options_.resolution, Eigen::Vector2d::Zero(), 0, 0),
+                           kUnknownCell);
+  return grid_->Encode();
+}
+
+double GlobalMap::ExploredArea() const {
+  if (!grid_) return 0.0;
+  const MapLimits& limits = grid_->limits();
+  int64_t known = 0;
+  for (int j = 0; j < limits.height(); ++j) {
+    for (int i = 0; i < limits.width(); ++i) known += grid_->IsKnown(CellIndex(i, j)) ? 1 : 0;
+  }
+  return static_cast<double>(known) * limits.resolution() * limits.resolution();
+}
+
+std::vector<Eigen::Vector2d> GlobalMap::FrontierCentroids() const {
+  std::vector<Eigen::Vector2d> out;
+  if (!grid_) return out;
+  // On the map as it is downloaded (ROS thresholds): free <= 25 %, unknown 255,
+  // anything else counts as (maybe) an obstacle.
+  const Grid2D<uint8_t> encoded = grid_->Encode();
+  const MapLimits& limits = encoded.limits();
+  const int w = limits.width(), h = limits.height();
+  auto free = [&](int i, int j) { return encoded.at(i, j) <= 25; };
+  auto unknown = [&](int i, int j) { return encoded.at(i, j) == kUnknownCell; };
+  cv::Mat frontier(h, w, CV_8U, cv::Scalar(0));
+  for (int j = 2; j + 2 < h; ++j) {
+    for (int i = 2; i + 2 < w; ++i) {
+      if (!free(i, j)) continue;
+      if (!unknown(i + 1, j) && !unknown(i - 1, j) && !unknown(i, j + 1) && !unknown(i, j - 1)) {
+        continue;
+      }
+      // Grazing beams leave free cells inside wall bands, next to the unknown
+      // behind the wall: a cell within two cells of an obstacle is not a frontier.
+      bool near_obstacle = false;
+      for (int dj = -2; dj <= 2 && !near_obstacle; ++dj) {
+        for (int di = -2; di <= 2; ++di) {
+          near_obstacle |= !free(i + di, j + dj) && !unknown(i + di, j + dj);
+        }
+      }
+      if (!near_obstacle) frontier.at<uint8_t>(j, i) = 1;
+    }
+  }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(frontier, labels, stats, centroids, 8, CV_32S);
+  for (int k = 1; k < n; ++k) {
+    if (stats.at<int>(k, cv::CC_STAT_AREA) < options_.min_frontier_cells) continue;
+    const Eigen::Vector2d cell(centroids.at<double>(k, 0), centroids.at<double>(k, 1));
+    out.push_back(limits.origin() + (cell.array() + 0.5).matrix() * limits.resolution());
+  }
+  return out;
+}
+
+}  // namespace cartomatic::gcs

@@ -1,0 +1,87 @@
+// The mission's single global map, built at the ground station from every
+// robot's keyframes (pose + scan). This is how the 2012 Cart-O-matic system
+// produced its contest map (paper §V: the robots send their data and "the
+// central station" computes the map), as opposed to merging the robots' own
+// sub-sampled maps (robot/node FleetMap, which the robots use to explore).
+//
+// The map grows as keyframes arrive (no size to guess). Every change of a
+// tile takes the next number of one map-wide sequence, so a client that holds
+// versions up to N needs exactly the tiles with a version above N to catch up
+// (docs/api.md "tiles_since").
+#ifndef CARTOMATIC_GCS_SERVER_FLEET_GLOBAL_MAP_H_
+#define CARTOMATIC_GCS_SERVER_FLEET_GLOBAL_MAP_H_
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <unordered_map>
+#include <vector>
+
+#include "shared/core/grid2d.h"
+#include "shared/core/map_tiles.h"
+#include "shared/core/occupancy_grid.h"
+#include "shared/core/pose2.h"
+#include "shared/core/sensor_data.h"
+#include "shared/core/status.h"
+
+namespace cartomatic::gcs {
+
+struct GlobalMapOptions {
+  double resolution = 0.05;        // Cell size (m); the robots' SLAM resolution.
+  double clear_range = 8.0;        // No-return beams clear free space up to here (m).
+  double max_insert_range = 25.0;  // Returns beyond this are not inserted (m).
+  double grow_margin = 2.0;        // Room kept between the map edge and any new point (m).
+  Pose2 sensor_in_robot;           // LIDAR mount in the robot frame.
+  size_t max_beams = 8192;         // Longer scans are refused.
+  double max_coordinate = 1.0e4;   // |x|, |y| of poses beyond this are refused (m).
+  int min_frontier_cells = 6;      // Frontier clusters smaller than this are ignored.
+};
+
+// A tile of the map at one version, with the mission time of that version.
+struct VersionedTile {
+  MapTile tile;  // tile.version: the map-wide sequence number.
+  double t = 0.0;
+};
+
+// Not thread-safe: owned by the station's state lock.
+class GlobalMap {
+ public:
+  explicit GlobalMap(const GlobalMapOptions& options = {});
+
+  // Inserts one keyframe's scan seen from `pose` (the robot's pose, mission
+  // frame) at mission time `t`. Errors (nothing inserted): kInvalidArgument for
+  // a scan with no beams, too many beams, a zero angle increment or a pose that
+  // is not finite or absurdly far.
+  Status Insert(const Pose2& pose, const LaserScan& scan, double t);
+
+  // The tiles changed since the last call, each with a new version.
+  std::vector<VersionedTile> TakeChanged();
+  // The latest version of every tile with a version above `since`, in version order.
+  std::vector<VersionedTile> TilesSince(uint64_t since) const;
+  // Highest version handed out (0 before any).
+  uint64_t version() const { return sequence_; }
+  // Continue numbering above `version` (after a restart, above what is stored).
+  void ResumeVersionsAbove(uint64_t version) { sequence_ = std::max(sequence_, version); }
+
+  bool empty() const { return !grid_.has_value(); }
+  // 0..100 occupancy percent, kUnknownCell where unknown; empty grid before any insert.
+  Grid2D<uint8_t> Encoded() const;
+  // Area of the cells observed (free or occupied), m².
+  double ExploredArea() const;
+  // Centroids of frontier clusters (free cells next to unknown ones), mission frame.
+  std::vector<Eigen::Vector2d> FrontierCentroids() const;
+  int keyframes() const { return keyframes_; }
+
+ private:
+  GlobalMapOptions options_;
+  std::optional<OccupancyGrid> grid_;
+  uint64_t sequence_ = 0;
+  // Latest version handed out per tile, with its time (for TilesSince).
+  std::unordered_map<TileKey, VersionedTile, TileKeyHash> latest_;
+  int keyframes_ = 0;
+  double last_t_ = 0.0;  // Mission time of the last insert (stamps the changed tiles).
+};
+
+}  // namespace cartomatic::gcs
+
+#endif  // CARTOMATIC_GCS_SERVER_FLEET_GLOBAL_MAP_H_

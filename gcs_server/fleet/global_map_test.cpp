@@ -1,0 +1,140 @@
+#include "gcs_server/fleet/global_map.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+namespace cartomatic::gcs {
+namespace {
+
+// A scan from `pose` inside the axis-aligned room [0, w] x [0, h] whose wall
+// x = w is open for y in (door_lo, door_hi): beams through the opening return nothing.
+LaserScan RoomScan(const Pose2& pose, double w, double h, double door_lo = 1e9,
+                   double door_hi = -1e9) {
+  LaserScan scan;
+  scan.angle_min = -M_PI;
+  scan.angle_increment = 2 * M_PI / 720;
+  scan.range_min = 0.1;
+  scan.range_max = 30.0;
+  const Eigen::Vector2d p = pose.translation();
+  for (int k = 0; k < 720; ++k) {
+    const double a = pose.theta() + scan.BeamAngle(k);
+    const Eigen::Vector2d d(std::cos(a), std::sin(a));
+    double best = 1e9;
+    bool through_door = false;
+    auto consider = [&](double t, bool door) {
+      if (t > 1e-9 && t < best) {
+        best = t;
+        through_door = door;
+      }
+    };
+    if (d.x() > 1e-12) {
+      const double t = (w - p.x()) / d.x();
+      const double y = p.y() + t * d.y();
+      consider(t, y > door_lo && y < door_hi);
+    }
+    if (d.x() < -1e-12) consider(-p.x() / d.x(), false);
+    if (d.y() > 1e-12) consider((h - p.y()) / d.y(), false);
+    if (d.y() < -1e-12) consider(-p.y() / d.y(), false);
+    scan.ranges.push_back(through_door ? 30.0f : static_cast<float>(best));
+  }
+  return scan;
+}
+
+TEST(GlobalMapTest, ClosedRoomIsMappedWithWallsAndFreeInside) {
+  GlobalMap map;
+  ASSERT_TRUE(map.Insert(Pose2(2.0, 1.5, 0.3), RoomScan(Pose2(2.0, 1.5, 0.3), 6, 4), 1.0).ok());
+  ASSERT_TRUE(map.Insert(Pose2(4.5, 2.5, -1.0), RoomScan(Pose2(4.5, 2.5, -1.0), 6, 4), 2.0).ok());
+  const Grid2D<uint8_t> grid = map.Encoded();
+  const MapLimits& limits = grid.limits();
+  auto at = [&](double x, double y) { return grid.at(limits.WorldToCell(Eigen::Vector2d(x, y))); };
+  EXPECT_LT(at(3.0, 2.0), 25);            // Inside: free.
+  EXPECT_GT(at(6.01, 2.0), 65);           // The wall x = 6.
+  EXPECT_GT(at(3.0, 4.01), 65);           // The wall y = 4.
+  EXPECT_EQ(at(8.0, 2.0), kUnknownCell);  // Behind the wall.
+  // Observed area: the 24 m² room plus the one-cell wall band, give or take.
+  EXPECT_NEAR(map.ExploredArea(), 24.0, 2.0);
+  EXPECT_TRUE(map.FrontierCentroids().empty());  // Wall bands are not frontiers.
+  EXPECT_EQ(map.keyframes(), 2);
+}
+
+TEST(GlobalMapTest, OpenDoorwayIsAFrontier) {
+  GlobalMap map;
+  // Three keyframes: one miss does not make a cell free at the map's thresholds.
+  for (double x : {1.8, 2.0, 2.2}) {
+    const Pose2 pose(x, 2.0, 0.0);
+    ASSERT_TRUE(map.Insert(pose, RoomScan(pose, 6, 4, 1.5, 2.5), 1.0).ok());
+  }
+  const std::vector<Eigen::Vector2d> frontiers = map.FrontierCentroids();
+  ASSERT_FALSE(frontiers.empty());
+  bool near_door = false;
+  for (const Eigen::Vector2d& f : frontiers) {
+    // The doorway's beams clear 8 m; their frontier lies beyond the wall line.
+    near_door |= f.x() > 6.0 && std::abs(f.y() - 2.0) < 2.5;
+  }
+  EXPECT_TRUE(near_door);
+}
+
+TEST(GlobalMapTest, VersionsFollowOneSequenceAndTilesSinceCatchesUp) {
+  GlobalMap map;
+  EXPECT_TRUE(map.TakeChanged().empty());
+  ASSERT_TRUE(map.Insert(Pose2(2, 1.5, 0), RoomScan(Pose2(2, 1.5, 0), 6, 4), 1.0).ok());
+  const std::vector<VersionedTile> first = map.TakeChanged();
+  ASSERT_FALSE(first.empty());
+  std::set<uint64_t> versions;
+  for (const VersionedTile& v : first) versions.insert(v.tile.version);
+  EXPECT_EQ(versions.size(), first.size());
+  EXPECT_EQ(*versions.rbegin(), map.version());
+  EXPECT_TRUE(map.TakeChanged().empty());  // Nothing new.
+  const uint64_t seen = map.version();
+
+  // The same view again changes log-odds, rarely percents; a new view does.
+  ASSERT_TRUE(map.Insert(Pose2(5, 3, 2), RoomScan(Pose2(5, 3, 2), 6, 4), 2.0).ok());
+  const std::vector<VersionedTile> second = map.TakeChanged();
+  ASSERT_FALSE(second.empty());
+  for (const VersionedTile& v : second) {
+    EXPECT_GT(v.tile.version, seen);
+    EXPECT_DOUBLE_EQ(v.t, 2.0);
+  }
+  const std::vector<VersionedTile> since = map.TilesSince(seen);
+  EXPECT_EQ(since.size(), second.size());
+  std::set<std::pair<int, int>> keys;
+  for (const auto& v : first) keys.insert({v.tile.key.tx, v.tile.key.ty});
+  for (const auto& v : second) keys.insert({v.tile.key.tx, v.tile.key.ty});
+  EXPECT_EQ(map.TilesSince(0).size(), keys.size());
+  // Tiles carry the map's cells.
+  Grid2D<uint8_t> rebuilt(map.Encoded().limits(), kUnknownCell);
+  for (const VersionedTile& v : map.TilesSince(0)) ApplyTile(v.tile, &rebuilt);
+  EXPECT_EQ(rebuilt.data(), map.Encoded().data());
+}
+
+TEST(GlobalMapTest, ResumedVersionsStayAboveStoredOnes) {
+  GlobalMap map;
+  map.ResumeVersionsAbove(1000);
+  ASSERT_TRUE(map.Insert(Pose2(2, 1.5, 0), RoomScan(Pose2(2, 1.5, 0), 6, 4), 1.0).ok());
+  for (const VersionedTile& v : map.TakeChanged()) EXPECT_GT(v.tile.version, 1000u);
+}
+
+TEST(GlobalMapTest, RefusesMalformedKeyframes) {
+  GlobalMap map;
+  LaserScan empty;
+  EXPECT_EQ(map.Insert(Pose2(), empty, 0).code(), StatusCode::kInvalidArgument);
+  LaserScan scan = RoomScan(Pose2(1, 1, 0), 6, 4);
+  LaserScan flat = scan;
+  flat.angle_increment = 0;
+  EXPECT_EQ(map.Insert(Pose2(1, 1, 0), flat, 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(map.Insert(Pose2(NAN, 1, 0), scan, 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(map.Insert(Pose2(1e7, 1, 0), scan, 0).code(), StatusCode::kInvalidArgument);
+  LaserScan huge = scan;
+  huge.ranges.assign(10000, 1.0f);
+  EXPECT_EQ(map.Insert(Pose2(1, 1, 0), huge, 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_TRUE(map.empty());
+  // NaN ranges are skipped, not inserted.
+  LaserScan nan_ranges = scan;
+  nan_ranges.ranges[3] = NAN;
+  EXPECT_TRUE(map.Insert(Pose2(1, 1, 0), nan_ranges, 0).ok());
+}
+
+}  // namespace
+}  // namespace cartomatic::gcs

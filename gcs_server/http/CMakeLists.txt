@@ -1,0 +1,36 @@
+# Layer 3 (adapter): the ground station's HTTP/WebSocket layer (docs/api.md) on
+# Boost.Beast. HandleRequest is socket-free for tests; Server owns the sockets.
+cartomatic_library(cartomatic_gcs_http LAYER adapter
+  SOURCES
+    auth.cpp
+    request_handler.cpp
+    live_hub.cpp
+    server.cpp
+  PUBLIC_DEPS cartomatic_core Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
+
+# An in-memory Backend for the tests and the benchmark (not for production).
+cartomatic_library(cartomatic_gcs_http_testing LAYER adapter
+  SOURCES testing/fake_backend.cpp
+  PUBLIC_DEPS cartomatic_gcs_http)
+
+add_unit_test(NAME gcs_http_auth_test SOURCES auth_test.cpp DEPS cartomatic_gcs_http)
+add_unit_test(NAME gcs_http_request_handler_test SOURCES request_handler_test.cpp
+  DEPS cartomatic_gcs_http_testing)
+add_unit_test(NAME gcs_http_live_hub_test SOURCES live_hub_test.cpp DEPS cartomatic_gcs_http)
+# Real sockets on 127.0.0.1 (ephemeral ports): HTTP, WebSocket, fuzzing.
+add_unit_test(NAME gcs_http_server_test SOURCES server_test.cpp testing/test_clients.cpp
+  DEPS cartomatic_gcs_http_testing)
+add_unit_test(NAME gcs_http_fuzz_test SOURCES fuzz_test.cpp testing/test_clients.cpp
+  DEPS cartomatic_gcs_http_testing)
+
+# Live fan-out latency: `gcs_live_bench --clients 1,10,50 --messages 200 [--json]`.
+cartomatic_executable(gcs_live_bench SOURCES live_bench.cpp DEPS cartomatic_gcs_http_testing)
+if(BUILD_TESTING)
+  add_test(NAME gcs_live_bench_smoke COMMAND gcs_live_bench --clients 1,4 --messages 20)
+  set_tests_properties(gcs_live_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
+endif()
+
+# A blocking HTTP client for programs that drive the station (cartomatic mission --gcs).
+cartomatic_library(cartomatic_gcs_http_client LAYER adapter
+  SOURCES http_client.cpp
+  PUBLIC_DEPS cartomatic_core PRIVATE_DEPS Boost::headers Threads::Threads)

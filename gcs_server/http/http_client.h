@@ -1,0 +1,39 @@
+// A small blocking HTTP/1.1 client over Boost.Beast, for the programs that
+// drive the ground station without a browser (`cartomatic mission --gcs`, tests):
+// one request per connection, a deadline on the whole exchange.
+#ifndef CARTOMATIC_GCS_SERVER_HTTP_HTTP_CLIENT_H_
+#define CARTOMATIC_GCS_SERVER_HTTP_HTTP_CLIENT_H_
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "shared/core/status.h"
+
+namespace cartomatic::gcs {
+
+struct HttpClientRequest {
+  std::string method = "GET";
+  std::string target = "/";  // Path and query.
+  std::string body;
+  std::string content_type = "application/json";  // Sent when body is not empty.
+  std::vector<std::pair<std::string, std::string>> headers;
+};
+
+struct HttpClientReply {
+  int status = 0;
+  std::string content_type;
+  std::string body;
+};
+
+// Errors: kUnavailable (connect or I/O failed, names host:port), kDeadlineExceeded.
+// An HTTP error status is a reply, not an error.
+Result<HttpClientReply> HttpFetch(const std::string& host, uint16_t port,
+                                  const HttpClientRequest& request,
+                                  std::chrono::milliseconds timeout = std::chrono::seconds(10));
+
+}  // namespace cartomatic::gcs
+
+#endif  // CARTOMATIC_GCS_SERVER_HTTP_HTTP_CLIENT_H_

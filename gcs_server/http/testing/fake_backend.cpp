@@ -1,0 +1,249 @@
+#include "gcs_server/http/testing/fake_backend.h"
+
+#include <cstring>
+
+namespace cartomatic::gcs::testing {
+namespace {
+
+using json = nlohmann::json;
+
+constexpr uint32_t kMagic = 0x4C544D43;  // "CMTL" little-endian.
+constexpr size_t kHeaderBytes = 16;
+constexpr size_t kTileBytes = 4128;  // 32-byte tile header + 64 x 64 cells.
+
+template <typename T>
+void Put(std::string& out, T value) {
+  // The frame is little-endian; so is every machine this project targets.
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  out.append(bytes, sizeof(T));
+}
+
+template <typename T>
+T Get(const std::string& in, size_t offset) {
+  T value;
+  std::memcpy(&value, in.data() + offset, sizeof(T));
+  return value;
+}
+
+}  // namespace
+
+std::string MakeTileFrame(uint32_t mission, const std::vector<FakeTile>& tiles) {
+  std::string out;
+  out.reserve(kHeaderBytes + tiles.size() * kTileBytes);
+  Put<uint32_t>(out, kMagic);
+  Put<uint32_t>(out, mission);
+  Put<uint32_t>(out, static_cast<uint32_t>(tiles.size()));
+  Put<uint32_t>(out, 0);
+  for (const FakeTile& tile : tiles) {
+    Put<int32_t>(out, tile.tx);
+    Put<int32_t>(out, tile.ty);
+    Put<uint64_t>(out, tile.version);
+    Put<float>(out, tile.resolution);
+    Put<float>(out, tile.t);
+    Put<uint32_t>(out, 0);
+    Put<uint32_t>(out, 0);
+    out.append(64 * 64, static_cast<char>(tile.fill));
+  }
+  return out;
+}
+
+std::optional<ParsedTileFrame> ParseTileFrame(const std::string& frame) {
+  if (frame.size() < kHeaderBytes || Get<uint32_t>(frame, 0) != kMagic) return std::nullopt;
+  ParsedTileFrame out;
+  out.mission = Get<uint32_t>(frame, 4);
+  const uint32_t count = Get<uint32_t>(frame, 8);
+  if (frame.size() != kHeaderBytes + count * kTileBytes) return std::nullopt;
+  for (uint32_t k = 0; k < count; ++k) {
+    const size_t at = kHeaderBytes + k * kTileBytes;
+    FakeTile tile;
+    tile.tx = Get<int32_t>(frame, at);
+    tile.ty = Get<int32_t>(frame, at + 4);
+    tile.version = Get<uint64_t>(frame, at + 8);
+    tile.resolution = Get<float>(frame, at + 16);
+    tile.t = Get<float>(frame, at + 20);
+    tile.fill = static_cast<uint8_t>(frame[at + 32]);
+    out.tiles.push_back(tile);
+  }
+  return out;
+}
+
+FakeBackend::FakeBackend(int live_robots) : live_robots_(live_robots) {}
+
+void FakeBackend::SetFleet(json fleet) {
+  std::lock_guard<std::mutex> lock(mu_);
+  fleet_ = std::move(fleet);
+}
+
+int64_t FakeBackend::AddMission(const std::string& state) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const int64_t id = missions_.empty() ? 1 : missions_.rbegin()->first + 1;
+  missions_[id] = {{"id", id},
+                   {"state", state},
+                   {"robots", json::array({0, 1, 2})},
+                   {"time_limit_s", 1800.0},
+                   {"strategy", "minpos"},
+                   {"created_wall_ms", 1797000000000 + id},
+                   {"started_t", 0.0},
+                   {"ended_t", nullptr},
+                   {"elapsed_s", 0.0},
+                   {"end_reason", nullptr},
+                   {"explored_m2", 0.0},
+                   {"coverage", nullptr}};
+  return id;
+}
+
+void FakeBackend::AddTile(int64_t mission, FakeTile tile) {
+  std::lock_guard<std::mutex> lock(mu_);
+  tiles_[mission].push_back(tile);
+}
+
+std::vector<std::string> FakeBackend::calls() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return calls_;
+}
+
+json FakeBackend::MissionJson(int64_t id) const { return missions_.at(id); }
+
+bool FakeBackend::AnyRunning() const {
+  for (const auto& [id, mission] : missions_) {
+    if (mission["state"] == "running") return true;
+  }
+  return false;
+}
+
+json FakeBackend::Fleet() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (fleet_) return *fleet_;
+  return {{"t", 0.0}, {"wall_ms", 0}, {"mission", nullptr}, {"robots", json::array()}};
+}
+
+json FakeBackend::Missions() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  json list = json::array();
+  for (auto it = missions_.rbegin(); it != missions_.rend(); ++it) list.push_back(it->second);
+  return {{"missions", list}};
+}
+
+Result<json> FakeBackend::Mission(int64_t id) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!missions_.count(id)) return NotFoundError("mission " + std::to_string(id) + " not found");
+  return MissionJson(id);
+}
+
+Result<json> FakeBackend::StartMission(const StartMissionRequest& request, const std::string& who) {
+  std::lock_guard<std::mutex> lock(mu_);
+  calls_.push_back("StartMission robots=" +
+                   (request.robots ? std::to_string(*request.robots) : std::string("all")) +
+                   " time_limit_s=" + std::to_string(static_cast<int>(request.time_limit_s)) +
+                   " strategy=" + request.strategy + " who=" + who);
+  if (AnyRunning()) return FailedPreconditionError("a mission is already running");
+  const int robots = request.robots.value_or(live_robots_);
+  if (robots > live_robots_) {
+    return UnavailableError("asked for " + std::to_string(robots) + " robots, " +
+                            std::to_string(live_robots_) + " alive");
+  }
+  const int64_t id = missions_.empty() ? 1 : missions_.rbegin()->first + 1;
+  json robot_ids = json::array();
+  for (int r = 0; r < robots; ++r) robot_ids.push_back(r);
+  missions_[id] = {{"id", id},
+                   {"state", "running"},
+                   {"robots", robot_ids},
+                   {"time_limit_s", request.time_limit_s},
+                   {"strategy", request.strategy.empty() ? "minpos" : request.strategy},
+                   {"created_wall_ms", 1797000000000 + id},
+                   {"started_t", 0.0},
+                   {"ended_t", nullptr},
+                   {"elapsed_s", 0.0},
+                   {"end_reason", nullptr},
+                   {"explored_m2", 0.0},
+                   {"coverage", nullptr}};
+  return MissionJson(id);
+}
+
+Result<json> FakeBackend::AbortMission(int64_t id, const std::string& who) {
+  std::lock_guard<std::mutex> lock(mu_);
+  calls_.push_back("AbortMission " + std::to_string(id) + " who=" + who);
+  if (!missions_.count(id)) return NotFoundError("mission " + std::to_string(id) + " not found");
+  json& mission = missions_[id];
+  if (mission["state"] != "running") {
+    return FailedPreconditionError("mission " + std::to_string(id) + " is not running");
+  }
+  mission["state"] = "aborted";
+  mission["end_reason"] = "aborted";
+  return mission;
+}
+
+Status FakeBackend::StopRobot(int robot, const std::string& who) {
+  std::lock_guard<std::mutex> lock(mu_);
+  calls_.push_back("StopRobot " + std::to_string(robot) + " who=" + who);
+  if (robot >= live_robots_) return NotFoundError("robot " + std::to_string(robot) + " unknown");
+  if (!AnyRunning()) return FailedPreconditionError("no mission running");
+  return Status::Ok();
+}
+
+Result<Download> FakeBackend::GetDownload(int64_t mission, std::string_view name) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!missions_.count(mission)) {
+    return NotFoundError("mission " + std::to_string(mission) + " not found");
+  }
+  static const std::map<std::string, std::string, std::less<>> kTypes = {
+      {"map.pgm", "image/x-portable-graymap"},
+      {"map.yaml", "application/yaml"},
+      {"map.png", "image/png"},
+      {"trajectories.json", "application/json"},
+      {"coverage.json", "application/json"},
+      {"events.json", "application/json"},
+      {"bundle.zip", "application/zip"}};
+  auto it = kTypes.find(name);
+  if (it == kTypes.end()) return NotFoundError("no download '" + std::string(name) + "'");
+  return Download{it->second, "mission-" + std::to_string(mission) + "-" + std::string(name),
+                  "fake " + std::string(name) + " of mission " + std::to_string(mission)};
+}
+
+Result<std::string> FakeBackend::Tiles(int64_t mission, std::optional<double> until) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!missions_.count(mission)) {
+    return NotFoundError("mission " + std::to_string(mission) + " not found");
+  }
+  std::vector<FakeTile> selected;
+  if (auto it = tiles_.find(mission); it != tiles_.end()) {
+    for (const FakeTile& tile : it->second) {
+      if (!until || tile.t <= *until) selected.push_back(tile);
+    }
+  }
+  return MakeTileFrame(static_cast<uint32_t>(mission), selected);
+}
+
+Result<LiveSnapshot> FakeBackend::Subscribe(std::optional<int64_t> mission,
+                                            uint64_t tiles_since) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  LiveSnapshot out;
+  if (mission && !missions_.count(*mission)) {
+    return NotFoundError("mission " + std::to_string(*mission) + " not found");
+  }
+  if (!mission && !missions_.empty()) mission = missions_.rbegin()->first;
+  out.mission = mission;
+  out.hello = json{{"type", "hello"},
+                   {"mission", mission ? MissionJson(*mission) : json(nullptr)},
+                   {"server_wall_ms", 1797000000000}}
+                  .dump();
+  if (mission) {
+    if (auto it = tiles_.find(*mission); it != tiles_.end()) {
+      // One frame per tile, as a store streaming its rows would send them.
+      for (const FakeTile& tile : it->second) {
+        if (tile.version > tiles_since) {
+          out.tile_frames.push_back(MakeTileFrame(static_cast<uint32_t>(*mission), {tile}));
+        }
+      }
+    }
+  }
+  if (fleet_) {
+    json fleet = *fleet_;
+    fleet["type"] = "fleet";
+    out.fleet = fleet.dump();
+  }
+  return out;
+}
+
+}  // namespace cartomatic::gcs::testing

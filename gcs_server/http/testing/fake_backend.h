@@ -1,0 +1,74 @@
+// An in-memory Backend (backend.h) for the HTTP layer's tests and benchmark:
+// missions, robots, downloads and tiles held in maps, behaving like the real
+// ground station for the cases docs/api.md names (409 while running, 503 with
+// too few robots, 404 unknown ids). Safe for concurrent use (one mutex).
+#ifndef CARTOMATIC_GCS_SERVER_HTTP_TESTING_FAKE_BACKEND_H_
+#define CARTOMATIC_GCS_SERVER_HTTP_TESTING_FAKE_BACKEND_H_
+
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gcs_server/http/backend.h"
+
+namespace cartomatic::gcs::testing {
+
+struct FakeTile {
+  int32_t tx = 0;
+  int32_t ty = 0;
+  uint64_t version = 0;
+  float resolution = 0.05f;
+  float t = 0.0f;
+  uint8_t fill = 255;  // Every cell of the tile.
+};
+
+// The binary tile frame of docs/api.md carrying `tiles`.
+std::string MakeTileFrame(uint32_t mission, const std::vector<FakeTile>& tiles);
+
+// Parsed header + tiles of a frame made by MakeTileFrame (for assertions).
+struct ParsedTileFrame {
+  uint32_t mission = 0;
+  std::vector<FakeTile> tiles;
+};
+std::optional<ParsedTileFrame> ParseTileFrame(const std::string& frame);
+
+class FakeBackend : public Backend {
+ public:
+  explicit FakeBackend(int live_robots = 3);
+
+  // Test controls.
+  void SetFleet(nlohmann::json fleet);           // Without "type".
+  int64_t AddMission(const std::string& state);  // A mission in this state; returns its id.
+  void AddTile(int64_t mission, FakeTile tile);
+  std::vector<std::string> calls() const;  // "StartMission robots=2 who=bearer", ...
+
+  nlohmann::json Fleet() const override;
+  nlohmann::json Missions() const override;
+  Result<nlohmann::json> Mission(int64_t id) const override;
+  Result<nlohmann::json> StartMission(const StartMissionRequest& request,
+                                      const std::string& who) override;
+  Result<nlohmann::json> AbortMission(int64_t id, const std::string& who) override;
+  Status StopRobot(int robot, const std::string& who) override;
+  Result<Download> GetDownload(int64_t mission, std::string_view name) const override;
+  Result<std::string> Tiles(int64_t mission, std::optional<double> until) const override;
+  Result<LiveSnapshot> Subscribe(std::optional<int64_t> mission,
+                                 uint64_t tiles_since) const override;
+
+ private:
+  nlohmann::json MissionJson(int64_t id) const;  // REQUIRES: mu_ held, id known.
+  bool AnyRunning() const;                       // REQUIRES: mu_ held.
+
+  const int live_robots_;
+  mutable std::mutex mu_;
+  std::optional<nlohmann::json> fleet_;             // Guarded by mu_.
+  std::map<int64_t, nlohmann::json> missions_;      // Guarded by mu_.
+  std::map<int64_t, std::vector<FakeTile>> tiles_;  // Guarded by mu_.
+  std::vector<std::string> calls_;                  // Guarded by mu_.
+};
+
+}  // namespace cartomatic::gcs::testing
+
+#endif  // CARTOMATIC_GCS_SERVER_HTTP_TESTING_FAKE_BACKEND_H_

@@ -1,0 +1,34 @@
+# Layer 3 (adapter): the ground station's mission store (design brief
+# "SQLite") — SQLite with WAL, versioned schema and one batching writer
+# thread, plus an in-memory implementation behind the same interface.
+cartomatic_library(cartomatic_gcs_storage LAYER adapter
+  SOURCES
+    memory_mission_store.cpp
+    sqlite_mission_store.cpp
+    sqlite_db.cpp
+    schema.cpp
+    zlib_codec.cpp
+  PUBLIC_DEPS cartomatic_core
+  PRIVATE_DEPS SQLite::SQLite3 ZLIB::ZLIB Threads::Threads)
+
+# Shared behaviour, run against both implementations (typed tests).
+add_unit_test(NAME gcs_store_mission_store_test SOURCES mission_store_test.cpp
+  DEPS cartomatic_gcs_storage)
+# SQLite only: reopen, schema versions, foreign files, kill-and-restart, queue
+# bound. Opens the files by hand with SQLite to set them up.
+add_unit_test(NAME gcs_store_sqlite_test SOURCES sqlite_mission_store_test.cpp
+  DEPS cartomatic_gcs_storage SQLite::SQLite3)
+add_unit_test(NAME gcs_store_schema_test SOURCES schema_test.cpp
+  DEPS cartomatic_gcs_storage SQLite::SQLite3)
+add_unit_test(NAME gcs_store_zlib_codec_test SOURCES zlib_codec_test.cpp
+  DEPS cartomatic_gcs_storage ZLIB::ZLIB)
+
+# Ingest benchmark: keyframes/s and tiles/s through Append* + Flush, and the
+# append-to-commit lag at a steady rate (the rows a crash can lose). A short
+# CTest run (label bench) proves it runs; run bin/gcs_store_bench for figures.
+cartomatic_executable(gcs_store_bench SOURCES gcs_store_bench.cpp
+  DEPS cartomatic_gcs_storage CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+if(BUILD_TESTING)
+  add_test(NAME gcs_store_bench_smoke COMMAND gcs_store_bench --keyframes 500)
+  set_tests_properties(gcs_store_bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()

@@ -1,0 +1,276 @@
+// Wires the dashboard: session → live connection → stores → panels and map.
+import './style.css';
+import { AlertsPanel, Toasts } from './alerts';
+import { api, describeError } from './api';
+import { initConfirm } from './confirm';
+import { ConnectionIndicator, LiveConnection } from './connection';
+import { CoveragePlot } from './coverage_plot';
+import { byId } from './dom';
+import { FleetPanel } from './fleet_panel';
+import { ensureSession, logout } from './login';
+import { MapView, type MapScene, type RobotMarker } from './map_view';
+import { MissionControls } from './mission_controls';
+import { MissionsList } from './missions';
+import { Replay } from './replay';
+import { TileStore } from './tile_store';
+import { TrailStore } from './trails';
+import type { Fleet, Mission, Point, ServerMessage, TileFrame } from './types';
+
+/** Read-only counters for the end-to-end test (tests/), updated live. */
+interface DebugHook {
+  readonly tilesReceived: number;
+  readonly maxTileVersion: number;
+  readonly fleetFrames: number;
+  readonly knownCells: number;
+}
+declare global {
+  interface Window {
+    __cartomatic: DebugHook;
+  }
+}
+
+async function main(): Promise<void> {
+  initConfirm();
+  const toasts = new Toasts(byId('toasts'));
+  const notify = (severity: 'info' | 'warning' | 'error', message: string) =>
+    toasts.show(severity, message);
+
+  await ensureSession();
+  byId('app').hidden = false;
+  byId('logout').addEventListener('click', () => void logout());
+
+  // ---- live state ----
+  const tiles = new TileStore();
+  const trails = new TrailStore();
+  const paths = new Map<number, Point[]>();
+  const targets = new Map<number, Point>();
+  const live: MapScene = { tiles, robots: [], trails, paths, targets, frontiers: [] };
+  let missionId: number | null = null;
+  let missionState: Mission['state'] | null = null;
+  let selected: number | null = null;
+  let replaying = false;
+  let tilesReceived = 0;
+  let fleetFrames = 0;
+  let hellos = 0;
+  let listUpdatedMs = 0;
+
+  window.__cartomatic = Object.freeze({
+    get tilesReceived() {
+      return tilesReceived;
+    },
+    get maxTileVersion() {
+      return tiles.maxVersion;
+    },
+    get fleetFrames() {
+      return fleetFrames;
+    },
+    get knownCells() {
+      return tiles.knownCells;
+    },
+  });
+
+  // ---- views ----
+  const select = (id: number | null) => {
+    selected = id;
+    fleet.select(id);
+    map.select(id);
+    const r = map.scene.robots.find((m) => m.id === id);
+    if (r) map.centreOn(r.x, r.y);
+  };
+  const map = new MapView(byId<HTMLCanvasElement>('map-canvas'), byId('map-pane'), live, {
+    onRobotClick: (id) => select(id === selected ? null : id),
+  });
+  const fleet = new FleetPanel(byId('fleet-panel'), byId('fleet-summary'), {
+    onSelect: select,
+    notify,
+  });
+  const plot = new CoveragePlot(
+    byId<HTMLCanvasElement>('coverage-plot'),
+    byId('coverage-title'),
+    byId('coverage-latest'),
+  );
+  const alerts = new AlertsPanel(
+    byId('alerts'),
+    byId('alert-counts'),
+    byId<HTMLInputElement>('alerts-only'),
+    toasts,
+  );
+  const controls = new MissionControls({
+    notify,
+    onMission: (m) => onMission(m, false),
+  });
+  const replay = new Replay({
+    onScene: (scene) => {
+      replaying = scene !== null;
+      map.setScene(scene ?? live);
+      if (!scene) missions.setReplaying(null);
+    },
+    onTime: (elapsed) => plot.setCursor(replay.mission?.id === missionId ? elapsed : null),
+    notify,
+  });
+  const missions = new MissionsList(byId('missions-list'), {
+    onReplay: (m) => {
+      missions.setReplaying(m.id);
+      void replay.begin(m);
+    },
+    notify,
+  });
+  byId('missions-refresh').addEventListener('click', () => void missions.refresh());
+  const indicator = new ConnectionIndicator(byId('connection-state'));
+
+  const redrawLive = () => {
+    if (!replaying) map.invalidate();
+  };
+
+  // ---- history of the current mission (page load, reconnect) ----
+  let historySeq = 0;
+  async function loadHistory(m: Mission): Promise<void> {
+    const seq = ++historySeq;
+    const [traj, cov, ev] = await Promise.allSettled([
+      api.trajectories(m.id),
+      api.coverage(m.id),
+      api.events(m.id),
+    ]);
+    if (seq !== historySeq || missionId !== m.id) return;
+    if (traj.status === 'fulfilled') trails.fill(traj.value);
+    if (cov.status === 'fulfilled') {
+      const t0 = m.started_t ?? 0;
+      for (const [t, m2, fraction] of cov.value.samples) plot.add({ elapsed: t - t0, m2, fraction });
+    }
+    if (ev.status === 'fulfilled') alerts.addHistory(ev.value.events);
+    for (const r of [traj, cov, ev]) {
+      if (r.status === 'rejected') console.warn('history:', describeError(r.reason));
+    }
+    redrawLive();
+  }
+
+  // ---- mission changes ----
+  function onMission(m: Mission | null, fromHello: boolean): void {
+    if (!m) return;
+    if (missionId !== null && m.id < missionId) return; // stale
+    const isNew = m.id !== missionId;
+    if (isNew) {
+      missionId = m.id;
+      trails.clear();
+      paths.clear();
+      targets.clear();
+      live.frontiers = [];
+      plot.reset(m.time_limit_s);
+      alerts.reset(m.started_t);
+      if (tiles.mission !== m.id) {
+        tiles.reset(m.id);
+        // A hello already answers this subscription; otherwise follow the new mission.
+        if (!fromHello) connection.resubscribe();
+      }
+      void loadHistory(m);
+    } else if (fromHello && hellos > 1) {
+      void loadHistory(m); // reconnected: fill what was missed
+    }
+    plot.setTimeLimit(m.time_limit_s);
+    alerts.setMissionStart(m.started_t);
+    controls.setMission(m);
+    fleet.setMissionRunning(m.state === 'running');
+    const now = performance.now();
+    if (isNew || m.state !== missionState || now - listUpdatedMs > 2000) {
+      // The list's figures follow the live mission every 2 s, state changes at once.
+      listUpdatedMs = now;
+      missions.upsert(m);
+      if (missionState === 'running' && m.state !== 'running') void missions.refresh();
+    }
+    missionState = m.state;
+    redrawLive();
+  }
+
+  function onFleet(f: Fleet): void {
+    ++fleetFrames;
+    if (f.mission) onMission(f.mission, false);
+    fleet.update(f.robots);
+    controls.setLiveRobots(fleet.liveCount);
+    const robots: RobotMarker[] = [];
+    paths.clear();
+    targets.clear();
+    for (const r of f.robots) {
+      robots.push({ id: r.id, x: r.x, y: r.y, theta: r.theta, alive: r.alive, mode: r.mode });
+      if (r.path.length > 0) paths.set(r.id, r.path);
+      if (r.target) targets.set(r.id, r.target);
+    }
+    live.robots = robots;
+    if (f.mission?.state === 'running') trails.addFleet(f.t, f.robots);
+    redrawLive();
+  }
+
+  function onMessage(msg: ServerMessage): void {
+    switch (msg.type) {
+      case 'hello':
+        ++hellos;
+        onMission(msg.mission, true);
+        break;
+      case 'fleet':
+        onFleet(msg);
+        break;
+      case 'frontiers':
+        live.frontiers = msg.points;
+        redrawLive();
+        break;
+      case 'coverage':
+        plot.add({ elapsed: msg.elapsed_s, m2: msg.explored_m2, fraction: msg.fraction });
+        controls.setExplored(msg.explored_m2, msg.fraction);
+        break;
+      case 'event':
+        alerts.add(msg.event);
+        break;
+      case 'mission':
+        onMission(msg.mission, false);
+        break;
+      case 'pong':
+        break;
+      case 'error':
+        console.warn('live: server error:', msg.message);
+        break;
+    }
+  }
+
+  function onTiles(frame: TileFrame): void {
+    tilesReceived += frame.tiles.length;
+    if (missionId !== null && frame.mission !== missionId) return; // a superseded subscription
+    if (tiles.apply(frame) > 0) redrawLive();
+  }
+
+  const connection = new LiveConnection(
+    {
+      message: onMessage,
+      tiles: onTiles,
+      state: (state, detail) => {
+        indicator.show(state, detail);
+        if (state === 'unauthenticated') {
+          notify('warning', 'Session expired: log in again.');
+          void ensureSession().then(() => connection.start());
+        }
+      },
+    },
+    {
+      subscription: () =>
+        tiles.mission !== null
+          ? { mission: tiles.mission, tilesSince: tiles.maxVersion }
+          : missionId !== null
+            ? { mission: missionId, tilesSince: 0 }
+            : { tilesSince: 0 },
+    },
+  );
+
+  // A first picture before the socket is up; the socket then takes over.
+  try {
+    const f = await api.fleet();
+    onFleet(f);
+    fleetFrames = 0;
+  } catch (e) {
+    console.warn('fleet:', describeError(e));
+  }
+  connection.start();
+  void missions.refresh();
+}
+
+main().catch((e) => {
+  console.error(e);
+  document.body.textContent = `Dashboard failed to start: ${String(e)}`;
+});

@@ -1,0 +1,184 @@
+// Message and resource types of the ground-station API (docs/api.md is the contract).
+// Distances in metres, angles in radians (CCW, mission frame), `t` in mission seconds,
+// `wall_ms` in milliseconds since the Unix epoch.
+
+export type MissionState = 'running' | 'finished' | 'aborted';
+export type EndReason = 'all_finished' | 'time_limit' | 'aborted' | 'server_restart';
+export type Strategy = 'minpos' | 'nearest' | 'greedy';
+
+export interface Mission {
+  id: number;
+  state: MissionState;
+  robots: number[];
+  time_limit_s: number;
+  strategy: string;
+  created_wall_ms: number;
+  started_t: number | null;
+  ended_t: number | null;
+  elapsed_s: number;
+  end_reason: EndReason | null;
+  explored_m2: number;
+  /** Explored fraction of the reference floor plan; null without a reference map. */
+  coverage: number | null;
+}
+
+export type RobotMode = 'idle' | 'exploring' | 'returning' | 'done' | 'aborted' | 'stuck' | 'failed';
+
+export type Point = [number, number];
+
+export interface RobotState {
+  id: number;
+  x: number;
+  y: number;
+  theta: number;
+  v: number;
+  w: number;
+  /** 0..1 */
+  battery: number;
+  mode: RobotMode;
+  alive: boolean;
+  last_seen_s: number;
+  target: Point | null;
+  path: Point[];
+  distance: number;
+  frontiers: number;
+  detail: string;
+}
+
+/** `GET /api/v1/fleet` and the `fleet` message without `type`. */
+export interface Fleet {
+  t: number;
+  wall_ms: number;
+  mission: Mission | null;
+  robots: RobotState[];
+}
+
+export type EventKind = 'command' | 'mission' | 'robot' | 'alert';
+export type Severity = 'info' | 'warning' | 'error';
+
+export interface MissionEvent {
+  id: number;
+  wall_ms: number;
+  t: number;
+  kind: EventKind;
+  severity: Severity;
+  robot: number | null;
+  who: string;
+  message: string;
+}
+
+export interface StartMissionRequest {
+  robots?: number;
+  time_limit_s?: number;
+  strategy?: Strategy;
+}
+
+/** `trajectories.json`: robot id → [[t, x, y, theta], …] at 1 Hz. */
+export interface Trajectories {
+  robots: Record<string, [number, number, number, number][]>;
+}
+
+/** `coverage.json`: [[t, explored_m2, fraction_or_null], …]. */
+export interface CoverageFile {
+  samples: [number, number, number | null][];
+}
+
+export interface EventsFile {
+  events: MissionEvent[];
+}
+
+export interface MissionList {
+  missions: Mission[];
+}
+
+// ---- WebSocket, server → client (text) ----
+
+export interface HelloMsg {
+  type: 'hello';
+  mission: Mission | null;
+  server_wall_ms: number;
+}
+
+export interface FleetMsg extends Fleet {
+  type: 'fleet';
+}
+
+export interface FrontiersMsg {
+  type: 'frontiers';
+  t: number;
+  points: Point[];
+}
+
+export interface CoverageMsg {
+  type: 'coverage';
+  t: number;
+  elapsed_s: number;
+  explored_m2: number;
+  fraction: number | null;
+}
+
+export interface EventMsg {
+  type: 'event';
+  event: MissionEvent;
+}
+
+export interface MissionMsg {
+  type: 'mission';
+  mission: Mission;
+}
+
+export interface PongMsg {
+  type: 'pong';
+}
+
+export interface ErrorMsg {
+  type: 'error';
+  message: string;
+}
+
+export type ServerMessage =
+  | HelloMsg
+  | FleetMsg
+  | FrontiersMsg
+  | CoverageMsg
+  | EventMsg
+  | MissionMsg
+  | PongMsg
+  | ErrorMsg;
+
+// ---- WebSocket, client → server ----
+
+export interface SubscribeMsg {
+  type: 'subscribe';
+  mission?: number;
+  tiles_since: number;
+}
+
+export interface PingMsg {
+  type: 'ping';
+}
+
+export type ClientMessage = SubscribeMsg | PingMsg;
+
+// ---- Binary tile frames ----
+
+export const TILE_SIZE = 64;
+export const TILE_CELLS = TILE_SIZE * TILE_SIZE;
+export const UNKNOWN_CELL = 255;
+
+export interface Tile {
+  tx: number;
+  ty: number;
+  version: number;
+  /** metres per cell */
+  resolution: number;
+  /** mission seconds of this version */
+  t: number;
+  /** 64×64, row-major, row 0 at the lowest y; 0..100 occupancy %, 255 unknown. */
+  cells: Uint8Array;
+}
+
+export interface TileFrame {
+  mission: number;
+  tiles: Tile[];
+}

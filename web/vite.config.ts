@@ -1,0 +1,23 @@
+import { defineConfig } from 'vite';
+
+// The dashboard is served by gcs-server from web/dist at the site root; in `npm run dev`
+// the API and the live WebSocket are proxied to a gcs-server on its default port.
+export default defineConfig({
+  base: '/',
+  build: {
+    outDir: 'dist',
+    emptyOutDir: true,
+    target: 'es2022',
+    sourcemap: true,
+  },
+  server: {
+    host: '127.0.0.1',
+    proxy: {
+      '/api': {
+        target: 'http://127.0.0.1:8080',
+        ws: true,
+        changeOrigin: false,
+      },
+    },
+  },
+});
