@@ -116,6 +116,7 @@ Status GroundStation::Resume() {
     live->map.ResumeVersionsAbove(max_version);
     live->next_coverage_t = now_t_;
     live_mission_ = std::move(live);
+    FlushTiles(&out);  // The rebuilt map: stored as new versions, served at once.
     RecordEvent(MakeEvent(row.id, "mission",
                           "server restarted: mission " + std::to_string(row.id) + " resumed with " +
                               std::to_string(ordered.size()) + " stored keyframes"),

@@ -1,8 +1,12 @@
 #include "gcs_server/app/ground_station.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "gcs_server/fleet/tile_frame.h"
 
@@ -194,6 +198,85 @@ TEST_F(GroundStationTest, TimeLimitEndsTheMissionAndAbortsTheRobots) {
   EXPECT_FALSE(station_.live_mission());
   EXPECT_EQ(commands_.back().kind, OutgoingCommand::Kind::kAbort);
   EXPECT_EQ(station_.Missions()["missions"][0]["end_reason"], "time_limit");
+}
+
+// A station killed mid-mission (SIGKILL, after its store committed) and
+// started again on the same SQLite file resumes the live mission: the mission
+// is still running, its map is rebuilt from the committed keyframes, and new
+// tile versions continue above the stored ones.
+TEST(GroundStationRestartTest, KilledMidMissionResumesFromTheStore) {
+  const std::string dir = ::testing::TempDir() + "gcs_restart_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string db = dir + "/missions.db";
+  auto no_commands = [](const OutgoingCommand&) { return Status::Ok(); };
+
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // The doomed server: a mission with 6 keyframes, committed, then 2 more
+    // that may or may not make it, then SIGKILL with no clean shutdown.
+    ManualClock clock;
+    Result<std::unique_ptr<MissionStore>> store = OpenSqliteMissionStore(db);
+    if (!store.ok()) _exit(3);
+    auto* station = new GroundStation(std::move(store).value(), no_commands, &clock);
+    station->OnRobotState(State(0, "idle", 1.0));
+    if (!station->StartMission(Request(std::nullopt, 1800), "session 1").ok()) _exit(4);
+    station->OnRobotState(State(0, "exploring", 2.0));
+    for (uint32_t k = 0; k < 6; ++k) {
+      const Pose2 pose(1.0 + 0.6 * k, 1.5, 0.2 * k);
+      station->OnKeyframe(0, k, 2.0 + k, pose, BoxScan(pose, 6, 4));
+      station->Tick();
+    }
+    if (!station->FlushStore().ok()) _exit(5);
+    for (uint32_t k = 6; k < 8; ++k) {
+      const Pose2 pose(4.0, 1.0 + 0.3 * k, 0.0);
+      station->OnKeyframe(0, k, 2.0 + k, pose, BoxScan(pose, 6, 4));
+    }
+    raise(SIGKILL);
+    _exit(6);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "child exited " << status;
+
+  ManualClock clock;
+  Result<std::unique_ptr<MissionStore>> reopened = OpenSqliteMissionStore(db);
+  ASSERT_TRUE(reopened.ok()) << reopened.status().ToString();
+  Result<std::vector<KeyframeRow>> keyframes = (*reopened)->Keyframes(1);
+  ASSERT_TRUE(keyframes.ok());
+  EXPECT_GE(keyframes->size(), 6u);  // Everything flushed before the kill.
+  EXPECT_LE(keyframes->size(), 8u);
+  Result<std::vector<TileRow>> tiles = (*reopened)->LatestTiles(1, "global");
+  ASSERT_TRUE(tiles.ok());
+  ASSERT_FALSE(tiles->empty());
+  uint64_t stored_version = 0;
+  for (const TileRow& t : *tiles) stored_version = std::max(stored_version, t.version);
+
+  RecordingSink sink;
+  GroundStation station(std::move(reopened).value(), no_commands, &clock);
+  station.SetLiveSink(&sink);
+  ASSERT_TRUE(station.Resume().ok());
+  ASSERT_EQ(station.live_mission(), std::optional<int64_t>(1));
+  EXPECT_EQ((*station.Mission(1))["state"], "running");
+  // The rebuilt map is served at once, and it is the committed one.
+  Result<LiveSnapshot> snapshot = station.Subscribe(std::nullopt, 0);
+  ASSERT_TRUE(snapshot.ok());
+  EXPECT_FALSE(snapshot->tile_frames.empty());
+  Result<Download> pgm = station.GetDownload(1, "map.pgm");
+  ASSERT_TRUE(pgm.ok()) << pgm.status().ToString();
+  // New data continues the mission with versions above the stored ones.
+  station.OnRobotState(State(0, "exploring", 20.0));
+  const Pose2 pose(5.0, 3.0, 2.0);
+  station.OnKeyframe(0, 8, 20.0, pose, BoxScan(pose, 6, 4));
+  station.Tick();
+  ASSERT_FALSE(sink.frames.empty());
+  for (const std::string& frame : sink.frames) {
+    const Result<DecodedTileFrame> decoded = DecodeTileFrame(frame);  // Outlives the loop.
+    ASSERT_TRUE(decoded.ok()) << decoded.status().ToString();
+    for (const VersionedTile& v : decoded->tiles) EXPECT_GT(v.tile.version, stored_version);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

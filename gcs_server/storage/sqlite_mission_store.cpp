@@ -977,8 +977,12 @@ Result<std::unique_ptr<MissionStore>> OpenSqliteMissionStore(const std::string& 
     return FailedPreconditionError(path + ": cannot use WAL journaling (got '" + *mode +
                                    "'; is the folder on a network file system?)");
   }
-  CARTO_RETURN_IF_ERROR(
-      db.Exec("PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON", "configure the connection"));
+  // journal_size_limit: a burst committed in one big batch grows the WAL; it
+  // is truncated back to 64 MB after the next checkpoint instead of keeping
+  // its high-water mark on disk.
+  CARTO_RETURN_IF_ERROR(db.Exec(
+      "PRAGMA synchronous = NORMAL; PRAGMA foreign_keys = ON; PRAGMA journal_size_limit = 67108864",
+      "configure the connection"));
 
   auto last_event_id = db.QueryInt("SELECT COALESCE(MAX(id), 0) FROM events", "read event ids");
   if (!last_event_id.ok()) return last_event_id.status();
