@@ -335,9 +335,10 @@ void GroundStation::RecordEvent(EventRow row, Outbox* out) {
 
 void GroundStation::RecordFleetEvents(const std::vector<FleetEvent>& events, Outbox* out) {
   for (const FleetEvent& e : events) {
-    RecordEvent(MakeEvent(live_mission_ ? live_mission_->row.id : 0, e.kind, e.message, e.robot,
-                          e.severity),
-                out);
+    RecordEvent(
+        MakeEvent(live_mission_ ? live_mission_->row.id : 0, e.kind, e.message,
+                  e.robot == kWholeFleet ? std::nullopt : std::optional<int>(e.robot), e.severity),
+        out);
   }
 }
 
@@ -726,6 +727,7 @@ Result<LiveSnapshot> GroundStation::Subscribe(std::optional<int64_t> mission,
       id = live_mission_->row.id;
     }
     if (live_mission_ && live_mission_->row.id == id) {
+      snapshot.mission = id;
       std::vector<VersionedTile> tiles = live_mission_->map.TilesSince(tiles_since);
       for (size_t k = 0; k < tiles.size(); k += 64) {
         std::vector<VersionedTile> part(tiles.begin() + k,
@@ -761,6 +763,7 @@ Result<LiveSnapshot> GroundStation::Subscribe(std::optional<int64_t> mission,
       {"server_wall_ms",
        WallMs()}}.dump();
   if (chosen) {
+    snapshot.mission = chosen->id;
     Result<std::vector<TileRow>> tiles = store_->TilesSince(chosen->id, kGlobalLayer, tiles_since);
     if (tiles.ok()) {
       std::vector<VersionedTile> part;

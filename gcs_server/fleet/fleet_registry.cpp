@@ -69,9 +69,29 @@ std::vector<FleetEvent> FleetRegistry::OnLost(int robot, const std::string& reas
 
 std::vector<FleetEvent> FleetRegistry::Tick(Time wall) {
   std::vector<FleetEvent> events;
+  // When nobody talks, it is the clock (a paused or stalled simulator) or the
+  // network, not each robot: one fleet alert instead of one per robot.
+  std::optional<Time> newest;
+  for (const auto& [id, entry] : robots_) {
+    if (entry.alive && (!newest || entry.last_seen > *newest)) newest = entry.last_seen;
+  }
+  if (!newest) return events;
+  const bool fleet_silent = wall - *newest >= options_.silent_after;
+  if (fleet_silent && !fleet_silent_) {
+    char buffer[96];
+    std::snprintf(buffer, sizeof buffer,
+                  "no robot has reported for %.1f s (simulator paused or network down?)",
+                  ToSeconds(wall - *newest));
+    events.push_back({"alert", "warning", kWholeFleet, buffer});
+  } else if (!fleet_silent && fleet_silent_) {
+    events.push_back({"robot", "info", kWholeFleet, "the fleet is reporting again"});
+  }
+  fleet_silent_ = fleet_silent;
   for (auto& [id, entry] : robots_) {
     if (!entry.alive || entry.silent) continue;
-    if (wall - entry.last_seen >= options_.silent_after) {
+    // Silent: nothing for silent_after while the others kept reporting.
+    if (wall - entry.last_seen >= options_.silent_after &&
+        *newest - entry.last_seen >= options_.silent_after) {
       entry.silent = true;
       char buffer[64];
       std::snprintf(buffer, sizeof buffer, " silent for %.1f s", ToSeconds(wall - entry.last_seen));

@@ -40,10 +40,13 @@ struct RobotSnapshot {
 // A robot no longer moves on its own in these modes.
 bool IsFinalMode(const std::string& mode);
 
+// FleetEvent::robot of an event about the whole fleet.
+inline constexpr int kWholeFleet = -1;
+
 struct FleetEvent {
   std::string kind;      // "robot" (mode change, joined) or "alert".
   std::string severity;  // "info", "warning", "error".
-  int robot = 0;
+  int robot = 0;         // Or kWholeFleet.
   std::string message;
 };
 
@@ -71,7 +74,9 @@ class FleetRegistry {
   std::vector<FleetEvent> OnState(const RobotSnapshot& state, Time wall);
   // Its writer lost liveliness (process gone, network cut).
   std::vector<FleetEvent> OnLost(int robot, const std::string& reason);
-  // Periodic check for silent robots.
+  // Periodic check for silent robots: a robot is silent when it has sent
+  // nothing for silent_after while others kept reporting; when all are quiet,
+  // one fleet-wide alert is raised instead.
   std::vector<FleetEvent> Tick(Time wall);
 
   const std::map<int, RobotEntry>& robots() const { return robots_; }
@@ -83,6 +88,7 @@ class FleetRegistry {
  private:
   FleetRegistryOptions options_;
   std::map<int, RobotEntry> robots_;
+  bool fleet_silent_ = false;
 };
 
 }  // namespace cartomatic::gcs

@@ -52,20 +52,29 @@ TEST(FleetRegistryTest, SilentThenBackAndLost) {
   fleet.OnState(State(1, "exploring"), Wall(10));
   fleet.OnState(State(3, "exploring"), Wall(10));
   EXPECT_TRUE(fleet.Tick(Wall(12.9)).empty());
-  fleet.OnState(State(3, "exploring"), Wall(12.9));
+  fleet.OnState(State(3, "exploring"), Wall(13.05));
   std::vector<FleetEvent> e = fleet.Tick(Wall(13.1));
   ASSERT_EQ(e.size(), 1u);
   EXPECT_EQ(e[0].robot, 1);
   EXPECT_EQ(fleet.AliveRobots(), std::vector<int>{3});
-  EXPECT_TRUE(fleet.Tick(Wall(20)).size() == 1u);  // Robot 3 now; robot 1 not again.
+  // Nobody talks: one fleet alert, not one per robot.
+  e = fleet.Tick(Wall(20));
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].robot, kWholeFleet);
+  EXPECT_TRUE(fleet.Tick(Wall(21)).empty());
   EXPECT_EQ(fleet.OnState(State(1, "exploring"), Wall(21))[0].message, "robot 1 is talking again");
+  // Robot 1 talks, robot 3 does not: the fleet is back, robot 3 is silent.
+  e = fleet.Tick(Wall(21.1));
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_EQ(e[0].message, "the fleet is reporting again");
+  EXPECT_EQ(e[1].robot, 3);
 
   e = fleet.OnLost(1, "liveliness lost");
   ASSERT_EQ(CountAlerts(e), 1);
   EXPECT_TRUE(fleet.OnLost(1, "again").empty());
   EXPECT_FALSE(fleet.robots().at(1).alive);
   EXPECT_TRUE(fleet.OnLost(9, "never seen").empty());
-  EXPECT_NEAR(fleet.SecondsSinceSeen(3, Wall(22)), 22 - 12.9, 1e-9);
+  EXPECT_NEAR(fleet.SecondsSinceSeen(3, Wall(22)), 22 - 13.05, 1e-9);
 }
 
 }  // namespace

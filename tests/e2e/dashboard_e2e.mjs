@@ -22,6 +22,11 @@ const args = Object.fromEntries(
 const bin = args.bin ?? path.join(root, 'build', 'bin');
 const out = path.resolve(args.out ?? path.join(os.tmpdir(), 'dashboard_e2e'));
 const domain = args.domain ?? '67';
+const robots = args.robots ?? '3';
+// The world: a small generated building by default; --map runs a floor plan
+// (e.g. hospital_section for the README's screenshot, with --hold-until-m2 300).
+const world = args.map ? ['--map', args.map] : ['--generate-building', '5', '--seed', '3'];
+const holdUntilM2 = Number(args['hold-until-m2'] ?? 0);
 const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
 
 function skip(why) {
@@ -60,7 +65,7 @@ async function until(what, fn, timeoutMs) {
 // --- the mission, with the ground station, waiting for the operator ---
 const missionOut = path.join(out, 'mission');
 const mission = spawn(path.join(bin, 'cartomatic'), [
-  'mission', '--generate-building', '5', '--seed', '3', '--robots', '3', '--time-limit', '900',
+  'mission', ...world, '--robots', robots, '--time-limit', '1800',
   '--operator', '--gcs-port', '0', '--domain', domain, '--out', missionOut,
 ], { stdio: ['ignore', 'pipe', 'pipe'] });
 let missionLog = '';
@@ -95,12 +100,12 @@ try {
   await page.fill('#login-token', token);
   await page.click('#login-submit');
   await page.waitForSelector('#map-canvas', { state: 'visible', timeout: 15000 });
-  await until('3 robots in the fleet panel', async () => (await page.locator('#fleet-panel [data-robot-id]').count()) === 3, 60000);
+  await until(`${robots} robots in the fleet panel`, async () => (await page.locator('#fleet-panel [data-robot-id]').count()) === Number(robots), 60000);
   await until('the live connection', async () => (await page.textContent('#connection-state'))?.includes('connected'), 20000);
   await page.screenshot({ path: path.join(out, '1_ready.png') });
 
   // Start a 3-robot mission from the UI, confirming the dialog.
-  await page.fill('#start-robots', '3');
+  await page.fill('#start-robots', robots);
   await page.click('#start-mission');
   await page.waitForSelector('#confirm-dialog', { state: 'visible', timeout: 5000 });
   await page.click('#confirm-ok');
@@ -127,6 +132,10 @@ try {
   if (canvasLater === canvasAtStart) throw new Error('the map canvas did not change');
   const debug = await page.evaluate(() => ({ ...window.__cartomatic }));
   log(`map: ${debug.tilesReceived} tiles, ${debug.knownCells} known cells (from ${cellsAtStart}), ${debug.fleetFrames} fleet frames`);
+  if (holdUntilM2 > 0) {
+    await until(`${holdUntilM2} m² explored`, async () => ((await fleet()).mission?.explored_m2 ?? 0) >= holdUntilM2, 600000);
+    await sleep(1500);  // Let the map and the plot catch up.
+  }
   await page.screenshot({ path: path.join(out, '2_running.png') });
 
   // Abort all, confirming.
@@ -144,6 +153,10 @@ try {
   const pgmPath = path.join(out, 'map.pgm');
   await download.saveAs(pgmPath);
   const pgm = fs.readFileSync(pgmPath);
+  // Time of the whole archive through the API, for docs/benchmarks.md.
+  const t0 = Date.now();
+  const bundleBytes = await page.evaluate(async (id) => (await (await fetch(`/api/v1/missions/${id}/bundle.zip`)).arrayBuffer()).byteLength, missionId);
+  log(`bundle.zip: ${bundleBytes} bytes in ${Date.now() - t0} ms`);
   const header = pgm.subarray(0, 200).toString('latin1');
   const m = header.match(/^P5\s+(?:#[^\n]*\n\s*)*(\d+)\s+(\d+)\s+255\s/);
   if (!m) throw new Error(`map.pgm does not start with a P5 header: ${JSON.stringify(header.slice(0, 40))}`);
