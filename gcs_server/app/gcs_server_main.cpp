@@ -58,6 +58,7 @@ struct Flags {
   bool in_memory = false;
   int io_threads = 2;
   double tick_hz = 10.0;
+  double fleet_hz = 50.0;
   int batch_window_ms = 200;
 };
 
@@ -89,9 +90,11 @@ Status ApplyConfig(const std::string& path, Flags* f, const CLI::App& app) {
        : key == "domain"     ? f->domain
        : key == "io_threads" ? f->io_threads
                              : f->batch_window_ms) = value.get<int>();
-    } else if (key == "reference_area" || key == "tick_hz") {
+    } else if (key == "reference_area" || key == "tick_hz" || key == "fleet_hz") {
       if (!value.is_number()) return wrong("a number");
-      (key == "reference_area" ? f->reference_area : f->tick_hz) = value.get<double>();
+      (key == "reference_area" ? f->reference_area
+       : key == "tick_hz"      ? f->tick_hz
+                               : f->fleet_hz) = value.get<double>();
     } else {
       return InvalidArgumentError(path + ": unknown key '" + key + "'");
     }
@@ -114,7 +117,9 @@ int Main(int argc, char** argv) {
   app.add_flag("--in-memory", f.in_memory,
                "Keep missions in memory only (nothing survives a restart)");
   app.add_option("--io-threads", f.io_threads, "HTTP/WebSocket threads");
-  app.add_option("--tick-hz", f.tick_hz, "Fleet-state rate to browsers (Hz)");
+  app.add_option("--tick-hz", f.tick_hz, "Map tiles, coverage, alerts and a full fleet state (Hz)");
+  app.add_option("--fleet-hz", f.fleet_hz,
+                 "Most fleet states per second: one goes out within 1/HZ of each RobotState");
   app.add_option("--batch-window-ms", f.batch_window_ms,
                  "SQLite commit window (ms): the most a crash can lose");
   try {
@@ -192,8 +197,23 @@ int Main(int argc, char** argv) {
                server.port(), f.domain);
   std::fflush(stderr);
 
-  const Duration period = FromSeconds(1.0 / f.tick_hz);
-  while (!shutdown.WaitFor(period)) station.Tick();
+  // Deadlines, not sleeps of a full period, so the rates do not drift.
+  const Duration tick_period = FromSeconds(1.0 / f.tick_hz);
+  const Duration fleet_period = FromSeconds(1.0 / f.fleet_hz);
+  Time next_tick = clock.Now() + tick_period;
+  Time next_fleet = clock.Now() + fleet_period;
+  while (!shutdown.WaitFor(
+      std::max(Duration::zero(), std::min(next_tick, next_fleet) - clock.Now()))) {
+    const Time now = clock.Now();
+    if (now >= next_tick) {
+      station.Tick();
+      next_tick = std::max(next_tick + tick_period, now);
+      next_fleet = now + fleet_period;
+    } else if (now >= next_fleet) {
+      station.PublishFleetIfChanged();
+      next_fleet = std::max(next_fleet + fleet_period, now);
+    }
+  }
 
   std::fprintf(stderr, "gcs-server: stopping\n");
   (*bridge)->Stop();

@@ -132,6 +132,7 @@ void GroundStation::OnRobotState(const RobotSnapshot& state) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     now_t_ = std::max(now_t_, state.t);
+    fleet_changed_ = true;
     RecordFleetEvents(fleet_.OnState(state, clock_->Now()), &out);
     if (live_mission_) {
       Live& live = *live_mission_;
@@ -237,7 +238,7 @@ void GroundStation::Tick() {
       if (now_t_ >= live.next_coverage_t) {
         live.row.explored_m2 = live.map.ExploredArea();
         if (options_.reference_area_m2 > 0) {
-          live.row.coverage = std::min(1.0, live.row.explored_m2 / options_.reference_area_m2);
+          live.row.coverage = std::min(1.0, live.map.FreeArea() / options_.reference_area_m2);
         }
         const double elapsed = now_t_ - live.plan.started_t;
         store_->AppendCoverage(
@@ -269,6 +270,20 @@ void GroundStation::Tick() {
     json fleet = FleetJsonLocked();
     fleet["type"] = "fleet";
     out.fleet = fleet.dump();
+    fleet_changed_ = false;
+  }
+  Send(std::move(out));
+}
+
+void GroundStation::PublishFleetIfChanged() {
+  Outbox out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!fleet_changed_) return;
+    json fleet = FleetJsonLocked();
+    fleet["type"] = "fleet";
+    out.fleet = fleet.dump();
+    fleet_changed_ = false;
   }
   Send(std::move(out));
 }
@@ -305,7 +320,7 @@ void GroundStation::EndMission(const std::string& reason, Outbox* out) {
   live.row.ended_t = now_t_;
   live.row.explored_m2 = live.map.ExploredArea();
   if (options_.reference_area_m2 > 0) {
-    live.row.coverage = std::min(1.0, live.row.explored_m2 / options_.reference_area_m2);
+    live.row.coverage = std::min(1.0, live.map.FreeArea() / options_.reference_area_m2);
   }
   if (Status s = store_->UpdateMission(live.row); !s.ok()) {
     std::fprintf(stderr, "gcs-server: %s\n", s.ToString().c_str());

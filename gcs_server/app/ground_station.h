@@ -95,6 +95,9 @@ class GroundStation : public Backend {
 
   // Timer (~10 Hz): alerts for silent robots, mission end, tiles, fleet state.
   void Tick();
+  // Fast timer (~50 Hz): the fleet state, only when a RobotState arrived since
+  // the last one went out — a sample waits at most one fast period, not a Tick.
+  void PublishFleetIfChanged();
 
   // --- Backend (HTTP threads) ---
   nlohmann::json Fleet() const override;
@@ -156,6 +159,7 @@ class GroundStation : public Backend {
   std::map<int, std::deque<std::pair<Pose2, LaserScan>>> idle_keyframes_;
   std::map<int, std::pair<double, Pose2>> truth_;
   double now_t_ = 0.0;
+  bool fleet_changed_ = false;  // A RobotState arrived since the last fleet frame.
   uint64_t dropped_samples_ = 0;
   Time next_frontiers_{};
   std::string frontiers_text_;

@@ -53,33 +53,31 @@ Status GlobalMap::Insert(const Pose2& pose, const LaserScan& scan, double t) {
     return InvalidArgumentError("keyframe pose is not finite or beyond " +
                                 std::to_string(options_.max_coordinate) + " m");
   }
-  const Pose2 sensor = pose * options_.sensor_in_robot;
-  const Eigen::Vector2d origin = sensor.translation();
-  struct Beam {
-    Eigen::Vector2d end;
-    bool hit;
-  };
-  std::vector<Beam> beams;
-  beams.reserve(scan.ranges.size());
-  Eigen::Vector2d lo = origin, hi = origin;
-  for (size_t k = 0; k < scan.ranges.size(); ++k) {
-    const float range = scan.ranges[k];
-    if (!(range >= scan.range_min) || !std::isfinite(range)) continue;
-    const bool hit = scan.IsReturn(k) && range <= options_.max_insert_range;
-    const double r = hit ? range : std::min<double>(options_.clear_range, range);
-    const double a = scan.BeamAngle(k);
-    const Eigen::Vector2d end = sensor * Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
-    lo = lo.cwiseMin(end);
-    hi = hi.cwiseMax(end);
-    beams.push_back({end, hit});
-  }
+  const ScanRays rays = ComputeScanRays(pose * options_.sensor_in_robot, scan,
+                                        options_.max_insert_range, options_.clear_range);
   if (!grid_) {
-    grid_ = OccupancyGrid::Covering(options_.resolution, lo.array() - options_.grow_margin,
-                                    hi.array() + options_.grow_margin);
+    grid_ = OccupancyGrid::Covering(options_.resolution, rays.lo.array() - options_.grow_margin,
+                                    rays.hi.array() + options_.grow_margin);
   }
-  grid_->GrowToInclude(lo, options_.grow_margin);
-  grid_->GrowToInclude(hi, options_.grow_margin);
-  for (const Beam& b : beams) grid_->InsertRay(origin, b.end, b.hit);
+  if (options_.hit_free_gap <= 0.0) {
+    InsertScanRays(rays, options_.grow_margin, &*grid_);
+  } else {
+    grid_->GrowToInclude(rays.lo, options_.grow_margin);
+    grid_->GrowToInclude(rays.hi, options_.grow_margin);
+    for (const ScanRays::Ray& r : rays.rays) {
+      if (!r.hit) {
+        grid_->InsertRay(rays.origin, r.end, false);
+        continue;
+      }
+      const Eigen::Vector2d d = r.end - rays.origin;
+      const double length = d.norm();
+      if (length > options_.hit_free_gap) {
+        grid_->InsertRay(rays.origin, r.end - d * (options_.hit_free_gap / length), false);
+      }
+      const CellIndex end = grid_->limits().WorldToCell(r.end);
+      if (grid_->limits().Contains(end)) grid_->ApplyHit(end);
+    }
+  }
   // The SLAM-side obstacle feeds are not used here; keep them from growing.
   grid_->TakeNewObstacles();
   grid_->TakeClearedObstacles();
@@ -136,6 +134,19 @@ double GlobalMap::ExploredArea() const {
     for (int i = 0; i < limits.width(); ++i) known += grid_->IsKnown(CellIndex(i, j)) ? 1 : 0;
   }
   return static_cast<double>(known) * limits.resolution() * limits.resolution();
+}
+
+double GlobalMap::FreeArea() const {
+  if (!grid_) return 0.0;
+  const MapLimits& limits = grid_->limits();
+  int64_t free = 0;
+  for (int j = 0; j < limits.height(); ++j) {
+    for (int i = 0; i < limits.width(); ++i) {
+      const CellIndex c(i, j);
+      free += grid_->IsKnown(c) && grid_->Probability(c) <= 0.25 ? 1 : 0;
+    }
+  }
+  return static_cast<double>(free) * limits.resolution() * limits.resolution();
 }
 
 std::vector<Eigen::Vector2d> GlobalMap::FrontierCentroids() const {

@@ -31,10 +31,13 @@ struct GlobalMapOptions {
   double clear_range = 8.0;        // No-return beams clear free space up to here (m).
   double max_insert_range = 25.0;  // Returns beyond this are not inserted (m).
   double grow_margin = 2.0;        // Room kept between the map edge and any new point (m).
-  Pose2 sensor_in_robot;           // LIDAR mount in the robot frame.
-  size_t max_beams = 8192;         // Longer scans are refused.
-  double max_coordinate = 1.0e4;   // |x|, |y| of poses beyond this are refused (m).
-  int min_frontier_cells = 6;      // Frontier clusters smaller than this are ignored.
+  // Free space along a return stops this short of it: another robot's slightly
+  // different pose must not erase a wall with its grazing beams (0 = up to the hit).
+  double hit_free_gap = 0.10;
+  Pose2 sensor_in_robot;          // LIDAR mount in the robot frame.
+  size_t max_beams = 8192;        // Longer scans are refused.
+  double max_coordinate = 1.0e4;  // |x|, |y| of poses beyond this are refused (m).
+  int min_frontier_cells = 6;     // Frontier clusters smaller than this are ignored.
 };
 
 // A tile of the map at one version, with the mission time of that version.
@@ -68,6 +71,9 @@ class GlobalMap {
   Grid2D<uint8_t> Encoded() const;
   // Area of the cells observed (free or occupied), m².
   double ExploredArea() const;
+  // Area of the cells observed free (at the download's 25 % threshold), m²: the
+  // numerator of a coverage fraction against a floor plan's reachable area.
+  double FreeArea() const;
   // Centroids of frontier clusters (free cells next to unknown ones), mission frame.
   std::vector<Eigen::Vector2d> FrontierCentroids() const;
   int keyframes() const { return keyframes_; }

@@ -55,6 +55,8 @@ TEST(GlobalMapTest, ClosedRoomIsMappedWithWallsAndFreeInside) {
   EXPECT_EQ(at(8.0, 2.0), kUnknownCell);  // Behind the wall.
   // Observed area: the 24 m² room plus the one-cell wall band, give or take.
   EXPECT_NEAR(map.ExploredArea(), 24.0, 2.0);
+  EXPECT_LT(map.FreeArea(), map.ExploredArea());  // Walls are observed, not free.
+  EXPECT_GT(map.FreeArea(), 18.0);
   EXPECT_TRUE(map.FrontierCentroids().empty());  // Wall bands are not frontiers.
   EXPECT_EQ(map.keyframes(), 2);
 }

@@ -86,33 +86,10 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
 }
 
 void SlamOMatic::Insert(const LaserScan& scan, const Pose2& pose) {
-  const Pose2 sensor = pose * options_.sensor_in_robot;
-  const Eigen::Vector2d origin = sensor.translation();
-  // Returns are hits; max-range beams and returns beyond max_insert_range only
-  // clear, up to clear_range; readings below range_min are dropped.
-  struct Beam {
-    Eigen::Vector2d end;
-    bool hit;
-  };
-  std::vector<Beam> beams;
-  beams.reserve(scan.ranges.size());
-  Eigen::Vector2d lo = origin, hi = origin;
-  for (size_t k = 0; k < scan.ranges.size(); ++k) {
-    const float range = scan.ranges[k];
-    if (!(range >= scan.range_min)) continue;
-    const bool hit = scan.IsReturn(k) && range <= options_.max_insert_range;
-    const double r = hit ? range : std::min<double>(options_.clear_range, range);
-    const double a = scan.BeamAngle(k);
-    const Eigen::Vector2d end = sensor * Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
-    lo = lo.cwiseMin(end);
-    hi = hi.cwiseMax(end);
-    beams.push_back({end, hit});
-  }
-  // Grow once for the whole scan, then re-lay the distance map over it.
-  const bool grew_lo = grid_.GrowToInclude(lo, options_.grow_margin);
-  const bool grew_hi = grid_.GrowToInclude(hi, options_.grow_margin);
-  if (grew_lo || grew_hi) distance_.Regrid(grid_.limits());
-  for (const Beam& b : beams) grid_.InsertRay(origin, b.end, b.hit);
+  const ScanRays rays = ComputeScanRays(pose * options_.sensor_in_robot, scan,
+                                        options_.max_insert_range, options_.clear_range);
+  // Growth re-lays the distance map over the new limits.
+  if (InsertScanRays(rays, options_.grow_margin, &grid_)) distance_.Regrid(grid_.limits());
   // A cell can flip more than once within a scan: follow its final state.
   // Removals first, so that their local recompute sees only old obstacles.
   for (const CellIndex& c : grid_.TakeClearedObstacles()) {

@@ -137,4 +137,32 @@ Grid2D<uint8_t> OccupancyGrid::FreeMask() const {
   return out;
 }
 
+ScanRays ComputeScanRays(const Pose2& sensor, const LaserScan& scan, double max_insert_range,
+                         double clear_range) {
+  ScanRays out;
+  out.origin = sensor.translation();
+  out.lo = out.hi = out.origin;
+  out.rays.reserve(scan.ranges.size());
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    const float range = scan.ranges[k];
+    if (!(range >= scan.range_min)) continue;  // Also drops NaN.
+    const bool hit = scan.IsReturn(k) && range <= max_insert_range;
+    const double r = hit ? range : std::min<double>(clear_range, range);
+    const double a = scan.BeamAngle(k);
+    const Eigen::Vector2d end = sensor * Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
+    out.lo = out.lo.cwiseMin(end);
+    out.hi = out.hi.cwiseMax(end);
+    out.rays.push_back({end, hit});
+  }
+  return out;
+}
+
+bool InsertScanRays(const ScanRays& rays, double margin, OccupancyGrid* grid) {
+  // Grow once for the whole scan.
+  const bool grew_lo = grid->GrowToInclude(rays.lo, margin);
+  const bool grew_hi = grid->GrowToInclude(rays.hi, margin);
+  for (const ScanRays::Ray& r : rays.rays) grid->InsertRay(rays.origin, r.end, r.hit);
+  return grew_lo || grew_hi;
+}
+
 }  // namespace cartomatic

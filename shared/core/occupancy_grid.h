@@ -18,6 +18,8 @@
 
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
+#include "shared/core/pose2.h"
+#include "shared/core/sensor_data.h"
 
 namespace cartomatic {
 
@@ -108,6 +110,26 @@ class OccupancyGrid {
   std::vector<CellIndex> new_obstacles_;
   std::vector<CellIndex> cleared_obstacles_;
 };
+
+// One scan as the rays a map inserts (paper §II mapping step): returns up to
+// `max_insert_range` are hits; no-return beams and farther returns only clear,
+// up to `clear_range`; readings below range_min (and NaN) are dropped.
+struct ScanRays {
+  struct Ray {
+    Eigen::Vector2d end;  // World, mission frame.
+    bool hit = false;
+  };
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // The sensor.
+  std::vector<Ray> rays;
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero();  // Bounding box of origin and ends.
+  Eigen::Vector2d hi = Eigen::Vector2d::Zero();
+};
+ScanRays ComputeScanRays(const Pose2& sensor, const LaserScan& scan, double max_insert_range,
+                         double clear_range);
+
+// Grows `grid` to hold the rays (plus `margin`) and inserts them. Returns true
+// if the grid grew (its limits changed).
+bool InsertScanRays(const ScanRays& rays, double margin, OccupancyGrid* grid);
 
 }  // namespace cartomatic
 
