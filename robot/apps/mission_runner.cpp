@@ -597,9 +597,9 @@ void Mission::FollowStartup() {
     next_start_try_ = SteadyClock::now() + std::chrono::milliseconds(500);
     return;
   }
-  failure_ = "the ground station refused the start: " +
-             (reply.ok() ? std::to_string(reply->status) + " " + reply->body
-                         : reply.status().ToString());
+  failure_ =
+      "the ground station refused the start: " +
+      (reply.ok() ? std::to_string(reply->status) + " " + reply->body : reply.status().ToString());
   Finish("failed");
 }
 
@@ -872,7 +872,8 @@ int Mission::Run() {
           GcsCall("GET", "/api/v1/missions/" + std::to_string(mission_id_));
       if (m.ok() && m->status == 200 && m->body.find("\"state\":\"running\"") == std::string::npos)
         break;
-      (void)loop_->RunOnce(std::chrono::milliseconds(100));
+      // The DDS loop stays idle: the mission is over, its clock must not move on.
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     if (Status s = DownloadBundle(); !s.ok()) {
       std::fprintf(stderr, "mission: downloading the ground station's bundle: %s\n",
@@ -887,8 +888,9 @@ int Mission::Run() {
                  "mission: %s. The dashboard stays up at http://%s:%u/ for downloads; Ctrl-C to "
                  "stop everything.\n",
                  outcome_.c_str(), options_.gcs_bind.c_str(), gcs_port_);
-    while (!shutdown.WaitFor(std::chrono::milliseconds(200))) {
-      (void)loop_->RunOnce(std::chrono::milliseconds(0));
+    // The DDS loop stays idle meanwhile, so that the mission's figures (its
+    // clock, coverage) are those of its end, not of the wait.
+    while (!shutdown.WaitFor(std::chrono::seconds(60))) {
     }
   }
 

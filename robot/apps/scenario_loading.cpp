@@ -166,7 +166,12 @@ Result<sim::Scenario> ScenarioWithOverrides(const ScenarioOverrides& o) {
   }
   if (o.strategy) j["strategy"] = *o.strategy;
   if (o.speed) j["speed"] = *o.speed;
-  if (o.seed) j["seed"] = *o.seed;
+  if (o.seed) {
+    j["seed"] = *o.seed;
+    // --seed is the generated building's seed too (ScenarioToJson wrote the
+    // default building seed explicitly, which would otherwise win).
+    if (j.contains("building")) j["building"]["seed"] = *o.seed;
+  }
   if (o.time_limit_s) j["time_limit_s"] = *o.time_limit_s;
   Result<sim::Scenario> out = sim::ParseScenario(j);
   if (!out.ok()) return out.status().WithContext("scenario with the command-line overrides");
