@@ -40,6 +40,18 @@ EventRow MakeEvent(int64_t mission, std::string kind, std::string message,
   return e;
 }
 
+// A stored tile version as the map and the wire carry it.
+VersionedTile TileOfRow(const TileRow& r) {
+  VersionedTile v;
+  v.tile.key = {r.tx, r.ty};
+  v.tile.level = r.level;
+  v.tile.version = r.version;
+  v.tile.resolution = r.resolution;
+  v.tile.cells = r.cells;
+  v.t = r.t;
+  return v;
+}
+
 OutgoingCommand Command(OutgoingCommand::Kind kind, int64_t mission, int robot,
                         double time_limit_s = 0.0, std::string strategy = {}) {
   OutgoingCommand c;
@@ -601,11 +613,7 @@ Result<Grid2D<uint8_t>> GroundStation::MissionMap(int64_t id) const {
       MapLimits(res, origin, (tx1 - tx0 + 1) * kTileSize, (ty1 - ty0 + 1) * kTileSize),
       kUnknownCell);
   for (const TileRow& t : *tiles) {
-    MapTile tile;
-    tile.key = {t.tx, t.ty};
-    tile.resolution = t.resolution;
-    tile.cells = t.cells;
-    ApplyTile(tile, &grid);
+    ApplyTile(TileOfRow(t).tile, &grid);
   }
   return grid;
 }
@@ -719,13 +727,7 @@ Result<std::string> GroundStation::Tiles(int64_t mission, std::optional<double> 
   std::vector<VersionedTile> tiles;
   tiles.reserve(rows->size());
   for (const TileRow& r : *rows) {
-    VersionedTile v;
-    v.tile.key = {r.tx, r.ty};
-    v.tile.version = r.version;
-    v.tile.resolution = r.resolution;
-    v.tile.cells = r.cells;
-    v.t = r.t;
-    tiles.push_back(v);
+    tiles.push_back(TileOfRow(r));
   }
   return EncodeTileFrame(static_cast<uint32_t>(mission), tiles);
 }
@@ -783,13 +785,7 @@ Result<LiveSnapshot> GroundStation::Subscribe(std::optional<int64_t> mission,
     if (tiles.ok()) {
       std::vector<VersionedTile> part;
       for (const TileRow& r : *tiles) {
-        VersionedTile v;
-        v.tile.key = {r.tx, r.ty};
-        v.tile.version = r.version;
-        v.tile.resolution = r.resolution;
-        v.tile.cells = r.cells;
-        v.t = r.t;
-        part.push_back(v);
+        part.push_back(TileOfRow(r));
         if (part.size() == 64) {
           snapshot.tile_frames.push_back(EncodeTileFrame(static_cast<uint32_t>(chosen->id), part));
           part.clear();
