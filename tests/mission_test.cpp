@@ -141,20 +141,19 @@ TEST(MissionTest, ThreeRobotsCoverTheBuilding) {
   EXPECT_GE(run.summary["coverage"].get<double>(), 0.95) << run.summary.dump(2);
   EXPECT_FALSE(run.summary["time_to_90_s"].is_null());
   ASSERT_EQ(run.summary["robots"].size(), 3u);
-  int localised = 0;
   for (const json& r : run.summary["robots"]) {
     EXPECT_FALSE(r["lost"].get<bool>()) << r.dump();
     EXPECT_GT(r["distance_m"].get<double>(), 1.0) << r.dump();
     EXPECT_GT(r["dds"]["fleet_bytes_per_sim_s"].get<double>(), 0.0) << r.dump();
     const double rmse = r["trajectory_rmse_m"].get<double>();
     std::printf("robot %d: trajectory RMSE %.3f m\n", r["robot"].get<int>(), rmse);
-    if (rmse < 0.5) ++localised;
+    // Every robot keeps track. Before wheel odometry and the weak-axis hold
+    // (robot/slam/weak_direction.h), one robot in about half of these runs
+    // ran away along the corridor (RMSE 0.6-9 m); in-process, 18 seeds of
+    // this building now stay under 0.16 m (fleet_slam_bench).
+    EXPECT_LT(rmse, 0.3) << r.dump();
   }
-  // Known open bug (issue 3 note): in about half of these runs one robot's SLAM
-  // loses track (RMSE 0.6-9 m) after fast turns near its neighbours; the
-  // others' coverage makes up for it. Two of three must stay localised.
-  EXPECT_GE(localised, 2) << run.summary.dump(2);
-  EXPECT_GT(run.summary["map_accuracy"]["precision"].get<double>(), 0.5);
+  EXPECT_GT(run.summary["map_accuracy"]["precision"].get<double>(), 0.8);
   EXPECT_EQ(run.summary["missing_robot_files"].size(), 0u) << run.summary.dump(2);
   ExpectOutputs(out, 3);
   ExpectNoOrphans(run.summary);
@@ -258,7 +257,8 @@ TEST(MissionTest, BadScenarioFailsWithAClearMessage) {
 TEST(MissionTest, GroundStationStartsRecordsAndServesTheMission) {
   const std::string out = OutDir("gcs");
   const std::string scenario = WriteScenario(out, 900.0);
-  const MissionRun run = RunMission({"--scenario", scenario, "--abort-after", "40"}, out, Domain(66));
+  const MissionRun run =
+      RunMission({"--scenario", scenario, "--abort-after", "40"}, out, Domain(66));
   ASSERT_TRUE(run.exit.has_value());
   EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
   ASSERT_TRUE(run.summary.contains("gcs")) << run.log;
@@ -267,8 +267,9 @@ TEST(MissionTest, GroundStationStartsRecordsAndServesTheMission) {
   const std::string bundle = run.summary["gcs"]["bundle"];
   EXPECT_TRUE(fs::exists(out + "/gcs/missions.db"));
   EXPECT_TRUE(fs::exists(out + "/gcs/token"));
-  EXPECT_EQ(fs::status(out + "/gcs/token").permissions() & (fs::perms::group_all | fs::perms::others_all),
-            fs::perms::none);
+  EXPECT_EQ(
+      fs::status(out + "/gcs/token").permissions() & (fs::perms::group_all | fs::perms::others_all),
+      fs::perms::none);
   // The archive holds the map, its YAML and the event log (checked by Info-ZIP).
   const std::string list = Shell("unzip -l " + bundle);
   for (const char* f : {"map.pgm", "map.yaml", "map.png", "trajectories.json", "events.json",
@@ -289,7 +290,8 @@ TEST(MissionTest, GroundStationStartsRecordsAndServesTheMission) {
   }
   EXPECT_EQ(starts, 1);
   EXPECT_EQ(aborts, 1);
-  const json mission = json::parse(Shell("unzip -p " + bundle + " '*/mission.json'"), nullptr, false);
+  const json mission =
+      json::parse(Shell("unzip -p " + bundle + " '*/mission.json'"), nullptr, false);
   EXPECT_EQ(mission["state"], "aborted");
   EXPECT_GT(mission["explored_m2"].get<double>(), 20.0);  // 40 s of three robots exploring.
   ExpectNoOrphans(run.summary);

@@ -59,6 +59,7 @@ Status MinirexNode::Subscribe() {
   CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_SimClock>::Create(p), &clock_topic_));
   CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_LaserScan>::Create(p), &scan_topic_));
   CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_BatteryState>::Create(p), &battery_topic_));
+  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_TrackOdometry>::Create(p), &odometry_topic_));
   CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_Proximity>::Create(p), &proximity_topic_));
   CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_TrackCommand>::Create(p), &command_topic_));
   CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_RobotState>::Create(p), &state_topic_));
@@ -72,6 +73,8 @@ Status MinirexNode::Subscribe() {
       Assign(Reader<cartomatic_msgs_LaserScan>::Create(p, *scan_topic_), &scan_reader_));
   CARTO_RETURN_IF_ERROR(
       Assign(Reader<cartomatic_msgs_BatteryState>::Create(p, *battery_topic_), &battery_reader_));
+  CARTO_RETURN_IF_ERROR(Assign(Reader<cartomatic_msgs_TrackOdometry>::Create(p, *odometry_topic_),
+                               &odometry_reader_));
   CARTO_RETURN_IF_ERROR(
       Assign(Reader<cartomatic_msgs_Proximity>::Create(p, *proximity_topic_), &proximity_reader_));
   CARTO_RETURN_IF_ERROR(
@@ -107,6 +110,10 @@ Status MinirexNode::Subscribe() {
     ++scans_;
     trajectory_.push_back(io::TrajectoryPose{ToSeconds(s.data.stamp), node_.pose()});
   }));
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&*odometry_reader_, [this, self](RobotSample<TrackOdometry> s) {
+        if (s.robot_id == self) node_.OnOdometry(s.data);
+      }));
   CARTO_RETURN_IF_ERROR(
       loop_->Subscribe(&*battery_reader_, [this, self](RobotSample<BatteryState> s) {
         if (s.robot_id == self) node_.OnBattery(s.data);

@@ -57,6 +57,7 @@ class MinirexNode {
   std::optional<dds::Topic<cartomatic_msgs_SimClock>> clock_topic_;
   std::optional<dds::Topic<cartomatic_msgs_LaserScan>> scan_topic_;
   std::optional<dds::Topic<cartomatic_msgs_BatteryState>> battery_topic_;
+  std::optional<dds::Topic<cartomatic_msgs_TrackOdometry>> odometry_topic_;
   std::optional<dds::Topic<cartomatic_msgs_Proximity>> proximity_topic_;
   std::optional<dds::Topic<cartomatic_msgs_TrackCommand>> command_topic_;
   std::optional<dds::Topic<cartomatic_msgs_RobotState>> state_topic_;
@@ -67,6 +68,7 @@ class MinirexNode {
   std::optional<dds::Reader<cartomatic_msgs_SimClock>> clock_reader_;
   std::optional<dds::Reader<cartomatic_msgs_LaserScan>> scan_reader_;
   std::optional<dds::Reader<cartomatic_msgs_BatteryState>> battery_reader_;
+  std::optional<dds::Reader<cartomatic_msgs_TrackOdometry>> odometry_reader_;
   std::optional<dds::Reader<cartomatic_msgs_Proximity>> proximity_reader_;
   std::optional<dds::Reader<cartomatic_msgs_RobotState>> state_reader_;
   std::optional<dds::Reader<cartomatic_msgs_MapTile>> tile_reader_;

@@ -2,6 +2,7 @@
 cartomatic_library(cartomatic_node LAYER algorithm
   SOURCES
     mission_state.cpp
+    wheel_odometry.cpp
     fleet_map.cpp
     robot_node.cpp
     robot_node_options_json.cpp
@@ -13,3 +14,9 @@ add_unit_test(NAME node_robot_node_test SOURCES robot_node_test.cpp
   DEPS cartomatic_node cartomatic_sim cartomatic_evaluation)
 add_unit_test(NAME node_robot_node_options_json_test SOURCES robot_node_options_json_test.cpp
   DEPS cartomatic_node)
+
+# Benchmark: each robot's SLAM error in in-process fleet missions (prints, asserts nothing).
+add_executable(fleet_slam_bench fleet_slam_bench.cpp)
+target_compile_options(fleet_slam_bench PRIVATE ${CARTOMATIC_WARNINGS})
+target_link_libraries(fleet_slam_bench PRIVATE cartomatic_node cartomatic_sim)
+add_unit_test(NAME node_wheel_odometry_test SOURCES wheel_odometry_test.cpp DEPS cartomatic_node)

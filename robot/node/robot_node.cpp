@@ -96,6 +96,12 @@ std::optional<Eigen::Vector2d> Waypoint(const Grid2D<uint8_t>& passable,
 }  // namespace
 
 Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
+  if (o.prediction != "wheels" && o.prediction != "none") {
+    return InvalidArgumentError("prediction \"" + o.prediction + "\" is neither wheels nor none");
+  }
+  if (!(o.odometry.track_separation > 0.0)) {
+    return InvalidArgumentError("odometry.track_separation must be positive");
+  }
   if (o.share_level < 0 || o.share_level > 4) {
     return InvalidArgumentError("share_level " + std::to_string(o.share_level) + " outside 0..4");
   }
@@ -132,6 +138,7 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       start_(start),
       options_(options),
       slam_(options.slam, start),
+      odometry_(options.odometry),
       fleet_(robot, options.slam.resolution * (1 << options.share_level)),
       blacklist_(options.blacklist),
       follower_(options.follower),
@@ -177,7 +184,9 @@ void RobotNode::OnScan(const LaserScan& scan) {
 }
 
 void RobotNode::AddScanToSlam(const LaserScan& scan) {
-  const slam::SlamUpdate u = slam_.AddScan(scan);
+  const std::optional<Pose2> wheels =
+      options_.prediction == "wheels" ? odometry_.At(scan.stamp) : std::nullopt;
+  const slam::SlamUpdate& u = last_update_ = slam_.AddScan(scan, wheels);
   if (last_pose_stamp_ != Time() && scan.stamp > last_pose_stamp_) {
     const double dt = ToSeconds(scan.stamp) - ToSeconds(last_pose_stamp_);
     const double step = (u.pose.translation() - last_pose_.translation()).norm();
@@ -202,6 +211,8 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
     keyframes_.push_back(Keyframe{keyframe_seq_++, u.pose, scan});
   }
 }
+
+void RobotNode::OnOdometry(const TrackOdometry& odometry) { odometry_.Add(odometry); }
 
 void RobotNode::OnBattery(const BatteryState& battery) {
   state_of_charge_ = battery.state_of_charge;

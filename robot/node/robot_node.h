@@ -22,6 +22,7 @@
 #include "robot/exploration/target_selection.h"
 #include "robot/node/fleet_map.h"
 #include "robot/node/mission_state.h"
+#include "robot/node/wheel_odometry.h"
 #include "robot/planning/lattice_planner.h"
 #include "robot/slam/slam_o_matic.h"
 #include "shared/core/pose2.h"
@@ -32,7 +33,12 @@
 namespace cartomatic::node {
 
 struct RobotNodeOptions {
-  slam::SlamOptions slam;                       // Mapping and localisation (robot/slam).
+  slam::SlamOptions slam;  // Mapping and localisation (robot/slam).
+  // The matcher's initial guess: "wheels" (the tracks' increments, see
+  // wheel_odometry.h) or "none" (constant velocity, the paper's odometry-free
+  // prediction, which loses track in corridors with hidden ends).
+  std::string prediction = "wheels";
+  WheelOdometryOptions odometry;
   int share_level = 1;                          // Broadcast map = SLAM grid sub-sampled by 2^this.
   exploration::ExplorationMapOptions map;       // Obstacle threshold and footprint for exploration.
   exploration::TargetSelectionOptions targets;  // Frontier clustering.
@@ -129,6 +135,9 @@ class RobotNode {
   // --- sensors ---
   void OnScan(const LaserScan& scan);
   void OnBattery(const BatteryState& battery);
+  // Wheel odometry (TrackOdometry at 50 Hz): the scan matcher's initial guess
+  // while the robot turns in place (see options.odometry_prediction).
+  void OnOdometry(const TrackOdometry& odometry);
   // Front ultrasonic range (m, nullopt: no echo) and bumper.
   void OnProximity(std::optional<double> front_range, bool bumper);
 
@@ -154,6 +163,8 @@ class RobotNode {
   MissionState state() const { return state_; }
   const Pose2& pose() const { return slam_.pose(); }
   const slam::SlamOMatic& slam() const { return slam_; }
+  // The last scan's SLAM step (prediction, match score and confidence).
+  const slam::SlamUpdate& last_slam_update() const { return last_update_; }
   // The merged map at share_level: own tiles as of the last broadcast or
   // allocation, peers' as received.
   Grid2D<uint8_t> MergedMap() const { return fleet_.Merge(); }
@@ -195,6 +206,7 @@ class RobotNode {
   Pose2 start_;
   RobotNodeOptions options_;
   slam::SlamOMatic slam_;
+  WheelOdometry odometry_;
   FleetMap fleet_;
   exploration::FrontierBlacklist blacklist_;
   std::unique_ptr<exploration::FrontierAllocator> allocator_;
@@ -227,6 +239,7 @@ class RobotNode {
   bool ticked_ = false;
   Pose2 last_pose_;
   Time last_pose_stamp_{};
+  slam::SlamUpdate last_update_;
   double linear_velocity_ = 0.0;
   double angular_velocity_ = 0.0;
   double distance_ = 0.0;

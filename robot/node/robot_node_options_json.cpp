@@ -81,6 +81,13 @@ Result<RobotNodeOptions> ParseRobotNodeOptions(const nlohmann::json& j,
          o.strategy = v.get<std::string>();
          return Status::Ok();
        }},
+      {"prediction",
+       [&](const nlohmann::json& v, const std::string& path) -> Status {
+         if (!v.is_string()) return InvalidArgumentError(path + ": expected a string");
+         o.prediction = v.get<std::string>();
+         return Status::Ok();
+       }},
+      {"odometry", Object({{"track_separation", Number(&o.odometry.track_separation)}})},
       {"share_level", Integer(&o.share_level)},
       {"exploration", Object({{"occupied_percent", Integer(&o.map.occupied_percent)},
                               {"robot_radius", Number(&o.map.robot_radius)},

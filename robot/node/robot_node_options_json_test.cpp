@@ -21,7 +21,8 @@ TEST(RobotNodeOptionsJsonTest, OverridesNestedAndTopLevelKeys) {
   const nlohmann::json j = nlohmann::json::parse(R"({
     "strategy": "greedy", "replan_period": 3.5, "max_failures": 2,
     "planner": {"inflation_radius": 0.22}, "slam": {"resolution": 0.04},
-    "blacklist": {"duration": 30}, "default_time_limit": 600
+    "blacklist": {"duration": 30}, "default_time_limit": 600,
+    "prediction": "none", "odometry": {"track_separation": 0.26}
   })");
   Result<RobotNodeOptions> o = ParseRobotNodeOptions(j);
   ASSERT_THAT(o, IsOk());
@@ -32,6 +33,8 @@ TEST(RobotNodeOptionsJsonTest, OverridesNestedAndTopLevelKeys) {
   EXPECT_DOUBLE_EQ(o->slam.resolution, 0.04);
   EXPECT_EQ(o->blacklist.duration, std::chrono::seconds(30));
   EXPECT_EQ(o->default_time_limit, std::chrono::minutes(10));
+  EXPECT_EQ(o->prediction, "none");
+  EXPECT_DOUBLE_EQ(o->odometry.track_separation, 0.26);
 }
 
 TEST(RobotNodeOptionsJsonTest, ErrorsNameTheKey) {
@@ -44,6 +47,9 @@ TEST(RobotNodeOptionsJsonTest, ErrorsNameTheKey) {
   EXPECT_THAT(error(R"({"strategy": "random"})"), HasSubstr("random"));
   EXPECT_THAT(error(R"({"max_failures": 0})"), HasSubstr("max_failures"));
   EXPECT_THAT(error(R"({"slam": {"resolutio": 0.05}})"), HasSubstr("slam.resolutio"));
+  EXPECT_THAT(error(R"({"prediction": "gps"})"), HasSubstr("prediction \"gps\""));
+  EXPECT_THAT(error(R"({"odometry": {"track_separation": 0}})"),
+              HasSubstr("odometry.track_separation"));
   EXPECT_THAT(error(R"([1, 2])"), HasSubstr("expected an object"));
 }
 

@@ -6,8 +6,7 @@
 #include <cstdlib>
 #include <variant>
 
-#include "robot/sim/building_generator.h"
-#include "robot/sim/simulator.h"
+#include "robot/node/testing/in_process_fleet.h"
 #include "shared/testing/matchers.h"
 
 namespace cartomatic::node {
@@ -15,96 +14,7 @@ namespace {
 
 using ::cartomatic::testing::IsOk;
 
-// Fraction of the building's free cells that the map knows (unknown cells of the
-// floor plan and walls are not counted).
-double KnownFraction(const Grid2D<uint8_t>& truth, const Grid2D<uint8_t>& map) {
-  int64_t free = 0, known = 0;
-  for (int j = 0; j < truth.height(); ++j) {
-    for (int i = 0; i < truth.width(); ++i) {
-      if (truth.at(i, j) != 0) continue;
-      ++free;
-      const Eigen::Vector2d p = truth.limits().CellCenter(CellIndex(i, j));
-      const CellIndex c = map.limits().WorldToCell(p);
-      if (map.limits().Contains(c) && map.at(c) != kUnknownCell) ++known;
-    }
-  }
-  return free == 0 ? 0.0 : static_cast<double>(known) / static_cast<double>(free);
-}
-
-// Robots, simulator and the exchange of states and tiles, in one process: what
-// DDS does between minirex-node processes, done by hand.
-class InProcessFleet {
- public:
-  InProcessFleet(sim::Building building, int n, const RobotNodeOptions& options)
-      : truth_(building.occupancy), sim_(sim::World(std::move(building.occupancy)), SimOptions()) {
-    const sim::World& world = sim_.world();
-    const std::vector<Pose2> starts = world.StartArea(n, building.start).value();
-    for (int k = 0; k < n; ++k) {
-      CARTO_CHECK(sim_.AddRobot(starts[k]).value() == k);
-      nodes_.push_back(std::make_unique<RobotNode>(k, starts[k], options));
-    }
-  }
-
-  static sim::SimulatorOptions SimOptions() {
-    sim::SimulatorOptions o;
-    o.seed = 3;
-    return o;
-  }
-
-  void Command(const MissionCommand& c) {
-    for (auto& node : nodes_) ASSERT_THAT(node->OnCommand(c, sim_.now()), IsOk());
-  }
-
-  // Advances by one 50 ms control period.
-  void Step() {
-    sim_.Step(std::chrono::milliseconds(50));
-    const Time now = sim_.now();
-    for (int k = 0; k < static_cast<int>(nodes_.size()); ++k) {
-      RobotNode& node = *nodes_[k];
-      for (const sim::SensorEvent& e : sim_.TakeEvents(k)) {
-        if (const auto* scan = std::get_if<LaserScan>(&e.reading)) node.OnScan(*scan);
-        if (const auto* b = std::get_if<BatteryState>(&e.reading)) node.OnBattery(*b);
-      }
-      const control::TrackCommand cmd = node.Tick(now);
-      sim_.SetTrackCommand(k, cmd.left, cmd.right, now);
-    }
-    // 5 Hz states, 1 Hz tiles (the nodes pace the tiles themselves).
-    if (++steps_ % 4 == 0) {
-      for (auto& from : nodes_) {
-        const RobotStatus s = from->status();
-        for (auto& to : nodes_) to->OnPeerState(PeerState{s.robot, s.stamp, s.pose, s.state});
-      }
-    }
-    for (int k = 0; k < static_cast<int>(nodes_.size()); ++k) {
-      for (const MapTile& t : nodes_[k]->TakeTiles(now)) {
-        for (auto& to : nodes_) ASSERT_THAT(to->OnPeerTile(k, t), IsOk());
-      }
-    }
-  }
-
-  bool AllFinal() const {
-    for (const auto& node : nodes_) {
-      if (!IsFinal(node->state())) return false;
-    }
-    return true;
-  }
-
-  double Coverage() const {
-    double best = 0.0;
-    for (const auto& node : nodes_) best = std::max(best, KnownFraction(truth_, node->MergedMap()));
-    return best;
-  }
-
-  sim::Simulator& sim() { return sim_; }
-  RobotNode& node(int k) { return *nodes_[k]; }
-  int size() const { return static_cast<int>(nodes_.size()); }
-
- private:
-  Grid2D<uint8_t> truth_;
-  sim::Simulator sim_;
-  std::vector<std::unique_ptr<RobotNode>> nodes_;
-  int steps_ = 0;
-};
+using ::cartomatic::node::testing::InProcessFleet;
 
 sim::Building SmallBuilding() {
   sim::BuildingOptions b;
@@ -186,10 +96,12 @@ TEST(RobotNodeTest, ThreeRobotsExploreASmallBuilding) {
   std::printf("3 robots: %.1f s simulated, coverage %.3f\n", k * 0.05, coverage);
   for (int r = 0; r < fleet.size(); ++r) {
     const RobotStatus s = fleet.node(r).status();
-    std::printf("  robot %d: %s (%s), %.1f m, goals %d reached %d failed\n", r,
+    std::printf("  robot %d: %s (%s), %.1f m, goals %d reached %d failed, SLAM RMSE %.3f m\n", r,
                 std::string(MissionStateName(s.state)).c_str(), s.detail.c_str(), s.distance,
-                s.goals_reached, s.goals_failed);
+                s.goals_reached, s.goals_failed, fleet.error(r).Rmse());
     EXPECT_EQ(s.state, MissionState::kDone) << s.detail;
+    // Every robot keeps track (the corridor runaway of issue 3's open bug gave 1-9 m).
+    EXPECT_LT(fleet.error(r).Rmse(), 0.15) << "robot " << r;
   }
   EXPECT_GT(coverage, 0.95);
 }

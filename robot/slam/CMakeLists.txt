@@ -4,6 +4,7 @@ cartomatic_library(cartomatic_slam LAYER algorithm
     nelder_mead_scan_matcher.cpp
     slam_o_matic.cpp
     slam_options_json.cpp
+    weak_direction.cpp
   PUBLIC_DEPS cartomatic_core nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME slam_nelder_mead_test SOURCES nelder_mead_test.cpp DEPS cartomatic_slam)
@@ -12,3 +13,4 @@ add_unit_test(NAME slam_scan_matcher_test SOURCES nelder_mead_scan_matcher_test.
 add_unit_test(NAME slam_slam_o_matic_test SOURCES slam_o_matic_test.cpp
   DEPS cartomatic_slam cartomatic_evaluation)
 add_unit_test(NAME slam_options_json_test SOURCES slam_options_json_test.cpp DEPS cartomatic_slam)
+add_unit_test(NAME slam_weak_direction_test SOURCES weak_direction_test.cpp DEPS cartomatic_slam)

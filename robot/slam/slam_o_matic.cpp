@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "robot/slam/weak_direction.h"
+
 namespace cartomatic::slam {
 
 SlamOMatic::SlamOMatic(const SlamOptions& options, const Pose2& start)
@@ -32,7 +34,9 @@ std::vector<Eigen::Vector2f> SlamOMatic::ScanPoints(const LaserScan& scan) const
   return points;
 }
 
-Pose2 SlamOMatic::Predict(Time stamp, const std::optional<Pose2>& odometry) const {
+Pose2 SlamOMatic::Predict(Time stamp, const std::optional<Pose2>& odometry,
+                          bool* from_odometry) const {
+  *from_odometry = false;
   const double dt = ToSeconds(stamp - stamp_);
   if (odometry && odometry_) {
     // The odometry increment since the last scan, applied to the estimate,
@@ -42,6 +46,7 @@ Pose2 SlamOMatic::Predict(Time stamp, const std::optional<Pose2>& odometry) cons
     const double span = std::max(dt, 1e-3);
     if (step.translation().norm() <= options_.max_odometry_speed * span &&
         std::abs(step.theta()) <= options_.max_odometry_turn_rate * span) {
+      *from_odometry = true;
       return pose_ * step;
     }
   }
@@ -56,13 +61,24 @@ Pose2 SlamOMatic::Predict(Time stamp, const std::optional<Pose2>& odometry) cons
 
 SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>& odometry) {
   SlamUpdate update;
-  update.predicted = Predict(scan.stamp, odometry);
+  update.predicted = Predict(scan.stamp, odometry, &update.odometry);
   if (scans_ == 0) {
     update.pose = pose_;
   } else {
     const std::vector<Eigen::Vector2f> points = ScanPoints(scan);
     update.match = MatchScan(distance_, points, update.predicted, options_.matcher);
     update.pose = update.match.pose;
+    if (update.match.low_confidence && update.odometry && options_.hold_weak_axis &&
+        !points.empty()) {
+      const ScanMatcherOptions& m = options_.matcher;
+      const TranslationCurvature c = MeasureTranslationCurvature(
+          distance_, points, update.match.pose, m.truncation, m.probe_step);
+      // Curvature k gives the matcher's slope k * step / 2 (m of cost per m).
+      const double strong_slope = c.strong * m.probe_step / 2;
+      update.pose = strong_slope < m.min_translation_slope
+                        ? Pose2(update.predicted.translation(), update.match.pose.theta())
+                        : HoldPredictionAlongWeakAxis(update.match.pose, update.predicted, c);
+    }
   }
   previous_pose_ = pose_;
   previous_stamp_ = stamp_;

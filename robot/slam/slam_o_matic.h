@@ -44,11 +44,17 @@ struct SlamOptions {
   double max_odometry_speed = 2.0;      // Odometry steps faster than this are glitches (m/s).
   double max_odometry_turn_rate = 3.0;  // ...or turning faster than this (rad/s).
   ScanMatcherOptions matcher;           // Nelder–Mead matching.
+  // A low-confidence match (a corridor with its ends unseen) keeps the
+  // odometry's predicted translation along the weakly constrained axis
+  // (weak_direction.h). Only a measured prediction: a constant-velocity guess
+  // carries no information there (on MIT CSAIL, at 5 Hz, holding it diverged).
+  bool hold_weak_axis = true;
 };
 
 struct SlamUpdate {
   Pose2 pose;             // Robot pose estimate for this scan.
   Pose2 predicted;        // Where the prediction put it.
+  bool odometry = false;  // The prediction came from wheel odometry.
   ScanMatchResult match;  // Matcher result (iterations 0 for the first scan).
   bool inserted = false;  // Scan went into the map (keyframe).
 };
@@ -76,7 +82,8 @@ class SlamOMatic {
 
  private:
   void Insert(const LaserScan& scan, const Pose2& pose);
-  Pose2 Predict(Time stamp, const std::optional<Pose2>& odometry) const;
+  // Sets *from_odometry when the odometry increment was used.
+  Pose2 Predict(Time stamp, const std::optional<Pose2>& odometry, bool* from_odometry) const;
 
   SlamOptions options_;
   OccupancyGrid grid_;

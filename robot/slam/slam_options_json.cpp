@@ -13,7 +13,10 @@ using Readers = std::map<std::string, std::function<Status(const nlohmann::json&
 template <typename T>
 std::function<Status(const nlohmann::json&)> Field(T* field, std::string path) {
   return [field, path](const nlohmann::json& v) -> Status {
-    if constexpr (std::is_same_v<T, int>) {
+    if constexpr (std::is_same_v<T, bool>) {
+      if (!v.is_boolean()) return InvalidArgumentError(path + ": expected true or false");
+      *field = v.get<bool>();
+    } else if constexpr (std::is_same_v<T, int>) {
       if (!v.is_number_integer()) return InvalidArgumentError(path + ": expected an integer");
       *field = v.get<int>();
     } else {
@@ -82,6 +85,7 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"keyframe_distance", Field(&o.keyframe_distance, "keyframe_distance")},
       {"keyframe_angle", Field(&o.keyframe_angle, "keyframe_angle")},
       {"keyframe_interval", Field(&o.keyframe_interval, "keyframe_interval")},
+      {"hold_weak_axis", Field(&o.hold_weak_axis, "hold_weak_axis")},
       {"grow_margin", Field(&o.grow_margin, "grow_margin")},
       {"max_odometry_speed", Field(&o.max_odometry_speed, "max_odometry_speed")},
       {"max_odometry_turn_rate", Field(&o.max_odometry_turn_rate, "max_odometry_turn_rate")},
@@ -123,6 +127,7 @@ nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
       {"keyframe_distance", o.keyframe_distance},
       {"keyframe_angle", o.keyframe_angle},
       {"keyframe_interval", o.keyframe_interval},
+      {"hold_weak_axis", o.hold_weak_axis},
       {"grow_margin", o.grow_margin},
       {"max_odometry_speed", o.max_odometry_speed},
       {"max_odometry_turn_rate", o.max_odometry_turn_rate},

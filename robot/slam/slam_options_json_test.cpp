@@ -25,6 +25,7 @@ TEST(SlamOptionsJsonTest, RoundTripsThroughJson) {
   SlamOptions a;
   a.keyframe_distance = 0.2;
   a.matcher.truncation = 0.4;
+  a.hold_weak_axis = false;
   const Result<SlamOptions> b = ParseSlamOptions(SlamOptionsToJson(a));
   ASSERT_TRUE(b.ok());
   EXPECT_EQ(SlamOptionsToJson(*b), SlamOptionsToJson(a));
@@ -41,6 +42,8 @@ TEST(SlamOptionsJsonTest, RejectsUnknownKeysWrongTypesAndBadRanges) {
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("resolution")));
   EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"occupancy": {"hit_probability": 0.3}})")),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("hit_probability")));
+  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"hold_weak_axis": 1})")),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("hold_weak_axis: expected true")));
   EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse("[1, 2]")),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("expected an object")));
 }

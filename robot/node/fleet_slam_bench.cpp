@@ -1,0 +1,112 @@
+// How well each robot's Slam-O-matic holds during a fleet mission (issue 3's
+// open bug: in about half of the 3-robot runs one robot lost track). Runs the
+// robots in one process against the simulator (robot/node/testing), several
+// simulator seeds, and prints every robot's trajectory error against the
+// simulator's truth. A benchmark: it prints figures, it asserts nothing.
+//
+//   fleet_slam_bench [--runs N] [--seconds S] [--robots R] [--first-seed K]
+//                    [--prediction wheels|none] [--hold-weak-axis on|off]
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "robot/node/testing/in_process_fleet.h"
+
+namespace cartomatic::node {
+namespace {
+
+// The building of tests/mission_test.cpp's scenario: 6 rooms along an 18 m corridor.
+sim::Building MissionTestBuilding() {
+  sim::BuildingOptions b;
+  b.seed = 3;
+  b.rooms = 6;
+  b.length = 18.0;
+  b.resolution = 0.05;
+  b.wall_cells = 3;
+  return sim::GenerateBuilding(b);
+}
+
+int Main(int argc, char** argv) {
+  int runs = 6, robots = 3, first_seed = 1;
+  RobotNodeOptions options;
+  double seconds = 240.0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i];
+    if (flag == "--runs") {
+      runs = std::atoi(argv[i + 1]);
+    } else if (flag == "--seconds") {
+      seconds = std::atof(argv[i + 1]);
+    } else if (flag == "--robots") {
+      robots = std::atoi(argv[i + 1]);
+    } else if (flag == "--prediction") {
+      options.prediction = argv[i + 1];
+    } else if (flag == "--hold-weak-axis") {
+      options.slam.hold_weak_axis = std::string(argv[i + 1]) == "on";
+    } else if (flag == "--first-seed") {
+      first_seed = std::atoi(argv[i + 1]);
+    } else {
+      std::fprintf(stderr, "fleet_slam_bench: unknown flag %s\n", argv[i]);
+      return 2;
+    }
+  }
+  if (const Status valid = ValidateRobotNodeOptions(options); !valid.ok()) {
+    std::fprintf(stderr, "fleet_slam_bench: %s\n", valid.message().c_str());
+    return 2;
+  }
+  int lost_runs = 0;
+  double worst = 0.0;
+  for (int run = 0; run < runs; ++run) {
+    const uint64_t seed = static_cast<uint64_t>(first_seed + run);
+    testing::InProcessFleet fleet(MissionTestBuilding(), robots, options, seed);
+    fleet.Command(MissionCommand::Of(MissionCommand::Kind::kStart));
+    const int max_steps = static_cast<int>(seconds * 20);
+    const bool trace = std::getenv("CARTOMATIC_TRACE") != nullptr;
+    std::vector<double> reported(fleet.size(), 0.1);
+    while (fleet.steps() < max_steps && !fleet.AllFinal()) {
+      fleet.Step();
+      for (int r = 0; trace && r < fleet.size(); ++r) {
+        const Pose2 truth = fleet.sim().TruePose(r);
+        const RobotStatus s = fleet.node(r).status();
+        const double err = (s.pose.translation() - truth.translation()).norm();
+        if (err < reported[r]) continue;
+        reported[r] *= 1.5;
+        const slam::SlamUpdate& u = fleet.node(r).last_slam_update();
+        std::printf("    pred (%.2f %.2f %.1f°) score %.4f slope %.3f%s%s; peers", u.predicted.x(),
+                    u.predicted.y(), RadToDeg(u.predicted.theta()), u.match.score,
+                    u.match.translation_slope, u.match.low_confidence ? " LOW" : "",
+                    u.inserted ? " inserted" : "");
+        for (int q = 0; q < fleet.size(); ++q) {
+          if (q != r)
+            std::printf(" (%.2f %.2f)", fleet.sim().TruePose(q).x(), fleet.sim().TruePose(q).y());
+        }
+        std::printf("\n");
+        std::printf(
+            "  t=%.2f r%d err %.3f est (%.2f %.2f %.1f°) true (%.2f %.2f %.1f°) v %.2f w %.2f %s\n",
+            fleet.steps() * 0.05, r, err, s.pose.x(), s.pose.y(), RadToDeg(s.pose.theta()),
+            truth.x(), truth.y(), RadToDeg(truth.theta()), s.linear_velocity, s.angular_velocity,
+            std::string(control::FollowerStateName(s.follower)).c_str());
+      }
+    }
+    std::printf("seed %2llu: %6.1f s simulated, coverage %.3f |",
+                static_cast<unsigned long long>(seed), fleet.steps() * 0.05, fleet.Coverage());
+    bool lost = false;
+    for (int r = 0; r < fleet.size(); ++r) {
+      const testing::TrackingError& e = fleet.error(r);
+      std::printf(" r%d rmse %.3f max %.3f |", r, e.Rmse(), e.max);
+      lost |= e.Rmse() > 0.3;
+      worst = std::max(worst, e.Rmse());
+    }
+    std::printf("%s\n", lost ? " LOST" : "");
+    std::fflush(stdout);
+    lost_runs += lost;
+  }
+  std::printf("runs %d, runs with a robot above 0.3 m RMSE: %d, worst RMSE %.3f m\n", runs,
+              lost_runs, worst);
+  return 0;
+}
+
+}  // namespace
+}  // namespace cartomatic::node
+
+int main(int argc, char** argv) { return cartomatic::node::Main(argc, argv); }
