@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "shared/core/ray_casting.h"
 #include "shared/core/sensor_data.h"
@@ -42,6 +43,17 @@ inline LaserScan PerfectScan(const RayCaster& caster, const Pose2& pose, double 
     s.ranges[k] = hit.hit ? static_cast<float>(hit.range) : static_cast<float>(range_max);
   }
   return s;
+}
+
+// The scan's end points in the sensor frame, every return.
+inline std::vector<Eigen::Vector2f> EndPoints(const LaserScan& s) {
+  std::vector<Eigen::Vector2f> p;
+  for (size_t k = 0; k < s.ranges.size(); ++k) {
+    if (!s.IsReturn(k)) continue;
+    const double a = s.BeamAngle(k);
+    p.emplace_back(s.ranges[k] * std::cos(a), s.ranges[k] * std::sin(a));
+  }
+  return p;
 }
 
 }  // namespace cartomatic::slam::testing

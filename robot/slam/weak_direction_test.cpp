@@ -10,17 +10,8 @@
 namespace cartomatic::slam {
 namespace {
 
+using testing::EndPoints;
 using testing::PerfectScan;
-
-std::vector<Eigen::Vector2f> Points(const LaserScan& s) {
-  std::vector<Eigen::Vector2f> p;
-  for (size_t k = 0; k < s.ranges.size(); ++k) {
-    if (!s.IsReturn(k)) continue;
-    const double a = s.BeamAngle(k);
-    p.emplace_back(s.ranges[k] * std::cos(a), s.ranges[k] * std::sin(a));
-  }
-  return p;
-}
 
 // A 2 m wide corridor along the direction `angle`, 28 m long: its ends are
 // beyond the kRange of the scans from its middle.
@@ -43,7 +34,7 @@ TEST(WeakDirectionTest, TheCorridorAxisIsTheWeakOne) {
     const RayCaster caster{Grid2D<uint8_t>(walls)};
     const DistanceMap map = DistanceMap::ComputeExact(walls, 0.3);
     const Pose2 pose(0.0, 0.0, angle + 0.3);
-    const auto points = Points(PerfectScan(caster, pose, 0.0, 541, kRange));
+    const auto points = EndPoints(PerfectScan(caster, pose, 0.0, 541, kRange));
     const TranslationCurvature c = MeasureTranslationCurvature(map, points, pose, 0.3, 0.1);
     EXPECT_NEAR(std::abs(c.weak_axis.dot(Eigen::Vector2d(std::cos(angle), std::sin(angle)))), 1.0,
                 0.01)
@@ -73,7 +64,7 @@ TEST(WeakDirectionTest, AFlatMatchKeepsTheOdometryAlongTheCorridor) {
   const DistanceMap map = DistanceMap::ComputeExact(walls, 0.3);
   const Pose2 truth(Eigen::Vector2d(0.0, 0.0), angle);
   const Pose2 predicted(0.2 * axis + 0.05 * across, angle + 0.02);
-  const auto points = Points(PerfectScan(caster, truth, 0.0, 541, kRange));
+  const auto points = EndPoints(PerfectScan(caster, truth, 0.0, 541, kRange));
   const ScanMatchResult match = MatchScan(map, points, predicted);
   ASSERT_TRUE(match.low_confidence);
   const TranslationCurvature c = MeasureTranslationCurvature(map, points, match.pose, 0.3, 0.1);
