@@ -679,8 +679,9 @@ RobotStatus RobotNode::status() const {
   s.robot = robot_;
   s.stamp = std::max(last_tick_, last_pose_stamp_);
   s.pose = slam_.pose();
-  s.linear_velocity = linear_velocity_;
-  s.angular_velocity = angular_velocity_;
+  const std::optional<Eigen::Vector2d> wheels = odometry_.Speeds(last_pose_stamp_);
+  s.linear_velocity = wheels ? wheels->x() : linear_velocity_;
+  s.angular_velocity = wheels ? wheels->y() : angular_velocity_;
   s.state_of_charge = state_of_charge_;
   s.state = state_;
   if (goal_) s.target = goal_->point;

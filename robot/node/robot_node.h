@@ -106,7 +106,9 @@ struct RobotStatus {
   int robot = 0;
   Time stamp{};
   Pose2 pose;
-  double linear_velocity = 0.0;   // m/s, from the pose estimates.
+  // From the tracks when their odometry is current (signed: backing off is
+  // negative), else smoothed from the pose estimates.
+  double linear_velocity = 0.0;   // m/s.
   double angular_velocity = 0.0;  // rad/s.
   double state_of_charge = 1.0;
   MissionState state = MissionState::kIdle;

@@ -55,4 +55,11 @@ std::optional<Pose2> WheelOdometry::At(Time stamp) const {
   return Advance(before.pose, next->v, next->w, ToSeconds(stamp - before.stamp));
 }
 
+std::optional<Eigen::Vector2d> WheelOdometry::Speeds(Time now) const {
+  if (samples_.empty()) return std::nullopt;
+  const Sample& last = samples_.back();
+  if (std::abs(ToSeconds(now - last.stamp)) > options_.max_extrapolation) return std::nullopt;
+  return Eigen::Vector2d(last.v, last.w);
+}
+
 }  // namespace cartomatic::node

@@ -13,6 +13,7 @@
 #ifndef CARTOMATIC_ROBOT_NODE_WHEEL_ODOMETRY_H_
 #define CARTOMATIC_ROBOT_NODE_WHEEL_ODOMETRY_H_
 
+#include <Eigen/Core>
 #include <deque>
 #include <optional>
 
@@ -41,6 +42,10 @@ class WheelOdometry {
   // extrapolated at the last speeds up to max_extrapolation past the last one;
   // nullopt when there is no reading near enough.
   std::optional<Pose2> At(Time stamp) const;
+
+  // Speeds of the last reading (m/s forward, rad/s counter-clockwise) if it is
+  // at most max_extrapolation older than `now`.
+  std::optional<Eigen::Vector2d> Speeds(Time now) const;
 
  private:
   struct Sample {

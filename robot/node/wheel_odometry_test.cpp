@@ -35,6 +35,8 @@ TEST(WheelOdometryTest, StraightLineAndInterpolation) {
   EXPECT_NEAR(mid.x(), 0.204, 1e-9);
   const Pose2 ahead = odometry.At(TimeFromSeconds(1.05)).value();
   EXPECT_NEAR(ahead.x(), 0.42, 1e-9);
+  EXPECT_NEAR(odometry.Speeds(TimeFromSeconds(1.01)).value().x(), 0.4, 1e-12);
+  EXPECT_FALSE(odometry.Speeds(TimeFromSeconds(2.0)).has_value()) << "stale";
 }
 
 TEST(WheelOdometryTest, TurnInPlaceAndArc) {
