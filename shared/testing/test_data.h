@@ -15,7 +15,9 @@ namespace cartomatic::testing {
 // Absolute path of `relative` under the data folder, or nullopt if missing.
 std::optional<std::string> DataFile(const std::string& relative);
 
-// A fresh empty temporary directory for the running test.
+// A fresh empty temporary directory for the running test, under
+// $TMPDIR/cartomatic_<pid>/, removed at exit when every test passed (kept on a
+// failure, or with CARTOMATIC_KEEP_TMP set).
 std::string TempDir();
 
 }  // namespace cartomatic::testing
