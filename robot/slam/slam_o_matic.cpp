@@ -67,6 +67,11 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
   } else {
     const std::vector<Eigen::Vector2f> points = ScanPoints(scan);
     update.match = MatchScan(distance_, points, update.predicted, options_.matcher);
+    if (options_.window.enabled && update.match.score > options_.window.trigger_score) {
+      update.match = SearchWindow(distance_, points, update.predicted, update.match,
+                                  options_.window, options_.matcher)
+                         .match;
+    }
     update.pose = update.match.pose;
     if (update.match.low_confidence && update.odometry && options_.hold_weak_axis &&
         !points.empty()) {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "robot/slam/nelder_mead_scan_matcher.h"
+#include "robot/slam/window_search.h"
 #include "shared/core/distance_map.h"
 #include "shared/core/occupancy_grid.h"
 #include "shared/core/sensor_data.h"
@@ -44,6 +45,7 @@ struct SlamOptions {
   double max_odometry_speed = 2.0;      // Odometry steps faster than this are glitches (m/s).
   double max_odometry_turn_rate = 3.0;  // ...or turning faster than this (rad/s).
   ScanMatcherOptions matcher;           // Nelder–Mead matching.
+  WindowSearchOptions window;           // Wider search after a poor match.
   // A low-confidence match (a corridor with its ends unseen) keeps the
   // odometry's predicted translation along the weakly constrained axis
   // (weak_direction.h). Only a measured prediction: a constant-velocity guess

@@ -69,6 +69,18 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"nelder_mead",
        [&](const nlohmann::json& v) { return ReadObject(v, "matcher.nelder_mead", nm); }},
   };
+  WindowSearchOptions& w = o.window;
+  const Readers window = {
+      {"enabled", Field(&w.enabled, "window.enabled")},
+      {"trigger_score", Field(&w.trigger_score, "window.trigger_score")},
+      {"xy_radius", Field(&w.xy_radius, "window.xy_radius")},
+      {"xy_step", Field(&w.xy_step, "window.xy_step")},
+      {"theta_radius", Field(&w.theta_radius, "window.theta_radius")},
+      {"theta_step", Field(&w.theta_step, "window.theta_step")},
+      {"grid_points", Field(&w.grid_points, "window.grid_points")},
+      {"candidates", Field(&w.candidates, "window.candidates")},
+      {"min_gain", Field(&w.min_gain, "window.min_gain")},
+  };
   OccupancyGridOptions& g = o.occupancy;
   const Readers occupancy = {
       {"hit_probability", Field(&g.hit_probability, "occupancy.hit_probability")},
@@ -91,6 +103,7 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"max_odometry_turn_rate", Field(&o.max_odometry_turn_rate, "max_odometry_turn_rate")},
       {"matcher", [&](const nlohmann::json& v) { return ReadObject(v, "matcher", matcher); }},
       {"occupancy", [&](const nlohmann::json& v) { return ReadObject(v, "occupancy", occupancy); }},
+      {"window", [&](const nlohmann::json& v) { return ReadObject(v, "window", window); }},
   };
   CARTO_RETURN_IF_ERROR(ReadObject(j, "", top));
   // Ranges the algorithms rely on.
@@ -109,6 +122,11 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
   }
   if (m.restarts < 0 || m.nelder_mead.max_iterations < 1) {
     return InvalidArgumentError("matcher: restarts >= 0 and nelder_mead.max_iterations >= 1");
+  }
+  if (!(w.xy_step > 0.0 && w.theta_step > 0.0 && w.xy_radius >= 0.0 && w.theta_radius >= 0.0 &&
+        w.grid_points >= 1 && w.candidates >= 1)) {
+    return InvalidArgumentError(
+        "window: steps must be > 0, radii >= 0, grid_points and candidates >= 1");
   }
   if (!(m.initial_step_xy > 0.0 && m.initial_step_theta > 0.0)) {
     return InvalidArgumentError("matcher: initial steps must be > 0");
@@ -131,6 +149,16 @@ nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
       {"grow_margin", o.grow_margin},
       {"max_odometry_speed", o.max_odometry_speed},
       {"max_odometry_turn_rate", o.max_odometry_turn_rate},
+      {"window",
+       {{"enabled", o.window.enabled},
+        {"trigger_score", o.window.trigger_score},
+        {"xy_radius", o.window.xy_radius},
+        {"xy_step", o.window.xy_step},
+        {"theta_radius", o.window.theta_radius},
+        {"theta_step", o.window.theta_step},
+        {"grid_points", o.window.grid_points},
+        {"candidates", o.window.candidates},
+        {"min_gain", o.window.min_gain}}},
       {"occupancy",
        {{"hit_probability", o.occupancy.hit_probability},
         {"miss_probability", o.occupancy.miss_probability},

@@ -26,6 +26,8 @@ TEST(SlamOptionsJsonTest, RoundTripsThroughJson) {
   a.keyframe_distance = 0.2;
   a.matcher.truncation = 0.4;
   a.hold_weak_axis = false;
+  a.window.enabled = true;
+  a.window.xy_radius = 0.6;
   const Result<SlamOptions> b = ParseSlamOptions(SlamOptionsToJson(a));
   ASSERT_TRUE(b.ok());
   EXPECT_EQ(SlamOptionsToJson(*b), SlamOptionsToJson(a));
@@ -44,6 +46,8 @@ TEST(SlamOptionsJsonTest, RejectsUnknownKeysWrongTypesAndBadRanges) {
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("hit_probability")));
   EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"hold_weak_axis": 1})")),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("hold_weak_axis: expected true")));
+  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"window": {"xy_step": 0}})")),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("window: steps")));
   EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse("[1, 2]")),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("expected an object")));
 }
