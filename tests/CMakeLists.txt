@@ -18,7 +18,8 @@ set_tests_properties(layering_core_accepts_eigen PROPERTIES LABELS unit)
 
 # Cross-library checks that run in one process (no DDS).
 add_unit_test(NAME slam_sim_drive_test SOURCES slam_sim_drive_test.cpp
-  DEPS cartomatic_sim cartomatic_slam cartomatic_evaluation cartomatic_io LABELS integration)
+  DEPS cartomatic_sim cartomatic_slam cartomatic_control cartomatic_evaluation cartomatic_io
+  LABELS integration)
 add_unit_test(NAME slam_csail_test SOURCES slam_csail_test.cpp
   DEPS cartomatic_slam cartomatic_evaluation cartomatic_io LABELS integration)
 # Multi-process: the built cartomatic-sim on DDS, driven by the test as a fake

@@ -42,7 +42,21 @@ MapAccuracy CompareWithFloorPlan(const Grid2D<uint8_t>& map_obstacles,
     for (int i = 0; i < w.width(); ++i) {
       if (!walls.at(i, j)) continue;
       const Eigen::Vector2d c = w.CellCenter(CellIndex(i, j));
-      if (!AnyNear(map_free, c, tol + cell)) continue;
+      if (options.faces_only) {
+        bool seen_face = false;
+        for (const CellIndex& d :
+             {CellIndex(1, 0), CellIndex(-1, 0), CellIndex(0, 1), CellIndex(0, -1)}) {
+          const CellIndex n = CellIndex(i, j) + d;
+          if (!walls.Contains(n) || walls.at(n)) continue;
+          if (AnyNear(map_free, w.CellCenter(n), tol)) {
+            seen_face = true;
+            break;
+          }
+        }
+        if (!seen_face) continue;
+      } else if (!AnyNear(map_free, c, tol + cell)) {
+        continue;
+      }
       ++a.observed_walls;
       a.recalled_walls += AnyNear(map_obstacles, c, tol);
     }

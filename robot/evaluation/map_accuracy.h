@@ -13,6 +13,12 @@ namespace cartomatic::evaluation {
 
 struct MapAccuracyOptions {
   int tolerance_cells = 1;  // A match may be this many cells (of the finer grid) away.
+  // Which walls count for recall. false: every wall cell within tolerance + 1
+  // cells of mapped free space, which also counts the inside of thick walls and
+  // the far face of thin ones when only the near face was seen. true: only wall
+  // cells with a floor-plan free 4-neighbour that lies within tolerance of
+  // mapped free space (a face the robot stood in front of).
+  bool faces_only = false;
 };
 
 struct MapAccuracy {
@@ -28,8 +34,8 @@ struct MapAccuracy {
 // known free in the built map (same limits as map_obstacles); walls: non-zero
 // = wall in the floor plan. The grids may differ in resolution and extent;
 // positions are compared in world coordinates (cell centres). A wall cell
-// counts for recall only where the map has free space within tolerance + 1
-// cells of it (the walls the robot saw, not the whole building).
+// counts for recall only where the map has free space near it (the walls the
+// robot saw, not the whole building; see MapAccuracyOptions::faces_only).
 MapAccuracy CompareWithFloorPlan(const Grid2D<uint8_t>& map_obstacles,
                                  const Grid2D<uint8_t>& map_free, const Grid2D<uint8_t>& walls,
                                  const MapAccuracyOptions& options = {});

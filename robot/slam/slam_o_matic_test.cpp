@@ -76,5 +76,28 @@ TEST(SlamOMaticTest, MapGrowsAndMatchesTheWorld) {
   }
 }
 
+// Mapped cells of a corridor's walls after the first scan, taken from the
+// middle of a 24 m corridor of one-cell walls: most beams meet the walls at a
+// grazing angle, and their misses cross wall cells that nearer beams hit.
+int64_t CorridorWallCellsAfterOneScan(const SlamOptions& options) {
+  const Grid2D<uint8_t> walls = EmptyWorld(24.0, 2.0, 0.05);
+  const RayCaster caster{Grid2D<uint8_t>(walls)};
+  SlamOMatic slam(options, Pose2(12.0, 1.0, 0.0));
+  slam.AddScan(PerfectScan(caster, Pose2(12.0, 1.0, 0.0), 0.0, 1081));
+  const OccupancyGrid& g = slam.grid();
+  return evaluation::CompareWithFloorPlan(g.ObstacleMask(), g.FreeMask(), walls).near_wall;
+}
+
+TEST(SlamOMaticTest, FreeGapsKeepWallsThatGrazingBeamsErode) {
+  SlamOptions no_gaps;
+  no_gaps.hit_free_gap = 0.0;
+  no_gaps.grazing_free_cells = 0.0;
+  const int64_t eroded = CorridorWallCellsAfterOneScan(no_gaps);
+  const int64_t kept = CorridorWallCellsAfterOneScan(SlamOptions{});
+  std::printf("corridor wall cells mapped: without gaps %lld, with %lld\n",
+              static_cast<long long>(eroded), static_cast<long long>(kept));
+  EXPECT_GT(kept, eroded);
+}
+
 }  // namespace
 }  // namespace cartomatic::slam

@@ -99,6 +99,12 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"keyframe_interval", Field(&o.keyframe_interval, "keyframe_interval")},
       {"hold_weak_axis", Field(&o.hold_weak_axis, "hold_weak_axis")},
       {"grow_margin", Field(&o.grow_margin, "grow_margin")},
+      {"hit_free_gap", Field(&o.hit_free_gap, "hit_free_gap")},
+      {"grazing_free_cells", Field(&o.grazing_free_cells, "grazing_free_cells")},
+      {"max_free_gap", Field(&o.max_free_gap, "max_free_gap")},
+      {"max_free_range", Field(&o.max_free_range, "max_free_range")},
+      {"max_hit_range", Field(&o.max_hit_range, "max_hit_range")},
+      {"max_match_range", Field(&o.max_match_range, "max_match_range")},
       {"max_odometry_speed", Field(&o.max_odometry_speed, "max_odometry_speed")},
       {"max_odometry_turn_rate", Field(&o.max_odometry_turn_rate, "max_odometry_turn_rate")},
       {"matcher", [&](const nlohmann::json& v) { return ReadObject(v, "matcher", matcher); }},
@@ -110,6 +116,9 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
   if (!(o.resolution > 0.0)) return InvalidArgumentError("resolution: must be > 0");
   if (o.distance_radius < o.resolution) {
     return InvalidArgumentError("distance_radius: must be at least one cell (resolution)");
+  }
+  if (o.hit_free_gap < 0.0 || o.grazing_free_cells < 0.0 || o.max_free_gap < 0.0) {
+    return InvalidArgumentError("hit_free_gap, grazing_free_cells, max_free_gap: must be >= 0");
   }
   if (!(g.hit_probability > 0.5 && g.hit_probability < 1.0)) {
     return InvalidArgumentError("occupancy.hit_probability: must be in (0.5, 1)");
@@ -147,6 +156,12 @@ nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
       {"keyframe_interval", o.keyframe_interval},
       {"hold_weak_axis", o.hold_weak_axis},
       {"grow_margin", o.grow_margin},
+      {"hit_free_gap", o.hit_free_gap},
+      {"grazing_free_cells", o.grazing_free_cells},
+      {"max_free_gap", o.max_free_gap},
+      {"max_free_range", o.max_free_range},
+      {"max_hit_range", o.max_hit_range},
+      {"max_match_range", o.max_match_range},
       {"max_odometry_speed", o.max_odometry_speed},
       {"max_odometry_turn_rate", o.max_odometry_turn_rate},
       {"window",

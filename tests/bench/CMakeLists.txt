@@ -28,3 +28,13 @@ target_link_libraries(minpos_bench PRIVATE cartomatic_exploration cartomatic_sim
 add_test(NAME minpos_bench COMMAND minpos_bench --benchmark_min_time=0.01)
 set_tests_properties(minpos_bench PROPERTIES
   ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)
+
+# Not a Google Benchmark: one 5-minute simulated drive per seed, printing its
+# accuracy (docs/benchmarks.md). The smoke run drives 20 s.
+add_executable(slam_drive_bench slam_drive_bench.cpp)
+target_compile_options(slam_drive_bench PRIVATE ${CARTOMATIC_WARNINGS})
+target_link_libraries(slam_drive_bench PRIVATE cartomatic_sim cartomatic_slam cartomatic_control
+  cartomatic_evaluation cartomatic_io ${OpenCV_LIBS})
+add_test(NAME slam_drive_bench COMMAND slam_drive_bench --seconds 20 --seeds 1)
+set_tests_properties(slam_drive_bench PROPERTIES
+  ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)
