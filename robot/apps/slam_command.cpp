@@ -1,6 +1,7 @@
 // `cartomatic slam --log FILE --out DIR [--odometry none|log] [--config FILE]`:
 // Slam-O-matic (paper §II) on a recorded log, offline. Writes the map (ROS
 // map_server PGM + YAML, PNG), the trajectory (one pose per scan) and stats.
+#include <malloc.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -55,6 +56,12 @@ void DrawProgress(size_t done, size_t total) {
 
 int RunSlam(const std::string& log_path, const std::string& out, const std::string& odometry,
             const std::string& config_path) {
+  // Each growth of the map re-allocates the grid and the distance map; with
+  // glibc's defaults those blocks are mmap'ed and unmapped every time, and
+  // the page faults of touching fresh pages were a fifth of a CSAIL run
+  // (0.46 s of system time). Keep freed memory in the heap for reuse instead.
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   slam::SlamOptions options;
   if (!config_path.empty()) {
     Result<std::string> text = io::ReadFileToString(config_path);

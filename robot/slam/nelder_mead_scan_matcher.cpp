@@ -2,45 +2,223 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "shared/core/status.h"
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define CARTOMATIC_HAVE_X86_KERNELS 1
+#endif
 
 namespace cartomatic::slam {
+namespace {
+
+// Lanes of the cost sum. Both kernels accumulate point k into partial sum
+// k % kLanes and reduce the partial sums in the same fixed order, so the AVX2
+// kernel and the portable one return the same float, bit for bit.
+constexpr size_t kLanes = 8;
+
+// Scan end points as structure-of-arrays floats (what the vector kernel loads).
+struct PackedPoints {
+  std::vector<float> x;
+  std::vector<float> y;
+  size_t size() const { return x.size(); }
+};
+
+// Every stride-th point of `points` (stride 1: all of them).
+PackedPoints Pack(std::span<const Eigen::Vector2f> points, size_t stride) {
+  PackedPoints packed;
+  const size_t n = (points.size() + stride - 1) / stride;
+  packed.x.reserve(n);
+  packed.y.reserve(n);
+  for (size_t k = 0; k < points.size(); k += stride) {
+    packed.x.push_back(points[k].x());
+    packed.y.push_back(points[k].y());
+  }
+  return packed;
+}
+
+// The pose as an affine map from the robot frame to continuous grid
+// coordinates of cell centres, g = R p / res + (t - origin) / res - 0.5, and
+// what the kernels need of the map.
+struct CostFrame {
+  float c, s, bx, by;    // Rotation (scaled by 1 / res) and offset.
+  float max_gx, max_gy;  // Exclusive bounds of g for which the 2 x 2 block is inside.
+  float trunc;           // Per-point cap (m).
+  int width;             // Row stride of `d` (cells).
+  const float* d;        // Distances (m), row-major.
+};
+
+CostFrame MakeFrame(const DistanceMap& map, const Pose2& pose, double truncation) {
+  const MapLimits& l = map.limits();
+  // The vector kernel forms cell offsets j * width + i in 32 bits.
+  CARTO_CHECK(l.num_cells() < (int64_t{1} << 31));
+  const float inv_res = static_cast<float>(1.0 / l.resolution());
+  CostFrame f;
+  f.c = static_cast<float>(pose.cos_theta()) * inv_res;
+  f.s = static_cast<float>(pose.sin_theta()) * inv_res;
+  f.bx = static_cast<float>((pose.x() - l.origin().x()) / l.resolution() - 0.5);
+  f.by = static_cast<float>((pose.y() - l.origin().y()) / l.resolution() - 0.5);
+  f.max_gx = static_cast<float>(l.width() - 1);
+  f.max_gy = static_cast<float>(l.height() - 1);
+  f.trunc = static_cast<float>(std::min(truncation, map.max_distance()));
+  f.width = l.width();
+  f.d = map.distances().data().data();
+  return f;
+}
+
+// The fixed reduction order of the kLanes partial sums.
+float ReduceLanes(const float (&lane)[kLanes]) {
+  const float s0 = lane[0] + lane[4], s1 = lane[1] + lane[5];
+  const float s2 = lane[2] + lane[6], s3 = lane[3] + lane[7];
+  return (s0 + s2) + (s1 + s3);
+}
+
+// Portable kernel: the hot loop of the whole SLAM. No libm floor (truncation
+// is floor for the non-negative coordinates that can be inside the grid), one
+// bounds test, float arithmetic written without fused multiply-adds so that
+// it rounds exactly as the AVX2 kernel does.
+float SumScalar(const CostFrame& f, const float* px, const float* py, size_t n) {
+  float lane[kLanes] = {};
+  for (size_t k = 0; k < n; ++k) {
+    const float gx = (f.c * px[k] - f.s * py[k]) + f.bx;
+    const float gy = (f.s * px[k] + f.c * py[k]) + f.by;
+    float v = f.trunc;
+    if (gx >= 0.0f && gy >= 0.0f && gx < f.max_gx && gy < f.max_gy) {
+      const int i = static_cast<int>(gx), j = static_cast<int>(gy);
+      const float ax = gx - static_cast<float>(i), ay = gy - static_cast<float>(j);
+      const float* r0 = f.d + (j * f.width + i);
+      const float* r1 = r0 + f.width;
+      const float top = r0[0] + ax * (r0[1] - r0[0]);
+      const float bottom = r1[0] + ax * (r1[1] - r1[0]);
+      const float b = top + ay * (bottom - top);
+      v = b < f.trunc ? b : f.trunc;
+    }
+    lane[k % kLanes] += v;
+  }
+  return ReduceLanes(lane);
+}
+
+#ifdef CARTOMATIC_HAVE_X86_KERNELS
+// AVX2 kernel: eight points at a time, the four corners of each bilinear
+// block fetched with gathers. Compiled for AVX2 only (no FMA), so every
+// operation is the IEEE single-precision one of SumScalar.
+__attribute__((target("avx2"))) float SumAvx2(const CostFrame& f, const float* px, const float* py,
+                                              size_t n) {
+  const __m256 c = _mm256_set1_ps(f.c), s = _mm256_set1_ps(f.s);
+  const __m256 bx = _mm256_set1_ps(f.bx), by = _mm256_set1_ps(f.by);
+  const __m256 max_gx = _mm256_set1_ps(f.max_gx), max_gy = _mm256_set1_ps(f.max_gy);
+  const __m256 trunc = _mm256_set1_ps(f.trunc), zero = _mm256_setzero_ps();
+  const __m256i width = _mm256_set1_epi32(f.width);
+  const __m256i lane_index = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i pair_order = _mm256_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7);
+  const long long* row0 = reinterpret_cast<const long long*>(f.d);
+  const long long* row1 = reinterpret_cast<const long long*>(f.d + f.width);
+  __m256 sum = _mm256_setzero_ps();
+  for (size_t k = 0; k < n; k += kLanes) {
+    __m256 x, y, live;
+    if (k + kLanes <= n) {
+      x = _mm256_loadu_ps(px + k);
+      y = _mm256_loadu_ps(py + k);
+      live = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+    } else {  // The last, partial block: dead lanes add +0.
+      const __m256i remaining = _mm256_set1_epi32(static_cast<int>(n - k));
+      const __m256i mask = _mm256_cmpgt_epi32(remaining, lane_index);
+      x = _mm256_maskload_ps(px + k, mask);
+      y = _mm256_maskload_ps(py + k, mask);
+      live = _mm256_castsi256_ps(mask);
+    }
+    const __m256 gx = _mm256_add_ps(_mm256_sub_ps(_mm256_mul_ps(c, x), _mm256_mul_ps(s, y)), bx);
+    const __m256 gy = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(s, x), _mm256_mul_ps(c, y)), by);
+    const __m256 inside = _mm256_and_ps(
+        _mm256_and_ps(_mm256_cmp_ps(gx, zero, _CMP_GE_OQ), _mm256_cmp_ps(gy, zero, _CMP_GE_OQ)),
+        _mm256_and_ps(_mm256_cmp_ps(gx, max_gx, _CMP_LT_OQ),
+                      _mm256_cmp_ps(gy, max_gy, _CMP_LT_OQ)));
+    const __m256i i = _mm256_cvttps_epi32(gx), j = _mm256_cvttps_epi32(gy);
+    const __m256 ax = _mm256_sub_ps(gx, _mm256_cvtepi32_ps(i));
+    const __m256 ay = _mm256_sub_ps(gy, _mm256_cvtepi32_ps(j));
+    // Outside lanes read cell 0 (always valid) and are replaced below.
+    const __m256i offset = _mm256_and_si256(_mm256_add_epi32(_mm256_mullo_epi32(j, width), i),
+                                            _mm256_castps_si256(inside));
+    // The two cells of a row are adjacent: fetch them as one 64-bit element
+    // (half the loads of four 32-bit gathers). Points 0, 1, 4, 5 go to the low
+    // gather and 2, 3, 6, 7 to the high one, so that de-interleaving the pairs
+    // with shuffle_ps yields the points in order.
+    const __m256i paired = _mm256_permutevar8x32_epi32(offset, pair_order);
+    const __m128i lo = _mm256_castsi256_si128(paired), hi = _mm256_extracti128_si256(paired, 1);
+    const __m256 r0_lo = _mm256_castsi256_ps(_mm256_i32gather_epi64(row0, lo, 4));
+    const __m256 r0_hi = _mm256_castsi256_ps(_mm256_i32gather_epi64(row0, hi, 4));
+    const __m256 r1_lo = _mm256_castsi256_ps(_mm256_i32gather_epi64(row1, lo, 4));
+    const __m256 r1_hi = _mm256_castsi256_ps(_mm256_i32gather_epi64(row1, hi, 4));
+    const __m256 v00 = _mm256_shuffle_ps(r0_lo, r0_hi, _MM_SHUFFLE(2, 0, 2, 0));
+    const __m256 v01 = _mm256_shuffle_ps(r0_lo, r0_hi, _MM_SHUFFLE(3, 1, 3, 1));
+    const __m256 v10 = _mm256_shuffle_ps(r1_lo, r1_hi, _MM_SHUFFLE(2, 0, 2, 0));
+    const __m256 v11 = _mm256_shuffle_ps(r1_lo, r1_hi, _MM_SHUFFLE(3, 1, 3, 1));
+    const __m256 top = _mm256_add_ps(v00, _mm256_mul_ps(ax, _mm256_sub_ps(v01, v00)));
+    const __m256 bottom = _mm256_add_ps(v10, _mm256_mul_ps(ax, _mm256_sub_ps(v11, v10)));
+    const __m256 b = _mm256_add_ps(top, _mm256_mul_ps(ay, _mm256_sub_ps(bottom, top)));
+    // min_ps(b, trunc) = b < trunc ? b : trunc, as in SumScalar.
+    const __m256 v = _mm256_blendv_ps(trunc, _mm256_min_ps(b, trunc), inside);
+    sum = _mm256_add_ps(sum, _mm256_and_ps(v, live));
+  }
+  alignas(32) float lane[kLanes];
+  _mm256_store_ps(lane, sum);
+  return ReduceLanes(lane);
+}
+#endif
+
+using SumKernel = float (*)(const CostFrame&, const float*, const float*, size_t);
+
+SumKernel SelectKernel(CostKernel kernel) {
+  switch (kernel) {
+    case CostKernel::kScalar:
+      return &SumScalar;
+    case CostKernel::kAvx2:
+      CARTO_CHECK(IsCostKernelAvailable(CostKernel::kAvx2));  // A caller's bug.
+#ifdef CARTOMATIC_HAVE_X86_KERNELS
+      return &SumAvx2;
+#else
+      break;
+#endif
+    case CostKernel::kAuto:
+      break;
+  }
+  // Resolved once: the CPU does not change under the process.
+  static const SumKernel best =
+      IsCostKernelAvailable(CostKernel::kAvx2) ? SelectKernel(CostKernel::kAvx2) : &SumScalar;
+  return best;
+}
+
+double MeanDistance(const DistanceMap& map, const PackedPoints& points, const Pose2& pose,
+                    double truncation, SumKernel kernel) {
+  if (points.size() == 0) return 0.0;
+  const CostFrame frame = MakeFrame(map, pose, truncation);
+  const double sum = kernel(frame, points.x.data(), points.y.data(), points.size());
+  return sum / static_cast<double>(points.size());
+}
+
+}  // namespace
+
+bool IsCostKernelAvailable(CostKernel kernel) {
+  switch (kernel) {
+    case CostKernel::kAuto:
+    case CostKernel::kScalar:
+      return true;
+    case CostKernel::kAvx2:
+#ifdef CARTOMATIC_HAVE_X86_KERNELS
+      return __builtin_cpu_supports("avx2");
+#else
+      return false;
+#endif
+  }
+  return false;
+}
 
 double MeanPointDistance(const DistanceMap& map, std::span<const Eigen::Vector2f> points,
-                         const Pose2& pose, double truncation) {
-  if (points.empty()) return 0.0;
-  const MapLimits& l = map.limits();
-  const float trunc = static_cast<float>(std::min(truncation, map.max_distance()));
-  // Affine map from robot frame to continuous grid coordinates of cell centres:
-  // g = R p / res + (t - origin) / res - 0.5.
-  const float inv_res = static_cast<float>(1.0 / l.resolution());
-  const float c = static_cast<float>(pose.cos_theta()) * inv_res;
-  const float s = static_cast<float>(pose.sin_theta()) * inv_res;
-  const float bx = static_cast<float>((pose.x() - l.origin().x()) / l.resolution() - 0.5);
-  const float by = static_cast<float>((pose.y() - l.origin().y()) / l.resolution() - 0.5);
-  const int w = l.width(), h = l.height();
-  const float* d = map.distances().data().data();
-  // The hot loop of the whole SLAM (about 60 % of its instructions): no libm
-  // floor (truncation is floor for the non-negative coordinates that can be
-  // inside the grid), one bounds test, float arithmetic.
-  const float max_gx = static_cast<float>(w - 1), max_gy = static_cast<float>(h - 1);
-  float sum_f = 0.0f;
-  for (const Eigen::Vector2f& p : points) {
-    const float gx = c * p.x() - s * p.y() + bx;
-    const float gy = s * p.x() + c * p.y() + by;
-    if (!(gx >= 0.0f && gy >= 0.0f && gx < max_gx && gy < max_gy)) {
-      sum_f += trunc;
-      continue;
-    }
-    const int i = static_cast<int>(gx), j = static_cast<int>(gy);
-    const float ax = gx - static_cast<float>(i), ay = gy - static_cast<float>(j);
-    const float* r0 = d + static_cast<size_t>(j) * w + i;
-    const float* r1 = r0 + w;
-    const float top = r0[0] + ax * (r0[1] - r0[0]);
-    const float bottom = r1[0] + ax * (r1[1] - r1[0]);
-    sum_f += std::min(top + ay * (bottom - top), trunc);
-  }
-  const double sum = sum_f;
-  return sum / static_cast<double>(points.size());
+                         const Pose2& pose, double truncation, CostKernel kernel) {
+  return MeanDistance(map, Pack(points, 1), pose, truncation, SelectKernel(kernel));
 }
 
 ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2f> points,
@@ -51,8 +229,19 @@ ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2
     result.low_confidence = true;
     return result;
   }
+  const SumKernel kernel = SelectKernel(CostKernel::kAuto);
+  // Coarse to fine in the points, not in the map (a coarser map misleads, see
+  // docs/slam.md): the search from the prediction and the heading seeds runs
+  // on an evenly spaced subset, the restarts on every point.
+  const PackedPoints all = Pack(points, 1);
+  const size_t stride = options.coarse_max_points > 0
+                            ? (points.size() + options.coarse_max_points - 1) /
+                                  static_cast<size_t>(options.coarse_max_points)
+                            : 1;
+  const PackedPoints coarse = stride > 1 ? Pack(points, stride) : PackedPoints();
+  const PackedPoints* active = stride > 1 ? &coarse : &all;
   auto cost = [&](const Eigen::Vector3d& v) {
-    return MeanPointDistance(map, points, Pose2(v.x(), v.y(), v.z()), options.truncation);
+    return MeanDistance(map, *active, Pose2(v.x(), v.y(), v.z()), options.truncation, kernel);
   };
   const Eigen::Vector3d step(options.initial_step_xy, options.initial_step_xy,
                              options.initial_step_theta);
@@ -61,7 +250,8 @@ ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2
   result.evaluations = 1;
   // The predicted pose first; the other heading seeds only when that match is
   // poor (most scans match well from the prediction, so this saves two thirds
-  // of the work). The best end point then gets the restarts.
+  // of the work). The best end point then gets the restarts. The seeds are
+  // this project's reading of the patent's "global search of local minima".
   const Eigen::Vector3d predicted = best;
   auto run_from = [&](const Eigen::Vector3d& seed) {
     const NelderMeadResult<3> nm = MinimizeNelderMead<3>(cost, seed, step, options.nelder_mead);
@@ -75,7 +265,16 @@ ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2
       if (k != 0) run_from(predicted + Eigen::Vector3d(0, 0, k * options.heading_seed_step));
     }
   }
-  for (int run = 0; run < options.restarts; ++run) {
+  // Restarts from the best pose (at least one after a coarse search) use
+  // every point: the coarse optimum is only their starting point.
+  int restarts = options.restarts;
+  if (active != &all) {
+    active = &all;
+    best_value = cost(best);
+    ++result.evaluations;
+    restarts = std::max(restarts, 1);
+  }
+  for (int run = 0; run < restarts; ++run) {
     const NelderMeadResult<3> nm = MinimizeNelderMead<3>(cost, best, step, options.nelder_mead);
     result.iterations += nm.iterations;
     result.evaluations += nm.evaluations;

@@ -10,7 +10,12 @@
 // gradient. The minimiser is Nelder–Mead (no derivatives), restarted from its
 // own result to escape a collapsed simplex ("global search of local minima").
 //
-// Pure function of its inputs: no state, no I/O.
+// Speed: the runs from the prediction and the heading seeds use an evenly
+// spaced subset of the points, the restarts every point; Cd is evaluated 8
+// points at a time with AVX2 gathers where the CPU has them, with a portable
+// fallback that returns the same value bit for bit.
+//
+// Pure function of its inputs: no state, no I/O. Safe for concurrent use.
 #ifndef CARTOMATIC_ROBOT_SLAM_NELDER_MEAD_SCAN_MATCHER_H_
 #define CARTOMATIC_ROBOT_SLAM_NELDER_MEAD_SCAN_MATCHER_H_
 
@@ -28,6 +33,9 @@ struct ScanMatcherOptions {
   double initial_step_xy = 0.05;      // Initial simplex edge in x and y (m).
   double initial_step_theta = 0.035;  // Initial simplex edge in heading (rad, ~2°).
   int restarts = 1;                   // Extra Nelder–Mead runs from the best pose so far.
+  // The runs before the restarts use an evenly spaced subset of at most this
+  // many points (0: all points); the restarts (at least one) use every point.
+  int coarse_max_points = 128;
   // Global search of local minima: besides the predicted pose, the simplex is
   // also started from the predicted heading +-k * heading_seed_step
   // (k = 1..heading_seeds) and the best end point wins. Fast turns that the
@@ -53,9 +61,20 @@ struct ScanMatchResult {
   bool low_confidence = false;   // Weak constraint (featureless corridor) or no points.
 };
 
+// How the cost is evaluated. The kernels give the same result bit for bit
+// (the same single-precision operations in the same order, no fused
+// multiply-add), so a trajectory does not depend on the CPU it ran on.
+enum class CostKernel {
+  kAuto,    // The fastest this CPU supports (chosen once per process).
+  kScalar,  // Portable C++.
+  kAvx2,    // x86-64 AVX2 gathers, 8 points at a time. REQUIRES: IsCostKernelAvailable.
+};
+bool IsCostKernelAvailable(CostKernel kernel);
+
 // Cd / n at `pose`: mean truncated interpolated distance of the points.
 double MeanPointDistance(const DistanceMap& map, std::span<const Eigen::Vector2f> points,
-                         const Pose2& pose, double truncation);
+                         const Pose2& pose, double truncation,
+                         CostKernel kernel = CostKernel::kAuto);
 
 // REQUIRES: points in the robot frame (metres).
 ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2f> points,

@@ -58,6 +58,49 @@ TEST(ScanMatcherTest, ZeroCostAtTruePoseOnPerfectMap) {
   EXPECT_GT(MeanPointDistance(map, points, Pose2(3.2, 3.0, 0.3), 0.3), 0.07);
 }
 
+TEST(ScanMatcherTest, CostIsTheMeanOfTruncatedInterpolatedDistances) {
+  const Grid2D<uint8_t> walls = Room();
+  const DistanceMap map = DistanceMap::ComputeExact(walls, 0.3);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.9f, 1.9f);
+  std::vector<Eigen::Vector2f> points(101);
+  for (Eigen::Vector2f& p : points) p = Eigen::Vector2f(u(rng), u(rng));
+  const Pose2 pose(4.0, 3.0, 0.7);  // Every point well inside the grid.
+  for (double truncation : {0.05, 0.3}) {
+    double sum = 0.0;
+    for (const Eigen::Vector2f& p : points) {
+      sum += std::min(map.Interpolate(pose * p.cast<double>()), truncation);
+    }
+    for (CostKernel kernel : {CostKernel::kScalar, CostKernel::kAuto}) {
+      EXPECT_NEAR(MeanPointDistance(map, points, pose, truncation, kernel), sum / points.size(),
+                  1e-5);
+    }
+  }
+}
+
+TEST(ScanMatcherTest, CostKernelsAgreeBitForBit) {
+  if (!IsCostKernelAvailable(CostKernel::kAvx2)) GTEST_SKIP() << "no AVX2 on this CPU";
+  const Grid2D<uint8_t> walls = Room();
+  const DistanceMap map = DistanceMap::ComputeExact(walls, 0.3);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-6.0f, 6.0f);
+  // Point counts that leave every size of partial last block; poses that put
+  // points inside, on the border and outside the grid.
+  for (int n = 0; n < 40; ++n) {
+    std::vector<Eigen::Vector2f> points(n);
+    for (Eigen::Vector2f& p : points) p = Eigen::Vector2f(u(rng), u(rng));
+    for (const Pose2& pose : {Pose2(3.0, 3.0, 0.3), Pose2(0.2, 5.9, -2.0), Pose2(-3.0, 8.0, 1.0),
+                              Pose2(7.97, 0.01, 3.1)}) {
+      for (double truncation : {0.1, 0.3, 1.0}) {
+        const double scalar = MeanPointDistance(map, points, pose, truncation, CostKernel::kScalar);
+        EXPECT_EQ(MeanPointDistance(map, points, pose, truncation, CostKernel::kAvx2), scalar)
+            << n << " points at " << pose.DebugString();
+        EXPECT_EQ(MeanPointDistance(map, points, pose, truncation), scalar);
+      }
+    }
+  }
+}
+
 TEST(ScanMatcherTest, RecoversPerturbationsOf30cmAnd10Degrees) {
   const Grid2D<uint8_t> walls = Room();
   const RayCaster caster{Grid2D<uint8_t>(walls)};
@@ -94,6 +137,38 @@ TEST(ScanMatcherTest, RecoversPerturbationsOf30cmAnd10Degrees) {
   }
   // Nelder–Mead is a local method: demand it recovers nearly all, not all.
   EXPECT_GE(recovered, trials - 2) << recovered << " of " << trials;
+}
+
+TEST(ScanMatcherTest, CoarseSearchEndsWhereTheSearchOverAllPointsEnds) {
+  const Grid2D<uint8_t> walls = Room();
+  const RayCaster caster{Grid2D<uint8_t>(walls)};
+  const DistanceMap map = DistanceMap::ComputeExact(walls, 0.3);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ScanMatcherOptions all_points;
+  all_points.coarse_max_points = 0;
+  const ScanMatcherOptions coarse;  // The default: a coarse subset of the points first.
+  const int trials = 30;
+  int as_good = 0, better = 0;
+  for (int k = 0; k < trials; ++k) {
+    const Pose2 truth(3.0 + u(rng), 3.0 + u(rng), u(rng) * 3.0);
+    const auto points = Points(PerfectScan(caster, truth, 0.0));
+    ASSERT_GT(points.size(), 4 * static_cast<size_t>(coarse.coarse_max_points));  // Stride 5.
+    const Pose2 initial(truth.x() + 0.05 * u(rng), truth.y() + 0.05 * u(rng),
+                        truth.theta() + DegToRad(2.0) * u(rng));
+    const ScanMatchResult a = MatchScan(map, points, initial, all_points);
+    const ScanMatchResult c = MatchScan(map, points, initial, coarse);
+    // The truth within the map's resolution (half a cell diagonal: the rays
+    // end on cell faces), and the score is that of all the points.
+    EXPECT_LT((c.pose.translation() - truth.translation()).norm(), 0.036) << "trial " << k;
+    EXPECT_LT(std::abs(NormalizeAngle(c.pose.theta() - truth.theta())), DegToRad(0.5));
+    EXPECT_NEAR(c.score, MeanPointDistance(map, points, c.pose, all_points.truncation), 1e-9);
+    as_good += c.score <= a.score + 1e-3;
+    better += c.score < a.score - 1e-3;
+  }
+  // Both are local searches that can stop in different shallow minima of the
+  // flat bottom: demand nearly always as good, not always.
+  EXPECT_GE(as_good, trials - 3) << as_good << " of " << trials << " (" << better << " better)";
 }
 
 TEST(ScanMatcherTest, FeaturelessCorridorIsLowConfidence) {

@@ -60,6 +60,7 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"initial_step_xy", Field(&m.initial_step_xy, "matcher.initial_step_xy")},
       {"initial_step_theta", Field(&m.initial_step_theta, "matcher.initial_step_theta")},
       {"restarts", Field(&m.restarts, "matcher.restarts")},
+      {"coarse_max_points", Field(&m.coarse_max_points, "matcher.coarse_max_points")},
       {"heading_seeds", Field(&m.heading_seeds, "matcher.heading_seeds")},
       {"seed_score_threshold", Field(&m.seed_score_threshold, "matcher.seed_score_threshold")},
       {"heading_seed_step", Field(&m.heading_seed_step, "matcher.heading_seed_step")},
@@ -129,6 +130,9 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
   if (!(g.min_log_odds < 0.0 && g.max_log_odds > 0.0)) {
     return InvalidArgumentError("occupancy: need min_log_odds < 0 < max_log_odds");
   }
+  if (m.coarse_max_points < 0) {
+    return InvalidArgumentError("matcher.coarse_max_points: must be >= 0");
+  }
   if (m.restarts < 0 || m.nelder_mead.max_iterations < 1) {
     return InvalidArgumentError("matcher: restarts >= 0 and nelder_mead.max_iterations >= 1");
   }
@@ -184,6 +188,7 @@ nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
         {"initial_step_xy", o.matcher.initial_step_xy},
         {"initial_step_theta", o.matcher.initial_step_theta},
         {"restarts", o.matcher.restarts},
+        {"coarse_max_points", o.matcher.coarse_max_points},
         {"heading_seeds", o.matcher.heading_seeds},
         {"seed_score_threshold", o.matcher.seed_score_threshold},
         {"heading_seed_step", o.matcher.heading_seed_step},

@@ -179,14 +179,17 @@ void DistanceMap::Regrid(const MapLimits& limits) {
                         static_cast<int>(std::lround(shift_m.y())));
   Grid2D<float> distance(limits, max_distance_f_);
   Grid2D<uint8_t> obstacles(limits, 0);
-  const MapLimits& old = this->limits();
-  for (int j = 0; j < old.height(); ++j) {
-    for (int i = 0; i < old.width(); ++i) {
-      const CellIndex n(i + shift.x(), j + shift.y());
-      if (!limits.Contains(n)) continue;
-      distance.at(n) = distance_.at(i, j);
-      obstacles.at(n) = obstacles_.at(i, j);
-    }
+  // A copy: distance_ (which owns this->limits()) is replaced below.
+  const MapLimits old = this->limits();
+  // Row by row, the old columns that land inside the new limits.
+  const int i_begin = std::max(0, -shift.x());
+  const int i_end = std::min(old.width(), limits.width() - shift.x());
+  for (int j = std::max(0, -shift.y()); j < std::min(old.height(), limits.height() - shift.y());
+       ++j) {
+    if (i_begin >= i_end) break;
+    const CellIndex n(i_begin + shift.x(), j + shift.y());
+    std::copy_n(&distance_.at(i_begin, j), i_end - i_begin, &distance.at(n));
+    std::copy_n(&obstacles_.at(i_begin, j), i_end - i_begin, &obstacles.at(n));
   }
   distance_ = std::move(distance);
   obstacles_ = std::move(obstacles);

@@ -21,6 +21,7 @@ struct Case {
   Pose2 initial;
 };
 
+// state.range(0): ScanMatcherOptions::coarse_max_points (-1: the default).
 void BM_MatchScan(benchmark::State& state) {
   const std::optional<Grid2D<uint8_t>> walls = LoadFloorPlan("maps/hospital_section.png", 0.04);
   if (!walls) {
@@ -56,24 +57,30 @@ void BM_MatchScan(benchmark::State& state) {
                         truth.theta() + DegToRad(1.0) * u(rng));
     cases.push_back({thinning.ScanPoints(scan), truth, initial});
   }
+  slam::ScanMatcherOptions matcher = options.matcher;
+  if (state.range(0) >= 0) matcher.coarse_max_points = static_cast<int>(state.range(0));
   size_t k = 0;
-  int64_t iterations = 0;
+  int64_t iterations = 0, evaluations = 0;
   double error = 0.0;
   for (auto _ : state) {
     const Case& c = cases[k++ % cases.size()];
-    const slam::ScanMatchResult r = slam::MatchScan(map, c.points, c.initial, options.matcher);
+    const slam::ScanMatchResult r = slam::MatchScan(map, c.points, c.initial, matcher);
     iterations += r.iterations;
+    evaluations += r.evaluations;
     error += (r.pose.translation() - c.truth.translation()).norm();
     benchmark::DoNotOptimize(r);
   }
   state.counters["scans/s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
   state.counters["iterations"] = double(iterations) / state.iterations();
+  state.counters["evaluations"] = double(evaluations) / state.iterations();
   state.counters["mean_error_mm"] = 1000.0 * error / state.iterations();
   double points = 0;
   for (const Case& c : cases) points += c.points.size();
   state.counters["points"] = points / cases.size();
 }
-BENCHMARK(BM_MatchScan)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MatchScan)->Arg(-1)->Unit(benchmark::kMicrosecond);
+// Every Nelder–Mead run on every point (no coarse subset).
+BENCHMARK(BM_MatchScan)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace cartomatic::bench
