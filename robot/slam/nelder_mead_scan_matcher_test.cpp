@@ -13,24 +13,15 @@ namespace {
 using ::cartomatic::testing::IsNearly;
 using testing::AddBox;
 using testing::EmptyWorld;
+using testing::EndPoints;
 using testing::PerfectScan;
-
-std::vector<Eigen::Vector2f> Points(const LaserScan& s) {
-  std::vector<Eigen::Vector2f> p;
-  for (size_t k = 0; k < s.ranges.size(); ++k) {
-    if (!s.IsReturn(k)) continue;
-    const double a = s.BeamAngle(k);
-    p.emplace_back(s.ranges[k] * std::cos(a), s.ranges[k] * std::sin(a));
-  }
-  return p;
-}
 
 // Obstacle mask of the cells holding the end points of scans from `poses`.
 Grid2D<uint8_t> MapOfPoints(const MapLimits& limits, const std::vector<Pose2>& poses,
                             const RayCaster& caster) {
   Grid2D<uint8_t> mask(limits, 0);
   for (const Pose2& pose : poses) {
-    for (const Eigen::Vector2f& p : Points(PerfectScan(caster, pose, 0.0))) {
+    for (const Eigen::Vector2f& p : EndPoints(PerfectScan(caster, pose, 0.0))) {
       const CellIndex c = limits.WorldToCell(pose * p.cast<double>());
       if (mask.Contains(c)) mask.at(c) = 1;
     }
@@ -52,7 +43,7 @@ TEST(ScanMatcherTest, ZeroCostAtTruePoseOnPerfectMap) {
   const RayCaster caster{Grid2D<uint8_t>(walls)};
   const DistanceMap map = DistanceMap::ComputeExact(walls, 0.3);
   const Pose2 truth(3.0, 3.0, 0.3);
-  const auto points = Points(PerfectScan(caster, truth, 0.0));
+  const auto points = EndPoints(PerfectScan(caster, truth, 0.0));
   // End points lie on the boundary of wall cells, within half a cell of a centre.
   EXPECT_LT(MeanPointDistance(map, points, truth, 0.3), 0.03);
   EXPECT_GT(MeanPointDistance(map, points, Pose2(3.2, 3.0, 0.3), 0.3), 0.07);
@@ -114,7 +105,7 @@ TEST(ScanMatcherTest, RecoversPerturbationsOf30cmAnd10Degrees) {
   const int trials = 30;
   for (int k = 0; k < trials; ++k) {
     const Pose2 truth(2.5 + u(rng), 3.0 + u(rng), u(rng) * 3.0);
-    const auto points = Points(PerfectScan(caster, truth, 0.0));
+    const auto points = EndPoints(PerfectScan(caster, truth, 0.0));
     // The map is what the robot saw from nearby (as in SLAM): the cells of the
     // end points of two scans taken 10 cm around the truth.
     const DistanceMap map = DistanceMap::ComputeExact(
@@ -152,7 +143,7 @@ TEST(ScanMatcherTest, CoarseSearchEndsWhereTheSearchOverAllPointsEnds) {
   int as_good = 0, better = 0;
   for (int k = 0; k < trials; ++k) {
     const Pose2 truth(3.0 + u(rng), 3.0 + u(rng), u(rng) * 3.0);
-    const auto points = Points(PerfectScan(caster, truth, 0.0));
+    const auto points = EndPoints(PerfectScan(caster, truth, 0.0));
     ASSERT_GT(points.size(), 4 * static_cast<size_t>(coarse.coarse_max_points));  // Stride 5.
     const Pose2 initial(truth.x() + 0.05 * u(rng), truth.y() + 0.05 * u(rng),
                         truth.theta() + DegToRad(2.0) * u(rng));
@@ -178,7 +169,7 @@ TEST(ScanMatcherTest, FeaturelessCorridorIsLowConfidence) {
   const RayCaster caster{Grid2D<uint8_t>(walls)};
   const DistanceMap map = DistanceMap::ComputeExact(walls, 0.3);
   const Pose2 truth(100.0, 1.5, 0.0);
-  const auto points = Points(PerfectScan(caster, truth, 0.0));
+  const auto points = EndPoints(PerfectScan(caster, truth, 0.0));
   const ScanMatchResult r = MatchScan(map, points, Pose2(100.2, 1.55, 0.02));
   EXPECT_TRUE(r.low_confidence);
   EXPECT_LT(r.translation_slope, 0.02);

@@ -132,6 +132,13 @@ TEST(DistanceMapTest, RegridKeepsValuesAtTheSameWorldPlace) {
   EXPECT_NEAR(e.At(CellIndex(7, 10)), 0.3, 1e-6);  // World x = -0.25, 3 cells left of it.
   d.AddObstacle(d.limits().WorldToCell({-0.95, -1.95}));
   EXPECT_FLOAT_EQ(d.At(CellIndex(0, 0)), 0.0f);
+  // And eastwards: the re-stamp must use the old limits, not the new ones
+  // (it read 0.3, the radius, at two cells past the old east border).
+  Grid2D<uint8_t> east(MapLimits(0.1, Eigen::Vector2d::Zero(), 20, 20), 0);
+  east.at(19, 10) = 1;
+  DistanceMap f = DistanceMap::ComputeExact(east, 0.3);
+  f.Regrid(MapLimits(0.1, Eigen::Vector2d::Zero(), 40, 20));
+  EXPECT_NEAR(f.At(CellIndex(21, 10)), 0.2, 1e-6);
 }
 
 }  // namespace
