@@ -3,10 +3,7 @@
 #include <algorithm>
 
 namespace cartomatic::evaluation {
-namespace {
 
-// True when `grid` has a non-zero cell within `radius` metres (square window)
-// of world point p.
 bool AnyNear(const Grid2D<uint8_t>& grid, const Eigen::Vector2d& p, double radius) {
   const MapLimits& l = grid.limits();
   const CellIndex lo = l.WorldToCell(p.array() - radius);
@@ -16,8 +13,6 @@ bool AnyNear(const Grid2D<uint8_t>& grid, const Eigen::Vector2d& p, double radiu
       if (grid.at(i, j)) return true;
   return false;
 }
-
-}  // namespace
 
 MapAccuracy CompareWithFloorPlan(const Grid2D<uint8_t>& map_obstacles,
                                  const Grid2D<uint8_t>& map_free, const Grid2D<uint8_t>& walls,

@@ -36,6 +36,10 @@ struct MapAccuracy {
 // positions are compared in world coordinates (cell centres). A wall cell
 // counts for recall only where the map has free space near it (the walls the
 // robot saw, not the whole building; see MapAccuracyOptions::faces_only).
+// True when `grid` has a non-zero cell within `radius` metres (square window)
+// of world point p.
+bool AnyNear(const Grid2D<uint8_t>& grid, const Eigen::Vector2d& p, double radius);
+
 MapAccuracy CompareWithFloorPlan(const Grid2D<uint8_t>& map_obstacles,
                                  const Grid2D<uint8_t>& map_free, const Grid2D<uint8_t>& walls,
                                  const MapAccuracyOptions& options = {});

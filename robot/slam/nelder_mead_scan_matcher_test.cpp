@@ -11,10 +11,9 @@ namespace cartomatic::slam {
 namespace {
 
 using ::cartomatic::testing::IsNearly;
-using testing::AddBox;
-using testing::EmptyWorld;
 using testing::EndPoints;
 using testing::PerfectScan;
+using testing::Room;
 
 // Obstacle mask of the cells holding the end points of scans from `poses`.
 Grid2D<uint8_t> MapOfPoints(const MapLimits& limits, const std::vector<Pose2>& poses,
@@ -27,15 +26,6 @@ Grid2D<uint8_t> MapOfPoints(const MapLimits& limits, const std::vector<Pose2>& p
     }
   }
   return mask;
-}
-
-// An 8 x 6 m room with a pillar and a box, so every direction is constrained.
-Grid2D<uint8_t> Room() {
-  Grid2D<uint8_t> g = EmptyWorld(8.0, 6.0, 0.05);
-  AddBox(g, 5.0, 4.0, 5.4, 4.4);
-  AddBox(g, 1.0, 1.0, 1.6, 1.3);
-  AddBox(g, 3.9, 0.0, 4.1, 1.5);
-  return g;
 }
 
 TEST(ScanMatcherTest, ZeroCostAtTruePoseOnPerfectMap) {

@@ -28,6 +28,16 @@ inline void AddBox(Grid2D<uint8_t>& g, double x0, double y0, double x1, double y
     for (int i = std::max(0, a.x()); i <= std::min(g.width() - 1, b.x()); ++i) g.at(i, j) = 1;
 }
 
+// An 8 x 6 m room with a pillar, a box and a wall stub, so that every
+// direction is constrained.
+inline Grid2D<uint8_t> Room() {
+  Grid2D<uint8_t> g = EmptyWorld(8.0, 6.0, 0.05);
+  AddBox(g, 5.0, 4.0, 5.4, 4.4);
+  AddBox(g, 1.0, 1.0, 1.6, 1.3);
+  AddBox(g, 3.9, 0.0, 4.1, 1.5);
+  return g;
+}
+
 // A noiseless UTM-30LX-like scan (270°, `beams` beams) from `pose`.
 inline LaserScan PerfectScan(const RayCaster& caster, const Pose2& pose, double t, int beams = 541,
                              double range_max = 30.0) {

@@ -9,19 +9,9 @@
 namespace cartomatic::slam {
 namespace {
 
-using testing::AddBox;
-using testing::EmptyWorld;
 using testing::EndPoints;
 using testing::PerfectScan;
-
-// An 8 x 6 m room with a pillar, a box and a wall stub.
-Grid2D<uint8_t> Room() {
-  Grid2D<uint8_t> g = EmptyWorld(8.0, 6.0, 0.05);
-  AddBox(g, 5.0, 4.0, 5.4, 4.4);
-  AddBox(g, 1.0, 1.0, 1.6, 1.3);
-  AddBox(g, 3.9, 0.0, 4.1, 1.5);
-  return g;
-}
+using testing::Room;
 
 TEST(WindowSearchTest, RecoversWhatTheLocalMatchCannot) {
   const Grid2D<uint8_t> walls = Room();

@@ -22,17 +22,7 @@
 namespace cartomatic {
 namespace {
 
-// True when `grid` has a non-zero cell whose centre is within `radius` (square
-// window) of p.
-bool AnyNear(const Grid2D<uint8_t>& grid, const Eigen::Vector2d& p, double radius) {
-  const MapLimits& l = grid.limits();
-  const CellIndex lo = l.WorldToCell(p.array() - radius);
-  const CellIndex hi = l.WorldToCell(p.array() + radius);
-  for (int j = std::max(0, lo.y()); j <= std::min(l.height() - 1, hi.y()); ++j)
-    for (int i = std::max(0, lo.x()); i <= std::min(l.width() - 1, hi.x()); ++i)
-      if (grid.at(i, j)) return true;
-  return false;
-}
+using evaluation::AnyNear;
 
 // The floor plan coloured by the comparison, as CompareWithFloorPlan counts
 // it: recalled walls black, missed walls red, mapped obstacles away from any
