@@ -35,12 +35,13 @@ TEST(SlamCsailTest, OdometryFreeDefaultOptionsScoreOnOfficialRelations) {
               e.loop.translation_m.mean, e.all.n);
   EXPECT_EQ(e.unmatched.size(), 0u);  // A pose for every scan: every relation is evaluated.
   EXPECT_EQ(e.all.n, 1172u);
-  // Measured (docs/benchmarks.md): 0.0286 m, 0.330°, local 0.0258 m, loop 0.051 m.
-  // Targets: 0.025 m, 0.30°, loop 0.035 m. CI thresholds catch regressions.
-  EXPECT_LT(e.all.translation_m.mean, 0.035);
-  EXPECT_LT(e.all.rotation_deg.mean, 0.40);
-  EXPECT_LT(e.local.translation_m.mean, 0.030);
-  EXPECT_LT(e.loop.translation_m.mean, 0.070);
+  // Measured (docs/benchmarks.md): 0.0281 m, 0.320°, local 0.0258 m, loop 0.047 m.
+  // Targets: 0.025 m, 0.30°, loop 0.035 m. CI thresholds catch regressions, with
+  // room for the millimetre-level chaos of sequential matching (docs/slam.md).
+  EXPECT_LT(e.all.translation_m.mean, 0.032);
+  EXPECT_LT(e.all.rotation_deg.mean, 0.36);
+  EXPECT_LT(e.local.translation_m.mean, 0.029);
+  EXPECT_LT(e.loop.translation_m.mean, 0.060);
   EXPECT_LT(e.all.translation_m.max, 0.50);
 }
 
