@@ -56,6 +56,7 @@
 #include "shared/dds/participant.h"
 #include "shared/process/process_group.h"
 #include "shared/process/shutdown_signal.h"
+#include "shared/testing/bench_stats.h"
 
 namespace cartomatic::gcs {
 namespace {
@@ -392,15 +393,6 @@ struct Figures {
   bool ok() const { return problems.empty(); }
 };
 
-double Percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0.0;
-  const size_t index = std::min(
-      values.size() - 1, static_cast<size_t>(p * static_cast<double>(values.size() - 1) + 0.5));
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(index),
-                   values.end());
-  return values[index];
-}
-
 struct SentSample {
   int64_t stamp_us = 0;
   int64_t send_ns = 0;      // steady_clock, just before dds_write.
@@ -524,12 +516,12 @@ Figures RunOnce(int clients, const Options& o, const ServerHandle& server,
     double sum = 0;
     for (double v : latency_ms) sum += v;
     fig.mean_ms = sum / static_cast<double>(latency_ms.size());
-    fig.p50_ms = Percentile(latency_ms, 0.50);
-    fig.p99_ms = Percentile(latency_ms, 0.99);
-    fig.build_p50_ms = Percentile(build_ms, 0.50);
-    fig.build_p99_ms = Percentile(build_ms, 0.99);
-    fig.send_p50_ms = Percentile(send_ms, 0.50);
-    fig.send_p99_ms = Percentile(send_ms, 0.99);
+    fig.p50_ms = testing::Percentile(latency_ms, 0.50);
+    fig.p99_ms = testing::Percentile(latency_ms, 0.99);
+    fig.build_p50_ms = testing::Percentile(build_ms, 0.50);
+    fig.build_p99_ms = testing::Percentile(build_ms, 0.99);
+    fig.send_p50_ms = testing::Percentile(send_ms, 0.50);
+    fig.send_p99_ms = testing::Percentile(send_ms, 0.99);
   }
   const size_t live_clients = all.size() - failed;
   if (window_s > 0 && live_clients > 0) {
@@ -540,20 +532,6 @@ Figures RunOnce(int clients, const Options& o, const ServerHandle& server,
 }
 
 // --- main -------------------------------------------------------------------
-
-std::vector<int> ParseList(const std::string& text) {
-  std::vector<int> out;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = std::min(text.find(',', start), text.size());
-    int value = 0;
-    const auto [end, ec] = std::from_chars(text.data() + start, text.data() + comma, value);
-    if (ec != std::errc() || end != text.data() + comma || value <= 0) return {};
-    out.push_back(value);
-    start = comma + 1;
-  }
-  return out;
-}
 
 json FiguresJson(const Figures& f) {
   return json{{"clients", f.clients},
@@ -600,7 +578,7 @@ int Main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  o.clients = ParseList(clients_text);
+  o.clients = testing::ParsePositiveList(clients_text);
   if (o.clients.empty()) {
     Log("--clients: expected positive integers separated by commas, got '" + clients_text + "'");
     return 2;

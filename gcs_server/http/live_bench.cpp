@@ -24,6 +24,7 @@
 
 #include "gcs_server/http/server.h"
 #include "gcs_server/http/testing/fake_backend.h"
+#include "shared/testing/bench_stats.h"
 
 namespace {
 
@@ -172,15 +173,6 @@ struct Figures {
   bool ok = true;
 };
 
-double Percentile(std::vector<int64_t>& values, double p) {
-  if (values.empty()) return 0.0;
-  const size_t index = std::min(
-      values.size() - 1, static_cast<size_t>(p * static_cast<double>(values.size() - 1) + 0.5));
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(index),
-                   values.end());
-  return static_cast<double>(values[index]) / 1e6;
-}
-
 Figures RunOnce(int clients, int messages, double rate_hz) {
   Figures figures;
   figures.clients = clients;
@@ -249,27 +241,13 @@ Figures RunOnce(int clients, int messages, double rate_hz) {
   }
   figures.samples = latencies.size();
   figures.expected = static_cast<size_t>(clients) * static_cast<size_t>(messages);
-  figures.p50_ms = Percentile(latencies, 0.50);
-  figures.p99_ms = Percentile(latencies, 0.99);
+  figures.p50_ms = static_cast<double>(cartomatic::testing::Percentile(latencies, 0.50)) / 1e6;
+  figures.p99_ms = static_cast<double>(cartomatic::testing::Percentile(latencies, 0.99)) / 1e6;
   figures.max_ms =
       latencies.empty()
           ? 0.0
           : static_cast<double>(*std::max_element(latencies.begin(), latencies.end())) / 1e6;
   return figures;
-}
-
-std::vector<int> ParseList(const std::string& text) {
-  std::vector<int> out;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = std::min(text.find(',', start), text.size());
-    int value = 0;
-    const auto [end, ec] = std::from_chars(text.data() + start, text.data() + comma, value);
-    if (ec != std::errc() || end != text.data() + comma || value <= 0) return {};
-    out.push_back(value);
-    start = comma + 1;
-  }
-  return out;
 }
 
 void Usage() {
@@ -288,7 +266,7 @@ int main(int argc, char** argv) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
     if (arg == "--clients" && has_value) {
-      clients = ParseList(argv[++i]);
+      clients = cartomatic::testing::ParsePositiveList(argv[++i]);
     } else if (arg == "--messages" && has_value) {
       messages = std::atoi(argv[++i]);
     } else if (arg == "--rate" && has_value) {
