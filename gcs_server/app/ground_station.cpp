@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "gcs_server/fleet/tile_frame.h"
+#include "shared/core/range_encoding.h"
 #include "shared/io/ros_map.h"
 #include "shared/io/zip_archive.h"
 
@@ -117,7 +118,7 @@ Status GroundStation::Resume() {
       scan.range_min = k.range_min;
       scan.range_max = k.range_max;
       scan.ranges.reserve(k.ranges_mm.size());
-      for (uint16_t mm : k.ranges_mm) scan.ranges.push_back(mm == 0 ? 0.0f : mm / 1000.0f);
+      for (uint16_t mm : k.ranges_mm) scan.ranges.push_back(DecodeRangeMm(mm, k.range_max));
       (void)live->map.Insert(k.pose, scan, k.t);
       now_t_ = std::max(now_t_, k.t);
     }
@@ -201,9 +202,7 @@ void GroundStation::OnKeyframe(int robot, uint32_t seq, double t, const Pose2& p
       row.range_max = static_cast<float>(scan.range_max);
       row.ranges_mm.reserve(scan.ranges.size());
       for (float r : scan.ranges) {
-        const bool valid = std::isfinite(r) && r >= scan.range_min;
-        row.ranges_mm.push_back(
-            valid ? static_cast<uint16_t>(std::clamp(r * 1000.0f, 1.0f, 65535.0f)) : 0);
+        row.ranges_mm.push_back(EncodeRangeMm(r, scan.range_min, scan.range_max));
       }
       store_->AppendKeyframe(std::move(row));
     }

@@ -16,6 +16,7 @@
 #include "gcs_server/storage/mission_store.h"
 #include "robot/evaluation/map_accuracy.h"
 #include "robot/sim/world.h"
+#include "shared/core/range_encoding.h"
 #include "shared/io/ros_map.h"
 
 namespace cartomatic::gcs {
@@ -54,7 +55,7 @@ int Main(int argc, char** argv) {
     scan.angle_increment = k.angle_increment;
     scan.range_min = k.range_min;
     scan.range_max = k.range_max;
-    for (uint16_t mm : k.ranges_mm) scan.ranges.push_back(mm == 0 ? 0.0f : mm / 1000.0f);
+    for (uint16_t mm : k.ranges_mm) scan.ranges.push_back(DecodeRangeMm(mm, k.range_max));
     (void)map.Insert(k.pose, scan, k.t);
   }
   const double insert_s =

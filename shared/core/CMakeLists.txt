@@ -20,3 +20,4 @@ add_unit_test(NAME core_distance_map_test SOURCES distance_map_test.cpp DEPS car
 add_unit_test(NAME core_map_tiles_test SOURCES map_tiles_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_ray_casting_test SOURCES ray_casting_test.cpp DEPS cartomatic_core ${OpenCV_LIBS})
 add_unit_test(NAME core_wavefront_test SOURCES wavefront_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_range_encoding_test SOURCES range_encoding_test.cpp DEPS cartomatic_core)

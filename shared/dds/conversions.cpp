@@ -8,11 +8,10 @@
 #include <numbers>
 #include <string_view>
 
+#include "shared/core/range_encoding.h"
+
 namespace cartomatic::dds {
 namespace {
-
-// Largest range a Keyframe carries: uint16 millimetres.
-constexpr double kMaxKeyframeRange = 65.535;
 
 std::string Context(std::string_view topic, int robot_id) {
   return std::string(topic) + " robot " + std::to_string(robot_id);
@@ -273,18 +272,13 @@ Sample<cartomatic_msgs_Keyframe> ToMessage(int robot_id, const Keyframe& keyfram
   s->theta = keyframe.pose.theta();
   s->angle_min = scan.angle_min;
   s->angle_increment = scan.angle_increment;
-  const double range_max = std::min(scan.range_max, kMaxKeyframeRange);
+  // Largest range a Keyframe carries: uint16 millimetres.
+  const double range_max = std::min(scan.range_max, kMaxEncodedRange);
   s->range_min = static_cast<float>(scan.range_min);
   s->range_max = static_cast<float>(range_max);
   std::vector<uint16_t> mm(scan.ranges.size());
   for (size_t k = 0; k < mm.size(); ++k) {
-    const double r = scan.ranges[k];
-    if (!std::isfinite(r) || r < scan.range_min) {
-      mm[k] = 0;
-    } else {
-      const double clamped = std::min(r, range_max);
-      mm[k] = static_cast<uint16_t>(std::clamp(std::lround(clamped * 1000.0), 1L, 65535L));
-    }
+    mm[k] = EncodeRangeMm(scan.ranges[k], scan.range_min, range_max);
   }
   AssignSequence(&s->ranges_mm, std::span<const uint16_t>(mm));
   return s;
@@ -540,7 +534,7 @@ Result<RobotSample<Keyframe>> FromMessage(const cartomatic_msgs_Keyframe& m,
   scan.range_max = m.range_max;
   scan.ranges.resize(mm.size());
   for (size_t k = 0; k < mm.size(); ++k) {
-    scan.ranges[k] = mm[k] == 0 ? 0.0f : std::min(static_cast<float>(mm[k]) * 0.001f, m.range_max);
+    scan.ranges[k] = DecodeRangeMm(mm[k], m.range_max);
   }
   return out;
 }
