@@ -1,5 +1,6 @@
 add_subdirectory(core)
 add_subdirectory(testing)
+add_subdirectory(mapping)
 add_subdirectory(io)
 add_subdirectory(process)
 add_subdirectory(msgs)

@@ -2,7 +2,8 @@
 # speaks the HTTP layer's Backend interface), the DDS bridge, and gcs-server.
 cartomatic_library(cartomatic_gcs_station LAYER adapter
   SOURCES ground_station.cpp
-  PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_gcs_storage cartomatic_gcs_http nlohmann_json::nlohmann_json
+  PUBLIC_DEPS cartomatic_mapping cartomatic_gcs_fleet cartomatic_gcs_storage cartomatic_gcs_http
+              nlohmann_json::nlohmann_json
   PRIVATE_DEPS cartomatic_io)
 
 cartomatic_library(cartomatic_gcs_bridge LAYER adapter
@@ -34,5 +35,5 @@ endif()
 # The station's global map of a stored mission against the floor plan (docs/benchmarks.md).
 cartomatic_executable(gcs_map_bench
   SOURCES map_replay_bench.cpp
-  DEPS cartomatic_gcs_fleet cartomatic_gcs_storage cartomatic_evaluation cartomatic_sim cartomatic_io
+  DEPS cartomatic_mapping cartomatic_gcs_storage cartomatic_evaluation cartomatic_sim cartomatic_io
        CLI11::CLI11 nlohmann_json::nlohmann_json)

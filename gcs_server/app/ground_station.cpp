@@ -11,6 +11,9 @@
 #include "shared/io/zip_archive.h"
 
 namespace cartomatic::gcs {
+
+using mapping::VersionedTile;
+
 namespace {
 
 using nlohmann::json;

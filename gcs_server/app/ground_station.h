@@ -25,12 +25,12 @@
 #include <vector>
 
 #include "gcs_server/fleet/fleet_registry.h"
-#include "gcs_server/fleet/global_map.h"
 #include "gcs_server/fleet/mission_tracker.h"
 #include "gcs_server/http/backend.h"
 #include "gcs_server/storage/mission_store.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/time.h"
+#include "shared/mapping/global_map.h"
 
 namespace cartomatic::gcs {
 
@@ -56,7 +56,7 @@ class LiveOutput {
 };
 
 struct GroundStationOptions {
-  GlobalMapOptions map;
+  mapping::GlobalMapOptions map;
   FleetRegistryOptions fleet;
   double coverage_period_s = 2.0;  // Mission seconds between coverage samples.
   double pose_period_s = 1.0;      // Mission seconds between stored pose samples per robot.
@@ -123,10 +123,10 @@ class GroundStation : public Backend {
   struct Live {
     MissionRow row;
     MissionPlan plan;
-    GlobalMap map;
+    mapping::GlobalMap map;
     double next_coverage_t = 0.0;
     std::map<int, double> next_pose_t;  // Per robot.
-    explicit Live(const GlobalMapOptions& o) : map(o) {}
+    explicit Live(const mapping::GlobalMapOptions& o) : map(o) {}
   };
   struct Outbox {  // Built under the lock, sent after it is released.
     std::vector<std::string> texts;

@@ -274,7 +274,8 @@ TEST(GroundStationRestartTest, KilledMidMissionResumesFromTheStore) {
   for (const std::string& frame : sink.frames) {
     const Result<DecodedTileFrame> decoded = DecodeTileFrame(frame);  // Outlives the loop.
     ASSERT_TRUE(decoded.ok()) << decoded.status().ToString();
-    for (const VersionedTile& v : decoded->tiles) EXPECT_GT(v.tile.version, stored_version);
+    for (const mapping::VersionedTile& v : decoded->tiles)
+      EXPECT_GT(v.tile.version, stored_version);
   }
   std::filesystem::remove_all(dir);
 }

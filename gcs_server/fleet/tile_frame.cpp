@@ -27,14 +27,14 @@ static_assert(std::endian::native == std::endian::little, "tile frames are littl
 
 }  // namespace
 
-std::string EncodeTileFrame(uint32_t mission, const std::vector<VersionedTile>& tiles) {
+std::string EncodeTileFrame(uint32_t mission, const std::vector<mapping::VersionedTile>& tiles) {
   std::string out;
   out.reserve(kTileFrameHeader + tiles.size() * kTileRecordSize);
   Put<uint32_t>(&out, kTileFrameMagic);
   Put<uint32_t>(&out, mission);
   Put<uint32_t>(&out, static_cast<uint32_t>(tiles.size()));
   Put<uint32_t>(&out, 0);
-  for (const VersionedTile& v : tiles) {
+  for (const mapping::VersionedTile& v : tiles) {
     Put<int32_t>(&out, v.tile.key.tx);
     Put<int32_t>(&out, v.tile.key.ty);
     Put<uint64_t>(&out, v.tile.version);
@@ -65,7 +65,7 @@ Result<DecodedTileFrame> DecodeTileFrame(std::string_view frame) {
   out.tiles.resize(count);
   for (uint32_t k = 0; k < count; ++k) {
     const size_t at = kTileFrameHeader + k * kTileRecordSize;
-    VersionedTile& v = out.tiles[k];
+    mapping::VersionedTile& v = out.tiles[k];
     v.tile.key.tx = Get<int32_t>(frame, at);
     v.tile.key.ty = Get<int32_t>(frame, at + 4);
     v.tile.version = Get<uint64_t>(frame, at + 8);

@@ -9,8 +9,8 @@
 #include <string_view>
 #include <vector>
 
-#include "gcs_server/fleet/global_map.h"
 #include "shared/core/status.h"
+#include "shared/mapping/global_map.h"
 
 namespace cartomatic::gcs {
 
@@ -19,11 +19,11 @@ inline constexpr size_t kTileFrameHeader = 16;
 inline constexpr size_t kTileRecordHeader = 32;
 inline constexpr size_t kTileRecordSize = kTileRecordHeader + kTileCells;
 
-std::string EncodeTileFrame(uint32_t mission, const std::vector<VersionedTile>& tiles);
+std::string EncodeTileFrame(uint32_t mission, const std::vector<mapping::VersionedTile>& tiles);
 
 struct DecodedTileFrame {
   uint32_t mission = 0;
-  std::vector<VersionedTile> tiles;
+  std::vector<mapping::VersionedTile> tiles;
 };
 // Errors (kDataLoss) name the byte offset at fault.
 Result<DecodedTileFrame> DecodeTileFrame(std::string_view frame);

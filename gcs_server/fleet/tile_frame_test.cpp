@@ -6,13 +6,13 @@ namespace cartomatic::gcs {
 namespace {
 
 TEST(TileFrameTest, RoundTripAndLayout) {
-  VersionedTile a;
+  mapping::VersionedTile a;
   a.tile.key = {-3, 7};
   a.tile.version = (uint64_t{1} << 40) + 5;
   a.tile.resolution = 0.05;
   a.t = 12.5;
   for (int k = 0; k < kTileCells; ++k) a.tile.cells[k] = static_cast<uint8_t>(k % 101);
-  VersionedTile b = a;
+  mapping::VersionedTile b = a;
   b.tile.key = {0, 0};
   b.tile.cells.fill(kUnknownCell);
   const std::string frame = EncodeTileFrame(9, {a, b});
@@ -33,7 +33,7 @@ TEST(TileFrameTest, RoundTripAndLayout) {
 }
 
 TEST(TileFrameTest, TruncatedOrForeignFramesAreRefused) {
-  VersionedTile a;
+  mapping::VersionedTile a;
   const std::string frame = EncodeTileFrame(1, {a});
   EXPECT_EQ(DecodeTileFrame(frame.substr(0, 10)).status().code(), StatusCode::kDataLoss);
   EXPECT_EQ(DecodeTileFrame(frame.substr(0, frame.size() - 1)).status().code(),

@@ -83,8 +83,12 @@ TEST(FleetMapTest, RejectsAnotherResolution) {
 
 TEST(ExtractLevelTilesTest, SubSamplesChangedTilesAndKeepsThinWalls) {
   OccupancyGrid grid = OccupancyGrid::Covering(0.05, {-1.0, -1.0}, {1.0, 1.0});
-  // A free ray along y = 0.025 ending in a wall cell at x = 0.525.
-  for (int k = 0; k < 3; ++k) grid.InsertRay({0.025, 0.025}, {0.525, 0.025}, true);
+  // Free cells along y = 0.025 ending in a wall cell at x = 0.525.
+  const MapLimits& l = grid.limits();
+  for (int k = 0; k < 3; ++k) {
+    for (double x = 0.025; x < 0.5; x += 0.05) grid.ApplyMiss(l.WorldToCell({x, 0.025}));
+    grid.ApplyHit(l.WorldToCell({0.525, 0.025}));
+  }
   std::vector<TileKey> dirty = grid.tiles().TakeDirty();
   ASSERT_FALSE(dirty.empty());
   const std::vector<MapTile> tiles = ExtractLevelTiles(grid, dirty, 1);
@@ -101,7 +105,7 @@ TEST(ExtractLevelTilesTest, SubSamplesChangedTilesAndKeepsThinWalls) {
   EXPECT_EQ(t.cells[kTileSize * 10], kUnknownCell);
 
   // A second change bumps the coarse version.
-  grid.InsertRay({0.025, 0.025}, {0.025, 0.525}, true);
+  grid.ApplyHit(l.WorldToCell({0.025, 0.525}));
   const std::vector<MapTile> again = ExtractLevelTiles(grid, grid.tiles().TakeDirty(), 1);
   ASSERT_EQ(again.size(), 1u);
   EXPECT_GT(again[0].version, t.version);

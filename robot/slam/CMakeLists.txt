@@ -6,7 +6,7 @@ cartomatic_library(cartomatic_slam LAYER algorithm
     slam_options_json.cpp
     weak_direction.cpp
     window_search.cpp
-  PUBLIC_DEPS cartomatic_core nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS cartomatic_core cartomatic_mapping nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME slam_nelder_mead_test SOURCES nelder_mead_test.cpp DEPS cartomatic_slam)
 add_unit_test(NAME slam_scan_matcher_test SOURCES nelder_mead_scan_matcher_test.cpp

@@ -10,8 +10,8 @@ namespace cartomatic::slam {
 SlamOMatic::SlamOMatic(const SlamOptions& options, const Pose2& start)
     : options_(options),
       grid_(OccupancyGrid::Covering(
-          options.resolution, start.translation().array() - options.grow_margin,
-          start.translation().array() + options.grow_margin, options.occupancy)),
+          options.resolution, start.translation().array() - options.insertion.grow_margin,
+          start.translation().array() + options.insertion.grow_margin, options.occupancy)),
       distance_(grid_.limits(), options.distance_radius),
       pose_(start),
       previous_pose_(start),
@@ -23,7 +23,7 @@ std::vector<Eigen::Vector2f> SlamOMatic::ScanPoints(const LaserScan& scan) const
   const double spacing2 = options_.min_point_spacing * options_.min_point_spacing;
   Eigen::Vector2d last(1e9, 1e9);
   for (size_t k = 0; k < scan.ranges.size(); ++k) {
-    if (!scan.IsReturn(k) || scan.ranges[k] > options_.max_insert_range ||
+    if (!scan.IsReturn(k) || scan.ranges[k] > options_.insertion.max_insert_range ||
         scan.ranges[k] > options_.max_match_range) {
       continue;
     }
@@ -110,65 +110,18 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
   return update;
 }
 
-void SlamOMatic::InsertWithGaps(const ScanRays& rays) {
-  const std::vector<ScanRays::Ray>& r = rays.rays;
-  const double neighbour2 = 0.25 * 0.25;  // Returns this close belong to one surface.
-  const double cells = options_.grazing_free_cells * options_.resolution;
-  for (size_t k = 0; k < r.size(); ++k) {
-    if (!r[k].hit) {
-      grid_.InsertRay(rays.origin, r[k].end, false);
-      continue;
-    }
-    const Eigen::Vector2d d = r[k].end - rays.origin;
-    const double length = d.norm();
-    if (length > options_.max_hit_range) {  // Clear the near part only.
-      const double free_length = std::min(options_.max_hit_range, options_.max_free_range);
-      grid_.InsertRay(rays.origin, rays.origin + d * (free_length / length), false);
-      continue;
-    }
-    double gap = options_.hit_free_gap;
-    if (cells > 0.0 && k > 0 && k + 1 < r.size() && r[k - 1].hit && r[k + 1].hit &&
-        (r[k - 1].end - r[k].end).squaredNorm() < neighbour2 &&
-        (r[k + 1].end - r[k].end).squaredNorm() < neighbour2) {
-      // The surface's direction from the neighbouring returns; the beam is
-      // within `cells` of it for cells / sin(angle) before the end.
-      const Eigen::Vector2d t = r[k + 1].end - r[k - 1].end;
-      const double sin_angle =
-          std::abs(d.x() * t.y() - d.y() * t.x()) / std::max(1e-9, length * t.norm());
-      gap = std::max(gap, cells / std::max(sin_angle, 1e-3));
-    }
-    gap = std::min(gap, options_.max_free_gap);
-    const double free_length = std::min(length - gap, options_.max_free_range);
-    if (free_length > 0.0) {
-      grid_.InsertRay(rays.origin, rays.origin + d * (free_length / length), false);
-    }
-    const CellIndex end = grid_.limits().WorldToCell(r[k].end);
-    if (!grid_.limits().Contains(end)) continue;
-    grid_.ApplyHit(end);
-  }
-}
-
 void SlamOMatic::Insert(const LaserScan& scan, const Pose2& pose) {
-  const ScanRays rays = ComputeScanRays(pose * options_.sensor_in_robot, scan,
-                                        options_.max_insert_range, options_.clear_range);
+  mapping::ObstacleChanges changes;
+  const bool grew = mapping::InsertScan(pose * options_.sensor_in_robot, scan, options_.insertion,
+                                        &grid_, &changes);
   // Growth re-lays the distance map over the new limits.
-  bool grew = false;
-  if (options_.hit_free_gap <= 0.0 && options_.grazing_free_cells <= 0.0 &&
-      options_.max_free_range >= options_.max_insert_range &&
-      options_.max_hit_range >= options_.max_insert_range) {
-    grew = InsertScanRays(rays, options_.grow_margin, &grid_);
-  } else {
-    grew = grid_.GrowToInclude(rays.lo, options_.grow_margin);
-    grew = grid_.GrowToInclude(rays.hi, options_.grow_margin) || grew;
-    InsertWithGaps(rays);
-  }
   if (grew) distance_.Regrid(grid_.limits());
   // A cell can flip more than once within a scan: follow its final state.
   // Removals first, so that their local recompute sees only old obstacles.
-  for (const CellIndex& c : grid_.TakeClearedObstacles()) {
+  for (const CellIndex& c : changes.stopped_being_obstacle) {
     if (!grid_.IsObstacle(c)) distance_.RemoveObstacle(c);
   }
-  for (const CellIndex& c : grid_.TakeNewObstacles()) {
+  for (const CellIndex& c : changes.became_obstacle) {
     if (grid_.IsObstacle(c)) distance_.AddObstacle(c);
   }
 }

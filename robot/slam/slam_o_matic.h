@@ -19,6 +19,7 @@
 #include "shared/core/distance_map.h"
 #include "shared/core/occupancy_grid.h"
 #include "shared/core/sensor_data.h"
+#include "shared/mapping/scan_insertion.h"
 
 namespace cartomatic::slam {
 
@@ -29,9 +30,7 @@ struct SlamOptions {
   // take a single hit back out.
   OccupancyGridOptions occupancy = {
       .hit_probability = 0.9, .miss_probability = 0.4, .min_log_odds = -2.0, .max_log_odds = 3.5};
-  double distance_radius = 0.30;   // Look-up-table radius of the distance map (m).
-  double clear_range = 8.0;        // Max-range beams clear free space up to here (m).
-  double max_insert_range = 25.0;  // Returns beyond this are not inserted (m).
+  double distance_radius = 0.30;  // Look-up-table radius of the distance map (m).
   // Returns beyond this are not matched: far points carry the heading error
   // with a long lever arm (m).
   double max_match_range = 15.0;
@@ -43,25 +42,9 @@ struct SlamOptions {
   double keyframe_distance = 0.50;  // Insert a scan after this much travel (m)...
   double keyframe_angle = 0.26;     // ...or this much rotation (rad, 15°)...
   double keyframe_interval = 5.0;   // ...or this much time (s).
-  double grow_margin = 2.0;         // Room kept between the map edge and any new point (m).
-  // Free space along a returning beam stops this short of its end point (the
-  // station's GlobalMapOptions::hit_free_gap), so that range noise and the
-  // cell quantisation do not carve the wall the beam hit (m).
-  double hit_free_gap = 0.10;
-  // ...and further short on a grazing beam, which runs within
-  // grazing_free_cells cells of the surface it hits for
-  // grazing_free_cells * resolution / sin(angle) before its end (the surface's
-  // direction from the neighbouring returns). 0 = off. The two gaps and
-  // max_match_range took the 5-minute hospital drive from ATE 0.062 m, wall
-  // recall 0.87 to 0.024 m, 0.92 (docs/slam.md).
-  double grazing_free_cells = 1.0;
-  double max_free_gap = 1.0;  // Cap of the gap (m).
-  // Returns beyond max_hit_range are not hits: they only clear, up to
-  // max_free_range, which also caps the free space of every returning beam
-  // (m). Off by default: 10 m / 10 m gave the hospital drive 0.025 m but made
-  // MIT CSAIL diverge, its halls need the far walls (docs/slam.md).
-  double max_hit_range = 1e9;
-  double max_free_range = 1e9;
+  // How keyframes go into the grid: ranges, free-space gaps short of returns
+  // (the grazing rule), growth margin. The station inserts with the same rules.
+  mapping::ScanInsertionOptions insertion;
   Pose2 sensor_in_robot;                // LIDAR mount in the robot frame.
   double max_odometry_speed = 2.0;      // Odometry steps faster than this are glitches (m/s).
   double max_odometry_turn_rate = 3.0;  // ...or turning faster than this (rad/s).
@@ -105,8 +88,6 @@ class SlamOMatic {
 
  private:
   void Insert(const LaserScan& scan, const Pose2& pose);
-  // Inserts returns with the free gaps of hit_free_gap / grazing_free_cells.
-  void InsertWithGaps(const ScanRays& rays);
   // Sets *from_odometry when the odometry increment was used.
   Pose2 Predict(Time stamp, const std::optional<Pose2>& odometry, bool* from_odometry) const;
 

@@ -90,8 +90,8 @@ int64_t CorridorWallCellsAfterOneScan(const SlamOptions& options) {
 
 TEST(SlamOMaticTest, FreeGapsKeepWallsThatGrazingBeamsErode) {
   SlamOptions no_gaps;
-  no_gaps.hit_free_gap = 0.0;
-  no_gaps.grazing_free_cells = 0.0;
+  no_gaps.insertion.hit_free_gap = 0.0;
+  no_gaps.insertion.grazing_free_cells = 0.0;
   const int64_t eroded = CorridorWallCellsAfterOneScan(no_gaps);
   const int64_t kept = CorridorWallCellsAfterOneScan(SlamOptions{});
   std::printf("corridor wall cells mapped: without gaps %lld, with %lld\n",

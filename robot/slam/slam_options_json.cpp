@@ -89,22 +89,23 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"min_log_odds", Field(&g.min_log_odds, "occupancy.min_log_odds")},
       {"max_log_odds", Field(&g.max_log_odds, "occupancy.max_log_odds")},
   };
+  mapping::ScanInsertionOptions& in = o.insertion;  // Its keys sit at the top level.
   const Readers top = {
       {"resolution", Field(&o.resolution, "resolution")},
       {"distance_radius", Field(&o.distance_radius, "distance_radius")},
-      {"clear_range", Field(&o.clear_range, "clear_range")},
-      {"max_insert_range", Field(&o.max_insert_range, "max_insert_range")},
+      {"clear_range", Field(&in.clear_range, "clear_range")},
+      {"max_insert_range", Field(&in.max_insert_range, "max_insert_range")},
       {"min_point_spacing", Field(&o.min_point_spacing, "min_point_spacing")},
       {"keyframe_distance", Field(&o.keyframe_distance, "keyframe_distance")},
       {"keyframe_angle", Field(&o.keyframe_angle, "keyframe_angle")},
       {"keyframe_interval", Field(&o.keyframe_interval, "keyframe_interval")},
       {"hold_weak_axis", Field(&o.hold_weak_axis, "hold_weak_axis")},
-      {"grow_margin", Field(&o.grow_margin, "grow_margin")},
-      {"hit_free_gap", Field(&o.hit_free_gap, "hit_free_gap")},
-      {"grazing_free_cells", Field(&o.grazing_free_cells, "grazing_free_cells")},
-      {"max_free_gap", Field(&o.max_free_gap, "max_free_gap")},
-      {"max_free_range", Field(&o.max_free_range, "max_free_range")},
-      {"max_hit_range", Field(&o.max_hit_range, "max_hit_range")},
+      {"grow_margin", Field(&in.grow_margin, "grow_margin")},
+      {"hit_free_gap", Field(&in.hit_free_gap, "hit_free_gap")},
+      {"grazing_free_cells", Field(&in.grazing_free_cells, "grazing_free_cells")},
+      {"max_free_gap", Field(&in.max_free_gap, "max_free_gap")},
+      {"max_free_range", Field(&in.max_free_range, "max_free_range")},
+      {"max_hit_range", Field(&in.max_hit_range, "max_hit_range")},
       {"max_match_range", Field(&o.max_match_range, "max_match_range")},
       {"max_odometry_speed", Field(&o.max_odometry_speed, "max_odometry_speed")},
       {"max_odometry_turn_rate", Field(&o.max_odometry_turn_rate, "max_odometry_turn_rate")},
@@ -118,7 +119,7 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
   if (o.distance_radius < o.resolution) {
     return InvalidArgumentError("distance_radius: must be at least one cell (resolution)");
   }
-  if (o.hit_free_gap < 0.0 || o.grazing_free_cells < 0.0 || o.max_free_gap < 0.0) {
+  if (in.hit_free_gap < 0.0 || in.grazing_free_cells < 0.0 || in.max_free_gap < 0.0) {
     return InvalidArgumentError("hit_free_gap, grazing_free_cells, max_free_gap: must be >= 0");
   }
   if (!(g.hit_probability > 0.5 && g.hit_probability < 1.0)) {
@@ -152,19 +153,19 @@ nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
   return {
       {"resolution", o.resolution},
       {"distance_radius", o.distance_radius},
-      {"clear_range", o.clear_range},
-      {"max_insert_range", o.max_insert_range},
+      {"clear_range", o.insertion.clear_range},
+      {"max_insert_range", o.insertion.max_insert_range},
       {"min_point_spacing", o.min_point_spacing},
       {"keyframe_distance", o.keyframe_distance},
       {"keyframe_angle", o.keyframe_angle},
       {"keyframe_interval", o.keyframe_interval},
       {"hold_weak_axis", o.hold_weak_axis},
-      {"grow_margin", o.grow_margin},
-      {"hit_free_gap", o.hit_free_gap},
-      {"grazing_free_cells", o.grazing_free_cells},
-      {"max_free_gap", o.max_free_gap},
-      {"max_free_range", o.max_free_range},
-      {"max_hit_range", o.max_hit_range},
+      {"grow_margin", o.insertion.grow_margin},
+      {"hit_free_gap", o.insertion.hit_free_gap},
+      {"grazing_free_cells", o.insertion.grazing_free_cells},
+      {"max_free_gap", o.insertion.max_free_gap},
+      {"max_free_range", o.insertion.max_free_range},
+      {"max_hit_range", o.insertion.max_hit_range},
       {"max_match_range", o.max_match_range},
       {"max_odometry_speed", o.max_odometry_speed},
       {"max_odometry_turn_rate", o.max_odometry_turn_rate},

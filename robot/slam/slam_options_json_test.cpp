@@ -21,6 +21,19 @@ TEST(SlamOptionsJsonTest, OverridesOnlyWhatIsGiven) {
   EXPECT_DOUBLE_EQ(o->distance_radius, SlamOptions{}.distance_radius);
 }
 
+TEST(SlamOptionsJsonTest, InsertionKeysStayAtTheTopLevel) {
+  const auto j = nlohmann::json::parse(
+      R"({"hit_free_gap": 0.2, "grazing_free_cells": 0, "clear_range": 6, "grow_margin": 3})");
+  const Result<SlamOptions> o = ParseSlamOptions(j);
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_DOUBLE_EQ(o->insertion.hit_free_gap, 0.2);
+  EXPECT_DOUBLE_EQ(o->insertion.grazing_free_cells, 0.0);
+  EXPECT_DOUBLE_EQ(o->insertion.clear_range, 6.0);
+  EXPECT_DOUBLE_EQ(o->insertion.grow_margin, 3.0);
+  EXPECT_DOUBLE_EQ(o->insertion.max_free_gap, mapping::ScanInsertionOptions{}.max_free_gap);
+  EXPECT_DOUBLE_EQ(SlamOptionsToJson(*o)["hit_free_gap"].get<double>(), 0.2);
+}
+
 TEST(SlamOptionsJsonTest, RoundTripsThroughJson) {
   SlamOptions a;
   a.keyframe_distance = 0.2;
@@ -28,6 +41,7 @@ TEST(SlamOptionsJsonTest, RoundTripsThroughJson) {
   a.hold_weak_axis = false;
   a.window.enabled = true;
   a.window.xy_radius = 0.6;
+  a.insertion.max_hit_range = 12.0;
   const Result<SlamOptions> b = ParseSlamOptions(SlamOptionsToJson(a));
   ASSERT_TRUE(b.ok());
   EXPECT_EQ(SlamOptionsToJson(*b), SlamOptionsToJson(a));

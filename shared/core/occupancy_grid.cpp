@@ -2,8 +2,6 @@
 
 #include <algorithm>
 
-#include "shared/core/grid_traversal.h"
-
 namespace cartomatic {
 namespace {
 
@@ -41,14 +39,14 @@ OccupancyGrid OccupancyGrid::Covering(double resolution, const Eigen::Vector2d& 
                        options);
 }
 
-void OccupancyGrid::Update(const CellIndex& c, double delta) {
+ObstacleFlip OccupancyGrid::Update(const CellIndex& c, double delta) {
   const int64_t idx = limits().Index(c);
   float& lo = log_odds_.data()[idx];
   // Fast path: most updates push a saturated cell against its clamp (free
   // space seen again and again) and change nothing.
   if (known_.data()[idx] &&
       ((delta < 0.0 && lo <= min_log_odds_f_) || (delta > 0.0 && lo >= max_log_odds_f_))) {
-    return;
+    return ObstacleFlip::kNone;
   }
   const bool was_obstacle = known_.data()[idx] && lo > obstacle_threshold_;
   const float updated = static_cast<float>(
@@ -57,20 +55,9 @@ void OccupancyGrid::Update(const CellIndex& c, double delta) {
   lo = updated;
   known_.data()[idx] = 1;
   const bool is_obstacle = lo > obstacle_threshold_;
-  if (is_obstacle && !was_obstacle) new_obstacles_.push_back(c);
-  if (!is_obstacle && was_obstacle) cleared_obstacles_.push_back(c);
   if (changed) tiles_.MarkDirty(TileOfGlobalCell(c + global_offset_));
-}
-
-void OccupancyGrid::InsertRay(const Eigen::Vector2d& origin, const Eigen::Vector2d& end, bool hit) {
-  const MapLimits& l = limits();
-  const CellIndex end_cell = l.WorldToCell(end);
-  TraverseWorldSegment(l, origin, end, [&](const CellIndex& c) {
-    if ((c == end_cell).all()) return false;
-    if (l.Contains(c)) ApplyMiss(c);
-    return true;
-  });
-  if (hit && l.Contains(end_cell)) ApplyHit(end_cell);
+  if (is_obstacle == was_obstacle) return ObstacleFlip::kNone;
+  return is_obstacle ? ObstacleFlip::kBecameObstacle : ObstacleFlip::kStoppedBeingObstacle;
 }
 
 bool OccupancyGrid::GrowToInclude(const Eigen::Vector2d& p, double margin) {
@@ -90,25 +77,10 @@ bool OccupancyGrid::GrowToInclude(const Eigen::Vector2d& p, double margin) {
     std::copy_n(log_odds_.data().begin() + src, old.width(), grown.log_odds_.data().begin() + dst);
     std::copy_n(known_.data().begin() + src, old.width(), grown.known_.data().begin() + dst);
   }
-  // Pending obstacle changes move with the content.
-  for (CellIndex& c : new_obstacles_) c += shift;
-  for (CellIndex& c : cleared_obstacles_) c += shift;
   log_odds_ = std::move(grown.log_odds_);
   known_ = std::move(grown.known_);
   global_offset_ = grown.global_offset_;
   return true;
-}
-
-std::vector<CellIndex> OccupancyGrid::TakeNewObstacles() {
-  std::vector<CellIndex> out;
-  out.swap(new_obstacles_);
-  return out;
-}
-
-std::vector<CellIndex> OccupancyGrid::TakeClearedObstacles() {
-  std::vector<CellIndex> out;
-  out.swap(cleared_obstacles_);
-  return out;
 }
 
 Grid2D<uint8_t> OccupancyGrid::Encode() const {
@@ -135,34 +107,6 @@ Grid2D<uint8_t> OccupancyGrid::FreeMask() const {
     out.data()[k] = known_.data()[k] && log_odds_.data()[k] <= obstacle_threshold_;
   }
   return out;
-}
-
-ScanRays ComputeScanRays(const Pose2& sensor, const LaserScan& scan, double max_insert_range,
-                         double clear_range) {
-  ScanRays out;
-  out.origin = sensor.translation();
-  out.lo = out.hi = out.origin;
-  out.rays.reserve(scan.ranges.size());
-  for (size_t k = 0; k < scan.ranges.size(); ++k) {
-    const float range = scan.ranges[k];
-    if (!(range >= scan.range_min)) continue;  // Also drops NaN.
-    const bool hit = scan.IsReturn(k) && range <= max_insert_range;
-    const double r = hit ? range : std::min<double>(clear_range, range);
-    const double a = scan.BeamAngle(k);
-    const Eigen::Vector2d end = sensor * Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
-    out.lo = out.lo.cwiseMin(end);
-    out.hi = out.hi.cwiseMax(end);
-    out.rays.push_back({end, hit});
-  }
-  return out;
-}
-
-bool InsertScanRays(const ScanRays& rays, double margin, OccupancyGrid* grid) {
-  // Grow once for the whole scan.
-  const bool grew_lo = grid->GrowToInclude(rays.lo, margin);
-  const bool grew_hi = grid->GrowToInclude(rays.hi, margin);
-  for (const ScanRays::Ray& r : rays.rays) grid->InsertRay(rays.origin, r.end, r.hit);
-  return grew_lo || grew_hi;
 }
 
 }  // namespace cartomatic

@@ -9,17 +9,17 @@
 // The grid can grow (GrowToInclude) in whole tiles, so nobody has to guess the
 // size of the building. Its origin is always a multiple of the tile size in the
 // mission frame, which keeps tile keys stable as it grows.
+//
+// A plain grid: how scans become cell updates (shared/mapping/scan_insertion.h)
+// and who follows obstacle changes (SLAM's distance map) live above it.
 #ifndef CARTOMATIC_SHARED_CORE_OCCUPANCY_GRID_H_
 #define CARTOMATIC_SHARED_CORE_OCCUPANCY_GRID_H_
 
 #include <cmath>
 #include <cstdint>
-#include <vector>
 
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
-#include "shared/core/pose2.h"
-#include "shared/core/sensor_data.h"
 
 namespace cartomatic {
 
@@ -34,6 +34,9 @@ struct OccupancyGridOptions {
 };
 
 enum class CellState : uint8_t { kUnknown, kFree, kOccupied };
+
+// How one update changed a cell's obstacle state.
+enum class ObstacleFlip : uint8_t { kNone, kBecameObstacle, kStoppedBeingObstacle };
 
 // Not thread-safe; owned by one thread (the SLAM loop of a node).
 class OccupancyGrid {
@@ -66,25 +69,16 @@ class OccupancyGrid {
   }
   bool IsUnknown(const CellIndex& c) const { return !limits().Contains(c) || !IsKnown(c); }
 
-  // Adds `delta` to the log-odds of a cell and clamps. REQUIRES: Contains(c).
-  void Update(const CellIndex& c, double delta);
-  void ApplyHit(const CellIndex& c) { Update(c, hit_log_odds_); }
-  void ApplyMiss(const CellIndex& c) { Update(c, miss_log_odds_); }
-
-  // Inserts one beam from `origin` to `end` (world, mission frame): a miss in
-  // every cell the beam crosses (exact traversal), and a hit at the end cell
-  // when `hit` is true (a max-range beam only clears). Cells outside the grid
-  // are skipped; call GrowToInclude first to keep them.
-  void InsertRay(const Eigen::Vector2d& origin, const Eigen::Vector2d& end, bool hit);
+  // Adds `delta` to the log-odds of a cell and clamps; returns how the cell's
+  // obstacle state changed. REQUIRES: Contains(c).
+  ObstacleFlip Update(const CellIndex& c, double delta);
+  ObstacleFlip ApplyHit(const CellIndex& c) { return Update(c, hit_log_odds_); }
+  ObstacleFlip ApplyMiss(const CellIndex& c) { return Update(c, miss_log_odds_); }
 
   // Grows the grid (in whole tiles, keeping content) so that `p` plus `margin`
-  // metres around it is inside. Returns true if it grew.
+  // metres around it is inside. Returns true if it grew; a cell then moves by
+  // GlobalCellOffset(old limits) - GlobalCellOffset(limits()).
   bool GrowToInclude(const Eigen::Vector2d& p, double margin);
-
-  // Cells that became obstacles / stopped being obstacles since the last call:
-  // the feed of the incremental distance map.
-  std::vector<CellIndex> TakeNewObstacles();
-  std::vector<CellIndex> TakeClearedObstacles();
 
   TileTracker& tiles() { return tiles_; }
   const TileTracker& tiles() const { return tiles_; }
@@ -107,29 +101,7 @@ class OccupancyGrid {
   Grid2D<uint8_t> known_;
   CellIndex global_offset_;
   TileTracker tiles_;
-  std::vector<CellIndex> new_obstacles_;
-  std::vector<CellIndex> cleared_obstacles_;
 };
-
-// One scan as the rays a map inserts (paper §II mapping step): returns up to
-// `max_insert_range` are hits; no-return beams and farther returns only clear,
-// up to `clear_range`; readings below range_min (and NaN) are dropped.
-struct ScanRays {
-  struct Ray {
-    Eigen::Vector2d end;  // World, mission frame.
-    bool hit = false;
-  };
-  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // The sensor.
-  std::vector<Ray> rays;
-  Eigen::Vector2d lo = Eigen::Vector2d::Zero();  // Bounding box of origin and ends.
-  Eigen::Vector2d hi = Eigen::Vector2d::Zero();
-};
-ScanRays ComputeScanRays(const Pose2& sensor, const LaserScan& scan, double max_insert_range,
-                         double clear_range);
-
-// Grows `grid` to hold the rays (plus `margin`) and inserts them. Returns true
-// if the grid grew (its limits changed).
-bool InsertScanRays(const ScanRays& rays, double margin, OccupancyGrid* grid);
 
 }  // namespace cartomatic
 

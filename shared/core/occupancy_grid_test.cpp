@@ -19,13 +19,13 @@ TEST(OccupancyGridTest, ObstacleAboveHalfOfMaximum) {
   OccupancyGrid g = MakeGrid();
   const CellIndex c(10, 10);
   // One hit (0.85 log-odds) stays below half of max (1.75): known, counted free.
-  g.ApplyHit(c);
+  EXPECT_EQ(g.ApplyHit(c), ObstacleFlip::kNone);
   EXPECT_EQ(g.State(c), CellState::kFree);
-  g.ApplyHit(c);
-  g.ApplyHit(c);
+  EXPECT_EQ(g.ApplyHit(c), ObstacleFlip::kNone);
+  // The third passes it: the update says so once.
+  EXPECT_EQ(g.ApplyHit(c), ObstacleFlip::kBecameObstacle);
   EXPECT_EQ(g.State(c), CellState::kOccupied);
-  EXPECT_EQ(g.TakeNewObstacles().size(), 1u);
-  EXPECT_TRUE(g.TakeNewObstacles().empty());
+  EXPECT_EQ(g.ApplyHit(c), ObstacleFlip::kNone);
 }
 
 TEST(OccupancyGridTest, ClampsSoEvidenceCanBeOverturned) {
@@ -34,33 +34,21 @@ TEST(OccupancyGridTest, ClampsSoEvidenceCanBeOverturned) {
   for (int k = 0; k < 100; ++k) g.ApplyHit(c);
   EXPECT_NEAR(g.LogOdds(c), g.options().max_log_odds, 1e-6);
   int misses = 0;
+  ObstacleFlip flip = ObstacleFlip::kNone;
   while (g.State(c) == CellState::kOccupied) {
-    g.ApplyMiss(c);
+    flip = g.ApplyMiss(c);
     ++misses;
   }
   // From max 3.5 down past 1.75 at 0.405 per miss: 5 misses, not 100.
   EXPECT_EQ(misses, 5);
-  EXPECT_EQ(g.TakeClearedObstacles().size(), 1u);
+  EXPECT_EQ(flip, ObstacleFlip::kStoppedBeingObstacle);
   for (int k = 0; k < 100; ++k) g.ApplyMiss(c);
   EXPECT_NEAR(g.LogOdds(c), g.options().min_log_odds, 1e-6);
 }
 
-TEST(OccupancyGridTest, InsertRayFreesAlongAndHitsAtEnd) {
-  OccupancyGrid g = MakeGrid();
-  for (int k = 0; k < 3; ++k) g.InsertRay({0.55, 0.55}, {5.05, 0.55}, true);
-  for (int i = 5; i < 50; ++i) EXPECT_EQ(g.State(CellIndex(i, 5)), CellState::kFree) << i;
-  EXPECT_EQ(g.State(CellIndex(50, 5)), CellState::kOccupied);
-  EXPECT_TRUE(g.IsUnknown(CellIndex(51, 5)));
-  EXPECT_TRUE(g.IsUnknown(CellIndex(20, 6)));
-  // A max-range beam clears but never marks its end.
-  g.InsertRay({0.55, 1.55}, {5.05, 1.55}, false);
-  EXPECT_EQ(g.State(CellIndex(49, 15)), CellState::kFree);
-  EXPECT_TRUE(g.IsUnknown(CellIndex(50, 15)));
-}
-
 TEST(OccupancyGridTest, MarksChangedTilesOnce) {
   OccupancyGrid g = MakeGrid();
-  g.InsertRay({0.55, 0.55}, {10.0, 0.55}, true);  // Crosses tiles (0,0) and (1,0).
+  for (int i = 5; i < 100; ++i) g.ApplyMiss(CellIndex(i, 5));  // Tiles (0,0) and (1,0).
   auto dirty = g.tiles().TakeDirty();
   EXPECT_EQ(dirty.size(), 2u);
   EXPECT_EQ(g.tiles().version(TileKey{0, 0}), 1u);
@@ -74,7 +62,10 @@ TEST(OccupancyGridTest, MarksChangedTilesOnce) {
 TEST(OccupancyGridTest, GrowsInWholeTilesKeepingContentAndTileKeys) {
   OccupancyGrid g = MakeGrid();
   const Eigen::Vector2d wall(3.05, 2.05);
-  for (int k = 0; k < 3; ++k) g.InsertRay({1.05, 2.05}, wall, true);
+  for (int k = 0; k < 3; ++k) {
+    for (int i = 10; i < 30; ++i) g.ApplyMiss(CellIndex(i, 20));
+    g.ApplyHit(g.limits().WorldToCell(wall));
+  }
   (void)g.tiles().TakeDirty();
   const MapLimits before = g.limits();
   EXPECT_FALSE(g.GrowToInclude({5.0, 5.0}, 0.5));

@@ -1,11 +1,11 @@
-#include "gcs_server/fleet/global_map.h"
+#include "shared/mapping/global_map.h"
 
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
-namespace cartomatic::gcs {
+namespace cartomatic::mapping {
 namespace {
 
 uint8_t EncodeCell(const OccupancyGrid& grid, const CellIndex& c) {
@@ -53,34 +53,13 @@ Status GlobalMap::Insert(const Pose2& pose, const LaserScan& scan, double t) {
     return InvalidArgumentError("keyframe pose is not finite or beyond " +
                                 std::to_string(options_.max_coordinate) + " m");
   }
-  const ScanRays rays = ComputeScanRays(pose * options_.sensor_in_robot, scan,
-                                        options_.max_insert_range, options_.clear_range);
+  const ScanRays rays = ComputeScanRays(pose * options_.sensor_in_robot, scan, options_.insertion);
   if (!grid_) {
-    grid_ = OccupancyGrid::Covering(options_.resolution, rays.lo.array() - options_.grow_margin,
-                                    rays.hi.array() + options_.grow_margin);
+    grid_ = OccupancyGrid::Covering(options_.resolution,
+                                    rays.lo.array() - options_.insertion.grow_margin,
+                                    rays.hi.array() + options_.insertion.grow_margin);
   }
-  if (options_.hit_free_gap <= 0.0) {
-    InsertScanRays(rays, options_.grow_margin, &*grid_);
-  } else {
-    grid_->GrowToInclude(rays.lo, options_.grow_margin);
-    grid_->GrowToInclude(rays.hi, options_.grow_margin);
-    for (const ScanRays::Ray& r : rays.rays) {
-      if (!r.hit) {
-        grid_->InsertRay(rays.origin, r.end, false);
-        continue;
-      }
-      const Eigen::Vector2d d = r.end - rays.origin;
-      const double length = d.norm();
-      if (length > options_.hit_free_gap) {
-        grid_->InsertRay(rays.origin, r.end - d * (options_.hit_free_gap / length), false);
-      }
-      const CellIndex end = grid_->limits().WorldToCell(r.end);
-      if (grid_->limits().Contains(end)) grid_->ApplyHit(end);
-    }
-  }
-  // The SLAM-side obstacle feeds are not used here; keep them from growing.
-  grid_->TakeNewObstacles();
-  grid_->TakeClearedObstacles();
+  InsertScanRays(rays, options_.insertion, &*grid_);
   ++keyframes_;
   last_t_ = t;
   return Status::Ok();
@@ -187,4 +166,4 @@ std::vector<Eigen::Vector2d> GlobalMap::FrontierCentroids() const {
   return out;
 }
 
-}  // namespace cartomatic::gcs
+}  // namespace cartomatic::mapping

@@ -4,12 +4,13 @@
 // central station" computes the map), as opposed to merging the robots' own
 // sub-sampled maps (robot/node FleetMap, which the robots use to explore).
 //
-// The map grows as keyframes arrive (no size to guess). Every change of a
+// Keyframes go in with the robots' own insertion rules (scan_insertion.h). The
+// map grows as keyframes arrive (no size to guess). Every change of a
 // tile takes the next number of one map-wide sequence, so a client that holds
 // versions up to N needs exactly the tiles with a version above N to catch up
 // (docs/api.md "tiles_since").
-#ifndef CARTOMATIC_GCS_SERVER_FLEET_GLOBAL_MAP_H_
-#define CARTOMATIC_GCS_SERVER_FLEET_GLOBAL_MAP_H_
+#ifndef CARTOMATIC_SHARED_MAPPING_GLOBAL_MAP_H_
+#define CARTOMATIC_SHARED_MAPPING_GLOBAL_MAP_H_
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -23,18 +24,19 @@
 #include "shared/core/pose2.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/status.h"
+#include "shared/mapping/scan_insertion.h"
 
-namespace cartomatic::gcs {
+namespace cartomatic::mapping {
 
 struct GlobalMapOptions {
   double resolution = 0.05;        // Cell size (m); the robots' SLAM resolution.
-  double clear_range = 8.0;        // No-return beams clear free space up to here (m).
-  double max_insert_range = 25.0;  // Returns beyond this are not inserted (m).
-  double grow_margin = 2.0;        // Room kept between the map edge and any new point (m).
-  // Free space along a return stops this short of it: another robot's slightly
-  // different pose must not erase a wall with its grazing beams (0 = up to the hit).
-  double hit_free_gap = 0.10;
-  Pose2 sensor_in_robot;          // LIDAR mount in the robot frame.
+  ScanInsertionOptions insertion;  // The robots' rules (slam::SlamOptions::insertion).
+  // LIDAR mount in the robot frame. Keyframes carry the robot's pose and the
+  // raw scan but not the mount, and the station has no per-robot settings, so
+  // nothing sets this yet: it is the fleet's mount, the robot centre
+  // (sim::LidarOptions::mount and slam::SlamOptions::sensor_in_robot, neither
+  // configurable for a fleet). It belongs in each keyframe (issue 12, item 2).
+  Pose2 sensor_in_robot;
   size_t max_beams = 8192;        // Longer scans are refused.
   double max_coordinate = 1.0e4;  // |x|, |y| of poses beyond this are refused (m).
   int min_frontier_cells = 6;     // Frontier clusters smaller than this are ignored.
@@ -88,6 +90,6 @@ class GlobalMap {
   double last_t_ = 0.0;  // Mission time of the last insert (stamps the changed tiles).
 };
 
-}  // namespace cartomatic::gcs
+}  // namespace cartomatic::mapping
 
-#endif  // CARTOMATIC_GCS_SERVER_FLEET_GLOBAL_MAP_H_
+#endif  // CARTOMATIC_SHARED_MAPPING_GLOBAL_MAP_H_

@@ -1,11 +1,11 @@
-#include "gcs_server/fleet/global_map.h"
+#include "shared/mapping/global_map.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
 
-namespace cartomatic::gcs {
+namespace cartomatic::mapping {
 namespace {
 
 // A scan from `pose` inside the axis-aligned room [0, w] x [0, h] whose wall
@@ -78,6 +78,33 @@ TEST(GlobalMapTest, OpenDoorwayIsAFrontier) {
   EXPECT_TRUE(near_door);
 }
 
+// Wall cells (>= 65 %) of the corridor [0, 24] x [0, 2] mapped from one scan
+// in its middle: most beams meet the walls at a grazing angle.
+int CorridorWallCells(const GlobalMapOptions& options) {
+  GlobalMap map(options);
+  const Pose2 pose(12.0, 1.0, 0.0);
+  EXPECT_TRUE(map.Insert(pose, RoomScan(pose, 24, 2), 1.0).ok());
+  const Grid2D<uint8_t> grid = map.Encoded();
+  int walls = 0;
+  for (int i = 0; i < grid.width(); ++i) {
+    for (double y : {-0.025, 0.025, 1.975, 2.025}) {  // Hits land on either side of y = 0, 2.
+      const CellIndex c(i, grid.limits().WorldToCell({0.0, y}).y());
+      const uint8_t v = grid.at(c);
+      walls += v != kUnknownCell && v >= 65 ? 1 : 0;
+    }
+  }
+  return walls;
+}
+
+TEST(GlobalMapTest, InsertsWithTheRobotsGrazingRule) {
+  // The station's map before it shared the robots' rules: hit_free_gap only.
+  GlobalMapOptions without;
+  without.insertion.grazing_free_cells = 0.0;
+  const int eroded = CorridorWallCells(without);
+  const int kept = CorridorWallCells(GlobalMapOptions{});
+  EXPECT_GT(kept, eroded);
+}
+
 TEST(GlobalMapTest, VersionsFollowOneSequenceAndTilesSinceCatchesUp) {
   GlobalMap map;
   EXPECT_TRUE(map.TakeChanged().empty());
@@ -139,4 +166,4 @@ TEST(GlobalMapTest, RefusesMalformedKeyframes) {
 }
 
 }  // namespace
-}  // namespace cartomatic::gcs
+}  // namespace cartomatic::mapping
