@@ -9,6 +9,7 @@
 #include "shared/core/range_encoding.h"
 #include "shared/io/ros_map.h"
 #include "shared/io/zip_archive.h"
+#include "shared/mapping/grid_tiles.h"
 
 namespace cartomatic::gcs {
 
@@ -602,22 +603,10 @@ Result<Grid2D<uint8_t>> GroundStation::MissionMap(int64_t id) const {
   Result<std::vector<TileRow>> tiles = store_->LatestTiles(id, kGlobalLayer);
   if (!tiles.ok()) return tiles.status();
   if (tiles->empty()) return NotFoundError("mission " + std::to_string(id) + " has no map");
-  int tx0 = INT32_MAX, ty0 = INT32_MAX, tx1 = INT32_MIN, ty1 = INT32_MIN;
-  for (const TileRow& t : *tiles) {
-    tx0 = std::min(tx0, t.tx);
-    ty0 = std::min(ty0, t.ty);
-    tx1 = std::max(tx1, t.tx);
-    ty1 = std::max(ty1, t.ty);
-  }
-  const double res = tiles->front().resolution;
-  const Eigen::Vector2d origin(tx0 * kTileSize * res, ty0 * kTileSize * res);
-  Grid2D<uint8_t> grid(
-      MapLimits(res, origin, (tx1 - tx0 + 1) * kTileSize, (ty1 - ty0 + 1) * kTileSize),
-      kUnknownCell);
-  for (const TileRow& t : *tiles) {
-    ApplyTile(TileOfRow(t).tile, &grid);
-  }
-  return grid;
+  std::vector<MapTile> mosaic;
+  mosaic.reserve(tiles->size());
+  for (const TileRow& t : *tiles) mosaic.push_back(TileOfRow(t).tile);
+  return mapping::MosaicTiles(mosaic, tiles->front().resolution);
 }
 
 Result<Download> GroundStation::GetDownload(int64_t mission, std::string_view name) const {

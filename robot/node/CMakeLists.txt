@@ -6,7 +6,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
     fleet_map.cpp
     robot_node.cpp
     robot_node_options_json.cpp
-  PUBLIC_DEPS cartomatic_core cartomatic_slam cartomatic_exploration cartomatic_planning
+  PUBLIC_DEPS cartomatic_core cartomatic_mapping cartomatic_slam cartomatic_exploration cartomatic_planning
               cartomatic_control nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME node_fleet_map_test SOURCES fleet_map_test.cpp DEPS cartomatic_node)

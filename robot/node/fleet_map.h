@@ -1,19 +1,18 @@
 // The map a robot explores with: its own sub-sampled map plus the tiles the
 // other robots broadcast (paper §V: "each robot broadcasts ... a sub-sampled
 // map"). All robots map in one mission frame, fixed by their known start poses,
-// so tiles with the same key cover the same ground and merge cell by cell.
+// so tiles with the same key cover the same ground and merge cell by cell
+// (shared/mapping/grid_tiles.h; the own tiles come from the SLAM grid through
+// mapping::ExtractChangedTilesAtLevel).
 #ifndef CARTOMATIC_ROBOT_NODE_FLEET_MAP_H_
 #define CARTOMATIC_ROBOT_NODE_FLEET_MAP_H_
 
-#include <cstdint>
 #include <map>
-#include <optional>
 #include <utility>
 #include <vector>
 
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
-#include "shared/core/occupancy_grid.h"
 #include "shared/core/status.h"
 
 namespace cartomatic::node {
@@ -43,25 +42,11 @@ class FleetMap {
   double resolution() const { return resolution_; }
 
  private:
-  struct Stored {
-    uint64_t version = 0;
-    std::array<uint8_t, kTileCells> cells{};
-  };
   using Key = std::pair<int, int>;  // (tx, ty)
   int own_;
   double resolution_;
-  std::map<int, std::map<Key, Stored>> tiles_;  // robot -> tiles
+  std::map<int, std::map<Key, MapTile>> tiles_;  // robot -> tiles
 };
-
-// The own grid's changed tiles at `level` (cell size resolution * 2^level),
-// sub-sampled with SubSample's rule. `dirty` are level-0 keys from the grid's
-// TileTracker; each level-`level` tile containing one is extracted once, with
-// version = the sum of the versions of the level-0 tiles it covers (so it grows
-// whenever any of them changes).
-// REQUIRES: the grid's origin is a multiple of resolution * 2^level (grids grow
-// in whole tiles, so this holds for level <= 6).
-std::vector<MapTile> ExtractLevelTiles(const OccupancyGrid& grid, const std::vector<TileKey>& dirty,
-                                       int level);
 
 }  // namespace cartomatic::node
 

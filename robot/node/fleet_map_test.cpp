@@ -81,35 +81,5 @@ TEST(FleetMapTest, RejectsAnotherResolution) {
   EXPECT_EQ(map.TileCount(4), 0);
 }
 
-TEST(ExtractLevelTilesTest, SubSamplesChangedTilesAndKeepsThinWalls) {
-  OccupancyGrid grid = OccupancyGrid::Covering(0.05, {-1.0, -1.0}, {1.0, 1.0});
-  // Free cells along y = 0.025 ending in a wall cell at x = 0.525.
-  const MapLimits& l = grid.limits();
-  for (int k = 0; k < 3; ++k) {
-    for (double x = 0.025; x < 0.5; x += 0.05) grid.ApplyMiss(l.WorldToCell({x, 0.025}));
-    grid.ApplyHit(l.WorldToCell({0.525, 0.025}));
-  }
-  std::vector<TileKey> dirty = grid.tiles().TakeDirty();
-  ASSERT_FALSE(dirty.empty());
-  const std::vector<MapTile> tiles = ExtractLevelTiles(grid, dirty, 1);
-  ASSERT_EQ(tiles.size(), 1u);
-  const MapTile& t = tiles[0];
-  EXPECT_EQ(t.level, 1);
-  EXPECT_NEAR(t.resolution, 0.1, 1e-12);
-  EXPECT_EQ(t.key.tx, 0);
-  EXPECT_EQ(t.key.ty, 0);
-  EXPECT_GE(t.version, 1u);
-  // Coarse cell (5, 0) covers x in [0.5, 0.6): the wall.
-  EXPECT_GT(t.cells[5], 80);
-  EXPECT_LT(t.cells[2], 50);
-  EXPECT_EQ(t.cells[kTileSize * 10], kUnknownCell);
-
-  // A second change bumps the coarse version.
-  grid.ApplyHit(l.WorldToCell({0.025, 0.525}));
-  const std::vector<MapTile> again = ExtractLevelTiles(grid, grid.tiles().TakeDirty(), 1);
-  ASSERT_EQ(again.size(), 1u);
-  EXPECT_GT(again[0].version, t.version);
-}
-
 }  // namespace
 }  // namespace cartomatic::node

@@ -7,6 +7,7 @@
 
 #include "shared/core/distance_map.h"
 #include "shared/core/wavefront.h"
+#include "shared/mapping/grid_tiles.h"
 
 namespace cartomatic::node {
 namespace {
@@ -308,7 +309,8 @@ control::TrackCommand RobotNode::Stop() {
 void RobotNode::RefreshOwnTiles() {
   const std::vector<TileKey> dirty = slam_.mutable_grid().tiles().TakeDirty();
   if (dirty.empty()) return;
-  for (MapTile& tile : ExtractLevelTiles(slam_.grid(), dirty, options_.share_level)) {
+  for (MapTile& tile :
+       mapping::ExtractChangedTilesAtLevel(slam_.grid(), dirty, options_.share_level)) {
     const Status s = fleet_.Update(robot_, tile);
     CARTO_CHECK(s.ok());  // Same resolution by construction.
     own_tiles_pending_.push_back(std::move(tile));

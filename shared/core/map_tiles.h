@@ -2,6 +2,7 @@
 // map_tiles). Tiles are kTileSize x kTileSize cells, addressed in a global tile
 // frame anchored at the mission-frame origin, so grids that grow keep their
 // tile keys. Each tile carries a version that increases on every change.
+// Extraction from grids and mosaics of tiles: shared/mapping/grid_tiles.h.
 #ifndef CARTOMATIC_SHARED_CORE_MAP_TILES_H_
 #define CARTOMATIC_SHARED_CORE_MAP_TILES_H_
 
@@ -76,19 +77,6 @@ class TileTracker {
   std::vector<TileKey> dirty_;
   TileKey last_key_{INT32_MIN, INT32_MIN};  // Fast path for runs of cells in one tile.
 };
-
-// Copies one tile out of an encoded grid (cells outside the grid are unknown).
-MapTile ExtractTile(const Grid2D<uint8_t>& encoded, const TileKey& key, uint64_t version,
-                    int level = 0);
-
-// Writes a tile into an encoded grid (cells outside the grid are ignored).
-void ApplyTile(const MapTile& tile, Grid2D<uint8_t>* encoded);
-
-// The paper's "sub-sampled map" that robots broadcast (§V): each coarse cell
-// covers factor x factor fine cells and takes the highest occupancy among the
-// known ones (so thin walls survive), unknown if none is known.
-// REQUIRES: factor >= 1.
-Grid2D<uint8_t> SubSample(const Grid2D<uint8_t>& encoded, int factor);
 
 }  // namespace cartomatic
 

@@ -5,36 +5,9 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "shared/mapping/grid_tiles.h"
+
 namespace cartomatic::mapping {
-namespace {
-
-uint8_t EncodeCell(const OccupancyGrid& grid, const CellIndex& c) {
-  if (!grid.IsKnown(c)) return kUnknownCell;
-  return static_cast<uint8_t>(std::lround(100.0 * grid.Probability(c)));
-}
-
-// One tile straight from the log-odds grid (cheaper than encoding the whole map).
-MapTile ExtractFromGrid(const OccupancyGrid& grid, const TileKey& key) {
-  MapTile tile;
-  tile.key = key;
-  tile.resolution = grid.limits().resolution();
-  tile.cells.fill(kUnknownCell);
-  const CellIndex offset = GlobalCellOffset(grid.limits());
-  const int i0 = key.tx * kTileSize - offset.x();
-  const int j0 = key.ty * kTileSize - offset.y();
-  for (int r = 0; r < kTileSize; ++r) {
-    const int j = j0 + r;
-    if (j < 0 || j >= grid.limits().height()) continue;
-    for (int col = 0; col < kTileSize; ++col) {
-      const int i = i0 + col;
-      if (i < 0 || i >= grid.limits().width()) continue;
-      tile.cells[r * kTileSize + col] = EncodeCell(grid, CellIndex(i, j));
-    }
-  }
-  return tile;
-}
-
-}  // namespace
 
 GlobalMap::GlobalMap(const GlobalMapOptions& options) : options_(options) {}
 
@@ -75,7 +48,7 @@ std::vector<VersionedTile> GlobalMap::TakeChanged() {
     return a.ty != b.ty ? a.ty < b.ty : a.tx < b.tx;
   });
   for (const TileKey& key : dirty) {
-    MapTile tile = ExtractFromGrid(*grid_, key);
+    MapTile tile = ExtractTileAtLevel(*grid_, key, 0);
     auto it = latest_.find(key);
     // Log-odds moved but no cell's percent changed: nothing new to send.
     if (it != latest_.end() && it->second.tile.cells == tile.cells) continue;

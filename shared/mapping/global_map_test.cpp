@@ -5,6 +5,8 @@
 #include <cmath>
 #include <set>
 
+#include "shared/mapping/grid_tiles.h"
+
 namespace cartomatic::mapping {
 namespace {
 
@@ -134,7 +136,7 @@ TEST(GlobalMapTest, VersionsFollowOneSequenceAndTilesSinceCatchesUp) {
   EXPECT_EQ(map.TilesSince(0).size(), keys.size());
   // Tiles carry the map's cells.
   Grid2D<uint8_t> rebuilt(map.Encoded().limits(), kUnknownCell);
-  for (const VersionedTile& v : map.TilesSince(0)) ApplyTile(v.tile, &rebuilt);
+  for (const VersionedTile& v : map.TilesSince(0)) MergeTile(v.tile, TileMerge::kReplace, &rebuilt);
   EXPECT_EQ(rebuilt.data(), map.Encoded().data());
 }
 

@@ -24,7 +24,8 @@ set_tests_properties(scan_matcher_bench PROPERTIES
 
 add_executable(minpos_bench minpos_bench.cpp)
 target_compile_options(minpos_bench PRIVATE ${CARTOMATIC_WARNINGS})
-target_link_libraries(minpos_bench PRIVATE cartomatic_exploration cartomatic_sim benchmark::benchmark)
+target_link_libraries(minpos_bench PRIVATE cartomatic_exploration cartomatic_mapping cartomatic_sim
+                      benchmark::benchmark)
 add_test(NAME minpos_bench COMMAND minpos_bench --benchmark_min_time=0.01)
 set_tests_properties(minpos_bench PROPERTIES
   ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)

@@ -22,6 +22,7 @@
 #include "robot/sim/building_generator.h"
 #include "shared/core/map_tiles.h"
 #include "shared/core/wavefront.h"
+#include "shared/mapping/grid_tiles.h"
 
 namespace cartomatic::bench {
 namespace {
@@ -67,7 +68,7 @@ const Scene& GetScene(int subsample) {
   if (it != scenes.end()) return it->second;
   static const Grid2D<uint8_t> fine = PartiallyExplored();
   Scene s;
-  s.map = exploration::BuildExplorationMap(SubSample(fine, subsample));
+  s.map = exploration::BuildExplorationMap(mapping::SubSample(fine, subsample));
   // Seeded world positions on the fine map, snapped to the coarse grid (one
   // with no passable coarse cell within 2 cells is skipped).
   std::mt19937 rng(16);
