@@ -9,7 +9,7 @@ cartomatic_library(cartomatic_exploration LAYER algorithm
     nearest_frontier_allocator.cpp
     greedy_utility_allocator.cpp
     target_selection.cpp
-  PUBLIC_DEPS cartomatic_core)
+  PUBLIC_DEPS cartomatic_core cartomatic_mapping)
 
 add_unit_test(NAME exploration_frontiers_test SOURCES frontiers_test.cpp
   DEPS cartomatic_exploration)

@@ -4,7 +4,9 @@
 // The exploration works on the wire encoding of the map (what robots share,
 // paper §V: "each robot broadcasts periodically its location and a sub-sampled
 // map"), classified once into cell states and a passable mask for the robot's
-// footprint.
+// footprint. The frontier cells and clusters are the shared detector's
+// (shared/mapping/frontier_detection.h); reachability and the goal cell are
+// exploration's.
 #ifndef CARTOMATIC_ROBOT_EXPLORATION_FRONTIERS_H_
 #define CARTOMATIC_ROBOT_EXPLORATION_FRONTIERS_H_
 
@@ -16,6 +18,7 @@
 
 #include "shared/core/grid2d.h"
 #include "shared/core/occupancy_grid.h"
+#include "shared/mapping/frontier_detection.h"
 
 namespace cartomatic::exploration {
 
@@ -47,9 +50,10 @@ ExplorationMap BuildExplorationMap(const Grid2D<uint8_t>& occupancy,
 std::optional<CellIndex> NearestPassable(const Grid2D<uint8_t>& passable, const CellIndex& cell,
                                          int radius_cells);
 
-struct FrontierOptions {
-  double min_size = 0.3;  // Clusters of fewer than min_size / resolution cells are noise (m).
-};
+// Exploration keeps no obstacle clearance: a frontier's goal must be passable
+// (farther than robot_radius from every obstacle), which already leaves the
+// free cells of wall bands out.
+using FrontierOptions = mapping::FrontierOptions;
 
 struct Frontier {
   std::vector<CellIndex> cells;  // Frontier cells in scan order (j, then i).
@@ -57,12 +61,11 @@ struct Frontier {
   CellIndex target;              // Reachable frontier cell nearest the centroid: the goal.
 };
 
-// Frontier cells are known free cells 4-adjacent to an unknown cell (outside
-// the grid counts as unknown, as in OccupancyGrid::IsUnknown), clustered by
-// 8-connectivity. A cluster is kept if it has at least min_size cells and at
-// least one passable cell connected to one of robot_cells over the passable
-// mask (the same graph as Wavefront); with no robot cells, any passable cell
-// will do. Deterministic: frontiers in scan order of their first cell.
+// The clusters of mapping::DetectFrontierClusters on map.state, each kept if
+// it has at least one passable cell connected to one of robot_cells over the
+// passable mask (the same graph as Wavefront); with no robot cells, any
+// passable cell will do. Deterministic: frontiers in scan order of their first
+// cell.
 std::vector<Frontier> DetectFrontiers(const ExplorationMap& map,
                                       std::span<const CellIndex> robot_cells,
                                       const FrontierOptions& options = {});

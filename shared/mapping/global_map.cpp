@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "shared/mapping/grid_tiles.h"
@@ -104,37 +103,9 @@ double GlobalMap::FreeArea() const {
 std::vector<Eigen::Vector2d> GlobalMap::FrontierCentroids() const {
   std::vector<Eigen::Vector2d> out;
   if (!grid_) return out;
-  // On the map as it is downloaded (ROS thresholds): free <= 25 %, unknown 255,
-  // anything else counts as (maybe) an obstacle.
-  const Grid2D<uint8_t> encoded = grid_->Encode();
-  const MapLimits& limits = encoded.limits();
-  const int w = limits.width(), h = limits.height();
-  auto free = [&](int i, int j) { return encoded.at(i, j) <= 25; };
-  auto unknown = [&](int i, int j) { return encoded.at(i, j) == kUnknownCell; };
-  cv::Mat frontier(h, w, CV_8U, cv::Scalar(0));
-  for (int j = 2; j + 2 < h; ++j) {
-    for (int i = 2; i + 2 < w; ++i) {
-      if (!free(i, j)) continue;
-      if (!unknown(i + 1, j) && !unknown(i - 1, j) && !unknown(i, j + 1) && !unknown(i, j - 1)) {
-        continue;
-      }
-      // Grazing beams leave free cells inside wall bands, next to the unknown
-      // behind the wall: a cell within two cells of an obstacle is not a frontier.
-      bool near_obstacle = false;
-      for (int dj = -2; dj <= 2 && !near_obstacle; ++dj) {
-        for (int di = -2; di <= 2; ++di) {
-          near_obstacle |= !free(i + di, j + dj) && !unknown(i + di, j + dj);
-        }
-      }
-      if (!near_obstacle) frontier.at<uint8_t>(j, i) = 1;
-    }
-  }
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(frontier, labels, stats, centroids, 8, CV_32S);
-  for (int k = 1; k < n; ++k) {
-    if (stats.at<int>(k, cv::CC_STAT_AREA) < options_.min_frontier_cells) continue;
-    const Eigen::Vector2d cell(centroids.at<double>(k, 0), centroids.at<double>(k, 1));
-    out.push_back(limits.origin() + (cell.array() + 0.5).matrix() * limits.resolution());
+  const Grid2D<uint8_t> states = ClassifyCells(grid_->Encode(), options_.frontier_free_percent + 1);
+  for (const FrontierCluster& f : DetectFrontierClusters(states, options_.frontiers)) {
+    out.push_back(f.centroid);
   }
   return out;
 }

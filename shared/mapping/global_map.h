@@ -24,6 +24,7 @@
 #include "shared/core/pose2.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/status.h"
+#include "shared/mapping/frontier_detection.h"
 #include "shared/mapping/scan_insertion.h"
 
 namespace cartomatic::mapping {
@@ -39,7 +40,11 @@ struct GlobalMapOptions {
   Pose2 sensor_in_robot;
   size_t max_beams = 8192;        // Longer scans are refused.
   double max_coordinate = 1.0e4;  // |x|, |y| of poses beyond this are refused (m).
-  int min_frontier_cells = 6;     // Frontier clusters smaller than this are ignored.
+  // Frontiers on the map as it is downloaded (ROS thresholds): free at or
+  // below this percent; any other known cell counts as (maybe) an obstacle.
+  int frontier_free_percent = 25;
+  // Two cells of clearance: grazing beams leave free cells in wall bands.
+  FrontierOptions frontiers = {.min_size = 0.3, .obstacle_clearance_cells = 2};
 };
 
 // A tile of the map at one version, with the mission time of that version.
