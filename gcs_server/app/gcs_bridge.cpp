@@ -5,19 +5,19 @@
 namespace cartomatic::gcs {
 namespace {
 
-RobotSnapshot ToSnapshot(const dds::RobotStatus& s) {
+RobotSnapshot ToSnapshot(const RobotStatus& s) {
   RobotSnapshot out;
-  out.id = s.robot_id;
+  out.id = s.robot;
   out.t = ToSeconds(s.stamp);
   out.pose = s.pose;
   out.v = s.linear_velocity;
   out.w = s.angular_velocity;
-  out.battery = s.battery_soc;
-  out.mode = std::string(dds::RobotModeName(s.mode));
-  if (s.has_target) out.target = s.target;
+  out.battery = s.state_of_charge;
+  out.mode = s.mode;
+  out.target = s.target;
   out.path = s.path;
-  out.distance = s.distance_travelled;
-  out.frontiers = s.frontiers_left;
+  out.distance = s.distance;
+  out.frontiers = static_cast<uint32_t>(std::max(0, s.frontiers));
   out.detail = s.detail;
   return out;
 }
@@ -70,7 +70,7 @@ GcsBridge::~GcsBridge() { Stop(); }
 Status GcsBridge::Start(GroundStation* station) {
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &*state_reader_,
-      [this, station](dds::RobotStatus s) {
+      [this, station](RobotStatus s) {
         station->OnRobotState(ToSnapshot(s));
         station->SetDroppedSamples(drops_.total());
       },
@@ -81,7 +81,7 @@ Status GcsBridge::Start(GroundStation* station) {
                                                    : "RobotState has no live writer (node gone)");
       }));
   CARTO_RETURN_IF_ERROR(
-      loop_->Subscribe(&*keyframe_reader_, [station](dds::RobotSample<dds::Keyframe> k) {
+      loop_->Subscribe(&*keyframe_reader_, [station](dds::RobotSample<Keyframe> k) {
         station->OnKeyframe(k.robot_id, k.data.seq, ToSeconds(k.data.scan.stamp), k.data.pose,
                             k.data.scan);
       }));
@@ -101,22 +101,22 @@ void GcsBridge::Stop() {
 }
 
 Status GcsBridge::Publish(const OutgoingCommand& command) {
-  dds::MissionCommand m;
+  MissionCommand m;
   m.mission_id = command.mission_id;
   switch (command.kind) {
     case OutgoingCommand::Kind::kStart:
-      m.command = dds::MissionCommandKind::kStart;
+      m.kind = MissionCommandKind::kStart;
       break;
     case OutgoingCommand::Kind::kAbort:
-      m.command = dds::MissionCommandKind::kAbort;
+      m.kind = MissionCommandKind::kAbort;
       break;
     case OutgoingCommand::Kind::kStopRobot:
-      m.command = dds::MissionCommandKind::kStopRobot;
+      m.kind = MissionCommandKind::kStopRobot;
       break;
   }
-  m.robot_id = command.robot < 0 ? dds::kAllRobots : command.robot;
-  m.time_limit_s = command.time_limit_s;
-  m.strategy = command.strategy;
+  m.robot = command.robot < 0 ? kAllRobots : command.robot;
+  if (command.time_limit_s > 0.0) m.time_limit = FromSeconds(command.time_limit_s);
+  if (!command.strategy.empty()) m.strategy = command.strategy;
   m.stamp = Time();  // The robots act on arrival; the stamp is informative.
   return mission_writer_->Write(dds::ToMessage(m));
 }

@@ -425,7 +425,7 @@ json GroundStation::FleetJsonLocked() const {
                {"v", Round(s.v, 0.001)},
                {"w", Round(s.w, 0.001)},
                {"battery", Round(s.battery, 0.001)},
-               {"mode", s.mode},
+               {"mode", RobotModeName(s.mode)},
                {"alive", entry.alive && !entry.silent},
                {"last_seen_s", Round(ToSeconds(wall - entry.last_seen), 0.01)},
                {"target", s.target ? PointJson(*s.target) : json(nullptr)},

@@ -63,7 +63,7 @@ StartMissionRequest Request(std::optional<int> robots, double time_limit_s) {
 RobotSnapshot State(int id, const std::string& mode, double t, double x = 1.0) {
   RobotSnapshot s;
   s.id = id;
-  s.mode = mode;
+  s.mode = RobotModeFromName(mode).value();
   s.t = t;
   s.pose = Pose2(x, 1.0, 0.0);
   return s;

@@ -348,11 +348,11 @@ class StatePublisher {
   int matched_readers() const { return writer_->MatchedReaders(); }
 
   Status Publish(int robot, int64_t stamp_us) {
-    dds::RobotStatus s;
-    s.robot_id = robot;
+    RobotStatus s;
+    s.robot = robot;
     s.stamp = Time(Duration(stamp_us));
     s.pose = Pose2(1.0 + robot, 2.0, 0.0);
-    s.mode = dds::RobotMode::kIdle;
+    s.mode = RobotMode::kIdle;
     return writer_->Write(dds::ToMessage(s));
   }
 

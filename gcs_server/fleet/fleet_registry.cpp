@@ -14,11 +14,12 @@ std::string Percent(double fraction) {
 
 std::string RobotName(int robot) { return "robot " + std::to_string(robot); }
 
-}  // namespace
+std::string ModeName(RobotMode mode) { return std::string(RobotModeName(mode)); }
 
-bool IsFinalMode(const std::string& mode) {
-  return mode == "done" || mode == "aborted" || mode == "stuck" || mode == "failed";
-}
+// Modes the operator must see as a fault.
+bool IsFault(RobotMode mode) { return mode == RobotMode::kStuck || mode == RobotMode::kFailed; }
+
+}  // namespace
 
 FleetRegistry::FleetRegistry(const FleetRegistryOptions& options) : options_(options) {}
 
@@ -28,21 +29,21 @@ std::vector<FleetEvent> FleetRegistry::OnState(const RobotSnapshot& state, Time 
   RobotEntry& entry = it->second;
   const std::string name = RobotName(state.id);
   if (joined) {
-    events.push_back({"robot", "info", state.id, name + " joined (" + state.mode + ")"});
+    events.push_back({"robot", "info", state.id, name + " joined (" + ModeName(state.mode) + ")"});
   } else if (!entry.alive) {
     events.push_back({"robot", "info", state.id, name + " is back"});
   } else if (entry.silent) {
     events.push_back({"robot", "info", state.id, name + " is talking again"});
   }
   if (!joined && entry.last.mode != state.mode) {
-    const bool bad = state.mode == "stuck" || state.mode == "failed";
-    std::string message = name + " " + entry.last.mode + " -> " + state.mode;
+    const bool bad = IsFault(state.mode);
+    std::string message = name + " " + ModeName(entry.last.mode) + " -> " + ModeName(state.mode);
     if (!state.detail.empty()) message += ": " + state.detail;
     events.push_back({bad ? "alert" : "robot", bad ? "error" : "info", state.id, message});
-  } else if (joined && (state.mode == "stuck" || state.mode == "failed")) {
+  } else if (joined && IsFault(state.mode)) {
     events.push_back(
         {"alert", "error", state.id,
-         name + " is " + state.mode + (state.detail.empty() ? "" : ": " + state.detail)});
+         name + " is " + ModeName(state.mode) + (state.detail.empty() ? "" : ": " + state.detail)});
   }
   if (state.battery < options_.battery_low && !entry.battery_alerted) {
     events.push_back(

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "shared/core/fleet.h"
 #include "shared/core/pose2.h"
 #include "shared/core/time.h"
 
@@ -29,7 +30,7 @@ struct RobotSnapshot {
   double v = 0.0;             // m/s.
   double w = 0.0;             // rad/s.
   double battery = 1.0;       // 0..1.
-  std::string mode = "idle";  // docs/api.md modes.
+  RobotMode mode = RobotMode::kIdle;
   std::optional<Eigen::Vector2d> target;
   std::vector<Eigen::Vector2d> path;
   double distance = 0.0;
@@ -37,8 +38,6 @@ struct RobotSnapshot {
   std::string detail;
 };
 
-// A robot no longer moves on its own in these modes.
-bool IsFinalMode(const std::string& mode);
 
 // FleetEvent::robot of an event about the whole fleet.
 inline constexpr int kWholeFleet = -1;

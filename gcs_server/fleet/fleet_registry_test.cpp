@@ -10,7 +10,7 @@ Time Wall(double s) { return TimeFromSeconds(s); }
 RobotSnapshot State(int id, const std::string& mode, double battery = 0.9, double t = 1.0) {
   RobotSnapshot s;
   s.id = id;
-  s.mode = mode;
+  s.mode = RobotModeFromName(mode).value();
   s.battery = battery;
   s.t = t;
   return s;

@@ -14,7 +14,7 @@ std::optional<std::string> MissionEndReason(const MissionPlan& plan, const Fleet
     const RobotEntry& entry = it->second;
     if (!entry.alive) continue;
     // A final mode reported before the start is the previous mission's.
-    if (!IsFinalMode(entry.last.mode) || entry.last.t <= plan.started_t) return std::nullopt;
+    if (!IsFinal(entry.last.mode) || entry.last.t <= plan.started_t) return std::nullopt;
   }
   return std::string("all_finished");
 }

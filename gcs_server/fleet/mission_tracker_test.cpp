@@ -8,7 +8,7 @@ namespace {
 RobotSnapshot State(int id, const std::string& mode, double t) {
   RobotSnapshot s;
   s.id = id;
-  s.mode = mode;
+  s.mode = RobotModeFromName(mode).value();
   s.t = t;
   return s;
 }

@@ -32,6 +32,7 @@
 #include <string_view>
 #include <vector>
 
+#include "shared/core/fleet.h"
 #include "shared/core/map_tiles.h"
 #include "shared/core/pose2.h"
 #include "shared/core/status.h"
@@ -94,7 +95,7 @@ struct PoseRow {
   int robot = 0;
   double t = 0.0;
   Pose2 pose;
-  std::string mode;  // "exploring", ...
+  RobotMode mode = RobotMode::kIdle;  // Stored by name (docs/api.md modes).
 };
 
 struct CoverageRow {

@@ -345,9 +345,9 @@ TYPED_TEST(MissionStoreTest, EventIdsIncreaseAndEventsRoundTrip) {
 
 TYPED_TEST(MissionStoreTest, PosesInRobotTimeOrderAndCoverageInTimeOrder) {
   const int64_t mission = this->NewMission();
-  const PoseRow p1{mission, 2, 1.0, Pose2(1.0, 2.0, 0.5), "exploring"};
-  const PoseRow p2{mission, 1, 3.0, Pose2(-1.0, 0.25, -3.0), "returning"};
-  const PoseRow p3{mission, 1, 2.0, Pose2(0.0, 0.0, 3.1), "exploring"};
+  const PoseRow p1{mission, 2, 1.0, Pose2(1.0, 2.0, 0.5), RobotMode::kExploring};
+  const PoseRow p2{mission, 1, 3.0, Pose2(-1.0, 0.25, -3.0), RobotMode::kReturning};
+  const PoseRow p3{mission, 1, 2.0, Pose2(0.0, 0.0, 3.1), RobotMode::kExploring};
   for (const PoseRow& p : {p1, p2, p3}) this->store_->AppendPose(p);
   const CoverageRow c1{mission, 20.0, 19.5, 40.25, 0.5};
   const CoverageRow c2{mission, 10.0, 9.5, 20.125, std::nullopt};
@@ -383,7 +383,7 @@ TYPED_TEST(MissionStoreTest, RowsOfAnUnknownMissionAreCountedAsFailed) {
   this->store_->AppendKeyframe(SampleKeyframe(mission, 1, 0));
   this->store_->AppendKeyframe(SampleKeyframe(9, 1, 0));
   this->store_->AppendTile(SampleTile(9, "global", 0, 0, 1, 1.0));
-  this->store_->AppendPose(PoseRow{9, 1, 1.0, Pose2(), "exploring"});
+  this->store_->AppendPose(PoseRow{9, 1, 1.0, Pose2(), RobotMode::kExploring});
   this->store_->AppendCoverage(CoverageRow{9, 1.0, 1.0, 1.0, std::nullopt});
   this->store_->AppendKeyframe(SampleKeyframe(mission, 1, 1));
   EXPECT_THAT(this->store_->Flush(),
@@ -410,7 +410,7 @@ TYPED_TEST(MissionStoreTest, ConcurrentAppendersAndReadersSeeEveryRowAfterFlush)
     threads.emplace_back([&, robot] {
       for (int seq = 0; seq < kPerRobot; ++seq) {
         this->store_->AppendKeyframe(SampleKeyframe(mission, robot, static_cast<uint32_t>(seq)));
-        this->store_->AppendPose(PoseRow{mission, robot, seq * 0.1, Pose2(), "exploring"});
+        this->store_->AppendPose(PoseRow{mission, robot, seq * 0.1, Pose2(), RobotMode::kExploring});
       }
     });
   }

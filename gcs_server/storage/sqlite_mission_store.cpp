@@ -485,7 +485,13 @@ class SqliteMissionStore final : public MissionStore {
       p.robot = static_cast<int>(row.Int(0));
       p.t = row.Double(1);
       p.pose = Pose2(row.Double(2), row.Double(3), row.Double(4));
-      p.mode = row.Text(5);
+      const std::string mode = row.Text(5);
+      const std::optional<RobotMode> parsed = RobotModeFromName(mode);
+      if (!parsed) {
+        return DataLossError("poses of mission " + std::to_string(mission) + ", robot " +
+                             std::to_string(p.robot) + ": unknown mode '" + mode + "'");
+      }
+      p.mode = *parsed;
       out.push_back(std::move(p));
       return Status::Ok();
     }));
@@ -796,7 +802,7 @@ class SqliteMissionStore final : public MissionStore {
     s.Bind(4, p.pose.x());
     s.Bind(5, p.pose.y());
     s.Bind(6, p.pose.theta());
-    s.Bind(7, std::string_view(p.mode));
+    s.Bind(7, RobotModeName(p.mode));
     return s.Run(Describe(p));
   }
 

@@ -112,7 +112,7 @@ TEST(SqliteMissionStoreTest, ReopenFindsEverything) {
     ASSERT_THAT(store->UpdateMission(mission), IsOk());
     store->AppendKeyframe(keyframe);
     store->AppendTile(tile);
-    store->AppendPose(PoseRow{mission.id, 2, 1.0, Pose2(1, 2, 3), "exploring"});
+    store->AppendPose(PoseRow{mission.id, 2, 1.0, Pose2(1, 2, 3), RobotMode::kExploring});
     store->AppendCoverage(CoverageRow{mission.id, 1.0, 1.0, 3.5, 0.25});
     EventRow event;
     event.mission = mission.id;

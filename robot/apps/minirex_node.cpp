@@ -16,15 +16,6 @@ namespace {
 // The protocol's front sonar is the first mount (docs/protocol.md, Proximity).
 constexpr size_t kFrontSonar = 0;
 
-dds::RobotMode ToMode(node::MissionState s) {
-  // node::MissionState values are the wire values (mission_state.h).
-  return static_cast<dds::RobotMode>(static_cast<uint8_t>(s));
-}
-
-std::optional<node::MissionState> FromMode(dds::RobotMode m) {
-  return node::MissionStateFromWire(static_cast<uint8_t>(m));
-}
-
 template <typename T>
 Status Assign(Result<T> r, std::optional<T>* out) {
   if (!r.ok()) return r.status();
@@ -136,10 +127,9 @@ Status MinirexNode::Subscribe() {
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &*state_reader_,
       [this, self](RobotStatus s) {
-        if (s.robot_id == self) return;
-        const std::optional<node::MissionState> state = FromMode(s.mode);
-        if (!state) return;  // kFailed or newer: not a robot to rank against.
-        node_.OnPeerState(node::PeerState{s.robot_id, s.stamp, s.pose, *state});
+        if (s.robot == self) return;
+        if (s.mode == RobotMode::kFailed) return;  // Not a robot to rank against.
+        node_.OnPeerState(node::PeerState{s.robot, s.stamp, s.pose, s.mode});
       },
       [this, self](const InstanceChange& change) {
         if (change.robot_id && *change.robot_id != self) {
@@ -153,30 +143,15 @@ Status MinirexNode::Subscribe() {
     if (Status s = node_.OnPeerTile(t.robot_id, t.data); !s.ok()) drops_.Count("MapTile", s);
   }));
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(&*mission_reader_, [this, self](MissionCommand c) {
-    if (c.robot_id != kAllRobots && c.robot_id != self) return;
-    node::MissionCommand command;
-    command.robot = c.robot_id;
-    switch (c.command) {
-      case MissionCommandKind::kStart:
-        command.kind = node::MissionCommand::Kind::kStart;
-        if (c.time_limit_s > 0.0) command.time_limit = FromSeconds(c.time_limit_s);
-        if (!c.strategy.empty()) command.strategy = c.strategy;
-        break;
-      case MissionCommandKind::kAbort:
-      case MissionCommandKind::kStopRobot:
-        command.kind = node::MissionCommand::Kind::kAbort;
-        break;
-      case MissionCommandKind::kReturnHome:
-        command.kind = node::MissionCommand::Kind::kReturnHome;
-        break;
-    }
+    if (!c.Addresses(self)) return;
     // Transient-local history: a late or restarted node receives the
     // mission's earlier commands again; act on each mission's newest only once.
     if (c.mission_id < last_mission_id_) return;
     last_mission_id_ = c.mission_id;
-    const Status s = node_.OnCommand(command, last_clock_.value_or(c.stamp));
-    std::fprintf(stderr, "minirex-node %d: mission %u command %d: %s\n", self, c.mission_id,
-                 static_cast<int>(c.command), s.ok() ? "ok" : s.ToString().c_str());
+    const Status s = node_.OnCommand(c, last_clock_.value_or(c.stamp));
+    std::fprintf(stderr, "minirex-node %d: mission %u command %s: %s\n", self, c.mission_id,
+                 std::string(MissionCommandKindName(c.kind)).c_str(),
+                 s.ok() ? "ok" : s.ToString().c_str());
   }));
   return Status::Ok();
 }
@@ -205,30 +180,16 @@ void MinirexNode::OnClock(Time stamp) {
   for (const MapTile& tile : node_.TakeTiles(stamp)) {
     if (!tile_writer_->Write(dds::ToMessage(options_.robot, tile)).ok()) ++write_errors_;
   }
-  for (const node::Keyframe& k : node_.TakeKeyframes()) {
-    const dds::Keyframe keyframe{k.seq, k.pose, k.scan};
+  for (const Keyframe& keyframe : node_.TakeKeyframes()) {
     if (!keyframe_writer_->Write(dds::ToMessage(options_.robot, keyframe)).ok()) ++write_errors_;
   }
 }
 
 void MinirexNode::PublishState(Time now) {
   last_state_ = now;
-  const node::RobotStatus s = node_.status();
-  dds::RobotStatus m;
-  m.robot_id = options_.robot;
+  RobotStatus m = node_.status();
   m.stamp = now;
-  m.pose = s.pose;
-  m.linear_velocity = s.linear_velocity;
-  m.angular_velocity = s.angular_velocity;
-  m.battery_soc = s.state_of_charge;
-  m.mode = ToMode(s.state);
-  m.has_target = s.target.has_value();
-  if (s.target) m.target = *s.target;
-  m.path = s.path;
-  m.distance_travelled = s.distance;
-  m.frontiers_left = static_cast<uint32_t>(s.frontiers);
   m.dropped_samples = static_cast<uint32_t>(drops_.total());
-  m.detail = s.detail;
   if (!state_writer_->Write(dds::ToMessage(m)).ok()) ++write_errors_;
 }
 
@@ -273,10 +234,11 @@ Status MinirexNode::WriteOutputs() const {
   for (const auto& [topic, entry] : drops_.Snapshot()) {
     dropped[topic] = {{"count", entry.count}, {"last_error", entry.last_error}};
   }
-  const node::RobotStatus s = node_.status();
+  const RobotStatus s = node_.status();
+  const node::NodeDiagnostics d = node_.diagnostics();
   const nlohmann::json stats = {
       {"robot", options_.robot},
-      {"state", node::MissionStateName(s.state)},
+      {"state", RobotModeName(s.mode)},
       {"detail", s.detail},
       {"simulated_seconds", last_clock_ ? ToSeconds(*last_clock_) : 0.0},
       {"wall_seconds", wall_seconds_},
@@ -285,9 +247,9 @@ Status MinirexNode::WriteOutputs() const {
       {"scans", scans_},
       {"keyframes", node_.slam().keyframes()},
       {"distance", s.distance},
-      {"goals_reached", s.goals_reached},
-      {"goals_failed", s.goals_failed},
-      {"recoveries", s.recoveries},
+      {"goals_reached", d.goals_reached},
+      {"goals_failed", d.goals_failed},
+      {"recoveries", d.recoveries},
       {"clock_regressions", clock_regressions_},
       {"write_errors", write_errors_},
       {"dds_bytes_written", bytes},

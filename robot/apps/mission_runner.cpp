@@ -42,7 +42,6 @@
 namespace cartomatic::apps {
 namespace {
 
-using mission::RobotPhase;
 using nlohmann::json;
 
 // How much the robots' own maps disagree (issue 5 §3): every pair of the
@@ -83,26 +82,6 @@ using SteadyClock = std::chrono::steady_clock;
 
 double WallSince(SteadyClock::time_point t) {
   return std::chrono::duration<double>(SteadyClock::now() - t).count();
-}
-
-RobotPhase PhaseOf(dds::RobotMode mode) {
-  switch (mode) {
-    case dds::RobotMode::kIdle:
-      return RobotPhase::kIdle;
-    case dds::RobotMode::kExploring:
-      return RobotPhase::kExploring;
-    case dds::RobotMode::kReturning:
-      return RobotPhase::kReturning;
-    case dds::RobotMode::kDone:
-      return RobotPhase::kDone;
-    case dds::RobotMode::kAborted:
-      return RobotPhase::kAborted;
-    case dds::RobotMode::kStuck:
-      return RobotPhase::kStuck;
-    case dds::RobotMode::kFailed:
-      return RobotPhase::kFailed;
-  }
-  return RobotPhase::kFailed;
 }
 
 std::string RobotName(int robot) { return "robot_" + std::to_string(robot); }
@@ -181,11 +160,11 @@ class Mission {
   Status WireDds();
   Status SpawnAll();
   void HandleExit(const process::ChildExit& exit, bool during_mission);
-  Status PublishCommand(dds::MissionCommandKind kind);
+  Status PublishCommand(MissionCommandKind kind);
   Status SpawnGcs();
   Result<gcs::HttpClientReply> GcsCall(const std::string& method, const std::string& target,
                                        const std::string& body = {});
-  void OnObservedCommand(const dds::MissionCommand& c);
+  void OnObservedCommand(const MissionCommand& c);
   void FollowStartup();
   Status DownloadBundle();
   bool ReadyToStart() const;
@@ -338,7 +317,7 @@ Status Mission::WireDds() {
   const dds::MessageLimits limits = loop_options.limits;
 
   CARTO_RETURN_IF_ERROR(
-      loop_->Subscribe(&*mission_reader_, [this](dds::MissionCommand c) { OnObservedCommand(c); }));
+      loop_->Subscribe(&*mission_reader_, [this](MissionCommand c) { OnObservedCommand(c); }));
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(&*clock_reader_, [this](dds::SimClockState c) {
     if (!clock_ || c.stamp > *clock_) clock_ = c.stamp;
     monitor_->OnClock(c.stamp);
@@ -356,17 +335,17 @@ Status Mission::WireDds() {
         using Traits = dds::TopicTraits<cartomatic_msgs_RobotState>;
         const bool known = m.robot_id >= 0 && m.robot_id < robots_;
         if (info.valid_data) {
-          Result<dds::RobotStatus> s = dds::FromMessage(m, limits);
+          Result<RobotStatus> s = dds::FromMessage(m, limits);
           if (!s.ok()) {
             drops_.Count(Traits::kName, s.status());
           } else {
-            received_[s->robot_id].Add(Traits::kName, Traits::WireSize(m));
+            received_[s->robot].Add(Traits::kName, Traits::WireSize(m));
             mission::RobotReport report;
-            report.robot = s->robot_id;
+            report.robot = s->robot;
             report.stamp = s->stamp;
             report.pose = s->pose;
-            report.phase = PhaseOf(s->mode);
-            report.distance = s->distance_travelled;
+            report.mode = s->mode;
+            report.distance = s->distance;
             report.detail = s->detail;
             if (Status st = monitor_->OnRobotReport(report); !st.ok()) {
               drops_.Count(Traits::kName, st);
@@ -531,15 +510,15 @@ Result<gcs::HttpClientReply> Mission::GcsCall(const std::string& method, const s
 }
 
 // The MissionCommands on the bus (ours, the ground station's or anyone's).
-void Mission::OnObservedCommand(const dds::MissionCommand& c) {
+void Mission::OnObservedCommand(const MissionCommand& c) {
   if (!options_.gcs) return;
-  if (c.command == dds::MissionCommandKind::kStart) {
+  if (c.kind == MissionCommandKind::kStart) {
     if (observed_start_ && c.mission_id < observed_start_->mission_id) return;  // History.
     if (!observed_start_ || c.mission_id != observed_start_->mission_id) {
       observed_start_ = ObservedStart{c.mission_id, {}, SteadyClock::now()};
     }
-    if (c.robot_id != dds::kAllRobots) observed_start_->robots.push_back(c.robot_id);
-  } else if (c.command == dds::MissionCommandKind::kAbort && observed_start_ &&
+    if (c.robot != kAllRobots) observed_start_->robots.push_back(c.robot);
+  } else if (c.kind == MissionCommandKind::kAbort && observed_start_ &&
              c.mission_id == observed_start_->mission_id) {
     observed_abort_ = true;
   }
@@ -648,13 +627,13 @@ void Mission::HandleExit(const process::ChildExit& exit, bool during_mission) {
   monitor_->OnRobotLost(it->robot, exit.ToString());
 }
 
-Status Mission::PublishCommand(dds::MissionCommandKind kind) {
-  dds::MissionCommand c;
+Status Mission::PublishCommand(MissionCommandKind kind) {
+  MissionCommand c;
   c.mission_id = mission_id_;
-  c.command = kind;
-  c.robot_id = dds::kAllRobots;
-  c.time_limit_s = ToSeconds(world_.scenario.time_limit);
-  c.strategy = world_.scenario.strategy;
+  c.kind = kind;
+  c.robot = kAllRobots;
+  if (world_.scenario.time_limit > Duration::zero()) c.time_limit = world_.scenario.time_limit;
+  if (!world_.scenario.strategy.empty()) c.strategy = world_.scenario.strategy;
   c.stamp = clock_.value_or(Time());
   return mission_writer_->Write(dds::ToMessage(c));
 }
@@ -665,14 +644,14 @@ bool Mission::ReadyToStart() const {
   for (int r = 0; r < robots_; ++r) {
     const mission::RobotRecord& rec = monitor_->robot(r);
     if (rec.lost) continue;
-    if (!rec.seen || rec.phase != RobotPhase::kIdle) return false;
+    if (!rec.seen || rec.mode != RobotMode::kIdle) return false;
     ++up;
   }
   return up > 0;
 }
 
 void Mission::StartMission() {
-  if (Status s = PublishCommand(dds::MissionCommandKind::kStart); !s.ok()) {
+  if (Status s = PublishCommand(MissionCommandKind::kStart); !s.ok()) {
     failure_ = "cannot publish the start command: " + s.ToString();
     Finish("failed");
     return;
@@ -698,7 +677,7 @@ void Mission::BeginAbort(const std::string& why) {
     }
   }
   if (!sent && !observed_abort_) {
-    if (Status s = PublishCommand(dds::MissionCommandKind::kAbort); !s.ok()) {
+    if (Status s = PublishCommand(MissionCommandKind::kAbort); !s.ok()) {
       std::fprintf(stderr, "mission: cannot publish the abort: %s\n", s.ToString().c_str());
     }
   }
@@ -728,7 +707,7 @@ void Mission::PrintProgress() {
   for (int r = 0; r < robots_; ++r) {
     const mission::RobotRecord& rec = monitor_->robot(r);
     if (!states.empty()) states += ' ';
-    states += rec.lost ? "lost" : std::string(mission::RobotPhaseName(rec.phase));
+    states += rec.lost ? "lost" : std::string(RobotModeName(rec.mode));
   }
   const double wall = wall_mission_start_ ? WallSince(*wall_mission_start_) : 0.0;
   std::fprintf(stderr, "mission: %6.0f s  coverage %5.1f %%  [%s]  x%.2f real time\n",
@@ -790,7 +769,7 @@ int Mission::Run() {
           std::string missing;
           for (int r = 0; r < robots_; ++r) {
             const mission::RobotRecord& rec = monitor_->robot(r);
-            if (!rec.lost && (!rec.seen || rec.phase != RobotPhase::kIdle)) {
+            if (!rec.lost && (!rec.seen || rec.mode != RobotMode::kIdle)) {
               missing += " " + RobotName(r) + (rec.seen ? " (not idle)" : " (silent)");
             }
           }
@@ -833,8 +812,8 @@ int Mission::Run() {
           BeginAbort("aborted");
         } else if (options_.abort_after_s && elapsed >= *options_.abort_after_s) {
           BeginAbort("aborted");
-        } else if (std::optional<mission::DoneReason> done = monitor_->Done()) {
-          Finish(std::string(mission::DoneReasonName(*done)));
+        } else if (std::optional<MissionEnd> done = monitor_->Done()) {
+          Finish(std::string(MissionEndName(*done)));
         }
         break;
       }
@@ -947,8 +926,8 @@ json Mission::RobotSummary(int robot) const {
   const mission::TrajectoryError error = monitor_->TrajectoryErrorOf(robot);
   json out = {
       {"robot", robot},
-      {"final_state", rec.lost ? "lost" : std::string(mission::RobotPhaseName(rec.phase))},
-      {"last_reported_state", std::string(mission::RobotPhaseName(rec.phase))},
+      {"final_state", rec.lost ? "lost" : std::string(RobotModeName(rec.mode))},
+      {"last_reported_state", std::string(RobotModeName(rec.mode))},
       {"detail", rec.detail},
       {"lost", rec.lost},
       {"lost_reason", rec.lost_reason},

@@ -7,41 +7,6 @@
 
 namespace cartomatic::mission {
 
-std::string_view RobotPhaseName(RobotPhase phase) {
-  switch (phase) {
-    case RobotPhase::kIdle:
-      return "idle";
-    case RobotPhase::kExploring:
-      return "exploring";
-    case RobotPhase::kReturning:
-      return "returning";
-    case RobotPhase::kDone:
-      return "done";
-    case RobotPhase::kAborted:
-      return "aborted";
-    case RobotPhase::kStuck:
-      return "stuck";
-    case RobotPhase::kFailed:
-      return "failed";
-  }
-  return "unknown";
-}
-
-bool IsFinal(RobotPhase phase) {
-  return phase == RobotPhase::kDone || phase == RobotPhase::kAborted ||
-         phase == RobotPhase::kStuck || phase == RobotPhase::kFailed;
-}
-
-std::string_view DoneReasonName(DoneReason reason) {
-  switch (reason) {
-    case DoneReason::kAllFinished:
-      return "all_finished";
-    case DoneReason::kTimeLimit:
-      return "time_limit";
-  }
-  return "unknown";
-}
-
 namespace {
 
 // Inserts keeping stamp order; samples usually arrive in order (push_back).
@@ -101,11 +66,11 @@ Status MissionMonitor::OnRobotReport(const RobotReport& report) {
   if (r.seen && report.stamp < r.last_report) return Status::Ok();  // Stale.
   r.seen = true;
   r.last_report = report.stamp;
-  r.phase = report.phase;
+  r.mode = report.mode;
   r.detail = report.detail;
   r.distance_estimated = report.distance;
-  if (IsFinal(report.phase) && !r.final_at) r.final_at = report.stamp;
-  if (report.phase == RobotPhase::kAborted && !r.aborted_at) r.aborted_at = report.stamp;
+  if (IsFinal(report.mode) && !r.final_at) r.final_at = report.stamp;
+  if (report.mode == RobotMode::kAborted && !r.aborted_at) r.aborted_at = report.stamp;
   if (start_ && report.stamp >= *start_) InsertByStamp(&r.estimated, {report.stamp, report.pose});
   if (report.stamp > now_) now_ = report.stamp;
   return Status::Ok();
@@ -170,21 +135,21 @@ int MissionMonitor::robots_seen() const {
       std::count_if(robots_.begin(), robots_.end(), [](const RobotRecord& r) { return r.seen; }));
 }
 
-bool MissionMonitor::AllIn(RobotPhase phase) const {
+bool MissionMonitor::AllIn(RobotMode mode) const {
   return std::all_of(robots_.begin(), robots_.end(),
-                     [&](const RobotRecord& r) { return r.seen && r.phase == phase; });
+                     [&](const RobotRecord& r) { return r.seen && r.mode == mode; });
 }
 
 bool MissionMonitor::AllFinished() const {
   return std::all_of(robots_.begin(), robots_.end(),
-                     [](const RobotRecord& r) { return r.lost || (r.seen && IsFinal(r.phase)); });
+                     [](const RobotRecord& r) { return r.lost || (r.seen && IsFinal(r.mode)); });
 }
 
-std::optional<DoneReason> MissionMonitor::Done() const {
+std::optional<MissionEnd> MissionMonitor::Done() const {
   if (!start_) return std::nullopt;
-  if (AllFinished()) return DoneReason::kAllFinished;
+  if (AllFinished()) return MissionEnd::kAllFinished;
   if (options_.time_limit > Duration::zero() && now_ - *start_ >= options_.time_limit) {
-    return DoneReason::kTimeLimit;
+    return MissionEnd::kTimeLimit;
   }
   return std::nullopt;
 }

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "robot/node/fleet_map.h"
+#include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
 #include "shared/core/pose2.h"
@@ -28,26 +29,12 @@
 
 namespace cartomatic::mission {
 
-// A robot's mission phase as RobotState reports it (the wire's ROBOT_MODE_*).
-enum class RobotPhase : uint8_t {
-  kIdle,
-  kExploring,
-  kReturning,
-  kDone,
-  kAborted,
-  kStuck,
-  kFailed,
-};
-std::string_view RobotPhaseName(RobotPhase phase);
-// The robot no longer moves on its own: done, aborted, stuck or failed.
-bool IsFinal(RobotPhase phase);
-
 // One RobotState sample.
 struct RobotReport {
   int robot = 0;
   Time stamp{};
   Pose2 pose;  // Estimated, mission frame.
-  RobotPhase phase = RobotPhase::kIdle;
+  RobotMode mode = RobotMode::kIdle;
   double distance = 0.0;  // Travelled since the start, from the pose estimates (m).
   std::string detail;     // Why the last transition happened.
 };
@@ -86,24 +73,18 @@ struct TrajectoryPair {
   Pose2 truth;  // Interpolated at stamp.
 };
 
-enum class DoneReason {
-  kAllFinished,  // Every robot is final or lost.
-  kTimeLimit,    // The time limit passed.
-};
-std::string_view DoneReasonName(DoneReason reason);
-
 // What is known about one robot.
 struct RobotRecord {
   int robot = 0;
   bool seen = false;  // At least one RobotReport arrived.
   bool lost = false;  // Its process or its DDS writer is gone.
   std::string lost_reason;
-  RobotPhase phase = RobotPhase::kIdle;  // Last reported.
+  RobotMode mode = RobotMode::kIdle;  // Last reported.
   std::string detail;
   Time last_report{};
   double distance_estimated = 0.0;      // Last reported (m).
   double distance_truth = 0.0;          // Summed over the ground-truth samples (m).
-  std::optional<Time> final_at;         // First report in a final phase.
+  std::optional<Time> final_at;         // First report in a final mode.
   std::optional<Time> aborted_at;       // First report in kAborted.
   std::vector<StampedPose2> estimated;  // RobotReport poses, in stamp order.
   std::vector<StampedPose2> truth;      // Ground-truth poses, in stamp order.
@@ -145,12 +126,12 @@ class MissionMonitor {
   // Simulated seconds since Start() (0 before).
   double elapsed_s() const;
   int robots_seen() const;
-  // Every robot has reported in `phase` (last report) — e.g. all idle before the start.
-  bool AllIn(RobotPhase phase) const;
+  // Every robot has reported in `mode` (last report) — e.g. all idle before the start.
+  bool AllIn(RobotMode mode) const;
   // Every robot is final or lost.
   bool AllFinished() const;
   // The mission is over (only once started).
-  std::optional<DoneReason> Done() const;
+  std::optional<MissionEnd> Done() const;
 
   const RobotRecord& robot(int id) const;
   int num_robots() const { return options_.robots; }

@@ -30,12 +30,12 @@ MapTile Tile(int tx, uint64_t version, uint8_t fill, int level = 1) {
   return t;
 }
 
-RobotReport Report(int robot, double t, RobotPhase phase, double x = 0.0, double distance = 0.0) {
+RobotReport Report(int robot, double t, RobotMode mode, double x = 0.0, double distance = 0.0) {
   RobotReport r;
   r.robot = robot;
   r.stamp = TimeFromSeconds(t);
   r.pose = Pose2(x, 0.0, 0.0);
-  r.phase = phase;
+  r.mode = mode;
   r.distance = distance;
   return r;
 }
@@ -84,7 +84,7 @@ TEST(MissionMonitorTest, TilesOfOtherLevelsAreIgnored) {
 
 TEST(MissionMonitorTest, UnknownRobotsAreRefused) {
   MissionMonitor m(Reachable(), Options(2));
-  EXPECT_THAT(m.OnRobotReport(Report(2, 0.0, RobotPhase::kIdle)), Not(IsOk()));
+  EXPECT_THAT(m.OnRobotReport(Report(2, 0.0, RobotMode::kIdle)), Not(IsOk()));
   EXPECT_THAT(m.OnMapTile(-1, Tile(0, 1, 0)), Not(IsOk()));
   EXPECT_THAT(m.OnGroundTruth(5, {}), Not(IsOk()));
 }
@@ -92,18 +92,18 @@ TEST(MissionMonitorTest, UnknownRobotsAreRefused) {
 TEST(MissionMonitorTest, DoneWhenEveryRobotIsFinalOrLost) {
   MissionMonitor m(Reachable(), Options(3));
   for (int r = 0; r < 3; ++r)
-    ASSERT_THAT(m.OnRobotReport(Report(r, 0.0, RobotPhase::kIdle)), IsOk());
-  EXPECT_TRUE(m.AllIn(RobotPhase::kIdle));
+    ASSERT_THAT(m.OnRobotReport(Report(r, 0.0, RobotMode::kIdle)), IsOk());
+  EXPECT_TRUE(m.AllIn(RobotMode::kIdle));
   EXPECT_EQ(m.Done(), std::nullopt);  // Not started.
   m.Start(TimeFromSeconds(0.2));
-  ASSERT_THAT(m.OnRobotReport(Report(0, 5.0, RobotPhase::kDone)), IsOk());
-  ASSERT_THAT(m.OnRobotReport(Report(1, 5.0, RobotPhase::kStuck)), IsOk());
-  ASSERT_THAT(m.OnRobotReport(Report(2, 5.0, RobotPhase::kExploring)), IsOk());
+  ASSERT_THAT(m.OnRobotReport(Report(0, 5.0, RobotMode::kDone)), IsOk());
+  ASSERT_THAT(m.OnRobotReport(Report(1, 5.0, RobotMode::kStuck)), IsOk());
+  ASSERT_THAT(m.OnRobotReport(Report(2, 5.0, RobotMode::kExploring)), IsOk());
   EXPECT_EQ(m.Done(), std::nullopt);
   m.OnRobotLost(2, "robot_2 (pid 1) killed by SIGKILL");
-  EXPECT_EQ(m.Done(), DoneReason::kAllFinished);
+  EXPECT_EQ(m.Done(), MissionEnd::kAllFinished);
   EXPECT_TRUE(m.robot(2).lost);
-  EXPECT_EQ(m.robot(2).phase, RobotPhase::kExploring);
+  EXPECT_EQ(m.robot(2).mode, RobotMode::kExploring);
   EXPECT_THAT(m.robot(0).final_at, Optional(TimeFromSeconds(5.0)));
 }
 
@@ -111,19 +111,19 @@ TEST(MissionMonitorTest, DoneWhenTheTimeLimitPasses) {
   MissionMonitorOptions o = Options(1);
   o.time_limit = std::chrono::seconds(30);
   MissionMonitor m(Reachable(), o);
-  ASSERT_THAT(m.OnRobotReport(Report(0, 0.0, RobotPhase::kExploring)), IsOk());
+  ASSERT_THAT(m.OnRobotReport(Report(0, 0.0, RobotMode::kExploring)), IsOk());
   m.Start(TimeFromSeconds(1.0));
   m.OnClock(TimeFromSeconds(30.9));
   EXPECT_EQ(m.Done(), std::nullopt);
   m.OnClock(TimeFromSeconds(31.0));
-  EXPECT_EQ(m.Done(), DoneReason::kTimeLimit);
+  EXPECT_EQ(m.Done(), MissionEnd::kTimeLimit);
 }
 
 TEST(MissionMonitorTest, StaleReportsDoNotOverwriteNewerOnes) {
   MissionMonitor m(Reachable(), Options(1));
-  ASSERT_THAT(m.OnRobotReport(Report(0, 2.0, RobotPhase::kAborted, 0.0, 3.0)), IsOk());
-  ASSERT_THAT(m.OnRobotReport(Report(0, 1.0, RobotPhase::kExploring, 0.0, 2.0)), IsOk());
-  EXPECT_EQ(m.robot(0).phase, RobotPhase::kAborted);
+  ASSERT_THAT(m.OnRobotReport(Report(0, 2.0, RobotMode::kAborted, 0.0, 3.0)), IsOk());
+  ASSERT_THAT(m.OnRobotReport(Report(0, 1.0, RobotMode::kExploring, 0.0, 2.0)), IsOk());
+  EXPECT_EQ(m.robot(0).mode, RobotMode::kAborted);
   EXPECT_EQ(m.robot(0).distance_estimated, 3.0);
   EXPECT_THAT(m.robot(0).aborted_at, Optional(TimeFromSeconds(2.0)));
 }
@@ -140,10 +140,10 @@ TEST(MissionMonitorTest, EstimatesArePairedWithTruthInterpolatedAtTheirStamps) {
   const double errors[] = {0.0, 0.3, 0.0, 0.4};
   for (int i = 0; i < 4; ++i) {
     const double t = 0.05 + 0.2 * i;
-    ASSERT_THAT(m.OnRobotReport(Report(0, t, RobotPhase::kExploring, t + errors[i])), IsOk());
+    ASSERT_THAT(m.OnRobotReport(Report(0, t, RobotMode::kExploring, t + errors[i])), IsOk());
   }
   // An estimate after the last truth sample has nothing to compare with.
-  ASSERT_THAT(m.OnRobotReport(Report(0, 2.5, RobotPhase::kExploring, 2.5)), IsOk());
+  ASSERT_THAT(m.OnRobotReport(Report(0, 2.5, RobotMode::kExploring, 2.5)), IsOk());
 
   const std::vector<TrajectoryPair> pairs = m.PairedTrajectory(0);
   ASSERT_EQ(pairs.size(), 4u);
@@ -160,7 +160,7 @@ TEST(MissionMonitorTest, TruthTooSparseIsNotInterpolated) {
   m.Start(Time());
   ASSERT_THAT(m.OnGroundTruth(0, {TimeFromSeconds(0.0), Pose2()}), IsOk());
   ASSERT_THAT(m.OnGroundTruth(0, {TimeFromSeconds(1.0), Pose2(1.0, 0.0, 0.0)}), IsOk());
-  ASSERT_THAT(m.OnRobotReport(Report(0, 0.5, RobotPhase::kExploring, 0.5)), IsOk());
+  ASSERT_THAT(m.OnRobotReport(Report(0, 0.5, RobotMode::kExploring, 0.5)), IsOk());
   EXPECT_EQ(m.TrajectoryErrorOf(0).pairs, 0);
 }
 

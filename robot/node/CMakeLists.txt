@@ -1,7 +1,6 @@
 # Layer 2: one robot's on-board software without transport (robot_node.h).
 cartomatic_library(cartomatic_node LAYER algorithm
   SOURCES
-    mission_state.cpp
     wheel_odometry.cpp
     fleet_map.cpp
     robot_node.cpp

@@ -59,7 +59,7 @@ int Main(int argc, char** argv) {
   for (int run = 0; run < runs; ++run) {
     const uint64_t seed = static_cast<uint64_t>(first_seed + run);
     testing::InProcessFleet fleet(MissionTestBuilding(), robots, options, seed);
-    fleet.Command(MissionCommand::Of(MissionCommand::Kind::kStart));
+    fleet.Command(MissionCommand::Of(MissionCommandKind::kStart));
     const int max_steps = static_cast<int>(seconds * 20);
     const bool trace = std::getenv("CARTOMATIC_TRACE") != nullptr;
     std::vector<double> reported(fleet.size(), 0.1);
@@ -85,7 +85,7 @@ int Main(int argc, char** argv) {
             "  t=%.2f r%d err %.3f est (%.2f %.2f %.1f°) true (%.2f %.2f %.1f°) v %.2f w %.2f %s\n",
             fleet.steps() * 0.05, r, err, s.pose.x(), s.pose.y(), RadToDeg(s.pose.theta()),
             truth.x(), truth.y(), RadToDeg(truth.theta()), s.linear_velocity, s.angular_velocity,
-            std::string(control::FollowerStateName(s.follower)).c_str());
+            std::string(control::FollowerStateName(fleet.node(r).diagnostics().follower)).c_str());
       }
     }
     std::printf("seed %2llu: %6.1f s simulated, coverage %.3f |",

@@ -12,7 +12,6 @@ namespace cartomatic::node {
 namespace {
 
 constexpr size_t kMaxKeyframes = 512;      // Kept when nobody takes them (oldest dropped).
-constexpr size_t kMaxPathPoints = 64;      // RobotState.path bound.
 constexpr double kArrivalBlacklist = 1.0;  // A frontier at a reached goal is unobservable.
 
 // Obstacles for the planner: known cells at or above the exploration threshold.
@@ -208,7 +207,8 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
   last_pose_stamp_ = scan.stamp;
   if (u.inserted) {
     if (keyframes_.size() >= kMaxKeyframes) keyframes_.erase(keyframes_.begin());
-    keyframes_.push_back(Keyframe{keyframe_seq_++, u.pose, scan});
+    keyframes_.push_back(
+        Keyframe{keyframe_seq_++, scan.stamp, u.pose, options_.slam.sensor_in_robot, scan});
   }
 }
 
@@ -248,10 +248,10 @@ Status RobotNode::OnPeerTile(int robot, const MapTile& tile) {
 }
 
 Status RobotNode::OnCommand(const MissionCommand& command, Time now) {
-  if (command.robot != -1 && command.robot != robot_) return Status::Ok();
+  if (!command.Addresses(robot_)) return Status::Ok();
   switch (command.kind) {
-    case MissionCommand::Kind::kStart: {
-      if (state_ == MissionState::kExploring || state_ == MissionState::kReturning) {
+    case MissionCommandKind::kStart: {
+      if (mode_ == RobotMode::kExploring || mode_ == RobotMode::kReturning) {
         return FailedPreconditionError("robot " + std::to_string(robot_) +
                                        " is already on a mission");
       }
@@ -273,19 +273,20 @@ Status RobotNode::OnCommand(const MissionCommand& command, Time now) {
       no_frontier_since_.reset();
       last_select_ = Time();
       known_anchor_stamp_ = Time();
-      Transition(MissionState::kExploring, "mission started");
+      Transition(RobotMode::kExploring, "mission started");
       return Status::Ok();
     }
-    case MissionCommand::Kind::kAbort:
+    case MissionCommandKind::kAbort:
+    case MissionCommandKind::kStopRobot:  // An abort addressed to this robot.
       goal_.reset();
       path_.clear();
       follower_.SetTrajectory({});
-      Transition(MissionState::kAborted, "aborted by command");
+      Transition(RobotMode::kAborted, "aborted by command");
       return Status::Ok();
-    case MissionCommand::Kind::kReturnHome:
-      if (state_ != MissionState::kExploring) {
+    case MissionCommandKind::kReturnHome:
+      if (mode_ != RobotMode::kExploring) {
         return FailedPreconditionError("robot " + std::to_string(robot_) + " is " +
-                                       std::string(MissionStateName(state_)) + ", not exploring");
+                                       std::string(RobotModeName(mode_)) + ", not exploring");
       }
       GoHome(now, "return commanded");
       return Status::Ok();
@@ -293,8 +294,8 @@ Status RobotNode::OnCommand(const MissionCommand& command, Time now) {
   return InternalError("unknown mission command");
 }
 
-void RobotNode::Transition(MissionState next, std::string why) {
-  state_ = next;
+void RobotNode::Transition(RobotMode next, std::string why) {
+  mode_ = next;
   detail_ = std::move(why);
 }
 
@@ -353,7 +354,7 @@ bool RobotNode::TimeToGoHome(Time now) const {
 void RobotNode::GoHome(Time now, const std::string& why) {
   goal_ = Goal{start_.translation(), true, now, now, std::numeric_limits<double>::infinity()};
   path_.clear();
-  Transition(MissionState::kReturning, why);
+  Transition(RobotMode::kReturning, why);
   PlanToGoal(now);
 }
 
@@ -371,7 +372,7 @@ void RobotNode::GiveUpGoal(Time now, const std::string& why) {
     const std::string summary =
         why + "; " + std::to_string(consecutive_failures_) + " goals failed in a row";
     if (home) {
-      Transition(MissionState::kStuck, summary);
+      Transition(RobotMode::kStuck, summary);
       return;
     }
     // The frontiers left are out of reach (behind glass, too narrow, or the
@@ -399,8 +400,8 @@ Grid2D<uint8_t> RobotNode::FleetView(Time now) {
   std::vector<Eigen::Vector2d> parked;
   for (const auto& [id, peer] : peers_) {
     if (!PeerActive(peer, now)) continue;
-    const bool drives = peer.state.state == MissionState::kExploring ||
-                        peer.state.state == MissionState::kReturning;
+    const bool drives =
+        peer.state.mode == RobotMode::kExploring || peer.state.mode == RobotMode::kReturning;
     (drives ? moving : parked).push_back(peer.state.pose.translation());
   }
   StampFootprints(moving, kFootprintRadius, 0, &merged);
@@ -442,7 +443,7 @@ bool RobotNode::SelectFrontier(Time now) {
   }
   cells.push_back(*own);
   for (const auto& [id, peer] : peers_) {
-    if (!PeerActive(peer, now) || peer.state.state != MissionState::kExploring) continue;
+    if (!PeerActive(peer, now) || peer.state.mode != RobotMode::kExploring) continue;
     const std::optional<CellIndex> c = exploration::NearestPassable(
         map.passable, limits.WorldToCell(peer.state.pose.translation()), search);
     if (c) cells.push_back(*c);
@@ -558,10 +559,10 @@ control::TrackCommand RobotNode::Step(Time now) {
   const double dt = ticked_ ? std::clamp(ToSeconds(now) - ToSeconds(last_tick_), 0.0, 0.5) : 0.05;
   ticked_ = true;
   last_tick_ = now;
-  if (state_ != MissionState::kExploring && state_ != MissionState::kReturning) return Stop();
+  if (mode_ != RobotMode::kExploring && mode_ != RobotMode::kReturning) return Stop();
 
   if (!goal_ && now < retry_after_) return Stop();
-  if (state_ == MissionState::kExploring) {
+  if (mode_ == RobotMode::kExploring) {
     if (state_of_charge_ < options_.battery_return_soc) {
       GoHome(now, "battery low");
     } else if (TimeToGoHome(now)) {
@@ -570,15 +571,15 @@ control::TrackCommand RobotNode::Step(Time now) {
       SelectFrontier(now);
     }
   }
-  if (state_ != MissionState::kExploring && state_ != MissionState::kReturning) return Stop();
+  if (mode_ != RobotMode::kExploring && mode_ != RobotMode::kReturning) return Stop();
   if (!goal_) {
-    if (state_ == MissionState::kReturning) GoHome(now, detail_);
+    if (mode_ == RobotMode::kReturning) GoHome(now, detail_);
     if (!goal_) return Stop();
   }
 
   const double to_goal = (slam_.pose().translation() - goal_->point).norm();
   if (goal_->home && to_goal < options_.home_tolerance) {
-    Transition(MissionState::kDone, "back at the start");
+    Transition(RobotMode::kDone, "back at the start");
     goal_.reset();
     path_.clear();
     return Stop();
@@ -683,24 +684,24 @@ RobotStatus RobotNode::status() const {
   s.linear_velocity = wheels ? wheels->x() : linear_velocity_;
   s.angular_velocity = wheels ? wheels->y() : angular_velocity_;
   s.state_of_charge = state_of_charge_;
-  s.state = state_;
+  s.mode = mode_;
   if (goal_) s.target = goal_->point;
-  if (!path_.empty()) {
-    const size_t stride = (path_.size() + kMaxPathPoints - 1) / kMaxPathPoints;
-    for (size_t k = 0; k < path_.size(); k += stride) {
-      s.path.push_back(path_[k].pose.translation());
-    }
-    if (s.path.size() < kMaxPathPoints) s.path.push_back(path_.back().pose.translation());
-  }
+  s.path.reserve(path_.size());
+  for (const planning::TrajectoryPoint& p : path_) s.path.push_back(p.pose.translation());
   s.distance = distance_;
   s.frontiers = frontiers_seen_;
-  s.goals_reached = goals_reached_;
-  s.goals_failed = goals_failed_;
-  s.recoveries = recoveries_;
-  s.beams_on_peers = beams_on_peers_;
-  s.follower = follower_state_;
   s.detail = detail_;
   return s;
+}
+
+NodeDiagnostics RobotNode::diagnostics() const {
+  NodeDiagnostics d;
+  d.goals_reached = goals_reached_;
+  d.goals_failed = goals_failed_;
+  d.recoveries = recoveries_;
+  d.beams_on_peers = beams_on_peers_;
+  d.follower = follower_state_;
+  return d;
 }
 
 }  // namespace cartomatic::node

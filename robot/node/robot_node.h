@@ -21,10 +21,10 @@
 #include "robot/exploration/frontiers.h"
 #include "robot/exploration/target_selection.h"
 #include "robot/node/fleet_map.h"
-#include "robot/node/mission_state.h"
 #include "robot/node/wheel_odometry.h"
 #include "robot/planning/lattice_planner.h"
 #include "robot/slam/slam_o_matic.h"
+#include "shared/core/fleet.h"
 #include "shared/core/pose2.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/status.h"
@@ -76,52 +76,16 @@ struct PeerState {
   int robot = 0;
   Time stamp{};
   Pose2 pose;
-  MissionState state = MissionState::kIdle;
+  RobotMode mode = RobotMode::kIdle;
 };
 
-struct MissionCommand {
-  enum class Kind { kStart, kAbort, kReturnHome };
-  Kind kind = Kind::kStart;
-  int robot = -1;                       // -1: every robot.
-  std::optional<Duration> time_limit;   // kStart: mission length (default: options).
-  std::optional<std::string> strategy;  // kStart: allocator override.
-
-  static MissionCommand Of(Kind kind, int robot = -1) {
-    MissionCommand c;
-    c.kind = kind;
-    c.robot = robot;
-    return c;
-  }
-};
-
-// A scan with the pose it was inserted at, for the ground station's map.
-struct Keyframe {
-  uint32_t seq = 0;
-  Pose2 pose;
-  LaserScan scan;
-};
-
-// The robot's report of itself (RobotState on the wire).
-struct RobotStatus {
-  int robot = 0;
-  Time stamp{};
-  Pose2 pose;
-  // From the tracks when their odometry is current (signed: backing off is
-  // negative), else smoothed from the pose estimates.
-  double linear_velocity = 0.0;   // m/s.
-  double angular_velocity = 0.0;  // rad/s.
-  double state_of_charge = 1.0;
-  MissionState state = MissionState::kIdle;
-  std::optional<Eigen::Vector2d> target;
-  std::vector<Eigen::Vector2d> path;  // Planned path, at most 64 points.
-  double distance = 0.0;              // Travelled, from the pose estimates (m).
-  int frontiers = 0;                  // Frontiers seen at the last allocation.
+// The node's own counters, beyond what it reports to the fleet (logs, tests, benches).
+struct NodeDiagnostics {
   int goals_reached = 0;
   int goals_failed = 0;
   int recoveries = 0;          // Times the robot backed off a blocked position.
   int64_t beams_on_peers = 0;  // LIDAR returns dropped because they hit another robot.
   control::FollowerState follower = control::FollowerState::kIdle;  // Last control step.
-  std::string detail;  // Why the last transition happened.
 };
 
 // Not thread-safe: owned by one thread (minirex-node's DDS thread).
@@ -156,13 +120,16 @@ class RobotNode {
   control::TrackCommand Tick(Time now);
 
   // --- outputs ---
+  // The robot's report of itself; the path is the whole planned path (the wire
+  // sub-samples it).
   RobotStatus status() const;
+  NodeDiagnostics diagnostics() const;
   // Changed tiles of the own map at share_level, due every tile_period (the
   // first call after a start returns every tile).
   std::vector<MapTile> TakeTiles(Time now);
   std::vector<Keyframe> TakeKeyframes();
 
-  MissionState state() const { return state_; }
+  RobotMode mode() const { return mode_; }
   const Pose2& pose() const { return slam_.pose(); }
   const slam::SlamOMatic& slam() const { return slam_; }
   // The last scan's SLAM step (prediction, match score and confidence).
@@ -186,7 +153,7 @@ class RobotNode {
 
   control::TrackCommand Step(Time now);  // Tick without the bookkeeping.
   void AddScanToSlam(const LaserScan& scan);
-  void Transition(MissionState next, std::string why);
+  void Transition(RobotMode next, std::string why);
   void RebaseTime(Duration shift);
   void RefreshOwnTiles();
   bool PeerActive(const Peer& peer, Time now) const;
@@ -214,7 +181,7 @@ class RobotNode {
   std::unique_ptr<exploration::FrontierAllocator> allocator_;
   control::TrajectoryFollower follower_;
 
-  MissionState state_ = MissionState::kIdle;
+  RobotMode mode_ = RobotMode::kIdle;
   std::string detail_ = "waiting for a start command";
   Time mission_start_{};
   Duration time_limit_{};

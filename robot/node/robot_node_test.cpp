@@ -41,31 +41,31 @@ TEST(RobotNodeOptionsTest, RejectsBadValues) {
 TEST(RobotNodeTest, IdleUntilStartedAndStopsOnAbort) {
   InProcessFleet fleet(SmallBuilding(), 1, RobotNodeOptions());
   for (int k = 0; k < 20; ++k) fleet.Step();
-  EXPECT_EQ(fleet.node(0).state(), MissionState::kIdle);
+  EXPECT_EQ(fleet.node(0).mode(), RobotMode::kIdle);
   EXPECT_LT(fleet.sim().DistanceTravelled(0), 1e-6);
-  fleet.Command(MissionCommand::Of(MissionCommand::Kind::kStart));
+  fleet.Command(MissionCommand::Of(MissionCommandKind::kStart));
   for (int k = 0; k < 200 && fleet.sim().DistanceTravelled(0) < 1.0; ++k) fleet.Step();
-  EXPECT_EQ(fleet.node(0).state(), MissionState::kExploring);
+  EXPECT_EQ(fleet.node(0).mode(), RobotMode::kExploring);
   ASSERT_GT(fleet.sim().DistanceTravelled(0), 1.0) << fleet.node(0).status().detail;
-  fleet.Command(MissionCommand::Of(MissionCommand::Kind::kAbort));
-  EXPECT_EQ(fleet.node(0).state(), MissionState::kAborted);
+  fleet.Command(MissionCommand::Of(MissionCommandKind::kAbort));
+  EXPECT_EQ(fleet.node(0).mode(), RobotMode::kAborted);
   for (int k = 0; k < 20; ++k) fleet.Step();  // 1 s of simulated time.
   const sim::TrackSpeeds speeds = fleet.sim().ActualTrackSpeeds(0);
   EXPECT_NEAR(speeds.left, 0.0, 1e-3);
   EXPECT_NEAR(speeds.right, 0.0, 1e-3);
   // A second start is refused only while running.
   EXPECT_THAT(
-      fleet.node(0).OnCommand(MissionCommand::Of(MissionCommand::Kind::kStart), fleet.sim().now()),
+      fleet.node(0).OnCommand(MissionCommand::Of(MissionCommandKind::kStart), fleet.sim().now()),
       IsOk());
 }
 
 TEST(RobotNodeTest, ReturnsHomeBeforeTheTimeLimit) {
   InProcessFleet fleet(SmallBuilding(), 1, RobotNodeOptions());
-  MissionCommand start = MissionCommand::Of(MissionCommand::Kind::kStart);
+  MissionCommand start = MissionCommand::Of(MissionCommandKind::kStart);
   start.time_limit = std::chrono::seconds(50);  // With a 30 s margin: ~20 s of exploring.
   fleet.Command(start);
   for (int k = 0; k < 20 * 60 && !fleet.AllFinal(); ++k) fleet.Step();
-  EXPECT_EQ(fleet.node(0).state(), MissionState::kDone) << fleet.node(0).status().detail;
+  EXPECT_EQ(fleet.node(0).mode(), RobotMode::kDone) << fleet.node(0).status().detail;
   EXPECT_LT(
       (fleet.sim().TruePose(0).translation() - fleet.node(0).status().pose.translation()).norm(),
       0.1);
@@ -73,7 +73,7 @@ TEST(RobotNodeTest, ReturnsHomeBeforeTheTimeLimit) {
 
 TEST(RobotNodeTest, ThreeRobotsExploreASmallBuilding) {
   InProcessFleet fleet(SmallBuilding(), 3, RobotNodeOptions());
-  fleet.Command(MissionCommand::Of(MissionCommand::Kind::kStart));
+  fleet.Command(MissionCommand::Of(MissionCommandKind::kStart));
   const int max_steps = 20 * 400;  // 400 simulated seconds.
   int k = 0;
   const bool trace = std::getenv("CARTOMATIC_TRACE") != nullptr;  // Every 2 s, for debugging.
@@ -85,10 +85,10 @@ TEST(RobotNodeTest, ThreeRobotsExploreASmallBuilding) {
         const Eigen::Vector2d truth = fleet.sim().TruePose(r).translation();
         const Eigen::Vector2d target = s.target.value_or(Eigen::Vector2d::Zero());
         std::printf("t=%.1f r%d %s at (%.2f %.2f) true (%.2f %.2f) goal (%.2f %.2f) %s: %s\n",
-                    k * 0.05, r, std::string(MissionStateName(s.state)).c_str(),
+                    k * 0.05, r, std::string(RobotModeName(s.mode)).c_str(),
                     s.pose.translation().x(), s.pose.translation().y(), truth.x(), truth.y(),
                     target.x(), target.y(),
-                    std::string(control::FollowerStateName(s.follower)).c_str(), s.detail.c_str());
+                    std::string(control::FollowerStateName(fleet.node(r).diagnostics().follower)).c_str(), s.detail.c_str());
       }
     }
   }
@@ -97,9 +97,10 @@ TEST(RobotNodeTest, ThreeRobotsExploreASmallBuilding) {
   for (int r = 0; r < fleet.size(); ++r) {
     const RobotStatus s = fleet.node(r).status();
     std::printf("  robot %d: %s (%s), %.1f m, goals %d reached %d failed, SLAM RMSE %.3f m\n", r,
-                std::string(MissionStateName(s.state)).c_str(), s.detail.c_str(), s.distance,
-                s.goals_reached, s.goals_failed, fleet.error(r).Rmse());
-    EXPECT_EQ(s.state, MissionState::kDone) << s.detail;
+                std::string(RobotModeName(s.mode)).c_str(), s.detail.c_str(), s.distance,
+                fleet.node(r).diagnostics().goals_reached, fleet.node(r).diagnostics().goals_failed,
+                fleet.error(r).Rmse());
+    EXPECT_EQ(s.mode, RobotMode::kDone) << s.detail;
     // Every robot keeps track (the corridor runaway of issue 3's open bug gave 1-9 m).
     EXPECT_LT(fleet.error(r).Rmse(), 0.15) << "robot " << r;
   }

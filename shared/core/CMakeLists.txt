@@ -9,6 +9,7 @@ cartomatic_library(cartomatic_core LAYER core
     distance_map.cpp
     ray_casting.cpp
     wavefront.cpp
+    fleet.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 
 add_unit_test(NAME core_status_test SOURCES status_test.cpp DEPS cartomatic_core)
@@ -20,3 +21,4 @@ add_unit_test(NAME core_distance_map_test SOURCES distance_map_test.cpp DEPS car
 add_unit_test(NAME core_map_tiles_test SOURCES map_tiles_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_ray_casting_test SOURCES ray_casting_test.cpp DEPS cartomatic_core ${OpenCV_LIBS})
 add_unit_test(NAME core_wavefront_test SOURCES wavefront_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_fleet_test SOURCES fleet_test.cpp DEPS cartomatic_core)

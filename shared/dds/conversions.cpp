@@ -58,6 +58,13 @@ Status CheckPose(const std::string& ctx, double x, double y, double theta,
   return CheckRange(ctx, "pose theta", theta, -4.0 * std::numbers::pi, 4.0 * std::numbers::pi);
 }
 
+// A sensor mount on a robot: within a few metres of its centre.
+Status CheckSensorMount(const std::string& ctx, double x, double y, double theta) {
+  CARTO_RETURN_IF_ERROR(CheckRange(ctx, "sensor_x", x, -5.0, 5.0));
+  CARTO_RETURN_IF_ERROR(CheckRange(ctx, "sensor_y", y, -5.0, 5.0));
+  return CheckRange(ctx, "sensor_theta", theta, -4.0 * std::numbers::pi, 4.0 * std::numbers::pi);
+}
+
 // Scan geometry shared by LaserScan and Keyframe.
 Status CheckScanGeometry(const std::string& ctx, double angle_min, double angle_increment,
                          double range_min, double range_max, size_t beams,
@@ -121,25 +128,23 @@ std::string TileContext(const cartomatic_msgs_MapTile& m) {
 
 }  // namespace
 
-std::string_view RobotModeName(RobotMode mode) {
-  switch (mode) {
-    case RobotMode::kIdle:
-      return "idle";
-    case RobotMode::kExploring:
-      return "exploring";
-    case RobotMode::kReturning:
-      return "returning";
-    case RobotMode::kDone:
-      return "done";
-    case RobotMode::kAborted:
-      return "aborted";
-    case RobotMode::kStuck:
-      return "stuck";
-    case RobotMode::kFailed:
-      return "failed";
-  }
-  return "unknown";
-}
+// The core vocabulary's values are the wire's (shared/core/fleet.h).
+static_assert(static_cast<uint8_t>(RobotMode::kIdle) == cartomatic_msgs_ROBOT_MODE_IDLE);
+static_assert(static_cast<uint8_t>(RobotMode::kExploring) == cartomatic_msgs_ROBOT_MODE_EXPLORING);
+static_assert(static_cast<uint8_t>(RobotMode::kReturning) == cartomatic_msgs_ROBOT_MODE_RETURNING);
+static_assert(static_cast<uint8_t>(RobotMode::kDone) == cartomatic_msgs_ROBOT_MODE_DONE);
+static_assert(static_cast<uint8_t>(RobotMode::kAborted) == cartomatic_msgs_ROBOT_MODE_ABORTED);
+static_assert(static_cast<uint8_t>(RobotMode::kStuck) == cartomatic_msgs_ROBOT_MODE_STUCK);
+static_assert(static_cast<uint8_t>(RobotMode::kFailed) == cartomatic_msgs_ROBOT_MODE_FAILED);
+static_assert(kRobotModeCount == cartomatic_msgs_ROBOT_MODE_FAILED + 1);
+static_assert(static_cast<uint8_t>(MissionCommandKind::kStart) == cartomatic_msgs_MISSION_START);
+static_assert(static_cast<uint8_t>(MissionCommandKind::kAbort) == cartomatic_msgs_MISSION_ABORT);
+static_assert(static_cast<uint8_t>(MissionCommandKind::kStopRobot) ==
+              cartomatic_msgs_MISSION_STOP_ROBOT);
+static_assert(static_cast<uint8_t>(MissionCommandKind::kReturnHome) ==
+              cartomatic_msgs_MISSION_RETURN_HOME);
+static_assert(kMissionCommandKindCount == cartomatic_msgs_MISSION_RETURN_HOME + 1);
+static_assert(kAllRobots == cartomatic_msgs_ALL_ROBOTS);
 
 // --- To messages. -------------------------------------------------------------
 
@@ -207,18 +212,20 @@ Sample<cartomatic_msgs_TrackCommand> ToMessage(int robot_id, const TrackCommand&
 
 Sample<cartomatic_msgs_RobotState> ToMessage(const RobotStatus& status) {
   Sample<cartomatic_msgs_RobotState> s;
-  s->robot_id = status.robot_id;
+  s->robot_id = status.robot;
   s->stamp = ToMicros(status.stamp);
   s->x = status.pose.x();
   s->y = status.pose.y();
   s->theta = status.pose.theta();
   s->linear_velocity = static_cast<float>(status.linear_velocity);
   s->angular_velocity = static_cast<float>(status.angular_velocity);
-  s->battery_soc = static_cast<float>(status.battery_soc);
+  s->battery_soc = static_cast<float>(status.state_of_charge);
   s->mode = static_cast<uint8_t>(status.mode);
-  s->has_target = status.has_target;
-  s->target_x = static_cast<float>(status.target.x());
-  s->target_y = static_cast<float>(status.target.y());
+  s->has_target = status.target.has_value();
+  if (status.target) {
+    s->target_x = static_cast<float>(status.target->x());
+    s->target_y = static_cast<float>(status.target->y());
+  }
   // Sub-sample evenly to the bound, keeping the first and last points.
   std::vector<cartomatic_msgs_Point2f> path;
   const size_t n = status.path.size();
@@ -230,8 +237,8 @@ Sample<cartomatic_msgs_RobotState> ToMessage(const RobotStatus& status) {
         {static_cast<float>(status.path[k].x()), static_cast<float>(status.path[k].y())});
   }
   AssignSequence(&s->path, std::span<const cartomatic_msgs_Point2f>(path));
-  s->distance_travelled = static_cast<float>(status.distance_travelled);
-  s->frontiers_left = status.frontiers_left;
+  s->distance_travelled = static_cast<float>(status.distance);
+  s->frontiers_left = static_cast<uint32_t>(std::max(0, status.frontiers));
   s->dropped_samples = status.dropped_samples;
   CopyString(s->detail, sizeof(s->detail), status.detail);
   return s;
@@ -267,10 +274,13 @@ Sample<cartomatic_msgs_Keyframe> ToMessage(int robot_id, const Keyframe& keyfram
   const LaserScan& scan = keyframe.scan;
   s->robot_id = robot_id;
   s->seq = keyframe.seq;
-  s->stamp = ToMicros(scan.stamp);
+  s->stamp = ToMicros(keyframe.stamp);
   s->x = keyframe.pose.x();
   s->y = keyframe.pose.y();
   s->theta = keyframe.pose.theta();
+  s->sensor_x = keyframe.sensor_in_robot.x();
+  s->sensor_y = keyframe.sensor_in_robot.y();
+  s->sensor_theta = keyframe.sensor_in_robot.theta();
   s->angle_min = scan.angle_min;
   s->angle_increment = scan.angle_increment;
   const double range_max = std::min(scan.range_max, kMaxKeyframeRange);
@@ -293,10 +303,10 @@ Sample<cartomatic_msgs_Keyframe> ToMessage(int robot_id, const Keyframe& keyfram
 Sample<cartomatic_msgs_MissionCommand> ToMessage(const MissionCommand& command) {
   Sample<cartomatic_msgs_MissionCommand> s;
   s->mission_id = command.mission_id;
-  s->command = static_cast<uint8_t>(command.command);
-  s->robot_id = command.robot_id;
-  s->time_limit_s = static_cast<float>(command.time_limit_s);
-  CopyString(s->strategy, sizeof(s->strategy), command.strategy);
+  s->command = static_cast<uint8_t>(command.kind);
+  s->robot_id = command.robot;
+  s->time_limit_s = command.time_limit ? static_cast<float>(ToSeconds(*command.time_limit)) : 0.0f;
+  CopyString(s->strategy, sizeof(s->strategy), command.strategy.value_or(""));
   s->stamp = ToMicros(command.stamp);
   return s;
 }
@@ -412,7 +422,7 @@ Result<RobotStatus> FromMessage(const cartomatic_msgs_RobotState& m, const Messa
   CARTO_RETURN_IF_ERROR(CheckFinite(ctx, "linear_velocity", m.linear_velocity));
   CARTO_RETURN_IF_ERROR(CheckFinite(ctx, "angular_velocity", m.angular_velocity));
   CARTO_RETURN_IF_ERROR(CheckRange(ctx, "battery_soc", m.battery_soc, 0.0, 1.0));
-  if (m.mode > cartomatic_msgs_ROBOT_MODE_FAILED) {
+  if (!RobotModeFromWire(m.mode)) {
     return DataLossError(ctx + ": unknown mode " + std::to_string(m.mode));
   }
   if (m.has_target) {
@@ -435,19 +445,18 @@ Result<RobotStatus> FromMessage(const cartomatic_msgs_RobotState& m, const Messa
   }
   CARTO_RETURN_IF_ERROR(CheckRange(ctx, "distance_travelled", m.distance_travelled, 0.0, 1.0e7));
   RobotStatus out;
-  out.robot_id = m.robot_id;
+  out.robot = m.robot_id;
   out.stamp = FromMicros(m.stamp);
   out.pose = Pose2(m.x, m.y, m.theta);
   out.linear_velocity = m.linear_velocity;
   out.angular_velocity = m.angular_velocity;
-  out.battery_soc = m.battery_soc;
-  out.mode = static_cast<RobotMode>(m.mode);
-  out.has_target = m.has_target;
+  out.state_of_charge = m.battery_soc;
+  out.mode = *RobotModeFromWire(m.mode);
   if (m.has_target) out.target = Eigen::Vector2d(m.target_x, m.target_y);
   out.path.reserve(path.size());
   for (const auto& p : path) out.path.emplace_back(p.x, p.y);
-  out.distance_travelled = m.distance_travelled;
-  out.frontiers_left = m.frontiers_left;
+  out.distance = m.distance_travelled;
+  out.frontiers = static_cast<int>(std::min<uint32_t>(m.frontiers_left, INT32_MAX));
   out.dropped_samples = m.dropped_samples;
   out.detail = ReadString(m.detail);
   return out;
@@ -525,13 +534,16 @@ Result<RobotSample<Keyframe>> FromMessage(const cartomatic_msgs_Keyframe& m,
   CARTO_RETURN_IF_ERROR(CheckRobot("Keyframe", m.robot_id, limits));
   const std::string ctx = Context("Keyframe", m.robot_id) + " seq " + std::to_string(m.seq);
   CARTO_RETURN_IF_ERROR(CheckPose(ctx, m.x, m.y, m.theta, limits));
+  CARTO_RETURN_IF_ERROR(CheckSensorMount(ctx, m.sensor_x, m.sensor_y, m.sensor_theta));
   const std::span<const uint16_t> mm = View<uint16_t>(m.ranges_mm);
   CARTO_RETURN_IF_ERROR(CheckScanGeometry(ctx, m.angle_min, m.angle_increment, m.range_min,
                                           m.range_max, mm.size(), limits));
   RobotSample<Keyframe> out;
   out.robot_id = m.robot_id;
   out.data.seq = m.seq;
+  out.data.stamp = FromMicros(m.stamp);
   out.data.pose = Pose2(m.x, m.y, m.theta);
+  out.data.sensor_in_robot = Pose2(m.sensor_x, m.sensor_y, m.sensor_theta);
   LaserScan& scan = out.data.scan;
   scan.stamp = FromMicros(m.stamp);
   scan.angle_min = m.angle_min;
@@ -548,17 +560,20 @@ Result<RobotSample<Keyframe>> FromMessage(const cartomatic_msgs_Keyframe& m,
 Result<MissionCommand> FromMessage(const cartomatic_msgs_MissionCommand& m,
                                    const MessageLimits& limits) {
   const std::string ctx = "MissionCommand " + std::to_string(m.mission_id);
-  if (m.command > cartomatic_msgs_MISSION_RETURN_HOME) {
+  if (!MissionCommandKindFromWire(m.command)) {
     return DataLossError(ctx + ": unknown command " + std::to_string(m.command));
   }
   if (m.robot_id != kAllRobots) CARTO_RETURN_IF_ERROR(CheckRobot(ctx, m.robot_id, limits));
   CARTO_RETURN_IF_ERROR(CheckRange(ctx, "time_limit_s", m.time_limit_s, 0.0, 1.0e6));
   MissionCommand out;
   out.mission_id = m.mission_id;
-  out.command = static_cast<MissionCommandKind>(m.command);
-  out.robot_id = m.robot_id;
-  out.time_limit_s = m.time_limit_s;
-  out.strategy = ReadString(m.strategy);
+  out.kind = *MissionCommandKindFromWire(m.command);
+  out.robot = m.robot_id;
+  if (m.time_limit_s > 0.0f) {
+    out.time_limit = FromSeconds(m.time_limit_s);
+  }
+  std::string strategy = ReadString(m.strategy);
+  if (!strategy.empty()) out.strategy = std::move(strategy);
   out.stamp = FromMicros(m.stamp);
   return out;
 }

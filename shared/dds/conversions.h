@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "shared/core/fleet.h"
 #include "shared/core/map_tiles.h"
 #include "shared/core/pose2.h"
 #include "shared/core/sensor_data.h"
@@ -59,64 +60,10 @@ struct TrackCommand {
   double right_speed = 0.0;
 };
 
-enum class RobotMode : uint8_t {
-  kIdle = cartomatic_msgs_ROBOT_MODE_IDLE,
-  kExploring = cartomatic_msgs_ROBOT_MODE_EXPLORING,
-  kReturning = cartomatic_msgs_ROBOT_MODE_RETURNING,
-  kDone = cartomatic_msgs_ROBOT_MODE_DONE,
-  kAborted = cartomatic_msgs_ROBOT_MODE_ABORTED,
-  kStuck = cartomatic_msgs_ROBOT_MODE_STUCK,
-  kFailed = cartomatic_msgs_ROBOT_MODE_FAILED,
-};
-std::string_view RobotModeName(RobotMode mode);
-
 inline constexpr size_t kMaxPathPoints = cartomatic_msgs_MAX_PATH_POINTS;
 inline constexpr size_t kMaxDetailLength = cartomatic_msgs_MAX_DETAIL_LENGTH;
 inline constexpr size_t kMaxStrategyLength = cartomatic_msgs_MAX_STRATEGY_LENGTH;
 inline constexpr size_t kMaxSonars = cartomatic_msgs_MAX_SONARS;
-
-struct RobotStatus {
-  int robot_id = 0;
-  Time stamp;
-  Pose2 pose;
-  double linear_velocity = 0.0;
-  double angular_velocity = 0.0;
-  double battery_soc = 1.0;
-  RobotMode mode = RobotMode::kIdle;
-  bool has_target = false;
-  Eigen::Vector2d target = Eigen::Vector2d::Zero();
-  // The planned path; ToMessage sub-samples it to kMaxPathPoints (keeping both ends).
-  std::vector<Eigen::Vector2d> path;
-  double distance_travelled = 0.0;
-  uint32_t frontiers_left = 0;
-  uint32_t dropped_samples = 0;
-  std::string detail;  // Truncated to kMaxDetailLength.
-};
-
-// Pose + scan for the GCS's keyframe store. Ranges travel as millimetres:
-// invalid returns (below range_min, not finite) as 0, no return as range_max.
-struct Keyframe {
-  uint32_t seq = 0;
-  Pose2 pose;
-  LaserScan scan;
-};
-
-enum class MissionCommandKind : uint8_t {
-  kStart = cartomatic_msgs_MISSION_START,
-  kAbort = cartomatic_msgs_MISSION_ABORT,
-  kStopRobot = cartomatic_msgs_MISSION_STOP_ROBOT,
-  kReturnHome = cartomatic_msgs_MISSION_RETURN_HOME,
-};
-inline constexpr int kAllRobots = cartomatic_msgs_ALL_ROBOTS;
-
-struct MissionCommand {
-  uint32_t mission_id = 0;
-  MissionCommandKind command = MissionCommandKind::kStart;
-  int robot_id = kAllRobots;  // kAllRobots or one robot.
-  double time_limit_s = 0.0;  // 0 = none.
-  std::string strategy;       // Empty = the node's default; truncated to kMaxStrategyLength.
-  Time stamp;
-};
 
 struct StampedPose {
   Time stamp;

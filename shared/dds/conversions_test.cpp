@@ -163,17 +163,16 @@ TEST(TrackCommandConversion, RoundTripsAndRejectsNaN) {
 
 RobotStatus MakeStatus() {
   RobotStatus s;
-  s.robot_id = 2;
+  s.robot = 2;
   s.stamp = TimeFromSeconds(12.5);
   s.pose = Pose2(1.5, -2.0, 0.7);
   s.linear_velocity = 0.3;
-  s.battery_soc = 0.75;
+  s.state_of_charge = 0.75;
   s.mode = RobotMode::kReturning;
-  s.has_target = true;
   s.target = Eigen::Vector2d(4.0, 5.0);
   s.path = {Eigen::Vector2d(1.5, -2.0), Eigen::Vector2d(3.0, 1.0), Eigen::Vector2d(4.0, 5.0)};
-  s.distance_travelled = 17.25;
-  s.frontiers_left = 9;
+  s.distance = 17.25;
+  s.frontiers = 9;
   s.dropped_samples = 3;
   s.detail = "heading home";
   return s;
@@ -183,14 +182,16 @@ TEST(RobotStateConversion, RoundTrips) {
   const RobotStatus s = MakeStatus();
   auto back = FromMessage(ToMessage(s).get(), Fleet(3));
   ASSERT_THAT(back, IsOk());
-  EXPECT_EQ(back->robot_id, 2);
+  EXPECT_EQ(back->robot, 2);
   EXPECT_EQ(back->stamp, s.stamp);
   EXPECT_THAT(back->pose, IsNearly(s.pose, 1e-12));
   EXPECT_EQ(back->mode, RobotMode::kReturning);
-  EXPECT_TRUE(back->has_target);
-  EXPECT_EQ(back->target, s.target);
+  ASSERT_TRUE(back->target.has_value());
+  EXPECT_EQ(*back->target, *s.target);
+  EXPECT_DOUBLE_EQ(back->distance, 17.25);
+  EXPECT_DOUBLE_EQ(back->state_of_charge, 0.75);
   EXPECT_EQ(back->path, s.path);
-  EXPECT_EQ(back->frontiers_left, 9u);
+  EXPECT_EQ(back->frontiers, 9);
   EXPECT_EQ(back->dropped_samples, 3u);
   EXPECT_EQ(back->detail, "heading home");
   EXPECT_EQ(RobotModeName(back->mode), "returning");
@@ -337,7 +338,9 @@ TEST(KeyframeConversion, RangesTravelAsMillimetres) {
   Keyframe kf;
   kf.seq = 41;
   kf.pose = Pose2(3.0, 4.0, -1.0);
+  kf.sensor_in_robot = Pose2(0.12, -0.01, 0.02);
   kf.scan = MakeScan();
+  kf.stamp = kf.scan.stamp;
   kf.scan.ranges = {1.2344f, 0.0f, 30.0f, 45.0f, kNaN};  // return, invalid, no return x2, NaN.
   const auto msg = ToMessage(2, kf);
   EXPECT_THAT(std::vector<uint16_t>(msg->ranges_mm._buffer, msg->ranges_mm._buffer + 5),
@@ -347,6 +350,8 @@ TEST(KeyframeConversion, RangesTravelAsMillimetres) {
   EXPECT_EQ(back->robot_id, 2);
   EXPECT_EQ(back->data.seq, 41u);
   EXPECT_THAT(back->data.pose, IsNearly(kf.pose, 1e-12));
+  EXPECT_THAT(back->data.sensor_in_robot, IsNearly(kf.sensor_in_robot, 1e-12));
+  EXPECT_EQ(back->data.stamp, kf.stamp);
   EXPECT_NEAR(back->data.scan.ranges[0], 1.234f, 1e-6);
   EXPECT_FALSE(back->data.scan.IsReturn(1));
   EXPECT_FALSE(back->data.scan.IsReturn(2));
@@ -356,6 +361,10 @@ TEST(KeyframeConversion, RangesTravelAsMillimetres) {
   bad->theta = std::nan("");
   EXPECT_THAT(FromMessage(bad.get(), Fleet(3)),
               StatusIs(StatusCode::kDataLoss, "Keyframe robot 2 seq 41: pose theta is NaN"));
+  bad = ToMessage(2, kf);
+  bad->sensor_x = 40.0;
+  EXPECT_THAT(FromMessage(bad.get(), Fleet(3)),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("Keyframe robot 2 seq 41: sensor_x")));
   kf.scan.ranges.clear();
   EXPECT_THAT(FromMessage(ToMessage(2, kf).get(), Fleet(3)),
               StatusIs(StatusCode::kDataLoss, HasSubstr("empty scan")));
@@ -364,36 +373,44 @@ TEST(KeyframeConversion, RangesTravelAsMillimetres) {
 TEST(MissionCommandConversion, RoundTripsAndValidates) {
   MissionCommand cmd;
   cmd.mission_id = 12;
-  cmd.command = MissionCommandKind::kStopRobot;
-  cmd.robot_id = 1;
-  cmd.time_limit_s = 1800;
+  cmd.kind = MissionCommandKind::kStopRobot;
+  cmd.robot = 1;
+  cmd.time_limit = std::chrono::minutes(30);
   cmd.strategy = "minpos";
   cmd.stamp = TimeFromSeconds(3);
   auto back = FromMessage(ToMessage(cmd).get(), Fleet(3));
   ASSERT_THAT(back, IsOk());
   EXPECT_EQ(back->mission_id, 12u);
-  EXPECT_EQ(back->command, MissionCommandKind::kStopRobot);
-  EXPECT_EQ(back->robot_id, 1);
+  EXPECT_EQ(back->kind, MissionCommandKind::kStopRobot);
+  EXPECT_EQ(back->robot, 1);
   EXPECT_EQ(back->strategy, "minpos");
-  EXPECT_DOUBLE_EQ(back->time_limit_s, 1800);
+  EXPECT_EQ(back->time_limit, std::chrono::minutes(30));
+  EXPECT_EQ(back->stamp, cmd.stamp);
 
-  cmd.robot_id = kAllRobots;
+  // No time limit and no strategy travel as 0 and "" and come back as none.
+  auto plain = FromMessage(ToMessage(MissionCommand{}).get(), Fleet(3));
+  ASSERT_THAT(plain, IsOk());
+  EXPECT_FALSE(plain->time_limit.has_value());
+  EXPECT_FALSE(plain->strategy.has_value());
+  EXPECT_EQ(plain->robot, kAllRobots);
+
+  cmd.robot = kAllRobots;
   EXPECT_THAT(FromMessage(ToMessage(cmd).get(), Fleet(3)), IsOk());
-  cmd.robot_id = 5;
+  cmd.robot = 5;
   EXPECT_THAT(FromMessage(ToMessage(cmd).get(), Fleet(3)),
               StatusIs(StatusCode::kOutOfRange, HasSubstr("unknown robot id 5")));
-  cmd.robot_id = -2;
+  cmd.robot = -2;
   EXPECT_THAT(FromMessage(ToMessage(cmd).get(), Fleet(3)),
               StatusIs(StatusCode::kOutOfRange, HasSubstr("unknown robot id -2")));
   auto msg = ToMessage(MissionCommand{});
   msg->command = 7;
   EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
               StatusIs(StatusCode::kDataLoss, "MissionCommand 0: unknown command 7"));
-  cmd.robot_id = 0;
+  cmd.robot = 0;
   cmd.strategy = std::string(100, 's');
   auto truncated = FromMessage(ToMessage(cmd).get(), Fleet(3));
   ASSERT_THAT(truncated, IsOk());
-  EXPECT_EQ(truncated->strategy.size(), kMaxStrategyLength);
+  EXPECT_EQ(truncated->strategy.value_or("").size(), kMaxStrategyLength);
 }
 
 TEST(GroundTruthAndClockConversion, RoundTripAndValidate) {

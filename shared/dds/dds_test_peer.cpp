@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   auto writer = Writer<cartomatic_msgs_RobotState>::Create(*participant, *topic);
   if (!writer.ok()) return 1;
   RobotStatus status;
-  status.robot_id = robot;
+  status.robot = robot;
   status.mode = RobotMode::kExploring;
   for (int i = 0;; ++i) {
     status.stamp = cartomatic::Time(std::chrono::milliseconds(100 * i));

@@ -114,7 +114,7 @@ TEST_F(TwoParticipants, EveryTopicRoundTrips) {
   }
   {
     RobotStatus status;
-    status.robot_id = 4;
+    status.robot = 4;
     status.pose = Pose2(1, 2, 0.5);
     status.mode = RobotMode::kExploring;
     status.path = {Eigen::Vector2d(1, 2), Eigen::Vector2d(3, 4)};

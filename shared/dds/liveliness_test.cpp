@@ -43,7 +43,7 @@ class FleetWatcher {
                     &*reader_,
                     [this](RobotStatus status) {
                       std::lock_guard<std::mutex> lock(mu_);
-                      last_alive_robot_ = status.robot_id;
+                      last_alive_robot_ = status.robot;
                     },
                     [this](const InstanceChange& change) {
                       std::lock_guard<std::mutex> lock(mu_);
@@ -97,7 +97,7 @@ TEST(Liveliness, DeletedWriterParticipantIsNoticed) {
     auto writer = Writer<cartomatic_msgs_RobotState>::Create(*robot, *topic);
     ASSERT_THAT(writer, IsOk());
     RobotStatus status;
-    status.robot_id = 5;
+    status.robot = 5;
     ASSERT_THAT(writer->Write(ToMessage(status)), IsOk());
     ASSERT_TRUE(WaitUntil([&] { return watcher.last_alive_robot() == 5; }));
   }  // Participant deleted.

@@ -48,7 +48,7 @@ TEST(Qos, LateJoinerGetsLastRobotStateAndEveryMapTile) {
   ASSERT_THAT(tile_writer, IsOk());
 
   RobotStatus status;
-  status.robot_id = 1;
+  status.robot = 1;
   status.detail = "first";
   ASSERT_THAT(state_writer->Write(ToMessage(status)), IsOk());
   status.detail = "second";
@@ -96,10 +96,10 @@ TEST(Qos, LateJoinerGetsTheMissionsCommandHistoryInOrder) {
   ASSERT_THAT(writer, IsOk());
   MissionCommand cmd;
   cmd.mission_id = 9;
-  cmd.command = MissionCommandKind::kStart;
+  cmd.kind = MissionCommandKind::kStart;
   ASSERT_THAT(writer->Write(ToMessage(cmd)), IsOk());
-  cmd.command = MissionCommandKind::kStopRobot;
-  cmd.robot_id = 2;
+  cmd.kind = MissionCommandKind::kStopRobot;
+  cmd.robot = 2;
   ASSERT_THAT(writer->Write(ToMessage(cmd)), IsOk());
 
   auto node = Participant::Create(TestDomainId());
@@ -111,8 +111,8 @@ TEST(Qos, LateJoinerGetsTheMissionsCommandHistoryInOrder) {
   std::vector<MissionCommand> got;
   ASSERT_TRUE(Collect(*reader, &got, [&] { return got.size() >= 2; }));
   ASSERT_EQ(got.size(), 2u);
-  EXPECT_EQ(got[0].command, MissionCommandKind::kStart);
-  EXPECT_EQ(got[1].command, MissionCommandKind::kStopRobot);
+  EXPECT_EQ(got[0].kind, MissionCommandKind::kStart);
+  EXPECT_EQ(got[1].kind, MissionCommandKind::kStopRobot);
 }
 
 TEST(Qos, SilentTrackCommandWriterMissesTheDeadline) {

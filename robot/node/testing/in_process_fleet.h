@@ -89,7 +89,7 @@ class InProcessFleet {
     if (++steps_ % 4 == 0) {
       for (auto& from : nodes_) {
         const RobotStatus s = from->status();
-        for (auto& to : nodes_) to->OnPeerState(PeerState{s.robot, s.stamp, s.pose, s.state});
+        for (auto& to : nodes_) to->OnPeerState(PeerState{s.robot, s.stamp, s.pose, s.mode});
       }
     }
     for (int k = 0; k < size(); ++k) {
@@ -101,7 +101,7 @@ class InProcessFleet {
 
   bool AllFinal() const {
     return std::all_of(nodes_.begin(), nodes_.end(),
-                       [](const auto& node) { return IsFinal(node->state()); });
+                       [](const auto& node) { return IsFinal(node->mode()); });
   }
 
   double Coverage() const {

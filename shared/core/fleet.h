@@ -1,0 +1,127 @@
+// The fleet's vocabulary: what robots, the ground station and the mission
+// supervisor say to and about each other, in core types. One type per concept
+// (one robot mode, one mission command, one keyframe, one mission end); the
+// DDS messages (shared/msgs) convert to these in one place (shared/dds), and
+// names as strings exist only at the presentation edge (JSON, logs).
+#ifndef CARTOMATIC_SHARED_CORE_FLEET_H_
+#define CARTOMATIC_SHARED_CORE_FLEET_H_
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "shared/core/pose2.h"
+#include "shared/core/sensor_data.h"
+#include "shared/core/time.h"
+
+namespace cartomatic {
+
+// A robot's mission mode (paper §VII: explore, then return to the start area).
+//
+//   idle --start--> exploring --(nothing left | time nearly up | battery low)--> returning
+//   returning --(at the start)--> done
+//   any --abort--> aborted     exploring/returning --(keeps failing)--> stuck
+//   failed: the robot's own software reports it cannot go on (e.g. lost localisation).
+//
+// Values are the wire values of RobotState.mode (ROBOT_MODE_* in
+// shared/msgs/cartomatic.idl, docs/protocol.md): append only.
+enum class RobotMode : uint8_t {
+  kIdle = 0,       // Waiting for a start command; tracks stopped.
+  kExploring = 1,  // Driving to frontiers chosen by the allocator.
+  kReturning = 2,  // Driving back to its start pose.
+  kDone = 3,       // Back at the start (or nothing to do); tracks stopped.
+  kAborted = 4,    // Stopped by an operator command; tracks stopped.
+  kStuck = 5,      // Could not make progress after repeated replanning; tracks stopped.
+  kFailed = 6,     // Cannot go on (a fault of its own); tracks stopped.
+};
+inline constexpr uint8_t kRobotModeCount = 7;
+
+// The robot no longer moves on its own: done, aborted, stuck or failed.
+constexpr bool IsFinal(RobotMode mode) {
+  return mode == RobotMode::kDone || mode == RobotMode::kAborted || mode == RobotMode::kStuck ||
+         mode == RobotMode::kFailed;
+}
+// "idle", "exploring", ... (docs/api.md, docs/protocol.md); "invalid" otherwise.
+std::string_view RobotModeName(RobotMode mode);
+std::optional<RobotMode> RobotModeFromName(std::string_view name);
+std::optional<RobotMode> RobotModeFromWire(uint8_t value);
+
+// MissionCommand.robot of a command for every robot (the wire's ALL_ROBOTS).
+inline constexpr int kAllRobots = -1;
+
+// Values are the wire values of MissionCommand.command (MISSION_*): append only.
+enum class MissionCommandKind : uint8_t {
+  kStart = 0,       // Start exploring (robots taking part).
+  kAbort = 1,       // Stop every robot now.
+  kStopRobot = 2,   // Stop one robot now (an abort addressed to one robot).
+  kReturnHome = 3,  // Stop exploring and drive back to the start.
+};
+inline constexpr uint8_t kMissionCommandKindCount = 4;
+std::string_view MissionCommandKindName(MissionCommandKind kind);
+std::optional<MissionCommandKind> MissionCommandKindFromWire(uint8_t value);
+
+// An operator's (or supervisor's) command to the fleet.
+struct MissionCommand {
+  uint32_t mission_id = 0;
+  MissionCommandKind kind = MissionCommandKind::kStart;
+  int robot = kAllRobots;               // kAllRobots or one robot.
+  std::optional<Duration> time_limit;   // kStart: mission length (none = the robot's default).
+  std::optional<std::string> strategy;  // kStart: exploration strategy (none = default).
+  Time stamp{};                         // When it was issued (mission clock).
+
+  // True when the command addresses `robot_id`.
+  bool Addresses(int robot_id) const { return robot == kAllRobots || robot == robot_id; }
+  static MissionCommand Of(MissionCommandKind kind, int robot = kAllRobots) {
+    MissionCommand c;
+    c.kind = kind;
+    c.robot = robot;
+    return c;
+  }
+};
+
+// A scan with the pose it was inserted at (the robot's SLAM keyframe): what the
+// ground station builds the mission's map from (paper §V).
+struct Keyframe {
+  uint32_t seq = 0;       // Increases by one per keyframe of a robot.
+  Time stamp{};           // Of the scan.
+  Pose2 pose;             // The robot's pose, mission frame.
+  Pose2 sensor_in_robot;  // LIDAR mount in the robot frame.
+  LaserScan scan;         // In the sensor frame.
+};
+
+// A robot's report of itself (RobotState on the wire, 5 Hz).
+struct RobotStatus {
+  int robot = 0;
+  Time stamp{};
+  Pose2 pose;  // Estimated, mission frame.
+  // From the tracks when their odometry is current (signed: backing off is
+  // negative), else smoothed from the pose estimates.
+  double linear_velocity = 0.0;   // m/s.
+  double angular_velocity = 0.0;  // rad/s.
+  double state_of_charge = 1.0;   // 0..1.
+  RobotMode mode = RobotMode::kIdle;
+  std::optional<Eigen::Vector2d> target;  // Current exploration goal.
+  std::vector<Eigen::Vector2d> path;      // Planned path (the wire keeps at most 64 points).
+  double distance = 0.0;                  // Travelled since the start, from the estimates (m).
+  int frontiers = 0;                      // Frontiers seen at the last allocation.
+  uint32_t dropped_samples = 0;           // Malformed DDS samples this robot has dropped.
+  std::string detail;                     // Why the last transition happened.
+};
+
+// Why a mission ended.
+enum class MissionEnd : uint8_t {
+  kAllFinished,  // Every robot taking part is final or lost.
+  kTimeLimit,    // The time limit passed.
+  kAborted,      // The operator aborted it.
+  kInterrupted,  // The supervisor was stopped (signal) before the mission ended.
+};
+// "all_finished", "time_limit", "aborted", "interrupted" (summary.json, docs/api.md).
+std::string_view MissionEndName(MissionEnd end);
+std::optional<MissionEnd> MissionEndFromName(std::string_view name);
+
+}  // namespace cartomatic
+
+#endif  // CARTOMATIC_SHARED_CORE_FLEET_H_
