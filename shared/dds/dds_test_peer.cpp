@@ -11,6 +11,7 @@
 #include "shared/dds/participant.h"
 
 int main(int argc, char** argv) {
+  using namespace cartomatic;
   using namespace cartomatic::dds;
   if (argc != 3) {
     std::fprintf(stderr, "usage: %s <domain_id> <robot_id>\n", argv[0]);
