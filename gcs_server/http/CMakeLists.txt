@@ -5,6 +5,7 @@ cartomatic_library(cartomatic_gcs_http LAYER adapter
     auth.cpp
     request_handler.cpp
     live_hub.cpp
+    live_write_queue.cpp
     server.cpp
   PUBLIC_DEPS cartomatic_core Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
 
@@ -17,6 +18,8 @@ add_unit_test(NAME gcs_http_auth_test SOURCES auth_test.cpp DEPS cartomatic_gcs_
 add_unit_test(NAME gcs_http_request_handler_test SOURCES request_handler_test.cpp
   DEPS cartomatic_gcs_http_testing)
 add_unit_test(NAME gcs_http_live_hub_test SOURCES live_hub_test.cpp DEPS cartomatic_gcs_http)
+add_unit_test(NAME gcs_http_live_write_queue_test SOURCES live_write_queue_test.cpp
+  DEPS cartomatic_gcs_http)
 # Real sockets on 127.0.0.1 (ephemeral ports): HTTP, WebSocket, fuzzing.
 add_unit_test(NAME gcs_http_server_test SOURCES server_test.cpp testing/test_clients.cpp
   DEPS cartomatic_gcs_http_testing)

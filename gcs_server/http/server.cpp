@@ -14,13 +14,13 @@
 #include <cctype>
 #include <condition_variable>
 #include <cstdio>
-#include <deque>
 #include <exception>
 #include <mutex>
 #include <optional>
 #include <thread>
 #include <utility>
 
+#include "gcs_server/http/live_write_queue.h"
 #include "gcs_server/http/request_handler.h"
 
 namespace cartomatic::gcs {
@@ -128,7 +128,8 @@ class WsSession : public std::enable_shared_from_this<WsSession>, public LiveSin
         ping_timer_(executor_),
         shared_(std::move(shared)),
         peer_(std::move(peer)),
-        who_(std::move(who)) {}
+        who_(std::move(who)),
+        queue_(shared_->options.ws_write_queue_limit) {}
 
   void Run(HttpRequest request) {
     request_ = std::move(request);
@@ -154,13 +155,13 @@ class WsSession : public std::enable_shared_from_this<WsSession>, public LiveSin
 
   void DeliverFleet(std::shared_ptr<const std::string> text) override {
     net::post(executor_, [self = shared_from_this(), text = std::move(text)]() mutable {
-      if (self->subscribed_) self->QueueFleet(std::move(text));
+      if (self->subscribed_) self->SendFleet(std::move(text));
     });
   }
 
   void DeliverText(std::shared_ptr<const std::string> text) override {
     net::post(executor_, [self = shared_from_this(), text = std::move(text)]() mutable {
-      if (self->subscribed_) self->Enqueue({std::move(text), false, Kind::kLive});
+      if (self->subscribed_) self->SendLive(std::move(text), /*binary=*/false);
     });
   }
 
@@ -168,14 +169,14 @@ class WsSession : public std::enable_shared_from_this<WsSession>, public LiveSin
     net::post(executor_, [self = shared_from_this(), mission, frame = std::move(frame)]() mutable {
       if (!self->subscribed_) return;
       if (self->mission_ && *self->mission_ != mission) return;
-      self->Enqueue({std::move(frame), true, Kind::kLive});
+      self->SendLive(std::move(frame), /*binary=*/true);
     });
   }
 
   void Shutdown(bool hard) override {
     net::post(executor_, [self = shared_from_this(), hard] {
       if (self->closed_) return;
-      if (hard || self->writing_ || !self->accepted_) {
+      if (hard || self->queue_.writing() || !self->accepted_) {
         // A write in flight may never finish (the peer stopped reading), and a
         // close frame would queue behind it: cut the connection.
         self->Close();
@@ -183,7 +184,7 @@ class WsSession : public std::enable_shared_from_this<WsSession>, public LiveSin
       }
       if (self->closing_) return;
       self->closing_ = true;
-      self->queue_.clear();
+      self->queue_.DropWaiting();
       self->ping_timer_.cancel();
       self->ws_.async_close(websocket::close_code::going_away,
                             [self](beast::error_code) { self->Close(); });
@@ -191,17 +192,6 @@ class WsSession : public std::enable_shared_from_this<WsSession>, public LiveSin
   }
 
  private:
-  enum class Kind {
-    kFleet,     // Coalesced: a newer one replaces it while queued.
-    kLive,      // Counted against ws_write_queue_limit.
-    kSnapshot,  // The answer to a subscribe: not counted.
-  };
-  struct Outgoing {
-    std::shared_ptr<const std::string> data;
-    bool binary = false;
-    Kind kind = Kind::kLive;
-  };
-
   void OnAccept(beast::error_code ec) {
     if (ec) {
       if (!IsBenign(ec)) shared_->Log(peer_, "websocket handshake: " + ec.message());
@@ -257,7 +247,7 @@ class WsSession : public std::enable_shared_from_this<WsSession>, public LiveSin
       return SendError("INVALID_ARGUMENT", "a message is an object with a string field 'type'");
     }
     const std::string& type = message["type"].get_ref<const std::string&>();
-    if (type == "ping") return Enqueue({Text(DumpJson({{"type", "pong"}})), false, Kind::kLive});
+    if (type == "ping") return SendLive(Text(DumpJson({{"type", "pong"}})), /*binary=*/false);
     if (type == "subscribe") return Subscribe(message);
     SendError("INVALID_ARGUMENT",
               "unknown message type '" + type.substr(0, 64) + "' (expected subscribe or ping)");
@@ -285,21 +275,12 @@ class WsSession : public std::enable_shared_from_this<WsSession>, public LiveSin
     }
     // A new snapshot supersedes the tiles and fleet state still queued from a
     // previous subscription (the client asked from its own tiles_since).
-    const size_t keep_front = writing_ ? 1 : 0;
-    auto first = queue_.begin() + static_cast<std::ptrdiff_t>(std::min(keep_front, queue_.size()));
-    queue_.erase(
-        std::remove_if(first, queue_.end(),
-                       [](const Outgoing& o) { return o.binary || o.kind == Kind::kFleet; }),
-        queue_.end());
-    live_queued_ = static_cast<size_t>(std::count_if(
-        queue_.begin(), queue_.end(), [](const Outgoing& o) { return o.kind == Kind::kLive; }));
+    queue_.DropSuperseded();
     subscribed_ = true;
     mission_ = snapshot->mission;
-    Enqueue({Text(std::move(snapshot->hello)), false, Kind::kSnapshot});
-    for (auto& frame : snapshot->tile_frames) {
-      Enqueue({Text(std::move(frame)), true, Kind::kSnapshot});
-    }
-    if (snapshot->fleet) QueueFleet(Text(std::move(*snapshot->fleet)));
+    SendSnapshot(Text(std::move(snapshot->hello)), /*binary=*/false);
+    for (auto& frame : snapshot->tile_frames) SendSnapshot(Text(std::move(frame)), /*binary=*/true);
+    if (snapshot->fleet) SendFleet(Text(std::move(*snapshot->fleet)));
   }
 
   static std::shared_ptr<const std::string> Text(std::string s) {
@@ -307,58 +288,50 @@ class WsSession : public std::enable_shared_from_this<WsSession>, public LiveSin
   }
 
   void SendError(std::string_view code, std::string_view text) {
-    Enqueue({Text(DumpJson({{"type", "error"}, {"code", code}, {"message", text}})), false,
-             Kind::kLive});
+    SendLive(Text(DumpJson({{"type", "error"}, {"code", code}, {"message", text}})),
+             /*binary=*/false);
   }
 
-  void QueueFleet(std::shared_ptr<const std::string> text) {
+  // The three ways into the write queue (live_write_queue.h); nothing is
+  // queued once the session is closing.
+  void SendFleet(std::shared_ptr<const std::string> text) {
     if (closed_ || closing_) return;
-    // The frame at the front is being written and cannot change; any later
-    // fleet frame is stale now.
-    for (size_t i = writing_ ? 1 : 0; i < queue_.size(); ++i) {
-      if (queue_[i].kind == Kind::kFleet) {
-        queue_[i].data = std::move(text);
-        return;
-      }
-    }
-    queue_.push_back({std::move(text), false, Kind::kFleet});
+    queue_.PushFleet(std::move(text));
     DoWrite();
   }
 
-  void Enqueue(Outgoing outgoing) {
+  void SendLive(std::shared_ptr<const std::string> data, bool binary) {
     if (closed_ || closing_) return;
-    if (outgoing.kind == Kind::kLive) {
-      if (live_queued_ >= shared_->options.ws_write_queue_limit) {
-        shared_->Log(peer_, "websocket client too slow (" + std::to_string(live_queued_) +
-                                " messages queued), disconnected");
-        Close();
-        return;
-      }
-      ++live_queued_;
+    if (!queue_.PushLive(std::move(data), binary)) {
+      shared_->Log(peer_, "websocket client too slow (" + std::to_string(queue_.live_queued()) +
+                              " messages queued), disconnected");
+      Close();
+      return;
     }
-    queue_.push_back(std::move(outgoing));
+    DoWrite();
+  }
+
+  void SendSnapshot(std::shared_ptr<const std::string> data, bool binary) {
+    if (closed_ || closing_) return;
+    queue_.PushSnapshot(std::move(data), binary);
     DoWrite();
   }
 
   void DoWrite() {
-    if (writing_ || closed_ || closing_ || queue_.empty()) return;
-    writing_ = true;
-    const Outgoing& front = queue_.front();
-    ws_.text(!front.binary);
-    ws_.async_write(net::buffer(*front.data),
+    if (closed_ || closing_) return;
+    const LiveWriteQueue::Frame* frame = queue_.StartWrite();
+    if (frame == nullptr) return;
+    ws_.text(!frame->binary);
+    ws_.async_write(net::buffer(*frame->data),
                     beast::bind_front_handler(&WsSession::OnWrite, shared_from_this()));
   }
 
   void OnWrite(beast::error_code ec, size_t) {
-    writing_ = false;
+    queue_.FinishWrite();
     if (ec) {
       if (!IsBenign(ec)) shared_->Log(peer_, "websocket write: " + ec.message());
       Close();
       return;
-    }
-    if (!queue_.empty()) {
-      if (queue_.front().kind == Kind::kLive) --live_queued_;
-      queue_.pop_front();
     }
     DoWrite();
   }
@@ -391,8 +364,7 @@ class WsSession : public std::enable_shared_from_this<WsSession>, public LiveSin
   void Close() {
     if (closed_) return;
     closed_ = true;
-    queue_.clear();
-    live_queued_ = 0;
+    queue_.DropWaiting();  // A write in flight completes with an error and leaves it.
     ping_timer_.cancel();
     beast::error_code ignored;
     auto& socket = beast::get_lowest_layer(ws_).socket();
@@ -408,10 +380,8 @@ class WsSession : public std::enable_shared_from_this<WsSession>, public LiveSin
   const std::string who_;
   HttpRequest request_;  // The upgrade request; kept until the handshake is done.
   beast::flat_buffer buffer_;
-  std::deque<Outgoing> queue_;  // front() is being written when writing_.
-  size_t live_queued_ = 0;      // Kind::kLive entries in queue_.
+  LiveWriteQueue queue_;
   bool accepted_ = false;
-  bool writing_ = false;
   bool closing_ = false;  // async_close in progress.
   bool closed_ = false;
   bool ping_outstanding_ = false;
