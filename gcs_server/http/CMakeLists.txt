@@ -1,11 +1,18 @@
 # Layer 3 (adapter): the ground station's HTTP/WebSocket layer (docs/api.md) on
-# Boost.Beast. HandleRequest is socket-free for tests; Server owns the sockets.
+# Boost.Beast, in the layout of Beast's examples: HandleRequest and
+# LiveWriteQueue are socket-free for tests; Listener, HttpSession and
+# WebSocketSession own the sockets; SharedState and LiveHub are what they
+# share; Server owns the io_context, its threads and the listener.
 cartomatic_library(cartomatic_gcs_http LAYER adapter
   SOURCES
     auth.cpp
     request_handler.cpp
     live_hub.cpp
     live_write_queue.cpp
+    shared_state.cpp
+    websocket_session.cpp
+    http_session.cpp
+    listener.cpp
     server.cpp
   PUBLIC_DEPS cartomatic_core Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
 

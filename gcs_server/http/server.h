@@ -1,6 +1,10 @@
 // The ground station's HTTP + WebSocket server (docs/api.md): one port for the
 // dashboard's static files, the REST API (request_handler.h) and the live
-// WebSocket at /api/v1/live (live_hub.h). Beast and Asio stay in server.cpp.
+// WebSocket at /api/v1/live (live_hub.h). Beast and Asio stay out of this
+// header; inside, the layout is that of Beast's examples: listener.h accepts,
+// http_session.h answers requests and upgrades, websocket_session.h serves
+// the live socket (its queue policy in live_write_queue.h), shared_state.h is
+// what they share.
 //
 // Threading: the server runs `io_threads` threads over one io_context. Each
 // connection (HTTP, then WebSocket after an upgrade) runs on its own strand,
