@@ -22,7 +22,7 @@ target_compile_definitions(gcs-server PRIVATE CARTOMATIC_WEB_ROOT="${CMAKE_SOURC
 # WebSocket fleet frame): `gcs_latency_bench --clients 1,10,50 --samples 300 [--json]`.
 cartomatic_executable(gcs_latency_bench
   SOURCES latency_bench.cpp
-  DEPS cartomatic_dds cartomatic_gcs_http_testing cartomatic_gcs_http cartomatic_gcs_http_client
+  DEPS cartomatic_dds cartomatic_gcs_http_testing cartomatic_gcs_http cartomatic_http_client
        cartomatic_process CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(gcs_latency_bench gcs-server)
 if(BUILD_TESTING)

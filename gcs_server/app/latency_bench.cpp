@@ -50,10 +50,10 @@
 #include <thread>
 #include <vector>
 
-#include "gcs_server/http/http_client.h"
 #include "shared/dds/conversions.h"
 #include "shared/dds/entities.h"
 #include "shared/dds/participant.h"
+#include "shared/http/http_client.h"
 #include "shared/process/process_group.h"
 #include "shared/process/shutdown_signal.h"
 #include "shared/testing/bench_stats.h"
@@ -306,10 +306,10 @@ Result<ServerHandle> StartServer(process::ProcessGroup& group, const std::string
       return UnavailableError("gcs-server ended before it was ready: " + exit->ToString() +
                               "; its log:\n" + ReadText(server.log_path));
     }
-    HttpClientRequest health;
+    http::HttpClientRequest health;
     health.target = "/api/v1/health";
-    Result<HttpClientReply> reply =
-        HttpFetch("127.0.0.1", server.port, health, std::chrono::seconds(1));
+    Result<http::HttpClientReply> reply =
+        http::HttpFetch("127.0.0.1", server.port, health, std::chrono::seconds(1));
     if (reply.ok() && reply->status == 200) break;
     if (SteadyClock::now() > deadline || shutdown.requested()) {
       return UnavailableError("gcs-server on port " + std::to_string(server.port) +

@@ -39,8 +39,3 @@ if(BUILD_TESTING)
   add_test(NAME gcs_live_bench_smoke COMMAND gcs_live_bench --clients 1,4 --messages 20)
   set_tests_properties(gcs_live_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
 endif()
-
-# A blocking HTTP client for programs that drive the station (cartomatic mission --gcs).
-cartomatic_library(cartomatic_gcs_http_client LAYER adapter
-  SOURCES http_client.cpp
-  PUBLIC_DEPS cartomatic_core PRIVATE_DEPS Boost::headers Threads::Threads)

@@ -20,7 +20,6 @@
 #include <sstream>
 #include <thread>
 
-#include "gcs_server/http/http_client.h"
 #include "robot/evaluation/coverage.h"
 #include "robot/evaluation/map_accuracy.h"
 #include "robot/evaluation/map_agreement.h"
@@ -32,6 +31,7 @@
 #include "shared/dds/dds_loop.h"
 #include "shared/dds/entities.h"
 #include "shared/dds/participant.h"
+#include "shared/http/http_client.h"
 #include "shared/io/file_util.h"
 #include "shared/io/line_plot.h"
 #include "shared/io/ros_map.h"
@@ -183,8 +183,8 @@ class Mission {
   void HandleExit(const process::ChildExit& exit, bool during_mission);
   Status PublishCommand(dds::MissionCommandKind kind);
   Status SpawnGcs();
-  Result<gcs::HttpClientReply> GcsCall(const std::string& method, const std::string& target,
-                                       const std::string& body = {});
+  Result<http::HttpClientReply> GcsCall(const std::string& method, const std::string& target,
+                                        const std::string& body = {});
   void OnObservedCommand(const dds::MissionCommand& c);
   void FollowStartup();
   Status DownloadBundle();
@@ -504,7 +504,7 @@ Status Mission::SpawnGcs() {
       }
     }
     if (!gcs_token_.empty()) {
-      Result<gcs::HttpClientReply> health = GcsCall("GET", "/api/v1/health");
+      Result<http::HttpClientReply> health = GcsCall("GET", "/api/v1/health");
       if (health.ok() && health->status == 200) {
         std::fprintf(stderr, "mission: ground station at http://%s:%u/ (data in %s)\n",
                      options_.gcs_bind.c_str(), gcs_port_, data_dir.c_str());
@@ -520,14 +520,14 @@ Status Mission::SpawnGcs() {
   return UnavailableError("gcs-server did not answer within 30 s; see " + gcs.log_path);
 }
 
-Result<gcs::HttpClientReply> Mission::GcsCall(const std::string& method, const std::string& target,
-                                              const std::string& body) {
-  gcs::HttpClientRequest request;
+Result<http::HttpClientReply> Mission::GcsCall(const std::string& method, const std::string& target,
+                                               const std::string& body) {
+  http::HttpClientRequest request;
   request.method = method;
   request.target = target;
   request.body = body;
   request.headers.push_back({"Authorization", "Bearer " + gcs_token_});
-  return gcs::HttpFetch(options_.gcs_bind, gcs_port_, request, std::chrono::seconds(10));
+  return http::HttpFetch(options_.gcs_bind, gcs_port_, request, std::chrono::seconds(10));
 }
 
 // The MissionCommands on the bus (ours, the ground station's or anyone's).
@@ -584,7 +584,7 @@ void Mission::FollowStartup() {
   if (start_requested_ || SteadyClock::now() < next_start_try_) return;
   json body{{"robots", robots_}, {"time_limit_s", ToSeconds(world_.scenario.time_limit)}};
   if (!world_.scenario.strategy.empty()) body["strategy"] = world_.scenario.strategy;
-  Result<gcs::HttpClientReply> reply = GcsCall("POST", "/api/v1/missions", body.dump());
+  Result<http::HttpClientReply> reply = GcsCall("POST", "/api/v1/missions", body.dump());
   if (reply.ok() && reply->status == 201) {
     start_requested_ = true;
     return;
@@ -604,7 +604,7 @@ void Mission::FollowStartup() {
 }
 
 Status Mission::DownloadBundle() {
-  Result<gcs::HttpClientReply> reply =
+  Result<http::HttpClientReply> reply =
       GcsCall("GET", "/api/v1/missions/" + std::to_string(mission_id_) + "/bundle.zip");
   if (!reply.ok()) return reply.status();
   if (reply->status != 200) {
@@ -688,7 +688,7 @@ void Mission::StartMission() {
 void Mission::BeginAbort(const std::string& why) {
   bool sent = false;
   if (options_.gcs && !observed_abort_) {
-    Result<gcs::HttpClientReply> reply =
+    Result<http::HttpClientReply> reply =
         GcsCall("POST", "/api/v1/missions/" + std::to_string(mission_id_) + "/abort");
     sent = reply.ok() && reply->status == 200;
     if (!sent) {
@@ -868,7 +868,7 @@ int Mission::Run() {
     // archive an operator would download (a real check that downloads work).
     const auto deadline = SteadyClock::now() + std::chrono::seconds(10);
     while (SteadyClock::now() < deadline) {
-      Result<gcs::HttpClientReply> m =
+      Result<http::HttpClientReply> m =
           GcsCall("GET", "/api/v1/missions/" + std::to_string(mission_id_));
       if (m.ok() && m->status == 200 && m->body.find("\"state\":\"running\"") == std::string::npos)
         break;

@@ -1,4 +1,4 @@
-#include "gcs_server/http/http_client.h"
+#include "shared/http/http_client.h"
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/io_context.hpp>
@@ -6,12 +6,14 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 
-namespace cartomatic::gcs {
+namespace cartomatic::http {
+namespace {
 
 namespace beast = boost::beast;
-namespace http = beast::http;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
+
+}  // namespace
 
 Result<HttpClientReply> HttpFetch(const std::string& host, uint16_t port,
                                   const HttpClientRequest& request,
@@ -25,18 +27,18 @@ Result<HttpClientReply> HttpFetch(const std::string& host, uint16_t port,
     const auto endpoints = resolver.resolve(host, std::to_string(port), ec);
     if (ec) return UnavailableError("cannot resolve " + where + ": " + ec.message());
 
-    http::request<http::string_body> req;
+    beast::http::request<beast::http::string_body> req;
     req.method_string(request.method);
     req.target(request.target);
     req.version(11);
-    req.set(http::field::host, where);
-    req.set(http::field::user_agent, "cartomatic-http-client");
+    req.set(beast::http::field::host, where);
+    req.set(beast::http::field::user_agent, "cartomatic-http-client");
     for (const auto& [name, value] : request.headers) req.set(name, value);
-    if (!request.body.empty()) req.set(http::field::content_type, request.content_type);
+    if (!request.body.empty()) req.set(beast::http::field::content_type, request.content_type);
     req.body() = request.body;
     req.prepare_payload();
 
-    http::response<http::string_body> res;
+    beast::http::response<beast::http::string_body> res;
     beast::flat_buffer buffer;
     bool timed_out = false;
     // One deadline for connect + write + read; the async calls run on this thread.
@@ -47,13 +49,13 @@ Result<HttpClientReply> HttpFetch(const std::string& host, uint16_t port,
         ec = e;
         return;
       }
-      http::async_write(stream, req, [&](beast::error_code e2, size_t) {
+      beast::http::async_write(stream, req, [&](beast::error_code e2, size_t) {
         if (e2) {
           timed_out = e2 == beast::error::timeout;
           ec = e2;
           return;
         }
-        http::async_read(stream, buffer, res, [&](beast::error_code e3, size_t) {
+        beast::http::async_read(stream, buffer, res, [&](beast::error_code e3, size_t) {
           timed_out = e3 == beast::error::timeout;
           ec = e3;
         });
@@ -71,7 +73,7 @@ Result<HttpClientReply> HttpFetch(const std::string& host, uint16_t port,
     stream.socket().shutdown(tcp::socket::shutdown_both, ignored);
     HttpClientReply reply;
     reply.status = static_cast<int>(res.result_int());
-    reply.content_type = std::string(res[http::field::content_type]);
+    reply.content_type = std::string(res[beast::http::field::content_type]);
     reply.body = std::move(res.body());
     return reply;
   } catch (const std::exception& e) {
@@ -80,4 +82,4 @@ Result<HttpClientReply> HttpFetch(const std::string& host, uint16_t port,
   }
 }
 
-}  // namespace cartomatic::gcs
+}  // namespace cartomatic::http

@@ -1,8 +1,14 @@
 // A small blocking HTTP/1.1 client over Boost.Beast, for the programs that
-// drive the ground station without a browser (`cartomatic mission --gcs`, tests):
-// one request per connection, a deadline on the whole exchange.
-#ifndef CARTOMATIC_GCS_SERVER_HTTP_HTTP_CLIENT_H_
-#define CARTOMATIC_GCS_SERVER_HTTP_HTTP_CLIENT_H_
+// drive the ground station without a browser (`cartomatic mission --gcs`,
+// benchmarks, tests): one request per connection, a deadline on the whole
+// exchange. It lives below both the robots' programs and the station, and
+// knows nothing of the station's API; Beast stays in the .cpp.
+//
+// Thread-safety: HttpFetch may run on several threads at once (each call has
+// its own io_context); it blocks the calling thread for at most `timeout`
+// (name resolution aside).
+#ifndef CARTOMATIC_SHARED_HTTP_HTTP_CLIENT_H_
+#define CARTOMATIC_SHARED_HTTP_HTTP_CLIENT_H_
 
 #include <chrono>
 #include <cstdint>
@@ -12,7 +18,7 @@
 
 #include "shared/core/status.h"
 
-namespace cartomatic::gcs {
+namespace cartomatic::http {
 
 struct HttpClientRequest {
   std::string method = "GET";
@@ -34,6 +40,6 @@ Result<HttpClientReply> HttpFetch(const std::string& host, uint16_t port,
                                   const HttpClientRequest& request,
                                   std::chrono::milliseconds timeout = std::chrono::seconds(10));
 
-}  // namespace cartomatic::gcs
+}  // namespace cartomatic::http
 
-#endif  // CARTOMATIC_GCS_SERVER_HTTP_HTTP_CLIENT_H_
+#endif  // CARTOMATIC_SHARED_HTTP_HTTP_CLIENT_H_
