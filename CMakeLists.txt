@@ -43,6 +43,32 @@ set(CARTOMATIC_WARNINGS -Wall -Wextra -Wpedantic -Werror)
 # ---------------------------------------------------------------------------
 set(CARTOMATIC_LAYER_CHECK ${CMAKE_SOURCE_DIR}/tests/layering/check_layer.cmake)
 
+# The build step that checks a target's includes (tests/layering/check_layer.cmake):
+# the layer's forbidden headers, and the other side of the tree (robot/ and
+# gcs_server/ never include each other; shared/ includes neither). Targets under
+# tests/ (benchmarks, integration tests) are not checked.
+function(cartomatic_check_includes name layer sources)
+  file(RELATIVE_PATH _rel ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  string(REGEX MATCH "^[^/]+" _side "${_rel}")
+  if(NOT _side MATCHES "^(robot|gcs_server|shared)$")
+    return()
+  endif()
+  file(GLOB _headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
+  set(_checked ${sources} ${_headers})
+  list(FILTER _checked EXCLUDE REGEX "(_test|_bench)\\.(cpp|h)$")
+  list(TRANSFORM _checked PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ REGEX "^[^/]")
+  set(_stamp ${CMAKE_CURRENT_BINARY_DIR}/${name}.layer_ok)
+  add_custom_command(
+    OUTPUT ${_stamp}
+    COMMAND ${CMAKE_COMMAND} -DLAYER=${layer} "-DFILES=${_checked}" -DSIDE=${_side}
+            -DSTAMP=${_stamp} -P ${CARTOMATIC_LAYER_CHECK}
+    DEPENDS ${_checked} ${CARTOMATIC_LAYER_CHECK}
+    COMMENT "Checking layer '${layer}' includes of ${name}"
+    VERBATIM)
+  add_custom_target(${name}_layer_check DEPENDS ${_stamp})
+  add_dependencies(${name} ${name}_layer_check)
+endfunction()
+
 function(cartomatic_library name)
   cmake_parse_arguments(ARG "" "LAYER" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   if(NOT ARG_LAYER MATCHES "^(core|algorithm|adapter)$")
@@ -53,22 +79,7 @@ function(cartomatic_library name)
   target_compile_options(${name} PRIVATE ${CARTOMATIC_WARNINGS})
   target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   set_target_properties(${name} PROPERTIES CARTOMATIC_LAYER ${ARG_LAYER})
-  if(NOT ARG_LAYER STREQUAL "adapter")
-    # Headers of the folder are checked too, not only the listed sources.
-    file(GLOB _headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
-    set(_checked ${ARG_SOURCES} ${_headers})
-    list(TRANSFORM _checked PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ REGEX "^[^/]")
-    set(_stamp ${CMAKE_CURRENT_BINARY_DIR}/${name}.layer_ok)
-    add_custom_command(
-      OUTPUT ${_stamp}
-      COMMAND ${CMAKE_COMMAND} -DLAYER=${ARG_LAYER} "-DFILES=${_checked}" -DSTAMP=${_stamp}
-              -P ${CARTOMATIC_LAYER_CHECK}
-      DEPENDS ${_checked} ${CARTOMATIC_LAYER_CHECK}
-      COMMENT "Checking layer '${ARG_LAYER}' includes of ${name}"
-      VERBATIM)
-    add_custom_target(${name}_layer_check DEPENDS ${_stamp})
-    add_dependencies(${name} ${name}_layer_check)
-  endif()
+  cartomatic_check_includes(${name} ${ARG_LAYER} "${ARG_SOURCES}")
 endfunction()
 
 function(cartomatic_executable name)
@@ -76,6 +87,7 @@ function(cartomatic_executable name)
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${CARTOMATIC_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  cartomatic_check_includes(${name} executable "${ARG_SOURCES}")
 endfunction()
 
 # add_unit_test(NAME foo_test SOURCES foo_test.cpp DEPS lib...)

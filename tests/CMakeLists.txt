@@ -13,6 +13,21 @@ add_test(NAME layering_core_accepts_eigen
   COMMAND ${CMAKE_COMMAND} -DLAYER=core -DFILES=${CMAKE_SOURCE_DIR}/shared/core/pose2.h
           -P ${CARTOMATIC_LAYER_CHECK})
 set_tests_properties(layering_core_accepts_eigen PROPERTIES LABELS unit)
+# Sides: robot/ and gcs_server/ never include each other, shared/ includes
+# neither, whatever the layer (adapters and executables too).
+foreach(_case "robot;gcs_server/http/server.h" "gcs_server;robot/node/robot_node.h"
+              "shared;robot/slam/slam_o_matic.h" "shared;gcs_server/storage/mission_store.h")
+  list(GET _case 0 _side)
+  list(GET _case 1 _hdr)
+  string(MAKE_C_IDENTIFIER "${_side}_${_hdr}" _id)
+  set(_fixture ${CMAKE_CURRENT_BINARY_DIR}/layering/${_id}.cpp)
+  file(WRITE ${_fixture} "#include \"${_hdr}\"\nint f() { return 0; }\n")
+  add_test(NAME layering_side_rejects_${_id}
+    COMMAND ${CMAKE_COMMAND} -DLAYER=adapter -DSIDE=${_side} -DFILES=${_fixture}
+            -P ${CARTOMATIC_LAYER_CHECK})
+  set_tests_properties(layering_side_rejects_${_id} PROPERTIES
+    PASS_REGULAR_EXPRESSION "Layer violation.*not allowed on the ${_side} side" LABELS unit)
+endforeach()
 
 
 
