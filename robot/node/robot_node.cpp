@@ -31,9 +31,6 @@ Grid2D<uint8_t> KnownObstacles(const Grid2D<uint8_t>& merged, int occupied_perce
 // that saw it, and the cells under a robot's own body are unknown to its own
 // LIDAR. Where a robot stands now is neither a wall nor unexplored.
 constexpr double kFootprintRadius = 0.25;  // Circumscribes MiniRex's 0.25 m square, with margin.
-// Returns this close to a peer's reported position are off its body: half its
-// diagonal (0.18 m) plus 0.4 m/s over the 0.2 s between RobotStates, plus margin.
-constexpr double kPeerFilterRadius = 0.33;
 
 // A parked robot as an obstacle: its body (half-side 0.125 m) plus margin, but
 // no more: robots park 0.6 m apart in the start area, and the planner inflates
@@ -111,7 +108,7 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
         {"progress_timeout", o.progress_timeout},
         {"home_tolerance", o.home_tolerance},
         {"return_speed", o.return_speed},
-        {"peer_timeout", o.peer_timeout},
+        {"peer_timeout", o.peers.timeout},
         {"blocked_timeout", o.blocked_timeout},
         {"recovery_speed", o.recovery_speed},
         {"recovery_time", o.recovery_time},
@@ -139,6 +136,7 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       slam_(options.slam, start),
       odometry_(options.odometry),
       fleet_(robot, options.slam.resolution * (1 << options.share_level)),
+      peers_(robot, options.peers),
       blacklist_(options.blacklist),
       follower_(options.follower),
       last_pose_(start),
@@ -152,34 +150,16 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
 RobotNode::~RobotNode() = default;
 
 void RobotNode::OnScan(const LaserScan& scan) {
-  // Robots see each other. A peer's body is not a wall: returns off it would
-  // stay in the map as obstacles after it has driven on (in a doorway, they
-  // block the way), so they are dropped (set below range_min) before SLAM.
   std::vector<Eigen::Vector2d> peers;
-  for (const auto& [id, peer] : peers_) {
-    if (PeerActive(peer, scan.stamp)) peers.push_back(peer.state.pose.translation());
-  }
+  for (const PeerState& peer : peers_.Active(scan.stamp)) peers.push_back(peer.pose.translation());
   if (peers.empty()) {
     AddScanToSlam(scan);
     return;
   }
-  LaserScan filtered = scan;
-  const Pose2 sensor = slam_.pose() * options_.slam.sensor_in_robot;
-  const double r2 = kPeerFilterRadius * kPeerFilterRadius;
-  for (size_t k = 0; k < filtered.ranges.size(); ++k) {
-    if (!filtered.IsReturn(k)) continue;
-    const double a = filtered.BeamAngle(k);
-    const Eigen::Vector2d end = sensor * Eigen::Vector2d(filtered.ranges[k] * std::cos(a),
-                                                         filtered.ranges[k] * std::sin(a));
-    for (const Eigen::Vector2d& p : peers) {
-      if ((end - p).squaredNorm() < r2) {
-        filtered.ranges[k] = 0.0f;
-        ++beams_on_peers_;
-        break;
-      }
-    }
-  }
-  AddScanToSlam(filtered);
+  const PeerFilterResult filtered = DropPeerReturns(
+      scan, slam_.pose() * options_.slam.sensor_in_robot, peers, options_.peer_filter);
+  beams_on_peers_ += filtered.dropped;
+  AddScanToSlam(filtered.scan);
 }
 
 void RobotNode::AddScanToSlam(const LaserScan& scan) {
@@ -223,19 +203,9 @@ void RobotNode::OnProximity(std::optional<double> front_range, bool bumper) {
   bumper_ = bumper;
 }
 
-void RobotNode::OnPeerState(const PeerState& peer) {
-  if (peer.robot == robot_) return;
-  Peer& p = peers_[peer.robot];
-  // Out of order, unless far older (the peer's clock restarted).
-  if (peer.stamp < p.state.stamp && peer.stamp > p.state.stamp - std::chrono::seconds(1)) return;
-  p.state = peer;
-  p.lost = false;
-}
+void RobotNode::OnPeerState(const PeerState& peer) { peers_.Update(peer); }
 
-void RobotNode::OnPeerLost(int robot) {
-  auto it = peers_.find(robot);
-  if (it != peers_.end()) it->second.lost = true;
-}
+void RobotNode::OnPeerLost(int robot) { peers_.MarkLost(robot); }
 
 Status RobotNode::OnPeerTile(int robot, const MapTile& tile) {
   if (robot == robot_) return Status::Ok();  // Our own tiles come back over DDS.
@@ -386,10 +356,6 @@ void RobotNode::GiveUpGoal(Time now, const std::string& why) {
   if (home) detail_ = why + "; will retry the way home";
 }
 
-bool RobotNode::PeerActive(const Peer& peer, Time now) const {
-  return !peer.lost && ToSeconds(now) - ToSeconds(peer.state.stamp) <= options_.peer_timeout;
-}
-
 Grid2D<uint8_t> RobotNode::FleetView(Time now) {
   RefreshOwnTiles();
   Grid2D<uint8_t> merged = fleet_.Merge();
@@ -398,11 +364,9 @@ Grid2D<uint8_t> RobotNode::FleetView(Time now) {
   // do not hold robot bodies (OnScan drops the returns off peers).
   std::vector<Eigen::Vector2d> moving = {slam_.pose().translation()};
   std::vector<Eigen::Vector2d> parked;
-  for (const auto& [id, peer] : peers_) {
-    if (!PeerActive(peer, now)) continue;
-    const bool drives =
-        peer.state.mode == RobotMode::kExploring || peer.state.mode == RobotMode::kReturning;
-    (drives ? moving : parked).push_back(peer.state.pose.translation());
+  for (const PeerState& peer : peers_.Active(now)) {
+    const bool drives = peer.mode == RobotMode::kExploring || peer.mode == RobotMode::kReturning;
+    (drives ? moving : parked).push_back(peer.pose.translation());
   }
   StampFootprints(moving, kFootprintRadius, 0, &merged);
   StampFootprints(parked, kParkedRadius, 100, &merged);
@@ -442,10 +406,10 @@ bool RobotNode::SelectFrontier(Time now) {
     return false;
   }
   cells.push_back(*own);
-  for (const auto& [id, peer] : peers_) {
-    if (!PeerActive(peer, now) || peer.state.mode != RobotMode::kExploring) continue;
+  for (const PeerState& peer : peers_.Active(now)) {
+    if (peer.mode != RobotMode::kExploring) continue;
     const std::optional<CellIndex> c = exploration::NearestPassable(
-        map.passable, limits.WorldToCell(peer.state.pose.translation()), search);
+        map.passable, limits.WorldToCell(peer.pose.translation()), search);
     if (c) cells.push_back(*c);
   }
 
@@ -541,7 +505,7 @@ void RobotNode::RebaseTime(Duration shift) {
   }
   if (no_frontier_since_) *no_frontier_since_ += shift;
   if (recovery_until_) *recovery_until_ += shift;
-  for (auto& [id, peer] : peers_) peer.state.stamp += shift;
+  peers_.RebaseTime(shift);
 }
 
 control::TrackCommand RobotNode::Tick(Time now) {

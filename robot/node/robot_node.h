@@ -21,6 +21,8 @@
 #include "robot/exploration/frontiers.h"
 #include "robot/exploration/target_selection.h"
 #include "robot/node/fleet_map.h"
+#include "robot/node/peer_filter.h"
+#include "robot/node/peer_table.h"
 #include "robot/node/wheel_odometry.h"
 #include "robot/planning/lattice_planner.h"
 #include "robot/slam/slam_o_matic.h"
@@ -58,7 +60,8 @@ struct RobotNodeOptions {
   double battery_return_soc = 0.15;  // Go home below this state of charge.
   double return_speed = 0.25;        // Assumed mean speed home, for the time limit (m/s).
   double return_margin = 30.0;       // Leave for home this long before the time is up (s).
-  double peer_timeout = 3.0;         // A peer silent for this long (simulated s) leaves the ranks.
+  PeerTableOptions peers;            // Who is in the ranks (peer_timeout in the config).
+  PeerFilterOptions peer_filter;     // Returns off peers' bodies (not in the config).
   double blocked_timeout = 2.0;      // Stopped by a safety check or not moving for this long (s)...
   double recovery_speed = 0.10;      // ...backs off at this speed (m/s) for recovery_time (s).
   double recovery_time = 1.5;
@@ -70,14 +73,6 @@ struct RobotNodeOptions {
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
 Status ValidateRobotNodeOptions(const RobotNodeOptions& options);
-
-// What a peer says about itself (RobotState on the wire).
-struct PeerState {
-  int robot = 0;
-  Time stamp{};
-  Pose2 pose;
-  RobotMode mode = RobotMode::kIdle;
-};
 
 // The node's own counters, beyond what it reports to the fleet (logs, tests, benches).
 struct NodeDiagnostics {
@@ -146,17 +141,12 @@ class RobotNode {
     Time last_progress{};  // Last time the distance to it shrank by progress_distance.
     double best_distance = 0.0;
   };
-  struct Peer {
-    PeerState state;
-    bool lost = false;
-  };
 
   control::TrackCommand Step(Time now);  // Tick without the bookkeeping.
   void AddScanToSlam(const LaserScan& scan);
   void Transition(RobotMode next, std::string why);
   void RebaseTime(Duration shift);
   void RefreshOwnTiles();
-  bool PeerActive(const Peer& peer, Time now) const;
   // The merged map with every active robot's footprint cleared.
   Grid2D<uint8_t> FleetView(Time now);
   // Chooses a frontier with the allocator; false when none is left.
@@ -177,6 +167,7 @@ class RobotNode {
   slam::SlamOMatic slam_;
   WheelOdometry odometry_;
   FleetMap fleet_;
+  PeerTable peers_;
   exploration::FrontierBlacklist blacklist_;
   std::unique_ptr<exploration::FrontierAllocator> allocator_;
   control::TrajectoryFollower follower_;
@@ -197,7 +188,6 @@ class RobotNode {
   int goals_failed_ = 0;
   int frontiers_seen_ = 0;
 
-  std::map<int, Peer> peers_;
   std::vector<MapTile> own_tiles_pending_;  // Extracted, not yet taken for broadcast.
   bool broadcast_all_ = true;
   Time last_tiles_{};
