@@ -5,6 +5,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
     fleet_map.cpp
     peer_table.cpp
     peer_filter.cpp
+    map_broadcaster.cpp
     robot_node.cpp
     robot_node_options_json.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_slam cartomatic_exploration cartomatic_planning
@@ -13,6 +14,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
 add_unit_test(NAME node_fleet_map_test SOURCES fleet_map_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_peer_table_test SOURCES peer_table_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_peer_filter_test SOURCES peer_filter_test.cpp DEPS cartomatic_node)
+add_unit_test(NAME node_map_broadcaster_test SOURCES map_broadcaster_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_robot_node_test SOURCES robot_node_test.cpp
   DEPS cartomatic_node cartomatic_sim cartomatic_evaluation)
 add_unit_test(NAME node_robot_node_options_json_test SOURCES robot_node_options_json_test.cpp

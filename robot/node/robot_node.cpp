@@ -11,7 +11,6 @@
 namespace cartomatic::node {
 namespace {
 
-constexpr size_t kMaxKeyframes = 512;      // Kept when nobody takes them (oldest dropped).
 constexpr double kArrivalBlacklist = 1.0;  // A frontier at a reached goal is unobservable.
 
 // Obstacles for the planner: known cells at or above the exploration threshold.
@@ -98,13 +97,14 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   if (!(o.odometry.track_separation > 0.0)) {
     return InvalidArgumentError("odometry.track_separation must be positive");
   }
-  if (o.share_level < 0 || o.share_level > 4) {
-    return InvalidArgumentError("share_level " + std::to_string(o.share_level) + " outside 0..4");
+  if (o.broadcast.share_level < 0 || o.broadcast.share_level > 4) {
+    return InvalidArgumentError("share_level " + std::to_string(o.broadcast.share_level) +
+                                " outside 0..4");
   }
   for (const auto& [name, value] :
        {std::pair<const char*, double>{"replan_period", o.replan_period},
         {"reselect_period", o.reselect_period},
-        {"tile_period", o.tile_period},
+        {"tile_period", o.broadcast.tile_period},
         {"progress_timeout", o.progress_timeout},
         {"home_tolerance", o.home_tolerance},
         {"return_speed", o.return_speed},
@@ -135,8 +135,10 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       options_(options),
       slam_(options.slam, start),
       odometry_(options.odometry),
-      fleet_(robot, options.slam.resolution * (1 << options.share_level)),
+      fleet_(robot, options.slam.resolution * (1 << options.broadcast.share_level)),
       peers_(robot, options.peers),
+      broadcaster_(robot, options.broadcast, options.slam.sensor_in_robot, &slam_.mutable_grid(),
+                   &fleet_),
       blacklist_(options.blacklist),
       follower_(options.follower),
       last_pose_(start),
@@ -185,11 +187,7 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
   }
   last_pose_ = u.pose;
   last_pose_stamp_ = scan.stamp;
-  if (u.inserted) {
-    if (keyframes_.size() >= kMaxKeyframes) keyframes_.erase(keyframes_.begin());
-    keyframes_.push_back(
-        Keyframe{keyframe_seq_++, scan.stamp, u.pose, options_.slam.sensor_in_robot, scan});
-  }
+  if (u.inserted) broadcaster_.AddKeyframe(scan, u.pose);
 }
 
 void RobotNode::OnOdometry(const TrackOdometry& odometry) { odometry_.Add(odometry); }
@@ -209,10 +207,10 @@ void RobotNode::OnPeerLost(int robot) { peers_.MarkLost(robot); }
 
 Status RobotNode::OnPeerTile(int robot, const MapTile& tile) {
   if (robot == robot_) return Status::Ok();  // Our own tiles come back over DDS.
-  if (tile.level != options_.share_level) {
+  if (tile.level != options_.broadcast.share_level) {
     return InvalidArgumentError("map tile of robot " + std::to_string(robot) + " at level " +
                                 std::to_string(tile.level) + ", the fleet shares level " +
-                                std::to_string(options_.share_level));
+                                std::to_string(options_.broadcast.share_level));
   }
   return fleet_.Update(robot, tile);
 }
@@ -276,40 +274,9 @@ control::TrackCommand RobotNode::Stop() {
   return control::TrackCommand{};
 }
 
-void RobotNode::RefreshOwnTiles() {
-  const std::vector<TileKey> dirty = slam_.mutable_grid().tiles().TakeDirty();
-  if (dirty.empty()) return;
-  for (MapTile& tile : ExtractLevelTiles(slam_.grid(), dirty, options_.share_level)) {
-    const Status s = fleet_.Update(robot_, tile);
-    CARTO_CHECK(s.ok());  // Same resolution by construction.
-    own_tiles_pending_.push_back(std::move(tile));
-  }
-}
+std::vector<MapTile> RobotNode::TakeTiles(Time now) { return broadcaster_.TakeTiles(now); }
 
-std::vector<MapTile> RobotNode::TakeTiles(Time now) {
-  if (last_tiles_ != Time() && now - last_tiles_ < FromSeconds(options_.tile_period)) return {};
-  last_tiles_ = now;
-  RefreshOwnTiles();
-  // Latest version of each key only.
-  std::vector<MapTile> out;
-  std::map<std::pair<int, int>, size_t> index;
-  for (MapTile& t : own_tiles_pending_) {
-    auto [it, inserted] = index.try_emplace({t.key.tx, t.key.ty}, out.size());
-    if (inserted) {
-      out.push_back(std::move(t));
-    } else if (t.version > out[it->second].version) {
-      out[it->second] = std::move(t);
-    }
-  }
-  own_tiles_pending_.clear();
-  return out;
-}
-
-std::vector<Keyframe> RobotNode::TakeKeyframes() {
-  std::vector<Keyframe> out;
-  out.swap(keyframes_);
-  return out;
-}
+std::vector<Keyframe> RobotNode::TakeKeyframes() { return broadcaster_.TakeKeyframes(); }
 
 bool RobotNode::TimeToGoHome(Time now) const {
   const double elapsed = ToSeconds(now) - ToSeconds(mission_start_);
@@ -357,7 +324,7 @@ void RobotNode::GiveUpGoal(Time now, const std::string& why) {
 }
 
 Grid2D<uint8_t> RobotNode::FleetView(Time now) {
-  RefreshOwnTiles();
+  broadcaster_.Refresh();
   Grid2D<uint8_t> merged = fleet_.Merge();
   // Where a robot drives now is free; where one is parked (idle, done,
   // aborted, stuck) is an obstacle for as long as it stays there. The SLAM maps
@@ -495,8 +462,8 @@ bool RobotNode::PlanToGoal(Time now) {
 }
 
 void RobotNode::RebaseTime(Duration shift) {
-  for (Time* t : {&mission_start_, &last_plan_, &last_select_, &retry_after_, &last_tiles_,
-                  &motion_anchor_stamp_, &known_anchor_stamp_}) {
+  for (Time* t : {&mission_start_, &last_plan_, &last_select_, &retry_after_, &motion_anchor_stamp_,
+                  &known_anchor_stamp_}) {
     if (*t != Time()) *t += shift;
   }
   if (goal_) {
@@ -506,6 +473,7 @@ void RobotNode::RebaseTime(Duration shift) {
   if (no_frontier_since_) *no_frontier_since_ += shift;
   if (recovery_until_) *recovery_until_ += shift;
   peers_.RebaseTime(shift);
+  broadcaster_.RebaseTime(shift);
 }
 
 control::TrackCommand RobotNode::Tick(Time now) {

@@ -21,6 +21,7 @@
 #include "robot/exploration/frontiers.h"
 #include "robot/exploration/target_selection.h"
 #include "robot/node/fleet_map.h"
+#include "robot/node/map_broadcaster.h"
 #include "robot/node/peer_filter.h"
 #include "robot/node/peer_table.h"
 #include "robot/node/wheel_odometry.h"
@@ -41,7 +42,7 @@ struct RobotNodeOptions {
   // prediction, which loses track in corridors with hidden ends).
   std::string prediction = "wheels";
   WheelOdometryOptions odometry;
-  int share_level = 1;                          // Broadcast map = SLAM grid sub-sampled by 2^this.
+  MapBroadcasterOptions broadcast;              // Tiles (share_level, tile_period), keyframes.
   exploration::ExplorationMapOptions map;       // Obstacle threshold and footprint for exploration.
   exploration::TargetSelectionOptions targets;  // Frontier clustering.
   exploration::FrontierBlacklistOptions blacklist;
@@ -51,7 +52,6 @@ struct RobotNodeOptions {
   control::TrajectoryFollowerOptions follower;  // Pure pursuit and safety stops.
   double replan_period = 2.0;        // Re-plan the path to the current goal this often (s).
   double reselect_period = 6.0;      // Re-run the allocator this often even if not arrived (s).
-  double tile_period = 1.0;          // Broadcast changed map tiles this often (s).
   double progress_timeout = 12.0;    // No progress towards the goal for this long: give it up (s).
   double progress_distance = 0.25;   // Getting this much closer to the goal is progress (m).
   int max_failures = 6;              // Consecutive goals given up before the robot is stuck.
@@ -146,7 +146,6 @@ class RobotNode {
   void AddScanToSlam(const LaserScan& scan);
   void Transition(RobotMode next, std::string why);
   void RebaseTime(Duration shift);
-  void RefreshOwnTiles();
   // The merged map with every active robot's footprint cleared.
   Grid2D<uint8_t> FleetView(Time now);
   // Chooses a frontier with the allocator; false when none is left.
@@ -168,6 +167,7 @@ class RobotNode {
   WheelOdometry odometry_;
   FleetMap fleet_;
   PeerTable peers_;
+  MapBroadcaster broadcaster_;
   exploration::FrontierBlacklist blacklist_;
   std::unique_ptr<exploration::FrontierAllocator> allocator_;
   control::TrajectoryFollower follower_;
@@ -187,12 +187,6 @@ class RobotNode {
   int goals_reached_ = 0;
   int goals_failed_ = 0;
   int frontiers_seen_ = 0;
-
-  std::vector<MapTile> own_tiles_pending_;  // Extracted, not yet taken for broadcast.
-  bool broadcast_all_ = true;
-  Time last_tiles_{};
-  std::vector<Keyframe> keyframes_;
-  uint32_t keyframe_seq_ = 0;
 
   Time last_tick_{};
   bool ticked_ = false;
