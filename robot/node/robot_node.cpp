@@ -109,9 +109,9 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
         {"home_tolerance", o.home_tolerance},
         {"return_speed", o.return_speed},
         {"peer_timeout", o.peers.timeout},
-        {"blocked_timeout", o.blocked_timeout},
-        {"recovery_speed", o.recovery_speed},
-        {"recovery_time", o.recovery_time},
+        {"blocked_timeout", o.recovery.blocked_timeout},
+        {"recovery_speed", o.recovery.speed},
+        {"recovery_time", o.recovery.duration},
         {"stale_timeout", o.stale_timeout},
         {"growth_area", o.growth_area}}) {
     if (!(value > 0.0) || !std::isfinite(value)) {
@@ -139,6 +139,7 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       peers_(robot, options.peers),
       broadcaster_(robot, options.broadcast, options.slam.sensor_in_robot, &slam_.mutable_grid(),
                    &fleet_),
+      recovery_(options.recovery),
       blacklist_(options.blacklist),
       follower_(options.follower),
       last_pose_(start),
@@ -270,7 +271,7 @@ void RobotNode::Transition(RobotMode next, std::string why) {
 control::TrackCommand RobotNode::Stop() {
   follower_.SetTrajectory({});
   follower_state_ = control::FollowerState::kIdle;
-  recovery_until_.reset();
+  recovery_.Cancel();
   return control::TrackCommand{};
 }
 
@@ -462,8 +463,8 @@ bool RobotNode::PlanToGoal(Time now) {
 }
 
 void RobotNode::RebaseTime(Duration shift) {
-  for (Time* t : {&mission_start_, &last_plan_, &last_select_, &retry_after_, &motion_anchor_stamp_,
-                  &known_anchor_stamp_}) {
+  for (Time* t :
+       {&mission_start_, &last_plan_, &last_select_, &retry_after_, &known_anchor_stamp_}) {
     if (*t != Time()) *t += shift;
   }
   if (goal_) {
@@ -471,7 +472,7 @@ void RobotNode::RebaseTime(Duration shift) {
     goal_->last_progress += shift;
   }
   if (no_frontier_since_) *no_frontier_since_ += shift;
-  if (recovery_until_) *recovery_until_ += shift;
+  recovery_.RebaseTime(shift);
   peers_.RebaseTime(shift);
   broadcaster_.RebaseTime(shift);
 }
@@ -530,7 +531,9 @@ control::TrackCommand RobotNode::Step(Time now) {
   control::TrackCommand command =
       follower_.Update(slam_.pose(), dt, &slam_.distance_map(), front_range_);
   follower_state_ = command.state;
-  if (std::optional<control::TrackCommand> recovery = Recover(now, command)) return *recovery;
+  const RecoveryStep recovery = recovery_.Update(now, slam_.pose(), command, slam_.distance_map());
+  if (recovery.replan) path_.clear();  // Re-plan from where the robot ended up.
+  if (recovery.command) return *recovery.command;
   if (command.state == control::FollowerState::kArrived && planned_to_waypoint_) {
     path_.clear();  // At a waypoint: plan the next stage.
     return Stop();
@@ -551,60 +554,6 @@ control::TrackCommand RobotNode::Step(Time now) {
     return Stop();
   }
   return command;
-}
-
-std::optional<control::TrackCommand> RobotNode::Recover(Time now,
-                                                        const control::TrackCommand& command) {
-  if (recovery_until_) {
-    if (now < *recovery_until_) {
-      const double v = options_.recovery_speed;
-      const double turn = options_.recovery_speed;
-      // Straight moves first, towards more clearance and then the other way (a
-      // wedged body cannot turn: its corners sweep 0.18 m), then turns.
-      switch (recovery_phase_ % 4) {
-        case 0:
-          return control::TrackCommand{recovery_sign_ * v, recovery_sign_ * v,
-                                       control::FollowerState::kStoppedByMap};
-        case 1:
-          return control::TrackCommand{-recovery_sign_ * v, -recovery_sign_ * v,
-                                       control::FollowerState::kStoppedByMap};
-        case 2:
-          return control::TrackCommand{-turn, turn, control::FollowerState::kTurningInPlace};
-        default:
-          return control::TrackCommand{turn, -turn, control::FollowerState::kTurningInPlace};
-      }
-    }
-    recovery_until_.reset();
-    ++recovery_phase_;
-    path_.clear();  // Re-plan from where the robot ended up.
-    motion_anchor_ = slam_.pose();
-    motion_anchor_stamp_ = now;
-    return std::nullopt;
-  }
-  const Pose2& pose = slam_.pose();
-  const bool moved = (pose.translation() - motion_anchor_.translation()).norm() > 0.05 ||
-                     std::abs(NormalizeAngle(pose.theta() - motion_anchor_.theta())) > 0.15;
-  const bool idle = command.state == control::FollowerState::kIdle ||
-                    command.state == control::FollowerState::kArrived;
-  if (moved || idle || motion_anchor_stamp_ == Time()) {
-    motion_anchor_ = pose;
-    motion_anchor_stamp_ = now;
-    if (moved) recovery_phase_ = 0;
-    return std::nullopt;
-  }
-  if (ToSeconds(now) - ToSeconds(motion_anchor_stamp_) < options_.blocked_timeout) {
-    return std::nullopt;
-  }
-  ++recoveries_;
-  recovery_until_ = now + FromSeconds(options_.recovery_time);
-  // Forward or backward, whichever leads away from the nearest obstacle in the
-  // own (fine) distance map.
-  const Eigen::Vector2d heading(pose.cos_theta(), pose.sin_theta());
-  const DistanceMap& distances = slam_.distance_map();
-  const double ahead = distances.Interpolate(pose.translation() + 0.1 * heading);
-  const double behind = distances.Interpolate(pose.translation() - 0.1 * heading);
-  recovery_sign_ = ahead > behind ? 1.0 : -1.0;
-  return Recover(now, command);
 }
 
 RobotStatus RobotNode::status() const {
@@ -630,7 +579,7 @@ NodeDiagnostics RobotNode::diagnostics() const {
   NodeDiagnostics d;
   d.goals_reached = goals_reached_;
   d.goals_failed = goals_failed_;
-  d.recoveries = recoveries_;
+  d.recoveries = recovery_.recoveries();
   d.beams_on_peers = beams_on_peers_;
   d.follower = follower_state_;
   return d;

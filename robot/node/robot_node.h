@@ -20,6 +20,7 @@
 #include "robot/exploration/frontier_blacklist.h"
 #include "robot/exploration/frontiers.h"
 #include "robot/exploration/target_selection.h"
+#include "robot/node/blocked_recovery.h"
 #include "robot/node/fleet_map.h"
 #include "robot/node/map_broadcaster.h"
 #include "robot/node/peer_filter.h"
@@ -62,10 +63,8 @@ struct RobotNodeOptions {
   double return_margin = 30.0;       // Leave for home this long before the time is up (s).
   PeerTableOptions peers;            // Who is in the ranks (peer_timeout in the config).
   PeerFilterOptions peer_filter;     // Returns off peers' bodies (not in the config).
-  double blocked_timeout = 2.0;      // Stopped by a safety check or not moving for this long (s)...
-  double recovery_speed = 0.10;      // ...backs off at this speed (m/s) for recovery_time (s).
-  double recovery_time = 1.5;
-  double stale_timeout = 120.0;    // The fleet's map grew by less than the larger of growth_area
+  BlockedRecoveryOptions recovery;   // blocked_timeout, recovery_speed, recovery_time.
+  double stale_timeout = 120.0;      // The fleet's map grew by less than the larger of growth_area
   double growth_area = 2.0;        // (m²) and growth_fraction of its known area for this long: go
   double growth_fraction = 0.005;  // home, whatever frontiers are left (edge noise keeps growing).
   Duration default_time_limit = std::chrono::minutes(30);  // Contest rule, if the command has none.
@@ -156,9 +155,6 @@ class RobotNode {
   void GoHome(Time now, const std::string& why);
   bool TimeToGoHome(Time now) const;
   control::TrackCommand Stop();
-  // Watches for a robot that commands motion but does not move (wedged against
-  // a door jamb, or a safety stop that does not clear) and backs it off.
-  std::optional<control::TrackCommand> Recover(Time now, const control::TrackCommand& command);
 
   int robot_;
   Pose2 start_;
@@ -168,6 +164,7 @@ class RobotNode {
   FleetMap fleet_;
   PeerTable peers_;
   MapBroadcaster broadcaster_;
+  BlockedRecovery recovery_;
   exploration::FrontierBlacklist blacklist_;
   std::unique_ptr<exploration::FrontierAllocator> allocator_;
   control::TrajectoryFollower follower_;
@@ -202,12 +199,6 @@ class RobotNode {
   std::optional<double> front_range_;
   bool bumper_ = false;
   control::FollowerState follower_state_ = control::FollowerState::kIdle;
-  Pose2 motion_anchor_;         // Pose when the robot was last seen moving...
-  Time motion_anchor_stamp_{};  // ...and when.
-  std::optional<Time> recovery_until_;
-  int recovery_phase_ = 0;       // Cycles through away, back, turn left, turn right.
-  double recovery_sign_ = -1.0;  // +1 forward, -1 backward: away from the nearest obstacle.
-  int recoveries_ = 0;
   int64_t beams_on_peers_ = 0;
   int64_t known_anchor_ = 0;   // Known cells of the fleet's map when it last grew...
   Time known_anchor_stamp_{};  // ...and when.
