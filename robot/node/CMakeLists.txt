@@ -7,6 +7,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
     peer_filter.cpp
     map_broadcaster.cpp
     blocked_recovery.cpp
+    mission_controller.cpp
     robot_node.cpp
     robot_node_options_json.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_slam cartomatic_exploration cartomatic_planning
@@ -17,6 +18,8 @@ add_unit_test(NAME node_peer_table_test SOURCES peer_table_test.cpp DEPS cartoma
 add_unit_test(NAME node_peer_filter_test SOURCES peer_filter_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_map_broadcaster_test SOURCES map_broadcaster_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_blocked_recovery_test SOURCES blocked_recovery_test.cpp
+  DEPS cartomatic_node)
+add_unit_test(NAME node_mission_controller_test SOURCES mission_controller_test.cpp
   DEPS cartomatic_node)
 add_unit_test(NAME node_robot_node_test SOURCES robot_node_test.cpp
   DEPS cartomatic_node cartomatic_sim cartomatic_evaluation)

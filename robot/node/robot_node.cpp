@@ -11,8 +11,6 @@
 namespace cartomatic::node {
 namespace {
 
-constexpr double kArrivalBlacklist = 1.0;  // A frontier at a reached goal is unobservable.
-
 // Obstacles for the planner: known cells at or above the exploration threshold.
 // Unknown space is not an obstacle (the goal is a frontier, next to unknown
 // space); the robot re-plans as it sees more and the follower's safety stops
@@ -102,25 +100,25 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
                                 " outside 0..4");
   }
   for (const auto& [name, value] :
-       {std::pair<const char*, double>{"replan_period", o.replan_period},
-        {"reselect_period", o.reselect_period},
+       {std::pair<const char*, double>{"replan_period", o.mission.replan_period},
+        {"reselect_period", o.mission.reselect_period},
         {"tile_period", o.broadcast.tile_period},
-        {"progress_timeout", o.progress_timeout},
-        {"home_tolerance", o.home_tolerance},
-        {"return_speed", o.return_speed},
+        {"progress_timeout", o.mission.progress_timeout},
+        {"home_tolerance", o.mission.home_tolerance},
+        {"return_speed", o.mission.return_speed},
         {"peer_timeout", o.peers.timeout},
         {"blocked_timeout", o.recovery.blocked_timeout},
         {"recovery_speed", o.recovery.speed},
         {"recovery_time", o.recovery.duration},
-        {"stale_timeout", o.stale_timeout},
-        {"growth_area", o.growth_area}}) {
+        {"stale_timeout", o.mission.stale_timeout},
+        {"growth_area", o.mission.growth_area}}) {
     if (!(value > 0.0) || !std::isfinite(value)) {
       return InvalidArgumentError(std::string(name) +
                                   " must be a positive number of seconds/metres");
     }
   }
-  if (o.max_failures < 1) return InvalidArgumentError("max_failures must be at least 1");
-  if (o.default_time_limit <= Duration::zero()) {
+  if (o.mission.max_failures < 1) return InvalidArgumentError("max_failures must be at least 1");
+  if (o.mission.default_time_limit <= Duration::zero()) {
     return InvalidArgumentError("default_time_limit must be positive");
   }
   Result<std::unique_ptr<exploration::FrontierAllocator>> allocator =
@@ -140,14 +138,13 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       broadcaster_(robot, options.broadcast, options.slam.sensor_in_robot, &slam_.mutable_grid(),
                    &fleet_),
       recovery_(options.recovery),
-      blacklist_(options.blacklist),
+      mission_(robot, start, options.mission, options.blacklist),
       follower_(options.follower),
       last_pose_(start),
       distance_anchor_(start.translation()) {
   const Status valid = ValidateRobotNodeOptions(options);
   CARTO_CHECK(valid.ok());
   allocator_ = std::move(exploration::CreateAllocator(options.strategy, options.allocator).value());
-  time_limit_ = options.default_time_limit;
 }
 
 RobotNode::~RobotNode() = default;
@@ -218,54 +215,26 @@ Status RobotNode::OnPeerTile(int robot, const MapTile& tile) {
 
 Status RobotNode::OnCommand(const MissionCommand& command, Time now) {
   if (!command.Addresses(robot_)) return Status::Ok();
-  switch (command.kind) {
-    case MissionCommandKind::kStart: {
-      if (mode_ == RobotMode::kExploring || mode_ == RobotMode::kReturning) {
-        return FailedPreconditionError("robot " + std::to_string(robot_) +
-                                       " is already on a mission");
-      }
-      if (command.strategy) {
-        Result<std::unique_ptr<exploration::FrontierAllocator>> allocator =
-            exploration::CreateAllocator(*command.strategy, options_.allocator);
-        if (!allocator.ok()) return allocator.status();
-        allocator_ = std::move(allocator).value();
-      }
-      if (command.time_limit && *command.time_limit <= Duration::zero()) {
-        return InvalidArgumentError("mission time limit must be positive");
-      }
-      time_limit_ = command.time_limit.value_or(options_.default_time_limit);
-      mission_start_ = now;
-      goal_.reset();
-      path_.clear();
-      follower_.SetTrajectory({});
-      consecutive_failures_ = 0;
-      no_frontier_since_.reset();
-      last_select_ = Time();
-      known_anchor_stamp_ = Time();
-      Transition(RobotMode::kExploring, "mission started");
-      return Status::Ok();
-    }
-    case MissionCommandKind::kAbort:
-    case MissionCommandKind::kStopRobot:  // An abort addressed to this robot.
-      goal_.reset();
-      path_.clear();
-      follower_.SetTrajectory({});
-      Transition(RobotMode::kAborted, "aborted by command");
-      return Status::Ok();
-    case MissionCommandKind::kReturnHome:
-      if (mode_ != RobotMode::kExploring) {
-        return FailedPreconditionError("robot " + std::to_string(robot_) + " is " +
-                                       std::string(RobotModeName(mode_)) + ", not exploring");
-      }
-      GoHome(now, "return commanded");
-      return Status::Ok();
+  if (command.kind == MissionCommandKind::kStart && command.strategy && !mission_.on_mission()) {
+    Result<std::unique_ptr<exploration::FrontierAllocator>> allocator =
+        exploration::CreateAllocator(*command.strategy, options_.allocator);
+    if (!allocator.ok()) return allocator.status();
+    allocator_ = std::move(allocator).value();
   }
-  return InternalError("unknown mission command");
-}
-
-void RobotNode::Transition(RobotMode next, std::string why) {
-  mode_ = next;
-  detail_ = std::move(why);
+  CARTO_RETURN_IF_ERROR(mission_.OnCommand(command, now));
+  switch (command.kind) {
+    case MissionCommandKind::kStart:
+    case MissionCommandKind::kAbort:
+    case MissionCommandKind::kStopRobot:
+      path_.clear();
+      follower_.SetTrajectory({});
+      break;
+    case MissionCommandKind::kReturnHome:  // A new home goal.
+      path_.clear();
+      PlanToGoal(now);
+      break;
+  }
+  return Status::Ok();
 }
 
 control::TrackCommand RobotNode::Stop() {
@@ -279,49 +248,21 @@ std::vector<MapTile> RobotNode::TakeTiles(Time now) { return broadcaster_.TakeTi
 
 std::vector<Keyframe> RobotNode::TakeKeyframes() { return broadcaster_.TakeKeyframes(); }
 
-bool RobotNode::TimeToGoHome(Time now) const {
-  const double elapsed = ToSeconds(now) - ToSeconds(mission_start_);
-  // Path length home is not known without planning; 1.5 x the straight line
-  // is a fair guess in an office (checked again as the robot drives).
-  const double home = 1.5 * (slam_.pose().translation() - start_.translation()).norm();
-  // The margin is at most a tenth of the mission, so that short missions explore at all.
-  const double margin = std::min(options_.return_margin, 0.1 * ToSeconds(time_limit_));
-  return elapsed + home / options_.return_speed + margin >= ToSeconds(time_limit_);
-}
-
-void RobotNode::GoHome(Time now, const std::string& why) {
-  goal_ = Goal{start_.translation(), true, now, now, std::numeric_limits<double>::infinity()};
+void RobotNode::GoHome(Time now, std::string why) {
+  mission_.GoHome(now, std::move(why));
   path_.clear();
-  Transition(RobotMode::kReturning, why);
   PlanToGoal(now);
 }
 
 void RobotNode::GiveUpGoal(Time now, const std::string& why) {
-  if (!goal_) return;
-  if (!goal_->home) blacklist_.Add(goal_->point, now);
-  ++goals_failed_;
-  ++consecutive_failures_;
-  detail_ = why;
-  const bool home = goal_->home;
-  goal_.reset();
+  const GiveUpOutcome outcome = mission_.GiveUpGoal(now, why);
+  if (outcome == GiveUpOutcome::kNoGoal) return;
   path_.clear();
   follower_.SetTrajectory({});
-  if (consecutive_failures_ >= options_.max_failures) {
-    const std::string summary =
-        why + "; " + std::to_string(consecutive_failures_) + " goals failed in a row";
-    if (home) {
-      Transition(RobotMode::kStuck, summary);
-      return;
-    }
-    // The frontiers left are out of reach (behind glass, too narrow, or the
-    // robot keeps getting wedged on the way): what could be explored is.
-    consecutive_failures_ = 0;
-    GoHome(now, summary + ", going home");
-    return;
+  if (outcome == GiveUpOutcome::kGoingHome) {
+    path_.clear();
+    PlanToGoal(now);
   }
-  // Try again once the map has had time to change (a robot in a doorway moves on).
-  retry_after_ = now + FromSeconds(options_.replan_period);
-  if (home) detail_ = why + "; will retry the way home";
 }
 
 Grid2D<uint8_t> RobotNode::FleetView(Time now) {
@@ -341,26 +282,16 @@ Grid2D<uint8_t> RobotNode::FleetView(Time now) {
   return merged;
 }
 
-bool RobotNode::SelectFrontier(Time now) {
-  last_select_ = now;
+void RobotNode::SelectFrontier(Time now) {
+  mission_.MarkSelection(now);
   const Grid2D<uint8_t> merged = FleetView(now);
-  if (merged.limits().num_cells() == 0) return false;
-  // Frontiers that no robot can resolve (pockets seen only through gaps, noise
-  // at wall edges) would keep the fleet exploring forever: when the fleet's map
-  // has not grown by growth_area for stale_timeout, what can be explored is.
+  if (merged.limits().num_cells() == 0) return;
   const int64_t known = std::count_if(merged.data().begin(), merged.data().end(),
                                       [](uint8_t v) { return v != kUnknownCell; });
   const double cell_area = merged.limits().resolution() * merged.limits().resolution();
-  const double growth = std::max(options_.growth_area,
-                                 options_.growth_fraction * static_cast<double>(known) * cell_area);
-  if (known_anchor_stamp_ == Time() ||
-      static_cast<double>(known - known_anchor_) * cell_area >= growth) {
-    known_anchor_ = known;
-    known_anchor_stamp_ = now;
-  } else if (ToSeconds(now) - ToSeconds(known_anchor_stamp_) >= options_.stale_timeout) {
-    GoHome(now, "no new area mapped for " +
-                    std::to_string(static_cast<int>(options_.stale_timeout)) + " s");
-    return false;
+  if (std::optional<std::string> why = mission_.ObserveMappedArea(known, cell_area, now)) {
+    GoHome(now, std::move(*why));
+    return;
   }
   const exploration::ExplorationMap map = exploration::BuildExplorationMap(merged, options_.map);
   const MapLimits& limits = map.passable.limits();
@@ -370,8 +301,8 @@ bool RobotNode::SelectFrontier(Time now) {
   const std::optional<CellIndex> own = exploration::NearestPassable(
       map.passable, limits.WorldToCell(slam_.pose().translation()), search);
   if (!own) {
-    detail_ = "own position is not passable in the merged map";
-    return false;
+    mission_.Note("own position is not passable in the merged map");
+    return;
   }
   cells.push_back(*own);
   for (const PeerState& peer : peers_.Active(now)) {
@@ -381,31 +312,24 @@ bool RobotNode::SelectFrontier(Time now) {
     if (c) cells.push_back(*c);
   }
 
-  Result<exploration::TargetChoice> choice =
-      exploration::ChooseTarget(map, cells, 0, blacklist_, now, *allocator_, options_.targets);
+  Result<exploration::TargetChoice> choice = exploration::ChooseTarget(
+      map, cells, 0, mission_.blacklist(), now, *allocator_, options_.targets);
   if (!choice.ok()) {
-    frontiers_seen_ = 0;
-    if (!no_frontier_since_) no_frontier_since_ = now;
-    if (ToSeconds(now) - ToSeconds(*no_frontier_since_) >= options_.no_frontier_grace) {
-      GoHome(now, "no frontier left");
-    } else {
-      detail_ = choice.status().message();
+    if (std::optional<std::string> why = mission_.OnNoFrontier(now, choice.status().message())) {
+      GoHome(now, std::move(*why));
     }
-    return false;
+    return;
   }
-  no_frontier_since_.reset();
-  frontiers_seen_ = choice->frontiers_seen;
   const Eigen::Vector2d target = limits.CellCenter(choice->assignment.target);
-  if (goal_ && !goal_->home && (goal_->point - target).norm() < 0.3) return true;  // Same goal.
-  goal_ = Goal{target, false, now, now, std::numeric_limits<double>::infinity()};
-  detail_ = "frontier at (" + std::to_string(target.x()) + ", " + std::to_string(target.y()) +
-            "), rank " + std::to_string(choice->assignment.rank);
-  path_.clear();
-  return PlanToGoal(now);
+  if (mission_.OnFrontier(now, target, choice->assignment.rank, choice->frontiers_seen)) {
+    path_.clear();
+    PlanToGoal(now);
+  }
 }
 
 bool RobotNode::PlanToGoal(Time now) {
-  if (!goal_) return false;
+  if (!mission_.goal()) return false;
+  const Eigen::Vector2d goal_point = mission_.goal()->point;
   last_plan_ = now;
   const Grid2D<uint8_t> merged = FleetView(now);
   if (merged.limits().num_cells() == 0) return false;
@@ -429,14 +353,14 @@ bool RobotNode::PlanToGoal(Time now) {
     return lattice.CellCenter(*c);
   };
   const std::optional<Eigen::Vector2d> start = clear_point(slam_.pose().translation());
-  const std::optional<Eigen::Vector2d> goal = clear_point(goal_->point);
+  const std::optional<Eigen::Vector2d> goal = clear_point(goal_point);
   planning::PlanRequest request;
   request.start = Pose2(start.value_or(slam_.pose().translation()), slam_.pose().theta());
   // The speed the robot is commanded to keep (the estimate jitters by a few
   // cm/s at rest, and a plan from a moving start cannot turn in place).
   const double commanded = 0.5 * (last_command_.left + last_command_.right);
   request.start_speed = commanded >= 0.1 ? commanded : 0.0;
-  request.goal = goal.value_or(goal_->point);
+  request.goal = goal.value_or(goal_point);
   // Far goals go in stages: A* to a waypoint kStageDistance along the 2D
   // wavefront path, re-planned as the robot drives. One long search can exhaust
   // its budget where the 2D heuristic runs into a place the lattice cannot
@@ -463,15 +387,8 @@ bool RobotNode::PlanToGoal(Time now) {
 }
 
 void RobotNode::RebaseTime(Duration shift) {
-  for (Time* t :
-       {&mission_start_, &last_plan_, &last_select_, &retry_after_, &known_anchor_stamp_}) {
-    if (*t != Time()) *t += shift;
-  }
-  if (goal_) {
-    goal_->since += shift;
-    goal_->last_progress += shift;
-  }
-  if (no_frontier_since_) *no_frontier_since_ += shift;
+  if (last_plan_ != Time()) last_plan_ += shift;
+  mission_.RebaseTime(shift);
   recovery_.RebaseTime(shift);
   peers_.RebaseTime(shift);
   broadcaster_.RebaseTime(shift);
@@ -492,40 +409,31 @@ control::TrackCommand RobotNode::Step(Time now) {
   const double dt = ticked_ ? std::clamp(ToSeconds(now) - ToSeconds(last_tick_), 0.0, 0.5) : 0.05;
   ticked_ = true;
   last_tick_ = now;
-  if (mode_ != RobotMode::kExploring && mode_ != RobotMode::kReturning) return Stop();
-
-  if (!goal_ && now < retry_after_) return Stop();
-  if (mode_ == RobotMode::kExploring) {
-    if (state_of_charge_ < options_.battery_return_soc) {
-      GoHome(now, "battery low");
-    } else if (TimeToGoHome(now)) {
-      GoHome(now, "time nearly up");
-    } else if (!goal_ || ToSeconds(now) - ToSeconds(last_select_) >= options_.reselect_period) {
+  if (!mission_.on_mission() || mission_.Waiting(now)) return Stop();
+  const Eigen::Vector2d position = slam_.pose().translation();
+  if (mission_.mode() == RobotMode::kExploring) {
+    if (std::optional<std::string> why = mission_.ReasonToGoHome(now, position, state_of_charge_)) {
+      GoHome(now, std::move(*why));
+    } else if (mission_.SelectionDue(now)) {
       SelectFrontier(now);
     }
   }
-  if (mode_ != RobotMode::kExploring && mode_ != RobotMode::kReturning) return Stop();
-  if (!goal_) {
-    if (mode_ == RobotMode::kReturning) GoHome(now, detail_);
-    if (!goal_) return Stop();
+  if (!mission_.on_mission()) return Stop();
+  if (!mission_.goal()) {
+    if (mission_.mode() == RobotMode::kReturning) GoHome(now, mission_.detail());
+    if (!mission_.goal()) return Stop();
   }
-
-  const double to_goal = (slam_.pose().translation() - goal_->point).norm();
-  if (goal_->home && to_goal < options_.home_tolerance) {
-    Transition(RobotMode::kDone, "back at the start");
-    goal_.reset();
-    path_.clear();
-    return Stop();
+  switch (mission_.TrackGoal(now, position)) {
+    case GoalProgress::kHome:
+      path_.clear();
+      return Stop();
+    case GoalProgress::kNoProgress:
+      GiveUpGoal(now, "no progress towards the goal");
+      return Stop();
+    case GoalProgress::kOnTheWay:
+      break;
   }
-  if (to_goal < goal_->best_distance - options_.progress_distance) {
-    goal_->best_distance = to_goal;
-    goal_->last_progress = now;
-  }
-  if (ToSeconds(now) - ToSeconds(goal_->last_progress) > options_.progress_timeout) {
-    GiveUpGoal(now, "no progress towards the goal");
-    return Stop();
-  }
-  if (path_.empty() || ToSeconds(now) - ToSeconds(last_plan_) >= options_.replan_period) {
+  if (path_.empty() || ToSeconds(now) - ToSeconds(last_plan_) >= options_.mission.replan_period) {
     if (!PlanToGoal(now)) return Stop();
   }
   control::TrackCommand command =
@@ -539,17 +447,8 @@ control::TrackCommand RobotNode::Step(Time now) {
     return Stop();
   }
   if (command.state == control::FollowerState::kArrived) {
-    if (goal_->home) {
-      // The lattice end point may sit short of the start; plan the rest.
-      path_.clear();
-      return Stop();
-    }
-    ++goals_reached_;
-    consecutive_failures_ = 0;
-    // We stood on this frontier: if it is still a frontier it cannot be seen
-    // from here, so do not pick it again for a while.
-    if (to_goal < kArrivalBlacklist) blacklist_.Add(goal_->point, now);
-    goal_.reset();
+    // The lattice end point of a way home may sit short of the start: plan the rest.
+    if (!mission_.goal()->home) mission_.OnFrontierReached(now, position);
     path_.clear();
     return Stop();
   }
@@ -565,20 +464,20 @@ RobotStatus RobotNode::status() const {
   s.linear_velocity = wheels ? wheels->x() : linear_velocity_;
   s.angular_velocity = wheels ? wheels->y() : angular_velocity_;
   s.state_of_charge = state_of_charge_;
-  s.mode = mode_;
-  if (goal_) s.target = goal_->point;
+  s.mode = mission_.mode();
+  if (mission_.goal()) s.target = mission_.goal()->point;
   s.path.reserve(path_.size());
   for (const planning::TrajectoryPoint& p : path_) s.path.push_back(p.pose.translation());
   s.distance = distance_;
-  s.frontiers = frontiers_seen_;
-  s.detail = detail_;
+  s.frontiers = mission_.frontiers_seen();
+  s.detail = mission_.detail();
   return s;
 }
 
 NodeDiagnostics RobotNode::diagnostics() const {
   NodeDiagnostics d;
-  d.goals_reached = goals_reached_;
-  d.goals_failed = goals_failed_;
+  d.goals_reached = mission_.goals_reached();
+  d.goals_failed = mission_.goals_failed();
   d.recoveries = recovery_.recoveries();
   d.beams_on_peers = beams_on_peers_;
   d.follower = follower_state_;

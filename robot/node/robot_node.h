@@ -23,6 +23,7 @@
 #include "robot/node/blocked_recovery.h"
 #include "robot/node/fleet_map.h"
 #include "robot/node/map_broadcaster.h"
+#include "robot/node/mission_controller.h"
 #include "robot/node/peer_filter.h"
 #include "robot/node/peer_table.h"
 #include "robot/node/wheel_odometry.h"
@@ -51,23 +52,13 @@ struct RobotNodeOptions {
   exploration::AllocatorOptions allocator;
   planning::LatticePlannerOptions planner;      // 4D A* on the merged map.
   control::TrajectoryFollowerOptions follower;  // Pure pursuit and safety stops.
-  double replan_period = 2.0;        // Re-plan the path to the current goal this often (s).
-  double reselect_period = 6.0;      // Re-run the allocator this often even if not arrived (s).
-  double progress_timeout = 12.0;    // No progress towards the goal for this long: give it up (s).
-  double progress_distance = 0.25;   // Getting this much closer to the goal is progress (m).
-  int max_failures = 6;              // Consecutive goals given up before the robot is stuck.
-  double no_frontier_grace = 4.0;    // No frontier for this long before going home (s).
-  double home_tolerance = 0.35;      // Back at the start within this distance (m).
-  double battery_return_soc = 0.15;  // Go home below this state of charge.
-  double return_speed = 0.25;        // Assumed mean speed home, for the time limit (m/s).
-  double return_margin = 30.0;       // Leave for home this long before the time is up (s).
-  PeerTableOptions peers;            // Who is in the ranks (peer_timeout in the config).
-  PeerFilterOptions peer_filter;     // Returns off peers' bodies (not in the config).
-  BlockedRecoveryOptions recovery;   // blocked_timeout, recovery_speed, recovery_time.
-  double stale_timeout = 120.0;      // The fleet's map grew by less than the larger of growth_area
-  double growth_area = 2.0;        // (m²) and growth_fraction of its known area for this long: go
-  double growth_fraction = 0.005;  // home, whatever frontiers are left (edge noise keeps growing).
-  Duration default_time_limit = std::chrono::minutes(30);  // Contest rule, if the command has none.
+  // The state machine: replan_period, reselect_period, progress_*, max_failures,
+  // no_frontier_grace, home_tolerance, battery_return_soc, return_*, stale_timeout,
+  // growth_*, default_time_limit (top-level keys in the config file).
+  MissionControllerOptions mission;
+  PeerTableOptions peers;           // Who is in the ranks (peer_timeout in the config).
+  PeerFilterOptions peer_filter;    // Returns off peers' bodies (not in the config).
+  BlockedRecoveryOptions recovery;  // blocked_timeout, recovery_speed, recovery_time.
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
@@ -123,7 +114,7 @@ class RobotNode {
   std::vector<MapTile> TakeTiles(Time now);
   std::vector<Keyframe> TakeKeyframes();
 
-  RobotMode mode() const { return mode_; }
+  RobotMode mode() const { return mission_.mode(); }
   const Pose2& pose() const { return slam_.pose(); }
   const slam::SlamOMatic& slam() const { return slam_; }
   // The last scan's SLAM step (prediction, match score and confidence).
@@ -133,27 +124,19 @@ class RobotNode {
   Grid2D<uint8_t> MergedMap() const { return fleet_.Merge(); }
 
  private:
-  struct Goal {
-    Eigen::Vector2d point;
-    bool home = false;
-    Time since{};          // When it was chosen.
-    Time last_progress{};  // Last time the distance to it shrank by progress_distance.
-    double best_distance = 0.0;
-  };
-
   control::TrackCommand Step(Time now);  // Tick without the bookkeeping.
   void AddScanToSlam(const LaserScan& scan);
-  void Transition(RobotMode next, std::string why);
   void RebaseTime(Duration shift);
   // The merged map with every active robot's footprint cleared.
   Grid2D<uint8_t> FleetView(Time now);
-  // Chooses a frontier with the allocator; false when none is left.
-  bool SelectFrontier(Time now);
-  // Plans from the current pose to goal_; false (and counts a failure) if it cannot.
+  // Runs the allocator and tells the mission controller what it found.
+  void SelectFrontier(Time now);
+  // Plans from the current pose to the mission's goal; false if it cannot (a
+  // failure gives the goal up).
   bool PlanToGoal(Time now);
+  // The mission controller's GiveUpGoal and GoHome, with the path they imply.
   void GiveUpGoal(Time now, const std::string& why);
-  void GoHome(Time now, const std::string& why);
-  bool TimeToGoHome(Time now) const;
+  void GoHome(Time now, std::string why);
   control::TrackCommand Stop();
 
   int robot_;
@@ -165,25 +148,13 @@ class RobotNode {
   PeerTable peers_;
   MapBroadcaster broadcaster_;
   BlockedRecovery recovery_;
-  exploration::FrontierBlacklist blacklist_;
+  MissionController mission_;
   std::unique_ptr<exploration::FrontierAllocator> allocator_;
   control::TrajectoryFollower follower_;
 
-  RobotMode mode_ = RobotMode::kIdle;
-  std::string detail_ = "waiting for a start command";
-  Time mission_start_{};
-  Duration time_limit_{};
-  std::optional<Goal> goal_;
   planning::Trajectory path_;
   bool planned_to_waypoint_ = false;  // path_ ends at a stage waypoint, not at the goal.
   Time last_plan_{};
-  Time last_select_{};
-  std::optional<Time> no_frontier_since_;
-  Time retry_after_{};  // After a failed goal, no new one before this.
-  int consecutive_failures_ = 0;
-  int goals_reached_ = 0;
-  int goals_failed_ = 0;
-  int frontiers_seen_ = 0;
 
   Time last_tick_{};
   bool ticked_ = false;
@@ -200,8 +171,6 @@ class RobotNode {
   bool bumper_ = false;
   control::FollowerState follower_state_ = control::FollowerState::kIdle;
   int64_t beams_on_peers_ = 0;
-  int64_t known_anchor_ = 0;   // Known cells of the fleet's map when it last grew...
-  Time known_anchor_stamp_{};  // ...and when.
 };
 
 }  // namespace cartomatic::node

@@ -14,7 +14,7 @@ TEST(RobotNodeOptionsJsonTest, EmptyObjectGivesTheDefaults) {
   Result<RobotNodeOptions> o = ParseRobotNodeOptions(nlohmann::json::object());
   ASSERT_THAT(o, IsOk());
   EXPECT_EQ(o->strategy, "minpos");
-  EXPECT_DOUBLE_EQ(o->replan_period, RobotNodeOptions().replan_period);
+  EXPECT_DOUBLE_EQ(o->mission.replan_period, RobotNodeOptions().mission.replan_period);
 }
 
 TEST(RobotNodeOptionsJsonTest, OverridesNestedAndTopLevelKeys) {
@@ -27,12 +27,12 @@ TEST(RobotNodeOptionsJsonTest, OverridesNestedAndTopLevelKeys) {
   Result<RobotNodeOptions> o = ParseRobotNodeOptions(j);
   ASSERT_THAT(o, IsOk());
   EXPECT_EQ(o->strategy, "greedy");
-  EXPECT_DOUBLE_EQ(o->replan_period, 3.5);
-  EXPECT_EQ(o->max_failures, 2);
+  EXPECT_DOUBLE_EQ(o->mission.replan_period, 3.5);
+  EXPECT_EQ(o->mission.max_failures, 2);
   EXPECT_DOUBLE_EQ(o->planner.inflation_radius, 0.22);
   EXPECT_DOUBLE_EQ(o->slam.resolution, 0.04);
   EXPECT_EQ(o->blacklist.duration, std::chrono::seconds(30));
-  EXPECT_EQ(o->default_time_limit, std::chrono::minutes(10));
+  EXPECT_EQ(o->mission.default_time_limit, std::chrono::minutes(10));
   EXPECT_EQ(o->prediction, "none");
   EXPECT_DOUBLE_EQ(o->odometry.track_separation, 0.26);
 }

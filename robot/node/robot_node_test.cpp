@@ -34,7 +34,7 @@ TEST(RobotNodeOptionsTest, RejectsBadValues) {
   o.strategy = "random";
   EXPECT_FALSE(ValidateRobotNodeOptions(o).ok());
   o = RobotNodeOptions();
-  o.replan_period = 0.0;
+  o.mission.replan_period = 0.0;
   EXPECT_FALSE(ValidateRobotNodeOptions(o).ok());
 }
 

@@ -1,0 +1,171 @@
+// The robot's mission state machine (paper §VII: explore, then return to the
+// start area; docs/node.md "Mission state machine"):
+//
+//   idle --start--> exploring --(no frontier for no_frontier_grace | map stale
+//        | time nearly up | battery low | return commanded)--> returning
+//   returning --(within home_tolerance of the start)--> done
+//   any --abort / stop_robot--> aborted
+//   exploring --(max_failures goals given up in a row)--> returning
+//   returning --(max_failures tries of the way home failed)--> stuck
+//
+// It decides, the node acts: the controller holds the mode, the goal and the
+// rules; RobotNode runs the allocator and the planner, reports what they found,
+// and plans whenever a call here sets a new goal.
+#ifndef CARTOMATIC_ROBOT_NODE_MISSION_CONTROLLER_H_
+#define CARTOMATIC_ROBOT_NODE_MISSION_CONTROLLER_H_
+
+#include <Eigen/Core>
+#include <chrono>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+
+#include "robot/exploration/frontier_blacklist.h"
+#include "shared/core/fleet.h"
+#include "shared/core/pose2.h"
+#include "shared/core/status.h"
+#include "shared/core/time.h"
+
+namespace cartomatic::node {
+
+struct MissionControllerOptions {
+  double replan_period = 2.0;        // Re-plan the path this often; after a failure, wait this (s).
+  double reselect_period = 6.0;      // Re-run the allocator this often even if not arrived (s).
+  double progress_timeout = 12.0;    // No progress towards the goal for this long: give it up (s).
+  double progress_distance = 0.25;   // Getting this much closer to the goal is progress (m).
+  int max_failures = 6;              // Consecutive goals given up before the robot is stuck.
+  double no_frontier_grace = 4.0;    // No frontier for this long before going home (s).
+  double home_tolerance = 0.35;      // Back at the start within this distance (m).
+  double battery_return_soc = 0.15;  // Go home below this state of charge.
+  double return_speed = 0.25;        // Assumed mean speed home, for the time limit (m/s).
+  double return_margin = 30.0;       // Leave for home this long before the time is up (s).
+  double stale_timeout = 120.0;      // The fleet's map grew by less than the larger of growth_area
+  double growth_area = 2.0;        // (m²) and growth_fraction of its known area for this long: go
+  double growth_fraction = 0.005;  // home, whatever frontiers are left (edge noise keeps growing).
+  Duration default_time_limit = std::chrono::minutes(30);  // Contest rule, if the command has none.
+};
+
+// Where the robot is going.
+struct MissionGoal {
+  Eigen::Vector2d point;  // Mission frame (m).
+  bool home = false;      // The start, not a frontier.
+  Time since{};           // When it was chosen.
+  Time last_progress{};   // Last time the distance to it shrank by progress_distance.
+  double best_distance = std::numeric_limits<double>::infinity();
+};
+
+// What giving up a goal led to.
+enum class GiveUpOutcome {
+  kNoGoal,      // There was none: nothing changed.
+  kRetryLater,  // No goal until retry_after (the map changes, a robot in a doorway moves on).
+  kGoingHome,   // max_failures frontiers in a row: a new home goal, plan to it.
+  kStuck,       // max_failures tries of the way home: the mission is over for this robot.
+};
+
+// How the robot is doing on its goal.
+enum class GoalProgress {
+  kOnTheWay,    // Keep following the path.
+  kHome,        // Within home_tolerance of the start: done.
+  kNoProgress,  // No progress_distance closer for progress_timeout: give the goal up.
+};
+
+// Pure bookkeeping: time and positions are passed in. Not thread-safe; owned by
+// the node's thread.
+class MissionController {
+ public:
+  // `home` is the robot's start pose in the mission frame.
+  // REQUIRES: the periods, home_tolerance, return_speed and default_time_limit
+  // positive, max_failures >= 1 (ValidateRobotNodeOptions).
+  MissionController(int robot, const Pose2& home, const MissionControllerOptions& options,
+                    const exploration::FrontierBlacklistOptions& blacklist = {});
+
+  // --- commands (for this robot or every robot; others are ignored) ---
+  // Start: exploring, with the command's time limit or default_time_limit;
+  // FailedPrecondition while exploring or returning, InvalidArgument for a
+  // time limit that is not positive. Abort and stop_robot: aborted, from any
+  // mode. Return home: returning, with a home goal to plan to; FailedPrecondition
+  // unless exploring.
+  Status OnCommand(const MissionCommand& command, Time now);
+
+  // --- every control step ---
+  // Exploring or returning: the robot drives.
+  bool on_mission() const {
+    return mode_ == RobotMode::kExploring || mode_ == RobotMode::kReturning;
+  }
+  // No goal since one was given up, and not yet time to choose the next.
+  bool Waiting(Time now) const { return !goal_ && now < retry_after_; }
+  // While exploring: why to leave for home now ("battery low", "time nearly
+  // up": elapsed + 1.5 x the straight line home / return_speed + the margin
+  // reach the time limit), or nullopt.
+  std::optional<std::string> ReasonToGoHome(Time now, const Eigen::Vector2d& position,
+                                            double state_of_charge) const;
+  // Time to run the allocator: no goal, or reselect_period since the last run.
+  bool SelectionDue(Time now) const;
+  // Tracks progress towards the goal from `position`; kHome also ends the
+  // mission (done). REQUIRES: goal().
+  GoalProgress TrackGoal(Time now, const Eigen::Vector2d& position);
+
+  // --- what the allocator found ---
+  // The allocator runs now (selection_due counts from here).
+  void MarkSelection(Time now) { last_select_ = now; }
+  // The fleet's merged map knows `known_cells` cells of `cell_area` m². Why to
+  // go home when it has not grown enough for stale_timeout, or nullopt.
+  std::optional<std::string> ObserveMappedArea(int64_t known_cells, double cell_area, Time now);
+  // No frontier to go to (`why`: the allocator's message). Why to go home once
+  // there has been none for no_frontier_grace, or nullopt.
+  std::optional<std::string> OnNoFrontier(Time now, const std::string& why);
+  // The allocator's choice among `frontiers_seen`. True when it is a new goal
+  // (plan to it); false when it is the current one.
+  bool OnFrontier(Time now, const Eigen::Vector2d& target, int rank, int frontiers_seen);
+
+  // --- what became of the goal ---
+  // Heads home (returning) with a new home goal: plan to it.
+  void GoHome(Time now, std::string why);
+  // Gives up the goal (planning failed, no progress); a frontier is blacklisted.
+  GiveUpOutcome GiveUpGoal(Time now, const std::string& why);
+  // Arrived at the frontier goal, standing at `position`: if it is still a
+  // frontier it cannot be seen from here, so it is blacklisted too.
+  // REQUIRES: goal() and not goal()->home.
+  void OnFrontierReached(Time now, const Eigen::Vector2d& position);
+  // Replaces the detail (why the robot does what it does) without a transition.
+  void Note(std::string detail) { detail_ = std::move(detail); }
+
+  // Moves every deadline by `shift` (the own clock restarted).
+  void RebaseTime(Duration shift);
+
+  RobotMode mode() const { return mode_; }
+  const std::string& detail() const { return detail_; }
+  const std::optional<MissionGoal>& goal() const { return goal_; }
+  const exploration::FrontierBlacklist& blacklist() const { return blacklist_; }
+  int frontiers_seen() const { return frontiers_seen_; }  // At the last allocation.
+  int goals_reached() const { return goals_reached_; }
+  int goals_failed() const { return goals_failed_; }
+
+ private:
+  void Transition(RobotMode next, std::string why);
+  bool TimeToGoHome(Time now, const Eigen::Vector2d& position) const;
+
+  int robot_;
+  Pose2 home_;
+  MissionControllerOptions options_;
+  exploration::FrontierBlacklist blacklist_;
+  RobotMode mode_ = RobotMode::kIdle;
+  std::string detail_ = "waiting for a start command";
+  Time mission_start_{};
+  Duration time_limit_{};
+  std::optional<MissionGoal> goal_;
+  Time last_select_{};
+  std::optional<Time> no_frontier_since_;
+  Time retry_after_{};  // After a failed goal, no new one before this.
+  int consecutive_failures_ = 0;
+  int goals_reached_ = 0;
+  int goals_failed_ = 0;
+  int frontiers_seen_ = 0;
+  int64_t known_anchor_ = 0;   // Known cells of the fleet's map when it last grew...
+  Time known_anchor_stamp_{};  // ...and when.
+};
+
+}  // namespace cartomatic::node
+
+#endif  // CARTOMATIC_ROBOT_NODE_MISSION_CONTROLLER_H_
