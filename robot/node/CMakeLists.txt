@@ -8,6 +8,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
     map_broadcaster.cpp
     blocked_recovery.cpp
     mission_controller.cpp
+    path_staging.cpp
     robot_node.cpp
     robot_node_options_json.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_slam cartomatic_exploration cartomatic_planning
@@ -21,6 +22,7 @@ add_unit_test(NAME node_blocked_recovery_test SOURCES blocked_recovery_test.cpp
   DEPS cartomatic_node)
 add_unit_test(NAME node_mission_controller_test SOURCES mission_controller_test.cpp
   DEPS cartomatic_node)
+add_unit_test(NAME node_path_staging_test SOURCES path_staging_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_robot_node_test SOURCES robot_node_test.cpp
   DEPS cartomatic_node cartomatic_sim cartomatic_evaluation)
 add_unit_test(NAME node_robot_node_options_json_test SOURCES robot_node_options_json_test.cpp

@@ -5,8 +5,8 @@
 #include <limits>
 #include <utility>
 
+#include "robot/node/path_staging.h"
 #include "shared/core/distance_map.h"
-#include "shared/core/wavefront.h"
 
 namespace cartomatic::node {
 namespace {
@@ -50,40 +50,6 @@ void StampFootprints(const std::vector<Eigen::Vector2d>& centres, double radius,
       }
     }
   }
-}
-
-constexpr double kStageDistance = 10.0;  // m of 2D path per A* stage.
-
-// The point kStageDistance along the shortest 8-connected path from `start` to
-// `goal` over `passable`, or nullopt when the goal is closer than 1.2 x that
-// (plan straight to it) or no path is found (let A* report it).
-std::optional<Eigen::Vector2d> Waypoint(const Grid2D<uint8_t>& passable,
-                                        const Eigen::Vector2d& start, const Eigen::Vector2d& goal) {
-  if ((goal - start).norm() < 1.2 * kStageDistance) return std::nullopt;
-  const MapLimits& limits = passable.limits();
-  const std::optional<CellIndex> from =
-      exploration::NearestPassable(passable, limits.WorldToCell(start), 3);
-  const std::optional<CellIndex> to =
-      exploration::NearestPassable(passable, limits.WorldToCell(goal), 3);
-  if (!from || !to) return std::nullopt;
-  const CellIndex sources[] = {*to};
-  const Wavefront wave = Wavefront::Propagate(passable, sources, {}, *from);
-  const float total = wave.Distance(*from);
-  if (total == Wavefront::kUnreached || total < 1.2 * kStageDistance) return std::nullopt;
-  // Descend the distance field from the start until kStageDistance is covered.
-  CellIndex c = *from;
-  while (total - wave.Distance(c) < kStageDistance) {
-    CellIndex best = c;
-    for (int dj = -1; dj <= 1; ++dj) {
-      for (int di = -1; di <= 1; ++di) {
-        const CellIndex n(c.x() + di, c.y() + dj);
-        if (wave.Distance(n) < wave.Distance(best)) best = n;
-      }
-    }
-    if ((best == c).all()) break;  // No lower neighbour: cannot happen in an exact field.
-    c = best;
-  }
-  return limits.CellCenter(c);
 }
 
 }  // namespace
@@ -361,13 +327,10 @@ bool RobotNode::PlanToGoal(Time now) {
   const double commanded = 0.5 * (last_command_.left + last_command_.right);
   request.start_speed = commanded >= 0.1 ? commanded : 0.0;
   request.goal = goal.value_or(goal_point);
-  // Far goals go in stages: A* to a waypoint kStageDistance along the 2D
-  // wavefront path, re-planned as the robot drives. One long search can exhaust
-  // its budget where the 2D heuristic runs into a place the lattice cannot
-  // pass; a short one stays cheap, and the map changes on the way anyway.
+  // Far goals go in stages (path_staging.h).
   planned_to_waypoint_ = false;
   if (std::optional<Eigen::Vector2d> waypoint =
-          Waypoint(planner.passable(), request.start.translation(), request.goal)) {
+          StageWaypoint(planner.passable(), request.start.translation(), request.goal)) {
     request.goal = *waypoint;
     planned_to_waypoint_ = true;
   }
