@@ -5,6 +5,7 @@
 #include <limits>
 #include <utility>
 
+#include "robot/exploration/frontiers.h"
 #include "robot/node/path_staging.h"
 #include "shared/core/distance_map.h"
 
@@ -95,7 +96,6 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
 
 RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& options)
     : robot_(robot),
-      start_(start),
       options_(options),
       slam_(options.slam, start),
       odometry_(options.odometry),

@@ -5,11 +5,18 @@
 //
 // Everything is driven by the stamps of the data it is given (simulated or
 // hardware time), never by a clock of its own, so a run is reproducible.
+//
+// RobotNode is the facade that wires the parts, each with its own header and
+// tests: PeerTable (who is in the ranks) and DropPeerReturns (returns off
+// peers' bodies, before SLAM); MapBroadcaster (tiles and keyframes out);
+// MissionController (the mode, the goal and the rules that change them);
+// BlockedRecovery (backing a wedged robot off); StageWaypoint (far goals in
+// stages). Here remain SLAM with its velocity and distance estimates, the
+// fleet's view of the merged map, allocation and planning, following, and the
+// clock-restart rebasing.
 #ifndef CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
 #define CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
 
-#include <deque>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -17,8 +24,6 @@
 
 #include "robot/control/trajectory_follower.h"
 #include "robot/exploration/allocator.h"
-#include "robot/exploration/frontier_blacklist.h"
-#include "robot/exploration/frontiers.h"
 #include "robot/exploration/target_selection.h"
 #include "robot/node/blocked_recovery.h"
 #include "robot/node/fleet_map.h"
@@ -87,7 +92,7 @@ class RobotNode {
   void OnScan(const LaserScan& scan);
   void OnBattery(const BatteryState& battery);
   // Wheel odometry (TrackOdometry at 50 Hz): the scan matcher's initial guess
-  // while the robot turns in place (see options.odometry_prediction).
+  // while the robot turns in place (see options.prediction).
   void OnOdometry(const TrackOdometry& odometry);
   // Front ultrasonic range (m, nullopt: no echo) and bumper.
   void OnProximity(std::optional<double> front_range, bool bumper);
@@ -127,7 +132,8 @@ class RobotNode {
   control::TrackCommand Step(Time now);  // Tick without the bookkeeping.
   void AddScanToSlam(const LaserScan& scan);
   void RebaseTime(Duration shift);
-  // The merged map with every active robot's footprint cleared.
+  // The merged map with the own and every driving peer's footprint cleared
+  // and every parked peer's footprint an obstacle.
   Grid2D<uint8_t> FleetView(Time now);
   // Runs the allocator and tells the mission controller what it found.
   void SelectFrontier(Time now);
@@ -140,7 +146,6 @@ class RobotNode {
   control::TrackCommand Stop();
 
   int robot_;
-  Pose2 start_;
   RobotNodeOptions options_;
   slam::SlamOMatic slam_;
   WheelOdometry odometry_;
