@@ -84,11 +84,12 @@ TEST(RobotNodeTest, ThreeRobotsExploreASmallBuilding) {
         const RobotStatus s = fleet.node(r).status();
         const Eigen::Vector2d truth = fleet.sim().TruePose(r).translation();
         const Eigen::Vector2d target = s.target.value_or(Eigen::Vector2d::Zero());
-        std::printf("t=%.1f r%d %s at (%.2f %.2f) true (%.2f %.2f) goal (%.2f %.2f) %s: %s\n",
-                    k * 0.05, r, std::string(RobotModeName(s.mode)).c_str(),
-                    s.pose.translation().x(), s.pose.translation().y(), truth.x(), truth.y(),
-                    target.x(), target.y(),
-                    std::string(control::FollowerStateName(fleet.node(r).diagnostics().follower)).c_str(), s.detail.c_str());
+        std::printf(
+            "t=%.1f r%d %s at (%.2f %.2f) true (%.2f %.2f) goal (%.2f %.2f) %s: %s\n", k * 0.05, r,
+            std::string(RobotModeName(s.mode)).c_str(), s.pose.translation().x(),
+            s.pose.translation().y(), truth.x(), truth.y(), target.x(), target.y(),
+            std::string(control::FollowerStateName(fleet.node(r).diagnostics().follower)).c_str(),
+            s.detail.c_str());
       }
     }
   }
