@@ -5,14 +5,12 @@
 #include <limits>
 #include <utility>
 
+#include "robot/exploration/frontiers.h"
+#include "robot/node/path_staging.h"
 #include "shared/core/distance_map.h"
-#include "shared/core/wavefront.h"
 
 namespace cartomatic::node {
 namespace {
-
-constexpr size_t kMaxKeyframes = 512;      // Kept when nobody takes them (oldest dropped).
-constexpr double kArrivalBlacklist = 1.0;  // A frontier at a reached goal is unobservable.
 
 // Obstacles for the planner: known cells at or above the exploration threshold.
 // Unknown space is not an obstacle (the goal is a frontier, next to unknown
@@ -31,9 +29,6 @@ Grid2D<uint8_t> KnownObstacles(const Grid2D<uint8_t>& merged, int occupied_perce
 // that saw it, and the cells under a robot's own body are unknown to its own
 // LIDAR. Where a robot stands now is neither a wall nor unexplored.
 constexpr double kFootprintRadius = 0.25;  // Circumscribes MiniRex's 0.25 m square, with margin.
-// Returns this close to a peer's reported position are off its body: half its
-// diagonal (0.18 m) plus 0.4 m/s over the 0.2 s between RobotStates, plus margin.
-constexpr double kPeerFilterRadius = 0.33;
 
 // A parked robot as an obstacle: its body (half-side 0.125 m) plus margin, but
 // no more: robots park 0.6 m apart in the start area, and the planner inflates
@@ -58,40 +53,6 @@ void StampFootprints(const std::vector<Eigen::Vector2d>& centres, double radius,
   }
 }
 
-constexpr double kStageDistance = 10.0;  // m of 2D path per A* stage.
-
-// The point kStageDistance along the shortest 8-connected path from `start` to
-// `goal` over `passable`, or nullopt when the goal is closer than 1.2 x that
-// (plan straight to it) or no path is found (let A* report it).
-std::optional<Eigen::Vector2d> Waypoint(const Grid2D<uint8_t>& passable,
-                                        const Eigen::Vector2d& start, const Eigen::Vector2d& goal) {
-  if ((goal - start).norm() < 1.2 * kStageDistance) return std::nullopt;
-  const MapLimits& limits = passable.limits();
-  const std::optional<CellIndex> from =
-      exploration::NearestPassable(passable, limits.WorldToCell(start), 3);
-  const std::optional<CellIndex> to =
-      exploration::NearestPassable(passable, limits.WorldToCell(goal), 3);
-  if (!from || !to) return std::nullopt;
-  const CellIndex sources[] = {*to};
-  const Wavefront wave = Wavefront::Propagate(passable, sources, {}, *from);
-  const float total = wave.Distance(*from);
-  if (total == Wavefront::kUnreached || total < 1.2 * kStageDistance) return std::nullopt;
-  // Descend the distance field from the start until kStageDistance is covered.
-  CellIndex c = *from;
-  while (total - wave.Distance(c) < kStageDistance) {
-    CellIndex best = c;
-    for (int dj = -1; dj <= 1; ++dj) {
-      for (int di = -1; di <= 1; ++di) {
-        const CellIndex n(c.x() + di, c.y() + dj);
-        if (wave.Distance(n) < wave.Distance(best)) best = n;
-      }
-    }
-    if ((best == c).all()) break;  // No lower neighbour: cannot happen in an exact field.
-    c = best;
-  }
-  return limits.CellCenter(c);
-}
-
 }  // namespace
 
 Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
@@ -101,29 +62,30 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   if (!(o.odometry.track_separation > 0.0)) {
     return InvalidArgumentError("odometry.track_separation must be positive");
   }
-  if (o.share_level < 0 || o.share_level > 4) {
-    return InvalidArgumentError("share_level " + std::to_string(o.share_level) + " outside 0..4");
+  if (o.broadcast.share_level < 0 || o.broadcast.share_level > 4) {
+    return InvalidArgumentError("share_level " + std::to_string(o.broadcast.share_level) +
+                                " outside 0..4");
   }
   for (const auto& [name, value] :
-       {std::pair<const char*, double>{"replan_period", o.replan_period},
-        {"reselect_period", o.reselect_period},
-        {"tile_period", o.tile_period},
-        {"progress_timeout", o.progress_timeout},
-        {"home_tolerance", o.home_tolerance},
-        {"return_speed", o.return_speed},
-        {"peer_timeout", o.peer_timeout},
-        {"blocked_timeout", o.blocked_timeout},
-        {"recovery_speed", o.recovery_speed},
-        {"recovery_time", o.recovery_time},
-        {"stale_timeout", o.stale_timeout},
-        {"growth_area", o.growth_area}}) {
+       {std::pair<const char*, double>{"replan_period", o.mission.replan_period},
+        {"reselect_period", o.mission.reselect_period},
+        {"tile_period", o.broadcast.tile_period},
+        {"progress_timeout", o.mission.progress_timeout},
+        {"home_tolerance", o.mission.home_tolerance},
+        {"return_speed", o.mission.return_speed},
+        {"peer_timeout", o.peers.timeout},
+        {"blocked_timeout", o.recovery.blocked_timeout},
+        {"recovery_speed", o.recovery.speed},
+        {"recovery_time", o.recovery.duration},
+        {"stale_timeout", o.mission.stale_timeout},
+        {"growth_area", o.mission.growth_area}}) {
     if (!(value > 0.0) || !std::isfinite(value)) {
       return InvalidArgumentError(std::string(name) +
                                   " must be a positive number of seconds/metres");
     }
   }
-  if (o.max_failures < 1) return InvalidArgumentError("max_failures must be at least 1");
-  if (o.default_time_limit <= Duration::zero()) {
+  if (o.mission.max_failures < 1) return InvalidArgumentError("max_failures must be at least 1");
+  if (o.mission.default_time_limit <= Duration::zero()) {
     return InvalidArgumentError("default_time_limit must be positive");
   }
   Result<std::unique_ptr<exploration::FrontierAllocator>> allocator =
@@ -134,52 +96,36 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
 
 RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& options)
     : robot_(robot),
-      start_(start),
       options_(options),
       slam_(options.slam, start),
       odometry_(options.odometry),
-      fleet_(robot, options.slam.resolution * (1 << options.share_level)),
-      blacklist_(options.blacklist),
+      fleet_(robot, options.slam.resolution * (1 << options.broadcast.share_level)),
+      peers_(robot, options.peers),
+      broadcaster_(robot, options.broadcast, options.slam.sensor_in_robot, &slam_.mutable_grid(),
+                   &fleet_),
+      recovery_(options.recovery),
+      mission_(robot, start, options.mission, options.blacklist),
       follower_(options.follower),
       last_pose_(start),
       distance_anchor_(start.translation()) {
   const Status valid = ValidateRobotNodeOptions(options);
   CARTO_CHECK(valid.ok());
   allocator_ = std::move(exploration::CreateAllocator(options.strategy, options.allocator).value());
-  time_limit_ = options.default_time_limit;
 }
 
 RobotNode::~RobotNode() = default;
 
 void RobotNode::OnScan(const LaserScan& scan) {
-  // Robots see each other. A peer's body is not a wall: returns off it would
-  // stay in the map as obstacles after it has driven on (in a doorway, they
-  // block the way), so they are dropped (set below range_min) before SLAM.
   std::vector<Eigen::Vector2d> peers;
-  for (const auto& [id, peer] : peers_) {
-    if (PeerActive(peer, scan.stamp)) peers.push_back(peer.state.pose.translation());
-  }
+  for (const PeerState& peer : peers_.Active(scan.stamp)) peers.push_back(peer.pose.translation());
   if (peers.empty()) {
     AddScanToSlam(scan);
     return;
   }
-  LaserScan filtered = scan;
-  const Pose2 sensor = slam_.pose() * options_.slam.sensor_in_robot;
-  const double r2 = kPeerFilterRadius * kPeerFilterRadius;
-  for (size_t k = 0; k < filtered.ranges.size(); ++k) {
-    if (!filtered.IsReturn(k)) continue;
-    const double a = filtered.BeamAngle(k);
-    const Eigen::Vector2d end = sensor * Eigen::Vector2d(filtered.ranges[k] * std::cos(a),
-                                                         filtered.ranges[k] * std::sin(a));
-    for (const Eigen::Vector2d& p : peers) {
-      if ((end - p).squaredNorm() < r2) {
-        filtered.ranges[k] = 0.0f;
-        ++beams_on_peers_;
-        break;
-      }
-    }
-  }
-  AddScanToSlam(filtered);
+  const PeerFilterResult filtered = DropPeerReturns(
+      scan, slam_.pose() * options_.slam.sensor_in_robot, peers, options_.peer_filter);
+  beams_on_peers_ += filtered.dropped;
+  AddScanToSlam(filtered.scan);
 }
 
 void RobotNode::AddScanToSlam(const LaserScan& scan) {
@@ -205,11 +151,7 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
   }
   last_pose_ = u.pose;
   last_pose_stamp_ = scan.stamp;
-  if (u.inserted) {
-    if (keyframes_.size() >= kMaxKeyframes) keyframes_.erase(keyframes_.begin());
-    keyframes_.push_back(
-        Keyframe{keyframe_seq_++, scan.stamp, u.pose, options_.slam.sensor_in_robot, scan});
-  }
+  if (u.inserted) broadcaster_.AddKeyframe(scan, u.pose);
 }
 
 void RobotNode::OnOdometry(const TrackOdometry& odometry) { odometry_.Add(odometry); }
@@ -223,212 +165,99 @@ void RobotNode::OnProximity(std::optional<double> front_range, bool bumper) {
   bumper_ = bumper;
 }
 
-void RobotNode::OnPeerState(const PeerState& peer) {
-  if (peer.robot == robot_) return;
-  Peer& p = peers_[peer.robot];
-  // Out of order, unless far older (the peer's clock restarted).
-  if (peer.stamp < p.state.stamp && peer.stamp > p.state.stamp - std::chrono::seconds(1)) return;
-  p.state = peer;
-  p.lost = false;
-}
+void RobotNode::OnPeerState(const PeerState& peer) { peers_.Update(peer); }
 
-void RobotNode::OnPeerLost(int robot) {
-  auto it = peers_.find(robot);
-  if (it != peers_.end()) it->second.lost = true;
-}
+void RobotNode::OnPeerLost(int robot) { peers_.MarkLost(robot); }
 
 Status RobotNode::OnPeerTile(int robot, const MapTile& tile) {
   if (robot == robot_) return Status::Ok();  // Our own tiles come back over DDS.
-  if (tile.level != options_.share_level) {
+  if (tile.level != options_.broadcast.share_level) {
     return InvalidArgumentError("map tile of robot " + std::to_string(robot) + " at level " +
                                 std::to_string(tile.level) + ", the fleet shares level " +
-                                std::to_string(options_.share_level));
+                                std::to_string(options_.broadcast.share_level));
   }
   return fleet_.Update(robot, tile);
 }
 
 Status RobotNode::OnCommand(const MissionCommand& command, Time now) {
   if (!command.Addresses(robot_)) return Status::Ok();
-  switch (command.kind) {
-    case MissionCommandKind::kStart: {
-      if (mode_ == RobotMode::kExploring || mode_ == RobotMode::kReturning) {
-        return FailedPreconditionError("robot " + std::to_string(robot_) +
-                                       " is already on a mission");
-      }
-      if (command.strategy) {
-        Result<std::unique_ptr<exploration::FrontierAllocator>> allocator =
-            exploration::CreateAllocator(*command.strategy, options_.allocator);
-        if (!allocator.ok()) return allocator.status();
-        allocator_ = std::move(allocator).value();
-      }
-      if (command.time_limit && *command.time_limit <= Duration::zero()) {
-        return InvalidArgumentError("mission time limit must be positive");
-      }
-      time_limit_ = command.time_limit.value_or(options_.default_time_limit);
-      mission_start_ = now;
-      goal_.reset();
-      path_.clear();
-      follower_.SetTrajectory({});
-      consecutive_failures_ = 0;
-      no_frontier_since_.reset();
-      last_select_ = Time();
-      known_anchor_stamp_ = Time();
-      Transition(RobotMode::kExploring, "mission started");
-      return Status::Ok();
-    }
-    case MissionCommandKind::kAbort:
-    case MissionCommandKind::kStopRobot:  // An abort addressed to this robot.
-      goal_.reset();
-      path_.clear();
-      follower_.SetTrajectory({});
-      Transition(RobotMode::kAborted, "aborted by command");
-      return Status::Ok();
-    case MissionCommandKind::kReturnHome:
-      if (mode_ != RobotMode::kExploring) {
-        return FailedPreconditionError("robot " + std::to_string(robot_) + " is " +
-                                       std::string(RobotModeName(mode_)) + ", not exploring");
-      }
-      GoHome(now, "return commanded");
-      return Status::Ok();
+  if (command.kind == MissionCommandKind::kStart && command.strategy && !mission_.on_mission()) {
+    Result<std::unique_ptr<exploration::FrontierAllocator>> allocator =
+        exploration::CreateAllocator(*command.strategy, options_.allocator);
+    if (!allocator.ok()) return allocator.status();
+    allocator_ = std::move(allocator).value();
   }
-  return InternalError("unknown mission command");
-}
-
-void RobotNode::Transition(RobotMode next, std::string why) {
-  mode_ = next;
-  detail_ = std::move(why);
+  CARTO_RETURN_IF_ERROR(mission_.OnCommand(command, now));
+  switch (command.kind) {
+    case MissionCommandKind::kStart:
+    case MissionCommandKind::kAbort:
+    case MissionCommandKind::kStopRobot:
+      path_.clear();
+      follower_.SetTrajectory({});
+      break;
+    case MissionCommandKind::kReturnHome:  // A new home goal.
+      path_.clear();
+      PlanToGoal(now);
+      break;
+  }
+  return Status::Ok();
 }
 
 control::TrackCommand RobotNode::Stop() {
   follower_.SetTrajectory({});
   follower_state_ = control::FollowerState::kIdle;
-  recovery_until_.reset();
+  recovery_.Cancel();
   return control::TrackCommand{};
 }
 
-void RobotNode::RefreshOwnTiles() {
-  const std::vector<TileKey> dirty = slam_.mutable_grid().tiles().TakeDirty();
-  if (dirty.empty()) return;
-  for (MapTile& tile : ExtractLevelTiles(slam_.grid(), dirty, options_.share_level)) {
-    const Status s = fleet_.Update(robot_, tile);
-    CARTO_CHECK(s.ok());  // Same resolution by construction.
-    own_tiles_pending_.push_back(std::move(tile));
-  }
-}
+std::vector<MapTile> RobotNode::TakeTiles(Time now) { return broadcaster_.TakeTiles(now); }
 
-std::vector<MapTile> RobotNode::TakeTiles(Time now) {
-  if (last_tiles_ != Time() && now - last_tiles_ < FromSeconds(options_.tile_period)) return {};
-  last_tiles_ = now;
-  RefreshOwnTiles();
-  // Latest version of each key only.
-  std::vector<MapTile> out;
-  std::map<std::pair<int, int>, size_t> index;
-  for (MapTile& t : own_tiles_pending_) {
-    auto [it, inserted] = index.try_emplace({t.key.tx, t.key.ty}, out.size());
-    if (inserted) {
-      out.push_back(std::move(t));
-    } else if (t.version > out[it->second].version) {
-      out[it->second] = std::move(t);
-    }
-  }
-  own_tiles_pending_.clear();
-  return out;
-}
+std::vector<Keyframe> RobotNode::TakeKeyframes() { return broadcaster_.TakeKeyframes(); }
 
-std::vector<Keyframe> RobotNode::TakeKeyframes() {
-  std::vector<Keyframe> out;
-  out.swap(keyframes_);
-  return out;
-}
-
-bool RobotNode::TimeToGoHome(Time now) const {
-  const double elapsed = ToSeconds(now) - ToSeconds(mission_start_);
-  // Path length home is not known without planning; 1.5 x the straight line
-  // is a fair guess in an office (checked again as the robot drives).
-  const double home = 1.5 * (slam_.pose().translation() - start_.translation()).norm();
-  // The margin is at most a tenth of the mission, so that short missions explore at all.
-  const double margin = std::min(options_.return_margin, 0.1 * ToSeconds(time_limit_));
-  return elapsed + home / options_.return_speed + margin >= ToSeconds(time_limit_);
-}
-
-void RobotNode::GoHome(Time now, const std::string& why) {
-  goal_ = Goal{start_.translation(), true, now, now, std::numeric_limits<double>::infinity()};
+void RobotNode::GoHome(Time now, std::string why) {
+  mission_.GoHome(now, std::move(why));
   path_.clear();
-  Transition(RobotMode::kReturning, why);
   PlanToGoal(now);
 }
 
 void RobotNode::GiveUpGoal(Time now, const std::string& why) {
-  if (!goal_) return;
-  if (!goal_->home) blacklist_.Add(goal_->point, now);
-  ++goals_failed_;
-  ++consecutive_failures_;
-  detail_ = why;
-  const bool home = goal_->home;
-  goal_.reset();
+  const GiveUpOutcome outcome = mission_.GiveUpGoal(now, why);
+  if (outcome == GiveUpOutcome::kNoGoal) return;
   path_.clear();
   follower_.SetTrajectory({});
-  if (consecutive_failures_ >= options_.max_failures) {
-    const std::string summary =
-        why + "; " + std::to_string(consecutive_failures_) + " goals failed in a row";
-    if (home) {
-      Transition(RobotMode::kStuck, summary);
-      return;
-    }
-    // The frontiers left are out of reach (behind glass, too narrow, or the
-    // robot keeps getting wedged on the way): what could be explored is.
-    consecutive_failures_ = 0;
-    GoHome(now, summary + ", going home");
-    return;
+  if (outcome == GiveUpOutcome::kGoingHome) {
+    path_.clear();
+    PlanToGoal(now);
   }
-  // Try again once the map has had time to change (a robot in a doorway moves on).
-  retry_after_ = now + FromSeconds(options_.replan_period);
-  if (home) detail_ = why + "; will retry the way home";
-}
-
-bool RobotNode::PeerActive(const Peer& peer, Time now) const {
-  return !peer.lost && ToSeconds(now) - ToSeconds(peer.state.stamp) <= options_.peer_timeout;
 }
 
 Grid2D<uint8_t> RobotNode::FleetView(Time now) {
-  RefreshOwnTiles();
+  broadcaster_.Refresh();
   Grid2D<uint8_t> merged = fleet_.Merge();
   // Where a robot drives now is free; where one is parked (idle, done,
   // aborted, stuck) is an obstacle for as long as it stays there. The SLAM maps
   // do not hold robot bodies (OnScan drops the returns off peers).
   std::vector<Eigen::Vector2d> moving = {slam_.pose().translation()};
   std::vector<Eigen::Vector2d> parked;
-  for (const auto& [id, peer] : peers_) {
-    if (!PeerActive(peer, now)) continue;
-    const bool drives =
-        peer.state.mode == RobotMode::kExploring || peer.state.mode == RobotMode::kReturning;
-    (drives ? moving : parked).push_back(peer.state.pose.translation());
+  for (const PeerState& peer : peers_.Active(now)) {
+    const bool drives = peer.mode == RobotMode::kExploring || peer.mode == RobotMode::kReturning;
+    (drives ? moving : parked).push_back(peer.pose.translation());
   }
   StampFootprints(moving, kFootprintRadius, 0, &merged);
   StampFootprints(parked, kParkedRadius, 100, &merged);
   return merged;
 }
 
-bool RobotNode::SelectFrontier(Time now) {
-  last_select_ = now;
+void RobotNode::SelectFrontier(Time now) {
+  mission_.MarkSelection(now);
   const Grid2D<uint8_t> merged = FleetView(now);
-  if (merged.limits().num_cells() == 0) return false;
-  // Frontiers that no robot can resolve (pockets seen only through gaps, noise
-  // at wall edges) would keep the fleet exploring forever: when the fleet's map
-  // has not grown by growth_area for stale_timeout, what can be explored is.
+  if (merged.limits().num_cells() == 0) return;
   const int64_t known = std::count_if(merged.data().begin(), merged.data().end(),
                                       [](uint8_t v) { return v != kUnknownCell; });
   const double cell_area = merged.limits().resolution() * merged.limits().resolution();
-  const double growth = std::max(options_.growth_area,
-                                 options_.growth_fraction * static_cast<double>(known) * cell_area);
-  if (known_anchor_stamp_ == Time() ||
-      static_cast<double>(known - known_anchor_) * cell_area >= growth) {
-    known_anchor_ = known;
-    known_anchor_stamp_ = now;
-  } else if (ToSeconds(now) - ToSeconds(known_anchor_stamp_) >= options_.stale_timeout) {
-    GoHome(now, "no new area mapped for " +
-                    std::to_string(static_cast<int>(options_.stale_timeout)) + " s");
-    return false;
+  if (std::optional<std::string> why = mission_.ObserveMappedArea(known, cell_area, now)) {
+    GoHome(now, std::move(*why));
+    return;
   }
   const exploration::ExplorationMap map = exploration::BuildExplorationMap(merged, options_.map);
   const MapLimits& limits = map.passable.limits();
@@ -438,42 +267,35 @@ bool RobotNode::SelectFrontier(Time now) {
   const std::optional<CellIndex> own = exploration::NearestPassable(
       map.passable, limits.WorldToCell(slam_.pose().translation()), search);
   if (!own) {
-    detail_ = "own position is not passable in the merged map";
-    return false;
+    mission_.Note("own position is not passable in the merged map");
+    return;
   }
   cells.push_back(*own);
-  for (const auto& [id, peer] : peers_) {
-    if (!PeerActive(peer, now) || peer.state.mode != RobotMode::kExploring) continue;
+  for (const PeerState& peer : peers_.Active(now)) {
+    if (peer.mode != RobotMode::kExploring) continue;
     const std::optional<CellIndex> c = exploration::NearestPassable(
-        map.passable, limits.WorldToCell(peer.state.pose.translation()), search);
+        map.passable, limits.WorldToCell(peer.pose.translation()), search);
     if (c) cells.push_back(*c);
   }
 
-  Result<exploration::TargetChoice> choice =
-      exploration::ChooseTarget(map, cells, 0, blacklist_, now, *allocator_, options_.targets);
+  Result<exploration::TargetChoice> choice = exploration::ChooseTarget(
+      map, cells, 0, mission_.blacklist(), now, *allocator_, options_.targets);
   if (!choice.ok()) {
-    frontiers_seen_ = 0;
-    if (!no_frontier_since_) no_frontier_since_ = now;
-    if (ToSeconds(now) - ToSeconds(*no_frontier_since_) >= options_.no_frontier_grace) {
-      GoHome(now, "no frontier left");
-    } else {
-      detail_ = choice.status().message();
+    if (std::optional<std::string> why = mission_.OnNoFrontier(now, choice.status().message())) {
+      GoHome(now, std::move(*why));
     }
-    return false;
+    return;
   }
-  no_frontier_since_.reset();
-  frontiers_seen_ = choice->frontiers_seen;
   const Eigen::Vector2d target = limits.CellCenter(choice->assignment.target);
-  if (goal_ && !goal_->home && (goal_->point - target).norm() < 0.3) return true;  // Same goal.
-  goal_ = Goal{target, false, now, now, std::numeric_limits<double>::infinity()};
-  detail_ = "frontier at (" + std::to_string(target.x()) + ", " + std::to_string(target.y()) +
-            "), rank " + std::to_string(choice->assignment.rank);
-  path_.clear();
-  return PlanToGoal(now);
+  if (mission_.OnFrontier(now, target, choice->assignment.rank, choice->frontiers_seen)) {
+    path_.clear();
+    PlanToGoal(now);
+  }
 }
 
 bool RobotNode::PlanToGoal(Time now) {
-  if (!goal_) return false;
+  if (!mission_.goal()) return false;
+  const Eigen::Vector2d goal_point = mission_.goal()->point;
   last_plan_ = now;
   const Grid2D<uint8_t> merged = FleetView(now);
   if (merged.limits().num_cells() == 0) return false;
@@ -497,21 +319,18 @@ bool RobotNode::PlanToGoal(Time now) {
     return lattice.CellCenter(*c);
   };
   const std::optional<Eigen::Vector2d> start = clear_point(slam_.pose().translation());
-  const std::optional<Eigen::Vector2d> goal = clear_point(goal_->point);
+  const std::optional<Eigen::Vector2d> goal = clear_point(goal_point);
   planning::PlanRequest request;
   request.start = Pose2(start.value_or(slam_.pose().translation()), slam_.pose().theta());
   // The speed the robot is commanded to keep (the estimate jitters by a few
   // cm/s at rest, and a plan from a moving start cannot turn in place).
   const double commanded = 0.5 * (last_command_.left + last_command_.right);
   request.start_speed = commanded >= 0.1 ? commanded : 0.0;
-  request.goal = goal.value_or(goal_->point);
-  // Far goals go in stages: A* to a waypoint kStageDistance along the 2D
-  // wavefront path, re-planned as the robot drives. One long search can exhaust
-  // its budget where the 2D heuristic runs into a place the lattice cannot
-  // pass; a short one stays cheap, and the map changes on the way anyway.
+  request.goal = goal.value_or(goal_point);
+  // Far goals go in stages (path_staging.h).
   planned_to_waypoint_ = false;
   if (std::optional<Eigen::Vector2d> waypoint =
-          Waypoint(planner.passable(), request.start.translation(), request.goal)) {
+          StageWaypoint(planner.passable(), request.start.translation(), request.goal)) {
     request.goal = *waypoint;
     planned_to_waypoint_ = true;
   }
@@ -531,17 +350,11 @@ bool RobotNode::PlanToGoal(Time now) {
 }
 
 void RobotNode::RebaseTime(Duration shift) {
-  for (Time* t : {&mission_start_, &last_plan_, &last_select_, &retry_after_, &last_tiles_,
-                  &motion_anchor_stamp_, &known_anchor_stamp_}) {
-    if (*t != Time()) *t += shift;
-  }
-  if (goal_) {
-    goal_->since += shift;
-    goal_->last_progress += shift;
-  }
-  if (no_frontier_since_) *no_frontier_since_ += shift;
-  if (recovery_until_) *recovery_until_ += shift;
-  for (auto& [id, peer] : peers_) peer.state.stamp += shift;
+  if (last_plan_ != Time()) last_plan_ += shift;
+  mission_.RebaseTime(shift);
+  recovery_.RebaseTime(shift);
+  peers_.RebaseTime(shift);
+  broadcaster_.RebaseTime(shift);
 }
 
 control::TrackCommand RobotNode::Tick(Time now) {
@@ -559,120 +372,50 @@ control::TrackCommand RobotNode::Step(Time now) {
   const double dt = ticked_ ? std::clamp(ToSeconds(now) - ToSeconds(last_tick_), 0.0, 0.5) : 0.05;
   ticked_ = true;
   last_tick_ = now;
-  if (mode_ != RobotMode::kExploring && mode_ != RobotMode::kReturning) return Stop();
-
-  if (!goal_ && now < retry_after_) return Stop();
-  if (mode_ == RobotMode::kExploring) {
-    if (state_of_charge_ < options_.battery_return_soc) {
-      GoHome(now, "battery low");
-    } else if (TimeToGoHome(now)) {
-      GoHome(now, "time nearly up");
-    } else if (!goal_ || ToSeconds(now) - ToSeconds(last_select_) >= options_.reselect_period) {
+  if (!mission_.on_mission() || mission_.Waiting(now)) return Stop();
+  const Eigen::Vector2d position = slam_.pose().translation();
+  if (mission_.mode() == RobotMode::kExploring) {
+    if (std::optional<std::string> why = mission_.ReasonToGoHome(now, position, state_of_charge_)) {
+      GoHome(now, std::move(*why));
+    } else if (mission_.SelectionDue(now)) {
       SelectFrontier(now);
     }
   }
-  if (mode_ != RobotMode::kExploring && mode_ != RobotMode::kReturning) return Stop();
-  if (!goal_) {
-    if (mode_ == RobotMode::kReturning) GoHome(now, detail_);
-    if (!goal_) return Stop();
+  if (!mission_.on_mission()) return Stop();
+  if (!mission_.goal()) {
+    if (mission_.mode() == RobotMode::kReturning) GoHome(now, mission_.detail());
+    if (!mission_.goal()) return Stop();
   }
-
-  const double to_goal = (slam_.pose().translation() - goal_->point).norm();
-  if (goal_->home && to_goal < options_.home_tolerance) {
-    Transition(RobotMode::kDone, "back at the start");
-    goal_.reset();
-    path_.clear();
-    return Stop();
+  switch (mission_.TrackGoal(now, position)) {
+    case GoalProgress::kHome:
+      path_.clear();
+      return Stop();
+    case GoalProgress::kNoProgress:
+      GiveUpGoal(now, "no progress towards the goal");
+      return Stop();
+    case GoalProgress::kOnTheWay:
+      break;
   }
-  if (to_goal < goal_->best_distance - options_.progress_distance) {
-    goal_->best_distance = to_goal;
-    goal_->last_progress = now;
-  }
-  if (ToSeconds(now) - ToSeconds(goal_->last_progress) > options_.progress_timeout) {
-    GiveUpGoal(now, "no progress towards the goal");
-    return Stop();
-  }
-  if (path_.empty() || ToSeconds(now) - ToSeconds(last_plan_) >= options_.replan_period) {
+  if (path_.empty() || ToSeconds(now) - ToSeconds(last_plan_) >= options_.mission.replan_period) {
     if (!PlanToGoal(now)) return Stop();
   }
   control::TrackCommand command =
       follower_.Update(slam_.pose(), dt, &slam_.distance_map(), front_range_);
   follower_state_ = command.state;
-  if (std::optional<control::TrackCommand> recovery = Recover(now, command)) return *recovery;
+  const RecoveryStep recovery = recovery_.Update(now, slam_.pose(), command, slam_.distance_map());
+  if (recovery.replan) path_.clear();  // Re-plan from where the robot ended up.
+  if (recovery.command) return *recovery.command;
   if (command.state == control::FollowerState::kArrived && planned_to_waypoint_) {
     path_.clear();  // At a waypoint: plan the next stage.
     return Stop();
   }
   if (command.state == control::FollowerState::kArrived) {
-    if (goal_->home) {
-      // The lattice end point may sit short of the start; plan the rest.
-      path_.clear();
-      return Stop();
-    }
-    ++goals_reached_;
-    consecutive_failures_ = 0;
-    // We stood on this frontier: if it is still a frontier it cannot be seen
-    // from here, so do not pick it again for a while.
-    if (to_goal < kArrivalBlacklist) blacklist_.Add(goal_->point, now);
-    goal_.reset();
+    // The lattice end point of a way home may sit short of the start: plan the rest.
+    if (!mission_.goal()->home) mission_.OnFrontierReached(now, position);
     path_.clear();
     return Stop();
   }
   return command;
-}
-
-std::optional<control::TrackCommand> RobotNode::Recover(Time now,
-                                                        const control::TrackCommand& command) {
-  if (recovery_until_) {
-    if (now < *recovery_until_) {
-      const double v = options_.recovery_speed;
-      const double turn = options_.recovery_speed;
-      // Straight moves first, towards more clearance and then the other way (a
-      // wedged body cannot turn: its corners sweep 0.18 m), then turns.
-      switch (recovery_phase_ % 4) {
-        case 0:
-          return control::TrackCommand{recovery_sign_ * v, recovery_sign_ * v,
-                                       control::FollowerState::kStoppedByMap};
-        case 1:
-          return control::TrackCommand{-recovery_sign_ * v, -recovery_sign_ * v,
-                                       control::FollowerState::kStoppedByMap};
-        case 2:
-          return control::TrackCommand{-turn, turn, control::FollowerState::kTurningInPlace};
-        default:
-          return control::TrackCommand{turn, -turn, control::FollowerState::kTurningInPlace};
-      }
-    }
-    recovery_until_.reset();
-    ++recovery_phase_;
-    path_.clear();  // Re-plan from where the robot ended up.
-    motion_anchor_ = slam_.pose();
-    motion_anchor_stamp_ = now;
-    return std::nullopt;
-  }
-  const Pose2& pose = slam_.pose();
-  const bool moved = (pose.translation() - motion_anchor_.translation()).norm() > 0.05 ||
-                     std::abs(NormalizeAngle(pose.theta() - motion_anchor_.theta())) > 0.15;
-  const bool idle = command.state == control::FollowerState::kIdle ||
-                    command.state == control::FollowerState::kArrived;
-  if (moved || idle || motion_anchor_stamp_ == Time()) {
-    motion_anchor_ = pose;
-    motion_anchor_stamp_ = now;
-    if (moved) recovery_phase_ = 0;
-    return std::nullopt;
-  }
-  if (ToSeconds(now) - ToSeconds(motion_anchor_stamp_) < options_.blocked_timeout) {
-    return std::nullopt;
-  }
-  ++recoveries_;
-  recovery_until_ = now + FromSeconds(options_.recovery_time);
-  // Forward or backward, whichever leads away from the nearest obstacle in the
-  // own (fine) distance map.
-  const Eigen::Vector2d heading(pose.cos_theta(), pose.sin_theta());
-  const DistanceMap& distances = slam_.distance_map();
-  const double ahead = distances.Interpolate(pose.translation() + 0.1 * heading);
-  const double behind = distances.Interpolate(pose.translation() - 0.1 * heading);
-  recovery_sign_ = ahead > behind ? 1.0 : -1.0;
-  return Recover(now, command);
 }
 
 RobotStatus RobotNode::status() const {
@@ -684,21 +427,21 @@ RobotStatus RobotNode::status() const {
   s.linear_velocity = wheels ? wheels->x() : linear_velocity_;
   s.angular_velocity = wheels ? wheels->y() : angular_velocity_;
   s.state_of_charge = state_of_charge_;
-  s.mode = mode_;
-  if (goal_) s.target = goal_->point;
+  s.mode = mission_.mode();
+  if (mission_.goal()) s.target = mission_.goal()->point;
   s.path.reserve(path_.size());
   for (const planning::TrajectoryPoint& p : path_) s.path.push_back(p.pose.translation());
   s.distance = distance_;
-  s.frontiers = frontiers_seen_;
-  s.detail = detail_;
+  s.frontiers = mission_.frontiers_seen();
+  s.detail = mission_.detail();
   return s;
 }
 
 NodeDiagnostics RobotNode::diagnostics() const {
   NodeDiagnostics d;
-  d.goals_reached = goals_reached_;
-  d.goals_failed = goals_failed_;
-  d.recoveries = recoveries_;
+  d.goals_reached = mission_.goals_reached();
+  d.goals_failed = mission_.goals_failed();
+  d.recoveries = recovery_.recoveries();
   d.beams_on_peers = beams_on_peers_;
   d.follower = follower_state_;
   return d;
