@@ -1,6 +1,7 @@
 # Layer 3 (adapter): a small RAII layer over the Cyclone DDS C API, the QoS
 # profiles, the one-DDS-thread loop, and the conversions between the messages
-# of shared/msgs and the core types (docs/protocol.md).
+# of shared/msgs and the core types (docs/protocol.md). endpoints.h (header
+# only) declares a process's set of topics, readers and writers.
 find_package(ZLIB REQUIRED)
 
 cartomatic_library(cartomatic_dds LAYER adapter
@@ -38,4 +39,5 @@ if(BUILD_TESTING)
     CARTOMATIC_DDS_TEST_PEER="$<TARGET_FILE:dds_test_peer>")
   add_dependencies(dds_liveliness_test dds_test_peer)
   dds_unit_test(dds_loop_test 84 SOURCES dds_loop_test.cpp DEPS cartomatic_dds)
+  dds_unit_test(dds_endpoints_test 85 SOURCES endpoints_test.cpp DEPS cartomatic_dds)
 endif()
