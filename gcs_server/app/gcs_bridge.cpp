@@ -30,32 +30,14 @@ Result<std::unique_ptr<GcsBridge>> GcsBridge::Create(const GcsBridgeOptions& opt
   Result<dds::Participant> participant = dds::Participant::Create(options.domain);
   if (!participant.ok()) return participant.status();
   b->participant_.emplace(std::move(participant).value());
-  auto topic = [&](auto& slot, auto tag) -> Status {
-    using T = decltype(tag);
-    Result<dds::Topic<T>> t = dds::Topic<T>::Create(*b->participant_);
-    if (!t.ok()) return t.status();
-    slot.emplace(std::move(t).value());
-    return Status::Ok();
-  };
-  CARTO_RETURN_IF_ERROR(topic(b->state_topic_, cartomatic_msgs_RobotState{}));
-  CARTO_RETURN_IF_ERROR(topic(b->tile_topic_, cartomatic_msgs_MapTile{}));
-  CARTO_RETURN_IF_ERROR(topic(b->keyframe_topic_, cartomatic_msgs_Keyframe{}));
-  CARTO_RETURN_IF_ERROR(topic(b->truth_topic_, cartomatic_msgs_GroundTruthPose{}));
-  CARTO_RETURN_IF_ERROR(topic(b->mission_topic_, cartomatic_msgs_MissionCommand{}));
-  auto reader = [&](auto& slot, const auto& t) -> Status {
-    auto r = std::remove_reference_t<decltype(*slot)>::Create(*b->participant_, *t);
-    if (!r.ok()) return r.status();
-    slot.emplace(std::move(r).value());
-    return Status::Ok();
-  };
-  CARTO_RETURN_IF_ERROR(reader(b->state_reader_, b->state_topic_));
-  CARTO_RETURN_IF_ERROR(reader(b->tile_reader_, b->tile_topic_));
-  CARTO_RETURN_IF_ERROR(reader(b->keyframe_reader_, b->keyframe_topic_));
-  CARTO_RETURN_IF_ERROR(reader(b->truth_reader_, b->truth_topic_));
-  Result<dds::Writer<cartomatic_msgs_MissionCommand>> writer =
-      dds::Writer<cartomatic_msgs_MissionCommand>::Create(*b->participant_, *b->mission_topic_);
-  if (!writer.ok()) return writer.status();
-  b->mission_writer_.emplace(std::move(writer).value());
+  Result<std::unique_ptr<Endpoints>> endpoints = Endpoints::Create(*b->participant_);
+  if (!endpoints.ok()) return endpoints.status();
+  b->endpoints_ = std::move(endpoints).value();
+  b->state_reader_ = &b->endpoints_->reader<cartomatic_msgs_RobotState>();
+  b->tile_reader_ = &b->endpoints_->reader<cartomatic_msgs_MapTile>();
+  b->keyframe_reader_ = &b->endpoints_->reader<cartomatic_msgs_Keyframe>();
+  b->truth_reader_ = &b->endpoints_->reader<cartomatic_msgs_GroundTruthPose>();
+  b->mission_writer_ = &b->endpoints_->writer<cartomatic_msgs_MissionCommand>();
   dds::DdsLoopOptions loop_options;
   loop_options.limits.max_robots = options.max_robots;
   Result<std::unique_ptr<dds::DdsLoop>> loop =

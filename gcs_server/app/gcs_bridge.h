@@ -11,6 +11,7 @@
 #include "gcs_server/app/ground_station.h"
 #include "shared/dds/counters.h"
 #include "shared/dds/dds_loop.h"
+#include "shared/dds/endpoints.h"
 #include "shared/dds/entities.h"
 #include "shared/dds/participant.h"
 
@@ -41,17 +42,20 @@ class GcsBridge {
 
   GcsBridgeOptions options_;
   dds::DropCounter drops_;
+  using Endpoints =
+      dds::Endpoints<dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
+                                cartomatic_msgs_Keyframe, cartomatic_msgs_GroundTruthPose>,
+                     dds::Writes<cartomatic_msgs_MissionCommand>>;
+  // Declaration order = destruction in reverse: the loop and the endpoints
+  // before the participant.
   std::optional<dds::Participant> participant_;
-  std::optional<dds::Topic<cartomatic_msgs_RobotState>> state_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_MapTile>> tile_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_Keyframe>> keyframe_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_GroundTruthPose>> truth_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_MissionCommand>> mission_topic_;
-  std::optional<dds::Reader<cartomatic_msgs_RobotState>> state_reader_;
-  std::optional<dds::Reader<cartomatic_msgs_MapTile>> tile_reader_;
-  std::optional<dds::Reader<cartomatic_msgs_Keyframe>> keyframe_reader_;
-  std::optional<dds::Reader<cartomatic_msgs_GroundTruthPose>> truth_reader_;
-  std::optional<dds::Writer<cartomatic_msgs_MissionCommand>> mission_writer_;
+  std::unique_ptr<Endpoints> endpoints_;
+  // endpoints_'s reader and writers, by name (set in Create).
+  dds::Reader<cartomatic_msgs_RobotState>* state_reader_ = nullptr;
+  dds::Reader<cartomatic_msgs_MapTile>* tile_reader_ = nullptr;
+  dds::Reader<cartomatic_msgs_Keyframe>* keyframe_reader_ = nullptr;
+  dds::Reader<cartomatic_msgs_GroundTruthPose>* truth_reader_ = nullptr;
+  dds::Writer<cartomatic_msgs_MissionCommand>* mission_writer_ = nullptr;
   std::unique_ptr<dds::DdsLoop> loop_;
 };
 
