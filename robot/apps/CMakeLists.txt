@@ -12,9 +12,8 @@ cartomatic_executable(cartomatic
     bench_explore_command.cpp
     mission_command.cpp
     mission_runner.cpp
-    scenario_loading.cpp
   DEPS cartomatic_io cartomatic_sim cartomatic_slam cartomatic_evaluation cartomatic_planning
-       cartomatic_exploration_sim cartomatic_mission cartomatic_dds cartomatic_process yaml-cpp
+       cartomatic_exploration_sim cartomatic_mission cartomatic_sim_dds cartomatic_dds cartomatic_process yaml-cpp
        cartomatic_gcs_http_client CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(BUILD_TESTING)
   # Smoke run of the planning benchmark (paper §VI) on a small generated building.
@@ -33,14 +32,8 @@ cartomatic_executable(cartomatic-sim
   SOURCES
     sim_main.cpp
     map_loading.cpp
-    scenario_loading.cpp
-    sim_dds_runner.cpp
-  DEPS cartomatic_io cartomatic_sim cartomatic_dds cartomatic_process yaml-cpp
-       CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS cartomatic_sim_dds cartomatic_io CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 cartomatic_executable(minirex-node
-  SOURCES
-    minirex_node_main.cpp
-    minirex_node.cpp
-  DEPS cartomatic_node cartomatic_dds cartomatic_io cartomatic_process CLI11::CLI11
-       nlohmann_json::nlohmann_json)
+  SOURCES minirex_node_main.cpp
+  DEPS cartomatic_node_dds CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,5 +1,5 @@
 // `minirex-node`: one MiniRex's on-board software on DDS (robot/node wired by
-// minirex_node.h): Slam-O-matic, MinPos exploration, 4D A*, control and the
+// robot/node_dds/minirex_node.h): Slam-O-matic, MinPos exploration, 4D A*, control and the
 // mission state machine.
 //
 //   minirex-node --robot 2 --start 1.5,3.0,0 [--config node.json] [--domain 7] [--out DIR]
@@ -12,8 +12,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "robot/apps/minirex_node.h"
 #include "robot/node/robot_node_options_json.h"
+#include "robot/node_dds/minirex_node.h"
 #include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
 #include "shared/io/text_fields.h"
@@ -49,7 +49,7 @@ Result<Pose2> ParseStart(const std::string& text) {
 
 int Main(int argc, char** argv) {
   CLI::App app{"minirex-node: one robot of the Cart-O-matic fleet on DDS"};
-  MinirexNodeOptions options;
+  node_dds::MinirexNodeOptions options;
   std::string start = "0,0,0";
   std::string config;
   int domain = -1;
@@ -86,7 +86,7 @@ int Main(int argc, char** argv) {
   }
 
   process::ShutdownSignal shutdown;  // Before the DDS threads start.
-  Result<std::unique_ptr<MinirexNode>> node = MinirexNode::Create(options);
+  Result<std::unique_ptr<node_dds::MinirexNode>> node = node_dds::MinirexNode::Create(options);
   if (!node.ok()) {
     return Fail(node.status(), node.status().code() == StatusCode::kInvalidArgument ? 2 : 1);
   }

@@ -14,7 +14,7 @@
 
 #include "robot/apps/commands.h"
 #include "robot/apps/mission_runner.h"
-#include "robot/apps/scenario_loading.h"
+#include "robot/sim_dds/scenario_loading.h"
 #include "shared/dds/participant.h"
 #include "shared/io/text_fields.h"
 
@@ -46,9 +46,9 @@ struct MissionFlags {
 // The scenario file (or the defaults) with the command-line overrides, checked
 // by the scenario parser itself.
 Result<sim::Scenario> ScenarioFromFlags(const MissionFlags& flags) {
-  return ScenarioWithOverrides(ScenarioOverrides{flags.scenario, flags.map, flags.generate_building,
-                                                 flags.robots, flags.strategy, flags.speed,
-                                                 flags.seed, flags.time_limit});
+  return sim_dds::ScenarioWithOverrides(
+      sim_dds::ScenarioOverrides{flags.scenario, flags.map, flags.generate_building, flags.robots,
+                                 flags.strategy, flags.speed, flags.seed, flags.time_limit});
 }
 
 Result<std::pair<int, double>> ParseKill(const std::string& text, int robots) {
@@ -75,7 +75,7 @@ std::string OwnFolder() {
 int RunMissionCommand(MissionFlags& flags) {
   Result<sim::Scenario> scenario = ScenarioFromFlags(flags);
   if (!scenario.ok()) return ReportError(scenario.status());
-  Result<LoadedScenario> world = LoadScenarioWorld(*scenario);
+  Result<sim_dds::LoadedScenario> world = sim_dds::LoadScenarioWorld(*scenario);
   if (!world.ok()) return ReportError(world.status());
 
   MissionRunOptions& run = flags.run;

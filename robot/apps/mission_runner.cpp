@@ -148,7 +148,7 @@ struct Received {
 
 class Mission {
  public:
-  Mission(const LoadedScenario& world, const MissionRunOptions& options)
+  Mission(const sim_dds::LoadedScenario& world, const MissionRunOptions& options)
       : world_(world), options_(options) {}
 
   int Run();
@@ -178,7 +178,7 @@ class Mission {
   json Summary() const;
   int ExitCode() const;
 
-  const LoadedScenario& world_;
+  const sim_dds::LoadedScenario& world_;
   MissionRunOptions options_;
   int robots_ = 0;
 
@@ -254,7 +254,7 @@ Status Mission::Prepare() {
     resolved.map_path =
         std::filesystem::absolute(resolved.map_path, ec).lexically_normal().string();
   }
-  CARTO_RETURN_IF_ERROR(WriteScenarioFile(options_.out_dir + "/scenario.json", resolved));
+  CARTO_RETURN_IF_ERROR(sim_dds::WriteScenarioFile(options_.out_dir + "/scenario.json", resolved));
 
   // Coverage counts against what a robot's footprint can reach from the starts.
   std::vector<CellIndex> start_cells;
@@ -1181,7 +1181,7 @@ Status Mission::WriteOutputs() {
 
 }  // namespace
 
-int RunMission(const LoadedScenario& world, const MissionRunOptions& options) {
+int RunMission(const sim_dds::LoadedScenario& world, const MissionRunOptions& options) {
   Mission mission(world, options);
   return mission.Run();
 }

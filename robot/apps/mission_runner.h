@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "robot/apps/scenario_loading.h"
+#include "robot/sim_dds/scenario_loading.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
 
@@ -58,7 +58,7 @@ inline constexpr int kMissionRobotCrashed = 3;  // Completed, but a node crashed
 // Runs a resolved scenario (every start explicit) to its end. Returns the exit
 // code; outputs are written whenever the mission got as far as starting the
 // processes. 128 + signal when interrupted (after a clean stop and the outputs).
-int RunMission(const LoadedScenario& world, const MissionRunOptions& options);
+int RunMission(const sim_dds::LoadedScenario& world, const MissionRunOptions& options);
 
 }  // namespace cartomatic::apps
 

@@ -22,13 +22,13 @@
 #include <thread>
 
 #include "robot/apps/map_loading.h"
-#include "robot/apps/scenario_loading.h"
-#include "robot/apps/sim_dds_runner.h"
 #include "robot/sim/building_generator.h"
 #include "robot/sim/real_time_pacer.h"
 #include "robot/sim/render.h"
 #include "robot/sim/simulator.h"
 #include "robot/sim/wander.h"
+#include "robot/sim_dds/scenario_loading.h"
+#include "robot/sim_dds/sim_dds_runner.h"
 #include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
 #include "shared/process/shutdown_signal.h"
@@ -214,14 +214,14 @@ int BadInput(const Status& s) {
 // The scenario file (or the defaults) with the command-line overrides, checked
 // by the same parser.
 Result<sim::Scenario> ScenarioFromFlags(const RunFlags& flags) {
-  ScenarioOverrides o;
+  sim_dds::ScenarioOverrides o;
   o.scenario_file = flags.scenario;
   o.map = flags.map;
   o.robots = flags.robots;
   o.speed = flags.speed;
   o.seed = flags.seed;
   o.drop_mismatched_starts = false;  // The simulator runs what it is given.
-  return ScenarioWithOverrides(o);
+  return sim_dds::ScenarioWithOverrides(o);
 }
 
 int Run(const RunFlags& flags) {
@@ -236,10 +236,10 @@ int Run(const RunFlags& flags) {
     if (!env.ok()) return BadInput(env.status());
     domain = *env;
   }
-  Result<LoadedScenario> world = LoadScenarioWorld(*scenario);
+  Result<sim_dds::LoadedScenario> world = sim_dds::LoadScenarioWorld(*scenario);
   if (!world.ok()) return BadInput(world.status());
 
-  SimRunOptions options;
+  sim_dds::SimRunOptions options;
   options.domain_id = domain;
   if (flags.duration) options.duration = FromSeconds(*flags.duration);
   options.lockstep_timeout =
@@ -247,8 +247,8 @@ int Run(const RunFlags& flags) {
   options.attach_timeout =
       std::chrono::milliseconds(static_cast<int64_t>(flags.attach_timeout * 1000.0));
   options.wait_robots = flags.wait_robots.value_or(-1);
-  Result<std::unique_ptr<SimDdsRunner>> runner =
-      SimDdsRunner::Create(std::move(world).value(), options, &shutdown);
+  Result<std::unique_ptr<sim_dds::SimDdsRunner>> runner =
+      sim_dds::SimDdsRunner::Create(std::move(world).value(), options, &shutdown);
   if (!runner.ok()) {
     std::fprintf(stderr, "cartomatic-sim run: %s\n", runner.status().ToString().c_str());
     return 1;

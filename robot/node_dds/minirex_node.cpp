@@ -1,4 +1,4 @@
-#include "robot/apps/minirex_node.h"
+#include "robot/node_dds/minirex_node.h"
 
 #include <sys/resource.h>
 
@@ -10,18 +10,11 @@
 #include "shared/io/file_util.h"
 #include "shared/io/ros_map.h"
 
-namespace cartomatic::apps {
+namespace cartomatic::node_dds {
 namespace {
 
 // The protocol's front sonar is the first mount (docs/protocol.md, Proximity).
 constexpr size_t kFrontSonar = 0;
-
-template <typename T>
-Status Assign(Result<T> r, std::optional<T>* out) {
-  if (!r.ok()) return r.status();
-  out->emplace(std::move(r).value());
-  return Status::Ok();
-}
 
 }  // namespace
 
@@ -47,44 +40,10 @@ MinirexNode::~MinirexNode() = default;
 Status MinirexNode::Subscribe() {
   const dds::Participant& p = *participant_;
   using namespace dds;
-  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_SimClock>::Create(p), &clock_topic_));
-  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_LaserScan>::Create(p), &scan_topic_));
-  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_BatteryState>::Create(p), &battery_topic_));
-  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_TrackOdometry>::Create(p), &odometry_topic_));
-  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_Proximity>::Create(p), &proximity_topic_));
-  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_TrackCommand>::Create(p), &command_topic_));
-  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_RobotState>::Create(p), &state_topic_));
-  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_MapTile>::Create(p), &tile_topic_));
-  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_Keyframe>::Create(p), &keyframe_topic_));
-  CARTO_RETURN_IF_ERROR(Assign(Topic<cartomatic_msgs_MissionCommand>::Create(p), &mission_topic_));
-
-  CARTO_RETURN_IF_ERROR(
-      Assign(Reader<cartomatic_msgs_SimClock>::Create(p, *clock_topic_), &clock_reader_));
-  CARTO_RETURN_IF_ERROR(
-      Assign(Reader<cartomatic_msgs_LaserScan>::Create(p, *scan_topic_), &scan_reader_));
-  CARTO_RETURN_IF_ERROR(
-      Assign(Reader<cartomatic_msgs_BatteryState>::Create(p, *battery_topic_), &battery_reader_));
-  CARTO_RETURN_IF_ERROR(Assign(Reader<cartomatic_msgs_TrackOdometry>::Create(p, *odometry_topic_),
-                               &odometry_reader_));
-  CARTO_RETURN_IF_ERROR(
-      Assign(Reader<cartomatic_msgs_Proximity>::Create(p, *proximity_topic_), &proximity_reader_));
-  CARTO_RETURN_IF_ERROR(
-      Assign(Reader<cartomatic_msgs_RobotState>::Create(p, *state_topic_), &state_reader_));
-  CARTO_RETURN_IF_ERROR(
-      Assign(Reader<cartomatic_msgs_MapTile>::Create(p, *tile_topic_), &tile_reader_));
-  CARTO_RETURN_IF_ERROR(
-      Assign(Reader<cartomatic_msgs_MissionCommand>::Create(p, *mission_topic_), &mission_reader_));
-
-  CARTO_RETURN_IF_ERROR(
-      Assign(Writer<cartomatic_msgs_TrackCommand>::Create(p, *command_topic_, {}, &bytes_),
-             &command_writer_));
-  CARTO_RETURN_IF_ERROR(Assign(
-      Writer<cartomatic_msgs_RobotState>::Create(p, *state_topic_, {}, &bytes_), &state_writer_));
-  CARTO_RETURN_IF_ERROR(
-      Assign(Writer<cartomatic_msgs_MapTile>::Create(p, *tile_topic_, {}, &bytes_), &tile_writer_));
-  CARTO_RETURN_IF_ERROR(
-      Assign(Writer<cartomatic_msgs_Keyframe>::Create(p, *keyframe_topic_, {}, &bytes_),
-             &keyframe_writer_));
+  Result<std::unique_ptr<Endpoints>> endpoints = Endpoints::Create(p, {.bytes = &bytes_});
+  if (!endpoints.ok()) return endpoints.status();
+  endpoints_ = std::move(endpoints).value();
+  Endpoints& e = *endpoints_;
 
   DdsLoopOptions loop_options;
   loop_options.limits.max_robots = options_.max_robots;
@@ -95,22 +54,23 @@ Status MinirexNode::Subscribe() {
   const int self = options_.robot;
 
   // Sensors: only this robot's (the topics carry every robot's samples).
-  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&*scan_reader_, [this, self](RobotSample<LaserScan> s) {
-    if (s.robot_id != self) return;
-    node_.OnScan(s.data);
-    ++scans_;
-    trajectory_.push_back(io::TrajectoryPose{ToSeconds(s.data.stamp), node_.pose()});
-  }));
-  CARTO_RETURN_IF_ERROR(
-      loop_->Subscribe(&*odometry_reader_, [this, self](RobotSample<TrackOdometry> s) {
-        if (s.robot_id == self) node_.OnOdometry(s.data);
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
+      &e.reader<cartomatic_msgs_LaserScan>(), [this, self](RobotSample<LaserScan> s) {
+        if (s.robot_id != self) return;
+        node_.OnScan(s.data);
+        ++scans_;
+        trajectory_.push_back(io::TrajectoryPose{ToSeconds(s.data.stamp), node_.pose()});
       }));
-  CARTO_RETURN_IF_ERROR(
-      loop_->Subscribe(&*battery_reader_, [this, self](RobotSample<BatteryState> s) {
-        if (s.robot_id == self) node_.OnBattery(s.data);
-      }));
-  CARTO_RETURN_IF_ERROR(
-      loop_->Subscribe(&*proximity_reader_, [this, self](RobotSample<ProximityReading> s) {
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_TrackOdometry>(),
+                                         [this, self](RobotSample<TrackOdometry> s) {
+                                           if (s.robot_id == self) node_.OnOdometry(s.data);
+                                         }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_BatteryState>(),
+                                         [this, self](RobotSample<BatteryState> s) {
+                                           if (s.robot_id == self) node_.OnBattery(s.data);
+                                         }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
+      &e.reader<cartomatic_msgs_Proximity>(), [this, self](RobotSample<ProximityReading> s) {
         if (s.robot_id != self) return;
         std::optional<double> front;
         if (s.data.sonar_ranges.size() > kFrontSonar &&
@@ -120,12 +80,12 @@ Status MinirexNode::Subscribe() {
         node_.OnProximity(front, s.data.bumper_pressed);
       }));
   // The simulator's clock drives control (lockstep: one answer per clock).
-  CARTO_RETURN_IF_ERROR(
-      loop_->Subscribe(&*clock_reader_, [this](SimClockState c) { OnClock(c.stamp); }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_SimClock>(),
+                                         [this](SimClockState c) { OnClock(c.stamp); }));
 
   // The fleet.
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
-      &*state_reader_,
+      &e.reader<cartomatic_msgs_RobotState>(),
       [this, self](RobotStatus s) {
         if (s.robot == self) return;
         if (s.mode == RobotMode::kFailed) return;  // Not a robot to rank against.
@@ -138,21 +98,23 @@ Status MinirexNode::Subscribe() {
           node_.OnPeerLost(*change.robot_id);
         }
       }));
-  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&*tile_reader_, [this, self](RobotSample<MapTile> t) {
-    if (t.robot_id == self) return;
-    if (Status s = node_.OnPeerTile(t.robot_id, t.data); !s.ok()) drops_.Count("MapTile", s);
-  }));
-  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&*mission_reader_, [this, self](MissionCommand c) {
-    if (!c.Addresses(self)) return;
-    // Transient-local history: a late or restarted node receives the
-    // mission's earlier commands again; act on each mission's newest only once.
-    if (c.mission_id < last_mission_id_) return;
-    last_mission_id_ = c.mission_id;
-    const Status s = node_.OnCommand(c, last_clock_.value_or(c.stamp));
-    std::fprintf(stderr, "minirex-node %d: mission %u command %s: %s\n", self, c.mission_id,
-                 std::string(MissionCommandKindName(c.kind)).c_str(),
-                 s.ok() ? "ok" : s.ToString().c_str());
-  }));
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&e.reader<cartomatic_msgs_MapTile>(), [this, self](RobotSample<MapTile> t) {
+        if (t.robot_id == self) return;
+        if (Status s = node_.OnPeerTile(t.robot_id, t.data); !s.ok()) drops_.Count("MapTile", s);
+      }));
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&e.reader<cartomatic_msgs_MissionCommand>(), [this, self](MissionCommand c) {
+        if (!c.Addresses(self)) return;
+        // Transient-local history: a late or restarted node receives the
+        // mission's earlier commands again; act on each mission's newest only once.
+        if (c.mission_id < last_mission_id_) return;
+        last_mission_id_ = c.mission_id;
+        const Status s = node_.OnCommand(c, last_clock_.value_or(c.stamp));
+        std::fprintf(stderr, "minirex-node %d: mission %u command %s: %s\n", self, c.mission_id,
+                     std::string(MissionCommandKindName(c.kind)).c_str(),
+                     s.ok() ? "ok" : s.ToString().c_str());
+      }));
   return Status::Ok();
 }
 
@@ -171,17 +133,26 @@ void MinirexNode::OnClock(Time stamp) {
   last_clock_ = stamp;
   const control::TrackCommand cmd = node_.Tick(stamp);
   dds::TrackCommand command{stamp, cmd.left, cmd.right};
-  if (!command_writer_->Write(dds::ToMessage(options_.robot, command)).ok()) ++write_errors_;
+  if (!endpoints_->writer<cartomatic_msgs_TrackCommand>()
+           .Write(dds::ToMessage(options_.robot, command))
+           .ok())
+    ++write_errors_;
 
   if (last_state_ == Time() || stamp - last_state_ >= FromSeconds(options_.state_period) ||
       stamp < last_state_) {
     PublishState(stamp);
   }
   for (const MapTile& tile : node_.TakeTiles(stamp)) {
-    if (!tile_writer_->Write(dds::ToMessage(options_.robot, tile)).ok()) ++write_errors_;
+    if (!endpoints_->writer<cartomatic_msgs_MapTile>()
+             .Write(dds::ToMessage(options_.robot, tile))
+             .ok())
+      ++write_errors_;
   }
   for (const Keyframe& keyframe : node_.TakeKeyframes()) {
-    if (!keyframe_writer_->Write(dds::ToMessage(options_.robot, keyframe)).ok()) ++write_errors_;
+    if (!endpoints_->writer<cartomatic_msgs_Keyframe>()
+             .Write(dds::ToMessage(options_.robot, keyframe))
+             .ok())
+      ++write_errors_;
   }
 }
 
@@ -190,24 +161,35 @@ void MinirexNode::PublishState(Time now) {
   RobotStatus m = node_.status();
   m.stamp = now;
   m.dropped_samples = static_cast<uint32_t>(drops_.total());
-  if (!state_writer_->Write(dds::ToMessage(m)).ok()) ++write_errors_;
+  if (!endpoints_->writer<cartomatic_msgs_RobotState>().Write(dds::ToMessage(m)).ok())
+    ++write_errors_;
 }
 
 Status MinirexNode::Run(const process::ShutdownSignal& shutdown) {
-  const auto wall_start = std::chrono::steady_clock::now();
   std::fprintf(stderr, "minirex-node %d: up on DDS domain %u, start %s\n", options_.robot,
                options_.domain, options_.start.DebugString().c_str());
   while (!shutdown.requested()) {
-    Result<int> handled = loop_->RunOnce(std::chrono::milliseconds(100));
+    Result<int> handled = RunOnce(std::chrono::milliseconds(100));
     if (!handled.ok()) return handled.status();
   }
-  wall_seconds_ =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return Stop();
+}
+
+Result<int> MinirexNode::RunOnce(std::chrono::milliseconds timeout) {
+  if (!wall_start_) wall_start_ = std::chrono::steady_clock::now();
+  return loop_->RunOnce(timeout);
+}
+
+Status MinirexNode::Stop() {
+  if (wall_start_) {
+    wall_seconds_ =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - *wall_start_).count();
+  }
   // Tell the others at once rather than after the liveliness lease.
   if (last_clock_) PublishState(*last_clock_);
   cartomatic_msgs_RobotState key{};
   key.robot_id = options_.robot;
-  if (!state_writer_->Dispose(key).ok()) ++write_errors_;
+  if (!endpoints_->writer<cartomatic_msgs_RobotState>().Dispose(key).ok()) ++write_errors_;
   return WriteOutputs();
 }
 
@@ -259,4 +241,4 @@ Status MinirexNode::WriteOutputs() const {
   return io::WriteFileAtomically(dir + "/stats.json", stats.dump(2) + "\n");
 }
 
-}  // namespace cartomatic::apps
+}  // namespace cartomatic::node_dds

@@ -1,5 +1,6 @@
-// `cartomatic-sim run`: the simulator behind the DDS sensor topics
-// (docs/simulator.md, "cartomatic-sim run"; docs/protocol.md, "Lockstep").
+// The simulator's DDS adapter, what `cartomatic-sim run` runs: the simulator
+// behind the DDS sensor topics (docs/simulator.md, "cartomatic-sim run";
+// docs/protocol.md, "Lockstep").
 //
 // Per robot it publishes LaserScan, TrackOdometry, BatteryState, Proximity
 // (sonars + bumper) and GroundTruthPose, and SimClock after every control
@@ -7,8 +8,8 @@
 // simulator's watchdog stops a robot whose commands stop. Lockstep (speed 0):
 // after each period it waits for every attached robot's answer to the clock;
 // free run (speed > 0): paced by RealTimePacer, commands applied as they come.
-#ifndef CARTOMATIC_ROBOT_APPS_SIM_DDS_RUNNER_H_
-#define CARTOMATIC_ROBOT_APPS_SIM_DDS_RUNNER_H_
+#ifndef CARTOMATIC_ROBOT_SIM_DDS_SIM_DDS_RUNNER_H_
+#define CARTOMATIC_ROBOT_SIM_DDS_SIM_DDS_RUNNER_H_
 
 #include <chrono>
 #include <cstdint>
@@ -18,19 +19,19 @@
 #include <string>
 #include <vector>
 
-#include "robot/apps/scenario_loading.h"
 #include "robot/sim/simulator.h"
+#include "robot/sim_dds/scenario_loading.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
 #include "shared/dds/conversions.h"
 #include "shared/dds/counters.h"
 #include "shared/dds/dds_loop.h"
-#include "shared/dds/entities.h"
+#include "shared/dds/endpoints.h"
 #include "shared/dds/participant.h"
 #include "shared/msgs/cartomatic.h"
 #include "shared/process/shutdown_signal.h"
 
-namespace cartomatic::apps {
+namespace cartomatic::sim_dds {
 
 struct SimRunOptions {
   uint32_t domain_id = 0;            // DDS domain.
@@ -88,7 +89,7 @@ class SimDdsRunner {
   void PublishPeriod();
   void PublishClock(bool paused);
   template <typename T>
-  void Write(dds::Writer<T>& writer, const dds::Sample<T>& sample);
+  void Write(const dds::Sample<T>& sample);
   int AttachedCount() const;
   Duration WallSince(std::chrono::steady_clock::time_point t) const;
 
@@ -107,26 +108,18 @@ class SimDdsRunner {
 
   dds::DropCounter drops_;
   dds::BytesCounter bytes_;
-  // Declaration order = destruction in reverse: the loop and entities go
+  using Endpoints =
+      dds::Endpoints<dds::Reads<cartomatic_msgs_TrackCommand>,
+                     dds::Writes<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
+                                 cartomatic_msgs_TrackOdometry, cartomatic_msgs_BatteryState,
+                                 cartomatic_msgs_Proximity, cartomatic_msgs_GroundTruthPose>>;
+  // Declaration order = destruction in reverse: the loop and the endpoints go
   // before the participant.
   std::optional<dds::Participant> participant_;
-  std::optional<dds::Topic<cartomatic_msgs_SimClock>> clock_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_LaserScan>> scan_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_TrackOdometry>> odometry_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_BatteryState>> battery_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_Proximity>> proximity_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_GroundTruthPose>> truth_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_TrackCommand>> command_topic_;
-  std::optional<dds::Writer<cartomatic_msgs_SimClock>> clock_writer_;
-  std::optional<dds::Writer<cartomatic_msgs_LaserScan>> scan_writer_;
-  std::optional<dds::Writer<cartomatic_msgs_TrackOdometry>> odometry_writer_;
-  std::optional<dds::Writer<cartomatic_msgs_BatteryState>> battery_writer_;
-  std::optional<dds::Writer<cartomatic_msgs_Proximity>> proximity_writer_;
-  std::optional<dds::Writer<cartomatic_msgs_GroundTruthPose>> truth_writer_;
-  std::optional<dds::Reader<cartomatic_msgs_TrackCommand>> command_reader_;
+  std::unique_ptr<Endpoints> endpoints_;
   std::unique_ptr<dds::DdsLoop> loop_;
 };
 
-}  // namespace cartomatic::apps
+}  // namespace cartomatic::sim_dds
 
-#endif  // CARTOMATIC_ROBOT_APPS_SIM_DDS_RUNNER_H_
+#endif  // CARTOMATIC_ROBOT_SIM_DDS_SIM_DDS_RUNNER_H_

@@ -1,4 +1,4 @@
-#include "robot/apps/sim_dds_runner.h"
+#include "robot/sim_dds/sim_dds_runner.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -8,7 +8,7 @@
 
 #include "robot/sim/real_time_pacer.h"
 
-namespace cartomatic::apps {
+namespace cartomatic::sim_dds {
 namespace {
 
 using Steady = std::chrono::steady_clock;
@@ -61,41 +61,16 @@ Status SimDdsRunner::Wire() {
   participant_.emplace(std::move(participant).value());
   const dds::Participant& p = *participant_;
 
-#define CARTO_ASSIGN(dst, expr)         \
-  do {                                  \
-    auto _r = (expr);                   \
-    if (!_r.ok()) return _r.status();   \
-    dst.emplace(std::move(_r).value()); \
-  } while (0)
-  CARTO_ASSIGN(clock_topic_, dds::Topic<cartomatic_msgs_SimClock>::Create(p));
-  CARTO_ASSIGN(scan_topic_, dds::Topic<cartomatic_msgs_LaserScan>::Create(p));
-  CARTO_ASSIGN(odometry_topic_, dds::Topic<cartomatic_msgs_TrackOdometry>::Create(p));
-  CARTO_ASSIGN(battery_topic_, dds::Topic<cartomatic_msgs_BatteryState>::Create(p));
-  CARTO_ASSIGN(proximity_topic_, dds::Topic<cartomatic_msgs_Proximity>::Create(p));
-  CARTO_ASSIGN(truth_topic_, dds::Topic<cartomatic_msgs_GroundTruthPose>::Create(p));
-  CARTO_ASSIGN(command_topic_, dds::Topic<cartomatic_msgs_TrackCommand>::Create(p));
-  CARTO_ASSIGN(clock_writer_,
-               dds::Writer<cartomatic_msgs_SimClock>::Create(p, *clock_topic_, {}, &bytes_));
-  CARTO_ASSIGN(scan_writer_,
-               dds::Writer<cartomatic_msgs_LaserScan>::Create(p, *scan_topic_, {}, &bytes_));
-  CARTO_ASSIGN(odometry_writer_, dds::Writer<cartomatic_msgs_TrackOdometry>::Create(
-                                     p, *odometry_topic_, {}, &bytes_));
-  CARTO_ASSIGN(battery_writer_,
-               dds::Writer<cartomatic_msgs_BatteryState>::Create(p, *battery_topic_, {}, &bytes_));
-  CARTO_ASSIGN(proximity_writer_,
-               dds::Writer<cartomatic_msgs_Proximity>::Create(p, *proximity_topic_, {}, &bytes_));
-  CARTO_ASSIGN(truth_writer_,
-               dds::Writer<cartomatic_msgs_GroundTruthPose>::Create(p, *truth_topic_, {}, &bytes_));
-  CARTO_ASSIGN(command_reader_,
-               dds::Reader<cartomatic_msgs_TrackCommand>::Create(p, *command_topic_));
-#undef CARTO_ASSIGN
+  Result<std::unique_ptr<Endpoints>> endpoints = Endpoints::Create(p, {.bytes = &bytes_});
+  if (!endpoints.ok()) return endpoints.status();
+  endpoints_ = std::move(endpoints).value();
 
   dds::DdsLoopOptions loop_options;
   loop_options.limits.max_robots = simulator_.num_robots();  // Unknown robot ids are dropped.
   Result<std::unique_ptr<dds::DdsLoop>> loop = dds::DdsLoop::Create(p, &drops_, loop_options);
   if (!loop.ok()) return loop.status();
   loop_ = std::move(loop).value();
-  return loop_->Subscribe(&*command_reader_,
+  return loop_->Subscribe(&endpoints_->reader<cartomatic_msgs_TrackCommand>(),
                           [this](const dds::RobotSample<dds::TrackCommand>& c) { OnCommand(c); });
 }
 
@@ -125,8 +100,8 @@ void SimDdsRunner::OnCommand(const dds::RobotSample<dds::TrackCommand>& command)
 }
 
 template <typename T>
-void SimDdsRunner::Write(dds::Writer<T>& writer, const dds::Sample<T>& sample) {
-  if (Status s = writer.Write(sample); !s.ok()) {
+void SimDdsRunner::Write(const dds::Sample<T>& sample) {
+  if (Status s = endpoints_->writer<T>().Write(sample); !s.ok()) {
     ++write_errors_;
     last_write_error_ = s.ToString();
   }
@@ -142,8 +117,7 @@ Duration SimDdsRunner::WallSince(Steady::time_point t) const {
 }
 
 void SimDdsRunner::PublishClock(bool paused) {
-  Write(*clock_writer_,
-        dds::ToMessage(dds::SimClockState{simulator_.now(), scenario_.speed, paused}));
+  Write(dds::ToMessage(dds::SimClockState{simulator_.now(), scenario_.speed, paused}));
 }
 
 void SimDdsRunner::PublishPeriod() {
@@ -154,11 +128,11 @@ void SimDdsRunner::PublishPeriod() {
         [&](const auto& r) {
           using R = std::decay_t<decltype(r)>;
           if constexpr (std::is_same_v<R, LaserScan>) {
-            Write(*scan_writer_, dds::ToMessage(e.robot, r));
+            Write(dds::ToMessage(e.robot, r));
           } else if constexpr (std::is_same_v<R, TrackOdometry>) {
-            Write(*odometry_writer_, dds::ToMessage(e.robot, r));
+            Write(dds::ToMessage(e.robot, r));
           } else if constexpr (std::is_same_v<R, BatteryState>) {
-            Write(*battery_writer_, dds::ToMessage(e.robot, r));
+            Write(dds::ToMessage(e.robot, r));
           } else {
             // Proximity = the sonar ring and the bumper: a sonar reading, or at
             // once on a bumper change with the latest sonar ranges.
@@ -173,7 +147,7 @@ void SimDdsRunner::PublishPeriod() {
             }
             p.sonar_ranges = link.sonar_ranges;
             p.bumper_pressed = link.bumper_pressed;
-            Write(*proximity_writer_, dds::ToMessage(e.robot, p));
+            Write(dds::ToMessage(e.robot, p));
           }
         },
         e.reading);
@@ -181,7 +155,7 @@ void SimDdsRunner::PublishPeriod() {
   const Time now = simulator_.now();
   if (now >= next_ground_truth_) {
     for (int r = 0; r < simulator_.num_robots(); ++r) {
-      Write(*truth_writer_, dds::ToMessage(r, dds::StampedPose{now, simulator_.TruePose(r)}));
+      Write(dds::ToMessage(r, dds::StampedPose{now, simulator_.TruePose(r)}));
     }
     while (next_ground_truth_ <= now) next_ground_truth_ += options_.ground_truth_period;
   }
@@ -361,4 +335,4 @@ nlohmann::json SimDdsRunner::Stats() const {
           {"sim_dropped_events", simulator_.dropped_events()}};
 }
 
-}  // namespace cartomatic::apps
+}  // namespace cartomatic::sim_dds

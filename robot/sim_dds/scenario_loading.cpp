@@ -1,4 +1,4 @@
-#include "robot/apps/scenario_loading.h"
+#include "robot/sim_dds/scenario_loading.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -6,12 +6,12 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "robot/apps/map_loading.h"
 #include "robot/sim/building_generator.h"
 #include "robot/sim/world.h"
 #include "shared/io/file_util.h"
+#include "shared/io/ros_map.h"
 
-namespace cartomatic::apps {
+namespace cartomatic::sim_dds {
 namespace {
 
 using nlohmann::json;
@@ -123,9 +123,9 @@ Result<LoadedScenario> LoadScenarioWorld(const sim::Scenario& scenario) {
     out.source = "generated building, " + std::to_string(scenario.generated.rooms) +
                  " rooms, seed " + std::to_string(scenario.generated.seed);
   } else {
-    Result<Grid2D<uint8_t>> map = LoadOccupancy(scenario.map_path);
+    Result<io::LoadedMap> map = io::LoadRosMap(scenario.map_path);
     if (!map.ok()) return map.status().WithContext("scenario map");
-    out.occupancy = std::move(map).value();
+    out.occupancy = std::move(map->occupancy);
     out.source = scenario.map_path;
   }
   // ResolveStarts needs a World; the caller builds its own from the grid, so
@@ -178,4 +178,4 @@ Result<sim::Scenario> ScenarioWithOverrides(const ScenarioOverrides& o) {
   return out;
 }
 
-}  // namespace cartomatic::apps
+}  // namespace cartomatic::sim_dds

@@ -1,9 +1,9 @@
-// Scenario files for the simulator and the mission launcher (adapter side of
-// robot/sim/scenario.h): JSON or YAML text -> nlohmann::json -> Scenario, and the
-// world it describes (the map file or the generated building, with resolved
-// start poses).
-#ifndef CARTOMATIC_ROBOT_APPS_SCENARIO_LOADING_H_
-#define CARTOMATIC_ROBOT_APPS_SCENARIO_LOADING_H_
+// Scenario files for the simulator and the mission launcher (the file side of
+// robot/sim/scenario.h, beside the simulator's DDS runner that runs them): JSON or YAML text ->
+// nlohmann::json -> Scenario, and the world it describes (the map file or the generated building,
+// with resolved start poses).
+#ifndef CARTOMATIC_ROBOT_SIM_DDS_SCENARIO_LOADING_H_
+#define CARTOMATIC_ROBOT_SIM_DDS_SCENARIO_LOADING_H_
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -18,7 +18,7 @@
 #include "shared/core/pose2.h"
 #include "shared/core/status.h"
 
-namespace cartomatic::apps {
+namespace cartomatic::sim_dds {
 
 // Parses scenario text: JSON when `source_name` ends in .json, YAML when it
 // ends in .yaml or .yml (YAML scalars become JSON numbers, booleans, null or
@@ -67,6 +67,6 @@ struct LoadedScenario {
 // the map file or the start that is wrong.
 Result<LoadedScenario> LoadScenarioWorld(const sim::Scenario& scenario);
 
-}  // namespace cartomatic::apps
+}  // namespace cartomatic::sim_dds
 
-#endif  // CARTOMATIC_ROBOT_APPS_SCENARIO_LOADING_H_
+#endif  // CARTOMATIC_ROBOT_SIM_DDS_SCENARIO_LOADING_H_

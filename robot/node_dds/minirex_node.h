@@ -1,0 +1,95 @@
+// The node's DDS adapter: one RobotNode (robot/node) on Cyclone DDS
+// (docs/protocol.md, docs/node.md), what `minirex-node` runs. It takes this
+// robot's sensors, the simulator's clock, the fleet's states and tiles and the
+// mission's commands, and answers every SimClock with a TrackCommand, a
+// RobotState every state_period and the tiles and keyframes the node has ready.
+#ifndef CARTOMATIC_ROBOT_NODE_DDS_MINIREX_NODE_H_
+#define CARTOMATIC_ROBOT_NODE_DDS_MINIREX_NODE_H_
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "robot/node/robot_node.h"
+#include "shared/core/status.h"
+#include "shared/dds/counters.h"
+#include "shared/dds/dds_loop.h"
+#include "shared/dds/endpoints.h"
+#include "shared/dds/participant.h"
+#include "shared/io/trajectory_file.h"
+#include "shared/process/shutdown_signal.h"
+
+namespace cartomatic::node_dds {
+
+struct MinirexNodeOptions {
+  int robot = 0;                // This robot's id (the topics' robot_id key).
+  Pose2 start;                  // Known start pose in the mission frame.
+  node::RobotNodeOptions node;  // SLAM, exploration, planning, control.
+  uint32_t domain = 0;          // DDS domain id.
+  int max_robots = 16;          // Samples of robot ids outside 0..max_robots-1 are dropped.
+  std::string out_dir;          // If set: map, trajectory and stats written here at exit.
+  double state_period = 0.2;    // RobotState every this many simulated seconds.
+};
+
+// Not thread-safe: everything runs on the caller's thread (the DDS loop is
+// driven with RunOnce), so RobotNode stays single-threaded.
+class MinirexNode {
+ public:
+  static Result<std::unique_ptr<MinirexNode>> Create(const MinirexNodeOptions& options);
+  MinirexNode(const MinirexNode&) = delete;
+  MinirexNode& operator=(const MinirexNode&) = delete;
+  ~MinirexNode();
+
+  // Runs until `shutdown` is requested, then Stop().
+  Status Run(const process::ShutdownSignal& shutdown);
+
+  // One wait-and-dispatch round: waits up to `timeout` for samples and handles
+  // them (Run's loop; tests drive the node with it). Returns the conditions handled.
+  Result<int> RunOnce(std::chrono::milliseconds timeout);
+  // Disposes the robot's state (the others drop it from their ranks at once)
+  // and writes the out_dir files.
+  Status Stop();
+
+  const node::RobotNode& node() const { return node_; }
+
+ private:
+  using Endpoints =
+      dds::Endpoints<dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
+                                cartomatic_msgs_BatteryState, cartomatic_msgs_TrackOdometry,
+                                cartomatic_msgs_Proximity, cartomatic_msgs_RobotState,
+                                cartomatic_msgs_MapTile, cartomatic_msgs_MissionCommand>,
+                     dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState,
+                                 cartomatic_msgs_MapTile, cartomatic_msgs_Keyframe>>;
+
+  explicit MinirexNode(const MinirexNodeOptions& options);
+  Status Subscribe();
+  void OnClock(Time stamp);
+  void PublishState(Time now);
+  Status WriteOutputs() const;
+
+  MinirexNodeOptions options_;
+  node::RobotNode node_;
+  dds::DropCounter drops_;
+  dds::BytesCounter bytes_;
+  // Declaration order = destruction in reverse: the loop and the endpoints
+  // before the participant.
+  std::optional<dds::Participant> participant_;
+  std::unique_ptr<Endpoints> endpoints_;
+  std::unique_ptr<dds::DdsLoop> loop_;
+
+  std::optional<std::chrono::steady_clock::time_point> wall_start_;
+  std::optional<Time> last_clock_;
+  Time last_state_{};
+  std::vector<io::TrajectoryPose> trajectory_;
+  int64_t scans_ = 0;
+  int64_t clock_regressions_ = 0;
+  int64_t write_errors_ = 0;
+  uint32_t last_mission_id_ = 0;
+  double wall_seconds_ = 0.0;
+};
+
+}  // namespace cartomatic::node_dds
+
+#endif  // CARTOMATIC_ROBOT_NODE_DDS_MINIREX_NODE_H_

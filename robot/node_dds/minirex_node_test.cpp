@@ -1,0 +1,199 @@
+// The node's DDS adapter in-process against real Cyclone DDS: the test plays
+// the simulator (SimClock, LaserScan) and the mission (MissionCommand), and
+// reads what the node publishes (TrackCommand, RobotState).
+#include "robot/node_dds/minirex_node.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "shared/dds/conversions.h"
+#include "shared/dds/endpoints.h"
+#include "shared/io/file_util.h"
+#include "shared/testing/matchers.h"
+#include "shared/testing/test_data.h"
+
+namespace cartomatic::node_dds {
+namespace {
+
+using ::cartomatic::testing::IsNearly;
+using ::cartomatic::testing::IsOk;
+
+constexpr uint32_t kDomain = CARTOMATIC_TEST_DOMAIN;
+
+// The rest of the world, seen from the node.
+class World {
+ public:
+  using Endpoints =
+      dds::Endpoints<dds::Reads<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState>,
+                     dds::Writes<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
+                                 cartomatic_msgs_MissionCommand>>;
+
+  World() {
+    auto p = dds::Participant::Create(kDomain);
+    EXPECT_THAT(p, IsOk());
+    participant_.emplace(std::move(p).value());
+    auto e = Endpoints::Create(*participant_);
+    EXPECT_THAT(e, IsOk());
+    endpoints_ = std::move(e).value();
+  }
+
+  Endpoints& endpoints() { return *endpoints_; }
+
+  // Takes what the node published so far.
+  void Collect() {
+    auto commands = endpoints_->reader<cartomatic_msgs_TrackCommand>().Take();
+    ASSERT_THAT(commands, IsOk());
+    for (size_t i = 0; i < commands->size(); ++i) {
+      if (!commands->info(i).valid_data) continue;
+      auto c = dds::FromMessage(commands->data(i), dds::MessageLimits{});
+      ASSERT_THAT(c, IsOk());
+      this->commands.push_back(*c);
+    }
+    auto states = endpoints_->reader<cartomatic_msgs_RobotState>().Take();
+    ASSERT_THAT(states, IsOk());
+    for (size_t i = 0; i < states->size(); ++i) {
+      // The end of an instance rides on its last sample, or comes key-only.
+      if (states->info(i).instance_state == dds::InstanceState::kDisposed) disposed = true;
+      if (!states->info(i).valid_data) continue;
+      auto s = dds::FromMessage(states->data(i), dds::MessageLimits{});
+      ASSERT_THAT(s, IsOk());
+      this->states.push_back(*s);
+    }
+  }
+
+  std::vector<dds::RobotSample<dds::TrackCommand>> commands;
+  std::vector<RobotStatus> states;
+  bool disposed = false;
+
+ private:
+  std::optional<dds::Participant> participant_;
+  std::unique_ptr<Endpoints> endpoints_;
+};
+
+// Runs the node and collects until `done` holds (at most ~5 s of wall time).
+template <typename Pred>
+bool RunUntil(MinirexNode& node, World& world, Pred done) {
+  for (int round = 0; round < 500; ++round) {
+    if (!node.RunOnce(std::chrono::milliseconds(10)).ok()) return false;
+    world.Collect();
+    if (done()) return true;
+  }
+  return false;
+}
+
+MinirexNodeOptions Options(const std::string& out_dir = {}) {
+  MinirexNodeOptions options;
+  options.robot = 0;
+  options.start = Pose2(1.0, 2.0, 0.5);
+  options.domain = kDomain;
+  options.max_robots = 4;
+  options.out_dir = out_dir;
+  return options;
+}
+
+// A 270° scan of a round room, 2 m all around.
+LaserScan RoundRoomScan(Time stamp) {
+  LaserScan scan;
+  scan.stamp = stamp;
+  scan.angle_min = -3.0 * M_PI / 4.0;
+  scan.angle_increment = 1.5 * M_PI / 540.0;
+  scan.range_min = 0.1;
+  scan.range_max = 30.0;
+  scan.ranges.assign(541, 2.0f);
+  return scan;
+}
+
+bool HasCommandAt(const World& world, Time stamp) {
+  for (const auto& c : world.commands) {
+    if (c.robot_id == 0 && c.data.stamp == stamp) return true;
+  }
+  return false;
+}
+
+TEST(MinirexNode, AnswersEachClockWithATrackCommandAndReportsItselfIdle) {
+  World world;
+  auto node = MinirexNode::Create(Options());
+  ASSERT_THAT(node, IsOk());
+  auto& clock = world.endpoints().writer<cartomatic_msgs_SimClock>();
+  ASSERT_TRUE(RunUntil(**node, world, [&] { return clock.MatchedReaders() == 1; }));
+
+  const Time t1 = TimeFromSeconds(0.05);
+  ASSERT_THAT(clock.Write(dds::ToMessage(dds::SimClockState{t1, 0.0, false})), IsOk());
+  ASSERT_TRUE(
+      RunUntil(**node, world, [&] { return HasCommandAt(world, t1) && !world.states.empty(); }));
+  // Idle: tracks stopped, at its known start.
+  EXPECT_EQ(world.commands.back().data.left_speed, 0.0);
+  EXPECT_EQ(world.commands.back().data.right_speed, 0.0);
+  EXPECT_EQ(world.states.back().robot, 0);
+  EXPECT_EQ(world.states.back().mode, RobotMode::kIdle);
+  EXPECT_THAT(world.states.back().pose, IsNearly(Pose2(1.0, 2.0, 0.5), 1e-6));
+
+  const Time t2 = TimeFromSeconds(0.10);
+  ASSERT_THAT(clock.Write(dds::ToMessage(dds::SimClockState{t2, 0.0, false})), IsOk());
+  ASSERT_TRUE(RunUntil(**node, world, [&] { return HasCommandAt(world, t2); }));
+}
+
+TEST(MinirexNode, StartCommandTakesItFromIdleToExploring) {
+  World world;
+  auto node = MinirexNode::Create(Options());
+  ASSERT_THAT(node, IsOk());
+  auto& clock = world.endpoints().writer<cartomatic_msgs_SimClock>();
+  auto& scans = world.endpoints().writer<cartomatic_msgs_LaserScan>();
+  auto& mission = world.endpoints().writer<cartomatic_msgs_MissionCommand>();
+  ASSERT_TRUE(RunUntil(**node, world, [&] {
+    return clock.MatchedReaders() == 1 && scans.MatchedReaders() == 1 &&
+           mission.MatchedReaders() == 1;
+  }));
+
+  MissionCommand start = MissionCommand::Of(MissionCommandKind::kStart);
+  start.mission_id = 1;
+  ASSERT_THAT(mission.Write(dds::ToMessage(start)), IsOk());
+  // Clocks (with a scan each) until the node reports a mode other than idle.
+  for (int k = 1; k <= 40; ++k) {
+    const Time t = TimeFromSeconds(0.05 * k);
+    ASSERT_THAT(scans.Write(dds::ToMessage(0, RoundRoomScan(t))), IsOk());
+    ASSERT_THAT(clock.Write(dds::ToMessage(dds::SimClockState{t, 0.0, false})), IsOk());
+    ASSERT_TRUE(RunUntil(**node, world, [&] { return HasCommandAt(world, t); })) << k;
+    if (!world.states.empty() && world.states.back().mode != RobotMode::kIdle) break;
+  }
+  ASSERT_FALSE(world.states.empty());
+  EXPECT_EQ(world.states.back().mode, RobotMode::kExploring) << world.states.back().detail;
+}
+
+TEST(MinirexNode, TakesOnlyItsOwnScansAndAtStopDisposesItsStateAndWritesItsFiles) {
+  const std::string out = cartomatic::testing::TempDir();
+  World world;
+  auto node = MinirexNode::Create(Options(out));
+  ASSERT_THAT(node, IsOk());
+  auto& clock = world.endpoints().writer<cartomatic_msgs_SimClock>();
+  auto& scans = world.endpoints().writer<cartomatic_msgs_LaserScan>();
+  ASSERT_TRUE(RunUntil(**node, world,
+                       [&] { return clock.MatchedReaders() == 1 && scans.MatchedReaders() == 1; }));
+
+  const Time t = TimeFromSeconds(0.05);
+  ASSERT_THAT(scans.Write(dds::ToMessage(1, RoundRoomScan(t))), IsOk());  // Another robot's.
+  ASSERT_THAT(scans.Write(dds::ToMessage(0, RoundRoomScan(t))), IsOk());
+  ASSERT_THAT(clock.Write(dds::ToMessage(dds::SimClockState{t, 0.0, false})), IsOk());
+  ASSERT_TRUE(RunUntil(**node, world, [&] { return HasCommandAt(world, t); }));
+
+  ASSERT_THAT((*node)->Stop(), IsOk());
+  ASSERT_TRUE(RunUntil(**node, world, [&] { return world.disposed; }));
+  for (const char* f : {"map.pgm", "map.yaml", "map.png", "trajectory.txt"}) {
+    EXPECT_TRUE(io::ReadFileToString(out + "/robot_0/" + f).ok()) << f;
+  }
+  auto text = io::ReadFileToString(out + "/robot_0/stats.json");
+  ASSERT_THAT(text, IsOk());
+  const nlohmann::json stats = nlohmann::json::parse(*text);
+  EXPECT_EQ(stats["robot"], 0);
+  EXPECT_EQ(stats["scans"], 1);
+  EXPECT_EQ(stats["state"], "idle");
+  EXPECT_DOUBLE_EQ(stats["simulated_seconds"].get<double>(), 0.05);
+  EXPECT_GE(stats["dds_bytes_written"]["cartomatic/TrackCommand"]["samples"].get<int>(), 1);
+}
+
+}  // namespace
+}  // namespace cartomatic::node_dds
