@@ -13,8 +13,8 @@ cartomatic_executable(cartomatic
     mission_command.cpp
     mission_runner.cpp
   DEPS cartomatic_io cartomatic_sim cartomatic_slam cartomatic_evaluation cartomatic_planning
-       cartomatic_exploration_sim cartomatic_mission cartomatic_sim_dds cartomatic_dds cartomatic_process yaml-cpp
-       cartomatic_gcs_http_client CLI11::CLI11 nlohmann_json::nlohmann_json)
+       cartomatic_exploration_sim cartomatic_mission_run cartomatic_sim_dds cartomatic_dds cartomatic_process
+       CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(BUILD_TESTING)
   # Smoke run of the planning benchmark (paper §VI) on a small generated building.
   add_test(NAME bench_plan_smoke COMMAND cartomatic bench-plan --points 6 --none-points 3 --seed 1 --rooms 4 --length 16)

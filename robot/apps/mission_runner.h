@@ -1,8 +1,8 @@
-// `cartomatic mission`'s supervisor: launches the simulator and one
-// minirex-node per robot as child processes (shared/process), starts the
-// mission over DDS, follows it with a MissionMonitor (robot/mission) until it
-// is over, stops everything and writes the mission's outputs
-// (docs/operations.md, "Missions").
+// `cartomatic mission`'s wiring (docs/operations.md, "Missions"): the
+// processes (robot/mission_run/fleet_launcher.h), the bus (DDS endpoints
+// feeding the stage machine, robot/mission/mission_supervisor.h), the station's
+// REST API (shared/gcs_client/station_client.h) and, at the end, the report
+// (robot/mission_run/mission_report.h).
 #ifndef CARTOMATIC_ROBOT_APPS_MISSION_RUNNER_H_
 #define CARTOMATIC_ROBOT_APPS_MISSION_RUNNER_H_
 

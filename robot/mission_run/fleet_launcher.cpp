@@ -1,0 +1,231 @@
+#include "robot/mission_run/fleet_launcher.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <thread>
+
+#include "shared/io/file_util.h"
+
+namespace cartomatic::mission_run {
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+// utime + stime of a live process from /proc/PID/stat (seconds); nullopt once
+// it is gone.
+std::optional<double> ProcCpuSeconds(pid_t pid) {
+  Result<std::string> text = io::ReadFileToString("/proc/" + std::to_string(pid) + "/stat");
+  if (!text.ok()) return std::nullopt;
+  const size_t paren = text->rfind(')');
+  if (paren == std::string::npos) return std::nullopt;
+  std::istringstream fields(text->substr(paren + 1));
+  std::string field;
+  double ticks = 0.0;
+  // After "pid (comm)": field 3 is the state; utime and stime are fields 14 and 15.
+  for (int index = 3; index <= 15 && (fields >> field); ++index) {
+    if (index == 14 || index == 15) ticks += std::strtod(field.c_str(), nullptr);
+  }
+  const long hz = sysconf(_SC_CLK_TCK);
+  return hz > 0 ? std::optional<double>(ticks / static_cast<double>(hz)) : std::nullopt;
+}
+
+// A free TCP port on the loopback (the kernel's choice; released at once, so
+// another process could take it first — the server then fails to bind, loudly).
+uint16_t FreeLoopbackPort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return 0;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof addr;
+  uint16_t port = 0;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+      getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
+    port = ntohs(addr.sin_port);
+  }
+  close(fd);
+  return port;
+}
+
+std::string Number(const char* format, double value) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), format, value);
+  return buf;
+}
+
+}  // namespace
+
+std::string LogTail(const std::string& path, int lines) {
+  Result<std::string> text = io::ReadFileToString(path);
+  if (!text.ok() || text->empty()) return "";
+  std::string s = *text;
+  while (!s.empty() && s.back() == '\n') s.pop_back();
+  size_t pos = s.size();
+  for (int i = 0; i < lines && pos != std::string::npos && pos > 0; ++i) {
+    pos = s.rfind('\n', pos - 1);
+  }
+  return pos == std::string::npos ? s : s.substr(pos + 1);
+}
+
+FleetLauncher::FleetLauncher(FleetLaunchOptions options) : options_(std::move(options)) {}
+
+Result<gcs_client::StationAddress> FleetLauncher::StartStation() {
+  gcs_client::StationAddress address;
+  address.host = options_.station_bind;
+  address.port = options_.station_port != 0 ? options_.station_port : FreeLoopbackPort();
+  if (address.port == 0) return UnavailableError("no free TCP port for the ground station");
+  const std::string data_dir = options_.out_dir + "/gcs";
+  ChildRecord gcs;
+  gcs.name = "gcs";
+  gcs.role = ChildRecord::Role::kStation;
+  gcs.log_path = options_.out_dir + "/logs/gcs.log";
+  Result<pid_t> pid = group_.Spawn(
+      {.name = gcs.name,
+       .argv = {options_.bin_dir + "/gcs-server", "--data-dir", data_dir, "--bind", address.host,
+                "--port", std::to_string(address.port), "--domain", std::to_string(options_.domain),
+                "--reference-area", Number("%.3f", options_.reference_area_m2)},
+       .log_path = gcs.log_path});
+  if (!pid.ok()) return pid.status();
+  gcs.pid = *pid;
+  station_ = gcs;
+  // The token file appears at the server's first start; health answers once it listens.
+  const auto deadline = SteadyClock::now() + options_.station_startup_timeout;
+  while (SteadyClock::now() < deadline) {
+    if (address.token.empty()) {
+      if (Result<std::string> token = gcs_client::ReadStationToken(data_dir); token.ok()) {
+        address.token = *token;
+      }
+    }
+    if (!address.token.empty() && gcs_client::StationClient(address).Health().ok()) {
+      return address;
+    }
+    if (const ChildRecord* exited = PollExit(/*during_mission=*/false)) {
+      return UnavailableError("gcs-server exited at startup (" + exited->exit->ToString() +
+                              "); see " + gcs.log_path + ":\n" + LogTail(gcs.log_path, 5));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return UnavailableError("gcs-server did not answer within " +
+                          Number("%g", ToSeconds(options_.station_startup_timeout)) + " s; see " +
+                          gcs.log_path);
+}
+
+Status FleetLauncher::StartFleet() {
+  const std::string domain = std::to_string(options_.domain);
+  const std::vector<std::pair<std::string, std::string>> env = {{"CARTOMATIC_DDS_DOMAIN", domain}};
+  ChildRecord sim;
+  sim.name = "sim";
+  sim.role = ChildRecord::Role::kSimulator;
+  sim.log_path = options_.out_dir + "/logs/sim.log";
+  Result<pid_t> pid = group_.Spawn(
+      {.name = sim.name,
+       .argv = {options_.bin_dir + "/cartomatic-sim", "run", "--scenario", options_.scenario_file,
+                "--domain", domain, "--stats", options_.out_dir + "/sim_stats.json", "--duration",
+                std::to_string(ToSeconds(options_.sim_duration)), "--lockstep-timeout",
+                Number("%g", options_.lockstep_timeout_s)},
+       .env = env,
+       .log_path = sim.log_path});
+  if (!pid.ok()) return pid.status();
+  sim.pid = *pid;
+  fleet_.push_back(sim);
+
+  const int robots = static_cast<int>(options_.starts.size());
+  for (int r = 0; r < robots; ++r) {
+    ChildRecord node;
+    node.name = "robot_" + std::to_string(r);
+    node.role = ChildRecord::Role::kRobot;
+    node.robot = r;
+    node.log_path = options_.out_dir + "/logs/" + node.name + ".log";
+    const Pose2& s = options_.starts[r];
+    char start[96];
+    std::snprintf(start, sizeof(start), "%.9g,%.9g,%.9g", s.x(), s.y(), s.theta());
+    std::vector<std::string> argv = {options_.bin_dir + "/minirex-node",
+                                     "--robot",
+                                     std::to_string(r),
+                                     "--start",
+                                     start,
+                                     "--domain",
+                                     domain,
+                                     "--max-robots",
+                                     std::to_string(robots),
+                                     "--out",
+                                     options_.out_dir};
+    if (!options_.node_config.empty()) {
+      argv.push_back("--config");
+      argv.push_back(options_.node_config);
+    }
+    Result<pid_t> p =
+        group_.Spawn({.name = node.name, .argv = argv, .env = env, .log_path = node.log_path});
+    if (!p.ok()) return p.status();
+    node.pid = *p;
+    fleet_.push_back(node);
+  }
+  return Status::Ok();
+}
+
+ChildRecord* FleetLauncher::Find(const std::string& name) {
+  for (ChildRecord& c : fleet_) {
+    if (c.name == name) return &c;
+  }
+  return station_ && station_->name == name ? &*station_ : nullptr;
+}
+
+ChildRecord* FleetLauncher::Record(const process::ChildExit& exit, bool during_mission) {
+  ChildRecord* c = Find(exit.name);
+  if (c == nullptr) return nullptr;
+  c->exit = exit;
+  c->exited_during_mission = during_mission;
+  return c;
+}
+
+const ChildRecord* FleetLauncher::PollExit(bool during_mission) {
+  while (std::optional<process::ChildExit> exit = group_.Poll()) {
+    if (const ChildRecord* c = Record(*exit, during_mission)) return c;
+  }
+  return nullptr;
+}
+
+Status FleetLauncher::KillRobot(int robot) {
+  if (robot < 0 || robot + 1 >= static_cast<int>(fleet_.size())) {
+    return NotFoundError("no robot " + std::to_string(robot) + " to kill");
+  }
+  ChildRecord& c = fleet_[1 + robot];
+  SampleCpu();
+  c.killed_by_test = true;
+  return group_.Kill(c.name, SIGKILL);
+}
+
+void FleetLauncher::StopAll(Duration grace) {
+  SampleCpu();
+  for (const process::ChildExit& exit : group_.StopAll(grace)) Record(exit, false);
+}
+
+void FleetLauncher::SampleCpu() {
+  auto sample = [](ChildRecord& c) {
+    if (c.exit) return;
+    if (std::optional<double> cpu = ProcCpuSeconds(c.pid)) c.cpu_seconds = cpu;
+  };
+  for (ChildRecord& c : fleet_) sample(c);
+  if (station_) sample(*station_);
+}
+
+std::vector<const ChildRecord*> FleetLauncher::children() const {
+  std::vector<const ChildRecord*> out;
+  for (const ChildRecord& c : fleet_) out.push_back(&c);
+  if (station_) out.push_back(&*station_);
+  return out;
+}
+
+const ChildRecord& FleetLauncher::robot(int robot) const {
+  CARTO_CHECK(robot >= 0 && robot + 1 < static_cast<int>(fleet_.size()));
+  return fleet_[1 + robot];
+}
+
+}  // namespace cartomatic::mission_run

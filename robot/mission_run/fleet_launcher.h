@@ -1,0 +1,103 @@
+// The processes of a mission (docs/operations.md, "Missions"): the ground
+// station (gcs-server), the simulator (cartomatic-sim run) and one minirex-node
+// per robot, as children of a ProcessGroup (each in its own process group,
+// killed if the mission dies), with their logs and what happened to each.
+#ifndef CARTOMATIC_ROBOT_MISSION_RUN_FLEET_LAUNCHER_H_
+#define CARTOMATIC_ROBOT_MISSION_RUN_FLEET_LAUNCHER_H_
+
+#include <sys/types.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "shared/core/pose2.h"
+#include "shared/core/status.h"
+#include "shared/core/time.h"
+#include "shared/gcs_client/station_client.h"
+#include "shared/process/process_group.h"
+
+namespace cartomatic::mission_run {
+
+// One child process and what happened to it.
+struct ChildRecord {
+  enum class Role { kSimulator, kRobot, kStation };
+  std::string name;  // "sim", "robot_2", "gcs".
+  Role role = Role::kSimulator;
+  int robot = -1;  // kRobot: its id.
+  pid_t pid = 0;
+  std::string log_path;
+  std::optional<double> cpu_seconds;  // Last /proc sample while it ran.
+  std::optional<process::ChildExit> exit;
+  bool exited_during_mission = false;  // Before the launcher stopped everything.
+  bool killed_by_test = false;         // KillRobot.
+};
+
+struct FleetLaunchOptions {
+  std::string bin_dir;  // Where cartomatic-sim, minirex-node and gcs-server are.
+  // Logs go to out_dir/logs (which must exist), the nodes write out_dir/robot_N,
+  // the station keeps its data in out_dir/gcs.
+  std::string out_dir;
+  uint32_t domain = 0;               // DDS domain of every process.
+  std::string scenario_file;         // The resolved scenario the simulator runs.
+  std::vector<Pose2> starts;         // One per robot (minirex-node --start).
+  std::string node_config;           // minirex-node --config; empty = the node's defaults.
+  double lockstep_timeout_s = 10.0;  // cartomatic-sim --lockstep-timeout (wall).
+  Duration sim_duration = std::chrono::minutes(35);  // cartomatic-sim --duration (simulated).
+  // The station.
+  std::string station_bind = "127.0.0.1";
+  uint16_t station_port = 0;                                    // 0 = a free port.
+  double reference_area_m2 = 0.0;                               // gcs-server --reference-area.
+  Duration station_startup_timeout = std::chrono::seconds(30);  // Wall: until it answers.
+};
+
+// The last `lines` lines of a log file ("" if there is none), to quote when a
+// child fails.
+std::string LogTail(const std::string& path, int lines);
+
+// Not thread-safe: owned by the thread that spawned the children (the main
+// thread: their death signal is bound to it, process_group.h).
+class FleetLauncher {
+ public:
+  explicit FleetLauncher(FleetLaunchOptions options);
+  FleetLauncher(const FleetLauncher&) = delete;
+  FleetLauncher& operator=(const FleetLauncher&) = delete;
+
+  // The ground station, before the robots so that it sees every keyframe.
+  // Returns once it answers its health check, with its address and operator
+  // token; kUnavailable (quoting its log) if it exits or stays silent.
+  Result<gcs_client::StationAddress> StartStation();
+  // The simulator, then one node per robot.
+  Status StartFleet();
+
+  // The next child exit if there is one: recorded (during the mission or not)
+  // and returned; null when none is pending.
+  const ChildRecord* PollExit(bool during_mission);
+  // SIGKILL to robot `robot`'s node (test hook), after a last CPU sample.
+  Status KillRobot(int robot);
+  // SIGTERM to every child (the nodes write their files), SIGKILL after
+  // `grace`; records the exits.
+  void StopAll(Duration grace);
+  // Samples the CPU time of the children still running (/proc).
+  void SampleCpu();
+
+  // The simulator, the robots in id order, then the station.
+  std::vector<const ChildRecord*> children() const;
+  // REQUIRES: StartFleet() succeeded and 0 <= robot < starts.size().
+  const ChildRecord& robot(int robot) const;
+  bool has_station() const { return station_.has_value(); }
+
+ private:
+  ChildRecord* Find(const std::string& name);
+  ChildRecord* Record(const process::ChildExit& exit, bool during_mission);
+
+  FleetLaunchOptions options_;
+  process::ProcessGroup group_;
+  std::vector<ChildRecord> fleet_;  // [0] = sim, [1 + r] = robot r.
+  std::optional<ChildRecord> station_;
+};
+
+}  // namespace cartomatic::mission_run
+
+#endif  // CARTOMATIC_ROBOT_MISSION_RUN_FLEET_LAUNCHER_H_
