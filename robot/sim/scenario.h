@@ -4,7 +4,7 @@
 //
 // Algorithm layer: parsed from and written to an nlohmann::json value; reading
 // the file (JSON or YAML) and the map is the adapter's job
-// (robot/apps/scenario_loading.h).
+// (robot/sim_dds/scenario_loading.h).
 #ifndef CARTOMATIC_ROBOT_SIM_SCENARIO_H_
 #define CARTOMATIC_ROBOT_SIM_SCENARIO_H_
 
