@@ -82,19 +82,15 @@ Result<gcs_client::StationAddress> FleetLauncher::StartStation() {
   address.port = options_.station_port != 0 ? options_.station_port : FreeLoopbackPort();
   if (address.port == 0) return UnavailableError("no free TCP port for the ground station");
   const std::string data_dir = options_.out_dir + "/gcs";
-  ChildRecord gcs;
-  gcs.name = "gcs";
-  gcs.role = ChildRecord::Role::kStation;
-  gcs.log_path = options_.out_dir + "/logs/gcs.log";
-  Result<pid_t> pid = group_.Spawn(
-      {.name = gcs.name,
-       .argv = {options_.bin_dir + "/gcs-server", "--data-dir", data_dir, "--bind", address.host,
-                "--port", std::to_string(address.port), "--domain", std::to_string(options_.domain),
-                "--reference-area", Number("%.3f", options_.reference_area_m2)},
-       .log_path = gcs.log_path});
-  if (!pid.ok()) return pid.status();
-  gcs.pid = *pid;
-  station_ = gcs;
+  Result<ChildRecord> gcs =
+      Spawn(ChildRecord::Role::kStation, -1, "gcs",
+            {options_.bin_dir + "/gcs-server", "--data-dir", data_dir, "--bind", address.host,
+             "--port", std::to_string(address.port), "--domain", std::to_string(options_.domain),
+             "--reference-area", Number("%.3f", options_.reference_area_m2)},
+            /*env=*/{});
+  if (!gcs.ok()) return gcs.status();
+  station_ = *gcs;
+  const std::string log = gcs->log_path;
   // The token file appears at the server's first start; health answers once it listens.
   const auto deadline = SteadyClock::now() + options_.station_startup_timeout;
   while (SteadyClock::now() < deadline) {
@@ -108,41 +104,30 @@ Result<gcs_client::StationAddress> FleetLauncher::StartStation() {
     }
     if (const ChildRecord* exited = PollExit(/*during_mission=*/false)) {
       return UnavailableError("gcs-server exited at startup (" + exited->exit->ToString() +
-                              "); see " + gcs.log_path + ":\n" + LogTail(gcs.log_path, 5));
+                              "); see " + log + ":\n" + LogTail(log, 5));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   return UnavailableError("gcs-server did not answer within " +
                           Number("%g", ToSeconds(options_.station_startup_timeout)) + " s; see " +
-                          gcs.log_path);
+                          log);
 }
 
 Status FleetLauncher::StartFleet() {
   const std::string domain = std::to_string(options_.domain);
   const std::vector<std::pair<std::string, std::string>> env = {{"CARTOMATIC_DDS_DOMAIN", domain}};
-  ChildRecord sim;
-  sim.name = "sim";
-  sim.role = ChildRecord::Role::kSimulator;
-  sim.log_path = options_.out_dir + "/logs/sim.log";
-  Result<pid_t> pid = group_.Spawn(
-      {.name = sim.name,
-       .argv = {options_.bin_dir + "/cartomatic-sim", "run", "--scenario", options_.scenario_file,
-                "--domain", domain, "--stats", options_.out_dir + "/sim_stats.json", "--duration",
-                std::to_string(ToSeconds(options_.sim_duration)), "--lockstep-timeout",
-                Number("%g", options_.lockstep_timeout_s)},
-       .env = env,
-       .log_path = sim.log_path});
-  if (!pid.ok()) return pid.status();
-  sim.pid = *pid;
-  fleet_.push_back(sim);
+  Result<ChildRecord> sim =
+      Spawn(ChildRecord::Role::kSimulator, -1, "sim",
+            {options_.bin_dir + "/cartomatic-sim", "run", "--scenario", options_.scenario_file,
+             "--domain", domain, "--stats", options_.out_dir + "/sim_stats.json", "--duration",
+             std::to_string(ToSeconds(options_.sim_duration)), "--lockstep-timeout",
+             Number("%g", options_.lockstep_timeout_s)},
+            env);
+  if (!sim.ok()) return sim.status();
+  fleet_.push_back(*sim);
 
   const int robots = static_cast<int>(options_.starts.size());
   for (int r = 0; r < robots; ++r) {
-    ChildRecord node;
-    node.name = "robot_" + std::to_string(r);
-    node.role = ChildRecord::Role::kRobot;
-    node.robot = r;
-    node.log_path = options_.out_dir + "/logs/" + node.name + ".log";
     const Pose2& s = options_.starts[r];
     char start[96];
     std::snprintf(start, sizeof(start), "%.9g,%.9g,%.9g", s.x(), s.y(), s.theta());
@@ -161,13 +146,28 @@ Status FleetLauncher::StartFleet() {
       argv.push_back("--config");
       argv.push_back(options_.node_config);
     }
-    Result<pid_t> p =
-        group_.Spawn({.name = node.name, .argv = argv, .env = env, .log_path = node.log_path});
-    if (!p.ok()) return p.status();
-    node.pid = *p;
-    fleet_.push_back(node);
+    Result<ChildRecord> node =
+        Spawn(ChildRecord::Role::kRobot, r, "robot_" + std::to_string(r), std::move(argv), env);
+    if (!node.ok()) return node.status();
+    fleet_.push_back(*node);
   }
   return Status::Ok();
+}
+
+// Starts one child with its log in out_dir/logs/NAME.log.
+Result<ChildRecord> FleetLauncher::Spawn(ChildRecord::Role role, int robot, std::string name,
+                                         std::vector<std::string> argv,
+                                         std::vector<std::pair<std::string, std::string>> env) {
+  ChildRecord c;
+  c.name = std::move(name);
+  c.role = role;
+  c.robot = robot;
+  c.log_path = options_.out_dir + "/logs/" + c.name + ".log";
+  Result<pid_t> pid = group_.Spawn(
+      {.name = c.name, .argv = std::move(argv), .env = std::move(env), .log_path = c.log_path});
+  if (!pid.ok()) return pid.status();
+  c.pid = *pid;
+  return c;
 }
 
 ChildRecord* FleetLauncher::Find(const std::string& name) {

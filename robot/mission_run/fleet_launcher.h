@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "shared/core/pose2.h"
@@ -89,6 +90,9 @@ class FleetLauncher {
   bool has_station() const { return station_.has_value(); }
 
  private:
+  Result<ChildRecord> Spawn(ChildRecord::Role role, int robot, std::string name,
+                            std::vector<std::string> argv,
+                            std::vector<std::pair<std::string, std::string>> env);
   ChildRecord* Find(const std::string& name);
   ChildRecord* Record(const process::ChildExit& exit, bool during_mission);
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "shared/dds/conversions.h"
+#include "shared/dds/dds_test_util.h"
 #include "shared/dds/endpoints.h"
 #include "shared/io/file_util.h"
 #include "shared/testing/matchers.h"
@@ -22,7 +23,7 @@ namespace {
 using ::cartomatic::testing::IsNearly;
 using ::cartomatic::testing::IsOk;
 
-constexpr uint32_t kDomain = CARTOMATIC_TEST_DOMAIN;
+const uint32_t kDomain = dds::testing::TestDomainId();
 
 // The rest of the world, seen from the node.
 class World {
@@ -32,20 +33,11 @@ class World {
                      dds::Writes<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
                                  cartomatic_msgs_MissionCommand>>;
 
-  World() {
-    auto p = dds::Participant::Create(kDomain);
-    EXPECT_THAT(p, IsOk());
-    participant_.emplace(std::move(p).value());
-    auto e = Endpoints::Create(*participant_);
-    EXPECT_THAT(e, IsOk());
-    endpoints_ = std::move(e).value();
-  }
-
-  Endpoints& endpoints() { return *endpoints_; }
+  Endpoints& endpoints() { return *peer_.endpoints; }
 
   // Takes what the node published so far.
   void Collect() {
-    auto commands = endpoints_->reader<cartomatic_msgs_TrackCommand>().Take();
+    auto commands = endpoints().reader<cartomatic_msgs_TrackCommand>().Take();
     ASSERT_THAT(commands, IsOk());
     for (size_t i = 0; i < commands->size(); ++i) {
       if (!commands->info(i).valid_data) continue;
@@ -53,7 +45,7 @@ class World {
       ASSERT_THAT(c, IsOk());
       this->commands.push_back(*c);
     }
-    auto states = endpoints_->reader<cartomatic_msgs_RobotState>().Take();
+    auto states = endpoints().reader<cartomatic_msgs_RobotState>().Take();
     ASSERT_THAT(states, IsOk());
     for (size_t i = 0; i < states->size(); ++i) {
       // The end of an instance rides on its last sample, or comes key-only.
@@ -70,8 +62,7 @@ class World {
   bool disposed = false;
 
  private:
-  std::optional<dds::Participant> participant_;
-  std::unique_ptr<Endpoints> endpoints_;
+  dds::testing::TestPeer<Endpoints> peer_;
 };
 
 // Runs the node and collects until `done` holds (at most ~5 s of wall time).

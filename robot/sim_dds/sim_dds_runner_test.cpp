@@ -11,6 +11,7 @@
 
 #include "robot/sim/test_worlds.h"
 #include "shared/dds/conversions.h"
+#include "shared/dds/dds_test_util.h"
 #include "shared/dds/endpoints.h"
 #include "shared/testing/matchers.h"
 
@@ -19,7 +20,7 @@ namespace {
 
 using ::cartomatic::testing::IsOk;
 
-constexpr uint32_t kDomain = CARTOMATIC_TEST_DOMAIN;
+const uint32_t kDomain = dds::testing::TestDomainId();
 
 // One robot in a 4 m x 4 m room, lockstep unless `speed` > 0.
 LoadedScenario OneRobotRoom(double speed = 0.0) {
@@ -49,12 +50,6 @@ SimRunOptions Options(double seconds) {
 class FakeNode {
  public:
   explicit FakeNode(Time answer_until = Time::max()) : answer_until_(answer_until) {
-    auto p = dds::Participant::Create(kDomain);
-    EXPECT_THAT(p, IsOk());
-    participant_.emplace(std::move(p).value());
-    auto e = Endpoints::Create(*participant_);
-    EXPECT_THAT(e, IsOk());
-    endpoints_ = std::move(e).value();
     thread_ = std::thread([this] { Loop(); });
   }
   ~FakeNode() { Stop(); }
@@ -76,7 +71,7 @@ class FakeNode {
 
   template <typename T, typename Fn>
   void Drain(Fn fn) {
-    auto samples = endpoints_->reader<T>().Take();
+    auto samples = peer_.endpoints->reader<T>().Take();
     if (!samples.ok()) return;
     for (size_t i = 0; i < samples->size(); ++i) {
       if (!samples->info(i).valid_data) continue;
@@ -96,7 +91,7 @@ class FakeNode {
       Drain<cartomatic_msgs_SimClock>([&](const dds::SimClockState& c) {
         if (c.stamp > answer_until_ || c.stamp < last_answer) return;
         const auto command = dds::ToMessage(0, dds::TrackCommand{c.stamp, 0.2, 0.2});
-        if (endpoints_->writer<cartomatic_msgs_TrackCommand>().Write(command).ok()) {
+        if (peer_.endpoints->writer<cartomatic_msgs_TrackCommand>().Write(command).ok()) {
           ++answered;
           last_answer = c.stamp;
         }
@@ -106,8 +101,7 @@ class FakeNode {
   }
 
   Time answer_until_;
-  std::optional<dds::Participant> participant_;
-  std::unique_ptr<Endpoints> endpoints_;
+  dds::testing::TestPeer<Endpoints> peer_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

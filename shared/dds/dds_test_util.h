@@ -5,7 +5,12 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <thread>
+
+#include "shared/dds/participant.h"
 
 namespace cartomatic::dds::testing {
 
@@ -22,6 +27,28 @@ bool WaitUntil(Pred pred, std::chrono::milliseconds timeout = std::chrono::secon
   }
   return true;
 }
+
+// The other side of a test (a fake simulator, node or mission): a participant
+// on the test's domain with its endpoint set E (a dds::Endpoints<...>).
+// Aborts with the error if DDS cannot be set up.
+template <typename E>
+struct TestPeer {
+  TestPeer()
+      : participant(OrDie(Participant::Create(TestDomainId()))),
+        endpoints(OrDie(E::Create(participant))) {}
+
+  template <typename T>
+  static T OrDie(Result<T> r) {
+    if (!r.ok()) {
+      std::fprintf(stderr, "TestPeer: %s\n", r.status().ToString().c_str());
+      std::abort();
+    }
+    return std::move(r).value();
+  }
+
+  Participant participant;  // Before the endpoints: destroyed after them.
+  std::unique_ptr<E> endpoints;
+};
 
 }  // namespace cartomatic::dds::testing
 

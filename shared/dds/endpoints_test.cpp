@@ -15,7 +15,6 @@ namespace cartomatic::dds {
 namespace {
 
 using ::cartomatic::testing::IsOk;
-using ::testing::HasSubstr;
 using testing::TestDomainId;
 using testing::WaitUntil;
 
@@ -116,7 +115,8 @@ TEST(Endpoints, FailsWithTheCycloneErrorOfTheFirstTopic) {
   Participant& gone = *participant;  // Moved from: no entity any more.
   auto node = NodeSide::Create(gone);
   ASSERT_FALSE(node.ok());
-  EXPECT_THAT(node.status().message(), HasSubstr("dds_create_topic(cartomatic/SimClock)"));
+  EXPECT_THAT(node.status().message(),
+              ::testing::HasSubstr("dds_create_topic(cartomatic/SimClock)"));
 }
 
 }  // namespace
