@@ -3,9 +3,7 @@
 #include <cctype>
 #include <nlohmann/json.hpp>
 
-// The one place that names the HTTP client (moving to shared/http/ on branch
-// `http`: switching is this include and the two names in Call).
-#include "gcs_server/http/http_client.h"
+#include "shared/http/http_client.h"
 #include "shared/io/file_util.h"
 
 namespace cartomatic::gcs_client {
@@ -109,15 +107,15 @@ std::string StationClient::Url() const {
 Result<StationClient::Reply> StationClient::Call(const std::string& method,
                                                  const std::string& target, int expected,
                                                  const std::string& body) const {
-  gcs::HttpClientRequest request;
+  http::HttpClientRequest request;
   request.method = method;
   request.target = target;
   request.body = body;
   if (!address_.token.empty()) {
     request.headers.push_back({"Authorization", "Bearer " + address_.token});
   }
-  Result<gcs::HttpClientReply> reply =
-      gcs::HttpFetch(address_.host, address_.port, request, address_.timeout);
+  Result<http::HttpClientReply> reply =
+      http::HttpFetch(address_.host, address_.port, request, address_.timeout);
   if (!reply.ok()) return reply.status();
   if (reply->status != expected)
     return HttpError(reply->status, method + " " + target, reply->body);
