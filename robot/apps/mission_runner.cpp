@@ -13,12 +13,8 @@
 #include "robot/evaluation/coverage.h"
 #include "robot/mission/mission_supervisor.h"
 #include "robot/mission_run/fleet_launcher.h"
+#include "robot/mission_run/mission_bus.h"
 #include "robot/mission_run/mission_report.h"
-#include "shared/dds/conversions.h"
-#include "shared/dds/counters.h"
-#include "shared/dds/dds_loop.h"
-#include "shared/dds/endpoints.h"
-#include "shared/dds/participant.h"
 #include "shared/gcs_client/station_client.h"
 #include "shared/io/file_util.h"
 #include "shared/process/shutdown_signal.h"
@@ -34,13 +30,7 @@ std::string SignalText(int signal) {
   return abbrev ? std::string("SIG") + abbrev : "signal " + std::to_string(signal);
 }
 
-// What the mission observes and publishes on the bus.
-using MissionEndpoints = dds::Endpoints<
-    dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
-               cartomatic_msgs_GroundTruthPose, cartomatic_msgs_MissionCommand>,
-    dds::Writes<cartomatic_msgs_MissionCommand>>;
-
-// One mission: the processes (FleetLauncher), the bus (DDS endpoints feeding the
+// One mission: the processes (FleetLauncher), the bus (MissionBus, feeding the
 // supervisor), the station (StationClient), the stage machine
 // (MissionSupervisor, to which this is the world), and the report at the end.
 class Mission : public mission::SupervisorActions {
@@ -51,9 +41,7 @@ class Mission : public mission::SupervisorActions {
   int Run();
 
   // --- mission::SupervisorActions ---
-  Status Publish(const MissionCommand& command) override {
-    return endpoints_->writer<cartomatic_msgs_MissionCommand>().Write(dds::ToMessage(command));
-  }
+  Status Publish(const MissionCommand& command) override { return bus_->Publish(command); }
   Status RequestStart(const MissionCommand& start, int robots) override {
     return station_->StartMission({robots, start.time_limit, start.strategy}).status();
   }
@@ -99,14 +87,7 @@ class Mission : public mission::SupervisorActions {
   std::optional<gcs_client::StationClient> station_;
   std::string station_bundle_;  // Downloaded archive, empty if none.
   std::string failure_;         // Why the run failed: the supervisor's, else collecting.
-  std::vector<mission_run::ReceivedBytes> received_;
-  dds::DropCounter drops_;
-
-  // Declaration order = destruction in reverse: the loop and the endpoints
-  // before the participant.
-  std::optional<dds::Participant> participant_;
-  std::unique_ptr<MissionEndpoints> endpoints_;
-  std::unique_ptr<dds::DdsLoop> loop_;
+  std::unique_ptr<mission_run::MissionBus> bus_;  // After the supervisor it feeds.
 };
 
 mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
@@ -176,88 +157,16 @@ Status Mission::Prepare() {
                           FromSeconds(options_.kill_robot_after->second)};
   }
   supervisor_ = std::make_unique<mission::MissionSupervisor>(std::move(reachable), s, this, &wall_);
-  received_.resize(robots_);
   launcher_.emplace(LaunchOptions());
   return Status::Ok();
 }
 
 Status Mission::WireDds() {
-  Result<dds::Participant> participant = dds::Participant::Create(options_.domain);
-  if (!participant.ok()) return participant.status();
-  participant_.emplace(std::move(participant).value());
-  Result<std::unique_ptr<MissionEndpoints>> endpoints = MissionEndpoints::Create(*participant_);
-  if (!endpoints.ok()) return endpoints.status();
-  endpoints_ = std::move(endpoints).value();
-  MissionEndpoints& e = *endpoints_;
-
-  dds::DdsLoopOptions loop_options;
-  loop_options.limits.max_robots = robots_;
-  Result<std::unique_ptr<dds::DdsLoop>> loop =
-      dds::DdsLoop::Create(*participant_, &drops_, loop_options);
-  if (!loop.ok()) return loop.status();
-  loop_ = std::move(loop).value();
-  const dds::MessageLimits limits = loop_options.limits;
-  mission::MissionSupervisor& supervisor = *supervisor_;
-
-  CARTO_RETURN_IF_ERROR(
-      loop_->Subscribe(&e.reader<cartomatic_msgs_MissionCommand>(),
-                       [&supervisor](MissionCommand c) { supervisor.OnCommandObserved(c); }));
-  CARTO_RETURN_IF_ERROR(
-      loop_->Subscribe(&e.reader<cartomatic_msgs_SimClock>(),
-                       [&supervisor](dds::SimClockState c) { supervisor.OnClock(c.stamp); }));
-  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_GroundTruthPose>(),
-                                         [this, &supervisor](dds::RobotSample<dds::StampedPose> s) {
-                                           if (Status st = supervisor.OnGroundTruth(
-                                                   s.robot_id, {s.data.stamp, s.data.pose});
-                                               !st.ok()) {
-                                             drops_.Count("GroundTruthPose", st);
-                                           }
-                                         }));
-  // RobotState and MapTile raw: the mission also counts what each robot sends.
-  CARTO_RETURN_IF_ERROR(loop_->SubscribeRaw<cartomatic_msgs_RobotState>(
-      &e.reader<cartomatic_msgs_RobotState>(),
-      [this, &supervisor, limits](const cartomatic_msgs_RobotState& m,
-                                  const dds::SampleInfo& info) {
-        using Traits = dds::TopicTraits<cartomatic_msgs_RobotState>;
-        if (info.valid_data) {
-          Result<RobotStatus> s = dds::FromMessage(m, limits);
-          if (!s.ok()) {
-            drops_.Count(Traits::kName, s.status());
-          } else {
-            received_[s->robot].Add(Traits::kName, Traits::WireSize(m));
-            mission::RobotReport report;
-            report.robot = s->robot;
-            report.stamp = s->stamp;
-            report.pose = s->pose;
-            report.mode = s->mode;
-            report.distance = s->distance;
-            report.detail = s->detail;
-            if (Status st = supervisor.OnRobotReport(report); !st.ok()) {
-              drops_.Count(Traits::kName, st);
-            }
-          }
-        }
-        if (info.instance_state != dds::InstanceState::kAlive) {
-          supervisor.OnRobotLost(m.robot_id, info.instance_state == dds::InstanceState::kDisposed
-                                                 ? "RobotState disposed (node stopped)"
-                                                 : "RobotState has no writer (node gone)");
-        }
-      }));
-  return loop_->SubscribeRaw<cartomatic_msgs_MapTile>(
-      &e.reader<cartomatic_msgs_MapTile>(),
-      [this, &supervisor, limits](const cartomatic_msgs_MapTile& m, const dds::SampleInfo& info) {
-        using Traits = dds::TopicTraits<cartomatic_msgs_MapTile>;
-        if (!info.valid_data) return;
-        Result<dds::RobotSample<MapTile>> t = dds::FromMessage(m, limits);
-        if (!t.ok()) {
-          drops_.Count(Traits::kName, t.status());
-          return;
-        }
-        received_[t->robot_id].Add(Traits::kName, Traits::WireSize(m));
-        if (Status st = supervisor.OnMapTile(t->robot_id, t->data); !st.ok()) {
-          drops_.Count(Traits::kName, st);
-        }
-      });
+  Result<std::unique_ptr<mission_run::MissionBus>> bus =
+      mission_run::MissionBus::Create(options_.domain, robots_, supervisor_.get());
+  if (!bus.ok()) return bus.status();
+  bus_ = std::move(bus).value();
+  return Status::Ok();
 }
 
 // The station first (it must see every keyframe), then the simulator and the nodes.
@@ -307,7 +216,7 @@ void Mission::HandleExit(const ChildRecord& child) {
 void Mission::FollowTheMission(const process::ShutdownSignal& shutdown) {
   SteadyClock::time_point next_cpu_sample = SteadyClock::now();
   while (!supervisor_->over()) {
-    if (Result<int> handled = loop_->RunOnce(std::chrono::milliseconds(20)); !handled.ok()) {
+    if (Result<int> handled = bus_->RunOnce(std::chrono::milliseconds(20)); !handled.ok()) {
       supervisor_->OnTransportFailure(handled.status());
       break;
     }
@@ -365,8 +274,8 @@ mission_run::MissionReportInput Mission::ReportInput() const {
   in.domain = options_.domain;
   in.supervisor = supervisor_.get();
   in.processes = launcher_->children();
-  in.received = &received_;
-  in.drops = &drops_;
+  in.received = &bus_->received();
+  in.drops = &bus_->drops();
   in.wall_seconds = ToSeconds(wall_.Now().time_since_epoch());
   in.reachable_m2 = reachable_m2_;
   in.failure = failure_;

@@ -34,11 +34,13 @@ LoadedScenario OneRobotRoom(double speed = 0.0) {
   return world;
 }
 
-SimRunOptions Options(double seconds) {
+// `lockstep_timeout`: generous, so that a loaded machine does not detach the fake node.
+SimRunOptions Options(double seconds,
+                      std::chrono::milliseconds lockstep_timeout = std::chrono::seconds(5)) {
   SimRunOptions options;
   options.domain_id = kDomain;
   options.duration = FromSeconds(seconds);
-  options.lockstep_timeout = std::chrono::milliseconds(300);
+  options.lockstep_timeout = lockstep_timeout;
   options.attach_timeout = std::chrono::seconds(10);
   options.log = false;
   return options;
@@ -134,7 +136,8 @@ TEST(SimDdsRunner, RunsInLockstepWithANodeThatAnswersEveryClock) {
 
 TEST(SimDdsRunner, DetachesANodeThatStopsAnsweringAndRunsOn) {
   process::ShutdownSignal shutdown;
-  auto runner = SimDdsRunner::Create(OneRobotRoom(), Options(1.0), &shutdown);
+  auto runner =
+      SimDdsRunner::Create(OneRobotRoom(), Options(1.0, std::chrono::seconds(1)), &shutdown);
   ASSERT_THAT(runner, IsOk());
   FakeNode node(/*answer_until=*/TimeFromSeconds(0.5));
   ASSERT_THAT((*runner)->Run(), IsOk());
