@@ -33,8 +33,9 @@ struct MinirexNodeOptions {
   double state_period = 0.2;    // RobotState every this many simulated seconds.
 };
 
-// Not thread-safe: everything runs on the caller's thread (the DDS loop is
-// driven with RunOnce), so RobotNode stays single-threaded.
+// Threading: not thread-safe. Everything runs on the caller's thread: Run (or
+// RunOnce) drives the DDS loop there, so RobotNode stays single-threaded and
+// needs no lock.
 class MinirexNode {
  public:
   static Result<std::unique_ptr<MinirexNode>> Create(const MinirexNodeOptions& options);
