@@ -5,11 +5,18 @@
 //
 // Everything is driven by the stamps of the data it is given (simulated or
 // hardware time), never by a clock of its own, so a run is reproducible.
+//
+// RobotNode is the facade that wires the parts, each with its own header and
+// tests: PeerTable (who is in the ranks) and DropPeerReturns (returns off
+// peers' bodies, before SLAM); MapBroadcaster (tiles and keyframes out);
+// MissionController (the mode, the goal and the rules that change them);
+// BlockedRecovery (backing a wedged robot off); StageWaypoint (far goals in
+// stages). Here remain SLAM with its velocity and distance estimates, the
+// fleet's view of the merged map, allocation and planning, following, and the
+// clock-restart rebasing.
 #ifndef CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
 #define CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
 
-#include <deque>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -17,14 +24,17 @@
 
 #include "robot/control/trajectory_follower.h"
 #include "robot/exploration/allocator.h"
-#include "robot/exploration/frontier_blacklist.h"
-#include "robot/exploration/frontiers.h"
 #include "robot/exploration/target_selection.h"
+#include "robot/node/blocked_recovery.h"
 #include "robot/node/fleet_map.h"
-#include "robot/node/mission_state.h"
+#include "robot/node/map_broadcaster.h"
+#include "robot/node/mission_controller.h"
+#include "robot/node/peer_filter.h"
+#include "robot/node/peer_table.h"
 #include "robot/node/wheel_odometry.h"
 #include "robot/planning/lattice_planner.h"
 #include "robot/slam/slam_o_matic.h"
+#include "shared/core/fleet.h"
 #include "shared/core/pose2.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/status.h"
@@ -39,7 +49,7 @@ struct RobotNodeOptions {
   // prediction, which loses track in corridors with hidden ends).
   std::string prediction = "wheels";
   WheelOdometryOptions odometry;
-  int share_level = 1;                          // Broadcast map = SLAM grid sub-sampled by 2^this.
+  MapBroadcasterOptions broadcast;              // Tiles (share_level, tile_period), keyframes.
   exploration::ExplorationMapOptions map;       // Obstacle threshold and footprint for exploration.
   exploration::TargetSelectionOptions targets;  // Frontier clustering.
   exploration::FrontierBlacklistOptions blacklist;
@@ -47,81 +57,25 @@ struct RobotNodeOptions {
   exploration::AllocatorOptions allocator;
   planning::LatticePlannerOptions planner;      // 4D A* on the merged map.
   control::TrajectoryFollowerOptions follower;  // Pure pursuit and safety stops.
-  double replan_period = 2.0;        // Re-plan the path to the current goal this often (s).
-  double reselect_period = 6.0;      // Re-run the allocator this often even if not arrived (s).
-  double tile_period = 1.0;          // Broadcast changed map tiles this often (s).
-  double progress_timeout = 12.0;    // No progress towards the goal for this long: give it up (s).
-  double progress_distance = 0.25;   // Getting this much closer to the goal is progress (m).
-  int max_failures = 6;              // Consecutive goals given up before the robot is stuck.
-  double no_frontier_grace = 4.0;    // No frontier for this long before going home (s).
-  double home_tolerance = 0.35;      // Back at the start within this distance (m).
-  double battery_return_soc = 0.15;  // Go home below this state of charge.
-  double return_speed = 0.25;        // Assumed mean speed home, for the time limit (m/s).
-  double return_margin = 30.0;       // Leave for home this long before the time is up (s).
-  double peer_timeout = 3.0;         // A peer silent for this long (simulated s) leaves the ranks.
-  double blocked_timeout = 2.0;      // Stopped by a safety check or not moving for this long (s)...
-  double recovery_speed = 0.10;      // ...backs off at this speed (m/s) for recovery_time (s).
-  double recovery_time = 1.5;
-  double stale_timeout = 120.0;    // The fleet's map grew by less than the larger of growth_area
-  double growth_area = 2.0;        // (m²) and growth_fraction of its known area for this long: go
-  double growth_fraction = 0.005;  // home, whatever frontiers are left (edge noise keeps growing).
-  Duration default_time_limit = std::chrono::minutes(30);  // Contest rule, if the command has none.
+  // The state machine: replan_period, reselect_period, progress_*, max_failures,
+  // no_frontier_grace, home_tolerance, battery_return_soc, return_*, stale_timeout,
+  // growth_*, default_time_limit (top-level keys in the config file).
+  MissionControllerOptions mission;
+  PeerTableOptions peers;           // Who is in the ranks (peer_timeout in the config).
+  PeerFilterOptions peer_filter;    // Returns off peers' bodies (not in the config).
+  BlockedRecoveryOptions recovery;  // blocked_timeout, recovery_speed, recovery_time.
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
 Status ValidateRobotNodeOptions(const RobotNodeOptions& options);
 
-// What a peer says about itself (RobotState on the wire).
-struct PeerState {
-  int robot = 0;
-  Time stamp{};
-  Pose2 pose;
-  MissionState state = MissionState::kIdle;
-};
-
-struct MissionCommand {
-  enum class Kind { kStart, kAbort, kReturnHome };
-  Kind kind = Kind::kStart;
-  int robot = -1;                       // -1: every robot.
-  std::optional<Duration> time_limit;   // kStart: mission length (default: options).
-  std::optional<std::string> strategy;  // kStart: allocator override.
-
-  static MissionCommand Of(Kind kind, int robot = -1) {
-    MissionCommand c;
-    c.kind = kind;
-    c.robot = robot;
-    return c;
-  }
-};
-
-// A scan with the pose it was inserted at, for the ground station's map.
-struct Keyframe {
-  uint32_t seq = 0;
-  Pose2 pose;
-  LaserScan scan;
-};
-
-// The robot's report of itself (RobotState on the wire).
-struct RobotStatus {
-  int robot = 0;
-  Time stamp{};
-  Pose2 pose;
-  // From the tracks when their odometry is current (signed: backing off is
-  // negative), else smoothed from the pose estimates.
-  double linear_velocity = 0.0;   // m/s.
-  double angular_velocity = 0.0;  // rad/s.
-  double state_of_charge = 1.0;
-  MissionState state = MissionState::kIdle;
-  std::optional<Eigen::Vector2d> target;
-  std::vector<Eigen::Vector2d> path;  // Planned path, at most 64 points.
-  double distance = 0.0;              // Travelled, from the pose estimates (m).
-  int frontiers = 0;                  // Frontiers seen at the last allocation.
+// The node's own counters, beyond what it reports to the fleet (logs, tests, benches).
+struct NodeDiagnostics {
   int goals_reached = 0;
   int goals_failed = 0;
   int recoveries = 0;          // Times the robot backed off a blocked position.
   int64_t beams_on_peers = 0;  // LIDAR returns dropped because they hit another robot.
   control::FollowerState follower = control::FollowerState::kIdle;  // Last control step.
-  std::string detail;  // Why the last transition happened.
 };
 
 // Not thread-safe: owned by one thread (minirex-node's DDS thread).
@@ -138,7 +92,7 @@ class RobotNode {
   void OnScan(const LaserScan& scan);
   void OnBattery(const BatteryState& battery);
   // Wheel odometry (TrackOdometry at 50 Hz): the scan matcher's initial guess
-  // while the robot turns in place (see options.odometry_prediction).
+  // while the robot turns in place (see options.prediction).
   void OnOdometry(const TrackOdometry& odometry);
   // Front ultrasonic range (m, nullopt: no echo) and bumper.
   void OnProximity(std::optional<double> front_range, bool bumper);
@@ -156,13 +110,16 @@ class RobotNode {
   control::TrackCommand Tick(Time now);
 
   // --- outputs ---
+  // The robot's report of itself; the path is the whole planned path (the wire
+  // sub-samples it).
   RobotStatus status() const;
+  NodeDiagnostics diagnostics() const;
   // Changed tiles of the own map at share_level, due every tile_period (the
   // first call after a start returns every tile).
   std::vector<MapTile> TakeTiles(Time now);
   std::vector<Keyframe> TakeKeyframes();
 
-  MissionState state() const { return state_; }
+  RobotMode mode() const { return mission_.mode(); }
   const Pose2& pose() const { return slam_.pose(); }
   const slam::SlamOMatic& slam() const { return slam_; }
   // The last scan's SLAM step (prediction, match score and confidence).
@@ -172,70 +129,37 @@ class RobotNode {
   Grid2D<uint8_t> MergedMap() const { return fleet_.Merge(); }
 
  private:
-  struct Goal {
-    Eigen::Vector2d point;
-    bool home = false;
-    Time since{};          // When it was chosen.
-    Time last_progress{};  // Last time the distance to it shrank by progress_distance.
-    double best_distance = 0.0;
-  };
-  struct Peer {
-    PeerState state;
-    bool lost = false;
-  };
-
   control::TrackCommand Step(Time now);  // Tick without the bookkeeping.
   void AddScanToSlam(const LaserScan& scan);
-  void Transition(MissionState next, std::string why);
   void RebaseTime(Duration shift);
-  void RefreshOwnTiles();
-  bool PeerActive(const Peer& peer, Time now) const;
-  // The merged map with every active robot's footprint cleared.
+  // The merged map with the own and every driving peer's footprint cleared
+  // and every parked peer's footprint an obstacle.
   Grid2D<uint8_t> FleetView(Time now);
-  // Chooses a frontier with the allocator; false when none is left.
-  bool SelectFrontier(Time now);
-  // Plans from the current pose to goal_; false (and counts a failure) if it cannot.
+  // Runs the allocator and tells the mission controller what it found.
+  void SelectFrontier(Time now);
+  // Plans from the current pose to the mission's goal; false if it cannot (a
+  // failure gives the goal up).
   bool PlanToGoal(Time now);
+  // The mission controller's GiveUpGoal and GoHome, with the path they imply.
   void GiveUpGoal(Time now, const std::string& why);
-  void GoHome(Time now, const std::string& why);
-  bool TimeToGoHome(Time now) const;
+  void GoHome(Time now, std::string why);
   control::TrackCommand Stop();
-  // Watches for a robot that commands motion but does not move (wedged against
-  // a door jamb, or a safety stop that does not clear) and backs it off.
-  std::optional<control::TrackCommand> Recover(Time now, const control::TrackCommand& command);
 
   int robot_;
-  Pose2 start_;
   RobotNodeOptions options_;
   slam::SlamOMatic slam_;
   WheelOdometry odometry_;
   FleetMap fleet_;
-  exploration::FrontierBlacklist blacklist_;
+  PeerTable peers_;
+  MapBroadcaster broadcaster_;
+  BlockedRecovery recovery_;
+  MissionController mission_;
   std::unique_ptr<exploration::FrontierAllocator> allocator_;
   control::TrajectoryFollower follower_;
 
-  MissionState state_ = MissionState::kIdle;
-  std::string detail_ = "waiting for a start command";
-  Time mission_start_{};
-  Duration time_limit_{};
-  std::optional<Goal> goal_;
   planning::Trajectory path_;
   bool planned_to_waypoint_ = false;  // path_ ends at a stage waypoint, not at the goal.
   Time last_plan_{};
-  Time last_select_{};
-  std::optional<Time> no_frontier_since_;
-  Time retry_after_{};  // After a failed goal, no new one before this.
-  int consecutive_failures_ = 0;
-  int goals_reached_ = 0;
-  int goals_failed_ = 0;
-  int frontiers_seen_ = 0;
-
-  std::map<int, Peer> peers_;
-  std::vector<MapTile> own_tiles_pending_;  // Extracted, not yet taken for broadcast.
-  bool broadcast_all_ = true;
-  Time last_tiles_{};
-  std::vector<Keyframe> keyframes_;
-  uint32_t keyframe_seq_ = 0;
 
   Time last_tick_{};
   bool ticked_ = false;
@@ -251,15 +175,7 @@ class RobotNode {
   std::optional<double> front_range_;
   bool bumper_ = false;
   control::FollowerState follower_state_ = control::FollowerState::kIdle;
-  Pose2 motion_anchor_;         // Pose when the robot was last seen moving...
-  Time motion_anchor_stamp_{};  // ...and when.
-  std::optional<Time> recovery_until_;
-  int recovery_phase_ = 0;       // Cycles through away, back, turn left, turn right.
-  double recovery_sign_ = -1.0;  // +1 forward, -1 backward: away from the nearest obstacle.
-  int recoveries_ = 0;
   int64_t beams_on_peers_ = 0;
-  int64_t known_anchor_ = 0;   // Known cells of the fleet's map when it last grew...
-  Time known_anchor_stamp_{};  // ...and when.
 };
 
 }  // namespace cartomatic::node

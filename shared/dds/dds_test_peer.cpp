@@ -11,6 +11,7 @@
 #include "shared/dds/participant.h"
 
 int main(int argc, char** argv) {
+  using namespace cartomatic;
   using namespace cartomatic::dds;
   if (argc != 3) {
     std::fprintf(stderr, "usage: %s <domain_id> <robot_id>\n", argv[0]);
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
   auto writer = Writer<cartomatic_msgs_RobotState>::Create(*participant, *topic);
   if (!writer.ok()) return 1;
   RobotStatus status;
-  status.robot_id = robot;
+  status.robot = robot;
   status.mode = RobotMode::kExploring;
   for (int i = 0;; ++i) {
     status.stamp = cartomatic::Time(std::chrono::milliseconds(100 * i));

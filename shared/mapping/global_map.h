@@ -32,11 +32,13 @@ namespace cartomatic::mapping {
 struct GlobalMapOptions {
   double resolution = 0.05;        // Cell size (m); the robots' SLAM resolution.
   ScanInsertionOptions insertion;  // The robots' rules (slam::SlamOptions::insertion).
-  // LIDAR mount in the robot frame. Keyframes carry the robot's pose and the
-  // raw scan but not the mount, and the station has no per-robot settings, so
-  // nothing sets this yet: it is the fleet's mount, the robot centre
-  // (sim::LidarOptions::mount and slam::SlamOptions::sensor_in_robot, neither
-  // configurable for a fleet). It belongs in each keyframe (issue 12, item 2).
+  // LIDAR mount in the robot frame, for every keyframe. Keyframe messages now
+  // carry their robot's mount, but GroundStation::OnKeyframe gets only the
+  // pose and scan, and keyframe rows store no mount (a resumed mission could
+  // not use one), so the station leaves this at the identity: every robot's
+  // mount today (sim::LidarOptions::mount, slam::SlamOptions::sensor_in_robot).
+  // With the station's split: insert keyframe.pose * keyframe.sensor_in_robot
+  // and store the mount with the row.
   Pose2 sensor_in_robot;
   size_t max_beams = 8192;        // Longer scans are refused.
   double max_coordinate = 1.0e4;  // |x|, |y| of poses beyond this are refused (m).

@@ -1,0 +1,244 @@
+#include "robot/node_dds/minirex_node.h"
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "shared/io/file_util.h"
+#include "shared/io/ros_map.h"
+
+namespace cartomatic::node_dds {
+namespace {
+
+// The protocol's front sonar is the first mount (docs/protocol.md, Proximity).
+constexpr size_t kFrontSonar = 0;
+
+}  // namespace
+
+Result<std::unique_ptr<MinirexNode>> MinirexNode::Create(const MinirexNodeOptions& options) {
+  CARTO_RETURN_IF_ERROR(node::ValidateRobotNodeOptions(options.node));
+  if (options.robot < 0 || options.robot >= options.max_robots) {
+    return InvalidArgumentError("robot id " + std::to_string(options.robot) + " outside 0.." +
+                                std::to_string(options.max_robots - 1));
+  }
+  std::unique_ptr<MinirexNode> n(new MinirexNode(options));
+  Result<dds::Participant> participant = dds::Participant::Create(options.domain);
+  if (!participant.ok()) return participant.status();
+  n->participant_.emplace(std::move(participant).value());
+  CARTO_RETURN_IF_ERROR(n->Subscribe());
+  return n;
+}
+
+MinirexNode::MinirexNode(const MinirexNodeOptions& options)
+    : options_(options), node_(options.robot, options.start, options.node) {}
+
+MinirexNode::~MinirexNode() = default;
+
+Status MinirexNode::Subscribe() {
+  const dds::Participant& p = *participant_;
+  using namespace dds;
+  Result<std::unique_ptr<Endpoints>> endpoints = Endpoints::Create(p, {.bytes = &bytes_});
+  if (!endpoints.ok()) return endpoints.status();
+  endpoints_ = std::move(endpoints).value();
+  Endpoints& e = *endpoints_;
+
+  DdsLoopOptions loop_options;
+  loop_options.limits.max_robots = options_.max_robots;
+  loop_options.wait_timeout = std::chrono::milliseconds(100);
+  Result<std::unique_ptr<DdsLoop>> loop = DdsLoop::Create(p, &drops_, loop_options);
+  if (!loop.ok()) return loop.status();
+  loop_ = std::move(loop).value();
+  const int self = options_.robot;
+
+  // Sensors: only this robot's (the topics carry every robot's samples).
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
+      &e.reader<cartomatic_msgs_LaserScan>(), [this, self](RobotSample<LaserScan> s) {
+        if (s.robot_id != self) return;
+        node_.OnScan(s.data);
+        ++scans_;
+        trajectory_.push_back(io::TrajectoryPose{ToSeconds(s.data.stamp), node_.pose()});
+      }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_TrackOdometry>(),
+                                         [this, self](RobotSample<TrackOdometry> s) {
+                                           if (s.robot_id == self) node_.OnOdometry(s.data);
+                                         }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_BatteryState>(),
+                                         [this, self](RobotSample<BatteryState> s) {
+                                           if (s.robot_id == self) node_.OnBattery(s.data);
+                                         }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
+      &e.reader<cartomatic_msgs_Proximity>(), [this, self](RobotSample<ProximityReading> s) {
+        if (s.robot_id != self) return;
+        std::optional<double> front;
+        if (s.data.sonar_ranges.size() > kFrontSonar &&
+            s.data.sonar_ranges[kFrontSonar] < s.data.range_max) {
+          front = s.data.sonar_ranges[kFrontSonar];
+        }
+        node_.OnProximity(front, s.data.bumper_pressed);
+      }));
+  // The simulator's clock drives control (lockstep: one answer per clock).
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_SimClock>(),
+                                         [this](SimClockState c) { OnClock(c.stamp); }));
+
+  // The fleet.
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
+      &e.reader<cartomatic_msgs_RobotState>(),
+      [this, self](RobotStatus s) {
+        if (s.robot == self) return;
+        if (s.mode == RobotMode::kFailed) return;  // Not a robot to rank against.
+        node_.OnPeerState(node::PeerState{s.robot, s.stamp, s.pose, s.mode});
+      },
+      [this, self](const InstanceChange& change) {
+        if (change.robot_id && *change.robot_id != self) {
+          std::fprintf(stderr, "minirex-node %d: robot %d is gone (%s)\n", self, *change.robot_id,
+                       change.state == InstanceState::kDisposed ? "stopped" : "no writer");
+          node_.OnPeerLost(*change.robot_id);
+        }
+      }));
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&e.reader<cartomatic_msgs_MapTile>(), [this, self](RobotSample<MapTile> t) {
+        if (t.robot_id == self) return;
+        if (Status s = node_.OnPeerTile(t.robot_id, t.data); !s.ok()) drops_.Count("MapTile", s);
+      }));
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&e.reader<cartomatic_msgs_MissionCommand>(), [this, self](MissionCommand c) {
+        if (!c.Addresses(self)) return;
+        // Transient-local history: a late or restarted node receives the
+        // mission's earlier commands again; act on each mission's newest only once.
+        if (c.mission_id < last_mission_id_) return;
+        last_mission_id_ = c.mission_id;
+        const Status s = node_.OnCommand(c, last_clock_.value_or(c.stamp));
+        std::fprintf(stderr, "minirex-node %d: mission %u command %s: %s\n", self, c.mission_id,
+                     std::string(MissionCommandKindName(c.kind)).c_str(),
+                     s.ok() ? "ok" : s.ToString().c_str());
+      }));
+  return Status::Ok();
+}
+
+void MinirexNode::OnClock(Time stamp) {
+  if (last_clock_ && stamp <= *last_clock_) {
+    if (stamp < *last_clock_ - std::chrono::seconds(1)) {
+      // The simulator restarted: its world starts again at t = 0. Keep the map
+      // and the mission; follow the new time base.
+      ++clock_regressions_;
+      std::fprintf(stderr, "minirex-node %d: simulated time went back from %.2f to %.2f s\n",
+                   options_.robot, ToSeconds(*last_clock_), ToSeconds(stamp));
+    } else {
+      return;  // A repeated clock (the sim re-publishes while it waits).
+    }
+  }
+  last_clock_ = stamp;
+  const control::TrackCommand cmd = node_.Tick(stamp);
+  dds::TrackCommand command{stamp, cmd.left, cmd.right};
+  if (!endpoints_->writer<cartomatic_msgs_TrackCommand>()
+           .Write(dds::ToMessage(options_.robot, command))
+           .ok())
+    ++write_errors_;
+
+  if (last_state_ == Time() || stamp - last_state_ >= FromSeconds(options_.state_period) ||
+      stamp < last_state_) {
+    PublishState(stamp);
+  }
+  for (const MapTile& tile : node_.TakeTiles(stamp)) {
+    if (!endpoints_->writer<cartomatic_msgs_MapTile>()
+             .Write(dds::ToMessage(options_.robot, tile))
+             .ok())
+      ++write_errors_;
+  }
+  for (const Keyframe& keyframe : node_.TakeKeyframes()) {
+    if (!endpoints_->writer<cartomatic_msgs_Keyframe>()
+             .Write(dds::ToMessage(options_.robot, keyframe))
+             .ok())
+      ++write_errors_;
+  }
+}
+
+void MinirexNode::PublishState(Time now) {
+  last_state_ = now;
+  RobotStatus m = node_.status();
+  m.stamp = now;
+  m.dropped_samples = static_cast<uint32_t>(drops_.total());
+  if (!endpoints_->writer<cartomatic_msgs_RobotState>().Write(dds::ToMessage(m)).ok())
+    ++write_errors_;
+}
+
+Status MinirexNode::Run(const process::ShutdownSignal& shutdown) {
+  std::fprintf(stderr, "minirex-node %d: up on DDS domain %u, start %s\n", options_.robot,
+               options_.domain, options_.start.DebugString().c_str());
+  while (!shutdown.requested()) {
+    Result<int> handled = RunOnce(std::chrono::milliseconds(100));
+    if (!handled.ok()) return handled.status();
+  }
+  return Stop();
+}
+
+Result<int> MinirexNode::RunOnce(std::chrono::milliseconds timeout) {
+  if (!wall_start_) wall_start_ = std::chrono::steady_clock::now();
+  return loop_->RunOnce(timeout);
+}
+
+Status MinirexNode::Stop() {
+  if (wall_start_) {
+    wall_seconds_ =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - *wall_start_).count();
+  }
+  // Tell the others at once rather than after the liveliness lease.
+  if (last_clock_) PublishState(*last_clock_);
+  cartomatic_msgs_RobotState key{};
+  key.robot_id = options_.robot;
+  if (!endpoints_->writer<cartomatic_msgs_RobotState>().Dispose(key).ok()) ++write_errors_;
+  return WriteOutputs();
+}
+
+Status MinirexNode::WriteOutputs() const {
+  if (options_.out_dir.empty()) return Status::Ok();
+  const std::string dir = options_.out_dir + "/robot_" + std::to_string(options_.robot);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return UnavailableError("cannot create " + dir + ": " + ec.message());
+  const Grid2D<uint8_t> map = node_.slam().grid().Encode();
+  CARTO_RETURN_IF_ERROR(io::WriteRosMap(dir, "map", map));
+  CARTO_RETURN_IF_ERROR(io::WritePng(dir + "/map.png", map));
+  CARTO_RETURN_IF_ERROR(io::WriteTrajectory(dir + "/trajectory.txt", trajectory_));
+
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double cpu = usage.ru_utime.tv_sec + usage.ru_utime.tv_usec * 1e-6 + usage.ru_stime.tv_sec +
+                     usage.ru_stime.tv_usec * 1e-6;
+  nlohmann::json bytes = nlohmann::json::object();
+  for (const auto& [topic, count] : bytes_.Snapshot()) {
+    bytes[topic] = {{"samples", count.samples}, {"bytes", count.bytes}};
+  }
+  nlohmann::json dropped = nlohmann::json::object();
+  for (const auto& [topic, entry] : drops_.Snapshot()) {
+    dropped[topic] = {{"count", entry.count}, {"last_error", entry.last_error}};
+  }
+  const RobotStatus s = node_.status();
+  const node::NodeDiagnostics d = node_.diagnostics();
+  const nlohmann::json stats = {
+      {"robot", options_.robot},
+      {"state", RobotModeName(s.mode)},
+      {"detail", s.detail},
+      {"simulated_seconds", last_clock_ ? ToSeconds(*last_clock_) : 0.0},
+      {"wall_seconds", wall_seconds_},
+      {"cpu_seconds", cpu},
+      {"peak_memory_mb", usage.ru_maxrss / 1024.0},
+      {"scans", scans_},
+      {"keyframes", node_.slam().keyframes()},
+      {"distance", s.distance},
+      {"goals_reached", d.goals_reached},
+      {"goals_failed", d.goals_failed},
+      {"recoveries", d.recoveries},
+      {"clock_regressions", clock_regressions_},
+      {"write_errors", write_errors_},
+      {"dds_bytes_written", bytes},
+      {"dds_bytes_written_total", bytes_.Total().bytes},
+      {"dropped_samples", dropped},
+  };
+  return io::WriteFileAtomically(dir + "/stats.json", stats.dump(2) + "\n");
+}
+
+}  // namespace cartomatic::node_dds
