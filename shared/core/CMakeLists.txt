@@ -22,3 +22,4 @@ add_unit_test(NAME core_map_tiles_test SOURCES map_tiles_test.cpp DEPS cartomati
 add_unit_test(NAME core_ray_casting_test SOURCES ray_casting_test.cpp DEPS cartomatic_core ${OpenCV_LIBS})
 add_unit_test(NAME core_wavefront_test SOURCES wavefront_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_fleet_test SOURCES fleet_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_epoch_clock_test SOURCES epoch_clock_test.cpp DEPS cartomatic_core)

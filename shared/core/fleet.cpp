@@ -12,11 +12,12 @@ constexpr std::array<std::string_view, kRobotModeCount> kModeNames = {
 constexpr std::array<std::string_view, kMissionCommandKindCount> kCommandNames = {
     "start", "abort", "stop_robot", "return_home"};
 
-constexpr std::array<std::pair<MissionEnd, std::string_view>, 4> kEndNames = {{
+constexpr std::array<std::pair<MissionEnd, std::string_view>, 5> kEndNames = {{
     {MissionEnd::kAllFinished, "all_finished"},
     {MissionEnd::kTimeLimit, "time_limit"},
     {MissionEnd::kAborted, "aborted"},
     {MissionEnd::kInterrupted, "interrupted"},
+    {MissionEnd::kServerRestart, "server_restart"},
 }};
 
 }  // namespace

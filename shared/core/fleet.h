@@ -117,8 +117,12 @@ enum class MissionEnd : uint8_t {
   kTimeLimit,    // The time limit passed.
   kAborted,      // The operator aborted it.
   kInterrupted,  // The supervisor was stopped (signal) before the mission ended.
+  // The ground station found it unfinished when it started again and could not
+  // resume it (only the newest running mission is resumed).
+  kServerRestart,
 };
-// "all_finished", "time_limit", "aborted", "interrupted" (summary.json, docs/api.md).
+// "all_finished", "time_limit", "aborted", "interrupted", "server_restart"
+// (summary.json, docs/api.md).
 std::string_view MissionEndName(MissionEnd end);
 std::optional<MissionEnd> MissionEndFromName(std::string_view name);
 

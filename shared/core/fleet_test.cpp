@@ -42,7 +42,7 @@ TEST(MissionCommandTest, AddressesOneRobotOrAll) {
 
 TEST(MissionEndTest, NamesRoundTrip) {
   for (MissionEnd e : {MissionEnd::kAllFinished, MissionEnd::kTimeLimit, MissionEnd::kAborted,
-                       MissionEnd::kInterrupted}) {
+                       MissionEnd::kInterrupted, MissionEnd::kServerRestart}) {
     EXPECT_EQ(MissionEndFromName(MissionEndName(e)), e);
   }
   EXPECT_EQ(MissionEndName(MissionEnd::kAllFinished), "all_finished");
