@@ -8,7 +8,7 @@
 #include <memory>
 #include <optional>
 
-#include "gcs_server/app/ground_station.h"
+#include "gcs_server/station/ground_station.h"
 #include "shared/dds/counters.h"
 #include "shared/dds/dds_loop.h"
 #include "shared/dds/entities.h"
@@ -33,7 +33,7 @@ class GcsBridge {
   // `station` is borrowed and must outlive the bridge (or Stop()).
   Status Start(GroundStation* station);
   void Stop();
-  Status Publish(const OutgoingCommand& command);
+  Status Publish(const MissionCommand& command);
   uint64_t dropped() const { return drops_.total(); }
 
  private:

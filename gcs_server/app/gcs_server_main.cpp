@@ -17,11 +17,13 @@
 #include <thread>
 
 #include "gcs_server/app/gcs_bridge.h"
-#include "gcs_server/app/ground_station.h"
+#include "gcs_server/app/station_backend.h"
 #include "gcs_server/http/auth.h"
-#include "gcs_server/http/live_hub.h"
+#include "gcs_server/http/hub_output.h"
 #include "gcs_server/http/server.h"
+#include "gcs_server/station/ground_station.h"
 #include "gcs_server/storage/mission_store.h"
+#include "shared/core/epoch_clock.h"
 #include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
 #include "shared/process/shutdown_signal.h"
@@ -33,20 +35,6 @@ int Fail(const Status& s, int code) {
   std::fprintf(stderr, "gcs-server: error: %s\n", s.ToString().c_str());
   return code;
 }
-
-// The hub of the HTTP layer as the station's live output.
-class HubOutput final : public LiveOutput {
- public:
-  explicit HubOutput(LiveHub& hub) : hub_(hub) {}
-  void PublishFleet(std::string text) override { hub_.PublishFleet(std::move(text)); }
-  void PublishText(std::string text) override { hub_.PublishText(std::move(text)); }
-  void PublishTiles(int64_t mission, std::string frame) override {
-    hub_.PublishTiles(mission, std::move(frame));
-  }
-
- private:
-  LiveHub& hub_;
-};
 
 struct Flags {
   std::string bind = "127.0.0.1";
@@ -169,11 +157,11 @@ int Main(int argc, char** argv) {
   process::ShutdownSignal shutdown;  // Before any thread starts.
   Result<std::unique_ptr<GcsBridge>> bridge = GcsBridge::Create({.domain = f.domain});
   if (!bridge.ok()) return Fail(bridge.status(), 1);
-  WallClock clock;
+  EpochClock clock;  // The station's one clock, and the timers'.
   GroundStationOptions station_options;
   station_options.reference_area_m2 = f.reference_area;
   GroundStation station(
-      std::move(store), [&](const OutgoingCommand& c) { return (*bridge)->Publish(c); }, &clock,
+      std::move(store), [&](const MissionCommand& c) { return (*bridge)->Publish(c); }, &clock,
       station_options);
   if (Status s = station.Resume(); !s.ok()) return Fail(s, 1);
 
@@ -188,7 +176,8 @@ int Main(int argc, char** argv) {
                  "gcs-server: warning: no dashboard at %s (build web/ with npm run build)\n",
                  f.web_root.c_str());
   }
-  Server server(server_options, station, auth);
+  const std::unique_ptr<Backend> backend = NewStationBackend(station);
+  Server server(server_options, *backend, auth);
   if (Status s = server.Start(); !s.ok()) return Fail(s, 1);
   HubOutput output(server.hub());
   station.SetLiveSink(&output);

@@ -23,33 +23,34 @@ bool IsFault(RobotMode mode) { return mode == RobotMode::kStuck || mode == Robot
 
 FleetRegistry::FleetRegistry(const FleetRegistryOptions& options) : options_(options) {}
 
-std::vector<FleetEvent> FleetRegistry::OnState(const RobotSnapshot& state, Time wall) {
+std::vector<FleetEvent> FleetRegistry::OnState(const RobotStatus& state, Time wall) {
   std::vector<FleetEvent> events;
-  auto [it, joined] = robots_.try_emplace(state.id);
+  auto [it, joined] = robots_.try_emplace(state.robot);
   RobotEntry& entry = it->second;
-  const std::string name = RobotName(state.id);
+  const std::string name = RobotName(state.robot);
   if (joined) {
-    events.push_back({"robot", "info", state.id, name + " joined (" + ModeName(state.mode) + ")"});
+    events.push_back(
+        {"robot", "info", state.robot, name + " joined (" + ModeName(state.mode) + ")"});
   } else if (!entry.alive) {
-    events.push_back({"robot", "info", state.id, name + " is back"});
+    events.push_back({"robot", "info", state.robot, name + " is back"});
   } else if (entry.silent) {
-    events.push_back({"robot", "info", state.id, name + " is talking again"});
+    events.push_back({"robot", "info", state.robot, name + " is talking again"});
   }
   if (!joined && entry.last.mode != state.mode) {
     const bool bad = IsFault(state.mode);
     std::string message = name + " " + ModeName(entry.last.mode) + " -> " + ModeName(state.mode);
     if (!state.detail.empty()) message += ": " + state.detail;
-    events.push_back({bad ? "alert" : "robot", bad ? "error" : "info", state.id, message});
+    events.push_back({bad ? "alert" : "robot", bad ? "error" : "info", state.robot, message});
   } else if (joined && IsFault(state.mode)) {
     events.push_back(
-        {"alert", "error", state.id,
+        {"alert", "error", state.robot,
          name + " is " + ModeName(state.mode) + (state.detail.empty() ? "" : ": " + state.detail)});
   }
-  if (state.battery < options_.battery_low && !entry.battery_alerted) {
-    events.push_back(
-        {"alert", "warning", state.id, name + " battery low (" + Percent(state.battery) + ")"});
+  if (state.state_of_charge < options_.battery_low && !entry.battery_alerted) {
+    events.push_back({"alert", "warning", state.robot,
+                      name + " battery low (" + Percent(state.state_of_charge) + ")"});
     entry.battery_alerted = true;
-  } else if (state.battery >= options_.battery_low + 0.05) {
+  } else if (state.state_of_charge >= options_.battery_low + 0.05) {
     entry.battery_alerted = false;  // Hysteresis: a noisy reading does not re-raise.
   }
   entry.last = state;

@@ -9,7 +9,6 @@
 #ifndef CARTOMATIC_GCS_SERVER_FLEET_FLEET_REGISTRY_H_
 #define CARTOMATIC_GCS_SERVER_FLEET_FLEET_REGISTRY_H_
 
-#include <Eigen/Core>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -21,23 +20,6 @@
 #include "shared/core/time.h"
 
 namespace cartomatic::gcs {
-
-// One RobotState sample, as the station keeps it.
-struct RobotSnapshot {
-  int id = 0;
-  double t = 0.0;  // Mission clock of the sample (s).
-  Pose2 pose;
-  double v = 0.0;             // m/s.
-  double w = 0.0;             // rad/s.
-  double battery = 1.0;       // 0..1.
-  RobotMode mode = RobotMode::kIdle;
-  std::optional<Eigen::Vector2d> target;
-  std::vector<Eigen::Vector2d> path;
-  double distance = 0.0;
-  uint32_t frontiers = 0;
-  std::string detail;
-};
-
 
 // FleetEvent::robot of an event about the whole fleet.
 inline constexpr int kWholeFleet = -1;
@@ -55,7 +37,7 @@ struct FleetRegistryOptions {
 };
 
 struct RobotEntry {
-  RobotSnapshot last;
+  RobotStatus last;  // The latest RobotState sample.
   Time last_seen{};  // Wall (the injected clock).
   bool alive = true;
   std::string lost_reason;
@@ -70,7 +52,7 @@ class FleetRegistry {
   explicit FleetRegistry(const FleetRegistryOptions& options = {});
 
   // A RobotState sample arrived at wall time `wall`.
-  std::vector<FleetEvent> OnState(const RobotSnapshot& state, Time wall);
+  std::vector<FleetEvent> OnState(const RobotStatus& state, Time wall);
   // Its writer lost liveliness (process gone, network cut).
   std::vector<FleetEvent> OnLost(int robot, const std::string& reason);
   // Periodic check for silent robots: a robot is silent when it has sent

@@ -7,12 +7,12 @@ namespace {
 
 Time Wall(double s) { return TimeFromSeconds(s); }
 
-RobotSnapshot State(int id, const std::string& mode, double battery = 0.9, double t = 1.0) {
-  RobotSnapshot s;
-  s.id = id;
+RobotStatus State(int id, const std::string& mode, double battery = 0.9, double t = 1.0) {
+  RobotStatus s;
+  s.robot = id;
   s.mode = RobotModeFromName(mode).value();
-  s.battery = battery;
-  s.t = t;
+  s.state_of_charge = battery;
+  s.stamp = TimeFromSeconds(t);
   return s;
 }
 
@@ -28,7 +28,7 @@ TEST(FleetRegistryTest, JoinModeChangesAndStuckAlertOnce) {
   ASSERT_EQ(e.size(), 1u);
   EXPECT_EQ(e[0].kind, "robot");
   EXPECT_EQ(CountAlerts(fleet.OnState(State(2, "exploring"), Wall(0.2))), 0);
-  RobotSnapshot stuck = State(2, "stuck");
+  RobotStatus stuck = State(2, "stuck");
   stuck.detail = "no path home";
   e = fleet.OnState(stuck, Wall(0.4));
   ASSERT_EQ(CountAlerts(e), 1);

@@ -2,10 +2,10 @@
 
 namespace cartomatic::gcs {
 
-std::optional<std::string> MissionEndReason(const MissionPlan& plan, const FleetRegistry& fleet,
-                                            double now_t) {
-  if (plan.time_limit_s > 0.0 && now_t - plan.started_t >= plan.time_limit_s) {
-    return std::string("time_limit");
+std::optional<MissionEnd> MissionEndReason(const MissionPlan& plan, const FleetRegistry& fleet,
+                                           Time now) {
+  if (plan.time_limit > Duration::zero() && now - plan.started >= plan.time_limit) {
+    return MissionEnd::kTimeLimit;
   }
   if (plan.robots.empty()) return std::nullopt;
   for (int id : plan.robots) {
@@ -14,9 +14,9 @@ std::optional<std::string> MissionEndReason(const MissionPlan& plan, const Fleet
     const RobotEntry& entry = it->second;
     if (!entry.alive) continue;
     // A final mode reported before the start is the previous mission's.
-    if (!IsFinal(entry.last.mode) || entry.last.t <= plan.started_t) return std::nullopt;
+    if (!IsFinal(entry.last.mode) || entry.last.stamp <= plan.started) return std::nullopt;
   }
-  return std::string("all_finished");
+  return MissionEnd::kAllFinished;
 }
 
 std::vector<int> ChooseMissionRobots(const FleetRegistry& fleet, std::optional<int> count) {

@@ -5,7 +5,6 @@
 #define CARTOMATIC_GCS_SERVER_FLEET_MISSION_TRACKER_H_
 
 #include <optional>
-#include <string>
 #include <vector>
 
 #include "gcs_server/fleet/fleet_registry.h"
@@ -13,14 +12,14 @@
 namespace cartomatic::gcs {
 
 struct MissionPlan {
-  std::vector<int> robots;    // Taking part.
-  double time_limit_s = 0.0;  // 0 = none.
-  double started_t = 0.0;     // Mission clock when the start command went out.
+  std::vector<int> robots;                 // Taking part.
+  Duration time_limit = Duration::zero();  // Zero = none.
+  Time started{};                          // Mission clock when the start command went out.
 };
 
-// "all_finished", "time_limit" or nullopt (still running) at mission time `now_t`.
-std::optional<std::string> MissionEndReason(const MissionPlan& plan, const FleetRegistry& fleet,
-                                            double now_t);
+// kAllFinished, kTimeLimit or nullopt (still running) at mission time `now`.
+std::optional<MissionEnd> MissionEndReason(const MissionPlan& plan, const FleetRegistry& fleet,
+                                           Time now);
 
 // Picks the robots for a start request: the first `count` live robots by id
 // (all of them without a count). Empty if fewer are alive than asked.

@@ -5,39 +5,42 @@
 namespace cartomatic::gcs {
 namespace {
 
-RobotSnapshot State(int id, const std::string& mode, double t) {
-  RobotSnapshot s;
-  s.id = id;
+RobotStatus State(int id, const std::string& mode, double t) {
+  RobotStatus s;
+  s.robot = id;
   s.mode = RobotModeFromName(mode).value();
-  s.t = t;
+  s.stamp = TimeFromSeconds(t);
   return s;
 }
+
+Time T(double s) { return TimeFromSeconds(s); }
 
 TEST(MissionTrackerTest, EndsWhenEveryRobotTakingPartIsFinalAfterTheStart) {
   FleetRegistry fleet;
   for (int id : {0, 1, 2}) fleet.OnState(State(id, "done", 5.0), TimeFromSeconds(0));
-  MissionPlan plan{{0, 1}, 600.0, 10.0};
+  MissionPlan plan{{0, 1}, std::chrono::seconds(600), T(10.0)};
   // "done" from before the start is the previous mission's.
-  EXPECT_FALSE(MissionEndReason(plan, fleet, 11.0));
+  EXPECT_FALSE(MissionEndReason(plan, fleet, T(11.0)));
   fleet.OnState(State(0, "exploring", 11.0), TimeFromSeconds(1));
   fleet.OnState(State(1, "exploring", 11.0), TimeFromSeconds(1));
-  EXPECT_FALSE(MissionEndReason(plan, fleet, 12.0));
+  EXPECT_FALSE(MissionEndReason(plan, fleet, T(12.0)));
   fleet.OnState(State(0, "done", 300.0), TimeFromSeconds(2));
-  EXPECT_FALSE(MissionEndReason(plan, fleet, 300.0));
+  EXPECT_FALSE(MissionEndReason(plan, fleet, T(300.0)));
   fleet.OnState(State(1, "stuck", 310.0), TimeFromSeconds(3));
-  EXPECT_EQ(MissionEndReason(plan, fleet, 310.0), "all_finished");  // Robot 2 is not in it.
+  EXPECT_EQ(MissionEndReason(plan, fleet, T(310.0)),
+            MissionEnd::kAllFinished);  // Robot 2 is not in it.
 }
 
 TEST(MissionTrackerTest, LostRobotsCountAsFinishedAndTheTimeLimitEndsIt) {
   FleetRegistry fleet;
   fleet.OnState(State(0, "exploring", 1.0), TimeFromSeconds(0));
   fleet.OnState(State(1, "exploring", 1.0), TimeFromSeconds(0));
-  MissionPlan plan{{0, 1}, 100.0, 0.5};
+  MissionPlan plan{{0, 1}, std::chrono::seconds(100), T(0.5)};
   fleet.OnLost(1, "killed");
-  EXPECT_FALSE(MissionEndReason(plan, fleet, 50.0));
-  EXPECT_EQ(MissionEndReason(plan, fleet, 100.5), "time_limit");
+  EXPECT_FALSE(MissionEndReason(plan, fleet, T(50.0)));
+  EXPECT_EQ(MissionEndReason(plan, fleet, T(100.5)), MissionEnd::kTimeLimit);
   fleet.OnState(State(0, "done", 60.0), TimeFromSeconds(1));
-  EXPECT_EQ(MissionEndReason(plan, fleet, 60.0), "all_finished");
+  EXPECT_EQ(MissionEndReason(plan, fleet, T(60.0)), MissionEnd::kAllFinished);
 }
 
 TEST(MissionTrackerTest, ChoosesTheFirstLiveRobots) {

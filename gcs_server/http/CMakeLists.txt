@@ -1,12 +1,18 @@
 # Layer 3 (adapter): the ground station's HTTP/WebSocket layer (docs/api.md) on
 # Boost.Beast. HandleRequest is socket-free for tests; Server owns the sockets.
+# The station's typed answers become JSON and tile frames here (json_views,
+# backend's Subscribe, hub_output), in one place.
 cartomatic_library(cartomatic_gcs_http LAYER adapter
   SOURCES
     auth.cpp
+    backend.cpp
+    hub_output.cpp
+    json_views.cpp
     request_handler.cpp
     live_hub.cpp
     server.cpp
-  PUBLIC_DEPS cartomatic_core Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
+  PUBLIC_DEPS cartomatic_core cartomatic_gcs_station Boost::headers nlohmann_json::nlohmann_json
+              Threads::Threads)
 
 # An in-memory Backend for the tests and the benchmark (not for production).
 cartomatic_library(cartomatic_gcs_http_testing LAYER adapter
@@ -17,6 +23,8 @@ add_unit_test(NAME gcs_http_auth_test SOURCES auth_test.cpp DEPS cartomatic_gcs_
 add_unit_test(NAME gcs_http_request_handler_test SOURCES request_handler_test.cpp
   DEPS cartomatic_gcs_http_testing)
 add_unit_test(NAME gcs_http_live_hub_test SOURCES live_hub_test.cpp DEPS cartomatic_gcs_http)
+# The JSON of docs/api.md and web/src/types.ts, field by field, from typed values.
+add_unit_test(NAME gcs_http_json_views_test SOURCES json_views_test.cpp DEPS cartomatic_gcs_http)
 # Real sockets on 127.0.0.1 (ephemeral ports): HTTP, WebSocket, fuzzing.
 add_unit_test(NAME gcs_http_server_test SOURCES server_test.cpp testing/test_clients.cpp
   DEPS cartomatic_gcs_http_testing)

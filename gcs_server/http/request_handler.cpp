@@ -4,6 +4,7 @@
 #include <array>
 #include <cctype>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -12,6 +13,8 @@
 #include <system_error>
 #include <vector>
 
+#include "gcs_server/http/json_views.h"
+
 namespace cartomatic::gcs {
 namespace {
 
@@ -19,7 +22,7 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 constexpr std::string_view kApiPrefix = "/api/v1/";
-constexpr int kMaxRobots = 64;                      // backend.h StartMissionRequest::robots.
+constexpr int kMaxRobots = 64;                      // station_types.h StartMissionRequest::robots.
 constexpr double kMaxTimeLimitS = 7 * 24 * 3600.0;  // A week: anything longer is a typo.
 constexpr size_t kMaxStrategyLength = 64;
 
@@ -193,7 +196,9 @@ Result<StartMissionRequest> ParseStartMission(const json& body) {
           !(value.get<double>() <= kMaxTimeLimitS)) {
         return InvalidArgumentError(field + "must be a number of seconds in (0, 604800]");
       }
-      out.time_limit_s = value.get<double>();
+      // Rounded up: any positive limit stays positive on the clock's grid.
+      out.time_limit =
+          std::chrono::ceil<Duration>(std::chrono::duration<double>(value.get<double>()));
     } else if (key == "strategy") {
       if (value.is_null()) continue;
       if (!value.is_string()) return InvalidArgumentError(field + "must be a string");
@@ -371,9 +376,18 @@ bool IsOpen(Endpoint endpoint) {
 }
 
 HttpResponse FromResult(const HttpRequest& request, const RequestContext& context,
-                        const Result<json>& result, http::status ok_status = http::status::ok) {
+                        const Result<MissionInfo>& result,
+                        http::status ok_status = http::status::ok) {
   if (!result.ok()) return Error(request, context, result.status());
-  return JsonResponse(request, ok_status, *result);
+  return JsonResponse(request, ok_status, MissionJson(*result));
+}
+
+// Mission seconds of a query parameter as mission-clock time; beyond any
+// mission (a typo, 1e300) it saturates instead of overflowing the clock.
+Time MissionTimeOfSeconds(double seconds) {
+  constexpr double kLimit = 1.0e12;  // ~31700 years.
+  const double clamped = std::clamp(seconds, -kLimit, kLimit);
+  return Time(std::chrono::round<Duration>(std::chrono::duration<double>(clamped)));
 }
 
 HttpResponse RouteApi(const HttpRequest& request, RequestContext& context, std::string_view path,
@@ -449,9 +463,13 @@ HttpResponse RouteApi(const HttpRequest& request, RequestContext& context, std::
       return JsonResponse(request, http::status::ok,
                           {{"ok", true}, {"version", context.options.version}});
     case Endpoint::kFleet:
-      return JsonResponse(request, http::status::ok, backend.Fleet());
+      return JsonResponse(request, http::status::ok, FleetJson(backend.Fleet()));
     case Endpoint::kMissions: {
-      if (!is_post) return JsonResponse(request, http::status::ok, backend.Missions());
+      if (!is_post) {
+        const Result<std::vector<MissionInfo>> missions = backend.Missions();
+        if (!missions.ok()) return Error(request, context, missions.status());
+        return JsonResponse(request, http::status::ok, MissionsJson(*missions));
+      }
       const auto start = ParseStartMission(*body);
       if (!start.ok()) return Error(request, context, start.status());
       return FromResult(request, context, backend.StartMission(*start, *who),
@@ -490,7 +508,7 @@ HttpResponse RouteApi(const HttpRequest& request, RequestContext& context, std::
         return Error(request, http::status::bad_request, "INVALID_ARGUMENT",
                      "query: malformed percent-encoding");
       }
-      std::optional<double> until;
+      std::optional<Time> until;
       if (auto it = params->find("until"); it != params->end()) {
         double value = 0.0;
         const char* first = it->second.data();
@@ -501,7 +519,7 @@ HttpResponse RouteApi(const HttpRequest& request, RequestContext& context, std::
                        "query parameter 'until': must be a number of mission seconds, got '" +
                            Excerpt(it->second) + "'");
         }
-        until = value;
+        until = MissionTimeOfSeconds(value);
       }
       auto tiles = backend.Tiles(*id, until);
       if (!tiles.ok()) return Error(request, context, tiles.status());
@@ -509,7 +527,7 @@ HttpResponse RouteApi(const HttpRequest& request, RequestContext& context, std::
       response.set(http::field::content_type, "application/octet-stream");
       response.set(http::field::cache_control, "no-store");
       response.keep_alive(request.keep_alive());
-      response.body() = std::move(*tiles);
+      response.body() = TileFrame(*id, *tiles);
       response.prepare_payload();
       return response;
     }

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <random>
 
+#include "gcs_server/http/json_views.h"
 #include "gcs_server/http/testing/fake_backend.h"
 #include "shared/testing/test_data.h"
 
@@ -185,8 +186,15 @@ TEST_F(HandlerTest, BearerCommandsReachTheBackendAsBearer) {
 }
 
 TEST_F(HandlerTest, FleetAndMissions) {
-  backend_.SetFleet({{"t", 1.5}, {"robots", json::array()}});
-  EXPECT_EQ(Body(Get("/api/v1/fleet", true)), json({{"t", 1.5}, {"robots", json::array()}}));
+  FleetState fleet;
+  fleet.t = TimeFromSeconds(1.5);
+  fleet.robots.resize(1);
+  fleet.robots[0].status.robot = 4;
+  backend_.SetFleet(fleet);
+  const json body = Body(Get("/api/v1/fleet", true));
+  EXPECT_EQ(body, FleetJson(fleet)) << "the fleet through its view";
+  EXPECT_EQ(body["t"], 1.5);
+  EXPECT_EQ(body["robots"][0]["id"], 4);
   backend_.AddMission("finished");
   backend_.AddMission("finished");
   json missions = Body(Get("/api/v1/missions", true));

@@ -70,26 +70,35 @@ std::optional<ParsedTileFrame> ParseTileFrame(const std::string& frame) {
 
 FakeBackend::FakeBackend(int live_robots) : live_robots_(live_robots) {}
 
-void FakeBackend::SetFleet(json fleet) {
+void FakeBackend::SetFleet(FleetState fleet) {
   std::lock_guard<std::mutex> lock(mu_);
   fleet_ = std::move(fleet);
+}
+
+void FakeBackend::SetFleet(const json& fleet) {
+  FleetState state;
+  if (auto it = fleet.find("t"); it != fleet.end() && it->is_number()) {
+    state.t = TimeFromSeconds(it->get<double>());
+  }
+  SetFleet(std::move(state));
+}
+
+MissionInfo FakeBackend::NewMission(int64_t id, MissionState state) const {
+  MissionInfo m;
+  m.id = id;
+  m.state = state;
+  m.robots = {0, 1, 2};
+  m.time_limit = std::chrono::minutes(30);
+  m.strategy = "minpos";
+  m.created = Time(std::chrono::milliseconds(1797000000000 + id));
+  m.started = Time();
+  return m;
 }
 
 int64_t FakeBackend::AddMission(const std::string& state) {
   std::lock_guard<std::mutex> lock(mu_);
   const int64_t id = missions_.empty() ? 1 : missions_.rbegin()->first + 1;
-  missions_[id] = {{"id", id},
-                   {"state", state},
-                   {"robots", json::array({0, 1, 2})},
-                   {"time_limit_s", 1800.0},
-                   {"strategy", "minpos"},
-                   {"created_wall_ms", 1797000000000 + id},
-                   {"started_t", 0.0},
-                   {"ended_t", nullptr},
-                   {"elapsed_s", 0.0},
-                   {"end_reason", nullptr},
-                   {"explored_m2", 0.0},
-                   {"coverage", nullptr}};
+  missions_[id] = NewMission(id, MissionStateFromName(state).value());
   return id;
 }
 
@@ -103,39 +112,40 @@ std::vector<std::string> FakeBackend::calls() const {
   return calls_;
 }
 
-json FakeBackend::MissionJson(int64_t id) const { return missions_.at(id); }
-
 bool FakeBackend::AnyRunning() const {
   for (const auto& [id, mission] : missions_) {
-    if (mission["state"] == "running") return true;
+    if (mission.state == MissionState::kRunning) return true;
   }
   return false;
 }
 
-json FakeBackend::Fleet() const {
+FleetState FakeBackend::Fleet() const {
   std::lock_guard<std::mutex> lock(mu_);
-  if (fleet_) return *fleet_;
-  return {{"t", 0.0}, {"wall_ms", 0}, {"mission", nullptr}, {"robots", json::array()}};
+  return fleet_.value_or(FleetState{});
 }
 
-json FakeBackend::Missions() const {
+Result<std::vector<MissionInfo>> FakeBackend::Missions() const {
   std::lock_guard<std::mutex> lock(mu_);
-  json list = json::array();
+  std::vector<MissionInfo> list;
   for (auto it = missions_.rbegin(); it != missions_.rend(); ++it) list.push_back(it->second);
-  return {{"missions", list}};
+  return list;
 }
 
-Result<json> FakeBackend::Mission(int64_t id) const {
+Result<MissionInfo> FakeBackend::Mission(int64_t id) const {
   std::lock_guard<std::mutex> lock(mu_);
-  if (!missions_.count(id)) return NotFoundError("mission " + std::to_string(id) + " not found");
-  return MissionJson(id);
+  auto it = missions_.find(id);
+  if (it == missions_.end()) return NotFoundError("mission " + std::to_string(id) + " not found");
+  return it->second;
 }
 
-Result<json> FakeBackend::StartMission(const StartMissionRequest& request, const std::string& who) {
+Result<MissionInfo> FakeBackend::StartMission(const StartMissionRequest& request,
+                                              const std::string& who) {
   std::lock_guard<std::mutex> lock(mu_);
+  // The station's default limit when none is asked for: 30 minutes.
+  const Duration time_limit = request.time_limit.value_or(std::chrono::minutes(30));
   calls_.push_back("StartMission robots=" +
                    (request.robots ? std::to_string(*request.robots) : std::string("all")) +
-                   " time_limit_s=" + std::to_string(static_cast<int>(request.time_limit_s)) +
+                   " time_limit_s=" + std::to_string(static_cast<int>(ToSeconds(time_limit))) +
                    " strategy=" + request.strategy + " who=" + who);
   if (AnyRunning()) return FailedPreconditionError("a mission is already running");
   const int robots = request.robots.value_or(live_robots_);
@@ -144,33 +154,26 @@ Result<json> FakeBackend::StartMission(const StartMissionRequest& request, const
                             std::to_string(live_robots_) + " alive");
   }
   const int64_t id = missions_.empty() ? 1 : missions_.rbegin()->first + 1;
-  json robot_ids = json::array();
-  for (int r = 0; r < robots; ++r) robot_ids.push_back(r);
-  missions_[id] = {{"id", id},
-                   {"state", "running"},
-                   {"robots", robot_ids},
-                   {"time_limit_s", request.time_limit_s},
-                   {"strategy", request.strategy.empty() ? "minpos" : request.strategy},
-                   {"created_wall_ms", 1797000000000 + id},
-                   {"started_t", 0.0},
-                   {"ended_t", nullptr},
-                   {"elapsed_s", 0.0},
-                   {"end_reason", nullptr},
-                   {"explored_m2", 0.0},
-                   {"coverage", nullptr}};
-  return MissionJson(id);
+  MissionInfo m = NewMission(id, MissionState::kRunning);
+  m.robots.clear();
+  for (int r = 0; r < robots; ++r) m.robots.push_back(r);
+  m.time_limit = time_limit;
+  m.strategy = request.strategy.empty() ? "minpos" : request.strategy;
+  missions_[id] = m;
+  return m;
 }
 
-Result<json> FakeBackend::AbortMission(int64_t id, const std::string& who) {
+Result<MissionInfo> FakeBackend::AbortMission(int64_t id, const std::string& who) {
   std::lock_guard<std::mutex> lock(mu_);
   calls_.push_back("AbortMission " + std::to_string(id) + " who=" + who);
-  if (!missions_.count(id)) return NotFoundError("mission " + std::to_string(id) + " not found");
-  json& mission = missions_[id];
-  if (mission["state"] != "running") {
+  auto it = missions_.find(id);
+  if (it == missions_.end()) return NotFoundError("mission " + std::to_string(id) + " not found");
+  MissionInfo& mission = it->second;
+  if (mission.state != MissionState::kRunning) {
     return FailedPreconditionError("mission " + std::to_string(id) + " is not running");
   }
-  mission["state"] = "aborted";
-  mission["end_reason"] = "aborted";
+  mission.state = MissionState::kAborted;
+  mission.end = MissionEnd::kAborted;
   return mission;
 }
 
@@ -201,48 +204,53 @@ Result<Download> FakeBackend::GetDownload(int64_t mission, std::string_view name
                   "fake " + std::string(name) + " of mission " + std::to_string(mission)};
 }
 
-Result<std::string> FakeBackend::Tiles(int64_t mission, std::optional<double> until) const {
+namespace {
+
+VersionedTile Versioned(const FakeTile& tile) {
+  VersionedTile v;
+  v.tile.key = {tile.tx, tile.ty};
+  v.tile.version = tile.version;
+  v.tile.resolution = tile.resolution;
+  v.tile.cells.fill(tile.fill);
+  v.t = tile.t;
+  return v;
+}
+
+}  // namespace
+
+Result<std::vector<VersionedTile>> FakeBackend::Tiles(int64_t mission,
+                                                      std::optional<Time> until) const {
   std::lock_guard<std::mutex> lock(mu_);
   if (!missions_.count(mission)) {
     return NotFoundError("mission " + std::to_string(mission) + " not found");
   }
-  std::vector<FakeTile> selected;
+  std::vector<VersionedTile> selected;
   if (auto it = tiles_.find(mission); it != tiles_.end()) {
     for (const FakeTile& tile : it->second) {
-      if (!until || tile.t <= *until) selected.push_back(tile);
+      if (!until || tile.t <= ToSeconds(*until)) selected.push_back(Versioned(tile));
     }
   }
-  return MakeTileFrame(static_cast<uint32_t>(mission), selected);
+  return selected;
 }
 
-Result<LiveSnapshot> FakeBackend::Subscribe(std::optional<int64_t> mission,
-                                            uint64_t tiles_since) const {
+Result<SubscriptionState> FakeBackend::SubscriptionFor(std::optional<int64_t> mission,
+                                                       uint64_t tiles_since) const {
   std::lock_guard<std::mutex> lock(mu_);
-  LiveSnapshot out;
   if (mission && !missions_.count(*mission)) {
     return NotFoundError("mission " + std::to_string(*mission) + " not found");
   }
   if (!mission && !missions_.empty()) mission = missions_.rbegin()->first;
-  out.mission = mission;
-  out.hello = json{{"type", "hello"},
-                   {"mission", mission ? MissionJson(*mission) : json(nullptr)},
-                   {"server_wall_ms", 1797000000000}}
-                  .dump();
+  SubscriptionState out;
   if (mission) {
+    out.mission = missions_.at(*mission);
     if (auto it = tiles_.find(*mission); it != tiles_.end()) {
-      // One frame per tile, as a store streaming its rows would send them.
       for (const FakeTile& tile : it->second) {
-        if (tile.version > tiles_since) {
-          out.tile_frames.push_back(MakeTileFrame(static_cast<uint32_t>(*mission), {tile}));
-        }
+        if (tile.version > tiles_since) out.tiles.push_back({Versioned(tile)});
       }
     }
   }
-  if (fleet_) {
-    json fleet = *fleet_;
-    fleet["type"] = "fleet";
-    out.fleet = fleet.dump();
-  }
+  out.fleet = fleet_;
+  out.wall = Time(std::chrono::milliseconds(1797000000000));
   return out;
 }
 

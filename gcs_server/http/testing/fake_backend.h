@@ -1,13 +1,16 @@
 // An in-memory Backend (backend.h) for the HTTP layer's tests and benchmark:
-// missions, robots, downloads and tiles held in maps, behaving like the real
-// ground station for the cases docs/api.md names (409 while running, 503 with
-// too few robots, 404 unknown ids). Safe for concurrent use (one mutex).
+// missions, robots, downloads and tiles held in maps, answering with the same
+// typed values as the real station for the cases docs/api.md names (409 while
+// running, 503 with too few robots, 404 unknown ids), so the HTTP layer's JSON
+// views and status mapping are what the tests exercise. Safe for concurrent
+// use (one mutex).
 #ifndef CARTOMATIC_GCS_SERVER_HTTP_TESTING_FAKE_BACKEND_H_
 #define CARTOMATIC_GCS_SERVER_HTTP_TESTING_FAKE_BACKEND_H_
 
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,31 +43,38 @@ class FakeBackend : public Backend {
   explicit FakeBackend(int live_robots = 3);
 
   // Test controls.
-  void SetFleet(nlohmann::json fleet);           // Without "type".
+  void SetFleet(FleetState fleet);
+  // The socket tests' form: a fleet message without "type", of which only the
+  // mission time "t" is kept (they only need some fleet state to exist).
+  void SetFleet(const nlohmann::json& fleet);
   int64_t AddMission(const std::string& state);  // A mission in this state; returns its id.
   void AddTile(int64_t mission, FakeTile tile);
   std::vector<std::string> calls() const;  // "StartMission robots=2 who=bearer", ...
 
-  nlohmann::json Fleet() const override;
-  nlohmann::json Missions() const override;
-  Result<nlohmann::json> Mission(int64_t id) const override;
-  Result<nlohmann::json> StartMission(const StartMissionRequest& request,
-                                      const std::string& who) override;
-  Result<nlohmann::json> AbortMission(int64_t id, const std::string& who) override;
+  // Backend: missions in a map, 409 while one runs, 503 beyond live_robots,
+  // 404 for unknown ids; downloads are "fake <name> of mission <id>"; each
+  // stored tile is its own batch (as a store streaming rows would send them).
+  FleetState Fleet() const override;
+  Result<std::vector<MissionInfo>> Missions() const override;
+  Result<MissionInfo> Mission(int64_t id) const override;
+  Result<MissionInfo> StartMission(const StartMissionRequest& request,
+                                   const std::string& who) override;
+  Result<MissionInfo> AbortMission(int64_t id, const std::string& who) override;
   Status StopRobot(int robot, const std::string& who) override;
   Result<Download> GetDownload(int64_t mission, std::string_view name) const override;
-  Result<std::string> Tiles(int64_t mission, std::optional<double> until) const override;
-  Result<LiveSnapshot> Subscribe(std::optional<int64_t> mission,
-                                 uint64_t tiles_since) const override;
+  Result<std::vector<VersionedTile>> Tiles(int64_t mission,
+                                           std::optional<Time> until) const override;
+  Result<SubscriptionState> SubscriptionFor(std::optional<int64_t> mission,
+                                            uint64_t tiles_since) const override;
 
  private:
-  nlohmann::json MissionJson(int64_t id) const;  // REQUIRES: mu_ held, id known.
-  bool AnyRunning() const;                       // REQUIRES: mu_ held.
+  MissionInfo NewMission(int64_t id, MissionState state) const;
+  bool AnyRunning() const;  // REQUIRES: mu_ held.
 
   const int live_robots_;
   mutable std::mutex mu_;
-  std::optional<nlohmann::json> fleet_;             // Guarded by mu_.
-  std::map<int64_t, nlohmann::json> missions_;      // Guarded by mu_.
+  std::optional<FleetState> fleet_;                 // Guarded by mu_.
+  std::map<int64_t, MissionInfo> missions_;         // Guarded by mu_.
   std::map<int64_t, std::vector<FakeTile>> tiles_;  // Guarded by mu_.
   std::vector<std::string> calls_;                  // Guarded by mu_.
 };

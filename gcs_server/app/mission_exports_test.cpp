@@ -1,0 +1,259 @@
+#include "gcs_server/app/mission_exports.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "gcs_server/app/station_backend.h"
+#include "gcs_server/station/testing/room_scan.h"
+#include "gcs_server/storage/mission_store.h"
+#include "shared/io/ros_map.h"
+
+namespace cartomatic::gcs {
+namespace {
+
+using nlohmann::json;
+
+// The room every keyframe sees: walls on x = 0, x = kW, y = 0, y = kH.
+constexpr double kW = 6.0;
+constexpr double kH = 4.0;
+
+// 1440 beams (0.25°): under a 5 cm cell apart on the far walls.
+LaserScan RoomScan(const Pose2& pose) { return testing::RoomScan(pose, kW, kH, 1440); }
+
+RobotStatus State(const std::string& mode, double t, const Pose2& pose) {
+  RobotStatus s;
+  s.robot = 0;
+  s.mode = RobotModeFromName(mode).value();
+  s.stamp = TimeFromSeconds(t);
+  s.pose = pose;
+  return s;
+}
+
+std::string RunShell(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
+  pclose(pipe);
+  return out;
+}
+
+// A finished mission of one robot that drove through the room, with the
+// downloads served the way the HTTP layer gets them (the station's Backend).
+class MissionExportsTest : public ::testing::Test {
+ protected:
+  MissionExportsTest()
+      : station_(
+            NewMemoryMissionStore(), [](const MissionCommand&) { return Status::Ok(); }, &clock_),
+        backend_(NewStationBackend(station_)) {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("mission_exports_test_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  ~MissionExportsTest() override { std::filesystem::remove_all(dir_); }
+
+  int64_t RunMission() {
+    station_.OnRobotState(State("idle", 1.0, Pose2(1, 1, 0)));
+    StartMissionRequest request;
+    EXPECT_TRUE(station_.StartMission(request, "session 2").ok());
+    const int64_t id = *station_.live_mission();
+    const std::vector<Pose2> route = {Pose2(1.0, 1.0, 0.0), Pose2(3.0, 2.0, 0.7),
+                                      Pose2(5.0, 3.0, 2.0), Pose2(2.0, 3.0, -1.0),
+                                      Pose2(4.5, 1.0, 3.0)};
+    for (size_t k = 0; k < route.size(); ++k) {
+      const double t = 2.0 + 2.0 * static_cast<double>(k);
+      station_.OnRobotState(State("exploring", t, route[k]));
+      Keyframe keyframe;
+      keyframe.seq = static_cast<uint32_t>(k);
+      keyframe.stamp = TimeFromSeconds(t);
+      keyframe.pose = route[k];
+      keyframe.scan = RoomScan(route[k]);
+      station_.OnKeyframe(0, keyframe);
+      clock_.Advance(std::chrono::seconds(2));
+      station_.Tick();
+    }
+    station_.OnRobotState(State("done", 20.0, route.back()));
+    station_.Tick();
+    EXPECT_FALSE(station_.live_mission());
+    return id;
+  }
+
+  Download Get(int64_t mission, const std::string& name) {
+    Result<Download> d = backend_->GetDownload(mission, name);
+    EXPECT_TRUE(d.ok()) << name << ": " << d.status().ToString();
+    return d.ok() ? std::move(d).value() : Download{};
+  }
+
+  std::string Save(const std::string& name, const std::string& bytes) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path;
+  }
+
+  ManualClock clock_{TimeFromSeconds(1.77e9)};  // 2026.
+  GroundStation station_;
+  std::unique_ptr<Backend> backend_;
+  std::filesystem::path dir_;
+};
+
+// The downloaded map, read back with the ROS map reader, has the room that
+// was inserted: its four walls occupied, its inside free, beyond the walls
+// unknown.
+TEST_F(MissionExportsTest, MapPgmHoldsTheWallsAndFreeSpaceThatWereInserted) {
+  const int64_t id = RunMission();
+  const Download pgm = Get(id, "map.pgm");
+  const Download yaml = Get(id, "map.yaml");
+  EXPECT_EQ(pgm.content_type, "image/x-portable-graymap");
+  EXPECT_EQ(pgm.filename, "mission-" + std::to_string(id) + "-map.pgm");
+  EXPECT_EQ(yaml.content_type, "application/x-yaml");
+  ASSERT_EQ(pgm.body.substr(0, 2), "P5");
+  Save("map.pgm", pgm.body);
+  Result<io::LoadedMap> loaded = io::LoadRosMap(Save("map.yaml", yaml.body));
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  const Grid2D<uint8_t>& map = loaded->occupancy;
+  EXPECT_DOUBLE_EQ(map.limits().resolution(), 0.05);
+  auto at = [&](double x, double y) {
+    return map.ValueOr(map.limits().WorldToCell({x, y}), kUnknownCell);
+  };
+  // Each wall, sampled every 5 cm away from the corners: one of the two cells
+  // either side of the wall line is occupied (a hit lands on one of them).
+  auto wall_at = [&](double x, double y, bool vertical) {
+    const double e = 0.02;
+    return vertical ? (at(x - e, y) == 100 || at(x + e, y) == 100)
+                    : (at(x, y - e) == 100 || at(x, y + e) == 100);
+  };
+  int wall_samples = 0, wall_hits = 0;
+  for (double s = 0.3; s <= kH - 0.3; s += 0.05) {
+    wall_samples += 2;
+    wall_hits += wall_at(0.0, s, true) + wall_at(kW, s, true);
+  }
+  for (double s = 0.3; s <= kW - 0.3; s += 0.05) {
+    wall_samples += 2;
+    wall_hits += wall_at(s, 0.0, false) + wall_at(s, kH, false);
+  }
+  EXPECT_EQ(wall_hits, wall_samples) << "every sampled wall point is occupied";
+  // The inside, 30 cm off the walls, is free everywhere.
+  int inside = 0, free = 0;
+  for (double x = 0.3; x <= kW - 0.3; x += 0.1) {
+    for (double y = 0.3; y <= kH - 0.3; y += 0.1) {
+      ++inside;
+      free += at(x, y) == 0 ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(free, inside);
+  // No beam goes through a wall: beyond them the map is unknown.
+  for (const auto& [x, y] : {std::pair{-0.5, 2.0}, std::pair{kW + 0.5, 2.0}, std::pair{3.0, -0.5},
+                             std::pair{3.0, kH + 0.5}}) {
+    EXPECT_EQ(at(x, y), kUnknownCell) << x << ", " << y;
+  }
+  // And it is the station's map, cell for cell, classified as map_server reads it.
+  Result<Grid2D<uint8_t>> station_map = station_.MissionMap(id);
+  ASSERT_TRUE(station_map.ok());
+  ASSERT_EQ(map.limits().width(), station_map->limits().width());
+  ASSERT_EQ(map.limits().height(), station_map->limits().height());
+  EXPECT_NEAR(map.limits().origin().x(), station_map->limits().origin().x(), 1e-6);
+  EXPECT_NEAR(map.limits().origin().y(), station_map->limits().origin().y(), 1e-6);
+  for (int j = 0; j < map.limits().height(); ++j) {
+    for (int i = 0; i < map.limits().width(); ++i) {
+      const uint8_t v = station_map->at(i, j);
+      const uint8_t expected = v == kUnknownCell ? kUnknownCell : v <= 25 ? 0 : v >= 65 ? 100 : 255;
+      ASSERT_EQ(map.at(i, j), expected) << i << ", " << j;
+    }
+  }
+}
+
+TEST_F(MissionExportsTest, PngIsTheSameImageAsThePgm) {
+  const int64_t id = RunMission();
+  const Download png = Get(id, "map.png");
+  EXPECT_EQ(png.content_type, "image/png");
+  const cv::Mat from_png = cv::imread(Save("map.png", png.body), cv::IMREAD_UNCHANGED);
+  const cv::Mat from_pgm =
+      cv::imread(Save("map.pgm", Get(id, "map.pgm").body), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(from_png.empty());
+  ASSERT_FALSE(from_pgm.empty());
+  ASSERT_EQ(from_png.type(), CV_8UC1);
+  ASSERT_EQ(from_png.size(), from_pgm.size());
+  EXPECT_EQ(cv::countNonZero(from_png != from_pgm), 0);
+}
+
+TEST_F(MissionExportsTest, JsonFilesCarryTheMissionsRecords) {
+  const int64_t id = RunMission();
+  const json trajectories = json::parse(Get(id, "trajectories.json").body);
+  ASSERT_TRUE(trajectories["robots"].contains("0"));
+  const json& poses = trajectories["robots"]["0"];
+  ASSERT_GE(poses.size(), 5u);                       // One per RobotState at least 1 s apart.
+  EXPECT_DOUBLE_EQ(poses[1][0].get<double>(), 4.0);  // t of the second waypoint.
+  EXPECT_DOUBLE_EQ(poses[1][1].get<double>(), 3.0);  // x.
+  EXPECT_DOUBLE_EQ(poses[1][2].get<double>(), 2.0);  // y.
+  EXPECT_DOUBLE_EQ(poses[1][3].get<double>(), 0.7);  // theta.
+
+  const json coverage = json::parse(Get(id, "coverage.json").body)["samples"];
+  ASSERT_GE(coverage.size(), 2u);
+  double last_t = -1;
+  for (const json& s : coverage) {
+    ASSERT_EQ(s.size(), 3u);
+    EXPECT_GT(s[0].get<double>(), last_t);
+    last_t = s[0].get<double>();
+    EXPECT_LE(s[1].get<double>(), (kW + 0.2) * (kH + 0.2)) << "no more than the room";
+    EXPECT_TRUE(s[2].is_null()) << "no reference floor plan";
+  }
+  EXPECT_GT(coverage.back()[1].get<double>(), 0.8 * kW * kH);
+
+  const json events = json::parse(Get(id, "events.json").body)["events"];
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.front()["kind"], "command");
+  EXPECT_EQ(events.front()["who"], "session 2");
+  EXPECT_EQ(events.front()["wall_ms"], int64_t{1770000000000});
+  EXPECT_FALSE(events.front().contains("mission"));
+  EXPECT_EQ(events.back()["message"], "mission " + std::to_string(id) + " finished (all_finished)");
+}
+
+TEST_F(MissionExportsTest, BundleHoldsEveryFileAsDownloadedAlone) {
+  if (RunShell("command -v unzip").empty()) GTEST_SKIP() << "unzip is not installed";
+  const int64_t id = RunMission();
+  const Download bundle = Get(id, "bundle.zip");
+  EXPECT_EQ(bundle.content_type, "application/zip");
+  EXPECT_EQ(bundle.filename, "mission-" + std::to_string(id) + ".zip");
+  const std::string zip = Save("bundle.zip", bundle.body);
+  const std::string folder = "mission-" + std::to_string(id) + "/";
+  EXPECT_NE(RunShell("unzip -t " + zip).find("No errors detected"), std::string::npos);
+  for (const std::string name :
+       {"map.pgm", "map.yaml", "map.png", "trajectories.json", "coverage.json", "events.json"}) {
+    EXPECT_EQ(RunShell("unzip -p " + zip + " " + folder + name), Get(id, name).body) << name;
+  }
+  const json mission = json::parse(RunShell("unzip -p " + zip + " " + folder + "mission.json"));
+  EXPECT_EQ(mission["id"], id);
+  EXPECT_EQ(mission["state"], "finished");
+  EXPECT_EQ(mission["end_reason"], "all_finished");
+}
+
+TEST_F(MissionExportsTest, MissingMapsAndUnknownNames) {
+  station_.OnRobotState(State("idle", 1.0, Pose2(1, 1, 0)));
+  ASSERT_TRUE(station_.StartMission(StartMissionRequest{}, "s").ok());
+  const int64_t id = *station_.live_mission();
+  EXPECT_EQ(backend_->GetDownload(id, "map.pgm").status().code(), StatusCode::kNotFound)
+      << "no keyframe yet: no map";
+  EXPECT_EQ(backend_->GetDownload(id, "passwd").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(backend_->GetDownload(id, "mission.json").status().code(), StatusCode::kNotFound)
+      << "only inside the bundle";
+  EXPECT_EQ(backend_->GetDownload(id + 5, "map.pgm").status().code(), StatusCode::kNotFound);
+  if (RunShell("command -v unzip").empty()) return;
+  // The bundle of a mission without a map leaves the map files out.
+  const std::string zip = Save("empty.zip", Get(id, "bundle.zip").body);
+  const std::string listing = RunShell("unzip -Z1 " + zip);
+  EXPECT_EQ(listing.find("map.pgm"), std::string::npos) << listing;
+  EXPECT_NE(listing.find("events.json"), std::string::npos) << listing;
+  EXPECT_NE(listing.find("mission.json"), std::string::npos) << listing;
+}
+
+}  // namespace
+}  // namespace cartomatic::gcs

@@ -1,0 +1,153 @@
+#include "gcs_server/http/json_views.h"
+
+#include <chrono>
+#include <cmath>
+#include <variant>
+
+#include "gcs_server/fleet/tile_frame.h"
+#include "gcs_server/http/request_handler.h"
+#include "gcs_server/station/store_rows.h"
+
+namespace cartomatic::gcs {
+namespace {
+
+using nlohmann::json;
+
+json Nullable(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+json Seconds(const std::optional<Time>& t) { return t ? json(ToSeconds(*t)) : json(nullptr); }
+
+json Point(const Eigen::Vector2d& p, double step) {
+  return json::array({RoundTo(p.x(), step), RoundTo(p.y(), step)});
+}
+
+json RobotJson(const FleetRobot& robot) {
+  const RobotStatus& s = robot.status;
+  json path = json::array();
+  for (const Eigen::Vector2d& p : s.path) path.push_back(Point(p, 0.001));
+  json out{{"id", s.robot},
+           {"x", RoundTo(s.pose.x(), 0.001)},
+           {"y", RoundTo(s.pose.y(), 0.001)},
+           {"theta", RoundTo(s.pose.theta(), 0.001)},
+           {"v", RoundTo(s.linear_velocity, 0.001)},
+           {"w", RoundTo(s.angular_velocity, 0.001)},
+           {"battery", RoundTo(s.state_of_charge, 0.001)},
+           {"mode", RobotModeName(s.mode)},
+           {"alive", robot.alive},
+           {"last_seen_s", RoundTo(ToSeconds(robot.since_seen), 0.01)},
+           {"target", s.target ? json::array({s.target->x(), s.target->y()}) : json(nullptr)},
+           {"path", path},
+           {"distance", RoundTo(s.distance, 0.01)},
+           {"frontiers", s.frontiers},
+           {"detail", robot.detail}};
+  if (robot.truth) {
+    const Pose2& p = *robot.truth;
+    out["truth"] =
+        json::array({RoundTo(p.x(), 0.001), RoundTo(p.y(), 0.001), RoundTo(p.theta(), 0.001)});
+  }
+  return out;
+}
+
+// One overload per live message (std::visit).
+struct MessageJson {
+  json operator()(const MissionInfo& m) const {
+    return {{"type", "mission"}, {"mission", MissionJson(m)}};
+  }
+  json operator()(const EventRow& e) const {
+    json event = EventJson(e);
+    event["mission"] = e.mission;
+    return {{"type", "event"}, {"event", event}};
+  }
+  json operator()(const CoverageRow& c) const {
+    return {{"type", "coverage"},
+            {"t", c.t},
+            {"elapsed_s", c.elapsed_s},
+            {"explored_m2", c.explored_m2},
+            {"fraction", Nullable(c.fraction)}};
+  }
+  json operator()(const FrontierUpdate& f) const {
+    json points = json::array();
+    for (const Eigen::Vector2d& p : f.points) points.push_back(Point(p, 0.01));
+    return {{"type", "frontiers"}, {"t", ToSeconds(f.t)}, {"points", points}};
+  }
+};
+
+}  // namespace
+
+double RoundTo(double value, double step) { return std::round(value / step) * step; }
+
+json MissionJson(const MissionInfo& m) {
+  return json{{"id", m.id},
+              {"state", MissionStateName(m.state)},
+              {"robots", m.robots},
+              {"time_limit_s", ToSeconds(m.time_limit)},
+              {"strategy", m.strategy},
+              {"created_wall_ms", UnixMillis(m.created)},
+              {"started_t", Seconds(m.started)},
+              {"ended_t", Seconds(m.ended)},
+              {"elapsed_s", ToSeconds(m.elapsed)},
+              {"end_reason", m.end ? json(MissionEndName(*m.end)) : json(nullptr)},
+              {"explored_m2", m.explored_m2},
+              {"coverage", Nullable(m.coverage)}};
+}
+
+json MissionsJson(const std::vector<MissionInfo>& missions) {
+  json list = json::array();
+  for (const MissionInfo& m : missions) list.push_back(MissionJson(m));
+  return json{{"missions", list}};
+}
+
+json EventJson(const EventRow& e) {
+  return json{{"id", e.id},
+              {"wall_ms", e.wall_ms},
+              {"t", e.t},
+              {"kind", e.kind},
+              {"severity", e.severity},
+              {"robot", e.robot ? json(*e.robot) : json(nullptr)},
+              {"who", e.who},
+              {"message", e.message}};
+}
+
+json FleetJson(const FleetState& fleet) {
+  json robots = json::array();
+  for (const FleetRobot& robot : fleet.robots) robots.push_back(RobotJson(robot));
+  return json{{"t", ToSeconds(fleet.t)},
+              {"wall_ms", UnixMillis(fleet.wall)},
+              {"mission", fleet.mission ? MissionJson(*fleet.mission) : json(nullptr)},
+              {"robots", robots},
+              {"dropped_samples", fleet.dropped_samples}};
+}
+
+std::string FleetMessage(const FleetState& fleet) {
+  json message = FleetJson(fleet);
+  message["type"] = "fleet";
+  return DumpJson(message);
+}
+
+std::string HelloMessage(const SubscriptionState& state) {
+  return DumpJson({{"type", "hello"},
+                   {"mission", state.mission ? MissionJson(*state.mission) : json(nullptr)},
+                   {"server_wall_ms", UnixMillis(state.wall)}});
+}
+
+std::string LiveMessageText(const LiveMessage& message) {
+  return DumpJson(std::visit(MessageJson{}, message));
+}
+
+std::string TileFrame(int64_t mission, const std::vector<VersionedTile>& tiles) {
+  return EncodeTileFrame(static_cast<uint32_t>(mission), tiles);
+}
+
+LiveSnapshot SnapshotOf(const SubscriptionState& state) {
+  LiveSnapshot snapshot;
+  if (state.mission) snapshot.mission = state.mission->id;
+  snapshot.hello = HelloMessage(state);
+  const int64_t frame_mission = state.mission ? state.mission->id : 0;
+  for (const TileBatch& batch : state.tiles) {
+    snapshot.tile_frames.push_back(TileFrame(frame_mission, batch));
+  }
+  if (state.fleet) snapshot.fleet = FleetMessage(*state.fleet);
+  return snapshot;
+}
+
+}  // namespace cartomatic::gcs

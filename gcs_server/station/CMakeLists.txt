@@ -1,0 +1,18 @@
+# Layer 2 (algorithm): the ground station's domain — mission control, the
+# fleet, the global map, coverage, mission end, keyframe ingest — answering in
+# typed values (station_types.h). The store is reached through its interface
+# (mission_store.h, implemented in gcs_server/storage); no SQLite, sockets,
+# JSON or files here.
+cartomatic_library(cartomatic_gcs_station LAYER algorithm
+  SOURCES
+    ground_station.cpp
+    mission_archive.cpp
+    station_types.cpp
+    store_rows.cpp
+  PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_core)
+
+# The domain against the in-memory store, and the SIGKILL restart on SQLite.
+add_unit_test(NAME gcs_station_test SOURCES ground_station_test.cpp
+  DEPS cartomatic_gcs_station cartomatic_gcs_storage)
+add_unit_test(NAME gcs_station_store_rows_test SOURCES store_rows_test.cpp
+  DEPS cartomatic_gcs_station)

@@ -1,0 +1,550 @@
+#include "gcs_server/station/ground_station.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+#include "gcs_server/station/store_rows.h"
+
+namespace cartomatic::gcs {
+namespace {
+
+std::string MissionName(int64_t id) { return "mission " + std::to_string(id); }
+
+// An event row (designated initializers would leave fields to the compiler's
+// warnings). A zero `t` is stamped with the mission clock when recorded.
+EventRow MakeEvent(int64_t mission, std::string kind, std::string message,
+                   std::optional<int> robot = std::nullopt, std::string severity = "info",
+                   std::string who = "system", std::optional<Time> t = std::nullopt) {
+  EventRow e;
+  e.mission = mission;
+  e.kind = std::move(kind);
+  e.message = std::move(message);
+  e.robot = robot;
+  e.severity = std::move(severity);
+  e.who = std::move(who);
+  e.t = t ? ToSeconds(*t) : 0.0;
+  return e;
+}
+
+MissionCommand Command(MissionCommandKind kind, int64_t mission, int robot = kAllRobots) {
+  MissionCommand c = MissionCommand::Of(kind, robot);
+  c.mission_id = static_cast<uint32_t>(mission);
+  return c;
+}
+
+MissionCommand StartCommand(const MissionInfo& mission, int robot) {
+  MissionCommand c = Command(MissionCommandKind::kStart, mission.id, robot);
+  if (mission.time_limit > Duration::zero()) c.time_limit = mission.time_limit;
+  if (!mission.strategy.empty()) c.strategy = mission.strategy;
+  return c;
+}
+
+bool TakesPart(const MissionPlan& plan, int robot) {
+  return std::find(plan.robots.begin(), plan.robots.end(), robot) != plan.robots.end();
+}
+
+}  // namespace
+
+GroundStation::GroundStation(std::unique_ptr<MissionStore> store, CommandSink commands,
+                             const Clock* clock, const GroundStationOptions& options)
+    : options_(options),
+      store_(std::move(store)),
+      archive_(store_.get()),
+      commands_(std::move(commands)),
+      clock_(clock),
+      fleet_(options.fleet) {}
+
+GroundStation::~GroundStation() { (void)store_->Flush(); }
+
+void GroundStation::SetLiveSink(LiveOutput* sink) {
+  std::lock_guard<std::mutex> lock(mu_);
+  live_ = sink;
+}
+
+Status GroundStation::Resume() {
+  // The rebuild reads and inserts every stored keyframe: all of it outside the
+  // lock, then the rebuilt mission is swapped in.
+  Result<std::optional<ResumedMission>> resumed = archive_.ResumeRunning(options_.map);
+  if (!resumed.ok()) return resumed.status();
+  if (!*resumed) return Status::Ok();
+  ResumedMission& r = **resumed;
+  const int64_t id = r.info.id;
+  const MissionPlan plan{r.info.robots, r.info.time_limit, r.info.started.value_or(Time())};
+  Outbox out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    mission_now_ = std::max(mission_now_, r.newest);
+    live_mission_ =
+        std::make_unique<Live>(Live{std::move(r.info), plan, std::move(r.map), mission_now_, {}});
+    FlushTiles(&out);  // The rebuilt map: stored as new versions, served at once.
+    RecordEvent(MakeEvent(id, "mission",
+                          "server restarted: " + MissionName(id) + " resumed with " +
+                              std::to_string(r.keyframes) + " stored keyframes"),
+                &out);
+  }
+  Send(std::move(out));
+  return Status::Ok();
+}
+
+// --- inputs ---------------------------------------------------------------
+
+void GroundStation::OnRobotState(const RobotStatus& state) {
+  Outbox out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    mission_now_ = std::max(mission_now_, state.stamp);
+    fleet_changed_ = true;
+    RecordFleetEvents(fleet_.OnState(state, clock_->Now()), &out);
+    if (live_mission_) {
+      Live& live = *live_mission_;
+      Time& next = live.next_pose[state.robot];
+      if (TakesPart(live.plan, state.robot) && state.stamp >= next) {
+        store_->AppendPose(
+            {live.info.id, state.robot, ToSeconds(state.stamp), state.pose, state.mode});
+        next = state.stamp + options_.pose_period;
+      }
+    }
+  }
+  Send(std::move(out));
+}
+
+void GroundStation::OnRobotLost(int robot, const std::string& reason) {
+  Outbox out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    RecordFleetEvents(fleet_.OnLost(robot, reason), &out);
+  }
+  Send(std::move(out));
+}
+
+void GroundStation::OnKeyframe(int robot, const Keyframe& keyframe) {
+  Outbox out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    mission_now_ = std::max(mission_now_, keyframe.stamp);
+    if (!live_mission_) {
+      std::deque<Keyframe>& kept = idle_keyframes_[robot];
+      kept.push_back(keyframe);
+      while (kept.size() > options_.idle_keyframes) kept.pop_front();
+      return;
+    }
+    Live& live = *live_mission_;
+    if (Status s = InsertKeyframe(keyframe, keyframe.stamp, &live.map); !s.ok()) {
+      RecordEvent(MakeEvent(live.info.id, "alert",
+                            "keyframe " + std::to_string(keyframe.seq) + " of robot " +
+                                std::to_string(robot) + " refused: " + s.message(),
+                            robot, "warning", "system", keyframe.stamp),
+                  &out);
+    } else {
+      store_->AppendKeyframe(RowOfKeyframe(live.info.id, robot, keyframe));
+    }
+  }
+  Send(std::move(out));
+}
+
+void GroundStation::OnRobotTile(int robot, const MapTile& tile) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!live_mission_) return;
+  store_->AppendTile(RowOfTile(live_mission_->info.id, RobotLayer(robot),
+                               VersionedTile{tile, ToSeconds(mission_now_)}));
+}
+
+void GroundStation::OnGroundTruth(int robot, const Pose2& pose) {
+  std::lock_guard<std::mutex> lock(mu_);
+  truth_[robot] = pose;
+}
+
+void GroundStation::SetDroppedSamples(uint64_t dropped) {
+  std::lock_guard<std::mutex> lock(mu_);
+  dropped_samples_ = dropped;
+}
+
+// --- timer ------------------------------------------------------------------
+
+void GroundStation::Tick() {
+  Outbox out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const Time wall = clock_->Now();
+    RecordFleetEvents(fleet_.Tick(wall), &out);
+    if (live_mission_) {
+      FlushTiles(&out);
+      Live& live = *live_mission_;
+      if (mission_now_ >= live.next_coverage) {
+        UpdateCoverage(&live);
+        const CoverageRow sample{live.info.id, ToSeconds(mission_now_),
+                                 ToSeconds(mission_now_ - live.plan.started), live.info.explored_m2,
+                                 live.info.coverage};
+        store_->AppendCoverage(sample);
+        out.messages.emplace_back(sample);
+        live.next_coverage = mission_now_ + options_.coverage_period;
+      }
+      if (wall >= next_frontiers_) {
+        out.messages.emplace_back(FrontierUpdate{mission_now_, live.map.FrontierCentroids()});
+        next_frontiers_ = wall + options_.frontier_period;
+      }
+      if (std::optional<MissionEnd> end = MissionEndReason(live.plan, fleet_, mission_now_)) {
+        if (*end == MissionEnd::kTimeLimit) {
+          out.commands.push_back(Command(MissionCommandKind::kAbort, live.info.id));
+        }
+        EndMission(*end, &out);
+      }
+    }
+    out.fleet = FleetLocked(wall);
+    fleet_changed_ = false;
+  }
+  Send(std::move(out));
+}
+
+void GroundStation::PublishFleetIfChanged() {
+  Outbox out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!fleet_changed_) return;
+    out.fleet = FleetLocked(clock_->Now());
+    fleet_changed_ = false;
+  }
+  Send(std::move(out));
+}
+
+void GroundStation::FlushTiles(Outbox* out) {
+  Live& live = *live_mission_;
+  std::vector<VersionedTile> changed = live.map.TakeChanged();
+  if (changed.empty()) return;
+  for (const VersionedTile& v : changed) {
+    store_->AppendTile(RowOfTile(live.info.id, kGlobalLayer, v));
+  }
+  for (TileBatch& batch : SplitIntoBatches(changed)) out->tiles.push_back(std::move(batch));
+  out->tile_mission = live.info.id;
+}
+
+void GroundStation::UpdateCoverage(Live* live) const {
+  live->info.explored_m2 = live->map.ExploredArea();
+  if (options_.reference_area_m2 > 0) {
+    live->info.coverage = std::min(1.0, live->map.FreeArea() / options_.reference_area_m2);
+  }
+}
+
+void GroundStation::EndMission(MissionEnd end, Outbox* out) {
+  Live& live = *live_mission_;
+  FlushTiles(out);
+  live.info.state = end == MissionEnd::kAborted ? MissionState::kAborted : MissionState::kFinished;
+  live.info.end = end;
+  live.info.ended = mission_now_;
+  UpdateCoverage(&live);
+  const MissionInfo ended = WithElapsed(live.info);
+  out->mission_update = RowOfMission(ended);
+  RecordEvent(MakeEvent(ended.id, "mission",
+                        MissionName(ended.id) + " " + std::string(MissionStateName(ended.state)) +
+                            " (" + std::string(MissionEndName(end)) + ")",
+                        std::nullopt, "info", "system", mission_now_),
+              out);
+  out->messages.emplace_back(ended);
+  last_ended_ = ended;
+  live_mission_.reset();
+}
+
+void GroundStation::RecordEvent(EventRow row, Outbox* out) {
+  row.wall_ms = UnixMillis(clock_->Now());
+  if (row.t == 0.0) row.t = ToSeconds(mission_now_);
+  if (row.who.empty()) row.who = "system";
+  row.id = store_->AppendEvent(row);
+  out->messages.emplace_back(std::move(row));
+}
+
+void GroundStation::RecordFleetEvents(const std::vector<FleetEvent>& events, Outbox* out) {
+  for (const FleetEvent& e : events) {
+    RecordEvent(
+        MakeEvent(live_mission_ ? live_mission_->info.id : 0, e.kind, e.message,
+                  e.robot == kWholeFleet ? std::nullopt : std::optional<int>(e.robot), e.severity),
+        out);
+  }
+}
+
+void GroundStation::Send(Outbox outbox) {
+  if (outbox.mission_update) {
+    if (Status s = store_->UpdateMission(*outbox.mission_update); !s.ok()) {
+      std::fprintf(stderr, "gcs-server: %s\n", s.ToString().c_str());
+    }
+    (void)store_->Flush();  // The ended mission's last rows, before anyone reads them.
+  }
+  for (const MissionCommand& c : outbox.commands) {
+    if (Status s = commands_(c); !s.ok()) {
+      std::fprintf(stderr, "gcs-server: publishing a mission command failed: %s\n",
+                   s.ToString().c_str());
+    }
+  }
+  LiveOutput* sink;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    sink = live_;
+  }
+  if (sink == nullptr) return;
+  for (const TileBatch& batch : outbox.tiles) sink->PublishTiles(outbox.tile_mission, batch);
+  for (const LiveMessage& message : outbox.messages) sink->Publish(message);
+  if (outbox.fleet) sink->PublishFleet(*outbox.fleet);
+}
+
+// --- state as typed values ----------------------------------------------------
+
+MissionInfo GroundStation::WithElapsed(MissionInfo mission) const {
+  if (!mission.started) return mission;
+  const bool live = live_mission_ && live_mission_->info.id == mission.id;
+  const Time until = mission.ended ? *mission.ended : (live ? mission_now_ : *mission.started);
+  mission.elapsed = std::max(Duration::zero(), until - *mission.started);
+  return mission;
+}
+
+std::optional<MissionInfo> GroundStation::KnownMission(int64_t id) const {
+  if (live_mission_ && live_mission_->info.id == id) return WithElapsed(live_mission_->info);
+  if (last_ended_ && last_ended_->id == id) return last_ended_;
+  return std::nullopt;
+}
+
+FleetState GroundStation::FleetLocked(Time wall) const {
+  FleetState fleet;
+  fleet.t = mission_now_;
+  fleet.wall = wall;
+  if (live_mission_) fleet.mission = WithElapsed(live_mission_->info);
+  for (const auto& [id, entry] : fleet_.robots()) {
+    FleetRobot robot;
+    robot.status = entry.last;
+    robot.alive = entry.alive && !entry.silent;
+    robot.since_seen = wall - entry.last_seen;
+    robot.detail = entry.alive ? entry.last.detail : entry.lost_reason;
+    if (auto it = truth_.find(id); it != truth_.end()) robot.truth = it->second;
+    fleet.robots.push_back(std::move(robot));
+  }
+  fleet.dropped_samples = dropped_samples_;
+  return fleet;
+}
+
+// --- queries and commands ---------------------------------------------------
+
+FleetState GroundStation::Fleet() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return FleetLocked(clock_->Now());
+}
+
+Result<std::vector<MissionInfo>> GroundStation::Missions() const {
+  Result<std::vector<MissionInfo>> missions = archive_.Missions();
+  if (!missions.ok()) return missions.status();
+  std::lock_guard<std::mutex> lock(mu_);
+  for (MissionInfo& mission : *missions) {
+    if (std::optional<MissionInfo> known = KnownMission(mission.id)) mission = std::move(*known);
+  }
+  return missions;
+}
+
+Result<MissionInfo> GroundStation::Mission(int64_t id) const {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (std::optional<MissionInfo> known = KnownMission(id)) return *known;
+  }
+  return archive_.Mission(id);
+}
+
+Result<MissionInfo> GroundStation::StartMission(const StartMissionRequest& request,
+                                                const std::string& who) {
+  MissionInfo mission;
+  bool everyone = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (live_mission_) {
+      return FailedPreconditionError(MissionName(live_mission_->info.id) +
+                                     " is running; abort it first");
+    }
+    if (starting_) return FailedPreconditionError("a mission is starting");
+    const std::vector<int> robots = ChooseMissionRobots(fleet_, request.robots);
+    const int alive = static_cast<int>(fleet_.AliveRobots().size());
+    if (robots.empty()) {
+      return UnavailableError(request.robots
+                                  ? "asked for " + std::to_string(*request.robots) +
+                                        " robots but " + std::to_string(alive) + " are alive"
+                                  : std::string("no robot is alive"));
+    }
+    everyone = static_cast<int>(robots.size()) == alive;
+    mission.state = MissionState::kRunning;
+    mission.robots = robots;
+    mission.time_limit = request.time_limit && *request.time_limit > Duration::zero()
+                             ? *request.time_limit
+                             : options_.default_time_limit;
+    mission.strategy = request.strategy;
+    mission.created = clock_->Now();
+    mission.started = mission_now_;
+    starting_ = true;  // Until the row exists: a second start waits for it.
+  }
+  Result<int64_t> id = store_->CreateMission(RowOfMission(mission));
+  Outbox out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    starting_ = false;
+    if (!id.ok()) return id.status();
+    mission.id = *id;
+    auto live = std::make_unique<Live>(
+        Live{mission,
+             MissionPlan{mission.robots, mission.time_limit, *mission.started},
+             GlobalMap(options_.map),
+             *mission.started,
+             {}});
+    // What the robots saw while waiting (their first keyframes) starts the map.
+    for (const auto& [robot, kept] : idle_keyframes_) {
+      if (!TakesPart(live->plan, robot)) continue;
+      for (const Keyframe& k : kept) (void)InsertKeyframe(k, *mission.started, &live->map);
+    }
+    idle_keyframes_.clear();
+    live_mission_ = std::move(live);
+    if (everyone) {
+      out.commands.push_back(StartCommand(mission, kAllRobots));
+    } else {
+      for (int r : mission.robots) out.commands.push_back(StartCommand(mission, r));
+    }
+    std::string robot_list;
+    for (int r : mission.robots) {
+      robot_list += (robot_list.empty() ? "" : ", ") + std::to_string(r);
+    }
+    RecordEvent(MakeEvent(mission.id, "command",
+                          "start " + MissionName(mission.id) + " with robots " + robot_list,
+                          std::nullopt, "info", who),
+                &out);
+    mission = WithElapsed(mission);
+    out.messages.emplace_back(mission);
+  }
+  Send(std::move(out));
+  return mission;
+}
+
+Result<MissionInfo> GroundStation::AbortMission(int64_t id, const std::string& who) {
+  Outbox out;
+  MissionInfo aborted;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!live_mission_ || live_mission_->info.id != id) {
+      if (std::optional<MissionInfo> known = KnownMission(id)) {
+        return FailedPreconditionError(MissionName(id) + " is not running (" +
+                                       std::string(MissionStateName(known->state)) + ")");
+      }
+      if (starting_) return FailedPreconditionError("a mission is starting");
+    } else {
+      out.commands.push_back(Command(MissionCommandKind::kAbort, id));
+      RecordEvent(MakeEvent(id, "command", "abort " + MissionName(id), std::nullopt, "info", who),
+                  &out);
+      EndMission(MissionEnd::kAborted, &out);
+      aborted = *last_ended_;
+    }
+  }
+  if (aborted.id == 0) {  // Not a mission this process knows: ask the store.
+    Result<MissionInfo> stored = archive_.Mission(id);
+    if (!stored.ok()) return stored.status();
+    return FailedPreconditionError(MissionName(id) + " is not running (" +
+                                   std::string(MissionStateName(stored->state)) + ")");
+  }
+  Send(std::move(out));
+  return aborted;
+}
+
+Status GroundStation::StopRobot(int robot, const std::string& who) {
+  Outbox out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!fleet_.Knows(robot))
+      return NotFoundError("robot " + std::to_string(robot) + " is not known");
+    if (!live_mission_) return FailedPreconditionError("no mission is running");
+    const int64_t id = live_mission_->info.id;
+    out.commands.push_back(Command(MissionCommandKind::kStopRobot, id, robot));
+    RecordEvent(MakeEvent(id, "command", "stop robot " + std::to_string(robot), robot, "info", who),
+                &out);
+  }
+  Send(std::move(out));
+  return Status::Ok();
+}
+
+Result<std::vector<VersionedTile>> GroundStation::Tiles(int64_t mission,
+                                                        std::optional<Time> until) const {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (live_mission_ && live_mission_->info.id == mission && !until) {
+      return live_mission_->map.TilesSince(0);
+    }
+  }
+  return archive_.Tiles(mission, until);
+}
+
+Result<SubscriptionState> GroundStation::SubscriptionFor(std::optional<int64_t> mission,
+                                                         uint64_t tiles_since) const {
+  int64_t id = 0;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (mission) {
+      id = *mission;
+    } else if (live_mission_) {
+      id = live_mission_->info.id;
+    }
+    if (live_mission_ && live_mission_->info.id == id) {
+      SubscriptionState state;
+      state.mission = WithElapsed(live_mission_->info);
+      state.tiles = SplitIntoBatches(live_mission_->map.TilesSince(tiles_since));
+      state.wall = clock_->Now();
+      state.fleet = FleetLocked(state.wall);
+      return state;
+    }
+  }
+  // Not the live mission: the asked or the last one from the store (or none
+  // at all), read outside the lock.
+  Result<std::vector<MissionInfo>> missions = archive_.Missions();
+  if (!missions.ok()) return missions.status();
+  SubscriptionState state;
+  for (const MissionInfo& m : *missions) {
+    if (id == 0 || m.id == id) {
+      state.mission = m;
+      break;
+    }
+  }
+  if (id != 0 && !state.mission) return NotFoundError("no " + MissionName(id));
+  if (state.mission) state.tiles = archive_.TilesSince(state.mission->id, tiles_since);
+  std::lock_guard<std::mutex> lock(mu_);
+  if (state.mission) {
+    if (std::optional<MissionInfo> known = KnownMission(state.mission->id)) state.mission = known;
+  }
+  state.wall = clock_->Now();
+  state.fleet = FleetLocked(state.wall);
+  return state;
+}
+
+Result<Grid2D<uint8_t>> GroundStation::MissionMap(int64_t mission) const {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (live_mission_ && live_mission_->info.id == mission) {
+      if (live_mission_->map.empty())
+        return NotFoundError(MissionName(mission) + " has no map yet");
+      return live_mission_->map.Encoded();
+    }
+  }
+  return archive_.Map(mission);
+}
+
+Result<std::vector<PoseRow>> GroundStation::Poses(int64_t mission) const {
+  return archive_.Poses(mission);
+}
+
+Result<std::vector<CoverageRow>> GroundStation::CoverageSamples(int64_t mission) const {
+  return archive_.Coverage(mission);
+}
+
+Result<std::vector<EventRow>> GroundStation::Events(int64_t mission) const {
+  return archive_.Events(mission);
+}
+
+std::optional<int64_t> GroundStation::live_mission() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!live_mission_) return std::nullopt;
+  return live_mission_->info.id;
+}
+
+Time GroundStation::mission_now() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return mission_now_;
+}
+
+}  // namespace cartomatic::gcs

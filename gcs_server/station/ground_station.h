@@ -1,0 +1,197 @@
+// The ground station's domain (design brief: "mission control; aggregates
+// keyframes and maps"): the fleet registry with its alerts, the live mission
+// with its global map built from every robot's keyframes (paper §V), coverage,
+// mission end, and the mission store behind its interface.
+//
+// Inputs come from the DDS thread as core values (gcs_bridge converts the
+// samples), queries and commands from the HTTP threads, Tick() from the
+// station's timer. Every answer is a typed value (station_types.h); the HTTP
+// layer turns them into JSON and HTTP statuses, mission_exports into files.
+// Commands leave through an injected CommandSink, live messages through a
+// LiveOutput, time comes from one injected Clock, so tests run it without DDS,
+// sockets or a real clock.
+//
+// Threading: safe for concurrent use. One mutex guards the state; under it
+// run only in-memory changes and the store's queued appends (which do not
+// block). What a request could wait on runs outside it: the store's
+// synchronous calls (create, update, flush) and reads, the rebuild of a
+// resumed mission's map from its keyframes, the mosaic of a past mission.
+#ifndef CARTOMATIC_GCS_SERVER_STATION_GROUND_STATION_H_
+#define CARTOMATIC_GCS_SERVER_STATION_GROUND_STATION_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gcs_server/fleet/fleet_registry.h"
+#include "gcs_server/fleet/global_map.h"
+#include "gcs_server/fleet/mission_tracker.h"
+#include "gcs_server/station/mission_archive.h"
+#include "gcs_server/station/mission_store.h"
+#include "gcs_server/station/station_types.h"
+#include "shared/core/fleet.h"
+#include "shared/core/grid2d.h"
+#include "shared/core/map_tiles.h"
+#include "shared/core/pose2.h"
+#include "shared/core/status.h"
+#include "shared/core/time.h"
+
+namespace cartomatic::gcs {
+
+// Where mission commands go (the bridge publishes them as DDS MissionCommand).
+// Called with the station's lock released.
+using CommandSink = std::function<Status(const MissionCommand&)>;
+
+// Where live messages go (the HTTP layer's hub, through its views). Called with
+// the station's lock released, in the order things happened; implementations
+// must be thread-safe and must not block.
+class LiveOutput {
+ public:
+  virtual ~LiveOutput() = default;
+  virtual void PublishFleet(const FleetState& fleet) = 0;
+  virtual void Publish(const LiveMessage& message) = 0;
+  // A batch of changed tiles of the mission's global map (kMaxTilesPerBatch at most).
+  virtual void PublishTiles(int64_t mission, const TileBatch& tiles) = 0;
+};
+
+struct GroundStationOptions {
+  GlobalMapOptions map;
+  FleetRegistryOptions fleet;
+  Duration coverage_period = std::chrono::seconds(2);  // Mission time between coverage samples.
+  Duration pose_period = std::chrono::seconds(1);  // Mission time between stored poses per robot.
+  Duration frontier_period = std::chrono::seconds(1);  // Station clock between frontier messages.
+  size_t idle_keyframes = 8;  // Per robot, kept while no mission runs (inserted at start).
+  Duration default_time_limit = std::chrono::minutes(30);  // The contest's 30 minutes.
+  // Reachable area of the reference floor plan (m²), evaluation only: coverage
+  // fractions are explored / reference when > 0, else none.
+  double reference_area_m2 = 0.0;
+};
+
+class GroundStation {
+ public:
+  // `store` is owned. `clock` (the station clock: Unix-epoch wall time for
+  // liveliness, event and mission times) is borrowed and must outlive this.
+  GroundStation(std::unique_ptr<MissionStore> store, CommandSink commands, const Clock* clock,
+                const GroundStationOptions& options = {});
+  ~GroundStation();
+  GroundStation(const GroundStation&) = delete;
+  GroundStation& operator=(const GroundStation&) = delete;
+
+  // After a restart: the newest mission the store says is running is resumed
+  // (its map rebuilt from the stored keyframes, outside the lock, then swapped
+  // in); older running ones are closed as kServerRestart. Call once, before
+  // the inputs start.
+  Status Resume();
+  // Borrowed; may be null (no browsers). Set before the inputs start.
+  void SetLiveSink(LiveOutput* sink);
+
+  // --- inputs (DDS thread) ---
+  void OnRobotState(const RobotStatus& state);
+  void OnRobotLost(int robot, const std::string& reason);
+  void OnKeyframe(int robot, const Keyframe& keyframe);
+  // A robot's own tile, stored under its layer at the station's mission time.
+  void OnRobotTile(int robot, const MapTile& tile);
+  void OnGroundTruth(int robot, const Pose2& pose);  // Evaluation only.
+  // Drops counted by the bridge, shown in the fleet state.
+  void SetDroppedSamples(uint64_t dropped);
+
+  // Timer (~10 Hz): alerts for silent robots, mission end, tiles, fleet state.
+  void Tick();
+  // Fast timer (~50 Hz): the fleet state, only when a RobotState arrived since
+  // the last one went out — a sample waits at most one fast period, not a Tick.
+  void PublishFleetIfChanged();
+
+  // --- the operator's queries and commands (HTTP threads) ---
+  // Errors: kNotFound (no such mission or robot), kFailedPrecondition (a
+  // mission is running, or none is), kUnavailable (too few live robots), and
+  // the store's own.
+  FleetState Fleet() const;
+  Result<std::vector<MissionInfo>> Missions() const;  // Newest first.
+  Result<MissionInfo> Mission(int64_t id) const;
+  Result<MissionInfo> StartMission(const StartMissionRequest& request, const std::string& who);
+  Result<MissionInfo> AbortMission(int64_t id, const std::string& who);
+  Status StopRobot(int robot, const std::string& who);
+  // The mission's global map as tiles, each at its latest version with t <=
+  // `until` (mission clock), or the latest of all without it.
+  Result<std::vector<VersionedTile>> Tiles(int64_t mission, std::optional<Time> until) const;
+  // For a live client: mission nullopt = the live or the last mission.
+  Result<SubscriptionState> SubscriptionFor(std::optional<int64_t> mission,
+                                            uint64_t tiles_since) const;
+
+  // --- what a mission's downloads are made of (gcs_server/app/mission_exports.h) ---
+  // 0..100 occupancy percent, kUnknownCell where unknown: the live map now, or
+  // the mosaic of a past mission's stored tiles. kNotFound without a map yet.
+  Result<Grid2D<uint8_t>> MissionMap(int64_t mission) const;
+  Result<std::vector<PoseRow>> Poses(int64_t mission) const;  // The 1 Hz samples per robot.
+  Result<std::vector<CoverageRow>> CoverageSamples(int64_t mission) const;
+  Result<std::vector<EventRow>> Events(int64_t mission) const;
+  Time Now() const { return clock_->Now(); }  // The station clock.
+
+  // For tests and the final report.
+  std::optional<int64_t> live_mission() const;
+  Time mission_now() const;  // The newest mission-clock stamp seen.
+  StoreStats store_stats() const { return store_->stats(); }
+  // Waits until the store has committed everything (tests, shutdown).
+  Status FlushStore() { return store_->Flush(); }
+
+ private:
+  struct Live {
+    MissionInfo info;
+    MissionPlan plan;
+    GlobalMap map;
+    Time next_coverage{};
+    std::map<int, Time> next_pose;  // Per robot.
+  };
+  // Built under the lock, carried out after it is released, in this order.
+  struct Outbox {
+    std::optional<MissionRow> mission_update;  // Committed, then the store flushed.
+    std::vector<MissionCommand> commands;
+    int64_t tile_mission = 0;
+    std::vector<TileBatch> tiles;
+    std::vector<LiveMessage> messages;
+    std::optional<FleetState> fleet;
+  };
+
+  void Send(Outbox outbox);
+  // Every other member function below: REQUIRES mu_ held.
+  void RecordEvent(EventRow row, Outbox* out);
+  void RecordFleetEvents(const std::vector<FleetEvent>& events, Outbox* out);
+  void EndMission(MissionEnd end, Outbox* out);
+  void FlushTiles(Outbox* out);
+  void UpdateCoverage(Live* live) const;
+  MissionInfo WithElapsed(MissionInfo mission) const;
+  std::optional<MissionInfo> KnownMission(int64_t id) const;  // Live or just ended.
+  FleetState FleetLocked(Time wall) const;
+
+  GroundStationOptions options_;
+  std::unique_ptr<MissionStore> store_;
+  MissionArchive archive_;  // Over store_: every read, outside mu_.
+  CommandSink commands_;
+  const Clock* clock_;
+
+  mutable std::mutex mu_;
+  LiveOutput* live_ = nullptr;
+  FleetRegistry fleet_;
+  std::unique_ptr<Live> live_mission_;
+  // The mission ended last, as it is being committed: a request that comes
+  // before the store has it still sees its final state.
+  std::optional<MissionInfo> last_ended_;
+  bool starting_ = false;  // StartMission is creating the mission row (outside the lock).
+  std::map<int, std::deque<Keyframe>> idle_keyframes_;
+  std::map<int, Pose2> truth_;
+  Time mission_now_{};
+  bool fleet_changed_ = false;  // A RobotState arrived since the last fleet state went out.
+  uint64_t dropped_samples_ = 0;
+  Time next_frontiers_{};
+};
+
+}  // namespace cartomatic::gcs
+
+#endif  // CARTOMATIC_GCS_SERVER_STATION_GROUND_STATION_H_

@@ -1,0 +1,384 @@
+#include "gcs_server/station/ground_station.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "gcs_server/station/store_rows.h"
+#include "gcs_server/station/testing/room_scan.h"
+#include "gcs_server/storage/mission_store.h"
+
+namespace cartomatic::gcs {
+namespace {
+
+Time T(double seconds) { return TimeFromSeconds(seconds); }
+
+// Records what would go to browsers, as the typed values the station sends.
+class RecordingSink : public LiveOutput {
+ public:
+  void PublishFleet(const FleetState& state) override { fleet.push_back(state); }
+  void Publish(const LiveMessage& message) override { messages.push_back(message); }
+  void PublishTiles(int64_t mission, const TileBatch& tiles) override {
+    tile_missions.push_back(mission);
+    batches.push_back(tiles);
+  }
+  template <typename T>
+  std::vector<T> All() const {
+    std::vector<T> out;
+    for (const LiveMessage& m : messages) {
+      if (const T* value = std::get_if<T>(&m)) out.push_back(*value);
+    }
+    return out;
+  }
+  std::vector<FleetState> fleet;
+  std::vector<LiveMessage> messages;
+  std::vector<int64_t> tile_missions;
+  std::vector<TileBatch> batches;
+};
+
+Keyframe BoxKeyframe(uint32_t seq, double t, const Pose2& pose) {
+  Keyframe k;
+  k.seq = seq;
+  k.stamp = T(t);
+  k.pose = pose;
+  k.scan = testing::RoomScan(pose, 6, 4);  // A 6 m x 4 m box.
+  k.scan.stamp = k.stamp;
+  return k;
+}
+
+StartMissionRequest Request(std::optional<int> robots, double time_limit_s) {
+  StartMissionRequest r;
+  r.robots = robots;
+  r.time_limit = FromSeconds(time_limit_s);
+  return r;
+}
+
+RobotStatus State(int id, const std::string& mode, double t, double x = 1.0) {
+  RobotStatus s;
+  s.robot = id;
+  s.mode = RobotModeFromName(mode).value();
+  s.stamp = T(t);
+  s.pose = Pose2(x, 1.0, 0.0);
+  return s;
+}
+
+class GroundStationTest : public ::testing::Test {
+ protected:
+  GroundStationTest()
+      : station_(
+            NewMemoryMissionStore(),
+            [this](const MissionCommand& c) {
+              commands_.push_back(c);
+              return Status::Ok();
+            },
+            &clock_) {
+    station_.SetLiveSink(&sink_);
+  }
+  void Advance(double s) { clock_.Advance(FromSeconds(s)); }
+
+  // The station clock is Unix-epoch wall time: start in 2026.
+  ManualClock clock_{T(1.77e9)};
+  std::vector<MissionCommand> commands_;
+  RecordingSink sink_;
+  GroundStation station_;
+};
+
+TEST_F(GroundStationTest, StartBuildsTheGlobalMapAndEndsWhenAllAreDone) {
+  station_.OnRobotState(State(0, "idle", 1.0));
+  station_.OnRobotState(State(1, "idle", 1.0));
+  ASSERT_TRUE(station_.StartMission(Request(1, 1800), "session 1").ok());
+  ASSERT_EQ(commands_.size(), 1u);  // Only robot 0: one addressed start.
+  EXPECT_EQ(commands_[0].robot, 0);
+  EXPECT_EQ(commands_[0].kind, MissionCommandKind::kStart);
+  EXPECT_EQ(commands_[0].time_limit, std::chrono::seconds(1800));
+  EXPECT_EQ(station_.StartMission(Request(std::nullopt, 1800), "session 1").status().code(),
+            StatusCode::kFailedPrecondition);
+  const int64_t id = *station_.live_mission();
+
+  station_.OnRobotState(State(0, "exploring", 2.0));
+  station_.OnKeyframe(0, BoxKeyframe(0, 2.0, Pose2(2, 1.5, 0)));
+  station_.OnKeyframe(0, BoxKeyframe(1, 3.0, Pose2(4, 2.5, 1)));
+  station_.Tick();
+  ASSERT_FALSE(sink_.batches.empty());
+  EXPECT_EQ(sink_.tile_missions.back(), id);
+  const TileBatch& batch = sink_.batches.back();
+  ASSERT_FALSE(batch.empty());
+  EXPECT_LE(batch.size(), kMaxTilesPerBatch);
+  ASSERT_FALSE(sink_.fleet.empty());
+  const FleetState& fleet = sink_.fleet.back();
+  ASSERT_TRUE(fleet.mission);
+  EXPECT_EQ(fleet.mission->id, id);
+  EXPECT_EQ(fleet.mission->elapsed, std::chrono::seconds(2));  // Started at t = 1 s, now 3 s.
+  EXPECT_EQ(fleet.robots.size(), 2u);
+  EXPECT_EQ(fleet.t, T(3.0));
+  EXPECT_GT(fleet.mission->explored_m2, 15.0);  // Most of the 6 m x 4 m box.
+  const std::vector<CoverageRow> coverage = sink_.All<CoverageRow>();
+  ASSERT_GE(coverage.size(), 1u);
+  EXPECT_DOUBLE_EQ(coverage.back().elapsed_s, 2.0);
+  EXPECT_FALSE(sink_.All<FrontierUpdate>().empty());
+
+  // A reconnecting client that holds every version gets no tiles.
+  Result<SubscriptionState> subscription = station_.SubscriptionFor(std::nullopt, 0);
+  ASSERT_TRUE(subscription.ok());
+  ASSERT_TRUE(subscription->mission);
+  EXPECT_EQ(subscription->mission->id, id);
+  EXPECT_FALSE(subscription->tiles.empty());
+  const uint64_t newest = batch.back().tile.version;
+  EXPECT_TRUE(station_.SubscriptionFor(id, newest)->tiles.empty());
+
+  // The map as it is at the end, to compare with the stored one after it.
+  Result<Grid2D<uint8_t>> live_map = station_.MissionMap(id);
+  ASSERT_TRUE(live_map.ok());
+
+  // Robot 1 is not in the mission: robot 0 done ends it.
+  station_.OnRobotState(State(0, "done", 50.0));
+  station_.Tick();
+  EXPECT_FALSE(station_.live_mission());
+  Result<MissionInfo> mission = station_.Mission(id);
+  ASSERT_TRUE(mission.ok());
+  EXPECT_EQ(mission->state, MissionState::kFinished);
+  EXPECT_EQ(mission->end, MissionEnd::kAllFinished);
+  EXPECT_EQ(mission->ended, T(50.0));
+  EXPECT_EQ(mission->elapsed, std::chrono::seconds(49));
+  const std::vector<MissionInfo> changes = sink_.All<MissionInfo>();
+  ASSERT_EQ(changes.size(), 2u);  // Started, finished.
+  EXPECT_EQ(changes.back().state, MissionState::kFinished);
+
+  // After the run the map is the mosaic of the stored tiles: the same cells
+  // (tiles that never left unknown are not stored, so outside it is unknown).
+  Result<Grid2D<uint8_t>> stored_map = station_.MissionMap(id);
+  ASSERT_TRUE(stored_map.ok()) << stored_map.status().ToString();
+  int known = 0;
+  for (int j = 0; j < live_map->limits().height(); ++j) {
+    for (int i = 0; i < live_map->limits().width(); ++i) {
+      const Eigen::Vector2d p = live_map->limits().CellCenter(CellIndex(i, j));
+      const uint8_t stored = stored_map->ValueOr(stored_map->limits().WorldToCell(p), kUnknownCell);
+      ASSERT_EQ(stored, live_map->at(i, j)) << "cell " << i << ", " << j;
+      known += stored != kUnknownCell ? 1 : 0;
+    }
+  }
+  EXPECT_GT(known, 15.0 / (0.05 * 0.05));  // The explored box, in 5 cm cells.
+
+  Result<std::vector<VersionedTile>> tiles = station_.Tiles(id, std::nullopt);
+  ASSERT_TRUE(tiles.ok());
+  EXPECT_GE(tiles->size(), batch.size());
+  // Replay before the first keyframe: no tiles.
+  EXPECT_TRUE(station_.Tiles(id, T(1.0))->empty());
+  EXPECT_EQ(station_.Tiles(id + 5, std::nullopt).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(station_.MissionMap(id + 5).status().code(), StatusCode::kNotFound);
+}
+
+TEST_F(GroundStationTest, AbortStopAndAlertsAreEventsWithWho) {
+  EXPECT_EQ(station_.StartMission(Request(std::nullopt, 1800), "s").status().code(),
+            StatusCode::kUnavailable);
+  station_.OnRobotState(State(0, "idle", 1.0));
+  station_.OnRobotState(State(1, "idle", 1.0));
+  ASSERT_TRUE(station_.StartMission(Request(std::nullopt, 600), "session 7").ok());
+  ASSERT_EQ(commands_.size(), 1u);
+  EXPECT_EQ(commands_[0].robot, kAllRobots);  // Everyone: one broadcast start.
+  EXPECT_EQ(commands_[0].time_limit, std::chrono::seconds(600));
+  const int64_t id = *station_.live_mission();
+  EXPECT_EQ(station_.StopRobot(9, "session 7").code(), StatusCode::kNotFound);
+  EXPECT_TRUE(station_.StopRobot(1, "session 7").ok());
+  EXPECT_EQ(commands_.back().kind, MissionCommandKind::kStopRobot);
+  EXPECT_EQ(commands_.back().robot, 1);
+
+  station_.OnRobotLost(1, "liveliness lost");
+  Advance(5.0);
+  station_.Tick();  // Robot 0 silent now.
+  Result<MissionInfo> aborted = station_.AbortMission(id, "session 7");
+  ASSERT_TRUE(aborted.ok());
+  EXPECT_EQ(aborted->state, MissionState::kAborted);
+  EXPECT_EQ(aborted->end, MissionEnd::kAborted);
+  EXPECT_EQ(commands_.back().kind, MissionCommandKind::kAbort);
+  EXPECT_EQ(station_.AbortMission(id, "session 7").status().code(),
+            StatusCode::kFailedPrecondition);
+  EXPECT_EQ(station_.AbortMission(id + 1, "session 7").status().code(), StatusCode::kNotFound);
+
+  Result<std::vector<EventRow>> events = station_.Events(id);
+  ASSERT_TRUE(events.ok());
+  int commands = 0, alerts = 0;
+  for (const EventRow& e : *events) {
+    if (e.kind == "command") {
+      ++commands;
+      EXPECT_EQ(e.who, "session 7");
+    }
+    alerts += e.kind == "alert" ? 1 : 0;
+  }
+  EXPECT_EQ(commands, 3);  // Start, stop robot 1, abort.
+  EXPECT_GE(alerts, 2);    // Robot 1 lost, robot 0 silent.
+  // What went live is what was stored, in the same order.
+  std::vector<int64_t> live_ids;
+  for (const EventRow& e : sink_.All<EventRow>()) {
+    if (e.mission == id) live_ids.push_back(e.id);
+  }
+  std::vector<int64_t> stored_ids;
+  for (const EventRow& e : *events) stored_ids.push_back(e.id);
+  EXPECT_EQ(live_ids, stored_ids);
+}
+
+TEST_F(GroundStationTest, TimeLimitEndsTheMissionAndAbortsTheRobots) {
+  station_.OnRobotState(State(0, "idle", 10.0));
+  ASSERT_TRUE(station_.StartMission(Request(std::nullopt, 60), "s").ok());
+  station_.OnRobotState(State(0, "exploring", 69.0));
+  station_.Tick();
+  EXPECT_TRUE(station_.live_mission());
+  station_.OnRobotState(State(0, "returning", 70.5));
+  station_.Tick();
+  EXPECT_FALSE(station_.live_mission());
+  EXPECT_EQ(commands_.back().kind, MissionCommandKind::kAbort);
+  Result<std::vector<MissionInfo>> missions = station_.Missions();
+  ASSERT_TRUE(missions.ok());
+  ASSERT_EQ(missions->size(), 1u);
+  EXPECT_EQ(missions->front().end, MissionEnd::kTimeLimit);
+  EXPECT_EQ(missions->front().state, MissionState::kFinished);
+}
+
+// Every wall time the station hands out comes from the one injected clock:
+// fleet state, liveliness, event times, the mission's creation.
+TEST_F(GroundStationTest, WallTimesComeFromTheInjectedClock) {
+  station_.OnRobotState(State(0, "idle", 1.0));
+  Advance(0.25);
+  const FleetState fleet = station_.Fleet();
+  EXPECT_EQ(fleet.wall, clock_.Now());
+  ASSERT_EQ(fleet.robots.size(), 1u);
+  EXPECT_EQ(fleet.robots[0].since_seen, std::chrono::milliseconds(250));
+  const Time started_at = clock_.Now();
+  Result<MissionInfo> mission = station_.StartMission(Request(std::nullopt, 60), "s");
+  ASSERT_TRUE(mission.ok());
+  EXPECT_EQ(mission->created, started_at);
+  Advance(2.0);
+  ASSERT_TRUE(station_.AbortMission(mission->id, "s").ok());
+  Result<std::vector<EventRow>> events = station_.Events(mission->id);
+  ASSERT_TRUE(events.ok());
+  ASSERT_FALSE(events->empty());
+  EXPECT_EQ(events->front().wall_ms, UnixMillis(started_at));
+  EXPECT_EQ(events->back().wall_ms, UnixMillis(clock_.Now()));
+}
+
+// A client subscribing to a past mission gets its stored tiles, in batches.
+TEST_F(GroundStationTest, SubscriptionToAPastMissionReadsTheStore) {
+  station_.OnRobotState(State(0, "idle", 1.0));
+  ASSERT_TRUE(station_.StartMission(Request(std::nullopt, 60), "s").ok());
+  const int64_t id = *station_.live_mission();
+  station_.OnKeyframe(0, BoxKeyframe(0, 2.0, Pose2(2, 1.5, 0)));
+  station_.Tick();
+  Result<std::vector<VersionedTile>> live_tiles = station_.Tiles(id, std::nullopt);
+  ASSERT_TRUE(live_tiles.ok());
+  ASSERT_TRUE(station_.AbortMission(id, "s").ok());
+
+  Result<SubscriptionState> all = station_.SubscriptionFor(std::nullopt, 0);
+  ASSERT_TRUE(all.ok());
+  ASSERT_TRUE(all->mission);
+  EXPECT_EQ(all->mission->id, id);
+  EXPECT_EQ(all->mission->state, MissionState::kAborted);
+  size_t count = 0;
+  uint64_t previous = 0;
+  for (const TileBatch& b : all->tiles) {
+    EXPECT_LE(b.size(), kMaxTilesPerBatch);
+    for (const VersionedTile& v : b) {
+      EXPECT_GT(v.tile.version, previous) << "in version order";
+      previous = v.tile.version;
+      ++count;
+    }
+  }
+  EXPECT_EQ(count, live_tiles->size());
+  EXPECT_EQ(station_.SubscriptionFor(id + 1, 0).status().code(), StatusCode::kNotFound);
+}
+
+// A station killed mid-mission (SIGKILL, after its store committed) and
+// started again on the same SQLite file resumes the live mission: the mission
+// is still running, its map is rebuilt from the committed keyframes, and new
+// tile versions continue above the stored ones. An older mission left running
+// is closed as cut off by the restart.
+TEST(GroundStationRestartTest, KilledMidMissionResumesFromTheStore) {
+  const std::string dir = ::testing::TempDir() + "gcs_restart_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string db = dir + "/missions.db";
+  auto no_commands = [](const MissionCommand&) { return Status::Ok(); };
+
+  {
+    // A mission from an earlier crash, still marked running.
+    Result<std::unique_ptr<MissionStore>> store = OpenSqliteMissionStore(db);
+    ASSERT_TRUE(store.ok()) << store.status().ToString();
+    MissionRow old;
+    old.robots = {0};
+    old.started_t = 0.5;
+    ASSERT_TRUE((*store)->CreateMission(old).ok());
+  }
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // The doomed server: a mission with 6 keyframes, committed, then 2 more
+    // that may or may not make it, then SIGKILL with no clean shutdown.
+    ManualClock clock;
+    Result<std::unique_ptr<MissionStore>> store = OpenSqliteMissionStore(db);
+    if (!store.ok()) _exit(3);
+    auto* station = new GroundStation(std::move(store).value(), no_commands, &clock);
+    station->OnRobotState(State(0, "idle", 1.0));
+    if (!station->StartMission(Request(std::nullopt, 1800), "session 1").ok()) _exit(4);
+    station->OnRobotState(State(0, "exploring", 2.0));
+    for (uint32_t k = 0; k < 6; ++k) {
+      station->OnKeyframe(0, BoxKeyframe(k, 2.0 + k, Pose2(1.0 + 0.6 * k, 1.5, 0.2 * k)));
+      station->Tick();
+    }
+    if (!station->FlushStore().ok()) _exit(5);
+    for (uint32_t k = 6; k < 8; ++k) {
+      station->OnKeyframe(0, BoxKeyframe(k, 2.0 + k, Pose2(4.0, 1.0 + 0.3 * k, 0.0)));
+    }
+    raise(SIGKILL);
+    _exit(6);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "child exited " << status;
+
+  ManualClock clock;
+  Result<std::unique_ptr<MissionStore>> reopened = OpenSqliteMissionStore(db);
+  ASSERT_TRUE(reopened.ok()) << reopened.status().ToString();
+  Result<std::vector<KeyframeRow>> keyframes = (*reopened)->Keyframes(2);
+  ASSERT_TRUE(keyframes.ok());
+  EXPECT_GE(keyframes->size(), 6u);  // Everything flushed before the kill.
+  EXPECT_LE(keyframes->size(), 8u);
+  Result<std::vector<TileRow>> tiles = (*reopened)->LatestTiles(2, kGlobalLayer);
+  ASSERT_TRUE(tiles.ok());
+  ASSERT_FALSE(tiles->empty());
+  uint64_t stored_version = 0;
+  for (const TileRow& t : *tiles) stored_version = std::max(stored_version, t.version);
+
+  RecordingSink sink;
+  GroundStation station(std::move(reopened).value(), no_commands, &clock);
+  station.SetLiveSink(&sink);
+  ASSERT_TRUE(station.Resume().ok());
+  ASSERT_EQ(station.live_mission(), std::optional<int64_t>(2));
+  EXPECT_EQ(station.Mission(2)->state, MissionState::kRunning);
+  EXPECT_GE(station.mission_now(), T(2.0 + 5));  // The newest committed keyframe.
+  Result<MissionInfo> old = station.Mission(1);
+  ASSERT_TRUE(old.ok());
+  EXPECT_EQ(old->state, MissionState::kAborted);
+  EXPECT_EQ(old->end, MissionEnd::kServerRestart);
+  // The rebuilt map is served at once, and it is the committed one.
+  Result<SubscriptionState> subscription = station.SubscriptionFor(std::nullopt, 0);
+  ASSERT_TRUE(subscription.ok());
+  EXPECT_FALSE(subscription->tiles.empty());
+  Result<Grid2D<uint8_t>> map = station.MissionMap(2);
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  // New data continues the mission with versions above the stored ones.
+  station.OnRobotState(State(0, "exploring", 20.0));
+  station.OnKeyframe(0, BoxKeyframe(8, 20.0, Pose2(5.0, 3.0, 2.0)));
+  station.Tick();
+  ASSERT_FALSE(sink.batches.empty());
+  for (const TileBatch& batch : sink.batches) {
+    for (const VersionedTile& v : batch) EXPECT_GT(v.tile.version, stored_version);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace cartomatic::gcs

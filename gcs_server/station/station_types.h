@@ -1,0 +1,105 @@
+// What the ground station answers and announces, as typed values (style §1,
+// §4): missions, the fleet as it is now, what a subscribing live client gets
+// first, and the live messages in between. No JSON and no wire formats here:
+// the HTTP layer's views (gcs_server/http/json_views.h) turn these into the
+// messages of docs/api.md, in one place.
+#ifndef CARTOMATIC_GCS_SERVER_STATION_STATION_TYPES_H_
+#define CARTOMATIC_GCS_SERVER_STATION_STATION_TYPES_H_
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "gcs_server/fleet/global_map.h"
+#include "gcs_server/station/mission_store.h"
+#include "shared/core/fleet.h"
+#include "shared/core/pose2.h"
+#include "shared/core/time.h"
+
+namespace cartomatic::gcs {
+
+enum class MissionState : uint8_t {
+  kRunning,
+  kFinished,  // Every robot finished, or the time limit passed.
+  kAborted,   // By the operator, or cut off by a restart.
+};
+// "running", "finished", "aborted" (docs/api.md, the store's rows).
+std::string_view MissionStateName(MissionState state);
+std::optional<MissionState> MissionStateFromName(std::string_view name);
+
+// A mission as the operator sees it (docs/api.md "Mission").
+struct MissionInfo {
+  int64_t id = 0;  // From 1.
+  MissionState state = MissionState::kRunning;
+  std::vector<int> robots;                 // Taking part.
+  Duration time_limit = Duration::zero();  // Zero = none.
+  std::string strategy;                    // Empty = the nodes' default.
+  Time created{};                          // Station clock (Unix epoch).
+  std::optional<Time> started;             // Mission clock of the start command.
+  std::optional<Time> ended;               // Mission clock of the end.
+  Duration elapsed = Duration::zero();     // Since the start: until the end, or now if running.
+  std::optional<MissionEnd> end;           // Why it ended; nullopt while running.
+  double explored_m2 = 0.0;                // Last known.
+  std::optional<double> coverage;          // Of the reference floor plan, when there is one.
+};
+
+// POST /api/v1/missions, already validated for types and ranges by the HTTP layer.
+struct StartMissionRequest {
+  std::optional<int> robots;           // 1..64; nullopt = every live robot.
+  std::optional<Duration> time_limit;  // > 0; nullopt = GroundStationOptions::default_time_limit.
+  std::string strategy;                // Empty = the nodes' default.
+};
+
+// One robot of the fleet state.
+struct FleetRobot {
+  RobotStatus status;          // Its latest RobotState sample.
+  bool alive = true;           // Its writer is alive and it is not silent.
+  Duration since_seen{};       // Station clock since that sample.
+  std::string detail;          // Why its last transition happened, or why it was lost.
+  std::optional<Pose2> truth;  // The simulator's ground truth, when published (evaluation only).
+};
+
+// The fleet as it is now (docs/api.md "fleet").
+struct FleetState {
+  Time t{};                            // Mission clock: the newest stamp the station has seen.
+  Time wall{};                         // Station clock.
+  std::optional<MissionInfo> mission;  // The live mission, if any.
+  std::vector<FleetRobot> robots;      // By id.
+  uint64_t dropped_samples = 0;        // Malformed DDS samples refused by the bridge.
+};
+
+// Map tiles travel in batches of at most this many (one binary frame each,
+// ~260 kB), so that one batch never holds a slow socket for long.
+inline constexpr size_t kMaxTilesPerBatch = 64;
+using TileBatch = std::vector<VersionedTile>;
+std::vector<TileBatch> SplitIntoBatches(const std::vector<VersionedTile>& tiles);
+
+// What a client subscribing to the live stream receives first (docs/api.md
+// "subscribe"): the mission it resolved to, that mission's tiles it does not
+// hold yet, and the fleet state.
+struct SubscriptionState {
+  std::optional<MissionInfo> mission;  // nullopt: no mission yet (tiles of any mission follow).
+  std::vector<TileBatch> tiles;        // Versions above tiles_since, in version order.
+  std::optional<FleetState> fleet;     // The station always has one; a fake may not.
+  Time wall{};                         // Station clock of the answer.
+};
+
+// Frontier centroids of the global map (docs/api.md "frontiers").
+struct FrontierUpdate {
+  Time t{};  // Mission clock.
+  std::vector<Eigen::Vector2d> points;
+};
+
+// A live message other than the fleet state and tiles: a mission's state
+// change, an event (as stored, with its id), a coverage sample (as stored) or
+// frontiers. Rows are sent as they are stored, so a replay sees what was live.
+using LiveMessage = std::variant<MissionInfo, EventRow, CoverageRow, FrontierUpdate>;
+
+}  // namespace cartomatic::gcs
+
+#endif  // CARTOMATIC_GCS_SERVER_STATION_STATION_TYPES_H_

@@ -1,0 +1,159 @@
+#include "gcs_server/station/store_rows.h"
+
+#include <algorithm>
+#include <chrono>
+#include <climits>
+#include <cmath>
+
+#include "shared/core/map_limits.h"
+#include "shared/core/map_tiles.h"
+
+namespace cartomatic::gcs {
+namespace {
+
+std::optional<double> SecondsOf(const std::optional<Time>& t) {
+  if (!t) return std::nullopt;
+  return ToSeconds(*t);
+}
+
+std::optional<Time> TimeOf(const std::optional<double>& seconds) {
+  if (!seconds) return std::nullopt;
+  return TimeOfSeconds(*seconds);
+}
+
+// A keyframe range as stored: whole millimetres (truncated, at least 1), 0
+// when the reading is not finite or below range_min.
+uint16_t EncodeRangeMillimetres(float range, double range_min) {
+  const bool valid = std::isfinite(range) && range >= range_min;
+  return valid ? static_cast<uint16_t>(std::clamp(range * 1000.0f, 1.0f, 65535.0f)) : 0;
+}
+
+float DecodeRangeMillimetres(uint16_t mm) { return mm == 0 ? 0.0f : mm / 1000.0f; }
+
+}  // namespace
+
+std::string RobotLayer(int robot) { return "robot/" + std::to_string(robot); }
+
+Time TimeOfSeconds(double seconds) {
+  return Time(std::chrono::round<Duration>(std::chrono::duration<double>(seconds)));
+}
+
+int64_t UnixMillis(Time wall) {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(wall.time_since_epoch()).count();
+}
+
+Result<MissionInfo> MissionOfRow(const MissionRow& row) {
+  const std::string where = "mission " + std::to_string(row.id) + ": ";
+  MissionInfo m;
+  m.id = row.id;
+  const std::optional<MissionState> state = MissionStateFromName(row.state);
+  if (!state) return DataLossError(where + "field 'state': unknown '" + row.state + "'");
+  m.state = *state;
+  if (row.end_reason) {
+    m.end = MissionEndFromName(*row.end_reason);
+    if (!m.end)
+      return DataLossError(where + "field 'end_reason': unknown '" + *row.end_reason + "'");
+  }
+  m.robots = row.robots;
+  m.time_limit = TimeOfSeconds(row.time_limit_s).time_since_epoch();
+  m.strategy = row.strategy;
+  m.created = Time(std::chrono::milliseconds(row.created_wall_ms));
+  m.started = TimeOf(row.started_t);
+  m.ended = TimeOf(row.ended_t);
+  if (m.started && m.ended) m.elapsed = std::max(Duration::zero(), *m.ended - *m.started);
+  m.explored_m2 = row.explored_m2;
+  m.coverage = row.coverage;
+  return m;
+}
+
+MissionRow RowOfMission(const MissionInfo& m) {
+  MissionRow row;
+  row.id = m.id;
+  row.state = std::string(MissionStateName(m.state));
+  row.robots = m.robots;
+  row.time_limit_s = ToSeconds(m.time_limit);
+  row.strategy = m.strategy;
+  row.created_wall_ms = UnixMillis(m.created);
+  row.started_t = SecondsOf(m.started);
+  row.ended_t = SecondsOf(m.ended);
+  if (m.end) row.end_reason = std::string(MissionEndName(*m.end));
+  row.explored_m2 = m.explored_m2;
+  row.coverage = m.coverage;
+  return row;
+}
+
+KeyframeRow RowOfKeyframe(int64_t mission, int robot, const Keyframe& keyframe) {
+  const LaserScan& scan = keyframe.scan;
+  KeyframeRow row;
+  row.mission = mission;
+  row.robot = robot;
+  row.seq = keyframe.seq;
+  row.t = ToSeconds(keyframe.stamp);
+  row.pose = keyframe.pose;
+  row.angle_min = scan.angle_min;
+  row.angle_increment = scan.angle_increment;
+  row.range_min = static_cast<float>(scan.range_min);
+  row.range_max = static_cast<float>(scan.range_max);
+  row.ranges_mm.reserve(scan.ranges.size());
+  for (float r : scan.ranges) row.ranges_mm.push_back(EncodeRangeMillimetres(r, scan.range_min));
+  return row;
+}
+
+Keyframe KeyframeOfRow(const KeyframeRow& row) {
+  Keyframe k;
+  k.seq = row.seq;
+  k.stamp = TimeOfSeconds(row.t);
+  k.pose = row.pose;
+  LaserScan& scan = k.scan;
+  scan.stamp = k.stamp;
+  scan.angle_min = row.angle_min;
+  scan.angle_increment = row.angle_increment;
+  scan.range_min = row.range_min;
+  scan.range_max = row.range_max;
+  scan.ranges.reserve(row.ranges_mm.size());
+  for (uint16_t mm : row.ranges_mm) scan.ranges.push_back(DecodeRangeMillimetres(mm));
+  return k;
+}
+
+VersionedTile TileOfRow(const TileRow& r) {
+  VersionedTile v;
+  v.tile.key = {r.tx, r.ty};
+  v.tile.level = r.level;
+  v.tile.version = r.version;
+  v.tile.resolution = r.resolution;
+  v.tile.cells = r.cells;
+  v.t = r.t;
+  return v;
+}
+
+TileRow RowOfTile(int64_t mission, std::string layer, const VersionedTile& v) {
+  return TileRow{.mission = mission,
+                 .layer = std::move(layer),
+                 .level = v.tile.level,
+                 .tx = v.tile.key.tx,
+                 .ty = v.tile.key.ty,
+                 .version = v.tile.version,
+                 .t = v.t,
+                 .resolution = v.tile.resolution,
+                 .cells = v.tile.cells};
+}
+
+Grid2D<uint8_t> MosaicOfTileRows(const std::vector<TileRow>& rows) {
+  CARTO_CHECK(!rows.empty());  // A mosaic of no tile has no resolution.
+  int tx0 = INT32_MAX, ty0 = INT32_MAX, tx1 = INT32_MIN, ty1 = INT32_MIN;
+  for (const TileRow& t : rows) {
+    tx0 = std::min(tx0, t.tx);
+    ty0 = std::min(ty0, t.ty);
+    tx1 = std::max(tx1, t.tx);
+    ty1 = std::max(ty1, t.ty);
+  }
+  const double res = rows.front().resolution;
+  const Eigen::Vector2d origin(tx0 * kTileSize * res, ty0 * kTileSize * res);
+  Grid2D<uint8_t> grid(
+      MapLimits(res, origin, (tx1 - tx0 + 1) * kTileSize, (ty1 - ty0 + 1) * kTileSize),
+      kUnknownCell);
+  for (const TileRow& t : rows) ApplyTile(TileOfRow(t).tile, &grid);
+  return grid;
+}
+
+}  // namespace cartomatic::gcs
