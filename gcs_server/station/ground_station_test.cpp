@@ -7,7 +7,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <filesystem>
+#include <functional>
+#include <future>
+#include <mutex>
+#include <thread>
 
 #include "gcs_server/station/store_rows.h"
 #include "gcs_server/station/testing/room_scan.h"
@@ -289,6 +294,127 @@ TEST_F(GroundStationTest, SubscriptionToAPastMissionReadsTheStore) {
   }
   EXPECT_EQ(count, live_tiles->size());
   EXPECT_EQ(station_.SubscriptionFor(id + 1, 0).status().code(), StatusCode::kNotFound);
+}
+
+// A store whose reads of keyframes and tiles wait at a gate, to show what the
+// station does while one of them is slow (a big mission on a busy disk).
+class GatedStore final : public MissionStore {
+ public:
+  explicit GatedStore(std::unique_ptr<MissionStore> inner) : inner_(std::move(inner)) {}
+  void Close() {
+    std::lock_guard<std::mutex> lock(mu_);
+    open_ = false;
+  }
+  void Open() {
+    std::lock_guard<std::mutex> lock(mu_);
+    open_ = true;
+    cv_.notify_all();
+  }
+  // Waits until a read is held at the gate.
+  void WaitForReader() {
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_.wait(lock, [&] { return waiting_ > 0; });
+  }
+
+  Result<int64_t> CreateMission(const MissionRow& m) override { return inner_->CreateMission(m); }
+  Status UpdateMission(const MissionRow& m) override { return inner_->UpdateMission(m); }
+  void AppendKeyframe(KeyframeRow row) override { inner_->AppendKeyframe(std::move(row)); }
+  void AppendTile(TileRow row) override { inner_->AppendTile(std::move(row)); }
+  void AppendPose(PoseRow row) override { inner_->AppendPose(std::move(row)); }
+  void AppendCoverage(CoverageRow row) override { inner_->AppendCoverage(std::move(row)); }
+  int64_t AppendEvent(EventRow row) override { return inner_->AppendEvent(std::move(row)); }
+  Status Flush() override { return inner_->Flush(); }
+  Result<std::vector<MissionRow>> ListMissions() const override { return inner_->ListMissions(); }
+  Result<MissionRow> GetMission(int64_t id) const override { return inner_->GetMission(id); }
+  Result<std::vector<TileRow>> LatestTiles(int64_t mission, std::string_view layer,
+                                           std::optional<double> until) const override {
+    Gate();
+    return inner_->LatestTiles(mission, layer, until);
+  }
+  Result<std::vector<TileRow>> TilesSince(int64_t mission, std::string_view layer,
+                                          uint64_t since) const override {
+    Gate();
+    return inner_->TilesSince(mission, layer, since);
+  }
+  Result<std::vector<KeyframeRow>> Keyframes(int64_t mission,
+                                             std::optional<int> robot) const override {
+    Gate();
+    return inner_->Keyframes(mission, robot);
+  }
+  Result<std::vector<EventRow>> Events(int64_t mission) const override {
+    return inner_->Events(mission);
+  }
+  Result<std::vector<PoseRow>> Poses(int64_t mission) const override {
+    return inner_->Poses(mission);
+  }
+  Result<std::vector<CoverageRow>> Coverage(int64_t mission) const override {
+    return inner_->Coverage(mission);
+  }
+  StoreStats stats() const override { return inner_->stats(); }
+
+ private:
+  void Gate() const {
+    std::unique_lock<std::mutex> lock(mu_);
+    ++waiting_;
+    cv_.notify_all();
+    cv_.wait(lock, [&] { return open_; });
+    --waiting_;
+  }
+
+  std::unique_ptr<MissionStore> inner_;
+  mutable std::mutex mu_;
+  mutable std::condition_variable cv_;
+  bool open_ = true;
+  mutable int waiting_ = 0;
+};
+
+// The rebuild of a resumed mission and the reads of a past mission wait on
+// the store, never with the state lock held: meanwhile the station keeps
+// taking samples and answering the fleet state.
+TEST(GroundStationLockTest, SlowStoreReadsDoNotStopTheStation) {
+  auto owned = std::make_unique<GatedStore>(NewMemoryMissionStore());
+  GatedStore* store = owned.get();
+  MissionRow running;
+  running.robots = {0};
+  running.started_t = 1.0;
+  const int64_t resumed_id = *store->CreateMission(running);
+  for (uint32_t k = 0; k < 3; ++k) {
+    store->AppendKeyframe(
+        RowOfKeyframe(resumed_id, 0, BoxKeyframe(k, 2.0 + k, Pose2(1.0 + k, 1.5, 0.0))));
+  }
+  ManualClock clock;
+  GroundStation station(
+      std::move(owned), [](const MissionCommand&) { return Status::Ok(); }, &clock);
+
+  // Runs `work` while a reader waits at the gate, then opens it: true if the
+  // work finished within seconds and said so (with the state lock held by the
+  // reader, it would have waited for the gate).
+  auto in_time = [&](std::function<bool()> work) {
+    auto done = std::async(std::launch::async, std::move(work));
+    const bool ready = done.wait_for(std::chrono::seconds(10)) == std::future_status::ready;
+    store->Open();
+    return ready && done.get();
+  };
+
+  store->Close();
+  std::thread resume([&] { EXPECT_TRUE(station.Resume().ok()); });
+  store->WaitForReader();  // The rebuild is reading the keyframes.
+  EXPECT_TRUE(in_time([&] {
+    station.OnRobotState(State(0, "exploring", 5.0));
+    return station.Fleet().robots.size() == 1 && !station.live_mission();  // Not swapped in yet.
+  })) << "the rebuild held the state lock";
+  resume.join();
+  EXPECT_EQ(station.live_mission(), std::optional<int64_t>(resumed_id));
+  ASSERT_TRUE(station.AbortMission(resumed_id, "s").ok());
+
+  store->Close();
+  std::thread past([&] { EXPECT_TRUE(station.SubscriptionFor(resumed_id, 0).ok()); });
+  store->WaitForReader();  // The past mission's tiles are being read.
+  EXPECT_TRUE(in_time([&] {
+    station.OnRobotState(State(0, "done", 6.0));
+    return station.Fleet().robots.at(0).status.mode == RobotMode::kDone;
+  })) << "a past mission's read held the state lock";
+  past.join();
 }
 
 // A station killed mid-mission (SIGKILL, after its store committed) and
