@@ -4,9 +4,10 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -36,15 +37,11 @@ RobotStatus State(const std::string& mode, double t, const Pose2& pose) {
   return s;
 }
 
-std::string RunShell(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return out;
-  char buffer[4096];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
-  pclose(pipe);
-  return out;
+bool HaveUnzip() { return std::system("command -v unzip > /dev/null 2>&1") == 0; }
+
+std::string ReadFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 // A finished mission of one robot that drove through the room, with the
@@ -217,20 +214,21 @@ TEST_F(MissionExportsTest, JsonFilesCarryTheMissionsRecords) {
   EXPECT_EQ(events.back()["message"], "mission " + std::to_string(id) + " finished (all_finished)");
 }
 
+// The bundle, unpacked by Info-ZIP's unzip (an implementation that is not ours).
 TEST_F(MissionExportsTest, BundleHoldsEveryFileAsDownloadedAlone) {
-  if (RunShell("command -v unzip").empty()) GTEST_SKIP() << "unzip is not installed";
+  if (!HaveUnzip()) GTEST_SKIP() << "unzip is not installed";
   const int64_t id = RunMission();
   const Download bundle = Get(id, "bundle.zip");
   EXPECT_EQ(bundle.content_type, "application/zip");
   EXPECT_EQ(bundle.filename, "mission-" + std::to_string(id) + ".zip");
   const std::string zip = Save("bundle.zip", bundle.body);
-  const std::string folder = "mission-" + std::to_string(id) + "/";
-  EXPECT_NE(RunShell("unzip -t " + zip).find("No errors detected"), std::string::npos);
+  ASSERT_EQ(std::system(("unzip -q -o " + zip + " -d " + (dir_ / "x").string()).c_str()), 0);
+  const std::filesystem::path folder = dir_ / "x" / ("mission-" + std::to_string(id));
   for (const std::string name :
        {"map.pgm", "map.yaml", "map.png", "trajectories.json", "coverage.json", "events.json"}) {
-    EXPECT_EQ(RunShell("unzip -p " + zip + " " + folder + name), Get(id, name).body) << name;
+    EXPECT_EQ(ReadFile(folder / name), Get(id, name).body) << name;
   }
-  const json mission = json::parse(RunShell("unzip -p " + zip + " " + folder + "mission.json"));
+  const json mission = json::parse(ReadFile(folder / "mission.json"));
   EXPECT_EQ(mission["id"], id);
   EXPECT_EQ(mission["state"], "finished");
   EXPECT_EQ(mission["end_reason"], "all_finished");
@@ -246,13 +244,14 @@ TEST_F(MissionExportsTest, MissingMapsAndUnknownNames) {
   EXPECT_EQ(backend_->GetDownload(id, "mission.json").status().code(), StatusCode::kNotFound)
       << "only inside the bundle";
   EXPECT_EQ(backend_->GetDownload(id + 5, "map.pgm").status().code(), StatusCode::kNotFound);
-  if (RunShell("command -v unzip").empty()) return;
+  if (!HaveUnzip()) return;
   // The bundle of a mission without a map leaves the map files out.
   const std::string zip = Save("empty.zip", Get(id, "bundle.zip").body);
-  const std::string listing = RunShell("unzip -Z1 " + zip);
-  EXPECT_EQ(listing.find("map.pgm"), std::string::npos) << listing;
-  EXPECT_NE(listing.find("events.json"), std::string::npos) << listing;
-  EXPECT_NE(listing.find("mission.json"), std::string::npos) << listing;
+  ASSERT_EQ(std::system(("unzip -q -o " + zip + " -d " + (dir_ / "y").string()).c_str()), 0);
+  const std::filesystem::path folder = dir_ / "y" / ("mission-" + std::to_string(id));
+  EXPECT_FALSE(std::filesystem::exists(folder / "map.pgm"));
+  EXPECT_TRUE(std::filesystem::exists(folder / "events.json"));
+  EXPECT_TRUE(std::filesystem::exists(folder / "mission.json"));
 }
 
 }  // namespace
