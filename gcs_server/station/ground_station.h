@@ -12,10 +12,13 @@
 // sockets or a real clock.
 //
 // Threading: safe for concurrent use. One mutex guards the state; under it
-// run only in-memory changes and the store's queued appends (which do not
-// block). What a request could wait on runs outside it: the store's
-// synchronous calls (create, update, flush) and reads, the rebuild of a
-// resumed mission's map from its keyframes, the mosaic of a past mission.
+// run only in-memory work and the store's queued appends (which do not
+// block). The live map is part of that state, so its own work (a keyframe's
+// insertion, changed tiles, areas, frontiers, the live map's encoding for a
+// download) runs under it. What a request could wait on runs outside it: the
+// store's synchronous calls (create, update, flush) and every read
+// (MissionArchive), the rebuild of a resumed mission's map from its
+// keyframes, the mosaic of a past mission.
 #ifndef CARTOMATIC_GCS_SERVER_STATION_GROUND_STATION_H_
 #define CARTOMATIC_GCS_SERVER_STATION_GROUND_STATION_H_
 
