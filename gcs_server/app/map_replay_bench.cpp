@@ -13,10 +13,10 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "gcs_server/station/store_rows.h"
 #include "gcs_server/storage/mission_store.h"
 #include "robot/evaluation/map_accuracy.h"
 #include "robot/sim/world.h"
-#include "shared/core/range_encoding.h"
 #include "shared/io/ros_map.h"
 #include "shared/mapping/global_map.h"
 
@@ -53,15 +53,7 @@ int Main(int argc, char** argv) {
   std::sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
   mapping::GlobalMap map(options);
   const auto t0 = std::chrono::steady_clock::now();
-  for (const KeyframeRow& k : ordered) {
-    LaserScan scan;
-    scan.angle_min = k.angle_min;
-    scan.angle_increment = k.angle_increment;
-    scan.range_min = k.range_min;
-    scan.range_max = k.range_max;
-    for (uint16_t mm : k.ranges_mm) scan.ranges.push_back(DecodeRangeMm(mm, k.range_max));
-    (void)map.Insert(k.pose, scan, k.t);
-  }
+  for (const KeyframeRow& k : ordered) (void)map.Insert(KeyframeOfRow(k), k.t);
   const double insert_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const Grid2D<uint8_t> encoded = map.Encoded();

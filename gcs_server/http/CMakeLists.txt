@@ -3,9 +3,14 @@
 # LiveWriteQueue are socket-free for tests; Listener, HttpSession and
 # WebSocketSession own the sockets; SharedState and LiveHub are what they
 # share; Server owns the io_context, its threads and the listener.
+# The station's typed answers become JSON and tile frames here (json_views,
+# backend's Subscribe, hub_output), in one place.
 cartomatic_library(cartomatic_gcs_http LAYER adapter
   SOURCES
     auth.cpp
+    backend.cpp
+    hub_output.cpp
+    json_views.cpp
     request_handler.cpp
     live_hub.cpp
     live_write_queue.cpp
@@ -14,7 +19,8 @@ cartomatic_library(cartomatic_gcs_http LAYER adapter
     http_session.cpp
     listener.cpp
     server.cpp
-  PUBLIC_DEPS cartomatic_core Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
+  PUBLIC_DEPS cartomatic_core cartomatic_gcs_station Boost::headers nlohmann_json::nlohmann_json
+              Threads::Threads)
 
 # An in-memory Backend for the tests and the benchmark (not for production).
 cartomatic_library(cartomatic_gcs_http_testing LAYER adapter
@@ -27,6 +33,8 @@ add_unit_test(NAME gcs_http_request_handler_test SOURCES request_handler_test.cp
 add_unit_test(NAME gcs_http_live_hub_test SOURCES live_hub_test.cpp DEPS cartomatic_gcs_http)
 add_unit_test(NAME gcs_http_live_write_queue_test SOURCES live_write_queue_test.cpp
   DEPS cartomatic_gcs_http)
+# The JSON of docs/api.md and web/src/types.ts, field by field, from typed values.
+add_unit_test(NAME gcs_http_json_views_test SOURCES json_views_test.cpp DEPS cartomatic_gcs_http)
 # Real sockets on 127.0.0.1 (ephemeral ports): HTTP, WebSocket, fuzzing.
 add_unit_test(NAME gcs_http_server_test SOURCES server_test.cpp testing/test_clients.cpp
   DEPS cartomatic_gcs_http_testing)

@@ -10,7 +10,9 @@ namespace cartomatic::mapping {
 
 GlobalMap::GlobalMap(const GlobalMapOptions& options) : options_(options) {}
 
-Status GlobalMap::Insert(const Pose2& pose, const LaserScan& scan, double t) {
+Status GlobalMap::Insert(const Keyframe& keyframe, double t) {
+  const LaserScan& scan = keyframe.scan;
+  const Pose2& pose = keyframe.pose;
   if (scan.ranges.empty()) return InvalidArgumentError("keyframe scan has no beams");
   if (scan.ranges.size() > options_.max_beams) {
     return InvalidArgumentError("keyframe scan has " + std::to_string(scan.ranges.size()) +
@@ -25,7 +27,11 @@ Status GlobalMap::Insert(const Pose2& pose, const LaserScan& scan, double t) {
     return InvalidArgumentError("keyframe pose is not finite or beyond " +
                                 std::to_string(options_.max_coordinate) + " m");
   }
-  const ScanRays rays = ComputeScanRays(pose * options_.sensor_in_robot, scan, options_.insertion);
+  const Pose2& mount = keyframe.sensor_in_robot;
+  if (!mount.translation().allFinite() || !std::isfinite(mount.theta())) {
+    return InvalidArgumentError("keyframe sensor mount is not finite");
+  }
+  const ScanRays rays = ComputeScanRays(pose * keyframe.sensor_in_robot, scan, options_.insertion);
   if (!grid_) {
     grid_ = OccupancyGrid::Covering(options_.resolution,
                                     rays.lo.array() - options_.insertion.grow_margin,

@@ -18,6 +18,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
 #include "shared/core/occupancy_grid.h"
@@ -32,16 +33,8 @@ namespace cartomatic::mapping {
 struct GlobalMapOptions {
   double resolution = 0.05;        // Cell size (m); the robots' SLAM resolution.
   ScanInsertionOptions insertion;  // The robots' rules (slam::SlamOptions::insertion).
-  // LIDAR mount in the robot frame, for every keyframe. Keyframe messages now
-  // carry their robot's mount, but GroundStation::OnKeyframe gets only the
-  // pose and scan, and keyframe rows store no mount (a resumed mission could
-  // not use one), so the station leaves this at the identity: every robot's
-  // mount today (sim::LidarOptions::mount, slam::SlamOptions::sensor_in_robot).
-  // With the station's split: insert keyframe.pose * keyframe.sensor_in_robot
-  // and store the mount with the row.
-  Pose2 sensor_in_robot;
-  size_t max_beams = 8192;        // Longer scans are refused.
-  double max_coordinate = 1.0e4;  // |x|, |y| of poses beyond this are refused (m).
+  size_t max_beams = 8192;         // Longer scans are refused.
+  double max_coordinate = 1.0e4;   // |x|, |y| of poses beyond this are refused (m).
   // Frontiers on the map as it is downloaded (ROS thresholds): free at or
   // below this percent; any other known cell counts as (maybe) an obstacle.
   int frontier_free_percent = 25;
@@ -60,11 +53,12 @@ class GlobalMap {
  public:
   explicit GlobalMap(const GlobalMapOptions& options = {});
 
-  // Inserts one keyframe's scan seen from `pose` (the robot's pose, mission
-  // frame) at mission time `t`. Errors (nothing inserted): kInvalidArgument for
-  // a scan with no beams, too many beams, a zero angle increment or a pose that
-  // is not finite or absurdly far.
-  Status Insert(const Pose2& pose, const LaserScan& scan, double t);
+  // Inserts one keyframe: its scan seen from keyframe.pose *
+  // keyframe.sensor_in_robot (the LIDAR, mission frame), at mission time `t`.
+  // Errors (nothing inserted): kInvalidArgument for a scan with no beams, too
+  // many beams, a zero angle increment, a pose that is not finite or absurdly
+  // far, or a mount that is not finite.
+  Status Insert(const Keyframe& keyframe, double t);
 
   // The tiles changed since the last call, each with a new version.
   std::vector<VersionedTile> TakeChanged();
