@@ -46,7 +46,8 @@ set(CARTOMATIC_LAYER_CHECK ${CMAKE_SOURCE_DIR}/tests/layering/check_layer.cmake)
 # The build step that checks a target's includes (tests/layering/check_layer.cmake):
 # the layer's forbidden headers, and the other side of the tree (robot/ and
 # gcs_server/ never include each other; shared/ includes neither). Targets under
-# tests/ (benchmarks, integration tests) are not checked.
+# tests/ (benchmarks, integration tests) are not checked; benchmarks live in
+# tests/bench/ only (CTest layering_benchmarks_live_in_tests_bench).
 function(cartomatic_check_includes name layer sources)
   file(RELATIVE_PATH _rel ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
   string(REGEX MATCH "^[^/]+" _side "${_rel}")
@@ -55,7 +56,7 @@ function(cartomatic_check_includes name layer sources)
   endif()
   file(GLOB _headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
   set(_checked ${sources} ${_headers})
-  list(FILTER _checked EXCLUDE REGEX "(_test|_bench)\\.(cpp|h)$")
+  list(FILTER _checked EXCLUDE REGEX "_test\\.(cpp|h)$")
   list(TRANSFORM _checked PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ REGEX "^[^/]")
   set(_stamp ${CMAKE_CURRENT_BINARY_DIR}/${name}.layer_ok)
   add_custom_command(

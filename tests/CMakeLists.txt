@@ -28,6 +28,18 @@ foreach(_case "robot;gcs_server/http/server.h" "gcs_server;robot/node/robot_node
   set_tests_properties(layering_side_rejects_${_id} PROPERTIES
     PASS_REGULAR_EXPRESSION "Layer violation.*not allowed on the ${_side} side" LABELS unit)
 endforeach()
+# Benchmarks in one place: none under robot/, gcs_server/ or shared/.
+add_test(NAME layering_benchmarks_live_in_tests_bench
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_bench_home.cmake)
+set_tests_properties(layering_benchmarks_live_in_tests_bench PROPERTIES LABELS unit)
+set(_stray_root ${CMAKE_CURRENT_BINARY_DIR}/layering/stray_bench)
+file(WRITE ${_stray_root}/robot/node/stray_bench.cpp "int main() { return 0; }\n")
+add_test(NAME layering_benchmarks_rejects_a_stray_bench
+  COMMAND ${CMAKE_COMMAND} -DROOT=${_stray_root}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_bench_home.cmake)
+set_tests_properties(layering_benchmarks_rejects_a_stray_bench PROPERTIES
+  PASS_REGULAR_EXPRESSION "Benchmark outside tests/bench/: robot/node/stray_bench.cpp" LABELS unit)
 
 
 

@@ -17,22 +17,3 @@ cartomatic_executable(gcs-server
        cartomatic_process CLI11::CLI11)
 # The dashboard the server serves by default (built by deploy/lib.sh: npm run build).
 target_compile_definitions(gcs-server PRIVATE CARTOMATIC_WEB_ROOT="${CMAKE_SOURCE_DIR}/web/dist")
-
-# End-to-end fleet-state latency through a real gcs-server (DDS RobotState ->
-# WebSocket fleet frame): `gcs_latency_bench --clients 1,10,50 --samples 300 [--json]`.
-cartomatic_executable(gcs_latency_bench
-  SOURCES latency_bench.cpp
-  DEPS cartomatic_dds cartomatic_gcs_http_testing cartomatic_gcs_http cartomatic_http_client
-       cartomatic_process CLI11::CLI11 nlohmann_json::nlohmann_json)
-add_dependencies(gcs_latency_bench gcs-server)
-if(BUILD_TESTING)
-  add_test(NAME gcs_latency_bench_smoke
-    COMMAND gcs_latency_bench --clients 1,2 --samples 30 --domain 93)
-  set_tests_properties(gcs_latency_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
-endif()
-
-# The station's global map of a stored mission against the floor plan (docs/benchmarks.md).
-cartomatic_executable(gcs_map_bench
-  SOURCES map_replay_bench.cpp
-  DEPS cartomatic_gcs_fleet cartomatic_gcs_storage cartomatic_evaluation cartomatic_sim cartomatic_io
-       CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -32,10 +32,3 @@ add_unit_test(NAME gcs_http_server_test SOURCES server_test.cpp testing/test_cli
   DEPS cartomatic_gcs_http_testing)
 add_unit_test(NAME gcs_http_fuzz_test SOURCES fuzz_test.cpp testing/test_clients.cpp
   DEPS cartomatic_gcs_http_testing)
-
-# Live fan-out latency: `gcs_live_bench --clients 1,10,50 --messages 200 [--json]`.
-cartomatic_executable(gcs_live_bench SOURCES live_bench.cpp DEPS cartomatic_gcs_http_testing)
-if(BUILD_TESTING)
-  add_test(NAME gcs_live_bench_smoke COMMAND gcs_live_bench --clients 1,4 --messages 20)
-  set_tests_properties(gcs_live_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
-endif()

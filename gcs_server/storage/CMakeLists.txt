@@ -22,13 +22,3 @@ add_unit_test(NAME gcs_store_schema_test SOURCES schema_test.cpp
   DEPS cartomatic_gcs_storage SQLite::SQLite3)
 add_unit_test(NAME gcs_store_zlib_codec_test SOURCES zlib_codec_test.cpp
   DEPS cartomatic_gcs_storage ZLIB::ZLIB)
-
-# Ingest benchmark: keyframes/s and tiles/s through Append* + Flush, and the
-# append-to-commit lag at a steady rate (the rows a crash can lose). A short
-# CTest run (label bench) proves it runs; run bin/gcs_store_bench for figures.
-cartomatic_executable(gcs_store_bench SOURCES gcs_store_bench.cpp
-  DEPS cartomatic_gcs_storage CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
-if(BUILD_TESTING)
-  add_test(NAME gcs_store_bench_smoke COMMAND gcs_store_bench --keyframes 500)
-  set_tests_properties(gcs_store_bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
-endif()

@@ -15,15 +15,6 @@ cartomatic_executable(cartomatic
   DEPS cartomatic_io cartomatic_sim cartomatic_slam cartomatic_evaluation cartomatic_planning
        cartomatic_exploration_sim cartomatic_mission_run cartomatic_sim_dds cartomatic_dds cartomatic_process
        CLI11::CLI11 nlohmann_json::nlohmann_json)
-if(BUILD_TESTING)
-  # Smoke run of the planning benchmark (paper §VI) on a small generated building.
-  add_test(NAME bench_plan_smoke COMMAND cartomatic bench-plan --points 6 --none-points 3 --seed 1 --rooms 4 --length 16)
-  set_tests_properties(bench_plan_smoke PROPERTIES LABELS bench TIMEOUT 300)
-  # Smoke run of the exploration benchmark (paper §V, Fig. 6) on a small generated building.
-  add_test(NAME bench_explore_smoke COMMAND cartomatic bench-explore --generated-rooms 4
-    --robots 1,3 --runs 2 --threads 2 --out ${CMAKE_CURRENT_BINARY_DIR}/bench_explore_smoke)
-  set_tests_properties(bench_explore_smoke PROPERTIES LABELS bench TIMEOUT 300)
-endif()
 # The default map of bench-explore: $CARTOMATIC_DATA, else the configured folder.
 set_source_files_properties(bench_explore_command.cpp PROPERTIES
   COMPILE_DEFINITIONS "CARTOMATIC_DATA_DEFAULT=\"${CARTOMATIC_DATA}\"")

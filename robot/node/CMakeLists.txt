@@ -27,13 +27,4 @@ add_unit_test(NAME node_robot_node_test SOURCES robot_node_test.cpp
   DEPS cartomatic_node cartomatic_sim cartomatic_evaluation)
 add_unit_test(NAME node_robot_node_options_json_test SOURCES robot_node_options_json_test.cpp
   DEPS cartomatic_node)
-
-# Benchmark: each robot's SLAM error in in-process fleet missions (prints, asserts nothing).
-add_executable(fleet_slam_bench fleet_slam_bench.cpp)
-target_compile_options(fleet_slam_bench PRIVATE ${CARTOMATIC_WARNINGS})
-target_link_libraries(fleet_slam_bench PRIVATE cartomatic_node cartomatic_sim)
-if(BUILD_TESTING)
-  add_test(NAME fleet_slam_bench COMMAND fleet_slam_bench --runs 1 --seconds 15)
-  set_tests_properties(fleet_slam_bench PROPERTIES LABELS bench TIMEOUT 300)
-endif()
 add_unit_test(NAME node_wheel_odometry_test SOURCES wheel_odometry_test.cpp DEPS cartomatic_node)

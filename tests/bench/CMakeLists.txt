@@ -1,40 +1,89 @@
-# Benchmarks (Google Benchmark). Each is also a CTest smoke run labelled
-# `bench` (a few milliseconds per case) so CI builds and runs them; run the
-# binaries from bin/ directly for real figures. Benchmark 1.7.1 (Debian 12)
-# takes --benchmark_min_time as plain seconds.
-if(NOT BUILD_TESTING)
-  return()
+# Every benchmark of the project lives here (docs/architecture.md "Build").
+# Each is also a CTest smoke run labelled `bench` (`ctest -L bench`) so CI
+# builds and runs them; run the binaries from bin/ directly for real figures
+# (docs/benchmarks.md). Their test support stays beside the code it drives:
+# robot/node/testing (the in-process fleet), gcs_server/http/testing (the fake
+# backend). Targets under tests/ are exempt from the include side rules
+# (cartomatic_check_includes): a benchmark may wire both sides together.
+
+# cartomatic_bench_test(NAME <test> COMMAND <exe> <args>... [TIMEOUT <s>])
+function(cartomatic_bench_test)
+  if(NOT BUILD_TESTING)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "COMMAND" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  add_test(NAME ${ARG_NAME} COMMAND ${ARG_COMMAND})
+  set_tests_properties(${ARG_NAME} PROPERTIES
+    ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT ${ARG_TIMEOUT})
+endfunction()
+
+# --- Google Benchmarks (only with BUILD_TESTING, like the package) ---------
+# Benchmark 1.7.1 (Debian 12) takes --benchmark_min_time as plain seconds.
+if(BUILD_TESTING)
+  foreach(_bench raycast_bench distance_map_bench)
+    cartomatic_executable(${_bench} SOURCES ${_bench}.cpp
+      DEPS cartomatic_core benchmark::benchmark ${OpenCV_LIBS})
+    cartomatic_bench_test(NAME ${_bench} COMMAND ${_bench} --benchmark_min_time=0.01)
+  endforeach()
+
+  cartomatic_executable(scan_matcher_bench SOURCES scan_matcher_bench.cpp
+    DEPS cartomatic_slam benchmark::benchmark ${OpenCV_LIBS})
+  cartomatic_bench_test(NAME scan_matcher_bench
+    COMMAND scan_matcher_bench --benchmark_min_time=0.01)
+
+  cartomatic_executable(minpos_bench SOURCES minpos_bench.cpp
+    DEPS cartomatic_exploration cartomatic_sim benchmark::benchmark)
+  cartomatic_bench_test(NAME minpos_bench COMMAND minpos_bench --benchmark_min_time=0.01)
 endif()
 
-foreach(_bench raycast_bench distance_map_bench)
-  add_executable(${_bench} ${_bench}.cpp)
-  target_compile_options(${_bench} PRIVATE ${CARTOMATIC_WARNINGS})
-  target_link_libraries(${_bench} PRIVATE cartomatic_core benchmark::benchmark ${OpenCV_LIBS})
-  add_test(NAME ${_bench} COMMAND ${_bench} --benchmark_min_time=0.01)
-  set_tests_properties(${_bench} PROPERTIES
-    ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)
-endforeach()
-
-add_executable(scan_matcher_bench scan_matcher_bench.cpp)
-target_compile_options(scan_matcher_bench PRIVATE ${CARTOMATIC_WARNINGS})
-target_link_libraries(scan_matcher_bench PRIVATE cartomatic_slam benchmark::benchmark ${OpenCV_LIBS})
-add_test(NAME scan_matcher_bench COMMAND scan_matcher_bench --benchmark_min_time=0.01)
-set_tests_properties(scan_matcher_bench PROPERTIES
-  ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)
-
-add_executable(minpos_bench minpos_bench.cpp)
-target_compile_options(minpos_bench PRIVATE ${CARTOMATIC_WARNINGS})
-target_link_libraries(minpos_bench PRIVATE cartomatic_exploration cartomatic_sim benchmark::benchmark)
-add_test(NAME minpos_bench COMMAND minpos_bench --benchmark_min_time=0.01)
-set_tests_properties(minpos_bench PROPERTIES
-  ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)
-
+# --- Robots ----------------------------------------------------------------
 # Not a Google Benchmark: one 5-minute simulated drive per seed, printing its
 # accuracy (docs/benchmarks.md). The smoke run drives 20 s.
-add_executable(slam_drive_bench slam_drive_bench.cpp)
-target_compile_options(slam_drive_bench PRIVATE ${CARTOMATIC_WARNINGS})
-target_link_libraries(slam_drive_bench PRIVATE cartomatic_sim cartomatic_slam cartomatic_control
-  cartomatic_evaluation cartomatic_io ${OpenCV_LIBS})
-add_test(NAME slam_drive_bench COMMAND slam_drive_bench --seconds 20 --seeds 1)
-set_tests_properties(slam_drive_bench PROPERTIES
-  ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT 300)
+cartomatic_executable(slam_drive_bench SOURCES slam_drive_bench.cpp
+  DEPS cartomatic_sim cartomatic_slam cartomatic_control cartomatic_evaluation cartomatic_io
+       ${OpenCV_LIBS})
+cartomatic_bench_test(NAME slam_drive_bench COMMAND slam_drive_bench --seconds 20 --seeds 1)
+
+# Each robot's SLAM error in in-process fleet missions (robot/node/testing).
+cartomatic_executable(fleet_slam_bench SOURCES fleet_slam_bench.cpp
+  DEPS cartomatic_node cartomatic_sim)
+cartomatic_bench_test(NAME fleet_slam_bench COMMAND fleet_slam_bench --runs 1 --seconds 15)
+
+# The planning (paper §VI) and exploration (paper §V, Fig. 6) benchmarks are
+# subcommands of `cartomatic` (robot/apps), run here on small generated buildings.
+cartomatic_bench_test(NAME bench_plan_smoke
+  COMMAND cartomatic bench-plan --points 6 --none-points 3 --seed 1 --rooms 4 --length 16)
+cartomatic_bench_test(NAME bench_explore_smoke
+  COMMAND cartomatic bench-explore --generated-rooms 4 --robots 1,3 --runs 2 --threads 2
+          --out ${CMAKE_CURRENT_BINARY_DIR}/bench_explore_smoke)
+
+# --- Ground station --------------------------------------------------------
+# Ingest rate of the SQLite mission store and the append-to-commit lag at a
+# steady rate (the rows a crash can lose).
+cartomatic_executable(gcs_store_bench SOURCES gcs_store_bench.cpp
+  DEPS cartomatic_gcs_storage CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+cartomatic_bench_test(NAME gcs_store_bench_smoke COMMAND gcs_store_bench --keyframes 500)
+
+# Live fan-out latency of /api/v1/live over the fake backend (gcs_server/http/testing):
+# `gcs_live_bench --clients 1,10,50 --messages 200 [--json]`.
+cartomatic_executable(gcs_live_bench SOURCES gcs_live_bench.cpp DEPS cartomatic_gcs_http_testing)
+cartomatic_bench_test(NAME gcs_live_bench_smoke COMMAND gcs_live_bench --clients 1,4 --messages 20
+  TIMEOUT 120)
+
+# End-to-end fleet-state latency through a real gcs-server (DDS RobotState ->
+# WebSocket fleet frame): `gcs_latency_bench --clients 1,10,50 --samples 300 [--json]`.
+cartomatic_executable(gcs_latency_bench SOURCES gcs_latency_bench.cpp
+  DEPS cartomatic_dds cartomatic_gcs_http_testing cartomatic_gcs_http cartomatic_http_client
+       cartomatic_process CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_dependencies(gcs_latency_bench gcs-server)
+cartomatic_bench_test(NAME gcs_latency_bench_smoke
+  COMMAND gcs_latency_bench --clients 1,2 --samples 30 --domain 93 TIMEOUT 120)
+
+# The station's global map of a stored mission against the floor plan
+# (docs/benchmarks.md). No smoke run: it needs a mission database.
+cartomatic_executable(gcs_map_bench SOURCES gcs_map_bench.cpp
+  DEPS cartomatic_gcs_fleet cartomatic_gcs_storage cartomatic_evaluation cartomatic_sim cartomatic_io
+       CLI11::CLI11 nlohmann_json::nlohmann_json)
