@@ -48,9 +48,12 @@ cartomatic_executable(slam_drive_bench SOURCES slam_drive_bench.cpp
 cartomatic_bench_test(NAME slam_drive_bench COMMAND slam_drive_bench --seconds 20 --seeds 1)
 
 # Each robot's SLAM error in in-process fleet missions (robot/node/testing).
+# Smoke: 3 robots for 30 simulated s, in lockstep (the figures repeat exactly);
+# 2026-12-20: coverage 0.525, robot RMSE 0.022-0.031 m.
 cartomatic_executable(fleet_slam_bench SOURCES fleet_slam_bench.cpp
   DEPS cartomatic_node cartomatic_sim)
-cartomatic_bench_test(NAME fleet_slam_bench COMMAND fleet_slam_bench --runs 1 --seconds 15)
+cartomatic_bench_test(NAME fleet_slam_bench
+  COMMAND fleet_slam_bench --runs 1 --seconds 30 --min-coverage 0.50 --max-rmse 0.04)
 
 # The planning (paper §VI) and exploration (paper §V, Fig. 6) benchmarks are
 # subcommands of `cartomatic` (robot/apps), run here on small generated buildings.

@@ -2,14 +2,18 @@
 // open bug: in about half of the 3-robot runs one robot lost track). Runs the
 // robots in one process against the simulator (robot/node/testing), several
 // simulator seeds, and prints every robot's trajectory error against the
-// simulator's truth. A benchmark: it prints figures, it asserts nothing.
+// simulator's truth. With --min-coverage / --max-rmse it also fails (exit 1)
+// when a run's coverage or a robot's RMSE is past the threshold (the CTest
+// smoke run; the run is in lockstep, so the figures repeat exactly).
 //
 //   fleet_slam_bench [--runs N] [--seconds S] [--robots R] [--first-seed K]
 //                    [--prediction wheels|none] [--hold-weak-axis on|off]
+//                    [--min-coverage C] [--max-rmse M]
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "robot/node/testing/in_process_fleet.h"
 
@@ -31,8 +35,14 @@ int Main(int argc, char** argv) {
   int runs = 6, robots = 3, first_seed = 1;
   RobotNodeOptions options;
   double seconds = 240.0;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  double min_coverage = 0.0;  // Of every run; 0 = not checked.
+  double max_rmse = 0.0;      // Of every robot in every run (m); 0 = not checked.
+  for (int i = 1; i < argc; i += 2) {
     const std::string flag = argv[i];
+    if (i + 1 == argc) {
+      std::fprintf(stderr, "fleet_slam_bench: %s needs a value\n", argv[i]);
+      return 2;
+    }
     if (flag == "--runs") {
       runs = std::atoi(argv[i + 1]);
     } else if (flag == "--seconds") {
@@ -45,6 +55,10 @@ int Main(int argc, char** argv) {
       options.slam.hold_weak_axis = std::string(argv[i + 1]) == "on";
     } else if (flag == "--first-seed") {
       first_seed = std::atoi(argv[i + 1]);
+    } else if (flag == "--min-coverage") {
+      min_coverage = std::atof(argv[i + 1]);
+    } else if (flag == "--max-rmse") {
+      max_rmse = std::atof(argv[i + 1]);
     } else {
       std::fprintf(stderr, "fleet_slam_bench: unknown flag %s\n", argv[i]);
       return 2;
@@ -56,6 +70,8 @@ int Main(int argc, char** argv) {
   }
   int lost_runs = 0;
   double worst = 0.0;
+  std::vector<std::string> failures;  // Figures past the --min-coverage / --max-rmse thresholds.
+  char line[160];
   for (int run = 0; run < runs; ++run) {
     const uint64_t seed = static_cast<uint64_t>(first_seed + run);
     testing::InProcessFleet fleet(MissionTestBuilding(), robots, options, seed);
@@ -90,12 +106,22 @@ int Main(int argc, char** argv) {
     }
     std::printf("seed %2llu: %6.1f s simulated, coverage %.3f |",
                 static_cast<unsigned long long>(seed), fleet.steps() * 0.05, fleet.Coverage());
+    if (min_coverage > 0.0 && fleet.Coverage() < min_coverage) {
+      std::snprintf(line, sizeof(line), "seed %llu: coverage %.3f < --min-coverage %.3f",
+                    static_cast<unsigned long long>(seed), fleet.Coverage(), min_coverage);
+      failures.push_back(line);
+    }
     bool lost = false;
     for (int r = 0; r < fleet.size(); ++r) {
       const testing::TrackingError& e = fleet.error(r);
       std::printf(" r%d rmse %.3f max %.3f |", r, e.Rmse(), e.max);
       lost |= e.Rmse() > 0.3;
       worst = std::max(worst, e.Rmse());
+      if (max_rmse > 0.0 && !(e.Rmse() <= max_rmse)) {
+        std::snprintf(line, sizeof(line), "seed %llu: robot %d RMSE %.3f m > --max-rmse %.3f m",
+                      static_cast<unsigned long long>(seed), r, e.Rmse(), max_rmse);
+        failures.push_back(line);
+      }
     }
     std::printf("%s\n", lost ? " LOST" : "");
     std::fflush(stdout);
@@ -103,7 +129,9 @@ int Main(int argc, char** argv) {
   }
   std::printf("runs %d, runs with a robot above 0.3 m RMSE: %d, worst RMSE %.3f m\n", runs,
               lost_runs, worst);
-  return 0;
+  for (const std::string& f : failures)
+    std::fprintf(stderr, "fleet_slam_bench: FAILED: %s\n", f.c_str());
+  return failures.empty() ? 0 : 1;
 }
 
 }  // namespace
