@@ -6,7 +6,8 @@
 # backend). Targets under tests/ are exempt from the include side rules
 # (cartomatic_check_includes): a benchmark may wire both sides together.
 
-# cartomatic_bench_test(NAME <test> COMMAND <exe> <args>... [TIMEOUT <s>])
+# cartomatic_bench_test(NAME <test> COMMAND <exe> <args>... [TIMEOUT <s>]): a smoke
+# run; exit 77 = skipped (the reference data is missing).
 function(cartomatic_bench_test)
   if(NOT BUILD_TESTING)
     return()
@@ -17,7 +18,8 @@ function(cartomatic_bench_test)
   endif()
   add_test(NAME ${ARG_NAME} COMMAND ${ARG_COMMAND})
   set_tests_properties(${ARG_NAME} PROPERTIES
-    ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT ${ARG_TIMEOUT})
+    ENVIRONMENT "CARTOMATIC_DATA=${CARTOMATIC_DATA}" LABELS bench TIMEOUT ${ARG_TIMEOUT}
+    SKIP_RETURN_CODE 77)
 endfunction()
 
 # --- Google Benchmarks (only with BUILD_TESTING, like the package) ---------
@@ -41,11 +43,13 @@ endif()
 
 # --- Robots ----------------------------------------------------------------
 # Not a Google Benchmark: one 5-minute simulated drive per seed, printing its
-# accuracy (docs/benchmarks.md). The smoke run drives 20 s.
+# accuracy (docs/benchmarks.md). The smoke run drives 20 s (deterministic);
+# 2026-12-20: ATE RMSE 0.0074 m, wall precision 1.000, recall 0.900.
 cartomatic_executable(slam_drive_bench SOURCES slam_drive_bench.cpp
   DEPS cartomatic_sim cartomatic_slam cartomatic_control cartomatic_evaluation cartomatic_io
        ${OpenCV_LIBS})
-cartomatic_bench_test(NAME slam_drive_bench COMMAND slam_drive_bench --seconds 20 --seeds 1)
+cartomatic_bench_test(NAME slam_drive_bench COMMAND slam_drive_bench --seconds 20 --seeds 1
+  --max-ate 0.010 --min-precision 0.98 --min-recall 0.88)
 
 # Each robot's SLAM error in in-process fleet missions (robot/node/testing).
 # Smoke: 3 robots for 30 simulated s, in lockstep (the figures repeat exactly);

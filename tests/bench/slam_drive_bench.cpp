@@ -2,10 +2,14 @@
 // a 5-minute route through hospital_section per seed (slam_drive.h), printing
 // the trajectory error, the distance driven, the map's walls against the floor
 // plan and the time spent in SLAM. Not a Google Benchmark: the figures are the
-// accuracy, and one drive is one measurement.
+// accuracy, and one drive is one measurement. With --max-ate, --min-precision
+// or --min-recall it fails (exit 1) when a seed's figure is past the threshold
+// (the CTest smoke run; a drive is deterministic, so the figures repeat). Exit
+// 77 when the map is missing (CTest: skipped).
 //
 //   slam_drive_bench [--seconds 300] [--seeds 1,2,3] [--map maps/hospital_section.yaml]
 //                    [--wander] [--config FILE] [--png DIR]
+//                    [--max-ate M] [--min-precision P] [--min-recall R]
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -70,6 +74,8 @@ int Main(int argc, char** argv) {
   std::vector<uint64_t> seeds = {1, 2, 3};
   std::string map_file = "maps/hospital_section.yaml";
   std::string png_dir;
+  // Thresholds on every seed's figures; negative = not checked.
+  double max_ate = -1.0, min_precision = -1.0, min_recall = -1.0;
   for (int k = 1; k < argc; ++k) {
     const std::string arg = argv[k];
     const bool has_value = k + 1 < argc;
@@ -96,10 +102,17 @@ int Main(int argc, char** argv) {
       options.slam = *parsed;
     } else if (arg == "--png" && has_value) {
       png_dir = argv[++k];
+    } else if (arg == "--max-ate" && has_value) {
+      max_ate = std::atof(argv[++k]);
+    } else if (arg == "--min-precision" && has_value) {
+      min_precision = std::atof(argv[++k]);
+    } else if (arg == "--min-recall" && has_value) {
+      min_recall = std::atof(argv[++k]);
     } else {
       std::fprintf(stderr,
                    "usage: %s [--seconds S] [--seeds 1,2,3] [--map maps/X.yaml] [--wander] "
-                   "[--config FILE] [--png DIR]\n",
+                   "[--config FILE] [--png DIR] [--max-ate M] [--min-precision P] "
+                   "[--min-recall R]\n",
                    argv[0]);
       return 2;
     }
@@ -108,7 +121,7 @@ int Main(int argc, char** argv) {
   if (!yaml) {
     std::fprintf(stderr, "%s not found under CARTOMATIC_DATA (default ../shared/data)\n",
                  map_file.c_str());
-    return 1;
+    return 77;
   }
   const Result<io::LoadedMap> map = io::LoadRosMap(*yaml);
   if (!map.ok()) {
@@ -121,6 +134,15 @@ int Main(int argc, char** argv) {
               "goals", "ate_rmse", "ate_max", "low_conf", "scans", "keyfr", "precision", "recall",
               "walls", "face_rec", "faces", "slam_s");
   double sum_rmse = 0, worst_max = 0, sum_p = 0, sum_r = 0, sum_fr = 0;
+  std::vector<std::string> failures;
+  auto check = [&](uint64_t seed, const char* figure, double value, bool ok, const char* flag,
+                   double threshold) {
+    if (ok) return;
+    char line[160];
+    std::snprintf(line, sizeof(line), "seed %llu: %s %.4f %s %.4f",
+                  static_cast<unsigned long long>(seed), figure, value, flag, threshold);
+    failures.push_back(line);
+  };
   for (const uint64_t seed : seeds) {
     options.seed = seed;
     const testing::SlamDriveResult r = testing::RunSlamDrive(map->occupancy, options);
@@ -135,6 +157,17 @@ int Main(int argc, char** argv) {
     sum_p += r.walls.precision();
     sum_r += r.walls.recall();
     sum_fr += r.wall_faces.recall();
+    if (max_ate >= 0.0) {
+      check(seed, "ATE RMSE (m)", r.ate_rmse, r.ate_rmse <= max_ate, "> --max-ate", max_ate);
+    }
+    if (min_precision >= 0.0) {
+      check(seed, "wall precision", r.walls.precision(), r.walls.precision() >= min_precision,
+            "< --min-precision", min_precision);
+    }
+    if (min_recall >= 0.0) {
+      check(seed, "wall recall", r.walls.recall(), r.walls.recall() >= min_recall, "< --min-recall",
+            min_recall);
+    }
     if (!png_dir.empty()) {
       const std::string path = png_dir + "/slam_drive_seed" + std::to_string(seed) + ".png";
       const Status s = io::WritePng(path, r.map);
@@ -155,7 +188,9 @@ int Main(int argc, char** argv) {
       "mean over %zu seeds: ATE RMSE %.4f m (worst max %.4f m), precision %.4f, recall %.4f, "
       "face recall %.4f\n",
       seeds.size(), sum_rmse / n, worst_max, sum_p / n, sum_r / n, sum_fr / n);
-  return 0;
+  for (const std::string& f : failures)
+    std::fprintf(stderr, "slam_drive_bench: FAILED: %s\n", f.c_str());
+  return failures.empty() ? 0 : 1;
 }
 
 }  // namespace
