@@ -2,12 +2,16 @@
 // paper's planning benchmark (§VI): random free points, a trajectory through
 // them in order, mean time per segment with no heuristic, the Euclidean one
 // and the wavefront one (the wavefront's own time shown apart). Without --map
-// the 14-room ~1 Mpx office of sim::GenerateBuilding is used.
+// the 14-room ~1 Mpx office of sim::GenerateBuilding is used. With --check the
+// command fails (exit 1) unless every segment of every heuristic found a path:
+// the points are seeded, so that is a fixed count (the CTest smoke run gives
+// budgets no loaded machine reaches, so that the check is not a timing one).
 #include <algorithm>
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "robot/apps/commands.h"
@@ -85,6 +89,28 @@ std::vector<Point> RandomFreePoints(const planning::LatticePlanner& planner, con
   return points;
 }
 
+// --check: every segment of every heuristic found a path. Prints each
+// shortfall on stderr; returns the exit code.
+int CheckEverySegmentFoundAPath(const std::map<planning::Heuristic, Tally>& tallies) {
+  using planning::PlanOutcome;
+  int failed = 0;
+  for (const auto& [heuristic, t] : tallies) {
+    const int ok = t.count(PlanOutcome::kOk);
+    if (ok == t.segments) continue;
+    ++failed;
+    std::string outcomes;
+    for (const auto& [outcome, n] : t.outcomes) {
+      if (outcome == PlanOutcome::kOk) continue;
+      outcomes += (outcomes.empty() ? "" : ", ") + std::to_string(n) + " " +
+                  std::string(planning::PlanOutcomeName(outcome));
+    }
+    std::fprintf(stderr, "bench-plan: FAILED: %s: %d of %d segments found a path (%s)\n",
+                 std::string(planning::HeuristicName(heuristic)).c_str(), ok, t.segments,
+                 outcomes.c_str());
+  }
+  return failed == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
@@ -100,6 +126,7 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
     uint64_t building_seed = 1;
     planning::LatticePlannerOptions planner;
     bool json = false;
+    bool check = false;
   };
   auto flags = std::make_shared<Flags>();
   CLI::App* cmd = app.add_subcommand(
@@ -140,6 +167,8 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--building-seed", flags->building_seed, "Generated building: seed")
       ->capture_default_str();
   cmd->add_flag("--json", flags->json, "Print JSON");
+  cmd->add_flag("--check", flags->check,
+                "Exit 1 unless every segment of every heuristic found a path");
   cmd->callback([flags, &runner] {
     runner.Set([flags]() -> int {
       using planning::Heuristic;
@@ -283,7 +312,7 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
             {"paper_speedup_wavefront_over_none", 264.2 / 14.6},
         };
         std::printf("%s\n", j.dump(2).c_str());
-        return 0;
+        return flags->check ? CheckEverySegmentFoundAPath(tallies) : 0;
       }
       std::printf("map        %s: %d x %d cells at %.3f m (%.2f Mpx)\n", map_name.c_str(),
                   fine.width(), fine.height(), fine.resolution(), fine.num_cells() / 1e6);
@@ -316,7 +345,7 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
                       : "");
       std::printf("speed-up of wavefront over euclidean: %.1fx (paper %.1fx)\n", speedup_euclid,
                   20.6 / 14.6);
-      return 0;
+      return flags->check ? CheckEverySegmentFoundAPath(tallies) : 0;
     });
   });
 }

@@ -61,8 +61,12 @@ cartomatic_bench_test(NAME fleet_slam_bench
 
 # The planning (paper §VI) and exploration (paper §V, Fig. 6) benchmarks are
 # subcommands of `cartomatic` (robot/apps), run here on small generated buildings.
+# bench-plan smoke: every one of its 10 + 10 + 2 segments finds a path (as on
+# 2026-12-20); budgets far above the ~0.2 s / 1.7 s a segment takes, so that a
+# loaded machine cannot fail it.
 cartomatic_bench_test(NAME bench_plan_smoke
-  COMMAND cartomatic bench-plan --points 6 --none-points 3 --seed 1 --rooms 4 --length 16)
+  COMMAND cartomatic bench-plan --points 11 --none-points 3 --seed 1 --rooms 4 --length 16
+          --budget-ms 20000 --none-budget-ms 30000 --check)
 cartomatic_bench_test(NAME bench_explore_smoke
   COMMAND cartomatic bench-explore --generated-rooms 4 --robots 1,3 --runs 2 --threads 2
           --out ${CMAKE_CURRENT_BINARY_DIR}/bench_explore_smoke)
