@@ -5,7 +5,9 @@
 // and 99 % of the reachable area, total distance and overlap; per robot count
 // and strategy their mean and standard deviation. With --out: every run and
 // the summary as CSV, Fig. 6 as a PNG (mean time against robot count) and the
-// mean coverage over time for each robot count.
+// mean coverage over time for each robot count. With --check the command fails
+// (exit 1) unless every run reached 99 % of the reachable area within
+// --max-time (simulated, so the check does not depend on the machine).
 //
 // Default map: $CARTOMATIC_DATA/maps/hospital_section.yaml (the paper's
 // "hospital section"); with --generated-rooms, or when that file is missing,
@@ -20,7 +22,9 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -100,6 +104,28 @@ uint64_t RunSeed(uint64_t seed, int robots, int run) {
          static_cast<uint64_t>(run);
 }
 
+// --check: every run reached 99 % of the reachable area. Prints each run that
+// did not on stderr; returns the exit code.
+int CheckEveryRunReached99(const std::vector<std::optional<RunRecord>>& records) {
+  int failed = 0;
+  for (const std::optional<RunRecord>& rec : records) {
+    const ExplorationSimResult& r = rec->result;
+    if (r.time_to_99) continue;
+    ++failed;
+    std::fprintf(stderr,
+                 "bench-explore: FAILED: %s, %d robots, run %d (seed %llu): coverage %.4f at the "
+                 "end (%s after %.1f simulated s), below 0.99\n",
+                 rec->job.strategy.c_str(), rec->job.robots, rec->job.run,
+                 static_cast<unsigned long long>(rec->job.seed), r.final_coverage,
+                 std::string(exploration::SimEndName(r.end)).c_str(), r.end_time);
+  }
+  if (failed > 0) {
+    std::fprintf(stderr, "bench-explore: FAILED: %d of %zu runs did not reach 99 %%\n", failed,
+                 records.size());
+  }
+  return failed == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
@@ -112,6 +138,7 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
     uint64_t seed = 1;
     std::string out;
     bool json = false;
+    bool check = false;
     int threads = 0;
     std::vector<double> start;
     exploration::ExplorationSimOptions sim;
@@ -135,6 +162,8 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--seed", flags->seed, "Seed of the start positions")->capture_default_str();
   cmd->add_option("--out", flags->out, "Folder for runs.csv, summary.csv and the PNG plots");
   cmd->add_flag("--json", flags->json, "Print JSON instead of the table");
+  cmd->add_flag("--check", flags->check,
+                "Exit 1 unless every run reached 99 % of the reachable area within --max-time");
   cmd->add_option("--threads", flags->threads, "Parallel runs (default: all cores)")
       ->check(CLI::Range(0, 256));
   cmd->add_option("--start", flags->start, "Start area centre X,Y (m; default: most open point)")
@@ -479,7 +508,7 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
             {"mean_gain_vs_nearest", gains},
             {"paper_gain_vs_nearest", 0.13}};
         std::printf("%s\n", j.dump(2).c_str());
-        return 0;
+        return flags->check ? CheckEveryRunReached99(records) : 0;
       }
       std::printf("map        %s: %d x %d cells at %.3f m; shared map at %.3f m\n",
                   map_name.c_str(), fine.width(), fine.height(), fine.resolution(),
@@ -510,7 +539,7 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
         if (std::isfinite(g)) std::printf("  %s %+.1f %%", s.c_str(), -100 * g);
       }
       std::printf("\n(paper, Fig. 6: MinPos and greedy about 13 %% fewer steps than nearest)\n");
-      return 0;
+      return flags->check ? CheckEveryRunReached99(records) : 0;
     });
   });
 }
