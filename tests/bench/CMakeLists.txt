@@ -76,7 +76,10 @@ cartomatic_bench_test(NAME bench_explore_smoke
 
 # --- Ground station --------------------------------------------------------
 # Ingest rate of the SQLite mission store and the append-to-commit lag at a
-# steady rate (the rows a crash can lose).
+# steady rate (the rows a crash can lose). Every run reads back every row it
+# wrote and fails if one is missing or differs: the smoke run, 500 keyframes,
+# 500 tile versions and 800 paced keyframes, reads back 1300 keyframes and 751
+# tile versions equal to those written.
 cartomatic_executable(gcs_store_bench SOURCES gcs_store_bench.cpp
   DEPS cartomatic_gcs_storage CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 cartomatic_bench_test(NAME gcs_store_bench_smoke COMMAND gcs_store_bench --keyframes 500)

@@ -11,6 +11,11 @@
 //     contract, mission_store.h), set by the batch window.
 // Each phase writes a fresh database in a temporary folder, removed at the
 // end; its size is taken after the store is closed (WAL checkpointed).
+// Every phase then reads back what it wrote (the reads are timed too): every
+// keyframe equal to the one appended, each tile's latest version (also as of
+// half the ingest, and the last 100 versions) equal to the one appended last.
+// A row missing or different fails the run (exit 1), naming it: the CTest
+// smoke run checks that every row written is read back.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -20,10 +25,15 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <random>
+#include <string>
 #include <thread>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "gcs_server/storage/mission_store.h"
@@ -90,6 +100,85 @@ TileRow MakeTile(int64_t mission, int index, std::mt19937& rng) {
   return t;
 }
 
+// What differs between a row read back and the one appended ("" = nothing).
+// Pose2 normalises the angle on construction, which may move its last bit.
+std::string Difference(const KeyframeRow& read, const KeyframeRow& written) {
+  if (read.mission != written.mission) return "mission";
+  if (read.t != written.t) return "t";
+  if (read.pose.x() != written.pose.x() || read.pose.y() != written.pose.y() ||
+      std::abs(read.pose.theta() - written.pose.theta()) > 1e-15) {
+    return "pose";
+  }
+  if (read.angle_min != written.angle_min || read.angle_increment != written.angle_increment ||
+      read.range_min != written.range_min || read.range_max != written.range_max) {
+    return "scan geometry";
+  }
+  if (read.ranges_mm != written.ranges_mm) return "ranges";
+  return "";
+}
+
+std::string Difference(const TileRow& read, const TileRow& written) {
+  if (read.mission != written.mission || read.layer != written.layer ||
+      read.level != written.level) {
+    return "mission, layer or level";
+  }
+  if (read.version != written.version) {
+    return "version " + std::to_string(read.version) + " instead of " +
+           std::to_string(written.version);
+  }
+  if (read.t != written.t || read.resolution != written.resolution) return "t or resolution";
+  if (read.cells != written.cells) return "cells";
+  return "";
+}
+
+// Checks `read` against `written` (keyed by (robot, seq)); appends what is
+// wrong to `problems`, at most a few rows by name.
+void CheckKeyframes(const char* phase, const std::vector<KeyframeRow>& read,
+                    const std::vector<KeyframeRow>& written, std::vector<std::string>& problems) {
+  std::map<std::pair<int, uint32_t>, const KeyframeRow*> expected;
+  for (const KeyframeRow& k : written) expected[{k.robot, k.seq}] = &k;
+  size_t matched = 0, named = 0;
+  for (const KeyframeRow& k : read) {
+    const auto it = expected.find({k.robot, k.seq});
+    const std::string diff =
+        it == expected.end() ? "not written, or read twice" : Difference(k, *it->second);
+    if (diff.empty()) {
+      ++matched;
+      expected.erase(it);
+    } else if (named++ < 3) {
+      problems.push_back(std::string(phase) + ": keyframe (robot " + std::to_string(k.robot) +
+                         ", seq " + std::to_string(k.seq) + ") read back differs: " + diff);
+    }
+  }
+  if (matched != written.size() || read.size() != written.size()) {
+    problems.push_back(std::string(phase) + ": " + std::to_string(matched) + " of " +
+                       std::to_string(written.size()) + " keyframes written read back equal (" +
+                       std::to_string(read.size()) + " read)");
+  }
+}
+
+// Checks a tile query against the versions it must return, keyed by (tx, ty).
+void CheckTiles(const std::string& query, const std::vector<TileRow>& read,
+                const std::map<std::pair<int, int>, TileRow>& expected,
+                std::vector<std::string>& problems) {
+  size_t matched = 0, named = 0;
+  for (const TileRow& t : read) {
+    const auto it = expected.find({t.tx, t.ty});
+    const std::string diff = it == expected.end() ? "not expected" : Difference(t, it->second);
+    if (diff.empty()) {
+      ++matched;
+    } else if (named++ < 3) {
+      problems.push_back(query + ": tile (" + std::to_string(t.tx) + ", " + std::to_string(t.ty) +
+                         ") read back differs: " + diff);
+    }
+  }
+  if (matched != expected.size() || read.size() != expected.size()) {
+    problems.push_back(query + ": " + std::to_string(matched) + " of " +
+                       std::to_string(expected.size()) + " tiles read back equal (" +
+                       std::to_string(read.size()) + " read)");
+  }
+}
+
 uint64_t FileBytes(const std::string& path) {
   std::error_code ec;
   uint64_t total = 0;
@@ -145,7 +234,9 @@ struct LagResult {
 
 // Appends keyframes at `rate` per second for `seconds`, while a sampler
 // records when the committed count passes each row (rows commit in order).
-LagResult MeasureLag(MissionStore& store, int64_t mission, double rate, double seconds) {
+// `written` receives a copy of every row appended.
+LagResult MeasureLag(MissionStore& store, int64_t mission, double rate, double seconds,
+                     std::vector<KeyframeRow>& written) {
   const uint64_t base = store.stats().committed;
   const int64_t n = std::max<int64_t>(1, std::llround(rate * seconds));
   std::vector<Clock::time_point> appended(n);
@@ -171,6 +262,7 @@ LagResult MeasureLag(MissionStore& store, int64_t mission, double rate, double s
     std::this_thread::sleep_until(start + i * period);
     KeyframeRow k =
         MakeKeyframe(mission, 1 + static_cast<int>(i % 3), static_cast<uint32_t>(i), rng);
+    written.push_back(k);
     appended[i] = Clock::now();
     store.AppendKeyframe(std::move(k));
   }
@@ -260,7 +352,36 @@ int Run(int argc, char** argv) {
   };
   std::mt19937 rng(1);
 
+  std::vector<std::string> problems;  // Rows lost or read back different: the run fails.
+  struct Read {
+    const char* name;
+    const char* unit;  // "keyframes" or "tiles".
+    size_t rows = 0;
+    double ms = 0.0;
+  };
+  std::vector<Read> reads;
+  // Runs a timed read; nullopt (and a problem) when it fails.
+  auto time_read = [&](const char* name, const char* unit,
+                       auto&& query) -> std::optional<std::decay_t<decltype(*query())>> {
+    const auto start = Clock::now();
+    auto result = query();
+    const double ms = Seconds(Clock::now() - start) * 1e3;
+    if (!result.ok()) {
+      problems.push_back(std::string(name) + ": " + result.status().ToString());
+      return std::nullopt;
+    }
+    reads.push_back(Read{name, unit, result->size(), ms});
+    return std::move(result).value();
+  };
+  auto check_committed = [&](const char* phase, const IngestResult& r) {
+    if (r.failed > 0) {
+      problems.push_back(std::string(phase) + ": " + std::to_string(r.failed) + " of " +
+                         std::to_string(r.rows) + " rows failed to commit");
+    }
+  };
+
   IngestResult keyframe_result;
+  size_t keyframes_verified = 0;
   {
     const std::string path = (work / "keyframes.db").string();
     auto store = open("keyframes.db");
@@ -272,20 +393,22 @@ int Run(int argc, char** argv) {
     for (int i = 0; i < keyframes; ++i) {
       rows.push_back(MakeKeyframe(*mission, 1 + i % 3, static_cast<uint32_t>(i / 3), rng));
     }
+    const std::vector<KeyframeRow> written = rows;  // Ingest moves the rows out.
     keyframe_result =
         Ingest(*store, rows, [&](KeyframeRow&& k) { store->AppendKeyframe(std::move(k)); });
+    check_committed("keyframes", keyframe_result);
+    // A mission's keyframes as a download reads them (gcs_map_bench, exports).
+    if (auto read =
+            time_read("keyframes", "keyframes", [&] { return store->Keyframes(*mission); })) {
+      CheckKeyframes("keyframes", *read, written, problems);
+      keyframes_verified += written.size();
+    }
     store.reset();
     keyframe_result.db_bytes = FileBytes(path);
   }
 
   IngestResult tile_result;
-  struct Read {
-    const char* name;
-    size_t tiles = 0;
-    double ms = 0.0;
-  };
-  std::vector<Read> reads;
-  bool reads_ok = true;
+  size_t tiles_verified = 0;
   {
     const std::string path = (work / "tiles.db").string();
     auto store = open("tiles.db");
@@ -294,27 +417,38 @@ int Run(int argc, char** argv) {
     if (!mission.ok()) return 1;
     std::vector<TileRow> rows;
     rows.reserve(tiles);
-    for (int i = 0; i < tiles; ++i) rows.push_back(MakeTile(*mission, i, rng));
+    // What each read must return, keyed by (tx, ty): the latest version of
+    // every tile, and the latest as of half the ingest (version tiles / 2 + 1).
+    const double until_half = 0.01 * (tiles / 2);
+    std::map<std::pair<int, int>, TileRow> latest, latest_until_half;
+    for (int i = 0; i < tiles; ++i) {
+      rows.push_back(MakeTile(*mission, i, rng));
+      latest[{rows.back().tx, rows.back().ty}] = rows.back();
+      if (i <= tiles / 2) latest_until_half[{rows.back().tx, rows.back().ty}] = rows.back();
+    }
     tile_result = Ingest(*store, rows, [&](TileRow&& t) { store->AppendTile(std::move(t)); });
-    auto time_read = [&](const char* name, auto&& query) {
-      const auto start = Clock::now();
-      Result<std::vector<TileRow>> result = query();
-      const double ms = Seconds(Clock::now() - start) * 1e3;
-      if (!result.ok()) {
-        std::fprintf(stderr, "gcs_store_bench: %s\n", result.status().ToString().c_str());
-        reads_ok = false;
-        return;
-      }
-      reads.push_back(Read{name, result->size(), ms});
-    };
-    time_read("latest_tiles", [&] { return store->LatestTiles(*mission, "global"); });
-    time_read("latest_tiles_until_half",
-              [&] { return store->LatestTiles(*mission, "global", 0.01 * (tiles / 2)); });
+    check_committed("tiles", tile_result);
+    if (auto read = time_read("latest_tiles", "tiles",
+                              [&] { return store->LatestTiles(*mission, "global"); })) {
+      CheckTiles("latest_tiles", *read, latest, problems);
+      tiles_verified += latest.size();
+    }
+    if (auto read = time_read("latest_tiles_until_half", "tiles",
+                              [&] { return store->LatestTiles(*mission, "global", until_half); })) {
+      CheckTiles("latest_tiles_until_half", *read, latest_until_half, problems);
+      tiles_verified += latest_until_half.size();
+    }
     // A client that saw all but the last 100 versions.
     const uint64_t since = tiles > 100 ? static_cast<uint64_t>(tiles - 100) : 0;
-    time_read("tiles_since_last_100", [&] { return store->TilesSince(*mission, "global", since); });
-    reads_ok = reads_ok && !reads.empty() &&
-               reads[0].tiles == static_cast<size_t>(std::min(tiles, kMapTiles));
+    std::map<std::pair<int, int>, TileRow> newer;
+    for (const auto& [key, t] : latest) {
+      if (t.version > since) newer.emplace(key, t);
+    }
+    if (auto read = time_read("tiles_since_last_100", "tiles",
+                              [&] { return store->TilesSince(*mission, "global", since); })) {
+      CheckTiles("tiles_since_last_100", *read, newer, problems);
+      tiles_verified += newer.size();
+    }
     store.reset();
     tile_result.db_bytes = FileBytes(path);
   }
@@ -325,11 +459,24 @@ int Run(int argc, char** argv) {
     if (!store) return 1;
     auto mission = store->CreateMission(MissionRow{});
     if (!mission.ok()) return 1;
-    lag = MeasureLag(*store, *mission, lag_rate, lag_seconds);
+    std::vector<KeyframeRow> written;
+    lag = MeasureLag(*store, *mission, lag_rate, lag_seconds, written);
+    if (lag.uncommitted > 0) {
+      problems.push_back("loss window: " + std::to_string(lag.uncommitted) + " of " +
+                         std::to_string(lag.rows) + " keyframes not committed a minute later");
+    }
+    if (Status flushed = store->Flush(); !flushed.ok()) {
+      problems.push_back("loss window: " + flushed.ToString());
+    }
+    Result<std::vector<KeyframeRow>> read = store->Keyframes(*mission);
+    if (!read.ok()) {
+      problems.push_back("loss window: " + read.status().ToString());
+    } else {
+      CheckKeyframes("loss window", *read, written, problems);
+      keyframes_verified += written.size();
+    }
   }
 
-  const bool lost =
-      keyframe_result.failed > 0 || tile_result.failed > 0 || !reads_ok || lag.uncommitted > 0;
   if (json) {
     nlohmann::json out = {
         {"beams", 1081},
@@ -344,7 +491,11 @@ int Run(int argc, char** argv) {
           {"lag_ms_mean", lag.lag_ms_mean},
           {"lag_ms_max", lag.lag_ms_max}}},
     };
-    for (const Read& r : reads) out["reads"][r.name] = {{"tiles", r.tiles}, {"ms", r.ms}};
+    for (const Read& r : reads) out["reads"][r.name] = {{r.unit, r.rows}, {"ms", r.ms}};
+    out["read_back"] = {{"keyframes_equal", keyframes_verified},
+                        {"tiles_equal", tiles_verified},
+                        {"ok", problems.empty()},
+                        {"problems", problems}};
     std::printf("%s\n", out.dump(2).c_str());
   } else {
     std::printf(
@@ -363,18 +514,23 @@ int Run(int argc, char** argv) {
         tile_result.append_us_mean, tile_result.append_us_max,
         static_cast<unsigned long long>(tile_result.batches),
         tile_result.rows ? static_cast<double>(tile_result.db_bytes) / tile_result.rows : 0.0);
-    for (const Read& r : reads) std::printf("%s: %zu tiles in %.1f ms\n", r.name, r.tiles, r.ms);
+    for (const Read& r : reads) {
+      std::printf("%s: %zu %s in %.1f ms\n", r.name, r.rows, r.unit, r.ms);
+    }
     std::printf(
         "loss window: batch_window %d ms; %lld keyframes at %.0f/s: append-to-commit lag %.1f ms "
         "mean, %.1f ms max\n",
         batch_window_ms, static_cast<long long>(lag.rows), lag.rate, lag.lag_ms_mean,
         lag.lag_ms_max);
+    if (problems.empty()) {
+      std::printf("read back: every row as written (%zu keyframes, %zu tile versions)\n",
+                  keyframes_verified, tiles_verified);
+    }
   }
-  if (lost) {
-    std::fprintf(stderr, "gcs_store_bench: rows were lost (see above)\n");
-    return 1;
+  for (const std::string& p : problems) {
+    std::fprintf(stderr, "gcs_store_bench: FAILED: %s\n", p.c_str());
   }
-  return 0;
+  return problems.empty() ? 0 : 1;
 }
 
 }  // namespace
