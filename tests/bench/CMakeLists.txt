@@ -85,10 +85,13 @@ cartomatic_executable(gcs_store_bench SOURCES gcs_store_bench.cpp
 cartomatic_bench_test(NAME gcs_store_bench_smoke COMMAND gcs_store_bench --keyframes 500)
 
 # Live fan-out latency of /api/v1/live over the fake backend (gcs_server/http/testing):
-# `gcs_live_bench --clients 1,10,50 --messages 200 [--json]`.
+# `gcs_live_bench --clients 1,10,50 --messages 200 [--json]`. Smoke: every client
+# receives every one of 20 messages, once and in order (--check). At 10 Hz a
+# frame coalesces only behind a write stalled 200 ms: on 2026-12-20 (load 4-5)
+# 30 of 30 runs received 20/20 and 80/80; at the default 50 Hz 13 of 30 lost 1-3.
 cartomatic_executable(gcs_live_bench SOURCES gcs_live_bench.cpp DEPS cartomatic_gcs_http_testing)
-cartomatic_bench_test(NAME gcs_live_bench_smoke COMMAND gcs_live_bench --clients 1,4 --messages 20
-  TIMEOUT 120)
+cartomatic_bench_test(NAME gcs_live_bench_smoke
+  COMMAND gcs_live_bench --clients 1,4 --messages 20 --rate 10 --check TIMEOUT 120)
 
 # End-to-end fleet-state latency through a real gcs-server (DDS RobotState ->
 # WebSocket fleet frame): `gcs_latency_bench --clients 1,10,50 --samples 300 [--json]`.

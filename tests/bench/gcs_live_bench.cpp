@@ -3,7 +3,15 @@
 // size of a 5-robot fleet message) published at a fixed rate with a
 // steady_clock send time inside; each client records arrival - send.
 //
-//   gcs_live_bench --clients 1,10,50 --messages 200 --rate 50 [--json]
+// A run fails (exit 1) when a client fails or misses the last message (the
+// hub never drops the newest fleet frame). With --check it also fails unless
+// every client received every message, once and in order, naming the client
+// and the messages it missed: fleet frames coalesce behind a write that
+// stalls longer than the publish period, so the CTest smoke run publishes
+// slowly enough (--rate 10) that only a lost frame, not a loaded machine,
+// fails it.
+//
+//   gcs_live_bench --clients 1,10,50 --messages 200 --rate 50 [--check] [--json]
 #include <algorithm>
 #include <atomic>
 #include <boost/asio/io_context.hpp>
@@ -77,6 +85,8 @@ class BenchClient : public std::enable_shared_from_this<BenchClient> {
   }
 
   const std::vector<int64_t>& latencies_ns() const { return latencies_ns_; }
+  // The seq of every fleet message received, in arrival order.
+  const std::vector<int64_t>& seqs() const { return seqs_; }
   int64_t last_seq() const { return last_seq_; }
   bool failed() const { return failed_; }
 
@@ -113,7 +123,8 @@ class BenchClient : public std::enable_shared_from_this<BenchClient> {
       ++ready_;
     } else if (type == "fleet" && message.contains("sent_ns")) {
       latencies_ns_.push_back(now - message["sent_ns"].get<int64_t>());
-      last_seq_ = message["seq"].get<int64_t>();
+      seqs_.push_back(message["seq"].get<int64_t>());
+      last_seq_ = seqs_.back();
     }
   }
 
@@ -128,6 +139,7 @@ class BenchClient : public std::enable_shared_from_this<BenchClient> {
   const std::string subscribe_ = R"({"type":"subscribe"})";
   beast::flat_buffer buffer_;
   std::vector<int64_t> latencies_ns_;
+  std::vector<int64_t> seqs_;
   std::atomic<int64_t> last_seq_{-1};  // Read by the publishing thread.
   std::atomic<bool> failed_{false};
 };
@@ -171,9 +183,45 @@ struct Figures {
   double max_ms = 0;
   size_t message_bytes = 0;
   bool ok = true;
+  std::vector<std::string> problems;  // --check: what a client missed.
 };
 
-Figures RunOnce(int clients, int messages, double rate_hz) {
+// "3, 17-46": seqs as ranges.
+std::string Ranges(const std::vector<int64_t>& seqs) {
+  std::string text;
+  for (size_t i = 0; i < seqs.size();) {
+    size_t j = i;
+    while (j + 1 < seqs.size() && seqs[j + 1] == seqs[j] + 1) ++j;
+    text += (text.empty() ? "" : ", ") + std::to_string(seqs[i]);
+    if (j > i) text += "-" + std::to_string(seqs[j]);
+    i = j + 1;
+  }
+  return text;
+}
+
+// --check: client `index` received seq 0..messages-1, each once, in order.
+// Returns "" or what went wrong.
+std::string CheckEveryMessage(int index, const std::vector<int64_t>& seqs, int messages) {
+  std::vector<int64_t> missing, wrong;
+  int64_t next = 0;
+  for (const int64_t seq : seqs) {
+    if (seq < next) {
+      wrong.push_back(seq);  // Repeated or out of order.
+      continue;
+    }
+    for (; next < seq; ++next) missing.push_back(next);
+    next = seq + 1;
+  }
+  for (; next < messages; ++next) missing.push_back(next);
+  if (missing.empty() && wrong.empty()) return "";
+  std::string text = "client " + std::to_string(index) + " received " +
+                     std::to_string(seqs.size()) + " of " + std::to_string(messages) + " messages";
+  if (!missing.empty()) text += "; missed seq " + Ranges(missing);
+  if (!wrong.empty()) text += "; repeated or out of order: seq " + Ranges(wrong);
+  return text;
+}
+
+Figures RunOnce(int clients, int messages, double rate_hz, bool check) {
   Figures figures;
   figures.clients = clients;
   figures.messages = messages;
@@ -235,8 +283,16 @@ Figures RunOnce(int clients, int messages, double rate_hz) {
   client_thread.join();
 
   std::vector<int64_t> latencies;
-  for (const auto& client : all) {
+  for (size_t i = 0; i < all.size(); ++i) {
+    const auto& client = all[i];
     if (client->failed() || client->last_seq() != messages - 1) figures.ok = false;
+    if (check) {
+      const std::string problem = CheckEveryMessage(static_cast<int>(i), client->seqs(), messages);
+      if (!problem.empty()) {
+        figures.problems.push_back(problem);
+        figures.ok = false;
+      }
+    }
     latencies.insert(latencies.end(), client->latencies_ns().begin(), client->latencies_ns().end());
   }
   figures.samples = latencies.size();
@@ -252,7 +308,8 @@ Figures RunOnce(int clients, int messages, double rate_hz) {
 
 void Usage() {
   std::fprintf(stderr,
-               "usage: gcs_live_bench [--clients 1,10,50] [--messages 200] [--rate 50] [--json]\n");
+               "usage: gcs_live_bench [--clients 1,10,50] [--messages 200] [--rate 50] [--check] "
+               "[--json]\n");
 }
 
 }  // namespace
@@ -262,6 +319,7 @@ int main(int argc, char** argv) {
   int messages = 200;
   double rate_hz = 50.0;
   bool as_json = false;
+  bool check = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
@@ -273,6 +331,8 @@ int main(int argc, char** argv) {
       rate_hz = std::atof(argv[++i]);
     } else if (arg == "--json") {
       as_json = true;
+    } else if (arg == "--check") {
+      check = true;
     } else {
       Usage();
       return 2;
@@ -290,7 +350,7 @@ int main(int argc, char** argv) {
                 "p99_ms", "max_ms", "bytes");
   }
   for (int n : clients) {
-    const Figures f = RunOnce(n, messages, rate_hz);
+    const Figures f = RunOnce(n, messages, rate_hz, check);
     ok = ok && f.ok;
     if (as_json) {
       results.push_back({{"clients", f.clients},
@@ -302,11 +362,16 @@ int main(int argc, char** argv) {
                          {"p99_ms", f.p99_ms},
                          {"max_ms", f.max_ms},
                          {"message_bytes", f.message_bytes},
+                         {"problems", f.problems},
                          {"ok", f.ok}});
     } else {
       std::printf("%8d %9d %4zu/%-5zu %9.3f %9.3f %9.3f %7zu%s\n", f.clients, f.messages, f.samples,
                   f.expected, f.p50_ms, f.p99_ms, f.max_ms, f.message_bytes,
                   f.ok ? "" : "  FAILED");
+    }
+    for (const std::string& p : f.problems) {
+      std::fprintf(stderr, "gcs_live_bench: FAILED: %d clients at %g Hz: %s\n", f.clients, rate_hz,
+                   p.c_str());
     }
   }
   if (as_json) std::printf("%s\n", json{{"gcs_live_bench", results}}.dump(2).c_str());
