@@ -95,6 +95,9 @@ cartomatic_bench_test(NAME gcs_live_bench_smoke
 
 # End-to-end fleet-state latency through a real gcs-server (DDS RobotState ->
 # WebSocket fleet frame): `gcs_latency_bench --clients 1,10,50 --samples 300 [--json]`.
+# Every run fails unless every client was shown every sample (a fleet frame
+# whose t covers its stamp; the station's tick coalesces samples by design):
+# the smoke run's 30 + 60 (client, sample) pairs, all reported on 2026-12-20.
 cartomatic_executable(gcs_latency_bench SOURCES gcs_latency_bench.cpp
   DEPS cartomatic_dds cartomatic_gcs_http_testing cartomatic_gcs_http cartomatic_http_client
        cartomatic_process CLI11::CLI11 nlohmann_json::nlohmann_json)

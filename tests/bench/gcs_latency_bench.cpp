@@ -22,6 +22,11 @@
 // (its values were never shown). The frame's wall_ms (system clock, ms, taken when
 // the station built it) splits the latency into sample -> frame built (DDS, the
 // wait for the next tick) and frame built -> client (JSON fan-out, WebSocket).
+//
+// A run fails (exit 1, the problem printed) unless every client was shown every
+// sample: each (client, sample) pair has a covering frame, since the newest
+// fleet frame is never dropped and t never decreases. The CTest smoke run
+// asserts that, not the latencies.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
