@@ -8,8 +8,15 @@
 // Arguments: grid (0 = hospital_section, 1 = synthetic 1000 x 1000), res_mm,
 // max_mm. The hospital plan keeps its cells at either resolution: the cost
 // depends on the cell count and on the LUT radius max_mm / res_mm.
+// --check (the CTest smoke run): in every configuration, the look-up-table
+// stamps of the benchmark's 64 scans into an empty map equal the exact
+// recompute of their cells clamped at the LUT radius (within 1e-5 m, as
+// distance_map_test asserts).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <optional>
 #include <random>
@@ -18,6 +25,7 @@
 #include "shared/core/distance_map.h"
 #include "shared/core/ray_casting.h"
 #include "tests/bench/bench_data.h"
+#include "tests/bench/bench_main.h"
 
 namespace cartomatic::bench {
 namespace {
@@ -76,6 +84,61 @@ std::vector<std::vector<CellIndex>> ScanEndpoints(const Grid2D<uint8_t>& obstacl
   return scans;
 }
 
+// The LUT radius of a DistanceMap (DistanceMap::Lut: the epsilon keeps
+// 0.3 / 0.05 = 5.999... from losing the last ring).
+int LutRadiusCells(double max_distance, double resolution) {
+  return static_cast<int>(std::floor(max_distance / resolution + 1e-9));
+}
+
+CheckResult Check() {
+  int64_t cells = 0, differ = 0;
+  double worst = 0.0;
+  int configurations = 0;
+  for (int grid : {0, 1}) {
+    for (int res_mm : {40, 50}) {
+      for (int max_mm : {300, 500}) {
+        const double res = res_mm * 1e-3, max_distance = max_mm * 1e-3;
+        const std::optional<Grid2D<uint8_t>> obstacles = Obstacles(grid, res);
+        if (!obstacles) {
+          std::fprintf(stderr, "distance_map_bench: %s\n", kMissingData);
+          return CheckResult::kSkipped;
+        }
+        DistanceMap incremental(obstacles->limits(), max_distance);
+        Grid2D<uint8_t> stamped(obstacles->limits(), 0);
+        for (const std::vector<CellIndex>& scan : ScanEndpoints(*obstacles)) {
+          for (const CellIndex& c : scan) {
+            incremental.AddObstacle(c);
+            stamped.at(c) = 1;
+          }
+        }
+        const DistanceMap exact = DistanceMap::ComputeExact(stamped, max_distance);
+        // Beyond the LUT's radius a stamp leaves the maximum.
+        const double lut_radius = LutRadiusCells(max_distance, res) * res + 1e-6;
+        const std::vector<float>& a = incremental.distances().data();
+        const std::vector<float>& b = exact.distances().data();
+        for (size_t k = 0; k < a.size(); ++k) {
+          const double expected = b[k] <= lut_radius ? b[k] : max_distance;
+          const double d = std::abs(a[k] - expected);
+          worst = std::max(worst, d);
+          if (d > 1e-5 && differ++ < 3) {
+            std::fprintf(stderr,
+                         "distance_map_bench: FAILED: grid %d, res %d mm, max %d mm, cell %zu: "
+                         "stamped %.6f m, exact %.6f m (clamped at the LUT radius: %.6f m)\n",
+                         grid, res_mm, max_mm, k, a[k], b[k], expected);
+          }
+        }
+        cells += static_cast<int64_t>(a.size());
+        ++configurations;
+      }
+    }
+  }
+  std::printf(
+      "check: %d configurations, %lld cells: LUT stamps of the scans != exact recompute on %lld "
+      "(worst %.2g m)\n",
+      configurations, static_cast<long long>(cells), static_cast<long long>(differ), worst);
+  return differ == 0 ? CheckResult::kPassed : CheckResult::kFailed;
+}
+
 void BM_DistanceMapComputeExact(benchmark::State& state) {
   const double res = state.range(1) * 1e-3, max_distance = state.range(2) * 1e-3;
   const std::optional<Grid2D<uint8_t>> obstacles = Obstacles(static_cast<int>(state.range(0)), res);
@@ -110,8 +173,8 @@ void BM_DistanceMapAddScan(benchmark::State& state) {
   }
   state.counters["obstacles/s"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * kBeams, benchmark::Counter::kIsRate);
-  state.counters["lut_cells"] = static_cast<double>(
-      DistanceLut(static_cast<int>(std::floor(max_distance / res))).entries().size());
+  state.counters["lut_cells"] =
+      static_cast<double>(DistanceLut(LutRadiusCells(max_distance, res)).entries().size());
 }
 
 void Configurations(benchmark::internal::Benchmark* b) {
@@ -129,4 +192,6 @@ BENCHMARK(BM_DistanceMapAddScan)->Apply(Configurations);
 }  // namespace
 }  // namespace cartomatic::bench
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  return cartomatic::bench::BenchmarkMain(argc, argv, cartomatic::bench::Check);
+}
