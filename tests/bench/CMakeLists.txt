@@ -37,10 +37,12 @@ if(BUILD_TESTING)
     cartomatic_bench_test(NAME ${_bench} COMMAND ${_bench} --check --benchmark_min_time=0.01)
   endforeach()
 
+  # scan_matcher_bench --check: over its 256 cases, mean error against the truth
+  # <= 30 mm and at most 4 off by > 0.1 m (2026-12-20: 24.1 / 24.2 mm; 2 / 1).
   cartomatic_executable(scan_matcher_bench SOURCES scan_matcher_bench.cpp
     DEPS cartomatic_slam benchmark::benchmark ${OpenCV_LIBS})
   cartomatic_bench_test(NAME scan_matcher_bench
-    COMMAND scan_matcher_bench --benchmark_min_time=0.01)
+    COMMAND scan_matcher_bench --check --benchmark_min_time=0.01)
 
   cartomatic_executable(minpos_bench SOURCES minpos_bench.cpp
     DEPS cartomatic_exploration cartomatic_sim benchmark::benchmark)
