@@ -44,9 +44,12 @@ if(BUILD_TESTING)
   cartomatic_bench_test(NAME scan_matcher_bench
     COMMAND scan_matcher_bench --check --benchmark_min_time=0.01)
 
+  # minpos_bench --check, at subsample 4: all 16 robots' MinPos decisions the same
+  # from stopped frontier wavefronts and from robot wavefronts; the binary-heap
+  # Dijkstra's distances the wavefront's (2026-12-20: 16 of 16; 0 of 28,166 cells).
   cartomatic_executable(minpos_bench SOURCES minpos_bench.cpp
     DEPS cartomatic_exploration cartomatic_sim benchmark::benchmark)
-  cartomatic_bench_test(NAME minpos_bench COMMAND minpos_bench --benchmark_min_time=0.01)
+  cartomatic_bench_test(NAME minpos_bench COMMAND minpos_bench --check --benchmark_min_time=0.01)
 endif()
 
 # --- Robots ----------------------------------------------------------------

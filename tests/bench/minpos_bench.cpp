@@ -8,8 +8,15 @@
 // Argument `subsample`: the map is first sub-sampled by that factor
 // (SubSample, the paper's shared "sub-sampled map"), and the whole pipeline
 // runs on the coarser grid.
+// --check (the CTest smoke run), at subsample 4: every robot's MinPos decision
+// from its stopped frontier wavefronts (the paper's) equals the one from the
+// shared robot wavefronts (frontier, cost and rank), its own row of costs bit
+// for bit; and the textbook Dijkstra's distances equal the wavefront's.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <map>
 #include <queue>
 #include <random>
@@ -22,6 +29,7 @@
 #include "robot/sim/building_generator.h"
 #include "shared/core/map_tiles.h"
 #include "shared/core/wavefront.h"
+#include "tests/bench/bench_main.h"
 
 namespace cartomatic::bench {
 namespace {
@@ -115,37 +123,43 @@ void BM_WavefrontFixedCost(benchmark::State& state) {
   Describe(state, s);
 }
 
-// The same with a textbook binary-heap Dijkstra (float keys), for comparison.
-void BM_WavefrontBinaryHeap(benchmark::State& state) {
-  const Scene& s = GetScene(static_cast<int>(state.range(0)));
-  const Grid2D<uint8_t>& passable = s.map.passable;
+// A textbook binary-heap Dijkstra (float keys) from `source`: distances in
+// cells, kUnreached where not reached.
+std::vector<float> BinaryHeapDistances(const Grid2D<uint8_t>& passable, const CellIndex& source) {
   const int w = passable.width(), h = passable.height();
-  for (auto _ : state) {
-    std::vector<float> dist(passable.data().size(), Wavefront::kUnreached);
-    using Entry = std::pair<float, int>;
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap;
-    const int start = static_cast<int>(passable.limits().Index(s.robots[0]));
-    dist[start] = 0.0f;
-    heap.push({0.0f, start});
-    while (!heap.empty()) {
-      const auto [d, p] = heap.top();
-      heap.pop();
-      if (d > dist[p]) continue;
-      const int i = p % w, j = p / w;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int ni = i + dx, nj = j + dy;
-          if ((dx == 0 && dy == 0) || ni < 0 || nj < 0 || ni >= w || nj >= h) continue;
-          if (!passable.at(ni, nj)) continue;
-          const float nd = d + (dx != 0 && dy != 0 ? 1.41421356f : 1.0f);
-          const int q = nj * w + ni;
-          if (nd < dist[q]) {
-            dist[q] = nd;
-            heap.push({nd, q});
-          }
+  std::vector<float> dist(passable.data().size(), Wavefront::kUnreached);
+  using Entry = std::pair<float, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap;
+  const int start = static_cast<int>(passable.limits().Index(source));
+  dist[start] = 0.0f;
+  heap.push({0.0f, start});
+  while (!heap.empty()) {
+    const auto [d, p] = heap.top();
+    heap.pop();
+    if (d > dist[p]) continue;
+    const int i = p % w, j = p / w;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int ni = i + dx, nj = j + dy;
+        if ((dx == 0 && dy == 0) || ni < 0 || nj < 0 || ni >= w || nj >= h) continue;
+        if (!passable.at(ni, nj)) continue;
+        const float nd = d + (dx != 0 && dy != 0 ? 1.41421356f : 1.0f);
+        const int q = nj * w + ni;
+        if (nd < dist[q]) {
+          dist[q] = nd;
+          heap.push({nd, q});
         }
       }
     }
+  }
+  return dist;
+}
+
+// The same with a textbook binary-heap Dijkstra, for comparison.
+void BM_WavefrontBinaryHeap(benchmark::State& state) {
+  const Scene& s = GetScene(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    const std::vector<float> dist = BinaryHeapDistances(s.map.passable, s.robots[0]);
     benchmark::DoNotOptimize(dist.data());
   }
   Describe(state, s);
@@ -243,6 +257,71 @@ void BM_GreedyRanksOnly(benchmark::State& state) {
   Describe(state, s);
 }
 
+CheckResult Check() {
+  const Scene& s = GetScene(4);
+  const Grid2D<uint8_t>& passable = s.map.passable;
+  bool ok = true;
+  const CostMatrix shared = exploration::CostsFromRobotWavefronts(passable, s.robots, s.frontiers);
+  int same_decisions = 0;
+  for (int own = 0; own < kRobots; ++own) {
+    const CostMatrix stopped =
+        exploration::CostsFromFrontierWavefronts(passable, s.robots, own, s.frontiers);
+    for (int j = 0; j < stopped.frontiers(); ++j) {
+      if (stopped.at(own, j) != shared.at(own, j)) {
+        std::fprintf(stderr,
+                     "minpos_bench: FAILED: robot %d, frontier %d: stopped frontier wavefront "
+                     "cost %.6f m, robot wavefront %.6f m\n",
+                     own, j, stopped.at(own, j), shared.at(own, j));
+        ok = false;
+        break;
+      }
+    }
+    const Result<exploration::Assignment> a = exploration::AssignMinPos(stopped, own, s.frontiers);
+    const Result<exploration::Assignment> b = exploration::AssignMinPos(shared, own, s.frontiers);
+    if (a.ok() != b.ok() ||
+        (a.ok() && (a->frontier != b->frontier || a->cost != b->cost || a->rank != b->rank))) {
+      std::fprintf(stderr,
+                   "minpos_bench: FAILED: robot %d: MinPos on its frontier wavefronts chose %d "
+                   "(rank %d), on the robot wavefronts %d (rank %d)\n",
+                   own, a.ok() ? a->frontier : -1, a.ok() ? a->rank : -1, b.ok() ? b->frontier : -1,
+                   b.ok() ? b->rank : -1);
+      ok = false;
+    } else {
+      ++same_decisions;
+    }
+  }
+  // Dijkstra in cells against the wavefront in metres.
+  const double res = passable.limits().resolution();
+  const Wavefront wf = Wavefront::Propagate(passable, std::span(s.robots).first(1));
+  const std::vector<float> heap = BinaryHeapDistances(passable, s.robots[0]);
+  int64_t differ = 0, reached = 0;
+  double worst = 0.0;
+  for (size_t k = 0; k < heap.size(); ++k) {
+    const CellIndex c = passable.limits().IndexToCell(static_cast<int64_t>(k));
+    const float w = wf.Distance(c);
+    if ((w == Wavefront::kUnreached) != (heap[k] == Wavefront::kUnreached)) {
+      ++differ;
+      continue;
+    }
+    if (w == Wavefront::kUnreached) continue;
+    ++reached;
+    const double d = std::abs(w / res - heap[k]);
+    worst = std::max(worst, d);
+    differ += d > 1e-3 * std::max(1.0f, heap[k]);
+  }
+  std::printf(
+      "check: subsample 4, %d robots, %zu frontiers: %d of %d MinPos decisions the same both "
+      "ways; Dijkstra vs wavefront: %lld of %lld reached cells differ (worst %.2g cells)\n",
+      kRobots, s.frontiers.size(), same_decisions, kRobots, static_cast<long long>(differ),
+      static_cast<long long>(reached), worst);
+  if (differ > 0) {
+    std::fprintf(stderr, "minpos_bench: FAILED: Dijkstra and the wavefront differ on %lld cells\n",
+                 static_cast<long long>(differ));
+    ok = false;
+  }
+  return ok ? CheckResult::kPassed : CheckResult::kFailed;
+}
+
 void Subsample(benchmark::internal::Benchmark* b) {
   b->ArgName("subsample")->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
 }
@@ -265,4 +344,6 @@ BENCHMARK(BM_GreedyRanksOnly)->Arg(1)->Unit(benchmark::kMicrosecond);
 }  // namespace
 }  // namespace cartomatic::bench
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  return cartomatic::bench::BenchmarkMain(argc, argv, cartomatic::bench::Check);
+}
