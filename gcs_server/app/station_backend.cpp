@@ -27,8 +27,8 @@ class StationBackend final : public Backend {
     if (!file.ok()) return file.status();
     return Download{std::move(file->media_type), std::move(file->filename), std::move(file->body)};
   }
-  Result<std::vector<VersionedTile>> Tiles(int64_t mission,
-                                           std::optional<Time> until) const override {
+  Result<std::vector<mapping::VersionedTile>> Tiles(int64_t mission,
+                                                    std::optional<Time> until) const override {
     return station_.Tiles(mission, until);
   }
   Result<SubscriptionState> SubscriptionFor(std::optional<int64_t> mission,

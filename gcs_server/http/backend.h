@@ -13,10 +13,10 @@
 #include <string_view>
 #include <vector>
 
-#include "gcs_server/fleet/global_map.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
+#include "shared/mapping/global_map.h"
 
 namespace cartomatic::gcs {
 
@@ -59,8 +59,8 @@ class Backend {
   // "events.json", "bundle.zip". NotFound for other names or missions.
   virtual Result<Download> GetDownload(int64_t mission, std::string_view name) const = 0;
   // The mission's global map at `until` (mission clock; the latest without it).
-  virtual Result<std::vector<VersionedTile>> Tiles(int64_t mission,
-                                                   std::optional<Time> until) const = 0;
+  virtual Result<std::vector<mapping::VersionedTile>> Tiles(int64_t mission,
+                                                            std::optional<Time> until) const = 0;
   // For {"type":"subscribe"}: mission nullopt = the live or last mission.
   virtual Result<SubscriptionState> SubscriptionFor(std::optional<int64_t> mission,
                                                     uint64_t tiles_since) const = 0;

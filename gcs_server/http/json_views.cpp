@@ -134,7 +134,7 @@ std::string LiveMessageText(const LiveMessage& message) {
   return DumpJson(std::visit(MessageJson{}, message));
 }
 
-std::string TileFrame(int64_t mission, const std::vector<VersionedTile>& tiles) {
+std::string TileFrame(int64_t mission, const std::vector<mapping::VersionedTile>& tiles) {
   return EncodeTileFrame(static_cast<uint32_t>(mission), tiles);
 }
 

@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "gcs_server/fleet/global_map.h"
 #include "gcs_server/http/backend.h"
 #include "gcs_server/station/mission_store.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/time.h"
+#include "shared/mapping/global_map.h"
 
 namespace cartomatic::gcs {
 
@@ -38,7 +38,7 @@ std::string HelloMessage(const SubscriptionState& state);
 std::string LiveMessageText(const LiveMessage& message);
 
 // The binary tile frame (tile_frame.h) of one batch of a mission's tiles.
-std::string TileFrame(int64_t mission, const std::vector<VersionedTile>& tiles);
+std::string TileFrame(int64_t mission, const std::vector<mapping::VersionedTile>& tiles);
 // Hello, one frame per batch, fleet.
 LiveSnapshot SnapshotOf(const SubscriptionState& state);
 

@@ -176,8 +176,8 @@ TEST(JsonViewsTest, FleetIsTheApiFleet) {
   EXPECT_EQ(message, j) << "the fleet message is GET /api/v1/fleet with a type";
 }
 
-VersionedTile Tile(int tx, uint64_t version) {
-  VersionedTile v;
+mapping::VersionedTile Tile(int tx, uint64_t version) {
+  mapping::VersionedTile v;
   v.tile.key = {tx, 0};
   v.tile.version = version;
   v.tile.cells.fill(static_cast<uint8_t>(version));

@@ -9,7 +9,7 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     mission_archive.cpp
     station_types.cpp
     store_rows.cpp
-  PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_core)
+  PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core)
 
 # The domain against the in-memory store, and the SIGKILL restart on SQLite.
 add_unit_test(NAME gcs_station_test SOURCES ground_station_test.cpp

@@ -147,7 +147,7 @@ void GroundStation::OnRobotTile(int robot, const MapTile& tile) {
   std::lock_guard<std::mutex> lock(mu_);
   if (!live_mission_) return;
   store_->AppendTile(RowOfTile(live_mission_->info.id, RobotLayer(robot),
-                               VersionedTile{tile, ToSeconds(mission_now_)}));
+                               mapping::VersionedTile{tile, ToSeconds(mission_now_)}));
 }
 
 void GroundStation::OnGroundTruth(int robot, const Pose2& pose) {
@@ -210,9 +210,9 @@ void GroundStation::PublishFleetIfChanged() {
 
 void GroundStation::FlushTiles(Outbox* out) {
   Live& live = *live_mission_;
-  std::vector<VersionedTile> changed = live.map.TakeChanged();
+  std::vector<mapping::VersionedTile> changed = live.map.TakeChanged();
   if (changed.empty()) return;
-  for (const VersionedTile& v : changed) {
+  for (const mapping::VersionedTile& v : changed) {
     store_->AppendTile(RowOfTile(live.info.id, kGlobalLayer, v));
   }
   for (TileBatch& batch : SplitIntoBatches(changed)) out->tiles.push_back(std::move(batch));
@@ -385,7 +385,7 @@ Result<MissionInfo> GroundStation::StartMission(const StartMissionRequest& reque
     auto live = std::make_unique<Live>(
         Live{mission,
              MissionPlan{mission.robots, mission.time_limit, *mission.started},
-             GlobalMap(options_.map),
+             mapping::GlobalMap(options_.map),
              *mission.started,
              {}});
     // What the robots saw while waiting (their first keyframes) starts the map.
@@ -460,8 +460,8 @@ Status GroundStation::StopRobot(int robot, const std::string& who) {
   return Status::Ok();
 }
 
-Result<std::vector<VersionedTile>> GroundStation::Tiles(int64_t mission,
-                                                        std::optional<Time> until) const {
+Result<std::vector<mapping::VersionedTile>> GroundStation::Tiles(int64_t mission,
+                                                                 std::optional<Time> until) const {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (live_mission_ && live_mission_->info.id == mission && !until) {

@@ -34,7 +34,6 @@
 #include <vector>
 
 #include "gcs_server/fleet/fleet_registry.h"
-#include "gcs_server/fleet/global_map.h"
 #include "gcs_server/fleet/mission_tracker.h"
 #include "gcs_server/station/mission_archive.h"
 #include "gcs_server/station/mission_store.h"
@@ -45,6 +44,7 @@
 #include "shared/core/pose2.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
+#include "shared/mapping/global_map.h"
 
 namespace cartomatic::gcs {
 
@@ -65,7 +65,7 @@ class LiveOutput {
 };
 
 struct GroundStationOptions {
-  GlobalMapOptions map;
+  mapping::GlobalMapOptions map;
   FleetRegistryOptions fleet;
   Duration coverage_period = std::chrono::seconds(2);  // Mission time between coverage samples.
   Duration pose_period = std::chrono::seconds(1);  // Mission time between stored poses per robot.
@@ -123,7 +123,8 @@ class GroundStation {
   Status StopRobot(int robot, const std::string& who);
   // The mission's global map as tiles, each at its latest version with t <=
   // `until` (mission clock), or the latest of all without it.
-  Result<std::vector<VersionedTile>> Tiles(int64_t mission, std::optional<Time> until) const;
+  Result<std::vector<mapping::VersionedTile>> Tiles(int64_t mission,
+                                                    std::optional<Time> until) const;
   // For a live client: mission nullopt = the live or the last mission.
   Result<SubscriptionState> SubscriptionFor(std::optional<int64_t> mission,
                                             uint64_t tiles_since) const;
@@ -148,7 +149,7 @@ class GroundStation {
   struct Live {
     MissionInfo info;
     MissionPlan plan;
-    GlobalMap map;
+    mapping::GlobalMap map;
     Time next_coverage{};
     std::map<int, Time> next_pose;  // Per robot.
   };

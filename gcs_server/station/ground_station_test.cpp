@@ -169,7 +169,7 @@ TEST_F(GroundStationTest, StartBuildsTheGlobalMapAndEndsWhenAllAreDone) {
   }
   EXPECT_GT(known, 15.0 / (0.05 * 0.05));  // The explored box, in 5 cm cells.
 
-  Result<std::vector<VersionedTile>> tiles = station_.Tiles(id, std::nullopt);
+  Result<std::vector<mapping::VersionedTile>> tiles = station_.Tiles(id, std::nullopt);
   ASSERT_TRUE(tiles.ok());
   EXPECT_GE(tiles->size(), batch.size());
   // Replay before the first keyframe: no tiles.
@@ -273,7 +273,7 @@ TEST_F(GroundStationTest, SubscriptionToAPastMissionReadsTheStore) {
   const int64_t id = *station_.live_mission();
   station_.OnKeyframe(0, BoxKeyframe(0, 2.0, Pose2(2, 1.5, 0)));
   station_.Tick();
-  Result<std::vector<VersionedTile>> live_tiles = station_.Tiles(id, std::nullopt);
+  Result<std::vector<mapping::VersionedTile>> live_tiles = station_.Tiles(id, std::nullopt);
   ASSERT_TRUE(live_tiles.ok());
   ASSERT_TRUE(station_.AbortMission(id, "s").ok());
 
@@ -286,7 +286,7 @@ TEST_F(GroundStationTest, SubscriptionToAPastMissionReadsTheStore) {
   uint64_t previous = 0;
   for (const TileBatch& b : all->tiles) {
     EXPECT_LE(b.size(), kMaxTilesPerBatch);
-    for (const VersionedTile& v : b) {
+    for (const mapping::VersionedTile& v : b) {
       EXPECT_GT(v.tile.version, previous) << "in version order";
       previous = v.tile.version;
       ++count;
@@ -501,7 +501,7 @@ TEST(GroundStationRestartTest, KilledMidMissionResumesFromTheStore) {
   station.Tick();
   ASSERT_FALSE(sink.batches.empty());
   for (const TileBatch& batch : sink.batches) {
-    for (const VersionedTile& v : batch) EXPECT_GT(v.tile.version, stored_version);
+    for (const mapping::VersionedTile& v : batch) EXPECT_GT(v.tile.version, stored_version);
   }
   std::filesystem::remove_all(dir);
 }

@@ -7,8 +7,8 @@
 
 namespace cartomatic::gcs {
 
-Status InsertKeyframe(const Keyframe& keyframe, Time t, GlobalMap* map) {
-  return map->Insert(keyframe.pose, keyframe.scan, ToSeconds(t));
+Status InsertKeyframe(const Keyframe& keyframe, Time t, mapping::GlobalMap* map) {
+  return map->Insert(keyframe, ToSeconds(t));
 }
 
 Result<std::vector<MissionInfo>> MissionArchive::Missions() const {
@@ -30,15 +30,15 @@ Result<MissionInfo> MissionArchive::Mission(int64_t id) const {
   return MissionOfRow(*row);
 }
 
-Result<std::vector<VersionedTile>> MissionArchive::Tiles(int64_t mission,
-                                                         std::optional<Time> until) const {
+Result<std::vector<mapping::VersionedTile>> MissionArchive::Tiles(int64_t mission,
+                                                                  std::optional<Time> until) const {
   Sync();
   Result<MissionRow> row = store_->GetMission(mission);
   if (!row.ok()) return row.status();
   Result<std::vector<TileRow>> rows = store_->LatestTiles(
       mission, kGlobalLayer, until ? std::optional<double>(ToSeconds(*until)) : std::nullopt);
   if (!rows.ok()) return rows.status();
-  std::vector<VersionedTile> tiles;
+  std::vector<mapping::VersionedTile> tiles;
   tiles.reserve(rows->size());
   for (const TileRow& r : *rows) tiles.push_back(TileOfRow(r));
   return tiles;
@@ -48,7 +48,7 @@ std::vector<TileBatch> MissionArchive::TilesSince(int64_t mission, uint64_t sinc
   Sync();
   Result<std::vector<TileRow>> rows = store_->TilesSince(mission, kGlobalLayer, since);
   if (!rows.ok()) return {};
-  std::vector<VersionedTile> tiles;
+  std::vector<mapping::VersionedTile> tiles;
   tiles.reserve(rows->size());
   for (const TileRow& r : *rows) tiles.push_back(TileOfRow(r));
   return SplitIntoBatches(tiles);
@@ -80,7 +80,7 @@ Result<std::vector<EventRow>> MissionArchive::Events(int64_t mission) const {
 }
 
 Result<std::optional<ResumedMission>> MissionArchive::ResumeRunning(
-    const GlobalMapOptions& map_options) const {
+    const mapping::GlobalMapOptions& map_options) const {
   Result<std::vector<MissionRow>> missions = store_->ListMissions();
   if (!missions.ok()) return missions.status();
   std::optional<ResumedMission> resumed;
@@ -101,7 +101,8 @@ Result<std::optional<ResumedMission>> MissionArchive::ResumeRunning(
     std::vector<KeyframeRow> ordered = std::move(keyframes).value();
     std::sort(ordered.begin(), ordered.end(),
               [](const KeyframeRow& a, const KeyframeRow& b) { return a.t < b.t; });
-    ResumedMission r{std::move(info).value(), GlobalMap(map_options), ordered.size(), Time()};
+    ResumedMission r{std::move(info).value(), mapping::GlobalMap(map_options), ordered.size(),
+                     Time()};
     for (const KeyframeRow& stored : ordered) {
       const Keyframe keyframe = KeyframeOfRow(stored);
       (void)InsertKeyframe(keyframe, keyframe.stamp, &r.map);

@@ -11,24 +11,24 @@
 #include <optional>
 #include <vector>
 
-#include "gcs_server/fleet/global_map.h"
 #include "gcs_server/station/mission_store.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
+#include "shared/mapping/global_map.h"
 
 namespace cartomatic::gcs {
 
 // The one way a keyframe enters a mission's map, live or rebuilt on resume:
 // its scan from its pose; `t` stamps the tiles it changes. Errors: GlobalMap::Insert's.
-Status InsertKeyframe(const Keyframe& keyframe, Time t, GlobalMap* map);
+Status InsertKeyframe(const Keyframe& keyframe, Time t, mapping::GlobalMap* map);
 
 // A running mission found in the store, its map rebuilt from its keyframes.
 struct ResumedMission {
   MissionInfo info;
-  GlobalMap map;  // Versions continue above the stored ones.
+  mapping::GlobalMap map;  // Versions continue above the stored ones.
   size_t keyframes = 0;
   Time newest{};  // Mission clock of the newest keyframe.
 };
@@ -44,7 +44,8 @@ class MissionArchive {
   Result<MissionInfo> Mission(int64_t id) const;  // kNotFound if there is none.
   // Each tile of the mission's global map at its latest version with t <=
   // `until` (all latest without it), in version order.
-  Result<std::vector<VersionedTile>> Tiles(int64_t mission, std::optional<Time> until) const;
+  Result<std::vector<mapping::VersionedTile>> Tiles(int64_t mission,
+                                                    std::optional<Time> until) const;
   // The tiles with a version above `since`, in batches; empty if unreadable.
   std::vector<TileBatch> TilesSince(int64_t mission, uint64_t since) const;
   // The mosaic of the stored tiles. kNotFound without any.
@@ -56,7 +57,8 @@ class MissionArchive {
   // The newest mission the store says is running, its map rebuilt from its
   // keyframes in time order (none if no mission is running); older running
   // ones are closed as kServerRestart (only the newest can be resumed).
-  Result<std::optional<ResumedMission>> ResumeRunning(const GlobalMapOptions& map_options) const;
+  Result<std::optional<ResumedMission>> ResumeRunning(
+      const mapping::GlobalMapOptions& map_options) const;
 
   // Commits what the station appended, so that the reads above see it.
   void Sync() const;

@@ -22,7 +22,7 @@ std::optional<MissionState> MissionStateFromName(std::string_view name) {
   return std::nullopt;
 }
 
-std::vector<TileBatch> SplitIntoBatches(const std::vector<VersionedTile>& tiles) {
+std::vector<TileBatch> SplitIntoBatches(const std::vector<mapping::VersionedTile>& tiles) {
   std::vector<TileBatch> batches;
   for (size_t k = 0; k < tiles.size(); k += kMaxTilesPerBatch) {
     const size_t end = std::min(tiles.size(), k + kMaxTilesPerBatch);

@@ -15,11 +15,11 @@
 #include <variant>
 #include <vector>
 
-#include "gcs_server/fleet/global_map.h"
 #include "gcs_server/station/mission_store.h"
 #include "shared/core/fleet.h"
 #include "shared/core/pose2.h"
 #include "shared/core/time.h"
+#include "shared/mapping/global_map.h"
 
 namespace cartomatic::gcs {
 
@@ -76,8 +76,8 @@ struct FleetState {
 // Map tiles travel in batches of at most this many (one binary frame each,
 // ~260 kB), so that one batch never holds a slow socket for long.
 inline constexpr size_t kMaxTilesPerBatch = 64;
-using TileBatch = std::vector<VersionedTile>;
-std::vector<TileBatch> SplitIntoBatches(const std::vector<VersionedTile>& tiles);
+using TileBatch = std::vector<mapping::VersionedTile>;
+std::vector<TileBatch> SplitIntoBatches(const std::vector<mapping::VersionedTile>& tiles);
 
 // What a client subscribing to the live stream receives first (docs/api.md
 // "subscribe"): the mission it resolved to, that mission's tiles it does not

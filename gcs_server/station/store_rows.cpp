@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <climits>
-#include <cmath>
 
-#include "shared/core/map_limits.h"
 #include "shared/core/map_tiles.h"
+#include "shared/core/range_encoding.h"
+#include "shared/mapping/grid_tiles.h"
 
 namespace cartomatic::gcs {
 namespace {
@@ -20,15 +19,6 @@ std::optional<Time> TimeOf(const std::optional<double>& seconds) {
   if (!seconds) return std::nullopt;
   return TimeOfSeconds(*seconds);
 }
-
-// A keyframe range as stored: whole millimetres (truncated, at least 1), 0
-// when the reading is not finite or below range_min.
-uint16_t EncodeRangeMillimetres(float range, double range_min) {
-  const bool valid = std::isfinite(range) && range >= range_min;
-  return valid ? static_cast<uint16_t>(std::clamp(range * 1000.0f, 1.0f, 65535.0f)) : 0;
-}
-
-float DecodeRangeMillimetres(uint16_t mm) { return mm == 0 ? 0.0f : mm / 1000.0f; }
 
 }  // namespace
 
@@ -95,7 +85,9 @@ KeyframeRow RowOfKeyframe(int64_t mission, int robot, const Keyframe& keyframe) 
   row.range_min = static_cast<float>(scan.range_min);
   row.range_max = static_cast<float>(scan.range_max);
   row.ranges_mm.reserve(scan.ranges.size());
-  for (float r : scan.ranges) row.ranges_mm.push_back(EncodeRangeMillimetres(r, scan.range_min));
+  for (float r : scan.ranges) {
+    row.ranges_mm.push_back(EncodeRangeMm(r, scan.range_min, scan.range_max));
+  }
   return row;
 }
 
@@ -111,12 +103,12 @@ Keyframe KeyframeOfRow(const KeyframeRow& row) {
   scan.range_min = row.range_min;
   scan.range_max = row.range_max;
   scan.ranges.reserve(row.ranges_mm.size());
-  for (uint16_t mm : row.ranges_mm) scan.ranges.push_back(DecodeRangeMillimetres(mm));
+  for (uint16_t mm : row.ranges_mm) scan.ranges.push_back(DecodeRangeMm(mm, row.range_max));
   return k;
 }
 
-VersionedTile TileOfRow(const TileRow& r) {
-  VersionedTile v;
+mapping::VersionedTile TileOfRow(const TileRow& r) {
+  mapping::VersionedTile v;
   v.tile.key = {r.tx, r.ty};
   v.tile.level = r.level;
   v.tile.version = r.version;
@@ -126,7 +118,7 @@ VersionedTile TileOfRow(const TileRow& r) {
   return v;
 }
 
-TileRow RowOfTile(int64_t mission, std::string layer, const VersionedTile& v) {
+TileRow RowOfTile(int64_t mission, std::string layer, const mapping::VersionedTile& v) {
   return TileRow{.mission = mission,
                  .layer = std::move(layer),
                  .level = v.tile.level,
@@ -140,20 +132,10 @@ TileRow RowOfTile(int64_t mission, std::string layer, const VersionedTile& v) {
 
 Grid2D<uint8_t> MosaicOfTileRows(const std::vector<TileRow>& rows) {
   CARTO_CHECK(!rows.empty());  // A mosaic of no tile has no resolution.
-  int tx0 = INT32_MAX, ty0 = INT32_MAX, tx1 = INT32_MIN, ty1 = INT32_MIN;
-  for (const TileRow& t : rows) {
-    tx0 = std::min(tx0, t.tx);
-    ty0 = std::min(ty0, t.ty);
-    tx1 = std::max(tx1, t.tx);
-    ty1 = std::max(ty1, t.ty);
-  }
-  const double res = rows.front().resolution;
-  const Eigen::Vector2d origin(tx0 * kTileSize * res, ty0 * kTileSize * res);
-  Grid2D<uint8_t> grid(
-      MapLimits(res, origin, (tx1 - tx0 + 1) * kTileSize, (ty1 - ty0 + 1) * kTileSize),
-      kUnknownCell);
-  for (const TileRow& t : rows) ApplyTile(TileOfRow(t).tile, &grid);
-  return grid;
+  std::vector<MapTile> tiles;
+  tiles.reserve(rows.size());
+  for (const TileRow& t : rows) tiles.push_back(TileOfRow(t).tile);
+  return mapping::MosaicTiles(tiles, rows.front().resolution);
 }
 
 }  // namespace cartomatic::gcs

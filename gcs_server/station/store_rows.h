@@ -10,13 +10,13 @@
 #include <string>
 #include <vector>
 
-#include "gcs_server/fleet/global_map.h"
 #include "gcs_server/station/mission_store.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
+#include "shared/mapping/global_map.h"
 
 namespace cartomatic::gcs {
 
@@ -36,13 +36,16 @@ int64_t UnixMillis(Time wall);
 Result<MissionInfo> MissionOfRow(const MissionRow& row);
 MissionRow RowOfMission(const MissionInfo& mission);
 
-// A keyframe as stored: its ranges in millimetres (0 = no valid return). The
-// sensor mount is not stored; KeyframeOfRow leaves it at identity.
+// A keyframe as stored: its ranges in millimetres as the Keyframe message
+// carried them (EncodeRangeMm; 0 = no valid return). The sensor mount is not
+// stored; KeyframeOfRow leaves it at identity, every robot's mount today
+// (sim::LidarOptions::mount), so a resumed mission with another mount would
+// be rebuilt wrong until the rows keep it.
 KeyframeRow RowOfKeyframe(int64_t mission, int robot, const Keyframe& keyframe);
 Keyframe KeyframeOfRow(const KeyframeRow& row);
 
-VersionedTile TileOfRow(const TileRow& row);
-TileRow RowOfTile(int64_t mission, std::string layer, const VersionedTile& tile);
+mapping::VersionedTile TileOfRow(const TileRow& row);
+TileRow RowOfTile(int64_t mission, std::string layer, const mapping::VersionedTile& tile);
 
 // One grid covering every stored tile, unknown where none says otherwise.
 // REQUIRES: rows is not empty; all rows have the same resolution.

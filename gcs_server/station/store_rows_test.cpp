@@ -99,6 +99,7 @@ TEST(StoreRowsTest, KeyframeRangesAreStoredInMillimetres) {
   EXPECT_EQ(row.seq, 42u);
   EXPECT_DOUBLE_EQ(row.t, 5.25);
   ASSERT_EQ(row.ranges_mm.size(), 4u);
+  EXPECT_EQ(row.ranges_mm[0], 1235) << "rounded to the nearest millimetre, as on DDS";
   EXPECT_EQ(row.ranges_mm[1], 0) << "below range_min: no valid return";
   EXPECT_EQ(row.ranges_mm[2], 0) << "not finite: no valid return";
 
@@ -127,8 +128,8 @@ MapTile FilledTile(int tx, int ty, uint8_t fill) {
 
 TEST(StoreRowsTest, MosaicPlacesEachStoredTileByItsKey) {
   const std::vector<TileRow> rows = {
-      RowOfTile(1, kGlobalLayer, VersionedTile{FilledTile(-1, 0, 0), 1.0}),
-      RowOfTile(1, kGlobalLayer, VersionedTile{FilledTile(1, 2, 100), 2.0})};
+      RowOfTile(1, kGlobalLayer, mapping::VersionedTile{FilledTile(-1, 0, 0), 1.0}),
+      RowOfTile(1, kGlobalLayer, mapping::VersionedTile{FilledTile(1, 2, 100), 2.0})};
   EXPECT_EQ(rows[1].layer, "global");
   EXPECT_EQ(TileOfRow(rows[1]).tile.key.ty, 2);
   EXPECT_DOUBLE_EQ(TileOfRow(rows[1]).t, 2.0);

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "shared/core/status.h"
+#include "shared/mapping/grid_tiles.h"
 
 namespace cartomatic::node {
 
@@ -21,7 +22,7 @@ MapBroadcaster::MapBroadcaster(int robot, const MapBroadcasterOptions& options,
 void MapBroadcaster::Refresh() {
   const std::vector<TileKey> dirty = grid_->tiles().TakeDirty();
   if (dirty.empty()) return;
-  for (MapTile& tile : ExtractLevelTiles(*grid_, dirty, options_.share_level)) {
+  for (MapTile& tile : mapping::ExtractChangedTilesAtLevel(*grid_, dirty, options_.share_level)) {
     const Status s = fleet_->Update(robot_, tile);
     CARTO_CHECK(s.ok());  // Same resolution by construction.
     pending_.push_back(std::move(tile));

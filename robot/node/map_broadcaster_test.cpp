@@ -6,6 +6,7 @@
 #include <set>
 #include <utility>
 
+#include "shared/mapping/scan_insertion.h"
 #include "shared/testing/matchers.h"
 
 namespace cartomatic::node {
@@ -29,7 +30,11 @@ OccupancyGrid TwoTileGrid() {
 // A 1 m beam hitting a wall in the left (x < 6.4 m) or right tile.
 void SeeWall(OccupancyGrid& grid, bool right) {
   const double x = right ? 8.0 : 2.0;
-  grid.InsertRay(Eigen::Vector2d(x, 3.0), Eigen::Vector2d(x + 1.0, 3.0), /*hit=*/true);
+  mapping::ScanRays rays;
+  rays.origin = rays.lo = Eigen::Vector2d(x, 3.0);
+  rays.hi = Eigen::Vector2d(x + 1.0, 3.0);
+  rays.rays.push_back({rays.hi, /*hit=*/true});
+  mapping::InsertScanRays(rays, {.hit_free_gap = 0.0, .grazing_free_cells = 0.0}, &grid);
 }
 
 std::set<std::pair<int, int>> Keys(const std::vector<MapTile>& tiles) {

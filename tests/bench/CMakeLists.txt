@@ -48,7 +48,7 @@ if(BUILD_TESTING)
   # from stopped frontier wavefronts and from robot wavefronts; the binary-heap
   # Dijkstra's distances the wavefront's (2026-12-20: 16 of 16; 0 of 28,166 cells).
   cartomatic_executable(minpos_bench SOURCES minpos_bench.cpp
-    DEPS cartomatic_exploration cartomatic_sim benchmark::benchmark)
+    DEPS cartomatic_exploration cartomatic_mapping cartomatic_sim benchmark::benchmark)
   cartomatic_bench_test(NAME minpos_bench COMMAND minpos_bench --check --benchmark_min_time=0.01)
 endif()
 
@@ -119,5 +119,5 @@ cartomatic_bench_test(NAME gcs_latency_bench_smoke
 # The station's global map of a stored mission against the floor plan
 # (docs/benchmarks.md). No smoke run: it needs a mission database.
 cartomatic_executable(gcs_map_bench SOURCES gcs_map_bench.cpp
-  DEPS cartomatic_gcs_fleet cartomatic_gcs_storage cartomatic_evaluation cartomatic_sim cartomatic_io
+  DEPS cartomatic_mapping cartomatic_gcs_station cartomatic_gcs_storage cartomatic_evaluation cartomatic_sim cartomatic_io
        CLI11::CLI11 nlohmann_json::nlohmann_json)

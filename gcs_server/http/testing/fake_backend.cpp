@@ -206,8 +206,8 @@ Result<Download> FakeBackend::GetDownload(int64_t mission, std::string_view name
 
 namespace {
 
-VersionedTile Versioned(const FakeTile& tile) {
-  VersionedTile v;
+mapping::VersionedTile Versioned(const FakeTile& tile) {
+  mapping::VersionedTile v;
   v.tile.key = {tile.tx, tile.ty};
   v.tile.version = tile.version;
   v.tile.resolution = tile.resolution;
@@ -218,13 +218,13 @@ VersionedTile Versioned(const FakeTile& tile) {
 
 }  // namespace
 
-Result<std::vector<VersionedTile>> FakeBackend::Tiles(int64_t mission,
-                                                      std::optional<Time> until) const {
+Result<std::vector<mapping::VersionedTile>> FakeBackend::Tiles(int64_t mission,
+                                                               std::optional<Time> until) const {
   std::lock_guard<std::mutex> lock(mu_);
   if (!missions_.count(mission)) {
     return NotFoundError("mission " + std::to_string(mission) + " not found");
   }
-  std::vector<VersionedTile> selected;
+  std::vector<mapping::VersionedTile> selected;
   if (auto it = tiles_.find(mission); it != tiles_.end()) {
     for (const FakeTile& tile : it->second) {
       if (!until || tile.t <= ToSeconds(*until)) selected.push_back(Versioned(tile));

@@ -62,8 +62,8 @@ class FakeBackend : public Backend {
   Result<MissionInfo> AbortMission(int64_t id, const std::string& who) override;
   Status StopRobot(int robot, const std::string& who) override;
   Result<Download> GetDownload(int64_t mission, std::string_view name) const override;
-  Result<std::vector<VersionedTile>> Tiles(int64_t mission,
-                                           std::optional<Time> until) const override;
+  Result<std::vector<mapping::VersionedTile>> Tiles(int64_t mission,
+                                                    std::optional<Time> until) const override;
   Result<SubscriptionState> SubscriptionFor(std::optional<int64_t> mission,
                                             uint64_t tiles_since) const override;
 

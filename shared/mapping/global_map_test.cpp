@@ -1,11 +1,13 @@
-#include "gcs_server/fleet/global_map.h"
+#include "shared/mapping/global_map.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
 
-namespace cartomatic::gcs {
+#include "shared/mapping/grid_tiles.h"
+
+namespace cartomatic::mapping {
 namespace {
 
 // A scan from `pose` inside the axis-aligned room [0, w] x [0, h] whose wall
@@ -42,10 +44,19 @@ LaserScan RoomScan(const Pose2& pose, double w, double h, double door_lo = 1e9,
   return scan;
 }
 
+Keyframe At(const Pose2& pose, const LaserScan& scan, const Pose2& mount = Pose2()) {
+  Keyframe k;
+  k.pose = pose;
+  k.sensor_in_robot = mount;
+  k.scan = scan;
+  return k;
+}
+
 TEST(GlobalMapTest, ClosedRoomIsMappedWithWallsAndFreeInside) {
   GlobalMap map;
-  ASSERT_TRUE(map.Insert(Pose2(2.0, 1.5, 0.3), RoomScan(Pose2(2.0, 1.5, 0.3), 6, 4), 1.0).ok());
-  ASSERT_TRUE(map.Insert(Pose2(4.5, 2.5, -1.0), RoomScan(Pose2(4.5, 2.5, -1.0), 6, 4), 2.0).ok());
+  ASSERT_TRUE(map.Insert(At(Pose2(2.0, 1.5, 0.3), RoomScan(Pose2(2.0, 1.5, 0.3), 6, 4)), 1.0).ok());
+  ASSERT_TRUE(
+      map.Insert(At(Pose2(4.5, 2.5, -1.0), RoomScan(Pose2(4.5, 2.5, -1.0), 6, 4)), 2.0).ok());
   const Grid2D<uint8_t> grid = map.Encoded();
   const MapLimits& limits = grid.limits();
   auto at = [&](double x, double y) { return grid.at(limits.WorldToCell(Eigen::Vector2d(x, y))); };
@@ -66,7 +77,7 @@ TEST(GlobalMapTest, OpenDoorwayIsAFrontier) {
   // Three keyframes: one miss does not make a cell free at the map's thresholds.
   for (double x : {1.8, 2.0, 2.2}) {
     const Pose2 pose(x, 2.0, 0.0);
-    ASSERT_TRUE(map.Insert(pose, RoomScan(pose, 6, 4, 1.5, 2.5), 1.0).ok());
+    ASSERT_TRUE(map.Insert(At(pose, RoomScan(pose, 6, 4, 1.5, 2.5)), 1.0).ok());
   }
   const std::vector<Eigen::Vector2d> frontiers = map.FrontierCentroids();
   ASSERT_FALSE(frontiers.empty());
@@ -78,10 +89,37 @@ TEST(GlobalMapTest, OpenDoorwayIsAFrontier) {
   EXPECT_TRUE(near_door);
 }
 
+// Wall cells (>= 65 %) of the corridor [0, 24] x [0, 2] mapped from one scan
+// in its middle: most beams meet the walls at a grazing angle.
+int CorridorWallCells(const GlobalMapOptions& options) {
+  GlobalMap map(options);
+  const Pose2 pose(12.0, 1.0, 0.0);
+  EXPECT_TRUE(map.Insert(At(pose, RoomScan(pose, 24, 2)), 1.0).ok());
+  const Grid2D<uint8_t> grid = map.Encoded();
+  int walls = 0;
+  for (int i = 0; i < grid.width(); ++i) {
+    for (double y : {-0.025, 0.025, 1.975, 2.025}) {  // Hits land on either side of y = 0, 2.
+      const CellIndex c(i, grid.limits().WorldToCell({0.0, y}).y());
+      const uint8_t v = grid.at(c);
+      walls += v != kUnknownCell && v >= 65 ? 1 : 0;
+    }
+  }
+  return walls;
+}
+
+TEST(GlobalMapTest, InsertsWithTheRobotsGrazingRule) {
+  // The station's map before it shared the robots' rules: hit_free_gap only.
+  GlobalMapOptions without;
+  without.insertion.grazing_free_cells = 0.0;
+  const int eroded = CorridorWallCells(without);
+  const int kept = CorridorWallCells(GlobalMapOptions{});
+  EXPECT_GT(kept, eroded);
+}
+
 TEST(GlobalMapTest, VersionsFollowOneSequenceAndTilesSinceCatchesUp) {
   GlobalMap map;
   EXPECT_TRUE(map.TakeChanged().empty());
-  ASSERT_TRUE(map.Insert(Pose2(2, 1.5, 0), RoomScan(Pose2(2, 1.5, 0), 6, 4), 1.0).ok());
+  ASSERT_TRUE(map.Insert(At(Pose2(2, 1.5, 0), RoomScan(Pose2(2, 1.5, 0), 6, 4)), 1.0).ok());
   const std::vector<VersionedTile> first = map.TakeChanged();
   ASSERT_FALSE(first.empty());
   std::set<uint64_t> versions;
@@ -92,7 +130,7 @@ TEST(GlobalMapTest, VersionsFollowOneSequenceAndTilesSinceCatchesUp) {
   const uint64_t seen = map.version();
 
   // The same view again changes log-odds, rarely percents; a new view does.
-  ASSERT_TRUE(map.Insert(Pose2(5, 3, 2), RoomScan(Pose2(5, 3, 2), 6, 4), 2.0).ok());
+  ASSERT_TRUE(map.Insert(At(Pose2(5, 3, 2), RoomScan(Pose2(5, 3, 2), 6, 4)), 2.0).ok());
   const std::vector<VersionedTile> second = map.TakeChanged();
   ASSERT_FALSE(second.empty());
   for (const VersionedTile& v : second) {
@@ -107,36 +145,49 @@ TEST(GlobalMapTest, VersionsFollowOneSequenceAndTilesSinceCatchesUp) {
   EXPECT_EQ(map.TilesSince(0).size(), keys.size());
   // Tiles carry the map's cells.
   Grid2D<uint8_t> rebuilt(map.Encoded().limits(), kUnknownCell);
-  for (const VersionedTile& v : map.TilesSince(0)) ApplyTile(v.tile, &rebuilt);
+  for (const VersionedTile& v : map.TilesSince(0)) MergeTile(v.tile, TileMerge::kReplace, &rebuilt);
   EXPECT_EQ(rebuilt.data(), map.Encoded().data());
 }
 
 TEST(GlobalMapTest, ResumedVersionsStayAboveStoredOnes) {
   GlobalMap map;
   map.ResumeVersionsAbove(1000);
-  ASSERT_TRUE(map.Insert(Pose2(2, 1.5, 0), RoomScan(Pose2(2, 1.5, 0), 6, 4), 1.0).ok());
+  ASSERT_TRUE(map.Insert(At(Pose2(2, 1.5, 0), RoomScan(Pose2(2, 1.5, 0), 6, 4)), 1.0).ok());
   for (const VersionedTile& v : map.TakeChanged()) EXPECT_GT(v.tile.version, 1000u);
+}
+
+TEST(GlobalMapTest, ScansAreSeenFromEachKeyframesLidarMount) {
+  // A LIDAR 0.3 m ahead of the robot centre, turned by 0.5 rad: the same map
+  // as a keyframe whose pose is the sensor's.
+  const Pose2 robot(2.0, 1.5, 0.2), mount(0.3, 0.0, 0.5);
+  const LaserScan scan = RoomScan(robot * mount, 6, 4);
+  GlobalMap mounted, at_sensor;
+  ASSERT_TRUE(mounted.Insert(At(robot, scan, mount), 1.0).ok());
+  ASSERT_TRUE(at_sensor.Insert(At(robot * mount, scan), 1.0).ok());
+  EXPECT_EQ(mounted.Encoded().data(), at_sensor.Encoded().data());
+  Keyframe bad = At(robot, scan, Pose2(NAN, 0.0, 0.0));
+  EXPECT_EQ(mounted.Insert(bad, 2.0).code(), StatusCode::kInvalidArgument);
 }
 
 TEST(GlobalMapTest, RefusesMalformedKeyframes) {
   GlobalMap map;
   LaserScan empty;
-  EXPECT_EQ(map.Insert(Pose2(), empty, 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(map.Insert(At(Pose2(), empty), 0).code(), StatusCode::kInvalidArgument);
   LaserScan scan = RoomScan(Pose2(1, 1, 0), 6, 4);
   LaserScan flat = scan;
   flat.angle_increment = 0;
-  EXPECT_EQ(map.Insert(Pose2(1, 1, 0), flat, 0).code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(map.Insert(Pose2(NAN, 1, 0), scan, 0).code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(map.Insert(Pose2(1e7, 1, 0), scan, 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(map.Insert(At(Pose2(1, 1, 0), flat), 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(map.Insert(At(Pose2(NAN, 1, 0), scan), 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(map.Insert(At(Pose2(1e7, 1, 0), scan), 0).code(), StatusCode::kInvalidArgument);
   LaserScan huge = scan;
   huge.ranges.assign(10000, 1.0f);
-  EXPECT_EQ(map.Insert(Pose2(1, 1, 0), huge, 0).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(map.Insert(At(Pose2(1, 1, 0), huge), 0).code(), StatusCode::kInvalidArgument);
   EXPECT_TRUE(map.empty());
   // NaN ranges are skipped, not inserted.
   LaserScan nan_ranges = scan;
   nan_ranges.ranges[3] = NAN;
-  EXPECT_TRUE(map.Insert(Pose2(1, 1, 0), nan_ranges, 0).ok());
+  EXPECT_TRUE(map.Insert(At(Pose2(1, 1, 0), nan_ranges), 0).ok());
 }
 
 }  // namespace
-}  // namespace cartomatic::gcs
+}  // namespace cartomatic::mapping

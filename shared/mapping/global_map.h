@@ -4,12 +4,13 @@
 // central station" computes the map), as opposed to merging the robots' own
 // sub-sampled maps (robot/node FleetMap, which the robots use to explore).
 //
-// The map grows as keyframes arrive (no size to guess). Every change of a
+// Keyframes go in with the robots' own insertion rules (scan_insertion.h). The
+// map grows as keyframes arrive (no size to guess). Every change of a
 // tile takes the next number of one map-wide sequence, so a client that holds
 // versions up to N needs exactly the tiles with a version above N to catch up
 // (docs/api.md "tiles_since").
-#ifndef CARTOMATIC_GCS_SERVER_FLEET_GLOBAL_MAP_H_
-#define CARTOMATIC_GCS_SERVER_FLEET_GLOBAL_MAP_H_
+#ifndef CARTOMATIC_SHARED_MAPPING_GLOBAL_MAP_H_
+#define CARTOMATIC_SHARED_MAPPING_GLOBAL_MAP_H_
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -17,27 +18,28 @@
 #include <unordered_map>
 #include <vector>
 
+#include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
 #include "shared/core/occupancy_grid.h"
 #include "shared/core/pose2.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/status.h"
+#include "shared/mapping/frontier_detection.h"
+#include "shared/mapping/scan_insertion.h"
 
-namespace cartomatic::gcs {
+namespace cartomatic::mapping {
 
 struct GlobalMapOptions {
   double resolution = 0.05;        // Cell size (m); the robots' SLAM resolution.
-  double clear_range = 8.0;        // No-return beams clear free space up to here (m).
-  double max_insert_range = 25.0;  // Returns beyond this are not inserted (m).
-  double grow_margin = 2.0;        // Room kept between the map edge and any new point (m).
-  // Free space along a return stops this short of it: another robot's slightly
-  // different pose must not erase a wall with its grazing beams (0 = up to the hit).
-  double hit_free_gap = 0.10;
-  Pose2 sensor_in_robot;          // LIDAR mount in the robot frame.
-  size_t max_beams = 8192;        // Longer scans are refused.
-  double max_coordinate = 1.0e4;  // |x|, |y| of poses beyond this are refused (m).
-  int min_frontier_cells = 6;     // Frontier clusters smaller than this are ignored.
+  ScanInsertionOptions insertion;  // The robots' rules (slam::SlamOptions::insertion).
+  size_t max_beams = 8192;         // Longer scans are refused.
+  double max_coordinate = 1.0e4;   // |x|, |y| of poses beyond this are refused (m).
+  // Frontiers on the map as it is downloaded (ROS thresholds): free at or
+  // below this percent; any other known cell counts as (maybe) an obstacle.
+  int frontier_free_percent = 25;
+  // Two cells of clearance: grazing beams leave free cells in wall bands.
+  FrontierOptions frontiers = {.min_size = 0.3, .obstacle_clearance_cells = 2};
 };
 
 // A tile of the map at one version, with the mission time of that version.
@@ -51,11 +53,12 @@ class GlobalMap {
  public:
   explicit GlobalMap(const GlobalMapOptions& options = {});
 
-  // Inserts one keyframe's scan seen from `pose` (the robot's pose, mission
-  // frame) at mission time `t`. Errors (nothing inserted): kInvalidArgument for
-  // a scan with no beams, too many beams, a zero angle increment or a pose that
-  // is not finite or absurdly far.
-  Status Insert(const Pose2& pose, const LaserScan& scan, double t);
+  // Inserts one keyframe: its scan seen from keyframe.pose *
+  // keyframe.sensor_in_robot (the LIDAR, mission frame), at mission time `t`.
+  // Errors (nothing inserted): kInvalidArgument for a scan with no beams, too
+  // many beams, a zero angle increment, a pose that is not finite or absurdly
+  // far, or a mount that is not finite.
+  Status Insert(const Keyframe& keyframe, double t);
 
   // The tiles changed since the last call, each with a new version.
   std::vector<VersionedTile> TakeChanged();
@@ -88,6 +91,6 @@ class GlobalMap {
   double last_t_ = 0.0;  // Mission time of the last insert (stamps the changed tiles).
 };
 
-}  // namespace cartomatic::gcs
+}  // namespace cartomatic::mapping
 
-#endif  // CARTOMATIC_GCS_SERVER_FLEET_GLOBAL_MAP_H_
+#endif  // CARTOMATIC_SHARED_MAPPING_GLOBAL_MAP_H_

@@ -1,0 +1,119 @@
+#include "shared/mapping/global_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "shared/mapping/grid_tiles.h"
+
+namespace cartomatic::mapping {
+
+GlobalMap::GlobalMap(const GlobalMapOptions& options) : options_(options) {}
+
+Status GlobalMap::Insert(const Keyframe& keyframe, double t) {
+  const LaserScan& scan = keyframe.scan;
+  const Pose2& pose = keyframe.pose;
+  if (scan.ranges.empty()) return InvalidArgumentError("keyframe scan has no beams");
+  if (scan.ranges.size() > options_.max_beams) {
+    return InvalidArgumentError("keyframe scan has " + std::to_string(scan.ranges.size()) +
+                                " beams, more than " + std::to_string(options_.max_beams));
+  }
+  if (!(std::abs(scan.angle_increment) > 0.0) || !std::isfinite(scan.angle_min)) {
+    return InvalidArgumentError("keyframe scan has a zero or non-finite angle increment");
+  }
+  const Eigen::Vector2d p = pose.translation();
+  if (!p.allFinite() || !std::isfinite(pose.theta()) ||
+      p.cwiseAbs().maxCoeff() > options_.max_coordinate) {
+    return InvalidArgumentError("keyframe pose is not finite or beyond " +
+                                std::to_string(options_.max_coordinate) + " m");
+  }
+  const Pose2& mount = keyframe.sensor_in_robot;
+  if (!mount.translation().allFinite() || !std::isfinite(mount.theta())) {
+    return InvalidArgumentError("keyframe sensor mount is not finite");
+  }
+  const ScanRays rays = ComputeScanRays(pose * keyframe.sensor_in_robot, scan, options_.insertion);
+  if (!grid_) {
+    grid_ = OccupancyGrid::Covering(options_.resolution,
+                                    rays.lo.array() - options_.insertion.grow_margin,
+                                    rays.hi.array() + options_.insertion.grow_margin);
+  }
+  InsertScanRays(rays, options_.insertion, &*grid_);
+  ++keyframes_;
+  last_t_ = t;
+  return Status::Ok();
+}
+
+std::vector<VersionedTile> GlobalMap::TakeChanged() {
+  std::vector<VersionedTile> out;
+  if (!grid_) return out;
+  std::vector<TileKey> dirty = grid_->tiles().TakeDirty();
+  // Deterministic order (the tracker's is insertion order, which is too, but
+  // sorting keeps versions independent of how cells were visited).
+  std::sort(dirty.begin(), dirty.end(), [](const TileKey& a, const TileKey& b) {
+    return a.ty != b.ty ? a.ty < b.ty : a.tx < b.tx;
+  });
+  for (const TileKey& key : dirty) {
+    MapTile tile = ExtractTileAtLevel(*grid_, key, 0);
+    auto it = latest_.find(key);
+    // Log-odds moved but no cell's percent changed: nothing new to send.
+    if (it != latest_.end() && it->second.tile.cells == tile.cells) continue;
+    tile.version = ++sequence_;
+    VersionedTile versioned{tile, last_t_};
+    latest_[key] = versioned;
+    out.push_back(std::move(versioned));
+  }
+  return out;
+}
+
+std::vector<VersionedTile> GlobalMap::TilesSince(uint64_t since) const {
+  std::vector<VersionedTile> out;
+  for (const auto& [key, versioned] : latest_) {
+    if (versioned.tile.version > since) out.push_back(versioned);
+  }
+  std::sort(out.begin(), out.end(), [](const VersionedTile& a, const VersionedTile& b) {
+    return a.tile.version < b.tile.version;
+  });
+  return out;
+}
+
+Grid2D<uint8_t> GlobalMap::Encoded() const {
+  if (!grid_)
+    return Grid2D<uint8_t>(MapLimits(options_.resolution, Eigen::Vector2d::Zero(), 0, 0),
+                           kUnknownCell);
+  return grid_->Encode();
+}
+
+double GlobalMap::ExploredArea() const {
+  if (!grid_) return 0.0;
+  const MapLimits& limits = grid_->limits();
+  int64_t known = 0;
+  for (int j = 0; j < limits.height(); ++j) {
+    for (int i = 0; i < limits.width(); ++i) known += grid_->IsKnown(CellIndex(i, j)) ? 1 : 0;
+  }
+  return static_cast<double>(known) * limits.resolution() * limits.resolution();
+}
+
+double GlobalMap::FreeArea() const {
+  if (!grid_) return 0.0;
+  const MapLimits& limits = grid_->limits();
+  int64_t free = 0;
+  for (int j = 0; j < limits.height(); ++j) {
+    for (int i = 0; i < limits.width(); ++i) {
+      const CellIndex c(i, j);
+      free += grid_->IsKnown(c) && grid_->Probability(c) <= 0.25 ? 1 : 0;
+    }
+  }
+  return static_cast<double>(free) * limits.resolution() * limits.resolution();
+}
+
+std::vector<Eigen::Vector2d> GlobalMap::FrontierCentroids() const {
+  std::vector<Eigen::Vector2d> out;
+  if (!grid_) return out;
+  const Grid2D<uint8_t> states = ClassifyCells(grid_->Encode(), options_.frontier_free_percent + 1);
+  for (const FrontierCluster& f : DetectFrontierClusters(states, options_.frontiers)) {
+    out.push_back(f.centroid);
+  }
+  return out;
+}
+
+}  // namespace cartomatic::mapping
