@@ -410,7 +410,8 @@ TYPED_TEST(MissionStoreTest, ConcurrentAppendersAndReadersSeeEveryRowAfterFlush)
     threads.emplace_back([&, robot] {
       for (int seq = 0; seq < kPerRobot; ++seq) {
         this->store_->AppendKeyframe(SampleKeyframe(mission, robot, static_cast<uint32_t>(seq)));
-        this->store_->AppendPose(PoseRow{mission, robot, seq * 0.1, Pose2(), RobotMode::kExploring});
+        this->store_->AppendPose(
+            PoseRow{mission, robot, seq * 0.1, Pose2(), RobotMode::kExploring});
       }
     });
   }

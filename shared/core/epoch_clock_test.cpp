@@ -8,8 +8,7 @@ namespace cartomatic {
 namespace {
 
 Duration SinceEpoch() {
-  return std::chrono::duration_cast<Duration>(
-      std::chrono::system_clock::now().time_since_epoch());
+  return std::chrono::duration_cast<Duration>(std::chrono::system_clock::now().time_since_epoch());
 }
 
 TEST(EpochClockTest, ReadsUnixTimeAndNeverGoesBack) {
