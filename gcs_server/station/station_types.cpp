@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 
+#include "shared/core/enum_names.h"
+
 namespace cartomatic::gcs {
 namespace {
 
@@ -10,16 +12,10 @@ constexpr std::array<std::string_view, 3> kStateNames = {"running", "finished", 
 
 }  // namespace
 
-std::string_view MissionStateName(MissionState state) {
-  const auto k = static_cast<size_t>(state);
-  return k < kStateNames.size() ? kStateNames[k] : "invalid";
-}
+std::string_view MissionStateName(MissionState state) { return EnumName(kStateNames, state); }
 
 std::optional<MissionState> MissionStateFromName(std::string_view name) {
-  for (size_t k = 0; k < kStateNames.size(); ++k) {
-    if (kStateNames[k] == name) return static_cast<MissionState>(k);
-  }
-  return std::nullopt;
+  return EnumFromName<MissionState>(kStateNames, name);
 }
 
 std::vector<TileBatch> SplitIntoBatches(const std::vector<mapping::VersionedTile>& tiles) {

@@ -1,7 +1,8 @@
 #include "shared/core/fleet.h"
 
 #include <array>
-#include <utility>
+
+#include "shared/core/enum_names.h"
 
 namespace cartomatic {
 namespace {
@@ -12,26 +13,16 @@ constexpr std::array<std::string_view, kRobotModeCount> kModeNames = {
 constexpr std::array<std::string_view, kMissionCommandKindCount> kCommandNames = {
     "start", "abort", "stop_robot", "return_home"};
 
-constexpr std::array<std::pair<MissionEnd, std::string_view>, 5> kEndNames = {{
-    {MissionEnd::kAllFinished, "all_finished"},
-    {MissionEnd::kTimeLimit, "time_limit"},
-    {MissionEnd::kAborted, "aborted"},
-    {MissionEnd::kInterrupted, "interrupted"},
-    {MissionEnd::kServerRestart, "server_restart"},
-}};
+constexpr std::array<std::string_view, 5> kEndNames = {"all_finished", "time_limit", "aborted",
+                                                       "interrupted", "server_restart"};
+static_assert(static_cast<size_t>(MissionEnd::kServerRestart) + 1 == kEndNames.size());
 
 }  // namespace
 
-std::string_view RobotModeName(RobotMode mode) {
-  const auto k = static_cast<size_t>(mode);
-  return k < kModeNames.size() ? kModeNames[k] : "invalid";
-}
+std::string_view RobotModeName(RobotMode mode) { return EnumName(kModeNames, mode); }
 
 std::optional<RobotMode> RobotModeFromName(std::string_view name) {
-  for (size_t k = 0; k < kModeNames.size(); ++k) {
-    if (kModeNames[k] == name) return static_cast<RobotMode>(k);
-  }
-  return std::nullopt;
+  return EnumFromName<RobotMode>(kModeNames, name);
 }
 
 std::optional<RobotMode> RobotModeFromWire(uint8_t value) {
@@ -40,8 +31,7 @@ std::optional<RobotMode> RobotModeFromWire(uint8_t value) {
 }
 
 std::string_view MissionCommandKindName(MissionCommandKind kind) {
-  const auto k = static_cast<size_t>(kind);
-  return k < kCommandNames.size() ? kCommandNames[k] : "invalid";
+  return EnumName(kCommandNames, kind);
 }
 
 std::optional<MissionCommandKind> MissionCommandKindFromWire(uint8_t value) {
@@ -49,18 +39,10 @@ std::optional<MissionCommandKind> MissionCommandKindFromWire(uint8_t value) {
   return static_cast<MissionCommandKind>(value);
 }
 
-std::string_view MissionEndName(MissionEnd end) {
-  for (const auto& [e, name] : kEndNames) {
-    if (e == end) return name;
-  }
-  return "invalid";
-}
+std::string_view MissionEndName(MissionEnd end) { return EnumName(kEndNames, end); }
 
 std::optional<MissionEnd> MissionEndFromName(std::string_view name) {
-  for (const auto& [e, n] : kEndNames) {
-    if (n == name) return e;
-  }
-  return std::nullopt;
+  return EnumFromName<MissionEnd>(kEndNames, name);
 }
 
 }  // namespace cartomatic
