@@ -5,6 +5,9 @@ cartomatic_library(cartomatic_gcs_storage LAYER adapter
   SOURCES
     memory_mission_store.cpp
     sqlite_mission_store.cpp
+    sqlite_reads.cpp
+    sqlite_rows.cpp
+    sqlite_writer.cpp
     sqlite_db.cpp
     schema.cpp
     zlib_codec.cpp

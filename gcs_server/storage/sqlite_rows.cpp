@@ -1,0 +1,61 @@
+// Row helpers of the SQLite mission store (see sqlite_rows.h).
+#include "gcs_server/storage/sqlite_rows.h"
+
+#include <string>
+
+namespace cartomatic::gcs::internal {
+
+std::string Describe(const KeyframeRow& r) {
+  return "keyframe (mission " + std::to_string(r.mission) + ", robot " + std::to_string(r.robot) +
+         ", seq " + std::to_string(r.seq) + ")";
+}
+std::string Describe(const TileRow& r) {
+  return "tile (mission " + std::to_string(r.mission) + ", layer '" + r.layer + "', level " +
+         std::to_string(r.level) + ", tile " + std::to_string(r.tx) + "," + std::to_string(r.ty) +
+         ", version " + std::to_string(r.version) + ")";
+}
+std::string Describe(const std::unique_ptr<TileRow>& r) { return Describe(*r); }
+std::string Describe(const PoseRow& r) {
+  return "pose (mission " + std::to_string(r.mission) + ", robot " + std::to_string(r.robot) +
+         ", t " + std::to_string(r.t) + ")";
+}
+std::string Describe(const CoverageRow& r) {
+  return "coverage (mission " + std::to_string(r.mission) + ", t " + std::to_string(r.t) + ")";
+}
+std::string Describe(const EventRow& r) {
+  return "event " + std::to_string(r.id) + " (mission " + std::to_string(r.mission) + ")";
+}
+
+// Binds the mission's columns ?1..?9 (all but id).
+void BindMission(Stmt& s, const MissionRow& m) {
+  s.Bind(1, m.state);
+  s.Bind(2, m.time_limit_s);
+  s.Bind(3, m.strategy);
+  s.Bind(4, m.created_wall_ms);
+  s.Bind(5, m.started_t);
+  s.Bind(6, m.ended_t);
+  if (m.end_reason) {
+    s.Bind(7, std::string_view(*m.end_reason));
+  } else {
+    s.BindNull(7);
+  }
+  s.Bind(8, m.explored_m2);
+  s.Bind(9, m.coverage);
+}
+
+MissionRow ReadMission(const Stmt& s) {
+  MissionRow m;
+  m.id = s.Int(0);
+  m.state = s.Text(1);
+  m.time_limit_s = s.Double(2);
+  m.strategy = s.Text(3);
+  m.created_wall_ms = s.Int(4);
+  m.started_t = s.OptionalDouble(5);
+  m.ended_t = s.OptionalDouble(6);
+  if (!s.IsNull(7)) m.end_reason = s.Text(7);
+  m.explored_m2 = s.Double(8);
+  m.coverage = s.OptionalDouble(9);
+  return m;
+}
+
+}  // namespace cartomatic::gcs::internal
