@@ -12,6 +12,12 @@ cartomatic_library(cartomatic_gcs_http LAYER adapter
     hub_output.cpp
     json_views.cpp
     request_handler.cpp
+    auth_routes.cpp
+    download_routes.cpp
+    http_errors.cpp
+    mission_routes.cpp
+    request_parsing.cpp
+    static_files.cpp
     live_hub.cpp
     live_write_queue.cpp
     shared_state.cpp

@@ -1,0 +1,35 @@
+// Internal to request_handler.cpp: the fleet, missions and the commands to
+// them (docs/api.md "Missions", "Robots"). Every route here is authenticated:
+// `who` names the caller for the station's audit trail.
+#ifndef CARTOMATIC_GCS_SERVER_HTTP_MISSION_ROUTES_H_
+#define CARTOMATIC_GCS_SERVER_HTTP_MISSION_ROUTES_H_
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "gcs_server/http/request_handler.h"
+
+namespace cartomatic::gcs::http_internal {
+
+// GET /api/v1/fleet.
+HttpResponse HandleFleet(const HttpRequest& request, RequestContext& context);
+
+// GET /api/v1/missions (the list) or POST (start one, 201; `body` is the request's JSON).
+HttpResponse HandleMissions(const HttpRequest& request, RequestContext& context, bool is_post,
+                            const nlohmann::json& body, const std::string& who);
+
+// GET /api/v1/missions/{id}.
+HttpResponse HandleMission(const HttpRequest& request, RequestContext& context, int64_t id);
+
+// POST /api/v1/missions/{id}/abort.
+HttpResponse HandleAbort(const HttpRequest& request, RequestContext& context, int64_t id,
+                         const std::string& who);
+
+// POST /api/v1/robots/{id}/stop.
+HttpResponse HandleRobotStop(const HttpRequest& request, RequestContext& context, int64_t id,
+                             const std::string& who);
+
+}  // namespace cartomatic::gcs::http_internal
+
+#endif  // CARTOMATIC_GCS_SERVER_HTTP_MISSION_ROUTES_H_
