@@ -1,16 +1,12 @@
 # Layer 2: Slam-O-matic (paper §II). No I/O.
 cartomatic_library(cartomatic_slam LAYER algorithm
   SOURCES
-    nelder_mead_scan_matcher.cpp
     slam_o_matic.cpp
     slam_options_json.cpp
     weak_direction.cpp
     window_search.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_mapping nlohmann_json::nlohmann_json)
 
-add_unit_test(NAME slam_nelder_mead_test SOURCES nelder_mead_test.cpp DEPS cartomatic_slam)
-add_unit_test(NAME slam_scan_matcher_test SOURCES nelder_mead_scan_matcher_test.cpp
-  DEPS cartomatic_slam)
 add_unit_test(NAME slam_slam_o_matic_test SOURCES slam_o_matic_test.cpp
   DEPS cartomatic_slam cartomatic_evaluation)
 add_unit_test(NAME slam_options_json_test SOURCES slam_options_json_test.cpp DEPS cartomatic_slam)

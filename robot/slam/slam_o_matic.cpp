@@ -70,7 +70,7 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
     update.pose = pose_;
   } else {
     const std::vector<Eigen::Vector2f> points = ScanPoints(scan);
-    update.match = MatchScan(distance_, points, update.predicted, options_.matcher);
+    update.match = mapping::MatchScan(distance_, points, update.predicted, options_.matcher);
     if (options_.window.enabled && update.match.score > options_.window.trigger_score) {
       update.match = SearchWindow(distance_, points, update.predicted, update.match,
                                   options_.window, options_.matcher)
@@ -79,7 +79,7 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
     update.pose = update.match.pose;
     if (update.match.low_confidence && update.odometry && options_.hold_weak_axis &&
         !points.empty()) {
-      const ScanMatcherOptions& m = options_.matcher;
+      const mapping::ScanMatcherOptions& m = options_.matcher;
       const TranslationCurvature c = MeasureTranslationCurvature(
           distance_, points, update.match.pose, m.truncation, m.probe_step);
       // Curvature k gives the matcher's slope k * step / 2 (m of cost per m).

@@ -14,11 +14,11 @@
 #include <optional>
 #include <vector>
 
-#include "robot/slam/nelder_mead_scan_matcher.h"
 #include "robot/slam/window_search.h"
 #include "shared/core/distance_map.h"
 #include "shared/core/occupancy_grid.h"
 #include "shared/core/sensor_data.h"
+#include "shared/mapping/nelder_mead_scan_matcher.h"
 #include "shared/mapping/scan_insertion.h"
 
 namespace cartomatic::slam {
@@ -48,7 +48,7 @@ struct SlamOptions {
   Pose2 sensor_in_robot;                // LIDAR mount in the robot frame.
   double max_odometry_speed = 2.0;      // Odometry steps faster than this are glitches (m/s).
   double max_odometry_turn_rate = 3.0;  // ...or turning faster than this (rad/s).
-  ScanMatcherOptions matcher;           // Nelder–Mead matching.
+  mapping::ScanMatcherOptions matcher;  // Nelder–Mead matching.
   WindowSearchOptions window;           // Wider search after a poor match.
   // A low-confidence match (a corridor with its ends unseen) keeps the
   // odometry's predicted translation along the weakly constrained axis
@@ -58,11 +58,11 @@ struct SlamOptions {
 };
 
 struct SlamUpdate {
-  Pose2 pose;             // Robot pose estimate for this scan.
-  Pose2 predicted;        // Where the prediction put it.
-  bool odometry = false;  // The prediction came from wheel odometry.
-  ScanMatchResult match;  // Matcher result (iterations 0 for the first scan).
-  bool inserted = false;  // Scan went into the map (keyframe).
+  Pose2 pose;                      // Robot pose estimate for this scan.
+  Pose2 predicted;                 // Where the prediction put it.
+  bool odometry = false;           // The prediction came from wheel odometry.
+  mapping::ScanMatchResult match;  // Matcher result (iterations 0 for the first scan).
+  bool inserted = false;           // Scan went into the map (keyframe).
 };
 
 class SlamOMatic {

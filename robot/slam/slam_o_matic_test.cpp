@@ -3,15 +3,15 @@
 #include <gmock/gmock.h>
 
 #include "robot/evaluation/map_accuracy.h"
-#include "robot/slam/slam_test_util.h"
+#include "shared/mapping/mapping_test_util.h"
 #include "shared/testing/matchers.h"
 
 namespace cartomatic::slam {
 namespace {
 
-using testing::AddBox;
-using testing::EmptyWorld;
-using testing::PerfectScan;
+using mapping::testing::AddBox;
+using mapping::testing::EmptyWorld;
+using mapping::testing::PerfectScan;
 
 Grid2D<uint8_t> Office() {
   Grid2D<uint8_t> g = EmptyWorld(20.0, 10.0, 0.05);

@@ -39,7 +39,7 @@ Status ReadObject(const nlohmann::json& j, const std::string& where, const Reade
   return Status::Ok();
 }
 
-Readers NelderMeadReaders(NelderMeadOptions& o, const std::string& w) {
+Readers NelderMeadReaders(mapping::NelderMeadOptions& o, const std::string& w) {
   return {{"reflection", Field(&o.reflection, w + ".reflection")},
           {"expansion", Field(&o.expansion, w + ".expansion")},
           {"contraction", Field(&o.contraction, w + ".contraction")},
@@ -53,7 +53,7 @@ Readers NelderMeadReaders(NelderMeadOptions& o, const std::string& w) {
 
 Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions& defaults) {
   SlamOptions o = defaults;
-  ScanMatcherOptions& m = o.matcher;
+  mapping::ScanMatcherOptions& m = o.matcher;
   const Readers nm = NelderMeadReaders(m.nelder_mead, "matcher.nelder_mead");
   const Readers matcher = {
       {"truncation", Field(&m.truncation, "matcher.truncation")},
@@ -149,7 +149,7 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
 }
 
 nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
-  const NelderMeadOptions& n = o.matcher.nelder_mead;
+  const mapping::NelderMeadOptions& n = o.matcher.nelder_mead;
   return {
       {"resolution", o.resolution},
       {"distance_radius", o.distance_radius},

@@ -2,7 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "robot/slam/nelder_mead_scan_matcher.h"
+#include "shared/mapping/nelder_mead_scan_matcher.h"
 
 namespace cartomatic::slam {
 
@@ -11,8 +11,8 @@ TranslationCurvature MeasureTranslationCurvature(const DistanceMap& map,
                                                  const Pose2& pose, double truncation,
                                                  double step) {
   auto cost = [&](double dx, double dy) {
-    return MeanPointDistance(map, points, Pose2(pose.x() + dx, pose.y() + dy, pose.theta()),
-                             truncation);
+    return mapping::MeanPointDistance(
+        map, points, Pose2(pose.x() + dx, pose.y() + dy, pose.theta()), truncation);
   };
   const double c0 = cost(0, 0);
   // Second differences along x, y and the diagonal (x + y) / sqrt(2).

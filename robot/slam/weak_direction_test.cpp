@@ -4,14 +4,14 @@
 
 #include <cmath>
 
-#include "robot/slam/nelder_mead_scan_matcher.h"
-#include "robot/slam/slam_test_util.h"
+#include "shared/mapping/mapping_test_util.h"
+#include "shared/mapping/nelder_mead_scan_matcher.h"
 
 namespace cartomatic::slam {
 namespace {
 
-using testing::EndPoints;
-using testing::PerfectScan;
+using mapping::testing::EndPoints;
+using mapping::testing::PerfectScan;
 
 // A 2 m wide corridor along the direction `angle`, 28 m long: its ends are
 // beyond the kRange of the scans from its middle.
@@ -65,7 +65,7 @@ TEST(WeakDirectionTest, AFlatMatchKeepsTheOdometryAlongTheCorridor) {
   const Pose2 truth(Eigen::Vector2d(0.0, 0.0), angle);
   const Pose2 predicted(0.2 * axis + 0.05 * across, angle + 0.02);
   const auto points = EndPoints(PerfectScan(caster, truth, 0.0, 541, kRange));
-  const ScanMatchResult match = MatchScan(map, points, predicted);
+  const mapping::ScanMatchResult match = mapping::MatchScan(map, points, predicted);
   ASSERT_TRUE(match.low_confidence);
   const TranslationCurvature c = MeasureTranslationCurvature(map, points, match.pose, 0.3, 0.1);
   const Pose2 held = HoldPredictionAlongWeakAxis(match.pose, predicted, c);

@@ -38,9 +38,9 @@ void Offer(std::vector<Candidate>& best, const Candidate& c, size_t n, double xy
 }  // namespace
 
 WindowSearchResult SearchWindow(const DistanceMap& map, std::span<const Eigen::Vector2f> points,
-                                const Pose2& center, const ScanMatchResult& local,
+                                const Pose2& center, const mapping::ScanMatchResult& local,
                                 const WindowSearchOptions& options,
-                                const ScanMatcherOptions& matcher) {
+                                const mapping::ScanMatcherOptions& matcher) {
   WindowSearchResult result;
   result.match = local;
   if (points.empty() || options.xy_step <= 0 || options.theta_step <= 0) return result;
@@ -59,7 +59,7 @@ WindowSearchResult SearchWindow(const DistanceMap& map, std::span<const Eigen::V
     for (int j = -nxy; j <= nxy; ++j) {
       for (int i = -nxy; i <= nxy; ++i) {
         const Pose2 pose(center.x() + i * options.xy_step, center.y() + j * options.xy_step, theta);
-        Offer(best, {pose, MeanPointDistance(map, thin, pose, matcher.truncation)}, keep,
+        Offer(best, {pose, mapping::MeanPointDistance(map, thin, pose, matcher.truncation)}, keep,
               options.xy_step, options.theta_step);
         ++result.grid_poses;
       }
@@ -67,10 +67,10 @@ WindowSearchResult SearchWindow(const DistanceMap& map, std::span<const Eigen::V
   }
   // Refine each candidate with every point; the grid step is a third of the
   // truncation radius, so the true basin holds a grid pose.
-  ScanMatcherOptions refine = matcher;
+  mapping::ScanMatcherOptions refine = matcher;
   refine.heading_seeds = 0;
   for (const Candidate& c : best) {
-    const ScanMatchResult m = MatchScan(map, points, c.pose, refine);
+    const mapping::ScanMatchResult m = mapping::MatchScan(map, points, c.pose, refine);
     result.match.iterations += m.iterations;
     result.match.evaluations += m.evaluations;
     if (m.score < result.match.score) {

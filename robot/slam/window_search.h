@@ -17,9 +17,9 @@
 #include <Eigen/Core>
 #include <span>
 
-#include "robot/slam/nelder_mead_scan_matcher.h"
 #include "shared/core/distance_map.h"
 #include "shared/core/pose2.h"
+#include "shared/mapping/nelder_mead_scan_matcher.h"
 
 namespace cartomatic::slam {
 
@@ -36,16 +36,16 @@ struct WindowSearchOptions {
 };
 
 struct WindowSearchResult {
-  ScanMatchResult match;  // The refined best candidate.
-  bool improved = false;  // Beat the local match by min_gain.
-  int grid_poses = 0;     // Poses evaluated on the grid.
+  mapping::ScanMatchResult match;  // The refined best candidate.
+  bool improved = false;           // Beat the local match by min_gain.
+  int grid_poses = 0;              // Poses evaluated on the grid.
 };
 
 // Searches the window around `center`; `local` is the match to beat.
 WindowSearchResult SearchWindow(const DistanceMap& map, std::span<const Eigen::Vector2f> points,
-                                const Pose2& center, const ScanMatchResult& local,
+                                const Pose2& center, const mapping::ScanMatchResult& local,
                                 const WindowSearchOptions& options,
-                                const ScanMatcherOptions& matcher);
+                                const mapping::ScanMatcherOptions& matcher);
 
 }  // namespace cartomatic::slam
 

@@ -4,20 +4,20 @@
 
 #include <cmath>
 
-#include "robot/slam/slam_test_util.h"
+#include "shared/mapping/mapping_test_util.h"
 
 namespace cartomatic::slam {
 namespace {
 
-using testing::EndPoints;
-using testing::PerfectScan;
-using testing::Room;
+using mapping::testing::EndPoints;
+using mapping::testing::PerfectScan;
+using mapping::testing::Room;
 
 TEST(WindowSearchTest, RecoversWhatTheLocalMatchCannot) {
   const Grid2D<uint8_t> walls = Room();
   const RayCaster caster{Grid2D<uint8_t>(walls)};
   const DistanceMap map = DistanceMap::ComputeExact(walls, 0.3);
-  const ScanMatcherOptions matcher;
+  const mapping::ScanMatcherOptions matcher;
   WindowSearchOptions options;
   options.enabled = true;
   int local_ok = 0, window_ok = 0;
@@ -28,7 +28,7 @@ TEST(WindowSearchTest, RecoversWhatTheLocalMatchCannot) {
     // 0.7 m and 30° off: far outside the 0.3 m basin of Eq. 1.
     const Pose2 predicted(truth.x() + (k % 2 ? 0.7 : -0.6), truth.y() + (k % 3 ? 0.5 : -0.6),
                           truth.theta() + DegToRad(k % 2 ? 30.0 : -28.0));
-    const ScanMatchResult local = MatchScan(map, points, predicted, matcher);
+    const mapping::ScanMatchResult local = mapping::MatchScan(map, points, predicted, matcher);
     const WindowSearchResult r = SearchWindow(map, points, predicted, local, options, matcher);
     auto near = [&](const Pose2& p) {
       return (p.translation() - truth.translation()).norm() < 0.05 &&
@@ -49,7 +49,7 @@ TEST(WindowSearchTest, KeepsTheLocalMatchWhenNothingIsBetter) {
   const DistanceMap map = DistanceMap::ComputeExact(walls, 0.3);
   const Pose2 truth(3.0, 3.0, 0.3);
   const auto points = EndPoints(PerfectScan(caster, truth, 0.0));
-  const ScanMatchResult local = MatchScan(map, points, truth);
+  const mapping::ScanMatchResult local = mapping::MatchScan(map, points, truth);
   const WindowSearchResult r = SearchWindow(map, points, truth, local, WindowSearchOptions(), {});
   EXPECT_FALSE(r.improved);
   EXPECT_EQ(r.match.pose.x(), local.pose.x());

@@ -1,12 +1,13 @@
 # Layer 2 (algorithm): mapping that the robots and the station share — scan
 # insertion, grid <-> tiles at a level, frontier detection, the mission's
-# global map. No I/O.
+# global map, Slam-O-matic's Nelder–Mead scan matcher (paper §II, Eq. 1). No I/O.
 cartomatic_library(cartomatic_mapping LAYER algorithm
   SOURCES
     scan_insertion.cpp
     grid_tiles.cpp
     frontier_detection.cpp
     global_map.cpp
+    nelder_mead_scan_matcher.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp
@@ -15,3 +16,6 @@ add_unit_test(NAME mapping_grid_tiles_test SOURCES grid_tiles_test.cpp DEPS cart
 add_unit_test(NAME mapping_frontier_detection_test SOURCES frontier_detection_test.cpp
   DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_global_map_test SOURCES global_map_test.cpp DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_nelder_mead_test SOURCES nelder_mead_test.cpp DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_scan_matcher_test SOURCES nelder_mead_scan_matcher_test.cpp
+  DEPS cartomatic_mapping)

@@ -14,9 +14,9 @@
 #include <random>
 #include <vector>
 
-#include "robot/slam/nelder_mead_scan_matcher.h"
 #include "robot/slam/slam_o_matic.h"
 #include "shared/core/ray_casting.h"
+#include "shared/mapping/nelder_mead_scan_matcher.h"
 #include "tests/bench/bench_data.h"
 #include "tests/bench/bench_main.h"
 
@@ -74,8 +74,8 @@ const Fixture* Hospital() {
 }
 
 // The matcher of BM_MatchScan/coarse_max_points (-1: the default).
-slam::ScanMatcherOptions Matcher(const Fixture& f, int64_t coarse_max_points) {
-  slam::ScanMatcherOptions matcher = f.options.matcher;
+mapping::ScanMatcherOptions Matcher(const Fixture& f, int64_t coarse_max_points) {
+  mapping::ScanMatcherOptions matcher = f.options.matcher;
   if (coarse_max_points >= 0) matcher.coarse_max_points = static_cast<int>(coarse_max_points);
   return matcher;
 }
@@ -95,11 +95,11 @@ CheckResult Check() {
   }
   bool ok = true;
   for (const int64_t coarse : {-1, 0}) {
-    const slam::ScanMatcherOptions matcher = Matcher(*f, coarse);
+    const mapping::ScanMatcherOptions matcher = Matcher(*f, coarse);
     double sum = 0.0, worst = 0.0, initial_sum = 0.0;
     int lost = 0;
     for (const Case& c : f->cases) {
-      const slam::ScanMatchResult r = slam::MatchScan(f->map, c.points, c.initial, matcher);
+      const mapping::ScanMatchResult r = mapping::MatchScan(f->map, c.points, c.initial, matcher);
       const double e = (r.pose.translation() - c.truth.translation()).norm();
       sum += e;
       worst = std::max(worst, e);
@@ -138,13 +138,13 @@ void BM_MatchScan(benchmark::State& state) {
   }
   const DistanceMap& map = f->map;
   const std::vector<Case>& cases = f->cases;
-  const slam::ScanMatcherOptions matcher = Matcher(*f, state.range(0));
+  const mapping::ScanMatcherOptions matcher = Matcher(*f, state.range(0));
   size_t k = 0;
   int64_t iterations = 0, evaluations = 0;
   double error = 0.0;
   for (auto _ : state) {
     const Case& c = cases[k++ % cases.size()];
-    const slam::ScanMatchResult r = slam::MatchScan(map, c.points, c.initial, matcher);
+    const mapping::ScanMatchResult r = mapping::MatchScan(map, c.points, c.initial, matcher);
     iterations += r.iterations;
     evaluations += r.evaluations;
     error += (r.pose.translation() - c.truth.translation()).norm();

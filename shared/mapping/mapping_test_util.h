@@ -1,6 +1,6 @@
-// Hand-built worlds and perfect scans for the SLAM tests.
-#ifndef CARTOMATIC_ROBOT_SLAM_SLAM_TEST_UTIL_H_
-#define CARTOMATIC_ROBOT_SLAM_SLAM_TEST_UTIL_H_
+// Hand-built worlds and perfect scans for the mapping and SLAM tests.
+#ifndef CARTOMATIC_SHARED_MAPPING_MAPPING_TEST_UTIL_H_
+#define CARTOMATIC_SHARED_MAPPING_MAPPING_TEST_UTIL_H_
 
 #include <cmath>
 #include <numbers>
@@ -9,7 +9,7 @@
 #include "shared/core/ray_casting.h"
 #include "shared/core/sensor_data.h"
 
-namespace cartomatic::slam::testing {
+namespace cartomatic::mapping::testing {
 
 // A wall mask at `res` covering [0, w] x [0, h] m with a wall border.
 inline Grid2D<uint8_t> EmptyWorld(double w, double h, double res) {
@@ -66,6 +66,6 @@ inline std::vector<Eigen::Vector2f> EndPoints(const LaserScan& s) {
   return p;
 }
 
-}  // namespace cartomatic::slam::testing
+}  // namespace cartomatic::mapping::testing
 
-#endif  // CARTOMATIC_ROBOT_SLAM_SLAM_TEST_UTIL_H_
+#endif  // CARTOMATIC_SHARED_MAPPING_MAPPING_TEST_UTIL_H_

@@ -16,17 +16,17 @@
 // fallback that returns the same value bit for bit.
 //
 // Pure function of its inputs: no state, no I/O. Safe for concurrent use.
-#ifndef CARTOMATIC_ROBOT_SLAM_NELDER_MEAD_SCAN_MATCHER_H_
-#define CARTOMATIC_ROBOT_SLAM_NELDER_MEAD_SCAN_MATCHER_H_
+#ifndef CARTOMATIC_SHARED_MAPPING_NELDER_MEAD_SCAN_MATCHER_H_
+#define CARTOMATIC_SHARED_MAPPING_NELDER_MEAD_SCAN_MATCHER_H_
 
 #include <Eigen/Core>
 #include <span>
 
-#include "robot/slam/nelder_mead.h"
 #include "shared/core/distance_map.h"
 #include "shared/core/pose2.h"
+#include "shared/mapping/nelder_mead.h"
 
-namespace cartomatic::slam {
+namespace cartomatic::mapping {
 
 struct ScanMatcherOptions {
   double truncation = 0.30;           // Per-point cost cap (m); also capped by the map's radius.
@@ -80,6 +80,6 @@ double MeanPointDistance(const DistanceMap& map, std::span<const Eigen::Vector2f
 ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2f> points,
                           const Pose2& initial, const ScanMatcherOptions& options = {});
 
-}  // namespace cartomatic::slam
+}  // namespace cartomatic::mapping
 
-#endif  // CARTOMATIC_ROBOT_SLAM_NELDER_MEAD_SCAN_MATCHER_H_
+#endif  // CARTOMATIC_SHARED_MAPPING_NELDER_MEAD_SCAN_MATCHER_H_

@@ -1,8 +1,8 @@
-#include "robot/slam/nelder_mead.h"
+#include "shared/mapping/nelder_mead.h"
 
 #include <gmock/gmock.h>
 
-namespace cartomatic::slam {
+namespace cartomatic::mapping {
 namespace {
 
 TEST(NelderMeadTest, MinimisesQuadraticBowl) {
@@ -43,4 +43,4 @@ TEST(NelderMeadTest, StopsAtIterationCap) {
 }
 
 }  // namespace
-}  // namespace cartomatic::slam
+}  // namespace cartomatic::mapping

@@ -1,13 +1,13 @@
-#include "robot/slam/nelder_mead_scan_matcher.h"
+#include "shared/mapping/nelder_mead_scan_matcher.h"
 
 #include <gmock/gmock.h>
 
 #include <random>
 
-#include "robot/slam/slam_test_util.h"
+#include "shared/mapping/mapping_test_util.h"
 #include "shared/testing/matchers.h"
 
-namespace cartomatic::slam {
+namespace cartomatic::mapping {
 namespace {
 
 using ::cartomatic::testing::IsNearly;
@@ -176,4 +176,4 @@ TEST(ScanMatcherTest, NoPointsIsLowConfidenceAndKeepsInitial) {
 }
 
 }  // namespace
-}  // namespace cartomatic::slam
+}  // namespace cartomatic::mapping

@@ -2,15 +2,15 @@
 // for function minimization", Computer Journal 7, 1965), the derivative-free
 // optimiser of Slam-O-matic (paper §II: "Nelder and Mead is a derivative-free
 // optimization algorithm"). Fixed dimension, no allocation, deterministic.
-#ifndef CARTOMATIC_ROBOT_SLAM_NELDER_MEAD_H_
-#define CARTOMATIC_ROBOT_SLAM_NELDER_MEAD_H_
+#ifndef CARTOMATIC_SHARED_MAPPING_NELDER_MEAD_H_
+#define CARTOMATIC_SHARED_MAPPING_NELDER_MEAD_H_
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <cmath>
 
-namespace cartomatic::slam {
+namespace cartomatic::mapping {
 
 struct NelderMeadOptions {
   double reflection = 1.0;   // alpha: reflect the worst vertex through the centroid.
@@ -111,6 +111,6 @@ NelderMeadResult<N> MinimizeNelderMead(F&& f, const Eigen::Matrix<double, N, 1>&
   return result;
 }
 
-}  // namespace cartomatic::slam
+}  // namespace cartomatic::mapping
 
-#endif  // CARTOMATIC_ROBOT_SLAM_NELDER_MEAD_H_
+#endif  // CARTOMATIC_SHARED_MAPPING_NELDER_MEAD_H_

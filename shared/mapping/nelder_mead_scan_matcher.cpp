@@ -1,4 +1,4 @@
-#include "robot/slam/nelder_mead_scan_matcher.h"
+#include "shared/mapping/nelder_mead_scan_matcher.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 #define CARTOMATIC_HAVE_X86_KERNELS 1
 #endif
 
-namespace cartomatic::slam {
+namespace cartomatic::mapping {
 namespace {
 
 // Lanes of the cost sum. Both kernels accumulate point k into partial sum
@@ -305,4 +305,4 @@ ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2
   return result;
 }
 
-}  // namespace cartomatic::slam
+}  // namespace cartomatic::mapping
