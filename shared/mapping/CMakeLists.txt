@@ -1,6 +1,7 @@
 # Layer 2 (algorithm): mapping that the robots and the station share — scan
 # insertion, grid <-> tiles at a level, frontier detection, the mission's
-# global map, Slam-O-matic's Nelder–Mead scan matcher (paper §II, Eq. 1). No I/O.
+# global map, Slam-O-matic's Nelder–Mead scan matcher (paper §II, Eq. 1), the
+# pose graph and its sparse pose adjustment (Konolige 2010). No I/O.
 cartomatic_library(cartomatic_mapping LAYER algorithm
   SOURCES
     scan_insertion.cpp
@@ -8,6 +9,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     frontier_detection.cpp
     global_map.cpp
     nelder_mead_scan_matcher.cpp
+    pose_graph.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp
@@ -19,3 +21,4 @@ add_unit_test(NAME mapping_global_map_test SOURCES global_map_test.cpp DEPS cart
 add_unit_test(NAME mapping_nelder_mead_test SOURCES nelder_mead_test.cpp DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_scan_matcher_test SOURCES nelder_mead_scan_matcher_test.cpp
   DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_pose_graph_test SOURCES pose_graph_test.cpp DEPS cartomatic_mapping)
