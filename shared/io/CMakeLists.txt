@@ -1,5 +1,5 @@
 # Layer 3 (adapter): file formats in and out of the core types — ROS map_server
-# maps, CARMEN and Paris Mines SLAM logs, PLY point clouds.
+# maps, CARMEN and Paris Mines SLAM logs, PLY point clouds, g2o pose graphs.
 find_package(ZLIB REQUIRED)
 
 cartomatic_library(cartomatic_io LAYER adapter
@@ -11,10 +11,11 @@ cartomatic_library(cartomatic_io LAYER adapter
     mines_log.cpp
     ply_writer.cpp
     trajectory_file.cpp
+    pose_graph_io.cpp
     relations_file.cpp
     line_plot.cpp
     zip_archive.cpp
-  PUBLIC_DEPS cartomatic_core
+  PUBLIC_DEPS cartomatic_core cartomatic_mapping
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
 
 add_unit_test(NAME io_file_util_test SOURCES file_util_test.cpp DEPS cartomatic_io)
@@ -33,3 +34,4 @@ add_unit_test(NAME io_line_plot_test SOURCES line_plot_test.cpp
   DEPS cartomatic_io opencv_core opencv_imgcodecs)
 # Checked against Info-ZIP's unzip, when installed.
 add_unit_test(NAME io_zip_archive_test SOURCES zip_archive_test.cpp DEPS cartomatic_io)
+add_unit_test(NAME io_pose_graph_io_test SOURCES pose_graph_io_test.cpp DEPS cartomatic_io)
