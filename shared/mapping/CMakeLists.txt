@@ -1,6 +1,7 @@
 # Layer 2 (algorithm): mapping that the robots and the station share — scan
 # insertion, grid <-> tiles at a level, frontier detection, the mission's
-# global map, Slam-O-matic's Nelder–Mead scan matcher (paper §II, Eq. 1). No I/O.
+# global map, Slam-O-matic's Nelder–Mead scan matcher (paper §II, Eq. 1), the
+# correlative branch-and-bound search (Hess et al. 2016, §V). No I/O.
 cartomatic_library(cartomatic_mapping LAYER algorithm
   SOURCES
     scan_insertion.cpp
@@ -8,6 +9,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     frontier_detection.cpp
     global_map.cpp
     nelder_mead_scan_matcher.cpp
+    correlative_search.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp
@@ -18,4 +20,6 @@ add_unit_test(NAME mapping_frontier_detection_test SOURCES frontier_detection_te
 add_unit_test(NAME mapping_global_map_test SOURCES global_map_test.cpp DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_nelder_mead_test SOURCES nelder_mead_test.cpp DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_scan_matcher_test SOURCES nelder_mead_scan_matcher_test.cpp
+  DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_correlative_search_test SOURCES correlative_search_test.cpp
   DEPS cartomatic_mapping)

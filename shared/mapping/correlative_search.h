@@ -36,6 +36,7 @@
 #include "shared/core/grid2d.h"
 #include "shared/core/occupancy_grid.h"
 #include "shared/core/pose2.h"
+#include "shared/core/status.h"
 
 namespace cartomatic::mapping {
 
@@ -47,6 +48,11 @@ struct SearchFieldOptions {
   double radius = 0.20;
   int levels = 7;  // Precomputation depth: blocks up to 2^(levels-1) cells wide.
 };
+
+// OK, or INVALID_ARGUMENT naming the first bad field (sigma and radius > 0,
+// levels in [1, 16]). The factories below REQUIRE valid options (abort with
+// this message otherwise); a configuration parser calls this first.
+Status ValidateSearchFieldOptions(const SearchFieldOptions& options);
 
 // The match field of one map at every precomputation level. Read-only once
 // built; cells are stored as 8-bit fractions of 1 (255 = 1.0).
@@ -63,11 +69,24 @@ class SearchField {
   const MapLimits& limits() const;
   int levels() const;
   // The field (level 0) or its max grid (level h); 0 outside the map.
-  uint8_t At(int level, const CellIndex& c) const;
+  // REQUIRES: 0 <= level < levels().
+  uint8_t At(int level, const CellIndex& c) const {
+    return levels_[static_cast<size_t>(level)].ValueOr(c + pad_, 0);
+  }
+  // Cells of padding on the low x and y sides of every level's grid (a max
+  // grid reaches 2^h - 1 cells below the map) and the padded grids.
+  int pad() const { return pad_; }
+  const Grid2D<uint8_t>& level(int h) const { return levels_[static_cast<size_t>(h)]; }
 
  private:
   SearchField() = default;
-  std::vector<Grid2D<uint8_t>> levels_;
+  // Level 0 from per-cell distances to the nearest obstacle (m), then the max grids.
+  static SearchField FromDistances(const Grid2D<float>& distances, double max_distance,
+                                   const SearchFieldOptions& options);
+
+  MapLimits limits_;
+  int pad_ = 0;
+  std::vector<Grid2D<uint8_t>> levels_;  // Padded by pad_ cells on the low sides.
 };
 
 struct CorrelativeSearchOptions {
@@ -81,7 +100,15 @@ struct CorrelativeSearchOptions {
   // Poses whose score cannot reach this are pruned; no pose at or above it
   // means no match (found = false). In [0, 1].
   double min_score = 0.55;
+  // false: scores every lattice pose (the exhaustive reference the tests and
+  // the benchmark compare branch and bound against; same result, slower).
+  bool branch_and_bound = true;
 };
+
+// OK, or INVALID_ARGUMENT naming the first bad field: windows >= 0 and finite
+// (angular at most pi), angular_step >= 0, max_point_range > 0, max_points >=
+// 0, min_score in [0, 1]. SearchPose REQUIRES valid options.
+Status ValidateSearchOptions(const CorrelativeSearchOptions& options);
 
 struct CorrelativeMatch {
   bool found = false;   // A pose scored at least min_score.
@@ -93,7 +120,11 @@ struct CorrelativeMatch {
 };
 
 // Searches the window around `center` (world frame of the field) for the pose
-// of `points` (robot frame, metres). Pure.
+// of `points` (robot frame, metres). The lattice: x and y at the field's
+// resolution, ceil(window / step) steps either side of the centre; heading at
+// angular_step. Returns the lattice pose of the highest score (ties: lowest
+// heading index, then y, then x), exactly what scoring every lattice pose
+// would return. Pure.
 CorrelativeMatch SearchPose(const SearchField& field, std::span<const Eigen::Vector2f> points,
                             const Pose2& center, const CorrelativeSearchOptions& options = {});
 
