@@ -1,7 +1,8 @@
 # Layer 2 (algorithm): mapping that the robots and the station share — scan
 # insertion, grid <-> tiles at a level, frontier detection, the mission's
 # global map, Slam-O-matic's Nelder–Mead scan matcher (paper §II, Eq. 1), the
-# pose graph and its sparse pose adjustment (Konolige 2010). No I/O.
+# correlative branch-and-bound search (Hess et al. 2016, §V), the pose graph
+# and its sparse pose adjustment (Konolige 2010). No I/O.
 cartomatic_library(cartomatic_mapping LAYER algorithm
   SOURCES
     scan_insertion.cpp
@@ -9,6 +10,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     frontier_detection.cpp
     global_map.cpp
     nelder_mead_scan_matcher.cpp
+    correlative_search.cpp
     pose_graph.cpp
   PUBLIC_DEPS cartomatic_core)
 
@@ -20,5 +22,7 @@ add_unit_test(NAME mapping_frontier_detection_test SOURCES frontier_detection_te
 add_unit_test(NAME mapping_global_map_test SOURCES global_map_test.cpp DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_nelder_mead_test SOURCES nelder_mead_test.cpp DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_scan_matcher_test SOURCES nelder_mead_scan_matcher_test.cpp
+  DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_correlative_search_test SOURCES correlative_search_test.cpp
   DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_pose_graph_test SOURCES pose_graph_test.cpp DEPS cartomatic_mapping)
