@@ -1,6 +1,9 @@
-// `cartomatic slam --log FILE --out DIR [--odometry none|log] [--config FILE]`:
-// Slam-O-matic (paper §II) on a recorded log, offline. Writes the map (ROS
-// map_server PGM + YAML, PNG), the trajectory (one pose per scan) and stats.
+// `cartomatic slam --log FILE --out DIR [--odometry none|log] [--config FILE]
+// [--loop-closure on|off]`: Slam-O-matic (paper §II) on a recorded log,
+// offline, with loop closure on a pose graph (robot/slam/graph_slam.h) unless
+// --loop-closure off (the paper's plain method). Writes the map (ROS
+// map_server PGM + YAML, PNG), the trajectory (one pose per scan, optimised),
+// the pose graph (g2o) and stats.
 #include <malloc.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -11,11 +14,14 @@
 #include <nlohmann/json.hpp>
 
 #include "robot/apps/commands.h"
+#include "robot/slam/graph_slam.h"
+#include "robot/slam/graph_slam_options_json.h"
 #include "robot/slam/slam_o_matic.h"
 #include "robot/slam/slam_options_json.h"
 #include "shared/io/carmen_log.h"
 #include "shared/io/file_util.h"
 #include "shared/io/mines_log.h"
+#include "shared/io/pose_graph_io.h"
 #include "shared/io/ros_map.h"
 #include "shared/io/trajectory_file.h"
 
@@ -55,7 +61,7 @@ void DrawProgress(size_t done, size_t total) {
 }
 
 int RunSlam(const std::string& log_path, const std::string& out, const std::string& odometry,
-            const std::string& config_path) {
+            const std::string& config_path, const std::string& loop_closure) {
   // Each growth of the map re-allocates the grid and the distance map; with
   // glibc's defaults those blocks are mmap'ed and unmapped every time, and
   // the page faults of touching fresh pages were a fifth of a CSAIL run
@@ -63,15 +69,24 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   slam::SlamOptions options;
+  slam::GraphSlamOptions graph;
   if (!config_path.empty()) {
     Result<std::string> text = io::ReadFileToString(config_path);
     if (!text.ok()) return ReportError(text.status());
     nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
     if (j.is_discarded()) return ReportError(DataLossError(config_path + ": not valid JSON"));
+    if (j.is_object() && j.contains("loop_closure")) {
+      Result<slam::GraphSlamOptions> g = slam::ParseGraphSlamOptions(j["loop_closure"], graph);
+      if (!g.ok()) return ReportError(g.status().WithContext(config_path));
+      graph = *g;
+      j.erase("loop_closure");
+    }
     Result<slam::SlamOptions> parsed = ParseSlamOptions(j, options);
     if (!parsed.ok()) return ReportError(parsed.status().WithContext(config_path));
     options = *parsed;
   }
+  if (loop_closure == "off") graph.loop_closure = false;
+  if (loop_closure == "on") graph.loop_closure = true;
   const auto t0 = std::chrono::steady_clock::now();
   Result<LoadedLog> log = LoadLog(log_path);
   if (!log.ok()) return ReportError(log.status());
@@ -79,9 +94,8 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
   options.sensor_in_robot = log->laser_in_robot;
   const bool use_odometry = odometry == "log";
 
-  slam::SlamOMatic slam(options);
-  std::vector<io::TrajectoryPose> trajectory;
-  trajectory.reserve(log->scans.size());
+  slam::GraphSlam graph_slam(options, graph);
+  const slam::SlamOMatic& slam = graph_slam.front_end();
   int64_t iterations = 0, matched = 0, low_confidence = 0;
   const bool tty = isatty(STDERR_FILENO);
   const size_t n = log->scans.size();
@@ -89,15 +103,20 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
     const io::LogScan& s = log->scans[k];
     std::optional<Pose2> odom;
     if (use_odometry && s.has_odometry) odom = s.odometry;
-    const slam::SlamUpdate u = slam.AddScan(s.laser, odom);
+    const slam::SlamUpdate u = graph_slam.AddScan(s.laser, odom).front;
     if (k > 0) {
       iterations += u.match.iterations;
       ++matched;
       low_confidence += u.match.low_confidence;
     }
-    trajectory.push_back({s.timestamp, u.pose});
     if (tty && (k % 50 == 0 || k + 1 == n)) DrawProgress(k + 1, n);
   }
+  const auto t_front = std::chrono::steady_clock::now();
+  const mapping::PoseGraphSummary final_solve = graph_slam.Finish();
+  const std::vector<Pose2> poses = graph_slam.Trajectory();
+  std::vector<io::TrajectoryPose> trajectory;
+  trajectory.reserve(n);
+  for (size_t k = 0; k < n; ++k) trajectory.push_back({log->scans[k].timestamp, poses[k]});
   const auto t_slam = std::chrono::steady_clock::now();
 
   std::error_code ec;
@@ -109,13 +128,19 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
   if (Status s = io::WriteTrajectory(out + "/trajectory.txt", trajectory); !s.ok()) {
     return ReportError(s);
   }
+  const mapping::LoopClosure& back = graph_slam.loop_closure();
+  if (graph.loop_closure) {
+    if (Status s = io::WriteG2o(out + "/pose_graph.g2o", back.graph()); !s.ok()) {
+      return ReportError(s);
+    }
+  }
   const auto t_end = std::chrono::steady_clock::now();
 
   auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   const double wall = seconds(t0, t_end);
-  const nlohmann::json stats = {
+  nlohmann::json stats = {
       {"log", log_path},
       {"format", log->format},
       {"odometry", use_odometry ? "log" : "none"},
@@ -124,6 +149,8 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
       {"wall_s", wall},
       {"parse_s", seconds(t0, t_parsed)},
       {"slam_s", seconds(t_parsed, t_slam)},
+      {"front_end_s", seconds(t_parsed, t_front)},
+      {"final_optimization_s", seconds(t_front, t_slam)},
       {"write_s", seconds(t_slam, t_end)},
       {"scans_per_s", n / wall},
       {"mean_matcher_iterations", matched ? double(iterations) / matched : 0.0},
@@ -132,15 +159,43 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
       {"map_cells", {map.width(), map.height()}},
       {"options", slam::SlamOptionsToJson(options)},
   };
+  const mapping::LoopClosureStats& ls = back.stats();
+  stats["loop_closure"] = {
+      {"enabled", graph.loop_closure},
+      {"nodes", back.graph().num_nodes()},
+      {"edges", back.graph().edges().size()},
+      {"submaps", ls.submaps},
+      {"searches", ls.searches},
+      {"closures_found", ls.closures_found},
+      {"rejected_score", ls.rejected_score},
+      {"rejected_residual", ls.rejected_residual},
+      {"closures_in_graph", ls.closures},
+      {"optimizations", ls.optimizations},
+      {"search_s", ls.search_seconds},
+      {"solve_s_total", ls.solve_seconds},
+      {"solve_s_max", ls.max_solve_seconds},
+      {"final_solve_iterations", final_solve.iterations},
+      {"map_rebuilds", graph_slam.map_rebuilds()},
+      {"map_rebuild_s", graph_slam.rebuild_seconds()},
+      {"options", slam::GraphSlamOptionsToJson(graph)},
+  };
   if (Status s = io::WriteFileAtomically(out + "/stats.json", stats.dump(2) + "\n"); !s.ok()) {
     return ReportError(s);
+  }
+  if (graph.loop_closure) {
+    std::printf(
+        "loop closure: %d closures in the graph (%d found, %d rejected by score, %d by "
+        "residual), %d solves, %.3f s searching, %.3f s solving\n",
+        ls.closures, ls.closures_found, ls.rejected_score, ls.rejected_residual, ls.optimizations,
+        ls.search_seconds, ls.solve_seconds);
   }
   std::printf(
       "%zu scans (%d keyframes) in %.2f s wall (%.0f scans/s), %.1f matcher iterations "
       "per scan, %lld low-confidence, peak %.0f MB\nwrote %s/{map.pgm,map.yaml,map.png,"
-      "trajectory.txt,stats.json}\n",
+      "trajectory.txt,stats.json%s}\n",
       n, slam.keyframes(), wall, n / wall, matched ? double(iterations) / matched : 0.0,
-      static_cast<long long>(low_confidence), usage.ru_maxrss / 1024.0, out.c_str());
+      static_cast<long long>(low_confidence), usage.ru_maxrss / 1024.0, out.c_str(),
+      graph.loop_closure ? ",pose_graph.g2o" : "");
   return 0;
 }
 
@@ -148,7 +203,7 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
 
 void AddSlamCommand(CLI::App& app, CommandRunner& runner) {
   struct Flags {
-    std::string log, out, odometry = "none", config;
+    std::string log, out, odometry = "none", config, loop_closure = "default";
   };
   auto flags = std::make_shared<Flags>();
   CLI::App* cmd =
@@ -159,9 +214,15 @@ void AddSlamCommand(CLI::App& app, CommandRunner& runner) {
                   "Initial guess: none (constant velocity) or log (wheel odometry)")
       ->check(CLI::IsMember({"none", "log"}))
       ->capture_default_str();
-  cmd->add_option("--config", flags->config, "JSON file of SlamOptions overrides");
+  cmd->add_option("--config", flags->config,
+                  "JSON file of SlamOptions overrides (loop-closure options in \"loop_closure\")");
+  cmd->add_option("--loop-closure", flags->loop_closure,
+                  "on (default) or off (the paper's plain method); overrides the config file")
+      ->check(CLI::IsMember({"on", "off", "default"}));
   cmd->callback([flags, &runner] {
-    runner.Set([flags] { return RunSlam(flags->log, flags->out, flags->odometry, flags->config); });
+    runner.Set([flags] {
+      return RunSlam(flags->log, flags->out, flags->odometry, flags->config, flags->loop_closure);
+    });
   });
 }
 

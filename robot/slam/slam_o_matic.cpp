@@ -126,4 +126,15 @@ void SlamOMatic::Insert(const LaserScan& scan, const Pose2& pose) {
   }
 }
 
+void SlamOMatic::RebuildMap(std::span<const MapScan> scans, const Pose2& correction) {
+  pose_ = correction * pose_;
+  previous_pose_ = correction * previous_pose_;
+  last_keyframe_pose_ = correction * last_keyframe_pose_;
+  const Eigen::Vector2d c = pose_.translation();
+  grid_ = OccupancyGrid::Covering(options_.resolution, c.array() - options_.insertion.grow_margin,
+                                  c.array() + options_.insertion.grow_margin, options_.occupancy);
+  distance_ = DistanceMap(grid_.limits(), options_.distance_radius);
+  for (const MapScan& s : scans) Insert(*s.scan, s.pose);
+}
+
 }  // namespace cartomatic::slam

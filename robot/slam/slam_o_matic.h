@@ -12,6 +12,7 @@
 #define CARTOMATIC_ROBOT_SLAM_SLAM_O_MATIC_H_
 
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "robot/slam/window_search.h"
@@ -85,6 +86,18 @@ class SlamOMatic {
 
   // End points of a scan in the robot frame, thinned by min_point_spacing.
   std::vector<Eigen::Vector2f> ScanPoints(const LaserScan& scan) const;
+
+  // Loop-closure hooks (graph_slam.h). Replaces the map by one built from
+  // `scans` inserted at their poses (robot poses, world frame), and moves the
+  // current pose, the previous one and the last keyframe's by `correction`
+  // (applied on the left: pose = correction * pose), so that the prediction
+  // and the keyframe spacing carry on in the corrected frame. The scans are
+  // borrowed for the call.
+  struct MapScan {
+    Pose2 pose;
+    const LaserScan* scan = nullptr;
+  };
+  void RebuildMap(std::span<const MapScan> scans, const Pose2& correction);
 
  private:
   void Insert(const LaserScan& scan, const Pose2& pose);

@@ -12,6 +12,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     nelder_mead_scan_matcher.cpp
     correlative_search.cpp
     pose_graph.cpp
+    loop_closure.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp

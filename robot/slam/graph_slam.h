@@ -1,0 +1,85 @@
+// Graph SLAM: Slam-O-matic's front end (paper §II, slam_o_matic.h) with the
+// loop-closure back end (shared/mapping/loop_closure.h; Hess et al. 2016,
+// Konolige et al. 2010), which the paper's system does not have (its Fig. 3:
+// "created without loop closure").
+//
+// Every keyframe the front end inserts becomes a node of the pose graph and
+// is searched for closures against older submaps. After each optimisation
+// the front end's map is rebuilt from the optimised keyframe poses and its
+// current pose is moved by the last keyframe's correction, so that it goes on
+// matching against a consistent map. A scan that is not a keyframe keeps its
+// pose relative to the keyframe before it, so it gets that keyframe's
+// correction (Trajectory()).
+//
+// Not thread-safe; owned by the SLAM loop. Deterministic.
+#ifndef CARTOMATIC_ROBOT_SLAM_GRAPH_SLAM_H_
+#define CARTOMATIC_ROBOT_SLAM_GRAPH_SLAM_H_
+
+#include <optional>
+#include <vector>
+
+#include "robot/slam/slam_o_matic.h"
+#include "shared/mapping/loop_closure.h"
+
+namespace cartomatic::slam {
+
+struct GraphSlamOptions {
+  bool loop_closure = true;  // false: the paper's plain method (front end only).
+  mapping::LoopClosureOptions closure;
+  bool rebuild_map = true;  // Rebuild the front end's map after each optimisation.
+};
+
+struct GraphSlamUpdate {
+  SlamUpdate front;        // What the front end did (its pose before any correction).
+  bool optimized = false;  // The graph was solved after this scan.
+};
+
+class GraphSlam {
+ public:
+  // REQUIRES: ValidateLoopClosureOptions(options.closure) is OK.
+  GraphSlam(const SlamOptions& slam_options, const GraphSlamOptions& options,
+            const Pose2& start = Pose2());
+
+  GraphSlam(const GraphSlam&) = delete;
+  GraphSlam& operator=(const GraphSlam&) = delete;
+
+  GraphSlamUpdate AddScan(const LaserScan& scan,
+                          const std::optional<Pose2>& odometry = std::nullopt);
+
+  // The final optimisation (and map rebuild). Returns its summary (zeros with
+  // loop closure off).
+  mapping::PoseGraphSummary Finish();
+
+  // One pose per scan added, with the corrections so far.
+  std::vector<Pose2> Trajectory() const;
+  const SlamOMatic& front_end() const { return front_; }
+  const mapping::LoopClosure& loop_closure() const { return back_; }
+  int map_rebuilds() const { return rebuilds_; }
+  double rebuild_seconds() const { return rebuild_seconds_; }
+
+ private:
+  void ApplyOptimization();
+
+  SlamOptions slam_options_;
+  GraphSlamOptions options_;
+  SlamOMatic front_;
+  mapping::LoopClosure back_;
+  // Front-end frame -> the frame of its first keyframe's chain: the
+  // accumulated corrections, undone so that the back end sees one continuous
+  // odometry.
+  Pose2 correction_;
+  int last_node_ = -1;
+  Pose2 last_keyframe_front_;  // The last keyframe's front-end pose (current frame).
+  struct ScanRecord {
+    int node;      // The keyframe at or before the scan.
+    Pose2 offset;  // The scan's pose in that keyframe's frame.
+  };
+  std::vector<ScanRecord> scans_;
+  std::vector<Pose2> plain_;  // Front-end poses (loop closure off).
+  int rebuilds_ = 0;
+  double rebuild_seconds_ = 0.0;
+};
+
+}  // namespace cartomatic::slam
+
+#endif  // CARTOMATIC_ROBOT_SLAM_GRAPH_SLAM_H_

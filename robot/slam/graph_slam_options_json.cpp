@@ -1,0 +1,94 @@
+#include "robot/slam/graph_slam_options_json.h"
+
+#include <cmath>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+namespace cartomatic::slam {
+namespace {
+
+using Field = std::variant<bool*, int*, double*>;
+
+// The one table of (key -> field), used both to read and to write.
+std::vector<std::pair<std::string, Field>> Fields(GraphSlamOptions& o) {
+  mapping::LoopClosureOptions& c = o.closure;
+  return {
+      {"enabled", &o.loop_closure},
+      {"rebuild_map", &o.rebuild_map},
+      {"submap_keyframes", &c.submap_keyframes},
+      {"resolution", &c.resolution},
+      {"distance_radius", &c.distance_radius},
+      {"min_score", &c.search.min_score},
+      {"max_points", &c.search.max_points},
+      {"min_linear_window", &c.min_linear_window},
+      {"linear_window_growth", &c.linear_window_growth},
+      {"max_linear_window", &c.max_linear_window},
+      {"min_angular_window", &c.min_angular_window},
+      {"angular_window_growth", &c.angular_window_growth},
+      {"max_angular_window", &c.max_angular_window},
+      {"candidate_distance", &c.candidate_distance},
+      {"min_sequence_gap", &c.min_sequence_gap},
+      {"max_searches_per_keyframe", &c.max_searches_per_keyframe},
+      {"max_refined_distance", &c.max_refined_distance},
+      {"odometry_sigma_xy", &c.odometry_sigma_xy},
+      {"odometry_sigma_theta", &c.odometry_sigma_theta},
+      {"low_confidence_factor", &c.low_confidence_factor},
+      {"closure_sigma_xy", &c.closure_sigma_xy},
+      {"closure_sigma_theta", &c.closure_sigma_theta},
+      {"max_closure_chi2", &c.max_closure_chi2},
+      {"optimize_every", &c.optimize_every},
+      {"loss_scale", &c.solver.loss_scale},
+      {"max_iterations", &c.solver.max_iterations},
+      {"graduated", &c.solver.graduated},
+  };
+}
+
+Status Read(const nlohmann::json& v, const std::string& path, const Field& field) {
+  if (bool* const* b = std::get_if<bool*>(&field)) {
+    if (!v.is_boolean()) return InvalidArgumentError(path + ": expected true or false");
+    **b = v.get<bool>();
+  } else if (int* const* i = std::get_if<int*>(&field)) {
+    if (!v.is_number_integer()) return InvalidArgumentError(path + ": expected an integer");
+    **i = v.get<int>();
+  } else {
+    if (!v.is_number()) return InvalidArgumentError(path + ": expected a number");
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) return InvalidArgumentError(path + ": not finite");
+    *std::get<double*>(field) = d;
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<GraphSlamOptions> ParseGraphSlamOptions(const nlohmann::json& j,
+                                               const GraphSlamOptions& defaults) {
+  GraphSlamOptions o = defaults;
+  if (!j.is_object()) return InvalidArgumentError("loop_closure: expected an object");
+  const auto fields = Fields(o);
+  for (const auto& [key, value] : j.items()) {
+    const std::string path = "loop_closure." + key;
+    bool known = false;
+    for (const auto& [name, field] : fields) {
+      if (name != key) continue;
+      known = true;
+      CARTO_RETURN_IF_ERROR(Read(value, path, field));
+    }
+    if (!known) return InvalidArgumentError(path + ": unknown option");
+  }
+  CARTO_RETURN_IF_ERROR(mapping::ValidateLoopClosureOptions(o.closure));
+  return o;
+}
+
+nlohmann::json GraphSlamOptionsToJson(const GraphSlamOptions& options) {
+  GraphSlamOptions copy = options;
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, field] : Fields(copy)) {
+    std::visit([&j, &name](auto* p) { j[name] = *p; }, field);
+  }
+  return j;
+}
+
+}  // namespace cartomatic::slam

@@ -1,0 +1,39 @@
+#include "robot/slam/graph_slam_options_json.h"
+
+#include <gmock/gmock.h>
+
+#include "shared/testing/matchers.h"
+
+namespace cartomatic::slam {
+namespace {
+
+using ::cartomatic::testing::StatusIs;
+using ::testing::HasSubstr;
+
+TEST(GraphSlamOptionsJsonTest, ReadsKeysAndRoundTrips) {
+  const Result<GraphSlamOptions> o = ParseGraphSlamOptions(
+      nlohmann::json::parse(R"({"enabled": false, "submap_keyframes": 7, "min_score": 0.6})"));
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_FALSE(o->loop_closure);
+  EXPECT_EQ(o->closure.submap_keyframes, 7);
+  EXPECT_EQ(o->closure.search.min_score, 0.6);
+  const Result<GraphSlamOptions> back = ParseGraphSlamOptions(GraphSlamOptionsToJson(*o));
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(GraphSlamOptionsToJson(*back), GraphSlamOptionsToJson(*o));
+}
+
+TEST(GraphSlamOptionsJsonTest, BadKeysAndValuesNameTheKey) {
+  EXPECT_THAT(ParseGraphSlamOptions(nlohmann::json::parse(R"({"submaps": 3})")).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("loop_closure.submaps: unknown")));
+  EXPECT_THAT(ParseGraphSlamOptions(nlohmann::json::parse(R"({"enabled": 1})")).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("loop_closure.enabled")));
+  EXPECT_THAT(ParseGraphSlamOptions(nlohmann::json::parse(R"({"submap_keyframes": 0})")).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("submap_keyframes")));
+  EXPECT_THAT(ParseGraphSlamOptions(nlohmann::json::parse(R"({"min_score": 2})")).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("min_score")));
+  EXPECT_THAT(ParseGraphSlamOptions(nlohmann::json::parse("[1]")).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("expected an object")));
+}
+
+}  // namespace
+}  // namespace cartomatic::slam
