@@ -26,7 +26,10 @@ namespace cartomatic::slam {
 struct GraphSlamOptions {
   bool loop_closure = true;  // false: the paper's plain method (front end only).
   mapping::LoopClosureOptions closure;
-  bool rebuild_map = true;  // Rebuild the front end's map after each optimisation.
+  // Rebuild the front end's map after each optimisation. Off by default: on
+  // MIT CSAIL it cost 0.9 s per rebuild and gave no better figures
+  // (docs/slam.md "Loop closure").
+  bool rebuild_map = false;
 };
 
 struct GraphSlamUpdate {

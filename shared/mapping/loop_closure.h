@@ -79,7 +79,7 @@ struct LoopClosureOptions {
   double distance_radius = 0.30;  // Submap distance maps (m).
   SearchFieldOptions field;
   // min_score, max_points, max_point_range; the windows are set per keyframe.
-  CorrelativeSearchOptions search = {.max_points = 200, .min_score = 0.55};
+  CorrelativeSearchOptions search = {.max_points = 100, .min_score = 0.55};
   ScanMatcherOptions refine;
   // Uncertainty window: min + growth x distance travelled since the
   // trajectory's last accepted closure, capped.
@@ -95,7 +95,7 @@ struct LoopClosureOptions {
   // Submaps of the keyframe's own trajectory that end fewer than this many
   // keyframes before it are not searched (the front end already holds them).
   int min_sequence_gap = 20;
-  int max_searches_per_keyframe = 4;    // Nearest candidate submaps first.
+  int max_searches_per_keyframe = 2;    // Nearest candidate submaps first.
   double max_refined_distance = 0.035;  // Refined mean point distance (m) a closure must meet.
   // Edge noise (standard deviations).
   double odometry_sigma_xy = 0.02;      // m per keyframe step.
