@@ -49,6 +49,8 @@ add_unit_test(NAME slam_sim_drive_test SOURCES slam_sim_drive_test.cpp
   LABELS integration)
 add_unit_test(NAME slam_csail_test SOURCES slam_csail_test.cpp
   DEPS cartomatic_slam cartomatic_evaluation cartomatic_io LABELS integration)
+add_unit_test(NAME slam_intel_test SOURCES slam_intel_test.cpp
+  DEPS cartomatic_slam cartomatic_evaluation cartomatic_io LABELS integration)
 # Multi-process: the built cartomatic-sim on DDS, driven by the test as a fake
 # fleet (docs/simulator.md). Domains 40..42 (--domain per case).
 add_unit_test(NAME sim_dds_test SOURCES sim_dds_test.cpp

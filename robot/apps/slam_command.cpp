@@ -83,6 +83,7 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
   std::vector<io::TrajectoryPose> trajectory;
   trajectory.reserve(log->scans.size());
   int64_t iterations = 0, matched = 0, low_confidence = 0;
+  int64_t searched = 0, search_found = 0, search_used = 0, unreliable = 0;
   const bool tty = isatty(STDERR_FILENO);
   const size_t n = log->scans.size();
   for (size_t k = 0; k < n; ++k) {
@@ -94,6 +95,10 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
       iterations += u.match.iterations;
       ++matched;
       low_confidence += u.match.low_confidence;
+      unreliable += u.recovery.unreliable_prediction;
+      searched += u.recovery.searched;
+      search_found += u.recovery.found;
+      search_used += u.recovery.used;
     }
     trajectory.push_back({s.timestamp, u.pose});
     if (tty && (k % 50 == 0 || k + 1 == n)) DrawProgress(k + 1, n);
@@ -128,6 +133,11 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
       {"scans_per_s", n / wall},
       {"mean_matcher_iterations", matched ? double(iterations) / matched : 0.0},
       {"low_confidence_scans", low_confidence},
+      {"recovery",
+       {{"unreliable_predictions", unreliable},
+        {"searched", searched},
+        {"found", search_found},
+        {"used", search_used}}},
       {"peak_memory_mb", usage.ru_maxrss / 1024.0},
       {"map_cells", {map.width(), map.height()}},
       {"options", slam::SlamOptionsToJson(options)},
@@ -137,10 +147,12 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
   }
   std::printf(
       "%zu scans (%d keyframes) in %.2f s wall (%.0f scans/s), %.1f matcher iterations "
-      "per scan, %lld low-confidence, peak %.0f MB\nwrote %s/{map.pgm,map.yaml,map.png,"
+      "per scan, %lld low-confidence, %lld searched (%lld used), peak %.0f MB\nwrote "
+      "%s/{map.pgm,map.yaml,map.png,"
       "trajectory.txt,stats.json}\n",
       n, slam.keyframes(), wall, n / wall, matched ? double(iterations) / matched : 0.0,
-      static_cast<long long>(low_confidence), usage.ru_maxrss / 1024.0, out.c_str());
+      static_cast<long long>(low_confidence), static_cast<long long>(searched),
+      static_cast<long long>(search_used), usage.ru_maxrss / 1024.0, out.c_str());
   return 0;
 }
 

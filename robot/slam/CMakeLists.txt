@@ -4,11 +4,9 @@ cartomatic_library(cartomatic_slam LAYER algorithm
     slam_o_matic.cpp
     slam_options_json.cpp
     weak_direction.cpp
-    window_search.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_mapping nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME slam_slam_o_matic_test SOURCES slam_o_matic_test.cpp
   DEPS cartomatic_slam cartomatic_evaluation)
 add_unit_test(NAME slam_options_json_test SOURCES slam_options_json_test.cpp DEPS cartomatic_slam)
 add_unit_test(NAME slam_weak_direction_test SOURCES weak_direction_test.cpp DEPS cartomatic_slam)
-add_unit_test(NAME slam_window_search_test SOURCES window_search_test.cpp DEPS cartomatic_slam)

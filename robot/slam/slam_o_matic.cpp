@@ -71,11 +71,10 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
   } else {
     const std::vector<Eigen::Vector2f> points = ScanPoints(scan);
     update.match = mapping::MatchScan(distance_, points, update.predicted, options_.matcher);
-    if (options_.window.enabled && update.match.score > options_.window.trigger_score) {
-      update.match = SearchWindow(distance_, points, update.predicted, update.match,
-                                  options_.window, options_.matcher)
-                         .match;
-    }
+    const double dt = ToSeconds(scan.stamp - stamp_);
+    update.recovery.unreliable_prediction =
+        !update.odometry && !(dt > 0.0 && dt <= options_.recovery.max_prediction_gap);
+    if (options_.recovery.enabled && !points.empty()) Recover(points, dt, &update);
     update.pose = update.match.pose;
     if (update.match.low_confidence && update.odometry && options_.hold_weak_axis &&
         !points.empty()) {
@@ -108,6 +107,64 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
   }
   ++scans_;
   return update;
+}
+
+mapping::SearchField SlamOMatic::Field(const Pose2& center, double linear_window) const {
+  const double reach =
+      std::min(options_.recovery.search.max_point_range, options_.max_match_range) + linear_window +
+      2 * options_.resolution;
+  return mapping::SearchField::FromDistanceMap(distance_, options_.recovery.field,
+                                               center.translation().array() - reach,
+                                               center.translation().array() + reach, &grid_);
+}
+
+void SlamOMatic::Recover(std::span<const Eigen::Vector2f> points, double dt, SlamUpdate* update) {
+  const RecoveryOptions& r = options_.recovery;
+  RecoveryInfo& info = update->recovery;
+  const bool poor = update->match.score > r.trigger_score ||
+                    (r.on_low_confidence && update->match.low_confidence);
+  if (!info.unreliable_prediction && !poor) return;
+  // The window grows with the time the robot had to move; a gap that is not
+  // a positive time (clock jump) gets the widest.
+  const double span = dt > 0.0 ? dt : 1e9;
+  info.linear_window = std::clamp(r.min_linear_window + span * r.max_speed, r.min_linear_window,
+                                  r.max_linear_window);
+  info.angular_window = std::clamp(r.min_angular_window + span * r.max_turn_rate,
+                                   r.min_angular_window, r.max_angular_window);
+  mapping::CorrelativeSearchOptions search = r.search;
+  search.linear_window = info.linear_window;
+  search.angular_window = info.angular_window;
+  const Pose2 center = info.unreliable_prediction ? pose_ : update->predicted;
+  const mapping::SearchField field = Field(center, info.linear_window);
+  const mapping::CorrelativeMatch found = mapping::SearchPose(field, points, center, search);
+  info.searched = true;
+  info.found = found.found;
+  info.scored = found.scored;
+  info.lattice = found.lattice;
+  info.local_field_score = mapping::ScorePose(field, points, update->match.pose);
+  info.field_score = info.local_field_score;
+  if (!found.found) return;
+  info.search_score = found.score;
+  mapping::ScanMatcherOptions refine = options_.matcher;
+  refine.heading_seeds = 0;  // The search already chose the basin.
+  mapping::ScanMatchResult m = mapping::MatchScan(distance_, points, found.pose, refine);
+  const double score = mapping::ScorePose(field, points, m.pose);
+  m.iterations += update->match.iterations;
+  m.evaluations += update->match.evaluations;
+  update->match.iterations = m.iterations;
+  update->match.evaluations = m.evaluations;
+  // The window holds every pose the robot can have reached: a local match
+  // outside it (Nelder–Mead from a wrong prediction slid away) is not one.
+  const Pose2 local_step = Between(center, update->match.pose);
+  const bool local_plausible =
+      std::abs(local_step.x()) <= info.linear_window &&
+      std::abs(local_step.y()) <= info.linear_window &&
+      std::abs(NormalizeAngle(update->match.pose.theta() - center.theta())) <= info.angular_window;
+  if (!local_plausible || score > info.local_field_score + r.min_field_gain) {
+    update->match = m;
+    info.used = true;
+    info.field_score = score;
+  }
 }
 
 void SlamOMatic::Insert(const LaserScan& scan, const Pose2& pose) {

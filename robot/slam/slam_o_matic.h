@@ -6,22 +6,56 @@
 // into the log-odds grid with its matched pose and stamp the new obstacles into
 // the distance map with the look-up table (§II, Fig. 1). No loop closure.
 //
+// Recovery (beyond the paper; docs/slam.md "Recovery"): when the prediction is
+// unreliable (a long gap since the last scan without odometry) or the local
+// match is poor or weakly constrained, a correlative branch-and-bound search
+// (shared/mapping/correlative_search.h, Hess et al. 2016 §V) over a window
+// that grows with the time since the last scan, then Nelder–Mead from its best
+// pose; the match with the higher field score (the fraction of points near a
+// wall, softly) wins.
+//
 // The map grows in whole tiles as the robot goes: no size to guess.
 // Not thread-safe; owned by the SLAM loop.
 #ifndef CARTOMATIC_ROBOT_SLAM_SLAM_O_MATIC_H_
 #define CARTOMATIC_ROBOT_SLAM_SLAM_O_MATIC_H_
 
 #include <optional>
+#include <span>
 #include <vector>
 
-#include "robot/slam/window_search.h"
 #include "shared/core/distance_map.h"
 #include "shared/core/occupancy_grid.h"
 #include "shared/core/sensor_data.h"
+#include "shared/mapping/correlative_search.h"
 #include "shared/mapping/nelder_mead_scan_matcher.h"
 #include "shared/mapping/scan_insertion.h"
 
 namespace cartomatic::slam {
+
+// When and how widely the front end searches (SlamOMatic::AddScan).
+struct RecoveryOptions {
+  bool enabled = true;
+  // Without odometry, a scan more than this after the previous one (or
+  // before it: a clock jump) has no reliable prediction (s): the search is
+  // centred on the last pose. Dense logs (MIT CSAIL: 0.2 s) stay below it;
+  // logs of corrected keyframes (Intel: 1-14 s) are above it.
+  double max_prediction_gap = 0.5;
+  double trigger_score = 0.08;     // A local match scoring above this (m) is poor: search.
+  bool on_low_confidence = false;  // A weakly constrained local match: search too.
+  // The window's half-widths: min + time since the last scan x rate, capped.
+  double max_speed = 1.0;            // m/s.
+  double max_turn_rate = 1.0;        // rad/s.
+  double min_linear_window = 0.3;    // m.
+  double max_linear_window = 1.5;    // m.
+  double min_angular_window = 0.35;  // rad (20°).
+  double max_angular_window = 1.48;  // rad (85°).
+  // The search's match replaces the local one when its field score is higher by this.
+  double min_field_gain = 0.02;
+  // The match field (built from the distance map around the window).
+  mapping::SearchFieldOptions field = {.unknown_value = 0.25};
+  // min_score, max_points, max_point_range, angular_step; the windows are set per scan.
+  mapping::CorrelativeSearchOptions search = {.max_points = 200, .min_score = 0.3};
+};
 
 struct SlamOptions {
   double resolution = 0.05;  // Grid cell size (m).
@@ -49,12 +83,30 @@ struct SlamOptions {
   double max_odometry_speed = 2.0;      // Odometry steps faster than this are glitches (m/s).
   double max_odometry_turn_rate = 3.0;  // ...or turning faster than this (rad/s).
   mapping::ScanMatcherOptions matcher;  // Nelder–Mead matching.
-  WindowSearchOptions window;           // Wider search after a poor match.
+  RecoveryOptions recovery;             // Wide search when the local match cannot be trusted.
   // A low-confidence match (a corridor with its ends unseen) keeps the
   // odometry's predicted translation along the weakly constrained axis
   // (weak_direction.h). Only a measured prediction: a constant-velocity guess
   // carries no information there (on MIT CSAIL, at 5 Hz, holding it diverged).
   bool hold_weak_axis = true;
+};
+
+// What the recovery did for one scan.
+struct RecoveryInfo {
+  bool unreliable_prediction = false;  // Long gap without odometry.
+  bool searched = false;               // The correlative search ran.
+  bool found = false;                  // It found a pose above its min_score.
+  bool used = false;                   // Its refined match replaced the local one.
+  double linear_window = 0.0;          // Half-widths searched (m, rad).
+  double angular_window = 0.0;
+  // Field score (mean match-field value in [0, 1], correlative_search.h) of
+  // the final pose, of the local match and of the search's best lattice pose;
+  // -1 when the search did not run.
+  double field_score = -1.0;
+  double local_field_score = -1.0;
+  double search_score = -1.0;
+  int64_t scored = 0;   // Leaves scored by the search.
+  int64_t lattice = 0;  // Poses of its window lattice.
 };
 
 struct SlamUpdate {
@@ -63,6 +115,7 @@ struct SlamUpdate {
   bool odometry = false;           // The prediction came from wheel odometry.
   mapping::ScanMatchResult match;  // Matcher result (iterations 0 for the first scan).
   bool inserted = false;           // Scan went into the map (keyframe).
+  RecoveryInfo recovery;           // The wide search, if it ran.
 };
 
 class SlamOMatic {
@@ -90,6 +143,11 @@ class SlamOMatic {
   void Insert(const LaserScan& scan, const Pose2& pose);
   // Sets *from_odometry when the odometry increment was used.
   Pose2 Predict(Time stamp, const std::optional<Pose2>& odometry, bool* from_odometry) const;
+  // The recovery of one scan (see RecoveryOptions); may replace update->match.
+  void Recover(std::span<const Eigen::Vector2f> points, double dt, SlamUpdate* update);
+  // The match field of the current map around `center`, as far as the
+  // search can reach from it.
+  mapping::SearchField Field(const Pose2& center, double linear_window) const;
 
   SlamOptions options_;
   OccupancyGrid grid_;

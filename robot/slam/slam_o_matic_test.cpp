@@ -99,5 +99,56 @@ TEST(SlamOMaticTest, FreeGapsKeepWallsThatGrazingBeamsErode) {
   EXPECT_GT(kept, eroded);
 }
 
+// Scans 2 s apart, moving up to 1.2 m and turning up to 77° between them,
+// no odometry: the constant-velocity prediction is useless (the turns change
+// sign) and Nelder–Mead from it loses the office; the recovery's search
+// follows it.
+double MaxErrorOfSparseDrive(const SlamOptions& options, int* searched) {
+  const Grid2D<uint8_t> walls = Office();
+  const RayCaster caster{Grid2D<uint8_t>(walls)};
+  const std::vector<Pose2> route = {{2.0, 4.5, 0.00},   {3.1, 4.2, 1.33},   {4.0, 4.6, 0.00},
+                                    {5.1, 4.4, -1.23},  {6.0, 4.5, 0.10},   {7.1, 4.6, 1.14},
+                                    {8.2, 4.4, -0.19},  {9.3, 4.7, 1.04},   {10.4, 4.4, -0.28},
+                                    {11.5, 4.5, 0.95},  {12.6, 4.6, -0.38}, {13.6, 4.4, 0.85},
+                                    {14.7, 4.5, -0.38}, {15.5, 5.0, 0.95},  {16.3, 6.0, 0.19}};
+  SlamOMatic slam(options, route[0]);
+  double max_error = 0.0;
+  *searched = 0;
+  for (size_t k = 0; k < route.size(); ++k) {
+    const SlamUpdate u = slam.AddScan(PerfectScan(caster, route[k], 2.0 * k));
+    EXPECT_EQ(u.recovery.unreliable_prediction, k > 0) << "scan " << k;
+    *searched += u.recovery.searched;
+    max_error = std::max(max_error, (u.pose.translation() - route[k].translation()).norm());
+  }
+  return max_error;
+}
+
+TEST(SlamOMaticTest, RecoveryFollowsScansFarApartWithoutOdometry) {
+  int searched = 0;
+  const double with = MaxErrorOfSparseDrive(SlamOptions{}, &searched);
+  EXPECT_LT(with, 0.06);
+  EXPECT_EQ(searched, 14);
+  SlamOptions off;
+  off.recovery.enabled = false;
+  const double without = MaxErrorOfSparseDrive(off, &searched);
+  std::printf("sparse drive: max error %.3f m with recovery, %.3f m without\n", with, without);
+  EXPECT_GT(without, 0.5);
+  EXPECT_EQ(searched, 0);
+}
+
+TEST(SlamOMaticTest, DenseScansDoNotSearch) {
+  const Grid2D<uint8_t> walls = Office();
+  const RayCaster caster{Grid2D<uint8_t>(walls)};
+  SlamOMatic slam(SlamOptions{}, Pose2(2.0, 4.5, 0.0));
+  int searched = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double t = k / 40.0;
+    const SlamUpdate u = slam.AddScan(PerfectScan(caster, Pose2(2.0 + 0.5 * t, 4.5, 0.0), t));
+    searched += u.recovery.searched;
+    EXPECT_FALSE(u.recovery.unreliable_prediction);
+  }
+  EXPECT_EQ(searched, 0);  // Good local matches at 40 Hz: the front end stays the paper's.
+}
+
 }  // namespace
 }  // namespace cartomatic::slam

@@ -2,6 +2,7 @@
 
 #include <functional>
 #include <map>
+#include <numbers>
 #include <string>
 
 namespace cartomatic::slam {
@@ -70,17 +71,33 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"nelder_mead",
        [&](const nlohmann::json& v) { return ReadObject(v, "matcher.nelder_mead", nm); }},
   };
-  WindowSearchOptions& w = o.window;
-  const Readers window = {
-      {"enabled", Field(&w.enabled, "window.enabled")},
-      {"trigger_score", Field(&w.trigger_score, "window.trigger_score")},
-      {"xy_radius", Field(&w.xy_radius, "window.xy_radius")},
-      {"xy_step", Field(&w.xy_step, "window.xy_step")},
-      {"theta_radius", Field(&w.theta_radius, "window.theta_radius")},
-      {"theta_step", Field(&w.theta_step, "window.theta_step")},
-      {"grid_points", Field(&w.grid_points, "window.grid_points")},
-      {"candidates", Field(&w.candidates, "window.candidates")},
-      {"min_gain", Field(&w.min_gain, "window.min_gain")},
+  RecoveryOptions& r = o.recovery;
+  const Readers search = {
+      {"max_point_range", Field(&r.search.max_point_range, "recovery.search.max_point_range")},
+      {"max_points", Field(&r.search.max_points, "recovery.search.max_points")},
+      {"min_score", Field(&r.search.min_score, "recovery.search.min_score")},
+      {"angular_step", Field(&r.search.angular_step, "recovery.search.angular_step")},
+  };
+  const Readers field = {
+      {"sigma", Field(&r.field.sigma, "recovery.field.sigma")},
+      {"radius", Field(&r.field.radius, "recovery.field.radius")},
+      {"levels", Field(&r.field.levels, "recovery.field.levels")},
+      {"unknown_value", Field(&r.field.unknown_value, "recovery.field.unknown_value")},
+  };
+  const Readers recovery = {
+      {"enabled", Field(&r.enabled, "recovery.enabled")},
+      {"max_prediction_gap", Field(&r.max_prediction_gap, "recovery.max_prediction_gap")},
+      {"trigger_score", Field(&r.trigger_score, "recovery.trigger_score")},
+      {"on_low_confidence", Field(&r.on_low_confidence, "recovery.on_low_confidence")},
+      {"max_speed", Field(&r.max_speed, "recovery.max_speed")},
+      {"max_turn_rate", Field(&r.max_turn_rate, "recovery.max_turn_rate")},
+      {"min_linear_window", Field(&r.min_linear_window, "recovery.min_linear_window")},
+      {"max_linear_window", Field(&r.max_linear_window, "recovery.max_linear_window")},
+      {"min_angular_window", Field(&r.min_angular_window, "recovery.min_angular_window")},
+      {"max_angular_window", Field(&r.max_angular_window, "recovery.max_angular_window")},
+      {"min_field_gain", Field(&r.min_field_gain, "recovery.min_field_gain")},
+      {"search", [&](const nlohmann::json& v) { return ReadObject(v, "recovery.search", search); }},
+      {"field", [&](const nlohmann::json& v) { return ReadObject(v, "recovery.field", field); }},
   };
   OccupancyGridOptions& g = o.occupancy;
   const Readers occupancy = {
@@ -111,7 +128,7 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"max_odometry_turn_rate", Field(&o.max_odometry_turn_rate, "max_odometry_turn_rate")},
       {"matcher", [&](const nlohmann::json& v) { return ReadObject(v, "matcher", matcher); }},
       {"occupancy", [&](const nlohmann::json& v) { return ReadObject(v, "occupancy", occupancy); }},
-      {"window", [&](const nlohmann::json& v) { return ReadObject(v, "window", window); }},
+      {"recovery", [&](const nlohmann::json& v) { return ReadObject(v, "recovery", recovery); }},
   };
   CARTO_RETURN_IF_ERROR(ReadObject(j, "", top));
   // Ranges the algorithms rely on.
@@ -137,10 +154,25 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
   if (m.restarts < 0 || m.nelder_mead.max_iterations < 1) {
     return InvalidArgumentError("matcher: restarts >= 0 and nelder_mead.max_iterations >= 1");
   }
-  if (!(w.xy_step > 0.0 && w.theta_step > 0.0 && w.xy_radius >= 0.0 && w.theta_radius >= 0.0 &&
-        w.grid_points >= 1 && w.candidates >= 1)) {
+  if (!(r.min_linear_window >= 0.0 && r.max_linear_window >= r.min_linear_window &&
+        r.min_angular_window >= 0.0 && r.max_angular_window >= r.min_angular_window &&
+        r.max_angular_window <= std::numbers::pi)) {
     return InvalidArgumentError(
-        "window: steps must be > 0, radii >= 0, grid_points and candidates >= 1");
+        "recovery: need 0 <= min_linear_window <= max_linear_window and 0 <= "
+        "min_angular_window <= max_angular_window <= pi");
+  }
+  if (!(r.max_speed >= 0.0 && r.max_turn_rate >= 0.0 && r.max_prediction_gap >= 0.0)) {
+    return InvalidArgumentError(
+        "recovery: max_speed, max_turn_rate and max_prediction_gap must be >= 0");
+  }
+  if (Status s = mapping::ValidateSearchFieldOptions(r.field); !s.ok()) {
+    return s.WithContext("recovery.field");
+  }
+  if (r.field.radius > o.distance_radius) {
+    return InvalidArgumentError("recovery.field.radius: must be at most distance_radius");
+  }
+  if (Status s = mapping::ValidateSearchOptions(r.search); !s.ok()) {
+    return s.WithContext("recovery.search");
   }
   if (!(m.initial_step_xy > 0.0 && m.initial_step_theta > 0.0)) {
     return InvalidArgumentError("matcher: initial steps must be > 0");
@@ -169,16 +201,28 @@ nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
       {"max_match_range", o.max_match_range},
       {"max_odometry_speed", o.max_odometry_speed},
       {"max_odometry_turn_rate", o.max_odometry_turn_rate},
-      {"window",
-       {{"enabled", o.window.enabled},
-        {"trigger_score", o.window.trigger_score},
-        {"xy_radius", o.window.xy_radius},
-        {"xy_step", o.window.xy_step},
-        {"theta_radius", o.window.theta_radius},
-        {"theta_step", o.window.theta_step},
-        {"grid_points", o.window.grid_points},
-        {"candidates", o.window.candidates},
-        {"min_gain", o.window.min_gain}}},
+      {"recovery",
+       {{"enabled", o.recovery.enabled},
+        {"max_prediction_gap", o.recovery.max_prediction_gap},
+        {"trigger_score", o.recovery.trigger_score},
+        {"on_low_confidence", o.recovery.on_low_confidence},
+        {"max_speed", o.recovery.max_speed},
+        {"max_turn_rate", o.recovery.max_turn_rate},
+        {"min_linear_window", o.recovery.min_linear_window},
+        {"max_linear_window", o.recovery.max_linear_window},
+        {"min_angular_window", o.recovery.min_angular_window},
+        {"max_angular_window", o.recovery.max_angular_window},
+        {"min_field_gain", o.recovery.min_field_gain},
+        {"search",
+         {{"max_point_range", o.recovery.search.max_point_range},
+          {"max_points", o.recovery.search.max_points},
+          {"min_score", o.recovery.search.min_score},
+          {"angular_step", o.recovery.search.angular_step}}},
+        {"field",
+         {{"sigma", o.recovery.field.sigma},
+          {"radius", o.recovery.field.radius},
+          {"levels", o.recovery.field.levels},
+          {"unknown_value", o.recovery.field.unknown_value}}}}},
       {"occupancy",
        {{"hit_probability", o.occupancy.hit_probability},
         {"miss_probability", o.occupancy.miss_probability},

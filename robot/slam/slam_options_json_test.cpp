@@ -39,8 +39,9 @@ TEST(SlamOptionsJsonTest, RoundTripsThroughJson) {
   a.keyframe_distance = 0.2;
   a.matcher.truncation = 0.4;
   a.hold_weak_axis = false;
-  a.window.enabled = true;
-  a.window.xy_radius = 0.6;
+  a.recovery.enabled = false;
+  a.recovery.max_linear_window = 0.6;
+  a.recovery.search.max_points = 90;
   a.insertion.max_hit_range = 12.0;
   const Result<SlamOptions> b = ParseSlamOptions(SlamOptionsToJson(a));
   ASSERT_TRUE(b.ok());
@@ -60,8 +61,17 @@ TEST(SlamOptionsJsonTest, RejectsUnknownKeysWrongTypesAndBadRanges) {
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("hit_probability")));
   EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"hold_weak_axis": 1})")),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("hold_weak_axis: expected true")));
-  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"window": {"xy_step": 0}})")),
-              StatusIs(StatusCode::kInvalidArgument, HasSubstr("window: steps")));
+  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"window": {"xy_step": 0.1}})")),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("window: unknown option")));
+  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"recovery": {"max_linear_window": -1}})")),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("max_linear_window")));
+  EXPECT_THAT(
+      ParseSlamOptions(nlohmann::json::parse(R"({"recovery": {"search": {"min_score": 2}}})")),
+      StatusIs(StatusCode::kInvalidArgument,
+               HasSubstr("recovery.search: correlative search: min_score")));
+  EXPECT_THAT(
+      ParseSlamOptions(nlohmann::json::parse(R"({"recovery": {"field": {"radius": 0.5}}})")),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("recovery.field.radius")));
   EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse("[1, 2]")),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("expected an object")));
 }

@@ -206,6 +206,10 @@ Status ValidateSearchFieldOptions(const SearchFieldOptions& options) {
                                 std::to_string(kMaxLevels) + "], got " +
                                 std::to_string(options.levels));
   }
+  if (!(options.unknown_value >= 0.0 && options.unknown_value <= 1.0)) {
+    return InvalidArgumentError("search field: unknown_value must be in [0, 1], got " +
+                                std::to_string(options.unknown_value));
+  }
   return Status::Ok();
 }
 
@@ -238,23 +242,19 @@ Status ValidateSearchOptions(const CorrelativeSearchOptions& options) {
   return Status::Ok();
 }
 
-SearchField SearchField::FromDistances(const Grid2D<float>& distances, double max_distance,
-                                       const SearchFieldOptions& options) {
+template <typename CellValue>
+SearchField SearchField::Build(const MapLimits& l, const SearchFieldOptions& options,
+                               CellValue value) {
   SearchField field;
-  field.limits_ = distances.limits();
+  field.limits_ = l;
   field.pad_ = (1 << (options.levels - 1)) - 1;
   const int pad = field.pad_;
-  const MapLimits& l = field.limits_;
   const MapLimits padded(l.resolution(),
                          l.origin() - Eigen::Vector2d::Constant(pad * l.resolution()),
                          l.width() + pad, l.height() + pad);
   Grid2D<uint8_t> level0(padded, 0);
   for (int j = 0; j < l.height(); ++j) {
-    for (int i = 0; i < l.width(); ++i) {
-      const double d = distances.at(i, j);
-      level0.at(i + pad, j + pad) =
-          d >= max_distance ? 0 : FieldValue(d, options.sigma, options.radius);
-    }
+    for (int i = 0; i < l.width(); ++i) level0.at(i + pad, j + pad) = value(i, j);
   }
   field.levels_.push_back(std::move(level0));
   // Level h at cell c: the max of level h - 1 at c, c + s x, c + s y, c + s (x + y),
@@ -264,14 +264,17 @@ SearchField SearchField::FromDistances(const Grid2D<float>& distances, double ma
     const int s = 1 << (h - 1), w = padded.width(), ht = padded.height();
     Grid2D<uint8_t> next(padded, 0);
     for (int j = 0; j < ht; ++j) {
+      const uint8_t* row = &below.at(0, j);
+      const uint8_t* up = j + s < ht ? &below.at(0, j + s) : nullptr;
+      uint8_t* out = &next.at(0, j);
       for (int i = 0; i < w; ++i) {
-        uint8_t m = below.at(i, j);
-        if (i + s < w) m = std::max(m, below.at(i + s, j));
-        if (j + s < ht) {
-          m = std::max(m, below.at(i, j + s));
-          if (i + s < w) m = std::max(m, below.at(i + s, j + s));
+        uint8_t m = row[i];
+        if (i + s < w) m = std::max(m, row[i + s]);
+        if (up) {
+          m = std::max(m, up[i]);
+          if (i + s < w) m = std::max(m, up[i + s]);
         }
-        next.at(i, j) = m;
+        out[i] = m;
       }
     }
     field.levels_.push_back(std::move(next));
@@ -281,6 +284,13 @@ SearchField SearchField::FromDistances(const Grid2D<float>& distances, double ma
 
 SearchField SearchField::FromDistanceMap(const DistanceMap& map,
                                          const SearchFieldOptions& options) {
+  return FromDistanceMap(map, options, map.limits().origin(), map.limits().max());
+}
+
+SearchField SearchField::FromDistanceMap(const DistanceMap& map, const SearchFieldOptions& options,
+                                         const Eigen::Vector2d& region_min,
+                                         const Eigen::Vector2d& region_max,
+                                         const OccupancyGrid* grid) {
   CheckOk(ValidateSearchFieldOptions(options), "SearchField::FromDistanceMap");
   if (options.radius > map.max_distance() + 1e-9) {
     CheckOk(InvalidArgumentError("search field radius " + std::to_string(options.radius) +
@@ -288,22 +298,41 @@ SearchField SearchField::FromDistanceMap(const DistanceMap& map,
                                  std::to_string(map.max_distance()) + " m"),
             "SearchField::FromDistanceMap");
   }
-  // The map clamps at its radius: a cell at max_distance has no obstacle near.
-  return FromDistances(map.distances(), map.max_distance(), options);
+  if (grid && !(grid->limits() == map.limits())) {
+    CheckOk(InvalidArgumentError("the occupancy grid's limits differ from the distance map's"),
+            "SearchField::FromDistanceMap");
+  }
+  const MapLimits& m = map.limits();
+  const CellIndex lo = m.WorldToCell(region_min);
+  const CellIndex hi = m.WorldToCell(region_max - Eigen::Vector2d::Constant(1e-9));
+  const MapLimits region(m.resolution(),
+                         m.CellCenter(lo) - Eigen::Vector2d::Constant(0.5 * m.resolution()),
+                         std::max(0, hi.x() - lo.x() + 1), std::max(0, hi.y() - lo.y() + 1));
+  const double max_distance = map.max_distance();
+  const uint8_t unknown =
+      grid ? static_cast<uint8_t>(std::lround(255.0 * options.unknown_value)) : 0;
+  return Build(region, options, [&](int i, int j) -> uint8_t {
+    const CellIndex c = lo + CellIndex(i, j);
+    if (!m.Contains(c)) return unknown;
+    const double d = map.At(c);
+    // The map clamps at its radius: a cell at max_distance has no obstacle near.
+    const uint8_t v = d >= max_distance ? 0 : FieldValue(d, options.sigma, options.radius);
+    return grid && !grid->IsKnown(c) ? std::max(v, unknown) : v;
+  });
 }
 
 SearchField SearchField::FromOccupancyGrid(const OccupancyGrid& grid,
                                            const SearchFieldOptions& options) {
   CheckOk(ValidateSearchFieldOptions(options), "SearchField::FromOccupancyGrid");
   const Grid2D<float> squared = SquaredDistanceTransform(grid.ObstacleMask());
-  Grid2D<float> distances(grid.limits(), 0.0f);
   const double res = grid.limits().resolution();
-  for (size_t k = 0; k < squared.data().size(); ++k) {
-    const float d2 = squared.data()[k];
-    distances.data()[k] = std::isfinite(d2) ? static_cast<float>(std::sqrt(d2) * res)
-                                            : std::numeric_limits<float>::infinity();
-  }
-  return FromDistances(distances, std::numeric_limits<double>::infinity(), options);
+  const uint8_t unknown = static_cast<uint8_t>(std::lround(255.0 * options.unknown_value));
+  return Build(grid.limits(), options, [&](int i, int j) -> uint8_t {
+    const float d2 = squared.at(i, j);
+    const uint8_t v =
+        std::isfinite(d2) ? FieldValue(std::sqrt(d2) * res, options.sigma, options.radius) : 0;
+    return grid.IsKnown(CellIndex(i, j)) ? v : std::max(v, unknown);
+  });
 }
 
 const MapLimits& SearchField::limits() const { return limits_; }

@@ -47,11 +47,15 @@ struct SearchFieldOptions {
   double sigma = 0.05;
   double radius = 0.20;
   int levels = 7;  // Precomputation depth: blocks up to 2^(levels-1) cells wide.
+  // Field value of cells the occupancy grid has never observed (or outside
+  // it), when one is given: a point seeing space the map has not seen yet is
+  // neither a hit nor a miss. In [0, 1]; 0 treats unknown as free.
+  double unknown_value = 0.0;
 };
 
 // OK, or INVALID_ARGUMENT naming the first bad field (sigma and radius > 0,
-// levels in [1, 16]). The factories below REQUIRE valid options (abort with
-// this message otherwise); a configuration parser calls this first.
+// levels in [1, 16], unknown_value in [0, 1]). The factories below REQUIRE valid options (abort
+// with this message otherwise); a configuration parser calls this first.
 Status ValidateSearchFieldOptions(const SearchFieldOptions& options);
 
 // The match field of one map at every precomputation level. Read-only once
@@ -61,8 +65,17 @@ class SearchField {
   // From SLAM's distance map (the grid's obstacle cells and their distances).
   static SearchField FromDistanceMap(const DistanceMap& map,
                                      const SearchFieldOptions& options = {});
+  // A window of the map for one search: the cells of `region` (world frame,
+  // rounded out to whole cells; it may reach beyond the map). With `grid`
+  // (the grid the distance map follows, same limits), its unknown cells and
+  // those beyond it take options.unknown_value; without, 0. Cheaper than the
+  // whole map when the map is much larger than a scan's reach.
+  static SearchField FromDistanceMap(const DistanceMap& map, const SearchFieldOptions& options,
+                                     const Eigen::Vector2d& region_min,
+                                     const Eigen::Vector2d& region_max,
+                                     const OccupancyGrid* grid = nullptr);
   // From an occupancy grid (a submap, the station's map): obstacle cells are
-  // its IsObstacle cells.
+  // its IsObstacle cells; unknown cells take options.unknown_value.
   static SearchField FromOccupancyGrid(const OccupancyGrid& grid,
                                        const SearchFieldOptions& options = {});
 
@@ -80,9 +93,10 @@ class SearchField {
 
  private:
   SearchField() = default;
-  // Level 0 from per-cell distances to the nearest obstacle (m), then the max grids.
-  static SearchField FromDistances(const Grid2D<float>& distances, double max_distance,
-                                   const SearchFieldOptions& options);
+  // Level 0 from the field values of `limits`' cells, then the max grids.
+  template <typename CellValue>
+  static SearchField Build(const MapLimits& limits, const SearchFieldOptions& options,
+                           CellValue value);
 
   MapLimits limits_;
   int pad_ = 0;

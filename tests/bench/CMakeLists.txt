@@ -44,6 +44,16 @@ if(BUILD_TESTING)
   cartomatic_bench_test(NAME scan_matcher_bench
     COMMAND scan_matcher_bench --check --benchmark_min_time=0.01)
 
+  # correlative_search_bench --check: on Intel (odd keyframes against the map of
+  # the even ones) and MIT CSAIL (every 25th scan against Slam-O-matic's map),
+  # searches from up to 1.2 m and 70° off in a ±1.5 m x ±80° window end within
+  # 0.1 m and 2° of the truth in >= 85 % of cases, and branch and bound equals
+  # the exhaustive lattice search on small windows (figures: docs/benchmarks.md).
+  cartomatic_executable(correlative_search_bench SOURCES correlative_search_bench.cpp
+    DEPS cartomatic_slam cartomatic_io benchmark::benchmark ${OpenCV_LIBS})
+  cartomatic_bench_test(NAME correlative_search_bench
+    COMMAND correlative_search_bench --check --benchmark_min_time=0.01)
+
   # minpos_bench --check, at subsample 4: all 16 robots' MinPos decisions the same
   # from stopped frontier wavefronts and from robot wavefronts; the binary-heap
   # Dijkstra's distances the wavefront's (2026-12-20: 16 of 16; 0 of 28,166 cells).
