@@ -201,10 +201,8 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
   }
   std::printf(
       "%zu scans (%d keyframes) in %.2f s wall (%.0f scans/s), %.1f matcher iterations "
-      "per scan, %lld low-confidence, %lld searched (%lld used), peak %.0f MB
-wrote "
-      "%s/{map.pgm,map.yaml,map.png,trajectory.txt,stats.json%s}
-",
+      "per scan, %lld low-confidence, %lld searched (%lld used), peak %.0f MB\nwrote "
+      "%s/{map.pgm,map.yaml,map.png,trajectory.txt,stats.json%s}\n",
       n, slam.keyframes(), wall, n / wall, matched ? double(iterations) / matched : 0.0,
       static_cast<long long>(low_confidence), static_cast<long long>(searched),
       static_cast<long long>(search_used), usage.ru_maxrss / 1024.0, out.c_str(),
