@@ -1,5 +1,5 @@
 # Layer 3 (adapter): file formats in and out of the core types — ROS map_server
-# maps, CARMEN and Paris Mines SLAM logs, PLY point clouds.
+# maps, CARMEN and Paris Mines SLAM logs, PLY point clouds, the robots' keyframe journal.
 find_package(ZLIB REQUIRED)
 
 cartomatic_library(cartomatic_io LAYER adapter
@@ -14,6 +14,7 @@ cartomatic_library(cartomatic_io LAYER adapter
     relations_file.cpp
     line_plot.cpp
     zip_archive.cpp
+    keyframe_journal.cpp
   PUBLIC_DEPS cartomatic_core
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
 
@@ -33,3 +34,4 @@ add_unit_test(NAME io_line_plot_test SOURCES line_plot_test.cpp
   DEPS cartomatic_io opencv_core opencv_imgcodecs)
 # Checked against Info-ZIP's unzip, when installed.
 add_unit_test(NAME io_zip_archive_test SOURCES zip_archive_test.cpp DEPS cartomatic_io)
+add_unit_test(NAME io_keyframe_journal_test SOURCES keyframe_journal_test.cpp DEPS cartomatic_io)
