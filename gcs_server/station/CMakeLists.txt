@@ -6,6 +6,7 @@
 cartomatic_library(cartomatic_gcs_station LAYER algorithm
   SOURCES
     ground_station.cpp
+    keyframe_ledger.cpp
     mission_archive.cpp
     station_types.cpp
     store_rows.cpp
@@ -15,4 +16,6 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
 add_unit_test(NAME gcs_station_test SOURCES ground_station_test.cpp
   DEPS cartomatic_gcs_station cartomatic_gcs_storage)
 add_unit_test(NAME gcs_station_store_rows_test SOURCES store_rows_test.cpp
+  DEPS cartomatic_gcs_station)
+add_unit_test(NAME gcs_station_keyframe_ledger_test SOURCES keyframe_ledger_test.cpp
   DEPS cartomatic_gcs_station)

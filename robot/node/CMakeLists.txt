@@ -6,6 +6,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
     peer_table.cpp
     peer_filter.cpp
     map_broadcaster.cpp
+    keyframe_uploader.cpp
     blocked_recovery.cpp
     mission_controller.cpp
     path_staging.cpp
@@ -28,3 +29,4 @@ add_unit_test(NAME node_robot_node_test SOURCES robot_node_test.cpp
 add_unit_test(NAME node_robot_node_options_json_test SOURCES robot_node_options_json_test.cpp
   DEPS cartomatic_node)
 add_unit_test(NAME node_wheel_odometry_test SOURCES wheel_odometry_test.cpp DEPS cartomatic_node)
+add_unit_test(NAME node_keyframe_uploader_test SOURCES keyframe_uploader_test.cpp DEPS cartomatic_node)

@@ -10,6 +10,7 @@ cartomatic_library(cartomatic_core LAYER core
     ray_casting.cpp
     wavefront.cpp
     fleet.cpp
+    keyframe_ranges.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 
 add_unit_test(NAME core_status_test SOURCES status_test.cpp DEPS cartomatic_core)
@@ -24,3 +25,4 @@ add_unit_test(NAME core_wavefront_test SOURCES wavefront_test.cpp DEPS cartomati
 add_unit_test(NAME core_fleet_test SOURCES fleet_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_epoch_clock_test SOURCES epoch_clock_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_range_encoding_test SOURCES range_encoding_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_keyframe_ranges_test SOURCES keyframe_ranges_test.cpp DEPS cartomatic_core)
