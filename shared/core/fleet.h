@@ -109,6 +109,7 @@ struct RobotStatus {
   int frontiers = 0;                      // Frontiers seen at the last allocation.
   uint32_t dropped_samples = 0;           // Malformed DDS samples this robot has dropped.
   std::string detail;                     // Why the last transition happened.
+  uint32_t keyframes_recorded = 0;        // Keyframes recorded since the node started.
 };
 
 // Why a mission ended.

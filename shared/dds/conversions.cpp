@@ -238,6 +238,7 @@ Sample<cartomatic_msgs_RobotState> ToMessage(const RobotStatus& status) {
   AssignSequence(&s->path, std::span<const cartomatic_msgs_Point2f>(path));
   s->distance_travelled = static_cast<float>(status.distance);
   s->frontiers_left = static_cast<uint32_t>(std::max(0, status.frontiers));
+  s->keyframes_recorded = status.keyframes_recorded;
   s->dropped_samples = status.dropped_samples;
   CopyString(s->detail, sizeof(s->detail), status.detail);
   return s;
@@ -453,6 +454,7 @@ Result<RobotStatus> FromMessage(const cartomatic_msgs_RobotState& m, const Messa
   out.frontiers = static_cast<int>(std::min<uint32_t>(m.frontiers_left, INT32_MAX));
   out.dropped_samples = m.dropped_samples;
   out.detail = ReadString(m.detail);
+  out.keyframes_recorded = m.keyframes_recorded;
   return out;
 }
 
@@ -579,6 +581,46 @@ Result<RobotSample<StampedPose>> FromMessage(const cartomatic_msgs_GroundTruthPo
       CheckPose(Context("GroundTruthPose", m.robot_id), m.x, m.y, m.theta, limits));
   return RobotSample<StampedPose>{m.robot_id,
                                   StampedPose{FromMicros(m.stamp), Pose2(m.x, m.y, m.theta)}};
+}
+
+static_assert(kMaxRequestRanges == cartomatic_msgs_MAX_REQUEST_RANGES);
+
+Sample<cartomatic_msgs_KeyframeRequest> ToMessage(const KeyframeRequest& request, Time stamp) {
+  CARTO_CHECK(request.ranges.size() <= kMaxRequestRanges);
+  Sample<cartomatic_msgs_KeyframeRequest> s;
+  s->robot_id = request.robot;
+  s->stamp = ToMicros(stamp);
+  std::vector<cartomatic_msgs_SeqRange> ranges;
+  ranges.reserve(request.ranges.size());
+  for (const SeqRange& r : request.ranges) ranges.push_back({r.first, r.count});
+  AssignSequence(&s->ranges, std::span<const cartomatic_msgs_SeqRange>(ranges));
+  return s;
+}
+
+Result<KeyframeRequest> FromMessage(const cartomatic_msgs_KeyframeRequest& m,
+                                    const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckRobot("KeyframeRequest", m.robot_id, limits));
+  const std::string ctx = Context("KeyframeRequest", m.robot_id);
+  const std::span<const cartomatic_msgs_SeqRange> ranges = View<cartomatic_msgs_SeqRange>(m.ranges);
+  if (ranges.size() > kMaxRequestRanges) {
+    return OutOfRangeError(ctx + ": " + std::to_string(ranges.size()) + " ranges, more than " +
+                           std::to_string(kMaxRequestRanges));
+  }
+  KeyframeRequest out;
+  out.robot = m.robot_id;
+  uint64_t previous_end = 0;
+  for (size_t k = 0; k < ranges.size(); ++k) {
+    const SeqRange r{ranges[k].first, ranges[k].count};
+    const std::string field = ctx + ": ranges[" + std::to_string(k) + "]";
+    if (r.count == 0) return DataLossError(field + " is empty");
+    if (r.end() > (uint64_t{1} << 32)) return OutOfRangeError(field + " ends past seq 2^32");
+    if (k > 0 && r.first < previous_end) {
+      return DataLossError(field + " overlaps or precedes the range before it");
+    }
+    previous_end = r.end();
+    out.ranges.push_back(r);
+  }
+  return out;
 }
 
 }  // namespace cartomatic::dds

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "shared/core/fleet.h"
+#include "shared/core/keyframe_ranges.h"
 #include "shared/core/map_tiles.h"
 #include "shared/core/pose2.h"
 #include "shared/core/sensor_data.h"
@@ -89,6 +90,8 @@ Sample<cartomatic_msgs_MapTile> ToMessage(int robot_id, const MapTile& tile,
 Sample<cartomatic_msgs_Keyframe> ToMessage(int robot_id, const Keyframe& keyframe);
 Sample<cartomatic_msgs_MissionCommand> ToMessage(const MissionCommand& command);
 Sample<cartomatic_msgs_GroundTruthPose> ToMessage(int robot_id, const StampedPose& pose);
+// At most kMaxRequestRanges ranges travel (REQUIRES: request.ranges.size() <= that).
+Sample<cartomatic_msgs_KeyframeRequest> ToMessage(const KeyframeRequest& request, Time stamp);
 
 // --- From messages: validate, then convert. --------------------------------
 Result<SimClockState> FromMessage(const cartomatic_msgs_SimClock& m, const MessageLimits& limits);
@@ -112,6 +115,9 @@ Result<MissionCommand> FromMessage(const cartomatic_msgs_MissionCommand& m,
                                    const MessageLimits& limits);
 Result<RobotSample<StampedPose>> FromMessage(const cartomatic_msgs_GroundTruthPose& m,
                                              const MessageLimits& limits);
+// Ranges non-empty, ascending, disjoint, within 32-bit sequence numbers.
+Result<KeyframeRequest> FromMessage(const cartomatic_msgs_KeyframeRequest& m,
+                                    const MessageLimits& limits);
 
 // Microseconds of the mission clock <-> Time.
 inline int64_t ToMicros(Time t) { return t.time_since_epoch().count(); }

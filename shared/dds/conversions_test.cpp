@@ -195,6 +195,12 @@ TEST(RobotStateConversion, RoundTrips) {
   EXPECT_EQ(back->dropped_samples, 3u);
   EXPECT_EQ(back->detail, "heading home");
   EXPECT_EQ(RobotModeName(back->mode), "returning");
+  EXPECT_EQ(back->keyframes_recorded, 0u);
+  RobotStatus with_keyframes = s;
+  with_keyframes.keyframes_recorded = 1234;
+  back = FromMessage(ToMessage(with_keyframes).get(), Fleet(3));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->keyframes_recorded, 1234u);
 }
 
 TEST(RobotStateConversion, BoundsPathAndDetail) {
@@ -451,6 +457,38 @@ TEST(BytesCounter, SumsSamplesAndBytes) {
   EXPECT_EQ(bytes.Of("a").bytes, 15u);
   EXPECT_EQ(bytes.Total().bytes, 16u);
   EXPECT_EQ(bytes.Total().samples, 3u);
+}
+
+TEST(KeyframeRequestConversion, RoundTrips) {
+  const KeyframeRequest request{1, {{0, 3}, {10, 1}, {4000000000u, 294967296u}}};
+  auto back = FromMessage(ToMessage(request, Time(std::chrono::seconds(5))).get(), Fleet(2));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->robot, 1);
+  EXPECT_EQ(back->ranges, request.ranges);
+  auto empty = FromMessage(ToMessage(KeyframeRequest{0, {}}, Time()).get(), Fleet(2));
+  ASSERT_THAT(empty, IsOk());
+  EXPECT_TRUE(empty->ranges.empty());
+}
+
+TEST(KeyframeRequestConversion, MalformedRequestsAreNamed) {
+  auto message = [](std::vector<SeqRange> ranges) {
+    return ToMessage(KeyframeRequest{1, std::move(ranges)}, Time());
+  };
+  EXPECT_THAT(FromMessage(message({{0, 2}, {5, 0}}).get(), Fleet(2)),
+              StatusIs(StatusCode::kDataLoss, "KeyframeRequest robot 1: ranges[1] is empty"));
+  EXPECT_THAT(FromMessage(message({{0, 6}, {5, 2}}).get(), Fleet(2)),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("ranges[1] overlaps")));
+  EXPECT_THAT(FromMessage(message({{4294967295u, 2}}).get(), Fleet(2)),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("ends past seq 2^32")));
+  EXPECT_THAT(FromMessage(message({{0, 1}}).get(), Fleet(1)),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("unknown robot id 1")));
+  // More ranges than the bound (a peer built with a larger one).
+  Sample<cartomatic_msgs_KeyframeRequest> big = message({});
+  std::vector<cartomatic_msgs_SeqRange> many(kMaxRequestRanges + 1);
+  for (size_t k = 0; k < many.size(); ++k) many[k] = {static_cast<uint32_t>(2 * k), 1};
+  AssignSequence(&big->ranges, std::span<const cartomatic_msgs_SeqRange>(many));
+  EXPECT_THAT(FromMessage(big.get(), Fleet(2)),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("17 ranges, more than 16")));
 }
 
 }  // namespace

@@ -81,6 +81,12 @@ Qos Qos::Profile(QosProfile profile, const QosOptions& o) {
       dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
       dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
       break;
+    case QosProfile::kRequest:
+      // Volatile: a request is re-sent every period while keyframes are missing,
+      // so an old one is worth nothing to a node that joins later.
+      Reliable(q, o);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, o.request_depth);
+      break;
   }
   return qos;
 }

@@ -20,6 +20,7 @@ enum class QosProfile {
   kKeyframe,     // Reliable, volatile, keep all within keyframe_max_samples.
   kMission,      // Reliable, transient-local, keep last mission_depth per mission.
   kGroundTruth,  // Best effort, keep last 1 per robot.
+  kRequest,      // Reliable, volatile, keep last request_depth per robot.
 };
 
 // Durations are wall time (DDS timers), not mission time.
@@ -30,6 +31,7 @@ struct QosOptions {
   int keyframe_max_samples = 256;                    // Keep-all bound, per robot.
   int mission_depth = 16;                            // Commands kept per mission id.
   std::chrono::milliseconds max_blocking_time{100};  // Reliable write on a full history.
+  int request_depth = 4;                             // KeyframeRequests kept per robot.
 };
 
 // RAII owner of a dds_qos_t. Move-only.

@@ -132,6 +132,7 @@ struct TopicTraits<cartomatic_msgs_RobotState> {
         .Sequence(m.path._length, 8, 4)
         .Fixed(3, 4)
         .String(m.detail)
+        .Add(4, 4)
         .bytes();
   }
 };
@@ -168,6 +169,19 @@ struct TopicTraits<cartomatic_msgs_Keyframe> {
         .Fixed(2, 4)
         .Sequence(m.ranges_mm._length, 2, 2)
         .bytes();
+  }
+};
+
+template <>
+struct TopicTraits<cartomatic_msgs_KeyframeRequest> {
+  static constexpr std::string_view kName = "cartomatic/KeyframeRequest";
+  static constexpr QosProfile kProfile = QosProfile::kRequest;
+  static const dds_topic_descriptor_t* Descriptor() {
+    return &cartomatic_msgs_KeyframeRequest_desc;
+  }
+  static std::optional<int> RobotId(const cartomatic_msgs_KeyframeRequest& m) { return m.robot_id; }
+  static size_t WireSize(const cartomatic_msgs_KeyframeRequest& m) {
+    return CdrSize().Add(4, 4).Add(8, 8).Sequence(m.ranges._length, 8, 4).bytes();
   }
 };
 
