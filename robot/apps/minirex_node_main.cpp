@@ -3,6 +3,7 @@
 // mission state machine.
 //
 //   minirex-node --robot 2 --start 1.5,3.0,0 [--config node.json] [--domain 7] [--out DIR]
+//                [--journal DIR] [--upload-rate N]
 //
 // It waits idle for a MissionCommand start and runs until SIGINT/SIGTERM.
 // Exit codes: 0 clean stop, 2 bad flags or config, 1 a runtime failure.
@@ -59,6 +60,10 @@ int Main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN or 0)");
   app.add_option("--max-robots", options.max_robots, "Highest robot id + 1 accepted on the wire");
   app.add_option("--out", options.out_dir, "Write map, trajectory and stats here at exit");
+  app.add_option("--journal", options.journal_dir,
+                 "Keep the keyframes in DIR/keyframes.kfj (default: OUT/robot_N with --out)");
+  app.add_option("--upload-rate", options.upload.rate,
+                 "Keyframes per wall second re-sent to the ground station on its request");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

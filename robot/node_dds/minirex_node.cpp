@@ -24,7 +24,26 @@ Result<std::unique_ptr<MinirexNode>> MinirexNode::Create(const MinirexNodeOption
     return InvalidArgumentError("robot id " + std::to_string(options.robot) + " outside 0.." +
                                 std::to_string(options.max_robots - 1));
   }
+  CARTO_RETURN_IF_ERROR(node::ValidateKeyframeUploaderOptions(options.upload));
   std::unique_ptr<MinirexNode> n(new MinirexNode(options));
+  std::string journal_dir = options.journal_dir;
+  if (journal_dir.empty() && !options.out_dir.empty()) {
+    journal_dir = options.out_dir + "/robot_" + std::to_string(options.robot);
+  }
+  if (!journal_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(journal_dir, ec);
+    if (ec) return UnavailableError("cannot create " + journal_dir + ": " + ec.message());
+    Result<std::unique_ptr<io::KeyframeJournal>> journal =
+        io::KeyframeJournal::Open(journal_dir + "/keyframes.kfj");
+    if (!journal.ok()) return journal.status();
+    n->journal_ = std::move(journal).value();
+    n->seq_base_ = n->keyframes_recorded_ = n->journal_->next_seq();
+    const io::JournalRecovery& r = n->journal_->recovery();
+    std::fprintf(stderr, "minirex-node %d: keyframe journal %s: %zu keyframes%s%s\n", options.robot,
+                 n->journal_->path().c_str(), r.records, r.damaged() ? "; damaged: " : "",
+                 r.detail.c_str());
+  }
   Result<dds::Participant> participant = dds::Participant::Create(options.domain);
   if (!participant.ok()) return participant.status();
   n->participant_.emplace(std::move(participant).value());
@@ -33,7 +52,9 @@ Result<std::unique_ptr<MinirexNode>> MinirexNode::Create(const MinirexNodeOption
 }
 
 MinirexNode::MinirexNode(const MinirexNodeOptions& options)
-    : options_(options), node_(options.robot, options.start, options.node) {}
+    : options_(options),
+      node_(options.robot, options.start, options.node),
+      uploader_(options.upload) {}
 
 MinirexNode::~MinirexNode() = default;
 
@@ -115,6 +136,18 @@ Status MinirexNode::Subscribe() {
                      std::string(MissionCommandKindName(c.kind)).c_str(),
                      s.ok() ? "ok" : s.ToString().c_str());
       }));
+  // The station's requests for keyframes it lacks.
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
+      &e.reader<cartomatic_msgs_KeyframeRequest>(), [this, self](KeyframeRequest request) {
+        if (request.robot != self) return;
+        ++requests_;
+        if (!journal_) {
+          upload_errors_ += static_cast<int64_t>(request.ranges.size());
+          return;
+        }
+        const node::RequestOutcome o = uploader_.OnRequest(request.ranges, keyframes_recorded_);
+        requested_beyond_ += static_cast<int64_t>(o.beyond);
+      }));
   return Status::Ok();
 }
 
@@ -148,11 +181,44 @@ void MinirexNode::OnClock(Time stamp) {
              .ok())
       ++write_errors_;
   }
-  for (const Keyframe& keyframe : node_.TakeKeyframes()) {
+  PublishKeyframes();
+}
+
+void MinirexNode::PublishKeyframes() {
+  for (Keyframe& keyframe : node_.TakeKeyframes()) {
+    keyframe.seq += seq_base_;
+    keyframes_recorded_ = keyframe.seq + 1;
+    if (journal_) {
+      if (Status s = journal_->Append(keyframe); !s.ok()) {
+        if (journal_errors_++ == 0) {
+          std::fprintf(stderr, "minirex-node %d: %s\n", options_.robot, s.ToString().c_str());
+        }
+      }
+    }
     if (!endpoints_->writer<cartomatic_msgs_Keyframe>()
              .Write(dds::ToMessage(options_.robot, keyframe))
              .ok())
       ++write_errors_;
+  }
+}
+
+void MinirexNode::PumpUploads() {
+  if (!journal_ || uploader_.queued() == 0) return;
+  const Time now(
+      std::chrono::duration_cast<Duration>(std::chrono::steady_clock::now().time_since_epoch()));
+  for (uint32_t seq : uploader_.Take(now)) {
+    Result<Keyframe> keyframe = journal_->Read(seq);
+    if (!keyframe.ok()) {
+      ++upload_errors_;
+      continue;
+    }
+    if (endpoints_->writer<cartomatic_msgs_Keyframe>()
+            .Write(dds::ToMessage(options_.robot, *keyframe))
+            .ok()) {
+      ++uploaded_;
+    } else {
+      ++write_errors_;
+    }
   }
 }
 
@@ -161,6 +227,7 @@ void MinirexNode::PublishState(Time now) {
   RobotStatus m = node_.status();
   m.stamp = now;
   m.dropped_samples = static_cast<uint32_t>(drops_.total());
+  m.keyframes_recorded = keyframes_recorded_;
   if (!endpoints_->writer<cartomatic_msgs_RobotState>().Write(dds::ToMessage(m)).ok())
     ++write_errors_;
 }
@@ -177,7 +244,9 @@ Status MinirexNode::Run(const process::ShutdownSignal& shutdown) {
 
 Result<int> MinirexNode::RunOnce(std::chrono::milliseconds timeout) {
   if (!wall_start_) wall_start_ = std::chrono::steady_clock::now();
-  return loop_->RunOnce(timeout);
+  Result<int> handled = loop_->RunOnce(timeout);
+  PumpUploads();
+  return handled;
 }
 
 Status MinirexNode::Stop() {
@@ -228,6 +297,18 @@ Status MinirexNode::WriteOutputs() const {
       {"peak_memory_mb", usage.ru_maxrss / 1024.0},
       {"scans", scans_},
       {"keyframes", node_.slam().keyframes()},
+      {"keyframes_recorded", keyframes_recorded_},
+      {"journal",
+       {{"path", journal_ ? journal_->path() : ""},
+        {"stored", journal_ ? journal_->size() : 0},
+        {"recovered", journal_ ? journal_->recovery().records : 0},
+        {"damage", journal_ ? journal_->recovery().detail : ""},
+        {"errors", journal_errors_}}},
+      {"upload",
+       {{"requests", requests_},
+        {"sent", uploaded_},
+        {"errors", upload_errors_},
+        {"requested_beyond_recorded", requested_beyond_}}},
       {"distance", s.distance},
       {"goals_reached", d.goals_reached},
       {"goals_failed", d.goals_failed},

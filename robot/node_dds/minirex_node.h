@@ -12,12 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "robot/node/keyframe_uploader.h"
 #include "robot/node/robot_node.h"
 #include "shared/core/status.h"
 #include "shared/dds/counters.h"
 #include "shared/dds/dds_loop.h"
 #include "shared/dds/endpoints.h"
 #include "shared/dds/participant.h"
+#include "shared/io/keyframe_journal.h"
 #include "shared/io/trajectory_file.h"
 #include "shared/process/shutdown_signal.h"
 
@@ -31,6 +33,11 @@ struct MinirexNodeOptions {
   int max_robots = 16;          // Samples of robot ids outside 0..max_robots-1 are dropped.
   std::string out_dir;          // If set: map, trajectory and stats written here at exit.
   double state_period = 0.2;    // RobotState every this many simulated seconds.
+  // The keyframe journal's folder (docs/node.md "Keeping the keyframes"):
+  // DIR/keyframes.kfj. Empty: out_dir/robot_N when out_dir is set, else none
+  // (the keyframes are then only published, and requests go unanswered).
+  std::string journal_dir;
+  node::KeyframeUploaderOptions upload;  // Re-sending what the station asks for (wall time).
 };
 
 // Threading: not thread-safe. Everything runs on the caller's thread: Run (or
@@ -56,18 +63,22 @@ class MinirexNode {
   const node::RobotNode& node() const { return node_; }
 
  private:
-  using Endpoints =
-      dds::Endpoints<dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
-                                cartomatic_msgs_BatteryState, cartomatic_msgs_TrackOdometry,
-                                cartomatic_msgs_Proximity, cartomatic_msgs_RobotState,
-                                cartomatic_msgs_MapTile, cartomatic_msgs_MissionCommand>,
-                     dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState,
-                                 cartomatic_msgs_MapTile, cartomatic_msgs_Keyframe>>;
+  using Endpoints = dds::Endpoints<
+      dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan, cartomatic_msgs_BatteryState,
+                 cartomatic_msgs_TrackOdometry, cartomatic_msgs_Proximity,
+                 cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
+                 cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest>,
+      dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
+                  cartomatic_msgs_Keyframe>>;
 
   explicit MinirexNode(const MinirexNodeOptions& options);
   Status Subscribe();
   void OnClock(Time stamp);
   void PublishState(Time now);
+  // Journals and publishes the keyframes SLAM inserted since the last clock.
+  void PublishKeyframes();
+  // Re-sends the requested keyframes the upload rate allows now (wall time).
+  void PumpUploads();
   Status WriteOutputs() const;
 
   MinirexNodeOptions options_;
@@ -79,6 +90,8 @@ class MinirexNode {
   std::optional<dds::Participant> participant_;
   std::unique_ptr<Endpoints> endpoints_;
   std::unique_ptr<dds::DdsLoop> loop_;
+  std::unique_ptr<io::KeyframeJournal> journal_;  // Null without a journal.
+  node::KeyframeUploader uploader_;
 
   std::optional<std::chrono::steady_clock::time_point> wall_start_;
   std::optional<Time> last_clock_;
@@ -87,6 +100,13 @@ class MinirexNode {
   int64_t scans_ = 0;
   int64_t clock_regressions_ = 0;
   int64_t write_errors_ = 0;
+  uint32_t seq_base_ = 0;            // The journal's next seq at start: numbering continues.
+  uint32_t keyframes_recorded_ = 0;  // One past the last seq recorded.
+  int64_t journal_errors_ = 0;
+  int64_t requests_ = 0;          // KeyframeRequests for this robot.
+  int64_t uploaded_ = 0;          // Keyframes re-sent from the journal.
+  int64_t upload_errors_ = 0;     // Requested keyframes the journal could not give.
+  int64_t requested_beyond_ = 0;  // Requested seqs this robot never recorded.
   uint32_t last_mission_id_ = 0;
   double wall_seconds_ = 0.0;
 };
