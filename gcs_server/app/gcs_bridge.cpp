@@ -29,6 +29,7 @@ Result<std::unique_ptr<GcsBridge>> GcsBridge::Create(const GcsBridgeOptions& opt
 GcsBridge::~GcsBridge() { Stop(); }
 
 Status GcsBridge::Start(GroundStation* station) {
+  station->SetRequestSink([this](const KeyframeRequest& r) { return Publish(r); });
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &*state_reader_,
       [this, station](RobotStatus s) {
@@ -62,6 +63,12 @@ void GcsBridge::Stop() {
 Status GcsBridge::Publish(const MissionCommand& command) {
   // The robots act on arrival; the stamp is informative.
   return mission_writer_->Write(dds::ToMessage(command));
+}
+
+Status GcsBridge::Publish(const KeyframeRequest& request) {
+  const Time now(
+      std::chrono::duration_cast<Duration>(std::chrono::system_clock::now().time_since_epoch()));
+  return endpoints_->writer<cartomatic_msgs_KeyframeRequest>().Write(dds::ToMessage(request, now));
 }
 
 }  // namespace cartomatic::gcs

@@ -1,7 +1,7 @@
 // The ground station's DDS side (docs/protocol.md): subscribes to RobotState,
 // MapTile, Keyframe and GroundTruthPose and feeds the GroundStation; publishes
-// MissionCommand. Malformed samples are dropped and counted (shared/dds), a
-// RobotState instance without a live writer raises "robot lost".
+// MissionCommand and the station's KeyframeRequests. Malformed samples are dropped and counted
+// (shared/dds), a RobotState instance without a live writer raises "robot lost".
 #ifndef CARTOMATIC_GCS_SERVER_APP_GCS_BRIDGE_H_
 #define CARTOMATIC_GCS_SERVER_APP_GCS_BRIDGE_H_
 
@@ -35,6 +35,7 @@ class GcsBridge {
   Status Start(GroundStation* station);
   void Stop();
   Status Publish(const MissionCommand& command);
+  Status Publish(const KeyframeRequest& request);  // Stamped with the wall clock.
   uint64_t dropped() const { return drops_.total(); }
 
  private:
@@ -45,7 +46,7 @@ class GcsBridge {
   using Endpoints =
       dds::Endpoints<dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
                                 cartomatic_msgs_Keyframe, cartomatic_msgs_GroundTruthPose>,
-                     dds::Writes<cartomatic_msgs_MissionCommand>>;
+                     dds::Writes<cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest>>;
   // Declaration order = destruction in reverse: the loop and the endpoints
   // before the participant.
   std::optional<dds::Participant> participant_;

@@ -208,6 +208,7 @@ int Main(int argc, char** argv) {
   (*bridge)->Stop();
   server.Stop();
   station.SetLiveSink(nullptr);
+  station.SetRequestSink(nullptr);
   if (Status s = station.FlushStore(); !s.ok()) return Fail(s, 1);
   std::fprintf(stderr, "gcs-server: stopped\n");
   return 0;

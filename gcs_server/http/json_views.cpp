@@ -76,6 +76,22 @@ struct MessageJson {
 
 double RoundTo(double value, double step) { return std::round(value / step) * step; }
 
+// Per robot, recorded vs stored; null when this station process did not
+// follow the mission (read back from the store).
+json KeyframesJson(const MissionInfo& m) {
+  if (m.keyframes.empty()) return nullptr;
+  json robots = json::array();
+  bool complete = true;
+  for (const KeyframeCount& k : m.keyframes) {
+    robots.push_back({{"robot", k.robot},
+                      {"recorded", k.recorded},
+                      {"stored", k.stored},
+                      {"missing", k.missing}});
+    complete = complete && k.missing == 0;
+  }
+  return {{"robots", robots}, {"complete", complete}, {"in_map", m.map_keyframes}};
+}
+
 json MissionJson(const MissionInfo& m) {
   return json{{"id", m.id},
               {"state", MissionStateName(m.state)},
@@ -88,7 +104,8 @@ json MissionJson(const MissionInfo& m) {
               {"elapsed_s", ToSeconds(m.elapsed)},
               {"end_reason", m.end ? json(MissionEndName(*m.end)) : json(nullptr)},
               {"explored_m2", m.explored_m2},
-              {"coverage", Nullable(m.coverage)}};
+              {"coverage", Nullable(m.coverage)},
+              {"keyframes", KeyframesJson(m)}};
 }
 
 json MissionsJson(const std::vector<MissionInfo>& missions) {

@@ -62,6 +62,11 @@ void GroundStation::SetLiveSink(LiveOutput* sink) {
   live_ = sink;
 }
 
+void GroundStation::SetRequestSink(RequestSink sink) {
+  std::lock_guard<std::mutex> lock(mu_);
+  requests_ = std::move(sink);
+}
+
 Status GroundStation::Resume() {
   // The rebuild reads and inserts every stored keyframe: all of it outside the
   // lock, then the rebuilt mission is swapped in.
@@ -75,8 +80,10 @@ Status GroundStation::Resume() {
   {
     std::lock_guard<std::mutex> lock(mu_);
     mission_now_ = std::max(mission_now_, r.newest);
-    live_mission_ =
-        std::make_unique<Live>(Live{std::move(r.info), plan, std::move(r.map), mission_now_, {}});
+    KeyframeLedger ledger(plan.robots, options_.keyframes);
+    for (const auto& [robot, seq] : r.stored) ledger.Accept(robot, seq);
+    live_mission_ = std::make_unique<Live>(
+        Live{std::move(r.info), plan, std::move(r.map), mission_now_, {}, std::move(ledger)});
     FlushTiles(&out);  // The rebuilt map: stored as new versions, served at once.
     RecordEvent(MakeEvent(id, "mission",
                           "server restarted: " + MissionName(id) + " resumed with " +
@@ -96,6 +103,8 @@ void GroundStation::OnRobotState(const RobotStatus& state) {
     mission_now_ = std::max(mission_now_, state.stamp);
     fleet_changed_ = true;
     RecordFleetEvents(fleet_.OnState(state, clock_->Now()), &out);
+    if (Live* m = KeyframeMission(state.robot))
+      m->ledger.OnRecorded(state.robot, state.keyframes_recorded);
     if (live_mission_) {
       Live& live = *live_mission_;
       Time& next = live.next_pose[state.robot];
@@ -127,20 +136,44 @@ void GroundStation::OnKeyframe(int robot, const Keyframe& keyframe) {
       std::deque<Keyframe>& kept = idle_keyframes_[robot];
       kept.push_back(keyframe);
       while (kept.size() > options_.idle_keyframes) kept.pop_front();
-      return;
     }
-    Live& live = *live_mission_;
-    if (Status s = InsertKeyframe(keyframe, keyframe.stamp, &live.map); !s.ok()) {
-      RecordEvent(MakeEvent(live.info.id, "alert",
-                            "keyframe " + std::to_string(keyframe.seq) + " of robot " +
-                                std::to_string(robot) + " refused: " + s.message(),
-                            robot, "warning", "system", keyframe.stamp),
-                  &out);
-    } else {
-      store_->AppendKeyframe(RowOfKeyframe(live.info.id, robot, keyframe));
-    }
+    if (Live* mission = KeyframeMission(robot)) TakeKeyframe(mission, robot, keyframe, &out);
   }
   Send(std::move(out));
+}
+
+GroundStation::Live* GroundStation::KeyframeMission(int robot) {
+  if (live_mission_) return live_mission_.get();
+  if (finishing_ && finishing_->ledger.TakesPart(robot)) return finishing_.get();
+  return nullptr;
+}
+
+void GroundStation::TakeKeyframe(Live* mission, int robot, const Keyframe& keyframe, Outbox* out) {
+  // Robots of the mission: once per seq (a re-sent keyframe is a duplicate).
+  // Others (not taking part) as before: into the map as they come.
+  if (mission->ledger.TakesPart(robot) && !mission->ledger.Accept(robot, keyframe.seq)) return;
+  if (Status s = InsertKeyframe(keyframe, keyframe.stamp, &mission->map); !s.ok()) {
+    RecordEvent(MakeEvent(mission->info.id, "alert",
+                          "keyframe " + std::to_string(keyframe.seq) + " of robot " +
+                              std::to_string(robot) + " refused: " + s.message(),
+                          robot, "warning", "system", keyframe.stamp),
+                out);
+  }
+  // Stored even when the map refused it: it was recorded, and counted.
+  store_->AppendKeyframe(RowOfKeyframe(mission->info.id, robot, keyframe));
+}
+
+void GroundStation::FlushFinishing() {
+  if (!finishing_) return;
+  for (const mapping::VersionedTile& v : finishing_->map.TakeChanged()) {
+    store_->AppendTile(RowOfTile(finishing_->info.id, kGlobalLayer, v));
+  }
+  finishing_->info.keyframes = finishing_->ledger.Counts();
+  finishing_->info.map_keyframes = finishing_->map.keyframes();
+  if (last_ended_ && last_ended_->id == finishing_->info.id) {
+    last_ended_->keyframes = finishing_->info.keyframes;
+    last_ended_->map_keyframes = finishing_->info.map_keyframes;
+  }
 }
 
 void GroundStation::OnRobotTile(int robot, const MapTile& tile) {
@@ -168,9 +201,15 @@ void GroundStation::Tick() {
     std::lock_guard<std::mutex> lock(mu_);
     const Time wall = clock_->Now();
     RecordFleetEvents(fleet_.Tick(wall), &out);
+    FlushFinishing();
+    if (Live* m = live_mission_ ? live_mission_.get() : finishing_.get()) {
+      if (requests_) out.requests = m->ledger.DueRequests(wall);
+    }
     if (live_mission_) {
       FlushTiles(&out);
       Live& live = *live_mission_;
+      live.info.keyframes = live.ledger.Counts();
+      live.info.map_keyframes = live.map.keyframes();
       if (mission_now_ >= live.next_coverage) {
         UpdateCoverage(&live);
         const CoverageRow sample{live.info.id, ToSeconds(mission_now_),
@@ -232,6 +271,8 @@ void GroundStation::EndMission(MissionEnd end, Outbox* out) {
   live.info.state = end == MissionEnd::kAborted ? MissionState::kAborted : MissionState::kFinished;
   live.info.end = end;
   live.info.ended = mission_now_;
+  live.info.keyframes = live.ledger.Counts();
+  live.info.map_keyframes = live.map.keyframes();
   UpdateCoverage(&live);
   const MissionInfo ended = WithElapsed(live.info);
   out->mission_update = RowOfMission(ended);
@@ -242,7 +283,8 @@ void GroundStation::EndMission(MissionEnd end, Outbox* out) {
               out);
   out->messages.emplace_back(ended);
   last_ended_ = ended;
-  live_mission_.reset();
+  // Kept for the keyframes the robots upload after the end.
+  finishing_ = std::move(live_mission_);
 }
 
 void GroundStation::RecordEvent(EventRow row, Outbox* out) {
@@ -276,9 +318,17 @@ void GroundStation::Send(Outbox outbox) {
     }
   }
   LiveOutput* sink;
+  RequestSink requests;
   {
     std::lock_guard<std::mutex> lock(mu_);
     sink = live_;
+    if (!outbox.requests.empty()) requests = requests_;
+  }
+  for (const KeyframeRequest& r : outbox.requests) {
+    if (Status s = requests(r); !s.ok()) {
+      std::fprintf(stderr, "gcs-server: publishing a keyframe request failed: %s\n",
+                   s.ToString().c_str());
+    }
   }
   if (sink == nullptr) return;
   for (const TileBatch& batch : outbox.tiles) sink->PublishTiles(outbox.tile_mission, batch);
@@ -382,16 +432,19 @@ Result<MissionInfo> GroundStation::StartMission(const StartMissionRequest& reque
     starting_ = false;
     if (!id.ok()) return id.status();
     mission.id = *id;
+    FlushFinishing();  // The last mission's late keyframes end here.
+    finishing_.reset();
     auto live = std::make_unique<Live>(
         Live{mission,
              MissionPlan{mission.robots, mission.time_limit, *mission.started},
              mapping::GlobalMap(options_.map),
              *mission.started,
-             {}});
+             {},
+             KeyframeLedger(mission.robots, options_.keyframes)});
     // What the robots saw while waiting (their first keyframes) starts the map.
     for (const auto& [robot, kept] : idle_keyframes_) {
       if (!TakesPart(live->plan, robot)) continue;
-      for (const Keyframe& k : kept) (void)InsertKeyframe(k, *mission.started, &live->map);
+      for (const Keyframe& k : kept) TakeKeyframe(live.get(), robot, k, &out);
     }
     idle_keyframes_.clear();
     live_mission_ = std::move(live);

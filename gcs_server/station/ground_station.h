@@ -35,6 +35,7 @@
 
 #include "gcs_server/fleet/fleet_registry.h"
 #include "gcs_server/fleet/mission_tracker.h"
+#include "gcs_server/station/keyframe_ledger.h"
 #include "gcs_server/station/mission_archive.h"
 #include "gcs_server/station/mission_store.h"
 #include "gcs_server/station/station_types.h"
@@ -51,6 +52,9 @@ namespace cartomatic::gcs {
 // Where mission commands go (the bridge publishes them as DDS MissionCommand).
 // Called with the station's lock released.
 using CommandSink = std::function<Status(const MissionCommand&)>;
+// Where keyframe requests go (the bridge publishes them as DDS KeyframeRequest).
+// Called with the station's lock released.
+using RequestSink = std::function<Status(const KeyframeRequest&)>;
 
 // Where live messages go (the HTTP layer's hub, through its views). Called with
 // the station's lock released, in the order things happened; implementations
@@ -70,7 +74,8 @@ struct GroundStationOptions {
   Duration coverage_period = std::chrono::seconds(2);  // Mission time between coverage samples.
   Duration pose_period = std::chrono::seconds(1);  // Mission time between stored poses per robot.
   Duration frontier_period = std::chrono::seconds(1);  // Station clock between frontier messages.
-  size_t idle_keyframes = 8;  // Per robot, kept while no mission runs (inserted at start).
+  size_t idle_keyframes = 8;        // Per robot, kept while no mission runs (inserted at start).
+  KeyframeLedgerOptions keyframes;  // Asking the robots for what the station lacks.
   Duration default_time_limit = std::chrono::minutes(30);  // The contest's 30 minutes.
   // Reachable area of the reference floor plan (m²), evaluation only: coverage
   // fractions are explored / reference when > 0, else none.
@@ -94,6 +99,9 @@ class GroundStation {
   Status Resume();
   // Borrowed; may be null (no browsers). Set before the inputs start.
   void SetLiveSink(LiveOutput* sink);
+  // Where the requests for missing keyframes go; none without it. Set before
+  // the inputs start.
+  void SetRequestSink(RequestSink sink);
 
   // --- inputs (DDS thread) ---
   void OnRobotState(const RobotStatus& state);
@@ -152,11 +160,13 @@ class GroundStation {
     mapping::GlobalMap map;
     Time next_coverage{};
     std::map<int, Time> next_pose;  // Per robot.
+    KeyframeLedger ledger;          // What is stored, what to ask for.
   };
   // Built under the lock, carried out after it is released, in this order.
   struct Outbox {
     std::optional<MissionRow> mission_update;  // Committed, then the store flushed.
     std::vector<MissionCommand> commands;
+    std::vector<KeyframeRequest> requests;
     int64_t tile_mission = 0;
     std::vector<TileBatch> tiles;
     std::vector<LiveMessage> messages;
@@ -169,6 +179,13 @@ class GroundStation {
   void RecordFleetEvents(const std::vector<FleetEvent>& events, Outbox* out);
   void EndMission(MissionEnd end, Outbox* out);
   void FlushTiles(Outbox* out);
+  // The keyframe into `mission`'s map and the store, once per (robot, seq).
+  void TakeKeyframe(Live* mission, int robot, const Keyframe& keyframe, Outbox* out);
+  // The mission that takes `robot`'s keyframes now: the live one, else the
+  // one that ended last if the robot took part (late uploads), else none.
+  Live* KeyframeMission(int robot);
+  // The ended mission's late keyframes: tiles to the store, counts updated.
+  void FlushFinishing();
   void UpdateCoverage(Live* live) const;
   MissionInfo WithElapsed(MissionInfo mission) const;
   std::optional<MissionInfo> KnownMission(int64_t id) const;  // Live or just ended.
@@ -184,6 +201,11 @@ class GroundStation {
   LiveOutput* live_ = nullptr;
   FleetRegistry fleet_;
   std::unique_ptr<Live> live_mission_;
+  // The mission ended last, its map and ledger kept so that keyframes the
+  // robots upload after the end still reach its store and final map (until
+  // the next mission starts).
+  std::unique_ptr<Live> finishing_;
+  RequestSink requests_;
   // The mission ended last, as it is being committed: a request that comes
   // before the store has it still sees its final state.
   std::optional<MissionInfo> last_ended_;

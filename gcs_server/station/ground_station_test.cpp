@@ -178,6 +178,68 @@ TEST_F(GroundStationTest, StartBuildsTheGlobalMapAndEndsWhenAllAreDone) {
   EXPECT_EQ(station_.MissionMap(id + 5).status().code(), StatusCode::kNotFound);
 }
 
+TEST_F(GroundStationTest, AsksForMissingKeyframesAndTakesThemOnceEvenAfterTheEnd) {
+  std::vector<KeyframeRequest> requests;
+  station_.SetRequestSink([&](const KeyframeRequest& r) {
+    requests.push_back(r);
+    return Status::Ok();
+  });
+  station_.OnRobotState(State(0, "idle", 1.0));
+  station_.OnRobotState(State(1, "idle", 1.0));
+  station_.OnKeyframe(0, BoxKeyframe(0, 1.0, Pose2(2, 1.5, 0)));  // Before the start: kept.
+  ASSERT_TRUE(station_.StartMission(Request(std::nullopt, 1800), "session 1").ok());
+  const int64_t id = *station_.live_mission();
+  RobotStatus s0 = State(0, "exploring", 2.0);
+  s0.keyframes_recorded = 4;  // Seqs 1..3 were lost on the way.
+  station_.OnRobotState(s0);
+  RobotStatus s1 = State(1, "exploring", 2.0);
+  s1.keyframes_recorded = 0;
+  station_.OnRobotState(s1);
+  station_.Tick();
+  ASSERT_EQ(requests.size(), 1u);
+  EXPECT_EQ(requests[0].robot, 0);
+  ASSERT_EQ(requests[0].ranges.size(), 1u);
+  EXPECT_EQ(requests[0].ranges[0], (SeqRange{1, 3}));
+  station_.Tick();
+  EXPECT_EQ(requests.size(), 1u);  // Rate-limited: not again within the period.
+
+  station_.OnKeyframe(0, BoxKeyframe(1, 3.0, Pose2(3, 2.0, 0.5)));
+  station_.OnKeyframe(0, BoxKeyframe(1, 3.0, Pose2(3, 2.0, 0.5)));  // A duplicate.
+  Result<MissionInfo> mission = station_.Mission(id);
+  station_.Tick();
+  mission = station_.Mission(id);
+  ASSERT_TRUE(mission.ok());
+  ASSERT_EQ(mission->keyframes.size(), 2u);
+  EXPECT_EQ(mission->keyframes[0].recorded, 4u);
+  EXPECT_EQ(mission->keyframes[0].stored, 2u);
+  EXPECT_EQ(mission->keyframes[0].missing, 2u);
+  EXPECT_EQ(mission->map_keyframes, 2);
+
+  // The mission ends with two keyframes still missing; they come afterwards.
+  station_.OnRobotState(State(0, "done", 50.0));
+  station_.OnRobotState(State(1, "done", 50.0));
+  station_.Tick();
+  ASSERT_FALSE(station_.live_mission());
+  Advance(3.0);
+  station_.Tick();  // Still asked for after the end.
+  ASSERT_EQ(requests.size(), 2u);
+  EXPECT_EQ(requests[1].ranges[0], (SeqRange{2, 2}));
+  station_.OnKeyframe(0, BoxKeyframe(2, 4.0, Pose2(4, 2.5, 1.0)));
+  station_.OnKeyframe(0, BoxKeyframe(3, 5.0, Pose2(4.5, 2.5, 1.5)));
+  station_.Tick();
+  mission = station_.Mission(id);
+  ASSERT_TRUE(mission.ok());
+  EXPECT_EQ(mission->state, MissionState::kFinished);
+  EXPECT_EQ(mission->keyframes[0].stored, 4u);
+  EXPECT_EQ(mission->keyframes[0].missing, 0u);
+  EXPECT_EQ(mission->map_keyframes, 4);
+  Advance(3.0);
+  station_.Tick();
+  EXPECT_EQ(requests.size(), 2u);  // Nothing missing: nothing asked.
+  // The late keyframes are in the stored final map.
+  EXPECT_TRUE(station_.MissionMap(id).ok());
+}
+
 TEST_F(GroundStationTest, AbortStopAndAlertsAreEventsWithWho) {
   EXPECT_EQ(station_.StartMission(Request(std::nullopt, 1800), "s").status().code(),
             StatusCode::kUnavailable);

@@ -101,9 +101,11 @@ Result<std::optional<ResumedMission>> MissionArchive::ResumeRunning(
     std::vector<KeyframeRow> ordered = std::move(keyframes).value();
     std::sort(ordered.begin(), ordered.end(),
               [](const KeyframeRow& a, const KeyframeRow& b) { return a.t < b.t; });
-    ResumedMission r{std::move(info).value(), mapping::GlobalMap(map_options), ordered.size(),
-                     Time()};
+    ResumedMission r{
+        std::move(info).value(), mapping::GlobalMap(map_options), ordered.size(), Time(), {}};
+    r.stored.reserve(ordered.size());
     for (const KeyframeRow& stored : ordered) {
+      r.stored.emplace_back(stored.robot, stored.seq);
       const Keyframe keyframe = KeyframeOfRow(stored);
       (void)InsertKeyframe(keyframe, keyframe.stamp, &r.map);
       r.newest = std::max(r.newest, keyframe.stamp);

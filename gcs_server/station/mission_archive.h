@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "gcs_server/station/mission_store.h"
@@ -31,6 +32,8 @@ struct ResumedMission {
   mapping::GlobalMap map;  // Versions continue above the stored ones.
   size_t keyframes = 0;
   Time newest{};  // Mission clock of the newest keyframe.
+  // (robot, seq) of every stored keyframe, so that none is stored twice.
+  std::vector<std::pair<int, uint32_t>> stored;
 };
 
 // Safe for concurrent use (the store is); no state of its own.

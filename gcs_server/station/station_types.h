@@ -15,6 +15,7 @@
 #include <variant>
 #include <vector>
 
+#include "gcs_server/station/keyframe_ledger.h"
 #include "gcs_server/station/mission_store.h"
 #include "shared/core/fleet.h"
 #include "shared/core/pose2.h"
@@ -46,6 +47,11 @@ struct MissionInfo {
   std::optional<MissionEnd> end;           // Why it ended; nullopt while running.
   double explored_m2 = 0.0;                // Last known.
   std::optional<double> coverage;          // Of the reference floor plan, when there is one.
+  // Per robot taking part: keyframes recorded (as the robot reports) vs stored.
+  // Known while this station process follows the mission (live, or ended and
+  // still taking late uploads); empty for a mission read back from the store.
+  std::vector<KeyframeCount> keyframes;
+  int map_keyframes = 0;  // Keyframes inserted into the mission's map (same condition).
 };
 
 // POST /api/v1/missions, already validated for types and ranges by the HTTP layer.

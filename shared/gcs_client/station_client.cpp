@@ -80,6 +80,19 @@ Result<StationMission> ParseMission(const json& j, const std::string& what) {
     m.end = MissionEndFromName(j["end_reason"].get<std::string>());
   }
   if (j.contains("coverage") && j["coverage"].is_number()) m.coverage = j["coverage"];
+  if (j.contains("keyframes") && j["keyframes"].is_object()) {
+    const json& k = j["keyframes"];
+    try {
+      for (const json& r : k.at("robots")) {
+        m.keyframes.push_back({r.at("robot").get<int>(), r.at("recorded").get<uint32_t>(),
+                               r.at("stored").get<uint64_t>(), r.at("missing").get<uint64_t>()});
+      }
+      m.keyframes_complete = k.at("complete").get<bool>();
+      m.keyframes_in_map = k.at("in_map").get<int>();
+    } catch (const json::exception& e) {
+      return DataLossError(what + ": bad keyframes: " + e.what());
+    }
+  }
   return m;
 }
 

@@ -41,6 +41,17 @@ struct StationMission {
   std::optional<Time> ended;       // Mission clock.
   std::optional<MissionEnd> end;   // Why it ended, when it did for one of the fleet's reasons.
   std::optional<double> coverage;  // 0..1, when the station has a reference floor plan.
+  // Keyframes per robot, recorded vs stored (docs/api.md); empty when the
+  // station does not know (a mission it read back from its store).
+  struct Keyframes {
+    int robot = 0;
+    uint32_t recorded = 0;
+    uint64_t stored = 0;
+    uint64_t missing = 0;
+  };
+  std::vector<Keyframes> keyframes;
+  bool keyframes_complete = false;
+  int keyframes_in_map = 0;
 };
 
 // What to start; unset fields take the station's defaults (every live robot,
