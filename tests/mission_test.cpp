@@ -250,6 +250,29 @@ TEST(MissionTest, BadScenarioFailsWithAClearMessage) {
 }
 
 }  // namespace
+// Every keyframe each robot recorded is in the station's store and final map:
+// recorded (the robot's own count, its stats.json) == stored for every robot.
+void ExpectEveryKeyframeStored(const MissionRun& run, const std::string& out) {
+  ASSERT_TRUE(run.summary["gcs"].contains("keyframes")) << run.log;
+  const json& k = run.summary["gcs"]["keyframes"];
+  EXPECT_TRUE(k["complete"].get<bool>()) << k.dump(2) << "\n" << run.log;
+  ASSERT_EQ(k["robots"].size(), 3u) << k.dump(2);
+  uint64_t stored = 0;
+  for (const json& r : k["robots"]) {
+    const int robot = r["robot"];
+    EXPECT_GT(r["recorded"].get<int>(), 5) << r.dump();
+    EXPECT_EQ(r["stored"], r["recorded"]) << r.dump();
+    EXPECT_EQ(r["missing"], 0) << r.dump();
+    const json stats = json::parse(
+        Shell("cat " + out + "/robot_" + std::to_string(robot) + "/stats.json"), nullptr, false);
+    ASSERT_TRUE(stats.is_object()) << robot;
+    EXPECT_EQ(stats["keyframes_recorded"], r["recorded"]) << robot;
+    EXPECT_EQ(stats["journal"]["stored"], r["recorded"]) << robot;
+    stored += r["stored"].get<uint64_t>();
+  }
+  EXPECT_EQ(k["in_map"].get<uint64_t>(), stored);
+}
+
 // With the ground station (no --headless): the runner starts the mission
 // through gcs-server's REST API, follows the MissionCommand it publishes, and
 // at the end downloads the station's archive; the station's SQLite file holds
@@ -294,6 +317,23 @@ TEST(MissionTest, GroundStationStartsRecordsAndServesTheMission) {
       json::parse(Shell("unzip -p " + bundle + " '*/mission.json'"), nullptr, false);
   EXPECT_EQ(mission["state"], "aborted");
   EXPECT_GT(mission["explored_m2"].get<double>(), 20.0);  // 40 s of three robots exploring.
+  ExpectEveryKeyframeStored(run, out);
+  ExpectNoOrphans(run.summary);
+}
+
+// The station is SIGKILLed 12 s into the mission and comes back 8 s later: it
+// resumes the mission from its store and asks the robots for what it missed
+// meanwhile; they re-send it from their journals.
+TEST(MissionTest, RestartedStationEndsWithEveryKeyframe) {
+  const std::string out = OutDir("gcs_restart");
+  const std::string scenario = WriteScenario(out, 900.0);
+  const MissionRun run = RunMission(
+      {"--scenario", scenario, "--abort-after", "40", "--station-outage", "12:8"}, out, Domain(68));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  ASSERT_TRUE(run.summary.contains("gcs")) << run.log;
+  EXPECT_EQ(run.summary["gcs"]["restarts"], 1) << run.log;
+  ExpectEveryKeyframeStored(run, out);
   ExpectNoOrphans(run.summary);
 }
 

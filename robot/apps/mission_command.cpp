@@ -37,6 +37,7 @@ struct MissionFlags {
   bool operator_start = false;
   bool stay = false;
   std::string kill_robot_after;  // "K:SECONDS"
+  std::string station_outage;    // "AT:FOR"
   std::string bin_dir;
   MissionRunOptions run;
   double coverage_period = 2.0;
@@ -94,6 +95,20 @@ int RunMissionCommand(MissionFlags& flags) {
     Result<std::pair<int, double>> kill = ParseKill(flags.kill_robot_after, scenario->robots);
     if (!kill.ok()) return ReportError(kill.status());
     run.kill_robot_after = *kill;
+  }
+  if (!flags.station_outage.empty()) {
+    const std::string& text = flags.station_outage;
+    const size_t colon = text.find(':');
+    const std::optional<double> at =
+        colon == std::string::npos ? std::nullopt : io::ParseDouble(text.substr(0, colon));
+    const std::optional<double> down =
+        colon == std::string::npos ? std::nullopt : io::ParseDouble(text.substr(colon + 1));
+    if (!at || !down || *at < 0 || *down < 0 || flags.headless) {
+      return ReportError(InvalidArgumentError(
+          "--station-outage '" + text +
+          "': expected AT:FOR (simulated seconds, >= 0), with a ground station (not --headless)"));
+    }
+    run.station_outage = std::make_pair(*at, *down);
   }
   run.bin_dir = flags.bin_dir.empty() ? OwnFolder() : flags.bin_dir;
   for (const char* program : {"cartomatic-sim", "minirex-node", "gcs-server"}) {
@@ -192,6 +207,13 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
       ->check(CLI::Range(0.0, 86400.0));
   cmd->add_option("--kill-robot-after", flags->kill_robot_after,
                   "Test: SIGKILL robot K's node SECONDS (simulated) after the start: K:SECONDS");
+  cmd->add_option("--station-outage", flags->station_outage,
+                  "Test: SIGKILL the ground station AT simulated seconds after the start and "
+                  "start it again FOR seconds later: AT:FOR");
+  cmd->add_option("--keyframe-wait", flags->run.keyframe_wait_s,
+                  "Wall seconds to wait after the mission until the station has every keyframe")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
   cmd->callback([flags, &runner] { runner.Set([flags] { return RunMissionCommand(*flags); }); });
 }
 

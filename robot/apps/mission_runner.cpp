@@ -71,6 +71,9 @@ class Mission : public mission::SupervisorActions {
   Status WireDds();
   Status Launch();
   void HandleExit(const ChildRecord& child);
+  void StationOutage();  // The station_outage test hook, called every round.
+  // Waits (bounded) until the station holds every keyframe recorded.
+  void WaitForKeyframes(uint32_t mission);
   void FollowTheMission(const process::ShutdownSignal& shutdown);
   void CollectFromTheStation();
   int Finish(const process::ShutdownSignal& shutdown);
@@ -85,8 +88,11 @@ class Mission : public mission::SupervisorActions {
   std::unique_ptr<mission::MissionSupervisor> supervisor_;
   std::optional<mission_run::FleetLauncher> launcher_;  // From Prepare().
   std::optional<gcs_client::StationClient> station_;
-  std::string station_bundle_;  // Downloaded archive, empty if none.
-  std::string failure_;         // Why the run failed: the supervisor's, else collecting.
+  std::string station_bundle_;                                 // Downloaded archive, empty if none.
+  std::optional<gcs_client::StationMission> station_mission_;  // As the station ended it.
+  bool station_killed_ = false;
+  int station_restarts_ = 0;
+  std::string failure_;  // Why the run failed: the supervisor's, else collecting.
   std::unique_ptr<mission_run::MissionBus> bus_;  // After the supervisor it feeds.
 };
 
@@ -185,6 +191,10 @@ void Mission::HandleExit(const ChildRecord& child) {
   const process::ChildExit& exit = *child.exit;
   switch (child.role) {
     case ChildRecord::Role::kStation:
+      if (child.killed_by_test) {
+        Note("the ground station is down (--station-outage)");
+        return;
+      }
       std::fprintf(stderr, "mission: the ground station stopped: %s; see %s\n",
                    exit.ToString().c_str(), child.log_path.c_str());
       supervisor_->OnStationExit(exit.ToString());
@@ -230,6 +240,7 @@ void Mission::FollowTheMission(const process::ShutdownSignal& shutdown) {
       supervisor_->OnInterrupt(signal);
     }
     supervisor_->Step();
+    StationOutage();
     // CPU of the children, for those that die before their own stats.
     if (SteadyClock::now() >= next_cpu_sample) {
       launcher_->SampleCpu();
@@ -238,6 +249,66 @@ void Mission::FollowTheMission(const process::ShutdownSignal& shutdown) {
   }
   Note(supervisor_->ProgressLine());
   failure_ = supervisor_->failure();
+}
+
+void Mission::StationOutage() {
+  if (!options_.station_outage || !station_ || !supervisor_->monitor().started()) return;
+  const auto [down_at, down_for] = *options_.station_outage;
+  const double t = supervisor_->monitor().elapsed_s();
+  if (!station_killed_ && t >= down_at) {
+    station_killed_ = true;
+    Note("--station-outage: SIGKILL to the ground station at " + std::to_string(t) + " s");
+    if (Status s = launcher_->KillStation(); !s.ok()) Note(s.ToString());
+    return;
+  }
+  if (!station_killed_ || station_restarts_ > 0 || t < down_at + down_for) return;
+  // Its exit must be recorded before a new station takes its name.
+  const auto deadline = SteadyClock::now() + std::chrono::seconds(10);
+  auto exited = [&] {
+    for (const ChildRecord* c : launcher_->children()) {
+      if (c->role == ChildRecord::Role::kStation) return c->exit.has_value();
+    }
+    return true;
+  };
+  while (!exited() && SteadyClock::now() < deadline) {
+    while (const ChildRecord* c = launcher_->PollExit(/*during_mission=*/true)) HandleExit(*c);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ++station_restarts_;
+  Note("--station-outage: starting the ground station again at " + std::to_string(t) + " s");
+  Result<gcs_client::StationAddress> address = launcher_->StartStation();
+  if (!address.ok()) {
+    supervisor_->OnStationExit("restart failed: " + address.status().ToString());
+    return;
+  }
+  station_.emplace(*address);
+}
+
+void Mission::WaitForKeyframes(uint32_t id) {
+  const auto deadline =
+      SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                               std::chrono::duration<double>(options_.keyframe_wait_s));
+  while (true) {
+    Result<gcs_client::StationMission> m = station_->GetMission(id);
+    if (m.ok()) station_mission_ = *m;
+    const bool done = station_mission_ && !station_mission_->keyframes.empty() &&
+                      station_mission_->keyframes_complete;
+    if (done || SteadyClock::now() >= deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  if (!station_mission_ || station_mission_->keyframes.empty()) {
+    Note("the ground station did not report its keyframes");
+    return;
+  }
+  std::string line;
+  for (const auto& k : station_mission_->keyframes) {
+    line += (line.empty() ? "" : ", ") + std::string("robot ") + std::to_string(k.robot) + " " +
+            std::to_string(k.stored) + "/" + std::to_string(k.recorded);
+  }
+  Note("ground station keyframes stored/recorded: " + line +
+       (station_mission_->keyframes_complete
+            ? " (complete)"
+            : " — MISSING keyframes after " + std::to_string(options_.keyframe_wait_s) + " s"));
 }
 
 // Give the station a moment to close its mission record, then fetch the
@@ -251,6 +322,7 @@ void Mission::CollectFromTheStation() {
     // The DDS loop stays idle: the mission is over, its clock must not move on.
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
+  WaitForKeyframes(id);
   Result<std::string> bundle = station_->DownloadBundle(id);
   Status s = bundle.status();
   if (bundle.ok()) {
@@ -280,8 +352,17 @@ mission_run::MissionReportInput Mission::ReportInput() const {
   in.reachable_m2 = reachable_m2_;
   in.failure = failure_;
   if (station_) {
-    in.station =
-        mission_run::StationReport{station_->Url(), options_.out_dir + "/gcs", station_bundle_};
+    mission_run::StationReport station;
+    station.url = station_->Url();
+    station.data_dir = options_.out_dir + "/gcs";
+    station.bundle = station_bundle_;
+    in.station = station;
+    if (station_mission_) {
+      in.station->keyframes = station_mission_->keyframes;
+      in.station->keyframes_complete = station_mission_->keyframes_complete;
+      in.station->keyframes_in_map = station_mission_->keyframes_in_map;
+    }
+    in.station->restarts = station_restarts_;
   }
   return in;
 }

@@ -37,6 +37,13 @@ struct MissionRunOptions {
   // robot's process this many simulated seconds after the start.
   std::optional<double> abort_after_s;
   std::optional<std::pair<int, double>> kill_robot_after;
+  // Test hook: SIGKILL the ground station this many simulated seconds after
+  // the start (first) and start it again that many simulated seconds later
+  // (second); it resumes the mission from its store.
+  std::optional<std::pair<double, double>> station_outage;
+  // Wall seconds to wait after the mission for the station to hold every
+  // keyframe the robots recorded (docs/operations.md "Missions").
+  double keyframe_wait_s = 60.0;
 
   // The ground station (gcs-server) as one more process, started before the
   // robots so that it sees every keyframe. The mission is then started through

@@ -81,6 +81,7 @@ Result<gcs_client::StationAddress> FleetLauncher::StartStation() {
   address.host = options_.station_bind;
   address.port = options_.station_port != 0 ? options_.station_port : FreeLoopbackPort();
   if (address.port == 0) return UnavailableError("no free TCP port for the ground station");
+  options_.station_port = address.port;  // A restart comes back on the same port.
   const std::string data_dir = options_.out_dir + "/gcs";
   Result<ChildRecord> gcs =
       Spawn(ChildRecord::Role::kStation, -1, "gcs",
@@ -200,6 +201,13 @@ Status FleetLauncher::KillRobot(int robot) {
   SampleCpu();
   c.killed_by_test = true;
   return group_.Kill(c.name, SIGKILL);
+}
+
+Status FleetLauncher::KillStation() {
+  if (!station_ || station_->exit) return NotFoundError("no running ground station to kill");
+  SampleCpu();
+  station_->killed_by_test = true;
+  return group_.Kill(station_->name, SIGKILL);
 }
 
 void FleetLauncher::StopAll(Duration grace) {

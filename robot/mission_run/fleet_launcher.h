@@ -77,6 +77,10 @@ class FleetLauncher {
   const ChildRecord* PollExit(bool during_mission);
   // SIGKILL to robot `robot`'s node (test hook), after a last CPU sample.
   Status KillRobot(int robot);
+  // SIGKILL to the ground station (test hook); its exit is recorded as
+  // killed_by_test. StartStation() afterwards starts it again on the same
+  // port and data folder (it resumes the running mission from its store).
+  Status KillStation();
   // SIGTERM to every child (the nodes write their files), SIGKILL after
   // `grace`; records the exits.
   void StopAll(Duration grace);

@@ -323,7 +323,23 @@ json MissionSummary(const MissionReportInput& in) {
         {"url", in.station->url},
         {"data_dir", in.station->data_dir},
         {"mission_id", supervisor.mission_id()},
-        {"bundle", in.station->bundle.empty() ? json(nullptr) : json(in.station->bundle)}};
+        {"bundle", in.station->bundle.empty() ? json(nullptr) : json(in.station->bundle)},
+        {"restarts", in.station->restarts}};
+    json robots = json::array();
+    for (const auto& k : in.station->keyframes) {
+      robots.push_back({{"robot", k.robot},
+                        {"recorded", k.recorded},
+                        {"stored", k.stored},
+                        {"missing", k.missing}});
+    }
+    summary["gcs"]["keyframes"] = {
+        {"robots", robots},
+        {"complete", !in.station->keyframes.empty() && in.station->keyframes_complete},
+        {"in_map", in.station->keyframes_in_map},
+        {"note", in.station->keyframes.empty() ? "the station did not report its keyframes"
+                 : in.station->keyframes_complete
+                     ? "every keyframe each robot recorded is stored"
+                     : "MISSING keyframes: the station's final map lacks some"}};
   }
   summary["coverage"] = monitor.last_coverage();
   summary["coverage_percent"] = 100.0 * monitor.last_coverage();

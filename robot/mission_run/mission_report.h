@@ -33,6 +33,12 @@ struct StationReport {
   std::string url;       // "http://127.0.0.1:8080/".
   std::string data_dir;  // Its SQLite store.
   std::string bundle;    // The downloaded archive; empty if none.
+  // The station's keyframes per robot at the end: recorded (as the robot
+  // reports) vs stored; empty if the station did not say.
+  std::vector<gcs_client::StationMission::Keyframes> keyframes;
+  bool keyframes_complete = false;
+  int keyframes_in_map = 0;
+  int restarts = 0;  // Times the station was killed and started again (test hook).
 };
 
 // Everything the report is made of; pointers are borrowed for the call.
