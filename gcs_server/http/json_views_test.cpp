@@ -42,8 +42,15 @@ TEST(JsonViewsTest, MissionIsTheApiMission) {
   EXPECT_EQ(MissionJson(Finished()).dump(),
             R"({"coverage":0.5,"created_wall_ms":1797000000000,"elapsed_s":84.25,)"
             R"("end_reason":"time_limit","ended_t":96.75,"explored_m2":231.5,"id":3,)"
-            R"("robots":[0,1,2,3,4],"started_t":12.5,"state":"finished","strategy":"minpos",)"
-            R"("time_limit_s":1800.0})");
+            R"("keyframes":null,"robots":[0,1,2,3,4],"started_t":12.5,"state":"finished",)"
+            R"("strategy":"minpos","time_limit_s":1800.0})");
+  MissionInfo counted = Finished();
+  counted.keyframes = {KeyframeCount{0, 12, 12, 0}, KeyframeCount{1, 9, 7, 2}};
+  counted.map_keyframes = 19;
+  EXPECT_EQ(MissionJson(counted)["keyframes"].dump(),
+            R"({"complete":false,"in_map":19,"robots":[)"
+            R"({"missing":0,"recorded":12,"robot":0,"stored":12},)"
+            R"({"missing":2,"recorded":9,"robot":1,"stored":7}]})");
   MissionInfo running;
   running.id = 4;
   const json j = MissionJson(running);

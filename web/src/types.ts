@@ -20,6 +20,14 @@ export interface Mission {
   explored_m2: number;
   /** Explored fraction of the reference floor plan; null without a reference map. */
   coverage: number | null;
+  /** Keyframes recorded by each robot vs stored by the station; null when unknown (docs/api.md). */
+  keyframes?: MissionKeyframes | null;
+}
+
+export interface MissionKeyframes {
+  robots: { robot: number; recorded: number; stored: number; missing: number }[];
+  complete: boolean;
+  in_map: number;
 }
 
 export type RobotMode = 'idle' | 'exploring' | 'returning' | 'done' | 'aborted' | 'stuck' | 'failed';
