@@ -9,6 +9,8 @@ cartomatic_library(cartomatic_node LAYER algorithm
     blocked_recovery.cpp
     mission_controller.cpp
     path_staging.cpp
+    localisation_monitor.cpp
+    relocaliser.cpp
     robot_node.cpp
     robot_node_options_json.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_mapping cartomatic_slam cartomatic_exploration cartomatic_planning
@@ -22,6 +24,9 @@ add_unit_test(NAME node_blocked_recovery_test SOURCES blocked_recovery_test.cpp
   DEPS cartomatic_node)
 add_unit_test(NAME node_mission_controller_test SOURCES mission_controller_test.cpp
   DEPS cartomatic_node)
+add_unit_test(NAME node_localisation_monitor_test SOURCES localisation_monitor_test.cpp
+  DEPS cartomatic_node)
+add_unit_test(NAME node_relocaliser_test SOURCES relocaliser_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_path_staging_test SOURCES path_staging_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_robot_node_test SOURCES robot_node_test.cpp
   DEPS cartomatic_node cartomatic_sim cartomatic_evaluation)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <utility>
 
@@ -91,6 +92,8 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   Result<std::unique_ptr<exploration::FrontierAllocator>> allocator =
       exploration::CreateAllocator(o.strategy, o.allocator);
   if (!allocator.ok()) return allocator.status();
+  CARTO_RETURN_IF_ERROR(ValidateLocalisationMonitorOptions(o.localisation));
+  CARTO_RETURN_IF_ERROR(ValidateRelocaliserOptions(o.relocalisation));
   return planning::ValidateLatticeOptions(o.planner.lattice);
 }
 
@@ -107,7 +110,10 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       mission_(robot, start, options.mission, options.blacklist),
       follower_(options.follower),
       last_pose_(start),
-      distance_anchor_(start.translation()) {
+      distance_anchor_(start.translation()),
+      monitor_(options.localisation),
+      relocaliser_(options.relocalisation, options.slam.matcher),
+      last_good_pose_(start) {
   const Status valid = ValidateRobotNodeOptions(options);
   CARTO_CHECK(valid.ok());
   allocator_ = std::move(exploration::CreateAllocator(options.strategy, options.allocator).value());
@@ -131,7 +137,46 @@ void RobotNode::OnScan(const LaserScan& scan) {
 void RobotNode::AddScanToSlam(const LaserScan& scan) {
   const std::optional<Pose2> wheels =
       options_.prediction == "wheels" ? odometry_.At(scan.stamp) : std::nullopt;
+  if (monitor_.lost()) {
+    Relocalise(scan, wheels);
+    return;
+  }
+  // Keyframes go into the map only while the last scan was not bad and the
+  // robot is not lost (a bad scan's successor is withheld; docs/node.md).
+  slam_.set_insertions(monitor_.assessment().last != ScanVerdict::kBad);
   const slam::SlamUpdate& u = last_update_ = slam_.AddScan(scan, wheels);
+  if (!slam_.insertions()) ++scans_not_inserted_;
+  if (slam_.scans() > 1) {
+    const std::vector<Eigen::Vector2f> points = slam_.ScanPoints(scan);
+    const MapAgreement agreement = MeasureMapAgreement(slam_.grid(), slam_.distance_map(), points,
+                                                       u.pose, options_.localisation.near_distance);
+    LocalisationEvidence e;
+    e.stamp = scan.stamp;
+    e.points = static_cast<int>(points.size());
+    e.match_score = u.match.score;
+    e.known_points = agreement.known();
+    e.near_fraction = agreement.near_fraction();
+    e.translation_slope = u.match.translation_slope;
+    if (u.odometry) {
+      e.odometry_offset = u.pose.translation() - u.predicted.translation();
+      e.odometry_turn = NormalizeAngle(u.pose.theta() - u.predicted.theta());
+    }
+    monitor_.Observe(e);
+    if (monitor_.lost()) {
+      // Back to the last trusted pose: the bad scans' estimate is worthless,
+      // and the search is centred there.
+      relocaliser_.Start(last_good_pose_, scan.stamp);
+      slam_.Relocalise(last_good_pose_, scan.stamp, wheels);
+      lost_stamp_ = scan.stamp;
+      path_.clear();
+      follower_.SetTrajectory({});
+      mission_.Note(monitor_.assessment().reason);
+      last_pose_ = last_good_pose_;
+      last_pose_stamp_ = scan.stamp;
+      return;
+    }
+    if (monitor_.state() == LocalisationState::kOk) last_good_pose_ = u.pose;
+  }
   if (last_pose_stamp_ != Time() && scan.stamp > last_pose_stamp_) {
     const double dt = ToSeconds(scan.stamp) - ToSeconds(last_pose_stamp_);
     const double step = (u.pose.translation() - last_pose_.translation()).norm();
@@ -152,6 +197,27 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
   last_pose_ = u.pose;
   last_pose_stamp_ = scan.stamp;
   if (u.inserted) broadcaster_.AddKeyframe(scan, u.pose);
+}
+
+void RobotNode::Relocalise(const LaserScan& scan, const std::optional<Pose2>& wheels) {
+  if (lost_stamp_ != Time() && scan.stamp > lost_stamp_) {
+    time_lost_ += ToSeconds(scan.stamp) - ToSeconds(lost_stamp_);
+  }
+  lost_stamp_ = scan.stamp;
+  const std::vector<Eigen::Vector2f> points = slam_.ScanPoints(scan);
+  const RelocalisationStep step =
+      relocaliser_.OnScan(scan.stamp, points, slam_.grid(), slam_.distance_map(), wheels);
+  last_pose_stamp_ = scan.stamp;
+  if (!step.accepted) return;
+  slam_.Relocalise(step.pose, scan.stamp, wheels);
+  monitor_.Relocalised();
+  ++relocalisations_;
+  last_pose_ = step.pose;
+  distance_anchor_ = step.pose.translation();
+  char buffer[96];
+  std::snprintf(buffer, sizeof(buffer), "relocalised (%.0f %% on walls, %.3f m)",
+                100.0 * step.near_fraction, step.score);
+  mission_.Note(buffer);
 }
 
 void RobotNode::OnOdometry(const TrackOdometry& odometry) { odometry_.Add(odometry); }
@@ -373,6 +439,9 @@ control::TrackCommand RobotNode::Step(Time now) {
   ticked_ = true;
   last_tick_ = now;
   if (!mission_.on_mission() || mission_.Waiting(now)) return Stop();
+  // Lost: stand still while the relocaliser searches (a robot that does not
+  // know where it is cannot follow a plan), then plan afresh.
+  if (monitor_.lost()) return Stop();
   const Eigen::Vector2d position = slam_.pose().translation();
   if (mission_.mode() == RobotMode::kExploring) {
     if (std::optional<std::string> why = mission_.ReasonToGoHome(now, position, state_of_charge_)) {
@@ -434,6 +503,8 @@ RobotStatus RobotNode::status() const {
   s.distance = distance_;
   s.frontiers = mission_.frontiers_seen();
   s.detail = mission_.detail();
+  s.localisation = monitor_.state();
+  s.localisation_quality = monitor_.assessment().quality;
   return s;
 }
 
@@ -444,6 +515,11 @@ NodeDiagnostics RobotNode::diagnostics() const {
   d.recoveries = recovery_.recoveries();
   d.beams_on_peers = beams_on_peers_;
   d.follower = follower_state_;
+  d.losses = monitor_.losses();
+  d.relocalisations = relocalisations_;
+  d.relocalisation_searches = relocaliser_.searches();
+  d.time_lost = time_lost_;
+  d.scans_not_inserted = scans_not_inserted_;
   return d;
 }
 

@@ -27,10 +27,12 @@
 #include "robot/exploration/target_selection.h"
 #include "robot/node/blocked_recovery.h"
 #include "robot/node/fleet_map.h"
+#include "robot/node/localisation_monitor.h"
 #include "robot/node/map_broadcaster.h"
 #include "robot/node/mission_controller.h"
 #include "robot/node/peer_filter.h"
 #include "robot/node/peer_table.h"
+#include "robot/node/relocaliser.h"
 #include "robot/node/wheel_odometry.h"
 #include "robot/planning/lattice_planner.h"
 #include "robot/slam/slam_o_matic.h"
@@ -64,6 +66,10 @@ struct RobotNodeOptions {
   PeerTableOptions peers;           // Who is in the ranks (peer_timeout in the config).
   PeerFilterOptions peer_filter;    // Returns off peers' bodies (not in the config).
   BlockedRecoveryOptions recovery;  // blocked_timeout, recovery_speed, recovery_time.
+  // Knowing when it is lost (docs/node.md): the monitor's thresholds and the
+  // relocalisation's search (config objects `localisation`, `relocalisation`).
+  LocalisationMonitorOptions localisation;
+  RelocaliserOptions relocalisation;
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
@@ -76,6 +82,11 @@ struct NodeDiagnostics {
   int recoveries = 0;          // Times the robot backed off a blocked position.
   int64_t beams_on_peers = 0;  // LIDAR returns dropped because they hit another robot.
   control::FollowerState follower = control::FollowerState::kIdle;  // Last control step.
+  int losses = 0;                   // Times the localisation monitor declared the robot lost.
+  int relocalisations = 0;          // Accepted relocalisations.
+  int relocalisation_searches = 0;  // Wide searches run while lost.
+  double time_lost = 0.0;           // Scan time spent lost (s), the current loss included.
+  int scans_not_inserted = 0;       // Scans matched with insertions off (after a bad scan).
 };
 
 // Not thread-safe: owned by one thread (minirex-node's DDS thread).
@@ -122,6 +133,7 @@ class RobotNode {
   RobotMode mode() const { return mission_.mode(); }
   const Pose2& pose() const { return slam_.pose(); }
   const slam::SlamOMatic& slam() const { return slam_; }
+  const LocalisationMonitor& localisation() const { return monitor_; }
   // The last scan's SLAM step (prediction, match score and confidence).
   const slam::SlamUpdate& last_slam_update() const { return last_update_; }
   // The merged map at share_level: own tiles as of the last broadcast or
@@ -131,6 +143,8 @@ class RobotNode {
  private:
   control::TrackCommand Step(Time now);  // Tick without the bookkeeping.
   void AddScanToSlam(const LaserScan& scan);
+  // One scan while lost: the relocaliser's turn; resumes on an accepted pose.
+  void Relocalise(const LaserScan& scan, const std::optional<Pose2>& wheels);
   void RebaseTime(Duration shift);
   // The merged map with the own and every driving peer's footprint cleared
   // and every parked peer's footprint an obstacle.
@@ -176,6 +190,13 @@ class RobotNode {
   bool bumper_ = false;
   control::FollowerState follower_state_ = control::FollowerState::kIdle;
   int64_t beams_on_peers_ = 0;
+  LocalisationMonitor monitor_;
+  Relocaliser relocaliser_;
+  Pose2 last_good_pose_;  // The last pose the monitor called ok.
+  int relocalisations_ = 0;
+  double time_lost_ = 0.0;  // Closed losses (s).
+  Time lost_stamp_{};       // Last scan stamp while lost.
+  int scans_not_inserted_ = 0;
 };
 
 }  // namespace cartomatic::node

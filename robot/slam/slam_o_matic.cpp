@@ -99,7 +99,7 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
   const bool keyframe = scans_ == 0 || moved.translation().norm() >= options_.keyframe_distance ||
                         std::abs(moved.theta()) >= options_.keyframe_angle ||
                         ToSeconds(scan.stamp - last_keyframe_stamp_) >= options_.keyframe_interval;
-  if (keyframe) {
+  if (keyframe && insertions_) {
     Insert(scan, pose_);
     last_keyframe_pose_ = pose_;
     last_keyframe_stamp_ = scan.stamp;
@@ -108,6 +108,16 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
   }
   ++scans_;
   return update;
+}
+
+void SlamOMatic::Relocalise(const Pose2& pose, Time stamp, const std::optional<Pose2>& odometry) {
+  pose_ = pose;
+  previous_pose_ = pose;
+  stamp_ = stamp;
+  previous_stamp_ = stamp;
+  odometry_ = odometry;
+  last_keyframe_pose_ = pose;
+  last_keyframe_stamp_ = stamp;
 }
 
 void SlamOMatic::Insert(const LaserScan& scan, const Pose2& pose) {

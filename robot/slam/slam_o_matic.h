@@ -76,6 +76,17 @@ class SlamOMatic {
   // wants it as the initial guess (its increments are used, not its frame).
   SlamUpdate AddScan(const LaserScan& scan, const std::optional<Pose2>& odometry = std::nullopt);
 
+  // Keyframes go into the map only while insertions are on (the default). A
+  // robot that doubts its pose turns them off (robot/node/localisation_monitor.h):
+  // scans are still matched, the map is left alone.
+  void set_insertions(bool on) { insertions_ = on; }
+  bool insertions() const { return insertions_; }
+
+  // The robot's pose was found again (relocalisation) at `stamp`: the estimate
+  // jumps there, at rest (no velocity), with `odometry` as the wheels' pose of
+  // that moment for the next prediction's increment. The map is unchanged.
+  void Relocalise(const Pose2& pose, Time stamp, const std::optional<Pose2>& odometry);
+
   const OccupancyGrid& grid() const { return grid_; }
   OccupancyGrid& mutable_grid() { return grid_; }
   const DistanceMap& distance_map() const { return distance_; }
@@ -103,6 +114,7 @@ class SlamOMatic {
   Time last_keyframe_stamp_{};
   int scans_ = 0;
   int keyframes_ = 0;
+  bool insertions_ = true;
 };
 
 }  // namespace cartomatic::slam

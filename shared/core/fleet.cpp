@@ -13,6 +13,9 @@ constexpr std::array<std::string_view, kRobotModeCount> kModeNames = {
 constexpr std::array<std::string_view, kMissionCommandKindCount> kCommandNames = {
     "start", "abort", "stop_robot", "return_home"};
 
+constexpr std::array<std::string_view, kLocalisationStateCount> kLocalisationNames = {
+    "ok", "degraded", "lost"};
+
 constexpr std::array<std::string_view, 5> kEndNames = {"all_finished", "time_limit", "aborted",
                                                        "interrupted", "server_restart"};
 static_assert(static_cast<size_t>(MissionEnd::kServerRestart) + 1 == kEndNames.size());
@@ -28,6 +31,19 @@ std::optional<RobotMode> RobotModeFromName(std::string_view name) {
 std::optional<RobotMode> RobotModeFromWire(uint8_t value) {
   if (value >= kRobotModeCount) return std::nullopt;
   return static_cast<RobotMode>(value);
+}
+
+std::string_view LocalisationStateName(LocalisationState state) {
+  return EnumName(kLocalisationNames, state);
+}
+
+std::optional<LocalisationState> LocalisationStateFromName(std::string_view name) {
+  return EnumFromName<LocalisationState>(kLocalisationNames, name);
+}
+
+std::optional<LocalisationState> LocalisationStateFromWire(uint8_t value) {
+  if (value >= kLocalisationStateCount) return std::nullopt;
+  return static_cast<LocalisationState>(value);
 }
 
 std::string_view MissionCommandKindName(MissionCommandKind kind) {

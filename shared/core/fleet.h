@@ -49,6 +49,20 @@ std::string_view RobotModeName(RobotMode mode);
 std::optional<RobotMode> RobotModeFromName(std::string_view name);
 std::optional<RobotMode> RobotModeFromWire(uint8_t value);
 
+// How well a robot knows where it is (RobotState.localisation, LOCALISATION_*
+// in shared/msgs/cartomatic.idl): append only. The robot's own estimate
+// (robot/node/localisation_monitor.h, docs/node.md "Knowing when it is lost").
+enum class LocalisationState : uint8_t {
+  kOk = 0,        // Scans match the map and agree with the wheels.
+  kDegraded = 1,  // Weakly constrained or a few bad scans: mapping paused, still trusted.
+  kLost = 2,      // Lost track: no insertions, the robot stops and relocalises.
+};
+inline constexpr uint8_t kLocalisationStateCount = 3;
+// "ok", "degraded", "lost"; "invalid" otherwise.
+std::string_view LocalisationStateName(LocalisationState state);
+std::optional<LocalisationState> LocalisationStateFromName(std::string_view name);
+std::optional<LocalisationState> LocalisationStateFromWire(uint8_t value);
+
 // MissionCommand.robot of a command for every robot (the wire's ALL_ROBOTS).
 inline constexpr int kAllRobots = -1;
 
@@ -109,6 +123,8 @@ struct RobotStatus {
   int frontiers = 0;                      // Frontiers seen at the last allocation.
   uint32_t dropped_samples = 0;           // Malformed DDS samples this robot has dropped.
   std::string detail;                     // Why the last transition happened.
+  LocalisationState localisation = LocalisationState::kOk;
+  double localisation_quality = 1.0;  // 0 (no agreement with the map) .. 1.
 };
 
 // Why a mission ended.

@@ -19,6 +19,17 @@ TEST(RobotModeTest, NamesRoundTripAndWireValuesAreTheProtocols) {
   EXPECT_EQ(RobotModeName(static_cast<RobotMode>(200)), "invalid");
 }
 
+TEST(LocalisationStateTest, NamesRoundTripAndWireValuesAreTheProtocols) {
+  for (uint8_t v = 0; v < kLocalisationStateCount; ++v) {
+    const std::optional<LocalisationState> state = LocalisationStateFromWire(v);
+    ASSERT_TRUE(state.has_value());
+    EXPECT_EQ(LocalisationStateFromName(LocalisationStateName(*state)), state);
+  }
+  EXPECT_EQ(LocalisationStateName(LocalisationState::kLost), "lost");
+  EXPECT_FALSE(LocalisationStateFromWire(kLocalisationStateCount).has_value());
+  EXPECT_FALSE(LocalisationStateFromName("LOST").has_value());
+}
+
 TEST(RobotModeTest, FinalModesAreTheOnesInWhichARobotNoLongerMoves) {
   EXPECT_FALSE(IsFinal(RobotMode::kIdle));
   EXPECT_FALSE(IsFinal(RobotMode::kExploring));

@@ -1,0 +1,108 @@
+// Relocalisation of a robot that lost track (docs/node.md, "Knowing when it
+// is lost"): a wide search for the scan in the robot's own map around the
+// last good pose, with a window that grows with the time since the loss, then
+// Nelder–Mead refinement (paper §II, Eq. 1), accepted only with a high score
+// and after the next scans agree.
+//
+// The wide search is the grid-then-Nelder–Mead window search of the SLAM
+// front end (robot/slam/window_search.h) over the full circle of headings: a
+// kidnapped robot can face any way. The window is
+//   r(t) = min(initial_window + window_growth * t, max_window)
+// after t seconds lost (the robot stops while lost, so the offset is bounded
+// by what happened before it noticed: a slide, a kidnap, a slip), sampled
+// every clamp(r / 15, 0.10, 0.25) m: the basin of Eq. 1 is about the
+// truncation radius (0.3 m) wide, so the true basin holds a grid pose.
+// A candidate is accepted when its refined score and its agreement with the
+// map (the fraction of its known points near walls, localisation_monitor.h)
+// pass the thresholds, and then `confirm_scans` further scans matched locally
+// from it (moved by the wheels' increments) pass them too; a failure drops
+// it and the searches go on. Candidates are searched for every
+// `attempt_period` of scan time.
+//
+// Pure bookkeeping: no I/O, no clock (scan stamps are passed in). Not
+// thread-safe; owned by the node's thread.
+#ifndef CARTOMATIC_ROBOT_NODE_RELOCALISER_H_
+#define CARTOMATIC_ROBOT_NODE_RELOCALISER_H_
+
+#include <Eigen/Core>
+#include <optional>
+#include <span>
+
+#include "robot/node/localisation_monitor.h"
+#include "shared/core/distance_map.h"
+#include "shared/core/occupancy_grid.h"
+#include "shared/core/pose2.h"
+#include "shared/core/status.h"
+#include "shared/core/time.h"
+#include "shared/mapping/nelder_mead_scan_matcher.h"
+
+namespace cartomatic::node {
+
+struct RelocaliserOptions {
+  double initial_window = 1.0;         // Window half-width in x and y at the loss (m)...
+  double window_growth = 0.5;          // ...growing by this per second lost (m/s)...
+  double max_window = 6.0;             // ...up to this (m).
+  double theta_step = 0.035;           // Heading step over the full circle (rad, 2°).
+  int grid_points = 90;                // Points scored on the grid (evenly thinned).
+  int candidates = 6;                  // Grid poses refined by Nelder–Mead.
+  double attempt_period = 1.0;         // Scan time between two wide searches (s).
+  double accept_score = 0.035;         // Refined score at most this (m)...
+  double accept_near_fraction = 0.80;  // ...and this fraction of known points near walls...
+  int min_known_points = 100;          // ...of at least this many known points.
+  int confirm_scans = 10;              // Later scans that must agree before it is accepted.
+};
+
+Status ValidateRelocaliserOptions(const RelocaliserOptions& options);
+
+struct RelocalisationStep {
+  bool searched = false;  // A wide search ran on this scan.
+  bool accepted = false;  // `pose` is the robot's pose again.
+  Pose2 pose;             // The candidate (accepted, or being confirmed).
+  double score = 0.0;     // Its refined score (m).
+  double near_fraction = 0.0;
+  double window = 0.0;  // Half-width of the search that found it (m).
+  int64_t grid_poses = 0;
+};
+
+class Relocaliser {
+ public:
+  // REQUIRES: ValidateRelocaliserOptions(options).ok().
+  explicit Relocaliser(const RelocaliserOptions& options,
+                       const mapping::ScanMatcherOptions& matcher);
+
+  // The robot was found lost at `stamp`; `last_good` is the last pose it
+  // trusted (the centre of every search).
+  void Start(const Pose2& last_good, Time stamp);
+
+  // One scan while lost: its points (robot frame), the own map, and the
+  // wheels' pose at the scan (none: no odometry; the robot is assumed still).
+  RelocalisationStep OnScan(Time stamp, std::span<const Eigen::Vector2f> points,
+                            const OccupancyGrid& grid, const DistanceMap& distances,
+                            const std::optional<Pose2>& wheels);
+
+  // Half-width of the window a search at `stamp` would use (m).
+  double Window(Time stamp) const;
+  bool active() const { return active_; }
+  int searches() const { return searches_; }
+
+ private:
+  bool Passes(std::span<const Eigen::Vector2f> points, const OccupancyGrid& grid,
+              const DistanceMap& distances, const mapping::ScanMatchResult& match,
+              RelocalisationStep* step) const;
+
+  RelocaliserOptions options_;
+  mapping::ScanMatcherOptions matcher_;
+  bool active_ = false;
+  Pose2 centre_;
+  Time lost_at_{};
+  std::optional<Time> last_search_;
+  int searches_ = 0;
+  // The candidate being confirmed, with the wheels' pose when it was last matched.
+  std::optional<Pose2> candidate_;
+  std::optional<Pose2> candidate_wheels_;
+  int confirmed_ = 0;
+};
+
+}  // namespace cartomatic::node
+
+#endif  // CARTOMATIC_ROBOT_NODE_RELOCALISER_H_
