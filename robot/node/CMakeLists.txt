@@ -30,6 +30,7 @@ add_unit_test(NAME node_relocaliser_test SOURCES relocaliser_test.cpp DEPS carto
 add_unit_test(NAME node_path_staging_test SOURCES path_staging_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_robot_node_test SOURCES robot_node_test.cpp
   DEPS cartomatic_node cartomatic_sim cartomatic_evaluation)
+add_unit_test(NAME node_kidnap_test SOURCES kidnap_test.cpp DEPS cartomatic_node cartomatic_sim)
 add_unit_test(NAME node_robot_node_options_json_test SOURCES robot_node_options_json_test.cpp
   DEPS cartomatic_node)
 add_unit_test(NAME node_wheel_odometry_test SOURCES wheel_odometry_test.cpp DEPS cartomatic_node)

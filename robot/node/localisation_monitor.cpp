@@ -15,9 +15,7 @@ Status ValidateLocalisationMonitorOptions(const LocalisationMonitorOptions& o) {
     return InvalidArgumentError(
         "near fractions must be in [0, 1] with bad_near_fraction < good_near_fraction");
   }
-  if (!(o.good_score > 0.0) || !(o.bad_score > o.good_score)) {
-    return InvalidArgumentError("scores must satisfy 0 < good_score < bad_score");
-  }
+  if (!(o.good_score > 0.0)) return InvalidArgumentError("good_score must be positive");
   if (!(o.bad_odometry_offset > 0.0) || !(o.bad_odometry_turn > 0.0)) {
     return InvalidArgumentError("bad_odometry_offset and bad_odometry_turn must be positive");
   }
@@ -25,6 +23,9 @@ Status ValidateLocalisationMonitorOptions(const LocalisationMonitorOptions& o) {
     return InvalidArgumentError("degraded_after, lost_after and recover_after must be at least 1");
   }
   if (!(o.max_weak_slide > 0.0)) return InvalidArgumentError("max_weak_slide must be positive");
+  if (!(o.jump_window > 0.0) || !(o.max_jump > 0.0)) {
+    return InvalidArgumentError("jump_window and max_jump must be positive");
+  }
   if (!(o.quality_alpha > 0.0) || o.quality_alpha > 1.0) {
     return InvalidArgumentError("quality_alpha must be in (0, 1]");
   }
@@ -75,7 +76,7 @@ ScanVerdict LocalisationMonitor::Classify(const LocalisationEvidence& e, std::st
     *why = buffer;
     return ScanVerdict::kWeak;
   }
-  if (e.near_fraction <= o.bad_near_fraction || e.match_score > o.bad_score) {
+  if (e.near_fraction <= o.bad_near_fraction) {
     std::snprintf(buffer, sizeof(buffer), "scan off the map (%.0f %% on walls, %.2f m)",
                   100.0 * e.near_fraction, e.match_score);
     *why = buffer;
@@ -134,6 +135,16 @@ const LocalisationAssessment& LocalisationMonitor::Observe(const LocalisationEvi
       break;
   }
 
+  if (e.odometry_offset) {
+    recent_.emplace_back(e.stamp, *e.odometry_offset);
+    recent_sum_ += *e.odometry_offset;
+  }
+  while (!recent_.empty() &&
+         ToSeconds(e.stamp) - ToSeconds(recent_.front().first) > o.jump_window) {
+    recent_sum_ -= recent_.front().second;
+    recent_.pop_front();
+  }
+
   const LocalisationState state = assessment_.state;
   if (state == LocalisationState::kLost) {
     // Only an accepted relocalisation (Relocalised) leaves this state.
@@ -142,6 +153,9 @@ const LocalisationAssessment& LocalisationMonitor::Observe(const LocalisationEvi
   char buffer[128];
   if (bad_streak_ >= o.lost_after) {
     std::snprintf(buffer, sizeof(buffer), "lost: %d bad scans, %s", bad_streak_, why.c_str());
+  } else if (recent_sum_.norm() > o.max_jump) {
+    std::snprintf(buffer, sizeof(buffer), "lost: jumped %.2f m from the wheels within %.0f s",
+                  recent_sum_.norm(), o.jump_window);
   } else if (weak_slide_.norm() > o.max_weak_slide) {
     std::snprintf(buffer, sizeof(buffer), "lost: slid %.1f m from the wheels in %d weak scans",
                   weak_slide_.norm(), weak_streak_);
@@ -155,6 +169,8 @@ const LocalisationAssessment& LocalisationMonitor::Observe(const LocalisationEvi
     bad_streak_ = 0;
     weak_streak_ = 0;
     weak_slide_.setZero();
+    recent_.clear();
+    recent_sum_.setZero();
     return assessment_;
   }
   if (state == LocalisationState::kOk) {
@@ -177,6 +193,8 @@ void LocalisationMonitor::Relocalised() {
   bad_streak_ = 0;
   weak_streak_ = 0;
   weak_slide_.setZero();
+  recent_.clear();
+  recent_sum_.setZero();
 }
 
 }  // namespace cartomatic::node

@@ -15,8 +15,9 @@
 // localisation monitors of AMCL-based stacks (the "lost" test of Nav2's
 // recovery behaviours) and the two-count rule of a debouncer:
 //   ok --(1 bad or `degraded_after` weak scans)--> degraded
-//   degraded --(`lost_after` bad scans in a row, or `max_weak_time` of weak
-//              scans with the match sliding away from the wheels)--> lost
+//   ok/degraded --(`lost_after` bad scans in a row, the estimate `max_jump`
+//              off the wheels within `jump_window`, or `max_weak_slide` off
+//              them within one spell of weak scans)--> lost
 //   degraded --(`recover_after` good scans in a row)--> ok
 //   lost --(an accepted relocalisation, then `recover_after` good scans)--> ok
 // The quality figure is a smoothed product of the near fraction and the
@@ -28,9 +29,11 @@
 #define CARTOMATIC_ROBOT_NODE_LOCALISATION_MONITOR_H_
 
 #include <Eigen/Core>
+#include <deque>
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 
 #include "shared/core/distance_map.h"
 #include "shared/core/fleet.h"
@@ -59,12 +62,13 @@ struct LocalisationEvidence {
 };
 
 struct LocalisationMonitorOptions {
-  double near_distance = 0.10;          // A point "on the map" is this close to an obstacle (m).
-  int min_points = 60;                  // Fewer (known) points say little: the scan is weak.
-  double good_score = 0.05;             // Good: score at most this (m)...
-  double good_near_fraction = 0.60;     // ...and at least this fraction on the map.
-  double bad_score = 0.10;              // Bad: score above this (m)...
-  double bad_near_fraction = 0.35;      // ...or at most this fraction on the map...
+  double near_distance = 0.10;       // A point "on the map" is this close to an obstacle (m).
+  int min_points = 60;               // Fewer (known) points say little: the scan is weak.
+  double good_score = 0.08;          // Good: score at most this (m)...
+  double good_near_fraction = 0.60;  // ...and at least this fraction on the map.
+  // Bad: at most this fraction of the known points on walls (the score is no
+  // test of badness: points on new ground raise it as much as a wrong pose)...
+  double bad_near_fraction = 0.35;
   double bad_odometry_offset = 0.25;    // ...or the match this far from the wheels (m)...
   double bad_odometry_turn = 0.35;      // ...or turned this far from them (rad).
   double min_translation_slope = 0.08;  // Below: weakly constrained (weak scan).
@@ -75,6 +79,12 @@ struct LocalisationMonitorOptions {
   // vectors: noise random-walks, a slide adds up); this much within one weak
   // spell means the estimate slid away from the wheels (m).
   double max_weak_slide = 1.0;
+  // Every scan adds its offset from the wheels to a sum over the last
+  // `jump_window` seconds; more than `max_jump` there means the estimate
+  // jumped (a false match: a kidnap, a repeated corridor) even if the scans
+  // match well at the new place.
+  double jump_window = 3.0;    // s
+  double max_jump = 0.5;       // m
   double quality_alpha = 0.1;  // Exponential smoothing of the quality figure.
 };
 
@@ -135,6 +145,8 @@ class LocalisationMonitor {
   int bad_streak_ = 0;
   int weak_streak_ = 0;
   Eigen::Vector2d weak_slide_ = Eigen::Vector2d::Zero();  // Sum of the offsets in the spell.
+  std::deque<std::pair<Time, Eigen::Vector2d>> recent_;   // Offsets within jump_window.
+  Eigen::Vector2d recent_sum_ = Eigen::Vector2d::Zero();
   int losses_ = 0;
   std::optional<Time> lost_since_;
 };

@@ -99,12 +99,36 @@ TEST(LocalisationMonitorTest, AnEstimateSlidingAwayFromTheWheelsIsLost) {
   o.max_weak_slide = 1.0;
   LocalisationMonitor m(o);
   int k = 0;
-  // 2 cm per scan along +x (0.8 m/s at 40 Hz): past 1 m after 50 scans.
-  for (; k < 48; ++k) m.Observe(Weak(k, Eigen::Vector2d(0.02, 0.0)));
+  // 3 mm per scan along +x (0.12 m/s at 40 Hz, 0.36 m in any 3 s: no jump):
+  // past 1 m after 334 scans.
+  for (; k < 330; ++k) m.Observe(Weak(k, Eigen::Vector2d(0.003, 0.0)));
   EXPECT_EQ(m.state(), LocalisationState::kDegraded);
-  for (; k < 52; ++k) m.Observe(Weak(k, Eigen::Vector2d(0.02, 0.0)));
+  for (; k < 340; ++k) m.Observe(Weak(k, Eigen::Vector2d(0.003, 0.0)));
   EXPECT_EQ(m.state(), LocalisationState::kLost);
   EXPECT_NE(m.assessment().reason.find("slid"), std::string::npos) << m.assessment().reason;
+}
+
+TEST(LocalisationMonitorTest, AJumpToAPlaceThatMatchesWellIsStillALoss) {
+  LocalisationMonitor m;
+  int k = 0;
+  for (; k < 50; ++k) m.Observe(Good(k));
+  LocalisationEvidence jump = Good(k++);
+  jump.odometry_offset = Eigen::Vector2d(1.2, -1.4);  // A false match in a repeated corridor.
+  m.Observe(jump);
+  EXPECT_TRUE(m.lost());
+  EXPECT_NE(m.assessment().reason.find("jumped"), std::string::npos) << m.assessment().reason;
+}
+
+TEST(LocalisationMonitorTest, SmallCorrectionsOfTheWheelsAreNoJump) {
+  LocalisationMonitor m;
+  // 5 mm per scan the same way (0.2 m/s of track slip corrected by the
+  // matcher): 0.6 m over 3 s would be too much; 2 mm (0.24 m) is not.
+  for (int k = 0; k < 2000; ++k) {
+    LocalisationEvidence e = Good(k);
+    e.odometry_offset = Eigen::Vector2d(0.002, 0.0);
+    m.Observe(e);
+  }
+  EXPECT_EQ(m.state(), LocalisationState::kOk);
 }
 
 TEST(LocalisationMonitorTest, AJumpFromTheWheelsIsABadScan) {
@@ -152,8 +176,8 @@ TEST(LocalisationMonitorTest, ValidationNamesTheBadOption) {
   EXPECT_NE(ValidateLocalisationMonitorOptions(o).message().find("bad_near_fraction"),
             std::string::npos);
   o = {};
-  o.bad_score = 0.01;
-  EXPECT_NE(ValidateLocalisationMonitorOptions(o).message().find("bad_score"), std::string::npos);
+  o.good_score = 0.0;
+  EXPECT_NE(ValidateLocalisationMonitorOptions(o).message().find("good_score"), std::string::npos);
 }
 
 TEST(MapAgreementTest, SortsPointsIntoNearContradictingAndUnknown) {

@@ -22,6 +22,9 @@ Status ValidateRelocaliserOptions(const RelocaliserOptions& o) {
       !(o.accept_near_fraction >= 0.0 && o.accept_near_fraction <= 1.0)) {
     return InvalidArgumentError("accept_score > 0 and accept_near_fraction in [0, 1]");
   }
+  if (!(o.accept_near_all >= 0.0 && o.accept_near_all <= 1.0)) {
+    return InvalidArgumentError("accept_near_all must be in [0, 1]");
+  }
   if (o.min_known_points < 1 || o.confirm_scans < 0) {
     return InvalidArgumentError("min_known_points >= 1 and confirm_scans >= 0");
   }
@@ -59,8 +62,10 @@ bool Relocaliser::Passes(std::span<const Eigen::Vector2f> points, const Occupanc
   step->pose = match.pose;
   step->score = match.score;
   step->near_fraction = agreement.near_fraction();
+  step->near_all = static_cast<double>(agreement.near) / static_cast<double>(points.size());
   return agreement.known() >= options_.min_known_points && match.score <= options_.accept_score &&
-         agreement.near_fraction() >= options_.accept_near_fraction;
+         agreement.near_fraction() >= options_.accept_near_fraction &&
+         step->near_all >= options_.accept_near_all;
 }
 
 RelocalisationStep Relocaliser::OnScan(Time stamp, std::span<const Eigen::Vector2f> points,

@@ -39,28 +39,34 @@
 namespace cartomatic::node {
 
 struct RelocaliserOptions {
-  double initial_window = 1.0;         // Window half-width in x and y at the loss (m)...
-  double window_growth = 0.5;          // ...growing by this per second lost (m/s)...
-  double max_window = 6.0;             // ...up to this (m).
-  double theta_step = 0.035;           // Heading step over the full circle (rad, 2°).
-  int grid_points = 90;                // Points scored on the grid (evenly thinned).
-  int candidates = 6;                  // Grid poses refined by Nelder–Mead.
-  double attempt_period = 1.0;         // Scan time between two wide searches (s).
-  double accept_score = 0.035;         // Refined score at most this (m)...
-  double accept_near_fraction = 0.80;  // ...and this fraction of known points near walls...
-  int min_known_points = 100;          // ...of at least this many known points.
-  int confirm_scans = 10;              // Later scans that must agree before it is accepted.
+  double initial_window = 1.0;  // Window half-width in x and y at the loss (m)...
+  double window_growth = 0.5;   // ...growing by this per second lost (m/s)...
+  double max_window = 6.0;      // ...up to this (m).
+  double theta_step = 0.035;    // Heading step over the full circle (rad, 2°).
+  int grid_points = 90;         // Points scored on the grid (evenly thinned).
+  int candidates = 6;           // Grid poses refined by Nelder–Mead.
+  double attempt_period = 1.0;  // Scan time between two wide searches (s).
+  // Refined score at most this (m; points on ground the map has not seen
+  // count the full truncation, 0.3 m)...
+  double accept_score = 0.06;
+  double accept_near_fraction = 0.93;  // ...and this fraction of known points near walls...
+  int min_known_points = 100;          // ...of at least this many known points...
+  // ...and this fraction of all the points near walls: a wrong pose can put
+  // the points it cannot explain off the map, where they would not count.
+  double accept_near_all = 0.80;
+  int confirm_scans = 10;  // Later scans that must agree before it is accepted.
 };
 
 Status ValidateRelocaliserOptions(const RelocaliserOptions& options);
 
 struct RelocalisationStep {
-  bool searched = false;  // A wide search ran on this scan.
-  bool accepted = false;  // `pose` is the robot's pose again.
-  Pose2 pose;             // The candidate (accepted, or being confirmed).
-  double score = 0.0;     // Its refined score (m).
-  double near_fraction = 0.0;
-  double window = 0.0;  // Half-width of the search that found it (m).
+  bool searched = false;       // A wide search ran on this scan.
+  bool accepted = false;       // `pose` is the robot's pose again.
+  Pose2 pose;                  // The candidate (accepted, or being confirmed).
+  double score = 0.0;          // Its refined score (m).
+  double near_fraction = 0.0;  // Of its known points near walls.
+  double near_all = 0.0;       // Of all its points near walls.
+  double window = 0.0;         // Half-width of the search that found it (m).
   int64_t grid_poses = 0;
 };
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "robot/slam/slam_o_matic.h"
 #include "shared/mapping/mapping_test_util.h"
@@ -59,6 +60,9 @@ TEST_F(RelocaliserTest, FindsAKidnappedRobotOnceTheWindowReachesItAndConfirmsIt)
     }
   }
   ASSERT_TRUE(accepted.has_value());
+  std::printf("accepted %s after %.2f s: score %.3f, near %.2f of known, %.2f of all\n",
+              accepted->pose.DebugString().c_str(), accepted_at, accepted->score,
+              accepted->near_fraction, accepted->near_all);
   EXPECT_FALSE(r.active());
   EXPECT_LT((accepted->pose.translation() - truth.translation()).norm(), 0.05);
   EXPECT_LT(std::abs(NormalizeAngle(accepted->pose.theta() - truth.theta())), DegToRad(1.5));

@@ -161,6 +161,7 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
       e.odometry_offset = u.pose.translation() - u.predicted.translation();
       e.odometry_turn = NormalizeAngle(u.pose.theta() - u.predicted.theta());
     }
+    last_evidence_ = e;
     monitor_.Observe(e);
     if (monitor_.lost()) {
       // Back to the last trusted pose: the bad scans' estimate is worthless,

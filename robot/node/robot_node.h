@@ -134,6 +134,8 @@ class RobotNode {
   const Pose2& pose() const { return slam_.pose(); }
   const slam::SlamOMatic& slam() const { return slam_; }
   const LocalisationMonitor& localisation() const { return monitor_; }
+  // What the last matched scan said (for tests and benches).
+  const LocalisationEvidence& last_localisation_evidence() const { return last_evidence_; }
   // The last scan's SLAM step (prediction, match score and confidence).
   const slam::SlamUpdate& last_slam_update() const { return last_update_; }
   // The merged map at share_level: own tiles as of the last broadcast or
@@ -191,6 +193,7 @@ class RobotNode {
   control::FollowerState follower_state_ = control::FollowerState::kIdle;
   int64_t beams_on_peers_ = 0;
   LocalisationMonitor monitor_;
+  LocalisationEvidence last_evidence_;
   Relocaliser relocaliser_;
   Pose2 last_good_pose_;  // The last pose the monitor called ok.
   int relocalisations_ = 0;

@@ -101,6 +101,14 @@ TEST(RobotNodeTest, ThreeRobotsExploreASmallBuilding) {
                 std::string(RobotModeName(s.mode)).c_str(), s.detail.c_str(), s.distance,
                 fleet.node(r).diagnostics().goals_reached, fleet.node(r).diagnostics().goals_failed,
                 fleet.error(r).Rmse());
+    const NodeDiagnostics d = fleet.node(r).diagnostics();
+    std::printf(
+        "  robot %d: localisation %s quality %.2f, %d losses, %.1f s lost, %d scans unmapped\n", r,
+        std::string(LocalisationStateName(s.localisation)).c_str(), s.localisation_quality,
+        d.losses, d.time_lost, d.scans_not_inserted);
+    // No false alarm in an ordinary exploration.
+    EXPECT_EQ(d.losses, 0) << "robot " << r;
+    EXPECT_NE(s.localisation, LocalisationState::kLost);
     EXPECT_EQ(s.mode, RobotMode::kDone) << s.detail;
     // Every robot keeps track (the corridor runaway of issue 3's open bug gave 1-9 m).
     EXPECT_LT(fleet.error(r).Rmse(), 0.15) << "robot " << r;

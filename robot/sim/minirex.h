@@ -69,6 +69,9 @@ class MiniRex {
             std::mt19937_64& rng);
 
   const Pose2& pose() const { return pose_; }
+  // The body is lifted and set down at `pose` (the kidnap fault): the tracks'
+  // state is kept, the encoders see nothing of it.
+  void Teleport(const Pose2& pose) { pose_ = pose; }
   // What the motors turn (encoders measure this, not the ground speed).
   const TrackSpeeds& track_speeds() const { return speeds_; }
   const TrackSpeeds& target() const { return target_; }

@@ -203,7 +203,7 @@ Result<Scenario> ParseScenario(const json& v) {
   }
   CARTO_RETURN_IF_ERROR(RejectUnknownKeys(v, "",
                                           {"map", "building", "robots", "starts", "start_near",
-                                           "time_limit_s", "speed", "seed", "strategy"}));
+                                           "time_limit_s", "speed", "seed", "strategy", "kidnap"}));
   Scenario s;
   if (v.contains("map")) {
     if (!v["map"].is_string() || v["map"].get<std::string>().empty()) {
@@ -285,6 +285,30 @@ Result<Scenario> ParseScenario(const json& v) {
     }
     s.strategy = name;
   }
+  if (v.contains("kidnap")) {
+    const json& list = v["kidnap"];
+    if (!list.is_array()) return Bad("kidnap", "must be an array, got " + KindOf(list));
+    for (size_t k = 0; k < list.size(); ++k) {
+      const std::string key = "kidnap[" + std::to_string(k) + "]";
+      const json& f = list[k];
+      if (!f.is_object()) return Bad(key, "must be an object, got " + KindOf(f));
+      CARTO_RETURN_IF_ERROR(RejectUnknownKeys(f, key + ".", {"robot", "at_s", "to"}));
+      if (!f.contains("robot") || !f.contains("at_s") || !f.contains("to")) {
+        return Bad(key, "needs robot, at_s and to");
+      }
+      KidnapFault fault;
+      Result<int64_t> robot = Integer(f["robot"], key + ".robot", 0, s.robots - 1);
+      if (!robot.ok()) return robot.status();
+      fault.robot = static_cast<int>(*robot);
+      Result<double> at = Number(f["at_s"], key + ".at_s", 0.0, 86400.0);
+      if (!at.ok()) return at.status();
+      fault.at = FromSeconds(*at);
+      Result<Pose2> to = ParsePose(f["to"], key + ".to");
+      if (!to.ok()) return to.status();
+      fault.to = *to;
+      s.kidnaps.push_back(fault);
+    }
+  }
   return s;
 }
 
@@ -319,6 +343,15 @@ json ScenarioToJson(const Scenario& s) {
   out["speed"] = s.speed;
   out["seed"] = s.seed;
   out["strategy"] = s.strategy;
+  if (!s.kidnaps.empty()) {
+    json list = json::array();
+    for (const KidnapFault& f : s.kidnaps) {
+      list.push_back({{"robot", f.robot},
+                      {"at_s", ToSeconds(f.at)},
+                      {"to", {f.to.x(), f.to.y(), f.to.theta()}}});
+    }
+    out["kidnap"] = std::move(list);
+  }
   return out;
 }
 

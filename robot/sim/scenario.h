@@ -26,6 +26,14 @@ namespace cartomatic::sim {
 
 inline constexpr int kMaxScenarioRobots = 16;
 
+// The kidnap fault (docs/simulator.md, "Faults"): robot `robot`'s body is
+// moved to `to` at simulated time `at` without the node being told.
+struct KidnapFault {
+  int robot = 0;
+  Duration at{};  // Since the start of the simulation.
+  Pose2 to;
+};
+
 struct Scenario {
   std::string map_path;                            // ROS map YAML; empty = the generated building.
   BuildingOptions generated;                       // The building when map_path is empty.
@@ -35,7 +43,8 @@ struct Scenario {
   Duration time_limit = std::chrono::minutes(30);  // Mission time limit (contest rule).
   double speed = 0.0;  // 0 = lockstep (as fast as the nodes allow); > 0 = real-time factor.
   uint64_t seed = 1;   // Simulator noise (and the building when generated.seed is unset).
-  std::string strategy = "minpos";  // Frontier allocation of the robots: minpos, nearest, greedy.
+  std::string strategy = "minpos";   // Frontier allocation of the robots: minpos, nearest, greedy.
+  std::vector<KidnapFault> kidnaps;  // Faults injected by the simulator.
 };
 
 // Parses a scenario object. Keys (all optional but `robots` unless `starts`
@@ -52,6 +61,7 @@ struct Scenario {
 //   speed        number   0 (lockstep) or a real-time factor in (0, 1000]
 //   seed         integer  >= 0
 //   strategy     string   minpos | nearest | greedy
+//   kidnap       array    [{"robot": 0, "at_s": 60, "to": [x, y, theta]}, ...]
 // Errors are kInvalidArgument naming the key: "scenario: robots must be
 // 1..16, got 40", "scenario: unknown key 'robot'".
 Result<Scenario> ParseScenario(const nlohmann::json& json);

@@ -79,11 +79,27 @@ TEST(ParseScenarioTest, RoundTripsThroughJson) {
   s.generated.rooms = 6;
   s.generated.seed = 4;
   s.strategy = "greedy";
+  s.kidnaps = {KidnapFault{1, std::chrono::seconds(30), Pose2(3.0, 4.0, 1.0)}};
   Result<Scenario> back = ParseScenario(ScenarioToJson(s));
   ASSERT_THAT(back.status(), IsOk());
   EXPECT_EQ(ScenarioToJson(*back), ScenarioToJson(s));
   EXPECT_EQ(back->generated.seed, 4u);
   EXPECT_EQ(back->starts.size(), 2u);
+  ASSERT_EQ(back->kidnaps.size(), 1u);
+  EXPECT_EQ(back->kidnaps[0].robot, 1);
+  EXPECT_EQ(back->kidnaps[0].at, std::chrono::seconds(30));
+}
+
+TEST(ParseScenarioTest, KidnapFaultsAreCheckedKeyByKey) {
+  EXPECT_THAT(ParseScenario(json::parse(R"({"robots": 2, "kidnap": [{"robot": 2, "at_s": 5,
+                                            "to": [1, 1, 0]}]})"))
+                  .status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("kidnap[0].robot")));
+  EXPECT_THAT(
+      ParseScenario(json::parse(R"({"robots": 1, "kidnap": [{"robot": 0, "at_s": 5}]})")).status(),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("needs robot, at_s and to")));
+  EXPECT_THAT(ParseScenario(json::parse(R"({"robots": 1, "kidnap": {"robot": 0}})")).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("kidnap")));
 }
 
 struct BadCase {

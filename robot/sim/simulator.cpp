@@ -64,6 +64,16 @@ void Simulator::SetTrackCommand(int robot, double left_mps, double right_mps, Ti
   r.command_expiry = stamp + options_.command_deadline;
 }
 
+Status Simulator::ScheduleKidnap(int robot, Time at, const Pose2& to) {
+  CARTO_CHECK(robot >= 0 && robot < num_robots());
+  if (world_.SquareHitsWall(to, options_.body.body_side)) {
+    return FailedPreconditionError("kidnap of robot " + std::to_string(robot) + ": target " +
+                                   to.DebugString() + " overlaps a wall");
+  }
+  kidnaps_.push_back({robot, at, to});
+  return Status::Ok();
+}
+
 void Simulator::Step(Duration dt) {
   CARTO_CHECK(dt >= Duration::zero());
   target_ += dt;
@@ -88,6 +98,19 @@ bool Simulator::Collides(int robot, const Pose2& pose) const {
 }
 
 void Simulator::PhysicsStep() {
+  for (auto it = kidnaps_.begin(); it != kidnaps_.end();) {
+    if (now_ < it->at) {
+      ++it;
+      continue;
+    }
+    if (Collides(it->robot, it->to)) {
+      ++kidnaps_skipped_;
+    } else {
+      robots_[it->robot].body.Teleport(it->to);
+      ++kidnaps_done_;
+    }
+    it = kidnaps_.erase(it);
+  }
   // Half a cell: no footprint point jumps over a one-pixel wall.
   const double max_check_step = 0.5 * world_.limits().resolution();
   for (RobotState& r : robots_) {

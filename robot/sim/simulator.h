@@ -70,6 +70,16 @@ class Simulator {
   // FAILED_PRECONDITION when its footprint overlaps a wall or another robot.
   Result<int> AddRobot(const Pose2& start);
 
+  // The kidnap fault: at the first physics step at or after `at`, the robot's
+  // body is moved to `to` without a reading saying so (the encoders and the
+  // clock run on; only the LIDAR sees another place). A target that overlaps a
+  // wall is rejected now (FAILED_PRECONDITION); one that overlaps another
+  // robot when it falls due is skipped and counted in kidnaps_skipped().
+  // REQUIRES: 0 <= robot < num_robots().
+  Status ScheduleKidnap(int robot, Time at, const Pose2& to);
+  int kidnaps_done() const { return kidnaps_done_; }
+  int kidnaps_skipped() const { return kidnaps_skipped_; }
+
   // Track speed set points (m/s, clamped to the speed limit). The motors follow
   // them within the acceleration limit until stamp + command_deadline; after
   // that the hardware watchdog ramps the tracks down to a stop.
@@ -127,6 +137,14 @@ class Simulator {
   Time now_;
   Time target_;  // now_ plus the carried-over remainder.
   int64_t dropped_events_ = 0;
+  struct Kidnap {
+    int robot;
+    Time at;
+    Pose2 to;
+  };
+  std::vector<Kidnap> kidnaps_;  // Pending, in scheduling order.
+  int kidnaps_done_ = 0;
+  int kidnaps_skipped_ = 0;
 };
 
 }  // namespace cartomatic::sim

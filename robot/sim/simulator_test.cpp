@@ -69,6 +69,33 @@ TEST(SimulatorTest, AddRobotRejectsOverlaps) {
   EXPECT_EQ(*second, 1);
 }
 
+TEST(SimulatorTest, KidnapMovesTheBodyAtItsTimeWithoutTheEncodersSeeingIt) {
+  Simulator sim = RoomSimulator();
+  ASSERT_THAT(sim.AddRobot(Pose2(2.0, 2.0, 0.0)), IsOk());
+  ASSERT_THAT(sim.AddRobot(Pose2(4.5, 2.0, 0.0)), IsOk());
+  EXPECT_THAT(sim.ScheduleKidnap(0, Time() + milliseconds(500), Pose2(0.1, 1.0, 0.0)),
+              StatusIs(StatusCode::kFailedPrecondition, ::testing::HasSubstr("wall")));
+  ASSERT_THAT(sim.ScheduleKidnap(0, Time() + milliseconds(500), Pose2(4.0, 3.0, 1.5)), IsOk());
+  ASSERT_THAT(sim.ScheduleKidnap(1, Time() + milliseconds(600), Pose2(4.1, 3.0, 0.0)), IsOk());
+  sim.Step(milliseconds(495));
+  EXPECT_EQ(sim.TruePose(0).translation(), Eigen::Vector2d(2.0, 2.0));
+  sim.Step(milliseconds(10));
+  EXPECT_EQ(sim.TruePose(0).translation(), Eigen::Vector2d(4.0, 3.0));
+  EXPECT_DOUBLE_EQ(sim.TruePose(0).theta(), 1.5);
+  sim.Step(milliseconds(200));  // Robot 1's target is now under robot 0: skipped.
+  EXPECT_EQ(sim.TruePose(1).translation(), Eigen::Vector2d(4.5, 2.0));
+  EXPECT_EQ(sim.kidnaps_done(), 1);
+  EXPECT_EQ(sim.kidnaps_skipped(), 1);
+  // The encoders count track travel only: nothing moved them.
+  int64_t ticks = 0;
+  for (const SensorEvent& e : sim.TakeEvents(0)) {
+    if (const auto* o = std::get_if<TrackOdometry>(&e.reading)) {
+      ticks += std::abs(o->left_ticks) + std::abs(o->right_ticks);
+    }
+  }
+  EXPECT_EQ(ticks, 0);
+}
+
 TEST(SimulatorTest, WatchdogStopsTheRobotWhenCommandsStop) {
   Simulator sim = RoomSimulator();
   ASSERT_THAT(sim.AddRobot(Pose2(1.0, 2.0, 0.0)), IsOk());

@@ -50,6 +50,9 @@ Result<std::unique_ptr<SimDdsRunner>> SimDdsRunner::Create(
     Result<int> id = runner->simulator_.AddRobot(starts[k]);
     if (!id.ok()) return id.status().WithContext("robot " + std::to_string(k));
   }
+  for (const sim::KidnapFault& f : runner->scenario_.kidnaps) {
+    CARTO_RETURN_IF_ERROR(runner->simulator_.ScheduleKidnap(f.robot, Time() + f.at, f.to));
+  }
   runner->links_.resize(starts.size());
   CARTO_RETURN_IF_ERROR(runner->Wire());
   return runner;
