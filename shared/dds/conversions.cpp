@@ -144,6 +144,11 @@ static_assert(static_cast<uint8_t>(MissionCommandKind::kReturnHome) ==
               cartomatic_msgs_MISSION_RETURN_HOME);
 static_assert(kMissionCommandKindCount == cartomatic_msgs_MISSION_RETURN_HOME + 1);
 static_assert(kAllRobots == cartomatic_msgs_ALL_ROBOTS);
+static_assert(static_cast<uint8_t>(LocalisationState::kOk) == cartomatic_msgs_LOCALISATION_OK);
+static_assert(static_cast<uint8_t>(LocalisationState::kDegraded) ==
+              cartomatic_msgs_LOCALISATION_DEGRADED);
+static_assert(static_cast<uint8_t>(LocalisationState::kLost) == cartomatic_msgs_LOCALISATION_LOST);
+static_assert(kLocalisationStateCount == cartomatic_msgs_LOCALISATION_LOST + 1);
 
 // --- To messages. -------------------------------------------------------------
 
@@ -240,6 +245,8 @@ Sample<cartomatic_msgs_RobotState> ToMessage(const RobotStatus& status) {
   s->frontiers_left = static_cast<uint32_t>(std::max(0, status.frontiers));
   s->dropped_samples = status.dropped_samples;
   CopyString(s->detail, sizeof(s->detail), status.detail);
+  s->localisation = static_cast<uint8_t>(status.localisation);
+  s->localisation_quality = static_cast<float>(status.localisation_quality);
   return s;
 }
 
@@ -438,6 +445,10 @@ Result<RobotStatus> FromMessage(const cartomatic_msgs_RobotState& m, const Messa
         CheckRange(ctx, field + ".y", path[k].y, -limits.max_coordinate, limits.max_coordinate));
   }
   CARTO_RETURN_IF_ERROR(CheckRange(ctx, "distance_travelled", m.distance_travelled, 0.0, 1.0e7));
+  if (!LocalisationStateFromWire(m.localisation)) {
+    return DataLossError(ctx + ": unknown localisation " + std::to_string(m.localisation));
+  }
+  CARTO_RETURN_IF_ERROR(CheckRange(ctx, "localisation_quality", m.localisation_quality, 0.0, 1.0));
   RobotStatus out;
   out.robot = m.robot_id;
   out.stamp = FromMicros(m.stamp);
@@ -453,6 +464,8 @@ Result<RobotStatus> FromMessage(const cartomatic_msgs_RobotState& m, const Messa
   out.frontiers = static_cast<int>(std::min<uint32_t>(m.frontiers_left, INT32_MAX));
   out.dropped_samples = m.dropped_samples;
   out.detail = ReadString(m.detail);
+  out.localisation = *LocalisationStateFromWire(m.localisation);
+  out.localisation_quality = m.localisation_quality;
   return out;
 }
 

@@ -175,6 +175,8 @@ RobotStatus MakeStatus() {
   s.frontiers = 9;
   s.dropped_samples = 3;
   s.detail = "heading home";
+  s.localisation = LocalisationState::kLost;
+  s.localisation_quality = 0.25;
   return s;
 }
 
@@ -195,6 +197,15 @@ TEST(RobotStateConversion, RoundTrips) {
   EXPECT_EQ(back->dropped_samples, 3u);
   EXPECT_EQ(back->detail, "heading home");
   EXPECT_EQ(RobotModeName(back->mode), "returning");
+  EXPECT_EQ(back->localisation, LocalisationState::kLost);
+  EXPECT_DOUBLE_EQ(back->localisation_quality, 0.25);
+}
+
+TEST(RobotStateConversion, RejectsAnUnknownLocalisationState) {
+  auto msg = ToMessage(MakeStatus());
+  msg->localisation = 7;
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, "RobotState robot 2: unknown localisation 7"));
 }
 
 TEST(RobotStateConversion, BoundsPathAndDetail) {
