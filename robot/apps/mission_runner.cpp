@@ -350,6 +350,14 @@ int Mission::Finish(const process::ShutdownSignal& shutdown) {
         std::fprintf(stderr, ", 99 %% at %.0f s", *t);
       }
       std::fprintf(stderr, "; %s/summary.json\n", options_.out_dir.c_str());
+      for (int r = 0; r < m.num_robots(); ++r) {
+        const mission::RobotRecord& rec = m.robot(r);
+        if (rec.losses == 0) continue;
+        std::fprintf(stderr, "mission: robot %d %s: lost %d times, %.0f s in all\n", r,
+                     rec.localisation == LocalisationState::kLost ? "LOST, not relocalised"
+                                                                  : "was lost, relocalised",
+                     rec.losses, rec.time_lost_s);
+      }
       if (!report->missing_robot_files.empty()) {
         std::string list;
         for (const std::string& f : report->missing_robot_files)

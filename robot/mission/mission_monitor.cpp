@@ -64,6 +64,14 @@ Status MissionMonitor::OnRobotReport(const RobotReport& report) {
   }
   RobotRecord& r = robots_[report.robot];
   if (r.seen && report.stamp < r.last_report) return Status::Ok();  // Stale.
+  if (r.seen && r.localisation == LocalisationState::kLost) {
+    r.time_lost_s += ToSeconds(report.stamp - r.last_report);
+  }
+  if (report.localisation == LocalisationState::kLost &&
+      (!r.seen || r.localisation != LocalisationState::kLost)) {
+    ++r.losses;
+  }
+  r.localisation = report.localisation;
   r.seen = true;
   r.last_report = report.stamp;
   r.mode = report.mode;

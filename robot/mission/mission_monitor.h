@@ -37,6 +37,7 @@ struct RobotReport {
   RobotMode mode = RobotMode::kIdle;
   double distance = 0.0;  // Travelled since the start, from the pose estimates (m).
   std::string detail;     // Why the last transition happened.
+  LocalisationState localisation = LocalisationState::kOk;  // The robot's own estimate.
 };
 
 struct StampedPose2 {
@@ -82,10 +83,15 @@ struct RobotRecord {
   RobotMode mode = RobotMode::kIdle;  // Last reported.
   std::string detail;
   Time last_report{};
-  double distance_estimated = 0.0;      // Last reported (m).
-  double distance_truth = 0.0;          // Summed over the ground-truth samples (m).
-  std::optional<Time> final_at;         // First report in a final mode.
-  std::optional<Time> aborted_at;       // First report in kAborted.
+  double distance_estimated = 0.0;  // Last reported (m).
+  double distance_truth = 0.0;      // Summed over the ground-truth samples (m).
+  std::optional<Time> final_at;     // First report in a final mode.
+  std::optional<Time> aborted_at;   // First report in kAborted.
+  // Localisation as the robot reports it: the last state, the losses (reports
+  // turning lost) and the time between reports while lost (s).
+  LocalisationState localisation = LocalisationState::kOk;
+  int losses = 0;
+  double time_lost_s = 0.0;
   std::vector<StampedPose2> estimated;  // RobotReport poses, in stamp order.
   std::vector<StampedPose2> truth;      // Ground-truth poses, in stamp order.
 };

@@ -107,6 +107,28 @@ TEST(MissionMonitorTest, DoneWhenEveryRobotIsFinalOrLost) {
   EXPECT_THAT(m.robot(0).final_at, Optional(TimeFromSeconds(5.0)));
 }
 
+TEST(MissionMonitorTest, CountsLossesAndTheTimeSpentLost) {
+  MissionMonitor m(Reachable(), Options(2));
+  m.Start(TimeFromSeconds(0.0));
+  auto report = [&](int robot, double t, LocalisationState state) {
+    RobotReport r = Report(robot, t, RobotMode::kExploring);
+    r.localisation = state;
+    ASSERT_THAT(m.OnRobotReport(r), IsOk());
+  };
+  for (int k = 0; k <= 50; ++k) {
+    const double t = 0.2 * k;
+    // Robot 0: lost from 2 s to 4 s and from 6 s to the end; robot 1 never.
+    const bool lost = (t >= 2.0 && t < 4.0) || t >= 6.0;
+    report(0, t, lost ? LocalisationState::kLost : LocalisationState::kOk);
+    report(1, t, k % 7 == 0 ? LocalisationState::kDegraded : LocalisationState::kOk);
+  }
+  EXPECT_EQ(m.robot(0).losses, 2);
+  EXPECT_NEAR(m.robot(0).time_lost_s, 2.0 + 4.0, 1e-9);
+  EXPECT_EQ(m.robot(0).localisation, LocalisationState::kLost);
+  EXPECT_EQ(m.robot(1).losses, 0);
+  EXPECT_EQ(m.robot(1).time_lost_s, 0.0);
+}
+
 TEST(MissionMonitorTest, DoneWhenTheTimeLimitPasses) {
   MissionMonitorOptions o = Options(1);
   o.time_limit = std::chrono::seconds(30);

@@ -73,6 +73,7 @@ void MissionBus::OnRobotState(const cartomatic_msgs_RobotState& m, const dds::Sa
       report.mode = s->mode;
       report.distance = s->distance;
       report.detail = s->detail;
+      report.localisation = s->localisation;
       if (Status st = supervisor_->OnRobotReport(report); !st.ok()) drops_.Count(Traits::kName, st);
     }
   }

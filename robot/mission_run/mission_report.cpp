@@ -98,6 +98,11 @@ json RobotSummary(const MissionReportInput& in, int robot) {
       {"trajectory_pairs", error.pairs},
       {"trajectory_rmse_m", error.pairs ? json(error.rmse) : json(nullptr)},
       {"trajectory_max_error_m", error.pairs ? json(error.max) : json(nullptr)},
+      {"localisation",
+       {{"state", std::string(LocalisationStateName(rec.localisation))},
+        {"losses", rec.losses},
+        {"time_lost_s", rec.time_lost_s},
+        {"recovered", rec.losses > 0 && rec.localisation != LocalisationState::kLost}}},
       {"finished_after_s", rec.final_at && monitor.start_time()
                                ? json(ToSeconds(*rec.final_at - *monitor.start_time()))
                                : json(nullptr)},
@@ -278,6 +283,14 @@ json MissionSummary(const MissionReportInput& in) {
   const mission::MissionMonitor& monitor = supervisor.monitor();
   const sim::Scenario& scenario = in.world->scenario;
   json robots = json::array();
+  std::string lost_now, lost_before;
+  for (int r = 0; r < monitor.num_robots(); ++r) {
+    const mission::RobotRecord& rec = monitor.robot(r);
+    std::string& list = rec.localisation == LocalisationState::kLost ? lost_now : lost_before;
+    if (rec.localisation == LocalisationState::kLost || rec.losses > 0) {
+      list += (list.empty() ? "" : ", ") + std::to_string(r);
+    }
+  }
   double fleet_rate_sum = 0.0, fleet_rate_max = 0.0;
   int fleet_rates = 0;
   for (int r = 0; r < monitor.num_robots(); ++r) {
@@ -325,6 +338,14 @@ json MissionSummary(const MissionReportInput& in) {
         {"mission_id", supervisor.mission_id()},
         {"bundle", in.station->bundle.empty() ? json(nullptr) : json(in.station->bundle)}};
   }
+  // A mission whose robots lost track does not pass as a success: coverage
+  // and map then say nothing about the map's truth (docs/node.md).
+  summary["localisation_verdict"] =
+      !lost_now.empty()
+          ? "robots " + lost_now + " lost and not relocalised: their maps and poses are wrong"
+      : !lost_before.empty() ? "robots " + lost_before + " were lost and relocalised"
+                             : "every robot kept track";
+  summary["localisation_ok"] = lost_now.empty();
   summary["coverage"] = monitor.last_coverage();
   summary["coverage_percent"] = 100.0 * monitor.last_coverage();
   summary["time_to_90_s"] = OptionalSeconds(monitor.TimeToCoverage(0.90));

@@ -91,6 +91,8 @@ TEST(MissionReport, WritesTheMapsTrajectoriesCoverageAndSummary) {
     r.mode = mode;
     r.pose = Pose2(x + 0.1, 1.0, 0.0);  // 0.1 m off the truth.
     r.distance = x - 1.0;
+    // Lost from 1.5 s to 2.5 s (two reports lost), then relocalised.
+    r.localisation = t >= 1.5 && t < 2.5 ? LocalisationState::kLost : LocalisationState::kOk;
     ASSERT_THAT(supervisor.OnRobotReport(r), IsOk());
     ASSERT_THAT(supervisor.OnGroundTruth(0, {TimeFromSeconds(t), Pose2(x, 1.0, 0.0)}), IsOk());
     supervisor.Step();
@@ -160,7 +162,13 @@ TEST(MissionReport, WritesTheMapsTrajectoriesCoverageAndSummary) {
   EXPECT_GT(summary["map_accuracy"]["recall"].get<double>(), 0.8);
   EXPECT_DOUBLE_EQ(summary["reachable_area_m2"].get<double>(), 16.0);
 
+  EXPECT_EQ(summary["localisation_verdict"], "robots 0 were lost and relocalised");
+  EXPECT_TRUE(summary["localisation_ok"].get<bool>());
   const json& r = summary["robots"][0];
+  EXPECT_EQ(r["localisation"]["losses"], 1);
+  EXPECT_DOUBLE_EQ(r["localisation"]["time_lost_s"].get<double>(), 1.0);
+  EXPECT_TRUE(r["localisation"]["recovered"].get<bool>());
+  EXPECT_EQ(r["localisation"]["state"], "ok");
   EXPECT_EQ(r["final_state"], "done");
   EXPECT_THAT(r["trajectory_rmse_m"].get<double>(), DoubleNear(0.1, 1e-6));
   EXPECT_THAT(r["distance_truth_m"].get<double>(), DoubleNear(1.0, 1e-6));
