@@ -133,6 +133,8 @@ struct TopicTraits<cartomatic_msgs_RobotState> {
         .Fixed(3, 4)
         .String(m.detail)
         .Add(4, 4)
+        .Add(1, 1)
+        .Add(4, 4)
         .bytes();
   }
 };
