@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 
 #include "robot/evaluation/relation_metric.h"
+#include "robot/slam/graph_slam.h"
 #include "robot/slam/slam_o_matic.h"
 #include "shared/io/carmen_log.h"
 #include "shared/io/relations_file.h"
@@ -43,6 +44,44 @@ TEST(SlamCsailTest, OdometryFreeDefaultOptionsScoreOnOfficialRelations) {
   EXPECT_LT(e.local.translation_m.mean, 0.029);
   EXPECT_LT(e.loop.translation_m.mean, 0.060);
   EXPECT_LT(e.all.translation_m.max, 0.50);
+}
+
+// `cartomatic slam`'s default pipeline: the front end, loop closure on the
+// pose graph, the final optimisation and the point-to-line refinement of
+// every scan (docs/slam.md "Refinement").
+TEST(SlamCsailTest, GraphSlamWithRefinementScoresOnOfficialRelations) {
+  CARTO_REQUIRE_DATA_FILE(log_path, "slam/mit-csail.clf");
+  CARTO_REQUIRE_DATA_FILE(relations_path, "slam/mit-csail.relations");
+  const Result<io::CarmenLog> log = io::ReadCarmenLog(log_path);
+  ASSERT_TRUE(log.ok()) << log.status().ToString();
+  const Result<std::vector<io::RelationRecord>> records = io::ReadRelations(relations_path);
+  ASSERT_TRUE(records.ok()) << records.status().ToString();
+
+  slam::GraphSlam slam({}, {});
+  for (const io::LogScan& scan : log->scans) slam.AddScan(scan.laser);
+  slam.Finish();
+  const std::vector<Pose2> poses = slam.Trajectory();
+  ASSERT_EQ(poses.size(), log->scans.size());
+  std::vector<evaluation::TimedPose> trajectory;
+  for (size_t k = 0; k < poses.size(); ++k)
+    trajectory.push_back({log->scans[k].timestamp, poses[k]});
+  std::vector<evaluation::Relation> relations;
+  for (const io::RelationRecord& r : *records) relations.push_back({r.t1, r.t2, r.delta});
+  const evaluation::RelationErrors e = evaluation::Evaluate(trajectory, relations);
+
+  std::printf("CSAIL graph: all %.4f m %.3f deg, local %.4f m, loop %.4f m; refined %d of %d\n",
+              e.all.translation_m.mean, e.all.rotation_deg.mean, e.local.translation_m.mean,
+              e.loop.translation_m.mean, slam.refinement_stats().accepted,
+              slam.refinement_stats().scans);
+  EXPECT_EQ(e.all.n, 1172u);
+  EXPECT_GT(slam.loop_closure().stats().closures, 20);
+  EXPECT_EQ(slam.refinement_stats().scans, static_cast<int>(poses.size()));
+  // Measured (docs/benchmarks.md, "Refinement"): 0.0262 m, 0.315°, local
+  // 0.0249 m, loop 0.0365 m. Targets 0.020 m, 0.25°, loop 0.025 m: missed.
+  EXPECT_LT(e.all.translation_m.mean, 0.0285);
+  EXPECT_LT(e.all.rotation_deg.mean, 0.345);
+  EXPECT_LT(e.local.translation_m.mean, 0.027);
+  EXPECT_LT(e.loop.translation_m.mean, 0.042);
 }
 
 }  // namespace

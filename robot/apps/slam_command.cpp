@@ -187,6 +187,12 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
       {"final_solve_iterations", final_solve.iterations},
       {"map_rebuilds", graph_slam.map_rebuilds()},
       {"map_rebuild_s", graph_slam.rebuild_seconds()},
+      {"refinement",
+       {{"scans", graph_slam.refinement_stats().scans},
+        {"accepted", graph_slam.refinement_stats().accepted},
+        {"keyframe_passes", graph_slam.refinement_stats().keyframe_passes},
+        {"line_elements", graph_slam.refinement_stats().line_elements},
+        {"seconds", graph_slam.refinement_stats().seconds}}},
       {"options", slam::GraphSlamOptionsToJson(graph)},
   };
   if (Status s = io::WriteFileAtomically(out + "/stats.json", stats.dump(2) + "\n"); !s.ok()) {

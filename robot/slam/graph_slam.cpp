@@ -4,6 +4,14 @@
 
 namespace cartomatic::slam {
 
+Status ValidateScanRefinementOptions(const ScanRefinementOptions& options) {
+  if (options.keyframe_passes < 0) {
+    return InvalidArgumentError("refinement.keyframe_passes: must be >= 0");
+  }
+  CARTO_RETURN_IF_ERROR(mapping::ValidateLineMapOptions(options.map));
+  return mapping::ValidateRefineOptions(options.icp);
+}
+
 GraphSlam::GraphSlam(const SlamOptions& slam_options, const GraphSlamOptions& options,
                      const Pose2& start)
     : slam_options_(slam_options),
@@ -18,6 +26,7 @@ GraphSlamUpdate GraphSlam::AddScan(const LaserScan& scan, const std::optional<Po
     plain_.push_back(update.front.pose);
     return update;
   }
+  if (options_.refinement.enabled) scan_points_.push_back(front_.ScanPoints(scan));
   if (update.front.inserted) {
     mapping::LoopClosureKeyframe k;
     k.trajectory = 0;
@@ -67,11 +76,48 @@ mapping::PoseGraphSummary GraphSlam::Finish() {
   if (!options_.loop_closure || back_.num_keyframes() == 0) return {};
   const mapping::PoseGraphSummary s = back_.Optimize();
   ApplyOptimization();
+  if (options_.refinement.enabled) Refine();
   return s;
+}
+
+void GraphSlam::Refine() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ScanRefinementOptions& o = options_.refinement;
+  const int nk = back_.num_keyframes();
+  std::vector<Pose2> keyframes(nk);
+  for (int n = 0; n < nk; ++n) keyframes[n] = back_.pose(n);
+  auto build = [&] {
+    std::vector<mapping::LineMap::Scan> scans;
+    scans.reserve(nk);
+    for (int n = 0; n < nk; ++n) scans.push_back({keyframes[n], back_.keyframe(n).points});
+    return mapping::LineMap::Build(scans, o.map);
+  };
+  for (int pass = 0; pass < o.keyframe_passes; ++pass) {
+    const mapping::LineMap map = build();
+    std::vector<Pose2> next(nk);
+    for (int n = 0; n < nk; ++n) {
+      next[n] = mapping::RefinePose(map, back_.keyframe(n).points, keyframes[n], o.icp).pose;
+    }
+    keyframes = std::move(next);
+    ++refine_stats_.keyframe_passes;
+  }
+  const mapping::LineMap map = build();
+  refine_stats_.line_elements = map.size();
+  refined_.resize(scans_.size());
+  for (size_t k = 0; k < scans_.size(); ++k) {
+    const Pose2 initial = keyframes[scans_[k].node] * scans_[k].offset;
+    const mapping::RefineResult r = mapping::RefinePose(map, scan_points_[k], initial, o.icp);
+    refined_[k] = r.pose;
+    ++refine_stats_.scans;
+    refine_stats_.accepted += r.accepted;
+  }
+  refine_stats_.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::vector<Pose2> GraphSlam::Trajectory() const {
   if (!options_.loop_closure) return plain_;
+  if (!refined_.empty()) return refined_;
   std::vector<Pose2> poses;
   poses.reserve(scans_.size());
   for (const ScanRecord& r : scans_) poses.push_back(back_.pose(r.node) * r.offset);

@@ -11,6 +11,11 @@
 // pose relative to the keyframe before it, so it gets that keyframe's
 // correction (Trajectory()).
 //
+// Final refinement (docs/slam.md "Refinement"): after the final optimisation
+// every scan's pose — keyframe or not — is refined for sub-cell accuracy by
+// point-to-line ICP (shared/mapping/scan_refinement.h; Censi 2008) against
+// the line elements of the raw keyframe points at their optimised poses.
+//
 // Not thread-safe; owned by the SLAM loop. Deterministic.
 #ifndef CARTOMATIC_ROBOT_SLAM_GRAPH_SLAM_H_
 #define CARTOMATIC_ROBOT_SLAM_GRAPH_SLAM_H_
@@ -20,8 +25,30 @@
 
 #include "robot/slam/slam_o_matic.h"
 #include "shared/mapping/loop_closure.h"
+#include "shared/mapping/scan_refinement.h"
 
 namespace cartomatic::slam {
+
+// The final refinement of every scan's pose (Finish()).
+struct ScanRefinementOptions {
+  bool enabled = true;
+  // Passes in which the keyframes are first refined against the line map of
+  // every keyframe (then the map is rebuilt from the refined poses).
+  int keyframe_passes = 0;
+  mapping::LineMapOptions map;
+  mapping::RefineOptions icp;
+};
+
+// OK, or INVALID_ARGUMENT naming the first bad field.
+Status ValidateScanRefinementOptions(const ScanRefinementOptions& options);
+
+struct ScanRefinementStats {
+  int scans = 0;     // Refined.
+  int accepted = 0;  // Of which the correction was kept.
+  int keyframe_passes = 0;
+  int line_elements = 0;  // Of the last line map.
+  double seconds = 0.0;
+};
 
 struct GraphSlamOptions {
   bool loop_closure = true;  // false: the paper's plain method (front end only).
@@ -30,6 +57,8 @@ struct GraphSlamOptions {
   // MIT CSAIL it cost 0.9 s per rebuild and gave no better figures
   // (docs/slam.md "Loop closure").
   bool rebuild_map = false;
+  // With loop closure on: the final refinement of every scan.
+  ScanRefinementOptions refinement;
 };
 
 struct GraphSlamUpdate {
@@ -49,8 +78,8 @@ class GraphSlam {
   GraphSlamUpdate AddScan(const LaserScan& scan,
                           const std::optional<Pose2>& odometry = std::nullopt);
 
-  // The final optimisation (and map rebuild). Returns its summary (zeros with
-  // loop closure off).
+  // The final optimisation (and map rebuild), then the refinement. Returns
+  // the optimisation's summary (zeros with loop closure off).
   mapping::PoseGraphSummary Finish();
 
   // One pose per scan added, with the corrections so far.
@@ -59,9 +88,11 @@ class GraphSlam {
   const mapping::LoopClosure& loop_closure() const { return back_; }
   int map_rebuilds() const { return rebuilds_; }
   double rebuild_seconds() const { return rebuild_seconds_; }
+  const ScanRefinementStats& refinement_stats() const { return refine_stats_; }
 
  private:
   void ApplyOptimization();
+  void Refine();
 
   SlamOptions slam_options_;
   GraphSlamOptions options_;
@@ -79,6 +110,10 @@ class GraphSlam {
   };
   std::vector<ScanRecord> scans_;
   std::vector<Pose2> plain_;  // Front-end poses (loop closure off).
+  // Every scan's points (robot frame), kept for the refinement.
+  std::vector<std::vector<Eigen::Vector2f>> scan_points_;
+  std::vector<Pose2> refined_;  // After Finish() with the refinement.
+  ScanRefinementStats refine_stats_;
   int rebuilds_ = 0;
   double rebuild_seconds_ = 0.0;
 };

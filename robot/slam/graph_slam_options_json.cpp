@@ -42,6 +42,21 @@ std::vector<std::pair<std::string, Field>> Fields(GraphSlamOptions& o) {
       {"loss_scale", &c.solver.loss_scale},
       {"max_iterations", &c.solver.max_iterations},
       {"graduated", &c.solver.graduated},
+      {"refinement.enabled", &o.refinement.enabled},
+      {"refinement.keyframe_passes", &o.refinement.keyframe_passes},
+      {"refinement.resolution", &o.refinement.map.resolution},
+      {"refinement.normal_neighbors", &o.refinement.map.normal_neighbors},
+      {"refinement.normal_radius", &o.refinement.map.normal_radius},
+      {"refinement.max_normal_flatness", &o.refinement.map.max_normal_flatness},
+      {"refinement.min_coherence", &o.refinement.map.min_coherence},
+      {"refinement.max_iterations", &o.refinement.icp.max_iterations},
+      {"refinement.max_correspondence", &o.refinement.icp.max_correspondence},
+      {"refinement.cauchy_scale", &o.refinement.icp.cauchy_scale},
+      {"refinement.max_points", &o.refinement.icp.max_points},
+      {"refinement.min_correspondences", &o.refinement.icp.min_correspondences},
+      {"refinement.max_translation", &o.refinement.icp.max_translation},
+      {"refinement.max_rotation", &o.refinement.icp.max_rotation},
+      {"refinement.damping", &o.refinement.icp.damping},
   };
 }
 
@@ -79,6 +94,7 @@ Result<GraphSlamOptions> ParseGraphSlamOptions(const nlohmann::json& j,
     if (!known) return InvalidArgumentError(path + ": unknown option");
   }
   CARTO_RETURN_IF_ERROR(mapping::ValidateLoopClosureOptions(o.closure));
+  CARTO_RETURN_IF_ERROR(ValidateScanRefinementOptions(o.refinement));
   return o;
 }
 

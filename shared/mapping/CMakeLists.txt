@@ -13,6 +13,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     correlative_search.cpp
     pose_graph.cpp
     loop_closure.cpp
+    scan_refinement.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp
@@ -27,3 +28,5 @@ add_unit_test(NAME mapping_scan_matcher_test SOURCES nelder_mead_scan_matcher_te
 add_unit_test(NAME mapping_correlative_search_test SOURCES correlative_search_test.cpp
   DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_pose_graph_test SOURCES pose_graph_test.cpp DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_scan_refinement_test SOURCES scan_refinement_test.cpp
+  DEPS cartomatic_mapping)
