@@ -191,6 +191,7 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
        {{"scans", graph_slam.refinement_stats().scans},
         {"accepted", graph_slam.refinement_stats().accepted},
         {"keyframe_passes", graph_slam.refinement_stats().keyframe_passes},
+        {"icp_edges", graph_slam.refinement_stats().icp_edges},
         {"line_elements", graph_slam.refinement_stats().line_elements},
         {"seconds", graph_slam.refinement_stats().seconds}}},
       {"options", slam::GraphSlamOptionsToJson(graph)},

@@ -1,6 +1,9 @@
 #include "robot/slam/graph_slam.h"
 
 #include <chrono>
+#include <cmath>
+#include <string>
+#include <utility>
 
 namespace cartomatic::slam {
 
@@ -8,8 +11,19 @@ Status ValidateScanRefinementOptions(const ScanRefinementOptions& options) {
   if (options.keyframe_passes < 0) {
     return InvalidArgumentError("refinement.keyframe_passes: must be >= 0");
   }
-  CARTO_RETURN_IF_ERROR(mapping::ValidateLineMapOptions(options.map));
-  return mapping::ValidateRefineOptions(options.icp);
+  for (auto [name, v] : {std::pair{"icp_edge_sigma_xy", options.icp_edge_sigma_xy},
+                         {"icp_edge_sigma_theta", options.icp_edge_sigma_theta}}) {
+    if (!std::isfinite(v) || v <= 0.0) {
+      return InvalidArgumentError(std::string("refinement.") + name + ": must be > 0");
+    }
+  }
+  if (Status s = mapping::ValidateLineMapOptions(options.map); !s.ok()) {
+    return s.WithContext("refinement");
+  }
+  if (Status s = mapping::ValidateRefineOptions(options.icp); !s.ok()) {
+    return s.WithContext("refinement");
+  }
+  return Status::Ok();
 }
 
 GraphSlam::GraphSlam(const SlamOptions& slam_options, const GraphSlamOptions& options,
@@ -92,6 +106,7 @@ void GraphSlam::Refine() {
     for (int n = 0; n < nk; ++n) scans.push_back({keyframes[n], back_.keyframe(n).points});
     return mapping::LineMap::Build(scans, o.map);
   };
+  if (o.icp_edges) keyframes = SolveWithIcpEdges();
   for (int pass = 0; pass < o.keyframe_passes; ++pass) {
     const mapping::LineMap map = build();
     std::vector<Pose2> next(nk);
@@ -113,6 +128,48 @@ void GraphSlam::Refine() {
   }
   refine_stats_.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::vector<Pose2> GraphSlam::SolveWithIcpEdges() {
+  const ScanRefinementOptions& o = options_.refinement;
+  mapping::PoseGraph graph = back_.graph();
+  const std::vector<Pose2> poses = graph.poses();
+  // The keyframe `node` aligned to the line map of `refs` at their poses.
+  auto align = [&](int first, int last, int node) -> std::optional<Pose2> {
+    std::vector<mapping::LineMap::Scan> scans;
+    for (int m = first; m <= last; ++m) {
+      if (m != node) scans.push_back({poses[m], back_.keyframe(m).points});
+    }
+    const mapping::LineMap map = mapping::LineMap::Build(scans, o.map);
+    const mapping::RefineResult r =
+        mapping::RefinePose(map, back_.keyframe(node).points, poses[node], o.icp);
+    if (!r.accepted) return std::nullopt;
+    return r.pose;
+  };
+  const double ixy = 1.0 / (o.icp_edge_sigma_xy * o.icp_edge_sigma_xy);
+  const double ith = 1.0 / (o.icp_edge_sigma_theta * o.icp_edge_sigma_theta);
+  const std::vector<mapping::PoseGraphEdge> edges = graph.edges();
+  const int last_node = graph.num_nodes() - 1;
+  for (const mapping::PoseGraphEdge& e : edges) {
+    const bool odometry = e.kind == mapping::EdgeKind::kOdometry;
+    // Odometry: the later keyframe against the earlier one. Closure: the
+    // keyframe against the submap's keyframes (consecutive nodes from the
+    // anchor: one trajectory here).
+    const int last =
+        odometry ? e.from : std::min(last_node, e.from + options_.closure.submap_keyframes - 1);
+    const std::optional<Pose2> aligned = align(e.from, last, e.to);
+    if (!aligned) continue;
+    mapping::PoseGraphEdge icp;
+    icp.from = e.from;
+    icp.to = e.to;
+    icp.measurement = Between(poses[e.from], *aligned);
+    icp.information = Eigen::Vector3d(ixy, ixy, ith).asDiagonal();
+    icp.kind = e.kind;
+    icp.robust = !odometry;
+    if (graph.AddEdge(icp).ok()) ++refine_stats_.icp_edges;
+  }
+  graph.Optimize(options_.closure.solver);
+  return graph.poses();
 }
 
 std::vector<Pose2> GraphSlam::Trajectory() const {

@@ -35,6 +35,12 @@ struct ScanRefinementOptions {
   // Passes in which the keyframes are first refined against the line map of
   // every keyframe (then the map is rebuilt from the refined poses).
   int keyframe_passes = 0;
+  // Before the scans are refined, re-solve a copy of the graph with an ICP
+  // edge beside each odometry edge (the keyframe against the one before) and
+  // each closure (the keyframe against the submap's keyframes).
+  bool icp_edges = false;
+  double icp_edge_sigma_xy = 0.01;      // m.
+  double icp_edge_sigma_theta = 0.003;  // rad.
   mapping::LineMapOptions map;
   mapping::RefineOptions icp;
 };
@@ -46,13 +52,24 @@ struct ScanRefinementStats {
   int scans = 0;     // Refined.
   int accepted = 0;  // Of which the correction was kept.
   int keyframe_passes = 0;
+  int icp_edges = 0;      // Added to the re-solved graph.
   int line_elements = 0;  // Of the last line map.
   double seconds = 0.0;
 };
 
+// The back end's defaults for one robot's log: LoopClosureOptions' own, but
+// submaps hold returns within 15 m only — what the front end matches
+// (SlamOptions::max_match_range). On MIT CSAIL the same figures for 10-15 %
+// less CPU than 25 m (docs/benchmarks.md, "Final refinement").
+inline mapping::LoopClosureOptions GraphSlamClosureDefaults() {
+  mapping::LoopClosureOptions o;
+  o.insertion.max_insert_range = 15.0;
+  return o;
+}
+
 struct GraphSlamOptions {
   bool loop_closure = true;  // false: the paper's plain method (front end only).
-  mapping::LoopClosureOptions closure;
+  mapping::LoopClosureOptions closure = GraphSlamClosureDefaults();
   // Rebuild the front end's map after each optimisation. Off by default: on
   // MIT CSAIL it cost 0.9 s per rebuild and gave no better figures
   // (docs/slam.md "Loop closure").
@@ -93,6 +110,7 @@ class GraphSlam {
  private:
   void ApplyOptimization();
   void Refine();
+  std::vector<Pose2> SolveWithIcpEdges();  // The keyframes' re-solved poses.
 
   SlamOptions slam_options_;
   GraphSlamOptions options_;

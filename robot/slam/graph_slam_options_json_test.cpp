@@ -22,6 +22,30 @@ TEST(GraphSlamOptionsJsonTest, ReadsKeysAndRoundTrips) {
   EXPECT_EQ(GraphSlamOptionsToJson(*back), GraphSlamOptionsToJson(*o));
 }
 
+TEST(GraphSlamOptionsJsonTest, ReadsTheRefinementAndSearchKeys) {
+  const GraphSlamOptions defaults;
+  EXPECT_TRUE(defaults.refinement.enabled);
+  EXPECT_EQ(defaults.closure.insertion.max_insert_range, 15.0);
+  const Result<GraphSlamOptions> o = ParseGraphSlamOptions(nlohmann::json::parse(
+      R"({"refinement.enabled": false, "refinement.max_iterations": 8, "refinement.icp_edges": true,
+          "search_every": 2, "submap_max_insert_range": 10})"));
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_FALSE(o->refinement.enabled);
+  EXPECT_EQ(o->refinement.icp.max_iterations, 8);
+  EXPECT_TRUE(o->refinement.icp_edges);
+  EXPECT_EQ(o->closure.search_every, 2);
+  EXPECT_EQ(o->closure.insertion.max_insert_range, 10.0);
+  EXPECT_THAT(
+      ParseGraphSlamOptions(nlohmann::json::parse(R"({"refinement.cauchy_scale": 0})")).status(),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("refine.cauchy_scale")));
+  EXPECT_THAT(ParseGraphSlamOptions(nlohmann::json::parse(R"({"search_every": 0})")).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("search_every")));
+  EXPECT_THAT(
+      ParseGraphSlamOptions(nlohmann::json::parse(R"({"refinement.icp_edge_sigma_xy": -1})"))
+          .status(),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("refinement.icp_edge_sigma_xy")));
+}
+
 TEST(GraphSlamOptionsJsonTest, BadKeysAndValuesNameTheKey) {
   EXPECT_THAT(ParseGraphSlamOptions(nlohmann::json::parse(R"({"submaps": 3})")).status(),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("loop_closure.submaps: unknown")));

@@ -25,6 +25,9 @@ Status ValidateLoopClosureOptions(const LoopClosureOptions& o) {
   if (o.submap_keyframes < 1) return bad("submap_keyframes", "must be at least 1");
   if (!positive(o.resolution)) return bad("resolution", "must be > 0");
   if (!positive(o.distance_radius)) return bad("distance_radius", "must be > 0");
+  if (!positive(o.insertion.max_insert_range)) {
+    return bad("insertion.max_insert_range", "must be > 0");
+  }
   if (!(o.min_linear_window >= 0.0) || !(o.max_linear_window >= o.min_linear_window)) {
     return bad("min_linear_window", "windows must satisfy 0 <= min <= max");
   }
@@ -38,6 +41,7 @@ Status ValidateLoopClosureOptions(const LoopClosureOptions& o) {
   if (!(o.candidate_distance >= 0.0)) return bad("candidate_distance", "must be >= 0");
   if (o.min_sequence_gap < 0) return bad("min_sequence_gap", "must be >= 0");
   if (o.max_searches_per_keyframe < 0) return bad("max_searches_per_keyframe", "must be >= 0");
+  if (o.search_every < 1) return bad("search_every", "must be at least 1");
   if (!positive(o.max_refined_distance)) return bad("max_refined_distance", "must be > 0");
   for (auto [name, v] : {std::pair{"odometry_sigma_xy", o.odometry_sigma_xy},
                          {"odometry_sigma_theta", o.odometry_sigma_theta},
@@ -169,6 +173,8 @@ void LoopClosure::SearchClosures(int node) {
   const LoopClosureKeyframe& kf = keyframes_[node];
   if (kf.points.empty() || options_.max_searches_per_keyframe == 0) return;
   Trajectory& t = trajectories_[kf.trajectory];
+  if (++t.unsearched < options_.search_every) return;
+  t.unsearched = 0;
   const Pose2 estimate = pose(node);
   const double linear =
       std::min(options_.max_linear_window,

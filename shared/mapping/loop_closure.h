@@ -95,7 +95,10 @@ struct LoopClosureOptions {
   // Submaps of the keyframe's own trajectory that end fewer than this many
   // keyframes before it are not searched (the front end already holds them).
   int min_sequence_gap = 20;
-  int max_searches_per_keyframe = 2;    // Nearest candidate submaps first.
+  int max_searches_per_keyframe = 2;  // Nearest candidate submaps first.
+  // Only every n-th keyframe of a trajectory is searched (the others still
+  // enter submaps and the graph): the search is most of the time.
+  int search_every = 1;
   double max_refined_distance = 0.035;  // Refined mean point distance (m) a closure must meet.
   // Edge noise (standard deviations).
   double odometry_sigma_xy = 0.02;      // m per keyframe step.
@@ -168,6 +171,7 @@ class LoopClosure {
     int64_t last_sequence = 0;
     double travelled = 0.0;  // Since the last accepted closure (m).
     std::vector<int> open_submap;
+    int unsearched = 0;  // Keyframes since the last one searched.
   };
 
   void AddToSubmap(Trajectory& t, int node);
