@@ -183,12 +183,15 @@ int64_t LineMap::Find(int64_t key) const {
 
 const LineMap::Element* LineMap::Nearest(const Eigen::Vector2d& p, double max_distance) const {
   const double inv = 1.0 / resolution_;
-  const int64_t ci = static_cast<int64_t>(std::floor(p.x() * inv));
-  const int64_t cj = static_cast<int64_t>(std::floor(p.y() * inv));
+  // The 2 x 2 cells nearest to p: they hold every element within half a
+  // cell of it.
+  const double fx = p.x() * inv - 0.5, fy = p.y() * inv - 0.5;
+  const int64_t ci = static_cast<int64_t>(std::floor(fx));
+  const int64_t cj = static_cast<int64_t>(std::floor(fy));
   const Element* best = nullptr;
   double best_d2 = max_distance * max_distance;
-  for (int64_t i = ci - 1; i <= ci + 1; ++i) {
-    for (int64_t j = cj - 1; j <= cj + 1; ++j) {
+  for (int64_t i = ci; i <= ci + 1; ++i) {
+    for (int64_t j = cj; j <= cj + 1; ++j) {
       const int64_t e = Find(CellKey(i, j));
       if (e < 0) continue;
       const double d2 = (elements_[e].point - p).squaredNorm();
