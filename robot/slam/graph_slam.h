@@ -59,8 +59,9 @@ struct ScanRefinementStats {
 
 // The back end's defaults for one robot's log: LoopClosureOptions' own, but
 // submaps hold returns within 15 m only — what the front end matches
-// (SlamOptions::max_match_range). On MIT CSAIL the same figures for 10-15 %
-// less CPU than 25 m (docs/benchmarks.md, "Final refinement").
+// (SlamOptions::max_match_range). On MIT CSAIL the same figures as 25 m and
+// no more CPU; the saving is within the shared machine's noise
+// (docs/benchmarks.md, "Final refinement").
 inline mapping::LoopClosureOptions GraphSlamClosureDefaults() {
   mapping::LoopClosureOptions o;
   o.insertion.max_insert_range = 15.0;

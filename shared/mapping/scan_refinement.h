@@ -69,8 +69,9 @@ class LineMap {
   // REQUIRES: options valid.
   static LineMap Build(std::span<const Scan> scans, const LineMapOptions& options);
 
-  // The element nearest to `p` among the cells within one cell of p's, if
-  // any is within `max_distance`; nullptr otherwise.
+  // The element nearest to `p` among the 2 x 2 cells nearest to it (they
+  // hold every element within half a cell of p), if one is within
+  // `max_distance`; nullptr otherwise.
   const Element* Nearest(const Eigen::Vector2d& p, double max_distance) const;
 
   int size() const { return static_cast<int>(elements_.size()); }
