@@ -2,7 +2,8 @@
 # insertion, grid <-> tiles at a level, frontier detection, the mission's
 # global map, Slam-O-matic's Nelder–Mead scan matcher (paper §II, Eq. 1), the
 # correlative branch-and-bound search (Hess et al. 2016, §V), the pose graph
-# and its sparse pose adjustment (Konolige 2010). No I/O.
+# and its sparse pose adjustment (Konolige 2010), loop closure, and the
+# point-to-line refinement of scan poses (Censi 2008). No I/O.
 cartomatic_library(cartomatic_mapping LAYER algorithm
   SOURCES
     scan_insertion.cpp
