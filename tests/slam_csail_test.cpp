@@ -76,6 +76,20 @@ TEST(SlamCsailTest, GraphSlamWithRefinementScoresOnOfficialRelations) {
   EXPECT_EQ(e.all.n, 1172u);
   EXPECT_GT(slam.loop_closure().stats().closures, 20);
   EXPECT_EQ(slam.refinement_stats().scans, static_cast<int>(poses.size()));
+  EXPECT_GT(slam.refinement_stats().accepted, 0.95 * poses.size());
+  // The output map is rebuilt from the refined keyframes: it covers what the
+  // front end's map covers.
+  ASSERT_TRUE(slam.final_map().has_value());
+  const Grid2D<uint8_t> rebuilt = slam.final_map()->Encode(),
+                        front = slam.front_end().grid().Encode();
+  auto known = [](const Grid2D<uint8_t>& g) {
+    int64_t n = 0;
+    for (int j = 0; j < g.height(); ++j) {
+      for (int i = 0; i < g.width(); ++i) n += g.at(i, j) != kUnknownCell;
+    }
+    return n;
+  };
+  EXPECT_NEAR(static_cast<double>(known(rebuilt)) / known(front), 1.0, 0.05);
   // Measured (docs/benchmarks.md, "Refinement"): 0.0262 m, 0.315°, local
   // 0.0249 m, loop 0.0365 m. Targets 0.020 m, 0.25°, loop 0.025 m: missed.
   EXPECT_LT(e.all.translation_m.mean, 0.0285);

@@ -127,7 +127,9 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) return ReportError(UnavailableError("cannot create " + out + ": " + ec.message()));
-  const Grid2D<uint8_t> map = slam.grid().Encode();
+  // The map of the refined poses when there is one, else the front end's.
+  const OccupancyGrid& grid = graph_slam.final_map() ? *graph_slam.final_map() : slam.grid();
+  const Grid2D<uint8_t> map = grid.Encode();
   if (Status s = io::WriteRosMap(out, "map", map); !s.ok()) return ReportError(s);
   if (Status s = io::WritePng(out + "/map.png", map); !s.ok()) return ReportError(s);
   if (Status s = io::WriteTrajectory(out + "/trajectory.txt", trajectory); !s.ok()) {
@@ -193,7 +195,9 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
         {"keyframe_passes", graph_slam.refinement_stats().keyframe_passes},
         {"icp_edges", graph_slam.refinement_stats().icp_edges},
         {"line_elements", graph_slam.refinement_stats().line_elements},
-        {"seconds", graph_slam.refinement_stats().seconds}}},
+        {"seconds", graph_slam.refinement_stats().seconds},
+        {"final_map", graph_slam.final_map().has_value()},
+        {"map_seconds", graph_slam.refinement_stats().map_seconds}}},
       {"options", slam::GraphSlamOptionsToJson(graph)},
   };
   if (Status s = io::WriteFileAtomically(out + "/stats.json", stats.dump(2) + "\n"); !s.ok()) {

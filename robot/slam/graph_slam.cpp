@@ -56,6 +56,7 @@ GraphSlamUpdate GraphSlam::AddScan(const LaserScan& scan, const std::optional<Po
     last_node_ = back_.num_keyframes() - 1;
     last_keyframe_front_ = update.front.pose;
     scans_.push_back({last_node_, Pose2()});
+    keyframe_scan_.push_back(static_cast<int>(scans_.size()) - 1);
     if (*solved) {
       ApplyOptimization();
       update.optimized = true;
@@ -128,6 +129,17 @@ void GraphSlam::Refine() {
   }
   refine_stats_.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!o.rebuild_final_map) return;
+  const auto t1 = std::chrono::steady_clock::now();
+  const Eigen::Vector2d c = refined_.front().translation();
+  final_map_.emplace(OccupancyGrid::Covering(slam_options_.resolution, c.array() - 1.0,
+                                             c.array() + 1.0, slam_options_.occupancy));
+  for (int n = 0; n < nk; ++n) {
+    mapping::InsertScan(refined_[keyframe_scan_[n]] * slam_options_.sensor_in_robot,
+                        back_.keyframe(n).scan, slam_options_.insertion, &*final_map_);
+  }
+  refine_stats_.map_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
 }
 
 std::vector<Pose2> GraphSlam::SolveWithIcpEdges() {

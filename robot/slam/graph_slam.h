@@ -38,6 +38,9 @@ struct ScanRefinementOptions {
   // Before the scans are refined, re-solve a copy of the graph with an ICP
   // edge beside each odometry edge (the keyframe against the one before) and
   // each closure (the keyframe against the submap's keyframes).
+  // Build the output map again from the keyframes at their refined poses
+  // (final_map()), so that the map and the trajectory agree.
+  bool rebuild_final_map = true;
   bool icp_edges = false;
   double icp_edge_sigma_xy = 0.01;      // m.
   double icp_edge_sigma_theta = 0.003;  // rad.
@@ -55,6 +58,7 @@ struct ScanRefinementStats {
   int icp_edges = 0;      // Added to the re-solved graph.
   int line_elements = 0;  // Of the last line map.
   double seconds = 0.0;
+  double map_seconds = 0.0;  // Rebuilding the final map.
 };
 
 // The back end's defaults for one robot's log: LoopClosureOptions' own, but
@@ -107,6 +111,10 @@ class GraphSlam {
   int map_rebuilds() const { return rebuilds_; }
   double rebuild_seconds() const { return rebuild_seconds_; }
   const ScanRefinementStats& refinement_stats() const { return refine_stats_; }
+  // After Finish() with the refinement and rebuild_final_map: the occupancy
+  // grid of every keyframe at its refined pose (the front end's options);
+  // nullopt otherwise (use front_end().grid()).
+  const std::optional<OccupancyGrid>& final_map() const { return final_map_; }
 
  private:
   void ApplyOptimization();
@@ -131,7 +139,9 @@ class GraphSlam {
   std::vector<Pose2> plain_;  // Front-end poses (loop closure off).
   // Every scan's points (robot frame), kept for the refinement.
   std::vector<std::vector<Eigen::Vector2f>> scan_points_;
-  std::vector<Pose2> refined_;  // After Finish() with the refinement.
+  std::vector<Pose2> refined_;      // After Finish() with the refinement.
+  std::vector<int> keyframe_scan_;  // Node -> index of its scan.
+  std::optional<OccupancyGrid> final_map_;
   ScanRefinementStats refine_stats_;
   int rebuilds_ = 0;
   double rebuild_seconds_ = 0.0;

@@ -46,6 +46,7 @@ std::vector<std::pair<std::string, Field>> Fields(GraphSlamOptions& o) {
       {"graduated", &c.solver.graduated},
       {"refinement.enabled", &o.refinement.enabled},
       {"refinement.keyframe_passes", &o.refinement.keyframe_passes},
+      {"refinement.rebuild_final_map", &o.refinement.rebuild_final_map},
       {"refinement.icp_edges", &o.refinement.icp_edges},
       {"refinement.icp_edge_sigma_xy", &o.refinement.icp_edge_sigma_xy},
       {"refinement.icp_edge_sigma_theta", &o.refinement.icp_edge_sigma_theta},
