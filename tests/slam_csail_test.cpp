@@ -90,12 +90,12 @@ TEST(SlamCsailTest, GraphSlamWithRefinementScoresOnOfficialRelations) {
     return n;
   };
   EXPECT_NEAR(static_cast<double>(known(rebuilt)) / known(front), 1.0, 0.05);
-  // Measured (docs/benchmarks.md, "Refinement"): 0.0262 m, 0.315°, local
-  // 0.0249 m, loop 0.0365 m. Targets 0.020 m, 0.25°, loop 0.025 m: missed.
+  // Measured (docs/benchmarks.md, "Final refinement"): 0.0262 m, 0.314°, local
+  // 0.0251 m, loop 0.0352 m. Targets 0.020 m, 0.25°, loop 0.025 m: missed.
   EXPECT_LT(e.all.translation_m.mean, 0.0285);
   EXPECT_LT(e.all.rotation_deg.mean, 0.345);
   EXPECT_LT(e.local.translation_m.mean, 0.027);
-  EXPECT_LT(e.loop.translation_m.mean, 0.042);
+  EXPECT_LT(e.loop.translation_m.mean, 0.040);
 }
 
 }  // namespace

@@ -131,9 +131,26 @@ void GraphSlam::Refine() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!o.rebuild_final_map) return;
   const auto t1 = std::chrono::steady_clock::now();
-  const Eigen::Vector2d c = refined_.front().translation();
-  final_map_.emplace(OccupancyGrid::Covering(slam_options_.resolution, c.array() - 1.0,
-                                             c.array() + 1.0, slam_options_.occupancy));
+  // Sized once from the scans' reach, so that it does not grow (re-allocate)
+  // scan by scan.
+  const mapping::ScanInsertionOptions& ins = slam_options_.insertion;
+  Eigen::Vector2d lo = refined_.front().translation(), hi = lo;
+  for (int n = 0; n < nk; ++n) {
+    const Pose2 sensor = refined_[keyframe_scan_[n]] * slam_options_.sensor_in_robot;
+    const LaserScan& scan = back_.keyframe(n).scan;
+    for (size_t b = 0; b < scan.ranges.size(); ++b) {
+      const bool hit = scan.IsReturn(b) && scan.ranges[b] <= ins.max_insert_range;
+      const double r = hit ? scan.ranges[b] : ins.clear_range;
+      const double a = sensor.theta() + scan.BeamAngle(b);
+      const Eigen::Vector2d p =
+          sensor.translation() + r * Eigen::Vector2d(std::cos(a), std::sin(a));
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  final_map_.emplace(OccupancyGrid::Covering(slam_options_.resolution, lo.array() - ins.grow_margin,
+                                             hi.array() + ins.grow_margin,
+                                             slam_options_.occupancy));
   for (int n = 0; n < nk; ++n) {
     mapping::InsertScan(refined_[keyframe_scan_[n]] * slam_options_.sensor_in_robot,
                         back_.keyframe(n).scan, slam_options_.insertion, &*final_map_);

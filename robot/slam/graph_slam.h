@@ -61,14 +61,18 @@ struct ScanRefinementStats {
   double map_seconds = 0.0;  // Rebuilding the final map.
 };
 
-// The back end's defaults for one robot's log: LoopClosureOptions' own, but
-// submaps hold returns within 15 m only — what the front end matches
-// (SlamOptions::max_match_range). On MIT CSAIL the same figures as 25 m and
-// no more CPU; the saving is within the shared machine's noise
-// (docs/benchmarks.md, "Final refinement").
+// The back end's defaults for one robot's log: LoopClosureOptions' own
+// (which the station uses), but
+//  - submaps hold returns within 15 m only — what the front end matches
+//    (SlamOptions::max_match_range); on MIT CSAIL the same figures as 25 m,
+//    any CPU saving within the shared machine's noise;
+//  - a closure's refined mean point distance may reach 0.045 m (not 0.035):
+//    on MIT CSAIL 60 closures instead of 41, loop revisits 0.0367 -> 0.0352 m;
+//    Intel and Mines exp2 unchanged (docs/slam.md, "Refinement").
 inline mapping::LoopClosureOptions GraphSlamClosureDefaults() {
   mapping::LoopClosureOptions o;
   o.insertion.max_insert_range = 15.0;
+  o.max_refined_distance = 0.045;
   return o;
 }
 

@@ -26,6 +26,7 @@ TEST(GraphSlamOptionsJsonTest, ReadsTheRefinementAndSearchKeys) {
   const GraphSlamOptions defaults;
   EXPECT_TRUE(defaults.refinement.enabled);
   EXPECT_EQ(defaults.closure.insertion.max_insert_range, 15.0);
+  EXPECT_EQ(defaults.closure.max_refined_distance, 0.045);
   const Result<GraphSlamOptions> o = ParseGraphSlamOptions(nlohmann::json::parse(
       R"({"refinement.enabled": false, "refinement.max_iterations": 8, "refinement.icp_edges": true,
           "search_every": 2, "submap_max_insert_range": 10})"));
