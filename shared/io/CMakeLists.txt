@@ -1,5 +1,6 @@
 # Layer 3 (adapter): file formats in and out of the core types — ROS map_server
-# maps, CARMEN and Paris Mines SLAM logs, PLY point clouds, g2o pose graphs.
+# maps, CARMEN and Paris Mines SLAM logs, PLY point clouds, g2o pose graphs,
+# the robots' keyframe journal.
 find_package(ZLIB REQUIRED)
 
 cartomatic_library(cartomatic_io LAYER adapter
@@ -15,6 +16,7 @@ cartomatic_library(cartomatic_io LAYER adapter
     relations_file.cpp
     line_plot.cpp
     zip_archive.cpp
+    keyframe_journal.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_mapping
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
 
@@ -35,3 +37,4 @@ add_unit_test(NAME io_line_plot_test SOURCES line_plot_test.cpp
 # Checked against Info-ZIP's unzip, when installed.
 add_unit_test(NAME io_zip_archive_test SOURCES zip_archive_test.cpp DEPS cartomatic_io)
 add_unit_test(NAME io_pose_graph_io_test SOURCES pose_graph_io_test.cpp DEPS cartomatic_io)
+add_unit_test(NAME io_keyframe_journal_test SOURCES keyframe_journal_test.cpp DEPS cartomatic_io)
