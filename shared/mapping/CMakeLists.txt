@@ -2,7 +2,8 @@
 # insertion, grid <-> tiles at a level, frontier detection, the mission's
 # global map, Slam-O-matic's Nelder–Mead scan matcher (paper §II, Eq. 1), the
 # correlative branch-and-bound search (Hess et al. 2016, §V), the pose graph
-# and its sparse pose adjustment (Konolige 2010). No I/O.
+# and its sparse pose adjustment (Konolige 2010), loop closure, and the
+# station's fleet pose graph map. No I/O.
 cartomatic_library(cartomatic_mapping LAYER algorithm
   SOURCES
     scan_insertion.cpp
@@ -13,6 +14,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     correlative_search.cpp
     pose_graph.cpp
     loop_closure.cpp
+    fleet_graph_map.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp
@@ -27,3 +29,5 @@ add_unit_test(NAME mapping_scan_matcher_test SOURCES nelder_mead_scan_matcher_te
 add_unit_test(NAME mapping_correlative_search_test SOURCES correlative_search_test.cpp
   DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_pose_graph_test SOURCES pose_graph_test.cpp DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_fleet_graph_map_test SOURCES fleet_graph_map_test.cpp
+  DEPS cartomatic_mapping)

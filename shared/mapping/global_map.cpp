@@ -10,27 +10,34 @@ namespace cartomatic::mapping {
 
 GlobalMap::GlobalMap(const GlobalMapOptions& options) : options_(options) {}
 
-Status GlobalMap::Insert(const Keyframe& keyframe, double t) {
+Status ValidateKeyframe(const Keyframe& keyframe, const GlobalMapOptions& options) {
   const LaserScan& scan = keyframe.scan;
   const Pose2& pose = keyframe.pose;
   if (scan.ranges.empty()) return InvalidArgumentError("keyframe scan has no beams");
-  if (scan.ranges.size() > options_.max_beams) {
+  if (scan.ranges.size() > options.max_beams) {
     return InvalidArgumentError("keyframe scan has " + std::to_string(scan.ranges.size()) +
-                                " beams, more than " + std::to_string(options_.max_beams));
+                                " beams, more than " + std::to_string(options.max_beams));
   }
   if (!(std::abs(scan.angle_increment) > 0.0) || !std::isfinite(scan.angle_min)) {
     return InvalidArgumentError("keyframe scan has a zero or non-finite angle increment");
   }
   const Eigen::Vector2d p = pose.translation();
   if (!p.allFinite() || !std::isfinite(pose.theta()) ||
-      p.cwiseAbs().maxCoeff() > options_.max_coordinate) {
+      p.cwiseAbs().maxCoeff() > options.max_coordinate) {
     return InvalidArgumentError("keyframe pose is not finite or beyond " +
-                                std::to_string(options_.max_coordinate) + " m");
+                                std::to_string(options.max_coordinate) + " m");
   }
   const Pose2& mount = keyframe.sensor_in_robot;
   if (!mount.translation().allFinite() || !std::isfinite(mount.theta())) {
     return InvalidArgumentError("keyframe sensor mount is not finite");
   }
+  return Status::Ok();
+}
+
+Status GlobalMap::Insert(const Keyframe& keyframe, double t) {
+  CARTO_RETURN_IF_ERROR(ValidateKeyframe(keyframe, options_));
+  const LaserScan& scan = keyframe.scan;
+  const Pose2& pose = keyframe.pose;
   const ScanRays rays = ComputeScanRays(pose * keyframe.sensor_in_robot, scan, options_.insertion);
   if (!grid_) {
     grid_ = OccupancyGrid::Covering(options_.resolution,
@@ -43,17 +50,38 @@ Status GlobalMap::Insert(const Keyframe& keyframe, double t) {
   return Status::Ok();
 }
 
+void GlobalMap::Replace(GlobalMap&& rebuilt) {
+  for (const auto& [key, versioned] : latest_) stale_.push_back(key);
+  grid_ = std::move(rebuilt.grid_);
+  rebuilt.grid_.reset();
+  keyframes_ = rebuilt.keyframes_;
+  last_t_ = std::max(last_t_, rebuilt.last_t_);
+}
+
 std::vector<VersionedTile> GlobalMap::TakeChanged() {
   std::vector<VersionedTile> out;
-  if (!grid_) return out;
-  std::vector<TileKey> dirty = grid_->tiles().TakeDirty();
+  std::vector<TileKey> dirty = std::move(stale_);
+  stale_.clear();
+  if (grid_) {
+    const std::vector<TileKey> touched = grid_->tiles().TakeDirty();
+    dirty.insert(dirty.end(), touched.begin(), touched.end());
+  }
+  if (dirty.empty()) return out;
   // Deterministic order (the tracker's is insertion order, which is too, but
   // sorting keeps versions independent of how cells were visited).
   std::sort(dirty.begin(), dirty.end(), [](const TileKey& a, const TileKey& b) {
     return a.ty != b.ty ? a.ty < b.ty : a.tx < b.tx;
   });
+  dirty.erase(std::unique(dirty.begin(), dirty.end()), dirty.end());
   for (const TileKey& key : dirty) {
-    MapTile tile = ExtractTileAtLevel(*grid_, key, 0);
+    MapTile tile;
+    if (grid_) {
+      tile = ExtractTileAtLevel(*grid_, key, 0);
+    } else {  // Replaced by an empty map: every cell unknown.
+      tile.key = key;
+      tile.resolution = options_.resolution;
+      tile.cells.fill(kUnknownCell);
+    }
     auto it = latest_.find(key);
     // Log-odds moved but no cell's percent changed: nothing new to send.
     if (it != latest_.end() && it->second.tile.cells == tile.cells) continue;

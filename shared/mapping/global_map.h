@@ -9,6 +9,11 @@
 // tile takes the next number of one map-wide sequence, so a client that holds
 // versions up to N needs exactly the tiles with a version above N to catch up
 // (docs/api.md "tiles_since").
+//
+// When the keyframes' poses change (the station's pose graph was solved,
+// fleet_graph_map.h), the map is rebuilt from scratch at the new poses and
+// swapped in with Replace: versions go on, and only the tiles whose cells
+// differ from what was handed out get a new one.
 #ifndef CARTOMATIC_SHARED_MAPPING_GLOBAL_MAP_H_
 #define CARTOMATIC_SHARED_MAPPING_GLOBAL_MAP_H_
 
@@ -42,6 +47,10 @@ struct GlobalMapOptions {
   FrontierOptions frontiers = {.min_size = 0.3, .obstacle_clearance_cells = 2};
 };
 
+// OK, or kInvalidArgument naming what is wrong with the keyframe for a map
+// with these options (the checks of GlobalMap::Insert).
+Status ValidateKeyframe(const Keyframe& keyframe, const GlobalMapOptions& options);
+
 // A tile of the map at one version, with the mission time of that version.
 struct VersionedTile {
   MapTile tile;  // tile.version: the map-wide sequence number.
@@ -59,6 +68,12 @@ class GlobalMap {
   // many beams, a zero angle increment, a pose that is not finite or absurdly
   // far, or a mount that is not finite.
   Status Insert(const Keyframe& keyframe, double t);
+
+  // Takes `rebuilt`'s cells (the same keyframes at new poses, built with the
+  // same options); this map's versions go on. The next TakeChanged returns
+  // every tile whose cells differ from the version last handed out, tiles the
+  // rebuilt map no longer covers included (then unknown).
+  void Replace(GlobalMap&& rebuilt);
 
   // The tiles changed since the last call, each with a new version.
   std::vector<VersionedTile> TakeChanged();
@@ -88,7 +103,8 @@ class GlobalMap {
   // Latest version handed out per tile, with its time (for TilesSince).
   std::unordered_map<TileKey, VersionedTile, TileKeyHash> latest_;
   int keyframes_ = 0;
-  double last_t_ = 0.0;  // Mission time of the last insert (stamps the changed tiles).
+  double last_t_ = 0.0;         // Mission time of the last insert (stamps the changed tiles).
+  std::vector<TileKey> stale_;  // Handed out before a Replace: to compare again.
 };
 
 }  // namespace cartomatic::mapping

@@ -189,5 +189,46 @@ TEST(GlobalMapTest, RefusesMalformedKeyframes) {
   EXPECT_TRUE(map.Insert(At(Pose2(1, 1, 0), nan_ranges), 0).ok());
 }
 
+TEST(GlobalMapTest, ReplaceVersionsOnlyTheTilesThatChanged) {
+  const Pose2 a(2.0, 1.5, 0.3), b(14.0, 2.0, 0.0);
+  auto build = [&](const Pose2& second) {
+    GlobalMap m;
+    EXPECT_TRUE(m.Insert(At(a, RoomScan(a, 6, 4)), 1.0).ok());
+    EXPECT_TRUE(
+        m.Insert(At(second, RoomScan(Pose2(second.x() - 10.0, second.y(), second.theta()), 6, 4)),
+                 2.0)
+            .ok());
+    return m;
+  };
+  GlobalMap live = build(b);
+  const std::vector<VersionedTile> first = live.TakeChanged();
+  ASSERT_FALSE(first.empty());
+  const uint64_t v0 = live.version();
+
+  // The same keyframes at the same poses: nothing to send.
+  live.Replace(build(b));
+  EXPECT_TRUE(live.TakeChanged().empty());
+  EXPECT_EQ(live.version(), v0);
+
+  // The second keyframe moved by 0.3 m: only its room's tiles change.
+  live.Replace(build(Pose2(14.3, 2.0, 0.0)));
+  const std::vector<VersionedTile> moved = live.TakeChanged();
+  ASSERT_FALSE(moved.empty());
+  EXPECT_LT(moved.size(), first.size());
+  for (const VersionedTile& v : moved) {
+    EXPECT_GT(v.tile.version, v0);
+    EXPECT_GT(v.tile.key.tx * kTileSize * 0.05, 6.0);  // Not the first room's tiles.
+  }
+  EXPECT_EQ(live.TilesSince(v0).size(), moved.size());
+
+  // An empty rebuild: every tile handed out comes back unknown.
+  live.Replace(GlobalMap());
+  const std::vector<VersionedTile> cleared = live.TakeChanged();
+  EXPECT_EQ(cleared.size(), live.TilesSince(0).size());
+  for (const VersionedTile& v : cleared) {
+    for (uint8_t c : v.tile.cells) ASSERT_EQ(c, kUnknownCell);
+  }
+}
+
 }  // namespace
 }  // namespace cartomatic::mapping
