@@ -92,6 +92,23 @@ json KeyframesJson(const MissionInfo& m) {
   return {{"robots", robots}, {"complete", complete}, {"in_map", m.map_keyframes}};
 }
 
+// The station's pose graph of the mission (docs/api.md "map_optimization");
+// null when this station process does not hold it (or it is off).
+json MapOptimizationJson(const MissionInfo& m) {
+  if (!m.optimization) return nullptr;
+  const MapOptimization& o = *m.optimization;
+  return {{"keyframes", o.keyframes},
+          {"closures", o.closures},
+          {"inter_robot_closures", o.inter_robot_closures},
+          {"optimizations", o.optimizations},
+          {"last_t", Seconds(o.last_t)},
+          {"last_wall_ms", o.last_wall ? json(UnixMillis(*o.last_wall)) : json(nullptr)},
+          {"last_solve_ms", RoundTo(o.last_solve_ms, 0.01)},
+          {"max_solve_ms", RoundTo(o.max_solve_ms, 0.01)},
+          {"last_rebuild_ms", RoundTo(o.last_rebuild_ms, 0.01)},
+          {"final", o.final}};
+}
+
 json MissionJson(const MissionInfo& m) {
   return json{{"id", m.id},
               {"state", MissionStateName(m.state)},
@@ -105,7 +122,8 @@ json MissionJson(const MissionInfo& m) {
               {"end_reason", m.end ? json(MissionEndName(*m.end)) : json(nullptr)},
               {"explored_m2", m.explored_m2},
               {"coverage", Nullable(m.coverage)},
-              {"keyframes", KeyframesJson(m)}};
+              {"keyframes", KeyframesJson(m)},
+              {"map_optimization", MapOptimizationJson(m)}};
 }
 
 json MissionsJson(const std::vector<MissionInfo>& missions) {

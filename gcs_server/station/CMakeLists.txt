@@ -1,5 +1,6 @@
 # Layer 2 (algorithm): the ground station's domain — mission control, the
-# fleet, the global map, coverage, mission end, keyframe ingest — answering in
+# fleet, the global map and its pose graph (a worker thread), coverage, mission
+# end, keyframe ingest — answering in
 # typed values (station_types.h). The store is reached through its interface
 # (mission_store.h, implemented in gcs_server/storage); no SQLite, sockets,
 # JSON or files here.
@@ -10,7 +11,10 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     mission_archive.cpp
     station_types.cpp
     store_rows.cpp
-  PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core)
+    station_graph.cpp
+    station_graph_glue.cpp
+  PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core
+  PRIVATE_DEPS Threads::Threads)
 
 # The domain against the in-memory store, and the SIGKILL restart on SQLite.
 add_unit_test(NAME gcs_station_test SOURCES ground_station_test.cpp

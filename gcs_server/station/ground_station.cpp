@@ -55,7 +55,19 @@ GroundStation::GroundStation(std::unique_ptr<MissionStore> store, CommandSink co
       clock_(clock),
       fleet_(options.fleet) {}
 
-GroundStation::~GroundStation() { (void)store_->Flush(); }
+GroundStation::~GroundStation() {
+  // The graphs' workers call back into the station: stop them first, with
+  // the lock released.
+  std::shared_ptr<StationGraph> live, finishing;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (live_mission_) live = std::move(live_mission_->graph);
+    if (finishing_) finishing = std::move(finishing_->graph);
+  }
+  live.reset();
+  finishing.reset();
+  (void)store_->Flush();
+}
 
 void GroundStation::SetLiveSink(LiveOutput* sink) {
   std::lock_guard<std::mutex> lock(mu_);
@@ -76,14 +88,29 @@ Status GroundStation::Resume() {
   ResumedMission& r = **resumed;
   const int64_t id = r.info.id;
   const MissionPlan plan{r.info.robots, r.info.time_limit, r.info.started.value_or(Time())};
+  // The pose graph is rebuilt from the same keyframes, in time order, on its
+  // worker; its first optimisation replaces the map rebuilt here.
+  std::vector<KeyframeRow> stored;
+  if (options_.optimize_map) {
+    Result<std::vector<KeyframeRow>> rows = store_->Keyframes(id);
+    if (!rows.ok()) return rows.status().WithContext("resuming mission " + std::to_string(id));
+    stored = std::move(rows).value();
+    std::stable_sort(stored.begin(), stored.end(),
+                     [](const KeyframeRow& a, const KeyframeRow& b) { return a.t < b.t; });
+  }
   Outbox out;
   {
     std::lock_guard<std::mutex> lock(mu_);
     mission_now_ = std::max(mission_now_, r.newest);
     KeyframeLedger ledger(plan.robots, options_.keyframes);
     for (const auto& [robot, seq] : r.stored) ledger.Accept(robot, seq);
-    live_mission_ = std::make_unique<Live>(
-        Live{std::move(r.info), plan, std::move(r.map), mission_now_, {}, std::move(ledger)});
+    live_mission_ = std::make_unique<Live>(Live{
+        std::move(r.info), plan, std::move(r.map), mission_now_, {}, std::move(ledger), nullptr});
+    live_mission_->graph = MakeGraph(id);
+    if (live_mission_->graph) {
+      for (const KeyframeRow& row : stored)
+        live_mission_->graph->Add(row.robot, KeyframeOfRow(row));
+    }
     FlushTiles(&out);  // The rebuilt map: stored as new versions, served at once.
     RecordEvent(MakeEvent(id, "mission",
                           "server restarted: " + MissionName(id) + " resumed with " +
@@ -152,12 +179,18 @@ void GroundStation::TakeKeyframe(Live* mission, int robot, const Keyframe& keyfr
   // Robots of the mission: once per seq (a re-sent keyframe is a duplicate).
   // Others (not taking part) as before: into the map as they come.
   if (mission->ledger.TakesPart(robot) && !mission->ledger.Accept(robot, keyframe.seq)) return;
-  if (Status s = InsertKeyframe(keyframe, keyframe.stamp, &mission->map); !s.ok()) {
+  // Into the map at its place in the optimised one; into the graph as the
+  // robot estimated it.
+  Keyframe placed = keyframe;
+  if (mission->graph) placed.pose = mission->graph->Corrected(robot, keyframe);
+  if (Status s = InsertKeyframe(placed, keyframe.stamp, &mission->map); !s.ok()) {
     RecordEvent(MakeEvent(mission->info.id, "alert",
                           "keyframe " + std::to_string(keyframe.seq) + " of robot " +
                               std::to_string(robot) + " refused: " + s.message(),
                           robot, "warning", "system", keyframe.stamp),
                 out);
+  } else if (mission->graph) {
+    mission->graph->Add(robot, keyframe);
   }
   // Stored even when the map refused it: it was recorded, and counted.
   store_->AppendKeyframe(RowOfKeyframe(mission->info.id, robot, keyframe));
@@ -284,6 +317,7 @@ void GroundStation::EndMission(MissionEnd end, Outbox* out) {
   out->messages.emplace_back(ended);
   last_ended_ = ended;
   // Kept for the keyframes the robots upload after the end.
+  if (live.graph) live.graph->Finish();  // The final optimisation.
   finishing_ = std::move(live_mission_);
 }
 
@@ -426,6 +460,7 @@ Result<MissionInfo> GroundStation::StartMission(const StartMissionRequest& reque
     starting_ = true;  // Until the row exists: a second start waits for it.
   }
   Result<int64_t> id = store_->CreateMission(RowOfMission(mission));
+  std::unique_ptr<Live> ended;  // Destroyed (its graph's worker joined) after the lock.
   Outbox out;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -433,14 +468,15 @@ Result<MissionInfo> GroundStation::StartMission(const StartMissionRequest& reque
     if (!id.ok()) return id.status();
     mission.id = *id;
     FlushFinishing();  // The last mission's late keyframes end here.
-    finishing_.reset();
+    ended = std::move(finishing_);
     auto live = std::make_unique<Live>(
         Live{mission,
              MissionPlan{mission.robots, mission.time_limit, *mission.started},
              mapping::GlobalMap(options_.map),
              *mission.started,
              {},
-             KeyframeLedger(mission.robots, options_.keyframes)});
+             KeyframeLedger(mission.robots, options_.keyframes),
+             MakeGraph(mission.id)});
     // What the robots saw while waiting (their first keyframes) starts the map.
     for (const auto& [robot, kept] : idle_keyframes_) {
       if (!TakesPart(live->plan, robot)) continue;
@@ -521,6 +557,7 @@ Result<std::vector<mapping::VersionedTile>> GroundStation::Tiles(int64_t mission
       return live_mission_->map.TilesSince(0);
     }
   }
+  AwaitFinalMap(mission);
   return archive_.Tiles(mission, until);
 }
 
@@ -574,11 +611,15 @@ Result<Grid2D<uint8_t>> GroundStation::MissionMap(int64_t mission) const {
       return live_mission_->map.Encoded();
     }
   }
+  AwaitFinalMap(mission);
   return archive_.Map(mission);
 }
 
 Result<std::vector<PoseRow>> GroundStation::Poses(int64_t mission) const {
-  return archive_.Poses(mission);
+  AwaitFinalMap(mission);
+  Result<std::vector<PoseRow>> rows = archive_.Poses(mission);
+  if (!rows.ok()) return rows.status();
+  return Optimized(mission, std::move(rows).value());
 }
 
 Result<std::vector<CoverageRow>> GroundStation::CoverageSamples(int64_t mission) const {

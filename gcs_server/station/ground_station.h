@@ -38,6 +38,7 @@
 #include "gcs_server/station/keyframe_ledger.h"
 #include "gcs_server/station/mission_archive.h"
 #include "gcs_server/station/mission_store.h"
+#include "gcs_server/station/station_graph.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
@@ -80,6 +81,14 @@ struct GroundStationOptions {
   // Reachable area of the reference floor plan (m²), evaluation only: coverage
   // fractions are explored / reference when > 0, else none.
   double reference_area_m2 = 0.0;
+  // The mission's pose graph over every robot's keyframes (station_graph.h):
+  // the live map, downloads and trajectories from the optimised poses. Its
+  // map options are `map`'s. Off: each keyframe at the robot's own pose.
+  bool optimize_map = true;
+  StationGraphOptions graph;
+  // How long a download of a mission that just ended waits for its final
+  // optimisation (wall time).
+  Duration final_map_timeout = std::chrono::seconds(60);
 };
 
 class GroundStation {
@@ -161,6 +170,10 @@ class GroundStation {
     Time next_coverage{};
     std::map<int, Time> next_pose;  // Per robot.
     KeyframeLedger ledger;          // What is stored, what to ask for.
+    // Its pose graph (none with optimize_map off). Shared so that a download
+    // can wait for the final optimisation with the lock released; destroyed
+    // (the worker joined) only with the lock released.
+    std::shared_ptr<StationGraph> graph;
   };
   // Built under the lock, carried out after it is released, in this order.
   struct Outbox {
@@ -186,6 +199,14 @@ class GroundStation {
   Live* KeyframeMission(int robot);
   // The ended mission's late keyframes: tiles to the store, counts updated.
   void FlushFinishing();
+  // station_graph_glue.cpp: the graph of a new mission; the worker's
+  // rebuilt map swapped into the mission's (called on the worker, lock
+  // released); a download that waits for the final optimisation; the stored
+  // pose samples moved by the graph's corrections.
+  std::shared_ptr<StationGraph> MakeGraph(int64_t mission);
+  void OnGraphMap(int64_t mission, mapping::GlobalMap rebuilt, const MapOptimization& o);
+  void AwaitFinalMap(int64_t mission) const;
+  std::vector<PoseRow> Optimized(int64_t mission, std::vector<PoseRow> rows) const;
   void UpdateCoverage(Live* live) const;
   MissionInfo WithElapsed(MissionInfo mission) const;
   std::optional<MissionInfo> KnownMission(int64_t id) const;  // Live or just ended.

@@ -33,6 +33,21 @@ enum class MissionState : uint8_t {
 std::string_view MissionStateName(MissionState state);
 std::optional<MissionState> MissionStateFromName(std::string_view name);
 
+// The station's pose graph of a mission's keyframes (station_graph.h), as
+// the mission API and the dashboard show it (docs/api.md "map_optimization").
+struct MapOptimization {
+  int keyframes = 0;  // In the graph.
+  int closures = 0;
+  int inter_robot_closures = 0;
+  int optimizations = 0;       // Rebuilds of the map from optimised poses.
+  double last_solve_ms = 0.0;  // Of the last optimisation...
+  double max_solve_ms = 0.0;   // ...and the slowest solve so far.
+  double last_rebuild_ms = 0.0;
+  std::optional<Time> last_t;     // Mission time of the newest keyframe in the last optimisation.
+  std::optional<Time> last_wall;  // Station clock when it was applied.
+  bool final = false;             // The final optimisation (mission ended) is applied.
+};
+
 // A mission as the operator sees it (docs/api.md "Mission").
 struct MissionInfo {
   int64_t id = 0;  // From 1.
@@ -52,6 +67,9 @@ struct MissionInfo {
   // still taking late uploads); empty for a mission read back from the store.
   std::vector<KeyframeCount> keyframes;
   int map_keyframes = 0;  // Keyframes inserted into the mission's map (same condition).
+  // While this station process holds the mission's graph (the live mission and
+  // the one that ended last; not stored).
+  std::optional<MapOptimization> optimization;
 };
 
 // POST /api/v1/missions, already validated for types and ranges by the HTTP layer.

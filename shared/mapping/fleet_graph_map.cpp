@@ -11,9 +11,10 @@ LoopClosureOptions FleetGraphMapOptions::StationLoopClosureOptions() {
   o.anchor_trajectories = true;
   // The robots' keyframes are ~0.5 m apart: a submap of 10 spans ~5 m.
   o.submap_keyframes = 10;
-  // A robot's own submaps and every other robot's near it: more candidates
-  // than one robot's back end searches.
-  o.max_searches_per_keyframe = 4;
+  // Five robots revisit each other's corridors all the time (hospital: ~1700
+  // closures for 2571 keyframes): a solve every 40 closures, not 5, keeps the
+  // solver at ~40 solves per mission (gcs_map_bench, docs/benchmarks.md).
+  o.optimize_every = 40;
   return o;
 }
 

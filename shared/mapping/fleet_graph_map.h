@@ -50,7 +50,7 @@ struct FleetGraphMapOptions {
   double max_point_range = 15.0;
 
   // The station's defaults: LoopClosureOptions with every trajectory anchored
-  // and more searches per keyframe (other robots' submaps are candidates too).
+  // and fewer solves (closures are many with five robots).
   static LoopClosureOptions StationLoopClosureOptions();
 };
 

@@ -87,6 +87,9 @@ int Main(int argc, char** argv) {
   app.add_option("--closure-sigma", lc.closure_sigma_xy, "Closure edge sigma (m)");
   app.add_option("--closure-sigma-theta", lc.closure_sigma_theta, "Closure edge sigma (rad)");
   app.add_option("--submap-keyframes", lc.submap_keyframes, "Keyframes per submap");
+  app.add_option("--max-refined", lc.max_refined_distance, "Closure refined distance (m)");
+  app.add_option("--min-score", lc.search.min_score, "Closure search score");
+  app.add_option("--max-chi2", lc.max_closure_chi2, "Closures above are removed after a solve");
   CLI11_PARSE(app, argc, argv);
 
   Result<std::unique_ptr<MissionStore>> store = OpenSqliteMissionStore(db);
@@ -171,12 +174,14 @@ int Main(int argc, char** argv) {
       Result<std::vector<io::TrajectoryPose>> truth = io::ReadTrajectory(path);
       if (!truth.ok()) return std::fprintf(stderr, "%s\n", truth.status().ToString().c_str()), 1;
       double front_sq = 0.0, opt_sq = 0.0;
+      Eigen::Vector2d bias = Eigen::Vector2d::Zero();
       int pairs = 0;
       for (const mapping::OptimizedPose& p : poses) {
         const std::optional<Eigen::Vector2d> at = TruthAt(*truth, ToSeconds(p.stamp));
         if (!at) continue;
         front_sq += (p.front_end.translation() - *at).squaredNorm();
         opt_sq += (p.optimized.translation() - *at).squaredNorm();
+        bias += p.optimized.translation() - *at;
         ++pairs;
       }
       if (pairs == 0) {
@@ -190,7 +195,46 @@ int Main(int argc, char** argv) {
                         {"keyframes", poses.size()},
                         {"pairs", pairs},
                         {"front_end_rmse_m", front},
-                        {"optimized_rmse_m", opt}});
+                        {"optimized_rmse_m", opt},
+                        {"optimized_mean_error_m", {bias.x() / pairs, bias.y() / pairs}}});
+    }
+  }
+  // The closures' error against the truth: each measured relative pose
+  // applied at its anchor's true pose vs the keyframe's true position (world
+  // frame), mean and RMS.
+  nlohmann::json closure_error = nullptr;
+  if (!trajectories.empty() && graph == "on") {
+    std::map<int, std::vector<io::TrajectoryPose>> truths;
+    for (int r : {0, 1, 2, 3, 4, 5, 6, 7}) {
+      Result<std::vector<io::TrajectoryPose>> t =
+          io::ReadTrajectory(trajectories + "/robot_" + std::to_string(r) + "_truth.txt");
+      if (t.ok()) truths[r] = std::move(t).value();
+    }
+    const mapping::LoopClosure& lc = fleet.closure();
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    double sq = 0.0;
+    int n = 0;
+    for (const mapping::PoseGraphEdge& e : lc.graph().edges()) {
+      if (e.kind == mapping::EdgeKind::kOdometry) continue;
+      const mapping::LoopClosureKeyframe& a = lc.keyframe(e.from);
+      const mapping::LoopClosureKeyframe& b = lc.keyframe(e.to);
+      if (!truths.count(a.trajectory) || !truths.count(b.trajectory)) continue;
+      const auto ta = TruthAt(truths[a.trajectory], ToSeconds(a.stamp));
+      const auto tb = TruthAt(truths[b.trajectory], ToSeconds(b.stamp));
+      if (!ta || !tb) continue;
+      // Heading: the truth's at the nearest sample.
+      const auto near = std::lower_bound(
+          truths[a.trajectory].begin(), truths[a.trajectory].end(), ToSeconds(a.stamp),
+          [](const io::TrajectoryPose& p, double v) { return p.timestamp < v; });
+      const Pose2 anchor(ta->x(), ta->y(), near->pose.theta());
+      const Eigen::Vector2d err = (anchor * e.measurement).translation() - *tb;
+      sum += err;
+      sq += err.squaredNorm();
+      ++n;
+    }
+    if (n > 0) {
+      closure_error = {
+          {"closures", n}, {"mean_m", {sum.x() / n, sum.y() / n}}, {"rms_m", std::sqrt(sq / n)}};
     }
   }
   const mapping::FleetGraphStats stats = fleet.stats();
@@ -244,10 +288,18 @@ int Main(int argc, char** argv) {
           stats.optimizations, stats.max_solve_ms, stats.last_solve_ms, stats.search_s, max_step_s,
           rebuild_s, changed_tiles, take_changed_s);
     }
+    if (!closure_error.is_null()) {
+      std::printf("closures against the truth: %d, mean error %+.4f, %+.4f m, RMS %.4f m\n",
+                  closure_error["closures"].get<int>(), closure_error["mean_m"][0].get<double>(),
+                  closure_error["mean_m"][1].get<double>(), closure_error["rms_m"].get<double>());
+    }
     for (const nlohmann::json& r : robots) {
-      std::printf("robot %d: %d keyframes with truth, RMSE front end %.3f m, optimised %.3f m\n",
-                  r["robot"].get<int>(), r["pairs"].get<int>(), r["front_end_rmse_m"].get<double>(),
-                  r["optimized_rmse_m"].get<double>());
+      std::printf(
+          "robot %d: %d keyframes with truth, RMSE front end %.3f m, optimised %.3f m (mean error "
+          "%+.3f, %+.3f m)\n",
+          r["robot"].get<int>(), r["pairs"].get<int>(), r["front_end_rmse_m"].get<double>(),
+          r["optimized_rmse_m"].get<double>(), r["optimized_mean_error_m"][0].get<double>(),
+          r["optimized_mean_error_m"][1].get<double>());
     }
   }
   const bool ok =

@@ -1,0 +1,176 @@
+#include "gcs_server/station/station_graph.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace cartomatic::gcs {
+namespace {
+
+// Keyframes taken from the queue per step: the final request and the sink's
+// view of what is pending stay fresh while a long backlog (a resumed mission)
+// is worked through.
+constexpr size_t kBatch = 16;
+
+double MillisSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+StationGraph::StationGraph(const StationGraphOptions& options, const Clock* clock, MapSink sink)
+    : options_(options), clock_(clock), sink_(std::move(sink)), worker_([this] { Run(); }) {}
+
+StationGraph::~StationGraph() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  worker_.join();
+}
+
+void StationGraph::Add(int robot, const Keyframe& keyframe) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    queue_.emplace_back(robot, keyframe);
+    if (finish_requested_) {
+      final_outstanding_ = true;
+      status_.final = false;
+    }
+  }
+  cv_.notify_all();
+}
+
+void StationGraph::Finish() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    finish_requested_ = true;
+    final_outstanding_ = true;
+  }
+  cv_.notify_all();
+}
+
+bool StationGraph::WaitFinal(Duration timeout) const {
+  std::unique_lock<std::mutex> lock(mu_);
+  cv_.wait_for(lock, timeout, [this] { return !final_outstanding_ || stop_; });
+  return !final_outstanding_;
+}
+
+Pose2 StationGraph::Corrected(int robot, const Keyframe& keyframe) const {
+  return CorrectedAt(robot, keyframe.stamp, keyframe.pose);
+}
+
+Pose2 StationGraph::CorrectedAt(int robot, Time stamp, const Pose2& front_end) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto r = corrections_.find(robot);
+  if (r == corrections_.end() || r->second.empty()) return front_end;
+  const std::vector<std::pair<Time, Pose2>>& c = r->second;
+  auto it = std::lower_bound(c.begin(), c.end(), stamp,
+                             [](const std::pair<Time, Pose2>& e, Time t) { return e.first < t; });
+  if (it == c.end()) {
+    --it;
+  } else if (it != c.begin() && stamp - std::prev(it)->first < it->first - stamp) {
+    --it;  // The nearer of the two around `stamp`.
+  }
+  return it->second * front_end;
+}
+
+std::vector<std::pair<int, Keyframe>> StationGraph::Pending() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return {queue_.begin(), queue_.end()};
+}
+
+MapOptimization StationGraph::status() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return status_;
+}
+
+void StationGraph::Run() {
+  mapping::FleetGraphMap graph(options_.graph);
+  auto last = std::chrono::steady_clock::now() - options_.min_interval;
+  bool changed = false;  // Keyframes added since the last optimisation.
+  for (;;) {
+    std::vector<std::pair<int, Keyframe>> batch;
+    bool final_now = false;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      // Wake for work, or when a live optimisation comes due.
+      cv_.wait_for(lock, std::chrono::milliseconds(200),
+                   [this] { return stop_ || !queue_.empty() || final_outstanding_; });
+      if (stop_) return;
+      while (!queue_.empty() && batch.size() < kBatch) {
+        batch.push_back(std::move(queue_.front()));
+        queue_.pop_front();
+      }
+      final_now = final_outstanding_ && queue_.empty();
+    }
+    for (const auto& [robot, keyframe] : batch) {
+      // A keyframe the graph refuses was refused by the live map too.
+      if (graph.Add(robot, keyframe).ok()) changed = true;
+    }
+    if (final_now) {
+      Optimize(graph, /*final=*/true);
+      changed = false;
+      last = std::chrono::steady_clock::now();
+    } else if (changed && std::chrono::steady_clock::now() - last >= options_.min_interval) {
+      Optimize(graph, /*final=*/false);
+      changed = false;
+      last = std::chrono::steady_clock::now();
+    }
+  }
+}
+
+void StationGraph::Optimize(mapping::FleetGraphMap& graph, bool final) {
+  if (graph.num_keyframes() == 0) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (final && queue_.empty()) {
+      final_outstanding_ = false;
+      status_.final = true;
+    }
+    cv_.notify_all();
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  graph.Optimize();
+  const double solve_ms = MillisSince(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  mapping::GlobalMap map = graph.BuildMap();
+  const double rebuild_ms = MillisSince(t1);
+
+  std::map<int, std::vector<std::pair<Time, Pose2>>> corrections;
+  for (const mapping::OptimizedPose& p : graph.Trajectories()) {
+    corrections[p.robot].emplace_back(p.stamp, p.optimized * p.front_end.inverse());
+  }
+  for (auto& [robot, c] : corrections) {
+    std::stable_sort(c.begin(), c.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+  }
+  const mapping::FleetGraphStats stats = graph.stats();
+  MapOptimization status;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    corrections_ = std::move(corrections);
+    status_.keyframes = stats.keyframes;
+    status_.closures = stats.closures;
+    status_.inter_robot_closures = stats.inter_robot_closures;
+    ++status_.optimizations;
+    status_.last_solve_ms = solve_ms;
+    status_.max_solve_ms = std::max(status_.max_solve_ms, solve_ms);
+    status_.last_rebuild_ms = rebuild_ms;
+    if (stats.last_optimized_t) status_.last_t = TimeFromSeconds(*stats.last_optimized_t);
+    status_.last_wall = clock_->Now();
+    status = status_;
+    status.final = final;
+  }
+  sink_(std::move(map), status);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (final && queue_.empty()) {
+      final_outstanding_ = false;
+      status_.final = true;
+    }
+  }
+  cv_.notify_all();
+}
+
+}  // namespace cartomatic::gcs

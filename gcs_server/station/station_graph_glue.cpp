@@ -1,0 +1,91 @@
+// The ground station's side of its pose graph (station_graph.h): the graph
+// of a mission, the rebuilt map swapped in, the final map awaited by a
+// download, the trajectories moved by the corrections. GroundStation members
+// declared in ground_station.h; kept apart from ground_station.cpp.
+#include <algorithm>
+#include <cstdio>
+
+#include "gcs_server/station/ground_station.h"
+#include "gcs_server/station/store_rows.h"
+
+namespace cartomatic::gcs {
+
+std::shared_ptr<StationGraph> GroundStation::MakeGraph(int64_t mission) {
+  if (!options_.optimize_map) return nullptr;
+  StationGraphOptions options = options_.graph;
+  options.graph.map = options_.map;
+  return std::make_shared<StationGraph>(
+      options, clock_, [this, mission](mapping::GlobalMap rebuilt, const MapOptimization& o) {
+        OnGraphMap(mission, std::move(rebuilt), o);
+      });
+}
+
+void GroundStation::OnGraphMap(int64_t mission, mapping::GlobalMap rebuilt,
+                               const MapOptimization& o) {
+  Outbox out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const bool live = live_mission_ && live_mission_->info.id == mission;
+    Live* m = live ? live_mission_.get()
+                   : (finishing_ && finishing_->info.id == mission ? finishing_.get() : nullptr);
+    if (m == nullptr || !m->graph) return;  // A mission gone since (a new one started).
+    // What the graph has not taken yet is in the live map: it stays, at its
+    // corrected pose.
+    for (const auto& [robot, keyframe] : m->graph->Pending()) {
+      Keyframe placed = keyframe;
+      placed.pose = m->graph->Corrected(robot, keyframe);
+      (void)InsertKeyframe(placed, keyframe.stamp, &rebuilt);
+    }
+    m->map.Replace(std::move(rebuilt));
+    m->info.optimization = o;
+    // The fleet state (every Tick) carries the live mission's optimisation;
+    // the mission API the ended one's.
+    if (live) {
+      FlushTiles(&out);
+    } else {
+      std::vector<mapping::VersionedTile> changed = m->map.TakeChanged();
+      for (const mapping::VersionedTile& v : changed) {
+        store_->AppendTile(RowOfTile(mission, kGlobalLayer, v));
+      }
+      for (TileBatch& batch : SplitIntoBatches(changed)) out.tiles.push_back(std::move(batch));
+      out.tile_mission = mission;
+      UpdateCoverage(m);
+      if (last_ended_ && last_ended_->id == mission) {
+        last_ended_->optimization = o;
+        last_ended_->explored_m2 = m->info.explored_m2;
+        last_ended_->coverage = m->info.coverage;
+      }
+    }
+  }
+  Send(std::move(out));
+}
+
+void GroundStation::AwaitFinalMap(int64_t mission) const {
+  std::shared_ptr<StationGraph> graph;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (finishing_ && finishing_->info.id == mission) graph = finishing_->graph;
+  }
+  if (graph && !graph->WaitFinal(options_.final_map_timeout)) {
+    std::fprintf(stderr,
+                 "gcs-server: mission %lld's final map optimisation is still running; serving "
+                 "the map as it is\n",
+                 static_cast<long long>(mission));
+  }
+}
+
+std::vector<PoseRow> GroundStation::Optimized(int64_t mission, std::vector<PoseRow> rows) const {
+  std::shared_ptr<StationGraph> graph;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (const Live* m : {live_mission_.get(), finishing_.get()}) {
+      if (m && m->info.id == mission) graph = m->graph;
+    }
+  }
+  if (!graph) return rows;  // A mission read back from the store: as the robots estimated.
+  for (PoseRow& row : rows)
+    row.pose = graph->CorrectedAt(row.robot, TimeOfSeconds(row.t), row.pose);
+  return rows;
+}
+
+}  // namespace cartomatic::gcs
