@@ -23,3 +23,5 @@ add_unit_test(NAME gcs_station_store_rows_test SOURCES store_rows_test.cpp
   DEPS cartomatic_gcs_station)
 add_unit_test(NAME gcs_station_keyframe_ledger_test SOURCES keyframe_ledger_test.cpp
   DEPS cartomatic_gcs_station)
+add_unit_test(NAME gcs_station_graph_test SOURCES station_graph_test.cpp
+  DEPS cartomatic_gcs_station)
