@@ -1,5 +1,5 @@
 // Mission start/abort controls and the mission status (state, mm:ss timer against the time
-// limit, explored area, coverage).
+// limit, explored area, coverage, when the station last optimised the map).
 import { api, describeError } from './api';
 import { missionStateClass } from './colors';
 import { confirmAction } from './confirm';
@@ -33,6 +33,7 @@ export class MissionControls {
   private readonly timerBar_ = byId('mission-timer-bar');
   private readonly explored_ = byId('explored-area');
   private readonly coverage_ = byId('coverage-value');
+  private readonly optimized_ = byId('map-optimized');
   private mission_: Mission | null = null;
   private liveRobots_ = 0;
   private robotsEdited_ = false;
@@ -103,6 +104,22 @@ export class MissionControls {
     const cov = m?.coverage ?? null;
     setText(this.coverage_, cov === null ? '—' : formatPercent(cov, 1));
     this.coverage_.parentElement?.classList.toggle('muted', cov === null);
+    const o = m?.map_optimization ?? null;
+    if (!o || o.last_t === null) {
+      setText(this.optimized_, '—');
+      this.optimized_.title = o ? 'the station has not optimised the map yet' : '';
+    } else {
+      const since = m?.started_t ?? 0;
+      setText(
+        this.optimized_,
+        `${formatClock(Math.max(0, o.last_t - since))}${o.final ? ' final' : ''} · ${o.closures} closures`,
+      );
+      this.optimized_.title =
+        `${o.optimizations} optimisations of ${o.keyframes} keyframes; ` +
+        `${o.inter_robot_closures} closures between robots; ` +
+        `last solve ${o.last_solve_ms.toFixed(0)} ms, rebuild ${o.last_rebuild_ms.toFixed(0)} ms`;
+    }
+    this.optimized_.parentElement?.classList.toggle('muted', !o || o.last_t === null);
   }
 
   private renderButtons_(): void {

@@ -20,6 +20,24 @@ export interface Mission {
   explored_m2: number;
   /** Explored fraction of the reference floor plan; null without a reference map. */
   coverage: number | null;
+  /** The station's pose graph of the mission; null when the station does not hold it. */
+  map_optimization?: MapOptimization | null;
+}
+
+/** The station's joint pose graph over every robot's keyframes (docs/api.md). */
+export interface MapOptimization {
+  keyframes: number;
+  closures: number;
+  inter_robot_closures: number;
+  optimizations: number;
+  /** Mission time of the newest keyframe in the last optimisation. */
+  last_t: number | null;
+  last_wall_ms: number | null;
+  last_solve_ms: number;
+  max_solve_ms: number;
+  last_rebuild_ms: number;
+  /** The final optimisation (after the mission's end) is applied. */
+  final: boolean;
 }
 
 export type RobotMode = 'idle' | 'exploring' | 'returning' | 'done' | 'aborted' | 'stuck' | 'failed';
