@@ -106,6 +106,7 @@ json MapOptimizationJson(const MissionInfo& m) {
           {"last_solve_ms", RoundTo(o.last_solve_ms, 0.01)},
           {"max_solve_ms", RoundTo(o.max_solve_ms, 0.01)},
           {"last_rebuild_ms", RoundTo(o.last_rebuild_ms, 0.01)},
+          {"queued", o.queued},
           {"final", o.final}};
 }
 

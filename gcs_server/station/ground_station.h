@@ -87,8 +87,9 @@ struct GroundStationOptions {
   bool optimize_map = true;
   StationGraphOptions graph;
   // How long a download of a mission that just ended waits for its final
-  // optimisation (wall time).
-  Duration final_map_timeout = std::chrono::seconds(60);
+  // optimisation (wall time; once per mission, below the 10 s of
+  // shared/gcs_client's requests).
+  Duration final_map_timeout = std::chrono::seconds(8);
 };
 
 class GroundStation {
@@ -226,6 +227,8 @@ class GroundStation {
   // robots upload after the end still reach its store and final map (until
   // the next mission starts).
   std::unique_ptr<Live> finishing_;
+  // A download gave up waiting for this mission's final map: the next do not wait.
+  mutable int64_t final_wait_expired_ = 0;
   RequestSink requests_;
   // The mission ended last, as it is being committed: a request that comes
   // before the store has it still sees its final state.

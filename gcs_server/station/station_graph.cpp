@@ -10,6 +10,7 @@ namespace {
 // view of what is pending stay fresh while a long backlog (a resumed mission)
 // is worked through.
 constexpr size_t kBatch = 16;
+constexpr int kBusyShare = 4;
 
 double MillisSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -89,6 +90,7 @@ void StationGraph::Run() {
   mapping::FleetGraphMap graph(options_.graph);
   auto last = std::chrono::steady_clock::now() - options_.min_interval;
   bool changed = false;  // Keyframes added since the last optimisation.
+  Duration interval = options_.min_interval;
   for (;;) {
     std::vector<std::pair<int, Keyframe>> batch;
     bool final_now = false;
@@ -112,10 +114,15 @@ void StationGraph::Run() {
       Optimize(graph, /*final=*/true);
       changed = false;
       last = std::chrono::steady_clock::now();
-    } else if (changed && std::chrono::steady_clock::now() - last >= options_.min_interval) {
+    } else if (changed && std::chrono::steady_clock::now() - last >= interval) {
+      const auto t0 = std::chrono::steady_clock::now();
       Optimize(graph, /*final=*/false);
       changed = false;
       last = std::chrono::steady_clock::now();
+      // The worker spends at most 1 / kBusyShare of its time on live
+      // optimisations: the searches keep up with the robots.
+      interval = std::max<Duration>(options_.min_interval,
+                                    std::chrono::duration_cast<Duration>(kBusyShare * (last - t0)));
     }
   }
 }
@@ -159,6 +166,7 @@ void StationGraph::Optimize(mapping::FleetGraphMap& graph, bool final) {
     status_.last_rebuild_ms = rebuild_ms;
     if (stats.last_optimized_t) status_.last_t = TimeFromSeconds(*stats.last_optimized_t);
     status_.last_wall = clock_->Now();
+    status_.queued = static_cast<int>(queue_.size());
     status = status_;
     status.final = final;
   }

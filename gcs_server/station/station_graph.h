@@ -45,7 +45,8 @@ namespace cartomatic::gcs {
 
 struct StationGraphOptions {
   mapping::FleetGraphMapOptions graph;
-  // Wall time between two live optimisations (solve + rebuild + swap).
+  // Wall time between two live optimisations (solve + rebuild + swap): at
+  // least this, and at least 4 times the last one took.
   Duration min_interval = std::chrono::seconds(5);
 };
 

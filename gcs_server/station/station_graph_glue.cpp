@@ -38,6 +38,13 @@ void GroundStation::OnGraphMap(int64_t mission, mapping::GlobalMap rebuilt,
     }
     m->map.Replace(std::move(rebuilt));
     m->info.optimization = o;
+    if (o.final) {
+      std::fprintf(stderr,
+                   "gcs-server: mission %lld's final map: %d keyframes, %d closures (%d between "
+                   "robots), solve %.0f ms, rebuild %.0f ms\n",
+                   static_cast<long long>(mission), o.keyframes, o.closures, o.inter_robot_closures,
+                   o.last_solve_ms, o.last_rebuild_ms);
+    }
     // The fleet state (every Tick) carries the live mission's optimisation;
     // the mission API the ended one's.
     if (live) {
@@ -64,13 +71,18 @@ void GroundStation::AwaitFinalMap(int64_t mission) const {
   std::shared_ptr<StationGraph> graph;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (finishing_ && finishing_->info.id == mission) graph = finishing_->graph;
+    // One wait per mission: the parts of a bundle do not each wait again.
+    if (finishing_ && finishing_->info.id == mission && final_wait_expired_ != mission) {
+      graph = finishing_->graph;
+    }
   }
   if (graph && !graph->WaitFinal(options_.final_map_timeout)) {
     std::fprintf(stderr,
                  "gcs-server: mission %lld's final map optimisation is still running; serving "
                  "the map as it is\n",
                  static_cast<long long>(mission));
+    std::lock_guard<std::mutex> lock(mu_);
+    final_wait_expired_ = mission;
   }
 }
 

@@ -45,6 +45,7 @@ struct MapOptimization {
   double last_rebuild_ms = 0.0;
   std::optional<Time> last_t;     // Mission time of the newest keyframe in the last optimisation.
   std::optional<Time> last_wall;  // Station clock when it was applied.
+  int queued = 0;                 // Keyframes waiting for the graph then (0: it keeps pace).
   bool final = false;             // The final optimisation (mission ended) is applied.
 };
 
