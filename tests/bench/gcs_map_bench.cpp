@@ -72,6 +72,10 @@ int Main(int argc, char** argv) {
   std::string graph = "on", trajectories;
   app.add_option("--graph", graph, "The station's pose graph (on) or each robot's poses (off)")
       ->check(CLI::IsMember({"on", "off"}));
+  bool stored = false;
+  app.add_flag(
+      "--stored", stored,
+      "Score the map the station stored (its latest global tiles) instead of the replay's");
   app.add_option("--trajectories", trajectories,
                  "Directory with robot_<id>_truth.txt (a mission's trajectories/)");
   double min_precision = 0.0, min_recall = 0.0, max_rmse = 1e9;
@@ -137,7 +141,17 @@ int Main(int argc, char** argv) {
   const size_t changed_tiles = map.TakeChanged().size();
   const double take_changed_s = Seconds(t2);
   const double insert_s = Seconds(t0);
-  const Grid2D<uint8_t> encoded = map.Encoded();
+  Grid2D<uint8_t> encoded = map.Encoded();
+  if (stored) {
+    Result<std::vector<TileRow>> tiles = (*store)->LatestTiles(mission, kGlobalLayer);
+    if (!tiles.ok()) return std::fprintf(stderr, "%s\n", tiles.status().ToString().c_str()), 1;
+    if (tiles->empty())
+      return std::fprintf(stderr, "mission %lld has no stored map\n",
+                          static_cast<long long>(mission)),
+             1;
+    encoded = MosaicOfTileRows(*tiles);
+    std::printf("scoring the station's stored map (%zu tiles)\n", tiles->size());
+  }
   const io::WriteOptions classes;
   Grid2D<uint8_t> obstacles(encoded.limits(), 0), free(encoded.limits(), 0);
   for (size_t i = 0; i < encoded.data().size(); ++i) {
