@@ -20,8 +20,16 @@ export interface Mission {
   explored_m2: number;
   /** Explored fraction of the reference floor plan; null without a reference map. */
   coverage: number | null;
+  /** Keyframes recorded by each robot vs stored by the station; null when unknown (docs/api.md). */
+  keyframes?: MissionKeyframes | null;
   /** The station's pose graph of the mission; null when the station does not hold it. */
   map_optimization?: MapOptimization | null;
+}
+
+export interface MissionKeyframes {
+  robots: { robot: number; recorded: number; stored: number; missing: number }[];
+  complete: boolean;
+  in_map: number;
 }
 
 /** The station's joint pose graph over every robot's keyframes (docs/api.md). */
@@ -36,6 +44,8 @@ export interface MapOptimization {
   last_solve_ms: number;
   max_solve_ms: number;
   last_rebuild_ms: number;
+  /** Keyframes waiting for the graph at the last optimisation (0: it keeps pace). */
+  queued: number;
   /** The final optimisation (after the mission's end) is applied. */
   final: boolean;
 }
