@@ -87,9 +87,13 @@ struct GroundStationOptions {
   bool optimize_map = true;
   StationGraphOptions graph;
   // How long a download of a mission that just ended waits for its final
-  // optimisation (wall time; once per mission, below the 10 s of
-  // shared/gcs_client's requests).
-  Duration final_map_timeout = std::chrono::seconds(8);
+  // optimisation (wall time; once per mission; keep it below the 10 s of
+  // shared/gcs_client's requests). Zero: no wait, the download serves the map
+  // as it is (live-optimised; the final optimisation's tiles follow within
+  // seconds). Zero by default: `cartomatic mission` snapshots the keyframe
+  // counts, downloads the bundle and only then stops the robots, and a wait
+  // there lets the robots record keyframes the snapshot does not count.
+  Duration final_map_timeout = std::chrono::seconds(0);
 };
 
 class GroundStation {

@@ -34,6 +34,7 @@ void StationGraph::Add(int robot, const Keyframe& keyframe) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     queue_.emplace_back(robot, keyframe);
+    ++added_;
     if (finish_requested_) {
       final_outstanding_ = true;
       status_.final = false;
@@ -53,8 +54,11 @@ void StationGraph::Finish() {
 
 bool StationGraph::WaitFinal(Duration timeout) const {
   std::unique_lock<std::mutex> lock(mu_);
-  cv_.wait_for(lock, timeout, [this] { return !final_outstanding_ || stop_; });
-  return !final_outstanding_;
+  if (!finish_requested_) return true;
+  // Every keyframe added before the call, not those that come while waiting.
+  const uint64_t target = added_;
+  cv_.wait_for(lock, timeout, [&] { return final_through_ >= target || stop_; });
+  return final_through_ >= target;
 }
 
 Pose2 StationGraph::Corrected(int robot, const Keyframe& keyframe) const {
@@ -103,6 +107,7 @@ void StationGraph::Run() {
       while (!queue_.empty() && batch.size() < kBatch) {
         batch.push_back(std::move(queue_.front()));
         queue_.pop_front();
+        ++taken_;
       }
       final_now = final_outstanding_ && queue_.empty();
     }
@@ -130,6 +135,7 @@ void StationGraph::Run() {
 void StationGraph::Optimize(mapping::FleetGraphMap& graph, bool final) {
   if (graph.num_keyframes() == 0) {
     std::lock_guard<std::mutex> lock(mu_);
+    if (final) final_through_ = taken_;
     if (final && queue_.empty()) {
       final_outstanding_ = false;
       status_.final = true;
@@ -154,8 +160,10 @@ void StationGraph::Optimize(mapping::FleetGraphMap& graph, bool final) {
   }
   const mapping::FleetGraphStats stats = graph.stats();
   MapOptimization status;
+  uint64_t through = 0;  // Keyframes taken from the queue: all in this map.
   {
     std::lock_guard<std::mutex> lock(mu_);
+    through = taken_;
     corrections_ = std::move(corrections);
     status_.keyframes = stats.keyframes;
     status_.closures = stats.closures;
@@ -173,6 +181,7 @@ void StationGraph::Optimize(mapping::FleetGraphMap& graph, bool final) {
   sink_(std::move(map), status);
   {
     std::lock_guard<std::mutex> lock(mu_);
+    if (final) final_through_ = through;
     if (final && queue_.empty()) {
       final_outstanding_ = false;
       status_.final = true;

@@ -64,8 +64,9 @@ class StationGraph {
   void Add(int robot, const Keyframe& keyframe);
   // The final optimisation, once the queue is drained.
   void Finish();
-  // Waits (at most `timeout`) until no final optimisation is outstanding.
-  // True when the final map is applied (or Finish was never called).
+  // Waits (at most `timeout`) until a final optimisation that includes every
+  // keyframe added before the call is applied (keyframes added while it waits
+  // do not prolong it). True when it is (or Finish was never called).
   bool WaitFinal(Duration timeout) const;
 
   // The keyframe's pose corrected by its robot's nearest keyframe (in time) of
@@ -90,6 +91,9 @@ class StationGraph {
   bool stop_ = false;
   bool finish_requested_ = false;  // Finish() called: every later batch ends in a final solve.
   bool final_outstanding_ = false;
+  uint64_t added_ = 0;          // Keyframes added...
+  uint64_t taken_ = 0;          // ...taken from the queue into the graph...
+  uint64_t final_through_ = 0;  // ...and in the last final optimisation's map.
   // Per robot: (stamp, correction = optimised * front_end^-1), by stamp.
   std::map<int, std::vector<std::pair<Time, Pose2>>> corrections_;
   MapOptimization status_;

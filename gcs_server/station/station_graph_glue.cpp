@@ -68,6 +68,7 @@ void GroundStation::OnGraphMap(int64_t mission, mapping::GlobalMap rebuilt,
 }
 
 void GroundStation::AwaitFinalMap(int64_t mission) const {
+  if (options_.final_map_timeout <= Duration::zero()) return;
   std::shared_ptr<StationGraph> graph;
   {
     std::lock_guard<std::mutex> lock(mu_);
