@@ -38,6 +38,7 @@
 #include "gcs_server/station/keyframe_ledger.h"
 #include "gcs_server/station/mission_archive.h"
 #include "gcs_server/station/mission_store.h"
+#include "gcs_server/station/station_graph.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
@@ -80,6 +81,19 @@ struct GroundStationOptions {
   // Reachable area of the reference floor plan (m²), evaluation only: coverage
   // fractions are explored / reference when > 0, else none.
   double reference_area_m2 = 0.0;
+  // The mission's pose graph over every robot's keyframes (station_graph.h):
+  // the live map, downloads and trajectories from the optimised poses. Its
+  // map options are `map`'s. Off: each keyframe at the robot's own pose.
+  bool optimize_map = true;
+  StationGraphOptions graph;
+  // How long a download of a mission that just ended waits for its final
+  // optimisation (wall time; once per mission; keep it below the 10 s of
+  // shared/gcs_client's requests). Zero: no wait, the download serves the map
+  // as it is (live-optimised; the final optimisation's tiles follow within
+  // seconds). Zero by default: `cartomatic mission` snapshots the keyframe
+  // counts, downloads the bundle and only then stops the robots, and a wait
+  // there lets the robots record keyframes the snapshot does not count.
+  Duration final_map_timeout = std::chrono::seconds(0);
 };
 
 class GroundStation {
@@ -161,6 +175,10 @@ class GroundStation {
     Time next_coverage{};
     std::map<int, Time> next_pose;  // Per robot.
     KeyframeLedger ledger;          // What is stored, what to ask for.
+    // Its pose graph (none with optimize_map off). Shared so that a download
+    // can wait for the final optimisation with the lock released; destroyed
+    // (the worker joined) only with the lock released.
+    std::shared_ptr<StationGraph> graph;
   };
   // Built under the lock, carried out after it is released, in this order.
   struct Outbox {
@@ -186,6 +204,14 @@ class GroundStation {
   Live* KeyframeMission(int robot);
   // The ended mission's late keyframes: tiles to the store, counts updated.
   void FlushFinishing();
+  // station_graph_glue.cpp: the graph of a new mission; the worker's
+  // rebuilt map swapped into the mission's (called on the worker, lock
+  // released); a download that waits for the final optimisation; the stored
+  // pose samples moved by the graph's corrections.
+  std::shared_ptr<StationGraph> MakeGraph(int64_t mission);
+  void OnGraphMap(int64_t mission, mapping::GlobalMap rebuilt, const MapOptimization& o);
+  void AwaitFinalMap(int64_t mission) const;
+  std::vector<PoseRow> Optimized(int64_t mission, std::vector<PoseRow> rows) const;
   void UpdateCoverage(Live* live) const;
   MissionInfo WithElapsed(MissionInfo mission) const;
   std::optional<MissionInfo> KnownMission(int64_t id) const;  // Live or just ended.
@@ -205,6 +231,8 @@ class GroundStation {
   // robots upload after the end still reach its store and final map (until
   // the next mission starts).
   std::unique_ptr<Live> finishing_;
+  // A download gave up waiting for this mission's final map: the next do not wait.
+  mutable int64_t final_wait_expired_ = 0;
   RequestSink requests_;
   // The mission ended last, as it is being committed: a request that comes
   // before the store has it still sees its final state.
