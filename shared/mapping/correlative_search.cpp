@@ -32,9 +32,16 @@ uint8_t FieldValue(double d, double sigma, double radius) {
 
 // One heading of the lattice: the points' cells at the window's centre
 // translation (unpadded field coordinates).
+// Excluded translations [x_lo, x_hi] x [y_lo, y_hi] (cells, relative to the
+// centre) of one heading.
+struct Box {
+  int x_lo = 0, x_hi = -1, y_lo = 0, y_hi = -1;
+};
+
 struct Heading {
   double theta = 0.0;
   std::vector<CellIndex> cells;
+  std::vector<Box> excluded;
 };
 
 // A block of 2^h x 2^h translations [x0, x0 + 2^h) x [y0, y0 + 2^h) (cells,
@@ -73,6 +80,16 @@ class Searcher {
     return sum;
   }
 
+  // Whether every translation of the block [x0, x0 + size) x [y0, y0 + size)
+  // at heading k that lies in the window is excluded (size 1: one pose).
+  bool Excluded(int k, int x0, int y0, int size) const {
+    const int x1 = std::min(x0 + size - 1, wx_), y1 = std::min(y0 + size - 1, wy_);
+    for (const Box& b : headings_[static_cast<size_t>(k)].excluded) {
+      if (b.x_lo <= x0 && x1 <= b.x_hi && b.y_lo <= y0 && y1 <= b.y_hi) return true;
+    }
+    return false;
+  }
+
   // Lattice order of the lowest pose of a block: heading, then y, then x.
   int64_t Index(int k, int x0, int y0) const {
     return (int64_t{k} * ny_ + (y0 + wy_)) * nx_ + (x0 + wx_);
@@ -87,7 +104,7 @@ class Searcher {
 
   void Offer(int k, int x, int y, int64_t sum) {
     const int64_t index = Index(k, x, y);
-    if (!CanImprove(sum, index)) return;
+    if (!CanImprove(sum, index) || Excluded(k, x, y, 1)) return;
     found_ = true;
     best_sum_ = sum;
     best_index_ = index;
@@ -143,6 +160,7 @@ class Searcher {
   // cannot beat the best leaf so far (Hess 2016, Algorithm 3).
   void Explore(const Node& n) {
     if (!CanImprove(n.bound, Index(n.k, n.x0, n.y0))) return;
+    if (Excluded(n.k, n.x0, n.y0, 1 << n.h)) return;
     if (n.h == 0) {
       Offer(n.k, n.x0, n.y0, n.bound);  // Level 0 is the exact score.
       return;
@@ -238,6 +256,23 @@ Status ValidateSearchOptions(const CorrelativeSearchOptions& options) {
   if (!(options.min_score >= 0.0 && options.min_score <= 1.0)) {
     return InvalidArgumentError("correlative search: min_score must be in [0, 1], got " +
                                 std::to_string(options.min_score));
+  }
+  return Status::Ok();
+}
+
+Status ValidateSearchExclusion(const SearchExclusion& exclusion) {
+  if (!(exclusion.linear >= 0.0) || !std::isfinite(exclusion.linear)) {
+    return InvalidArgumentError("search exclusion: linear must be >= 0 (m), got " +
+                                std::to_string(exclusion.linear));
+  }
+  if (!(exclusion.angular >= 0.0) || !std::isfinite(exclusion.angular)) {
+    return InvalidArgumentError("search exclusion: angular must be >= 0 (rad), got " +
+                                std::to_string(exclusion.angular));
+  }
+  for (const Pose2& e : exclusion.poses) {
+    if (!e.translation().allFinite() || !std::isfinite(e.theta())) {
+      return InvalidArgumentError("search exclusion: an excluded pose is not finite");
+    }
   }
   return Status::Ok();
 }
@@ -341,7 +376,14 @@ int SearchField::levels() const { return static_cast<int>(levels_.size()); }
 
 CorrelativeMatch SearchPose(const SearchField& field, std::span<const Eigen::Vector2f> points,
                             const Pose2& center, const CorrelativeSearchOptions& options) {
+  return SearchPose(field, points, center, options, SearchExclusion{});
+}
+
+CorrelativeMatch SearchPose(const SearchField& field, std::span<const Eigen::Vector2f> points,
+                            const Pose2& center, const CorrelativeSearchOptions& options,
+                            const SearchExclusion& exclusion) {
   CheckOk(ValidateSearchOptions(options), "SearchPose");
+  CheckOk(ValidateSearchExclusion(exclusion), "SearchPose");
   CorrelativeMatch match;
   match.pose = center;
   const std::vector<Eigen::Vector2f> used = UsedPoints(points, options);
@@ -368,6 +410,17 @@ CorrelativeMatch SearchPose(const SearchField& field, std::span<const Eigen::Vec
     h.cells.reserve(used.size());
     for (const Eigen::Vector2f& p : used) {
       h.cells.push_back(limits.WorldToCell(pose * p.cast<double>()));
+    }
+    for (const Pose2& e : exclusion.poses) {
+      if (std::abs(NormalizeAngle(h.theta - e.theta())) > exclusion.angular + 1e-12) {
+        continue;
+      }
+      const Eigen::Vector2d d = (e.translation() - center.translation()) / res;
+      const double l = exclusion.linear / res;
+      h.excluded.push_back(Box{static_cast<int>(std::ceil(d.x() - l - 1e-9)),
+                               static_cast<int>(std::floor(d.x() + l + 1e-9)),
+                               static_cast<int>(std::ceil(d.y() - l - 1e-9)),
+                               static_cast<int>(std::floor(d.y() + l + 1e-9))});
     }
   }
 

@@ -124,6 +124,22 @@ struct CorrelativeSearchOptions {
 // 0, min_score in [0, 1]. SearchPose REQUIRES valid options.
 Status ValidateSearchOptions(const CorrelativeSearchOptions& options);
 
+// Poses left out of a search: a lattice pose within `linear` of one of
+// `poses` in x and in y (m) and within `angular` of its heading (rad,
+// wrapped) is not a candidate. With the best pose of a first search, a second
+// search finds the best distinct runner-up, to tell a unique match from one
+// of several look-alike places (relocalisation, loop closure). Blocks wholly
+// inside an excluded region are pruned.
+struct SearchExclusion {
+  std::vector<Pose2> poses;
+  double linear = 0.5;
+  double angular = 0.35;  // 20°.
+};
+
+// OK, or INVALID_ARGUMENT naming the first bad field: linear and angular >= 0
+// and finite, every pose finite.
+Status ValidateSearchExclusion(const SearchExclusion& exclusion);
+
 struct CorrelativeMatch {
   bool found = false;   // A pose scored at least min_score.
   Pose2 pose;           // Best lattice pose (the window's centre when not found).
@@ -141,6 +157,12 @@ struct CorrelativeMatch {
 // would return. Pure.
 CorrelativeMatch SearchPose(const SearchField& field, std::span<const Eigen::Vector2f> points,
                             const Pose2& center, const CorrelativeSearchOptions& options = {});
+// The same search with `exclusion`'s poses left out (the best of the rest;
+// still exactly what scoring every non-excluded lattice pose would return).
+// REQUIRES: ValidateSearchExclusion(exclusion).ok().
+CorrelativeMatch SearchPose(const SearchField& field, std::span<const Eigen::Vector2f> points,
+                            const Pose2& center, const CorrelativeSearchOptions& options,
+                            const SearchExclusion& exclusion);
 
 // The exact score of one pose (mean level-0 field value). Pure.
 double ScorePose(const SearchField& field, std::span<const Eigen::Vector2f> points,

@@ -127,6 +127,44 @@ TEST_F(CorrelativeSearchTest, BranchAndBoundReturnsTheExhaustiveResult) {
   EXPECT_GE(found, 6);  // The comparison covers matches, not only misses.
 }
 
+TEST_F(CorrelativeSearchTest, ExcludingTheBestFindsTheDistinctRunnerUp) {
+  const Pose2 truth(3.0, 3.0, 0.3);
+  const std::vector<Eigen::Vector2f> points = Scan(truth);
+  CorrelativeSearchOptions options;
+  options.linear_window = 0.8;
+  options.angular_window = 0.6;
+  options.max_points = 150;
+  options.min_score = 0.2;
+  const CorrelativeMatch best = SearchPose(field_, points, truth, options);
+  ASSERT_TRUE(best.found);
+  ASSERT_THAT(best.pose, IsNearly(truth, 0.05));
+
+  SearchExclusion exclusion{.poses = {best.pose}, .linear = 0.3, .angular = 0.2};
+  const CorrelativeMatch second = SearchPose(field_, points, truth, options, exclusion);
+  ASSERT_TRUE(second.found);
+  // Outside the excluded box around the best, and scoring less.
+  const Eigen::Vector2d d = second.pose.translation() - best.pose.translation();
+  EXPECT_TRUE(std::abs(d.x()) > 0.3 - 1e-9 || std::abs(d.y()) > 0.3 - 1e-9 ||
+              std::abs(NormalizeAngle(second.pose.theta() - best.pose.theta())) > 0.2)
+      << second.pose.DebugString();
+  EXPECT_LT(second.score, best.score);
+  // Branch and bound still returns the exhaustive result, and prunes the
+  // excluded blocks without scoring them.
+  options.branch_and_bound = false;
+  const CorrelativeMatch all = SearchPose(field_, points, truth, options, exclusion);
+  EXPECT_EQ(second.pose.x(), all.pose.x());
+  EXPECT_EQ(second.pose.y(), all.pose.y());
+  EXPECT_EQ(second.pose.theta(), all.pose.theta());
+  EXPECT_EQ(second.score, all.score);
+  EXPECT_LT(second.scored, all.scored / 10);
+
+  // Excluding the whole window leaves nothing.
+  options.branch_and_bound = true;
+  exclusion.linear = 1.0;
+  exclusion.angular = 1.0;
+  EXPECT_FALSE(SearchPose(field_, points, truth, options, exclusion).found);
+}
+
 TEST_F(CorrelativeSearchTest, SameInputSameOutput) {
   const Pose2 truth(2.5, 4.0, -1.0);
   const std::vector<Eigen::Vector2f> points = Scan(truth);
@@ -180,6 +218,19 @@ TEST(CorrelativeSearchOptionsTest, BadOptionsAreRejectedByName) {
   o.max_points = -3;
   EXPECT_THAT(ValidateSearchOptions(o),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("max_points")));
+  EXPECT_THAT(ValidateSearchExclusion({}), IsOk());
+  SearchExclusion e;
+  e.linear = -0.1;
+  EXPECT_THAT(ValidateSearchExclusion(e),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("linear")));
+  e = {};
+  e.angular = std::nan("");
+  EXPECT_THAT(ValidateSearchExclusion(e),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("angular")));
+  e = {};
+  e.poses = {Pose2(std::nan(""), 0.0, 0.0)};
+  EXPECT_THAT(ValidateSearchExclusion(e),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("excluded pose")));
   o = {};
   o.angular_step = std::nan("");
   EXPECT_THAT(ValidateSearchOptions(o),
