@@ -28,6 +28,14 @@ Status ValidateRelocaliserOptions(const RelocaliserOptions& o) {
   if (o.min_known_points < 1 || o.confirm_scans < 0) {
     return InvalidArgumentError("min_known_points >= 1 and confirm_scans >= 0");
   }
+  if (!(o.ambiguity_margin >= 0.0 && o.ambiguity_margin <= 1.0)) {
+    return InvalidArgumentError("relocalisation: ambiguity_margin must be in [0, 1]");
+  }
+  if (!(o.distinct_linear > 0.0) || !std::isfinite(o.distinct_linear) ||
+      !(o.distinct_angular > 0.0) || !(o.distinct_angular <= M_PI)) {
+    return InvalidArgumentError(
+        "relocalisation: distinct_linear > 0 (m) and distinct_angular in (0, pi] (rad)");
+  }
   return Status::Ok();
 }
 
@@ -107,15 +115,37 @@ RelocalisationStep Relocaliser::OnScan(Time stamp, std::span<const Eigen::Vector
   search.angular_step = options_.theta_step;
   search.max_points = options_.search_points;
   search.min_score = options_.min_search_score;
+  // One field for both searches: the region the robot can be in, and the
+  // scan's reach beyond it.
   double reach = 0.0;
   for (const Eigen::Vector2f& p : points) reach = std::max(reach, double(p.norm()));
-  reach = std::min(reach, search.max_point_range) + step.window + grid.limits().resolution();
+  reach =
+      std::min(reach, search.max_point_range) + options_.max_window + grid.limits().resolution();
   const Eigen::Vector2d c = centre_.translation();
   const mapping::SearchField field = mapping::SearchField::FromDistanceMap(
       distances, {}, c.array() - reach, c.array() + reach, &grid);
   const mapping::CorrelativeMatch found = mapping::SearchPose(field, points, centre_, search);
   step.search_poses = found.lattice;
   if (!found.found) return step;
+  step.pose = found.pose;
+  step.search_score = found.score;
+
+  // Unambiguous: no distinct pose of the whole region scores about as well.
+  mapping::CorrelativeSearchOptions runner_up = search;
+  runner_up.linear_window = options_.max_window;
+  runner_up.min_score = std::max(0.0, found.score - options_.ambiguity_margin);
+  const mapping::SearchExclusion exclusion{.poses = {found.pose},
+                                           .linear = options_.distinct_linear,
+                                           .angular = options_.distinct_angular};
+  const mapping::CorrelativeMatch other =
+      mapping::SearchPose(field, points, centre_, runner_up, exclusion);
+  step.search_poses += other.lattice;
+  if (other.found) {
+    step.ambiguous = true;
+    step.runner_up_score = other.score;
+    ++ambiguous_;
+    return step;
+  }
   const mapping::ScanMatchResult match =
       mapping::MatchScan(distances, points, found.pose, matcher_);
   if (Passes(points, grid, distances, match, &step)) {

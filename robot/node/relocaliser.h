@@ -11,6 +11,17 @@
 // after t seconds lost (the robot stops while lost, so the offset is bounded
 // by what happened before it noticed: a slide, a kidnap, a slip); its best
 // lattice pose is refined by Nelder–Mead.
+// A relocalisation must be unambiguous: a second search over the whole
+// region the robot can be in (max_window around the last good pose), with
+// the best pose's neighbourhood (distinct_linear in x and y, distinct_angular
+// in heading) excluded, looks for a distinct pose scoring within
+// `ambiguity_margin` of the best, or better. One found means the scan fits
+// another place about as well (a look-alike room of a repetitive building),
+// or better (the true pose lies outside the window so far); the best is then
+// not a candidate, and the searches go on as the window grows. The runner-up
+// check is Olson's ("Recognizing places using spectrally clustered local
+// matches", RAS 2009; Hess 2016 §V-C keeps only matches above a score for
+// the same reason): a match is trusted when it is both good and unique.
 // A candidate is accepted when its refined score and its agreement with the
 // map (the fraction of its known points near walls, localisation_monitor.h)
 // pass the thresholds, and then `confirm_scans` further scans matched locally
@@ -55,6 +66,12 @@ struct RelocaliserOptions {
   // the points it cannot explain off the map, where they would not count.
   double accept_near_all = 0.80;
   int confirm_scans = 10;  // Later scans that must agree before it is accepted.
+  // A distinct pose (more than distinct_linear (m) away in x or y, or more
+  // than distinct_angular (rad) in heading) within max_window scoring at least
+  // the best's search score minus this makes the best ambiguous (0..1).
+  double ambiguity_margin = 0.05;
+  double distinct_linear = 0.5;
+  double distinct_angular = 0.35;  // 20°.
 };
 
 Status ValidateRelocaliserOptions(const RelocaliserOptions& options);
@@ -68,6 +85,11 @@ struct RelocalisationStep {
   double near_all = 0.0;       // Of all its points near walls.
   double window = 0.0;         // Half-width of the search that found it (m).
   int64_t search_poses = 0;    // Lattice poses the search covered.
+  double search_score = 0.0;   // The search's score of its best pose (0..1).
+  // The runner-up check found a distinct pose scoring `runner_up_score`
+  // (0..1), at least the best's minus ambiguity_margin: no candidate.
+  bool ambiguous = false;
+  double runner_up_score = 0.0;
 };
 
 class Relocaliser {
@@ -90,6 +112,8 @@ class Relocaliser {
   double Window(Time stamp) const;
   bool active() const { return active_; }
   int searches() const { return searches_; }
+  // Searches whose best pose the runner-up check rejected.
+  int ambiguous_searches() const { return ambiguous_; }
 
  private:
   bool Passes(std::span<const Eigen::Vector2f> points, const OccupancyGrid& grid,
@@ -103,6 +127,7 @@ class Relocaliser {
   Time lost_at_{};
   std::optional<Time> last_search_;
   int searches_ = 0;
+  int ambiguous_ = 0;
   // The candidate being confirmed, with the wheels' pose when it was last matched.
   std::optional<Pose2> candidate_;
   std::optional<Pose2> candidate_wheels_;

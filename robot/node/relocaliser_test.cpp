@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "robot/slam/slam_o_matic.h"
 #include "shared/mapping/mapping_test_util.h"
@@ -88,6 +89,89 @@ TEST_F(RelocaliserTest, NeverAcceptsAScanFromSomewhereElse) {
   EXPECT_TRUE(r.active());
 }
 
+// Two 5 x 5 m rooms side by side behind a closed wall; `furnished_b`: the
+// second is a copy of the first (box, pillar, wall stub), else bare.
+Grid2D<uint8_t> TwoRooms(bool furnished_b) {
+  Grid2D<uint8_t> g = mapping::testing::EmptyWorld(10.0, 5.0, 0.05);
+  mapping::testing::AddBox(g, 4.95, 0.0, 5.05, 5.0);
+  for (const double x : furnished_b ? std::vector<double>{0.0, 5.0} : std::vector<double>{0.0}) {
+    mapping::testing::AddBox(g, x + 1.0, 1.0, x + 1.6, 1.3);
+    mapping::testing::AddBox(g, x + 3.2, 3.4, x + 3.6, 3.8);
+    mapping::testing::AddBox(g, x + 2.9, 0.0, x + 3.1, 1.5);
+  }
+  return g;
+}
+
+// Relocalises a robot at `truth` in room A, lost from `last_good`, in the
+// own map of both rooms; the last searched step and whether one was accepted.
+struct TwoRoomsRun {
+  bool accepted = false;
+  Pose2 pose;
+  RelocalisationStep last_search;
+  int ambiguous = 0;
+  int searches = 0;
+};
+
+TwoRoomsRun RelocaliseInTwoRooms(bool furnished_b) {
+  const RayCaster caster{TwoRooms(furnished_b)};
+  // The own map from perfect scans at their poses (matching them one by one
+  // would snap room B's into room A, the very ambiguity tested here).
+  slam::SlamOMatic slam(slam::SlamOptions{}, Pose2(2.0, 2.5, 0.0));
+  std::vector<LaserScan> scans;
+  std::vector<slam::SlamOMatic::MapScan> at;
+  for (const double x : {0.0, 5.0}) {
+    for (const Pose2& p : {Pose2(x + 2.0, 2.5, 0.0), Pose2(x + 2.2, 2.3, 2.0),
+                           Pose2(x + 2.4, 2.6, -2.0), Pose2(x + 2.0, 2.5, 3.1)}) {
+      scans.push_back(PerfectScan(caster, p, 0.0));
+      at.push_back({p, nullptr});
+    }
+  }
+  for (size_t i = 0; i < scans.size(); ++i) at[i].scan = &scans[i];
+  slam.RebuildMap(at, Pose2());
+  const Pose2 truth(2.3, 2.2, 0.4);
+  const std::vector<Eigen::Vector2f> points = slam.ScanPoints(PerfectScan(caster, truth, 0.0));
+  Relocaliser r(RelocaliserOptions{}, mapping::ScanMatcherOptions{});
+  r.Start(Pose2(2.0, 2.5, 0.0), TimeFromSeconds(0.0));
+  TwoRoomsRun run;
+  for (int k = 0; k < 400 && !run.accepted; ++k) {  // 10 s at 40 Hz, standing still.
+    const RelocalisationStep s = r.OnScan(TimeFromSeconds(0.025 * k), points, slam.grid(),
+                                          slam.distance_map(), std::nullopt);
+    if (s.searched) run.last_search = s;
+    if (s.accepted) {
+      run.accepted = true;
+      run.pose = s.pose;
+    }
+  }
+  run.ambiguous = r.ambiguous_searches();
+  run.searches = r.searches();
+  std::printf("%s: %d searches, %d ambiguous, last best %.3f runner-up %.3f, accepted %d %s\n",
+              furnished_b ? "look-alike rooms" : "one furnished room", run.searches, run.ambiguous,
+              run.last_search.search_score, run.last_search.runner_up_score, run.accepted,
+              run.pose.DebugString().c_str());
+  return run;
+}
+
+TEST(RelocaliserAmbiguityTest, LookAlikeRoomsAreNeverAccepted) {
+  // The scan fits room B exactly as well as room A: never accepted, every
+  // search that found a pose reports the runner-up.
+  const TwoRoomsRun run = RelocaliseInTwoRooms(/*furnished_b=*/true);
+  EXPECT_FALSE(run.accepted);
+  EXPECT_GE(run.searches, 5);
+  EXPECT_EQ(run.ambiguous, run.searches);
+  EXPECT_TRUE(run.last_search.ambiguous);
+  EXPECT_GE(run.last_search.runner_up_score,
+            run.last_search.search_score - RelocaliserOptions{}.ambiguity_margin);
+}
+
+TEST(RelocaliserAmbiguityTest, OneFurnishedRoomIsFoundUnambiguously) {
+  // The same layout with room B bare: room A is the only fit.
+  const TwoRoomsRun run = RelocaliseInTwoRooms(/*furnished_b=*/false);
+  ASSERT_TRUE(run.accepted);
+  EXPECT_LT((run.pose.translation() - Eigen::Vector2d(2.3, 2.2)).norm(), 0.05);
+  EXPECT_LT(std::abs(NormalizeAngle(run.pose.theta() - 0.4)), DegToRad(1.5));
+  EXPECT_EQ(run.ambiguous, 0);
+}
+
 TEST(RelocaliserOptionsTest, ValidationNamesTheBadOption) {
   RelocaliserOptions o;
   EXPECT_TRUE(ValidateRelocaliserOptions(o).ok());
@@ -96,6 +180,12 @@ TEST(RelocaliserOptionsTest, ValidationNamesTheBadOption) {
   o = {};
   o.attempt_period = 0.0;
   EXPECT_NE(ValidateRelocaliserOptions(o).message().find("attempt_period"), std::string::npos);
+  o = {};
+  o.ambiguity_margin = -0.1;
+  EXPECT_NE(ValidateRelocaliserOptions(o).message().find("ambiguity_margin"), std::string::npos);
+  o = {};
+  o.distinct_angular = 0.0;
+  EXPECT_NE(ValidateRelocaliserOptions(o).message().find("distinct_angular"), std::string::npos);
 }
 
 }  // namespace
