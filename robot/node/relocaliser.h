@@ -19,9 +19,8 @@
 // another place about as well (a look-alike room of a repetitive building),
 // or better (the true pose lies outside the window so far); the best is then
 // not a candidate, and the searches go on as the window grows. The runner-up
-// check is Olson's ("Recognizing places using spectrally clustered local
-// matches", RAS 2009; Hess 2016 §V-C keeps only matches above a score for
-// the same reason): a match is trusted when it is both good and unique.
+// check follows Olson ("Recognizing places using spectrally clustered local
+// matches", RAS 2009): a match is trusted when it is both good and unique.
 // A candidate is accepted when its refined score and its agreement with the
 // map (the fraction of its known points near walls, localisation_monitor.h)
 // pass the thresholds, and then `confirm_scans` further scans matched locally
