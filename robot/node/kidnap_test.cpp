@@ -120,5 +120,41 @@ TEST(KidnapTest, TheNodeNoticesStopsMappingRelocalisesAndGoesOn) {
   EXPECT_GT(fleet.sim().DistanceTravelled(0), 3.0);
 }
 
+TEST(KidnapTest, ARobotLostForLongerThanTheLimitFails) {
+  // A relocaliser that can never find a pose (no search score reaches 1):
+  // after max_time_lost the mission fails with a detail that says why.
+  RobotNodeOptions options;
+  options.relocalisation.min_search_score = 1.0;
+  options.relocalisation.max_time_lost = 4.0;
+  InProcessFleet fleet(SmallBuilding(), 1, options);
+  const Pose2 start = fleet.sim().TruePose(0);
+  fleet.Command(MissionCommand::Of(MissionCommandKind::kStart));
+  for (int k = 0; k < 20 * 8; ++k) fleet.Step();  // 8 s of exploring.
+  ASSERT_EQ(fleet.node(0).mode(), RobotMode::kExploring);
+  const Time kidnap_at = fleet.sim().now() + std::chrono::milliseconds(100);
+  ASSERT_THAT(fleet.sim().ScheduleKidnap(
+                  0, kidnap_at, Pose2(start.x(), start.y(), start.theta() + DegToRad(120.0))),
+              IsOk());
+  std::optional<double> lost_at, failed_at;
+  for (int i = 0; i < 20 * 15 && !failed_at; ++i) {
+    fleet.Step();
+    const double t = ToSeconds(fleet.sim().now() - kidnap_at);
+    if (!lost_at && fleet.node(0).localisation().lost()) lost_at = t;
+    if (fleet.node(0).mode() == RobotMode::kFailed) failed_at = t;
+    if (lost_at && !failed_at) {
+      EXPECT_EQ(fleet.node(0).mode(), RobotMode::kExploring) << "before the limit, at " << t;
+    }
+  }
+  ASSERT_TRUE(lost_at.has_value()) << "the kidnap went unnoticed";
+  ASSERT_TRUE(failed_at.has_value()) << fleet.node(0).status().detail;
+  std::printf("lost after %.2f s, failed after %.2f s: %s\n", *lost_at, *failed_at,
+              fleet.node(0).status().detail.c_str());
+  EXPECT_GT(*failed_at - *lost_at, 4.0 - 0.1);
+  EXPECT_LT(*failed_at - *lost_at, 4.0 + 0.5);
+  EXPECT_THAT(fleet.node(0).status().detail, ::testing::HasSubstr("lost for 4 s"));
+  EXPECT_EQ(fleet.node(0).status().localisation, LocalisationState::kLost);
+  EXPECT_EQ(fleet.node(0).diagnostics().relocalisations, 0);
+}
+
 }  // namespace
 }  // namespace cartomatic::node

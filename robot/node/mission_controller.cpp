@@ -58,6 +58,11 @@ Status MissionController::OnCommand(const MissionCommand& command, Time now) {
   return InternalError("unknown mission command");
 }
 
+void MissionController::Fail(std::string why) {
+  if (IsFinal(mode_)) return;
+  Transition(RobotMode::kFailed, std::move(why));
+}
+
 void MissionController::Transition(RobotMode next, std::string why) {
   mode_ = next;
   detail_ = std::move(why);

@@ -128,6 +128,9 @@ class MissionController {
   // frontier it cannot be seen from here, so it is blacklisted too.
   // REQUIRES: goal() and not goal()->home.
   void OnFrontierReached(Time now, const Eigen::Vector2d& position);
+  // The robot cannot go on (a fault of its own, e.g. lost for too long):
+  // failed, with `why` as the detail. No-op in a final mode.
+  void Fail(std::string why);
   // Replaces the detail (why the robot does what it does) without a transition.
   void Note(std::string detail) { detail_ = std::move(detail); }
 

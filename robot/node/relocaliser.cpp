@@ -28,6 +28,9 @@ Status ValidateRelocaliserOptions(const RelocaliserOptions& o) {
   if (o.min_known_points < 1 || o.confirm_scans < 0) {
     return InvalidArgumentError("min_known_points >= 1 and confirm_scans >= 0");
   }
+  if (!(o.max_time_lost >= 0.0) || !std::isfinite(o.max_time_lost)) {
+    return InvalidArgumentError("relocalisation: max_time_lost must be >= 0 (s; 0: never)");
+  }
   if (!(o.ambiguity_margin >= 0.0 && o.ambiguity_margin <= 1.0)) {
     return InvalidArgumentError("relocalisation: ambiguity_margin must be in [0, 1]");
   }

@@ -71,6 +71,9 @@ struct RelocaliserOptions {
   double ambiguity_margin = 0.05;
   double distinct_linear = 0.5;
   double distinct_angular = 0.35;  // 20°.
+  // Lost for longer than this (s of scan time) without an accepted
+  // relocalisation: the robot's mission fails (mode failed); 0: never.
+  double max_time_lost = 60.0;
 };
 
 Status ValidateRelocaliserOptions(const RelocaliserOptions& options);
@@ -110,6 +113,8 @@ class Relocaliser {
   // Half-width of the window a search at `stamp` would use (m).
   double Window(Time stamp) const;
   bool active() const { return active_; }
+  // When the current (or last) loss began.
+  Time lost_at() const { return lost_at_; }
   int searches() const { return searches_; }
   // Searches whose best pose the runner-up check rejected.
   int ambiguous_searches() const { return ambiguous_; }

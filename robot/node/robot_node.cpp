@@ -209,7 +209,19 @@ void RobotNode::Relocalise(const LaserScan& scan, const std::optional<Pose2>& wh
   const RelocalisationStep step =
       relocaliser_.OnScan(scan.stamp, points, slam_.grid(), slam_.distance_map(), wheels);
   last_pose_stamp_ = scan.stamp;
-  if (!step.accepted) return;
+  if (!step.accepted) {
+    const double lost_for = ToSeconds(scan.stamp) - ToSeconds(relocaliser_.lost_at());
+    const double limit = options_.relocalisation.max_time_lost;
+    if (limit > 0.0 && lost_for > limit && mission_.on_mission()) {
+      char buffer[160];
+      std::snprintf(buffer, sizeof(buffer),
+                    "lost for %.0f s and not relocalised (%d searches, %d ambiguous): the pose "
+                    "and the map are not trusted",
+                    lost_for, relocaliser_.searches(), relocaliser_.ambiguous_searches());
+      mission_.Fail(buffer);
+    }
+    return;
+  }
   slam_.Relocalise(step.pose, scan.stamp, wheels);
   monitor_.Relocalised();
   ++relocalisations_;

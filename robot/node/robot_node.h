@@ -67,7 +67,7 @@ struct RobotNodeOptions {
   PeerFilterOptions peer_filter;    // Returns off peers' bodies (not in the config).
   BlockedRecoveryOptions recovery;  // blocked_timeout, recovery_speed, recovery_time.
   // Knowing when it is lost (docs/node.md): the monitor's thresholds and the
-  // relocalisation's search (not in the config file yet).
+  // relocalisation's search (config keys "localisation" and "relocalisation").
   LocalisationMonitorOptions localisation;
   RelocaliserOptions relocalisation;
 };

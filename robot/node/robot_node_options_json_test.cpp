@@ -37,6 +37,26 @@ TEST(RobotNodeOptionsJsonTest, OverridesNestedAndTopLevelKeys) {
   EXPECT_DOUBLE_EQ(o->odometry.track_separation, 0.26);
 }
 
+TEST(RobotNodeOptionsJsonTest, LocalisationAndRelocalisationKeys) {
+  const nlohmann::json j = nlohmann::json::parse(R"({
+    "localisation": {"lost_after": 20, "max_jump": 0.8, "near_distance": 0.12},
+    "relocalisation": {"max_window": 8, "ambiguity_margin": 0.08, "max_time_lost": 30,
+                       "confirm_scans": 5}
+  })");
+  Result<RobotNodeOptions> o = ParseRobotNodeOptions(j);
+  ASSERT_THAT(o, IsOk());
+  EXPECT_EQ(o->localisation.lost_after, 20);
+  EXPECT_DOUBLE_EQ(o->localisation.max_jump, 0.8);
+  EXPECT_DOUBLE_EQ(o->localisation.near_distance, 0.12);
+  EXPECT_DOUBLE_EQ(o->relocalisation.max_window, 8.0);
+  EXPECT_DOUBLE_EQ(o->relocalisation.ambiguity_margin, 0.08);
+  EXPECT_DOUBLE_EQ(o->relocalisation.max_time_lost, 30.0);
+  EXPECT_EQ(o->relocalisation.confirm_scans, 5);
+  // Untouched keys keep their defaults.
+  EXPECT_DOUBLE_EQ(o->relocalisation.initial_window, RelocaliserOptions{}.initial_window);
+  EXPECT_EQ(o->localisation.recover_after, LocalisationMonitorOptions{}.recover_after);
+}
+
 TEST(RobotNodeOptionsJsonTest, ErrorsNameTheKey) {
   auto error = [](const char* text) {
     return ParseRobotNodeOptions(nlohmann::json::parse(text)).status().message();
@@ -50,6 +70,15 @@ TEST(RobotNodeOptionsJsonTest, ErrorsNameTheKey) {
   EXPECT_THAT(error(R"({"prediction": "gps"})"), HasSubstr("prediction \"gps\""));
   EXPECT_THAT(error(R"({"odometry": {"track_separation": 0}})"),
               HasSubstr("odometry.track_separation"));
+  EXPECT_THAT(error(R"({"localisation": {"lost_afterr": 3}})"),
+              HasSubstr("localisation.lost_afterr: unknown option"));
+  EXPECT_THAT(error(R"({"relocalisation": {"window": 3}})"),
+              HasSubstr("relocalisation.window: unknown option"));
+  EXPECT_THAT(error(R"({"relocalisation": {"max_time_lost": -1}})"), HasSubstr("max_time_lost"));
+  EXPECT_THAT(error(R"({"relocalisation": {"ambiguity_margin": 2}})"),
+              HasSubstr("ambiguity_margin"));
+  EXPECT_THAT(error(R"({"localisation": {"lost_after": 1.5}})"),
+              HasSubstr("localisation.lost_after: expected an integer"));
   EXPECT_THAT(error(R"([1, 2])"), HasSubstr("expected an object"));
 }
 
