@@ -18,13 +18,17 @@ SlamOMatic::SlamOMatic(const SlamOptions& options, const Pose2& start)
       last_keyframe_pose_(start) {}
 
 std::vector<Eigen::Vector2f> SlamOMatic::ScanPoints(const LaserScan& scan) const {
+  return ScanPoints(scan, options_.max_match_range);
+}
+
+std::vector<Eigen::Vector2f> SlamOMatic::ScanPoints(const LaserScan& scan, double max_range) const {
   std::vector<Eigen::Vector2f> points;
   points.reserve(scan.ranges.size());
   const double spacing2 = options_.min_point_spacing * options_.min_point_spacing;
   Eigen::Vector2d last(1e9, 1e9);
   for (size_t k = 0; k < scan.ranges.size(); ++k) {
     if (!scan.IsReturn(k) || scan.ranges[k] > options_.insertion.max_insert_range ||
-        scan.ranges[k] > options_.max_match_range) {
+        scan.ranges[k] > max_range) {
       continue;
     }
     const double a = scan.BeamAngle(k);
@@ -55,12 +59,18 @@ Pose2 SlamOMatic::Predict(Time stamp, const std::optional<Pose2>& odometry,
     }
   }
   if (scans_ < 2) return pose_;
+  const Pose2 last_step = Between(previous_pose_, pose_);
+  // A long gap (or a clock jump): no velocity to trust. The scans of such logs
+  // are keyframes taken after a set travel or turn (Intel: 1 m or 30°), and
+  // the last step repeated is the better guess (Intel: 0.11 m / 5.5° off at
+  // the median, against 0.67 m / 22° for the last pose and 0.18 m / 15° for
+  // the velocity times the gap).
+  if (!(dt > 0.0 && dt <= options_.recovery.max_prediction_gap)) return pose_ * last_step;
   // Constant velocity: repeat the last motion, scaled to this scan's interval.
   const double dt_prev = ToSeconds(stamp_ - previous_stamp_);
-  if (!(dt_prev > 1e-6) || !(dt > 0.0)) return pose_;
+  if (!(dt_prev > 1e-6)) return pose_;
   const double ratio = std::min(dt / dt_prev, 3.0);
-  const Pose2 delta = Between(previous_pose_, pose_);
-  return pose_ * Pose2(delta.translation() * ratio, delta.theta() * ratio);
+  return pose_ * Pose2(last_step.translation() * ratio, last_step.theta() * ratio);
 }
 
 SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>& odometry) {
@@ -69,12 +79,25 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
   if (scans_ == 0) {
     update.pose = pose_;
   } else {
-    const std::vector<Eigen::Vector2f> points = ScanPoints(scan);
-    update.match = mapping::MatchScan(distance_, points, update.predicted, options_.matcher);
     const double dt = ToSeconds(scan.stamp - stamp_);
     update.recovery.unreliable_prediction =
         !update.odometry && !(dt > 0.0 && dt <= options_.recovery.max_prediction_gap);
-    if (options_.recovery.enabled && !points.empty()) Recover(points, dt, &update);
+    // Without a reliable prediction the far returns are matched too: they see
+    // the ends of corridors whose near walls are the same all along (Intel:
+    // 1 m pairs 0.13 -> 0.06 m with 30 m instead of 15 m). With one, the
+    // nearer points suffice and far ones carry the heading error (docs/slam.md).
+    const bool far = options_.recovery.enabled && update.recovery.unreliable_prediction &&
+                     options_.recovery.search.max_point_range > options_.max_match_range;
+    const std::vector<Eigen::Vector2f> points =
+        ScanPoints(scan, far ? options_.recovery.search.max_point_range : options_.max_match_range);
+    update.match = mapping::MatchScan(distance_, points, update.predicted, options_.matcher);
+    if (options_.recovery.enabled && !points.empty()) {
+      const std::vector<Eigen::Vector2f> search_points =
+          !far && options_.recovery.search.max_point_range > options_.max_match_range
+              ? ScanPoints(scan, options_.recovery.search.max_point_range)
+              : points;
+      Recover(points, search_points, dt, &update);
+    }
     update.pose = update.match.pose;
     if (update.match.low_confidence && update.odometry && options_.hold_weak_axis &&
         !points.empty()) {
@@ -109,16 +132,17 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
   return update;
 }
 
-mapping::SearchField SlamOMatic::Field(const Pose2& center, double linear_window) const {
-  const double reach =
-      std::min(options_.recovery.search.max_point_range, options_.max_match_range) + linear_window +
-      2 * options_.resolution;
+mapping::SearchField SlamOMatic::Field(const Pose2& center, double points_reach,
+                                       double linear_window) const {
+  const double reach = points_reach + linear_window + 2 * options_.resolution;
   return mapping::SearchField::FromDistanceMap(distance_, options_.recovery.field,
                                                center.translation().array() - reach,
                                                center.translation().array() + reach, &grid_);
 }
 
-void SlamOMatic::Recover(std::span<const Eigen::Vector2f> points, double dt, SlamUpdate* update) {
+void SlamOMatic::Recover(std::span<const Eigen::Vector2f> points,
+                         std::span<const Eigen::Vector2f> search_points, double dt,
+                         SlamUpdate* update) {
   const RecoveryOptions& r = options_.recovery;
   RecoveryInfo& info = update->recovery;
   const bool poor = update->match.score > r.trigger_score ||
@@ -134,21 +158,37 @@ void SlamOMatic::Recover(std::span<const Eigen::Vector2f> points, double dt, Sla
   mapping::CorrelativeSearchOptions search = r.search;
   search.linear_window = info.linear_window;
   search.angular_window = info.angular_window;
+  // The window is centred where the robot surely was (the last pose) when the
+  // prediction is unreliable; the prior is the prediction either way.
   const Pose2 center = info.unreliable_prediction ? pose_ : update->predicted;
-  const mapping::SearchField field = Field(center, info.linear_window);
-  const mapping::CorrelativeMatch found = mapping::SearchPose(field, points, center, search);
+  const mapping::SearchPrior prior{.pose = update->predicted,
+                                   .translation_weight = r.prior_translation_weight,
+                                   .rotation_weight = r.prior_rotation_weight};
+  if (prior.translation_weight > 0.0 || prior.rotation_weight > 0.0) search.prior = prior;
+  search.angular_step_range = r.angular_step_range;
+  double points_reach = 0.0;
+  for (const Eigen::Vector2f& p : search_points) {
+    points_reach = std::max(points_reach, static_cast<double>(p.norm()));
+  }
+  points_reach = std::min(points_reach, search.max_point_range);
+  const mapping::SearchField field = Field(center, points_reach, info.linear_window);
+  const mapping::CorrelativeMatch found = mapping::SearchPose(field, search_points, center, search);
+  auto penalty = [&](const Pose2& pose) {
+    return r.prior_translation_weight * (pose.translation() - prior.pose.translation()).norm() +
+           r.prior_rotation_weight * std::abs(NormalizeAngle(pose.theta() - prior.pose.theta()));
+  };
   info.searched = true;
   info.found = found.found;
   info.scored = found.scored;
   info.lattice = found.lattice;
-  info.local_field_score = mapping::ScorePose(field, points, update->match.pose);
+  info.local_field_score = mapping::ScorePose(field, search_points, update->match.pose);
   info.field_score = info.local_field_score;
   if (!found.found) return;
   info.search_score = found.score;
   mapping::ScanMatcherOptions refine = options_.matcher;
   refine.heading_seeds = 0;  // The search already chose the basin.
   mapping::ScanMatchResult m = mapping::MatchScan(distance_, points, found.pose, refine);
-  const double score = mapping::ScorePose(field, points, m.pose);
+  const double score = mapping::ScorePose(field, search_points, m.pose);
   m.iterations += update->match.iterations;
   m.evaluations += update->match.evaluations;
   update->match.iterations = m.iterations;
@@ -160,7 +200,9 @@ void SlamOMatic::Recover(std::span<const Eigen::Vector2f> points, double dt, Sla
       std::abs(local_step.x()) <= info.linear_window &&
       std::abs(local_step.y()) <= info.linear_window &&
       std::abs(NormalizeAngle(update->match.pose.theta() - center.theta())) <= info.angular_window;
-  if (!local_plausible || score > info.local_field_score + r.min_field_gain) {
+  const double gain =
+      (score - penalty(m.pose)) - (info.local_field_score - penalty(update->match.pose));
+  if (!local_plausible || gain > r.min_field_gain) {
     update->match = m;
     info.used = true;
     info.field_score = score;

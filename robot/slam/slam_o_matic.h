@@ -49,12 +49,26 @@ struct RecoveryOptions {
   double max_linear_window = 1.5;    // m.
   double min_angular_window = 0.35;  // rad (20°).
   double max_angular_window = 1.48;  // rad (85°).
-  // The search's match replaces the local one when its field score is higher by this.
+  // The search's match replaces the local one when its objective (field
+  // score minus the motion prior's penalty) is higher by this.
   double min_field_gain = 0.02;
+  // The motion prior (mapping::SearchPrior): the prediction — with an
+  // unreliable one, the last step repeated — costs this much field score per
+  // m and per rad away from it, in the search and in the choice between the
+  // local and the search's match. Breaks ties along corridors whose ends are
+  // out of range (docs/slam.md "Recovery").
+  double prior_translation_weight = 0.0;  // Field score per m.
+  double prior_rotation_weight = 0.0;     // Field score per rad.
+  // The search's heading step is chosen for a point this far (m; 0: the
+  // farthest point, Hess 2016 Eq. 7).
+  double angular_step_range = 10.0;
   // The match field (built from the distance map around the window).
   mapping::SearchFieldOptions field = {.unknown_value = 0.25};
   // min_score, max_points, max_point_range, angular_step; the windows are set per scan.
-  mapping::CorrelativeSearchOptions search = {.max_points = 200, .min_score = 0.3};
+  // Points up to 30 m (the farthest walls the map holds, insertion's
+  // max_insert_range 25 m): far returns see the ends of corridors.
+  mapping::CorrelativeSearchOptions search = {
+      .max_point_range = 30.0, .max_points = 200, .min_score = 0.3};
 };
 
 struct SlamOptions {
@@ -149,6 +163,8 @@ class SlamOMatic {
 
   // End points of a scan in the robot frame, thinned by min_point_spacing.
   std::vector<Eigen::Vector2f> ScanPoints(const LaserScan& scan) const;
+  // The same within `max_range` (m) instead of max_match_range.
+  std::vector<Eigen::Vector2f> ScanPoints(const LaserScan& scan, double max_range) const;
 
   // Loop-closure hooks (graph_slam.h). Replaces the map by one built from
   // `scans` inserted at their poses (robot poses, world frame), and moves the
@@ -167,10 +183,13 @@ class SlamOMatic {
   // Sets *from_odometry when the odometry increment was used.
   Pose2 Predict(Time stamp, const std::optional<Pose2>& odometry, bool* from_odometry) const;
   // The recovery of one scan (see RecoveryOptions); may replace update->match.
-  void Recover(std::span<const Eigen::Vector2f> points, double dt, SlamUpdate* update);
-  // The match field of the current map around `center`, as far as the
-  // search can reach from it.
-  mapping::SearchField Field(const Pose2& center, double linear_window) const;
+  // `points` are the matcher's (within max_match_range), `search_points` the
+  // search's and the field score's (within search.max_point_range).
+  void Recover(std::span<const Eigen::Vector2f> points,
+               std::span<const Eigen::Vector2f> search_points, double dt, SlamUpdate* update);
+  // The match field of the current map around `center`, as far as points
+  // `reach` from the robot can land from a window of `linear_window`.
+  mapping::SearchField Field(const Pose2& center, double reach, double linear_window) const;
 
   SlamOptions options_;
   OccupancyGrid grid_;

@@ -1,5 +1,6 @@
 #include "robot/slam/slam_options_json.h"
 
+#include <cmath>
 #include <functional>
 #include <map>
 #include <numbers>
@@ -96,6 +97,10 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"min_angular_window", Field(&r.min_angular_window, "recovery.min_angular_window")},
       {"max_angular_window", Field(&r.max_angular_window, "recovery.max_angular_window")},
       {"min_field_gain", Field(&r.min_field_gain, "recovery.min_field_gain")},
+      {"prior_translation_weight",
+       Field(&r.prior_translation_weight, "recovery.prior_translation_weight")},
+      {"prior_rotation_weight", Field(&r.prior_rotation_weight, "recovery.prior_rotation_weight")},
+      {"angular_step_range", Field(&r.angular_step_range, "recovery.angular_step_range")},
       {"search", [&](const nlohmann::json& v) { return ReadObject(v, "recovery.search", search); }},
       {"field", [&](const nlohmann::json& v) { return ReadObject(v, "recovery.field", field); }},
   };
@@ -165,6 +170,13 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
     return InvalidArgumentError(
         "recovery: max_speed, max_turn_rate and max_prediction_gap must be >= 0");
   }
+  if (!(r.prior_translation_weight >= 0.0 && r.prior_rotation_weight >= 0.0 &&
+        r.angular_step_range >= 0.0 && std::isfinite(r.prior_translation_weight) &&
+        std::isfinite(r.prior_rotation_weight) && std::isfinite(r.angular_step_range))) {
+    return InvalidArgumentError(
+        "recovery: prior_translation_weight, prior_rotation_weight and angular_step_range must "
+        "be finite and >= 0");
+  }
   if (Status s = mapping::ValidateSearchFieldOptions(r.field); !s.ok()) {
     return s.WithContext("recovery.field");
   }
@@ -213,6 +225,9 @@ nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
         {"min_angular_window", o.recovery.min_angular_window},
         {"max_angular_window", o.recovery.max_angular_window},
         {"min_field_gain", o.recovery.min_field_gain},
+        {"prior_translation_weight", o.recovery.prior_translation_weight},
+        {"prior_rotation_weight", o.recovery.prior_rotation_weight},
+        {"angular_step_range", o.recovery.angular_step_range},
         {"search",
          {{"max_point_range", o.recovery.search.max_point_range},
           {"max_points", o.recovery.search.max_points},

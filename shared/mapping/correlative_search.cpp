@@ -30,11 +30,40 @@ uint8_t FieldValue(double d, double sigma, double radius) {
   return static_cast<uint8_t>(std::lround(255.0 * std::exp(-d * d / (2.0 * sigma * sigma))));
 }
 
+// FieldValue tabulated over [0, radius] in steps of radius / kLutSteps (an
+// exp per cell was a fifth of a front-end search's time on Intel).
+class FieldLut {
+ public:
+  static constexpr int kLutSteps = 4096;
+  FieldLut(double sigma, double radius) : radius_(radius), scale_(kLutSteps / radius) {
+    values_.resize(kLutSteps + 1);
+    for (int i = 0; i <= kLutSteps; ++i) values_[i] = FieldValue(i / scale_, sigma, radius);
+  }
+  uint8_t operator()(double d) const {
+    if (!(d <= radius_)) return 0;
+    return values_[static_cast<size_t>(std::lround(d * scale_))];
+  }
+
+ private:
+  double radius_;
+  double scale_;
+  std::vector<uint8_t> values_;
+};
+
 // One heading of the lattice: the points' cells at the window's centre
 // translation (unpadded field coordinates).
 struct Heading {
   double theta = 0.0;
   std::vector<CellIndex> cells;
+  double rotation_penalty = 0.0;  // The prior's, in sum units (points x 255).
+};
+
+// The prior in lattice units: its translation in cells from the window's
+// centre, and sum units per cell of distance.
+struct LatticePrior {
+  bool active = false;
+  double x = 0.0, y = 0.0;
+  double per_cell = 0.0;
 };
 
 // A block of 2^h x 2^h translations [x0, x0 + 2^h) x [y0, y0 + 2^h) (cells,
@@ -44,15 +73,16 @@ struct Node {
   int x0 = 0;
   int y0 = 0;
   int h = 0;
-  int64_t bound = 0;
+  int64_t bound = 0;  // Upper bound of the objective over the block (its value at a leaf).
 };
 
 class Searcher {
  public:
-  Searcher(const SearchField& field, const std::vector<Heading>& headings, int wx, int wy,
-           int64_t min_sum)
+  Searcher(const SearchField& field, const std::vector<Heading>& headings,
+           const LatticePrior& prior, int wx, int wy, int64_t min_sum)
       : field_(field),
         headings_(headings),
+        prior_(prior),
         wx_(wx),
         wy_(wy),
         nx_(2 * wx + 1),
@@ -71,6 +101,18 @@ class Searcher {
       sum += data[static_cast<size_t>(j) * w + i];
     }
     return sum;
+  }
+
+  // The smallest prior penalty over the block of 2^h x 2^h translations at
+  // (x0, y0), heading k (sum units; exact at a leaf, h = 0). Monotone in the
+  // distance, so a block's penalty never exceeds its leaves'.
+  int64_t Penalty(int k, int x0, int y0, int h) const {
+    if (!prior_.active) return 0;
+    const int x1 = std::min(x0 + (1 << h) - 1, wx_), y1 = std::min(y0 + (1 << h) - 1, wy_);
+    const double dx = std::max({0.0, x0 - prior_.x, prior_.x - x1});
+    const double dy = std::max({0.0, y0 - prior_.y, prior_.y - y1});
+    return static_cast<int64_t>(std::floor(prior_.per_cell * std::hypot(dx, dy) +
+                                           headings_[static_cast<size_t>(k)].rotation_penalty));
   }
 
   // Lattice order of the lowest pose of a block: heading, then y, then x.
@@ -99,7 +141,7 @@ class Searcher {
   void Exhaustive() {
     for (int k = 0; k < static_cast<int>(headings_.size()); ++k) {
       for (int y = -wy_; y <= wy_; ++y) {
-        for (int x = -wx_; x <= wx_; ++x) Offer(k, x, y, Sum(k, x, y, 0));
+        for (int x = -wx_; x <= wx_; ++x) Offer(k, x, y, Sum(k, x, y, 0) - Penalty(k, x, y, 0));
       }
     }
     scored_ = int64_t{nx_} * ny_ * static_cast<int64_t>(headings_.size());
@@ -129,7 +171,7 @@ class Searcher {
  private:
   Node Evaluate(int k, int x0, int y0, int h) {
     (h == 0 ? scored_ : bounded_) += 1;
-    return Node{k, x0, y0, h, Sum(k, x0, y0, h)};
+    return Node{k, x0, y0, h, Sum(k, x0, y0, h) - Penalty(k, x0, y0, h)};
   }
 
   void SortBestFirst(std::vector<Node>& nodes) const {
@@ -163,6 +205,7 @@ class Searcher {
 
   const SearchField& field_;
   const std::vector<Heading>& headings_;
+  const LatticePrior prior_;
   const int wx_, wy_, nx_, ny_;
   const int64_t min_sum_;
   bool found_ = false;
@@ -239,6 +282,25 @@ Status ValidateSearchOptions(const CorrelativeSearchOptions& options) {
     return InvalidArgumentError("correlative search: min_score must be in [0, 1], got " +
                                 std::to_string(options.min_score));
   }
+  if (!(options.angular_step_range >= 0.0) || !std::isfinite(options.angular_step_range)) {
+    return InvalidArgumentError("correlative search: angular_step_range must be >= 0 (m), got " +
+                                std::to_string(options.angular_step_range));
+  }
+  if (options.prior) {
+    const SearchPrior& p = *options.prior;
+    if (!(p.translation_weight >= 0.0) || !std::isfinite(p.translation_weight)) {
+      return InvalidArgumentError(
+          "correlative search: prior.translation_weight must be >= 0, got " +
+          std::to_string(p.translation_weight));
+    }
+    if (!(p.rotation_weight >= 0.0) || !std::isfinite(p.rotation_weight)) {
+      return InvalidArgumentError("correlative search: prior.rotation_weight must be >= 0, got " +
+                                  std::to_string(p.rotation_weight));
+    }
+    if (!p.pose.translation().allFinite() || !std::isfinite(p.pose.theta())) {
+      return InvalidArgumentError("correlative search: prior.pose must be finite");
+    }
+  }
   return Status::Ok();
 }
 
@@ -311,12 +373,13 @@ SearchField SearchField::FromDistanceMap(const DistanceMap& map, const SearchFie
   const double max_distance = map.max_distance();
   const uint8_t unknown =
       grid ? static_cast<uint8_t>(std::lround(255.0 * options.unknown_value)) : 0;
+  const FieldLut lut(options.sigma, options.radius);
   return Build(region, options, [&](int i, int j) -> uint8_t {
     const CellIndex c = lo + CellIndex(i, j);
     if (!m.Contains(c)) return unknown;
     const double d = map.At(c);
     // The map clamps at its radius: a cell at max_distance has no obstacle near.
-    const uint8_t v = d >= max_distance ? 0 : FieldValue(d, options.sigma, options.radius);
+    const uint8_t v = d >= max_distance ? 0 : lut(d);
     return grid && !grid->IsKnown(c) ? std::max(v, unknown) : v;
   });
 }
@@ -327,10 +390,10 @@ SearchField SearchField::FromOccupancyGrid(const OccupancyGrid& grid,
   const Grid2D<float> squared = SquaredDistanceTransform(grid.ObstacleMask());
   const double res = grid.limits().resolution();
   const uint8_t unknown = static_cast<uint8_t>(std::lround(255.0 * options.unknown_value));
+  const FieldLut lut(options.sigma, options.radius);
   return Build(grid.limits(), options, [&](int i, int j) -> uint8_t {
     const float d2 = squared.at(i, j);
-    const uint8_t v =
-        std::isfinite(d2) ? FieldValue(std::sqrt(d2) * res, options.sigma, options.radius) : 0;
+    const uint8_t v = std::isfinite(d2) ? lut(std::sqrt(d2) * res) : 0;
     return grid.IsKnown(CellIndex(i, j)) ? v : std::max(v, unknown);
   });
 }
@@ -354,6 +417,9 @@ CorrelativeMatch SearchPose(const SearchField& field, std::span<const Eigen::Vec
     // Hess 2016, Eq. 7: the farthest point moves by at most one cell.
     double d_max = res;
     for (const Eigen::Vector2f& p : used) d_max = std::max(d_max, double(p.norm()));
+    if (options.angular_step_range > 0.0) {
+      d_max = std::max(res, std::min(d_max, options.angular_step_range));
+    }
     step = std::acos(1.0 - res * res / (2.0 * d_max * d_max));
   }
   const int wx = static_cast<int>(std::ceil(options.linear_window / res - 1e-9));
@@ -373,7 +439,20 @@ CorrelativeMatch SearchPose(const SearchField& field, std::span<const Eigen::Vec
 
   const int64_t n = static_cast<int64_t>(used.size());
   const int64_t min_sum = static_cast<int64_t>(std::ceil(options.min_score * 255.0 * n - 1e-6));
-  Searcher searcher(field, headings, wx, wy, min_sum);
+  LatticePrior prior;
+  if (options.prior) {
+    const SearchPrior& p = *options.prior;
+    const double units = 255.0 * static_cast<double>(n);
+    prior.active = true;
+    prior.x = (p.pose.x() - center.x()) / res;
+    prior.y = (p.pose.y() - center.y()) / res;
+    prior.per_cell = units * p.translation_weight * res;
+    for (Heading& h : headings) {
+      h.rotation_penalty =
+          units * p.rotation_weight * std::abs(NormalizeAngle(h.theta - p.pose.theta()));
+    }
+  }
+  Searcher searcher(field, headings, prior, wx, wy, min_sum);
   if (options.branch_and_bound) {
     searcher.BranchAndBound();
   } else {
@@ -386,7 +465,11 @@ CorrelativeMatch SearchPose(const SearchField& field, std::span<const Eigen::Vec
   match.found = true;
   match.pose = Pose2(center.x() + searcher.best_x() * res, center.y() + searcher.best_y() * res,
                      headings[static_cast<size_t>(searcher.best_k())].theta);
-  match.score = static_cast<double>(searcher.best_sum()) / (255.0 * static_cast<double>(n));
+  const int64_t penalty =
+      searcher.Penalty(searcher.best_k(), searcher.best_x(), searcher.best_y(), 0);
+  match.objective = static_cast<double>(searcher.best_sum()) / (255.0 * static_cast<double>(n));
+  match.score =
+      static_cast<double>(searcher.best_sum() + penalty) / (255.0 * static_cast<double>(n));
   return match;
 }
 

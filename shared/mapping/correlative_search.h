@@ -29,6 +29,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -103,12 +104,32 @@ class SearchField {
   std::vector<Grid2D<uint8_t>> levels_;  // Padded by pad_ cells on the low sides.
 };
 
+// A soft prior on the pose (a motion model: where the robot probably went).
+// The objective of a pose is its score minus translation_weight x its
+// distance from `pose` (m) minus rotation_weight x its heading difference
+// (rad): among poses that match about equally well (a corridor whose ends
+// are out of range) the one nearer the prior wins, while a clearly better
+// match farther away still does. The penalty form of the delta cost weights
+// of Cartographer's real-time correlative matcher (Hess et al. 2016 §IV),
+// additive so that branch and bound stays exact: a block's bound subtracts
+// the smallest penalty over the block.
+struct SearchPrior {
+  Pose2 pose;
+  double translation_weight = 0.0;  // Score per m, >= 0.
+  double rotation_weight = 0.0;     // Score per rad, >= 0.
+};
+
 struct CorrelativeSearchOptions {
   double linear_window = 1.0;   // Half-width of the window in x and y (m).
   double angular_window = 0.7;  // Half-width in heading (rad, 40°).
   // Heading step (rad); 0 chooses it so that the farthest point moves by at
   // most one cell per step (Hess 2016, Eq. 7).
   double angular_step = 0.0;
+  // With angular_step 0: the step is chosen for a point at this range
+  // instead of the farthest one (m; 0: the farthest). Farther points move by
+  // a little more than a cell per step, which the refinement takes back; the
+  // number of headings, hence the time, falls in proportion.
+  double angular_step_range = 0.0;
   double max_point_range = 15.0;  // Points farther from the sensor are not used (m).
   int max_points = 0;             // Evenly thinned to at most this many (0: all).
   // Poses whose score cannot reach this are pruned; no pose at or above it
@@ -117,28 +138,31 @@ struct CorrelativeSearchOptions {
   // false: scores every lattice pose (the exhaustive reference the tests and
   // the benchmark compare branch and bound against; same result, slower).
   bool branch_and_bound = true;
+  std::optional<SearchPrior> prior = std::nullopt;  // None: every pose of the window alike.
 };
 
 // OK, or INVALID_ARGUMENT naming the first bad field: windows >= 0 and finite
-// (angular at most pi), angular_step >= 0, max_point_range > 0, max_points >=
-// 0, min_score in [0, 1]. SearchPose REQUIRES valid options.
+// (angular at most pi), angular_step and angular_step_range >= 0,
+// max_point_range > 0, max_points >= 0, min_score in [0, 1], prior weights
+// >= 0 and finite. SearchPose REQUIRES valid options.
 Status ValidateSearchOptions(const CorrelativeSearchOptions& options);
 
 struct CorrelativeMatch {
-  bool found = false;   // A pose scored at least min_score.
-  Pose2 pose;           // Best lattice pose (the window's centre when not found).
-  double score = 0.0;   // Its mean field value in [0, 1].
-  int64_t scored = 0;   // Leaf poses scored exactly.
-  int64_t bounded = 0;  // Upper bounds computed (inner nodes of the search).
-  int64_t lattice = 0;  // Poses of the full window lattice, for the pruning ratio.
+  bool found = false;      // A pose scored at least min_score.
+  Pose2 pose;              // Best lattice pose (the window's centre when not found).
+  double score = 0.0;      // Its mean field value in [0, 1].
+  double objective = 0.0;  // The score minus the prior's penalty (= score without a prior).
+  int64_t scored = 0;      // Leaf poses scored exactly.
+  int64_t bounded = 0;     // Upper bounds computed (inner nodes of the search).
+  int64_t lattice = 0;     // Poses of the full window lattice, for the pruning ratio.
 };
 
 // Searches the window around `center` (world frame of the field) for the pose
 // of `points` (robot frame, metres). The lattice: x and y at the field's
 // resolution, ceil(window / step) steps either side of the centre; heading at
-// angular_step. Returns the lattice pose of the highest score (ties: lowest
+// angular_step. Returns the lattice pose of the highest objective (ties: lowest
 // heading index, then y, then x), exactly what scoring every lattice pose
-// would return. Pure.
+// would return; found when that objective is at least min_score. Pure.
 CorrelativeMatch SearchPose(const SearchField& field, std::span<const Eigen::Vector2f> points,
                             const Pose2& center, const CorrelativeSearchOptions& options = {});
 

@@ -127,6 +127,72 @@ TEST_F(CorrelativeSearchTest, BranchAndBoundReturnsTheExhaustiveResult) {
   EXPECT_GE(found, 6);  // The comparison covers matches, not only misses.
 }
 
+TEST_F(CorrelativeSearchTest, WithAPriorBranchAndBoundStaysExact) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int moved = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    const Pose2 truth(3.0 + 1.5 * u(rng), 3.0 + u(rng), u(rng) * 3.0);
+    const std::vector<Eigen::Vector2f> points = Scan(truth);
+    const Pose2 center(truth.x() + 0.3 * u(rng), truth.y() + 0.3 * u(rng),
+                       truth.theta() + 0.2 * u(rng));
+    CorrelativeSearchOptions options;
+    options.linear_window = 0.4;
+    options.angular_window = 0.25;
+    options.max_points = 150;
+    options.min_score = 0.3;
+    const CorrelativeMatch plain = SearchPose(field_, points, center, options);
+    // A strong prior somewhere in the window pulls the result off the best score.
+    options.prior =
+        SearchPrior{.pose = Pose2(center.x() + 0.35 * u(rng), center.y() + 0.35 * u(rng),
+                                  center.theta() + 0.2 * u(rng)),
+                    .translation_weight = 3.0,
+                    .rotation_weight = 3.0};
+    const CorrelativeMatch bnb = SearchPose(field_, points, center, options);
+    options.branch_and_bound = false;
+    const CorrelativeMatch all = SearchPose(field_, points, center, options);
+    ASSERT_EQ(bnb.found, all.found) << "trial " << trial;
+    EXPECT_EQ(bnb.pose.x(), all.pose.x()) << "trial " << trial;
+    EXPECT_EQ(bnb.pose.y(), all.pose.y()) << "trial " << trial;
+    EXPECT_EQ(bnb.pose.theta(), all.pose.theta()) << "trial " << trial;
+    EXPECT_EQ(bnb.objective, all.objective) << "trial " << trial;
+    EXPECT_EQ(bnb.score, all.score) << "trial " << trial;
+    EXPECT_LE(bnb.objective, bnb.score);
+    EXPECT_LE(bnb.score, plain.score);
+    EXPECT_LT(bnb.scored, all.scored);
+    moved += (bnb.pose.translation() - plain.pose.translation()).norm() > 1e-9;
+  }
+  EXPECT_GE(moved, 4);  // The prior changed the answer: the comparison covers it.
+}
+
+TEST(CorrelativeSearchPriorTest, BreaksTiesAlongACorridorTowardsThePrior) {
+  // Two parallel walls, no ends: every shift along x scores the same.
+  const MapLimits limits(0.05, Eigen::Vector2d(0.0, 0.0), 200, 60);
+  Grid2D<uint8_t> walls(limits, 0);
+  for (int i = 0; i < 200; ++i) walls.at(i, 10) = walls.at(i, 50) = 1;
+  const SearchField field = SearchField::FromDistanceMap(DistanceMap::ComputeExact(walls, 0.3));
+  std::vector<Eigen::Vector2f> points;
+  for (int k = -20; k <= 20; ++k) {
+    points.emplace_back(0.1f * k, -1.0f);
+    points.emplace_back(0.1f * k, 1.0f);
+  }
+  const Pose2 center(5.0, 1.525, 0.0);  // On the corridor's axis (cell centres).
+  CorrelativeSearchOptions options;
+  options.linear_window = 1.0;
+  options.angular_window = 0.1;
+  const CorrelativeMatch plain = SearchPose(field, points, center, options);
+  ASSERT_TRUE(plain.found);
+  EXPECT_NEAR(plain.pose.x(), 4.0, 1e-9);  // Ties: lowest x.
+  options.prior = SearchPrior{
+      .pose = Pose2(5.8, 1.525, 0.0), .translation_weight = 0.01, .rotation_weight = 0.0};
+  const CorrelativeMatch pulled = SearchPose(field, points, center, options);
+  ASSERT_TRUE(pulled.found);
+  EXPECT_NEAR(pulled.pose.x(), 5.8, 0.026);
+  EXPECT_NEAR(pulled.pose.y(), 1.525, 1e-9);
+  EXPECT_EQ(pulled.score, plain.score);
+  EXPECT_NEAR(pulled.objective, pulled.score, 0.01 * 0.026);
+}
+
 TEST_F(CorrelativeSearchTest, SameInputSameOutput) {
   const Pose2 truth(2.5, 4.0, -1.0);
   const std::vector<Eigen::Vector2f> points = Scan(truth);
@@ -184,6 +250,18 @@ TEST(CorrelativeSearchOptionsTest, BadOptionsAreRejectedByName) {
   o.angular_step = std::nan("");
   EXPECT_THAT(ValidateSearchOptions(o),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("angular_step")));
+
+  o = {};
+  o.angular_step_range = -1.0;
+  EXPECT_THAT(ValidateSearchOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("angular_step_range")));
+  o = {};
+  o.prior = SearchPrior{.pose = Pose2(), .translation_weight = -0.1};
+  EXPECT_THAT(ValidateSearchOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("prior.translation_weight")));
+  o.prior = SearchPrior{.pose = Pose2(), .rotation_weight = std::nan("")};
+  EXPECT_THAT(ValidateSearchOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("prior.rotation_weight")));
 
   SearchFieldOptions f;
   f.levels = 0;
