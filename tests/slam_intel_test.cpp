@@ -43,11 +43,13 @@ TEST(SlamIntelTest, OdometryFreeDefaultOptionsFollowTheCorrectedKeyframes) {
   // Every scan but the first comes more than 0.5 s after the previous one (or
   // before it): the prediction is unreliable, the search runs.
   EXPECT_GE(searched, 880);  // 894 on 2026-12-20 (scans 1-14 s apart).
-  // Measured (docs/benchmarks.md, 2026-12-20): 0.1170 m on 1 m pairs, 0.4877 m
-  // on 5 m pairs here, 0.1154 / 0.4471 m by `cartomatic slam` (before the recovery: 3.28 m / 7.13
-  // m). Targets 0.05 / 0.10 m over all pairs are not met yet (docs/slam.md "Recovery").
-  EXPECT_LT(near.all.translation_m.mean, 0.14);
-  EXPECT_LT(far.all.translation_m.mean, 0.55);
+  // Measured (docs/benchmarks.md, 2026-12-20, branch intel): 0.0553 m on 1 m
+  // pairs, 0.2038 m on 5 m pairs, here and by `cartomatic slam --loop-closure
+  // off` alike (before: 0.117 / 0.488 m; before the recovery 3.28 / 7.13 m).
+  // Targets 0.05 m on 1 m pairs and 0.10 m over all pairs are not met yet
+  // (docs/slam.md "Recovery").
+  EXPECT_LT(near.all.translation_m.mean, 0.065);
+  EXPECT_LT(far.all.translation_m.mean, 0.24);
 }
 
 }  // namespace
