@@ -12,7 +12,9 @@
 // (shared/mapping/correlative_search.h, Hess et al. 2016 §V) over a window
 // that grows with the time since the last scan, then Nelder–Mead from its best
 // pose; the match with the higher field score (the fraction of points near a
-// wall, softly) wins.
+// wall, softly) wins. An unreliable prediction is the last step repeated, and
+// its scan is matched with returns up to the search's range (30 m) rather
+// than max_match_range: far returns see the ends of corridors.
 //
 // The map grows in whole tiles as the robot goes: no size to guess.
 // Not thread-safe; owned by the SLAM loop.
