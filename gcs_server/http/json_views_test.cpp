@@ -42,8 +42,25 @@ TEST(JsonViewsTest, MissionIsTheApiMission) {
   EXPECT_EQ(MissionJson(Finished()).dump(),
             R"({"coverage":0.5,"created_wall_ms":1797000000000,"elapsed_s":84.25,)"
             R"("end_reason":"time_limit","ended_t":96.75,"explored_m2":231.5,"id":3,)"
-            R"("keyframes":null,"robots":[0,1,2,3,4],"started_t":12.5,"state":"finished",)"
-            R"("strategy":"minpos","time_limit_s":1800.0})");
+            R"("keyframes":null,"map_optimization":null,"robots":[0,1,2,3,4],"started_t":12.5,)"
+            R"("state":"finished","strategy":"minpos","time_limit_s":1800.0})");
+  MissionInfo optimized = Finished();
+  MapOptimization o;
+  o.keyframes = 2571;
+  o.closures = 1712;
+  o.inter_robot_closures = 1409;
+  o.optimizations = 61;
+  o.last_t = Time(microseconds(507300000));
+  o.last_wall = Time(milliseconds(1797000512345));
+  o.last_solve_ms = 135.3;
+  o.max_solve_ms = 330.3;
+  o.last_rebuild_ms = 2730.5;
+  o.final = true;
+  optimized.optimization = o;
+  EXPECT_EQ(MissionJson(optimized)["map_optimization"].dump(),
+            R"({"closures":1712,"final":true,"inter_robot_closures":1409,"keyframes":2571,)"
+            R"("last_rebuild_ms":2730.5,"last_solve_ms":135.3,"last_t":507.3,)"
+            R"("last_wall_ms":1797000512345,"max_solve_ms":330.3,"optimizations":61,"queued":0})");
   MissionInfo counted = Finished();
   counted.keyframes = {KeyframeCount{0, 12, 12, 0}, KeyframeCount{1, 9, 7, 2}};
   counted.map_keyframes = 19;

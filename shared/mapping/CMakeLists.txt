@@ -3,7 +3,8 @@
 # global map, Slam-O-matic's Nelder–Mead scan matcher (paper §II, Eq. 1), the
 # correlative branch-and-bound search (Hess et al. 2016, §V), the pose graph
 # and its sparse pose adjustment (Konolige 2010), loop closure, and the
-# point-to-line refinement of scan poses (Censi 2008). No I/O.
+# point-to-line refinement of scan poses (Censi 2008), the station's fleet
+# pose graph map. No I/O.
 cartomatic_library(cartomatic_mapping LAYER algorithm
   SOURCES
     scan_insertion.cpp
@@ -15,6 +16,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     pose_graph.cpp
     loop_closure.cpp
     scan_refinement.cpp
+    fleet_graph_map.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp
@@ -30,4 +32,6 @@ add_unit_test(NAME mapping_correlative_search_test SOURCES correlative_search_te
   DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_pose_graph_test SOURCES pose_graph_test.cpp DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_scan_refinement_test SOURCES scan_refinement_test.cpp
+  DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_fleet_graph_map_test SOURCES fleet_graph_map_test.cpp
   DEPS cartomatic_mapping)

@@ -22,12 +22,32 @@ export interface Mission {
   coverage: number | null;
   /** Keyframes recorded by each robot vs stored by the station; null when unknown (docs/api.md). */
   keyframes?: MissionKeyframes | null;
+  /** The station's pose graph of the mission; null when the station does not hold it. */
+  map_optimization?: MapOptimization | null;
 }
 
 export interface MissionKeyframes {
   robots: { robot: number; recorded: number; stored: number; missing: number }[];
   complete: boolean;
   in_map: number;
+}
+
+/** The station's joint pose graph over every robot's keyframes (docs/api.md). */
+export interface MapOptimization {
+  keyframes: number;
+  closures: number;
+  inter_robot_closures: number;
+  optimizations: number;
+  /** Mission time of the newest keyframe in the last optimisation. */
+  last_t: number | null;
+  last_wall_ms: number | null;
+  last_solve_ms: number;
+  max_solve_ms: number;
+  last_rebuild_ms: number;
+  /** Keyframes waiting for the graph at the last optimisation (0: it keeps pace). */
+  queued: number;
+  /** The final optimisation (after the mission's end) is applied. */
+  final: boolean;
 }
 
 export type RobotMode = 'idle' | 'exploring' | 'returning' | 'done' | 'aborted' | 'stuck' | 'failed';
