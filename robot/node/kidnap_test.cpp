@@ -17,19 +17,8 @@ namespace cartomatic::node {
 namespace {
 
 using ::cartomatic::node::testing::InProcessFleet;
+using ::cartomatic::node::testing::SmallBuilding;
 using ::cartomatic::testing::IsOk;
-
-sim::Building SmallBuilding() {
-  sim::BuildingOptions b;
-  b.seed = 5;
-  b.rooms = 4;
-  b.length = 12.0;
-  b.resolution = 0.05;
-  b.min_room_depth = 3.5;
-  b.max_room_depth = 4.5;
-  b.min_room_width = 3.0;
-  return sim::GenerateBuilding(b);
-}
 
 double Error(InProcessFleet& fleet) {
   return (fleet.node(0).pose().translation() - fleet.sim().TruePose(0).translation()).norm();

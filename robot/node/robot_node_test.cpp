@@ -15,18 +15,7 @@ namespace {
 using ::cartomatic::testing::IsOk;
 
 using ::cartomatic::node::testing::InProcessFleet;
-
-sim::Building SmallBuilding() {
-  sim::BuildingOptions b;
-  b.seed = 5;
-  b.rooms = 4;
-  b.length = 12.0;
-  b.resolution = 0.05;
-  b.min_room_depth = 3.5;
-  b.max_room_depth = 4.5;
-  b.min_room_width = 3.0;
-  return sim::GenerateBuilding(b);
-}
+using ::cartomatic::node::testing::SmallBuilding;
 
 TEST(RobotNodeOptionsTest, RejectsBadValues) {
   RobotNodeOptions o;

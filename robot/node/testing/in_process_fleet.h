@@ -18,6 +18,20 @@
 
 namespace cartomatic::node::testing {
 
+// A 12 m building of four rooms (seed 5): small enough for a robot to explore
+// in a minute of simulated time.
+inline sim::Building SmallBuilding() {
+  sim::BuildingOptions b;
+  b.seed = 5;
+  b.rooms = 4;
+  b.length = 12.0;
+  b.resolution = 0.05;
+  b.min_room_depth = 3.5;
+  b.max_room_depth = 4.5;
+  b.min_room_width = 3.0;
+  return sim::GenerateBuilding(b);
+}
+
 // Fraction of the building's free cells that the map knows (unknown cells of the
 // floor plan and walls are not counted).
 inline double KnownFraction(const Grid2D<uint8_t>& truth, const Grid2D<uint8_t>& map) {
