@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "robot/slam/weak_direction.h"
+#include "shared/mapping/scan_points.h"
 
 namespace cartomatic::slam {
 
@@ -22,24 +23,9 @@ std::vector<Eigen::Vector2f> SlamOMatic::ScanPoints(const LaserScan& scan) const
 }
 
 std::vector<Eigen::Vector2f> SlamOMatic::ScanPoints(const LaserScan& scan, double max_range) const {
-  std::vector<Eigen::Vector2f> points;
-  points.reserve(scan.ranges.size());
-  const double spacing2 = options_.min_point_spacing * options_.min_point_spacing;
-  Eigen::Vector2d last(1e9, 1e9);
-  for (size_t k = 0; k < scan.ranges.size(); ++k) {
-    if (!scan.IsReturn(k) || scan.ranges[k] > options_.insertion.max_insert_range ||
-        scan.ranges[k] > max_range) {
-      continue;
-    }
-    const double a = scan.BeamAngle(k);
-    const Eigen::Vector2d p =
-        options_.sensor_in_robot *
-        Eigen::Vector2d(scan.ranges[k] * std::cos(a), scan.ranges[k] * std::sin(a));
-    if ((p - last).squaredNorm() < spacing2) continue;
-    last = p;
-    points.push_back(p.cast<float>());
-  }
-  return points;
+  return mapping::ScanEndPoints(scan, options_.sensor_in_robot,
+                                std::min(options_.insertion.max_insert_range, max_range),
+                                options_.min_point_spacing);
 }
 
 Pose2 SlamOMatic::Predict(Time stamp, const std::optional<Pose2>& odometry,

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "shared/mapping/scan_points.h"
+
 namespace cartomatic::mapping {
 
 LoopClosureOptions FleetGraphMapOptions::StationLoopClosureOptions() {
@@ -47,19 +49,8 @@ Result<bool> FleetGraphMap::Add(int robot, const Keyframe& keyframe) {
   k.pose = keyframe.pose;
   k.sensor_in_robot = keyframe.sensor_in_robot;
   k.scan = keyframe.scan;
-  const LaserScan& scan = keyframe.scan;
-  const double spacing2 = options_.point_spacing * options_.point_spacing;
-  Eigen::Vector2d last(1e9, 1e9);
-  for (size_t b = 0; b < scan.ranges.size(); ++b) {
-    if (!scan.IsReturn(b) || scan.ranges[b] > options_.max_point_range) continue;
-    const double a = scan.BeamAngle(b);
-    const Eigen::Vector2d p =
-        keyframe.sensor_in_robot *
-        Eigen::Vector2d(scan.ranges[b] * std::cos(a), scan.ranges[b] * std::sin(a));
-    if ((p - last).squaredNorm() < spacing2) continue;
-    last = p;
-    k.points.push_back(p.cast<float>());
-  }
+  k.points = ScanEndPoints(keyframe.scan, keyframe.sensor_in_robot, options_.max_point_range,
+                           options_.point_spacing);
   Result<bool> solved = closure_.AddKeyframe(k);
   if (!solved.ok()) return solved.status().WithContext("robot " + std::to_string(robot));
   nodes_[robot][keyframe.seq] = closure_.num_keyframes() - 1;
