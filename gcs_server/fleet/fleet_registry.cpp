@@ -46,6 +46,21 @@ std::vector<FleetEvent> FleetRegistry::OnState(const RobotStatus& state, Time wa
         {"alert", "error", state.robot,
          name + " is " + ModeName(state.mode) + (state.detail.empty() ? "" : ": " + state.detail)});
   }
+  // Localisation: one alert per loss, an event when it is found again.
+  if (state.localisation == LocalisationState::kLost && !entry.localisation_alerted) {
+    entry.localisation_alerted = true;
+    ++entry.localisation_losses;
+    std::string message = name + " does not know where it is (localisation lost, quality " +
+                          Percent(state.localisation_quality) + ")";
+    if (!state.detail.empty()) message += ": " + state.detail;
+    events.push_back({"alert", "error", state.robot, message});
+  } else if (state.localisation != LocalisationState::kLost && entry.localisation_alerted) {
+    entry.localisation_alerted = false;
+    events.push_back({"robot", "info", state.robot,
+                      name + " relocalised (" +
+                          std::string(LocalisationStateName(state.localisation)) + ", quality " +
+                          Percent(state.localisation_quality) + ")"});
+  }
   if (state.state_of_charge < options_.battery_low && !entry.battery_alerted) {
     events.push_back({"alert", "warning", state.robot,
                       name + " battery low (" + Percent(state.state_of_charge) + ")"});

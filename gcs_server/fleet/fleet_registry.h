@@ -1,8 +1,10 @@
 // The ground station's view of the fleet: each robot's latest state, whether
 // it is alive (DDS liveliness of its writer, and how long it has been silent),
 // and the alerts an operator must see — robot lost, silent, stuck or failed,
-// battery low. Alerts are raised once when the condition starts and cleared
-// when it ends, so a stuck robot is one alert, not one per sample.
+// battery low, robot does not know where it is (RobotStatus.localisation
+// lost: one "error" alert per loss, and an "info" event when it relocalises).
+// Alerts are raised once when the condition starts and cleared when it ends,
+// so a stuck robot is one alert, not one per sample.
 //
 // Fed with plain values (the app converts DDS samples); decisions are taken on
 // the `wall` times it is given, so tests drive it with a fake clock.
@@ -44,6 +46,8 @@ struct RobotEntry {
   // Conditions currently raised (for raise-once/clear).
   bool silent = false;
   bool battery_alerted = false;
+  bool localisation_alerted = false;  // A loss of localisation was raised.
+  int localisation_losses = 0;        // Losses raised (one per loss).
 };
 
 // Not thread-safe: owned by the station's state lock.

@@ -37,6 +37,38 @@ TEST(FleetRegistryTest, JoinModeChangesAndStuckAlertOnce) {
   EXPECT_TRUE(fleet.OnState(stuck, Wall(0.6)).empty());  // Once, not per sample.
 }
 
+TEST(FleetRegistryTest, LocalisationLostRaisedOncePerLossAndRelocalisedEvent) {
+  FleetRegistry fleet;
+  RobotStatus s = State(1, "exploring");
+  EXPECT_EQ(CountAlerts(fleet.OnState(s, Wall(0))), 0);
+  s.localisation = LocalisationState::kDegraded;
+  s.localisation_quality = 0.7;
+  EXPECT_EQ(CountAlerts(fleet.OnState(s, Wall(0.2))), 0) << "degraded is no alert";
+  s.localisation = LocalisationState::kLost;
+  s.localisation_quality = 0.2;
+  s.detail = "lost: jumped 1.86 m from the wheels within 3 s";
+  std::vector<FleetEvent> e = fleet.OnState(s, Wall(0.4));
+  ASSERT_EQ(CountAlerts(e), 1);
+  EXPECT_EQ(e[0].severity, "error");
+  EXPECT_NE(e[0].message.find("robot 1 does not know where it is"), std::string::npos);
+  EXPECT_NE(e[0].message.find("20 %"), std::string::npos);
+  EXPECT_NE(e[0].message.find("jumped 1.86 m"), std::string::npos);
+  EXPECT_TRUE(fleet.OnState(s, Wall(0.6)).empty());  // Once per loss, not per sample.
+  s.localisation = LocalisationState::kDegraded;
+  s.detail = "relocalised";
+  e = fleet.OnState(s, Wall(0.8));
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].kind, "robot");
+  EXPECT_NE(e[0].message.find("robot 1 relocalised (degraded"), std::string::npos);
+  EXPECT_EQ(fleet.robots().at(1).localisation_losses, 1);
+  s.localisation = LocalisationState::kLost;  // A second loss: a second alert.
+  EXPECT_EQ(CountAlerts(fleet.OnState(s, Wall(1.0))), 1);
+  EXPECT_EQ(fleet.robots().at(1).localisation_losses, 2);
+  // A robot that joins lost is raised at once.
+  s.robot = 4;
+  EXPECT_EQ(CountAlerts(fleet.OnState(s, Wall(1.2))), 1);
+}
+
 TEST(FleetRegistryTest, BatteryLowRaisedOnceWithHysteresis) {
   FleetRegistry fleet;
   fleet.OnState(State(0, "exploring", 0.5), Wall(0));

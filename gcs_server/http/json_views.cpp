@@ -39,6 +39,8 @@ json RobotJson(const FleetRobot& robot) {
            {"path", path},
            {"distance", RoundTo(s.distance, 0.01)},
            {"frontiers", s.frontiers},
+           {"localisation", LocalisationStateName(s.localisation)},
+           {"localisation_quality", RoundTo(s.localisation_quality, 0.01)},
            {"detail", robot.detail}};
   if (robot.truth) {
     const Pose2& p = *robot.truth;

@@ -150,14 +150,17 @@ TEST(JsonViewsTest, FleetIsTheApiFleet) {
   EXPECT_EQ(j["dropped_samples"], 4);
   ASSERT_EQ(j["robots"].size(), 1u);
   const json& r = j["robots"][0];
-  EXPECT_EQ(Keys(r), (std::set<std::string>{"id", "x", "y", "theta", "v", "w", "battery", "mode",
-                                            "alive", "last_seen_s", "target", "path", "distance",
-                                            "frontiers", "detail"}))
+  EXPECT_EQ(Keys(r),
+            (std::set<std::string>{"id", "x", "y", "theta", "v", "w", "battery", "mode", "alive",
+                                   "last_seen_s", "target", "path", "distance", "frontiers",
+                                   "localisation", "localisation_quality", "detail"}))
       << "no truth without ground truth";
   EXPECT_EQ(r["id"], 2);
   EXPECT_DOUBLE_EQ(r["x"].get<double>(), 1.235) << "millimetres";
   EXPECT_DOUBLE_EQ(r["y"].get<double>(), -3.4);
   EXPECT_EQ(r["mode"], "exploring");
+  EXPECT_EQ(r["localisation"], "ok");
+  EXPECT_DOUBLE_EQ(r["localisation_quality"].get<double>(), 1.0);
   EXPECT_EQ(r["alive"], true);
   EXPECT_DOUBLE_EQ(r["last_seen_s"].get<double>(), 0.12) << "centiseconds";
   EXPECT_EQ(r["target"], json::array({4.0, 5.5}));
