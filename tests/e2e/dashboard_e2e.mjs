@@ -128,6 +128,12 @@ try {
     (await page.evaluate(() => window.__cartomatic.knownCells)) > Math.max(1000, 1.5 * cellsAtStart), 240000);
   const modes = await page.locator('#fleet-panel [data-robot-id] [data-field="mode"]').allTextContents();
   if (!modes.some((m) => /exploring|returning/i.test(m))) throw new Error(`no robot exploring: ${modes}`);
+  // Every robot has a localisation badge; the running robots of a normal run know where they are.
+  const locStates = await page.locator('#fleet-panel [data-robot-id] [data-field="localisation"]')
+    .evaluateAll((els) => els.map((e) => e.getAttribute('data-state')));
+  if (locStates.length !== Number(robots) || !locStates.every((s) => s === 'ok' || s === 'degraded')) {
+    throw new Error(`localisation badges: ${JSON.stringify(locStates)} (want ${robots}, none lost)`);
+  }
   const canvasLater = await page.evaluate(() => document.querySelector('#map-canvas').toDataURL());
   if (canvasLater === canvasAtStart) throw new Error('the map canvas did not change');
   const debug = await page.evaluate(() => ({ ...window.__cartomatic }));

@@ -1,4 +1,5 @@
-// The fleet table (#fleet-panel): one row per robot with mode, battery, speed, distance and
+// The fleet table (#fleet-panel): one row per robot with mode, a localisation badge ("LOST"
+// red, "DEGRADED" amber, with the quality; nothing while ok), battery, speed, distance and
 // last-seen age; a click selects the robot, the row's Stop button stops it after a confirm.
 import { api, describeError } from './api';
 import { modeClass, robotColor } from './colors';
@@ -14,6 +15,7 @@ export interface FleetPanelOptions {
 interface Row {
   tr: HTMLTableRowElement;
   mode: HTMLElement;
+  loc: HTMLElement;
   batteryBar: HTMLElement;
   batteryText: HTMLElement;
   speed: HTMLElement;
@@ -105,6 +107,7 @@ export class FleetPanel {
   private addRow_(id: number): Row {
     const colour = robotColor(id);
     const mode = el('span', { class: 'mode', 'data-field': 'mode' }, '');
+    const loc = el('span', { class: 'loc loc-ok', 'data-field': 'localisation', 'data-state': 'ok' }, '');
     const batteryBar = el('span', { class: 'batt-fill' });
     const batteryText = el('span', { class: 'batt-text', 'data-field': 'battery' }, '');
     const stop = el(
@@ -121,7 +124,7 @@ export class FleetPanel {
         el('span', { class: 'swatch', style: `background:${colour}` }),
         el('span', { class: 'rid' }, `R${id}`),
       ),
-      el('td', { class: 'c-mode' }, mode),
+      el('td', { class: 'c-mode' }, mode, loc),
       el('td', { class: 'c-batt' }, el('span', { class: 'batt' }, batteryBar), batteryText),
       el('td', { class: 'num', 'data-field': 'speed' }),
       el('td', { class: 'num', 'data-field': 'distance' }),
@@ -132,6 +135,7 @@ export class FleetPanel {
     const row: Row = {
       tr,
       mode,
+      loc,
       batteryBar,
       batteryText,
       speed: cells[0]!,
@@ -165,6 +169,17 @@ export class FleetPanel {
     setText(row.mode, r.mode);
     row.mode.className = `mode ${modeClass(r.mode)}`;
     row.mode.title = r.detail || r.mode;
+    const loc = r.localisation ?? 'ok';
+    const quality = Math.round(Math.max(0, Math.min(1, r.localisation_quality ?? 1)) * 100);
+    row.loc.dataset['state'] = loc;
+    row.loc.className = `loc loc-${loc}`;
+    setText(row.loc, loc === 'ok' ? '' : `${loc.toUpperCase()} ${quality}%`);
+    row.loc.title =
+      loc === 'ok'
+        ? `localised (quality ${quality}%)`
+        : loc === 'lost'
+          ? `does not know where it is (quality ${quality}%): stands still and searches its map`
+          : `localisation degraded (quality ${quality}%)`;
     const pct = Math.round(Math.max(0, Math.min(1, r.battery)) * 100);
     row.batteryBar.style.width = `${pct}%`;
     row.batteryBar.className = `batt-fill${pct < 20 ? ' low' : pct < 40 ? ' mid' : ''}`;

@@ -50,8 +50,14 @@ export interface RobotState {
   path: Point[];
   distance: number;
   frontiers: number;
+  /** How well the robot knows where it is (docs/api.md); absent from older stations. */
+  localisation?: LocalisationState;
+  /** 0..1 */
+  localisation_quality?: number;
   detail: string;
 }
+
+export type LocalisationState = 'ok' | 'degraded' | 'lost';
 
 /** `GET /api/v1/fleet` and the `fleet` message without `type`. */
 export interface Fleet {
