@@ -11,6 +11,7 @@ cartomatic_library(cartomatic_core LAYER core
     wavefront.cpp
     fleet.cpp
     keyframe_ranges.cpp
+    rgbd.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 
 add_unit_test(NAME core_status_test SOURCES status_test.cpp DEPS cartomatic_core)
@@ -26,3 +27,4 @@ add_unit_test(NAME core_fleet_test SOURCES fleet_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_epoch_clock_test SOURCES epoch_clock_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_range_encoding_test SOURCES range_encoding_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_keyframe_ranges_test SOURCES keyframe_ranges_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_rgbd_test SOURCES rgbd_test.cpp DEPS cartomatic_core)
