@@ -39,6 +39,7 @@ std::vector<std::pair<std::string, Field>> Fields(GraphSlamOptions& o) {
       {"closure_sigma_theta", &c.closure_sigma_theta},
       {"max_closure_chi2", &c.max_closure_chi2},
       {"optimize_every", &c.optimize_every},
+      {"solve_on_correction", &c.solve_on_correction},
       {"loss_scale", &c.solver.loss_scale},
       {"max_iterations", &c.solver.max_iterations},
       {"graduated", &c.solver.graduated},

@@ -27,3 +27,4 @@ add_unit_test(NAME mapping_scan_matcher_test SOURCES nelder_mead_scan_matcher_te
 add_unit_test(NAME mapping_correlative_search_test SOURCES correlative_search_test.cpp
   DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_pose_graph_test SOURCES pose_graph_test.cpp DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_loop_closure_test SOURCES loop_closure_test.cpp DEPS cartomatic_mapping)

@@ -48,6 +48,7 @@ Status ValidateLoopClosureOptions(const LoopClosureOptions& o) {
   }
   if (!(o.low_confidence_factor >= 1.0)) return bad("low_confidence_factor", "must be >= 1");
   if (o.optimize_every < 1) return bad("optimize_every", "must be at least 1");
+  if (!(o.solve_on_correction >= 0.0)) return bad("solve_on_correction", "must be >= 0");
   if (Status s = ValidateSearchOptions(o.search); !s.ok()) {
     return s.WithContext("loop_closure.search");
   }
@@ -129,7 +130,7 @@ Result<bool> LoopClosure::AddKeyframe(const LoopClosureKeyframe& keyframe) {
   if (extends) AddToSubmap(t, id);
   stats_.search_seconds += Since(t0);
 
-  if (pending_closures_ >= options_.optimize_every) {
+  if (pending_closures_ >= options_.optimize_every || solve_now_) {
     Solve();
     return true;
   }
@@ -200,7 +201,6 @@ void LoopClosure::SearchClosures(int node) {
   CorrelativeSearchOptions search = options_.search;
   search.linear_window = linear;
   search.angular_window = angular;
-  bool accepted = false;
   for (const auto& [distance, s] : candidates) {
     const Submap& sub = *submaps_[s];
     const int anchor = sub.nodes.front();
@@ -228,9 +228,12 @@ void LoopClosure::SearchClosures(int node) {
     if (!graph_.AddEdge(e).ok()) continue;  // Cannot fail: nodes exist, information is SPD.
     ++stats_.closures_found;
     ++pending_closures_;
-    accepted = true;
+    t.closed = true;
+    if (off.translation().norm() > options_.solve_on_correction ||
+        std::abs(off.theta()) > 0.1 * options_.solve_on_correction) {
+      solve_now_ = true;
+    }
   }
-  if (accepted) t.travelled = 0.0;
 }
 
 PoseGraphSummary LoopClosure::Solve() {
@@ -261,6 +264,12 @@ PoseGraphSummary LoopClosure::Solve() {
   stats_.closures = 0;
   for (const PoseGraphEdge& e : graph_.edges()) stats_.closures += IsClosure(e);
   pending_closures_ = 0;
+  solve_now_ = false;
+  // The estimates now include the closures: the windows start small again.
+  for (auto& [id, t] : trajectories_) {
+    if (t.closed) t.travelled = 0.0;
+    t.closed = false;
+  }
   return summary;
 }
 

@@ -105,7 +105,11 @@ struct LoopClosureOptions {
   double closure_sigma_theta = 0.01;    // rad.
   double max_closure_chi2 = 50.0;       // After a solve, closures above are removed.
   int optimize_every = 5;               // Accepted closures between solves.
-  bool anchor_trajectories = true;      // Every trajectory's first keyframe is fixed.
+  // An accepted closure that moves its keyframe this far from the current
+  // estimate (m, or a tenth of it in rad) is solved at once, so that the
+  // next keyframes are searched from corrected estimates.
+  double solve_on_correction = 0.10;
+  bool anchor_trajectories = true;  // Every trajectory's first keyframe is fixed.
   PoseGraphOptions solver;
 };
 
@@ -166,7 +170,8 @@ class LoopClosure {
   struct Trajectory {
     std::map<int64_t, int> nodes;  // Sequence -> node.
     int64_t last_sequence = 0;
-    double travelled = 0.0;  // Since the last accepted closure (m).
+    double travelled = 0.0;  // Since the last accepted closure that was solved (m).
+    bool closed = false;     // A closure was accepted since the last solve.
     std::vector<int> open_submap;
   };
 
@@ -182,6 +187,7 @@ class LoopClosure {
   std::vector<std::unique_ptr<Submap>> submaps_;  // Finished ones, in finishing order.
   LoopClosureStats stats_;
   int pending_closures_ = 0;
+  bool solve_now_ = false;  // A closure corrected its keyframe by much (solve_on_correction).
 };
 
 }  // namespace cartomatic::mapping
