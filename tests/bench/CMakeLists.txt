@@ -121,3 +121,15 @@ cartomatic_bench_test(NAME gcs_latency_bench_smoke
 cartomatic_executable(gcs_map_bench SOURCES gcs_map_bench.cpp
   DEPS cartomatic_mapping cartomatic_gcs_station cartomatic_gcs_storage cartomatic_evaluation
        cartomatic_sim cartomatic_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# pose_graph_bench --check: the M3500-like graph (3500 poses, seed 3500) solved
+# from dead reckoning within 0.35 m RMSE of the truth (defaults; 2026-12-20:
+# 0.276) and 0.15 m without the robust loss (0.116), cost per edge <= 2
+# (docs/benchmarks.md "Loop closure and the pose graph"). The CSAIL graph is
+# timed with --g2o=PATH (cartomatic slam's pose_graph.g2o), not in the smoke run.
+if(BUILD_TESTING)
+  cartomatic_executable(pose_graph_bench SOURCES pose_graph_bench.cpp
+    DEPS cartomatic_mapping cartomatic_io benchmark::benchmark)
+  cartomatic_bench_test(NAME pose_graph_bench
+    COMMAND pose_graph_bench --check --benchmark_filter=FromSolution --benchmark_min_time=0.01)
+endif()
