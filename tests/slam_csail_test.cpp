@@ -1,11 +1,12 @@
-// Slam-O-matic on the real MIT CSAIL log (Freiburg SLAM benchmark), scored
+// Slam-O-matic with loop closure (the default path of `cartomatic slam`,
+// robot/slam/graph_slam.h) on the real MIT CSAIL log (Freiburg SLAM benchmark), scored
 // with the Kümmerle et al. 2009 metric against the official relations: the CI
 // form of the issue 3 benchmark (`cartomatic slam` + `cartomatic eval`), with
 // thresholds a little looser than what is measured so that a regression fails.
 #include <gmock/gmock.h>
 
 #include "robot/evaluation/relation_metric.h"
-#include "robot/slam/slam_o_matic.h"
+#include "robot/slam/graph_slam.h"
 #include "shared/io/carmen_log.h"
 #include "shared/io/relations_file.h"
 #include "shared/testing/test_data.h"
@@ -21,11 +22,18 @@ TEST(SlamCsailTest, OdometryFreeDefaultOptionsScoreOnOfficialRelations) {
   const Result<std::vector<io::RelationRecord>> records = io::ReadRelations(relations_path);
   ASSERT_TRUE(records.ok()) << records.status().ToString();
 
-  slam::SlamOMatic slam;  // Default options: the ones every log gets.
+  slam::GraphSlam slam({}, {});  // Default options: the ones every log gets.
+  for (const io::LogScan& scan : log->scans) slam.AddScan(scan.laser);
+  slam.Finish();
+  const std::vector<Pose2> poses = slam.Trajectory();
+  ASSERT_EQ(poses.size(), log->scans.size());
   std::vector<evaluation::TimedPose> trajectory;
-  for (const io::LogScan& scan : log->scans) {
-    trajectory.push_back({scan.timestamp, slam.AddScan(scan.laser).pose});
-  }
+  for (size_t k = 0; k < poses.size(); ++k)
+    trajectory.push_back({log->scans[k].timestamp, poses[k]});
+  const mapping::LoopClosureStats& lc = slam.loop_closure().stats();
+  std::printf("CSAIL: %d closures in the graph, %d removed by residual, %lld searches\n",
+              lc.closures, lc.rejected_residual, static_cast<long long>(lc.searches));
+  EXPECT_GE(lc.closures, 15);  // 2026-12-20: 29.
   std::vector<evaluation::Relation> relations;
   for (const io::RelationRecord& r : *records) relations.push_back({r.t1, r.t2, r.delta});
   const evaluation::RelationErrors e = evaluation::Evaluate(trajectory, relations);
@@ -35,14 +43,15 @@ TEST(SlamCsailTest, OdometryFreeDefaultOptionsScoreOnOfficialRelations) {
               e.loop.translation_m.mean, e.all.n);
   EXPECT_EQ(e.unmatched.size(), 0u);  // A pose for every scan: every relation is evaluated.
   EXPECT_EQ(e.all.n, 1172u);
-  // Measured (docs/benchmarks.md): 0.0281 m, 0.320°, local 0.0258 m, loop 0.047 m.
-  // Targets: 0.025 m, 0.30°, loop 0.035 m. CI thresholds catch regressions, with
-  // room for the millimetre-level chaos of sequential matching (docs/slam.md).
-  EXPECT_LT(e.all.translation_m.mean, 0.032);
+  // Measured (docs/benchmarks.md, 2026-12-20): 0.0271 m, 0.325°, local 0.0257 m,
+  // loop 0.0388 m (0.0473 without loop closure). Targets (issue 13): 0.020 m,
+  // 0.25°, loop 0.025 m. CI thresholds catch regressions, with room for the
+  // millimetre-level chaos of sequential matching (docs/slam.md).
+  EXPECT_LT(e.all.translation_m.mean, 0.030);
   EXPECT_LT(e.all.rotation_deg.mean, 0.36);
   EXPECT_LT(e.local.translation_m.mean, 0.029);
-  EXPECT_LT(e.loop.translation_m.mean, 0.060);
-  EXPECT_LT(e.all.translation_m.max, 0.50);
+  EXPECT_LT(e.loop.translation_m.mean, 0.045);
+  EXPECT_LT(e.all.translation_m.max, 0.45);
 }
 
 }  // namespace

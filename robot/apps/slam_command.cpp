@@ -172,6 +172,8 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
       {"closures_in_graph", ls.closures},
       {"optimizations", ls.optimizations},
       {"search_s", ls.search_seconds},
+      {"submap_s", ls.submap_seconds},
+      {"submap_cells", ls.submap_cells},
       {"solve_s_total", ls.solve_seconds},
       {"solve_s_max", ls.max_solve_seconds},
       {"final_solve_iterations", final_solve.iterations},

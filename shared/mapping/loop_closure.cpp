@@ -38,6 +38,7 @@ Status ValidateLoopClosureOptions(const LoopClosureOptions& o) {
   if (!(o.candidate_distance >= 0.0)) return bad("candidate_distance", "must be >= 0");
   if (o.min_sequence_gap < 0) return bad("min_sequence_gap", "must be >= 0");
   if (o.max_searches_per_keyframe < 0) return bad("max_searches_per_keyframe", "must be >= 0");
+  if (o.search_every < 1) return bad("search_every", "must be at least 1");
   if (!positive(o.max_refined_distance)) return bad("max_refined_distance", "must be > 0");
   for (auto [name, v] : {std::pair{"odometry_sigma_xy", o.odometry_sigma_xy},
                          {"odometry_sigma_theta", o.odometry_sigma_theta},
@@ -126,8 +127,11 @@ Result<bool> LoopClosure::AddKeyframe(const LoopClosureKeyframe& keyframe) {
   }
 
   const auto t0 = std::chrono::steady_clock::now();
-  SearchClosures(id);
-  if (extends) AddToSubmap(t, id);
+  if (!extends || t.extended % options_.search_every == 0) SearchClosures(id);
+  if (extends) {
+    ++t.extended;
+    AddToSubmap(t, id);
+  }
   stats_.search_seconds += Since(t0);
 
   if (pending_closures_ >= options_.optimize_every || solve_now_) {
@@ -146,24 +150,55 @@ void LoopClosure::AddToSubmap(Trajectory& t, int node) {
   t.open_submap.clear();
   submap->first_sequence = keyframes_[submap->nodes.front()].sequence;
   submap->last_sequence = keyframes_[submap->nodes.back()].sequence;
-  submap->anchor_at_build = pose(submap->nodes.front());
-  const Eigen::Vector2d c = submap->anchor_at_build.translation();
-  submap->grid.emplace(OccupancyGrid::Covering(options_.resolution, c.array() - 1.0,
-                                               c.array() + 1.0, options_.occupancy));
-  for (int n : submap->nodes) {
-    const LoopClosureKeyframe& k = keyframes_[n];
-    InsertScan(pose(n) * k.sensor_in_robot, k.scan, options_.insertion, &*submap->grid);
-  }
-  Grid2D<uint8_t> obstacles(submap->grid->limits(), 0);
-  for (int j = 0; j < obstacles.height(); ++j) {
-    for (int i = 0; i < obstacles.width(); ++i) {
-      obstacles.at(i, j) = submap->grid->IsObstacle(CellIndex(i, j)) ? 1 : 0;
-    }
-  }
-  submap->distance.emplace(DistanceMap::ComputeExact(obstacles, options_.distance_radius));
-  submap->field.emplace(SearchField::FromDistanceMap(*submap->distance, options_.field));
   submaps_.push_back(std::move(submap));
   ++stats_.submaps;
+}
+
+void LoopClosure::Build(Submap& submap) {
+  if (submap.built) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  submap.built = true;
+  submap.anchor_at_build = pose(submap.nodes.front());
+  Grid2D<uint8_t> obstacles;
+  if (options_.submap_free_space) {
+    const Eigen::Vector2d c = submap.anchor_at_build.translation();
+    OccupancyGrid grid = OccupancyGrid::Covering(options_.resolution, c.array() - 1.0,
+                                                 c.array() + 1.0, options_.occupancy);
+    for (int n : submap.nodes) {
+      const LoopClosureKeyframe& k = keyframes_[n];
+      InsertScan(pose(n) * k.sensor_in_robot, k.scan, options_.insertion, &grid);
+    }
+    obstacles = Grid2D<uint8_t>(grid.limits(), 0);
+    for (int j = 0; j < obstacles.height(); ++j) {
+      for (int i = 0; i < obstacles.width(); ++i) {
+        obstacles.at(i, j) = grid.IsObstacle(CellIndex(i, j)) ? 1 : 0;
+      }
+    }
+  } else {
+    std::vector<Eigen::Vector2d> world;
+    Eigen::Vector2d lo = submap.anchor_at_build.translation(), hi = lo;
+    for (int n : submap.nodes) {
+      const Pose2 p = pose(n);
+      for (const Eigen::Vector2f& q : keyframes_[n].points) {
+        world.push_back(p * q.cast<double>());
+        lo = lo.cwiseMin(world.back());
+        hi = hi.cwiseMax(world.back());
+      }
+    }
+    const double margin = options_.distance_radius + 2 * options_.resolution;
+    const Eigen::Vector2d origin = lo.array() - margin;
+    const int w = static_cast<int>(std::ceil((hi.x() - origin.x() + margin) / options_.resolution));
+    const int h = static_cast<int>(std::ceil((hi.y() - origin.y() + margin) / options_.resolution));
+    obstacles = Grid2D<uint8_t>(MapLimits(options_.resolution, origin, w, h), 0);
+    for (const Eigen::Vector2d& q : world) {
+      const CellIndex c = obstacles.limits().WorldToCell(q);
+      if (obstacles.limits().Contains(c)) obstacles.at(c.x(), c.y()) = 1;
+    }
+  }
+  submap.distance.emplace(DistanceMap::ComputeExact(obstacles, options_.distance_radius));
+  submap.field.emplace(SearchField::FromDistanceMap(*submap.distance, options_.field));
+  stats_.submap_cells += obstacles.limits().num_cells();
+  stats_.submap_seconds += Since(t0);
 }
 
 void LoopClosure::SearchClosures(int node) {
@@ -202,7 +237,8 @@ void LoopClosure::SearchClosures(int node) {
   search.linear_window = linear;
   search.angular_window = angular;
   for (const auto& [distance, s] : candidates) {
-    const Submap& sub = *submaps_[s];
+    Submap& sub = *submaps_[s];
+    Build(sub);
     const int anchor = sub.nodes.front();
     // The keyframe's estimate in the submap's frame.
     const Pose2 center = sub.anchor_at_build * Between(pose(anchor), estimate);

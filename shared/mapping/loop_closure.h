@@ -7,13 +7,14 @@
 // PoseGraph; consecutive keyframes of a trajectory are joined by odometry
 // edges (the front end's relative motion; information from its match
 // confidence). Every `submap_keyframes` consecutive keyframes of a trajectory
-// form a submap: an occupancy grid built with InsertScan at the keyframes'
-// estimated poses, anchored to its first keyframe's node. A finished submap
-// gets a SearchField (the correlative search) and a DistanceMap (Nelder–Mead
-// refinement). Each new keyframe is searched against the finished submaps
-// near it within its pose uncertainty, a window that grows with the distance
-// travelled since the trajectory's last accepted closure; the best lattice
-// pose is refined by MatchScan on the submap's distance map.
+// form a submap, anchored to its first keyframe's node. When a finished
+// submap is first searched it is built at its keyframes' estimates then: an
+// obstacle grid of their matching points (or, with submap_free_space, an
+// occupancy grid of their scans), its DistanceMap (Nelder–Mead refinement)
+// and SearchField (the correlative search). Each new keyframe is searched against the finished
+// submaps near it within its pose uncertainty, a window that grows with the distance travelled
+// since the trajectory's last accepted closure; the best lattice pose is refined by MatchScan on
+// the submap's distance map.
 //
 // Verification, so that a false closure never bends the map:
 //   1. score: the search's field score at least search.min_score and the
@@ -75,11 +76,20 @@ struct LoopClosureOptions {
   double resolution = 0.05;   // Submap cell size (m).
   OccupancyGridOptions occupancy = {
       .hit_probability = 0.9, .miss_probability = 0.4, .min_log_odds = -2.0, .max_log_odds = 3.5};
-  ScanInsertionOptions insertion;
-  double distance_radius = 0.30;  // Submap distance maps (m).
-  SearchFieldOptions field;
-  // min_score, max_points, max_point_range; the windows are set per keyframe.
-  CorrelativeSearchOptions search = {.max_points = 100, .min_score = 0.55};
+  // false: a submap's obstacles are its keyframes' matching points (fast);
+  // true: whole scans are inserted with free space (InsertScan), which clears
+  // stray hits, at about 10x the cost.
+  bool submap_free_space = false;
+  ScanInsertionOptions insertion;  // With submap_free_space.
+  double distance_radius = 0.30;   // Submap distance maps (m).
+  // 6 levels (blocks up to 1.6 m) build faster than 7 and search as fast on
+  // MIT CSAIL (docs/benchmarks.md).
+  SearchFieldOptions field = {.levels = 6};
+  // min_score, max_points, max_point_range, angular_step; the windows are set
+  // per keyframe. A 0.01 rad heading step (a point 5 m out moves by one cell;
+  // Hess's Eq. 7 would give 0.0033 rad for 15 m) halves the search and the
+  // refinement recovers the rest: same closures and figures on CSAIL.
+  CorrelativeSearchOptions search = {.angular_step = 0.01, .max_points = 100, .min_score = 0.6};
   ScanMatcherOptions refine;
   // Uncertainty window: min + growth x distance travelled since the
   // trajectory's last accepted closure, capped.
@@ -95,7 +105,12 @@ struct LoopClosureOptions {
   // Submaps of the keyframe's own trajectory that end fewer than this many
   // keyframes before it are not searched (the front end already holds them).
   int min_sequence_gap = 20;
-  int max_searches_per_keyframe = 2;    // Nearest candidate submaps first.
+  int max_searches_per_keyframe = 2;  // Nearest candidate submaps first.
+  // Only every search_every-th keyframe of a trajectory is searched
+  // (Cartographer samples its nodes likewise); consecutive keyframes see
+  // nearly the same place, so their closures carry nearly the same
+  // information.
+  int search_every = 2;
   double max_refined_distance = 0.035;  // Refined mean point distance (m) a closure must meet.
   // Edge noise (standard deviations).
   double odometry_sigma_xy = 0.02;      // m per keyframe step.
@@ -126,6 +141,8 @@ struct LoopClosureStats {
   int closures = 0;           // In the graph now.
   int optimizations = 0;
   double search_seconds = 0.0;  // Building submap fields, searching, refining.
+  double submap_seconds = 0.0;  // Of which building the submaps (grid, distance map, field).
+  int64_t submap_cells = 0;     // Cells of the finished submaps' grids.
   double solve_seconds = 0.0;   // Total of the solves.
   double max_solve_seconds = 0.0;
 };
@@ -162,8 +179,11 @@ class LoopClosure {
     std::vector<int> nodes;  // Keyframes, in sequence order; the first is the anchor.
     int64_t first_sequence = 0;
     int64_t last_sequence = 0;
-    Pose2 anchor_at_build;  // The anchor's estimate when the grid was built: the grid's frame.
-    std::optional<OccupancyGrid> grid;
+    // Built when first searched (most submaps of a long run never are), from
+    // the keyframes' estimates then; only what the search and the refinement
+    // read is kept.
+    bool built = false;
+    Pose2 anchor_at_build;  // The anchor's estimate when it was built: the field's frame.
     std::optional<SearchField> field;
     std::optional<DistanceMap> distance;
   };
@@ -173,9 +193,11 @@ class LoopClosure {
     double travelled = 0.0;  // Since the last accepted closure that was solved (m).
     bool closed = false;     // A closure was accepted since the last solve.
     std::vector<int> open_submap;
+    int64_t extended = 0;  // Keyframes that extended the trajectory.
   };
 
   void AddToSubmap(Trajectory& t, int node);
+  void Build(Submap& submap);
   void SearchClosures(int node);
   PoseGraphSummary Solve();
   Eigen::Matrix3d Information(double sigma_xy, double sigma_theta) const;

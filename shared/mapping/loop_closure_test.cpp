@@ -255,7 +255,7 @@ TEST(LoopClosureTest, AmbiguousCorridorAddsNoFalseClosure) {
       static_cast<long long>(run.stats.searches), run.false_closures, before, after);
   ASSERT_GT(before, 1.5) << "the estimate must be off by more than half a door period";
   ASSERT_GT(run.stats.searches, 50);
-  // Seeds 3-8 (2026-12-20): 1-6 closures were removed by their residual after a
+  // Seeds 3-9 (2026-12-20): 1-3 closures were removed by their residual after a
   // solve; no false one stayed.
   EXPECT_EQ(run.false_closures, 0);
   EXPECT_LE(after, before + 0.05) << "the map was bent";
