@@ -97,6 +97,7 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
   slam::GraphSlam graph_slam(options, graph);
   const slam::SlamOMatic& slam = graph_slam.front_end();
   int64_t iterations = 0, matched = 0, low_confidence = 0;
+  int64_t searched = 0, search_found = 0, search_used = 0, unreliable = 0;
   const bool tty = isatty(STDERR_FILENO);
   const size_t n = log->scans.size();
   for (size_t k = 0; k < n; ++k) {
@@ -108,6 +109,10 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
       iterations += u.match.iterations;
       ++matched;
       low_confidence += u.match.low_confidence;
+      unreliable += u.recovery.unreliable_prediction;
+      searched += u.recovery.searched;
+      search_found += u.recovery.found;
+      search_used += u.recovery.used;
     }
     if (tty && (k % 50 == 0 || k + 1 == n)) DrawProgress(k + 1, n);
   }
@@ -155,6 +160,11 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
       {"scans_per_s", n / wall},
       {"mean_matcher_iterations", matched ? double(iterations) / matched : 0.0},
       {"low_confidence_scans", low_confidence},
+      {"recovery",
+       {{"unreliable_predictions", unreliable},
+        {"searched", searched},
+        {"found", search_found},
+        {"used", search_used}}},
       {"peak_memory_mb", usage.ru_maxrss / 1024.0},
       {"map_cells", {map.width(), map.height()}},
       {"options", slam::SlamOptionsToJson(options)},
@@ -193,10 +203,12 @@ int RunSlam(const std::string& log_path, const std::string& out, const std::stri
   }
   std::printf(
       "%zu scans (%d keyframes) in %.2f s wall (%.0f scans/s), %.1f matcher iterations "
-      "per scan, %lld low-confidence, peak %.0f MB\nwrote %s/{map.pgm,map.yaml,map.png,"
+      "per scan, %lld low-confidence, %lld searched (%lld used), peak %.0f MB\nwrote "
+      "%s/{map.pgm,map.yaml,map.png,"
       "trajectory.txt,stats.json%s}\n",
       n, slam.keyframes(), wall, n / wall, matched ? double(iterations) / matched : 0.0,
-      static_cast<long long>(low_confidence), usage.ru_maxrss / 1024.0, out.c_str(),
+      static_cast<long long>(low_confidence), static_cast<long long>(searched),
+      static_cast<long long>(search_used), usage.ru_maxrss / 1024.0, out.c_str(),
       graph.loop_closure ? ",pose_graph.g2o" : "");
   return 0;
 }
