@@ -35,3 +35,4 @@ add_unit_test(NAME mapping_scan_refinement_test SOURCES scan_refinement_test.cpp
   DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_fleet_graph_map_test SOURCES fleet_graph_map_test.cpp
   DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_loop_closure_test SOURCES loop_closure_test.cpp DEPS cartomatic_mapping)

@@ -17,6 +17,9 @@ LoopClosureOptions FleetGraphMapOptions::StationLoopClosureOptions() {
   // closures for 2571 keyframes): a solve every 40 closures, not 5, keeps the
   // solver at ~40 solves per mission (gcs_map_bench, docs/benchmarks.md).
   o.optimize_every = 40;
+  // Sparse keyframes from several robots: every one is searched (the dense
+  // single-log default samples every 2nd).
+  o.search_every = 1;
   return o;
 }
 
