@@ -17,6 +17,7 @@ Result<std::unique_ptr<GcsBridge>> GcsBridge::Create(const GcsBridgeOptions& opt
   b->keyframe_reader_ = &b->endpoints_->reader<cartomatic_msgs_Keyframe>();
   b->truth_reader_ = &b->endpoints_->reader<cartomatic_msgs_GroundTruthPose>();
   b->mission_writer_ = &b->endpoints_->writer<cartomatic_msgs_MissionCommand>();
+  b->mission_reader_ = &b->endpoints_->reader<cartomatic_msgs_MissionCommand>();
   dds::DdsLoopOptions loop_options;
   loop_options.limits.max_robots = options.max_robots;
   Result<std::unique_ptr<dds::DdsLoop>> loop =
@@ -52,6 +53,9 @@ Status GcsBridge::Start(GroundStation* station) {
       loop_->Subscribe(&*truth_reader_, [station](dds::RobotSample<dds::StampedPose> p) {
         station->OnGroundTruth(p.robot_id, p.data.pose);
       }));
+  // Its own commands come back too; the station knows their missions.
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
+      &*mission_reader_, [station](MissionCommand c) { station->OnMissionCommand(c); }));
   loop_->Start();
   return Status::Ok();
 }

@@ -1,6 +1,8 @@
 // The ground station's DDS side (docs/protocol.md): subscribes to RobotState,
 // MapTile, Keyframe and GroundTruthPose and feeds the GroundStation; publishes
-// MissionCommand and the station's KeyframeRequests. Malformed samples are dropped and counted
+// MissionCommand and the station's KeyframeRequests. It reads MissionCommand
+// too: its durable history tells a station that starts late which mission
+// runs (docs/operations.md "A station that starts late"). Malformed samples are dropped and counted
 // (shared/dds), a RobotState instance without a live writer raises "robot lost".
 #ifndef CARTOMATIC_GCS_SERVER_APP_GCS_BRIDGE_H_
 #define CARTOMATIC_GCS_SERVER_APP_GCS_BRIDGE_H_
@@ -43,10 +45,10 @@ class GcsBridge {
 
   GcsBridgeOptions options_;
   dds::DropCounter drops_;
-  using Endpoints =
-      dds::Endpoints<dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
-                                cartomatic_msgs_Keyframe, cartomatic_msgs_GroundTruthPose>,
-                     dds::Writes<cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest>>;
+  using Endpoints = dds::Endpoints<
+      dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile, cartomatic_msgs_Keyframe,
+                 cartomatic_msgs_GroundTruthPose, cartomatic_msgs_MissionCommand>,
+      dds::Writes<cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest>>;
   // Declaration order = destruction in reverse: the loop and the endpoints
   // before the participant.
   std::optional<dds::Participant> participant_;
@@ -57,6 +59,7 @@ class GcsBridge {
   dds::Reader<cartomatic_msgs_Keyframe>* keyframe_reader_ = nullptr;
   dds::Reader<cartomatic_msgs_GroundTruthPose>* truth_reader_ = nullptr;
   dds::Writer<cartomatic_msgs_MissionCommand>* mission_writer_ = nullptr;
+  dds::Reader<cartomatic_msgs_MissionCommand>* mission_reader_ = nullptr;
   std::unique_ptr<dds::DdsLoop> loop_;
 };
 

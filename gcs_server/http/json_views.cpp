@@ -126,7 +126,8 @@ json MissionJson(const MissionInfo& m) {
               {"explored_m2", m.explored_m2},
               {"coverage", Nullable(m.coverage)},
               {"keyframes", KeyframesJson(m)},
-              {"map_optimization", MapOptimizationJson(m)}};
+              {"map_optimization", MapOptimizationJson(m)},
+              {"adopted_t", Seconds(m.adopted)}};
 }
 
 json MissionsJson(const std::vector<MissionInfo>& missions) {

@@ -40,7 +40,7 @@ MissionInfo Finished() {
 // docs/api.md "Mission" and web/src/types.ts `Mission`, byte for byte.
 TEST(JsonViewsTest, MissionIsTheApiMission) {
   EXPECT_EQ(MissionJson(Finished()).dump(),
-            R"({"coverage":0.5,"created_wall_ms":1797000000000,"elapsed_s":84.25,)"
+            R"({"adopted_t":null,"coverage":0.5,"created_wall_ms":1797000000000,"elapsed_s":84.25,)"
             R"("end_reason":"time_limit","ended_t":96.75,"explored_m2":231.5,"id":3,)"
             R"("keyframes":null,"map_optimization":null,"robots":[0,1,2,3,4],"started_t":12.5,)"
             R"("state":"finished","strategy":"minpos","time_limit_s":1800.0})");
@@ -61,6 +61,9 @@ TEST(JsonViewsTest, MissionIsTheApiMission) {
             R"({"closures":1712,"final":true,"inter_robot_closures":1409,"keyframes":2571,)"
             R"("last_rebuild_ms":2730.5,"last_solve_ms":135.3,"last_t":507.3,)"
             R"("last_wall_ms":1797000512345,"max_solve_ms":330.3,"optimizations":61,"queued":0})");
+  MissionInfo adopted = Finished();
+  adopted.adopted = Time(microseconds(40250000));  // A station that started late.
+  EXPECT_EQ(MissionJson(adopted)["adopted_t"], 40.25);
   MissionInfo counted = Finished();
   counted.keyframes = {KeyframeCount{0, 12, 12, 0}, KeyframeCount{1, 9, 7, 2}};
   counted.map_keyframes = 19;

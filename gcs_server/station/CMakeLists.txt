@@ -7,7 +7,9 @@
 cartomatic_library(cartomatic_gcs_station LAYER algorithm
   SOURCES
     ground_station.cpp
+    ground_station_adoption.cpp
     keyframe_ledger.cpp
+    mission_adoption.cpp
     mission_archive.cpp
     station_types.cpp
     store_rows.cpp
@@ -19,9 +21,13 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
 # The domain against the in-memory store, and the SIGKILL restart on SQLite.
 add_unit_test(NAME gcs_station_test SOURCES ground_station_test.cpp
   DEPS cartomatic_gcs_station cartomatic_gcs_storage)
+add_unit_test(NAME gcs_station_adoption_test SOURCES ground_station_adoption_test.cpp
+  DEPS cartomatic_gcs_station cartomatic_gcs_storage)
 add_unit_test(NAME gcs_station_store_rows_test SOURCES store_rows_test.cpp
   DEPS cartomatic_gcs_station)
 add_unit_test(NAME gcs_station_keyframe_ledger_test SOURCES keyframe_ledger_test.cpp
+  DEPS cartomatic_gcs_station)
+add_unit_test(NAME gcs_station_mission_adoption_test SOURCES mission_adoption_test.cpp
   DEPS cartomatic_gcs_station)
 add_unit_test(NAME gcs_station_graph_test SOURCES station_graph_test.cpp
   DEPS cartomatic_gcs_station)

@@ -229,6 +229,7 @@ void GroundStation::SetDroppedSamples(uint64_t dropped) {
 // --- timer ------------------------------------------------------------------
 
 void GroundStation::Tick() {
+  AdoptDue();
   Outbox out;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -467,23 +468,9 @@ Result<MissionInfo> GroundStation::StartMission(const StartMissionRequest& reque
     starting_ = false;
     if (!id.ok()) return id.status();
     mission.id = *id;
-    FlushFinishing();  // The last mission's late keyframes end here.
-    ended = std::move(finishing_);
-    auto live = std::make_unique<Live>(
-        Live{mission,
-             MissionPlan{mission.robots, mission.time_limit, *mission.started},
-             mapping::GlobalMap(options_.map),
-             *mission.started,
-             {},
-             KeyframeLedger(mission.robots, options_.keyframes),
-             MakeGraph(mission.id)});
-    // What the robots saw while waiting (their first keyframes) starts the map.
-    for (const auto& [robot, kept] : idle_keyframes_) {
-      if (!TakesPart(live->plan, robot)) continue;
-      for (const Keyframe& k : kept) TakeKeyframe(live.get(), robot, k, &out);
-    }
-    idle_keyframes_.clear();
-    live_mission_ = std::move(live);
+    // Its start comes back from the bus: not one to adopt.
+    adoption_.Ignore(static_cast<uint32_t>(mission.id));
+    ended = OpenLive(mission, &out);
     if (everyone) {
       out.commands.push_back(StartCommand(mission, kAllRobots));
     } else {
@@ -502,6 +489,28 @@ Result<MissionInfo> GroundStation::StartMission(const StartMissionRequest& reque
   }
   Send(std::move(out));
   return mission;
+}
+
+std::unique_ptr<GroundStation::Live> GroundStation::OpenLive(const MissionInfo& mission,
+                                                             Outbox* out) {
+  FlushFinishing();  // The last mission's late keyframes end here.
+  std::unique_ptr<Live> ended = std::move(finishing_);
+  auto live = std::make_unique<Live>(
+      Live{mission,
+           MissionPlan{mission.robots, mission.time_limit, mission.started.value_or(mission_now_)},
+           mapping::GlobalMap(options_.map),
+           mission_now_,
+           {},
+           KeyframeLedger(mission.robots, options_.keyframes),
+           MakeGraph(mission.id)});
+  // What the robots saw while waiting (their first keyframes) starts the map.
+  for (const auto& [robot, kept] : idle_keyframes_) {
+    if (!TakesPart(live->plan, robot)) continue;
+    for (const Keyframe& k : kept) TakeKeyframe(live.get(), robot, k, out);
+  }
+  idle_keyframes_.clear();
+  live_mission_ = std::move(live);
+  return ended;
 }
 
 Result<MissionInfo> GroundStation::AbortMission(int64_t id, const std::string& who) {

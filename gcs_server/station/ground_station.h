@@ -36,6 +36,7 @@
 #include "gcs_server/fleet/fleet_registry.h"
 #include "gcs_server/fleet/mission_tracker.h"
 #include "gcs_server/station/keyframe_ledger.h"
+#include "gcs_server/station/mission_adoption.h"
 #include "gcs_server/station/mission_archive.h"
 #include "gcs_server/station/mission_store.h"
 #include "gcs_server/station/station_graph.h"
@@ -86,6 +87,10 @@ struct GroundStationOptions {
   // map options are `map`'s. Off: each keyframe at the robot's own pose.
   bool optimize_map = true;
   StationGraphOptions graph;
+  // A mission started before this station ran (over DDS by the runner, or by
+  // another station) is adopted from the fleet's MissionCommand history
+  // (mission_adoption.h, docs/operations.md "A station that starts late").
+  MissionAdoptionOptions adoption;
   // How long a download of a mission that just ended waits for its final
   // optimisation (wall time; once per mission; keep it below the 10 s of
   // shared/gcs_client's requests). Zero: no wait, the download serves the map
@@ -124,6 +129,12 @@ class GroundStation {
   // A robot's own tile, stored under its layer at the station's mission time.
   void OnRobotTile(int robot, const MapTile& tile);
   void OnGroundTruth(int robot, const Pose2& pose);  // Evaluation only.
+  // A MissionCommand on the bus (the station's own, the runner's, another
+  // station's; the durable history first when the station joins): the start of
+  // a mission this station does not know is adopted at a later Tick (its
+  // record created with the fleet's id, the robots asked for every keyframe);
+  // an abort of the live mission that this station did not send ends it.
+  void OnMissionCommand(const MissionCommand& command);
   // Drops counted by the bridge, shown in the fleet state.
   void SetDroppedSamples(uint64_t dropped);
 
@@ -192,10 +203,18 @@ class GroundStation {
   };
 
   void Send(Outbox outbox);
+  // ground_station_adoption.cpp: a settled start from the bus becomes the live
+  // mission (the store's row created outside the lock, like StartMission).
+  void AdoptDue();
   // Every other member function below: REQUIRES mu_ held.
   void RecordEvent(EventRow row, Outbox* out);
   void RecordFleetEvents(const std::vector<FleetEvent>& events, Outbox* out);
   void EndMission(MissionEnd end, Outbox* out);
+  // `mission` (its row created) becomes the live mission, with what the robots
+  // sent while none ran; returns the mission that ended before it, to be
+  // destroyed with the lock released.
+  std::unique_ptr<Live> OpenLive(const MissionInfo& mission, Outbox* out);
+  bool KnowsMission(int64_t id) const;  // Live, finishing or ended last.
   void FlushTiles(Outbox* out);
   // The keyframe into `mission`'s map and the store, once per (robot, seq).
   void TakeKeyframe(Live* mission, int robot, const Keyframe& keyframe, Outbox* out);
@@ -237,7 +256,8 @@ class GroundStation {
   // The mission ended last, as it is being committed: a request that comes
   // before the store has it still sees its final state.
   std::optional<MissionInfo> last_ended_;
-  bool starting_ = false;  // StartMission is creating the mission row (outside the lock).
+  bool starting_ = false;     // StartMission is creating the mission row (outside the lock).
+  MissionAdoption adoption_;  // Starts seen on the bus, for a mission to adopt.
   std::map<int, std::deque<Keyframe>> idle_keyframes_;
   std::map<int, Pose2> truth_;
   Time mission_now_{};

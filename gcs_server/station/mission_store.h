@@ -44,7 +44,7 @@
 namespace cartomatic::gcs {
 
 struct MissionRow {
-  int64_t id = 0;                   // Assigned by CreateMission (from 1).
+  int64_t id = 0;                   // Assigned by CreateMission (from 1), unless given.
   std::string state = "running";    // "running", "finished", "aborted".
   std::vector<int> robots;          // Robot ids taking part.
   double time_limit_s = 0.0;        // 0 = none.
@@ -55,6 +55,9 @@ struct MissionRow {
   std::optional<std::string> end_reason;  // "all_finished", "time_limit", "aborted", ...
   double explored_m2 = 0.0;               // Last known.
   std::optional<double> coverage;         // Fraction of the reference map, when known.
+  // Mission clock (s) at which a station that started after the mission adopted
+  // it (docs/operations.md "A station that starts late"); none = started by a station.
+  std::optional<double> adopted_t;
 };
 
 struct KeyframeRow {
@@ -125,8 +128,11 @@ class MissionStore {
   virtual ~MissionStore() = default;
 
   // Synchronous, committed before they return.
-  virtual Result<int64_t> CreateMission(const MissionRow& mission) = 0;  // Ignores mission.id.
-  virtual Status UpdateMission(const MissionRow& mission) = 0;           // NotFound if no such id.
+  // mission.id 0: the next id (above every stored one); otherwise that id (a
+  // mission adopted with the id the fleet knows it by), kFailedPrecondition
+  // (memory) or kInvalidArgument (SQLite's constraint) if it is taken.
+  virtual Result<int64_t> CreateMission(const MissionRow& mission) = 0;
+  virtual Status UpdateMission(const MissionRow& mission) = 0;  // NotFound if no such id.
 
   // Queued and committed by the batch writer. AppendEvent assigns and returns the id.
   virtual void AppendKeyframe(KeyframeRow row) = 0;

@@ -63,6 +63,9 @@ struct MissionInfo {
   std::optional<MissionEnd> end;           // Why it ended; nullopt while running.
   double explored_m2 = 0.0;                // Last known.
   std::optional<double> coverage;          // Of the reference floor plan, when there is one.
+  // Mission clock at which this station, started after the mission, adopted
+  // it from the fleet's MissionCommand history; none = a station started it.
+  std::optional<Time> adopted;
   // Per robot taking part: keyframes recorded (as the robot reports) vs stored.
   // Known while this station process follows the mission (live, or ended and
   // still taking late uploads); empty for a mission read back from the store.

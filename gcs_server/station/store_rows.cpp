@@ -53,6 +53,7 @@ Result<MissionInfo> MissionOfRow(const MissionRow& row) {
   if (m.started && m.ended) m.elapsed = std::max(Duration::zero(), *m.ended - *m.started);
   m.explored_m2 = row.explored_m2;
   m.coverage = row.coverage;
+  m.adopted = TimeOf(row.adopted_t);
   return m;
 }
 
@@ -69,6 +70,7 @@ MissionRow RowOfMission(const MissionInfo& m) {
   if (m.end) row.end_reason = std::string(MissionEndName(*m.end));
   row.explored_m2 = m.explored_m2;
   row.coverage = m.coverage;
+  row.adopted_t = SecondsOf(m.adopted);
   return row;
 }
 

@@ -36,7 +36,13 @@ class MemoryMissionStore final : public MissionStore {
  public:
   Result<int64_t> CreateMission(const MissionRow& mission) override {
     std::lock_guard lock(mu_);
-    const int64_t id = static_cast<int64_t>(missions_.size()) + 1;
+    int64_t id = missions_.empty() ? 1 : missions_.rbegin()->first + 1;
+    if (mission.id != 0) {
+      if (missions_.count(mission.id) != 0) {
+        return FailedPreconditionError("mission " + std::to_string(mission.id) + " exists");
+      }
+      id = mission.id;
+    }
     MissionData& data = missions_[id];
     data.row = mission;
     data.row.id = id;

@@ -86,6 +86,7 @@ TYPED_TEST(MissionStoreTest, MissionRoundTripsWithEveryField) {
   full.ended_t = 900.5;
   full.end_reason = "all_finished";
   full.coverage = 0.875;
+  full.adopted_t = 12.0;
   auto id = this->store_->CreateMission(full);
   ASSERT_THAT(id, IsOk());
   EXPECT_EQ(*id, 1);
@@ -106,13 +107,26 @@ TYPED_TEST(MissionStoreTest, MissionRoundTripsWithEveryField) {
   ExpectSameMission(*got_bare, bare);
 }
 
-TYPED_TEST(MissionStoreTest, CreateMissionIgnoresTheGivenId) {
+// An adopted mission keeps the id the fleet knows it by (docs/operations.md
+// "A station that starts late"); the next created one goes above it.
+TYPED_TEST(MissionStoreTest, CreateMissionKeepsAGivenIdAndRefusesATakenOne) {
   MissionRow m = SampleMission();
   m.id = 42;
+  m.adopted_t = 15.5;
   auto id = this->store_->CreateMission(m);
   ASSERT_THAT(id, IsOk());
-  EXPECT_EQ(*id, 1);
-  EXPECT_THAT(this->store_->GetMission(42), StatusIs(StatusCode::kNotFound, HasSubstr("42")));
+  EXPECT_EQ(*id, 42);
+  auto got = this->store_->GetMission(42);
+  ASSERT_THAT(got, IsOk());
+  ExpectSameMission(*got, m);
+  auto again = this->store_->CreateMission(m);
+  EXPECT_FALSE(again.ok());
+  EXPECT_THAT(this->store_->GetMission(42), IsOk());
+  MissionRow next = SampleMission();
+  auto next_id = this->store_->CreateMission(next);
+  ASSERT_THAT(next_id, IsOk());
+  EXPECT_EQ(*next_id, 43);
+  EXPECT_EQ(this->store_->GetMission(43)->adopted_t, std::nullopt);
 }
 
 TYPED_TEST(MissionStoreTest, ListMissionsNewestFirst) {

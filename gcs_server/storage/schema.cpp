@@ -104,8 +104,15 @@ CREATE TABLE coverage (
 CREATE INDEX coverage_by_time ON coverage (mission, t);
 )sql";
 
+// Version 2 (issue 13): the mission time at which a station that started late
+// adopted the mission; NULL for the missions a station started.
+constexpr const char* kSchemaV2 = R"sql(
+ALTER TABLE missions ADD COLUMN adopted_t REAL;
+)sql";
+
 constexpr Migration kMigrations[] = {
     {1, kSchemaV1},
+    {2, kSchemaV2},
 };
 
 // The ASCII of "CaRt" (MBTiles marks its files with 'MPBX' the same way).

@@ -41,6 +41,7 @@ void BindMission(Stmt& s, const MissionRow& m) {
   }
   s.Bind(8, m.explored_m2);
   s.Bind(9, m.coverage);
+  s.Bind(10, m.adopted_t);
 }
 
 MissionRow ReadMission(const Stmt& s) {
@@ -55,6 +56,7 @@ MissionRow ReadMission(const Stmt& s) {
   if (!s.IsNull(7)) m.end_reason = s.Text(7);
   m.explored_m2 = s.Double(8);
   m.coverage = s.OptionalDouble(9);
+  m.adopted_t = s.OptionalDouble(10);
   return m;
 }
 

@@ -30,12 +30,12 @@ std::string Describe(const EventRow& r);
 inline int64_t ToSql(uint64_t v) { return static_cast<int64_t>(v); }
 inline uint64_t FromSql(int64_t v) { return static_cast<uint64_t>(v); }
 
-// Binds the mission's columns ?1..?9 (all but id).
+// Binds the mission's columns ?1..?10 (all but id).
 void BindMission(Stmt& s, const MissionRow& m);
 
 inline constexpr const char* kMissionColumns =
     "id, state, time_limit_s, strategy, created_wall_ms, started_t, ended_t, end_reason, "
-    "explored_m2, coverage";
+    "explored_m2, coverage, adopted_t";
 
 // A mission row (without its robots) from a query selecting kMissionColumns.
 MissionRow ReadMission(const Stmt& s);

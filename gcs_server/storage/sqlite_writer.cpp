@@ -26,11 +26,12 @@ Result<WriteStatements> WriteStatements::Prepare(Db& db) {
   const Entry entries[] = {
       {&w.insert_mission,
        "INSERT INTO missions (state, time_limit_s, strategy, created_wall_ms, started_t, "
-       "ended_t, end_reason, explored_m2, coverage) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"},
+       "ended_t, end_reason, explored_m2, coverage, adopted_t, id) "
+       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)"},
       {&w.update_mission,
        "UPDATE missions SET state = ?1, time_limit_s = ?2, strategy = ?3, created_wall_ms = ?4, "
-       "started_t = ?5, ended_t = ?6, end_reason = ?7, explored_m2 = ?8, coverage = ?9 "
-       "WHERE id = ?10"},
+       "started_t = ?5, ended_t = ?6, end_reason = ?7, explored_m2 = ?8, coverage = ?9, "
+       "adopted_t = ?10 WHERE id = ?11"},
       {&w.delete_robots, "DELETE FROM mission_robots WHERE mission = ?1"},
       {&w.insert_robot,
        "INSERT INTO mission_robots (mission, position, robot) VALUES (?1, ?2, ?3)"},
@@ -326,13 +327,19 @@ Result<int64_t> SqliteWriter::WriteMission(const MissionOp& op) {
     Stmt& s = write_.insert_mission;
     s.Reset();
     BindMission(s, m);
+    // NULL: SQLite picks the next rowid; a given id (an adopted mission) is kept.
+    if (m.id != 0) {
+      s.Bind(11, m.id);
+    } else {
+      s.BindNull(11);
+    }
     CARTO_RETURN_IF_ERROR(s.Run("create mission"));
     id = sqlite3_last_insert_rowid(write_db_->get());
   } else {
     Stmt& s = write_.update_mission;
     s.Reset();
     BindMission(s, m);
-    s.Bind(10, m.id);
+    s.Bind(11, m.id);
     CARTO_RETURN_IF_ERROR(s.Run("update mission " + std::to_string(m.id)));
     if (sqlite3_changes(write_db_->get()) == 0) {
       return NotFoundError(path_ + ": no mission " + std::to_string(m.id));

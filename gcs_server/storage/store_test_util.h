@@ -105,6 +105,7 @@ inline void ExpectSameMission(const MissionRow& actual, const MissionRow& expect
   EXPECT_EQ(actual.end_reason, expected.end_reason);
   EXPECT_EQ(actual.explored_m2, expected.explored_m2);
   EXPECT_EQ(actual.coverage, expected.coverage);
+  EXPECT_EQ(actual.adopted_t, expected.adopted_t);
 }
 
 inline void ExpectSameKeyframe(const KeyframeRow& actual, const KeyframeRow& expected) {

@@ -70,6 +70,14 @@ void MissionSupervisor::OnRobotLost(int robot, std::string reason) {
 }
 
 void MissionSupervisor::OnCommandObserved(const MissionCommand& c) {
+  if (options_.station_late) {
+    // The start is ours; the late station's abort of it is followed.
+    if (c.kind == MissionCommandKind::kAbort && stage_ == Stage::kRunning &&
+        c.mission_id == mission_id_) {
+      observed_abort_ = true;
+    }
+    return;
+  }
   if (!options_.via_station) return;
   if (c.kind == MissionCommandKind::kStart) {
     if (observed_start_ && c.mission_id < observed_start_->mission_id) return;  // History.
@@ -275,7 +283,7 @@ void MissionSupervisor::StepRunning() {
 
 void MissionSupervisor::BeginAbort(MissionEnd why) {
   bool sent = false;
-  if (options_.via_station && !observed_abort_) {
+  if ((options_.via_station || options_.station_late) && !observed_abort_) {
     const Status s = actions_->RequestAbort(mission_id_);
     sent = s.ok();
     if (!sent)

@@ -59,7 +59,7 @@ class SupervisorActions {
   // robots. kUnavailable = not ready yet (fewer live robots): retried for a while;
   // any other error ends the run.
   virtual Status RequestStart(const MissionCommand& start, int robots) = 0;
-  // With a station: ask it to abort its mission `mission_id`.
+  // With a station (or a late one): ask it to abort its mission `mission_id`.
   virtual Status RequestAbort(uint32_t mission_id) = 0;
   // With operator_start: the robots are ready; tell the operator to start the
   // mission from the dashboard (once).
@@ -77,6 +77,11 @@ struct MissionSupervisorOptions {
   // operator_start) and the supervisor follows the MissionCommands it publishes.
   bool via_station = false;
   bool operator_start = false;
+  // A station that starts late (`--station-late`): the supervisor starts the
+  // mission over DDS itself, as headless; the station adopts it when it comes
+  // up. Aborts of the mission it publishes are followed, and an abort is asked
+  // of it first (published directly while it is not up).
+  bool station_late = false;
   // At the startup timeout, start with the robots that came up (the others are lost).
   bool keep_going = false;
   Duration startup_timeout = std::chrono::seconds(120);    // Wall: for every robot to be idle.

@@ -307,6 +307,43 @@ TEST_F(SupervisorTest, AnOperatorAbortSeenOnTheBusEndsAborted) {
   EXPECT_THAT(supervisor_->outcome(), Optional(MissionOutcome(MissionEnd::kAborted)));
 }
 
+// --station-late: the supervisor starts the mission over DDS itself; the
+// station, up later, adopts it. Its abort is followed, ours asked of it.
+TEST_F(SupervisorTest, WithALateStationItStartsOverDdsAndFollowsTheStationsAbort) {
+  MissionSupervisorOptions o = Options(1);
+  o.station_late = true;
+  Make(o);
+  Tick(0.0, {kIdle});
+  ASSERT_EQ(supervisor_->stage(), MissionSupervisor::Stage::kRunning);
+  ASSERT_EQ(world_.published.size(), 1u);  // Started over DDS, not through a station.
+  EXPECT_EQ(world_.published[0].kind, MissionCommandKind::kStart);
+  EXPECT_THAT(world_.start_requests, IsEmpty());
+  supervisor_->OnCommandObserved(world_.published[0]);  // Our start, back from the bus.
+  MissionCommand other = MissionCommand::Of(MissionCommandKind::kAbort);
+  other.mission_id = 9;  // Another mission's abort.
+  supervisor_->OnCommandObserved(other);
+  Tick(3.0, {kExploring});
+  EXPECT_EQ(supervisor_->stage(), MissionSupervisor::Stage::kRunning);
+
+  MissionCommand abort = MissionCommand::Of(MissionCommandKind::kAbort);
+  abort.mission_id = supervisor_->mission_id();  // The late station's, from the dashboard.
+  supervisor_->OnCommandObserved(abort);
+  Tick(5.0, {kExploring});
+  EXPECT_EQ(supervisor_->stage(), MissionSupervisor::Stage::kAborting);
+  EXPECT_THAT(world_.abort_requests, IsEmpty());
+  EXPECT_EQ(world_.published.size(), 1u);  // Not published again.
+  Tick(7.5, {kAborted});
+  EXPECT_THAT(supervisor_->outcome(), Optional(MissionOutcome(MissionEnd::kAborted)));
+
+  // An abort of its own (the test hook) is asked of the station first.
+  o.abort_after = std::chrono::seconds(2);
+  Make(o);
+  Tick(0.0, {kIdle});
+  Tick(2.5, {kExploring});
+  EXPECT_EQ(supervisor_->stage(), MissionSupervisor::Stage::kAborting);
+  EXPECT_THAT(world_.abort_requests, ElementsAre(1u));
+}
+
 TEST_F(SupervisorTest, ProcessFailuresEndTheRunWithTheirReason) {
   Make(Options(1));
   Tick(0.0, {kIdle});

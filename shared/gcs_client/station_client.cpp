@@ -80,6 +80,7 @@ Result<StationMission> ParseMission(const json& j, const std::string& what) {
     m.end = MissionEndFromName(j["end_reason"].get<std::string>());
   }
   if (j.contains("coverage") && j["coverage"].is_number()) m.coverage = j["coverage"];
+  if (j.contains("adopted_t")) m.adopted = OptionalTime(j["adopted_t"]);
   if (j.contains("keyframes") && j["keyframes"].is_object()) {
     const json& k = j["keyframes"];
     try {

@@ -52,6 +52,9 @@ struct StationMission {
   std::vector<Keyframes> keyframes;
   bool keyframes_complete = false;
   int keyframes_in_map = 0;
+  // Mission clock at which a station that started late adopted it; none = a
+  // station started it (docs/api.md "adopted_t").
+  std::optional<Time> adopted;
 };
 
 // What to start; unset fields take the station's defaults (every live robot,

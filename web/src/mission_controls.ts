@@ -86,7 +86,10 @@ export class MissionControls {
     setText(this.state_, m ? m.state : 'no mission');
     this.state_.className = `badge ${missionStateClass(state)}`;
     this.state_.title = m?.end_reason ? `ended: ${m.end_reason}` : '';
-    setText(this.name_, m ? `Mission ${m.id}` : 'Mission');
+    const adopted = m?.adopted_t ?? null;
+    setText(this.name_, m ? `Mission ${m.id}${adopted !== null ? ' (adopted late)' : ''}` : 'Mission');
+    this.name_.title =
+      adopted !== null ? `this station started late and adopted the mission at t = ${adopted.toFixed(0)} s` : '';
     this.renderFigures_();
     this.renderButtons_();
   }

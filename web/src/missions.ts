@@ -122,7 +122,13 @@ export class MissionsList {
         el('span', { class: 'mi-date' }, formatWallDate(m.created_wall_ms)),
         replay,
       ),
-      el('div', { class: 'mi-figures' }, figures, m.end_reason ? ` · ${m.end_reason.replace('_', ' ')}` : ''),
+      el(
+        'div',
+        { class: 'mi-figures' },
+        figures,
+        m.end_reason ? ` · ${m.end_reason.replace('_', ' ')}` : '',
+        m.adopted_t != null ? ` · adopted late at t = ${m.adopted_t.toFixed(0)} s` : '',
+      ),
       el('div', { class: 'mi-links' }, ...links),
     );
   }

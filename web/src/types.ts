@@ -24,6 +24,8 @@ export interface Mission {
   keyframes?: MissionKeyframes | null;
   /** The station's pose graph of the mission; null when the station does not hold it. */
   map_optimization?: MapOptimization | null;
+  /** Mission time at which a station that started late adopted it; null if a station started it. */
+  adopted_t?: number | null;
 }
 
 export interface MissionKeyframes {
