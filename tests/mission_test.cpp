@@ -337,4 +337,81 @@ TEST(MissionTest, RestartedStationEndsWithEveryKeyframe) {
   ExpectNoOrphans(run.summary);
 }
 
+// Known cells (m²) of the station's final map in its bundle: the map.pgm
+// pixels that are not 205 (unknown), at map.yaml's resolution.
+double BundleMapArea(const std::string& bundle) {
+  const std::string pgm = Shell("unzip -p " + bundle + " '*/map.pgm'");
+  const std::string yaml = Shell("unzip -p " + bundle + " '*/map.yaml'");
+  int width = 0, height = 0, max_value = 0, header = 0;
+  if (std::sscanf(pgm.c_str(), "P5 %d %d %d%n", &width, &height, &max_value, &header) != 3 ||
+      header <= 0 || pgm.size() < static_cast<size_t>(header + 1) + size_t(width) * height) {
+    ADD_FAILURE() << "map.pgm of " << bundle << " does not parse";
+    return 0.0;
+  }
+  const size_t resolution_at = yaml.find("resolution:");
+  if (resolution_at == std::string::npos) {
+    ADD_FAILURE() << "map.yaml of " << bundle << " has no resolution";
+    return 0.0;
+  }
+  const double resolution = std::atof(yaml.c_str() + resolution_at + 11);
+  size_t known = 0;
+  for (size_t i = header + 1; i < static_cast<size_t>(header + 1) + size_t(width) * height; ++i) {
+    known += static_cast<uint8_t>(pgm[i]) != 205 ? 1 : 0;
+  }
+  return static_cast<double>(known) * resolution * resolution;
+}
+
+// The station starts 15 s into the mission (`--station-late 15`): the runner
+// started the mission over DDS, the station adopts it from the fleet's
+// durable MissionCommand history, asks every robot for what it recorded
+// before, and aborts the mission itself at 40 s (the runner's --abort-after
+// goes through it). Its final map holds every keyframe and is as large as
+// the map of a station up from the start.
+TEST(MissionTest, LateStationAdoptsTheMissionWithEveryKeyframe) {
+  const std::string out = OutDir("gcs_late");
+  const std::string scenario = WriteScenario(out, 900.0);
+  const MissionRun run = RunMission(
+      {"--scenario", scenario, "--abort-after", "40", "--station-late", "15"}, out, Domain(71));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  ASSERT_TRUE(run.summary.contains("gcs")) << run.log;
+  EXPECT_EQ(run.summary["outcome"], "aborted") << run.log;
+  const json& late = run.summary["gcs"]["late"];
+  ASSERT_TRUE(late.is_object()) << run.summary["gcs"].dump(2);
+  EXPECT_GE(late["started_s"].get<double>(), 15.0);
+  EXPECT_TRUE(late["adopted"].get<bool>()) << late.dump();
+  EXPECT_GE(late["adopted_t"].get<double>(), 15.0) << late.dump();
+  // Caught up well before the abort: 15 s of keyframes at 10 per second and
+  // robot, asked 20 at a time every 2 s (measured: docs/benchmarks.md).
+  ASSERT_FALSE(late["caught_up_s"].is_null()) << late.dump() << "\n" << run.log;
+  EXPECT_LT(late["caught_up_s"].get<double>(), 20.0) << late.dump();
+  ExpectEveryKeyframeStored(run, out);
+
+  // The adopted mission, its abort from the station, in its archive.
+  ASSERT_TRUE(run.summary["gcs"]["bundle"].is_string()) << run.log;
+  const std::string bundle = run.summary["gcs"]["bundle"];
+  const json mission =
+      json::parse(Shell("unzip -p " + bundle + " '*/mission.json'"), nullptr, false);
+  EXPECT_EQ(mission["id"], run.summary["gcs"]["mission_id"]);
+  EXPECT_EQ(mission["state"], "aborted");
+  EXPECT_FALSE(mission["adopted_t"].is_null()) << mission.dump();
+  const json events = json::parse(Shell("unzip -p " + bundle + " '*/events.json'"), nullptr, false);
+  ASSERT_TRUE(events.is_object());
+  int adopted = 0, aborts = 0;
+  for (const json& e : events["events"]) {
+    const std::string m = e["message"];
+    adopted += m.find("adopted") != std::string::npos ? 1 : 0;
+    aborts += e["kind"] == "command" && m.rfind("abort", 0) == 0 && e["who"] == "bearer" ? 1 : 0;
+  }
+  EXPECT_EQ(adopted, 1) << events.dump(2);
+  EXPECT_EQ(aborts, 1) << events.dump(2);
+  // The final map is as large as a station's that ran from the start: 58.9 m²
+  // measured for GroundStationStartsRecordsAndServesTheMission (the same
+  // scenario and abort), 58.6 m² here (docs/benchmarks.md).
+  const double area = BundleMapArea(bundle);
+  std::printf("late station: final map %.1f m2\n", area);
+  EXPECT_GT(area, 0.95 * 58.9);
+  ExpectNoOrphans(run.summary);
+}
+
 }  // namespace cartomatic

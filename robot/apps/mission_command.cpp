@@ -36,8 +36,9 @@ struct MissionFlags {
   std::string gcs_bind = "127.0.0.1";
   bool operator_start = false;
   bool stay = false;
-  std::string kill_robot_after;  // "K:SECONDS"
-  std::string station_outage;    // "AT:FOR"
+  std::string kill_robot_after;        // "K:SECONDS"
+  std::string station_outage;          // "AT:FOR"
+  std::optional<double> station_late;  // AT (simulated seconds)
   std::string bin_dir;
   MissionRunOptions run;
   double coverage_period = 2.0;
@@ -109,6 +110,16 @@ int RunMissionCommand(MissionFlags& flags) {
           "': expected AT:FOR (simulated seconds, >= 0), with a ground station (not --headless)"));
     }
     run.station_outage = std::make_pair(*at, *down);
+  }
+  if (flags.station_late) {
+    if (*flags.station_late < 0 || flags.headless || !flags.station_outage.empty() ||
+        flags.operator_start) {
+      return ReportError(InvalidArgumentError(
+          "--station-late " + std::to_string(*flags.station_late) +
+          ": expected simulated seconds >= 0, with a ground station (not --headless), and "
+          "neither --station-outage nor --operator (the runner itself starts the mission)"));
+    }
+    run.station_late = *flags.station_late;
   }
   run.bin_dir = flags.bin_dir.empty() ? OwnFolder() : flags.bin_dir;
   for (const char* program : {"cartomatic-sim", "minirex-node", "gcs-server"}) {
@@ -210,6 +221,9 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--station-outage", flags->station_outage,
                   "Test: SIGKILL the ground station AT simulated seconds after the start and "
                   "start it again FOR seconds later: AT:FOR");
+  cmd->add_option("--station-late", flags->station_late,
+                  "Test: start the ground station only AT simulated seconds after the start; "
+                  "the runner starts the mission over DDS and the station adopts it");
   cmd->add_option("--keyframe-wait", flags->run.keyframe_wait_s,
                   "Wall seconds to wait after the mission until the station has every keyframe")
       ->check(CLI::Range(0.0, 3600.0))

@@ -46,6 +46,7 @@ class Mission : public mission::SupervisorActions {
     return station_->StartMission({robots, start.time_limit, start.strategy}).status();
   }
   Status RequestAbort(uint32_t mission_id) override {
+    if (!station_) return UnavailableError("the ground station is not up yet (--station-late)");
     return station_->AbortMission(mission_id).status();
   }
   void PromptOperator() override {
@@ -72,6 +73,11 @@ class Mission : public mission::SupervisorActions {
   Status Launch();
   void HandleExit(const ChildRecord& child);
   void StationOutage();  // The station_outage test hook, called every round.
+  // The station_late test hook, called every round (and at the end, if the
+  // mission ended first): starts the station; then follows its catch-up.
+  void StationLate();
+  void StartLateStation();
+  void FollowCatchUp();
   // Waits (bounded) until the station holds every keyframe recorded.
   void WaitForKeyframes(uint32_t mission);
   void FollowTheMission(const process::ShutdownSignal& shutdown);
@@ -92,6 +98,14 @@ class Mission : public mission::SupervisorActions {
   std::optional<gcs_client::StationMission> station_mission_;  // As the station ended it.
   bool station_killed_ = false;
   int station_restarts_ = 0;
+  // --station-late: when the station came up (simulated s after the start),
+  // and when it first held every keyframe recorded (simulated and wall s
+  // after it came up).
+  std::optional<double> late_started_s_;
+  std::optional<SteadyClock::time_point> late_started_wall_;
+  std::optional<double> caught_up_s_;
+  std::optional<double> caught_up_wall_s_;
+  SteadyClock::time_point next_catch_up_poll_{};
   std::string failure_;  // Why the run failed: the supervisor's, else collecting.
   std::unique_ptr<mission_run::MissionBus> bus_;  // After the supervisor it feeds.
 };
@@ -149,7 +163,8 @@ Status Mission::Prepare() {
   s.monitor.coverage_period = options_.coverage_period;
   s.monitor.time_limit = world_.scenario.time_limit;
   s.strategy = world_.scenario.strategy;
-  s.via_station = options_.gcs;
+  s.via_station = options_.gcs && !options_.station_late;
+  s.station_late = options_.gcs && options_.station_late.has_value();
   s.operator_start = options_.operator_start;
   s.keep_going = options_.keep_going;
   s.startup_timeout = FromSeconds(options_.startup_timeout_s);
@@ -177,7 +192,7 @@ Status Mission::WireDds() {
 
 // The station first (it must see every keyframe), then the simulator and the nodes.
 Status Mission::Launch() {
-  if (options_.gcs) {
+  if (options_.gcs && !options_.station_late) {
     Result<gcs_client::StationAddress> address = launcher_->StartStation();
     if (!address.ok()) return address.status();
     station_.emplace(*address);
@@ -241,6 +256,7 @@ void Mission::FollowTheMission(const process::ShutdownSignal& shutdown) {
     }
     supervisor_->Step();
     StationOutage();
+    StationLate();
     // CPU of the children, for those that die before their own stats.
     if (SteadyClock::now() >= next_cpu_sample) {
       launcher_->SampleCpu();
@@ -282,6 +298,46 @@ void Mission::StationOutage() {
     return;
   }
   station_.emplace(*address);
+}
+
+void Mission::StationLate() {
+  if (!options_.station_late || !supervisor_->monitor().started()) return;
+  if (station_) {
+    FollowCatchUp();
+    return;
+  }
+  if (supervisor_->monitor().elapsed_s() >= *options_.station_late) StartLateStation();
+}
+
+void Mission::StartLateStation() {
+  const double t = supervisor_->monitor().elapsed_s();
+  Note("--station-late: starting the ground station at " + std::to_string(t) +
+       " s; it adopts the running mission");
+  Result<gcs_client::StationAddress> address = launcher_->StartStation();
+  if (!address.ok()) {
+    supervisor_->OnStationExit("late start failed: " + address.status().ToString());
+    return;
+  }
+  station_.emplace(*address);
+  late_started_s_ = t;
+  late_started_wall_ = SteadyClock::now();
+  std::fprintf(stderr, "mission: ground station at %s (data in %s/gcs)\n", station_->Url().c_str(),
+               options_.out_dir.c_str());
+}
+
+// Twice a second (wall) until the adopted mission holds every keyframe recorded.
+void Mission::FollowCatchUp() {
+  if (caught_up_s_ || SteadyClock::now() < next_catch_up_poll_) return;
+  next_catch_up_poll_ = SteadyClock::now() + std::chrono::milliseconds(500);
+  Result<gcs_client::StationMission> m = station_->GetMission(supervisor_->mission_id());
+  if (!m.ok() || m->keyframes.empty() || !m->keyframes_complete) return;
+  caught_up_s_ = supervisor_->monitor().elapsed_s() - *late_started_s_;
+  caught_up_wall_s_ =
+      std::chrono::duration<double>(SteadyClock::now() - *late_started_wall_).count();
+  uint64_t stored = 0;
+  for (const auto& k : m->keyframes) stored += k.stored;
+  Note("--station-late: the station holds every keyframe recorded (" + std::to_string(stored) +
+       ") " + std::to_string(*caught_up_s_) + " s (simulated) after it came up");
 }
 
 void Mission::WaitForKeyframes(uint32_t id) {
@@ -363,6 +419,16 @@ mission_run::MissionReportInput Mission::ReportInput() const {
       in.station->keyframes_in_map = station_mission_->keyframes_in_map;
     }
     in.station->restarts = station_restarts_;
+    if (late_started_s_) {
+      mission_run::StationReport::Late late;
+      late.started_s = *late_started_s_;
+      if (station_mission_ && station_mission_->adopted) {
+        late.adopted_t = ToSeconds(*station_mission_->adopted);
+      }
+      late.caught_up_s = caught_up_s_;
+      late.caught_up_wall_s = caught_up_wall_s_;
+      in.station->late = late;
+    }
   }
   return in;
 }
@@ -397,6 +463,10 @@ int Mission::Run() {
 int Mission::Finish(const process::ShutdownSignal& shutdown) {
   const std::string outcome = std::string(
       mission::MissionOutcomeName(supervisor_->outcome().value_or(mission::RunStop::kFailed)));
+  if (options_.station_late && options_.gcs && !station_ && supervisor_->monitor().started()) {
+    Note("--station-late: the mission ended before the station's start");
+    StartLateStation();  // It adopts the ended mission and collects its keyframes.
+  }
   if (station_ && supervisor_->monitor().started()) CollectFromTheStation();
   if (options_.stay_after && station_ && supervisor_->interrupted_by() == 0 &&
       !shutdown.requested()) {

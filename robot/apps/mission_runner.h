@@ -41,6 +41,11 @@ struct MissionRunOptions {
   // the start (first) and start it again that many simulated seconds later
   // (second); it resumes the mission from its store.
   std::optional<std::pair<double, double>> station_outage;
+  // Test hook: start the ground station only this many simulated seconds after
+  // the start. The runner starts the mission over DDS itself (as headless) and
+  // the station adopts it from the fleet's MissionCommand history
+  // (docs/operations.md "A station that starts late").
+  std::optional<double> station_late;
   // Wall seconds to wait after the mission for the station to hold every
   // keyframe the robots recorded (docs/operations.md "Missions").
   double keyframe_wait_s = 60.0;

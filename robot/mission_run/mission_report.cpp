@@ -353,6 +353,14 @@ json MissionSummary(const MissionReportInput& in) {
                  : in.station->keyframes_complete
                      ? "every keyframe each robot recorded is stored"
                      : "MISSING keyframes: the station's final map lacks some"}};
+    if (const auto& late = in.station->late) {
+      auto optional = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+      summary["gcs"]["late"] = {{"started_s", late->started_s},
+                                {"adopted", late->adopted_t.has_value()},
+                                {"adopted_t", optional(late->adopted_t)},
+                                {"caught_up_s", optional(late->caught_up_s)},
+                                {"caught_up_wall_s", optional(late->caught_up_wall_s)}};
+    }
   }
   // A mission whose robots lost track does not pass as a success: coverage
   // and map then say nothing about the map's truth (docs/node.md).

@@ -39,6 +39,14 @@ struct StationReport {
   bool keyframes_complete = false;
   int keyframes_in_map = 0;
   int restarts = 0;  // Times the station was killed and started again (test hook).
+  // --station-late: the station came up after the start and adopted the mission.
+  struct Late {
+    double started_s = 0.0;                  // Simulated s after the start.
+    std::optional<double> adopted_t;         // Mission clock of the adoption, as the station says.
+    std::optional<double> caught_up_s;       // Simulated s after started_s: every keyframe held.
+    std::optional<double> caught_up_wall_s;  // The same in wall seconds.
+  };
+  std::optional<Late> late;
 };
 
 // Everything the report is made of; pointers are borrowed for the call.
