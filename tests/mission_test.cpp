@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -342,9 +343,25 @@ TEST(MissionTest, RestartedStationEndsWithEveryKeyframe) {
 double BundleMapArea(const std::string& bundle) {
   const std::string pgm = Shell("unzip -p " + bundle + " '*/map.pgm'");
   const std::string yaml = Shell("unzip -p " + bundle + " '*/map.yaml'");
-  int width = 0, height = 0, max_value = 0, header = 0;
-  if (std::sscanf(pgm.c_str(), "P5 %d %d %d%n", &width, &height, &max_value, &header) != 3 ||
-      header <= 0 || pgm.size() < static_cast<size_t>(header + 1) + size_t(width) * height) {
+  // The header: "P5", width, height, maxval, with '#' comments between them.
+  std::vector<std::string> header;
+  size_t at = 0;
+  while (header.size() < 4 && at < pgm.size()) {
+    if (std::isspace(static_cast<unsigned char>(pgm[at]))) {
+      ++at;
+    } else if (pgm[at] == '#') {
+      at = pgm.find('\n', at);
+      if (at == std::string::npos) break;
+    } else {
+      const size_t token_end = pgm.find_first_of(" \t\r\n", at);
+      header.push_back(pgm.substr(at, token_end - at));
+      at = token_end;
+    }
+  }
+  const size_t width = header.size() == 4 ? std::stoul(header[1]) : 0;
+  const size_t height = header.size() == 4 ? std::stoul(header[2]) : 0;
+  const size_t data = at + 1;  // One whitespace after maxval.
+  if (header.size() != 4 || header[0] != "P5" || width == 0 || pgm.size() < data + width * height) {
     ADD_FAILURE() << "map.pgm of " << bundle << " does not parse";
     return 0.0;
   }
@@ -355,7 +372,7 @@ double BundleMapArea(const std::string& bundle) {
   }
   const double resolution = std::atof(yaml.c_str() + resolution_at + 11);
   size_t known = 0;
-  for (size_t i = header + 1; i < static_cast<size_t>(header + 1) + size_t(width) * height; ++i) {
+  for (size_t i = data; i < data + width * height; ++i) {
     known += static_cast<uint8_t>(pgm[i]) != 205 ? 1 : 0;
   }
   return static_cast<double>(known) * resolution * resolution;
@@ -405,12 +422,12 @@ TEST(MissionTest, LateStationAdoptsTheMissionWithEveryKeyframe) {
   }
   EXPECT_EQ(adopted, 1) << events.dump(2);
   EXPECT_EQ(aborts, 1) << events.dump(2);
-  // The final map is as large as a station's that ran from the start: 58.9 m²
+  // The final map is as large as a station's that ran from the start: 135.8 m²
   // measured for GroundStationStartsRecordsAndServesTheMission (the same
-  // scenario and abort), 58.6 m² here (docs/benchmarks.md).
+  // scenario and abort), 136.7 m² here (docs/benchmarks.md).
   const double area = BundleMapArea(bundle);
   std::printf("late station: final map %.1f m2\n", area);
-  EXPECT_GT(area, 0.95 * 58.9);
+  EXPECT_GT(area, 0.95 * 135.8);
   ExpectNoOrphans(run.summary);
 }
 
