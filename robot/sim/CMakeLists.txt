@@ -12,6 +12,9 @@ cartomatic_library(cartomatic_sim LAYER algorithm
     floor_plan_image.cpp
     render.cpp
     scenario.cpp
+    world3d.cpp
+    world3d_catalogue.cpp
+    rgbd_camera.cpp
   PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME sim_geometry_test SOURCES geometry_test.cpp DEPS cartomatic_sim)
@@ -24,3 +27,5 @@ add_unit_test(NAME sim_building_generator_test SOURCES building_generator_test.c
   DEPS cartomatic_sim)
 add_unit_test(NAME sim_render_test SOURCES render_test.cpp DEPS cartomatic_sim)
 add_unit_test(NAME sim_scenario_test SOURCES scenario_test.cpp DEPS cartomatic_sim)
+add_unit_test(NAME sim_world3d_test SOURCES world3d_test.cpp DEPS cartomatic_sim)
+add_unit_test(NAME sim_rgbd_camera_test SOURCES rgbd_camera_test.cpp DEPS cartomatic_sim)

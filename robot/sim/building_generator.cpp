@@ -24,6 +24,12 @@ void Paint(Grid2D<uint8_t>& grid, const CellBox& b, uint8_t value) {
   }
 }
 
+Eigen::AlignedBox2d ToWorld(const MapLimits& limits, const CellBox& b) {
+  const double r = limits.resolution();
+  return {limits.origin() + Eigen::Vector2d(b.i0 * r, b.j0 * r),
+          limits.origin() + Eigen::Vector2d(b.i1 * r, b.j1 * r)};
+}
+
 CellBox Grow(const CellBox& b, int by) { return {b.i0 - by, b.j0 - by, b.i1 + by, b.j1 + by}; }
 
 // Splits `total` cells into n widths of at least `min_width` (walls of `wall`
@@ -93,11 +99,14 @@ Building GenerateBuilding(const BuildingOptions& o) {
       doors.push_back(side == 0 ? CellBox{d, hall.j0 - t, d + door, hall.j0}
                                 : CellBox{d, hall.j1, d + door, hall.j1 + t});
       interiors.push_back(room);
+      building.rooms.push_back(ToWorld(grid.limits(), room));
+      building.doors.push_back(ToWorld(grid.limits(), doors.back()));
       building.room_centres.push_back(
           grid.limits().CellCenter(CellIndex((room.i0 + room.i1) / 2, (room.j0 + room.j1) / 2)));
       i += widths[k] + t;
     }
   }
+  building.corridor = ToWorld(grid.limits(), hall);
   // Walls around every space, then the spaces and doors carved out of them.
   for (const CellBox& b : interiors) Paint(grid, Grow(b, t), kWall);
   for (const CellBox& b : interiors) Paint(grid, b, kFree);

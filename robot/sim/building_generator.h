@@ -6,6 +6,7 @@
 #define CARTOMATIC_ROBOT_SIM_BUILDING_GENERATOR_H_
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
 
@@ -32,6 +33,10 @@ struct Building {
   Grid2D<uint8_t> occupancy;                  // 0 free, 100 wall, 255 outside (unknown).
   Eigen::Vector2d start;                      // In the corridor, 1.5 m from its west end.
   std::vector<Eigen::Vector2d> room_centres;  // One per room, west to east, south side first.
+  // Interiors in world coordinates (m), for the 3D world (world3d_catalogue.h).
+  std::vector<Eigen::AlignedBox2d> rooms;  // Same order as room_centres.
+  std::vector<Eigen::AlignedBox2d> doors;  // One per room, same order: the opening in its wall.
+  Eigen::AlignedBox2d corridor;
 };
 
 // REQUIRES: rooms >= 1 and the rooms fit (length >= rooms per side x min_room_width).

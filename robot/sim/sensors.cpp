@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <utility>
 
 #include "robot/sim/geometry.h"
@@ -23,11 +24,57 @@ double NearestBody(const Eigen::Vector2d& origin, const Eigen::Vector2d& directi
   return best;
 }
 
+// Glass panes and objects of the 3D world on the ranges of a scan.
+void SeeWorld3D(const World3D& world3d, const Eigen::Vector2d& origin, double start,
+                const LidarOptions& options, std::mt19937_64& rng, std::span<float> ranges) {
+  const auto direction = [&](size_t k) {
+    const double a = start + static_cast<double>(k) * options.angle_increment;
+    return Eigen::Vector2d(std::cos(a), std::sin(a));
+  };
+  if (world3d.has_glass() && options.glass_pass_probability > 0.0) {
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const MapLimits& limits = world3d.limits();
+    for (size_t k = 0; k < ranges.size(); ++k) {
+      if (ranges[k] >= options.range_max) continue;
+      const Eigen::Vector2d dir = direction(k);
+      // Just inside the cell the beam entered (cells are >= 1 cm).
+      const CellIndex cell = limits.WorldToCell(origin + (ranges[k] + 1e-4) * dir);
+      if (!world3d.IsGlass(cell) || unit(rng) >= options.glass_pass_probability) continue;
+      const double a = start + static_cast<double>(k) * options.angle_increment;
+      ranges[k] =
+          static_cast<float>(world3d.opaque_walls().Cast(origin, a, options.range_max).range);
+    }
+  }
+  const std::vector<ObjectSection> sections = world3d.SectionsAt(options.height);
+  const int n = static_cast<int>(ranges.size());
+  const int full_turn =
+      static_cast<int>(std::lround(2.0 * std::numbers::pi / options.angle_increment));
+  for (const ObjectSection& s : sections) {
+    const Eigen::Vector2d m = s.centre - origin;
+    const double d = m.norm();
+    if (d - s.radius >= options.range_max) continue;
+    // Beams within the section's angular extent, one beam of margin.
+    const double half = d > s.radius ? std::asin(s.radius / d) : std::numbers::pi;
+    double rel = std::atan2(m.y(), m.x()) - start;
+    rel -= 2.0 * std::numbers::pi * std::floor(rel / (2.0 * std::numbers::pi));
+    const int k0 = static_cast<int>(std::floor((rel - half) / options.angle_increment)) - 1;
+    const int k1 = static_cast<int>(std::ceil((rel + half) / options.angle_increment)) + 1;
+    for (int k = k0; k <= k1; ++k) {
+      for (const int kk : {k, k - full_turn, k + full_turn}) {
+        if (kk < 0 || kk >= n) continue;
+        const auto t = RaySectionDistance(origin, direction(static_cast<size_t>(kk)), s);
+        if (t && *t < ranges[kk]) ranges[kk] = static_cast<float>(*t);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 LaserScan SimulateLaserScan(const World& world, const Pose2& sensor_pose,
                             std::span<const Pose2> other_bodies, double body_side,
-                            const LidarOptions& options, std::mt19937_64& rng, Time stamp) {
+                            const LidarOptions& options, std::mt19937_64& rng, Time stamp,
+                            const World3D* world3d) {
   CARTO_CHECK(options.num_beams > 0 && options.range_max > options.range_min);
   LaserScan scan;
   scan.stamp = stamp;
@@ -40,6 +87,8 @@ LaserScan SimulateLaserScan(const World& world, const Pose2& sensor_pose,
   const double start = sensor_pose.theta() + options.angle_min;
   world.ray_caster().CastScan(origin, start, options.angle_increment, options.range_max,
                               scan.ranges);
+
+  if (world3d != nullptr) SeeWorld3D(*world3d, origin, start, options, rng, scan.ranges);
 
   // Bodies that could be within range, nearest first does not matter: min over all.
   std::vector<Pose2> visible;

@@ -14,6 +14,7 @@
 
 #include "robot/sim/minirex.h"
 #include "robot/sim/world.h"
+#include "robot/sim/world3d.h"
 #include "shared/core/pose2.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/time.h"
@@ -32,6 +33,10 @@ struct LidarOptions {
   double far_sigma = 0.050 / 3.0;  // Noise std dev beyond near_limit (m): ±50 mm / 3.
   double near_limit = 10.0;        // Where the accuracy class changes (m).
   Pose2 mount;                     // Sensor in the robot frame (centre).
+  double height = 0.40;            // Scan plane above the floor (m): objects reaching it are seen.
+  // A beam meeting a glass pane goes through it with this probability (one
+  // uniform draw per glass hit; no draw where there is no glass).
+  double glass_pass_probability = 0.3;
   Duration period = std::chrono::milliseconds(25);  // 40 Hz.
 };
 
@@ -39,9 +44,14 @@ struct LidarOptions {
 // robots' square bodies (side body_side). Beams with no return within range_max
 // read exactly range_max; returns closer than range_min read 0 (invalid, as the
 // UTM-30LX reports an error code there). Draws num_beams normals from rng.
+// With a 3D world (borrowed, may be nullptr; built on `world`): objects whose
+// height range contains options.height are seen by their cross-section, and a
+// beam meeting a glass pane passes it with options.glass_pass_probability
+// (then it ends at the next opaque wall).
 LaserScan SimulateLaserScan(const World& world, const Pose2& sensor_pose,
                             std::span<const Pose2> other_bodies, double body_side,
-                            const LidarOptions& options, std::mt19937_64& rng, Time stamp);
+                            const LidarOptions& options, std::mt19937_64& rng, Time stamp,
+                            const World3D* world3d = nullptr);
 
 // ---------------------------------------------------------------------------
 // Track encoders: a Faulhaber IE2-512 on each motor shaft.

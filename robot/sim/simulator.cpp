@@ -35,6 +35,11 @@ Simulator::Simulator(World world, const SimulatorOptions& options)
   CARTO_CHECK(options.sonar.period > Duration::zero() && options.battery.period > Duration::zero());
 }
 
+void Simulator::AttachWorld3D(std::shared_ptr<const World3D> world3d) {
+  CARTO_CHECK(world3d != nullptr && world3d->limits() == world_.limits());
+  world3d_ = std::move(world3d);
+}
+
 const Simulator::RobotState& Simulator::Robot(int robot) const {
   CARTO_CHECK(robot >= 0 && robot < num_robots());
   return robots_[static_cast<size_t>(robot)];
@@ -141,8 +146,9 @@ void Simulator::ProduceReadings(RobotState& r) {
   if (now_ >= r.next_scan) {
     r.next_scan += options_.lidar.period;
     const std::vector<Pose2> others = OtherBodies(r.id);
-    Push(r, SimulateLaserScan(world_, r.body.pose() * options_.lidar.mount, others,
-                              options_.body.body_side, options_.lidar, r.rng, now_));
+    Push(r,
+         SimulateLaserScan(world_, r.body.pose() * options_.lidar.mount, others,
+                           options_.body.body_side, options_.lidar, r.rng, now_, world3d_.get()));
   }
   if (now_ >= r.next_sonar) {
     r.next_sonar += options_.sonar.period;

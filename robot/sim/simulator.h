@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <random>
 #include <variant>
 #include <vector>
@@ -25,6 +26,7 @@
 #include "robot/sim/minirex.h"
 #include "robot/sim/sensors.h"
 #include "robot/sim/world.h"
+#include "robot/sim/world3d.h"
 #include "shared/core/pose2.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/status.h"
@@ -100,6 +102,12 @@ class Simulator {
   Time now() const { return now_; }
   int num_robots() const { return static_cast<int>(robots_.size()); }
   const World& world() const { return world_; }
+
+  // The 3D world (built on world()): once attached, the LIDAR sees its
+  // objects and glass panes. REQUIRES: world3d's limits are world()'s.
+  void AttachWorld3D(std::shared_ptr<const World3D> world3d);
+  // nullptr when none is attached.
+  const World3D* world3d() const { return world3d_.get(); }
   const SimulatorOptions& options() const { return options_; }
 
   // Ground truth, for evaluation only: nothing a robot node may see.
@@ -132,6 +140,7 @@ class Simulator {
   bool Collides(int robot, const Pose2& pose) const;
 
   World world_;
+  std::shared_ptr<const World3D> world3d_;
   SimulatorOptions options_;
   std::vector<RobotState> robots_;
   Time now_;
