@@ -15,6 +15,7 @@ cartomatic_library(cartomatic_sim LAYER algorithm
     world3d.cpp
     world3d_catalogue.cpp
     rgbd_camera.cpp
+    scenario_3d.cpp
   PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME sim_geometry_test SOURCES geometry_test.cpp DEPS cartomatic_sim)
@@ -29,3 +30,4 @@ add_unit_test(NAME sim_render_test SOURCES render_test.cpp DEPS cartomatic_sim)
 add_unit_test(NAME sim_scenario_test SOURCES scenario_test.cpp DEPS cartomatic_sim)
 add_unit_test(NAME sim_world3d_test SOURCES world3d_test.cpp DEPS cartomatic_sim)
 add_unit_test(NAME sim_rgbd_camera_test SOURCES rgbd_camera_test.cpp DEPS cartomatic_sim)
+add_unit_test(NAME sim_scenario_3d_test SOURCES scenario_3d_test.cpp DEPS cartomatic_sim)

@@ -201,9 +201,10 @@ Result<Scenario> ParseScenario(const json& v) {
   if (!v.is_object()) {
     return InvalidArgumentError("scenario: must be an object, got " + KindOf(v));
   }
-  CARTO_RETURN_IF_ERROR(RejectUnknownKeys(v, "",
-                                          {"map", "building", "robots", "starts", "start_near",
-                                           "time_limit_s", "speed", "seed", "strategy", "kidnap"}));
+  CARTO_RETURN_IF_ERROR(
+      RejectUnknownKeys(v, "",
+                        {"map", "building", "robots", "starts", "start_near", "time_limit_s",
+                         "speed", "seed", "strategy", "kidnap", "world3d", "rgbd"}));
   Scenario s;
   if (v.contains("map")) {
     if (!v["map"].is_string() || v["map"].get<std::string>().empty()) {
@@ -309,6 +310,16 @@ Result<Scenario> ParseScenario(const json& v) {
       s.kidnaps.push_back(fault);
     }
   }
+  if (v.contains("world3d")) {
+    Result<World3DSpec> w = ParseWorld3DSpec(v["world3d"]);
+    if (!w.ok()) return w.status();
+    s.world3d = std::move(w).value();
+  }
+  if (v.contains("rgbd")) {
+    Result<RgbdSpec> r = ParseRgbdSpec(v["rgbd"], s.robots);
+    if (!r.ok()) return r.status();
+    s.rgbd = std::move(r).value();
+  }
   return s;
 }
 
@@ -352,6 +363,11 @@ json ScenarioToJson(const Scenario& s) {
     }
     out["kidnap"] = std::move(list);
   }
+  // The 3D parts only when they differ from the defaults.
+  if (json w = World3DSpecToJson(s.world3d); w != World3DSpecToJson(World3DSpec{})) {
+    out["world3d"] = std::move(w);
+  }
+  if (s.rgbd.enabled || !s.rgbd.mounts.empty()) out["rgbd"] = RgbdSpecToJson(s.rgbd);
   return out;
 }
 

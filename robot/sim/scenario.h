@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "robot/sim/building_generator.h"
+#include "robot/sim/scenario_3d.h"
 #include "robot/sim/world.h"
 #include "shared/core/pose2.h"
 #include "shared/core/status.h"
@@ -45,6 +46,8 @@ struct Scenario {
   uint64_t seed = 1;   // Simulator noise (and the building when generated.seed is unset).
   std::string strategy = "minpos";   // Frontier allocation of the robots: minpos, nearest, greedy.
   std::vector<KidnapFault> kidnaps;  // Faults injected by the simulator.
+  World3DSpec world3d;               // The 3D world's overrides (scenario_3d.h).
+  RgbdSpec rgbd;                     // Simulated Kinect frames; off by default.
 };
 
 // Parses a scenario object. Keys (all optional but `robots` unless `starts`
@@ -62,6 +65,8 @@ struct Scenario {
 //   seed         integer  >= 0
 //   strategy     string   minpos | nearest | greedy
 //   kidnap       array    [{"robot": 0, "at_s": 60, "to": [x, y, theta]}, ...]
+//   world3d      object   the 3D world (scenario_3d.h ParseWorld3DSpec)
+//   rgbd         object   Kinect frames, rate, resolution, mounts (ParseRgbdSpec)
 // Errors are kInvalidArgument naming the key: "scenario: robots must be
 // 1..16, got 40", "scenario: unknown key 'robot'".
 Result<Scenario> ParseScenario(const nlohmann::json& json);

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "robot/sim/test_worlds.h"
+#include "robot/sim/world3d_catalogue.h"
 
 namespace cartomatic::sim {
 namespace {
@@ -48,6 +49,67 @@ TEST(LidarTest, RectangleRoomRangesWithinNoise) {
   const double n = static_cast<double>(scan.ranges.size());
   EXPECT_NEAR(sum / n, 0.0, 0.002);
   EXPECT_NEAR(std::sqrt(sum2 / n), options.near_sigma, 0.002);
+}
+
+// A 6 x 4 m room split at x = 3 m by a wall whose south half is glass, a
+// table (0.75 m, cut by the 0.40 m scan plane) and a ball (0.25 m, under it).
+World3D GlassAndObjects(const World& world) {
+  World3DDescription d = DefaultDescription(world);
+  d.materials.push_back(Material{"glass", {170, 200, 205}, Texture::kPlain, 0.1, true});
+  for (int j = 1; j < 41; ++j) d.cell_material.at(60, j) = 2;
+  d.objects.push_back(MakeObject(*FindObjectClass("table"), {1.5, 3.0}, 0.0));
+  d.objects.push_back(MakeObject(*FindObjectClass("ball"), {1.5, 1.0}, 0.0));
+  auto w = World3D::Create(world, std::move(d));
+  CARTO_CHECK(w.ok());
+  return std::move(w).value();
+}
+
+TEST(LidarTest, SeesTallObjectsNotShortOnes) {
+  Grid2D<uint8_t> grid = testing::BoxRoom(6.0, 4.0, 0.05);
+  testing::AddVerticalWall(grid, 60);
+  const World world(grid);
+  const World3D w3 = GlassAndObjects(world);
+  LidarOptions options;
+  options.near_sigma = 0.0;
+  std::mt19937_64 rng(3);
+  // Facing +y from (1.5, 0.5): the ball at y = 1.0 is below the scan plane,
+  // the table's south edge (y = 2.65) is in it.
+  const LaserScan scan = SimulateLaserScan(world, Pose2(1.5, 0.5, 0.5 * std::numbers::pi), {}, 0.25,
+                                           options, rng, Time(), &w3);
+  EXPECT_NEAR(scan.ranges[540], 2.65 - 0.5, 1e-4);
+  // Without the 3D world the far wall (y = 4.05).
+  const LaserScan flat = SimulateLaserScan(world, Pose2(1.5, 0.5, 0.5 * std::numbers::pi), {}, 0.25,
+                                           options, rng, Time());
+  EXPECT_NEAR(flat.ranges[540], 4.05 - 0.5, 1e-4);
+}
+
+TEST(LidarTest, GlassPassesWithTheConfiguredProbability) {
+  Grid2D<uint8_t> grid = testing::BoxRoom(6.0, 4.0, 0.05);
+  testing::AddVerticalWall(grid, 60);
+  const World world(grid);
+  const World3D w3 = GlassAndObjects(world);
+  LidarOptions options;
+  options.near_sigma = 0.0;
+  options.glass_pass_probability = 0.3;
+  std::mt19937_64 rng(3);
+  int passed = 0, total = 0;
+  for (int k = 0; k < 200; ++k) {
+    // Beam 540 faces +x at y = 1.0: glass at x = 3.0, the far wall at 6.05.
+    const LaserScan scan =
+        SimulateLaserScan(world, Pose2(1.0, 1.0, 0.0), {}, 0.25, options, rng, Time(), &w3);
+    ++total;
+    if (std::abs(scan.ranges[540] - 5.05) < 1e-3) {
+      ++passed;
+    } else {
+      EXPECT_NEAR(scan.ranges[540], 2.0, 1e-3);
+    }
+  }
+  EXPECT_NEAR(static_cast<double>(passed) / total, 0.3, 0.1);
+  // The opaque half of the same wall never lets a beam through.
+  options.glass_pass_probability = 1.0;
+  const LaserScan opaque =
+      SimulateLaserScan(world, Pose2(1.0, 3.7, 0.0), {}, 0.25, options, rng, Time(), &w3);
+  EXPECT_NEAR(opaque.ranges[540], 2.0, 1e-3);
 }
 
 TEST(LidarTest, OtherRobotsAreVisible) {
