@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,31 +21,138 @@ struct WallHit {
   double s = kInf;  // Horizontal distance (m); inf = no wall within range.
   int material = 0;
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  int side = -1;  // Which edge of `cell` the ray entered by: -x, +x, -y, +y.
+  CellIndex cell = CellIndex(0, 0);
+  Eigen::Vector2d point = Eigen::Vector2d::Zero();
 };
 
-WallHit CastWall(const World3D& world, const Eigen::Vector2d& origin, const Eigen::Vector2d& dir,
-                 double max_range) {
+constexpr int kStep[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+
+WallHit FaceHit(const World3D& world, const CellIndex& cell, int side, double s,
+                const Eigen::Vector2d& point) {
   WallHit out;
-  const RayCaster& caster = world.opaque_walls();
-  const RayHit hit = caster.Cast(origin, std::atan2(dir.y(), dir.x()), max_range);
-  if (!hit.hit) return out;
-  out.s = hit.range;
-  // The side the ray entered the wall cell through: the cell edge nearest to
-  // the entry point.
-  const MapLimits& lim = world.limits();
-  const Eigen::Vector2d g =
-      lim.WorldToGrid(origin + hit.range * dir) - hit.cell.cast<double>().matrix();
-  const double d[4] = {std::abs(g.x()), std::abs(1.0 - g.x()), std::abs(g.y()),
-                       std::abs(1.0 - g.y())};
-  const int side = static_cast<int>(std::min_element(d, d + 4) - d);
-  static constexpr int kStep[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
-  const CellIndex free_side = hit.cell + CellIndex(kStep[side][0], kStep[side][1]);
-  out.material = world.FaceMaterial(hit.cell, free_side);
+  out.s = s;
+  out.side = side;
+  out.cell = cell;
+  out.point = point;
+  const CellIndex free_side = cell + CellIndex(kStep[side][0], kStep[side][1]);
+  out.material = world.FaceMaterial(cell, free_side);
   out.normal = Eigen::Vector3d(kStep[side][0], kStep[side][1], 0.0);
   return out;
 }
 
-uint8_t ToByte(double v) { return static_cast<uint8_t>(std::clamp(std::lround(v), 0L, 255L)); }
+WallHit CastWall(const World3D& world, const Eigen::Vector2d& origin, const Eigen::Vector2d& dir,
+                 double max_range) {
+  const RayCaster& caster = world.opaque_walls();
+  const RayHit hit = caster.Cast(origin, std::atan2(dir.y(), dir.x()), max_range);
+  if (!hit.hit) return WallHit{};
+  // The side the ray entered the wall cell through: the cell edge nearest to
+  // the entry point.
+  const Eigen::Vector2d point = origin + hit.range * dir;
+  const Eigen::Vector2d g = world.limits().WorldToGrid(point) - hit.cell.cast<double>().matrix();
+  const double d[4] = {std::abs(g.x()), std::abs(1.0 - g.x()), std::abs(g.y()),
+                       std::abs(1.0 - g.y())};
+  const int side = static_cast<int>(std::min_element(d, d + 4) - d);
+  return FaceHit(world, hit.cell, side, hit.range, point);
+}
+
+// Tilted cameras: 2D casts at the boundaries of fine azimuth bins, shared by
+// the pixels whose bracketing casts meet the same wall line less than a cell
+// apart. No wall cell fits between two such rays, and a wall crossing into
+// the wedge would have stopped one of them first, so the pixel's ray meets
+// that line first too: its distance is solved analytically, exactly. Other
+// pixels (corners, azimuths outside the bins) get their own cast.
+class AzimuthCache {
+ public:
+  AzimuthCache(const World3D& world, const Eigen::Vector2d& origin, double centre, double lo,
+               double hi, int bins, double max_range)
+      : world_(world), origin_(origin), centre_(centre), lo_(lo), max_range_(max_range) {
+    step_ = (hi - lo) / bins;
+    fine_ = step_ * max_range < world.limits().resolution();
+    hits_.reserve(static_cast<size_t>(bins) + 1);
+    for (int b = 0; b <= bins; ++b) {
+      const double a = centre + lo + b * step_;
+      hits_.push_back(CastWall(world, origin, {std::cos(a), std::sin(a)}, max_range));
+    }
+  }
+
+  WallHit Lookup(const Eigen::Vector2d& dir) const {
+    double rel = std::atan2(dir.y(), dir.x()) - centre_;
+    rel -= 2.0 * std::numbers::pi * std::round(rel / (2.0 * std::numbers::pi));
+    const double x = (rel - lo_) / step_;
+    const int b = static_cast<int>(std::floor(x));
+    if (b >= 0 && b + 1 < static_cast<int>(hits_.size())) {
+      const WallHit& h0 = hits_[b];
+      const WallHit& h1 = hits_[b + 1];
+      const double res = world_.limits().resolution();
+      if (h0.s == kInf && h1.s == kInf && fine_) return WallHit{};
+      if (h0.s < kInf && h1.s < kInf && h0.side == h1.side && (h0.point - h1.point).norm() < res) {
+        const bool x_line = h0.side < 2;
+        const int axis = x_line ? 0 : 1;
+        if ((x_line ? h0.cell.x() == h1.cell.x() : h0.cell.y() == h1.cell.y()) &&
+            std::abs(dir[axis]) > 1e-12) {
+          const double line = h0.point[axis];
+          const double s = (line - origin_[axis]) / dir[axis];
+          const Eigen::Vector2d p = origin_ + s * dir;
+          // The wall cell along the line holding p: h0's or h1's.
+          const int other = 1 - axis;
+          const double g = world_.limits().WorldToGrid(p)[other];
+          CellIndex cell = h0.cell;
+          if (std::floor(g) == h1.cell[other]) cell = h1.cell;
+          if (s >= 0.0 && s <= max_range_) return FaceHit(world_, cell, h0.side, s, p);
+        }
+      }
+    }
+    return CastWall(world_, origin_, dir, max_range_);
+  }
+
+ private:
+  const World3D& world_;
+  Eigen::Vector2d origin_;
+  double centre_, lo_, step_ = 0.0, max_range_;
+  bool fine_ = false;
+  std::vector<WallHit> hits_;
+};
+
+uint8_t ToByte(double v) { return static_cast<uint8_t>(std::clamp(v, 0.0, 255.0) + 0.5); }
+
+// Per-pixel noise: std::normal_distribution on the caller's engine costs more
+// than the rendering, so each frame draws one seed from the caller's rng and
+// takes standard normals from a fixed table of 2^16 samples indexed by a
+// splitmix64 stream (Steele et al., "Fast splittable pseudorandom number
+// generators", OOPSLA 2014): four samples per 64-bit output.
+class TableNormals {
+ public:
+  explicit TableNormals(uint64_t seed) : state_(seed) {}
+  double Next() {
+    if (left_ == 0) {
+      uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+      bits_ = z ^ (z >> 31);
+      left_ = 4;
+    }
+    --left_;
+    const double x = Table()[bits_ & 0xFFFF];
+    bits_ >>= 16;
+    return x;
+  }
+
+ private:
+  static const std::vector<float>& Table() {
+    static const std::vector<float> table = [] {
+      std::mt19937_64 engine(20121437);  // Fixed: the table is part of the model.
+      std::normal_distribution<double> unit(0.0, 1.0);
+      std::vector<float> t(1 << 16);
+      for (float& x : t) x = static_cast<float>(unit(engine));
+      return t;
+    }();
+    return table;
+  }
+  uint64_t state_;
+  uint64_t bits_ = 0;
+  int left_ = 0;
+};
 
 Rgb Scale(const Rgb& c, double f) { return {ToByte(c.r * f), ToByte(c.g * f), ToByte(c.b * f)}; }
 
@@ -132,17 +240,47 @@ RgbdFrame RenderRgbd(const World3D& world, const Pose2& robot_pose,
   // Longest horizontal reach of a ray with unit optical depth.
   const double corner = k.Ray(0, 0).norm();
   const double reach = colour_reach * corner + world.limits().resolution();
-  std::vector<const WorldObject*> near;
+  struct Near {
+    const WorldObject* object;
+    double cos_yaw, sin_yaw;
+    double azimuth = 0.0, half_angle = 0.0;  // Seen from the camera (tilted case).
+  };
+  std::vector<Near> near;
   for (const WorldObject& o : world.objects()) {
-    if ((o.position - c2).norm() - o.footprint_radius() < reach) near.push_back(&o);
+    if ((o.position - c2).norm() - o.footprint_radius() < reach) {
+      const Eigen::Vector2d m = o.position - c2;
+      const double r = o.footprint_radius();
+      const double d = m.norm();
+      near.push_back({&o, std::cos(o.yaw), std::sin(o.yaw), std::atan2(m.y(), m.x()),
+                      d > r ? std::asin(r / d) : std::numbers::pi});
+    }
   }
 
   // Disparity noise: σ_d = k f b gives σ_z = k z² to first order.
   const double fb = options.focal_length_px * options.baseline;
-  std::normal_distribution<double> disparity_noise(0.0, options.sigma_z_coefficient * fb);
-  std::normal_distribution<double> colour_noise(0.0, options.colour_sigma);
+  const double sigma_d = options.sigma_z_coefficient * fb;
+  TableNormals normals(noisy ? (*rng)() : 0);
 
-  std::vector<const WorldObject*> column_objects;
+  // Tilted: the azimuth span of the image border, binned 4 per column.
+  std::optional<AzimuthCache> azimuths;
+  if (!level) {
+    const Eigen::Vector3d axis = rot * k.Ray(k.cx, k.cy);
+    const double centre = std::atan2(axis.y(), axis.x());
+    double lo = kInf, hi = -kInf;
+    const auto extend = [&](double u, double v) {
+      const Eigen::Vector3d w = rot * k.Ray(u, v);
+      double rel = std::atan2(w.y(), w.x()) - centre;
+      rel -= 2.0 * std::numbers::pi * std::round(rel / (2.0 * std::numbers::pi));
+      lo = std::min(lo, rel);
+      hi = std::max(hi, rel);
+    };
+    for (int u = 0; u < k.width; ++u) extend(u, 0), extend(u, k.height - 1);
+    for (int v = 0; v < k.height; ++v) extend(0, v), extend(k.width - 1, v);
+    if (hi > lo && hi - lo < std::numbers::pi) {
+      azimuths.emplace(world, c2, centre, lo - 1e-9, hi + 1e-9, 4 * k.width, reach);
+    }
+  }
+  std::vector<Near> column_objects;
   for (int u = 0; u < k.width; ++u) {
     WallHit column_wall;
     if (level) {
@@ -152,14 +290,35 @@ RgbdFrame RenderRgbd(const World3D& world, const Pose2& robot_pose,
       column_wall = CastWall(world, c2, dir, colour_reach * len);
       // Objects whose footprint circle the column's plane crosses in front.
       column_objects.clear();
-      for (const WorldObject* o : near) {
+      for (const Near& n : near) {
+        const WorldObject* o = n.object;
         const Eigen::Vector2d m = o->position - c2;
         const double along = m.dot(dir);
         const double across = std::abs(m.x() * dir.y() - m.y() * dir.x());
         if (across <= o->footprint_radius() && along >= -o->footprint_radius() &&
             along - o->footprint_radius() <= column_wall.s) {
-          column_objects.push_back(o);
+          column_objects.push_back(n);
         }
+      }
+    }
+    if (!level) {
+      // Objects whose azimuth range meets the column's (its rays' azimuths
+      // vary monotonically along it for tilts below 90°), a pixel of margin.
+      const auto azimuth = [&](double v) {
+        const Eigen::Vector3d w = rot * k.Ray(u, v);
+        return std::atan2(w.y(), w.x());
+      };
+      const double a0 = azimuth(0), a1 = azimuth(k.height - 1), am = azimuth(k.cy);
+      const auto rel = [](double a, double ref) {
+        return a - 2.0 * std::numbers::pi * std::round((a - ref) / (2.0 * std::numbers::pi)) - ref;
+      };
+      const double margin = 2.0 / k.fx;
+      const double lo = std::min({0.0, rel(a0, am), rel(a1, am)}) - margin;
+      const double hi = std::max({0.0, rel(a0, am), rel(a1, am)}) + margin;
+      column_objects.clear();
+      for (const Near& n : near) {
+        const double c = rel(n.azimuth, am);
+        if (c + n.half_angle >= lo && c - n.half_angle <= hi) column_objects.push_back(n);
       }
     }
     for (int v = 0; v < k.height; ++v) {
@@ -167,7 +326,8 @@ RgbdFrame RenderRgbd(const World3D& world, const Pose2& robot_pose,
       const double hlen = w.head<2>().norm();
       WallHit wall = column_wall;
       if (!level && hlen > 1e-12) {
-        wall = CastWall(world, c2, w.head<2>() / hlen, colour_reach * hlen);
+        const Eigen::Vector2d dir = w.head<2>() / hlen;
+        wall = azimuths ? azimuths->Lookup(dir) : CastWall(world, c2, dir, reach);
       }
       // Optical depth of each candidate; the ray has unit optical depth.
       double t = kInf;
@@ -191,13 +351,13 @@ RgbdFrame RenderRgbd(const World3D& world, const Pose2& robot_pose,
           normal = Eigen::Vector3d::UnitZ();
         }
       }
-      for (const WorldObject* o : level ? column_objects : near) {
-        const auto hit = IntersectObject(*o, c, w);
+      for (const Near& n : column_objects) {
+        const auto hit = IntersectObject(*n.object, c, w, 0.0, n.cos_yaw, n.sin_yaw);
         if (hit && hit->t < t) {
           t = hit->t;
           what = kObjectSurface;
           normal = hit->normal;
-          object = o;
+          object = n.object;
         }
       }
       const size_t index = static_cast<size_t>(v) * k.width + u;
@@ -218,17 +378,18 @@ RgbdFrame RenderRgbd(const World3D& world, const Pose2& robot_pose,
                                    (1.0 + kAttenuation * distance * distance));
         double z = t;
         if (noisy) {
-          const double d = fb / z + disparity_noise(*rng);
+          const double d = fb / z + sigma_d * normals.Next();
           const double q = std::round(d / options.disparity_step) * options.disparity_step;
           z = q > 0.0 ? fb / q : kInf;
         }
         if (z >= options.depth_min && z <= options.depth_max) {
-          frame.depth_mm[index] = static_cast<uint16_t>(std::lround(z * 1000.0));
+          frame.depth_mm[index] = static_cast<uint16_t>(z * 1000.0 + 0.5);
         }
       }
       if (noisy) {
-        colour = Rgb{ToByte(colour.r + colour_noise(*rng)), ToByte(colour.g + colour_noise(*rng)),
-                     ToByte(colour.b + colour_noise(*rng))};
+        const double cs = options.colour_sigma;
+        colour = Rgb{ToByte(colour.r + cs * normals.Next()), ToByte(colour.g + cs * normals.Next()),
+                     ToByte(colour.b + cs * normals.Next())};
       }
       frame.rgb[3 * index] = colour.r;
       frame.rgb[3 * index + 1] = colour.g;

@@ -133,6 +133,19 @@ std::optional<SurfaceHit> IntersectFace(const WallFace& f, const Eigen::Vector3d
 
 std::optional<SurfaceHit> IntersectObject(const WorldObject& obj, const Eigen::Vector3d& o,
                                           const Eigen::Vector3d& d, double t_min) {
+  return IntersectObject(obj, o, d, t_min, std::cos(obj.yaw), std::sin(obj.yaw));
+}
+
+std::optional<SurfaceHit> IntersectObject(const WorldObject& obj, const Eigen::Vector3d& o,
+                                          const Eigen::Vector3d& d, double t_min, double cos_yaw,
+                                          double sin_yaw) {
+  // Rotations by -yaw and +yaw with the given cosine and sine.
+  const auto to_local = [&](const Eigen::Vector2d& v) {
+    return Eigen::Vector2d(cos_yaw * v.x() + sin_yaw * v.y(), -sin_yaw * v.x() + cos_yaw * v.y());
+  };
+  const auto to_world = [&](const Eigen::Vector2d& v) {
+    return Eigen::Vector2d(cos_yaw * v.x() - sin_yaw * v.y(), sin_yaw * v.x() + cos_yaw * v.y());
+  };
   switch (obj.shape) {
     case ShapeKind::kSphere: {
       const double r = 0.5 * obj.size.x();
@@ -179,8 +192,8 @@ std::optional<SurfaceHit> IntersectObject(const WorldObject& obj, const Eigen::V
       return best;
     }
     case ShapeKind::kBox: {
-      const Eigen::Vector2d q = Rotate(o.head<2>() - obj.position, -obj.yaw);
-      const Eigen::Vector2d dq = Rotate(d.head<2>(), -obj.yaw);
+      const Eigen::Vector2d q = to_local(o.head<2>() - obj.position);
+      const Eigen::Vector2d dq = to_local(d.head<2>());
       const Eigen::Vector3d lo(-0.5 * obj.size.x(), -0.5 * obj.size.y(), 0.0);
       const Eigen::Vector3d hi(0.5 * obj.size.x(), 0.5 * obj.size.y(), obj.size.z());
       const auto entry = SlabEntry<3>(Eigen::Vector3d(q.x(), q.y(), o.z()),
@@ -190,7 +203,7 @@ std::optional<SurfaceHit> IntersectObject(const WorldObject& obj, const Eigen::V
       if (entry->second >= 0) {
         n = Eigen::Vector3d::Zero();
         n[entry->second] = 1.0;
-        const Eigen::Vector2d nw = Rotate(n.head<2>(), obj.yaw);
+        const Eigen::Vector2d nw = to_world(n.head<2>());
         n.head<2>() = nw;
       }
       return MakeHit(SurfaceKind::kObject, entry->first, o, d, n, -1);

@@ -134,6 +134,10 @@ std::optional<double> RaySectionDistance(const Eigen::Vector2d& origin,
 // missed or only behind t_min.
 std::optional<SurfaceHit> IntersectObject(const WorldObject& object, const Eigen::Vector3d& origin,
                                           const Eigen::Vector3d& direction, double t_min = 0.0);
+// Same, with the cosine and sine of object.yaw precomputed (renderer).
+std::optional<SurfaceHit> IntersectObject(const WorldObject& object, const Eigen::Vector3d& origin,
+                                          const Eigen::Vector3d& direction, double t_min,
+                                          double cos_yaw, double sin_yaw);
 std::optional<SurfaceHit> IntersectFace(const WallFace& face, const Eigen::Vector3d& origin,
                                         const Eigen::Vector3d& direction, double t_min = 0.0);
 

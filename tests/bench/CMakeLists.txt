@@ -37,6 +37,14 @@ if(BUILD_TESTING)
     cartomatic_bench_test(NAME ${_bench} COMMAND ${_bench} --check --benchmark_min_time=0.01)
   endforeach()
 
+  # rgbd_render_bench --check: noise-free RenderRgbd depth equals the exact 3D
+  # ray cast within 1 mm on >= 99 % of 9,600 sampled pixels, level and tilted
+  # mounts (figures: docs/benchmarks.md "Simulated Kinect").
+  cartomatic_executable(rgbd_render_bench SOURCES rgbd_render_bench.cpp
+    DEPS cartomatic_sim benchmark::benchmark)
+  cartomatic_bench_test(NAME rgbd_render_bench
+    COMMAND rgbd_render_bench --check --benchmark_min_time=0.01)
+
   # scan_matcher_bench --check: over its 256 cases, mean error against the truth
   # <= 30 mm and at most 4 off by > 0.1 m (2026-12-20: 24.1 / 24.2 mm; 2 / 1).
   cartomatic_executable(scan_matcher_bench SOURCES scan_matcher_bench.cpp
