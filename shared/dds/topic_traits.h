@@ -211,6 +211,28 @@ struct TopicTraits<cartomatic_msgs_GroundTruthPose> {
   }
 };
 
+// --- RGB-D (issue 14 §2). ---------------------------------------------------
+template <>
+struct TopicTraits<cartomatic_msgs_RgbdImage> {
+  static constexpr std::string_view kName = "cartomatic/RgbdImage";
+  static constexpr QosProfile kProfile = QosProfile::kSensor;
+  static const dds_topic_descriptor_t* Descriptor() { return &cartomatic_msgs_RgbdImage_desc; }
+  static std::optional<int> RobotId(const cartomatic_msgs_RgbdImage& m) { return m.robot_id; }
+  static size_t WireSize(const cartomatic_msgs_RgbdImage& m) {
+    return CdrSize()
+        .Add(4, 4)
+        .Add(8, 8)
+        .Fixed(2, 2)
+        .Fixed(4, 8)
+        .Fixed(2, 4)
+        .Add(1, 1)
+        .Sequence(m.depth._length, 1, 1)
+        .Add(1, 1)
+        .Sequence(m.rgb._length, 1, 1)
+        .bytes();
+  }
+};
+
 }  // namespace cartomatic::dds
 
 #endif  // CARTOMATIC_SHARED_DDS_TOPIC_TRAITS_H_
