@@ -536,4 +536,22 @@ NodeDiagnostics RobotNode::diagnostics() const {
   return d;
 }
 
+// --- RGB-D (issue 14). ---------------------------------------------------
+void RobotNode::OnRgbdFrame(const RgbdFrame& frame) {
+  ++rgbd_received_;
+  latest_rgbd_ = frame;
+  rgbd_queue_.push_back(frame);
+  while (rgbd_queue_.size() > kRgbdQueueCapacity) {
+    rgbd_queue_.pop_front();
+    ++rgbd_dropped_;
+  }
+}
+
+std::vector<RgbdFrame> RobotNode::TakeRgbdFrames() {
+  std::vector<RgbdFrame> frames(std::make_move_iterator(rgbd_queue_.begin()),
+                                std::make_move_iterator(rgbd_queue_.end()));
+  rgbd_queue_.clear();
+  return frames;
+}
+
 }  // namespace cartomatic::node

@@ -17,6 +17,7 @@
 #ifndef CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
 #define CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
 
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -38,6 +39,7 @@
 #include "robot/slam/slam_o_matic.h"
 #include "shared/core/fleet.h"
 #include "shared/core/pose2.h"
+#include "shared/core/rgbd.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
@@ -107,6 +109,18 @@ class RobotNode {
   void OnOdometry(const TrackOdometry& odometry);
   // Front ultrasonic range (m, nullopt: no echo) and bumper.
   void OnProximity(std::optional<double> front_range, bool bumper);
+
+  // --- RGB-D (issue 14) ---
+  // A Kinect frame (RgbdImage): kept as the latest and queued for the
+  // consumers (calibration, the 3D map), at most kRgbdQueueCapacity frames,
+  // the oldest dropped (and counted) beyond.
+  static constexpr size_t kRgbdQueueCapacity = 8;
+  void OnRgbdFrame(const RgbdFrame& frame);
+  const std::optional<RgbdFrame>& latest_rgbd_frame() const { return latest_rgbd_; }
+  // Drains the queue, oldest first.
+  std::vector<RgbdFrame> TakeRgbdFrames();
+  int64_t rgbd_frames_received() const { return rgbd_received_; }
+  int64_t rgbd_frames_dropped() const { return rgbd_dropped_; }
 
   // --- fleet ---
   void OnPeerState(const PeerState& peer);
@@ -200,6 +214,12 @@ class RobotNode {
   double time_lost_ = 0.0;  // Closed losses (s).
   Time lost_stamp_{};       // Last scan stamp while lost.
   int scans_not_inserted_ = 0;
+
+  // RGB-D (issue 14).
+  std::optional<RgbdFrame> latest_rgbd_;
+  std::deque<RgbdFrame> rgbd_queue_;
+  int64_t rgbd_received_ = 0;
+  int64_t rgbd_dropped_ = 0;
 };
 
 }  // namespace cartomatic::node

@@ -82,6 +82,11 @@ Status MinirexNode::Subscribe() {
         ++scans_;
         trajectory_.push_back(io::TrajectoryPose{ToSeconds(s.data.stamp), node_.pose()});
       }));
+  // RGB-D (issue 14): the Kinect frames, for calibration and the 3D map.
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_RgbdImage>(),
+                                         [this, self](RobotSample<RgbdFrame> s) {
+                                           if (s.robot_id == self) node_.OnRgbdFrame(s.data);
+                                         }));
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_TrackOdometry>(),
                                          [this, self](RobotSample<TrackOdometry> s) {
                                            if (s.robot_id == self) node_.OnOdometry(s.data);

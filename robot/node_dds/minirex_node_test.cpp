@@ -31,7 +31,7 @@ class World {
   using Endpoints =
       dds::Endpoints<dds::Reads<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState>,
                      dds::Writes<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
-                                 cartomatic_msgs_MissionCommand>>;
+                                 cartomatic_msgs_MissionCommand, cartomatic_msgs_RgbdImage>>;
 
   Endpoints& endpoints() { return *peer_.endpoints; }
 
@@ -184,6 +184,44 @@ TEST(MinirexNode, TakesOnlyItsOwnScansAndAtStopDisposesItsStateAndWritesItsFiles
   EXPECT_EQ(stats["state"], "idle");
   EXPECT_DOUBLE_EQ(stats["simulated_seconds"].get<double>(), 0.05);
   EXPECT_GE(stats["dds_bytes_written"]["cartomatic/TrackCommand"]["samples"].get<int>(), 1);
+}
+
+// A 160 x 120 Kinect frame: a wall 2 m away, depth rising by 1 mm per row.
+RgbdFrame WallFrame(Time stamp, uint16_t wall_mm = 2000) {
+  RgbdFrame f;
+  f.stamp = stamp;
+  f.intrinsics =
+      CameraIntrinsics::FromFieldOfView(160, 120, 57.0 * M_PI / 180.0, 43.0 * M_PI / 180.0);
+  f.depth_mm.resize(f.intrinsics.PixelCount());
+  for (size_t i = 0; i < f.depth_mm.size(); ++i)
+    f.depth_mm[i] = static_cast<uint16_t>(wall_mm + i / 160);
+  f.rgb.assign(3 * f.intrinsics.PixelCount(), 128);
+  return f;
+}
+
+TEST(MinirexNode, RgbdFramesReachTheNodeOverDds) {
+  World world;
+  auto node = MinirexNode::Create(Options());
+  ASSERT_THAT(node, IsOk());
+  auto& rgbd = world.endpoints().writer<cartomatic_msgs_RgbdImage>();
+  ASSERT_TRUE(RunUntil(**node, world, [&] { return rgbd.MatchedReaders() == 1; }));
+  // Best effort: write until one arrives (another robot's never counts).
+  const node::RobotNode& n = (*node)->node();
+  for (int k = 1; k <= 50 && n.rgbd_frames_received() == 0; ++k) {
+    const Time t = TimeFromSeconds(0.5 * k);
+    ASSERT_THAT(rgbd.Write(dds::ToMessage(1, WallFrame(t, 3000))), IsOk());
+    ASSERT_THAT(rgbd.Write(dds::ToMessage(0, WallFrame(t))), IsOk());
+    RunUntil(**node, world, [&] { return n.rgbd_frames_received() > 0; });
+  }
+  ASSERT_GT(n.rgbd_frames_received(), 0);
+  ASSERT_TRUE(n.latest_rgbd_frame().has_value());
+  const RgbdFrame& got = *n.latest_rgbd_frame();
+  EXPECT_EQ(got.depth_mm, WallFrame(got.stamp).depth_mm);
+  EXPECT_EQ(got.rgb.size(), 3u * 160u * 120u);
+  EXPECT_NEAR(got.intrinsics.fx, 160 * 0.5 / std::tan(28.5 * M_PI / 180.0), 1e-9);
+  // Own frames only: robot 1's wall is at 3 m.
+  EXPECT_EQ(got.depth_mm.front(), 2000);
+  EXPECT_EQ(n.rgbd_frames_dropped(), 0);
 }
 
 }  // namespace

@@ -25,7 +25,8 @@ Simulator::RobotState::RobotState(int id, const Pose2& start, const SimulatorOpt
       next_scan(Time() + options.lidar.period),
       next_odometry(Time() + options.encoders.period),
       next_sonar(Time() + options.sonar.period),
-      next_battery(Time() + options.battery.period) {}
+      next_battery(Time() + options.battery.period),
+      next_rgbd(Time() + options.kinect_period) {}
 
 Simulator::Simulator(World world, const SimulatorOptions& options)
     : world_(std::move(world)), options_(options) {
@@ -33,11 +34,18 @@ Simulator::Simulator(World world, const SimulatorOptions& options)
   CARTO_CHECK(options.lidar.period > Duration::zero() &&
               options.encoders.period > Duration::zero());
   CARTO_CHECK(options.sonar.period > Duration::zero() && options.battery.period > Duration::zero());
+  CARTO_CHECK(!options.kinect_enabled ||
+              (options.kinect_period > Duration::zero() && options.kinect.Validate().ok()));
 }
 
 void Simulator::AttachWorld3D(std::shared_ptr<const World3D> world3d) {
   CARTO_CHECK(world3d != nullptr && world3d->limits() == world_.limits());
   world3d_ = std::move(world3d);
+}
+
+void Simulator::SetCameraMount(int robot, const Eigen::Isometry3d& camera_in_robot) {
+  CARTO_CHECK(robot >= 0 && robot < num_robots());
+  robots_[static_cast<size_t>(robot)].camera_mount = camera_in_robot;
 }
 
 const Simulator::RobotState& Simulator::Robot(int robot) const {
@@ -53,8 +61,8 @@ Result<int> Simulator::AddRobot(const Pose2& start) {
   }
   RobotState& robot = robots_.emplace_back(id, start, options_);
   // Readings fall due on the global grid of periods, whenever the robot joins.
-  for (Time* due :
-       {&robot.next_scan, &robot.next_odometry, &robot.next_sonar, &robot.next_battery}) {
+  for (Time* due : {&robot.next_scan, &robot.next_odometry, &robot.next_sonar, &robot.next_battery,
+                    &robot.next_rgbd}) {
     const Duration period = *due - Time();
     while (*due <= now_) *due += period;
   }
@@ -155,6 +163,11 @@ void Simulator::ProduceReadings(RobotState& r) {
     const std::vector<Pose2> others = OtherBodies(r.id);
     Push(r, SimulateSonar(world_, r.body.pose(), others, options_.body.body_side, options_.sonar,
                           r.rng, now_));
+  }
+  if (options_.kinect_enabled && world3d_ != nullptr && now_ >= r.next_rgbd) {
+    r.next_rgbd += options_.kinect_period;
+    Push(r, RenderRgbd(*world3d_, r.body.pose(), r.camera_mount, options_.kinect,
+                       options_.kinect.noise ? &r.rng : nullptr, now_));
   }
   if (now_ >= r.next_battery) {
     r.next_battery += options_.battery.period;

@@ -24,10 +24,12 @@
 #include <vector>
 
 #include "robot/sim/minirex.h"
+#include "robot/sim/rgbd_camera.h"
 #include "robot/sim/sensors.h"
 #include "robot/sim/world.h"
 #include "robot/sim/world3d.h"
 #include "shared/core/pose2.h"
+#include "shared/core/rgbd.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
@@ -44,10 +46,16 @@ struct SimulatorOptions {
   EncoderOptions encoders;
   BatteryOptions battery;
   SonarOptions sonar;
+  // The simulated Kinect (rgbd_camera.h): off by default. When on, every robot
+  // renders one RgbdFrame per kinect_period from its true pose and its true
+  // camera mount (needs an attached World3D).
+  bool kinect_enabled = false;
+  KinectOptions kinect;
+  Duration kinect_period = std::chrono::milliseconds(500);
 };
 
 using SensorReading =
-    std::variant<LaserScan, TrackOdometry, BatteryState, SonarReading, BumperEvent>;
+    std::variant<LaserScan, TrackOdometry, BatteryState, SonarReading, BumperEvent, RgbdFrame>;
 
 // One reading of one robot's sensors.
 struct SensorEvent {
@@ -108,6 +116,13 @@ class Simulator {
   void AttachWorld3D(std::shared_ptr<const World3D> world3d);
   // nullptr when none is attached.
   const World3D* world3d() const { return world3d_.get(); }
+
+  // The Kinect's true mount on a robot (camera optical frame in the robot
+  // base frame; rgbd.h); NominalCameraInRobot() until set. Only the simulator
+  // knows it: the node calibrates its own estimate.
+  // REQUIRES: 0 <= robot < num_robots().
+  void SetCameraMount(int robot, const Eigen::Isometry3d& camera_in_robot);
+  const Eigen::Isometry3d& TrueCameraMount(int robot) const { return Robot(robot).camera_mount; }
   const SimulatorOptions& options() const { return options_; }
 
   // Ground truth, for evaluation only: nothing a robot node may see.
@@ -128,7 +143,8 @@ class Simulator {
     Battery battery;
     Time command_expiry;  // Watchdog: stop from this time on.
     bool reported_bumper = false;
-    Time next_scan, next_odometry, next_sonar, next_battery;
+    Time next_scan, next_odometry, next_sonar, next_battery, next_rgbd;
+    Eigen::Isometry3d camera_mount = NominalCameraInRobot();
     std::deque<SensorEvent> outbox;
   };
 

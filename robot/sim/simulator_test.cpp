@@ -11,6 +11,7 @@
 #include "robot/sim/real_time_pacer.h"
 #include "robot/sim/test_worlds.h"
 #include "robot/sim/wander.h"
+#include "robot/sim/world3d_catalogue.h"
 #include "shared/testing/matchers.h"
 
 namespace cartomatic::sim {
@@ -43,6 +44,44 @@ TEST(SimulatorTest, EachSensorAtItsOwnRate) {
   EXPECT_EQ(Count<BatteryState>(events), 1);
   EXPECT_TRUE(sim.TakeEvents(0).empty());  // Drained.
   for (size_t k = 1; k < events.size(); ++k) EXPECT_LE(events[k - 1].stamp(), events[k].stamp());
+}
+
+TEST(SimulatorTest, KinectFramesAtTheirRateFromTheTrueMountOnlyWhenEnabled) {
+  SimulatorOptions options;
+  options.kinect_enabled = true;
+  options.kinect.width = 80;
+  options.kinect.height = 60;
+  options.kinect.noise = false;
+  options.kinect_period = milliseconds(250);
+  World world(testing::BoxRoom(6.0, 4.0, 0.05));
+  auto w3 = World3D::Create(world, DefaultDescription(world));
+  ASSERT_THAT(w3.status(), IsOk());
+  auto world3d = std::make_shared<const World3D>(std::move(w3).value());
+  Simulator sim(std::move(world), options);
+  sim.AttachWorld3D(world3d);
+  ASSERT_THAT(sim.AddRobot(Pose2(2.0, 2.0, 0.0)), IsOk());
+  ASSERT_THAT(sim.AddRobot(Pose2(4.0, 2.0, std::numbers::pi)), IsOk());
+  const Eigen::Isometry3d tilted = CameraInRobot(0.08, 0.0, 0.45, 0.0, -0.1, 0.0);
+  sim.SetCameraMount(1, tilted);
+  EXPECT_TRUE(sim.TrueCameraMount(1).isApprox(tilted));
+  sim.Step(std::chrono::seconds(1));
+  const std::vector<SensorEvent> events = sim.TakeEvents(0);
+  EXPECT_EQ(Count<RgbdFrame>(events), 4);
+  EXPECT_EQ(Count<LaserScan>(events), 40);  // The other sensors keep their rates.
+  // Robot 1's frame is the render from its true pose and mount.
+  for (const SensorEvent& e : sim.TakeEvents(1)) {
+    if (const auto* f = std::get_if<RgbdFrame>(&e.reading)) {
+      const RgbdFrame expected =
+          RenderRgbd(*world3d, sim.TruePose(1), tilted, options.kinect, nullptr, f->stamp);
+      EXPECT_EQ(f->depth_mm, expected.depth_mm);
+    }
+  }
+  // Off by default: no frames.
+  Simulator plain = RoomSimulator();
+  ASSERT_THAT(plain.AddRobot(Pose2(2.0, 2.0, 0.0)), IsOk());
+  plain.AttachWorld3D(world3d);
+  plain.Step(std::chrono::seconds(1));
+  EXPECT_EQ(Count<RgbdFrame>(plain.TakeEvents(0)), 0);
 }
 
 TEST(SimulatorTest, OddStepSizesCarryTheRemainder) {

@@ -116,10 +116,11 @@ Status WriteScenarioFile(const std::string& path, const sim::Scenario& scenario)
 Result<LoadedScenario> LoadScenarioWorld(const sim::Scenario& scenario) {
   LoadedScenario out;
   out.scenario = scenario;
+  std::optional<sim::Building> building;
   if (scenario.map_path.empty()) {
-    sim::Building building = sim::GenerateBuilding(scenario.generated);
-    out.occupancy = std::move(building.occupancy);
-    out.building_start = building.start;
+    building = sim::GenerateBuilding(scenario.generated);
+    out.occupancy = building->occupancy;
+    out.building_start = building->start;
     out.source = "generated building, " + std::to_string(scenario.generated.rooms) +
                  " rooms, seed " + std::to_string(scenario.generated.seed);
   } else {
@@ -136,6 +137,10 @@ Result<LoadedScenario> LoadScenarioWorld(const sim::Scenario& scenario) {
   Result<std::vector<Pose2>> starts = sim::ResolveStarts(world, scenario, options);
   if (!starts.ok()) return starts.status().WithContext("scenario " + out.source);
   out.starts = std::move(starts).value();
+  Result<sim::World3D> world3d = sim::BuildWorld3D(
+      world, scenario.world3d, building ? &*building : nullptr, scenario.generated.seed);
+  if (!world3d.ok()) return world3d.status().WithContext("scenario " + out.source);
+  out.world3d = std::make_shared<const sim::World3D>(std::move(world3d).value());
   return out;
 }
 

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "robot/sim/scenario.h"
+#include "robot/sim/world3d.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/pose2.h"
 #include "shared/core/status.h"
@@ -59,6 +61,10 @@ struct LoadedScenario {
   std::vector<Pose2> starts;                      // One per robot, resolved.
   std::optional<Eigen::Vector2d> building_start;  // The generated building's start, if generated.
   std::string source;  // "maps/floor.yaml" or "generated building, 14 rooms, seed 1".
+  // The 3D world (ground truth, robot/sim/scenario_3d.h BuildWorld3D): the
+  // generated building's seeded materials and objects or a plan's defaults,
+  // with the scenario's world3d overrides. Built on `occupancy`.
+  std::shared_ptr<const sim::World3D> world3d;
 };
 
 // Loads the map (scenario.map_path, as is: relative to the working directory)

@@ -16,6 +16,12 @@ using Steady = std::chrono::steady_clock;
 sim::SimulatorOptions SimulatorOptionsFor(const sim::Scenario& scenario) {
   sim::SimulatorOptions options;
   options.seed = scenario.seed;
+  // The simulated Kinect (scenario key rgbd; off unless enabled).
+  options.kinect_enabled = scenario.rgbd.enabled;
+  options.kinect.width = scenario.rgbd.width;
+  options.kinect.height = scenario.rgbd.height;
+  options.kinect.noise = scenario.rgbd.noise;
+  options.kinect_period = FromSeconds(1.0 / scenario.rgbd.rate_hz);
   return options;
 }
 
@@ -33,7 +39,9 @@ SimDdsRunner::SimDdsRunner(LoadedScenario world, const SimRunOptions& options,
       source_(std::move(world.source)),
       options_(options),
       shutdown_(shutdown),
-      simulator_(sim::World(std::move(world.occupancy)), SimulatorOptionsFor(scenario_)) {}
+      simulator_(sim::World(std::move(world.occupancy)), SimulatorOptionsFor(scenario_)) {
+  if (world.world3d != nullptr) simulator_.AttachWorld3D(std::move(world.world3d));
+}
 
 SimDdsRunner::~SimDdsRunner() = default;
 
@@ -52,6 +60,13 @@ Result<std::unique_ptr<SimDdsRunner>> SimDdsRunner::Create(
   }
   for (const sim::KidnapFault& f : runner->scenario_.kidnaps) {
     CARTO_RETURN_IF_ERROR(runner->simulator_.ScheduleKidnap(f.robot, Time() + f.at, f.to));
+  }
+  if (runner->scenario_.rgbd.enabled && runner->simulator_.world3d() == nullptr) {
+    return FailedPreconditionError("rgbd is enabled but the scenario has no 3D world");
+  }
+  const std::vector<sim::CameraMountSpec>& mounts = runner->scenario_.rgbd.mounts;
+  for (size_t k = 0; k < mounts.size() && k < starts.size(); ++k) {
+    runner->simulator_.SetCameraMount(static_cast<int>(k), mounts[k].CameraInRobot());
   }
   runner->links_.resize(starts.size());
   CARTO_RETURN_IF_ERROR(runner->Wire());
@@ -135,6 +150,8 @@ void SimDdsRunner::PublishPeriod() {
           } else if constexpr (std::is_same_v<R, TrackOdometry>) {
             Write(dds::ToMessage(e.robot, r));
           } else if constexpr (std::is_same_v<R, BatteryState>) {
+            Write(dds::ToMessage(e.robot, r));
+          } else if constexpr (std::is_same_v<R, RgbdFrame>) {
             Write(dds::ToMessage(e.robot, r));
           } else {
             // Proximity = the sonar ring and the bumper: a sonar reading, or at

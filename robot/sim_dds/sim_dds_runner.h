@@ -3,7 +3,8 @@
 // docs/protocol.md, "Lockstep").
 //
 // Per robot it publishes LaserScan, TrackOdometry, BatteryState, Proximity
-// (sonars + bumper) and GroundTruthPose, and SimClock after every control
+// (sonars + bumper), GroundTruthPose and, when the scenario enables it,
+// RgbdImage (the simulated Kinect, scenario key rgbd), and SimClock after every control
 // period; it applies TrackCommand samples with their stamps, so the
 // simulator's watchdog stops a robot whose commands stop. Lockstep (speed 0):
 // after each period it waits for every attached robot's answer to the clock;
@@ -28,6 +29,7 @@
 #include "shared/dds/dds_loop.h"
 #include "shared/dds/endpoints.h"
 #include "shared/dds/participant.h"
+#include "shared/dds/rgbd_conversions.h"
 #include "shared/msgs/cartomatic.h"
 #include "shared/process/shutdown_signal.h"
 
@@ -112,7 +114,8 @@ class SimDdsRunner {
       dds::Endpoints<dds::Reads<cartomatic_msgs_TrackCommand>,
                      dds::Writes<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
                                  cartomatic_msgs_TrackOdometry, cartomatic_msgs_BatteryState,
-                                 cartomatic_msgs_Proximity, cartomatic_msgs_GroundTruthPose>>;
+                                 cartomatic_msgs_Proximity, cartomatic_msgs_GroundTruthPose,
+                                 cartomatic_msgs_RgbdImage>>;
   // Declaration order = destruction in reverse: the loop and the endpoints go
   // before the participant.
   std::optional<dds::Participant> participant_;

@@ -125,4 +125,8 @@ inline Time FromMicros(int64_t us) { return Time(Duration(us)); }
 
 }  // namespace cartomatic::dds
 
+// --- RGB-D (issue 14 §2): RgbdImage <-> RgbdFrame, declared here too so that
+// DdsLoop's FromMessage lookup sees them.
+#include "shared/dds/rgbd_conversions.h"  // IWYU pragma: export
+
 #endif  // CARTOMATIC_SHARED_DDS_CONVERSIONS_H_
