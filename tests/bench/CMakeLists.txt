@@ -39,9 +39,10 @@ if(BUILD_TESTING)
 
   # rgbd_render_bench --check: noise-free RenderRgbd depth equals the exact 3D
   # ray cast within 1 mm on >= 99 % of 9,600 sampled pixels, level and tilted
-  # mounts (figures: docs/benchmarks.md "Simulated Kinect").
+  # mounts, and a noisy 160 x 120 RgbdImage <= 100 kB (figures: docs/benchmarks.md
+  # "Simulated Kinect").
   cartomatic_executable(rgbd_render_bench SOURCES rgbd_render_bench.cpp
-    DEPS cartomatic_sim benchmark::benchmark)
+    DEPS cartomatic_sim cartomatic_dds benchmark::benchmark)
   cartomatic_bench_test(NAME rgbd_render_bench
     COMMAND rgbd_render_bench --check --benchmark_min_time=0.01)
 

@@ -7,9 +7,12 @@
 //                         2D cast per pixel
 // --check (the CTest smoke run): on 24 poses, noise-free depth of 400 sampled
 // pixels per frame equals World3D::CastExact's within 1 mm for >= 99 % of the
-// pixels, level and tilted.
+// pixels, level and tilted; and the RgbdImage of a noisy 160 x 120 frame
+// (zlib depth, raw colour) stays within the 100 kB per frame budget
+// (docs/protocol.md), mean and largest printed.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -19,6 +22,8 @@
 #include "robot/sim/building_generator.h"
 #include "robot/sim/rgbd_camera.h"
 #include "robot/sim/world3d_catalogue.h"
+#include "shared/dds/rgbd_conversions.h"
+#include "shared/dds/topic_traits.h"
 #include "tests/bench/bench_main.h"
 
 namespace cartomatic::bench {
@@ -119,6 +124,22 @@ CheckResult Check() {
                 good, total, 100.0 * share);
     ok = ok && share >= 0.99;
   }
+  // Wire size of the mission's frames.
+  std::mt19937_64 rng(3);
+  double sum = 0.0;
+  size_t largest = 0, depth_sum = 0;
+  for (size_t p = 0; p < 24; ++p) {
+    const RgbdFrame frame = sim::RenderRgbd(f.world3d, f.poses[p], TiltedMount(), options, &rng);
+    const dds::Sample<cartomatic_msgs_RgbdImage> m = dds::ToMessage(0, frame);
+    const size_t bytes = dds::TopicTraits<cartomatic_msgs_RgbdImage>::WireSize(m.get());
+    sum += static_cast<double>(bytes);
+    depth_sum += m->depth._length;
+    largest = std::max(largest, bytes);
+  }
+  std::printf(
+      "check wire size 160x120: mean %.1f kB (depth %.1f kB deflated of 38.4), max %.1f kB\n",
+      sum / 24 / 1000.0, depth_sum / 24.0 / 1000.0, largest / 1000.0);
+  ok = ok && largest <= 100000;
   return ok ? CheckResult::kPassed : CheckResult::kFailed;
 }
 
