@@ -27,6 +27,29 @@ TEST(RobotNodeOptionsTest, RejectsBadValues) {
   EXPECT_FALSE(ValidateRobotNodeOptions(o).ok());
 }
 
+TEST(RobotNodeTest, KeepsTheLatestRgbdFrameAndABoundedQueue) {
+  RobotNode node(0, Pose2(1.0, 1.0, 0.0), RobotNodeOptions{});
+  EXPECT_FALSE(node.latest_rgbd_frame().has_value());
+  const int n = static_cast<int>(RobotNode::kRgbdQueueCapacity) + 2;
+  for (int k = 0; k < n; ++k) {
+    RgbdFrame f;
+    f.stamp = TimeFromSeconds(k);
+    f.intrinsics = CameraIntrinsics::FromFieldOfView(8, 6, 1.0, 0.75);
+    f.depth_mm.assign(48, static_cast<uint16_t>(1000 + k));
+    node.OnRgbdFrame(f);
+  }
+  ASSERT_TRUE(node.latest_rgbd_frame().has_value());
+  EXPECT_EQ(node.latest_rgbd_frame()->depth_mm.front(), 1000 + n - 1);
+  EXPECT_EQ(node.rgbd_frames_received(), n);
+  EXPECT_EQ(node.rgbd_frames_dropped(), 2);
+  const std::vector<RgbdFrame> queued = node.TakeRgbdFrames();
+  ASSERT_EQ(queued.size(), RobotNode::kRgbdQueueCapacity);
+  EXPECT_EQ(queued.front().stamp, TimeFromSeconds(2));  // The two oldest were dropped.
+  EXPECT_EQ(queued.back().stamp, TimeFromSeconds(n - 1));
+  EXPECT_TRUE(node.TakeRgbdFrames().empty());
+  EXPECT_TRUE(node.latest_rgbd_frame().has_value());  // Draining keeps the latest.
+}
+
 TEST(RobotNodeTest, IdleUntilStartedAndStopsOnAbort) {
   InProcessFleet fleet(SmallBuilding(), 1, RobotNodeOptions());
   for (int k = 0; k < 20; ++k) fleet.Step();
