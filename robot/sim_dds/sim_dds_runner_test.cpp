@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <memory>
 #include <thread>
 
 #include "robot/sim/test_worlds.h"
@@ -64,12 +65,14 @@ class FakeNode {
   int scans = 0;     // Valid LaserScans of robot 0.
   int truths = 0;    // GroundTruthPose samples of robot 0.
   int answered = 0;  // TrackCommands written.
+  int frames = 0;    // Valid RgbdImages of robot 0.
   Time last_answer = Time::min();
 
  private:
-  using Endpoints = dds::Endpoints<dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
-                                              cartomatic_msgs_GroundTruthPose>,
-                                   dds::Writes<cartomatic_msgs_TrackCommand>>;
+  using Endpoints =
+      dds::Endpoints<dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
+                                cartomatic_msgs_GroundTruthPose, cartomatic_msgs_RgbdImage>,
+                     dds::Writes<cartomatic_msgs_TrackCommand>>;
 
   template <typename T, typename Fn>
   void Drain(Fn fn) {
@@ -89,6 +92,9 @@ class FakeNode {
       });
       Drain<cartomatic_msgs_GroundTruthPose>([&](const dds::RobotSample<dds::StampedPose>& s) {
         if (s.robot_id == 0) ++truths;
+      });
+      Drain<cartomatic_msgs_RgbdImage>([&](const dds::RobotSample<RgbdFrame>& s) {
+        if (s.robot_id == 0 && s.data.intrinsics.width == 80) ++frames;
       });
       Drain<cartomatic_msgs_SimClock>([&](const dds::SimClockState& c) {
         if (c.stamp > answer_until_ || c.stamp < last_answer) return;
@@ -131,6 +137,32 @@ TEST(SimDdsRunner, RunsInLockstepWithANodeThatAnswersEveryClock) {
   // Sensors of that second: the 40 Hz LIDAR and the 10 Hz ground truth.
   EXPECT_GE(node.scans, 30);
   EXPECT_GE(node.truths, 9);
+  EXPECT_EQ(stats["dropped_total"], 0);
+}
+
+TEST(SimDdsRunner, PublishesKinectFramesWhenTheScenarioEnablesThem) {
+  process::ShutdownSignal shutdown;
+  LoadedScenario world = OneRobotRoom();
+  world.scenario.rgbd.enabled = true;
+  world.scenario.rgbd.rate_hz = 4.0;
+  world.scenario.rgbd.width = 80;
+  world.scenario.rgbd.height = 60;
+  // Without a 3D world the runner refuses.
+  EXPECT_FALSE(SimDdsRunner::Create(world, Options(1.0), &shutdown).ok());
+  const sim::World plan(world.occupancy);
+  auto world3d = sim::BuildWorld3D(plan, world.scenario.world3d, nullptr, 1);
+  ASSERT_THAT(world3d.status(), IsOk());
+  world.world3d = std::make_shared<const sim::World3D>(std::move(world3d).value());
+  auto runner = SimDdsRunner::Create(world, Options(1.0), &shutdown);
+  ASSERT_THAT(runner, IsOk());
+  FakeNode node;
+  ASSERT_THAT((*runner)->Run(), IsOk());
+  node.Stop();
+  const nlohmann::json stats = (*runner)->Stats();
+  // 4 Hz for a simulated second, each written once; best effort, so at
+  // least one arrives.
+  EXPECT_EQ(stats["bytes_written"]["cartomatic/RgbdImage"]["samples"], 4);
+  EXPECT_GE(node.frames, 1);
   EXPECT_EQ(stats["dropped_total"], 0);
 }
 
