@@ -61,18 +61,28 @@ Building GenerateBuilding(const BuildingOptions& o) {
   const int max_depth = cells(o.max_room_depth);
   const int door = cells(o.door_width);
   const int inset = cells(o.door_inset);
+  // With a yard the building sits inside free ground and a perimeter wall;
+  // `off` is where the building's bounding box starts.
+  const int yard = o.yard > 0.0 ? cells(o.yard) : 0;
+  const int fence = yard > 0 ? t : 0;
+  const int off = margin + fence + yard;
 
-  const int width = length + 2 * t + 2 * margin;
-  const int height = corridor + 2 * (max_depth + 2 * t) + 2 * margin;
+  const int width = length + 2 * t + 2 * off;
+  const int height = corridor + 2 * (max_depth + 2 * t) + 2 * off;
   Building building;
   building.occupancy =
       Grid2D<uint8_t>(MapLimits(o.resolution, Eigen::Vector2d::Zero(), width, height), kOutside);
   Grid2D<uint8_t>& grid = building.occupancy;
+  if (yard > 0) {
+    const CellBox site{margin + fence, margin + fence, width - margin - fence,
+                       height - margin - fence};
+    Paint(grid, Grow(site, fence), kWall);
+    Paint(grid, site, kFree);
+  }
 
   // Corridor interior, then rooms south (below) and north (above) of it.
-  const int x0 = margin + t;
-  const CellBox hall{x0, margin + max_depth + 2 * t, x0 + length,
-                     margin + max_depth + 2 * t + corridor};
+  const int x0 = off + t;
+  const CellBox hall{x0, off + max_depth + 2 * t, x0 + length, off + max_depth + 2 * t + corridor};
   std::vector<CellBox> interiors{hall};
   std::vector<CellBox> doors;
   const int north_rooms = (o.rooms + 1) / 2;
@@ -103,8 +113,14 @@ Building GenerateBuilding(const BuildingOptions& o) {
   for (const CellBox& b : interiors) Paint(grid, b, kFree);
   for (const CellBox& b : doors) Paint(grid, b, kFree);
 
-  building.start =
-      grid.limits().CellCenter(CellIndex(hall.i0 + cells(1.5), (hall.j0 + hall.j1) / 2));
+  const int middle = (hall.j0 + hall.j1) / 2;
+  if (yard > 0) {
+    // The entrance: a door through the corridor's west end wall.
+    Paint(grid, CellBox{hall.i0 - t, middle - door / 2, hall.i0, middle - door / 2 + door}, kFree);
+    building.start = grid.limits().CellCenter(CellIndex(margin + fence + yard / 2, middle));
+  } else {
+    building.start = grid.limits().CellCenter(CellIndex(hall.i0 + cells(1.5), middle));
+  }
   return building;
 }
 

@@ -26,11 +26,19 @@ struct BuildingOptions {
   double door_inset = 0.3;      // Door kept this far from the room's side walls (m).
   int wall_cells = 5;           // Wall thickness in cells (0.15 m); 1 = one-pixel walls.
   double margin = 0.3;          // Unknown border around the building (m).
+  // Open ground around the building (m, 0 = none): a building drawn with its
+  // surroundings, the open, feature-poor start area of issue 13. The yard is
+  // free space this wide between the building's outer walls and a perimeter
+  // wall (wall_cells thick); the corridor's west end gets an entrance
+  // (door_width) into it, and the start moves out into the yard.
+  double yard = 0.0;
 };
 
 struct Building {
-  Grid2D<uint8_t> occupancy;                  // 0 free, 100 wall, 255 outside (unknown).
-  Eigen::Vector2d start;                      // In the corridor, 1.5 m from its west end.
+  Grid2D<uint8_t> occupancy;  // 0 free, 100 wall, 255 outside (unknown).
+  // In the corridor, 1.5 m from its west end; with a yard, in the yard level
+  // with the corridor, halfway between the perimeter wall and the building.
+  Eigen::Vector2d start;
   std::vector<Eigen::Vector2d> room_centres;  // One per room, west to east, south side first.
 };
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <deque>
 
 #include "robot/sim/geometry.h"
@@ -103,6 +105,50 @@ TEST(BuildingGeneratorTest, DoorsAreTheOnlyWayIn) {
     walls += b.occupancy.at(below_start.x(), j) == 100;
   }
   EXPECT_GE(walls, o.wall_cells);
+}
+
+TEST(BuildingGeneratorTest, YardSurroundsTheBuildingAndLeadsInThroughTheEntrance) {
+  BuildingOptions o;
+  o.rooms = 6;
+  o.length = 18.0;
+  o.resolution = 0.05;
+  o.wall_cells = 3;
+  o.yard = 30.0;
+  const Building b = GenerateBuilding(o);
+  // The start is in the open: no wall or outside cell within 14 m (half the
+  // yard, less the rounding), and the rooms are reachable from it.
+  const MapLimits& limits = b.occupancy.limits();
+  double nearest = 1e9;
+  for (int j = 0; j < limits.height(); ++j) {
+    for (int i = 0; i < limits.width(); ++i) {
+      if (b.occupancy.at(i, j) == 0) continue;
+      nearest = std::min(nearest, (limits.CellCenter(CellIndex(i, j)) - b.start).norm());
+    }
+  }
+  EXPECT_GT(nearest, 14.0);
+  EXPECT_LT(nearest, 15.5);
+  ExpectAllRoomsReachable(o);
+  // The perimeter wall closes the yard: the grid's border cells are walls or
+  // outside, never free.
+  for (int i = 0; i < limits.width(); ++i) {
+    EXPECT_NE(b.occupancy.at(i, 0), 0);
+    EXPECT_NE(b.occupancy.at(i, limits.height() - 1), 0);
+  }
+  // The yard and its wall add to each side; the building inside is the same.
+  BuildingOptions plain = o;
+  plain.yard = 0.0;
+  const Building inner = GenerateBuilding(plain);
+  const int added = 600 + o.wall_cells;  // 30 m of yard at 0.05 m, and the perimeter wall.
+  ASSERT_EQ(limits.width(), inner.occupancy.limits().width() + 2 * added);
+  ASSERT_EQ(limits.height(), inner.occupancy.limits().height() + 2 * added);
+  int differ = 0;
+  for (int j = 0; j < inner.occupancy.limits().height(); ++j) {
+    for (int i = 0; i < inner.occupancy.limits().width(); ++i) {
+      const uint8_t a = inner.occupancy.at(i, j), y = b.occupancy.at(i + added, j + added);
+      differ += a != y && !(a == 255 && y == 0);  // Outside became yard.
+    }
+  }
+  EXPECT_EQ(differ, o.wall_cells * std::lround(o.door_width / o.resolution));  // The entrance.
 }
 
 }  // namespace

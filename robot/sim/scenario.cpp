@@ -129,10 +129,11 @@ Result<Pose2> ParsePose(const json& v, const std::string& key) {
 
 Status ParseBuilding(const json& v, BuildingOptions* b, bool* has_seed) {
   if (!v.is_object()) return Bad("building", "must be an object, got " + KindOf(v));
-  CARTO_RETURN_IF_ERROR(RejectUnknownKeys(
-      v, "building.",
-      {"seed", "rooms", "resolution", "length", "corridor_width", "min_room_depth",
-       "max_room_depth", "min_room_width", "door_width", "door_inset", "wall_cells", "margin"}));
+  CARTO_RETURN_IF_ERROR(
+      RejectUnknownKeys(v, "building.",
+                        {"seed", "rooms", "resolution", "length", "corridor_width",
+                         "min_room_depth", "max_room_depth", "min_room_width", "door_width",
+                         "door_inset", "wall_cells", "margin", "yard"}));
   const auto number = [&](const char* name, double lo, double hi, double* out) -> Status {
     if (!v.contains(name)) return Status::Ok();
     Result<double> x = Number(v[name], std::string("building.") + name, lo, hi);
@@ -165,6 +166,7 @@ Status ParseBuilding(const json& v, BuildingOptions* b, bool* has_seed) {
   CARTO_RETURN_IF_ERROR(number("door_width", 0.5, 5.0, &b->door_width));
   CARTO_RETURN_IF_ERROR(number("door_inset", 0.0, 5.0, &b->door_inset));
   CARTO_RETURN_IF_ERROR(number("margin", 0.0, 5.0, &b->margin));
+  CARTO_RETURN_IF_ERROR(number("yard", 0.0, 200.0, &b->yard));
   if (b->min_room_depth > b->max_room_depth) {
     return Bad("building.min_room_depth", "(" + Fmt(b->min_room_depth) +
                                               ") must not exceed building.max_room_depth (" +
@@ -186,8 +188,9 @@ Status ParseBuilding(const json& v, BuildingOptions* b, bool* has_seed) {
                                      " m) do not fit along a " + Fmt(b->length) +
                                      " m corridor (building.length)");
   }
-  const double cells_total = static_cast<double>(cells(b->length + 2 * b->margin)) *
-                             cells(b->corridor_width + 2 * b->max_room_depth + 2 * b->margin);
+  const double around = 2 * b->margin + (b->yard > 0.0 ? 2 * b->yard : 0.0);
+  const double cells_total = static_cast<double>(cells(b->length + around)) *
+                             cells(b->corridor_width + 2 * b->max_room_depth + around);
   if (cells_total > 50.0e6) {
     return Bad("building", "would have " + Fmt(cells_total) +
                                " cells, more than 5e+07 (coarser resolution or smaller)");
@@ -329,7 +332,8 @@ json ScenarioToJson(const Scenario& s) {
                        {"door_width", b.door_width},
                        {"door_inset", b.door_inset},
                        {"wall_cells", b.wall_cells},
-                       {"margin", b.margin}};
+                       {"margin", b.margin},
+                       {"yard", b.yard}};
   }
   out["robots"] = s.robots;
   if (!s.starts.empty()) {

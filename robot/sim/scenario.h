@@ -53,7 +53,7 @@ struct Scenario {
 //   building     object   BuildingOptions fields: seed, rooms, resolution, length,
 //                         corridor_width, min_room_depth, max_room_depth,
 //                         min_room_width, door_width, door_inset, wall_cells,
-//                         margin; not with `map`. Its seed defaults to `seed`.
+//                         margin, yard; not with `map`. Its seed defaults to `seed`.
 //   robots       integer  1..16
 //   starts       array    [[x, y, theta], ...] or [{"x":, "y":, "theta":}, ...]
 //   start_near   array    [x, y]; not with `starts`
