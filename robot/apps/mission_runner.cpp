@@ -424,9 +424,16 @@ int Mission::Finish(const process::ShutdownSignal& shutdown) {
       if (!report->merged_map)
         std::fprintf(stderr, "mission: no map tile arrived: no merged map\n");
       const mission::MissionMonitor& m = supervisor_->monitor();
+      const std::vector<int> lost = m.LostRobots();
       std::fprintf(stderr, "mission: %s after %.0f s simulated (%.0f s wall): coverage %.1f %%",
                    outcome.c_str(), m.elapsed_s(), supervisor_->mission_wall_seconds(),
-                   100.0 * m.last_coverage());
+                   100.0 * m.TrustedCoverage());
+      if (!lost.empty()) {
+        // Never a wrong map presented as a good one (docs/operations.md).
+        std::fprintf(stderr, " from the %d robots that kept track (%.1f %% with the %zu LOST)",
+                     m.num_robots() - static_cast<int>(lost.size()), 100.0 * m.last_coverage(),
+                     lost.size());
+      }
       if (std::optional<double> t = m.TimeToCoverage(0.99)) {
         std::fprintf(stderr, ", 99 %% at %.0f s", *t);
       }

@@ -67,9 +67,15 @@ Status MissionMonitor::OnRobotReport(const RobotReport& report) {
   if (r.seen && r.localisation == LocalisationState::kLost) {
     r.time_lost_s += ToSeconds(report.stamp - r.last_report);
   }
+  const bool on_mission = start_ && report.stamp >= *start_;
+  if (on_mission && r.seen && r.localisation == LocalisationState::kDegraded) {
+    r.time_degraded_s += ToSeconds(report.stamp - r.last_report);
+  }
+  if (on_mission) r.worst_quality = std::min(r.worst_quality, report.localisation_quality);
   if (report.localisation == LocalisationState::kLost &&
       (!r.seen || r.localisation != LocalisationState::kLost)) {
     ++r.losses;
+    if (!r.first_lost_at) r.first_lost_at = report.stamp;
   }
   r.localisation = report.localisation;
   r.seen = true;
@@ -169,6 +175,33 @@ const RobotRecord& MissionMonitor::robot(int id) const {
 
 Grid2D<uint8_t> MissionMonitor::MergedMap() const {
   return fleet_map_ ? fleet_map_->Merge() : Grid2D<uint8_t>();
+}
+
+double MissionMonitor::CoverageWithout(const std::vector<int>& excluded) const {
+  if (!fleet_map_) return 0.0;
+  node::FleetMap kept(-1, fleet_map_->resolution());
+  bool any = false;
+  for (int robot : fleet_map_->Robots()) {
+    if (std::find(excluded.begin(), excluded.end(), robot) != excluded.end()) continue;
+    for (const MapTile& tile : fleet_map_->Tiles(robot)) {
+      CARTO_CHECK(kept.Update(robot, tile).ok());
+      any = true;
+    }
+  }
+  return any ? evaluation::CountCoverage(reachable_, kept.Merge()).fraction() : 0.0;
+}
+
+std::vector<int> MissionMonitor::LostRobots() const {
+  std::vector<int> lost;
+  for (const RobotRecord& r : robots_) {
+    if (r.localisation == LocalisationState::kLost) lost.push_back(r.robot);
+  }
+  return lost;
+}
+
+double MissionMonitor::TrustedCoverage() const {
+  const std::vector<int> lost = LostRobots();
+  return lost.empty() ? last_coverage() : CoverageWithout(lost);
 }
 
 void MissionMonitor::SampleCoverage() {

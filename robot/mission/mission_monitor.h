@@ -38,6 +38,7 @@ struct RobotReport {
   double distance = 0.0;  // Travelled since the start, from the pose estimates (m).
   std::string detail;     // Why the last transition happened.
   LocalisationState localisation = LocalisationState::kOk;  // The robot's own estimate.
+  double localisation_quality = 1.0;                        // Its quality figure, 0..1.
 };
 
 struct StampedPose2 {
@@ -92,6 +93,11 @@ struct RobotRecord {
   LocalisationState localisation = LocalisationState::kOk;
   int losses = 0;
   double time_lost_s = 0.0;
+  // The localisation history in brief (after the start): time reported
+  // degraded (s), the worst quality figure, when it was first lost.
+  double time_degraded_s = 0.0;
+  double worst_quality = 1.0;
+  std::optional<Time> first_lost_at;
   std::vector<StampedPose2> estimated;  // RobotReport poses, in stamp order.
   std::vector<StampedPose2> truth;      // Ground-truth poses, in stamp order.
 };
@@ -146,6 +152,14 @@ class MissionMonitor {
   // The merged map of every robot's tiles at options.tile_level; empty before
   // the first tile.
   Grid2D<uint8_t> MergedMap() const;
+  // Coverage of the reachable area by the tiles of every robot but
+  // `excluded` (0 without tiles): what the robots that kept track mapped.
+  double CoverageWithout(const std::vector<int>& excluded) const;
+  // Robots whose last report says lost (their pose and map are wrong).
+  std::vector<int> LostRobots() const;
+  // The coverage a mission can claim: of the robots that are not lost
+  // (last_coverage() when none is). A lost robot's tiles are a wrong map.
+  double TrustedCoverage() const;
   const std::vector<CoverageSample>& coverage() const { return coverage_; }
   // Last sampled coverage fraction (0 before any sample).
   double last_coverage() const { return coverage_.empty() ? 0.0 : coverage_.back().fraction; }

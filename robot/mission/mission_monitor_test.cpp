@@ -129,6 +129,34 @@ TEST(MissionMonitorTest, CountsLossesAndTheTimeSpentLost) {
   EXPECT_EQ(m.robot(1).time_lost_s, 0.0);
 }
 
+TEST(MissionMonitorTest, TrustedCoverageLeavesOutTheTilesOfLostRobots) {
+  MissionMonitor m(Reachable(), Options(2));
+  m.Start(TimeFromSeconds(0.0));
+  ASSERT_THAT(m.OnMapTile(0, Tile(0, 1, 0)), IsOk());  // Robot 0: left half.
+  ASSERT_THAT(m.OnMapTile(1, Tile(1, 1, 0)), IsOk());  // Robot 1: right half.
+  RobotReport ok = Report(0, 1.0, RobotMode::kExploring);
+  ok.localisation_quality = 0.9;
+  ASSERT_THAT(m.OnRobotReport(ok), IsOk());
+  for (double t : {1.0, 2.0, 3.0, 4.0}) {
+    RobotReport r = Report(1, t, RobotMode::kExploring);
+    r.localisation = t < 3.0 ? LocalisationState::kDegraded : LocalisationState::kLost;
+    r.localisation_quality = 0.5 - 0.1 * t;
+    ASSERT_THAT(m.OnRobotReport(r), IsOk());
+  }
+  m.Finish();
+  EXPECT_NEAR(m.last_coverage(), 1.0, 1e-9);
+  EXPECT_EQ(m.LostRobots(), std::vector<int>{1});
+  EXPECT_NEAR(m.TrustedCoverage(), 0.5, 1e-9);  // Only robot 0's half.
+  EXPECT_NEAR(m.CoverageWithout({}), 1.0, 1e-9);
+  EXPECT_NEAR(m.CoverageWithout({0, 1}), 0.0, 1e-9);
+  const RobotRecord& lost = m.robot(1);
+  EXPECT_NEAR(lost.time_degraded_s, 2.0, 1e-9);  // Reports at 1 and 2 s, degraded until 3 s.
+  EXPECT_NEAR(lost.worst_quality, 0.1, 1e-9);
+  EXPECT_THAT(lost.first_lost_at, Optional(TimeFromSeconds(3.0)));
+  EXPECT_NEAR(m.robot(0).worst_quality, 0.9, 1e-9);
+  EXPECT_EQ(m.robot(0).time_degraded_s, 0.0);
+}
+
 TEST(MissionMonitorTest, DoneWhenTheTimeLimitPasses) {
   MissionMonitorOptions o = Options(1);
   o.time_limit = std::chrono::seconds(30);

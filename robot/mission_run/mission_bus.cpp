@@ -74,6 +74,7 @@ void MissionBus::OnRobotState(const cartomatic_msgs_RobotState& m, const dds::Sa
       report.distance = s->distance;
       report.detail = s->detail;
       report.localisation = s->localisation;
+      report.localisation_quality = s->localisation_quality;
       if (Status st = supervisor_->OnRobotReport(report); !st.ok()) drops_.Count(Traits::kName, st);
     }
   }

@@ -102,6 +102,11 @@ json RobotSummary(const MissionReportInput& in, int robot) {
        {{"state", std::string(LocalisationStateName(rec.localisation))},
         {"losses", rec.losses},
         {"time_lost_s", rec.time_lost_s},
+        {"time_degraded_s", rec.time_degraded_s},
+        {"worst_quality", rec.worst_quality},
+        {"first_lost_at_s", rec.first_lost_at && monitor.start_time()
+                                ? json(ToSeconds(*rec.first_lost_at - *monitor.start_time()))
+                                : json(nullptr)},
         {"recovered", rec.losses > 0 && rec.localisation != LocalisationState::kLost}}},
       {"finished_after_s", rec.final_at && monitor.start_time()
                                ? json(ToSeconds(*rec.final_at - *monitor.start_time()))
@@ -362,8 +367,13 @@ json MissionSummary(const MissionReportInput& in) {
       : !lost_before.empty() ? "robots " + lost_before + " were lost and relocalised"
                              : "every robot kept track";
   summary["localisation_ok"] = lost_now.empty();
-  summary["coverage"] = monitor.last_coverage();
-  summary["coverage_percent"] = 100.0 * monitor.last_coverage();
+  // Coverage is what the robots that kept track mapped: a lost robot's tiles
+  // are at wrong places (issue 13: a run with robots 6-46 m off claimed
+  // 99.8 %). coverage_all_robots counts them too.
+  const double trusted = monitor.TrustedCoverage();
+  summary["coverage"] = trusted;
+  summary["coverage_percent"] = 100.0 * trusted;
+  summary["coverage_all_robots"] = monitor.last_coverage();
   summary["time_to_90_s"] = OptionalSeconds(monitor.TimeToCoverage(0.90));
   summary["time_to_99_s"] = OptionalSeconds(monitor.TimeToCoverage(0.99));
   summary["abort_at_s"] = monitor.abort_time() && monitor.start_time()

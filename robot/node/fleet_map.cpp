@@ -53,6 +53,14 @@ int FleetMap::TileCount(int robot) const {
   return it == tiles_.end() ? 0 : static_cast<int>(it->second.size());
 }
 
+std::vector<MapTile> FleetMap::Tiles(int robot) const {
+  std::vector<MapTile> out;
+  if (auto it = tiles_.find(robot); it != tiles_.end()) {
+    for (const auto& [key, tile] : it->second) out.push_back(tile);
+  }
+  return out;
+}
+
 std::vector<int> FleetMap::Robots() const {
   std::vector<int> out;
   for (const auto& [robot, tiles] : tiles_) out.push_back(robot);

@@ -39,6 +39,8 @@ class FleetMap {
   // Tiles stored for a robot.
   int TileCount(int robot) const;
   std::vector<int> Robots() const;
+  // The stored tiles of `robot` (none for an unknown one).
+  std::vector<MapTile> Tiles(int robot) const;
   double resolution() const { return resolution_; }
 
  private:

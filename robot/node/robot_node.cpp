@@ -147,7 +147,8 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
   const slam::SlamUpdate& u = last_update_ = slam_.AddScan(scan, wheels);
   if (!slam_.insertions()) ++scans_not_inserted_;
   if (slam_.scans() > 1) {
-    const std::vector<Eigen::Vector2f> points = slam_.ScanPoints(scan);
+    // The points the match used (the far ones too in open space).
+    const std::vector<Eigen::Vector2f> points = slam_.ScanPoints(scan, u.match_range);
     const MapAgreement agreement = MeasureMapAgreement(slam_.grid(), slam_.distance_map(), points,
                                                        u.pose, options_.localisation.near_distance);
     LocalisationEvidence e;
@@ -164,19 +165,27 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
     last_evidence_ = e;
     monitor_.Observe(e);
     if (monitor_.lost()) {
-      // Back to the last trusted pose: the bad scans' estimate is worthless,
-      // and the search is centred there.
-      relocaliser_.Start(last_good_pose_, scan.stamp);
-      slam_.Relocalise(last_good_pose_, scan.stamp, wheels);
+      // Back to the last trusted pose, moved on by the wheels since (dead
+      // reckoning: the bad scans' estimate is worthless, and after a long
+      // degraded spell the last good pose alone is metres behind); the search
+      // is centred there.
+      const Pose2 resume = wheels && last_good_wheels_
+                               ? last_good_pose_ * Between(*last_good_wheels_, *wheels)
+                               : last_good_pose_;
+      relocaliser_.Start(resume, scan.stamp);
+      slam_.Relocalise(resume, scan.stamp, wheels);
       lost_stamp_ = scan.stamp;
       path_.clear();
       follower_.SetTrajectory({});
       mission_.Note(monitor_.assessment().reason);
-      last_pose_ = last_good_pose_;
+      last_pose_ = resume;
       last_pose_stamp_ = scan.stamp;
       return;
     }
-    if (monitor_.state() == LocalisationState::kOk) last_good_pose_ = u.pose;
+    if (monitor_.state() == LocalisationState::kOk) {
+      last_good_pose_ = u.pose;
+      last_good_wheels_ = wheels;
+    }
   }
   if (last_pose_stamp_ != Time() && scan.stamp > last_pose_stamp_) {
     const double dt = ToSeconds(scan.stamp) - ToSeconds(last_pose_stamp_);
@@ -224,6 +233,8 @@ void RobotNode::Relocalise(const LaserScan& scan, const std::optional<Pose2>& wh
   }
   slam_.Relocalise(step.pose, scan.stamp, wheels);
   monitor_.Relocalised();
+  last_good_pose_ = step.pose;  // Accepted after its confirming scans.
+  last_good_wheels_ = wheels;
   ++relocalisations_;
   last_pose_ = step.pose;
   distance_anchor_ = step.pose.translation();

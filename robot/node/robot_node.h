@@ -196,6 +196,9 @@ class RobotNode {
   LocalisationEvidence last_evidence_;
   Relocaliser relocaliser_;
   Pose2 last_good_pose_;  // The last pose the monitor called ok.
+  // The wheels' pose at that scan: a loss after a long degraded spell (open
+  // space) resumes from the last good pose moved on by the wheels since.
+  std::optional<Pose2> last_good_wheels_;
   int relocalisations_ = 0;
   double time_lost_ = 0.0;  // Closed losses (s).
   Time lost_stamp_{};       // Last scan stamp while lost.

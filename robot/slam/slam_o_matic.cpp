@@ -64,6 +64,7 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
   update.predicted = Predict(scan.stamp, odometry, &update.odometry);
   if (scans_ == 0) {
     update.pose = pose_;
+    update.match_range = options_.max_match_range;
   } else {
     const double dt = ToSeconds(scan.stamp - stamp_);
     update.recovery.unreliable_prediction =
@@ -74,8 +75,15 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
     // nearer points suffice and far ones carry the heading error (docs/slam.md).
     const bool far = options_.recovery.enabled && update.recovery.unreliable_prediction &&
                      options_.recovery.search.max_point_range > options_.max_match_range;
-    const std::vector<Eigen::Vector2f> points =
-        ScanPoints(scan, far ? options_.recovery.search.max_point_range : options_.max_match_range);
+    update.match_range = far ? options_.recovery.search.max_point_range : options_.max_match_range;
+    std::vector<Eigen::Vector2f> points = ScanPoints(scan, update.match_range);
+    if (!far && update.odometry && options_.open_space_points > 0 &&
+        static_cast<int>(points.size()) < options_.open_space_points &&
+        options_.insertion.max_insert_range > update.match_range) {
+      update.match_range = options_.insertion.max_insert_range;
+      points = ScanPoints(scan, update.match_range);
+      update.open_space = true;
+    }
     update.match = mapping::MatchScan(distance_, points, update.predicted, options_.matcher);
     if (options_.recovery.enabled && !points.empty()) {
       const std::vector<Eigen::Vector2f> search_points =

@@ -84,6 +84,14 @@ struct SlamOptions {
   // Returns beyond this are not matched: far points carry the heading error
   // with a long lever arm (m).
   double max_match_range = 15.0;
+  // Open space (a hall, a yard around a building; issue 13): with a wheel
+  // prediction and fewer than this many returns within max_match_range, the
+  // match takes the returns up to the map's insertion range (max_insert_range)
+  // instead. The far walls are then the only thing that holds the heading —
+  // the wheels' heading drifts fastest of all (tracks skid in turns) — and
+  // they are in the map. 0 = never. Without odometry (the offline logs) the
+  // near points are kept, as before.
+  int open_space_points = 100;
   double min_point_spacing = 0.03;  // Scan points closer than this to the last kept one are
                                     // skipped for matching (m).
   // Keyframes: every insertion also erodes walls a little (misses along
@@ -132,6 +140,8 @@ struct SlamUpdate {
   mapping::ScanMatchResult match;  // Matcher result (iterations 0 for the first scan).
   bool inserted = false;           // Scan went into the map (keyframe).
   RecoveryInfo recovery;           // The wide search, if it ran.
+  double match_range = 0.0;        // Returns up to this range were matched (m).
+  bool open_space = false;         // Too few near returns: the far ones were matched too.
 };
 
 class SlamOMatic {

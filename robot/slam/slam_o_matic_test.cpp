@@ -150,5 +150,38 @@ TEST(SlamOMaticTest, DenseScansDoNotSearch) {
   EXPECT_EQ(searched, 0);  // Good local matches at 40 Hz: the front end stays the paper's.
 }
 
+// Open space (issue 13): the walls are 20 m away, beyond max_match_range, and
+// the wheels over-report every turn by a third (the tracks skid: the
+// simulator's skid factor 0.75). Matching the far returns holds the heading;
+// the near ones alone leave the wheels' heading, 30 degrees off after a turn.
+double HeadingErrorAfterTurningInTheOpen(int open_space_points, bool* open_space) {
+  const Grid2D<uint8_t> walls = EmptyWorld(40.0, 40.0, 0.05);
+  const RayCaster caster{Grid2D<uint8_t>(walls)};
+  SlamOptions options;
+  options.open_space_points = open_space_points;
+  const Pose2 start(20.0, 20.0, 0.0);
+  SlamOMatic slam(options, start);
+  Pose2 truth = start;
+  *open_space = false;
+  for (int k = 0; k < 160; ++k) {  // 4 s turning at 0.5 rad/s (2 rad), then 2 m ahead.
+    const double t = k / 40.0;
+    const double turn = std::min(t, 4.0) * 0.5;
+    const double ahead = std::max(0.0, t - 4.0) * 0.5;
+    truth = Pose2(20.0 + ahead * std::cos(turn), 20.0 + ahead * std::sin(turn), turn);
+    const Pose2 wheels(truth.x(), truth.y(), turn * 4.0 / 3.0);
+    const SlamUpdate u = slam.AddScan(PerfectScan(caster, truth, t), wheels);
+    *open_space = *open_space || u.open_space;
+  }
+  return std::abs(NormalizeAngle(slam.pose().theta() - truth.theta()));
+}
+
+TEST(SlamOMaticTest, InTheOpenTheFarWallsHoldTheHeadingAgainstSkiddingWheels) {
+  bool open_space = false;
+  EXPECT_LT(HeadingErrorAfterTurningInTheOpen(100, &open_space), DegToRad(1.0));
+  EXPECT_TRUE(open_space);
+  EXPECT_GT(HeadingErrorAfterTurningInTheOpen(0, &open_space), DegToRad(20.0));
+  EXPECT_FALSE(open_space);
+}
+
 }  // namespace
 }  // namespace cartomatic::slam
