@@ -78,7 +78,8 @@ if(BUILD_TESTING)
     "kill_robot:KilledRobotIsRecordedAndTheOthersFinishTheMap:63"
     "bad_scenario:BadScenarioFailsWithAClearMessage:64"
     "gcs:GroundStationStartsRecordsAndServesTheMission:66"
-    "gcs_restart:RestartedStationEndsWithEveryKeyframe:68")
+    "gcs_restart:RestartedStationEndsWithEveryKeyframe:68"
+    "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)

@@ -249,6 +249,81 @@ TEST(MissionTest, BadScenarioFailsWithAClearMessage) {
   EXPECT_THAT(missing_map.log, testing::HasSubstr("no_such_map.yaml"));
 }
 
+// Issue 13, the open start area: the 6-room building inside a 40 m yard and
+// its perimeter wall (building.yard); 3 robots start in the middle of the
+// yard, 20 m from every wall (beyond the matcher's 15 m). Before the far
+// returns were matched in the open (slam.open_space_points) all four robots
+// of such a run were 0.2-7 m off within 20 s and the merged map's precision
+// was 0.15. The test asks for honesty, and that most robots keep track: every
+// robot either stays localised (RMSE near what was measured, 0.04-0.11 m) or
+// the summary reports it lost; the map is good or the summary says it is not.
+// Budget: 120 simulated seconds.
+TEST(MissionTest, OpenStartAreaStaysLocalisedOrReportsTheLoss) {
+  const std::string out = OutDir("open_space");
+  fs::create_directories(out);
+  const json scenario = {{"building",
+                          {{"rooms", 6},
+                           {"length", 18.0},
+                           {"resolution", 0.05},
+                           {"seed", 3},
+                           {"wall_cells", 3},
+                           {"yard", 40.0}}},
+                         {"robots", 3},
+                         {"speed", 0.0},
+                         {"seed", 1},
+                         {"time_limit_s", 120.0},
+                         {"strategy", "minpos"}};
+  const std::string path = out + "_scenario.json";
+  ASSERT_TRUE(io::WriteFileAtomically(path, scenario.dump(2)).ok());
+  const MissionRun run = RunMission({"--scenario", path, "--headless"}, out, Domain(70));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  ASSERT_TRUE(run.summary.is_object()) << run.log;
+  ASSERT_EQ(run.summary["robots"].size(), 3u);
+  int localised = 0;
+  std::vector<int> reported_lost;
+  for (const json& r : run.summary["robots"]) {
+    const double rmse = r["trajectory_rmse_m"].get<double>();
+    const json& loc = r["localisation"];
+    std::printf("robot %d: RMSE %.3f m, %s, %.0f s degraded, worst quality %.2f, %d losses\n",
+                r["robot"].get<int>(), rmse, loc["state"].get<std::string>().c_str(),
+                loc["time_degraded_s"].get<double>(), loc["worst_quality"].get<double>(),
+                loc["losses"].get<int>());
+    const bool lost = loc["state"] == "lost";
+    if (lost) reported_lost.push_back(r["robot"].get<int>());
+    if (!lost && loc["losses"].get<int>() == 0) {
+      // Never lost: then it must really have kept track.
+      EXPECT_LT(rmse, 0.3) << r.dump(2);
+      ++localised;
+    } else {
+      // Lost: the summary says so, with the time and its worst quality.
+      EXPECT_GT(loc["losses"].get<int>(), 0) << r.dump(2);
+      EXPECT_FALSE(loc["first_lost_at_s"].is_null()) << r.dump(2);
+    }
+  }
+  EXPECT_GE(localised, 2) << run.summary.dump(2);
+  const double precision = run.summary["map_accuracy"]["precision"].get<double>();
+  std::printf("merged map precision %.3f, coverage %.3f (all robots %.3f): %s\n", precision,
+              run.summary["coverage"].get<double>(),
+              run.summary["coverage_all_robots"].get<double>(),
+              run.summary["localisation_verdict"].get<std::string>().c_str());
+  // Never a wrong map presented as a good one: either it is good, or the
+  // summary and the mission's last words say which robots are lost.
+  if (reported_lost.empty()) {
+    EXPECT_TRUE(run.summary["localisation_ok"].get<bool>());
+    EXPECT_GE(precision, 0.9) << run.summary.dump(2);
+    EXPECT_EQ(run.summary["coverage"], run.summary["coverage_all_robots"]);
+  } else {
+    EXPECT_FALSE(run.summary["localisation_ok"].get<bool>());
+    EXPECT_THAT(run.summary["localisation_verdict"].get<std::string>(),
+                testing::HasSubstr("lost and not relocalised"));
+    EXPECT_LE(run.summary["coverage"].get<double>(),
+              run.summary["coverage_all_robots"].get<double>());
+    EXPECT_THAT(run.log, testing::HasSubstr("LOST, not relocalised"));
+  }
+  ExpectNoOrphans(run.summary);
+}
+
 }  // namespace
 // Every keyframe each robot recorded is in the station's store and final map:
 // recorded (the robot's own count, its stats.json) == stored for every robot.

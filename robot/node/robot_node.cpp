@@ -169,9 +169,14 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
       // reckoning: the bad scans' estimate is worthless, and after a long
       // degraded spell the last good pose alone is metres behind); the search
       // is centred there.
-      const Pose2 resume = wheels && last_good_wheels_
-                               ? last_good_pose_ * Between(*last_good_wheels_, *wheels)
-                               : last_good_pose_;
+      Pose2 from = last_good_pose_;
+      std::optional<Pose2> from_wheels = last_good_wheels_;
+      if (!recent_poses_.empty() && recent_poses_.front().stamp > last_good_stamp_) {
+        from = recent_poses_.front().pose;
+        from_wheels = recent_poses_.front().wheels;
+      }
+      recent_poses_.clear();
+      const Pose2 resume = wheels && from_wheels ? from * Between(*from_wheels, *wheels) : from;
       relocaliser_.Start(resume, scan.stamp);
       slam_.Relocalise(resume, scan.stamp, wheels);
       lost_stamp_ = scan.stamp;
@@ -185,6 +190,12 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
     if (monitor_.state() == LocalisationState::kOk) {
       last_good_pose_ = u.pose;
       last_good_wheels_ = wheels;
+      last_good_stamp_ = scan.stamp;
+    }
+    recent_poses_.push_back({scan.stamp, u.pose, wheels});
+    while (ToSeconds(scan.stamp) - ToSeconds(recent_poses_.front().stamp) >
+           options_.localisation.jump_window + 1.0) {
+      recent_poses_.pop_front();
     }
   }
   if (last_pose_stamp_ != Time() && scan.stamp > last_pose_stamp_) {
@@ -235,6 +246,7 @@ void RobotNode::Relocalise(const LaserScan& scan, const std::optional<Pose2>& wh
   monitor_.Relocalised();
   last_good_pose_ = step.pose;  // Accepted after its confirming scans.
   last_good_wheels_ = wheels;
+  last_good_stamp_ = scan.stamp;
   ++relocalisations_;
   last_pose_ = step.pose;
   distance_anchor_ = step.pose.translation();

@@ -17,6 +17,7 @@
 #ifndef CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
 #define CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
 
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -199,6 +200,16 @@ class RobotNode {
   // The wheels' pose at that scan: a loss after a long degraded spell (open
   // space) resumes from the last good pose moved on by the wheels since.
   std::optional<Pose2> last_good_wheels_;
+  // The estimates of the last jump_window + 1 s (stamp, pose, wheels): the
+  // oldest is from before anything the monitor's rules look at, so when it is
+  // newer than the last ok pose (a long degraded spell) a loss resumes there.
+  struct RecentPose {
+    Time stamp;
+    Pose2 pose;
+    std::optional<Pose2> wheels;
+  };
+  std::deque<RecentPose> recent_poses_;
+  Time last_good_stamp_{};
   int relocalisations_ = 0;
   double time_lost_ = 0.0;  // Closed losses (s).
   Time lost_stamp_{};       // Last scan stamp while lost.
