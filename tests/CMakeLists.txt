@@ -79,7 +79,8 @@ if(BUILD_TESTING)
     "bad_scenario:BadScenarioFailsWithAClearMessage:64"
     "gcs:GroundStationStartsRecordsAndServesTheMission:66"
     "gcs_restart:RestartedStationEndsWithEveryKeyframe:68"
-    "gcs_late:LateStationAdoptsTheMissionWithEveryKeyframe:71")
+    "gcs_late:LateStationAdoptsTheMissionWithEveryKeyframe:71"
+    "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)
