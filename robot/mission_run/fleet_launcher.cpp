@@ -63,7 +63,7 @@ std::string Number(const char* format, double value) {
 }  // namespace
 
 std::string LogTail(const std::string& path, int lines) {
-  Result<std::string> text = io::ReadFileToString(path);
+  Result<std::string> text = io::ReadFileToString(path, io::kMaxDataFileBytes);
   if (!text.ok() || text->empty()) return "";
   std::string s = *text;
   while (!s.empty() && s.back() == '\n') s.pop_back();

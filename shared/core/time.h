@@ -21,8 +21,18 @@ struct MissionClockTag {
 using Duration = MissionClockTag::duration;
 using Time = MissionClockTag::time_point;
 
+// Saturating: seconds beyond Duration's range (about +-2.9e5 years, or inf) give
+// Duration::max() / min(), NaN gives zero. A plain duration_cast of such a
+// double is undefined behaviour (float-to-integer overflow, issue 18); readers
+// of untrusted input reject implausible times before they get here.
 inline Duration FromSeconds(double seconds) {
-  return std::chrono::duration_cast<Duration>(std::chrono::duration<double>(seconds));
+  // 2^63 microseconds, exactly representable; anything >= it does not fit.
+  constexpr double kLimitUs = 9223372036854775808.0;
+  const double us = seconds * 1e6;
+  if (!(us == us)) return Duration::zero();
+  if (us >= kLimitUs) return Duration::max();
+  if (us <= -kLimitUs) return Duration::min();
+  return Duration(static_cast<Duration::rep>(us));
 }
 inline double ToSeconds(Duration d) { return std::chrono::duration<double>(d).count(); }
 inline Time TimeFromSeconds(double seconds) { return Time(FromSeconds(seconds)); }

@@ -6,6 +6,7 @@ find_package(ZLIB REQUIRED)
 cartomatic_library(cartomatic_io LAYER adapter
   SOURCES
     file_util.cpp
+    line_reader.cpp
     text_fields.cpp
     ros_map.cpp
     carmen_log.cpp

@@ -1,13 +1,8 @@
 #include "shared/io/carmen_log.h"
 
-#include <zlib.h>
-
-#include <array>
 #include <cmath>
-#include <filesystem>
 #include <numbers>
 #include <optional>
-#include <streambuf>
 
 #include "shared/io/text_fields.h"
 
@@ -51,18 +46,33 @@ class FieldReader {
     return *v;
   }
 
+  // A finite value with |v| <= limit.
+  double Bounded(size_t index, std::string_view name, double limit) {
+    const double v = Finite(index, name);
+    if (ok() && !(std::abs(v) <= limit)) {
+      Fail(StatusCode::kOutOfRange, name,
+           StrCat({"implausible value ", fields_[index],
+                   " (allowed: |value| <= ", FormatDouble(limit), ")"}));
+    }
+    return v;
+  }
+
   // A range reading: finite and >= 0. `beam` is 1-based, as in "r1..rn".
-  float Range(size_t index, size_t beam) {
+  float Range(size_t index, size_t beam, double max_range) {
     const std::optional<double> v = ParseDouble(fields_[index]);
-    if (v && std::isfinite(*v) && *v >= 0.0) return static_cast<float>(*v);
+    if (v && *v >= 0.0 && *v <= max_range) return static_cast<float>(*v);
     if (!ok()) return 0.0f;
     const std::string name = StrCat({"range ", std::to_string(beam)});
     if (!v) {
       Fail(StatusCode::kDataLoss, name, StrCat({"not a number: '", fields_[index], "'"}));
     } else if (!std::isfinite(*v)) {
       Fail(StatusCode::kDataLoss, name, StrCat({"must be finite, got '", fields_[index], "'"}));
-    } else {
+    } else if (*v < 0.0) {
       Fail(StatusCode::kOutOfRange, name, StrCat({"negative range ", fields_[index]}));
+    } else {
+      Fail(StatusCode::kOutOfRange, name,
+           StrCat({"implausible range ", fields_[index], " m (allowed: up to ",
+                   FormatDouble(max_range), " m)"}));
     }
     return 0.0f;
   }
@@ -83,10 +93,11 @@ class FieldReader {
     return static_cast<int>(*v);
   }
 
-  Pose2 PoseAt(size_t index, std::string_view x, std::string_view y, std::string_view theta) {
-    const double px = Finite(index, x);
-    const double py = Finite(index + 1, y);
-    const double pt = Finite(index + 2, theta);
+  Pose2 PoseAt(size_t index, std::string_view x, std::string_view y, std::string_view theta,
+               const LogLimits& limits) {
+    const double px = Bounded(index, x, limits.max_abs_coordinate);
+    const double py = Bounded(index + 1, y, limits.max_abs_coordinate);
+    const double pt = Bounded(index + 2, theta, limits.max_abs_angle);
     return Pose2(px, py, pt);
   }
 
@@ -137,15 +148,16 @@ Result<LogScan> ParseFlaser(const Position& at, const std::vector<std::string_vi
   scan.laser.angle_increment = FlaserIncrement(n);
   scan.laser.range_max = options.flaser_range_max;
   scan.laser.ranges.resize(static_cast<size_t>(n));
-  for (int k = 0; k < n; ++k) scan.laser.ranges[k] = read.Range(2 + k, k + 1);
+  const LogLimits& limits = options.limits;
+  for (int k = 0; k < n; ++k) scan.laser.ranges[k] = read.Range(2 + k, k + 1, limits.max_range);
   const size_t t = 2 + n;
-  scan.pose = read.PoseAt(t, "x", "y", "theta");
-  scan.odometry = read.PoseAt(t + 3, "odom_x", "odom_y", "odom_theta");
+  scan.pose = read.PoseAt(t, "x", "y", "theta", limits);
+  scan.odometry = read.PoseAt(t + 3, "odom_x", "odom_y", "odom_theta", limits);
   scan.has_odometry = true;
-  scan.timestamp = read.Finite(t + 6, "ipc_timestamp");
+  scan.timestamp = read.Bounded(t + 6, "ipc_timestamp", limits.max_abs_timestamp);
   scan.laser.stamp = TimeFromSeconds(scan.timestamp);
   scan.laser.range_min = kLogRangeMin;
-  read.Finite(t + 8, "logger_timestamp");
+  read.Bounded(t + 8, "logger_timestamp", limits.max_abs_timestamp);
   if (!read.ok()) return read.status();
   return scan;
 }
@@ -160,10 +172,11 @@ Result<LogScan> ParseRobotLaser(const Position& at, const std::vector<std::strin
   if (f.size() < kHead + 1) return LineError(at, "truncated: no num_readings field");
   FieldReader read(at, f);
   LogScan scan;
-  scan.laser.angle_min = read.Finite(2, "start_angle");
-  read.Finite(3, "field_of_view");
-  scan.laser.angle_increment = read.Finite(4, "angular_resolution");
-  scan.laser.range_max = read.Finite(5, "maximum_range");
+  const LogLimits& limits = options.limits;
+  scan.laser.angle_min = read.Bounded(2, "start_angle", limits.max_abs_angle);
+  read.Bounded(3, "field_of_view", limits.max_abs_angle);
+  scan.laser.angle_increment = read.Bounded(4, "angular_resolution", limits.max_abs_angle);
+  scan.laser.range_max = read.Bounded(5, "maximum_range", limits.max_range);
   const int n = read.Count(kHead, "num_readings", 1, options.max_beams);
   if (!read.ok()) return read.status();
   if (f.size() < kHead + 1 + n + 1) {
@@ -177,65 +190,35 @@ Result<LogScan> ParseRobotLaser(const Position& at, const std::vector<std::strin
       at, f.size(), remissions_at + 1 + m + kTrailing,
       StrCat({"num_readings = ", std::to_string(n), " and num_remissions = ", std::to_string(m)})));
   scan.laser.ranges.resize(static_cast<size_t>(n));
-  for (int k = 0; k < n; ++k) scan.laser.ranges[k] = read.Range(kHead + 1 + k, k + 1);
+  for (int k = 0; k < n; ++k) {
+    scan.laser.ranges[k] = read.Range(kHead + 1 + k, k + 1, limits.max_range);
+  }
   const size_t t = remissions_at + 1 + m;
-  scan.pose = read.PoseAt(t, "laser_pose_x", "laser_pose_y", "laser_pose_theta");
-  scan.odometry = read.PoseAt(t + 3, "robot_pose_x", "robot_pose_y", "robot_pose_theta");
+  scan.pose = read.PoseAt(t, "laser_pose_x", "laser_pose_y", "laser_pose_theta", limits);
+  scan.odometry = read.PoseAt(t + 3, "robot_pose_x", "robot_pose_y", "robot_pose_theta", limits);
   scan.has_odometry = true;
-  scan.timestamp = read.Finite(t + 11, "ipc_timestamp");
+  scan.timestamp = read.Bounded(t + 11, "ipc_timestamp", limits.max_abs_timestamp);
   scan.laser.stamp = TimeFromSeconds(scan.timestamp);
   scan.laser.range_min = kLogRangeMin;
-  read.Finite(t + 13, "logger_timestamp");
+  read.Bounded(t + 13, "logger_timestamp", limits.max_abs_timestamp);
   if (!read.ok()) return read.status();
   return scan;
 }
 
-Result<OdometryRecord> ParseOdom(const Position& at, const std::vector<std::string_view>& f) {
+Result<OdometryRecord> ParseOdom(const Position& at, const std::vector<std::string_view>& f,
+                                 const LogLimits& limits) {
   CARTO_RETURN_IF_ERROR(CheckFieldCount(at, f.size(), 10, "ODOM"));
   FieldReader read(at, f);
   OdometryRecord odom;
-  odom.pose = read.PoseAt(1, "x", "y", "theta");
-  odom.tv = read.Finite(4, "tv");
-  odom.rv = read.Finite(5, "rv");
-  read.Finite(6, "accel");
-  odom.timestamp = read.Finite(7, "ipc_timestamp");
-  read.Finite(9, "logger_timestamp");
+  odom.pose = read.PoseAt(1, "x", "y", "theta", limits);
+  odom.tv = read.Bounded(4, "tv", limits.max_abs_velocity);
+  odom.rv = read.Bounded(5, "rv", limits.max_abs_velocity);
+  read.Bounded(6, "accel", limits.max_abs_velocity);
+  odom.timestamp = read.Bounded(7, "ipc_timestamp", limits.max_abs_timestamp);
+  read.Bounded(9, "logger_timestamp", limits.max_abs_timestamp);
   if (!read.ok()) return read.status();
   return odom;
 }
-
-// A std::streambuf over a zlib gzFile, so compressed and plain logs go through
-// the same istream parser without inflating the whole file in memory. gzread
-// passes uncompressed files through unchanged. Owns the gzFile.
-class GzStreamBuf final : public std::streambuf {
- public:
-  explicit GzStreamBuf(gzFile file) : file_(file) {}
-  ~GzStreamBuf() override { gzclose(file_); }
-  GzStreamBuf(const GzStreamBuf&) = delete;
-  GzStreamBuf& operator=(const GzStreamBuf&) = delete;
-
-  // Empty unless decompression failed or the stream ended mid-way.
-  const std::string& error() const { return error_; }
-
- protected:
-  int_type underflow() override {
-    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
-    const int n = gzread(file_, buffer_.data(), static_cast<unsigned>(buffer_.size()));
-    if (n <= 0) {
-      int code = Z_OK;
-      const char* message = gzerror(file_, &code);
-      if (n < 0 || code != Z_OK) error_ = message ? message : "gzip error";
-      return traits_type::eof();
-    }
-    setg(buffer_.data(), buffer_.data(), buffer_.data() + n);
-    return traits_type::to_int_type(*gptr());
-  }
-
- private:
-  gzFile file_;
-  std::array<char, 1 << 16> buffer_;
-  std::string error_;
-};
 
 }  // namespace
 
@@ -245,8 +228,15 @@ Result<CarmenLog> ParseCarmenLog(std::istream& in, std::string_view source_name,
   std::string line;
   std::vector<std::string_view> fields;
   Position at{source_name, 0, ""};
-  while (std::getline(in, line)) {
+  while (true) {
+    const LineRead read = ReadLineBounded(in, options.max_line_bytes, &line);
+    if (read == LineRead::kEnd) break;
     ++at.line;
+    if (read == LineRead::kTooLong) {
+      return OutOfRangeError(
+          StrCat({source_name, ":", std::to_string(at.line), ": line longer than ",
+                  std::to_string(options.max_line_bytes), " bytes, the limit for a log line"}));
+    }
     SplitFields(line, &fields);
     if (fields.empty() || fields[0].front() == '#') {
       ++log.skipped_lines;
@@ -262,7 +252,7 @@ Result<CarmenLog> ParseCarmenLog(std::istream& in, std::string_view source_name,
       if (!scan.ok()) return scan.status();
       log.scans.push_back(std::move(scan).value());
     } else if (fields[0] == "ODOM") {
-      const Result<OdometryRecord> odom = ParseOdom(at, fields);
+      const Result<OdometryRecord> odom = ParseOdom(at, fields, options.limits);
       if (!odom.ok()) return odom.status();
       log.odometry.push_back(*odom);
     } else {
@@ -277,17 +267,13 @@ Result<CarmenLog> ParseCarmenLog(std::istream& in, std::string_view source_name,
 }
 
 Result<CarmenLog> ReadCarmenLog(const std::string& path, const CarmenOptions& options) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return NotFoundError(path + ": no such file");
-  gzFile file = gzopen(path.c_str(), "rb");
-  if (file == nullptr) return UnavailableError(path + ": cannot open");
-  GzStreamBuf buffer(file);
-  std::istream in(&buffer);
+  Result<std::unique_ptr<GzFileStreamBuf>> buffer =
+      GzFileStreamBuf::Open(path, options.max_file_bytes);
+  if (!buffer.ok()) return buffer.status();
+  std::istream in(buffer->get());
   Result<CarmenLog> log = ParseCarmenLog(in, path, options);
-  // A corrupt stream usually shows up as a bad last line; report the cause.
-  if (!buffer.error().empty()) {
-    return DataLossError(path + ": corrupt or truncated gzip data: " + buffer.error());
-  }
+  // A corrupt or capped stream usually shows up as a bad last line; report the cause.
+  if (!(*buffer)->error().ok()) return (*buffer)->error();
   return log;
 }
 

@@ -26,7 +26,9 @@
 
 #include "shared/core/pose2.h"
 #include "shared/core/status.h"
+#include "shared/io/file_util.h"
 #include "shared/io/laser_scan.h"
+#include "shared/io/line_reader.h"
 
 namespace cartomatic::io {
 
@@ -46,17 +48,24 @@ struct CarmenLog {
 struct CarmenOptions {
   double flaser_range_max = 80.0;  // FLASER readings at or above this are "no return" (81.91).
   int max_beams = 10'000;          // Larger beam counts are rejected as corrupt (kOutOfRange).
+  size_t max_line_bytes = kMaxLogLineBytes;   // Longer lines: kOutOfRange, read no further.
+  size_t max_file_bytes = kMaxDataFileBytes;  // Cap on the (decompressed) log: kOutOfRange.
+  LogLimits limits;                           // Values beyond these: kOutOfRange.
 };
 
 // Parses a whole log. The first malformed record stops the parse with a Status
 // naming "source_name:line: RECORD field 'name': problem": kDataLoss for
 // truncated lines, wrong field counts, non-numbers and NaN/inf; kOutOfRange
-// for negative ranges and absurd beam counts; kUnavailable if `in` fails.
+// for negative ranges, absurd beam counts, values beyond options.limits and
+// lines longer than max_line_bytes; kUnavailable if `in` fails.
 Result<CarmenLog> ParseCarmenLog(std::istream& in, std::string_view source_name,
                                  const CarmenOptions& options = {});
 
 // Reads a log file, compressed or not (gzip is recognised by its content, not
-// its name). kNotFound if missing, kDataLoss for a corrupt or truncated gzip.
+// its name), streaming: memory stays bounded by one line. kNotFound if
+// missing, kInvalidArgument if not a regular file, kOutOfRange past
+// max_file_bytes (compressed or decompressed), kDataLoss for a corrupt or
+// truncated gzip.
 Result<CarmenLog> ReadCarmenLog(const std::string& path, const CarmenOptions& options = {});
 
 }  // namespace cartomatic::io

@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -161,8 +162,87 @@ TEST(ParseCarmenLogTest, NonNumericPoseAndTimestampFields) {
               StatusIs(StatusCode::kDataLoss, AllOf(HasSubstr("ODOM"), HasSubstr("'tv'"))));
 }
 
+// Issue 18: a timestamp of 1e300 reached TimeFromSeconds (float-to-integer
+// overflow, UB); extreme but finite values are refused here, naming the field.
+TEST(ParseCarmenLogTest, ImplausibleValuesAreRefused) {
+  EXPECT_THAT(
+      Parse(Flaser(181, "1.5", "1 2 0.5 3 4 0.25 1e300 host 0.1") + "\n"),
+      StatusIs(StatusCode::kOutOfRange,
+               AllOf(HasSubstr("test.clf:1"), HasSubstr("'ipc_timestamp'"), HasSubstr("1e300"))));
+  EXPECT_THAT(Parse(Flaser(181, "1.5", "1e15 2 0.5 3 4 0.25 1 host 0.1") + "\n"),
+              StatusIs(StatusCode::kOutOfRange, AllOf(HasSubstr("'x'"), HasSubstr("1e15"))));
+  EXPECT_THAT(Parse(Flaser(181, "1e300") + "\n"),
+              StatusIs(StatusCode::kOutOfRange,
+                       AllOf(HasSubstr("'range 1'"), HasSubstr("implausible range"))));
+  EXPECT_THAT(Parse("ODOM 0 0 0 0 0 0 -1e200 host 1.0\n"),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("'ipc_timestamp'")));
+  // The no-return code (81.91) and real timestamps still parse.
+  EXPECT_THAT(Parse(Flaser(181, "81.91", "1 2 0.5 3 4 0.25 1230000000.5 host 0.1") + "\n"), IsOk());
+}
+
+TEST(ParseCarmenLogTest, LineLengthIsCapped) {
+  CarmenOptions options;
+  options.max_line_bytes = 100;
+  std::istringstream in("# short\n" + std::string(5000, 'x') + "\n");
+  EXPECT_THAT(ParseCarmenLog(in, "test.clf", options),
+              StatusIs(StatusCode::kOutOfRange,
+                       AllOf(HasSubstr("test.clf:2"), HasSubstr("longer than 100 bytes"))));
+}
+
 // ---------------------------------------------------------------------------
 // Files.
+
+TEST(ReadCarmenLogTest, RefusesDevices) {
+  EXPECT_THAT(ReadCarmenLog("/dev/zero"),
+              StatusIs(StatusCode::kInvalidArgument,
+                       AllOf(HasSubstr("/dev/zero"), HasSubstr("not a regular file"))));
+}
+
+long PeakRssKb() {
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss;
+}
+
+// Issue 18: a 14 MB gzip holding one 3 GB line cost 2.1 GB and 13 s. The line
+// cap stops it after 1 MiB in constant memory; here a 64 MiB line.
+TEST(ReadCarmenLogTest, OneHugeLineInsideGzipFailsFast) {
+  const std::string path = ::cartomatic::testing::TempDir() + "/huge.gz";
+  {
+    gzFile gz = gzopen(path.c_str(), "wb1");
+    ASSERT_NE(gz, nullptr);
+    const std::string chunk(1 << 20, '7');
+    for (int k = 0; k < 64; ++k) {
+      ASSERT_EQ(gzwrite(gz, chunk.data(), static_cast<unsigned>(chunk.size())),
+                static_cast<int>(chunk.size()));
+    }
+    ASSERT_EQ(gzclose(gz), Z_OK);
+  }
+  const long rss_before = PeakRssKb();
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_THAT(ReadCarmenLog(path),
+              StatusIs(StatusCode::kOutOfRange,
+                       AllOf(HasSubstr("huge.gz:1"), HasSubstr("longer than 1048576 bytes"))));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+  EXPECT_LT(PeakRssKb() - rss_before, 16 * 1024);  // KiB: far below the 64 MiB line.
+}
+
+TEST(ReadCarmenLogTest, DecompressedSizeIsCapped) {
+  const std::string path = ::cartomatic::testing::TempDir() + "/log.gz";
+  std::string text;
+  for (int k = 0; k < 100; ++k) text += "ODOM 0 0 0 0 0 0 1 h 1\n";
+  gzFile gz = gzopen(path.c_str(), "wb");
+  ASSERT_NE(gz, nullptr);
+  ASSERT_EQ(gzwrite(gz, text.data(), static_cast<unsigned>(text.size())),
+            static_cast<int>(text.size()));
+  ASSERT_EQ(gzclose(gz), Z_OK);
+  CarmenOptions options;
+  options.max_file_bytes = text.size();
+  EXPECT_THAT(ReadCarmenLog(path, options), IsOk());
+  options.max_file_bytes = text.size() - 1;
+  EXPECT_THAT(ReadCarmenLog(path, options),
+              StatusIs(StatusCode::kOutOfRange, AllOf(HasSubstr("log.gz"), HasSubstr("limit"))));
+}
 
 TEST(ReadCarmenLogTest, MissingFileIsNotFound) {
   EXPECT_THAT(ReadCarmenLog(::cartomatic::testing::TempDir() + "/none.clf"),

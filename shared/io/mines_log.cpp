@@ -1,8 +1,6 @@
 #include "shared/io/mines_log.h"
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <numbers>
 #include <optional>
 
@@ -39,12 +37,22 @@ class LineParser {
   LineParser(std::string_view source, size_t line, const std::vector<std::string_view>& fields)
       : source_(source), line_(line), fields_(fields) {}
 
-  // Column numbers are 1-based, as in the format description.
-  std::optional<int64_t> Int(size_t column, std::string_view name) {
-    const std::optional<int64_t> v = ParseInt(fields_[column - 1]);
-    if (!v && status_.ok()) {
-      status_ = Error(StatusCode::kDataLoss, column, name,
-                      StrCat({"not an integer: '", fields_[column - 1], "'"}));
+  // Column numbers are 1-based, as in the format description. The value is
+  // an integer with |v| <= limit; nullopt (and status() set) otherwise.
+  std::optional<int64_t> Int(size_t column, std::string_view name, int64_t limit) {
+    std::optional<int64_t> v = ParseInt(fields_[column - 1]);
+    if (!v) {
+      if (status_.ok()) {
+        status_ = Error(StatusCode::kDataLoss, column, name,
+                        StrCat({"not an integer: '", fields_[column - 1], "'"}));
+      }
+    } else if (*v < -limit || *v > limit) {
+      if (status_.ok()) {
+        status_ = Error(StatusCode::kOutOfRange, column, name,
+                        StrCat({"implausible value ", fields_[column - 1],
+                                " (allowed: |value| <= ", std::to_string(limit), ")"}));
+      }
+      v.reset();
     }
     return v;
   }
@@ -69,7 +77,10 @@ class LineParser {
 Result<MinesLog> ParseMinesLog(std::istream& in, std::string_view source_name,
                                const MinesLogOptions& options) {
   CARTO_CHECK(options.ticks_per_turn > 0 && options.wheel_radius > 0 && options.half_axle > 0 &&
-              options.num_beams > 1 && options.field_of_view_deg > 0 && options.range_max > 0);
+              options.num_beams > 1 && options.field_of_view_deg > 0 && options.range_max > 0 &&
+              options.limits.max_abs_timestamp >= 0 && options.limits.max_abs_timestamp <= 9e12 &&
+              options.limits.max_range >= 0 && options.limits.max_range <= 9e15 &&
+              options.max_abs_ticks >= 0 && options.max_abs_ticks <= (int64_t{1} << 61));
   const size_t columns = kFirstRangeColumn - 1 + static_cast<size_t>(options.num_beams);
   const double angle_min = -0.5 * DegToRad(options.field_of_view_deg);
   const double angle_increment = DegToRad(options.field_of_view_deg) / (options.num_beams - 1);
@@ -81,8 +92,19 @@ Result<MinesLog> ParseMinesLog(std::istream& in, std::string_view source_name,
   size_t line_number = 0;
   Pose2 odometry;
   Ticks previous;
-  while (std::getline(in, line)) {
+  // Bounds that keep every later integer operation (tick deltas, microseconds)
+  // far from int64 overflow.
+  const auto max_micros = static_cast<int64_t>(options.limits.max_abs_timestamp * 1e6);
+  const auto max_mm = static_cast<int64_t>(options.limits.max_range * 1e3);
+  while (true) {
+    const LineRead read = ReadLineBounded(in, options.max_line_bytes, &line);
+    if (read == LineRead::kEnd) break;
     ++line_number;
+    if (read == LineRead::kTooLong) {
+      return OutOfRangeError(
+          StrCat({source_name, ":", std::to_string(line_number), ": line longer than ",
+                  std::to_string(options.max_line_bytes), " bytes, the limit for a log line"}));
+    }
     SplitFields(line, &fields);
     if (fields.empty()) continue;  // A trailing blank line is not a scan.
     LineParser parse(source_name, line_number, fields);
@@ -91,9 +113,11 @@ Result<MinesLog> ParseMinesLog(std::istream& in, std::string_view source_name,
           StrCat({source_name, ":", std::to_string(line_number), ": truncated: a scan line has ",
                   std::to_string(columns), " columns, this one ", std::to_string(fields.size())}));
     }
-    const std::optional<int64_t> micros = parse.Int(kTimestampColumn, "timestamp");
-    const std::optional<int64_t> left = parse.Int(kLeftTicksColumn, "left ticks");
-    const std::optional<int64_t> right = parse.Int(kRightTicksColumn, "right ticks");
+    const std::optional<int64_t> micros = parse.Int(kTimestampColumn, "timestamp", max_micros);
+    const std::optional<int64_t> left =
+        parse.Int(kLeftTicksColumn, "left ticks", options.max_abs_ticks);
+    const std::optional<int64_t> right =
+        parse.Int(kRightTicksColumn, "right ticks", options.max_abs_ticks);
     if (!parse.status().ok()) return parse.status();
 
     LogScan scan;
@@ -107,12 +131,17 @@ Result<MinesLog> ParseMinesLog(std::istream& in, std::string_view source_name,
     for (int k = 0; k < options.num_beams; ++k) {
       const size_t column = kFirstRangeColumn + k;
       const std::optional<int64_t> mm = ParseInt(fields[column - 1]);
-      if (!mm || *mm < 0) {
+      if (!mm || *mm < 0 || *mm > max_mm) {
         // Field names are built only on failure: this loop runs for every beam.
         const std::string name = StrCat({"range ", std::to_string(k + 1)});
         if (!mm) {
           return parse.Error(StatusCode::kDataLoss, column, name,
                              StrCat({"not an integer: '", fields[column - 1], "'"}));
+        }
+        if (*mm > max_mm) {
+          return parse.Error(StatusCode::kOutOfRange, column, name,
+                             StrCat({"implausible range ", std::to_string(*mm),
+                                     " mm (allowed: up to ", std::to_string(max_mm), " mm)"}));
         }
         return parse.Error(StatusCode::kOutOfRange, column, name,
                            StrCat({"negative range ", std::to_string(*mm), " mm"}));
@@ -135,11 +164,13 @@ Result<MinesLog> ParseMinesLog(std::istream& in, std::string_view source_name,
 }
 
 Result<MinesLog> ReadMinesLog(const std::string& path, const MinesLogOptions& options) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return NotFoundError(path + ": no such file");
-  std::ifstream in(path);
-  if (!in) return UnavailableError(path + ": cannot open");
-  return ParseMinesLog(in, path, options);
+  Result<std::unique_ptr<GzFileStreamBuf>> buffer =
+      GzFileStreamBuf::Open(path, options.max_file_bytes);
+  if (!buffer.ok()) return buffer.status();
+  std::istream in(buffer->get());
+  Result<MinesLog> log = ParseMinesLog(in, path, options);
+  if (!(*buffer)->error().ok()) return (*buffer)->error();
+  return log;
 }
 
 }  // namespace cartomatic::io

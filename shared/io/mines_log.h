@@ -23,6 +23,7 @@
 #ifndef CARTOMATIC_SHARED_IO_MINES_LOG_H_
 #define CARTOMATIC_SHARED_IO_MINES_LOG_H_
 
+#include <cstdint>
 #include <istream>
 #include <string>
 #include <string_view>
@@ -30,7 +31,9 @@
 
 #include "shared/core/pose2.h"
 #include "shared/core/status.h"
+#include "shared/io/file_util.h"
 #include "shared/io/laser_scan.h"
+#include "shared/io/line_reader.h"
 
 namespace cartomatic::io {
 
@@ -42,6 +45,10 @@ struct MinesLogOptions {
   int num_beams = 682;                          // Ranges per line, from column 25.
   double field_of_view_deg = 240.0;             // Span from the first to the last beam.
   double range_max = 5.6;                       // Metres; URG-04LX maximum range.
+  size_t max_line_bytes = kMaxLogLineBytes;     // Longer lines: kOutOfRange, read no further.
+  size_t max_file_bytes = kMaxDataFileBytes;    // Cap on the (decompressed) log: kOutOfRange.
+  LogLimits limits;                             // Timestamps and ranges beyond: kOutOfRange.
+  int64_t max_abs_ticks = int64_t{1} << 50;     // Encoder counts beyond: kOutOfRange.
 };
 
 struct MinesLog {
@@ -51,12 +58,15 @@ struct MinesLog {
 
 // Parses a whole log. Errors are kDataLoss naming "source_name:line: column c
 // (field): problem" for short lines and non-integers, kOutOfRange for negative
-// ranges, kUnavailable if `in` fails.
+// ranges, values beyond options.limits / max_abs_ticks and lines longer than
+// max_line_bytes, kUnavailable if `in` fails.
 // REQUIRES: options are positive (CHECKed).
 Result<MinesLog> ParseMinesLog(std::istream& in, std::string_view source_name,
                                const MinesLogOptions& options = {});
 
-// kNotFound if the file does not exist.
+// Reads a log file, plain or gzip-compressed, streaming. kNotFound if the file
+// does not exist, kInvalidArgument if it is not a regular file, kOutOfRange past
+// max_file_bytes, kDataLoss for a corrupt gzip.
 Result<MinesLog> ReadMinesLog(const std::string& path, const MinesLogOptions& options = {});
 
 }  // namespace cartomatic::io

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -100,6 +101,34 @@ TEST(ParseMinesLogTest, ErrorsNameLineAndColumn) {
   EXPECT_THAT(
       Parse("1 2 3e4 5" + Line(0, 0, 0).substr(11)),
       StatusIs(StatusCode::kDataLoss, AllOf(HasSubstr("column 3"), HasSubstr("left ticks"))));
+}
+
+// Issue 18: signed overflow in the tick deltas (UB found by a fuzzer), and
+// timestamps / ranges that only fail later in another process.
+TEST(ParseMinesLogTest, ImplausibleValuesAreRefused) {
+  const int64_t huge = int64_t{1} << 62;
+  EXPECT_THAT(
+      Parse(Line(0, 0, 0) + Line(1, -huge, huge)),
+      StatusIs(StatusCode::kOutOfRange, AllOf(HasSubstr("exp.dat:2"), HasSubstr("column 3"),
+                                              HasSubstr("left ticks"), HasSubstr("implausible"))));
+  EXPECT_THAT(
+      Parse(Line(INT64_MAX, 0, 0)),
+      StatusIs(StatusCode::kOutOfRange, AllOf(HasSubstr("column 1"), HasSubstr("timestamp"))));
+  EXPECT_THAT(Parse(Line(0, 0, 0, 1000, 3, "99999999999")),
+              StatusIs(StatusCode::kOutOfRange,
+                       AllOf(HasSubstr("range 4"), HasSubstr("implausible range"))));
+  MinesLogOptions options;
+  options.max_line_bytes = 1000;
+  std::istringstream in(Line(0, 0, 0));
+  EXPECT_THAT(ParseMinesLog(in, "exp.dat", options),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("longer than 1000 bytes")));
+}
+
+TEST(ReadMinesLogTest, RefusesFoldersAndDevices) {
+  EXPECT_THAT(ReadMinesLog(::cartomatic::testing::TempDir()),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("folder")));
+  EXPECT_THAT(ReadMinesLog("/dev/null"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("/dev/null")));
 }
 
 TEST(ReadMinesLogTest, MissingFileIsNotFound) {

@@ -144,7 +144,7 @@ Result<mapping::PoseGraph> ParseG2o(std::string_view text, std::string_view sour
 }
 
 Result<mapping::PoseGraph> ReadG2o(const std::string& path) {
-  Result<std::string> text = ReadFileToString(path);
+  Result<std::string> text = ReadFileToString(path, kMaxDataFileBytes);
   if (!text.ok()) return text.status();
   return ParseG2o(*text, path);
 }

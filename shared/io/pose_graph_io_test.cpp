@@ -93,7 +93,8 @@ TEST(PoseGraphIoTest, BadFilesAreErrorsNamingTheLine) {
               StatusIs(StatusCode::kDataLoss, HasSubstr("unsupported g2o element")));
   EXPECT_THAT(ParseG2o("FIX 3\n", "g").status(),
               StatusIs(StatusCode::kDataLoss, HasSubstr("FIX of unknown vertex 3")));
-  EXPECT_THAT(ReadG2o("/nonexistent/graph.g2o").status(), StatusIs(StatusCode::kNotFound, ::testing::_));
+  EXPECT_THAT(ReadG2o("/nonexistent/graph.g2o").status(),
+              StatusIs(StatusCode::kNotFound, ::testing::_));
 }
 
 }  // namespace

@@ -52,7 +52,7 @@ Result<std::vector<RelationRecord>> ParseRelations(std::string_view text,
 }
 
 Result<std::vector<RelationRecord>> ReadRelations(const std::string& path) {
-  Result<std::string> text = ReadFileToString(path);
+  Result<std::string> text = ReadFileToString(path, kMaxDataFileBytes);
   if (!text.ok()) return text.status();
   return ParseRelations(*text, path);
 }

@@ -1,13 +1,14 @@
 #include "shared/io/ros_map.h"
 
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
@@ -84,6 +85,12 @@ Result<RosMapMetadata> ParseRoot(const YAML::Node& root, std::string_view source
     return FieldError(StatusCode::kInvalidArgument, source, root["resolution"].Mark(), "resolution",
                       StrCat({"must be > 0 metres per pixel, got ", root["resolution"].Scalar()}));
   }
+  if (*resolution < kMinMapResolution || *resolution > kMaxMapResolution) {
+    return FieldError(StatusCode::kInvalidArgument, source, root["resolution"].Mark(), "resolution",
+                      StrCat({"implausible resolution ", root["resolution"].Scalar(),
+                              " (allowed: ", FormatDouble(kMinMapResolution), " to ",
+                              FormatDouble(kMaxMapResolution), " metres per pixel)"}));
+  }
   meta.resolution = *resolution;
 
   const YAML::Node origin = root["origin"];
@@ -100,6 +107,11 @@ Result<RosMapMetadata> ParseRoot(const YAML::Node& root, std::string_view source
     if (!v || !std::isfinite(*v)) {
       return FieldError(StatusCode::kDataLoss, source, item.Mark(), "origin",
                         StrCat({"element ", std::to_string(k), " is not a finite number"}));
+    }
+    if (k < 2 && std::abs(*v) > kMaxAbsMapOrigin) {
+      return FieldError(StatusCode::kInvalidArgument, source, item.Mark(), "origin",
+                        StrCat({"implausible ", k == 0 ? "x " : "y ", item.Scalar(),
+                                " (allowed: |origin| <= ", FormatDouble(kMaxAbsMapOrigin), " m)"}));
     }
     meta.origin[k] = *v;
   }
@@ -169,6 +181,7 @@ Result<RosMapMetadata> ParseRoot(const YAML::Node& root, std::string_view source
 struct ImageSize {
   int64_t width = 0;
   int64_t height = 0;
+  int64_t bytes_per_pixel = 1;  // Decoded: channels x bytes per channel.
 };
 
 constexpr size_t kHeaderProbeBytes = 4096;
@@ -190,7 +203,28 @@ std::optional<Result<ImageSize>> PngSize(std::string_view head, const std::strin
     for (size_t k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(head[at + k]);
     return v;
   };
-  return Result<ImageSize>(ImageSize{be32(16), be32(20)});
+  // IHDR bit depth (byte 24) and colour type (byte 25); OpenCV decodes a
+  // palette to BGR and keeps 16-bit samples.
+  int64_t channels = 4;
+  int64_t sample_bytes = 2;
+  if (head.size() >= 26) {
+    sample_bytes = static_cast<unsigned char>(head[24]) == 16 ? 2 : 1;
+    switch (static_cast<unsigned char>(head[25])) {
+      case 0:
+        channels = 1;
+        break;
+      case 2:
+      case 3:
+        channels = 3;
+        break;
+      case 4:
+        channels = 2;
+        break;
+      default:
+        channels = 4;
+    }
+  }
+  return Result<ImageSize>(ImageSize{be32(16), be32(20), channels * sample_bytes});
 }
 
 // Netpbm (PBM/PGM/PPM, ASCII or binary; not PAM): "P1".."P6" then width and height as
@@ -219,16 +253,26 @@ std::optional<Result<ImageSize>> PnmSize(std::string_view head, const std::strin
     }
     dim = *v;
   }
-  return Result<ImageSize>(ImageSize{dims[0], dims[1]});
+  // Colour for P3/P6; 16-bit samples assumed (maxval is not read): an upper bound.
+  const int64_t channels = head[1] == '3' || head[1] == '6' ? 3 : 1;
+  return Result<ImageSize>(ImageSize{dims[0], dims[1], channels * 2});
 }
 
 // The size from the header, or nullopt for formats we do not probe.
-Result<std::optional<ImageSize>> ProbeImageSize(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return UnavailableError(path + ": cannot open the image");
+Result<std::optional<ImageSize>> ProbeImageSize(const std::string& path,
+                                                const LoadOptions& options) {
+  Result<ReadOnlyFile> file = OpenRegularFile(path, options.max_image_file_bytes);
+  if (!file.ok()) return file.status();
   std::string head(kHeaderProbeBytes, '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<size_t>(in.gcount()));
+  size_t have = 0;
+  while (have < head.size()) {
+    const ssize_t n = ::read(file->fd(), head.data() + have, head.size() - have);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return UnavailableError(path + ": cannot read the image");
+    if (n == 0) break;
+    have += static_cast<size_t>(n);
+  }
+  head.resize(have);
   for (auto probe : {&PngSize, &PnmSize}) {
     if (std::optional<Result<ImageSize>> size = probe(head, path)) {
       if (!size->ok()) return size->status();
@@ -247,6 +291,15 @@ Status CheckSize(const ImageSize& size, const LoadOptions& options, const std::s
     return OutOfRangeError(path + ": image of " + std::to_string(size.width) + "x" +
                            std::to_string(size.height) + " pixels exceeds the limit of " +
                            std::to_string(options.max_cells) + " cells");
+  }
+  // width x height <= max_cells here, so the product below does not overflow
+  // for any sane max_cells.
+  if (size.width * size.height > options.max_decoded_bytes / size.bytes_per_pixel) {
+    return OutOfRangeError(path + ": image of " + std::to_string(size.width) + "x" +
+                           std::to_string(size.height) + " pixels at " +
+                           std::to_string(size.bytes_per_pixel) +
+                           " bytes per pixel exceeds the decoding limit of " +
+                           std::to_string(options.max_decoded_bytes) + " bytes");
   }
   return Status::Ok();
 }
@@ -296,7 +349,7 @@ void Convert(const cv::Mat& image, const PixelReader& reader, const RosMapMetada
 
 Result<Grid2D<uint8_t>> DecodeOccupancy(const std::string& path, const RosMapMetadata& meta,
                                         const LoadOptions& options) {
-  const Result<std::optional<ImageSize>> header = ProbeImageSize(path);
+  const Result<std::optional<ImageSize>> header = ProbeImageSize(path, options);
   if (!header.ok()) return header.status();
   if (header->has_value()) CARTO_RETURN_IF_ERROR(CheckSize(**header, options, path));
 
@@ -312,7 +365,8 @@ Result<Grid2D<uint8_t>> DecodeOccupancy(const std::string& path, const RosMapMet
   if (header->has_value() && (image.cols != (*header)->width || image.rows != (*header)->height)) {
     return DataLossError(path + ": decoded size differs from the header");
   }
-  CARTO_RETURN_IF_ERROR(CheckSize(ImageSize{image.cols, image.rows}, options, path));
+  CARTO_RETURN_IF_ERROR(CheckSize(
+      ImageSize{image.cols, image.rows, static_cast<int64_t>(image.elemSize())}, options, path));
 
   PixelReader reader;
   switch (image.channels()) {
@@ -405,7 +459,7 @@ Result<RosMapMetadata> ParseRosMapYaml(std::string_view text, std::string_view s
 }
 
 Result<LoadedMap> LoadRosMap(const std::string& yaml_path, const LoadOptions& options) {
-  const Result<std::string> text = ReadFileToString(yaml_path);
+  const Result<std::string> text = ReadFileToString(yaml_path, options.max_yaml_file_bytes);
   if (!text.ok()) return text.status();
   Result<RosMapMetadata> meta = ParseRosMapYaml(*text, yaml_path);
   if (!meta.ok()) return meta.status();
@@ -415,7 +469,7 @@ Result<LoadedMap> LoadRosMap(const std::string& yaml_path, const LoadOptions& op
     image_path = std::filesystem::path(yaml_path).parent_path() / image_path;
   }
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(image_path, ec)) {
+  if (!std::filesystem::exists(image_path, ec)) {
     return NotFoundError(yaml_path + ": field 'image': file " + image_path.string() + " not found");
   }
   Result<Grid2D<uint8_t>> grid = DecodeOccupancy(image_path.string(), *meta, options);

@@ -27,14 +27,21 @@
 
 #include "shared/core/grid2d.h"
 #include "shared/core/status.h"
+#include "shared/io/file_util.h"
 
 namespace cartomatic::io {
+
+// Physical plausibility of a map (issue 18): a resolution of 1e300 or an
+// origin of 1e15 parses but fails later in another process; refuse it here.
+inline constexpr double kMinMapResolution = 1e-3;  // Metres per pixel (1 mm).
+inline constexpr double kMaxMapResolution = 10.0;  // Metres per pixel.
+inline constexpr double kMaxAbsMapOrigin = 1e6;    // Metres, for origin x and y.
 
 struct RosMapMetadata {
   enum class Mode { kTrinary, kScale, kRaw };
 
   std::string image;                                 // As written (relative to the YAML's folder).
-  double resolution = 0.05;                          // Metres per pixel, > 0.
+  double resolution = 0.05;                          // Metres per pixel, 1 mm to 10 m.
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // Lower-left corner [x, y, yaw], yaw == 0.
   bool negate = false;                               // Black = free instead of black = occupied.
   double occupied_thresh = 0.65;                     // p above this is occupied.
@@ -44,13 +51,20 @@ struct RosMapMetadata {
 
 // Parses the YAML text of a map. Required: image, resolution, origin. Optional
 // (map_server's usual values): negate (0), occupied_thresh (0.65), free_thresh
-// (0.196), mode (trinary). Checks 0 <= free_thresh < occupied_thresh <= 1.
+// (0.196), mode (trinary). Checks 0 <= free_thresh < occupied_thresh <= 1,
+// kMinMapResolution <= resolution <= kMaxMapResolution, |origin x, y| <=
+// kMaxAbsMapOrigin.
 // Errors are kDataLoss (does not parse) or kInvalidArgument (parses, but a value
 // is not allowed), with "source_name:line: field 'name': ..." in the message.
 Result<RosMapMetadata> ParseRosMapYaml(std::string_view text, std::string_view source_name);
 
 struct LoadOptions {
   int64_t max_cells = 100'000'000;  // Larger images are refused before decoding (kOutOfRange).
+  // Decoded size (width x height x channels x bytes per channel, from the
+  // header) above this is refused before decoding (kOutOfRange).
+  int64_t max_decoded_bytes = int64_t{256} << 20;
+  size_t max_image_file_bytes = kMaxImageFileBytes;  // Larger image files: kOutOfRange.
+  size_t max_yaml_file_bytes = kMaxConfigFileBytes;  // Larger YAML files: kOutOfRange.
 };
 
 struct LoadedMap {
@@ -59,11 +73,13 @@ struct LoadedMap {
   Grid2D<uint8_t> occupancy;  // 0..100 percent, kUnknownCell where unknown.
 };
 
-// Reads the YAML and its image. The image size is read from the PGM/PNG header
-// and checked against max_cells before any pixel is decoded; other formats are
-// decoded first (OpenCV caps them at 2^30 pixels) and checked after.
+// Reads the YAML and its image (regular files only). The image size is read
+// from the PGM/PNG header and checked against max_cells and max_decoded_bytes
+// before any pixel is decoded; other formats are decoded first (OpenCV caps
+// them at 2^30 pixels) and checked after.
 // Errors: kNotFound (YAML or image missing), kDataLoss (does not parse or
-// decode), kInvalidArgument (bad values), kOutOfRange (too many pixels).
+// decode), kInvalidArgument (bad values, not a regular file), kOutOfRange (too
+// many pixels or bytes).
 Result<LoadedMap> LoadRosMap(const std::string& yaml_path, const LoadOptions& options = {});
 
 struct WriteOptions {

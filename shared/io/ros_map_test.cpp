@@ -277,6 +277,46 @@ TEST(LoadRosMapTest, HugePngHeaderIsRefusedBeforeDecoding) {
               StatusIs(StatusCode::kOutOfRange, HasSubstr("100000x100000")));
 }
 
+// Issue 18: a 1 KB image could declare a size that decodes to ~1 GB: a
+// 16-bit RGBA PNG of 10000 x 10000 is within max_cells but 800 MB decoded.
+TEST(LoadRosMapTest, DecodedBytesAreCheckedFromTheHeader) {
+  const std::string dir = ::cartomatic::testing::TempDir();
+  WriteBytes(dir + "/m.yaml", "image: m.png\nresolution: 1\norigin: [0, 0, 0]\n");
+  // IHDR 10000 x 10000 (0x2710), bit depth 16, colour type 6 (RGBA).
+  const std::string png(
+      "\x89PNG\r\n\x1a\n\x00\x00\x00\x0dIHDR\x00\x00\x27\x10\x00\x00\x27\x10"
+      "\x10\x06\x00\x00\x00junk",
+      37);
+  WriteBytes(dir + "/m.png", png);
+  EXPECT_THAT(LoadRosMap(dir + "/m.yaml"),
+              StatusIs(StatusCode::kOutOfRange,
+                       AllOf(HasSubstr("10000x10000"), HasSubstr("8 bytes per pixel"),
+                             HasSubstr("decoding limit"))));
+}
+
+TEST(LoadRosMapTest, RefusesFifosAndDevices) {
+  const std::string dir = ::cartomatic::testing::TempDir();
+  WriteBytes(dir + "/m.yaml", "image: /dev/zero\nresolution: 1\norigin: [0, 0, 0]\n");
+  EXPECT_THAT(LoadRosMap(dir + "/m.yaml"),
+              StatusIs(StatusCode::kInvalidArgument,
+                       AllOf(HasSubstr("/dev/zero"), HasSubstr("not a regular file"))));
+  EXPECT_THAT(LoadRosMap("/dev/zero"), StatusIs(StatusCode::kInvalidArgument, ::testing::_));
+}
+
+TEST(ParseRosMapYamlTest, RejectsImplausibleResolutionAndOrigin) {
+  EXPECT_THAT(
+      ParseRosMapYaml("image: a.pgm\nresolution: 1e300\norigin: [0, 0, 0]\n", "m.yaml"),
+      StatusIs(StatusCode::kInvalidArgument,
+               AllOf(HasSubstr("m.yaml:2"), HasSubstr("'resolution'"), HasSubstr("implausible"))));
+  EXPECT_THAT(ParseRosMapYaml("image: a.pgm\nresolution: 1e-5\norigin: [0, 0, 0]\n", "m.yaml"),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("'resolution'")));
+  EXPECT_THAT(ParseRosMapYaml("image: a.pgm\nresolution: 0.05\norigin: [0, 1e15, 0]\n", "m.yaml"),
+              StatusIs(StatusCode::kInvalidArgument,
+                       AllOf(HasSubstr("m.yaml:3"), HasSubstr("'origin'"), HasSubstr("1e15"))));
+  EXPECT_THAT(ParseRosMapYaml("image: a.pgm\nresolution: 0.001\norigin: [-1e6, 1e6, 0]\n", "m"),
+              IsOk());
+}
+
 TEST(LoadRosMapTest, MaxCellsOptionApplies) {
   const std::string dir = ::cartomatic::testing::TempDir();
   LoadOptions options;

@@ -78,7 +78,7 @@ Result<std::vector<TrajectoryPose>> ParseTrajectory(std::string_view text,
 }
 
 Result<std::vector<TrajectoryPose>> ReadTrajectory(const std::string& path) {
-  Result<std::string> text = ReadFileToString(path);
+  Result<std::string> text = ReadFileToString(path, kMaxDataFileBytes);
   if (!text.ok()) return text.status();
   return ParseTrajectory(*text, path);
 }
