@@ -105,3 +105,36 @@ if(BUILD_TESTING)
   endif()
 endif()
 add_subdirectory(bench)
+
+# The exit-code table (docs/operations.md "Exit codes", shared/core/exit_codes.h):
+# one CTest per row, each running a command on an input that produces it (issue
+# 18 "Contracts"). Row 3 (a robot node crashed) is MissionExitCode in
+# core_exit_codes_test; row 128 + signal is mission_interrupt.
+if(BUILD_TESTING)
+  set(_expect ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes/expect_exit.sh)
+  set(_fixtures ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes)
+  set(_tmp ${CMAKE_CURRENT_BINARY_DIR}/exit_codes)
+  set(_exit_cases
+    "ok_map_info|0|cells|$<TARGET_FILE:cartomatic>|map-info|${CARTOMATIC_DATA}/maps/cave.yaml"
+    "failure_cannot_write|1|cannot create|$<TARGET_FILE:cartomatic>|gen-building|--out|/proc/cartomatic_exit_test"
+    "bad_flag|2|--no-such-flag|$<TARGET_FILE:cartomatic>|map-info|--no-such-flag|x.yaml"
+    "bad_map_device|2|not a regular file|$<TARGET_FILE:cartomatic>|map-info|/dev/zero"
+    "bad_map_missing|2|no_such_map.yaml|$<TARGET_FILE:cartomatic>|mission|--headless|--map|${_tmp}/no_such_map.yaml"
+    "bad_map_resolution|2|resolution|$<TARGET_FILE:cartomatic>|mission|--headless|--map|${_fixtures}/huge_resolution.yaml"
+    "bad_map_origin|2|origin|$<TARGET_FILE:cartomatic>|map-info|${_fixtures}/far_origin.yaml"
+    "bad_config_device|2|/dev/zero|$<TARGET_FILE:cartomatic>|slam|--log|${CARTOMATIC_DATA}/slam/mines-exp2.dat|--config|/dev/zero|--out|${_tmp}/slam"
+    "bad_log_device|2|/dev/zero|$<TARGET_FILE:cartomatic>|slam|--log|/dev/zero|--out|${_tmp}/slam"
+    "node_bad_flag|2|--no-such-flag|$<TARGET_FILE:minirex-node>|--no-such-flag"
+    "node_bad_config|2|/dev/zero|$<TARGET_FILE:minirex-node>|--robot|0|--start|0,0,0|--config|/dev/zero"
+    "sim_bad_flag|2|--no-such-flag|$<TARGET_FILE:cartomatic-sim>|--no-such-flag"
+    "gcs_bad_flag|2|--no-such-flag|$<TARGET_FILE:gcs-server>|--no-such-flag")
+  foreach(_case IN LISTS _exit_cases)
+    string(REPLACE "|" ";" _parts "${_case}")
+    list(POP_FRONT _parts _name _code _text)
+    add_test(NAME exit_code_${_name} COMMAND bash ${_expect} ${_code} ${_text} -- ${_parts})
+    set_tests_properties(exit_code_${_name} PROPERTIES LABELS unit TIMEOUT 90)
+  endforeach()
+  add_test(NAME exit_code_bad_map_fifo COMMAND bash ${_expect} 2 FIFO --fifo ${_tmp}/fifo.yaml --
+    $<TARGET_FILE:cartomatic> map-info ${_tmp}/fifo.yaml)
+  set_tests_properties(exit_code_bad_map_fifo PROPERTIES LABELS unit TIMEOUT 90)
+endif()

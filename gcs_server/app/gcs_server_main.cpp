@@ -8,6 +8,8 @@
 // At first start it creates DIR/token (mode 0600) and prints it once. A mission
 // that was running when the server stopped is resumed from DIR/missions.db.
 // Exit codes: 0 clean stop, 2 bad flags or config, 1 a runtime failure.
+#include <sys/stat.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -24,6 +26,7 @@
 #include "gcs_server/station/ground_station.h"
 #include "gcs_server/storage/mission_store.h"
 #include "shared/core/epoch_clock.h"
+#include "shared/core/exit_codes.h"
 #include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
 #include "shared/process/shutdown_signal.h"
@@ -113,7 +116,7 @@ int Main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
   }
   if (!config.empty()) {
     if (Status s = ApplyConfig(config, &f, app); !s.ok()) return Fail(s, 2);
@@ -130,6 +133,10 @@ int Main(int argc, char** argv) {
     f.domain = static_cast<int>(*d);
   }
 
+  // The data folder holds the operator token and every mission: files 0600,
+  // folders 0700, whatever the caller's umask (issue 18: missions.db was
+  // world-readable). SQLite and the exports create their files under it.
+  ::umask(077);
   std::error_code ec;
   std::filesystem::create_directories(f.data_dir, ec);
   if (ec)
@@ -138,8 +145,9 @@ int Main(int argc, char** argv) {
   Result<OperatorToken> token = LoadOrCreateToken(f.data_dir);
   if (!token.ok()) return Fail(token.status(), 1);
   if (token->created) {
-    std::fprintf(stderr, "gcs-server: operator token: %s (stored in %s/token; shown once)\n",
-                 token->token.c_str(), f.data_dir.c_str());
+    // Never the token itself: stderr ends up in logs (the runner's logs/gcs.log).
+    std::fprintf(stderr, "gcs-server: operator token created in %s/token (mode 0600)\n",
+                 f.data_dir.c_str());
   }
 
   std::unique_ptr<MissionStore> store;

@@ -3,21 +3,13 @@
 #include <cstdio>
 
 #include "robot/apps/commands.h"
+#include "shared/core/exit_codes.h"
 
 namespace cartomatic::apps {
 
 int ReportError(const Status& status) {
   std::fprintf(stderr, "error: %s\n", status.ToString().c_str());
-  switch (status.code()) {
-    case StatusCode::kInvalidArgument:
-      return 2;
-    case StatusCode::kNotFound:
-      return 3;
-    case StatusCode::kDataLoss:
-      return 4;
-    default:
-      return 1;
-  }
+  return ExitCodeFor(status);
 }
 
 }  // namespace cartomatic::apps
@@ -35,6 +27,11 @@ int main(int argc, char** argv) {
   AddBenchPlanCommand(app, runner);
   AddBenchExploreCommand(app, runner);
   AddMissionCommand(app, runner);
-  CLI11_PARSE(app, argc, argv);
-  return runner.has_command() ? runner.Run() : 0;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help prints and exits 0; a bad or missing flag is bad input.
+    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+  }
+  return runner.has_command() ? runner.Run() : kExitOk;
 }

@@ -24,7 +24,8 @@ class CommandRunner {
   std::function<int()> run_;
 };
 
-// Prints "error: <status>" to stderr; returns the exit code for that status.
+// Prints "error: <status>" to stderr; returns the exit code for that status
+// (ExitCodeFor, shared/core/exit_codes.h: 2 for bad input, 1 otherwise).
 int ReportError(const Status& status);
 
 void AddMapInfoCommand(CLI::App& app, CommandRunner& runner);

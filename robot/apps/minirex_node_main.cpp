@@ -15,6 +15,7 @@
 
 #include "robot/node/robot_node_options_json.h"
 #include "robot/node_dds/minirex_node.h"
+#include "shared/core/exit_codes.h"
 #include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
 #include "shared/io/text_fields.h"
@@ -67,7 +68,7 @@ int Main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
   }
 
   Result<Pose2> pose = ParseStart(start);
@@ -93,7 +94,7 @@ int Main(int argc, char** argv) {
   process::ShutdownSignal shutdown;  // Before the DDS threads start.
   Result<std::unique_ptr<node_dds::MinirexNode>> node = node_dds::MinirexNode::Create(options);
   if (!node.ok()) {
-    return Fail(node.status(), node.status().code() == StatusCode::kInvalidArgument ? 2 : 1);
+    return Fail(node.status(), ExitCodeFor(node.status()));
   }
   const Status run = (*node)->Run(shutdown);
   if (!run.ok()) return Fail(run, 1);

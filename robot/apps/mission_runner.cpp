@@ -452,20 +452,18 @@ int Mission::Finish(const process::ShutdownSignal& shutdown) {
                                   mission_run::MissionSummary(ReportInput()).dump(2) + "\n");
   }
   if (!failure_.empty()) std::fprintf(stderr, "mission: error: %s\n", failure_.c_str());
-  return failure_.empty() ? ExitCode() : kMissionFailed;
+  return ExitCode();
 }
 
 int Mission::ExitCode() const {
-  if (supervisor_->interrupted_by() != 0) return 128 + supervisor_->interrupted_by();
+  bool robot_crashed = false;
   if (!options_.keep_going) {
     for (const ChildRecord* c : launcher_->children()) {
-      if (c->role == ChildRecord::Role::kRobot && c->exit && !c->exit->clean() &&
-          !c->killed_by_test) {
-        return kMissionRobotCrashed;
-      }
+      robot_crashed |= c->role == ChildRecord::Role::kRobot && c->exit && !c->exit->clean() &&
+                       !c->killed_by_test;
     }
   }
-  return kMissionOk;
+  return MissionExitCode(!failure_.empty(), supervisor_->interrupted_by(), robot_crashed);
 }
 
 }  // namespace

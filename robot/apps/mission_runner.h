@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "robot/sim_dds/scenario_loading.h"
+#include "shared/core/exit_codes.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
 
@@ -56,11 +57,11 @@ struct MissionRunOptions {
   bool stay_after = false;      // After the mission, keep everything up until SIGINT.
 };
 
-// Exit codes of `cartomatic mission`.
-inline constexpr int kMissionOk = 0;
-inline constexpr int kMissionFailed = 1;  // The simulator crashed, startup or DDS failed.
-inline constexpr int kMissionBadInput = 2;
-inline constexpr int kMissionRobotCrashed = 3;  // Completed, but a node crashed.
+// Exit codes of `cartomatic mission`: the shared table (shared/core/exit_codes.h).
+inline constexpr int kMissionOk = kExitOk;
+inline constexpr int kMissionFailed = kExitFailure;  // The simulator crashed, startup or DDS.
+inline constexpr int kMissionBadInput = kExitBadInput;
+inline constexpr int kMissionRobotCrashed = kExitRobotCrashed;  // Completed, a node crashed.
 
 // Runs a resolved scenario (every start explicit) to its end. Returns the exit
 // code; outputs are written whenever the mission got as far as starting the

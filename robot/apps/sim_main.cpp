@@ -29,6 +29,7 @@
 #include "robot/sim/wander.h"
 #include "robot/sim_dds/scenario_loading.h"
 #include "robot/sim_dds/sim_dds_runner.h"
+#include "shared/core/exit_codes.h"
 #include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
 #include "shared/process/shutdown_signal.h"
@@ -53,7 +54,7 @@ struct WanderFlags {
 
 int Fail(const Status& s) {
   std::fprintf(stderr, "cartomatic-sim: error: %s\n", s.ToString().c_str());
-  return s.code() == StatusCode::kInvalidArgument ? 2 : 1;
+  return ExitCodeFor(s);
 }
 
 int RunWander(const WanderFlags& flags) {
