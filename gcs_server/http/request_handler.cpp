@@ -9,6 +9,7 @@
 #include "gcs_server/http/http_errors.h"
 #include "gcs_server/http/mission_routes.h"
 #include "gcs_server/http/request_parsing.h"
+#include "gcs_server/http/server.h"
 #include "gcs_server/http/static_files.h"
 
 // The router: the target's path picks an API route (method, credentials, body
@@ -112,10 +113,32 @@ HttpResponse RouteApi(const HttpRequest& request, RequestContext& context, std::
     }
   }
   const bool is_post = request.method() == http::verb::post;
+  if (is_post) {
+    // Every mutating request (login included) from a browser carries Origin;
+    // one from another site is refused (issue 18: SameSite was the only CSRF
+    // guard). No Origin: a non-browser client, which still needs the token.
+    const auto origin = request[http::field::origin];
+    const auto host = request[http::field::host];
+    if (!OriginAllowed(std::string_view(origin.data(), origin.size()),
+                       std::string_view(host.data(), host.size()),
+                       context.options.extra_allowed_origins)) {
+      LogRequest(context, request, "origin refused: " + std::string(origin.substr(0, 100)));
+      return Error(request, http::status::forbidden, "PERMISSION_DENIED", "origin not allowed");
+    }
+  }
   Result<json> body = json::object();
   if (is_post) {
     body = ParseJsonBody(request);
     if (!body.ok()) return Error(request, context, body.status());
+    // docs/api.md: unknown fields are refused. Logout, abort and stop take none
+    // (login and missions name theirs in their own parsers).
+    const bool takes_fields =
+        match->endpoint == Endpoint::kLogin || match->endpoint == Endpoint::kMissions;
+    if (!takes_fields && !body->empty()) {
+      return Error(request, http::status::bad_request, "INVALID_ARGUMENT",
+                   "field '" + http_internal::Excerpt(body->begin().key()) +
+                       "': unknown (this request takes no fields)");
+    }
   }
   std::optional<int64_t> id;
   if (!match->id.empty()) {

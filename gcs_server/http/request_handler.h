@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "gcs_server/http/auth.h"
 #include "gcs_server/http/backend.h"
@@ -31,6 +32,9 @@ struct HandlerOptions {
   size_t max_body_bytes = 64 * 1024;        // Larger request bodies get 413.
   size_t max_static_file_bytes = 64 << 20;  // Refuse to load bigger files into memory (404).
   std::string version = "0.1.0";            // Reported by /api/v1/health.
+  // Origins accepted on mutating requests besides OriginAllowed's rule (as
+  // ServerOptions::extra_allowed_origins for the WebSocket).
+  std::vector<std::string> extra_allowed_origins;
 };
 
 // Everything a request may touch. All references are borrowed and outlive the

@@ -57,7 +57,7 @@ class HandlerTest : public ::testing::Test {
   }
   HttpResponse Post(const std::string& target, const std::string& body = "", bool authed = true) {
     Headers headers = authed ? Bearer() : Headers{};
-    if (!body.empty()) headers.emplace_back("Content-Type", "application/json");
+    headers.emplace_back("Content-Type", "application/json");
     return Call(http::verb::post, target, body, headers);
   }
 
@@ -134,7 +134,8 @@ TEST_F(HandlerTest, LoginCookieFlow) {
   EXPECT_THAT(set_cookie, HasSubstr("; HttpOnly; SameSite=Strict; Path=/"));
   const std::string cookie = set_cookie.substr(0, set_cookie.find(';'));
 
-  const Headers with_cookie = {{"Cookie", "theme=dark; " + cookie}};
+  const Headers with_cookie = {{"Cookie", "theme=dark; " + cookie},
+                               {"Content-Type", "application/json"}};
   EXPECT_EQ(Body(Call(http::verb::get, "/api/v1/session", "", with_cookie)),
             json({{"authenticated", true}}));
   EXPECT_EQ(Call(http::verb::get, "/api/v1/fleet", "", with_cookie).result(), http::status::ok);
@@ -166,6 +167,68 @@ TEST_F(HandlerTest, LoginValidatesItsBody) {
   HttpResponse charset = Call(http::verb::post, "/api/v1/login", json({{"token", kToken}}).dump(),
                               {{"Content-Type", "Application/JSON; charset=utf-8"}});
   EXPECT_EQ(charset.result(), http::status::ok);
+}
+
+// Issue 18 "HTTP edges": each case was accepted (or a 500) on main.
+TEST_F(HandlerTest, NumbersOutOfRangeAre400OnEveryPost) {
+  backend_.AddMission("running");
+  for (const std::string target : {"/api/v1/login", "/api/v1/logout", "/api/v1/missions",
+                                   "/api/v1/missions/1/abort", "/api/v1/robots/0/stop"}) {
+    SCOPED_TRACE(target);
+    HttpResponse r = Post(target, R"({"robots":1e999})", target != "/api/v1/login");
+    EXPECT_EQ(r.result(), http::status::bad_request);
+    EXPECT_EQ(Code(r), "INVALID_ARGUMENT");
+    EXPECT_THAT(Message(r), HasSubstr("malformed JSON"));
+    EXPECT_THAT(Message(r), Not(HasSubstr("json.exception")));
+  }
+}
+
+TEST_F(HandlerTest, UnknownFieldsAreRefusedOnEveryPost) {
+  backend_.AddMission("running");
+  for (const std::string target : {"/api/v1/logout", "/api/v1/missions", "/api/v1/missions/1/abort",
+                                   "/api/v1/robots/0/stop"}) {
+    SCOPED_TRACE(target);
+    HttpResponse r = Post(target, R"({"force": true})");
+    EXPECT_EQ(r.result(), http::status::bad_request);
+    EXPECT_THAT(Message(r), HasSubstr("field 'force': unknown"));
+  }
+  EXPECT_TRUE(backend_.calls().empty());
+}
+
+TEST_F(HandlerTest, EmptyPostStillNeedsJsonContentType) {
+  backend_.AddMission("running");
+  for (const std::string target : {"/api/v1/login", "/api/v1/logout", "/api/v1/missions",
+                                   "/api/v1/missions/1/abort", "/api/v1/robots/0/stop"}) {
+    SCOPED_TRACE(target);
+    Headers headers = Bearer();
+    headers.emplace_back("Content-Type", "text/plain");
+    for (const Headers& h : {Bearer(), headers}) {
+      HttpResponse r = Call(http::verb::post, target, "", h);
+      EXPECT_EQ(r.result(), http::status::bad_request);
+      EXPECT_THAT(Message(r), HasSubstr("Content-Type"));
+    }
+  }
+  EXPECT_TRUE(backend_.calls().empty());
+}
+
+TEST_F(HandlerTest, MutatingRequestsFromAnotherOriginAreRefused) {
+  backend_.AddMission("running");
+  for (const std::string target : {"/api/v1/login", "/api/v1/logout", "/api/v1/missions",
+                                   "/api/v1/missions/1/abort", "/api/v1/robots/0/stop"}) {
+    SCOPED_TRACE(target);
+    Headers headers = Bearer();
+    headers.emplace_back("Content-Type", "application/json");
+    headers.emplace_back("Origin", "http://evil.example");
+    HttpResponse r = Call(http::verb::post, target, "{}", headers);
+    EXPECT_EQ(r.result(), http::status::forbidden);
+    EXPECT_EQ(Code(r), "PERMISSION_DENIED");
+  }
+  EXPECT_TRUE(backend_.calls().empty());
+  // The server's own origin (the Host header) and loopback pass.
+  Headers own = Bearer();
+  own.emplace_back("Content-Type", "application/json");
+  own.emplace_back("Origin", "http://127.0.0.1:8080");
+  EXPECT_EQ(Call(http::verb::post, "/api/v1/robots/0/stop", "{}", own).result(), http::status::ok);
 }
 
 TEST_F(HandlerTest, BearerCommandsReachTheBackendAsBearer) {

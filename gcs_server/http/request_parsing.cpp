@@ -93,17 +93,20 @@ HttpResponse BadId(const HttpRequest& request, std::string_view text, int64_t mi
 
 Result<json> ParseJsonBody(const HttpRequest& request) {
   const std::string& body = request.body();
-  if (body.empty()) return json::object();
+  // Checked for an empty body too (issue 18): a cross-site form or a
+  // no-preflight fetch cannot send application/json, so every POST needs it.
   const auto content_type = request[http::field::content_type];
   if (!IsJsonContentType(std::string_view(content_type.data(), content_type.size()))) {
     return InvalidArgumentError(
-        "header 'Content-Type': must be application/json, got '" +
+        "header 'Content-Type': must be application/json (also for an empty body), got '" +
         Excerpt(std::string_view(content_type.data(), content_type.size())) + "'");
   }
+  if (body.empty()) return json::object();
   json value;
   try {
     value = json::parse(body);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for numbers beyond a double ({"robots": 1e999}).
     std::string what = e.what();
     // Drop nlohmann's "[json.exception.parse_error.101] " tag: it means nothing to a client.
     if (const size_t bracket = what.find("] ");

@@ -29,7 +29,9 @@ std::optional<int64_t> ParseId(std::string_view text, int64_t min, int64_t max);
 HttpResponse BadId(const HttpRequest& request, std::string_view text, int64_t min);
 
 // The JSON object of a POST body: an empty body is {} (every field of the
-// routes is optional or reported as missing by name).
+// routes is optional or reported as missing by name). Content-Type must be
+// application/json even for an empty body; malformed JSON, numbers out of
+// range and non-objects are kInvalidArgument (400), never an exception.
 Result<nlohmann::json> ParseJsonBody(const HttpRequest& request);
 
 // The body of POST /api/v1/missions, field by field.

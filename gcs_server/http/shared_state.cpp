@@ -49,6 +49,7 @@ SharedState::SharedState(ServerOptions o, Backend& b, Authenticator& a)
   handler_options.web_root = options.web_root;
   handler_options.max_body_bytes = options.max_body_bytes;
   handler_options.version = options.version;
+  handler_options.extra_allowed_origins = options.extra_allowed_origins;
 }
 
 void SharedState::Log(const std::string& peer, const std::string& what) const {

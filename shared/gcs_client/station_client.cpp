@@ -157,7 +157,8 @@ Result<StationMission> StationClient::StartMission(const MissionStart& start) co
 }
 
 Result<StationMission> StationClient::AbortMission(uint32_t id) const {
-  return MissionCall("POST", Target(id, "/abort"), 200);
+  // "{}": every POST carries a JSON body and Content-Type (docs/api.md).
+  return MissionCall("POST", Target(id, "/abort"), 200, "{}");
 }
 
 Result<StationMission> StationClient::GetMission(uint32_t id) const {
