@@ -16,6 +16,8 @@ int ReportError(const Status& status) {
 
 int main(int argc, char** argv) {
   using namespace cartomatic::apps;
+  using cartomatic::kExitBadInput;
+  using cartomatic::kExitOk;
   CLI::App app{"Cart-O-matic offline tools"};
   app.require_subcommand(1);
   CommandRunner runner;
