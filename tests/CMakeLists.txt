@@ -121,14 +121,14 @@ if(BUILD_TESTING)
     "failure_cannot_write|1|cannot create|$<TARGET_FILE:cartomatic>|gen-building|--out|/proc/cartomatic_exit_test"
     "bad_flag|2|--no-such-flag|$<TARGET_FILE:cartomatic>|map-info|--no-such-flag|x.yaml"
     "bad_map_device|2|not a regular file|$<TARGET_FILE:cartomatic>|map-info|/dev/zero"
-    "bad_map_missing|2|no_such_map.yaml|$<TARGET_FILE:cartomatic>|mission|--headless|--map|${_tmp}/no_such_map.yaml"
-    "bad_map_resolution|2|resolution|$<TARGET_FILE:cartomatic>|mission|--headless|--map|${_fixtures}/huge_resolution.yaml"
+    "bad_map_missing|2|no_such_map.yaml|$<TARGET_FILE:cartomatic>|mission|--headless|--out|${_tmp}/mission_missing|--map|${_tmp}/no_such_map.yaml"
+    "bad_map_resolution|2|resolution|$<TARGET_FILE:cartomatic>|mission|--headless|--out|${_tmp}/mission_resolution|--map|${_fixtures}/huge_resolution.yaml"
     "bad_map_origin|2|origin|$<TARGET_FILE:cartomatic>|map-info|${_fixtures}/far_origin.yaml"
     "bad_config_device|2|/dev/zero|$<TARGET_FILE:cartomatic>|slam|--log|${CARTOMATIC_DATA}/slam/mines-exp2.dat|--config|/dev/zero|--out|${_tmp}/slam"
     "bad_log_device|2|/dev/zero|$<TARGET_FILE:cartomatic>|slam|--log|/dev/zero|--out|${_tmp}/slam"
-    "node_bad_flag|2|--no-such-flag|$<TARGET_FILE:minirex-node>|--no-such-flag"
+    "node_bad_flag|2|--no-such-flag|$<TARGET_FILE:minirex-node>|--robot|0|--start|0,0,0|--no-such-flag"
     "node_bad_config|2|/dev/zero|$<TARGET_FILE:minirex-node>|--robot|0|--start|0,0,0|--config|/dev/zero"
-    "sim_bad_flag|2|--no-such-flag|$<TARGET_FILE:cartomatic-sim>|--no-such-flag"
+    "sim_bad_flag|2|--no-such-flag|$<TARGET_FILE:cartomatic-sim>|run|--no-such-flag"
     "gcs_bad_flag|2|--no-such-flag|$<TARGET_FILE:gcs-server>|--no-such-flag")
   foreach(_case IN LISTS _exit_cases)
     string(REPLACE "|" ";" _parts "${_case}")
