@@ -4,7 +4,7 @@
 # correlative branch-and-bound search (Hess et al. 2016, §V), the pose graph
 # and its sparse pose adjustment (Konolige 2010), loop closure, and the
 # point-to-line refinement of scan poses (Censi 2008), the station's fleet
-# pose graph map. No I/O.
+# pose graph map, the coloured 3D voxel map (issue 14). No I/O.
 cartomatic_library(cartomatic_mapping LAYER algorithm
   SOURCES
     scan_insertion.cpp
@@ -17,6 +17,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     loop_closure.cpp
     scan_refinement.cpp
     fleet_graph_map.cpp
+    color_map3d.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp
@@ -35,3 +36,4 @@ add_unit_test(NAME mapping_scan_refinement_test SOURCES scan_refinement_test.cpp
   DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_fleet_graph_map_test SOURCES fleet_graph_map_test.cpp
   DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_color_map3d_test SOURCES color_map3d_test.cpp DEPS cartomatic_mapping)
