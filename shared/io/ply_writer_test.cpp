@@ -105,5 +105,47 @@ TEST(WritePlyTest, Errors) {
               StatusIs(StatusCode::kNotFound, HasSubstr("folder.ply")));
 }
 
+TEST(ReadPlyTest, RoundTripsBothFormats) {
+  for (PlyFormat format : {PlyFormat::kAscii, PlyFormat::kBinaryLittleEndian}) {
+    const std::string path = ::cartomatic::testing::TempDir() + "/round.ply";
+    ASSERT_THAT((WritePly(path, kPoints, format)), IsOk());
+    Result<std::vector<ColoredPoint>> back = ReadPly(path);
+    ASSERT_THAT(back.status(), IsOk());
+    ASSERT_EQ(back->size(), kPoints.size());
+    for (size_t k = 0; k < kPoints.size(); ++k) {
+      EXPECT_EQ((*back)[k].x, kPoints[k].x);
+      EXPECT_EQ((*back)[k].y, kPoints[k].y);
+      EXPECT_EQ((*back)[k].z, kPoints[k].z);
+      EXPECT_EQ((*back)[k].r, kPoints[k].r);
+      EXPECT_EQ((*back)[k].g, kPoints[k].g);
+      EXPECT_EQ((*back)[k].b, kPoints[k].b);
+    }
+  }
+}
+
+TEST(ReadPlyTest, EncodeMatchesTheFile) {
+  const std::string path = ::cartomatic::testing::TempDir() + "/enc.ply";
+  ASSERT_THAT((WritePly(path, kPoints, PlyFormat::kBinaryLittleEndian)), IsOk());
+  Result<std::string> bytes = EncodePly(kPoints, PlyFormat::kBinaryLittleEndian);
+  ASSERT_THAT(bytes.status(), IsOk());
+  EXPECT_EQ(*bytes, ReadAll(path));
+}
+
+TEST(ReadPlyTest, MalformedFilesNameTheFault) {
+  Result<std::string> good = EncodePly(kPoints, PlyFormat::kBinaryLittleEndian);
+  ASSERT_THAT(good.status(), IsOk());
+  EXPECT_THAT(ParsePly("hello").status(), StatusIs(StatusCode::kDataLoss, HasSubstr("not a PLY")));
+  EXPECT_THAT(ParsePly(good->substr(0, good->size() - 1)).status(),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("vertices need")));
+  std::string other = *good;
+  other.replace(other.find("uchar red"), 9, "float red");
+  EXPECT_THAT(ParsePly(other).status(), StatusIs(StatusCode::kDataLoss, HasSubstr("property 3")));
+  std::string big = *good;
+  big.replace(big.find("binary_little_endian"), 20, "binary_big_endian");
+  EXPECT_THAT(ParsePly(big).status(), StatusIs(StatusCode::kDataLoss, HasSubstr("format")));
+  EXPECT_THAT(ReadPly("/no/such.ply").status(),
+              StatusIs(StatusCode::kNotFound, HasSubstr("such.ply")));
+}
+
 }  // namespace
 }  // namespace cartomatic::io
