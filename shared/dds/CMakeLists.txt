@@ -12,6 +12,7 @@ cartomatic_library(cartomatic_dds LAYER adapter
     waitset.cpp
     counters.cpp
     conversions.cpp
+    rgbd_keyframe_conversions.cpp
     dds_loop.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_msgs CycloneDDS::ddsc
   PRIVATE_DEPS ZLIB::ZLIB)
@@ -30,6 +31,8 @@ if(BUILD_TESTING)
   target_link_libraries(dds_test_peer PRIVATE cartomatic_dds)
 
   dds_unit_test(dds_conversions_test 80 SOURCES conversions_test.cpp DEPS cartomatic_dds ZLIB::ZLIB)
+  dds_unit_test(dds_rgbd_keyframe_conversions_test 80 SOURCES rgbd_keyframe_conversions_test.cpp
+    DEPS cartomatic_dds ZLIB::ZLIB)
   dds_unit_test(dds_entities_test 81 SOURCES entities_test.cpp DEPS cartomatic_dds)
   target_compile_definitions(dds_entities_test PRIVATE
     CARTOMATIC_DEPLOY_CYCLONEDDS_XML="${CMAKE_SOURCE_DIR}/deploy/cyclonedds.xml")

@@ -211,6 +211,29 @@ struct TopicTraits<cartomatic_msgs_GroundTruthPose> {
   }
 };
 
+// --- RGB-D keyframes (issue 14 §4). ---
+template <>
+struct TopicTraits<cartomatic_msgs_RgbdKeyframe> {
+  static constexpr std::string_view kName = "cartomatic/RgbdKeyframe";
+  static constexpr QosProfile kProfile = QosProfile::kKeyframe;
+  static const dds_topic_descriptor_t* Descriptor() { return &cartomatic_msgs_RgbdKeyframe_desc; }
+  static std::optional<int> RobotId(const cartomatic_msgs_RgbdKeyframe& m) { return m.robot_id; }
+  static size_t WireSize(const cartomatic_msgs_RgbdKeyframe& m) {
+    return CdrSize()
+        .Fixed(2, 4)
+        .Add(8, 8)
+        .Fixed(15, 8)
+        .Add(4, 4)
+        .Fixed(2, 2)
+        .Fixed(4, 8)
+        .Fixed(2, 4)
+        .Fixed(2, 1)
+        .Sequence(m.depth._length, 1, 1)
+        .Sequence(m.colour._length, 1, 1)
+        .bytes();
+  }
+};
+
 }  // namespace cartomatic::dds
 
 #endif  // CARTOMATIC_SHARED_DDS_TOPIC_TRAITS_H_
