@@ -12,6 +12,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
     path_staging.cpp
     localisation_monitor.cpp
     relocaliser.cpp
+    rgbd_keyframer.cpp
     robot_node.cpp
     robot_node_options_json.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_mapping cartomatic_slam cartomatic_exploration cartomatic_planning
@@ -36,3 +37,4 @@ add_unit_test(NAME node_robot_node_options_json_test SOURCES robot_node_options_
   DEPS cartomatic_node)
 add_unit_test(NAME node_wheel_odometry_test SOURCES wheel_odometry_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_keyframe_uploader_test SOURCES keyframe_uploader_test.cpp DEPS cartomatic_node)
+add_unit_test(NAME node_rgbd_keyframer_test SOURCES rgbd_keyframer_test.cpp DEPS cartomatic_node)

@@ -50,6 +50,8 @@ class MapBroadcaster {
   void AddKeyframe(const LaserScan& scan, const Pose2& pose);
   // The queued keyframes, oldest first.
   std::vector<Keyframe> TakeKeyframes();
+  // Keyframes recorded so far (the next one's seq).
+  uint32_t keyframes_recorded() const { return keyframe_seq_; }
 
   // Moves the broadcast deadline by `shift` (the own clock restarted).
   void RebaseTime(Duration shift);

@@ -94,6 +94,7 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   if (!allocator.ok()) return allocator.status();
   CARTO_RETURN_IF_ERROR(ValidateLocalisationMonitorOptions(o.localisation));
   CARTO_RETURN_IF_ERROR(ValidateRelocaliserOptions(o.relocalisation));
+  CARTO_RETURN_IF_ERROR(ValidateRgbdKeyframerOptions(o.rgbd_keyframes));  // Issue 14 §4.
   return planning::ValidateLatticeOptions(o.planner.lattice);
 }
 
@@ -113,7 +114,8 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       distance_anchor_(start.translation()),
       monitor_(options.localisation),
       relocaliser_(options.relocalisation, options.slam.matcher),
-      last_good_pose_(start) {
+      last_good_pose_(start),
+      rgbd_keyframer_(options.rgbd_keyframes) {
   const Status valid = ValidateRobotNodeOptions(options);
   CARTO_CHECK(valid.ok());
   allocator_ = std::move(exploration::CreateAllocator(options.strategy, options.allocator).value());
@@ -198,6 +200,9 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
   last_pose_ = u.pose;
   last_pose_stamp_ = scan.stamp;
   if (u.inserted) broadcaster_.AddKeyframe(scan, u.pose);
+  // The nearest LIDAR keyframe is the latest one recorded (seq 0 before any).
+  const uint32_t recorded = broadcaster_.keyframes_recorded();
+  rgbd_keyframer_.OnPose(scan.stamp, u.pose, recorded > 0 ? recorded - 1 : 0, RgbdKeyframeMount());
 }
 
 void RobotNode::Relocalise(const LaserScan& scan, const std::optional<Pose2>& wheels) {
@@ -223,6 +228,7 @@ void RobotNode::Relocalise(const LaserScan& scan, const std::optional<Pose2>& wh
     return;
   }
   slam_.Relocalise(step.pose, scan.stamp, wheels);
+  rgbd_keyframer_.ResetPose();  // No RGB-D pose interpolated across the jump.
   monitor_.Relocalised();
   ++relocalisations_;
   last_pose_ = step.pose;
@@ -292,6 +298,17 @@ control::TrackCommand RobotNode::Stop() {
 std::vector<MapTile> RobotNode::TakeTiles(Time now) { return broadcaster_.TakeTiles(now); }
 
 std::vector<Keyframe> RobotNode::TakeKeyframes() { return broadcaster_.TakeKeyframes(); }
+
+// --- RGB-D keyframes (issue 14 §4). ---
+Status RobotNode::OnRgbdFrame(const RgbdFrame& frame) { return rgbd_keyframer_.OnFrame(frame); }
+
+std::vector<RgbdKeyframe> RobotNode::TakeRgbdKeyframes() { return rgbd_keyframer_.Take(); }
+
+std::optional<RgbdKeyframe> RobotNode::TakeFullResolutionRgbdKeyframe() {
+  return rgbd_keyframer_.TakeFullResolution();
+}
+
+Eigen::Isometry3d RobotNode::RgbdKeyframeMount() const { return NominalCameraInRobot(); }
 
 void RobotNode::GoHome(Time now, std::string why) {
   mission_.GoHome(now, std::move(why));

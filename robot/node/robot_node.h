@@ -33,11 +33,13 @@
 #include "robot/node/peer_filter.h"
 #include "robot/node/peer_table.h"
 #include "robot/node/relocaliser.h"
+#include "robot/node/rgbd_keyframer.h"
 #include "robot/node/wheel_odometry.h"
 #include "robot/planning/lattice_planner.h"
 #include "robot/slam/slam_o_matic.h"
 #include "shared/core/fleet.h"
 #include "shared/core/pose2.h"
+#include "shared/core/rgbd.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
@@ -70,6 +72,9 @@ struct RobotNodeOptions {
   // relocalisation's search (config keys "localisation" and "relocalisation").
   LocalisationMonitorOptions localisation;
   RelocaliserOptions relocalisation;
+  // RGB-D keyframes for the station's 3D map (issue 14 §4; config key
+  // "rgbd_keyframes"): motion thresholds, rate cap, decimation.
+  RgbdKeyframerOptions rgbd_keyframes;
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
@@ -107,6 +112,18 @@ class RobotNode {
   void OnOdometry(const TrackOdometry& odometry);
   // Front ultrasonic range (m, nullopt: no echo) and bumper.
   void OnProximity(std::optional<double> front_range, bool bumper);
+
+  // --- fleet ---
+  // --- RGB-D (issue 14 §4) ---
+  // A registered depth + colour frame (30 Hz): a candidate RGB-D keyframe,
+  // placed at the SLAM pose interpolated to its stamp once the next scan is
+  // in. kInvalidArgument for a frame that does not Validate().
+  Status OnRgbdFrame(const RgbdFrame& frame);
+  // The selected RGB-D keyframes (decimated) for the station, oldest first.
+  std::vector<RgbdKeyframe> TakeRgbdKeyframes();
+  // The last selected keyframe at full resolution (a local journal's feed).
+  std::optional<RgbdKeyframe> TakeFullResolutionRgbdKeyframe();
+  const RgbdKeyframerStats& rgbd_keyframe_stats() const { return rgbd_keyframer_.stats(); }
 
   // --- fleet ---
   void OnPeerState(const PeerState& peer);
@@ -200,6 +217,10 @@ class RobotNode {
   double time_lost_ = 0.0;  // Closed losses (s).
   Time lost_stamp_{};       // Last scan stamp while lost.
   int scans_not_inserted_ = 0;
+  // RGB-D keyframes (issue 14 §4). The extrinsic they carry: the nominal
+  // mount until the robot calibrates its camera (robot/perception).
+  RgbdKeyframer rgbd_keyframer_;
+  Eigen::Isometry3d RgbdKeyframeMount() const;
 };
 
 }  // namespace cartomatic::node

@@ -31,6 +31,14 @@ Reader Integer(int* field) {
   };
 }
 
+Reader Boolean(bool* field) {
+  return [field](const nlohmann::json& v, const std::string& path) -> Status {
+    if (!v.is_boolean()) return InvalidArgumentError(path + ": expected true or false");
+    *field = v.get<bool>();
+    return Status::Ok();
+  };
+}
+
 Reader Seconds(Duration* field) {
   return [field](const nlohmann::json& v, const std::string& path) -> Status {
     if (!v.is_number() || !std::isfinite(v.get<double>())) {
@@ -157,6 +165,13 @@ Result<RobotNodeOptions> ParseRobotNodeOptions(const nlohmann::json& j,
       {"growth_area", Number(&o.mission.growth_area)},
       {"growth_fraction", Number(&o.mission.growth_fraction)},
       {"default_time_limit", Seconds(&o.mission.default_time_limit)},
+      // RGB-D keyframes (issue 14 §4).
+      {"rgbd_keyframes", Object({{"enabled", Boolean(&o.rgbd_keyframes.enabled)},
+                                 {"min_translation", Number(&o.rgbd_keyframes.min_translation)},
+                                 {"min_rotation", Number(&o.rgbd_keyframes.min_rotation)},
+                                 {"min_period", Number(&o.rgbd_keyframes.min_period)},
+                                 {"max_turn_rate", Number(&o.rgbd_keyframes.max_turn_rate)},
+                                 {"decimation", Integer(&o.rgbd_keyframes.decimation)}})},
   };
   CARTO_RETURN_IF_ERROR(ReadObject(j, "", top));
   CARTO_RETURN_IF_ERROR(ValidateRobotNodeOptions(o));
