@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "shared/dds/rgbd_keyframe_conversions.h"
+#include "shared/dds/topic_traits.h"
 #include "shared/io/file_util.h"
 #include "shared/io/ros_map.h"
 
@@ -182,6 +184,29 @@ void MinirexNode::OnClock(Time stamp) {
       ++write_errors_;
   }
   PublishKeyframes();
+  PublishRgbdKeyframes(stamp);
+}
+
+void MinirexNode::PublishRgbdKeyframes(Time now) {
+  for (RgbdKeyframe& keyframe : node_.TakeRgbdKeyframes()) {
+    keyframe.lidar_keyframe_seq += seq_base_;  // The numbering the station knows.
+    dds::Sample<cartomatic_msgs_RgbdKeyframe> sample = dds::ToMessage(options_.robot, keyframe);
+    const int64_t size = static_cast<int64_t>(
+        dds::TopicTraits<cartomatic_msgs_RgbdKeyframe>::WireSize(sample.get()));
+    if (!endpoints_->writer<cartomatic_msgs_RgbdKeyframe>().Write(std::move(sample)).ok()) {
+      ++write_errors_;
+      continue;
+    }
+    ++rgbd_sent_;
+    rgbd_bytes_ += size;
+    rgbd_window_.emplace_back(now, size);
+  }
+  while (!rgbd_window_.empty() && now - rgbd_window_.front().first >= std::chrono::seconds(1)) {
+    rgbd_window_.pop_front();
+  }
+  int64_t in_window = 0;
+  for (const auto& [stamp, size] : rgbd_window_) in_window += size;
+  rgbd_peak_bytes_per_s_ = std::max(rgbd_peak_bytes_per_s_, in_window);
 }
 
 void MinirexNode::PublishKeyframes() {
@@ -318,6 +343,17 @@ Status MinirexNode::WriteOutputs() const {
       {"dds_bytes_written", bytes},
       {"dds_bytes_written_total", bytes_.Total().bytes},
       {"dropped_samples", dropped},
+      // Issue 14 §4.
+      {"rgbd_keyframes",
+       {{"frames", node_.rgbd_keyframe_stats().frames},
+        {"selected", node_.rgbd_keyframe_stats().keyframes},
+        {"too_fast", node_.rgbd_keyframe_stats().too_fast},
+        {"unbracketed", node_.rgbd_keyframe_stats().unbracketed},
+        {"sent", rgbd_sent_},
+        {"bytes", rgbd_bytes_},
+        {"average_bytes_per_s",
+         last_clock_ && ToSeconds(*last_clock_) > 0 ? rgbd_bytes_ / ToSeconds(*last_clock_) : 0.0},
+        {"peak_bytes_per_s", rgbd_peak_bytes_per_s_}}},
   };
   return io::WriteFileAtomically(dir + "/stats.json", stats.dump(2) + "\n");
 }

@@ -7,6 +7,7 @@
 #define CARTOMATIC_ROBOT_NODE_DDS_MINIREX_NODE_H_
 
 #include <chrono>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -69,7 +70,7 @@ class MinirexNode {
                  cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
                  cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest>,
       dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
-                  cartomatic_msgs_Keyframe>>;
+                  cartomatic_msgs_Keyframe, cartomatic_msgs_RgbdKeyframe>>;
 
   explicit MinirexNode(const MinirexNodeOptions& options);
   Status Subscribe();
@@ -77,6 +78,8 @@ class MinirexNode {
   void PublishState(Time now);
   // Journals and publishes the keyframes SLAM inserted since the last clock.
   void PublishKeyframes();
+  // Publishes the RGB-D keyframes selected since the last clock (issue 14 §4).
+  void PublishRgbdKeyframes(Time now);
   // Re-sends the requested keyframes the upload rate allows now (wall time).
   void PumpUploads();
   Status WriteOutputs() const;
@@ -109,6 +112,12 @@ class MinirexNode {
   int64_t requested_beyond_ = 0;  // Requested seqs this robot never recorded.
   uint32_t last_mission_id_ = 0;
   double wall_seconds_ = 0.0;
+  // RGB-D keyframes out (issue 14 §4): count, bytes and the peak bytes in any
+  // 1 s of mission time (the bandwidth budget, docs/protocol.md).
+  int64_t rgbd_sent_ = 0;
+  int64_t rgbd_bytes_ = 0;
+  int64_t rgbd_peak_bytes_per_s_ = 0;
+  std::deque<std::pair<Time, int64_t>> rgbd_window_;
 };
 
 }  // namespace cartomatic::node_dds
