@@ -1,6 +1,7 @@
 #include "gcs_server/app/gcs_bridge.h"
 
 #include "shared/dds/conversions.h"
+#include "shared/dds/rgbd_keyframe_conversions.h"
 
 namespace cartomatic::gcs {
 Result<std::unique_ptr<GcsBridge>> GcsBridge::Create(const GcsBridgeOptions& options) {
@@ -52,6 +53,11 @@ Status GcsBridge::Start(GroundStation* station) {
       loop_->Subscribe(&*truth_reader_, [station](dds::RobotSample<dds::StampedPose> p) {
         station->OnGroundTruth(p.robot_id, p.data.pose);
       }));
+  // Issue 14 §4: RGB-D keyframes into the mission's 3D map.
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&endpoints_->reader<cartomatic_msgs_RgbdKeyframe>(),
+                                         [station](dds::RobotSample<RgbdKeyframe> k) {
+                                           station->OnRgbdKeyframe(k.robot_id, k.data);
+                                         }));
   loop_->Start();
   return Status::Ok();
 }

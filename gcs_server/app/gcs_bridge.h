@@ -1,5 +1,5 @@
 // The ground station's DDS side (docs/protocol.md): subscribes to RobotState,
-// MapTile, Keyframe and GroundTruthPose and feeds the GroundStation; publishes
+// MapTile, Keyframe, GroundTruthPose and RgbdKeyframe and feeds the GroundStation; publishes
 // MissionCommand and the station's KeyframeRequests. Malformed samples are dropped and counted
 // (shared/dds), a RobotState instance without a live writer raises "robot lost".
 #ifndef CARTOMATIC_GCS_SERVER_APP_GCS_BRIDGE_H_
@@ -43,10 +43,10 @@ class GcsBridge {
 
   GcsBridgeOptions options_;
   dds::DropCounter drops_;
-  using Endpoints =
-      dds::Endpoints<dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
-                                cartomatic_msgs_Keyframe, cartomatic_msgs_GroundTruthPose>,
-                     dds::Writes<cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest>>;
+  using Endpoints = dds::Endpoints<
+      dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile, cartomatic_msgs_Keyframe,
+                 cartomatic_msgs_GroundTruthPose, cartomatic_msgs_RgbdKeyframe>,
+      dds::Writes<cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest>>;
   // Declaration order = destruction in reverse: the loop and the endpoints
   // before the participant.
   std::optional<dds::Participant> participant_;

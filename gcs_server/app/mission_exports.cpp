@@ -5,6 +5,7 @@
 
 #include "gcs_server/http/json_views.h"
 #include "gcs_server/station/store_rows.h"
+#include "shared/io/ply_writer.h"
 #include "shared/io/ros_map.h"
 #include "shared/io/zip_archive.h"
 
@@ -30,6 +31,8 @@ Result<io::EncodedRosMap> RosMap(MissionSource& source) {
 
 MissionSource::MissionSource(const GroundStation& station, MissionInfo mission)
     : station_(station), mission_(std::move(mission)), now_(station.Now()) {}
+
+const GroundStation& MissionSource::station() const { return station_; }
 
 const Result<Grid2D<uint8_t>>& MissionSource::map() {
   if (!map_) map_.emplace(station_.MissionMap(mission_.id));
@@ -104,6 +107,29 @@ Result<std::string> ExportMissionJson(MissionSource& source) {
   return Text(MissionJson(source.mission()), 2);
 }
 
+// Issue 14 §4.
+namespace {
+Result<std::string> Map3dPly(MissionSource& source, mapping::ColorMap3d::PointKind kind) {
+  Result<std::vector<mapping::ColorVoxelPoint>> voxels =
+      source.station().Map3dPoints(source.mission().id, kind);
+  if (!voxels.ok()) return voxels.status();
+  std::vector<io::ColoredPoint> points;
+  points.reserve(voxels->size());
+  for (const mapping::ColorVoxelPoint& v : *voxels) {
+    points.push_back({v.position.x(), v.position.y(), v.position.z(), v.r, v.g, v.b});
+  }
+  return io::EncodePly(points, io::PlyFormat::kBinaryLittleEndian);
+}
+}  // namespace
+
+Result<std::string> ExportMap3dPly(MissionSource& source) {
+  return Map3dPly(source, mapping::ColorMap3d::PointKind::kMean);
+}
+
+Result<std::string> ExportMap3dVoxelsPly(MissionSource& source) {
+  return Map3dPly(source, mapping::ColorMap3d::PointKind::kVoxelCentre);
+}
+
 Result<std::string> ExportBundleZip(MissionSource& source) {
   uint16_t dos_time = 0, dos_date = 0;
   io::DosDateTime(UnixMillis(source.now()) / 1000, &dos_time, &dos_date);
@@ -131,6 +157,9 @@ const std::vector<MissionExport>& MissionExports() {
        B::kRequired},
       {"coverage.json", "-coverage.json", "application/json", &ExportCoverageJson, B::kRequired},
       {"events.json", "-events.json", "application/json", &ExportEventsJson, B::kRequired},
+      {"map3d.ply", "-map3d.ply", "application/octet-stream", &ExportMap3dPly, B::kIfAvailable},
+      {"map3d_voxels.ply", "-map3d_voxels.ply", "application/octet-stream", &ExportMap3dVoxelsPly,
+       B::kIfAvailable},
       {"mission.json", "-mission.json", "application/json", &ExportMissionJson, B::kRequired,
        /*download=*/false},
       {"bundle.zip", ".zip", "application/zip", &ExportBundleZip, B::kNo},

@@ -31,7 +31,8 @@ class MissionSource {
   MissionSource(const GroundStation& station, MissionInfo mission);
 
   const MissionInfo& mission() const { return mission_; }
-  Time now() const { return now_; }  // The station clock when the download began.
+  const GroundStation& station() const;  // For inputs read once (the 3D map).
+  Time now() const { return now_; }      // The station clock when the download began.
   const Result<Grid2D<uint8_t>>& map();
   const Result<std::vector<PoseRow>>& poses();
   const Result<std::vector<CoverageRow>>& coverage();
@@ -55,6 +56,13 @@ Result<std::string> ExportTrajectoriesJson(MissionSource& source);  // [t, x, y,
 Result<std::string> ExportCoverageJson(MissionSource& source);      // [t, explored_m2, fraction].
 Result<std::string> ExportEventsJson(MissionSource& source);        // {"events": [Event...]}.
 Result<std::string> ExportMissionJson(MissionSource& source);       // The Mission, indented.
+// The coloured 3D map (issue 14 §4): binary little-endian PLY, float x y z,
+// uchar red green blue; map3d.ply has each voxel's mean point (three.js's
+// PLYLoader, MeshLab), map3d_voxels.ply the voxel centres (the voxel map, in
+// the same viewers). At most StationMap3dOptions::max_points. kNotFound
+// without RGB-D data. Available during the mission.
+Result<std::string> ExportMap3dPly(MissionSource& source);
+Result<std::string> ExportMap3dVoxelsPly(MissionSource& source);
 // Every file of the table marked for the bundle, under "mission-<id>/";
 // optional ones (the maps) are left out while their input is missing.
 Result<std::string> ExportBundleZip(MissionSource& source);

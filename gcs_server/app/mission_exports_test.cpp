@@ -14,6 +14,7 @@
 #include "gcs_server/app/station_backend.h"
 #include "gcs_server/station/testing/room_scan.h"
 #include "gcs_server/storage/mission_store.h"
+#include "shared/io/ply_writer.h"
 #include "shared/io/ros_map.h"
 
 namespace cartomatic::gcs {
@@ -35,6 +36,50 @@ RobotStatus State(const std::string& mode, double t, const Pose2& pose) {
   s.stamp = TimeFromSeconds(t);
   s.pose = pose;
   return s;
+}
+
+// An RGB-D keyframe of the room (walls and floor) from `pose`: exact depths,
+// walls red, floor grey.
+RgbdKeyframe RoomRgbd(uint32_t seq, double t, const Pose2& pose) {
+  RgbdKeyframe k;
+  k.seq = seq;
+  k.pose = pose;
+  k.camera_in_robot = NominalCameraInRobot();
+  RgbdFrame& f = k.frame;
+  f.stamp = TimeFromSeconds(t);
+  f.intrinsics = CameraIntrinsics::FromFieldOfView(80, 60, 57.0 * M_PI / 180, 43.0 * M_PI / 180);
+  f.depth_mm.assign(f.intrinsics.PixelCount(), 0);
+  f.rgb.assign(3 * f.intrinsics.PixelCount(), 0);
+  const Eigen::Isometry3d cam = LiftPose2(pose) * k.camera_in_robot;
+  const Eigen::Vector3d o = cam.translation();
+  for (int v = 0; v < 60; ++v) {
+    for (int u = 0; u < 80; ++u) {
+      const Eigen::Vector3d d = cam.linear() * f.intrinsics.Ray(u, v);
+      double best = 1e9;
+      bool floor = false;
+      auto consider = [&](double tt, bool is_floor) {
+        if (tt > 1e-9 && tt < best) best = tt, floor = is_floor;
+      };
+      if (d.x() > 1e-9) consider((kW - o.x()) / d.x(), false);
+      if (d.x() < -1e-9) consider(-o.x() / d.x(), false);
+      if (d.y() > 1e-9) consider((kH - o.y()) / d.y(), false);
+      if (d.y() < -1e-9) consider(-o.y() / d.y(), false);
+      if (d.z() < -1e-9) consider(-o.z() / d.z(), true);
+      if (best < 0.5 || best > 4.5) continue;  // Depth = t: the ray has unit z.
+      const size_t i = static_cast<size_t>(v) * 80 + u;
+      f.depth_mm[i] = static_cast<uint16_t>(std::lround(best * 1000));
+      f.rgb[3 * i] = floor ? 90 : 200;
+      f.rgb[3 * i + 1] = floor ? 90 : 30;
+      f.rgb[3 * i + 2] = floor ? 90 : 30;
+    }
+  }
+  return k;
+}
+
+// Distance of p to the room's surfaces (walls and floor).
+double RoomDistance(const io::ColoredPoint& p) {
+  return std::min({std::abs(p.x), std::abs(p.x - static_cast<float>(kW)), std::abs(p.y),
+                   std::abs(p.y - static_cast<float>(kH)), std::abs(p.z)});
 }
 
 bool HaveUnzip() { return std::system("command -v unzip > /dev/null 2>&1") == 0; }
@@ -75,6 +120,13 @@ class MissionExportsTest : public ::testing::Test {
       keyframe.pose = route[k];
       keyframe.scan = RoomScan(route[k]);
       station_.OnKeyframe(0, keyframe);
+      if (rgbd_) station_.OnRgbdKeyframe(0, RoomRgbd(static_cast<uint32_t>(k), t, route[k]));
+      if (rgbd_ && k == 2) {
+        // During the mission: the dashboard's 3D view polls this.
+        const Download live = Get(id, "map3d.ply");
+        Result<std::vector<io::ColoredPoint>> points = io::ParsePly(live.body);
+        EXPECT_TRUE(points.ok() && !points->empty()) << points.status().ToString();
+      }
       clock_.Advance(std::chrono::seconds(2));
       station_.Tick();
     }
@@ -96,6 +148,7 @@ class MissionExportsTest : public ::testing::Test {
     return path;
   }
 
+  bool rgbd_ = false;                           // RunMission sends RGB-D keyframes too.
   ManualClock clock_{TimeFromSeconds(1.77e9)};  // 2026.
   GroundStation station_;
   std::unique_ptr<Backend> backend_;
@@ -252,6 +305,48 @@ TEST_F(MissionExportsTest, MissingMapsAndUnknownNames) {
   EXPECT_FALSE(std::filesystem::exists(folder / "map.pgm"));
   EXPECT_TRUE(std::filesystem::exists(folder / "events.json"));
   EXPECT_TRUE(std::filesystem::exists(folder / "mission.json"));
+}
+
+// Issue 14 §4: the coloured 3D map, during and after the mission, in the
+// bundle; its points lie on the room's surfaces.
+TEST_F(MissionExportsTest, Map3dPlyHoldsTheRoomsSurfaces) {
+  rgbd_ = true;
+  const int64_t id = RunMission();
+  const Download ply = Get(id, "map3d.ply");
+  EXPECT_EQ(ply.filename, "mission-" + std::to_string(id) + "-map3d.ply");
+  EXPECT_EQ(ply.body.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
+  Result<std::vector<io::ColoredPoint>> points = io::ParsePly(ply.body);
+  ASSERT_TRUE(points.ok()) << points.status().ToString();
+  ASSERT_GT(points->size(), 1000u);
+  std::vector<double> distances;
+  size_t red = 0;
+  for (const io::ColoredPoint& p : *points) {
+    distances.push_back(RoomDistance(p));
+    if (p.r == 200 && p.g == 30) ++red;
+  }
+  std::sort(distances.begin(), distances.end());
+  // Exact depths, mm quantisation, the robots' true poses (the station's
+  // graph may move them by millimetres). A voxel at an edge of the room
+  // averages two surfaces' points: the tail, not the bulk.
+  EXPECT_LT(distances[distances.size() * 95 / 100], 0.005);
+  EXPECT_LT(distances.back(), 0.03);
+  EXPECT_GT(red, points->size() / 4);
+  Result<std::vector<io::ColoredPoint>> voxels = io::ParsePly(Get(id, "map3d_voxels.ply").body);
+  ASSERT_TRUE(voxels.ok());
+  EXPECT_EQ(voxels->size(), points->size());
+  if (!HaveUnzip()) return;
+  const std::string zip = Save("bundle3d.zip", Get(id, "bundle.zip").body);
+  ASSERT_EQ(std::system(("unzip -q -o " + zip + " -d " + (dir_ / "z").string()).c_str()), 0);
+  const std::filesystem::path folder = dir_ / "z" / ("mission-" + std::to_string(id));
+  EXPECT_EQ(ReadFile(folder / "map3d.ply"), ply.body);
+  EXPECT_TRUE(std::filesystem::exists(folder / "map3d_voxels.ply"));
+}
+
+TEST_F(MissionExportsTest, Map3dPlyWithoutRgbdIsNotFoundWithTheReason) {
+  const int64_t id = RunMission();
+  const Result<Download> d = backend_->GetDownload(id, "map3d.ply");
+  EXPECT_EQ(d.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(d.status().message().find("no RGB-D keyframes"), std::string::npos);
 }
 
 }  // namespace

@@ -13,6 +13,8 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     store_rows.cpp
     station_graph.cpp
     station_graph_glue.cpp
+    station_map3d.cpp
+    station_map3d_glue.cpp
   PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core
   PRIVATE_DEPS Threads::Threads)
 
@@ -25,3 +27,4 @@ add_unit_test(NAME gcs_station_keyframe_ledger_test SOURCES keyframe_ledger_test
   DEPS cartomatic_gcs_station)
 add_unit_test(NAME gcs_station_graph_test SOURCES station_graph_test.cpp
   DEPS cartomatic_gcs_station)
+add_unit_test(NAME gcs_station_map3d_test SOURCES station_map3d_test.cpp DEPS cartomatic_gcs_station)

@@ -39,11 +39,13 @@
 #include "gcs_server/station/mission_archive.h"
 #include "gcs_server/station/mission_store.h"
 #include "gcs_server/station/station_graph.h"
+#include "gcs_server/station/station_map3d.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
 #include "shared/core/pose2.h"
+#include "shared/core/rgbd.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
 #include "shared/mapping/global_map.h"
@@ -94,6 +96,9 @@ struct GroundStationOptions {
   // counts, downloads the bundle and only then stops the robots, and a wait
   // there lets the robots record keyframes the snapshot does not count.
   Duration final_map_timeout = std::chrono::seconds(0);
+  // The mission's coloured 3D map from the robots' RGB-D keyframes (issue 14
+  // §4, station_map3d.h).
+  StationMap3dOptions map3d;
 };
 
 class GroundStation {
@@ -124,6 +129,9 @@ class GroundStation {
   // A robot's own tile, stored under its layer at the station's mission time.
   void OnRobotTile(int robot, const MapTile& tile);
   void OnGroundTruth(int robot, const Pose2& pose);  // Evaluation only.
+  // An RGB-D keyframe (issue 14 §4): into the 3D map of the mission that
+  // takes the robot's keyframes (station_map3d_glue.cpp); none outside one.
+  void OnRgbdKeyframe(int robot, const RgbdKeyframe& keyframe);
   // Drops counted by the bridge, shown in the fleet state.
   void SetDroppedSamples(uint64_t dropped);
 
@@ -159,6 +167,13 @@ class GroundStation {
   Result<std::vector<CoverageRow>> CoverageSamples(int64_t mission) const;
   Result<std::vector<EventRow>> Events(int64_t mission) const;
   Time Now() const { return clock_->Now(); }  // The station clock.
+  // The mission's coloured 3D map (issue 14 §4) at the best poses the
+  // station has, built outside the station's lock. kNotFound for a mission
+  // without RGB-D keyframes (kept for the last few missions of this run).
+  Result<std::vector<mapping::ColorVoxelPoint>> Map3dPoints(
+      int64_t mission,
+      mapping::ColorMap3d::PointKind kind = mapping::ColorMap3d::PointKind::kMean) const;
+  std::optional<StationMap3dStats> Map3dStats(int64_t mission) const;
 
   // For tests and the final report.
   std::optional<int64_t> live_mission() const;
@@ -244,6 +259,10 @@ class GroundStation {
   bool fleet_changed_ = false;  // A RobotState arrived since the last fleet state went out.
   uint64_t dropped_samples_ = 0;
   Time next_frontiers_{};
+  // Issue 14 §4: the 3D maps of the last kKeptMap3d missions, by mission id.
+  static constexpr size_t kKeptMap3d = 4;
+  std::map<int64_t, std::shared_ptr<StationMap3d>> map3d_;
+  uint64_t rgbd_outside_missions_ = 0;  // RGB-D keyframes no mission took.
 };
 
 }  // namespace cartomatic::gcs
