@@ -139,3 +139,13 @@ cartomatic_bench_test(NAME gcs_latency_bench_smoke
 cartomatic_executable(gcs_map_bench SOURCES gcs_map_bench.cpp
   DEPS cartomatic_mapping cartomatic_gcs_station cartomatic_gcs_storage cartomatic_evaluation
        cartomatic_sim cartomatic_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# The coloured 3D map against the world's true surfaces (issue 14 §4,
+# docs/map3d.md): one robot's drive in the generated building, its RGB-D
+# keyframes at the true and at the SLAM poses. `map3d_bench --seconds 120
+# [--json]`. Smoke (--check): a 60 s drive meets the targets at true poses
+# (mean <= 2 cm, p95 <= 5 cm, coverage >= 90 %).
+cartomatic_executable(map3d_bench SOURCES map3d_bench.cpp
+  DEPS cartomatic_sim cartomatic_slam cartomatic_control cartomatic_evaluation cartomatic_node
+       cartomatic_dds cartomatic_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+cartomatic_bench_test(NAME map3d_bench_smoke COMMAND map3d_bench --check TIMEOUT 600)
