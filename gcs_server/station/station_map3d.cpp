@@ -17,7 +17,8 @@ Status StationMap3d::Add(int robot, const RgbdKeyframe& keyframe) {
     ++stats_.refused;
     return InvalidArgumentError(what + ": " + s.message());
   }
-  const std::pair<int, uint32_t> key{robot, keyframe.seq};
+  const std::tuple<int, uint32_t, int64_t> key{robot, keyframe.seq,
+                                               keyframe.frame.stamp.time_since_epoch().count()};
   const auto it = std::lower_bound(seen_.begin(), seen_.end(), key);
   if (it != seen_.end() && *it == key) return Status::Ok();  // A repeat.
   if (held_.size() >= options_.max_keyframes) {

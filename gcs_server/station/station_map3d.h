@@ -23,6 +23,7 @@
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <tuple>
 #include <vector>
 
 #include "shared/core/pose2.h"
@@ -63,7 +64,7 @@ class StationMap3d {
   // REQUIRES: options.map.Validate().ok().
   StationMap3d(const StationMap3dOptions& options, const Clock* clock);
 
-  // Keeps the keyframe (once per (robot, seq); a repeat is ignored). Invalid
+  // Keeps the keyframe (once per (robot, seq, stamp); a repeat is ignored). Invalid
   // frames are refused: kInvalidArgument naming the robot and the seq.
   Status Add(int robot, const RgbdKeyframe& keyframe);
 
@@ -90,7 +91,8 @@ class StationMap3d {
   const Clock* clock_;
   mutable std::mutex mu_;
   std::vector<Held> held_;
-  std::vector<std::pair<int, uint32_t>> seen_;  // Sorted (robot, seq).
+  // Sorted (robot, seq, stamp in us): a restarted node numbers from 0 again.
+  std::vector<std::tuple<int, uint32_t, int64_t>> seen_;
   mapping::ColorMap3d map_;
   size_t inserted_ = 0;  // held_[0, inserted_) are in map_.
   std::optional<Time> last_rebuild_;
