@@ -15,11 +15,14 @@
 // export time and size; the keyframes' wire bytes per second (average and the
 // peak over any 1 s).
 //
-//   map3d_bench [--seconds 120] [--seed 1] [--json]
+//   map3d_bench [--seconds 120] [--seed 1] [--json] [--octomap]
+// --octomap (only where liboctomap-dev was found at configure time): the same
+// keyframes into OctoMap's ColorOcTree, for the comparison in docs/map3d.md.
 //   map3d_bench --check   (CTest smoke: 60 s drive; true poses: mean <= 2 cm,
 //                          p95 <= 5 cm, coverage >= 90 %)
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <deque>
@@ -37,6 +40,10 @@
 #include "shared/io/ply_writer.h"
 #include "shared/mapping/color_map3d.h"
 #include "tests/bench/slam_drive.h"
+
+#ifdef CARTOMATIC_HAVE_OCTOMAP
+#include <octomap/ColorOcTree.h>
+#endif
 
 namespace cartomatic::bench {
 namespace {
@@ -180,13 +187,76 @@ std::vector<uint8_t> Seen(const std::vector<Placed>& placed,
   return seen;
 }
 
+#ifdef CARTOMATIC_HAVE_OCTOMAP
+// The same keyframes (true poses) into OctoMap's ColorOcTree at the same
+// voxel size: with its free-space ray casting (insertPointCloud, the usual
+// use) or points only (updateNode per point). Distance of the occupied
+// leaves' centres to the true surfaces; time and OctoMap's own memory figure.
+nlohmann::json OctomapFigures(const sim::World3D& world, const std::vector<Placed>& placed,
+                              bool ray_cast) {
+  const mapping::ColorMap3dOptions o;
+  octomap::ColorOcTree tree(o.voxel_size);
+  const auto t0 = Clock::now();
+  for (const Placed& p : placed) {
+    const Eigen::Isometry3d cam = LiftPose2(p.truth) * p.keyframe.camera_in_robot;
+    const RgbdFrame& f = p.keyframe.frame;
+    octomap::Pointcloud cloud;
+    std::vector<std::array<uint8_t, 3>> colours;
+    for (int v = 0; v < f.intrinsics.height; ++v) {
+      for (int u = 0; u < f.intrinsics.width; ++u) {
+        const uint16_t mm = f.DepthMm(u, v);
+        if (mm == 0 || mm * 1e-3 < o.min_depth || mm * 1e-3 > o.max_depth) continue;
+        Eigen::Vector3d q = cam * BackProject(f.intrinsics, u, v, mm * 1e-3);
+        if (q.z() < -o.floor_tolerance || q.z() > o.max_height) continue;
+        if (q.z() <= o.floor_tolerance) q.z() = 0.0;
+        cloud.push_back(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                        static_cast<float>(q.z()));
+        const size_t i = 3 * (static_cast<size_t>(v) * f.intrinsics.width + u);
+        colours.push_back({f.rgb[i], f.rgb[i + 1], f.rgb[i + 2]});
+      }
+    }
+    const octomap::point3d origin(static_cast<float>(cam.translation().x()),
+                                  static_cast<float>(cam.translation().y()),
+                                  static_cast<float>(cam.translation().z()));
+    if (ray_cast) {
+      tree.insertPointCloud(cloud, origin, o.max_depth + 0.5, /*lazy_eval=*/true);
+    } else {
+      for (size_t k = 0; k < cloud.size(); ++k) tree.updateNode(cloud[k], true, true);
+    }
+    for (size_t k = 0; k < cloud.size(); ++k) {
+      tree.integrateNodeColor(cloud[k].x(), cloud[k].y(), cloud[k].z(), colours[k][0],
+                              colours[k][1], colours[k][2]);
+    }
+  }
+  tree.updateInnerOccupancy();
+  const double seconds = Seconds(t0);
+  std::vector<double> d;
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const octomap::point3d c = it.getCoordinate();
+    d.push_back(world.DistanceToSurface(Eigen::Vector3d(c.x(), c.y(), c.z()), 1.0));
+  }
+  std::sort(d.begin(), d.end());
+  double sum = 0.0;
+  for (double x : d) sum += x;
+  return {{"ray_cast", ray_cast},
+          {"frames_per_s", placed.size() / std::max(seconds, 1e-9)},
+          {"memory_bytes", tree.memoryUsage()},
+          {"occupied_leaves", d.size()},
+          {"mean_m", d.empty() ? 0.0 : sum / d.size()},
+          {"p95_m", d.empty() ? 0.0 : d[d.size() * 95 / 100]}};
+}
+#endif
+
 struct Run {
+  nlohmann::json octomap = nlohmann::json::array();
   MapFigures truth, slam;
   size_t keyframes = 0;
   double average_bytes_per_s = 0.0, peak_bytes_per_s = 0.0, seconds = 0.0, ate = 0.0;
 };
 
-Run Drive(double seconds, uint64_t seed) {
+Run Drive(double seconds, uint64_t seed, bool with_octomap) {
+  (void)with_octomap;
   const sim::Building b = sim::GenerateBuilding(sim::BuildingOptions{});
   sim::World world(b.occupancy);
   Result<sim::World3D> w3 = sim::World3D::Create(
@@ -282,6 +352,12 @@ Run Drive(double seconds, uint64_t seed) {
   const std::vector<uint8_t> seen = Seen(placed, samples, mapping::ColorMap3dOptions{}.max_depth);
   r.truth = Evaluate(world3d, placed, true, samples, seen);
   r.slam = Evaluate(world3d, placed, false, samples, seen);
+#ifdef CARTOMATIC_HAVE_OCTOMAP
+  if (with_octomap) {
+    r.octomap.push_back(OctomapFigures(world3d, placed, false));
+    r.octomap.push_back(OctomapFigures(world3d, placed, true));
+  }
+#endif
   return r;
 }
 
@@ -303,21 +379,24 @@ int main(int argc, char** argv) {
   CLI::App app("The coloured 3D map against the world's true surfaces (docs/map3d.md)");
   double seconds = 120.0;
   uint64_t seed = 1;
-  bool check = false, json = false;
+  bool check = false, json = false, octomap = false;
   app.add_option("--seconds", seconds, "Simulated drive time")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "Building paints/objects, noise and route");
   app.add_flag("--check", check, "60 s drive; fail below the issue 14 targets (true poses)");
   app.add_flag("--json", json, "One JSON object instead of text");
+  app.add_flag("--octomap", octomap,
+               "Also OctoMap's ColorOcTree on the same keyframes (built with liboctomap-dev)");
   CLI11_PARSE(app, argc, argv);
   if (check) seconds = 60.0;
-  const cartomatic::bench::Run r = cartomatic::bench::Drive(seconds, seed);
+  const cartomatic::bench::Run r = cartomatic::bench::Drive(seconds, seed, octomap);
   const nlohmann::json out = {{"seconds", r.seconds},
                               {"keyframes", r.keyframes},
                               {"slam_ate_rmse_m", r.ate},
                               {"bandwidth_average_bytes_per_s", r.average_bytes_per_s},
                               {"bandwidth_peak_bytes_per_s", r.peak_bytes_per_s},
                               {"true_poses", cartomatic::bench::Json(r.truth)},
-                              {"slam_poses", cartomatic::bench::Json(r.slam)}};
+                              {"slam_poses", cartomatic::bench::Json(r.slam)},
+                              {"octomap_true_poses", r.octomap}};
   std::printf("%s\n", out.dump(json ? -1 : 2).c_str());
   if (!check) return 0;
   const bool ok =
