@@ -50,6 +50,7 @@ RgbdFrame DecimateRgbdFrame(const RgbdFrame& frame, int factor);
 
 struct RgbdKeyframerStats {
   uint64_t frames = 0;           // Offered.
+  uint64_t refused = 0;          // Invalid, or smaller than the decimation.
   uint64_t keyframes = 0;        // Selected.
   uint64_t too_fast = 0;         // Skipped while turning faster than max_turn_rate.
   uint64_t unbracketed = 0;      // Dropped: no scan pose pair around them.

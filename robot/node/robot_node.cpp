@@ -300,8 +300,6 @@ std::vector<MapTile> RobotNode::TakeTiles(Time now) { return broadcaster_.TakeTi
 std::vector<Keyframe> RobotNode::TakeKeyframes() { return broadcaster_.TakeKeyframes(); }
 
 // --- RGB-D keyframes (issue 14 §4). ---
-Status RobotNode::OnRgbdFrame(const RgbdFrame& frame) { return rgbd_keyframer_.OnFrame(frame); }
-
 std::vector<RgbdKeyframe> RobotNode::TakeRgbdKeyframes() { return rgbd_keyframer_.Take(); }
 
 std::optional<RgbdKeyframe> RobotNode::TakeFullResolutionRgbdKeyframe() {
@@ -551,6 +549,25 @@ NodeDiagnostics RobotNode::diagnostics() const {
   d.time_lost = time_lost_;
   d.scans_not_inserted = scans_not_inserted_;
   return d;
+}
+
+// --- RGB-D (issue 14). ---------------------------------------------------
+void RobotNode::OnRgbdFrame(const RgbdFrame& frame) {
+  (void)rgbd_keyframer_.OnFrame(frame);  // Issue 14 §4; a refusal is in its stats.
+  ++rgbd_received_;
+  latest_rgbd_ = frame;
+  rgbd_queue_.push_back(frame);
+  while (rgbd_queue_.size() > kRgbdQueueCapacity) {
+    rgbd_queue_.pop_front();
+    ++rgbd_dropped_;
+  }
+}
+
+std::vector<RgbdFrame> RobotNode::TakeRgbdFrames() {
+  std::vector<RgbdFrame> frames(std::make_move_iterator(rgbd_queue_.begin()),
+                                std::make_move_iterator(rgbd_queue_.end()));
+  rgbd_queue_.clear();
+  return frames;
 }
 
 }  // namespace cartomatic::node

@@ -17,6 +17,7 @@
 #ifndef CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
 #define CARTOMATIC_ROBOT_NODE_ROBOT_NODE_H_
 
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -113,12 +114,22 @@ class RobotNode {
   // Front ultrasonic range (m, nullopt: no echo) and bumper.
   void OnProximity(std::optional<double> front_range, bool bumper);
 
-  // --- fleet ---
-  // --- RGB-D (issue 14 §4) ---
-  // A registered depth + colour frame (30 Hz): a candidate RGB-D keyframe,
-  // placed at the SLAM pose interpolated to its stamp once the next scan is
-  // in. kInvalidArgument for a frame that does not Validate().
-  Status OnRgbdFrame(const RgbdFrame& frame);
+  // --- RGB-D (issue 14) ---
+  // A Kinect frame (RgbdImage): kept as the latest and queued for the
+  // consumers (calibration, the 3D map), at most kRgbdQueueCapacity frames,
+  // the oldest dropped (and counted) beyond.
+  static constexpr size_t kRgbdQueueCapacity = 8;
+  void OnRgbdFrame(const RgbdFrame& frame);
+  const std::optional<RgbdFrame>& latest_rgbd_frame() const { return latest_rgbd_; }
+  // Drains the queue, oldest first.
+  std::vector<RgbdFrame> TakeRgbdFrames();
+  int64_t rgbd_frames_received() const { return rgbd_received_; }
+  int64_t rgbd_frames_dropped() const { return rgbd_dropped_; }
+
+  // --- RGB-D keyframes (issue 14 §4) ---
+  // Every frame OnRgbdFrame takes is also a candidate RGB-D keyframe, placed
+  // at the SLAM pose interpolated to its stamp once the next scan is in
+  // (rgbd_keyframer.h); frames it refuses are counted in its stats.
   // The selected RGB-D keyframes (decimated) for the station, oldest first.
   std::vector<RgbdKeyframe> TakeRgbdKeyframes();
   // The last selected keyframe at full resolution (a local journal's feed).
@@ -221,6 +232,12 @@ class RobotNode {
   // mount until the robot calibrates its camera (robot/perception).
   RgbdKeyframer rgbd_keyframer_;
   Eigen::Isometry3d RgbdKeyframeMount() const;
+
+  // RGB-D (issue 14).
+  std::optional<RgbdFrame> latest_rgbd_;
+  std::deque<RgbdFrame> rgbd_queue_;
+  int64_t rgbd_received_ = 0;
+  int64_t rgbd_dropped_ = 0;
 };
 
 }  // namespace cartomatic::node
