@@ -28,9 +28,9 @@ Status ValidateRgbdKeyframerOptions(const RgbdKeyframerOptions& o) {
   if (!(o.max_pose_gap > 0.0)) {
     return InvalidArgumentError("rgbd keyframes: max_pose_gap must be positive");
   }
-  if (o.decimation < 1 || o.decimation > 16) {
-    return InvalidArgumentError("rgbd keyframes: decimation must be in 1..16, got " +
-                                std::to_string(o.decimation));
+  if (o.max_width < 16 || o.max_width > 640) {
+    return InvalidArgumentError("rgbd keyframes: max_width must be in 16..640, got " +
+                                std::to_string(o.max_width));
   }
   if (o.max_buffered_frames < 1 || o.max_pending_keyframes < 1) {
     return InvalidArgumentError("rgbd keyframes: buffer sizes must be >= 1");
@@ -107,10 +107,10 @@ Status RgbdKeyframer::OnFrame(const RgbdFrame& frame) {
     ++stats_.refused;
     return s;
   }
-  if (frame.intrinsics.width < options_.decimation ||
-      frame.intrinsics.height < options_.decimation) {
+  const int factor = std::max(1, frame.intrinsics.width / options_.max_width);
+  if (frame.intrinsics.height < factor) {
     ++stats_.refused;
-    return InvalidArgumentError("rgbd keyframes: frame smaller than the decimation");
+    return InvalidArgumentError("rgbd keyframes: frame too flat for its decimation");
   }
   if (!options_.enabled) return Status::Ok();
   ++stats_.frames;
@@ -176,7 +176,8 @@ void RgbdKeyframer::OnPose(Time stamp, const Pose2& pose, uint32_t lidar_keyfram
     last_keyframe_ = {k.frame.stamp, chosen_pose};
     ++stats_.keyframes;
     RgbdKeyframe small = k;
-    small.frame = DecimateRgbdFrame(k.frame, options_.decimation);
+    small.frame =
+        DecimateRgbdFrame(k.frame, std::max(1, k.frame.intrinsics.width / options_.max_width));
     full_ = std::move(k);
     pending_.push_back(std::move(small));
     if (pending_.size() > options_.max_pending_keyframes) {

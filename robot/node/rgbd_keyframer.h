@@ -10,7 +10,8 @@
 // 30 Hz: a frame waits for the next scan), so the pose error is SLAM's, not a
 // frame-to-scan delay's (0.5 m/s x 25 ms = 12 mm otherwise).
 //
-// Decimation by an integer factor (640 x 480 -> 160 x 120 at 4): the depth of
+// Decimation by an integer factor (640 x 480 -> 160 x 120 at 4, the factor
+// from max_width): the depth of
 // a block is its centre pixel's (or the nearest valid pixel to the centre),
 // never a mean, which would invent points between a foreground edge and the
 // wall behind it; colour is the block's mean over pixels with depth.
@@ -32,13 +33,15 @@ namespace cartomatic::node {
 
 struct RgbdKeyframerOptions {
   bool enabled = true;
-  double min_translation = 0.3;    // m since the last keyframe...
-  double min_rotation = 0.26;      // ...or rad (15°).
-  double min_period = 1.0;         // s between keyframes at most once (the rate cap).
-  double max_turn_rate = 0.6;      // rad/s: no keyframe while turning faster.
-  double max_pose_gap = 0.2;       // s: bracketing scan poses further apart are not interpolated.
-  int decimation = 4;              // Sent image = camera image / this (both axes).
-  size_t max_buffered_frames = 6;  // Frames waiting for their bracketing scan pose.
+  double min_translation = 0.3;  // m since the last keyframe...
+  double min_rotation = 0.26;    // ...or rad (15°).
+  double min_period = 1.0;       // s between keyframes at most once (the rate cap).
+  double max_turn_rate = 0.6;    // rad/s: no keyframe while turning faster.
+  double max_pose_gap = 0.2;     // s: bracketing scan poses further apart are not interpolated.
+  // Sent image at most this wide: decimated by max(1, width / max_width)
+  // on both axes (640 x 480 -> 160 x 120; a 160 x 120 camera is sent as is).
+  int max_width = 160;
+  size_t max_buffered_frames = 6;     // Frames waiting for their bracketing scan pose.
   size_t max_pending_keyframes = 32;  // Untaken keyframes kept, oldest dropped.
 };
 
@@ -50,7 +53,7 @@ RgbdFrame DecimateRgbdFrame(const RgbdFrame& frame, int factor);
 
 struct RgbdKeyframerStats {
   uint64_t frames = 0;           // Offered.
-  uint64_t refused = 0;          // Invalid, or smaller than the decimation.
+  uint64_t refused = 0;          // Invalid, or too flat for the decimation.
   uint64_t keyframes = 0;        // Selected.
   uint64_t too_fast = 0;         // Skipped while turning faster than max_turn_rate.
   uint64_t unbracketed = 0;      // Dropped: no scan pose pair around them.

@@ -42,6 +42,7 @@ TEST(DecimateRgbdFrameTest, KeepsGeometryAndEdges) {
 
 TEST(RgbdKeyframerTest, SelectsOnMotionWithTheRateCap) {
   RgbdKeyframerOptions o;
+  o.max_width = 16;  // The 64-pixel test frames are sent at a quarter.
   o.min_translation = 0.3;
   o.min_period = 1.0;
   RgbdKeyframer k(o);
@@ -94,13 +95,14 @@ TEST(RgbdKeyframerTest, StandingStillOrTurningFastGivesNoNewKeyframes) {
 
 TEST(RgbdKeyframerTest, BadInputIsRefused) {
   RgbdKeyframerOptions o;
-  o.decimation = 0;
-  EXPECT_NE(ValidateRgbdKeyframerOptions(o).message().find("decimation"), std::string::npos);
+  o.max_width = 0;
+  EXPECT_NE(ValidateRgbdKeyframerOptions(o).message().find("max_width"), std::string::npos);
   RgbdKeyframer k({});
   RgbdFrame f = Frame(1.0);
   f.depth_mm.pop_back();
   EXPECT_EQ(k.OnFrame(f).code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(k.OnFrame(Frame(1.0, 2, 2)).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(k.OnFrame(Frame(1.0, 640, 2)).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(k.stats().refused, 2u);
 }
 
 }  // namespace

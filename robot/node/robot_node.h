@@ -74,7 +74,7 @@ struct RobotNodeOptions {
   LocalisationMonitorOptions localisation;
   RelocaliserOptions relocalisation;
   // RGB-D keyframes for the station's 3D map (issue 14 §4; config key
-  // "rgbd_keyframes"): motion thresholds, rate cap, decimation.
+  // "rgbd_keyframes"): motion thresholds, rate cap, max_width.
   RgbdKeyframerOptions rgbd_keyframes;
 };
 

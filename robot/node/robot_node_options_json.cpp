@@ -171,7 +171,7 @@ Result<RobotNodeOptions> ParseRobotNodeOptions(const nlohmann::json& j,
                                  {"min_rotation", Number(&o.rgbd_keyframes.min_rotation)},
                                  {"min_period", Number(&o.rgbd_keyframes.min_period)},
                                  {"max_turn_rate", Number(&o.rgbd_keyframes.max_turn_rate)},
-                                 {"decimation", Integer(&o.rgbd_keyframes.decimation)}})},
+                                 {"max_width", Integer(&o.rgbd_keyframes.max_width)}})},
   };
   CARTO_RETURN_IF_ERROR(ReadObject(j, "", top));
   CARTO_RETURN_IF_ERROR(ValidateRobotNodeOptions(o));

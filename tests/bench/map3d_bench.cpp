@@ -284,9 +284,7 @@ Run Drive(double seconds, uint64_t seed, bool with_octomap) {
   sim::KinectOptions kinect;
   kinect.width = 320;
   kinect.height = 240;
-  node::RgbdKeyframerOptions ko;
-  ko.decimation = 2;  // 160 x 120 on the wire.
-  node::RgbdKeyframer keyframer(ko);
+  node::RgbdKeyframer keyframer({});  // max_width 160: 160 x 120 on the wire.
   std::mt19937_64 rng(seed);
   const Eigen::Isometry3d mount = NominalCameraInRobot();
   std::vector<Placed> placed;
