@@ -1,6 +1,7 @@
 #include "gcs_server/app/gcs_bridge.h"
 
 #include "shared/dds/conversions.h"
+#include "shared/dds/rgbd_keyframe_conversions.h"
 
 namespace cartomatic::gcs {
 Result<std::unique_ptr<GcsBridge>> GcsBridge::Create(const GcsBridgeOptions& options) {
@@ -56,6 +57,11 @@ Status GcsBridge::Start(GroundStation* station) {
   // Its own commands come back too; the station knows their missions.
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &*mission_reader_, [station](MissionCommand c) { station->OnMissionCommand(c); }));
+  // Issue 14 §4: RGB-D keyframes into the mission's 3D map.
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&endpoints_->reader<cartomatic_msgs_RgbdKeyframe>(),
+                                         [station](dds::RobotSample<RgbdKeyframe> k) {
+                                           station->OnRgbdKeyframe(k.robot_id, k.data);
+                                         }));
   loop_->Start();
   return Status::Ok();
 }

@@ -34,6 +34,7 @@
 #include "robot/node/peer_filter.h"
 #include "robot/node/peer_table.h"
 #include "robot/node/relocaliser.h"
+#include "robot/node/rgbd_keyframer.h"
 #include "robot/node/wheel_odometry.h"
 #include "robot/planning/lattice_planner.h"
 #include "robot/slam/slam_o_matic.h"
@@ -72,6 +73,9 @@ struct RobotNodeOptions {
   // relocalisation's search (config keys "localisation" and "relocalisation").
   LocalisationMonitorOptions localisation;
   RelocaliserOptions relocalisation;
+  // RGB-D keyframes for the station's 3D map (issue 14 §4; config key
+  // "rgbd_keyframes"): motion thresholds, rate cap, max_width.
+  RgbdKeyframerOptions rgbd_keyframes;
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
@@ -121,6 +125,16 @@ class RobotNode {
   std::vector<RgbdFrame> TakeRgbdFrames();
   int64_t rgbd_frames_received() const { return rgbd_received_; }
   int64_t rgbd_frames_dropped() const { return rgbd_dropped_; }
+
+  // --- RGB-D keyframes (issue 14 §4) ---
+  // Every frame OnRgbdFrame takes is also a candidate RGB-D keyframe, placed
+  // at the SLAM pose interpolated to its stamp once the next scan is in
+  // (rgbd_keyframer.h); frames it refuses are counted in its stats.
+  // The selected RGB-D keyframes (decimated) for the station, oldest first.
+  std::vector<RgbdKeyframe> TakeRgbdKeyframes();
+  // The last selected keyframe at full resolution (a local journal's feed).
+  std::optional<RgbdKeyframe> TakeFullResolutionRgbdKeyframe();
+  const RgbdKeyframerStats& rgbd_keyframe_stats() const { return rgbd_keyframer_.stats(); }
 
   // --- fleet ---
   void OnPeerState(const PeerState& peer);
@@ -227,6 +241,10 @@ class RobotNode {
   double time_lost_ = 0.0;  // Closed losses (s).
   Time lost_stamp_{};       // Last scan stamp while lost.
   int scans_not_inserted_ = 0;
+  // RGB-D keyframes (issue 14 §4). The extrinsic they carry: the nominal
+  // mount until the robot calibrates its camera (robot/perception).
+  RgbdKeyframer rgbd_keyframer_;
+  Eigen::Isometry3d RgbdKeyframeMount() const;
 
   // RGB-D (issue 14).
   std::optional<RgbdFrame> latest_rgbd_;

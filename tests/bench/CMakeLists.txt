@@ -152,3 +152,20 @@ if(BUILD_TESTING)
   cartomatic_bench_test(NAME pose_graph_bench
     COMMAND pose_graph_bench --check --benchmark_filter=NONE)
 endif()
+# The coloured 3D map against the world's true surfaces (issue 14 §4,
+# docs/map3d.md): one robot's drive in the generated building, its RGB-D
+# keyframes at the true and at the SLAM poses. `map3d_bench --seconds 120
+# [--json]`. Smoke (--check): a 60 s drive meets the targets at true poses
+# (mean <= 2 cm, p95 <= 5 cm, coverage >= 90 %).
+cartomatic_executable(map3d_bench SOURCES map3d_bench.cpp
+  DEPS cartomatic_sim cartomatic_slam cartomatic_control cartomatic_evaluation cartomatic_node
+       cartomatic_dds cartomatic_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+cartomatic_bench_test(NAME map3d_bench_smoke COMMAND map3d_bench --check TIMEOUT 600)
+# Optional: OctoMap's ColorOcTree on the same keyframes (--octomap), for the
+# comparison in docs/map3d.md; only the benchmark links it.
+find_package(octomap QUIET)
+if(octomap_FOUND)
+  target_include_directories(map3d_bench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(map3d_bench PRIVATE ${OCTOMAP_LIBRARIES})
+  target_compile_definitions(map3d_bench PRIVATE CARTOMATIC_HAVE_OCTOMAP=1)
+endif()
