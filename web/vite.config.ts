@@ -9,6 +9,9 @@ export default defineConfig({
     emptyOutDir: true,
     target: 'es2022',
     sourcemap: true,
+    // three.js (~575 kB minified, ~145 kB gzip) is one lazily loaded chunk, scene3d-*.js,
+    // fetched only when the 3D view first opens (src/view3d.ts); the first bundle stays small.
+    chunkSizeWarningLimit: 650,
   },
   server: {
     host: '127.0.0.1',

@@ -83,10 +83,27 @@ export const api = {
     const response = await request('GET', `/missions/${id}/tiles${q}`);
     return response.arrayBuffer();
   },
+
+  /** The mission's coloured 3D map (binary PLY, docs/api.md); null when it has none yet (404). */
+  async map3dPly(id: number): Promise<ArrayBuffer | null> {
+    try {
+      const response = await request('GET', `/missions/${id}/map3d.ply`);
+      return await response.arrayBuffer();
+    } catch (e) {
+      if (e instanceof ApiError && e.status === 404) return null;
+      throw e;
+    }
+  },
 };
 
-export type DownloadName = 'map.pgm' | 'map.yaml' | 'map.png' | 'bundle.zip';
-export const DOWNLOADS: readonly DownloadName[] = ['map.pgm', 'map.yaml', 'map.png', 'bundle.zip'];
+export type DownloadName = 'map.pgm' | 'map.yaml' | 'map.png' | 'map3d.ply' | 'bundle.zip';
+export const DOWNLOADS: readonly DownloadName[] = [
+  'map.pgm',
+  'map.yaml',
+  'map.png',
+  'map3d.ply',
+  'bundle.zip',
+];
 
 export function downloadUrl(mission: number, name: DownloadName): string {
   return `${BASE}/missions/${mission}/${name}`;

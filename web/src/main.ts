@@ -15,6 +15,7 @@ import { Replay } from './replay';
 import { TileStore } from './tile_store';
 import { TrailStore } from './trails';
 import type { Fleet, Mission, Point, ServerMessage, TileFrame } from './types';
+import { View3d, type View3dState } from './view3d';
 
 /** Read-only counters for the end-to-end test (tests/), updated live. */
 interface DebugHook {
@@ -22,6 +23,13 @@ interface DebugHook {
   readonly maxTileVersion: number;
   readonly fleetFrames: number;
   readonly knownCells: number;
+  /** The 3D view (view3d.ts): its state, points shown, loads of map3d.ply, frames drawn. */
+  readonly map3dState: View3dState;
+  readonly map3dPoints: number;
+  readonly map3dLoads: number;
+  readonly map3dRenders: number;
+  /** Draws the 3D scene now and returns the draw's wall time in ms (null before it exists). */
+  map3dRenderNow(): number | null;
 }
 declare global {
   interface Window {
@@ -67,6 +75,19 @@ async function main(): Promise<void> {
     get knownCells() {
       return tiles.knownCells;
     },
+    get map3dState() {
+      return view3d.state;
+    },
+    get map3dPoints() {
+      return view3d.points;
+    },
+    get map3dLoads() {
+      return view3d.loads;
+    },
+    get map3dRenders() {
+      return view3d.renders;
+    },
+    map3dRenderNow: () => view3d.renderNow(),
   });
 
   // ---- views ----
@@ -80,6 +101,7 @@ async function main(): Promise<void> {
   const map = new MapView(byId<HTMLCanvasElement>('map-canvas'), byId('map-pane'), live, {
     onRobotClick: (id) => select(id === selected ? null : id),
   });
+  const view3d = new View3d(byId('map-pane'));
   const fleet = new FleetPanel(byId('fleet-panel'), byId('fleet-summary'), {
     onSelect: select,
     notify,
@@ -132,7 +154,10 @@ async function main(): Promise<void> {
       api.events(m.id),
     ]);
     if (seq !== historySeq || missionId !== m.id) return;
-    if (traj.status === 'fulfilled') trails.fill(traj.value);
+    if (traj.status === 'fulfilled') {
+      trails.fill(traj.value);
+      view3d.setLive(live.robots, trails);
+    }
     if (cov.status === 'fulfilled') {
       const t0 = m.started_t ?? 0;
       for (const [t, m2, fraction] of cov.value.samples) plot.add({ elapsed: t - t0, m2, fraction });
@@ -178,6 +203,7 @@ async function main(): Promise<void> {
       if (missionState === 'running' && m.state !== 'running') void missions.refresh();
     }
     missionState = m.state;
+    view3d.setMission(m.id, m.state);
     redrawLive();
   }
 
@@ -196,6 +222,7 @@ async function main(): Promise<void> {
     }
     live.robots = robots;
     if (f.mission?.state === 'running') trails.addFleet(f.t, f.robots);
+    view3d.setLive(robots, trails);
     redrawLive();
   }
 

@@ -10,6 +10,7 @@ const LABEL: Record<DownloadName, string> = {
   'map.pgm': 'PGM',
   'map.yaml': 'YAML',
   'map.png': 'PNG',
+  'map3d.ply': '3D PLY',
   'bundle.zip': 'Bundle',
 };
 
