@@ -131,3 +131,16 @@ cartomatic_bench_test(NAME gcs_latency_bench_smoke
 cartomatic_executable(gcs_map_bench SOURCES gcs_map_bench.cpp
   DEPS cartomatic_mapping cartomatic_gcs_station cartomatic_gcs_storage cartomatic_evaluation
        cartomatic_sim cartomatic_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# The dashboard's 3D view in headless Chromium (SwiftShader WebGL) on synthetic PLYs
+# of N points, the station's API answered in the page: `node view3d_bench.mjs --points
+# 50000,150000,300000` prints parse and draw times (docs/benchmarks.md). Smoke (--check):
+# each size shows exactly N points covering >= 5 % of the canvas. Skips (77) without
+# Chromium or a built web/dist.
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  cartomatic_bench_test(NAME view3d_bench_smoke
+    COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/view3d_bench.mjs
+      --points 20000,150000 --frames 3 --check
+      --out ${CMAKE_BINARY_DIR}/test-artifacts/view3d_bench TIMEOUT 180)
+endif()
