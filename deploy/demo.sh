@@ -7,11 +7,17 @@
 # the ground station's database and archive) land in out/demo.
 #
 # Usage: deploy/demo.sh [--headless] [--duration SECONDS] [--robots N] [--map MAP.yaml]
-#                       [--port P] [--speed X] [--strategy S] [--out DIR] [other cartomatic mission flags]
+#                       [--generate-building ROOMS] [--no-rgbd] [--port P] [--speed X]
+#                       [--strategy S] [--out DIR] [other cartomatic mission flags]
 # --headless: no operator — the mission starts by itself through the ground
 # station and the script ends with it. --duration is the mission's time limit in
 # simulated seconds (default: the contest's 30 minutes). Without ../shared/data it
 # falls back to a generated 14-room building.
+# RGB-D is on: the simulated Kinects render frames, the robots send keyframes and
+# the dashboard's 3D view (the "3D" switch over the map) shows the coloured 3D map
+# growing; map3d.ply is in the downloads afterwards. --no-rgbd runs the 2D mission
+# only. The world and the RGB-D settings go into OUT/demo_scenario.json (a
+# --scenario FILE of your own is used as it is).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
@@ -19,10 +25,41 @@ carto_install_packages
 carto_build
 carto_build_web
 
+# The scenario's RGB-D settings (docs/simulator.md, key `rgbd`): the simulated
+# Kinect at the mission's resolution and rate.
+RGBD_JSON='{"rate_hz": 2, "width": 160, "height": 120}'
+
+json_string() {  # a JSON string literal of $1
+  local s=${1//\\/\\\\}
+  s=${s//\"/\\\"}
+  printf '"%s"' "$s"
+}
+
 args=()
-has_robots=0 has_out=0 has_map=0 headless=0 port=8080
+robots=5 headless=0 port=8080 rgbd=1 out="$CARTO_ROOT/out/demo"
+world_json="" scenario_file=""
 while [ $# -gt 0 ]; do
   case "$1" in
+    --no-rgbd) rgbd=0; shift; continue ;;
+    --map)
+      [ $# -ge 2 ] || { say "--map needs a value (MAP.yaml)"; exit 2; }
+      [ -f "$2" ] || { say "--map: no file $2"; exit 2; }
+      world_json="\"map\": $(json_string "$(cd "$(dirname "$2")" && pwd)/$(basename "$2")")"
+      shift 2; continue ;;
+    --generate-building)
+      [ $# -ge 2 ] || { say "--generate-building needs a value (rooms)"; exit 2; }
+      [[ "$2" =~ ^[0-9]+$ ]] || { say "--generate-building: '$2' is not a number of rooms"; exit 2; }
+      world_json="\"building\": {\"rooms\": $2}"
+      shift 2; continue ;;
+    --scenario)
+      [ $# -ge 2 ] || { say "--scenario needs a value (FILE)"; exit 2; }
+      scenario_file="$2"; shift 2; continue ;;
+    --out)
+      [ $# -ge 2 ] || { say "--out needs a value (DIR)"; exit 2; }
+      out="$2"; shift 2; continue ;;
+    --robots)
+      [ $# -ge 2 ] || { say "--robots needs a value"; exit 2; }
+      robots="$2"; shift 2; continue ;;
     --duration)
       [ $# -ge 2 ] || { say "--duration needs a value (simulated seconds)"; exit 2; }
       args+=(--time-limit "$2"); shift 2; continue ;;
@@ -30,27 +67,36 @@ while [ $# -gt 0 ]; do
       [ $# -ge 2 ] || { say "--port needs a value"; exit 2; }
       port="$2"; shift 2; continue ;;
     --headless) headless=1; shift; continue ;;
-    --robots) has_robots=1 ;;
-    --out) has_out=1 ;;
-    --map|--scenario|--generate-building) has_map=1 ;;
   esac
   args+=("$1")
   shift
 done
-[ $has_robots -eq 1 ] || args+=(--robots 5)
-[ $has_out -eq 1 ] || args+=(--out "$CARTO_ROOT/out/demo")
+args+=(--robots "$robots" --out "$out")
 # The ground station is always there; with an operator, the mission waits for
 # the dashboard's start and everything stays up afterwards for the downloads.
 args+=(--gcs-port "$port")
 [ $headless -eq 1 ] || args+=(--operator)
-if [ $has_map -eq 0 ]; then
-  map="$CARTOMATIC_DATA/maps/hospital_section.yaml"
-  if [ -f "$map" ]; then
-    args+=(--map "$map")
-  else
-    say "No floor plan at $map: using a generated 14-room building"
-    args+=(--generate-building 14)
+if [ -n "$scenario_file" ]; then
+  args+=(--scenario "$scenario_file")
+else
+  if [ -z "$world_json" ]; then
+    map="$CARTOMATIC_DATA/maps/hospital_section.yaml"
+    if [ -f "$map" ]; then
+      world_json="\"map\": $(json_string "$map")"
+    else
+      say "No floor plan at $map: using a generated 14-room building"
+      world_json="\"building\": {\"rooms\": 14}"
+    fi
   fi
+  mkdir -p "$out"
+  scenario="$out/demo_scenario.json"
+  if [ $rgbd -eq 1 ]; then
+    printf '{%s, "robots": %s, "rgbd": %s}\n' "$world_json" "$robots" "$RGBD_JSON" >"$scenario"
+    say "RGB-D on: the dashboard's 3D view shows the 3D map; map3d.ply is offered afterwards"
+  else
+    printf '{%s, "robots": %s}\n' "$world_json" "$robots" >"$scenario"
+  fi
+  args+=(--scenario "$scenario")
 fi
 say "Running: cartomatic mission ${args[*]}"
 exec "$CARTO_BUILD/bin/cartomatic" mission "${args[@]}"

@@ -4,8 +4,14 @@
 // DDS; the test logs in with the printed token, starts the mission from the
 // UI, sees the robots move and the map grow on the canvas, aborts, downloads
 // map.pgm and checks that it parses. Screenshots are kept in --out.
+// With --rgbd the simulator renders RGB-D frames (the scenario's `rgbd` key,
+// docs/simulator.md) and the robots send keyframes; with --view3d the test also
+// opens the dashboard's 3D view during the mission and checks that it renders the
+// station's map3d.ply (points reported by the view, canvas pixels they change)
+// and that it grows, and that map3d.ply is offered and parses after the mission.
 //
 //   node tests/e2e/dashboard_e2e.mjs --bin BUILD/bin --out DIR [--domain 67]
+//        [--rgbd on|JSON] [--view3d 1]
 //
 // Exit 0 = pass, 1 = fail, 77 = skipped (no chromium or no built dashboard).
 import { spawn } from 'node:child_process';
@@ -25,7 +31,17 @@ const domain = args.domain ?? '67';
 const robots = args.robots ?? '3';
 // The world: a small generated building by default; --map runs a floor plan
 // (e.g. hospital_section for the README's screenshot, with --hold-until-m2 300).
-const world = args.map ? ['--map', args.map] : ['--generate-building', '5', '--seed', '3'];
+let world = args.map ? ['--map', args.map] : ['--generate-building', '5', '--seed', '3'];
+const view3d = Boolean(args.view3d && args.view3d !== '0');
+const rgbd = args.rgbd === undefined || args.rgbd === 'off' ? null
+  : args.rgbd === 'on' ? { rate_hz: 2, width: 160, height: 120 } : JSON.parse(args.rgbd);
+if (view3d && !rgbd) {
+  console.error('--view3d needs --rgbd (the 3D map is built from the robots\' RGB-D keyframes)');
+  process.exit(2);
+}
+// The 3D view's checks: points shown, and the share of the canvas they change.
+const MIN_POINTS_3D = 2000;
+const MIN_SHARE_3D = 0.02;
 const holdUntilM2 = Number(args['hold-until-m2'] ?? 0);
 const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
 
@@ -64,6 +80,15 @@ async function until(what, fn, timeoutMs) {
 
 // --- the mission, with the ground station, waiting for the operator ---
 const missionOut = path.join(out, 'mission');
+if (rgbd) {
+  // RGB-D is a scenario key: the same world as without it, written as a scenario file.
+  const scenario = args.map ? { map: path.resolve(args.map) } : { building: { rooms: 5, seed: 3 }, seed: 3 };
+  scenario.robots = Number(robots);
+  scenario.rgbd = rgbd;
+  const scenarioPath = path.join(out, 'scenario_rgbd.json');
+  fs.writeFileSync(scenarioPath, JSON.stringify(scenario, null, 2));
+  world = ['--scenario', scenarioPath];
+}
 const mission = spawn(path.join(bin, 'cartomatic'), [
   'mission', ...world, '--robots', robots, '--time-limit', '1800',
   '--operator', '--gcs-port', '0', '--domain', domain, '--out', missionOut,
@@ -82,8 +107,9 @@ try {
 
   browser = await chromium.launch({
     executablePath: chromiumPath,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync'],
+    // WebGL (the 3D view) without a GPU: ANGLE on SwiftShader (docs/operations.md).
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+      '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
   });
   const context = await browser.newContext({ viewport: { width: 1440, height: 900 }, acceptDownloads: true });
   const page = await context.newPage();
@@ -103,6 +129,17 @@ try {
   await until(`${robots} robots in the fleet panel`, async () => (await page.locator('#fleet-panel [data-robot-id]').count()) === Number(robots), 60000);
   await until('the live connection', async () => (await page.textContent('#connection-state'))?.includes('connected'), 20000);
   await page.screenshot({ path: path.join(out, '1_ready.png') });
+  if (view3d) {
+    // Before any mission the 3D view says so as text; it is not an error.
+    await page.click('#view-3d');
+    const state = await until('the 3D view to settle', async () => {
+      const s = await page.evaluate(() => window.__cartomatic.map3dState);
+      return s !== 'closed' && s !== 'loading' && s;
+    }, 60000);
+    if (state === 'error') throw new Error(`3D view before the mission: ${await page.textContent('#map3d-status')}`);
+    log(`3D view before the mission: ${state} ("${await page.textContent('#map3d-status')}")`);
+    await page.click('#view-2d');
+  }
 
   // Start a 3-robot mission from the UI, confirming the dialog.
   await page.fill('#start-robots', robots);
@@ -138,6 +175,7 @@ try {
   if (canvasLater === canvasAtStart) throw new Error('the map canvas did not change');
   const debug = await page.evaluate(() => ({ ...window.__cartomatic }));
   log(`map: ${debug.tilesReceived} tiles, ${debug.knownCells} known cells (from ${cellsAtStart}), ${debug.fleetFrames} fleet frames`);
+  if (view3d) await check3dView(page);
   if (holdUntilM2 > 0) {
     await until(`${holdUntilM2} m² explored`, async () => ((await fleet()).mission?.explored_m2 ?? 0) >= holdUntilM2, 600000);
     await sleep(1500);  // Let the map and the plot catch up.
@@ -173,6 +211,7 @@ try {
   for (const p of pixels) { if (p === 0) occupied++; else if (p === 254) free++; }
   if (occupied < 100 || free < 1000) throw new Error(`map.pgm is nearly empty: ${occupied} occupied, ${free} free pixels`);
   log(`map.pgm ${w}x${h}: ${occupied} occupied, ${free} free pixels`);
+  if (view3d) await checkMap3dDownload(page, missionId);
   await page.screenshot({ path: path.join(out, '3_after.png') });
   if (consoleErrors.length) log(`browser console errors (not fatal): ${consoleErrors.slice(0, 5).join(' | ')}`);
   log('PASS');
@@ -190,3 +229,84 @@ try {
   fs.writeFileSync(path.join(out, 'mission.log'), missionLog);
 }
 process.exit(failed ? 1 : 0);
+
+/** Opens the 3D view during the mission: it shows the station's points, draws them, and refreshes. */
+async function check3dView(page) {
+  const t0 = Date.now();
+  await page.click('#view-3d');
+  const hook = () => page.evaluate(() => ({
+    state: window.__cartomatic.map3dState, points: window.__cartomatic.map3dPoints,
+    loads: window.__cartomatic.map3dLoads, renders: window.__cartomatic.map3dRenders,
+  }));
+  const first = await until(`the 3D view to show >= ${MIN_POINTS_3D} points`, async () => {
+    const h = await hook();
+    if (h.state === 'error') throw new Error(`3D view: ${await page.textContent('#map3d-status')}`);
+    return h.state === 'ready' && h.points >= MIN_POINTS_3D && h;
+  }, 300000).catch(async (e) => {
+    throw new Error(`${e.message}; status "${await page.textContent('#map3d-status')}"`);
+  });
+  log(`3D view: ${first.points} points after ${((Date.now() - t0) / 1000).toFixed(1)} s (load ${first.loads})`);
+  const attr = Number(await page.getAttribute('#map3d-pane', 'data-points'));
+  if (attr !== first.points) throw new Error(`#map3d-pane data-points ${attr} != the hook's ${first.points}`);
+  // It refreshes while the mission runs: more loads, and the map grows.
+  const later = await until('the 3D map to grow on a later refresh', async () => {
+    const h = await hook();
+    return h.loads >= first.loads + 2 && h.points > first.points && h;
+  }, 240000);
+  log(`3D view: ${later.points} points at load ${later.loads}, ${later.renders} frames drawn`);
+  const share = await pointsShare(page);
+  log(`3D view: the points change ${(100 * share).toFixed(1)} % of the canvas`);
+  if (share < MIN_SHARE_3D) throw new Error(`the 3D map's points change ${(100 * share).toFixed(1)} % of the canvas (< ${100 * MIN_SHARE_3D} %)`);
+  await page.screenshot({ path: path.join(out, '2b_view3d.png') });
+  await page.click('#view-2d');
+}
+
+/** Share of the 3D canvas' pixels that change when the map's points are hidden (read back in the page). */
+async function pointsShare(page) {
+  const grab = (slot) => page.evaluate((key) => {
+    window.__cartomatic.map3dRenderNow();
+    const src = document.querySelector('#map3d-canvas');
+    const c = document.createElement('canvas');
+    c.width = src.width;
+    c.height = src.height;
+    const ctx = c.getContext('2d');
+    ctx.drawImage(src, 0, 0);
+    window[key] = ctx.getImageData(0, 0, c.width, c.height).data;
+  }, slot);
+  const toggle = '#map3d-pane input[data-layer3d="map"]';
+  await grab('__view3dWith');
+  await page.uncheck(toggle);
+  await grab('__view3dWithout');
+  await page.check(toggle);
+  return page.evaluate(() => {
+    const a = window.__view3dWith;
+    const b = window.__view3dWithout;
+    let changed = 0;
+    for (let i = 0; i < a.length; i += 4) {
+      if (Math.abs(a[i] - b[i]) + Math.abs(a[i + 1] - b[i + 1]) + Math.abs(a[i + 2] - b[i + 2]) > 24) ++changed;
+    }
+    return changed / (a.length / 4);
+  });
+}
+
+/** After the mission: the missions list offers map3d.ply, and it is a binary PLY of coloured points. */
+async function checkMap3dDownload(page, missionId) {
+  const link = page.locator(`#missions-list [data-mission-id="${missionId}"] a[data-download="map3d.ply"]`);
+  await until('the map3d.ply link', async () => (await link.count()) > 0, 15000);
+  const href = await link.first().getAttribute('href');
+  const bytes = Buffer.from(await page.evaluate(async (url) => {
+    const r = await fetch(url);
+    if (!r.ok) throw new Error(`GET ${url}: ${r.status}`);
+    return Array.from(new Uint8Array(await r.arrayBuffer()));
+  }, href));
+  const end = bytes.indexOf('end_header\n');
+  if (end < 0) throw new Error('map3d.ply has no end_header');
+  const header = bytes.subarray(0, end).toString('latin1');
+  const vertices = Number(header.match(/element vertex (\d+)/)?.[1] ?? -1);
+  for (const want of ['format binary_little_endian 1.0', 'property float x', 'property float y', 'property float z',
+    'property uchar red', 'property uchar green', 'property uchar blue']) {
+    if (!header.includes(want)) throw new Error(`map3d.ply header lacks "${want}": ${JSON.stringify(header)}`);
+  }
+  if (vertices < MIN_POINTS_3D) throw new Error(`map3d.ply has ${vertices} vertices (< ${MIN_POINTS_3D})`);
+  log(`map3d.ply: ${vertices} points, ${bytes.length} bytes`);
+}
