@@ -76,7 +76,7 @@ export class Scene3d {
   };
   private frame_ = 0;
   private userMoved_ = false;
-  private framed_ = false;
+  private framedOnRobots_ = false; // before the first points, the view looks at the robots once
   private renders_ = 0;
   private lastRenderMs_ = 0;
 
@@ -135,7 +135,7 @@ export class Scene3d {
       this.scene_.add(this.points_);
       const box = geometry.boundingBox!;
       this.setGrid_(box.min.x, box.min.y, box.max.x, box.max.y);
-      if (!this.framed_) this.frame(false);
+      this.frame(false); // follows the growing map until the operator moves the camera
     } else {
       geometry.dispose();
     }
@@ -174,7 +174,9 @@ export class Scene3d {
 
   /** The robots' current poses as arrows along their heading. */
   setRobots(robots: readonly Pose3dMarker[]): void {
-    while (this.robots_.children.length > robots.length) this.robots_.remove(this.robots_.children.at(-1)!);
+    while (this.robots_.children.length > robots.length) {
+      this.robots_.remove(this.robots_.children.at(-1)!);
+    }
     robots.forEach((r, i) => {
       let mesh = this.robots_.children[i] as Mesh | undefined;
       if (!mesh) {
@@ -187,7 +189,7 @@ export class Scene3d {
       mesh.rotation.set(0, 0, r.theta - Math.PI / 2);
       mesh.userData['robot'] = r.id;
     });
-    if (!this.framed_ && !this.points_ && robots.length > 0) {
+    if (!this.framedOnRobots_ && !this.points_ && robots.length > 0) {
       let [x0, y0, x1, y1] = [Infinity, Infinity, -Infinity, -Infinity];
       for (const r of robots) {
         x0 = Math.min(x0, r.x);
@@ -196,6 +198,8 @@ export class Scene3d {
         y1 = Math.max(y1, r.y);
       }
       this.setGrid_(x0 - 10, y0 - 10, x1 + 10, y1 + 10);
+      this.framedOnRobots_ = true;
+      this.frame(false);
     }
     this.invalidate();
   }
@@ -221,7 +225,6 @@ export class Scene3d {
       centre = new Vector3().addVectors(box.min, box.max).multiplyScalar(0.5);
       centre.z = 0;
       radius = Math.max(3, 0.5 * Math.hypot(box.max.x - box.min.x, box.max.y - box.min.y));
-      this.framed_ = true;
     } else {
       const robots = this.robots_.children;
       centre = new Vector3();

@@ -12,6 +12,7 @@ import type { TrailStore } from './trails';
 
 const REFRESH_MS = 3000;
 const TRAILS_MS = 1000; // trails are rebuilt at most this often while the view is open
+const ROBOTS_MS = 250; // robot arrows move at most this often (fleet frames come at up to 50 Hz)
 
 /** `data-state` of #map3d-pane. */
 export type View3dState = 'closed' | 'loading' | 'empty' | 'ready' | 'error';
@@ -29,6 +30,7 @@ export class View3d {
   private mission_: number | null = null;
   private missionState_: MissionState | null = null;
   private fetching_ = false;
+  private again_ = false; // asked for a fetch while one was under way
   private timer_ = 0;
   private loadedMission_: number | null = null; // the mission the shown points belong to
   private lastPly_: Uint8Array | null = null;
@@ -39,6 +41,7 @@ export class View3d {
   private trails_: TrailStore | null = null;
   private trailsRevision_ = -1;
   private trailsMs_ = 0;
+  private robotsMs_ = 0;
 
   constructor(container: HTMLElement) {
     const tab = (id: string, label: string, title: string) =>
@@ -149,20 +152,25 @@ export class View3d {
   private syncOverlays_(force: boolean): void {
     const scene = this.scene_;
     if (!scene) return;
-    scene.setRobots(this.robots_);
     const now = performance.now();
+    if (force || now - this.robotsMs_ > ROBOTS_MS) {
+      this.robotsMs_ = now;
+      scene.setRobots(this.robots_);
+    }
     const trails = this.trails_;
-    if (trails && trails.revision !== this.trailsRevision_ && (force || now - this.trailsMs_ > TRAILS_MS)) {
+    const due = force || now - this.trailsMs_ > TRAILS_MS;
+    if (trails && trails.revision !== this.trailsRevision_ && due) {
       this.trailsRevision_ = trails.revision;
       this.trailsMs_ = now;
       scene.setTrails(trails.entries());
     }
   }
 
-  /** Fetches now unless a fetch is under way (which then schedules the next one). */
+  /** Fetches now, or right after the fetch under way (its answer may predate the reason). */
   private kick_(): void {
     this.stopTimer_();
-    void this.fetch_();
+    if (this.fetching_) this.again_ = true;
+    else void this.fetch_();
   }
 
   private stopTimer_(): void {
@@ -188,6 +196,7 @@ export class View3d {
   private async fetch_(): Promise<void> {
     if (this.fetching_ || !this.wanted_()) return;
     this.fetching_ = true;
+    this.again_ = false;
     const mission = this.mission_;
     try {
       const scene = await this.loadScene_();
@@ -215,8 +224,9 @@ export class View3d {
     } finally {
       this.fetching_ = false;
       this.stopTimer_();
-      if (this.wanted_() && this.missionState_ === 'running') {
-        this.timer_ = window.setTimeout(() => void this.fetch_(), REFRESH_MS);
+      const again = this.again_ || mission !== this.mission_;
+      if (this.wanted_() && (again || this.missionState_ === 'running')) {
+        this.timer_ = window.setTimeout(() => void this.fetch_(), again ? 0 : REFRESH_MS);
       }
     }
   }
@@ -242,7 +252,8 @@ export class View3d {
     }
     if (ply !== null) {
       const when = new Date().toLocaleTimeString([], { hour12: false });
-      this.setState_(this.points_ > 0 ? 'ready' : 'empty', this.points_ > 0 ? '' : 'The 3D map has no points yet.');
+      if (this.points_ > 0) this.setState_('ready', '');
+      else this.setState_('empty', 'The 3D map has no points yet.');
       setText(this.info_, `${this.points_.toLocaleString('en-US')} points · ${when}`);
     } else {
       setText(this.info_, '');
