@@ -39,8 +39,13 @@ async function errorFrom(response: Response): Promise<ApiError> {
   return new ApiError(response.status, code, message);
 }
 
-async function request(method: string, path: string, body?: unknown): Promise<Response> {
-  const init: RequestInit = { method, credentials: 'same-origin', headers: {} };
+async function request(
+  method: string,
+  path: string,
+  body?: unknown,
+  headers: Record<string, string> = {},
+): Promise<Response> {
+  const init: RequestInit = { method, credentials: 'same-origin', headers: { ...headers } };
   if (body !== undefined) {
     init.body = JSON.stringify(body);
     (init.headers as Record<string, string>)['Content-Type'] = 'application/json';
@@ -51,7 +56,7 @@ async function request(method: string, path: string, body?: unknown): Promise<Re
   } catch (e) {
     throw new ApiError(0, 'NETWORK', `cannot reach the ground station (${String(e)})`);
   }
-  if (!response.ok) throw await errorFrom(response);
+  if (!response.ok && response.status !== 304) throw await errorFrom(response);
   return response;
 }
 
@@ -84,17 +89,29 @@ export const api = {
     return response.arrayBuffer();
   },
 
-  /** The mission's coloured 3D map (binary PLY, docs/api.md); null when it has none yet (404). */
-  async map3dPly(id: number): Promise<ArrayBuffer | null> {
+  /**
+   * The mission's coloured 3D map (binary PLY, docs/api.md): `ply` null when it has none yet
+   * (404); `unchanged` when the server answers 304 to the ETag of the last answer.
+   */
+  async map3dPly(id: number, etag: string | null): Promise<Map3dAnswer> {
     try {
-      const response = await request('GET', `/missions/${id}/map3d.ply`);
-      return await response.arrayBuffer();
+      const headers: Record<string, string> = etag ? { 'If-None-Match': etag } : {};
+      const response = await request('GET', `/missions/${id}/map3d.ply`, undefined, headers);
+      if (response.status === 304) return { ply: null, etag, unchanged: true };
+      const buffer = await response.arrayBuffer();
+      return { ply: buffer, etag: response.headers.get('ETag'), unchanged: false };
     } catch (e) {
-      if (e instanceof ApiError && e.status === 404) return null;
+      if (e instanceof ApiError && e.status === 404) return { ply: null, etag: null, unchanged: false };
       throw e;
     }
   },
 };
+
+export interface Map3dAnswer {
+  ply: ArrayBuffer | null;
+  etag: string | null;
+  unchanged: boolean;
+}
 
 export type DownloadName = 'map.pgm' | 'map.yaml' | 'map.png' | 'map3d.ply' | 'bundle.zip';
 export const DOWNLOADS: readonly DownloadName[] = [

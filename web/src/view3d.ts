@@ -34,6 +34,7 @@ export class View3d {
   private timer_ = 0;
   private loadedMission_: number | null = null; // the mission the shown points belong to
   private lastPly_: Uint8Array | null = null;
+  private etag_: string | null = null; // of the shown map3d.ply, when the server sends one
   private state_: View3dState = 'closed';
   private loads_ = 0;
   private points_ = 0;
@@ -137,6 +138,7 @@ export class View3d {
     this.missionState_ = state;
     if (changed) {
       this.lastPly_ = null;
+      this.etag_ = null;
       this.trailsRevision_ = -1;
     }
     if (changed || ended) this.kick_(); // a new mission's map, or the final one
@@ -204,17 +206,22 @@ export class View3d {
         this.setState_('empty', 'No mission yet: the 3D map appears while one runs.');
         return;
       }
-      const result = await api.map3dPly(mission);
+      const answer = await api.map3dPly(mission, this.loadedMission_ === mission ? this.etag_ : null);
       if (mission !== this.mission_) return; // superseded; the next fetch follows
-      if (result === null || result.byteLength === 0) {
+      const result = answer.ply;
+      if (answer.unchanged) {
+        this.showPoints_(scene, this.lastPly_, mission);
+      } else if (result === null || result.byteLength === 0) {
+        this.etag_ = null;
         this.showPoints_(scene, null, mission);
         this.setState_(
           'empty',
           this.missionState_ === 'running'
             ? 'No 3D data yet: the map appears when the robots send RGB-D keyframes.'
-            : 'This mission has no 3D map (RGB-D was off).',
+            : 'This mission has no 3D map: no RGB-D keyframe reached the station (RGB-D off?).',
         );
       } else {
+        this.etag_ = answer.etag;
         this.showPoints_(scene, new Uint8Array(result), mission);
       }
       ++this.loads_;
