@@ -37,6 +37,14 @@ if(BUILD_TESTING)
     cartomatic_bench_test(NAME ${_bench} COMMAND ${_bench} --check --benchmark_min_time=0.01)
   endforeach()
 
+  # rgbd_render_bench --check: noise-free RenderRgbd depth equals the exact 3D
+  # ray cast within 1 mm on >= 99 % of 9,600 sampled pixels, level and tilted
+  # mounts (figures: docs/benchmarks.md "Simulated Kinect").
+  cartomatic_executable(rgbd_render_bench SOURCES rgbd_render_bench.cpp
+    DEPS cartomatic_sim benchmark::benchmark)
+  cartomatic_bench_test(NAME rgbd_render_bench
+    COMMAND rgbd_render_bench --check --benchmark_min_time=0.01)
+
   # scan_matcher_bench --check: over its 256 cases, mean error against the truth
   # <= 30 mm and at most 4 off by > 0.1 m (2026-12-20: 24.1 / 24.2 mm; 2 / 1).
   cartomatic_executable(scan_matcher_bench SOURCES scan_matcher_bench.cpp
@@ -131,6 +139,16 @@ cartomatic_bench_test(NAME gcs_latency_bench_smoke
 cartomatic_executable(gcs_map_bench SOURCES gcs_map_bench.cpp
   DEPS cartomatic_mapping cartomatic_gcs_station cartomatic_gcs_storage cartomatic_evaluation
        cartomatic_sim cartomatic_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# The coloured 3D map against the world's true surfaces (issue 14 §4,
+# docs/map3d.md): one robot's drive in the generated building, its RGB-D
+# keyframes at the true and at the SLAM poses. `map3d_bench --seconds 120
+# [--json]`. Smoke (--check): a 60 s drive meets the targets at true poses
+# (mean <= 2 cm, p95 <= 5 cm, coverage >= 90 %).
+cartomatic_executable(map3d_bench SOURCES map3d_bench.cpp
+  DEPS cartomatic_sim cartomatic_slam cartomatic_control cartomatic_evaluation cartomatic_node
+       cartomatic_dds cartomatic_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+cartomatic_bench_test(NAME map3d_bench_smoke COMMAND map3d_bench --check TIMEOUT 600)
 
 # The dashboard's 3D view in headless Chromium (SwiftShader WebGL) on synthetic PLYs
 # of N points, the station's API answered in the page: `node view3d_bench.mjs --points
