@@ -103,9 +103,13 @@ RgbdKeyframer::RgbdKeyframer(const RgbdKeyframerOptions& options) : options_(opt
 }
 
 Status RgbdKeyframer::OnFrame(const RgbdFrame& frame) {
-  CARTO_RETURN_IF_ERROR(frame.Validate());
+  if (Status s = frame.Validate(); !s.ok()) {
+    ++stats_.refused;
+    return s;
+  }
   if (frame.intrinsics.width < options_.decimation ||
       frame.intrinsics.height < options_.decimation) {
+    ++stats_.refused;
     return InvalidArgumentError("rgbd keyframes: frame smaller than the decimation");
   }
   if (!options_.enabled) return Status::Ok();

@@ -13,6 +13,7 @@ cartomatic_library(cartomatic_dds LAYER adapter
     counters.cpp
     conversions.cpp
     rgbd_keyframe_conversions.cpp
+    rgbd_conversions.cpp
     dds_loop.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_msgs CycloneDDS::ddsc
   PRIVATE_DEPS ZLIB::ZLIB)
@@ -33,6 +34,8 @@ if(BUILD_TESTING)
   dds_unit_test(dds_conversions_test 80 SOURCES conversions_test.cpp DEPS cartomatic_dds ZLIB::ZLIB)
   dds_unit_test(dds_rgbd_keyframe_conversions_test 80 SOURCES rgbd_keyframe_conversions_test.cpp
     DEPS cartomatic_dds ZLIB::ZLIB)
+  add_unit_test(NAME dds_rgbd_conversions_test SOURCES rgbd_conversions_test.cpp
+    DEPS cartomatic_dds)
   dds_unit_test(dds_entities_test 81 SOURCES entities_test.cpp DEPS cartomatic_dds)
   target_compile_definitions(dds_entities_test PRIVATE
     CARTOMATIC_DEPLOY_CYCLONEDDS_XML="${CMAKE_SOURCE_DIR}/deploy/cyclonedds.xml")
