@@ -12,12 +12,12 @@
 #include "shared/core/status.h"
 #include "shared/dds/conversions.h"
 #include "shared/dds/entities.h"
+#include "shared/dds/rgbd_conversions.h"
 #include "shared/msgs/cartomatic.h"
 
 namespace cartomatic::dds {
 
-inline constexpr int kMaxRgbdWidth = cartomatic_msgs_MAX_RGBD_WIDTH;
-inline constexpr int kMaxRgbdHeight = cartomatic_msgs_MAX_RGBD_HEIGHT;
+// Image size limits: kMaxRgbdWidth, kMaxRgbdHeight (rgbd_conversions.h, RgbdImage's).
 
 // REQUIRES: keyframe.frame.Validate().ok(), size within kMaxRgbd*.
 Sample<cartomatic_msgs_RgbdKeyframe> ToMessage(int robot_id, const RgbdKeyframe& keyframe);
