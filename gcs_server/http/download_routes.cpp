@@ -17,9 +17,9 @@
 namespace cartomatic::gcs::http_internal {
 namespace {
 
-constexpr std::array<std::string_view, 7> kDownloads = {
-    "map.pgm",       "map.yaml",    "map.png",   "trajectories.json",
-    "coverage.json", "events.json", "bundle.zip"};
+constexpr std::array<std::string_view, 9> kDownloads = {
+    "map.pgm",     "map.yaml",  "map.png",          "trajectories.json", "coverage.json",
+    "events.json", "map3d.ply", "map3d_voxels.ply", "bundle.zip"};
 
 std::string SafeFilename(std::string_view name) {
   std::string out;
