@@ -102,6 +102,16 @@ if(BUILD_TESTING)
       --out ${CMAKE_BINARY_DIR}/test-artifacts/dashboard_e2e --domain 67)
     set_tests_properties(dashboard_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 600
       SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
+    # The dashboard's 3D view against the real stack with RGB-D on (issue 14 §4),
+    # domain 74: the view shows the station's map3d.ply during the mission, its
+    # points change >= 2 % of the canvas, it grows on later refreshes, and
+    # map3d.ply is offered and parses afterwards. Screenshots in
+    # test-artifacts/dashboard_3d_e2e.
+    add_test(NAME dashboard_3d_e2e COMMAND ${NODE_EXECUTABLE}
+      ${CMAKE_CURRENT_SOURCE_DIR}/e2e/dashboard_e2e.mjs --bin $<TARGET_FILE_DIR:cartomatic>
+      --out ${CMAKE_BINARY_DIR}/test-artifacts/dashboard_3d_e2e --domain 74 --rgbd on --view3d 1)
+    set_tests_properties(dashboard_3d_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 600
+      SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
   endif()
 endif()
 add_subdirectory(bench)
