@@ -169,3 +169,16 @@ if(octomap_FOUND)
   target_link_libraries(map3d_bench PRIVATE ${OCTOMAP_LIBRARIES})
   target_compile_definitions(map3d_bench PRIVATE CARTOMATIC_HAVE_OCTOMAP=1)
 endif()
+
+# The dashboard's 3D view in headless Chromium (SwiftShader WebGL) on synthetic PLYs
+# of N points, the station's API answered in the page: `node view3d_bench.mjs --points
+# 50000,150000,300000` prints parse and draw times (docs/benchmarks.md). Smoke (--check):
+# each size shows exactly N points covering >= 5 % of the canvas. Skips (77) without
+# Chromium or a built web/dist.
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  cartomatic_bench_test(NAME view3d_bench_smoke
+    COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/view3d_bench.mjs
+      --points 20000,150000 --frames 3 --check
+      --out ${CMAKE_BINARY_DIR}/test-artifacts/view3d_bench TIMEOUT 180)
+endif()
