@@ -1,4 +1,5 @@
 add_subdirectory(slam)
+add_subdirectory(perception)
 add_subdirectory(evaluation)
 add_subdirectory(sim)
 add_subdirectory(exploration)

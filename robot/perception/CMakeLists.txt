@@ -1,0 +1,13 @@
+# Layer 2: perception on the robot (issue 14 §3): robust plane and line fits
+# and the LIDAR–Kinect calibration (paper §IV). No I/O.
+cartomatic_library(cartomatic_perception LAYER algorithm
+  SOURCES
+    plane_fit.cpp
+    line_fit.cpp
+    kinect_calibration.cpp
+  PUBLIC_DEPS cartomatic_core)
+
+add_unit_test(NAME perception_plane_fit_test SOURCES plane_fit_test.cpp DEPS cartomatic_perception)
+add_unit_test(NAME perception_line_fit_test SOURCES line_fit_test.cpp DEPS cartomatic_perception)
+add_unit_test(NAME perception_kinect_calibration_test SOURCES kinect_calibration_test.cpp
+  DEPS cartomatic_perception)
