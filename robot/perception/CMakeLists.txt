@@ -11,3 +11,5 @@ add_unit_test(NAME perception_plane_fit_test SOURCES plane_fit_test.cpp DEPS car
 add_unit_test(NAME perception_line_fit_test SOURCES line_fit_test.cpp DEPS cartomatic_perception)
 add_unit_test(NAME perception_kinect_calibration_test SOURCES kinect_calibration_test.cpp
   DEPS cartomatic_perception)
+add_unit_test(NAME perception_kinect_calibration_sim_test SOURCES kinect_calibration_sim_test.cpp
+  DEPS cartomatic_perception cartomatic_sim)

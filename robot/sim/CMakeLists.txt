@@ -15,6 +15,7 @@ cartomatic_library(cartomatic_sim LAYER algorithm
     world3d.cpp
     world3d_catalogue.cpp
     rgbd_camera.cpp
+    calibration_sequence.cpp
   PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME sim_geometry_test SOURCES geometry_test.cpp DEPS cartomatic_sim)
