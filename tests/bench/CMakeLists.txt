@@ -131,3 +131,15 @@ cartomatic_bench_test(NAME gcs_latency_bench_smoke
 cartomatic_executable(gcs_map_bench SOURCES gcs_map_bench.cpp
   DEPS cartomatic_mapping cartomatic_gcs_station cartomatic_gcs_storage cartomatic_evaluation
        cartomatic_sim cartomatic_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# --- Perception --------------------------------------------------------------
+# LIDAR–Kinect calibration (issue 14 §3, paper §IV): 20 random mis-mounts (±5°,
+# ±5 cm), noise on, each in a room of its own generated building, the robot
+# turning in place; --check: every case calibrates, every angle within 0.2°,
+# every offset within 1 cm (figures: docs/benchmarks.md "Calibration").
+cartomatic_executable(calibration_bench SOURCES calibration_bench.cpp
+  DEPS cartomatic_perception cartomatic_sim)
+# The smoke run renders at 320 x 240 (all 20 cases; ~1 min); the recorded
+# figures are at 640 x 480.
+cartomatic_bench_test(NAME calibration_bench
+  COMMAND calibration_bench --check --width 320 --height 240 TIMEOUT 900)
