@@ -105,3 +105,15 @@ if(BUILD_TESTING)
   endif()
 endif()
 add_subdirectory(bench)
+
+# `cartomatic calibrate` (issue 14 §3, docs/perception.md): a mis-mounted robot
+# in a generated building calibrates (status ok); a robot the scenario does not
+# have is a clear error.
+add_test(NAME cartomatic_calibrate_smoke
+  COMMAND cartomatic calibrate --generate-building 4 --roll-deg 2 --pitch-deg -3 --yaw-deg 4
+          --dx-cm 3 --dy-cm -2 --dz-cm 1)
+set_tests_properties(cartomatic_calibrate_smoke PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"status\": \"ok\"" TIMEOUT 120)
+add_test(NAME cartomatic_calibrate_rejects_bad_robot COMMAND cartomatic calibrate --robot 3)
+set_tests_properties(cartomatic_calibrate_rejects_bad_robot PROPERTIES
+  PASS_REGULAR_EXPRESSION "--robot 3: the scenario has robots 0..0" TIMEOUT 120)

@@ -12,7 +12,8 @@ cartomatic_executable(cartomatic
     bench_explore_command.cpp
     mission_command.cpp
     mission_runner.cpp
-  DEPS cartomatic_io cartomatic_sim cartomatic_slam cartomatic_evaluation cartomatic_planning
+    calibrate_command.cpp
+  DEPS cartomatic_io cartomatic_sim cartomatic_slam cartomatic_evaluation cartomatic_planning cartomatic_perception
        cartomatic_exploration_sim cartomatic_mission_run cartomatic_sim_dds cartomatic_dds cartomatic_process
        CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The default map of bench-explore: $CARTOMATIC_DATA, else the configured folder.

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   AddBenchPlanCommand(app, runner);
   AddBenchExploreCommand(app, runner);
   AddMissionCommand(app, runner);
+  AddCalibrateCommand(app, runner);
   CLI11_PARSE(app, argc, argv);
   return runner.has_command() ? runner.Run() : 0;
 }

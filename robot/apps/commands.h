@@ -35,6 +35,7 @@ void AddSlamCommand(CLI::App& app, CommandRunner& runner);
 void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner);
 void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner);
 void AddMissionCommand(CLI::App& app, CommandRunner& runner);
+void AddCalibrateCommand(CLI::App& app, CommandRunner& runner);
 
 }  // namespace cartomatic::apps
 

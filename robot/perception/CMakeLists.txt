@@ -5,7 +5,8 @@ cartomatic_library(cartomatic_perception LAYER algorithm
     plane_fit.cpp
     line_fit.cpp
     kinect_calibration.cpp
-  PUBLIC_DEPS cartomatic_core)
+    calibration_json.cpp
+  PUBLIC_DEPS cartomatic_core nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME perception_plane_fit_test SOURCES plane_fit_test.cpp DEPS cartomatic_perception)
 add_unit_test(NAME perception_line_fit_test SOURCES line_fit_test.cpp DEPS cartomatic_perception)
