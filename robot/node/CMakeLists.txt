@@ -14,8 +14,9 @@ cartomatic_library(cartomatic_node LAYER algorithm
     relocaliser.cpp
     robot_node.cpp
     robot_node_options_json.cpp
+    calibration_phase.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_mapping cartomatic_slam cartomatic_exploration cartomatic_planning
-              cartomatic_control nlohmann_json::nlohmann_json)
+              cartomatic_control cartomatic_perception nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME node_fleet_map_test SOURCES fleet_map_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_peer_table_test SOURCES peer_table_test.cpp DEPS cartomatic_node)
@@ -36,3 +37,5 @@ add_unit_test(NAME node_robot_node_options_json_test SOURCES robot_node_options_
   DEPS cartomatic_node)
 add_unit_test(NAME node_wheel_odometry_test SOURCES wheel_odometry_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_keyframe_uploader_test SOURCES keyframe_uploader_test.cpp DEPS cartomatic_node)
+add_unit_test(NAME node_calibration_phase_test SOURCES calibration_phase_test.cpp
+  DEPS cartomatic_node)
