@@ -72,6 +72,8 @@ Status MissionMonitor::OnRobotReport(const RobotReport& report) {
     ++r.losses;
   }
   r.localisation = report.localisation;
+  r.calibration = report.calibration;
+  r.calibration_residual = report.calibration_residual;
   r.seen = true;
   r.last_report = report.stamp;
   r.mode = report.mode;

@@ -38,6 +38,9 @@ struct RobotReport {
   double distance = 0.0;  // Travelled since the start, from the pose estimates (m).
   std::string detail;     // Why the last transition happened.
   LocalisationState localisation = LocalisationState::kOk;  // The robot's own estimate.
+  // Issue 14 §3: the Kinect's calibration and its residual (m).
+  CalibrationState calibration = CalibrationState::kNone;
+  double calibration_residual = 0.0;
 };
 
 struct StampedPose2 {
@@ -92,6 +95,9 @@ struct RobotRecord {
   LocalisationState localisation = LocalisationState::kOk;
   int losses = 0;
   double time_lost_s = 0.0;
+  // The Kinect's calibration as last reported (issue 14 §3).
+  CalibrationState calibration = CalibrationState::kNone;
+  double calibration_residual = 0.0;
   std::vector<StampedPose2> estimated;  // RobotReport poses, in stamp order.
   std::vector<StampedPose2> truth;      // Ground-truth poses, in stamp order.
 };

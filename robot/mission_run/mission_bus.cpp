@@ -74,6 +74,8 @@ void MissionBus::OnRobotState(const cartomatic_msgs_RobotState& m, const dds::Sa
       report.distance = s->distance;
       report.detail = s->detail;
       report.localisation = s->localisation;
+      report.calibration = s->calibration;
+      report.calibration_residual = s->calibration_residual;
       if (Status st = supervisor_->OnRobotReport(report); !st.ok()) drops_.Count(Traits::kName, st);
     }
   }

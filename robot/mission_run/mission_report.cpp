@@ -103,6 +103,10 @@ json RobotSummary(const MissionReportInput& in, int robot) {
         {"losses", rec.losses},
         {"time_lost_s", rec.time_lost_s},
         {"recovered", rec.losses > 0 && rec.localisation != LocalisationState::kLost}}},
+      // Issue 14 §3: the Kinect's calibration at the mission's start.
+      {"calibration",
+       {{"state", std::string(CalibrationStateName(rec.calibration))},
+        {"residual_m", rec.calibration_residual}}},
       {"finished_after_s", rec.final_at && monitor.start_time()
                                ? json(ToSeconds(*rec.final_at - *monitor.start_time()))
                                : json(nullptr)},

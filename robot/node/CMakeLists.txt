@@ -39,3 +39,5 @@ add_unit_test(NAME node_wheel_odometry_test SOURCES wheel_odometry_test.cpp DEPS
 add_unit_test(NAME node_keyframe_uploader_test SOURCES keyframe_uploader_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_calibration_phase_test SOURCES calibration_phase_test.cpp
   DEPS cartomatic_node)
+add_unit_test(NAME node_robot_node_calibration_test SOURCES robot_node_calibration_test.cpp
+  DEPS cartomatic_node)

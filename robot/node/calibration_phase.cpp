@@ -15,26 +15,15 @@ Duration AbsDiff(Time a, Time b) { return a > b ? a - b : b - a; }
 
 }  // namespace
 
-const char* CalibrationStatusName(CalibrationStatus status) {
-  switch (status) {
-    case CalibrationStatus::kNone:
-      return "none";
-    case CalibrationStatus::kRunning:
-      return "running";
-    case CalibrationStatus::kOk:
-      return "ok";
-    case CalibrationStatus::kRefused:
-      return "refused";
-  }
-  return "none";
-}
-
-CalibrationPhase::CalibrationPhase(const CalibrationPhaseOptions& options)
-    : options_(options), camera_in_robot_(options.calibration.prior_camera_in_robot) {}
+CalibrationPhase::CalibrationPhase(const CalibrationPhaseOptions& options,
+                                   const perception::CalibrationOptions& calibration)
+    : options_(options),
+      calibration_options_(calibration),
+      camera_in_robot_(calibration.prior_camera_in_robot) {}
 
 void CalibrationPhase::Start(Time now, double heading) {
-  if (!options_.enabled || status_ != CalibrationStatus::kNone) return;
-  status_ = CalibrationStatus::kRunning;
+  if (!options_.enabled || status_ != CalibrationState::kNone) return;
+  status_ = CalibrationState::kRunning;
   start_ = now;
   target_heading_ = heading;
   at_rest_ = false;
@@ -42,19 +31,19 @@ void CalibrationPhase::Start(Time now, double heading) {
 }
 
 void CalibrationPhase::OnScan(const LaserScan& scan) {
-  if (status_ != CalibrationStatus::kRunning) return;
+  if (status_ != CalibrationState::kRunning) return;
   scans_.push_back(scan);
   if (scans_.size() > kKeptScans) scans_.erase(scans_.begin());
 }
 
 void CalibrationPhase::OnFrame(const RgbdFrame& frame) {
-  if (status_ != CalibrationStatus::kRunning || !at_rest_) return;
+  if (status_ != CalibrationState::kRunning || !at_rest_) return;
   if (frame.stamp - rest_since_ < options_.settle) return;
   pending_frame_ = frame;
 }
 
 double CalibrationPhase::Step(Time now, double heading) {
-  if (status_ != CalibrationStatus::kRunning) return 0.0;
+  if (status_ != CalibrationState::kRunning) return 0.0;
   if (now - start_ >= options_.budget) {
     Finish();
     return 0.0;
@@ -94,23 +83,23 @@ double CalibrationPhase::Step(Time now, double heading) {
 
 void CalibrationPhase::Finish() {
   if (views_.empty()) {
-    status_ = CalibrationStatus::kRefused;
+    status_ = CalibrationState::kRefused;
     refusal_ = "no views: no Kinect frame paired with a LIDAR scan within the " +
                std::to_string(std::chrono::duration<double>(options_.budget).count()) + " s budget";
     return;
   }
   Result<perception::CalibrationResult> r =
-      perception::CalibrateKinect(views_, options_.calibration);
+      perception::CalibrateKinect(views_, calibration_options_);
   views_.clear();
   scans_.clear();
   if (!r.ok()) {
-    status_ = CalibrationStatus::kRefused;
+    status_ = CalibrationState::kRefused;
     refusal_ = r.status().message();
     return;
   }
   result_ = std::move(r).value();
   camera_in_robot_ = result_->camera_in_robot;
-  status_ = CalibrationStatus::kOk;
+  status_ = CalibrationState::kOk;
 }
 
 }  // namespace cartomatic::node

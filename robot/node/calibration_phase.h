@@ -20,21 +20,13 @@
 #include <vector>
 
 #include "robot/perception/kinect_calibration.h"
+#include "shared/core/fleet.h"
 #include "shared/core/rgbd.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
 
 namespace cartomatic::node {
-
-// Wire values of RobotState.calibration (the IDL's constants).
-enum class CalibrationStatus : uint8_t {
-  kNone = 0,     // Not calibrated (RGB-D off, or not started).
-  kRunning = 1,  // Turning and collecting views.
-  kOk = 2,       // Calibrated: camera_in_robot() is the estimate.
-  kRefused = 3,  // The views could not determine the mount: the nominal one is kept.
-};
-const char* CalibrationStatusName(CalibrationStatus status);
 
 struct CalibrationPhaseOptions {
   bool enabled = true;                               // false: skipped (status NONE), nominal mount.
@@ -44,12 +36,14 @@ struct CalibrationPhaseOptions {
   double heading_tolerance = 0.05;                   // A step is done within this (rad).
   Duration settle = std::chrono::milliseconds(300);  // At rest before a view is taken.
   Duration max_pair_gap = std::chrono::milliseconds(40);  // Frame-scan stamp difference.
-  perception::CalibrationOptions calibration;             // lidar_in_robot and the prior mount.
 };
 
 class CalibrationPhase {
  public:
-  explicit CalibrationPhase(const CalibrationPhaseOptions& options);
+  // `calibration`: the fit's options, with the LIDAR mount and the prior
+  // (nominal) camera mount.
+  CalibrationPhase(const CalibrationPhaseOptions& options,
+                   const perception::CalibrationOptions& calibration);
 
   // Starts at `now` with the robot's heading (rad). No-op when disabled.
   void Start(Time now, double heading);
@@ -61,9 +55,9 @@ class CalibrationPhase {
   // budget is spent.
   double Step(Time now, double heading);
 
-  CalibrationStatus status() const { return status_; }
+  CalibrationState status() const { return status_; }
   bool done() const {
-    return status_ == CalibrationStatus::kOk || status_ == CalibrationStatus::kRefused;
+    return status_ == CalibrationState::kOk || status_ == CalibrationState::kRefused;
   }
   // The extrinsic to use: the estimate when OK, else the prior.
   const Eigen::Isometry3d& camera_in_robot() const { return camera_in_robot_; }
@@ -78,7 +72,8 @@ class CalibrationPhase {
   void Finish();
 
   CalibrationPhaseOptions options_;
-  CalibrationStatus status_ = CalibrationStatus::kNone;
+  perception::CalibrationOptions calibration_options_;
+  CalibrationState status_ = CalibrationState::kNone;
   Eigen::Isometry3d camera_in_robot_;
   Time start_{};
   double target_heading_ = 0.0;

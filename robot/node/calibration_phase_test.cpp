@@ -53,21 +53,26 @@ struct Harness {
   }
 };
 
-CalibrationPhaseOptions Options(const Harness& h) {
+CalibrationPhaseOptions Options() {
   CalibrationPhaseOptions o;
   o.views = 8;
-  o.calibration.lidar_in_robot = h.lidar;
-  o.calibration.pixel_stride = 1;  // 160 x 120, the mission's resolution.
+  return o;
+}
+
+perception::CalibrationOptions Fit(const Harness& h) {
+  perception::CalibrationOptions o;
+  o.lidar_in_robot = h.lidar;
+  o.pixel_stride = 1;  // 160 x 120, the mission's resolution.
   return o;
 }
 
 TEST(CalibrationPhaseTest, TurnsThroughItsViewsAndCalibrates) {
   Harness h;
   h.scene = perception::testing::RectangularRoom(5.0, 4.0);
-  CalibrationPhase phase(Options(h));
-  EXPECT_EQ(phase.status(), CalibrationStatus::kNone);
+  CalibrationPhase phase(Options(), Fit(h));
+  EXPECT_EQ(phase.status(), CalibrationState::kNone);
   h.Run(phase, 40.0);
-  ASSERT_EQ(phase.status(), CalibrationStatus::kOk) << phase.refusal();
+  ASSERT_EQ(phase.status(), CalibrationState::kOk) << phase.refusal();
   const MountAngles truth = MountAnglesOf(h.mount);
   const MountAngles got = MountAnglesOf(phase.camera_in_robot());
   EXPECT_NEAR(got.roll, truth.roll, 0.15 * kDeg);
@@ -82,11 +87,11 @@ TEST(CalibrationPhaseTest, RefusedInAnOpenHallKeepsTheNominalMount) {
   Harness h;
   h.scene = perception::testing::RectangularRoom(40.0, 40.0);
   h.start = Pose2(20.0, 20.0, 0.0);  // The walls beyond the Kinect's 4.5 m.
-  CalibrationPhaseOptions o = Options(h);
+  CalibrationPhaseOptions o = Options();
   o.views = 4;
-  CalibrationPhase phase(o);
+  CalibrationPhase phase(o, Fit(h));
   h.Run(phase, 40.0);
-  ASSERT_EQ(phase.status(), CalibrationStatus::kRefused);
+  ASSERT_EQ(phase.status(), CalibrationState::kRefused);
   EXPECT_THAT(phase.refusal(), HasSubstr("no wall seen by both sensors"));
   EXPECT_TRUE(phase.camera_in_robot().isApprox(NominalCameraInRobot()));
   EXPECT_EQ(phase.residual(), 0.0);
@@ -94,25 +99,25 @@ TEST(CalibrationPhaseTest, RefusedInAnOpenHallKeepsTheNominalMount) {
 
 TEST(CalibrationPhaseTest, BudgetEndsThePhaseWithoutFrames) {
   Harness h;
-  CalibrationPhaseOptions o = Options(h);
+  CalibrationPhaseOptions o = Options();
   o.budget = std::chrono::seconds(2);
-  CalibrationPhase phase(o);
+  CalibrationPhase phase(o, Fit(h));
   const Time t0 = Time() + std::chrono::seconds(5);
   phase.Start(t0, 0.0);
-  EXPECT_EQ(phase.status(), CalibrationStatus::kRunning);
+  EXPECT_EQ(phase.status(), CalibrationState::kRunning);
   EXPECT_EQ(phase.Step(t0 + std::chrono::seconds(1), 0.0), 0.0);  // At rest, waiting for a frame.
   phase.Step(t0 + std::chrono::seconds(3), 0.0);
-  EXPECT_EQ(phase.status(), CalibrationStatus::kRefused);
+  EXPECT_EQ(phase.status(), CalibrationState::kRefused);
   EXPECT_THAT(phase.refusal(), HasSubstr("no views"));
 }
 
 TEST(CalibrationPhaseTest, DisabledStaysNone) {
   Harness h;
-  CalibrationPhaseOptions o = Options(h);
+  CalibrationPhaseOptions o = Options();
   o.enabled = false;
-  CalibrationPhase phase(o);
+  CalibrationPhase phase(o, Fit(h));
   phase.Start(Time(), 0.0);
-  EXPECT_EQ(phase.status(), CalibrationStatus::kNone);
+  EXPECT_EQ(phase.status(), CalibrationState::kNone);
   EXPECT_EQ(phase.Step(Time() + std::chrono::seconds(1), 0.0), 0.0);
 }
 

@@ -13,6 +13,23 @@
 namespace cartomatic::node {
 namespace {
 
+// Issue 14 §3: the calibration phase runs only with RGB-D on, against this
+// robot's LIDAR mount.
+CalibrationPhaseOptions CalibrationPhaseOptionsFor(const RobotNodeOptions& options) {
+  CalibrationPhaseOptions o = options.calibration;
+  o.enabled = options.rgbd && options.calibration.enabled;
+  return o;
+}
+
+// The fit's options: this robot's LIDAR mount, the nominal camera mount as
+// the prior, every pixel of the mission's 160 x 120 frames.
+perception::CalibrationOptions CalibrationFitOptionsFor(const RobotNodeOptions& options) {
+  perception::CalibrationOptions o;
+  o.lidar_in_robot = options.slam.sensor_in_robot;
+  o.pixel_stride = 1;
+  return o;
+}
+
 // Obstacles for the planner: known cells at or above the exploration threshold.
 // Unknown space is not an obstacle (the goal is a frontier, next to unknown
 // space); the robot re-plans as it sees more and the follower's safety stops
@@ -62,6 +79,12 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   }
   if (!(o.odometry.track_separation > 0.0)) {
     return InvalidArgumentError("odometry.track_separation must be positive");
+  }
+  // Issue 14 §3.
+  if (o.calibration.views < 1 || !(o.calibration.turn_rate > 0.0) ||
+      o.calibration.budget <= Duration::zero() || o.calibration.settle < Duration::zero()) {
+    return InvalidArgumentError(
+        "calibration: views must be >= 1, turn_rate and budget positive, settle >= 0");
   }
   if (o.broadcast.share_level < 0 || o.broadcast.share_level > 4) {
     return InvalidArgumentError("share_level " + std::to_string(o.broadcast.share_level) +
@@ -113,7 +136,8 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       distance_anchor_(start.translation()),
       monitor_(options.localisation),
       relocaliser_(options.relocalisation, options.slam.matcher),
-      last_good_pose_(start) {
+      last_good_pose_(start),
+      calibration_(CalibrationPhaseOptionsFor(options), CalibrationFitOptionsFor(options)) {
   const Status valid = ValidateRobotNodeOptions(options);
   CARTO_CHECK(valid.ok());
   allocator_ = std::move(exploration::CreateAllocator(options.strategy, options.allocator).value());
@@ -122,6 +146,7 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
 RobotNode::~RobotNode() = default;
 
 void RobotNode::OnScan(const LaserScan& scan) {
+  calibration_.OnScan(scan);  // Issue 14 §3: kept while calibrating.
   std::vector<Eigen::Vector2d> peers;
   for (const PeerState& peer : peers_.Active(scan.stamp)) peers.push_back(peer.pose.translation());
   if (peers.empty()) {
@@ -452,6 +477,17 @@ control::TrackCommand RobotNode::Step(Time now) {
   ticked_ = true;
   last_tick_ = now;
   if (!mission_.on_mission() || mission_.Waiting(now)) return Stop();
+  // Issue 14 §3: calibrate the Kinect at the mission's start, turning in
+  // place, before exploring (a no-op with RGB-D off).
+  if (calibration_.status() == CalibrationState::kNone)
+    calibration_.Start(now, slam_.pose().theta());
+  if (calibration_.status() == CalibrationState::kRunning) {
+    const double rate = calibration_.Step(now, slam_.pose().theta());
+    const double half = 0.5 * rate * options_.follower.track_separation;
+    return control::TrackCommand{
+        -half, half,
+        rate == 0.0 ? control::FollowerState::kIdle : control::FollowerState::kTurningInPlace};
+  }
   // Lost: stand still while the relocaliser searches (a robot that does not
   // know where it is cannot follow a plan), then plan afresh.
   if (monitor_.lost()) return Stop();
@@ -518,6 +554,8 @@ RobotStatus RobotNode::status() const {
   s.detail = mission_.detail();
   s.localisation = monitor_.state();
   s.localisation_quality = monitor_.assessment().quality;
+  s.calibration = calibration_.status();
+  s.calibration_residual = calibration_.residual();
   return s;
 }
 
@@ -535,5 +573,9 @@ NodeDiagnostics RobotNode::diagnostics() const {
   d.scans_not_inserted = scans_not_inserted_;
   return d;
 }
+
+// --- RGB-D calibration (issue 14 §3) ---
+
+void RobotNode::OnCalibrationFrame(const RgbdFrame& frame) { calibration_.OnFrame(frame); }
 
 }  // namespace cartomatic::node

@@ -26,6 +26,7 @@
 #include "robot/exploration/allocator.h"
 #include "robot/exploration/target_selection.h"
 #include "robot/node/blocked_recovery.h"
+#include "robot/node/calibration_phase.h"
 #include "robot/node/fleet_map.h"
 #include "robot/node/localisation_monitor.h"
 #include "robot/node/map_broadcaster.h"
@@ -70,6 +71,12 @@ struct RobotNodeOptions {
   // relocalisation's search (config keys "localisation" and "relocalisation").
   LocalisationMonitorOptions localisation;
   RelocaliserOptions relocalisation;
+  // Issue 14 §3: with RGB-D on (Kinect frames arrive), the robot calibrates
+  // its Kinect against its LIDAR at the mission's start, turning in place,
+  // before exploring (calibration_phase.h; the LIDAR mount is slam's
+  // sensor_in_robot). Off: no calibration, the nominal mount.
+  bool rgbd = false;
+  CalibrationPhaseOptions calibration;
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
@@ -142,6 +149,15 @@ class RobotNode {
   // allocation, peers' as received.
   Grid2D<uint8_t> MergedMap() const { return fleet_.Merge(); }
 
+  // --- RGB-D calibration (issue 14 §3) ---
+  // A Kinect frame for the calibration phase (RobotNode::OnRgbdFrame hands
+  // each frame here); ignored unless the phase is running.
+  void OnCalibrationFrame(const RgbdFrame& frame);
+  // The extrinsic the RGB-D keyframes use: the calibrated one when the
+  // calibration succeeded, else the nominal prior.
+  const Eigen::Isometry3d& camera_in_robot() const { return calibration_.camera_in_robot(); }
+  const CalibrationPhase& calibration() const { return calibration_; }
+
  private:
   control::TrackCommand Step(Time now);  // Tick without the bookkeeping.
   void AddScanToSlam(const LaserScan& scan);
@@ -200,6 +216,7 @@ class RobotNode {
   double time_lost_ = 0.0;  // Closed losses (s).
   Time lost_stamp_{};       // Last scan stamp while lost.
   int scans_not_inserted_ = 0;
+  CalibrationPhase calibration_;  // Issue 14 §3.
 };
 
 }  // namespace cartomatic::node

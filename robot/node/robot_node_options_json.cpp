@@ -41,6 +41,15 @@ Reader Seconds(Duration* field) {
   };
 }
 
+// Issue 14 §3.
+Reader Boolean(bool* field) {
+  return [field](const nlohmann::json& v, const std::string& path) -> Status {
+    if (!v.is_boolean()) return InvalidArgumentError(path + ": expected true or false");
+    *field = v.get<bool>();
+    return Status::Ok();
+  };
+}
+
 Status ReadObject(const nlohmann::json& j, const std::string& where, const Readers& readers) {
   if (!j.is_object()) {
     return InvalidArgumentError((where.empty() ? "config" : where) + ": expected an object");
@@ -157,6 +166,13 @@ Result<RobotNodeOptions> ParseRobotNodeOptions(const nlohmann::json& j,
       {"growth_area", Number(&o.mission.growth_area)},
       {"growth_fraction", Number(&o.mission.growth_fraction)},
       {"default_time_limit", Seconds(&o.mission.default_time_limit)},
+      // Issue 14 §3: RGB-D on and the calibration phase (docs/node.md).
+      {"rgbd", Boolean(&o.rgbd)},
+      {"calibration", Object({{"enabled", Boolean(&o.calibration.enabled)},
+                              {"views", Integer(&o.calibration.views)},
+                              {"budget", Seconds(&o.calibration.budget)},
+                              {"turn_rate", Number(&o.calibration.turn_rate)},
+                              {"settle", Seconds(&o.calibration.settle)}})},
   };
   CARTO_RETURN_IF_ERROR(ReadObject(j, "", top));
   CARTO_RETURN_IF_ERROR(ValidateRobotNodeOptions(o));

@@ -57,6 +57,25 @@ TEST(RobotNodeOptionsJsonTest, LocalisationAndRelocalisationKeys) {
   EXPECT_EQ(o->localisation.recover_after, LocalisationMonitorOptions{}.recover_after);
 }
 
+// Issue 14 §3.
+TEST(RobotNodeOptionsJsonTest, RgbdAndCalibrationKeys) {
+  const nlohmann::json j = nlohmann::json::parse(
+      R"({"rgbd": true, "calibration": {"views": 8, "budget": 20, "turn_rate": 0.4}})");
+  Result<RobotNodeOptions> o = ParseRobotNodeOptions(j);
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_TRUE(o->rgbd);
+  EXPECT_EQ(o->calibration.views, 8);
+  EXPECT_EQ(o->calibration.budget, std::chrono::seconds(20));
+  EXPECT_DOUBLE_EQ(o->calibration.turn_rate, 0.4);
+  EXPECT_FALSE(ParseRobotNodeOptions(nlohmann::json::object())->rgbd);
+  EXPECT_THAT(ParseRobotNodeOptions(nlohmann::json::parse(R"({"rgbd": 1})")).status().message(),
+              ::testing::HasSubstr("rgbd: expected true or false"));
+  EXPECT_THAT(ParseRobotNodeOptions(nlohmann::json::parse(R"({"calibration": {"views": 0}})"))
+                  .status()
+                  .message(),
+              ::testing::HasSubstr("calibration: views must be >= 1"));
+}
+
 TEST(RobotNodeOptionsJsonTest, ErrorsNameTheKey) {
   auto error = [](const char* text) {
     return ParseRobotNodeOptions(nlohmann::json::parse(text)).status().message();

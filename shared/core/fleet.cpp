@@ -16,6 +16,9 @@ constexpr std::array<std::string_view, kMissionCommandKindCount> kCommandNames =
 constexpr std::array<std::string_view, kLocalisationStateCount> kLocalisationNames = {
     "ok", "degraded", "lost"};
 
+constexpr std::array<std::string_view, kCalibrationStateCount> kCalibrationNames = {
+    "none", "running", "ok", "refused"};
+
 constexpr std::array<std::string_view, 5> kEndNames = {"all_finished", "time_limit", "aborted",
                                                        "interrupted", "server_restart"};
 static_assert(static_cast<size_t>(MissionEnd::kServerRestart) + 1 == kEndNames.size());
@@ -44,6 +47,15 @@ std::optional<LocalisationState> LocalisationStateFromName(std::string_view name
 std::optional<LocalisationState> LocalisationStateFromWire(uint8_t value) {
   if (value >= kLocalisationStateCount) return std::nullopt;
   return static_cast<LocalisationState>(value);
+}
+
+std::string_view CalibrationStateName(CalibrationState state) {
+  return EnumName(kCalibrationNames, state);
+}
+
+std::optional<CalibrationState> CalibrationStateFromWire(uint8_t value) {
+  if (value >= kCalibrationStateCount) return std::nullopt;
+  return static_cast<CalibrationState>(value);
 }
 
 std::string_view MissionCommandKindName(MissionCommandKind kind) {

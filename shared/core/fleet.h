@@ -63,6 +63,20 @@ std::string_view LocalisationStateName(LocalisationState state);
 std::optional<LocalisationState> LocalisationStateFromName(std::string_view name);
 std::optional<LocalisationState> LocalisationStateFromWire(uint8_t value);
 
+// The RGB-D sensor's calibration against the LIDAR at the mission's start
+// (RobotState.calibration, CALIBRATION_* in shared/msgs/cartomatic.idl):
+// append only. robot/node/calibration_phase.h, docs/perception.md (issue 14).
+enum class CalibrationState : uint8_t {
+  kNone = 0,     // Not calibrated: RGB-D off, or not started.
+  kRunning = 1,  // Turning in place, collecting views.
+  kOk = 2,       // Calibrated: the robot uses the estimated extrinsic.
+  kRefused = 3,  // The views could not determine the mount: the nominal one is kept.
+};
+inline constexpr uint8_t kCalibrationStateCount = 4;
+// "none", "running", "ok", "refused"; "invalid" otherwise.
+std::string_view CalibrationStateName(CalibrationState state);
+std::optional<CalibrationState> CalibrationStateFromWire(uint8_t value);
+
 // MissionCommand.robot of a command for every robot (the wire's ALL_ROBOTS).
 inline constexpr int kAllRobots = -1;
 
@@ -126,6 +140,10 @@ struct RobotStatus {
   uint32_t keyframes_recorded = 0;        // Keyframes recorded since the node started.
   LocalisationState localisation = LocalisationState::kOk;
   double localisation_quality = 1.0;  // 0 (no agreement with the map) .. 1.
+  // Issue 14 §3: the Kinect's calibration and the RMS of its walls' offset
+  // equations (m; 0 unless kOk).
+  CalibrationState calibration = CalibrationState::kNone;
+  double calibration_residual = 0.0;
 };
 
 // Why a mission ended.

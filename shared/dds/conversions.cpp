@@ -136,6 +136,13 @@ static_assert(static_cast<uint8_t>(RobotMode::kAborted) == cartomatic_msgs_ROBOT
 static_assert(static_cast<uint8_t>(RobotMode::kStuck) == cartomatic_msgs_ROBOT_MODE_STUCK);
 static_assert(static_cast<uint8_t>(RobotMode::kFailed) == cartomatic_msgs_ROBOT_MODE_FAILED);
 static_assert(kRobotModeCount == cartomatic_msgs_ROBOT_MODE_FAILED + 1);
+static_assert(static_cast<uint8_t>(CalibrationState::kNone) == cartomatic_msgs_CALIBRATION_NONE);
+static_assert(static_cast<uint8_t>(CalibrationState::kRunning) ==
+              cartomatic_msgs_CALIBRATION_RUNNING);
+static_assert(static_cast<uint8_t>(CalibrationState::kOk) == cartomatic_msgs_CALIBRATION_OK);
+static_assert(static_cast<uint8_t>(CalibrationState::kRefused) ==
+              cartomatic_msgs_CALIBRATION_REFUSED);
+static_assert(kCalibrationStateCount == cartomatic_msgs_CALIBRATION_REFUSED + 1);
 static_assert(static_cast<uint8_t>(MissionCommandKind::kStart) == cartomatic_msgs_MISSION_START);
 static_assert(static_cast<uint8_t>(MissionCommandKind::kAbort) == cartomatic_msgs_MISSION_ABORT);
 static_assert(static_cast<uint8_t>(MissionCommandKind::kStopRobot) ==
@@ -248,6 +255,8 @@ Sample<cartomatic_msgs_RobotState> ToMessage(const RobotStatus& status) {
   CopyString(s->detail, sizeof(s->detail), status.detail);
   s->localisation = static_cast<uint8_t>(status.localisation);
   s->localisation_quality = static_cast<float>(status.localisation_quality);
+  s->calibration = static_cast<uint8_t>(status.calibration);
+  s->calibration_residual = static_cast<float>(status.calibration_residual);
   return s;
 }
 
@@ -450,6 +459,11 @@ Result<RobotStatus> FromMessage(const cartomatic_msgs_RobotState& m, const Messa
     return DataLossError(ctx + ": unknown localisation " + std::to_string(m.localisation));
   }
   CARTO_RETURN_IF_ERROR(CheckRange(ctx, "localisation_quality", m.localisation_quality, 0.0, 1.0));
+  if (!CalibrationStateFromWire(m.calibration)) {
+    return DataLossError(ctx + ": unknown calibration " + std::to_string(m.calibration));
+  }
+  CARTO_RETURN_IF_ERROR(
+      CheckRange(ctx, "calibration_residual", m.calibration_residual, 0.0, 1.0e3));
   RobotStatus out;
   out.robot = m.robot_id;
   out.stamp = FromMicros(m.stamp);
@@ -468,6 +482,8 @@ Result<RobotStatus> FromMessage(const cartomatic_msgs_RobotState& m, const Messa
   out.keyframes_recorded = m.keyframes_recorded;
   out.localisation = *LocalisationStateFromWire(m.localisation);
   out.localisation_quality = m.localisation_quality;
+  out.calibration = *CalibrationStateFromWire(m.calibration);
+  out.calibration_residual = m.calibration_residual;
   return out;
 }
 

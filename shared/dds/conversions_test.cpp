@@ -207,6 +207,22 @@ TEST(RobotStateConversion, RoundTrips) {
   EXPECT_DOUBLE_EQ(back->localisation_quality, 0.25);
 }
 
+// Issue 14 §3.
+TEST(RobotStateConversion, CarriesTheCalibration) {
+  RobotStatus s = MakeStatus();
+  s.calibration = CalibrationState::kOk;
+  s.calibration_residual = 0.004;
+  auto back = FromMessage(ToMessage(s).get(), Fleet(3));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->calibration, CalibrationState::kOk);
+  EXPECT_NEAR(back->calibration_residual, 0.004, 1e-7);
+  EXPECT_EQ(CalibrationStateName(back->calibration), "ok");
+  auto msg = ToMessage(s);
+  msg->calibration = 9;
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, "RobotState robot 2: unknown calibration 9"));
+}
+
 TEST(RobotStateConversion, RejectsAnUnknownLocalisationState) {
   auto msg = ToMessage(MakeStatus());
   msg->localisation = 7;

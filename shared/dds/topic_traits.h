@@ -135,6 +135,8 @@ struct TopicTraits<cartomatic_msgs_RobotState> {
         .Add(4, 4)
         .Add(1, 1)
         .Add(4, 4)
+        .Add(1, 1)  // calibration (issue 14 §3).
+        .Add(4, 4)  // calibration_residual.
         .bytes();
   }
 };
