@@ -39,6 +39,9 @@ struct RobotReport {
   std::string detail;     // Why the last transition happened.
   LocalisationState localisation = LocalisationState::kOk;  // The robot's own estimate.
   double localisation_quality = 1.0;                        // Its quality figure, 0..1.
+  // Issue 14 §3: the Kinect's calibration and its residual (m).
+  CalibrationState calibration = CalibrationState::kNone;
+  double calibration_residual = 0.0;
 };
 
 struct StampedPose2 {
@@ -98,6 +101,9 @@ struct RobotRecord {
   double time_degraded_s = 0.0;
   double worst_quality = 1.0;
   std::optional<Time> first_lost_at;
+  // The Kinect's calibration as last reported (issue 14 §3).
+  CalibrationState calibration = CalibrationState::kNone;
+  double calibration_residual = 0.0;
   std::vector<StampedPose2> estimated;  // RobotReport poses, in stamp order.
   std::vector<StampedPose2> truth;      // Ground-truth poses, in stamp order.
 };
