@@ -65,6 +65,10 @@ int Main(int argc, char** argv) {
                  "Keep the keyframes in DIR/keyframes.kfj (default: OUT/robot_N with --out)");
   app.add_option("--upload-rate", options.upload.rate,
                  "Keyframes per wall second re-sent to the ground station on its request");
+  bool rgbd = false;
+  app.add_flag("--rgbd", rgbd,
+               "This robot has a Kinect (RgbdImage): calibrate it at the mission's start "
+               "(overrides the config's \"rgbd\")");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -83,6 +87,7 @@ int Main(int argc, char** argv) {
     if (!parsed.ok()) return Fail(parsed.status().WithContext(config), 2);
     options.node = *parsed;
   }
+  if (rgbd) options.node.rgbd = true;
   if (domain >= 0) {
     options.domain = static_cast<uint32_t>(domain);
   } else {

@@ -118,6 +118,7 @@ mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
   o.scenario_file = options_.out_dir + "/scenario.json";
   o.starts = world_.starts;
   o.node_config = options_.node_config;
+  o.rgbd = world_.scenario.rgbd.enabled;  // The robots calibrate their Kinects (issue 14 §3).
   o.lockstep_timeout_s = options_.lockstep_timeout_s;
   // The mission decides when to stop; the simulator's own limit is a backstop.
   o.sim_duration = world_.scenario.time_limit + std::chrono::seconds(300);

@@ -147,6 +147,7 @@ Status FleetLauncher::StartFleet() {
       argv.push_back("--config");
       argv.push_back(options_.node_config);
     }
+    if (options_.rgbd) argv.push_back("--rgbd");
     Result<ChildRecord> node =
         Spawn(ChildRecord::Role::kRobot, r, "robot_" + std::to_string(r), std::move(argv), env);
     if (!node.ok()) return node.status();

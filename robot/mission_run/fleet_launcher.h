@@ -44,6 +44,7 @@ struct FleetLaunchOptions {
   std::string scenario_file;         // The resolved scenario the simulator runs.
   std::vector<Pose2> starts;         // One per robot (minirex-node --start).
   std::string node_config;           // minirex-node --config; empty = the node's defaults.
+  bool rgbd = false;                 // The scenario's robots have Kinects (minirex-node --rgbd).
   double lockstep_timeout_s = 10.0;  // cartomatic-sim --lockstep-timeout (wall).
   Duration sim_duration = std::chrono::minutes(35);  // cartomatic-sim --duration (simulated).
   // The station.
