@@ -83,6 +83,7 @@ Status MissionMonitor::OnRobotReport(const RobotReport& report) {
   r.mode = report.mode;
   r.detail = report.detail;
   r.distance_estimated = report.distance;
+  r.keyframes_recorded = report.keyframes_recorded;
   if (IsFinal(report.mode) && !r.final_at) r.final_at = report.stamp;
   if (report.mode == RobotMode::kAborted && !r.aborted_at) r.aborted_at = report.stamp;
   if (start_ && report.stamp >= *start_) InsertByStamp(&r.estimated, {report.stamp, report.pose});

@@ -39,6 +39,9 @@ struct RobotReport {
   std::string detail;     // Why the last transition happened.
   LocalisationState localisation = LocalisationState::kOk;  // The robot's own estimate.
   double localisation_quality = 1.0;                        // Its quality figure, 0..1.
+  // Keyframes recorded since the node started; final once the mode is
+  // (docs/node.md "Keeping the keyframes").
+  uint32_t keyframes_recorded = 0;
 };
 
 struct StampedPose2 {
@@ -88,6 +91,9 @@ struct RobotRecord {
   double distance_truth = 0.0;      // Summed over the ground-truth samples (m).
   std::optional<Time> final_at;     // First report in a final mode.
   std::optional<Time> aborted_at;   // First report in kAborted.
+  // Last reported; in a final mode the robot's final count (it records no
+  // more), which the station must hold at the end.
+  uint32_t keyframes_recorded = 0;
   // Localisation as the robot reports it: the last state, the losses (reports
   // turning lost) and the time between reports while lost (s).
   LocalisationState localisation = LocalisationState::kOk;

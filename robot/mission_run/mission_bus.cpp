@@ -75,6 +75,7 @@ void MissionBus::OnRobotState(const cartomatic_msgs_RobotState& m, const dds::Sa
       report.detail = s->detail;
       report.localisation = s->localisation;
       report.localisation_quality = s->localisation_quality;
+      report.keyframes_recorded = s->keyframes_recorded;
       if (Status st = supervisor_->OnRobotReport(report); !st.ok()) drops_.Count(Traits::kName, st);
     }
   }

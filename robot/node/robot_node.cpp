@@ -142,10 +142,13 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
     return;
   }
   // Keyframes go into the map only while the last scan was not bad and the
-  // robot is not lost (a bad scan's successor is withheld; docs/node.md).
-  slam_.set_insertions(monitor_.assessment().last != ScanVerdict::kBad);
+  // robot is not lost (a bad scan's successor is withheld; docs/node.md), and
+  // none once the robot is in a final mode: what it recorded is then complete
+  // and announced (docs/node.md "Keeping the keyframes").
+  const bool after_bad_scan = monitor_.assessment().last == ScanVerdict::kBad;
+  slam_.set_insertions(!after_bad_scan && recording_keyframes());
   const slam::SlamUpdate& u = last_update_ = slam_.AddScan(scan, wheels);
-  if (!slam_.insertions()) ++scans_not_inserted_;
+  if (after_bad_scan) ++scans_not_inserted_;
   if (slam_.scans() > 1) {
     // The points the match used (the far ones too in open space).
     const std::vector<Eigen::Vector2f> points = slam_.ScanPoints(scan, u.match_range);

@@ -143,6 +143,11 @@ class RobotNode {
   // first call after a start returns every tile).
   std::vector<MapTile> TakeTiles(Time now);
   std::vector<Keyframe> TakeKeyframes();
+  // False once the robot is in a final mode (done, aborted, stuck, failed:
+  // IsFinal): it records no keyframe until a new mission, so that what it has
+  // recorded by then is its final count, which the node announces at once
+  // (docs/node.md "Keeping the keyframes").
+  bool recording_keyframes() const { return !IsFinal(mission_.mode()); }
 
   RobotMode mode() const { return mission_.mode(); }
   const Pose2& pose() const { return slam_.pose(); }

@@ -176,6 +176,8 @@ void MinirexNode::OnClock(Time stamp) {
            .ok())
     ++write_errors_;
 
+  // The keyframes first: a RobotState never counts one still in the outbox.
+  PublishKeyframes();
   if (last_state_ == Time() || stamp - last_state_ >= FromSeconds(options_.state_period) ||
       stamp < last_state_) {
     PublishState(stamp);
@@ -186,7 +188,19 @@ void MinirexNode::OnClock(Time stamp) {
              .ok())
       ++write_errors_;
   }
+}
+
+void MinirexNode::AnnounceFinalCount() {
+  if (node_.recording_keyframes()) {
+    announced_final_ = false;
+    return;
+  }
+  // A final mode (reached on a clock or on a command): the node records no
+  // more, so its outbox and the count are final. Out now, on wall time: the
+  // simulator's clock may never move again (the mission is over).
   PublishKeyframes();
+  if (!last_clock_ || (announced_final_ && announced_recorded_ == keyframes_recorded_)) return;
+  PublishState(*last_clock_);
 }
 
 void MinirexNode::PublishKeyframes() {
@@ -233,8 +247,14 @@ void MinirexNode::PublishState(Time now) {
   m.stamp = now;
   m.dropped_samples = static_cast<uint32_t>(drops_.total());
   m.keyframes_recorded = keyframes_recorded_;
-  if (!endpoints_->writer<cartomatic_msgs_RobotState>().Write(dds::ToMessage(m)).ok())
+  if (!endpoints_->writer<cartomatic_msgs_RobotState>().Write(dds::ToMessage(m)).ok()) {
     ++write_errors_;
+    return;
+  }
+  if (IsFinal(m.mode)) {
+    announced_final_ = true;
+    announced_recorded_ = keyframes_recorded_;
+  }
 }
 
 Status MinirexNode::Run(const process::ShutdownSignal& shutdown) {
@@ -250,6 +270,7 @@ Status MinirexNode::Run(const process::ShutdownSignal& shutdown) {
 Result<int> MinirexNode::RunOnce(std::chrono::milliseconds timeout) {
   if (!wall_start_) wall_start_ = std::chrono::steady_clock::now();
   Result<int> handled = loop_->RunOnce(timeout);
+  AnnounceFinalCount();
   PumpUploads();
   return handled;
 }

@@ -78,6 +78,10 @@ class MinirexNode {
   void PublishState(Time now);
   // Journals and publishes the keyframes SLAM inserted since the last clock.
   void PublishKeyframes();
+  // After every DDS round: in a final mode (the node records no more), the
+  // outbox and a RobotState with the final keyframes_recorded go out at once,
+  // without waiting for a SimClock (docs/node.md "Keeping the keyframes").
+  void AnnounceFinalCount();
   // Re-sends the requested keyframes the upload rate allows now (wall time).
   void PumpUploads();
   Status WriteOutputs() const;
@@ -103,6 +107,9 @@ class MinirexNode {
   int64_t write_errors_ = 0;
   uint32_t seq_base_ = 0;            // The journal's next seq at start: numbering continues.
   uint32_t keyframes_recorded_ = 0;  // One past the last seq recorded.
+  // A RobotState in a final mode went out with this count (AnnounceFinalCount).
+  bool announced_final_ = false;
+  uint32_t announced_recorded_ = 0;
   int64_t journal_errors_ = 0;
   int64_t requests_ = 0;          // KeyframeRequests for this robot.
   int64_t uploaded_ = 0;          // Keyframes re-sent from the journal.
