@@ -91,7 +91,10 @@ json KeyframesJson(const MissionInfo& m) {
                       {"missing", k.missing}});
     complete = complete && k.missing == 0;
   }
-  return {{"robots", robots}, {"complete", complete}, {"in_map", m.map_keyframes}};
+  return {{"robots", robots},
+          {"complete", complete},
+          {"in_map", m.map_keyframes},
+          {"final_map", m.final_map}};
 }
 
 // The station's pose graph of the mission (docs/api.md "map_optimization");

@@ -104,8 +104,14 @@ Status GroundStation::Resume() {
     mission_now_ = std::max(mission_now_, r.newest);
     KeyframeLedger ledger(plan.robots, options_.keyframes);
     for (const auto& [robot, seq] : r.stored) ledger.Accept(robot, seq);
-    live_mission_ = std::make_unique<Live>(Live{
-        std::move(r.info), plan, std::move(r.map), mission_now_, {}, std::move(ledger), nullptr});
+    live_mission_ = std::make_unique<Live>(Live{std::move(r.info),
+                                                plan,
+                                                std::move(r.map),
+                                                mission_now_,
+                                                {},
+                                                std::move(ledger),
+                                                nullptr,
+                                                0});
     live_mission_->graph = MakeGraph(id);
     if (live_mission_->graph) {
       for (const KeyframeRow& row : stored)
@@ -184,6 +190,7 @@ void GroundStation::TakeKeyframe(Live* mission, int robot, const Keyframe& keyfr
   Keyframe placed = keyframe;
   if (mission->graph) placed.pose = mission->graph->Corrected(robot, keyframe);
   if (Status s = InsertKeyframe(placed, keyframe.stamp, &mission->map); !s.ok()) {
+    ++mission->refused_keyframes;
     RecordEvent(MakeEvent(mission->info.id, "alert",
                           "keyframe " + std::to_string(keyframe.seq) + " of robot " +
                               std::to_string(robot) + " refused: " + s.message(),
@@ -203,10 +210,20 @@ void GroundStation::FlushFinishing() {
   }
   finishing_->info.keyframes = finishing_->ledger.Counts();
   finishing_->info.map_keyframes = finishing_->map.keyframes();
+  finishing_->info.final_map = FinalMapComplete(*finishing_);
   if (last_ended_ && last_ended_->id == finishing_->info.id) {
     last_ended_->keyframes = finishing_->info.keyframes;
     last_ended_->map_keyframes = finishing_->info.map_keyframes;
+    last_ended_->final_map = finishing_->info.final_map;
   }
+}
+
+bool GroundStation::FinalMapComplete(const Live& m) const {
+  if (m.info.state == MissionState::kRunning) return false;
+  if (m.refused_keyframes > 0 || !m.ledger.Complete()) return false;
+  // The tiles of the map as it is are stored (EndMission, FlushFinishing);
+  // the final optimisation's were stored by its swap (OnGraphMap).
+  return !m.graph || m.graph->FinalApplied();
 }
 
 void GroundStation::OnRobotTile(int robot, const MapTile& tile) {
@@ -308,6 +325,7 @@ void GroundStation::EndMission(MissionEnd end, Outbox* out) {
   live.info.keyframes = live.ledger.Counts();
   live.info.map_keyframes = live.map.keyframes();
   UpdateCoverage(&live);
+  live.info.final_map = FinalMapComplete(live);
   const MissionInfo ended = WithElapsed(live.info);
   out->mission_update = RowOfMission(ended);
   RecordEvent(MakeEvent(ended.id, "mission",
@@ -502,7 +520,8 @@ std::unique_ptr<GroundStation::Live> GroundStation::OpenLive(const MissionInfo& 
            mission_now_,
            {},
            KeyframeLedger(mission.robots, options_.keyframes),
-           MakeGraph(mission.id)});
+           MakeGraph(mission.id),
+           0});
   // What the robots saw while waiting (their first keyframes) starts the map.
   for (const auto& [robot, kept] : idle_keyframes_) {
     if (!TakesPart(live->plan, robot)) continue;

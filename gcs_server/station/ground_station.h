@@ -95,9 +95,9 @@ struct GroundStationOptions {
   // optimisation (wall time; once per mission; keep it below the 10 s of
   // shared/gcs_client's requests). Zero: no wait, the download serves the map
   // as it is (live-optimised; the final optimisation's tiles follow within
-  // seconds). Zero by default: `cartomatic mission` snapshots the keyframe
-  // counts, downloads the bundle and only then stops the robots, and a wait
-  // there lets the robots record keyframes the snapshot does not count.
+  // seconds). Zero by default: a client that wants the final map waits for
+  // the mission's `final_map` (MissionInfo::final_map, docs/api.md) before it
+  // downloads, as `cartomatic mission` does.
   Duration final_map_timeout = std::chrono::seconds(0);
 };
 
@@ -190,6 +190,7 @@ class GroundStation {
     // can wait for the final optimisation with the lock released; destroyed
     // (the worker joined) only with the lock released.
     std::shared_ptr<StationGraph> graph;
+    int refused_keyframes = 0;  // Stored, but refused by the map.
   };
   // Built under the lock, carried out after it is released, in this order.
   struct Outbox {
@@ -223,6 +224,10 @@ class GroundStation {
   Live* KeyframeMission(int robot);
   // The ended mission's late keyframes: tiles to the store, counts updated.
   void FlushFinishing();
+  // The mission ended and the map its downloads serve (the stored tiles)
+  // holds every keyframe it stored: every robot's recorded ones stored, none
+  // refused, and with a graph its final optimisation applied with all of them.
+  bool FinalMapComplete(const Live& mission) const;
   // station_graph_glue.cpp: the graph of a new mission; the worker's
   // rebuilt map swapped into the mission's (called on the worker, lock
   // released); a download that waits for the final optimisation; the stored

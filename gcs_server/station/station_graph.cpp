@@ -61,6 +61,11 @@ bool StationGraph::WaitFinal(Duration timeout) const {
   return final_through_ >= target;
 }
 
+bool StationGraph::FinalApplied() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return finish_requested_ && final_through_ >= added_;
+}
+
 Pose2 StationGraph::Corrected(int robot, const Keyframe& keyframe) const {
   return CorrectedAt(robot, keyframe.stamp, keyframe.pose);
 }

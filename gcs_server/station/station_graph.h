@@ -68,6 +68,9 @@ class StationGraph {
   // keyframe added before the call is applied (keyframes added while it waits
   // do not prolong it). True when it is (or Finish was never called).
   bool WaitFinal(Duration timeout) const;
+  // Finish() was called and a final optimisation that includes every
+  // keyframe added so far has been applied (its sink returned).
+  bool FinalApplied() const;
 
   // The keyframe's pose corrected by its robot's nearest keyframe (in time) of
   // the last optimisation; its own pose before any.

@@ -33,11 +33,13 @@ TEST(StationGraphTest, FinalOptimisationCorrectsEveryRobotOffTheCallersThread) {
     map_keyframes = rebuilt.keyframes();
   });
   EXPECT_TRUE(graph.WaitFinal(std::chrono::seconds(0)));  // Nothing asked for yet.
+  EXPECT_FALSE(graph.FinalApplied());                     // Nor applied.
   for (size_t k = 0; k < drives[0].keyframes.size(); ++k) {
     for (const auto& d : drives) graph.Add(d.robot, d.keyframes[k]);
   }
   graph.Finish();
   ASSERT_TRUE(graph.WaitFinal(std::chrono::seconds(60)));
+  EXPECT_TRUE(graph.FinalApplied());
   {
     std::lock_guard<std::mutex> lock(mu);
     ASSERT_FALSE(seen.empty());
@@ -66,7 +68,9 @@ TEST(StationGraphTest, FinalOptimisationCorrectsEveryRobotOffTheCallersThread) {
   late.seq = 35;
   late.stamp = TimeFromSeconds(40.0);
   graph.Add(1, late);
+  EXPECT_FALSE(graph.FinalApplied());  // Not before its final optimisation.
   ASSERT_TRUE(graph.WaitFinal(std::chrono::seconds(60)));
+  EXPECT_TRUE(graph.FinalApplied());
   std::lock_guard<std::mutex> lock(mu);
   EXPECT_EQ(seen.back().keyframes, 71);
   EXPECT_TRUE(seen.back().final);

@@ -71,6 +71,9 @@ struct MissionInfo {
   // still taking late uploads); empty for a mission read back from the store.
   std::vector<KeyframeCount> keyframes;
   int map_keyframes = 0;  // Keyframes inserted into the mission's map (same condition).
+  // The mission ended and its final map (what the downloads serve) holds
+  // every keyframe recorded: GroundStation::FinalMapComplete (same condition).
+  bool final_map = false;
   // While this station process holds the mission's graph (the live mission and
   // the one that ended last; not stored).
   std::optional<MapOptimization> optimization;

@@ -52,6 +52,9 @@ struct StationMission {
   std::vector<Keyframes> keyframes;
   bool keyframes_complete = false;
   int keyframes_in_map = 0;
+  // The mission ended and its final map (the downloads') holds every keyframe
+  // recorded (docs/api.md "final_map"); false from a station without it.
+  bool final_map = false;
   // Mission clock at which a station that started late adopted it; none = a
   // station started it (docs/api.md "adopted_t").
   std::optional<Time> adopted;
