@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -78,8 +79,13 @@ class Mission : public mission::SupervisorActions {
   void StationLate();
   void StartLateStation();
   void FollowCatchUp();
-  // Waits (bounded) until the station holds every keyframe recorded.
+  // Waits (bounded, keyframe_wait_s) until the station holds every keyframe
+  // recorded — for each robot in a final mode the count its final RobotState
+  // announced — and its final map holds them all (docs/api.md "final_map").
   void WaitForKeyframes(uint32_t mission);
+  // Per robot in a final mode: the keyframes_recorded of its last RobotState.
+  std::map<int, uint32_t> FinalCounts() const;
+  bool FinalCountsStored(const gcs_client::StationMission& m) const;
   void FollowTheMission(const process::ShutdownSignal& shutdown);
   void CollectFromTheStation();
   int Finish(const process::ShutdownSignal& shutdown);
@@ -96,6 +102,8 @@ class Mission : public mission::SupervisorActions {
   std::optional<gcs_client::StationClient> station_;
   std::string station_bundle_;                                 // Downloaded archive, empty if none.
   std::optional<gcs_client::StationMission> station_mission_;  // As the station ended it.
+  std::map<int, uint32_t> final_counts_;                       // FinalCounts() at the end.
+  bool keyframes_stored_ = false;  // Every count, the final ones included, stored.
   bool station_killed_ = false;
   int station_restarts_ = 0;
   // --station-late: when the station came up (simulated s after the start),
@@ -340,18 +348,44 @@ void Mission::FollowCatchUp() {
        ") " + std::to_string(*caught_up_s_) + " s (simulated) after it came up");
 }
 
+std::map<int, uint32_t> Mission::FinalCounts() const {
+  std::map<int, uint32_t> finals;
+  const mission::MissionMonitor& monitor = supervisor_->monitor();
+  for (int r = 0; r < monitor.num_robots(); ++r) {
+    const mission::RobotRecord& rec = monitor.robot(r);
+    if (rec.seen && IsFinal(rec.mode)) finals[r] = rec.keyframes_recorded;
+  }
+  return finals;
+}
+
+bool Mission::FinalCountsStored(const gcs_client::StationMission& m) const {
+  for (const auto& [robot, count] : final_counts_) {
+    const auto k = std::find_if(m.keyframes.begin(), m.keyframes.end(),
+                                [robot](const auto& k) { return k.robot == robot; });
+    if (k == m.keyframes.end() || k->recorded < count || k->stored < count) return false;
+  }
+  return true;
+}
+
 void Mission::WaitForKeyframes(uint32_t id) {
+  // What each robot in a final mode announced then is its final count (it
+  // records no more, docs/node.md "Keeping the keyframes"): the station must
+  // hold that many, not only what it has heard of so far.
+  final_counts_ = FinalCounts();
   const auto deadline =
       SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
                                std::chrono::duration<double>(options_.keyframe_wait_s));
+  bool stored = false;
   while (true) {
     Result<gcs_client::StationMission> m = station_->GetMission(id);
     if (m.ok()) station_mission_ = *m;
-    const bool done = station_mission_ && !station_mission_->keyframes.empty() &&
-                      station_mission_->keyframes_complete;
-    if (done || SteadyClock::now() >= deadline) break;
+    stored = station_mission_ && !station_mission_->keyframes.empty() &&
+             station_mission_->keyframes_complete && FinalCountsStored(*station_mission_);
+    // The downloads' map, once it holds every keyframe (its final optimisation applied).
+    if ((stored && station_mission_->final_map) || SteadyClock::now() >= deadline) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
+  keyframes_stored_ = stored;
   if (!station_mission_ || station_mission_->keyframes.empty()) {
     Note("the ground station did not report its keyframes");
     return;
@@ -360,11 +394,15 @@ void Mission::WaitForKeyframes(uint32_t id) {
   for (const auto& k : station_mission_->keyframes) {
     line += (line.empty() ? "" : ", ") + std::string("robot ") + std::to_string(k.robot) + " " +
             std::to_string(k.stored) + "/" + std::to_string(k.recorded);
+    if (auto f = final_counts_.find(k.robot); f != final_counts_.end() && f->second != k.recorded)
+      line += " (" + std::to_string(f->second) + " announced final)";
   }
+  const std::string waited = " after " + std::to_string(options_.keyframe_wait_s) + " s";
   Note("ground station keyframes stored/recorded: " + line +
-       (station_mission_->keyframes_complete
-            ? " (complete)"
-            : " — MISSING keyframes after " + std::to_string(options_.keyframe_wait_s) + " s"));
+       (!stored ? " — MISSING keyframes" + waited
+        : station_mission_->final_map
+            ? " (complete, all in the final map)"
+            : " (complete; the final map is NOT complete" + waited + ")"));
 }
 
 // Give the station a moment to close its mission record, then fetch the
@@ -415,8 +453,10 @@ mission_run::MissionReportInput Mission::ReportInput() const {
     in.station = station;
     if (station_mission_) {
       in.station->keyframes = station_mission_->keyframes;
-      in.station->keyframes_complete = station_mission_->keyframes_complete;
+      in.station->keyframes_complete = keyframes_stored_;
       in.station->keyframes_in_map = station_mission_->keyframes_in_map;
+      in.station->final_map = station_mission_->final_map;
+      in.station->final_recorded = final_counts_;
     }
     in.station->restarts = station_restarts_;
     if (late_started_s_) {

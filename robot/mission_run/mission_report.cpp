@@ -345,19 +345,27 @@ json MissionSummary(const MissionReportInput& in) {
         {"restarts", in.station->restarts}};
     json robots = json::array();
     for (const auto& k : in.station->keyframes) {
-      robots.push_back({{"robot", k.robot},
-                        {"recorded", k.recorded},
-                        {"stored", k.stored},
-                        {"missing", k.missing}});
+      const auto final_count = in.station->final_recorded.find(k.robot);
+      robots.push_back(
+          {{"robot", k.robot},
+           {"recorded", k.recorded},
+           {"stored", k.stored},
+           {"missing", k.missing},
+           {"final", final_count == in.station->final_recorded.end() ? json(nullptr)
+                                                                     : json(final_count->second)}});
     }
+    const bool complete = !in.station->keyframes.empty() && in.station->keyframes_complete;
     summary["gcs"]["keyframes"] = {
         {"robots", robots},
-        {"complete", !in.station->keyframes.empty() && in.station->keyframes_complete},
+        {"complete", complete},
         {"in_map", in.station->keyframes_in_map},
+        {"final_map", in.station->final_map},
         {"note", in.station->keyframes.empty() ? "the station did not report its keyframes"
-                 : in.station->keyframes_complete
-                     ? "every keyframe each robot recorded is stored"
-                     : "MISSING keyframes: the station's final map lacks some"}};
+                 : !complete ? "MISSING keyframes: the station's final map lacks some"
+                 : in.station->final_map
+                     ? "every keyframe each robot recorded is stored and in the final map"
+                     : "every keyframe each robot recorded is stored; the final map was not "
+                       "complete when it was downloaded"}};
     if (const auto& late = in.station->late) {
       auto optional = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
       summary["gcs"]["late"] = {{"started_s", late->started_s},

@@ -36,9 +36,15 @@ struct StationReport {
   // The station's keyframes per robot at the end: recorded (as the robot
   // reports) vs stored; empty if the station did not say.
   std::vector<gcs_client::StationMission::Keyframes> keyframes;
+  // Every robot's recorded keyframes stored, and for each robot that ended in
+  // a final mode the count it announced then (final_recorded) among them.
   bool keyframes_complete = false;
   int keyframes_in_map = 0;
-  int restarts = 0;  // Times the station was killed and started again (test hook).
+  // Per robot that reached a final mode: the keyframes_recorded of its final
+  // RobotState (it records no more then; docs/node.md "Keeping the keyframes").
+  std::map<int, uint32_t> final_recorded;
+  bool final_map = false;  // The station's final map holds every keyframe (docs/api.md).
+  int restarts = 0;        // Times the station was killed and started again (test hook).
   // --station-late: the station came up after the start and adopted the mission.
   struct Late {
     double started_s = 0.0;                  // Simulated s after the start.
