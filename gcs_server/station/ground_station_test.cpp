@@ -214,12 +214,14 @@ TEST_F(GroundStationTest, AsksForMissingKeyframesAndTakesThemOnceEvenAfterTheEnd
   EXPECT_EQ(mission->keyframes[0].stored, 2u);
   EXPECT_EQ(mission->keyframes[0].missing, 2u);
   EXPECT_EQ(mission->map_keyframes, 2);
+  EXPECT_FALSE(mission->final_map);  // Running.
 
   // The mission ends with two keyframes still missing; they come afterwards.
   station_.OnRobotState(State(0, "done", 50.0));
   station_.OnRobotState(State(1, "done", 50.0));
   station_.Tick();
   ASSERT_FALSE(station_.live_mission());
+  EXPECT_FALSE(station_.Mission(id)->final_map);  // Ended, but keyframes are missing.
   Advance(3.0);
   station_.Tick();  // Still asked for after the end.
   ASSERT_EQ(requests.size(), 2u);
@@ -233,6 +235,17 @@ TEST_F(GroundStationTest, AsksForMissingKeyframesAndTakesThemOnceEvenAfterTheEnd
   EXPECT_EQ(mission->keyframes[0].stored, 4u);
   EXPECT_EQ(mission->keyframes[0].missing, 0u);
   EXPECT_EQ(mission->map_keyframes, 4);
+  // The final map is complete once the graph's final optimisation with the
+  // late keyframes is applied (its worker thread: waited for, bounded).
+  for (int k = 0; k < 300 && !station_.Mission(id)->final_map; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    station_.Tick();
+  }
+  mission = station_.Mission(id);
+  EXPECT_TRUE(mission->final_map);
+  ASSERT_TRUE(mission->optimization);
+  EXPECT_TRUE(mission->optimization->final);
+  EXPECT_EQ(mission->optimization->keyframes, 4);
   Advance(3.0);
   station_.Tick();
   EXPECT_EQ(requests.size(), 2u);  // Nothing missing: nothing asked.

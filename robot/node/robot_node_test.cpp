@@ -71,6 +71,32 @@ TEST(RobotNodeTest, IdleUntilStartedAndStopsOnAbort) {
       IsOk());
 }
 
+// The end of a mission without a race (docs/node.md "Keeping the keyframes"):
+// in a final mode the robot records no keyframe, so what it has recorded
+// when it gets there is its final count. Standing still it would otherwise
+// record one every keyframe_interval (5 s), as it does while idle.
+TEST(RobotNodeTest, RecordsNoKeyframeInAFinalMode) {
+  InProcessFleet fleet(SmallBuilding(), 1, RobotNodeOptions());
+  RobotNode& node = fleet.node(0);
+  const int first = node.slam().keyframes();
+  for (int k = 0; k < 20 * 12; ++k) fleet.Step();  // 12 s idle, standing still.
+  EXPECT_TRUE(node.recording_keyframes());
+  EXPECT_GE(node.slam().keyframes(), first + 2);
+  fleet.Command(MissionCommand::Of(MissionCommandKind::kStart));
+  for (int k = 0; k < 20 * 5; ++k) fleet.Step();
+  EXPECT_FALSE(node.TakeKeyframes().empty());
+  fleet.Command(MissionCommand::Of(MissionCommandKind::kAbort));
+  ASSERT_EQ(node.mode(), RobotMode::kAborted);
+  EXPECT_FALSE(node.recording_keyframes());
+  const int at_the_end = node.slam().keyframes();
+  for (int k = 0; k < 20 * 12; ++k) fleet.Step();  // Braking, then 12 s still.
+  EXPECT_EQ(node.slam().keyframes(), at_the_end);
+  EXPECT_TRUE(node.TakeKeyframes().empty());
+  // A new mission records again.
+  fleet.Command(MissionCommand::Of(MissionCommandKind::kStart));
+  EXPECT_TRUE(node.recording_keyframes());
+}
+
 TEST(RobotNodeTest, ReturnsHomeBeforeTheTimeLimit) {
   InProcessFleet fleet(SmallBuilding(), 1, RobotNodeOptions());
   MissionCommand start = MissionCommand::Of(MissionCommandKind::kStart);

@@ -29,7 +29,8 @@ const uint32_t kDomain = dds::testing::TestDomainId();
 class World {
  public:
   using Endpoints =
-      dds::Endpoints<dds::Reads<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState>,
+      dds::Endpoints<dds::Reads<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState,
+                                cartomatic_msgs_Keyframe>,
                      dds::Writes<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
                                  cartomatic_msgs_MissionCommand, cartomatic_msgs_RgbdImage>>;
 
@@ -55,10 +56,16 @@ class World {
       ASSERT_THAT(s, IsOk());
       this->states.push_back(*s);
     }
+    auto keyframes = endpoints().reader<cartomatic_msgs_Keyframe>().Take();
+    ASSERT_THAT(keyframes, IsOk());
+    for (size_t i = 0; i < keyframes->size(); ++i) {
+      if (keyframes->info(i).valid_data) ++this->keyframes;
+    }
   }
 
   std::vector<dds::RobotSample<dds::TrackCommand>> commands;
   std::vector<RobotStatus> states;
+  int keyframes = 0;
   bool disposed = false;
 
  private:
@@ -153,6 +160,55 @@ TEST(MinirexNode, StartCommandTakesItFromIdleToExploring) {
   }
   ASSERT_FALSE(world.states.empty());
   EXPECT_EQ(world.states.back().mode, RobotMode::kExploring) << world.states.back().detail;
+}
+
+// The end of a mission without a race (docs/node.md "Keeping the keyframes"):
+// the abort comes after the last SimClock, with a keyframe scan just before
+// it. Without another clock the node publishes its keyframes and a RobotState
+// in its final mode whose count is final: the keyframes it published.
+TEST(MinirexNode, AnnouncesItsFinalKeyframeCountWithoutAnotherClock) {
+  World world;
+  auto node = MinirexNode::Create(Options());
+  ASSERT_THAT(node, IsOk());
+  auto& clock = world.endpoints().writer<cartomatic_msgs_SimClock>();
+  auto& scans = world.endpoints().writer<cartomatic_msgs_LaserScan>();
+  auto& mission = world.endpoints().writer<cartomatic_msgs_MissionCommand>();
+  ASSERT_TRUE(RunUntil(**node, world, [&] {
+    return clock.MatchedReaders() == 1 && scans.MatchedReaders() == 1 &&
+           mission.MatchedReaders() == 1 &&
+           world.endpoints().reader<cartomatic_msgs_Keyframe>().MatchedWriters() == 1;
+  }));
+  MissionCommand start = MissionCommand::Of(MissionCommandKind::kStart);
+  start.mission_id = 1;
+  ASSERT_THAT(mission.Write(dds::ToMessage(start)), IsOk());
+  ASSERT_TRUE(RunUntil(**node, world, [&] { return (*node)->node().mode() != RobotMode::kIdle; }));
+  for (int k = 1; k <= 4; ++k) {
+    const Time t = TimeFromSeconds(0.05 * k);
+    ASSERT_THAT(scans.Write(dds::ToMessage(0, RoundRoomScan(t))), IsOk());
+    ASSERT_THAT(clock.Write(dds::ToMessage(dds::SimClockState{t, 0.0, false})), IsOk());
+    ASSERT_TRUE(RunUntil(**node, world, [&] { return HasCommandAt(world, t); })) << k;
+  }
+  // Past keyframe_interval (5 s) since the first keyframe: this scan is one.
+  const int before = (*node)->node().slam().keyframes();
+  ASSERT_THAT(scans.Write(dds::ToMessage(0, RoundRoomScan(TimeFromSeconds(6.0)))), IsOk());
+  ASSERT_TRUE(RunUntil(**node, world, [&] { return (*node)->node().slam().keyframes() > before; }));
+  MissionCommand abort = MissionCommand::Of(MissionCommandKind::kAbort);
+  abort.mission_id = 1;
+  ASSERT_THAT(mission.Write(dds::ToMessage(abort)), IsOk());
+  const int recorded = (*node)->node().slam().keyframes();
+  ASSERT_TRUE(RunUntil(**node, world,
+                       [&] {
+                         return !world.states.empty() &&
+                                world.states.back().mode == RobotMode::kAborted &&
+                                world.keyframes == recorded;
+                       }))
+      << world.keyframes << " keyframes of " << recorded;
+  EXPECT_EQ(world.states.back().keyframes_recorded, static_cast<uint32_t>(recorded));
+  EXPECT_EQ(world.states.back().stamp, TimeFromSeconds(0.2));  // The last clock's.
+  // Scans go on arriving (the LIDAR runs); in the final mode none is a keyframe.
+  ASSERT_THAT(scans.Write(dds::ToMessage(0, RoundRoomScan(TimeFromSeconds(12.0)))), IsOk());
+  RunUntil(**node, world, [&] { return (*node)->node().slam().scans() >= 6; });
+  EXPECT_EQ((*node)->node().slam().keyframes(), recorded);
 }
 
 TEST(MinirexNode, TakesOnlyItsOwnScansAndAtStopDisposesItsStateAndWritesItsFiles) {
