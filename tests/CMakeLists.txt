@@ -104,6 +104,16 @@ if(BUILD_TESTING)
       --out ${CMAKE_BINARY_DIR}/test-artifacts/dashboard_e2e --domain 67)
     set_tests_properties(dashboard_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 600
       SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
+    # The dashboard's 3D view against the real stack with RGB-D on (issue 14 §4),
+    # domain 74: the view shows the station's map3d.ply during the mission, its
+    # points change >= 2 % of the canvas, it grows on later refreshes, and
+    # map3d.ply is offered and parses afterwards. Screenshots in
+    # test-artifacts/dashboard_3d_e2e.
+    add_test(NAME dashboard_3d_e2e COMMAND ${NODE_EXECUTABLE}
+      ${CMAKE_CURRENT_SOURCE_DIR}/e2e/dashboard_e2e.mjs --bin $<TARGET_FILE_DIR:cartomatic>
+      --out ${CMAKE_BINARY_DIR}/test-artifacts/dashboard_3d_e2e --domain 74 --rgbd on --view3d 1)
+    set_tests_properties(dashboard_3d_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 600
+      SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
   endif()
 endif()
 add_subdirectory(bench)
@@ -121,14 +131,14 @@ if(BUILD_TESTING)
     "failure_cannot_write|1|cannot create|$<TARGET_FILE:cartomatic>|gen-building|--out|/proc/cartomatic_exit_test"
     "bad_flag|2|--no-such-flag|$<TARGET_FILE:cartomatic>|map-info|--no-such-flag|x.yaml"
     "bad_map_device|2|not a regular file|$<TARGET_FILE:cartomatic>|map-info|/dev/zero"
-    "bad_map_missing|2|no_such_map.yaml|$<TARGET_FILE:cartomatic>|mission|--headless|--map|${_tmp}/no_such_map.yaml"
-    "bad_map_resolution|2|resolution|$<TARGET_FILE:cartomatic>|mission|--headless|--map|${_fixtures}/huge_resolution.yaml"
+    "bad_map_missing|2|no_such_map.yaml|$<TARGET_FILE:cartomatic>|mission|--headless|--out|${_tmp}/mission_missing|--map|${_tmp}/no_such_map.yaml"
+    "bad_map_resolution|2|resolution|$<TARGET_FILE:cartomatic>|mission|--headless|--out|${_tmp}/mission_resolution|--map|${_fixtures}/huge_resolution.yaml"
     "bad_map_origin|2|origin|$<TARGET_FILE:cartomatic>|map-info|${_fixtures}/far_origin.yaml"
     "bad_config_device|2|/dev/zero|$<TARGET_FILE:cartomatic>|slam|--log|${CARTOMATIC_DATA}/slam/mines-exp2.dat|--config|/dev/zero|--out|${_tmp}/slam"
     "bad_log_device|2|/dev/zero|$<TARGET_FILE:cartomatic>|slam|--log|/dev/zero|--out|${_tmp}/slam"
-    "node_bad_flag|2|--no-such-flag|$<TARGET_FILE:minirex-node>|--no-such-flag"
+    "node_bad_flag|2|--no-such-flag|$<TARGET_FILE:minirex-node>|--robot|0|--start|0,0,0|--no-such-flag"
     "node_bad_config|2|/dev/zero|$<TARGET_FILE:minirex-node>|--robot|0|--start|0,0,0|--config|/dev/zero"
-    "sim_bad_flag|2|--no-such-flag|$<TARGET_FILE:cartomatic-sim>|--no-such-flag"
+    "sim_bad_flag|2|--no-such-flag|$<TARGET_FILE:cartomatic-sim>|run|--no-such-flag"
     "gcs_bad_flag|2|--no-such-flag|$<TARGET_FILE:gcs-server>|--no-such-flag")
   foreach(_case IN LISTS _exit_cases)
     string(REPLACE "|" ";" _parts "${_case}")
@@ -140,3 +150,14 @@ if(BUILD_TESTING)
     $<TARGET_FILE:cartomatic> map-info ${_tmp}/fifo.yaml)
   set_tests_properties(exit_code_bad_map_fifo PROPERTIES LABELS unit TIMEOUT 90)
 endif()
+# `cartomatic calibrate` (issue 14 §3, docs/perception.md): a mis-mounted robot
+# in a generated building calibrates (status ok); a robot the scenario does not
+# have is a clear error.
+add_test(NAME cartomatic_calibrate_smoke
+  COMMAND cartomatic calibrate --generate-building 4 --roll-deg 2 --pitch-deg -3 --yaw-deg 4
+          --dx-cm 3 --dy-cm -2 --dz-cm 1)
+set_tests_properties(cartomatic_calibrate_smoke PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"status\": \"ok\"" TIMEOUT 120)
+add_test(NAME cartomatic_calibrate_rejects_bad_robot COMMAND cartomatic calibrate --robot 3)
+set_tests_properties(cartomatic_calibrate_rejects_bad_robot PROPERTIES
+  PASS_REGULAR_EXPRESSION "--robot 3: the scenario has robots 0..0" TIMEOUT 120)

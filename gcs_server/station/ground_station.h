@@ -40,11 +40,13 @@
 #include "gcs_server/station/mission_archive.h"
 #include "gcs_server/station/mission_store.h"
 #include "gcs_server/station/station_graph.h"
+#include "gcs_server/station/station_map3d.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
 #include "shared/core/pose2.h"
+#include "shared/core/rgbd.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
 #include "shared/mapping/global_map.h"
@@ -99,6 +101,9 @@ struct GroundStationOptions {
   // the mission's `final_map` (MissionInfo::final_map, docs/api.md) before it
   // downloads, as `cartomatic mission` does.
   Duration final_map_timeout = std::chrono::seconds(0);
+  // The mission's coloured 3D map from the robots' RGB-D keyframes (issue 14
+  // §4, station_map3d.h).
+  StationMap3dOptions map3d;
 };
 
 class GroundStation {
@@ -135,6 +140,9 @@ class GroundStation {
   // record created with the fleet's id, the robots asked for every keyframe);
   // an abort of the live mission that this station did not send ends it.
   void OnMissionCommand(const MissionCommand& command);
+  // An RGB-D keyframe (issue 14 §4): into the 3D map of the mission that
+  // takes the robot's keyframes (station_map3d_glue.cpp); none outside one.
+  void OnRgbdKeyframe(int robot, const RgbdKeyframe& keyframe);
   // Drops counted by the bridge, shown in the fleet state.
   void SetDroppedSamples(uint64_t dropped);
 
@@ -170,6 +178,13 @@ class GroundStation {
   Result<std::vector<CoverageRow>> CoverageSamples(int64_t mission) const;
   Result<std::vector<EventRow>> Events(int64_t mission) const;
   Time Now() const { return clock_->Now(); }  // The station clock.
+  // The mission's coloured 3D map (issue 14 §4) at the best poses the
+  // station has, built outside the station's lock. kNotFound for a mission
+  // without RGB-D keyframes (kept for the last few missions of this run).
+  Result<std::vector<mapping::ColorVoxelPoint>> Map3dPoints(
+      int64_t mission,
+      mapping::ColorMap3d::PointKind kind = mapping::ColorMap3d::PointKind::kMean) const;
+  std::optional<StationMap3dStats> Map3dStats(int64_t mission) const;
 
   // For tests and the final report.
   std::optional<int64_t> live_mission() const;
@@ -269,6 +284,10 @@ class GroundStation {
   bool fleet_changed_ = false;  // A RobotState arrived since the last fleet state went out.
   uint64_t dropped_samples_ = 0;
   Time next_frontiers_{};
+  // Issue 14 §4: the 3D maps of the last kKeptMap3d missions, by mission id.
+  static constexpr size_t kKeptMap3d = 4;
+  std::map<int64_t, std::shared_ptr<StationMap3d>> map3d_;
+  uint64_t rgbd_outside_missions_ = 0;  // RGB-D keyframes no mission took.
 };
 
 }  // namespace cartomatic::gcs

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   AddBenchPlanCommand(app, runner);
   AddBenchExploreCommand(app, runner);
   AddMissionCommand(app, runner);
+  AddCalibrateCommand(app, runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -78,6 +78,8 @@ Status MissionMonitor::OnRobotReport(const RobotReport& report) {
     if (!r.first_lost_at) r.first_lost_at = report.stamp;
   }
   r.localisation = report.localisation;
+  r.calibration = report.calibration;
+  r.calibration_residual = report.calibration_residual;
   r.seen = true;
   r.last_report = report.stamp;
   r.mode = report.mode;

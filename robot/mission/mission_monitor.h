@@ -42,6 +42,9 @@ struct RobotReport {
   // Keyframes recorded since the node started; final once the mode is
   // (docs/node.md "Keeping the keyframes").
   uint32_t keyframes_recorded = 0;
+  // Issue 14 §3: the Kinect's calibration and its residual (m).
+  CalibrationState calibration = CalibrationState::kNone;
+  double calibration_residual = 0.0;
 };
 
 struct StampedPose2 {
@@ -104,6 +107,9 @@ struct RobotRecord {
   double time_degraded_s = 0.0;
   double worst_quality = 1.0;
   std::optional<Time> first_lost_at;
+  // The Kinect's calibration as last reported (issue 14 §3).
+  CalibrationState calibration = CalibrationState::kNone;
+  double calibration_residual = 0.0;
   std::vector<StampedPose2> estimated;  // RobotReport poses, in stamp order.
   std::vector<StampedPose2> truth;      // Ground-truth poses, in stamp order.
 };

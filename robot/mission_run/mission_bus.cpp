@@ -76,6 +76,8 @@ void MissionBus::OnRobotState(const cartomatic_msgs_RobotState& m, const dds::Sa
       report.localisation = s->localisation;
       report.localisation_quality = s->localisation_quality;
       report.keyframes_recorded = s->keyframes_recorded;
+      report.calibration = s->calibration;
+      report.calibration_residual = s->calibration_residual;
       if (Status st = supervisor_->OnRobotReport(report); !st.ok()) drops_.Count(Traits::kName, st);
     }
   }

@@ -13,6 +13,23 @@
 namespace cartomatic::node {
 namespace {
 
+// Issue 14 §3: the calibration phase runs only with RGB-D on, against this
+// robot's LIDAR mount.
+CalibrationPhaseOptions CalibrationPhaseOptionsFor(const RobotNodeOptions& options) {
+  CalibrationPhaseOptions o = options.calibration;
+  o.enabled = options.rgbd && options.calibration.enabled;
+  return o;
+}
+
+// The fit's options: this robot's LIDAR mount, the nominal camera mount as
+// the prior, every pixel of the mission's 160 x 120 frames.
+perception::CalibrationOptions CalibrationFitOptionsFor(const RobotNodeOptions& options) {
+  perception::CalibrationOptions o;
+  o.lidar_in_robot = options.slam.sensor_in_robot;
+  o.pixel_stride = 1;
+  return o;
+}
+
 // Obstacles for the planner: known cells at or above the exploration threshold.
 // Unknown space is not an obstacle (the goal is a frontier, next to unknown
 // space); the robot re-plans as it sees more and the follower's safety stops
@@ -63,6 +80,12 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   if (!(o.odometry.track_separation > 0.0)) {
     return InvalidArgumentError("odometry.track_separation must be positive");
   }
+  // Issue 14 §3.
+  if (o.calibration.views < 1 || !(o.calibration.turn_rate > 0.0) ||
+      o.calibration.budget <= Duration::zero() || o.calibration.settle < Duration::zero()) {
+    return InvalidArgumentError(
+        "calibration: views must be >= 1, turn_rate and budget positive, settle >= 0");
+  }
   if (o.broadcast.share_level < 0 || o.broadcast.share_level > 4) {
     return InvalidArgumentError("share_level " + std::to_string(o.broadcast.share_level) +
                                 " outside 0..4");
@@ -94,6 +117,7 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   if (!allocator.ok()) return allocator.status();
   CARTO_RETURN_IF_ERROR(ValidateLocalisationMonitorOptions(o.localisation));
   CARTO_RETURN_IF_ERROR(ValidateRelocaliserOptions(o.relocalisation));
+  CARTO_RETURN_IF_ERROR(ValidateRgbdKeyframerOptions(o.rgbd_keyframes));  // Issue 14 §4.
   return planning::ValidateLatticeOptions(o.planner.lattice);
 }
 
@@ -113,7 +137,9 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       distance_anchor_(start.translation()),
       monitor_(options.localisation),
       relocaliser_(options.relocalisation, options.slam.matcher),
-      last_good_pose_(start) {
+      last_good_pose_(start),
+      rgbd_keyframer_(options.rgbd_keyframes),
+      calibration_(CalibrationPhaseOptionsFor(options), CalibrationFitOptionsFor(options)) {
   const Status valid = ValidateRobotNodeOptions(options);
   CARTO_CHECK(valid.ok());
   allocator_ = std::move(exploration::CreateAllocator(options.strategy, options.allocator).value());
@@ -122,6 +148,7 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
 RobotNode::~RobotNode() = default;
 
 void RobotNode::OnScan(const LaserScan& scan) {
+  calibration_.OnScan(scan);  // Issue 14 §3: kept while calibrating.
   std::vector<Eigen::Vector2d> peers;
   for (const PeerState& peer : peers_.Active(scan.stamp)) peers.push_back(peer.pose.translation());
   if (peers.empty()) {
@@ -221,6 +248,9 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
   last_pose_ = u.pose;
   last_pose_stamp_ = scan.stamp;
   if (u.inserted) broadcaster_.AddKeyframe(scan, u.pose);
+  // The nearest LIDAR keyframe is the latest one recorded (seq 0 before any).
+  const uint32_t recorded = broadcaster_.keyframes_recorded();
+  rgbd_keyframer_.OnPose(scan.stamp, u.pose, recorded > 0 ? recorded - 1 : 0, RgbdKeyframeMount());
 }
 
 void RobotNode::Relocalise(const LaserScan& scan, const std::optional<Pose2>& wheels) {
@@ -246,6 +276,7 @@ void RobotNode::Relocalise(const LaserScan& scan, const std::optional<Pose2>& wh
     return;
   }
   slam_.Relocalise(step.pose, scan.stamp, wheels);
+  rgbd_keyframer_.ResetPose();  // No RGB-D pose interpolated across the jump.
   monitor_.Relocalised();
   last_good_pose_ = step.pose;  // Accepted after its confirming scans.
   last_good_wheels_ = wheels;
@@ -318,6 +349,17 @@ control::TrackCommand RobotNode::Stop() {
 std::vector<MapTile> RobotNode::TakeTiles(Time now) { return broadcaster_.TakeTiles(now); }
 
 std::vector<Keyframe> RobotNode::TakeKeyframes() { return broadcaster_.TakeKeyframes(); }
+
+// --- RGB-D keyframes (issue 14 §4). ---
+std::vector<RgbdKeyframe> RobotNode::TakeRgbdKeyframes() { return rgbd_keyframer_.Take(); }
+
+std::optional<RgbdKeyframe> RobotNode::TakeFullResolutionRgbdKeyframe() {
+  return rgbd_keyframer_.TakeFullResolution();
+}
+
+// The calibrated extrinsic when the calibration succeeded, else the prior
+// (the nominal mount).
+Eigen::Isometry3d RobotNode::RgbdKeyframeMount() const { return calibration_.camera_in_robot(); }
 
 void RobotNode::GoHome(Time now, std::string why) {
   mission_.GoHome(now, std::move(why));
@@ -478,6 +520,17 @@ control::TrackCommand RobotNode::Step(Time now) {
   ticked_ = true;
   last_tick_ = now;
   if (!mission_.on_mission() || mission_.Waiting(now)) return Stop();
+  // Issue 14 §3: calibrate the Kinect at the mission's start, turning in
+  // place, before exploring (a no-op with RGB-D off).
+  if (calibration_.status() == CalibrationState::kNone)
+    calibration_.Start(now, slam_.pose().theta());
+  if (calibration_.status() == CalibrationState::kRunning) {
+    const double rate = calibration_.Step(now, slam_.pose().theta());
+    const double half = 0.5 * rate * options_.follower.track_separation;
+    return control::TrackCommand{
+        -half, half,
+        rate == 0.0 ? control::FollowerState::kIdle : control::FollowerState::kTurningInPlace};
+  }
   // Lost: stand still while the relocaliser searches (a robot that does not
   // know where it is cannot follow a plan), then plan afresh.
   if (monitor_.lost()) return Stop();
@@ -544,6 +597,8 @@ RobotStatus RobotNode::status() const {
   s.detail = mission_.detail();
   s.localisation = monitor_.state();
   s.localisation_quality = monitor_.assessment().quality;
+  s.calibration = calibration_.status();
+  s.calibration_residual = calibration_.residual();
   return s;
 }
 
@@ -564,6 +619,10 @@ NodeDiagnostics RobotNode::diagnostics() const {
 
 // --- RGB-D (issue 14). ---------------------------------------------------
 void RobotNode::OnRgbdFrame(const RgbdFrame& frame) {
+  OnCalibrationFrame(frame);  // Issue 14 §3: the calibration phase at the mission's start.
+  // Issue 14 §4 (a refusal is in its stats); none while the mount is being
+  // estimated: those frames would be placed with the prior.
+  if (calibration_.status() != CalibrationState::kRunning) (void)rgbd_keyframer_.OnFrame(frame);
   ++rgbd_received_;
   latest_rgbd_ = frame;
   rgbd_queue_.push_back(frame);
@@ -579,5 +638,9 @@ std::vector<RgbdFrame> RobotNode::TakeRgbdFrames() {
   rgbd_queue_.clear();
   return frames;
 }
+
+// --- RGB-D calibration (issue 14 §3) ---
+
+void RobotNode::OnCalibrationFrame(const RgbdFrame& frame) { calibration_.OnFrame(frame); }
 
 }  // namespace cartomatic::node

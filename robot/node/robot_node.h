@@ -27,6 +27,7 @@
 #include "robot/exploration/allocator.h"
 #include "robot/exploration/target_selection.h"
 #include "robot/node/blocked_recovery.h"
+#include "robot/node/calibration_phase.h"
 #include "robot/node/fleet_map.h"
 #include "robot/node/localisation_monitor.h"
 #include "robot/node/map_broadcaster.h"
@@ -34,6 +35,7 @@
 #include "robot/node/peer_filter.h"
 #include "robot/node/peer_table.h"
 #include "robot/node/relocaliser.h"
+#include "robot/node/rgbd_keyframer.h"
 #include "robot/node/wheel_odometry.h"
 #include "robot/planning/lattice_planner.h"
 #include "robot/slam/slam_o_matic.h"
@@ -72,6 +74,15 @@ struct RobotNodeOptions {
   // relocalisation's search (config keys "localisation" and "relocalisation").
   LocalisationMonitorOptions localisation;
   RelocaliserOptions relocalisation;
+  // RGB-D keyframes for the station's 3D map (issue 14 §4; config key
+  // "rgbd_keyframes"): motion thresholds, rate cap, max_width.
+  RgbdKeyframerOptions rgbd_keyframes;
+  // Issue 14 §3: with RGB-D on (Kinect frames arrive), the robot calibrates
+  // its Kinect against its LIDAR at the mission's start, turning in place,
+  // before exploring (calibration_phase.h; the LIDAR mount is slam's
+  // sensor_in_robot). Off: no calibration, the nominal mount.
+  bool rgbd = false;
+  CalibrationPhaseOptions calibration;
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
@@ -122,6 +133,16 @@ class RobotNode {
   int64_t rgbd_frames_received() const { return rgbd_received_; }
   int64_t rgbd_frames_dropped() const { return rgbd_dropped_; }
 
+  // --- RGB-D keyframes (issue 14 §4) ---
+  // Every frame OnRgbdFrame takes is also a candidate RGB-D keyframe, placed
+  // at the SLAM pose interpolated to its stamp once the next scan is in
+  // (rgbd_keyframer.h); frames it refuses are counted in its stats.
+  // The selected RGB-D keyframes (decimated) for the station, oldest first.
+  std::vector<RgbdKeyframe> TakeRgbdKeyframes();
+  // The last selected keyframe at full resolution (a local journal's feed).
+  std::optional<RgbdKeyframe> TakeFullResolutionRgbdKeyframe();
+  const RgbdKeyframerStats& rgbd_keyframe_stats() const { return rgbd_keyframer_.stats(); }
+
   // --- fleet ---
   void OnPeerState(const PeerState& peer);
   // The peer's writer is gone (DDS liveliness lost): out of the ranks now.
@@ -160,6 +181,15 @@ class RobotNode {
   // The merged map at share_level: own tiles as of the last broadcast or
   // allocation, peers' as received.
   Grid2D<uint8_t> MergedMap() const { return fleet_.Merge(); }
+
+  // --- RGB-D calibration (issue 14 §3) ---
+  // A Kinect frame for the calibration phase (RobotNode::OnRgbdFrame hands
+  // each frame here); ignored unless the phase is running.
+  void OnCalibrationFrame(const RgbdFrame& frame);
+  // The extrinsic the RGB-D keyframes use: the calibrated one when the
+  // calibration succeeded, else the nominal prior.
+  const Eigen::Isometry3d& camera_in_robot() const { return calibration_.camera_in_robot(); }
+  const CalibrationPhase& calibration() const { return calibration_; }
 
  private:
   control::TrackCommand Step(Time now);  // Tick without the bookkeeping.
@@ -232,12 +262,17 @@ class RobotNode {
   double time_lost_ = 0.0;  // Closed losses (s).
   Time lost_stamp_{};       // Last scan stamp while lost.
   int scans_not_inserted_ = 0;
+  // RGB-D keyframes (issue 14 §4). The extrinsic they carry: the nominal
+  // mount until the robot calibrates its camera (robot/perception).
+  RgbdKeyframer rgbd_keyframer_;
+  Eigen::Isometry3d RgbdKeyframeMount() const;
 
   // RGB-D (issue 14).
   std::optional<RgbdFrame> latest_rgbd_;
   std::deque<RgbdFrame> rgbd_queue_;
   int64_t rgbd_received_ = 0;
   int64_t rgbd_dropped_ = 0;
+  CalibrationPhase calibration_;  // Issue 14 §3.
 };
 
 }  // namespace cartomatic::node

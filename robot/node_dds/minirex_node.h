@@ -7,6 +7,7 @@
 #define CARTOMATIC_ROBOT_NODE_DDS_MINIREX_NODE_H_
 
 #include <chrono>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -63,14 +64,14 @@ class MinirexNode {
   const node::RobotNode& node() const { return node_; }
 
  private:
-  using Endpoints =
-      dds::Endpoints<dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
-                                cartomatic_msgs_BatteryState, cartomatic_msgs_TrackOdometry,
-                                cartomatic_msgs_Proximity, cartomatic_msgs_RobotState,
-                                cartomatic_msgs_MapTile, cartomatic_msgs_MissionCommand,
-                                cartomatic_msgs_KeyframeRequest, cartomatic_msgs_RgbdImage>,
-                     dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState,
-                                 cartomatic_msgs_MapTile, cartomatic_msgs_Keyframe>>;
+  using Endpoints = dds::Endpoints<
+      dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan, cartomatic_msgs_BatteryState,
+                 cartomatic_msgs_TrackOdometry, cartomatic_msgs_Proximity,
+                 cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
+                 cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest,
+                 cartomatic_msgs_RgbdImage>,
+      dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
+                  cartomatic_msgs_Keyframe, cartomatic_msgs_RgbdKeyframe>>;
 
   explicit MinirexNode(const MinirexNodeOptions& options);
   Status Subscribe();
@@ -82,6 +83,8 @@ class MinirexNode {
   // outbox and a RobotState with the final keyframes_recorded go out at once,
   // without waiting for a SimClock (docs/node.md "Keeping the keyframes").
   void AnnounceFinalCount();
+  // Publishes the RGB-D keyframes selected since the last clock (issue 14 §4).
+  void PublishRgbdKeyframes(Time now);
   // Re-sends the requested keyframes the upload rate allows now (wall time).
   void PumpUploads();
   Status WriteOutputs() const;
@@ -117,6 +120,12 @@ class MinirexNode {
   int64_t requested_beyond_ = 0;  // Requested seqs this robot never recorded.
   uint32_t last_mission_id_ = 0;
   double wall_seconds_ = 0.0;
+  // RGB-D keyframes out (issue 14 §4): count, bytes and the peak bytes in any
+  // 1 s of mission time (the bandwidth budget, docs/protocol.md).
+  int64_t rgbd_sent_ = 0;
+  int64_t rgbd_bytes_ = 0;
+  int64_t rgbd_peak_bytes_per_s_ = 0;
+  std::deque<std::pair<Time, int64_t>> rgbd_window_;
 };
 
 }  // namespace cartomatic::node_dds

@@ -152,3 +152,44 @@ if(BUILD_TESTING)
   cartomatic_bench_test(NAME pose_graph_bench
     COMMAND pose_graph_bench --check --benchmark_filter=NONE)
 endif()
+# The coloured 3D map against the world's true surfaces (issue 14 §4,
+# docs/map3d.md): one robot's drive in the generated building, its RGB-D
+# keyframes at the true and at the SLAM poses. `map3d_bench --seconds 120
+# [--json]`. Smoke (--check): a 60 s drive meets the targets at true poses
+# (mean <= 2 cm, p95 <= 5 cm, coverage >= 90 %).
+cartomatic_executable(map3d_bench SOURCES map3d_bench.cpp
+  DEPS cartomatic_sim cartomatic_slam cartomatic_control cartomatic_evaluation cartomatic_node
+       cartomatic_dds cartomatic_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+cartomatic_bench_test(NAME map3d_bench_smoke COMMAND map3d_bench --check TIMEOUT 600)
+# Optional: OctoMap's ColorOcTree on the same keyframes (--octomap), for the
+# comparison in docs/map3d.md; only the benchmark links it.
+find_package(octomap QUIET)
+if(octomap_FOUND)
+  target_include_directories(map3d_bench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(map3d_bench PRIVATE ${OCTOMAP_LIBRARIES})
+  target_compile_definitions(map3d_bench PRIVATE CARTOMATIC_HAVE_OCTOMAP=1)
+endif()
+
+# The dashboard's 3D view in headless Chromium (SwiftShader WebGL) on synthetic PLYs
+# of N points, the station's API answered in the page: `node view3d_bench.mjs --points
+# 50000,150000,300000` prints parse and draw times (docs/benchmarks.md). Smoke (--check):
+# each size shows exactly N points covering >= 5 % of the canvas. Skips (77) without
+# Chromium or a built web/dist.
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  cartomatic_bench_test(NAME view3d_bench_smoke
+    COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/view3d_bench.mjs
+      --points 20000,150000 --frames 3 --check
+      --out ${CMAKE_BINARY_DIR}/test-artifacts/view3d_bench TIMEOUT 180)
+endif()
+# --- Perception --------------------------------------------------------------
+# LIDAR–Kinect calibration (issue 14 §3, paper §IV): 20 random mis-mounts (±5°,
+# ±5 cm), noise on, each in a room of its own generated building, the robot
+# turning in place; --check: every case calibrates, every angle within 0.2°,
+# every offset within 1 cm (figures: docs/benchmarks.md "Calibration").
+cartomatic_executable(calibration_bench SOURCES calibration_bench.cpp
+  DEPS cartomatic_perception cartomatic_sim)
+# The smoke run renders at 320 x 240 (all 20 cases; ~1 min); the recorded
+# figures are at 640 x 480.
+cartomatic_bench_test(NAME calibration_bench
+  COMMAND calibration_bench --check --width 320 --height 240 TIMEOUT 900)
