@@ -49,15 +49,6 @@ Reader Seconds(Duration* field) {
   };
 }
 
-// Issue 14 §3.
-Reader Boolean(bool* field) {
-  return [field](const nlohmann::json& v, const std::string& path) -> Status {
-    if (!v.is_boolean()) return InvalidArgumentError(path + ": expected true or false");
-    *field = v.get<bool>();
-    return Status::Ok();
-  };
-}
-
 Status ReadObject(const nlohmann::json& j, const std::string& where, const Readers& readers) {
   if (!j.is_object()) {
     return InvalidArgumentError((where.empty() ? "config" : where) + ": expected an object");
