@@ -7,6 +7,8 @@
 #include <random>
 #include <string>
 
+#include "robot/perception/inlier_split.h"
+
 namespace cartomatic::perception {
 namespace {
 
@@ -150,16 +152,7 @@ std::vector<LineFit> ExtractLines(std::span<const Eigen::Vector2d> points,
     ++o.seed;
     if (!fit.ok()) break;
     LineFit line = std::move(fit).value();
-    std::vector<bool> taken(remaining.size(), false);
-    for (int& i : line.inlier_indices) {
-      taken[static_cast<size_t>(i)] = true;
-      i = remaining[static_cast<size_t>(i)];
-    }
-    std::vector<int> next;
-    for (size_t k = 0; k < remaining.size(); ++k) {
-      if (!taken[k]) next.push_back(remaining[k]);
-    }
-    remaining = std::move(next);
+    TakeInliers(&line.inlier_indices, &remaining);
     if (line.Length() >= options.min_length) {
       lines.push_back(std::move(line));
     } else {

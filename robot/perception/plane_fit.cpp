@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include "robot/perception/inlier_split.h"
+
 namespace cartomatic::perception {
 namespace {
 
@@ -202,16 +204,7 @@ std::vector<PlaneFit> ExtractPlanes(std::span<const Eigen::Vector3d> points,
     Result<PlaneFit> fit = FitPlane(p, w, o);
     if (!fit.ok()) break;
     PlaneFit plane = std::move(fit).value();
-    std::vector<bool> taken(remaining.size(), false);
-    for (int& i : plane.inlier_indices) {
-      taken[static_cast<size_t>(i)] = true;
-      i = remaining[static_cast<size_t>(i)];
-    }
-    std::vector<int> next;
-    for (size_t k = 0; k < remaining.size(); ++k) {
-      if (!taken[k]) next.push_back(remaining[k]);
-    }
-    remaining = std::move(next);
+    TakeInliers(&plane.inlier_indices, &remaining);
     planes.push_back(std::move(plane));
     ++o.seed;
   }
