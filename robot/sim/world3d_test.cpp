@@ -8,6 +8,7 @@
 #include "robot/sim/building_generator.h"
 #include "robot/sim/test_worlds.h"
 #include "robot/sim/world3d_catalogue.h"
+#include "shared/core/objects.h"
 #include "shared/testing/matchers.h"
 
 namespace cartomatic::sim {
@@ -28,6 +29,16 @@ World3D Make(const World& world, World3DDescription d) {
   auto w = World3D::Create(world, std::move(d));
   CARTO_CHECK(w.ok());
   return std::move(w).value();
+}
+
+TEST(World3DTest, CatalogueClassesAreTheSharedObjectVocabulary) {
+  // The robots' classifier and the station name classes by
+  // kObjectClassNames (shared/core/objects.h); the catalogue must agree.
+  const auto& catalogue = ObjectCatalogue();
+  ASSERT_EQ(static_cast<int>(catalogue.size()), kNumObjectClasses);
+  for (const ObjectClass& c : catalogue) {
+    EXPECT_GE(ObjectClassIndex(c.name), 0) << c.name;
+  }
 }
 
 TEST(World3DTest, BoxRoomHasFourMergedFacesAndItsWallArea) {

@@ -30,3 +30,4 @@ add_unit_test(NAME core_epoch_clock_test SOURCES epoch_clock_test.cpp DEPS carto
 add_unit_test(NAME core_range_encoding_test SOURCES range_encoding_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_keyframe_ranges_test SOURCES keyframe_ranges_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_rgbd_test SOURCES rgbd_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_objects_test SOURCES objects_test.cpp DEPS cartomatic_core)
