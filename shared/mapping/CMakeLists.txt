@@ -38,3 +38,11 @@ add_unit_test(NAME mapping_fleet_graph_map_test SOURCES fleet_graph_map_test.cpp
   DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_loop_closure_test SOURCES loop_closure_test.cpp DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_color_map3d_test SOURCES color_map3d_test.cpp DEPS cartomatic_mapping)
+
+# The topological map (issue 15 §3): rooms, corridors, doors and their graph
+# segmented from a 2D map (topology.h). A library of its own since it needs
+# OpenCV's image processing, which the rest of the mapping does not.
+cartomatic_library(cartomatic_topology LAYER algorithm
+  SOURCES topology.cpp
+  PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS})
+add_unit_test(NAME mapping_topology_test SOURCES topology_test.cpp DEPS cartomatic_topology)

@@ -1,0 +1,523 @@
+#include "shared/mapping/topology.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+#include <unordered_map>
+#include <utility>
+
+#include "shared/core/map_tiles.h"
+
+namespace cartomatic::mapping {
+namespace {
+
+constexpr uint8_t kUnknownClass = 0;
+constexpr uint8_t kFreeClass = 1;
+constexpr uint8_t kOccupiedClass = 2;
+
+Grid2D<uint8_t> Classify(const Grid2D<uint8_t>& occupancy, int occupied_percent) {
+  Grid2D<uint8_t> classes(occupancy.limits(), kUnknownClass);
+  const std::vector<uint8_t>& in = occupancy.data();
+  std::vector<uint8_t>& out = classes.data();
+  for (size_t k = 0; k < in.size(); ++k) {
+    if (in[k] == kUnknownCell) continue;
+    out[k] = in[k] >= occupied_percent ? kOccupiedClass : kFreeClass;
+  }
+  return classes;
+}
+
+// Euclidean distance (cells) of every cell to the nearest occupied cell.
+cv::Mat DistanceToWalls(const Grid2D<uint8_t>& classes) {
+  cv::Mat open(classes.height(), classes.width(), CV_8U);
+  const std::vector<uint8_t>& c = classes.data();
+  for (size_t k = 0; k < c.size(); ++k) open.data[k] = c[k] == kOccupiedClass ? 0 : 255;
+  cv::Mat dist;
+  cv::distanceTransform(open, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+  return dist;
+}
+
+// Free cells farther than `radius_cells` from every wall and not yet taken.
+cv::Mat Core(const Grid2D<uint8_t>& classes, const cv::Mat& dist, float radius_cells,
+             const std::vector<int32_t>* taken) {
+  cv::Mat core(dist.rows, dist.cols, CV_8U, cv::Scalar(0));
+  const float* d = dist.ptr<float>();
+  const std::vector<uint8_t>& c = classes.data();
+  for (size_t k = 0; k < c.size(); ++k) {
+    core.data[k] = c[k] == kFreeClass && d[k] > radius_cells && (!taken || (*taken)[k] < 0);
+  }
+  return core;
+}
+
+// Components of `core` with at least `min_cells` cells, written as seed
+// labels first_label, first_label + 1, ... into `seeds`; returns how many.
+int TakeComponents(const cv::Mat& core, int min_cells, int max_cells, int first_label,
+                   std::vector<int32_t>& seeds) {
+  cv::Mat cc, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(core, cc, stats, centroids, 8, CV_32S);
+  std::vector<int32_t> label_of(static_cast<size_t>(n), -1);
+  int next = first_label;
+  for (int k = 1; k < n; ++k) {
+    const int area = stats.at<int>(k, cv::CC_STAT_AREA);
+    if (area >= min_cells && area <= max_cells) label_of[k] = next++;
+  }
+  const int32_t* l = cc.ptr<int32_t>();
+  for (size_t k = 0; k < seeds.size(); ++k) {
+    if (l[k] > 0 && label_of[l[k]] >= 0) seeds[k] = label_of[l[k]];
+  }
+  return next - first_label;
+}
+
+int CountComponents(const cv::Mat& core, int min_cells) {
+  cv::Mat cc, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(core, cc, stats, centroids, 8, CV_32S);
+  int count = 0;
+  for (int k = 1; k < n; ++k) count += stats.at<int>(k, cv::CC_STAT_AREA) >= min_cells;
+  return count;
+}
+
+// Multi-source breadth-first growth of the seeds over the free cells
+// (4-connected); free cells no seed reaches stay -1.
+void Grow(const Grid2D<uint8_t>& classes, std::vector<int32_t>& labels) {
+  const int w = classes.width();
+  const int h = classes.height();
+  const std::vector<uint8_t>& c = classes.data();
+  std::deque<int> queue;
+  for (int k = 0; k < w * h; ++k) {
+    if (labels[k] >= 0) queue.push_back(k);
+  }
+  while (!queue.empty()) {
+    const int k = queue.front();
+    queue.pop_front();
+    const int i = k % w;
+    const int j = k / w;
+    const int next[4] = {i > 0 ? k - 1 : -1, i + 1 < w ? k + 1 : -1, j > 0 ? k - w : -1,
+                         j + 1 < h ? k + w : -1};
+    for (int n : next) {
+      if (n < 0 || labels[n] >= 0 || c[n] != kFreeClass) continue;
+      labels[n] = labels[k];
+      queue.push_back(n);
+    }
+  }
+}
+
+// Free components that no seed reached become spaces of their own.
+int LabelLeftovers(const Grid2D<uint8_t>& classes, int first_label, std::vector<int32_t>& labels) {
+  cv::Mat rest(classes.height(), classes.width(), CV_8U);
+  const std::vector<uint8_t>& c = classes.data();
+  for (size_t k = 0; k < c.size(); ++k) rest.data[k] = c[k] == kFreeClass && labels[k] < 0;
+  return TakeComponents(rest, 1, std::numeric_limits<int>::max(), first_label, labels);
+}
+
+// One connected piece of the boundary between spaces a < b: the cells on
+// either side of it.
+struct BoundaryPiece {
+  int a = 0;
+  int b = 0;
+  std::vector<int> cells_a;
+  std::vector<int> cells_b;
+  double extent_m = 0.0;    // Along its main axis, + one cell.
+  double max_dist_m = 0.0;  // Largest distance to a wall on it.
+};
+
+std::vector<BoundaryPiece> FindBoundaries(const std::vector<int32_t>& labels, int w, int h,
+                                          const cv::Mat& dist, double resolution) {
+  // Boundary cells of each pair, each cell once per pair.
+  std::map<std::pair<int, int>, std::vector<int>> cells_of;
+  auto note = [&](int k, int n) {
+    const int la = labels[k];
+    const int lb = labels[n];
+    if (la < 0 || lb < 0 || la == lb) return;
+    cells_of[{std::min(la, lb), std::max(la, lb)}].push_back(k);
+    cells_of[{std::min(la, lb), std::max(la, lb)}].push_back(n);
+  };
+  for (int j = 0; j < h; ++j) {
+    for (int i = 0; i < w; ++i) {
+      const int k = j * w + i;
+      if (i + 1 < w) note(k, k + 1);
+      if (j + 1 < h) note(k, k + w);
+    }
+  }
+  std::vector<BoundaryPiece> pieces;
+  const float* d = dist.ptr<float>();
+  for (auto& [pair, cells] : cells_of) {
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    // 8-connected pieces among the pair's boundary cells.
+    std::unordered_map<int, int> piece_of;
+    for (int k : cells) piece_of[k] = -1;
+    int pieces_here = 0;
+    std::vector<std::vector<int>> members;
+    for (int start : cells) {
+      if (piece_of[start] >= 0) continue;
+      members.emplace_back();
+      std::vector<int> stack{start};
+      piece_of[start] = pieces_here;
+      while (!stack.empty()) {
+        const int k = stack.back();
+        stack.pop_back();
+        members.back().push_back(k);
+        const int i = k % w;
+        const int j = k / w;
+        for (int dj = -1; dj <= 1; ++dj) {
+          for (int di = -1; di <= 1; ++di) {
+            const int ni = i + di;
+            const int nj = j + dj;
+            if (ni < 0 || nj < 0 || ni >= w || nj >= h) continue;
+            auto it = piece_of.find(nj * w + ni);
+            if (it == piece_of.end() || it->second >= 0) continue;
+            it->second = pieces_here;
+            stack.push_back(nj * w + ni);
+          }
+        }
+      }
+      ++pieces_here;
+    }
+    for (std::vector<int>& m : members) {
+      BoundaryPiece p;
+      p.a = pair.first;
+      p.b = pair.second;
+      Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+      for (int k : m) {
+        (labels[k] == p.a ? p.cells_a : p.cells_b).push_back(k);
+        mean += Eigen::Vector2d(k % w, k / w);
+        p.max_dist_m = std::max(p.max_dist_m, d[k] * resolution);
+      }
+      mean /= static_cast<double>(m.size());
+      Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+      for (int k : m) {
+        const Eigen::Vector2d q = Eigen::Vector2d(k % w, k / w) - mean;
+        cov += q * q.transpose();
+      }
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+      const Eigen::Vector2d axis = eig.eigenvectors().col(1);
+      double lo = 0.0, hi = 0.0;
+      for (int k : m) {
+        const double s = (Eigen::Vector2d(k % w, k / w) - mean).dot(axis);
+        lo = std::min(lo, s);
+        hi = std::max(hi, s);
+      }
+      p.extent_m = (hi - lo + 1.0) * resolution;
+      pieces.push_back(std::move(p));
+    }
+  }
+  return pieces;
+}
+
+int Find(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+// Relabels so labels are 0..n-1 in scan order of their first cell; returns n.
+int Compact(std::vector<int32_t>& labels) {
+  std::unordered_map<int32_t, int32_t> to;
+  for (int32_t& l : labels) {
+    if (l < 0) continue;
+    auto [it, added] = to.emplace(l, static_cast<int32_t>(to.size()));
+    l = it->second;
+  }
+  return static_cast<int>(to.size());
+}
+
+// Applies the merges of `parent` to the labels and compacts them.
+int ApplyMerges(std::vector<int>& parent, std::vector<int32_t>& labels) {
+  for (int32_t& l : labels) {
+    if (l >= 0) l = Find(parent, l);
+  }
+  return Compact(labels);
+}
+
+Space DescribeSpace(const std::vector<int32_t>& labels, int id, const MapLimits& limits,
+                    const cv::Mat& dist, double tolerance) {
+  const int w = limits.width();
+  const int h = limits.height();
+  const double r = limits.resolution();
+  int i0 = w, j0 = h, i1 = -1, j1 = -1;
+  long count = 0;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  float max_d = 0.0f;
+  const float* d = dist.ptr<float>();
+  for (int j = 0; j < h; ++j) {
+    for (int i = 0; i < w; ++i) {
+      const int k = j * w + i;
+      if (labels[k] != id) continue;
+      i0 = std::min(i0, i);
+      i1 = std::max(i1, i);
+      j0 = std::min(j0, j);
+      j1 = std::max(j1, j);
+      ++count;
+      sum += Eigen::Vector2d(i, j);
+      max_d = std::max(max_d, d[k]);
+    }
+  }
+  Space s;
+  s.id = id;
+  s.area_m2 = count * r * r;
+  s.centroid = limits.CellCenter(CellIndex(0, 0)) + sum / std::max(1L, count) * r;
+  s.inscribed_radius = max_d * r;
+  if (count == 0) return s;
+  // Outline of the largest piece, one cell of padding for findContours.
+  cv::Mat mask(j1 - j0 + 3, i1 - i0 + 3, CV_8U, cv::Scalar(0));
+  for (int j = j0; j <= j1; ++j) {
+    for (int i = i0; i <= i1; ++i) {
+      if (labels[j * w + i] == id) mask.at<uint8_t>(j - j0 + 1, i - i0 + 1) = 255;
+    }
+  }
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  if (contours.empty()) return s;
+  const auto largest = std::max_element(
+      contours.begin(), contours.end(),
+      [](const auto& x, const auto& y) { return cv::contourArea(x) < cv::contourArea(y); });
+  std::vector<cv::Point> simple;
+  cv::approxPolyDP(*largest, simple, std::max(0.5, tolerance / r), true);
+  for (const cv::Point& p : simple) {
+    s.polygon.push_back(limits.CellCenter(CellIndex(p.x - 1 + i0, p.y - 1 + j0)));
+  }
+  double twice_area = 0.0;
+  for (size_t k = 0; k < s.polygon.size(); ++k) {
+    const Eigen::Vector2d& p = s.polygon[k];
+    const Eigen::Vector2d& q = s.polygon[(k + 1) % s.polygon.size()];
+    twice_area += p.x() * q.y() - q.x() * p.y();
+  }
+  if (twice_area < 0.0) std::reverse(s.polygon.begin(), s.polygon.end());
+  return s;
+}
+
+// Seeds of the chosen method into `seeds` (-1 elsewhere); returns their count.
+int Seed(const Grid2D<uint8_t>& classes, const cv::Mat& dist, const TopologyOptions& o,
+         const double* radius_hint, int cores_hint, std::vector<int32_t>& seeds, double& radius) {
+  const double res = classes.limits().resolution();
+  const int min_cells = std::max(1, static_cast<int>(std::ceil(o.min_core_area / (res * res))));
+  if (o.method == SegmentationMethod::kDistance) {
+    int best = -1;
+    double best_r = o.min_radius;
+    if (radius_hint) {
+      const int n = CountComponents(Core(classes, dist, *radius_hint / res, nullptr), min_cells);
+      if (n >= cores_hint) best = n, best_r = *radius_hint;
+    }
+    if (best < 0) {
+      for (double r = o.min_radius; r <= o.max_radius + 1e-9; r += o.radius_step) {
+        const int n = CountComponents(Core(classes, dist, r / res, nullptr), min_cells);
+        if (n > best) best = n, best_r = r;
+      }
+    }
+    radius = best_r;
+    return TakeComponents(Core(classes, dist, best_r / res, nullptr), min_cells,
+                          std::numeric_limits<int>::max(), 0, seeds);
+  }
+  // Morphological: erode one cell at a time, taking components that are
+  // small enough as they come off.
+  const int max_cells = static_cast<int>(std::floor(o.max_core_area / (res * res)));
+  double max_dist = 0.0;
+  cv::minMaxLoc(dist, nullptr, &max_dist);
+  int count = 0;
+  radius = 0.0;
+  for (double r = 1.0; r <= max_dist; r += 1.0) {
+    const cv::Mat core = Core(classes, dist, static_cast<float>(r), &seeds);
+    if (cv::countNonZero(core) == 0) break;
+    count += TakeComponents(core, min_cells, max_cells, count, seeds);
+  }
+  return count;
+}
+
+Result<Topology> Segment(const Grid2D<uint8_t>& classes, const TopologyOptions& o,
+                         const double* radius_hint, int cores_hint) {
+  Topology t;
+  t.cell_classes = classes;
+  const MapLimits& limits = classes.limits();
+  const int w = limits.width();
+  const int h = limits.height();
+  const double res = limits.resolution();
+  const cv::Mat dist = DistanceToWalls(classes);
+
+  std::vector<int32_t> labels(static_cast<size_t>(w) * h, -1);
+  t.cores = Seed(classes, dist, o, radius_hint, cores_hint, labels, t.radius);
+  Grow(classes, labels);
+  int n = t.cores + LabelLeftovers(classes, t.cores, labels);
+
+  // Merge across boundaries too wide for a door, and spaces too small to be
+  // one, until nothing changes.
+  const int min_space_cells = static_cast<int>(std::ceil(o.min_space_area / (res * res)));
+  std::vector<BoundaryPiece> pieces;
+  for (int round = 0; round < 64; ++round) {
+    n = Compact(labels);
+    pieces = FindBoundaries(labels, w, h, dist, res);
+    std::vector<int> parent(static_cast<size_t>(n));
+    std::iota(parent.begin(), parent.end(), 0);
+    bool merged = false;
+    for (const BoundaryPiece& p : pieces) {
+      if (p.extent_m > o.max_door_width && Find(parent, p.a) != Find(parent, p.b)) {
+        parent[Find(parent, p.a)] = Find(parent, p.b);
+        merged = true;
+      }
+    }
+    if (!merged) {
+      std::vector<long> cells(static_cast<size_t>(n), 0);
+      for (int32_t l : labels) {
+        if (l >= 0) ++cells[l];
+      }
+      // The smallest undersized space first joins the neighbour it shares the
+      // most boundary with; one per round so chains resolve in order.
+      int smallest = -1;
+      for (int s = 0; s < n; ++s) {
+        if (cells[s] < min_space_cells && (smallest < 0 || cells[s] < cells[smallest])) {
+          smallest = s;
+        }
+      }
+      if (smallest < 0) break;
+      std::map<int, size_t> shared;
+      for (const BoundaryPiece& p : pieces) {
+        if (p.a == smallest) shared[p.b] += p.cells_a.size() + p.cells_b.size();
+        if (p.b == smallest) shared[p.a] += p.cells_a.size() + p.cells_b.size();
+      }
+      if (shared.empty()) {
+        for (int32_t& l : labels) {
+          if (l == smallest) l = -1;  // Alone and too small: not a space.
+        }
+      } else {
+        const auto best = std::max_element(shared.begin(), shared.end(),
+                                           [](auto& x, auto& y) { return x.second < y.second; });
+        parent[smallest] = best->first;
+      }
+    }
+    n = ApplyMerges(parent, labels);
+  }
+  n = Compact(labels);
+  pieces = FindBoundaries(labels, w, h, dist, res);
+
+  // Spaces.
+  for (int s = 0; s < n; ++s)
+    t.spaces.push_back(DescribeSpace(labels, s, limits, dist, o.polygon_tolerance));
+  // Doors: the door-sized pieces; a pair with only noise-sized pieces keeps
+  // its largest one so the graph stays connected.
+  std::map<std::pair<int, int>, std::vector<const BoundaryPiece*>> by_pair;
+  for (const BoundaryPiece& p : pieces) by_pair[{p.a, p.b}].push_back(&p);
+  for (auto& [pair, list] : by_pair) {
+    std::vector<const BoundaryPiece*> doors;
+    for (const BoundaryPiece* p : list) {
+      if (p->extent_m >= o.min_door_width) doors.push_back(p);
+    }
+    if (doors.empty()) {
+      doors.push_back(*std::max_element(
+          list.begin(), list.end(), [](auto* x, auto* y) { return x->extent_m < y->extent_m; }));
+    }
+    for (const BoundaryPiece* p : doors) {
+      Eigen::Vector2d ma = Eigen::Vector2d::Zero(), mb = Eigen::Vector2d::Zero();
+      for (int k : p->cells_a) ma += limits.CellCenter(CellIndex(k % w, k / w));
+      for (int k : p->cells_b) mb += limits.CellCenter(CellIndex(k % w, k / w));
+      ma /= static_cast<double>(std::max<size_t>(1, p->cells_a.size()));
+      mb /= static_cast<double>(std::max<size_t>(1, p->cells_b.size()));
+      Door d;
+      d.id = static_cast<int>(t.doors.size());
+      d.spaces = {p->a, p->b};
+      d.position = 0.5 * (ma + mb);
+      d.yaw = std::atan2(mb.y() - ma.y(), mb.x() - ma.x());
+      // The opening is as wide as twice the clearance at its middle, unless
+      // the boundary itself is shorter (a door half in the unknown).
+      d.width_m = std::min(p->extent_m, 2.0 * p->max_dist_m);
+      t.doors.push_back(d);
+      t.edges.push_back({p->a, p->b, d.id});
+      t.spaces[p->a].doors.push_back(d.id);
+      t.spaces[p->b].doors.push_back(d.id);
+    }
+  }
+  int rooms = 0, corridors = 0;
+  for (Space& s : t.spaces) {
+    const double span = 2.0 * std::max(s.inscribed_radius, res);
+    s.kind = s.area_m2 / (span * span) >= o.corridor_elongation ? SpaceKind::kCorridor
+                                                                : SpaceKind::kRoom;
+    s.label = s.kind == SpaceKind::kCorridor ? "corridor " + std::to_string(++corridors)
+                                             : "room " + std::to_string(++rooms);
+  }
+  t.labels = Grid2D<int32_t>(limits, -1);
+  t.labels.data() = std::move(labels);
+  return t;
+}
+
+}  // namespace
+
+const char* SegmentationMethodName(SegmentationMethod method) {
+  return method == SegmentationMethod::kDistance ? "distance" : "morphological";
+}
+
+const char* SpaceKindName(SpaceKind kind) { return kind == SpaceKind::kRoom ? "room" : "corridor"; }
+
+Status ValidateTopologyOptions(const TopologyOptions& o) {
+  auto bad = [](const std::string& what) {
+    return InvalidArgumentError("topology options: " + what);
+  };
+  if (o.occupied_percent < 1 || o.occupied_percent > 100) {
+    return bad("occupied_percent must be in 1..100");
+  }
+  if (!(o.min_radius > 0.0) || !(o.max_radius >= o.min_radius)) {
+    return bad("need 0 < min_radius <= max_radius");
+  }
+  if (!(o.radius_step > 0.0)) return bad("radius_step must be > 0");
+  if (!(o.min_core_area > 0.0)) return bad("min_core_area must be > 0");
+  if (!(o.max_core_area >= o.min_core_area)) return bad("max_core_area must be >= min_core_area");
+  if (!(o.max_door_width > 0.0)) return bad("max_door_width must be > 0");
+  if (!(o.min_door_width >= 0.0) || o.min_door_width > o.max_door_width) {
+    return bad("need 0 <= min_door_width <= max_door_width");
+  }
+  if (!(o.min_space_area >= 0.0)) return bad("min_space_area must be >= 0");
+  if (!(o.corridor_elongation > 0.0)) return bad("corridor_elongation must be > 0");
+  if (!(o.polygon_tolerance >= 0.0)) return bad("polygon_tolerance must be >= 0");
+  return Status::Ok();
+}
+
+Result<Topology> ComputeTopology(const Grid2D<uint8_t>& occupancy, const TopologyOptions& o) {
+  CARTO_RETURN_IF_ERROR(ValidateTopologyOptions(o));
+  if (occupancy.width() <= 0 || occupancy.height() <= 0) {
+    return InvalidArgumentError("topology: the occupancy map is empty");
+  }
+  return Segment(Classify(occupancy, o.occupied_percent), o, nullptr, 0);
+}
+
+Result<Topology> UpdateTopology(const Topology& previous, const Grid2D<uint8_t>& occupancy,
+                                const TopologyOptions& o) {
+  CARTO_RETURN_IF_ERROR(ValidateTopologyOptions(o));
+  if (occupancy.width() <= 0 || occupancy.height() <= 0) {
+    return InvalidArgumentError("topology: the occupancy map is empty");
+  }
+  Grid2D<uint8_t> classes = Classify(occupancy, o.occupied_percent);
+  const MapLimits& a = classes.limits();
+  const MapLimits& b = previous.cell_classes.limits();
+  const bool same_grid = a.width() == b.width() && a.height() == b.height() &&
+                         a.resolution() == b.resolution() && a.origin() == b.origin();
+  if (same_grid && classes.data() == previous.cell_classes.data()) return previous;
+  const bool hint = previous.cores > 0 && o.method == SegmentationMethod::kDistance;
+  return Segment(classes, o, hint ? &previous.radius : nullptr, previous.cores);
+}
+
+bool TopologyIsConsistent(const Topology& t, std::string* why) {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  const int n = static_cast<int>(t.spaces.size());
+  for (const Space& s : t.spaces) {
+    if (!(s.area_m2 > 0.0)) return fail("space " + std::to_string(s.id) + " has no area");
+  }
+  std::vector<int> parent(static_cast<size_t>(n));
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const Door& d : t.doors) {
+    const auto [a, b] = d.spaces;
+    if (a < 0 || b < 0 || a >= n || b >= n || a == b) {
+      return fail("door " + std::to_string(d.id) + " does not join two spaces");
+    }
+    parent[Find(parent, a)] = Find(parent, b);
+  }
+  for (int s = 1; s < n; ++s) {
+    if (Find(parent, s) != Find(parent, 0)) {
+      return fail("space " + std::to_string(s) + " is not connected to space 0");
+    }
+  }
+  return true;
+}
+
+}  // namespace cartomatic::mapping
