@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
@@ -214,13 +215,16 @@ int Find(std::vector<int>& parent, int x) {
 
 // Relabels so labels are 0..n-1 in scan order of their first cell; returns n.
 int Compact(std::vector<int32_t>& labels) {
-  std::unordered_map<int32_t, int32_t> to;
+  int32_t max_label = -1;
+  for (int32_t l : labels) max_label = std::max(max_label, l);
+  std::vector<int32_t> to(static_cast<size_t>(max_label + 1), -1);
+  int32_t next = 0;
   for (int32_t& l : labels) {
     if (l < 0) continue;
-    auto [it, added] = to.emplace(l, static_cast<int32_t>(to.size()));
-    l = it->second;
+    if (to[l] < 0) to[l] = next++;
+    l = to[l];
   }
-  return static_cast<int>(to.size());
+  return next;
 }
 
 // Applies the merges of `parent` to the labels and compacts them.
@@ -231,61 +235,75 @@ int ApplyMerges(std::vector<int>& parent, std::vector<int32_t>& labels) {
   return Compact(labels);
 }
 
-Space DescribeSpace(const std::vector<int32_t>& labels, int id, const MapLimits& limits,
-                    const cv::Mat& dist, double tolerance) {
+// Area, centroid, inscribed radius and outline of every space, in one pass
+// over the grid and one contour trace per space's bounding box.
+std::vector<Space> DescribeSpaces(const std::vector<int32_t>& labels, int n,
+                                  const MapLimits& limits, const cv::Mat& dist, double tolerance) {
   const int w = limits.width();
   const int h = limits.height();
   const double r = limits.resolution();
-  int i0 = w, j0 = h, i1 = -1, j1 = -1;
-  long count = 0;
-  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  float max_d = 0.0f;
+  struct Acc {
+    int i0 = std::numeric_limits<int>::max(), j0 = std::numeric_limits<int>::max();
+    int i1 = -1, j1 = -1;
+    long count = 0;
+    double si = 0.0, sj = 0.0;
+    float max_d = 0.0f;
+  };
+  std::vector<Acc> acc(static_cast<size_t>(n));
   const float* d = dist.ptr<float>();
   for (int j = 0; j < h; ++j) {
     for (int i = 0; i < w; ++i) {
       const int k = j * w + i;
-      if (labels[k] != id) continue;
-      i0 = std::min(i0, i);
-      i1 = std::max(i1, i);
-      j0 = std::min(j0, j);
-      j1 = std::max(j1, j);
-      ++count;
-      sum += Eigen::Vector2d(i, j);
-      max_d = std::max(max_d, d[k]);
+      const int32_t l = labels[k];
+      if (l < 0) continue;
+      Acc& a = acc[l];
+      a.i0 = std::min(a.i0, i);
+      a.i1 = std::max(a.i1, i);
+      a.j0 = std::min(a.j0, j);
+      a.j1 = std::max(a.j1, j);
+      ++a.count;
+      a.si += i;
+      a.sj += j;
+      a.max_d = std::max(a.max_d, d[k]);
     }
   }
-  Space s;
-  s.id = id;
-  s.area_m2 = count * r * r;
-  s.centroid = limits.CellCenter(CellIndex(0, 0)) + sum / std::max(1L, count) * r;
-  s.inscribed_radius = max_d * r;
-  if (count == 0) return s;
-  // Outline of the largest piece, one cell of padding for findContours.
-  cv::Mat mask(j1 - j0 + 3, i1 - i0 + 3, CV_8U, cv::Scalar(0));
-  for (int j = j0; j <= j1; ++j) {
-    for (int i = i0; i <= i1; ++i) {
-      if (labels[j * w + i] == id) mask.at<uint8_t>(j - j0 + 1, i - i0 + 1) = 255;
+  std::vector<Space> spaces(static_cast<size_t>(n));
+  for (int id = 0; id < n; ++id) {
+    const Acc& a = acc[id];
+    Space& s = spaces[id];
+    s.id = id;
+    s.area_m2 = a.count * r * r;
+    const double c = static_cast<double>(std::max(1L, a.count));
+    s.centroid = limits.CellCenter(CellIndex(0, 0)) + Eigen::Vector2d(a.si / c, a.sj / c) * r;
+    s.inscribed_radius = a.max_d * r;
+    if (a.count == 0) continue;
+    // Outline of the largest piece, one cell of padding for findContours.
+    cv::Mat mask(a.j1 - a.j0 + 3, a.i1 - a.i0 + 3, CV_8U, cv::Scalar(0));
+    for (int j = a.j0; j <= a.j1; ++j) {
+      for (int i = a.i0; i <= a.i1; ++i) {
+        if (labels[j * w + i] == id) mask.at<uint8_t>(j - a.j0 + 1, i - a.i0 + 1) = 255;
+      }
     }
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    if (contours.empty()) continue;
+    const auto largest = std::max_element(
+        contours.begin(), contours.end(),
+        [](const auto& x, const auto& y) { return cv::contourArea(x) < cv::contourArea(y); });
+    std::vector<cv::Point> simple;
+    cv::approxPolyDP(*largest, simple, std::max(0.5, tolerance / r), true);
+    for (const cv::Point& p : simple) {
+      s.polygon.push_back(limits.CellCenter(CellIndex(p.x - 1 + a.i0, p.y - 1 + a.j0)));
+    }
+    double twice_area = 0.0;
+    for (size_t k = 0; k < s.polygon.size(); ++k) {
+      const Eigen::Vector2d& p = s.polygon[k];
+      const Eigen::Vector2d& q = s.polygon[(k + 1) % s.polygon.size()];
+      twice_area += p.x() * q.y() - q.x() * p.y();
+    }
+    if (twice_area < 0.0) std::reverse(s.polygon.begin(), s.polygon.end());
   }
-  std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-  if (contours.empty()) return s;
-  const auto largest = std::max_element(
-      contours.begin(), contours.end(),
-      [](const auto& x, const auto& y) { return cv::contourArea(x) < cv::contourArea(y); });
-  std::vector<cv::Point> simple;
-  cv::approxPolyDP(*largest, simple, std::max(0.5, tolerance / r), true);
-  for (const cv::Point& p : simple) {
-    s.polygon.push_back(limits.CellCenter(CellIndex(p.x - 1 + i0, p.y - 1 + j0)));
-  }
-  double twice_area = 0.0;
-  for (size_t k = 0; k < s.polygon.size(); ++k) {
-    const Eigen::Vector2d& p = s.polygon[k];
-    const Eigen::Vector2d& q = s.polygon[(k + 1) % s.polygon.size()];
-    twice_area += p.x() * q.y() - q.x() * p.y();
-  }
-  if (twice_area < 0.0) std::reverse(s.polygon.begin(), s.polygon.end());
-  return s;
+  return spaces;
 }
 
 // Seeds of the chosen method into `seeds` (-1 elsewhere); returns their count.
@@ -361,28 +379,32 @@ Result<Topology> Segment(const Grid2D<uint8_t>& classes, const TopologyOptions& 
       for (int32_t l : labels) {
         if (l >= 0) ++cells[l];
       }
-      // The smallest undersized space first joins the neighbour it shares the
-      // most boundary with; one per round so chains resolve in order.
-      int smallest = -1;
-      for (int s = 0; s < n; ++s) {
-        if (cells[s] < min_space_cells && (smallest < 0 || cells[s] < cells[smallest])) {
-          smallest = s;
-        }
-      }
-      if (smallest < 0) break;
-      std::map<int, size_t> shared;
+      // Undersized spaces join the neighbour they share the most boundary
+      // with (the merges chain through the union-find); alone, they go.
+      std::vector<std::map<int, size_t>> shared(static_cast<size_t>(n));
       for (const BoundaryPiece& p : pieces) {
-        if (p.a == smallest) shared[p.b] += p.cells_a.size() + p.cells_b.size();
-        if (p.b == smallest) shared[p.a] += p.cells_a.size() + p.cells_b.size();
+        const size_t len = p.cells_a.size() + p.cells_b.size();
+        shared[p.a][p.b] += len;
+        shared[p.b][p.a] += len;
       }
-      if (shared.empty()) {
-        for (int32_t& l : labels) {
-          if (l == smallest) l = -1;  // Alone and too small: not a space.
+      std::vector<bool> drop(static_cast<size_t>(n), false);
+      bool any = false;
+      for (int s = 0; s < n; ++s) {
+        if (cells[s] >= min_space_cells) continue;
+        any = true;
+        if (shared[s].empty()) {
+          drop[s] = true;
+          continue;
         }
-      } else {
-        const auto best = std::max_element(shared.begin(), shared.end(),
+        const auto best = std::max_element(shared[s].begin(), shared[s].end(),
                                            [](auto& x, auto& y) { return x.second < y.second; });
-        parent[smallest] = best->first;
+        if (Find(parent, s) != Find(parent, best->first)) {
+          parent[Find(parent, s)] = Find(parent, best->first);
+        }
+      }
+      if (!any) break;
+      for (int32_t& l : labels) {
+        if (l >= 0 && drop[l]) l = -1;
       }
     }
     n = ApplyMerges(parent, labels);
@@ -391,8 +413,7 @@ Result<Topology> Segment(const Grid2D<uint8_t>& classes, const TopologyOptions& 
   pieces = FindBoundaries(labels, w, h, dist, res);
 
   // Spaces.
-  for (int s = 0; s < n; ++s)
-    t.spaces.push_back(DescribeSpace(labels, s, limits, dist, o.polygon_tolerance));
+  t.spaces = DescribeSpaces(labels, n, limits, dist, o.polygon_tolerance);
   // Doors: the door-sized pieces; a pair with only noise-sized pieces keeps
   // its largest one so the graph stays connected.
   std::map<std::pair<int, int>, std::vector<const BoundaryPiece*>> by_pair;

@@ -193,3 +193,16 @@ cartomatic_executable(calibration_bench SOURCES calibration_bench.cpp
 # figures are at 640 x 480.
 cartomatic_bench_test(NAME calibration_bench
   COMMAND calibration_bench --check --width 320 --height 240 TIMEOUT 900)
+
+# The topological map against the generated buildings' truth (issue 15 §3,
+# docs/topology.md): 20 buildings of 6..30 rooms, true and partial maps, both
+# segmentation methods, and the hospital map's final and update times.
+# `topology_bench [--seeds N] [--method distance|morphological|both] [--map
+# ros.yaml --picture out.png]`. Smoke (--check): the distance method's mean
+# per-room precision and recall >= 0.90 on true and partial maps, doors F1 >=
+# 0.95 within 0.2 m and width within 0.1 m, hospital final <= 1 s, update
+# <= 100 ms.
+cartomatic_executable(topology_bench SOURCES topology_bench.cpp
+  DEPS cartomatic_topology cartomatic_sim cartomatic_io CLI11::CLI11 ${OpenCV_LIBS})
+cartomatic_bench_test(NAME topology_bench
+  COMMAND topology_bench --check --method distance TIMEOUT 600)

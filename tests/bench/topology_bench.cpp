@@ -1,0 +1,379 @@
+// The topological map against the generated buildings' ground truth (issue 15
+// §3 targets, docs/topology.md): per-room precision and recall as
+// ipa_room_segmentation scores them (Bormann et al., ICRA 2016, §IV: each
+// true room's overlap with its best-matching segment over the room's area,
+// each segment's overlap with its best-matching true room over the segment's
+// area), doors matched within 0.2 m (F1) with their width error, on the true
+// maps and on partial maps (the free space within a geodesic reach of the
+// start, the walls next to it; scored over the explored part); times of the
+// final computation and of an update on the hospital map.
+//
+//   topology_bench [--seeds 20] [--method distance|morphological|both]
+//                  [--reach 0.5] [--check] [--map ros.yaml --picture out.png]
+//
+// --check: the smoke run's thresholds (mean precision and recall >= 0.90 on
+// the true and the partial maps, doors F1 >= 0.95, width within 0.1 m and
+// position within 0.2 m, hospital final <= 1 s, update <= 100 ms).
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <deque>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "robot/sim/building_generator.h"
+#include "shared/core/map_tiles.h"
+#include "shared/io/ros_map.h"
+#include "shared/mapping/topology.h"
+#include "tests/bench/bench_data.h"
+
+namespace cartomatic::bench {
+namespace {
+
+using mapping::SegmentationMethod;
+using mapping::Topology;
+using mapping::TopologyOptions;
+
+struct Scores {
+  std::vector<double> recall;     // Per true space.
+  std::vector<double> precision;  // Per segment.
+  int doors_true = 0;
+  int doors_found = 0;
+  int doors_matched = 0;
+  double max_position_error = 0.0;
+  double max_width_error = 0.0;
+  double sum_width_error = 0.0;
+  double max_final_ms = 0.0;
+
+  void Add(const Scores& s) {
+    recall.insert(recall.end(), s.recall.begin(), s.recall.end());
+    precision.insert(precision.end(), s.precision.begin(), s.precision.end());
+    doors_true += s.doors_true;
+    doors_found += s.doors_found;
+    doors_matched += s.doors_matched;
+    max_position_error = std::max(max_position_error, s.max_position_error);
+    max_width_error = std::max(max_width_error, s.max_width_error);
+    sum_width_error += s.sum_width_error;
+    max_final_ms = std::max(max_final_ms, s.max_final_ms);
+  }
+  static double Mean(const std::vector<double>& v) {
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    return v.empty() ? 0.0 : sum / v.size();
+  }
+  double F1() const {
+    const double p = doors_found ? double(doors_matched) / doors_found : 0.0;
+    const double r = doors_true ? double(doors_matched) / doors_true : 1.0;
+    return p + r > 0 ? 2 * p * r / (p + r) : 0.0;
+  }
+};
+
+double Ms(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// This thread's CPU time (ms): on a machine shared by many builds the wall
+// time says more about the neighbours than about the code.
+double CpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+// Keeps the free cells within `reach` (fraction of all free cells, by
+// breadth-first order from the start) and the walls 8-adjacent to them;
+// everything else unknown.
+Grid2D<uint8_t> Partial(const sim::Building& b, double reach) {
+  const Grid2D<uint8_t>& g = b.occupancy;
+  const int w = g.width();
+  const int h = g.height();
+  long free_cells = 0;
+  for (uint8_t v : g.data()) free_cells += v == 0;
+  const long keep = static_cast<long>(reach * free_cells);
+  Grid2D<uint8_t> out(g.limits(), kUnknownCell);
+  std::vector<uint8_t> seen(g.data().size(), 0);
+  const CellIndex s = g.limits().WorldToCell(b.start);
+  std::deque<int> queue{s.y() * w + s.x()};
+  seen[queue.front()] = 1;
+  long kept = 0;
+  while (!queue.empty() && kept < keep) {
+    const int k = queue.front();
+    queue.pop_front();
+    out.data()[k] = 0;
+    ++kept;
+    const int i = k % w, j = k / w;
+    for (int dj = -1; dj <= 1; ++dj) {
+      for (int di = -1; di <= 1; ++di) {
+        const int ni = i + di, nj = j + dj;
+        if (ni < 0 || nj < 0 || ni >= w || nj >= h) continue;
+        const int n = nj * w + ni;
+        if (g.data()[n] == 100) out.data()[n] = 100;
+        if (seen[n] || g.data()[n] != 0 || (di != 0 && dj != 0)) continue;
+        seen[n] = 1;
+        queue.push_back(n);
+      }
+    }
+  }
+  return out;
+}
+
+// Scores a topology against the building, over the free cells of `map`.
+Scores Score(const sim::Building& b, const Grid2D<uint8_t>& map, const Topology& t,
+             double min_true_area) {
+  const MapLimits& limits = map.limits();
+  const double res = limits.resolution();
+  std::vector<Eigen::AlignedBox2d> truth = b.rooms;
+  truth.push_back(b.corridor);
+  // Overlaps [true][segment] over the explored free cells.
+  const int n_seg = static_cast<int>(t.spaces.size());
+  std::vector<std::vector<long>> overlap(truth.size(), std::vector<long>(n_seg, 0));
+  std::vector<long> true_cells(truth.size(), 0), seg_cells(n_seg, 0);
+  for (int j = 0; j < limits.height(); ++j) {
+    for (int i = 0; i < limits.width(); ++i) {
+      if (map.at(i, j) != 0) continue;
+      const Eigen::Vector2d p = limits.CellCenter(CellIndex(i, j));
+      int g = -1;
+      for (size_t k = 0; k < truth.size() && g < 0; ++k) {
+        if (truth[k].contains(p)) g = static_cast<int>(k);
+      }
+      const int s = t.labels.at(i, j);
+      if (g >= 0) ++true_cells[g];
+      if (s >= 0) ++seg_cells[s];
+      if (g >= 0 && s >= 0) ++overlap[g][s];
+    }
+  }
+  Scores out;
+  std::vector<bool> counted(truth.size(), false);
+  for (size_t g = 0; g < truth.size(); ++g) {
+    if (true_cells[g] * res * res < min_true_area) continue;
+    counted[g] = true;
+    long best = 0;
+    for (int s = 0; s < n_seg; ++s) best = std::max(best, overlap[g][s]);
+    out.recall.push_back(double(best) / true_cells[g]);
+  }
+  for (int s = 0; s < n_seg; ++s) {
+    long best = 0;
+    for (size_t g = 0; g < truth.size(); ++g) best = std::max(best, overlap[g][s]);
+    out.precision.push_back(seg_cells[s] ? double(best) / seg_cells[s] : 0.0);
+  }
+  // Doors: the true ones whose room counts and whose opening is explored.
+  std::vector<bool> used(t.doors.size(), false);
+  for (size_t d = 0; d < b.doors.size(); ++d) {
+    if (!counted[d]) continue;
+    const Eigen::Vector2d c = b.doors[d].center();
+    if (map.at(limits.WorldToCell(c)) != 0) continue;
+    ++out.doors_true;
+    const Eigen::Vector2d size = b.doors[d].sizes();
+    const double width = std::max(size.x(), size.y());
+    int best = -1;
+    for (size_t k = 0; k < t.doors.size(); ++k) {
+      const double e = (t.doors[k].position - c).norm();
+      if (!used[k] && e <= 0.2 && (best < 0 || e < (t.doors[best].position - c).norm())) {
+        best = static_cast<int>(k);
+      }
+    }
+    if (best < 0) continue;
+    used[best] = true;
+    ++out.doors_matched;
+    const double we = std::abs(t.doors[best].width_m - width);
+    out.max_position_error = std::max(out.max_position_error, (t.doors[best].position - c).norm());
+    out.max_width_error = std::max(out.max_width_error, we);
+    out.sum_width_error += we;
+  }
+  out.doors_found = static_cast<int>(t.doors.size());
+  return out;
+}
+
+void Print(const char* what, const Scores& s) {
+  std::printf(
+      "%-30s recall %.3f (min %.3f, %zu rooms)  precision %.3f (min %.3f, %zu segments)  doors "
+      "F1 %.3f (%d true, %d found, %d matched)  position <= %.3f m  width mean %.3f max %.3f m  "
+      "final <= %.0f ms CPU\n",
+      what, Scores::Mean(s.recall),
+      s.recall.empty() ? 0.0 : *std::min_element(s.recall.begin(), s.recall.end()), s.recall.size(),
+      Scores::Mean(s.precision),
+      s.precision.empty() ? 0.0 : *std::min_element(s.precision.begin(), s.precision.end()),
+      s.precision.size(), s.F1(), s.doors_true, s.doors_found, s.doors_matched,
+      s.max_position_error, s.doors_matched ? s.sum_width_error / s.doors_matched : 0.0,
+      s.max_width_error, s.max_final_ms);
+}
+
+bool Meets(const char* what, const Scores& s) {
+  const bool ok = Scores::Mean(s.recall) >= 0.90 && Scores::Mean(s.precision) >= 0.90 &&
+                  s.F1() >= 0.95 && s.max_position_error <= 0.2 && s.max_width_error <= 0.1;
+  if (!ok) std::printf("FAIL: %s misses a target\n", what);
+  return ok;
+}
+
+// Spaces in colours, walls black, unknown grey, doors as white discs.
+void Picture(const Grid2D<uint8_t>& map, const Topology& t, const std::string& path) {
+  const int w = map.width(), h = map.height();
+  cv::Mat image(h, w, CV_8UC3);
+  for (int j = 0; j < h; ++j) {
+    for (int i = 0; i < w; ++i) {
+      cv::Vec3b c(200, 200, 200);
+      const int s = t.labels.at(i, j);
+      const uint8_t v = map.at(i, j);
+      if (v != kUnknownCell && v >= 50) {
+        c = cv::Vec3b(0, 0, 0);
+      } else if (s >= 0) {
+        const uint32_t hsh = uint32_t(s + 1) * 2654435761u;
+        c = cv::Vec3b(80 + (hsh >> 8) % 170, 80 + (hsh >> 16) % 170, 80 + (hsh >> 24) % 170);
+      } else if (v != kUnknownCell) {
+        c = cv::Vec3b(255, 255, 255);
+      }
+      image.at<cv::Vec3b>(h - 1 - j, i) = c;
+    }
+  }
+  const double res = map.limits().resolution();
+  for (const mapping::Door& d : t.doors) {
+    const Eigen::Vector2d q = (d.position - map.limits().origin()) / res;
+    cv::circle(image, cv::Point(int(q.x()), h - 1 - int(q.y())), std::max(2, int(0.25 / res)),
+               cv::Scalar(0, 0, 255), -1);
+  }
+  for (const mapping::Space& s : t.spaces) {
+    const Eigen::Vector2d q = (s.centroid - map.limits().origin()) / res;
+    cv::putText(image, s.kind == mapping::SpaceKind::kCorridor ? "C" : "R",
+                cv::Point(int(q.x()) - 4, h - 1 - int(q.y()) + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1);
+  }
+  cv::imwrite(path, image);
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"topology_bench: rooms and doors against the generated buildings' truth"};
+  int seeds = 20;
+  std::string method_name = "both";
+  double reach = 0.5;
+  bool check = false;
+  std::string map_yaml, picture;
+  app.add_option("--seeds", seeds, "buildings (rooms 6..30 over the seeds)")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--method", method_name, "distance, morphological or both");
+  app.add_option("--reach", reach, "partial maps: fraction of the free space explored")
+      ->check(CLI::Range(0.05, 1.0));
+  app.add_flag("--check", check, "fail unless the targets are met (the CTest smoke run)");
+  app.add_option("--map", map_yaml, "also segment this ROS map (YAML) ...");
+  app.add_option("--picture", picture, "... and draw it here (PNG)");
+  CLI11_PARSE(app, argc, argv);
+  std::vector<SegmentationMethod> methods;
+  if (method_name == "distance" || method_name == "both") {
+    methods.push_back(SegmentationMethod::kDistance);
+  }
+  if (method_name == "morphological" || method_name == "both") {
+    methods.push_back(SegmentationMethod::kMorphological);
+  }
+  if (methods.empty()) {
+    std::fprintf(stderr, "--method: '%s' is not distance, morphological or both\n",
+                 method_name.c_str());
+    return 2;
+  }
+
+  bool ok = true;
+  for (SegmentationMethod method : methods) {
+    TopologyOptions o;
+    o.method = method;
+    Scores full, partial;
+    for (int seed = 1; seed <= seeds; ++seed) {
+      sim::BuildingOptions bo;
+      bo.seed = static_cast<uint64_t>(seed);
+      bo.rooms = 6 + (seed * 7) % 25;  // 6..30, spread over the seeds.
+      // Room widths 4..~8 m: the corridor grows with the rooms on a side.
+      bo.length = std::max(40.0, (bo.rooms + 1) / 2 * 5.5);
+      const sim::Building b = sim::GenerateBuilding(bo);
+      for (int pass = 0; pass < 2; ++pass) {
+        const Grid2D<uint8_t> map = pass == 0 ? b.occupancy : Partial(b, reach);
+        const double c0 = CpuMs();
+        const Result<Topology> t = mapping::ComputeTopology(map, o);
+        const double ms = CpuMs() - c0;
+        if (!t.ok()) {
+          std::fprintf(stderr, "seed %d: %s\n", seed, t.status().ToString().c_str());
+          return 1;
+        }
+        Scores s = Score(b, map, *t, o.min_space_area + 0.5);
+        s.max_final_ms = ms;
+        (pass == 0 ? full : partial).Add(s);
+      }
+    }
+    const std::string name = mapping::SegmentationMethodName(method);
+    Print((name + ", true maps").c_str(), full);
+    Print((name + ", partial maps").c_str(), partial);
+    if (method == SegmentationMethod::kDistance) {
+      ok = Meets("true maps", full) && ok;
+      ok = Meets("partial maps", partial) && ok;
+    }
+
+    // The hospital map: final and update times.
+    const std::optional<std::string> yaml = DataFile("maps/hospital_section.yaml");
+    if (!yaml) {
+      std::printf("%s\n", kMissingData);
+      if (check) return 77;
+      continue;
+    }
+    const Result<io::LoadedMap> hospital = io::LoadRosMap(*yaml);
+    if (!hospital.ok()) {
+      std::fprintf(stderr, "%s\n", hospital.status().ToString().c_str());
+      return 1;
+    }
+    double final_ms = 1e9, update_ms = 1e9, final_cpu = 1e9, update_cpu = 1e9;
+    Result<Topology> t = mapping::ComputeTopology(hospital->occupancy, o);
+    for (int rep = 0; rep < 5; ++rep) {
+      auto t0 = std::chrono::steady_clock::now();
+      double c0 = CpuMs();
+      t = mapping::ComputeTopology(hospital->occupancy, o);
+      final_cpu = std::min(final_cpu, CpuMs() - c0);
+      final_ms = std::min(final_ms, Ms(t0));
+      // An update: a 1 m² patch of new obstacles (a scan's worth of change).
+      Grid2D<uint8_t> changed = hospital->occupancy;
+      for (int j = 200; j < 225; ++j) {
+        for (int i = 500 + rep; i < 525 + rep; ++i) {
+          if (changed.at(i, j) == 0) changed.at(i, j) = (i + j) % 7 == 0 ? 100 : 0;
+        }
+      }
+      t0 = std::chrono::steady_clock::now();
+      c0 = CpuMs();
+      const Result<Topology> u = mapping::UpdateTopology(*t, changed, o);
+      update_cpu = std::min(update_cpu, CpuMs() - c0);
+      update_ms = std::min(update_ms, Ms(t0));
+      if (!u.ok()) return 1;
+    }
+    std::printf(
+        "%-30s hospital %dx%d: final %.1f ms CPU (%.1f wall), update %.1f ms CPU (%.1f wall), "
+        "%zu spaces, %zu doors\n",
+        name.c_str(), hospital->occupancy.width(), hospital->occupancy.height(), final_cpu,
+        final_ms, update_cpu, update_ms, t->spaces.size(), t->doors.size());
+    if (method == SegmentationMethod::kDistance) {
+      // CPU time, best of 5: the smoke run shares the machine.
+      if (final_cpu > 1000.0 || update_cpu > 100.0 || full.max_final_ms > 1000.0) {
+        std::printf("FAIL: too slow\n");
+        ok = false;
+      }
+      if (!picture.empty() && map_yaml.empty()) Picture(hospital->occupancy, *t, picture);
+    }
+  }
+  if (!map_yaml.empty()) {
+    const Result<io::LoadedMap> m = io::LoadRosMap(map_yaml);
+    if (!m.ok()) {
+      std::fprintf(stderr, "%s\n", m.status().ToString().c_str());
+      return 1;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const Result<Topology> t = mapping::ComputeTopology(m->occupancy);
+    if (!t.ok()) return 1;
+    std::printf("%s: %zu spaces, %zu doors in %.1f ms\n", map_yaml.c_str(), t->spaces.size(),
+                t->doors.size(), Ms(t0));
+    if (!picture.empty()) Picture(m->occupancy, *t, picture);
+  }
+  if (check) std::printf(ok ? "check passed\n" : "check FAILED\n");
+  return check && !ok ? 1 : 0;
+}
+
+}  // namespace
+}  // namespace cartomatic::bench
+
+int main(int argc, char** argv) { return cartomatic::bench::Run(argc, argv); }
