@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "gcs_server/app/topology_export.h"  // Issue 15 §3–4.
 #include "gcs_server/http/json_views.h"
 #include "gcs_server/station/store_rows.h"
 #include "shared/io/ply_writer.h"
@@ -130,6 +131,14 @@ Result<std::string> ExportMap3dVoxelsPly(MissionSource& source) {
   return Map3dPly(source, mapping::ColorMap3d::PointKind::kVoxelCentre);
 }
 
+// Issue 15 §3–4: the topological map.
+Result<std::string> ExportTopologyJson(MissionSource& source) {
+  Result<std::shared_ptr<const TopologySnapshot>> t =
+      source.station().MissionTopology(source.mission().id);
+  if (!t.ok()) return t.status();
+  return TopologyJson(**t);
+}
+
 Result<std::string> ExportBundleZip(MissionSource& source) {
   uint16_t dos_time = 0, dos_date = 0;
   io::DosDateTime(UnixMillis(source.now()) / 1000, &dos_time, &dos_date);
@@ -162,6 +171,7 @@ const std::vector<MissionExport>& MissionExports() {
        B::kIfAvailable},
       {"mission.json", "-mission.json", "application/json", &ExportMissionJson, B::kRequired,
        /*download=*/false},
+      {"topology.json", "-topology.json", "application/json", &ExportTopologyJson, B::kIfAvailable},
       {"bundle.zip", ".zip", "application/zip", &ExportBundleZip, B::kNo},
   };
   return kExports;

@@ -63,6 +63,9 @@ Result<std::string> ExportMissionJson(MissionSource& source);       // The Missi
 // without RGB-D data. Available during the mission.
 Result<std::string> ExportMap3dPly(MissionSource& source);
 Result<std::string> ExportMap3dVoxelsPly(MissionSource& source);
+// The rooms, corridors, doors and graph (issue 15 §3–4, topology_export.h):
+// kNotFound while the mission has no map. Available during the mission.
+Result<std::string> ExportTopologyJson(MissionSource& source);
 // Every file of the table marked for the bundle, under "mission-<id>/";
 // optional ones (the maps) are left out while their input is missing.
 Result<std::string> ExportBundleZip(MissionSource& source);

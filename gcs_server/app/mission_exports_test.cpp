@@ -349,5 +349,37 @@ TEST_F(MissionExportsTest, Map3dPlyWithoutRgbdIsNotFoundWithTheReason) {
   EXPECT_NE(d.status().message().find("no RGB-D keyframes"), std::string::npos);
 }
 
+// Issue 15 §3–4: topology.json of the one-room mission — one room, its
+// outline inside the walls, no door — and in the bundle.
+TEST_F(MissionExportsTest, TopologyJsonHoldsTheRoom) {
+  const int64_t id = RunMission();
+  const Download d = Get(id, "topology.json");
+  EXPECT_EQ(d.content_type, "application/json");
+  EXPECT_EQ(d.filename, "mission-" + std::to_string(id) + "-topology.json");
+  const json t = json::parse(d.body);
+  EXPECT_EQ(t["frame"], "cartomatic mission frame, metres");
+  ASSERT_EQ(t["spaces"].size(), 1u) << d.body;
+  const json& room = t["spaces"][0];
+  EXPECT_EQ(room["kind"], "room");
+  EXPECT_EQ(room["label"], "room 1");
+  // The 6 x 4 m room, less the wall cells the scans blur.
+  EXPECT_GT(room["area_m2"].get<double>(), 18.0);
+  EXPECT_LT(room["area_m2"].get<double>(), 24.5);
+  EXPECT_NEAR(room["centroid"][0].get<double>(), kW / 2, 0.3);
+  EXPECT_NEAR(room["centroid"][1].get<double>(), kH / 2, 0.3);
+  ASSERT_GE(room["polygon"].size(), 4u);
+  for (const json& p : room["polygon"]) {
+    EXPECT_GT(p[0].get<double>(), -0.1);
+    EXPECT_LT(p[0].get<double>(), kW + 0.1);
+  }
+  EXPECT_TRUE(t["doors"].empty());
+  EXPECT_TRUE(t["edges"].empty());
+  if (!HaveUnzip()) return;
+  const std::string zip = Save("bundle_topology.zip", Get(id, "bundle.zip").body);
+  ASSERT_EQ(std::system(("unzip -q -o " + zip + " -d " + (dir_ / "t").string()).c_str()), 0);
+  const std::filesystem::path folder = dir_ / "t" / ("mission-" + std::to_string(id));
+  EXPECT_EQ(json::parse(ReadFile(folder / "topology.json"))["spaces"].size(), 1u);
+}
+
 }  // namespace
 }  // namespace cartomatic::gcs

@@ -17,7 +17,11 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     station_graph_glue.cpp
     station_map3d.cpp
     station_map3d_glue.cpp
+    # Issue 15 §3–4: the topological map.
+    station_topology.cpp
+    station_topology_glue.cpp
   PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core
+    cartomatic_topology
   PRIVATE_DEPS Threads::Threads)
 
 # The domain against the in-memory store, and the SIGKILL restart on SQLite.
@@ -34,3 +38,5 @@ add_unit_test(NAME gcs_station_mission_adoption_test SOURCES mission_adoption_te
 add_unit_test(NAME gcs_station_graph_test SOURCES station_graph_test.cpp
   DEPS cartomatic_gcs_station)
 add_unit_test(NAME gcs_station_map3d_test SOURCES station_map3d_test.cpp DEPS cartomatic_gcs_station)
+add_unit_test(NAME gcs_station_topology_test SOURCES station_topology_test.cpp
+  DEPS cartomatic_gcs_station)

@@ -41,6 +41,7 @@
 #include "gcs_server/station/mission_store.h"
 #include "gcs_server/station/station_graph.h"
 #include "gcs_server/station/station_map3d.h"
+#include "gcs_server/station/station_topology.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
@@ -104,6 +105,8 @@ struct GroundStationOptions {
   // The mission's coloured 3D map from the robots' RGB-D keyframes (issue 14
   // §4, station_map3d.h).
   StationMap3dOptions map3d;
+  // The mission's topological map (issue 15 §3–4, station_topology.h).
+  StationTopologyOptions topology;
 };
 
 class GroundStation {
@@ -185,6 +188,10 @@ class GroundStation {
       int64_t mission,
       mapping::ColorMap3d::PointKind kind = mapping::ColorMap3d::PointKind::kMean) const;
   std::optional<StationMap3dStats> Map3dStats(int64_t mission) const;
+  // The mission's rooms, corridors, doors and graph (issue 15 §3–4) from its
+  // map now (at most options.topology.min_interval old), computed outside
+  // the station's lock (station_topology_glue.cpp). kNotFound without a map.
+  Result<std::shared_ptr<const TopologySnapshot>> MissionTopology(int64_t mission) const;
 
   // For tests and the final report.
   std::optional<int64_t> live_mission() const;
@@ -288,6 +295,9 @@ class GroundStation {
   static constexpr size_t kKeptMap3d = 4;
   std::map<int64_t, std::shared_ptr<StationMap3d>> map3d_;
   uint64_t rgbd_outside_missions_ = 0;  // RGB-D keyframes no mission took.
+  // Issue 15 §3–4: the topological maps of the last kKeptTopology missions.
+  static constexpr size_t kKeptTopology = 4;
+  mutable std::map<int64_t, std::shared_ptr<StationTopology>> topology_;
 };
 
 }  // namespace cartomatic::gcs
