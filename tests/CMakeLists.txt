@@ -161,3 +161,16 @@ set_tests_properties(cartomatic_calibrate_smoke PROPERTIES
 add_test(NAME cartomatic_calibrate_rejects_bad_robot COMMAND cartomatic calibrate --robot 3)
 set_tests_properties(cartomatic_calibrate_rejects_bad_robot PROPERTIES
   PASS_REGULAR_EXPRESSION "--robot 3: the scenario has robots 0..0" TIMEOUT 120)
+
+# Issue 15 §4: the dashboard's semantic layers (walls by type, rooms, doors, the
+# graph, the room panel) in headless Chromium against a served web/dist and an
+# API answered in the page (no process, no DDS). Skips (77) without Chromium, a
+# built web/dist or playwright-core.
+find_program(NODE_EXECUTABLE node)
+if(BUILD_TESTING AND NODE_EXECUTABLE)
+  add_test(NAME topology_layers_e2e COMMAND ${NODE_EXECUTABLE}
+    ${CMAKE_CURRENT_SOURCE_DIR}/e2e/topology_layers.mjs
+    --out ${CMAKE_BINARY_DIR}/test-artifacts/topology_layers)
+  set_tests_properties(topology_layers_e2e PROPERTIES LABELS e2e TIMEOUT 180
+    SKIP_RETURN_CODE 77)
+endif()

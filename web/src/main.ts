@@ -9,6 +9,7 @@ import { byId } from './dom';
 import { FleetPanel } from './fleet_panel';
 import { ensureSession, logout } from './login';
 import { MapView, type MapScene, type RobotMarker } from './map_view';
+import { SemanticLayers } from './semantic_layers'; // Issue 15 §4.
 import { MissionControls } from './mission_controls';
 import { MissionsList } from './missions';
 import { Replay } from './replay';
@@ -101,6 +102,9 @@ async function main(): Promise<void> {
   const map = new MapView(byId<HTMLCanvasElement>('map-canvas'), byId('map-pane'), live, {
     onRobotClick: (id) => select(id === selected ? null : id),
   });
+  // Issue 15 §4: walls, rooms, doors and the graph over the map.
+  const semantic = new SemanticLayers(byId('map-pane'), () => map.invalidate());
+  map.addOverlay(semantic);
   const view3d = new View3d(byId('map-pane'));
   const fleet = new FleetPanel(byId('fleet-panel'), byId('fleet-summary'), {
     onSelect: select,
@@ -204,6 +208,7 @@ async function main(): Promise<void> {
     }
     missionState = m.state;
     view3d.setMission(m.id, m.state);
+    semantic.setMission(m.id, m.state); // Issue 15 §4.
     redrawLive();
   }
 

@@ -17,6 +17,20 @@ export interface RobotMarker {
   mode: string;
 }
 
+/** Issue 15 §4: how an overlay (semantic_layers.ts) maps the mission frame to the canvas. */
+export interface MapProjection {
+  toScreenX(x: number): number;
+  toScreenY(y: number): number;
+  /** CSS px per metre. */
+  scale: number;
+}
+/** Issue 15 §4: extra layers drawn over the map, after the tiles. */
+export interface MapOverlay {
+  draw(ctx: CanvasRenderingContext2D, view: MapProjection): void;
+  /** A click at (x, y) in the mission frame that hit no robot; true if the overlay took it. */
+  click?(x: number, y: number): boolean;
+}
+
 /** What the view draws; the live page and the replay each provide one. */
 export interface MapScene {
   tiles: TileStore;
@@ -93,6 +107,7 @@ export class MapView {
   private readonly coords_: HTMLElement;
   private readonly followBtn_: HTMLButtonElement;
   private layers_ = { trails: true, paths: true, frontiers: true };
+  private readonly overlays_: MapOverlay[] = []; // Issue 15 §4.
 
   constructor(
     private readonly canvas: HTMLCanvasElement,
@@ -203,6 +218,12 @@ export class MapView {
     this.invalidate();
   }
 
+  /** Issue 15 §4: draws `overlay` over the map from now on. */
+  addOverlay(overlay: MapOverlay): void {
+    this.overlays_.push(overlay);
+    this.invalidate();
+  }
+
   /** Schedules one redraw. */
   invalidate(): void {
     if (this.frame_) return;
@@ -294,6 +315,10 @@ export class MapView {
       if (Math.abs(e.offsetX - d.startX) + Math.abs(e.offsetY - d.startY) < 4) {
         const id = this.hitRobot_(e.offsetX, e.offsetY);
         if (id !== null) this.options.onRobotClick?.(id);
+        else {
+          const [wx, wy] = this.toWorld(e.offsetX, e.offsetY);
+          for (const o of this.overlays_) if (o.click?.(wx, wy)) break;
+        }
       }
     };
     c.addEventListener('pointerup', end);
@@ -387,6 +412,14 @@ export class MapView {
     ctx.fillRect(0, 0, this.cssW_, this.cssH_);
 
     this.drawTiles_(ctx);
+    if (this.overlays_.length) {
+      const view: MapProjection = {
+        toScreenX: (x) => this.toScreenX(x),
+        toScreenY: (y) => this.toScreenY(y),
+        scale: this.scale_,
+      };
+      for (const o of this.overlays_) o.draw(ctx, view);
+    }
     this.drawAxes_(ctx);
     if (this.layers_.frontiers) this.drawFrontiers_(ctx);
     if (this.layers_.trails) this.drawTrails_(ctx);
