@@ -13,10 +13,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "robot/sim/building_generator.h"  // Issue 15: the world's rooms.
 #include "shared/io/file_util.h"
 #include "shared/process/process_group.h"
 
@@ -518,6 +520,80 @@ TEST(MissionTest, LateStationAdoptsTheMissionWithEveryKeyframe) {
   }
   EXPECT_EQ(adopted, 1) << events.dump(2);
   EXPECT_EQ(aborts, 1) << events.dump(2);
+  ExpectNoOrphans(run.summary);
+}
+
+// Issue 15 §3–4: a 3-robot mission with the station writes topology.json
+// (in the bundle) that validates — every area positive, every door joining
+// two different spaces, the graph connected — and matches the world's rooms:
+// the spaces lie in the building's rooms and corridor, rooms are found in
+// distinct true rooms, and the doors sit on true doors. The building is the
+// scenario's (WriteScenario), regenerated here; the mission frame is the
+// simulator's world frame.
+TEST(MissionTest, ThreeRobotsWriteATopology) {
+  const std::string out = OutDir("topology");
+  const std::string scenario = WriteScenario(out, 900.0);
+  const MissionRun run = RunMission({"--scenario", scenario, "--abort-after", "90"}, out,
+                                    Domain(76), std::chrono::seconds(300));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  ASSERT_TRUE(run.summary.contains("gcs")) << run.log;
+  ASSERT_TRUE(run.summary["gcs"]["bundle"].is_string()) << run.log;
+  const std::string bundle = run.summary["gcs"]["bundle"];
+  const std::string text = Shell("unzip -p " + bundle + " '*/topology.json'");
+  const json t = json::parse(text, nullptr, false);
+  ASSERT_TRUE(t.is_object()) << "topology.json missing or not JSON in " << bundle;
+  EXPECT_EQ(t["frame"], "cartomatic mission frame, metres");
+  const size_t n = t["spaces"].size();
+  ASSERT_GE(n, 2u) << text;
+  std::vector<size_t> parent(n);
+  for (size_t k = 0; k < n; ++k) parent[k] = k;
+  const auto find = [&](size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const json& s : t["spaces"]) EXPECT_GT(s["area_m2"].get<double>(), 0.0) << s.dump();
+  for (const json& d : t["doors"]) {
+    const int a = d["spaces"][0], b = d["spaces"][1];
+    ASSERT_TRUE(a >= 0 && b >= 0 && a != b && a < int(n) && b < int(n)) << d.dump();
+    parent[find(a)] = find(b);
+  }
+  for (size_t k = 1; k < n; ++k) EXPECT_EQ(find(k), find(0)) << "space " << k << " unreachable";
+
+  sim::BuildingOptions o;
+  o.rooms = 6;
+  o.length = 18.0;
+  o.resolution = 0.05;
+  o.seed = 3;
+  o.wall_cells = 3;
+  const sim::Building building = sim::GenerateBuilding(o);
+  std::vector<Eigen::AlignedBox2d> truth = building.rooms;
+  truth.push_back(building.corridor);
+  double area = 0.0, area_inside = 0.0;
+  std::set<size_t> rooms_found;
+  for (const json& s : t["spaces"]) {
+    const Eigen::Vector2d c(s["centroid"][0].get<double>(), s["centroid"][1].get<double>());
+    const double a = s["area_m2"].get<double>();
+    area += a;
+    for (size_t k = 0; k < truth.size(); ++k) {
+      if (!truth[k].contains(c)) continue;
+      area_inside += a;
+      if (k < building.rooms.size() && s["kind"] == "room") rooms_found.insert(k);
+    }
+  }
+  EXPECT_GE(area_inside, 0.9 * area) << text;
+  int doors_on_truth = 0;
+  for (const json& d : t["doors"]) {
+    const Eigen::Vector2d p(d["position"][0].get<double>(), d["position"][1].get<double>());
+    for (const Eigen::AlignedBox2d& door : building.doors) {
+      if ((door.center() - p).norm() <= 0.3) ++doors_on_truth;
+    }
+  }
+  std::printf("topology.json: %zu spaces (%zu true rooms found), %zu doors (%d on true doors)\n", n,
+              rooms_found.size(), t["doors"].size(), doors_on_truth);
+  EXPECT_GE(rooms_found.size(), 3u) << text;  // 90 s of three robots: at least half the rooms.
+  EXPECT_GE(doors_on_truth, int(0.8 * t["doors"].size())) << text;
+  EXPECT_GE(t["doors"].size(), rooms_found.size()) << "a room found without its door";
   ExpectNoOrphans(run.summary);
 }
 
