@@ -113,12 +113,19 @@ export interface Map3dAnswer {
   unchanged: boolean;
 }
 
-export type DownloadName = 'map.pgm' | 'map.yaml' | 'map.png' | 'map3d.ply' | 'bundle.zip';
+export type DownloadName =
+  | 'map.pgm'
+  | 'map.yaml'
+  | 'map.png'
+  | 'map3d.ply'
+  | 'topology.json' // Issue 15 §3–4.
+  | 'bundle.zip';
 export const DOWNLOADS: readonly DownloadName[] = [
   'map.pgm',
   'map.yaml',
   'map.png',
   'map3d.ply',
+  'topology.json', // Issue 15 §3–4.
   'bundle.zip',
 ];
 

@@ -11,6 +11,7 @@ const LABEL: Record<DownloadName, string> = {
   'map.yaml': 'YAML',
   'map.png': 'PNG',
   'map3d.ply': '3D PLY',
+  'topology.json': 'Rooms', // Issue 15 §3–4.
   'bundle.zip': 'Bundle',
 };
 
