@@ -297,6 +297,9 @@ TEST_F(MissionExportsTest, MissingMapsAndUnknownNames) {
   EXPECT_EQ(backend_->GetDownload(id, "mission.json").status().code(), StatusCode::kNotFound)
       << "only inside the bundle";
   EXPECT_EQ(backend_->GetDownload(id + 5, "map.pgm").status().code(), StatusCode::kNotFound);
+  // Issue 15: no map, no topology.
+  EXPECT_EQ(backend_->GetDownload(id, "topology.json").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(backend_->GetDownload(id + 5, "topology.json").status().code(), StatusCode::kNotFound);
   if (!HaveUnzip()) return;
   // The bundle of a mission without a map leaves the map files out.
   const std::string zip = Save("empty.zip", Get(id, "bundle.zip").body);

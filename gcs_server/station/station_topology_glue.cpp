@@ -13,16 +13,27 @@ Result<std::shared_ptr<const TopologySnapshot>> GroundStation::MissionTopology(
   {
     std::lock_guard<std::mutex> lock(mu_);
     live = live_mission_ && live_mission_->info.id == mission;
-    if (!topology_.count(mission)) {
-      while (topology_.size() >= kKeptTopology) topology_.erase(topology_.begin());  // Oldest.
-      topology_[mission] = std::make_shared<StationTopology>(options_.topology, clock_);
-    }
-    topology = topology_[mission];
+    const auto it = topology_.find(mission);
+    if (it != topology_.end()) topology = it->second;
   }
-  if (auto fresh = topology->Fresh(/*final=*/!live)) return fresh;
-  // MissionMap takes the station's lock only to copy the map.
+  if (topology) {
+    if (auto fresh = topology->Fresh(/*final=*/!live)) return fresh;
+  }
+  // MissionMap takes the station's lock only to copy the map; a mission
+  // without one (or an unknown id) gets no slot.
   const Result<Grid2D<uint8_t>> map = MissionMap(mission);
   if (!map.ok()) return map.status();
+  if (!topology) {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::shared_ptr<StationTopology>& slot = topology_[mission];
+    if (!slot) slot = std::make_shared<StationTopology>(options_.topology, clock_);
+    topology = slot;
+    while (topology_.size() > kKeptTopology) {
+      // The oldest mission id first, never the one asked for.
+      topology_.erase(topology_.begin()->first == mission ? std::next(topology_.begin())
+                                                          : topology_.begin());
+    }
+  }
   return topology->Update(*map, /*final=*/!live);
 }
 
