@@ -9,7 +9,9 @@
 // final computation and of an update on the hospital map.
 //
 //   topology_bench [--seeds 20] [--method distance|morphological|both]
-//                  [--reach 0.5] [--check] [--map ros.yaml --picture out.png]
+//                  [--reach 0.5] [--resolution 0.03] [--wall-cells 5]
+//                  [--door-width 0.9] [--corridor-width 2.4] [--check]
+//                  [--map ros.yaml --picture out.png]
 //
 // --check: the smoke run's thresholds (mean precision and recall >= 0.90 on
 // the true and the partial maps, doors F1 >= 0.95, width within 0.1 m and
@@ -252,11 +254,22 @@ int Run(int argc, char** argv) {
   double reach = 0.5;
   bool check = false;
   std::string map_yaml, picture;
+  double resolution = 0.03;
+  int wall_cells = 5;
+  double door_width = 0.9, corridor_width = 2.4;
   app.add_option("--seeds", seeds, "buildings (rooms 6..30 over the seeds)")
       ->check(CLI::Range(1, 1000));
   app.add_option("--method", method_name, "distance, morphological or both");
   app.add_option("--reach", reach, "partial maps: fraction of the free space explored")
       ->check(CLI::Range(0.05, 1.0));
+  app.add_option("--resolution", resolution, "the buildings' cell size (m)")
+      ->check(CLI::Range(0.01, 0.1));
+  app.add_option("--wall-cells", wall_cells, "the buildings' wall thickness (cells)")
+      ->check(CLI::Range(1, 10));
+  app.add_option("--door-width", door_width, "the buildings' doors (m)")
+      ->check(CLI::Range(0.6, 1.6));
+  app.add_option("--corridor-width", corridor_width, "the buildings' corridor (m)")
+      ->check(CLI::Range(1.2, 4.0));
   app.add_flag("--check", check, "fail unless the targets are met (the CTest smoke run)");
   app.add_option("--map", map_yaml, "also segment this ROS map (YAML) ...");
   app.add_option("--picture", picture, "... and draw it here (PNG)");
@@ -283,6 +296,10 @@ int Run(int argc, char** argv) {
       sim::BuildingOptions bo;
       bo.seed = static_cast<uint64_t>(seed);
       bo.rooms = 6 + (seed * 7) % 25;  // 6..30, spread over the seeds.
+      bo.resolution = resolution;
+      bo.wall_cells = wall_cells;
+      bo.door_width = door_width;
+      bo.corridor_width = corridor_width;
       // Room widths 4..~8 m: the corridor grows with the rooms on a side.
       bo.length = std::max(40.0, (bo.rooms + 1) / 2 * 5.5);
       const sim::Building b = sim::GenerateBuilding(bo);
