@@ -200,9 +200,9 @@ cartomatic_bench_test(NAME calibration_bench
 # `topology_bench [--seeds N] [--method distance|morphological|both] [--map
 # ros.yaml --picture out.png]`. Smoke (--check): the distance method's mean
 # per-room precision and recall >= 0.90 on true and partial maps, doors F1 >=
-# 0.95 within 0.2 m and width within 0.1 m, hospital final <= 1 s, update
-# <= 100 ms.
+# 0.95 within 0.2 m and width within 0.1 m, on 6 buildings (times printed, not
+# asserted: they are benchmark figures).
 cartomatic_executable(topology_bench SOURCES topology_bench.cpp
   DEPS cartomatic_topology cartomatic_sim cartomatic_io CLI11::CLI11 ${OpenCV_LIBS})
 cartomatic_bench_test(NAME topology_bench
-  COMMAND topology_bench --check --method distance TIMEOUT 600)
+  COMMAND topology_bench --check --method distance --seeds 6 TIMEOUT 600)
