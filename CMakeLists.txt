@@ -115,6 +115,19 @@ else()
 endif()
 set(CARTOMATIC_DATA ${_data_default} CACHE PATH "Reference data folder (floor plans, SLAM logs)")
 
+# Fuzzing (issue 18 §5, deploy/fuzz.sh): -DCARTOMATIC_FUZZ=ON with clang builds
+# every library with ASan + UBSan and libFuzzer's coverage, and tests/fuzz's
+# targets as libFuzzer binaries (target cartomatic_fuzzers).
+option(CARTOMATIC_FUZZ "Build the libFuzzer targets (clang; -fsanitize=fuzzer,address,undefined)" OFF)
+if(CARTOMATIC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CARTOMATIC_FUZZ needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(shared)
 add_subdirectory(robot)
 add_subdirectory(gcs_server)

@@ -161,3 +161,6 @@ set_tests_properties(cartomatic_calibrate_smoke PROPERTIES
 add_test(NAME cartomatic_calibrate_rejects_bad_robot COMMAND cartomatic calibrate --robot 3)
 set_tests_properties(cartomatic_calibrate_rejects_bad_robot PROPERTIES
   PASS_REGULAR_EXPRESSION "--robot 3: the scenario has robots 0..0" TIMEOUT 120)
+
+# libFuzzer targets and their corpus replay (issue 18 §5, tests/fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)

@@ -19,6 +19,7 @@ cartomatic_library(cartomatic_gcs_http LAYER adapter
     request_parsing.cpp
     static_files.cpp
     live_hub.cpp
+    live_messages.cpp
     live_write_queue.cpp
     shared_state.cpp
     websocket_session.cpp

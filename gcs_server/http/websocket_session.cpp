@@ -7,6 +7,7 @@
 #include <exception>
 #include <utility>
 
+#include "gcs_server/http/live_messages.h"
 #include "gcs_server/http/server.h"
 
 namespace cartomatic::gcs {
@@ -198,35 +199,16 @@ void WebSocketSession::OnRead(beast::error_code ec, size_t) {
 }
 
 void WebSocketSession::HandleMessage(const std::string& text, bool binary) {
-  if (binary) return SendError("INVALID_ARGUMENT", "binary messages are not accepted");
-  const json message = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (message.is_discarded()) return SendError("INVALID_ARGUMENT", "malformed JSON");
-  if (!message.is_object() || !message.contains("type") || !message["type"].is_string()) {
-    return SendError("INVALID_ARGUMENT", "a message is an object with a string field 'type'");
+  const Result<LiveClientMessage> message = ParseLiveClientMessage(text, binary);
+  if (!message.ok()) return SendError("INVALID_ARGUMENT", message.status().message());
+  if (message->type == LiveClientMessage::Type::kPing) {
+    return SendLive(Text(DumpJson({{"type", "pong"}})), /*binary=*/false);
   }
-  const std::string& type = message["type"].get_ref<const std::string&>();
-  if (type == "ping") return SendLive(Text(DumpJson({{"type", "pong"}})), /*binary=*/false);
-  if (type == "subscribe") return Subscribe(message);
-  SendError("INVALID_ARGUMENT",
-            "unknown message type '" + type.substr(0, 64) + "' (expected subscribe or ping)");
+  Subscribe(*message);
 }
 
-void WebSocketSession::Subscribe(const json& message) {
-  std::optional<int64_t> mission;
-  if (auto it = message.find("mission"); it != message.end() && !it->is_null()) {
-    if (!it->is_number_integer() || it->get<int64_t>() < 1) {
-      return SendError("INVALID_ARGUMENT", "field 'mission': must be an integer >= 1 or null");
-    }
-    mission = it->get<int64_t>();
-  }
-  uint64_t tiles_since = 0;
-  if (auto it = message.find("tiles_since"); it != message.end() && !it->is_null()) {
-    if (!it->is_number_unsigned() && !(it->is_number_integer() && it->get<int64_t>() >= 0)) {
-      return SendError("INVALID_ARGUMENT", "field 'tiles_since': must be an integer >= 0");
-    }
-    tiles_since = it->get<uint64_t>();
-  }
-  Result<LiveSnapshot> snapshot = state_->backend.Subscribe(mission, tiles_since);
+void WebSocketSession::Subscribe(const LiveClientMessage& message) {
+  Result<LiveSnapshot> snapshot = state_->backend.Subscribe(message.mission, message.tiles_since);
   if (!snapshot.ok()) {
     const HttpError error = HttpErrorFor(snapshot.status().code());
     return SendError(error.code, snapshot.status().message());

@@ -26,6 +26,7 @@
 #include <string_view>
 
 #include "gcs_server/http/live_hub.h"
+#include "gcs_server/http/live_messages.h"
 #include "gcs_server/http/live_write_queue.h"
 #include "gcs_server/http/request_handler.h"
 #include "gcs_server/http/shared_state.h"
@@ -71,7 +72,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>,
   void DoRead();
   void OnRead(boost::beast::error_code ec, size_t bytes);
   void HandleMessage(const std::string& text, bool binary);
-  void Subscribe(const nlohmann::json& message);
+  void Subscribe(const LiveClientMessage& message);
   void SendError(std::string_view code, std::string_view text);
 
   // The three ways into the write queue; nothing is queued once closing.

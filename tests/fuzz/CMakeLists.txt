@@ -1,0 +1,51 @@
+# Fuzz targets (issue 18 §5, docs/operations.md "Fuzzing"): one
+# LLVMFuzzerTestOneInput per parser or decoder, tests/fuzz/<name>_fuzz.cpp,
+# seeds in tests/fuzz/corpus/<name>/.
+#   - Normal build (GCC): <name>_fuzz_replay links the plain driver
+#     replay_main.cpp; CTest fuzz_replay_<name> replays the corpus and a
+#     bounded set of its variants (deploy/test.sh).
+#   - -DCARTOMATIC_FUZZ=ON with clang (deploy/fuzz.sh, build-fuzz/): <name>_fuzz
+#     is a libFuzzer binary with ASan and UBSan; target `cartomatic_fuzzers`.
+set(_corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+add_custom_target(cartomatic_fuzzers)
+
+function(cartomatic_fuzz_target name)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  set(_src ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzz.cpp)
+  if(CARTOMATIC_FUZZ)
+    set(_exe ${name}_fuzz)
+    add_executable(${_exe} ${_src})
+    target_link_options(${_exe} PRIVATE -fsanitize=fuzzer)
+  else()
+    set(_exe ${name}_fuzz_replay)
+    add_executable(${_exe} ${_src} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
+    if(BUILD_TESTING)
+      add_test(NAME fuzz_replay_${name} COMMAND ${_exe} ${_corpus}/${name})
+      set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS "unit;fuzz" TIMEOUT 120)
+    endif()
+  endif()
+  target_compile_options(${_exe} PRIVATE ${CARTOMATIC_WARNINGS})
+  target_include_directories(${_exe} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_link_libraries(${_exe} PRIVATE ${ARG_DEPS})
+  add_dependencies(cartomatic_fuzzers ${_exe})
+endfunction()
+
+cartomatic_fuzz_target(carmen_log DEPS cartomatic_io)
+cartomatic_fuzz_target(mines_log DEPS cartomatic_io)
+cartomatic_fuzz_target(relations DEPS cartomatic_io)
+cartomatic_fuzz_target(trajectory DEPS cartomatic_io)
+cartomatic_fuzz_target(g2o DEPS cartomatic_io)
+cartomatic_fuzz_target(map_yaml DEPS cartomatic_io)
+cartomatic_fuzz_target(map_image DEPS cartomatic_io)
+cartomatic_fuzz_target(ply DEPS cartomatic_io)
+cartomatic_fuzz_target(keyframe_journal DEPS cartomatic_io)
+cartomatic_fuzz_target(scenario DEPS cartomatic_sim_dds cartomatic_sim)
+cartomatic_fuzz_target(node_options DEPS cartomatic_node)
+cartomatic_fuzz_target(http_request DEPS cartomatic_gcs_http_testing)
+cartomatic_fuzz_target(websocket_message DEPS cartomatic_gcs_http_testing)
+cartomatic_fuzz_target(dds_conversions DEPS cartomatic_dds cartomatic_msgs)
+
+# Writes the binary seeds (run by hand; see seed_writer.cpp).
+add_executable(fuzz_seed_writer ${CMAKE_CURRENT_SOURCE_DIR}/seed_writer.cpp)
+target_compile_options(fuzz_seed_writer PRIVATE ${CARTOMATIC_WARNINGS})
+target_link_libraries(fuzz_seed_writer PRIVATE cartomatic_io cartomatic_msgs)

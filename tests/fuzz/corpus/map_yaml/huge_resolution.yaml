@@ -1,0 +1,3 @@
+image: floor.pgm
+resolution: 1e300
+origin: [0, 0, 0]
