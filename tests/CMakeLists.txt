@@ -80,7 +80,8 @@ if(BUILD_TESTING)
     "gcs:GroundStationStartsRecordsAndServesTheMission:66"
     "gcs_restart:RestartedStationEndsWithEveryKeyframe:68"
     "gcs_late:LateStationAdoptsTheMissionWithEveryKeyframe:71"
-    "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70")
+    "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70"
+    "dds_loss10:TenPercentPacketLossStillCoversTheBuilding:82")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)
@@ -164,3 +165,17 @@ set_tests_properties(cartomatic_calibrate_rejects_bad_robot PROPERTIES
 
 # libFuzzer targets and their corpus replay (issue 18 §5, tests/fuzz/CMakeLists.txt).
 add_subdirectory(fuzz)
+
+# DDS Security (issue 18 §6, docs/operations.md "DDS Security"), domain 83: the
+# test makes its own CAs (deploy/dds_security.sh) and shows that a participant
+# from another CA, an unsecured one or one with a forged certificate neither
+# joins nor delivers a MissionCommand, while the secured ones talk.
+add_executable(dds_security_probe dds_security_probe.cpp)
+target_compile_options(dds_security_probe PRIVATE ${CARTOMATIC_WARNINGS})
+target_link_libraries(dds_security_probe PRIVATE cartomatic_msgs)
+if(BUILD_TESTING)
+  add_test(NAME dds_security COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dds_security_test.sh
+    $<TARGET_FILE:dds_security_probe> ${CMAKE_SOURCE_DIR}/deploy/dds_security.sh
+    ${CMAKE_CURRENT_BINARY_DIR}/dds_security 83)
+  set_tests_properties(dds_security PROPERTIES LABELS "integration" TIMEOUT 240)
+endif()

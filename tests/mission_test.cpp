@@ -521,4 +521,30 @@ TEST(MissionTest, LateStationAdoptsTheMissionWithEveryKeyframe) {
   ExpectNoOrphans(run.summary);
 }
 
+// Issue 18 §6: the whole bus loses 10 % of every process's outgoing packets
+// (Cyclone's XmitLossiness, cartomatic mission --dds-loss), domain 82. Reliable
+// topics retransmit; the mission still covers the building and nobody is lost.
+TEST(MissionTest, TenPercentPacketLossStillCoversTheBuilding) {
+  const std::string out = OutDir("loss10");
+  const std::string scenario = WriteScenario(out, 900.0);
+  const auto wall_start = std::chrono::steady_clock::now();
+  const MissionRun run = RunMission({"--scenario", scenario, "--headless", "--dds-loss", "10"}, out,
+                                    Domain(82), std::chrono::seconds(300));
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  EXPECT_THAT(run.log, testing::HasSubstr("DDS packet loss 10 %"));
+  Result<std::string> xml = io::ReadFileToString(out + "/cyclonedds_loss.xml");
+  ASSERT_TRUE(xml.ok()) << xml.status().ToString();
+  EXPECT_THAT(*xml, testing::HasSubstr("<XmitLossiness>100</XmitLossiness>"));
+  ASSERT_TRUE(run.summary.is_object()) << run.log;
+  std::printf("10 %% loss: coverage %.3f, %.0f s wall\n", run.summary["coverage"].get<double>(),
+              wall_s);
+  EXPECT_GE(run.summary["coverage"].get<double>(), 0.95) << run.summary.dump(2);
+  ASSERT_EQ(run.summary["robots"].size(), 3u);
+  for (const json& r : run.summary["robots"]) EXPECT_FALSE(r["lost"].get<bool>()) << r.dump();
+  ExpectNoOrphans(run.summary);
+}
+
 }  // namespace cartomatic

@@ -69,6 +69,10 @@ int Main(int argc, char** argv) {
   app.add_flag("--rgbd", rgbd,
                "This robot has a Kinect (RgbdImage): calibrate it at the mission's start "
                "(overrides the config's \"rgbd\")");
+  std::string radio_cut;
+  app.add_option("--radio-cut", radio_cut,
+                 "Fault hook: AT:FOR simulated seconds after the mission's start, no fleet "
+                 "traffic (docs/operations.md \"DDS faults\")");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -88,6 +92,21 @@ int Main(int argc, char** argv) {
     options.node = *parsed;
   }
   if (rgbd) options.node.rgbd = true;
+  if (!radio_cut.empty()) {
+    const size_t colon = radio_cut.find(':');
+    const std::optional<double> at =
+        colon == std::string::npos ? std::nullopt : io::ParseDouble(radio_cut.substr(0, colon));
+    const std::optional<double> off =
+        colon == std::string::npos ? std::nullopt : io::ParseDouble(radio_cut.substr(colon + 1));
+    if (!at || !off || !std::isfinite(*at) || !std::isfinite(*off) || *at < 0 || *off <= 0 ||
+        *at + *off > 86400) {
+      return Fail(InvalidArgumentError("--radio-cut '" + radio_cut +
+                                       "': expected AT:FOR, simulated seconds, AT >= 0, FOR > 0, "
+                                       "within a day"),
+                  2);
+    }
+    options.radio_cut = std::make_pair(*at, *off);
+  }
   if (domain >= 0) {
     options.domain = static_cast<uint32_t>(domain);
   } else {

@@ -7,7 +7,9 @@
 // (mission_runner.h), which launches the simulator and the nodes.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -15,7 +17,9 @@
 #include "robot/apps/commands.h"
 #include "robot/apps/mission_runner.h"
 #include "robot/sim_dds/scenario_loading.h"
+#include "shared/dds/fault_config.h"
 #include "shared/dds/participant.h"
+#include "shared/io/file_util.h"
 #include "shared/io/text_fields.h"
 
 namespace cartomatic::apps {
@@ -38,6 +42,8 @@ struct MissionFlags {
   bool stay = false;
   std::string kill_robot_after;        // "K:SECONDS"
   std::string station_outage;          // "AT:FOR"
+  std::string cut_robot;               // "R:AT:FOR"
+  std::optional<double> dds_loss;      // Percent of packets lost
   std::optional<double> station_late;  // AT (simulated seconds)
   std::string bin_dir;
   MissionRunOptions run;
@@ -110,6 +116,44 @@ int RunMissionCommand(MissionFlags& flags) {
           "': expected AT:FOR (simulated seconds, >= 0), with a ground station (not --headless)"));
     }
     run.station_outage = std::make_pair(*at, *down);
+  }
+  if (!flags.cut_robot.empty()) {
+    // R:AT:FOR: robot R's radio off for FOR simulated seconds, AT after the start.
+    const std::string& text = flags.cut_robot;
+    const size_t c1 = text.find(':');
+    const size_t c2 = c1 == std::string::npos ? c1 : text.find(':', c1 + 1);
+    const std::optional<int64_t> robot =
+        c1 == std::string::npos ? std::nullopt : io::ParseInt(text.substr(0, c1));
+    const std::optional<double> at =
+        c2 == std::string::npos ? std::nullopt : io::ParseDouble(text.substr(c1 + 1, c2 - c1 - 1));
+    const std::optional<double> off =
+        c2 == std::string::npos ? std::nullopt : io::ParseDouble(text.substr(c2 + 1));
+    if (!robot || !at || !off || *robot < 0 || *robot >= scenario->robots || !std::isfinite(*at) ||
+        !std::isfinite(*off) || *at < 0 || *off <= 0 || *at + *off > 86400) {
+      return ReportError(InvalidArgumentError(
+          "--cut-robot '" + text + "': expected ROBOT:AT:FOR with ROBOT in 0.." +
+          std::to_string(scenario->robots - 1) + ", AT >= 0 and FOR > 0 simulated seconds"));
+    }
+    run.radio_cut = std::make_tuple(static_cast<int>(*robot), *at, *off);
+  }
+  if (flags.dds_loss) {
+    if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
+      return ReportError(InvalidArgumentError(
+          "--dds-loss: CYCLONEDDS_URI is set; the loss configuration would replace it (unset it)"));
+    }
+    Result<std::string> xml = dds::LossyLoopbackXml(*flags.dds_loss);
+    if (!xml.ok()) return ReportError(xml.status().WithContext("--dds-loss"));
+    std::error_code ec;
+    std::filesystem::create_directories(run.out_dir, ec);
+    const std::string path =
+        std::filesystem::absolute(run.out_dir + "/cyclonedds_loss.xml", ec).string();
+    if (Status s = io::WriteFileAtomically(path, *xml); !s.ok()) return ReportError(s);
+    // Every process of the mission (this one, the simulator, the nodes and
+    // the station) inherits it.
+    ::setenv("CYCLONEDDS_URI", ("file://" + path).c_str(), 1);
+    run.dds_loss_percent = *flags.dds_loss;
+    std::fprintf(stderr, "cartomatic mission: DDS packet loss %.3g %% (%s)\n", *flags.dds_loss,
+                 path.c_str());
   }
   if (flags.station_late) {
     if (*flags.station_late < 0 || flags.headless || !flags.station_outage.empty() ||
@@ -218,6 +262,11 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
       ->check(CLI::Range(0.0, 86400.0));
   cmd->add_option("--kill-robot-after", flags->kill_robot_after,
                   "Test: SIGKILL robot K's node SECONDS (simulated) after the start: K:SECONDS");
+  cmd->add_option("--cut-robot", flags->cut_robot,
+                  "Fault: ROBOT:AT:FOR, that robot's radio off for FOR simulated seconds, AT "
+                  "after the start (docs/operations.md \"DDS faults\")");
+  cmd->add_option("--dds-loss", flags->dds_loss,
+                  "Fault: percent of every process's outgoing DDS packets dropped (0..90)");
   cmd->add_option("--station-outage", flags->station_outage,
                   "Test: SIGKILL the ground station AT simulated seconds after the start and "
                   "start it again FOR seconds later: AT:FOR");

@@ -128,6 +128,12 @@ mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
   o.node_config = options_.node_config;
   o.rgbd = world_.scenario.rgbd.enabled;  // The robots calibrate their Kinects (issue 14 §3).
   o.lockstep_timeout_s = options_.lockstep_timeout_s;
+  if (options_.radio_cut) {
+    char spec[64];
+    std::snprintf(spec, sizeof(spec), "%.6g:%.6g", std::get<1>(*options_.radio_cut),
+                  std::get<2>(*options_.radio_cut));
+    o.radio_cut = std::make_pair(std::get<0>(*options_.radio_cut), std::string(spec));
+  }
   // The mission decides when to stop; the simulator's own limit is a backstop.
   o.sim_duration = world_.scenario.time_limit + std::chrono::seconds(300);
   o.station_bind = options_.gcs_bind;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "robot/sim_dds/scenario_loading.h"
@@ -47,6 +48,12 @@ struct MissionRunOptions {
   // the station adopts it from the fleet's MissionCommand history
   // (docs/operations.md "A station that starts late").
   std::optional<double> station_late;
+  // Fault hooks (issue 18 §6, docs/operations.md "DDS faults"): robot `0`'s
+  // radio is off from `1` to `1 + 2` simulated seconds after the start
+  // (minirex-node --radio-cut); the bus loses this percentage of every
+  // packet (Cyclone's XmitLossiness, through CYCLONEDDS_URI for every process).
+  std::optional<std::tuple<int, double, double>> radio_cut;
+  std::optional<double> dds_loss_percent;
   // Wall seconds to wait after the mission for the station to hold every
   // keyframe the robots recorded (docs/operations.md "Missions").
   double keyframe_wait_s = 60.0;

@@ -148,6 +148,10 @@ Status FleetLauncher::StartFleet() {
       argv.push_back(options_.node_config);
     }
     if (options_.rgbd) argv.push_back("--rgbd");
+    if (options_.radio_cut && options_.radio_cut->first == r) {
+      argv.push_back("--radio-cut");
+      argv.push_back(options_.radio_cut->second);
+    }
     Result<ChildRecord> node =
         Spawn(ChildRecord::Role::kRobot, r, "robot_" + std::to_string(r), std::move(argv), env);
     if (!node.ok()) return node.status();

@@ -46,6 +46,8 @@ struct FleetLaunchOptions {
   std::string node_config;           // minirex-node --config; empty = the node's defaults.
   bool rgbd = false;                 // The scenario's robots have Kinects (minirex-node --rgbd).
   double lockstep_timeout_s = 10.0;  // cartomatic-sim --lockstep-timeout (wall).
+  // Fault hook: robot `first` gets minirex-node --radio-cut AT:FOR (`second`).
+  std::optional<std::pair<int, std::string>> radio_cut;
   Duration sim_duration = std::chrono::minutes(35);  // cartomatic-sim --duration (simulated).
   // The station.
   std::string station_bind = "127.0.0.1";

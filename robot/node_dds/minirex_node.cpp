@@ -116,6 +116,10 @@ Status MinirexNode::Subscribe() {
       &e.reader<cartomatic_msgs_RobotState>(),
       [this, self](RobotStatus s) {
         if (s.robot == self) return;
+        if (RadioOff()) {
+          ++radio_dropped_in_;
+          return;
+        }
         if (s.mode == RobotMode::kFailed) return;  // Not a robot to rank against.
         node_.OnPeerState(node::PeerState{s.robot, s.stamp, s.pose, s.mode});
       },
@@ -129,15 +133,26 @@ Status MinirexNode::Subscribe() {
   CARTO_RETURN_IF_ERROR(
       loop_->Subscribe(&e.reader<cartomatic_msgs_MapTile>(), [this, self](RobotSample<MapTile> t) {
         if (t.robot_id == self) return;
+        if (RadioOff()) {
+          ++radio_dropped_in_;
+          return;
+        }
         if (Status s = node_.OnPeerTile(t.robot_id, t.data); !s.ok()) drops_.Count("MapTile", s);
       }));
   CARTO_RETURN_IF_ERROR(
       loop_->Subscribe(&e.reader<cartomatic_msgs_MissionCommand>(), [this, self](MissionCommand c) {
         if (!c.Addresses(self)) return;
+        if (RadioOff()) {
+          ++radio_dropped_in_;
+          return;
+        }
         // Transient-local history: a late or restarted node receives the
         // mission's earlier commands again; act on each mission's newest only once.
         if (c.mission_id < last_mission_id_) return;
         last_mission_id_ = c.mission_id;
+        if (c.kind == MissionCommandKind::kStart && !mission_start_) {
+          mission_start_ = last_clock_.value_or(c.stamp);
+        }
         const Status s = node_.OnCommand(c, last_clock_.value_or(c.stamp));
         std::fprintf(stderr, "minirex-node %d: mission %u command %s: %s\n", self, c.mission_id,
                      std::string(MissionCommandKindName(c.kind)).c_str(),
@@ -147,6 +162,10 @@ Status MinirexNode::Subscribe() {
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &e.reader<cartomatic_msgs_KeyframeRequest>(), [this, self](KeyframeRequest request) {
         if (request.robot != self) return;
+        if (RadioOff()) {
+          ++radio_dropped_in_;
+          return;
+        }
         ++requests_;
         if (!journal_) {
           upload_errors_ += static_cast<int64_t>(request.ranges.size());
@@ -180,6 +199,7 @@ void MinirexNode::OnClock(Time stamp) {
 
   // The keyframes first: a RobotState never counts one still in the outbox.
   PublishKeyframes();
+  if (RadioOff()) return;  // Tiles and RGB-D keyframes wait for the radio.
   if (last_state_ == Time() || stamp - last_state_ >= FromSeconds(options_.state_period) ||
       stamp < last_state_) {
     PublishState(stamp);
@@ -239,6 +259,10 @@ void MinirexNode::PublishKeyframes() {
         }
       }
     }
+    if (RadioOff()) {
+      ++radio_keyframes_held_;  // The station asks for it when the robot is back.
+      continue;
+    }
     if (!endpoints_->writer<cartomatic_msgs_Keyframe>()
              .Write(dds::ToMessage(options_.robot, keyframe))
              .ok())
@@ -246,8 +270,14 @@ void MinirexNode::PublishKeyframes() {
   }
 }
 
+bool MinirexNode::RadioOff() const {
+  if (!options_.radio_cut || !mission_start_ || !last_clock_) return false;
+  const Time from = *mission_start_ + FromSeconds(options_.radio_cut->first);
+  return *last_clock_ >= from && *last_clock_ < from + FromSeconds(options_.radio_cut->second);
+}
+
 void MinirexNode::PumpUploads() {
-  if (!journal_ || uploader_.queued() == 0) return;
+  if (!journal_ || uploader_.queued() == 0 || RadioOff()) return;
   const Time now(
       std::chrono::duration_cast<Duration>(std::chrono::steady_clock::now().time_since_epoch()));
   for (uint32_t seq : uploader_.Take(now)) {
@@ -267,6 +297,7 @@ void MinirexNode::PumpUploads() {
 }
 
 void MinirexNode::PublishState(Time now) {
+  if (RadioOff()) return;
   last_state_ = now;
   RobotStatus m = node_.status();
   m.stamp = now;
@@ -360,6 +391,7 @@ Status MinirexNode::WriteOutputs() const {
         {"sent", uploaded_},
         {"errors", upload_errors_},
         {"requested_beyond_recorded", requested_beyond_}}},
+      {"radio_cut", {{"dropped_in", radio_dropped_in_}, {"keyframes_held", radio_keyframes_held_}}},
       {"distance", s.distance},
       {"goals_reached", d.goals_reached},
       {"goals_failed", d.goals_failed},

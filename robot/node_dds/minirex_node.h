@@ -39,6 +39,14 @@ struct MinirexNodeOptions {
   // (the keyframes are then only published, and requests go unanswered).
   std::string journal_dir;
   node::KeyframeUploaderOptions upload;  // Re-sending what the station asks for (wall time).
+  // Fault hook (issue 18 §6, docs/operations.md "DDS faults"): the robot's
+  // radio is off from `first` to `first + second` simulated seconds after the
+  // mission's start command: no fleet traffic either way (RobotState, MapTile,
+  // Keyframe, RgbdKeyframe out; peers' states and tiles, commands and
+  // keyframe requests in), while its on-board link to the simulator (sensors,
+  // clock, TrackCommand) stays up. Keyframes are journalled meanwhile and
+  // re-sent when the station asks; tiles wait and go out when it is back.
+  std::optional<std::pair<double, double>> radio_cut;
 };
 
 // Threading: not thread-safe. Everything runs on the caller's thread: Run (or
@@ -88,6 +96,8 @@ class MinirexNode {
   // Re-sends the requested keyframes the upload rate allows now (wall time).
   void PumpUploads();
   Status WriteOutputs() const;
+  // Whether the radio_cut fault holds at the last clock.
+  bool RadioOff() const;
 
   MinirexNodeOptions options_;
   node::RobotNode node_;
@@ -126,6 +136,10 @@ class MinirexNode {
   int64_t rgbd_bytes_ = 0;
   int64_t rgbd_peak_bytes_per_s_ = 0;
   std::deque<std::pair<Time, int64_t>> rgbd_window_;
+  // The radio_cut fault: the start command's clock, and what it held back.
+  std::optional<Time> mission_start_;
+  int64_t radio_dropped_in_ = 0;      // Fleet samples ignored while off.
+  int64_t radio_keyframes_held_ = 0;  // Keyframes journalled but not sent while off.
 };
 
 }  // namespace cartomatic::node_dds

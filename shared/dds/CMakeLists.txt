@@ -15,6 +15,7 @@ cartomatic_library(cartomatic_dds LAYER adapter
     rgbd_keyframe_conversions.cpp
     rgbd_conversions.cpp
     dds_loop.cpp
+    fault_config.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_msgs CycloneDDS::ddsc
   PRIVATE_DEPS ZLIB::ZLIB)
 
@@ -46,4 +47,9 @@ if(BUILD_TESTING)
   add_dependencies(dds_liveliness_test dds_test_peer)
   dds_unit_test(dds_loop_test 84 SOURCES dds_loop_test.cpp DEPS cartomatic_dds)
   dds_unit_test(dds_endpoints_test 85 SOURCES endpoints_test.cpp DEPS cartomatic_dds)
+endif()
+
+# DDS faults (issue 18 §6): the lossy loopback configuration; one participant on domain 82.
+if(BUILD_TESTING)
+  add_unit_test(NAME dds_fault_config_test SOURCES fault_config_test.cpp DEPS cartomatic_dds)
 endif()
