@@ -50,7 +50,7 @@ if [ ! -f "$FUZZ_BUILD/build.ninja" ]; then
   command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
   cmake -S "$CARTO_ROOT" -B "$FUZZ_BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_C_COMPILER="$CC_FUZZ" -DCMAKE_CXX_COMPILER="$CXX_FUZZ" -DCARTOMATIC_FUZZ=ON \
-    -DBUILD_TESTING=OFF -DCARTOMATIC_DATA="$CARTOMATIC_DATA" "${launcher[@]}" >/dev/null
+    -DCARTOMATIC_DATA="$CARTOMATIC_DATA" "${launcher[@]}" >/dev/null
 fi
 say "Building ${#targets[@]} fuzz targets (ninja, $(nproc) jobs)"
 ninja -C "$FUZZ_BUILD" -j"$(nproc)" "${targets[@]/%/_fuzz}"
