@@ -41,8 +41,12 @@ done
 CXX_FUZZ="${CXX_FUZZ:-$(command -v clang++-14 || command -v clang++ || true)}"
 CC_FUZZ="${CC_FUZZ:-$(command -v clang-14 || command -v clang || true)}"
 if [ -z "$CXX_FUZZ" ]; then
-  echo "fuzz.sh: clang++ not found (apt-get install clang-14)" >&2
-  exit 2
+  say "clang++ not found: installing Debian's clang-14 (libFuzzer and the sanitizers come with it)"
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends clang-14
+  CXX_FUZZ="$(command -v clang++-14)"
+  CC_FUZZ="$(command -v clang-14)"
 fi
 if [ ! -f "$FUZZ_BUILD/build.ninja" ]; then
   say "Configuring the fuzz build (clang, ASan + UBSan + libFuzzer) in $FUZZ_BUILD"

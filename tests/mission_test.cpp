@@ -528,8 +528,8 @@ TEST(MissionTest, TenPercentPacketLossStillCoversTheBuilding) {
   const std::string out = OutDir("loss10");
   const std::string scenario = WriteScenario(out, 900.0);
   const auto wall_start = std::chrono::steady_clock::now();
-  const MissionRun run = RunMission({"--scenario", scenario, "--headless", "--dds-loss", "10"}, out,
-                                    Domain(82), std::chrono::seconds(300));
+  const MissionRun run =
+      RunMission({"--scenario", scenario, "--headless", "--dds-loss", "10"}, out, Domain(82));
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   ASSERT_TRUE(run.exit.has_value());
