@@ -15,7 +15,12 @@ Result<std::string> LossyLoopbackXml(double loss_percent) {
          "<AllowMulticast>true</AllowMulticast></General>"
          "<SharedMemory><Enable>false</Enable></SharedMemory>"
          "<Tracing><Verbosity>none</Verbosity></Tracing>"
-         "<Internal><Test><XmitLossiness>" +
+         // Repair sooner than Cyclone's defaults (heartbeats every 100 ms, NACKs
+         // answered after 100 ms): with loss, a lockstep round waits for the
+         // repair of every lost clock or command sample.
+         "<Internal><HeartbeatInterval minsched=\"10 ms\">20 ms</HeartbeatInterval>"
+         "<NackDelay>10 ms</NackDelay>"
+         "<Test><XmitLossiness>" +
          std::to_string(per_mille) +
          "</XmitLossiness></Test></Internal>"
          "</Domain></CycloneDDS>\n";

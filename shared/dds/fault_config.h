@@ -4,7 +4,11 @@
 // per thousand), with the loopback settings of participant.cpp otherwise. Every
 // process given it (CYCLONEDDS_URI) loses that share of what it sends, so a
 // sample crossing the bus between two of them is lost with that probability
-// per transmission; reliable topics retransmit, best-effort ones do not.
+// per transmission; reliable topics retransmit, best-effort ones do not. The
+// reliable protocol's repair is made faster than Cyclone's defaults
+// (HeartbeatInterval 20 ms instead of 100 ms, NackDelay 10 ms instead of 100 ms),
+// as one would configure a lossy link: at 10 % loss a 3-robot lockstep mission
+// ran at 0.52x real time with the defaults and about 1.3x with these.
 #ifndef CARTOMATIC_SHARED_DDS_FAULT_CONFIG_H_
 #define CARTOMATIC_SHARED_DDS_FAULT_CONFIG_H_
 

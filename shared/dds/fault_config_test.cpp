@@ -19,6 +19,7 @@ TEST(FaultConfigTest, LossIsPerMille) {
   ASSERT_TRUE(xml.ok());
   EXPECT_THAT(*xml, HasSubstr("<XmitLossiness>300</XmitLossiness>"));
   EXPECT_THAT(*xml, HasSubstr("NetworkInterface name=\"lo\""));
+  EXPECT_THAT(*xml, HasSubstr("<NackDelay>10 ms</NackDelay>"));
   EXPECT_THAT(LossyLoopbackXml(0.25).value(), HasSubstr("<XmitLossiness>3</XmitLossiness>"));
 }
 
