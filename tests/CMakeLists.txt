@@ -81,7 +81,8 @@ if(BUILD_TESTING)
     "gcs_restart:RestartedStationEndsWithEveryKeyframe:68"
     "gcs_late:LateStationAdoptsTheMissionWithEveryKeyframe:71"
     "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70"
-    "dds_loss10:TenPercentPacketLossStillCoversTheBuilding:82")
+    "dds_loss10:TenPercentPacketLossStillCoversTheBuilding:82"
+    "radio_cut:RobotCutOffForAMinuteComesBackWithEveryKeyframe:82")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)

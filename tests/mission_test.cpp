@@ -547,4 +547,33 @@ TEST(MissionTest, TenPercentPacketLossStillCoversTheBuilding) {
   ExpectNoOrphans(run.summary);
 }
 
+// Issue 18 §6: robot 1's radio is off for 60 simulated seconds, 20 s after the
+// start (--cut-robot, minirex-node --radio-cut), domain 82. It keeps exploring
+// on its own; when it is back the station asks for the keyframes it missed and
+// ends with every keyframe of every robot.
+TEST(MissionTest, RobotCutOffForAMinuteComesBackWithEveryKeyframe) {
+  const std::string out = OutDir("radio_cut");
+  const std::string scenario = WriteScenario(out, 900.0);
+  const MissionRun run =
+      RunMission({"--scenario", scenario, "--cut-robot", "1:20:60"}, out, Domain(82));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  ASSERT_TRUE(run.summary.is_object()) << run.log;
+  EXPECT_GE(run.summary["coverage"].get<double>(), 0.95) << run.summary.dump(2);
+  EXPECT_TRUE(run.summary["gcs"]["keyframes"]["complete"].get<bool>()) << run.summary.dump(2);
+  Result<std::string> stats = io::ReadFileToString(out + "/robot_1/stats.json");
+  ASSERT_TRUE(stats.ok()) << stats.status().ToString();
+  const json s = json::parse(*stats, nullptr, false);
+  const int64_t held = s["radio_cut"]["keyframes_held"].get<int64_t>();
+  std::printf(
+      "radio cut: %lld keyframes held, %lld re-sent on %lld requests, %lld samples ignored\n",
+      static_cast<long long>(held), static_cast<long long>(s["upload"]["sent"].get<int64_t>()),
+      static_cast<long long>(s["upload"]["requests"].get<int64_t>()),
+      static_cast<long long>(s["radio_cut"]["dropped_in"].get<int64_t>()));
+  EXPECT_GT(held, 0) << s.dump(2);  // The cut happened while it recorded keyframes.
+  EXPECT_GT(s["radio_cut"]["dropped_in"].get<int64_t>(), 0) << s.dump(2);
+  EXPECT_GE(s["upload"]["sent"].get<int64_t>(), held) << s.dump(2);
+  ExpectNoOrphans(run.summary);
+}
+
 }  // namespace cartomatic
