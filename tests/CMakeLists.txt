@@ -82,7 +82,9 @@ if(BUILD_TESTING)
     "gcs_restart:RestartedStationEndsWithEveryKeyframe:68"
     "gcs_late:LateStationAdoptsTheMissionWithEveryKeyframe:71"
     "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70"
-    "topology:ThreeRobotsWriteATopology:76")
+    "topology:ThreeRobotsWriteATopology:76"
+    "dds_loss10:TenPercentPacketLossStillCoversTheBuilding:82"
+    "radio_cut:RobotCutOffForAMinuteComesBackWithEveryKeyframe:82")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)
@@ -175,4 +177,21 @@ if(BUILD_TESTING AND NODE_EXECUTABLE)
     --out ${CMAKE_BINARY_DIR}/test-artifacts/topology_layers)
   set_tests_properties(topology_layers_e2e PROPERTIES LABELS e2e TIMEOUT 180
     SKIP_RETURN_CODE 77)
+endif()
+
+# libFuzzer targets and their corpus replay (issue 18 §5, tests/fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)
+
+# DDS Security (issue 18 §6, docs/operations.md "DDS Security"), domain 83: the
+# test makes its own CAs (deploy/dds_security.sh) and shows that a participant
+# from another CA, an unsecured one or one with a forged certificate neither
+# joins nor delivers a MissionCommand, while the secured ones talk.
+add_executable(dds_security_probe dds_security_probe.cpp)
+target_compile_options(dds_security_probe PRIVATE ${CARTOMATIC_WARNINGS})
+target_link_libraries(dds_security_probe PRIVATE cartomatic_msgs)
+if(BUILD_TESTING)
+  add_test(NAME dds_security COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dds_security_test.sh
+    $<TARGET_FILE:dds_security_probe> ${CMAKE_SOURCE_DIR}/deploy/dds_security.sh
+    ${CMAKE_CURRENT_BINARY_DIR}/dds_security 83)
+  set_tests_properties(dds_security PROPERTIES LABELS "integration" TIMEOUT 240)
 endif()
