@@ -594,6 +594,9 @@ TEST(MissionTest, ThreeRobotsWriteATopology) {
   EXPECT_GE(rooms_found.size(), 3u) << text;  // 90 s of three robots: at least half the rooms.
   EXPECT_GE(doors_on_truth, int(0.8 * t["doors"].size())) << text;
   EXPECT_GE(t["doors"].size(), rooms_found.size()) << "a room found without its door";
+  ExpectNoOrphans(run.summary);
+}
+
 // Issue 18 §6: the whole bus loses 10 % of every process's outgoing packets
 // (Cyclone's XmitLossiness, cartomatic mission --dds-loss), domain 82. Reliable
 // topics retransmit; the mission still covers the building and nobody is lost.
