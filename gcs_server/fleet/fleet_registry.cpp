@@ -1,5 +1,6 @@
 #include "gcs_server/fleet/fleet_registry.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -84,8 +85,22 @@ std::vector<FleetEvent> FleetRegistry::OnLost(int robot, const std::string& reas
   return {{"alert", "error", robot, RobotName(robot) + " lost: " + reason}};
 }
 
+std::vector<FleetEvent> FleetRegistry::MarkAbsent(int robot, const std::string& reason) {
+  auto [it, added] = robots_.try_emplace(robot);
+  if (!added) return {};
+  it->second.last.robot = robot;
+  it->second.alive = false;
+  it->second.lost_reason = reason;
+  return {{"alert", "error", robot, RobotName(robot) + " lost: " + reason}};
+}
+
 std::vector<FleetEvent> FleetRegistry::Tick(Time wall) {
   std::vector<FleetEvent> events;
+  // The station itself did not run (paused, stalled): it heard nobody for
+  // that long, whatever the robots did. One event; their silence restarts.
+  const bool station_stalled = last_tick_ && wall - *last_tick_ >= options_.silent_after;
+  const std::optional<Time> previous_tick = last_tick_;
+  last_tick_ = wall;
   // When nobody talks, it is the clock (a paused or stalled simulator) or the
   // network, not each robot: one fleet alert instead of one per robot.
   std::optional<Time> newest;
@@ -94,20 +109,27 @@ std::vector<FleetEvent> FleetRegistry::Tick(Time wall) {
   }
   if (!newest) return events;
   const bool fleet_silent = wall - *newest >= options_.silent_after;
-  if (fleet_silent && !fleet_silent_) {
-    char buffer[96];
-    std::snprintf(buffer, sizeof buffer,
-                  "no robot has reported for %.1f s (simulator paused or network down?)",
-                  ToSeconds(wall - *newest));
+  if (!fleet_silent_ && (fleet_silent || station_stalled)) {
+    char buffer[128];
+    std::snprintf(
+        buffer, sizeof buffer, "station did not hear the fleet for %.1f s (%s)",
+        ToSeconds(wall - (station_stalled ? *previous_tick : *newest)),
+        station_stalled ? "the station was not running" : "simulator paused or network down?");
     events.push_back({"alert", "warning", kWholeFleet, buffer});
+    // Samples that arrived before this tick ended the pause already.
+    if (!fleet_silent) heard_again_ = wall;
   } else if (!fleet_silent && fleet_silent_) {
-    events.push_back({"robot", "info", kWholeFleet, "the fleet is reporting again"});
+    events.push_back({"robot", "info", kWholeFleet, "the station hears the fleet again"});
+    heard_again_ = wall;
   }
   fleet_silent_ = fleet_silent;
+  if (fleet_silent) return events;
   for (auto& [id, entry] : robots_) {
     if (!entry.alive || entry.silent) continue;
-    // Silent: nothing for silent_after while the others kept reporting.
-    if (wall - entry.last_seen >= options_.silent_after &&
+    // Silent: nothing for silent_after while the others kept reporting, and
+    // since the last fleet-wide pause ended.
+    const Time since = heard_again_ ? std::max(entry.last_seen, *heard_again_) : entry.last_seen;
+    if (wall - since >= options_.silent_after &&
         *newest - entry.last_seen >= options_.silent_after) {
       entry.silent = true;
       char buffer[64];

@@ -62,7 +62,16 @@ class FleetRegistry {
   // Periodic check for silent robots: a robot is silent when it has sent
   // nothing for silent_after while others kept reporting; when all are quiet,
   // one fleet-wide alert is raised instead.
+  // Issue 18 §2 (alerts stay true): after a pause of the whole fleet or of the
+  // station itself (two ticks silent_after apart: the station did not run,
+  // so it heard nobody), the robots' samples come back one after the other;
+  // each robot's silence is then counted from that moment, so the pause is
+  // one event ("station did not hear the fleet for 3.1 s"), not a "silent"
+  // and a "talking again" per robot.
   std::vector<FleetEvent> Tick(Time wall);
+  // A robot of a resumed mission that never reported to this station: known
+  // from now on as lost for `reason` (one alert). No-op for a known robot.
+  std::vector<FleetEvent> MarkAbsent(int robot, const std::string& reason);
 
   const std::map<int, RobotEntry>& robots() const { return robots_; }
   std::vector<int> AliveRobots() const;
@@ -74,6 +83,8 @@ class FleetRegistry {
   FleetRegistryOptions options_;
   std::map<int, RobotEntry> robots_;
   bool fleet_silent_ = false;
+  std::optional<Time> last_tick_;    // Wall of the previous Tick.
+  std::optional<Time> heard_again_;  // The end of the last fleet-wide pause.
 };
 
 }  // namespace cartomatic::gcs

@@ -95,11 +95,18 @@ TEST(FleetRegistryTest, SilentThenBackAndLost) {
   EXPECT_EQ(e[0].robot, kWholeFleet);
   EXPECT_TRUE(fleet.Tick(Wall(21)).empty());
   EXPECT_EQ(fleet.OnState(State(1, "exploring"), Wall(21))[0].message, "robot 1 is talking again");
-  // Robot 1 talks, robot 3 does not: the fleet is back, robot 3 is silent.
+  // Robot 1 talks, robot 3 does not: the fleet is back; robot 3 is silent
+  // once it has said nothing for silent_after since then (issue 18: after a
+  // pause the robots come back one after the other).
   e = fleet.Tick(Wall(21.1));
-  ASSERT_EQ(e.size(), 2u);
-  EXPECT_EQ(e[0].message, "the fleet is reporting again");
-  EXPECT_EQ(e[1].robot, 3);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].message, "the station hears the fleet again");
+  fleet.OnState(State(1, "exploring"), Wall(24));
+  EXPECT_TRUE(fleet.Tick(Wall(24)).empty());
+  fleet.OnState(State(1, "exploring"), Wall(24.2));
+  e = fleet.Tick(Wall(24.2));
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].robot, 3);
 
   e = fleet.OnLost(1, "liveliness lost");
   ASSERT_EQ(CountAlerts(e), 1);
@@ -107,6 +114,56 @@ TEST(FleetRegistryTest, SilentThenBackAndLost) {
   EXPECT_FALSE(fleet.robots().at(1).alive);
   EXPECT_TRUE(fleet.OnLost(9, "never seen").empty());
   EXPECT_NEAR(fleet.SecondsSinceSeen(3, Wall(22)), 22 - 13.05, 1e-9);
+}
+
+// Issue 18 §2: the README's screenshot showed every robot "silent for 3.1 s"
+// then "talking again" at once: a pause of the whole fleet, or of the station,
+// reported as five faults. It is one event now.
+TEST(FleetRegistryTest, APauseOfTheFleetOrOfTheStationIsOneEvent) {
+  for (bool station_paused : {false, true}) {
+    SCOPED_TRACE(station_paused ? "station paused" : "fleet paused");
+    FleetRegistry fleet;
+    double t = 10.0;
+    for (; t < 12.0; t += 0.1) {
+      for (int r = 0; r < 5; ++r) fleet.OnState(State(r, "exploring"), Wall(t));
+      ASSERT_TRUE(fleet.Tick(Wall(t)).empty());
+    }
+    std::vector<FleetEvent> all;
+    auto take = [&](std::vector<FleetEvent> e) { all.insert(all.end(), e.begin(), e.end()); };
+    if (!station_paused) {
+      // The fleet pauses: the station ticks on and hears nobody.
+      for (double w = t; w < t + 3.1; w += 0.1) take(fleet.Tick(Wall(w)));
+    }
+    t += 3.1;
+    // Back: the queued samples arrive one robot after the other, ticks between.
+    for (int r = 0; r < 5; ++r) {
+      fleet.OnState(State(r, "exploring"), Wall(t));
+      take(fleet.Tick(Wall(t)));
+      t += 0.05;
+    }
+    for (int k = 0; k < 50; ++k, t += 0.1) {
+      for (int r = 0; r < 5; ++r) take(fleet.OnState(State(r, "exploring"), Wall(t)));
+      take(fleet.Tick(Wall(t)));
+    }
+    ASSERT_GE(all.size(), 1u);
+    EXPECT_EQ(CountAlerts(all), 1);
+    EXPECT_EQ(all[0].robot, kWholeFleet);
+    EXPECT_NE(all[0].message.find("station did not hear the fleet for 3."), std::string::npos)
+        << all[0].message;
+    for (const FleetEvent& e : all) {
+      EXPECT_EQ(e.robot, kWholeFleet) << e.message << " (no per-robot fault)";
+    }
+  }
+}
+
+TEST(FleetRegistryTest, AbsentRobotOfAResumedMissionIsLost) {
+  FleetRegistry fleet;
+  const std::vector<FleetEvent> e = fleet.MarkAbsent(2, "not heard since the station restarted");
+  ASSERT_EQ(CountAlerts(e), 1);
+  EXPECT_EQ(e[0].message, "robot 2 lost: not heard since the station restarted");
+  EXPECT_FALSE(fleet.robots().at(2).alive);
+  EXPECT_TRUE(fleet.MarkAbsent(2, "again").empty());
+  EXPECT_EQ(fleet.OnState(State(2, "exploring"), Wall(5))[0].message, "robot 2 is back");
 }
 
 }  // namespace

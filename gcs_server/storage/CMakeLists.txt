@@ -11,6 +11,7 @@ cartomatic_library(cartomatic_gcs_storage LAYER adapter
     sqlite_db.cpp
     schema.cpp
     zlib_codec.cpp
+    data_folder.cpp
   PUBLIC_DEPS cartomatic_core
   PRIVATE_DEPS SQLite::SQLite3 ZLIB::ZLIB Threads::Threads)
 
@@ -25,3 +26,6 @@ add_unit_test(NAME gcs_store_schema_test SOURCES schema_test.cpp
   DEPS cartomatic_gcs_storage SQLite::SQLite3)
 add_unit_test(NAME gcs_store_zlib_codec_test SOURCES zlib_codec_test.cpp
   DEPS cartomatic_gcs_storage ZLIB::ZLIB)
+# Issue 18: the data folder's modes narrowed at start.
+add_unit_test(NAME gcs_store_data_folder_test SOURCES data_folder_test.cpp
+  DEPS cartomatic_gcs_storage)
