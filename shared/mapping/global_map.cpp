@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "shared/mapping/grid_tiles.h"
@@ -38,7 +39,38 @@ Status GlobalMap::Insert(const Keyframe& keyframe, double t) {
   CARTO_RETURN_IF_ERROR(ValidateKeyframe(keyframe, options_));
   const LaserScan& scan = keyframe.scan;
   const Pose2& pose = keyframe.pose;
-  const ScanRays rays = ComputeScanRays(pose * keyframe.sensor_in_robot, scan, options_.insertion);
+  const Pose2 sensor = pose * keyframe.sensor_in_robot;
+  if (options_.extent && !options_.extent->Contains(sensor.translation())) {
+    const MapExtent& e = *options_.extent;
+    char text[192];
+    std::snprintf(text, sizeof text,
+                  "keyframe LIDAR at (%.1f, %.1f) m is outside the mission's area "
+                  "[%.1f, %.1f] x [%.1f, %.1f] m",
+                  sensor.x(), sensor.y(), e.min.x(), e.max.x(), e.min.y(), e.max.y());
+    return OutOfRangeError(text);
+  }
+  const ScanRays rays = ComputeScanRays(sensor, scan, options_.insertion);
+  // The grid this scan would need (as OccupancyGrid grows: whole tiles).
+  Eigen::Vector2d lo = rays.lo.array() - options_.insertion.grow_margin;
+  Eigen::Vector2d hi = rays.hi.array() + options_.insertion.grow_margin;
+  if (grid_) {
+    lo = lo.cwiseMin(grid_->limits().origin());
+    hi = hi.cwiseMax(grid_->limits().max());
+  }
+  const double tile_m = options_.resolution * kTileSize;
+  const double width = std::ceil((hi.x() - lo.x()) / tile_m + 1) * kTileSize;
+  const double height = std::ceil((hi.y() - lo.y()) / tile_m + 1) * kTileSize;
+  const double cells = width * height;
+  if (cells > static_cast<double>(options_.max_cells) ||
+      std::max(width, height) > options_.max_side_cells) {
+    char text[224];
+    std::snprintf(text, sizeof text,
+                  "keyframe at (%.1f, %.1f) m would grow the map to %.3g cells "
+                  "(%.0f m x %.0f m), over the cap of %zu cells or %d per side",
+                  pose.x(), pose.y(), cells, hi.x() - lo.x(), hi.y() - lo.y(), options_.max_cells,
+                  options_.max_side_cells);
+    return OutOfRangeError(text);
+  }
   if (!grid_) {
     grid_ = OccupancyGrid::Covering(options_.resolution,
                                     rays.lo.array() - options_.insertion.grow_margin,

@@ -35,11 +35,30 @@
 
 namespace cartomatic::mapping {
 
+// The area a mission's map may cover (mission frame, m): the floor plan's
+// limits with a margin, or the mission's area.
+struct MapExtent {
+  Eigen::Vector2d min = Eigen::Vector2d::Zero();
+  Eigen::Vector2d max = Eigen::Vector2d::Zero();
+  bool Contains(const Eigen::Vector2d& p) const {
+    return p.x() >= min.x() && p.y() >= min.y() && p.x() <= max.x() && p.y() <= max.y();
+  }
+};
+
 struct GlobalMapOptions {
   double resolution = 0.05;        // Cell size (m); the robots' SLAM resolution.
   ScanInsertionOptions insertion;  // The robots' rules (slam::SlamOptions::insertion).
   size_t max_beams = 8192;         // Longer scans are refused.
   double max_coordinate = 1.0e4;   // |x|, |y| of poses beyond this are refused (m).
+  // Issue 18 §2: a keyframe 1 km away grew the grid to 20k x 20k cells (5 GB,
+  // 15 s under the station's lock). A keyframe whose LIDAR is outside
+  // `extent` is refused (kOutOfRange), and so is one that would grow the grid
+  // beyond `max_cells` (16 M cells: 200 m x 200 m at 5 cm, 96 MB) or make
+  // one side longer than `max_side_cells` (8192: 410 m at 5 cm; a keyframe
+  // 1 km down a corridor makes a thin grid of few cells but no building).
+  std::optional<MapExtent> extent;
+  size_t max_cells = size_t{16} << 20;
+  int max_side_cells = 8192;
   // Frontiers on the map as it is downloaded (ROS thresholds): free at or
   // below this percent; any other known cell counts as (maybe) an obstacle.
   int frontier_free_percent = 25;
@@ -66,7 +85,8 @@ class GlobalMap {
   // keyframe.sensor_in_robot (the LIDAR, mission frame), at mission time `t`.
   // Errors (nothing inserted): kInvalidArgument for a scan with no beams, too
   // many beams, a zero angle increment, a pose that is not finite or absurdly
-  // far, or a mount that is not finite.
+  // far, or a mount that is not finite; kOutOfRange for a LIDAR outside the
+  // options' extent or a scan that would grow the grid beyond max_cells.
   Status Insert(const Keyframe& keyframe, double t);
 
   // Takes `rebuilt`'s cells (the same keyframes at new poses, built with the

@@ -189,6 +189,47 @@ TEST(GlobalMapTest, RefusesMalformedKeyframes) {
   EXPECT_TRUE(map.Insert(At(Pose2(1, 1, 0), nan_ranges), 0).ok());
 }
 
+// Issue 18 §2: a keyframe 1 km (or 1.5 km) from the start passed the 10 km
+// sanity limit and grew the grid to 20k x 20k cells (5.2 GB, 15 s; at 1.5 km
+// an out-of-memory abort). The cell cap refuses it, whatever the extent.
+TEST(GlobalMapTest, AFarKeyframeDoesNotGrowTheMap) {
+  GlobalMap map;
+  const Pose2 home(2.0, 1.5, 0.0);
+  ASSERT_TRUE(map.Insert(At(home, RoomScan(home, 6, 4)), 1.0).ok());
+  const Grid2D<uint8_t> before = map.Encoded();
+  for (double far : {1000.0, 1500.0}) {
+    const Pose2 away(far, 1.5, 0.0);
+    const Status s = map.Insert(At(away, RoomScan(Pose2(2.0, 1.5, 0.0), 6, 4)), 2.0);
+    EXPECT_EQ(s.code(), StatusCode::kOutOfRange) << far;
+    EXPECT_NE(s.message().find("over the cap"), std::string::npos) << s.message();
+  }
+  const Grid2D<uint8_t> after = map.Encoded();
+  EXPECT_EQ(after.limits().width(), before.limits().width());
+  EXPECT_EQ(after.limits().height(), before.limits().height());
+  EXPECT_EQ(map.keyframes(), 1);
+  // Within the cap the map still grows as robots explore (100 m away: fine).
+  const Pose2 hall(100.0, 1.5, 0.0);
+  EXPECT_TRUE(map.Insert(At(hall, RoomScan(Pose2(2.0, 1.5, 0.0), 6, 4)), 3.0).ok());
+}
+
+TEST(GlobalMapTest, KeyframesOutsideTheMissionsAreaAreRefused) {
+  GlobalMapOptions options;
+  options.extent = MapExtent{Eigen::Vector2d(-5, -5), Eigen::Vector2d(20, 15)};
+  GlobalMap map(options);
+  const Pose2 inside(2.0, 1.5, 0.0);
+  ASSERT_TRUE(map.Insert(At(inside, RoomScan(inside, 6, 4)), 1.0).ok());
+  const Pose2 outside(25.0, 1.5, 0.0);
+  const Status s = map.Insert(At(outside, RoomScan(inside, 6, 4)), 2.0);
+  EXPECT_EQ(s.code(), StatusCode::kOutOfRange);
+  EXPECT_NE(s.message().find("outside the mission's area"), std::string::npos) << s.message();
+  // A small cap refuses a scan that would need more cells than it allows.
+  GlobalMapOptions tight;
+  tight.max_cells = 64 * 64;
+  GlobalMap small(tight);
+  EXPECT_EQ(small.Insert(At(inside, RoomScan(inside, 6, 4)), 1.0).code(), StatusCode::kOutOfRange);
+  EXPECT_TRUE(small.empty());
+}
+
 TEST(GlobalMapTest, ReplaceVersionsOnlyTheTilesThatChanged) {
   const Pose2 a(2.0, 1.5, 0.3), b(14.0, 2.0, 0.0);
   auto build = [&](const Pose2& second) {
