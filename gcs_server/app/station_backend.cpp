@@ -35,6 +35,9 @@ class StationBackend final : public Backend {
                                             uint64_t tiles_since) const override {
     return station_.SubscriptionFor(mission, tiles_since);
   }
+  void RecordSecurityEvent(const std::string& message) override {
+    station_.RecordSecurityEvent(message);
+  }
 
  private:
   GroundStation& station_;

@@ -20,6 +20,7 @@ cartomatic_library(cartomatic_gcs_http LAYER adapter
     static_files.cpp
     live_hub.cpp
     live_write_queue.cpp
+    login_throttle.cpp
     shared_state.cpp
     websocket_session.cpp
     http_session.cpp
@@ -35,6 +36,9 @@ cartomatic_library(cartomatic_gcs_http_testing LAYER adapter
 
 add_unit_test(NAME gcs_http_auth_test SOURCES auth_test.cpp DEPS cartomatic_gcs_http)
 add_unit_test(NAME gcs_http_request_handler_test SOURCES request_handler_test.cpp
+  DEPS cartomatic_gcs_http_testing)
+# Issue 18 §4: login throttling, security events, the error-path audit.
+add_unit_test(NAME gcs_http_hardening_test SOURCES hardening_test.cpp
   DEPS cartomatic_gcs_http_testing)
 add_unit_test(NAME gcs_http_live_hub_test SOURCES live_hub_test.cpp DEPS cartomatic_gcs_http)
 add_unit_test(NAME gcs_http_live_write_queue_test SOURCES live_write_queue_test.cpp

@@ -155,7 +155,7 @@ Result<OperatorToken> LoadOrCreateToken(const fs::path& data_dir) {
 }
 
 Authenticator::Authenticator(std::string token, AuthOptions options)
-    : token_(std::move(token)), options_(options) {
+    : token_(std::move(token)), options_(options), throttle_(options.throttle) {
   CARTO_CHECK(!token_.empty());
   CARTO_CHECK(options_.max_sessions > 0);
 }

@@ -15,6 +15,7 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "gcs_server/http/login_throttle.h"
 #include "shared/core/status.h"
 
 namespace cartomatic::gcs {
@@ -45,7 +46,8 @@ std::string RandomHex128();
 bool ConstantTimeEquals(std::string_view a, std::string_view b);
 
 struct AuthOptions {
-  size_t max_sessions = 1000;  // Login sessions kept; the oldest is evicted beyond this.
+  size_t max_sessions = 1000;     // Login sessions kept; the oldest is evicted beyond this.
+  LoginThrottleOptions throttle;  // Wrong tokens per client address (issue 18).
 };
 
 // The operator token and the table of login sessions.
@@ -73,10 +75,14 @@ class Authenticator {
                                           std::string_view authorization_header) const;
 
   size_t session_count() const;
+  // Wrong tokens (login and bearer) per client address; the request handler
+  // asks it before checking a token and tells it each outcome.
+  LoginThrottle& throttle() const { return throttle_; }
 
  private:
   const std::string token_;
   const AuthOptions options_;
+  mutable LoginThrottle throttle_;
   mutable std::mutex mu_;
   uint64_t next_number_ = 1;                            // Guarded by mu_.
   std::unordered_map<std::string, uint64_t> sessions_;  // id -> number; guarded by mu_.

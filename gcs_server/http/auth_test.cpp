@@ -115,7 +115,7 @@ TEST(AuthTest, LoginLogoutAndWho) {
 }
 
 TEST(AuthTest, SessionTableIsBoundedOldestFirst) {
-  Authenticator auth(kToken, AuthOptions{.max_sessions = 3});
+  Authenticator auth(kToken, AuthOptions{.max_sessions = 3, .throttle = {}});
   std::vector<std::string> ids;
   for (int i = 0; i < 5; ++i) ids.push_back(*auth.Login(kToken));
   EXPECT_EQ(auth.session_count(), 3u);
@@ -140,7 +140,7 @@ TEST(AuthTest, AuthenticateFromHeaders) {
 }
 
 TEST(AuthTest, ConcurrentLoginsAreSafe) {
-  Authenticator auth(kToken, AuthOptions{.max_sessions = 50});
+  Authenticator auth(kToken, AuthOptions{.max_sessions = 50, .throttle = {}});
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&] {

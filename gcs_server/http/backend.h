@@ -65,6 +65,11 @@ class Backend {
   virtual Result<SubscriptionState> SubscriptionFor(std::optional<int64_t> mission,
                                                     uint64_t tiles_since) const = 0;
 
+  // A security event of the HTTP layer (issue 18: a wrong token, a client
+  // throttled), recorded as an alert of the live mission (or of none). The
+  // message names the client address, never a secret. Default: dropped.
+  virtual void RecordSecurityEvent(const std::string& message) { (void)message; }
+
   // SubscriptionFor as the socket sends it: the "hello" and "fleet" texts and
   // one binary frame per tile batch (json_views.h).
   Result<LiveSnapshot> Subscribe(std::optional<int64_t> mission, uint64_t tiles_since) const;

@@ -1,5 +1,6 @@
 #include "gcs_server/http/http_errors.h"
 
+#include <cctype>
 #include <cstdio>
 
 namespace cartomatic::gcs {
@@ -38,7 +39,8 @@ HttpResponse Error(const HttpRequest& request, http::status status, std::string_
 
 HttpResponse Error(const HttpRequest& request, const RequestContext& context,
                    const Status& status) {
-  if (HttpErrorFor(status.code()).status == http::status::internal_server_error) {
+  if (HttpErrorFor(status.code()).status == http::status::internal_server_error ||
+      PublicMessage(status) != status.message()) {
     LogRequest(context, request, status.ToString());
   }
   return MakeErrorResponse(request.version(), request.keep_alive(), status);
@@ -93,7 +95,52 @@ HttpResponse MakeErrorResponse(unsigned version, bool keep_alive, http::status s
 
 HttpResponse MakeErrorResponse(unsigned version, bool keep_alive, const Status& status) {
   const HttpError error = HttpErrorFor(status.code());
-  return MakeErrorResponse(version, keep_alive, error.status, error.code, status.message());
+  return MakeErrorResponse(version, keep_alive, error.status, error.code, PublicMessage(status));
+}
+
+namespace {
+
+bool LooksInternal(std::string_view m) {
+  // An absolute path: '/' at the start of a word followed by a name ("/var",
+  // "/home/x/missions.db"); the routes' own "/api/v1/..." never reach here.
+  for (size_t i = 0; i < m.size(); ++i) {
+    if (m[i] != '/' || i + 1 >= m.size()) continue;
+    const bool word_start = i == 0 || m[i - 1] == ' ' || m[i - 1] == '\'' || m[i - 1] == '"' ||
+                            m[i - 1] == '(' || m[i - 1] == '=';
+    const unsigned char next = static_cast<unsigned char>(m[i + 1]);
+    if (word_start && (std::isalnum(next) || next == '.' || next == '_')) return true;
+  }
+  for (std::string_view marker :
+       {".db", "sqlite", "SQL", "SELECT ", "INSERT ", "UPDATE ", "DELETE ", "CREATE ", "filesystem",
+        "errno", "No such file", "Permission denied", "std::", "what():"}) {
+    if (m.find(marker) != std::string_view::npos) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string PublicMessage(const Status& status) {
+  switch (status.code()) {
+    case StatusCode::kOk:
+    case StatusCode::kDataLoss:
+    case StatusCode::kInternal:
+      return "internal error (logged)";
+    default:
+      break;
+  }
+  if (!LooksInternal(status.message())) return status.message();
+  switch (status.code()) {
+    case StatusCode::kNotFound:
+      return "not found (logged)";
+    case StatusCode::kFailedPrecondition:
+      return "not possible now (logged)";
+    case StatusCode::kInvalidArgument:
+    case StatusCode::kOutOfRange:
+      return "refused by the store (logged)";
+    default:
+      return "the station's store is unavailable (logged)";
+  }
 }
 
 std::string DumpJson(const nlohmann::json& value) {

@@ -94,6 +94,7 @@ json KeyframesJson(const MissionInfo& m) {
   return {{"robots", robots},
           {"complete", complete},
           {"in_map", m.map_keyframes},
+          {"refused", m.refused_keyframes},
           {"final_map", m.final_map}};
 }
 

@@ -68,7 +68,7 @@ TEST(JsonViewsTest, MissionIsTheApiMission) {
   counted.keyframes = {KeyframeCount{0, 12, 12, 0}, KeyframeCount{1, 9, 7, 2}};
   counted.map_keyframes = 19;
   EXPECT_EQ(MissionJson(counted)["keyframes"].dump(),
-            R"({"complete":false,"final_map":false,"in_map":19,"robots":[)"
+            R"({"complete":false,"final_map":false,"in_map":19,"refused":0,"robots":[)"
             R"({"missing":0,"recorded":12,"robot":0,"stored":12},)"
             R"({"missing":2,"recorded":9,"robot":1,"stored":7}]})");
   counted.keyframes[1] = KeyframeCount{1, 9, 9, 0};

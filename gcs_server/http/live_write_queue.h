@@ -11,7 +11,12 @@
 // - Live frames (events, mission, coverage, frontiers, tiles, errors, pongs)
 //   are never dropped: with `live_limit` of them queued, PushLive refuses and
 //   the session disconnects the client, which resynchronises by reconnecting.
-// - Snapshot frames (the answer to a subscribe) are not counted.
+// - Snapshot frames (the answer to a subscribe) count too (issue 18: a client
+//   that subscribes again and again without reading grew the server): their
+//   texts against `live_limit` like live frames, their tile frames (one
+//   snapshot of a large map may hold many) against `byte_limit` only.
+// - Every queued frame, fleet frames included, counts against `byte_limit`;
+//   beyond it PushLive and PushSnapshot refuse as well.
 //
 // Not thread-safe: owned by one session and used on its strand only.
 #ifndef CARTOMATIC_GCS_SERVER_HTTP_LIVE_WRITE_QUEUE_H_
@@ -29,7 +34,7 @@ class LiveWriteQueue {
   enum class Kind {
     kFleet,     // Coalesced: a newer one replaces it while it waits.
     kLive,      // Counted against the limit.
-    kSnapshot,  // The answer to a subscribe: not counted.
+    kSnapshot,  // The answer to a subscribe: texts counted, tiles in bytes only.
   };
   struct Frame {
     std::shared_ptr<const std::string> data;
@@ -37,13 +42,16 @@ class LiveWriteQueue {
     Kind kind = Kind::kLive;
   };
 
-  // `live_limit`: live frames that may be queued (in flight included).
-  explicit LiveWriteQueue(size_t live_limit) : live_limit_(live_limit) {}
+  // `live_limit`: live frames and snapshot texts that may be queued (in
+  // flight included); `byte_limit`: bytes of every frame queued.
+  explicit LiveWriteQueue(size_t live_limit, size_t byte_limit = 64u << 20)
+      : live_limit_(live_limit), byte_limit_(byte_limit) {}
 
   void PushFleet(std::shared_ptr<const std::string> json_text);
-  // False, and nothing queued, when `live_limit` live frames are queued already.
+  // False, and nothing queued, when `live_limit` counted frames or
+  // `byte_limit` bytes are queued already (the session then disconnects).
   [[nodiscard]] bool PushLive(std::shared_ptr<const std::string> data, bool binary);
-  void PushSnapshot(std::shared_ptr<const std::string> data, bool binary);
+  [[nodiscard]] bool PushSnapshot(std::shared_ptr<const std::string> data, bool binary);
 
   // A new subscription supersedes the tiles and the fleet frame still waiting
   // (the client asked from its own tiles_since); other texts stay queued.
@@ -59,18 +67,25 @@ class LiveWriteQueue {
   void FinishWrite();
 
   bool writing() const { return writing_; }
-  // Live frames queued, the one in flight included (for the log line).
+  // Counted frames (live, snapshot texts) queued, the one in flight included
+  // (for the log line), and the bytes of every frame queued.
   size_t live_queued() const { return live_queued_; }
+  size_t bytes_queued() const { return bytes_queued_; }
   bool empty() const { return frames_.empty(); }
 
  private:
   // Index of the first frame that may still change: the front is fixed while in flight.
   size_t FirstWaiting() const { return writing_ ? 1 : 0; }
   void CountLive();
+  static bool Counted(const Frame& f) {
+    return f.kind == Kind::kLive || (f.kind == Kind::kSnapshot && !f.binary);
+  }
 
   const size_t live_limit_;
+  const size_t byte_limit_;
   std::deque<Frame> frames_;  // front() is in flight when writing_.
-  size_t live_queued_ = 0;    // Kind::kLive entries in frames_.
+  size_t live_queued_ = 0;    // Counted entries in frames_.
+  size_t bytes_queued_ = 0;   // Bytes of every entry in frames_.
   bool writing_ = false;
 };
 

@@ -59,19 +59,21 @@ TEST(LiveWriteQueueTest, LiveFramesAreBoundedNeverDropped) {
   ASSERT_TRUE(queue.PushLive(Text("b"), true));
   EXPECT_FALSE(queue.PushLive(Text("c"), false));
   EXPECT_EQ(queue.live_queued(), 2u);
-  // Fleet and snapshot frames are not counted: the client is slow, not broken.
+  // Fleet frames are not counted (coalesced: the client is slow, not
+  // broken); a snapshot's texts are (issue 18), its tiles only in bytes.
   queue.PushFleet(Text("fleet"));
-  queue.PushSnapshot(Text("hello"), false);
+  EXPECT_FALSE(queue.PushSnapshot(Text("hello"), false));
+  EXPECT_TRUE(queue.PushSnapshot(Text("tile"), true));
   ASSERT_NE(queue.StartWrite(), nullptr);
   EXPECT_FALSE(queue.PushLive(Text("c"), false)) << "the frame in flight still counts";
   queue.FinishWrite();
   EXPECT_TRUE(queue.PushLive(Text("c"), false));
-  EXPECT_THAT(Drain(queue), ElementsAre("b:b", "t:fleet", "t:hello", "t:c"));
+  EXPECT_THAT(Drain(queue), ElementsAre("b:b", "t:fleet", "b:tile", "t:c"));
   EXPECT_EQ(queue.live_queued(), 0u);
 }
 
 TEST(LiveWriteQueueTest, ResubscribingDropsWaitingTilesAndFleetButNotTexts) {
-  LiveWriteQueue queue(3);
+  LiveWriteQueue queue(4);
   ASSERT_TRUE(queue.PushLive(Text("tile 1"), true));
   ASSERT_TRUE(queue.PushLive(Text("tile 2"), true));
   queue.PushFleet(Text("fleet"));
@@ -80,10 +82,32 @@ TEST(LiveWriteQueueTest, ResubscribingDropsWaitingTilesAndFleetButNotTexts) {
   queue.DropSuperseded();
   EXPECT_EQ(queue.live_queued(), 2u) << "tile 1 in flight and the event";
   ASSERT_TRUE(queue.PushLive(Text("error"), false));
-  queue.PushSnapshot(Text("hello"), false);
-  queue.PushSnapshot(Text("tile 2 again"), true);
+  ASSERT_TRUE(queue.PushSnapshot(Text("hello"), false));
+  ASSERT_TRUE(queue.PushSnapshot(Text("tile 2 again"), true));
   queue.FinishWrite();
   EXPECT_THAT(Drain(queue), ElementsAre("t:event", "t:error", "t:hello", "b:tile 2 again"));
+}
+
+// Issue 18: every frame counts in bytes, so neither repeated snapshots nor
+// large frames can grow a non-reading client's queue without bound.
+TEST(LiveWriteQueueTest, EveryFrameCountsAgainstTheByteLimit) {
+  LiveWriteQueue queue(100, 10);
+  ASSERT_TRUE(queue.PushSnapshot(Text("hello"), false));
+  ASSERT_TRUE(queue.PushSnapshot(Text("tile"), true));
+  EXPECT_EQ(queue.bytes_queued(), 9u);
+  EXPECT_FALSE(queue.PushSnapshot(Text("tile 2"), true));
+  EXPECT_FALSE(queue.PushLive(Text("ev"), false));
+  queue.PushFleet(Text("f"));  // Coalesced, counted in bytes.
+  EXPECT_EQ(queue.bytes_queued(), 10u);
+  queue.PushFleet(Text("g"));
+  EXPECT_EQ(queue.bytes_queued(), 10u) << "the newer fleet frame replaced the older";
+  ASSERT_NE(queue.StartWrite(), nullptr);
+  queue.FinishWrite();
+  EXPECT_EQ(queue.bytes_queued(), 5u);
+  EXPECT_TRUE(queue.PushLive(Text("ev"), false));
+  queue.DropWaiting();
+  EXPECT_EQ(queue.bytes_queued(), 0u);
+  EXPECT_EQ(queue.live_queued(), 0u);
 }
 
 TEST(LiveWriteQueueTest, DropWaitingKeepsTheFrameInFlightUntilItFinishes) {

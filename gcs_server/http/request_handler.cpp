@@ -106,7 +106,13 @@ HttpResponse RouteApi(const HttpRequest& request, RequestContext& context, std::
 
   std::optional<std::string> who;
   if (!IsOpen(match->endpoint)) {
+    // A bearer token is a guess like a login (issue 18): throttled alike.
+    const bool bearer = request.find(http::field::authorization) != request.end();
+    if (bearer) {
+      if (auto refused = http_internal::Throttled(request, context)) return *refused;
+    }
     who = Authenticate(request, context.auth);
+    if (!who && bearer) http_internal::RecordWrongToken(context, "bearer");
     if (!who) {
       return Error(request, http::status::unauthorized, "UNAUTHENTICATED",
                    "log in (POST /api/v1/login) or send 'Authorization: Bearer <token>'");

@@ -62,7 +62,15 @@ HttpError HttpErrorFor(StatusCode code);
 // {"error": {"code": ..., "message": ...}} with Cache-Control: no-store.
 HttpResponse MakeErrorResponse(unsigned version, bool keep_alive, http::status status,
                                std::string_view code, std::string_view message);
+// The message is PublicMessage(status).
 HttpResponse MakeErrorResponse(unsigned version, bool keep_alive, const Status& status);
+
+// What a client may read of a Status from the station or its store (issue
+// 18): a server fault (INTERNAL, DATA_LOSS) is "internal error (logged)";
+// any other message that looks like it holds a server path, SQL or a system
+// error text is replaced by a generic one for its code. The caller logs the
+// original when the two differ.
+std::string PublicMessage(const Status& status);
 
 // Who made the request ("session N" / "bearer"), from its Cookie and
 // Authorization headers; nullopt when unauthenticated.

@@ -29,7 +29,14 @@ void WriteFile(const fs::path& path, const std::string& text) {
 
 class HandlerTest : public ::testing::Test {
  protected:
-  HandlerTest() : auth_(kToken) {
+  // The throttle has its own tests (hardening_test.cpp): here wrong tokens
+  // must keep answering 401.
+  static AuthOptions Unthrottled() {
+    AuthOptions options;
+    options.throttle.free_failures = 1 << 20;
+    return options;
+  }
+  HandlerTest() : auth_(kToken, Unthrottled()) {
     const fs::path temp = cartomatic::testing::TempDir();
     root_ = temp / "web";
     WriteFile(root_ / "index.html", "<html>index</html>");
@@ -118,7 +125,10 @@ TEST_F(HandlerTest, ProtectedRoutesNeedCredentials) {
     HttpResponse bad_cookie = Call(method, target, "", {{"Cookie", "cartomatic_session=forged"}});
     EXPECT_EQ(bad_cookie.result(), http::status::unauthorized);
   }
-  EXPECT_TRUE(backend_.calls().empty()) << "no backend command ran unauthenticated";
+  for (const std::string& call : backend_.calls()) {
+    EXPECT_EQ(call.rfind("SecurityEvent wrong token", 0), 0u)
+        << "no backend command ran unauthenticated: " << call;
+  }
 }
 
 TEST_F(HandlerTest, LoginCookieFlow) {

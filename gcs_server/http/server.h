@@ -18,7 +18,8 @@
 // dropped: a client with `ws_write_queue_limit` of them waiting is
 // disconnected (TCP close, no close frame: it is not reading anyway) and
 // resynchronises by reconnecting with its `tiles_since`. The snapshot sent in
-// answer to a subscribe is not counted against the bound.
+// answer to a subscribe counts against the bound too (its texts as frames,
+// every frame in `ws_write_queue_bytes`).
 #ifndef CARTOMATIC_GCS_SERVER_HTTP_SERVER_H_
 #define CARTOMATIC_GCS_SERVER_HTTP_SERVER_H_
 
@@ -49,6 +50,9 @@ struct ServerOptions {
   std::chrono::milliseconds ws_idle_timeout{15000};       // Nothing received for this long: closed.
   std::chrono::milliseconds ws_handshake_timeout{10000};  // Upgrade and close handshakes.
   size_t ws_write_queue_limit = 64;  // Queued non-fleet frames per client before it is dropped.
+  // Bytes queued per client (every frame, the subscribe snapshot's tiles
+  // included) before it is dropped (issue 18).
+  size_t ws_write_queue_bytes = 64u << 20;
   // Origins accepted for the WebSocket besides the rule of docs/api.md (the
   // server's own origin, http://127.0.0.1:*, http://localhost:*), exact match,
   // e.g. "http://gcs.local:8080" when bound to a LAN address.

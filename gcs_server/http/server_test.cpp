@@ -2,8 +2,11 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <fstream>
 #include <memory>
 #include <thread>
 
@@ -401,6 +404,49 @@ TEST_F(ServerTest, ClientBehindOnEventsIsDisconnected) {
   }
   EXPECT_NE(ec, beast::error::timeout);
   EXPECT_LT(slow_got, 2000);
+}
+
+// Issue 18: the replies to `subscribe` count against the client's queue cap.
+// A client that sends subscribes and never reads is disconnected before the
+// server holds more than a bounded amount for it (measured as this process's
+// resident memory: the server runs in it).
+size_t ResidentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  size_t pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * static_cast<size_t>(sysconf(_SC_PAGESIZE));
+}
+
+TEST_F(ServerTest, NonReadingSubscriberCannotGrowTheServer) {
+  ServerOptions options;
+  options.log_client_errors = false;
+  StartServer(options);
+  backend_.AddMission("finished");  // The hello names it.
+  WsClient greedy;
+  greedy.SetReceiveBuffer(4096);
+  Subscribe(greedy);
+  const size_t before = ResidentBytes();
+  constexpr int kSubscribes = 60000;
+  int sent = 0;
+  for (; sent < kSubscribes; ++sent) {
+    if (greedy.Send(R"({"type":"subscribe","tiles_since":0})", 5s)) break;
+  }
+  // Let the server read what is on the wire.
+  std::this_thread::sleep_for(500ms);
+  const size_t after = ResidentBytes();
+  const double grown_mb = (static_cast<double>(after) - static_cast<double>(before)) / 1e6;
+  std::printf("subscribes sent %d, resident before %.1f MB after %.1f MB (+%.1f MB)\n", sent,
+              static_cast<double>(before) / 1e6, static_cast<double>(after) / 1e6, grown_mb);
+  EXPECT_LT(grown_mb, 3.0) << "before the fix: +6.2 MB for 40000 subscribes, never cut";
+  // It was disconnected: it drains what reached its socket, then finds it closed.
+  beast::error_code ec;
+  int got = 0;
+  for (; got < kSubscribes; ++got) {
+    WsMessage message;
+    if ((ec = greedy.Read(&message, 5s))) break;
+  }
+  EXPECT_NE(ec, beast::error::timeout);
+  EXPECT_LT(got, kSubscribes);
 }
 
 TEST_F(ServerTest, StopReturnsWithConnectedClients) {

@@ -87,7 +87,7 @@ WebSocketSession::WebSocketSession(beast::tcp_stream&& stream, std::shared_ptr<S
       state_(std::move(state)),
       peer_(std::move(peer)),
       who_(std::move(who)),
-      queue_(state_->options.ws_write_queue_limit) {}
+      queue_(state_->options.ws_write_queue_limit, state_->options.ws_write_queue_bytes) {}
 
 void WebSocketSession::Run(HttpRequest request) {
   request_ = std::move(request);
@@ -229,7 +229,11 @@ void WebSocketSession::Subscribe(const json& message) {
   Result<LiveSnapshot> snapshot = state_->backend.Subscribe(mission, tiles_since);
   if (!snapshot.ok()) {
     const HttpError error = HttpErrorFor(snapshot.status().code());
-    return SendError(error.code, snapshot.status().message());
+    const std::string message = PublicMessage(snapshot.status());
+    if (message != snapshot.status().message()) {
+      state_->Log(peer_, "subscribe: " + snapshot.status().ToString());
+    }
+    return SendError(error.code, message);
   }
   // A new snapshot supersedes the tiles and fleet state still queued from a
   // previous subscription (the client asked from its own tiles_since).
@@ -237,7 +241,11 @@ void WebSocketSession::Subscribe(const json& message) {
   subscribed_ = true;
   mission_ = snapshot->mission;
   SendSnapshot(Text(std::move(snapshot->hello)), /*binary=*/false);
-  for (auto& frame : snapshot->tile_frames) SendSnapshot(Text(std::move(frame)), /*binary=*/true);
+  for (auto& frame : snapshot->tile_frames) {
+    if (closed_) return;
+    SendSnapshot(Text(std::move(frame)), /*binary=*/true);
+  }
+  if (closed_) return;
   if (snapshot->fleet) SendFleet(Text(std::move(*snapshot->fleet)));
 }
 
@@ -254,19 +262,21 @@ void WebSocketSession::SendFleet(std::shared_ptr<const std::string> json_text) {
 
 void WebSocketSession::SendLive(std::shared_ptr<const std::string> data, bool binary) {
   if (closed_ || closing_) return;
-  if (!queue_.PushLive(std::move(data), binary)) {
-    state_->Log(peer_, "websocket client too slow (" + std::to_string(queue_.live_queued()) +
-                           " messages queued), disconnected");
-    Close();
-    return;
-  }
+  if (!queue_.PushLive(std::move(data), binary)) return TooSlow();
   DoWrite();
 }
 
 void WebSocketSession::SendSnapshot(std::shared_ptr<const std::string> data, bool binary) {
   if (closed_ || closing_) return;
-  queue_.PushSnapshot(std::move(data), binary);
+  if (!queue_.PushSnapshot(std::move(data), binary)) return TooSlow();
   DoWrite();
+}
+
+void WebSocketSession::TooSlow() {
+  state_->Log(peer_, "websocket client too slow (" + std::to_string(queue_.live_queued()) +
+                         " messages, " + std::to_string(queue_.bytes_queued()) +
+                         " bytes queued), disconnected");
+  Close();
 }
 
 void WebSocketSession::DoWrite() {

@@ -78,6 +78,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>,
   void SendFleet(std::shared_ptr<const std::string> json_text);
   void SendLive(std::shared_ptr<const std::string> data, bool binary);
   void SendSnapshot(std::shared_ptr<const std::string> data, bool binary);
+  void TooSlow();  // Logs and cuts a client whose queue is full.
   void DoWrite();
   void OnWrite(boost::beast::error_code ec, size_t bytes);
 

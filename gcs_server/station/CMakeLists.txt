@@ -17,11 +17,16 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     station_graph_glue.cpp
     station_map3d.cpp
     station_map3d_glue.cpp
+    station_guard.cpp
   PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core
   PRIVATE_DEPS Threads::Threads)
 
 # The domain against the in-memory store, and the SIGKILL restart on SQLite.
 add_unit_test(NAME gcs_station_test SOURCES ground_station_test.cpp
+  DEPS cartomatic_gcs_station cartomatic_gcs_storage)
+# Issue 18 §2: far keyframes, robots that never come back, security alerts,
+# request latency while the map works.
+add_unit_test(NAME gcs_station_guard_test SOURCES station_guard_test.cpp
   DEPS cartomatic_gcs_station cartomatic_gcs_storage)
 add_unit_test(NAME gcs_station_adoption_test SOURCES ground_station_adoption_test.cpp
   DEPS cartomatic_gcs_station cartomatic_gcs_storage)

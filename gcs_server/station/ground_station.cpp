@@ -122,6 +122,7 @@ Status GroundStation::Resume() {
                           "server restarted: " + MissionName(id) + " resumed with " +
                               std::to_string(r.keyframes) + " stored keyframes"),
                 &out);
+    resumed_at_ = clock_->Now();
   }
   Send(std::move(out));
   return Status::Ok();
@@ -190,12 +191,7 @@ void GroundStation::TakeKeyframe(Live* mission, int robot, const Keyframe& keyfr
   Keyframe placed = keyframe;
   if (mission->graph) placed.pose = mission->graph->Corrected(robot, keyframe);
   if (Status s = InsertKeyframe(placed, keyframe.stamp, &mission->map); !s.ok()) {
-    ++mission->refused_keyframes;
-    RecordEvent(MakeEvent(mission->info.id, "alert",
-                          "keyframe " + std::to_string(keyframe.seq) + " of robot " +
-                              std::to_string(robot) + " refused: " + s.message(),
-                          robot, "warning", "system", keyframe.stamp),
-                out);
+    RecordRefusedKeyframe(mission, robot, keyframe, s, out);
   } else if (mission->graph) {
     mission->graph->Add(robot, keyframe);
   }
@@ -252,6 +248,7 @@ void GroundStation::Tick() {
     std::lock_guard<std::mutex> lock(mu_);
     const Time wall = clock_->Now();
     RecordFleetEvents(fleet_.Tick(wall), &out);
+    MarkAbsentRobots(wall, &out);
     FlushFinishing();
     if (Live* m = live_mission_ ? live_mission_.get() : finishing_.get()) {
       if (requests_) out.requests = m->ledger.DueRequests(wall);
@@ -261,6 +258,7 @@ void GroundStation::Tick() {
       Live& live = *live_mission_;
       live.info.keyframes = live.ledger.Counts();
       live.info.map_keyframes = live.map.keyframes();
+      live.info.refused_keyframes = live.refused_keyframes;
       if (mission_now_ >= live.next_coverage) {
         UpdateCoverage(&live);
         const CoverageRow sample{live.info.id, ToSeconds(mission_now_),
@@ -324,6 +322,7 @@ void GroundStation::EndMission(MissionEnd end, Outbox* out) {
   live.info.ended = mission_now_;
   live.info.keyframes = live.ledger.Counts();
   live.info.map_keyframes = live.map.keyframes();
+  live.info.refused_keyframes = live.refused_keyframes;
   UpdateCoverage(&live);
   live.info.final_map = FinalMapComplete(live);
   const MissionInfo ended = WithElapsed(live.info);

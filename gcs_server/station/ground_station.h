@@ -104,6 +104,10 @@ struct GroundStationOptions {
   // The mission's coloured 3D map from the robots' RGB-D keyframes (issue 14
   // §4, station_map3d.h).
   StationMap3dOptions map3d;
+  // Issue 18 §2: a resumed mission's robots that never report to this
+  // station are marked lost this long (station clock) after Resume(), and
+  // the mission then ends by its rules (all final or lost: all_finished).
+  Duration resume_absent_after = std::chrono::seconds(30);
 };
 
 class GroundStation {
@@ -186,6 +190,13 @@ class GroundStation {
       mapping::ColorMap3d::PointKind kind = mapping::ColorMap3d::PointKind::kMean) const;
   std::optional<StationMap3dStats> Map3dStats(int64_t mission) const;
 
+  // station_guard.cpp (issue 18): a security event of the HTTP layer (a
+  // wrong token, a throttled client) as an alert ("security: ...") of the live
+  // mission (mission 0 without one); the message holds no secret.
+  void RecordSecurityEvent(const std::string& message);
+  // Keyframes the live mission's map refused (out of its area, over the cell
+  // cap, malformed): counted, also in MissionInfo::refused_keyframes.
+
   // For tests and the final report.
   std::optional<int64_t> live_mission() const;
   Time mission_now() const;  // The newest mission-clock stamp seen.
@@ -225,6 +236,12 @@ class GroundStation {
   // Every other member function below: REQUIRES mu_ held.
   void RecordEvent(EventRow row, Outbox* out);
   void RecordFleetEvents(const std::vector<FleetEvent>& events, Outbox* out);
+  // station_guard.cpp: the resumed mission's robots not heard since Resume()
+  // marked lost once resume_absent_after has passed; the refused keyframe's
+  // alert (the first few, then one per hundred).
+  void MarkAbsentRobots(Time wall, Outbox* out);
+  void RecordRefusedKeyframe(Live* mission, int robot, const Keyframe& keyframe, const Status& why,
+                             Outbox* out);
   void EndMission(MissionEnd end, Outbox* out);
   // `mission` (its row created) becomes the live mission, with what the robots
   // sent while none ran; returns the mission that ended before it, to be
@@ -284,6 +301,7 @@ class GroundStation {
   bool fleet_changed_ = false;  // A RobotState arrived since the last fleet state went out.
   uint64_t dropped_samples_ = 0;
   Time next_frontiers_{};
+  std::optional<Time> resumed_at_;  // Station clock of Resume(), until MarkAbsentRobots ran.
   // Issue 14 §4: the 3D maps of the last kKeptMap3d missions, by mission id.
   static constexpr size_t kKeptMap3d = 4;
   std::map<int64_t, std::shared_ptr<StationMap3d>> map3d_;

@@ -71,6 +71,9 @@ struct MissionInfo {
   // still taking late uploads); empty for a mission read back from the store.
   std::vector<KeyframeCount> keyframes;
   int map_keyframes = 0;  // Keyframes inserted into the mission's map (same condition).
+  // Keyframes its map refused (issue 18: out of the mission's area, over the
+  // map's cell cap, malformed); stored all the same (same condition).
+  int refused_keyframes = 0;
   // The mission ended and its final map (what the downloads serve) holds
   // every keyframe recorded: GroundStation::FinalMapComplete (same condition).
   bool final_map = false;

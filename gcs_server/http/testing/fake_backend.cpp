@@ -107,6 +107,16 @@ void FakeBackend::AddTile(int64_t mission, FakeTile tile) {
   tiles_[mission].push_back(tile);
 }
 
+void FakeBackend::FailWith(Status status) {
+  std::lock_guard<std::mutex> lock(mu_);
+  failure_ = std::move(status);
+}
+
+void FakeBackend::RecordSecurityEvent(const std::string& message) {
+  std::lock_guard<std::mutex> lock(mu_);
+  calls_.push_back("SecurityEvent " + message);
+}
+
 std::vector<std::string> FakeBackend::calls() const {
   std::lock_guard<std::mutex> lock(mu_);
   return calls_;
@@ -126,6 +136,7 @@ FleetState FakeBackend::Fleet() const {
 
 Result<std::vector<MissionInfo>> FakeBackend::Missions() const {
   std::lock_guard<std::mutex> lock(mu_);
+  if (failure_) return *failure_;
   std::vector<MissionInfo> list;
   for (auto it = missions_.rbegin(); it != missions_.rend(); ++it) list.push_back(it->second);
   return list;
@@ -133,6 +144,7 @@ Result<std::vector<MissionInfo>> FakeBackend::Missions() const {
 
 Result<MissionInfo> FakeBackend::Mission(int64_t id) const {
   std::lock_guard<std::mutex> lock(mu_);
+  if (failure_) return *failure_;
   auto it = missions_.find(id);
   if (it == missions_.end()) return NotFoundError("mission " + std::to_string(id) + " not found");
   return it->second;
@@ -141,6 +153,7 @@ Result<MissionInfo> FakeBackend::Mission(int64_t id) const {
 Result<MissionInfo> FakeBackend::StartMission(const StartMissionRequest& request,
                                               const std::string& who) {
   std::lock_guard<std::mutex> lock(mu_);
+  if (failure_) return *failure_;
   // The station's default limit when none is asked for: 30 minutes.
   const Duration time_limit = request.time_limit.value_or(std::chrono::minutes(30));
   calls_.push_back("StartMission robots=" +
@@ -165,6 +178,7 @@ Result<MissionInfo> FakeBackend::StartMission(const StartMissionRequest& request
 
 Result<MissionInfo> FakeBackend::AbortMission(int64_t id, const std::string& who) {
   std::lock_guard<std::mutex> lock(mu_);
+  if (failure_) return *failure_;
   calls_.push_back("AbortMission " + std::to_string(id) + " who=" + who);
   auto it = missions_.find(id);
   if (it == missions_.end()) return NotFoundError("mission " + std::to_string(id) + " not found");
@@ -179,6 +193,7 @@ Result<MissionInfo> FakeBackend::AbortMission(int64_t id, const std::string& who
 
 Status FakeBackend::StopRobot(int robot, const std::string& who) {
   std::lock_guard<std::mutex> lock(mu_);
+  if (failure_) return *failure_;
   calls_.push_back("StopRobot " + std::to_string(robot) + " who=" + who);
   if (robot >= live_robots_) return NotFoundError("robot " + std::to_string(robot) + " unknown");
   if (!AnyRunning()) return FailedPreconditionError("no mission running");
@@ -187,6 +202,7 @@ Status FakeBackend::StopRobot(int robot, const std::string& who) {
 
 Result<Download> FakeBackend::GetDownload(int64_t mission, std::string_view name) const {
   std::lock_guard<std::mutex> lock(mu_);
+  if (failure_) return *failure_;
   if (!missions_.count(mission)) {
     return NotFoundError("mission " + std::to_string(mission) + " not found");
   }
@@ -221,6 +237,7 @@ mapping::VersionedTile Versioned(const FakeTile& tile) {
 Result<std::vector<mapping::VersionedTile>> FakeBackend::Tiles(int64_t mission,
                                                                std::optional<Time> until) const {
   std::lock_guard<std::mutex> lock(mu_);
+  if (failure_) return *failure_;
   if (!missions_.count(mission)) {
     return NotFoundError("mission " + std::to_string(mission) + " not found");
   }
@@ -236,6 +253,7 @@ Result<std::vector<mapping::VersionedTile>> FakeBackend::Tiles(int64_t mission,
 Result<SubscriptionState> FakeBackend::SubscriptionFor(std::optional<int64_t> mission,
                                                        uint64_t tiles_since) const {
   std::lock_guard<std::mutex> lock(mu_);
+  if (failure_) return *failure_;
   if (mission && !missions_.count(*mission)) {
     return NotFoundError("mission " + std::to_string(*mission) + " not found");
   }

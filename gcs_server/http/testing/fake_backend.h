@@ -50,6 +50,9 @@ class FakeBackend : public Backend {
   int64_t AddMission(const std::string& state);  // A mission in this state; returns its id.
   void AddTile(int64_t mission, FakeTile tile);
   std::vector<std::string> calls() const;  // "StartMission robots=2 who=bearer", ...
+  // Every query and command answers this error from now on (the error-path
+  // audit of issue 18: what the store might say must not reach the client).
+  void FailWith(Status status);
 
   // Backend: missions in a map, 409 while one runs, 503 beyond live_robots,
   // 404 for unknown ids; downloads are "fake <name> of mission <id>"; each
@@ -66,6 +69,8 @@ class FakeBackend : public Backend {
                                                     std::optional<Time> until) const override;
   Result<SubscriptionState> SubscriptionFor(std::optional<int64_t> mission,
                                             uint64_t tiles_since) const override;
+  // Kept in calls() as "SecurityEvent <message>".
+  void RecordSecurityEvent(const std::string& message) override;
 
  private:
   MissionInfo NewMission(int64_t id, MissionState state) const;
@@ -77,6 +82,7 @@ class FakeBackend : public Backend {
   std::map<int64_t, MissionInfo> missions_;         // Guarded by mu_.
   std::map<int64_t, std::vector<FakeTile>> tiles_;  // Guarded by mu_.
   std::vector<std::string> calls_;                  // Guarded by mu_.
+  std::optional<Status> failure_;                   // Guarded by mu_.
 };
 
 }  // namespace cartomatic::gcs::testing
