@@ -4,6 +4,7 @@
 //
 //   gcs-server [--bind 127.0.0.1] [--port 8080] [--data-dir DIR] [--web-root web/dist]
 //              [--domain D] [--config gcs.json] [--reference-area M2] [--in-memory]
+//              [--map-extent XMIN,YMIN,XMAX,YMAX] [--max-map-cells N]
 //
 // At first start it creates DIR/token (mode 0600) and prints it once. A mission
 // that was running when the server stopped is resumed from DIR/missions.db.
@@ -13,9 +14,12 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "gcs_server/app/gcs_bridge.h"
@@ -24,6 +28,7 @@
 #include "gcs_server/http/hub_output.h"
 #include "gcs_server/http/server.h"
 #include "gcs_server/station/ground_station.h"
+#include "gcs_server/storage/data_folder.h"
 #include "gcs_server/storage/mission_store.h"
 #include "shared/core/epoch_clock.h"
 #include "shared/core/exit_codes.h"
@@ -33,6 +38,25 @@
 
 namespace cartomatic::gcs {
 namespace {
+
+// Runs one step of the main loop; an exception is logged (the first ten,
+// then one per thousand) instead of ending the process.
+template <typename F>
+void GuardedStep(const char* what, F&& step) {
+  static uint64_t failures = 0;
+  try {
+    step();
+    return;
+  } catch (const std::exception& e) {
+    if (++failures <= 10 || failures % 1000 == 0)
+      std::fprintf(stderr, "gcs-server: %s threw (%llu so far): %s\n", what,
+                   static_cast<unsigned long long>(failures), e.what());
+  } catch (...) {
+    if (++failures <= 10 || failures % 1000 == 0)
+      std::fprintf(stderr, "gcs-server: %s threw (%llu so far)\n", what,
+                   static_cast<unsigned long long>(failures));
+  }
+}
 
 int Fail(const Status& s, int code) {
   std::fprintf(stderr, "gcs-server: error: %s\n", s.ToString().c_str());
@@ -51,7 +75,29 @@ struct Flags {
   double tick_hz = 10.0;
   double fleet_hz = 50.0;
   int batch_window_ms = 200;
+  std::string map_extent;    // "XMIN,YMIN,XMAX,YMAX" (m); empty = only the cell cap.
+  double max_map_cells = 0;  // 0 = mapping::GlobalMapOptions' default.
 };
+
+// Issue 18 §2: the mission's area, from the runner (the floor plan's limits
+// with a margin) or the operator.
+Result<mapping::MapExtent> ParseExtent(const std::string& text) {
+  double v[4];
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &v[3], &tail) != 4) {
+    return InvalidArgumentError("--map-extent '" + text.substr(0, 64) +
+                                "': expected XMIN,YMIN,XMAX,YMAX in metres");
+  }
+  for (double x : v) {
+    if (!std::isfinite(x) || std::abs(x) > 1e4) {
+      return InvalidArgumentError("--map-extent: coordinates must be finite and within 10 km");
+    }
+  }
+  if (!(v[2] > v[0] && v[3] > v[1])) {
+    return InvalidArgumentError("--map-extent: XMAX must exceed XMIN and YMAX exceed YMIN");
+  }
+  return mapping::MapExtent{Eigen::Vector2d(v[0], v[1]), Eigen::Vector2d(v[2], v[3])};
+}
 
 // Config file keys are the flags' long names with '_' for '-'; flags win.
 Status ApplyConfig(const std::string& path, Flags* f, const CLI::App& app) {
@@ -69,11 +115,12 @@ Status ApplyConfig(const std::string& path, Flags* f, const CLI::App& app) {
     auto wrong = [&](const char* what) {
       return InvalidArgumentError(path + ": key '" + key + "': expected " + what);
     };
-    if (key == "bind" || key == "data_dir" || key == "web_root") {
+    if (key == "bind" || key == "data_dir" || key == "web_root" || key == "map_extent") {
       if (!value.is_string()) return wrong("a string");
-      (key == "bind"       ? f->bind
-       : key == "data_dir" ? f->data_dir
-                           : f->web_root) = value.get<std::string>();
+      (key == "bind"         ? f->bind
+       : key == "data_dir"   ? f->data_dir
+       : key == "map_extent" ? f->map_extent
+                             : f->web_root) = value.get<std::string>();
     } else if (key == "port" || key == "domain" || key == "io_threads" ||
                key == "batch_window_ms") {
       if (!value.is_number_integer()) return wrong("an integer");
@@ -81,11 +128,13 @@ Status ApplyConfig(const std::string& path, Flags* f, const CLI::App& app) {
        : key == "domain"     ? f->domain
        : key == "io_threads" ? f->io_threads
                              : f->batch_window_ms) = value.get<int>();
-    } else if (key == "reference_area" || key == "tick_hz" || key == "fleet_hz") {
+    } else if (key == "reference_area" || key == "tick_hz" || key == "fleet_hz" ||
+               key == "max_map_cells") {
       if (!value.is_number()) return wrong("a number");
       (key == "reference_area" ? f->reference_area
        : key == "tick_hz"      ? f->tick_hz
-                               : f->fleet_hz) = value.get<double>();
+       : key == "fleet_hz"     ? f->fleet_hz
+                               : f->max_map_cells) = value.get<double>();
     } else {
       return InvalidArgumentError(path + ": unknown key '" + key + "'");
     }
@@ -113,6 +162,10 @@ int Main(int argc, char** argv) {
                  "Most fleet states per second: one goes out within 1/HZ of each RobotState");
   app.add_option("--batch-window-ms", f.batch_window_ms,
                  "SQLite commit window (ms): the most a crash can lose");
+  app.add_option("--map-extent", f.map_extent,
+                 "The mission's area XMIN,YMIN,XMAX,YMAX (m): keyframes outside are refused");
+  app.add_option("--max-map-cells", f.max_map_cells,
+                 "Cap on the global map's cells (default 16 M: 200 m x 200 m at 5 cm)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -127,6 +180,15 @@ int Main(int argc, char** argv) {
   if (f.io_threads < 1 || f.io_threads > 64)
     return Fail(InvalidArgumentError("--io-threads must be 1..64"), 2);
   if (f.batch_window_ms < 1) return Fail(InvalidArgumentError("--batch-window-ms must be >= 1"), 2);
+  std::optional<mapping::MapExtent> extent;
+  if (!f.map_extent.empty()) {
+    Result<mapping::MapExtent> parsed = ParseExtent(f.map_extent);
+    if (!parsed.ok()) return Fail(parsed.status(), 2);
+    extent = *parsed;
+  }
+  if (f.max_map_cells != 0 && !(f.max_map_cells >= 4096 && f.max_map_cells <= 1e9)) {
+    return Fail(InvalidArgumentError("--max-map-cells must be in [4096, 1e9]"), 2);
+  }
   if (f.domain < 0) {
     Result<uint32_t> d = dds::DomainIdFromEnvironment();
     if (!d.ok()) return Fail(d.status(), 2);
@@ -137,11 +199,15 @@ int Main(int argc, char** argv) {
   // folders 0700, whatever the caller's umask (issue 18: missions.db was
   // world-readable). SQLite and the exports create their files under it.
   ::umask(077);
-  std::error_code ec;
-  std::filesystem::create_directories(f.data_dir, ec);
-  if (ec)
-    return Fail(UnavailableError("cannot create --data-dir " + f.data_dir + ": " + ec.message()),
-                1);
+  // What existed before (an older version, a copy, another tool) is narrowed too.
+  Result<DataFolderReport> secured = SecureDataFolder(f.data_dir);
+  if (!secured.ok()) return Fail(secured.status().WithContext("--data-dir " + f.data_dir), 1);
+  if (secured->folders_fixed + secured->files_fixed > 0) {
+    std::fprintf(stderr,
+                 "gcs-server: data folder %s: narrowed %d folder(s) to 0700 and %d file(s) to "
+                 "0600\n",
+                 f.data_dir.c_str(), secured->folders_fixed, secured->files_fixed);
+  }
   Result<OperatorToken> token = LoadOrCreateToken(f.data_dir);
   if (!token.ok()) return Fail(token.status(), 1);
   if (token->created) {
@@ -168,6 +234,8 @@ int Main(int argc, char** argv) {
   EpochClock clock;  // The station's one clock, and the timers'.
   GroundStationOptions station_options;
   station_options.reference_area_m2 = f.reference_area;
+  station_options.map.extent = extent;
+  if (f.max_map_cells > 0) station_options.map.max_cells = static_cast<size_t>(f.max_map_cells);
   GroundStation station(
       std::move(store), [&](const MissionCommand& c) { return (*bridge)->Publish(c); }, &clock,
       station_options);
@@ -202,12 +270,14 @@ int Main(int argc, char** argv) {
   while (!shutdown.WaitFor(
       std::max(Duration::zero(), std::min(next_tick, next_fleet) - clock.Now()))) {
     const Time now = clock.Now();
+    // No exception ends the station's loop (issue 18 §2): logged, counted,
+    // the next tick runs.
     if (now >= next_tick) {
-      station.Tick();
+      GuardedStep("tick", [&] { station.Tick(); });
       next_tick = std::max(next_tick + tick_period, now);
       next_fleet = now + fleet_period;
     } else if (now >= next_fleet) {
-      station.PublishFleetIfChanged();
+      GuardedStep("fleet", [&] { station.PublishFleetIfChanged(); });
       next_fleet = std::max(next_fleet + fleet_period, now);
     }
   }
