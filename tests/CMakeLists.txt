@@ -80,7 +80,8 @@ if(BUILD_TESTING)
     "gcs:GroundStationStartsRecordsAndServesTheMission:66"
     "gcs_restart:RestartedStationEndsWithEveryKeyframe:68"
     "gcs_late:LateStationAdoptsTheMissionWithEveryKeyframe:71"
-    "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70")
+    "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70"
+    "gcs_crash:CrashedStationIsRestartedAndTheMissionGoesOn:80")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)

@@ -521,4 +521,40 @@ TEST(MissionTest, LateStationAdoptsTheMissionWithEveryKeyframe) {
   ExpectNoOrphans(run.summary);
 }
 
+// Issue 18 §3, the runner supervises: the station is SIGKILLed 20 s into
+// the mission as a crash (not the --station-outage test hook, which restarts
+// it itself); the runner starts it again on the same data folder, the new
+// station resumes the mission from SQLite and asks the robots for what it
+// missed, and the mission runs to its end with the station serving it.
+// Before: `gcs_crashed`, exit 1, 40 % coverage.
+TEST(MissionTest, CrashedStationIsRestartedAndTheMissionGoesOn) {
+  const std::string out = OutDir("gcs_crash");
+  const std::string scenario = WriteScenario(out, 200.0);
+  const MissionRun run =
+      RunMission({"--scenario", scenario, "--kill-station-at", "20"}, out, Domain(80));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  ASSERT_TRUE(run.summary.is_object()) << run.log;
+  EXPECT_NE(run.summary["outcome"], "gcs_crashed") << run.log;
+  ASSERT_TRUE(run.summary.contains("gcs")) << run.log;
+  EXPECT_EQ(run.summary["gcs"]["crashes"], 1) << run.log;
+  EXPECT_EQ(run.summary["gcs"]["restarts"], 1) << run.log;
+  std::printf("outcome %s, coverage %.3f\n", run.summary["outcome"].dump().c_str(),
+              run.summary["coverage"].get<double>());
+  // Measured 75.5 % (all_finished at 148 s) against 92.7 % for the same
+  // scenario without the crash (docs/benchmarks.md): the robots end early
+  // after the restart, an open gap; before the supervision: gcs_crashed, 40 %.
+  EXPECT_GE(run.summary["coverage"].get<double>(), 0.70) << run.summary.dump(2);
+  // The restarted station served the mission: its bundle, with the mission
+  // ended (not "running" forever) and every keyframe in its final map.
+  ASSERT_TRUE(run.summary["gcs"]["bundle"].is_string()) << run.log;
+  const json mission = json::parse(
+      Shell("unzip -p " + run.summary["gcs"]["bundle"].get<std::string>() + " '*/mission.json'"),
+      nullptr, false);
+  ASSERT_TRUE(mission.is_object());
+  EXPECT_NE(mission["state"], "running");
+  ExpectEveryKeyframeStored(run, out);
+  ExpectNoOrphans(run.summary);
+}
+
 }  // namespace cartomatic

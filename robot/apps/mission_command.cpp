@@ -111,6 +111,10 @@ int RunMissionCommand(MissionFlags& flags) {
     }
     run.station_outage = std::make_pair(*at, *down);
   }
+  if (run.kill_station_at && (flags.headless || !flags.station_outage.empty())) {
+    return ReportError(InvalidArgumentError(
+        "--kill-station-at needs a ground station (not --headless) and not --station-outage"));
+  }
   if (flags.station_late) {
     if (*flags.station_late < 0 || flags.headless || !flags.station_outage.empty() ||
         flags.operator_start) {
@@ -221,6 +225,10 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--station-outage", flags->station_outage,
                   "Test: SIGKILL the ground station AT simulated seconds after the start and "
                   "start it again FOR seconds later: AT:FOR");
+  cmd->add_option("--kill-station-at", flags->run.kill_station_at,
+                  "Test: SIGKILL the ground station AT simulated seconds after the start, as "
+                  "a crash (the runner restarts it)")
+      ->check(CLI::Range(0.0, 86400.0));
   cmd->add_option("--station-late", flags->station_late,
                   "Test: start the ground station only AT simulated seconds after the start; "
                   "the runner starts the mission over DDS and the station adopts it");

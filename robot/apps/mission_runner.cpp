@@ -74,6 +74,10 @@ class Mission : public mission::SupervisorActions {
   Status Launch();
   void HandleExit(const ChildRecord& child);
   void StationOutage();  // The station_outage test hook, called every round.
+  void StationCrash();   // The kill_station_at test hook, called every round.
+  // Issue 18 §3: a station that exited on its own is started again on the
+  // same data folder (it resumes the mission), up to kMaxStationRestarts.
+  void RestartCrashedStation(const ChildRecord& child);
   // The station_late test hook, called every round (and at the end, if the
   // mission ended first): starts the station; then follows its catch-up.
   void StationLate();
@@ -106,6 +110,8 @@ class Mission : public mission::SupervisorActions {
   bool keyframes_stored_ = false;  // Every count, the final ones included, stored.
   bool station_killed_ = false;
   int station_restarts_ = 0;
+  int station_crashes_ = 0;          // Exits of the station on its own during the mission.
+  bool station_crash_sent_ = false;  // The kill_station_at test hook fired.
   // --station-late: when the station came up (simulated s after the start),
   // and when it first held every keyframe recorded (simulated and wall s
   // after it came up).
@@ -133,6 +139,15 @@ mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
   o.station_bind = options_.gcs_bind;
   o.station_port = options_.gcs_port;
   o.reference_area_m2 = reachable_m2_;
+  // The station refuses keyframes outside the floor plan (plus 10 m: SLAM
+  // drift, beams through open doors); issue 18 §2.
+  const MapLimits& limits = world_.occupancy.limits();
+  constexpr double kMarginM = 10.0;
+  char extent[160];
+  std::snprintf(extent, sizeof extent, "%.2f,%.2f,%.2f,%.2f", limits.origin().x() - kMarginM,
+                limits.origin().y() - kMarginM, limits.max().x() + kMarginM,
+                limits.max().y() + kMarginM);
+  o.map_extent = extent;
   return o;
 }
 
@@ -221,7 +236,7 @@ void Mission::HandleExit(const ChildRecord& child) {
       }
       std::fprintf(stderr, "mission: the ground station stopped: %s; see %s\n",
                    exit.ToString().c_str(), child.log_path.c_str());
-      supervisor_->OnStationExit(exit.ToString());
+      RestartCrashedStation(child);
       return;
     case ChildRecord::Role::kSimulator: {
       // The world is gone: nothing can continue.
@@ -265,6 +280,7 @@ void Mission::FollowTheMission(const process::ShutdownSignal& shutdown) {
     }
     supervisor_->Step();
     StationOutage();
+    StationCrash();
     StationLate();
     // CPU of the children, for those that die before their own stats.
     if (SteadyClock::now() >= next_cpu_sample) {
@@ -274,6 +290,46 @@ void Mission::FollowTheMission(const process::ShutdownSignal& shutdown) {
   }
   Note(supervisor_->ProgressLine());
   failure_ = supervisor_->failure();
+}
+
+void Mission::RestartCrashedStation(const ChildRecord& child) {
+  // The runner supervises its station: the data folder holds the mission
+  // (SQLite, committed every batch window), the nodes keep their keyframes
+  // in their journals and re-send what the new station asks for.
+  constexpr int kMaxStationRestarts = 3;
+  ++station_crashes_;
+  if (supervisor_->over() || station_crashes_ > kMaxStationRestarts) {
+    supervisor_->OnStationExit(
+        child.exit->ToString() +
+        (station_crashes_ > kMaxStationRestarts
+             ? " (restarted " + std::to_string(kMaxStationRestarts) + " times already)"
+             : std::string()));
+    return;
+  }
+  Note("restarting the ground station on " + options_.out_dir + "/gcs (restart " +
+       std::to_string(station_crashes_) + " of at most " + std::to_string(kMaxStationRestarts) +
+       ")");
+  Result<gcs_client::StationAddress> address = launcher_->StartStation();
+  if (!address.ok()) {
+    supervisor_->OnStationExit("restart failed: " + address.status().ToString());
+    return;
+  }
+  ++station_restarts_;
+  station_.emplace(*address);
+  Note("the ground station is back at " + station_->Url() + "; the mission goes on");
+}
+
+void Mission::StationCrash() {
+  if (!options_.kill_station_at || station_crash_sent_ || !station_ ||
+      !supervisor_->monitor().started()) {
+    return;
+  }
+  const double t = supervisor_->monitor().elapsed_s();
+  if (t < *options_.kill_station_at) return;
+  station_crash_sent_ = true;
+  Note("--kill-station-at: SIGKILL to the ground station at " + std::to_string(t) +
+       " s (as a crash: the runner must restart it)");
+  if (Status s = launcher_->KillStation(/*as_crash=*/true); !s.ok()) Note(s.ToString());
 }
 
 void Mission::StationOutage() {
@@ -456,10 +512,12 @@ mission_run::MissionReportInput Mission::ReportInput() const {
       in.station->keyframes = station_mission_->keyframes;
       in.station->keyframes_complete = keyframes_stored_;
       in.station->keyframes_in_map = station_mission_->keyframes_in_map;
+      in.station->keyframes_refused = station_mission_->keyframes_refused;
       in.station->final_map = station_mission_->final_map;
       in.station->final_recorded = final_counts_;
     }
     in.station->restarts = station_restarts_;
+    in.station->crashes = station_crashes_;
     if (late_started_s_) {
       mission_run::StationReport::Late late;
       late.started_s = *late_started_s_;

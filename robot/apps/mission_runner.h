@@ -42,6 +42,9 @@ struct MissionRunOptions {
   // the start (first) and start it again that many simulated seconds later
   // (second); it resumes the mission from its store.
   std::optional<std::pair<double, double>> station_outage;
+  // Test hook (issue 18 §3): SIGKILL the ground station this many simulated
+  // seconds after the start, as a crash: the runner's supervision restarts it.
+  std::optional<double> kill_station_at;
   // Test hook: start the ground station only this many simulated seconds after
   // the start. The runner starts the mission over DDS itself (as headless) and
   // the station adopts it from the fleet's MissionCommand history

@@ -83,12 +83,23 @@ Result<gcs_client::StationAddress> FleetLauncher::StartStation() {
   if (address.port == 0) return UnavailableError("no free TCP port for the ground station");
   options_.station_port = address.port;  // A restart comes back on the same port.
   const std::string data_dir = options_.out_dir + "/gcs";
+  std::vector<std::string> argv = {options_.bin_dir + "/gcs-server",
+                                   "--data-dir",
+                                   data_dir,
+                                   "--bind",
+                                   address.host,
+                                   "--port",
+                                   std::to_string(address.port),
+                                   "--domain",
+                                   std::to_string(options_.domain),
+                                   "--reference-area",
+                                   Number("%.3f", options_.reference_area_m2)};
+  if (!options_.map_extent.empty()) {
+    argv.push_back("--map-extent");
+    argv.push_back(options_.map_extent);
+  }
   Result<ChildRecord> gcs =
-      Spawn(ChildRecord::Role::kStation, -1, "gcs",
-            {options_.bin_dir + "/gcs-server", "--data-dir", data_dir, "--bind", address.host,
-             "--port", std::to_string(address.port), "--domain", std::to_string(options_.domain),
-             "--reference-area", Number("%.3f", options_.reference_area_m2)},
-            /*env=*/{});
+      Spawn(ChildRecord::Role::kStation, -1, "gcs", std::move(argv), /*env=*/{});
   if (!gcs.ok()) return gcs.status();
   station_ = *gcs;
   const std::string log = gcs->log_path;
@@ -204,10 +215,10 @@ Status FleetLauncher::KillRobot(int robot) {
   return group_.Kill(c.name, SIGKILL);
 }
 
-Status FleetLauncher::KillStation() {
+Status FleetLauncher::KillStation(bool as_crash) {
   if (!station_ || station_->exit) return NotFoundError("no running ground station to kill");
   SampleCpu();
-  station_->killed_by_test = true;
+  station_->killed_by_test = !as_crash;
   return group_.Kill(station_->name, SIGKILL);
 }
 

@@ -49,8 +49,11 @@ struct FleetLaunchOptions {
   Duration sim_duration = std::chrono::minutes(35);  // cartomatic-sim --duration (simulated).
   // The station.
   std::string station_bind = "127.0.0.1";
-  uint16_t station_port = 0;                                    // 0 = a free port.
-  double reference_area_m2 = 0.0;                               // gcs-server --reference-area.
+  uint16_t station_port = 0;       // 0 = a free port.
+  double reference_area_m2 = 0.0;  // gcs-server --reference-area.
+  // gcs-server --map-extent XMIN,YMIN,XMAX,YMAX (issue 18: the floor plan's
+  // limits with a margin); empty = none.
+  std::string map_extent;
   Duration station_startup_timeout = std::chrono::seconds(30);  // Wall: until it answers.
 };
 
@@ -79,9 +82,10 @@ class FleetLauncher {
   // SIGKILL to robot `robot`'s node (test hook), after a last CPU sample.
   Status KillRobot(int robot);
   // SIGKILL to the ground station (test hook); its exit is recorded as
-  // killed_by_test. StartStation() afterwards starts it again on the same
-  // port and data folder (it resumes the running mission from its store).
-  Status KillStation();
+  // killed_by_test, unless `as_crash` (issue 18 §3: the runner's supervision
+  // must see it as a crash). StartStation() afterwards starts it again on
+  // the same port and data folder (it resumes the running mission).
+  Status KillStation(bool as_crash = false);
   // SIGTERM to every child (the nodes write their files), SIGKILL after
   // `grace`; records the exits.
   void StopAll(Duration grace);

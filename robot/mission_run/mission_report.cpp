@@ -346,7 +346,8 @@ json MissionSummary(const MissionReportInput& in) {
         {"data_dir", in.station->data_dir},
         {"mission_id", supervisor.mission_id()},
         {"bundle", in.station->bundle.empty() ? json(nullptr) : json(in.station->bundle)},
-        {"restarts", in.station->restarts}};
+        {"restarts", in.station->restarts},
+        {"crashes", in.station->crashes}};
     json robots = json::array();
     for (const auto& k : in.station->keyframes) {
       const auto final_count = in.station->final_recorded.find(k.robot);
@@ -363,6 +364,7 @@ json MissionSummary(const MissionReportInput& in) {
         {"robots", robots},
         {"complete", complete},
         {"in_map", in.station->keyframes_in_map},
+        {"refused", in.station->keyframes_refused},
         {"final_map", in.station->final_map},
         {"note", in.station->keyframes.empty() ? "the station did not report its keyframes"
                  : !complete ? "MISSING keyframes: the station's final map lacks some"

@@ -40,11 +40,13 @@ struct StationReport {
   // a final mode the count it announced then (final_recorded) among them.
   bool keyframes_complete = false;
   int keyframes_in_map = 0;
+  int keyframes_refused = 0;  // Refused by the station's map (issue 18 §2).
   // Per robot that reached a final mode: the keyframes_recorded of its final
   // RobotState (it records no more then; docs/node.md "Keeping the keyframes").
   std::map<int, uint32_t> final_recorded;
   bool final_map = false;  // The station's final map holds every keyframe (docs/api.md).
-  int restarts = 0;        // Times the station was killed and started again (test hook).
+  int restarts = 0;        // Times the station was started again (a crash, or the test hook).
+  int crashes = 0;         // Times it exited on its own during the mission (issue 18 §3).
   // --station-late: the station came up after the start and adopted the mission.
   struct Late {
     double started_s = 0.0;                  // Simulated s after the start.

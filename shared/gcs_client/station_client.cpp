@@ -90,6 +90,7 @@ Result<StationMission> ParseMission(const json& j, const std::string& what) {
       }
       m.keyframes_complete = k.at("complete").get<bool>();
       m.keyframes_in_map = k.at("in_map").get<int>();
+      if (k.contains("refused")) m.keyframes_refused = k.at("refused").get<int>();
       if (k.contains("final_map")) m.final_map = k.at("final_map").get<bool>();
     } catch (const json::exception& e) {
       return DataLossError(what + ": bad keyframes: " + e.what());

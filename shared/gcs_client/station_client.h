@@ -52,6 +52,9 @@ struct StationMission {
   std::vector<Keyframes> keyframes;
   bool keyframes_complete = false;
   int keyframes_in_map = 0;
+  // Refused by the station's map (issue 18: outside the mission's area, over
+  // its cell cap); 0 from a station without the field.
+  int keyframes_refused = 0;
   // The mission ended and its final map (the downloads') holds every keyframe
   // recorded (docs/api.md "final_map"); false from a station without it.
   bool final_map = false;
