@@ -541,9 +541,9 @@ TEST(MissionTest, CrashedStationIsRestartedAndTheMissionGoesOn) {
   EXPECT_EQ(run.summary["gcs"]["restarts"], 1) << run.log;
   std::printf("outcome %s, coverage %.3f\n", run.summary["outcome"].dump().c_str(),
               run.summary["coverage"].get<double>());
-  // Measured 75.5 % (all_finished at 148 s) against 92.7 % for the same
-  // scenario without the crash (docs/benchmarks.md): the robots end early
-  // after the restart, an open gap; before the supervision: gcs_crashed, 40 %.
+  // Measured 75.5 % and 99.4 % in two runs, 92.7 % for the same scenario
+  // without the crash (docs/benchmarks.md); before the supervision:
+  // gcs_crashed, exit 1, 40 %.
   EXPECT_GE(run.summary["coverage"].get<double>(), 0.70) << run.summary.dump(2);
   // The restarted station served the mission: its bundle, with the mission
   // ended (not "running" forever) and every keyframe in its final map.
