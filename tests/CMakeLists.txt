@@ -84,7 +84,8 @@ if(BUILD_TESTING)
     "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70"
     "topology:ThreeRobotsWriteATopology:76"
     "dds_loss10:TenPercentPacketLossStillCoversTheBuilding:82"
-    "radio_cut:RobotCutOffForAMinuteComesBackWithEveryKeyframe:82")
+    "radio_cut:RobotCutOffForAMinuteComesBackWithEveryKeyframe:82"
+    "gcs_crash:CrashedStationIsRestartedAndTheMissionGoesOn:80")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)
