@@ -34,3 +34,6 @@ add_unit_test(NAME gcs_station_mission_adoption_test SOURCES mission_adoption_te
 add_unit_test(NAME gcs_station_graph_test SOURCES station_graph_test.cpp
   DEPS cartomatic_gcs_station)
 add_unit_test(NAME gcs_station_map3d_test SOURCES station_map3d_test.cpp DEPS cartomatic_gcs_station)
+# Issue 14 §4: the 3D map survives a station restart (RGB-D keyframes in SQLite).
+add_unit_test(NAME gcs_station_map3d_restart_test SOURCES station_map3d_restart_test.cpp
+  DEPS cartomatic_gcs_station cartomatic_gcs_storage)

@@ -98,9 +98,16 @@ Status GroundStation::Resume() {
     std::stable_sort(stored.begin(), stored.end(),
                      [](const KeyframeRow& a, const KeyframeRow& b) { return a.t < b.t; });
   }
+  // Issue 14 §4: the 3D map from the stored RGB-D keyframes, outside the lock.
+  Result<std::shared_ptr<StationMap3d>> map3d = LoadStoredMap3d(id);
+  if (!map3d.ok() && map3d.status().code() != StatusCode::kNotFound) {
+    // The 2D mission resumes all the same; the 3D map's download says why it has none.
+    std::fprintf(stderr, "gcs-server: %s\n", map3d.status().ToString().c_str());
+  }
   Outbox out;
   {
     std::lock_guard<std::mutex> lock(mu_);
+    if (map3d.ok()) KeepMap3dLocked(id, std::move(map3d).value());
     mission_now_ = std::max(mission_now_, r.newest);
     KeyframeLedger ledger(plan.robots, options_.keyframes);
     for (const auto& [robot, seq] : r.stored) ledger.Accept(robot, seq);

@@ -286,8 +286,17 @@ class GroundStation {
   Time next_frontiers_{};
   // Issue 14 §4: the 3D maps of the last kKeptMap3d missions, by mission id.
   static constexpr size_t kKeptMap3d = 4;
-  std::map<int64_t, std::shared_ptr<StationMap3d>> map3d_;
+  // Mutable: a download of a mission whose map is not in memory (a station
+  // restarted since) loads it from the store (station_map3d_glue.cpp).
+  mutable std::map<int64_t, std::shared_ptr<StationMap3d>> map3d_;
   uint64_t rgbd_outside_missions_ = 0;  // RGB-D keyframes no mission took.
+  // The mission's 3D map rebuilt from its stored RGB-D keyframes, outside the
+  // lock; kNotFound when the store has none.
+  Result<std::shared_ptr<StationMap3d>> LoadStoredMap3d(int64_t mission) const;
+  // Keeps `map` as the mission's (unless one is there: that one is returned),
+  // evicting the oldest beyond kKeptMap3d. REQUIRES mu_ held.
+  std::shared_ptr<StationMap3d> KeepMap3dLocked(int64_t mission,
+                                                std::shared_ptr<StationMap3d> map) const;
 };
 
 }  // namespace cartomatic::gcs

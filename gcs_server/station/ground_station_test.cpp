@@ -397,6 +397,9 @@ class GatedStore final : public MissionStore {
   void AppendTile(TileRow row) override { inner_->AppendTile(std::move(row)); }
   void AppendPose(PoseRow row) override { inner_->AppendPose(std::move(row)); }
   void AppendCoverage(CoverageRow row) override { inner_->AppendCoverage(std::move(row)); }
+  void AppendRgbdKeyframe(RgbdKeyframeRow row) override {
+    inner_->AppendRgbdKeyframe(std::move(row));
+  }
   int64_t AppendEvent(EventRow row) override { return inner_->AppendEvent(std::move(row)); }
   Status Flush() override { return inner_->Flush(); }
   Result<std::vector<MissionRow>> ListMissions() const override { return inner_->ListMissions(); }
@@ -424,6 +427,9 @@ class GatedStore final : public MissionStore {
   }
   Result<std::vector<CoverageRow>> Coverage(int64_t mission) const override {
     return inner_->Coverage(mission);
+  }
+  Result<std::vector<RgbdKeyframeRow>> RgbdKeyframes(int64_t mission) const override {
+    return inner_->RgbdKeyframes(mission);
   }
   StoreStats stats() const override { return inner_->stats(); }
 

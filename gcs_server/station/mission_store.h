@@ -113,6 +113,32 @@ struct CoverageRow {
   std::optional<double> fraction;
 };
 
+// An RGB-D keyframe of the mission's 3D map (issue 14 §4, decimated by the
+// robot: ~100 KB at 160 x 120 before compression; the station holds at most
+// StationMap3dOptions::max_keyframes of them per mission, which bounds the
+// table). Keyed (mission, robot, seq, t): a restarted node numbers from 0
+// again, so the stamp tells its keyframes apart, as StationMap3d does.
+struct RgbdKeyframeRow {
+  int64_t mission = 0;
+  int robot = 0;
+  uint32_t seq = 0;
+  double t = 0.0;  // Mission clock (s) of the frame.
+  Pose2 pose;      // Robot pose, mission frame (the robot's estimate).
+  // camera_in_robot as its 3 x 4 matrix [R | t], row-major.
+  std::array<double, 12> camera_in_robot{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+  uint32_t lidar_keyframe_seq = 0;
+  int width = 0;
+  int height = 0;
+  double fx = 0.0;
+  double fy = 0.0;
+  double cx = 0.0;
+  double cy = 0.0;
+  double depth_min = 0.0;
+  double depth_max = 0.0;
+  std::vector<uint16_t> depth_mm;  // width * height; stored zlib-compressed with rgb.
+  std::vector<uint8_t> rgb;        // 3 * width * height, or empty (no colour).
+};
+
 struct StoreStats {
   uint64_t queued = 0;     // Rows appended so far.
   uint64_t committed = 0;  // Rows committed so far.
@@ -139,6 +165,7 @@ class MissionStore {
   virtual void AppendTile(TileRow row) = 0;
   virtual void AppendPose(PoseRow row) = 0;
   virtual void AppendCoverage(CoverageRow row) = 0;
+  virtual void AppendRgbdKeyframe(RgbdKeyframeRow row) = 0;
   // Returns 0 if the row was dropped (SQLite write queue full).
   virtual int64_t AppendEvent(EventRow row) = 0;
   // Blocks until every row appended before the call is committed (or failed).
@@ -163,6 +190,8 @@ class MissionStore {
   virtual Result<std::vector<EventRow>> Events(int64_t mission) const = 0;  // In id order.
   virtual Result<std::vector<PoseRow>> Poses(int64_t mission) const = 0;    // (robot, t) order.
   virtual Result<std::vector<CoverageRow>> Coverage(int64_t mission) const = 0;  // t order.
+  // In (robot, seq, t) order.
+  virtual Result<std::vector<RgbdKeyframeRow>> RgbdKeyframes(int64_t mission) const = 0;
 
   virtual StoreStats stats() const = 0;
 };

@@ -9,7 +9,7 @@ namespace cartomatic::gcs {
 StationMap3d::StationMap3d(const StationMap3dOptions& options, const Clock* clock)
     : options_(options), clock_(clock), map_(options.map) {}
 
-Status StationMap3d::Add(int robot, const RgbdKeyframe& keyframe) {
+Result<bool> StationMap3d::Add(int robot, const RgbdKeyframe& keyframe) {
   const std::string what =
       "RGB-D keyframe " + std::to_string(keyframe.seq) + " of robot " + std::to_string(robot);
   std::lock_guard<std::mutex> lock(mu_);
@@ -20,7 +20,7 @@ Status StationMap3d::Add(int robot, const RgbdKeyframe& keyframe) {
   const std::tuple<int, uint32_t, int64_t> key{robot, keyframe.seq,
                                                keyframe.frame.stamp.time_since_epoch().count()};
   const auto it = std::lower_bound(seen_.begin(), seen_.end(), key);
-  if (it != seen_.end() && *it == key) return Status::Ok();  // A repeat.
+  if (it != seen_.end() && *it == key) return false;  // A repeat.
   if (held_.size() >= options_.max_keyframes) {
     ++stats_.refused;
     return OutOfRangeError(what + ": the mission's 3D map holds its maximum of " +
@@ -28,7 +28,7 @@ Status StationMap3d::Add(int robot, const RgbdKeyframe& keyframe) {
   }
   seen_.insert(it, key);
   held_.push_back(Held{robot, keyframe});
-  return Status::Ok();
+  return true;
 }
 
 void StationMap3d::Insert(const Held& held, const Placer& placer) {

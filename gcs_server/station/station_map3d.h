@@ -64,9 +64,11 @@ class StationMap3d {
   // REQUIRES: options.map.Validate().ok().
   StationMap3d(const StationMap3dOptions& options, const Clock* clock);
 
-  // Keeps the keyframe (once per (robot, seq, stamp); a repeat is ignored). Invalid
-  // frames are refused: kInvalidArgument naming the robot and the seq.
-  Status Add(int robot, const RgbdKeyframe& keyframe);
+  // Keeps the keyframe (once per (robot, seq, stamp); a repeat is ignored):
+  // true if it is new (the caller stores it), false for a repeat. Invalid
+  // frames are refused: kInvalidArgument naming the robot and the seq;
+  // kOutOfRange beyond max_keyframes.
+  Result<bool> Add(int robot, const RgbdKeyframe& keyframe);
 
   // The map's exportable points, at most max_points, after bringing the map
   // up to date: new keyframes inserted at `placer`'s poses, or everything

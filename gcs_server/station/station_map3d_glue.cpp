@@ -1,17 +1,21 @@
 // The ground station's side of the 3D map (station_map3d.h, issue 14 §4):
-// RGB-D keyframes to the mission that takes the robot's keyframes, the map's
-// points at the station graph's poses. GroundStation members declared in
+// RGB-D keyframes to the mission that takes the robot's keyframes and to the
+// store (rgbd_keyframes, schema version 3), the map's points at the station
+// graph's poses, and the map of a mission the station no longer holds (it
+// restarted since) rebuilt from the store. GroundStation members declared in
 // ground_station.h; kept apart from ground_station.cpp.
 #include <algorithm>
 #include <cstdio>
 #include <string>
 
 #include "gcs_server/station/ground_station.h"
+#include "gcs_server/station/store_rows.h"
 
 namespace cartomatic::gcs {
 
 void GroundStation::OnRgbdKeyframe(int robot, const RgbdKeyframe& keyframe) {
   std::shared_ptr<StationMap3d> map;
+  int64_t id = 0;
   {
     std::lock_guard<std::mutex> lock(mu_);
     mission_now_ = std::max(mission_now_, keyframe.frame.stamp);
@@ -20,17 +24,56 @@ void GroundStation::OnRgbdKeyframe(int robot, const RgbdKeyframe& keyframe) {
       ++rgbd_outside_missions_;
       return;
     }
-    std::shared_ptr<StationMap3d>& slot = map3d_[mission->info.id];
-    if (!slot) {
-      slot = std::make_shared<StationMap3d>(options_.map3d, clock_);
-      while (map3d_.size() > kKeptMap3d) map3d_.erase(map3d_.begin());  // Oldest id first.
-    }
-    map = slot;
+    id = mission->info.id;
+    const auto it = map3d_.find(id);
+    map = it != map3d_.end()
+              ? it->second
+              : KeepMap3dLocked(id, std::make_shared<StationMap3d>(options_.map3d, clock_));
   }
-  // The frame is copied outside the station's lock.
-  if (Status s = map->Add(robot, keyframe); !s.ok()) {
-    std::fprintf(stderr, "gcs-server: %s\n", s.ToString().c_str());
+  // The frame is copied outside the station's lock; stored once, when new
+  // (a re-sent keyframe is a repeat), and only what the map holds: the
+  // map's max_keyframes bounds the table too.
+  Result<bool> added = map->Add(robot, keyframe);
+  if (!added.ok()) {
+    std::fprintf(stderr, "gcs-server: %s\n", added.status().ToString().c_str());
+  } else if (*added) {
+    store_->AppendRgbdKeyframe(RowOfRgbdKeyframe(id, robot, keyframe));
   }
+}
+
+std::shared_ptr<StationMap3d> GroundStation::KeepMap3dLocked(
+    int64_t mission, std::shared_ptr<StationMap3d> map) const {
+  auto [it, inserted] = map3d_.try_emplace(mission, std::move(map));
+  std::shared_ptr<StationMap3d> kept = it->second;
+  while (map3d_.size() > kKeptMap3d) map3d_.erase(map3d_.begin());  // Oldest id first.
+  return kept;
+}
+
+Result<std::shared_ptr<StationMap3d>> GroundStation::LoadStoredMap3d(int64_t mission) const {
+  Result<std::vector<RgbdKeyframeRow>> rows = store_->RgbdKeyframes(mission);
+  if (!rows.ok()) {
+    return rows.status().WithContext("the 3D map of mission " + std::to_string(mission));
+  }
+  if (rows->empty()) {
+    return NotFoundError("mission " + std::to_string(mission) +
+                         " has no 3D map: no RGB-D keyframe of it reached the station "
+                         "(RGB-D off in the scenario?)");
+  }
+  auto map = std::make_shared<StationMap3d>(options_.map3d, clock_);
+  size_t bad = 0;
+  std::string first_error;
+  for (const RgbdKeyframeRow& row : *rows) {
+    Result<RgbdKeyframe> keyframe = RgbdKeyframeOfRow(row);
+    Status s = keyframe.ok() ? map->Add(row.robot, *keyframe).status() : keyframe.status();
+    if (!s.ok() && bad++ == 0) first_error = s.ToString();
+  }
+  if (bad > 0) {
+    // Reported, not hidden: the map is served from the rest.
+    std::fprintf(stderr,
+                 "gcs-server: mission %lld: %zu of %zu stored RGB-D keyframes not used: %s\n",
+                 static_cast<long long>(mission), bad, rows->size(), first_error.c_str());
+  }
+  return map;
 }
 
 Result<std::vector<mapping::ColorVoxelPoint>> GroundStation::Map3dPoints(
@@ -46,9 +89,13 @@ Result<std::vector<mapping::ColorVoxelPoint>> GroundStation::Map3dPoints(
     }
   }
   if (!map) {
-    return NotFoundError("mission " + std::to_string(mission) +
-                         " has no 3D map: no RGB-D keyframes arrived (RGB-D off in the "
-                         "scenario?), or the station restarted since");
+    // Not in memory: a mission of an earlier run of the station (or evicted),
+    // rebuilt from its stored keyframes. A mission that is no longer live is
+    // at its final poses (its graph is gone with the run that had it).
+    Result<std::shared_ptr<StationMap3d>> loaded = LoadStoredMap3d(mission);
+    if (!loaded.ok()) return loaded.status();
+    std::lock_guard<std::mutex> lock(mu_);
+    map = KeepMap3dLocked(mission, std::move(loaded).value());
   }
   if (!graph) {
     // The robots' own poses (no graph), or a mission whose graph is gone:

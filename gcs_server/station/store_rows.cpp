@@ -109,6 +109,56 @@ Keyframe KeyframeOfRow(const KeyframeRow& row) {
   return k;
 }
 
+RgbdKeyframeRow RowOfRgbdKeyframe(int64_t mission, int robot, const RgbdKeyframe& k) {
+  RgbdKeyframeRow r;
+  r.mission = mission;
+  r.robot = robot;
+  r.seq = k.seq;
+  r.t = ToSeconds(k.frame.stamp);
+  r.pose = k.pose;
+  const Eigen::Matrix<double, 3, 4> m = k.camera_in_robot.matrix().topRows<3>();
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 4; ++col) r.camera_in_robot[4 * row + col] = m(row, col);
+  }
+  r.lidar_keyframe_seq = k.lidar_keyframe_seq;
+  const CameraIntrinsics& in = k.frame.intrinsics;
+  r.width = in.width;
+  r.height = in.height;
+  r.fx = in.fx;
+  r.fy = in.fy;
+  r.cx = in.cx;
+  r.cy = in.cy;
+  r.depth_min = k.frame.depth_min;
+  r.depth_max = k.frame.depth_max;
+  r.depth_mm = k.frame.depth_mm;
+  r.rgb = k.frame.rgb;
+  return r;
+}
+
+Result<RgbdKeyframe> RgbdKeyframeOfRow(const RgbdKeyframeRow& r) {
+  RgbdKeyframe k;
+  k.seq = r.seq;
+  k.pose = r.pose;
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 4; ++col) m(row, col) = r.camera_in_robot[4 * row + col];
+  }
+  k.camera_in_robot = Eigen::Isometry3d(m);
+  k.lidar_keyframe_seq = r.lidar_keyframe_seq;
+  k.frame.stamp = TimeOfSeconds(r.t);
+  k.frame.intrinsics = CameraIntrinsics{r.width, r.height, r.fx, r.fy, r.cx, r.cy};
+  k.frame.depth_min = r.depth_min;
+  k.frame.depth_max = r.depth_max;
+  k.frame.depth_mm = r.depth_mm;
+  k.frame.rgb = r.rgb;
+  if (Status s = k.frame.Validate(); !s.ok()) {
+    return DataLossError("stored RGB-D keyframe " + std::to_string(r.seq) + " of robot " +
+                         std::to_string(r.robot) + " (mission " + std::to_string(r.mission) +
+                         "): " + s.message());
+  }
+  return k;
+}
+
 mapping::VersionedTile TileOfRow(const TileRow& r) {
   mapping::VersionedTile v;
   v.tile.key = {r.tx, r.ty};

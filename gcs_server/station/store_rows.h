@@ -14,6 +14,7 @@
 #include "gcs_server/station/station_types.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
+#include "shared/core/rgbd.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
 #include "shared/mapping/global_map.h"
@@ -43,6 +44,13 @@ MissionRow RowOfMission(const MissionInfo& mission);
 // be rebuilt wrong until the rows keep it.
 KeyframeRow RowOfKeyframe(int64_t mission, int robot, const Keyframe& keyframe);
 Keyframe KeyframeOfRow(const KeyframeRow& row);
+
+// An RGB-D keyframe of the 3D map as stored (issue 14 §4), and back: the
+// frame's stamp rounds to the microsecond as every row time does.
+// RgbdKeyframeOfRow fails (kDataLoss naming the keyframe) on a row whose frame
+// does not validate (RgbdFrame::Validate).
+RgbdKeyframeRow RowOfRgbdKeyframe(int64_t mission, int robot, const RgbdKeyframe& keyframe);
+Result<RgbdKeyframe> RgbdKeyframeOfRow(const RgbdKeyframeRow& row);
 
 mapping::VersionedTile TileOfRow(const TileRow& row);
 TileRow RowOfTile(int64_t mission, std::string layer, const mapping::VersionedTile& tile);

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "gcs_server/station/testing/wall_keyframe.h"
+
 namespace cartomatic::gcs {
 namespace {
 
@@ -144,6 +146,37 @@ TEST(StoreRowsTest, MosaicPlacesEachStoredTileByItsKey) {
   EXPECT_EQ(at(-0.05, 0.05), 0);                        // Tile (-1, 0): free.
   EXPECT_EQ(at(tile_m + 0.05, 2 * tile_m + 6.3), 100);  // Tile (1, 2): occupied.
   EXPECT_EQ(at(0.05, 0.05), kUnknownCell);              // Tile (0, 0) was never stored.
+}
+
+// Issue 14 §4: an RGB-D keyframe and back is the identity (its stamp on the
+// microsecond grid, its mount to the bit); a row whose frame is wrong is
+// DataLoss naming the keyframe.
+TEST(StoreRowsTest, RgbdKeyframeRoundTripsThroughItsRow) {
+  RgbdKeyframe k = testing::WallKeyframe(7, Pose2(1.0, -2.0, 0.3), 3.0, 12.345678);
+  k.camera_in_robot = k.camera_in_robot * Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY());
+  k.lidar_keyframe_seq = 41;
+  const RgbdKeyframeRow row = RowOfRgbdKeyframe(5, 2, k);
+  EXPECT_EQ(row.mission, 5);
+  EXPECT_EQ(row.robot, 2);
+  Result<RgbdKeyframe> back = RgbdKeyframeOfRow(row);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->seq, 7u);
+  EXPECT_EQ(back->lidar_keyframe_seq, 41u);
+  EXPECT_EQ(back->frame.stamp, k.frame.stamp);
+  EXPECT_EQ(back->pose.x(), k.pose.x());
+  EXPECT_EQ(back->pose.theta(), k.pose.theta());
+  EXPECT_TRUE(back->camera_in_robot.matrix() == k.camera_in_robot.matrix());
+  EXPECT_EQ(back->frame.intrinsics.fx, k.frame.intrinsics.fx);
+  EXPECT_EQ(back->frame.intrinsics.width, 80);
+  EXPECT_EQ(back->frame.depth_mm, k.frame.depth_mm);
+  EXPECT_EQ(back->frame.rgb, k.frame.rgb);
+
+  RgbdKeyframeRow wrong = row;
+  wrong.depth_mm.resize(10);
+  Result<RgbdKeyframe> refused = RgbdKeyframeOfRow(wrong);
+  EXPECT_EQ(refused.status().code(), StatusCode::kDataLoss);
+  EXPECT_NE(refused.status().message().find("keyframe 7 of robot 2"), std::string::npos)
+      << refused.status().ToString();
 }
 
 }  // namespace

@@ -22,6 +22,8 @@ struct MissionData {
   std::map<std::string, std::map<TileKey3, std::map<uint64_t, TileRow>>> tiles;  // By layer.
   std::vector<PoseRow> poses;                                                    // Appended order.
   std::vector<CoverageRow> coverage;
+  // (robot, seq, t): a restarted node numbers from 0 again.
+  std::map<std::tuple<int, uint32_t, double>, RgbdKeyframeRow> rgbd_keyframes;
 };
 
 // The tiles in the order of LatestTiles and TilesSince: by version, ties by key.
@@ -61,6 +63,13 @@ class MemoryMissionStore final : public MissionStore {
     std::lock_guard lock(mu_);
     if (MissionData* data = Accept(row.mission, "keyframe")) {
       data->keyframes[{row.robot, row.seq}] = std::move(row);
+    }
+  }
+
+  void AppendRgbdKeyframe(RgbdKeyframeRow row) override {
+    std::lock_guard lock(mu_);
+    if (MissionData* data = Accept(row.mission, "RGB-D keyframe")) {
+      data->rgbd_keyframes[{row.robot, row.seq, row.t}] = std::move(row);
     }
   }
 
@@ -184,6 +193,15 @@ class MemoryMissionStore final : public MissionStore {
     if (const MissionData* data = Find(mission)) out = data->coverage;
     std::stable_sort(out.begin(), out.end(),
                      [](const CoverageRow& a, const CoverageRow& b) { return a.t < b.t; });
+    return out;
+  }
+
+  Result<std::vector<RgbdKeyframeRow>> RgbdKeyframes(int64_t mission) const override {
+    std::lock_guard lock(mu_);
+    std::vector<RgbdKeyframeRow> out;
+    if (const MissionData* data = Find(mission)) {
+      for (const auto& [key, row] : data->rgbd_keyframes) out.push_back(row);
+    }
     return out;
   }
 

@@ -209,6 +209,33 @@ TYPED_TEST(MissionStoreTest, KeyframeWithTheKeyOfAStoredOneReplacesIt) {
   ExpectSameKeyframe((*all)[0], again);
 }
 
+// Issue 14 §4: the 3D map's keyframes, with and without colour, in (robot,
+// seq, t) order; a restarted node's seq 0 (another stamp) is another row.
+TYPED_TEST(MissionStoreTest, RgbdKeyframesRoundTripInRobotSeqTimeOrder) {
+  const int64_t m = this->NewMission();
+  const RgbdKeyframeRow a = testing::SampleRgbdKeyframe(m, 2, 0, 40.0);
+  const RgbdKeyframeRow b = testing::SampleRgbdKeyframe(m, 1, 1, 12.5, /*colour=*/false);
+  const RgbdKeyframeRow c = testing::SampleRgbdKeyframe(m, 1, 0, 11.25);
+  const RgbdKeyframeRow restarted = testing::SampleRgbdKeyframe(m, 1, 0, 90.0);
+  for (const RgbdKeyframeRow& r : {a, b, c, restarted}) this->store_->AppendRgbdKeyframe(r);
+  RgbdKeyframeRow replaced = b;
+  replaced.pose = Pose2(9, 9, 0.5);
+  this->store_->AppendRgbdKeyframe(replaced);  // Same key: replaces b.
+  this->store_->AppendRgbdKeyframe(testing::SampleRgbdKeyframe(m + 1, 1, 0, 1.0));  // No mission.
+  EXPECT_THAT(this->store_->Flush(), StatusIs(StatusCode::kInvalidArgument, HasSubstr("mission")));
+  auto got = this->store_->RgbdKeyframes(m);
+  ASSERT_THAT(got, IsOk());
+  ASSERT_EQ(got->size(), 4u);
+  testing::ExpectSameRgbdKeyframe((*got)[0], c);
+  testing::ExpectSameRgbdKeyframe((*got)[1], restarted);
+  testing::ExpectSameRgbdKeyframe((*got)[2], replaced);
+  EXPECT_TRUE((*got)[2].rgb.empty());
+  testing::ExpectSameRgbdKeyframe((*got)[3], a);
+  auto none = this->store_->RgbdKeyframes(m + 7);
+  ASSERT_THAT(none, IsOk());
+  EXPECT_TRUE(none->empty());
+}
+
 TYPED_TEST(MissionStoreTest, TileCellsRoundTripIdentical) {
   const int64_t mission = this->NewMission();
   TileRow tile = SampleTile(mission, "global", -3, 7, 1, 2.5);

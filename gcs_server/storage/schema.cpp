@@ -110,9 +110,40 @@ constexpr const char* kSchemaV2 = R"sql(
 ALTER TABLE missions ADD COLUMN adopted_t REAL;
 )sql";
 
+// Version 3 (issue 14 §4): the RGB-D keyframes of the 3D map, so that a
+// restarted station serves the map3d.ply of its missions. camera: the 12
+// float64 little-endian of camera_in_robot's [R | t], row-major; data: zlib of
+// the uint16 little-endian depths (width * height) followed, when has_rgb, by
+// the RGB8 pixels (3 * width * height).
+constexpr const char* kSchemaV3 = R"sql(
+CREATE TABLE rgbd_keyframes (
+  mission INTEGER NOT NULL REFERENCES missions (id),
+  robot INTEGER NOT NULL,
+  seq INTEGER NOT NULL,
+  t REAL NOT NULL,
+  x REAL NOT NULL,
+  y REAL NOT NULL,
+  theta REAL NOT NULL,
+  camera BLOB NOT NULL,
+  lidar_seq INTEGER NOT NULL,
+  width INTEGER NOT NULL,
+  height INTEGER NOT NULL,
+  fx REAL NOT NULL,
+  fy REAL NOT NULL,
+  cx REAL NOT NULL,
+  cy REAL NOT NULL,
+  depth_min REAL NOT NULL,
+  depth_max REAL NOT NULL,
+  has_rgb INTEGER NOT NULL,
+  data BLOB NOT NULL,
+  PRIMARY KEY (mission, robot, seq, t)
+);
+)sql";
+
 constexpr Migration kMigrations[] = {
     {1, kSchemaV1},
     {2, kSchemaV2},
+    {3, kSchemaV3},
 };
 
 // The ASCII of "CaRt" (MBTiles marks its files with 'MPBX' the same way).

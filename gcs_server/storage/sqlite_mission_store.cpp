@@ -64,6 +64,9 @@ class SqliteMissionStore final : public MissionStore {
   }
 
   void AppendKeyframe(KeyframeRow row) override { writer_->AppendKeyframe(std::move(row)); }
+  void AppendRgbdKeyframe(RgbdKeyframeRow row) override {
+    writer_->AppendRgbdKeyframe(std::move(row));
+  }
   void AppendTile(TileRow row) override { writer_->AppendTile(std::move(row)); }
   void AppendPose(PoseRow row) override { writer_->AppendPose(std::move(row)); }
   void AppendCoverage(CoverageRow row) override { writer_->AppendCoverage(std::move(row)); }
@@ -92,6 +95,9 @@ class SqliteMissionStore final : public MissionStore {
   }
   Result<std::vector<CoverageRow>> Coverage(int64_t mission) const override {
     return reads_->Coverage(mission);
+  }
+  Result<std::vector<RgbdKeyframeRow>> RgbdKeyframes(int64_t mission) const override {
+    return reads_->RgbdKeyframes(mission);
   }
 
   StoreStats stats() const override { return writer_->stats(); }

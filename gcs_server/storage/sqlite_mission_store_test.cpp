@@ -17,6 +17,8 @@
 #include <thread>
 
 #include "gcs_server/storage/mission_store.h"
+#include "gcs_server/storage/schema.h"
+#include "gcs_server/storage/sqlite_db.h"
 #include "gcs_server/storage/store_test_util.h"
 #include "shared/testing/matchers.h"
 
@@ -351,6 +353,66 @@ TEST(SqliteMissionStoreTest, DamagedBlobsAreDataLossNamingTheFileAndTheRow) {
               StatusIs(StatusCode::kDataLoss, AllOf(HasSubstr(path), HasSubstr("seq 17"))));
   EXPECT_THAT(store->LatestTiles(1, "global"),
               StatusIs(StatusCode::kDataLoss, AllOf(HasSubstr(path), HasSubstr("tile 2,3"))));
+}
+
+TEST(SqliteMissionStoreTest, RgbdKeyframesSurviveAReopenAndDamageIsDataLoss) {
+  ScopedTempDir dir;
+  const std::string path = dir.File("missions.db");
+  const RgbdKeyframeRow keyframe = testing::SampleRgbdKeyframe(1, 2, 3, 4.5);
+  {
+    auto store = MustOpen(path);
+    ASSERT_NE(store, nullptr);
+    ASSERT_THAT(store->CreateMission(SampleMission()), IsOk());
+    store->AppendRgbdKeyframe(keyframe);
+    RgbdKeyframeRow wrong = testing::SampleRgbdKeyframe(1, 2, 4, 5.0);
+    wrong.depth_mm.pop_back();  // 11 depths for 4 x 3: refused by the writer, counted.
+    store->AppendRgbdKeyframe(wrong);
+    EXPECT_THAT(store->Flush(), StatusIs(StatusCode::kInvalidArgument,
+                                         AllOf(HasSubstr("seq 4"), HasSubstr("11 depths"))));
+  }
+  {
+    auto store = MustOpen(path);
+    ASSERT_NE(store, nullptr);
+    auto got = store->RgbdKeyframes(1);
+    ASSERT_THAT(got, IsOk());
+    ASSERT_EQ(got->size(), 1u);
+    testing::ExpectSameRgbdKeyframe((*got)[0], keyframe);
+  }
+  RawDb(path).Exec("UPDATE rgbd_keyframes SET data = x'789c0102'");
+  auto store = MustOpen(path);
+  ASSERT_NE(store, nullptr);
+  EXPECT_THAT(store->RgbdKeyframes(1),
+              StatusIs(StatusCode::kDataLoss, AllOf(HasSubstr(path), HasSubstr("seq 3"))));
+}
+
+// A database of schema version 2 (before the RGB-D keyframes) opens: it is
+// migrated to the current version, its rows are kept, and it takes RGB-D
+// keyframes.
+TEST(SqliteMissionStoreTest, VersionTwoDatabaseOpensAndGainsTheRgbdTable) {
+  ScopedTempDir dir;
+  const std::string path = dir.File("missions.db");
+  {
+    auto db = internal::Db::Open(path, /*read_only=*/false);
+    ASSERT_THAT(db, IsOk());
+    const internal::Schema& current = internal::MissionStoreSchema();
+    const internal::Schema v2{current.application_id, current.steps.first(2)};
+    ASSERT_THAT(internal::Migrate(**db, v2), IsOk());
+    ASSERT_THAT((*db)->Exec("INSERT INTO missions (id, state, time_limit_s, strategy, "
+                            "created_wall_ms, explored_m2) VALUES (5, 'finished', 0, '', 1, 2)",
+                            "test insert"),
+                IsOk());
+  }
+  auto store = MustOpen(path);
+  ASSERT_NE(store, nullptr);
+  auto got = store->GetMission(5);
+  ASSERT_THAT(got, IsOk());
+  EXPECT_EQ(got->state, "finished");
+  store->AppendRgbdKeyframe(testing::SampleRgbdKeyframe(5, 0, 0, 1.0));
+  ASSERT_THAT(store->Flush(), IsOk());
+  auto rgbd = store->RgbdKeyframes(5);
+  ASSERT_THAT(rgbd, IsOk());
+  EXPECT_EQ(rgbd->size(), 1u);
+  EXPECT_EQ(CurrentSchemaVersion(), 3);
 }
 
 // The durability contract: everything flushed before a SIGKILL is there after

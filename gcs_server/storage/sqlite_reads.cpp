@@ -266,4 +266,52 @@ Result<std::vector<CoverageRow>> SqliteReads::Coverage(int64_t mission) const {
   return out;
 }
 
+Result<std::vector<RgbdKeyframeRow>> SqliteReads::RgbdKeyframes(int64_t mission) const {
+  auto lease = readers_->Acquire();
+  Db& db = *lease;
+  auto s = Stmt::Prepare(
+      db,
+      "SELECT robot, seq, t, x, y, theta, camera, lidar_seq, width, height, fx, fy, cx, cy, "
+      "depth_min, depth_max, has_rgb, data FROM rgbd_keyframes WHERE mission = ?1 "
+      "ORDER BY robot, seq, t");
+  if (!s.ok()) return s.status();
+  s->Bind(1, mission);
+  std::vector<RgbdKeyframeRow> out;
+  internal::ZlibDecompressor inflater;
+  std::vector<uint8_t> bytes;
+  CARTO_RETURN_IF_ERROR(ForEachRow(*s, "read RGB-D keyframes", [&](const Stmt& row) -> Status {
+    RgbdKeyframeRow& k = out.emplace_back();
+    k.mission = mission;
+    k.robot = static_cast<int>(row.Int(0));
+    k.seq = static_cast<uint32_t>(row.Int(1));
+    k.t = row.Double(2);
+    k.pose = Pose2(row.Double(3), row.Double(4), row.Double(5));
+    auto camera = CameraFromLittleEndian(row.Blob(6));
+    if (!camera.ok()) return camera.status().WithContext(path_ + ": " + Describe(k));
+    k.camera_in_robot = *camera;
+    k.lidar_keyframe_seq = static_cast<uint32_t>(row.Int(7));
+    const int64_t width = row.Int(8);
+    const int64_t height = row.Int(9);
+    if (width <= 0 || height <= 0 || width > 4096 || height > 4096) {
+      return DataLossError(path_ + ": " + Describe(k) + ": implausible image size " +
+                           std::to_string(width) + " x " + std::to_string(height));
+    }
+    k.width = static_cast<int>(width);
+    k.height = static_cast<int>(height);
+    k.fx = row.Double(10);
+    k.fy = row.Double(11);
+    k.cx = row.Double(12);
+    k.cy = row.Double(13);
+    k.depth_min = row.Double(14);
+    k.depth_max = row.Double(15);
+    const bool has_rgb = row.Int(16) != 0;
+    bytes.resize(RgbdPixelBytes(static_cast<size_t>(width * height), has_rgb));
+    Status inflated = inflater.Decompress(row.Blob(17), bytes);
+    if (!inflated.ok()) return inflated.WithContext(path_ + ": " + Describe(k) + ": data");
+    RgbdPixelsFromBytes(bytes, has_rgb, &k);
+    return Status::Ok();
+  }));
+  return out;
+}
+
 }  // namespace cartomatic::gcs::internal

@@ -78,6 +78,7 @@ class SqliteReads {
   Result<std::vector<EventRow>> Events(int64_t mission) const;
   Result<std::vector<PoseRow>> Poses(int64_t mission) const;
   Result<std::vector<CoverageRow>> Coverage(int64_t mission) const;
+  Result<std::vector<RgbdKeyframeRow>> RgbdKeyframes(int64_t mission) const;
 
  private:
   // The tiles named by `latest_cte`, a WITH clause defining latest(level, tx,

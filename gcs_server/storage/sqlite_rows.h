@@ -6,10 +6,13 @@
 
 #include <sqlite3.h>
 
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "gcs_server/station/mission_store.h"
 #include "gcs_server/storage/sqlite_db.h"
@@ -24,6 +27,20 @@ std::string Describe(const std::unique_ptr<TileRow>& r);
 std::string Describe(const PoseRow& r);
 std::string Describe(const CoverageRow& r);
 std::string Describe(const EventRow& r);
+std::string Describe(const RgbdKeyframeRow& r);
+std::string Describe(const std::unique_ptr<RgbdKeyframeRow>& r);
+
+// An RGB-D keyframe's BLOBs (schema version 3): camera_in_robot as 12 float64
+// little-endian; the pixels as the uint16 little-endian depths followed by the
+// RGB8 bytes (none without colour), compressed by the caller.
+std::vector<uint8_t> CameraToLittleEndian(const std::array<double, 12>& m);
+// DataLoss unless `bytes` holds exactly 12 float64.
+Result<std::array<double, 12>> CameraFromLittleEndian(std::span<const uint8_t> bytes);
+std::vector<uint8_t> RgbdPixelsToBytes(const RgbdKeyframeRow& r);
+// Fills r's depth_mm (and rgb when `has_rgb`) from the inflated pixel bytes,
+// whose size the caller checked (RgbdPixelBytes).
+void RgbdPixelsFromBytes(std::span<const uint8_t> bytes, bool has_rgb, RgbdKeyframeRow* r);
+inline size_t RgbdPixelBytes(size_t pixels, bool has_rgb) { return pixels * (has_rgb ? 5 : 2); }
 
 // SQLite integers are signed 64-bit: versions are stored bit for bit, so
 // versions from 2^63 would sort below the others (no producer gets there).

@@ -51,6 +51,11 @@ Result<WriteStatements> WriteStatements::Prepare(Db& db) {
       {&w.insert_event,
        "INSERT OR REPLACE INTO events (id, mission, wall_ms, t, kind, severity, robot, who, "
        "message) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"},
+      {&w.insert_rgbd_keyframe,
+       "INSERT OR REPLACE INTO rgbd_keyframes (mission, robot, seq, t, x, y, theta, camera, "
+       "lidar_seq, width, height, fx, fy, cx, cy, depth_min, depth_max, has_rgb, data) "
+       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, "
+       "?18, ?19)"},
   };
   for (const Entry& e : entries) {
     auto stmt = Stmt::Prepare(db, e.sql);
@@ -91,6 +96,9 @@ void SqliteWriter::AppendTile(TileRow row) {
 }
 void SqliteWriter::AppendPose(PoseRow row) { Enqueue(std::move(row)); }
 void SqliteWriter::AppendCoverage(CoverageRow row) { Enqueue(std::move(row)); }
+void SqliteWriter::AppendRgbdKeyframe(RgbdKeyframeRow row) {
+  Enqueue(std::make_unique<RgbdKeyframeRow>(std::move(row)));  // Allocated outside the lock.
+}
 
 int64_t SqliteWriter::AppendEvent(EventRow row) {
   bool wake = false;
@@ -438,4 +446,44 @@ Status SqliteWriter::WriteRow(const EventRow& e) {
   s.Bind(9, std::string_view(e.message));
   return s.Run(Describe(e));
 }
+
+Status SqliteWriter::WriteRow(const std::unique_ptr<RgbdKeyframeRow>& row) {
+  const RgbdKeyframeRow& r = *row;
+  const size_t pixels =
+      static_cast<size_t>(std::max(r.width, 0)) * static_cast<size_t>(std::max(r.height, 0));
+  const bool has_rgb = !r.rgb.empty();
+  if (r.width <= 0 || r.height <= 0 || r.depth_mm.size() != pixels ||
+      (has_rgb && r.rgb.size() != 3 * pixels)) {
+    return InvalidArgumentError(path_ + ": " + Describe(r) + ": " +
+                                std::to_string(r.depth_mm.size()) + " depths and " +
+                                std::to_string(r.rgb.size()) + " colour bytes for " +
+                                std::to_string(r.width) + " x " + std::to_string(r.height));
+  }
+  auto blob = compressor_.Compress(internal::RgbdPixelsToBytes(r));
+  if (!blob.ok()) return blob.status().WithContext(path_ + ": " + Describe(r));
+  const std::vector<uint8_t> camera = internal::CameraToLittleEndian(r.camera_in_robot);
+  Stmt& s = write_.insert_rgbd_keyframe;
+  s.Reset();
+  s.Bind(1, r.mission);
+  s.Bind(2, int64_t{r.robot});
+  s.Bind(3, int64_t{r.seq});
+  s.Bind(4, r.t);
+  s.Bind(5, r.pose.x());
+  s.Bind(6, r.pose.y());
+  s.Bind(7, r.pose.theta());
+  s.Bind(8, std::span<const uint8_t>(camera));
+  s.Bind(9, int64_t{r.lidar_keyframe_seq});
+  s.Bind(10, int64_t{r.width});
+  s.Bind(11, int64_t{r.height});
+  s.Bind(12, r.fx);
+  s.Bind(13, r.fy);
+  s.Bind(14, r.cx);
+  s.Bind(15, r.cy);
+  s.Bind(16, r.depth_min);
+  s.Bind(17, r.depth_max);
+  s.Bind(18, int64_t{has_rgb ? 1 : 0});
+  s.Bind(19, *blob);
+  return s.Run(Describe(r));
+}
+
 }  // namespace cartomatic::gcs::internal

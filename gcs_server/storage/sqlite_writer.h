@@ -42,8 +42,9 @@ struct MissionOp {
 };
 
 // Tiles are boxed: 4 KB of cells inline would make every queue entry that big.
-using QueueItem =
-    std::variant<KeyframeRow, std::unique_ptr<TileRow>, PoseRow, CoverageRow, EventRow, MissionOp*>;
+// So are RGB-D keyframes (~100 KB).
+using QueueItem = std::variant<KeyframeRow, std::unique_ptr<TileRow>, PoseRow, CoverageRow,
+                               EventRow, MissionOp*, std::unique_ptr<RgbdKeyframeRow>>;
 
 // The writer's prepared statements, on the write connection. Used by the
 // writer thread only (and by OpenSqliteMissionStore before it starts).
@@ -57,6 +58,7 @@ struct WriteStatements {
   Stmt insert_pose;
   Stmt insert_coverage;
   Stmt insert_event;
+  Stmt insert_rgbd_keyframe;
 
   static Result<WriteStatements> Prepare(Db& db);
 };
@@ -89,6 +91,7 @@ class SqliteWriter {
   void AppendTile(TileRow row);
   void AppendPose(PoseRow row);
   void AppendCoverage(CoverageRow row);
+  void AppendRgbdKeyframe(RgbdKeyframeRow row);
   int64_t AppendEvent(EventRow row);
   Status Flush();
   // A CreateMission (create) or UpdateMission, ordered with the queued rows.
@@ -117,6 +120,7 @@ class SqliteWriter {
   Status WriteRow(const PoseRow& p);
   Status WriteRow(const CoverageRow& c);
   Status WriteRow(const EventRow& e);
+  Status WriteRow(const std::unique_ptr<RgbdKeyframeRow>& r);
 
   const std::string path_;
   const SqliteStoreOptions options_;

@@ -121,6 +121,54 @@ inline void ExpectSameKeyframe(const KeyframeRow& actual, const KeyframeRow& exp
   EXPECT_EQ(actual.ranges_mm, expected.ranges_mm);
 }
 
+// A small RGB-D keyframe (4 x 3), with colour unless `colour` is false;
+// every field differs from its default.
+inline RgbdKeyframeRow SampleRgbdKeyframe(int64_t mission, int robot, uint32_t seq, double t,
+                                          bool colour = true) {
+  RgbdKeyframeRow r;
+  r.mission = mission;
+  r.robot = robot;
+  r.seq = seq;
+  r.t = t;
+  r.pose = Pose2(1.5, -2.25, 0.75);
+  r.camera_in_robot = {0.0, -0.1, 0.99, 0.12, -1.0, 0.0, 0.0, -0.03, 0.0, -0.99, -0.1, 0.31};
+  r.lidar_keyframe_seq = seq + 40;
+  r.width = 4;
+  r.height = 3;
+  r.fx = 5.1;
+  r.fy = 5.2;
+  r.cx = 1.5;
+  r.cy = 1.25;
+  r.depth_min = 0.5;
+  r.depth_max = 4.5;
+  for (int i = 0; i < 12; ++i)
+    r.depth_mm.push_back(static_cast<uint16_t>(i == 5 ? 0 : 600 + 311 * i));
+  if (colour) {
+    for (int i = 0; i < 36; ++i) r.rgb.push_back(static_cast<uint8_t>(7 * i + seq));
+  }
+  return r;
+}
+
+inline void ExpectSameRgbdKeyframe(const RgbdKeyframeRow& actual, const RgbdKeyframeRow& expected) {
+  EXPECT_EQ(actual.mission, expected.mission);
+  EXPECT_EQ(actual.robot, expected.robot);
+  EXPECT_EQ(actual.seq, expected.seq);
+  EXPECT_EQ(actual.t, expected.t);
+  ExpectSamePose(actual.pose, expected.pose);
+  EXPECT_EQ(actual.camera_in_robot, expected.camera_in_robot);
+  EXPECT_EQ(actual.lidar_keyframe_seq, expected.lidar_keyframe_seq);
+  EXPECT_EQ(actual.width, expected.width);
+  EXPECT_EQ(actual.height, expected.height);
+  EXPECT_EQ(actual.fx, expected.fx);
+  EXPECT_EQ(actual.fy, expected.fy);
+  EXPECT_EQ(actual.cx, expected.cx);
+  EXPECT_EQ(actual.cy, expected.cy);
+  EXPECT_EQ(actual.depth_min, expected.depth_min);
+  EXPECT_EQ(actual.depth_max, expected.depth_max);
+  EXPECT_EQ(actual.depth_mm, expected.depth_mm);
+  EXPECT_EQ(actual.rgb, expected.rgb);
+}
+
 inline void ExpectSameTile(const TileRow& actual, const TileRow& expected) {
   EXPECT_EQ(actual.mission, expected.mission);
   EXPECT_EQ(actual.layer, expected.layer);
