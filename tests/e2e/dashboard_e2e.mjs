@@ -27,7 +27,12 @@ const root = path.resolve(here, '..', '..');
 const args = Object.fromEntries(
   process.argv.slice(2).reduce((pairs, a, i, all) => (a.startsWith('--') ? [...pairs, [a.slice(2), all[i + 1]]] : pairs), []));
 const bin = args.bin ?? path.join(root, 'build', 'bin');
-const out = path.resolve(args.out ?? path.join(os.tmpdir(), 'dashboard_e2e'));
+// Each run keeps its own log and artifacts: --out DIR is the case's folder, the
+// run writes DIR/<run-stamp>/ (UTC time and pid) and DIR/latest points at it, so
+// a flaky run's evidence survives the reruns that follow it.
+const caseDir = path.resolve(args.out ?? path.join(os.tmpdir(), 'dashboard_e2e'));
+const runStamp = `${new Date().toISOString().replace(/[-:]/g, '').replace(/\.\d+Z$/, 'Z')}-${process.pid}`;
+const out = path.join(caseDir, runStamp);
 const domain = args.domain ?? '67';
 const robots = args.robots ?? '3';
 // The world: a small generated building by default; --map runs a floor plan
@@ -60,9 +65,27 @@ try {
   skip('playwright-core is not installed in web/node_modules (npm ci in web/)');
 }
 
-fs.rmSync(out, { recursive: true, force: true });
 fs.mkdirSync(out, { recursive: true });
-const log = (...m) => console.log(`[${new Date().toISOString().slice(11, 19)}]`, ...m);
+try {
+  fs.rmSync(path.join(caseDir, 'latest'), { force: true });
+  fs.symlinkSync(runStamp, path.join(caseDir, 'latest'));
+} catch {
+  // Only a convenience: the stamped folder is the record.
+}
+// The test's own log goes to the console and to OUT/test.log, with the time
+// since the test started: a failure's timeline is in the run's folder.
+const testLog = fs.createWriteStream(path.join(out, 'test.log'));
+const t0Test = Date.now();
+const stamp = () => `[${new Date().toISOString().slice(11, 19)} +${((Date.now() - t0Test) / 1000).toFixed(1)}s]`;
+const log = (...m) => {
+  console.log(stamp(), ...m);
+  testLog.write(`${stamp()} ${m.join(' ')}\n`);
+};
+const logError = (m) => {
+  console.error(m);
+  testLog.write(`${m}\n`);
+};
+log(`run ${runStamp}: artifacts in ${out}`);
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 async function until(what, fn, timeoutMs) {
   const deadline = Date.now() + timeoutMs;
@@ -100,6 +123,8 @@ mission.stderr.on('data', (d) => { missionLog += d; });
 const missionExit = new Promise((resolve) => mission.on('exit', (code, signal) => resolve({ code, signal })));
 
 let browser;
+let browserPage = null;
+const consoleErrors = [];
 let failed = false;
 try {
   const url = await until('the dashboard URL', () => missionLog.match(/Dashboard: (http:\/\/[^\s]+)/)?.[1], 180000);
@@ -114,16 +139,26 @@ try {
   });
   const context = await browser.newContext({ viewport: { width: 1440, height: 900 }, acceptDownloads: true });
   const page = await context.newPage();
-  const consoleErrors = [];
+  browserPage = page;
   page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
   page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  // What a browser-side failure leaves: in the run's test.log.
+  page.on('crash', () => log('the page crashed'));
+  browser.on('disconnected', () => log('the browser disconnected'));
 
   // Login.
   await page.goto(url);
+  // A wrong token: wait for the station's answer (the form's message leaves
+  // "Checking…"), not for a fixed time, then check that it was refused.
   await page.fill('#login-token', 'not-the-token');
   await page.click('#login-submit');
-  await sleep(500);
+  const refusal = await until('the answer to a wrong token', async () => {
+    const text = (await page.textContent('#login-message'))?.trim() ?? '';
+    const enabled = await page.locator('#login-submit').isEnabled();
+    return enabled && text !== '' && !text.startsWith('Checking') && text;
+  }, 60000);
   if (await page.locator('#map-canvas').isVisible()) throw new Error('a wrong token was accepted');
+  log(`wrong token refused: "${refusal}"`);
   await page.fill('#login-token', token);
   await page.click('#login-submit');
   await page.waitForSelector('#map-canvas', { state: 'visible', timeout: 15000 });
@@ -131,13 +166,23 @@ try {
   await until('the live connection', async () => (await page.textContent('#connection-state'))?.includes('connected'), 20000);
   await page.screenshot({ path: path.join(out, '1_ready.png') });
   if (view3d) {
-    // Before any mission the 3D view says so as text; it is not an error.
+    // Before any mission the 3D view says so as text; it is not an error. The
+    // outcome is awaited: a passing error (the view retries, e.g. a WebGL
+    // context that SwiftShader could not create on a starved machine) is
+    // logged; one that stays is a failure.
     await page.click('#view-3d');
-    const state = await until('the 3D view to settle', async () => {
+    const errorsSeen = [];
+    const state = await until('the 3D view to settle (empty or ready)', async () => {
       const s = await page.evaluate(() => window.__cartomatic.map3dState);
-      return s !== 'closed' && s !== 'loading' && s;
-    }, 60000);
-    if (state === 'error') throw new Error(`3D view before the mission: ${await page.textContent('#map3d-status')}`);
+      if (s === 'error') {
+        const text = await page.textContent('#map3d-status');
+        if (errorsSeen.at(-1) !== text) errorsSeen.push(text);
+      }
+      return (s === 'empty' || s === 'ready') && s;
+    }, 60000).catch(async (e) => {
+      throw new Error(`3D view before the mission: ${e.message}; status "${await page.textContent('#map3d-status')}"`);
+    });
+    if (errorsSeen.length) log(`3D view before the mission: passing errors ${JSON.stringify(errorsSeen)}`);
     log(`3D view before the mission: ${state} ("${await page.textContent('#map3d-status')}")`);
     await page.click('#view-2d');
   }
@@ -218,8 +263,10 @@ try {
   log('PASS');
 } catch (e) {
   failed = true;
-  console.error(`FAIL: ${e.stack ?? e}`);
-  console.error(`--- cartomatic mission output (tail) ---\n${missionLog.split('\n').slice(-30).join('\n')}`);
+  logError(`${stamp()} FAIL: ${e.stack ?? e}`);
+  logError(`--- cartomatic mission output (tail) ---\n${missionLog.split('\n').slice(-30).join('\n')}`);
+  if (consoleErrors.length) logError(`browser console errors: ${consoleErrors.slice(0, 10).join(' | ')}`);
+  if (browserPage) await browserPage.screenshot({ path: path.join(out, 'fail.png') }).catch(() => {});
 } finally {
   if (browser) await browser.close().catch(() => {});
   mission.kill('SIGINT');
@@ -228,6 +275,7 @@ try {
   clearTimeout(killer);
   log(`cartomatic mission exited: ${JSON.stringify(exit)}`);
   fs.writeFileSync(path.join(out, 'mission.log'), missionLog);
+  await new Promise((r) => testLog.end(r));
 }
 process.exit(failed ? 1 : 0);
 

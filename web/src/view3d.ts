@@ -184,14 +184,24 @@ export class View3d {
     return this.visible_ && document.visibilityState !== 'hidden';
   }
 
+  /**
+   * The scene, created once. A failure (the chunk did not load, or the WebGL
+   * context could not be created: SwiftShader on a starved machine) is not
+   * kept: the view shows the error and the next refresh tries again.
+   */
   private async loadScene_(): Promise<Scene3d> {
-    this.scenePromise_ ??= import('./scene3d').then(({ Scene3d }) => {
-      const scene = new Scene3d(this.canvas_);
-      this.scene_ = scene;
-      this.resize_();
-      this.syncOverlays_(true);
-      return scene;
-    });
+    this.scenePromise_ ??= import('./scene3d')
+      .then(({ Scene3d }) => {
+        const scene = new Scene3d(this.canvas_);
+        this.scene_ = scene;
+        this.resize_();
+        this.syncOverlays_(true);
+        return scene;
+      })
+      .catch((e: unknown) => {
+        this.scenePromise_ = null;
+        throw e;
+      });
     return this.scenePromise_;
   }
 
@@ -232,7 +242,9 @@ export class View3d {
       this.fetching_ = false;
       this.stopTimer_();
       const again = this.again_ || mission !== this.mission_;
-      if (this.wanted_() && (again || this.missionState_ === 'running')) {
+      // A failed fetch is retried too, mission running or not.
+      const retry = this.missionState_ === 'running' || this.state_ === 'error';
+      if (this.wanted_() && (again || retry)) {
         this.timer_ = window.setTimeout(() => void this.fetch_(), again ? 0 : REFRESH_MS);
       }
     }
