@@ -6,6 +6,7 @@ cartomatic_library(cartomatic_evaluation LAYER algorithm
     map_accuracy.cpp
     coverage.cpp
     map_agreement.cpp
+    surface_accuracy.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME evaluation_relation_metric_test SOURCES relation_metric_test.cpp
@@ -19,4 +20,7 @@ add_unit_test(NAME evaluation_map_accuracy_test SOURCES map_accuracy_test.cpp
   DEPS cartomatic_evaluation)
 add_unit_test(NAME evaluation_coverage_test SOURCES coverage_test.cpp DEPS cartomatic_evaluation)
 add_unit_test(NAME evaluation_map_agreement_test SOURCES map_agreement_test.cpp
+  DEPS cartomatic_evaluation)
+# Issue 14 §4: a 3D map's points against the world's true surfaces.
+add_unit_test(NAME evaluation_surface_accuracy_test SOURCES surface_accuracy_test.cpp
   DEPS cartomatic_evaluation)
