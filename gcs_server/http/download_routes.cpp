@@ -5,6 +5,8 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <system_error>
@@ -31,6 +33,40 @@ std::string SafeFilename(std::string_view name) {
   return out.empty() ? "download" : out;
 }
 
+// A strong validator of a download's bytes (RFC 9110 §8.8.3): FNV-1a 64 of
+// the body and its length, quoted. The body is made anew for each request
+// (the live map changes), so the tag follows the bytes, not a version.
+std::string EntityTag(const std::string& body) {
+  uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : body) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char out[48];
+  std::snprintf(out, sizeof out, "\"%016llx-%zx\"", static_cast<unsigned long long>(h),
+                body.size());
+  return out;
+}
+
+// If-None-Match (RFC 9110 §13.1.2): "*" or a list of tags, compared weakly
+// (a W/ prefix is ignored).
+bool NoneMatchHits(std::string_view header, std::string_view tag) {
+  size_t start = 0;
+  while (start <= header.size()) {
+    size_t end = header.find(',', start);
+    if (end == std::string_view::npos) end = header.size();
+    std::string_view item = header.substr(start, end - start);
+    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.front())))
+      item.remove_prefix(1);
+    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.back())))
+      item.remove_suffix(1);
+    if (item.starts_with("W/")) item.remove_prefix(2);
+    if (item == "*" || item == tag) return true;
+    start = end + 1;
+  }
+  return false;
+}
+
 }  // namespace
 
 bool IsDownloadName(std::string_view name) {
@@ -42,7 +78,23 @@ HttpResponse HandleDownload(const HttpRequest& request, RequestContext& context,
   Backend& backend = context.backend;
   auto download = backend.GetDownload(id, name);
   if (!download.ok()) return Error(request, context, download.status());
+  // Every download carries an ETag; a client that sends it back in
+  // If-None-Match gets 304 without the body (the dashboard's 3D view polls
+  // map3d.ply this way). "no-cache": a cache must revalidate, never reuse.
+  const std::string tag = EntityTag(download->body);
+  const auto if_none_match = request.find(http::field::if_none_match);
+  if (if_none_match != request.end() &&
+      NoneMatchHits(std::string_view(if_none_match->value().data(), if_none_match->value().size()),
+                    tag)) {
+    HttpResponse not_modified{http::status::not_modified, request.version()};
+    not_modified.set(http::field::etag, tag);
+    not_modified.set(http::field::cache_control, "no-cache");
+    not_modified.keep_alive(request.keep_alive());
+    not_modified.prepare_payload();
+    return not_modified;
+  }
   HttpResponse response{http::status::ok, request.version()};
+  response.set(http::field::etag, tag);
   response.set(http::field::content_type, download->content_type.empty()
                                               ? "application/octet-stream"
                                               : download->content_type);
@@ -50,7 +102,7 @@ HttpResponse HandleDownload(const HttpRequest& request, RequestContext& context,
                                    ? "mission-" + std::to_string(id) + "-" + std::string(name)
                                    : SafeFilename(download->filename);
   response.set(http::field::content_disposition, "attachment; filename=\"" + filename + "\"");
-  response.set(http::field::cache_control, "no-store");
+  response.set(http::field::cache_control, "no-cache");
   response.set("X-Content-Type-Options", "nosniff");
   response.keep_alive(request.keep_alive());
   response.body() = std::move(download->body);

@@ -42,6 +42,10 @@ json RobotJson(const FleetRobot& robot) {
            {"localisation", LocalisationStateName(s.localisation)},
            {"localisation_quality", RoundTo(s.localisation_quality, 0.01)},
            {"detail", robot.detail}};
+  // Issue 14 §3: the Kinect's calibration against the LIDAR ("none",
+  // "running", "ok", "refused") and its residual (m RMS; 0 unless "ok").
+  out["calibration"] = CalibrationStateName(s.calibration);
+  out["calibration_residual"] = RoundTo(s.calibration_residual, 0.0001);
   if (robot.truth) {
     const Pose2& p = *robot.truth;
     out["truth"] =

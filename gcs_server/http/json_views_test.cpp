@@ -176,8 +176,11 @@ TEST(JsonViewsTest, FleetIsTheApiFleet) {
   EXPECT_EQ(Keys(r),
             (std::set<std::string>{"id", "x", "y", "theta", "v", "w", "battery", "mode", "alive",
                                    "last_seen_s", "target", "path", "distance", "frontiers",
-                                   "localisation", "localisation_quality", "detail"}))
+                                   "localisation", "localisation_quality", "detail",
+                                   "calibration", "calibration_residual"}))
       << "no truth without ground truth";
+  EXPECT_EQ(r["calibration"], "none");
+  EXPECT_EQ(r["calibration_residual"], 0.0);
   EXPECT_EQ(r["id"], 2);
   EXPECT_DOUBLE_EQ(r["x"].get<double>(), 1.235) << "millimetres";
   EXPECT_DOUBLE_EQ(r["y"].get<double>(), -3.4);
@@ -191,6 +194,11 @@ TEST(JsonViewsTest, FleetIsTheApiFleet) {
   EXPECT_DOUBLE_EQ(r["distance"].get<double>(), 41.23);
   EXPECT_EQ(r["frontiers"], 12);
 
+  fleet.robots[0].status.calibration = CalibrationState::kRefused;
+  EXPECT_EQ(FleetJson(fleet)["robots"][0]["calibration"], "refused");
+  fleet.robots[0].status.calibration = CalibrationState::kOk;
+  fleet.robots[0].status.calibration_residual = 0.004321;
+  EXPECT_DOUBLE_EQ(FleetJson(fleet)["robots"][0]["calibration_residual"].get<double>(), 0.0043);
   fleet.robots[0].status.target.reset();
   fleet.robots[0].alive = false;
   fleet.robots[0].detail = "RobotState has no live writer (node gone)";

@@ -349,10 +349,40 @@ TEST_F(HandlerTest, DownloadsCarryAttachmentNames) {
     EXPECT_EQ(response[http::field::content_disposition],
               "attachment; filename=\"mission-1-" + name + "\"");
     EXPECT_EQ(response.body(), "fake " + name + " of mission 1");
-    EXPECT_EQ(response[http::field::cache_control], "no-store");
+    EXPECT_EQ(response[http::field::cache_control], "no-cache");
+    EXPECT_FALSE(response[http::field::etag].empty());
   }
   EXPECT_EQ(Get("/api/v1/missions/1/map.exe", true).result(), http::status::not_found);
   EXPECT_EQ(Get("/api/v1/missions/2/map.pgm", true).result(), http::status::not_found);
+}
+
+// Downloads carry a strong ETag of their bytes; If-None-Match with it (or
+// "*", or in a list, or weak) is 304 without a body, another tag the body.
+TEST_F(HandlerTest, DownloadsAnswerIfNoneMatchWithNotModified) {
+  backend_.AddMission("finished");
+  // The fake backend's downloads (map3d.ply is one of them at the real station).
+  const std::string target = "/api/v1/missions/1/map.pgm";
+  HttpResponse first = Get(target, true);
+  ASSERT_EQ(first.result(), http::status::ok);
+  const std::string tag(first[http::field::etag]);
+  ASSERT_GE(tag.size(), 3u);
+  EXPECT_EQ(tag.front(), '"');
+  EXPECT_NE(std::string(Get("/api/v1/missions/1/map.yaml", true)[http::field::etag]), tag);
+  for (const std::string& header :
+       std::vector<std::string>{tag, "W/" + tag, "\"x\", " + tag, std::string("*")}) {
+    SCOPED_TRACE(header);
+    Headers headers = Bearer();
+    headers.emplace_back("If-None-Match", header);
+    HttpResponse again = Call(http::verb::get, target, "", headers);
+    EXPECT_EQ(again.result(), http::status::not_modified);
+    EXPECT_TRUE(again.body().empty());
+    EXPECT_EQ(again[http::field::etag], tag);
+  }
+  Headers other = Bearer();
+  other.emplace_back("If-None-Match", "\"0000000000000000-0\"");
+  HttpResponse changed = Call(http::verb::get, target, "", other);
+  EXPECT_EQ(changed.result(), http::status::ok);
+  EXPECT_EQ(changed.body(), first.body());
 }
 
 TEST_F(HandlerTest, TilesHonourUntil) {

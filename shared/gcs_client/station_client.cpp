@@ -119,9 +119,9 @@ std::string StationClient::Url() const {
   return "http://" + address_.host + ":" + std::to_string(address_.port) + "/";
 }
 
-Result<StationClient::Reply> StationClient::Call(const std::string& method,
-                                                 const std::string& target, int expected,
-                                                 const std::string& body) const {
+Result<StationClient::Reply> StationClient::Call(
+    const std::string& method, const std::string& target, int expected, const std::string& body,
+    std::optional<std::chrono::milliseconds> timeout) const {
   http::HttpClientRequest request;
   request.method = method;
   request.target = target;
@@ -130,7 +130,7 @@ Result<StationClient::Reply> StationClient::Call(const std::string& method,
     request.headers.push_back({"Authorization", "Bearer " + address_.token});
   }
   Result<http::HttpClientReply> reply =
-      http::HttpFetch(address_.host, address_.port, request, address_.timeout);
+      http::HttpFetch(address_.host, address_.port, request, timeout.value_or(address_.timeout));
   if (!reply.ok()) return reply.status();
   if (reply->status != expected)
     return HttpError(reply->status, method + " " + target, reply->body);
@@ -195,7 +195,7 @@ Result<std::optional<StationMission>> StationClient::RunningMission() const {
 }
 
 Result<std::string> StationClient::DownloadBundle(uint32_t id) const {
-  Result<Reply> reply = Call("GET", Target(id, "/bundle.zip"), 200);
+  Result<Reply> reply = Call("GET", Target(id, "/bundle.zip"), 200, {}, address_.bundle_timeout);
   if (!reply.ok()) return reply.status();
   return std::move(reply->body);
 }

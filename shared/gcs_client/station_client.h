@@ -23,6 +23,10 @@ struct StationAddress {
   uint16_t port = 0;
   std::string token;  // The operator token (<data-dir>/token); sent as a bearer token.
   std::chrono::milliseconds timeout{10000};  // Per request: connect, write and read.
+  // For DownloadBundle: the archive is made on request (the 3D map rebuilt at
+  // the final poses, two PLYs), which a loaded machine can take tens of
+  // seconds for; a wait on wall time that a busy CPU must not fail.
+  std::chrono::milliseconds bundle_timeout{120000};
 };
 
 // The token file a station writes at its first start, trimmed. kNotFound
@@ -104,7 +108,8 @@ class StationClient {
   };
   // The exchange; a status other than `expected` is an error (see above).
   Result<Reply> Call(const std::string& method, const std::string& target, int expected,
-                     const std::string& body = {}) const;
+                     const std::string& body = {},
+                     std::optional<std::chrono::milliseconds> timeout = {}) const;
   Result<StationMission> MissionCall(const std::string& method, const std::string& target,
                                      int expected, const std::string& body = {}) const;
 

@@ -16,6 +16,7 @@ interface Row {
   tr: HTMLTableRowElement;
   mode: HTMLElement;
   loc: HTMLElement;
+  calib: HTMLElement;
   batteryBar: HTMLElement;
   batteryText: HTMLElement;
   speed: HTMLElement;
@@ -108,6 +109,8 @@ export class FleetPanel {
     const colour = robotColor(id);
     const mode = el('span', { class: 'mode', 'data-field': 'mode' }, '');
     const loc = el('span', { class: 'loc loc-ok', 'data-field': 'localisation', 'data-state': 'ok' }, '');
+    // Issue 14 §3: the Kinect's calibration; a refused one is a fault, shown.
+    const calib = el('span', { class: 'calib calib-none', 'data-field': 'calibration', 'data-state': 'none' }, '');
     const batteryBar = el('span', { class: 'batt-fill' });
     const batteryText = el('span', { class: 'batt-text', 'data-field': 'battery' }, '');
     const stop = el(
@@ -124,7 +127,7 @@ export class FleetPanel {
         el('span', { class: 'swatch', style: `background:${colour}` }),
         el('span', { class: 'rid' }, `R${id}`),
       ),
-      el('td', { class: 'c-mode' }, mode, loc),
+      el('td', { class: 'c-mode' }, mode, loc, calib),
       el('td', { class: 'c-batt' }, el('span', { class: 'batt' }, batteryBar), batteryText),
       el('td', { class: 'num', 'data-field': 'speed' }),
       el('td', { class: 'num', 'data-field': 'distance' }),
@@ -136,6 +139,7 @@ export class FleetPanel {
       tr,
       mode,
       loc,
+      calib,
       batteryBar,
       batteryText,
       speed: cells[0]!,
@@ -180,6 +184,7 @@ export class FleetPanel {
         : loc === 'lost'
           ? `does not know where it is (quality ${quality}%): stands still and searches its map`
           : `localisation degraded (quality ${quality}%)`;
+    this.fillCalibration_(row.calib, r);
     const pct = Math.round(Math.max(0, Math.min(1, r.battery)) * 100);
     row.batteryBar.style.width = `${pct}%`;
     row.batteryBar.className = `batt-fill${pct < 20 ? ' low' : pct < 40 ? ' mid' : ''}`;
@@ -190,6 +195,23 @@ export class FleetPanel {
     row.seen.classList.toggle('stale', r.last_seen_s >= 3);
     row.tr.classList.toggle('dead', !r.alive);
     row.tr.title = r.detail ? `R${r.id}: ${r.detail}` : '';
+  }
+
+  /** Nothing while uncalibrated (RGB-D off); "CALIB…" while it runs; "CALIB FAILED" as a fault. */
+  private fillCalibration_(badge: HTMLElement, r: RobotState): void {
+    const state = r.calibration ?? 'none';
+    const mm = ((r.calibration_residual ?? 0) * 1000).toFixed(1);
+    badge.dataset['state'] = state;
+    badge.className = `calib calib-${state}`;
+    setText(badge, state === 'refused' ? 'CALIB FAILED' : state === 'running' ? 'CALIB…' : state === 'ok' ? 'CAL' : '');
+    badge.title =
+      state === 'ok'
+        ? `Kinect calibrated against the LIDAR (residual ${mm} mm)`
+        : state === 'refused'
+          ? 'Kinect calibration refused: the views could not determine the mount; the nominal mount is used and the 3D map may be off'
+          : state === 'running'
+            ? 'calibrating the Kinect (turning in place)'
+            : 'Kinect not calibrated (RGB-D off, or not started)';
   }
 
   private updateStop_(row: Row): void {

@@ -76,8 +76,14 @@ export interface RobotState {
   localisation?: LocalisationState;
   /** 0..1 */
   localisation_quality?: number;
+  /** The Kinect's calibration against the LIDAR (docs/api.md); absent from older stations. */
+  calibration?: CalibrationState;
+  /** Metres RMS of the calibration's wall offsets; 0 unless "ok". */
+  calibration_residual?: number;
   detail: string;
 }
+
+export type CalibrationState = 'none' | 'running' | 'ok' | 'refused';
 
 export type LocalisationState = 'ok' | 'degraded' | 'lost';
 
