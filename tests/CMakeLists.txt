@@ -70,6 +70,8 @@ if(BUILD_TESTING)
   target_compile_options(mission_test PRIVATE ${CARTOMATIC_WARNINGS})
   target_link_libraries(mission_test PRIVATE cartomatic_io cartomatic_process
     nlohmann_json::nlohmann_json GTest::gmock_main)
+  # Issue 14 §4: the RGB-D mission's map3d.ply against the scenario's true surfaces.
+  target_link_libraries(mission_test PRIVATE cartomatic_sim_dds cartomatic_evaluation)
   add_dependencies(mission_test cartomatic cartomatic-sim minirex-node gcs-server)
   set(_mission_cases
     "cover:ThreeRobotsCoverTheBuilding:60"
@@ -80,7 +82,8 @@ if(BUILD_TESTING)
     "gcs:GroundStationStartsRecordsAndServesTheMission:66"
     "gcs_restart:RestartedStationEndsWithEveryKeyframe:68"
     "gcs_late:LateStationAdoptsTheMissionWithEveryKeyframe:71"
-    "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70")
+    "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70"
+    "rgbd_surfaces:RgbdMissionMapsPointsOnTheTrueSurfaces:73")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)

@@ -17,7 +17,10 @@
 #include <thread>
 #include <vector>
 
+#include "robot/evaluation/surface_accuracy.h"
+#include "robot/sim_dds/scenario_loading.h"
 #include "shared/io/file_util.h"
+#include "shared/io/ply_writer.h"
 #include "shared/process/process_group.h"
 
 namespace cartomatic {
@@ -518,6 +521,58 @@ TEST(MissionTest, LateStationAdoptsTheMissionWithEveryKeyframe) {
   }
   EXPECT_EQ(adopted, 1) << events.dump(2);
   EXPECT_EQ(aborts, 1) << events.dump(2);
+  ExpectNoOrphans(run.summary);
+}
+
+// Issue 14 §4 "against true surfaces": 3 robots with the simulated Kinect on
+// (decimated keyframes to the station), 40 s of mission: the bundle's
+// map3d.ply loads and its points lie on the world's true surfaces (wall faces,
+// floor, objects: World3D::DistanceToSurface of the same scenario). Domain 73.
+TEST(MissionTest, RgbdMissionMapsPointsOnTheTrueSurfaces) {
+  const std::string out = OutDir("rgbd_surfaces");
+  fs::create_directories(out);
+  const json scenario = {
+      {"building",
+       {{"rooms", 6}, {"length", 18.0}, {"resolution", 0.05}, {"seed", 3}, {"wall_cells", 3}}},
+      {"robots", 3},
+      {"speed", 0.0},
+      {"seed", 1},
+      {"time_limit_s", 900.0},
+      {"strategy", "minpos"},
+      {"rgbd", {{"rate_hz", 2}, {"width", 160}, {"height", 120}}}};
+  const std::string path = out + "/../rgbd_surfaces_scenario.json";
+  ASSERT_TRUE(io::WriteFileAtomically(path, scenario.dump(2)).ok());
+  const MissionRun run = RunMission({"--scenario", path, "--abort-after", "40"}, out, Domain(73),
+                                    std::chrono::seconds(300));
+  ASSERT_TRUE(run.exit.has_value());
+  ASSERT_TRUE(run.summary.contains("gcs")) << run.log;
+  ASSERT_TRUE(run.summary["gcs"]["bundle"].is_string()) << run.log;
+  const std::string bundle = run.summary["gcs"]["bundle"];
+  const std::string ply_path = out + "/map3d.ply";
+  Shell("unzip -p " + bundle + " '*/map3d.ply' > " + ply_path);
+  Result<std::vector<io::ColoredPoint>> cloud = io::ReadPly(ply_path);
+  ASSERT_TRUE(cloud.ok()) << cloud.status().ToString() << "\n" << run.log;
+  ASSERT_GT(cloud->size(), 5000u) << "40 s of three robots' keyframes";
+
+  Result<sim::Scenario> loaded = sim_dds::LoadScenarioFile(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  Result<sim_dds::LoadedScenario> world = sim_dds::LoadScenarioWorld(*loaded);
+  ASSERT_TRUE(world.ok()) << world.status().ToString();
+  ASSERT_NE(world->world3d, nullptr);
+  std::vector<Eigen::Vector3f> points;
+  for (const io::ColoredPoint& p : *cloud) points.emplace_back(p.x, p.y, p.z);
+  const sim::World3D& w = *world->world3d;
+  Result<evaluation::SurfaceAccuracy> a = evaluation::EvaluateSurfaceAccuracy(
+      points, [&w](const Eigen::Vector3d& p, double cap) { return w.DistanceToSurface(p, cap); });
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  std::printf(
+      "map3d.ply: %zu points, mean %.4f m, median %.4f m, p95 %.4f m, %.1f %% within 5 cm\n",
+      a->points, a->mean, a->median, a->p95, 100.0 * a->fraction_within);
+  // Measured 2026-12-20: 68 058 points, mean 11.1 mm, p95 41.0 mm, 99.1 % within 5 cm
+  // (docs/benchmarks.md "Issue 14 leftovers").
+  EXPECT_GE(a->fraction_within, 0.97) << run.log;
+  EXPECT_LE(a->mean, 0.02);
+  EXPECT_LE(a->p95, 0.05);
   ExpectNoOrphans(run.summary);
 }
 
