@@ -71,6 +71,8 @@ if(BUILD_TESTING)
   target_link_libraries(mission_test PRIVATE cartomatic_io cartomatic_process
     nlohmann_json::nlohmann_json GTest::gmock_main)
   target_link_libraries(mission_test PRIVATE cartomatic_sim)  # Issue 15: the world's rooms.
+  # Issue 14 §4: the RGB-D mission's map3d.ply against the scenario's true surfaces.
+  target_link_libraries(mission_test PRIVATE cartomatic_sim_dds cartomatic_evaluation)
   add_dependencies(mission_test cartomatic cartomatic-sim minirex-node gcs-server)
   set(_mission_cases
     "cover:ThreeRobotsCoverTheBuilding:60"
@@ -85,7 +87,8 @@ if(BUILD_TESTING)
     "topology:ThreeRobotsWriteATopology:76"
     "dds_loss10:TenPercentPacketLossStillCoversTheBuilding:82"
     "radio_cut:RobotCutOffForAMinuteComesBackWithEveryKeyframe:82"
-    "gcs_crash:CrashedStationIsRestartedAndTheMissionGoesOn:80")
+    "gcs_crash:CrashedStationIsRestartedAndTheMissionGoesOn:80"
+    "rgbd_surfaces:RgbdMissionMapsPointsOnTheTrueSurfaces:73")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)

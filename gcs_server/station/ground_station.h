@@ -311,11 +311,20 @@ class GroundStation {
   std::optional<Time> resumed_at_;  // Station clock of Resume(), until MarkAbsentRobots ran.
   // Issue 14 §4: the 3D maps of the last kKeptMap3d missions, by mission id.
   static constexpr size_t kKeptMap3d = 4;
-  std::map<int64_t, std::shared_ptr<StationMap3d>> map3d_;
+  // Mutable: a download of a mission whose map is not in memory (a station
+  // restarted since) loads it from the store (station_map3d_glue.cpp).
+  mutable std::map<int64_t, std::shared_ptr<StationMap3d>> map3d_;
   uint64_t rgbd_outside_missions_ = 0;  // RGB-D keyframes no mission took.
   // Issue 15 §3–4: the topological maps of the last kKeptTopology missions.
   static constexpr size_t kKeptTopology = 4;
   mutable std::map<int64_t, std::shared_ptr<StationTopology>> topology_;
+  // The mission's 3D map rebuilt from its stored RGB-D keyframes, outside the
+  // lock; kNotFound when the store has none.
+  Result<std::shared_ptr<StationMap3d>> LoadStoredMap3d(int64_t mission) const;
+  // Keeps `map` as the mission's (unless one is there: that one is returned),
+  // evicting the oldest beyond kKeptMap3d. REQUIRES mu_ held.
+  std::shared_ptr<StationMap3d> KeepMap3dLocked(int64_t mission,
+                                                std::shared_ptr<StationMap3d> map) const;
 };
 
 }  // namespace cartomatic::gcs
