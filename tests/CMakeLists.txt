@@ -114,6 +114,14 @@ if(BUILD_TESTING)
       --out ${CMAKE_BINARY_DIR}/test-artifacts/dashboard_3d_e2e --domain 74 --rgbd on --view3d 1)
     set_tests_properties(dashboard_3d_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 600
       SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
+    # Issue 19 §1: the station's Foxglove WebSocket endpoint with the npm
+    # client @foxglove/ws-protocol against a real mission, domain 79.
+    # Skips (77) without web/node_modules.
+    add_test(NAME foxglove_e2e COMMAND ${NODE_EXECUTABLE}
+      ${CMAKE_CURRENT_SOURCE_DIR}/e2e/foxglove_e2e.mjs --bin $<TARGET_FILE_DIR:cartomatic>
+      --out ${CMAKE_BINARY_DIR}/test-artifacts/foxglove_e2e --domain 79)
+    set_tests_properties(foxglove_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 600
+      SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
   endif()
 endif()
 add_subdirectory(bench)

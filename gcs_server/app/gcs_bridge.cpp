@@ -44,9 +44,11 @@ Status GcsBridge::Start(GroundStation* station) {
                                                    ? "RobotState disposed (node stopped)"
                                                    : "RobotState has no live writer (node gone)");
       }));
-  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
-      &*keyframe_reader_,
-      [station](dds::RobotSample<Keyframe> k) { station->OnKeyframe(k.robot_id, k.data); }));
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&*keyframe_reader_, [this, station](dds::RobotSample<Keyframe> k) {
+        station->OnKeyframe(k.robot_id, k.data);
+        if (keyframe_tap_) keyframe_tap_(k.robot_id, k.data);
+      }));
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(&*tile_reader_, [station](dds::RobotSample<MapTile> t) {
     station->OnRobotTile(t.robot_id, t.data);
   }));

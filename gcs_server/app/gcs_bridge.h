@@ -8,6 +8,7 @@
 #ifndef CARTOMATIC_GCS_SERVER_APP_GCS_BRIDGE_H_
 #define CARTOMATIC_GCS_SERVER_APP_GCS_BRIDGE_H_
 
+#include <functional>
 #include <memory>
 #include <optional>
 
@@ -40,11 +41,17 @@ class GcsBridge {
   Status Publish(const MissionCommand& command);
   Status Publish(const KeyframeRequest& request);  // Stamped with the wall clock.
   uint64_t dropped() const { return drops_.total(); }
+  // Issue 19: also hands each keyframe to `tap` (the Foxglove scans), on the
+  // DDS thread after the station. Set before Start().
+  void SetKeyframeTap(std::function<void(int robot, const Keyframe&)> tap) {
+    keyframe_tap_ = std::move(tap);
+  }
 
  private:
   GcsBridge() = default;
 
   GcsBridgeOptions options_;
+  std::function<void(int, const Keyframe&)> keyframe_tap_;
   dds::DropCounter drops_;
   using Endpoints =
       dds::Endpoints<dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,

@@ -21,6 +21,7 @@
 #include "gcs_server/app/gcs_bridge.h"
 #include "gcs_server/app/station_backend.h"
 #include "gcs_server/http/auth.h"
+#include "gcs_server/http/foxglove_output.h"
 #include "gcs_server/http/hub_output.h"
 #include "gcs_server/http/server.h"
 #include "gcs_server/station/ground_station.h"
@@ -187,7 +188,13 @@ int Main(int argc, char** argv) {
   const std::unique_ptr<Backend> backend = NewStationBackend(station);
   Server server(server_options, *backend, auth);
   if (Status s = server.Start(); !s.ok()) return Fail(s, 1);
-  HubOutput output(server.hub());
+  HubOutput dashboard_output(server.hub());
+  // Issue 19: the Foxglove endpoint's channels beside the dashboard's.
+  FoxgloveOutput foxglove_output(server.foxglove());
+  TeeOutput output({&dashboard_output, &foxglove_output});
+  (*bridge)->SetKeyframeTap([&foxglove_output](int robot, const Keyframe& k) {
+    foxglove_output.PublishKeyframe(robot, k);
+  });
   station.SetLiveSink(&output);
   if (Status s = (*bridge)->Start(&station); !s.ok()) return Fail(s, 1);
   std::fprintf(stderr, "gcs-server: listening on http://%s:%u/ (DDS domain %d)\n", f.bind.c_str(),

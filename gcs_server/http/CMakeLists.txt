@@ -25,6 +25,12 @@ cartomatic_library(cartomatic_gcs_http LAYER adapter
     http_session.cpp
     listener.cpp
     server.cpp
+    # Issue 19: the Foxglove WebSocket endpoint.
+    foxglove_protocol.cpp
+    foxglove_hub.cpp
+    foxglove_write_queue.cpp
+    foxglove_output.cpp
+    foxglove_session.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_gcs_station Boost::headers nlohmann_json::nlohmann_json
               Threads::Threads)
 
@@ -46,3 +52,6 @@ add_unit_test(NAME gcs_http_server_test SOURCES server_test.cpp testing/test_cli
   DEPS cartomatic_gcs_http_testing)
 add_unit_test(NAME gcs_http_fuzz_test SOURCES fuzz_test.cpp testing/test_clients.cpp
   DEPS cartomatic_gcs_http_testing)
+
+# Issue 19: the Foxglove protocol's messages, hub and write queue, socket-free.
+add_unit_test(NAME gcs_http_foxglove_test SOURCES foxglove_test.cpp DEPS cartomatic_gcs_http)

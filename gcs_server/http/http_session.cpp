@@ -6,6 +6,7 @@
 #include <string_view>
 #include <utility>
 
+#include "gcs_server/http/foxglove_session.h"
 #include "gcs_server/http/websocket_session.h"
 
 namespace cartomatic::gcs {
@@ -82,6 +83,10 @@ void HttpSession::OnRead(beast::error_code ec, size_t) {
   if (beast::websocket::is_upgrade(request) && target.substr(0, target.find('?')) == kLivePath) {
     return Upgrade(std::move(request));
   }
+  if (beast::websocket::is_upgrade(request) &&
+      target.substr(0, target.find('?')) == kFoxglovePath) {
+    return UpgradeFoxglove(std::move(request));
+  }
   RequestContext context{state_->backend, state_->auth, state_->handler_options, peer_};
   HttpResponse response = HandleRequest(request, context);
   response.set(http::field::server, std::string(kServerHeader));
@@ -94,6 +99,17 @@ void HttpSession::Upgrade(HttpRequest request) {
   upgraded_ = true;
   auto session =
       std::make_shared<WebSocketSession>(std::move(stream_), state_, peer_, std::move(*check.who));
+  state_->sessions.Add(std::weak_ptr<Closable>(session));
+  session->Run(std::move(request));
+}
+
+// Issue 19: the Foxglove WebSocket endpoint.
+void HttpSession::UpgradeFoxglove(HttpRequest request) {
+  LiveUpgradeCheck check = CheckFoxgloveUpgrade(request, *state_, peer_);
+  if (!check.who) return Write(std::move(check.refusal));
+  upgraded_ = true;
+  auto session =
+      std::make_shared<FoxgloveSession>(std::move(stream_), state_, peer_, std::move(*check.who));
   state_->sessions.Add(std::weak_ptr<Closable>(session));
   session->Run(std::move(request));
 }

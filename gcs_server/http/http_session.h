@@ -40,6 +40,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession>, public Clo
   void DoRead();
   void OnRead(boost::beast::error_code ec, size_t bytes);
   void Upgrade(HttpRequest request);
+  void UpgradeFoxglove(HttpRequest request);  // Issue 19: /foxglove.
   void Write(HttpResponse response);
   void OnWrite(boost::beast::error_code ec, size_t bytes);
   void CloseSocket();

@@ -107,5 +107,6 @@ void Server::Stop() {
 uint16_t Server::port() const { return impl_->port; }
 
 LiveHub& Server::hub() { return impl_->state->hub; }
+FoxgloveHub& Server::foxglove() { return impl_->state->foxglove; }
 
 }  // namespace cartomatic::gcs

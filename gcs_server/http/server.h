@@ -37,6 +37,8 @@
 
 namespace cartomatic::gcs {
 
+class FoxgloveHub;
+
 struct ServerOptions {
   std::string bind_address = "127.0.0.1";  // Loopback unless told otherwise (design brief).
   uint16_t port = 8080;                    // 0 = an ephemeral port; see Server::port().
@@ -56,6 +58,9 @@ struct ServerOptions {
   int io_threads = 2;             // Threads running the io_context.
   bool log_client_errors = true;  // Malformed requests to stderr (tests turn it off).
   std::string version = "0.1.0";  // Reported by /api/v1/health.
+  // Foxglove endpoint (issue 19): frames a client may have waiting beyond the
+  // latest-wins ones (foxglove_write_queue.h) before it is dropped.
+  size_t foxglove_write_queue_limit = 256;
 };
 
 // True if a WebSocket upgrade with this Origin may proceed (docs/api.md): an
@@ -88,6 +93,8 @@ class Server {
 
   // Live messages to the WebSocket clients; valid for the server's lifetime.
   LiveHub& hub();
+  // Messages to the Foxglove WebSocket clients (issue 19); same lifetime.
+  FoxgloveHub& foxglove();
 
  private:
   struct Impl;

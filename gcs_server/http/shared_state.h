@@ -18,6 +18,7 @@
 
 #include "gcs_server/http/auth.h"
 #include "gcs_server/http/backend.h"
+#include "gcs_server/http/foxglove_hub.h"
 #include "gcs_server/http/live_hub.h"
 #include "gcs_server/http/request_handler.h"
 #include "gcs_server/http/server.h"
@@ -72,6 +73,7 @@ struct SharedState {
   Backend& backend;
   Authenticator& auth;
   LiveHub hub;
+  FoxgloveHub foxglove;  // Issue 19: the /foxglove endpoint's sessions.
   SessionRegistry sessions;
   std::atomic<bool> stopping{false};  // Set by Server::Stop(): no new requests or sessions.
 };

@@ -1,0 +1,82 @@
+// Fan-out of the Foxglove WebSocket endpoint (docs/api.md "Foxglove
+// WebSocket"): the channel registry (ids assigned on a topic's first message,
+// advertised to every session then), the latest message of each channel (sent
+// to a client when it subscribes, so a tile or a state is seen at once), and
+// the sessions, by weak_ptr as LiveHub holds its own.
+//
+// Thread-safety: safe for concurrent use. One mutex guards the registry and
+// the sink list and is held while the sinks are called: they only post to
+// their strands, and holding it keeps "advertise before the channel's first
+// message" and the join snapshot gap-free for every session.
+#ifndef CARTOMATIC_GCS_SERVER_HTTP_FOXGLOVE_HUB_H_
+#define CARTOMATIC_GCS_SERVER_HTTP_FOXGLOVE_HUB_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "gcs_server/http/foxglove_protocol.h"
+
+namespace cartomatic::gcs {
+
+struct FoxgloveMessage {
+  uint32_t channel = 0;
+  uint64_t log_time_ns = 0;  // Station clock (Unix epoch).
+  std::shared_ptr<const std::string> payload;
+  // A newer message of the channel replaces this one while it waits in a
+  // slow client's queue (poses, states, tiles); false: every one is sent.
+  bool latest_wins = true;
+};
+
+class FoxgloveSink {
+ public:
+  virtual ~FoxgloveSink() = default;
+  // An "advertise" text of channels new since the session joined.
+  virtual void DeliverAdvertise(std::shared_ptr<const std::string> json_text) = 0;
+  virtual void DeliverMessage(const FoxgloveMessage& message) = 0;
+};
+
+class FoxgloveHub {
+ public:
+  FoxgloveHub() = default;
+  FoxgloveHub(const FoxgloveHub&) = delete;
+  FoxgloveHub& operator=(const FoxgloveHub&) = delete;
+
+  // Publishes on `topic`, advertising it first when new.
+  void Publish(std::string_view topic, std::string_view schema_name, uint64_t log_time_ns,
+               std::string payload, bool latest_wins = true);
+
+  struct Joined {
+    std::string advertise;  // Every channel so far (an "advertise" text); empty if none.
+  };
+  // Adds a session; what it advertises first.
+  Joined Join(std::weak_ptr<FoxgloveSink> sink);
+  // The latest message of `channel`, if it exists and has one.
+  std::optional<FoxgloveMessage> Latest(uint32_t channel);
+  bool HasChannel(uint32_t channel);
+  std::vector<FoxgloveChannel> Channels();
+  size_t session_count();
+
+ private:
+  struct Entry {
+    FoxgloveChannel channel;
+    std::optional<FoxgloveMessage> latest;
+  };
+  std::vector<std::shared_ptr<FoxgloveSink>> LiveSinksLocked();
+
+  std::mutex mu_;
+  uint32_t next_id_ = 1;                                   // Guarded by mu_.
+  std::map<std::string, uint32_t, std::less<>> by_topic_;  // Guarded by mu_.
+  std::map<uint32_t, Entry> channels_;                     // Guarded by mu_.
+  std::vector<std::weak_ptr<FoxgloveSink>> sinks_;         // Guarded by mu_.
+};
+
+}  // namespace cartomatic::gcs
+
+#endif  // CARTOMATIC_GCS_SERVER_HTTP_FOXGLOVE_HUB_H_

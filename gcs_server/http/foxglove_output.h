@@ -1,0 +1,55 @@
+// The station's live output (ground_station.h LiveOutput) onto the Foxglove
+// hub (docs/api.md "Foxglove WebSocket"): per robot /robotN/pose
+// (foxglove.PoseInFrame), /robotN/path (foxglove.PosesInFrame),
+// /robotN/state (cartomatic.RobotState) and, from its keyframes,
+// /robotN/scan (foxglove.LaserScan); /fleet (cartomatic.FleetState),
+// /mission (cartomatic.Mission), /events (foxglove.Log), and one
+// foxglove.Grid channel per map tile, /map/tile/TX_TY, so that a map update
+// sends the changed tiles only. TeeOutput feeds it beside the dashboard's hub.
+#ifndef CARTOMATIC_GCS_SERVER_HTTP_FOXGLOVE_OUTPUT_H_
+#define CARTOMATIC_GCS_SERVER_HTTP_FOXGLOVE_OUTPUT_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "gcs_server/http/foxglove_hub.h"
+#include "gcs_server/station/ground_station.h"
+
+namespace cartomatic::gcs {
+
+// Thread-safe (the hub is); never blocks on a client.
+class FoxgloveOutput final : public LiveOutput {
+ public:
+  explicit FoxgloveOutput(FoxgloveHub& hub) : hub_(hub) {}
+
+  void PublishFleet(const FleetState& fleet) override;
+  void Publish(const LiveMessage& message) override;
+  void PublishTiles(int64_t mission, const TileBatch& tiles) override;
+  // A robot's keyframe (the station's scans): /robotN/scan.
+  void PublishKeyframe(int robot, const Keyframe& keyframe);
+
+ private:
+  FoxgloveHub& hub_;
+};
+
+// Both outputs, in order; borrowed.
+class TeeOutput final : public LiveOutput {
+ public:
+  explicit TeeOutput(std::vector<LiveOutput*> outputs) : outputs_(std::move(outputs)) {}
+  void PublishFleet(const FleetState& fleet) override {
+    for (LiveOutput* o : outputs_) o->PublishFleet(fleet);
+  }
+  void Publish(const LiveMessage& message) override {
+    for (LiveOutput* o : outputs_) o->Publish(message);
+  }
+  void PublishTiles(int64_t mission, const TileBatch& tiles) override {
+    for (LiveOutput* o : outputs_) o->PublishTiles(mission, tiles);
+  }
+
+ private:
+  std::vector<LiveOutput*> outputs_;
+};
+
+}  // namespace cartomatic::gcs
+
+#endif  // CARTOMATIC_GCS_SERVER_HTTP_FOXGLOVE_OUTPUT_H_

@@ -1,0 +1,201 @@
+// The Foxglove protocol's messages, the hub's advertise/latest rules and the
+// write queue's bounds, socket-free (the real client is tests/e2e/foxglove_e2e.mjs).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "gcs_server/http/foxglove_hub.h"
+#include "gcs_server/http/foxglove_output.h"
+#include "gcs_server/http/foxglove_protocol.h"
+#include "gcs_server/http/foxglove_write_queue.h"
+
+namespace cartomatic::gcs {
+namespace {
+
+using nlohmann::json;
+
+std::shared_ptr<const std::string> Text(std::string s) {
+  return std::make_shared<const std::string>(std::move(s));
+}
+
+TEST(FoxgloveProtocolTest, MessageDataFrameIsOpcodeIdTimestampPayload) {
+  const std::string frame = MessageDataFrame(0x01020304u, 0x1122334455667788ull, "{}");
+  ASSERT_EQ(frame.size(), 15u);
+  EXPECT_EQ(static_cast<uint8_t>(frame[0]), 0x01);
+  EXPECT_EQ(static_cast<uint8_t>(frame[1]), 0x04);  // Little-endian id.
+  EXPECT_EQ(static_cast<uint8_t>(frame[4]), 0x01);
+  EXPECT_EQ(static_cast<uint8_t>(frame[5]), 0x88);  // Little-endian timestamp.
+  EXPECT_EQ(static_cast<uint8_t>(frame[12]), 0x11);
+  EXPECT_EQ(frame.substr(13), "{}");
+}
+
+TEST(FoxgloveProtocolTest, Base64MatchesRfc4648Vectors) {
+  EXPECT_EQ(Base64(""), "");
+  EXPECT_EQ(Base64("f"), "Zg==");
+  EXPECT_EQ(Base64("fo"), "Zm8=");
+  EXPECT_EQ(Base64("foo"), "Zm9v");
+  EXPECT_EQ(Base64("foobar"), "Zm9vYmFy");
+}
+
+TEST(FoxgloveProtocolTest, ParsesSubscribeAndUnsubscribe) {
+  auto sub = ParseFoxgloveClientMessage(
+      R"({"op":"subscribe","subscriptions":[{"id":7,"channelId":3},{"id":8,"channelId":4}]})");
+  ASSERT_TRUE(sub.ok()) << sub.status().ToString();
+  const auto& s = std::get<FoxgloveSubscribe>(*sub);
+  ASSERT_EQ(s.subscriptions.size(), 2u);
+  EXPECT_EQ(s.subscriptions[1].subscription, 8u);
+  EXPECT_EQ(s.subscriptions[1].channel, 4u);
+  auto unsub = ParseFoxgloveClientMessage(R"({"op":"unsubscribe","subscriptionIds":[7]})");
+  ASSERT_TRUE(unsub.ok());
+  EXPECT_EQ(std::get<FoxgloveUnsubscribe>(*unsub).subscriptions, std::vector<uint32_t>{7});
+}
+
+TEST(FoxgloveProtocolTest, RefusesBadMessagesNamingTheProblem) {
+  auto expect_error = [](std::string_view text, std::string_view needle) {
+    auto r = ParseFoxgloveClientMessage(text);
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_THAT(r.status().message(), ::testing::HasSubstr(std::string(needle))) << text;
+  };
+  expect_error("{", "malformed JSON");
+  expect_error("[]", "JSON object");
+  expect_error(R"({"op":"advertise"})", "not supported");
+  expect_error(R"({"op":"subscribe"})", "'subscriptions'");
+  expect_error(R"({"op":"subscribe","subscriptions":[{"id":1}]})", "'channelId'");
+  expect_error(R"({"op":"subscribe","subscriptions":[{"id":-1,"channelId":1}]})", "'id'");
+  expect_error(R"({"op":"subscribe","subscriptions":[{"id":4294967296,"channelId":1}]})",
+               "32 bits");
+  expect_error(R"({"op":"unsubscribe","subscriptionIds":["a"]})", "32-bit");
+}
+
+TEST(FoxgloveProtocolTest, PoseIsAQuaternionAboutZInTheMapFrame) {
+  RobotStatus status;
+  status.robot = 2;
+  status.stamp = TimeFromSeconds(12.25);
+  status.pose = Pose2(1.5, -2.0, M_PI / 2);
+  const json pose = json::parse(PoseInFrameJson(status));
+  EXPECT_EQ(pose["frame_id"], "map");
+  EXPECT_EQ(pose["timestamp"]["sec"], 12);
+  EXPECT_EQ(pose["timestamp"]["nsec"], 250000000);
+  EXPECT_DOUBLE_EQ(pose["pose"]["position"]["x"].get<double>(), 1.5);
+  EXPECT_NEAR(pose["pose"]["orientation"]["z"].get<double>(), std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(pose["pose"]["orientation"]["w"].get<double>(), std::sqrt(0.5), 1e-12);
+}
+
+TEST(FoxgloveProtocolTest, TileGridPlacesTheTileAndEncodesItsCells) {
+  mapping::VersionedTile tile;
+  tile.tile.key = {2, -1};
+  tile.tile.resolution = 0.05;
+  tile.tile.cells.fill(255);
+  tile.tile.cells[0] = 0;
+  tile.tile.cells[1] = 100;
+  tile.t = 3.0;
+  const json grid = json::parse(TileGridJson(tile));
+  EXPECT_EQ(grid["column_count"], 64);
+  EXPECT_EQ(grid["row_stride"], 64);
+  EXPECT_EQ(grid["fields"][0]["type"], 1);
+  EXPECT_NEAR(grid["pose"]["position"]["x"].get<double>(), 6.4, 1e-9);
+  EXPECT_NEAR(grid["pose"]["position"]["y"].get<double>(), -3.2, 1e-9);
+  const std::string data = grid["data"];
+  EXPECT_EQ(data.size(), 4096u / 3 * 4 + 4);  // 4096 bytes, padded.
+  EXPECT_EQ(data.substr(0, 4), Base64(std::string("\x00\x64\xff", 3)));
+}
+
+TEST(FoxgloveProtocolTest, AdvertiseCarriesEachChannelsSchema) {
+  const json ad = json::parse(AdvertiseJson({{3, "/robot0/scan", "foxglove.LaserScan"}}));
+  EXPECT_EQ(ad["op"], "advertise");
+  ASSERT_EQ(ad["channels"].size(), 1u);
+  EXPECT_EQ(ad["channels"][0]["encoding"], "json");
+  const json schema = json::parse(ad["channels"][0]["schema"].get<std::string>());
+  EXPECT_TRUE(schema["properties"].contains("ranges"));
+  for (const char* name : {"foxglove.PoseInFrame", "foxglove.PosesInFrame", "foxglove.Grid",
+                           "foxglove.Log", "cartomatic.RobotState", "cartomatic.FleetState"}) {
+    EXPECT_FALSE(json::parse(FoxgloveSchema(name)).is_discarded()) << name;
+  }
+}
+
+class RecordingSink : public FoxgloveSink {
+ public:
+  void DeliverAdvertise(std::shared_ptr<const std::string> text) override {
+    advertised.push_back(*text);
+  }
+  void DeliverMessage(const FoxgloveMessage& m) override { messages.push_back(m); }
+  std::vector<std::string> advertised;
+  std::vector<FoxgloveMessage> messages;
+};
+
+TEST(FoxgloveHubTest, AdvertisesANewTopicOnceAndKeepsItsLatestMessage) {
+  FoxgloveHub hub;
+  auto sink = std::make_shared<RecordingSink>();
+  EXPECT_TRUE(hub.Join(sink).advertise.empty());
+  hub.Publish("/a", "foxglove.Log", 1, "one");
+  hub.Publish("/a", "foxglove.Log", 2, "two");
+  hub.Publish("/b", "foxglove.Grid", 3, "three");
+  EXPECT_EQ(sink->advertised.size(), 2u);
+  ASSERT_EQ(sink->messages.size(), 3u);
+  EXPECT_EQ(sink->messages[0].channel, sink->messages[1].channel);
+  EXPECT_NE(sink->messages[0].channel, sink->messages[2].channel);
+  ASSERT_TRUE(hub.Latest(sink->messages[0].channel).has_value());
+  EXPECT_EQ(*hub.Latest(sink->messages[0].channel)->payload, "two");
+  // A later session is told every channel at once.
+  auto late = std::make_shared<RecordingSink>();
+  EXPECT_EQ(json::parse(hub.Join(late).advertise)["channels"].size(), 2u);
+  EXPECT_EQ(hub.session_count(), 2u);
+  sink.reset();
+  EXPECT_EQ(hub.session_count(), 1u);
+}
+
+TEST(FoxgloveOutputTest, AMapUpdateSendsOnlyTheChangedTiles) {
+  FoxgloveHub hub;
+  FoxgloveOutput output(hub);
+  auto sink = std::make_shared<RecordingSink>();
+  hub.Join(sink);
+  TileBatch batch(2);
+  batch[0].tile.key = {0, 0};
+  batch[1].tile.key = {1, 0};
+  output.PublishTiles(1, batch);
+  output.PublishTiles(1, TileBatch{batch[1]});
+  EXPECT_EQ(hub.Channels().size(), 2u);
+  ASSERT_EQ(sink->messages.size(), 3u);
+  // One tile's message: 4096 cells in base64 plus the Grid's fields.
+  EXPECT_LT(sink->messages[2].payload->size(), 6000u);
+}
+
+std::vector<std::string> Drain(FoxgloveWriteQueue& queue) {
+  std::vector<std::string> sent;
+  while (const auto* frame = queue.StartWrite()) {
+    sent.push_back(*frame->data);
+    queue.FinishWrite();
+  }
+  return sent;
+}
+
+TEST(FoxgloveWriteQueueTest, ANewerMessageOfASubscriptionReplacesTheWaitingOne) {
+  FoxgloveWriteQueue queue(4);
+  ASSERT_TRUE(queue.Push(Text("a1"), true, 1, true));
+  ASSERT_NE(queue.StartWrite(), nullptr);  // a1 in flight: never touched.
+  ASSERT_TRUE(queue.Push(Text("a2"), true, 1, true));
+  ASSERT_TRUE(queue.Push(Text("b1"), true, 2, true));
+  ASSERT_TRUE(queue.Push(Text("a3"), true, 1, true));
+  queue.FinishWrite();
+  EXPECT_THAT(Drain(queue), ::testing::ElementsAre("a3", "b1"));
+}
+
+TEST(FoxgloveWriteQueueTest, RefusesBeyondTheLimitButNotSnapshots) {
+  FoxgloveWriteQueue queue(2);
+  ASSERT_TRUE(queue.Push(Text("e1"), false, 0, true));
+  ASSERT_TRUE(queue.Push(Text("e2"), false, 0, true));
+  EXPECT_FALSE(queue.Push(Text("e3"), false, 0, true));
+  EXPECT_TRUE(queue.Push(Text("snap"), true, 0, false));
+  EXPECT_TRUE(queue.Push(Text("e2'"), false, 0, false));
+  queue.DropKey(0);  // Key 0 is "never coalesced": DropKey(0) drops the unkeyed frames.
+  EXPECT_EQ(queue.counted(), 0u);
+  EXPECT_TRUE(Drain(queue).empty());
+}
+
+}  // namespace
+}  // namespace cartomatic::gcs

@@ -1,0 +1,119 @@
+// What the Foxglove e2e test and benchmark share: the mission with its ground
+// station (`cartomatic mission --operator`, started by the test through the
+// REST API), and a Foxglove WebSocket client from the npm package
+// @foxglove/ws-protocol (the library Foxglove's own viewer is built on) over
+// the `ws` package, decoding each JSON message.
+import { spawn } from 'node:child_process';
+import { createRequire } from 'node:module';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+export const root = path.resolve(here, '..', '..');
+const require = createRequire(path.join(root, 'web', 'package.json'));
+
+export function loadClientLibraries() {
+  const { FoxgloveClient } = require('@foxglove/ws-protocol');
+  const WebSocket = require('ws');
+  return { FoxgloveClient, WebSocket };
+}
+
+export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+export async function until(what, probe, timeoutMs) {
+  const deadline = Date.now() + timeoutMs;
+  for (;;) {
+    const value = await probe();
+    if (value) return value;
+    if (Date.now() > deadline) throw new Error(`timed out waiting for ${what}`);
+    await sleep(100);
+  }
+}
+
+// Starts `cartomatic mission --operator` and resolves its dashboard URL and
+// token once printed; `stop()` ends it (SIGINT, then SIGKILL after 60 s).
+export async function startMission({ bin, domain, robots, out, world }) {
+  const child = spawn(path.join(bin, 'cartomatic'), [
+    'mission', ...world, '--robots', String(robots), '--time-limit', '1800',
+    '--operator', '--gcs-port', '0', '--domain', String(domain), '--out', out,
+  ], { stdio: ['ignore', 'pipe', 'pipe'] });
+  let log = '';
+  child.stdout.on('data', (d) => { log += d; });
+  child.stderr.on('data', (d) => { log += d; });
+  const exited = new Promise((resolve) => child.on('exit', (code, signal) => resolve({ code, signal })));
+  const stop = async () => {
+    child.kill('SIGINT');
+    const killer = setTimeout(() => child.kill('SIGKILL'), 60000);
+    const result = await exited;
+    clearTimeout(killer);
+    return result;
+  };
+  try {
+    const url = await until('the dashboard URL', () => log.match(/Dashboard: (http:\/\/[^\s]+)/)?.[1], 180000);
+    const token = log.match(/Operator token: ([0-9a-f]+)/)[1];
+    return { url: url.replace(/\/+$/, ''), token, stop, log: () => log };
+  } catch (e) {
+    await stop();
+    throw new Error(`${e.message}\n${log}`);
+  }
+}
+
+export async function api(base, token, method, route, body) {
+  const response = await fetch(base + route, {
+    method,
+    headers: { Authorization: `Bearer ${token}`, ...(body !== undefined ? { 'Content-Type': 'application/json' } : {}) },
+    body: body !== undefined ? JSON.stringify(body) : undefined,
+  });
+  const type = response.headers.get('content-type') ?? '';
+  const data = type.includes('json') ? await response.json() : Buffer.from(await response.arrayBuffer());
+  if (!response.ok) throw new Error(`${method} ${route}: ${response.status} ${JSON.stringify(data)}`);
+  return data;
+}
+
+// A Foxglove client that subscribes to every advertised channel whose topic
+// `want(topic)` accepts and hands each decoded message to `onMessage(topic,
+// value, event)`. Resolves once the server's serverInfo arrived.
+export function connectFoxglove(wsUrl, { want = () => true, onMessage, headers } = {}) {
+  const { FoxgloveClient, WebSocket } = loadClientLibraries();
+  const ws = new WebSocket(wsUrl, [FoxgloveClient.SUPPORTED_SUBPROTOCOL], { headers });
+  const client = new FoxgloveClient({ ws });
+  const decoder = new TextDecoder();
+  const state = { client, ws, channels: new Map(), topicOfSub: new Map(), subOfTopic: new Map(), serverInfo: null, statuses: [] };
+  client.on('advertise', (channels) => {
+    for (const channel of channels) {
+      state.channels.set(channel.id, channel);
+      if (!want(channel.topic) || state.subOfTopic.has(channel.topic)) continue;
+      const sub = client.subscribe(channel.id);
+      state.topicOfSub.set(sub, channel.topic);
+      state.subOfTopic.set(channel.topic, sub);
+    }
+  });
+  client.on('status', (s) => state.statuses.push(s));
+  client.on('message', (event) => {
+    const topic = state.topicOfSub.get(event.subscriptionId);
+    if (topic === undefined || !onMessage) return;
+    const bytes = new Uint8Array(event.data.buffer, event.data.byteOffset, event.data.byteLength);
+    onMessage(topic, JSON.parse(decoder.decode(bytes)), event);
+  });
+  return new Promise((resolve, reject) => {
+    client.on('serverInfo', (info) => { state.serverInfo = info; resolve(state); });
+    client.on('error', (e) => reject(e instanceof Error ? e : new Error(String(e?.message ?? e))));
+    client.on('close', (e) => reject(new Error(`closed before serverInfo: ${e?.code ?? ''}`)));
+  });
+}
+
+// The HTTP status a refused upgrade answers with (or 101 when accepted).
+export function upgradeStatus(wsUrl, { protocols, headers } = {}) {
+  const { WebSocket } = loadClientLibraries();
+  return new Promise((resolve) => {
+    const ws = new WebSocket(wsUrl, protocols, { headers });
+    ws.on('unexpected-response', (_req, res) => { resolve(res.statusCode); ws.terminate(); });
+    ws.on('open', () => { resolve(101); ws.close(); });
+    ws.on('error', () => resolve(-1));
+  });
+}
+
+export function percentile(sorted, p) {
+  if (sorted.length === 0) return NaN;
+  return sorted[Math.min(sorted.length - 1, Math.floor((p / 100) * sorted.length))];
+}

@@ -1,0 +1,160 @@
+// End-to-end test of the ground station's Foxglove WebSocket endpoint (issue
+// 19 §1) with the npm package @foxglove/ws-protocol as a real client:
+// `cartomatic mission --operator` runs gcs-server, the simulator and the
+// robots on DDS; the test starts the mission through the REST API, connects
+// to /foxglove with the token in the URL (what Foxglove's "Open connection"
+// sends), subscribes to every channel, and checks the decoded messages
+// against the fleet's state as GET /api/v1/fleet and the tiles route give it:
+// poses, modes, planned paths, scans, map tiles. It also checks the
+// refusals (no token, a foreign Origin, no subprotocol) and unsubscribe.
+// Time is budgeted in mission (simulated) seconds from the /fleet channel.
+//
+//   node tests/e2e/foxglove_e2e.mjs --bin BUILD/bin --out DIR [--domain 79]
+//
+// Exit 0 = pass, 1 = fail, 77 = skipped (client packages not installed).
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { api, connectFoxglove, loadClientLibraries, root, sleep, startMission, until, upgradeStatus } from './foxglove_client.mjs';
+
+const args = Object.fromEntries(
+  process.argv.slice(2).reduce((pairs, a, i, all) => (a.startsWith('--') ? [...pairs, [a.slice(2), all[i + 1]]] : pairs), []));
+const bin = args.bin ?? path.join(root, 'build', 'bin');
+const out = path.resolve(args.out ?? path.join(os.tmpdir(), 'foxglove_e2e'));
+const domain = args.domain ?? '79';
+const ROBOTS = 2;
+const MISSION_S = Number(args['mission-s'] ?? 60);  // Simulated seconds of mission watched.
+const WALL_CAP_MS = 400000;                          // Only a guard against a hung mission.
+
+try {
+  loadClientLibraries();
+} catch (e) {
+  console.log(`SKIP: @foxglove/ws-protocol or ws not installed in web/node_modules (npm ci in web/): ${e.message}`);
+  process.exit(77);
+}
+fs.rmSync(out, { recursive: true, force: true });
+fs.mkdirSync(out, { recursive: true });
+const log = (s) => console.log(`[foxglove_e2e] ${s}`);
+const failures = [];
+const check = (ok, what) => { if (!ok) failures.push(what); log(`${ok ? 'ok  ' : 'FAIL'} ${what}`); };
+
+const mission = await startMission({ bin, domain, robots: ROBOTS, out: path.join(out, 'mission'),
+  world: ['--generate-building', '5', '--seed', '3'] });
+let exitCode = 1;
+let fox;
+try {
+  const base = mission.url;
+  const wsBase = base.replace(/^http/, 'ws') + '/foxglove';
+  const { FoxgloveClient } = loadClientLibraries();
+  const proto = [FoxgloveClient.SUPPORTED_SUBPROTOCOL];
+
+  // --- refusals: the dashboard's authentication and Origin rule ---
+  check(await upgradeStatus(wsBase, { protocols: proto }) === 401, 'no token: 401');
+  check(await upgradeStatus(`${wsBase}?token=${'0'.repeat(32)}`, { protocols: proto }) === 401, 'wrong token: 401');
+  check(await upgradeStatus(`${wsBase}?token=${mission.token}`, { protocols: proto, headers: { Origin: 'http://evil.example' } }) === 403,
+    'foreign Origin: 403');
+  check(await upgradeStatus(`${wsBase}?token=${mission.token}`, { protocols: ['chat'] }) === 400, 'no foxglove subprotocol: 400');
+  check(await upgradeStatus(wsBase, { protocols: proto, headers: { Authorization: `Bearer ${mission.token}` } }) === 101,
+    'bearer token header: accepted');
+
+  // --- the mission ---
+  const started = await api(base, mission.token, 'POST', '/api/v1/missions', { robots: ROBOTS });
+  const missionId = started.id;
+  log(`mission ${missionId} started`);
+
+  const byTopic = new Map();  // topic -> [{value, bytes, at}]
+  fox = await connectFoxglove(`${wsBase}?token=${mission.token}`, {
+    onMessage: (topic, value, event) => {
+      if (!byTopic.has(topic)) byTopic.set(topic, []);
+      byTopic.get(topic).push({ value, bytes: event.data.byteLength, at: Date.now() });
+    },
+  });
+  check(fox.ws.protocol === 'foxglove.websocket.v1', `subprotocol negotiated (${fox.ws.protocol})`);
+  check(fox.serverInfo?.name === 'cartomatic-gcs', 'serverInfo names the station');
+  const latest = (topic) => byTopic.get(topic)?.at(-1)?.value;
+  const missionT = () => latest('/fleet')?.t ?? 0;
+  const wallStart = Date.now();
+  await until(`${MISSION_S} s of mission`, () => missionT() >= MISSION_S || Date.now() - wallStart > WALL_CAP_MS, WALL_CAP_MS + 5000);
+  check(missionT() >= MISSION_S, `mission ran ${missionT().toFixed(1)} s (simulated) while watched`);
+
+  // --- channels and schemas ---
+  const topics = [...fox.channels.values()].map((c) => c.topic);
+  const schemaOf = new Map([...fox.channels.values()].map((c) => [c.topic, c.schemaName]));
+  for (let r = 0; r < ROBOTS; ++r) {
+    for (const [leaf, schema] of [['pose', 'foxglove.PoseInFrame'], ['path', 'foxglove.PosesInFrame'], ['state', 'cartomatic.RobotState'], ['scan', 'foxglove.LaserScan']]) {
+      const topic = `/robot${r}/${leaf}`;
+      check(schemaOf.get(topic) === schema && (byTopic.get(topic)?.length ?? 0) > 0,
+        `${topic} advertised as ${schema} and received (${byTopic.get(topic)?.length ?? 0} messages)`);
+    }
+  }
+  const tileTopics = topics.filter((t) => t.startsWith('/map/tile/'));
+  check(tileTopics.length >= 4 && tileTopics.every((t) => schemaOf.get(t) === 'foxglove.Grid'), `${tileTopics.length} map tiles as foxglove.Grid channels`);
+  check(fox.statuses.filter((s) => s.level === 2).length === 0, 'no error status from the server');
+
+  // --- poses and modes against GET /api/v1/fleet ---
+  const fleet = await api(base, mission.token, 'GET', '/api/v1/fleet');
+  await sleep(1000);  // Whatever the REST answer saw has reached the socket by now.
+  for (const robot of fleet.robots) {
+    const poses = byTopic.get(`/robot${robot.id}/pose`) ?? [];
+    const match = poses.slice(-200).some(({ value: p }) => {
+      const yaw = 2 * Math.atan2(p.pose.orientation.z, p.pose.orientation.w);
+      const dTheta = Math.abs(Math.atan2(Math.sin(yaw - robot.theta), Math.cos(yaw - robot.theta)));
+      return p.frame_id === 'map' && Math.hypot(p.pose.position.x - robot.x, p.pose.position.y - robot.y) < 0.002 && dTheta < 0.002;
+    });
+    check(match, `robot ${robot.id}: a Foxglove pose equals the REST fleet's (${robot.x}, ${robot.y}, ${robot.theta})`);
+    const states = (byTopic.get(`/robot${robot.id}/state`) ?? []).slice(-200).map((s) => s.value);
+    check(states.some((s) => s.mode === robot.mode && s.id === robot.id), `robot ${robot.id}: state channel reports mode ${robot.mode}`);
+    const paths = (byTopic.get(`/robot${robot.id}/path`) ?? []).map((s) => s.value);
+    check(paths.some((p) => p.poses.length >= 2), `robot ${robot.id}: a planned path of >= 2 poses`);
+    // Every scan sits at the robot (its LIDAR mount is on the robot) and has returns.
+    const scans = (byTopic.get(`/robot${robot.id}/scan`) ?? []).map((s) => s.value);
+    const goodScans = scans.filter((s) => s.ranges.length > 100 && s.ranges.some((r) => r !== null && r > 0) && s.end_angle > s.start_angle);
+    check(scans.length > 0 && goodScans.length === scans.length, `robot ${robot.id}: ${scans.length} laser scans with returns`);
+  }
+
+  // --- unsubscribe: no more /fleet messages ---
+  const fleetSub = fox.subOfTopic.get('/fleet');
+  fox.client.unsubscribe(fleetSub);
+  await sleep(500);
+  const fleetCount = byTopic.get('/fleet').length;
+  await sleep(1500);
+  check(byTopic.get('/fleet').length === fleetCount, 'unsubscribe stops /fleet');
+
+  // --- tiles against the tiles route, once the map stops changing ---
+  await api(base, mission.token, 'POST', `/api/v1/missions/${missionId}/abort`, {});
+  await sleep(4000);
+  const frame = await api(base, mission.token, 'GET', `/api/v1/missions/${missionId}/tiles`);
+  const view = new DataView(frame.buffer, frame.byteOffset, frame.byteLength);
+  const n = view.getUint32(8, true);
+  let same = 0;
+  let present = 0;
+  for (let k = 0; k < n; ++k) {
+    const o = 16 + k * 4128;
+    const tx = view.getInt32(o, true);
+    const ty = view.getInt32(o + 4, true);
+    const res = view.getFloat32(o + 16, true);
+    const grid = latest(`/map/tile/${tx}_${ty}`);
+    if (!grid) continue;
+    ++present;
+    const cells = Buffer.from(grid.data, 'base64');
+    const placed = Math.abs(grid.pose.position.x - tx * 64 * res) < 1e-6 && Math.abs(grid.pose.position.y - ty * 64 * res) < 1e-6;
+    if (placed && cells.length === 4096 && cells.equals(frame.subarray(o + 32, o + 32 + 4096))) ++same;
+  }
+  check(n > 0 && present === n, `every one of the ${n} REST tiles has a Foxglove tile channel with data (${present})`);
+  check(same >= 0.95 * n, `${same}/${n} Foxglove tiles equal the REST tiles cell for cell`);
+  const tileMessages = tileTopics.flatMap((t) => byTopic.get(t) ?? []);
+  const meanBytes = tileMessages.reduce((a, m) => a + m.bytes, 0) / Math.max(1, tileMessages.length);
+  log(`map updates: ${tileMessages.length} tile messages, mean ${meanBytes.toFixed(0)} bytes each (the whole map would be ${n} tiles)`);
+  check(meanBytes < 6500, 'a tile update is one tile (< 6.5 kB), not the whole map');
+  exitCode = failures.length === 0 ? 0 : 1;
+} catch (e) {
+  log(`FAIL ${e.stack ?? e}`);
+  fs.writeFileSync(path.join(out, 'mission.log'), mission.log());
+  exitCode = 1;
+} finally {
+  fox?.client.close();
+  await mission.stop();
+}
+if (failures.length) log(`${failures.length} check(s) failed: ${failures.join('; ')}`);
+log(exitCode === 0 ? 'PASS' : 'FAIL');
+process.exit(exitCode);
