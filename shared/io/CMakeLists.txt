@@ -18,8 +18,20 @@ cartomatic_library(cartomatic_io LAYER adapter
     line_plot.cpp
     zip_archive.cpp
     keyframe_journal.cpp
+    mcap_writer.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_mapping
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
+# Issue 19 §2: MCAP chunks compressed with zstd when Debian's libzstd-dev is
+# installed (deploy installs it); without it the writer offers no compression.
+find_path(CARTOMATIC_ZSTD_INCLUDE zstd.h)
+find_library(CARTOMATIC_ZSTD_LIBRARY zstd)
+if(CARTOMATIC_ZSTD_INCLUDE AND CARTOMATIC_ZSTD_LIBRARY)
+  target_compile_definitions(cartomatic_io PRIVATE CARTOMATIC_HAVE_ZSTD=1)
+  target_include_directories(cartomatic_io SYSTEM PRIVATE ${CARTOMATIC_ZSTD_INCLUDE})
+  target_link_libraries(cartomatic_io PRIVATE ${CARTOMATIC_ZSTD_LIBRARY})
+else()
+  message(STATUS "libzstd not found: MCAP files are written uncompressed")
+endif()
 
 add_unit_test(NAME io_file_util_test SOURCES file_util_test.cpp DEPS cartomatic_io)
 add_unit_test(NAME io_text_fields_test SOURCES text_fields_test.cpp DEPS cartomatic_io)
@@ -39,3 +51,6 @@ add_unit_test(NAME io_line_plot_test SOURCES line_plot_test.cpp
 add_unit_test(NAME io_zip_archive_test SOURCES zip_archive_test.cpp DEPS cartomatic_io)
 add_unit_test(NAME io_pose_graph_io_test SOURCES pose_graph_io_test.cpp DEPS cartomatic_io)
 add_unit_test(NAME io_keyframe_journal_test SOURCES keyframe_journal_test.cpp DEPS cartomatic_io)
+# Issue 19 §2: the MCAP writer's records read back field by field (the npm
+# reader @mcap/core checks the exported files in tests/e2e/mcap_readback.mjs).
+add_unit_test(NAME io_mcap_writer_test SOURCES mcap_writer_test.cpp DEPS cartomatic_io ZLIB::ZLIB)
