@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "gcs_server/app/mission_mcap.h"
 #include "gcs_server/http/json_views.h"
 #include "gcs_server/station/store_rows.h"
 #include "shared/io/ply_writer.h"
@@ -162,6 +163,8 @@ const std::vector<MissionExport>& MissionExports() {
        B::kIfAvailable},
       {"mission.json", "-mission.json", "application/json", &ExportMissionJson, B::kRequired,
        /*download=*/false},
+      // Issue 19 §2: the mission as an MCAP recording (mission_mcap.h).
+      {"mission.mcap", ".mcap", "application/octet-stream", &ExportMissionMcap, B::kRequired},
       {"bundle.zip", ".zip", "application/zip", &ExportBundleZip, B::kNo},
   };
   return kExports;

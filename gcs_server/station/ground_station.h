@@ -185,6 +185,9 @@ class GroundStation {
       int64_t mission,
       mapping::ColorMap3d::PointKind kind = mapping::ColorMap3d::PointKind::kMean) const;
   std::optional<StationMap3dStats> Map3dStats(int64_t mission) const;
+  // Issue 19 §2 (mission.mcap's scans): the mission's stored keyframes, read
+  // from the store outside the lock (station_recording_glue.cpp).
+  Result<std::vector<KeyframeRow>> StoredKeyframes(int64_t mission) const;
 
   // For tests and the final report.
   std::optional<int64_t> live_mission() const;

@@ -15,6 +15,7 @@
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
+import { loadMcapLibraries, readMcap } from './mcap_readback.mjs';
 import { api, connectFoxglove, loadClientLibraries, root, sleep, startMission, until, upgradeStatus } from './foxglove_client.mjs';
 
 const args = Object.fromEntries(
@@ -146,6 +147,39 @@ try {
   const meanBytes = tileMessages.reduce((a, m) => a + m.bytes, 0) / Math.max(1, tileMessages.length);
   log(`map updates: ${tileMessages.length} tile messages, mean ${meanBytes.toFixed(0)} bytes each (the whole map would be ${n} tiles)`);
   check(meanBytes < 6500, 'a tile update is one tile (< 6.5 kB), not the whole map');
+
+  // --- mission.mcap (issue 19 §2), read back with @mcap/core ---
+  let mcapLibs = true;
+  try { loadMcapLibraries(); } catch { mcapLibs = false; log('SKIP mission.mcap checks: @mcap/core or fzstd missing'); }
+  if (mcapLibs) {
+    const t0 = performance.now();
+    const mcap = await api(base, mission.token, 'GET', `/api/v1/missions/${missionId}/mission.mcap`);
+    const exportMs = performance.now() - t0;
+    fs.writeFileSync(path.join(out, 'mission.mcap'), mcap);
+    const bundle = await api(base, mission.token, 'GET', `/api/v1/missions/${missionId}/bundle.zip`);
+    log(`mission.mcap: ${mcap.length} bytes in ${exportMs.toFixed(0)} ms (bundle.zip ${bundle.length} bytes)`);
+    check(bundle.includes(Buffer.from(`mission-${missionId}/mission.mcap`)), 'bundle.zip holds mission.mcap');
+    const read = await readMcap(new Uint8Array(mcap));
+    check(read.problems.length === 0, `mission.mcap reads back consistently (${read.problems.join('; ') || 'indexes, statistics, CRCs'})`);
+    const trajectories = await api(base, mission.token, 'GET', `/api/v1/missions/${missionId}/trajectories.json`);
+    const events = await api(base, mission.token, 'GET', `/api/v1/missions/${missionId}/events.json`);
+    for (let r = 0; r < ROBOTS; ++r) {
+      const rows = trajectories.robots[String(r)] ?? [];
+      const pose = read.channels.get(`/robot${r}/pose`);
+      check(pose?.schema === 'foxglove.PoseInFrame' && pose.count === rows.length && rows.length > 10,
+        `mission.mcap /robot${r}/pose: ${pose?.count} messages = ${rows.length} trajectory samples`);
+      check(pose && Math.abs(Number(pose.start) / 1e9 - rows[0][0]) < 1e-6 && Math.abs(Number(pose.end) / 1e9 - rows.at(-1)[0]) < 1e-6,
+        `mission.mcap /robot${r}/pose spans the trajectory's time range`);
+      check((read.channels.get(`/robot${r}/scan`)?.count ?? 0) > 0, `mission.mcap /robot${r}/scan has scans`);
+      check(read.channels.get(`/robot${r}/state`)?.count === rows.length, `mission.mcap /robot${r}/state: one per pose`);
+    }
+    const logged = (read.channels.get('/events')?.count ?? 0) + (read.channels.get('/commands')?.count ?? 0);
+    check(logged === events.events.length && (read.channels.get('/commands')?.count ?? 0) > 0,
+      `mission.mcap events + commands = ${logged}, events.json ${events.events.length}`);
+    const mcapTiles = [...read.channels.keys()].filter((t) => t.startsWith('/map/tile/'));
+    check(mcapTiles.length === n, `mission.mcap has a channel per map tile (${mcapTiles.length} of ${n})`);
+    check(read.channels.get('/mission')?.count === 1, 'mission.mcap /mission: the mission as it ended');
+  }
   exitCode = failures.length === 0 ? 0 : 1;
 } catch (e) {
   log(`FAIL ${e.stack ?? e}`);
