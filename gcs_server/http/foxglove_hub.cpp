@@ -35,7 +35,9 @@ void FoxgloveHub::Publish(std::string_view topic, std::string_view schema_name,
   FoxgloveMessage message{id, log_time_ns, std::make_shared<const std::string>(std::move(payload)),
                           latest_wins};
   channels_[id].latest = message;
-  for (const auto& sink : sinks) sink->DeliverMessage(message);
+  for (const auto& sink : sinks) {
+    if (sink->Wants(id)) sink->DeliverMessage(message);
+  }
 }
 
 FoxgloveHub::Joined FoxgloveHub::Join(std::weak_ptr<FoxgloveSink> sink) {

@@ -40,6 +40,9 @@ class FoxgloveSink {
   // An "advertise" text of channels new since the session joined.
   virtual void DeliverAdvertise(std::shared_ptr<const std::string> json_text) = 0;
   virtual void DeliverMessage(const FoxgloveMessage& message) = 0;
+  // Whether the session subscribes to `channel` now (any thread; the hub
+  // posts a message only to the sessions that want it).
+  virtual bool Wants(uint32_t channel) const = 0;
 };
 
 class FoxgloveHub {

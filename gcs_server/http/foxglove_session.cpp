@@ -119,6 +119,11 @@ void FoxgloveSession::DeliverMessage(const FoxgloveMessage& message) {
   });
 }
 
+bool FoxgloveSession::Wants(uint32_t channel) const {
+  std::lock_guard<std::mutex> lock(wanted_mu_);
+  return wanted_.count(channel) > 0;
+}
+
 void FoxgloveSession::Shutdown(bool hard) {
   net::post(executor_, [self = shared_from_this(), hard] {
     if (self->closed_) return;
@@ -192,6 +197,10 @@ void FoxgloveSession::HandleMessage(const std::string& text, bool binary) {
       }
       channel_of_[entry.subscription] = entry.channel;
       subscribers_.emplace(entry.channel, entry.subscription);
+      {
+        std::lock_guard<std::mutex> lock(wanted_mu_);
+        wanted_.insert(entry.channel);
+      }
       if (auto latest = state_->foxglove.Latest(entry.channel)) {
         SendMessage(entry.subscription, *latest, /*snapshot=*/true);
       }
@@ -205,6 +214,8 @@ void FoxgloveSession::HandleMessage(const std::string& text, bool binary) {
     for (auto s = first; s != last; ++s) {
       if (s->second == subscription) {
         subscribers_.erase(s);
+        std::lock_guard<std::mutex> lock(wanted_mu_);
+        wanted_.erase(wanted_.find(it->second));
         break;
       }
     }

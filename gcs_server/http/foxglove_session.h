@@ -18,6 +18,8 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <string>
 
 #include "gcs_server/http/foxglove_hub.h"
@@ -46,6 +48,7 @@ class FoxgloveSession : public std::enable_shared_from_this<FoxgloveSession>,
 
   void DeliverAdvertise(std::shared_ptr<const std::string> json_text) override;
   void DeliverMessage(const FoxgloveMessage& message) override;
+  bool Wants(uint32_t channel) const override;
   void Shutdown(bool hard) override;
 
  private:
@@ -75,6 +78,9 @@ class FoxgloveSession : public std::enable_shared_from_this<FoxgloveSession>,
   FoxgloveWriteQueue queue_;
   std::map<uint32_t, uint32_t> channel_of_;        // Subscription id -> channel.
   std::multimap<uint32_t, uint32_t> subscribers_;  // Channel -> subscription ids.
+  // The channels of subscribers_, for Wants() from the hub's thread.
+  mutable std::mutex wanted_mu_;
+  std::multiset<uint32_t> wanted_;  // Guarded by wanted_mu_.
   bool accepted_ = false;
   bool closing_ = false;
   bool closed_ = false;

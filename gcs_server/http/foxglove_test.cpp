@@ -124,6 +124,8 @@ class RecordingSink : public FoxgloveSink {
     advertised.push_back(*text);
   }
   void DeliverMessage(const FoxgloveMessage& m) override { messages.push_back(m); }
+  bool Wants(uint32_t channel) const override { return channel != unwanted; }
+  uint32_t unwanted = 0;
   std::vector<std::string> advertised;
   std::vector<FoxgloveMessage> messages;
 };
@@ -147,6 +149,10 @@ TEST(FoxgloveHubTest, AdvertisesANewTopicOnceAndKeepsItsLatestMessage) {
   EXPECT_EQ(hub.session_count(), 2u);
   sink.reset();
   EXPECT_EQ(hub.session_count(), 1u);
+  // A session gets only the channels it subscribes to.
+  late->unwanted = late->messages.empty() ? 1 : 0;
+  hub.Publish("/a", "foxglove.Log", 4, "four");
+  EXPECT_TRUE(late->messages.empty());
 }
 
 TEST(FoxgloveOutputTest, AMapUpdateSendsOnlyTheChangedTiles) {

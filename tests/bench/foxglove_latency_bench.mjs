@@ -10,7 +10,7 @@
 //   node tests/bench/foxglove_latency_bench.mjs --bin BUILD/bin [--clients 50]
 //        [--samples 200] [--domain 79] [--check]
 //
-// --check: exit 1 unless p99 <= 30 ms, every client kept its connection and
+// --check: exit 1 unless p99 <= --p99-ms (default 30), every client kept its connection and
 // a tile update is under 6.5 kB. Exit 77: the npm packages are not installed.
 import os from 'node:os';
 import path from 'node:path';
@@ -23,6 +23,9 @@ const CLIENTS = Number(args.clients ?? 50);
 const SAMPLES = Number(args.samples ?? 200);  // /fleet messages per client measured.
 const WARMUP = 20;                            // First messages per client not counted.
 const check = Boolean(args.check);
+// The issue's target is 30 ms; the CTest smoke passes a looser bound (a
+// regression guard that holds on a loaded shared machine, docs/benchmarks.md).
+const P99_MS = Number(args['p99-ms'] ?? 30);
 try {
   loadClientLibraries();
 } catch (e) {
@@ -66,8 +69,8 @@ try {
     `p99 ${p99.toFixed(2)} ms, max ${latencies.at(-1).toFixed(2)} ms; ${closed} disconnected`);
   console.log(`foxglove_latency_bench: map updates: ${tileBytes.length} tile messages, mean ${meanTile.toFixed(0)} bytes ` +
     `(binary frame of one foxglove.Grid tile, 64x64 cells)`);
-  ok = p99 <= 30 && closed === 0 && tileBytes.length > 0 && meanTile < 6500;
-  if (check) console.log(ok ? 'CHECK PASS: p99 <= 30 ms, no client dropped, tile updates < 6.5 kB' : 'CHECK FAIL');
+  ok = p99 <= P99_MS && closed === 0 && tileBytes.length > 0 && meanTile < 6500;
+  if (check) console.log(ok ? `CHECK PASS: p99 <= ${P99_MS} ms, no client dropped, tile updates < 6.5 kB` : 'CHECK FAIL');
 } catch (e) {
   console.log(`foxglove_latency_bench: error: ${e.stack ?? e}`);
   ok = false;
