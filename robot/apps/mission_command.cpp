@@ -36,6 +36,7 @@ struct MissionFlags {
   std::string gcs_bind = "127.0.0.1";
   bool operator_start = false;
   bool stay = false;
+  std::string record;                  // Issue 19 §2: mission.mcap to this file.
   std::string kill_robot_after;        // "K:SECONDS"
   std::string station_outage;          // "AT:FOR"
   std::optional<double> station_late;  // AT (simulated seconds)
@@ -142,6 +143,12 @@ int RunMissionCommand(MissionFlags& flags) {
   run.gcs_bind = flags.gcs_bind;
   run.operator_start = flags.operator_start;
   run.stay_after = flags.operator_start || flags.stay;
+  run.record_path = flags.record;
+  if (!run.record_path.empty() && !run.gcs) {
+    return ReportError(
+        InvalidArgumentError("--record " + run.record_path +
+                             ": the recording is the ground station's (drop --headless)"));
+  }
   if (run.operator_start && !run.gcs) {
     return ReportError(
         InvalidArgumentError("--operator needs the ground station (drop --headless)"));
@@ -180,6 +187,8 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
   cmd->add_flag("--operator", flags->operator_start,
                 "Wait for the operator to start the mission from the dashboard; stay up after it");
   cmd->add_flag("--stay", flags->stay, "After the mission, keep everything up until Ctrl-C");
+  cmd->add_option("--record", flags->record,
+                  "Write the mission as an MCAP recording (the station's mission.mcap) to FILE");
   cmd->add_option("--out", flags->run.out_dir, "Output folder")->required();
   cmd->add_option("--domain", flags->domain,
                   "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN, else 1 + pid % 39)")

@@ -432,6 +432,19 @@ void Mission::CollectFromTheStation() {
                  s.ToString().c_str());
   }
   if (!s.ok() && failure_.empty()) failure_ = "ground station download: " + s.ToString();
+  // Issue 19 §2: --record FILE.
+  if (!options_.record_path.empty()) {
+    Result<std::string> mcap = station_->DownloadMcap(id);
+    Status r = mcap.ok() ? io::WriteFileAtomically(options_.record_path, *mcap) : mcap.status();
+    if (r.ok()) {
+      std::fprintf(stderr, "mission: recording: %s (%zu bytes)\n", options_.record_path.c_str(),
+                   mcap->size());
+    } else {
+      std::fprintf(stderr, "mission: --record %s: %s\n", options_.record_path.c_str(),
+                   r.ToString().c_str());
+      if (failure_.empty()) failure_ = "--record: " + r.ToString();
+    }
+  }
 }
 
 mission_run::MissionReportInput Mission::ReportInput() const {

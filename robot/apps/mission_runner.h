@@ -60,6 +60,9 @@ struct MissionRunOptions {
   uint16_t gcs_port = 0;        // 0 = a free port.
   bool operator_start = false;  // Wait for a start from the dashboard.
   bool stay_after = false;      // After the mission, keep everything up until SIGINT.
+  // Issue 19 §2: when the mission ends, the station's mission.mcap is written
+  // here (empty = not). Needs the ground station.
+  std::string record_path;
 };
 
 // Exit codes of `cartomatic mission`: the shared table (shared/core/exit_codes.h).

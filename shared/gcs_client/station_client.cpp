@@ -200,4 +200,10 @@ Result<std::string> StationClient::DownloadBundle(uint32_t id) const {
   return std::move(reply->body);
 }
 
+Result<std::string> StationClient::DownloadMcap(uint32_t id) const {
+  Result<Reply> reply = Call("GET", Target(id, "/mission.mcap"), 200);
+  if (!reply.ok()) return reply.status();
+  return std::move(reply->body);
+}
+
 }  // namespace cartomatic::gcs_client

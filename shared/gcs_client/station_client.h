@@ -96,6 +96,8 @@ class StationClient {
   Result<std::optional<StationMission>> RunningMission() const;
   // GET /api/v1/missions/{id}/bundle.zip: the archive's bytes.
   Result<std::string> DownloadBundle(uint32_t id) const;
+  // GET /api/v1/missions/{id}/mission.mcap (issue 19 §2): the recording's bytes.
+  Result<std::string> DownloadMcap(uint32_t id) const;
 
  private:
   struct Reply {
