@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gcs_server/app/topology_export.h"  // Issue 15 §3–4.
+#include "gcs_server/app/mission_mcap.h"
 #include "gcs_server/http/json_views.h"
 #include "gcs_server/station/store_rows.h"
 #include "shared/io/ply_writer.h"
@@ -172,6 +173,8 @@ const std::vector<MissionExport>& MissionExports() {
       {"mission.json", "-mission.json", "application/json", &ExportMissionJson, B::kRequired,
        /*download=*/false},
       {"topology.json", "-topology.json", "application/json", &ExportTopologyJson, B::kIfAvailable},
+      // Issue 19 §2: the mission as an MCAP recording (mission_mcap.h).
+      {"mission.mcap", ".mcap", "application/octet-stream", &ExportMissionMcap, B::kIfAvailable},
       {"bundle.zip", ".zip", "application/zip", &ExportBundleZip, B::kNo},
   };
   return kExports;

@@ -21,6 +21,7 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     station_topology.cpp
     station_topology_glue.cpp
     station_guard.cpp
+    station_recording_glue.cpp
   PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core
     cartomatic_topology
   PRIVATE_DEPS Threads::Threads)

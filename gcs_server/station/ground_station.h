@@ -203,6 +203,9 @@ class GroundStation {
   void RecordSecurityEvent(const std::string& message);
   // Keyframes the live mission's map refused (out of its area, over the cell
   // cap, malformed): counted, also in MissionInfo::refused_keyframes.
+  // Issue 19 §2 (mission.mcap's scans): the mission's stored keyframes, read
+  // from the store outside the lock (station_recording_glue.cpp).
+  Result<std::vector<KeyframeRow>> StoredKeyframes(int64_t mission) const;
 
   // For tests and the final report.
   std::optional<int64_t> live_mission() const;
