@@ -1,6 +1,7 @@
 #include "gcs_server/app/gcs_bridge.h"
 
 #include "shared/dds/conversions.h"
+#include "shared/dds/object_conversions.h"
 #include "shared/dds/rgbd_keyframe_conversions.h"
 
 namespace cartomatic::gcs {
@@ -61,6 +62,11 @@ Status GcsBridge::Start(GroundStation* station) {
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(&endpoints_->reader<cartomatic_msgs_RgbdKeyframe>(),
                                          [station](dds::RobotSample<RgbdKeyframe> k) {
                                            station->OnRgbdKeyframe(k.robot_id, k.data);
+                                         }));
+  // Issue 16 §4: detections into the mission's objects.
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&endpoints_->reader<cartomatic_msgs_ObjectDetection>(),
+                                         [station](dds::RobotSample<ObjectDetection> d) {
+                                           station->OnObjectDetection(d.robot_id, d.data);
                                          }));
   loop_->Start();
   return Status::Ok();

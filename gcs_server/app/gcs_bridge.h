@@ -1,5 +1,5 @@
 // The ground station's DDS side (docs/protocol.md): subscribes to RobotState,
-// MapTile, Keyframe, GroundTruthPose and RgbdKeyframe and feeds the
+// MapTile, Keyframe, GroundTruthPose, RgbdKeyframe and ObjectDetection and feeds the
 // GroundStation; publishes MissionCommand and the station's KeyframeRequests.
 // It reads MissionCommand too: its durable history tells a station that starts
 // late which mission runs (docs/operations.md "A station that starts late").
@@ -46,11 +46,11 @@ class GcsBridge {
 
   GcsBridgeOptions options_;
   dds::DropCounter drops_;
-  using Endpoints =
-      dds::Endpoints<dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
-                                cartomatic_msgs_Keyframe, cartomatic_msgs_GroundTruthPose,
-                                cartomatic_msgs_MissionCommand, cartomatic_msgs_RgbdKeyframe>,
-                     dds::Writes<cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest>>;
+  using Endpoints = dds::Endpoints<
+      dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile, cartomatic_msgs_Keyframe,
+                 cartomatic_msgs_GroundTruthPose, cartomatic_msgs_MissionCommand,
+                 cartomatic_msgs_RgbdKeyframe, cartomatic_msgs_ObjectDetection>,
+      dds::Writes<cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest>>;
   // Declaration order = destruction in reverse: the loop and the endpoints
   // before the participant.
   std::optional<dds::Participant> participant_;

@@ -45,6 +45,7 @@
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
+#include "shared/core/objects.h"
 #include "shared/core/pose2.h"
 #include "shared/core/rgbd.h"
 #include "shared/core/status.h"
@@ -143,6 +144,9 @@ class GroundStation {
   // An RGB-D keyframe (issue 14 §4): into the 3D map of the mission that
   // takes the robot's keyframes (station_map3d_glue.cpp); none outside one.
   void OnRgbdKeyframe(int robot, const RgbdKeyframe& keyframe);
+  // An object detection (issue 16 §4): fused into the objects of the mission
+  // that takes the robot's keyframes (station_objects_glue.cpp); none outside one.
+  void OnObjectDetection(int robot, const ObjectDetection& detection);
   // Drops counted by the bridge, shown in the fleet state.
   void SetDroppedSamples(uint64_t dropped);
 
@@ -288,6 +292,9 @@ class GroundStation {
   static constexpr size_t kKeptMap3d = 4;
   std::map<int64_t, std::shared_ptr<StationMap3d>> map3d_;
   uint64_t rgbd_outside_missions_ = 0;  // RGB-D keyframes no mission took.
+  // Issue 16 §4 (station_objects_glue.cpp).
+  uint64_t objects_received_ = 0;
+  uint64_t objects_outside_missions_ = 0;  // Detections no mission took.
 };
 
 }  // namespace cartomatic::gcs

@@ -118,6 +118,7 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   CARTO_RETURN_IF_ERROR(ValidateLocalisationMonitorOptions(o.localisation));
   CARTO_RETURN_IF_ERROR(ValidateRelocaliserOptions(o.relocalisation));
   CARTO_RETURN_IF_ERROR(ValidateRgbdKeyframerOptions(o.rgbd_keyframes));  // Issue 14 §4.
+  CARTO_RETURN_IF_ERROR(ValidateObjectOutboxOptions(o.object_outbox));    // Issue 16 §4.
   return planning::ValidateLatticeOptions(o.planner.lattice);
 }
 
@@ -139,7 +140,8 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       relocaliser_(options.relocalisation, options.slam.matcher),
       last_good_pose_(start),
       rgbd_keyframer_(options.rgbd_keyframes),
-      calibration_(CalibrationPhaseOptionsFor(options), CalibrationFitOptionsFor(options)) {
+      calibration_(CalibrationPhaseOptionsFor(options), CalibrationFitOptionsFor(options)),
+      object_outbox_(options.object_outbox) {
   const Status valid = ValidateRobotNodeOptions(options);
   CARTO_CHECK(valid.ok());
   allocator_ = std::move(exploration::CreateAllocator(options.strategy, options.allocator).value());
@@ -642,5 +644,10 @@ std::vector<RgbdFrame> RobotNode::TakeRgbdFrames() {
 // --- RGB-D calibration (issue 14 §3) ---
 
 void RobotNode::OnCalibrationFrame(const RgbdFrame& frame) { calibration_.OnFrame(frame); }
+
+// --- Objects (issue 16 §4). ---
+void RobotNode::QueueObjectDetections(std::vector<ObjectDetection> detections) {
+  for (ObjectDetection& d : detections) object_outbox_.Push(std::move(d));
+}
 
 }  // namespace cartomatic::node

@@ -32,6 +32,7 @@
 #include "robot/node/localisation_monitor.h"
 #include "robot/node/map_broadcaster.h"
 #include "robot/node/mission_controller.h"
+#include "robot/node/object_outbox.h"
 #include "robot/node/peer_filter.h"
 #include "robot/node/peer_table.h"
 #include "robot/node/relocaliser.h"
@@ -40,6 +41,7 @@
 #include "robot/planning/lattice_planner.h"
 #include "robot/slam/slam_o_matic.h"
 #include "shared/core/fleet.h"
+#include "shared/core/objects.h"
 #include "shared/core/pose2.h"
 #include "shared/core/rgbd.h"
 #include "shared/core/sensor_data.h"
@@ -83,6 +85,9 @@ struct RobotNodeOptions {
   // sensor_in_robot). Off: no calibration, the nominal mount.
   bool rgbd = false;
   CalibrationPhaseOptions calibration;
+  // Issue 16 §4: the detections' queue to the station and its crop cap
+  // (object_outbox.h).
+  ObjectOutboxOptions object_outbox;
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
@@ -191,6 +196,14 @@ class RobotNode {
   const Eigen::Isometry3d& camera_in_robot() const { return calibration_.camera_in_robot(); }
   const CalibrationPhase& calibration() const { return calibration_; }
 
+  // --- Objects (issue 16 §4) ---
+  // The detector (robot/perception) queues what it saw in an RGB-D frame,
+  // numbered and crop-capped by the outbox (object_outbox.h); minirex-node
+  // publishes what TakeObjectDetections returns at every clock.
+  void QueueObjectDetections(std::vector<ObjectDetection> detections);
+  std::vector<ObjectDetection> TakeObjectDetections() { return object_outbox_.Take(); }
+  const ObjectOutboxStats& object_outbox_stats() const { return object_outbox_.stats(); }
+
  private:
   control::TrackCommand Step(Time now);  // Tick without the bookkeeping.
   void AddScanToSlam(const LaserScan& scan);
@@ -273,6 +286,7 @@ class RobotNode {
   int64_t rgbd_received_ = 0;
   int64_t rgbd_dropped_ = 0;
   CalibrationPhase calibration_;  // Issue 14 §3.
+  ObjectOutbox object_outbox_;    // Issue 16 §4.
 };
 
 }  // namespace cartomatic::node

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "shared/dds/object_conversions.h"
 #include "shared/dds/rgbd_keyframe_conversions.h"
 #include "shared/dds/topic_traits.h"
 #include "shared/io/file_util.h"
@@ -191,6 +192,7 @@ void MinirexNode::OnClock(Time stamp) {
       ++write_errors_;
   }
   PublishRgbdKeyframes(stamp);
+  PublishObjectDetections(stamp);
 }
 
 void MinirexNode::AnnounceFinalCount() {
@@ -226,6 +228,31 @@ void MinirexNode::PublishRgbdKeyframes(Time now) {
   int64_t in_window = 0;
   for (const auto& [stamp, size] : rgbd_window_) in_window += size;
   rgbd_peak_bytes_per_s_ = std::max(rgbd_peak_bytes_per_s_, in_window);
+}
+
+void MinirexNode::PublishObjectDetections(Time now) {
+  for (ObjectDetection& detection : node_.TakeObjectDetections()) {
+    detection.lidar_keyframe_seq += seq_base_;  // The numbering the station knows.
+    dds::Sample<cartomatic_msgs_ObjectDetection> sample = dds::ToMessage(options_.robot, detection);
+    const int64_t size = static_cast<int64_t>(
+        dds::TopicTraits<cartomatic_msgs_ObjectDetection>::WireSize(sample.get()));
+    const bool crop = sample->crop_encoding != cartomatic_msgs_RGBD_ENCODING_NONE;
+    if (!endpoints_->writer<cartomatic_msgs_ObjectDetection>().Write(std::move(sample)).ok()) {
+      ++write_errors_;
+      continue;
+    }
+    ++objects_sent_;
+    objects_crops_sent_ += crop ? 1 : 0;
+    objects_bytes_ += size;
+    objects_window_.emplace_back(now, size);
+  }
+  while (!objects_window_.empty() &&
+         now - objects_window_.front().first >= std::chrono::seconds(1)) {
+    objects_window_.pop_front();
+  }
+  int64_t in_window = 0;
+  for (const auto& [stamp, size] : objects_window_) in_window += size;
+  objects_peak_bytes_per_s_ = std::max(objects_peak_bytes_per_s_, in_window);
 }
 
 void MinirexNode::PublishKeyframes() {
@@ -380,6 +407,18 @@ Status MinirexNode::WriteOutputs() const {
         {"average_bytes_per_s",
          last_clock_ && ToSeconds(*last_clock_) > 0 ? rgbd_bytes_ / ToSeconds(*last_clock_) : 0.0},
         {"peak_bytes_per_s", rgbd_peak_bytes_per_s_}}},
+      // Issue 16 §4.
+      {"objects",
+       {{"queued", node_.object_outbox_stats().pushed},
+        {"dropped", node_.object_outbox_stats().dropped},
+        {"crops_stripped", node_.object_outbox_stats().crops_stripped},
+        {"sent", objects_sent_},
+        {"crops_sent", objects_crops_sent_},
+        {"bytes", objects_bytes_},
+        {"average_bytes_per_s", last_clock_ && ToSeconds(*last_clock_) > 0
+                                    ? objects_bytes_ / ToSeconds(*last_clock_)
+                                    : 0.0},
+        {"peak_bytes_per_s", objects_peak_bytes_per_s_}}},
   };
   return io::WriteFileAtomically(dir + "/stats.json", stats.dump(2) + "\n");
 }

@@ -64,14 +64,15 @@ class MinirexNode {
   const node::RobotNode& node() const { return node_; }
 
  private:
-  using Endpoints = dds::Endpoints<
-      dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan, cartomatic_msgs_BatteryState,
-                 cartomatic_msgs_TrackOdometry, cartomatic_msgs_Proximity,
-                 cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
-                 cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest,
-                 cartomatic_msgs_RgbdImage>,
-      dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
-                  cartomatic_msgs_Keyframe, cartomatic_msgs_RgbdKeyframe>>;
+  using Endpoints =
+      dds::Endpoints<dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
+                                cartomatic_msgs_BatteryState, cartomatic_msgs_TrackOdometry,
+                                cartomatic_msgs_Proximity, cartomatic_msgs_RobotState,
+                                cartomatic_msgs_MapTile, cartomatic_msgs_MissionCommand,
+                                cartomatic_msgs_KeyframeRequest, cartomatic_msgs_RgbdImage>,
+                     dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState,
+                                 cartomatic_msgs_MapTile, cartomatic_msgs_Keyframe,
+                                 cartomatic_msgs_RgbdKeyframe, cartomatic_msgs_ObjectDetection>>;
 
   explicit MinirexNode(const MinirexNodeOptions& options);
   Status Subscribe();
@@ -85,6 +86,8 @@ class MinirexNode {
   void AnnounceFinalCount();
   // Publishes the RGB-D keyframes selected since the last clock (issue 14 §4).
   void PublishRgbdKeyframes(Time now);
+  // Publishes the detections queued since the last clock (issue 16 §4).
+  void PublishObjectDetections(Time now);
   // Re-sends the requested keyframes the upload rate allows now (wall time).
   void PumpUploads();
   Status WriteOutputs() const;
@@ -126,6 +129,13 @@ class MinirexNode {
   int64_t rgbd_bytes_ = 0;
   int64_t rgbd_peak_bytes_per_s_ = 0;
   std::deque<std::pair<Time, int64_t>> rgbd_window_;
+  // Detections out (issue 16 §4): count, bytes, crops and the peak bytes in
+  // any 1 s of mission time (the bandwidth budget, docs/protocol.md).
+  int64_t objects_sent_ = 0;
+  int64_t objects_bytes_ = 0;
+  int64_t objects_crops_sent_ = 0;
+  int64_t objects_peak_bytes_per_s_ = 0;
+  std::deque<std::pair<Time, int64_t>> objects_window_;
 };
 
 }  // namespace cartomatic::node_dds

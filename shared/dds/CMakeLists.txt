@@ -14,6 +14,7 @@ cartomatic_library(cartomatic_dds LAYER adapter
     conversions.cpp
     rgbd_keyframe_conversions.cpp
     rgbd_conversions.cpp
+    object_conversions.cpp  # Issue 16 §4.
     dds_loop.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_msgs CycloneDDS::ddsc
   PRIVATE_DEPS ZLIB::ZLIB)
@@ -36,6 +37,8 @@ if(BUILD_TESTING)
     DEPS cartomatic_dds ZLIB::ZLIB)
   add_unit_test(NAME dds_rgbd_conversions_test SOURCES rgbd_conversions_test.cpp
     DEPS cartomatic_dds)
+  add_unit_test(NAME dds_object_conversions_test SOURCES object_conversions_test.cpp
+    DEPS cartomatic_dds ZLIB::ZLIB)  # Issue 16 §4.
   dds_unit_test(dds_entities_test 81 SOURCES entities_test.cpp DEPS cartomatic_dds)
   target_compile_definitions(dds_entities_test PRIVATE
     CARTOMATIC_DEPLOY_CYCLONEDDS_XML="${CMAKE_SOURCE_DIR}/deploy/cyclonedds.xml")

@@ -258,6 +258,32 @@ struct TopicTraits<cartomatic_msgs_RgbdKeyframe> {
   }
 };
 
+// --- Objects (issue 16 §4). ---
+template <>
+struct TopicTraits<cartomatic_msgs_ObjectDetection> {
+  static constexpr std::string_view kName = "cartomatic/ObjectDetection";
+  static constexpr QosProfile kProfile = QosProfile::kKeyframe;
+  static const dds_topic_descriptor_t* Descriptor() {
+    return &cartomatic_msgs_ObjectDetection_desc;
+  }
+  static std::optional<int> RobotId(const cartomatic_msgs_ObjectDetection& m) { return m.robot_id; }
+  static size_t WireSize(const cartomatic_msgs_ObjectDetection& m) {
+    return CdrSize()
+        .Fixed(2, 4)
+        .Add(8, 8)
+        .Fixed(3, 8)
+        .Add(4, 4)
+        .Fixed(7, 4)
+        .Sequence(m.class_probabilities._length, 4, 4)
+        .Fixed(2, 4)
+        .Fixed(4, 1)
+        .Fixed(2, 2)
+        .Add(1, 1)
+        .Sequence(m.crop._length, 1, 1)
+        .bytes();
+  }
+};
+
 }  // namespace cartomatic::dds
 
 #endif  // CARTOMATIC_SHARED_DDS_TOPIC_TRAITS_H_
