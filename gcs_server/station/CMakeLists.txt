@@ -17,7 +17,9 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     station_graph_glue.cpp
     station_map3d.cpp
     station_map3d_glue.cpp
-    station_objects_glue.cpp  # Issue 16 §3-4.
+    object_fusion.cpp  # Issue 16 §3-4.
+    station_objects.cpp
+    station_objects_glue.cpp
   PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core
   PRIVATE_DEPS Threads::Threads)
 
@@ -35,3 +37,5 @@ add_unit_test(NAME gcs_station_mission_adoption_test SOURCES mission_adoption_te
 add_unit_test(NAME gcs_station_graph_test SOURCES station_graph_test.cpp
   DEPS cartomatic_gcs_station)
 add_unit_test(NAME gcs_station_map3d_test SOURCES station_map3d_test.cpp DEPS cartomatic_gcs_station)
+add_unit_test(NAME gcs_station_objects_test SOURCES station_objects_test.cpp
+  DEPS cartomatic_gcs_station)  # Issue 16 §3.

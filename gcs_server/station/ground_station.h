@@ -41,6 +41,7 @@
 #include "gcs_server/station/mission_store.h"
 #include "gcs_server/station/station_graph.h"
 #include "gcs_server/station/station_map3d.h"
+#include "gcs_server/station/station_objects.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
@@ -105,6 +106,9 @@ struct GroundStationOptions {
   // The mission's coloured 3D map from the robots' RGB-D keyframes (issue 14
   // §4, station_map3d.h).
   StationMap3dOptions map3d;
+  // The mission's objects from the robots' detections (issue 16 §3,
+  // station_objects.h).
+  StationObjectsOptions objects;
 };
 
 class GroundStation {
@@ -189,6 +193,14 @@ class GroundStation {
       int64_t mission,
       mapping::ColorMap3d::PointKind kind = mapping::ColorMap3d::PointKind::kMean) const;
   std::optional<StationMap3dStats> Map3dStats(int64_t mission) const;
+  // The mission's fused objects (issue 16 §3-4) at the best poses the station
+  // has, fused outside the station's lock (station_objects_glue.cpp).
+  // kNotFound for a mission without detections (kept for the last few
+  // missions of this run).
+  Result<ObjectsSnapshot> Objects(int64_t mission) const;
+  // The version Objects(mission) would report now (0 without detections):
+  // a cheap check for a client polling for changes.
+  uint64_t ObjectsVersion(int64_t mission) const;
 
   // For tests and the final report.
   std::optional<int64_t> live_mission() const;
@@ -292,8 +304,10 @@ class GroundStation {
   static constexpr size_t kKeptMap3d = 4;
   std::map<int64_t, std::shared_ptr<StationMap3d>> map3d_;
   uint64_t rgbd_outside_missions_ = 0;  // RGB-D keyframes no mission took.
-  // Issue 16 §4 (station_objects_glue.cpp).
-  uint64_t objects_received_ = 0;
+  // Issue 16 §3-4 (station_objects_glue.cpp): the objects of the last
+  // kKeptObjects missions, by mission id.
+  static constexpr size_t kKeptObjects = 4;
+  std::map<int64_t, std::shared_ptr<StationObjects>> objects_;
   uint64_t objects_outside_missions_ = 0;  // Detections no mission took.
 };
 

@@ -1,0 +1,165 @@
+// Fusion of object detections into one entry per object (issue 16 §3): every
+// robot's views of the building's objects, placed in the mission frame, become
+// a list of objects with combined class probabilities, a position and
+// footprint, a size, when and by whom each was seen, and the crop of its best
+// view. Pure and incremental; the station's wrapper (station_objects.h) feeds
+// it at the best poses it has and rebuilds it when the pose graph moves them.
+//
+// Method (docs/objects.md "Fusion and serving"):
+//  - Association, nearest neighbour with gating (Bar-Shalom & Fortmann,
+//    "Tracking and Data Association", 1988, §2.3): a view joins the entry
+//    with the smallest cost among those it is compatible with — its centre
+//    within `gate` Mahalanobis distance of the entry's (the view's sigma and
+//    the entry's, each floored, summed in quadrature) or its footprint
+//    overlapping the entry's by at least `min_overlap` of the smaller one, and
+//    within max_distance; and classes compatible: the Bhattacharyya
+//    coefficient of the two class distributions at least `min_class_overlap`
+//    (a view certain of another class does not join). Otherwise it starts an
+//    entry.
+//  - Classes: independent-opinion product (naive Bayes under a uniform prior,
+//    i.e. summed log-probabilities), each view's probabilities floored at
+//    `class_floor` so that one confident wrong view cannot veto the others,
+//    and weighted by the view's objectness (a truncated view by
+//    truncated_weight). Many consistent views outvote a wrong one.
+//  - Position: inverse-variance weighted mean of the centres; footprint and
+//    height: weighted means with truncated views down-weighted (they
+//    under-measure the extent), the rectangle's yaw averaged modulo pi/2 (a
+//    rectangle's axes are interchangeable) with the half extents aligned to it.
+//  - Entries that drifted together (early uncertain views) are merged when
+//    read (their statistics add); an entry is reported once it has min_views
+//    views.
+#ifndef CARTOMATIC_GCS_SERVER_STATION_OBJECT_FUSION_H_
+#define CARTOMATIC_GCS_SERVER_STATION_OBJECT_FUSION_H_
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <vector>
+
+#include "shared/core/objects.h"
+#include "shared/core/status.h"
+#include "shared/core/time.h"
+
+namespace cartomatic::gcs {
+
+struct ObjectFusionOptions {
+  double gate = 3.5;               // Mahalanobis distance of the centres (sigmas).
+  double min_sigma = 0.05;         // m, floor of a view's and an entry's sigma (pose error).
+  double min_overlap = 0.5;        // Of the smaller footprint, the other way to associate.
+  double max_distance = 1.0;       // m, between centres, whatever the sigmas.
+  double min_class_overlap = 0.1;  // Bhattacharyya coefficient of the class distributions.
+  double class_floor = 0.02;       // Per class probability floor of a view.
+  double truncated_weight = 0.3;   // Of a truncated view (classes, extent, best view).
+  double min_objectness = 0.5;     // Views below are ignored (counted).
+  int min_views = 2;               // An entry is reported from this many views on.
+  // Views of one object are not independent (consecutive frames, one pose
+  // error): the product counts at most this much evidence (summed weights),
+  // so that confidence stays a probability and a new view can still move it.
+  double max_evidence = 10.0;
+};
+
+Status ValidateObjectFusionOptions(const ObjectFusionOptions& options);
+
+// One detection in the mission frame (the station placed it).
+struct PlacedView {
+  int robot = 0;
+  uint32_t seq = 0;
+  Time stamp;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // Mission frame (m).
+  Eigen::Vector2d half = Eigen::Vector2d::Zero();
+  double yaw = 0.0;  // Mission frame (rad).
+  double height = 0.0;
+  double sigma = 0.0;
+  std::array<float, kNumObjectClasses> class_probabilities{};
+  double objectness = 0.0;
+  int num_points = 0;
+  bool truncated = false;
+  std::shared_ptr<const RgbThumbnail> crop;  // May be null.
+};
+
+// A fused object.
+struct FusedObject {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  // Footprint centre, mission frame.
+  double sigma = 0.0;                                  // Of the position (m).
+  Eigen::Vector2d half = Eigen::Vector2d::Zero();      // Footprint half extents.
+  double yaw = 0.0;                                    // In [-pi/4, pi/4).
+  double height = 0.0;
+  std::array<double, kNumObjectClasses> class_probabilities{};
+  int best_class = 0;
+  double confidence = 0.0;  // class_probabilities[best_class].
+  int views = 0;
+  std::set<int> robots;
+  Time first_seen;
+  Time last_seen;
+  std::shared_ptr<const RgbThumbnail> crop;  // The best view's, or null (no view had one).
+  int crop_robot = -1;
+  uint32_t crop_seq = 0;
+};
+
+struct ObjectFusionStats {
+  int64_t views = 0;    // Fused.
+  int64_t ignored = 0;  // Below min_objectness.
+  int64_t entries = 0;  // Started.
+};
+
+class ObjectFuser {
+ public:
+  // REQUIRES: ValidateObjectFusionOptions(options).ok().
+  explicit ObjectFuser(const ObjectFusionOptions& options = {});
+
+  void Add(const PlacedView& view);
+  // The objects with at least min_views views, entries that overlap merged,
+  // ordered by first_seen (then position).
+  std::vector<FusedObject> Objects() const;
+  const ObjectFusionStats& stats() const { return stats_; }
+  void Clear();
+
+ private:
+  // Additive statistics of one entry.
+  struct Entry {
+    double w_pos = 0.0;
+    Eigen::Vector2d sum_pos = Eigen::Vector2d::Zero();
+    double w_ext = 0.0;
+    Eigen::Vector2d sum_half = Eigen::Vector2d::Zero();
+    Eigen::Vector2d sum_yaw4 = Eigen::Vector2d::Zero();  // Weighted (cos 4y, sin 4y).
+    double sum_height = 0.0;
+    std::array<double, kNumObjectClasses> log_p{};  // Weighted sums of log(floored p).
+    double w_cls = 0.0;
+    int views = 0;
+    std::set<int> robots;
+    Time first_seen;
+    Time last_seen;
+    double best_score = -1.0;
+    std::shared_ptr<const RgbThumbnail> crop;
+    int crop_robot = -1;
+    uint32_t crop_seq = 0;
+
+    Eigen::Vector2d Position() const { return sum_pos / w_pos; }
+    double Sigma() const;
+    double Yaw() const;
+    Eigen::Vector2d Half() const { return sum_half / w_ext; }
+    std::array<double, kNumObjectClasses> Probabilities() const;
+  };
+
+  void Absorb(const PlacedView& view, Entry* entry) const;
+  static void Merge(const Entry& from, Entry* into);
+  // Association cost of a view (or another entry's summary) to an entry;
+  // infinite: not compatible.
+  double Cost(const Eigen::Vector2d& centre, double sigma, const Eigen::Vector2d& half, double yaw,
+              const std::array<double, kNumObjectClasses>& p, const Entry& entry) const;
+
+  ObjectFusionOptions options_;
+  std::vector<Entry> entries_;
+  ObjectFusionStats stats_;
+};
+
+// Fraction of the smaller of two oriented rectangles (centre, half extents,
+// yaw) that the other covers, in [0, 1] (sampled on a 10 x 10 grid).
+double FootprintOverlap(const Eigen::Vector2d& ca, const Eigen::Vector2d& ha, double ya,
+                        const Eigen::Vector2d& cb, const Eigen::Vector2d& hb, double yb);
+
+}  // namespace cartomatic::gcs
+
+#endif  // CARTOMATIC_GCS_SERVER_STATION_OBJECT_FUSION_H_

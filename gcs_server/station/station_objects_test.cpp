@@ -1,0 +1,217 @@
+#include "gcs_server/station/station_objects.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+namespace cartomatic::gcs {
+namespace {
+
+constexpr int kChair = 0;
+constexpr int kTable = 1;
+constexpr int kBox = 2;
+
+// A view of an object at `centre` (mission frame, footprint half extents
+// `half`, yaw `yaw`) from a robot at `robot_pose`, with noise of `noise` m on
+// the centre, class `cls` at probability `p` (the rest spread evenly).
+ObjectDetection View(const Pose2& robot_pose, const Eigen::Vector2d& centre,
+                     const Eigen::Vector2d& half, double yaw, int cls, float p, double t,
+                     std::mt19937* rng, double noise = 0.02) {
+  std::normal_distribution<double> n(0.0, noise);
+  ObjectDetection d;
+  d.stamp = TimeFromSeconds(t);
+  d.robot_pose = robot_pose;
+  const Eigen::Vector2d seen = centre + Eigen::Vector2d(n(*rng), n(*rng));
+  d.footprint_centre = robot_pose.inverse() * seen;
+  d.footprint_half = half + Eigen::Vector2d(n(*rng), n(*rng)) * 0.5;
+  d.footprint_yaw = yaw - robot_pose.theta() + n(*rng);
+  d.height = 0.5;
+  d.position_sigma = 0.03;
+  d.class_probabilities.fill((1.0F - p) / (kNumObjectClasses - 1));
+  d.class_probabilities[static_cast<size_t>(cls)] = p;
+  d.objectness = 0.9F;
+  d.num_points = 500;
+  return d;
+}
+
+Pose2 Identity(int, Time, const Pose2& p) { return p; }
+
+class StationObjectsTest : public ::testing::Test {
+ protected:
+  ManualClock clock_{TimeFromSeconds(1.77e9)};
+  std::mt19937 rng_{7};
+  uint32_t seq_[3] = {0, 0, 0};
+  void Add(StationObjects* objects, int robot, ObjectDetection d) {
+    d.seq = seq_[robot]++;
+    ASSERT_TRUE(objects->Add(robot, d).ok());
+  }
+};
+
+TEST_F(StationObjectsTest, TwoRobotsViewsOfOneObjectMerge) {
+  StationObjects objects({}, &clock_);
+  const Eigen::Vector2d table(4.0, 2.0);
+  const Eigen::Vector2d half(0.6, 0.4);
+  // Robot 0 from the south-west, robot 1 from the north-east, in their own
+  // frames; robot 1 sees the rectangle with its axes swapped (yaw + pi/2).
+  for (int i = 0; i < 6; ++i) {
+    Add(&objects, 0,
+        View(Pose2(1.0 + 0.2 * i, 0.5, 0.5), table, half, 0.1, kTable, 0.8F, i, &rng_));
+    Add(&objects, 1,
+        View(Pose2(6.0, 4.0 - 0.2 * i, -2.5), table, Eigen::Vector2d(0.4, 0.6),
+             0.1 + std::numbers::pi / 2, kTable, 0.7F, 10 + i, &rng_));
+  }
+  const ObjectsSnapshot snap = objects.Snapshot(Identity, -1);
+  ASSERT_EQ(snap.objects.size(), 1u);
+  const FusedObject& o = snap.objects[0].object;
+  EXPECT_EQ(snap.objects[0].id, 1);
+  EXPECT_EQ(o.views, 12);
+  EXPECT_EQ(o.robots, (std::set<int>{0, 1}));
+  EXPECT_LT((o.position - table).norm(), 0.03);
+  EXPECT_EQ(o.best_class, kTable);
+  EXPECT_GT(o.confidence, 0.95);
+  // The halves aligned to one yaw modulo pi/2.
+  EXPECT_NEAR(std::abs(std::remainder(o.yaw - 0.1, std::numbers::pi / 2)), 0.0, 0.05);
+  const Eigen::Vector2d h = std::abs(std::remainder(o.yaw - 0.1, std::numbers::pi)) < 0.1
+                                ? o.half
+                                : Eigen::Vector2d(o.half.y(), o.half.x());
+  EXPECT_NEAR(h.x(), 0.6, 0.03);
+  EXPECT_NEAR(h.y(), 0.4, 0.03);
+  EXPECT_EQ(o.first_seen, TimeFromSeconds(0));
+  EXPECT_EQ(o.last_seen, TimeFromSeconds(15));
+}
+
+TEST_F(StationObjectsTest, TwoCloseObjectsStayApart) {
+  StationObjects objects({}, &clock_);
+  // Two boxes 0.45 m apart, centre to centre (5 cm between them), and a ball
+  // and a bin side by side; seen by both robots, noisy.
+  const Eigen::Vector2d a(3.0, 1.0), b(3.45, 1.0);
+  const Eigen::Vector2d half(0.2, 0.2);
+  for (int i = 0; i < 8; ++i) {
+    const Pose2 pose(1.0, 0.2 * i, 0.2);
+    Add(&objects, i % 2, View(pose, a, half, 0.0, kBox, 0.8F, i, &rng_, 0.03));
+    Add(&objects, i % 2, View(pose, b, half, 0.0, kBox, 0.8F, i, &rng_, 0.03));
+  }
+  const ObjectsSnapshot snap = objects.Snapshot(Identity, -1);
+  ASSERT_EQ(snap.objects.size(), 2u);
+  std::vector<Eigen::Vector2d> found;
+  for (const StationObject& o : snap.objects) {
+    EXPECT_EQ(o.object.views, 8);
+    found.push_back(o.object.position);
+  }
+  if (found[0].x() > found[1].x()) std::swap(found[0], found[1]);
+  EXPECT_LT((found[0] - a).norm(), 0.05);
+  EXPECT_LT((found[1] - b).norm(), 0.05);
+}
+
+TEST_F(StationObjectsTest, AWrongSingleViewIsOutvoted) {
+  StationObjects objects({}, &clock_);
+  const Eigen::Vector2d chair(2.0, -1.0);
+  for (int i = 0; i < 5; ++i) {
+    Add(&objects, 0, View(Pose2(0, 0, 0), chair, {0.25, 0.25}, 0.0, kChair, 0.7F, i, &rng_));
+  }
+  // One confident wrong view (a table at 0.9) of the same object.
+  Add(&objects, 1, View(Pose2(4, 0, 3.0), chair, {0.25, 0.25}, 0.0, kTable, 0.9F, 9, &rng_));
+  const ObjectsSnapshot snap = objects.Snapshot(Identity, -1);
+  ASSERT_EQ(snap.objects.size(), 1u);
+  const FusedObject& o = snap.objects[0].object;
+  EXPECT_EQ(o.views, 6);
+  EXPECT_EQ(o.best_class, kChair);
+  EXPECT_GT(o.confidence, 0.8);
+  EXPECT_GT(o.class_probabilities[kTable], o.class_probabilities[kBox]);
+}
+
+TEST_F(StationObjectsTest, ASingleViewIsNotReportedAndWeakViewsAreIgnored) {
+  StationObjects objects({}, &clock_);
+  Add(&objects, 0, View(Pose2(0, 0, 0), {2, 2}, {0.2, 0.2}, 0.0, kBox, 0.9F, 0, &rng_));
+  ObjectDetection weak = View(Pose2(0, 0, 0), {5, 5}, {0.2, 0.2}, 0.0, kBox, 0.9F, 1, &rng_);
+  weak.objectness = 0.2F;
+  Add(&objects, 0, weak);
+  Add(&objects, 0, weak);
+  const ObjectsSnapshot snap = objects.Snapshot(Identity, -1);
+  EXPECT_TRUE(snap.objects.empty());
+  EXPECT_EQ(snap.stats.fusion.ignored, 2);
+  EXPECT_EQ(snap.stats.fusion.views, 1);
+}
+
+TEST_F(StationObjectsTest, ObjectsAreReplacedWhenThePosesAreOptimised) {
+  StationObjects objects({.min_refuse_interval = Duration::zero()}, &clock_);
+  const Eigen::Vector2d box(3.0, 0.0);
+  for (int i = 0; i < 4; ++i) {
+    Add(&objects, 0, View(Pose2(0, 0, 0), box, {0.2, 0.2}, 0.0, kBox, 0.8F, i, &rng_, 0.0));
+  }
+  const ObjectsSnapshot before = objects.Snapshot(Identity, 0);
+  ASSERT_EQ(before.objects.size(), 1u);
+  EXPECT_LT((before.objects[0].object.position - box).norm(), 1e-6);
+  // The graph moved robot 0 by 0.3 m in y.
+  const auto shifted = [](int, Time, const Pose2& p) {
+    return Pose2(p.x(), p.y() + 0.3, p.theta());
+  };
+  const ObjectsSnapshot same = objects.Snapshot(shifted, 0);  // Same optimisation: no re-fusion.
+  EXPECT_EQ(same.version, before.version);
+  EXPECT_LT((same.objects[0].object.position - box).norm(), 1e-6);
+  const ObjectsSnapshot after = objects.Snapshot(shifted, 1);
+  ASSERT_EQ(after.objects.size(), 1u);
+  EXPECT_GT(after.version, before.version);
+  EXPECT_LT((after.objects[0].object.position - Eigen::Vector2d(3.0, 0.3)).norm(), 1e-6);
+  EXPECT_EQ(after.stats.refusions, 2);
+}
+
+TEST_F(StationObjectsTest, TheBestViewsCropIsKept) {
+  StationObjects objects({}, &clock_);
+  const Eigen::Vector2d bin(1.5, 1.5);
+  for (int i = 0; i < 4; ++i) {
+    ObjectDetection d = View(Pose2(0, 0, 0.7), bin, {0.15, 0.15}, 0.0, kChair + 4, 0.8F, i, &rng_);
+    d.num_points = 100 * (i + 1);
+    d.truncated = i == 3;  // The most points, but cut by the image border.
+    d.crop.width = 2;
+    d.crop.height = 1;
+    d.crop.rgb.assign(6, static_cast<uint8_t>(i));
+    Add(&objects, 0, d);
+  }
+  const ObjectsSnapshot snap = objects.Snapshot(Identity, -1);
+  ASSERT_EQ(snap.objects.size(), 1u);
+  ASSERT_NE(snap.objects[0].object.crop, nullptr);
+  EXPECT_EQ(snap.objects[0].object.crop->rgb[0], 2);  // 300 complete points beat 400 truncated.
+  EXPECT_EQ(snap.objects[0].object.crop_seq, 2u);
+  EXPECT_EQ(snap.stats.crops, 4u);
+}
+
+TEST_F(StationObjectsTest, DuplicatesAreIgnoredAndTheCapacityIsKept) {
+  StationObjects objects({.max_detections = 2}, &clock_);
+  const ObjectDetection d = View(Pose2(0, 0, 0), {1, 1}, {0.2, 0.2}, 0, kBox, 0.9F, 0, &rng_);
+  EXPECT_TRUE(objects.Add(0, d).ok());
+  EXPECT_TRUE(objects.Add(0, d).ok());  // The same (robot, seq, stamp) again.
+  EXPECT_TRUE(objects.Add(1, d).ok());
+  const Status full = objects.Add(2, d);
+  EXPECT_EQ(full.code(), StatusCode::kUnavailable);
+  EXPECT_NE(full.message().find("robot 2 seq 0 refused"), std::string::npos);
+  const StationObjectsStats s = objects.Stats();
+  EXPECT_EQ(s.detections, 2u);
+  EXPECT_EQ(s.duplicates, 1u);
+  EXPECT_EQ(s.refused, 1u);
+}
+
+TEST(StationObjectsOptionsTest, BadOptionsAreRefused) {
+  EXPECT_TRUE(ValidateStationObjectsOptions({}).ok());
+  StationObjectsOptions o;
+  o.fusion.gate = 0.0;
+  EXPECT_FALSE(ValidateStationObjectsOptions(o).ok());
+  o = {};
+  o.fusion.class_floor = 0.5;
+  EXPECT_FALSE(ValidateStationObjectsOptions(o).ok());
+  o = {};
+  o.max_detections = 0;
+  EXPECT_FALSE(ValidateStationObjectsOptions(o).ok());
+}
+
+TEST(FootprintOverlapTest, CoversRotatedAndDisjointRectangles) {
+  const Eigen::Vector2d c(0, 0);
+  EXPECT_NEAR(FootprintOverlap(c, {0.5, 0.5}, 0.0, c, {1, 1}, 0.3), 1.0, 1e-9);
+  EXPECT_NEAR(FootprintOverlap(c, {0.5, 0.5}, 0.0, {0.5, 0}, {0.5, 0.5}, 0.0), 0.5, 1e-9);
+  EXPECT_EQ(FootprintOverlap(c, {0.2, 0.2}, 0.0, {0.45, 0}, {0.2, 0.2}, 0.0), 0.0);
+}
+
+}  // namespace
+}  // namespace cartomatic::gcs
