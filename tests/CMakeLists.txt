@@ -114,6 +114,14 @@ if(BUILD_TESTING)
       --out ${CMAKE_BINARY_DIR}/test-artifacts/dashboard_3d_e2e --domain 74 --rgbd on --view3d 1)
     set_tests_properties(dashboard_3d_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 600
       SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
+    # Issue 16 §4: the dashboard's objects (web/src/objects.ts) in headless
+    # Chromium against a stub API serving a fixed objects.json: footprints on
+    # the map, the list, the poll, the crop on a click. No mission, no DDS.
+    add_test(NAME dashboard_objects_e2e COMMAND ${NODE_EXECUTABLE}
+      ${CMAKE_CURRENT_SOURCE_DIR}/e2e/objects_panel_e2e.mjs
+      --out ${CMAKE_BINARY_DIR}/test-artifacts/dashboard_objects_e2e)
+    set_tests_properties(dashboard_objects_e2e PROPERTIES LABELS "e2e" TIMEOUT 120
+      SKIP_RETURN_CODE 77)
   endif()
 endif()
 add_subdirectory(bench)

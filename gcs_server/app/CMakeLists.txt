@@ -3,6 +3,7 @@
 # the DDS bridge, and gcs-server.
 cartomatic_library(cartomatic_gcs_station_backend LAYER adapter
   SOURCES station_backend.cpp mission_exports.cpp
+    objects_export.cpp  # Issue 16 §4.
   PUBLIC_DEPS cartomatic_gcs_station cartomatic_gcs_http
   PRIVATE_DEPS cartomatic_io nlohmann_json::nlohmann_json)
 
@@ -21,3 +22,7 @@ cartomatic_executable(gcs-server
        cartomatic_gcs_storage cartomatic_io cartomatic_process CLI11::CLI11)
 # The dashboard the server serves by default (built by deploy/lib.sh: npm run build).
 target_compile_definitions(gcs-server PRIVATE CARTOMATIC_WEB_ROOT="${CMAKE_SOURCE_DIR}/web/dist")
+
+# Issue 16 §4: objects.json, the crops and the poll through the station.
+add_unit_test(NAME gcs_objects_export_test SOURCES objects_export_test.cpp
+  DEPS cartomatic_gcs_station_backend cartomatic_gcs_storage opencv_imgcodecs)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "gcs_server/app/objects_export.h"
 #include "gcs_server/http/json_views.h"
 #include "gcs_server/station/store_rows.h"
 #include "shared/io/ply_writer.h"
@@ -52,6 +53,11 @@ const Result<std::vector<CoverageRow>>& MissionSource::coverage() {
 const Result<std::vector<EventRow>>& MissionSource::events() {
   if (!events_) events_.emplace(station_.Events(mission_.id));
   return *events_;
+}
+
+const Result<ObjectsSnapshot>& MissionSource::objects() {  // Issue 16 §4.
+  if (!objects_) objects_.emplace(station_.Objects(mission_.id));
+  return *objects_;
 }
 
 Result<std::string> ExportMapPgm(MissionSource& source) {
@@ -144,6 +150,7 @@ Result<std::string> ExportBundleZip(MissionSource& source) {
     }
     CARTO_RETURN_IF_ERROR(zip.Add(folder + std::string(e.name), *body));
   }
+  CARTO_RETURN_IF_ERROR(AddObjectCrops(source, folder, &zip));  // Issue 16 §4.
   return zip.Finish();
 }
 
@@ -160,6 +167,8 @@ const std::vector<MissionExport>& MissionExports() {
       {"map3d.ply", "-map3d.ply", "application/octet-stream", &ExportMap3dPly, B::kIfAvailable},
       {"map3d_voxels.ply", "-map3d_voxels.ply", "application/octet-stream", &ExportMap3dVoxelsPly,
        B::kIfAvailable},
+      {"objects.json", "-objects.json", "application/json", &ExportObjectsJson,
+       B::kIfAvailable},  // Issue 16 §4.
       {"mission.json", "-mission.json", "application/json", &ExportMissionJson, B::kRequired,
        /*download=*/false},
       {"bundle.zip", ".zip", "application/zip", &ExportBundleZip, B::kNo},
@@ -175,6 +184,14 @@ Result<MissionFile> ExportMissionFile(const GroundStation& station, int64_t miss
   const auto it = std::find_if(exports.begin(), exports.end(), [&](const MissionExport& e) {
     return e.download && e.name == name;
   });
+  if (it == exports.end() && name.starts_with("objects/")) {  // Issue 16 §4: a crop.
+    MissionSource source(station, std::move(info).value());
+    Result<std::string> png = ExportObjectCrop(source, name);
+    if (!png.ok()) return png.status();
+    std::string file(name);
+    std::replace(file.begin(), file.end(), '/', '-');
+    return MissionFile{Base(mission) + "-" + file, "image/png", std::move(png).value()};
+  }
   if (it == exports.end()) return NotFoundError("no download named '" + std::string(name) + "'");
   MissionSource source(station, std::move(info).value());
   Result<std::string> body = it->make(source);

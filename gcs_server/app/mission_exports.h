@@ -37,6 +37,8 @@ class MissionSource {
   const Result<std::vector<PoseRow>>& poses();
   const Result<std::vector<CoverageRow>>& coverage();
   const Result<std::vector<EventRow>>& events();
+  // Issue 16 §4: one snapshot of the fused objects for objects.json and its crops.
+  const Result<ObjectsSnapshot>& objects();
 
  private:
   const GroundStation& station_;
@@ -46,6 +48,7 @@ class MissionSource {
   std::optional<Result<std::vector<PoseRow>>> poses_;
   std::optional<Result<std::vector<CoverageRow>>> coverage_;
   std::optional<Result<std::vector<EventRow>>> events_;
+  std::optional<Result<ObjectsSnapshot>> objects_;  // Issue 16 §4.
 };
 
 // The files. Map files: kNotFound while the mission has no map.

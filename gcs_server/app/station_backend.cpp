@@ -1,6 +1,7 @@
 #include "gcs_server/app/station_backend.h"
 
 #include "gcs_server/app/mission_exports.h"
+#include "gcs_server/app/objects_export.h"
 
 namespace cartomatic::gcs {
 namespace {
@@ -34,6 +35,10 @@ class StationBackend final : public Backend {
   Result<SubscriptionState> SubscriptionFor(std::optional<int64_t> mission,
                                             uint64_t tiles_since) const override {
     return station_.SubscriptionFor(mission, tiles_since);
+  }
+  // Issue 16 §4.
+  Result<std::string> ObjectsPoll(int64_t mission, std::optional<uint64_t> since) const override {
+    return gcs::ObjectsPoll(station_, mission, since);
   }
 
  private:

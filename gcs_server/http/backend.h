@@ -65,6 +65,14 @@ class Backend {
   virtual Result<SubscriptionState> SubscriptionFor(std::optional<int64_t> mission,
                                                     uint64_t tiles_since) const = 0;
 
+  // Issue 16 §4: the dashboard's poll of the mission's objects (objects.json,
+  // or {"version", "unchanged": true} while they are still at `since`).
+  // kNotFound by default (a backend without objects).
+  virtual Result<std::string> ObjectsPoll(int64_t mission, std::optional<uint64_t> since) const {
+    (void)since;
+    return NotFoundError("mission " + std::to_string(mission) + " has no objects");
+  }
+
   // SubscriptionFor as the socket sends it: the "hello" and "fleet" texts and
   // one binary frame per tile batch (json_views.h).
   Result<LiveSnapshot> Subscribe(std::optional<int64_t> mission, uint64_t tiles_since) const;

@@ -17,9 +17,22 @@
 namespace cartomatic::gcs::http_internal {
 namespace {
 
-constexpr std::array<std::string_view, 9> kDownloads = {
-    "map.pgm",     "map.yaml",  "map.png",          "trajectories.json", "coverage.json",
-    "events.json", "map3d.ply", "map3d_voxels.ply", "bundle.zip"};
+constexpr std::array<std::string_view, 10> kDownloads = {
+    "map.pgm",      "map.yaml",  "map.png",          "trajectories.json", "coverage.json",
+    "events.json",  "map3d.ply", "map3d_voxels.ply", "bundle.zip",
+    "objects.json",  // Issue 16 §4.
+};
+
+// Issue 16 §4: "objects/<digits>.png".
+bool IsObjectCropName(std::string_view name) {
+  constexpr std::string_view kPrefix = "objects/";
+  constexpr std::string_view kSuffix = ".png";
+  if (!name.starts_with(kPrefix) || !name.ends_with(kSuffix)) return false;
+  const std::string_view digits =
+      name.substr(kPrefix.size(), name.size() - kPrefix.size() - kSuffix.size());
+  return !digits.empty() && digits.size() <= 9 &&
+         std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
 
 std::string SafeFilename(std::string_view name) {
   std::string out;
@@ -34,7 +47,8 @@ std::string SafeFilename(std::string_view name) {
 }  // namespace
 
 bool IsDownloadName(std::string_view name) {
-  return std::find(kDownloads.begin(), kDownloads.end(), name) != kDownloads.end();
+  return std::find(kDownloads.begin(), kDownloads.end(), name) != kDownloads.end() ||
+         IsObjectCropName(name);
 }
 
 HttpResponse HandleDownload(const HttpRequest& request, RequestContext& context, int64_t id,
@@ -86,6 +100,38 @@ HttpResponse HandleTiles(const HttpRequest& request, RequestContext& context, in
   response.set(http::field::cache_control, "no-store");
   response.keep_alive(request.keep_alive());
   response.body() = TileFrame(id, *tiles);
+  response.prepare_payload();
+  return response;
+}
+
+// Issue 16 §4.
+HttpResponse HandleObjects(const HttpRequest& request, RequestContext& context, int64_t id,
+                           std::string_view query) {
+  const auto params = ParseQuery(query);
+  if (!params) {
+    return Error(request, http::status::bad_request, "INVALID_ARGUMENT",
+                 "query: malformed percent-encoding");
+  }
+  std::optional<uint64_t> since;
+  if (auto it = params->find("since"); it != params->end()) {
+    uint64_t value = 0;
+    const char* first = it->second.data();
+    const char* last = first + it->second.size();
+    const auto [end, ec] = std::from_chars(first, last, value);
+    if (ec != std::errc() || end != last) {
+      return Error(request, http::status::bad_request, "INVALID_ARGUMENT",
+                   "query parameter 'since': must be a version number of objects.json, got '" +
+                       Excerpt(it->second) + "'");
+    }
+    since = value;
+  }
+  auto body = context.backend.ObjectsPoll(id, since);
+  if (!body.ok()) return Error(request, context, body.status());
+  HttpResponse response{http::status::ok, request.version()};
+  response.set(http::field::content_type, "application/json");
+  response.set(http::field::cache_control, "no-store");
+  response.keep_alive(request.keep_alive());
+  response.body() = std::move(body).value();
   response.prepare_payload();
   return response;
 }

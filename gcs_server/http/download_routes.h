@@ -10,7 +10,8 @@
 
 namespace cartomatic::gcs::http_internal {
 
-// Whether /api/v1/missions/{id}/<name> is a download ("map.pgm", "bundle.zip", ...).
+// Whether /api/v1/missions/{id}/<name> is a download ("map.pgm", "bundle.zip", ...,
+// and an object's crop "objects/<id>.png").
 bool IsDownloadName(std::string_view name);
 
 // GET /api/v1/missions/{id}/<name>: the file as an attachment.
@@ -20,6 +21,12 @@ HttpResponse HandleDownload(const HttpRequest& request, RequestContext& context,
 // GET /api/v1/missions/{id}/tiles[?until=<mission seconds>]: one binary tile frame.
 HttpResponse HandleTiles(const HttpRequest& request, RequestContext& context, int64_t id,
                          std::string_view query);
+
+// Issue 16 §4. GET /api/v1/missions/{id}/objects[?since=<version>]: the
+// mission's objects.json, or {"version", "unchanged": true} while the objects
+// are still at `since` (the dashboard polls it).
+HttpResponse HandleObjects(const HttpRequest& request, RequestContext& context, int64_t id,
+                           std::string_view query);
 
 }  // namespace cartomatic::gcs::http_internal
 

@@ -27,6 +27,7 @@ using http_internal::HandleLogin;
 using http_internal::HandleLogout;
 using http_internal::HandleMission;
 using http_internal::HandleMissions;
+using http_internal::HandleObjects;
 using http_internal::HandleRobotStop;
 using http_internal::HandleSession;
 using http_internal::HandleTiles;
@@ -57,6 +58,7 @@ enum class Endpoint {
   kDownload,
   kTiles,
   kLive,
+  kObjects,  // Issue 16 §4.
 };
 
 struct Match {
@@ -87,6 +89,14 @@ std::optional<Match> MatchApi(const std::vector<std::string_view>& s) {
     } else if (s[0] == "robots" && s[2] == "stop") {
       return Match{Endpoint::kRobotStop, "POST", s[1], {}};
     }
+    if (s[0] == "missions" && s[2] == "objects") {  // Issue 16 §4: the dashboard's poll.
+      return Match{Endpoint::kObjects, "GET", s[1], {}};
+    }
+  } else if (s.size() == 4 && s[0] == "missions" && !s[1].empty() && s[2] == "objects") {
+    // Issue 16 §4: an object's crop, "objects/<id>.png" (both segments, one view).
+    const std::string_view name(s[2].data(),
+                                static_cast<size_t>(s[3].data() + s[3].size() - s[2].data()));
+    if (IsDownloadName(name)) return Match{Endpoint::kDownload, "GET", s[1], name};
   }
   return std::nullopt;
 }
@@ -174,6 +184,8 @@ HttpResponse RouteApi(const HttpRequest& request, RequestContext& context, std::
       return HandleDownload(request, context, *id, match->name);
     case Endpoint::kTiles:
       return HandleTiles(request, context, *id, query);
+    case Endpoint::kObjects:
+      return HandleObjects(request, context, *id, query);
     case Endpoint::kLive:
       // The server upgrades /api/v1/live before it reaches here.
       return Error(request, http::status::bad_request, "INVALID_ARGUMENT",

@@ -377,6 +377,29 @@ TEST_F(HandlerTest, TilesHonourUntil) {
               HasSubstr("query parameter 'until'"));
 }
 
+// Issue 16 §4: the objects' poll and crop routes.
+TEST_F(HandlerTest, ObjectsPollAndCropRoutes) {
+  backend_.AddMission("running");
+  HttpResponse none = Get("/api/v1/missions/1/objects", true);
+  EXPECT_EQ(none.result(), http::status::not_found);
+  EXPECT_THAT(Message(none), HasSubstr("has no objects"));
+  EXPECT_EQ(Get("/api/v1/missions/1/objects?since=4", true).result(), http::status::not_found);
+  for (const std::string bad : {"?since=soon", "?since=-1", "?since=", "?since=%zz"}) {
+    SCOPED_TRACE(bad);
+    EXPECT_EQ(Get("/api/v1/missions/1/objects" + bad, true).result(), http::status::bad_request);
+  }
+  EXPECT_THAT(Message(Get("/api/v1/missions/1/objects?since=soon", true)),
+              HasSubstr("query parameter 'since'"));
+  EXPECT_EQ(Get("/api/v1/missions/1/objects", false).result(), http::status::unauthorized);
+  // A crop is a download (the fake has none: 404 from the backend, not the router).
+  EXPECT_THAT(Message(Get("/api/v1/missions/1/objects/3.png", true)),
+              ::testing::Not(HasSubstr("no such route")));
+  for (const std::string bad : {"objects/x.png", "objects/3.jpg", "objects/.png"}) {
+    SCOPED_TRACE(bad);
+    EXPECT_THAT(Message(Get("/api/v1/missions/1/" + bad, true)), HasSubstr("no such route"));
+  }
+}
+
 TEST_F(HandlerTest, UnknownRoutesAndMethods) {
   for (const std::string target : {"/api/v1/nope", "/api/v1/missions/1/abort/x", "/api/v2/health",
                                    "/api", "/api/v1/", "/api/v1/missions/", "/api/x.js"}) {

@@ -18,6 +18,7 @@ cartomatic_library(cartomatic_io LAYER adapter
     line_plot.cpp
     zip_archive.cpp
     keyframe_journal.cpp
+    rgb_png.cpp  # Issue 16 §4.
   PUBLIC_DEPS cartomatic_core cartomatic_mapping
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
 
@@ -39,3 +40,5 @@ add_unit_test(NAME io_line_plot_test SOURCES line_plot_test.cpp
 add_unit_test(NAME io_zip_archive_test SOURCES zip_archive_test.cpp DEPS cartomatic_io)
 add_unit_test(NAME io_pose_graph_io_test SOURCES pose_graph_io_test.cpp DEPS cartomatic_io)
 add_unit_test(NAME io_keyframe_journal_test SOURCES keyframe_journal_test.cpp DEPS cartomatic_io)
+add_unit_test(NAME io_rgb_png_test SOURCES rgb_png_test.cpp
+  DEPS cartomatic_io opencv_core opencv_imgcodecs)  # Issue 16 §4.

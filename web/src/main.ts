@@ -11,6 +11,7 @@ import { ensureSession, logout } from './login';
 import { MapView, type MapScene, type RobotMarker } from './map_view';
 import { MissionControls } from './mission_controls';
 import { MissionsList } from './missions';
+import { ObjectsPanel } from './objects';
 import { Replay } from './replay';
 import { TileStore } from './tile_store';
 import { TrailStore } from './trails';
@@ -30,6 +31,11 @@ interface DebugHook {
   readonly map3dRenders: number;
   /** Draws the 3D scene now and returns the draw's wall time in ms (null before it exists). */
   map3dRenderNow(): number | null;
+  /** The objects (objects.ts, issue 16): shown, polls answered, crops loaded, the selection. */
+  readonly objectsShown: number;
+  readonly objectsPolls: number;
+  readonly objectCropsLoaded: number;
+  readonly objectSelected: number | null;
 }
 declare global {
   interface Window {
@@ -88,6 +94,18 @@ async function main(): Promise<void> {
       return view3d.renders;
     },
     map3dRenderNow: () => view3d.renderNow(),
+    get objectsShown() {
+      return objects.objects.length;
+    },
+    get objectsPolls() {
+      return objects.polls;
+    },
+    get objectCropsLoaded() {
+      return objects.cropsLoaded;
+    },
+    get objectSelected() {
+      return objects.selected;
+    },
   });
 
   // ---- views ----
@@ -102,6 +120,14 @@ async function main(): Promise<void> {
     onRobotClick: (id) => select(id === selected ? null : id),
   });
   const view3d = new View3d(byId('map-pane'));
+  // Issue 16 §4: the objects on the map and in their panel.
+  const objects = new ObjectsPanel(
+    byId('objects-list'),
+    byId('objects-summary'),
+    byId('object-detail'),
+    { centreOn: (x, y) => map.centreOn(x, y), invalidate: () => map.invalidate() },
+  );
+  map.addOverlay(objects);
   const fleet = new FleetPanel(byId('fleet-panel'), byId('fleet-summary'), {
     onSelect: select,
     notify,
@@ -204,6 +230,7 @@ async function main(): Promise<void> {
     }
     missionState = m.state;
     view3d.setMission(m.id, m.state);
+    objects.setMission(m.id, m.state);
     redrawLive();
   }
 

@@ -65,6 +65,21 @@ const MIN_SCALE = 1.5; // px per metre
 const MAX_SCALE = 600;
 const FIT_TOP_INSET_PX = 48; // the toolbar floats over the top of the canvas
 
+/**
+ * A layer another module draws over the map (objects.ts, issue 16): called on
+ * every redraw, after the paths and before the robots, with the view's
+ * mission-frame → CSS-pixel transform.
+ */
+export interface MapOverlay {
+  draw(ctx: CanvasRenderingContext2D, view: MapTransform): void;
+}
+export interface MapTransform {
+  x(wx: number): number;
+  y(wy: number): number;
+  /** CSS px per metre. */
+  readonly scale: number;
+}
+
 export interface MapViewOptions {
   /** Called when the operator clicks a robot on the map. */
   onRobotClick?(id: number): void;
@@ -93,6 +108,7 @@ export class MapView {
   private readonly coords_: HTMLElement;
   private readonly followBtn_: HTMLButtonElement;
   private layers_ = { trails: true, paths: true, frontiers: true };
+  private readonly overlays_: MapOverlay[] = []; // Issue 16.
 
   constructor(
     private readonly canvas: HTMLCanvasElement,
@@ -200,6 +216,12 @@ export class MapView {
     this.cx_ = (b.minX + b.maxX) / 2;
     // Centre the map in the area below the toolbar.
     this.cy_ = (b.minY + b.maxY) / 2 + top / (2 * this.scale_);
+    this.invalidate();
+  }
+
+  /** Adds a layer drawn on every redraw (issue 16: the objects). */
+  addOverlay(overlay: MapOverlay): void {
+    this.overlays_.push(overlay);
     this.invalidate();
   }
 
@@ -391,6 +413,14 @@ export class MapView {
     if (this.layers_.frontiers) this.drawFrontiers_(ctx);
     if (this.layers_.trails) this.drawTrails_(ctx);
     if (this.layers_.paths) this.drawPaths_(ctx);
+    if (this.overlays_.length > 0) {
+      const view: MapTransform = {
+        x: (wx) => this.toScreenX(wx),
+        y: (wy) => this.toScreenY(wy),
+        scale: this.scale_,
+      };
+      for (const o of this.overlays_) o.draw(ctx, view);
+    }
     this.drawRobots_(ctx);
     this.drawScaleBar_(ctx);
   }
