@@ -6,11 +6,16 @@ cartomatic_library(cartomatic_perception LAYER algorithm
     line_fit.cpp
     kinect_calibration.cpp
     calibration_json.cpp
-  PUBLIC_DEPS cartomatic_core nlohmann_json::nlohmann_json)
+    object_detection.cpp
+  PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME perception_plane_fit_test SOURCES plane_fit_test.cpp DEPS cartomatic_perception)
 add_unit_test(NAME perception_line_fit_test SOURCES line_fit_test.cpp DEPS cartomatic_perception)
 add_unit_test(NAME perception_kinect_calibration_test SOURCES kinect_calibration_test.cpp
   DEPS cartomatic_perception)
 add_unit_test(NAME perception_kinect_calibration_sim_test SOURCES kinect_calibration_sim_test.cpp
+  DEPS cartomatic_perception cartomatic_sim)
+
+# Objects (issue 16 §1-2): detection and classification from RGB-D.
+add_unit_test(NAME perception_object_detection_test SOURCES object_detection_test.cpp
   DEPS cartomatic_perception cartomatic_sim)

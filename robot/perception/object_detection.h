@@ -1,0 +1,98 @@
+// Object candidates from one RGB-D frame (issue 16 §1; paper §I "location and
+// classification of objects", its reference [14]: objects segmented from the
+// Kinect's depth above the floor). Pure: no I/O, deterministic.
+//
+// Method (docs/objects.md):
+// 1. Lift every valid depth pixel into the robot base frame with the
+//    calibrated camera_in_robot (shared/core/rgbd.h).
+// 2. Floor: a robust plane fit (plane_fit.h, normal near z) to the points near
+//    z = 0 corrects the residual calibration error; points within
+//    floor_tolerance (+ the Kinect's depth noise) of it are floor.
+// 3. Walls: large vertical planes. RANSAC (plane_fit.h, normal perpendicular
+//    to z) finds vertical planes one after the other; a plane is a wall when
+//    its inliers reach above max_object_height or spread along it by more
+//    than wall_min_length. Only points within wall_tolerance of a wall plane
+//    go, so an object standing in front of a wall (its face a few centimetres
+//    off the plane) survives. The LIDAR map is not used for this: the LIDAR
+//    also sees chairs, tables and cabinets.
+// 4. Segments: connected components on the depth image (4-neighbours) of the
+//    remaining pixels, neighbours joined when their 3D gap is small for the
+//    range and their chromaticity (r, g) / (r + g + b) agrees — shading scales
+//    a colour, it does not change its chromaticity — so two touching objects
+//    of different colours split.
+// 5. Per segment: footprint as the minimum-area rectangle of the points on
+//    the floor (rotating calipers, OpenCV minAreaRect; Freeman & Shapira
+//    1975), the LIDAR's points on it where the object reaches the LIDAR's
+//    plane (more precise than the Kinect's depth), height above the floor,
+//    colour statistics, truncation (image border, range limit, a missing or
+//    nearer neighbour) and a crop.
+#ifndef CARTOMATIC_ROBOT_PERCEPTION_OBJECT_DETECTION_H_
+#define CARTOMATIC_ROBOT_PERCEPTION_OBJECT_DETECTION_H_
+
+#include <Eigen/Geometry>
+#include <array>
+#include <span>
+#include <vector>
+
+#include "shared/core/objects.h"
+#include "shared/core/rgbd.h"
+#include "shared/core/status.h"
+
+namespace cartomatic::perception {
+
+struct ObjectDetectionOptions {
+  int pixel_stride = 1;            // Use every n-th pixel in u and v (1 at 160 x 120).
+  double floor_tolerance = 0.03;   // Above the floor plane by less: floor (m).
+  double wall_tolerance = 0.035;   // Off a wall plane by less: wall (m).
+  double max_object_height = 1.5;  // A vertical plane reaching higher is a wall (m).
+  double wall_min_length = 1.6;    // A vertical plane spreading further is a wall (m).
+  int max_wall_planes = 4;         // RANSAC rounds for walls.
+  int min_wall_inliers = 150;      // At stride 1, 160 x 120 (scaled by the pixel count).
+  double max_range = 4.3;          // Points farther (along the optical axis) are ignored (m).
+  double neighbour_gap = 0.04;     // Neighbours joined within gap + gap_per_metre * z (m).
+  double gap_per_metre = 0.02;
+  double chroma_tolerance = 0.045;  // Max chromaticity difference of joined neighbours.
+  int min_points = 15;              // Smaller segments are dropped (at stride 1, 160 x 120).
+  double min_height = 0.06;         // Segments lower than this are dropped (m).
+  double max_footprint = 2.0;       // Segments with a longer footprint side are dropped (m).
+  double lidar_height = 0.40;       // The LIDAR's scan plane above the floor (m).
+  double lidar_margin = 0.08;       // LIDAR points this close to a segment's footprint join it.
+  int crop_max_side = 48;           // Crops are scaled down to at most this (pixels).
+  bool fit_floor = true;            // Fit the floor plane (else z = 0 exactly).
+};
+
+// A candidate with what the classifier needs beyond the ObjectDetection.
+struct ObjectCandidate {
+  ObjectDetection detection;  // Geometry, colour, truncation, crop; no class yet.
+  // Robot-frame points of the segment (decimated as the options say).
+  std::vector<Eigen::Vector3f> points;
+  std::vector<Eigen::Vector3f> normals;  // Unit, per point (zero where unknown).
+  std::vector<std::array<uint8_t, 3>> colours;
+  // Image bounding box (pixels, inclusive) and the segment's pixel count in it.
+  int u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+  int pixels = 0;
+  double range = 0.0;  // Median distance from the camera (m).
+  int lidar_points = 0;
+};
+
+struct ObjectDetectionResult {
+  std::vector<ObjectCandidate> candidates;
+  bool floor_fitted = false;
+  int wall_planes = 0;
+  int floor_points = 0;
+  int wall_points = 0;
+};
+
+// Bad frames (sizes that disagree with the intrinsics, no colour) or options:
+// kInvalidArgument naming what is wrong. lidar_points: the LIDAR's scan points
+// in the robot base frame at the frame's time (may be empty).
+Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
+                                            const Eigen::Isometry3d& camera_in_robot,
+                                            std::span<const Eigen::Vector2d> lidar_points,
+                                            const ObjectDetectionOptions& options);
+
+Status ValidateObjectDetectionOptions(const ObjectDetectionOptions& options);
+
+}  // namespace cartomatic::perception
+
+#endif  // CARTOMATIC_ROBOT_PERCEPTION_OBJECT_DETECTION_H_

@@ -1,0 +1,160 @@
+// DetectObjects on frames the simulated Kinect renders (issue 16 tests: two
+// touching objects, an object against a wall, a small object at the range
+// limit), noise on.
+#include "robot/perception/object_detection.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "robot/sim/rgbd_camera.h"
+#include "robot/sim/test_worlds.h"
+#include "robot/sim/world3d_catalogue.h"
+#include "shared/testing/matchers.h"
+
+namespace cartomatic::perception {
+namespace {
+
+using ::cartomatic::testing::IsOk;
+using ::cartomatic::testing::StatusIs;
+using ::testing::HasSubstr;
+
+// A 7 x 5 m room (free space [0.05, 7.05] x [0.05, 5.05]) with the objects.
+struct Scene {
+  explicit Scene(std::vector<sim::WorldObject> objects)
+      : world(sim::testing::BoxRoom(7.0, 5.0, 0.05)), world3d(Make(world, std::move(objects))) {}
+  static sim::World3D Make(const sim::World& world, std::vector<sim::WorldObject> objects) {
+    sim::World3DDescription d = sim::DefaultDescription(world);
+    d.objects = std::move(objects);
+    auto w = sim::World3D::Create(world, std::move(d));
+    CARTO_CHECK(w.ok());
+    return std::move(w).value();
+  }
+  RgbdFrame Render(const Pose2& pose, uint64_t seed) const {
+    sim::KinectOptions k;
+    k.width = 160;
+    k.height = 120;
+    std::mt19937_64 rng(seed);
+    return sim::RenderRgbd(world3d, pose, NominalCameraInRobot(), k, &rng);
+  }
+  sim::World world;
+  sim::World3D world3d;
+};
+
+sim::WorldObject Object(const char* name, double x, double y, double yaw = 0.0) {
+  return sim::MakeObject(*sim::FindObjectClass(name), {x, y}, yaw);
+}
+
+// The candidate whose footprint centre (mission frame) is nearest `at`.
+const ObjectCandidate* Nearest(const ObjectDetectionResult& r, const Pose2& pose,
+                               const Eigen::Vector2d& at, double within) {
+  const ObjectCandidate* best = nullptr;
+  double best_d = within;
+  for (const ObjectCandidate& c : r.candidates) {
+    const double d = (pose * c.detection.footprint_centre - at).norm();
+    if (d < best_d) {
+      best_d = d;
+      best = &c;
+    }
+  }
+  return best;
+}
+
+TEST(ObjectDetectionTest, SplitsTwoTouchingObjects) {
+  // A box (0.4 x 0.3) and a chair (0.45 x 0.45) side by side, touching at y = 2.5.
+  const Scene s({Object("box", 3.0, 2.35), Object("chair", 3.0, 2.725)});
+  const Pose2 pose(0.8, 2.5, 0.0);
+  const Result<ObjectDetectionResult> r =
+      DetectObjects(s.Render(pose, 1), NominalCameraInRobot(), {}, ObjectDetectionOptions{});
+  ASSERT_THAT(r, IsOk());
+  const ObjectCandidate* box = Nearest(*r, pose, {3.0, 2.35}, 0.25);
+  const ObjectCandidate* chair = Nearest(*r, pose, {3.0, 2.725}, 0.3);
+  ASSERT_NE(box, nullptr);
+  ASSERT_NE(chair, nullptr);
+  EXPECT_NE(box, chair);
+  EXPECT_NEAR(box->detection.height, 0.30, 0.05);
+  EXPECT_NEAR(chair->detection.height, 0.90, 0.06);
+  // The visible width across the view (along y) is the object's.
+  EXPECT_NEAR(2.0 * std::max(box->detection.footprint_half.x(), box->detection.footprint_half.y()),
+              0.30, 0.08);
+}
+
+TEST(ObjectDetectionTest, KeepsAnObjectAgainstAWallAndDropsTheWall) {
+  // A cabinet (0.8 x 0.45 x 1.2) 5 cm off the east wall (x = 7.05), facing west.
+  const Scene s({Object("cabinet", 7.05 - 0.05 - 0.225, 2.5, 0.5 * std::numbers::pi)});
+  const Pose2 pose(4.0, 2.3, 0.0);
+  const Result<ObjectDetectionResult> r =
+      DetectObjects(s.Render(pose, 2), NominalCameraInRobot(), {}, ObjectDetectionOptions{});
+  ASSERT_THAT(r, IsOk());
+  EXPECT_GE(r->wall_planes, 1);
+  EXPECT_GT(r->wall_points, 1000);
+  const ObjectCandidate* cabinet = Nearest(*r, pose, {6.775, 2.5}, 0.35);
+  ASSERT_NE(cabinet, nullptr);
+  EXPECT_NEAR(cabinet->detection.height, 1.2, 0.1);
+  EXPECT_GT(cabinet->pixels, 300);
+  // Nothing else large: wall remnants are small.
+  for (const ObjectCandidate& c : r->candidates) {
+    if (&c != cabinet) {
+      EXPECT_LT(c.pixels, cabinet->pixels / 5) << c.detection.footprint_centre.transpose();
+    }
+  }
+}
+
+TEST(ObjectDetectionTest, FindsASmallObjectNearTheRangeLimit) {
+  // A 0.25 m ball 4.0 m ahead, and one 4.45 m ahead (beyond max_range 4.3:
+  // partly cut, so truncated).
+  const Scene s({Object("ball", 4.8, 2.0), Object("ball", 5.25, 3.0)});
+  const Pose2 pose(0.8, 2.5, 0.0);
+  const Result<ObjectDetectionResult> r =
+      DetectObjects(s.Render(pose, 3), NominalCameraInRobot(), {}, ObjectDetectionOptions{});
+  ASSERT_THAT(r, IsOk());
+  const ObjectCandidate* near = Nearest(*r, pose, {4.8, 2.0}, 0.25);
+  ASSERT_NE(near, nullptr);
+  EXPECT_NEAR(near->detection.height, 0.25, 0.06);
+  EXPECT_FALSE(near->detection.truncated);
+  EXPECT_GT(near->detection.mean_rgb[0], near->detection.mean_rgb[2]);  // Red.
+  EXPECT_FALSE(near->detection.crop.empty());
+  const ObjectCandidate* far = Nearest(*r, pose, {5.25, 3.0}, 0.3);
+  if (far != nullptr) {
+    EXPECT_TRUE(far->detection.truncated);
+  }
+}
+
+TEST(ObjectDetectionTest, TheLidarSharpensATallObjectsFootprint) {
+  // A table (1.2 along x, 0.7 along y): its front face at x = 2.9.
+  const Scene s({Object("table", 3.5, 2.5)});
+  const Pose2 pose(0.5, 2.5, 0.0);
+  std::vector<Eigen::Vector2d> lidar;  // The table's front edge at the scan plane (robot frame).
+  for (double y = -0.35; y <= 0.35; y += 0.02) lidar.emplace_back(2.9 - 0.5, y);
+  const Result<ObjectDetectionResult> r =
+      DetectObjects(s.Render(pose, 4), NominalCameraInRobot(), lidar, ObjectDetectionOptions{});
+  ASSERT_THAT(r, IsOk());
+  const ObjectCandidate* table = Nearest(*r, pose, {3.5, 2.5}, 0.7);
+  ASSERT_NE(table, nullptr);
+  EXPECT_GT(table->lidar_points, 30);
+  EXPECT_NEAR((pose * table->detection.footprint_centre).y(), 2.5, 0.05);
+  EXPECT_NEAR(
+      2.0 * std::max(table->detection.footprint_half.x(), table->detection.footprint_half.y()), 0.7,
+      0.06);
+}
+
+TEST(ObjectDetectionTest, RejectsBadInput) {
+  RgbdFrame f;
+  f.intrinsics = CameraIntrinsics::FromFieldOfView(16, 12, 1.0, 0.75);
+  f.depth_mm.assign(16 * 12, 1000);
+  EXPECT_THAT(DetectObjects(f, NominalCameraInRobot(), {}, ObjectDetectionOptions{}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("no colour")));
+  f.rgb.assign(3 * 16 * 12, 100);
+  ObjectDetectionOptions o;
+  o.pixel_stride = 0;
+  EXPECT_THAT(DetectObjects(f, NominalCameraInRobot(), {}, o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("pixel_stride")));
+  f.depth_mm.resize(10);
+  EXPECT_THAT(DetectObjects(f, NominalCameraInRobot(), {}, ObjectDetectionOptions{}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("frame")));
+}
+
+}  // namespace
+}  // namespace cartomatic::perception
