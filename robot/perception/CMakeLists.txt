@@ -7,6 +7,7 @@ cartomatic_library(cartomatic_perception LAYER algorithm
     kinect_calibration.cpp
     calibration_json.cpp
     object_detection.cpp
+    object_classifier.cpp
   PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME perception_plane_fit_test SOURCES plane_fit_test.cpp DEPS cartomatic_perception)
@@ -16,6 +17,14 @@ add_unit_test(NAME perception_kinect_calibration_test SOURCES kinect_calibration
 add_unit_test(NAME perception_kinect_calibration_sim_test SOURCES kinect_calibration_sim_test.cpp
   DEPS cartomatic_perception cartomatic_sim)
 
-# Objects (issue 16 §1-2): detection and classification from RGB-D.
+# Objects (issue 16 §1-2): detection and classification from RGB-D; the
+# classifier's training data rendered by the simulator.
+find_package(OpenCV REQUIRED COMPONENTS ml)
+target_link_libraries(cartomatic_perception PUBLIC opencv_ml)
+cartomatic_library(cartomatic_object_training LAYER algorithm
+  SOURCES object_training.cpp
+  PUBLIC_DEPS cartomatic_perception cartomatic_sim)
 add_unit_test(NAME perception_object_detection_test SOURCES object_detection_test.cpp
   DEPS cartomatic_perception cartomatic_sim)
+add_unit_test(NAME perception_object_classifier_test SOURCES object_classifier_test.cpp
+  DEPS cartomatic_object_training)

@@ -144,7 +144,9 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
   Plane3 floor;  // z = 0 unless fitted.
   if (o.fit_floor) {
     std::vector<Eigen::Vector3d> near_floor;
-    for (size_t id = 0; id < n; ++id) {
+    // RANSAC on every third point is enough for the plane; all points are
+    // then tested against it.
+    for (size_t id = 0; id < n; id += 3) {
       if (g.label[id] == kUnused && std::abs(g.p[id].z()) < 0.12) {
         near_floor.push_back(g.p[id].cast<double>());
       }
@@ -152,7 +154,7 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
     PlaneFitOptions fo;
     fo.inlier_distance = 0.02;
     fo.iterations = 100;
-    fo.min_inliers = std::max(30, min_wall_inliers);
+    fo.min_inliers = std::max(20, min_wall_inliers / 3);
     fo.constraint = NormalConstraint::kNearAxis;
     fo.axis = Eigen::Vector3d::UnitZ();
     fo.max_axis_angle = 6.0 * std::numbers::pi / 180.0;
@@ -183,7 +185,7 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
   if (o.max_wall_planes > 0) {
     std::vector<Eigen::Vector3d> pts;
     std::vector<int> ids;
-    for (size_t id = 0; id < n; ++id) {
+    for (size_t id = 0; id < n; id += 3) {
       if (g.label[id] == kUnused) {
         pts.push_back(g.p[id].cast<double>());
         ids.push_back(static_cast<int>(id));
@@ -192,7 +194,7 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
     PlaneFitOptions wo;
     wo.inlier_distance = o.wall_tolerance;
     wo.iterations = 150;
-    wo.min_inliers = min_wall_inliers;
+    wo.min_inliers = std::max(20, min_wall_inliers / 3);
     wo.constraint = NormalConstraint::kPerpendicularAxis;
     wo.axis = Eigen::Vector3d::UnitZ();
     wo.max_axis_angle = 6.0 * std::numbers::pi / 180.0;
