@@ -16,6 +16,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
     robot_node.cpp
     robot_node_options_json.cpp
     calibration_phase.cpp
+    object_reporter.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_mapping cartomatic_slam cartomatic_exploration cartomatic_planning
               cartomatic_control cartomatic_perception nlohmann_json::nlohmann_json)
 
@@ -43,3 +44,6 @@ add_unit_test(NAME node_calibration_phase_test SOURCES calibration_phase_test.cp
   DEPS cartomatic_node)
 add_unit_test(NAME node_robot_node_calibration_test SOURCES robot_node_calibration_test.cpp
   DEPS cartomatic_node)
+# Issue 16: object detection on the robot.
+add_unit_test(NAME node_object_reporter_test SOURCES object_reporter_test.cpp
+  DEPS cartomatic_node cartomatic_object_training)

@@ -118,6 +118,7 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   CARTO_RETURN_IF_ERROR(ValidateLocalisationMonitorOptions(o.localisation));
   CARTO_RETURN_IF_ERROR(ValidateRelocaliserOptions(o.relocalisation));
   CARTO_RETURN_IF_ERROR(ValidateRgbdKeyframerOptions(o.rgbd_keyframes));  // Issue 14 §4.
+  CARTO_RETURN_IF_ERROR(ValidateObjectReporterOptions(o.objects));  // Issue 16.
   return planning::ValidateLatticeOptions(o.planner.lattice);
 }
 
@@ -148,7 +149,8 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
 RobotNode::~RobotNode() = default;
 
 void RobotNode::OnScan(const LaserScan& scan) {
-  calibration_.OnScan(scan);  // Issue 14 §3: kept while calibrating.
+  calibration_.OnScan(scan);        // Issue 14 §3: kept while calibrating.
+  if (objects_) last_scan_ = scan;  // Issue 16: the LIDAR's view of the objects.
   std::vector<Eigen::Vector2d> peers;
   for (const PeerState& peer : peers_.Active(scan.stamp)) peers.push_back(peer.pose.translation());
   if (peers.empty()) {
@@ -351,7 +353,20 @@ std::vector<MapTile> RobotNode::TakeTiles(Time now) { return broadcaster_.TakeTi
 std::vector<Keyframe> RobotNode::TakeKeyframes() { return broadcaster_.TakeKeyframes(); }
 
 // --- RGB-D keyframes (issue 14 §4). ---
-std::vector<RgbdKeyframe> RobotNode::TakeRgbdKeyframes() { return rgbd_keyframer_.Take(); }
+std::vector<RgbdKeyframe> RobotNode::TakeRgbdKeyframes() {
+  std::vector<RgbdKeyframe> keyframes = rgbd_keyframer_.Take();
+  // Issue 16: the object detector sees each keyframe.
+  if (objects_ && !keyframes.empty()) {
+    std::vector<Eigen::Vector2d> lidar;
+    if (last_scan_) {
+      for (const Eigen::Vector2f& p : slam_.ScanPoints(*last_scan_, 6.0)) {
+        lidar.push_back(p.cast<double>());
+      }
+    }
+    for (const RgbdKeyframe& k : keyframes) objects_->OnKeyframe(k, lidar);
+  }
+  return keyframes;
+}
 
 std::optional<RgbdKeyframe> RobotNode::TakeFullResolutionRgbdKeyframe() {
   return rgbd_keyframer_.TakeFullResolution();
@@ -642,5 +657,20 @@ std::vector<RgbdFrame> RobotNode::TakeRgbdFrames() {
 // --- RGB-D calibration (issue 14 §3) ---
 
 void RobotNode::OnCalibrationFrame(const RgbdFrame& frame) { calibration_.OnFrame(frame); }
+
+// --- objects (issue 16) ---
+
+void RobotNode::SetObjectClassifier(
+    std::shared_ptr<const perception::ObjectClassifier> classifier) {
+  if (classifier == nullptr) {
+    objects_.reset();
+    return;
+  }
+  objects_.emplace(options_.objects, std::move(classifier));
+}
+
+std::vector<ObjectDetection> RobotNode::TakeDetectedObjects() {
+  return objects_ ? objects_->Take() : std::vector<ObjectDetection>{};
+}
 
 }  // namespace cartomatic::node

@@ -32,6 +32,7 @@
 #include "robot/node/localisation_monitor.h"
 #include "robot/node/map_broadcaster.h"
 #include "robot/node/mission_controller.h"
+#include "robot/node/object_reporter.h"
 #include "robot/node/peer_filter.h"
 #include "robot/node/peer_table.h"
 #include "robot/node/relocaliser.h"
@@ -83,6 +84,10 @@ struct RobotNodeOptions {
   // sensor_in_robot). Off: no calibration, the nominal mount.
   bool rgbd = false;
   CalibrationPhaseOptions calibration;
+  // Issue 16: object detection on the RGB-D keyframes (config key
+  // "objects"; object_reporter.h). Runs once a model is set
+  // (RobotNode::SetObjectClassifier).
+  ObjectReporterOptions objects;
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
@@ -273,6 +278,24 @@ class RobotNode {
   int64_t rgbd_received_ = 0;
   int64_t rgbd_dropped_ = 0;
   CalibrationPhase calibration_;  // Issue 14 §3.
+
+ public:
+  // --- objects (issue 16) ---
+  // Object detection and classification on every RGB-D keyframe on its way
+  // out (TakeRgbdKeyframes), with the last scan's LIDAR points; off until a
+  // model is set.
+  void SetObjectClassifier(std::shared_ptr<const perception::ObjectClassifier> classifier);
+  bool detects_objects() const { return objects_.has_value(); }
+  // The detections of the keyframes taken so far, oldest first.
+  std::vector<ObjectDetection> TakeDetectedObjects();
+  // Zeros while off.
+  ObjectReporterStats object_stats() const {
+    return objects_ ? objects_->stats() : ObjectReporterStats{};
+  }
+
+ private:
+  std::optional<ObjectReporter> objects_;
+  std::optional<LaserScan> last_scan_;  // For the LIDAR's view of the objects.
 };
 
 }  // namespace cartomatic::node

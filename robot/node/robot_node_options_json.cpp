@@ -179,6 +179,10 @@ Result<RobotNodeOptions> ParseRobotNodeOptions(const nlohmann::json& j,
                               {"budget", Seconds(&o.calibration.budget)},
                               {"turn_rate", Number(&o.calibration.turn_rate)},
                               {"settle", Seconds(&o.calibration.settle)}})},
+      // Issue 16: object detection on the RGB-D keyframes (docs/objects.md).
+      {"objects", Object({{"min_objectness", Number(&o.objects.min_objectness)},
+                          {"max_per_frame", Integer(&o.objects.max_per_frame)},
+                          {"send_crops", Boolean(&o.objects.send_crops)}})},
   };
   CARTO_RETURN_IF_ERROR(ReadObject(j, "", top));
   CARTO_RETURN_IF_ERROR(ValidateRobotNodeOptions(o));

@@ -1,0 +1,70 @@
+// Objects on the robot (issue 16 §1-2 and the robot side of §4): the
+// detector and the classifier (robot/perception) run on the RGB-D keyframes
+// (rgbd_keyframer.h: at most one per min_period, after the calibration, with
+// the SLAM pose interpolated to the frame and the calibrated mount), and the
+// detections that are objects (objectness at least min_objectness) queue for
+// the station, which fuses them (docs/objects.md). The robot sends
+// detections, not images: a footprint, a height, class probabilities and a
+// small crop. Pure: the model arrives parsed (the executable reads its file).
+#ifndef CARTOMATIC_ROBOT_NODE_OBJECT_REPORTER_H_
+#define CARTOMATIC_ROBOT_NODE_OBJECT_REPORTER_H_
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "robot/perception/object_classifier.h"
+#include "robot/perception/object_detection.h"
+#include "shared/core/objects.h"
+#include "shared/core/rgbd.h"
+#include "shared/core/status.h"
+
+namespace cartomatic::node {
+
+struct ObjectReporterOptions {
+  double min_objectness = 0.5;  // Candidates less likely to be objects are not sent.
+  int max_per_frame = 12;       // The most object-like first.
+  size_t max_pending = 64;      // Untaken detections kept, oldest dropped.
+  bool send_crops = true;       // Crops (at most detection.crop_max_side px) with each detection.
+  perception::ObjectDetectionOptions detection;
+};
+
+Status ValidateObjectReporterOptions(const ObjectReporterOptions& options);
+
+struct ObjectReporterStats {
+  uint64_t frames = 0;      // Keyframes run.
+  uint64_t failed = 0;      // Frames the detector refused (bad frame).
+  uint64_t candidates = 0;  // Segments found.
+  uint64_t rejected = 0;    // Below min_objectness or over max_per_frame.
+  uint64_t detections = 0;  // Queued.
+  uint64_t dropped = 0;     // Not taken in time.
+};
+
+class ObjectReporter {
+ public:
+  // REQUIRES: classifier != nullptr, ValidateObjectReporterOptions(options).ok().
+  ObjectReporter(const ObjectReporterOptions& options,
+                 std::shared_ptr<const perception::ObjectClassifier> classifier);
+
+  // Detects and classifies the objects of one keyframe; lidar_points: the
+  // LIDAR's points in the robot frame near the frame's time (may be empty).
+  // Returns how many detections it queued.
+  int OnKeyframe(const RgbdKeyframe& keyframe, std::span<const Eigen::Vector2d> lidar_points);
+
+  std::vector<ObjectDetection> Take();
+  const ObjectReporterStats& stats() const { return stats_; }
+
+ private:
+  ObjectReporterOptions options_;
+  std::shared_ptr<const perception::ObjectClassifier> classifier_;
+  std::deque<ObjectDetection> pending_;
+  uint32_t next_seq_ = 0;
+  ObjectReporterStats stats_;
+};
+
+}  // namespace cartomatic::node
+
+#endif  // CARTOMATIC_ROBOT_NODE_OBJECT_REPORTER_H_

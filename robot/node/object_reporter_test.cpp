@@ -1,0 +1,121 @@
+// ObjectReporter: detections of an RGB-D keyframe carry its pose, stamp and
+// LIDAR keyframe, numbered per robot; the queue is bounded; bad options are
+// refused (issue 16, the robot side of §4).
+#include "robot/node/object_reporter.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "robot/perception/object_training.h"
+#include "robot/sim/rgbd_camera.h"
+#include "robot/sim/world3d_catalogue.h"
+#include "shared/testing/matchers.h"
+
+namespace cartomatic::node {
+namespace {
+
+using ::cartomatic::testing::StatusIs;
+using ::testing::HasSubstr;
+
+std::shared_ptr<const perception::ObjectClassifier> SmallModel() {
+  static const std::shared_ptr<const perception::ObjectClassifier> model = [] {
+    perception::ObjectTrainingOptions o;
+    o.seed = 3;
+    o.instances_per_class = 4;
+    o.views_per_instance = 3;
+    auto train = perception::GenerateObjectSamples(o, 0);
+    auto calibration = perception::GenerateObjectSamples(o, 1);
+    CARTO_CHECK(train.ok() && calibration.ok());
+    auto c = perception::ObjectClassifier::Train(perception::Labelled(*train),
+                                                 perception::Labelled(*calibration), {});
+    CARTO_CHECK(c.ok());
+    return std::make_shared<const perception::ObjectClassifier>(std::move(c).value());
+  }();
+  return model;
+}
+
+RgbdKeyframe Keyframe(uint32_t seq) {
+  Grid2D<uint8_t> g(MapLimits(0.05, Eigen::Vector2d::Zero(), 120, 100), 0);
+  for (int i = 0; i < 120; ++i) g.at(i, 0) = g.at(i, 99) = 100;
+  for (int j = 0; j < 100; ++j) g.at(0, j) = g.at(119, j) = 100;
+  const sim::World world(g);
+  sim::World3DDescription d = sim::DefaultDescription(world);
+  d.objects.push_back(sim::MakeObject(*sim::FindObjectClass("chair"), {3.0, 2.2}, 0.3));
+  d.objects.push_back(sim::MakeObject(*sim::FindObjectClass("ball"), {3.5, 3.2}, 0.0));
+  const auto world3d = sim::World3D::Create(world, std::move(d));
+  CARTO_CHECK(world3d.ok());
+  sim::KinectOptions k;
+  k.width = 160;
+  k.height = 120;
+  std::mt19937_64 rng(seq);
+  RgbdKeyframe kf;
+  kf.seq = seq;
+  kf.pose = Pose2(0.8, 2.5, 0.1);
+  kf.camera_in_robot = NominalCameraInRobot();
+  kf.lidar_keyframe_seq = 40 + seq;
+  kf.frame = sim::RenderRgbd(*world3d, kf.pose, kf.camera_in_robot, k, &rng,
+                             Time(std::chrono::seconds(10 + seq)));
+  return kf;
+}
+
+TEST(ObjectReporterTest, DetectionsCarryTheKeyframesPoseAndAreNumbered) {
+  ObjectReporterOptions o;
+  o.min_objectness = 0.0;  // Every candidate.
+  ObjectReporter reporter(o, SmallModel());
+  const RgbdKeyframe a = Keyframe(1), b = Keyframe(2);
+  const int na = reporter.OnKeyframe(a, {});
+  const int nb = reporter.OnKeyframe(b, {});
+  ASSERT_GE(na, 2);  // The chair and the ball at least.
+  ASSERT_GE(nb, 2);
+  const std::vector<ObjectDetection> d = reporter.Take();
+  ASSERT_EQ(d.size(), static_cast<size_t>(na + nb));
+  for (size_t i = 0; i < d.size(); ++i) {
+    EXPECT_EQ(d[i].seq, i);
+    const RgbdKeyframe& kf = i < static_cast<size_t>(na) ? a : b;
+    EXPECT_EQ(d[i].stamp, kf.frame.stamp);
+    EXPECT_EQ(d[i].lidar_keyframe_seq, kf.lidar_keyframe_seq);
+    EXPECT_NEAR(d[i].robot_pose.x(), kf.pose.x(), 1e-12);
+    float sum = 0.0F;
+    for (const float p : d[i].class_probabilities) sum += p;
+    EXPECT_NEAR(sum, 1.0F, 1e-3F);
+    EXPECT_FALSE(d[i].crop.empty());
+  }
+  // The chair is among them, near its true place.
+  const bool chair = std::any_of(d.begin(), d.end(), [](const ObjectDetection& x) {
+    return (x.MissionCentre() - Eigen::Vector2d(3.0, 2.2)).norm() < 0.3;
+  });
+  EXPECT_TRUE(chair);
+  EXPECT_TRUE(reporter.Take().empty());
+  EXPECT_EQ(reporter.stats().frames, 2u);
+  EXPECT_EQ(reporter.stats().detections, d.size());
+}
+
+TEST(ObjectReporterTest, BoundsTheQueueAndDropsTheOldest) {
+  ObjectReporterOptions o;
+  o.min_objectness = 0.0;
+  o.max_pending = 3;
+  o.send_crops = false;
+  ObjectReporter reporter(o, SmallModel());
+  for (uint32_t s = 0; s < 3; ++s) reporter.OnKeyframe(Keyframe(s), {});
+  const std::vector<ObjectDetection> d = reporter.Take();
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_GT(reporter.stats().dropped, 0u);
+  EXPECT_EQ(d.back().seq + 1, reporter.stats().detections);
+  EXPECT_TRUE(d.back().crop.empty());
+}
+
+TEST(ObjectReporterTest, RefusesBadOptions) {
+  ObjectReporterOptions o;
+  o.min_objectness = 1.5;
+  EXPECT_THAT(ValidateObjectReporterOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("min_objectness")));
+  o = {};
+  o.detection.min_points = 0;
+  EXPECT_THAT(ValidateObjectReporterOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("objects.detection")));
+}
+
+}  // namespace
+}  // namespace cartomatic::node
