@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   AddBenchExploreCommand(app, runner);
   AddMissionCommand(app, runner);
   AddCalibrateCommand(app, runner);
+  AddObjectsTrainCommand(app, runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -37,6 +37,8 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner);
 void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner);
 void AddMissionCommand(CLI::App& app, CommandRunner& runner);
 void AddCalibrateCommand(CLI::App& app, CommandRunner& runner);
+// Objects (issue 16).
+void AddObjectsTrainCommand(CLI::App& app, CommandRunner& runner);
 
 }  // namespace cartomatic::apps
 

@@ -15,6 +15,7 @@
 
 #include "robot/node/robot_node_options_json.h"
 #include "robot/node_dds/minirex_node.h"
+#include "robot/perception/object_classifier.h"
 #include "shared/core/exit_codes.h"
 #include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
@@ -69,6 +70,10 @@ int Main(int argc, char** argv) {
   app.add_flag("--rgbd", rgbd,
                "This robot has a Kinect (RgbdImage): calibrate it at the mission's start "
                "(overrides the config's \"rgbd\")");
+  std::string object_model;  // Issue 16.
+  app.add_option("--object-model", object_model,
+                 "Object classifier (YAML, `cartomatic objects-train --out`): detect and "
+                 "classify objects on the RGB-D keyframes");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -88,6 +93,14 @@ int Main(int argc, char** argv) {
     options.node = *parsed;
   }
   if (rgbd) options.node.rgbd = true;
+  if (!object_model.empty()) {  // Issue 16.
+    Result<std::string> text = io::ReadFileToString(object_model);
+    if (!text.ok()) return Fail(text.status().WithContext("--object-model"), 2);
+    Result<perception::ObjectClassifier> model = perception::ObjectClassifier::Deserialize(*text);
+    if (!model.ok()) return Fail(model.status().WithContext(object_model), 2);
+    options.object_classifier =
+        std::make_shared<const perception::ObjectClassifier>(std::move(model).value());
+  }
   if (domain >= 0) {
     options.domain = static_cast<uint32_t>(domain);
   } else {

@@ -127,6 +127,10 @@ mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
   o.starts = world_.starts;
   o.node_config = options_.node_config;
   o.rgbd = world_.scenario.rgbd.enabled;  // The robots calibrate their Kinects (issue 14 §3).
+  // Issue 16: the model the build trains (robot/apps/CMakeLists.txt), when there.
+  if (o.rgbd && std::filesystem::exists(options_.bin_dir + "/objects_model.yml")) {
+    o.object_model = options_.bin_dir + "/objects_model.yml";
+  }
   o.lockstep_timeout_s = options_.lockstep_timeout_s;
   // The mission decides when to stop; the simulator's own limit is a backstop.
   o.sim_duration = world_.scenario.time_limit + std::chrono::seconds(300);

@@ -148,6 +148,10 @@ Status FleetLauncher::StartFleet() {
       argv.push_back(options_.node_config);
     }
     if (options_.rgbd) argv.push_back("--rgbd");
+    if (options_.rgbd && !options_.object_model.empty()) {  // Issue 16.
+      argv.push_back("--object-model");
+      argv.push_back(options_.object_model);
+    }
     Result<ChildRecord> node =
         Spawn(ChildRecord::Role::kRobot, r, "robot_" + std::to_string(r), std::move(argv), env);
     if (!node.ok()) return node.status();

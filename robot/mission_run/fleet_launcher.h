@@ -40,12 +40,14 @@ struct FleetLaunchOptions {
   // Logs go to out_dir/logs (which must exist), the nodes write out_dir/robot_N,
   // the station keeps its data in out_dir/gcs.
   std::string out_dir;
-  uint32_t domain = 0;               // DDS domain of every process.
-  std::string scenario_file;         // The resolved scenario the simulator runs.
-  std::vector<Pose2> starts;         // One per robot (minirex-node --start).
-  std::string node_config;           // minirex-node --config; empty = the node's defaults.
-  bool rgbd = false;                 // The scenario's robots have Kinects (minirex-node --rgbd).
-  double lockstep_timeout_s = 10.0;  // cartomatic-sim --lockstep-timeout (wall).
+  uint32_t domain = 0;        // DDS domain of every process.
+  std::string scenario_file;  // The resolved scenario the simulator runs.
+  std::vector<Pose2> starts;  // One per robot (minirex-node --start).
+  std::string node_config;    // minirex-node --config; empty = the node's defaults.
+  bool rgbd = false;          // The scenario's robots have Kinects (minirex-node --rgbd).
+  // Issue 16: with rgbd, minirex-node --object-model (empty: no object detection).
+  std::string object_model;
+  double lockstep_timeout_s = 10.0;                  // cartomatic-sim --lockstep-timeout (wall).
   Duration sim_duration = std::chrono::minutes(35);  // cartomatic-sim --duration (simulated).
   // The station.
   std::string station_bind = "127.0.0.1";

@@ -28,6 +28,8 @@ Result<std::unique_ptr<MinirexNode>> MinirexNode::Create(const MinirexNodeOption
   }
   CARTO_RETURN_IF_ERROR(node::ValidateKeyframeUploaderOptions(options.upload));
   std::unique_ptr<MinirexNode> n(new MinirexNode(options));
+  // Issue 16: object detection on the RGB-D keyframes.
+  if (options.object_classifier) n->node_.SetObjectClassifier(options.object_classifier);
   std::string journal_dir = options.journal_dir;
   if (journal_dir.empty() && !options.out_dir.empty()) {
     journal_dir = options.out_dir + "/robot_" + std::to_string(options.robot);

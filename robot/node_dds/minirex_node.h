@@ -15,6 +15,7 @@
 
 #include "robot/node/keyframe_uploader.h"
 #include "robot/node/robot_node.h"
+#include "robot/perception/object_classifier.h"
 #include "shared/core/status.h"
 #include "shared/dds/counters.h"
 #include "shared/dds/dds_loop.h"
@@ -39,6 +40,9 @@ struct MinirexNodeOptions {
   // (the keyframes are then only published, and requests go unanswered).
   std::string journal_dir;
   node::KeyframeUploaderOptions upload;  // Re-sending what the station asks for (wall time).
+  // Issue 16: the object classifier (minirex-node --object-model); null: no
+  // object detection.
+  std::shared_ptr<const perception::ObjectClassifier> object_classifier;
 };
 
 // Threading: not thread-safe. Everything runs on the caller's thread: Run (or

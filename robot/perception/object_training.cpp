@@ -5,6 +5,7 @@
 #include <numbers>
 #include <random>
 
+#include "robot/sim/calibration_sequence.h"
 #include "robot/sim/world3d_catalogue.h"
 
 namespace cartomatic::perception {
@@ -84,6 +85,72 @@ bool Place(sim::WorldObject& o, const Eigen::Vector2d& lo, const Eigen::Vector2d
   return true;
 }
 
+// Renders one view (a residual mis-mount the detector is not told), detects
+// and labels its candidates against the ground truth.
+Status AddView(const sim::World3D& world3d, const std::vector<sim::WorldObject>& objects,
+               const Pose2& pose, int instance, const ObjectTrainingOptions& o,
+               std::mt19937_64& rng, std::vector<ObjectSample>& samples) {
+  const double e = o.mount_error_deg * kDeg, cm = 0.01 * o.mount_offset_cm;
+  const Eigen::Isometry3d nominal = NominalCameraInRobot();
+  const Eigen::Isometry3d truth =
+      CameraInRobot(nominal.translation().x() + Uniform(rng, -cm, cm), Uniform(rng, -cm, cm),
+                    nominal.translation().z() + Uniform(rng, -cm, cm), Uniform(rng, -e, e),
+                    Uniform(rng, -e, e), Uniform(rng, -e, e));
+  const RgbdFrame frame = sim::RenderRgbd(world3d, pose, truth, o.kinect, &rng);
+  Result<ObjectDetectionResult> r = DetectObjects(frame, nominal, {}, o.detection);
+  if (!r.ok()) return r.status().WithContext("object training");
+  for (ObjectCandidate& c : r->candidates) {
+    const int which = LabelCandidate(c, pose, objects);
+    if (which == -2) continue;
+    ObjectSample s;
+    s.labelled.features = ComputeObjectFeatures(c, nominal);
+    s.labelled.truncated = c.detection.truncated;
+    if (which >= 0) {
+      const sim::WorldObject& obj = objects[static_cast<size_t>(which)];
+      s.labelled.label = ObjectClassIndex(obj.class_name);
+      s.labelled.true_size = TrueSize(obj);
+      s.true_centre = pose.inverse() * obj.position;
+      s.instance = which == 0 ? instance : -1;
+    }
+    s.detection = c.detection;
+    samples.push_back(std::move(s));
+  }
+  return Status::Ok();
+}
+
+// Views from random free places (rooms and corridor) of a generated building
+// of the stream: its doors, glass, brick corridor and furniture give the wall
+// pieces and clutter of a real mission as "not an object", and more objects.
+Status AddBuildingViews(uint64_t building_seed, const ObjectTrainingOptions& o,
+                        std::mt19937_64& rng, std::vector<ObjectSample>& samples) {
+  sim::BuildingOptions b;
+  b.seed = building_seed;
+  b.rooms = 6;
+  b.length = 4.8 * 3 + 2.0;
+  sim::GeneratedWorld3DOptions w;
+  w.glass_fraction = 0.25;
+  Result<sim::GeneratedScene> scene = sim::GenerateScene3D(b, w);
+  if (!scene.ok()) return scene.status().WithContext("object training");
+  const std::vector<sim::WorldObject>& objects = scene->world3d->objects();
+  std::vector<Eigen::AlignedBox2d> areas = scene->building.rooms;
+  areas.push_back(scene->building.corridor);
+  for (int v = 0, tries = 0; v < o.building_views && tries < 50 * o.building_views; ++tries) {
+    const Eigen::AlignedBox2d& a =
+        areas[std::uniform_int_distribution<size_t>(0, areas.size() - 1)(rng)];
+    const Eigen::Vector2d at(Uniform(rng, a.min().x(), a.max().x()),
+                             Uniform(rng, a.min().y(), a.max().y()));
+    if (scene->world->Clearance(at) < 0.35) continue;
+    bool clear = true;
+    for (const sim::WorldObject& obj : objects) {
+      if (FootprintDistance(obj, at) < 0.35) clear = false;
+    }
+    if (!clear) continue;
+    ++v;
+    const Pose2 pose(at, Uniform(rng, -std::numbers::pi, std::numbers::pi));
+    CARTO_RETURN_IF_ERROR(AddView(*scene->world3d, objects, pose, -1, o, rng, samples));
+  }
+  return Status::Ok();
+}
 }  // namespace
 
 sim::WorldObject RandomInstance(int k, const ObjectTrainingOptions& o, std::mt19937_64& rng) {
@@ -195,34 +262,19 @@ Result<std::vector<ObjectSample>> GenerateObjectSamples(const ObjectTrainingOpti
         if (!clear) continue;
         ++v;
         const double heading = bearing + std::numbers::pi + Uniform(rng, -22.0, 22.0) * kDeg;
-        const Pose2 pose(at, heading);
-        const double e = o.mount_error_deg * kDeg, cm = 0.01 * o.mount_offset_cm;
-        const Eigen::Isometry3d nominal = NominalCameraInRobot();
-        const Eigen::Isometry3d truth =
-            CameraInRobot(nominal.translation().x() + Uniform(rng, -cm, cm), Uniform(rng, -cm, cm),
-                          nominal.translation().z() + Uniform(rng, -cm, cm), Uniform(rng, -e, e),
-                          Uniform(rng, -e, e), Uniform(rng, -e, e));
-        const RgbdFrame frame = sim::RenderRgbd(*world3d, pose, truth, o.kinect, &rng);
-        Result<ObjectDetectionResult> r = DetectObjects(frame, nominal, {}, o.detection);
-        if (!r.ok()) return r.status().WithContext("object training");
-        for (ObjectCandidate& c : r->candidates) {
-          const int which = LabelCandidate(c, pose, objects);
-          if (which == -2) continue;
-          ObjectSample s;
-          s.labelled.features = ComputeObjectFeatures(c, nominal);
-          s.labelled.truncated = c.detection.truncated;
-          if (which >= 0) {
-            const sim::WorldObject& obj = objects[static_cast<size_t>(which)];
-            s.labelled.label = ObjectClassIndex(obj.class_name);
-            s.labelled.true_size = TrueSize(obj);
-            s.true_centre = pose.inverse() * obj.position;
-            s.instance = which == 0 ? instance : -1;
-          }
-          s.detection = c.detection;
-          samples.push_back(std::move(s));
+        if (Status st = AddView(*world3d, objects, Pose2(at, heading), instance, o, rng, samples);
+            !st.ok()) {
+          return st;
         }
       }
     }
+  }
+  for (int b = 0; b < o.buildings; ++b) {
+    // Building seeds of their own range, per seed and stream.
+    const uint64_t building_seed = 0x6f626aULL * 1000003ULL + o.seed * 1009ULL +
+                                   static_cast<uint64_t>(stream) * 101ULL +
+                                   static_cast<uint64_t>(b);
+    CARTO_RETURN_IF_ERROR(AddBuildingViews(building_seed, o, rng, samples));
   }
   return samples;
 }

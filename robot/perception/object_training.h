@@ -6,7 +6,8 @@
 // residual mis-mounts (the detector is told the nominal mount). Each view runs
 // the detector (object_detection.h) and labels its candidates against the
 // ground truth: the object most of a candidate's points lie on, or "not an
-// object" (wall pieces, floor edges) when none. Deterministic per seed and
+// object" (wall pieces, floor edges) when none. Views in generated
+// buildings add the wall pieces and clutter of a real mission. Deterministic per seed and
 // stream; different streams draw different instances (train / calibration /
 // test sets never share an instance). Pure: no I/O.
 #ifndef CARTOMATIC_ROBOT_PERCEPTION_OBJECT_TRAINING_H_
@@ -37,6 +38,10 @@ struct ObjectTrainingOptions {
   double mount_offset_cm = 1.5;      // Residual offsets in [-e, e] (cm).
   double min_range = 0.9;            // Camera to the object's centre (m).
   double max_range = 4.3;
+  // Views from random free places of generated buildings (seeds of their
+  // own, per seed and stream): doors, glass, brick, furniture in context.
+  int buildings = 2;
+  int building_views = 40;
   sim::KinectOptions kinect = DefaultKinect();
   ObjectDetectionOptions detection;
 

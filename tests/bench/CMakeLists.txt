@@ -193,3 +193,12 @@ cartomatic_executable(calibration_bench SOURCES calibration_bench.cpp
 # figures are at 640 x 480.
 cartomatic_bench_test(NAME calibration_bench
   COMMAND calibration_bench --check --width 320 --height 240 TIMEOUT 900)
+
+# Objects (issue 16, docs/objects.md): the classifier on unseen instances
+# against the nearest-colour-and-size baseline, detection precision / recall
+# / class / position per view and per object on rendered views of a
+# generated building (residual mis-mount, SLAM-like pose noise), the cost per
+# RGB-D frame. `objects_bench [--seed S] [--building-seed S] [--rooms N]`.
+# Smoke (--check): the thresholds in objects_bench.cpp's Flags.
+cartomatic_executable(objects_bench SOURCES objects_bench.cpp DEPS cartomatic_object_training)
+cartomatic_bench_test(NAME objects_bench_smoke COMMAND objects_bench --check TIMEOUT 900)
