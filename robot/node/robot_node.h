@@ -33,6 +33,7 @@
 #include "robot/node/map_broadcaster.h"
 #include "robot/node/mission_controller.h"
 #include "robot/node/object_outbox.h"
+#include "robot/node/object_reporter.h"
 #include "robot/node/peer_filter.h"
 #include "robot/node/peer_table.h"
 #include "robot/node/relocaliser.h"
@@ -88,6 +89,10 @@ struct RobotNodeOptions {
   // Issue 16 §4: the detections' queue to the station and its crop cap
   // (object_outbox.h).
   ObjectOutboxOptions object_outbox;
+  // Issue 16: object detection on the RGB-D keyframes (config key
+  // "objects"; object_reporter.h). Runs once a model is set
+  // (RobotNode::SetObjectClassifier).
+  ObjectReporterOptions objects;
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
@@ -197,11 +202,12 @@ class RobotNode {
   const CalibrationPhase& calibration() const { return calibration_; }
 
   // --- Objects (issue 16 §4) ---
-  // The detector (robot/perception) queues what it saw in an RGB-D frame,
-  // numbered and crop-capped by the outbox (object_outbox.h); minirex-node
-  // publishes what TakeObjectDetections returns at every clock.
+  // What the detector (ObjectReporter, TakeDetectedObjects below) saw in the
+  // RGB-D keyframes, and anything queued here, numbered and crop-capped by
+  // the outbox (object_outbox.h); minirex-node publishes what
+  // TakeObjectDetections returns at every clock.
   void QueueObjectDetections(std::vector<ObjectDetection> detections);
-  std::vector<ObjectDetection> TakeObjectDetections() { return object_outbox_.Take(); }
+  std::vector<ObjectDetection> TakeObjectDetections();
   const ObjectOutboxStats& object_outbox_stats() const { return object_outbox_.stats(); }
 
  private:
@@ -287,6 +293,24 @@ class RobotNode {
   int64_t rgbd_dropped_ = 0;
   CalibrationPhase calibration_;  // Issue 14 §3.
   ObjectOutbox object_outbox_;    // Issue 16 §4.
+
+ public:
+  // --- objects (issue 16) ---
+  // Object detection and classification on every RGB-D keyframe on its way
+  // out (TakeRgbdKeyframes), with the last scan's LIDAR points; off until a
+  // model is set.
+  void SetObjectClassifier(std::shared_ptr<const perception::ObjectClassifier> classifier);
+  bool detects_objects() const { return objects_.has_value(); }
+  // The detections of the keyframes taken so far, oldest first.
+  std::vector<ObjectDetection> TakeDetectedObjects();
+  // Zeros while off.
+  ObjectReporterStats object_stats() const {
+    return objects_ ? objects_->stats() : ObjectReporterStats{};
+  }
+
+ private:
+  std::optional<ObjectReporter> objects_;
+  std::optional<LaserScan> last_scan_;  // For the LIDAR's view of the objects.
 };
 
 }  // namespace cartomatic::node
