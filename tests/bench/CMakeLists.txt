@@ -202,3 +202,12 @@ cartomatic_bench_test(NAME calibration_bench
 # Smoke (--check): the thresholds in objects_bench.cpp's Flags.
 cartomatic_executable(objects_bench SOURCES objects_bench.cpp DEPS cartomatic_object_training)
 cartomatic_bench_test(NAME objects_bench_smoke COMMAND objects_bench --check TIMEOUT 900)
+
+# Issue 16 §3: the station's object fusion on the robots' real detections
+# (5 robots' views of a generated building, rendered, detected, classified,
+# through the wire, fused): precision, recall, class, position, bandwidth,
+# fusion rate. Smoke (--check): the thresholds in objects_fusion_bench.cpp.
+cartomatic_executable(objects_fusion_bench SOURCES objects_fusion_bench.cpp
+  DEPS cartomatic_object_training cartomatic_gcs_station cartomatic_dds)
+cartomatic_bench_test(NAME objects_fusion_bench_smoke COMMAND objects_fusion_bench --check
+  TIMEOUT 900)

@@ -1,0 +1,322 @@
+// The station's object fusion on the robots' real detections (issue 16 §3
+// targets, docs/objects.md "Fusion and serving"): a generated building with
+// >= 30 objects of 6 classes; 5 robots, each with its own persistent pose
+// bias (SLAM drift: 4 cm, 0.5°) and per-view noise (3 cm, 0.5°), each
+// stopping at a random subset of the room centres and corridor stops and
+// looking around (8 headings); every frame rendered (robot/sim, 160 x 120 as
+// on the mission), detected and classified as on the robot (robot/perception,
+// the model trained as `cartomatic objects-train` trains it), sent through
+// the wire conversion (shared/dds), and fused by the station
+// (gcs_server/station StationObjects). Against the world's objects (ground
+// truth, evaluation only):
+//  - precision: fused objects that are a real object, counted once (a second
+//    entry of the same object counts as false);
+//  - recall over the objects that came within range (>= 30 pixels of one
+//    frame within 4.3 m, an exact ray cast);
+//  - class correct and position error (footprint centre) of the found ones;
+//  - detections' bytes (CDR, crops included) per robot, per frame;
+//  - fusion rate: detections fused per second, incremental and from scratch.
+// This is the fusion on stops, not a mission: the mission's figure comes from
+// tests/mission_test.cpp (3 robots) when the detector runs in the node.
+//
+// --check: the smoke thresholds (CTest objects_fusion_bench_smoke).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "gcs_server/station/station_objects.h"
+#include "robot/perception/object_classifier.h"
+#include "robot/perception/object_training.h"
+#include "robot/sim/calibration_sequence.h"
+#include "robot/sim/rgbd_camera.h"
+#include "robot/sim/world3d_catalogue.h"
+#include "shared/dds/object_conversions.h"
+#include "shared/dds/topic_traits.h"
+
+namespace cartomatic {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr int kRobots = 5;
+
+struct Flags {
+  uint64_t seed = 1;
+  uint64_t building_seed = 11;
+  int rooms = 8;
+  int instances = 20;
+  int views = 5;
+  double visit_share = 0.5;  // Of the stops, each robot visits this share.
+  bool check = false;
+  // Near the measured figures (docs/benchmarks.md): 0.886, 0.969, 0.968, 0.104 m.
+  double min_precision = 0.85;
+  double min_recall = 0.9;
+  double min_class = 0.9;
+  double max_position_error = 0.13;
+};
+
+bool ParseFlags(int argc, char** argv, Flags* f) {
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--check") {
+      f->check = true;
+      continue;
+    }
+    const char* v = k + 1 < argc ? argv[k + 1] : nullptr;
+    char* end = nullptr;
+    const double x = v ? std::strtod(v, &end) : 0.0;
+    if (v == nullptr || *end != '\0' || !(x > 0.0)) {
+      std::fprintf(stderr,
+                   "usage: objects_fusion_bench [--seed S] [--building-seed S] [--rooms N] "
+                   "[--visit-share F] [--check]\n(flag '%s' wants a positive number)\n",
+                   a.c_str());
+      return false;
+    }
+    ++k;
+    if (a == "--seed") {
+      f->seed = static_cast<uint64_t>(x);
+    } else if (a == "--building-seed") {
+      f->building_seed = static_cast<uint64_t>(x);
+    } else if (a == "--rooms") {
+      f->rooms = static_cast<int>(x);
+    } else if (a == "--visit-share" && x <= 1.0) {
+      f->visit_share = x;
+    } else {
+      std::fprintf(stderr, "objects_fusion_bench: unknown or bad flag '%s'\n", a.c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (const double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+int Run(const Flags& f) {
+  // The classifier, trained as the build trains the robots' model.
+  perception::ObjectTrainingOptions to;
+  to.seed = f.seed;
+  to.instances_per_class = f.instances;
+  to.views_per_instance = f.views;
+  std::array<std::vector<perception::LabelledFeatures>, 2> sets;
+  for (int s = 0; s < 2; ++s) {
+    auto r = perception::GenerateObjectSamples(to, s);
+    if (!r.ok()) {
+      std::fprintf(stderr, "objects_fusion_bench: %s\n", r.status().ToString().c_str());
+      return 1;
+    }
+    sets[static_cast<size_t>(s)] = perception::Labelled(*r);
+  }
+  auto model = perception::ObjectClassifier::Train(sets[0], sets[1], {});
+  if (!model.ok()) {
+    std::fprintf(stderr, "objects_fusion_bench: %s\n", model.status().ToString().c_str());
+    return 1;
+  }
+
+  sim::BuildingOptions bo;
+  bo.seed = f.building_seed;
+  bo.rooms = f.rooms;
+  bo.length = 4.8 * ((f.rooms + 1) / 2) + 2.0;
+  auto scene = sim::GenerateScene3D(bo, sim::GeneratedWorld3DOptions{});
+  if (!scene.ok()) {
+    std::fprintf(stderr, "objects_fusion_bench: %s\n", scene.status().ToString().c_str());
+    return 1;
+  }
+  const sim::World3D& world3d = *scene->world3d;
+  const std::vector<sim::WorldObject>& objects = world3d.objects();
+  std::set<int> classes;
+  for (const auto& o : objects) classes.insert(ObjectClassIndex(o.class_name));
+  std::printf("building seed %llu: %d rooms, %zu objects of %zu classes, %d robots\n",
+              static_cast<unsigned long long>(f.building_seed), f.rooms, objects.size(),
+              classes.size(), kRobots);
+
+  std::vector<Eigen::Vector2d> stops(scene->building.room_centres.begin(),
+                                     scene->building.room_centres.end());
+  for (double x = scene->building.corridor.min().x() + 1.0; x < scene->building.corridor.max().x();
+       x += 4.0) {
+    stops.emplace_back(x, scene->building.corridor.center().y());
+  }
+  sim::KinectOptions k = perception::ObjectTrainingOptions::DefaultKinect();
+  const CameraIntrinsics K = k.Intrinsics();
+  const Eigen::Isometry3d nominal = NominalCameraInRobot();
+  std::mt19937_64 rng(f.building_seed * 13 + 5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  constexpr int kMinPixels = 30;
+
+  ManualClock clock(TimeFromSeconds(1.77e9));
+  gcs::StationObjectsOptions so;
+  so.min_refuse_interval = Duration::zero();
+  gcs::StationObjects station(so, &clock);
+  std::vector<bool> in_range(objects.size(), false);
+  std::array<int64_t, kRobots> bytes{}, frames{}, sent{};
+  std::array<uint32_t, kRobots> seq{};
+  double t = 0.0;
+  double detect_ms = 0.0;
+  for (int r = 0; r < kRobots; ++r) {
+    // The robot's drift: one bias for its whole visit, as SLAM's error is.
+    const Pose2 bias(0.04 * noise(rng), 0.04 * noise(rng), 0.5 * kDeg * noise(rng));
+    for (const Eigen::Vector2d& stop : stops) {
+      if (unit(rng) > f.visit_share) continue;
+      for (int h = 0; h < 8; ++h) {
+        t += 1.0;  // At most one RGB-D keyframe a second (rgbd_keyframer.h).
+        const Pose2 pose(stop, h * std::numbers::pi / 4.0 + 0.2 * r);
+        const RgbdFrame frame = sim::RenderRgbd(world3d, pose, nominal, k, &rng);
+        const Eigen::Isometry3d cam = LiftPose2(pose) * nominal;
+        std::vector<int> pixels(objects.size(), 0);
+        for (int v = 0; v < K.height; v += 2) {
+          for (int u = 0; u < K.width; u += 2) {
+            const sim::SurfaceHit hit =
+                world3d.CastExact(cam.translation(), cam.linear() * K.Ray(u, v), 4.3);
+            if (hit.kind == sim::SurfaceKind::kObject && hit.t <= 4.3) {
+              pixels[static_cast<size_t>(hit.index)] += 4;
+            }
+          }
+        }
+        for (size_t i = 0; i < objects.size(); ++i)
+          in_range[i] = in_range[i] || pixels[i] >= kMinPixels;
+        const auto t0 = std::chrono::steady_clock::now();
+        auto result = perception::DetectObjects(frame, nominal, {}, {});
+        if (!result.ok()) return 1;
+        ++frames[static_cast<size_t>(r)];
+        const Pose2 estimate =
+            bias * Pose2(pose.x() + 0.03 * noise(rng), pose.y() + 0.03 * noise(rng),
+                         pose.theta() + 0.5 * kDeg * noise(rng));
+        for (perception::ObjectCandidate& c : result->candidates) {
+          model->Classify(nominal, c);
+          ObjectDetection d = c.detection;
+          d.seq = seq[static_cast<size_t>(r)]++;
+          d.stamp = TimeFromSeconds(t);
+          d.robot_pose = estimate;
+          // Through the wire, as the station receives it.
+          dds::Sample<cartomatic_msgs_ObjectDetection> s = dds::ToMessage(r, d);
+          bytes[static_cast<size_t>(r)] += static_cast<int64_t>(
+              dds::TopicTraits<cartomatic_msgs_ObjectDetection>::WireSize(s.get()));
+          Result<dds::RobotSample<ObjectDetection>> back = dds::FromMessage(s.get(), {});
+          if (!back.ok()) {
+            std::fprintf(stderr, "objects_fusion_bench: %s\n", back.status().ToString().c_str());
+            return 1;
+          }
+          if (!station.Add(r, back->data).ok()) return 1;
+          ++sent[static_cast<size_t>(r)];
+        }
+        detect_ms +=
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+      }
+    }
+  }
+  const auto identity = [](int, Time, const Pose2& p) { return p; };
+  const auto f0 = std::chrono::steady_clock::now();
+  gcs::ObjectsSnapshot snap = station.Snapshot(identity, 0);
+  const double incremental_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
+  const auto f1 = std::chrono::steady_clock::now();
+  snap = station.Snapshot(identity, 1);  // A re-optimisation: everything from scratch.
+  const double refuse_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - f1).count();
+
+  // Evaluation: each fused object to the nearest real one within its reach.
+  std::vector<int> claimed(objects.size(), 0);
+  int true_objects = 0, duplicates = 0, spurious = 0, class_right = 0;
+  std::vector<double> errors;
+  for (const gcs::StationObject& so_ : snap.objects) {
+    const gcs::FusedObject& o = so_.object;
+    int best = -1;
+    double best_d = 1e9;
+    for (size_t i = 0; i < objects.size(); ++i) {
+      const double d = (objects[i].position - o.position).norm();
+      if (d < objects[i].footprint_radius() + 0.15 && d < best_d) {
+        best_d = d;
+        best = static_cast<int>(i);
+      }
+    }
+    if (best < 0) {
+      ++spurious;
+      std::printf("  spurious: #%d %s %.2f at (%.2f, %.2f), %d views\n", so_.id,
+                  std::string(kObjectClassNames[static_cast<size_t>(o.best_class)]).c_str(),
+                  o.confidence, o.position.x(), o.position.y(), o.views);
+      continue;
+    }
+    if (claimed[static_cast<size_t>(best)]++ > 0) {
+      ++duplicates;
+      std::printf("  counted twice: #%d at (%.2f, %.2f), %d views\n", so_.id, o.position.x(),
+                  o.position.y(), o.views);
+      continue;
+    }
+    ++true_objects;
+    errors.push_back(best_d);
+    if (o.best_class == ObjectClassIndex(objects[static_cast<size_t>(best)].class_name)) {
+      ++class_right;
+    }
+  }
+  int reachable = 0, found = 0;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    if (!in_range[i]) continue;
+    ++reachable;
+    if (claimed[i] > 0) ++found;
+  }
+  const size_t n = snap.objects.size();
+  const double precision = n > 0 ? static_cast<double>(true_objects) / static_cast<double>(n) : 0;
+  const double recall = reachable > 0 ? static_cast<double>(found) / reachable : 0;
+  const double class_share = true_objects > 0 ? static_cast<double>(class_right) / true_objects : 0;
+  int64_t all_frames = 0, all_sent = 0, all_bytes = 0;
+  for (int r = 0; r < kRobots; ++r) {
+    all_frames += frames[static_cast<size_t>(r)];
+    all_sent += sent[static_cast<size_t>(r)];
+    all_bytes += bytes[static_cast<size_t>(r)];
+  }
+  std::printf(
+      "fused: %zu objects from %lld detections in %lld frames: precision %.3f (%d real, %d "
+      "twice, %d spurious), recall %.3f (%d/%d in range), class correct %.3f, position error "
+      "mean %.3f m, max %.3f m\n",
+      n, static_cast<long long>(all_sent), static_cast<long long>(all_frames), precision,
+      true_objects, duplicates, spurious, recall, found, reachable, class_share, Mean(errors),
+      errors.empty() ? 0.0 : *std::max_element(errors.begin(), errors.end()));
+  std::printf(
+      "detections' bandwidth: %.0f bytes a frame per robot (%.2f detections, crops included) = "
+      "%.0f B/s per robot at one keyframe a second\n",
+      static_cast<double>(all_bytes) / all_frames, static_cast<double>(all_sent) / all_frames,
+      static_cast<double>(all_bytes) / all_frames);
+  std::printf(
+      "fusion: %lld detections incremental in %.1f ms (%.0f /s), from scratch in %.1f ms (%.0f "
+      "/s); detection + classification %.1f ms a frame\n",
+      static_cast<long long>(all_sent), incremental_s * 1e3, all_sent / incremental_s,
+      refuse_s * 1e3, all_sent / refuse_s, detect_ms / all_frames);
+
+  if (!f.check) return 0;
+  bool ok = true;
+  const auto expect = [&](bool c, const char* what, double value, double limit) {
+    if (!c) {
+      std::printf("CHECK FAILED: %s %.3f (limit %.3f)\n", what, value, limit);
+      ok = false;
+    }
+  };
+  expect(objects.size() >= 30 && classes.size() >= 6, "objects in the building",
+         static_cast<double>(objects.size()), 30);
+  expect(precision >= f.min_precision, "precision", precision, f.min_precision);
+  expect(recall >= f.min_recall, "recall", recall, f.min_recall);
+  expect(class_share >= f.min_class, "class correct", class_share, f.min_class);
+  expect(Mean(errors) <= f.max_position_error, "position error", Mean(errors),
+         f.max_position_error);
+  std::printf("%s\n", ok ? "check passed" : "check FAILED");
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace cartomatic
+
+int main(int argc, char** argv) {
+  cartomatic::Flags f;
+  if (!cartomatic::ParseFlags(argc, argv, &f)) return 2;
+  return cartomatic::Run(f);
+}
