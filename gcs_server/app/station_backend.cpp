@@ -1,6 +1,7 @@
 #include "gcs_server/app/station_backend.h"
 
 #include "gcs_server/app/mission_exports.h"
+#include "gcs_server/app/objects_export.h"
 
 namespace cartomatic::gcs {
 namespace {
@@ -37,6 +38,9 @@ class StationBackend final : public Backend {
   }
   void RecordSecurityEvent(const std::string& message) override {
     station_.RecordSecurityEvent(message);
+  // Issue 16 §4.
+  Result<std::string> ObjectsPoll(int64_t mission, std::optional<uint64_t> since) const override {
+    return gcs::ObjectsPoll(station_, mission, since);
   }
 
  private:

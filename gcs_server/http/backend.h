@@ -69,6 +69,13 @@ class Backend {
   // throttled), recorded as an alert of the live mission (or of none). The
   // message names the client address, never a secret. Default: dropped.
   virtual void RecordSecurityEvent(const std::string& message) { (void)message; }
+  // Issue 16 §4: the dashboard's poll of the mission's objects (objects.json,
+  // or {"version", "unchanged": true} while they are still at `since`).
+  // kNotFound by default (a backend without objects).
+  virtual Result<std::string> ObjectsPoll(int64_t mission, std::optional<uint64_t> since) const {
+    (void)since;
+    return NotFoundError("mission " + std::to_string(mission) + " has no objects");
+  }
 
   // SubscriptionFor as the socket sends it: the "hello" and "fleet" texts and
   // one binary frame per tile batch (json_views.h).

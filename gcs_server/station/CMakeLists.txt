@@ -22,6 +22,9 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     station_topology_glue.cpp
     station_guard.cpp
     station_recording_glue.cpp
+    object_fusion.cpp  # Issue 16 §3-4.
+    station_objects.cpp
+    station_objects_glue.cpp
   PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core
     cartomatic_topology
   PRIVATE_DEPS Threads::Threads)
@@ -49,3 +52,5 @@ add_unit_test(NAME gcs_station_topology_test SOURCES station_topology_test.cpp
 # Issue 14 §4: the 3D map survives a station restart (RGB-D keyframes in SQLite).
 add_unit_test(NAME gcs_station_map3d_restart_test SOURCES station_map3d_restart_test.cpp
   DEPS cartomatic_gcs_station cartomatic_gcs_storage)
+add_unit_test(NAME gcs_station_objects_test SOURCES station_objects_test.cpp
+  DEPS cartomatic_gcs_station)  # Issue 16 §3.

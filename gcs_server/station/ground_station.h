@@ -42,10 +42,12 @@
 #include "gcs_server/station/station_graph.h"
 #include "gcs_server/station/station_map3d.h"
 #include "gcs_server/station/station_topology.h"
+#include "gcs_server/station/station_objects.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
+#include "shared/core/objects.h"
 #include "shared/core/pose2.h"
 #include "shared/core/rgbd.h"
 #include "shared/core/status.h"
@@ -111,6 +113,9 @@ struct GroundStationOptions {
   // station are marked lost this long (station clock) after Resume(), and
   // the mission then ends by its rules (all final or lost: all_finished).
   Duration resume_absent_after = std::chrono::seconds(30);
+  // The mission's objects from the robots' detections (issue 16 §3,
+  // station_objects.h).
+  StationObjectsOptions objects;
 };
 
 class GroundStation {
@@ -150,6 +155,9 @@ class GroundStation {
   // An RGB-D keyframe (issue 14 §4): into the 3D map of the mission that
   // takes the robot's keyframes (station_map3d_glue.cpp); none outside one.
   void OnRgbdKeyframe(int robot, const RgbdKeyframe& keyframe);
+  // An object detection (issue 16 §4): fused into the objects of the mission
+  // that takes the robot's keyframes (station_objects_glue.cpp); none outside one.
+  void OnObjectDetection(int robot, const ObjectDetection& detection);
   // Drops counted by the bridge, shown in the fleet state.
   void SetDroppedSamples(uint64_t dropped);
 
@@ -206,6 +214,14 @@ class GroundStation {
   // Issue 19 §2 (mission.mcap's scans): the mission's stored keyframes, read
   // from the store outside the lock (station_recording_glue.cpp).
   Result<std::vector<KeyframeRow>> StoredKeyframes(int64_t mission) const;
+  // The mission's fused objects (issue 16 §3-4) at the best poses the station
+  // has, fused outside the station's lock (station_objects_glue.cpp).
+  // kNotFound for a mission without detections (kept for the last few
+  // missions of this run).
+  Result<ObjectsSnapshot> Objects(int64_t mission) const;
+  // The version Objects(mission) would report now (0 without detections):
+  // a cheap check for a client polling for changes.
+  uint64_t ObjectsVersion(int64_t mission) const;
 
   // For tests and the final report.
   std::optional<int64_t> live_mission() const;
@@ -328,6 +344,11 @@ class GroundStation {
   // evicting the oldest beyond kKeptMap3d. REQUIRES mu_ held.
   std::shared_ptr<StationMap3d> KeepMap3dLocked(int64_t mission,
                                                 std::shared_ptr<StationMap3d> map) const;
+  // Issue 16 §3-4 (station_objects_glue.cpp): the objects of the last
+  // kKeptObjects missions, by mission id.
+  static constexpr size_t kKeptObjects = 4;
+  std::map<int64_t, std::shared_ptr<StationObjects>> objects_;
+  uint64_t objects_outside_missions_ = 0;  // Detections no mission took.
 };
 
 }  // namespace cartomatic::gcs

@@ -162,6 +162,9 @@ Status FleetLauncher::StartFleet() {
     if (options_.radio_cut && options_.radio_cut->first == r) {
       argv.push_back("--radio-cut");
       argv.push_back(options_.radio_cut->second);
+    if (options_.rgbd && !options_.object_model.empty()) {  // Issue 16.
+      argv.push_back("--object-model");
+      argv.push_back(options_.object_model);
     }
     Result<ChildRecord> node =
         Spawn(ChildRecord::Role::kRobot, r, "robot_" + std::to_string(r), std::move(argv), env);

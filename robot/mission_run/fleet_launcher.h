@@ -48,6 +48,8 @@ struct FleetLaunchOptions {
   double lockstep_timeout_s = 10.0;  // cartomatic-sim --lockstep-timeout (wall).
   // Fault hook: robot `first` gets minirex-node --radio-cut AT:FOR (`second`).
   std::optional<std::pair<int, std::string>> radio_cut;
+  // Issue 16: with rgbd, minirex-node --object-model (empty: no object detection).
+  std::string object_model;
   Duration sim_duration = std::chrono::minutes(35);  // cartomatic-sim --duration (simulated).
   // The station.
   std::string station_bind = "127.0.0.1";

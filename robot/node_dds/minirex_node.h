@@ -15,6 +15,7 @@
 
 #include "robot/node/keyframe_uploader.h"
 #include "robot/node/robot_node.h"
+#include "robot/perception/object_classifier.h"
 #include "shared/core/status.h"
 #include "shared/dds/counters.h"
 #include "shared/dds/dds_loop.h"
@@ -47,6 +48,9 @@ struct MinirexNodeOptions {
   // clock, TrackCommand) stays up. Keyframes are journalled meanwhile and
   // re-sent when the station asks; tiles wait and go out when it is back.
   std::optional<std::pair<double, double>> radio_cut;
+  // Issue 16: the object classifier (minirex-node --object-model); null: no
+  // object detection.
+  std::shared_ptr<const perception::ObjectClassifier> object_classifier;
 };
 
 // Threading: not thread-safe. Everything runs on the caller's thread: Run (or
@@ -72,14 +76,15 @@ class MinirexNode {
   const node::RobotNode& node() const { return node_; }
 
  private:
-  using Endpoints = dds::Endpoints<
-      dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan, cartomatic_msgs_BatteryState,
-                 cartomatic_msgs_TrackOdometry, cartomatic_msgs_Proximity,
-                 cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
-                 cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest,
-                 cartomatic_msgs_RgbdImage>,
-      dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
-                  cartomatic_msgs_Keyframe, cartomatic_msgs_RgbdKeyframe>>;
+  using Endpoints =
+      dds::Endpoints<dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
+                                cartomatic_msgs_BatteryState, cartomatic_msgs_TrackOdometry,
+                                cartomatic_msgs_Proximity, cartomatic_msgs_RobotState,
+                                cartomatic_msgs_MapTile, cartomatic_msgs_MissionCommand,
+                                cartomatic_msgs_KeyframeRequest, cartomatic_msgs_RgbdImage>,
+                     dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState,
+                                 cartomatic_msgs_MapTile, cartomatic_msgs_Keyframe,
+                                 cartomatic_msgs_RgbdKeyframe, cartomatic_msgs_ObjectDetection>>;
 
   explicit MinirexNode(const MinirexNodeOptions& options);
   Status Subscribe();
@@ -93,6 +98,8 @@ class MinirexNode {
   void AnnounceFinalCount();
   // Publishes the RGB-D keyframes selected since the last clock (issue 14 §4).
   void PublishRgbdKeyframes(Time now);
+  // Publishes the detections queued since the last clock (issue 16 §4).
+  void PublishObjectDetections(Time now);
   // Re-sends the requested keyframes the upload rate allows now (wall time).
   void PumpUploads();
   Status WriteOutputs() const;
@@ -140,6 +147,13 @@ class MinirexNode {
   std::optional<Time> mission_start_;
   int64_t radio_dropped_in_ = 0;      // Fleet samples ignored while off.
   int64_t radio_keyframes_held_ = 0;  // Keyframes journalled but not sent while off.
+  // Detections out (issue 16 §4): count, bytes, crops and the peak bytes in
+  // any 1 s of mission time (the bandwidth budget, docs/protocol.md).
+  int64_t objects_sent_ = 0;
+  int64_t objects_bytes_ = 0;
+  int64_t objects_crops_sent_ = 0;
+  int64_t objects_peak_bytes_per_s_ = 0;
+  std::deque<std::pair<Time, int64_t>> objects_window_;
 };
 
 }  // namespace cartomatic::node_dds

@@ -19,6 +19,7 @@ cartomatic_library(cartomatic_io LAYER adapter
     zip_archive.cpp
     keyframe_journal.cpp
     mcap_writer.cpp
+    rgb_png.cpp  # Issue 16 §4.
   PUBLIC_DEPS cartomatic_core cartomatic_mapping
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
 # Issue 19 §2: MCAP chunks compressed with zstd when Debian's libzstd-dev is
@@ -54,3 +55,5 @@ add_unit_test(NAME io_keyframe_journal_test SOURCES keyframe_journal_test.cpp DE
 # Issue 19 §2: the MCAP writer's records read back field by field (the npm
 # reader @mcap/core checks the exported files in tests/e2e/mcap_readback.mjs).
 add_unit_test(NAME io_mcap_writer_test SOURCES mcap_writer_test.cpp DEPS cartomatic_io ZLIB::ZLIB)
+add_unit_test(NAME io_rgb_png_test SOURCES rgb_png_test.cpp
+  DEPS cartomatic_io opencv_core opencv_imgcodecs)  # Issue 16 §4.

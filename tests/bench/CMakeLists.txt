@@ -221,3 +221,20 @@ if(NODE_EXECUTABLE AND BUILD_TESTING)
   set_tests_properties(foxglove_latency_bench_smoke PROPERTIES SKIP_RETURN_CODE 77
     RESOURCE_LOCK cartomatic_mission)
 endif()
+# Objects (issue 16, docs/objects.md): the classifier on unseen instances
+# against the nearest-colour-and-size baseline, detection precision / recall
+# / class / position per view and per object on rendered views of a
+# generated building (residual mis-mount, SLAM-like pose noise), the cost per
+# RGB-D frame. `objects_bench [--seed S] [--building-seed S] [--rooms N]`.
+# Smoke (--check): the thresholds in objects_bench.cpp's Flags.
+cartomatic_executable(objects_bench SOURCES objects_bench.cpp DEPS cartomatic_object_training)
+cartomatic_bench_test(NAME objects_bench_smoke COMMAND objects_bench --check TIMEOUT 900)
+
+# Issue 16 §3: the station's object fusion on the robots' real detections
+# (5 robots' views of a generated building, rendered, detected, classified,
+# through the wire, fused): precision, recall, class, position, bandwidth,
+# fusion rate. Smoke (--check): the thresholds in objects_fusion_bench.cpp.
+cartomatic_executable(objects_fusion_bench SOURCES objects_fusion_bench.cpp
+  DEPS cartomatic_object_training cartomatic_gcs_station cartomatic_dds)
+cartomatic_bench_test(NAME objects_fusion_bench_smoke COMMAND objects_fusion_bench --check
+  TIMEOUT 900)

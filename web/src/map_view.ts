@@ -24,7 +24,7 @@ export interface MapProjection {
   /** CSS px per metre. */
   scale: number;
 }
-/** Issue 15 §4: extra layers drawn over the map, after the tiles. */
+/** Extra layers drawn over the map, after the tiles (issue 15 §4: semantic_layers.ts; issue 16: objects.ts). */
 export interface MapOverlay {
   draw(ctx: CanvasRenderingContext2D, view: MapProjection): void;
   /** A click at (x, y) in the mission frame that hit no robot; true if the overlay took it. */
