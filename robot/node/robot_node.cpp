@@ -118,7 +118,8 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   CARTO_RETURN_IF_ERROR(ValidateLocalisationMonitorOptions(o.localisation));
   CARTO_RETURN_IF_ERROR(ValidateRelocaliserOptions(o.relocalisation));
   CARTO_RETURN_IF_ERROR(ValidateRgbdKeyframerOptions(o.rgbd_keyframes));  // Issue 14 §4.
-  CARTO_RETURN_IF_ERROR(ValidateObjectReporterOptions(o.objects));  // Issue 16.
+  CARTO_RETURN_IF_ERROR(ValidateObjectReporterOptions(o.objects));        // Issue 16.
+  CARTO_RETURN_IF_ERROR(ValidateObjectOutboxOptions(o.object_outbox));    // Issue 16 §4.
   return planning::ValidateLatticeOptions(o.planner.lattice);
 }
 
@@ -140,7 +141,8 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       relocaliser_(options.relocalisation, options.slam.matcher),
       last_good_pose_(start),
       rgbd_keyframer_(options.rgbd_keyframes),
-      calibration_(CalibrationPhaseOptionsFor(options), CalibrationFitOptionsFor(options)) {
+      calibration_(CalibrationPhaseOptionsFor(options), CalibrationFitOptionsFor(options)),
+      object_outbox_(options.object_outbox) {
   const Status valid = ValidateRobotNodeOptions(options);
   CARTO_CHECK(valid.ok());
   allocator_ = std::move(exploration::CreateAllocator(options.strategy, options.allocator).value());
@@ -364,6 +366,7 @@ std::vector<RgbdKeyframe> RobotNode::TakeRgbdKeyframes() {
       }
     }
     for (const RgbdKeyframe& k : keyframes) objects_->OnKeyframe(k, lidar);
+    QueueObjectDetections(objects_->Take());  // To the station (object_outbox.h).
   }
   return keyframes;
 }
@@ -669,8 +672,9 @@ void RobotNode::SetObjectClassifier(
   objects_.emplace(options_.objects, std::move(classifier));
 }
 
-std::vector<ObjectDetection> RobotNode::TakeDetectedObjects() {
-  return objects_ ? objects_->Take() : std::vector<ObjectDetection>{};
+// --- Objects (issue 16 §4). ---
+void RobotNode::QueueObjectDetections(std::vector<ObjectDetection> detections) {
+  for (ObjectDetection& d : detections) object_outbox_.Push(std::move(d));
 }
 
 }  // namespace cartomatic::node

@@ -32,6 +32,7 @@
 #include "robot/node/localisation_monitor.h"
 #include "robot/node/map_broadcaster.h"
 #include "robot/node/mission_controller.h"
+#include "robot/node/object_outbox.h"
 #include "robot/node/object_reporter.h"
 #include "robot/node/peer_filter.h"
 #include "robot/node/peer_table.h"
@@ -41,6 +42,7 @@
 #include "robot/planning/lattice_planner.h"
 #include "robot/slam/slam_o_matic.h"
 #include "shared/core/fleet.h"
+#include "shared/core/objects.h"
 #include "shared/core/pose2.h"
 #include "shared/core/rgbd.h"
 #include "shared/core/sensor_data.h"
@@ -88,6 +90,9 @@ struct RobotNodeOptions {
   // "objects"; object_reporter.h). Runs once a model is set
   // (RobotNode::SetObjectClassifier).
   ObjectReporterOptions objects;
+  // Issue 16 §4: the detections' queue to the station and its crop cap
+  // (object_outbox.h).
+  ObjectOutboxOptions object_outbox;
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
@@ -196,6 +201,14 @@ class RobotNode {
   const Eigen::Isometry3d& camera_in_robot() const { return calibration_.camera_in_robot(); }
   const CalibrationPhase& calibration() const { return calibration_; }
 
+  // --- Objects (issue 16 §4) ---
+  // The detector (robot/perception) queues what it saw in an RGB-D frame,
+  // numbered and crop-capped by the outbox (object_outbox.h); minirex-node
+  // publishes what TakeObjectDetections returns at every clock.
+  void QueueObjectDetections(std::vector<ObjectDetection> detections);
+  std::vector<ObjectDetection> TakeObjectDetections() { return object_outbox_.Take(); }
+  const ObjectOutboxStats& object_outbox_stats() const { return object_outbox_.stats(); }
+
  private:
   control::TrackCommand Step(Time now);  // Tick without the bookkeeping.
   void AddScanToSlam(const LaserScan& scan);
@@ -283,11 +296,10 @@ class RobotNode {
   // --- objects (issue 16) ---
   // Object detection and classification on every RGB-D keyframe on its way
   // out (TakeRgbdKeyframes), with the last scan's LIDAR points; off until a
-  // model is set.
+  // model is set. What it finds goes to the object outbox
+  // (QueueObjectDetections; minirex-node publishes TakeObjectDetections).
   void SetObjectClassifier(std::shared_ptr<const perception::ObjectClassifier> classifier);
   bool detects_objects() const { return objects_.has_value(); }
-  // The detections of the keyframes taken so far, oldest first.
-  std::vector<ObjectDetection> TakeDetectedObjects();
   // Zeros while off.
   ObjectReporterStats object_stats() const {
     return objects_ ? objects_->stats() : ObjectReporterStats{};
@@ -296,6 +308,7 @@ class RobotNode {
  private:
   std::optional<ObjectReporter> objects_;
   std::optional<LaserScan> last_scan_;  // For the LIDAR's view of the objects.
+  ObjectOutbox object_outbox_;          // Issue 16 §4.
 };
 
 }  // namespace cartomatic::node
