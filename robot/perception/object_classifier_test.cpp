@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "robot/perception/object_training.h"
 #include "shared/testing/matchers.h"
@@ -58,10 +59,16 @@ TEST(ObjectClassifierTest, ClassifiesUnseenInstancesBetterThanTheBaseline) {
   ASSERT_THAT(b, IsOk());
   ConfusionMatrix mb;
   for (const LabelledFeatures& f : s.test) mb.Add(f.label, b->Predict(f.features));
-  EXPECT_GT(m.ObjectAccuracy(), 0.5) << m.ToString();
+  std::printf("unseen instances: accuracy %.3f, objects %.3f; baseline %.3f\n%s", m.Accuracy(),
+              m.ObjectAccuracy(), mb.Accuracy(), m.ToString().c_str());
+  // Measured (seed 7, 10 instances x 4 views per stream, 2026-12-20): accuracy
+  // 0.908, objects only 0.854, baseline 0.563 (with min_height 0.10; the
+  // bench's larger set at the default 0.06: 0.911 and 0.882).
+  EXPECT_GT(m.ObjectAccuracy(), 0.75) << m.ToString();
+  EXPECT_GT(m.Accuracy(), 0.8) << m.ToString();
   EXPECT_GT(m.Accuracy(), mb.Accuracy() + 0.05) << mb.ToString();
   // Precision of "an object" holds: few wall pieces pass as objects.
-  EXPECT_GT(m.Recall(kNotAnObject), 0.8) << m.ToString();
+  EXPECT_GT(m.Recall(kNotAnObject), 0.85) << m.ToString();
 }
 
 TEST(ObjectClassifierTest, ModelRoundTripsThroughText) {
