@@ -38,6 +38,7 @@ class StationBackend final : public Backend {
   }
   void RecordSecurityEvent(const std::string& message) override {
     station_.RecordSecurityEvent(message);
+  }
   // Issue 16 §4.
   Result<std::string> ObjectsPoll(int64_t mission, std::optional<uint64_t> since) const override {
     return gcs::ObjectsPoll(station_, mission, since);

@@ -111,6 +111,7 @@ int Main(int argc, char** argv) {
                   2);
     }
     options.radio_cut = std::make_pair(*at, *off);
+  }
   if (!object_model.empty()) {  // Issue 16.
     Result<std::string> text = io::ReadFileToString(object_model);
     if (!text.ok()) return Fail(text.status().WithContext("--object-model"), 2);

@@ -162,6 +162,7 @@ Status FleetLauncher::StartFleet() {
     if (options_.radio_cut && options_.radio_cut->first == r) {
       argv.push_back("--radio-cut");
       argv.push_back(options_.radio_cut->second);
+    }
     if (options_.rgbd && !options_.object_model.empty()) {  // Issue 16.
       argv.push_back("--object-model");
       argv.push_back(options_.object_model);

@@ -118,8 +118,8 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   CARTO_RETURN_IF_ERROR(ValidateLocalisationMonitorOptions(o.localisation));
   CARTO_RETURN_IF_ERROR(ValidateRelocaliserOptions(o.relocalisation));
   CARTO_RETURN_IF_ERROR(ValidateRgbdKeyframerOptions(o.rgbd_keyframes));  // Issue 14 §4.
-  CARTO_RETURN_IF_ERROR(ValidateObjectOutboxOptions(o.object_outbox));    // Issue 16 §4.
   CARTO_RETURN_IF_ERROR(ValidateObjectReporterOptions(o.objects));        // Issue 16.
+  CARTO_RETURN_IF_ERROR(ValidateObjectOutboxOptions(o.object_outbox));    // Issue 16 §4.
   return planning::ValidateLatticeOptions(o.planner.lattice);
 }
 
@@ -366,6 +366,7 @@ std::vector<RgbdKeyframe> RobotNode::TakeRgbdKeyframes() {
       }
     }
     for (const RgbdKeyframe& k : keyframes) objects_->OnKeyframe(k, lidar);
+    QueueObjectDetections(objects_->Take());  // To the station (object_outbox.h).
   }
   return keyframes;
 }
@@ -660,16 +661,6 @@ std::vector<RgbdFrame> RobotNode::TakeRgbdFrames() {
 
 void RobotNode::OnCalibrationFrame(const RgbdFrame& frame) { calibration_.OnFrame(frame); }
 
-// --- Objects (issue 16 §4). ---
-void RobotNode::QueueObjectDetections(std::vector<ObjectDetection> detections) {
-  for (ObjectDetection& d : detections) object_outbox_.Push(std::move(d));
-}
-
-std::vector<ObjectDetection> RobotNode::TakeObjectDetections() {
-  QueueObjectDetections(TakeDetectedObjects());
-  return object_outbox_.Take();
-}
-
 // --- objects (issue 16) ---
 
 void RobotNode::SetObjectClassifier(
@@ -681,8 +672,9 @@ void RobotNode::SetObjectClassifier(
   objects_.emplace(options_.objects, std::move(classifier));
 }
 
-std::vector<ObjectDetection> RobotNode::TakeDetectedObjects() {
-  return objects_ ? objects_->Take() : std::vector<ObjectDetection>{};
+// --- Objects (issue 16 §4). ---
+void RobotNode::QueueObjectDetections(std::vector<ObjectDetection> detections) {
+  for (ObjectDetection& d : detections) object_outbox_.Push(std::move(d));
 }
 
 }  // namespace cartomatic::node

@@ -86,13 +86,13 @@ struct RobotNodeOptions {
   // sensor_in_robot). Off: no calibration, the nominal mount.
   bool rgbd = false;
   CalibrationPhaseOptions calibration;
-  // Issue 16 §4: the detections' queue to the station and its crop cap
-  // (object_outbox.h).
-  ObjectOutboxOptions object_outbox;
   // Issue 16: object detection on the RGB-D keyframes (config key
   // "objects"; object_reporter.h). Runs once a model is set
   // (RobotNode::SetObjectClassifier).
   ObjectReporterOptions objects;
+  // Issue 16 §4: the detections' queue to the station and its crop cap
+  // (object_outbox.h).
+  ObjectOutboxOptions object_outbox;
 };
 
 // Validates the options (periods positive, strategy known, planner lattice valid).
@@ -202,12 +202,11 @@ class RobotNode {
   const CalibrationPhase& calibration() const { return calibration_; }
 
   // --- Objects (issue 16 §4) ---
-  // What the detector (ObjectReporter, TakeDetectedObjects below) saw in the
-  // RGB-D keyframes, and anything queued here, numbered and crop-capped by
-  // the outbox (object_outbox.h); minirex-node publishes what
-  // TakeObjectDetections returns at every clock.
+  // The detector (robot/perception) queues what it saw in an RGB-D frame,
+  // numbered and crop-capped by the outbox (object_outbox.h); minirex-node
+  // publishes what TakeObjectDetections returns at every clock.
   void QueueObjectDetections(std::vector<ObjectDetection> detections);
-  std::vector<ObjectDetection> TakeObjectDetections();
+  std::vector<ObjectDetection> TakeObjectDetections() { return object_outbox_.Take(); }
   const ObjectOutboxStats& object_outbox_stats() const { return object_outbox_.stats(); }
 
  private:
@@ -292,17 +291,15 @@ class RobotNode {
   int64_t rgbd_received_ = 0;
   int64_t rgbd_dropped_ = 0;
   CalibrationPhase calibration_;  // Issue 14 §3.
-  ObjectOutbox object_outbox_;    // Issue 16 §4.
 
  public:
   // --- objects (issue 16) ---
   // Object detection and classification on every RGB-D keyframe on its way
   // out (TakeRgbdKeyframes), with the last scan's LIDAR points; off until a
-  // model is set.
+  // model is set. What it finds goes to the object outbox
+  // (QueueObjectDetections; minirex-node publishes TakeObjectDetections).
   void SetObjectClassifier(std::shared_ptr<const perception::ObjectClassifier> classifier);
   bool detects_objects() const { return objects_.has_value(); }
-  // The detections of the keyframes taken so far, oldest first.
-  std::vector<ObjectDetection> TakeDetectedObjects();
   // Zeros while off.
   ObjectReporterStats object_stats() const {
     return objects_ ? objects_->stats() : ObjectReporterStats{};
@@ -311,6 +308,7 @@ class RobotNode {
  private:
   std::optional<ObjectReporter> objects_;
   std::optional<LaserScan> last_scan_;  // For the LIDAR's view of the objects.
+  ObjectOutbox object_outbox_;          // Issue 16 §4.
 };
 
 }  // namespace cartomatic::node
