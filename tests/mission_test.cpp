@@ -652,6 +652,9 @@ TEST(MissionTest, RobotCutOffForAMinuteComesBackWithEveryKeyframe) {
   EXPECT_GT(held, 0) << s.dump(2);  // The cut happened while it recorded keyframes.
   EXPECT_GT(s["radio_cut"]["dropped_in"].get<int64_t>(), 0) << s.dump(2);
   EXPECT_GE(s["upload"]["sent"].get<int64_t>(), held) << s.dump(2);
+  ExpectNoOrphans(run.summary);
+}
+
 // Issue 18 §3, the runner supervises: the station is SIGKILLed 20 s into
 // the mission as a crash (not the --station-outage test hook, which restarts
 // it itself); the runner starts it again on the same data folder, the new
