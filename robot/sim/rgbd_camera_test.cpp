@@ -25,8 +25,9 @@ struct Scene {
   }
   static World3D Make(const World& world) {
     World3DDescription d = DefaultDescription(world);
-    d.materials.push_back(Material{"glass", {170, 200, 205}, Texture::kPlain, 0.1, true});
-    d.materials.push_back(Material{"bricks", {168, 84, 60}, Texture::kBricks, 0.45, false});
+    d.materials.push_back(Material{"glass", {170, 200, 205}, Texture::kPlain, 0.1, true, "glass"});
+    d.materials.push_back(
+        Material{"bricks", {168, 84, 60}, Texture::kBricks, 0.45, false, "brick"});
     for (int j = 75; j < 95; ++j) d.cell_material.at(76, j) = d.cell_material.at(77, j) = 2;
     for (int i = 1; i < 76; ++i) d.cell_material.at(i, 99) = 3;
     for (const auto& [name, x, y, yaw] : {std::tuple{"chair", 2.2, 1.0, 0.3},

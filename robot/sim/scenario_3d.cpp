@@ -9,6 +9,7 @@
 
 #include "robot/sim/world3d_catalogue.h"
 #include "shared/core/rgbd.h"
+#include "shared/core/wall_types.h"
 
 namespace cartomatic::sim {
 namespace {
@@ -72,8 +73,16 @@ Status Colour(const json& v, const std::string& key, Rgb* out) {
 constexpr const char* kTextureNames[kNumTextures] = {"plain", "stripes", "tiles", "bricks"};
 
 Status ParseMaterial(const json& v, const std::string& key, Material* m) {
-  CARTO_RETURN_IF_ERROR(Known(v, key, {"colour", "texture", "remission"}));
+  CARTO_RETURN_IF_ERROR(Known(v, key, {"colour", "texture", "remission", "type"}));
   m->name = key;
+  if (v.contains("type")) {
+    const std::string type = v["type"].is_string() ? v["type"].get<std::string>() : "";
+    if (!IsWallType(type)) {
+      return Bad(key + ".type",
+                 "must be plaster, brick, glass or unknown, got " + v["type"].dump());
+    }
+    m->type = type;
+  }
   if (v.contains("colour")) CARTO_RETURN_IF_ERROR(Colour(v["colour"], key + ".colour", &m->colour));
   if (v.contains("remission")) {
     CARTO_RETURN_IF_ERROR(Number(v["remission"], key + ".remission", 0.0, 1.0, &m->remission));
@@ -98,7 +107,8 @@ Status ParseMaterial(const json& v, const std::string& key, Material* m) {
 json MaterialToJson(const Material& m) {
   return {{"colour", {m.colour.r, m.colour.g, m.colour.b}},
           {"texture", kTextureNames[static_cast<int>(m.texture)]},
-          {"remission", m.remission}};
+          {"remission", m.remission},
+          {"type", m.type}};
 }
 
 }  // namespace
@@ -320,7 +330,8 @@ Result<World3D> BuildWorld3D(const World& world, const World3DSpec& spec, const 
     }
     if (glass < 0) {
       glass = static_cast<int>(d.materials.size());
-      d.materials.push_back(Material{"glass", {170, 200, 205}, Texture::kPlain, 0.10, true});
+      d.materials.push_back(
+          Material{"glass", {170, 200, 205}, Texture::kPlain, 0.10, true, "glass"});
     }
     const MapLimits& lim = world.limits();
     const Grid2D<uint8_t>& walls = world.ray_caster().walls();

@@ -70,7 +70,7 @@ TEST(Scenario3DTest, BadKeysAreNamed) {
 TEST(Scenario3DTest, BuildsTheWorldWithOverrides) {
   const World world(testing::BoxRoom(6.0, 4.0, 0.05));
   World3DSpec spec;
-  spec.wall = Material{"wall", {10, 20, 30}, Texture::kPlain, 0.5, false};
+  spec.wall = Material{"wall", {10, 20, 30}, Texture::kPlain, 0.5, false, "plaster"};
   spec.glass.emplace_back(Eigen::Vector2d(-1, -1), Eigen::Vector2d(7, 0.05));  // South wall.
   spec.objects.push_back(MakeObject(*FindObjectClass("bin"), {3.0, 2.0}, 0.0));
   spec.scatter_objects = 3;

@@ -24,9 +24,58 @@ double NearestBody(const Eigen::Vector2d& origin, const Eigen::Vector2d& directi
   return best;
 }
 
-// Glass panes and objects of the 3D world on the ranges of a scan.
+// What a beam's return came from: the remission and the incidence cosine.
+struct BeamSurface {
+  double remission = 0.0;
+  double cos_incidence = 1.0;
+};
+
+// The object section's outward normal at boundary point p.
+Eigen::Vector2d SectionNormal(const ObjectSection& s, const Eigen::Vector2d& p) {
+  if (s.circle) return (p - s.centre).normalized();
+  const double c = std::cos(s.yaw), sn = std::sin(s.yaw);
+  const Eigen::Vector2d d = p - s.centre;
+  const Eigen::Vector2d local(c * d.x() + sn * d.y(), -sn * d.x() + c * d.y());
+  const bool x_side = std::abs(local.x()) / s.half.x() > std::abs(local.y()) / s.half.y();
+  const Eigen::Vector2d n_local = x_side ? Eigen::Vector2d(local.x() > 0 ? 1.0 : -1.0, 0.0)
+                                         : Eigen::Vector2d(0.0, local.y() > 0 ? 1.0 : -1.0);
+  return Eigen::Vector2d(c * n_local.x() - sn * n_local.y(), sn * n_local.x() + c * n_local.y());
+}
+
+// The wall surface a beam ending at `range` met: the cell it entered and the
+// cell face it crossed (axis-aligned), the face's material from the 3D world
+// when there is one.
+BeamSurface WallSurface(const World& world, const World3D* world3d, const Eigen::Vector2d& origin,
+                        const Eigen::Vector2d& dir, double range, const LidarOptions& options) {
+  const MapLimits& lim = world.limits();
+  const Eigen::Vector2d p = origin + range * dir;
+  const CellIndex wall = lim.WorldToCell(p + 1e-4 * dir);
+  const CellIndex before = lim.WorldToCell(p - 1e-4 * dir);
+  // The face crossed: the axis along which the cell changed (the nearer cell
+  // border of the hit point when both did, a corner).
+  bool x_face = wall.x() != before.x();
+  if (wall.x() != before.x() && wall.y() != before.y()) {
+    const Eigen::Vector2d local = (p - lim.origin()) / lim.resolution();
+    const double fx = std::abs(local.x() - std::round(local.x()));
+    const double fy = std::abs(local.y() - std::round(local.y()));
+    x_face = fx < fy;
+  }
+  BeamSurface s;
+  s.cos_incidence = std::abs(x_face ? dir.x() : dir.y());
+  s.remission = options.default_remission;
+  if (world3d != nullptr) {
+    const CellIndex free_side =
+        x_face ? CellIndex(before.x(), wall.y()) : CellIndex(wall.x(), before.y());
+    s.remission = world3d->materials()[world3d->FaceMaterial(wall, free_side)].remission;
+  }
+  return s;
+}
+
+// Glass panes and objects of the 3D world on the ranges of a scan; `object`
+// gets, per beam, the index into `sections` of the object it ends on, or -1.
 void SeeWorld3D(const World3D& world3d, const Eigen::Vector2d& origin, double start,
-                const LidarOptions& options, std::mt19937_64& rng, std::span<float> ranges) {
+                const LidarOptions& options, std::mt19937_64& rng, std::span<float> ranges,
+                const std::vector<ObjectSection>& sections, std::span<int> object) {
   const auto direction = [&](size_t k) {
     const double a = start + static_cast<double>(k) * options.angle_increment;
     return Eigen::Vector2d(std::cos(a), std::sin(a));
@@ -45,11 +94,11 @@ void SeeWorld3D(const World3D& world3d, const Eigen::Vector2d& origin, double st
           static_cast<float>(world3d.opaque_walls().Cast(origin, a, options.range_max).range);
     }
   }
-  const std::vector<ObjectSection> sections = world3d.SectionsAt(options.height);
   const int n = static_cast<int>(ranges.size());
   const int full_turn =
       static_cast<int>(std::lround(2.0 * std::numbers::pi / options.angle_increment));
-  for (const ObjectSection& s : sections) {
+  for (size_t si = 0; si < sections.size(); ++si) {
+    const ObjectSection& s = sections[si];
     const Eigen::Vector2d m = s.centre - origin;
     const double d = m.norm();
     if (d - s.radius >= options.range_max) continue;
@@ -63,7 +112,10 @@ void SeeWorld3D(const World3D& world3d, const Eigen::Vector2d& origin, double st
       for (const int kk : {k, k - full_turn, k + full_turn}) {
         if (kk < 0 || kk >= n) continue;
         const auto t = RaySectionDistance(origin, direction(static_cast<size_t>(kk)), s);
-        if (t && *t < ranges[kk]) ranges[kk] = static_cast<float>(*t);
+        if (t && *t < ranges[kk]) {
+          ranges[kk] = static_cast<float>(*t);
+          object[kk] = static_cast<int>(si);
+        }
       }
     }
   }
@@ -88,7 +140,31 @@ LaserScan SimulateLaserScan(const World& world, const Pose2& sensor_pose,
   world.ray_caster().CastScan(origin, start, options.angle_increment, options.range_max,
                               scan.ranges);
 
-  if (world3d != nullptr) SeeWorld3D(*world3d, origin, start, options, rng, scan.ranges);
+  const size_t n = scan.ranges.size();
+  std::vector<ObjectSection> sections;
+  std::vector<int> object(n, -1);
+  if (world3d != nullptr) {
+    sections = world3d->SectionsAt(options.height);
+    SeeWorld3D(*world3d, origin, start, options, rng, scan.ranges, sections, object);
+  }
+  // The surface of every beam (before the bodies, which may come nearer).
+  std::vector<BeamSurface> surface;
+  if (options.intensities) {
+    surface.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      if (scan.ranges[k] >= options.range_max) continue;
+      const double a = start + static_cast<double>(k) * options.angle_increment;
+      const Eigen::Vector2d dir(std::cos(a), std::sin(a));
+      if (object[k] >= 0) {
+        const ObjectSection& sec = sections[static_cast<size_t>(object[k])];
+        const Eigen::Vector2d normal = SectionNormal(sec, origin + scan.ranges[k] * dir);
+        surface[k].cos_incidence = std::abs(normal.dot(dir));
+        surface[k].remission = sec.remission;
+      } else {
+        surface[k] = WallSurface(world, world3d, origin, dir, scan.ranges[k], options);
+      }
+    }
+  }
 
   // Bodies that could be within range, nearest first does not matter: min over all.
   std::vector<Pose2> visible;
@@ -100,13 +176,18 @@ LaserScan SimulateLaserScan(const World& world, const Pose2& sensor_pose,
   // Largest real return: a reading just under range_max stays a return.
   const float max_return = std::nextafter(static_cast<float>(options.range_max), 0.0f);
   std::normal_distribution<double> unit(0.0, 1.0);
+  std::vector<double> true_ranges(options.intensities ? n : 0);
   for (size_t k = 0; k < scan.ranges.size(); ++k) {
     double range = scan.ranges[k];
     if (!visible.empty()) {
       const double a = start + static_cast<double>(k) * options.angle_increment;
       range =
           NearestBody(origin, Eigen::Vector2d(std::cos(a), std::sin(a)), visible, body_side, range);
+      if (options.intensities && range < scan.ranges[k]) {
+        surface[k] = BeamSurface{options.body_remission, 0.8};  // A body side at ~37°.
+      }
     }
+    if (options.intensities) true_ranges[k] = range;
     // One normal per beam whatever the outcome keeps the random stream aligned.
     const double noise =
         unit(rng) * (range < options.near_limit ? options.near_sigma : options.far_sigma);
@@ -119,6 +200,25 @@ LaserScan SimulateLaserScan(const World& world, const Pose2& sensor_pose,
       scan.ranges[k] = 0.0f;
     } else {
       scan.ranges[k] = std::min(static_cast<float>(measured), max_return);
+    }
+  }
+  if (options.intensities) {
+    // A generator of its own: the range stream above is what it is without
+    // intensities.
+    const uint64_t seed =
+        static_cast<uint64_t>(stamp.time_since_epoch().count()) * 0x9e3779b97f4a7c15ULL ^
+        static_cast<uint64_t>(std::llround(origin.x() * 1e4)) * 0xbf58476d1ce4e5b9ULL ^
+        static_cast<uint64_t>(std::llround(origin.y() * 1e4));
+    std::mt19937_64 irng(seed);
+    scan.intensities.assign(n, 0.0f);
+    for (size_t k = 0; k < n; ++k) {
+      if (!scan.IsReturn(k)) continue;
+      const double clean = options.remission.Intensity(surface[k].remission, true_ranges[k],
+                                                       surface[k].cos_incidence);
+      const double noisy = clean * (1.0 + options.intensity_sigma_rel * unit(irng)) +
+                           options.intensity_sigma_abs * unit(irng);
+      scan.intensities[k] =
+          static_cast<float>(std::clamp(noisy, 0.0, options.remission.saturation));
     }
   }
   return scan;

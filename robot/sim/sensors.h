@@ -16,6 +16,7 @@
 #include "robot/sim/world.h"
 #include "robot/sim/world3d.h"
 #include "shared/core/pose2.h"
+#include "shared/core/remission.h"
 #include "shared/core/sensor_data.h"
 #include "shared/core/time.h"
 
@@ -38,6 +39,18 @@ struct LidarOptions {
   // uniform draw per glass hit; no draw where there is no glass).
   double glass_pass_probability = 0.3;
   Duration period = std::chrono::milliseconds(25);  // 40 Hz.
+  // Remission intensities (issue 15 §1, docs/simulator.md "Remission"): each
+  // return gets remission.Intensity(surface remission, true range, incidence
+  // cosine) times (1 + intensity_sigma_rel * N) plus intensity_sigma_abs * N,
+  // at least 0. Surfaces: the wall face's material (glass's own weak
+  // remission where the beam reflects off a pane), the object's remission,
+  // body_remission for other robots, default_remission without a 3D world.
+  bool intensities = true;
+  RemissionModel remission;
+  double intensity_sigma_rel = 0.05;  // Speckle / receiver noise, relative.
+  double intensity_sigma_abs = 2.0;   // Additive noise (intensity units).
+  double default_remission = 0.7;     // Walls without a 3D world (white paint).
+  double body_remission = 0.5;        // Other robots' bodies.
 };
 
 // One scan from `sensor_pose` (world frame) against the walls and the other
@@ -47,7 +60,9 @@ struct LidarOptions {
 // With a 3D world (borrowed, may be nullptr; built on `world`): objects whose
 // height range contains options.height are seen by their cross-section, and a
 // beam meeting a glass pane passes it with options.glass_pass_probability
-// (then it ends at the next opaque wall).
+// (then it ends at the next opaque wall). With options.intensities, one
+// intensity per beam from a generator of its own seeded by the stamp and the
+// pose, so that the range stream of `rng` is what it is without them.
 LaserScan SimulateLaserScan(const World& world, const Pose2& sensor_pose,
                             std::span<const Pose2> other_bodies, double body_side,
                             const LidarOptions& options, std::mt19937_64& rng, Time stamp,

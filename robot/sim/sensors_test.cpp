@@ -55,7 +55,7 @@ TEST(LidarTest, RectangleRoomRangesWithinNoise) {
 // table (0.75 m, cut by the 0.40 m scan plane) and a ball (0.25 m, under it).
 World3D GlassAndObjects(const World& world) {
   World3DDescription d = DefaultDescription(world);
-  d.materials.push_back(Material{"glass", {170, 200, 205}, Texture::kPlain, 0.1, true});
+  d.materials.push_back(Material{"glass", {170, 200, 205}, Texture::kPlain, 0.1, true, "glass"});
   for (int j = 1; j < 41; ++j) d.cell_material.at(60, j) = 2;
   d.objects.push_back(MakeObject(*FindObjectClass("table"), {1.5, 3.0}, 0.0));
   d.objects.push_back(MakeObject(*FindObjectClass("ball"), {1.5, 1.0}, 0.0));
@@ -110,6 +110,57 @@ TEST(LidarTest, GlassPassesWithTheConfiguredProbability) {
   const LaserScan opaque =
       SimulateLaserScan(world, Pose2(1.0, 3.7, 0.0), {}, 0.25, options, rng, Time(), &w3);
   EXPECT_NEAR(opaque.ranges[540], 2.0, 1e-3);
+}
+
+// Intensities follow remission x cos(incidence) / range² with noise; the
+// corrected remission of each material comes back within the noise.
+TEST(LidarTest, IntensitiesFollowTheRemissionModel) {
+  Grid2D<uint8_t> grid = testing::BoxRoom(6.0, 4.0, 0.05);
+  testing::AddVerticalWall(grid, 60);
+  const World world(grid);
+  const World3D w3 = GlassAndObjects(world);
+  LidarOptions options;
+  options.near_sigma = 0.0;
+  options.glass_pass_probability = 0.0;
+  std::mt19937_64 rng(5);
+  const Pose2 pose(1.0, 1.0, 0.0);
+  const LaserScan scan = SimulateLaserScan(world, pose, {}, 0.25, options, rng, Time(), &w3);
+  ASSERT_EQ(scan.intensities.size(), scan.ranges.size());
+  // Beam 540: the glass pane, 2 m ahead, on its normal.
+  const double glass = options.remission.Remission(scan.intensities[540], scan.ranges[540], 1.0);
+  EXPECT_NEAR(glass, 0.1, 0.02);
+  // Beams at incidence angles on the south wall (y = 0.05, 0.95 m away,
+  // white-ish default wall 0.7): corrected remission within 4 sigma.
+  int checked = 0;
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    const double a = pose.theta() + scan.BeamAngle(k);
+    if (!(a < -0.3 && a > -2.8) || !scan.IsReturn(k)) continue;  // Towards the south wall.
+    const double cos_i = std::abs(std::sin(a));
+    const double range = scan.ranges[k];
+    if (std::abs(pose.y() + range * std::sin(a) - 0.05) > 0.01) continue;
+    if (std::abs(pose.x() + range * std::cos(a) - 3.0) < 0.1) continue;  // The pane's corner.
+    const double rho = options.remission.Remission(scan.intensities[k], range, cos_i);
+    EXPECT_NEAR(rho, 0.7, 4 * (0.05 * 0.7) + 0.02) << "beam " << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+  // The random stream of the ranges does not depend on intensities.
+  std::mt19937_64 a(9), b(9);
+  LidarOptions without = options;
+  without.intensities = false;
+  const LaserScan with_i = SimulateLaserScan(world, pose, {}, 0.25, options, a, Time(), &w3);
+  const LaserScan no_i = SimulateLaserScan(world, pose, {}, 0.25, without, b, Time(), &w3);
+  EXPECT_EQ(with_i.ranges, no_i.ranges);
+  EXPECT_TRUE(no_i.intensities.empty());
+}
+
+TEST(LidarTest, IntensityCodeRoundTripsWithinTwoPercent) {
+  for (const double i : {1.0, 3.7, 50.0, 812.0, 4000.0, 15999.0}) {
+    EXPECT_NEAR(DecodeIntensity(EncodeIntensity(i)), i, 0.02 * i) << i;
+  }
+  EXPECT_EQ(EncodeIntensity(0.0), kNoIntensity);
+  EXPECT_EQ(EncodeIntensity(std::nan("")), kNoIntensity);
+  EXPECT_EQ(DecodeIntensity(kNoIntensity), 0.0f);
 }
 
 TEST(LidarTest, OtherRobotsAreVisible) {

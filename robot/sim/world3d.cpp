@@ -393,6 +393,7 @@ std::vector<ObjectSection> World3D::SectionsAt(double z) const {
   for (const WorldObject& o : objects_) {
     ObjectSection s;
     s.centre = o.position;
+    s.remission = o.remission;
     if (o.shape == ShapeKind::kSphere) {
       const double r = 0.5 * o.size.x();
       if (std::abs(z - r) >= r) continue;

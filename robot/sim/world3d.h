@@ -57,6 +57,10 @@ struct Material {
   Texture texture = Texture::kPlain;
   double remission = 0.6;  // LIDAR diffuse reflectance at 905 nm (0..1).
   bool glass = false;      // LIDAR partly, Kinect fully sees through.
+  // Ground-truth wall type (issue 15 §1; vocabulary in shared/core/
+  // wall_types.h, docs/api.md "walls.geojson"): "plaster", "brick", "glass",
+  // ... or "unknown".
+  std::string type = "plaster";
 };
 
 enum class ShapeKind : uint8_t { kBox = 0, kCylinder = 1, kSphere = 2 };
@@ -93,8 +97,9 @@ struct WallFace {
 // What a 3D world is made of, before the faces are derived.
 struct World3DDescription {
   double wall_height = 2.5;  // m, above the floor.
-  std::vector<Material> materials{Material{"wall", {225, 222, 210}, Texture::kPlain, 0.7, false},
-                                  Material{"floor", {150, 135, 115}, Texture::kTiles, 0.4, false}};
+  std::vector<Material> materials{
+      Material{"wall", {225, 222, 210}, Texture::kPlain, 0.7, false, "plaster"},
+      Material{"floor", {150, 135, 115}, Texture::kTiles, 0.4, false, "unknown"}};
   int floor_material = 1;
   // Per cell of the World's grid (same limits) or empty (= all 0): for a free
   // cell, the material (paint) of the faces bounding it; for a wall cell, a
@@ -123,6 +128,7 @@ struct ObjectSection {
   double radius = 0.0;  // Circle radius, or the rectangle's bounding radius.
   double yaw = 0.0;     // Rectangle orientation.
   Eigen::Vector2d half = Eigen::Vector2d::Zero();  // Rectangle half extents.
+  double remission = 0.5;                          // The object's (LIDAR intensities).
 };
 
 // Distance along a 2D ray (unit direction) to the section, nullopt if missed.

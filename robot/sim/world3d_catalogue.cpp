@@ -13,12 +13,12 @@ using Box = Eigen::AlignedBox2d;
 
 // Wall paints (muted office colours), the corridor's, the glass and the floor.
 const std::array<Material, 6> kPaints = {
-    Material{"white", {232, 230, 222}, Texture::kPlain, 0.80, false},
-    Material{"cream", {236, 222, 180}, Texture::kPlain, 0.75, false},
-    Material{"pale blue", {176, 200, 222}, Texture::kPlain, 0.65, false},
-    Material{"sage", {180, 204, 170}, Texture::kStripes, 0.65, false},
-    Material{"salmon", {232, 176, 150}, Texture::kPlain, 0.65, false},
-    Material{"grey wallpaper", {190, 190, 196}, Texture::kStripes, 0.60, false},
+    Material{"white", {232, 230, 222}, Texture::kPlain, 0.80, false, "plaster"},
+    Material{"cream", {236, 222, 180}, Texture::kPlain, 0.75, false, "plaster"},
+    Material{"pale blue", {176, 200, 222}, Texture::kPlain, 0.65, false, "plaster"},
+    Material{"sage", {180, 204, 170}, Texture::kStripes, 0.65, false, "plaster"},
+    Material{"salmon", {232, 176, 150}, Texture::kPlain, 0.65, false, "plaster"},
+    Material{"grey wallpaper", {190, 190, 196}, Texture::kStripes, 0.60, false, "plaster"},
 };
 const Material kCorridorWall{"brick", {168, 84, 60}, Texture::kBricks, 0.45, false};
 const Material kGlass{"glass", {170, 200, 205}, Texture::kPlain, 0.10, true};

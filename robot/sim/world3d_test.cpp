@@ -100,7 +100,7 @@ TEST(World3DTest, DistanceToSurfaceIsExact) {
 TEST(World3DTest, GlassIsTransparentToTheOpaqueCaster) {
   const World world(TwoRooms());
   World3DDescription d = DefaultDescription(world);
-  d.materials.push_back(Material{"glass", {170, 200, 205}, Texture::kPlain, 0.1, true});
+  d.materials.push_back(Material{"glass", {170, 200, 205}, Texture::kPlain, 0.1, true, "glass"});
   for (int j = 1; j < 16; ++j) d.cell_material.at(31, j) = 2;
   const World3D w3 = Make(world, std::move(d));
   EXPECT_TRUE(w3.has_glass());

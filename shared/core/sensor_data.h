@@ -20,9 +20,14 @@ struct LaserScan {
   double range_min = 0.0;        // Returns below this are invalid (m).
   double range_max = 0.0;        // Returns at or beyond this mean "no return" (m).
   std::vector<float> ranges;     // Metres; >= range_max where there was no return.
+  // Remission intensity per beam in the UTM-30LX's units (shared/core/
+  // remission.h), one per range, or empty when the source has none; 0 where a
+  // beam has no return.
+  std::vector<float> intensities;
 
   double BeamAngle(size_t k) const { return angle_min + static_cast<double>(k) * angle_increment; }
   bool IsReturn(size_t k) const { return ranges[k] >= range_min && ranges[k] < range_max; }
+  bool has_intensities() const { return !intensities.empty(); }
 };
 
 // Track encoder reading of a tracked differential-drive robot.
