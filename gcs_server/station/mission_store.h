@@ -71,6 +71,9 @@ struct KeyframeRow {
   float range_min = 0.0f;
   float range_max = 0.0f;
   std::vector<uint16_t> ranges_mm;  // 0 = invalid return. Stored zlib-compressed.
+  // Issue 15 §1: one EncodeIntensity code per range (shared/core/
+  // remission.h), or empty (none; rows of older stores). Stored zlib-compressed.
+  std::vector<uint8_t> intensities;
 };
 
 struct TileRow {

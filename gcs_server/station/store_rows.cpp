@@ -5,6 +5,7 @@
 
 #include "shared/core/map_tiles.h"
 #include "shared/core/range_encoding.h"
+#include "shared/core/remission.h"
 #include "shared/mapping/grid_tiles.h"
 
 namespace cartomatic::gcs {
@@ -90,6 +91,8 @@ KeyframeRow RowOfKeyframe(int64_t mission, int robot, const Keyframe& keyframe) 
   for (float r : scan.ranges) {
     row.ranges_mm.push_back(EncodeRangeMm(r, scan.range_min, scan.range_max));
   }
+  row.intensities.reserve(scan.intensities.size());
+  for (float i : scan.intensities) row.intensities.push_back(EncodeIntensity(i));
   return row;
 }
 
@@ -106,6 +109,10 @@ Keyframe KeyframeOfRow(const KeyframeRow& row) {
   scan.range_max = row.range_max;
   scan.ranges.reserve(row.ranges_mm.size());
   for (uint16_t mm : row.ranges_mm) scan.ranges.push_back(DecodeRangeMm(mm, row.range_max));
+  if (row.intensities.size() == row.ranges_mm.size()) {
+    scan.intensities.reserve(row.intensities.size());
+    for (uint8_t c : row.intensities) scan.intensities.push_back(DecodeIntensity(c));
+  }
   return k;
 }
 

@@ -173,6 +173,7 @@ TYPED_TEST(MissionStoreTest, KeyframesRoundTripInRobotSeqOrder) {
       SampleKeyframe(mission, 2, 0), SampleKeyframe(mission, 1, 1), SampleKeyframe(mission, 1, 0)};
   KeyframeRow empty = SampleKeyframe(mission, 3, 9);
   empty.ranges_mm.clear();  // A scan with no beams is kept as such.
+  empty.intensities.clear();
   for (const KeyframeRow& k : rows) this->store_->AppendKeyframe(k);
   this->store_->AppendKeyframe(empty);
   ASSERT_THAT(this->store_->Flush(), IsOk());
@@ -201,6 +202,7 @@ TYPED_TEST(MissionStoreTest, KeyframeWithTheKeyOfAStoredOneReplacesIt) {
   KeyframeRow again = SampleKeyframe(mission, 1, 4);
   again.t = 99.0;
   again.ranges_mm.assign(5, 1234);
+  again.intensities.assign(5, 77);
   this->store_->AppendKeyframe(again);
   ASSERT_THAT(this->store_->Flush(), IsOk());
   auto all = this->store_->Keyframes(mission);

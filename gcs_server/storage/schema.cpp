@@ -110,9 +110,16 @@ constexpr const char* kSchemaV2 = R"sql(
 ALTER TABLE missions ADD COLUMN adopted_t REAL;
 )sql";
 
+// Version 3 (issue 15 §1): keyframe intensities, zlib of one uint8 code per
+// beam (EncodeIntensity); NULL for keyframes without (and older rows).
+constexpr const char* kSchemaV3 = R"sql(
+ALTER TABLE keyframes ADD COLUMN intensities BLOB;
+)sql";
+
 constexpr Migration kMigrations[] = {
     {1, kSchemaV1},
     {2, kSchemaV2},
+    {3, kSchemaV3},
 };
 
 // The ASCII of "CaRt" (MBTiles marks its files with 'MPBX' the same way).

@@ -153,6 +153,35 @@ TEST(SqliteMissionStoreTest, ReopenFindsEverything) {
   EXPECT_EQ(*second, mission.id + 1);
 }
 
+// Issue 15 §1: keyframes without intensities (older rows, scans without)
+// read back with none; with them, exactly the codes written.
+TEST(SqliteMissionStoreTest, KeyframeIntensitiesAreOptional) {
+  ScopedTempDir dir;
+  const std::string path = dir.File("missions.db");
+  KeyframeRow with = SampleKeyframe(1, 2, 3);
+  KeyframeRow without = SampleKeyframe(1, 2, 4);
+  without.intensities.clear();
+  {
+    auto store = MustOpen(path);
+    ASSERT_NE(store, nullptr);
+    auto id = store->CreateMission(SampleMission());
+    ASSERT_THAT(id, IsOk());
+    with.mission = without.mission = *id;
+    store->AppendKeyframe(with);
+    store->AppendKeyframe(without);
+  }
+  auto store = MustOpen(path);
+  ASSERT_NE(store, nullptr);
+  auto keyframes = store->Keyframes(with.mission);
+  ASSERT_THAT(keyframes, IsOk());
+  ASSERT_EQ(keyframes->size(), 2u);
+  ExpectSameKeyframe((*keyframes)[0], with);
+  ExpectSameKeyframe((*keyframes)[1], without);
+  EXPECT_TRUE((*keyframes)[1].intensities.empty());
+  RawDb raw(path);
+  EXPECT_EQ(raw.QueryText("SELECT COUNT(*) FROM keyframes WHERE intensities IS NULL"), "1");
+}
+
 TEST(SqliteMissionStoreTest, NewDatabaseIsInWalModeAtTheCurrentSchemaVersion) {
   ScopedTempDir dir;
   const std::string path = dir.File("missions.db");

@@ -156,7 +156,7 @@ Result<std::vector<KeyframeRow>> SqliteReads::Keyframes(int64_t mission,
   auto s = Stmt::Prepare(
       db,
       "SELECT robot, seq, t, x, y, theta, angle_min, angle_increment, range_min, range_max, "
-      "beams, ranges FROM keyframes WHERE mission = ?1 AND (?2 IS NULL OR robot = ?2) "
+      "beams, ranges, intensities FROM keyframes WHERE mission = ?1 AND (?2 IS NULL OR robot = ?2) "
       "ORDER BY robot, seq");
   if (!s.ok()) return s.status();
   s->Bind(1, mission);
@@ -183,6 +183,11 @@ Result<std::vector<KeyframeRow>> SqliteReads::Keyframes(int64_t mission,
     Status inflated = inflater.Decompress(row.Blob(11), bytes);
     if (!inflated.ok()) return inflated.WithContext(path_ + ": " + Describe(k) + ": ranges");
     k.ranges_mm = internal::RangesFromLittleEndian(bytes);
+    if (!row.IsNull(12)) {
+      k.intensities.resize(static_cast<size_t>(beams));
+      Status codes = inflater.Decompress(row.Blob(12), k.intensities);
+      if (!codes.ok()) return codes.WithContext(path_ + ": " + Describe(k) + ": intensities");
+    }
     out.push_back(std::move(k));
     return Status::Ok();
   }));

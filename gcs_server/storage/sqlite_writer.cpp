@@ -37,8 +37,8 @@ Result<WriteStatements> WriteStatements::Prepare(Db& db) {
        "INSERT INTO mission_robots (mission, position, robot) VALUES (?1, ?2, ?3)"},
       {&w.insert_keyframe,
        "INSERT OR REPLACE INTO keyframes (mission, robot, seq, t, x, y, theta, angle_min, "
-       "angle_increment, range_min, range_max, beams, ranges) "
-       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)"},
+       "angle_increment, range_min, range_max, beams, ranges, intensities) "
+       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)"},
       {&w.insert_tile,
        "INSERT OR REPLACE INTO map_tiles (mission, layer, level, tx, ty, version, t, "
        "resolution, data) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"},
@@ -377,7 +377,18 @@ Status SqliteWriter::WriteRow(const KeyframeRow& k) {
   s.Bind(10, double{k.range_min});
   s.Bind(11, double{k.range_max});
   s.Bind(12, static_cast<int64_t>(k.ranges_mm.size()));
-  s.Bind(13, *blob);
+  s.Bind(13, *blob);  // Copied (SQLITE_TRANSIENT): the compressor's buffer may be reused.
+  if (k.intensities.empty()) {
+    s.BindNull(14);
+  } else if (k.intensities.size() != k.ranges_mm.size()) {
+    return InvalidArgumentError(path_ + ": " + Describe(k) + ": " +
+                                std::to_string(k.intensities.size()) + " intensities for " +
+                                std::to_string(k.ranges_mm.size()) + " ranges");
+  } else {
+    auto codes = compressor_.Compress(k.intensities);
+    if (!codes.ok()) return codes.status().WithContext(path_ + ": " + Describe(k));
+    s.Bind(14, *codes);
+  }
   return s.Run(Describe(k));
 }
 

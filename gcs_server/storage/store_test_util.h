@@ -64,6 +64,10 @@ inline KeyframeRow SampleKeyframe(int64_t mission, int robot, uint32_t seq) {
   }
   k.ranges_mm[0] = 0;
   k.ranges_mm[1] = 65535;
+  k.intensities.resize(k.ranges_mm.size());  // Issue 15 §1: one code per beam.
+  for (size_t i = 0; i < k.intensities.size(); ++i) {
+    k.intensities[i] = static_cast<uint8_t>((i * 13 + seq) % 256);
+  }
   return k;
 }
 
@@ -119,6 +123,7 @@ inline void ExpectSameKeyframe(const KeyframeRow& actual, const KeyframeRow& exp
   EXPECT_EQ(actual.range_min, expected.range_min);
   EXPECT_EQ(actual.range_max, expected.range_max);
   EXPECT_EQ(actual.ranges_mm, expected.ranges_mm);
+  EXPECT_EQ(actual.intensities, expected.intensities);
 }
 
 inline void ExpectSameTile(const TileRow& actual, const TileRow& expected) {

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "shared/core/range_encoding.h"
+#include "shared/core/remission.h"
 
 namespace cartomatic::dds {
 namespace {
@@ -176,6 +177,7 @@ Sample<cartomatic_msgs_LaserScan> ToMessage(int robot_id, const LaserScan& scan)
   s->range_min = static_cast<float>(scan.range_min);
   s->range_max = static_cast<float>(scan.range_max);
   AssignSequence(&s->ranges, std::span<const float>(scan.ranges));
+  AssignSequence(&s->intensities, std::span<const float>(scan.intensities));
   return s;
 }
 
@@ -308,6 +310,11 @@ Sample<cartomatic_msgs_Keyframe> ToMessage(int robot_id, const Keyframe& keyfram
     mm[k] = EncodeRangeMm(scan.ranges[k], scan.range_min, range_max);
   }
   AssignSequence(&s->ranges_mm, std::span<const uint16_t>(mm));
+  if (scan.has_intensities()) {
+    std::vector<uint8_t> codes(scan.intensities.size());
+    for (size_t k = 0; k < codes.size(); ++k) codes[k] = EncodeIntensity(scan.intensities[k]);
+    AssignSequence(&s->intensities, std::span<const uint8_t>(codes));
+  }
   return s;
 }
 
@@ -347,6 +354,17 @@ Result<RobotSample<LaserScan>> FromMessage(const cartomatic_msgs_LaserScan& m,
   CARTO_RETURN_IF_ERROR(CheckScanGeometry(ctx, m.angle_min, m.angle_increment, m.range_min,
                                           m.range_max, ranges.size(), limits));
   CARTO_RETURN_IF_ERROR(CheckRanges(ctx, "range", ranges.data(), ranges.size()));
+  const std::span<const float> intensities = View<float>(m.intensities);
+  if (!intensities.empty() && intensities.size() != ranges.size()) {
+    return DataLossError(ctx + ": " + std::to_string(intensities.size()) + " intensities for " +
+                         std::to_string(ranges.size()) + " ranges");
+  }
+  for (size_t k = 0; k < intensities.size(); ++k) {
+    if (!(intensities[k] >= 0.0f) || !std::isfinite(intensities[k])) {
+      return DataLossError(ctx + ": intensity[" + std::to_string(k) +
+                           "] = " + std::to_string(intensities[k]) + ", expected finite and >= 0");
+    }
+  }
   RobotSample<LaserScan> out;
   out.robot_id = m.robot_id;
   out.data.stamp = FromMicros(m.stamp);
@@ -355,6 +373,7 @@ Result<RobotSample<LaserScan>> FromMessage(const cartomatic_msgs_LaserScan& m,
   out.data.range_min = m.range_min;
   out.data.range_max = m.range_max;
   out.data.ranges.assign(ranges.begin(), ranges.end());
+  out.data.intensities.assign(intensities.begin(), intensities.end());
   return out;
 }
 
@@ -579,6 +598,13 @@ Result<RobotSample<Keyframe>> FromMessage(const cartomatic_msgs_Keyframe& m,
   for (size_t k = 0; k < mm.size(); ++k) {
     scan.ranges[k] = DecodeRangeMm(mm[k], m.range_max);
   }
+  const std::span<const uint8_t> codes = View<uint8_t>(m.intensities);
+  if (!codes.empty() && codes.size() != mm.size()) {
+    return DataLossError(ctx + ": " + std::to_string(codes.size()) + " intensities for " +
+                         std::to_string(mm.size()) + " ranges");
+  }
+  scan.intensities.resize(codes.size());
+  for (size_t k = 0; k < codes.size(); ++k) scan.intensities[k] = DecodeIntensity(codes[k]);
   return out;
 }
 

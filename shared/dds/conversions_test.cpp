@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 
+#include "shared/core/remission.h"
 #include "shared/dds/counters.h"
 #include "shared/testing/matchers.h"
 
@@ -50,6 +51,43 @@ TEST(LaserScanConversion, RoundTrips) {
   EXPECT_DOUBLE_EQ(back->data.angle_increment, scan.angle_increment);
   EXPECT_FLOAT_EQ(back->data.range_min, 0.1f);
   EXPECT_EQ(back->data.ranges, scan.ranges);
+}
+
+TEST(LaserScanConversion, IntensitiesRoundTripAndAreChecked) {
+  LaserScan scan = MakeScan();
+  scan.intensities = {0.0f, 12.5f, 4000.0f, 7.0f, 100.0f};
+  const auto msg = ToMessage(3, scan);
+  auto back = FromMessage(msg.get(), Fleet(4));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->data.intensities, scan.intensities);
+  auto bad = ToMessage(3, scan);
+  bad->intensities._buffer[1] = -1.0f;
+  EXPECT_THAT(FromMessage(bad.get(), Fleet(4)),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("intensity[1]")));
+  scan.intensities.pop_back();
+  EXPECT_THAT(FromMessage(ToMessage(3, scan).get(), Fleet(4)),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("4 intensities for 5 ranges")));
+}
+
+TEST(KeyframeConversion, IntensitiesTravelAsLogCodes) {
+  Keyframe kf;
+  kf.scan = MakeScan();
+  kf.scan.intensities = {0.0f, 12.5f, 4000.0f, 7.0f, 100.0f};
+  const auto msg = ToMessage(2, kf);
+  ASSERT_EQ(msg->intensities._length, 5u);
+  EXPECT_EQ(msg->intensities._buffer[0], kNoIntensity);
+  auto back = FromMessage(msg.get(), Fleet(3));
+  ASSERT_THAT(back, IsOk());
+  ASSERT_EQ(back->data.scan.intensities.size(), 5u);
+  for (size_t k = 0; k < 5; ++k) {
+    EXPECT_NEAR(back->data.scan.intensities[k], kf.scan.intensities[k],
+                0.02 * kf.scan.intensities[k])
+        << k;
+  }
+  kf.scan.intensities.clear();
+  auto none = FromMessage(ToMessage(2, kf).get(), Fleet(3));
+  ASSERT_THAT(none, IsOk());
+  EXPECT_TRUE(none->data.scan.intensities.empty());
 }
 
 TEST(LaserScanConversion, RejectsMalformedScans) {

@@ -62,7 +62,13 @@ struct TopicTraits<cartomatic_msgs_LaserScan> {
   static const dds_topic_descriptor_t* Descriptor() { return &cartomatic_msgs_LaserScan_desc; }
   static std::optional<int> RobotId(const cartomatic_msgs_LaserScan& m) { return m.robot_id; }
   static size_t WireSize(const cartomatic_msgs_LaserScan& m) {
-    return CdrSize().Add(4, 4).Fixed(3, 8).Fixed(2, 4).Sequence(m.ranges._length, 4, 4).bytes();
+    return CdrSize()
+        .Add(4, 4)
+        .Fixed(3, 8)
+        .Fixed(2, 4)
+        .Sequence(m.ranges._length, 4, 4)
+        .Sequence(m.intensities._length, 4, 4)
+        .bytes();
   }
 };
 
@@ -172,6 +178,7 @@ struct TopicTraits<cartomatic_msgs_Keyframe> {
         .Fixed(6, 8)
         .Fixed(2, 4)
         .Sequence(m.ranges_mm._length, 2, 2)
+        .Sequence(m.intensities._length, 1, 1)
         .bytes();
   }
 };

@@ -193,6 +193,20 @@ Result<LogScan> ParseRobotLaser(const Position& at, const std::vector<std::strin
   for (int k = 0; k < n; ++k) {
     scan.laser.ranges[k] = read.Range(kHead + 1 + k, k + 1, limits.max_range);
   }
+  // Issue 15 §1: remissions kept when there is one per reading (as the
+  // sensor reports them, remission_mode 1, or normalised, mode 2); another
+  // count cannot be matched to the beams and is dropped.
+  if (m == n) {
+    scan.laser.intensities.resize(static_cast<size_t>(m));
+    for (int k = 0; k < m; ++k) {
+      const double v = read.Bounded(remissions_at + 1 + k, "remission", 1e9);
+      if (read.ok() && v < 0.0) {
+        return LineError(at, StrCat({"remission ", std::to_string(k + 1),
+                                     " is negative: ", std::string(f[remissions_at + 1 + k])}));
+      }
+      scan.laser.intensities[k] = static_cast<float>(v);
+    }
+  }
   const size_t t = remissions_at + 1 + m;
   scan.pose = read.PoseAt(t, "laser_pose_x", "laser_pose_y", "laser_pose_theta", limits);
   scan.odometry = read.PoseAt(t + 3, "robot_pose_x", "robot_pose_y", "robot_pose_theta", limits);

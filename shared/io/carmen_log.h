@@ -14,7 +14,8 @@
 // steps without the last beam. Other counts are taken to span 180 degrees.
 // FLASER's x y theta is the laser pose in the log's corrected world frame and
 // becomes LogScan::pose; odom_* becomes LogScan::odometry. For ROBOTLASER1,
-// pose = laser_pose and odometry = robot_pose.
+// pose = laser_pose and odometry = robot_pose. ROBOTLASER1 remissions become
+// LaserScan::intensities when there is one per reading (issue 15 §1).
 #ifndef CARTOMATIC_SHARED_IO_CARMEN_LOG_H_
 #define CARTOMATIC_SHARED_IO_CARMEN_LOG_H_
 

@@ -99,6 +99,19 @@ TEST(ParseCarmenLogTest, ReadsRobotLaser) {
   EXPECT_THAT(scan.pose, IsNearly(Pose2(1.1, 2.2, 0.3), 1e-12));
   EXPECT_THAT(scan.odometry, IsNearly(Pose2(1.0, 2.0, 0.25), 1e-12));
   EXPECT_DOUBLE_EQ(scan.timestamp, 42.5);
+  EXPECT_TRUE(scan.laser.intensities.empty()) << "2 remissions for 5 readings: dropped";
+}
+
+TEST(ParseCarmenLogTest, KeepsRobotLaserRemissionsOnePerReading) {
+  const Result<CarmenLog> log = Parse(
+      "ROBOTLASER1 0 -1.5 3.0 0.75 30 0.01 1 3 1 2 3 3 0.5 120 0 "
+      "1.1 2.2 0.3 1.0 2.0 0.25 0.1 0.0 0.5 0.3 1e6 42.5 host 42.6\n");
+  ASSERT_THAT(log, IsOk());
+  ASSERT_EQ(log->scans.size(), 1u);
+  EXPECT_THAT(log->scans[0].laser.intensities, ::testing::ElementsAre(0.5f, 120.0f, 0.0f));
+  EXPECT_THAT(Parse("ROBOTLASER1 0 -1.5 3.0 0.75 30 0.01 1 3 1 2 3 3 0.5 -1 0 "
+                    "1.1 2.2 0.3 1.0 2.0 0.25 0.1 0.0 0.5 0.3 1e6 42.5 host 42.6\n"),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("remission 2 is negative")));
 }
 
 // ---------------------------------------------------------------------------

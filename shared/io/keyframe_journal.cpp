@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "shared/core/range_encoding.h"
+#include "shared/core/remission.h"
 
 namespace cartomatic::io {
 namespace {
@@ -21,8 +22,8 @@ constexpr char kFileHeader[8] = {'C', 'K', 'F', 'J', 'R', 'N', 'L', '1'};
 constexpr uint32_t kRecordMagic = 0x4A464B43;  // "CKFJ" in little-endian bytes.
 constexpr size_t kRecordHeader = 12;           // magic, length, crc.
 constexpr size_t kFixedPayload = 4 + 8 + 8 * 8 + 4 * 2 + 4;
-constexpr uint32_t kMaxBeams = 1u << 16;  // Far above a UTM-30LX's 1081.
-constexpr uint32_t kMaxPayload = kFixedPayload + 2 * kMaxBeams;
+constexpr uint32_t kMaxBeams = 1u << 16;                         // Far above a UTM-30LX's 1081.
+constexpr uint32_t kMaxPayload = kFixedPayload + 3 * kMaxBeams;  // Ranges and intensities.
 
 std::string Errno(const std::string& what) { return what + ": " + std::strerror(errno); }
 
@@ -116,7 +117,7 @@ std::string EncodeJournalPayload(const Keyframe& k) {
   const LaserScan& scan = k.scan;
   const double range_max = std::min(scan.range_max, kMaxEncodedRange);
   std::string out;
-  out.reserve(kFixedPayload + 2 * scan.ranges.size());
+  out.reserve(kFixedPayload + 3 * scan.ranges.size());
   Put<uint32_t>(&out, k.seq);
   Put<int64_t>(&out, k.stamp.time_since_epoch().count());
   for (double v :
@@ -128,6 +129,11 @@ std::string EncodeJournalPayload(const Keyframe& k) {
   Put<float>(&out, static_cast<float>(range_max));
   Put<uint32_t>(&out, static_cast<uint32_t>(scan.ranges.size()));
   for (float r : scan.ranges) Put<uint16_t>(&out, EncodeRangeMm(r, scan.range_min, range_max));
+  // Issue 15 §1: one intensity code per beam after the ranges, when the scan
+  // has them (records without stay readable: the payload size tells).
+  if (scan.intensities.size() == scan.ranges.size()) {
+    for (float i : scan.intensities) Put<uint8_t>(&out, EncodeIntensity(i));
+  }
   return out;
 }
 
@@ -148,7 +154,9 @@ Result<Keyframe> DecodeJournalPayload(const std::string& payload) {
   for (double x : v) {
     if (!std::isfinite(x)) return DataLossError("keyframe record has a non-finite number");
   }
-  if (payload.size() != kFixedPayload + 2 * static_cast<size_t>(beams)) {
+  const size_t ranges_end = kFixedPayload + 2 * static_cast<size_t>(beams);
+  const bool has_intensities = beams > 0 && payload.size() == ranges_end + beams;
+  if (payload.size() != ranges_end && !has_intensities) {
     return DataLossError("keyframe record of " + std::to_string(payload.size()) +
                          " bytes does not hold its " + std::to_string(beams) + " beams");
   }
@@ -163,6 +171,12 @@ Result<Keyframe> DecodeJournalPayload(const std::string& payload) {
   scan.ranges.resize(beams);
   for (uint32_t b = 0; b < beams; ++b) {
     scan.ranges[b] = DecodeRangeMm(Get<uint16_t>(p + kFixedPayload + 2 * b), range_max);
+  }
+  if (has_intensities) {
+    scan.intensities.resize(beams);
+    for (uint32_t b = 0; b < beams; ++b) {
+      scan.intensities[b] = DecodeIntensity(static_cast<uint8_t>(p[ranges_end + b]));
+    }
   }
   return k;
 }

@@ -83,6 +83,28 @@ TEST(KeyframeJournalTest, RoundTripAndReopenAppends) {
   }
 }
 
+// Issue 15 §1: intensities ride after the ranges; records without stay valid.
+TEST(KeyframeJournalTest, IntensitiesAreKeptWhenTheScanHasThem) {
+  Keyframe with = MakeKeyframe(0);
+  for (size_t b = 0; b < with.scan.ranges.size(); ++b) {
+    with.scan.intensities.push_back(b == 9 ? 0.0f : 10.0f + 20.0f * static_cast<float>(b));
+  }
+  const Keyframe without = MakeKeyframe(1);
+  auto back = DecodeJournalPayload(EncodeJournalPayload(with));
+  ASSERT_THAT(back, IsOk());
+  ASSERT_EQ(back->scan.intensities.size(), with.scan.intensities.size());
+  for (size_t b = 0; b < with.scan.intensities.size(); ++b) {
+    EXPECT_NEAR(back->scan.intensities[b], with.scan.intensities[b],
+                0.02 * with.scan.intensities[b]);
+  }
+  auto plain = DecodeJournalPayload(EncodeJournalPayload(without));
+  ASSERT_THAT(plain, IsOk());
+  EXPECT_TRUE(plain->scan.intensities.empty());
+  std::string cut = EncodeJournalPayload(with);
+  cut.pop_back();
+  EXPECT_THAT(DecodeJournalPayload(cut), StatusIs(StatusCode::kDataLoss, HasSubstr("beams")));
+}
+
 TEST(KeyframeJournalTest, TornTailIsCutOffAndTheRecordsBeforeKept) {
   const std::string path = Fresh("torn.kfj");
   {

@@ -18,6 +18,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     scan_refinement.cpp
     fleet_graph_map.cpp
     color_map3d.cpp
+    walls.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp
@@ -38,3 +39,6 @@ add_unit_test(NAME mapping_fleet_graph_map_test SOURCES fleet_graph_map_test.cpp
   DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_loop_closure_test SOURCES loop_closure_test.cpp DEPS cartomatic_mapping)
 add_unit_test(NAME mapping_color_map3d_test SOURCES color_map3d_test.cpp DEPS cartomatic_mapping)
+
+# Issue 15 §2: walls with location and type.
+add_unit_test(NAME mapping_walls_test SOURCES walls_test.cpp DEPS cartomatic_mapping)

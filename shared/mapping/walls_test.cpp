@@ -1,0 +1,193 @@
+#include "shared/mapping/walls.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "shared/core/map_tiles.h"
+#include "shared/testing/matchers.h"
+
+namespace cartomatic::mapping {
+namespace {
+
+using ::cartomatic::testing::IsOk;
+using ::cartomatic::testing::StatusIs;
+using ::testing::HasSubstr;
+
+constexpr double kRes = 0.05;
+
+// A map of `w` x `h` m: free where `inside`, wall within 0.15 m of it,
+// unknown beyond.
+template <typename Inside>
+Grid2D<uint8_t> MapOf(double w, double h, Inside inside) {
+  Grid2D<uint8_t> g(MapLimits(kRes, Eigen::Vector2d::Zero(), static_cast<int>(w / kRes),
+                              static_cast<int>(h / kRes)),
+                    kUnknownCell);
+  for (int j = 0; j < g.height(); ++j) {
+    for (int i = 0; i < g.width(); ++i) {
+      const Eigen::Vector2d c = g.limits().CellCenter(CellIndex(i, j));
+      if (inside(c)) {
+        g.at(i, j) = 0;
+        continue;
+      }
+      bool near = false;
+      for (double dx = -0.15; dx <= 0.151 && !near; dx += 0.05) {
+        for (double dy = -0.15; dy <= 0.151 && !near; dy += 0.05) {
+          near = inside(c + Eigen::Vector2d(dx, dy));
+        }
+      }
+      if (near) g.at(i, j) = 100;
+    }
+  }
+  return g;
+}
+
+const Wall* Near(const std::vector<Wall>& walls, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                 double tol) {
+  for (const Wall& w : walls) {
+    if (((w.a - a).norm() < tol && (w.b - b).norm() < tol) ||
+        ((w.a - b).norm() < tol && (w.b - a).norm() < tol)) {
+      return &w;
+    }
+  }
+  return nullptr;
+}
+
+TEST(WallsTest, LShapedRoomGivesItsSixSidesFromTheMapAlone) {
+  // L: [1, 5] x [1, 3] plus [1, 3] x [3, 5].
+  const auto inside = [](const Eigen::Vector2d& p) {
+    return (p.x() > 1 && p.x() < 5 && p.y() > 1 && p.y() < 3) ||
+           (p.x() > 1 && p.x() < 3 && p.y() > 1 && p.y() < 5);
+  };
+  auto result = ExtractWalls(MapOf(6.0, 6.0, inside), {});
+  ASSERT_THAT(result, IsOk());
+  const std::vector<Wall>& walls = result->walls;
+  EXPECT_EQ(walls.size(), 6u);
+  const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> sides = {
+      {{1, 1}, {5, 1}}, {{5, 1}, {5, 3}}, {{5, 3}, {3, 3}},
+      {{3, 3}, {3, 5}}, {{3, 5}, {1, 5}}, {{1, 5}, {1, 1}}};
+  for (const auto& [a, b] : sides) {
+    const Wall* w = Near(walls, a, b, 0.08);
+    ASSERT_NE(w, nullptr) << a.transpose() << " -> " << b.transpose();
+    EXPECT_EQ(w->type, "unknown") << "no beams, no type";
+    // The normal points into the room.
+    const Eigen::Vector2d mid = 0.5 * (w->a + w->b);
+    EXPECT_TRUE(inside(mid + 0.1 * w->normal));
+    EXPECT_FALSE(inside(mid - 0.1 * w->normal));
+  }
+}
+
+TEST(WallsTest, AWallInTheOpenIsTwoFacesWithOppositeNormals) {
+  // Free [0.5, 5.5] x [0.5, 5.5] except a wall [1, 5] x [2.9, 3.1].
+  const auto inside = [](const Eigen::Vector2d& p) {
+    const bool room = p.x() > 0.5 && p.x() < 5.5 && p.y() > 0.5 && p.y() < 5.5;
+    const bool wall = p.x() > 1 && p.x() < 5 && p.y() > 2.9 && p.y() < 3.1;
+    return room && !wall;
+  };
+  auto result = ExtractWalls(MapOf(6.0, 6.0, inside), {});
+  ASSERT_THAT(result, IsOk());
+  const Wall* south = Near(result->walls, {1, 2.9}, {5, 2.9}, 0.08);
+  const Wall* north = Near(result->walls, {1, 3.1}, {5, 3.1}, 0.08);
+  ASSERT_NE(south, nullptr);
+  ASSERT_NE(north, nullptr);
+  EXPECT_NEAR(south->normal.y(), -1.0, 0.01);
+  EXPECT_NEAR(north->normal.y(), 1.0, 0.01);
+}
+
+// A rectangular room [x0, x1] x [y0, y1] off the map's grid; beams from
+// inside with intensities from `model`: south wall brick (0.45), east wall a
+// glass pane (0.10, a third of the beams pass and end 2 m beyond on plaster),
+// north and west plaster (0.75).
+struct Room {
+  double x0 = 0.512, y0 = 0.537, x1 = 5.468, y1 = 3.921;
+  bool Inside(const Eigen::Vector2d& p) const {
+    return p.x() > x0 && p.x() < x1 && p.y() > y0 && p.y() < y1;
+  }
+  LaserScan Scan(const Pose2& pose, const RemissionModel& model, std::mt19937_64& rng) const {
+    LaserScan s;
+    s.angle_min = -0.75 * std::numbers::pi;
+    s.angle_increment = 0.25 * std::numbers::pi / 180.0;
+    s.range_min = 0.1;
+    s.range_max = 30.0;
+    std::normal_distribution<double> noise(0.0, 1.0);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int k = 0; k < 1081; ++k) {
+      const double a = pose.theta() + s.BeamAngle(static_cast<size_t>(k));
+      const Eigen::Vector2d u(std::cos(a), std::sin(a));
+      const Eigen::Vector2d o = pose.translation();
+      double t = 1e9, rho = 0.75, cos_i = 1.0;
+      const auto side = [&](double tt, double r, double c) {
+        if (tt > 0 && tt < t) t = tt, rho = r, cos_i = c;
+      };
+      if (u.x() > 0) side((x1 - o.x()) / u.x(), 0.10, u.x());
+      if (u.x() < 0) side((x0 - o.x()) / u.x(), 0.75, -u.x());
+      if (u.y() > 0) side((y1 - o.y()) / u.y(), 0.75, u.y());
+      if (u.y() < 0) side((y0 - o.y()) / u.y(), 0.45, -u.y());
+      if (rho == 0.10 && unit(rng) < 0.3) t += 2.0, rho = 0.75;  // Through the pane.
+      const double range = t + 0.01 * noise(rng);
+      s.ranges.push_back(static_cast<float>(range));
+      const double i = model.Intensity(rho, t, cos_i) * (1.0 + 0.05 * noise(rng));
+      s.intensities.push_back(static_cast<float>(std::max(0.0, i)));
+    }
+    return s;
+  }
+};
+
+TEST(WallsTest, BeamsFitTheFacesOffTheGridAndTellTheirTypes) {
+  const Room room;
+  const RemissionModel model;
+  std::mt19937_64 rng(7);
+  std::vector<LaserScan> scans;
+  std::vector<Pose2> poses;
+  for (int k = 0; k < 12; ++k) {
+    poses.emplace_back(1.2 + 0.3 * k, 1.4 + 0.15 * (k % 5), 0.5 * k);
+    scans.push_back(room.Scan(poses.back(), model, rng));
+  }
+  std::vector<WallScan> views;
+  for (size_t k = 0; k < scans.size(); ++k) {
+    views.push_back(WallScan{static_cast<int>(k % 3), poses[k], &scans[k]});
+  }
+  auto result = ExtractWalls(
+      MapOf(6.0, 4.5, [&](const Eigen::Vector2d& p) { return room.Inside(p); }), views);
+  ASSERT_THAT(result, IsOk());
+  struct Expect {
+    Eigen::Vector2d a, b;
+    const char* type;
+  };
+  const std::vector<Expect> expected = {{{room.x0, room.y0}, {room.x1, room.y0}, "brick"},
+                                        {{room.x1, room.y0}, {room.x1, room.y1}, "glass"},
+                                        {{room.x1, room.y1}, {room.x0, room.y1}, "plaster"},
+                                        {{room.x0, room.y1}, {room.x0, room.y0}, "plaster"}};
+  EXPECT_EQ(result->walls.size(), 4u);
+  for (const Expect& e : expected) {
+    const Wall* w = Near(result->walls, e.a, e.b, 0.1);
+    ASSERT_NE(w, nullptr) << e.type;
+    EXPECT_EQ(w->type, e.type);
+    // The beams put the line within a few millimetres of the true face (the
+    // map alone: up to half a cell, 25 mm).
+    const Eigen::Vector2d n = w->normal;
+    EXPECT_LT(std::abs(n.dot(w->a - e.a)), 0.006) << e.type;
+    EXPECT_LT(std::abs(n.dot(w->b - e.b)), 0.006) << e.type;
+    EXPECT_GT(w->confidence, 0.5) << e.type;
+    EXPECT_LT(w->offset_sigma, 0.01);
+    EXPECT_GT(w->observations, 100);
+    EXPECT_EQ(w->robots, (std::vector<int>{0, 1, 2}));
+  }
+}
+
+TEST(WallsTest, BadOptionsAndNullScansAreNamed) {
+  const Grid2D<uint8_t> map(MapLimits(kRes, Eigen::Vector2d::Zero(), 10, 10), 0);
+  WallOptions o;
+  o.free_percent = 60;
+  EXPECT_THAT(ExtractWalls(map, {}, o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("free_percent")));
+  const std::vector<WallScan> scans = {WallScan{}};
+  EXPECT_THAT(ExtractWalls(map, scans),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("scan 0 is null")));
+}
+
+}  // namespace
+}  // namespace cartomatic::mapping
