@@ -6,7 +6,8 @@ cartomatic_library(cartomatic_evaluation LAYER algorithm
     map_accuracy.cpp
     coverage.cpp
     map_agreement.cpp
-  PUBLIC_DEPS cartomatic_core)
+    wall_evaluation.cpp
+  PUBLIC_DEPS cartomatic_core cartomatic_mapping)
 
 add_unit_test(NAME evaluation_relation_metric_test SOURCES relation_metric_test.cpp
   DEPS cartomatic_evaluation)

@@ -20,9 +20,9 @@ const std::array<Material, 6> kPaints = {
     Material{"salmon", {232, 176, 150}, Texture::kPlain, 0.65, false, "plaster"},
     Material{"grey wallpaper", {190, 190, 196}, Texture::kStripes, 0.60, false, "plaster"},
 };
-const Material kCorridorWall{"brick", {168, 84, 60}, Texture::kBricks, 0.45, false};
-const Material kGlass{"glass", {170, 200, 205}, Texture::kPlain, 0.10, true};
-const Material kFloor{"floor tiles", {150, 135, 115}, Texture::kTiles, 0.40, false};
+const Material kCorridorWall{"brick", {168, 84, 60}, Texture::kBricks, 0.45, false, "brick"};
+const Material kGlass{"glass", {170, 200, 205}, Texture::kPlain, 0.10, true, "glass"};
+const Material kFloor{"floor tiles", {150, 135, 115}, Texture::kTiles, 0.40, false, "unknown"};
 
 bool Overlaps(const WorldObject& o, const std::vector<WorldObject>& others, double gap) {
   return std::any_of(others.begin(), others.end(), [&](const WorldObject& p) {

@@ -240,12 +240,20 @@ std::vector<Segment> ExtractSegments(const std::vector<BoundaryPoint>& points,
     while (static_cast<int>(remaining.size()) >= o.min_points) {
       std::uniform_int_distribution<size_t> pick(0, remaining.size() - 1);
       std::vector<int> best;
+      std::set<int> unseedable;  // Candidates whose own run is too short.
       for (int c = 0; c < o.candidates; ++c) {
-        const BoundaryPoint& b = points[static_cast<size_t>(remaining[pick(rng)])];
+        const int seed = remaining[pick(rng)];
+        const BoundaryPoint& b = points[static_cast<size_t>(seed)];
         std::vector<int> run = BestRun(points, remaining, b.p, b.local_normal, tol, cos_max, gap);
+        if (static_cast<int>(run.size()) < o.min_points) unseedable.insert(seed);
         if (run.size() > best.size()) best.swap(run);
       }
-      if (static_cast<int>(best.size()) < o.min_points) break;
+      if (static_cast<int>(best.size()) < o.min_points) {
+        // No line through the sampled points: they seed none (a point on a
+        // line of min_points would have found it), the others are tried.
+        std::erase_if(remaining, [&](int k) { return unseedable.count(k) > 0; });
+        continue;
+      }
       // Refit and take the inliers of the refined line once more.
       if (auto s = SegmentOf(points, best, res)) {
         std::vector<int> refined =

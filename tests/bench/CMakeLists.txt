@@ -193,3 +193,15 @@ cartomatic_executable(calibration_bench SOURCES calibration_bench.cpp
 # figures are at 640 x 480.
 cartomatic_bench_test(NAME calibration_bench
   COMMAND calibration_bench --check --width 320 --height 240 TIMEOUT 900)
+
+# --- Walls (issue 15 §2) -------------------------------------------------------
+# walls_bench: generated building with mixed materials (glass_fraction 0.3),
+# keyframes of 5 robots on a grid of free-space poses with pose errors, the
+# station's map builder and ExtractWalls, scored against the World3D faces
+# (docs/walls.md, docs/benchmarks.md "Walls"). Smoke (--check): the issue's
+# targets on seed 1 (found >= 95 %, precision >= 95 %, offset <= 3 cm, type
+# >= 90 % by length).
+cartomatic_executable(walls_bench SOURCES walls_bench.cpp
+  DEPS cartomatic_sim cartomatic_evaluation cartomatic_mapping cartomatic_dds CLI11::CLI11
+       nlohmann_json::nlohmann_json)
+cartomatic_bench_test(NAME walls_bench_smoke COMMAND walls_bench --check TIMEOUT 600)

@@ -1,0 +1,203 @@
+// Walls with location and type (shared/mapping/walls.h, issue 15 targets)
+// against the simulated world's faces, in process: a generated building
+// (14 rooms, seeded paints, a brick corridor, glass fronts on glass_fraction
+// of the rooms, 2-5 objects per room) is seen by the simulated UTM-30LX
+// (noise and remission intensities on) from keyframe poses that 5 robots
+// would record: the free space sampled on a grid (spacing, clearance), each
+// pose given to robot k mod 5 and perturbed by a pose error like the station
+// graph's (sigma_xy, sigma_theta). The station's map builder
+// (mapping::GlobalMap) makes the mission map from those keyframes at the
+// perturbed poses; ExtractWalls runs on the map and the keyframes as the
+// station's walls code does (station_walls_glue.cpp). It is not a full
+// mission: no exploration, no SLAM; docs/walls.md says what that leaves out.
+//
+// Figures (robot/evaluation/wall_evaluation.h): share of the observed true
+// wall length found, share of the extracted length on a true wall, mean line
+// offset, type correct by length (per type too), extraction time on the final
+// map, the keyframe bytes with and without intensities.
+//
+//   walls_bench [--seed 1] [--glass 0.3] [--robots 5] [--spacing 1.0] [--json]
+//   walls_bench --check  (CTest smoke: seed 1, the issue's targets)
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "robot/evaluation/wall_evaluation.h"
+#include "robot/sim/building_generator.h"
+#include "robot/sim/sensors.h"
+#include "robot/sim/world3d_catalogue.h"
+#include "shared/dds/conversions.h"
+#include "shared/dds/topic_traits.h"
+#include "shared/mapping/global_map.h"
+#include "shared/mapping/walls.h"
+
+namespace cartomatic::bench {
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+struct Flags {
+  uint64_t seed = 1;
+  double glass = 0.3;
+  int robots = 5;
+  double spacing = 1.0;
+  double sigma_xy = 0.01;
+  double sigma_theta = 0.002;
+  bool json = false;
+  bool check = false;
+};
+
+int Run(const Flags& f) {
+  sim::BuildingOptions bo;
+  bo.seed = f.seed;
+  const sim::Building building = sim::GenerateBuilding(bo);
+  const sim::World world(building.occupancy);
+  sim::GeneratedWorld3DOptions wo;
+  wo.glass_fraction = f.glass;
+  Result<sim::World3D> w3 =
+      sim::World3D::Create(world, sim::DescribeGeneratedBuilding(building, world, f.seed, wo));
+  if (!w3.ok()) {
+    std::fprintf(stderr, "walls_bench: %s\n", w3.status().ToString().c_str());
+    return 1;
+  }
+  // Keyframe poses on a grid over the free space.
+  std::mt19937_64 rng(f.seed * 7919 + 13);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  std::uniform_real_distribution<double> heading(-3.14159, 3.14159);
+  const MapLimits& lim = world.limits();
+  std::vector<Keyframe> keyframes;
+  std::vector<int> robot_of;
+  std::vector<Pose2> truth;
+  const sim::LidarOptions lidar;
+  for (double y = lim.origin().y() + 0.5 * f.spacing; y < lim.max().y(); y += f.spacing) {
+    for (double x = lim.origin().x() + 0.5 * f.spacing; x < lim.max().x(); x += f.spacing) {
+      const Eigen::Vector2d p(x, y);
+      if (world.Clearance(p) < 0.35) continue;
+      const Pose2 pose(x, y, heading(rng));
+      Keyframe k;
+      k.seq = static_cast<uint32_t>(keyframes.size());
+      k.stamp = Time(std::chrono::seconds(keyframes.size()));
+      k.scan = sim::SimulateLaserScan(world, pose, {}, 0.25, lidar, rng, k.stamp, &*w3);
+      k.pose = Pose2(x + f.sigma_xy * unit(rng), y + f.sigma_xy * unit(rng),
+                     pose.theta() + f.sigma_theta * unit(rng));
+      truth.push_back(pose);
+      robot_of.push_back(static_cast<int>(keyframes.size()) % f.robots);
+      keyframes.push_back(std::move(k));
+    }
+  }
+  // Keyframes as the station holds them: decoded from their wire form.
+  size_t bytes = 0, bytes_without = 0;
+  for (Keyframe& k : keyframes) {
+    const auto msg = dds::ToMessage(robot_of[k.seq], k);
+    bytes += dds::TopicTraits<cartomatic_msgs_Keyframe>::WireSize(msg.get());
+    bytes_without +=
+        dds::TopicTraits<cartomatic_msgs_Keyframe>::WireSize(msg.get()) - msg->intensities._length;
+    auto back = dds::FromMessage(msg.get(), dds::MessageLimits{});
+    if (!back.ok()) {
+      std::fprintf(stderr, "walls_bench: %s\n", back.status().ToString().c_str());
+      return 1;
+    }
+    k = back->data;
+  }
+  mapping::GlobalMap map;
+  for (const Keyframe& k : keyframes) {
+    if (Status s = map.Insert(k, ToSeconds(k.stamp.time_since_epoch())); !s.ok()) {
+      std::fprintf(stderr, "walls_bench: %s\n", s.ToString().c_str());
+      return 1;
+    }
+  }
+  const Grid2D<uint8_t> grid = map.Encoded();
+  std::vector<mapping::WallScan> scans;
+  for (const Keyframe& k : keyframes) {
+    scans.push_back(mapping::WallScan{robot_of[k.seq], k.pose * k.sensor_in_robot, &k.scan});
+  }
+  const auto start = SteadyClock::now();
+  const std::clock_t cpu_start = std::clock();
+  Result<mapping::WallsResult> walls = mapping::ExtractWalls(grid, scans);
+  const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  const double seconds = std::chrono::duration<double>(SteadyClock::now() - start).count();
+  if (!walls.ok()) {
+    std::fprintf(stderr, "walls_bench: %s\n", walls.status().ToString().c_str());
+    return 1;
+  }
+  std::vector<evaluation::TrueWall> faces;
+  for (const sim::WallFace& face : w3->faces()) {
+    faces.push_back({face.a, face.b, face.normal, w3->materials()[face.material].type});
+  }
+  const evaluation::WallScore s = evaluation::ScoreWalls(walls->walls, faces, grid);
+  nlohmann::json by_type = nlohmann::json::object();
+  for (const auto& [type, length] : s.true_length_by_type) {
+    const double on = s.on_true_length_by_type.count(type) ? s.on_true_length_by_type.at(type) : 0;
+    const double ok = s.correct_length_by_type.count(type) ? s.correct_length_by_type.at(type) : 0;
+    by_type[type] = {
+        {"true_m", length}, {"extracted_on_m", on}, {"type_accuracy", on > 0 ? ok / on : 0.0}};
+  }
+  const nlohmann::json out = {
+      {"seed", f.seed},
+      {"glass_fraction", f.glass},
+      {"keyframes", keyframes.size()},
+      {"walls", walls->walls.size()},
+      {"true_length_m", s.true_length},
+      {"found_share", s.found_share()},
+      {"precision", s.precision()},
+      {"mean_offset_m", s.mean_offset},
+      {"type_accuracy", s.type_accuracy()},
+      {"by_type", by_type},
+      {"extract_s", seconds},
+      {"extract_cpu_s", cpu_seconds},
+      {"keyframe_bytes_mean", static_cast<double>(bytes) / keyframes.size()},
+      {"keyframe_bytes_mean_without_intensities",
+       static_cast<double>(bytes_without) / keyframes.size()}};
+  if (f.json) {
+    std::printf("%s\n", out.dump(2).c_str());
+  } else {
+    std::printf(
+        "walls_bench seed %llu glass %.2f: %zu keyframes, %zu walls; found %.3f, precision %.3f, "
+        "offset %.4f m, type %.3f; extract %.3f s wall, %.3f s CPU; keyframe %.0f B (%.0f without "
+        "intensities)\n",
+        static_cast<unsigned long long>(f.seed), f.glass, keyframes.size(), walls->walls.size(),
+        s.found_share(), s.precision(), s.mean_offset, s.type_accuracy(), seconds, cpu_seconds,
+        out["keyframe_bytes_mean"].get<double>(),
+        out["keyframe_bytes_mean_without_intensities"].get<double>());
+    std::printf("%s\n", by_type.dump().c_str());
+  }
+  if (f.check) {
+    bool ok = true;
+    const auto need = [&](bool cond, const char* what) {
+      if (!cond) {
+        std::fprintf(stderr, "walls_bench --check: %s\n", what);
+        ok = false;
+      }
+    };
+    need(s.found_share() >= 0.95, "found share below 0.95");
+    need(s.precision() >= 0.95, "precision below 0.95");
+    need(s.mean_offset <= 0.03, "mean offset above 3 cm");
+    need(s.type_accuracy() >= 0.90, "type accuracy below 0.90");
+    return ok ? 0 : 1;
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace cartomatic::bench
+
+int main(int argc, char** argv) {
+  cartomatic::bench::Flags f;
+  CLI::App app{"walls_bench: walls against the simulated world's faces"};
+  app.add_option("--seed", f.seed, "building and sampling seed");
+  app.add_option("--glass", f.glass, "share of rooms with a glass front");
+  app.add_option("--robots", f.robots, "robots the keyframes are spread over")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--spacing", f.spacing, "keyframe grid spacing (m)")->check(CLI::PositiveNumber);
+  app.add_option("--sigma-xy", f.sigma_xy, "keyframe position error sigma (m)");
+  app.add_option("--sigma-theta", f.sigma_theta, "keyframe heading error sigma (rad)");
+  app.add_flag("--json", f.json, "print JSON");
+  app.add_flag("--check", f.check, "fail below the issue's targets");
+  CLI11_PARSE(app, argc, argv);
+  return cartomatic::bench::Run(f);
+}
