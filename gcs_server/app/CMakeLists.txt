@@ -3,6 +3,7 @@
 # the DDS bridge, and gcs-server.
 cartomatic_library(cartomatic_gcs_station_backend LAYER adapter
   SOURCES station_backend.cpp mission_exports.cpp
+    walls_geojson.cpp  # Issue 15.
   PUBLIC_DEPS cartomatic_gcs_station cartomatic_gcs_http
   PRIVATE_DEPS cartomatic_io nlohmann_json::nlohmann_json)
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "gcs_server/app/walls_geojson.h"
 #include "gcs_server/http/json_views.h"
 #include "gcs_server/station/store_rows.h"
 #include "shared/io/ply_writer.h"
@@ -160,6 +161,8 @@ const std::vector<MissionExport>& MissionExports() {
       {"map3d.ply", "-map3d.ply", "application/octet-stream", &ExportMap3dPly, B::kIfAvailable},
       {"map3d_voxels.ply", "-map3d_voxels.ply", "application/octet-stream", &ExportMap3dVoxelsPly,
        B::kIfAvailable},
+      {"walls.geojson", "-walls.geojson", "application/geo+json", &ExportWallsGeoJson,
+       B::kIfAvailable},  // Issue 15 §2.
       {"mission.json", "-mission.json", "application/json", &ExportMissionJson, B::kRequired,
        /*download=*/false},
       {"bundle.zip", ".zip", "application/zip", &ExportBundleZip, B::kNo},

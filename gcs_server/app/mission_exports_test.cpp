@@ -14,6 +14,7 @@
 #include "gcs_server/app/station_backend.h"
 #include "gcs_server/station/testing/room_scan.h"
 #include "gcs_server/storage/mission_store.h"
+#include "shared/core/wall_types.h"
 #include "shared/io/ply_writer.h"
 #include "shared/io/ros_map.h"
 
@@ -277,8 +278,8 @@ TEST_F(MissionExportsTest, BundleHoldsEveryFileAsDownloadedAlone) {
   const std::string zip = Save("bundle.zip", bundle.body);
   ASSERT_EQ(std::system(("unzip -q -o " + zip + " -d " + (dir_ / "x").string()).c_str()), 0);
   const std::filesystem::path folder = dir_ / "x" / ("mission-" + std::to_string(id));
-  for (const std::string name :
-       {"map.pgm", "map.yaml", "map.png", "trajectories.json", "coverage.json", "events.json"}) {
+  for (const std::string name : {"map.pgm", "map.yaml", "map.png", "trajectories.json",
+                                 "coverage.json", "events.json", "walls.geojson"}) {
     EXPECT_EQ(ReadFile(folder / name), Get(id, name).body) << name;
   }
   const json mission = json::parse(ReadFile(folder / "mission.json"));
@@ -347,6 +348,52 @@ TEST_F(MissionExportsTest, Map3dPlyWithoutRgbdIsNotFoundWithTheReason) {
   const Result<Download> d = backend_->GetDownload(id, "map3d.ply");
   EXPECT_EQ(d.status().code(), StatusCode::kNotFound);
   EXPECT_NE(d.status().message().find("no RGB-D keyframes"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cartomatic::gcs
+
+namespace cartomatic::gcs {
+namespace {
+
+// Issue 15 §2: walls.geojson of the room mission holds its four walls, in
+// the mission frame, with the properties the dashboard reads; in the bundle.
+TEST_F(MissionExportsTest, WallsGeoJsonHoldsTheRoomsFourWalls) {
+  const int64_t id = RunMission();
+  const Download d = Get(id, "walls.geojson");
+  EXPECT_EQ(d.content_type, "application/geo+json");
+  EXPECT_EQ(d.filename, "mission-" + std::to_string(id) + "-walls.geojson");
+  const json g = json::parse(d.body);
+  EXPECT_EQ(g["type"], "FeatureCollection");
+  EXPECT_EQ(g["frame"], "cartomatic mission frame, metres (not WGS 84)");
+  double on_walls = 0.0, total = 0.0;
+  for (const json& f : g["features"]) {
+    EXPECT_EQ(f["type"], "Feature");
+    EXPECT_EQ(f["geometry"]["type"], "LineString");
+    const json& c = f["geometry"]["coordinates"];
+    ASSERT_EQ(c.size(), 2u);
+    const Eigen::Vector2d a(c[0][0].get<double>(), c[0][1].get<double>());
+    const Eigen::Vector2d b(c[1][0].get<double>(), c[1][1].get<double>());
+    const json& p = f["properties"];
+    for (const char* key : {"id", "type", "confidence", "length_m", "offset_sigma_m",
+                            "angle_sigma_rad", "robots", "observations"}) {
+      EXPECT_TRUE(p.contains(key)) << key;
+    }
+    EXPECT_TRUE(IsWallType(p["type"].get<std::string>())) << p["type"];
+    EXPECT_GE(p["confidence"].get<double>(), 0.0);
+    EXPECT_LE(p["confidence"].get<double>(), 1.0);
+    EXPECT_NEAR(p["length_m"].get<double>(), (b - a).norm(), 0.002);
+    const double len = (b - a).norm();
+    total += len;
+    const auto on = [](const Eigen::Vector2d& q) {
+      return std::min({std::abs(q.x()), std::abs(q.x() - kW), std::abs(q.y()),
+                       std::abs(q.y() - kH)}) < 0.05;
+    };
+    if (on(a) && on(b) && on(0.5 * (a + b))) on_walls += len;
+  }
+  EXPECT_GE(g["features"].size(), 4u);
+  EXPECT_GT(total, 0.9 * 2 * (kW + kH)) << "the room's perimeter";
+  EXPECT_GT(on_walls, 0.95 * total);
 }
 
 }  // namespace

@@ -17,9 +17,10 @@
 namespace cartomatic::gcs::http_internal {
 namespace {
 
-constexpr std::array<std::string_view, 9> kDownloads = {
-    "map.pgm",     "map.yaml",  "map.png",          "trajectories.json", "coverage.json",
-    "events.json", "map3d.ply", "map3d_voxels.ply", "bundle.zip"};
+constexpr std::array<std::string_view, 10> kDownloads = {
+    "map.pgm",       "map.yaml",     "map.png",   "trajectories.json",
+    "coverage.json", "events.json",  "map3d.ply", "map3d_voxels.ply",
+    "bundle.zip",    "walls.geojson"};  // Issue 15 §2.
 
 std::string SafeFilename(std::string_view name) {
   std::string out;

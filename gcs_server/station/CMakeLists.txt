@@ -17,6 +17,8 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     station_graph_glue.cpp
     station_map3d.cpp
     station_map3d_glue.cpp
+    station_walls.cpp
+    station_walls_glue.cpp
   PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core
   PRIVATE_DEPS Threads::Threads)
 

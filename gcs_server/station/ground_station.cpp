@@ -53,7 +53,8 @@ GroundStation::GroundStation(std::unique_ptr<MissionStore> store, CommandSink co
       archive_(store_.get()),
       commands_(std::move(commands)),
       clock_(clock),
-      fleet_(options.fleet) {}
+      fleet_(options.fleet),
+      walls_(std::make_unique<StationWalls>(options.walls, clock)) {}
 
 GroundStation::~GroundStation() {
   // The graphs' workers call back into the station: stop them first, with

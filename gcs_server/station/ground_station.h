@@ -42,6 +42,7 @@
 #include "gcs_server/station/station_graph.h"
 #include "gcs_server/station/station_map3d.h"
 #include "gcs_server/station/station_types.h"
+#include "gcs_server/station/station_walls.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
@@ -104,6 +105,8 @@ struct GroundStationOptions {
   // The mission's coloured 3D map from the robots' RGB-D keyframes (issue 14
   // §4, station_map3d.h).
   StationMap3dOptions map3d;
+  // Issue 15 §2–4: the walls (station_walls.h).
+  StationWallsOptions walls;
 };
 
 class GroundStation {
@@ -185,6 +188,12 @@ class GroundStation {
       int64_t mission,
       mapping::ColorMap3d::PointKind kind = mapping::ColorMap3d::PointKind::kMean) const;
   std::optional<StationMap3dStats> Map3dStats(int64_t mission) const;
+  // Issue 15 §2–4 (station_walls_glue.cpp): the mission's walls from its map
+  // and stored keyframes at the station graph's poses, outside the station's
+  // lock; a live mission's at most every walls.min_interval, an ended one's
+  // on its final map.
+  Result<std::shared_ptr<const MissionWalls>> Walls(int64_t mission) const;
+  std::optional<StationWallsStats> WallsStats() const;
 
   // For tests and the final report.
   std::optional<int64_t> live_mission() const;
@@ -288,6 +297,8 @@ class GroundStation {
   static constexpr size_t kKeptMap3d = 4;
   std::map<int64_t, std::shared_ptr<StationMap3d>> map3d_;
   uint64_t rgbd_outside_missions_ = 0;  // RGB-D keyframes no mission took.
+  // Issue 15 §2–4: the walls of the last few missions (own mutex).
+  std::unique_ptr<StationWalls> walls_;
 };
 
 }  // namespace cartomatic::gcs
