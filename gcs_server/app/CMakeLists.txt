@@ -6,6 +6,7 @@ cartomatic_library(cartomatic_gcs_station_backend LAYER adapter
     topology_export.cpp  # Issue 15 §3–4.
     mission_mcap.cpp  # Issue 19 §2.
     objects_export.cpp  # Issue 16 §4.
+    walls_geojson.cpp  # Issue 15.
   PUBLIC_DEPS cartomatic_gcs_station cartomatic_gcs_http
   PRIVATE_DEPS cartomatic_io nlohmann_json::nlohmann_json)
 

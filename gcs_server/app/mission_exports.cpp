@@ -6,6 +6,7 @@
 #include "gcs_server/app/topology_export.h"  // Issue 15 §3–4.
 #include "gcs_server/app/mission_mcap.h"
 #include "gcs_server/app/objects_export.h"
+#include "gcs_server/app/walls_geojson.h"
 #include "gcs_server/http/json_views.h"
 #include "gcs_server/station/store_rows.h"
 #include "shared/io/ply_writer.h"
@@ -179,6 +180,8 @@ const std::vector<MissionExport>& MissionExports() {
        B::kIfAvailable},
       {"objects.json", "-objects.json", "application/json", &ExportObjectsJson,
        B::kIfAvailable},  // Issue 16 §4.
+      {"walls.geojson", "-walls.geojson", "application/geo+json", &ExportWallsGeoJson,
+       B::kIfAvailable},  // Issue 15 §2.
       {"mission.json", "-mission.json", "application/json", &ExportMissionJson, B::kRequired,
        /*download=*/false},
       {"topology.json", "-topology.json", "application/json", &ExportTopologyJson, B::kIfAvailable},

@@ -19,7 +19,7 @@
 namespace cartomatic::gcs::http_internal {
 namespace {
 
-constexpr std::array<std::string_view, 12> kDownloads = {
+constexpr std::array<std::string_view, 13> kDownloads = {
     "map.pgm", "map.yaml", "map.png", "trajectories.json", "coverage.json", "events.json",
     "map3d.ply", "map3d_voxels.ply", "bundle.zip",
     // Issue 15 §3–4.
@@ -27,7 +27,9 @@ constexpr std::array<std::string_view, 12> kDownloads = {
     // Issue 19 §2.
     "mission.mcap",
     // Issue 16 §4.
-    "objects.json"};
+    "objects.json",
+    // Issue 15 §2.
+    "walls.geojson"};
 
 // Issue 16 §4: "objects/<digits>.png".
 bool IsObjectCropName(std::string_view name) {

@@ -25,6 +25,8 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     object_fusion.cpp  # Issue 16 §3-4.
     station_objects.cpp
     station_objects_glue.cpp
+    station_walls.cpp
+    station_walls_glue.cpp
   PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core
     cartomatic_topology
   PRIVATE_DEPS Threads::Threads)

@@ -44,6 +44,7 @@
 #include "gcs_server/station/station_topology.h"
 #include "gcs_server/station/station_objects.h"
 #include "gcs_server/station/station_types.h"
+#include "gcs_server/station/station_walls.h"
 #include "shared/core/fleet.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/map_tiles.h"
@@ -116,6 +117,8 @@ struct GroundStationOptions {
   // The mission's objects from the robots' detections (issue 16 §3,
   // station_objects.h).
   StationObjectsOptions objects;
+  // Issue 15 §2–4: the walls (station_walls.h).
+  StationWallsOptions walls;
 };
 
 class GroundStation {
@@ -222,6 +225,12 @@ class GroundStation {
   // The version Objects(mission) would report now (0 without detections):
   // a cheap check for a client polling for changes.
   uint64_t ObjectsVersion(int64_t mission) const;
+  // Issue 15 §2–4 (station_walls_glue.cpp): the mission's walls from its map
+  // and stored keyframes at the station graph's poses, outside the station's
+  // lock; a live mission's at most every walls.min_interval, an ended one's
+  // on its final map.
+  Result<std::shared_ptr<const MissionWalls>> Walls(int64_t mission) const;
+  std::optional<StationWallsStats> WallsStats() const;
 
   // For tests and the final report.
   std::optional<int64_t> live_mission() const;
@@ -349,6 +358,8 @@ class GroundStation {
   static constexpr size_t kKeptObjects = 4;
   std::map<int64_t, std::shared_ptr<StationObjects>> objects_;
   uint64_t objects_outside_missions_ = 0;  // Detections no mission took.
+  // Issue 15 §2–4: the walls of the last few missions (own mutex).
+  std::unique_ptr<StationWalls> walls_;
 };
 
 }  // namespace cartomatic::gcs

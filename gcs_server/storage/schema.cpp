@@ -140,10 +140,17 @@ CREATE TABLE rgbd_keyframes (
 );
 )sql";
 
+// Version 4 (issue 15 §1): keyframe intensities, zlib of one uint8 code per
+// beam (EncodeIntensity); NULL for keyframes without (and older rows).
+constexpr const char* kSchemaV4 = R"sql(
+ALTER TABLE keyframes ADD COLUMN intensities BLOB;
+)sql";
+
 constexpr Migration kMigrations[] = {
     {1, kSchemaV1},
     {2, kSchemaV2},
     {3, kSchemaV3},
+    {4, kSchemaV4},
 };
 
 // The ASCII of "CaRt" (MBTiles marks its files with 'MPBX' the same way).

@@ -7,7 +7,8 @@ cartomatic_library(cartomatic_evaluation LAYER algorithm
     coverage.cpp
     map_agreement.cpp
     surface_accuracy.cpp
-  PUBLIC_DEPS cartomatic_core)
+    wall_evaluation.cpp
+  PUBLIC_DEPS cartomatic_core cartomatic_mapping)
 
 add_unit_test(NAME evaluation_relation_metric_test SOURCES relation_metric_test.cpp
   DEPS cartomatic_evaluation)

@@ -18,6 +18,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     scan_refinement.cpp
     fleet_graph_map.cpp
     color_map3d.cpp
+    walls.cpp
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp
@@ -46,3 +47,5 @@ cartomatic_library(cartomatic_topology LAYER algorithm
   SOURCES topology.cpp
   PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS})
 add_unit_test(NAME mapping_topology_test SOURCES topology_test.cpp DEPS cartomatic_topology)
+# Issue 15 §2: walls with location and type.
+add_unit_test(NAME mapping_walls_test SOURCES walls_test.cpp DEPS cartomatic_mapping)

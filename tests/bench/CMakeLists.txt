@@ -238,3 +238,15 @@ cartomatic_executable(objects_fusion_bench SOURCES objects_fusion_bench.cpp
   DEPS cartomatic_object_training cartomatic_gcs_station cartomatic_dds)
 cartomatic_bench_test(NAME objects_fusion_bench_smoke COMMAND objects_fusion_bench --check
   TIMEOUT 900)
+# --- Walls (issue 15 §2) -------------------------------------------------------
+# walls_bench: generated building with mixed materials (glass_fraction 0.3),
+# keyframes of 5 robots on a grid of free-space poses with pose errors, the
+# station's map builder and ExtractWalls, scored against the World3D faces
+# (docs/walls.md, docs/benchmarks.md "Walls"). Smoke (--check): regression
+# bounds on seed 1 (found >= 83 %, precision >= 89 %, offset <= 1 cm, type >=
+# 95 % by length; 2026-12-20: 0.864, 0.918, 2.5 mm, 0.994). The issue's targets
+# (found and precision >= 95 %) are not met yet: --check --targets.
+cartomatic_executable(walls_bench SOURCES walls_bench.cpp
+  DEPS cartomatic_sim cartomatic_evaluation cartomatic_mapping cartomatic_dds CLI11::CLI11
+       nlohmann_json::nlohmann_json)
+cartomatic_bench_test(NAME walls_bench_smoke COMMAND walls_bench --check TIMEOUT 600)
