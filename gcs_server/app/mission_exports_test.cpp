@@ -350,7 +350,8 @@ TEST_F(MissionExportsTest, Map3dPlyWithoutRgbdIsNotFoundWithTheReason) {
   const int64_t id = RunMission();
   const Result<Download> d = backend_->GetDownload(id, "map3d.ply");
   EXPECT_EQ(d.status().code(), StatusCode::kNotFound);
-  EXPECT_NE(d.status().message().find("no RGB-D keyframes"), std::string::npos);
+  EXPECT_NE(d.status().message().find("no RGB-D keyframe"), std::string::npos)
+      << d.status().ToString();
 }
 
 // Issue 15 §3–4: topology.json of the one-room mission — one room, its
