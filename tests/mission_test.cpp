@@ -18,8 +18,8 @@
 #include <thread>
 #include <vector>
 
-#include "robot/sim/building_generator.h"  // Issue 15: the world's rooms.
 #include "robot/evaluation/surface_accuracy.h"
+#include "robot/sim/building_generator.h"  // Issue 15: the world's rooms.
 #include "robot/sim_dds/scenario_loading.h"
 #include "shared/io/file_util.h"
 #include "shared/io/ply_writer.h"

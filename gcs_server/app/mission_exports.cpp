@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
-#include "gcs_server/app/topology_export.h"  // Issue 15 §3–4.
 #include "gcs_server/app/mission_mcap.h"
 #include "gcs_server/app/objects_export.h"
+#include "gcs_server/app/topology_export.h"  // Issue 15 §3–4.
 #include "gcs_server/app/walls_geojson.h"
 #include "gcs_server/http/json_views.h"
 #include "gcs_server/station/store_rows.h"

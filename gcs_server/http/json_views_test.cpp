@@ -173,11 +173,10 @@ TEST(JsonViewsTest, FleetIsTheApiFleet) {
   EXPECT_EQ(j["dropped_samples"], 4);
   ASSERT_EQ(j["robots"].size(), 1u);
   const json& r = j["robots"][0];
-  EXPECT_EQ(Keys(r),
-            (std::set<std::string>{"id", "x", "y", "theta", "v", "w", "battery", "mode", "alive",
-                                   "last_seen_s", "target", "path", "distance", "frontiers",
-                                   "localisation", "localisation_quality", "detail",
-                                   "calibration", "calibration_residual"}))
+  EXPECT_EQ(Keys(r), (std::set<std::string>{"id", "x", "y", "theta", "v", "w", "battery", "mode",
+                                            "alive", "last_seen_s", "target", "path", "distance",
+                                            "frontiers", "localisation", "localisation_quality",
+                                            "detail", "calibration", "calibration_residual"}))
       << "no truth without ground truth";
   EXPECT_EQ(r["calibration"], "none");
   EXPECT_EQ(r["calibration_residual"], 0.0);
