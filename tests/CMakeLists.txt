@@ -84,6 +84,7 @@ if(BUILD_TESTING)
     "gcs_restart:RestartedStationEndsWithEveryKeyframe:68"
     "gcs_late:LateStationAdoptsTheMissionWithEveryKeyframe:71"
     "open_space:OpenStartAreaStaysLocalisedOrReportsTheLoss:70"
+    "walls:StationWritesWallsOnTheTrueWalls:75"
     "topology:ThreeRobotsWriteATopology:76"
     "dds_loss10:TenPercentPacketLossStillCoversTheBuilding:82"
     "radio_cut:RobotCutOffForAMinuteComesBackWithEveryKeyframe:82"

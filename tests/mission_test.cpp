@@ -21,6 +21,7 @@
 #include "robot/evaluation/surface_accuracy.h"
 #include "robot/sim/building_generator.h"  // Issue 15: the world's rooms.
 #include "robot/sim_dds/scenario_loading.h"
+#include "shared/core/wall_types.h"
 #include "shared/io/file_util.h"
 #include "shared/io/ply_writer.h"
 #include "shared/process/process_group.h"
@@ -327,6 +328,77 @@ TEST(MissionTest, OpenStartAreaStaysLocalisedOrReportsTheLoss) {
               run.summary["coverage_all_robots"].get<double>());
     EXPECT_THAT(run.log, testing::HasSubstr("LOST, not relocalised"));
   }
+  ExpectNoOrphans(run.summary);
+}
+
+// Issue 15 §2–4: a 3-robot mission with the station writes walls.geojson
+// that validates (structure, the frame member, finite segments, types from the
+// vocabulary) and whose walls lie on the building's true walls: the length
+// within 0.1 m of an edge between a free and a wall cell of the generated
+// plan (the scenario's building, rebuilt here). Budget: 40 s of simulated time.
+TEST(MissionTest, StationWritesWallsOnTheTrueWalls) {
+  const std::string out = OutDir("walls");
+  const std::string scenario = WriteScenario(out, 900.0);
+  const MissionRun run =
+      RunMission({"--scenario", scenario, "--abort-after", "40"}, out, Domain(75));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  ASSERT_TRUE(run.summary.contains("gcs")) << run.log;
+  ASSERT_TRUE(run.summary["gcs"]["bundle"].is_string()) << run.log;
+  const std::string bundle = run.summary["gcs"]["bundle"];
+  const json g = json::parse(Shell("unzip -p " + bundle + " '*/walls.geojson'"), nullptr, false);
+  ASSERT_TRUE(g.is_object()) << "walls.geojson missing from " << bundle;
+  EXPECT_EQ(g["type"], "FeatureCollection");
+  EXPECT_EQ(g["frame"], "cartomatic mission frame, metres (not WGS 84)");
+  ASSERT_TRUE(g["features"].is_array());
+  sim::BuildingOptions bo;
+  bo.rooms = 6;
+  bo.length = 18.0;
+  bo.resolution = 0.05;
+  bo.seed = 3;
+  bo.wall_cells = 3;
+  const sim::Building building = sim::GenerateBuilding(bo);
+  const Grid2D<uint8_t>& plan = building.occupancy;
+  // Within 0.1 m of both a wall cell and a free cell: on a wall face.
+  const auto on_face = [&](const Eigen::Vector2d& p) {
+    bool wall = false, free = false;
+    for (double dx = -0.1; dx <= 0.1001; dx += 0.05) {
+      for (double dy = -0.1; dy <= 0.1001; dy += 0.05) {
+        const CellIndex c = plan.limits().WorldToCell(p + Eigen::Vector2d(dx, dy));
+        const uint8_t v = plan.ValueOr(c, 255);
+        wall |= v == 100;
+        free |= v == 0;
+      }
+    }
+    return wall && free;
+  };
+  double total = 0.0, on = 0.0;
+  for (const json& f : g["features"]) {
+    ASSERT_EQ(f["geometry"]["type"], "LineString");
+    const json& c = f["geometry"]["coordinates"];
+    ASSERT_EQ(c.size(), 2u);
+    const Eigen::Vector2d a(c[0][0].get<double>(), c[0][1].get<double>());
+    const Eigen::Vector2d b(c[1][0].get<double>(), c[1][1].get<double>());
+    ASSERT_TRUE(a.allFinite() && b.allFinite()) << f.dump();
+    const json& p = f["properties"];
+    EXPECT_TRUE(IsWallType(p["type"].get<std::string>())) << f.dump();
+    const double conf = p["confidence"].get<double>();
+    EXPECT_TRUE(conf >= 0.0 && conf <= 1.0) << f.dump();
+    EXPECT_TRUE(std::isfinite(p["offset_sigma_m"].get<double>()) &&
+                std::isfinite(p["angle_sigma_rad"].get<double>()))
+        << f.dump();
+    const int n = std::max(1, static_cast<int>((b - a).norm() / 0.05));
+    for (int k = 0; k < n; ++k) {
+      const double piece = (b - a).norm() / n;
+      total += piece;
+      if (on_face(a + (k + 0.5) / n * (b - a))) on += piece;
+    }
+  }
+  std::printf("walls.geojson: %zu walls, %.1f m, %.3f on true walls\n", g["features"].size(), total,
+              total > 0 ? on / total : 0.0);
+  EXPECT_GT(total, 20.0) << "40 s of three robots exploring";
+  // Measured 2026-12-21, 4 runs: 0.944-0.992 of 53-68 m on true walls.
+  EXPECT_GE(on, 0.9 * total);
   ExpectNoOrphans(run.summary);
 }
 
