@@ -122,27 +122,44 @@ try {
   check(byTopic.get('/fleet').length === fleetCount, 'unsubscribe stops /fleet');
 
   // --- tiles against the tiles route, once the map stops changing ---
+  // After the abort the station may still integrate keyframes that were in
+  // flight (a loaded machine delays them by seconds), and each integration is
+  // published to the socket after it reaches the store. So compare until the
+  // two agree, or until the cap: the property is that the socket converges on
+  // the store, not that it does so within a fixed wall-clock time.
   await api(base, mission.token, 'POST', `/api/v1/missions/${missionId}/abort`, {});
-  await sleep(4000);
-  const frame = await api(base, mission.token, 'GET', `/api/v1/missions/${missionId}/tiles`);
-  const view = new DataView(frame.buffer, frame.byteOffset, frame.byteLength);
-  const n = view.getUint32(8, true);
-  let same = 0;
-  let present = 0;
-  for (let k = 0; k < n; ++k) {
-    const o = 16 + k * 4128;
-    const tx = view.getInt32(o, true);
-    const ty = view.getInt32(o + 4, true);
-    const res = view.getFloat32(o + 16, true);
-    const grid = latest(`/map/tile/${tx}_${ty}`);
-    if (!grid) continue;
-    ++present;
-    const cells = Buffer.from(grid.data, 'base64');
-    const placed = Math.abs(grid.pose.position.x - tx * 64 * res) < 1e-6 && Math.abs(grid.pose.position.y - ty * 64 * res) < 1e-6;
-    if (placed && cells.length === 4096 && cells.equals(frame.subarray(o + 32, o + 32 + 4096))) ++same;
+  const compareTiles = async () => {
+    const frame = await api(base, mission.token, 'GET', `/api/v1/missions/${missionId}/tiles`);
+    const view = new DataView(frame.buffer, frame.byteOffset, frame.byteLength);
+    const count = view.getUint32(8, true);
+    const result = { n: count, same: 0, present: 0, differing: [] };
+    for (let k = 0; k < count; ++k) {
+      const o = 16 + k * 4128;
+      const tx = view.getInt32(o, true);
+      const ty = view.getInt32(o + 4, true);
+      const res = view.getFloat32(o + 16, true);
+      const grid = latest(`/map/tile/${tx}_${ty}`);
+      if (!grid) continue;
+      ++result.present;
+      const cells = Buffer.from(grid.data, 'base64');
+      const placed = Math.abs(grid.pose.position.x - tx * 64 * res) < 1e-6 && Math.abs(grid.pose.position.y - ty * 64 * res) < 1e-6;
+      if (placed && cells.length === 4096 && cells.equals(frame.subarray(o + 32, o + 32 + 4096))) ++result.same;
+      else result.differing.push(`${tx}_${ty}`);
+    }
+    return result;
+  };
+  const SETTLE_CAP_MS = 60000;
+  const settleStart = Date.now();
+  let tiles = await compareTiles();
+  while ((tiles.n === 0 || tiles.same < tiles.n) && Date.now() - settleStart < SETTLE_CAP_MS) {
+    await sleep(1000);
+    tiles = await compareTiles();
   }
+  log(`tiles compared ${((Date.now() - settleStart) / 1000).toFixed(1)} s after the abort` +
+      (tiles.differing.length ? `; still differing: ${tiles.differing.join(' ')} (socket readyState ${fox.ws.readyState})` : ''));
+  const { n, same, present } = tiles;
   check(n > 0 && present === n, `every one of the ${n} REST tiles has a Foxglove tile channel with data (${present})`);
-  check(same >= 0.95 * n, `${same}/${n} Foxglove tiles equal the REST tiles cell for cell`);
+  check(n > 0 && same === n, `${same}/${n} Foxglove tiles equal the REST tiles cell for cell`);
   const tileMessages = tileTopics.flatMap((t) => byTopic.get(t) ?? []);
   const meanBytes = tileMessages.reduce((a, m) => a + m.bytes, 0) / Math.max(1, tileMessages.length);
   log(`map updates: ${tileMessages.length} tile messages, mean ${meanBytes.toFixed(0)} bytes each (the whole map would be ${n} tiles)`);
