@@ -2,7 +2,8 @@
 // cartomatic, cartomatic-sim and minirex-node (found next to this test) run a
 // whole mission in lockstep on a generated 6-room building with 3 robots, so
 // the simulated outcome does not depend on the machine's speed. Each test runs
-// on its own DDS domain (CARTOMATIC_TEST_DOMAIN, set per CTest case, 60..99; the DDS unit tests use 110..121).
+// on its own DDS domain (CARTOMATIC_TEST_DOMAIN, set per CTest case, 60..99; the DDS unit tests use
+// 110..121).
 #include <gmock/gmock.h>
 #include <signal.h>
 #include <unistd.h>
