@@ -91,6 +91,14 @@ function(cartomatic_executable name)
   cartomatic_check_includes(${name} executable "${ARG_SOURCES}")
 endfunction()
 
+# Unit-test sources are compiled at -O1, not the build type's -O3: their cost is
+# the test framework's and the test bodies' templates, their run time is the
+# libraries' (compiled at -O3 as usual). -O1 halves their compile time
+# (docs/benchmarks.md "Build time"), which is most of a cold build. Set it to
+# the empty string to compile them like everything else.
+set(CARTOMATIC_TEST_OPTIMIZATION "-O1" CACHE STRING
+    "Optimisation flag for unit-test sources (empty: the build type's)")
+
 # add_unit_test(NAME foo_test SOURCES foo_test.cpp DEPS lib...)
 function(add_unit_test)
   if(NOT BUILD_TESTING)
@@ -98,7 +106,7 @@ function(add_unit_test)
   endif()
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
-  target_compile_options(${ARG_NAME} PRIVATE ${CARTOMATIC_WARNINGS})
+  target_compile_options(${ARG_NAME} PRIVATE ${CARTOMATIC_WARNINGS} ${CARTOMATIC_TEST_OPTIMIZATION})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} cartomatic_testing GTest::gmock_main)
   # Tests that read ../shared/data get it through one setting.
   add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})

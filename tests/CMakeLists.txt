@@ -67,7 +67,7 @@ endif()
 # 2-core machine would only make both slower.
 if(BUILD_TESTING)
   add_executable(mission_test mission_test.cpp)
-  target_compile_options(mission_test PRIVATE ${CARTOMATIC_WARNINGS})
+  target_compile_options(mission_test PRIVATE ${CARTOMATIC_WARNINGS} ${CARTOMATIC_TEST_OPTIMIZATION})
   target_link_libraries(mission_test PRIVATE cartomatic_io cartomatic_process
     nlohmann_json::nlohmann_json GTest::gmock_main)
   target_link_libraries(mission_test PRIVATE cartomatic_sim)  # Issue 15: the world's rooms.

@@ -15,6 +15,7 @@ cartomatic_library(cartomatic_dds LAYER adapter
     rgbd_keyframe_conversions.cpp
     rgbd_conversions.cpp
     object_conversions.cpp  # Issue 16 §4.
+    sample_checks.cpp
     dds_loop.cpp
     fault_config.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_msgs CycloneDDS::ddsc

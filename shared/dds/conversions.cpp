@@ -10,52 +10,13 @@
 
 #include "shared/core/range_encoding.h"
 #include "shared/core/remission.h"
+#include "shared/dds/sample_checks.h"
 
 namespace cartomatic::dds {
 namespace {
 
 std::string Context(std::string_view topic, int robot_id) {
   return std::string(topic) + " robot " + std::to_string(robot_id);
-}
-
-std::string Number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
-Status CheckRobot(std::string_view topic, int robot_id, const MessageLimits& limits) {
-  if (robot_id < 0 || (limits.max_robots > 0 && robot_id >= limits.max_robots)) {
-    std::string m = std::string(topic) + ": unknown robot id " + std::to_string(robot_id);
-    if (limits.max_robots > 0) m += " (fleet of " + std::to_string(limits.max_robots) + ")";
-    return OutOfRangeError(std::move(m));
-  }
-  return Status::Ok();
-}
-
-Status CheckFinite(const std::string& ctx, std::string_view field, double v) {
-  if (std::isnan(v)) return DataLossError(ctx + ": " + std::string(field) + " is NaN");
-  if (!std::isfinite(v)) return DataLossError(ctx + ": " + std::string(field) + " is infinite");
-  return Status::Ok();
-}
-
-// Finite and within [lo, hi].
-Status CheckRange(const std::string& ctx, std::string_view field, double v, double lo, double hi) {
-  CARTO_RETURN_IF_ERROR(CheckFinite(ctx, field, v));
-  if (v < lo || v > hi) {
-    return OutOfRangeError(ctx + ": " + std::string(field) + " = " + Number(v) + " is outside [" +
-                           Number(lo) + ", " + Number(hi) + "]");
-  }
-  return Status::Ok();
-}
-
-Status CheckPose(const std::string& ctx, double x, double y, double theta,
-                 const MessageLimits& limits) {
-  CARTO_RETURN_IF_ERROR(
-      CheckRange(ctx, "pose x", x, -limits.max_coordinate, limits.max_coordinate));
-  CARTO_RETURN_IF_ERROR(
-      CheckRange(ctx, "pose y", y, -limits.max_coordinate, limits.max_coordinate));
-  return CheckRange(ctx, "pose theta", theta, -4.0 * std::numbers::pi, 4.0 * std::numbers::pi);
 }
 
 // A sensor mount on a robot: within a few metres of its centre.
@@ -80,13 +41,13 @@ Status CheckScanGeometry(const std::string& ctx, double angle_min, double angle_
   if (angle_increment == 0.0) return DataLossError(ctx + ": angle_increment is 0");
   if (std::abs(angle_increment) * static_cast<double>(beams - 1) > 2.0 * std::numbers::pi + 1e-6) {
     return OutOfRangeError(ctx + ": " + std::to_string(beams) + " beams of " +
-                           Number(angle_increment) + " rad span more than a turn");
+                           FormatNumber(angle_increment) + " rad span more than a turn");
   }
   CARTO_RETURN_IF_ERROR(CheckRange(ctx, "range_min", range_min, 0.0, limits.max_range));
   CARTO_RETURN_IF_ERROR(CheckRange(ctx, "range_max", range_max, 0.0, limits.max_range));
   if (range_max <= range_min) {
-    return DataLossError(ctx + ": range_max " + Number(range_max) + " <= range_min " +
-                         Number(range_min));
+    return DataLossError(ctx + ": range_max " + FormatNumber(range_max) + " <= range_min " +
+                         FormatNumber(range_min));
   }
   return Status::Ok();
 }
@@ -98,7 +59,7 @@ Status CheckRanges(const std::string& ctx, std::string_view name, const float* r
       const std::string field = std::string(name) + "[" + std::to_string(k) + "]";
       if (std::isnan(r)) return DataLossError(ctx + ": " + field + " is NaN");
       if (!std::isfinite(r)) return DataLossError(ctx + ": " + field + " is infinite");
-      return DataLossError(ctx + ": " + field + " = " + Number(r) + " is negative");
+      return DataLossError(ctx + ": " + field + " = " + FormatNumber(r) + " is negative");
     }
   }
   return Status::Ok();
@@ -515,7 +476,8 @@ Result<RobotSample<MapTile>> FromMessage(const cartomatic_msgs_MapTile& m,
   }
   CARTO_RETURN_IF_ERROR(CheckFinite(ctx, "resolution", m.resolution));
   if (m.resolution <= 0.0f || m.resolution > 100.0f) {
-    return OutOfRangeError(ctx + ": resolution " + Number(m.resolution) + " is outside (0, 100]");
+    return OutOfRangeError(ctx + ": resolution " + FormatNumber(m.resolution) +
+                           " is outside (0, 100]");
   }
   RobotSample<MapTile> out;
   out.robot_id = m.robot_id;

@@ -9,20 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "shared/dds/sample_checks.h"
+
 namespace cartomatic::dds {
 namespace {
 
 std::string Ctx(const cartomatic_msgs_ObjectDetection& m) {
   return "ObjectDetection robot " + std::to_string(m.robot_id) + " seq " + std::to_string(m.seq);
-}
-
-Status CheckValue(const std::string& ctx, const char* field, double v, double lo, double hi) {
-  if (!std::isfinite(v)) return DataLossError(ctx + ": " + field + " is not finite");
-  if (v < lo || v > hi) {
-    return OutOfRangeError(ctx + ": " + field + " = " + std::to_string(v) + " is outside [" +
-                           std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
-  return Status::Ok();
 }
 
 bool CropFits(const RgbThumbnail& crop) {
@@ -119,24 +112,17 @@ Sample<cartomatic_msgs_ObjectDetection> ToMessage(int robot_id, const ObjectDete
 
 Result<RobotSample<ObjectDetection>> FromMessage(const cartomatic_msgs_ObjectDetection& m,
                                                  const MessageLimits& limits) {
-  if (m.robot_id < 0 || (limits.max_robots > 0 && m.robot_id >= limits.max_robots)) {
-    return OutOfRangeError("ObjectDetection: unknown robot id " + std::to_string(m.robot_id));
-  }
+  CARTO_RETURN_IF_ERROR(CheckRobot("ObjectDetection", m.robot_id, limits));
   const std::string ctx = Ctx(m);
-  CARTO_RETURN_IF_ERROR(
-      CheckValue(ctx, "pose x", m.x, -limits.max_coordinate, limits.max_coordinate));
-  CARTO_RETURN_IF_ERROR(
-      CheckValue(ctx, "pose y", m.y, -limits.max_coordinate, limits.max_coordinate));
-  CARTO_RETURN_IF_ERROR(
-      CheckValue(ctx, "pose theta", m.theta, -4 * std::numbers::pi, 4 * std::numbers::pi));
-  CARTO_RETURN_IF_ERROR(CheckValue(ctx, "centre_x", m.centre_x, -kMaxObjectRange, kMaxObjectRange));
-  CARTO_RETURN_IF_ERROR(CheckValue(ctx, "centre_y", m.centre_y, -kMaxObjectRange, kMaxObjectRange));
-  CARTO_RETURN_IF_ERROR(CheckValue(ctx, "half_x", m.half_x, 0.0, kMaxObjectHalfExtent));
-  CARTO_RETURN_IF_ERROR(CheckValue(ctx, "half_y", m.half_y, 0.0, kMaxObjectHalfExtent));
-  CARTO_RETURN_IF_ERROR(CheckValue(ctx, "yaw", m.yaw, -4 * std::numbers::pi, 4 * std::numbers::pi));
-  CARTO_RETURN_IF_ERROR(CheckValue(ctx, "height", m.height, 0.0, kMaxObjectHeight));
-  CARTO_RETURN_IF_ERROR(CheckValue(ctx, "position_sigma", m.position_sigma, 0.0, 10.0));
-  CARTO_RETURN_IF_ERROR(CheckValue(ctx, "objectness", m.objectness, 0.0, 1.0));
+  CARTO_RETURN_IF_ERROR(CheckPose(ctx, m.x, m.y, m.theta, limits));
+  CARTO_RETURN_IF_ERROR(CheckRange(ctx, "centre_x", m.centre_x, -kMaxObjectRange, kMaxObjectRange));
+  CARTO_RETURN_IF_ERROR(CheckRange(ctx, "centre_y", m.centre_y, -kMaxObjectRange, kMaxObjectRange));
+  CARTO_RETURN_IF_ERROR(CheckRange(ctx, "half_x", m.half_x, 0.0, kMaxObjectHalfExtent));
+  CARTO_RETURN_IF_ERROR(CheckRange(ctx, "half_y", m.half_y, 0.0, kMaxObjectHalfExtent));
+  CARTO_RETURN_IF_ERROR(CheckRange(ctx, "yaw", m.yaw, -4 * std::numbers::pi, 4 * std::numbers::pi));
+  CARTO_RETURN_IF_ERROR(CheckRange(ctx, "height", m.height, 0.0, kMaxObjectHeight));
+  CARTO_RETURN_IF_ERROR(CheckRange(ctx, "position_sigma", m.position_sigma, 0.0, 10.0));
+  CARTO_RETURN_IF_ERROR(CheckRange(ctx, "objectness", m.objectness, 0.0, 1.0));
   if (m.num_points < 0) return OutOfRangeError(ctx + ": num_points is negative");
   if (m.class_probabilities._length != static_cast<uint32_t>(kNumObjectClasses) ||
       m.class_probabilities._buffer == nullptr) {
@@ -151,7 +137,7 @@ Result<RobotSample<ObjectDetection>> FromMessage(const cartomatic_msgs_ObjectDet
   for (int k = 0; k < kNumObjectClasses; ++k) {
     const float p = m.class_probabilities._buffer[k];
     const std::string field = "class_probabilities[" + std::to_string(k) + "]";
-    CARTO_RETURN_IF_ERROR(CheckValue(ctx, field.c_str(), p, 0.0, 1.0));
+    CARTO_RETURN_IF_ERROR(CheckRange(ctx, field.c_str(), p, 0.0, 1.0));
     d.class_probabilities[static_cast<size_t>(k)] = p;
     sum += p;
   }

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "shared/dds/sample_checks.h"
+
 namespace cartomatic::dds {
 namespace {
 
@@ -78,15 +80,6 @@ Status Unpack(const std::string& ctx, const char* field, uint8_t encoding,
   return Status::Ok();
 }
 
-Status CheckValue(const std::string& ctx, const char* field, double v, double lo, double hi) {
-  if (!std::isfinite(v)) return DataLossError(ctx + ": " + field + " is not finite");
-  if (v < lo || v > hi) {
-    return OutOfRangeError(ctx + ": " + field + " = " + std::to_string(v) + " is outside [" +
-                           std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
-  return Status::Ok();
-}
-
 }  // namespace
 
 Sample<cartomatic_msgs_RgbdKeyframe> ToMessage(int robot_id, const RgbdKeyframe& keyframe) {
@@ -129,16 +122,9 @@ Sample<cartomatic_msgs_RgbdKeyframe> ToMessage(int robot_id, const RgbdKeyframe&
 
 Result<RobotSample<RgbdKeyframe>> FromMessage(const cartomatic_msgs_RgbdKeyframe& m,
                                               const MessageLimits& limits) {
-  if (m.robot_id < 0 || (limits.max_robots > 0 && m.robot_id >= limits.max_robots)) {
-    return OutOfRangeError("RgbdKeyframe: unknown robot id " + std::to_string(m.robot_id));
-  }
+  CARTO_RETURN_IF_ERROR(CheckRobot("RgbdKeyframe", m.robot_id, limits));
   const std::string ctx = Ctx(m);
-  CARTO_RETURN_IF_ERROR(
-      CheckValue(ctx, "pose x", m.x, -limits.max_coordinate, limits.max_coordinate));
-  CARTO_RETURN_IF_ERROR(
-      CheckValue(ctx, "pose y", m.y, -limits.max_coordinate, limits.max_coordinate));
-  CARTO_RETURN_IF_ERROR(
-      CheckValue(ctx, "pose theta", m.theta, -4 * std::numbers::pi, 4 * std::numbers::pi));
+  CARTO_RETURN_IF_ERROR(CheckPose(ctx, m.x, m.y, m.theta, limits));
   Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 4; ++c) {
