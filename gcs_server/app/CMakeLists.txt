@@ -29,3 +29,21 @@ target_compile_definitions(gcs-server PRIVATE CARTOMATIC_WEB_ROOT="${CMAKE_SOURC
 # Issue 16 §4: objects.json, the crops and the poll through the station.
 add_unit_test(NAME gcs_objects_export_test SOURCES objects_export_test.cpp
   DEPS cartomatic_gcs_station_backend cartomatic_gcs_storage opencv_imgcodecs)
+
+# Issue 19 §3: the ROS 2 wire-compatible bridge (ros2_bridge.h): its library,
+# the cartomatic-ros2-bridge process, and its test (byte layouts, and the
+# process's topics received by a subscriber of the same IDL on DDS domain 87).
+cartomatic_library(cartomatic_gcs_ros2_bridge LAYER adapter
+  SOURCES ros2_messages.cpp ros2_bridge.cpp
+  PUBLIC_DEPS cartomatic_dds cartomatic_ros2_msgs)
+cartomatic_executable(cartomatic-ros2-bridge
+  SOURCES ros2_bridge_main.cpp
+  DEPS cartomatic_gcs_ros2_bridge cartomatic_io cartomatic_process CLI11::CLI11
+       nlohmann_json::nlohmann_json)
+add_unit_test(NAME gcs_ros2_bridge_test SOURCES ros2_bridge_test.cpp
+  DEPS cartomatic_gcs_ros2_bridge cartomatic_process)
+if(TARGET gcs_ros2_bridge_test)
+  target_compile_definitions(gcs_ros2_bridge_test PRIVATE CARTOMATIC_TEST_DOMAIN=87
+    CARTOMATIC_ROS2_BRIDGE="$<TARGET_FILE:cartomatic-ros2-bridge>")
+  add_dependencies(gcs_ros2_bridge_test cartomatic-ros2-bridge)
+endif()

@@ -291,6 +291,18 @@ struct TopicTraits<cartomatic_msgs_ObjectDetection> {
   }
 };
 
+// --- ROS 2 bridge (issue 19 §3). ---
+template <>
+struct TopicTraits<cartomatic_msgs_GoalCommand> {
+  static constexpr std::string_view kName = "cartomatic/GoalCommand";
+  static constexpr QosProfile kProfile = QosProfile::kRequest;
+  static const dds_topic_descriptor_t* Descriptor() { return &cartomatic_msgs_GoalCommand_desc; }
+  static std::optional<int> RobotId(const cartomatic_msgs_GoalCommand& m) { return m.robot_id; }
+  static size_t WireSize(const cartomatic_msgs_GoalCommand&) {
+    return CdrSize().Add(4, 4).Add(8, 8).Fixed(3, 8).bytes();
+  }
+};
+
 }  // namespace cartomatic::dds
 
 #endif  // CARTOMATIC_SHARED_DDS_TOPIC_TRAITS_H_
