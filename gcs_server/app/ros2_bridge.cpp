@@ -62,6 +62,16 @@ size_t WireSize(const RosOccupancyGrid& m) {
       .bytes();
 }
 
+size_t WireSize(const RosTfMessage& m) {
+  dds::CdrSize size;
+  size.Add(4, 4);
+  for (uint32_t i = 0; i < m.transforms._length; ++i) {
+    const auto& t = m.transforms._buffer[i];
+    size.Fixed(2, 4).String(t.header.frame_id).String(t.child_frame_id).Fixed(7, 8);
+  }
+  return size.bytes();
+}
+
 }  // namespace
 
 struct Ros2Bridge::RobotLink {
@@ -132,6 +142,22 @@ Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::Create(const Ros2BridgeOptions& 
   Result<dds_entity_t> writer = CreateWriter(*b->ros_, b->map_topic_, "rt/map", map_qos);
   if (!writer.ok()) return writer.status();
   b->map_writer_ = *writer;
+  // tf2's broadcaster QoS: dynamic keep last 100, static transient-local.
+  const dds::Qos tf_qos = RosQos(100, /*transient_local=*/false);
+  Result<dds_entity_t> tf_topic =
+      CreateTopic(*b->ros_, RosDescriptor<RosTfMessage>(), "rt/tf", tf_qos);
+  if (!tf_topic.ok()) return tf_topic.status();
+  Result<dds_entity_t> tf_writer = CreateWriter(*b->ros_, *tf_topic, "rt/tf", tf_qos);
+  if (!tf_writer.ok()) return tf_writer.status();
+  b->tf_writer_ = *tf_writer;
+  const dds::Qos static_qos = RosQos(1, /*transient_local=*/true);
+  Result<dds_entity_t> static_topic =
+      CreateTopic(*b->ros_, RosDescriptor<RosTfMessage>(), "rt/tf_static", static_qos);
+  if (!static_topic.ok()) return static_topic.status();
+  Result<dds_entity_t> static_writer =
+      CreateWriter(*b->ros_, *static_topic, "rt/tf_static", static_qos);
+  if (!static_writer.ok()) return static_writer.status();
+  b->tf_static_writer_ = *static_writer;
   return b;
 }
 
@@ -165,6 +191,7 @@ Result<Ros2Bridge::RobotLink*> Ros2Bridge::Link(int robot_id) {
   link->goal_reader = reader;
   RobotLink* raw = link.get();
   robots_.emplace(robot_id, std::move(link));
+  CARTO_RETURN_IF_ERROR(PublishStaticTf());
   return raw;
 }
 
@@ -185,6 +212,25 @@ Status Ros2Bridge::PublishPose(const RobotStatus& status) {
   const dds_return_t rc = dds_write((*link)->pose_writer, &m.get());
   if (rc < 0) return dds::DdsError(rc, "dds_write(" + (*link)->pose_name + ")");
   bytes_.Add((*link)->pose_name, WireSize(m.get()));
+  RosSample<RosTfMessage> tf = ToRosTf(
+      {{status.stamp, options_.map_frame, RosRobotFrame(status.robot, "base_link"), status.pose}});
+  const dds_return_t tf_rc = dds_write(tf_writer_, &tf.get());
+  if (tf_rc < 0) return dds::DdsError(tf_rc, "dds_write(rt/tf)");
+  bytes_.Add("rt/tf", WireSize(tf.get()));
+  return Status::Ok();
+}
+
+// One message with every robot's mount: tf_static keeps the last one only.
+Status Ros2Bridge::PublishStaticTf() {
+  std::vector<RosTransform> mounts;
+  for (const auto& [id, link] : robots_) {
+    mounts.push_back(
+        {Time(), RosRobotFrame(id, "base_link"), link->scan_frame, options_.laser_in_robot});
+  }
+  RosSample<RosTfMessage> tf = ToRosTf(mounts);
+  const dds_return_t rc = dds_write(tf_static_writer_, &tf.get());
+  if (rc < 0) return dds::DdsError(rc, "dds_write(rt/tf_static)");
+  bytes_.Add("rt/tf_static", WireSize(tf.get()));
   return Status::Ok();
 }
 

@@ -8,6 +8,9 @@
 //   rt/map               nav_msgs/OccupancyGrid    the robots' tiles merged,
 //                                                  transient-local, <= 1 per map_period
 //   rt/robotN/goal_pose  geometry_msgs/PoseStamped -> cartomatic/GoalCommand
+//   rt/tf                tf2_msgs/TFMessage        map -> robotN/base_link, with each pose
+//   rt/tf_static         tf2_msgs/TFMessage        robotN/base_link -> robotN/laser
+//                                                  (laser_in_robot), transient-local
 // Robots appear on the ROS side with their first sample. Types and encoding:
 // ros2_messages.h and shared/msgs/ros2_msgs.idl.
 //
@@ -50,6 +53,7 @@ struct Ros2BridgeOptions {
   std::chrono::milliseconds map_period{1000};  // At most one rt/map per period (wall).
   std::string map_frame = "map";
   RosScanOptions scan = {};
+  Pose2 laser_in_robot;  // The LIDAR mount (the robots' default: at the centre).
 };
 
 // What went through, per ROS topic ("rt/robot1/scan": samples, XCDR1 bytes
@@ -91,6 +95,7 @@ class Ros2Bridge {
   Status OnTile(const dds::RobotSample<MapTile>& tile);
   Status TakeGoals(RobotLink* link);
   Status PublishMap();
+  Status PublishStaticTf();
 
   Ros2BridgeOptions options_;
   std::optional<dds::Participant> fleet_;
@@ -101,6 +106,8 @@ class Ros2Bridge {
   std::map<int, std::unique_ptr<RobotLink>> robots_;
   dds_entity_t map_topic_ = 0;
   dds_entity_t map_writer_ = 0;
+  dds_entity_t tf_writer_ = 0;
+  dds_entity_t tf_static_writer_ = 0;
   MapMosaic mosaic_;
   bool map_dirty_ = false;
   std::chrono::steady_clock::time_point last_map_{};

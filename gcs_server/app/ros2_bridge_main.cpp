@@ -4,7 +4,7 @@
 //
 //   cartomatic-ros2-bridge [--fleet-domain D] [--ros-domain R] [--max-robots N]
 //                          [--map-period S] [--ros-network default|loopback]
-//                          [--duration S] [--stats-json FILE]
+//                          [--duration S] [--stats-json FILE] [--laser-mount X,Y,THETA]
 //
 // --stats-json writes, at exit, the samples and bytes per ROS topic and the
 // process's CPU time (user + system), for docs/benchmarks.md.
@@ -13,8 +13,10 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "gcs_server/app/ros2_bridge.h"
 #include "shared/core/exit_codes.h"
@@ -67,12 +69,25 @@ int Main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "Stop after this many wall seconds (0 = on a signal)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--stats-json", stats_path, "Write the per-topic counters and CPU time here");
+  std::vector<double> mount;  // Empty: the default mount, at the robot's centre.
+  app.add_option("--laser-mount", mount, "The LIDAR in the robot frame: X,Y,THETA (m, rad)")
+      ->delimiter(',')
+      ->expected(3);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitBadInput;
   }
   options.map_period = std::chrono::milliseconds(static_cast<int64_t>(map_period_s * 1000.0));
+  if (mount.empty()) mount = {0.0, 0.0, 0.0};
+  for (double v : mount) {
+    if (!std::isfinite(v) || std::abs(v) > 10.0) {
+      std::fprintf(stderr, "cartomatic-ros2-bridge: --laser-mount %g is not a mount within 10 m\n",
+                   v);
+      return kExitBadInput;
+    }
+  }
+  options.laser_in_robot = Pose2(mount[0], mount[1], mount[2]);
   options.ros_participant.loopback = network == "loopback";
   options.ros_participant.use_cyclonedds_uri = network == "default";
 

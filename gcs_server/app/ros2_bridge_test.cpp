@@ -222,6 +222,7 @@ TEST(Ros2Messages, TypeNamesAreRmwCycloneddsNames) {
                "geometry_msgs::msg::dds_::PoseStamped_");
   EXPECT_STREQ(RosDescriptor<RosOccupancyGrid>()->m_typename,
                "nav_msgs::msg::dds_::OccupancyGrid_");
+  EXPECT_STREQ(RosDescriptor<RosTfMessage>()->m_typename, "tf2_msgs::msg::dds_::TFMessage_");
   // Keyless, as every ROS 2 message.
   EXPECT_EQ(RosDescriptor<RosLaserScan>()->m_nkeys, 0u);
   EXPECT_EQ(RosDescriptor<RosPoseStamped>()->m_nkeys, 0u);
@@ -344,6 +345,28 @@ TEST(Ros2Wire, SamplesSerialiseAsTheMessageDefinitionsLayout) {
   }
 }
 
+TEST(Ros2Wire, TfMessageSerialisesAsTheMessageDefinitionsLayout) {
+  Result<dds::Participant> p = dds::Participant::Create(CARTOMATIC_TEST_DOMAIN);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  RosEndpoint e = MakeRosEndpoint(*p, RosDescriptor<RosTfMessage>(),
+                                  "rt/wire_test_" + std::to_string(getpid()) + "/tf", false, true);
+  RosSample<RosTfMessage> m =
+      ToRosTf({{Time(Duration(1500000)), "map", "robot2/base_link", Pose2(1.0, 2.0, 0.5)},
+               {Time(), "robot2/base_link", "robot2/laser", Pose2(0.1, 0.0, 0.0)}});
+  ASSERT_GE(dds_write(e.writer, &m.get()), 0);
+  auto bytes = PollFor([&] { return TakeCdr(e.reader); }, std::chrono::seconds(10));
+  ASSERT_TRUE(bytes.has_value());
+  Cdr c;
+  c.Put<uint32_t>(2)
+      .Header(1, 500000000, "map")
+      .String("robot2/base_link")
+      .Pose(1.0, 2.0, 0.0, 0.0, 0.0, std::sin(0.25), std::cos(0.25))
+      .Header(0, 0, "robot2/base_link")
+      .String("robot2/laser")
+      .Pose(0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+  ExpectSameCdr(*bytes, c.bytes());
+}
+
 // --- Across processes: the bridge process and a subscriber of the same IDL. ---
 TEST(Ros2Bridge, ProcessPublishesTheFleetAsRos2TopicsAndForwardsGoals) {
   const std::string stats_path =
@@ -353,7 +376,8 @@ TEST(Ros2Bridge, ProcessPublishesTheFleetAsRos2TopicsAndForwardsGoals) {
       {.name = "bridge",
        .argv = {CARTOMATIC_ROS2_BRIDGE, "--fleet-domain", std::to_string(CARTOMATIC_TEST_DOMAIN),
                 "--ros-domain", std::to_string(CARTOMATIC_TEST_DOMAIN), "--ros-network", "loopback",
-                "--map-period", "0.2", "--max-robots", "8", "--stats-json", stats_path}});
+                "--map-period", "0.2", "--max-robots", "8", "--laser-mount", "0.2,0,0",
+                "--stats-json", stats_path}});
   ASSERT_TRUE(pid.ok()) << pid.status().ToString();
 
   Result<dds::Participant> p = dds::Participant::Create(CARTOMATIC_TEST_DOMAIN);
@@ -374,6 +398,8 @@ TEST(Ros2Bridge, ProcessPublishesTheFleetAsRos2TopicsAndForwardsGoals) {
   RosEndpoint pose =
       MakeRosEndpoint(*p, RosDescriptor<RosPoseStamped>(), "rt/robot1/pose", false, false);
   RosEndpoint map = MakeRosEndpoint(*p, RosDescriptor<RosOccupancyGrid>(), "rt/map", true, false);
+  RosEndpoint tf_static =
+      MakeRosEndpoint(*p, RosDescriptor<RosTfMessage>(), "rt/tf_static", true, false);
   RosEndpoint goal =
       MakeRosEndpoint(*p, RosDescriptor<RosPoseStamped>(), "rt/robot1/goal_pose", false, true);
 
@@ -384,19 +410,28 @@ TEST(Ros2Bridge, ProcessPublishesTheFleetAsRos2TopicsAndForwardsGoals) {
   ASSERT_TRUE(tile_writer->Write(tile_msg).ok());  // Transient-local: written once.
 
   // The fleet keeps publishing (as it does); the ROS side takes what arrives.
-  std::optional<std::vector<uint8_t>> scan_bytes, pose_bytes, map_bytes;
+  std::optional<std::vector<uint8_t>> scan_bytes, pose_bytes, map_bytes, static_bytes;
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while ((!scan_bytes || !pose_bytes || !map_bytes) && std::chrono::steady_clock::now() < end) {
+  while ((!scan_bytes || !pose_bytes || !map_bytes || !static_bytes) &&
+         std::chrono::steady_clock::now() < end) {
     ASSERT_TRUE(scan_writer->Write(scan_msg).ok());
     ASSERT_TRUE(state_writer->Write(state_msg).ok());
     if (!scan_bytes) scan_bytes = TakeCdr(scan.reader);
     if (!pose_bytes) pose_bytes = TakeCdr(pose.reader);
     if (!map_bytes) map_bytes = TakeCdr(map.reader);
+    if (!static_bytes) static_bytes = TakeCdr(tf_static.reader);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   ASSERT_TRUE(scan_bytes.has_value()) << "no rt/robot1/scan within 60 s";
   ASSERT_TRUE(pose_bytes.has_value()) << "no rt/robot1/pose within 60 s";
   ASSERT_TRUE(map_bytes.has_value()) << "no rt/map within 60 s";
+  ASSERT_TRUE(static_bytes.has_value()) << "no rt/tf_static within 60 s";
+  Cdr mount;  // --laser-mount 0.2,0,0 above.
+  mount.Put<uint32_t>(1)
+      .Header(0, 0, "robot1/base_link")
+      .String("robot1/laser")
+      .Pose(0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+  ExpectSameCdr(*static_bytes, mount.bytes());
   ExpectSameCdr(*scan_bytes, ExpectedScan(TestScan(), "robot1/laser"));
   ExpectSameCdr(*pose_bytes, ExpectedPose("map"));
   ASSERT_GT(map_bytes->size(), 4u + 96u);

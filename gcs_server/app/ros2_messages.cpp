@@ -95,6 +95,29 @@ RosSample<RosPoseStamped> ToRosPose(const RobotStatus& status, std::string_view 
   return out;
 }
 
+RosSample<RosTfMessage> ToRosTf(const std::vector<RosTransform>& transforms) {
+  RosSample<RosTfMessage> out;
+  auto& seq = out->transforms;
+  seq._length = seq._maximum = static_cast<uint32_t>(transforms.size());
+  seq._release = true;
+  seq._buffer = nullptr;
+  if (transforms.empty()) return out;
+  using Stamped = geometry_msgs_msg_dds__TransformStamped_;
+  seq._buffer = static_cast<Stamped*>(dds_alloc(transforms.size() * sizeof(Stamped)));
+  for (size_t i = 0; i < transforms.size(); ++i) {
+    Stamped& t = seq._buffer[i];
+    t = Stamped{};
+    t.header.stamp = ToRosTime(transforms[i].stamp);
+    t.header.frame_id = DupString(transforms[i].parent);
+    t.child_frame_id = DupString(transforms[i].child);
+    t.transform.translation.x = transforms[i].pose.x();
+    t.transform.translation.y = transforms[i].pose.y();
+    t.transform.translation.z = 0.0;
+    SetYaw(&t.transform.rotation, transforms[i].pose.theta());
+  }
+  return out;
+}
+
 Result<RosGoal> FromRosGoal(const RosPoseStamped& msg, std::string_view expected_frame,
                             double max_coordinate) {
   const std::string_view frame = msg.header.frame_id != nullptr ? msg.header.frame_id : "";

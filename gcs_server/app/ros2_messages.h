@@ -20,6 +20,7 @@
 #include <string_view>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 #include "shared/core/fleet.h"
 #include "shared/core/map_tiles.h"
@@ -35,6 +36,7 @@ using RosTime = builtin_interfaces_msg_dds__Time_;
 using RosLaserScan = sensor_msgs_msg_dds__LaserScan_;
 using RosPoseStamped = geometry_msgs_msg_dds__PoseStamped_;
 using RosOccupancyGrid = nav_msgs_msg_dds__OccupancyGrid_;
+using RosTfMessage = tf2_msgs_msg_dds__TFMessage_;
 
 // The idlc descriptor of a ROS type (its DDS type name is m_typename).
 template <typename T>
@@ -50,6 +52,11 @@ inline const dds_topic_descriptor_t* RosDescriptor<RosPoseStamped>() {
 template <>
 inline const dds_topic_descriptor_t* RosDescriptor<RosOccupancyGrid>() {
   return &nav_msgs_msg_dds__OccupancyGrid__desc;
+}
+
+template <>
+inline const dds_topic_descriptor_t* RosDescriptor<RosTfMessage>() {
+  return &tf2_msgs_msg_dds__TFMessage__desc;
 }
 
 // An owned ROS message whose strings and sequences (dds_alloc'ed) it frees.
@@ -107,6 +114,16 @@ RosSample<RosLaserScan> ToRosScan(const LaserScan& scan, std::string_view frame_
 // geometry_msgs/PoseStamped of the robot's estimated pose in `frame_id`
 // (z = 0, a yaw-only quaternion).
 RosSample<RosPoseStamped> ToRosPose(const RobotStatus& status, std::string_view frame_id);
+
+// One planar transform of the TF tree: `child` in `parent` at `stamp`.
+struct RosTransform {
+  Time stamp;
+  std::string parent;
+  std::string child;
+  Pose2 pose;
+};
+// tf2_msgs/TFMessage of `transforms` (z = 0, yaw-only rotations).
+RosSample<RosTfMessage> ToRosTf(const std::vector<RosTransform>& transforms);
 
 // A goal pose from the ROS side: finite, in `expected_frame` ("map"; an empty
 // frame_id is taken as it), |x|, |y| <= max_coordinate, a unit-length (to 1e-3)

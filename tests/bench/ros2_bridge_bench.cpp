@@ -227,11 +227,13 @@ int Main(int argc, char** argv) {
   // CPU over the bridge's whole run (warm-up included, a slight overestimate).
   const double bridge_wall = stats["wall_seconds"].get<double>();
   const double cpu_per_robot = stats["cpu_seconds"].get<double>() / bridge_wall / robots;
-  uint64_t scan_bytes = 0, pose_bytes = 0, map_bytes = 0;
+  uint64_t scan_bytes = 0, pose_bytes = 0, map_bytes = 0, tf_bytes = 0;
   for (const auto& [name, e] : stats["topics"].items()) {
     const uint64_t b = e["bytes"].get<uint64_t>();
     if (name == "rt/map") {
       map_bytes += b;
+    } else if (name.starts_with("rt/tf")) {
+      tf_bytes += b;
     } else if (name.ends_with("/scan")) {
       scan_bytes += b;
     } else {
@@ -244,11 +246,11 @@ int Main(int argc, char** argv) {
   std::printf(
       "robots %d, measured %.1f s (bridge up %.1f s)\n"
       "bridge CPU per robot: %.1f %% of one core\n"
-      "per robot: scan %.1f kB/s, pose %.2f kB/s; rt/map %.1f kB/s in all\n"
+      "per robot: scan %.1f kB/s, pose %.2f kB/s, tf %.2f kB/s; rt/map %.1f kB/s in all\n"
       "ROS side received: %d of %d scans (%.1f %%), %d poses, %d maps\n",
       robots, wall, bridge_wall, 100.0 * cpu_per_robot, scan_bytes * per / 1e3,
-      pose_bytes * per / 1e3, map_bytes / bridge_wall / 1e3, received_scans, ticks * robots,
-      100.0 * delivered, received_poses, received_maps);
+      pose_bytes * per / 1e3, tf_bytes * per / 1e3, map_bytes / bridge_wall / 1e3, received_scans,
+      ticks * robots, 100.0 * delivered, received_poses, received_maps);
   if (check) {
     bool ok = true;
     if (delivered < min_delivered) {
