@@ -24,6 +24,7 @@ cartomatic_library(cartomatic_gcs_http LAYER adapter
     login_throttle.cpp
     shared_state.cpp
     websocket_session.cpp
+    ws_session_base.cpp  # Issue 19: the WebSocket plumbing both sessions share.
     http_session.cpp
     listener.cpp
     server.cpp

@@ -1,6 +1,5 @@
 #include "gcs_server/http/foxglove_session.h"
 
-#include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
 #include <exception>
 #include <utility>
@@ -14,7 +13,6 @@ namespace {
 namespace beast = boost::beast;
 namespace net = boost::asio;
 namespace websocket = beast::websocket;
-using tcp = net::ip::tcp;
 
 std::shared_ptr<const std::string> Text(std::string s) {
   return std::make_shared<const std::string>(std::move(s));
@@ -79,41 +77,18 @@ LiveUpgradeCheck CheckFoxgloveUpgrade(const HttpRequest& request, const SharedSt
 
 FoxgloveSession::FoxgloveSession(beast::tcp_stream&& stream, std::shared_ptr<SharedState> state,
                                  std::string peer, std::string who)
-    : ws_(std::move(stream)),
-      executor_(ws_.get_executor()),
-      ping_timer_(executor_),
-      state_(std::move(state)),
-      peer_(std::move(peer)),
-      who_(std::move(who)),
+    : WsSessionBase(std::move(stream), std::move(state), std::move(peer), std::move(who),
+                    "foxglove", std::string(kFoxgloveSubprotocol)),
       queue_(state_->options.foxglove_write_queue_limit) {}
 
-void FoxgloveSession::Run(HttpRequest request) {
-  request_ = std::move(request);
-  beast::get_lowest_layer(ws_).expires_never();
-  websocket::stream_base::timeout timeout{};
-  timeout.handshake_timeout = state_->options.ws_handshake_timeout;
-  timeout.idle_timeout = websocket::stream_base::none();
-  timeout.keep_alive_pings = false;
-  ws_.set_option(timeout);
-  ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& response) {
-    response.set(http::field::server, std::string(kServerHeader));
-    response.set(http::field::sec_websocket_protocol, std::string(kFoxgloveSubprotocol));
-  }));
-  ws_.read_message_max(state_->options.ws_max_message_bytes);
-  ws_.control_callback(
-      [this](websocket::frame_type, beast::string_view) { last_received_ = Clock::now(); });
-  ws_.async_accept(request_,
-                   beast::bind_front_handler(&FoxgloveSession::OnAccept, shared_from_this()));
-}
-
 void FoxgloveSession::DeliverAdvertise(std::shared_ptr<const std::string> json_text) {
-  net::post(executor_, [self = shared_from_this(), text = std::move(json_text)]() mutable {
+  net::post(executor_, [self = SelfAs<FoxgloveSession>(), text = std::move(json_text)]() mutable {
     self->Send(std::move(text), /*binary=*/false, 0, /*counted=*/true);
   });
 }
 
 void FoxgloveSession::DeliverMessage(const FoxgloveMessage& message) {
-  net::post(executor_, [self = shared_from_this(), message] {
+  net::post(executor_, [self = SelfAs<FoxgloveSession>(), message] {
     auto [first, last] = self->subscribers_.equal_range(message.channel);
     for (auto it = first; it != last; ++it) self->SendMessage(it->second, message, false);
   });
@@ -124,61 +99,11 @@ bool FoxgloveSession::Wants(uint32_t channel) const {
   return wanted_.count(channel) > 0;
 }
 
-void FoxgloveSession::Shutdown(bool hard) {
-  net::post(executor_, [self = shared_from_this(), hard] {
-    if (self->closed_) return;
-    if (hard || self->queue_.writing() || !self->accepted_) return self->Close();
-    if (self->closing_) return;
-    self->closing_ = true;
-    self->queue_.DropWaiting();
-    self->ping_timer_.cancel();
-    self->ws_.async_close(websocket::close_code::going_away,
-                          [self](beast::error_code) { self->Close(); });
-  });
-}
-
-void FoxgloveSession::OnAccept(beast::error_code ec) {
-  if (ec) {
-    state_->LogFailure(peer_, "foxglove handshake", ec);
-    return Close();
-  }
-  accepted_ = true;
-  if (state_->stopping) return Close();
+void FoxgloveSession::OnAccepted() {
   Send(Text(ServerInfoJson("cartomatic-gcs", peer_)), false, 0, /*counted=*/false);
   FoxgloveHub::Joined joined =
-      state_->foxglove.Join(std::weak_ptr<FoxgloveSink>(shared_from_this()));
+      state_->foxglove.Join(std::weak_ptr<FoxgloveSink>(SelfAs<FoxgloveSession>()));
   if (!joined.advertise.empty()) Send(Text(std::move(joined.advertise)), false, 0, false);
-  last_received_ = Clock::now();
-  ArmPingTimer();
-  DoRead();
-}
-
-void FoxgloveSession::DoRead() {
-  ws_.async_read(buffer_, beast::bind_front_handler(&FoxgloveSession::OnRead, shared_from_this()));
-}
-
-void FoxgloveSession::OnRead(beast::error_code ec, size_t) {
-  if (ec) {
-    if (ec == websocket::error::message_too_big) {
-      state_->Log(peer_, "foxglove message over " +
-                             std::to_string(state_->options.ws_max_message_bytes) +
-                             " bytes, closed (1009)");
-    } else {
-      state_->LogFailure(peer_, "foxglove read", ec);
-    }
-    return Close();
-  }
-  last_received_ = Clock::now();
-  const bool binary = !ws_.got_text();
-  std::string text = beast::buffers_to_string(buffer_.data());
-  buffer_.consume(buffer_.size());
-  try {
-    HandleMessage(text, binary);
-  } catch (const std::exception& e) {
-    state_->Log(peer_, std::string("foxglove message handler: ") + e.what());
-    SendStatus(2, "internal error (logged)");
-  }
-  if (!closed_) DoRead();
 }
 
 void FoxgloveSession::HandleMessage(const std::string& text, bool binary) {
@@ -236,7 +161,7 @@ void FoxgloveSession::SendMessage(uint32_t subscription, const FoxgloveMessage& 
 
 void FoxgloveSession::Send(std::shared_ptr<const std::string> data, bool binary, uint64_t key,
                            bool counted) {
-  if (closed_ || closing_ || !accepted_) return;
+  if (sending_stopped()) return;
   if (!queue_.Push(std::move(data), binary, key, counted)) {
     state_->Log(peer_, "foxglove client too slow (" + std::to_string(queue_.counted()) +
                            " messages queued), disconnected");
@@ -245,54 +170,10 @@ void FoxgloveSession::Send(std::shared_ptr<const std::string> data, bool binary,
   DoWrite();
 }
 
-void FoxgloveSession::DoWrite() {
-  if (closed_ || closing_) return;
+WsSessionBase::OutFrame FoxgloveSession::StartWrite() {
   const FoxgloveWriteQueue::Frame* frame = queue_.StartWrite();
-  if (frame == nullptr) return;
-  ws_.binary(frame->binary);
-  ws_.async_write(net::buffer(*frame->data),
-                  beast::bind_front_handler(&FoxgloveSession::OnWrite, shared_from_this()));
-}
-
-void FoxgloveSession::OnWrite(beast::error_code ec, size_t) {
-  queue_.FinishWrite();
-  if (ec) {
-    state_->LogFailure(peer_, "foxglove write", ec);
-    return Close();
-  }
-  DoWrite();
-}
-
-void FoxgloveSession::ArmPingTimer() {
-  ping_timer_.expires_after(state_->options.ws_ping_interval);
-  ping_timer_.async_wait(
-      beast::bind_front_handler(&FoxgloveSession::OnPingTimer, shared_from_this()));
-}
-
-void FoxgloveSession::OnPingTimer(beast::error_code ec) {
-  if (ec || closed_ || closing_) return;
-  if (Clock::now() - last_received_ >= state_->options.ws_idle_timeout) {
-    state_->Log(peer_, "foxglove client silent for " +
-                           std::to_string(state_->options.ws_idle_timeout.count()) + " ms, closed");
-    return Close();
-  }
-  if (!ping_outstanding_) {
-    ping_outstanding_ = true;
-    ws_.async_ping(
-        {}, [self = shared_from_this()](beast::error_code) { self->ping_outstanding_ = false; });
-  }
-  ArmPingTimer();
-}
-
-void FoxgloveSession::Close() {
-  if (closed_) return;
-  closed_ = true;
-  queue_.DropWaiting();
-  ping_timer_.cancel();
-  beast::error_code ignored;
-  auto& socket = beast::get_lowest_layer(ws_).socket();
-  socket.shutdown(tcp::socket::shutdown_both, ignored);
-  socket.close(ignored);
+  if (frame == nullptr) return {};
+  return {frame->data.get(), frame->binary};
 }
 
 }  // namespace cartomatic::gcs

@@ -485,5 +485,106 @@ TEST_F(ServerTest, StopReturnsWithConnectedClients) {
   EXPECT_TRUE(late.Connect(server_->port(), Bearer(), 5s));
 }
 
+// --- Issue 19: the Foxglove session on the shared WebSocket base
+// (ws_session_base.h): its handshake, the 1009 limit, pings and the idle
+// timeout, and the polite close, as the live socket's above. ---
+Headers FoxgloveHeaders() {
+  Headers h = Bearer();
+  h.emplace_back("Sec-WebSocket-Protocol", "foxglove.websocket.v1");
+  return h;
+}
+
+TEST_F(ServerTest, FoxgloveSessionGreetsAndAnswersOnTheSharedBase) {
+  StartServer();
+  WsClient client;
+  ASSERT_FALSE(
+      client.Connect(server_->port(), FoxgloveHeaders(), testing::kHangGuard, "/foxglove"));
+  const std::optional<json> info = [&]() -> std::optional<json> {
+    WsMessage m;
+    if (client.Read(&m) || m.binary) return std::nullopt;
+    return json::parse(m.data, nullptr, false);
+  }();
+  ASSERT_TRUE(info.has_value());
+  EXPECT_EQ(info->value("op", ""), "serverInfo");
+  // A bad client message is answered with a status, and the socket stays open.
+  ASSERT_FALSE(client.Send(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":999}]})"));
+  bool got_status = false;
+  for (int i = 0; i < 10 && !got_status; ++i) {
+    WsMessage m;
+    ASSERT_FALSE(client.Read(&m));
+    const json j = json::parse(m.data, nullptr, false);
+    if (!m.binary && j.is_object() && j.value("op", "") == "status") {
+      got_status = true;
+      EXPECT_THAT(j.value("message", ""), ::testing::HasSubstr("not advertised"));
+    }
+  }
+  EXPECT_TRUE(got_status);
+  // Without the subprotocol: 400.
+  WsClient plain;
+  EXPECT_TRUE(plain.Connect(server_->port(), Bearer(), testing::kHangGuard, "/foxglove"));
+  EXPECT_EQ(plain.handshake_status(), 400u);
+}
+
+TEST_F(ServerTest, FoxgloveOversizedMessageClosesWith1009) {
+  StartServer();
+  WsClient client;
+  ASSERT_FALSE(
+      client.Connect(server_->port(), FoxgloveHeaders(), testing::kHangGuard, "/foxglove"));
+  ASSERT_FALSE(client.Send(R"({"op":"unsubscribe","pad":")" + std::string(5000, 'x') + "\"}"));
+  beast::error_code ec;
+  for (int i = 0; i < 10 && !ec; ++i) {  // serverInfo (and advertise) come first.
+    WsMessage m;
+    ec = client.Read(&m);
+  }
+  EXPECT_EQ(ec, websocket::error::closed);
+  EXPECT_EQ(client.close_reason().code, websocket::close_code::too_big);
+}
+
+TEST_F(ServerTest, FoxgloveServerPingsDropsSilentClientsAndClosesPolitely) {
+  ServerOptions options;
+  options.ws_ping_interval = 50ms;
+  options.ws_idle_timeout = 400ms;
+  StartServer(options);
+  WsClient live;
+  ASSERT_FALSE(live.Connect(server_->port(), FoxgloveHeaders(), testing::kHangGuard, "/foxglove"));
+  WsMessage info;
+  ASSERT_FALSE(live.Read(&info));
+  // Reading answers pings by itself: the client stays connected past the
+  // idle timeout (each Read waits for the next status reply).
+  const auto until = std::chrono::steady_clock::now() + 1500ms;
+  while (std::chrono::steady_clock::now() < until || live.pings_received() == 0) {
+    ASSERT_FALSE(live.Send(R"({"op":"unsubscribe","subscriptionIds":[7]})"));
+    ASSERT_FALSE(live.Send("not json"));
+    WsMessage status;
+    ASSERT_FALSE(live.Read(&status));
+    std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_GT(live.pings_received(), 0);
+
+  // From now on the live client reads on a thread of its own (answering
+  // pings), while one that does not read is closed.
+  beast::error_code live_ec;
+  std::thread reader([&] {
+    WsMessage message;
+    while (!(live_ec = live.Read(&message))) {
+    }
+  });
+  WsClient silent;
+  const beast::error_code connect_ec =
+      silent.Connect(server_->port(), FoxgloveHeaders(), testing::kHangGuard, "/foxglove");
+  EXPECT_FALSE(connect_ec);
+  std::this_thread::sleep_for(1000ms);
+  WsMessage m;
+  beast::error_code silent_ec;
+  for (int i = 0; i < 10 && !silent_ec && !connect_ec; ++i) silent_ec = silent.Read(&m);
+  EXPECT_TRUE(silent_ec) << "the server closed the silent connection";
+
+  // Stop(): the reading client gets a going-away close.
+  server_->Stop();
+  reader.join();
+  EXPECT_EQ(live_ec, websocket::error::closed);
+  EXPECT_EQ(live.close_reason().code, websocket::close_code::going_away);
+}
+
 }  // namespace
 }  // namespace cartomatic::gcs

@@ -1,7 +1,6 @@
 #include "gcs_server/http/websocket_session.h"
 
 #include <algorithm>
-#include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
 #include <cctype>
 #include <exception>
@@ -16,7 +15,6 @@ namespace {
 namespace beast = boost::beast;
 namespace net = boost::asio;
 namespace websocket = beast::websocket;
-using tcp = net::ip::tcp;
 using nlohmann::json;
 
 std::string ToLower(std::string_view s) {
@@ -82,120 +80,41 @@ LiveUpgradeCheck CheckLiveUpgrade(const HttpRequest& request, const SharedState&
 
 WebSocketSession::WebSocketSession(beast::tcp_stream&& stream, std::shared_ptr<SharedState> state,
                                    std::string peer, std::string who)
-    : ws_(std::move(stream)),
-      executor_(ws_.get_executor()),
-      ping_timer_(executor_),
-      state_(std::move(state)),
-      peer_(std::move(peer)),
-      who_(std::move(who)),
+    : WsSessionBase(std::move(stream), std::move(state), std::move(peer), std::move(who),
+                    "websocket", /*subprotocol=*/""),
       queue_(state_->options.ws_write_queue_limit, state_->options.ws_write_queue_bytes) {}
 
-void WebSocketSession::Run(HttpRequest request) {
-  request_ = std::move(request);
-  // The websocket stream times out by itself; the HTTP deadline must go.
-  beast::get_lowest_layer(ws_).expires_never();
-  websocket::stream_base::timeout timeout{};
-  timeout.handshake_timeout = state_->options.ws_handshake_timeout;
-  // Idle detection is ours (OnPingTimer): Beast 1.74 only counts received
-  // data when a read starts, so a client that answers pings but never
-  // sends a message would be cut by its idle timer.
-  timeout.idle_timeout = websocket::stream_base::none();
-  timeout.keep_alive_pings = false;
-  ws_.set_option(timeout);
-  ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& response) {
-    response.set(http::field::server, std::string(kServerHeader));
-  }));
-  ws_.read_message_max(state_->options.ws_max_message_bytes);
-  // Pongs (and pings, closes) are frames from a live peer: they count as activity.
-  ws_.control_callback(
-      [this](websocket::frame_type, beast::string_view) { last_received_ = Clock::now(); });
-  ws_.async_accept(request_,
-                   beast::bind_front_handler(&WebSocketSession::OnAccept, shared_from_this()));
-}
-
 void WebSocketSession::DeliverFleet(std::shared_ptr<const std::string> json_text) {
-  net::post(executor_, [self = shared_from_this(), text = std::move(json_text)]() mutable {
+  net::post(executor_, [self = SelfAs<WebSocketSession>(), text = std::move(json_text)]() mutable {
     if (self->subscribed_) self->SendFleet(std::move(text));
   });
 }
 
 void WebSocketSession::DeliverText(std::shared_ptr<const std::string> json_text) {
-  net::post(executor_, [self = shared_from_this(), text = std::move(json_text)]() mutable {
+  net::post(executor_, [self = SelfAs<WebSocketSession>(), text = std::move(json_text)]() mutable {
     if (self->subscribed_) self->SendLive(std::move(text), /*binary=*/false);
   });
 }
 
 void WebSocketSession::DeliverTiles(int64_t mission, std::shared_ptr<const std::string> frame) {
-  net::post(executor_, [self = shared_from_this(), mission, frame = std::move(frame)]() mutable {
-    if (!self->subscribed_) return;
-    if (self->mission_ && *self->mission_ != mission) return;
-    self->SendLive(std::move(frame), /*binary=*/true);
-  });
+  net::post(executor_,
+            [self = SelfAs<WebSocketSession>(), mission, frame = std::move(frame)]() mutable {
+              if (!self->subscribed_) return;
+              if (self->mission_ && *self->mission_ != mission) return;
+              self->SendLive(std::move(frame), /*binary=*/true);
+            });
 }
 
-void WebSocketSession::Shutdown(bool hard) {
-  net::post(executor_, [self = shared_from_this(), hard] {
-    if (self->closed_) return;
-    if (hard || self->queue_.writing() || !self->accepted_) {
-      // A write in flight may never finish (the peer stopped reading), and a
-      // close frame would queue behind it: cut the connection.
-      self->Close();
-      return;
-    }
-    if (self->closing_) return;
-    self->closing_ = true;
-    self->queue_.DropWaiting();
-    self->ping_timer_.cancel();
-    self->ws_.async_close(websocket::close_code::going_away,
-                          [self](beast::error_code) { self->Close(); });
-  });
+void WebSocketSession::OnAccepted() {
+  state_->hub.Add(std::weak_ptr<LiveSink>(SelfAs<WebSocketSession>()));
 }
 
-void WebSocketSession::OnAccept(beast::error_code ec) {
-  if (ec) {
-    state_->LogFailure(peer_, "websocket handshake", ec);
-    Close();
-    return;
-  }
-  accepted_ = true;
-  if (state_->stopping) {
-    Close();
-    return;
-  }
-  state_->hub.Add(std::weak_ptr<LiveSink>(shared_from_this()));
-  last_received_ = Clock::now();
-  ArmPingTimer();
-  DoRead();
-}
+void WebSocketSession::OnHandlerError() { SendError("INTERNAL", "internal error (logged)"); }
 
-void WebSocketSession::DoRead() {
-  ws_.async_read(buffer_, beast::bind_front_handler(&WebSocketSession::OnRead, shared_from_this()));
-}
-
-void WebSocketSession::OnRead(beast::error_code ec, size_t) {
-  if (ec) {
-    if (ec == websocket::error::message_too_big) {
-      // Beast has already sent close 1009 before completing the read.
-      state_->Log(peer_, "websocket message over " +
-                             std::to_string(state_->options.ws_max_message_bytes) +
-                             " bytes, closed (1009)");
-    } else {
-      state_->LogFailure(peer_, "websocket read", ec);
-    }
-    Close();
-    return;
-  }
-  last_received_ = Clock::now();
-  const bool binary = !ws_.got_text();
-  std::string text = beast::buffers_to_string(buffer_.data());
-  buffer_.consume(buffer_.size());
-  try {
-    HandleMessage(text, binary);
-  } catch (const std::exception& e) {
-    state_->Log(peer_, std::string("websocket message handler: ") + e.what());
-    SendError("INTERNAL", "internal error (logged)");
-  }
-  if (!closed_) DoRead();
+WsSessionBase::OutFrame WebSocketSession::StartWrite() {
+  const LiveWriteQueue::Frame* frame = queue_.StartWrite();
+  if (frame == nullptr) return {};
+  return {frame->data.get(), frame->binary};
 }
 
 void WebSocketSession::HandleMessage(const std::string& text, bool binary) {
@@ -224,10 +143,10 @@ void WebSocketSession::Subscribe(const LiveClientMessage& message) {
   mission_ = snapshot->mission;
   SendSnapshot(Text(std::move(snapshot->hello)), /*binary=*/false);
   for (auto& frame : snapshot->tile_frames) {
-    if (closed_) return;
+    if (closed()) return;
     SendSnapshot(Text(std::move(frame)), /*binary=*/true);
   }
-  if (closed_) return;
+  if (closed()) return;
   if (snapshot->fleet) SendFleet(Text(std::move(*snapshot->fleet)));
 }
 
@@ -237,19 +156,19 @@ void WebSocketSession::SendError(std::string_view code, std::string_view text) {
 }
 
 void WebSocketSession::SendFleet(std::shared_ptr<const std::string> json_text) {
-  if (closed_ || closing_) return;
+  if (closed() || closing()) return;
   queue_.PushFleet(std::move(json_text));
   DoWrite();
 }
 
 void WebSocketSession::SendLive(std::shared_ptr<const std::string> data, bool binary) {
-  if (closed_ || closing_) return;
+  if (closed() || closing()) return;
   if (!queue_.PushLive(std::move(data), binary)) return TooSlow();
   DoWrite();
 }
 
 void WebSocketSession::SendSnapshot(std::shared_ptr<const std::string> data, bool binary) {
-  if (closed_ || closing_) return;
+  if (closed() || closing()) return;
   if (!queue_.PushSnapshot(std::move(data), binary)) return TooSlow();
   DoWrite();
 }
@@ -259,61 +178,6 @@ void WebSocketSession::TooSlow() {
                          " messages, " + std::to_string(queue_.bytes_queued()) +
                          " bytes queued), disconnected");
   Close();
-}
-
-void WebSocketSession::DoWrite() {
-  if (closed_ || closing_) return;
-  const LiveWriteQueue::Frame* frame = queue_.StartWrite();
-  if (frame == nullptr) return;
-  ws_.text(!frame->binary);
-  ws_.async_write(net::buffer(*frame->data),
-                  beast::bind_front_handler(&WebSocketSession::OnWrite, shared_from_this()));
-}
-
-void WebSocketSession::OnWrite(beast::error_code ec, size_t) {
-  queue_.FinishWrite();
-  if (ec) {
-    state_->LogFailure(peer_, "websocket write", ec);
-    Close();
-    return;
-  }
-  DoWrite();
-}
-
-void WebSocketSession::ArmPingTimer() {
-  ping_timer_.expires_after(state_->options.ws_ping_interval);
-  ping_timer_.async_wait(
-      beast::bind_front_handler(&WebSocketSession::OnPingTimer, shared_from_this()));
-}
-
-void WebSocketSession::OnPingTimer(beast::error_code ec) {
-  if (ec || closed_ || closing_) return;
-  if (Clock::now() - last_received_ >= state_->options.ws_idle_timeout) {
-    state_->Log(peer_, "websocket client silent for " +
-                           std::to_string(state_->options.ws_idle_timeout.count()) + " ms, closed");
-    Close();
-    return;
-  }
-  if (!ping_outstanding_) {
-    ping_outstanding_ = true;
-    ws_.async_ping({}, [self = shared_from_this()](beast::error_code) {
-      self->ping_outstanding_ = false;  // Failures show up on the read side too.
-    });
-  }
-  ArmPingTimer();
-}
-
-// Cuts the TCP connection; outstanding operations complete with errors and
-// release their references to the session.
-void WebSocketSession::Close() {
-  if (closed_) return;
-  closed_ = true;
-  queue_.DropWaiting();  // A write in flight completes with an error and leaves it.
-  ping_timer_.cancel();
-  beast::error_code ignored;
-  auto& socket = beast::get_lowest_layer(ws_).socket();
-  socket.shutdown(tcp::socket::shutdown_both, ignored);
-  socket.close(ignored);
 }
 
 }  // namespace cartomatic::gcs

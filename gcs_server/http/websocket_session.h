@@ -1,10 +1,10 @@
 // One client of the live WebSocket at /api/v1/live (docs/api.md "WebSocket"),
-// after its HTTP session has upgraded (the websocket_session of Beast's
-// chat-multi example): the handshake, subscribe and ping messages, one
-// outstanding write with the bounded queue of live_write_queue.h behind it,
-// server pings and the idle timeout, and the 1009 close of an inbound message
-// over options.ws_max_message_bytes. It joins the LiveHub once the handshake
-// is done; the hub holds it by weak_ptr only. Internal to the server.
+// after its HTTP session has upgraded: the subscribe and ping messages, with
+// the bounded queue of live_write_queue.h behind the one write in flight. The
+// handshake, timeouts, pings, the 1009 close of an inbound message over
+// options.ws_max_message_bytes and the shutdown are WsSessionBase's
+// (ws_session_base.h). It joins the LiveHub once the handshake is done; the
+// hub holds it by weak_ptr only. Internal to the server.
 //
 // Threading: every member is touched on the connection's strand only: the
 // stream's handlers run there, and Deliver*() and Shutdown() post there, so
@@ -12,11 +12,7 @@
 #ifndef CARTOMATIC_GCS_SERVER_HTTP_WEBSOCKET_SESSION_H_
 #define CARTOMATIC_GCS_SERVER_HTTP_WEBSOCKET_SESSION_H_
 
-#include <boost/asio/any_io_executor.hpp>
-#include <boost/asio/steady_timer.hpp>
 #include <boost/beast/core.hpp>
-#include <boost/beast/websocket.hpp>
-#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -30,6 +26,7 @@
 #include "gcs_server/http/live_write_queue.h"
 #include "gcs_server/http/request_handler.h"
 #include "gcs_server/http/shared_state.h"
+#include "gcs_server/http/ws_session_base.h"
 
 namespace cartomatic::gcs {
 
@@ -45,9 +42,7 @@ struct LiveUpgradeCheck {
 LiveUpgradeCheck CheckLiveUpgrade(const HttpRequest& request, const SharedState& state,
                                   const std::string& peer);
 
-class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>,
-                         public LiveSink,
-                         public Closable {
+class WebSocketSession : public WsSessionBase, public LiveSink {
  public:
   // Takes over the upgraded connection of an HTTP session; `who` passed
   // CheckLiveUpgrade.
@@ -55,23 +50,23 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>,
                    std::string peer, std::string who);
 
   // Answers the upgrade `request` (the handshake) and starts reading. Call once.
-  void Run(HttpRequest request);
+  void Run(HttpRequest request) { Accept(std::move(request)); }
 
   // LiveSink: dropped until the client has subscribed.
   void DeliverFleet(std::shared_ptr<const std::string> json_text) override;
   void DeliverText(std::shared_ptr<const std::string> json_text) override;
   void DeliverTiles(int64_t mission, std::shared_ptr<const std::string> frame) override;
 
-  // Closable: a 1001 close frame when nothing blocks it, else cut.
-  void Shutdown(bool hard) override;
-
  private:
-  using Clock = std::chrono::steady_clock;
+  // WsSessionBase.
+  void OnAccepted() override;
+  void HandleMessage(const std::string& text, bool binary) override;
+  void OnHandlerError() override;
+  OutFrame StartWrite() override;
+  void FinishWrite() override { queue_.FinishWrite(); }
+  bool Writing() const override { return queue_.writing(); }
+  void DropWaiting() override { queue_.DropWaiting(); }
 
-  void OnAccept(boost::beast::error_code ec);
-  void DoRead();
-  void OnRead(boost::beast::error_code ec, size_t bytes);
-  void HandleMessage(const std::string& text, bool binary);
   void Subscribe(const LiveClientMessage& message);
   void SendError(std::string_view code, std::string_view text);
 
@@ -80,29 +75,10 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>,
   void SendLive(std::shared_ptr<const std::string> data, bool binary);
   void SendSnapshot(std::shared_ptr<const std::string> data, bool binary);
   void TooSlow();  // Logs and cuts a client whose queue is full.
-  void DoWrite();
-  void OnWrite(boost::beast::error_code ec, size_t bytes);
 
-  void ArmPingTimer();
-  void OnPingTimer(boost::beast::error_code ec);
-  void Close();
-
-  boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
-  boost::asio::any_io_executor executor_;  // The connection's strand.
-  boost::asio::steady_timer ping_timer_;
-  std::shared_ptr<SharedState> state_;
-  const std::string peer_;
-  const std::string who_;
-  HttpRequest request_;  // The upgrade request; kept until the handshake is done.
-  boost::beast::flat_buffer buffer_;
   LiveWriteQueue queue_;
-  bool accepted_ = false;
-  bool closing_ = false;  // async_close in progress.
-  bool closed_ = false;
-  bool ping_outstanding_ = false;
   bool subscribed_ = false;
   std::optional<int64_t> mission_;  // Tiles of this mission only; nullopt = any.
-  Clock::time_point last_received_ = Clock::now();
 };
 
 }  // namespace cartomatic::gcs
