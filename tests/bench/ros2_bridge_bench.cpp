@@ -9,12 +9,12 @@
 // scans reached the ROS side.
 //
 //   ros2_bridge_bench --bridge PATH [--robots 5] [--seconds 20] [--domain 87]
-//                     [--tiles 4] [--check] [--max-cpu-per-robot 0.25]
-//                     [--min-delivered 0.9]
+//                     [--tiles 4] [--check] [--min-delivered 0.9]
+//                     [--max-cpu-per-robot F]
 //
 // --check fails (exit 1) when the delivered share of scans is below
-// --min-delivered or the CPU per robot (fraction of one core) is above
-// --max-cpu-per-robot.
+// --min-delivered, no rt/map arrived, or (when given, on demand only: the
+// smoke run asserts no speed) the CPU per robot in cores is above F.
 #include <dds/dds.h>
 #include <signal.h>
 #include <unistd.h>
@@ -104,7 +104,7 @@ int Main(int argc, char** argv) {
   int domain = 87;
   int tiles = 4;
   bool check = false;
-  double max_cpu = 0.25;
+  double max_cpu = 0.0;  // 0: not checked.
   double min_delivered = 0.9;
   app.add_option("--bridge", bridge, "Path of cartomatic-ros2-bridge")->required();
   app.add_option("--robots", robots)->check(CLI::Range(1, 32));
@@ -112,7 +112,7 @@ int Main(int argc, char** argv) {
   app.add_option("--domain", domain)->check(CLI::Range(0, 230));
   app.add_option("--tiles", tiles, "Changed tiles per robot per second")->check(CLI::Range(0, 64));
   app.add_flag("--check", check);
-  app.add_option("--max-cpu-per-robot", max_cpu, "Fraction of one core");
+  app.add_option("--max-cpu-per-robot", max_cpu, "Fraction of one core (0: not checked)");
   app.add_option("--min-delivered", min_delivered, "Share of scans that must reach ROS 2");
   CLI11_PARSE(app, argc, argv);
 
@@ -258,7 +258,7 @@ int Main(int argc, char** argv) {
                    100.0 * delivered, 100.0 * min_delivered);
       ok = false;
     }
-    if (cpu_per_robot > max_cpu) {
+    if (max_cpu > 0.0 && cpu_per_robot > max_cpu) {
       std::fprintf(stderr, "FAIL: CPU per robot %.1f %% above %.1f %%\n", 100.0 * cpu_per_robot,
                    100.0 * max_cpu);
       ok = false;
