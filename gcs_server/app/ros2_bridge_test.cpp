@@ -444,6 +444,13 @@ TEST(Ros2Bridge, ProcessPublishesTheFleetAsRos2TopicsAndForwardsGoals) {
 
   // A goal from the ROS side reaches the fleet as a GoalCommand; a goal in
   // another frame is rejected (and counted).
+  // The bridge's goal reader exists since it saw robot 1; wait until ours
+  // matched it, so that the one bad goal is not written before anyone reads.
+  const bool matched = PollFor([&]() -> bool {
+    dds_publication_matched_status_t st{};
+    return dds_get_publication_matched_status(goal.writer, &st) >= 0 && st.current_count > 0;
+  });
+  ASSERT_TRUE(matched) << "rt/robot1/goal_pose matched no reader within 60 s";
   RosSample<RosPoseStamped> bad = ToRosPose(TestStatus(1), "odom");
   ASSERT_GE(dds_write(goal.writer, &bad.get()), 0);
   RosSample<RosPoseStamped> good = ToRosPose(TestStatus(1), "map");
