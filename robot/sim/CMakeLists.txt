@@ -20,7 +20,7 @@ cartomatic_library(cartomatic_sim LAYER algorithm
   PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME sim_geometry_test SOURCES geometry_test.cpp DEPS cartomatic_sim)
-add_unit_test(NAME sim_world_test SOURCES world_test.cpp DEPS cartomatic_sim)
+add_unit_test(NAME sim_world_test SOURCES world_test.cpp DEPS cartomatic_sim cartomatic_io)
 add_unit_test(NAME sim_minirex_test SOURCES minirex_test.cpp DEPS cartomatic_sim)
 add_unit_test(NAME sim_sensors_test SOURCES sensors_test.cpp DEPS cartomatic_sim)
 add_unit_test(NAME sim_simulator_test SOURCES simulator_test.cpp DEPS cartomatic_sim)

@@ -170,7 +170,98 @@ Result<std::vector<Pose2>> World::StartArea(int n, const Eigen::Vector2d& near,
 }
 
 Result<std::vector<Pose2>> World::StartArea(int n, const StartAreaOptions& options) const {
-  return StartArea(n, MostClearPoint(), options);
+  return StartArea(n, DefaultStartPoint(options.surroundings_gap), options);
+}
+
+Grid2D<uint8_t> World::Surroundings(double gap) const {
+  const MapLimits& l = limits();
+  const int w = l.width();
+  const int h = l.height();
+  // Distances to walls only (the grid's edge is where the surroundings go on).
+  const Grid2D<float> d2 = SquaredDistanceTransform(ray_caster_.walls());
+  const double half = 0.5 * gap / l.resolution();  // Cells.
+  const float open2 = static_cast<float>(half * half);
+  Grid2D<uint8_t> outside(l, 0);
+  std::deque<CellIndex> queue;
+  const auto push = [&](int i, int j) {
+    if (i < 0 || j < 0 || i >= w || j >= h) return;
+    uint8_t& o = outside.at(i, j);
+    if (o != 0 || d2.at(i, j) <= open2) return;
+    o = 1;
+    queue.emplace_back(i, j);
+  };
+  for (int i = 0; i < w; ++i) {
+    push(i, 0);
+    push(i, h - 1);
+  }
+  for (int j = 0; j < h; ++j) {
+    push(0, j);
+    push(w - 1, j);
+  }
+  while (!queue.empty()) {
+    const CellIndex c = queue.front();
+    queue.pop_front();
+    push(c.x() + 1, c.y());
+    push(c.x() - 1, c.y());
+    push(c.x(), c.y() + 1);
+    push(c.x(), c.y() - 1);
+  }
+  // Grow by gap / 2 over free cells: the strip along the outer walls (and at
+  // the image border) that the flood kept away from.
+  const Grid2D<float> to_outside2 = SquaredDistanceTransform(outside);
+  Grid2D<uint8_t> result(l, 0);
+  for (int j = 0; j < h; ++j) {
+    for (int i = 0; i < w; ++i) {
+      if (IsWall(CellIndex(i, j))) continue;
+      if (to_outside2.at(i, j) <= open2 + 1.0f) result.at(i, j) = 1;
+    }
+  }
+  return result;
+}
+
+Eigen::Vector2d World::DefaultStartPoint(double gap) const {
+  const MapLimits& l = limits();
+  Grid2D<uint8_t> taken = Surroundings(gap);  // 1 = outside or already labelled.
+  int64_t free_cells = 0;
+  for (size_t k = 0; k < occupancy_.data().size(); ++k) {
+    if (!IsWallValue(occupancy_.data()[k])) ++free_cells;
+  }
+  // The largest 4-connected region of free cells not in the surroundings
+  // (in cell-index order of its first cell on ties), and its most open cell.
+  int64_t best_size = 0;
+  int64_t best_cell = -1;
+  std::vector<CellIndex> stack;
+  for (int64_t k = 0; k < l.num_cells(); ++k) {
+    if (taken.data()[k] != 0 || IsWallValue(occupancy_.data()[k])) continue;
+    int64_t size = 0;
+    int64_t open = k;
+    taken.data()[k] = 1;
+    stack.push_back(l.IndexToCell(k));
+    while (!stack.empty()) {
+      const CellIndex c = stack.back();
+      stack.pop_back();
+      ++size;
+      const int64_t ck = l.Index(c);
+      const float cc = clearance_cells_.data()[ck];
+      const float co = clearance_cells_.data()[open];
+      if (cc > co || (cc == co && ck < open)) open = ck;
+      for (const CellIndex& n : {CellIndex(c.x() + 1, c.y()), CellIndex(c.x() - 1, c.y()),
+                                 CellIndex(c.x(), c.y() + 1), CellIndex(c.x(), c.y() - 1)}) {
+        if (!l.Contains(n) || taken.at(n) != 0 || IsWall(n)) continue;
+        taken.at(n) = 1;
+        stack.push_back(n);
+      }
+    }
+    if (size > best_size) {
+      best_size = size;
+      best_cell = open;
+    }
+  }
+  // Pockets (the inside of an obstacle drawn as an outline) are no building.
+  if (best_cell < 0 || static_cast<double>(best_size) < kMinInsideFraction * free_cells) {
+    return MostClearPoint();
+  }
+  return l.CellCenter(l.IndexToCell(best_cell));
 }
 
 Eigen::Vector2d World::MostClearPoint() const {

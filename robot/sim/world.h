@@ -26,12 +26,18 @@ inline bool IsWallValue(uint8_t occupancy) { return occupancy >= kWallOccupancy;
 // The wall mask of an occupancy grid: 1 = wall, 0 = free.
 Grid2D<uint8_t> WallMask(const Grid2D<uint8_t>& occupancy);
 
+// DefaultStartPoint: the inside must hold this share of the free cells.
+inline constexpr double kMinInsideFraction = 0.2;
+
 struct StartAreaOptions {
   double spacing = 0.6;         // Distance between neighbouring robots (m), contest start area.
   double body_side = 0.25;      // Robot footprint side (m), MiniRex.
   double margin = 0.10;         // Free space kept around each footprint (m), any heading.
   double heading = 0.0;         // Common heading of the robots (rad, world frame).
   double search_radius = 15.0;  // How far from the requested point to look (m).
+  // Issue 17 §6, the default start without a point: openings narrower than
+  // this (m) close the building off from its surroundings (DefaultStartPoint).
+  double surroundings_gap = 1.2;
 };
 
 // Immutable after construction; safe for concurrent use.
@@ -78,11 +84,26 @@ class World {
   // the front, left to right within a row. NOT_FOUND when nothing fits.
   Result<std::vector<Pose2>> StartArea(int n, const Eigen::Vector2d& near,
                                        const StartAreaOptions& options = {}) const;
-  // Same, from the point of largest clearance (the largest free region).
+  // Same, from DefaultStartPoint(options.surroundings_gap).
   Result<std::vector<Pose2>> StartArea(int n, const StartAreaOptions& options = {}) const;
 
   // The point of largest clearance (lowest cell index on ties).
   Eigen::Vector2d MostClearPoint() const;
+
+  // Issue 17 §6: where the robots start when nobody says. A floor plan drawn
+  // with the building's surroundings (free space out to the image border)
+  // can have its most open point outside the building; so the surroundings
+  // are taken out first: the free cells reached from the image border
+  // through openings at least `gap` m wide (a 4-connected flood over cells
+  // farther than gap / 2 from any wall; doors narrower than `gap` stop it),
+  // grown by gap / 2 over free cells. Of the rest, the largest 4-connected
+  // free region (the building) gives its point of largest clearance (lowest
+  // cell index on ties). MostClearPoint() when the region holds less than
+  // kMinInsideFraction of the free cells (a plan of obstacles in open
+  // ground, whose outlines enclose small pockets) or there is none.
+  Eigen::Vector2d DefaultStartPoint(double gap = 1.2) const;
+  // The surroundings of DefaultStartPoint(gap) as a mask (1 = outside).
+  Grid2D<uint8_t> Surroundings(double gap = 1.2) const;
 
  private:
   bool FitsLayout(const std::vector<Pose2>& poses, double needed_clearance) const;

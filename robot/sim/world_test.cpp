@@ -5,9 +5,12 @@
 
 #include <numbers>
 
+#include "robot/sim/building_generator.h"
 #include "robot/sim/geometry.h"
 #include "robot/sim/test_worlds.h"
+#include "shared/io/ros_map.h"
 #include "shared/testing/matchers.h"
+#include "shared/testing/test_data.h"
 
 namespace cartomatic::sim {
 namespace {
@@ -115,6 +118,141 @@ TEST(WorldTest, NearestClearPoint) {
   EXPECT_LT(p->x(), 0.8);
   EXPECT_THAT(world.NearestClearPoint(Eigen::Vector2d(0.1, 2.0), 3.0, 5.0),
               StatusIs(StatusCode::kNotFound, ::testing::_));
+}
+
+// Issue 17 §6: the default start on plans drawn with their surroundings.
+
+// Free cells 4-connected to the image border (the exact free space, not the
+// gap-based surroundings of World::DefaultStartPoint).
+Grid2D<uint8_t> ConnectedToBorder(const World& world) {
+  const MapLimits& l = world.limits();
+  Grid2D<uint8_t> seen(l, 0);
+  std::vector<CellIndex> stack;
+  const auto push = [&](int i, int j) {
+    if (i < 0 || j < 0 || i >= l.width() || j >= l.height()) return;
+    if (seen.at(i, j) != 0 || world.IsWall(CellIndex(i, j))) return;
+    seen.at(i, j) = 1;
+    stack.emplace_back(i, j);
+  };
+  for (int i = 0; i < l.width(); ++i) {
+    push(i, 0);
+    push(i, l.height() - 1);
+  }
+  for (int j = 0; j < l.height(); ++j) {
+    push(0, j);
+    push(l.width() - 1, j);
+  }
+  while (!stack.empty()) {
+    const CellIndex c = stack.back();
+    stack.pop_back();
+    push(c.x() + 1, c.y());
+    push(c.x() - 1, c.y());
+    push(c.x(), c.y() + 1);
+    push(c.x(), c.y() - 1);
+  }
+  return seen;
+}
+
+bool Outside(const Grid2D<uint8_t>& border, const Eigen::Vector2d& p) {
+  return border.at(border.limits().WorldToCell(p)) != 0;
+}
+
+// A generated building (doors 0.9 m) with `pad` m of free ground around it
+// out to the image border: the building's unknown outside becomes free.
+Grid2D<uint8_t> BuildingInOpenGround(double pad, Building* building) {
+  BuildingOptions o;
+  o.rooms = 6;
+  o.seed = 3;
+  o.length = 24.0;
+  *building = GenerateBuilding(o);
+  const Grid2D<uint8_t>& b = building->occupancy;
+  const double r = b.limits().resolution();
+  const int extra = static_cast<int>(std::lround(pad / r));
+  Grid2D<uint8_t> grid(MapLimits(r, b.limits().origin() - Eigen::Vector2d(extra * r, extra * r),
+                                 b.width() + 2 * extra, b.height() + 2 * extra),
+                       0);
+  for (int j = 0; j < b.height(); ++j) {
+    for (int i = 0; i < b.width(); ++i) {
+      const uint8_t v = b.at(i, j);
+      grid.at(i + extra, j + extra) = v == kUnknownOccupancy ? 0 : v;
+    }
+  }
+  return grid;
+}
+
+TEST(DefaultStartTest, GeneratedBuildingInOpenGroundStartsInside) {
+  Building building;
+  const World world(BuildingInOpenGround(6.0, &building));
+  const Grid2D<uint8_t> border = ConnectedToBorder(world);
+  // The regression this guards against: the most open point is in the open ground.
+  ASSERT_TRUE(Outside(border, world.MostClearPoint()));
+  const Eigen::Vector2d start = world.DefaultStartPoint();
+  EXPECT_FALSE(Outside(border, start)) << start.transpose();
+  // Inside means in a room or the corridor of the generated building.
+  bool in_building = building.corridor.contains(start);
+  for (const Eigen::AlignedBox2d& room : building.rooms) in_building |= room.contains(start);
+  EXPECT_TRUE(in_building) << start.transpose();
+  const auto poses = world.StartArea(5);
+  ASSERT_THAT(poses, IsOk());
+  for (const Pose2& p : *poses) EXPECT_FALSE(Outside(border, p.translation()));
+}
+
+TEST(DefaultStartTest, PlanWithoutSurroundingsKeepsTheMostOpenPoint) {
+  Grid2D<uint8_t> grid = testing::BoxRoom(8.0, 3.0, 0.05);
+  testing::AddVerticalWall(grid, 40);
+  const World world(std::move(grid));
+  EXPECT_TRUE(world.DefaultStartPoint().isApprox(world.MostClearPoint()));
+}
+
+TEST(DefaultStartTest, OpenGroundOnlyFallsBackToTheMostOpenPoint) {
+  // No wall at all: everything is surroundings, and the start stays usable.
+  const World world(Grid2D<uint8_t>(MapLimits(0.1, Eigen::Vector2d::Zero(), 60, 40), 0));
+  EXPECT_TRUE(world.DefaultStartPoint().isApprox(world.MostClearPoint()));
+  EXPECT_THAT(world.StartArea(3), IsOk());
+}
+
+World LoadPlan(const std::string& yaml) {
+  Result<io::LoadedMap> map = io::LoadRosMap(yaml);
+  EXPECT_THAT(map, IsOk());
+  return World(map.ok() ? std::move(map->occupancy)
+                        : Grid2D<uint8_t>(MapLimits(0.1, Eigen::Vector2d::Zero(), 1, 1), 100));
+}
+
+TEST(DefaultStartTest, AutolabStartsInsideTheBuilding) {
+  // Stage's autolab plan: the building with open ground out to the image
+  // border on the north-east and the south (shared/data/maps).
+  CARTO_REQUIRE_DATA_FILE(yaml, "maps/autolab.yaml");
+  const World world = LoadPlan(yaml);
+  const Grid2D<uint8_t> border = ConnectedToBorder(world);
+  const int64_t outside = std::count(border.data().begin(), border.data().end(), 1);
+  ASSERT_GT(outside, border.limits().num_cells() / 10) << "autolab has open ground around it";
+  const Grid2D<uint8_t> surroundings = world.Surroundings();
+  const int64_t taken = std::count(surroundings.data().begin(), surroundings.data().end(), 1);
+  EXPECT_GT(taken, outside * 9 / 10);  // The open ground is found, strips along walls included.
+  const Eigen::Vector2d start = world.DefaultStartPoint();
+  EXPECT_FALSE(Outside(border, start)) << start.transpose();
+  EXPECT_GT(world.Clearance(start), 1.0);  // Still an open place, not a corner.
+  const auto poses = world.StartArea(5);
+  ASSERT_THAT(poses, IsOk());
+  for (const Pose2& p : *poses) EXPECT_FALSE(Outside(border, p.translation()));
+}
+
+TEST(DefaultStartTest, HospitalSectionKeepsItsStart) {
+  // Open ground at two corners, the most open point already inside: the
+  // default (the Fig. 6 benchmarks' start) is unchanged.
+  CARTO_REQUIRE_DATA_FILE(yaml, "maps/hospital_section.yaml");
+  const World world = LoadPlan(yaml);
+  const Grid2D<uint8_t> border = ConnectedToBorder(world);
+  EXPECT_FALSE(Outside(border, world.DefaultStartPoint()));
+  EXPECT_TRUE(world.DefaultStartPoint().isApprox(world.MostClearPoint()));
+}
+
+TEST(DefaultStartTest, CaveIsAllSurroundingsAndKeepsTheMostOpenPoint) {
+  // Obstacles in open ground out to the image border: nothing is inside.
+  CARTO_REQUIRE_DATA_FILE(yaml, "maps/cave.yaml");
+  const World world = LoadPlan(yaml);
+  EXPECT_TRUE(world.DefaultStartPoint().isApprox(world.MostClearPoint()));
+  EXPECT_THAT(world.StartArea(5), IsOk());
 }
 
 }  // namespace
