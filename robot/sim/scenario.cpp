@@ -261,14 +261,19 @@ Result<Scenario> ParseScenario(const json& v) {
       return InvalidArgumentError("scenario: give either starts or start_near, not both");
     }
     const json& near = v["start_near"];
-    if (!near.is_array() || near.size() != 2) {
-      return Bad("start_near", "must be [x, y], got " + near.dump());
+    if (!near.is_array() || (near.size() != 2 && near.size() != 3)) {
+      return Bad("start_near", "must be [x, y] or [x, y, theta], got " + near.dump());
     }
     Result<double> x = Number(near[0], "start_near[0]", -1.0e5, 1.0e5);
     if (!x.ok()) return x.status();
     Result<double> y = Number(near[1], "start_near[1]", -1.0e5, 1.0e5);
     if (!y.ok()) return y.status();
     s.start_near = Eigen::Vector2d(*x, *y);
+    if (near.size() == 3) {
+      Result<double> theta = Number(near[2], "start_near[2]", -10.0, 10.0);
+      if (!theta.ok()) return theta.status();
+      s.start_heading = *theta;
+    }
   }
   if (v.contains("time_limit_s")) {
     Result<double> t = Number(v["time_limit_s"], "time_limit_s", 0.0, 86400.0);
@@ -353,6 +358,7 @@ json ScenarioToJson(const Scenario& s) {
     out["starts"] = std::move(starts);
   } else if (s.start_near) {
     out["start_near"] = {s.start_near->x(), s.start_near->y()};
+    if (s.start_heading) out["start_near"].push_back(*s.start_heading);
   }
   out["time_limit_s"] = ToSeconds(s.time_limit);
   out["speed"] = s.speed;
@@ -411,9 +417,10 @@ Result<std::vector<Pose2>> ResolveStarts(const World& world, const Scenario& sce
   }
   const std::optional<Eigen::Vector2d> near =
       scenario.start_near ? scenario.start_near : options.default_near;
-  Result<std::vector<Pose2>> area =
-      near ? world.StartArea(scenario.robots, *near, options.start_area)
-           : world.StartArea(scenario.robots, options.start_area);
+  StartAreaOptions area_options = options.start_area;
+  if (scenario.start_heading) area_options.heading = *scenario.start_heading;
+  Result<std::vector<Pose2>> area = near ? world.StartArea(scenario.robots, *near, area_options)
+                                         : world.StartArea(scenario.robots, area_options);
   if (!area.ok()) return area.status().WithContext("placing the start area");
   return area;
 }

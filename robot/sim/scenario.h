@@ -36,11 +36,12 @@ struct KidnapFault {
 };
 
 struct Scenario {
-  std::string map_path;                            // ROS map YAML; empty = the generated building.
-  BuildingOptions generated;                       // The building when map_path is empty.
-  int robots = 1;                                  // 1..kMaxScenarioRobots.
-  std::vector<Pose2> starts;                       // One per robot; empty = World::StartArea.
-  std::optional<Eigen::Vector2d> start_near;       // Centre of the start area; none = default.
+  std::string map_path;                       // ROS map YAML; empty = the generated building.
+  BuildingOptions generated;                  // The building when map_path is empty.
+  int robots = 1;                             // 1..kMaxScenarioRobots.
+  std::vector<Pose2> starts;                  // One per robot; empty = World::StartArea.
+  std::optional<Eigen::Vector2d> start_near;  // Centre of the start area; none = default.
+  std::optional<double> start_heading;        // Heading of the start area's robots (rad); none = 0.
   Duration time_limit = std::chrono::minutes(30);  // Mission time limit (contest rule).
   double speed = 0.0;  // 0 = lockstep (as fast as the nodes allow); > 0 = real-time factor.
   uint64_t seed = 1;   // Simulator noise (and the building when generated.seed is unset).
@@ -59,7 +60,8 @@ struct Scenario {
 //                         margin, yard; not with `map`. Its seed defaults to `seed`.
 //   robots       integer  1..16
 //   starts       array    [[x, y, theta], ...] or [{"x":, "y":, "theta":}, ...]
-//   start_near   array    [x, y]; not with `starts`
+//   start_near   array    [x, y] or [x, y, theta] (theta: the robots' heading,
+//                         rad); not with `starts`
 //   time_limit_s number   (0, 86400], default 1800
 //   speed        number   0 (lockstep) or a real-time factor in (0, 1000]
 //   seed         integer  >= 0

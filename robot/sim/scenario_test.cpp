@@ -233,5 +233,26 @@ TEST(ResolveStartsTest, TooManyRobotsForTheRoomIsNotFound) {
               StatusIs(StatusCode::kNotFound, HasSubstr("placing the start area")));
 }
 
+// Issue 17 §6: `cartomatic mission --start x,y,theta` gives start_near a heading.
+TEST(ResolveStartsTest, StartNearWithAHeadingTurnsTheRobots) {
+  Result<Scenario> s = ParseScenario(json{{"robots", 2}, {"start_near", {2.0, 2.0, 1.5}}});
+  ASSERT_THAT(s, IsOk());
+  ASSERT_TRUE(s->start_heading.has_value());
+  EXPECT_DOUBLE_EQ(*s->start_heading, 1.5);
+  EXPECT_EQ(ScenarioToJson(*s)["start_near"], json({2.0, 2.0, 1.5}));
+  const World world(testing::BoxRoom(4.0, 4.0, 0.05));
+  Result<std::vector<Pose2>> starts = ResolveStarts(world, *s);
+  ASSERT_THAT(starts.status(), IsOk());
+  ASSERT_EQ(starts->size(), 2u);
+  for (const Pose2& p : *starts) {
+    EXPECT_NEAR(p.theta(), 1.5, 1e-9);
+    EXPECT_LT((p.translation() - Eigen::Vector2d(2.0, 2.0)).norm(), 1.0);
+  }
+  EXPECT_THAT(ParseScenario(json{{"robots", 2}, {"start_near", {2.0, 2.0, 1.5, 0.0}}}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("[x, y, theta]")));
+  EXPECT_THAT(ParseScenario(json{{"robots", 2}, {"start_near", {2.0, 2.0, 99.0}}}),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("start_near[2]")));
+}
+
 }  // namespace
 }  // namespace cartomatic::sim
