@@ -60,6 +60,22 @@ std::string Number(const char* format, double value) {
   return buf;
 }
 
+// `argv` behind the host wrapper (FleetLaunchOptions::sim_wrapper).
+std::vector<std::string> Wrapped(const std::vector<std::string>& wrapper, int robot,
+                                 std::vector<std::string> argv) {
+  if (wrapper.empty()) return argv;
+  std::vector<std::string> out;
+  out.reserve(wrapper.size() + argv.size());
+  for (std::string word : wrapper) {
+    for (size_t at = word.find("{robot}"); at != std::string::npos; at = word.find("{robot}")) {
+      word.replace(at, 7, std::to_string(robot));
+    }
+    out.push_back(std::move(word));
+  }
+  out.insert(out.end(), std::make_move_iterator(argv.begin()), std::make_move_iterator(argv.end()));
+  return out;
+}
+
 }  // namespace
 
 std::string LogTail(const std::string& path, int lines) {
@@ -128,13 +144,14 @@ Result<gcs_client::StationAddress> FleetLauncher::StartStation() {
 Status FleetLauncher::StartFleet() {
   const std::string domain = std::to_string(options_.domain);
   const std::vector<std::pair<std::string, std::string>> env = {{"CARTOMATIC_DDS_DOMAIN", domain}};
-  Result<ChildRecord> sim =
-      Spawn(ChildRecord::Role::kSimulator, -1, "sim",
-            {options_.bin_dir + "/cartomatic-sim", "run", "--scenario", options_.scenario_file,
-             "--domain", domain, "--stats", options_.out_dir + "/sim_stats.json", "--duration",
-             std::to_string(ToSeconds(options_.sim_duration)), "--lockstep-timeout",
-             Number("%g", options_.lockstep_timeout_s)},
-            env);
+  Result<ChildRecord> sim = Spawn(
+      ChildRecord::Role::kSimulator, -1, "sim",
+      Wrapped(options_.sim_wrapper, -1,
+              {options_.bin_dir + "/cartomatic-sim", "run", "--scenario", options_.scenario_file,
+               "--domain", domain, "--stats", options_.out_dir + "/sim_stats.json", "--duration",
+               std::to_string(ToSeconds(options_.sim_duration)), "--lockstep-timeout",
+               Number("%g", options_.lockstep_timeout_s)}),
+      env);
   if (!sim.ok()) return sim.status();
   fleet_.push_back(*sim);
 
@@ -167,8 +184,8 @@ Status FleetLauncher::StartFleet() {
       argv.push_back("--object-model");
       argv.push_back(options_.object_model);
     }
-    Result<ChildRecord> node =
-        Spawn(ChildRecord::Role::kRobot, r, "robot_" + std::to_string(r), std::move(argv), env);
+    Result<ChildRecord> node = Spawn(ChildRecord::Role::kRobot, r, "robot_" + std::to_string(r),
+                                     Wrapped(options_.robot_wrapper, r, std::move(argv)), env);
     if (!node.ok()) return node.status();
     fleet_.push_back(*node);
   }

@@ -59,6 +59,13 @@ struct FleetLaunchOptions {
   // limits with a margin); empty = none.
   std::string map_extent;
   Duration station_startup_timeout = std::chrono::seconds(30);  // Wall: until it answers.
+  // Issue 17 §5, several hosts (docs/operations.md "Several hosts"): words put
+  // before the simulator's and each node's command line, e.g. {"ip", "netns",
+  // "exec", "carto_sim"}; in robot_wrapper "{robot}" stands for the robot's
+  // id. The wrapper must exec the command (same pid: signals and /proc CPU
+  // samples reach the program itself). Empty = run here.
+  std::vector<std::string> sim_wrapper;
+  std::vector<std::string> robot_wrapper;
 };
 
 // The last `lines` lines of a log file ("" if there is none), to quote when a

@@ -93,6 +93,26 @@ TEST_F(FleetLauncherTest, StartsTheSimulatorAndOneNodePerRobotWithTheirFlags) {
   launcher.StopAll(std::chrono::seconds(5));
 }
 
+// Issue 17 §5: the simulator and each node behind their host's wrapper (as
+// `ip netns exec NS` in tests/hosts_netns_test.sh), "{robot}" replaced.
+TEST_F(FleetLauncherTest, HostWrappersGoBeforeTheCommandLines) {
+  WriteProgram(dir_ + "/on-host", "echo \"on host $1\"\nshift\nexec \"$@\"\n");
+  FleetLaunchOptions o = Options();
+  o.sim_wrapper = {dir_ + "/on-host", "simhost"};
+  o.robot_wrapper = {dir_ + "/on-host", "robot{robot}-host"};
+  FleetLauncher launcher(o);
+  ASSERT_THAT(launcher.StartFleet(), IsOk());
+  EXPECT_THAT(WaitForLog(dir_ + "/logs/sim.log", "domain="),
+              HasSubstr("on host simhost\nsim run --scenario"));
+  EXPECT_THAT(WaitForLog(dir_ + "/logs/robot_1.log", "--config"),
+              HasSubstr("on host robot1-host\nnode --robot 1 --start 1.5,2,0.25"));
+  EXPECT_THAT(WaitForLog(dir_ + "/logs/robot_0.log", "--config"),
+              HasSubstr("on host robot0-host\nnode --robot 0"));
+  // The wrapper execs: the recorded pid is the node's, so a stop reaches it.
+  launcher.StopAll(std::chrono::seconds(5));
+  EXPECT_THAT(WaitForLog(dir_ + "/logs/robot_1.log", "stopping"), HasSubstr("stopping"));
+}
+
 TEST_F(FleetLauncherTest, ATestKillIsRecordedAndTheStopEndsEveryone) {
   FleetLauncher launcher(Options());
   ASSERT_THAT(launcher.StartFleet(), IsOk());
