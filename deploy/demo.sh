@@ -8,11 +8,16 @@
 #
 # Usage: deploy/demo.sh [--headless] [--duration SECONDS] [--robots N] [--map MAP.yaml]
 #                       [--generate-building ROOMS] [--no-rgbd] [--port P] [--speed X]
-#                       [--strategy S] [--out DIR] [other cartomatic mission flags]
+#                       [--strategy S] [--start X,Y[,THETA]] [--out DIR]
+#                       [other cartomatic mission flags]
 # --headless: no operator — the mission starts by itself through the ground
 # station and the script ends with it. --duration is the mission's time limit in
 # simulated seconds (default: the contest's 30 minutes). Without ../shared/data it
 # falls back to a generated 14-room building.
+# --start X,Y[,THETA] puts the robots' start area there (metres in the floor
+# plan's frame, heading in radians); by default it is the most open point
+# inside the building, away from any open ground drawn around it
+# (docs/operations.md "Where the robots start").
 # RGB-D is on: the simulated Kinects render frames, the robots send keyframes and
 # the dashboard's 3D view (the "3D" switch over the map) shows the coloured 3D map
 # growing; map3d.ply is in the downloads afterwards. --no-rgbd runs the 2D mission
@@ -67,6 +72,9 @@ while [ $# -gt 0 ]; do
       [ $# -ge 2 ] || { say "--port needs a value"; exit 2; }
       port="$2"; shift 2; continue ;;
     --headless) headless=1; shift; continue ;;
+    --start)  # Issue 17 §6: checked by cartomatic mission (X,Y[,THETA], inside the plan).
+      [ $# -ge 2 ] || { say "--start needs a value (X,Y[,THETA])"; exit 2; }
+      args+=(--start "$2"); shift 2; continue ;;
   esac
   args+=("$1")
   shift

@@ -216,3 +216,16 @@ if(BUILD_TESTING)
     ${CMAKE_CURRENT_BINARY_DIR}/dds_security 83)
   set_tests_properties(dds_security PROPERTIES LABELS "integration" TIMEOUT 240)
 endif()
+
+# Issue 17 §5, several hosts (docs/operations.md "Several hosts"), domain 90:
+# the station, the simulator and two robots in their own network namespaces
+# on a veth/bridge LAN (10.91.0.0/24, made and removed by the test), DDS over
+# the hosts' real interfaces with unicast peers. Skips (77) without the
+# rights for namespaces. `hosts_netns_test.sh BIN OUT 91 multicast` runs the
+# multicast variant by hand.
+if(BUILD_TESTING)
+  add_test(NAME hosts_netns COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hosts_netns_test.sh
+    $<TARGET_FILE_DIR:cartomatic> ${CMAKE_CURRENT_BINARY_DIR}/hosts_netns 90 peers)
+  set_tests_properties(hosts_netns PROPERTIES LABELS "mission;integration" TIMEOUT 300
+    SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
+endif()

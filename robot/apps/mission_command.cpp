@@ -7,12 +7,14 @@
 // (mission_runner.h), which launches the simulator and the nodes.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "robot/apps/commands.h"
 #include "robot/apps/mission_runner.h"
@@ -47,6 +49,9 @@ struct MissionFlags {
   std::optional<double> dds_loss;      // Percent of packets lost
   std::optional<double> station_late;  // AT (simulated seconds)
   std::string bin_dir;
+  std::string start;          // Issue 17 §6: "X,Y[,THETA]", the start area's centre.
+  std::string sim_wrapper;    // Issue 17 §5: words before the simulator's command line.
+  std::string robot_wrapper;  // ...and before each node's ("{robot}" = its id).
   MissionRunOptions run;
   double coverage_period = 2.0;
   double progress_period = 10.0;
@@ -74,6 +79,55 @@ Result<std::pair<int, double>> ParseKill(const std::string& text, int robots) {
   return std::make_pair(static_cast<int>(*robot), *seconds);
 }
 
+// Issue 17 §6: --start X,Y[,THETA] (m, m, rad) as the scenario's start_near
+// and start_heading; the simulator's checks (ResolveStarts) then say whether
+// the robots fit there.
+Status ApplyStartFlag(const std::string& text, sim::Scenario& scenario) {
+  std::vector<double> values;
+  size_t from = 0;
+  while (from <= text.size()) {
+    const size_t comma = std::min(text.find(',', from), text.size());
+    const std::optional<double> v = io::ParseDouble(text.substr(from, comma - from));
+    if (!v || !std::isfinite(*v)) {
+      values.clear();
+      break;
+    }
+    values.push_back(*v);
+    from = comma + 1;
+  }
+  if (values.size() != 2 && values.size() != 3) {
+    return InvalidArgumentError("--start '" + text +
+                                "': expected X,Y or X,Y,THETA (metres in the floor plan's frame, "
+                                "radians), e.g. --start 3.5,8,1.57");
+  }
+  if (!scenario.starts.empty()) {
+    return InvalidArgumentError("--start '" + text +
+                                "': the scenario already gives every robot's start (its `starts`)");
+  }
+  if (values.size() == 3 && std::abs(values[2]) > 10.0) {
+    return InvalidArgumentError("--start '" + text + "': THETA must be in -10..10 rad");
+  }
+  scenario.start_near = Eigen::Vector2d(values[0], values[1]);
+  if (values.size() == 3) scenario.start_heading = values[2];
+  return Status::Ok();
+}
+
+// "ip netns exec carto_sim" -> {"ip", "netns", "exec", "carto_sim"}.
+std::vector<std::string> Words(const std::string& text) {
+  std::vector<std::string> words;
+  std::string word;
+  for (const char c : text) {
+    if (c == ' ' || c == '\t') {
+      if (!word.empty()) words.push_back(std::move(word));
+      word.clear();
+    } else {
+      word.push_back(c);
+    }
+  }
+  if (!word.empty()) words.push_back(std::move(word));
+  return words;
+}
+
 // The folder of the running executable (cartomatic-sim and minirex-node sit beside it).
 std::string OwnFolder() {
   std::error_code ec;
@@ -84,6 +138,9 @@ std::string OwnFolder() {
 int RunMissionCommand(MissionFlags& flags) {
   Result<sim::Scenario> scenario = ScenarioFromFlags(flags);
   if (!scenario.ok()) return ReportError(scenario.status());
+  if (!flags.start.empty()) {
+    if (Status s = ApplyStartFlag(flags.start, *scenario); !s.ok()) return ReportError(s);
+  }
   Result<sim_dds::LoadedScenario> world = sim_dds::LoadScenarioWorld(*scenario);
   if (!world.ok()) return ReportError(world.status());
 
@@ -170,6 +227,14 @@ int RunMissionCommand(MissionFlags& flags) {
     }
     run.station_late = *flags.station_late;
   }
+  run.sim_wrapper = Words(flags.sim_wrapper);
+  run.robot_wrapper = Words(flags.robot_wrapper);
+  if (!flags.sim_wrapper.empty() && run.sim_wrapper.empty()) {
+    return ReportError(InvalidArgumentError("--sim-wrapper: no command given"));
+  }
+  if (!flags.robot_wrapper.empty() && run.robot_wrapper.empty()) {
+    return ReportError(InvalidArgumentError("--robot-wrapper: no command given"));
+  }
   run.bin_dir = flags.bin_dir.empty() ? OwnFolder() : flags.bin_dir;
   for (const char* program : {"cartomatic-sim", "minirex-node", "gcs-server"}) {
     if (flags.headless && std::string_view(program) == "gcs-server") continue;
@@ -220,6 +285,9 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
   scenario->excludes(map);
   cmd->add_option("--robots", flags->robots, "Number of robots")
       ->check(CLI::Range(1, sim::kMaxScenarioRobots));
+  cmd->add_option("--start", flags->start,
+                  "Centre of the robots' start area X,Y[,THETA] (m, m, rad; default: the most "
+                  "open point inside the building, docs/operations.md \"Where the robots start\")");
   cmd->add_option("--strategy", flags->strategy, "Frontier allocation: minpos, nearest, greedy");
   cmd->add_option("--speed", flags->speed, "Real-time factor; 0 = lockstep")
       ->check(CLI::Range(0.0, 1000.0));
@@ -267,6 +335,12 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
                   "Footprint radius for the reachable area (m)")
       ->check(CLI::Range(0.01, 2.0))
       ->capture_default_str();
+  cmd->add_option("--sim-wrapper", flags->sim_wrapper,
+                  "Several hosts: run the simulator behind this command, e.g. 'ip netns exec "
+                  "carto_sim' (it must exec the program; docs/operations.md \"Several hosts\")");
+  cmd->add_option("--robot-wrapper", flags->robot_wrapper,
+                  "Several hosts: run each node behind this command, {robot} = its id, e.g. 'ip "
+                  "netns exec carto_r{robot}'");
   cmd->add_option("--bin-dir", flags->bin_dir,
                   "Folder of cartomatic-sim and minirex-node (default: this program's)");
   // Test hooks (tests/mission_test.cpp).

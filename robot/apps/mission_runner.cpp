@@ -158,6 +158,8 @@ mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
                 limits.origin().y() - kMarginM, limits.max().x() + kMarginM,
                 limits.max().y() + kMarginM);
   o.map_extent = extent;
+  o.sim_wrapper = options_.sim_wrapper;  // Issue 17 §5.
+  o.robot_wrapper = options_.robot_wrapper;
   return o;
 }
 

@@ -73,6 +73,10 @@ struct MissionRunOptions {
   // Issue 19 §2: when the mission ends, the station's mission.mcap is written
   // here (empty = not). Needs the ground station.
   std::string record_path;
+  // Issue 17 §5, several hosts: the simulator's and the nodes' command lines
+  // behind these words (mission_run::FleetLaunchOptions::sim_wrapper).
+  std::vector<std::string> sim_wrapper;
+  std::vector<std::string> robot_wrapper;
 };
 
 // Exit codes of `cartomatic mission`: the shared table (shared/core/exit_codes.h).
