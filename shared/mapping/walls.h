@@ -54,6 +54,12 @@ struct WallOptions {
   // The map: 0..100 occupancy percent, kUnknownCell (255) unknown.
   int occupied_percent = 50;  // Cells at or above: obstacles.
   int free_percent = 25;      // Cells at or below: free.
+  // Cells where at least this many beams end are obstacles whatever the map
+  // says (glass: the beams that pass clear the pane's cell); 0: the map only.
+  // and hold at least surface_share of the most ends any 4-neighbour holds
+  // (not the cells that range noise reaches in front of a face).
+  int min_surface_hits = 5;
+  double surface_share = 0.15;
   // Segment extraction (distances in map cells where marked).
   double normal_radius_cells = 2.5;  // Neighbourhood of the local PCA normal.
   double inlier_cells = 0.8;         // Point-to-line distance of a RANSAC inlier.
@@ -63,6 +69,18 @@ struct WallOptions {
   int min_points = 8;                // Boundary points of a segment.
   double min_length = 0.4;           // Shorter segments are dropped (m).
   uint64_t seed = 1;                 // RANSAC sampling.
+  // Merging views: a segment within this of a better-supported one's line,
+  // half of it overlapping, facing the same way, is a duplicate (m, rad).
+  double duplicate_offset = 0.05;
+  double duplicate_angle = 0.15;
+  // Furniture against a wall: a face no longer than furniture_max_length with
+  // a face of the same facing furniture_min_depth..max_depth behind it whose
+  // extent ends within furniture_end_gap of its own is an object's front, and
+  // faces across it (no longer than max_depth) from its ends its sides. 0: off.
+  double furniture_max_length = 2.0;
+  double furniture_min_depth = 0.15;
+  double furniture_max_depth = 1.2;
+  double furniture_end_gap = 0.3;
   // Beam fit.
   double beam_tolerance = 0.08;  // Endpoint-to-line distance of a fit's beam (m).
   double range_sigma = 0.01;     // Beam range noise (m), for the weights.

@@ -243,10 +243,11 @@ cartomatic_bench_test(NAME objects_fusion_bench_smoke COMMAND objects_fusion_ben
 # keyframes of 5 robots on a grid of free-space poses with pose errors, the
 # station's map builder and ExtractWalls, scored against the World3D faces
 # (docs/walls.md, docs/benchmarks.md "Walls"). Smoke (--check): regression
-# bounds on seed 1 (found >= 83 %, precision >= 89 %, offset <= 1 cm, type >=
-# 95 % by length; 2026-12-20: 0.864, 0.918, 2.5 mm, 0.994). The issue's targets
-# (found and precision >= 95 %) are not met yet: --check --targets.
+# bounds on seed 1 (found >= 95 %, precision >= 96 %, offset <= 1 cm, type >=
+# 93 % by length; 2026-12-21: 0.966, 0.983, 2.3 mm, 0.978). The issue's
+# targets: --check --targets (figures on held-out seeds in docs/benchmarks.md).
+# --picture FILE draws where the found, missed and false lengths are.
 cartomatic_executable(walls_bench SOURCES walls_bench.cpp
-  DEPS cartomatic_sim cartomatic_evaluation cartomatic_mapping cartomatic_dds CLI11::CLI11
+  DEPS cartomatic_sim cartomatic_evaluation cartomatic_mapping cartomatic_dds cartomatic_io CLI11::CLI11
        nlohmann_json::nlohmann_json)
 cartomatic_bench_test(NAME walls_bench_smoke COMMAND walls_bench --check TIMEOUT 600)

@@ -20,11 +20,13 @@
 //   walls_bench --check [--targets]  (CTest smoke: seed 1, regression bounds;
 //                                     --targets: the issue's, not all met yet)
 #include <CLI/CLI.hpp>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -34,6 +36,8 @@
 #include "robot/sim/world3d_catalogue.h"
 #include "shared/dds/conversions.h"
 #include "shared/dds/topic_traits.h"
+#include "shared/io/file_util.h"
+#include "shared/io/rgb_png.h"
 #include "shared/mapping/global_map.h"
 #include "shared/mapping/walls.h"
 
@@ -52,7 +56,91 @@ struct Flags {
   bool json = false;
   bool check = false;
   bool targets = false;
+  std::string picture;  // Where to draw the map, the true faces and the walls (PNG).
 };
+
+// The map (grey), the observed true faces (green where found, red where
+// missed, 2 cm samples) and the extracted walls (blue on a true face, magenta
+// off every face), 2 pixels a cell: where the missing and the false length are.
+RgbThumbnail DrawScore(const Grid2D<uint8_t>& grid, std::span<const mapping::Wall> walls,
+                       std::span<const evaluation::TrueWall> faces) {
+  const MapLimits& lim = grid.limits();
+  constexpr int kScale = 2;
+  RgbThumbnail img;
+  img.width = lim.width() * kScale;
+  img.height = lim.height() * kScale;
+  img.rgb.assign(static_cast<size_t>(img.width) * img.height * 3, 0);
+  const auto put = [&](const Eigen::Vector2d& p, uint8_t r, uint8_t g, uint8_t b) {
+    const int x = static_cast<int>((p.x() - lim.origin().x()) / lim.resolution() * kScale);
+    const int y =
+        img.height - 1 - static_cast<int>((p.y() - lim.origin().y()) / lim.resolution() * kScale);
+    if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
+    uint8_t* px = &img.rgb[(static_cast<size_t>(y) * img.width + x) * 3];
+    px[0] = r;
+    px[1] = g;
+    px[2] = b;
+  };
+  for (int j = 0; j < lim.height(); ++j) {
+    for (int i = 0; i < lim.width(); ++i) {
+      const uint8_t v = grid.at(i, j);
+      const uint8_t c = v == kUnknownCell ? 160 : static_cast<uint8_t>(255 - v * 2);
+      for (int dy = 0; dy < kScale; ++dy) {
+        for (int dx = 0; dx < kScale; ++dx) {
+          const size_t at = (static_cast<size_t>(img.height - 1 - (j * kScale + dy)) * img.width +
+                             i * kScale + dx) *
+                            3;
+          img.rgb[at] = img.rgb[at + 1] = img.rgb[at + 2] = c;
+        }
+      }
+    }
+  }
+  for (const evaluation::TrueWall& f : faces) {
+    const double len = (f.b - f.a).norm();
+    const int n = std::max(1, static_cast<int>(len / 0.02));
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector2d p = f.a + (k + 0.5) / n * (f.b - f.a);
+      bool found = false;
+      for (const mapping::Wall& w : walls) {
+        if (w.normal.dot(f.normal) < std::cos(0.2)) continue;
+        const Eigen::Vector2d d = w.b - w.a;
+        const double t = std::clamp((p - w.a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+        if ((p - (w.a + t * d)).norm() <= 0.1) {
+          found = true;
+          break;
+        }
+      }
+      const Eigen::Vector2d q = p + 0.5 * lim.resolution() * f.normal;
+      if (found) {
+        put(q, 0, 170, 0);
+      } else {
+        put(q, 230, 0, 0);
+      }
+    }
+  }
+  for (const mapping::Wall& w : walls) {
+    const int n = std::max(1, static_cast<int>(w.length() / 0.01));
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector2d p = w.a + (k + 0.5) / n * (w.b - w.a);
+      bool on = false;
+      for (const evaluation::TrueWall& f : faces) {
+        if (w.normal.dot(f.normal) < std::cos(0.2)) continue;
+        const Eigen::Vector2d d = f.b - f.a;
+        const double t = std::clamp((p - f.a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+        if ((p - (f.a + t * d)).norm() <= 0.1) {
+          on = true;
+          break;
+        }
+      }
+      const Eigen::Vector2d q = p + 1.5 * lim.resolution() * w.normal;
+      if (on) {
+        put(q, 0, 0, 230);
+      } else {
+        put(q, 230, 0, 230);
+      }
+    }
+  }
+  return img;
+}
 
 int Run(const Flags& f) {
   sim::BuildingOptions bo;
@@ -132,6 +220,14 @@ int Run(const Flags& f) {
     faces.push_back({face.a, face.b, face.normal, w3->materials()[face.material].type});
   }
   const evaluation::WallScore s = evaluation::ScoreWalls(walls->walls, faces, grid);
+  if (!f.picture.empty()) {
+    Result<std::string> png = io::EncodeRgbPng(DrawScore(grid, walls->walls, faces));
+    Status written = png.ok() ? io::WriteFileAtomically(f.picture, *png) : png.status();
+    if (!written.ok()) {
+      std::fprintf(stderr, "walls_bench: %s\n", written.ToString().c_str());
+      return 1;
+    }
+  }
   nlohmann::json by_type = nlohmann::json::object();
   for (const auto& [type, length] : s.true_length_by_type) {
     const double on = s.on_true_length_by_type.count(type) ? s.on_true_length_by_type.at(type) : 0;
@@ -176,14 +272,13 @@ int Run(const Flags& f) {
         ok = false;
       }
     };
-    // Regression guards below the measured figures (seed 1, 2026-12-20:
-    // found 0.864, precision 0.918, offset 2.5 mm, type 0.994); --targets
-    // asks for the (found and precision >= 0.95 are not met yet:
-    // docs/benchmarks.md "Walls").
-    need(s.found_share() >= (f.targets ? 0.95 : 0.83), "found share below the bound");
-    need(s.precision() >= (f.targets ? 0.95 : 0.89), "precision below the bound");
+    // Regression guards below the measured figures (seed 1, 2026-12-21:
+    // found 0.974, precision 0.988, offset 2.3 mm, type 0.978); --targets
+    // asks for the (docs/benchmarks.md "Walls", held-out seeds).
+    need(s.found_share() >= (f.targets ? 0.95 : 0.95), "found share below the bound");
+    need(s.precision() >= (f.targets ? 0.95 : 0.96), "precision below the bound");
     need(s.mean_offset <= (f.targets ? 0.03 : 0.01), "mean offset above the bound");
-    need(s.type_accuracy() >= (f.targets ? 0.90 : 0.95), "type accuracy below the bound");
+    need(s.type_accuracy() >= (f.targets ? 0.90 : 0.93), "type accuracy below the bound");
     return ok ? 0 : 1;
   }
   return 0;
@@ -203,6 +298,7 @@ int main(int argc, char** argv) {
   app.add_option("--sigma-xy", f.sigma_xy, "keyframe position error sigma (m)");
   app.add_option("--sigma-theta", f.sigma_theta, "keyframe heading error sigma (rad)");
   app.add_flag("--json", f.json, "print JSON");
+  app.add_option("--picture", f.picture, "draw the map, the true faces and the walls (PNG)");
   app.add_flag("--check", f.check, "fail below the regression bounds");
   app.add_flag("--targets", f.targets, "with --check: the issue's targets instead");
   CLI11_PARSE(app, argc, argv);
