@@ -17,6 +17,7 @@
 // map, the keyframe bytes with and without intensities.
 //
 //   walls_bench [--seed 1] [--glass 0.3] [--robots 5] [--spacing 1.0] [--json]
+//   walls_bench --map ros.yaml --picture out.png  (walls on a real map)
 //   walls_bench --check [--targets]  (CTest smoke: seed 1, regression bounds;
 //                                     --targets: the issue's, not all met yet)
 #include <CLI/CLI.hpp>
@@ -38,6 +39,7 @@
 #include "shared/dds/topic_traits.h"
 #include "shared/io/file_util.h"
 #include "shared/io/rgb_png.h"
+#include "shared/io/ros_map.h"
 #include "shared/mapping/global_map.h"
 #include "shared/mapping/walls.h"
 
@@ -57,6 +59,7 @@ struct Flags {
   bool check = false;
   bool targets = false;
   std::string picture;  // Where to draw the map, the true faces and the walls (PNG).
+  std::string map;      // A ROS map (YAML) to extract walls from instead (map only).
 };
 
 // The map (grey), the observed true faces (green where found, red where
@@ -142,7 +145,72 @@ RgbThumbnail DrawScore(const Grid2D<uint8_t>& grid, std::span<const mapping::Wal
   return img;
 }
 
+// Walls on a real map (no ground truth, no keyframes: the map's lines, type
+// unknown): the map grey, each wall a line of its own colour shade (walls
+// alternate between two blues so that neighbours are told apart) with a tick
+// into its free side, 1 pixel a cell.
+int RunOnMap(const Flags& f) {
+  const Result<io::LoadedMap> m = io::LoadRosMap(f.map);
+  if (!m.ok()) {
+    std::fprintf(stderr, "walls_bench: %s\n", m.status().ToString().c_str());
+    return 1;
+  }
+  const std::clock_t cpu_start = std::clock();
+  Result<mapping::WallsResult> walls = mapping::ExtractWalls(m->occupancy, {});
+  const double cpu = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  if (!walls.ok()) {
+    std::fprintf(stderr, "walls_bench: %s\n", walls.status().ToString().c_str());
+    return 1;
+  }
+  double length = 0.0;
+  for (const mapping::Wall& w : walls->walls) length += w.length();
+  std::printf("walls_bench %s: %zu walls, %.1f m, %.3f s CPU\n", f.map.c_str(), walls->walls.size(),
+              length, cpu);
+  if (f.picture.empty()) return 0;
+  const Grid2D<uint8_t>& grid = m->occupancy;
+  const MapLimits& lim = grid.limits();
+  RgbThumbnail img;
+  img.width = lim.width();
+  img.height = lim.height();
+  img.rgb.assign(static_cast<size_t>(img.width) * img.height * 3, 0);
+  for (int j = 0; j < lim.height(); ++j) {
+    for (int i = 0; i < lim.width(); ++i) {
+      const uint8_t v = grid.at(i, j);
+      const uint8_t c = v == kUnknownCell ? 200 : (v >= 50 ? 90 : 255);
+      uint8_t* px = &img.rgb[(static_cast<size_t>(img.height - 1 - j) * img.width + i) * 3];
+      px[0] = px[1] = px[2] = c;
+    }
+  }
+  const auto put = [&](const Eigen::Vector2d& p, uint8_t r, uint8_t g, uint8_t b) {
+    const CellIndex c = lim.WorldToCell(p);
+    if (!lim.Contains(c)) return;
+    uint8_t* px = &img.rgb[(static_cast<size_t>(img.height - 1 - c.y()) * img.width + c.x()) * 3];
+    px[0] = r;
+    px[1] = g;
+    px[2] = b;
+  };
+  for (size_t k = 0; k < walls->walls.size(); ++k) {
+    const mapping::Wall& w = walls->walls[k];
+    const uint8_t g = k % 2 == 0 ? 0 : 140;
+    const int n = std::max(1, static_cast<int>(w.length() / (0.25 * lim.resolution())));
+    for (int s = 0; s <= n; ++s) {
+      const Eigen::Vector2d p = w.a + static_cast<double>(s) / n * (w.b - w.a);
+      put(p + 0.5 * lim.resolution() * w.normal, 220, g, 0);
+      put(p + 1.5 * lim.resolution() * w.normal, 220, g, 0);
+      put(p + 2.5 * lim.resolution() * w.normal, 220, g, 0);
+    }
+  }
+  Result<std::string> png = io::EncodeRgbPng(img);
+  Status written = png.ok() ? io::WriteFileAtomically(f.picture, *png) : png.status();
+  if (!written.ok()) {
+    std::fprintf(stderr, "walls_bench: %s\n", written.ToString().c_str());
+    return 1;
+  }
+  return 0;
+}
+
 int Run(const Flags& f) {
+  if (!f.map.empty()) return RunOnMap(f);
   sim::BuildingOptions bo;
   bo.seed = f.seed;
   const sim::Building building = sim::GenerateBuilding(bo);
@@ -299,6 +367,7 @@ int main(int argc, char** argv) {
   app.add_option("--sigma-theta", f.sigma_theta, "keyframe heading error sigma (rad)");
   app.add_flag("--json", f.json, "print JSON");
   app.add_option("--picture", f.picture, "draw the map, the true faces and the walls (PNG)");
+  app.add_option("--map", f.map, "extract walls from this ROS map (YAML) instead, map only");
   app.add_flag("--check", f.check, "fail below the regression bounds");
   app.add_flag("--targets", f.targets, "with --check: the issue's targets instead");
   CLI11_PARSE(app, argc, argv);
