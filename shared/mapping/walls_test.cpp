@@ -178,6 +178,79 @@ TEST(WallsTest, BeamsFitTheFacesOffTheGridAndTellTheirTypes) {
   }
 }
 
+// The map holds a glass pane as free (the beams that pass clear its cells):
+// the beam ends make it a surface again, and the pane is found and typed.
+TEST(WallsTest, AGlassPaneTheMapHoldsAsFreeIsFoundFromTheBeamEnds) {
+  const Room room;
+  const RemissionModel model;
+  std::mt19937_64 rng(11);
+  std::vector<LaserScan> scans;
+  std::vector<Pose2> poses;
+  for (int k = 0; k < 12; ++k) {
+    poses.emplace_back(1.2 + 0.3 * k, 1.4 + 0.15 * (k % 5), 0.5 * k);
+    scans.push_back(room.Scan(poses.back(), model, rng));
+  }
+  std::vector<WallScan> views;
+  for (size_t k = 0; k < scans.size(); ++k) {
+    views.push_back(WallScan{static_cast<int>(k % 3), poses[k], &scans[k]});
+  }
+  Grid2D<uint8_t> map = MapOf(6.0, 4.5, [&](const Eigen::Vector2d& p) { return room.Inside(p); });
+  for (int j = 0; j < map.height(); ++j) {
+    for (int i = 0; i < map.width(); ++i) {
+      const Eigen::Vector2d c = map.limits().CellCenter(CellIndex(i, j));
+      if (c.x() > room.x1 - 0.03 && c.y() > room.y0 + 0.1 && c.y() < room.y1 - 0.1) {
+        map.at(i, j) = 12;  // As the station's map holds a pane: mostly free.
+      }
+    }
+  }
+  const Eigen::Vector2d a(room.x1, room.y0), b(room.x1, room.y1);
+  WallOptions map_only;
+  map_only.min_surface_hits = 0;
+  auto without = ExtractWalls(map, views, map_only);
+  ASSERT_THAT(without, IsOk());
+  EXPECT_EQ(Near(without->walls, a, b, 0.15), nullptr) << "the map alone has no pane";
+  auto result = ExtractWalls(map, views);
+  ASSERT_THAT(result, IsOk());
+  const Wall* w = Near(result->walls, a, b, 0.15);
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->type, "glass");
+  EXPECT_NEAR(w->normal.x(), -1.0, 0.01);
+  EXPECT_LT(std::abs(w->a.x() - room.x1), 0.01);
+  EXPECT_LT(std::abs(w->b.x() - room.x1), 0.01);
+  // One face, not one per layer of beam ends.
+  int facing_west = 0;
+  for (const Wall& x : result->walls) {
+    if (x.normal.x() < -0.9 && x.a.x() > room.x1 - 0.2) ++facing_west;
+  }
+  EXPECT_EQ(facing_west, 1);
+}
+
+// A cabinet against a wall: its front and sides are not walls, the wall
+// beside it is.
+TEST(WallsTest, FurnitureAgainstAWallIsNotAWall) {
+  // Room [0.5, 5.5] x [0.5, 4.0], a 1.0 x 0.5 m cabinet on its north wall.
+  const auto inside = [](const Eigen::Vector2d& p) {
+    const bool room = p.x() > 0.5 && p.x() < 5.5 && p.y() > 0.5 && p.y() < 4.0;
+    const bool cabinet = p.x() > 2.0 && p.x() < 3.0 && p.y() > 3.5;
+    return room && !cabinet;
+  };
+  auto result = ExtractWalls(MapOf(6.0, 4.5, inside), {});
+  ASSERT_THAT(result, IsOk());
+  for (const Wall& w : result->walls) {
+    const Eigen::Vector2d m = 0.5 * (w.a + w.b);
+    EXPECT_FALSE(m.x() > 1.9 && m.x() < 3.1 && m.y() > 3.4 && m.y() < 3.9)
+        << "a cabinet face at " << m.transpose();
+  }
+  // The north wall either side of it is still there.
+  EXPECT_NE(Near(result->walls, {2.0, 4.0}, {0.5, 4.0}, 0.1), nullptr);
+  EXPECT_NE(Near(result->walls, {5.5, 4.0}, {3.0, 4.0}, 0.1), nullptr);
+  WallOptions off;
+  off.furniture_max_length = 0;
+  auto kept = ExtractWalls(MapOf(6.0, 4.5, inside), {}, off);
+  ASSERT_THAT(kept, IsOk());
+  EXPECT_GT(kept->walls.size(), result->walls.size());
+}
+
 TEST(WallsTest, BadOptionsAndNullScansAreNamed) {
   const Grid2D<uint8_t> map(MapLimits(kRes, Eigen::Vector2d::Zero(), 10, 10), 0);
   WallOptions o;
