@@ -1,6 +1,10 @@
 // Walls with location and type (issue 15 §2, paper §I: "location and type of
 // walls"), from the mission's occupancy map and the keyframes that saw them.
 //
+// 0. Surfaces from the beam ends: cells where enough beams end (and a fair
+//    share of the ends around them) are obstacles whatever the map says —
+//    the map holds a glass pane as free, since the beams that pass clear it;
+//    gaps of up to two cells across them are closed (a morphological closing).
 // 1. Boundary points: the midpoint of every edge between an obstacle cell and
 //    a free 4-neighbour, with the edge's normal into free space; each point's
 //    local normal is the PCA normal of its neighbours within a radius.
@@ -23,7 +27,11 @@
 //    shared/core/wall_types.h, and the glass signature: the share of beams
 //    that cross the segment's inner part and end beyond it (a pane lets part
 //    of them through) or the weak returns. A confidence from the support, the
-//    fit and the margin of the class decision. docs/walls.md.
+//    fit and the margin of the class decision.
+// 5. Views merged (a segment on a better-supported one's line goes) and
+//    furniture against a wall dropped by its shape: a short face with a
+//    longer face of the same facing just behind it, and its sides.
+//    docs/walls.md "Extraction".
 //
 // Pure: no I/O, no clock, deterministic for given inputs and options.
 #ifndef CARTOMATIC_SHARED_MAPPING_WALLS_H_
