@@ -1,6 +1,10 @@
 // Walls with location and type (issue 15 §2, paper §I: "location and type of
 // walls"), from the mission's occupancy map and the keyframes that saw them.
 //
+// 0. Surfaces from the beam ends: cells where enough beams end (and a fair
+//    share of the ends around them) are obstacles whatever the map says —
+//    the map holds a glass pane as free, since the beams that pass clear it;
+//    gaps of up to two cells across them are closed (a morphological closing).
 // 1. Boundary points: the midpoint of every edge between an obstacle cell and
 //    a free 4-neighbour, with the edge's normal into free space; each point's
 //    local normal is the PCA normal of its neighbours within a radius.
@@ -23,7 +27,11 @@
 //    shared/core/wall_types.h, and the glass signature: the share of beams
 //    that cross the segment's inner part and end beyond it (a pane lets part
 //    of them through) or the weak returns. A confidence from the support, the
-//    fit and the margin of the class decision. docs/walls.md.
+//    fit and the margin of the class decision.
+// 5. Views merged (a segment on a better-supported one's line goes) and
+//    furniture against a wall dropped by its shape: a short face with a
+//    longer face of the same facing just behind it, and its sides.
+//    docs/walls.md "Extraction".
 //
 // Pure: no I/O, no clock, deterministic for given inputs and options.
 #ifndef CARTOMATIC_SHARED_MAPPING_WALLS_H_
@@ -54,6 +62,12 @@ struct WallOptions {
   // The map: 0..100 occupancy percent, kUnknownCell (255) unknown.
   int occupied_percent = 50;  // Cells at or above: obstacles.
   int free_percent = 25;      // Cells at or below: free.
+  // Cells where at least this many beams end are obstacles whatever the map
+  // says (glass: the beams that pass clear the pane's cell); 0: the map only.
+  // and hold at least surface_share of the most ends any 4-neighbour holds
+  // (not the cells that range noise reaches in front of a face).
+  int min_surface_hits = 5;
+  double surface_share = 0.15;
   // Segment extraction (distances in map cells where marked).
   double normal_radius_cells = 2.5;  // Neighbourhood of the local PCA normal.
   double inlier_cells = 0.8;         // Point-to-line distance of a RANSAC inlier.
@@ -63,6 +77,18 @@ struct WallOptions {
   int min_points = 8;                // Boundary points of a segment.
   double min_length = 0.4;           // Shorter segments are dropped (m).
   uint64_t seed = 1;                 // RANSAC sampling.
+  // Merging views: a segment within this of a better-supported one's line,
+  // half of it overlapping, facing the same way, is a duplicate (m, rad).
+  double duplicate_offset = 0.05;
+  double duplicate_angle = 0.15;
+  // Furniture against a wall: a face no longer than furniture_max_length with
+  // a face of the same facing furniture_min_depth..max_depth behind it whose
+  // extent ends within furniture_end_gap of its own is an object's front, and
+  // faces across it (no longer than max_depth) from its ends its sides. 0: off.
+  double furniture_max_length = 2.0;
+  double furniture_min_depth = 0.15;
+  double furniture_max_depth = 1.2;
+  double furniture_end_gap = 0.3;
   // Beam fit.
   double beam_tolerance = 0.08;  // Endpoint-to-line distance of a fit's beam (m).
   double range_sigma = 0.01;     // Beam range noise (m), for the weights.
