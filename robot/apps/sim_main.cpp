@@ -18,7 +18,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <thread>
 
 #include "robot/apps/map_loading.h"
@@ -32,6 +31,7 @@
 #include "shared/core/exit_codes.h"
 #include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
+#include "shared/io/image_codec.h"
 #include "shared/process/shutdown_signal.h"
 
 namespace cartomatic::apps {
@@ -165,13 +165,10 @@ int RunWander(const WanderFlags& flags) {
   render.path_thickness = 2;
   const cv::Mat image = sim::RenderWorld(sim.world(), paths, finals, render);
   const std::string png = flags.out + "/world.png";
-  std::vector<uchar> bytes;
-  if (!cv::imencode(".png", image, bytes)) return Fail(InternalError("cannot encode " + png));
-  if (Status s = io::WriteFileAtomically(
-          png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-      !s.ok()) {
-    return Fail(s);
-  }
+  const Result<std::string> bytes = io::EncodePng8(image.cols, image.rows, image.channels(),
+                                                   image.data, image.step[0], io::PixelOrder::kBgr);
+  if (!bytes.ok()) return Fail(bytes.status().WithContext("encoding " + png));
+  if (Status s = io::WriteFileAtomically(png, *bytes); !s.ok()) return Fail(s);
   const nlohmann::json summary = {
       {"world", source},
       {"robots", robots},

@@ -8,7 +8,7 @@ cartomatic_library(cartomatic_perception LAYER algorithm
     calibration_json.cpp
     object_detection.cpp
     object_classifier.cpp
-  PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS cartomatic_core opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME perception_plane_fit_test SOURCES plane_fit_test.cpp DEPS cartomatic_perception)
 add_unit_test(NAME perception_line_fit_test SOURCES line_fit_test.cpp DEPS cartomatic_perception)

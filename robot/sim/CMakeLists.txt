@@ -17,7 +17,7 @@ cartomatic_library(cartomatic_sim LAYER algorithm
     rgbd_camera.cpp
     scenario_3d.cpp
     calibration_sequence.cpp
-  PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS cartomatic_core opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
 
 add_unit_test(NAME sim_geometry_test SOURCES geometry_test.cpp DEPS cartomatic_sim)
 add_unit_test(NAME sim_world_test SOURCES world_test.cpp DEPS cartomatic_sim)

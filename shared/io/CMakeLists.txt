@@ -2,6 +2,9 @@
 # maps, CARMEN and Paris Mines SLAM logs, PLY point clouds, g2o pose graphs, the robots'
 # keyframe journal.
 find_package(ZLIB REQUIRED)
+# Issue 17 §2: PNG through libpng (Debian libpng-dev), not OpenCV's imgcodecs,
+# whose GDAL/HDF5 dependencies cost every command ~0.2 s at start-up.
+find_package(PNG REQUIRED)
 
 cartomatic_library(cartomatic_io LAYER adapter
   SOURCES
@@ -20,8 +23,9 @@ cartomatic_library(cartomatic_io LAYER adapter
     keyframe_journal.cpp
     mcap_writer.cpp
     rgb_png.cpp  # Issue 16 §4.
+    image_codec.cpp  # Issue 17 §2.
   PUBLIC_DEPS cartomatic_core cartomatic_mapping
-  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp ZLIB::ZLIB)
+  PRIVATE_DEPS opencv_core opencv_imgproc PNG::PNG yaml-cpp ZLIB::ZLIB)
 # Issue 19 §2: MCAP chunks compressed with zstd when Debian's libzstd-dev is
 # installed (deploy installs it); without it the writer offers no compression.
 find_path(CARTOMATIC_ZSTD_INCLUDE zstd.h)
@@ -57,3 +61,6 @@ add_unit_test(NAME io_keyframe_journal_test SOURCES keyframe_journal_test.cpp DE
 add_unit_test(NAME io_mcap_writer_test SOURCES mcap_writer_test.cpp DEPS cartomatic_io ZLIB::ZLIB)
 add_unit_test(NAME io_rgb_png_test SOURCES rgb_png_test.cpp
   DEPS cartomatic_io opencv_core opencv_imgcodecs)  # Issue 16 §4.
+# Issue 17 §2: libpng's decoding and encoding checked against OpenCV's.
+add_unit_test(NAME io_image_codec_test SOURCES image_codec_test.cpp
+  DEPS cartomatic_io opencv_core opencv_imgcodecs)

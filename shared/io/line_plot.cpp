@@ -5,10 +5,10 @@
 #include <cstdio>
 #include <limits>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "shared/io/file_util.h"
+#include "shared/io/image_codec.h"
 
 namespace cartomatic::io {
 namespace {
@@ -262,9 +262,11 @@ Result<std::vector<uint8_t>> RenderLinePlotPng(std::span<const PlotSeries> serie
     }
   }
 
-  std::vector<uint8_t> png;
-  if (!cv::imencode(".png", img, png)) return InternalError("PNG encoding of the plot failed");
-  return png;
+  CARTO_CHECK(img.type() == CV_8UC3);
+  Result<std::string> png =
+      EncodePng8(img.cols, img.rows, 3, img.data, img.step[0], PixelOrder::kBgr);
+  if (!png.ok()) return png.status().WithContext("the plot");
+  return std::vector<uint8_t>(png->begin(), png->end());
 }
 
 Status WriteLinePlotPng(const std::string& path, std::span<const PlotSeries> series,

@@ -1,9 +1,6 @@
 #include "shared/io/rgb_png.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <vector>
+#include "shared/io/image_codec.h"
 
 namespace cartomatic::io {
 
@@ -18,16 +15,8 @@ Result<std::string> EncodeRgbPng(const RgbThumbnail& image) {
                                 std::to_string(image.width) + " x " + std::to_string(image.height) +
                                 " RGB image, expected " + std::to_string(expected));
   }
-  const cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.rgb.data()));
-  cv::Mat bgr;
-  std::vector<uchar> png;
-  try {
-    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    if (!cv::imencode(".png", bgr, png)) return InternalError("PNG encoding failed");
-  } catch (const cv::Exception& e) {
-    return InternalError(std::string("PNG encoding failed: ") + e.what());
-  }
-  return std::string(reinterpret_cast<const char*>(png.data()), png.size());
+  return EncodePng8(image.width, image.height, 3, image.rgb.data(),
+                    static_cast<size_t>(image.width) * 3);
 }
 
 }  // namespace cartomatic::io

@@ -1,5 +1,5 @@
 // A small RGB8 image (shared/core/objects.h RgbThumbnail: an object's crop)
-// as a PNG file in memory (OpenCV's encoder), for objects/<id>.png in the
+// as a PNG file in memory (libpng, shared/io/image_codec.h), for objects/<id>.png in the
 // mission's downloads (issue 16 §4).
 #ifndef CARTOMATIC_SHARED_IO_RGB_PNG_H_
 #define CARTOMATIC_SHARED_IO_RGB_PNG_H_

@@ -9,13 +9,12 @@
 #include <cerrno>
 #include <cmath>
 #include <filesystem>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <vector>
 
 #include "shared/core/map_tiles.h"
 #include "shared/io/file_util.h"
+#include "shared/io/image_codec.h"
 #include "shared/io/text_fields.h"
 
 namespace cartomatic::io {
@@ -313,15 +312,14 @@ struct PixelReader {
   double max_value = 255.0;
 };
 
-template <typename T>
-void Convert(const cv::Mat& image, const PixelReader& reader, const RosMapMetadata& meta,
+void Convert(const DecodedImage& image, const PixelReader& reader, const RosMapMetadata& meta,
              Grid2D<uint8_t>* grid) {
-  const int channels = image.channels();
+  const int channels = image.channels;
   const double range = meta.occupied_thresh - meta.free_thresh;
-  for (int row = 0; row < image.rows; ++row) {
-    const T* pixel = image.ptr<T>(row);
-    const int j = image.rows - 1 - row;  // Row 0 is the top of the map.
-    for (int i = 0; i < image.cols; ++i, pixel += channels) {
+  for (int row = 0; row < image.height; ++row) {
+    const uint16_t* pixel = image.row(row);
+    const int j = image.height - 1 - row;  // Row 0 is the top of the map.
+    for (int i = 0; i < image.width; ++i, pixel += channels) {
       double sum = 0.0;
       for (int c = 0; c < reader.color_channels; ++c) sum += pixel[c];
       double shade = sum / reader.color_channels;  // In [0, max_value].
@@ -353,23 +351,24 @@ Result<Grid2D<uint8_t>> DecodeOccupancy(const std::string& path, const RosMapMet
   if (!header.ok()) return header.status();
   if (header->has_value()) CARTO_RETURN_IF_ERROR(CheckSize(**header, options, path));
 
-  cv::Mat image;
-  try {
-    image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    return DataLossError(path + ": cannot decode the image: " + e.what());
-  }
-  if (image.empty()) {
-    return DataLossError(path + ": cannot decode the image (corrupt or unsupported format)");
-  }
-  if (header->has_value() && (image.cols != (*header)->width || image.rows != (*header)->height)) {
+  const Result<std::string> bytes = ReadFileToString(path, options.max_image_file_bytes);
+  if (!bytes.ok()) return bytes.status();
+  DecodeLimits decode_limits;
+  decode_limits.max_pixels = options.max_cells;
+  decode_limits.max_decoded_bytes = options.max_decoded_bytes;
+  const Result<DecodedImage> decoded = DecodeImage(*bytes, path, decode_limits);
+  if (!decoded.ok()) return decoded.status();
+  const DecodedImage& image = *decoded;
+  if (header->has_value() &&
+      (image.width != (*header)->width || image.height != (*header)->height)) {
     return DataLossError(path + ": decoded size differs from the header");
   }
   CARTO_RETURN_IF_ERROR(CheckSize(
-      ImageSize{image.cols, image.rows, static_cast<int64_t>(image.elemSize())}, options, path));
+      ImageSize{image.width, image.height, int64_t{image.channels} * (image.bit_depth / 8)},
+      options, path));
 
   PixelReader reader;
-  switch (image.channels()) {
+  switch (image.channels) {
     case 1:
       reader = {1, -1};
       break;
@@ -381,24 +380,17 @@ Result<Grid2D<uint8_t>> DecodeOccupancy(const std::string& path, const RosMapMet
       break;
     case 4:
       reader = {3, 3};
-      break;  // BGRA.
+      break;  // RGBA.
     default:
-      return DataLossError(path + ": unsupported image with " + std::to_string(image.channels()) +
+      return DataLossError(path + ": unsupported image with " + std::to_string(image.channels) +
                            " channels");
   }
   const Result<MapLimits> limits = MapLimits::Create(meta.resolution, meta.origin.head<2>(),
-                                                     image.cols, image.rows, options.max_cells);
+                                                     image.width, image.height, options.max_cells);
   if (!limits.ok()) return limits.status().WithContext(path);
   Grid2D<uint8_t> grid(*limits, kUnknownCell);
-  if (image.depth() == CV_8U) {
-    reader.max_value = 255.0;
-    Convert<uint8_t>(image, reader, meta, &grid);
-  } else if (image.depth() == CV_16U) {
-    reader.max_value = 65535.0;
-    Convert<uint16_t>(image, reader, meta, &grid);
-  } else {
-    return DataLossError(path + ": unsupported pixel depth (only 8 and 16 bit images)");
-  }
+  reader.max_value = image.max_value();
+  Convert(image, reader, meta, &grid);
   return grid;
 }
 
@@ -407,16 +399,17 @@ Result<Grid2D<uint8_t>> DecodeOccupancy(const std::string& path, const RosMapMet
 
 // The gray image, row 0 at the top; kInvalidArgument on values that are neither
 // a percent nor kUnknownCell.
-Result<cv::Mat> ToGray(const Grid2D<uint8_t>& occupancy, const WriteOptions& options) {
+Result<std::vector<uint8_t>> ToGray(const Grid2D<uint8_t>& occupancy, const WriteOptions& options) {
   CARTO_CHECK(0 <= options.free_max_percent &&
               options.free_max_percent < options.occupied_min_percent &&
               options.occupied_min_percent <= 100);
   if (occupancy.width() <= 0 || occupancy.height() <= 0) {
     return InvalidArgumentError("cannot write an empty map");
   }
-  cv::Mat gray(occupancy.height(), occupancy.width(), CV_8UC1);
+  std::vector<uint8_t> gray(static_cast<size_t>(occupancy.width()) * occupancy.height());
   for (int j = 0; j < occupancy.height(); ++j) {
-    uint8_t* out = gray.ptr<uint8_t>(occupancy.height() - 1 - j);
+    uint8_t* out =
+        gray.data() + static_cast<size_t>(occupancy.height() - 1 - j) * occupancy.width();
     for (int i = 0; i < occupancy.width(); ++i) {
       const uint8_t v = occupancy.at(i, j);
       if (v == kUnknownCell) {
@@ -485,15 +478,16 @@ Result<EncodedRosMap> EncodeRosMap(const std::string& basename, const Grid2D<uin
     return InvalidArgumentError("map basename '" + basename +
                                 "' must be a non-empty file name without '/'");
   }
-  const Result<cv::Mat> gray = ToGray(occupancy, options);
+  const Result<std::vector<uint8_t>> gray = ToGray(occupancy, options);
   if (!gray.ok()) return gray.status().WithContext("writing map " + basename);
 
   EncodedRosMap out;
   const std::string pgm_name = basename + ".pgm";
   out.pgm = StrCat({"P5\n# CREATOR: cartomatic WriteRosMap ",
                     FormatDouble(occupancy.limits().resolution()), " m/pix\n",
-                    std::to_string(gray->cols), " ", std::to_string(gray->rows), "\n255\n"});
-  out.pgm.append(reinterpret_cast<const char*>(gray->data), gray->total());
+                    std::to_string(occupancy.width()), " ", std::to_string(occupancy.height()),
+                    "\n255\n"});
+  out.pgm.append(reinterpret_cast<const char*>(gray->data()), gray->size());
 
   const Eigen::Vector2d& origin = occupancy.limits().origin();
   out.yaml = StrCat({"image: ", YamlQuoted(pgm_name),
@@ -513,15 +507,10 @@ Status WriteRosMap(const std::string& dir, const std::string& basename,
 }
 
 Result<std::string> EncodePng(const Grid2D<uint8_t>& occupancy, const WriteOptions& options) {
-  const Result<cv::Mat> gray = ToGray(occupancy, options);
+  const Result<std::vector<uint8_t>> gray = ToGray(occupancy, options);
   if (!gray.ok()) return gray.status();
-  std::vector<uchar> png;
-  try {
-    if (!cv::imencode(".png", *gray, png)) return InternalError("PNG encoding failed");
-  } catch (const cv::Exception& e) {
-    return InternalError(std::string("PNG encoding failed: ") + e.what());
-  }
-  return std::string(reinterpret_cast<const char*>(png.data()), png.size());
+  return EncodePng8(occupancy.width(), occupancy.height(), 1, gray->data(),
+                    static_cast<size_t>(occupancy.width()));
 }
 
 Status WritePng(const std::string& path, const Grid2D<uint8_t>& occupancy,

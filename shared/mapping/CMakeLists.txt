@@ -45,7 +45,7 @@ add_unit_test(NAME mapping_color_map3d_test SOURCES color_map3d_test.cpp DEPS ca
 # OpenCV's image processing, which the rest of the mapping does not.
 cartomatic_library(cartomatic_topology LAYER algorithm
   SOURCES topology.cpp
-  PUBLIC_DEPS cartomatic_core ${OpenCV_LIBS})
+  PUBLIC_DEPS cartomatic_core opencv_core opencv_imgproc)
 add_unit_test(NAME mapping_topology_test SOURCES topology_test.cpp DEPS cartomatic_topology)
 # Issue 15 §2: walls with location and type.
 add_unit_test(NAME mapping_walls_test SOURCES walls_test.cpp DEPS cartomatic_mapping)
