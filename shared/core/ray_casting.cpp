@@ -6,6 +6,11 @@
 #include <cstdlib>
 #include <limits>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define CARTOMATIC_RAY_AVX2 1
+#endif
+
 #include "shared/core/distance_map.h"
 
 namespace cartomatic {
@@ -213,6 +218,243 @@ RayHit RayCaster::Cast(const Eigen::Vector2d& origin, double angle, double max_r
   return Trace<true>(start, MakeBeam(start, angle, max_range), max_range);
 }
 
+#ifdef CARTOMATIC_RAY_AVX2
+namespace {
+
+// The four lanes' inputs and outputs, in plain arrays.
+struct FourLanes {
+  double grid[2];  // Origin, grid coordinates.
+  int cell[2];     // Origin cell.
+  double dir[2][4];
+  double inv[2][4];
+  int last[2][4];
+};
+struct FourLanesEnd {
+  int hit[4];  // -1: stopped in a wall cell, 0: reached the end point.
+  int cell[2][4];
+};
+
+}  // namespace
+
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace {
+
+// Lambdas do not inherit the target pragma in GCC 12, hence these helpers.
+inline __m128i To32(__m256d m) {
+  const __m256i perm = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+  return _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(m), perm));
+}
+inline __m256d To64(__m128i m) { return _mm256_castsi256_pd(_mm256_cvtepi32_epi64(m)); }
+
+// One axis of the traversal in four lanes.
+struct AxisLanes {
+  __m256d g0;    // Grid coordinate of the origin.
+  __m256d dir;   // Direction component.
+  __m256d inv;   // 1 / dir, 0 where dir is 0.
+  __m128i last;  // The end cell's coordinate.
+  __m128i step;  // +-1.
+  __m128i exit;  // 1 going up, 0 going down.
+
+  // Trace's t_exit: (edge - g0) * inv, the same two operations.
+  __m256d Exit(__m128i cell) const {
+    return _mm256_mul_pd(_mm256_sub_pd(_mm256_cvtepi32_pd(_mm_add_epi32(cell, exit)), g0), inv);
+  }
+  // remaining > 0 ? Exit(cell) : inf.
+  __m256d Next(__m128i cell, __m128i remaining) const {
+    return _mm256_blendv_pd(_mm256_set1_pd(kInf), Exit(cell),
+                            To64(_mm_cmpgt_epi32(remaining, _mm_setzero_si128())));
+  }
+  // Trace's jump on this axis for the `moving` lanes: the first cell whose
+  // exit parameter is >= t, or the last one, from a truncated guess clamped to
+  // [cell, last] and corrected forwards then backwards.
+  __m128i Land(__m128i cell, __m256d t, __m128i moving) const {
+    __m128i col = _mm256_cvttpd_epi32(_mm256_add_pd(g0, _mm256_mul_pd(t, dir)));
+    const __m128i lo = _mm_min_epi32(cell, last);
+    const __m128i hi = _mm_max_epi32(cell, last);
+    col = _mm_blendv_epi8(cell, _mm_min_epi32(_mm_max_epi32(col, lo), hi), moving);
+    for (;;) {
+      const __m128i more =
+          _mm_andnot_si128(_mm_cmpeq_epi32(col, last),
+                           _mm_and_si128(moving, To32(_mm256_cmp_pd(Exit(col), t, _CMP_LT_OQ))));
+      if (_mm_testz_si128(more, more)) break;
+      col = _mm_add_epi32(col, _mm_and_si128(more, step));
+    }
+    for (;;) {
+      const __m128i back = _mm_sub_epi32(col, step);
+      const __m128i less =
+          _mm_andnot_si128(_mm_cmpeq_epi32(col, cell),
+                           _mm_and_si128(moving, To32(_mm256_cmp_pd(Exit(back), t, _CMP_GE_OQ))));
+      if (_mm_testz_si128(less, less)) break;
+      col = _mm_blendv_epi8(col, back, less);
+    }
+    return col;
+  }
+};
+
+AxisLanes MakeAxis(double g0, const double dir[4], const double inv[4], const int last[4]) {
+  AxisLanes a;
+  a.g0 = _mm256_set1_pd(g0);
+  a.dir = _mm256_loadu_pd(dir);
+  a.inv = _mm256_loadu_pd(inv);
+  a.last = _mm_loadu_si128(reinterpret_cast<const __m128i*>(last));
+  const __m128i one = _mm_set1_epi32(1);
+  a.exit = _mm_and_si128(To32(_mm256_cmp_pd(a.dir, _mm256_setzero_pd(), _CMP_GT_OQ)), one);
+  a.step = _mm_sub_epi32(_mm_add_epi32(a.exit, a.exit), one);  // dir > 0 ? 1 : -1.
+  return a;
+}
+
+// Four beams of Trace<true> in lock step (issue 17 §2). Every lane evaluates
+// the same expressions as the scalar code, in the same IEEE double operations
+// (int -> double conversions are exact, (edge - g0) * inv is one subtraction
+// and one multiplication, no FMA: the target is "avx2" only), and takes the
+// branch the scalar code would take, as a mask: so each lane visits the same
+// cells and ends in the same cell (RayCaster::TraceFour turns that into the
+// range with the scalar formula). Lanes that are done keep their state until
+// all four are. No Eigen or other inline templates in here: compiled for AVX2,
+// they could be picked by the linker for the whole program.
+struct LaneState {
+  AxisLanes ax, ay;
+  __m128i cx, cy, remaining_x, remaining_y;
+  __m256d t_x, t_y;
+  __m128i active, hit;
+};
+
+LaneState StartLanes(const FourLanes& in) {
+  LaneState s;
+  s.ax = MakeAxis(in.grid[0], in.dir[0], in.inv[0], in.last[0]);
+  s.ay = MakeAxis(in.grid[1], in.dir[1], in.inv[1], in.last[1]);
+  s.cx = _mm_set1_epi32(in.cell[0]);
+  s.cy = _mm_set1_epi32(in.cell[1]);
+  s.remaining_x = _mm_abs_epi32(_mm_sub_epi32(s.ax.last, s.cx));
+  s.remaining_y = _mm_abs_epi32(_mm_sub_epi32(s.ay.last, s.cy));
+  s.t_x = s.ax.Next(s.cx, s.remaining_x);
+  s.t_y = s.ay.Next(s.cy, s.remaining_y);
+  s.active = _mm_set1_epi32(-1);
+  s.hit = _mm_setzero_si128();
+  return s;
+}
+
+// One iteration of Trace's loop in every lane; false once all lanes are done.
+__attribute__((always_inline)) inline bool Advance(LaneState& s, const uint8_t* clearance,
+                                                   __m128i stride) {
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i one = _mm_set1_epi32(1);
+  const __m128i index =
+      _mm_add_epi32(_mm_mullo_epi32(_mm_add_epi32(s.cy, one), stride), _mm_add_epi32(s.cx, one));
+  // Four scalar loads: faster than vpgatherdd on this machine's AMD cores.
+  const __m128i code = _mm_setr_epi32(
+      clearance[_mm_cvtsi128_si32(index)], clearance[_mm_extract_epi32(index, 1)],
+      clearance[_mm_extract_epi32(index, 2)], clearance[_mm_extract_epi32(index, 3)]);
+  const __m128i wall = _mm_and_si128(s.active, _mm_cmpeq_epi32(code, zero));
+  s.hit = _mm_or_si128(s.hit, wall);
+  s.active = _mm_andnot_si128(wall, s.active);
+  // No step left: a miss.
+  s.active = _mm_andnot_si128(_mm_cmpeq_epi32(_mm_add_epi32(s.remaining_x, s.remaining_y), zero),
+                              s.active);
+  if (_mm_testz_si128(s.active, s.active)) return false;
+  const __m128i jump =
+      _mm_and_si128(s.active, _mm_cmpgt_epi32(code, _mm_set1_epi32(kMinJumpCode - 1)));
+  const __m128i step = _mm_andnot_si128(jump, s.active);
+  if (!_mm_testz_si128(jump, jump)) {
+    const __m256d t = _mm256_add_pd(
+        _mm256_min_pd(s.t_x, s.t_y),
+        _mm256_mul_pd(_mm256_cvtepi32_pd(_mm_sub_epi32(code, one)), _mm256_set1_pd(kCellsPerCode)));
+    const __m128i move_x = _mm_and_si128(jump, _mm_cmpgt_epi32(s.remaining_x, zero));
+    const __m128i move_y = _mm_and_si128(jump, _mm_cmpgt_epi32(s.remaining_y, zero));
+    s.cx = _mm_blendv_epi8(s.cx, s.ax.Land(s.cx, t, move_x), move_x);
+    s.cy = _mm_blendv_epi8(s.cy, s.ay.Land(s.cy, t, move_y), move_y);
+    const __m128i rem_x = _mm_abs_epi32(_mm_sub_epi32(s.ax.last, s.cx));
+    const __m128i rem_y = _mm_abs_epi32(_mm_sub_epi32(s.ay.last, s.cy));
+    s.t_x = _mm256_blendv_pd(s.t_x, s.ax.Next(s.cx, rem_x), To64(move_x));
+    s.t_y = _mm256_blendv_pd(s.t_y, s.ay.Next(s.cy, rem_y), To64(move_y));
+    s.remaining_x = _mm_blendv_epi8(s.remaining_x, rem_x, move_x);
+    s.remaining_y = _mm_blendv_epi8(s.remaining_y, rem_y, move_y);
+  }
+  if (!_mm_testz_si128(step, step)) {
+    // Ties go to y.
+    const __m128i x_first = To32(_mm256_cmp_pd(s.t_x, s.t_y, _CMP_LT_OQ));
+    const __m128i sx = _mm_and_si128(step, x_first);
+    const __m128i sy = _mm_andnot_si128(x_first, step);
+    s.cx = _mm_add_epi32(s.cx, _mm_and_si128(sx, s.ax.step));
+    s.cy = _mm_add_epi32(s.cy, _mm_and_si128(sy, s.ay.step));
+    s.remaining_x = _mm_add_epi32(s.remaining_x, sx);  // sx is -1 where stepping.
+    s.remaining_y = _mm_add_epi32(s.remaining_y, sy);
+    s.t_x = _mm256_blendv_pd(s.t_x, s.ax.Next(s.cx, s.remaining_x), To64(sx));
+    s.t_y = _mm256_blendv_pd(s.t_y, s.ay.Next(s.cy, s.remaining_y), To64(sy));
+  }
+  return true;
+}
+
+void Finish(const LaneState& s, FourLanesEnd* out) {
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out->hit), s.hit);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out->cell[0]), s.cx);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out->cell[1]), s.cy);
+}
+
+// Two groups of four, interleaved so that one group's loads and compares
+// overlap the other's.
+void TraceEightLanes(const FourLanes in[2], const uint8_t* clearance, int stride_cells,
+                     FourLanesEnd out[2]) {
+  const __m128i stride = _mm_set1_epi32(stride_cells);
+  LaneState a = StartLanes(in[0]);
+  LaneState b = StartLanes(in[1]);
+  bool more_a = true, more_b = true;
+  while (more_a && more_b) {
+    more_a = Advance(a, clearance, stride);
+    more_b = Advance(b, clearance, stride);
+  }
+  while (more_a) more_a = Advance(a, clearance, stride);
+  while (more_b) more_b = Advance(b, clearance, stride);
+  Finish(a, &out[0]);
+  Finish(b, &out[1]);
+}
+
+}  // namespace
+#pragma GCC pop_options
+
+void RayCaster::TraceEight(const RayStart& start, const Beam* beams, double max_range,
+                           float* ranges) const {
+  FourLanes in[2];
+  for (int g = 0; g < 2; ++g) {
+    for (int a = 0; a < 2; ++a) {
+      in[g].grid[a] = start.grid[a];
+      in[g].cell[a] = start.cell[a];
+      for (int k = 0; k < 4; ++k) {
+        in[g].dir[a][k] = beams[4 * g + k].dir[a];
+        in[g].inv[a][k] = beams[4 * g + k].inv[a];
+        in[g].last[a][k] = beams[4 * g + k].last[a];
+      }
+    }
+  }
+  FourLanesEnd out[2];
+  TraceEightLanes(in, clearance_.data(), stride_, out);
+  for (int k = 0; k < 8; ++k) {
+    const FourLanesEnd& end = out[k / 4];
+    if (!end.hit[k % 4]) {
+      ranges[k] = static_cast<float>(max_range);
+      continue;
+    }
+    // The entry distance of Trace.
+    const Eigen::Vector2d& dir = beams[k].dir;
+    const int step_x = dir.x() > 0 ? 1 : -1;
+    const int step_y = dir.y() > 0 ? 1 : -1;
+    const int exit_x = step_x > 0 ? 1 : 0;
+    const int exit_y = step_y > 0 ? 1 : 0;
+    double t = 0.0;
+    if (dir.x() != 0.0) {
+      t = std::max(
+          t, (double(end.cell[0][k % 4] - step_x + exit_x) - start.grid.x()) * beams[k].inv.x());
+    }
+    if (dir.y() != 0.0) {
+      t = std::max(
+          t, (double(end.cell[1][k % 4] - step_y + exit_y) - start.grid.y()) * beams[k].inv.y());
+    }
+    ranges[k] = static_cast<float>(std::min(max_range, t * walls_.limits().resolution()));
+  }
+}
+#endif
+
 void RayCaster::CastScan(const Eigen::Vector2d& origin, double start_angle, double increment,
                          double max_range, std::span<float> ranges) const {
   CARTO_CHECK(max_range >= 0.0);
@@ -230,7 +472,14 @@ void RayCaster::CastScan(const Eigen::Vector2d& origin, double start_angle, doub
     for (size_t k = 0; k < n; ++k) {
       beams[k] = MakeBeam(start, start_angle + (first + k) * increment, max_range);
     }
-    for (size_t k = 0; k < n; ++k) {
+    size_t k = 0;
+#ifdef CARTOMATIC_RAY_AVX2
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    if (avx2) {
+      for (; k + 8 <= n; k += 8) TraceEight(start, &beams[k], max_range, &ranges[first + k]);
+    }
+#endif
+    for (; k < n; ++k) {
       ranges[first + k] = static_cast<float>(Trace<true>(start, beams[k], max_range).range);
     }
   }

@@ -207,6 +207,47 @@ TEST(RayCasterTest, CastMatchesCastExactOnRandomGrids) {
   EXPECT_LT(hits, rays);
 }
 
+// Issue 17 §2: CastScan runs 8 beams at a time in AVX2 lanes (where the CPU
+// has it); each lane must take exactly the scalar decisions, degenerate rays
+// included (axis-aligned and diagonal scans from cell corners and edges).
+TEST(RayCasterTest, CastScanMatchesCastExactOnRandomGrids) {
+  std::mt19937 rng(9);
+  int hits = 0, rays = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const double res = trial % 2 ? 0.05 : 0.25;
+    const Eigen::Vector2d map_origin =
+        trial % 2 ? Eigen::Vector2d(-1.3, 2.7) : Eigen::Vector2d::Zero();
+    const MapLimits limits(res, map_origin, 1 + rng() % 80, 1 + rng() % 80);
+    const RayCaster caster(RandomGrid(rng, limits));
+    const double diag = std::hypot(limits.width(), limits.height()) * res;
+    std::uniform_real_distribution<double> ux(0.0, limits.width());
+    std::uniform_real_distribution<double> uy(0.0, limits.height());
+    std::uniform_real_distribution<double> ua(-kPi, kPi), ur(0.0, 1.5 * diag);
+    for (int scan = 0; scan < 8; ++scan) {
+      Eigen::Vector2d g(ux(rng), uy(rng));
+      double start = ua(rng), increment = 0.0123;
+      if (scan % 2) {  // 37 beams every 22.5°, from a half-cell point.
+        g = (g.array() * 2.0).round() / 2.0;
+        start = -kPi;
+        increment = kPi / 8.0;
+      }
+      const double max_range = std::vector<double>{0.0, ur(rng), ur(rng), 1e6}[scan % 4];
+      const Eigen::Vector2d origin = map_origin + res * g;
+      std::vector<float> ranges(37);
+      caster.CastScan(origin, start, increment, max_range, ranges);
+      for (int k = 0; k < 37; ++k) {
+        const RayHit exact = caster.CastExact(origin, start + k * increment, max_range);
+        ASSERT_EQ(ranges[k], static_cast<float>(exact.range))
+            << "trial " << trial << " scan " << scan << " beam " << k;
+        ++rays;
+        hits += exact.hit;
+      }
+    }
+  }
+  EXPECT_GT(hits, rays / 10);
+  EXPECT_LT(hits, rays);
+}
+
 class HospitalSectionTest : public ::testing::Test {
  protected:
   void SetUp() override {
