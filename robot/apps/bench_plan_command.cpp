@@ -154,6 +154,10 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
                   "Weighted A*: h multiplier (1 = optimal on the lattice)")
       ->check(CLI::Range(1.0, 100.0))
       ->capture_default_str();
+  cmd->add_option("--free-space-table", flags->planner.free_space_table_radius,
+                  "Hybrid-A* obstacle-free cost table radius (lattice cells), 0 = off")
+      ->check(CLI::Range(0, 200))
+      ->capture_default_str();
   cmd->add_option("--penalty-weight", flags->planner.penalty_weight,
                   "Obstacle penalty weight (m), 0 = travel time only")
       ->check(CLI::NonNegativeNumber)

@@ -4,6 +4,7 @@ cartomatic_library(cartomatic_planning LAYER algorithm
     trajectory.cpp
     motion_primitives.cpp
     lattice_planner.cpp
+    free_space_heuristic.cpp  # Issue 17 §2.
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME planning_motion_primitives_test SOURCES motion_primitives_test.cpp

@@ -101,6 +101,10 @@ LatticePlanner::LatticePlanner(const DistanceMap& distance_map,
   CARTO_CHECK(distance_map.max_distance() >= options.inflation_radius);
   CARTO_CHECK(options.penalty_weight >= 0.0 && options.penalty_distance > 0.0);
   if (clock_ == nullptr) clock_ = &own_clock_.emplace();
+  CARTO_CHECK(options.free_space_table_radius >= 0);
+  if (options.free_space_table_radius > 0) {
+    free_space_ = SharedFreeSpaceCostTable(primitives_, options.free_space_table_radius);
+  }
 
   const MapLimits& fine = fine_distance_.limits();
   const double res = options.lattice.resolution;
@@ -282,7 +286,7 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
   }
   const double res = lattice_limits_.resolution();
   const double scale = options_.octile_correction ? 1.0 / kOctileRatio : 1.0;
-  const auto h_of = [&](const CellIndex& c, int speed) -> double {
+  const auto h_of = [&](const CellIndex& c, int heading, int speed) -> double {
     if (heuristic == Heuristic::kNone) return 0.0;
     double distance = res * std::hypot(c.x() - goal_cell->x(), c.y() - goal_cell->y());
     if (heuristic == Heuristic::kWavefront) {
@@ -291,9 +295,13 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
       if (d == Wavefront::kUnreached) d = start_wave;
       distance = std::max(distance, scale * d);
     }
-    return options_.heuristic_weight *
-           MinTravelTime(distance, primitives_.speed(speed), primitives_.top_speed(),
-                         options_.lattice.limits.max_track_acceleration);
+    double seconds = MinTravelTime(distance, primitives_.speed(speed), primitives_.top_speed(),
+                                   options_.lattice.limits.max_track_acceleration);
+    if (free_space_) {
+      seconds = std::max(seconds, free_space_->LowerBound(c.x() - goal_cell->x(),
+                                                          c.y() - goal_cell->y(), heading, speed));
+    }
+    return options_.heuristic_weight * seconds;
   };
 
   // A* over the lattice; states are popped by f, ties to the deeper one.
@@ -309,7 +317,7 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
   const Time search_start = clock_->Now();
   const uint32_t start_node = FindOrAddNode(state_of(*start_cell, start_heading, start_speed));
   nodes_[start_node].g = 0.0;
-  open_.push_back({h_of(*start_cell, start_speed), 0.0, start_node});
+  open_.push_back({h_of(*start_cell, start_heading, start_speed), 0.0, start_node});
   const int64_t time_check_every = 256;
   uint32_t goal_node = kNoNode;
   while (!open_.empty()) {
@@ -363,7 +371,7 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
       child.primitive = id;
       child.closed = false;  // Reopened if the heuristic was not consistent here.
       ++result.stats.generated;
-      open_.push_back({next_g + h_of(next, p.end_speed), next_g, n});
+      open_.push_back({next_g + h_of(next, p.end_heading, p.end_speed), next_g, n});
       std::push_heap(open_.begin(), open_.end(), worse);
     }
   }

@@ -8,11 +8,13 @@
 #define CARTOMATIC_ROBOT_PLANNING_LATTICE_PLANNER_H_
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "robot/planning/free_space_heuristic.h"
 #include "robot/planning/motion_primitives.h"
 #include "robot/planning/trajectory.h"
 #include "shared/core/distance_map.h"
@@ -51,6 +53,11 @@ struct LatticePlannerOptions {
   // admissible heuristic. Off: the paper's distance / top speed, whose cost is
   // within 8.2% of the optimum and which expands far fewer states.
   bool octile_correction = false;
+  // Issue 17 §2: also bound h below by the obstacle-free lattice cost within
+  // this many lattice cells of the goal (free_space_heuristic.h, the Hybrid-A*
+  // table): accounts for heading, speed and braking near the goal. Admissible,
+  // so weight 1 stays optimal. 0 = off (the paper's heuristic alone).
+  int free_space_table_radius = 0;
 };
 
 // Least time (s) to travel `distance` from `speed` and stop, with |dv/dt| <=
@@ -154,7 +161,8 @@ class LatticePlanner {
   const Clock* clock_;
   std::optional<WallClock> own_clock_;
   MotionPrimitiveSet primitives_;
-  Grid2D<float> fine_distance_;  // Metres, the distance map's resolution.
+  std::shared_ptr<const FreeSpaceCostTable> free_space_;  // Null when the option is 0.
+  Grid2D<float> fine_distance_;                           // Metres, the distance map's resolution.
   MapLimits lattice_limits_;
   Grid2D<uint8_t> passable_;       // Centre clear of the inflated obstacles.
   Grid2D<uint8_t> wave_passable_;  // Relaxed by half a cell diagonal for the heuristic.

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "shared/testing/matchers.h"
 
@@ -335,6 +336,74 @@ TEST(LatticePlannerFailureTest, TimeBudgetExceeded) {
   EXPECT_EQ(plan.outcome, PlanOutcome::kBudgetExceeded);
   EXPECT_THAT(plan.status(), StatusIs(StatusCode::kDeadlineExceeded, HasSubstr("time budget")));
   EXPECT_GT(plan.stats.expansions, 0);
+}
+
+// Issue 17 §2: the obstacle-free cost table (free_space_heuristic.h).
+
+TEST(FreeSpaceCostTableTest, IsTheObstacleFreeOptimumNearTheGoalAndALowerBoundEverywhere) {
+  // An open floor: the planner's optimal cost without penalty is the
+  // obstacle-free lattice time, which the table must match (near the goal) or
+  // bound from below (at the window's edge, where the escape cap applies).
+  const DistanceMap map = Floor(8.0, 8.0).Carve(0.1, 0.1, 7.9, 7.9).Distances();
+  LatticePlannerOptions options;
+  options.heuristic_weight = 1.0;
+  options.penalty_weight = 0.0;
+  options.time_budget = std::chrono::hours(1);  // Budgeted in expansions only.
+  LatticePlanner planner(map, options);
+  const FreeSpaceCostTable table = FreeSpaceCostTable::Build(planner.primitives(), 20);
+  const Eigen::Vector2d goal(4.05, 4.05);
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> offset(-20, 20);
+  std::uniform_int_distribution<int> heading(0, kNumHeadings - 1);
+  int exact = 0;
+  for (int n = 0; n < 24; ++n) {
+    const int dx = offset(rng), dy = offset(rng), h = heading(rng);
+    PlanRequest r;
+    r.start = Pose2(goal.x() + 0.1 * dx, goal.y() + 0.1 * dy, HeadingAngle(h));
+    r.goal = goal;
+    const PlanResult plan = planner.Plan(r, Heuristic::kEuclidean);  // Admissible: optimal.
+    ASSERT_TRUE(plan.ok()) << plan.message;
+    const double bound = table.LowerBound(dx, dy, h, 0);
+    EXPECT_LE(bound, plan.cost + 1e-9) << dx << " " << dy << " " << h;
+    exact += std::abs(bound - plan.cost) < 1e-5;
+  }
+  // Near the goal the cap does not bite: most samples are exact.
+  EXPECT_GE(exact, 12);
+  EXPECT_EQ(table.LowerBound(21, 0, 0, 0), 0.0);
+  EXPECT_EQ(table.LowerBound(0, 0, 3, 0), 0.0);
+  EXPECT_GT(table.LowerBound(0, 0, 3, 2), 0.0);  // Moving at top speed: must brake.
+}
+
+TEST(FreeSpaceCostTableTest, ExactSearchFindsTheSameOptimumWithFewerExpansions) {
+  // Sampled problems on the office: weight 1 with the strictly admissible
+  // wavefront heuristic, without and with the table.
+  const DistanceMap map = Office().Distances();
+  LatticePlannerOptions plain;
+  plain.heuristic_weight = 1.0;
+  plain.octile_correction = true;
+  plain.time_budget = std::chrono::hours(1);  // Budgeted in expansions only.
+  LatticePlannerOptions table = plain;
+  table.free_space_table_radius = 30;
+  LatticePlanner before(map, plain);
+  LatticePlanner after(map, table);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(0.5, 7.5), uy(0.5, 4.5), ua(-3.1, 3.1);
+  int64_t expansions_before = 0, expansions_after = 0;
+  int planned = 0;
+  while (planned < 12) {
+    const PlanRequest r = Request(ux(rng), uy(rng), ua(rng), ux(rng), uy(rng));
+    const PlanResult a = before.Plan(r, Heuristic::kWavefront);
+    if (!a.ok()) continue;  // Start or goal in an inflated obstacle.
+    const PlanResult b = after.Plan(r, Heuristic::kWavefront);
+    ASSERT_TRUE(b.ok()) << b.message;
+    EXPECT_NEAR(b.cost, a.cost, 1e-6 * a.cost);
+    expansions_before += a.stats.expansions;
+    expansions_after += b.stats.expansions;
+    ++planned;
+  }
+  // Measured 0.85 of the expansions on this small floor (the table helps
+  // within 3 m of the goal only); bench-plan measures the gain on long paths.
+  EXPECT_LT(expansions_after, expansions_before * 19 / 20);
 }
 
 }  // namespace
