@@ -135,7 +135,9 @@ json MissionJson(const MissionInfo& m) {
               {"coverage", Nullable(m.coverage)},
               {"keyframes", KeyframesJson(m)},
               {"map_optimization", MapOptimizationJson(m)},
-              {"adopted_t", Seconds(m.adopted)}};
+              {"adopted_t", Seconds(m.adopted)},
+              // Issue 14 §4: 0 = no RGB-D (no map3d.ply); null = not known.
+              {"rgbd_keyframes", m.rgbd_keyframes ? json(*m.rgbd_keyframes) : json(nullptr)}};
 }
 
 json MissionsJson(const std::vector<MissionInfo>& missions) {

@@ -39,11 +39,13 @@ MissionInfo Finished() {
 
 // docs/api.md "Mission" and web/src/types.ts `Mission`, byte for byte.
 TEST(JsonViewsTest, MissionIsTheApiMission) {
-  EXPECT_EQ(MissionJson(Finished()).dump(),
-            R"({"adopted_t":null,"coverage":0.5,"created_wall_ms":1797000000000,"elapsed_s":84.25,)"
-            R"("end_reason":"time_limit","ended_t":96.75,"explored_m2":231.5,"id":3,)"
-            R"("keyframes":null,"map_optimization":null,"robots":[0,1,2,3,4],"started_t":12.5,)"
-            R"("state":"finished","strategy":"minpos","time_limit_s":1800.0})");
+  EXPECT_EQ(
+      MissionJson(Finished()).dump(),
+      R"({"adopted_t":null,"coverage":0.5,"created_wall_ms":1797000000000,"elapsed_s":84.25,)"
+      R"("end_reason":"time_limit","ended_t":96.75,"explored_m2":231.5,"id":3,)"
+      R"("keyframes":null,"map_optimization":null,"rgbd_keyframes":null,"robots":[0,1,2,3,4],)"
+      R"("started_t":12.5,)"
+      R"("state":"finished","strategy":"minpos","time_limit_s":1800.0})");
   MissionInfo optimized = Finished();
   MapOptimization o;
   o.keyframes = 2571;
@@ -64,6 +66,9 @@ TEST(JsonViewsTest, MissionIsTheApiMission) {
   MissionInfo adopted = Finished();
   adopted.adopted = Time(microseconds(40250000));  // A station that started late.
   EXPECT_EQ(MissionJson(adopted)["adopted_t"], 40.25);
+  MissionInfo no_rgbd = Finished();  // Issue 14 §4: followed, no RGB-D keyframe.
+  no_rgbd.rgbd_keyframes = 0;
+  EXPECT_EQ(MissionJson(no_rgbd)["rgbd_keyframes"], 0);
   MissionInfo counted = Finished();
   counted.keyframes = {KeyframeCount{0, 12, 12, 0}, KeyframeCount{1, 9, 7, 2}};
   counted.map_keyframes = 19;

@@ -14,6 +14,7 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     station_types.cpp
     store_rows.cpp
     station_graph.cpp
+    pose_corrections.cpp  # Issue 14 §4: a stored mission's best poses.
     station_graph_glue.cpp
     station_map3d.cpp
     station_map3d_glue.cpp

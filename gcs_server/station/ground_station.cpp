@@ -407,9 +407,14 @@ MissionInfo GroundStation::WithElapsed(MissionInfo mission) const {
 }
 
 std::optional<MissionInfo> GroundStation::KnownMission(int64_t id) const {
-  if (live_mission_ && live_mission_->info.id == id) return WithElapsed(live_mission_->info);
-  if (last_ended_ && last_ended_->id == id) return last_ended_;
-  return std::nullopt;
+  std::optional<MissionInfo> known;
+  if (live_mission_ && live_mission_->info.id == id) {
+    known = WithElapsed(live_mission_->info);
+  } else if (last_ended_ && last_ended_->id == id) {
+    known = last_ended_;
+  }
+  if (known) known->rgbd_keyframes = Map3dKeyframesLocked(id).value_or(0);  // Issue 14 §4.
+  return known;
 }
 
 FleetState GroundStation::FleetLocked(Time wall) const {
@@ -442,7 +447,11 @@ Result<std::vector<MissionInfo>> GroundStation::Missions() const {
   if (!missions.ok()) return missions.status();
   std::lock_guard<std::mutex> lock(mu_);
   for (MissionInfo& mission : *missions) {
-    if (std::optional<MissionInfo> known = KnownMission(mission.id)) mission = std::move(*known);
+    if (std::optional<MissionInfo> known = KnownMission(mission.id)) {
+      mission = std::move(*known);
+    } else {
+      mission.rgbd_keyframes = Map3dKeyframesLocked(mission.id);  // Issue 14 §4.
+    }
   }
   return missions;
 }
@@ -452,7 +461,12 @@ Result<MissionInfo> GroundStation::Mission(int64_t id) const {
     std::lock_guard<std::mutex> lock(mu_);
     if (std::optional<MissionInfo> known = KnownMission(id)) return *known;
   }
-  return archive_.Mission(id);
+  Result<MissionInfo> stored = archive_.Mission(id);
+  if (stored.ok()) {
+    std::lock_guard<std::mutex> lock(mu_);
+    stored->rgbd_keyframes = Map3dKeyframesLocked(id);  // Issue 14 §4.
+  }
+  return stored;
 }
 
 Result<MissionInfo> GroundStation::StartMission(const StartMissionRequest& request,

@@ -353,6 +353,16 @@ class GroundStation {
   // evicting the oldest beyond kKeptMap3d. REQUIRES mu_ held.
   std::shared_ptr<StationMap3d> KeepMap3dLocked(int64_t mission,
                                                 std::shared_ptr<StationMap3d> map) const;
+  // Issue 14 §4: the best poses of a mission loaded from the store (its
+  // stored LIDAR keyframes' graph replayed, pose_corrections.h), kept beside
+  // its map3d_ entry. Guarded by mu_.
+  mutable std::map<int64_t, std::shared_ptr<const PoseCorrections>> stored_poses_;
+  // The RGB-D keyframes of `mission`'s 3D map in memory; none if not loaded.
+  // REQUIRES mu_ held.
+  std::optional<size_t> Map3dKeyframesLocked(int64_t mission) const;
+  // The replayed graph's corrections of `mission`, outside the lock; none
+  // (null) with optimize_map off or no stored keyframe.
+  Result<std::shared_ptr<const PoseCorrections>> ReplayStoredPoses(int64_t mission) const;
   // Issue 16 §3-4 (station_objects_glue.cpp): the objects of the last
   // kKeptObjects missions, by mission id.
   static constexpr size_t kKeptObjects = 4;

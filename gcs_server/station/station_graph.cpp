@@ -72,17 +72,7 @@ Pose2 StationGraph::Corrected(int robot, const Keyframe& keyframe) const {
 
 Pose2 StationGraph::CorrectedAt(int robot, Time stamp, const Pose2& front_end) const {
   std::lock_guard<std::mutex> lock(mu_);
-  const auto r = corrections_.find(robot);
-  if (r == corrections_.end() || r->second.empty()) return front_end;
-  const std::vector<std::pair<Time, Pose2>>& c = r->second;
-  auto it = std::lower_bound(c.begin(), c.end(), stamp,
-                             [](const std::pair<Time, Pose2>& e, Time t) { return e.first < t; });
-  if (it == c.end()) {
-    --it;
-  } else if (it != c.begin() && stamp - std::prev(it)->first < it->first - stamp) {
-    --it;  // The nearer of the two around `stamp`.
-  }
-  return it->second * front_end;
+  return corrections_.CorrectedAt(robot, stamp, front_end);
 }
 
 std::vector<std::pair<int, Keyframe>> StationGraph::Pending() const {
@@ -155,14 +145,7 @@ void StationGraph::Optimize(mapping::FleetGraphMap& graph, bool final) {
   mapping::GlobalMap map = graph.BuildMap();
   const double rebuild_ms = MillisSince(t1);
 
-  std::map<int, std::vector<std::pair<Time, Pose2>>> corrections;
-  for (const mapping::OptimizedPose& p : graph.Trajectories()) {
-    corrections[p.robot].emplace_back(p.stamp, p.optimized * p.front_end.inverse());
-  }
-  for (auto& [robot, c] : corrections) {
-    std::stable_sort(c.begin(), c.end(),
-                     [](const auto& a, const auto& b) { return a.first < b.first; });
-  }
+  PoseCorrections corrections = PoseCorrections::FromTrajectories(graph.Trajectories());
   const mapping::FleetGraphStats stats = graph.stats();
   MapOptimization status;
   uint64_t through = 0;  // Keyframes taken from the queue: all in this map.

@@ -34,6 +34,7 @@
 #include <utility>
 #include <vector>
 
+#include "gcs_server/station/pose_corrections.h"
 #include "gcs_server/station/station_types.h"
 #include "shared/core/fleet.h"
 #include "shared/core/pose2.h"
@@ -94,11 +95,10 @@ class StationGraph {
   bool stop_ = false;
   bool finish_requested_ = false;  // Finish() called: every later batch ends in a final solve.
   bool final_outstanding_ = false;
-  uint64_t added_ = 0;          // Keyframes added...
-  uint64_t taken_ = 0;          // ...taken from the queue into the graph...
-  uint64_t final_through_ = 0;  // ...and in the last final optimisation's map.
-  // Per robot: (stamp, correction = optimised * front_end^-1), by stamp.
-  std::map<int, std::vector<std::pair<Time, Pose2>>> corrections_;
+  uint64_t added_ = 0;           // Keyframes added...
+  uint64_t taken_ = 0;           // ...taken from the queue into the graph...
+  uint64_t final_through_ = 0;   // ...and in the last final optimisation's map.
+  PoseCorrections corrections_;  // Of the last optimisation.
   MapOptimization status_;
 
   std::thread worker_;  // Last: started once everything above is built.

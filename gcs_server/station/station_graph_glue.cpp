@@ -95,7 +95,24 @@ std::vector<PoseRow> GroundStation::Optimized(int64_t mission, std::vector<PoseR
       if (m && m->info.id == mission) graph = m->graph;
     }
   }
-  if (!graph) return rows;  // A mission read back from the store: as the robots estimated.
+  if (!graph) {
+    // A mission read back from the store: at its replayed graph's poses when
+    // its 3D map loaded them (station_map3d_glue.cpp), else as the robots
+    // estimated.
+    std::shared_ptr<const PoseCorrections> poses;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (const auto it = stored_poses_.find(mission); it != stored_poses_.end()) {
+        poses = it->second;
+      }
+    }
+    if (poses) {
+      for (PoseRow& row : rows) {
+        row.pose = poses->CorrectedAt(row.robot, TimeOfSeconds(row.t), row.pose);
+      }
+    }
+    return rows;
+  }
   for (PoseRow& row : rows)
     row.pose = graph->CorrectedAt(row.robot, TimeOfSeconds(row.t), row.pose);
   return rows;

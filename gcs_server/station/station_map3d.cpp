@@ -20,7 +20,7 @@ Result<bool> StationMap3d::Add(int robot, const RgbdKeyframe& keyframe) {
   const std::tuple<int, uint32_t, int64_t> key{robot, keyframe.seq,
                                                keyframe.frame.stamp.time_since_epoch().count()};
   const auto it = std::lower_bound(seen_.begin(), seen_.end(), key);
-  if (it != seen_.end() && *it == key) return false;  // A repeat.
+  if (it != seen_.end() && *it == key) return Replace(robot, keyframe, what);
   if (held_.size() >= options_.max_keyframes) {
     ++stats_.refused;
     return OutOfRangeError(what + ": the mission's 3D map holds its maximum of " +
@@ -28,6 +28,30 @@ Result<bool> StationMap3d::Add(int robot, const RgbdKeyframe& keyframe) {
   }
   seen_.insert(it, key);
   held_.push_back(Held{robot, keyframe});
+  held_count_.store(held_.size(), std::memory_order_relaxed);
+  return true;
+}
+
+Result<bool> StationMap3d::Replace(int robot, const RgbdKeyframe& keyframe,
+                                   const std::string& what) {
+  const auto h = std::find_if(held_.begin(), held_.end(), [&](const Held& held) {
+    return held.robot == robot && held.keyframe.seq == keyframe.seq &&
+           held.keyframe.frame.stamp == keyframe.frame.stamp;
+  });
+  if (h == held_.end() || keyframe.frame.intrinsics.width <= h->keyframe.frame.intrinsics.width) {
+    return false;  // A repeat.
+  }
+  const size_t bytes = keyframe.frame.depth_mm.size() * 2 + keyframe.frame.rgb.size();
+  if (full_bytes_ + bytes > options_.max_full_resolution_bytes) {
+    ++stats_.full_resolution_refused;
+    return OutOfRangeError(what + ": its full-resolution copy is over the 3D map's budget of " +
+                           std::to_string(options_.max_full_resolution_bytes >> 20) +
+                           " MB of copies; the decimated keyframe stays");
+  }
+  full_bytes_ += bytes;
+  h->keyframe = keyframe;
+  replaced_ = true;
+  ++stats_.full_resolution;
   return true;
 }
 
@@ -49,11 +73,12 @@ Result<std::vector<mapping::ColorVoxelPoint>> StationMap3d::Points(
   size_t inserted_now = 0;
   const bool moved = optimization >= 0 && optimization != stats_.built_for_optimization;
   const bool may_rebuild = !last_rebuild_ || now - *last_rebuild_ >= options_.min_rebuild_interval;
-  if (moved && may_rebuild) {
+  if ((moved || replaced_) && may_rebuild) {
     map_.Clear();
     inserted_ = 0;
     last_rebuild_ = now;
-    stats_.built_for_optimization = optimization;
+    if (optimization >= 0) stats_.built_for_optimization = optimization;
+    replaced_ = false;
     ++stats_.rebuilds;
   }
   for (; inserted_ < held_.size(); ++inserted_) {

@@ -74,5 +74,49 @@ TEST(StationMap3dTest, CapsKeyframesAndPoints) {
   EXPECT_EQ(points->size(), 50u);
 }
 
+uint64_t Hits(const std::vector<mapping::ColorVoxelPoint>& points) {
+  uint64_t hits = 0;
+  for (const auto& p : points) hits += p.hits;
+  return hits;
+}
+
+// The end-of-run flush (robot/node/rgbd_journal.h): a keyframe's
+// full-resolution copy replaces its decimated one and the map is rebuilt
+// from it; a copy over the byte budget is refused with the decimated one kept.
+TEST(StationMap3dTest, FullResolutionCopiesReplaceTheDecimatedKeyframes) {
+  FakeClock clock;
+  StationMap3dOptions options;
+  options.max_full_resolution_bytes = 320 * 240 * 5;  // One 320 x 240 copy.
+  StationMap3d map(options, &clock);
+  auto identity = [](int, Time, const Pose2& p) { return p; };
+  const Pose2 a(0, 0, 0), b(0.5, 0.1, 0.05);
+  ASSERT_TRUE(map.Add(0, WallKeyframe(0, a)).value());
+  ASSERT_TRUE(map.Add(0, WallKeyframe(1, b)).value());
+  Result<std::vector<mapping::ColorVoxelPoint>> decimated = map.Points(identity, -1);
+  ASSERT_TRUE(decimated.ok());
+  const uint64_t decimated_hits = Hits(*decimated);
+  ASSERT_GT(decimated_hits, 1000u);
+
+  EXPECT_TRUE(map.Add(0, WallKeyframe(0, a, 3.0, -1.0, 320)).value());  // 16x the pixels.
+  EXPECT_FALSE(map.Add(0, WallKeyframe(0, a, 3.0, -1.0, 80)).value());  // A repeat again.
+  Result<bool> over = map.Add(0, WallKeyframe(1, b, 3.0, -1.0, 320));
+  EXPECT_EQ(over.status().code(), StatusCode::kOutOfRange);
+  EXPECT_NE(over.status().message().find("full-resolution"), std::string::npos);
+  EXPECT_EQ(map.Stats().full_resolution, 1u);
+  EXPECT_EQ(map.Stats().full_resolution_refused, 1u);
+  EXPECT_EQ(map.Stats().keyframes, 2u);
+
+  // The final map (poses final: -1) is rebuilt from the copy and keyframe 1.
+  Result<std::vector<mapping::ColorVoxelPoint>> full = map.Points(identity, -1);
+  ASSERT_TRUE(full.ok());
+  EXPECT_EQ(map.Stats().rebuilds, 1);
+  EXPECT_GT(Hits(*full), 6 * decimated_hits);  // 16 + 1 against 1 + 1 frames' points.
+  EXPECT_NEAR(MeanWallError(*full, 3.0), 0.0, 0.003);
+  // Nothing new: no second rebuild.
+  clock.now += std::chrono::seconds(11);
+  ASSERT_TRUE(map.Points(identity, -1).ok());
+  EXPECT_EQ(map.Stats().rebuilds, 1);
+}
+
 }  // namespace
 }  // namespace cartomatic::gcs

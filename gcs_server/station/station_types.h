@@ -80,6 +80,10 @@ struct MissionInfo {
   // While this station process holds the mission's graph (the live mission and
   // the one that ended last; not stored).
   std::optional<MapOptimization> optimization;
+  // Issue 14 §4: RGB-D keyframes in the mission's 3D map — 0 for a mission
+  // this station process follows that has none (RGB-D off: no map3d.ply);
+  // unknown for a mission read back from the store whose 3D map is not loaded.
+  std::optional<size_t> rgbd_keyframes;
 };
 
 // POST /api/v1/missions, already validated for types and ranges by the HTTP layer.

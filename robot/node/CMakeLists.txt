@@ -13,6 +13,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
     localisation_monitor.cpp
     relocaliser.cpp
     rgbd_keyframer.cpp
+    rgbd_journal.cpp  # Issue 14 §4: the end-of-run upload.
     robot_node.cpp
     robot_node_options_json.cpp
     calibration_phase.cpp
@@ -49,3 +50,5 @@ add_unit_test(NAME node_robot_node_calibration_test SOURCES robot_node_calibrati
 add_unit_test(NAME node_object_reporter_test SOURCES object_reporter_test.cpp
   DEPS cartomatic_node cartomatic_object_training)
 add_unit_test(NAME node_object_outbox_test SOURCES object_outbox_test.cpp DEPS cartomatic_node)  # Issue 16 §4.
+# Issue 14 §4: the full-resolution RGB-D journal and its end-of-run upload.
+add_unit_test(NAME node_rgbd_journal_test SOURCES rgbd_journal_test.cpp DEPS cartomatic_node)

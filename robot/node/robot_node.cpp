@@ -118,8 +118,9 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
   CARTO_RETURN_IF_ERROR(ValidateLocalisationMonitorOptions(o.localisation));
   CARTO_RETURN_IF_ERROR(ValidateRelocaliserOptions(o.relocalisation));
   CARTO_RETURN_IF_ERROR(ValidateRgbdKeyframerOptions(o.rgbd_keyframes));  // Issue 14 §4.
-  CARTO_RETURN_IF_ERROR(ValidateObjectReporterOptions(o.objects));        // Issue 16.
-  CARTO_RETURN_IF_ERROR(ValidateObjectOutboxOptions(o.object_outbox));    // Issue 16 §4.
+  CARTO_RETURN_IF_ERROR(ValidateRgbdJournalOptions(o.rgbd_journal));
+  CARTO_RETURN_IF_ERROR(ValidateObjectReporterOptions(o.objects));      // Issue 16.
+  CARTO_RETURN_IF_ERROR(ValidateObjectOutboxOptions(o.object_outbox));  // Issue 16 §4.
   return planning::ValidateLatticeOptions(o.planner.lattice);
 }
 
@@ -141,6 +142,7 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
       relocaliser_(options.relocalisation, options.slam.matcher),
       last_good_pose_(start),
       rgbd_keyframer_(options.rgbd_keyframes),
+      rgbd_journal_(options.rgbd_journal),
       calibration_(CalibrationPhaseOptionsFor(options), CalibrationFitOptionsFor(options)),
       object_outbox_(options.object_outbox) {
   const Status valid = ValidateRobotNodeOptions(options);
@@ -357,6 +359,12 @@ std::vector<Keyframe> RobotNode::TakeKeyframes() { return broadcaster_.TakeKeyfr
 // --- RGB-D keyframes (issue 14 §4). ---
 std::vector<RgbdKeyframe> RobotNode::TakeRgbdKeyframes() {
   std::vector<RgbdKeyframe> keyframes = rgbd_keyframer_.Take();
+  // The last keyframe's full-resolution copy (at most one keyframe a
+  // min_period, taken every tick) for the end-of-run upload.
+  if (std::optional<RgbdKeyframe> full = rgbd_keyframer_.TakeFullResolution();
+      full && !keyframes.empty()) {
+    rgbd_journal_.Keep(std::move(*full), keyframes.back().frame.intrinsics.width);
+  }
   // Issue 16: the object detector sees each keyframe.
   if (objects_ && !keyframes.empty()) {
     std::vector<Eigen::Vector2d> lidar;
@@ -369,6 +377,11 @@ std::vector<RgbdKeyframe> RobotNode::TakeRgbdKeyframes() {
     QueueObjectDetections(objects_->Take());  // To the station (object_outbox.h).
   }
   return keyframes;
+}
+
+std::vector<RgbdKeyframe> RobotNode::TakeRgbdUpload(Time now) {
+  if (recording_keyframes()) return {};
+  return rgbd_journal_.TakeUpload(now);
 }
 
 std::optional<RgbdKeyframe> RobotNode::TakeFullResolutionRgbdKeyframe() {

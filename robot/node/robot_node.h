@@ -37,6 +37,7 @@
 #include "robot/node/peer_filter.h"
 #include "robot/node/peer_table.h"
 #include "robot/node/relocaliser.h"
+#include "robot/node/rgbd_journal.h"
 #include "robot/node/rgbd_keyframer.h"
 #include "robot/node/wheel_odometry.h"
 #include "robot/planning/lattice_planner.h"
@@ -80,6 +81,9 @@ struct RobotNodeOptions {
   // RGB-D keyframes for the station's 3D map (issue 14 §4; config key
   // "rgbd_keyframes"): motion thresholds, rate cap, max_width.
   RgbdKeyframerOptions rgbd_keyframes;
+  // The full-resolution RGB-D keyframes kept for the end-of-run upload
+  // (issue 14 §4; config key "rgbd_journal"; rgbd_journal.h).
+  RgbdJournalOptions rgbd_journal;
   // Issue 14 §3: with RGB-D on (Kinect frames arrive), the robot calibrates
   // its Kinect against its LIDAR at the mission's start, turning in place,
   // before exploring (calibration_phase.h; the LIDAR mount is slam's
@@ -152,6 +156,12 @@ class RobotNode {
   // The last selected keyframe at full resolution (a local journal's feed).
   std::optional<RgbdKeyframe> TakeFullResolutionRgbdKeyframe();
   const RgbdKeyframerStats& rgbd_keyframe_stats() const { return rgbd_keyframer_.stats(); }
+  // The end-of-run flush (rgbd_journal.h): TakeRgbdKeyframes journals each
+  // keyframe's full-resolution copy; once the node records no more (a final
+  // mode), this hands them out at the journal's byte rate, `now` being the
+  // link's (wall) time. Empty while the mission runs.
+  std::vector<RgbdKeyframe> TakeRgbdUpload(Time now);
+  const RgbdJournalStats& rgbd_journal_stats() const { return rgbd_journal_.stats(); }
 
   // --- fleet ---
   void OnPeerState(const PeerState& peer);
@@ -283,6 +293,7 @@ class RobotNode {
   // RGB-D keyframes (issue 14 §4). The extrinsic they carry: the nominal
   // mount until the robot calibrates its camera (robot/perception).
   RgbdKeyframer rgbd_keyframer_;
+  RgbdJournal rgbd_journal_;
   Eigen::Isometry3d RgbdKeyframeMount() const;
 
   // RGB-D (issue 14).

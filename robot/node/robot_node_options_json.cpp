@@ -183,6 +183,10 @@ Result<RobotNodeOptions> ParseRobotNodeOptions(const nlohmann::json& j,
       {"objects", Object({{"min_objectness", Number(&o.objects.min_objectness)},
                           {"max_per_frame", Integer(&o.objects.max_per_frame)},
                           {"send_crops", Boolean(&o.objects.send_crops)}})},
+      // Issue 14 §4: the end-of-run upload of full-resolution RGB-D keyframes.
+      {"rgbd_journal", Object({{"enabled", Boolean(&o.rgbd_journal.enabled)},
+                               {"upload_bytes_per_s", Number(&o.rgbd_journal.upload_bytes_per_s)},
+                               {"burst_bytes", Number(&o.rgbd_journal.burst_bytes)}})},
   };
   CARTO_RETURN_IF_ERROR(ReadObject(j, "", top));
   CARTO_RETURN_IF_ERROR(ValidateRobotNodeOptions(o));

@@ -325,6 +325,27 @@ void MinirexNode::PumpUploads() {
   }
 }
 
+// Issue 14 §4: the end-of-run flush of the full-resolution RGB-D keyframes,
+// on wall time (the simulator's clock may have stopped) at the journal's
+// byte rate; the station replaces each decimated keyframe with its copy.
+void MinirexNode::PumpRgbdUpload() {
+  if (RadioOff()) return;
+  const Time now(
+      std::chrono::duration_cast<Duration>(std::chrono::steady_clock::now().time_since_epoch()));
+  for (RgbdKeyframe& keyframe : node_.TakeRgbdUpload(now)) {
+    keyframe.lidar_keyframe_seq += seq_base_;  // The numbering the station knows.
+    dds::Sample<cartomatic_msgs_RgbdKeyframe> sample = dds::ToMessage(options_.robot, keyframe);
+    const int64_t size = static_cast<int64_t>(
+        dds::TopicTraits<cartomatic_msgs_RgbdKeyframe>::WireSize(sample.get()));
+    if (!endpoints_->writer<cartomatic_msgs_RgbdKeyframe>().Write(std::move(sample)).ok()) {
+      ++write_errors_;
+      continue;
+    }
+    ++rgbd_flushed_;
+    rgbd_flushed_bytes_ += size;
+  }
+}
+
 void MinirexNode::PublishState(Time now) {
   if (RadioOff()) return;
   last_state_ = now;
@@ -357,6 +378,7 @@ Result<int> MinirexNode::RunOnce(std::chrono::milliseconds timeout) {
   Result<int> handled = loop_->RunOnce(timeout);
   AnnounceFinalCount();
   PumpUploads();
+  PumpRgbdUpload();
   return handled;
 }
 
@@ -440,7 +462,13 @@ Status MinirexNode::WriteOutputs() const {
         {"bytes", rgbd_bytes_},
         {"average_bytes_per_s",
          last_clock_ && ToSeconds(*last_clock_) > 0 ? rgbd_bytes_ / ToSeconds(*last_clock_) : 0.0},
-        {"peak_bytes_per_s", rgbd_peak_bytes_per_s_}}},
+        {"peak_bytes_per_s", rgbd_peak_bytes_per_s_},
+        // The end-of-run flush (rgbd_journal.h).
+        {"journaled", node_.rgbd_journal_stats().kept},
+        {"journal_dropped", node_.rgbd_journal_stats().dropped},
+        {"journal_held", node_.rgbd_journal_stats().held},
+        {"flushed", rgbd_flushed_},
+        {"flushed_bytes", rgbd_flushed_bytes_}}},
       // Issue 16 §4.
       {"objects",
        {{"queued", node_.object_outbox_stats().pushed},

@@ -98,6 +98,7 @@ class MinirexNode {
   void AnnounceFinalCount();
   // Publishes the RGB-D keyframes selected since the last clock (issue 14 §4).
   void PublishRgbdKeyframes(Time now);
+  void PumpRgbdUpload();  // Issue 14 §4: the end-of-run RGB-D flush.
   // Publishes the detections queued since the last clock (issue 16 §4).
   void PublishObjectDetections(Time now);
   // Re-sends the requested keyframes the upload rate allows now (wall time).
@@ -143,6 +144,8 @@ class MinirexNode {
   int64_t rgbd_bytes_ = 0;
   int64_t rgbd_peak_bytes_per_s_ = 0;
   std::deque<std::pair<Time, int64_t>> rgbd_window_;
+  int64_t rgbd_flushed_ = 0;  // Full-resolution keyframes sent at the end.
+  int64_t rgbd_flushed_bytes_ = 0;
   // The radio_cut fault: the start command's clock, and what it held back.
   std::optional<Time> mission_start_;
   int64_t radio_dropped_in_ = 0;      // Fleet samples ignored while off.

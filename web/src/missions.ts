@@ -15,6 +15,13 @@ const LABEL: Record<DownloadName, string> = {
   'bundle.zip': 'Bundle',
 };
 
+/** Why a mission has no map3d.ply (its `rgbd_keyframes` is 0). */
+function noRgbdReason(m: Mission): string {
+  return m.state === 'running'
+    ? 'No 3D map yet: no RGB-D keyframe has reached the station (RGB-D off in the scenario?)'
+    : 'No 3D map: no RGB-D keyframe of this mission reached the station (RGB-D off in the scenario?)';
+}
+
 export interface MissionsListOptions {
   onReplay(mission: Mission): void;
   notify(severity: 'info' | 'error', message: string): void;
@@ -82,7 +89,19 @@ export class MissionsList {
 
   private item_(m: Mission): HTMLElement {
     const links = DOWNLOADS.map((name) =>
-      el(
+      name === 'map3d.ply' && m.rgbd_keyframes === 0
+        ? // Issue 14 §4: no RGB-D keyframe, no 3D map: shown disabled with the reason.
+          el(
+            'span',
+            {
+              class: 'dl disabled',
+              'data-download': name,
+              'aria-disabled': 'true',
+              title: noRgbdReason(m),
+            },
+            `${LABEL[name]} (no RGB-D)`,
+          )
+        : el(
         'a',
         {
           href: downloadUrl(m.id, name),

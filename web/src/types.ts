@@ -26,6 +26,8 @@ export interface Mission {
   map_optimization?: MapOptimization | null;
   /** Mission time at which a station that started late adopted it; null if a station started it. */
   adopted_t?: number | null;
+  /** RGB-D keyframes in the mission's 3D map: 0 = no RGB-D (no map3d.ply); null = not known (issue 14 §4). */
+  rgbd_keyframes?: number | null;
 }
 
 export interface MissionKeyframes {
