@@ -157,9 +157,11 @@ endif()
 # keyframes at the true and at the SLAM poses. `map3d_bench --seconds 120
 # [--json]`. Smoke (--check): a 60 s drive meets the targets at true poses
 # (mean <= 2 cm, p95 <= 5 cm, coverage >= 90 %).
-cartomatic_executable(map3d_bench SOURCES map3d_bench.cpp
+# `map3d_bench --ply map3d.ply --scenario S --trajectories trajectories.json [--check]`
+# (map3d_mission.cpp): a mission's bundle against the same targets (issue 14 §4 over DDS).
+cartomatic_executable(map3d_bench SOURCES map3d_bench.cpp map3d_mission.cpp
   DEPS cartomatic_sim cartomatic_slam cartomatic_control cartomatic_evaluation cartomatic_node
-       cartomatic_dds cartomatic_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+       cartomatic_dds cartomatic_io cartomatic_sim_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
 cartomatic_bench_test(NAME map3d_bench_smoke COMMAND map3d_bench --check TIMEOUT 600)
 # Optional: OctoMap's ColorOcTree on the same keyframes (--octomap), for the
 # comparison in docs/map3d.md; only the benchmark links it.

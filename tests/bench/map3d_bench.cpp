@@ -39,6 +39,7 @@
 #include "shared/dds/topic_traits.h"
 #include "shared/io/ply_writer.h"
 #include "shared/mapping/color_map3d.h"
+#include "tests/bench/map3d_mission.h"
 #include "tests/bench/slam_drive.h"
 
 #ifdef CARTOMATIC_HAVE_OCTOMAP
@@ -384,7 +385,19 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "One JSON object instead of text");
   app.add_flag("--octomap", octomap,
                "Also OctoMap's ColorOcTree on the same keyframes (built with liboctomap-dev)");
+  // Issue 14 §4 over DDS: a mission's map3d.ply (tests/bench/map3d_mission.h).
+  std::string ply, scenario, trajectories;
+  app.add_option("--ply", ply, "Evaluate this map3d.ply (a mission's) instead of driving");
+  app.add_option("--scenario", scenario, "With --ply: the mission's scenario file");
+  app.add_option("--trajectories", trajectories, "With --ply: the mission's trajectories.json");
   CLI11_PARSE(app, argc, argv);
+  if (!ply.empty()) {
+    if (scenario.empty() || trajectories.empty()) {
+      std::fprintf(stderr, "map3d_bench: --ply needs --scenario and --trajectories\n");
+      return 2;
+    }
+    return cartomatic::bench::EvaluateMissionPly(ply, scenario, trajectories, check);
+  }
   if (check) seconds = 60.0;
   const cartomatic::bench::Run r = cartomatic::bench::Drive(seconds, seed, octomap);
   const nlohmann::json out = {{"seconds", r.seconds},
