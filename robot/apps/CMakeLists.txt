@@ -33,11 +33,28 @@ cartomatic_executable(minirex-node
 
 # Issue 16: the object classifier the robots load (minirex-node --object-model),
 # trained by the project's own command from a fixed seed after `cartomatic` is
-# built: nothing committed, nothing downloaded (docs/objects.md).
+# built: nothing committed, nothing downloaded (docs/objects.md). The target
+# runs every build but trains only when the trainer's inputs changed (a SHA-256
+# of its sources, command line and toolchain in objects_model.yml.inputs;
+# cmake/train_objects_model.cmake), not on every relink of `cartomatic`.
 set(CARTOMATIC_OBJECT_MODEL ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/objects_model.yml)
-add_custom_command(OUTPUT ${CARTOMATIC_OBJECT_MODEL}
-  COMMAND cartomatic objects-train --seed 1 --out ${CARTOMATIC_OBJECT_MODEL}
+add_custom_target(objects_model ALL
+  COMMAND ${CMAKE_COMMAND}
+    -DTRAINER=$<TARGET_FILE:cartomatic>
+    -DMODEL=${CARTOMATIC_OBJECT_MODEL}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DINPUT_DIRS=robot/perception,robot/sim,shared/core
+    -DINPUT_FILES=robot/apps/objects_train_command.cpp,shared/io/file_util.h,shared/io/file_util.cpp
+    -DTRAIN_ARGS=--seed,1
+    "-DTOOLCHAIN=${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE} OpenCV ${OpenCV_VERSION}"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/train_objects_model.cmake
   DEPENDS cartomatic
-  COMMENT "Training the object classifier (cartomatic objects-train --seed 1)"
+  BYPRODUCTS ${CARTOMATIC_OBJECT_MODEL}
+  COMMENT "The object classifier (cartomatic objects-train --seed 1, when its inputs changed)"
   VERBATIM)
-add_custom_target(objects_model ALL DEPENDS ${CARTOMATIC_OBJECT_MODEL})
+# The objects model's stamp (issue 16): trained when its inputs change, not on a relink.
+add_test(NAME objects_model_stamp_test
+  COMMAND ${CMAKE_COMMAND} -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/cmake/train_objects_model.cmake
+    -DWORK=${CMAKE_BINARY_DIR}/test-artifacts/objects_model_stamp
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/train_objects_model_test.cmake)
+set_tests_properties(objects_model_stamp_test PROPERTIES LABELS unit TIMEOUT 60)
