@@ -1,8 +1,10 @@
 #include "robot/perception/object_detection.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -62,6 +64,62 @@ RgbThumbnail Crop(const RgbdFrame& frame, int u0, int v0, int u1, int v1, int ma
   return t;
 }
 
+// Step 6 (header): the segment is a vertical plane and the frame has points
+// on that plane above the segment's top, within its width.
+bool IsWallPiece(const Grid& g, const std::vector<float>& height, const std::vector<int>& seg,
+                 double top, const ObjectDetectionOptions& o) {
+  // The vertical plane through the points: a line fit to their floor
+  // projection (a thin strip's 3D scatter may be flattest along z).
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const int id : seg) mean += g.p[static_cast<size_t>(id)].cast<double>();
+  mean /= static_cast<double>(seg.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const int id : seg) {
+    const Eigen::Vector2d d = (g.p[static_cast<size_t>(id)].cast<double>() - mean).head<2>();
+    cov += d * d.transpose();
+  }
+  cov /= static_cast<double>(seg.size());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  const Eigen::Vector3d normal(eig.eigenvectors()(0, 0), eig.eigenvectors()(1, 0), 0.0);
+  // Flat: 2 cm rms off the plane.
+  if (std::sqrt(std::max(0.0, eig.eigenvalues()(0))) > 0.02) return false;
+  const Eigen::Vector3d along = normal.cross(Eigen::Vector3d::UnitZ()).normalized();
+  double s0 = std::numeric_limits<double>::infinity(), s1 = -s0;
+  for (const int id : seg) {
+    const double s = along.dot(g.p[static_cast<size_t>(id)].cast<double>() - mean);
+    s0 = std::min(s0, s);
+    s1 = std::max(s1, s);
+  }
+  // The surface above must span the segment's width (5 cm bins), not only
+  // touch it: the plane of a box's side face meets the wall behind it in a
+  // narrow vertical strip.
+  constexpr double kBin = 0.05;
+  const int bins = std::max(1, static_cast<int>(std::ceil((s1 - s0) / kBin)));
+  std::vector<int> in_bin(static_cast<size_t>(bins), 0);
+  int above = 0;
+  double reach = 0.0;
+  bool to_image_top = false;
+  for (size_t id = 0; id < g.p.size(); ++id) {
+    if (g.label[id] == kInvalid || g.label[id] == kFloor) continue;
+    if (height[id] < top + o.wall_piece_margin) continue;
+    const Eigen::Vector3d d = g.p[id].cast<double>() - mean;
+    const double z = g.z[id];
+    if (std::abs(normal.dot(d)) > o.wall_tolerance + kAxialNoise * z * z) continue;
+    const double s = along.dot(d);
+    if (s < s0 || s > s1) continue;
+    ++above;
+    reach = std::max(reach, static_cast<double>(height[id]));
+    if (static_cast<int>(id) / g.w <= 1) to_image_top = true;
+    ++in_bin[static_cast<size_t>(std::clamp(static_cast<int>((s - s0) / kBin), 0, bins - 1))];
+  }
+  const int covered =
+      static_cast<int>(std::count_if(in_bin.begin(), in_bin.end(), [](int c) { return c >= 2; }));
+  // And it goes on higher than an object (or out of the image): an object's
+  // own face split by an occluder ends at the object's top.
+  return above >= std::max<int>(10, static_cast<int>(seg.size()) / 2) && covered * 3 >= bins * 2 &&
+         (reach >= o.max_object_height || to_image_top);
+}
+
 }  // namespace
 
 Status ValidateObjectDetectionOptions(const ObjectDetectionOptions& o) {
@@ -82,6 +140,9 @@ Status ValidateObjectDetectionOptions(const ObjectDetectionOptions& o) {
     return InvalidArgumentError("object detection: chroma_tolerance must be positive");
   }
   if (o.min_points < 3) return InvalidArgumentError("object detection: min_points must be >= 3");
+  if (!(o.wall_piece_margin >= 0.0)) {
+    return InvalidArgumentError("object detection: wall_piece_margin must be >= 0");
+  }
   if (o.max_wall_planes < 0) {
     return InvalidArgumentError("object detection: max_wall_planes must be >= 0");
   }
@@ -328,6 +389,10 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
     }
     const double top = Percentile(heights, 0.98);
     if (top < o.min_height) continue;
+    if (o.wall_piece_margin > 0.0 && IsWallPiece(g, height, seg, top, o)) {
+      ++result.wall_pieces;
+      continue;
+    }
     c.pixels = static_cast<int>(seg.size());
     c.range = Percentile(ranges, 0.5);
 

@@ -26,6 +26,12 @@
 //    plane (more precise than the Kinect's depth), height above the floor,
 //    colour statistics, truncation (image border, range limit, a missing or
 //    nearer neighbour) and a crop.
+// 6. Wall pieces: a segment that is a vertical plane whose surface goes on
+//    above the segment's top (points of the frame on the same plane, within
+//    the segment's width, more than wall_piece_margin higher) is part of a
+//    wall the RANSAC of step 3 did not take (a short face: a door jamb, a wall
+//    end, a wall seen only low), split off by a texture's colour (a brick's
+//    row): it is dropped. An object ends at its top; a wall goes on.
 #ifndef CARTOMATIC_ROBOT_PERCEPTION_OBJECT_DETECTION_H_
 #define CARTOMATIC_ROBOT_PERCEPTION_OBJECT_DETECTION_H_
 
@@ -59,6 +65,9 @@ struct ObjectDetectionOptions {
   double lidar_margin = 0.08;       // LIDAR points this close to a segment's footprint join it.
   int crop_max_side = 48;           // Crops are scaled down to at most this (pixels).
   bool fit_floor = true;            // Fit the floor plane (else z = 0 exactly).
+  // Step 6: a vertical planar segment whose plane has points this much above
+  // its top is a wall piece (m); 0 turns the test off.
+  double wall_piece_margin = 0.08;
 };
 
 // A candidate with what the classifier needs beyond the ObjectDetection.
@@ -81,6 +90,7 @@ struct ObjectDetectionResult {
   int wall_planes = 0;
   int floor_points = 0;
   int wall_points = 0;
+  int wall_pieces = 0;  // Segments dropped by step 6.
 };
 
 // Bad frames (sizes that disagree with the intrinsics, no colour) or options:

@@ -23,11 +23,17 @@ using ::testing::HasSubstr;
 
 // A 7 x 5 m room (free space [0.05, 7.05] x [0.05, 5.05]) with the objects.
 struct Scene {
-  explicit Scene(std::vector<sim::WorldObject> objects)
-      : world(sim::testing::BoxRoom(7.0, 5.0, 0.05)), world3d(Make(world, std::move(objects))) {}
-  static sim::World3D Make(const sim::World& world, std::vector<sim::WorldObject> objects) {
+  explicit Scene(std::vector<sim::WorldObject> objects, bool bricks = false)
+      : world(sim::testing::BoxRoom(7.0, 5.0, 0.05)),
+        world3d(Make(world, std::move(objects), bricks)) {}
+  static sim::World3D Make(const sim::World& world, std::vector<sim::WorldObject> objects,
+                           bool bricks) {
     sim::World3DDescription d = sim::DefaultDescription(world);
     d.objects = std::move(objects);
+    if (bricks) {  // Every wall brick (rows of bricks and mortar of other colours).
+      d.materials.push_back({"brick", {168, 84, 60}, sim::Texture::kBricks, 0.45, false, "brick"});
+      for (uint8_t& m : d.cell_material.data()) m = static_cast<uint8_t>(d.materials.size() - 1);
+    }
     auto w = sim::World3D::Create(world, std::move(d));
     CARTO_CHECK(w.ok());
     return std::move(w).value();
@@ -100,6 +106,38 @@ TEST(ObjectDetectionTest, KeepsAnObjectAgainstAWallAndDropsTheWall) {
       EXPECT_LT(c.pixels, cabinet->pixels / 5) << c.detection.footprint_centre.transpose();
     }
   }
+}
+
+TEST(ObjectDetectionTest, DropsTheRowsOfABrickWallThePlaneSearchMissed) {
+  // A brick wall (east, x = 7.05) seen 1.4 m away, the wall planes' RANSAC
+  // off (as when a short face or a fifth plane escapes it): the mortar splits
+  // the wall into rows, the lowest of which stands on the floor like an
+  // object. Step 6 drops the rows (the plane goes on above them) and keeps the
+  // box standing in front of the wall.
+  const Scene s({Object("box", 7.05 - 0.05 - 0.15, 1.8, 0.5 * std::numbers::pi)}, true);
+  const Pose2 pose(5.65, 2.3, 0.0);
+  ObjectDetectionOptions o;
+  o.max_wall_planes = 0;
+  const RgbdFrame frame = s.Render(pose, 5);
+  const auto on_wall = [&](const ObjectDetectionResult& r) {
+    int n = 0;
+    for (const ObjectCandidate& c : r.candidates) {
+      if ((pose * c.detection.footprint_centre).x() > 6.95 && c.detection.height < 0.6) ++n;
+    }
+    return n;
+  };
+  o.wall_piece_margin = 0.0;  // Step 6 off: the rows are candidates.
+  const Result<ObjectDetectionResult> without = DetectObjects(frame, NominalCameraInRobot(), {}, o);
+  ASSERT_THAT(without, IsOk());
+  EXPECT_GE(on_wall(*without), 1);
+  o.wall_piece_margin = ObjectDetectionOptions{}.wall_piece_margin;
+  const Result<ObjectDetectionResult> with = DetectObjects(frame, NominalCameraInRobot(), {}, o);
+  ASSERT_THAT(with, IsOk());
+  EXPECT_EQ(on_wall(*with), 0);
+  EXPECT_GE(with->wall_pieces, 1);
+  const ObjectCandidate* box = Nearest(*with, pose, {6.85, 1.8}, 0.3);
+  ASSERT_NE(box, nullptr);
+  EXPECT_NEAR(box->detection.height, 0.30, 0.06);
 }
 
 TEST(ObjectDetectionTest, FindsASmallObjectNearTheRangeLimit) {

@@ -25,9 +25,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <map>
 #include <numbers>
 #include <random>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -54,6 +57,9 @@ struct Flags {
   int views = 5;
   double visit_share = 0.5;  // Of the stops, each robot visits this share.
   bool check = false;
+  bool verbose = false;
+  perception::ObjectDetectionOptions detection;
+  std::string model;  // A trained model (YAML) instead of training one here.
   // Near the measured figures (docs/benchmarks.md): 0.886, 0.969, 0.968, 0.104 m.
   double min_precision = 0.85;
   double min_recall = 0.9;
@@ -68,13 +74,26 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
       f->check = true;
       continue;
     }
+    if (a == "--verbose") {
+      f->verbose = true;
+      continue;
+    }
+    if (a == "--wall-piece-margin" && k + 1 < argc) {  // 0: step 6 off.
+      f->detection.wall_piece_margin = std::strtod(argv[++k], nullptr);
+      continue;
+    }
+    if (a == "--model" && k + 1 < argc) {
+      f->model = argv[++k];
+      continue;
+    }
     const char* v = k + 1 < argc ? argv[k + 1] : nullptr;
     char* end = nullptr;
     const double x = v ? std::strtod(v, &end) : 0.0;
     if (v == nullptr || *end != '\0' || !(x > 0.0)) {
       std::fprintf(stderr,
                    "usage: objects_fusion_bench [--seed S] [--building-seed S] [--rooms N] "
-                   "[--visit-share F] [--check]\n(flag '%s' wants a positive number)\n",
+                   "[--visit-share F] [--model MODEL.yml] [--verbose] [--check]\n(flag '%s' wants "
+                   "a positive number)\n",
                    a.c_str());
       return false;
     }
@@ -101,8 +120,14 @@ double Mean(const std::vector<double>& v) {
   return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
-int Run(const Flags& f) {
-  // The classifier, trained as the build trains the robots' model.
+Result<perception::ObjectClassifier> LoadOrTrain(const Flags& f) {
+  if (!f.model.empty()) {
+    std::ifstream in(f.model);
+    if (!in) return NotFoundError("--model " + f.model + ": cannot read the file");
+    std::stringstream text;
+    text << in.rdbuf();
+    return perception::ObjectClassifier::Deserialize(text.str());
+  }
   perception::ObjectTrainingOptions to;
   to.seed = f.seed;
   to.instances_per_class = f.instances;
@@ -110,13 +135,16 @@ int Run(const Flags& f) {
   std::array<std::vector<perception::LabelledFeatures>, 2> sets;
   for (int s = 0; s < 2; ++s) {
     auto r = perception::GenerateObjectSamples(to, s);
-    if (!r.ok()) {
-      std::fprintf(stderr, "objects_fusion_bench: %s\n", r.status().ToString().c_str());
-      return 1;
-    }
+    if (!r.ok()) return r.status();
     sets[static_cast<size_t>(s)] = perception::Labelled(*r);
   }
-  auto model = perception::ObjectClassifier::Train(sets[0], sets[1], {});
+  return perception::ObjectClassifier::Train(sets[0], sets[1], {});
+}
+
+int Run(const Flags& f) {
+  // The classifier, trained as the build trains the robots' model (or
+  // --model: one it trained).
+  auto model = LoadOrTrain(f);
   if (!model.ok()) {
     std::fprintf(stderr, "objects_fusion_bench: %s\n", model.status().ToString().c_str());
     return 1;
@@ -162,6 +190,7 @@ int Run(const Flags& f) {
   std::array<uint32_t, kRobots> seq{};
   double t = 0.0;
   double detect_ms = 0.0;
+  std::map<gcs::ViewKey, ObjectDetection> kept;  // --verbose: the views of what went wrong.
   for (int r = 0; r < kRobots; ++r) {
     // The robot's drift: one bias for its whole visit, as SLAM's error is.
     const Pose2 bias(0.04 * noise(rng), 0.04 * noise(rng), 0.5 * kDeg * noise(rng));
@@ -185,7 +214,7 @@ int Run(const Flags& f) {
         for (size_t i = 0; i < objects.size(); ++i)
           in_range[i] = in_range[i] || pixels[i] >= kMinPixels;
         const auto t0 = std::chrono::steady_clock::now();
-        auto result = perception::DetectObjects(frame, nominal, {}, {});
+        auto result = perception::DetectObjects(frame, nominal, {}, f.detection);
         if (!result.ok()) return 1;
         ++frames[static_cast<size_t>(r)];
         const Pose2 estimate =
@@ -207,6 +236,7 @@ int Run(const Flags& f) {
             return 1;
           }
           if (!station.Add(r, back->data).ok()) return 1;
+          if (f.verbose) kept[{r, d.seq}] = d;
           ++sent[static_cast<size_t>(r)];
         }
         detect_ms +=
@@ -245,6 +275,44 @@ int Run(const Flags& f) {
       std::printf("  spurious: #%d %s %.2f at (%.2f, %.2f), %d views\n", so_.id,
                   std::string(kObjectClassNames[static_cast<size_t>(o.best_class)]).c_str(),
                   o.confidence, o.position.x(), o.position.y(), o.views);
+      if (f.verbose) {
+        std::printf("    height %.2f, footprint %.2f x %.2f, %zu robots\n", o.height,
+                    2 * o.half.x(), 2 * o.half.y(), o.robots.size());
+        for (size_t i = 0; i < objects.size(); ++i) {
+          const double d = (objects[i].position - o.position).norm();
+          if (d < 1.5) {
+            std::printf("    near %s (%.2f x %.2f x %.2f) at (%.2f, %.2f), %.2f m\n",
+                        objects[i].class_name.c_str(), objects[i].size.x(), objects[i].size.y(),
+                        objects[i].size.z(), objects[i].position.x(), objects[i].position.y(), d);
+          }
+        }
+        for (const gcs::ViewKey& key : o.members) {
+          const ObjectDetection& d = kept[key];
+          std::printf(
+              "    robot %d seq %u at (%.2f, %.2f): range %.2f, height %.2f, %.2f x %.2f, %d "
+              "points, %s, objectness %.2f\n",
+              key.first, key.second, d.robot_pose.x(), d.robot_pose.y(), d.footprint_centre.norm(),
+              d.height, 2 * d.footprint_half.x(), 2 * d.footprint_half.y(), d.num_points,
+              d.truncated ? "truncated" : "whole", d.objectness);
+          // What the camera sees there (the view's own pose: within a few cm).
+          const Eigen::Vector3d from = (LiftPose2(d.robot_pose) * nominal).translation();
+          const Eigen::Vector3d to(o.position.x(), o.position.y(), 0.5 * d.height);
+          const sim::SurfaceHit hit =
+              world3d.CastExact(from, (to - from).normalized(), (to - from).norm() + 0.5);
+          std::printf("      ray to it: %s %d at %.2f of %.2f m, z %.2f\n",
+                      hit.kind == sim::SurfaceKind::kWall     ? "wall"
+                      : hit.kind == sim::SurfaceKind::kFloor  ? "floor"
+                      : hit.kind == sim::SurfaceKind::kObject ? "object"
+                                                              : "nothing",
+                      hit.index, hit.t, (to - from).norm(), hit.point.z());
+          if (hit.kind == sim::SurfaceKind::kWall) {
+            const sim::WallFace& face = world3d.faces()[static_cast<size_t>(hit.index)];
+            std::printf("      face (%.2f, %.2f)-(%.2f, %.2f) normal (%.1f, %.1f) material %d\n",
+                        face.a.x(), face.a.y(), face.b.x(), face.b.y(), face.normal.x(),
+                        face.normal.y(), face.material);
+          }
+        }
+      }
       continue;
     }
     if (claimed[static_cast<size_t>(best)]++ > 0) {
@@ -263,7 +331,23 @@ int Run(const Flags& f) {
   for (size_t i = 0; i < objects.size(); ++i) {
     if (!in_range[i]) continue;
     ++reachable;
-    if (claimed[i] > 0) ++found;
+    if (claimed[i] > 0) {
+      ++found;
+    } else if (f.verbose) {
+      std::printf("  missed: %s (%.2f x %.2f x %.2f) at (%.2f, %.2f)\n",
+                  objects[i].class_name.c_str(), objects[i].size.x(), objects[i].size.y(),
+                  objects[i].size.z(), objects[i].position.x(), objects[i].position.y());
+      for (const auto& [key, d] : kept) {
+        const Eigen::Vector2d c = d.MissionCentre();
+        if ((c - objects[i].position).norm() > objects[i].footprint_radius() + 0.3) continue;
+        std::printf(
+            "    view robot %d seq %u: %s p %.2f objectness %.2f at (%.2f, %.2f), %d points%s\n",
+            key.first, key.second,
+            std::string(kObjectClassNames[static_cast<size_t>(d.best_class())]).c_str(),
+            d.class_probabilities[static_cast<size_t>(d.best_class())], d.objectness, c.x(), c.y(),
+            d.num_points, d.truncated ? ", truncated" : "");
+      }
+    }
   }
   const size_t n = snap.objects.size();
   const double precision = n > 0 ? static_cast<double>(true_objects) / static_cast<double>(n) : 0;
