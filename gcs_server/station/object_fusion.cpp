@@ -155,6 +155,7 @@ void ObjectFuser::Absorb(const PlacedView& v, Entry* e) const {
   if (e->views == 0 || v.stamp > e->last_seen) e->last_seen = v.stamp;
   ++e->views;
   e->robots.insert(v.robot);
+  e->members.emplace_back(v.robot, v.seq);
   // The best view: the most points of a complete, confident view.
   const double score = wc * v.num_points;
   if (v.crop != nullptr && !v.crop->empty() && score > e->best_score) {
@@ -181,6 +182,7 @@ void ObjectFuser::Merge(const Entry& from, Entry* into) {
   into->last_seen = std::max(into->last_seen, from.last_seen);
   into->views += from.views;
   into->robots.insert(from.robots.begin(), from.robots.end());
+  into->members.insert(into->members.end(), from.members.begin(), from.members.end());
   if (from.best_score > into->best_score) {
     into->best_score = from.best_score;
     into->crop = from.crop;
@@ -257,6 +259,7 @@ std::vector<FusedObject> ObjectFuser::Objects() const {
     o.crop = e.crop;
     o.crop_robot = e.crop_robot;
     o.crop_seq = e.crop_seq;
+    o.members = e.members;
     out.push_back(std::move(o));
   }
   std::sort(out.begin(), out.end(), [](const FusedObject& a, const FusedObject& b) {

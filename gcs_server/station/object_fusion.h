@@ -36,6 +36,7 @@
 #include <cstdint>
 #include <memory>
 #include <set>
+#include <utility>
 #include <vector>
 
 #include "shared/core/objects.h"
@@ -61,6 +62,9 @@ struct ObjectFusionOptions {
 };
 
 Status ValidateObjectFusionOptions(const ObjectFusionOptions& options);
+
+// A view's identity: (robot, its seq).
+using ViewKey = std::pair<int, uint32_t>;
 
 // One detection in the mission frame (the station placed it).
 struct PlacedView {
@@ -96,6 +100,7 @@ struct FusedObject {
   std::shared_ptr<const RgbThumbnail> crop;  // The best view's, or null (no view had one).
   int crop_robot = -1;
   uint32_t crop_seq = 0;
+  std::vector<ViewKey> members;  // The views fused into it (for stable ids).
 };
 
 struct ObjectFusionStats {
@@ -135,6 +140,7 @@ class ObjectFuser {
     std::shared_ptr<const RgbThumbnail> crop;
     int crop_robot = -1;
     uint32_t crop_seq = 0;
+    std::vector<ViewKey> members;
 
     Eigen::Vector2d Position() const { return sum_pos / w_pos; }
     double Sigma() const;

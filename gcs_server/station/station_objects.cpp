@@ -1,7 +1,11 @@
 #include "gcs_server/station/station_objects.h"
 
+#include <algorithm>
 #include <chrono>
+#include <map>
+#include <set>
 #include <string>
+#include <tuple>
 #include <utility>
 
 namespace cartomatic::gcs {
@@ -94,12 +98,43 @@ ObjectsSnapshot StationObjects::Snapshot(const Placer& placer, int optimization)
   }
   ObjectsSnapshot snap;
   snap.version = version_;
-  int id = 0;
-  for (FusedObject& o : fuser_.Objects()) snap.objects.push_back({++id, std::move(o)});
+  std::vector<FusedObject> objects = fuser_.Objects();
+  const std::vector<int> ids = AssignIds(objects);
+  for (size_t i = 0; i < objects.size(); ++i)
+    snap.objects.push_back({ids[i], std::move(objects[i])});
   snap.stats = stats_;
   snap.stats.detections = held_.size();
   snap.stats.fusion = fuser_.stats();
   return snap;
+}
+
+std::vector<int> StationObjects::AssignIds(const std::vector<FusedObject>& objects) {
+  // (votes, object, previous id): the largest vote first, then the older id.
+  std::vector<std::tuple<int, size_t, int>> votes;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    std::map<int, int> count;
+    for (const ViewKey& key : objects[i].members) {
+      if (const auto it = view_ids_.find(key); it != view_ids_.end()) ++count[it->second];
+    }
+    for (const auto& [id, n] : count) votes.emplace_back(n, i, id);
+  }
+  std::sort(votes.begin(), votes.end(), [](const auto& a, const auto& b) {
+    if (std::get<0>(a) != std::get<0>(b)) return std::get<0>(a) > std::get<0>(b);
+    if (std::get<2>(a) != std::get<2>(b)) return std::get<2>(a) < std::get<2>(b);
+    return std::get<1>(a) < std::get<1>(b);
+  });
+  std::vector<int> ids(objects.size(), 0);
+  std::set<int> taken;
+  for (const auto& [n, i, id] : votes) {
+    if (ids[i] != 0 || taken.contains(id)) continue;
+    ids[i] = id;
+    taken.insert(id);
+  }
+  for (size_t i = 0; i < objects.size(); ++i) {
+    if (ids[i] == 0) ids[i] = next_id_++;
+    for (const ViewKey& key : objects[i].members) view_ids_[key] = ids[i];
+  }
+  return ids;
 }
 
 uint64_t StationObjects::version() const {

@@ -12,6 +12,14 @@
 // optimisation count) everything is re-placed and fused again from scratch,
 // at most once per min_refuse_interval of wall time.
 //
+// Ids are stable: an object keeps its id across updates and re-fusions (the
+// dashboard and `objects?since=` rely on it). Each view remembers the id of
+// the object it was last listed in; a new snapshot's object takes the id most
+// of its views had (greedily, the largest vote first: when two objects merge
+// the merged one keeps the id of the larger, when one splits the larger part
+// keeps it), and an object none of whose views was listed gets a new id.
+// Ids start at 1 and are never reused.
+//
 // Thread-safety: every public member is safe from any thread.
 #ifndef CARTOMATIC_GCS_SERVER_STATION_STATION_OBJECTS_H_
 #define CARTOMATIC_GCS_SERVER_STATION_STATION_OBJECTS_H_
@@ -19,6 +27,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -56,7 +65,8 @@ struct StationObjectsStats {
   ObjectFusionStats fusion;
 };
 
-// One object as served (objects.json, the dashboard): ids 1.. in first_seen order.
+// One object as served (objects.json, the dashboard), listed in first_seen
+// order; its id is stable (header comment).
 struct StationObject {
   int id = 0;
   FusedObject object;
@@ -96,6 +106,8 @@ class StationObjects {
   };
   // REQUIRES mu_ held.
   void Fuse(const Held& held, const Placer& placer);
+  // The objects' stable ids (header comment). REQUIRES mu_ held.
+  std::vector<int> AssignIds(const std::vector<FusedObject>& objects);
 
   const StationObjectsOptions options_;
   const Clock* clock_;
@@ -106,6 +118,8 @@ class StationObjects {
   size_t fused_ = 0;  // held_[0, fused_) are in fuser_.
   uint64_t version_ = 0;
   std::optional<Time> last_refusion_;
+  std::map<ViewKey, int> view_ids_;  // The id of the object each view was last listed in.
+  int next_id_ = 1;
   StationObjectsStats stats_;
 };
 

@@ -193,6 +193,88 @@ TEST_F(StationObjectsTest, DuplicatesAreIgnoredAndTheCapacityIsKept) {
   EXPECT_EQ(s.refused, 1u);
 }
 
+// The id of the listed object nearest `at` (0: none within 0.3 m).
+int IdNear(const ObjectsSnapshot& snap, const Eigen::Vector2d& at) {
+  for (const StationObject& o : snap.objects) {
+    if ((o.object.position - at).norm() < 0.3) return o.id;
+  }
+  return 0;
+}
+
+TEST_F(StationObjectsTest, AnObjectKeepsItsIdAcrossUpdatesAndRefusions) {
+  StationObjects objects({.min_refuse_interval = Duration::zero()}, &clock_);
+  const Eigen::Vector2d box(3.0, 0.0), table(5.0, 2.0), chair(1.0, 3.0), late(6.0, -1.0);
+  for (int i = 0; i < 3; ++i) {
+    Add(&objects, 0, View(Pose2(0, 0, 0), box, {0.2, 0.2}, 0.0, kBox, 0.8F, 10 + i, &rng_));
+    Add(&objects, 1, View(Pose2(4, 4, 0), table, {0.6, 0.4}, 0.0, kTable, 0.8F, 20 + i, &rng_));
+  }
+  const ObjectsSnapshot first = objects.Snapshot(Identity, 0);
+  ASSERT_EQ(first.objects.size(), 2u);
+  const int box_id = IdNear(first, box), table_id = IdNear(first, table);
+  EXPECT_EQ(box_id, 1);
+  EXPECT_EQ(table_id, 2);
+  // A late robot's views of an object it saw before the others (earlier
+  // stamps: first in first_seen order): a new id, the others keep theirs.
+  for (int i = 0; i < 3; ++i) {
+    Add(&objects, 2, View(Pose2(0, 4, 0), chair, {0.22, 0.22}, 0.0, kChair, 0.8F, 1 + i, &rng_));
+  }
+  const ObjectsSnapshot second = objects.Snapshot(Identity, 0);
+  ASSERT_EQ(second.objects.size(), 3u);
+  EXPECT_EQ(second.objects[0].object.first_seen, TimeFromSeconds(1));  // Listed first ...
+  EXPECT_EQ(second.objects[0].id, 3);                                  // ... with a new id.
+  EXPECT_EQ(IdNear(second, box), box_id);
+  EXPECT_EQ(IdNear(second, table), table_id);
+  // The graph moves robot 0 (a re-fusion from scratch, in another order):
+  // the same ids at the new places; more views change nothing.
+  const auto shifted = [](int robot, Time, const Pose2& p) {
+    return robot == 0 ? Pose2(p.x(), p.y() + 0.1, p.theta()) : p;
+  };
+  for (int i = 0; i < 3; ++i) {
+    Add(&objects, 1, View(Pose2(4, 4, 0), table, {0.6, 0.4}, 0.0, kTable, 0.8F, 30 + i, &rng_));
+  }
+  const ObjectsSnapshot third = objects.Snapshot(shifted, 1);
+  EXPECT_EQ(third.stats.refusions, 2);
+  ASSERT_EQ(third.objects.size(), 3u);
+  EXPECT_EQ(IdNear(third, box + Eigen::Vector2d(0.0, 0.1)), box_id);
+  EXPECT_EQ(IdNear(third, table), table_id);
+  EXPECT_EQ(IdNear(third, chair), 3);
+  // A fourth object: the next id, never one in use.
+  for (int i = 0; i < 2; ++i) {
+    Add(&objects, 0, View(Pose2(4, 0, 0), late, {0.2, 0.2}, 0.0, kBox, 0.8F, 40 + i, &rng_));
+  }
+  const ObjectsSnapshot fourth = objects.Snapshot(shifted, 1);
+  ASSERT_EQ(fourth.objects.size(), 4u);
+  EXPECT_EQ(IdNear(fourth, late + Eigen::Vector2d(0.0, 0.1)), 4);
+  EXPECT_EQ(IdNear(fourth, box + Eigen::Vector2d(0.0, 0.1)), box_id);
+}
+
+TEST_F(StationObjectsTest, TwoEntriesThatMergeKeepTheLargersId) {
+  // One box seen by two robots, robot 1's pose 0.9 m off: two objects, until
+  // the graph corrects robot 1 and they are one; the merged object keeps the
+  // id of the entry with more views.
+  StationObjects objects({.min_refuse_interval = Duration::zero()}, &clock_);
+  const Eigen::Vector2d a(3.0, 0.0), b(3.9, 0.0);
+  for (int i = 0; i < 3; ++i) {
+    Add(&objects, 0, View(Pose2(0, 0, 0), a, {0.2, 0.2}, 0.0, kBox, 0.8F, 1 + i, &rng_, 0.0));
+  }
+  for (int i = 0; i < 2; ++i) {
+    Add(&objects, 1, View(Pose2(6, 0, 3.1), b, {0.2, 0.2}, 0.0, kBox, 0.8F, 5 + i, &rng_, 0.0));
+  }
+  const ObjectsSnapshot apart = objects.Snapshot(Identity, 0);
+  ASSERT_EQ(apart.objects.size(), 2u);
+  const int id_a = IdNear(apart, a), id_b = IdNear(apart, b);
+  ASSERT_NE(id_a, 0);
+  ASSERT_NE(id_b, 0);
+  // The graph finds robot 1 was 0.9 m off: both entries are one box at a.
+  const auto corrected = [](int robot, Time, const Pose2& p) {
+    return robot == 1 ? Pose2(p.x() - 0.9, p.y(), p.theta()) : p;
+  };
+  const ObjectsSnapshot merged = objects.Snapshot(corrected, 1);
+  ASSERT_EQ(merged.objects.size(), 1u);
+  EXPECT_EQ(merged.objects[0].id, id_a);  // Three views against two.
+  EXPECT_EQ(merged.objects[0].object.views, 5);
+}
+
 TEST(StationObjectsOptionsTest, BadOptionsAreRefused) {
   EXPECT_TRUE(ValidateStationObjectsOptions({}).ok());
   StationObjectsOptions o;
