@@ -48,10 +48,11 @@ add_custom_target(objects_model ALL
     -DTRAIN_ARGS=--seed,1
     "-DTOOLCHAIN=${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE} OpenCV ${OpenCV_VERSION}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/train_objects_model.cmake
-  DEPENDS cartomatic
   BYPRODUCTS ${CARTOMATIC_OBJECT_MODEL}
   COMMENT "The object classifier (cartomatic objects-train --seed 1, when its inputs changed)"
   VERBATIM)
+# A target-level order: the trainer is linked before the step runs it.
+add_dependencies(objects_model cartomatic)
 # The objects model's stamp (issue 16): trained when its inputs change, not on a relink.
 add_test(NAME objects_model_stamp_test
   COMMAND ${CMAKE_COMMAND} -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/cmake/train_objects_model.cmake

@@ -43,8 +43,18 @@ struct ObjectTrainingOptions {
   int buildings = 2;
   int building_views = 40;
   sim::KinectOptions kinect = DefaultKinect();
-  ObjectDetectionOptions detection;
+  // The detector as on the robot, but keeping the wall pieces its step 6
+  // drops (object_detection.h): they stay "not an object" examples, so the
+  // classifier also learns the wall pieces step 6 misses. (Trained without
+  // them, it took the remaining brick rows and corridor ends for objects:
+  // objects_fusion_bench precision 0.73 instead of 0.94.)
+  ObjectDetectionOptions detection = TrainingDetection();
 
+  static ObjectDetectionOptions TrainingDetection() {
+    ObjectDetectionOptions o;
+    o.wall_piece_margin = 0.0;
+    return o;
+  }
   static sim::KinectOptions DefaultKinect() {
     sim::KinectOptions k;
     k.width = 160;  // The mission resolution (scenario_3d.h RgbdSpec).

@@ -56,7 +56,8 @@ if(EXISTS "${MODEL}" AND EXISTS "${stamp}")
   endif()
 endif()
 
-message(STATUS "Training the object classifier: ${TRAINER} objects-train ${TRAIN_ARGS}")
+list(JOIN TRAIN_ARGS " " shown)
+message(STATUS "Training the object classifier: ${TRAINER} objects-train ${shown}")
 file(REMOVE "${stamp}")
 execute_process(COMMAND "${TRAINER}" objects-train ${TRAIN_ARGS} --out "${MODEL}"
                 RESULT_VARIABLE rc)
