@@ -74,6 +74,8 @@ if(BUILD_TESTING)
   # Issue 14 §4: the RGB-D mission's map3d.ply against the scenario's true surfaces.
   target_link_libraries(mission_test PRIVATE cartomatic_sim_dds cartomatic_evaluation)
   add_dependencies(mission_test cartomatic cartomatic-sim minirex-node gcs-server)
+  # Issue 16: the objects case loads the build's classifier (bin/objects_model.yml).
+  add_dependencies(mission_test objects_model)
   set(_mission_cases
     "cover:ThreeRobotsCoverTheBuilding:60"
     "abort:AbortStopsEveryRobotWithinASecond:61"
