@@ -252,6 +252,15 @@ void GroundStation::SetDroppedSamples(uint64_t dropped) {
 void GroundStation::Tick() {
   AdoptDue();
   Outbox out;
+  // Issue 18 §2: the coverage areas and the frontier search scan the whole
+  // grid; they run on a snapshot of the cells taken under the lock, outside it,
+  // and their results are published (and the coverage kept) under it again.
+  std::optional<mapping::MapSnapshot> snapshot;
+  bool coverage_due = false;
+  bool frontiers_due = false;
+  int64_t snapshot_mission = 0;
+  Time sample_now{};
+  Time sample_started{};
   {
     std::lock_guard<std::mutex> lock(mu_);
     const Time wall = clock_->Now();
@@ -268,17 +277,18 @@ void GroundStation::Tick() {
       live.info.map_keyframes = live.map.keyframes();
       live.info.refused_keyframes = live.refused_keyframes;
       if (mission_now_ >= live.next_coverage) {
-        UpdateCoverage(&live);
-        const CoverageRow sample{live.info.id, ToSeconds(mission_now_),
-                                 ToSeconds(mission_now_ - live.plan.started), live.info.explored_m2,
-                                 live.info.coverage};
-        store_->AppendCoverage(sample);
-        out.messages.emplace_back(sample);
+        coverage_due = true;
         live.next_coverage = mission_now_ + options_.coverage_period;
       }
       if (wall >= next_frontiers_) {
-        out.messages.emplace_back(FrontierUpdate{mission_now_, live.map.FrontierCentroids()});
+        frontiers_due = true;
         next_frontiers_ = wall + options_.frontier_period;
+      }
+      if (coverage_due || frontiers_due) {
+        snapshot = live.map.Snapshot();
+        snapshot_mission = live.info.id;
+        sample_now = mission_now_;
+        sample_started = live.plan.started;
       }
       if (std::optional<MissionEnd> end = MissionEndReason(live.plan, fleet_, mission_now_)) {
         if (*end == MissionEnd::kTimeLimit) {
@@ -289,6 +299,45 @@ void GroundStation::Tick() {
     }
     out.fleet = FleetLocked(wall);
     fleet_changed_ = false;
+  }
+  if (snapshot) {
+    // Outside the lock: requests and DDS callbacks go on meanwhile.
+    double explored_m2 = 0.0;
+    double free_m2 = 0.0;
+    if (coverage_due) {
+      explored_m2 = mapping::ExploredArea(*snapshot);
+      free_m2 = mapping::FreeArea(*snapshot);
+    }
+    std::vector<Eigen::Vector2d> frontiers;
+    if (frontiers_due) frontiers = mapping::FrontierCentroids(*snapshot);
+    snapshot.reset();
+    std::lock_guard<std::mutex> lock(mu_);
+    // The mission may have ended in this tick (its end computed its own
+    // coverage): its sample is still stored, as before the end.
+    Live* live =
+        live_mission_ && live_mission_->info.id == snapshot_mission ? live_mission_.get() : nullptr;
+    if (coverage_due) {
+      std::optional<double> coverage = live ? live->info.coverage : std::nullopt;
+      if (options_.reference_area_m2 > 0) {
+        coverage = std::min(1.0, free_m2 / options_.reference_area_m2);
+      }
+      if (live) {
+        live->info.explored_m2 = explored_m2;
+        live->info.coverage = coverage;
+        // The fleet frame of this tick shows the new figures.
+        if (out.fleet && out.fleet->mission && out.fleet->mission->id == snapshot_mission) {
+          out.fleet->mission->explored_m2 = explored_m2;
+          out.fleet->mission->coverage = coverage;
+        }
+      }
+      const CoverageRow sample{snapshot_mission, ToSeconds(sample_now),
+                               ToSeconds(sample_now - sample_started), explored_m2, coverage};
+      store_->AppendCoverage(sample);
+      out.messages.emplace_back(sample);
+    }
+    if (frontiers_due && live) {
+      out.messages.emplace_back(FrontierUpdate{sample_now, std::move(frontiers)});
+    }
   }
   Send(std::move(out));
 }

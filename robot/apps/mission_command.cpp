@@ -149,12 +149,21 @@ int RunMissionCommand(MissionFlags& flags) {
     const std::string path =
         std::filesystem::absolute(run.out_dir + "/cyclonedds_loss.xml", ec).string();
     if (Status s = io::WriteFileAtomically(path, *xml); !s.ok()) return ReportError(s);
-    // Every process of the mission (this one, the simulator, the nodes and
-    // the station) inherits it.
+    // The fleet's processes (this one, the nodes and the station) inherit
+    // it; the simulator, whose topics stand for the on-board links of a real
+    // robot (sensors, clock), gets the same settings without the loss.
     ::setenv("CYCLONEDDS_URI", ("file://" + path).c_str(), 1);
+    const std::string onboard =
+        std::filesystem::absolute(run.out_dir + "/cyclonedds_onboard.xml", ec).string();
+    if (Status s = io::WriteFileAtomically(onboard, dds::OnBoardLoopbackXml()); !s.ok()) {
+      return ReportError(s);
+    }
+    run.sim_cyclonedds_uri = "file://" + onboard;
     run.dds_loss_percent = *flags.dds_loss;
-    std::fprintf(stderr, "cartomatic mission: DDS packet loss %.3g %% (%s)\n", *flags.dds_loss,
-                 path.c_str());
+    std::fprintf(stderr,
+                 "cartomatic mission: DDS packet loss %.3g %% on the fleet links (%s); none on "
+                 "the simulator's on-board links (%s)\n",
+                 *flags.dds_loss, path.c_str(), onboard.c_str());
   }
   if (run.kill_station_at && (flags.headless || !flags.station_outage.empty())) {
     return ReportError(InvalidArgumentError(
@@ -286,6 +295,10 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--kill-station-at", flags->run.kill_station_at,
                   "Test: SIGKILL the ground station AT simulated seconds after the start, as "
                   "a crash (the runner restarts it)")
+      ->check(CLI::Range(0.0, 86400.0));
+  cmd->add_option("--kill-sim-at", flags->run.kill_sim_at,
+                  "Test: SIGKILL the simulator AT simulated seconds after the start, as a "
+                  "crash (the mission ends as sim_crashed)")
       ->check(CLI::Range(0.0, 86400.0));
   cmd->add_option("--station-late", flags->station_late,
                   "Test: start the ground station only AT simulated seconds after the start; "

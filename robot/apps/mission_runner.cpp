@@ -75,6 +75,7 @@ class Mission : public mission::SupervisorActions {
   void HandleExit(const ChildRecord& child);
   void StationOutage();  // The station_outage test hook, called every round.
   void StationCrash();   // The kill_station_at test hook, called every round.
+  void SimCrash();       // The kill_sim_at test hook, called every round.
   // Issue 18 §3: a station that exited on its own is started again on the
   // same data folder (it resumes the mission), up to kMaxStationRestarts.
   void RestartCrashedStation(const ChildRecord& child);
@@ -112,6 +113,7 @@ class Mission : public mission::SupervisorActions {
   int station_restarts_ = 0;
   int station_crashes_ = 0;          // Exits of the station on its own during the mission.
   bool station_crash_sent_ = false;  // The kill_station_at test hook fired.
+  bool sim_crash_sent_ = false;      // The kill_sim_at test hook fired.
   // --station-late: when the station came up (simulated s after the start),
   // and when it first held every keyframe recorded (simulated and wall s
   // after it came up).
@@ -138,6 +140,7 @@ mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
     o.object_model = options_.bin_dir + "/objects_model.yml";
   }
   o.lockstep_timeout_s = options_.lockstep_timeout_s;
+  o.sim_cyclonedds_uri = options_.sim_cyclonedds_uri;
   if (options_.radio_cut) {
     char spec[64];
     std::snprintf(spec, sizeof(spec), "%.6g:%.6g", std::get<1>(*options_.radio_cut),
@@ -254,6 +257,14 @@ void Mission::HandleExit(const ChildRecord& child) {
       std::fprintf(stderr, "mission: the simulator stopped: %s; see %s%s%s\n",
                    exit.ToString().c_str(), child.log_path.c_str(), tail.empty() ? "" : "\n",
                    tail.c_str());
+      // Not restarted: a new simulator would put every body back at its start
+      // while the nodes' maps and poses go on (docs/operations.md "What a
+      // crash loses"); the mission ends here with what it has.
+      if (!exit.clean()) {
+        Note(
+            "the simulator is not restarted (the world's state is gone with it): the mission "
+            "ends as sim_crashed; the robots' maps and keyframes are kept");
+      }
       supervisor_->OnSimulatorExit(exit.clean(), exit.ToString());
       return;
     }
@@ -291,6 +302,7 @@ void Mission::FollowTheMission(const process::ShutdownSignal& shutdown) {
     supervisor_->Step();
     StationOutage();
     StationCrash();
+    SimCrash();
     StationLate();
     // CPU of the children, for those that die before their own stats.
     if (SteadyClock::now() >= next_cpu_sample) {
@@ -340,6 +352,15 @@ void Mission::StationCrash() {
   Note("--kill-station-at: SIGKILL to the ground station at " + std::to_string(t) +
        " s (as a crash: the runner must restart it)");
   if (Status s = launcher_->KillStation(/*as_crash=*/true); !s.ok()) Note(s.ToString());
+}
+
+void Mission::SimCrash() {
+  if (!options_.kill_sim_at || sim_crash_sent_ || !supervisor_->monitor().started()) return;
+  const double t = supervisor_->monitor().elapsed_s();
+  if (t < *options_.kill_sim_at) return;
+  sim_crash_sent_ = true;
+  Note("--kill-sim-at: SIGKILL to the simulator at " + std::to_string(t) + " s (as a crash)");
+  if (Status s = launcher_->KillSimulator(); !s.ok()) Note(s.ToString());
 }
 
 void Mission::StationOutage() {

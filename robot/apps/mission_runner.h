@@ -46,6 +46,11 @@ struct MissionRunOptions {
   // Test hook (issue 18 §3): SIGKILL the ground station this many simulated
   // seconds after the start, as a crash: the runner's supervision restarts it.
   std::optional<double> kill_station_at;
+  // Test hook (issue 18 leftovers, harden3): SIGKILL the simulator this many
+  // simulated seconds after the start, as a crash. It is not restarted (a new
+  // one would put every body back at its start, docs/operations.md "What a
+  // crash loses"): the mission ends with outcome sim_crashed and exit code 1.
+  std::optional<double> kill_sim_at;
   // Test hook: start the ground station only this many simulated seconds after
   // the start. The runner starts the mission over DDS itself (as headless) and
   // the station adopts it from the fleet's MissionCommand history
@@ -57,6 +62,9 @@ struct MissionRunOptions {
   // packet (Cyclone's XmitLossiness, through CYCLONEDDS_URI for every process).
   std::optional<std::tuple<int, double, double>> radio_cut;
   std::optional<double> dds_loss_percent;
+  // The simulator's CYCLONEDDS_URI under --dds-loss: the on-board links lose
+  // nothing (dds/fault_config.h); empty = inherited.
+  std::string sim_cyclonedds_uri;
   // Wall seconds to wait after the mission for the station to hold every
   // keyframe the robots recorded (docs/operations.md "Missions").
   double keyframe_wait_s = 60.0;

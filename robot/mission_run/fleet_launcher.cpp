@@ -128,13 +128,17 @@ Result<gcs_client::StationAddress> FleetLauncher::StartStation() {
 Status FleetLauncher::StartFleet() {
   const std::string domain = std::to_string(options_.domain);
   const std::vector<std::pair<std::string, std::string>> env = {{"CARTOMATIC_DDS_DOMAIN", domain}};
+  std::vector<std::pair<std::string, std::string>> sim_env = env;
+  if (!options_.sim_cyclonedds_uri.empty()) {
+    sim_env.emplace_back("CYCLONEDDS_URI", options_.sim_cyclonedds_uri);
+  }
   Result<ChildRecord> sim =
       Spawn(ChildRecord::Role::kSimulator, -1, "sim",
             {options_.bin_dir + "/cartomatic-sim", "run", "--scenario", options_.scenario_file,
              "--domain", domain, "--stats", options_.out_dir + "/sim_stats.json", "--duration",
              std::to_string(ToSeconds(options_.sim_duration)), "--lockstep-timeout",
              Number("%g", options_.lockstep_timeout_s)},
-            env);
+            sim_env);
   if (!sim.ok()) return sim.status();
   fleet_.push_back(*sim);
 
@@ -228,6 +232,12 @@ Status FleetLauncher::KillStation(bool as_crash) {
   SampleCpu();
   station_->killed_by_test = !as_crash;
   return group_.Kill(station_->name, SIGKILL);
+}
+
+Status FleetLauncher::KillSimulator() {
+  if (fleet_.empty() || fleet_[0].exit) return NotFoundError("no running simulator to kill");
+  SampleCpu();
+  return group_.Kill(fleet_[0].name, SIGKILL);
 }
 
 void FleetLauncher::StopAll(Duration grace) {

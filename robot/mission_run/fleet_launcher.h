@@ -46,6 +46,9 @@ struct FleetLaunchOptions {
   std::string node_config;           // minirex-node --config; empty = the node's defaults.
   bool rgbd = false;                 // The scenario's robots have Kinects (minirex-node --rgbd).
   double lockstep_timeout_s = 10.0;  // cartomatic-sim --lockstep-timeout (wall).
+  // The simulator's CYCLONEDDS_URI (the on-board links of a lossy mission,
+  // dds/fault_config.h); empty = inherited like every other process.
+  std::string sim_cyclonedds_uri;
   // Fault hook: robot `first` gets minirex-node --radio-cut AT:FOR (`second`).
   std::optional<std::pair<int, std::string>> radio_cut;
   // Issue 16: with rgbd, minirex-node --object-model (empty: no object detection).
@@ -90,6 +93,9 @@ class FleetLauncher {
   // must see it as a crash). StartStation() afterwards starts it again on
   // the same port and data folder (it resumes the running mission).
   Status KillStation(bool as_crash = false);
+  // SIGKILL to the simulator (test hook, harden3), as a crash (its exit is
+  // not marked killed_by_test).
+  Status KillSimulator();
   // SIGTERM to every child (the nodes write their files), SIGKILL after
   // `grace`; records the exits.
   void StopAll(Duration grace);

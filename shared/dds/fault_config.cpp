@@ -26,4 +26,6 @@ Result<std::string> LossyLoopbackXml(double loss_percent) {
          "</Domain></CycloneDDS>\n";
 }
 
+std::string OnBoardLoopbackXml() { return LossyLoopbackXml(0.0).value(); }
+
 }  // namespace cartomatic::dds

@@ -9,6 +9,14 @@
 // (HeartbeatInterval 20 ms instead of 100 ms, NackDelay 10 ms instead of 100 ms),
 // as one would configure a lossy link: at 10 % loss a 3-robot lockstep mission
 // ran at 0.52x real time with the defaults and about 1.3x with these.
+//
+// Fleet links only (issue 18 leftovers): on a real robot the sensor topics
+// (simulator -> its own node: scans, odometry, proximity, the clock) never
+// cross the radio, so the mission runner gives the simulator
+// OnBoardLoopbackXml() (the same repair timing, no loss) and the lossy file to
+// every other process: what the nodes, the station and the runner send is lost,
+// what the simulator sends is not. Cyclone applies XmitLossiness per process
+// (per domain instance) on transmit, hence the split by process.
 #ifndef CARTOMATIC_SHARED_DDS_FAULT_CONFIG_H_
 #define CARTOMATIC_SHARED_DDS_FAULT_CONFIG_H_
 
@@ -23,6 +31,10 @@ inline constexpr double kMaxPacketLossPercent = 90.0;  // Beyond this nothing wo
 // The configuration's XML for `loss_percent` in [0, kMaxPacketLossPercent]
 // (rounded to per mille); kInvalidArgument naming the value otherwise.
 Result<std::string> LossyLoopbackXml(double loss_percent);
+
+// The configuration of the on-board links of a lossy mission: LossyLoopbackXml's
+// loopback and repair settings with no loss.
+std::string OnBoardLoopbackXml();
 
 }  // namespace cartomatic::dds
 

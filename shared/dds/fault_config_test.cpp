@@ -23,6 +23,13 @@ TEST(FaultConfigTest, LossIsPerMille) {
   EXPECT_THAT(LossyLoopbackXml(0.25).value(), HasSubstr("<XmitLossiness>3</XmitLossiness>"));
 }
 
+TEST(FaultConfigTest, OnBoardLinksLoseNothingAndRepairAsFast) {
+  const std::string xml = OnBoardLoopbackXml();
+  EXPECT_THAT(xml, HasSubstr("<XmitLossiness>0</XmitLossiness>"));
+  EXPECT_THAT(xml, HasSubstr("<NackDelay>10 ms</NackDelay>"));
+  EXPECT_THAT(xml, HasSubstr("NetworkInterface name=\"lo\""));
+}
+
 TEST(FaultConfigTest, RefusesOutOfRangeLoss) {
   for (double bad : {-1.0, 91.0, std::nan(""), 1e300}) {
     const Result<std::string> xml = LossyLoopbackXml(bad);

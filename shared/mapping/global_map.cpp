@@ -143,37 +143,56 @@ Grid2D<uint8_t> GlobalMap::Encoded() const {
   return grid_->Encode();
 }
 
-double GlobalMap::ExploredArea() const {
-  if (!grid_) return 0.0;
-  const MapLimits& limits = grid_->limits();
+namespace {
+
+double KnownArea(const OccupancyGrid& grid) {
+  const MapLimits& limits = grid.limits();
   int64_t known = 0;
   for (int j = 0; j < limits.height(); ++j) {
-    for (int i = 0; i < limits.width(); ++i) known += grid_->IsKnown(CellIndex(i, j)) ? 1 : 0;
+    for (int i = 0; i < limits.width(); ++i) known += grid.IsKnown(CellIndex(i, j)) ? 1 : 0;
   }
   return static_cast<double>(known) * limits.resolution() * limits.resolution();
 }
 
-double GlobalMap::FreeArea() const {
-  if (!grid_) return 0.0;
-  const MapLimits& limits = grid_->limits();
+double FreeCellArea(const OccupancyGrid& grid) {
+  const MapLimits& limits = grid.limits();
   int64_t free = 0;
   for (int j = 0; j < limits.height(); ++j) {
     for (int i = 0; i < limits.width(); ++i) {
       const CellIndex c(i, j);
-      free += grid_->IsKnown(c) && grid_->Probability(c) <= 0.25 ? 1 : 0;
+      free += grid.IsKnown(c) && grid.Probability(c) <= 0.25 ? 1 : 0;
     }
   }
   return static_cast<double>(free) * limits.resolution() * limits.resolution();
 }
 
-std::vector<Eigen::Vector2d> GlobalMap::FrontierCentroids() const {
+std::vector<Eigen::Vector2d> Frontiers(const OccupancyGrid& grid, const GlobalMapOptions& options) {
   std::vector<Eigen::Vector2d> out;
-  if (!grid_) return out;
-  const Grid2D<uint8_t> states = ClassifyCells(grid_->Encode(), options_.frontier_free_percent + 1);
-  for (const FrontierCluster& f : DetectFrontierClusters(states, options_.frontiers)) {
+  const Grid2D<uint8_t> states = ClassifyCells(grid.Encode(), options.frontier_free_percent + 1);
+  for (const FrontierCluster& f : DetectFrontierClusters(states, options.frontiers)) {
     out.push_back(f.centroid);
   }
   return out;
+}
+
+}  // namespace
+
+double ExploredArea(const MapSnapshot& map) { return map.grid ? KnownArea(*map.grid) : 0.0; }
+
+double FreeArea(const MapSnapshot& map) { return map.grid ? FreeCellArea(*map.grid) : 0.0; }
+
+std::vector<Eigen::Vector2d> FrontierCentroids(const MapSnapshot& map) {
+  if (!map.grid) return {};
+  return Frontiers(*map.grid, map.options);
+}
+
+double GlobalMap::ExploredArea() const { return grid_ ? KnownArea(*grid_) : 0.0; }
+
+double GlobalMap::FreeArea() const { return grid_ ? FreeCellArea(*grid_) : 0.0; }
+
+std::vector<Eigen::Vector2d> GlobalMap::FrontierCentroids() const {
+  if (!grid_) return {};
+  return Frontiers(*grid_, options_);
 }
 
 }  // namespace cartomatic::mapping

@@ -76,6 +76,22 @@ struct VersionedTile {
   double t = 0.0;
 };
 
+// A copy of a map's cells and options, for the whole-grid work (coverage
+// areas, frontier search) done outside the lock that owns the map: copying the
+// cells is one memcpy, the scans below are what took the station's lock for up
+// to a second (issue 18 §2). Empty grid before any insert.
+struct MapSnapshot {
+  std::optional<OccupancyGrid> grid;
+  GlobalMapOptions options;
+};
+
+// Area of the cells observed (free or occupied), m².
+double ExploredArea(const MapSnapshot& map);
+// Area of the cells observed free (at the download's threshold), m².
+double FreeArea(const MapSnapshot& map);
+// Centroids of frontier clusters (free cells next to unknown ones), mission frame.
+std::vector<Eigen::Vector2d> FrontierCentroids(const MapSnapshot& map);
+
 // Not thread-safe: owned by the station's state lock.
 class GlobalMap {
  public:
@@ -114,6 +130,8 @@ class GlobalMap {
   double FreeArea() const;
   // Centroids of frontier clusters (free cells next to unknown ones), mission frame.
   std::vector<Eigen::Vector2d> FrontierCentroids() const;
+  // A copy of the cells for the functions above, outside the owner's lock.
+  MapSnapshot Snapshot() const { return MapSnapshot{grid_, options_}; }
   int keyframes() const { return keyframes_; }
 
  private:
