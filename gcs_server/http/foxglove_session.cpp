@@ -68,11 +68,20 @@ LiveUpgradeCheck CheckFoxgloveUpgrade(const HttpRequest& request, const SharedSt
   }
   const std::string_view target(request.target().data(), request.target().size());
   const std::string token = QueryValue(target, "token");
-  if (!token.empty() && state.auth.CheckToken(token)) {
-    // The token stands for the cookie; the Origin rule still applies.
-    HttpRequest copy = request;
-    copy.set(http::field::authorization, "Bearer " + token);
-    return CheckLiveUpgrade(copy, state, peer);
+  if (!token.empty()) {
+    // A token is a guess like a login (issue 18 leftovers): throttled alike.
+    if (std::optional<HttpResponse> refused = ThrottledUpgrade(request, state, peer)) {
+      LiveUpgradeCheck check;
+      check.refusal = std::move(*refused);
+      return check;
+    }
+    if (state.auth.CheckToken(token)) {
+      // The token stands for the cookie; the Origin rule still applies.
+      HttpRequest copy = request;
+      copy.set(http::field::authorization, "Bearer " + token);
+      return CheckLiveUpgrade(copy, state, peer);
+    }
+    RecordWrongUpgradeToken(state, peer, "foxglove token");
   }
   return CheckLiveUpgrade(request, state, peer);
 }

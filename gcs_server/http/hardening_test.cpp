@@ -9,9 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "gcs_server/http/foxglove_protocol.h"
+#include "gcs_server/http/foxglove_session.h"
 #include "gcs_server/http/login_throttle.h"
 #include "gcs_server/http/request_handler.h"
+#include "gcs_server/http/shared_state.h"
 #include "gcs_server/http/testing/fake_backend.h"
+#include "gcs_server/http/websocket_session.h"
 
 namespace cartomatic::gcs {
 namespace {
@@ -92,6 +96,50 @@ TEST_F(HardeningTest, WrongBearerTokensCountLikeLogins) {
     EXPECT_EQ(Call(http::verb::get, "/api/v1/fleet", "", {}, "10.0.0.9:1").result_int(), 401u);
   }
   EXPECT_EQ(SecurityEvents().size(), 5u);
+}
+
+// Issue 18 leftovers (harden3): a wrong token on the WebSocket upgrade (the
+// live socket's bearer header, /foxglove's ?token=) was not throttled.
+TEST_F(HardeningTest, WrongTokensOnTheWebSocketUpgradesAreThrottledLikeLogins) {
+  SharedState state(ServerOptions{}, backend_, auth_);
+  const std::string peer = "10.0.0.7:40001";
+  auto live = [&](const std::string& token) {
+    HttpRequest request{http::verb::get, "/api/v1/live", 11};
+    request.set(http::field::host, "127.0.0.1:8080");
+    request.set(http::field::authorization, "Bearer " + token);
+    return CheckLiveUpgrade(request, state, peer);
+  };
+  auto foxglove = [&](const std::string& token, const std::string& from) {
+    HttpRequest request{http::verb::get, "/foxglove?token=" + token, 11};
+    request.set(http::field::host, "127.0.0.1:8080");
+    request.set(http::field::sec_websocket_protocol, std::string(kFoxgloveSubprotocol));
+    return CheckFoxgloveUpgrade(request, state, from);
+  };
+  ASSERT_TRUE(live(kToken).who.has_value()) << "the right token still upgrades";
+  for (int i = 0; i < 3; ++i) {
+    const LiveUpgradeCheck c = live(kWrong);
+    EXPECT_FALSE(c.who.has_value());
+    EXPECT_EQ(c.refusal.result_int(), 401u) << i;
+  }
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(foxglove(kWrong, peer).refusal.result_int(), 401u) << i;
+  // Five wrong tokens over both sockets: the address waits, whatever it sends.
+  const LiveUpgradeCheck refused = live(kToken);
+  EXPECT_FALSE(refused.who.has_value());
+  EXPECT_EQ(refused.refusal.result_int(), 429u);
+  EXPECT_EQ(refused.refusal[http::field::retry_after], "1");
+  EXPECT_FALSE(refused.refusal.keep_alive());
+  EXPECT_EQ(foxglove(kToken, peer).refusal.result_int(), 429u);
+  EXPECT_EQ(Login(kToken).result_int(), 429u) << "one budget per address, REST included";
+  EXPECT_TRUE(foxglove(kToken, "10.0.0.8:5000").who.has_value()) << "another address is not";
+
+  const std::vector<std::string> events = SecurityEvents();
+  ASSERT_EQ(events.size(), 5u);
+  EXPECT_THAT(events[0], HasSubstr("wrong token (websocket bearer) from 10.0.0.7, 1 in a row"));
+  EXPECT_THAT(events[3], HasSubstr("wrong token (foxglove token) from 10.0.0.7, 4 in a row"));
+  for (const std::string& e : events) {
+    EXPECT_THAT(e, Not(HasSubstr(kWrong)));
+    EXPECT_THAT(e, Not(HasSubstr(kToken)));
+  }
 }
 
 TEST(LoginThrottleTest, BackoffDoublesUpToTheCapAndIsForgotten) {

@@ -4,10 +4,13 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
 #include <cctype>
+#include <chrono>
 #include <exception>
 #include <utility>
 
+#include "gcs_server/http/auth_routes.h"
 #include "gcs_server/http/live_messages.h"
+#include "gcs_server/http/login_throttle.h"
 #include "gcs_server/http/server.h"
 
 namespace cartomatic::gcs {
@@ -56,10 +59,39 @@ bool OriginAllowed(std::string_view origin, std::string_view host_header,
                      [&](const std::string& allowed) { return ToLower(allowed) == lower; });
 }
 
+std::optional<HttpResponse> ThrottledUpgrade(const HttpRequest& request, const SharedState& state,
+                                             const std::string& peer) {
+  const ThrottleVerdict verdict =
+      state.auth.throttle().Check(PeerAddress(peer), std::chrono::steady_clock::now());
+  if (verdict.allowed) return std::nullopt;
+  const auto seconds = (verdict.retry_after.count() + 999) / 1000;
+  HttpResponse response = MakeErrorResponse(
+      request.version(), false, http::status::too_many_requests, "RESOURCE_EXHAUSTED",
+      std::string(verdict.global ? "too many wrong tokens from all clients"
+                                 : "too many wrong tokens from this address") +
+          "; retry in " + std::to_string(seconds) + " s");
+  response.set(http::field::retry_after, std::to_string(seconds));
+  return response;
+}
+
+void RecordWrongUpgradeToken(const SharedState& state, const std::string& peer,
+                             std::string_view how) {
+  RequestContext context{state.backend, state.auth, state.handler_options, peer};
+  http_internal::RecordWrongToken(context, how);
+}
+
 LiveUpgradeCheck CheckLiveUpgrade(const HttpRequest& request, const SharedState& state,
                                   const std::string& peer) {
   LiveUpgradeCheck check;
+  const bool bearer = request.find(http::field::authorization) != request.end();
+  if (bearer) {
+    if (std::optional<HttpResponse> refused = ThrottledUpgrade(request, state, peer)) {
+      check.refusal = std::move(*refused);
+      return check;
+    }
+  }
   const auto who = Authenticate(request, state.auth);
+  if (!who && bearer) RecordWrongUpgradeToken(state, peer, "websocket bearer");
   if (!who) {
     check.refusal =
         MakeErrorResponse(request.version(), false, http::status::unauthorized, "UNAUTHENTICATED",

@@ -41,9 +41,22 @@ struct LiveUpgradeCheck {
   std::optional<std::string> who;  // "session N" / "bearer" when the upgrade may proceed.
   HttpResponse refusal;            // 401 or 403 (Connection: close) otherwise.
 };
-// A refused Origin is logged for `peer`.
+// A refused Origin is logged for `peer`. A bearer token passes the login
+// throttle first (429 with Retry-After while `peer`'s address must wait) and a
+// wrong one counts as a failed login (issue 18 leftovers: wrong tokens on the
+// upgrade were not throttled).
 LiveUpgradeCheck CheckLiveUpgrade(const HttpRequest& request, const SharedState& state,
                                   const std::string& peer);
+
+// The login throttle on an upgrade (the live socket's bearer header,
+// /foxglove's ?token=): the 429 refusal (Connection: close, Retry-After) while
+// `peer`'s address or every client must wait; nullopt when it may try.
+std::optional<HttpResponse> ThrottledUpgrade(const HttpRequest& request, const SharedState& state,
+                                             const std::string& peer);
+// A wrong token on an upgrade (`how`: "websocket bearer", "foxglove token"):
+// into the throttle and the backend's security events, as a wrong login.
+void RecordWrongUpgradeToken(const SharedState& state, const std::string& peer,
+                             std::string_view how);
 
 class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>,
                          public LiveSink,
