@@ -99,6 +99,18 @@ if(BUILD_TESTING)
     set_tests_properties(mission_${_name} PROPERTIES LABELS mission TIMEOUT 600
       RESOURCE_LOCK cartomatic_mission ENVIRONMENT "CARTOMATIC_TEST_DOMAIN=${_domain}")
   endforeach()
+  # Issue 18 leftovers (helper harden3): 30 % loss on the fleet links only,
+  # 45 simulated seconds of 3 robots, domain 86.
+  add_test(NAME mission_dds_loss30_fleet
+    COMMAND mission_test --gtest_filter=MissionTest.ThirtyPercentLossOnTheFleetLinksStillExplores)
+  set_tests_properties(mission_dds_loss30_fleet PROPERTIES LABELS mission TIMEOUT 600
+    RESOURCE_LOCK cartomatic_mission ENVIRONMENT "CARTOMATIC_TEST_DOMAIN=86")
+  # Issue 18 leftovers (helper harden3): a crashed simulator ends the mission
+  # with a clear outcome (sim_crashed, exit 1), domain 81.
+  add_test(NAME mission_sim_crash
+    COMMAND mission_test --gtest_filter=MissionTest.CrashedSimulatorEndsTheMissionWithAClearOutcome)
+  set_tests_properties(mission_sim_crash PROPERTIES LABELS mission TIMEOUT 600
+    RESOURCE_LOCK cartomatic_mission ENVIRONMENT "CARTOMATIC_TEST_DOMAIN=81")
   # A node survives the simulator's exit and restart (issue 5 §4), domain 65.
   add_test(NAME node_sim_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/node_sim_restart_test.sh
     $<TARGET_FILE_DIR:minirex-node> ${CMAKE_CURRENT_BINARY_DIR}/node_sim_restart 65)

@@ -815,4 +815,73 @@ TEST(MissionTest, RgbdMissionMapsPointsOnTheTrueSurfaces) {
   ExpectNoOrphans(run.summary);
 }
 
+// Issue 18 leftovers (helper harden3): 30 % loss on the fleet links only
+// (--dds-loss: the nodes, the station and the runner lose 30 % of what they
+// send; the simulator's on-board links, scans and odometry, lose nothing),
+// domain 86. Short: 45 simulated seconds of 3 robots. Measured 2026-12-21 at
+// load 10-22: 39-49 % coverage at the end (robots home by 43 s), nobody lost; the
+// 5-robot, 10-room mission to the end: 99.0 % (docs/benchmarks.md).
+TEST(MissionTest, ThirtyPercentLossOnTheFleetLinksStillExplores) {
+  const std::string out = OutDir("loss30");
+  const std::string scenario = WriteScenario(out, 45.0);
+  const MissionRun run =
+      RunMission({"--scenario", scenario, "--headless", "--dds-loss", "30"}, out, Domain(86));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
+  EXPECT_THAT(run.log, testing::HasSubstr("DDS packet loss 30 % on the fleet links"));
+  Result<std::string> fleet = io::ReadFileToString(out + "/cyclonedds_loss.xml");
+  ASSERT_TRUE(fleet.ok()) << fleet.status().ToString();
+  EXPECT_THAT(*fleet, testing::HasSubstr("<XmitLossiness>300</XmitLossiness>"));
+  Result<std::string> onboard = io::ReadFileToString(out + "/cyclonedds_onboard.xml");
+  ASSERT_TRUE(onboard.ok()) << onboard.status().ToString();
+  EXPECT_THAT(*onboard, testing::HasSubstr("<XmitLossiness>0</XmitLossiness>"));
+  ASSERT_TRUE(run.summary.is_object()) << run.log;
+  const double coverage = run.summary["coverage"].get<double>();
+  std::printf("30 %% loss on the fleet links, 45 s: coverage %.3f\n", coverage);
+  // Before the split (loss on the sensor topics too) the fleet starved: 5 robots
+  // reached 29 % by 62 s. Measured 0.46, 0.49, 0.46, 0.39 in four runs (load
+  // 10-22): 0.33 leaves room for that spread.
+  EXPECT_GE(coverage, 0.33) << run.summary.dump(2);
+  EXPECT_EQ(run.summary["dropped_samples"].get<int64_t>(), 0);
+  ASSERT_EQ(run.summary["robots"].size(), 3u);
+  for (const json& r : run.summary["robots"]) EXPECT_FALSE(r["lost"].get<bool>()) << r.dump();
+  ExpectNoOrphans(run.summary);
+}
+
+// Issue 18 leftovers (harden3): the simulator SIGKILLed at 15 s as a crash
+// (--kill-sim-at), station on, domain 81. It is not restarted (a new one would
+// put every body back at its start while the robots' maps go on): the runner
+// says so, ends the mission as sim_crashed with exit code 1, stops everything,
+// writes its outputs, and the station's mission does not stay "running".
+TEST(MissionTest, CrashedSimulatorEndsTheMissionWithAClearOutcome) {
+  const std::string out = OutDir("sim_crash");
+  const std::string scenario = WriteScenario(out, 200.0);
+  const MissionRun run =
+      RunMission({"--scenario", scenario, "--kill-sim-at", "15"}, out, Domain(81));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_EQ(run.exit->kind, process::ChildExit::Kind::kExited) << run.exit->ToString();
+  EXPECT_EQ(run.exit->exit_code, 1) << run.exit->ToString() << "\n" << run.log;
+  EXPECT_THAT(run.log, testing::HasSubstr("--kill-sim-at: SIGKILL to the simulator"));
+  EXPECT_THAT(run.log, testing::HasSubstr("the simulator is not restarted"));
+  ASSERT_TRUE(run.summary.is_object()) << run.log;
+  EXPECT_EQ(run.summary["outcome"], "sim_crashed") << run.log;
+  const double coverage = run.summary["coverage"].get<double>();
+  std::printf("simulator crash at 15 s: outcome %s, coverage %.3f\n",
+              run.summary["outcome"].dump().c_str(), coverage);
+  EXPECT_GT(coverage, 0.05) << "what the robots mapped before the crash is kept";
+  for (int r = 0; r < 3; ++r) {
+    const std::string journal = out + "/robot_" + std::to_string(r) + "/keyframes.kfj";
+    ASSERT_TRUE(fs::exists(journal)) << journal;
+    EXPECT_GT(fs::file_size(journal), 0u) << journal;
+  }
+  ASSERT_TRUE(run.summary.contains("gcs")) << run.log;
+  ASSERT_TRUE(run.summary["gcs"]["bundle"].is_string()) << run.log;
+  const json mission = json::parse(
+      Shell("unzip -p " + run.summary["gcs"]["bundle"].get<std::string>() + " '*/mission.json'"),
+      nullptr, false);
+  ASSERT_TRUE(mission.is_object());
+  EXPECT_NE(mission["state"], "running");
+  ExpectNoOrphans(run.summary);
+}
+
 }  // namespace cartomatic

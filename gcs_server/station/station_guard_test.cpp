@@ -212,11 +212,13 @@ TEST(StationGuardTest, RequestsDoNotWaitBehindTheMapsWork) {
   const double worst = latencies.back();
   std::printf("requests %zu: p50 %.2f ms, p99 %.2f ms, max %.2f ms (100 keyframes, %.2f s)\n",
               latencies.size(), 1e3 * p50, 1e3 * p99, 1e3 * worst, total);
-  // What it catches is seconds (the 15 s under the lock). Measured
-  // p50 0.84 ms but p99 0.97 s on the loaded 2-core VM (docs/benchmarks.md):
-  // the frontier search over the whole map still runs under the lock each
-  // second, a missed target written down there.
+  // What it catches is seconds (the 15 s under the lock). With the
+  // frontier search and the coverage areas under the lock: p99 0.97 s on the
+  // loaded 2-core VM; on a snapshot outside it (harden3): p99 23-142 ms, max
+  // 54-196 ms at load 22-25 (docs/benchmarks.md). The bound leaves room for a
+  // loaded machine's scheduling, not for a whole-grid scan per tick.
   EXPECT_LT(worst, 5.0);
+  EXPECT_LT(p99, 0.5);
   EXPECT_LT(p50, 0.05);
 }
 

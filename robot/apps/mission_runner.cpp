@@ -266,6 +266,12 @@ void Mission::HandleExit(const ChildRecord& child) {
             "ends as sim_crashed; the robots' maps and keyframes are kept");
       }
       supervisor_->OnSimulatorExit(exit.clean(), exit.ToString());
+      // The station's mission ends with it (not "running" forever): aborted.
+      if (station_ && supervisor_->mission_id() != 0) {
+        if (Status s = station_->AbortMission(supervisor_->mission_id()).status(); !s.ok()) {
+          Note("could not abort the ground station's mission: " + s.ToString());
+        }
+      }
       return;
     }
     case ChildRecord::Role::kRobot: {
