@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "robot/evaluation/coverage.h"
 
@@ -50,6 +51,15 @@ MissionMonitor::~MissionMonitor() = default;
 
 void MissionMonitor::OnClock(Time now) {
   if (now > now_) now_ = now;
+  for (RobotRecord& r : robots_) {
+    if (!r.lost && r.silent_since && now_ - *r.silent_since >= options_.silent_grace) {
+      char for_s[48];
+      std::snprintf(for_s, sizeof for_s, " for %.1f s (simulated)",
+                    ToSeconds(now_ - *r.silent_since));
+      r.lost = true;
+      r.lost_reason = r.silent_reason + for_s;
+    }
+  }
   if (start_ && now_ >= next_coverage_) {
     SampleCoverage();
     // Catch up without piling samples after a long gap.
@@ -77,6 +87,7 @@ Status MissionMonitor::OnRobotReport(const RobotReport& report) {
     ++r.losses;
     if (!r.first_lost_at) r.first_lost_at = report.stamp;
   }
+  r.silent_since.reset();  // It writes again.
   r.localisation = report.localisation;
   r.calibration = report.calibration;
   r.calibration_residual = report.calibration_residual;
@@ -124,6 +135,15 @@ void MissionMonitor::OnRobotLost(int robot, std::string reason) {
   if (r.lost) return;
   r.lost = true;
   r.lost_reason = std::move(reason);
+}
+
+void MissionMonitor::OnRobotSilent(int robot, std::string reason) {
+  if (!ValidRobot(robot)) return;
+  RobotRecord& r = robots_[robot];
+  if (r.lost || r.silent_since) return;
+  r.silent_since = now_;
+  r.silent_reason = std::move(reason);
+  ++r.silences;
 }
 
 void MissionMonitor::Start(Time now) {

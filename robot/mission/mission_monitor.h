@@ -60,6 +60,12 @@ struct MissionMonitorOptions {
   // An estimate is paired with the truth interpolated between the two truth
   // samples around its stamp when they are at most this far apart.
   Duration max_truth_gap = std::chrono::milliseconds(250);
+  // A robot whose RobotState writer lost liveliness (a wall-clock lease) is
+  // silent, not lost, until it stays so this long in simulated time: a loaded
+  // machine that stalls a process (or this one) for longer than the lease is
+  // not a fleet of lost robots. In lockstep the simulator waits for a late
+  // node (up to its --lockstep-timeout), so a short stall uses little of it.
+  Duration silent_grace = std::chrono::seconds(10);
 };
 
 struct CoverageSample {
@@ -85,8 +91,13 @@ struct TrajectoryPair {
 struct RobotRecord {
   int robot = 0;
   bool seen = false;  // At least one RobotReport arrived.
-  bool lost = false;  // Its process or its DDS writer is gone.
+  bool lost = false;  // Its process is gone, or its DDS writer for silent_grace.
   std::string lost_reason;
+  // Its RobotState writer lost liveliness at this simulated time and has not
+  // written since (a report clears it); `silences` counts such episodes.
+  std::optional<Time> silent_since;
+  std::string silent_reason;
+  int silences = 0;
   RobotMode mode = RobotMode::kIdle;  // Last reported.
   std::string detail;
   Time last_report{};
@@ -131,9 +142,12 @@ class MissionMonitor {
   // Tiles of other levels than options.tile_level are ignored (Ok).
   Status OnMapTile(int robot, const MapTile& tile);
   Status OnGroundTruth(int robot, const StampedPose2& pose);
-  // The robot's process died or its writer lost liveliness: it counts as
-  // finished, with the reason kept.
+  // The robot's process died or its node stopped: it counts as finished, with
+  // the reason kept.
   void OnRobotLost(int robot, std::string reason);
+  // Its writer lost liveliness: silent until it reports again, lost once
+  // silent for options.silent_grace (simulated).
+  void OnRobotSilent(int robot, std::string reason);
 
   // The start command went out at `now`: coverage time counts from here.
   void Start(Time now);

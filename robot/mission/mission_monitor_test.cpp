@@ -107,6 +107,44 @@ TEST(MissionMonitorTest, DoneWhenEveryRobotIsFinalOrLost) {
   EXPECT_THAT(m.robot(0).final_at, Optional(TimeFromSeconds(5.0)));
 }
 
+// A lapsed liveliness lease is a wall-clock event: the whole fleet's writers
+// lapse at once when the machine stalls the runner. Silent robots keep the
+// mission going; one that writes again is back; only a silence that lasts
+// silent_grace in simulated time makes a robot lost.
+TEST(MissionMonitorTest, SilentRobotsAreLostOnlyAfterTheGraceInSimulatedTime) {
+  MissionMonitorOptions o = Options(3);
+  o.silent_grace = std::chrono::seconds(10);
+  MissionMonitor m(Reachable(), o);
+  for (int r = 0; r < 3; ++r)
+    ASSERT_THAT(m.OnRobotReport(Report(r, 0.0, RobotMode::kIdle)), IsOk());
+  m.Start(TimeFromSeconds(0.0));
+  ASSERT_THAT(m.OnRobotReport(Report(0, 5.0, RobotMode::kDone)), IsOk());
+  m.OnClock(TimeFromSeconds(5.0));
+  m.OnRobotSilent(1, "no writer");
+  m.OnRobotSilent(2, "no writer");
+  m.OnRobotSilent(2, "no writer");  // The same episode.
+  EXPECT_EQ(m.Done(), std::nullopt);
+  EXPECT_FALSE(m.robot(1).lost);
+
+  // Robot 1 writes again within the grace: back, one silence on record.
+  m.OnClock(TimeFromSeconds(9.0));
+  ASSERT_THAT(m.OnRobotReport(Report(1, 9.0, RobotMode::kExploring)), IsOk());
+  EXPECT_EQ(m.robot(1).silent_since, std::nullopt);
+  EXPECT_EQ(m.robot(1).silences, 1);
+  EXPECT_EQ(m.robot(2).silences, 1);
+
+  // Robot 2 stays silent: lost at 15 s, not before.
+  m.OnClock(TimeFromSeconds(14.9));
+  EXPECT_FALSE(m.robot(2).lost);
+  m.OnClock(TimeFromSeconds(15.0));
+  EXPECT_TRUE(m.robot(2).lost);
+  EXPECT_THAT(m.robot(2).lost_reason, ::testing::HasSubstr("no writer for 10.0 s"));
+  EXPECT_FALSE(m.robot(1).lost);
+  EXPECT_EQ(m.Done(), std::nullopt);  // Robot 1 still explores.
+  ASSERT_THAT(m.OnRobotReport(Report(1, 16.0, RobotMode::kDone)), IsOk());
+  EXPECT_EQ(m.Done(), MissionEnd::kAllFinished);
+}
+
 TEST(MissionMonitorTest, CountsLossesAndTheTimeSpentLost) {
   MissionMonitor m(Reachable(), Options(2));
   m.Start(TimeFromSeconds(0.0));

@@ -69,6 +69,11 @@ void MissionSupervisor::OnRobotLost(int robot, std::string reason) {
   monitor_.OnRobotLost(robot, std::move(reason));
 }
 
+void MissionSupervisor::OnRobotSilent(int robot, std::string reason) {
+  if (over() || robot < 0 || robot >= monitor_.num_robots()) return;
+  monitor_.OnRobotSilent(robot, std::move(reason));
+}
+
 void MissionSupervisor::OnCommandObserved(const MissionCommand& c) {
   if (options_.station_late) {
     // The start is ours; the late station's abort of it is followed.

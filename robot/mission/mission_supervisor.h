@@ -121,8 +121,10 @@ class MissionSupervisor {
   Status OnRobotReport(const RobotReport& report);
   Status OnMapTile(int robot, const MapTile& tile);
   Status OnGroundTruth(int robot, const StampedPose2& pose);
-  // A robot's RobotState instance ended (disposed, or no live writer).
+  // A robot's RobotState instance was disposed (its node stopped).
   void OnRobotLost(int robot, std::string reason);
+  // A robot's RobotState writer lost liveliness (MissionMonitor::OnRobotSilent).
+  void OnRobotSilent(int robot, std::string reason);
   // A MissionCommand on the bus (the station's, ours or anyone's).
   void OnCommandObserved(const MissionCommand& command);
 

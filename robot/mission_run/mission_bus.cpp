@@ -82,10 +82,11 @@ void MissionBus::OnRobotState(const cartomatic_msgs_RobotState& m, const dds::Sa
     }
   }
   // The end of an instance rides on its last sample, or comes key-only.
-  if (info.instance_state != dds::InstanceState::kAlive) {
-    supervisor_->OnRobotLost(m.robot_id, info.instance_state == dds::InstanceState::kDisposed
-                                             ? "RobotState disposed (node stopped)"
-                                             : "RobotState has no writer (node gone)");
+  if (info.instance_state == dds::InstanceState::kDisposed) {
+    supervisor_->OnRobotLost(m.robot_id, "RobotState disposed (node stopped)");
+  } else if (info.instance_state != dds::InstanceState::kAlive) {
+    // A lapsed liveliness lease (wall clock) is a silence until it lasts.
+    supervisor_->OnRobotSilent(m.robot_id, "RobotState has no writer (node gone or stalled)");
   }
 }
 

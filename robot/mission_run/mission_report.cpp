@@ -93,6 +93,7 @@ json RobotSummary(const MissionReportInput& in, int robot) {
       {"detail", rec.detail},
       {"lost", rec.lost},
       {"lost_reason", rec.lost_reason},
+      {"silences", rec.silences},  // Writer liveliness lapses, each ended or turned lost.
       {"distance_m", rec.distance_estimated},
       {"distance_truth_m", rec.distance_truth},
       {"trajectory_pairs", error.pairs},
