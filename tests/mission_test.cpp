@@ -831,18 +831,15 @@ TEST(MissionTest, RgbdMissionMapsPointsOnTheTrueSurfaces) {
 // objects (within the object's footprint radius + 0.15 m): precision, no
 // object twice, class and position of the matched; recall over the objects the
 // robots' true poses (1 s apart) had in the camera's field of view within
-// 4.3 m and unoccluded (an exact ray cast) at least twice. Domain 77.
+// 4.3 m and unoccluded (an exact ray cast) from two places at least 0.5 m
+// apart (as a confirmed object must be, docs/objects.md "Confirmation").
+// Scored: the confirmed objects; tentative ones must validate too. Domain 77.
 //
-// DISABLED (not in CTest): measured 2026-12-21 on 3 runs (24.6-29.2 s wall),
-// precision 0.750, 0.556, 0.364 (2-6 spurious "cabinet"/"chair" objects at
-// confidence 0.5-0.8 from 2-5 views, mostly one robot's; once an object twice),
-// recall 1.0, class 1.0, position 0.093-0.121 m: the mission's precision is
-// far from the bench's 0.94 and varies run to run, so the test would fail
-// two runs in three. Run by hand (in build/tests, CARTOMATIC_TEST_DOMAIN=77):
-// ../bin/mission_test --gtest_also_run_disabled_tests
-//   --gtest_filter=MissionTest.DISABLED_ThreeRobotsFindTheObjectsOfTheWorld
-// (docs/benchmarks.md "issue 16 leftovers (branch objects3)").
-TEST(MissionTest, DISABLED_ThreeRobotsFindTheObjectsOfTheWorld) {
+// Before objects4 (all listed objects scored, no confirmation): precision
+// 0.750, 0.556, 0.364 over 3 runs, from one robot's low-confidence "cabinet"s
+// and "chair"s turning in the start area; the test was disabled. Figures
+// since: docs/benchmarks.md "issue 16 leftovers (branch objects4)".
+TEST(MissionTest, ThreeRobotsFindTheObjectsOfTheWorld) {
   const std::string out = OutDir("objects");
   fs::create_directories(out);
   const json scenario = {
@@ -897,6 +894,12 @@ TEST(MissionTest, DISABLED_ThreeRobotsFindTheObjectsOfTheWorld) {
     if (!o["crop"].is_null()) {
       EXPECT_NE(listing.find(o["crop"].get<std::string>()), std::string::npos) << o.dump();
     }
+    ASSERT_TRUE(o["confirmed"].is_boolean()) << o.dump();
+    EXPECT_GE(o["baseline_m"].get<double>(), 0.0) << o.dump();
+    if (o["confirmed"].get<bool>()) {
+      EXPECT_GE(o["baseline_m"].get<double>(), 0.5) << o.dump();
+      EXPECT_GE(o["confidence"].get<double>(), 0.6) << o.dump();
+    }
   }
 
   // Against the world.
@@ -909,7 +912,7 @@ TEST(MissionTest, DISABLED_ThreeRobotsFindTheObjectsOfTheWorld) {
   const std::vector<sim::WorldObject>& truth = w.objects();
   ASSERT_GE(truth.size(), 6u);
   // Which objects came within the camera's view, from the true trajectories.
-  std::vector<int> seen(truth.size(), 0);
+  std::vector<std::vector<Eigen::Vector2d>> seen_from(truth.size());
   const Eigen::Isometry3d camera = NominalCameraInRobot();
   const double half_fov = 0.5 * 57.0 * std::numbers::pi / 180.0;
   for (int r = 0; r < 3; ++r) {
@@ -932,14 +935,20 @@ TEST(MissionTest, DISABLED_ThreeRobotsFindTheObjectsOfTheWorld) {
             std::remainder(std::atan2(ray.y(), ray.x()) - theta, 2.0 * std::numbers::pi);
         if (ray.norm() > 4.3 || std::abs(bearing) > half_fov) continue;
         const sim::SurfaceHit hit = w.CastExact(cam.translation(), ray.normalized(), 4.3);
-        if (hit.kind == sim::SurfaceKind::kObject && hit.index == static_cast<int>(i)) ++seen[i];
+        if (hit.kind == sim::SurfaceKind::kObject && hit.index == static_cast<int>(i)) {
+          seen_from[i].emplace_back(x, y);
+        }
       }
     }
   }
   std::vector<int> claimed(truth.size(), 0);
-  int real = 0, twice = 0, spurious = 0, class_right = 0;
+  int real = 0, twice = 0, spurious = 0, class_right = 0, tentative = 0;
   double error_sum = 0.0;
   for (const json& o : doc["objects"]) {
+    if (!o["confirmed"].get<bool>()) {
+      ++tentative;
+      continue;
+    }
     const Eigen::Vector2d p(o["position"][0].get<double>(), o["position"][1].get<double>());
     int best = -1;
     double best_d = 1e9;
@@ -964,19 +973,23 @@ TEST(MissionTest, DISABLED_ThreeRobotsFindTheObjectsOfTheWorld) {
   }
   int in_view = 0, found = 0;
   for (size_t i = 0; i < truth.size(); ++i) {
-    if (seen[i] < 2) continue;
+    double baseline = 0.0;
+    for (const Eigen::Vector2d& a : seen_from[i]) {
+      for (const Eigen::Vector2d& b : seen_from[i]) baseline = std::max(baseline, (a - b).norm());
+    }
+    if (baseline < 0.5) continue;
     ++in_view;
     if (claimed[i] > 0) ++found;
   }
-  const size_t n = doc["objects"].size();
+  const size_t n = doc["objects"].size() - static_cast<size_t>(tentative);
   const double precision = n > 0 ? static_cast<double>(real) / static_cast<double>(n) : 0.0;
   const double recall = in_view > 0 ? static_cast<double>(found) / in_view : 0.0;
   std::printf(
-      "objects.json: %zu objects (%d detections): precision %.3f (%d real, %d twice, %d "
-      "spurious), recall %.3f (%d of %d in view), class %.3f, position error %.3f m; world %zu "
-      "objects; wall %.1f s\n",
-      n, doc["stats"]["detections"].get<int>(), precision, real, twice, spurious, recall, found,
-      in_view, real > 0 ? static_cast<double>(class_right) / real : 0.0,
+      "objects.json: %zu confirmed objects, %d tentative (%d detections): precision %.3f (%d "
+      "real, %d twice, %d spurious), recall %.3f (%d of %d in view), class %.3f, position error "
+      "%.3f m; world %zu objects; wall %.1f s\n",
+      n, tentative, doc["stats"]["detections"].get<int>(), precision, real, twice, spurious, recall,
+      found, in_view, real > 0 ? static_cast<double>(class_right) / real : 0.0,
       real > 0 ? error_sum / real : 0.0, truth.size(), wall_s);
   ASSERT_GE(in_view, 3) << "60 s of mission should bring objects into view";
   EXPECT_EQ(twice, 0) << "an object counted twice";

@@ -59,6 +59,8 @@ std::string ObjectsJson(const ObjectsSnapshot& snapshot) {
         {"first_seen", Round(ToSeconds(o.first_seen), 1e-3)},
         {"last_seen", Round(ToSeconds(o.last_seen), 1e-3)},
         {"crop", o.crop ? json(CropPath(so.id)) : json(nullptr)},
+        {"confirmed", o.confirmed},
+        {"baseline_m", Round(o.baseline, 1e-3)},
     });
   }
   const StationObjectsStats& s = snapshot.stats;

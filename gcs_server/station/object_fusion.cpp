@@ -63,6 +63,15 @@ Status ValidateObjectFusionOptions(const ObjectFusionOptions& o) {
   if (!positive(o.max_evidence)) {
     return InvalidArgumentError("object fusion: max_evidence must be positive");
   }
+  if (!(std::isfinite(o.min_baseline) && o.min_baseline >= 0.0)) {
+    return InvalidArgumentError("object fusion: min_baseline must be >= 0 (m)");
+  }
+  if (!(o.min_confidence >= 0.0 && o.min_confidence <= 1.0)) {
+    return InvalidArgumentError("object fusion: min_confidence must be in [0, 1]");
+  }
+  if (!(std::isfinite(o.robust_scale) && o.robust_scale >= 0.0)) {
+    return InvalidArgumentError("object fusion: robust_scale must be >= 0 (m)");
+  }
   return Status::Ok();
 }
 
@@ -140,6 +149,7 @@ void ObjectFuser::Absorb(const PlacedView& v, Entry* e) const {
   const double w = 1.0 / (sigma * sigma);
   e->w_pos += w;
   e->sum_pos += w * v.centre;
+  e->centres.emplace_back(v.centre, w);
   const auto [half, yaw] =
       e->w_ext > 0.0 ? AlignTo(v.half, v.yaw, e->Yaw()) : AlignTo(v.half, v.yaw, 0.0);
   e->w_ext += tw;
@@ -156,6 +166,10 @@ void ObjectFuser::Absorb(const PlacedView& v, Entry* e) const {
   ++e->views;
   e->robots.insert(v.robot);
   e->members.emplace_back(v.robot, v.seq);
+  for (const Eigen::Vector2d& p : e->viewpoints) {
+    e->baseline = std::max(e->baseline, (p - v.viewpoint).norm());
+  }
+  e->viewpoints.push_back(v.viewpoint);
   // The best view: the most points of a complete, confident view.
   const double score = wc * v.num_points;
   if (v.crop != nullptr && !v.crop->empty() && score > e->best_score) {
@@ -183,12 +197,40 @@ void ObjectFuser::Merge(const Entry& from, Entry* into) {
   into->views += from.views;
   into->robots.insert(from.robots.begin(), from.robots.end());
   into->members.insert(into->members.end(), from.members.begin(), from.members.end());
+  into->baseline = std::max(into->baseline, from.baseline);
+  for (const Eigen::Vector2d& p : from.viewpoints) {
+    for (const Eigen::Vector2d& q : into->viewpoints) {
+      into->baseline = std::max(into->baseline, (p - q).norm());
+    }
+  }
+  into->viewpoints.insert(into->viewpoints.end(), from.viewpoints.begin(), from.viewpoints.end());
+  into->centres.insert(into->centres.end(), from.centres.begin(), from.centres.end());
   if (from.best_score > into->best_score) {
     into->best_score = from.best_score;
     into->crop = from.crop;
     into->crop_robot = from.crop_robot;
     into->crop_seq = from.crop_seq;
   }
+}
+
+Eigen::Vector2d ObjectFuser::RobustPosition(const Entry& e) const {
+  Eigen::Vector2d p = e.Position();
+  if (options_.robust_scale <= 0.0 || e.centres.size() < 3) return p;
+  const double c2 = options_.robust_scale * options_.robust_scale;
+  for (int iteration = 0; iteration < 10; ++iteration) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    double wsum = 0.0;
+    for (const auto& [centre, w] : e.centres) {
+      const double wi = w / (1.0 + (centre - p).squaredNorm() / c2);
+      sum += wi * centre;
+      wsum += wi;
+    }
+    const Eigen::Vector2d next = sum / wsum;
+    const double step = (next - p).norm();
+    p = next;
+    if (step < 1e-4) break;
+  }
+  return p;
 }
 
 void ObjectFuser::Add(const PlacedView& v) {
@@ -237,7 +279,7 @@ std::vector<FusedObject> ObjectFuser::Objects() const {
   for (const Entry& e : entries) {
     if (e.views < options_.min_views) continue;
     FusedObject o;
-    o.position = e.Position();
+    o.position = RobustPosition(e);
     o.sigma = e.Sigma();
     o.half = e.Half();
     o.yaw = e.Yaw();
@@ -260,6 +302,8 @@ std::vector<FusedObject> ObjectFuser::Objects() const {
     o.crop_robot = e.crop_robot;
     o.crop_seq = e.crop_seq;
     o.members = e.members;
+    o.baseline = e.baseline;
+    o.confirmed = e.baseline >= options_.min_baseline && o.confidence >= options_.min_confidence;
     out.push_back(std::move(o));
   }
   std::sort(out.begin(), out.end(), [](const FusedObject& a, const FusedObject& b) {

@@ -21,13 +21,28 @@
 //    `class_floor` so that one confident wrong view cannot veto the others,
 //    and weighted by the view's objectness (a truncated view by
 //    truncated_weight). Many consistent views outvote a wrong one.
-//  - Position: inverse-variance weighted mean of the centres; footprint and
+//  - Position: inverse-variance weighted mean of the centres for association;
+//    the reported position an M-estimate of them (Cauchy weights, iteratively
+//    reweighted least squares; Huber, "Robust Statistics", 1981), which
+//    the views far from the consensus (completions of partial views that went
+//    the wrong way) do not drag; footprint and
 //    height: weighted means with truncated views down-weighted (they
 //    under-measure the extent), the rectangle's yaw averaged modulo pi/2 (a
 //    rectangle's axes are interchangeable) with the half extents aligned to it.
 //  - Entries that drifted together (early uncertain views) are merged when
 //    read (their statistics add); an entry is reported once it has min_views
 //    views.
+//  - Confirmation (issue 16 leftovers, objects4): an entry is *confirmed*
+//    once two of its views were taken from places at least min_baseline
+//    apart and its class confidence reached min_confidence; until then it is
+//    listed as tentative. A detector's false positive comes from one
+//    viewpoint's geometry (a wall corner, mixed depth pixels along a
+//    silhouette) and repeats when the same place is revisited, by the same
+//    robot later or by another robot, but rarely from elsewhere (in the spirit
+//    of the existence probability of Fusion++, McCormac et al., 3DV 2018,
+//    which keeps an object instance only once it was detected again). A
+//    confidence near the
+//    prior (six classes: 1/6; two confused classes: 1/2) says nothing.
 #ifndef CARTOMATIC_GCS_SERVER_STATION_OBJECT_FUSION_H_
 #define CARTOMATIC_GCS_SERVER_STATION_OBJECT_FUSION_H_
 
@@ -59,6 +74,15 @@ struct ObjectFusionOptions {
   // error): the product counts at most this much evidence (summed weights),
   // so that confidence stays a probability and a new view can still move it.
   double max_evidence = 10.0;
+  // Confirmation (header): two viewpoints at least this far apart (m), and
+  // the class confidence at least min_confidence. 0 turns either test off.
+  double min_baseline = 0.5;
+  double min_confidence = 0.6;
+  // The reported position: an M-estimate of the views' centres (Cauchy
+  // weights of this scale, m, iteratively reweighted from the weighted mean;
+  // header), which a few bad views (a truncated table completed the wrong
+  // way) cannot drag as they drag the mean. 0: the weighted mean.
+  double robust_scale = 0.1;
 };
 
 Status ValidateObjectFusionOptions(const ObjectFusionOptions& options);
@@ -72,6 +96,8 @@ struct PlacedView {
   uint32_t seq = 0;
   Time stamp;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // Mission frame (m).
+  // Where the robot was (mission frame, m): confirmation needs two places.
+  Eigen::Vector2d viewpoint = Eigen::Vector2d::Zero();
   Eigen::Vector2d half = Eigen::Vector2d::Zero();
   double yaw = 0.0;  // Mission frame (rad).
   double height = 0.0;
@@ -101,6 +127,10 @@ struct FusedObject {
   int crop_robot = -1;
   uint32_t crop_seq = 0;
   std::vector<ViewKey> members;  // The views fused into it (for stable ids).
+  // The largest distance between two of its views' viewpoints (m), and
+  // whether it is confirmed (header) rather than tentative.
+  double baseline = 0.0;
+  bool confirmed = false;
 };
 
 struct ObjectFusionStats {
@@ -141,6 +171,10 @@ class ObjectFuser {
     int crop_robot = -1;
     uint32_t crop_seq = 0;
     std::vector<ViewKey> members;
+    std::vector<Eigen::Vector2d> viewpoints;  // One per view.
+    double baseline = 0.0;                    // Their largest distance.
+    // Each view's centre and inverse-variance weight (the robust position).
+    std::vector<std::pair<Eigen::Vector2d, double>> centres;
 
     Eigen::Vector2d Position() const { return sum_pos / w_pos; }
     double Sigma() const;
@@ -150,6 +184,8 @@ class ObjectFuser {
   };
 
   void Absorb(const PlacedView& view, Entry* entry) const;
+  // The M-estimate of the entry's position (robust_scale; header).
+  Eigen::Vector2d RobustPosition(const Entry& entry) const;
   static void Merge(const Entry& from, Entry* into);
   // Association cost of a view (or another entry's summary) to an entry;
   // infinite: not compatible.

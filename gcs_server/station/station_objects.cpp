@@ -62,6 +62,7 @@ void StationObjects::Fuse(const Held& held, const Placer& placer) {
   v.seq = d.seq;
   v.stamp = d.stamp;
   v.centre = pose * d.footprint_centre;
+  v.viewpoint = pose.translation();
   v.half = d.footprint_half;
   v.yaw = pose.theta() + d.footprint_yaw;
   v.height = d.height;

@@ -275,6 +275,61 @@ TEST_F(StationObjectsTest, TwoEntriesThatMergeKeepTheLargersId) {
   EXPECT_EQ(merged.objects[0].object.views, 5);
 }
 
+// Confirmation (issue 16 leftovers, objects4; docs/objects.md): views from
+// one place, however many and by however many robots, leave an object
+// tentative; a view from 0.5 m away confirms it; a class near chance keeps it
+// tentative whatever the places.
+TEST_F(StationObjectsTest, AnObjectIsConfirmedFromTwoPlacesWithAConfidentClass) {
+  StationObjects objects({}, &clock_);
+  const Eigen::Vector2d box(3.0, 1.0);
+  const Eigen::Vector2d cabinet(6.0, 1.0);
+  const Eigen::Vector2d half(0.2, 0.2);
+  // Two robots turning on (almost) one spot: 4 views each, 0.1 m apart.
+  for (int i = 0; i < 4; ++i) {
+    Add(&objects, 0, View(Pose2(1.0, 1.0, 0.1 * i), box, half, 0.0, kBox, 0.9F, i, &rng_));
+    Add(&objects, 1, View(Pose2(1.1, 1.0, -0.1 * i), box, half, 0.0, kBox, 0.9F, 10 + i, &rng_));
+    // The cabinet's views split between two classes: confidence about 1/2.
+    ObjectDetection d =
+        View(Pose2(4.0 + 0.3 * i, 0.0, 0.5), cabinet, half, 0.0, 5, 0.45F, i, &rng_);
+    d.class_probabilities.fill(0.1F / 4);
+    d.class_probabilities[5] = 0.45F;
+    d.class_probabilities[kChair] = 0.45F;
+    Add(&objects, 2, d);
+  }
+  ObjectsSnapshot snap = objects.Snapshot(Identity, -1);
+  ASSERT_EQ(snap.objects.size(), 2u);
+  for (const StationObject& so : snap.objects) {
+    EXPECT_FALSE(so.object.confirmed) << "at " << so.object.position.transpose();
+  }
+  const FusedObject* b = nullptr;
+  for (const StationObject& so : snap.objects) {
+    if ((so.object.position - box).norm() < 0.1) b = &so.object;
+  }
+  ASSERT_NE(b, nullptr);
+  EXPECT_NEAR(b->baseline, 0.1, 1e-6);
+  EXPECT_EQ(b->robots.size(), 2u);
+  // The cabinet: 0.9 m of baseline, but its class near a coin toss.
+  for (const StationObject& so : snap.objects) {
+    if ((so.object.position - cabinet).norm() < 0.1) {
+      EXPECT_NEAR(so.object.baseline, 0.9, 1e-6);
+      EXPECT_LT(so.object.confidence, 0.6);
+    }
+  }
+  // One more view of the box from 0.6 m away.
+  Add(&objects, 0, View(Pose2(1.0, 1.6, -0.3), box, half, 0.0, kBox, 0.9F, 20, &rng_));
+  snap = objects.Snapshot(Identity, -1);
+  ASSERT_EQ(snap.objects.size(), 2u);
+  int confirmed = 0;
+  for (const StationObject& so : snap.objects) {
+    if (so.object.confirmed) {
+      ++confirmed;
+      EXPECT_LT((so.object.position - box).norm(), 0.05);
+      EXPECT_GE(so.object.baseline, 0.6);
+    }
+  }
+  EXPECT_EQ(confirmed, 1);
+}
+
 TEST(StationObjectsOptionsTest, BadOptionsAreRefused) {
   EXPECT_TRUE(ValidateStationObjectsOptions({}).ok());
   StationObjectsOptions o;
@@ -285,6 +340,12 @@ TEST(StationObjectsOptionsTest, BadOptionsAreRefused) {
   EXPECT_FALSE(ValidateStationObjectsOptions(o).ok());
   o = {};
   o.max_detections = 0;
+  EXPECT_FALSE(ValidateStationObjectsOptions(o).ok());
+  o = {};
+  o.fusion.min_baseline = -0.1;
+  EXPECT_FALSE(ValidateStationObjectsOptions(o).ok());
+  o = {};
+  o.fusion.min_confidence = 1.5;
   EXPECT_FALSE(ValidateStationObjectsOptions(o).ok());
 }
 

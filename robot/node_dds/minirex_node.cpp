@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -231,7 +232,21 @@ void MinirexNode::AnnounceFinalCount() {
 }
 
 void MinirexNode::PublishRgbdKeyframes(Time now) {
-  for (RgbdKeyframe& keyframe : node_.TakeRgbdKeyframes()) {
+  // The detector runs inside TakeRgbdKeyframes (robot_node.h): its CPU time
+  // per frame, on this thread (not the machine's load), for stats.json.
+  const auto thread_cpu_s = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  const uint64_t frames_before = node_.object_stats().frames;
+  const double cpu_before = thread_cpu_s();
+  std::vector<RgbdKeyframe> keyframes = node_.TakeRgbdKeyframes();
+  if (const uint64_t ran = node_.object_stats().frames - frames_before; ran > 0) {
+    objects_frames_ += static_cast<int64_t>(ran);
+    objects_cpu_s_ += thread_cpu_s() - cpu_before;
+  }
+  for (RgbdKeyframe& keyframe : keyframes) {
     keyframe.lidar_keyframe_seq += seq_base_;  // The numbering the station knows.
     dds::Sample<cartomatic_msgs_RgbdKeyframe> sample = dds::ToMessage(options_.robot, keyframe);
     const int64_t size = static_cast<int64_t>(
@@ -480,7 +495,9 @@ Status MinirexNode::WriteOutputs() const {
         {"average_bytes_per_s", last_clock_ && ToSeconds(*last_clock_) > 0
                                     ? objects_bytes_ / ToSeconds(*last_clock_)
                                     : 0.0},
-        {"peak_bytes_per_s", objects_peak_bytes_per_s_}}},
+        {"peak_bytes_per_s", objects_peak_bytes_per_s_},
+        {"frames", objects_frames_},
+        {"cpu_ms_per_frame", objects_frames_ > 0 ? 1e3 * objects_cpu_s_ / objects_frames_ : 0.0}}},
   };
   return io::WriteFileAtomically(dir + "/stats.json", stats.dump(2) + "\n");
 }

@@ -157,6 +157,10 @@ class MinirexNode {
   int64_t objects_crops_sent_ = 0;
   int64_t objects_peak_bytes_per_s_ = 0;
   std::deque<std::pair<Time, int64_t>> objects_window_;
+  // The detector's cost on the robot (objects4): RGB-D frames it ran on and
+  // the thread CPU time of the keyframe hand-over that ran it.
+  int64_t objects_frames_ = 0;
+  double objects_cpu_s_ = 0.0;
 };
 
 }  // namespace cartomatic::node_dds

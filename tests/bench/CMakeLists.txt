@@ -269,3 +269,21 @@ cartomatic_bench_test(NAME ros2_bridge_bench_smoke
 if(TEST ros2_bridge_bench_smoke)
   set_tests_properties(ros2_bridge_bench_smoke PROPERTIES RESOURCE_LOCK dds_domain_87)
 endif()
+
+# Issue 16 leftovers (objects4): the objects of a 5-robot mission over DDS
+# (`cartomatic mission`, RGB-D on, the build's detector, the station fusing),
+# a generated building of 8 rooms with >= 30 objects of 6 classes: precision,
+# recall, class, position of the confirmed objects, none twice; detections'
+# bandwidth per robot, the station's fusion rate, the detector's CPU per frame.
+# Long run on demand: `objects_mission_bench --mission-seconds 300` (domain 78).
+# Smoke: 30 s of mission, --check (loose bounds in objects_mission_bench.cpp).
+if(BUILD_TESTING)
+  cartomatic_executable(objects_mission_bench SOURCES objects_mission_bench.cpp
+    DEPS cartomatic_sim_dds cartomatic_process cartomatic_io nlohmann_json::nlohmann_json)
+  add_dependencies(objects_mission_bench cartomatic cartomatic-sim minirex-node gcs-server
+    objects_model)
+  cartomatic_bench_test(NAME objects_mission_bench_smoke
+    COMMAND objects_mission_bench --mission-seconds 30 --domain 78 --check
+      --out ${CMAKE_CURRENT_BINARY_DIR}/objects_mission_bench_smoke TIMEOUT 600)
+  set_tests_properties(objects_mission_bench_smoke PROPERTIES RESOURCE_LOCK cartomatic_mission)
+endif()

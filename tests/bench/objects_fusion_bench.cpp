@@ -56,6 +56,11 @@ struct Flags {
   int instances = 20;
   int views = 5;
   double visit_share = 0.5;  // Of the stops, each robot visits this share.
+  // Each robot stops within this radius of a stop (m, uniform on the disc, in
+  // free space): no two robots stand on the same spot, as on a mission.
+  double stop_jitter = 0.6;
+  bool all_objects = false;  // Score tentative objects too (before objects4).
+  double robust_scale = gcs::ObjectFusionOptions{}.robust_scale;
   bool check = false;
   bool verbose = false;
   perception::ObjectDetectionOptions detection;
@@ -82,6 +87,18 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
       f->detection.wall_piece_margin = std::strtod(argv[++k], nullptr);
       continue;
     }
+    if (a == "--all-objects") {
+      f->all_objects = true;
+      continue;
+    }
+    if (a == "--robust-scale" && k + 1 < argc) {  // 0: the weighted mean.
+      f->robust_scale = std::strtod(argv[++k], nullptr);
+      continue;
+    }
+    if (a == "--stop-jitter" && k + 1 < argc) {  // 0: every robot on the stop.
+      f->stop_jitter = std::strtod(argv[++k], nullptr);
+      continue;
+    }
     if (a == "--model" && k + 1 < argc) {
       f->model = argv[++k];
       continue;
@@ -92,7 +109,9 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
     if (v == nullptr || *end != '\0' || !(x > 0.0)) {
       std::fprintf(stderr,
                    "usage: objects_fusion_bench [--seed S] [--building-seed S] [--rooms N] "
-                   "[--visit-share F] [--model MODEL.yml] [--verbose] [--check]\n(flag '%s' wants "
+                   "[--visit-share F] [--stop-jitter M] [--robust-scale M] [--all-objects] "
+                   "[--model MODEL.yml] [--verbose] "
+                   "[--check]\n(flag '%s' wants "
                    "a positive number)\n",
                    a.c_str());
       return false;
@@ -118,6 +137,28 @@ double Mean(const std::vector<double>& v) {
   double s = 0.0;
   for (const double x : v) s += x;
   return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+// A place within `radius` of `centre` (uniform on the disc) at least 0.35 m
+// from every wall and object (a horizontal ray cast at 0.3 m in 16
+// directions); `centre` itself after 50 tries.
+Eigen::Vector2d JitteredStop(const sim::World3D& world, const Eigen::Vector2d& centre,
+                             double radius, std::mt19937_64* rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int attempt = 0; radius > 0.0 && attempt < 50; ++attempt) {
+    const double rho = radius * std::sqrt(unit(*rng));
+    const double phi = 2.0 * std::numbers::pi * unit(*rng);
+    const Eigen::Vector2d p = centre + rho * Eigen::Vector2d(std::cos(phi), std::sin(phi));
+    bool free = true;
+    for (int k = 0; k < 16 && free; ++k) {
+      const double a = k * std::numbers::pi / 8.0;
+      const sim::SurfaceHit hit = world.CastExact(
+          Eigen::Vector3d(p.x(), p.y(), 0.3), Eigen::Vector3d(std::cos(a), std::sin(a), 0.0), 0.35);
+      free = hit.kind == sim::SurfaceKind::kNone || hit.t > 0.35;
+    }
+    if (free) return p;
+  }
+  return centre;
 }
 
 Result<perception::ObjectClassifier> LoadOrTrain(const Flags& f) {
@@ -177,6 +218,8 @@ int Run(const Flags& f) {
   const CameraIntrinsics K = k.Intrinsics();
   const Eigen::Isometry3d nominal = NominalCameraInRobot();
   std::mt19937_64 rng(f.building_seed * 13 + 5);
+  // Its own stream: the visits and the noise stay those of --stop-jitter 0.
+  std::mt19937_64 jitter_rng(f.building_seed * 17 + 3);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   constexpr int kMinPixels = 30;
@@ -184,18 +227,21 @@ int Run(const Flags& f) {
   ManualClock clock(TimeFromSeconds(1.77e9));
   gcs::StationObjectsOptions so;
   so.min_refuse_interval = Duration::zero();
+  so.fusion.robust_scale = f.robust_scale;
   gcs::StationObjects station(so, &clock);
   std::vector<bool> in_range(objects.size(), false);
   std::array<int64_t, kRobots> bytes{}, frames{}, sent{};
   std::array<uint32_t, kRobots> seq{};
   double t = 0.0;
   double detect_ms = 0.0;
-  std::map<gcs::ViewKey, ObjectDetection> kept;  // --verbose: the views of what went wrong.
+  std::map<gcs::ViewKey, ObjectDetection> kept;  // The views (diagnostics, --verbose).
+  std::map<gcs::ViewKey, Pose2> true_pose;       // Each view's true robot pose.
   for (int r = 0; r < kRobots; ++r) {
     // The robot's drift: one bias for its whole visit, as SLAM's error is.
     const Pose2 bias(0.04 * noise(rng), 0.04 * noise(rng), 0.5 * kDeg * noise(rng));
-    for (const Eigen::Vector2d& stop : stops) {
+    for (const Eigen::Vector2d& centre : stops) {
       if (unit(rng) > f.visit_share) continue;
+      const Eigen::Vector2d stop = JitteredStop(world3d, centre, f.stop_jitter, &jitter_rng);
       for (int h = 0; h < 8; ++h) {
         t += 1.0;  // At most one RGB-D keyframe a second (rgbd_keyframer.h).
         const Pose2 pose(stop, h * std::numbers::pi / 4.0 + 0.2 * r);
@@ -236,7 +282,8 @@ int Run(const Flags& f) {
             return 1;
           }
           if (!station.Add(r, back->data).ok()) return 1;
-          if (f.verbose) kept[{r, d.seq}] = d;
+          kept[{r, d.seq}] = d;
+          true_pose[{r, d.seq}] = pose;
           ++sent[static_cast<size_t>(r)];
         }
         detect_ms +=
@@ -258,16 +305,52 @@ int Run(const Flags& f) {
   // Evaluation: each fused object to the nearest real one within its reach.
   std::vector<int> claimed(objects.size(), 0);
   int true_objects = 0, duplicates = 0, spurious = 0, class_right = 0;
+  int tentative = 0, tentative_real = 0;
   std::vector<double> errors;
+  // Per view of a found object: its centre's error along the ray from the
+  // robot and across it, at the true pose (the detector's) and at the
+  // estimate (with the pose error).
+  std::vector<double> along, across, along_est;
+  const auto nearest = [&](const Eigen::Vector2d& p, double* dist) {
+    int best = -1;
+    *dist = 1e9;
+    for (size_t i = 0; i < objects.size(); ++i) {
+      const double d = (objects[i].position - p).norm();
+      if (d < objects[i].footprint_radius() + 0.15 && d < *dist) {
+        *dist = d;
+        best = static_cast<int>(i);
+      }
+    }
+    return best;
+  };
+  size_t n = 0;
   for (const gcs::StationObject& so_ : snap.objects) {
     const gcs::FusedObject& o = so_.object;
-    int best = -1;
     double best_d = 1e9;
-    for (size_t i = 0; i < objects.size(); ++i) {
-      const double d = (objects[i].position - o.position).norm();
-      if (d < objects[i].footprint_radius() + 0.15 && d < best_d) {
-        best_d = d;
-        best = static_cast<int>(i);
+    const int best = nearest(o.position, &best_d);
+    if (!f.all_objects && !o.confirmed) {
+      ++tentative;
+      if (best >= 0) ++tentative_real;
+      if (f.verbose) {
+        std::printf("  tentative: #%d %s %.2f at (%.2f, %.2f), %d views, baseline %.2f m, %s\n",
+                    so_.id,
+                    std::string(kObjectClassNames[static_cast<size_t>(o.best_class)]).c_str(),
+                    o.confidence, o.position.x(), o.position.y(), o.views, o.baseline,
+                    best >= 0 ? objects[static_cast<size_t>(best)].class_name.c_str() : "nothing");
+      }
+      continue;
+    }
+    ++n;
+    if (best >= 0) {
+      const Eigen::Vector2d truth = objects[static_cast<size_t>(best)].position;
+      for (const gcs::ViewKey& key : o.members) {
+        const ObjectDetection& d = kept[key];
+        const Pose2& pose = true_pose[key];
+        const Eigen::Vector2d ray = (truth - pose.translation()).normalized();
+        const Eigen::Vector2d e = pose * d.footprint_centre - truth;
+        along.push_back(e.dot(ray));
+        across.push_back(ray.x() * e.y() - ray.y() * e.x());
+        along_est.push_back((d.MissionCentre() - truth).dot(ray));
       }
     }
     if (best < 0) {
@@ -349,7 +432,18 @@ int Run(const Flags& f) {
       }
     }
   }
-  const size_t n = snap.objects.size();
+  const auto rms = [](const std::vector<double>& v) {
+    double s2 = 0.0;
+    for (const double x : v) s2 += x * x;
+    return v.empty() ? 0.0 : std::sqrt(s2 / static_cast<double>(v.size()));
+  };
+  std::printf(
+      "views of found objects (%zu): centre error along the ray mean %+.3f m (rms %.3f), across "
+      "rms %.3f m at the true pose; along the ray at the estimate mean %+.3f m\n",
+      along.size(), Mean(along), rms(along), rms(across), Mean(along_est));
+  std::printf("%s: %zu listed, %d tentative (%d of them on a real object)\n",
+              f.all_objects ? "all objects scored" : "confirmed objects scored",
+              snap.objects.size(), tentative, tentative_real);
   const double precision = n > 0 ? static_cast<double>(true_objects) / static_cast<double>(n) : 0;
   const double recall = reachable > 0 ? static_cast<double>(found) / reachable : 0;
   const double class_share = true_objects > 0 ? static_cast<double>(class_right) / true_objects : 0;

@@ -21,6 +21,14 @@ export interface MapObject {
   first_seen: number;
   last_seen: number;
   crop: string | null;
+  // False while tentative: not yet seen from two places, or its class near
+  // chance (docs/objects.md "Confirmation"); absent in older files = confirmed.
+  confirmed?: boolean;
+  baseline_m?: number;
+}
+
+function isTentative(o: MapObject): boolean {
+  return o.confirmed === false;
 }
 
 interface ObjectsFile {
@@ -136,9 +144,12 @@ export class ObjectsPanel implements MapOverlay {
       ctx.globalAlpha = 1;
       ctx.lineWidth = selected ? 3 : 1.5;
       ctx.strokeStyle = selected ? '#ffffff' : colour;
+      ctx.setLineDash(isTentative(o) ? [4, 3] : []);
       ctx.stroke();
+      ctx.setLineDash([]);
       if (view.scale >= 8 || selected) {
-        const label = `${o.class} ${Math.round(o.confidence * 100)}%`;
+        const label =
+          `${o.class} ${Math.round(o.confidence * 100)}%` + (isTentative(o) ? ' ?' : '');
         const lx = view.toScreenX(cx) + 4;
         const ly = view.toScreenY(cy) - Math.max(hx, hy) * view.scale - 2;
         ctx.fillStyle = 'rgba(13, 17, 23, 0.75)';
@@ -210,7 +221,11 @@ export class ObjectsPanel implements MapOverlay {
         el('span', { class: 'object-swatch', style: `background:${classColour(o.class)}` }),
         el('span', { class: 'object-class' }, `#${o.id} ${o.class}`),
         el('span', { class: 'object-conf mono' }, `${Math.round(o.confidence * 100)}%`),
-        el('span', { class: 'object-meta' }, `${o.views} views · robot ${o.robots.join(', ')}`),
+        el(
+          'span',
+          { class: 'object-meta' },
+          `${o.views} views · robot ${o.robots.join(', ')}` + (isTentative(o) ? ' · tentative' : ''),
+        ),
       );
       row.addEventListener('click', () => this.select(o.id === this.selected_ ? null : o.id));
       this.list.append(row);

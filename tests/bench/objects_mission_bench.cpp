@@ -1,0 +1,339 @@
+// The objects of a 5-robot mission over DDS (issue 16 targets, docs/objects.md;
+// DDS domain 78 by default): `cartomatic mission` with the simulator, five
+// minirex-node processes with the Kinect on and the build's detector
+// (bin/objects_model.yml), and the ground station fusing their ObjectDetection
+// samples, in a generated building with >= 30 objects of >= 6 classes. Scored
+// from the mission's outputs against the scenario's world (ground truth,
+// evaluation only), as tests/mission_test.cpp's 3-robot case is:
+//  - the bundle's objects.json: its *confirmed* objects (docs/objects.md
+//    "Confirmation") matched to the world's objects within the object's
+//    footprint radius + 0.15 m: precision, objects counted twice, class
+//    correct, position error (footprint centre);
+//  - recall over the objects the robots' true trajectories (1 s apart) had in
+//    the camera's field of view within 4.3 m, unoccluded (an exact ray cast),
+//    from two places at least 0.5 m apart;
+//  - detections' bandwidth per robot (each robot's stats.json "objects":
+//    average and peak bytes per mission second);
+//  - the station's fusion rate (objects.json stats) and the detector's CPU
+//    time per RGB-D frame on the robot (stats.json "objects".cpu_ms_per_frame).
+//
+// `objects_mission_bench [--robots N] [--rooms N] [--building-seed S]
+//  [--mission-seconds S] [--domain D] [--out DIR] [--check]`. The smoke run
+// (CTest objects_mission_bench_smoke): --mission-seconds 30 --check (the
+// thresholds below, loose: 30 s of mission see a few objects); the long run
+// (on demand): --mission-seconds 300 (figures in docs/benchmarks.md).
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "robot/sim_dds/scenario_loading.h"
+#include "shared/core/objects.h"
+#include "shared/core/rgbd.h"
+#include "shared/io/file_util.h"
+#include "shared/process/process_group.h"
+
+namespace cartomatic {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+struct Flags {
+  int robots = 5;
+  int rooms = 8;
+  uint64_t building_seed = 11;
+  double mission_seconds = 300.0;
+  int domain = 78;
+  std::string out = "objects_mission_bench_out";
+  bool check = false;
+  // --check: regression bounds of the smoke run (30 s of mission).
+  double min_precision = 0.75;
+  int min_in_view = 3;
+  double min_recall = 0.5;
+  double min_class = 0.7;
+  double max_position_error = 0.2;
+};
+
+bool ParseFlags(int argc, char** argv, Flags* f) {
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--check") {
+      f->check = true;
+      continue;
+    }
+    if (k + 1 >= argc) {
+      std::fprintf(stderr, "objects_mission_bench: flag '%s' wants a value\n", a.c_str());
+      return false;
+    }
+    const std::string v = argv[++k];
+    if (a == "--out") {
+      f->out = v;
+      continue;
+    }
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (*end != '\0' || !(x > 0.0)) {
+      std::fprintf(stderr, "objects_mission_bench: flag '%s' wants a positive number, not '%s'\n",
+                   a.c_str(), v.c_str());
+      return false;
+    }
+    if (a == "--robots") {
+      f->robots = static_cast<int>(x);
+    } else if (a == "--rooms") {
+      f->rooms = static_cast<int>(x);
+    } else if (a == "--building-seed") {
+      f->building_seed = static_cast<uint64_t>(x);
+    } else if (a == "--mission-seconds") {
+      f->mission_seconds = x;
+    } else if (a == "--domain") {
+      f->domain = static_cast<int>(x);
+    } else {
+      std::fprintf(stderr,
+                   "usage: objects_mission_bench [--robots N] [--rooms N] [--building-seed S] "
+                   "[--mission-seconds S] [--domain D] [--out DIR] [--check]\n(unknown flag "
+                   "'%s')\n",
+                   a.c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string Shell(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
+  pclose(pipe);
+  return out;
+}
+
+int Fail(const std::string& what) {
+  std::fprintf(stderr, "objects_mission_bench: %s\n", what.c_str());
+  return 1;
+}
+
+int Run(const Flags& f) {
+  const std::string bin = fs::read_symlink("/proc/self/exe").parent_path().string();
+  if (!fs::exists(bin + "/objects_model.yml")) {
+    return Fail(bin + "/objects_model.yml is missing: build the target objects_model");
+  }
+  const std::string out = fs::absolute(f.out).string();
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const json scenario = {{"building",
+                          {{"rooms", f.rooms},
+                           {"length", 4.8 * ((f.rooms + 1) / 2) + 2.0},
+                           {"resolution", 0.05},
+                           {"seed", f.building_seed},
+                           {"wall_cells", 3}}},
+                         {"robots", f.robots},
+                         {"speed", 0.0},
+                         {"seed", 1},
+                         {"time_limit_s", f.mission_seconds + 60.0},
+                         {"strategy", "minpos"},
+                         {"rgbd", {{"rate_hz", 2}, {"width", 160}, {"height", 120}}}};
+  const std::string scenario_path = out + "/objects_scenario.json";
+  if (!io::WriteFileAtomically(scenario_path, scenario.dump(2)).ok()) {
+    return Fail("cannot write " + scenario_path);
+  }
+  // The world first: the building must hold what the issue asks for.
+  Result<sim::Scenario> loaded = sim_dds::LoadScenarioFile(scenario_path);
+  if (!loaded.ok()) return Fail(loaded.status().ToString());
+  Result<sim_dds::LoadedScenario> world = sim_dds::LoadScenarioWorld(*loaded);
+  if (!world.ok()) return Fail(world.status().ToString());
+  if (world->world3d == nullptr) return Fail("the scenario has no 3D world");
+  const sim::World3D& w = *world->world3d;
+  const std::vector<sim::WorldObject>& truth = w.objects();
+  std::set<std::string> classes;
+  for (const sim::WorldObject& o : truth) classes.insert(o.class_name);
+  std::printf("building seed %llu: %d rooms, %zu objects of %zu classes; %d robots, %.0f s\n",
+              static_cast<unsigned long long>(f.building_seed), f.rooms, truth.size(),
+              classes.size(), f.robots, f.mission_seconds);
+
+  const std::vector<std::string> argv = {bin + "/cartomatic",
+                                         "mission",
+                                         "--scenario",
+                                         scenario_path,
+                                         "--abort-after",
+                                         std::to_string(f.mission_seconds),
+                                         "--out",
+                                         out + "/mission",
+                                         "--domain",
+                                         std::to_string(f.domain),
+                                         "--lockstep-timeout",
+                                         "30"};
+  const auto t0 = std::chrono::steady_clock::now();
+  process::ProcessGroup group;
+  Result<pid_t> pid = group.Spawn({.name = "mission", .argv = argv, .log_path = out + "/log"});
+  if (!pid.ok()) return Fail(pid.status().ToString());
+  // A generous cap (a loaded 2-core machine): the mission ends on its own
+  // budget of simulated time.
+  const auto exit =
+      group.WaitAny(std::chrono::seconds(static_cast<int>(60 + 20 * f.mission_seconds)));
+  if (!exit) {
+    group.StopAll(std::chrono::seconds(20));
+    return Fail("cartomatic mission did not end in time; log: " + out + "/log");
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  Result<std::string> summary_text = io::ReadFileToString(out + "/mission/summary.json");
+  if (!summary_text.ok()) return Fail("no summary.json; log: " + out + "/log");
+  const json summary = json::parse(*summary_text, nullptr, false);
+  if (!summary.contains("gcs") || !summary["gcs"]["bundle"].is_string()) {
+    return Fail("the mission wrote no station bundle; log: " + out + "/log");
+  }
+  const std::string bundle = summary["gcs"]["bundle"];
+  const json doc = json::parse(Shell("unzip -p '" + bundle + "' '*/objects.json'"), nullptr, false);
+  if (!doc.is_object() || !doc["objects"].is_array()) {
+    return Fail("objects.json is not in " + bundle + " or not JSON");
+  }
+
+  // Which objects came into view from two places, from the true trajectories.
+  std::vector<std::vector<Eigen::Vector2d>> seen_from(truth.size());
+  const Eigen::Isometry3d camera = NominalCameraInRobot();
+  const double half_fov = 0.5 * 57.0 * std::numbers::pi / 180.0;
+  for (int r = 0; r < f.robots; ++r) {
+    std::ifstream in(out + "/mission/trajectories/robot_" + std::to_string(r) + "_truth.txt");
+    if (!in) return Fail("robot " + std::to_string(r) + "'s true trajectory is missing");
+    std::string line;
+    double next = 0.0;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream fields(line);
+      double t, x, y, theta;
+      if (!(fields >> t >> x >> y >> theta) || t < next) continue;
+      next = t + 1.0;
+      const Eigen::Isometry3d cam = LiftPose2(Pose2(x, y, theta)) * camera;
+      for (size_t i = 0; i < truth.size(); ++i) {
+        const Eigen::Vector3d to(truth[i].position.x(), truth[i].position.y(),
+                                 0.5 * truth[i].height());
+        const Eigen::Vector3d ray = to - cam.translation();
+        const double bearing =
+            std::remainder(std::atan2(ray.y(), ray.x()) - theta, 2.0 * std::numbers::pi);
+        if (ray.norm() > 4.3 || std::abs(bearing) > half_fov) continue;
+        const sim::SurfaceHit hit = w.CastExact(cam.translation(), ray.normalized(), 4.3);
+        if (hit.kind == sim::SurfaceKind::kObject && hit.index == static_cast<int>(i)) {
+          seen_from[i].emplace_back(x, y);
+        }
+      }
+    }
+  }
+  std::vector<int> claimed(truth.size(), 0);
+  int real = 0, twice = 0, spurious = 0, class_right = 0, tentative = 0, tentative_real = 0;
+  double error_sum = 0.0, error_max = 0.0;
+  for (const json& o : doc["objects"]) {
+    const Eigen::Vector2d p(o["position"][0].get<double>(), o["position"][1].get<double>());
+    int best = -1;
+    double best_d = 1e9;
+    for (size_t i = 0; i < truth.size(); ++i) {
+      const double d = (truth[i].position - p).norm();
+      if (d < truth[i].footprint_radius() + 0.15 && d < best_d) {
+        best = static_cast<int>(i);
+        best_d = d;
+      }
+    }
+    if (!o.value("confirmed", true)) {
+      ++tentative;
+      if (best >= 0) ++tentative_real;
+      continue;
+    }
+    if (best < 0) {
+      ++spurious;
+      std::printf("  spurious: %s\n", o.dump().c_str());
+    } else if (claimed[static_cast<size_t>(best)]++ > 0) {
+      ++twice;
+      std::printf("  counted twice: %s\n", o.dump().c_str());
+    } else {
+      ++real;
+      error_sum += best_d;
+      error_max = std::max(error_max, best_d);
+      if (o["class"] == truth[static_cast<size_t>(best)].class_name) ++class_right;
+    }
+  }
+  int in_view = 0, found = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    double baseline = 0.0;
+    for (const Eigen::Vector2d& a : seen_from[i]) {
+      for (const Eigen::Vector2d& b : seen_from[i]) baseline = std::max(baseline, (a - b).norm());
+    }
+    if (baseline < 0.5) continue;
+    ++in_view;
+    if (claimed[i] > 0) ++found;
+  }
+  const int confirmed = real + twice + spurious;
+  const double precision = confirmed > 0 ? static_cast<double>(real) / confirmed : 0.0;
+  const double recall = in_view > 0 ? static_cast<double>(found) / in_view : 0.0;
+  const double class_share = real > 0 ? static_cast<double>(class_right) / real : 0.0;
+  const double position = real > 0 ? error_sum / real : 0.0;
+  std::printf(
+      "objects.json: %d confirmed (%d real, %d twice, %d spurious), %d tentative (%d on a real "
+      "object); precision %.3f, recall %.3f (%d of %d in view from two places), class %.3f, "
+      "position error mean %.3f m (max %.3f m); wall %.1f s\n",
+      confirmed, real, twice, spurious, tentative, tentative_real, precision, recall, found,
+      in_view, class_share, position, error_max, wall_s);
+  const json& stats = doc["stats"];
+  std::printf("station: %lld detections, %lld fused, %lld ignored, last fusion %.2f ms (%.0f /s)\n",
+              stats.value("detections", 0LL), stats.value("views_fused", 0LL),
+              stats.value("views_ignored", 0LL), stats.value("last_fusion_ms", 0.0),
+              stats.value("views_per_second", 0.0));
+  double worst_peak = 0.0;
+  for (int r = 0; r < f.robots; ++r) {
+    Result<std::string> text =
+        io::ReadFileToString(out + "/mission/robot_" + std::to_string(r) + "/stats.json");
+    if (!text.ok()) return Fail("robot " + std::to_string(r) + "'s stats.json is missing");
+    const json s = json::parse(*text, nullptr, false);
+    if (!s.is_object() || !s["objects"].is_object()) {
+      return Fail("robot " + std::to_string(r) + "'s stats.json has no \"objects\"");
+    }
+    const json& o = s["objects"];
+    worst_peak = std::max(worst_peak, o.value("peak_bytes_per_s", 0.0));
+    std::printf(
+        "robot %d: %lld detections sent (%lld crops), %.0f B/s average, %.0f B/s peak; detector "
+        "%lld frames, %.1f ms CPU a frame\n",
+        r, o.value("sent", 0LL), o.value("crops_sent", 0LL), o.value("average_bytes_per_s", 0.0),
+        o.value("peak_bytes_per_s", 0.0), o.value("frames", 0LL), o.value("cpu_ms_per_frame", 0.0));
+  }
+
+  if (!f.check) return 0;
+  bool ok = true;
+  const auto expect = [&](bool c, const char* what, double value, double limit) {
+    if (!c) {
+      std::printf("CHECK FAILED: %s %.3f (limit %.3f)\n", what, value, limit);
+      ok = false;
+    }
+  };
+  expect(truth.size() >= 30 && classes.size() >= 6, "objects in the building",
+         static_cast<double>(truth.size()), 30);
+  expect(in_view >= f.min_in_view, "objects in view", in_view, f.min_in_view);
+  expect(precision >= f.min_precision, "precision", precision, f.min_precision);
+  expect(twice == 0, "objects counted twice", twice, 0);
+  expect(recall >= f.min_recall, "recall", recall, f.min_recall);
+  expect(class_share >= f.min_class, "class correct", class_share, f.min_class);
+  expect(position <= f.max_position_error, "position error", position, f.max_position_error);
+  std::printf("%s\n", ok ? "check passed" : "check FAILED");
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace cartomatic
+
+int main(int argc, char** argv) {
+  cartomatic::Flags f;
+  if (!cartomatic::ParseFlags(argc, argv, &f)) return 2;
+  return cartomatic::Run(f);
+}
