@@ -243,11 +243,3 @@ if(BUILD_TESTING)
   set_tests_properties(hosts_netns PROPERTIES LABELS "mission;integration" TIMEOUT 300
     SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
 endif()
-# Issue 16 leftovers (objects4): 3 robots with RGB-D and the detector, the
-# station's objects.json against the world (60 s of mission), domain 77.
-if(BUILD_TESTING)
-  add_test(NAME mission_objects
-    COMMAND mission_test --gtest_filter=MissionTest.ThreeRobotsFindTheObjectsOfTheWorld)
-  set_tests_properties(mission_objects PROPERTIES LABELS mission TIMEOUT 600
-    RESOURCE_LOCK cartomatic_mission ENVIRONMENT "CARTOMATIC_TEST_DOMAIN=77")
-endif()

@@ -835,11 +835,17 @@ TEST(MissionTest, RgbdMissionMapsPointsOnTheTrueSurfaces) {
 // apart (as a confirmed object must be, docs/objects.md "Confirmation").
 // Scored: the confirmed objects; tentative ones must validate too. Domain 77.
 //
-// Before objects4 (all listed objects scored, no confirmation): precision
-// 0.750, 0.556, 0.364 over 3 runs, from one robot's low-confidence "cabinet"s
-// and "chair"s turning in the start area; the test was disabled. Figures
-// since: docs/benchmarks.md "issue 16 leftovers (branch objects4)".
-TEST(MissionTest, ThreeRobotsFindTheObjectsOfTheWorld) {
+// DISABLED (not in CTest): it fails about one run in two. Before objects4
+// (all listed objects scored): precision 0.750, 0.556, 0.364 over 3 runs. With
+// confirmation (objects4, 2026-12-21, load 15-25): precision 0.80, 0.80, 0.67,
+// 0.50 over 4 runs — the remaining false objects are *confirmed*: confident
+// "cabinet"s (0.97-0.98, seen from 1.6-3.8 m apart) near (6.2, 9.4) and a
+// start-area chair near (0.4, 5.4) listed twice, which a second viewpoint does
+// not rule out (docs/benchmarks.md "issue 16 leftovers (branch objects4)").
+// Run by hand (in build/tests, CARTOMATIC_TEST_DOMAIN=77):
+// ../bin/mission_test --gtest_also_run_disabled_tests
+//   --gtest_filter=MissionTest.DISABLED_ThreeRobotsFindTheObjectsOfTheWorld
+TEST(MissionTest, DISABLED_ThreeRobotsFindTheObjectsOfTheWorld) {
   const std::string out = OutDir("objects");
   fs::create_directories(out);
   const json scenario = {

@@ -80,7 +80,14 @@ ObjectsSnapshot StationObjects::Snapshot(const Placer& placer, int optimization)
   const Time now = clock_->Now();
   const auto start = std::chrono::steady_clock::now();
   const bool moved = optimization >= 0 && optimization != stats_.fused_for_optimization;
-  const bool may_refuse = !last_refusion_ || now - *last_refusion_ >= options_.min_refuse_interval;
+  // The rate limit bounds the cost of re-fusing everything; below
+  // kCheapRefusion detections that costs ≲ 20 ms (≈ 1 µs a detection,
+  // docs/benchmarks.md), so every optimisation is followed at once (objects4:
+  // otherwise a snapshot taken within the interval after the final
+  // optimisation, e.g. the bundle's, keeps views at superseded poses).
+  constexpr size_t kCheapRefusion = 20000;
+  const bool may_refuse = !last_refusion_ || held_.size() <= kCheapRefusion ||
+                          now - *last_refusion_ >= options_.min_refuse_interval;
   if (moved && may_refuse) {
     fuser_.Clear();
     fused_ = 0;

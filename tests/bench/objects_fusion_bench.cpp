@@ -65,11 +65,13 @@ struct Flags {
   bool verbose = false;
   perception::ObjectDetectionOptions detection;
   std::string model;  // A trained model (YAML) instead of training one here.
-  // Near the measured figures (docs/benchmarks.md): 0.886, 0.969, 0.968, 0.104 m.
-  double min_precision = 0.85;
-  double min_recall = 0.9;
+  // Near the measured figures (docs/benchmarks.md, objects4: confirmed objects,
+  // stops jittered): 1.000, 0.906, 1.000, 0.106 m. Precision at the issue's
+  // target; recall one object below the measured.
+  double min_precision = 0.95;
+  double min_recall = 0.85;
   double min_class = 0.9;
-  double max_position_error = 0.13;
+  double max_position_error = 0.12;
 };
 
 bool ParseFlags(int argc, char** argv, Flags* f) {
