@@ -78,6 +78,9 @@ struct Flags {
   int batch_window_ms = 200;
   std::string map_extent;    // "XMIN,YMIN,XMAX,YMAX" (m); empty = only the cell cap.
   double max_map_cells = 0;  // 0 = mapping::GlobalMapOptions' default.
+  // Issue 19 leftovers: WebSocket origins accepted besides the default rule,
+  // e.g. the Foxglove web app's https://app.foxglove.dev (docs/operations.md).
+  std::vector<std::string> allow_origins;
 };
 
 // Issue 18 §2: the mission's area, from the runner (the floor plan's limits
@@ -158,6 +161,9 @@ int Main(int argc, char** argv) {
   app.add_flag("--in-memory", f.in_memory,
                "Keep missions in memory only (nothing survives a restart)");
   app.add_option("--io-threads", f.io_threads, "HTTP/WebSocket threads");
+  app.add_option("--allow-origin", f.allow_origins,
+                 "Also accept WebSocket upgrades (/api/v1/live, /foxglove) from this Origin, "
+                 "exact match, e.g. https://app.foxglove.dev (repeatable)");
   app.add_option("--tick-hz", f.tick_hz, "Map tiles, coverage, alerts and a full fleet state (Hz)");
   app.add_option("--fleet-hz", f.fleet_hz,
                  "Most fleet states per second: one goes out within 1/HZ of each RobotState");
@@ -178,6 +184,15 @@ int Main(int argc, char** argv) {
   if (f.port < 0 || f.port > 65535) return Fail(InvalidArgumentError("--port must be 0..65535"), 2);
   if (!(f.tick_hz > 0 && f.tick_hz <= 100))
     return Fail(InvalidArgumentError("--tick-hz must be in (0, 100]"), 2);
+  for (const std::string& origin : f.allow_origins) {
+    const bool scheme = origin.rfind("http://", 0) == 0 || origin.rfind("https://", 0) == 0;
+    if (!scheme || origin.back() == '/' || origin.find_first_of(" ,") != std::string::npos) {
+      return Fail(InvalidArgumentError("--allow-origin '" + origin.substr(0, 80) +
+                                       "': expected an origin such as https://app.foxglove.dev "
+                                       "(scheme and host, no path or trailing slash)"),
+                  2);
+    }
+  }
   if (f.io_threads < 1 || f.io_threads > 64)
     return Fail(InvalidArgumentError("--io-threads must be 1..64"), 2);
   if (f.batch_window_ms < 1) return Fail(InvalidArgumentError("--batch-window-ms must be >= 1"), 2);
@@ -248,6 +263,7 @@ int Main(int argc, char** argv) {
   server_options.port = static_cast<uint16_t>(f.port);
   server_options.web_root = f.web_root;
   server_options.io_threads = f.io_threads;
+  server_options.extra_allowed_origins = f.allow_origins;
   if (!std::filesystem::exists(std::filesystem::path(f.web_root) / "index.html")) {
     std::fprintf(stderr,
                  "gcs-server: warning: no dashboard at %s (build web/ with npm run build)\n",

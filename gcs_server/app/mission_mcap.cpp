@@ -121,6 +121,9 @@ Result<std::string> ExportMissionMcap(MissionSource& source, const MissionMcapOp
   io::McapWriterOptions writer_options;
   writer_options.compression =
       io::McapZstdAvailable() ? io::McapCompression::kZstd : io::McapCompression::kNone;
+  // zstd level 1, not the writer's 3: the compression was 30 % of the export's
+  // CPU (perf, hospital mission, issue 19 leftovers) for a file a few % smaller.
+  writer_options.zstd_level = 1;
   io::McapWriter writer(writer_options);
   std::map<std::string, uint16_t, std::less<>> schemas;
   std::map<std::string, uint16_t, std::less<>> channels;

@@ -1,6 +1,8 @@
 #include "gcs_server/http/foxglove_protocol.h"
 
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <utility>
@@ -142,13 +144,18 @@ std::string StatusJson(int level, std::string_view message) {
   return DumpJson({{"op", "status"}, {"level", level}, {"message", message}});
 }
 
+std::string MessageDataHeader(uint32_t subscription, uint64_t timestamp_ns) {
+  std::string header(13, '\0');
+  header[0] = 0x01;
+  for (int i = 0; i < 4; ++i) header[1 + i] = static_cast<char>((subscription >> (8 * i)) & 0xff);
+  for (int i = 0; i < 8; ++i) header[5 + i] = static_cast<char>((timestamp_ns >> (8 * i)) & 0xff);
+  return header;
+}
+
 std::string MessageDataFrame(uint32_t subscription, uint64_t timestamp_ns,
                              std::string_view payload) {
-  std::string frame(13 + payload.size(), '\0');
-  frame[0] = 0x01;
-  for (int i = 0; i < 4; ++i) frame[1 + i] = static_cast<char>((subscription >> (8 * i)) & 0xff);
-  for (int i = 0; i < 8; ++i) frame[5 + i] = static_cast<char>((timestamp_ns >> (8 * i)) & 0xff);
-  frame.replace(13, payload.size(), payload);
+  std::string frame = MessageDataHeader(subscription, timestamp_ns);
+  frame.append(payload);
   return frame;
 }
 
@@ -237,23 +244,59 @@ std::string FleetStateJson(const FleetState& fleet) {
   return DumpJson(j);
 }
 
+namespace {
+
+// Appends a range in metres rounded to the millimetre ("1.234", "0.5", "3"),
+// or null: the scan's hot loop, written without a JSON value per beam.
+void AppendRange(float metres, std::string* out) {
+  const long long mm = std::llround(static_cast<double>(metres) * 1000.0);
+  char buffer[32];
+  char* end = std::to_chars(buffer, buffer + sizeof buffer, mm / 1000).ptr;
+  if (mm < 0 && mm > -1000) {  // -0.xyz: the integer part lost its sign.
+    out->push_back('-');
+  }
+  out->append(buffer, end);
+  int frac = static_cast<int>(std::llabs(mm % 1000));
+  if (frac == 0) return;
+  char digits[4] = {static_cast<char>('0' + frac / 100), static_cast<char>('0' + frac / 10 % 10),
+                    static_cast<char>('0' + frac % 10), 0};
+  int n = 3;
+  while (digits[n - 1] == '0') --n;
+  out->push_back('.');
+  out->append(digits, static_cast<size_t>(n));
+}
+
+}  // namespace
+
 std::string LaserScanJson(int robot, const Keyframe& keyframe) {
   (void)robot;
   const Pose2 sensor = keyframe.pose * keyframe.sensor_in_robot;
   const LaserScan& scan = keyframe.scan;
-  json ranges = json::array();
-  for (size_t k = 0; k < scan.ranges.size(); ++k) {
-    // Foxglove draws every finite range: a no-return is +inf, which JSON lacks.
-    ranges.push_back(scan.IsReturn(k) ? json(RoundTo(scan.ranges[k], 1e-3)) : json(nullptr));
-  }
   const double end = scan.ranges.empty() ? scan.angle_min : scan.BeamAngle(scan.ranges.size() - 1);
-  return DumpJson({{"timestamp", TimeJson(ToSeconds(keyframe.stamp))},
-                   {"frame_id", kFoxgloveFrame},
-                   {"pose", PoseJson(sensor.x(), sensor.y(), sensor.theta())},
-                   {"start_angle", scan.angle_min},
-                   {"end_angle", end},
-                   {"ranges", std::move(ranges)},
-                   {"intensities", json::array()}});
+  // Every field but the ranges through the JSON library; the ranges (1081
+  // beams a scan, every keyframe of a recording) appended as text, one
+  // serialisation with no JSON value per beam (issue 19 leftovers: the MCAP
+  // export's cost was the scans).
+  std::string out = DumpJson({{"timestamp", TimeJson(ToSeconds(keyframe.stamp))},
+                              {"frame_id", kFoxgloveFrame},
+                              {"pose", PoseJson(sensor.x(), sensor.y(), sensor.theta())},
+                              {"start_angle", scan.angle_min},
+                              {"end_angle", end},
+                              {"intensities", json::array()}});
+  out.pop_back();  // The closing brace.
+  out.reserve(out.size() + 16 + 7 * scan.ranges.size());
+  out += ",\"ranges\":[";
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    if (k > 0) out.push_back(',');
+    // Foxglove draws every finite range: a no-return is +inf, which JSON lacks.
+    if (scan.IsReturn(k)) {
+      AppendRange(scan.ranges[k], &out);
+    } else {
+      out += "null";
+    }
+  }
+  out += "]}";
+  return out;
 }
 
 std::string TileGridJson(const mapping::VersionedTile& versioned) {

@@ -47,6 +47,10 @@ std::string AdvertiseJson(const std::vector<FoxgloveChannel>& channels);
 // {"op":"status","level":0|1|2,"message":...}: 0 info, 1 warning, 2 error.
 std::string StatusJson(int level, std::string_view message);
 // Opcode 0x01 + subscription id + timestamp + payload.
+// The 13 bytes in front of a message's payload in its frame (opcode 0x01,
+// subscription id, timestamp; little-endian): MessageDataFrame without the
+// payload, for a payload buffer shared across subscribers.
+std::string MessageDataHeader(uint32_t subscription, uint64_t timestamp_ns);
 std::string MessageDataFrame(uint32_t subscription, uint64_t timestamp_ns,
                              std::string_view payload);
 

@@ -164,14 +164,16 @@ void FoxgloveSession::SendStatus(int level, const std::string& message) {
 
 void FoxgloveSession::SendMessage(uint32_t subscription, const FoxgloveMessage& message,
                                   bool snapshot) {
-  Send(Text(MessageDataFrame(subscription, message.log_time_ns, *message.payload)),
-       /*binary=*/true, message.latest_wins ? KeyOf(subscription) : 0, /*counted=*/!snapshot);
+  // The payload is the hub's buffer, shared by every subscriber; only the
+  // 13-byte header is this subscription's.
+  Send(message.payload, /*binary=*/true, message.latest_wins ? KeyOf(subscription) : 0,
+       /*counted=*/!snapshot, MessageDataHeader(subscription, message.log_time_ns));
 }
 
 void FoxgloveSession::Send(std::shared_ptr<const std::string> data, bool binary, uint64_t key,
-                           bool counted) {
+                           bool counted, std::string header) {
   if (sending_stopped()) return;
-  if (!queue_.Push(std::move(data), binary, key, counted)) {
+  if (!queue_.Push(std::move(data), binary, key, counted, std::move(header))) {
     state_->Log(peer_, "foxglove client too slow (" + std::to_string(queue_.counted()) +
                            " messages queued), disconnected");
     return Close();
@@ -182,7 +184,7 @@ void FoxgloveSession::Send(std::shared_ptr<const std::string> data, bool binary,
 WsSessionBase::OutFrame FoxgloveSession::StartWrite() {
   const FoxgloveWriteQueue::Frame* frame = queue_.StartWrite();
   if (frame == nullptr) return {};
-  return {frame->data.get(), frame->binary};
+  return {frame->data.get(), frame->binary, frame->header};
 }
 
 }  // namespace cartomatic::gcs

@@ -57,7 +57,8 @@ class FoxgloveSession : public WsSessionBase, public FoxgloveSink {
   void DropWaiting() override { queue_.DropWaiting(); }
 
   void SendStatus(int level, const std::string& message);
-  void Send(std::shared_ptr<const std::string> data, bool binary, uint64_t key, bool counted);
+  void Send(std::shared_ptr<const std::string> data, bool binary, uint64_t key, bool counted,
+            std::string header = {});
   void SendMessage(uint32_t subscription, const FoxgloveMessage& message, bool snapshot);
 
   FoxgloveWriteQueue queue_;

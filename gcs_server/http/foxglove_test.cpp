@@ -203,5 +203,62 @@ TEST(FoxgloveWriteQueueTest, RefusesBeyondTheLimitButNotSnapshots) {
   EXPECT_TRUE(Drain(queue).empty());
 }
 
+// Issue 19 leftovers (interop2): a message's payload is serialised once and
+// shared by every subscriber; each queued frame holds only its 13-byte header.
+TEST(FoxgloveWriteQueueTest, SubscribersShareOnePayloadBufferWithTheirOwnHeaders) {
+  const auto payload = Text(R"({"t":1})");
+  FoxgloveWriteQueue a(4);
+  FoxgloveWriteQueue b(4);
+  ASSERT_TRUE(a.Push(payload, true, 1, true, MessageDataHeader(7, 99)));
+  ASSERT_TRUE(b.Push(payload, true, 1, true, MessageDataHeader(8, 99)));
+  const FoxgloveWriteQueue::Frame* fa = a.StartWrite();
+  const FoxgloveWriteQueue::Frame* fb = b.StartWrite();
+  ASSERT_NE(fa, nullptr);
+  ASSERT_NE(fb, nullptr);
+  EXPECT_EQ(fa->data.get(), fb->data.get());  // One buffer, no per-client copy.
+  EXPECT_EQ(payload.use_count(), 3);
+  // Header + payload is exactly the frame MessageDataFrame builds.
+  EXPECT_EQ(fa->header + *fa->data, MessageDataFrame(7, 99, R"({"t":1})"));
+  EXPECT_EQ(fb->header + *fb->data, MessageDataFrame(8, 99, R"({"t":1})"));
+  // A newer message replacing a waiting one brings its own header.
+  ASSERT_TRUE(a.Push(Text("{}"), true, 1, true, MessageDataHeader(7, 100)));
+  ASSERT_TRUE(a.Push(Text("[]"), true, 1, true, MessageDataHeader(7, 101)));
+  a.FinishWrite();
+  const FoxgloveWriteQueue::Frame* next = a.StartWrite();
+  ASSERT_NE(next, nullptr);
+  EXPECT_EQ(next->header + *next->data, MessageDataFrame(7, 101, "[]"));
+  EXPECT_EQ(a.size(), 1u);
+}
+
+// The scan's ranges are written as text, not as JSON values: the same numbers
+// (mm), null for a no-return, every other field as before.
+TEST(FoxgloveProtocolTest, LaserScanJsonRangesAreMillimetresAndNullForNoReturn) {
+  Keyframe k;
+  k.stamp = TimeFromSeconds(12.5);
+  k.pose = Pose2(1.0, 2.0, 0.5);
+  k.scan.angle_min = -1.0f;
+  k.scan.angle_increment = 0.5f;
+  k.scan.range_min = 0.05f;
+  k.scan.range_max = 30.0f;
+  k.scan.ranges = {1.2344f, 0.5f, 3.0f, 30.0f, 0.01f, 29.9996f, 0.0504f, 12.3456f};
+  const json j = json::parse(LaserScanJson(0, k));
+  ASSERT_TRUE(j["ranges"].is_array());
+  const std::vector<json> expected = {1.234, 0.5, 3.0, nullptr, nullptr, 30.0, 0.05, 12.346};
+  ASSERT_EQ(j["ranges"].size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) {
+    if (expected[i].is_null()) {
+      EXPECT_TRUE(j["ranges"][i].is_null()) << i;
+    } else {
+      EXPECT_NEAR(j["ranges"][i].get<double>(), expected[i].get<double>(), 1e-9) << i;
+    }
+  }
+  EXPECT_EQ(j["frame_id"], "map");
+  EXPECT_NEAR(j["start_angle"].get<double>(), -1.0, 1e-6);
+  EXPECT_NEAR(j["end_angle"].get<double>(), 2.5, 1e-6);
+  EXPECT_TRUE(j["intensities"].is_array());
+  EXPECT_EQ(j["timestamp"]["sec"], 12);
+  EXPECT_NEAR(j["pose"]["position"]["x"].get<double>(), 1.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace cartomatic::gcs

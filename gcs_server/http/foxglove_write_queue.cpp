@@ -5,17 +5,18 @@
 namespace cartomatic::gcs {
 
 bool FoxgloveWriteQueue::Push(std::shared_ptr<const std::string> data, bool binary,
-                              uint64_t coalesce_key, bool counted) {
+                              uint64_t coalesce_key, bool counted, std::string header) {
   if (coalesce_key != 0) {
     for (size_t i = FirstWaiting(); i < frames_.size(); ++i) {
       if (frames_[i].coalesce_key != coalesce_key) continue;
       frames_[i].data = std::move(data);
       frames_[i].binary = binary;
+      frames_[i].header = std::move(header);
       return true;
     }
   }
   if (counted && counted_ >= limit_) return false;
-  frames_.push_back({std::move(data), binary, coalesce_key, counted});
+  frames_.push_back({std::move(data), binary, coalesce_key, counted, std::move(header)});
   if (counted) ++counted_;
   return true;
 }

@@ -4,6 +4,9 @@
 // bounded: with `limit` counted frames waiting, Push refuses and the session
 // disconnects the client (the live socket's rule, live_write_queue.h).
 // Snapshot frames (what a subscribe or the handshake sends) are not counted.
+// A message data frame is the subscription's 13-byte header (`header`) in
+// front of the message's payload, which every subscriber shares (`data`, the
+// hub's buffer): one serialisation per message, no per-client copy.
 //
 // Not thread-safe: owned by one session and used on its strand only.
 #ifndef CARTOMATIC_GCS_SERVER_HTTP_FOXGLOVE_WRITE_QUEUE_H_
@@ -24,6 +27,7 @@ class FoxgloveWriteQueue {
     bool binary = false;
     uint64_t coalesce_key = 0;  // 0: never replaced.
     bool counted = true;
+    std::string header;  // Written before data in the same message; may be empty.
   };
 
   explicit FoxgloveWriteQueue(size_t limit) : limit_(limit) {}
@@ -31,7 +35,7 @@ class FoxgloveWriteQueue {
   // coalesce_key != 0 replaces a waiting frame of the same key in place.
   // False, nothing queued, when a counted frame would exceed the limit.
   [[nodiscard]] bool Push(std::shared_ptr<const std::string> data, bool binary,
-                          uint64_t coalesce_key, bool counted);
+                          uint64_t coalesce_key, bool counted, std::string header = {});
   // Drops waiting frames of `coalesce_key` (an unsubscribe).
   void DropKey(uint64_t coalesce_key);
   void DropWaiting();

@@ -146,7 +146,7 @@ void WebSocketSession::OnHandlerError() { SendError("INTERNAL", "internal error 
 WsSessionBase::OutFrame WebSocketSession::StartWrite() {
   const LiveWriteQueue::Frame* frame = queue_.StartWrite();
   if (frame == nullptr) return {};
-  return {frame->data.get(), frame->binary};
+  return {frame->data.get(), frame->binary, {}};
 }
 
 void WebSocketSession::HandleMessage(const std::string& text, bool binary) {

@@ -1,5 +1,7 @@
 #include "gcs_server/http/ws_session_base.h"
 
+#include <algorithm>
+#include <array>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
 #include <exception>
@@ -127,8 +129,18 @@ void WsSessionBase::DoWrite() {
   const OutFrame frame = StartWrite();
   if (frame.data == nullptr) return;
   ws_.binary(frame.binary);
-  ws_.async_write(net::buffer(*frame.data),
-                  beast::bind_front_handler(&WsSessionBase::OnWrite, shared_from_this()));
+  if (frame.prefix.empty()) {
+    ws_.async_write(net::buffer(*frame.data),
+                    beast::bind_front_handler(&WsSessionBase::OnWrite, shared_from_this()));
+    return;
+  }
+  // The queue may move its frames while this write is in flight: the prefix
+  // is copied here; the data lives in a shared buffer that does not move.
+  prefix_size_ = std::min(frame.prefix.size(), prefix_.size());
+  std::copy_n(frame.prefix.data(), prefix_size_, prefix_.data());
+  const std::array<net::const_buffer, 2> buffers = {net::buffer(prefix_.data(), prefix_size_),
+                                                    net::buffer(*frame.data)};
+  ws_.async_write(buffers, beast::bind_front_handler(&WsSessionBase::OnWrite, shared_from_this()));
 }
 
 void WsSessionBase::OnWrite(beast::error_code ec, size_t) {

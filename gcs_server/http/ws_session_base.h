@@ -12,6 +12,7 @@
 #ifndef CARTOMATIC_GCS_SERVER_HTTP_WS_SESSION_BASE_H_
 #define CARTOMATIC_GCS_SERVER_HTTP_WS_SESSION_BASE_H_
 
+#include <array>
 #include <boost/asio/any_io_executor.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/beast/core.hpp>
@@ -20,6 +21,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "gcs_server/http/request_handler.h"
 #include "gcs_server/http/shared_state.h"
@@ -56,9 +58,14 @@ class WsSessionBase : public std::enable_shared_from_this<WsSessionBase>, public
   virtual void OnHandlerError() = 0;
   // The write queue: the next frame to write (nullptr when writing or empty),
   // the end of that write, whether one is in flight, and dropping what waits.
+  // `prefix` (at most kMaxPrefix bytes, copied before the write starts) goes
+  // on the wire before `data` in the same message: the Foxglove frame header
+  // of one subscription in front of a payload shared by every subscriber.
+  static constexpr size_t kMaxPrefix = 16;
   struct OutFrame {
     const std::string* data = nullptr;
     bool binary = false;
+    std::string_view prefix;
   };
   virtual OutFrame StartWrite() = 0;
   virtual void FinishWrite() = 0;
@@ -96,6 +103,9 @@ class WsSessionBase : public std::enable_shared_from_this<WsSessionBase>, public
   void OnPingTimer(boost::beast::error_code ec);
 
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
+  // The prefix of the write in flight (OutFrame::prefix).
+  std::array<char, kMaxPrefix> prefix_{};
+  size_t prefix_size_ = 0;
   boost::asio::steady_timer ping_timer_;
   const std::string kind_;
   const std::string subprotocol_;

@@ -3,10 +3,11 @@
 // through the API, aborted after ARG simulated seconds (default 180), then three timed
 // downloads of each. No CTest smoke yet (a hospital mission takes minutes; see
 // docs/benchmarks.md).
-//   CARTOMATIC_BIN=build/bin node tests/bench/mcap_export_bench.mjs [SECONDS]
+//   CARTOMATIC_BIN=build/bin [BENCH_DOMAIN=79] [BENCH_OUT=out/mcap_export_bench] \
+//     node tests/bench/mcap_export_bench.mjs [SECONDS]
 import fs from 'node:fs';
 import { api, connectFoxglove, startMission, until } from '../e2e/foxglove_client.mjs';
-const m = await startMission({ bin: process.env.CARTOMATIC_BIN ?? 'build/bin', domain: 79, robots: 5, out: 'out/mcap_export_bench',
+const m = await startMission({ bin: process.env.CARTOMATIC_BIN ?? 'build/bin', domain: Number(process.env.BENCH_DOMAIN ?? 79), robots: 5, out: process.env.BENCH_OUT ?? "out/mcap_export_bench",
   world: ['--map', process.env.HOSPITAL_MAP ?? '../shared/data/maps/hospital_section.yaml'] });
 try {
   const started = await api(m.url, m.token, 'POST', '/api/v1/missions', { robots: 5 });
