@@ -243,3 +243,12 @@ if(BUILD_TESTING)
   set_tests_properties(hosts_netns PROPERTIES LABELS "mission;integration" TIMEOUT 300
     SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
 endif()
+# Issue 19 leftovers (helper interop2): a goal sent over DDS (what the ROS 2
+# bridge forwards) moves a robot there; a goal outside the map is refused.
+# One robot, 70 simulated seconds, domain 91.
+if(BUILD_TESTING)
+  add_test(NAME mission_operator_goal
+    COMMAND mission_test --gtest_filter=MissionTest.RobotDrivesToAGoalSentOverDds)
+  set_tests_properties(mission_operator_goal PROPERTIES LABELS mission TIMEOUT 600
+    RESOURCE_LOCK cartomatic_mission ENVIRONMENT "CARTOMATIC_TEST_DOMAIN=91")
+endif()

@@ -14,9 +14,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -29,6 +31,9 @@
 #include "shared/core/objects.h"  // Issue 16: the class vocabulary.
 #include "shared/core/rgbd.h"
 #include "shared/core/wall_types.h"
+#include "shared/dds/conversions.h"  // Issue 19 (interop2): the goal over DDS.
+#include "shared/dds/endpoints.h"
+#include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
 #include "shared/io/ply_writer.h"
 #include "shared/process/process_group.h"
@@ -1053,6 +1058,142 @@ TEST(MissionTest, CrashedSimulatorEndsTheMissionWithAClearOutcome) {
       nullptr, false);
   ASSERT_TRUE(mission.is_object());
   EXPECT_NE(mission["state"], "running");
+  ExpectNoOrphans(run.summary);
+}
+
+// Issue 19 leftovers (helper interop2): a goal sent over DDS — a GoalCommand,
+// what cartomatic-ros2-bridge forwards from rt/robotN/goal_pose — moves the
+// robot there with its planner; it reports the goal as its target and then
+// explores again (docs/node.md "Operator goals"). A goal outside the map is
+// refused with the reason in its state. One robot, lockstep, aborted at 70
+// simulated seconds; every wait is budgeted in simulated time (the robot's
+// RobotState stamps) with a generous wall cap. Domain 91.
+TEST(MissionTest, RobotDrivesToAGoalSentOverDds) {
+  const std::string out = OutDir("operator_goal");
+  fs::create_directories(out);
+  const json scenario = {
+      {"building",
+       {{"rooms", 6}, {"length", 18.0}, {"resolution", 0.05}, {"seed", 3}, {"wall_cells", 3}}},
+      {"robots", 1},
+      {"speed", 0.0},
+      {"seed", 1},
+      {"time_limit_s", 600.0},
+      {"strategy", "minpos"}};
+  const std::string path = out + "/../operator_goal_scenario.json";
+  ASSERT_TRUE(io::WriteFileAtomically(path, scenario.dump(2)).ok());
+  const int domain = Domain(91);
+
+  struct Seen {
+    double t = 0.0;
+    RobotStatus status;
+  };
+  std::vector<Seen> history;  // Robot 0's states, in arrival order.
+  std::optional<Eigen::Vector2d> goal;
+  double goal_sent_t = 0.0, goal_acked_t = -1.0, reached_t = -1.0, closest = 1e9;
+  bool reported_reached = false, refused = false, exploring_after_refusal = false;
+  std::string refusal;
+  auto drive = [&](process::ProcessGroup&, const std::string&) {
+    Result<dds::Participant> participant = dds::Participant::Create(domain);
+    ASSERT_TRUE(participant.ok()) << participant.status().ToString();
+    using Endpoints = dds::Endpoints<dds::Reads<cartomatic_msgs_RobotState>,
+                                     dds::Writes<cartomatic_msgs_GoalCommand>>;
+    Result<std::unique_ptr<Endpoints>> e = Endpoints::Create(*participant);
+    ASSERT_TRUE(e.ok()) << e.status().ToString();
+    auto send = [&](double x, double y) {
+      cartomatic_msgs_GoalCommand g{};
+      g.robot_id = 0;
+      g.x = x;
+      g.y = y;
+      EXPECT_TRUE((*e)->writer<cartomatic_msgs_GoalCommand>().Write(g).ok());
+    };
+    // Polls robot 0's states until `done` (true) or `budget_s` simulated
+    // seconds past `from_t`, or the wall cap (a loaded machine is slower, the
+    // outcome is not).
+    auto poll = [&](double from_t, double budget_s, const std::function<bool(const Seen&)>& done) {
+      const auto cap = std::chrono::steady_clock::now() + std::chrono::seconds(240);
+      while (std::chrono::steady_clock::now() < cap) {
+        auto states = (*e)->reader<cartomatic_msgs_RobotState>().Take();
+        if (!states.ok()) return false;
+        for (size_t i = 0; i < states->size(); ++i) {
+          if (!states->info(i).valid_data) continue;
+          Result<RobotStatus> st = dds::FromMessage(states->data(i), dds::MessageLimits{});
+          if (!st.ok() || st->robot != 0) continue;
+          history.push_back({ToSeconds(st->stamp), *st});
+          if (done(history.back())) return true;
+          if (history.back().t > from_t + budget_s) return false;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      return false;
+    };
+    // The goal: the earliest place the robot has been that is >= 2.5 m from
+    // where it is at 15 s or later (mapped and free: it stood there).
+    ASSERT_TRUE(poll(0.0, 45.0, [&](const Seen& s) {
+      if (s.t < 15.0 || s.status.mode != RobotMode::kExploring) return false;
+      for (const Seen& h : history) {
+        if (h.t < 1.0) continue;
+        if ((h.status.pose.translation() - s.status.pose.translation()).norm() >= 2.5) {
+          goal = h.status.pose.translation();
+          goal_sent_t = s.t;
+          return true;
+        }
+      }
+      return false;
+    })) << "robot 0 did not explore 2.5 m away from an earlier place by 45 s";
+    send(goal->x(), goal->y());
+    // Its target is the goal (re-sent each simulated second until it is).
+    double resent_t = goal_sent_t;
+    ASSERT_TRUE(poll(goal_sent_t, 10.0, [&](const Seen& s) {
+      if (s.status.target && (*s.status.target - *goal).norm() < 0.01 &&
+          s.status.detail.find("operator goal") != std::string::npos) {
+        goal_acked_t = s.t;
+        return true;
+      }
+      if (s.t > resent_t + 1.0) {
+        send(goal->x(), goal->y());
+        resent_t = s.t;
+      }
+      return false;
+    })) << "robot 0 did not take the goal within 10 simulated seconds";
+    poll(goal_acked_t, 40.0, [&](const Seen& s) {
+      closest = std::min(closest, (s.status.pose.translation() - *goal).norm());
+      if (s.status.detail.find("reached") != std::string::npos) reported_reached = true;
+      if (closest < 0.5 && reached_t < 0) reached_t = s.t;
+      return reported_reached && reached_t >= 0;
+    });
+    // Far outside the building: refused, and the robot goes on exploring.
+    const double refused_from = history.empty() ? 0.0 : history.back().t;
+    send(500.0, 500.0);
+    refused = poll(refused_from, 10.0, [&](const Seen& s) {
+      if (s.status.detail.find("refused") == std::string::npos) return false;
+      refusal = s.status.detail;
+      exploring_after_refusal = s.status.mode == RobotMode::kExploring;
+      return true;
+    });
+  };
+  const auto wall0 = std::chrono::steady_clock::now();
+  const MissionRun run = RunMission({"--scenario", path, "--headless", "--abort-after", "70"}, out,
+                                    domain, std::chrono::seconds(300), drive);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  ASSERT_TRUE(goal.has_value()) << run.log;
+  std::printf(
+      "operator goal (%.2f, %.2f) sent at %.1f s, taken at %.1f s, within 0.5 m at %.1f s "
+      "(closest %.2f m); refusal: '%s'; wall %.1f s\n",
+      goal->x(), goal->y(), goal_sent_t, goal_acked_t, reached_t, closest, refusal.c_str(), wall);
+  EXPECT_GE(goal_acked_t, 0.0) << run.log;
+  EXPECT_LT(closest, 0.5) << "the robot never came within 0.5 m of the goal\n" << run.log;
+  EXPECT_TRUE(reported_reached) << "no state said the goal was reached\n" << run.log;
+  // Budget: 40 simulated seconds from taking the goal (2.5 m or more away).
+  EXPECT_GE(reached_t, 0.0);
+  EXPECT_TRUE(refused) << "the goal at (500, 500) was not refused\n" << run.log;
+  EXPECT_THAT(refusal, testing::HasSubstr("outside the fleet's map"));
+  EXPECT_TRUE(exploring_after_refusal) << refusal;
+  Result<std::string> node_log = io::ReadFileToString(out + "/logs/robot_0.log");
+  ASSERT_TRUE(node_log.ok()) << node_log.status().ToString();
+  EXPECT_THAT(*node_log, testing::HasSubstr("goal (500.00, 500.00): OUT_OF_RANGE"));
+  ASSERT_TRUE(run.exit.has_value());
+  EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
   ExpectNoOrphans(run.summary);
 }
 

@@ -1,6 +1,8 @@
 #include "robot/node/mission_controller.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <utility>
 
 namespace cartomatic::node {
@@ -8,6 +10,13 @@ namespace {
 
 constexpr double kArrivalBlacklist = 1.0;  // A frontier at a reached goal is unobservable (m).
 constexpr double kSameGoal = 0.3;          // A choice this close to the current goal is it (m).
+
+// "(1.20, -3.40)": a point in the details.
+std::string PointText(const Eigen::Vector2d& p) {
+  char text[64];
+  std::snprintf(text, sizeof text, "(%.2f, %.2f)", p.x(), p.y());
+  return text;
+}
 
 }  // namespace
 
@@ -86,13 +95,47 @@ std::optional<std::string> MissionController::ReasonToGoHome(Time now,
   return std::nullopt;
 }
 
+Status MissionController::SetOperatorGoal(Time now, const Eigen::Vector2d& point) {
+  if (!std::isfinite(point.x()) || !std::isfinite(point.y())) {
+    return InvalidArgumentError("operator goal is not a finite point");
+  }
+  if (mode_ != RobotMode::kExploring) {
+    return FailedPreconditionError("robot " + std::to_string(robot_) + " is " +
+                                   std::string(RobotModeName(mode_)) +
+                                   ": an operator goal is taken only while exploring");
+  }
+  MissionGoal goal;
+  goal.point = point;
+  goal.operator_goal = true;
+  goal.since = now;
+  goal.last_progress = now;
+  goal_ = goal;
+  retry_after_ = Time();
+  detail_ = "operator goal " + PointText(point) + ": driving there";
+  return Status::Ok();
+}
+
+void MissionController::OnOperatorGoalReached(Time now, const Eigen::Vector2d& position) {
+  CARTO_CHECK(goal_.has_value() && goal_->operator_goal);
+  ++goals_reached_;
+  detail_ = "operator goal " + PointText(goal_->point) + " reached (" + PointText(position) +
+            "); exploring again";
+  goal_.reset();
+  last_select_ = now - FromSeconds(options_.reselect_period);  // Allocate at once.
+}
+
 bool MissionController::SelectionDue(Time now) const {
+  if (goal_ && goal_->operator_goal) return false;  // Until reached or given up.
   return !goal_ || ToSeconds(now) - ToSeconds(last_select_) >= options_.reselect_period;
 }
 
 GoalProgress MissionController::TrackGoal(Time now, const Eigen::Vector2d& position) {
   CARTO_CHECK(goal_.has_value());
   const double to_goal = (position - goal_->point).norm();
+  if (goal_->operator_goal && to_goal < options_.home_tolerance) {
+    OnOperatorGoalReached(now, position);
+    return GoalProgress::kOperatorGoalReached;
+  }
   if (goal_->home && to_goal < options_.home_tolerance) {
     Transition(RobotMode::kDone, "back at the start");
     goal_.reset();
@@ -155,6 +198,15 @@ void MissionController::GoHome(Time now, std::string why) {
 
 GiveUpOutcome MissionController::GiveUpGoal(Time now, const std::string& why) {
   if (!goal_) return GiveUpOutcome::kNoGoal;
+  if (goal_->operator_goal) {
+    // Not the fleet's frontier: no blacklist, no failure streak; explore again.
+    ++goals_failed_;
+    detail_ =
+        "operator goal " + PointText(goal_->point) + " given up: " + why + "; exploring again";
+    goal_.reset();
+    retry_after_ = Time();
+    return GiveUpOutcome::kRetryLater;
+  }
   if (!goal_->home) blacklist_.Add(goal_->point, now);
   ++goals_failed_;
   ++consecutive_failures_;

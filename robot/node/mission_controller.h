@@ -8,6 +8,12 @@
 //   exploring --(max_failures goals given up in a row)--> returning
 //   returning --(max_failures tries of the way home failed)--> stuck
 //
+// An operator goal (issue 19: a ROS 2 goal pose forwarded as a GoalCommand,
+// docs/node.md "Operator goals") replaces the frontier goal while exploring:
+// no allocation until the robot is within home_tolerance of it (reached) or
+// gives it up; either way it explores again. It does not count towards
+// max_failures nor blacklist anything.
+//
 // It decides, the node acts: the controller holds the mode, the goal and the
 // rules; RobotNode runs the allocator and the planner, reports what they found,
 // and plans whenever a call here sets a new goal.
@@ -53,6 +59,7 @@ struct MissionGoal {
   Time since{};           // When it was chosen.
   Time last_progress{};   // Last time the distance to it shrank by progress_distance.
   double best_distance = std::numeric_limits<double>::infinity();
+  bool operator_goal = false;  // An operator's (SetOperatorGoal), not a frontier.
 };
 
 // What giving up a goal led to.
@@ -65,9 +72,10 @@ enum class GiveUpOutcome {
 
 // How the robot is doing on its goal.
 enum class GoalProgress {
-  kOnTheWay,    // Keep following the path.
-  kHome,        // Within home_tolerance of the start: done.
-  kNoProgress,  // No progress_distance closer for progress_timeout: give the goal up.
+  kOnTheWay,             // Keep following the path.
+  kHome,                 // Within home_tolerance of the start: done.
+  kNoProgress,           // No progress_distance closer for progress_timeout: give the goal up.
+  kOperatorGoalReached,  // Within home_tolerance of an operator goal: exploring again.
 };
 
 // Pure bookkeeping: time and positions are passed in. Not thread-safe; owned by
@@ -87,6 +95,15 @@ class MissionController {
   // mode. Return home: returning, with a home goal to plan to; FailedPrecondition
   // unless exploring.
   Status OnCommand(const MissionCommand& command, Time now);
+
+  // An operator goal: the robot drives to `point` (mission frame) instead of
+  // its frontier. FailedPrecondition unless exploring; InvalidArgument for a
+  // point that is not finite. The node plans to it at once (RobotNode::OnGoal).
+  Status SetOperatorGoal(Time now, const Eigen::Vector2d& point);
+  // At an operator goal (the follower arrived, or TrackGoal found it within
+  // home_tolerance): counted as reached, no goal, exploring again.
+  // REQUIRES: goal() and goal()->operator_goal.
+  void OnOperatorGoalReached(Time now, const Eigen::Vector2d& position);
 
   // --- every control step ---
   // Exploring or returning: the robot drives.

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "shared/testing/matchers.h"
 
@@ -321,6 +322,54 @@ TEST(MissionControllerTest, RebaseMovesTheDeadlinesToTheNewClock) {
   // The mission started at 0 s on the new clock: 100 s limit, 10 s margin.
   EXPECT_EQ(mission.ReasonToGoHome(At(89.0), kHome.translation(), 1.0), std::nullopt);
   EXPECT_TRUE(mission.ReasonToGoHome(At(90.0), kHome.translation(), 1.0));
+}
+
+// Issue 19 leftovers (interop2): an operator goal (a ROS 2 goal pose) while exploring.
+TEST(MissionControllerTest, OperatorGoalReplacesTheFrontierUntilReachedThenExploresAgain) {
+  MissionController mission = Exploring();
+  ASSERT_TRUE(mission.OnFrontier(At(11.0), Eigen::Vector2d(5.0, 5.0), 0, 3));
+  ASSERT_THAT(mission.SetOperatorGoal(At(12.0), Eigen::Vector2d(3.0, -1.0)), IsOk());
+  ASSERT_TRUE(mission.goal());
+  EXPECT_TRUE(mission.goal()->operator_goal);
+  EXPECT_DOUBLE_EQ(mission.goal()->point.x(), 3.0);
+  EXPECT_DOUBLE_EQ(mission.goal()->point.y(), -1.0);
+  EXPECT_THAT(mission.detail(), HasSubstr("operator goal (3.00, -1.00)"));
+  EXPECT_FALSE(mission.SelectionDue(At(40.0)));  // No reselection while it stands.
+  EXPECT_EQ(mission.TrackGoal(At(13.0), Eigen::Vector2d(0.0, 0.0)), GoalProgress::kOnTheWay);
+  EXPECT_EQ(mission.TrackGoal(At(14.0), Eigen::Vector2d(2.9, -1.1)),
+            GoalProgress::kOperatorGoalReached);
+  EXPECT_FALSE(mission.goal());
+  EXPECT_EQ(mission.mode(), RobotMode::kExploring);
+  EXPECT_EQ(mission.goals_reached(), 1);
+  EXPECT_THAT(mission.detail(), HasSubstr("reached"));
+  EXPECT_TRUE(mission.SelectionDue(At(14.0)));
+  EXPECT_FALSE(mission.blacklist().Contains(Eigen::Vector2d(3.0, -1.0), At(14.0)));
+}
+
+TEST(MissionControllerTest, AGivenUpOperatorGoalIsNoFailureStreakAndBlacklistsNothing) {
+  MissionControllerOptions options;
+  options.max_failures = 1;  // A frontier given up would send the robot home.
+  MissionController mission = Exploring(options);
+  ASSERT_THAT(mission.SetOperatorGoal(At(12.0), Eigen::Vector2d(3.0, -1.0)), IsOk());
+  EXPECT_EQ(mission.GiveUpGoal(At(13.0), "planning failed: no path"), GiveUpOutcome::kRetryLater);
+  EXPECT_EQ(mission.mode(), RobotMode::kExploring);
+  EXPECT_FALSE(mission.Waiting(At(13.0)));  // Explores again at once.
+  EXPECT_EQ(mission.goals_failed(), 1);
+  EXPECT_THAT(mission.detail(), HasSubstr("given up: planning failed"));
+  EXPECT_FALSE(mission.blacklist().Contains(Eigen::Vector2d(3.0, -1.0), At(13.0)));
+}
+
+TEST(MissionControllerTest, OperatorGoalOnlyWhileExploringAndFinite) {
+  MissionController idle(kRobot, kHome, {});
+  EXPECT_THAT(idle.SetOperatorGoal(At(1.0), Eigen::Vector2d(1.0, 1.0)),
+              StatusIs(StatusCode::kFailedPrecondition, HasSubstr("is idle")));
+  MissionController mission = Exploring();
+  EXPECT_THAT(mission.SetOperatorGoal(At(12.0), Eigen::Vector2d(std::nan(""), 1.0)),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("finite")));
+  mission.GoHome(At(13.0), "commanded");
+  EXPECT_THAT(mission.SetOperatorGoal(At(14.0), Eigen::Vector2d(1.0, 1.0)),
+              StatusIs(StatusCode::kFailedPrecondition, HasSubstr("is returning")));
+  EXPECT_TRUE(mission.goal()->home);  // The way home stands.
 }
 
 }  // namespace

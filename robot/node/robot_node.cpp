@@ -345,6 +345,32 @@ Status RobotNode::OnCommand(const MissionCommand& command, Time now) {
   return Status::Ok();
 }
 
+Status RobotNode::OnGoal(const Eigen::Vector2d& point, Time now) {
+  char where[64];
+  std::snprintf(where, sizeof where, "(%.2f, %.2f)", point.x(), point.y());
+  const std::string name = std::string("operator goal ") + where;
+  auto refuse = [&](Status why) {
+    if (mission_.on_mission()) mission_.Note(name + " refused: " + why.message());
+    return why;
+  };
+  if (Status s = mission_.SetOperatorGoal(now, point); !s.ok()) return refuse(s);
+  const MapLimits limits = fleet_.Merge().limits();
+  if (limits.num_cells() == 0 || !limits.Contains(point)) {
+    mission_.GiveUpGoal(now, "outside the map");
+    char box[128];
+    std::snprintf(box, sizeof box, "outside the fleet's map (x %.2f..%.2f, y %.2f..%.2f m)",
+                  limits.origin().x(), limits.origin().x() + limits.width() * limits.resolution(),
+                  limits.origin().y(), limits.origin().y() + limits.height() * limits.resolution());
+    return refuse(OutOfRangeError(box));
+  }
+  path_.clear();
+  follower_.SetTrajectory({});
+  if (!PlanToGoal(now)) {  // PlanToGoal gave it up (exploring again).
+    return refuse(FailedPreconditionError("unreachable (" + last_plan_failure_ + ")"));
+  }
+  return Status::Ok();
+}
+
 control::TrackCommand RobotNode::Stop() {
   follower_.SetTrajectory({});
   follower_state_ = control::FollowerState::kIdle;
@@ -519,6 +545,7 @@ bool RobotNode::PlanToGoal(Time now) {
     result = planner.Plan(request, planning::Heuristic::kWavefront);
   }
   if (!result.ok()) {
+    last_plan_failure_ = result.message;
     GiveUpGoal(now, "planning failed: " + result.message);
     return false;
   }
@@ -580,6 +607,7 @@ control::TrackCommand RobotNode::Step(Time now) {
   }
   switch (mission_.TrackGoal(now, position)) {
     case GoalProgress::kHome:
+    case GoalProgress::kOperatorGoalReached:  // Exploring again from the next step.
       path_.clear();
       return Stop();
     case GoalProgress::kNoProgress:
@@ -603,7 +631,11 @@ control::TrackCommand RobotNode::Step(Time now) {
   }
   if (command.state == control::FollowerState::kArrived) {
     // The lattice end point of a way home may sit short of the start: plan the rest.
-    if (!mission_.goal()->home) mission_.OnFrontierReached(now, position);
+    if (mission_.goal()->operator_goal) {
+      mission_.OnOperatorGoalReached(now, position);
+    } else if (!mission_.goal()->home) {
+      mission_.OnFrontierReached(now, position);
+    }
     path_.clear();
     return Stop();
   }

@@ -169,6 +169,12 @@ class RobotNode {
   void OnPeerLost(int robot);
   Status OnPeerTile(int robot, const MapTile& tile);
   Status OnCommand(const MissionCommand& command, Time now);
+  // Issue 19: an operator's goal (a ROS 2 goal pose the bridge forwards as a
+  // GoalCommand; docs/node.md "Operator goals"), mission frame: the robot
+  // plans to it and drives there, reports it as its target, then explores
+  // again. Refused (an error, and the reason in status().detail) unless
+  // exploring, outside the fleet's merged map, or unreachable (no plan now).
+  Status OnGoal(const Eigen::Vector2d& point, Time now);
 
   // --- control, at the control rate (20 Hz) ---
   // Runs the state machine, allocates and plans when needed and returns the
@@ -252,6 +258,7 @@ class RobotNode {
 
   planning::Trajectory path_;
   bool planned_to_waypoint_ = false;  // path_ ends at a stage waypoint, not at the goal.
+  std::string last_plan_failure_;     // The planner's message when PlanToGoal failed.
   Time last_plan_{};
 
   Time last_tick_{};

@@ -161,6 +161,20 @@ Status MinirexNode::Subscribe() {
                      std::string(MissionCommandKindName(c.kind)).c_str(),
                      s.ok() ? "ok" : s.ToString().c_str());
       }));
+  // Issue 19: an operator's goal (the ROS 2 bridge forwards rt/robotN/goal_pose
+  // as a GoalCommand; docs/node.md "Operator goals"), applied at the last clock.
+  CARTO_RETURN_IF_ERROR(loop_->SubscribeRaw<cartomatic_msgs_GoalCommand>(
+      &e.reader<cartomatic_msgs_GoalCommand>(),
+      [this, self](const cartomatic_msgs_GoalCommand& g, const dds::SampleInfo& info) {
+        if (!info.valid_data || g.robot_id != self) return;
+        if (RadioOff()) {
+          ++radio_dropped_in_;
+          return;
+        }
+        const Status s = node_.OnGoal(Eigen::Vector2d(g.x, g.y), last_clock_.value_or(Time()));
+        std::fprintf(stderr, "minirex-node %d: goal (%.2f, %.2f): %s\n", self, g.x, g.y,
+                     s.ok() ? "accepted" : s.ToString().c_str());
+      }));
   // The station's requests for keyframes it lacks.
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &e.reader<cartomatic_msgs_KeyframeRequest>(), [this, self](KeyframeRequest request) {

@@ -76,15 +76,15 @@ class MinirexNode {
   const node::RobotNode& node() const { return node_; }
 
  private:
-  using Endpoints =
-      dds::Endpoints<dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
-                                cartomatic_msgs_BatteryState, cartomatic_msgs_TrackOdometry,
-                                cartomatic_msgs_Proximity, cartomatic_msgs_RobotState,
-                                cartomatic_msgs_MapTile, cartomatic_msgs_MissionCommand,
-                                cartomatic_msgs_KeyframeRequest, cartomatic_msgs_RgbdImage>,
-                     dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState,
-                                 cartomatic_msgs_MapTile, cartomatic_msgs_Keyframe,
-                                 cartomatic_msgs_RgbdKeyframe, cartomatic_msgs_ObjectDetection>>;
+  using Endpoints = dds::Endpoints<
+      dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan, cartomatic_msgs_BatteryState,
+                 cartomatic_msgs_TrackOdometry, cartomatic_msgs_Proximity,
+                 cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
+                 cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest,
+                 cartomatic_msgs_RgbdImage, cartomatic_msgs_GoalCommand>,
+      dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
+                  cartomatic_msgs_Keyframe, cartomatic_msgs_RgbdKeyframe,
+                  cartomatic_msgs_ObjectDetection>>;
 
   explicit MinirexNode(const MinirexNodeOptions& options);
   Status Subscribe();
