@@ -350,25 +350,37 @@ Status RobotNode::OnGoal(const Eigen::Vector2d& point, Time now) {
   std::snprintf(where, sizeof where, "(%.2f, %.2f)", point.x(), point.y());
   const std::string name = std::string("operator goal ") + where;
   auto refuse = [&](Status why) {
-    if (mission_.on_mission()) mission_.Note(name + " refused: " + why.message());
+    if (mission_.on_mission()) {
+      mission_.Note(name + " refused: " + why.message());
+      ReportGoal(now);
+    }
     return why;
   };
-  if (Status s = mission_.SetOperatorGoal(now, point); !s.ok()) return refuse(s);
+  if (mission_.mode() != RobotMode::kExploring || !std::isfinite(point.x()) ||
+      !std::isfinite(point.y())) {
+    return refuse(mission_.SetOperatorGoal(now, point));  // Its error; nothing changes.
+  }
+  // Checked before the goal is taken: a refused goal leaves the current one.
   const MapLimits limits = fleet_.Merge().limits();
   if (limits.num_cells() == 0 || !limits.Contains(point)) {
-    mission_.GiveUpGoal(now, "outside the map");
     char box[128];
     std::snprintf(box, sizeof box, "outside the fleet's map (x %.2f..%.2f, y %.2f..%.2f m)",
                   limits.origin().x(), limits.origin().x() + limits.width() * limits.resolution(),
                   limits.origin().y(), limits.origin().y() + limits.height() * limits.resolution());
     return refuse(OutOfRangeError(box));
   }
+  if (Status s = mission_.SetOperatorGoal(now, point); !s.ok()) return refuse(s);
   path_.clear();
   follower_.SetTrajectory({});
   if (!PlanToGoal(now)) {  // PlanToGoal gave it up (exploring again).
     return refuse(FailedPreconditionError("unreachable (" + last_plan_failure_ + ")"));
   }
   return Status::Ok();
+}
+
+void RobotNode::ReportGoal(Time now) {
+  goal_report_ = mission_.detail();
+  goal_report_until_ = now + std::chrono::seconds(2);
 }
 
 control::TrackCommand RobotNode::Stop() {
@@ -606,8 +618,11 @@ control::TrackCommand RobotNode::Step(Time now) {
     if (!mission_.goal()) return Stop();
   }
   switch (mission_.TrackGoal(now, position)) {
-    case GoalProgress::kHome:
     case GoalProgress::kOperatorGoalReached:  // Exploring again from the next step.
+      ReportGoal(now);
+      path_.clear();
+      return Stop();
+    case GoalProgress::kHome:
       path_.clear();
       return Stop();
     case GoalProgress::kNoProgress:
@@ -633,6 +648,7 @@ control::TrackCommand RobotNode::Step(Time now) {
     // The lattice end point of a way home may sit short of the start: plan the rest.
     if (mission_.goal()->operator_goal) {
       mission_.OnOperatorGoalReached(now, position);
+      ReportGoal(now);
     } else if (!mission_.goal()->home) {
       mission_.OnFrontierReached(now, position);
     }
@@ -658,6 +674,7 @@ RobotStatus RobotNode::status() const {
   s.distance = distance_;
   s.frontiers = mission_.frontiers_seen();
   s.detail = mission_.detail();
+  if (!goal_report_.empty() && last_tick_ <= goal_report_until_) s.detail = goal_report_;
   s.localisation = monitor_.state();
   s.localisation_quality = monitor_.assessment().quality;
   s.calibration = calibration_.status();

@@ -259,6 +259,12 @@ class RobotNode {
   planning::Trajectory path_;
   bool planned_to_waypoint_ = false;  // path_ ends at a stage waypoint, not at the goal.
   std::string last_plan_failure_;     // The planner's message when PlanToGoal failed.
+  // Issue 19: what became of the last operator goal (refused, reached), shown
+  // as the state's detail until goal_report_until_ so that the 5 Hz state
+  // carries it even when the next allocation writes its own detail at once.
+  void ReportGoal(Time now);
+  std::string goal_report_;
+  Time goal_report_until_{};
   Time last_plan_{};
 
   Time last_tick_{};
