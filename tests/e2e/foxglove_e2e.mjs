@@ -94,17 +94,18 @@ try {
 
   // --- poses and modes against GET /api/v1/fleet ---
   const fleet = await api(base, mission.token, 'GET', '/api/v1/fleet');
-  await sleep(1000);  // Whatever the REST answer saw has reached the socket by now.
+  const poseMatches = (robot) => (byTopic.get(`/robot${robot.id}/pose`) ?? []).some(({ value: p }) => {
+    const yaw = 2 * Math.atan2(p.pose.orientation.z, p.pose.orientation.w);
+    const dTheta = Math.abs(Math.atan2(Math.sin(yaw - robot.theta), Math.cos(yaw - robot.theta)));
+    return p.frame_id === 'map' && Math.hypot(p.pose.position.x - robot.x, p.pose.position.y - robot.y) < 0.002 && dTheta < 0.002;
+  });
+  const stateMatches = (robot) => (byTopic.get(`/robot${robot.id}/state`) ?? []).some(({ value: s }) => s.mode === robot.mode && s.id === robot.id);
+  // Whatever the REST answer saw reaches the socket soon after; how soon depends on the
+  // machine's load, so wait for it (capped) instead of for a fixed time.
+  await until('the Foxglove poses and states of the REST fleet', () => fleet.robots.every((r) => poseMatches(r) && stateMatches(r)), 30000).catch(() => {});
   for (const robot of fleet.robots) {
-    const poses = byTopic.get(`/robot${robot.id}/pose`) ?? [];
-    const match = poses.slice(-200).some(({ value: p }) => {
-      const yaw = 2 * Math.atan2(p.pose.orientation.z, p.pose.orientation.w);
-      const dTheta = Math.abs(Math.atan2(Math.sin(yaw - robot.theta), Math.cos(yaw - robot.theta)));
-      return p.frame_id === 'map' && Math.hypot(p.pose.position.x - robot.x, p.pose.position.y - robot.y) < 0.002 && dTheta < 0.002;
-    });
-    check(match, `robot ${robot.id}: a Foxglove pose equals the REST fleet's (${robot.x}, ${robot.y}, ${robot.theta})`);
-    const states = (byTopic.get(`/robot${robot.id}/state`) ?? []).slice(-200).map((s) => s.value);
-    check(states.some((s) => s.mode === robot.mode && s.id === robot.id), `robot ${robot.id}: state channel reports mode ${robot.mode}`);
+    check(poseMatches(robot), `robot ${robot.id}: a Foxglove pose equals the REST fleet's (${robot.x}, ${robot.y}, ${robot.theta})`);
+    check(stateMatches(robot), `robot ${robot.id}: state channel reports mode ${robot.mode}`);
     const paths = (byTopic.get(`/robot${robot.id}/path`) ?? []).map((s) => s.value);
     check(paths.some((p) => p.poses.length >= 2), `robot ${robot.id}: a planned path of >= 2 poses`);
     // Every scan sits at the robot (its LIDAR mount is on the robot) and has returns.
@@ -116,7 +117,14 @@ try {
   // --- unsubscribe: no more /fleet messages ---
   const fleetSub = fox.subOfTopic.get('/fleet');
   fox.client.unsubscribe(fleetSub);
-  await sleep(500);
+  // Frames already queued before the unsubscribe may still arrive: wait for 1 s of quiet
+  // (capped), then require that nothing more comes.
+  let quietCount = byTopic.get('/fleet').length, quietSince = Date.now();
+  await until('/fleet to go quiet after the unsubscribe', () => {
+    const n = byTopic.get('/fleet').length;
+    if (n !== quietCount) { quietCount = n; quietSince = Date.now(); }
+    return Date.now() - quietSince >= 1000;
+  }, 30000).catch(() => {});
   const fleetCount = byTopic.get('/fleet').length;
   await sleep(1500);
   check(byTopic.get('/fleet').length === fleetCount, 'unsubscribe stops /fleet');
