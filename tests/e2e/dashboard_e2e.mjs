@@ -9,6 +9,9 @@
 // opens the dashboard's 3D view during the mission and checks that it renders the
 // station's map3d.ply (points reported by the view, canvas pixels they change)
 // and that it grows, and that map3d.ply is offered and parses after the mission.
+// Without --rgbd the test checks after the mission that the missions list shows
+// "3D PLY (no RGB-D)" disabled, with the reason and no link, and that the 3D view
+// says the mission has no 3D map (issue 14 §4).
 //
 //   node tests/e2e/dashboard_e2e.mjs --bin BUILD/bin --out DIR [--domain 67]
 //        [--rgbd on|JSON] [--view3d 1]
@@ -258,6 +261,7 @@ try {
   if (occupied < 100 || free < 1000) throw new Error(`map.pgm is nearly empty: ${occupied} occupied, ${free} free pixels`);
   log(`map.pgm ${w}x${h}: ${occupied} occupied, ${free} free pixels`);
   if (view3d) await checkMap3dDownload(page, missionId);
+  else if (!rgbd) await checkNoRgbd(page, missionId);
   await page.screenshot({ path: path.join(out, '3_after.png') });
   if (consoleErrors.length) log(`browser console errors (not fatal): ${consoleErrors.slice(0, 5).join(' | ')}`);
   log('PASS');
@@ -310,6 +314,31 @@ async function check3dView(page) {
   await page.click('#view-2d');
 }
 
+
+/**
+ * Issue 14 §4, a mission without RGB-D: the missions list shows "3D PLY" disabled with the
+ * reason (no link to a 404), and the 3D view says the mission has no 3D map.
+ */
+async function checkNoRgbd(page, missionId) {
+  const item = `#missions-list [data-mission-id="${missionId}"]`;
+  const disabled = page.locator(`${item} span.dl.disabled[data-download="map3d.ply"]`);
+  await until('the disabled 3D PLY entry', async () => (await disabled.count()) > 0, 30000);
+  if ((await page.locator(`${item} a[data-download="map3d.ply"]`).count()) !== 0) {
+    throw new Error('a mission without RGB-D still offers a map3d.ply link');
+  }
+  const title = await disabled.first().getAttribute('title');
+  if (!/RGB-D/.test(title ?? '')) throw new Error(`the disabled 3D PLY entry gives no reason: ${JSON.stringify(title)}`);
+  log(`3D PLY disabled: "${await disabled.first().textContent()}" — ${title}`);
+  await page.click('#view-3d');
+  let status = '';
+  await until('the 3D view to say there is no RGB-D', async () => {
+    status = (await page.textContent('#map3d-status')) ?? '';
+    return (await page.evaluate(() => window.__cartomatic.map3dState)) === 'empty' && /RGB-D/.test(status);
+  }, 60000);
+  log(`3D view without RGB-D: "${status}"`);
+  await page.screenshot({ path: path.join(out, '3a_no_rgbd.png') });
+  await page.click('#view-2d');
+}
 
 /** After the mission: the missions list offers map3d.ply, and it is a binary PLY of coloured points. */
 async function checkMap3dDownload(page, missionId) {
