@@ -62,59 +62,121 @@ WallHit CastWall(const World3D& world, const Eigen::Vector2d& origin, const Eige
 // the wedge would have stopped one of them first, so the pixel's ray meets
 // that line first too: its distance is solved analytically, exactly. Other
 // pixels (corners, azimuths outside the bins) get their own cast.
+//
+// Per pixel this costs no trigonometry and no square root: a pixel's bin is
+// found by walking from the previous pixel's bin with cross products against
+// the bins' boundary directions (the azimuth moves by a fraction of a bin from
+// one pixel to the next), and the line's optical depth t = (line − c) / w[axis]
+// is taken on the unnormalised ray w. Each bin's line, face side, normal and
+// the materials of its two bracketing cells are resolved once per frame.
 class AzimuthCache {
  public:
+  // What a pixel's ray meets on the walls: optical depth (unit optical-depth
+  // ray), material, and the face side (an index into kStep).
+  struct Hit {
+    double t = kInf;
+    int material = 0;
+    int side = 0;
+  };
+
   AzimuthCache(const World3D& world, const Eigen::Vector2d& origin, double centre, double lo,
                double hi, int bins, double max_range)
-      : world_(world), origin_(origin), centre_(centre), lo_(lo), max_range_(max_range) {
-    step_ = (hi - lo) / bins;
-    fine_ = step_ * max_range < world.limits().resolution();
-    hits_.reserve(static_cast<size_t>(bins) + 1);
+      : world_(world), origin_(origin), max_range_(max_range) {
+    const double step = (hi - lo) / bins;
+    const bool fine = step * max_range < world.limits().resolution();
+    const double res = world.limits().resolution();
+    std::vector<WallHit> hits;
+    hits.reserve(static_cast<size_t>(bins) + 1);
+    dirs_.reserve(static_cast<size_t>(bins) + 1);
     for (int b = 0; b <= bins; ++b) {
-      const double a = centre + lo + b * step_;
-      hits_.push_back(CastWall(world, origin, {std::cos(a), std::sin(a)}, max_range));
+      const double a = centre + lo + b * step;
+      dirs_.emplace_back(std::cos(a), std::sin(a));
+      hits.push_back(CastWall(world, origin, dirs_.back(), max_range));
+    }
+    bins_.resize(static_cast<size_t>(bins));
+    for (int b = 0; b < bins; ++b) {
+      const WallHit& h0 = hits[b];
+      const WallHit& h1 = hits[b + 1];
+      Bin& bin = bins_[b];
+      if (h0.s == kInf && h1.s == kInf && fine) {
+        bin.kind = Bin::kMiss;
+        continue;
+      }
+      if (!(h0.s < kInf && h1.s < kInf && h0.side == h1.side && (h0.point - h1.point).norm() < res))
+        continue;
+      const bool x_line = h0.side < 2;
+      bin.axis = x_line ? 0 : 1;
+      if (x_line ? h0.cell.x() != h1.cell.x() : h0.cell.y() != h1.cell.y()) continue;
+      bin.kind = Bin::kLine;
+      bin.side = h0.side;
+      bin.line = h0.point[bin.axis];
+      const int other = 1 - bin.axis;
+      bin.other_cell1 = h1.cell[other];
+      bin.origin_other = world.limits().origin()[other];
+      bin.material0 = h0.material;
+      bin.material1 =
+          world.FaceMaterial(h1.cell, h1.cell + CellIndex(kStep[h1.side][0], kStep[h1.side][1]));
     }
   }
 
-  WallHit Lookup(const Eigen::Vector2d& dir) const {
-    double rel = std::atan2(dir.y(), dir.x()) - centre_;
-    rel -= 2.0 * std::numbers::pi * std::round(rel / (2.0 * std::numbers::pi));
-    const double x = (rel - lo_) / step_;
-    const int b = static_cast<int>(std::floor(x));
-    if (b >= 0 && b + 1 < static_cast<int>(hits_.size())) {
-      const WallHit& h0 = hits_[b];
-      const WallHit& h1 = hits_[b + 1];
-      const double res = world_.limits().resolution();
-      if (h0.s == kInf && h1.s == kInf && fine_) return WallHit{};
-      if (h0.s < kInf && h1.s < kInf && h0.side == h1.side && (h0.point - h1.point).norm() < res) {
-        const bool x_line = h0.side < 2;
-        const int axis = x_line ? 0 : 1;
-        if ((x_line ? h0.cell.x() == h1.cell.x() : h0.cell.y() == h1.cell.y()) &&
-            std::abs(dir[axis]) > 1e-12) {
-          const double line = h0.point[axis];
-          const double s = (line - origin_[axis]) / dir[axis];
-          const Eigen::Vector2d p = origin_ + s * dir;
-          // The wall cell along the line holding p: h0's or h1's.
-          const int other = 1 - axis;
-          const double g = world_.limits().WorldToGrid(p)[other];
-          CellIndex cell = h0.cell;
-          if (std::floor(g) == h1.cell[other]) cell = h1.cell;
-          if (s >= 0.0 && s <= max_range_) return FaceHit(world_, cell, h0.side, s, p);
+  // w: the pixel's ray in the world (unit optical depth); *bin: the previous
+  // pixel's bin on entry (any value in [0, bins) for the first), this one's on
+  // return.
+  Hit Lookup(const Eigen::Vector3d& w, int* bin) const {
+    const Eigen::Vector2d h = w.head<2>();
+    const auto left_of = [&](int b) {  // h at or counter-clockwise of boundary b.
+      return dirs_[b].x() * h.y() - dirs_[b].y() * h.x() >= 0.0;
+    };
+    const int n = static_cast<int>(bins_.size());
+    int b = std::clamp(*bin, 0, n - 1);
+    while (b >= 0 && !left_of(b)) --b;
+    while (b >= 0 && b < n && left_of(b + 1)) ++b;
+    if (b >= 0 && b < n) {
+      *bin = b;
+      const Bin& k = bins_[b];
+      if (k.kind == Bin::kMiss) return Hit{};
+      if (k.kind == Bin::kLine && std::abs(h[k.axis]) > 1e-12) {
+        const double t = (k.line - origin_[k.axis]) / h[k.axis];
+        if (t >= 0.0) {
+          // The wall cell along the line holding the point: h0's or h1's.
+          const int other = 1 - k.axis;
+          const double g =
+              (origin_[other] + t * h[other] - k.origin_other) / world_.limits().resolution();
+          const int material = std::floor(g) == k.other_cell1 ? k.material1 : k.material0;
+          return Hit{t, material, k.side};
         }
       }
     }
-    return CastWall(world_, origin_, dir, max_range_);
+    const double hlen = h.norm();
+    if (hlen <= 1e-12) return Hit{};
+    const WallHit hit = CastWall(world_, origin_, h / hlen, max_range_);
+    if (hit.s == kInf) return Hit{};
+    return Hit{hit.s / hlen, hit.material, hit.side};
   }
 
  private:
+  struct Bin {
+    enum Kind : uint8_t { kCast, kMiss, kLine } kind = kCast;
+    int axis = 0;
+    int side = 0;
+    double line = 0.0;
+    int other_cell1 = 0;
+    double origin_other = 0.0;
+    int material0 = 0, material1 = 0;
+  };
   const World3D& world_;
   Eigen::Vector2d origin_;
-  double centre_, lo_, step_ = 0.0, max_range_;
-  bool fine_ = false;
-  std::vector<WallHit> hits_;
+  double max_range_;
+  std::vector<Eigen::Vector2d> dirs_;  // Boundary directions, counter-clockwise.
+  std::vector<Bin> bins_;
 };
 
-uint8_t ToByte(double v) { return static_cast<uint8_t>(std::clamp(v, 0.0, 255.0) + 0.5); }
+inline uint8_t ToByte(double v) { return static_cast<uint8_t>(std::clamp(v, 0.0, 255.0) + 0.5); }
+
+// std::round without the libm call for the usual positive, moderate value.
+inline double RoundHalfAway(double x) {
+  return x >= 0.0 && x < 1e15 ? static_cast<double>(static_cast<int64_t>(x + 0.5)) : std::round(x);
+}
 
 // Per-pixel noise: std::normal_distribution on the caller's engine costs more
 // than the rendering, so each frame draws one seed from the caller's rng and
@@ -154,7 +216,9 @@ class TableNormals {
   int left_ = 0;
 };
 
-Rgb Scale(const Rgb& c, double f) { return {ToByte(c.r * f), ToByte(c.g * f), ToByte(c.b * f)}; }
+inline Rgb Scale(const Rgb& c, double f) {
+  return {ToByte(c.r * f), ToByte(c.g * f), ToByte(c.b * f)};
+}
 
 }  // namespace
 
@@ -281,11 +345,17 @@ RgbdFrame RenderRgbd(const World3D& world, const Pose2& robot_pose,
     }
   }
   std::vector<Near> column_objects;
+  int column_bin = 0;  // The bin of the previous column's first pixel.
+  // The rays of a column: w(v) = w(u, 0) + v · w_step (unit optical depth).
+  const Eigen::Vector3d w_step = rot.col(1) / k.fy;
+  int bin = 0;  // The azimuth bin of the previous pixel (tilted).
   for (int u = 0; u < k.width; ++u) {
     WallHit column_wall;
+    double column_hlen = 0.0;
     if (level) {
       const Eigen::Vector3d w0 = rot * k.Ray(u, k.cy);
       const double len = w0.head<2>().norm();
+      column_hlen = len;
       const Eigen::Vector2d dir = w0.head<2>() / len;
       column_wall = CastWall(world, c2, dir, colour_reach * len);
       // Objects whose footprint circle the column's plane crosses in front.
@@ -321,26 +391,34 @@ RgbdFrame RenderRgbd(const World3D& world, const Pose2& robot_pose,
         if (c + n.half_angle >= lo && c - n.half_angle <= hi) column_objects.push_back(n);
       }
     }
+    const Eigen::Vector3d w_top = rot * k.Ray(u, 0);
+    bin = column_bin;
     for (int v = 0; v < k.height; ++v) {
-      const Eigen::Vector3d w = rot * k.Ray(u, v);
-      const double hlen = w.head<2>().norm();
-      WallHit wall = column_wall;
-      if (!level && hlen > 1e-12) {
-        const Eigen::Vector2d dir = w.head<2>() / hlen;
-        wall = azimuths ? azimuths->Lookup(dir) : CastWall(world, c2, dir, reach);
+      const Eigen::Vector3d w = w_top + v * w_step;
+      // The wall the ray meets: optical depth, material, face side.
+      AzimuthCache::Hit wall;
+      if (level) {
+        if (column_wall.s < kInf && column_hlen > 1e-12) {
+          wall = {column_wall.s / column_hlen, column_wall.material, column_wall.side};
+        }
+      } else if (azimuths) {
+        wall = azimuths->Lookup(w, &bin);
+        if (v == 0) column_bin = bin;
+      } else if (const double hlen = w.head<2>().norm(); hlen > 1e-12) {
+        const WallHit hit = CastWall(world, c2, w.head<2>() / hlen, reach);
+        if (hit.s < kInf) wall = {hit.s / hlen, hit.material, hit.side};
       }
       // Optical depth of each candidate; the ray has unit optical depth.
       double t = kInf;
       enum { kNothing, kWallSurface, kFloorSurface, kObjectSurface } what = kNothing;
       Eigen::Vector3d normal = Eigen::Vector3d::Zero();
       const WorldObject* object = nullptr;
-      if (wall.s < kInf && hlen > 1e-12) {
-        const double tw = wall.s / hlen;
-        const double z = c.z() + tw * w.z();
+      if (wall.t < kInf) {
+        const double z = c.z() + wall.t * w.z();
         if (z >= 0.0 && z <= height) {
-          t = tw;
+          t = wall.t;
           what = kWallSurface;
-          normal = wall.normal;
+          normal = Eigen::Vector3d(kStep[wall.side][0], kStep[wall.side][1], 0.0);
         }
       }
       if (w.z() < 0.0) {
@@ -373,13 +451,13 @@ RgbdFrame RenderRgbd(const World3D& world, const Pose2& robot_pose,
           albedo = object->colour;
         }
         const double lambert = std::max(0.0, normal.dot(light));
-        const double distance = t * w.norm();
-        colour = Scale(albedo, (kAmbient + (1.0 - kAmbient) * lambert) /
-                                   (1.0 + kAttenuation * distance * distance));
+        const double distance2 = t * t * w.squaredNorm();
+        colour = Scale(albedo,
+                       (kAmbient + (1.0 - kAmbient) * lambert) / (1.0 + kAttenuation * distance2));
         double z = t;
         if (noisy) {
           const double d = fb / z + sigma_d * normals.Next();
-          const double q = std::round(d / options.disparity_step) * options.disparity_step;
+          const double q = RoundHalfAway(d / options.disparity_step) * options.disparity_step;
           z = q > 0.0 ? fb / q : kInf;
         }
         if (z >= options.depth_min && z <= options.depth_max) {

@@ -22,11 +22,13 @@
 // vertical plane, so one 2D ray cast on the wall grid per column gives the
 // wall's horizontal distance, and each row is then filled analytically (wall
 // between floor and wall top, floor below, nothing above). For a tilted camera
-// the rays of a column do not share a vertical plane: each pixel gets its own
-// 2D cast along its ray's horizontal projection (exact, costlier; measured in
-// docs/benchmarks.md). Objects are analytic shapes intersected per pixel
-// against the few whose footprint the column's (or the frame's) rays can
-// reach. The test checks both against World3D::CastExact on sampled pixels.
+// the rays of a column do not share a vertical plane: 2D casts at 4 azimuth
+// bins per image column are shared by the pixels between two casts that meet
+// the same wall line (solved exactly on the line, no trigonometry per pixel:
+// the bin is found by cross products from the previous pixel's); corners get
+// their own cast (exact; measured in docs/benchmarks.md). Objects are analytic shapes intersected
+// per pixel against the few whose footprint the column's (or the frame's) rays can reach. The test
+// checks both against World3D::CastExact on sampled pixels.
 #ifndef CARTOMATIC_ROBOT_SIM_RGBD_CAMERA_H_
 #define CARTOMATIC_ROBOT_SIM_RGBD_CAMERA_H_
 

@@ -3,8 +3,9 @@
 // 60 m corridor, 3 cm cells, seeded paints and 2-5 objects per room), from
 // random free poses (fixed seed), noise on.
 //   BM_RenderLevel/W/H    nominal (level) mount: one 2D cast per image column
-//   BM_RenderTilted/W/H   mis-mounted camera (roll 3°, pitch -4°, yaw 2°): one
-//                         2D cast per pixel
+//   BM_RenderTilted/W/H   mis-mounted camera (roll 3°, pitch -4°, yaw 2°): 2D
+//                         casts per azimuth bin, shared by the pixels between
+//                         two that meet one wall line
 // --check (the CTest smoke run): on 24 poses, noise-free depth of 400 sampled
 // pixels per frame equals World3D::CastExact's within 1 mm for >= 99 % of the
 // pixels, level and tilted; and the RgbdImage of a noisy 160 x 120 frame
