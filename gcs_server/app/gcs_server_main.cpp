@@ -78,6 +78,8 @@ struct Flags {
   int batch_window_ms = 200;
   std::string map_extent;    // "XMIN,YMIN,XMAX,YMAX" (m); empty = only the cell cap.
   double max_map_cells = 0;  // 0 = mapping::GlobalMapOptions' default.
+  // Issue 14 §4: points in a map3d.ply; -1 = StationMap3dOptions' default, 0 = no cap.
+  double map3d_max_points = -1;
 };
 
 // Issue 18 §2: the mission's area, from the runner (the floor plan's limits
@@ -130,12 +132,13 @@ Status ApplyConfig(const std::string& path, Flags* f, const CLI::App& app) {
        : key == "io_threads" ? f->io_threads
                              : f->batch_window_ms) = value.get<int>();
     } else if (key == "reference_area" || key == "tick_hz" || key == "fleet_hz" ||
-               key == "max_map_cells") {
+               key == "max_map_cells" || key == "map3d_max_points") {
       if (!value.is_number()) return wrong("a number");
-      (key == "reference_area" ? f->reference_area
-       : key == "tick_hz"      ? f->tick_hz
-       : key == "fleet_hz"     ? f->fleet_hz
-                               : f->max_map_cells) = value.get<double>();
+      (key == "reference_area"  ? f->reference_area
+       : key == "tick_hz"       ? f->tick_hz
+       : key == "fleet_hz"      ? f->fleet_hz
+       : key == "max_map_cells" ? f->max_map_cells
+                                : f->map3d_max_points) = value.get<double>();
     } else {
       return InvalidArgumentError(path + ": unknown key '" + key + "'");
     }
@@ -167,6 +170,8 @@ int Main(int argc, char** argv) {
                  "The mission's area XMIN,YMIN,XMAX,YMAX (m): keyframes outside are refused");
   app.add_option("--max-map-cells", f.max_map_cells,
                  "Cap on the global map's cells (default 16 M: 200 m x 200 m at 5 cm)");
+  app.add_option("--map3d-max-points", f.map3d_max_points,
+                 "Cap on a map3d.ply's points (0 = none; default: docs/map3d.md)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -189,6 +194,10 @@ int Main(int argc, char** argv) {
   }
   if (f.max_map_cells != 0 && !(f.max_map_cells >= 4096 && f.max_map_cells <= 1e9)) {
     return Fail(InvalidArgumentError("--max-map-cells must be in [4096, 1e9]"), 2);
+  }
+  if (f.map3d_max_points != -1 && !(f.map3d_max_points >= 0 && f.map3d_max_points <= 1e9 &&
+                                    f.map3d_max_points == std::floor(f.map3d_max_points))) {
+    return Fail(InvalidArgumentError("--map3d-max-points must be an integer in [0, 1e9]"), 2);
   }
   if (f.domain < 0) {
     Result<uint32_t> d = dds::DomainIdFromEnvironment();
@@ -237,6 +246,9 @@ int Main(int argc, char** argv) {
   station_options.reference_area_m2 = f.reference_area;
   station_options.map.extent = extent;
   if (f.max_map_cells > 0) station_options.map.max_cells = static_cast<size_t>(f.max_map_cells);
+  if (f.map3d_max_points >= 0) {
+    station_options.map3d.max_points = static_cast<size_t>(f.map3d_max_points);
+  }
   GroundStation station(
       std::move(store), [&](const MissionCommand& c) { return (*bridge)->Publish(c); }, &clock,
       station_options);

@@ -1,15 +1,45 @@
 #include "gcs_server/station/pose_corrections.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <iterator>
 
 namespace cartomatic::gcs {
 
-PoseCorrections PoseCorrections::FromTrajectories(
-    const std::vector<mapping::OptimizedPose>& poses) {
-  PoseCorrections c;
+Pose2 FitGauge(const std::vector<mapping::OptimizedPose>& poses, const GaugeAlignment& options) {
+  if (!options.enabled || poses.size() < std::max<size_t>(options.min_keyframes, 1)) {
+    return Pose2();
+  }
+  Eigen::Vector2d mo = Eigen::Vector2d::Zero(), mf = Eigen::Vector2d::Zero();
   for (const mapping::OptimizedPose& p : poses) {
-    c.by_robot_[p.robot].emplace_back(p.stamp, p.optimized * p.front_end.inverse());
+    mo += p.optimized.translation();
+    mf += p.front_end.translation();
+  }
+  mo /= static_cast<double>(poses.size());
+  mf /= static_cast<double>(poses.size());
+  double dot = 0.0, cross = 0.0, spread = 0.0;
+  for (const mapping::OptimizedPose& p : poses) {
+    const Eigen::Vector2d a = p.optimized.translation() - mo;
+    const Eigen::Vector2d b = p.front_end.translation() - mf;
+    dot += a.dot(b);
+    cross += a.x() * b.y() - a.y() * b.x();
+    spread += a.squaredNorm();
+  }
+  const bool spread_enough =
+      std::sqrt(spread / static_cast<double>(poses.size())) >= options.min_spread;
+  const double angle = spread_enough ? std::atan2(cross, dot) : 0.0;
+  const Eigen::Rotation2Dd r(angle);
+  const Eigen::Vector2d t = mf - r * mo;
+  return Pose2(t.x(), t.y(), angle);
+}
+
+PoseCorrections PoseCorrections::FromTrajectories(const std::vector<mapping::OptimizedPose>& poses,
+                                                  const GaugeAlignment& gauge) {
+  PoseCorrections c;
+  c.gauge_ = FitGauge(poses, gauge);
+  for (const mapping::OptimizedPose& p : poses) {
+    c.by_robot_[p.robot].emplace_back(p.stamp, c.gauge_ * p.optimized * p.front_end.inverse());
   }
   for (auto& [robot, list] : c.by_robot_) {
     std::stable_sort(list.begin(), list.end(),
@@ -39,7 +69,8 @@ size_t PoseCorrections::size() const {
 }
 
 ReplayedGraph ReplayStoredGraph(const mapping::FleetGraphMapOptions& options,
-                                std::vector<std::pair<int, Keyframe>> keyframes) {
+                                std::vector<std::pair<int, Keyframe>> keyframes,
+                                const GaugeAlignment& gauge) {
   std::stable_sort(keyframes.begin(), keyframes.end(),
                    [](const auto& a, const auto& b) { return a.second.stamp < b.second.stamp; });
   mapping::FleetGraphMap graph(options);
@@ -49,7 +80,7 @@ ReplayedGraph ReplayStoredGraph(const mapping::FleetGraphMapOptions& options,
   }
   if (graph.num_keyframes() > 0) {
     graph.Optimize();
-    out.corrections = PoseCorrections::FromTrajectories(graph.Trajectories());
+    out.corrections = PoseCorrections::FromTrajectories(graph.Trajectories(), gauge);
   }
   out.stats = graph.stats();
   return out;

@@ -11,6 +11,21 @@
 // solve — the best poses the station has for it, so that the 3D map of a
 // finished mission is placed as before the restart, not at the robots' own
 // poses. Pure; a value type.
+//
+// The gauge (issue 14 §4, measured in docs/benchmarks.md "rgbd4"): a pose
+// graph fixes each robot's first node, but those all lie within a few metres
+// of each other at the start, so the solved graph as a whole may sit rotated
+// and shifted against the mission frame (5-robot hospital mission: 0.24° and
+// 4.5 cm, the largest share of the 3D map's error). The robots' front ends
+// start at known poses and drift without bias, so FromTrajectories moves the
+// solved poses by the 2D rigid transform that best fits them, in least
+// squares, to the front-end poses (Umeyama, IEEE TPAMI 13(4) 1991, without
+// scale): the graph's shape, the fit's frame. NOT on by default: where the
+// front ends drift with a bias (station_graph_test's synthetic drift, a
+// real robot's miscalibrated odometry) the fit drags the map with them
+// (0.17 m rms there against 0.045 m without). Off (identity) with fewer than
+// GaugeAlignment::min_keyframes keyframes; the rotation is left at zero when
+// the keyframes spread less than min_spread (rms, m) about their centroid.
 #ifndef CARTOMATIC_GCS_SERVER_STATION_POSE_CORRECTIONS_H_
 #define CARTOMATIC_GCS_SERVER_STATION_POSE_CORRECTIONS_H_
 
@@ -27,11 +42,26 @@
 
 namespace cartomatic::gcs {
 
+struct GaugeAlignment {
+  bool enabled = false;
+  size_t min_keyframes = 10;
+  double min_spread = 2.0;  // m (rms distance from the keyframes' centroid).
+};
+
+// The rigid transform G minimising sum |G * optimized - front_end|² over the
+// keyframes' positions (identity when `options` says so).
+Pose2 FitGauge(const std::vector<mapping::OptimizedPose>& poses,
+               const GaugeAlignment& options = {});
+
 class PoseCorrections {
  public:
   PoseCorrections() = default;  // None: every pose as the robot estimated it.
-  // From a solved graph's trajectories (any order).
-  static PoseCorrections FromTrajectories(const std::vector<mapping::OptimizedPose>& poses);
+  // From a solved graph's trajectories (any order), with its gauge aligned
+  // to the front ends' (FitGauge).
+  static PoseCorrections FromTrajectories(const std::vector<mapping::OptimizedPose>& poses,
+                                          const GaugeAlignment& gauge = {});
+  // The gauge transform applied (identity when none).
+  const Pose2& gauge() const { return gauge_; }
 
   // `front_end` moved by robot `robot`'s nearest correction to `stamp` in
   // time; unchanged for a robot without one.
@@ -40,6 +70,7 @@ class PoseCorrections {
 
  private:
   std::map<int, std::vector<std::pair<Time, Pose2>>> by_robot_;  // Sorted by stamp.
+  Pose2 gauge_;
 };
 
 struct ReplayedGraph {
@@ -51,7 +82,8 @@ struct ReplayedGraph {
 // `keyframes` (robot, keyframe), any order: sorted by stamp (stable), added
 // and solved once.
 ReplayedGraph ReplayStoredGraph(const mapping::FleetGraphMapOptions& options,
-                                std::vector<std::pair<int, Keyframe>> keyframes);
+                                std::vector<std::pair<int, Keyframe>> keyframes,
+                                const GaugeAlignment& gauge = {});
 
 }  // namespace cartomatic::gcs
 

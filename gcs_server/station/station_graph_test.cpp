@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <mutex>
 
+#include "gcs_server/station/pose_corrections.h"
 #include "shared/mapping/fleet_test_util.h"
 
 namespace cartomatic::gcs {
@@ -74,6 +76,44 @@ TEST(StationGraphTest, FinalOptimisationCorrectsEveryRobotOffTheCallersThread) {
   std::lock_guard<std::mutex> lock(mu);
   EXPECT_EQ(seen.back().keyframes, 71);
   EXPECT_TRUE(seen.back().final);
+}
+
+// Issue 14 §4 (docs/map3d.md, rgbd4): FitGauge recovers a rigid offset of a
+// whole solved graph against unbiased front ends, and stays at identity when
+// off, with too few keyframes, or (rotation) with too little spread.
+TEST(GaugeAlignmentTest, FitGaugeRecoversTheGraphsRigidOffset) {
+  const Pose2 offset(0.05, -0.02, 0.004);  // What the solved graph is off by.
+  std::vector<mapping::OptimizedPose> poses;
+  for (int i = 0; i < 40; ++i) {
+    mapping::OptimizedPose p;
+    p.front_end = Pose2(0.5 * i, 3.0 * std::sin(0.3 * i), 0.1 * i);
+    p.optimized = offset * p.front_end;
+    poses.push_back(p);
+  }
+  GaugeAlignment on;
+  on.enabled = true;
+  const Pose2 g = FitGauge(poses, on);
+  const Pose2 fixed = g * offset;  // Identity if g undoes the offset.
+  EXPECT_NEAR(fixed.x(), 0.0, 1e-9);
+  EXPECT_NEAR(fixed.y(), 0.0, 1e-9);
+  EXPECT_NEAR(fixed.theta(), 0.0, 1e-9);
+  const PoseCorrections c = PoseCorrections::FromTrajectories(poses, on);
+  const Pose2 served = c.CorrectedAt(0, poses[7].stamp, poses[7].front_end);
+  EXPECT_NEAR((served.translation() - poses[7].front_end.translation()).norm(), 0.0, 1e-9);
+
+  EXPECT_NEAR(FitGauge(poses).x(), 0.0, 0.0);  // Off by default.
+  std::vector<mapping::OptimizedPose> few(poses.begin(), poses.begin() + 5);
+  EXPECT_NEAR(FitGauge(few, on).x(), 0.0, 0.0);  // Fewer than min_keyframes.
+  std::vector<mapping::OptimizedPose> huddle;
+  for (int i = 0; i < 20; ++i) {
+    mapping::OptimizedPose p;
+    p.front_end = Pose2(0.01 * i, 0.0, 0.0);
+    p.optimized = offset * p.front_end;
+    huddle.push_back(p);
+  }
+  const Pose2 h = FitGauge(huddle, on);
+  EXPECT_EQ(h.theta(), 0.0);               // Rotation not determined: left at 0.
+  EXPECT_NEAR(h.x(), -offset.x(), 0.002);  // The translation still fitted.
 }
 
 }  // namespace

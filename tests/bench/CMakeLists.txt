@@ -159,9 +159,12 @@ endif()
 # (mean <= 2 cm, p95 <= 5 cm, coverage >= 90 %).
 # `map3d_bench --ply map3d.ply --scenario S --trajectories trajectories.json [--check]`
 # (map3d_mission.cpp): a mission's bundle against the same targets (issue 14 §4 over DDS).
-cartomatic_executable(map3d_bench SOURCES map3d_bench.cpp map3d_mission.cpp
+# `map3d_bench --db missions.db --mission 1 --scenario S --truth-dir OUT/trajectories`
+# (map3d_keyframes.cpp): a mission's stored keyframes at the served and at the true poses.
+cartomatic_executable(map3d_bench SOURCES map3d_bench.cpp map3d_mission.cpp map3d_keyframes.cpp
   DEPS cartomatic_sim cartomatic_slam cartomatic_control cartomatic_evaluation cartomatic_node
-       cartomatic_dds cartomatic_io cartomatic_sim_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+       cartomatic_dds cartomatic_io cartomatic_sim_dds cartomatic_gcs_station cartomatic_gcs_storage
+       CLI11::CLI11 nlohmann_json::nlohmann_json)
 cartomatic_bench_test(NAME map3d_bench_smoke COMMAND map3d_bench --check TIMEOUT 600)
 # Optional: OctoMap's ColorOcTree on the same keyframes (--octomap), for the
 # comparison in docs/map3d.md; only the benchmark links it.

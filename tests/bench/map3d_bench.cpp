@@ -39,6 +39,7 @@
 #include "shared/dds/topic_traits.h"
 #include "shared/io/ply_writer.h"
 #include "shared/mapping/color_map3d.h"
+#include "tests/bench/map3d_keyframes.h"
 #include "tests/bench/map3d_mission.h"
 #include "tests/bench/slam_drive.h"
 
@@ -390,7 +391,25 @@ int main(int argc, char** argv) {
   app.add_option("--ply", ply, "Evaluate this map3d.ply (a mission's) instead of driving");
   app.add_option("--scenario", scenario, "With --ply: the mission's scenario file");
   app.add_option("--trajectories", trajectories, "With --ply: the mission's trajectories.json");
+  // The causes of a mission's gaps: its stored keyframes at the served and true poses.
+  std::string db, truth_dir, out_prefix = "map3d_keyframes";
+  int64_t mission = 1;
+  app.add_option("--db", db, "Analyse this station's missions.db (map3d_keyframes.h)");
+  app.add_option("--mission", mission, "With --db: the mission id");
+  app.add_option("--truth-dir", truth_dir, "With --db: the mission's trajectories/ folder");
+  app.add_option("--out-prefix", out_prefix, "With --db: prefix of the PLYs and JSON written");
+  bool align_gauge = false;
+  app.add_flag("--align-gauge", align_gauge,
+               "With --db: the graph's gauge fitted to the front ends (pose_corrections.h)");
   CLI11_PARSE(app, argc, argv);
+  if (!db.empty()) {
+    if (scenario.empty() || truth_dir.empty()) {
+      std::fprintf(stderr, "map3d_bench: --db needs --scenario and --truth-dir\n");
+      return 2;
+    }
+    return cartomatic::bench::AnalyzeStoredKeyframes(db, mission, scenario, truth_dir, out_prefix,
+                                                     align_gauge);
+  }
   if (!ply.empty()) {
     if (scenario.empty() || trajectories.empty()) {
       std::fprintf(stderr, "map3d_bench: --ply needs --scenario and --trajectories\n");
