@@ -19,6 +19,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     fleet_graph_map.cpp
     color_map3d.cpp
     walls.cpp
+    walls_refine.cpp  # Issue 15 (walls4): type splits, collinear joins.
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp

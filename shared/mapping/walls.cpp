@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "shared/core/map_tiles.h"
+#include "shared/mapping/walls_refine.h"
 
 namespace cartomatic::mapping {
 namespace {
@@ -100,8 +101,16 @@ Eigen::Vector2d Left(const Eigen::Vector2d& n) { return Eigen::Vector2d(n.y(), -
 
 // Cells the beams end in at least `min_surface_hits` times: surfaces the map
 // may hold as free (a glass pane: the beams that pass clear its cell).
-std::vector<uint8_t> SurfaceCells(const MapLimits& lim, std::span<const WallScan> scans,
+// Also marks (kNoiseCell) the cells in front of a face that range noise
+// reaches: not free in the map (a mix of the beams that ended there and the
+// ones that passed), with a small share of the beam ends of the face cell
+// behind them and a free cell in front — not an obstacle, so that the face's
+// boundary runs along the face cell and not in steps over the noise.
+constexpr uint8_t kSurfaceCell = 1, kNoiseCell = 2;
+
+std::vector<uint8_t> SurfaceCells(const Grid2D<uint8_t>& map, std::span<const WallScan> scans,
                                   const WallOptions& o) {
+  const MapLimits& lim = map.limits();
   std::vector<uint8_t> surface(static_cast<size_t>(lim.width()) * lim.height(), 0);
   if (o.min_surface_hits <= 0) return surface;
   std::vector<uint16_t> hits(surface.size(), 0);
@@ -146,7 +155,28 @@ std::vector<uint8_t> SurfaceCells(const MapLimits& lim, std::span<const WallScan
           (at(i - 1, j) && (at(i + 1, j) || at(i + 2, j))) || (at(i + 1, j) && at(i - 2, j));
       const bool col =
           (at(i, j - 1) && (at(i, j + 1) || at(i, j + 2))) || (at(i, j + 1) && at(i, j - 2));
-      if (row || col) closed[static_cast<size_t>(j) * w + i] = 1;
+      if (row || col) closed[static_cast<size_t>(j) * w + i] = kSurfaceCell;
+    }
+  }
+  const auto map_free = [&](int i, int j) {
+    if (i < 0 || j < 0 || i >= w || j >= h) return false;
+    const uint8_t v = map.at(i, j);
+    return v != kUnknownCell && v <= o.free_percent && closed[static_cast<size_t>(j) * w + i] == 0;
+  };
+  const int steps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  for (int j = 0; j < h; ++j) {
+    for (int i = 0; i < w; ++i) {
+      const size_t idx = static_cast<size_t>(j) * w + i;
+      const uint8_t v = map.at(i, j);
+      if (closed[idx] != 0 || v == kUnknownCell || v <= o.free_percent) continue;
+      for (const auto& st : steps) {
+        const int face = hit(i - st[0], j - st[1]);
+        if (face >= o.min_surface_hits && hit(i, j) < o.surface_share * face &&
+            map_free(i + st[0], j + st[1])) {
+          closed[idx] = kNoiseCell;
+          break;
+        }
+      }
     }
   }
   return closed;
@@ -159,7 +189,9 @@ std::vector<BoundaryPoint> FindBoundary(const Grid2D<uint8_t>& map,
     if (i < 0 || j < 0 || i >= lim.width() || j >= lim.height()) return false;
     const uint8_t v = map.at(i, j);
     if (v == kUnknownCell) return false;
-    const bool hit = surface[lim.Index(CellIndex(i, j))] != 0;
+    const uint8_t kind = surface[lim.Index(CellIndex(i, j))];
+    if (kind == kNoiseCell) return !obstacle;
+    const bool hit = kind == kSurfaceCell;
     return obstacle ? v >= o.occupied_percent || hit : v <= o.free_percent && !hit;
   };
   std::vector<BoundaryPoint> points;
@@ -370,19 +402,10 @@ class SegmentBuckets {
 struct Evidence {
   LineSums sums;
   Eigen::Vector2d ref = Eigen::Vector2d::Zero();
-  std::vector<float> remissions;
   std::set<int> robots;
   std::set<const LaserScan*> scans;
-  int inner_hits = 0;
-  int passes = 0;
+  walls_internal::TypeEvidence type;
 };
-
-double Median(std::vector<float> v) {
-  if (v.empty()) return 0.0;
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
-  return v[m];
-}
 
 // Overlap along `k`'s direction of `w`'s extent, and `w`'s ends' distances
 // to `k`'s line (signed, along k's normal).
@@ -497,6 +520,9 @@ Status CheckOptions(const WallOptions& o) {
   if (!(o.glass_max_remission < o.plaster_min_remission)) {
     return bad("glass_max_remission must be below plaster_min_remission");
   }
+  if (!(o.type_bin > 0 && o.min_type_run >= 0 && o.join_offset >= 0 && o.join_angle >= 0)) {
+    return bad("type_bin must be > 0, min_type_run, join_offset and join_angle >= 0");
+  }
   return Status::Ok();
 }
 
@@ -513,7 +539,8 @@ Result<WallsResult> ExtractWalls(const Grid2D<uint8_t>& map, std::span<const Wal
   WallsResult result;
   const MapLimits& lim = map.limits();
   const double res = lim.resolution();
-  std::vector<BoundaryPoint> points = FindBoundary(map, SurfaceCells(lim, scans, o), o);
+  const std::vector<uint8_t> surface = SurfaceCells(map, scans, o);
+  std::vector<BoundaryPoint> points = FindBoundary(map, surface, o);
   result.boundary_points = points.size();
   if (points.empty()) return result;
   const PointIndex index(lim, points);
@@ -566,13 +593,12 @@ Result<WallsResult> ExtractWalls(const Grid2D<uint8_t>& map, std::span<const Wal
         e.scans.insert(ws.scan);
         if (pass == 0) continue;
         const double cos_i = std::abs(g.normal.dot(u));
-        const double t = g.dir.dot(p - g.centre);
-        const double inner = 0.15 * (g.t1 - g.t0);
-        if (cos_i >= o.min_cos_incidence && t > g.t0 + inner && t < g.t1 - inner) ++e.inner_hits;
+        const float t = static_cast<float>(g.dir.dot(p - g.centre));
+        if (cos_i >= o.min_cos_incidence) e.type.hits.push_back(t);
         if (has_i && cos_i >= o.min_cos_incidence && r >= o.min_range && scan.intensities[k] > 0 &&
             !o.remission.Saturated(scan.intensities[k])) {
-          e.remissions.push_back(
-              static_cast<float>(o.remission.Remission(scan.intensities[k], r, cos_i)));
+          e.type.remissions.emplace_back(
+              t, static_cast<float>(o.remission.Remission(scan.intensities[k], r, cos_i)));
         }
       }
     }
@@ -583,12 +609,18 @@ Result<WallsResult> ExtractWalls(const Grid2D<uint8_t>& map, std::span<const Wal
       const LineFit f = FitLine(e.sums, e.ref);
       Segment& g = lines[s];
       const Eigen::Vector2d a = g.centre + g.t0 * g.dir, b = g.centre + g.t1 * g.dir;
+      const Eigen::Vector2d old_centre = g.centre;
       g.normal = f.normal.dot(segments[s].normal) < 0 ? -f.normal : f.normal;
       g.dir = Left(g.normal);
       g.centre = f.centre;
       g.t0 = g.dir.dot(a - g.centre);
       g.t1 = g.dir.dot(b - g.centre);
       g.map_var = f.var_normal;
+      // The typed beams' positions, from the refitted line's centre.
+      const float shift = static_cast<float>(g.dir.dot(old_centre - g.centre));
+      walls_internal::TypeEvidence& te = evidence[s].type;
+      for (float& t : te.hits) t += shift;
+      for (Eigen::Vector2f& r : te.remissions) r.x() += shift;
     }
   }
 
@@ -620,9 +652,8 @@ Result<WallsResult> ExtractWalls(const Grid2D<uint8_t>& map, std::span<const Wal
           const double tau = g.normal.dot(g.centre - o_w) / nu;
           if (tau <= 0.0 || tau > len - o.pass_margin) continue;
           const double along = g.dir.dot(o_w + tau * u - g.centre);
-          const double inner = 0.15 * (g.t1 - g.t0);
-          if (along <= g.t0 + inner || along >= g.t1 - inner) continue;
-          ++evidence[static_cast<size_t>(s)].passes;
+          if (along < g.t0 || along > g.t1) continue;
+          evidence[static_cast<size_t>(s)].type.passes.push_back(static_cast<float>(along));
         }
       }
     }
@@ -647,35 +678,21 @@ Result<WallsResult> ExtractWalls(const Grid2D<uint8_t>& map, std::span<const Wal
     const double half = 0.5 * (g.t1 - g.t0);
     w.offset_sigma = std::sqrt(var_n / n_eff);
     w.angle_sigma = std::sqrt(var_n / (n_eff * std::max(half * half / 3.0, 1e-4)));
-    // Type.
-    w.remission = Median(e.remissions);
-    w.typed_beams = static_cast<int>(e.remissions.size());
-    const int reaching = e.passes + e.inner_hits;
-    w.pass_fraction = reaching > 0 ? static_cast<double>(e.passes) / reaching : 0.0;
-    double margin = 0.0;
-    if (reaching >= o.min_type_beams && w.pass_fraction >= o.glass_min_pass_fraction) {
-      w.type = "glass";
-      margin = std::min(1.0, w.pass_fraction / (2.0 * o.glass_min_pass_fraction));
-    } else if (w.typed_beams >= o.min_type_beams) {
-      const double rho = w.remission;
-      if (rho < o.glass_max_remission) {
-        w.type = "glass";
-      } else if (rho < o.plaster_min_remission) {
-        w.type = "brick";
-      } else {
-        w.type = "plaster";
-      }
-      const double to_edge =
-          std::min(std::abs(rho - o.glass_max_remission), std::abs(rho - o.plaster_min_remission));
-      margin = std::min(1.0, to_edge / 0.1);
-    }
-    const double support = 1.0 - std::exp(-static_cast<double>(w.observations) / 50.0);
+    // Type, and the pieces where it changes along the wall.
+    std::vector<double> margins;
+    std::vector<Wall> pieces =
+        walls_internal::SplitByType(w, g.centre, g.dir, g.t0, g.t1, e.type, o, &margins);
     const double fit = 1.0 / (1.0 + var_n / (0.02 * 0.02));
-    w.confidence = std::clamp(support * fit * (0.5 + 0.5 * margin), 0.0, 1.0);
-    result.walls.push_back(std::move(w));
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      Wall& piece = pieces[k];
+      const double support = 1.0 - std::exp(-static_cast<double>(piece.observations) / 50.0);
+      piece.confidence = std::clamp(support * fit * (0.5 + 0.5 * margins[k]), 0.0, 1.0);
+      result.walls.push_back(std::move(piece));
+    }
   }
   DropDuplicates(result.walls, o);
   DropFurniture(result.walls, o);
+  walls_internal::JoinCollinear(result.walls, map, surface, o);
   std::sort(result.walls.begin(), result.walls.end(), [](const Wall& x, const Wall& y) {
     return std::make_tuple(x.a.x(), x.a.y(), x.b.x()) < std::make_tuple(y.a.x(), y.a.y(), y.b.x());
   });

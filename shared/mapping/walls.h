@@ -31,7 +31,8 @@
 // 5. Views merged (a segment on a better-supported one's line goes) and
 //    furniture against a wall dropped by its shape: a short face with a
 //    longer face of the same facing just behind it, and its sides.
-//    docs/walls.md "Extraction".
+// 6. Split where the type changes along a wall, collinear pieces joined
+//    (walls_refine.h). docs/walls.md "Extraction".
 //
 // Pure: no I/O, no clock, deterministic for given inputs and options.
 #ifndef CARTOMATIC_SHARED_MAPPING_WALLS_H_
@@ -103,6 +104,19 @@ struct WallOptions {
   double glass_min_pass_fraction = 0.08;  // Beams through the segment's inner part.
   double pass_margin = 0.15;              // Beyond the line by this much = through (m).
   int min_type_beams = 15;                // Fewer: "unknown".
+  // A wall is split where its type changes for at least min_type_run (m),
+  // judged on type_bin (m) bins; pieces whose decision margin (0..1) is
+  // below min_type_split_margin join their neighbour again. 0: never split.
+  double min_type_run = 0.8;
+  double type_bin = 0.25;
+  double min_type_split_margin = 0.25;
+  // Collinear pieces (facing within join_angle, each one's ends within
+  // max(join_offset, a cell) of the other's line, apart by at most join_gap
+  // with the wall going on behind the gap and nothing crossing it) of the
+  // same type are one wall (m, rad). join_gap < 0: never joined.
+  double join_gap = 1.0;
+  double join_offset = 0.04;
+  double join_angle = 0.1;
 };
 
 struct Wall {

@@ -60,7 +60,76 @@ struct Flags {
   bool targets = false;
   std::string picture;  // Where to draw the map, the true faces and the walls (PNG).
   std::string map;      // A ROS map (YAML) to extract walls from instead (map only).
+  bool misses = false;  // List the missed stretches of the true faces.
 };
+
+// The missed stretches (>= 0.1 m) of the observed true faces: where, how
+// long, of which face and type — what the found share loses, by kind.
+void PrintMisses(const Grid2D<uint8_t>& grid, std::span<const mapping::Wall> walls,
+                 std::span<const evaluation::TrueWall> faces) {
+  const MapLimits& lim = grid.limits();
+  const auto observed = [&](const Eigen::Vector2d& p) {
+    const CellIndex c = lim.WorldToCell(p);
+    return lim.Contains(c) && grid.at(c.x(), c.y()) <= 25;
+  };
+  double missed = 0.0, at_ends = 0.0, short_runs = 0.0;
+  for (const evaluation::TrueWall& f : faces) {
+    const double len = (f.b - f.a).norm();
+    if (len < 0.3) continue;
+    const int n = std::max(1, static_cast<int>(len / 0.02));
+    int run = 0, first = 0;
+    const auto flush = [&](int end) {
+      missed += run * len / n;
+      if (run * len / n < 0.1) short_runs += run * len / n;
+      if (run > 0 && (first * len / n < 0.25 || (first + run) * len / n > len - 0.25)) {
+        at_ends += run * len / n;
+      }
+      if (run * len / n >= 0.1) {
+        const Eigen::Vector2d p = f.a + (first + 0.5 * run) / n * (f.b - f.a);
+        std::printf("miss %.2f m at (%.2f, %.2f) of a %.2f m %s face, normal (%.0f, %.0f)\n",
+                    run * len / n, p.x(), p.y(), len, f.type.c_str(), f.normal.x(), f.normal.y());
+        if (getenv("W4DBG") && run * len / n > 1.0) {
+          const Eigen::Vector2d d = (f.b - f.a) / len;
+          for (int c = 0; c <= 2; ++c) {
+            for (double t = -0.5 * run * len / n; t <= 0.5 * run * len / n; t += lim.resolution()) {
+              const CellIndex ci = lim.WorldToCell(p + t * d + c * lim.resolution() * f.normal);
+              std::printf(" %3d", lim.Contains(ci) ? grid.at(ci.x(), ci.y()) : -1);
+            }
+            std::printf("\n");
+          }
+        }
+      }
+      run = 0;
+      first = end;
+    };
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector2d p = f.a + (k + 0.5) / n * (f.b - f.a);
+      if (!observed(p + 1.5 * lim.resolution() * f.normal)) {
+        flush(k + 1);
+        continue;
+      }
+      bool found = false;
+      for (const mapping::Wall& w : walls) {
+        if (w.normal.dot(f.normal) < std::cos(0.2)) continue;
+        const Eigen::Vector2d d = w.b - w.a;
+        const double t = std::clamp((p - w.a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+        if ((p - (w.a + t * d)).norm() <= 0.1) {
+          found = true;
+          break;
+        }
+      }
+      if (found) {
+        flush(k + 1);
+      } else {
+        if (run == 0) first = k;
+        ++run;
+      }
+    }
+    flush(n);
+  }
+  std::printf("missed %.2f m: %.2f m within 0.25 m of a face's end, %.2f m in stretches < 0.1 m\n",
+              missed, at_ends, short_runs);
+}
 
 // The map (grey), the observed true faces (green where found, red where
 // missed, 2 cm samples) and the extracted walls (blue on a true face, magenta
@@ -288,6 +357,7 @@ int Run(const Flags& f) {
     faces.push_back({face.a, face.b, face.normal, w3->materials()[face.material].type});
   }
   const evaluation::WallScore s = evaluation::ScoreWalls(walls->walls, faces, grid);
+  if (f.misses) PrintMisses(grid, walls->walls, faces);
   if (!f.picture.empty()) {
     Result<std::string> png = io::EncodeRgbPng(DrawScore(grid, walls->walls, faces));
     Status written = png.ok() ? io::WriteFileAtomically(f.picture, *png) : png.status();
@@ -368,6 +438,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", f.json, "print JSON");
   app.add_option("--picture", f.picture, "draw the map, the true faces and the walls (PNG)");
   app.add_option("--map", f.map, "extract walls from this ROS map (YAML) instead, map only");
+  app.add_flag("--misses", f.misses, "list the missed stretches of the true faces");
   app.add_flag("--check", f.check, "fail below the regression bounds");
   app.add_flag("--targets", f.targets, "with --check: the issue's targets instead");
   CLI11_PARSE(app, argc, argv);
