@@ -1,5 +1,6 @@
 #include "shared/mapping/walls_refine.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -52,6 +53,38 @@ Wall Piece(const Wall& w, const Eigen::Vector2d& centre, const Eigen::Vector2d& 
   p.offset_sigma = w.offset_sigma / std::sqrt(share);
   p.angle_sigma = w.angle_sigma / (share * std::sqrt(share));
   return p;
+}
+
+// The total-least-squares line of two segments taken as uniform mass along
+// their length (mean and second moments in closed form): centre, unit
+// direction, and the largest distance of an endpoint from it.
+struct UnionLine {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  Eigen::Vector2d dir = Eigen::Vector2d::Zero();
+  double worst = 0.0;
+};
+
+UnionLine FitUnion(const Wall& x, const Wall& y) {
+  double w = 0.0;
+  Eigen::Vector2d m = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d s = Eigen::Matrix2d::Zero();
+  for (const Wall* k : {&x, &y}) {
+    const double len = std::max(k->length(), 1e-6);
+    const Eigen::Vector2d c = 0.5 * (k->a + k->b), d = k->b - k->a;
+    w += len;
+    m += len * c;
+    s += len * (c * c.transpose() + d * d.transpose() / 12.0);
+  }
+  UnionLine u;
+  u.centre = m / w;
+  const Eigen::Matrix2d cov = s / w - u.centre * u.centre.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  u.dir = eig.eigenvectors().col(1);
+  const Eigen::Vector2d n(-u.dir.y(), u.dir.x());
+  for (const Eigen::Vector2d& p : {x.a, x.b, y.a, y.b}) {
+    u.worst = std::max(u.worst, std::abs(n.dot(p - u.centre)));
+  }
+  return u;
 }
 
 }  // namespace
@@ -224,12 +257,7 @@ void JoinCollinear(std::vector<Wall>& walls, const Grid2D<uint8_t>& map,
   const auto joinable = [&](const Wall& x, const Wall& y) {
     if (x.normal.dot(y.normal) < cos_max) return false;
     if (x.type != y.type && x.type != "unknown" && y.type != "unknown") return false;
-    for (const auto& [k, w] : {std::pair{&x, &y}, std::pair{&y, &x}}) {
-      if (std::abs(k->normal.dot(w->a - k->a)) > tol ||
-          std::abs(k->normal.dot(w->b - k->a)) > tol) {
-        return false;
-      }
-    }
+    if (FitUnion(x, y).worst > tol) return false;
     const Eigen::Vector2d d = (x.b - x.a).normalized();
     const double x1 = (x.b - x.a).norm();
     const double ya = d.dot(y.a - x.a), yb = d.dot(y.b - x.a);
@@ -257,23 +285,20 @@ void JoinCollinear(std::vector<Wall>& walls, const Grid2D<uint8_t>& map,
         Wall& x = walls[i];
         const Wall& y = walls[j];
         const double lx = x.length(), ly = y.length();
-        Eigen::Vector2d dx = (x.b - x.a) / lx, dy = (y.b - y.a) / ly;
-        if (dx.dot(dy) < 0) dy = -dy;
-        const Eigen::Vector2d d = (lx * dx + ly * dy).normalized();
+        const UnionLine u = FitUnion(x, y);
+        const Eigen::Vector2d d = u.dir;
         Eigen::Vector2d n(-d.y(), d.x());
         if (n.dot(x.normal) < 0) n = -n;
-        const double c =
-            (lx * n.dot(0.5 * (x.a + x.b)) + ly * n.dot(0.5 * (y.a + y.b))) / (lx + ly);
         double t0 = 1e300, t1 = -1e300;
         for (const Eigen::Vector2d& p : {x.a, x.b, y.a, y.b}) {
-          t0 = std::min(t0, d.dot(p));
-          t1 = std::max(t1, d.dot(p));
+          t0 = std::min(t0, d.dot(p - u.centre));
+          t1 = std::max(t1, d.dot(p - u.centre));
         }
         Wall m = x;
         m.normal = n;
         // Free side on the left of a -> b.
         const Eigen::Vector2d along(n.y(), -n.x());
-        const Eigen::Vector2d pa = c * n + t0 * d, pb = c * n + t1 * d;
+        const Eigen::Vector2d pa = u.centre + t0 * d, pb = u.centre + t1 * d;
         m.a = along.dot(pb - pa) > 0 ? pa : pb;
         m.b = along.dot(pb - pa) > 0 ? pb : pa;
         if (x.type == "unknown") m.type = y.type;

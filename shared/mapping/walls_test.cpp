@@ -103,6 +103,7 @@ TEST(WallsTest, AWallInTheOpenIsTwoFacesWithOppositeNormals) {
 // north and west plaster (0.75).
 struct Room {
   double x0 = 0.512, y0 = 0.537, x1 = 5.468, y1 = 3.921;
+  double glass_south_x0 = 0.0, glass_south_x1 = 0.0;  // A pane in the south wall.
   bool Inside(const Eigen::Vector2d& p) const {
     return p.x() > x0 && p.x() < x1 && p.y() > y0 && p.y() < y1;
   }
@@ -125,7 +126,11 @@ struct Room {
       if (u.x() > 0) side((x1 - o.x()) / u.x(), 0.10, u.x());
       if (u.x() < 0) side((x0 - o.x()) / u.x(), 0.75, -u.x());
       if (u.y() > 0) side((y1 - o.y()) / u.y(), 0.75, u.y());
-      if (u.y() < 0) side((y0 - o.y()) / u.y(), 0.45, -u.y());
+      if (u.y() < 0) {
+        const double tt = (y0 - o.y()) / u.y();
+        const double x = o.x() + tt * u.x();
+        side(tt, x > glass_south_x0 && x < glass_south_x1 ? 0.10 : 0.45, -u.y());
+      }
       if (rho == 0.10 && unit(rng) < 0.3) t += 2.0, rho = 0.75;  // Through the pane.
       const double range = t + 0.01 * noise(rng);
       s.ranges.push_back(static_cast<float>(range));
@@ -249,6 +254,87 @@ TEST(WallsTest, FurnitureAgainstAWallIsNotAWall) {
   auto kept = ExtractWalls(MapOf(6.0, 4.5, inside), {}, off);
   ASSERT_THAT(kept, IsOk());
   EXPECT_GT(kept->walls.size(), result->walls.size());
+}
+
+// A wall a little off the grid is a staircase of cells in the map: one wall,
+// not a piece per step; a door in a wall is not bridged.
+TEST(WallsTest, CollinearPiecesJoinButNotAcrossADoor) {
+  // Room [0.5, 5.5] x [0.5, ~4.0], its north side 2 degrees off the grid.
+  const double slope = std::tan(2.0 * std::numbers::pi / 180.0);
+  const auto tilted = [&](const Eigen::Vector2d& p) {
+    return p.x() > 0.5 && p.x() < 5.5 && p.y() > 0.5 && p.y() < 4.0 + slope * (p.x() - 0.5);
+  };
+  const Eigen::Vector2d a(5.5, 4.0 + slope * 5.0), b(0.5, 4.0);
+  auto joined = ExtractWalls(MapOf(6.0, 4.8, tilted), {});
+  ASSERT_THAT(joined, IsOk());
+  const Wall* north = Near(joined->walls, a, b, 0.12);
+  ASSERT_NE(north, nullptr) << "the tilted side is one wall";
+  EXPECT_NEAR(north->length(), 5.0, 0.12);
+  WallOptions no_join;
+  no_join.join_gap = -1;
+  auto pieces = ExtractWalls(MapOf(6.0, 4.8, tilted), {}, no_join);
+  ASSERT_THAT(pieces, IsOk());
+  EXPECT_EQ(Near(pieces->walls, a, b, 0.12), nullptr) << "without the join: pieces";
+  // Two rooms, the wall between them (y 2.9..3.1) with a 0.9 m door.
+  const auto two_rooms = [](const Eigen::Vector2d& p) {
+    const bool hall = p.x() > 0.5 && p.x() < 5.5 && p.y() > 0.5 && p.y() < 5.5;
+    const bool wall = p.y() > 2.9 && p.y() < 3.1 && !(p.x() > 2.5 && p.x() < 3.4);
+    return hall && !wall;
+  };
+  auto doors = ExtractWalls(MapOf(6.0, 6.0, two_rooms), {});
+  ASSERT_THAT(doors, IsOk());
+  for (const Wall& w : doors->walls) {
+    const double x0 = std::min(w.a.x(), w.b.x()), x1 = std::max(w.a.x(), w.b.x());
+    if (std::abs(w.a.y() - 3.0) < 0.2 && std::abs(w.b.y() - 3.0) < 0.2) {
+      EXPECT_TRUE(x1 < 2.6 || x0 > 3.3) << "a wall across the door: " << x0 << " .. " << x1;
+    }
+  }
+  EXPECT_NE(Near(doors->walls, {2.5, 2.9}, {0.5, 2.9}, 0.1), nullptr);
+  EXPECT_NE(Near(doors->walls, {3.4, 3.1}, {5.5, 3.1}, 0.1), nullptr);
+}
+
+// A glass pane in a brick wall: the wall is cut where its type changes, the
+// pane typed glass and the brick either side brick.
+TEST(WallsTest, AWallIsSplitWhereItsTypeChanges) {
+  Room room;
+  room.glass_south_x0 = 2.2;
+  room.glass_south_x1 = 3.8;
+  const RemissionModel model;
+  std::mt19937_64 rng(5);
+  std::vector<LaserScan> scans;
+  std::vector<Pose2> poses;
+  for (int k = 0; k < 12; ++k) {
+    poses.emplace_back(1.2 + 0.3 * k, 1.4 + 0.15 * (k % 5), 0.5 * k);
+    scans.push_back(room.Scan(poses.back(), model, rng));
+  }
+  std::vector<WallScan> views;
+  for (size_t k = 0; k < scans.size(); ++k) views.push_back(WallScan{0, poses[k], &scans[k]});
+  auto result = ExtractWalls(
+      MapOf(6.0, 4.5, [&](const Eigen::Vector2d& p) { return room.Inside(p); }), views);
+  ASSERT_THAT(result, IsOk());
+  double correct = 0.0, total = 0.0;
+  int pieces = 0;
+  for (const Wall& w : result->walls) {
+    if (std::abs(w.a.y() - room.y0) > 0.05 || std::abs(w.b.y() - room.y0) > 0.05) continue;
+    ++pieces;
+    const int n = static_cast<int>(w.length() / 0.01);
+    for (int k = 0; k < n; ++k) {
+      const double x = w.a.x() + (k + 0.5) / n * (w.b.x() - w.a.x());
+      const bool glass = x > room.glass_south_x0 && x < room.glass_south_x1;
+      total += 0.01;
+      if (w.type == (glass ? "glass" : "brick")) correct += 0.01;
+    }
+  }
+  EXPECT_EQ(pieces, 3);
+  EXPECT_GT(total, 4.5);
+  EXPECT_GT(correct / total, 0.9) << "typed right for " << correct << " of " << total << " m";
+  WallOptions whole;
+  whole.min_type_run = 0;
+  auto unsplit = ExtractWalls(
+      MapOf(6.0, 4.5, [&](const Eigen::Vector2d& p) { return room.Inside(p); }), views, whole);
+  ASSERT_THAT(unsplit, IsOk());
+  EXPECT_NE(Near(unsplit->walls, {room.x0, room.y0}, {room.x1, room.y0}, 0.1), nullptr)
+      << "without the split: one wall";
 }
 
 TEST(WallsTest, BadOptionsAndNullScansAreNamed) {

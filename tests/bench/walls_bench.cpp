@@ -88,16 +88,6 @@ void PrintMisses(const Grid2D<uint8_t>& grid, std::span<const mapping::Wall> wal
         const Eigen::Vector2d p = f.a + (first + 0.5 * run) / n * (f.b - f.a);
         std::printf("miss %.2f m at (%.2f, %.2f) of a %.2f m %s face, normal (%.0f, %.0f)\n",
                     run * len / n, p.x(), p.y(), len, f.type.c_str(), f.normal.x(), f.normal.y());
-        if (getenv("W4DBG") && run * len / n > 1.0) {
-          const Eigen::Vector2d d = (f.b - f.a) / len;
-          for (int c = 0; c <= 2; ++c) {
-            for (double t = -0.5 * run * len / n; t <= 0.5 * run * len / n; t += lim.resolution()) {
-              const CellIndex ci = lim.WorldToCell(p + t * d + c * lim.resolution() * f.normal);
-              std::printf(" %3d", lim.Contains(ci) ? grid.at(ci.x(), ci.y()) : -1);
-            }
-            std::printf("\n");
-          }
-        }
       }
       run = 0;
       first = end;
