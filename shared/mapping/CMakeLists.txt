@@ -48,5 +48,13 @@ cartomatic_library(cartomatic_topology LAYER algorithm
   SOURCES topology.cpp
   PUBLIC_DEPS cartomatic_core opencv_core opencv_imgproc)
 add_unit_test(NAME mapping_topology_test SOURCES topology_test.cpp DEPS cartomatic_topology)
+# Issue 15 §2–5: the walls and the topology as files' contents (walls.geojson,
+# topology.json), one writer for the station and `cartomatic walls`.
+cartomatic_library(cartomatic_map_products LAYER algorithm
+  SOURCES map_products.cpp
+  PUBLIC_DEPS cartomatic_mapping cartomatic_topology
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+add_unit_test(NAME mapping_map_products_test SOURCES map_products_test.cpp
+  DEPS cartomatic_map_products nlohmann_json::nlohmann_json)
 # Issue 15 §2: walls with location and type.
 add_unit_test(NAME mapping_walls_test SOURCES walls_test.cpp DEPS cartomatic_mapping)

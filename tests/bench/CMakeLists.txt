@@ -245,10 +245,11 @@ cartomatic_bench_test(NAME objects_fusion_bench_smoke COMMAND objects_fusion_ben
 # keyframes of 5 robots on a grid of free-space poses with pose errors, the
 # station's map builder and ExtractWalls, scored against the World3D faces
 # (docs/walls.md, docs/benchmarks.md "Walls"). Smoke (--check): regression
-# bounds on seed 1 (found >= 95 %, precision >= 96 %, offset <= 1 cm, type >=
-# 93 % by length; 2026-12-21: 0.966, 0.983, 2.3 mm, 0.978). The issue's
+# bounds on seed 1 (found >= 97.5 %, precision >= 98.5 %, offset <= 1 cm, type
+# >= 97 % by length; 2026-12-21, walls4: 0.990, 0.996, 2.3 mm, 1.000). The issue's
 # targets: --check --targets (figures on held-out seeds in docs/benchmarks.md).
-# --picture FILE draws where the found, missed and false lengths are.
+# --picture FILE draws where the found, missed and false lengths are; --misses
+# lists the missed stretches. Walls of a map file: `cartomatic walls`.
 cartomatic_executable(walls_bench SOURCES walls_bench.cpp
   DEPS cartomatic_sim cartomatic_evaluation cartomatic_mapping cartomatic_dds cartomatic_io CLI11::CLI11
        nlohmann_json::nlohmann_json)

@@ -400,13 +400,14 @@ int Run(const Flags& f) {
         ok = false;
       }
     };
-    // Regression guards below the measured figures (seed 1, 2026-12-21:
-    // found 0.974, precision 0.988, offset 2.3 mm, type 0.978); --targets
-    // asks for the (docs/benchmarks.md "Walls", held-out seeds).
-    need(s.found_share() >= (f.targets ? 0.95 : 0.95), "found share below the bound");
-    need(s.precision() >= (f.targets ? 0.95 : 0.96), "precision below the bound");
+    // Regression guards below the measured figures (seed 1, 2026-12-21,
+    // walls4: found 0.990, precision 0.996, offset 2.3 mm, type 1.000);
+    // --targets asks for the (docs/benchmarks.md "Walls", held-out
+    // seeds).
+    need(s.found_share() >= (f.targets ? 0.95 : 0.975), "found share below the bound");
+    need(s.precision() >= (f.targets ? 0.95 : 0.985), "precision below the bound");
     need(s.mean_offset <= (f.targets ? 0.03 : 0.01), "mean offset above the bound");
-    need(s.type_accuracy() >= (f.targets ? 0.90 : 0.93), "type accuracy below the bound");
+    need(s.type_accuracy() >= (f.targets ? 0.90 : 0.97), "type accuracy below the bound");
     return ok ? 0 : 1;
   }
   return 0;
