@@ -243,3 +243,16 @@ if(BUILD_TESTING)
   set_tests_properties(hosts_netns PROPERTIES LABELS "mission;integration" TIMEOUT 300
     SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
 endif()
+# Issue 15 §5 (walls4): `cartomatic walls` writes walls.geojson and
+# topology.json of a map file (it prints each after writing it); a missing
+# map is a clear error (exit 2, the path named).
+add_test(NAME cartomatic_walls_smoke
+  COMMAND cartomatic walls ${CARTOMATIC_DATA}/maps/hospital_section.yaml
+          --out ${CMAKE_BINARY_DIR}/test-artifacts/cartomatic_walls)
+set_tests_properties(cartomatic_walls_smoke PROPERTIES LABELS unit TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "walls +[1-9][0-9]*, [0-9.]+ m -> [^\n]*walls.geojson\ntopology +[1-9][0-9]* spaces")
+add_test(NAME cartomatic_walls_rejects_missing_map
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes/expect_exit.sh 2 no_such_map.yaml --
+          $<TARGET_FILE:cartomatic> walls ${CMAKE_CURRENT_BINARY_DIR}/no_such_map.yaml
+          --out ${CMAKE_BINARY_DIR}/test-artifacts/cartomatic_walls_missing)
+set_tests_properties(cartomatic_walls_rejects_missing_map PROPERTIES LABELS unit TIMEOUT 90)

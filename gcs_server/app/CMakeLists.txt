@@ -8,7 +8,7 @@ cartomatic_library(cartomatic_gcs_station_backend LAYER adapter
     objects_export.cpp  # Issue 16 §4.
     walls_geojson.cpp  # Issue 15.
   PUBLIC_DEPS cartomatic_gcs_station cartomatic_gcs_http
-  PRIVATE_DEPS cartomatic_io nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS cartomatic_io cartomatic_map_products nlohmann_json::nlohmann_json)
 
 cartomatic_library(cartomatic_gcs_bridge LAYER adapter
   SOURCES gcs_bridge.cpp

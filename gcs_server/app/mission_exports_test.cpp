@@ -432,5 +432,36 @@ TEST_F(MissionExportsTest, WallsGeoJsonHoldsTheRoomsFourWalls) {
   EXPECT_GT(on_walls, 0.95 * total);
 }
 
+// walls4: the station's timer keeps the live mission's topology up to date,
+// so that nothing is computed when the dashboard or a download asks.
+TEST_F(MissionExportsTest, TheTimerComputesTheLiveTopology) {
+  station_.OnRobotState(State("idle", 1.0, Pose2(1, 1, 0)));
+  ASSERT_TRUE(station_.StartMission(StartMissionRequest{}, "session 2").ok());
+  const int64_t id = *station_.live_mission();
+  EXPECT_EQ(station_.CachedTopology(id), nullptr);
+  Keyframe keyframe;
+  keyframe.stamp = TimeFromSeconds(2.0);
+  keyframe.pose = Pose2(3.0, 2.0, 0.7);
+  keyframe.scan = RoomScan(keyframe.pose);
+  station_.OnRobotState(State("exploring", 2.0, keyframe.pose));
+  station_.OnKeyframe(0, keyframe);
+  clock_.Advance(std::chrono::seconds(1));
+  station_.Tick();
+  const std::shared_ptr<const TopologySnapshot> first = station_.CachedTopology(id);
+  ASSERT_NE(first, nullptr) << "no topology after a tick of a live mission with a map";
+  EXPECT_FALSE(first->final);
+  EXPECT_GE(first->topology.spaces.size(), 1u);
+  // Within min_interval the tick computes nothing new; after it, again.
+  clock_.Advance(std::chrono::seconds(1));
+  station_.Tick();
+  EXPECT_EQ(station_.CachedTopology(id), first);
+  clock_.Advance(std::chrono::seconds(5));
+  station_.Tick();
+  const std::shared_ptr<const TopologySnapshot> second = station_.CachedTopology(id);
+  ASSERT_NE(second, nullptr);
+  EXPECT_NE(second, first);
+  EXPECT_GT(second->computed, first->computed);
+}
+
 }  // namespace
 }  // namespace cartomatic::gcs

@@ -6,19 +6,17 @@
 #include <string>
 
 #include "gcs_server/app/mission_exports.h"
+#include "shared/mapping/map_products.h"
 #include "shared/mapping/walls.h"
 
 namespace cartomatic::gcs {
 
-// The member that says which frame the coordinates are in (GeoJSON's default
-// is WGS 84; RFC 7946 §4 lets producers and consumers agree on another).
-inline constexpr const char* kWallsFrame = "cartomatic mission frame, metres (not WGS 84)";
+// The member that says which frame the coordinates are in
+// (shared/mapping/map_products.h, the one writer of the format).
+inline constexpr const char* kWallsFrame = mapping::kWallsFrame;
 
-// {"type": "FeatureCollection", "frame": kWallsFrame, "features": [...]}, one
-// Feature per wall: geometry LineString [[x0, y0], [x1, y1]] (m, 3 decimals),
-// properties {id, type, confidence, length_m, offset_sigma_m,
-// angle_sigma_rad, robots, observations}.
-std::string WallsGeoJson(const mapping::WallsResult& walls);
+// The FeatureCollection of the walls (shared/mapping/map_products.h).
+using mapping::WallsGeoJson;
 
 Result<std::string> ExportWallsGeoJson(MissionSource& source);
 

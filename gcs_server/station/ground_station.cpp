@@ -259,6 +259,7 @@ void GroundStation::Tick() {
   bool coverage_due = false;
   bool frontiers_due = false;
   int64_t snapshot_mission = 0;
+  int64_t topology_mission = 0;  // walls4: the live mission's topology on the timer.
   Time sample_now{};
   Time sample_started{};
   {
@@ -271,6 +272,7 @@ void GroundStation::Tick() {
       if (requests_) out.requests = m->ledger.DueRequests(wall);
     }
     if (live_mission_) {
+      if (options_.topology.on_timer) topology_mission = live_mission_->info.id;
       FlushTiles(&out);
       Live& live = *live_mission_;
       live.info.keyframes = live.ledger.Counts();
@@ -340,6 +342,7 @@ void GroundStation::Tick() {
     }
   }
   Send(std::move(out));
+  if (topology_mission != 0) RefreshTopologyOnTimer(topology_mission);
 }
 
 void GroundStation::PublishFleetIfChanged() {

@@ -207,6 +207,9 @@ class GroundStation {
   // map now (at most options.topology.min_interval old), computed outside
   // the station's lock (station_topology_glue.cpp). kNotFound without a map.
   Result<std::shared_ptr<const TopologySnapshot>> MissionTopology(int64_t mission) const;
+  // The topology last computed for `mission` (by the timer or a request),
+  // without computing; nullptr when none (walls4).
+  std::shared_ptr<const TopologySnapshot> CachedTopology(int64_t mission) const;
 
   // station_guard.cpp (issue 18): a security event of the HTTP layer (a
   // wrong token, a throttled client) as an alert ("security: ...") of the live
@@ -346,6 +349,9 @@ class GroundStation {
   // Issue 15 §3–4: the topological maps of the last kKeptTopology missions.
   static constexpr size_t kKeptTopology = 4;
   mutable std::map<int64_t, std::shared_ptr<StationTopology>> topology_;
+  // Tick's hook (station_topology_glue.cpp): the live mission's topology
+  // brought up to date on the timer, outside the lock (walls4).
+  void RefreshTopologyOnTimer(int64_t mission);
   // The mission's 3D map rebuilt from its stored RGB-D keyframes, outside the
   // lock; kNotFound when the store has none.
   Result<std::shared_ptr<StationMap3d>> LoadStoredMap3d(int64_t mission) const;

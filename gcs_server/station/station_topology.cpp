@@ -36,10 +36,20 @@ std::shared_ptr<const TopologySnapshot> StationTopology::Fresh(bool final) const
   return clock_->Now() - current_->computed < options_.min_interval ? current_ : nullptr;
 }
 
+std::shared_ptr<const TopologySnapshot> StationTopology::Cached() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return current_;
+}
+
 Result<std::shared_ptr<const TopologySnapshot>> StationTopology::Update(const Grid2D<uint8_t>& map,
                                                                         bool final) {
   // One computation at a time per mission; the station's lock is not held.
   std::lock_guard<std::mutex> lock(mu_);
+  // Another caller (the timer, a download) computed it while this one waited.
+  if (current_ && current_->final == final &&
+      clock_->Now() - current_->computed < options_.min_interval) {
+    return current_;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   Result<mapping::Topology> t =
       current_ ? mapping::UpdateTopology(current_->topology, map, options_.topology)

@@ -2,8 +2,9 @@
 // corridors, doors and their graph (shared/mapping/topology.h) computed from
 // the mission's global map — live while it runs, on the final map after.
 //
-// Computed on demand, by whoever asks (a download or the dashboard's poll on
-// an HTTP thread), under this class's own mutex and never under the
+// Computed on the station's timer while a mission runs (on_timer) and on
+// demand, by whoever asks (a download or the dashboard's poll on an HTTP
+// thread), under this class's own mutex and never under the
 // station's: the caller fetches the map (a short copy under the station's
 // lock) only when Fresh() says the cached result is stale. The result is
 // recomputed at most once per min_interval of wall time (UpdateTopology,
@@ -30,6 +31,11 @@ namespace cartomatic::gcs {
 struct StationTopologyOptions {
   mapping::TopologyOptions topology;
   Duration min_interval = std::chrono::seconds(5);  // Between two live recomputes (wall).
+  // The station's timer (GroundStation::Tick) brings a live mission's
+  // topology up to date every min_interval, after the tick's outbox went out
+  // and outside the station's lock, so that a download or the dashboard's
+  // poll gets it without computing (walls4). false: on demand only.
+  bool on_timer = true;
 };
 
 struct TopologySnapshot {
@@ -50,6 +56,8 @@ class StationTopology {
   // kind (`final`: the mission has ended), else nullptr: the caller then
   // fetches the map and calls Update.
   std::shared_ptr<const TopologySnapshot> Fresh(bool final) const;
+  // The cached result whatever its age (nullptr: none yet).
+  std::shared_ptr<const TopologySnapshot> Cached() const;
 
   // Brings the result up to date with `map` (the mission's map now, or its
   // final map) and returns it. Errors: ComputeTopology's.

@@ -37,4 +37,21 @@ Result<std::shared_ptr<const TopologySnapshot>> GroundStation::MissionTopology(
   return topology->Update(*map, /*final=*/!live);
 }
 
+std::shared_ptr<const TopologySnapshot> GroundStation::CachedTopology(int64_t mission) const {
+  std::shared_ptr<StationTopology> topology;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const auto it = topology_.find(mission);
+    if (it != topology_.end()) topology = it->second;
+  }
+  return topology ? topology->Cached() : nullptr;
+}
+
+void GroundStation::RefreshTopologyOnTimer(int64_t mission) {
+  // At most once per min_interval (MissionTopology returns the fresh result
+  // otherwise, after a time check); a mission without a map yet has none. The
+  // download reports a failure; the timer has no one to tell but the next try.
+  (void)MissionTopology(mission);
+}
+
 }  // namespace cartomatic::gcs

@@ -14,8 +14,9 @@ cartomatic_executable(cartomatic
     mission_runner.cpp
     calibrate_command.cpp
     objects_train_command.cpp
+    walls_command.cpp  # Issue 15 §5.
   DEPS cartomatic_io cartomatic_sim cartomatic_slam cartomatic_evaluation cartomatic_planning cartomatic_perception cartomatic_object_training
-       cartomatic_exploration_sim cartomatic_mission_run cartomatic_sim_dds cartomatic_dds cartomatic_process
+       cartomatic_map_products cartomatic_exploration_sim cartomatic_mission_run cartomatic_sim_dds cartomatic_dds cartomatic_process
        CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The default map of bench-explore: $CARTOMATIC_DATA, else the configured folder.
 set_source_files_properties(bench_explore_command.cpp PROPERTIES

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   AddMissionCommand(app, runner);
   AddCalibrateCommand(app, runner);
   AddObjectsTrainCommand(app, runner);
+  AddWallsCommand(app, runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

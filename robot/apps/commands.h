@@ -39,6 +39,8 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner);
 void AddCalibrateCommand(CLI::App& app, CommandRunner& runner);
 // Objects (issue 16).
 void AddObjectsTrainCommand(CLI::App& app, CommandRunner& runner);
+// Walls and rooms of a map file (issue 15 §5).
+void AddWallsCommand(CLI::App& app, CommandRunner& runner);
 
 }  // namespace cartomatic::apps
 
