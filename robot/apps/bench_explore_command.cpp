@@ -1,5 +1,5 @@
 // `cartomatic bench-explore [--map MAP.yaml] --robots 1,2,4,8,16 --runs 60
-// --strategies minpos,nearest,greedy [--seed S] [--out DIR] [--json]`: the
+// --strategies minpos,nearest,greedy,hungarian [--seed S] [--out DIR] [--json]`: the
 // paper's exploration benchmark (§V, Fig. 6) in the in-process simulation
 // (robot/exploration/exploration_sim.h): per run the simulated time to 90 %
 // and 99 % of the reachable area, total distance and overlap; per robot count
@@ -12,12 +12,15 @@
 // Default map: $CARTOMATIC_DATA/maps/hospital_section.yaml (the paper's
 // "hospital section"); with --generated-rooms, or when that file is missing,
 // a generated office building.
+#include <malloc.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -55,7 +58,14 @@ struct RunRecord {
   Job job;
   ExplorationSimResult result;
   double wall_s = 0.0;
+  double cpu_s = 0.0;  // CPU time of the thread that ran it.
 };
+
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 struct Stats {
   int n = 0;
@@ -79,7 +89,7 @@ Stats Summarise(const std::vector<double>& v) {
 struct Cell {  // One (strategy, robot count).
   int runs = 0;
   int reached_99 = 0;
-  Stats t90, t99, steps99, distance, overlap;
+  Stats t90, t99, steps99, distance, overlap, work_cv, efficiency;
 };
 
 std::string Num(double v, int digits = 3) {
@@ -96,6 +106,22 @@ std::vector<std::string> Split(const std::string& s) {
     if (!item.empty()) out.push_back(item);
   }
   return out;
+}
+
+// Spread of the work between robots: the coefficient of variation
+// (population std / mean) of the robots' shares of the mapped area (each
+// robot's first observations, ExplorationSimResult::robot_discovered); 0 for
+// one robot or an even split. Path lengths would not do: every robot moves at
+// constant speed until the end, so they are nearly equal.
+double WorkSpread(const std::vector<double>& distances) {
+  if (distances.size() < 2) return 0.0;
+  double sum = 0.0;
+  for (double d : distances) sum += d;
+  const double mean = sum / static_cast<double>(distances.size());
+  if (mean <= 0.0) return 0.0;
+  double ss = 0.0;
+  for (double d : distances) ss += (d - mean) * (d - mean);
+  return std::sqrt(ss / static_cast<double>(distances.size())) / mean;
 }
 
 // The start seed of a run: the same for every strategy (paired comparison).
@@ -132,9 +158,11 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
   struct Flags {
     std::string map;
     int generated_rooms = 0;
+    double building_length = 0.0;  // 0: 4.5 m per room and side, at least 16 m.
+    double room_depth = 0.0;       // 0: the generator's 4.5-6 m.
     std::string robots = "1,2,4,8,16";
     int runs = 60;
-    std::string strategies = "minpos,nearest,greedy";
+    std::string strategies = "minpos,nearest,greedy,hungarian";
     uint64_t seed = 1;
     std::string out;
     bool json = false;
@@ -152,6 +180,12 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--generated-rooms", flags->generated_rooms,
                   "Use a generated office building with this many rooms instead of a map")
       ->check(CLI::Range(0, 200));
+  cmd->add_option("--building-length", flags->building_length,
+                  "Corridor length of the generated building (m; default 4.5 m per room and side)")
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--room-depth", flags->room_depth,
+                  "Depth of the generated building's rooms (m; default 4.5-6 m)")
+      ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--robots", flags->robots, "Robot counts, comma-separated")
       ->capture_default_str();
   cmd->add_option("--runs", flags->runs, "Runs per robot count and strategy")
@@ -184,6 +218,11 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
       ->capture_default_str();
   cmd->callback([flags, &runner] {
     runner.Set([flags]() -> int {
+      // A run allocates and frees a few megabytes of wavefronts per planning
+      // round; glibc's default thresholds hand them back to the kernel and
+      // fault them in again (13 % of a 16-robot run). Keep them in the heap.
+      mallopt(M_MMAP_THRESHOLD, 64 << 20);
+      mallopt(M_TRIM_THRESHOLD, 512 << 20);
       // Robot counts and strategies.
       std::vector<int> counts;
       for (const std::string& s : Split(flags->robots)) {
@@ -228,7 +267,15 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
         sim::BuildingOptions b;
         b.rooms = flags->generated_rooms;
         const int per_side = (b.rooms + 1) / 2;
-        b.length = std::max(16.0, per_side * 4.5);
+        b.length =
+            flags->building_length > 0 ? flags->building_length : std::max(16.0, per_side * 4.5);
+        if (flags->room_depth > 0) b.min_room_depth = b.max_room_depth = flags->room_depth;
+        if (b.length < per_side * b.min_room_width) {
+          return ReportError(InvalidArgumentError(
+              "--building-length " + std::to_string(b.length) + " m is too short for " +
+              std::to_string(per_side) + " rooms per side of at least " +
+              std::to_string(b.min_room_width) + " m"));
+        }
         sim::Building building = sim::GenerateBuilding(b);
         occupancy = std::move(building.occupancy);
         if (!scene_options.start) scene_options.start = building.start;
@@ -246,14 +293,34 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
 
       // All runs, in parallel; each is a pure function of (scene, options).
       std::vector<Job> jobs;
-      for (int robots : counts) {
-        for (int run = 0; run < flags->runs; ++run) {
+      // Run-major order (run 0 of every point first), so an interrupted job's
+      // runs_partial.csv covers every (strategy, robot count) alike; the
+      // biggest teams first within a run to keep the threads busy at the end.
+      for (int run = 0; run < flags->runs; ++run) {
+        for (auto it = counts.rbegin(); it != counts.rend(); ++it) {
           for (const std::string& s : strategies) {
-            jobs.push_back({s, robots, run, RunSeed(flags->seed, robots, run)});
+            jobs.push_back({s, *it, run, RunSeed(flags->seed, *it, run)});
           }
         }
       }
       std::vector<std::optional<RunRecord>> records(jobs.size());
+      const double cell_area = fine.resolution() * fine.resolution();
+      const double reachable_m2 = static_cast<double>(scene->reachable_cells()) * cell_area;
+      // Every finished run is appended here at once (an interrupted job keeps them).
+      std::FILE* partial = nullptr;
+      std::mutex partial_mutex;
+      if (!flags->out.empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(flags->out, ec);
+        partial = std::fopen((flags->out + "/runs_partial.csv").c_str(), "w");
+        if (partial == nullptr) {
+          return ReportError(UnavailableError("cannot write " + flags->out + "/runs_partial.csv"));
+        }
+        std::fprintf(partial,
+                     "strategy,robots,run,seed,time_to_90_s,time_to_99_s,total_distance_m,overlap,"
+                     "work_cv,final_coverage,cpu_s\n");
+        std::fflush(partial);
+      }
       std::atomic<size_t> next{0}, done{0};
       std::mutex error_mutex;
       std::optional<Status> error;
@@ -268,7 +335,9 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
           o.robots = jobs[k].robots;
           o.seed = jobs[k].seed;
           const auto t0 = std::chrono::steady_clock::now();
+          const double cpu0 = ThreadCpuSeconds();
           Result<ExplorationSimResult> r = exploration::RunExplorationSim(*scene, o);
+          const double cpu = ThreadCpuSeconds() - cpu0;
           const double wall =
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           if (!r.ok()) {
@@ -280,7 +349,17 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
             return;
           }
           r->map = Grid2D<uint8_t>();  // Not kept: 900 maps would not fit.
-          records[k] = RunRecord{jobs[k], std::move(r).value(), wall};
+          if (partial != nullptr) {
+            std::lock_guard<std::mutex> lock(partial_mutex);
+            std::fprintf(partial, "%s,%d,%d,%llu,%s,%s,%.2f,%.4f,%.4f,%.4f,%.3f\n",
+                         jobs[k].strategy.c_str(), jobs[k].robots, jobs[k].run,
+                         static_cast<unsigned long long>(jobs[k].seed),
+                         Num(r->time_to_90.value_or(NAN), 1).c_str(),
+                         Num(r->time_to_99.value_or(NAN), 1).c_str(), r->total_distance, r->overlap,
+                         WorkSpread(r->robot_discovered), r->final_coverage, cpu);
+            std::fflush(partial);
+          }
+          records[k] = RunRecord{jobs[k], std::move(r).value(), wall, cpu};
           const size_t d = ++done;
           if (!flags->json && (d % 25 == 0 || d == jobs.size())) {
             std::fprintf(
@@ -293,6 +372,11 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
       for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
       for (std::thread& t : pool) t.join();
       if (!flags->json) std::fprintf(stderr, "\n");
+      if (partial != nullptr) std::fclose(partial);
+      double cpu_total = 0.0;
+      for (const auto& rec : records) {
+        if (rec) cpu_total += rec->cpu_s;
+      }
       if (error) return ReportError(*error);
       const double wall_total =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -301,7 +385,7 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
       std::map<std::pair<std::string, int>, Cell> cells;
       for (const std::string& s : strategies) {
         for (int robots : counts) {
-          std::vector<double> t90, t99, steps99, distance, overlap;
+          std::vector<double> t90, t99, steps99, distance, overlap, work_cv, efficiency;
           Cell cell;
           for (const auto& rec : records) {
             if (rec->job.strategy != s || rec->job.robots != robots) continue;
@@ -315,12 +399,18 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
             }
             distance.push_back(r.total_distance);
             overlap.push_back(r.overlap);
+            work_cv.push_back(WorkSpread(r.robot_discovered));
+            // Explore-Bench's efficiency: area known per metre travelled.
+            if (r.total_distance > 0)
+              efficiency.push_back(r.final_coverage * reachable_m2 / r.total_distance);
           }
           cell.t90 = Summarise(t90);
           cell.t99 = Summarise(t99);
           cell.steps99 = Summarise(steps99);
           cell.distance = Summarise(distance);
           cell.overlap = Summarise(overlap);
+          cell.work_cv = Summarise(work_cv);
+          cell.efficiency = Summarise(efficiency);
           cells[{s, robots}] = cell;
         }
       }
@@ -353,7 +443,8 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
         }
         std::string runs_csv =
             "strategy,robots,run,seed,time_to_90_s,time_to_99_s,steps_to_90,steps_to_99,"
-            "total_distance_m,overlap,final_coverage,end,end_time_s,decisions,blacklisted,wall_s\n";
+            "total_distance_m,overlap,work_cv,final_coverage,end,end_time_s,decisions,blacklisted,"
+            "wall_s,cpu_s\n";
         for (const auto& rec : records) {
           const ExplorationSimResult& r = rec->result;
           runs_csv += rec->job.strategy + "," + std::to_string(rec->job.robots) + "," +
@@ -361,15 +452,16 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
                       Num(r.time_to_90.value_or(NAN), 1) + "," +
                       Num(r.time_to_99.value_or(NAN), 1) + "," + std::to_string(r.steps_to_90) +
                       "," + std::to_string(r.steps_to_99) + "," + Num(r.total_distance, 2) + "," +
-                      Num(r.overlap, 4) + "," + Num(r.final_coverage, 4) + "," +
-                      std::string(exploration::SimEndName(r.end)) + "," + Num(r.end_time, 1) + "," +
-                      std::to_string(r.decisions) + "," + std::to_string(r.blacklisted) + "," +
-                      Num(rec->wall_s, 3) + "\n";
+                      Num(r.overlap, 4) + "," + Num(WorkSpread(r.robot_discovered), 4) + "," +
+                      Num(r.final_coverage, 4) + "," + std::string(exploration::SimEndName(r.end)) +
+                      "," + Num(r.end_time, 1) + "," + std::to_string(r.decisions) + "," +
+                      std::to_string(r.blacklisted) + "," + Num(rec->wall_s, 3) + "," +
+                      Num(rec->cpu_s, 3) + "\n";
         }
         std::string summary_csv =
             "strategy,robots,runs,reached_99,mean_time_to_90_s,std_time_to_90_s,"
             "mean_time_to_99_s,std_time_to_99_s,mean_steps_to_99,mean_distance_m,std_distance_m,"
-            "mean_overlap,gain_vs_nearest\n";
+            "mean_overlap,mean_work_cv,mean_efficiency_m2_per_m,gain_vs_nearest\n";
         for (const std::string& s : strategies) {
           for (int robots : counts) {
             const Cell& c = cells[{s, robots}];
@@ -378,6 +470,7 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
                            Num(c.t90.std, 1) + "," + Num(c.t99.mean, 1) + "," + Num(c.t99.std, 1) +
                            "," + Num(c.steps99.mean, 1) + "," + Num(c.distance.mean, 1) + "," +
                            Num(c.distance.std, 1) + "," + Num(c.overlap.mean, 3) + "," +
+                           Num(c.work_cv.mean, 3) + "," + Num(c.efficiency.mean, 3) + "," +
                            Num(gain(s, robots), 4) + "\n";
           }
         }
@@ -484,6 +577,8 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
                             {"mean_steps_to_99", num(c.steps99.mean)},
                             {"mean_distance_m", num(c.distance.mean)},
                             {"mean_overlap", num(c.overlap.mean)},
+                            {"mean_work_cv", num(c.work_cv.mean)},
+                            {"mean_efficiency_m2_per_m", num(c.efficiency.mean)},
                             {"gain_vs_nearest", num(gain(s, robots))}});
           }
         }
@@ -504,6 +599,7 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
             {"time_step", flags->sim.time_step},
             {"sensor_range", flags->sim.sensor_range},
             {"wall_s", wall_total},
+            {"cpu_s", cpu_total},
             {"results", rows},
             {"mean_gain_vs_nearest", gains},
             {"paper_gain_vs_nearest", 0.13}};
@@ -518,20 +614,22 @@ void AddBenchExploreCommand(CLI::App& app, CommandRunner& runner) {
                   scene->start().x(), scene->start().y(), flags->sim.start_radius);
       std::printf(
           "robots     %.2f m/s, step %.2f s, LIDAR %.0f deg / %.1f m; %d runs per point, "
-          "seed %llu, %.0f s wall on %d threads\n",
+          "seed %llu, %.0f s wall on %d threads, %.0f s CPU in the runs\n",
           flags->sim.speed, flags->sim.time_step, flags->sim.field_of_view * 180 / M_PI,
           flags->sim.sensor_range, flags->runs, static_cast<unsigned long long>(flags->seed),
-          wall_total, threads);
-      std::printf("\n%-8s %6s %7s %16s %16s %8s %10s %8s %9s\n", "strategy", "robots", "99%_ok",
-                  "t99_s (std)", "t90_s (std)", "steps99", "dist_m", "overlap", "vs_near");
+          wall_total, threads, cpu_total);
+      std::printf("\n%-9s %6s %7s %16s %16s %8s %10s %8s %7s %8s %9s\n", "strategy", "robots",
+                  "99%_ok", "t99_s (std)", "t90_s (std)", "steps99", "dist_m", "overlap", "work_cv",
+                  "m2_per_m", "vs_near");
       for (int robots : counts) {
         for (const std::string& s : strategies) {
           const Cell& c = cells[{s, robots}];
           const double g = gain(s, robots);
-          std::printf("%-8s %6d %3d/%-3d %8.1f (%5.1f) %8.1f (%5.1f) %8.0f %10.1f %8.3f %8s\n",
-                      s.c_str(), robots, c.reached_99, c.runs, c.t99.mean, c.t99.std, c.t90.mean,
-                      c.t90.std, c.steps99.mean, c.distance.mean, c.overlap.mean,
-                      std::isfinite(g) ? (Num(100 * g, 1) + "%").c_str() : "");
+          std::printf(
+              "%-9s %6d %3d/%-3d %8.1f (%5.1f) %8.1f (%5.1f) %8.0f %10.1f %8.3f %7.3f %8.3f %8s\n",
+              s.c_str(), robots, c.reached_99, c.runs, c.t99.mean, c.t99.std, c.t90.mean, c.t90.std,
+              c.steps99.mean, c.distance.mean, c.overlap.mean, c.work_cv.mean, c.efficiency.mean,
+              std::isfinite(g) ? (Num(100 * g, 1) + "%").c_str() : "");
         }
       }
       std::printf("\nmean time to 99 %% vs nearest frontier, averaged over robot counts:");

@@ -8,6 +8,7 @@ cartomatic_library(cartomatic_exploration LAYER algorithm
     minpos_allocator.cpp
     nearest_frontier_allocator.cpp
     greedy_utility_allocator.cpp
+    hungarian_allocator.cpp
     target_selection.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_mapping)
 

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "robot/exploration/greedy_utility_allocator.h"
+#include "robot/exploration/hungarian_allocator.h"
 #include "robot/exploration/minpos_allocator.h"
 #include "robot/exploration/nearest_frontier_allocator.h"
 
@@ -17,9 +18,11 @@ Result<std::unique_ptr<FrontierAllocator>> CreateAllocator(std::string_view name
     allocator = std::make_unique<NearestFrontierAllocator>();
   } else if (name == "greedy") {
     allocator = std::make_unique<GreedyUtilityAllocator>(options.greedy);
+  } else if (name == "hungarian") {
+    allocator = std::make_unique<HungarianAllocator>();
   } else {
     return InvalidArgumentError("unknown allocation strategy '" + std::string(name) +
-                                "' (expected minpos, nearest or greedy)");
+                                "' (expected minpos, nearest, greedy or hungarian)");
   }
   return allocator;
 }

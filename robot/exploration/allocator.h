@@ -65,7 +65,8 @@ struct AllocatorOptions {
   GreedyUtilityOptions greedy;                                // Burgard et al. 2005.
 };
 
-// "minpos", "nearest" or "greedy"; kInvalidArgument naming the others otherwise.
+// "minpos", "nearest", "greedy" or "hungarian" (the optimal-assignment
+// baseline, hungarian_allocator.h); kInvalidArgument naming them otherwise.
 Result<std::unique_ptr<FrontierAllocator>> CreateAllocator(std::string_view name,
                                                            const AllocatorOptions& options = {});
 

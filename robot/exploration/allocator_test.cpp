@@ -2,7 +2,12 @@
 
 #include <gmock/gmock.h>
 
+#include <algorithm>
+#include <numeric>
+#include <random>
+
 #include "robot/exploration/greedy_utility_allocator.h"
+#include "robot/exploration/hungarian_allocator.h"
 #include "robot/exploration/minpos_allocator.h"
 #include "robot/exploration/nearest_frontier_allocator.h"
 #include "robot/exploration/test_maps.h"
@@ -149,7 +154,7 @@ TEST(GreedyUtilityTest, DiscountsFrontiersNearAnAssignedOne) {
 
 TEST(AllocatorTest, NoFrontierIsATypedFailure) {
   const TwoCorridors world;
-  for (const char* name : {"minpos", "nearest", "greedy"}) {
+  for (const char* name : {"minpos", "nearest", "greedy", "hungarian"}) {
     const auto allocator = CreateAllocator(name);
     ASSERT_THAT(allocator, IsOk());
     AllocationInput none = world.Input(0);
@@ -186,14 +191,90 @@ TEST(AllocatorTest, RejectsABadOwnIndexOrCostMatrix) {
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("cost matrix is 1 x 2")));
 }
 
-TEST(AllocatorTest, FactoryKnowsThreeStrategies) {
-  for (const char* name : {"minpos", "nearest", "greedy"}) {
+TEST(AllocatorTest, FactoryKnowsFourStrategies) {
+  for (const char* name : {"minpos", "nearest", "greedy", "hungarian"}) {
     const auto allocator = CreateAllocator(name);
     ASSERT_THAT(allocator, IsOk());
     EXPECT_EQ((*allocator)->name(), name);
   }
-  EXPECT_THAT(CreateAllocator("hungarian"),
-              StatusIs(StatusCode::kInvalidArgument, HasSubstr("minpos, nearest or greedy")));
+  EXPECT_THAT(
+      CreateAllocator("random"),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("minpos, nearest, greedy or hungarian")));
+}
+
+// The Hungarian method against every permutation on small random matrices,
+// with unreachable pairs, more robots than frontiers and the reverse.
+TEST(AllocatorTest, HungarianFindsTheMinimumTotalCost) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> cost(1.0f, 50.0f);
+  std::bernoulli_distribution unreachable(0.2);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 1 + trial % 5, m = 1 + (trial / 5) % 6;
+    CostMatrix c(n, m);
+    for (int k = 0; k < n; ++k) {
+      for (int j = 0; j < m; ++j) c.at(k, j) = unreachable(rng) ? CostMatrix::kInfinity : cost(rng);
+    }
+    std::vector<int> rows(n);
+    std::iota(rows.begin(), rows.end(), 0);
+    const std::vector<int> got = MinCostAssignment(c, rows);
+    // Brute force: the most pairs first, then the least total cost, over
+    // every injective map of robots to frontiers or nothing (-1).
+    int best_pairs = -1;
+    double best_total = 0.0;
+    std::vector<int> pick(n, -1);
+    auto search = [&](auto&& self, int k, std::vector<bool>& used, int pairs, double total) {
+      if (k == n) {
+        if (pairs > best_pairs || (pairs == best_pairs && total < best_total - 1e-3)) {
+          best_pairs = pairs;
+          best_total = total;
+        }
+        return;
+      }
+      self(self, k + 1, used, pairs, total);
+      for (int j = 0; j < m; ++j) {
+        if (used[j] || c.at(k, j) == CostMatrix::kInfinity) continue;
+        used[j] = true;
+        self(self, k + 1, used, pairs + 1, total + c.at(k, j));
+        used[j] = false;
+      }
+    };
+    std::vector<bool> used(m, false);
+    search(search, 0, used, 0, 0.0);
+    int pairs = 0;
+    double total = 0.0;
+    std::vector<bool> taken(m, false);
+    for (int k = 0; k < n; ++k) {
+      if (got[k] < 0) continue;
+      ASSERT_FALSE(taken[got[k]]) << "trial " << trial << ": frontier used twice";
+      ASSERT_NE(c.at(k, got[k]), CostMatrix::kInfinity) << "trial " << trial;
+      taken[got[k]] = true;
+      ++pairs;
+      total += c.at(k, got[k]);
+    }
+    EXPECT_EQ(pairs, best_pairs) << "trial " << trial;
+    EXPECT_NEAR(total, best_total, 1e-3) << "trial " << trial;
+  }
+}
+
+// Two robots, two frontiers: nearest sends both to the common nearest one,
+// the optimal assignment splits them even though robot 1 pays more.
+TEST(AllocatorTest, HungarianSplitsAndServesExtraRobotsInLaterRounds) {
+  CostMatrix c(3, 2);
+  c.at(0, 0) = 1.0f, c.at(0, 1) = 10.0f;
+  c.at(1, 0) = 2.0f, c.at(1, 1) = 4.0f;
+  c.at(2, 0) = 3.0f, c.at(2, 1) = 30.0f;
+  const std::vector<Frontier> f(2);
+  const Result<Assignment> a0 = AssignHungarian(c, 0, f);
+  const Result<Assignment> a1 = AssignHungarian(c, 1, f);
+  const Result<Assignment> a2 = AssignHungarian(c, 2, f);
+  ASSERT_THAT(a0, IsOk());
+  ASSERT_THAT(a1, IsOk());
+  ASSERT_THAT(a2, IsOk());
+  EXPECT_EQ(a0->frontier, 0);  // 1 + 4 is the cheapest pair of the first round.
+  EXPECT_EQ(a1->frontier, 1);
+  EXPECT_EQ(a1->rank, 0);
+  EXPECT_EQ(a2->frontier, 0);  // Left over: second round, its cheapest.
+  EXPECT_EQ(a2->rank, 2);
 }
 
 }  // namespace

@@ -47,4 +47,20 @@ CostMatrix CostsFromRobotWavefronts(const Grid2D<uint8_t>& passable,
   return c;
 }
 
+CostMatrix CostsFromWavefronts(std::span<const Wavefront> waves,
+                               std::span<const Frontier> frontiers) {
+  const int n = static_cast<int>(waves.size());
+  const int m = static_cast<int>(frontiers.size());
+  CostMatrix c(n, m);
+  for (int k = 0; k < n; ++k) {
+    for (int j = 0; j < m; ++j) {
+      float best = CostMatrix::kInfinity;
+      for (const CellIndex& cell : frontiers[j].cells)
+        best = std::min(best, waves[k].Distance(cell));
+      c.at(k, j) = best;
+    }
+  }
+  return c;
+}
+
 }  // namespace cartomatic::exploration

@@ -73,6 +73,11 @@ CostMatrix CostsFromRobotWavefronts(const Grid2D<uint8_t>& passable,
                                     std::span<const Frontier> frontiers,
                                     const WavefrontOptions& options = {});
 
+// The same matrix from robot wavefronts already computed (waves[k] from
+// robot_cells[k] alone), so a caller can keep them, e.g. to extract paths.
+CostMatrix CostsFromWavefronts(std::span<const Wavefront> waves,
+                               std::span<const Frontier> frontiers);
+
 }  // namespace cartomatic::exploration
 
 #endif  // CARTOMATIC_ROBOT_EXPLORATION_COST_MATRIX_H_

@@ -21,14 +21,17 @@ constexpr int kMaxRobots = 64;  // One bit per robot in the observation masks.
 // The shared map and what the run measures on it.
 class SharedMap {
  public:
-  SharedMap(const ExplorationScene& scene)
+  SharedMap(const ExplorationScene& scene, int robots)
       : weights_(scene.weights()),
         encoded_(scene.map_limits(), kUnknownCell),
-        observers_(scene.map_limits(), 0) {}
+        observers_(scene.map_limits(), 0),
+        discovered_(static_cast<size_t>(robots), 0) {}
 
   const Grid2D<uint8_t>& encoded() const { return encoded_; }
   uint64_t version() const { return version_; }
   int64_t known_weight() const { return known_weight_; }
+  // Per robot, the reachable weight of the cells it was the first to map.
+  const std::vector<int64_t>& discovered() const { return discovered_; }
 
   // One beam of robot `robot` from `origin` to `end` (world); `hit`: it ended
   // on a wall, so the end cell is occupied.
@@ -41,9 +44,9 @@ class SharedMap {
       observers_.at(c) |= bit;
       const bool end_cell = (c == last).all();
       if (end_cell && hit) {
-        Set(c, kOccupiedCell);
+        Set(c, kOccupiedCell, robot);
       } else if (encoded_.at(c) == kUnknownCell) {
-        Set(c, kFreeCell);
+        Set(c, kFreeCell, robot);
       }
       return true;
     });
@@ -62,10 +65,13 @@ class SharedMap {
   }
 
  private:
-  void Set(const CellIndex& c, uint8_t value) {
+  void Set(const CellIndex& c, uint8_t value, int robot) {
     uint8_t& v = encoded_.at(c);
     if (v == value) return;
-    if (v == kUnknownCell) known_weight_ += weights_.at(c);
+    if (v == kUnknownCell) {
+      known_weight_ += weights_.at(c);
+      discovered_[robot] += weights_.at(c);
+    }
     v = value;
     ++version_;
   }
@@ -73,6 +79,7 @@ class SharedMap {
   const Grid2D<int32_t>& weights_;
   Grid2D<uint8_t> encoded_;
   Grid2D<uint64_t> observers_;
+  std::vector<int64_t> discovered_;
   uint64_t version_ = 0;
   int64_t known_weight_ = 0;
 };
@@ -209,18 +216,18 @@ std::string_view SimEndName(SimEnd end) {
   return "?";
 }
 
-std::vector<CellIndex> ShortestPath(const Grid2D<uint8_t>& passable, const CellIndex& from,
-                                    const CellIndex& to) {
-  if (!passable.ValueOr(from, 0) || !passable.ValueOr(to, 0)) return {};
-  // The wave from the goal, stopped at the start: every cell closer than the
-  // start is exact, and so is every cell of a shortest path.
-  const CellIndex sources[] = {to};
-  const Wavefront wave = Wavefront::Propagate(passable, sources, {}, from);
+namespace {
+
+// Cells from `start` down the wave to one of its sources (both included): each
+// step goes to a neighbour on a shortest path (d(n) + step = d(c)), the
+// cheapest on ties. Empty when `start` is not reached.
+std::vector<CellIndex> DescendWave(const Wavefront& wave, const Grid2D<uint8_t>& passable,
+                                   const CellIndex& start) {
+  if (wave.Distance(start) == Wavefront::kUnreached) return {};
   const double res = passable.limits().resolution();
-  if (wave.Distance(from) == Wavefront::kUnreached) return {};
-  std::vector<CellIndex> path = {from};
-  CellIndex c = from;
-  while (!(c == to).all()) {
+  std::vector<CellIndex> path = {start};
+  CellIndex c = start;
+  while (wave.Distance(c) > 0.0f) {
     CellIndex best = c;
     double best_total = std::numeric_limits<double>::infinity();
     const double here = wave.Distance(c);
@@ -243,10 +250,30 @@ std::vector<CellIndex> ShortestPath(const Grid2D<uint8_t>& passable, const CellI
         }
       }
     }
-    CARTO_CHECK(!(best == c).all());  // Distances strictly decrease towards the goal.
+    CARTO_CHECK(!(best == c).all());  // Distances strictly decrease towards the source.
     c = best;
     path.push_back(c);
   }
+  return path;
+}
+
+}  // namespace
+
+std::vector<CellIndex> ShortestPath(const Grid2D<uint8_t>& passable, const CellIndex& from,
+                                    const CellIndex& to) {
+  if (!passable.ValueOr(from, 0) || !passable.ValueOr(to, 0)) return {};
+  // The wave from the goal, stopped at the start: every cell closer than the
+  // start is exact, and so is every cell of a shortest path.
+  const CellIndex sources[] = {to};
+  const Wavefront wave = Wavefront::Propagate(passable, sources, {}, from);
+  return DescendWave(wave, passable, from);
+}
+
+std::vector<CellIndex> ShortestPathFromWave(const Wavefront& from_wave,
+                                            const Grid2D<uint8_t>& passable, const CellIndex& to) {
+  if (!passable.ValueOr(to, 0)) return {};
+  std::vector<CellIndex> path = DescendWave(from_wave, passable, to);
+  std::reverse(path.begin(), path.end());
   return path;
 }
 
@@ -272,7 +299,7 @@ Result<ExplorationSimResult> RunExplorationSim(const ExplorationScene& scene,
 
   ExplorationSimResult result;
   result.start_poses = *starts;
-  SharedMap map(scene);
+  SharedMap map(scene, n);
   std::vector<Robot> robots(n);
   std::vector<FrontierBlacklist> blacklists(n, FrontierBlacklist(options.blacklist));
   for (int i = 0; i < n; ++i) robots[i].pose = (*starts)[i];
@@ -282,8 +309,17 @@ Result<ExplorationSimResult> RunExplorationSim(const ExplorationScene& scene,
   // A hit ends where the beam enters the wall cell; half a floor-plan cell
   // further is inside it, so the end cell is the wall's.
   const double into_wall = 0.5 * world.limits().resolution();
+  // Noise-free sensing of a static world: the same pose gives the same beams,
+  // and inserting them again changes nothing (map or observers), so a robot
+  // that has not moved or turned since its last scan is skipped.
+  std::vector<std::optional<Pose2>> sensed_at(n);
   auto sense = [&](int i) {
     const Pose2& pose = robots[i].pose;
+    if (sensed_at[i] && sensed_at[i]->translation() == pose.translation() &&
+        sensed_at[i]->theta() == pose.theta()) {
+      return;
+    }
+    sensed_at[i] = pose;
     const Eigen::Vector2d origin = pose.translation();
     const double first = pose.theta() - 0.5 * options.field_of_view;
     for (int k = 0; k < beams; ++k) {
@@ -374,8 +410,10 @@ Result<ExplorationSimResult> RunExplorationSim(const ExplorationScene& scene,
         exploration_map_version = map.version();
       }
       for (int k = 0; k < n; ++k) cells[k] = robot_cell(k);
+      TargetSelectionOptions selection = options.selection;
+      selection.keep_robot_wavefronts = true;  // The chosen paths come from them.
       const TargetSelectionSnapshot snapshot =
-          PrepareTargetSelection(*exploration_map, cells, options.selection);
+          PrepareTargetSelection(*exploration_map, cells, selection);
       for (int i : deciders) {
         Robot& r = robots[i];
         const Result<TargetChoice> choice = ChooseTarget(
@@ -387,7 +425,10 @@ Result<ExplorationSimResult> RunExplorationSim(const ExplorationScene& scene,
         r.failed_at.reset();
         const CellIndex from = snapshot.robot_cells[i];
         const std::vector<CellIndex> path =
-            ShortestPath(exploration_map->passable, from, choice->frontier.target);
+            snapshot.robot_waves.empty()
+                ? ShortestPath(exploration_map->passable, from, choice->frontier.target)
+                : ShortestPathFromWave(snapshot.robot_waves[i], exploration_map->passable,
+                                       choice->frontier.target);
         ++result.decisions;
         r.target = choice->frontier.target;
         r.has_goal = true;
@@ -455,6 +496,7 @@ Result<ExplorationSimResult> RunExplorationSim(const ExplorationScene& scene,
     result.total_distance += r.distance;
   }
   result.overlap = map.Overlap();
+  for (int64_t w : map.discovered()) result.robot_discovered.push_back(double(w) / total_weight);
   result.map = map.encoded();
   return result;
 }

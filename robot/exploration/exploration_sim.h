@@ -46,6 +46,7 @@
 #include "shared/core/grid2d.h"
 #include "shared/core/pose2.h"
 #include "shared/core/status.h"
+#include "shared/core/wavefront.h"
 
 namespace cartomatic::exploration {
 
@@ -134,6 +135,9 @@ struct ExplorationSimResult {
   double final_coverage = 0.0;
   double total_distance = 0.0;          // Sum over the robots (m).
   std::vector<double> robot_distances;  // Per robot (m).
+  // Per robot, the fraction of the reachable area it was the first to map
+  // (the robots' shares of the work; they sum to final_coverage).
+  std::vector<double> robot_discovered;
   // Of the reachable area some robot observed (a beam crossed or ended in its
   // map cell), the fraction observed by two robots or more: 0 for one robot.
   double overlap = 0.0;
@@ -154,6 +158,12 @@ Result<ExplorationSimResult> RunExplorationSim(const ExplorationScene& scene,
 // there is none.
 std::vector<CellIndex> ShortestPath(const Grid2D<uint8_t>& passable, const CellIndex& from,
                                     const CellIndex& to);
+
+// The same from a wavefront already propagated from `from` alone over
+// `passable` (complete, or at least up to `to`): from `from` to `to`, empty
+// when `to` is not reached. Saves the second propagation.
+std::vector<CellIndex> ShortestPathFromWave(const Wavefront& from_wave,
+                                            const Grid2D<uint8_t>& passable, const CellIndex& to);
 
 }  // namespace cartomatic::exploration
 

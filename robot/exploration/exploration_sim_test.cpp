@@ -60,6 +60,11 @@ TEST(ExplorationSimTest, IncrementalCoverageMatchesTheEvaluationOnTheFinalMap) {
   const Result<ExplorationSimResult> r = RunExplorationSim(SixRooms(), Options("minpos", 2));
   ASSERT_THAT(r, IsOk());
   EXPECT_DOUBLE_EQ(r->final_coverage, evaluation::Coverage(SixRooms().reachable(), r->map));
+  // The robots' first observations share out exactly what was mapped.
+  ASSERT_EQ(r->robot_discovered.size(), 2u);
+  EXPECT_NEAR(r->robot_discovered[0] + r->robot_discovered[1], r->final_coverage, 1e-12);
+  EXPECT_GT(r->robot_discovered[0], 0.05);
+  EXPECT_GT(r->robot_discovered[1], 0.05);
   EXPECT_EQ(r->coverage.front().time, 0.0);
   for (size_t k = 1; k < r->coverage.size(); ++k) {
     EXPECT_GT(r->coverage[k].time, r->coverage[k - 1].time);
@@ -145,6 +150,21 @@ TEST(ShortestPathTest, FollowsTheWavefrontAroundAWall) {
   }
   const CellIndex sources[] = {to};
   EXPECT_NEAR(length, Wavefront::Propagate(passable, sources).Distance(from), 1e-5);
+  // The same length from the start's own wave (the simulation's shortcut).
+  const CellIndex starts[] = {from};
+  const Wavefront from_wave = Wavefront::Propagate(passable, starts);
+  const std::vector<CellIndex> reused = ShortestPathFromWave(from_wave, passable, to);
+  ASSERT_FALSE(reused.empty());
+  EXPECT_TRUE((reused.front() == from).all());
+  EXPECT_TRUE((reused.back() == to).all());
+  double reused_length = 0.0;
+  for (size_t k = 1; k < reused.size(); ++k) {
+    const CellIndex d = reused[k] - reused[k - 1];
+    ASSERT_LE(d.abs().maxCoeff(), 1);
+    EXPECT_TRUE(passable.at(reused[k]));
+    reused_length += 0.1 * std::sqrt(double(d.x() * d.x() + d.y() * d.y()));
+  }
+  EXPECT_NEAR(reused_length, length, 1e-5);
   passable.at(10, 15) = passable.at(10, 16) = passable.at(10, 17) = passable.at(10, 18) =
       passable.at(10, 19) = 0;
   EXPECT_TRUE(ShortestPath(passable, from, to).empty());

@@ -19,7 +19,14 @@ TargetSelectionSnapshot PrepareTargetSelection(const ExplorationMap& map,
     if (const std::optional<CellIndex> p = NearestPassable(map.passable, c, snap_cells)) c = *p;
   }
   snapshot.frontiers = DetectFrontiers(map, snapshot.robot_cells, options.frontiers);
-  if (options.robot_wavefront_costs && !snapshot.frontiers.empty()) {
+  if (options.robot_wavefront_costs && options.keep_robot_wavefronts &&
+      !snapshot.frontiers.empty()) {
+    for (size_t k = 0; k < snapshot.robot_cells.size(); ++k) {
+      snapshot.robot_waves.push_back(Wavefront::Propagate(
+          map.passable, std::span<const CellIndex>(snapshot.robot_cells).subspan(k, 1)));
+    }
+    snapshot.costs = CostsFromWavefronts(snapshot.robot_waves, snapshot.frontiers);
+  } else if (options.robot_wavefront_costs && !snapshot.frontiers.empty()) {
     snapshot.costs =
         CostsFromRobotWavefronts(map.passable, snapshot.robot_cells, snapshot.frontiers);
   }

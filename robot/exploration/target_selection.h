@@ -33,6 +33,10 @@ struct TargetSelectionOptions {
   // the allocator. false: the allocator computes what it needs itself (MinPos
   // then uses AllocatorOptions::minpos_costs, nearest a single wavefront).
   bool robot_wavefront_costs = true;
+  // With robot_wavefront_costs: keep the robot wavefronts in the snapshot
+  // (TargetSelectionSnapshot::robot_waves), e.g. to extract the chosen path
+  // from the own robot's wave instead of propagating another one.
+  bool keep_robot_wavefronts = false;
 };
 
 struct TargetChoice {
@@ -61,6 +65,7 @@ struct TargetSelectionSnapshot {
   std::vector<CellIndex> robot_cells;  // Snapped to the passable mask (snap_radius).
   std::vector<Frontier> frontiers;     // Reachable frontiers, before any blacklist.
   std::optional<CostMatrix> costs;     // Robots x frontiers, with robot_wavefront_costs.
+  std::vector<Wavefront> robot_waves;  // One per robot, with keep_robot_wavefronts.
   bool robot_wavefront_costs = true;   // The option it was prepared with.
 };
 TargetSelectionSnapshot PrepareTargetSelection(const ExplorationMap& map,

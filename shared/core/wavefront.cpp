@@ -66,14 +66,19 @@ Wavefront Wavefront::Propagate(const Grid2D<uint8_t>& passable, std::span<const 
   auto pad = [stride](int i, int j) {
     return static_cast<uint32_t>(1 + (int64_t{j} + 1) * stride + i);
   };
-  std::vector<int64_t> key(static_cast<size_t>(padded_size), kBlocked);
+  // Scratch reused by the calls on this thread: a planning round propagates
+  // one wave per robot, and a fresh megabyte-sized buffer each time costs more
+  // in page faults than the propagation itself on small maps.
+  thread_local std::vector<int64_t> key;
+  thread_local std::array<std::vector<uint32_t>, kRing> ring;
+  key.assign(static_cast<size_t>(padded_size), kBlocked);
+  for (std::vector<uint32_t>& bucket : ring) bucket.clear();
   for (int j = 0; j < h; ++j) {
     const uint8_t* in = &passable.at(0, j);
     int64_t* out = &key[pad(0, j)];
     for (int i = 0; i < w; ++i) out[i] = in[i] ? kOpen : kBlocked;
   }
 
-  std::array<std::vector<uint32_t>, kRing> ring;
   int64_t pending = 0;
   for (const CellIndex& s : sources) {
     if (!passable.Contains(s) || !passable.at(s)) continue;
