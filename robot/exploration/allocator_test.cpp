@@ -256,8 +256,54 @@ TEST(AllocatorTest, HungarianFindsTheMinimumTotalCost) {
   }
 }
 
-// Two robots, two frontiers: nearest sends both to the common nearest one,
-// the optimal assignment splits them even though robot 1 pays more.
+// MinPos against the definition of Bautin, Simonin & Charpillet 2012 (and the
+// paper's Algorithm 1), written out independently: RK_ij = number of robots
+// strictly closer to F_j than R_i (so equal distances do not count against
+// R_i); R_i takes the minimum rank, ties broken by its lower cost C_ij, then
+// by the lower frontier index. Integer-valued costs make ties frequent.
+TEST(AllocatorTest, MinPosMatchesThePublishedDefinitionOfRankAndTies) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> cost(1, 6);
+  std::bernoulli_distribution unreachable(0.15);
+  int tied_ranks = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    const int n = 1 + trial % 6, m = 1 + (trial / 6) % 7;
+    CostMatrix c(n, m);
+    for (int k = 0; k < n; ++k) {
+      for (int j = 0; j < m; ++j)
+        c.at(k, j) = unreachable(rng) ? CostMatrix::kInfinity : static_cast<float>(cost(rng));
+    }
+    const std::vector<Frontier> f(m);
+    for (int i = 0; i < n; ++i) {
+      int best = -1, best_rank = 0;
+      float best_cost = 0.0f;
+      for (int j = 0; j < m; ++j) {
+        if (c.at(i, j) == CostMatrix::kInfinity) continue;
+        int rank = 0;
+        for (int k = 0; k < n; ++k) rank += (k != i && c.at(k, j) < c.at(i, j)) ? 1 : 0;
+        if (best < 0 || rank < best_rank || (rank == best_rank && c.at(i, j) < best_cost)) {
+          if (best >= 0 && rank == best_rank) ++tied_ranks;
+          best = j;
+          best_rank = rank;
+          best_cost = c.at(i, j);
+        }
+      }
+      const Result<Assignment> got = AssignMinPos(c, i, f);
+      if (best < 0) {
+        EXPECT_THAT(got, StatusIs(StatusCode::kNotFound, HasSubstr("no frontier")))
+            << "trial " << trial;
+        continue;
+      }
+      ASSERT_THAT(got, IsOk()) << "trial " << trial;
+      EXPECT_EQ(got->frontier, best) << "trial " << trial << " robot " << i;
+      EXPECT_EQ(got->rank, best_rank) << "trial " << trial << " robot " << i;
+    }
+  }
+  EXPECT_GT(tied_ranks, 100);  // The tie-break was exercised.
+}
+
+// Three robots, two frontiers: robots 0 and 1 split (1 + 4 is the cheapest
+// pair), robot 2, left over, is served in a second round.
 TEST(AllocatorTest, HungarianSplitsAndServesExtraRobotsInLaterRounds) {
   CostMatrix c(3, 2);
   c.at(0, 0) = 1.0f, c.at(0, 1) = 10.0f;

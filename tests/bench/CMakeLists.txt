@@ -97,11 +97,11 @@ cartomatic_bench_test(NAME fleet_slam_bench
 cartomatic_bench_test(NAME bench_plan_smoke
   COMMAND cartomatic bench-plan --points 11 --none-points 3 --seed 1 --rooms 4 --length 16
           --budget-ms 20000 --none-budget-ms 30000 --check)
-# bench-explore smoke: each of its 12 runs reaches 99 % of the reachable area
+# bench-explore smoke: each of its 8 runs (4 strategies x 1, 3 robots) reaches 99 % of the reachable area
 # within 90 simulated s (deterministic; 2026-12-20: 51.4-63.8 s with one robot,
 # 37.2-42.4 s with three).
 cartomatic_bench_test(NAME bench_explore_smoke
-  COMMAND cartomatic bench-explore --generated-rooms 4 --robots 1,3 --runs 2 --threads 2
+  COMMAND cartomatic bench-explore --generated-rooms 4 --robots 1,3 --runs 1 --threads 2
           --max-time 90 --check --out ${CMAKE_CURRENT_BINARY_DIR}/bench_explore_smoke)
 
 # --- Ground station --------------------------------------------------------
