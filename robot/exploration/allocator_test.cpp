@@ -2,7 +2,12 @@
 
 #include <gmock/gmock.h>
 
+#include <algorithm>
+#include <numeric>
+#include <random>
+
 #include "robot/exploration/greedy_utility_allocator.h"
+#include "robot/exploration/hungarian_allocator.h"
 #include "robot/exploration/minpos_allocator.h"
 #include "robot/exploration/nearest_frontier_allocator.h"
 #include "robot/exploration/test_maps.h"
@@ -149,7 +154,7 @@ TEST(GreedyUtilityTest, DiscountsFrontiersNearAnAssignedOne) {
 
 TEST(AllocatorTest, NoFrontierIsATypedFailure) {
   const TwoCorridors world;
-  for (const char* name : {"minpos", "nearest", "greedy"}) {
+  for (const char* name : {"minpos", "nearest", "greedy", "hungarian"}) {
     const auto allocator = CreateAllocator(name);
     ASSERT_THAT(allocator, IsOk());
     AllocationInput none = world.Input(0);
@@ -186,14 +191,136 @@ TEST(AllocatorTest, RejectsABadOwnIndexOrCostMatrix) {
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("cost matrix is 1 x 2")));
 }
 
-TEST(AllocatorTest, FactoryKnowsThreeStrategies) {
-  for (const char* name : {"minpos", "nearest", "greedy"}) {
+TEST(AllocatorTest, FactoryKnowsFourStrategies) {
+  for (const char* name : {"minpos", "nearest", "greedy", "hungarian"}) {
     const auto allocator = CreateAllocator(name);
     ASSERT_THAT(allocator, IsOk());
     EXPECT_EQ((*allocator)->name(), name);
   }
-  EXPECT_THAT(CreateAllocator("hungarian"),
-              StatusIs(StatusCode::kInvalidArgument, HasSubstr("minpos, nearest or greedy")));
+  EXPECT_THAT(
+      CreateAllocator("random"),
+      StatusIs(StatusCode::kInvalidArgument, HasSubstr("minpos, nearest, greedy or hungarian")));
+}
+
+// The Hungarian method against every permutation on small random matrices,
+// with unreachable pairs, more robots than frontiers and the reverse.
+TEST(AllocatorTest, HungarianFindsTheMinimumTotalCost) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> cost(1.0f, 50.0f);
+  std::bernoulli_distribution unreachable(0.2);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 1 + trial % 5, m = 1 + (trial / 5) % 6;
+    CostMatrix c(n, m);
+    for (int k = 0; k < n; ++k) {
+      for (int j = 0; j < m; ++j) c.at(k, j) = unreachable(rng) ? CostMatrix::kInfinity : cost(rng);
+    }
+    std::vector<int> rows(n);
+    std::iota(rows.begin(), rows.end(), 0);
+    const std::vector<int> got = MinCostAssignment(c, rows);
+    // Brute force: the most pairs first, then the least total cost, over
+    // every injective map of robots to frontiers or nothing (-1).
+    int best_pairs = -1;
+    double best_total = 0.0;
+    std::vector<int> pick(n, -1);
+    auto search = [&](auto&& self, int k, std::vector<bool>& used, int pairs, double total) {
+      if (k == n) {
+        if (pairs > best_pairs || (pairs == best_pairs && total < best_total - 1e-3)) {
+          best_pairs = pairs;
+          best_total = total;
+        }
+        return;
+      }
+      self(self, k + 1, used, pairs, total);
+      for (int j = 0; j < m; ++j) {
+        if (used[j] || c.at(k, j) == CostMatrix::kInfinity) continue;
+        used[j] = true;
+        self(self, k + 1, used, pairs + 1, total + c.at(k, j));
+        used[j] = false;
+      }
+    };
+    std::vector<bool> used(m, false);
+    search(search, 0, used, 0, 0.0);
+    int pairs = 0;
+    double total = 0.0;
+    std::vector<bool> taken(m, false);
+    for (int k = 0; k < n; ++k) {
+      if (got[k] < 0) continue;
+      ASSERT_FALSE(taken[got[k]]) << "trial " << trial << ": frontier used twice";
+      ASSERT_NE(c.at(k, got[k]), CostMatrix::kInfinity) << "trial " << trial;
+      taken[got[k]] = true;
+      ++pairs;
+      total += c.at(k, got[k]);
+    }
+    EXPECT_EQ(pairs, best_pairs) << "trial " << trial;
+    EXPECT_NEAR(total, best_total, 1e-3) << "trial " << trial;
+  }
+}
+
+// MinPos against the definition of Bautin, Simonin & Charpillet 2012 (and the
+// paper's Algorithm 1), written out independently: RK_ij = number of robots
+// strictly closer to F_j than R_i (so equal distances do not count against
+// R_i); R_i takes the minimum rank, ties broken by its lower cost C_ij, then
+// by the lower frontier index. Integer-valued costs make ties frequent.
+TEST(AllocatorTest, MinPosMatchesThePublishedDefinitionOfRankAndTies) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> cost(1, 6);
+  std::bernoulli_distribution unreachable(0.15);
+  int tied_ranks = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    const int n = 1 + trial % 6, m = 1 + (trial / 6) % 7;
+    CostMatrix c(n, m);
+    for (int k = 0; k < n; ++k) {
+      for (int j = 0; j < m; ++j)
+        c.at(k, j) = unreachable(rng) ? CostMatrix::kInfinity : static_cast<float>(cost(rng));
+    }
+    const std::vector<Frontier> f(m);
+    for (int i = 0; i < n; ++i) {
+      int best = -1, best_rank = 0;
+      float best_cost = 0.0f;
+      for (int j = 0; j < m; ++j) {
+        if (c.at(i, j) == CostMatrix::kInfinity) continue;
+        int rank = 0;
+        for (int k = 0; k < n; ++k) rank += (k != i && c.at(k, j) < c.at(i, j)) ? 1 : 0;
+        if (best < 0 || rank < best_rank || (rank == best_rank && c.at(i, j) < best_cost)) {
+          if (best >= 0 && rank == best_rank) ++tied_ranks;
+          best = j;
+          best_rank = rank;
+          best_cost = c.at(i, j);
+        }
+      }
+      const Result<Assignment> got = AssignMinPos(c, i, f);
+      if (best < 0) {
+        EXPECT_THAT(got, StatusIs(StatusCode::kNotFound, HasSubstr("no frontier")))
+            << "trial " << trial;
+        continue;
+      }
+      ASSERT_THAT(got, IsOk()) << "trial " << trial;
+      EXPECT_EQ(got->frontier, best) << "trial " << trial << " robot " << i;
+      EXPECT_EQ(got->rank, best_rank) << "trial " << trial << " robot " << i;
+    }
+  }
+  EXPECT_GT(tied_ranks, 100);  // The tie-break was exercised.
+}
+
+// Three robots, two frontiers: robots 0 and 1 split (1 + 4 is the cheapest
+// pair), robot 2, left over, is served in a second round.
+TEST(AllocatorTest, HungarianSplitsAndServesExtraRobotsInLaterRounds) {
+  CostMatrix c(3, 2);
+  c.at(0, 0) = 1.0f, c.at(0, 1) = 10.0f;
+  c.at(1, 0) = 2.0f, c.at(1, 1) = 4.0f;
+  c.at(2, 0) = 3.0f, c.at(2, 1) = 30.0f;
+  const std::vector<Frontier> f(2);
+  const Result<Assignment> a0 = AssignHungarian(c, 0, f);
+  const Result<Assignment> a1 = AssignHungarian(c, 1, f);
+  const Result<Assignment> a2 = AssignHungarian(c, 2, f);
+  ASSERT_THAT(a0, IsOk());
+  ASSERT_THAT(a1, IsOk());
+  ASSERT_THAT(a2, IsOk());
+  EXPECT_EQ(a0->frontier, 0);  // 1 + 4 is the cheapest pair of the first round.
+  EXPECT_EQ(a1->frontier, 1);
+  EXPECT_EQ(a1->rank, 0);
+  EXPECT_EQ(a2->frontier, 0);  // Left over: second round, its cheapest.
+  EXPECT_EQ(a2->rank, 2);
 }
 
 }  // namespace
