@@ -7,13 +7,18 @@
 # the ground station's database and archive) land in out/demo.
 #
 # Usage: deploy/demo.sh [--headless] [--duration SECONDS] [--robots N] [--map MAP.yaml]
-#                       [--generate-building ROOMS] [--no-rgbd] [--port P] [--speed X]
+#                       [--generate-building ROOMS] [--hospital-floor] [--no-rgbd] [--port P]
+#                       [--speed X]
 #                       [--strategy S] [--start X,Y[,THETA]] [--out DIR]
 #                       [other cartomatic mission flags]
 # --headless: no operator — the mission starts by itself through the ground
 # station and the script ends with it. --duration is the mission's time limit in
 # simulated seconds (default: the contest's 30 minutes). Without ../shared/data it
 # falls back to a generated 14-room building.
+# --robots N: 1..32 (issue 17 §4: `--robots 20` is the 20-robot fleet; the
+# dashboard gives each of up to 24 robots its own colour). --hospital-floor runs
+# on the generated whole hospital floor instead (5 wings of 24 rooms, ~8,900 m²,
+# robot/sim/building_generator.h HospitalFloorOptions; docs/simulator.md).
 # --start X,Y[,THETA] puts the robots' start area there (metres in the floor
 # plan's frame, heading in radians); by default it is the most open point
 # inside the building, away from any open ground drawn around it
@@ -56,6 +61,9 @@ while [ $# -gt 0 ]; do
       [[ "$2" =~ ^[0-9]+$ ]] || { say "--generate-building: '$2' is not a number of rooms"; exit 2; }
       world_json="\"building\": {\"rooms\": $2}"
       shift 2; continue ;;
+    --hospital-floor)  # Issue 17 §4: sim::HospitalFloorOptions, seed 3 (as scale_bench).
+      world_json='"building": {"seed": 3, "wings": 5, "rooms": 24, "length": 120.0, "resolution": 0.05, "wall_cells": 3, "min_room_depth": 5.0, "max_room_depth": 7.0}'
+      shift; continue ;;
     --scenario)
       [ $# -ge 2 ] || { say "--scenario needs a value (FILE)"; exit 2; }
       scenario_file="$2"; shift 2; continue ;;
@@ -64,6 +72,8 @@ while [ $# -gt 0 ]; do
       out="$2"; shift 2; continue ;;
     --robots)
       [ $# -ge 2 ] || { say "--robots needs a value"; exit 2; }
+      [[ "$2" =~ ^[0-9]+$ ]] && [ "$2" -ge 1 ] && [ "$2" -le 32 ] ||
+        { say "--robots: '$2' is not a robot count (1..32)"; exit 2; }
       robots="$2"; shift 2; continue ;;
     --duration)
       [ $# -ge 2 ] || { say "--duration needs a value (simulated seconds)"; exit 2; }

@@ -254,7 +254,7 @@ TEST(MissionTest, BadScenarioFailsWithAClearMessage) {
   ASSERT_TRUE(run.exit.has_value());
   EXPECT_EQ(run.exit->kind, process::ChildExit::Kind::kExited);
   EXPECT_NE(run.exit->exit_code, 0);
-  EXPECT_THAT(run.log, testing::HasSubstr("robots must be 1..16, got 40"));
+  EXPECT_THAT(run.log, testing::HasSubstr("robots must be 1..32, got 40"));
 
   const MissionRun missing_map = RunMission({"--map", out + "/no_such_map.yaml", "--headless"}, out,
                                             Domain(64), std::chrono::seconds(60));

@@ -336,7 +336,7 @@ struct BadRun {
 
 TEST(SimDdsTest, BadScenarioOrFlagExitsTwoWithAMessage) {
   const std::vector<BadRun> runs = {
-      {R"({"robots": 40})", {}, "robots must be 1..16, got 40"},
+      {R"({"robots": 40})", {}, "robots must be 1..32, got 40"},
       {R"({"robots": 2, "robot_count": 2})", {}, "unknown key 'robot_count'"},
       {R"({"robots": 1, "map": "no_such_map.yaml"})", {}, "no_such_map.yaml"},
       {R"({"robots": 1, "building": {"rooms": 4, "length": 16}, "starts": [[0.0, 0.0, 0.0]]})",

@@ -36,6 +36,17 @@ std::optional<double> ProcCpuSeconds(pid_t pid) {
   return hz > 0 ? std::optional<double>(ticks / static_cast<double>(hz)) : std::nullopt;
 }
 
+// Peak resident set (VmHWM in /proc/PID/status, MiB) of a live process
+// (issue 17 §4: memory per node); nullopt once it is gone.
+std::optional<double> ProcPeakRssMib(pid_t pid) {
+  Result<std::string> text = io::ReadFileToString("/proc/" + std::to_string(pid) + "/status");
+  if (!text.ok()) return std::nullopt;
+  const size_t at = text->find("VmHWM:");
+  if (at == std::string::npos) return std::nullopt;
+  const double kib = std::strtod(text->c_str() + at + 6, nullptr);  // "VmHWM:  123456 kB".
+  return kib / 1024.0;
+}
+
 // A free TCP port on the loopback (the kernel's choice; released at once, so
 // another process could take it first — the server then fails to bind, loudly).
 uint16_t FreeLoopbackPort() {
@@ -266,6 +277,7 @@ void FleetLauncher::SampleCpu() {
   auto sample = [](ChildRecord& c) {
     if (c.exit) return;
     if (std::optional<double> cpu = ProcCpuSeconds(c.pid)) c.cpu_seconds = cpu;
+    if (std::optional<double> rss = ProcPeakRssMib(c.pid)) c.peak_rss_mib = rss;
   };
   for (ChildRecord& c : fleet_) sample(c);
   if (station_) sample(*station_);

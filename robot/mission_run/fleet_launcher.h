@@ -29,7 +29,8 @@ struct ChildRecord {
   int robot = -1;  // kRobot: its id.
   pid_t pid = 0;
   std::string log_path;
-  std::optional<double> cpu_seconds;  // Last /proc sample while it ran.
+  std::optional<double> cpu_seconds;   // Last /proc sample while it ran.
+  std::optional<double> peak_rss_mib;  // VmHWM of the last /proc sample (MiB).
   std::optional<process::ChildExit> exit;
   bool exited_during_mission = false;  // Before the launcher stopped everything.
   bool killed_by_test = false;         // KillRobot.

@@ -130,7 +130,9 @@ TEST_F(FleetLauncherTest, ATestKillIsRecordedAndTheStopEndsEveryone) {
   ASSERT_TRUE(exited->exit.has_value());
   EXPECT_EQ(exited->exit->kind, process::ChildExit::Kind::kSignaled);
   EXPECT_EQ(exited->exit->signal_number, SIGKILL);
-  EXPECT_TRUE(exited->cpu_seconds.has_value());  // Sampled just before the kill.
+  EXPECT_TRUE(exited->cpu_seconds.has_value());   // Sampled just before the kill.
+  ASSERT_TRUE(exited->peak_rss_mib.has_value());  // Issue 17 §4: memory per node.
+  EXPECT_GT(*exited->peak_rss_mib, 0.0);          // Kilobytes when sampled between fork and exec.
   EXPECT_THAT(launcher.KillRobot(5), StatusIs(StatusCode::kNotFound, HasSubstr("robot 5")));
 
   launcher.StopAll(std::chrono::seconds(5));

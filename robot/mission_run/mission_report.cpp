@@ -188,6 +188,7 @@ json ProcessSummary(const ChildRecord& c, double wall_seconds) {
   p["cpu_seconds"] = c.cpu_seconds ? json(*c.cpu_seconds) : json(nullptr);
   p["cpu_percent_of_wall"] =
       c.cpu_seconds ? json(100.0 * *c.cpu_seconds / wall_seconds) : json(nullptr);
+  p["peak_rss_mib"] = c.peak_rss_mib ? json(*c.peak_rss_mib) : json(nullptr);
   return p;
 }
 

@@ -112,6 +112,7 @@ TEST(MissionReport, WritesTheMapsTrajectoriesCoverageAndSummary) {
   robot.robot = 0;
   robot.pid = 42;
   robot.cpu_seconds = 1.5;
+  robot.peak_rss_mib = 48.5;
   robot.exit = process::ChildExit{"robot_0", 42, process::ChildExit::Kind::kSignaled, 0, SIGKILL};
   robot.exited_during_mission = true;
   robot.killed_by_test = true;
@@ -181,6 +182,7 @@ TEST(MissionReport, WritesTheMapsTrajectoriesCoverageAndSummary) {
   EXPECT_EQ(p["signal"], "SIGKILL");
   EXPECT_TRUE(p["killed_by_test"].get<bool>());
   EXPECT_DOUBLE_EQ(p["cpu_percent_of_wall"].get<double>(), 50.0);
+  EXPECT_DOUBLE_EQ(p["peak_rss_mib"].get<double>(), 48.5);
   EXPECT_EQ(summary["missing_robot_files"].size(), 5u);
 }
 

@@ -2,6 +2,12 @@
 // of a long corridor, each with one door into it — the paper's planning
 // benchmark environment ("14 rooms along a corridor in a 1 million pixels
 // image", §IV). Pure and seeded: the same options give the same building.
+//
+// With wings > 1 (issue 17 §4, a whole hospital floor): that many such wings,
+// each its own corridor with `rooms` rooms, stacked south to north and joined
+// at both ends by a cross corridor (the "spine", corridor_width wide), so the
+// corridors form loops as in a ward block. Five 120 m wings of 24 rooms give
+// about 9,000 m² of floor and 120 rooms (docs/simulator.md "Generated buildings").
 #ifndef CARTOMATIC_ROBOT_SIM_BUILDING_GENERATOR_H_
 #define CARTOMATIC_ROBOT_SIM_BUILDING_GENERATOR_H_
 
@@ -33,21 +39,36 @@ struct BuildingOptions {
   // wall (wall_cells thick); the corridor's west end gets an entrance
   // (door_width) into it, and the start moves out into the yard.
   double yard = 0.0;
+  // Parallel wings joined by the two spines (1 = the single corridor above,
+  // cell for cell as before the option existed). `rooms` is per wing.
+  int wings = 1;
 };
 
 struct Building {
   Grid2D<uint8_t> occupancy;  // 0 free, 100 wall, 255 outside (unknown).
-  // In the corridor, 1.5 m from its west end; with a yard, in the yard level
-  // with the corridor, halfway between the perimeter wall and the building.
+  // In the corridor, 1.5 m from its west end (with several wings: the middle of
+  // the middle wing's corridor); with a yard, in the yard level with the first
+  // corridor, halfway between the perimeter wall and the building.
   Eigen::Vector2d start;
   std::vector<Eigen::Vector2d> room_centres;  // One per room, west to east, south side first.
   // Interiors in world coordinates (m), for the 3D world (world3d_catalogue.h).
   std::vector<Eigen::AlignedBox2d> rooms;  // Same order as room_centres.
   std::vector<Eigen::AlignedBox2d> doors;  // One per room, same order: the opening in its wall.
-  Eigen::AlignedBox2d corridor;
+  Eigen::AlignedBox2d corridor;            // The first (southmost) wing's corridor.
+  // Every wing's corridor, south to north (corridors[0] == corridor), and the
+  // wing of each room (same order as rooms); the spines (none with one wing).
+  std::vector<Eigen::AlignedBox2d> corridors;
+  std::vector<int> room_wing;
+  std::vector<Eigen::AlignedBox2d> spines;
 };
 
-// REQUIRES: rooms >= 1 and the rooms fit (length >= rooms per side x min_room_width).
+// The whole hospital floor of issue 17 §4: five 120 m wings of 24 rooms (5-7 m
+// deep) at 0.05 m with 0.15 m walls, joined by the two spines: 120 rooms and
+// about 8,900 m² of floor in 126 x 86 m. The seed places the rooms and doors.
+BuildingOptions HospitalFloorOptions(uint64_t seed);
+
+// REQUIRES: rooms >= 1, wings >= 1 and the rooms fit (length >= rooms per side
+// x min_room_width).
 Building GenerateBuilding(const BuildingOptions& options);
 
 }  // namespace cartomatic::sim

@@ -151,5 +151,58 @@ TEST(BuildingGeneratorTest, YardSurroundsTheBuildingAndLeadsInThroughTheEntrance
   EXPECT_EQ(differ, o.wall_cells * std::lround(o.door_width / o.resolution));  // The entrance.
 }
 
+// Issue 17 §4: the whole hospital floor — >= 8,000 m² of floor, 100+ rooms,
+// every room reachable from the start in the first wing, both spines open.
+TEST(BuildingGeneratorTest, HospitalFloorHasEightThousandSquareMetresInFiveWings) {
+  for (uint64_t seed : {1, 7}) {
+    const BuildingOptions o = HospitalFloorOptions(seed);
+    const Building b = GenerateBuilding(o);
+    int64_t free = 0;
+    for (uint8_t v : b.occupancy.data()) free += v == 0;
+    const double area = free * o.resolution * o.resolution;
+    EXPECT_GT(area, 8000.0) << "seed " << seed;
+    EXPECT_LT(area, 10000.0) << "seed " << seed;
+    EXPECT_EQ(b.rooms.size(), 120u);
+    EXPECT_EQ(b.corridors.size(), 5u);
+    ASSERT_EQ(b.spines.size(), 2u);
+    ASSERT_EQ(b.room_wing.size(), b.rooms.size());
+    EXPECT_EQ(b.room_wing.front(), 0);
+    EXPECT_EQ(b.room_wing.back(), 4);
+    for (size_t r = 0; r < b.rooms.size(); ++r) {
+      // Each room lies against its own wing's corridor (one wall between).
+      const Eigen::AlignedBox2d& hall = b.corridors[static_cast<size_t>(b.room_wing[r])];
+      const double gap = std::min(std::abs(b.rooms[r].min().y() - hall.max().y()),
+                                  std::abs(hall.min().y() - b.rooms[r].max().y()));
+      EXPECT_NEAR(gap, o.wall_cells * o.resolution, 1e-6) << "room " << r;
+    }
+    for (const Eigen::AlignedBox2d& spine : b.spines) {
+      EXPECT_GT(spine.sizes().y(), 60.0);  // From the first wing's corridor to the last's.
+      EXPECT_EQ(b.occupancy.at(b.occupancy.limits().WorldToCell(spine.center())), 0);
+    }
+    ExpectAllRoomsReachable(o);
+  }
+}
+
+TEST(BuildingGeneratorTest, OneWingIsTheSingleCorridorBuilding) {
+  BuildingOptions o;
+  o.seed = 5;
+  const Building one = GenerateBuilding(o);
+  EXPECT_TRUE(one.spines.empty());
+  ASSERT_EQ(one.corridors.size(), 1u);
+  EXPECT_TRUE(one.corridors[0].isApprox(one.corridor));
+  // Two wings: the first wing's rooms are drawn first from the same seed, so
+  // they are the single building's rooms shifted east by the spine.
+  o.wings = 2;
+  const Building two = GenerateBuilding(o);
+  ASSERT_EQ(two.rooms.size(), 2 * one.rooms.size());
+  const double shift = o.corridor_width + o.wall_cells * o.resolution;
+  for (size_t r = 0; r < one.rooms.size(); ++r) {
+    EXPECT_NEAR(two.rooms[r].min().x(), one.rooms[r].min().x() + shift, 1e-6);
+    EXPECT_NEAR(two.rooms[r].min().y(), one.rooms[r].min().y(), 1e-6);
+    EXPECT_NEAR(two.rooms[r].sizes().x(), one.rooms[r].sizes().x(), 1e-6);
+  }
+  ExpectAllRoomsReachable(o);
+}
+
 }  // namespace
 }  // namespace cartomatic::sim

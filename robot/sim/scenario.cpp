@@ -133,7 +133,7 @@ Status ParseBuilding(const json& v, BuildingOptions* b, bool* has_seed) {
       RejectUnknownKeys(v, "building.",
                         {"seed", "rooms", "resolution", "length", "corridor_width",
                          "min_room_depth", "max_room_depth", "min_room_width", "door_width",
-                         "door_inset", "wall_cells", "margin", "yard"}));
+                         "door_inset", "wall_cells", "margin", "yard", "wings"}));
   const auto number = [&](const char* name, double lo, double hi, double* out) -> Status {
     if (!v.contains(name)) return Status::Ok();
     Result<double> x = Number(v[name], std::string("building.") + name, lo, hi);
@@ -156,6 +156,11 @@ Status ParseBuilding(const json& v, BuildingOptions* b, bool* has_seed) {
     Result<int64_t> n = Integer(v["wall_cells"], "building.wall_cells", 1, 20);
     if (!n.ok()) return n.status();
     b->wall_cells = static_cast<int>(*n);
+  }
+  if (v.contains("wings")) {
+    Result<int64_t> n = Integer(v["wings"], "building.wings", 1, 16);
+    if (!n.ok()) return n.status();
+    b->wings = static_cast<int>(*n);
   }
   CARTO_RETURN_IF_ERROR(number("resolution", 0.01, 0.2, &b->resolution));
   CARTO_RETURN_IF_ERROR(number("length", 1.0, 500.0, &b->length));
@@ -189,8 +194,9 @@ Status ParseBuilding(const json& v, BuildingOptions* b, bool* has_seed) {
                                      " m corridor (building.length)");
   }
   const double around = 2 * b->margin + (b->yard > 0.0 ? 2 * b->yard : 0.0);
-  const double cells_total = static_cast<double>(cells(b->length + around)) *
-                             cells(b->corridor_width + 2 * b->max_room_depth + around);
+  const double spines = b->wings > 1 ? 2 * b->corridor_width : 0.0;  // GenerateBuilding's spines.
+  const double cells_total = static_cast<double>(cells(b->length + spines + around)) *
+                             cells(b->wings * (b->corridor_width + 2 * b->max_room_depth) + around);
   if (cells_total > 50.0e6) {
     return Bad("building", "would have " + Fmt(cells_total) +
                                " cells, more than 5e+07 (coarser resolution or smaller)");
@@ -349,7 +355,8 @@ json ScenarioToJson(const Scenario& s) {
                        {"door_inset", b.door_inset},
                        {"wall_cells", b.wall_cells},
                        {"margin", b.margin},
-                       {"yard", b.yard}};
+                       {"yard", b.yard},
+                       {"wings", b.wings}};
   }
   out["robots"] = s.robots;
   if (!s.starts.empty()) {

@@ -25,7 +25,7 @@
 
 namespace cartomatic::sim {
 
-inline constexpr int kMaxScenarioRobots = 16;
+inline constexpr int kMaxScenarioRobots = 32;  // Issue 17 §4: 20 robots and some room.
 
 // The kidnap fault (docs/simulator.md, "Faults"): robot `robot`'s body is
 // moved to `to` at simulated time `at` without the node being told.
@@ -58,7 +58,7 @@ struct Scenario {
 //                         corridor_width, min_room_depth, max_room_depth,
 //                         min_room_width, door_width, door_inset, wall_cells,
 //                         margin, yard; not with `map`. Its seed defaults to `seed`.
-//   robots       integer  1..16
+//   robots       integer  1..32
 //   starts       array    [[x, y, theta], ...] or [{"x":, "y":, "theta":}, ...]
 //   start_near   array    [x, y] or [x, y, theta] (theta: the robots' heading,
 //                         rad); not with `starts`
@@ -70,7 +70,7 @@ struct Scenario {
 //   world3d      object   the 3D world (scenario_3d.h ParseWorld3DSpec)
 //   rgbd         object   Kinect frames, rate, resolution, mounts (ParseRgbdSpec)
 // Errors are kInvalidArgument naming the key: "scenario: robots must be
-// 1..16, got 40", "scenario: unknown key 'robot'".
+// 1..32, got 40", "scenario: unknown key 'robot'".
 Result<Scenario> ParseScenario(const nlohmann::json& json);
 
 // The scenario as ParseScenario reads it back (every field explicit; the

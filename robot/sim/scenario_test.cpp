@@ -78,12 +78,14 @@ TEST(ParseScenarioTest, RoundTripsThroughJson) {
   s.seed = 123;
   s.generated.rooms = 6;
   s.generated.seed = 4;
+  s.generated.wings = 3;  // Issue 17 §4.
   s.strategy = "greedy";
   s.kidnaps = {KidnapFault{1, std::chrono::seconds(30), Pose2(3.0, 4.0, 1.0)}};
   Result<Scenario> back = ParseScenario(ScenarioToJson(s));
   ASSERT_THAT(back.status(), IsOk());
   EXPECT_EQ(ScenarioToJson(*back), ScenarioToJson(s));
   EXPECT_EQ(back->generated.seed, 4u);
+  EXPECT_EQ(back->generated.wings, 3);
   EXPECT_EQ(back->starts.size(), 2u);
   ASSERT_EQ(back->kidnaps.size(), 1u);
   EXPECT_EQ(back->kidnaps[0].robot, 1);
@@ -118,8 +120,8 @@ INSTANTIATE_TEST_SUITE_P(
     EveryKey, ParseScenarioErrorTest,
     ::testing::Values(
         BadCase{R"([1, 2])", "scenario: must be an object"},
-        BadCase{R"({"robots": 40})", "scenario: robots must be 1..16, got 40"},
-        BadCase{R"({"robots": 0})", "robots must be 1..16, got 0"},
+        BadCase{R"({"robots": 40})", "scenario: robots must be 1..32, got 40"},
+        BadCase{R"({"robots": 0})", "robots must be 1..32, got 0"},
         BadCase{R"({"robots": 2.5})", "robots must be an integer"},
         BadCase{R"({"robots": "3"})", "robots must be an integer, got a string"},
         BadCase{R"({"seed": 1})", "robots is missing"},
@@ -138,11 +140,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{R"({"robots": 1, "building": {"door_width": 3.5, "min_room_width": 4}})",
                 "building.door_width"},
         BadCase{R"({"robots": 1, "building": {"wall_cells": 0}})", "building.wall_cells"},
+        BadCase{R"({"robots": 1, "building": {"wings": 0}})", "building.wings must be 1..16"},
+        BadCase{R"({"robots": 1, "building": {"wings": 16, "length": 500}})", "more than 5e+07"},
         BadCase{R"({"robots": 1, "building": {"resolution": 0.01, "length": 500}})",
                 "cells, more than"},
         BadCase{R"({"robots": 1, "building": {"seed": -1}})", "building.seed must be"},
         BadCase{R"({"robots": 2, "starts": [[0, 0, 0]]})", "starts has 1 poses for 2 robots"},
-        BadCase{R"({"starts": []})", "starts must have 1..16 poses"},
+        BadCase{R"({"starts": []})", "starts must have 1..32 poses"},
         BadCase{R"({"starts": 3})", "starts must be an array"},
         BadCase{R"({"starts": [[0, 0]]})", "starts[0] must be [x, y, theta]"},
         BadCase{R"({"starts": [[0, "a", 0]]})", "starts[0][1] must be a number"},

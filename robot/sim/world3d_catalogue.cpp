@@ -128,10 +128,14 @@ World3DDescription DescribeGeneratedBuilding(const Building& building, const Wor
     paint_box(room, static_cast<uint8_t>(paint(rng)), false);
     // A glass front: the wall cells between the room and the corridor.
     if (unit(rng) < o.glass_fraction) {
-      const bool south = room.max().y() <= building.corridor.min().y();
+      // The room's own wing's corridor (several with BuildingOptions::wings).
+      const Box& hall = r < building.room_wing.size()
+                            ? building.corridors[static_cast<size_t>(building.room_wing[r])]
+                            : building.corridor;
+      const bool south = room.max().y() <= hall.min().y();
       const Box front = south ? Box(Eigen::Vector2d(room.min().x(), room.max().y()),
-                                    Eigen::Vector2d(room.max().x(), building.corridor.min().y()))
-                              : Box(Eigen::Vector2d(room.min().x(), building.corridor.max().y()),
+                                    Eigen::Vector2d(room.max().x(), hall.min().y()))
+                              : Box(Eigen::Vector2d(room.min().x(), hall.max().y()),
                                     Eigen::Vector2d(room.max().x(), room.min().y()));
       paint_box(front, static_cast<uint8_t>(glass), true);
     }

@@ -121,8 +121,10 @@ Result<LoadedScenario> LoadScenarioWorld(const sim::Scenario& scenario) {
     building = sim::GenerateBuilding(scenario.generated);
     out.occupancy = building->occupancy;
     out.building_start = building->start;
-    out.source = "generated building, " + std::to_string(scenario.generated.rooms) +
-                 " rooms, seed " + std::to_string(scenario.generated.seed);
+    const sim::BuildingOptions& b = scenario.generated;
+    out.source = "generated building, " + std::to_string(b.rooms * b.wings) + " rooms" +
+                 (b.wings > 1 ? " in " + std::to_string(b.wings) + " wings" : std::string()) +
+                 ", seed " + std::to_string(b.seed);
   } else {
     Result<io::LoadedMap> map = io::LoadRosMap(scenario.map_path);
     if (!map.ok()) return map.status().WithContext("scenario map");
