@@ -269,3 +269,24 @@ cartomatic_bench_test(NAME ros2_bridge_bench_smoke
 if(TEST ros2_bridge_bench_smoke)
   set_tests_properties(ros2_bridge_bench_smoke PROPERTIES RESOURCE_LOCK dds_domain_87)
 endif()
+
+# --- Scale (issue 17 §4) -------------------------------------------------------
+# scale_bench: whole lockstep missions of `cartomatic mission` (with the ground
+# station) at several robot counts: real-time factor, CPU, bandwidth per robot,
+# memory per node, the station's database size, and the plot of docs/benchmarks.md
+# "Scale" (`scale_bench --robots 1,2,5,10,20 --svg docs/scale_robots.svg`). Smoke
+# (--check): the small 6-room building, 1 and 2 robots for 40 simulated s each
+# without the station (--no-station: gcs-server is then not needed), no failure,
+# bandwidth <= 20 kB/s per robot, coverage >= 35 %, a plot of both runs. DDS
+# domain 101; one mission at a time (RESOURCE_LOCK cartomatic_mission). With the
+# station (the default) gcs-server must be built too.
+cartomatic_executable(scale_bench SOURCES scale_bench.cpp
+  DEPS cartomatic_sim cartomatic_io cartomatic_process CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_dependencies(scale_bench cartomatic cartomatic-sim minirex-node)
+cartomatic_bench_test(NAME scale_bench_smoke
+  COMMAND scale_bench --world small --robots 1,2 --time-limit 40 --domain 101
+    --out scale_bench_out --svg scale_bench_out/scale.svg --min-coverage 0.35 --no-station --check
+  TIMEOUT 180)
+if(TEST scale_bench_smoke)
+  set_tests_properties(scale_bench_smoke PROPERTIES RESOURCE_LOCK cartomatic_mission)
+endif()
