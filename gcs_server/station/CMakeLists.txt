@@ -38,6 +38,7 @@ add_unit_test(NAME gcs_station_test SOURCES ground_station_test.cpp
 # Issue 18 §2: far keyframes, robots that never come back, security alerts,
 # request latency while the map works.
 add_unit_test(NAME gcs_station_guard_test SOURCES station_guard_test.cpp
+  station_disk_full_test.cpp  # Issue 18 §7: a full disk under the store (tmpfs).
   DEPS cartomatic_gcs_station cartomatic_gcs_storage)
 add_unit_test(NAME gcs_station_adoption_test SOURCES ground_station_adoption_test.cpp
   DEPS cartomatic_gcs_station cartomatic_gcs_storage)

@@ -297,6 +297,7 @@ void GroundStation::Tick() {
         EndMission(*end, &out);
       }
     }
+    WatchStore(wall, &out);  // Issue 18 §7.
     out.fleet = FleetLocked(wall);
     fleet_changed_ = false;
   }
@@ -417,6 +418,10 @@ void GroundStation::Send(Outbox outbox) {
   if (outbox.mission_update) {
     if (Status s = store_->UpdateMission(*outbox.mission_update); !s.ok()) {
       std::fprintf(stderr, "gcs-server: %s\n", s.ToString().c_str());
+      if (s.code() == StatusCode::kUnavailable) {  // A full disk: tried again (WatchStore).
+        std::lock_guard<std::mutex> lock(mu_);
+        retry_update_ = *outbox.mission_update;
+      }
     }
     (void)store_->Flush();  // The ended mission's last rows, before anyone reads them.
   }
@@ -481,6 +486,7 @@ FleetState GroundStation::FleetLocked(Time wall) const {
     fleet.robots.push_back(std::move(robot));
   }
   fleet.dropped_samples = dropped_samples_;
+  fleet.store = store_health_;
   return fleet;
 }
 

@@ -277,6 +277,10 @@ class GroundStation {
   void MarkAbsentRobots(Time wall, Outbox* out);
   void RecordRefusedKeyframe(Live* mission, int robot, const Keyframe& keyframe, const Status& why,
                              Outbox* out);
+  // station_guard.cpp (issue 18 §7): the store's health each tick; an alert
+  // when it cannot write (a full disk), an event when it writes again, and the
+  // mission update that could not be committed meanwhile tried again.
+  void WatchStore(Time wall, Outbox* out);
   void EndMission(MissionEnd end, Outbox* out);
   // `mission` (its row created) becomes the live mission, with what the robots
   // sent while none ran; returns the mission that ended before it, to be
@@ -368,6 +372,10 @@ class GroundStation {
   static constexpr size_t kKeptObjects = 4;
   std::map<int64_t, std::shared_ptr<StationObjects>> objects_;
   uint64_t objects_outside_missions_ = 0;  // Detections no mission took.
+  // Issue 18 §7 (station_guard.cpp): the store's health as the last tick saw
+  // it, and a mission update the full store refused, to be tried again.
+  StoreHealth store_health_;
+  std::optional<MissionRow> retry_update_;
   // Issue 15 §2–4: the walls of the last few missions (own mutex).
   std::unique_ptr<StationWalls> walls_;
 };

@@ -148,6 +148,14 @@ struct StoreStats {
   uint64_t batches = 0;    // Transactions committed by the writer (0 in memory).
   uint64_t failed = 0;     // Rows the writer could not commit (logged).
   std::string last_error;  // Of the last failed batch, empty if none.
+  // Issue 18 §7: the store cannot write (a full disk, an I/O error). Its rows
+  // wait in the queue, in order, and are written when space returns; what was
+  // committed before stays readable. The reason names no file ("database or
+  // disk is full", "disk I/O error").
+  bool write_blocked = false;
+  std::string write_blocked_reason;
+  uint64_t waiting = 0;       // Rows appended, not yet committed nor failed.
+  uint64_t write_errors = 0;  // Batches that could not be written (each retried).
 };
 
 // Thread-safety: safe for concurrent use (the DDS thread appends, the HTTP

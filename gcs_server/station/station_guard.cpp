@@ -1,12 +1,26 @@
-// The station protecting itself (issue 18 §2): security events of the HTTP
-// layer as alerts, robots of a resumed mission that never come back, and the
-// alerts of keyframes the map refused.
+// The station protecting itself (issue 18 §2, §7): security events of the
+// HTTP layer as alerts, robots of a resumed mission that never come back, the
+// alerts of keyframes the map refused, and a store that cannot write (a full
+// disk under the data folder).
 #include <algorithm>
 #include <cstdio>
 
 #include "gcs_server/station/ground_station.h"
 
 namespace cartomatic::gcs {
+namespace {
+
+EventRow MakeStoreEvent(int64_t mission, const char* severity, std::string message) {
+  EventRow row;
+  row.mission = mission;
+  row.kind = "alert";  // Shown with the fleet's alerts.
+  row.severity = severity;
+  row.who = "system";
+  row.message = std::move(message);
+  return row;
+}
+
+}  // namespace
 
 void GroundStation::MarkAbsentRobots(Time wall, Outbox* out) {
   if (!resumed_at_) return;
@@ -55,6 +69,42 @@ void GroundStation::RecordSecurityEvent(const std::string& message) {
     RecordEvent(std::move(row), &out);
   }
   Send(std::move(out));
+}
+
+// Issue 18 §7. The SQLite store keeps a batch it could not write (a full
+// disk, an I/O error) in its queue and retries it (SqliteStoreOptions::
+// retry_interval); here the station tells the operator, once per episode, and
+// says when it writes again. The alert itself is queued like every row: it
+// reaches the dashboard at once and the database when space returns.
+void GroundStation::WatchStore(Time wall, Outbox* out) {
+  const StoreStats stats = store_->stats();
+  StoreHealth& h = store_health_;
+  h.waiting = stats.waiting;
+  h.failed = stats.failed;
+  const int64_t mission = live_mission_ ? live_mission_->info.id : 0;
+  if (stats.write_blocked && h.writable) {
+    h.writable = false;
+    h.reason = stats.write_blocked_reason;
+    h.blocked_since = wall;
+    RecordEvent(MakeStoreEvent(mission, "error",
+                               "store: the mission database cannot be written (" + h.reason +
+                                   "): " + std::to_string(h.waiting) +
+                                   " row(s) kept in memory and retried; nothing committed is lost"),
+                out);
+  } else if (!stats.write_blocked && !h.writable) {
+    char message[160];
+    std::snprintf(message, sizeof message,
+                  "store: the mission database is written again after %.1f s (%s)",
+                  ToSeconds(wall - h.blocked_since.value_or(wall)), h.reason.c_str());
+    h.writable = true;
+    h.reason.clear();
+    h.blocked_since.reset();
+    RecordEvent(MakeStoreEvent(mission, "info", message), out);
+  }
+  if (h.writable && retry_update_ && !out->mission_update) {
+    out->mission_update = std::move(retry_update_);
+    retry_update_.reset();
+  }
 }
 
 }  // namespace cartomatic::gcs

@@ -103,12 +103,23 @@ struct FleetRobot {
 };
 
 // The fleet as it is now (docs/api.md "fleet").
+// Issue 18 §7: whether the mission store can write (a full disk under it),
+// in every fleet state (the dashboard's banner, docs/api.md "fleet").
+struct StoreHealth {
+  bool writable = true;
+  std::string reason;                 // Why not, naming no file: "database or disk is full".
+  uint64_t waiting = 0;               // Rows kept in memory until space returns.
+  uint64_t failed = 0;                // Rows never stored (the write queue full, refused rows).
+  std::optional<Time> blocked_since;  // Station clock; none while writable.
+};
+
 struct FleetState {
   Time t{};                            // Mission clock: the newest stamp the station has seen.
   Time wall{};                         // Station clock.
   std::optional<MissionInfo> mission;  // The live mission, if any.
   std::vector<FleetRobot> robots;      // By id.
   uint64_t dropped_samples = 0;        // Malformed DDS samples refused by the bridge.
+  StoreHealth store;                   // Issue 18 §7.
 };
 
 // Map tiles travel in batches of at most this many (one binary frame each,

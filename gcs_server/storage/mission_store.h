@@ -24,6 +24,11 @@ struct SqliteStoreOptions {
   // The batch being committed is not counted, so up to twice this is in memory.
   size_t max_queue_rows = 200000;
   int read_connections = 2;  // Read-only connections shared by readers.
+  // Issue 18 §7 (a full disk): a batch that SQLite could not write for want of
+  // space or an I/O error is kept in the queue (its rows not lost, not counted
+  // as failed) and tried again this often; StoreStats::write_blocked says so
+  // meanwhile. Mission ops in such a batch fail with kUnavailable.
+  std::chrono::milliseconds retry_interval{1000};
 };
 
 // In memory; never drops a row. Same semantics as the SQLite store (rows are

@@ -121,7 +121,13 @@ Status SqliteWriter::Flush() {
   if (processed_ < ticket) {
     flush_until_ = std::max(flush_until_, ticket);
     writer_cv_.notify_one();
-    done_cv_.wait(lock, [&] { return processed_ >= ticket; });
+    // A blocked store (full disk) answers at once: its rows wait for space.
+    done_cv_.wait(lock, [&] { return processed_ >= ticket || blocked_; });
+    if (processed_ < ticket) {
+      return UnavailableError(path_ + ": the store cannot write (" + stats_.write_blocked_reason +
+                              "): " + std::to_string(queued_rows_) +
+                              " row(s) wait for space and are retried");
+    }
   }
   if (stats_.failed == failed_reported_) return Status::Ok();
   const uint64_t failed = stats_.failed - failed_reported_;
@@ -132,7 +138,10 @@ Status SqliteWriter::Flush() {
 }
 StoreStats SqliteWriter::stats() const {
   std::lock_guard lock(mu_);
-  return stats_;
+  StoreStats s = stats_;
+  s.write_blocked = blocked_;
+  s.waiting = s.queued - s.committed - s.failed;
+  return s;
 }
 
 // --- Appending (any thread) ---
@@ -191,9 +200,9 @@ Result<int64_t> SqliteWriter::RunMissionOp(bool create, const MissionRow& row) {
   if (stopping_) return UnavailableError(path_ + ": the store is closing");
   PushLocked(&op);
   ++queued_ops_;
-  const uint64_t ticket = enqueued_;
   writer_cv_.notify_one();
-  done_cv_.wait(lock, [&] { return processed_ >= ticket; });
+  // Not processed_: the rows before it may be kept back (a full disk).
+  done_cv_.wait(lock, [&] { return op.done; });
   return std::move(*op.result);
 }
 
@@ -205,31 +214,55 @@ void SqliteWriter::WriterMain() noexcept {
   for (;;) {
     writer_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
     if (queue_.empty()) return;  // Stopping, and everything is committed.
-    // The oldest queued row waits at most one batch window.
-    writer_cv_.wait_until(lock, oldest_queued_at_ + options_.batch_window, [&] {
-      return stopping_ || queued_ops_ > 0 || flush_until_ > processed_ ||
-             queued_rows_ >= options_.max_batch_rows;
-    });
+    if (blocked_) {
+      // Full disk: the next try after retry_interval (a mission op, or the
+      // stop's last try, at once).
+      writer_cv_.wait_until(lock, retry_at_, [&] { return stopping_ || queued_ops_ > 0; });
+    } else {
+      // The oldest queued row waits at most one batch window.
+      writer_cv_.wait_until(lock, oldest_queued_at_ + options_.batch_window, [&] {
+        return stopping_ || queued_ops_ > 0 || flush_until_ > processed_ ||
+               queued_rows_ >= options_.max_batch_rows;
+      });
+    }
+    const bool may_retain = !stopping_;
     std::deque<QueueItem> batch;
     batch.swap(queue_);
     queued_rows_ = 0;
     queued_ops_ = 0;
+    const size_t taken = batch.size();
+    std::vector<MissionOp*> ops;  // Each is answered below, whatever happens.
+    for (QueueItem& item : batch) {
+      if (auto* op = std::get_if<MissionOp*>(&item)) ops.push_back(*op);
+    }
     lock.unlock();
 
-    BatchOutcome outcome = CommitBatchNoThrow(batch);
-    const size_t items = batch.size();
-    batch.clear();  // Frees the rows before taking the lock back.
-    if (!outcome.last_error.ok()) LogFailure(outcome);
+    BatchOutcome outcome = CommitBatchNoThrow(batch, may_retain);
+    size_t items = taken;
+    if (outcome.retained) {
+      items = taken - batch.size();  // The ops, answered; the rows go back.
+    } else {
+      batch.clear();  // Frees the rows before taking the lock back.
+    }
+    if (!outcome.last_error.ok() && !outcome.retained) LogFailure(outcome);
 
     lock.lock();
+    if (outcome.retained) {
+      RequeueLocked(batch, outcome.last_error);
+    } else if (blocked_ && outcome.transaction_committed) {
+      blocked_ = false;
+      std::fprintf(stderr, "gcs-store: %s: writing again (%llu batch(es) retried)\n", path_.c_str(),
+                   static_cast<unsigned long long>(stats_.write_errors));
+    }
     stats_.committed += outcome.committed;
     stats_.failed += outcome.failed;
     if (outcome.transaction_committed) ++stats_.batches;
-    if (!outcome.last_error.ok()) {
+    if (!outcome.last_error.ok() && !outcome.retained) {
       stats_.last_error = outcome.last_error.message();
       last_error_code_ = outcome.last_error.code();
     }
     processed_ += items;
+    for (MissionOp* op : ops) op->done = true;
     done_cv_.notify_all();
   }
 }
@@ -248,9 +281,59 @@ void SqliteWriter::LogFailure(const BatchOutcome& outcome) {
   unlogged_failures_ = 0;
 }
 
-BatchOutcome SqliteWriter::CommitBatchNoThrow(std::deque<QueueItem>& batch) noexcept {
+void SqliteWriter::RequeueLocked(std::deque<QueueItem>& batch, const Status& error) {
+  const std::string& message = error.message();
+  const char* reason = "cannot write";
+  for (int rc : {SQLITE_FULL, SQLITE_IOERR, SQLITE_READONLY, SQLITE_BUSY, SQLITE_CANTOPEN}) {
+    if (message.find(sqlite3_errstr(rc)) != std::string::npos) {
+      reason = sqlite3_errstr(rc);
+      break;
+    }
+  }
+  if (!blocked_) {
+    std::fprintf(stderr,
+                 "gcs-store: %s: cannot write (%s): %zu row(s) kept and retried every %lld ms\n",
+                 path_.c_str(), reason, batch.size(),
+                 static_cast<long long>(options_.retry_interval.count()));
+  }
+  blocked_ = true;
+  stats_.write_blocked_reason = reason;
+  ++stats_.write_errors;
+  retry_at_ = Clock::now() + options_.retry_interval;
+  // In order: the retained rows before those appended meanwhile.
+  queued_rows_ += batch.size();
+  while (!batch.empty()) {
+    queue_.push_front(std::move(batch.back()));
+    batch.pop_back();
+  }
+  oldest_queued_at_ = Clock::now();
+}
+
+BatchOutcome SqliteWriter::RetainOrFailBatch(std::deque<QueueItem>& batch, const Status& error,
+                                             bool may_retain) noexcept {
+  if (!may_retain) return FailBatch(batch, error);
+  if (!sqlite3_get_autocommit(write_db_->get())) {
+    (void)write_db_->Exec("ROLLBACK", "roll back the batch that could not be written");
+  }
+  BatchOutcome outcome;
+  outcome.retained = true;
+  outcome.last_error = error;
+  std::deque<QueueItem> rows;
+  for (QueueItem& item : batch) {
+    if (auto* op = std::get_if<MissionOp*>(&item)) {
+      (*op)->result = error;
+    } else {
+      rows.push_back(std::move(item));
+    }
+  }
+  batch.swap(rows);
+  return outcome;
+}
+
+BatchOutcome SqliteWriter::CommitBatchNoThrow(std::deque<QueueItem>& batch,
+                                              bool may_retain) noexcept {
   try {
-    return CommitBatch(batch);
+    return CommitBatch(batch, may_retain);
   } catch (const std::exception& e) {
     return FailBatch(batch, InternalError(path_ + ": writer: " + e.what()));
   } catch (...) {
@@ -278,13 +361,20 @@ BatchOutcome SqliteWriter::FailBatch(std::deque<QueueItem>& batch, const Status&
 // One transaction for the whole batch, items in queue order. A row that
 // fails (a mission that does not exist) is counted and the others are kept:
 // SQLite undoes only the failing statement.
-BatchOutcome SqliteWriter::CommitBatch(std::deque<QueueItem>& batch) {
+// Issue 18 §7: a storage error (kUnavailable: a full disk, an I/O error, a
+// busy or read-only file) on BEGIN, on any row or on COMMIT keeps the whole
+// batch for the next try instead of losing it.
+BatchOutcome SqliteWriter::CommitBatch(std::deque<QueueItem>& batch, bool may_retain) {
   Status begin = write_db_->Exec("BEGIN IMMEDIATE", "begin batch");
-  if (!begin.ok()) return FailBatch(batch, begin);
+  if (!begin.ok()) return RetainOrFailBatch(batch, begin, may_retain);
   BatchOutcome outcome;
   for (QueueItem& item : batch) {
     if (auto* op = std::get_if<MissionOp*>(&item)) {
       (*op)->result = ApplyMissionOp(**op);
+      if (!(*op)->result->ok() && (*op)->result->status().code() == StatusCode::kUnavailable) {
+        const Status error = (*op)->result->status();
+        return RetainOrFailBatch(batch, error, may_retain);
+      }
     } else {
       Status s = std::visit(
           [&](auto& row) -> Status {
@@ -297,6 +387,8 @@ BatchOutcome SqliteWriter::CommitBatch(std::deque<QueueItem>& batch) {
           item);
       if (s.ok()) {
         ++outcome.committed;
+      } else if (s.code() == StatusCode::kUnavailable) {
+        return RetainOrFailBatch(batch, s, may_retain);
       } else {
         ++outcome.failed;
         outcome.last_error = s;
@@ -311,7 +403,7 @@ BatchOutcome SqliteWriter::CommitBatch(std::deque<QueueItem>& batch) {
     }
   }
   Status commit = write_db_->Exec("COMMIT", "commit batch");
-  if (!commit.ok()) return FailBatch(batch, commit);
+  if (!commit.ok()) return RetainOrFailBatch(batch, commit, may_retain);
   outcome.transaction_committed = true;
   return outcome;
 }

@@ -39,6 +39,7 @@ struct MissionOp {
   bool create = true;
   MissionRow row;
   std::optional<Result<int64_t>> result;  // Set by the writer thread.
+  bool done = false;                      // Answered (guarded by the writer's mu_).
 };
 
 // Tiles are boxed: 4 KB of cells inline would make every queue entry that big.
@@ -68,6 +69,10 @@ struct BatchOutcome {
   uint64_t committed = 0;
   uint64_t failed = 0;
   bool transaction_committed = false;
+  // Issue 18 §7: SQLite could not write (full disk, I/O error): the batch was
+  // rolled back and its rows (the ops answered and removed) stay in `batch`
+  // to be queued again.
+  bool retained = false;
   Status last_error;  // Of the last failed row, or of the batch.
 };
 
@@ -109,9 +114,17 @@ class SqliteWriter {
   // --- The writer thread ---
   void WriterMain() noexcept;
   void LogFailure(const BatchOutcome& outcome);
-  BatchOutcome CommitBatchNoThrow(std::deque<QueueItem>& batch) noexcept;
+  BatchOutcome CommitBatchNoThrow(std::deque<QueueItem>& batch, bool may_retain) noexcept;
   BatchOutcome FailBatch(std::deque<QueueItem>& batch, const Status& error) noexcept;
-  BatchOutcome CommitBatch(std::deque<QueueItem>& batch);
+  // A storage error (kUnavailable: full disk, I/O): rolls back, answers and
+  // removes the ops, keeps the rows in `batch` (or fails them all when the
+  // writer is stopping: `may_retain` false).
+  BatchOutcome RetainOrFailBatch(std::deque<QueueItem>& batch, const Status& error,
+                                 bool may_retain) noexcept;
+  // Puts a retained batch back at the queue's front and marks the store blocked.
+  // REQUIRES mu_ held.
+  void RequeueLocked(std::deque<QueueItem>& batch, const Status& error);
+  BatchOutcome CommitBatch(std::deque<QueueItem>& batch, bool may_retain);
   Result<int64_t> ApplyMissionOp(const MissionOp& op);
   Result<int64_t> WriteMission(const MissionOp& op);
   Status WriteRow(const KeyframeRow& k);
@@ -148,6 +161,9 @@ class SqliteWriter {
   StoreStats stats_;
   uint64_t failed_reported_ = 0;  // stats_.failed already returned by a Flush.
   StatusCode last_error_code_ = StatusCode::kOk;
+  // Issue 18 §7: the last batch could not be written; retried at retry_at_.
+  bool blocked_ = false;
+  Clock::time_point retry_at_;
 
   std::thread writer_;  // Last: starts once every member above exists.
 };

@@ -236,8 +236,14 @@ struct FourLanesEnd {
 
 }  // namespace
 
+// clang (the fuzz build, deploy/fuzz.sh) has no GCC target pragma: the same
+// through its attribute pragma.
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
 #pragma GCC push_options
 #pragma GCC target("avx2")
+#endif
 namespace {
 
 // Lambdas do not inherit the target pragma in GCC 12, hence these helpers.
@@ -411,7 +417,11 @@ void TraceEightLanes(const FourLanes in[2], const uint8_t* clearance, int stride
 }
 
 }  // namespace
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 
 void RayCaster::TraceEight(const RayStart& start, const Beam* beams, double max_range,
                            float* ranges) const {
