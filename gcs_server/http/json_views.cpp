@@ -157,6 +157,16 @@ json EventJson(const EventRow& e) {
               {"message", e.message}};
 }
 
+// Issue 18 §7: the store's health (a full disk), docs/api.md "fleet".
+json StoreJson(const StoreHealth& store) {
+  return json{{"writable", store.writable},
+              {"reason", store.reason},
+              {"waiting_rows", store.waiting},
+              {"failed_rows", store.failed},
+              {"blocked_since_ms",
+               store.blocked_since ? json(UnixMillis(*store.blocked_since)) : json(nullptr)}};
+}
+
 json FleetJson(const FleetState& fleet) {
   json robots = json::array();
   for (const FleetRobot& robot : fleet.robots) robots.push_back(RobotJson(robot));
@@ -164,7 +174,8 @@ json FleetJson(const FleetState& fleet) {
               {"wall_ms", UnixMillis(fleet.wall)},
               {"mission", fleet.mission ? MissionJson(*fleet.mission) : json(nullptr)},
               {"robots", robots},
-              {"dropped_samples", fleet.dropped_samples}};
+              {"dropped_samples", fleet.dropped_samples},
+              {"store", StoreJson(fleet.store)}};
 }
 
 std::string FleetMessage(const FleetState& fleet) {

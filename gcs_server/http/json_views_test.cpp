@@ -170,12 +170,15 @@ FleetState OneRobotFleet() {
 TEST(JsonViewsTest, FleetIsTheApiFleet) {
   FleetState fleet = OneRobotFleet();
   json j = FleetJson(fleet);
-  EXPECT_EQ(Keys(j),
-            (std::set<std::string>{"t", "wall_ms", "mission", "robots", "dropped_samples"}));
+  EXPECT_EQ(Keys(j), (std::set<std::string>{"t", "wall_ms", "mission", "robots", "dropped_samples",
+                                            "store"}));
   EXPECT_EQ(j["t"], 96.4);
   EXPECT_EQ(j["wall_ms"], 1797000012345);
   EXPECT_TRUE(j["mission"].is_null());
   EXPECT_EQ(j["dropped_samples"], 4);
+  // Issue 18 §7: the store's health (a full disk) for the dashboard's banner.
+  EXPECT_EQ(j["store"], json::parse(R"({"writable": true, "reason": "", "waiting_rows": 0,
+                                       "failed_rows": 0, "blocked_since_ms": null})"));
   ASSERT_EQ(j["robots"].size(), 1u);
   const json& r = j["robots"][0];
   EXPECT_EQ(Keys(r), (std::set<std::string>{"id", "x", "y", "theta", "v", "w", "battery", "mode",

@@ -18,6 +18,7 @@ import { TileStore } from './tile_store';
 import { TrailStore } from './trails';
 import type { Fleet, Mission, Point, ServerMessage, TileFrame } from './types';
 import { View3d, type View3dState } from './view3d';
+import { StoreBanner } from './store_banner'; // Issue 18 §7.
 
 /** Read-only counters for the end-to-end test (tests/), updated live. */
 interface DebugHook {
@@ -239,8 +240,10 @@ async function main(): Promise<void> {
     redrawLive();
   }
 
+  const storeBanner = new StoreBanner(byId('store-state')); // Issue 18 §7.
   function onFleet(f: Fleet): void {
     ++fleetFrames;
+    storeBanner.update(f.store);
     if (f.mission) onMission(f.mission, false);
     fleet.update(f.robots);
     controls.setLiveRobots(fleet.liveCount);

@@ -95,6 +95,16 @@ export interface Fleet {
   wall_ms: number;
   mission: Mission | null;
   robots: RobotState[];
+  store?: StoreHealth; // Issue 18 §7.
+}
+
+/** Issue 18 §7: whether the station's mission database can be written (docs/api.md "fleet"). */
+export interface StoreHealth {
+  writable: boolean;
+  reason: string;
+  waiting_rows: number;
+  failed_rows: number;
+  blocked_since_ms: number | null;
 }
 
 export type EventKind = 'command' | 'mission' | 'robot' | 'alert';
