@@ -114,6 +114,19 @@ cartomatic_executable(gcs_store_bench SOURCES gcs_store_bench.cpp
   DEPS cartomatic_gcs_storage CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 cartomatic_bench_test(NAME gcs_store_bench_smoke COMMAND gcs_store_bench --keyframes 500)
 
+# Issue 18 §7, soak: repeated missions through one station (the real
+# GroundStation, SQLite store and REST handler, in process, on a manual clock)
+# for simulated hours; fails if open fds grow, RSS grows beyond
+# --rss-mb-per-hour after the first hour, the database beyond --db-mb-per-hour
+# or super-linearly, or an hour's request p99 exceeds --p99-ms. Smoke: 0.2
+# simulated hours of 2-minute missions (6); the long run (4 h) is on demand
+# (figures: docs/benchmarks.md "Soak and a full disk").
+cartomatic_executable(gcs_soak_bench SOURCES gcs_soak_bench.cpp
+  DEPS cartomatic_gcs_station_backend cartomatic_gcs_storage CLI11::CLI11
+       nlohmann_json::nlohmann_json)
+cartomatic_bench_test(NAME gcs_soak_bench_smoke
+  COMMAND gcs_soak_bench --hours 0.2 --mission-minutes 2 TIMEOUT 120)
+
 # Live fan-out latency of /api/v1/live over the fake backend (gcs_server/http/testing):
 # `gcs_live_bench --clients 1,10,50 --messages 200 [--json]`. Smoke: every client
 # receives every one of 20 messages, once and in order (--check). At 10 Hz a
