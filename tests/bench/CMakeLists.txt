@@ -303,6 +303,8 @@ if(BUILD_TESTING)
     COMMAND objects_mission_bench --mission-seconds 30 --domain 78 --check
       --out ${CMAKE_CURRENT_BINARY_DIR}/objects_mission_bench_smoke TIMEOUT 600)
   set_tests_properties(objects_mission_bench_smoke PROPERTIES RESOURCE_LOCK cartomatic_mission)
+endif()
+
 # --- Scale (issue 17 §4) -------------------------------------------------------
 # scale_bench: whole lockstep missions of `cartomatic mission` (with the ground
 # station) at several robot counts: real-time factor, CPU, bandwidth per robot,
