@@ -89,7 +89,9 @@ if(BUILD_TESTING)
     "dds_loss10:TenPercentPacketLossStillCoversTheBuilding:82"
     "radio_cut:RobotCutOffForAMinuteComesBackWithEveryKeyframe:82"
     "gcs_crash:CrashedStationIsRestartedAndTheMissionGoesOn:80"
-    "rgbd_surfaces:RgbdMissionMapsPointsOnTheTrueSurfaces:73")
+    "rgbd_surfaces:RgbdMissionMapsPointsOnTheTrueSurfaces:73"
+    # Issue 17 §3 (helper ddspath): two lockstep runs, the same outcome.
+    "reproducible:LockstepMissionIsReproducible:88")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)

@@ -815,4 +815,71 @@ TEST(MissionTest, RgbdMissionMapsPointsOnTheTrueSurfaces) {
   ExpectNoOrphans(run.summary);
 }
 
+// --- Issue 17 §3 (helper ddspath): reproducible lockstep missions, domain 88. ---
+
+// The summary without what depends on the wall clock or the process: wall
+// times, CPU, memory, pids, the DDS domain and the output folder's paths.
+json WithoutWallClock(const json& j, const std::string& out) {
+  if (j.is_string()) {
+    std::string s = j.get<std::string>();
+    for (size_t at = s.find(out); at != std::string::npos; at = s.find(out))
+      s.replace(at, out.size(), "OUT");
+    return s;
+  }
+  if (j.is_array()) {
+    json a = json::array();
+    for (const json& e : j) a.push_back(WithoutWallClock(e, out));
+    return a;
+  }
+  if (!j.is_object()) return j;
+  json o = json::object();
+  for (const auto& [key, value] : j.items()) {
+    if (key.find("wall") != std::string::npos || key == "cpu_seconds" || key == "peak_memory_mb" ||
+        key == "processes" || key == "real_time_factor" || key == "dds_domain" || key == "pid") {
+      continue;
+    }
+    o[key] = WithoutWallClock(value, out);
+  }
+  return o;
+}
+
+std::string FileBytes(const std::string& path) {
+  Result<std::string> text = io::ReadFileToString(path);
+  EXPECT_TRUE(text.ok()) << path;
+  return text.ok() ? *text : std::string();
+}
+
+// The same seed twice: the same summary.json (wall-clock fields aside) and
+// byte-identical maps. A short mission (the time limit sends the robots home
+// early), so that both runs fit in well under a minute.
+TEST(MissionTest, LockstepMissionIsReproducible) {
+  const std::string first = OutDir("reproducible_1");
+  const std::string second = OutDir("reproducible_2");
+  const std::string scenario = WriteScenario(first, 24.0);
+  const MissionRun a = RunMission({"--scenario", scenario, "--headless"}, first, Domain(88),
+                                  std::chrono::seconds(240));
+  const MissionRun b = RunMission({"--scenario", scenario, "--headless"}, second, Domain(88),
+                                  std::chrono::seconds(240));
+  ASSERT_TRUE(a.exit.has_value() && b.exit.has_value());
+  ASSERT_TRUE(a.exit->clean()) << a.exit->ToString() << "\n" << a.log;
+  ASSERT_TRUE(b.exit->clean()) << b.exit->ToString() << "\n" << b.log;
+  ASSERT_TRUE(a.summary.is_object() && b.summary.is_object()) << a.log << b.log;
+  EXPECT_EQ(a.summary["outcome"], "all_finished") << a.summary.dump(2);
+  EXPECT_GT(a.summary["coverage"].get<double>(), 0.2) << a.summary.dump(2);
+  const json sa = WithoutWallClock(a.summary, first);
+  const json sb = WithoutWallClock(b.summary, second);
+  EXPECT_EQ(sa, sb) << "differences (RFC 6902): " << json::diff(sa, sb).dump(2);
+  EXPECT_TRUE(FileBytes(first + "/merged_map.pgm") == FileBytes(second + "/merged_map.pgm"))
+      << "merged_map.pgm differs";
+  for (int r = 0; r < 3; ++r) {
+    const std::string map = "/robot_" + std::to_string(r) + "/map.pgm";
+    EXPECT_TRUE(FileBytes(first + map) == FileBytes(second + map)) << map << " differs";
+    const std::string trajectory = "/robot_" + std::to_string(r) + "/trajectory.txt";
+    EXPECT_TRUE(FileBytes(first + trajectory) == FileBytes(second + trajectory))
+        << trajectory << " differs";
+  }
+  ExpectNoOrphans(a.summary);
+  ExpectNoOrphans(b.summary);
+}
+
 }  // namespace cartomatic

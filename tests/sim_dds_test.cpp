@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -77,13 +78,9 @@ class FakeFleet {
     participant_.emplace(Must(dds::Participant::Create(domain)));
     const dds::Participant& p = *participant_;
     clock_topic_.emplace(Must(dds::Topic<cartomatic_msgs_SimClock>::Create(p)));
-    scan_topic_.emplace(Must(dds::Topic<cartomatic_msgs_LaserScan>::Create(p)));
-    odom_topic_.emplace(Must(dds::Topic<cartomatic_msgs_TrackOdometry>::Create(p)));
     truth_topic_.emplace(Must(dds::Topic<cartomatic_msgs_GroundTruthPose>::Create(p)));
     command_topic_.emplace(Must(dds::Topic<cartomatic_msgs_TrackCommand>::Create(p)));
     clock_reader_.emplace(Must(dds::Reader<cartomatic_msgs_SimClock>::Create(p, *clock_topic_)));
-    scan_reader_.emplace(Must(dds::Reader<cartomatic_msgs_LaserScan>::Create(p, *scan_topic_)));
-    odom_reader_.emplace(Must(dds::Reader<cartomatic_msgs_TrackOdometry>::Create(p, *odom_topic_)));
     truth_reader_.emplace(
         Must(dds::Reader<cartomatic_msgs_GroundTruthPose>::Create(p, *truth_topic_)));
     command_writer_.emplace(
@@ -96,19 +93,30 @@ class FakeFleet {
                                   if (on_clock) on_clock(c);
                                 })
                     .ok());
-    EXPECT_TRUE(loop_
-                    ->Subscribe(&*scan_reader_,
-                                [this](const dds::RobotSample<LaserScan>& s) {
-                                  ++scans[s.robot_id];
-                                  EXPECT_EQ(s.data.ranges.size(), 1081u);
-                                })
-                    .ok());
-    EXPECT_TRUE(loop_
-                    ->Subscribe(&*odom_reader_,
-                                [this](const dds::RobotSample<TrackOdometry>& o) {
-                                  ++odometry[o.robot_id];
-                                })
-                    .ok());
+    // Issue 17 §1: the sensors are one topic per robot (shared/dds/topic_names.h).
+    for (int r = 0; r < kRobots; ++r) {
+      scan_topic_[r].emplace(Must(dds::Topic<cartomatic_msgs_LaserScan>::Create(p, {}, r)));
+      odom_topic_[r].emplace(Must(dds::Topic<cartomatic_msgs_TrackOdometry>::Create(p, {}, r)));
+      scan_reader_[r].emplace(
+          Must(dds::Reader<cartomatic_msgs_LaserScan>::Create(p, *scan_topic_[r])));
+      odom_reader_[r].emplace(
+          Must(dds::Reader<cartomatic_msgs_TrackOdometry>::Create(p, *odom_topic_[r])));
+      EXPECT_TRUE(loop_
+                      ->Subscribe(&*scan_reader_[r],
+                                  [this, r](const dds::RobotSample<LaserScan>& s) {
+                                    EXPECT_EQ(s.robot_id, r) << "on robot " << r << "'s topic";
+                                    ++scans[s.robot_id];
+                                    EXPECT_EQ(s.data.ranges.size(), 1081u);
+                                  })
+                      .ok());
+      EXPECT_TRUE(loop_
+                      ->Subscribe(&*odom_reader_[r],
+                                  [this, r](const dds::RobotSample<TrackOdometry>& o) {
+                                    EXPECT_EQ(o.robot_id, r) << "on robot " << r << "'s topic";
+                                    ++odometry[o.robot_id];
+                                  })
+                      .ok());
+    }
     EXPECT_TRUE(loop_
                     ->Subscribe(&*truth_reader_,
                                 [this](const dds::RobotSample<dds::StampedPose>& t) {
@@ -161,13 +169,14 @@ class FakeFleet {
 
   std::optional<dds::Participant> participant_;
   std::optional<dds::Topic<cartomatic_msgs_SimClock>> clock_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_LaserScan>> scan_topic_;
-  std::optional<dds::Topic<cartomatic_msgs_TrackOdometry>> odom_topic_;
+  static constexpr int kRobots = 2;  // kScenario's.
+  std::array<std::optional<dds::Topic<cartomatic_msgs_LaserScan>>, kRobots> scan_topic_;
+  std::array<std::optional<dds::Topic<cartomatic_msgs_TrackOdometry>>, kRobots> odom_topic_;
   std::optional<dds::Topic<cartomatic_msgs_GroundTruthPose>> truth_topic_;
   std::optional<dds::Topic<cartomatic_msgs_TrackCommand>> command_topic_;
   std::optional<dds::Reader<cartomatic_msgs_SimClock>> clock_reader_;
-  std::optional<dds::Reader<cartomatic_msgs_LaserScan>> scan_reader_;
-  std::optional<dds::Reader<cartomatic_msgs_TrackOdometry>> odom_reader_;
+  std::array<std::optional<dds::Reader<cartomatic_msgs_LaserScan>>, kRobots> scan_reader_;
+  std::array<std::optional<dds::Reader<cartomatic_msgs_TrackOdometry>>, kRobots> odom_reader_;
   std::optional<dds::Reader<cartomatic_msgs_GroundTruthPose>> truth_reader_;
   std::optional<dds::Writer<cartomatic_msgs_TrackCommand>> command_writer_;
   std::unique_ptr<dds::DdsLoop> loop_;

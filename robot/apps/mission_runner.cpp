@@ -195,6 +195,8 @@ Status Mission::Prepare() {
   mission::MissionSupervisorOptions s;
   s.monitor.robots = robots_;
   s.monitor.coverage_period = options_.coverage_period;
+  // Issue 17 §3: coverage counts tiles at their stamps, not at their arrival.
+  s.monitor.tile_delay = std::chrono::milliseconds(500);
   s.monitor.time_limit = world_.scenario.time_limit;
   s.strategy = world_.scenario.strategy;
   s.via_station = options_.gcs && !options_.station_late;

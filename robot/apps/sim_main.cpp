@@ -204,6 +204,7 @@ struct RunFlags {
   double lockstep_timeout = 2.0;  // Wall seconds.
   std::optional<int> wait_robots;
   double attach_timeout = 60.0;  // Wall seconds.
+  bool mission_holds = false;    // Issue 17 §3.
 };
 
 // A bad scenario, map or flag: the message and exit code 2.
@@ -248,6 +249,7 @@ int Run(const RunFlags& flags) {
   options.attach_timeout =
       std::chrono::milliseconds(static_cast<int64_t>(flags.attach_timeout * 1000.0));
   options.wait_robots = flags.wait_robots.value_or(-1);
+  options.mission_holds = flags.mission_holds;
   Result<std::unique_ptr<sim_dds::SimDdsRunner>> runner =
       sim_dds::SimDdsRunner::Create(std::move(world).value(), options, &shutdown);
   if (!runner.ok()) {
@@ -322,6 +324,12 @@ int main(int argc, char** argv) {
                   "Wall seconds to wait for them before running with whoever is attached")
       ->check(CLI::Range(0.0, 86400.0))
       ->capture_default_str();
+
+  // Issue 17 §3: reproducible lockstep missions (cartomatic mission passes it).
+  run->add_flag("--mission-holds", run_flags.mission_holds,
+                "Lockstep: also hold at t = 0 until the mission's start command (within "
+                "--attach-timeout), and hold 0.5 s after every robot reported a final mode, so "
+                "a mission starts and ends at the same simulated times on every run");
 
   try {
     app.parse(argc, argv);

@@ -50,11 +50,33 @@ MissionMonitor::~MissionMonitor() = default;
 
 void MissionMonitor::OnClock(Time now) {
   if (now > now_) now_ = now;
-  if (start_ && now_ >= next_coverage_) {
+  if (start_ && now_ >= next_coverage_ + options_.tile_delay) {
+    // Issue 17 §3: the sample at next_coverage_, of the tiles stamped by then.
+    (void)ApplyHeldTiles(next_coverage_);  // A refused tile was refused on arrival too.
+    sample_at_ = next_coverage_;
     SampleCoverage();
+    sample_at_.reset();
     // Catch up without piling samples after a long gap.
-    while (next_coverage_ <= now_) next_coverage_ += options_.coverage_period;
+    while (next_coverage_ + options_.tile_delay <= now_) {
+      next_coverage_ += options_.coverage_period;
+    }
   }
+}
+
+Status MissionMonitor::ApplyHeldTiles(std::optional<Time> until) {
+  Status first;
+  std::vector<std::pair<int, MapTile>> later;
+  for (auto& [robot, tile] : held_tiles_) {
+    if (until && tile.stamp > *until) {
+      later.emplace_back(robot, std::move(tile));
+      continue;
+    }
+    if (!fleet_map_) fleet_map_ = std::make_unique<node::FleetMap>(-1, tile.resolution);
+    if (Status s = fleet_map_->Update(robot, tile); !s.ok() && first.ok()) first = s;
+    tiles_changed_ = true;
+  }
+  held_tiles_ = std::move(later);
+  return first;
 }
 
 Status MissionMonitor::OnRobotReport(const RobotReport& report) {
@@ -98,6 +120,10 @@ Status MissionMonitor::OnMapTile(int robot, const MapTile& tile) {
     return InvalidArgumentError("MapTile of unknown robot " + std::to_string(robot));
   }
   if (tile.level != options_.tile_level) return Status::Ok();
+  if (tile.stamp != Time() && start_) {  // Issue 17 §3: counted at its stamp.
+    held_tiles_.emplace_back(robot, tile);
+    return Status::Ok();
+  }
   if (!fleet_map_) fleet_map_ = std::make_unique<node::FleetMap>(-1, tile.resolution);
   CARTO_RETURN_IF_ERROR(fleet_map_->Update(robot, tile));
   tiles_changed_ = true;
@@ -140,6 +166,7 @@ void MissionMonitor::MarkAborted(Time now) {
 
 void MissionMonitor::Finish() {
   if (!start_) return;
+  (void)ApplyHeldTiles(std::nullopt);  // Issue 17 §3: the end counts every tile.
   if (!coverage_.empty() && coverage_.back().time_s >= elapsed_s()) return;
   tiles_changed_ = true;
   SampleCoverage();
@@ -169,6 +196,15 @@ std::optional<MissionEnd> MissionMonitor::Done() const {
     return MissionEnd::kTimeLimit;
   }
   return std::nullopt;
+}
+
+Time MissionMonitor::SettleTime() const {
+  if (options_.tile_delay <= Duration::zero()) return Time();
+  std::optional<Time> last;
+  for (const RobotRecord& r : robots_) {
+    if (r.final_at && (!last || *r.final_at > *last)) last = r.final_at;
+  }
+  return last ? *last + options_.tile_delay : Time();
 }
 
 const RobotRecord& MissionMonitor::robot(int id) const {
@@ -209,7 +245,7 @@ double MissionMonitor::TrustedCoverage() const {
 
 void MissionMonitor::SampleCoverage() {
   CoverageSample s;
-  s.time_s = elapsed_s();
+  s.time_s = sample_at_ && start_ ? ToSeconds(*sample_at_ - *start_) : elapsed_s();
   if (!tiles_changed_ && !coverage_.empty()) {
     s.fraction = coverage_.back().fraction;
     s.known_cells = coverage_.back().known_cells;

@@ -60,6 +60,10 @@ struct MissionMonitorOptions {
   // An estimate is paired with the truth interpolated between the two truth
   // samples around its stamp when they are at most this far apart.
   Duration max_truth_gap = std::chrono::milliseconds(250);
+  // Issue 17 §3: a coverage sample at T counts the tiles stamped <= T and is
+  // taken once the clock reaches T + tile_delay, so what it counts does not
+  // depend on when the tiles arrived (tiles without a stamp count at once).
+  Duration tile_delay = Duration::zero();  // cartomatic mission: 0.5 s.
 };
 
 struct CoverageSample {
@@ -156,6 +160,11 @@ class MissionMonitor {
   bool AllFinished() const;
   // The mission is over (only once started).
   std::optional<MissionEnd> Done() const;
+  // Issue 17 §3: tile_delay after the last final report of a robot, the
+  // simulated time from which nothing of the mission changes (in lockstep the
+  // simulator holds there: cartomatic-sim --mission-holds); Time() when no
+  // robot is final or tile_delay is 0.
+  Time SettleTime() const;
 
   const RobotRecord& robot(int id) const;
   int num_robots() const { return options_.robots; }
@@ -188,6 +197,8 @@ class MissionMonitor {
 
  private:
   void SampleCoverage();
+  // Issue 17 §3: merges the held tiles stamped <= `until` (all: nullopt).
+  Status ApplyHeldTiles(std::optional<Time> until);
   bool ValidRobot(int robot) const { return robot >= 0 && robot < options_.robots; }
 
   MissionMonitorOptions options_;
@@ -199,7 +210,9 @@ class MissionMonitor {
   std::optional<Time> start_;
   std::optional<Time> abort_;
   Time next_coverage_{};
-  bool tiles_changed_ = true;  // Since the last coverage sample.
+  bool tiles_changed_ = true;                        // Since the last coverage sample.
+  std::vector<std::pair<int, MapTile>> held_tiles_;  // Issue 17 §3: by arrival.
+  std::optional<Time> sample_at_;                    // The sample being taken (not now_).
 };
 
 }  // namespace cartomatic::mission

@@ -277,7 +277,14 @@ void MissionSupervisor::StepRunning() {
   } else if (options_.abort_after && elapsed >= *options_.abort_after) {
     BeginAbort(MissionEnd::kAborted);
   } else if (std::optional<MissionEnd> done = monitor_.Done()) {
-    Finish(*done);
+    // Issue 17 §3: end at the settle time (the simulator holds there in
+    // lockstep), so the outcome is the same on every run; bounded in wall
+    // time for a simulator that does not hold.
+    if (!wall_done_) wall_done_ = wall_->Now();
+    if (monitor_.now() >= monitor_.SettleTime() ||
+        wall_->Now() - *wall_done_ > options_.settle_wall_timeout) {
+      Finish(*done);
+    }
   }
 }
 

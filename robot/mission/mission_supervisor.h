@@ -87,8 +87,10 @@ struct MissionSupervisorOptions {
   Duration startup_timeout = std::chrono::seconds(120);    // Wall: for every robot to be idle.
   Duration abort_settle = std::chrono::seconds(2);         // Simulated: watch after an abort...
   Duration abort_wall_timeout = std::chrono::seconds(30);  // ...but at most this long (wall).
-  Duration progress_period = std::chrono::seconds(10);     // Simulated: a progress note.
-  Duration wait_note_period = std::chrono::seconds(10);    // Wall: "waiting for" notes.
+  // Issue 17 §3: once done, wait for the monitor's SettleTime at most this long (wall).
+  Duration settle_wall_timeout = std::chrono::seconds(10);
+  Duration progress_period = std::chrono::seconds(10);   // Simulated: a progress note.
+  Duration wait_note_period = std::chrono::seconds(10);  // Wall: "waiting for" notes.
   // Wall: a start the station is not ready for (kUnavailable) is asked again
   // this often, for this long.
   Duration start_retry_period = std::chrono::milliseconds(500);
@@ -195,6 +197,7 @@ class MissionSupervisor {
   Time next_wait_note_;
   std::optional<Time> wall_mission_start_;
   std::optional<Time> wall_abort_;
+  std::optional<Time> wall_done_;  // Issue 17 §3: when Done() first held (wall).
   std::optional<Time> wall_over_;
 
   bool kill_done_ = false;

@@ -133,7 +133,9 @@ Status FleetLauncher::StartFleet() {
             {options_.bin_dir + "/cartomatic-sim", "run", "--scenario", options_.scenario_file,
              "--domain", domain, "--stats", options_.out_dir + "/sim_stats.json", "--duration",
              std::to_string(ToSeconds(options_.sim_duration)), "--lockstep-timeout",
-             Number("%g", options_.lockstep_timeout_s)},
+             Number("%g", options_.lockstep_timeout_s),
+             // Issue 17 §3: the same start and end times on every run (lockstep).
+             "--mission-holds"},
             env);
   if (!sim.ok()) return sim.status();
   fleet_.push_back(*sim);

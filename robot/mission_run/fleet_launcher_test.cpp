@@ -85,7 +85,7 @@ TEST_F(FleetLauncherTest, StartsTheSimulatorAndOneNodePerRobotWithTheirFlags) {
 
   const std::string sim = "sim run --scenario " + dir_ + "/scenario.json --domain 7 --stats " +
                           dir_ + "/sim_stats.json --duration 2100.000000 --lockstep-timeout 10 " +
-                          "domain=7";
+                          "--mission-holds domain=7";
   EXPECT_THAT(WaitForLog(dir_ + "/logs/sim.log", "domain="), HasSubstr(sim));
   const std::string node = "node --robot 1 --start 1.5,2,0.25 --domain 7 --max-robots 2 --out " +
                            dir_ + " --config " + dir_ + "/node.json";

@@ -16,7 +16,9 @@ Result<std::unique_ptr<MissionBus>> MissionBus::Create(uint32_t domain, int robo
   Result<dds::Participant> participant = dds::Participant::Create(domain);
   if (!participant.ok()) return participant.status();
   bus->participant_.emplace(std::move(participant).value());
-  Result<std::unique_ptr<Endpoints>> endpoints = Endpoints::Create(*bus->participant_);
+  // Issue 17 §3: every state, tile and true pose, however late the runner takes them.
+  Result<std::unique_ptr<Endpoints>> endpoints =
+      Endpoints::Create(*bus->participant_, {.qos = {.observer_depth = 64}});
   if (!endpoints.ok()) return endpoints.status();
   bus->endpoints_ = std::move(endpoints).value();
   dds::DdsLoopOptions loop_options;

@@ -2,9 +2,11 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "shared/dds/object_conversions.h"
@@ -66,7 +68,9 @@ MinirexNode::~MinirexNode() = default;
 Status MinirexNode::Subscribe() {
   const dds::Participant& p = *participant_;
   using namespace dds;
-  Result<std::unique_ptr<Endpoints>> endpoints = Endpoints::Create(p, {.bytes = &bytes_});
+  // Issue 17 §1: the sensor topics are this robot's own (topic_names.h).
+  Result<std::unique_ptr<Endpoints>> endpoints =
+      Endpoints::Create(p, {.bytes = &bytes_, .robot = options_.robot});
   if (!endpoints.ok()) return endpoints.status();
   endpoints_ = std::move(endpoints).value();
   Endpoints& e = *endpoints_;
@@ -79,27 +83,38 @@ Status MinirexNode::Subscribe() {
   loop_ = std::move(loop).value();
   const int self = options_.robot;
 
-  // Sensors: only this robot's (the topics carry every robot's samples).
+  // Sensors: this robot's own topics (issue 17 §1), held until their clock
+  // (issue 17 §3: inputs in simulated-time order).
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &e.reader<cartomatic_msgs_LaserScan>(), [this, self](RobotSample<LaserScan> s) {
         if (s.robot_id != self) return;
-        node_.OnScan(s.data);
-        ++scans_;
-        trajectory_.push_back(io::TrajectoryPose{ToSeconds(s.data.stamp), node_.pose()});
+        const Time stamp = s.data.stamp;
+        Hold(stamp, InputKind::kScan, self, [this, scan = std::move(s.data)] {
+          node_.OnScan(scan);
+          ++scans_;
+          trajectory_.push_back(io::TrajectoryPose{ToSeconds(scan.stamp), node_.pose()});
+        });
       }));
   // RGB-D (issue 14): the Kinect frames, for calibration and the 3D map.
-  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_RgbdImage>(),
-                                         [this, self](RobotSample<RgbdFrame> s) {
-                                           if (s.robot_id == self) node_.OnRgbdFrame(s.data);
-                                         }));
-  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_TrackOdometry>(),
-                                         [this, self](RobotSample<TrackOdometry> s) {
-                                           if (s.robot_id == self) node_.OnOdometry(s.data);
-                                         }));
-  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_BatteryState>(),
-                                         [this, self](RobotSample<BatteryState> s) {
-                                           if (s.robot_id == self) node_.OnBattery(s.data);
-                                         }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
+      &e.reader<cartomatic_msgs_RgbdImage>(), [this, self](RobotSample<RgbdFrame> s) {
+        if (s.robot_id != self) return;
+        const Time stamp = s.data.stamp;
+        Hold(stamp, InputKind::kRgbd, self,
+             [this, frame = std::move(s.data)] { node_.OnRgbdFrame(frame); });
+      }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
+      &e.reader<cartomatic_msgs_TrackOdometry>(), [this, self](RobotSample<TrackOdometry> s) {
+        if (s.robot_id != self) return;
+        Hold(s.data.stamp, InputKind::kOdometry, self,
+             [this, odometry = s.data] { node_.OnOdometry(odometry); });
+      }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(
+      &e.reader<cartomatic_msgs_BatteryState>(), [this, self](RobotSample<BatteryState> s) {
+        if (s.robot_id != self) return;
+        Hold(s.data.stamp, InputKind::kBattery, self,
+             [this, battery = s.data] { node_.OnBattery(battery); });
+      }));
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &e.reader<cartomatic_msgs_Proximity>(), [this, self](RobotSample<ProximityReading> s) {
         if (s.robot_id != self) return;
@@ -108,23 +123,30 @@ Status MinirexNode::Subscribe() {
             s.data.sonar_ranges[kFrontSonar] < s.data.range_max) {
           front = s.data.sonar_ranges[kFrontSonar];
         }
-        node_.OnProximity(front, s.data.bumper_pressed);
+        Hold(s.data.stamp, InputKind::kProximity, self,
+             [this, front, bumper = s.data.bumper_pressed] { node_.OnProximity(front, bumper); });
       }));
   // The simulator's clock drives control (lockstep: one answer per clock).
-  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&e.reader<cartomatic_msgs_SimClock>(),
-                                         [this](SimClockState c) { OnClock(c.stamp); }));
+  // RunOnce processes it once the round's other samples are taken.
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&e.reader<cartomatic_msgs_SimClock>(), [this](SimClockState c) {
+        lockstep_ = c.speed_factor == 0.0;
+        pending_clock_ = c.stamp;
+      }));
 
-  // The fleet.
+  // The fleet, held until stamp + fleet_delay in lockstep (issue 17 §3).
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &e.reader<cartomatic_msgs_RobotState>(),
       [this, self](RobotStatus s) {
         if (s.robot == self) return;
-        if (RadioOff()) {
-          ++radio_dropped_in_;
-          return;
-        }
-        if (s.mode == RobotMode::kFailed) return;  // Not a robot to rank against.
-        node_.OnPeerState(node::PeerState{s.robot, s.stamp, s.pose, s.mode});
+        Hold(s.stamp, InputKind::kPeerState, s.robot, [this, s] {
+          if (RadioOff()) {
+            ++radio_dropped_in_;
+            return;
+          }
+          if (s.mode == RobotMode::kFailed) return;  // Not a robot to rank against.
+          node_.OnPeerState(node::PeerState{s.robot, s.stamp, s.pose, s.mode});
+        });
       },
       [this, self](const InstanceChange& change) {
         if (change.robot_id && *change.robot_id != self) {
@@ -136,30 +158,36 @@ Status MinirexNode::Subscribe() {
   CARTO_RETURN_IF_ERROR(
       loop_->Subscribe(&e.reader<cartomatic_msgs_MapTile>(), [this, self](RobotSample<MapTile> t) {
         if (t.robot_id == self) return;
-        if (RadioOff()) {
-          ++radio_dropped_in_;
-          return;
-        }
-        if (Status s = node_.OnPeerTile(t.robot_id, t.data); !s.ok()) drops_.Count("MapTile", s);
+        const Time stamp = t.data.stamp;
+        const int robot = t.robot_id;
+        Hold(stamp, InputKind::kTile, robot, [this, robot, tile = std::move(t.data)] {
+          if (RadioOff()) {
+            ++radio_dropped_in_;
+            return;
+          }
+          if (Status s = node_.OnPeerTile(robot, tile); !s.ok()) drops_.Count("MapTile", s);
+        });
       }));
   CARTO_RETURN_IF_ERROR(
       loop_->Subscribe(&e.reader<cartomatic_msgs_MissionCommand>(), [this, self](MissionCommand c) {
         if (!c.Addresses(self)) return;
-        if (RadioOff()) {
-          ++radio_dropped_in_;
-          return;
-        }
-        // Transient-local history: a late or restarted node receives the
-        // mission's earlier commands again; act on each mission's newest only once.
-        if (c.mission_id < last_mission_id_) return;
-        last_mission_id_ = c.mission_id;
-        if (c.kind == MissionCommandKind::kStart && !mission_start_) {
-          mission_start_ = last_clock_.value_or(c.stamp);
-        }
-        const Status s = node_.OnCommand(c, last_clock_.value_or(c.stamp));
-        std::fprintf(stderr, "minirex-node %d: mission %u command %s: %s\n", self, c.mission_id,
-                     std::string(MissionCommandKindName(c.kind)).c_str(),
-                     s.ok() ? "ok" : s.ToString().c_str());
+        Hold(c.stamp, InputKind::kCommand, -1, [this, self, c] {
+          if (RadioOff()) {
+            ++radio_dropped_in_;
+            return;
+          }
+          // Transient-local history: a late or restarted node receives the
+          // mission's earlier commands again; act on each mission's newest only once.
+          if (c.mission_id < last_mission_id_) return;
+          last_mission_id_ = c.mission_id;
+          if (c.kind == MissionCommandKind::kStart && !mission_start_) {
+            mission_start_ = last_clock_.value_or(c.stamp);
+          }
+          const Status s = node_.OnCommand(c, last_clock_.value_or(c.stamp));
+          std::fprintf(stderr, "minirex-node %d: mission %u command %s: %s\n", self, c.mission_id,
+                       std::string(MissionCommandKindName(c.kind)).c_str(),
+                       s.ok() ? "ok" : s.ToString().c_str());
+        });
       }));
   // The station's requests for keyframes it lacks.
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
@@ -180,6 +208,49 @@ Status MinirexNode::Subscribe() {
   return Status::Ok();
 }
 
+void MinirexNode::Hold(Time stamp, InputKind kind, int robot, std::function<void()> apply) {
+  const bool fleet = kind >= InputKind::kPeerState;
+  Time due = stamp;
+  if (fleet) {
+    // Free run: at the next clock. Lockstep: stamp + fleet_delay, unless the
+    // stamp is not on this clock (another time base, or none): then the next
+    // clock + fleet_delay.
+    const Duration delay = FromSeconds(options_.fleet_delay);
+    due = Time::min();
+    if (lockstep_ && last_clock_) {
+      const bool on_clock = stamp >= Time() && stamp <= *last_clock_ + std::chrono::seconds(5) &&
+                            stamp >= *last_clock_ - std::chrono::seconds(60);
+      due = (on_clock ? stamp : *last_clock_) + delay;
+    }
+  }
+  if (last_clock_ && due != Time::min() && due <= *last_clock_ && (fleet || due < *last_clock_)) {
+    ++late_inputs_;  // Its clock has passed: it goes with the next one.
+  }
+  held_.push_back(HeldInput{due, kind, robot, arrivals_++, std::move(apply)});
+}
+
+void MinirexNode::ProcessClock(Time stamp) {
+  const bool regressed = last_clock_ && stamp < *last_clock_ - std::chrono::seconds(1);
+  if (last_clock_ && stamp <= *last_clock_ && !regressed) return;  // A repeated clock.
+  // (due, kind, robot, arrival): the arrival only orders samples of one writer,
+  // which DDS delivers in order.
+  std::stable_sort(held_.begin(), held_.end(), [](const HeldInput& a, const HeldInput& b) {
+    if (a.due != b.due) return a.due < b.due;
+    if (a.kind != b.kind) return a.kind < b.kind;
+    if (a.robot != b.robot) return a.robot < b.robot;
+    return a.arrival < b.arrival;
+  });
+  // After a simulator restart everything held goes now (its time base is gone).
+  const auto end = regressed
+                       ? held_.end()
+                       : std::upper_bound(held_.begin(), held_.end(), stamp,
+                                          [](Time t, const HeldInput& h) { return t < h.due; });
+  std::vector<HeldInput> due(std::make_move_iterator(held_.begin()), std::make_move_iterator(end));
+  held_.erase(held_.begin(), end);
+  for (HeldInput& h : due) h.apply();
+  OnClock(stamp);
+}
+
 void MinirexNode::OnClock(Time stamp) {
   if (last_clock_ && stamp <= *last_clock_) {
     if (stamp < *last_clock_ - std::chrono::seconds(1)) {
@@ -194,27 +265,31 @@ void MinirexNode::OnClock(Time stamp) {
   }
   last_clock_ = stamp;
   const control::TrackCommand cmd = node_.Tick(stamp);
+
+  // The keyframes first: a RobotState never counts one still in the outbox.
+  PublishKeyframes();
+  if (!RadioOff()) {  // Tiles and RGB-D keyframes wait for the radio.
+    if (last_state_ == Time() || stamp - last_state_ >= FromSeconds(options_.state_period) ||
+        stamp < last_state_) {
+      PublishState(stamp);
+    }
+    for (MapTile& tile : node_.TakeTiles(stamp)) {
+      tile.stamp = stamp;  // Issue 17 §3: peers apply it at this time.
+      if (!endpoints_->writer<cartomatic_msgs_MapTile>()
+               .Write(dds::ToMessage(options_.robot, tile))
+               .ok())
+        ++write_errors_;
+    }
+    PublishRgbdKeyframes(stamp);
+    PublishObjectDetections(stamp);
+  }
+  // The answer last (issue 17 §3): in lockstep the simulator steps on once
+  // every robot answered, so this clock's fleet samples are out before then.
   dds::TrackCommand command{stamp, cmd.left, cmd.right};
   if (!endpoints_->writer<cartomatic_msgs_TrackCommand>()
            .Write(dds::ToMessage(options_.robot, command))
            .ok())
     ++write_errors_;
-
-  // The keyframes first: a RobotState never counts one still in the outbox.
-  PublishKeyframes();
-  if (RadioOff()) return;  // Tiles and RGB-D keyframes wait for the radio.
-  if (last_state_ == Time() || stamp - last_state_ >= FromSeconds(options_.state_period) ||
-      stamp < last_state_) {
-    PublishState(stamp);
-  }
-  for (const MapTile& tile : node_.TakeTiles(stamp)) {
-    if (!endpoints_->writer<cartomatic_msgs_MapTile>()
-             .Write(dds::ToMessage(options_.robot, tile))
-             .ok())
-      ++write_errors_;
-  }
-  PublishRgbdKeyframes(stamp);
-  PublishObjectDetections(stamp);
 }
 
 void MinirexNode::AnnounceFinalCount() {
@@ -355,6 +430,15 @@ Status MinirexNode::Run(const process::ShutdownSignal& shutdown) {
 Result<int> MinirexNode::RunOnce(std::chrono::milliseconds timeout) {
   if (!wall_start_) wall_start_ = std::chrono::steady_clock::now();
   Result<int> handled = loop_->RunOnce(timeout);
+  if (handled.ok() && pending_clock_) {
+    // Issue 17 §3: take what came with the clock (other readers of the round,
+    // or just behind it) before acting on it.
+    Result<int> more = loop_->RunOnce(std::chrono::milliseconds(0));
+    if (!more.ok()) return more.status();
+    const Time clock = *pending_clock_;
+    pending_clock_.reset();
+    ProcessClock(clock);
+  }
   AnnounceFinalCount();
   PumpUploads();
   return handled;
@@ -426,6 +510,7 @@ Status MinirexNode::WriteOutputs() const {
       {"goals_failed", d.goals_failed},
       {"recoveries", d.recoveries},
       {"clock_regressions", clock_regressions_},
+      {"late_inputs", late_inputs_},  // Issue 17 §3.
       {"write_errors", write_errors_},
       {"dds_bytes_written", bytes},
       {"dds_bytes_written_total", bytes_.Total().bytes},

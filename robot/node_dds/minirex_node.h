@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -51,6 +52,13 @@ struct MinirexNodeOptions {
   // Issue 16: the object classifier (minirex-node --object-model); null: no
   // object detection.
   std::shared_ptr<const perception::ObjectClassifier> object_classifier;
+  // Issue 17 §3 (docs/node.md "Inputs in simulated-time order"): in lockstep
+  // (a SimClock with speed_factor 0, not paused) a fleet input (a peer's
+  // RobotState or MapTile, a MissionCommand) stamped s is applied at the first
+  // clock >= s + fleet_delay, so when it is applied does not depend on when it
+  // arrived. Simulated seconds, >= 0; in free run fleet inputs apply at the
+  // next clock.
+  double fleet_delay = 0.5;
 };
 
 // Threading: not thread-safe. Everything runs on the caller's thread: Run (or
@@ -88,6 +96,22 @@ class MinirexNode {
 
   explicit MinirexNode(const MinirexNodeOptions& options);
   Status Subscribe();
+  // Issue 17 §3: an input held until the clock reaches `stamp`.
+  enum class InputKind {
+    kOdometry,
+    kBattery,
+    kProximity,
+    kScan,
+    kRgbd,
+    kPeerState,
+    kTile,
+    kCommand
+  };
+  void Hold(Time stamp, InputKind kind, int robot, std::function<void()> apply);
+  // The clock the last DDS round brought, once everything that arrived with it
+  // was taken: the held inputs due by then, in (stamp, kind, robot, arrival)
+  // order, then OnClock.
+  void ProcessClock(Time stamp);
   void OnClock(Time stamp);
   void PublishState(Time now);
   // Journals and publishes the keyframes SLAM inserted since the last clock.
@@ -117,6 +141,21 @@ class MinirexNode {
   std::unique_ptr<dds::DdsLoop> loop_;
   std::unique_ptr<io::KeyframeJournal> journal_;  // Null without a journal.
   node::KeyframeUploader uploader_;
+
+  // Issue 17 §3: inputs waiting for their clock, the newest clock not yet
+  // processed, and whether the simulator runs in lockstep.
+  struct HeldInput {
+    Time due;
+    InputKind kind;
+    int robot;
+    uint64_t arrival;
+    std::function<void()> apply;
+  };
+  std::vector<HeldInput> held_;
+  uint64_t arrivals_ = 0;
+  std::optional<Time> pending_clock_;
+  bool lockstep_ = false;
+  int64_t late_inputs_ = 0;  // Inputs that arrived after their clock had passed.
 
   std::optional<std::chrono::steady_clock::time_point> wall_start_;
   std::optional<Time> last_clock_;

@@ -69,7 +69,8 @@ class World {
   bool disposed = false;
 
  private:
-  dds::testing::TestPeer<Endpoints> peer_;
+  // Issue 17 §1: robot 0's sensor topics, the node's.
+  dds::testing::TestPeer<Endpoints> peer_{dds::EndpointOptions{.robot = 0}};
 };
 
 // Runs the node and collects until `done` holds (at most ~5 s of wall time).

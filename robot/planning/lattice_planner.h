@@ -41,7 +41,10 @@ struct LatticePlannerOptions {
   double penalty_weight = 0.1;         // m; a second at d = 0.2 m costs 1.3 s, at 0.3 m 1.13 s.
   double penalty_distance = 0.5;       // m; no penalty farther than this.
   int64_t max_expansions = 2'000'000;  // Expansion budget per Plan call.
-  Duration time_budget = std::chrono::seconds(2);  // Per Plan call (the wavefront included).
+  // Wall-time cap per Plan call (the wavefront included). Off by default
+  // (issue 17 §3): the budget is max_expansions, so a plan does not depend on
+  // the machine's speed or load; benchmarks may set one.
+  Duration time_budget = Duration::max();
   // h multiplier (weighted A*): the cost found is at most this times the
   // lattice optimum. 1 = optimal; 1.5 expands ~80x fewer states on the office
   // benchmark for +8% cost and +4% travel time (docs/planning.md).

@@ -82,12 +82,35 @@ Status SimDdsRunner::Wire() {
   Result<std::unique_ptr<Endpoints>> endpoints = Endpoints::Create(p, {.bytes = &bytes_});
   if (!endpoints.ok()) return endpoints.status();
   endpoints_ = std::move(endpoints).value();
+  for (int r = 0; r < simulator_.num_robots(); ++r) {
+    Result<std::unique_ptr<SensorEndpoints>> sensors =
+        SensorEndpoints::Create(p, {.bytes = &bytes_, .robot = r});
+    if (!sensors.ok()) return sensors.status().WithContext("robot " + std::to_string(r));
+    sensors_.push_back(std::move(sensors).value());
+  }
 
   dds::DdsLoopOptions loop_options;
   loop_options.limits.max_robots = simulator_.num_robots();  // Unknown robot ids are dropped.
   Result<std::unique_ptr<dds::DdsLoop>> loop = dds::DdsLoop::Create(p, &drops_, loop_options);
   if (!loop.ok()) return loop.status();
   loop_ = std::move(loop).value();
+  final_at_.assign(static_cast<size_t>(simulator_.num_robots()), std::nullopt);
+  CARTO_RETURN_IF_ERROR(
+      loop_->Subscribe(&endpoints_->reader<cartomatic_msgs_RobotState>(), [this](RobotStatus s) {
+        std::optional<Time>& at = final_at_[static_cast<size_t>(s.robot)];
+        if (IsFinal(s.mode) && !at) at = s.stamp;
+      }));
+  CARTO_RETURN_IF_ERROR(loop_->Subscribe(&endpoints_->reader<cartomatic_msgs_MissionCommand>(),
+                                         [this](const MissionCommand& c) {
+                                           if (c.kind == MissionCommandKind::kStart) {
+                                             start_seen_ = true;
+                                           }
+                                           // The runner watches an abort settle for
+                                           // longer: no end hold then.
+                                           if (c.kind == MissionCommandKind::kAbort) {
+                                             abort_seen_ = true;
+                                           }
+                                         }));
   return loop_->Subscribe(&endpoints_->reader<cartomatic_msgs_TrackCommand>(),
                           [this](const dds::RobotSample<dds::TrackCommand>& c) { OnCommand(c); });
 }
@@ -125,6 +148,14 @@ void SimDdsRunner::Write(const dds::Sample<T>& sample) {
   }
 }
 
+template <typename T>
+void SimDdsRunner::WriteSensor(int robot, const dds::Sample<T>& sample) {
+  if (Status s = sensors_[static_cast<size_t>(robot)]->writer<T>().Write(sample); !s.ok()) {
+    ++write_errors_;
+    last_write_error_ = s.ToString();
+  }
+}
+
 int SimDdsRunner::AttachedCount() const {
   return static_cast<int>(
       std::count_if(links_.begin(), links_.end(), [](const RobotLink& l) { return l.attached; }));
@@ -146,13 +177,13 @@ void SimDdsRunner::PublishPeriod() {
         [&](const auto& r) {
           using R = std::decay_t<decltype(r)>;
           if constexpr (std::is_same_v<R, LaserScan>) {
-            Write(dds::ToMessage(e.robot, r));
+            WriteSensor(e.robot, dds::ToMessage(e.robot, r));
           } else if constexpr (std::is_same_v<R, TrackOdometry>) {
-            Write(dds::ToMessage(e.robot, r));
+            WriteSensor(e.robot, dds::ToMessage(e.robot, r));
           } else if constexpr (std::is_same_v<R, BatteryState>) {
-            Write(dds::ToMessage(e.robot, r));
+            WriteSensor(e.robot, dds::ToMessage(e.robot, r));
           } else if constexpr (std::is_same_v<R, RgbdFrame>) {
-            Write(dds::ToMessage(e.robot, r));
+            WriteSensor(e.robot, dds::ToMessage(e.robot, r));
           } else {
             // Proximity = the sonar ring and the bumper: a sonar reading, or at
             // once on a bumper change with the latest sonar ranges.
@@ -167,7 +198,7 @@ void SimDdsRunner::PublishPeriod() {
             }
             p.sonar_ranges = link.sonar_ranges;
             p.bumper_pressed = link.bumper_pressed;
-            Write(dds::ToMessage(e.robot, p));
+            WriteSensor(e.robot, dds::ToMessage(e.robot, p));
           }
         },
         e.reading);
@@ -184,15 +215,17 @@ void SimDdsRunner::PublishPeriod() {
 
 Status SimDdsRunner::Hold() {
   const int wanted = std::min(options_.wait_robots, simulator_.num_robots());
-  if (wanted <= 0) return Status::Ok();
+  const bool for_start = options_.mission_holds && scenario_.speed == 0.0;
+  if (wanted <= 0 && !for_start) return Status::Ok();
   if (options_.log) {
-    std::fprintf(stderr, "cartomatic-sim: holding at t = 0 for %d robot(s) (up to %.0f s)\n",
-                 wanted, options_.attach_timeout.count() / 1000.0);
+    std::fprintf(stderr, "cartomatic-sim: holding at t = 0 for %d robot(s)%s (up to %.0f s)\n",
+                 wanted, for_start ? " and the mission's start" : "",
+                 options_.attach_timeout.count() / 1000.0);
   }
   const Steady::time_point start = Steady::now();
   const Steady::time_point deadline = start + options_.attach_timeout;
   Steady::time_point next_clock = start;
-  while (AttachedCount() < wanted && !shutdown_->requested()) {
+  while ((AttachedCount() < wanted || (for_start && !start_seen_)) && !shutdown_->requested()) {
     const Steady::time_point now = Steady::now();
     if (now >= deadline) break;
     if (now >= next_clock) {
@@ -205,8 +238,11 @@ Status SimDdsRunner::Hold() {
   }
   hold_wall_s_ = std::chrono::duration<double>(Steady::now() - start).count();
   if (options_.log && !shutdown_->requested()) {
-    std::fprintf(stderr, "cartomatic-sim: %d of %d robot(s) attached after %.1f s; running\n",
-                 AttachedCount(), simulator_.num_robots(), hold_wall_s_);
+    std::fprintf(stderr, "cartomatic-sim: %d of %d robot(s) attached after %.1f s%s; running\n",
+                 AttachedCount(), simulator_.num_robots(), hold_wall_s_,
+                 !for_start    ? ""
+                 : start_seen_ ? ", start seen"
+                               : ", no start seen");
   }
   return Status::Ok();
 }
@@ -249,6 +285,38 @@ Status SimDdsRunner::WaitForAnswers() {
   }
 }
 
+bool SimDdsRunner::EndHoldDue() const {
+  if (!options_.mission_holds || scenario_.speed != 0.0 || !start_seen_ || abort_seen_) {
+    return false;
+  }
+  std::optional<Time> last;
+  for (size_t r = 0; r < links_.size(); ++r) {
+    if (!links_[r].attached) continue;
+    if (!final_at_[r]) return false;
+    if (!last || *final_at_[r] > *last) last = final_at_[r];
+  }
+  return last && simulator_.now() >= *last + options_.end_hold_delay;
+}
+
+Status SimDdsRunner::HoldAtEnd() {
+  if (options_.log) {
+    std::fprintf(stderr, "cartomatic-sim: every robot is final: holding at %s\n",
+                 Seconds(simulator_.now()).c_str());
+  }
+  Steady::time_point next_clock = Steady::now();
+  while (!shutdown_->requested()) {
+    const Steady::time_point now = Steady::now();
+    if (now >= next_clock) {
+      PublishClock(/*paused=*/true);
+      next_clock = now + options_.clock_repeat;
+    }
+    Result<int> handled =
+        loop_->RunOnce(std::min(next_clock - now, Steady::duration(std::chrono::milliseconds(20))));
+    if (!handled.ok()) return handled.status();
+  }
+  return Status::Ok();
+}
+
 Status SimDdsRunner::PaceFreeRun(Steady::time_point run_start) {
   const sim::RealTimePacer pacer(scenario_.speed);
   const Duration sim_elapsed = simulator_.now().time_since_epoch();
@@ -284,6 +352,11 @@ Status SimDdsRunner::Run() {
     if (simulator_.now() >= end) {
       stop_reason_ = options_.duration && *options_.duration < scenario_.time_limit ? "duration"
                                                                                     : "time_limit";
+      break;
+    }
+    if (EndHoldDue()) {
+      stop_reason_ = "robots_final";
+      CARTO_RETURN_IF_ERROR(HoldAtEnd());
       break;
     }
     simulator_.Step(options_.control_period);

@@ -46,6 +46,13 @@ struct SimRunOptions {
   // Robots to wait for at t = 0 before running; -1 = all in lockstep, none in free run.
   int wait_robots = -1;
   std::chrono::milliseconds attach_timeout{60000};  // Wall time of that wait.
+  // Issue 17 §3 (docs/protocol.md "Lockstep"), in lockstep only: also hold at
+  // t = 0 until a start MissionCommand is seen (within attach_timeout), and
+  // hold (paused clocks, until shut down) from the first step at or after
+  // end_hold_delay past the last final RobotState of the attached robots, so
+  // that a mission starts and ends at the same simulated times on every run.
+  bool mission_holds = false;
+  Duration end_hold_delay = std::chrono::milliseconds(500);  // = the runner's tile_delay.
   // Wall period of SimClock repeats while holding or waiting for answers (a
   // best-effort clock sample may be lost).
   std::chrono::milliseconds clock_repeat{100};
@@ -92,6 +99,9 @@ class SimDdsRunner {
   void PublishClock(bool paused);
   template <typename T>
   void Write(const dds::Sample<T>& sample);
+  // A per-robot sensor topic's sample, on `robot`'s own topic (topic_names.h).
+  template <typename T>
+  void WriteSensor(int robot, const dds::Sample<T>& sample);
   int AttachedCount() const;
   Duration WallSince(std::chrono::steady_clock::time_point t) const;
 
@@ -102,6 +112,13 @@ class SimDdsRunner {
   sim::Simulator simulator_;
   std::vector<RobotLink> links_;
   Time next_ground_truth_;
+  bool start_seen_ = false;  // A start MissionCommand arrived (mission_holds).
+  bool abort_seen_ = false;  // An abort MissionCommand arrived.
+  // Issue 17 §3: the stamp of each robot's first final RobotState.
+  std::vector<std::optional<Time>> final_at_;
+  // Whether every attached robot is final and end_hold_delay has passed.
+  bool EndHoldDue() const;
+  Status HoldAtEnd();
   std::string stop_reason_ = "not started";
   double hold_wall_s_ = 0.0;
   double run_wall_s_ = 0.0;
@@ -111,15 +128,21 @@ class SimDdsRunner {
   dds::DropCounter drops_;
   dds::BytesCounter bytes_;
   using Endpoints =
-      dds::Endpoints<dds::Reads<cartomatic_msgs_TrackCommand>,
-                     dds::Writes<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
-                                 cartomatic_msgs_TrackOdometry, cartomatic_msgs_BatteryState,
-                                 cartomatic_msgs_Proximity, cartomatic_msgs_GroundTruthPose,
+      dds::Endpoints<dds::Reads<cartomatic_msgs_TrackCommand, cartomatic_msgs_MissionCommand,
+                                cartomatic_msgs_RobotState>,
+                     dds::Writes<cartomatic_msgs_SimClock, cartomatic_msgs_GroundTruthPose>>;
+  // Issue 17 §1: one set of sensor writers per robot, each on that robot's
+  // own topics (docs/protocol.md "Per-robot data paths").
+  using SensorEndpoints =
+      dds::Endpoints<dds::Reads<>,
+                     dds::Writes<cartomatic_msgs_LaserScan, cartomatic_msgs_TrackOdometry,
+                                 cartomatic_msgs_BatteryState, cartomatic_msgs_Proximity,
                                  cartomatic_msgs_RgbdImage>>;
   // Declaration order = destruction in reverse: the loop and the endpoints go
   // before the participant.
   std::optional<dds::Participant> participant_;
   std::unique_ptr<Endpoints> endpoints_;
+  std::vector<std::unique_ptr<SensorEndpoints>> sensors_;  // By robot id.
   std::unique_ptr<dds::DdsLoop> loop_;
 };
 

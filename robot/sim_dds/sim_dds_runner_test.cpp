@@ -109,7 +109,8 @@ class FakeNode {
   }
 
   Time answer_until_;
-  dds::testing::TestPeer<Endpoints> peer_;
+  // Issue 17 §1: robot 0's sensor topics.
+  dds::testing::TestPeer<Endpoints> peer_{dds::EndpointOptions{.robot = 0}};
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

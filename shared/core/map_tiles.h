@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "shared/core/grid2d.h"
+#include "shared/core/time.h"
 
 namespace cartomatic {
 
@@ -40,6 +41,7 @@ struct MapTile {
   int level = 0;         // 0 = full resolution, n = sub-sampled by 2^n.
   uint64_t version = 0;  // Increases on every change of the tile.
   double resolution = 0.05;
+  Time stamp{};  // Issue 17 §3: when it was published (mission clock); 0 = not set.
   // Row-major, row 0 at the tile's lowest y; kUnknownCell where unobserved.
   std::array<uint8_t, kTileCells> cells{};
 };

@@ -271,6 +271,7 @@ Sample<cartomatic_msgs_MapTile> ToMessage(int robot_id, const MapTile& tile,
   s->ty = tile.key.ty;
   s->version = tile.version;
   s->resolution = static_cast<float>(tile.resolution);
+  s->stamp = ToMicros(tile.stamp);  // Issue 17 §3.
   s->encoding = cartomatic_msgs_TILE_ENCODING_RAW;
   if (encoding == TileEncoding::kZlib) {
     std::vector<uint8_t> packed(compressBound(kTileCells));
@@ -524,6 +525,7 @@ Result<RobotSample<MapTile>> FromMessage(const cartomatic_msgs_MapTile& m,
   tile.level = m.level;
   tile.version = m.version;
   tile.resolution = m.resolution;
+  tile.stamp = FromMicros(m.stamp);  // Issue 17 §3.
   const std::span<const uint8_t> data = View<uint8_t>(m.data);
   if (m.encoding == cartomatic_msgs_TILE_ENCODING_RAW) {
     if (data.size() != static_cast<size_t>(kTileCells)) {

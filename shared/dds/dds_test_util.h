@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <memory>
 #include <thread>
+#include <utility>
 
 #include "shared/dds/participant.h"
 
@@ -33,9 +34,12 @@ bool WaitUntil(Pred pred, std::chrono::milliseconds timeout = std::chrono::secon
 // Aborts with the error if DDS cannot be set up.
 template <typename E>
 struct TestPeer {
-  TestPeer()
+  // `args`: E::Create's after the participant (EndpointOptions: e.g. the
+  // robot of per-robot topics, issue 17 §1).
+  template <typename... Args>
+  explicit TestPeer(Args&&... args)
       : participant(OrDie(Participant::Create(TestDomainId()))),
-        endpoints(OrDie(E::Create(participant))) {}
+        endpoints(OrDie(E::Create(participant, std::forward<Args>(args)...))) {}
 
   template <typename T>
   static T OrDie(Result<T> r) {

@@ -18,6 +18,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 #include <tuple>
 #include <type_traits>
 
@@ -26,6 +27,7 @@
 #include "shared/dds/entities.h"
 #include "shared/dds/participant.h"
 #include "shared/dds/qos.h"
+#include "shared/dds/topic_names.h"
 
 namespace cartomatic::dds {
 
@@ -39,6 +41,9 @@ struct Writes {};
 struct EndpointOptions {
   BytesCounter* bytes = nullptr;  // Counts what every writer sends; borrowed, may be null.
   QosOptions qos = {};            // For every topic, reader and writer (the profiles' knobs).
+  // Issue 17 §1: the robot whose per-robot topics (topic_names.h: the sensor
+  // topics) these endpoints use. Required when a per-robot type is declared.
+  std::optional<int> robot = std::nullopt;
 };
 
 namespace endpoints_internal {
@@ -89,7 +94,7 @@ class Endpoints<Reads<R...>, Writes<W...>> {
   static Result<std::unique_ptr<Endpoints>> Create(const Participant& participant,
                                                    const EndpointOptions& options = {}) {
     std::unique_ptr<Endpoints> e(new Endpoints());
-    Status s = e->CreateTopics(UniqueTypes{}, participant, options.qos);
+    Status s = e->CreateTopics(UniqueTypes{}, participant, options);
     // Each fold stops at the first failure (&& short-circuits).
     (void)(s.ok() &&
            ((s = Emplace(std::get<std::optional<Reader<R>>>(e->readers_),
@@ -132,13 +137,20 @@ class Endpoints<Reads<R...>, Writes<W...>> {
 
   template <typename... T>
   Status CreateTopics(endpoints_internal::TypeSet<T...>, const Participant& participant,
-                      const QosOptions& qos) {
+                      const EndpointOptions& options) {
     Status s;
-    (void)((s = Emplace(std::get<std::optional<Topic<T>>>(topics_),
-                        Topic<T>::Create(participant, qos)))
-               .ok() &&
-           ...);
+    (void)((s = CreateTopic<T>(participant, options)).ok() && ...);
     return s;
+  }
+
+  template <typename T>
+  Status CreateTopic(const Participant& participant, const EndpointOptions& options) {
+    if (kPerRobotTopic<T> && !options.robot) {
+      return InvalidArgumentError("topic " + std::string(TopicTraits<T>::kName) +
+                                  " is one topic per robot: EndpointOptions.robot must be set");
+    }
+    return Emplace(std::get<std::optional<Topic<T>>>(topics_),
+                   Topic<T>::Create(participant, options.qos, options.robot));
   }
 
   template <typename E>

@@ -26,6 +26,7 @@
 #include "shared/dds/counters.h"
 #include "shared/dds/participant.h"
 #include "shared/dds/qos.h"
+#include "shared/dds/topic_names.h"
 #include "shared/dds/topic_traits.h"
 
 namespace cartomatic::dds {
@@ -104,10 +105,12 @@ class Entity {
 template <typename T>
 class Topic {
  public:
-  // The topic TopicTraits<T>::kName with its profile's QoS.
-  static Result<Topic> Create(const Participant& participant, const QosOptions& options = {}) {
+  // The topic TopicName<T>(robot) (topic_names.h: a per-robot name for the
+  // sensor topics when `robot` is set) with its profile's QoS.
+  static Result<Topic> Create(const Participant& participant, const QosOptions& options = {},
+                              std::optional<int> robot = std::nullopt) {
     const Qos qos = Qos::Profile(TopicTraits<T>::kProfile, options);
-    const std::string name(TopicTraits<T>::kName);
+    const std::string name = TopicName<T>(robot);
     const dds_entity_t h = dds_create_topic(participant.handle(), TopicTraits<T>::Descriptor(),
                                             name.c_str(), qos.get(), nullptr);
     if (h < 0) return DdsError(h, "dds_create_topic(" + name + ")");

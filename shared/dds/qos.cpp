@@ -50,7 +50,7 @@ Qos Qos::Profile(QosProfile profile, const QosOptions& o) {
       break;
     case QosProfile::kState:
       Reliable(q, o);
-      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, o.observer_depth);
       TransientLocal(q, 1);
       dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, ToDdsDuration(o.state_lease));
       // A lost writer must read as "no writers", not as "disposed": a node
@@ -59,7 +59,7 @@ Qos Qos::Profile(QosProfile profile, const QosOptions& o) {
       break;
     case QosProfile::kMapTile:
       Reliable(q, o);
-      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, o.observer_depth);
       TransientLocal(q, 1);
       // The map of a robot that died stays valid: its tiles are not disposed.
       dds_qset_writer_data_lifecycle(q, false);
@@ -79,7 +79,7 @@ Qos Qos::Profile(QosProfile profile, const QosOptions& o) {
       break;
     case QosProfile::kGroundTruth:
       dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
-      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+      dds_qset_history(q, DDS_HISTORY_KEEP_LAST, o.observer_depth);
       break;
     case QosProfile::kRequest:
       // Volatile: a request is re-sent every period while keyframes are missing,

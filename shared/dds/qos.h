@@ -32,6 +32,11 @@ struct QosOptions {
   int mission_depth = 16;                            // Commands kept per mission id.
   std::chrono::milliseconds max_blocking_time{100};  // Reliable write on a full history.
   int request_depth = 4;                             // KeyframeRequests kept per robot.
+  // Issue 17 §3: keep-last depth per instance of RobotState, MapTile and
+  // GroundTruthPose (1 = the profiles'). An observer that only reads them
+  // (cartomatic mission's runner) sets it deeper, so a busy moment overwrites
+  // nothing it has not taken yet; writers keep 1 (late joiners get the last).
+  int observer_depth = 1;
 };
 
 // RAII owner of a dds_qos_t. Move-only.

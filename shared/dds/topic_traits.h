@@ -162,6 +162,7 @@ struct TopicTraits<cartomatic_msgs_MapTile> {
         .Add(4, 4)
         .Add(1, 1)
         .Sequence(m.data._length, 1, 1)
+        .Add(8, 8)  // stamp (issue 17 §3).
         .bytes();
   }
 };
