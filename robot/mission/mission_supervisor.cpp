@@ -281,8 +281,9 @@ void MissionSupervisor::StepRunning() {
     // lockstep), so the outcome is the same on every run; bounded in wall
     // time for a simulator that does not hold.
     if (!wall_done_) wall_done_ = wall_->Now();
-    if (monitor_.now() >= monitor_.SettleTime() ||
-        wall_->Now() - *wall_done_ > options_.settle_wall_timeout) {
+    const Time settle = monitor_.SettleTime();
+    const bool settled = settle == Time() || (paused_at_ && *paused_at_ >= settle);
+    if (settled || wall_->Now() - *wall_done_ > options_.settle_wall_timeout) {
       Finish(*done);
     }
   }

@@ -120,6 +120,9 @@ class MissionSupervisor {
 
   // --- the fleet (converted samples) ---
   void OnClock(Time now);  // SimClock.
+  // Issue 17 §3: a paused SimClock at `now` (the simulator holds; after the
+  // mission, only once every node answered its last clock).
+  void OnClockPaused(Time now) { paused_at_ = now; }
   Status OnRobotReport(const RobotReport& report);
   Status OnMapTile(int robot, const MapTile& tile);
   Status OnGroundTruth(int robot, const StampedPose2& pose);
@@ -198,6 +201,7 @@ class MissionSupervisor {
   std::optional<Time> wall_mission_start_;
   std::optional<Time> wall_abort_;
   std::optional<Time> wall_done_;  // Issue 17 §3: when Done() first held (wall).
+  std::optional<Time> paused_at_;  // Issue 17 §3: the last paused SimClock's stamp.
   std::optional<Time> wall_over_;
 
   bool kill_done_ = false;

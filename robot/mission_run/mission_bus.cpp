@@ -38,8 +38,10 @@ Status MissionBus::Subscribe() {
       loop_->Subscribe(&e.reader<cartomatic_msgs_MissionCommand>(),
                        [&supervisor](MissionCommand c) { supervisor.OnCommandObserved(c); }));
   CARTO_RETURN_IF_ERROR(
-      loop_->Subscribe(&e.reader<cartomatic_msgs_SimClock>(),
-                       [&supervisor](dds::SimClockState c) { supervisor.OnClock(c.stamp); }));
+      loop_->Subscribe(&e.reader<cartomatic_msgs_SimClock>(), [&supervisor](dds::SimClockState c) {
+        supervisor.OnClock(c.stamp);
+        if (c.paused) supervisor.OnClockPaused(c.stamp);  // Issue 17 §3.
+      }));
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &e.reader<cartomatic_msgs_GroundTruthPose>(), [this](dds::RobotSample<dds::StampedPose> s) {
         if (Status st = supervisor_->OnGroundTruth(s.robot_id, {s.data.stamp, s.data.pose});

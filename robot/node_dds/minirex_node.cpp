@@ -69,8 +69,11 @@ Status MinirexNode::Subscribe() {
   const dds::Participant& p = *participant_;
   using namespace dds;
   // Issue 17 §1: the sensor topics are this robot's own (topic_names.h).
-  Result<std::unique_ptr<Endpoints>> endpoints =
-      Endpoints::Create(p, {.bytes = &bytes_, .robot = options_.robot});
+  // Issue 17 §3: deep enough sensor readers that no sample of a lockstep
+  // period is overwritten before the node takes it (odometry comes 2-3 a
+  // period; keep-last 2 lost one when the node was slow to take).
+  Result<std::unique_ptr<Endpoints>> endpoints = Endpoints::Create(
+      p, {.bytes = &bytes_, .qos = {.sensor_depth = 16}, .robot = options_.robot});
   if (!endpoints.ok()) return endpoints.status();
   endpoints_ = std::move(endpoints).value();
   Endpoints& e = *endpoints_;
@@ -152,7 +155,11 @@ Status MinirexNode::Subscribe() {
         if (change.robot_id && *change.robot_id != self) {
           std::fprintf(stderr, "minirex-node %d: robot %d is gone (%s)\n", self, *change.robot_id,
                        change.state == InstanceState::kDisposed ? "stopped" : "no writer");
-          node_.OnPeerLost(*change.robot_id);
+          // Issue 17 §3: at a clock too (a peer stopped at the mission's end
+          // must not change this node's last clock).
+          const int peer = *change.robot_id;
+          Hold(last_clock_.value_or(Time()), InputKind::kPeerLost, peer,
+               [this, peer] { node_.OnPeerLost(peer); });
         }
       }));
   CARTO_RETURN_IF_ERROR(
@@ -217,7 +224,11 @@ void MinirexNode::Hold(Time stamp, InputKind kind, int robot, std::function<void
     // clock + fleet_delay.
     const Duration delay = FromSeconds(options_.fleet_delay);
     due = Time::min();
-    if (lockstep_ && last_clock_) {
+    if (!last_clock_) {
+      // Before the first clock, lockstep or not is unknown: as in lockstep
+      // (the peers' first states come before some nodes' first clock).
+      due = std::max(stamp, Time()) + delay;
+    } else if (lockstep_) {
       const bool on_clock = stamp >= Time() && stamp <= *last_clock_ + std::chrono::seconds(5) &&
                             stamp >= *last_clock_ - std::chrono::seconds(60);
       due = (on_clock ? stamp : *last_clock_) + delay;

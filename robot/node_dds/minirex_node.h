@@ -105,7 +105,8 @@ class MinirexNode {
     kRgbd,
     kPeerState,
     kTile,
-    kCommand
+    kCommand,
+    kPeerLost
   };
   void Hold(Time stamp, InputKind kind, int robot, std::function<void()> apply);
   // The clock the last DDS round brought, once everything that arrived with it

@@ -11,11 +11,16 @@ namespace {
 
 // Loopback: every process on one machine discovers the others by multicast on
 // lo, which does not cap the number of processes the way unicast discovery
-// does (MaxAutoParticipantIndex). Same settings as deploy/cyclonedds.xml.
+// does (MaxAutoParticipantIndex). Same settings as deploy/cyclonedds.xml, but
+// (issue 17 §3) data goes by unicast only (AllowMulticast spdp): a process
+// then receives every sample on one socket, and Cyclone delivers best-effort
+// samples in its receive thread as they come, so the simulator's sensor
+// samples of a lockstep period always reach a node before that period's
+// SimClock (docs/protocol.md "Lockstep reproducibility").
 constexpr char kLoopbackXml[] =
     "<CycloneDDS><Domain Id=\"any\">"
     "<General><Interfaces><NetworkInterface name=\"lo\" multicast=\"true\"/></Interfaces>"
-    "<AllowMulticast>true</AllowMulticast></General>"
+    "<AllowMulticast>spdp</AllowMulticast></General>"
     "<SharedMemory><Enable>false</Enable></SharedMemory>"
     "<Tracing><Verbosity>none</Verbosity></Tracing>"
     "</Domain></CycloneDDS>";
