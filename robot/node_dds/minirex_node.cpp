@@ -217,6 +217,15 @@ Status MinirexNode::Subscribe() {
 
 void MinirexNode::Hold(Time stamp, InputKind kind, int robot, std::function<void()> apply) {
   const bool fleet = kind >= InputKind::kPeerState;
+  // Free run (a clock said so), and sensors before any clock: at once, as they
+  // come (a final abort or a frame needs no further clock). Only lockstep holds.
+  // Mission commands too: an abort after the last clock must still act (docs/node.md
+  // "Keeping the keyframes"); in lockstep the start comes while the simulator holds.
+  if ((last_clock_ && !lockstep_) || kind == InputKind::kCommand ||
+      (!last_clock_ && kind != InputKind::kPeerState && kind != InputKind::kTile)) {
+    apply();
+    return;
+  }
   Time due = stamp;
   if (fleet) {
     // Free run: at the next clock. Lockstep: stamp + fleet_delay, unless the

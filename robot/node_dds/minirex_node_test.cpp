@@ -192,6 +192,9 @@ TEST(MinirexNode, AnnouncesItsFinalKeyframeCountWithoutAnotherClock) {
   // Past keyframe_interval (5 s) since the first keyframe: this scan is one.
   const int before = (*node)->node().slam().keyframes();
   ASSERT_THAT(scans.Write(dds::ToMessage(0, RoundRoomScan(TimeFromSeconds(6.0)))), IsOk());
+  // Issue 17 §3: in lockstep a scan is applied at its clock.
+  ASSERT_THAT(clock.Write(dds::ToMessage(dds::SimClockState{TimeFromSeconds(6.0), 0.0, false})),
+              IsOk());
   ASSERT_TRUE(RunUntil(**node, world, [&] { return (*node)->node().slam().keyframes() > before; }));
   MissionCommand abort = MissionCommand::Of(MissionCommandKind::kAbort);
   abort.mission_id = 1;
@@ -205,9 +208,11 @@ TEST(MinirexNode, AnnouncesItsFinalKeyframeCountWithoutAnotherClock) {
                        }))
       << world.keyframes << " keyframes of " << recorded;
   EXPECT_EQ(world.states.back().keyframes_recorded, static_cast<uint32_t>(recorded));
-  EXPECT_EQ(world.states.back().stamp, TimeFromSeconds(0.2));  // The last clock's.
+  EXPECT_EQ(world.states.back().stamp, TimeFromSeconds(6.0));  // The last clock's.
   // Scans go on arriving (the LIDAR runs); in the final mode none is a keyframe.
   ASSERT_THAT(scans.Write(dds::ToMessage(0, RoundRoomScan(TimeFromSeconds(12.0)))), IsOk());
+  ASSERT_THAT(clock.Write(dds::ToMessage(dds::SimClockState{TimeFromSeconds(12.0), 0.0, false})),
+              IsOk());
   RunUntil(**node, world, [&] { return (*node)->node().slam().scans() >= 6; });
   EXPECT_EQ((*node)->node().slam().keyframes(), recorded);
 }
