@@ -88,6 +88,7 @@ Ros2Bridge::Ros2Bridge(const Ros2BridgeOptions& options) : options_(options) {}
 Ros2Bridge::~Ros2Bridge() {
   loop_.reset();
   endpoints_.reset();
+  scan_endpoints_.clear();
   ros_.reset();  // Deletes the ROS entities.
   fleet_.reset();
 }
@@ -124,9 +125,17 @@ Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::Create(const Ros2BridgeOptions& 
   auto guard = [self](Status s) {
     if (!s.ok() && self->handler_error_.ok()) self->handler_error_ = std::move(s);
   };
-  CARTO_RETURN_IF_ERROR(b->loop_->Subscribe(
-      &b->endpoints_->reader<cartomatic_msgs_LaserScan>(),
-      [self, guard](dds::RobotSample<LaserScan> s) { guard(self->PublishScan(s)); }));
+  const int scan_robots =
+      options.max_robots > 0 ? options.max_robots : options.scan_robots_if_unbounded;
+  for (int robot = 0; robot < scan_robots; ++robot) {
+    Result<std::unique_ptr<ScanEndpoints>> scans =
+        ScanEndpoints::Create(*b->fleet_, dds::EndpointOptions{.robot = robot});
+    if (!scans.ok()) return scans.status().WithContext("robot " + std::to_string(robot) + " scans");
+    b->scan_endpoints_.push_back(std::move(scans).value());
+    CARTO_RETURN_IF_ERROR(b->loop_->Subscribe(
+        &b->scan_endpoints_.back()->reader<cartomatic_msgs_LaserScan>(),
+        [self, guard](dds::RobotSample<LaserScan> s) { guard(self->PublishScan(s)); }));
+  }
   CARTO_RETURN_IF_ERROR(
       b->loop_->Subscribe(&b->endpoints_->reader<cartomatic_msgs_RobotState>(),
                           [self, guard](RobotStatus s) { guard(self->PublishPose(s)); }));

@@ -32,6 +32,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "gcs_server/app/ros2_messages.h"
 #include "shared/core/status.h"
@@ -50,6 +51,10 @@ struct Ros2BridgeOptions {
   dds::ParticipantOptions ros_participant = {
       .config_file = {}, .use_cyclonedds_uri = true, .loopback = false};
   int max_robots = 0;  // Robot ids accepted: [0, max_robots); 0 = any id >= 0.
+  // Issue 17 §1: each robot's scans are a DDS topic of their own
+  // (shared/dds/topic_names.h), so the bridge reads robots [0, N) where N is
+  // max_robots, or this bound when max_robots is 0.
+  int scan_robots_if_unbounded = 32;
   std::chrono::milliseconds map_period{1000};  // At most one rt/map per period (wall).
   std::string map_frame = "map";
   RosScanOptions scan = {};
@@ -84,9 +89,11 @@ class Ros2Bridge {
 
  private:
   struct RobotLink;
-  using FleetEndpoints = dds::Endpoints<
-      dds::Reads<cartomatic_msgs_LaserScan, cartomatic_msgs_RobotState, cartomatic_msgs_MapTile>,
-      dds::Writes<cartomatic_msgs_GoalCommand>>;
+  using FleetEndpoints =
+      dds::Endpoints<dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile>,
+                     dds::Writes<cartomatic_msgs_GoalCommand>>;
+  // One per robot: the scans are a per-robot topic.
+  using ScanEndpoints = dds::Endpoints<dds::Reads<cartomatic_msgs_LaserScan>>;
 
   explicit Ros2Bridge(const Ros2BridgeOptions& options);
   Result<RobotLink*> Link(int robot_id);
@@ -101,6 +108,7 @@ class Ros2Bridge {
   std::optional<dds::Participant> fleet_;
   std::optional<dds::Participant> ros_;
   std::unique_ptr<FleetEndpoints> endpoints_;
+  std::vector<std::unique_ptr<ScanEndpoints>> scan_endpoints_;
   dds::DropCounter drops_;
   std::unique_ptr<dds::DdsLoop> loop_;
   std::map<int, std::unique_ptr<RobotLink>> robots_;

@@ -382,7 +382,8 @@ TEST(Ros2Bridge, ProcessPublishesTheFleetAsRos2TopicsAndForwardsGoals) {
 
   Result<dds::Participant> p = dds::Participant::Create(CARTOMATIC_TEST_DOMAIN);
   ASSERT_TRUE(p.ok()) << p.status().ToString();
-  auto scan_topic = dds::Topic<cartomatic_msgs_LaserScan>::Create(*p);
+  // Robot 1's scans: a topic of their own (shared/dds/topic_names.h).
+  auto scan_topic = dds::Topic<cartomatic_msgs_LaserScan>::Create(*p, {}, 1);
   auto state_topic = dds::Topic<cartomatic_msgs_RobotState>::Create(*p);
   auto tile_topic = dds::Topic<cartomatic_msgs_MapTile>::Create(*p);
   auto goal_topic = dds::Topic<cartomatic_msgs_GoalCommand>::Create(*p);

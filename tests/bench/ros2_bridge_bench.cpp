@@ -132,14 +132,24 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "ros2_bridge_bench: %s\n", p.status().ToString().c_str());
     return 1;
   }
-  auto scan_topic = dds::Topic<cartomatic_msgs_LaserScan>::Create(*p);
   auto state_topic = dds::Topic<cartomatic_msgs_RobotState>::Create(*p);
   auto tile_topic = dds::Topic<cartomatic_msgs_MapTile>::Create(*p);
-  CARTO_CHECK(scan_topic.ok() && state_topic.ok() && tile_topic.ok());
-  auto scan_writer = dds::Writer<cartomatic_msgs_LaserScan>::Create(*p, *scan_topic);
+  CARTO_CHECK(state_topic.ok() && tile_topic.ok());
   auto state_writer = dds::Writer<cartomatic_msgs_RobotState>::Create(*p, *state_topic);
   auto tile_writer = dds::Writer<cartomatic_msgs_MapTile>::Create(*p, *tile_topic);
-  CARTO_CHECK(scan_writer.ok() && state_writer.ok() && tile_writer.ok());
+  CARTO_CHECK(state_writer.ok() && tile_writer.ok());
+  // Each robot's scans are a topic of their own (shared/dds/topic_names.h).
+  std::vector<dds::Topic<cartomatic_msgs_LaserScan>> scan_topics;
+  std::vector<dds::Writer<cartomatic_msgs_LaserScan>> scan_writers;
+  scan_topics.reserve(static_cast<size_t>(robots));
+  for (int r = 0; r < robots; ++r) {
+    auto topic = dds::Topic<cartomatic_msgs_LaserScan>::Create(*p, {}, r);
+    CARTO_CHECK(topic.ok());
+    scan_topics.push_back(std::move(topic).value());
+    auto writer = dds::Writer<cartomatic_msgs_LaserScan>::Create(*p, scan_topics.back());
+    CARTO_CHECK(writer.ok());
+    scan_writers.push_back(std::move(writer).value());
+  }
   std::vector<dds_entity_t> scan_readers, pose_readers;
   for (int r = 0; r < robots; ++r) {
     scan_readers.push_back(
@@ -155,7 +165,9 @@ int Main(int argc, char** argv) {
   auto write_round = [&](int tick) {
     const Time stamp = Time(Duration(int64_t{tick} * 25000));
     for (int r = 0; r < robots; ++r) {
-      CARTO_CHECK(scan_writer->Write(dds::ToMessage(r, MakeScan(stamp, tick + r))).ok());
+      CARTO_CHECK(scan_writers[static_cast<size_t>(r)]
+                      .Write(dds::ToMessage(r, MakeScan(stamp, tick + r)))
+                      .ok());
       if (tick % 8 == 0) {
         RobotStatus st;
         st.robot = r;
