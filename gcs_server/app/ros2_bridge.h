@@ -93,7 +93,7 @@ class Ros2Bridge {
       dds::Endpoints<dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile>,
                      dds::Writes<cartomatic_msgs_GoalCommand>>;
   // One per robot: the scans are a per-robot topic.
-  using ScanEndpoints = dds::Endpoints<dds::Reads<cartomatic_msgs_LaserScan>>;
+  using ScanEndpoints = dds::Endpoints<dds::Reads<cartomatic_msgs_LaserScan>, dds::Writes<>>;
 
   explicit Ros2Bridge(const Ros2BridgeOptions& options);
   Result<RobotLink*> Link(int robot_id);
