@@ -94,5 +94,71 @@ TEST(PeerFilterTest, TheRadiusIsAnOption) {
   EXPECT_GT(DropPeerReturns(scan, Pose2(), peers, PeerFilterOptions{.radius = 0.33}).dropped, 0);
 }
 
+// Issue 17 §3: the body predicted to the scan's time.
+PeerState Peer(double x, double theta, double v, double w, double stamp_s) {
+  PeerState p;
+  p.robot = 1;
+  p.stamp = Time() + FromSeconds(stamp_s);
+  p.pose = Pose2(x, 0.0, theta);
+  p.linear_velocity = v;
+  p.angular_velocity = w;
+  return p;
+}
+
+TEST(PeerFilterTest, APeerReportedHalfASecondAgoIsWhereItsSpeedTookIt) {
+  // At x = 0.6 m 0.5 s ago, driving +x at 0.4 m/s: now at 0.8 m.
+  const PeerBody body = PredictPeerBody(Peer(0.6, 0.0, 0.4, 0.0, 10.0), Time() + FromSeconds(10.5));
+  EXPECT_NEAR(body.centre.x(), 0.8, 1e-9);
+  EXPECT_NEAR(body.centre.y(), 0.0, 1e-9);
+  // The radius: 0.33 m plus a speed error ramping at 1 m/s² up to 0.5 m/s over
+  // 0.5 s: 0.5 * 1 * 0.5² = 0.125 m.
+  EXPECT_NEAR(body.radius, 0.455, 1e-9);
+}
+
+TEST(PeerFilterTest, ThePredictedBodyDropsThePeersReturnsWhereTheStaleReportMissesThem) {
+  // The body 1 m ahead (Scene(1.0)), reported 1 s ago at 0.4 m driving at 0.6 m/s.
+  const LaserScan scan = Scene(1.0);
+  const PeerState report = Peer(0.4, 0.0, 0.6, 0.0, 10.0);
+  const Time now = Time() + FromSeconds(11.0);
+  PeerFilterOptions exact;  // No drift: the prediction's own radius.
+  exact.max_acceleration = 0.0;
+  const PeerBody body = PredictPeerBody(report, now, exact);
+  EXPECT_DOUBLE_EQ(body.radius, 0.33);
+  EXPECT_EQ(DropPeerReturns(scan, Pose2(), std::vector<PeerBody>{body}).dropped, 33);
+  // At the reported place the filter misses the body.
+  const std::vector<PeerBody> stale = {PeerBody{Eigen::Vector2d(0.4, 0.0), 0.33}};
+  EXPECT_EQ(DropPeerReturns(scan, Pose2(), stale).dropped, 0);
+  // With the drift the wider body still drops them, and the wall 2 m behind stays.
+  const PeerFilterResult wide =
+      DropPeerReturns(scan, Pose2(), std::vector<PeerBody>{PredictPeerBody(report, now)});
+  EXPECT_EQ(wide.dropped, 33);
+}
+
+TEST(PeerFilterTest, ATurningPeerIsPredictedAlongItsArc) {
+  // A quarter turn of radius 1 m: from (0, 0) heading +x to (1, 1).
+  const double w = std::numbers::pi / 2;  // rad/s, 1 s.
+  PeerFilterOptions options;
+  options.max_prediction_age = 2.0;
+  const PeerBody body =
+      PredictPeerBody(Peer(0.0, 0.0, w, w, 0.0), Time() + FromSeconds(1.0), options);
+  EXPECT_NEAR(body.centre.x(), 1.0, 1e-9);
+  EXPECT_NEAR(body.centre.y(), 1.0, 1e-9);
+}
+
+TEST(PeerFilterTest, AnOldReportIsNotPredictedFurtherAndItsRadiusIsCapped) {
+  const PeerFilterOptions options;  // At most 1 s ahead, radius at most 0.9 m.
+  const PeerBody one = PredictPeerBody(Peer(0.0, 0.0, 0.4, 0.0, 0.0), Time() + FromSeconds(1.0));
+  const PeerBody two = PredictPeerBody(Peer(0.0, 0.0, 0.4, 0.0, 0.0), Time() + FromSeconds(2.0));
+  EXPECT_NEAR(one.centre.x(), 0.4, 1e-9);
+  EXPECT_NEAR(two.centre.x(), 0.4, 1e-9);
+  // 0.33 + 0.125 (the ramp's 0.5 s) + 0.5 * 0.5 = 0.705 m after 1 s.
+  EXPECT_NEAR(one.radius, 0.705, 1e-9);
+  EXPECT_DOUBLE_EQ(two.radius, options.max_radius);
+  // A report stamped after the scan: where it says, at the base radius.
+  const PeerBody ahead = PredictPeerBody(Peer(0.5, 0.0, 0.4, 0.0, 3.0), Time() + FromSeconds(2.0));
+  EXPECT_NEAR(ahead.centre.x(), 0.5, 1e-9);
+  EXPECT_DOUBLE_EQ(ahead.radius, 0.33);
+}
+
 }  // namespace
 }  // namespace cartomatic::node

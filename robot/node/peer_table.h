@@ -19,6 +19,9 @@ struct PeerState {
   Time stamp{};
   Pose2 pose;
   RobotMode mode = RobotMode::kIdle;
+  // As reported (RobotState), for the body's prediction (peer_filter.h).
+  double linear_velocity = 0.0;   // m/s, signed.
+  double angular_velocity = 0.0;  // rad/s.
 };
 
 struct PeerTableOptions {

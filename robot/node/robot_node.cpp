@@ -155,14 +155,17 @@ RobotNode::~RobotNode() = default;
 void RobotNode::OnScan(const LaserScan& scan) {
   calibration_.OnScan(scan);        // Issue 14 §3: kept while calibrating.
   if (objects_) last_scan_ = scan;  // Issue 16: the LIDAR's view of the objects.
-  std::vector<Eigen::Vector2d> peers;
-  for (const PeerState& peer : peers_.Active(scan.stamp)) peers.push_back(peer.pose.translation());
+  // Issue 17 §3: each peer's body predicted to the scan's time (peer_filter.h).
+  std::vector<PeerBody> peers;
+  for (const PeerState& peer : peers_.Active(scan.stamp)) {
+    peers.push_back(PredictPeerBody(peer, scan.stamp, options_.peer_filter));
+  }
   if (peers.empty()) {
     AddScanToSlam(scan);
     return;
   }
-  const PeerFilterResult filtered = DropPeerReturns(
-      scan, slam_.pose() * options_.slam.sensor_in_robot, peers, options_.peer_filter);
+  const PeerFilterResult filtered =
+      DropPeerReturns(scan, slam_.pose() * options_.slam.sensor_in_robot, peers);
   beams_on_peers_ += filtered.dropped;
   AddScanToSlam(filtered.scan);
 }

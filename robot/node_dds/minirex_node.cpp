@@ -148,7 +148,8 @@ Status MinirexNode::Subscribe() {
             return;
           }
           if (s.mode == RobotMode::kFailed) return;  // Not a robot to rank against.
-          node_.OnPeerState(node::PeerState{s.robot, s.stamp, s.pose, s.mode});
+          node_.OnPeerState(node::PeerState{s.robot, s.stamp, s.pose, s.mode, s.linear_velocity,
+                                            s.angular_velocity});
         });
       },
       [this, self](const InstanceChange& change) {

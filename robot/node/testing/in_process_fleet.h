@@ -103,7 +103,9 @@ class InProcessFleet {
     if (++steps_ % 4 == 0) {
       for (auto& from : nodes_) {
         const RobotStatus s = from->status();
-        for (auto& to : nodes_) to->OnPeerState(PeerState{s.robot, s.stamp, s.pose, s.mode});
+        for (auto& to : nodes_)
+          to->OnPeerState(
+              PeerState{s.robot, s.stamp, s.pose, s.mode, s.linear_velocity, s.angular_velocity});
       }
     }
     for (int k = 0; k < size(); ++k) {
