@@ -1092,11 +1092,14 @@ std::string FileBytes(const std::string& path) {
 
 // The same seed twice: the same summary.json (wall-clock fields aside) and
 // byte-identical maps. A short mission (the time limit sends the robots home
-// early), so that both runs fit in well under a minute.
+// early), so that both runs fit in well under a minute. 30 simulated seconds:
+// the robots are home at 23 s (with 24 s, since the start inside the building,
+// one robot was still driving home when the time was up; with 36 s at 31 s,
+// with 45 s at 43 s).
 TEST(MissionTest, LockstepMissionIsReproducible) {
   const std::string first = OutDir("reproducible_1");
   const std::string second = OutDir("reproducible_2");
-  const std::string scenario = WriteScenario(first, 24.0);
+  const std::string scenario = WriteScenario(first, 30.0);
   const MissionRun a = RunMission({"--scenario", scenario, "--headless"}, first, Domain(88),
                                   std::chrono::seconds(240));
   const MissionRun b = RunMission({"--scenario", scenario, "--headless"}, second, Domain(88),

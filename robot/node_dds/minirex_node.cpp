@@ -134,6 +134,7 @@ Status MinirexNode::Subscribe() {
   CARTO_RETURN_IF_ERROR(
       loop_->Subscribe(&e.reader<cartomatic_msgs_SimClock>(), [this](SimClockState c) {
         lockstep_ = c.speed_factor == 0.0;
+        clock_paused_ = c.paused;
         pending_clock_ = c.stamp;
       }));
 
@@ -192,9 +193,16 @@ Status MinirexNode::Subscribe() {
             mission_start_ = last_clock_.value_or(c.stamp);
           }
           const Status s = node_.OnCommand(c, last_clock_.value_or(c.stamp));
-          std::fprintf(stderr, "minirex-node %d: mission %u command %s: %s\n", self, c.mission_id,
-                       std::string(MissionCommandKindName(c.kind)).c_str(),
+          std::fprintf(stderr, "minirex-node %d: mission %u command %s at t = %.3f s: %s\n", self,
+                       c.mission_id, std::string(MissionCommandKindName(c.kind)).c_str(),
+                       ToSeconds(last_clock_.value_or(c.stamp)),
                        s.ok() ? "ok" : s.ToString().c_str());
+          // Issue 17 §3: in lockstep the simulator holds (paused clocks) until
+          // every robot's state says it has taken the start; say so at once
+          // rather than at the next clock, which comes only after the hold.
+          if (c.kind == MissionCommandKind::kStart && lockstep_ && clock_paused_ && last_clock_) {
+            PublishState(*last_clock_);
+          }
         });
       }));
   // The station's requests for keyframes it lacks.

@@ -157,7 +157,8 @@ class MinirexNode {
   uint64_t arrivals_ = 0;
   std::optional<Time> pending_clock_;
   bool lockstep_ = false;
-  int64_t late_inputs_ = 0;  // Inputs that arrived after their clock had passed.
+  bool clock_paused_ = false;  // The newest clock was a simulator's hold.
+  int64_t late_inputs_ = 0;    // Inputs that arrived after their clock had passed.
 
   std::optional<std::chrono::steady_clock::time_point> wall_start_;
   std::optional<Time> last_clock_;

@@ -95,15 +95,23 @@ Status SimDdsRunner::Wire() {
   if (!loop.ok()) return loop.status();
   loop_ = std::move(loop).value();
   final_at_.assign(static_cast<size_t>(simulator_.num_robots()), std::nullopt);
+  start_addressed_.assign(static_cast<size_t>(simulator_.num_robots()), false);
+  started_.assign(static_cast<size_t>(simulator_.num_robots()), false);
   CARTO_RETURN_IF_ERROR(
       loop_->Subscribe(&endpoints_->reader<cartomatic_msgs_RobotState>(), [this](RobotStatus s) {
         std::optional<Time>& at = final_at_[static_cast<size_t>(s.robot)];
         if (IsFinal(s.mode) && !at) at = s.stamp;
+        if (s.mode != RobotMode::kIdle) started_[static_cast<size_t>(s.robot)] = true;
       }));
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(&endpoints_->reader<cartomatic_msgs_MissionCommand>(),
                                          [this](const MissionCommand& c) {
                                            if (c.kind == MissionCommandKind::kStart) {
                                              start_seen_ = true;
+                                             for (size_t r = 0; r < start_addressed_.size(); ++r) {
+                                               if (c.Addresses(static_cast<int>(r))) {
+                                                 start_addressed_[r] = true;
+                                               }
+                                             }
                                            }
                                            // The runner watches an abort settle for
                                            // longer: no end hold then.
@@ -225,7 +233,8 @@ Status SimDdsRunner::Hold() {
   const Steady::time_point start = Steady::now();
   const Steady::time_point deadline = start + options_.attach_timeout;
   Steady::time_point next_clock = start;
-  while ((AttachedCount() < wanted || (for_start && !start_seen_)) && !shutdown_->requested()) {
+  while ((AttachedCount() < wanted || (for_start && !EveryAddressedRobotStarted())) &&
+         !shutdown_->requested()) {
     const Steady::time_point now = Steady::now();
     if (now >= deadline) break;
     if (now >= next_clock) {
@@ -240,11 +249,20 @@ Status SimDdsRunner::Hold() {
   if (options_.log && !shutdown_->requested()) {
     std::fprintf(stderr, "cartomatic-sim: %d of %d robot(s) attached after %.1f s%s; running\n",
                  AttachedCount(), simulator_.num_robots(), hold_wall_s_,
-                 !for_start    ? ""
-                 : start_seen_ ? ", start seen"
-                               : ", no start seen");
+                 !for_start                     ? ""
+                 : EveryAddressedRobotStarted() ? ", start seen and taken"
+                 : start_seen_                  ? ", start seen, not every robot started"
+                                                : ", no start seen");
   }
   return Status::Ok();
+}
+
+bool SimDdsRunner::EveryAddressedRobotStarted() const {
+  if (!start_seen_) return false;
+  for (size_t r = 0; r < links_.size(); ++r) {
+    if (links_[r].attached && start_addressed_[r] && !started_[r]) return false;
+  }
+  return true;
 }
 
 Status SimDdsRunner::WaitForAnswers() {

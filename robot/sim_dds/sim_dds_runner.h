@@ -47,7 +47,8 @@ struct SimRunOptions {
   int wait_robots = -1;
   std::chrono::milliseconds attach_timeout{60000};  // Wall time of that wait.
   // Issue 17 §3 (docs/protocol.md "Lockstep"), in lockstep only: also hold at
-  // t = 0 until a start MissionCommand is seen (within attach_timeout), and
+  // t = 0 until a start MissionCommand is seen and every attached robot it
+  // addresses has reported a RobotState that is not idle (within attach_timeout), and
   // hold (paused clocks, until shut down) from the first step at or after
   // end_hold_delay past the last final RobotState of the attached robots, so
   // that a mission starts and ends at the same simulated times on every run.
@@ -116,6 +117,13 @@ class SimDdsRunner {
   bool abort_seen_ = false;  // An abort MissionCommand arrived.
   // Issue 17 §3: the stamp of each robot's first final RobotState.
   std::vector<std::optional<Time>> final_at_;
+  // Issue 17 §3: the robots a start addressed, and those whose RobotState has
+  // since left idle. The start hold lasts until every attached robot addressed
+  // has: the start and the first clock after the hold come from different
+  // writers, so a node could otherwise take that clock before the start.
+  std::vector<bool> start_addressed_;
+  std::vector<bool> started_;
+  bool EveryAddressedRobotStarted() const;
   // Whether every attached robot is final and end_hold_delay has passed.
   bool EndHoldDue() const;
   Status HoldAtEnd();
