@@ -1076,7 +1076,9 @@ json WithoutWallClock(const json& j, const std::string& out) {
   json o = json::object();
   for (const auto& [key, value] : j.items()) {
     if (key.find("wall") != std::string::npos || key == "cpu_seconds" || key == "peak_memory_mb" ||
-        key == "processes" || key == "real_time_factor" || key == "dds_domain" || key == "pid") {
+        key == "processes" || key == "real_time_factor" || key == "dds_domain" || key == "pid" ||
+        // Lapses of a wall-clock liveliness lease (a stalled process on a loaded machine).
+        key == "silences") {
       continue;
     }
     o[key] = WithoutWallClock(value, out);
