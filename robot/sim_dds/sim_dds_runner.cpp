@@ -323,6 +323,15 @@ Status SimDdsRunner::HoldAtEnd() {
   }
   Steady::time_point next_clock = Steady::now();
   while (!shutdown_->requested()) {
+    // ddspath2: a robot detached for missing --lockstep-timeout on a loaded
+    // machine re-attaches with its next answer; it is not final, so the hold
+    // ends and the simulation steps on (else the mission waited on it forever).
+    if (!EndHoldDue()) {
+      if (options_.log) {
+        std::fprintf(stderr, "cartomatic-sim: a robot that is not final attached: running on\n");
+      }
+      return Status::Ok();
+    }
     const Steady::time_point now = Steady::now();
     if (now >= next_clock) {
       PublishClock(/*paused=*/true);
@@ -373,8 +382,10 @@ Status SimDdsRunner::Run() {
       break;
     }
     if (EndHoldDue()) {
-      stop_reason_ = "robots_final";
       CARTO_RETURN_IF_ERROR(HoldAtEnd());
+      // A robot detached for a late answer came back and is not final: step on.
+      if (!shutdown_->requested() && !EndHoldDue()) continue;
+      stop_reason_ = "robots_final";
       break;
     }
     simulator_.Step(options_.control_period);
