@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iterator>
 #include <nlohmann/json.hpp>
@@ -205,6 +206,20 @@ Status MinirexNode::Subscribe() {
           }
         });
       }));
+  // Issue 19: an operator's goal (the ROS 2 bridge forwards rt/robotN/goal_pose
+  // as a GoalCommand; docs/node.md "Operator goals"), applied at the last clock.
+  CARTO_RETURN_IF_ERROR(loop_->SubscribeRaw<cartomatic_msgs_GoalCommand>(
+      &e.reader<cartomatic_msgs_GoalCommand>(),
+      [this, self](const cartomatic_msgs_GoalCommand& g, const dds::SampleInfo& info) {
+        if (!info.valid_data || g.robot_id != self) return;
+        if (RadioOff()) {
+          ++radio_dropped_in_;
+          return;
+        }
+        const Status s = node_.OnGoal(Eigen::Vector2d(g.x, g.y), last_clock_.value_or(Time()));
+        std::fprintf(stderr, "minirex-node %d: goal (%.2f, %.2f): %s\n", self, g.x, g.y,
+                     s.ok() ? "accepted" : s.ToString().c_str());
+      }));
   // The station's requests for keyframes it lacks.
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &e.reader<cartomatic_msgs_KeyframeRequest>(), [this, self](KeyframeRequest request) {
@@ -335,7 +350,21 @@ void MinirexNode::AnnounceFinalCount() {
 }
 
 void MinirexNode::PublishRgbdKeyframes(Time now) {
-  for (RgbdKeyframe& keyframe : node_.TakeRgbdKeyframes()) {
+  // The detector runs inside TakeRgbdKeyframes (robot_node.h): its CPU time
+  // per frame, on this thread (not the machine's load), for stats.json.
+  const auto thread_cpu_s = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  const uint64_t frames_before = node_.object_stats().frames;
+  const double cpu_before = thread_cpu_s();
+  std::vector<RgbdKeyframe> keyframes = node_.TakeRgbdKeyframes();
+  if (const uint64_t ran = node_.object_stats().frames - frames_before; ran > 0) {
+    objects_frames_ += static_cast<int64_t>(ran);
+    objects_cpu_s_ += thread_cpu_s() - cpu_before;
+  }
+  for (RgbdKeyframe& keyframe : keyframes) {
     keyframe.lidar_keyframe_seq += seq_base_;  // The numbering the station knows.
     dds::Sample<cartomatic_msgs_RgbdKeyframe> sample = dds::ToMessage(options_.robot, keyframe);
     const int64_t size = static_cast<int64_t>(
@@ -594,7 +623,9 @@ Status MinirexNode::WriteOutputs() const {
         {"average_bytes_per_s", last_clock_ && ToSeconds(*last_clock_) > 0
                                     ? objects_bytes_ / ToSeconds(*last_clock_)
                                     : 0.0},
-        {"peak_bytes_per_s", objects_peak_bytes_per_s_}}},
+        {"peak_bytes_per_s", objects_peak_bytes_per_s_},
+        {"frames", objects_frames_},
+        {"cpu_ms_per_frame", objects_frames_ > 0 ? 1e3 * objects_cpu_s_ / objects_frames_ : 0.0}}},
   };
   return io::WriteFileAtomically(dir + "/stats.json", stats.dump(2) + "\n");
 }

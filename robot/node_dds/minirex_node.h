@@ -84,15 +84,15 @@ class MinirexNode {
   const node::RobotNode& node() const { return node_; }
 
  private:
-  using Endpoints =
-      dds::Endpoints<dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan,
-                                cartomatic_msgs_BatteryState, cartomatic_msgs_TrackOdometry,
-                                cartomatic_msgs_Proximity, cartomatic_msgs_RobotState,
-                                cartomatic_msgs_MapTile, cartomatic_msgs_MissionCommand,
-                                cartomatic_msgs_KeyframeRequest, cartomatic_msgs_RgbdImage>,
-                     dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState,
-                                 cartomatic_msgs_MapTile, cartomatic_msgs_Keyframe,
-                                 cartomatic_msgs_RgbdKeyframe, cartomatic_msgs_ObjectDetection>>;
+  using Endpoints = dds::Endpoints<
+      dds::Reads<cartomatic_msgs_SimClock, cartomatic_msgs_LaserScan, cartomatic_msgs_BatteryState,
+                 cartomatic_msgs_TrackOdometry, cartomatic_msgs_Proximity,
+                 cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
+                 cartomatic_msgs_MissionCommand, cartomatic_msgs_KeyframeRequest,
+                 cartomatic_msgs_RgbdImage, cartomatic_msgs_GoalCommand>,
+      dds::Writes<cartomatic_msgs_TrackCommand, cartomatic_msgs_RobotState, cartomatic_msgs_MapTile,
+                  cartomatic_msgs_Keyframe, cartomatic_msgs_RgbdKeyframe,
+                  cartomatic_msgs_ObjectDetection>>;
 
   explicit MinirexNode(const MinirexNodeOptions& options);
   Status Subscribe();
@@ -198,6 +198,10 @@ class MinirexNode {
   int64_t objects_crops_sent_ = 0;
   int64_t objects_peak_bytes_per_s_ = 0;
   std::deque<std::pair<Time, int64_t>> objects_window_;
+  // The detector's cost on the robot (objects4): RGB-D frames it ran on and
+  // the thread CPU time of the keyframe hand-over that ran it.
+  int64_t objects_frames_ = 0;
+  double objects_cpu_s_ = 0.0;
 };
 
 }  // namespace cartomatic::node_dds
