@@ -16,7 +16,9 @@ Result<std::unique_ptr<MissionBus>> MissionBus::Create(uint32_t domain, int robo
   Result<dds::Participant> participant = dds::Participant::Create(domain);
   if (!participant.ok()) return participant.status();
   bus->participant_.emplace(std::move(participant).value());
-  Result<std::unique_ptr<Endpoints>> endpoints = Endpoints::Create(*bus->participant_);
+  // Issue 17 §3: every state, tile and true pose, however late the runner takes them.
+  Result<std::unique_ptr<Endpoints>> endpoints =
+      Endpoints::Create(*bus->participant_, {.qos = {.observer_depth = 64}});
   if (!endpoints.ok()) return endpoints.status();
   bus->endpoints_ = std::move(endpoints).value();
   dds::DdsLoopOptions loop_options;
@@ -36,8 +38,10 @@ Status MissionBus::Subscribe() {
       loop_->Subscribe(&e.reader<cartomatic_msgs_MissionCommand>(),
                        [&supervisor](MissionCommand c) { supervisor.OnCommandObserved(c); }));
   CARTO_RETURN_IF_ERROR(
-      loop_->Subscribe(&e.reader<cartomatic_msgs_SimClock>(),
-                       [&supervisor](dds::SimClockState c) { supervisor.OnClock(c.stamp); }));
+      loop_->Subscribe(&e.reader<cartomatic_msgs_SimClock>(), [&supervisor](dds::SimClockState c) {
+        supervisor.OnClock(c.stamp);
+        if (c.paused) supervisor.OnClockPaused(c.stamp);  // Issue 17 §3.
+      }));
   CARTO_RETURN_IF_ERROR(loop_->Subscribe(
       &e.reader<cartomatic_msgs_GroundTruthPose>(), [this](dds::RobotSample<dds::StampedPose> s) {
         if (Status st = supervisor_->OnGroundTruth(s.robot_id, {s.data.stamp, s.data.pose});
