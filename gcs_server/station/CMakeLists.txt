@@ -7,6 +7,7 @@
 cartomatic_library(cartomatic_gcs_station LAYER algorithm
   SOURCES
     ground_station.cpp
+    ground_station_reads.cpp
     ground_station_adoption.cpp
     keyframe_ledger.cpp
     mission_adoption.cpp

@@ -11,6 +11,7 @@
 #include <optional>
 #include <thread>
 
+#include "robot/apps/mission_runner_internal.h"
 #include "robot/evaluation/coverage.h"
 #include "robot/mission/mission_supervisor.h"
 #include "robot/mission_run/fleet_launcher.h"
@@ -21,110 +22,15 @@
 #include "shared/process/shutdown_signal.h"
 
 namespace cartomatic::apps {
+namespace mission_runner_internal {
 namespace {
-
-using SteadyClock = std::chrono::steady_clock;
-using mission_run::ChildRecord;
 
 std::string SignalText(int signal) {
   const char* abbrev = sigabbrev_np(signal);
   return abbrev ? std::string("SIG") + abbrev : "signal " + std::to_string(signal);
 }
 
-// One mission: the processes (FleetLauncher), the bus (MissionBus, feeding the
-// supervisor), the station (StationClient), the stage machine
-// (MissionSupervisor, to which this is the world), and the report at the end.
-class Mission : public mission::SupervisorActions {
- public:
-  Mission(const sim_dds::LoadedScenario& world, const MissionRunOptions& options)
-      : world_(world), options_(options) {}
-
-  int Run();
-
-  // --- mission::SupervisorActions ---
-  Status Publish(const MissionCommand& command) override { return bus_->Publish(command); }
-  Status RequestStart(const MissionCommand& start, int robots) override {
-    return station_->StartMission({robots, start.time_limit, start.strategy}).status();
-  }
-  Status RequestAbort(uint32_t mission_id) override {
-    if (!station_) return UnavailableError("the ground station is not up yet (--station-late)");
-    return station_->AbortMission(mission_id).status();
-  }
-  void PromptOperator() override {
-    std::fprintf(stderr,
-                 "\n  Dashboard: %s\n  Operator token: %s\n  The robots are "
-                 "ready: log in and start the mission from the dashboard (Ctrl-C to quit).\n\n",
-                 station_->Url().c_str(), station_->address().token.c_str());
-  }
-  void KillRobot(int robot) override {
-    std::fprintf(stderr, "mission: --kill-robot-after: SIGKILL to robot_%d at %.1f s\n", robot,
-                 supervisor_->monitor().elapsed_s());
-    if (Status s = launcher_->KillRobot(robot); !s.ok()) {
-      std::fprintf(stderr, "mission: %s\n", s.ToString().c_str());
-    }
-  }
-  void Note(const std::string& line) override {
-    std::fprintf(stderr, "mission: %s\n", line.c_str());
-  }
-
- private:
-  mission_run::FleetLaunchOptions LaunchOptions() const;
-  Status Prepare();
-  Status WireDds();
-  Status Launch();
-  void HandleExit(const ChildRecord& child);
-  void StationOutage();  // The station_outage test hook, called every round.
-  void StationCrash();   // The kill_station_at test hook, called every round.
-  void SimCrash();       // The kill_sim_at test hook, called every round.
-  // Issue 18 §3: a station that exited on its own is started again on the
-  // same data folder (it resumes the mission), up to kMaxStationRestarts.
-  void RestartCrashedStation(const ChildRecord& child);
-  // The station_late test hook, called every round (and at the end, if the
-  // mission ended first): starts the station; then follows its catch-up.
-  void StationLate();
-  void StartLateStation();
-  void FollowCatchUp();
-  // Waits (bounded, keyframe_wait_s) until the station holds every keyframe
-  // recorded — for each robot in a final mode the count its final RobotState
-  // announced — and its final map holds them all (docs/api.md "final_map").
-  void WaitForKeyframes(uint32_t mission);
-  // Per robot in a final mode: the keyframes_recorded of its last RobotState.
-  std::map<int, uint32_t> FinalCounts() const;
-  bool FinalCountsStored(const gcs_client::StationMission& m) const;
-  void FollowTheMission(const process::ShutdownSignal& shutdown);
-  void CollectFromTheStation();
-  int Finish(const process::ShutdownSignal& shutdown);
-  mission_run::MissionReportInput ReportInput() const;
-  int ExitCode() const;
-
-  const sim_dds::LoadedScenario& world_;
-  MissionRunOptions options_;
-  int robots_ = 0;
-  double reachable_m2_ = 0.0;
-  const WallClock wall_;
-  std::unique_ptr<mission::MissionSupervisor> supervisor_;
-  std::optional<mission_run::FleetLauncher> launcher_;  // From Prepare().
-  std::optional<gcs_client::StationClient> station_;
-  std::string station_bundle_;                                 // Downloaded archive, empty if none.
-  std::optional<gcs_client::StationMission> station_mission_;  // As the station ended it.
-  std::map<int, uint32_t> final_counts_;                       // FinalCounts() at the end.
-  bool keyframes_stored_ = false;  // Every count, the final ones included, stored.
-  bool station_killed_ = false;
-  int station_restarts_ = 0;
-  int station_crashes_ = 0;          // Exits of the station on its own during the mission.
-  bool station_crash_sent_ = false;  // The kill_station_at test hook fired.
-  bool sim_crash_sent_ = false;      // The kill_sim_at test hook fired.
-  // --station-late: when the station came up (simulated s after the start),
-  // and when it first held every keyframe recorded (simulated and wall s
-  // after it came up).
-  std::optional<double> late_started_s_;
-  std::optional<SteadyClock::time_point> late_started_wall_;
-  std::optional<double> caught_up_s_;
-  std::optional<double> caught_up_wall_s_;
-  SteadyClock::time_point next_catch_up_poll_{};
-  std::string failure_;  // Why the run failed: the supervisor's, else collecting.
-  std::unique_ptr<mission_run::MissionBus> bus_;  // After the supervisor it feeds.
-};
+}  // namespace
 
 mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
   mission_run::FleetLaunchOptions o;
@@ -324,226 +230,6 @@ void Mission::FollowTheMission(const process::ShutdownSignal& shutdown) {
   failure_ = supervisor_->failure();
 }
 
-void Mission::RestartCrashedStation(const ChildRecord& child) {
-  // The runner supervises its station: the data folder holds the mission
-  // (SQLite, committed every batch window), the nodes keep their keyframes
-  // in their journals and re-send what the new station asks for.
-  constexpr int kMaxStationRestarts = 3;
-  ++station_crashes_;
-  if (supervisor_->over() || station_crashes_ > kMaxStationRestarts) {
-    supervisor_->OnStationExit(
-        child.exit->ToString() +
-        (station_crashes_ > kMaxStationRestarts
-             ? " (restarted " + std::to_string(kMaxStationRestarts) + " times already)"
-             : std::string()));
-    return;
-  }
-  Note("restarting the ground station on " + options_.out_dir + "/gcs (restart " +
-       std::to_string(station_crashes_) + " of at most " + std::to_string(kMaxStationRestarts) +
-       ")");
-  Result<gcs_client::StationAddress> address = launcher_->StartStation();
-  if (!address.ok()) {
-    supervisor_->OnStationExit("restart failed: " + address.status().ToString());
-    return;
-  }
-  ++station_restarts_;
-  station_.emplace(*address);
-  Note("the ground station is back at " + station_->Url() + "; the mission goes on");
-}
-
-void Mission::StationCrash() {
-  if (!options_.kill_station_at || station_crash_sent_ || !station_ ||
-      !supervisor_->monitor().started()) {
-    return;
-  }
-  const double t = supervisor_->monitor().elapsed_s();
-  if (t < *options_.kill_station_at) return;
-  station_crash_sent_ = true;
-  Note("--kill-station-at: SIGKILL to the ground station at " + std::to_string(t) +
-       " s (as a crash: the runner must restart it)");
-  if (Status s = launcher_->KillStation(/*as_crash=*/true); !s.ok()) Note(s.ToString());
-}
-
-void Mission::SimCrash() {
-  if (!options_.kill_sim_at || sim_crash_sent_ || !supervisor_->monitor().started()) return;
-  const double t = supervisor_->monitor().elapsed_s();
-  if (t < *options_.kill_sim_at) return;
-  sim_crash_sent_ = true;
-  Note("--kill-sim-at: SIGKILL to the simulator at " + std::to_string(t) + " s (as a crash)");
-  if (Status s = launcher_->KillSimulator(); !s.ok()) Note(s.ToString());
-}
-
-void Mission::StationOutage() {
-  if (!options_.station_outage || !station_ || !supervisor_->monitor().started()) return;
-  const auto [down_at, down_for] = *options_.station_outage;
-  const double t = supervisor_->monitor().elapsed_s();
-  if (!station_killed_ && t >= down_at) {
-    station_killed_ = true;
-    Note("--station-outage: SIGKILL to the ground station at " + std::to_string(t) + " s");
-    if (Status s = launcher_->KillStation(); !s.ok()) Note(s.ToString());
-    return;
-  }
-  if (!station_killed_ || station_restarts_ > 0 || t < down_at + down_for) return;
-  // Its exit must be recorded before a new station takes its name.
-  const auto deadline = SteadyClock::now() + std::chrono::seconds(10);
-  auto exited = [&] {
-    for (const ChildRecord* c : launcher_->children()) {
-      if (c->role == ChildRecord::Role::kStation) return c->exit.has_value();
-    }
-    return true;
-  };
-  while (!exited() && SteadyClock::now() < deadline) {
-    while (const ChildRecord* c = launcher_->PollExit(/*during_mission=*/true)) HandleExit(*c);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ++station_restarts_;
-  Note("--station-outage: starting the ground station again at " + std::to_string(t) + " s");
-  Result<gcs_client::StationAddress> address = launcher_->StartStation();
-  if (!address.ok()) {
-    supervisor_->OnStationExit("restart failed: " + address.status().ToString());
-    return;
-  }
-  station_.emplace(*address);
-}
-
-void Mission::StationLate() {
-  if (!options_.station_late || !supervisor_->monitor().started()) return;
-  if (station_) {
-    FollowCatchUp();
-    return;
-  }
-  if (supervisor_->monitor().elapsed_s() >= *options_.station_late) StartLateStation();
-}
-
-void Mission::StartLateStation() {
-  const double t = supervisor_->monitor().elapsed_s();
-  Note("--station-late: starting the ground station at " + std::to_string(t) +
-       " s; it adopts the running mission");
-  Result<gcs_client::StationAddress> address = launcher_->StartStation();
-  if (!address.ok()) {
-    supervisor_->OnStationExit("late start failed: " + address.status().ToString());
-    return;
-  }
-  station_.emplace(*address);
-  late_started_s_ = t;
-  late_started_wall_ = SteadyClock::now();
-  std::fprintf(stderr, "mission: ground station at %s (data in %s/gcs)\n", station_->Url().c_str(),
-               options_.out_dir.c_str());
-}
-
-// Twice a second (wall) until the adopted mission holds every keyframe recorded.
-void Mission::FollowCatchUp() {
-  if (caught_up_s_ || SteadyClock::now() < next_catch_up_poll_) return;
-  next_catch_up_poll_ = SteadyClock::now() + std::chrono::milliseconds(500);
-  Result<gcs_client::StationMission> m = station_->GetMission(supervisor_->mission_id());
-  if (!m.ok() || m->keyframes.empty() || !m->keyframes_complete) return;
-  caught_up_s_ = supervisor_->monitor().elapsed_s() - *late_started_s_;
-  caught_up_wall_s_ =
-      std::chrono::duration<double>(SteadyClock::now() - *late_started_wall_).count();
-  uint64_t stored = 0;
-  for (const auto& k : m->keyframes) stored += k.stored;
-  Note("--station-late: the station holds every keyframe recorded (" + std::to_string(stored) +
-       ") " + std::to_string(*caught_up_s_) + " s (simulated) after it came up");
-}
-
-std::map<int, uint32_t> Mission::FinalCounts() const {
-  std::map<int, uint32_t> finals;
-  const mission::MissionMonitor& monitor = supervisor_->monitor();
-  for (int r = 0; r < monitor.num_robots(); ++r) {
-    const mission::RobotRecord& rec = monitor.robot(r);
-    if (rec.seen && IsFinal(rec.mode)) finals[r] = rec.keyframes_recorded;
-  }
-  return finals;
-}
-
-bool Mission::FinalCountsStored(const gcs_client::StationMission& m) const {
-  for (const auto& [robot, count] : final_counts_) {
-    const auto k = std::find_if(m.keyframes.begin(), m.keyframes.end(),
-                                [robot](const auto& k) { return k.robot == robot; });
-    if (k == m.keyframes.end() || k->recorded < count || k->stored < count) return false;
-  }
-  return true;
-}
-
-void Mission::WaitForKeyframes(uint32_t id) {
-  // What each robot in a final mode announced then is its final count (it
-  // records no more, docs/node.md "Keeping the keyframes"): the station must
-  // hold that many, not only what it has heard of so far.
-  final_counts_ = FinalCounts();
-  const auto deadline =
-      SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
-                               std::chrono::duration<double>(options_.keyframe_wait_s));
-  bool stored = false;
-  while (true) {
-    Result<gcs_client::StationMission> m = station_->GetMission(id);
-    if (m.ok()) station_mission_ = *m;
-    stored = station_mission_ && !station_mission_->keyframes.empty() &&
-             station_mission_->keyframes_complete && FinalCountsStored(*station_mission_);
-    // The downloads' map, once it holds every keyframe (its final optimisation applied).
-    if ((stored && station_mission_->final_map) || SteadyClock::now() >= deadline) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  }
-  keyframes_stored_ = stored;
-  if (!station_mission_ || station_mission_->keyframes.empty()) {
-    Note("the ground station did not report its keyframes");
-    return;
-  }
-  std::string line;
-  for (const auto& k : station_mission_->keyframes) {
-    line += (line.empty() ? "" : ", ") + std::string("robot ") + std::to_string(k.robot) + " " +
-            std::to_string(k.stored) + "/" + std::to_string(k.recorded);
-    if (auto f = final_counts_.find(k.robot); f != final_counts_.end() && f->second != k.recorded)
-      line += " (" + std::to_string(f->second) + " announced final)";
-  }
-  const std::string waited = " after " + std::to_string(options_.keyframe_wait_s) + " s";
-  Note("ground station keyframes stored/recorded: " + line +
-       (!stored ? " — MISSING keyframes" + waited
-        : station_mission_->final_map
-            ? " (complete, all in the final map)"
-            : " (complete; the final map is NOT complete" + waited + ")"));
-}
-
-// Give the station a moment to close its mission record, then fetch the
-// archive an operator would download (a real check that downloads work).
-void Mission::CollectFromTheStation() {
-  const uint32_t id = supervisor_->mission_id();
-  const auto deadline = SteadyClock::now() + std::chrono::seconds(10);
-  while (SteadyClock::now() < deadline) {
-    Result<gcs_client::StationMission> m = station_->GetMission(id);
-    if (m.ok() && m->state != gcs_client::StationMission::State::kRunning) break;
-    // The DDS loop stays idle: the mission is over, its clock must not move on.
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  WaitForKeyframes(id);
-  Result<std::string> bundle = station_->DownloadBundle(id);
-  Status s = bundle.status();
-  if (bundle.ok()) {
-    station_bundle_ = options_.out_dir + "/gcs_bundle.zip";
-    s = io::WriteFileAtomically(station_bundle_, *bundle);
-    if (!s.ok()) station_bundle_.clear();
-  }
-  if (s.ok()) {
-    std::fprintf(stderr, "mission: ground station archive: %s\n", station_bundle_.c_str());
-  } else {
-    std::fprintf(stderr, "mission: downloading the ground station's bundle: %s\n",
-                 s.ToString().c_str());
-  }
-  if (!s.ok() && failure_.empty()) failure_ = "ground station download: " + s.ToString();
-  // Issue 19 §2: --record FILE.
-  if (!options_.record_path.empty()) {
-    Result<std::string> mcap = station_->DownloadMcap(id);
-    Status r = mcap.ok() ? io::WriteFileAtomically(options_.record_path, *mcap) : mcap.status();
-    if (r.ok()) {
-      std::fprintf(stderr, "mission: recording: %s (%zu bytes)\n", options_.record_path.c_str(),
-                   mcap->size());
-    } else {
-      std::fprintf(stderr, "mission: --record %s: %s\n", options_.record_path.c_str(),
-                   r.ToString().c_str());
-      if (failure_.empty()) failure_ = "--record: " + r.ToString();
-    }
-  }
-}
-
 mission_run::MissionReportInput Mission::ReportInput() const {
   mission_run::MissionReportInput in;
   in.world = &world_;
@@ -696,10 +382,10 @@ int Mission::ExitCode() const {
   return MissionExitCode(!failure_.empty(), supervisor_->interrupted_by(), robot_crashed);
 }
 
-}  // namespace
+}  // namespace mission_runner_internal
 
 int RunMission(const sim_dds::LoadedScenario& world, const MissionRunOptions& options) {
-  Mission mission(world, options);
+  mission_runner_internal::Mission mission(world, options);
   return mission.Run();
 }
 

@@ -15,6 +15,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
     rgbd_keyframer.cpp
     rgbd_journal.cpp  # Issue 14 §4: the end-of-run upload.
     robot_node.cpp
+    robot_node_rgbd.cpp
     robot_node_options_json.cpp
     calibration_phase.cpp
     object_reporter.cpp

@@ -407,102 +407,6 @@ struct Evidence {
   walls_internal::TypeEvidence type;
 };
 
-// Overlap along `k`'s direction of `w`'s extent, and `w`'s ends' distances
-// to `k`'s line (signed, along k's normal).
-struct Relation {
-  double gap = 0.0;      // Between the two extents along k (<= 0: they overlap).
-  double overlap = 0.0;  // Length of the overlap (m).
-  double offset = 0.0;   // Of w's middle from k's line, along k's normal.
-  double spread = 0.0;   // |difference| of w's ends' offsets.
-};
-
-Relation Relate(const Wall& w, const Wall& k) {
-  const Eigen::Vector2d d = (k.b - k.a).normalized();
-  const double k0 = 0.0, k1 = (k.b - k.a).norm();
-  const double wa = d.dot(w.a - k.a), wb = d.dot(w.b - k.a);
-  const double w0 = std::min(wa, wb), w1 = std::max(wa, wb);
-  Relation r;
-  r.overlap = std::max(0.0, std::min(k1, w1) - std::max(k0, w0));
-  r.gap = std::max(w0 - k1, k0 - w1);
-  const double oa = k.normal.dot(w.a - k.a), ob = k.normal.dot(w.b - k.a);
-  r.offset = 0.5 * (oa + ob);
-  r.spread = std::abs(oa - ob);
-  return r;
-}
-
-// Views of one face that became two segments (a glass pane's cells seen from
-// both layers of its hits): the one with fewer beams goes when it lies within
-// `duplicate_offset` of the other's line and half of it overlaps.
-void DropDuplicates(std::vector<Wall>& walls, const WallOptions& o) {
-  std::vector<size_t> order(walls.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) {
-    return walls[x].observations > walls[y].observations;
-  });
-  std::vector<bool> drop(walls.size(), false);
-  const double cos_max = std::cos(o.duplicate_angle);
-  for (size_t i = 0; i < order.size(); ++i) {
-    const Wall& w = walls[order[i]];
-    for (size_t j = 0; j < i && !drop[order[i]]; ++j) {
-      if (drop[order[j]]) continue;
-      const Wall& k = walls[order[j]];
-      if (w.normal.dot(k.normal) < cos_max) continue;
-      const Relation r = Relate(w, k);
-      if (std::abs(r.offset) + 0.5 * r.spread <= o.duplicate_offset &&
-          r.overlap >= 0.5 * w.length()) {
-        drop[order[i]] = true;
-      }
-    }
-  }
-  std::vector<Wall> kept;
-  for (size_t k = 0; k < walls.size(); ++k) {
-    if (!drop[k]) kept.push_back(std::move(walls[k]));
-  }
-  walls.swap(kept);
-}
-
-// Furniture against a wall: a short face with a face of the same facing
-// behind it (by furniture_min_depth..furniture_max_depth), that face's extent
-// ending next to its own (the wall goes on beside the object). Then the
-// object's sides: short faces across the front, one end at a front's end.
-void DropFurniture(std::vector<Wall>& walls, const WallOptions& o) {
-  if (o.furniture_max_length <= 0) return;
-  std::vector<bool> front(walls.size(), false);
-  const double cos_same = std::cos(o.duplicate_angle);
-  for (size_t i = 0; i < walls.size(); ++i) {
-    const Wall& w = walls[i];
-    if (w.length() > o.furniture_max_length) continue;
-    for (size_t j = 0; j < walls.size() && !front[i]; ++j) {
-      const Wall& k = walls[j];
-      if (j == i || k.length() < w.length() || w.normal.dot(k.normal) < cos_same) continue;
-      const Relation r = Relate(w, k);
-      if (r.offset >= o.furniture_min_depth && r.offset <= o.furniture_max_depth &&
-          r.gap <= o.furniture_end_gap && r.overlap <= 0.5 * w.length()) {
-        front[i] = true;
-      }
-    }
-  }
-  std::vector<bool> drop = front;
-  for (size_t i = 0; i < walls.size(); ++i) {
-    const Wall& w = walls[i];
-    if (drop[i] || w.length() > o.furniture_max_depth) continue;
-    for (size_t j = 0; j < walls.size() && !drop[i]; ++j) {
-      if (!front[j] || std::abs(w.normal.dot(walls[j].normal)) > 0.3) continue;
-      const Wall& f = walls[j];
-      for (const Eigen::Vector2d* e : {&w.a, &w.b}) {
-        if ((*e - f.a).norm() <= o.furniture_end_gap || (*e - f.b).norm() <= o.furniture_end_gap) {
-          drop[i] = true;
-        }
-      }
-    }
-  }
-  std::vector<Wall> kept;
-  for (size_t k = 0; k < walls.size(); ++k) {
-    if (!drop[k]) kept.push_back(std::move(walls[k]));
-  }
-  walls.swap(kept);
-}
-
 Status CheckOptions(const WallOptions& o) {
   const auto bad = [](const std::string& what) { return InvalidArgumentError("walls: " + what); };
   if (!(o.occupied_percent > o.free_percent && o.free_percent >= 0 && o.occupied_percent <= 100)) {
@@ -690,8 +594,8 @@ Result<WallsResult> ExtractWalls(const Grid2D<uint8_t>& map, std::span<const Wal
       result.walls.push_back(std::move(piece));
     }
   }
-  DropDuplicates(result.walls, o);
-  DropFurniture(result.walls, o);
+  walls_internal::DropDuplicates(result.walls, o);
+  walls_internal::DropFurniture(result.walls, o);
   walls_internal::JoinCollinear(result.walls, map, surface, o);
   std::sort(result.walls.begin(), result.walls.end(), [](const Wall& x, const Wall& y) {
     return std::make_tuple(x.a.x(), x.a.y(), x.b.x()) < std::make_tuple(y.a.x(), y.a.y(), y.b.x());

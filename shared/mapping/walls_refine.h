@@ -60,6 +60,14 @@ std::vector<Wall> SplitByType(const Wall& w, const Eigen::Vector2d& centre,
 void JoinCollinear(std::vector<Wall>& walls, const Grid2D<uint8_t>& map,
                    const std::vector<uint8_t>& cells, const WallOptions& o);
 
+// Of two walls facing the same way on one line and overlapping, the one with
+// fewer beams goes (the same face seen twice).
+void DropDuplicates(std::vector<Wall>& walls, const WallOptions& o);
+
+// A short face with a longer face of the same facing 0.15-1.2 m behind it is
+// furniture in front of a wall, not a wall: dropped.
+void DropFurniture(std::vector<Wall>& walls, const WallOptions& o);
+
 }  // namespace cartomatic::mapping::walls_internal
 
 #endif  // CARTOMATIC_SHARED_MAPPING_WALLS_REFINE_H_
