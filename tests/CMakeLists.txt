@@ -65,12 +65,21 @@ endif()
 # CTest case per scenario, each on its own DDS domain (60..64). They share one
 # RESOURCE_LOCK: each mission runs five busy processes, so two at once on a
 # 2-core machine would only make both slower.
+# The objects of a mission scored against the simulated world (issue 16; the
+# 3-robot mission case and objects_mission_bench share it).
+if(BUILD_TESTING)
+  add_library(cartomatic_objects_scoring STATIC scoring/objects_scoring.cpp)
+  target_compile_options(cartomatic_objects_scoring PRIVATE ${CARTOMATIC_WARNINGS})
+  target_link_libraries(cartomatic_objects_scoring PUBLIC cartomatic_sim cartomatic_core
+    nlohmann_json::nlohmann_json)
+endif()
 if(BUILD_TESTING)
   add_executable(mission_test mission_test.cpp)
   target_compile_options(mission_test PRIVATE ${CARTOMATIC_WARNINGS} ${CARTOMATIC_TEST_OPTIMIZATION})
   target_link_libraries(mission_test PRIVATE cartomatic_io cartomatic_process
     nlohmann_json::nlohmann_json GTest::gmock_main)
   target_link_libraries(mission_test PRIVATE cartomatic_sim)  # Issue 15: the world's rooms.
+  target_link_libraries(mission_test PRIVATE cartomatic_objects_scoring)  # Issue 16.
   # Issue 14 §4: the RGB-D mission's map3d.ply against the scenario's true surfaces.
   target_link_libraries(mission_test PRIVATE cartomatic_sim_dds cartomatic_evaluation)
   add_dependencies(mission_test cartomatic cartomatic-sim minirex-node gcs-server)
@@ -93,7 +102,9 @@ if(BUILD_TESTING)
     "gcs_crash:CrashedStationIsRestartedAndTheMissionGoesOn:80"
     "rgbd_surfaces:RgbdMissionMapsPointsOnTheTrueSurfaces:73"
     # Issue 17 §3 (helper ddspath): two lockstep runs, the same outcome.
-    "reproducible:LockstepMissionIsReproducible:88")
+    "reproducible:LockstepMissionIsReproducible:88"
+    # Issue 16: the objects of the world found, classified and placed.
+    "objects:ThreeRobotsFindTheObjectsOfTheWorld:77")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)

@@ -37,6 +37,7 @@
 #include "shared/io/file_util.h"
 #include "shared/io/ply_writer.h"
 #include "shared/process/process_group.h"
+#include "tests/scoring/objects_scoring.h"
 
 namespace cartomatic {
 namespace {
@@ -840,17 +841,14 @@ TEST(MissionTest, RgbdMissionMapsPointsOnTheTrueSurfaces) {
 // apart (as a confirmed object must be, docs/objects.md "Confirmation").
 // Scored: the confirmed objects; tentative ones must validate too. Domain 77.
 //
-// DISABLED (not in CTest): it fails about one run in two. Before objects4
-// (all listed objects scored): precision 0.750, 0.556, 0.364 over 3 runs. With
-// confirmation (objects4, 2026-12-21, load 15-25): precision 0.80, 0.80, 0.67,
-// 0.50 over 4 runs — the remaining false objects are *confirmed*: confident
-// "cabinet"s (0.97-0.98, seen from 1.6-3.8 m apart) near (6.2, 9.4) and a
-// start-area chair near (0.4, 5.4) listed twice, which a second viewpoint does
-// not rule out (docs/benchmarks.md "issue 16 leftovers (branch objects4)").
-// Run by hand (in build/tests, CARTOMATIC_TEST_DOMAIN=77):
-// ../bin/mission_test --gtest_also_run_disabled_tests
-//   --gtest_filter=MissionTest.DISABLED_ThreeRobotsFindTheObjectsOfTheWorld
-TEST(MissionTest, DISABLED_ThreeRobotsFindTheObjectsOfTheWorld) {
+// In CTest since 2026-12-21 (mission_objects, domain 77). It was disabled while
+// it failed about one run in two (objects3, objects4: confident false
+// "cabinet"s near (6.2, 9.4) and a start-area chair listed twice, in some runs
+// only). Since lockstep missions are reproducible (issue 17 §3) the mission
+// is the same every run: 6 of 6 runs at load 1-21 gave 4 confirmed objects,
+// all real, recall 4 of 4, class 1.000, position 0.063-0.068 m
+// (docs/benchmarks.md "The 3-robot objects mission, reproducible").
+TEST(MissionTest, ThreeRobotsFindTheObjectsOfTheWorld) {
   const std::string out = OutDir("objects");
   fs::create_directories(out);
   const json scenario = {
@@ -922,92 +920,25 @@ TEST(MissionTest, DISABLED_ThreeRobotsFindTheObjectsOfTheWorld) {
   const sim::World3D& w = *world->world3d;
   const std::vector<sim::WorldObject>& truth = w.objects();
   ASSERT_GE(truth.size(), 6u);
-  // Which objects came within the camera's view, from the true trajectories.
-  std::vector<std::vector<Eigen::Vector2d>> seen_from(truth.size());
-  const Eigen::Isometry3d camera = NominalCameraInRobot();
-  const double half_fov = 0.5 * 57.0 * std::numbers::pi / 180.0;
-  for (int r = 0; r < 3; ++r) {
-    std::ifstream in(out + "/trajectories/robot_" + std::to_string(r) + "_truth.txt");
-    ASSERT_TRUE(in) << "robot " << r << "'s true trajectory";
-    std::string line;
-    double next = 0.0;
-    while (std::getline(in, line)) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream fields(line);
-      double t, x, y, theta;
-      if (!(fields >> t >> x >> y >> theta) || t < next) continue;
-      next = t + 1.0;
-      const Eigen::Isometry3d cam = LiftPose2(Pose2(x, y, theta)) * camera;
-      for (size_t i = 0; i < truth.size(); ++i) {
-        const Eigen::Vector3d to(truth[i].position.x(), truth[i].position.y(),
-                                 0.5 * truth[i].height());
-        const Eigen::Vector3d ray = to - cam.translation();
-        const double bearing =
-            std::remainder(std::atan2(ray.y(), ray.x()) - theta, 2.0 * std::numbers::pi);
-        if (ray.norm() > 4.3 || std::abs(bearing) > half_fov) continue;
-        const sim::SurfaceHit hit = w.CastExact(cam.translation(), ray.normalized(), 4.3);
-        if (hit.kind == sim::SurfaceKind::kObject && hit.index == static_cast<int>(i)) {
-          seen_from[i].emplace_back(x, y);
-        }
-      }
-    }
-  }
-  std::vector<int> claimed(truth.size(), 0);
-  int real = 0, twice = 0, spurious = 0, class_right = 0, tentative = 0;
-  double error_sum = 0.0;
-  for (const json& o : doc["objects"]) {
-    if (!o["confirmed"].get<bool>()) {
-      ++tentative;
-      continue;
-    }
-    const Eigen::Vector2d p(o["position"][0].get<double>(), o["position"][1].get<double>());
-    int best = -1;
-    double best_d = 1e9;
-    for (size_t i = 0; i < truth.size(); ++i) {
-      const double d = (truth[i].position - p).norm();
-      if (d < truth[i].footprint_radius() + 0.15 && d < best_d) {
-        best = static_cast<int>(i);
-        best_d = d;
-      }
-    }
-    if (best < 0) {
-      ++spurious;
-      std::printf("  spurious: %s\n", o.dump().c_str());
-    } else if (claimed[static_cast<size_t>(best)]++ > 0) {
-      ++twice;
-      std::printf("  counted twice: %s\n", o.dump().c_str());
-    } else {
-      ++real;
-      error_sum += best_d;
-      if (o["class"] == truth[static_cast<size_t>(best)].class_name) ++class_right;
-    }
-  }
-  int in_view = 0, found = 0;
-  for (size_t i = 0; i < truth.size(); ++i) {
-    double baseline = 0.0;
-    for (const Eigen::Vector2d& a : seen_from[i]) {
-      for (const Eigen::Vector2d& b : seen_from[i]) baseline = std::max(baseline, (a - b).norm());
-    }
-    if (baseline < 0.5) continue;
-    ++in_view;
-    if (claimed[i] > 0) ++found;
-  }
-  const size_t n = doc["objects"].size() - static_cast<size_t>(tentative);
-  const double precision = n > 0 ? static_cast<double>(real) / static_cast<double>(n) : 0.0;
-  const double recall = in_view > 0 ? static_cast<double>(found) / in_view : 0.0;
+  // Which objects came within the camera's view from two places, and the
+  // confirmed objects against the world (tests/scoring/objects_scoring.h).
+  Result<std::vector<std::vector<Eigen::Vector2d>>> viewpoints =
+      scoring::ObjectViewpoints(w, out + "/trajectories", 3);
+  ASSERT_TRUE(viewpoints.ok()) << viewpoints.status().ToString();
+  const scoring::ObjectScore score = scoring::ScoreObjects(doc, truth, *viewpoints);
   std::printf(
-      "objects.json: %zu confirmed objects, %d tentative (%d detections): precision %.3f (%d "
+      "objects.json: %d confirmed objects, %d tentative (%d detections): precision %.3f (%d "
       "real, %d twice, %d spurious), recall %.3f (%d of %d in view), class %.3f, position error "
       "%.3f m; world %zu objects; wall %.1f s\n",
-      n, tentative, doc["stats"]["detections"].get<int>(), precision, real, twice, spurious, recall,
-      found, in_view, real > 0 ? static_cast<double>(class_right) / real : 0.0,
-      real > 0 ? error_sum / real : 0.0, truth.size(), wall_s);
-  ASSERT_GE(in_view, 3) << "60 s of mission should bring objects into view";
-  EXPECT_EQ(twice, 0) << "an object counted twice";
-  EXPECT_GE(precision, 0.7);
-  EXPECT_GE(recall, 0.6);
-  EXPECT_GE(static_cast<double>(class_right), 0.7 * real);
-  EXPECT_LE(real > 0 ? error_sum / real : 0.0, 0.2);
+      score.confirmed(), score.tentative, doc["stats"]["detections"].get<int>(), score.precision(),
+      score.real, score.twice, score.spurious, score.recall(), score.found, score.in_view,
+      score.class_share(), score.position_error(), truth.size(), wall_s);
+  ASSERT_GE(score.in_view, 3) << "60 s of mission should bring objects into view";
+  EXPECT_EQ(score.twice, 0) << "an object counted twice";
+  EXPECT_GE(score.precision(), 0.7);
+  EXPECT_GE(score.recall(), 0.6);
+  EXPECT_GE(score.class_share(), 0.7);
+  EXPECT_LE(score.position_error(), 0.2);
   ExpectNoOrphans(run.summary);
 }
 

@@ -296,7 +296,8 @@ endif()
 # Smoke: 30 s of mission, --check (loose bounds in objects_mission_bench.cpp).
 if(BUILD_TESTING)
   cartomatic_executable(objects_mission_bench SOURCES objects_mission_bench.cpp
-    DEPS cartomatic_sim_dds cartomatic_process cartomatic_io nlohmann_json::nlohmann_json)
+    DEPS cartomatic_sim_dds cartomatic_process cartomatic_io nlohmann_json::nlohmann_json
+      cartomatic_objects_scoring)
   add_dependencies(objects_mission_bench cartomatic cartomatic-sim minirex-node gcs-server
     objects_model)
   cartomatic_bench_test(NAME objects_mission_bench_smoke

@@ -43,6 +43,7 @@
 #include "shared/core/rgbd.h"
 #include "shared/io/file_util.h"
 #include "shared/process/process_group.h"
+#include "tests/scoring/objects_scoring.h"
 
 namespace cartomatic {
 namespace {
@@ -203,83 +204,21 @@ int Run(const Flags& f) {
     return Fail("objects.json is not in " + bundle + " or not JSON");
   }
 
-  // Which objects came into view from two places, from the true trajectories.
-  std::vector<std::vector<Eigen::Vector2d>> seen_from(truth.size());
-  const Eigen::Isometry3d camera = NominalCameraInRobot();
-  const double half_fov = 0.5 * 57.0 * std::numbers::pi / 180.0;
-  for (int r = 0; r < f.robots; ++r) {
-    std::ifstream in(out + "/mission/trajectories/robot_" + std::to_string(r) + "_truth.txt");
-    if (!in) return Fail("robot " + std::to_string(r) + "'s true trajectory is missing");
-    std::string line;
-    double next = 0.0;
-    while (std::getline(in, line)) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream fields(line);
-      double t, x, y, theta;
-      if (!(fields >> t >> x >> y >> theta) || t < next) continue;
-      next = t + 1.0;
-      const Eigen::Isometry3d cam = LiftPose2(Pose2(x, y, theta)) * camera;
-      for (size_t i = 0; i < truth.size(); ++i) {
-        const Eigen::Vector3d to(truth[i].position.x(), truth[i].position.y(),
-                                 0.5 * truth[i].height());
-        const Eigen::Vector3d ray = to - cam.translation();
-        const double bearing =
-            std::remainder(std::atan2(ray.y(), ray.x()) - theta, 2.0 * std::numbers::pi);
-        if (ray.norm() > 4.3 || std::abs(bearing) > half_fov) continue;
-        const sim::SurfaceHit hit = w.CastExact(cam.translation(), ray.normalized(), 4.3);
-        if (hit.kind == sim::SurfaceKind::kObject && hit.index == static_cast<int>(i)) {
-          seen_from[i].emplace_back(x, y);
-        }
-      }
-    }
-  }
-  std::vector<int> claimed(truth.size(), 0);
-  int real = 0, twice = 0, spurious = 0, class_right = 0, tentative = 0, tentative_real = 0;
-  double error_sum = 0.0, error_max = 0.0;
-  for (const json& o : doc["objects"]) {
-    const Eigen::Vector2d p(o["position"][0].get<double>(), o["position"][1].get<double>());
-    int best = -1;
-    double best_d = 1e9;
-    for (size_t i = 0; i < truth.size(); ++i) {
-      const double d = (truth[i].position - p).norm();
-      if (d < truth[i].footprint_radius() + 0.15 && d < best_d) {
-        best = static_cast<int>(i);
-        best_d = d;
-      }
-    }
-    if (!o.value("confirmed", true)) {
-      ++tentative;
-      if (best >= 0) ++tentative_real;
-      continue;
-    }
-    if (best < 0) {
-      ++spurious;
-      std::printf("  spurious: %s\n", o.dump().c_str());
-    } else if (claimed[static_cast<size_t>(best)]++ > 0) {
-      ++twice;
-      std::printf("  counted twice: %s\n", o.dump().c_str());
-    } else {
-      ++real;
-      error_sum += best_d;
-      error_max = std::max(error_max, best_d);
-      if (o["class"] == truth[static_cast<size_t>(best)].class_name) ++class_right;
-    }
-  }
-  int in_view = 0, found = 0;
-  for (size_t i = 0; i < truth.size(); ++i) {
-    double baseline = 0.0;
-    for (const Eigen::Vector2d& a : seen_from[i]) {
-      for (const Eigen::Vector2d& b : seen_from[i]) baseline = std::max(baseline, (a - b).norm());
-    }
-    if (baseline < 0.5) continue;
-    ++in_view;
-    if (claimed[i] > 0) ++found;
-  }
-  const int confirmed = real + twice + spurious;
-  const double precision = confirmed > 0 ? static_cast<double>(real) / confirmed : 0.0;
-  const double recall = in_view > 0 ? static_cast<double>(found) / in_view : 0.0;
-  const double class_share = real > 0 ? static_cast<double>(class_right) / real : 0.0;
-  const double position = real > 0 ? error_sum / real : 0.0;
+  // Which objects came into view from two places, and the confirmed objects
+  // against the world (tests/scoring/objects_scoring.h).
+  Result<std::vector<std::vector<Eigen::Vector2d>>> viewpoints =
+      scoring::ObjectViewpoints(w, out + "/mission/trajectories", f.robots);
+  if (!viewpoints.ok()) return Fail(viewpoints.status().ToString());
+  const scoring::ObjectScore score = scoring::ScoreObjects(doc, truth, *viewpoints);
+  const int confirmed = score.confirmed();
+  const double precision = score.precision();
+  const double recall = score.recall();
+  const double class_share = score.class_share();
+  const double position = score.position_error();
+  const int real = score.real, twice = score.twice, spurious = score.spurious;
+  const int tentative = score.tentative, tentative_real = score.tentative_real;
+  const int found = score.found, in_view = score.in_view;
+  const double error_max = score.error_max;
   std::printf(
       "objects.json: %d confirmed (%d real, %d twice, %d spurious), %d tentative (%d on a real "
       "object); precision %.3f, recall %.3f (%d of %d in view from two places), class %.3f, "

@@ -1,0 +1,102 @@
+#include "tests/scoring/objects_scoring.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "shared/core/pose2.h"
+#include "shared/core/rgbd.h"
+
+namespace cartomatic::scoring {
+
+namespace {
+constexpr double kRange = 4.3;  // The Kinect's usable range (m).
+constexpr double kHalfFov = 0.5 * 57.0 * std::numbers::pi / 180.0;  // Horizontal.
+constexpr double kMatchMargin = 0.15;  // Beyond the footprint radius (m).
+constexpr double kMinBaseline = 0.5;   // Two places this far apart (m).
+}  // namespace
+
+Result<std::vector<std::vector<Eigen::Vector2d>>> ObjectViewpoints(
+    const sim::World3D& world, const std::string& trajectories_dir, int robots) {
+  const std::vector<sim::WorldObject>& truth = world.objects();
+  std::vector<std::vector<Eigen::Vector2d>> seen_from(truth.size());
+  const Eigen::Isometry3d camera = NominalCameraInRobot();
+  for (int r = 0; r < robots; ++r) {
+    const std::string path = trajectories_dir + "/robot_" + std::to_string(r) + "_truth.txt";
+    std::ifstream in(path);
+    if (!in) return NotFoundError("robot " + std::to_string(r) + "'s true trajectory " + path);
+    std::string line;
+    double next = 0.0;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream fields(line);
+      double t, x, y, theta;
+      if (!(fields >> t >> x >> y >> theta) || t < next) continue;
+      next = t + 1.0;
+      const Eigen::Isometry3d cam = LiftPose2(Pose2(x, y, theta)) * camera;
+      for (size_t i = 0; i < truth.size(); ++i) {
+        const Eigen::Vector3d to(truth[i].position.x(), truth[i].position.y(),
+                                 0.5 * truth[i].height());
+        const Eigen::Vector3d ray = to - cam.translation();
+        const double bearing =
+            std::remainder(std::atan2(ray.y(), ray.x()) - theta, 2.0 * std::numbers::pi);
+        if (ray.norm() > kRange || std::abs(bearing) > kHalfFov) continue;
+        const sim::SurfaceHit hit = world.CastExact(cam.translation(), ray.normalized(), kRange);
+        if (hit.kind == sim::SurfaceKind::kObject && hit.index == static_cast<int>(i)) {
+          seen_from[i].emplace_back(x, y);
+        }
+      }
+    }
+  }
+  return seen_from;
+}
+
+ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::WorldObject>& truth,
+                         const std::vector<std::vector<Eigen::Vector2d>>& viewpoints) {
+  ObjectScore s;
+  std::vector<int> claimed(truth.size(), 0);
+  for (const nlohmann::json& o : doc["objects"]) {
+    const Eigen::Vector2d p(o["position"][0].get<double>(), o["position"][1].get<double>());
+    int best = -1;
+    double best_d = 1e9;
+    for (size_t i = 0; i < truth.size(); ++i) {
+      const double d = (truth[i].position - p).norm();
+      if (d < truth[i].footprint_radius() + kMatchMargin && d < best_d) {
+        best = static_cast<int>(i);
+        best_d = d;
+      }
+    }
+    if (!o.value("confirmed", true)) {
+      ++s.tentative;
+      if (best >= 0) ++s.tentative_real;
+      continue;
+    }
+    if (best < 0) {
+      ++s.spurious;
+      std::printf("  spurious: %s\n", o.dump().c_str());
+    } else if (claimed[static_cast<size_t>(best)]++ > 0) {
+      ++s.twice;
+      std::printf("  counted twice: %s\n", o.dump().c_str());
+    } else {
+      ++s.real;
+      s.error_sum += best_d;
+      s.error_max = std::max(s.error_max, best_d);
+      if (o["class"] == truth[static_cast<size_t>(best)].class_name) ++s.class_right;
+    }
+  }
+  for (size_t i = 0; i < truth.size() && i < viewpoints.size(); ++i) {
+    double baseline = 0.0;
+    for (const Eigen::Vector2d& a : viewpoints[i]) {
+      for (const Eigen::Vector2d& b : viewpoints[i]) baseline = std::max(baseline, (a - b).norm());
+    }
+    if (baseline < kMinBaseline) continue;
+    ++s.in_view;
+    if (claimed[i] > 0) ++s.found;
+  }
+  return s;
+}
+
+}  // namespace cartomatic::scoring
