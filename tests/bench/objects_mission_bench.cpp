@@ -18,7 +18,7 @@
 //    time per RGB-D frame on the robot (stats.json "objects".cpu_ms_per_frame).
 //
 // `objects_mission_bench [--robots N] [--rooms N] [--building-seed S]
-//  [--mission-seconds S] [--domain D] [--out DIR] [--check]`. The smoke run
+//  [--mission-seconds S] [--domain D] [--out DIR] [--check] [--rescore]`. The smoke run
 // (CTest objects_mission_bench_smoke): --mission-seconds 30 --check (the
 // thresholds below, loose: 30 s of mission see a few objects); the long run
 // (on demand): --mission-seconds 300 (figures in docs/benchmarks.md).
@@ -59,6 +59,10 @@ struct Flags {
   int domain = 78;
   std::string out = "objects_mission_bench_out";
   bool check = false;
+  // --rescore: score the mission already in --out (same flags) instead of
+  // running it again: lockstep missions are reproducible, so a change of the
+  // scoring or its printout needs no new mission.
+  bool rescore = false;
   // --check: regression bounds of the smoke run (30 s of mission).
   double min_precision = 0.75;
   int min_in_view = 3;
@@ -72,6 +76,10 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
     const std::string a = argv[k];
     if (a == "--check") {
       f->check = true;
+      continue;
+    }
+    if (a == "--rescore") {
+      f->rescore = true;
       continue;
     }
     if (k + 1 >= argc) {
@@ -103,7 +111,8 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
     } else {
       std::fprintf(stderr,
                    "usage: objects_mission_bench [--robots N] [--rooms N] [--building-seed S] "
-                   "[--mission-seconds S] [--domain D] [--out DIR] [--check]\n(unknown flag "
+                   "[--mission-seconds S] [--domain D] [--out DIR] [--check] [--rescore]\n(unknown "
+                   "flag "
                    "'%s')\n",
                    a.c_str());
       return false;
@@ -134,8 +143,13 @@ int Run(const Flags& f) {
     return Fail(bin + "/objects_model.yml is missing: build the target objects_model");
   }
   const std::string out = fs::absolute(f.out).string();
-  fs::remove_all(out);
-  fs::create_directories(out);
+  if (f.rescore && !fs::exists(out + "/mission/summary.json")) {
+    return Fail("--rescore: no mission in " + out + " (mission/summary.json)");
+  }
+  if (!f.rescore) {
+    fs::remove_all(out);
+    fs::create_directories(out);
+  }
   const json scenario = {{"building",
                           {{"rooms", f.rooms},
                            {"length", 4.8 * ((f.rooms + 1) / 2) + 2.0},
@@ -178,20 +192,22 @@ int Run(const Flags& f) {
                                          std::to_string(f.domain),
                                          "--lockstep-timeout",
                                          "30"};
-  const auto t0 = std::chrono::steady_clock::now();
-  process::ProcessGroup group;
-  Result<pid_t> pid = group.Spawn({.name = "mission", .argv = argv, .log_path = out + "/log"});
-  if (!pid.ok()) return Fail(pid.status().ToString());
-  // A generous cap (a loaded 2-core machine): the mission ends on its own
-  // budget of simulated time.
-  const auto exit =
-      group.WaitAny(std::chrono::seconds(static_cast<int>(60 + 20 * f.mission_seconds)));
-  if (!exit) {
-    group.StopAll(std::chrono::seconds(20));
-    return Fail("cartomatic mission did not end in time; log: " + out + "/log");
+  double wall_s = 0.0;  // Of the mission (0 with --rescore).
+  if (!f.rescore) {
+    const auto t0 = std::chrono::steady_clock::now();
+    process::ProcessGroup group;
+    Result<pid_t> pid = group.Spawn({.name = "mission", .argv = argv, .log_path = out + "/log"});
+    if (!pid.ok()) return Fail(pid.status().ToString());
+    // A generous cap (a loaded 2-core machine): the mission ends on its own
+    // budget of simulated time.
+    const auto exit =
+        group.WaitAny(std::chrono::seconds(static_cast<int>(60 + 20 * f.mission_seconds)));
+    if (!exit) {
+      group.StopAll(std::chrono::seconds(20));
+      return Fail("cartomatic mission did not end in time; log: " + out + "/log");
+    }
+    wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   Result<std::string> summary_text = io::ReadFileToString(out + "/mission/summary.json");
   if (!summary_text.ok()) return Fail("no summary.json; log: " + out + "/log");
   const json summary = json::parse(*summary_text, nullptr, false);

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <string>
 
 #include "shared/core/pose2.h"
 #include "shared/core/rgbd.h"
@@ -54,6 +55,25 @@ Result<std::vector<std::vector<Eigen::Vector2d>>> ObjectViewpoints(
   return seen_from;
 }
 
+namespace {
+
+// The nearest true object to `p`, for the line of a wrong entry.
+std::string NearestTruth(const std::vector<sim::WorldObject>& truth, const Eigen::Vector2d& p) {
+  const sim::WorldObject* best = nullptr;
+  for (const sim::WorldObject& o : truth) {
+    if (best == nullptr || (o.position - p).norm() < (best->position - p).norm()) best = &o;
+  }
+  if (best == nullptr) return "no true object";
+  char line[200];
+  std::snprintf(line, sizeof(line),
+                "nearest true %s at (%.2f, %.2f), %.2f m away, %.2f x %.2f x %.2f m",
+                best->class_name.c_str(), best->position.x(), best->position.y(),
+                (best->position - p).norm(), best->size.x(), best->size.y(), best->size.z());
+  return line;
+}
+
+}  // namespace
+
 ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::WorldObject>& truth,
                          const std::vector<std::vector<Eigen::Vector2d>>& viewpoints) {
   ObjectScore s;
@@ -76,10 +96,10 @@ ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::World
     }
     if (best < 0) {
       ++s.spurious;
-      std::printf("  spurious: %s\n", o.dump().c_str());
+      std::printf("  spurious (%s): %s\n", NearestTruth(truth, p).c_str(), o.dump().c_str());
     } else if (claimed[static_cast<size_t>(best)]++ > 0) {
       ++s.twice;
-      std::printf("  counted twice: %s\n", o.dump().c_str());
+      std::printf("  counted twice (%s): %s\n", NearestTruth(truth, p).c_str(), o.dump().c_str());
     } else {
       ++s.real;
       s.error_sum += best_d;

@@ -49,7 +49,8 @@ struct ObjectScore {
 };
 
 // Scores doc["objects"] (docs/api.md "objects.json"); prints each spurious and
-// twice-counted entry to stdout, so that a failing run says which.
+// twice-counted entry to stdout with the nearest true object, so that a
+// failing run says which.
 ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::WorldObject>& truth,
                          const std::vector<std::vector<Eigen::Vector2d>>& viewpoints);
 
