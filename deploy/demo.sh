@@ -10,7 +10,7 @@
 #                       [--generate-building ROOMS] [--hospital-floor] [--no-rgbd] [--port P]
 #                       [--speed X]
 #                       [--strategy S] [--start X,Y[,THETA]] [--out DIR]
-#                       [other cartomatic mission flags]
+#                       [--allow-origin ORIGIN] [other cartomatic mission flags]
 # --headless: no operator — the mission starts by itself through the ground
 # station and the script ends with it. --duration is the mission's time limit in
 # simulated seconds (default: the contest's 30 minutes). Without ../shared/data it
@@ -28,6 +28,9 @@
 # growing; map3d.ply is in the downloads afterwards. --no-rgbd runs the 2D mission
 # only. The world and the RGB-D settings go into OUT/demo_scenario.json (a
 # --scenario FILE of your own is used as it is).
+# --allow-origin ORIGIN (repeatable; issue 19): the station also accepts
+# WebSocket upgrades from this Origin, e.g. https://app.foxglove.dev for the
+# browser build of Foxglove (cartomatic mission passes it on to gcs-server).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
@@ -82,6 +85,9 @@ while [ $# -gt 0 ]; do
       [ $# -ge 2 ] || { say "--port needs a value"; exit 2; }
       port="$2"; shift 2; continue ;;
     --headless) headless=1; shift; continue ;;
+    --allow-origin)  # Issue 19: checked by cartomatic mission, passed on to gcs-server.
+      [ $# -ge 2 ] || { say "--allow-origin needs a value (e.g. https://app.foxglove.dev)"; exit 2; }
+      args+=(--allow-origin "$2"); shift 2; continue ;;
     --start)  # Issue 17 §6: checked by cartomatic mission (X,Y[,THETA], inside the plan).
       [ $# -ge 2 ] || { say "--start needs a value (X,Y[,THETA])"; exit 2; }
       args+=(--start "$2"); shift 2; continue ;;

@@ -39,6 +39,7 @@ struct MissionFlags {
   std::optional<int> domain;
   bool headless = false;
   int gcs_port = 0;
+  std::vector<std::string> allow_origins;  // gcs-server --allow-origin, passed through.
   std::string gcs_bind = "127.0.0.1";
   bool operator_start = false;
   bool stay = false;
@@ -275,6 +276,23 @@ int RunMissionCommand(MissionFlags& flags) {
     return ReportError(
         InvalidArgumentError("--operator needs the ground station (drop --headless)"));
   }
+  // Issue 19: the Origin gcs-server accepts WebSocket upgrades from besides
+  // its own (the Foxglove web app); checked here as gcs-server checks it, so
+  // that a typo fails before any process starts.
+  for (const std::string& origin : flags.allow_origins) {
+    if (!run.gcs) {
+      return ReportError(
+          InvalidArgumentError("--allow-origin needs the ground station (drop --headless)"));
+    }
+    const bool scheme = origin.starts_with("http://") || origin.starts_with("https://");
+    if (!scheme || origin.back() == '/' || origin.find_first_of(" ,") != std::string::npos) {
+      return ReportError(InvalidArgumentError(
+          "--allow-origin '" + origin.substr(0, 80) +
+          "': expected an origin such as https://app.foxglove.dev (scheme and host, no path or "
+          "trailing slash)"));
+    }
+  }
+  run.gcs_allow_origins = flags.allow_origins;
   return RunMission(*world, run);
 }
 
@@ -309,6 +327,9 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--gcs-port", flags->gcs_port, "Ground station port (default: a free one)")
       ->check(CLI::Range(0, 65535));
   cmd->add_option("--gcs-bind", flags->gcs_bind, "Ground station address (default 127.0.0.1)");
+  cmd->add_option("--allow-origin", flags->allow_origins,
+                  "Passed to gcs-server: also accept WebSocket upgrades (/api/v1/live, "
+                  "/foxglove) from this Origin, e.g. https://app.foxglove.dev (repeatable)");
   cmd->add_flag("--operator", flags->operator_start,
                 "Wait for the operator to start the mission from the dashboard; stay up after it");
   cmd->add_flag("--stay", flags->stay, "After the mission, keep everything up until Ctrl-C");

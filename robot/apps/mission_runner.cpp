@@ -57,6 +57,7 @@ mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
   o.sim_duration = world_.scenario.time_limit + std::chrono::seconds(300);
   o.station_bind = options_.gcs_bind;
   o.station_port = options_.gcs_port;
+  o.station_allow_origins = options_.gcs_allow_origins;
   o.reference_area_m2 = reachable_m2_;
   // The station refuses keyframes outside the floor plan (plus 10 m: SLAM
   // drift, beams through open doors); issue 18 §2.

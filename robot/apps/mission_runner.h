@@ -75,7 +75,9 @@ struct MissionRunOptions {
   // and the runner follows the MissionCommands it publishes.
   bool gcs = false;
   std::string gcs_bind = "127.0.0.1";
-  uint16_t gcs_port = 0;        // 0 = a free port.
+  uint16_t gcs_port = 0;  // 0 = a free port.
+  // gcs-server --allow-origin, passed through (issue 19: the Foxglove web app).
+  std::vector<std::string> gcs_allow_origins;
   bool operator_start = false;  // Wait for a start from the dashboard.
   bool stay_after = false;      // After the mission, keep everything up until SIGINT.
   // Issue 19 §2: when the mission ends, the station's mission.mcap is written

@@ -125,6 +125,10 @@ Result<gcs_client::StationAddress> FleetLauncher::StartStation() {
     argv.push_back("--map-extent");
     argv.push_back(options_.map_extent);
   }
+  for (const std::string& origin : options_.station_allow_origins) {
+    argv.push_back("--allow-origin");
+    argv.push_back(origin);
+  }
   Result<ChildRecord> gcs =
       Spawn(ChildRecord::Role::kStation, -1, "gcs", std::move(argv), /*env=*/{});
   if (!gcs.ok()) return gcs.status();

@@ -57,7 +57,10 @@ struct FleetLaunchOptions {
   Duration sim_duration = std::chrono::minutes(35);  // cartomatic-sim --duration (simulated).
   // The station.
   std::string station_bind = "127.0.0.1";
-  uint16_t station_port = 0;       // 0 = a free port.
+  uint16_t station_port = 0;  // 0 = a free port.
+  // Issue 19: gcs-server --allow-origin, one per entry (e.g. the Foxglove
+  // web app's https://app.foxglove.dev); empty = none.
+  std::vector<std::string> station_allow_origins;
   double reference_area_m2 = 0.0;  // gcs-server --reference-area.
   // gcs-server --map-extent XMIN,YMIN,XMAX,YMAX (issue 18: the floor plan's
   // limits with a margin); empty = none.

@@ -162,6 +162,16 @@ TEST_F(FleetLauncherTest, AStationThatExitsAtStartupIsAnErrorQuotingItsLog) {
                         "--reference-area 0.000"));
 }
 
+TEST_F(FleetLauncherTest, PassesEachAllowedOriginToTheStation) {
+  FleetLaunchOptions options = Options();
+  options.station_allow_origins = {"https://app.foxglove.dev", "http://viewer.local:8000"};
+  FleetLauncher launcher(options);
+  EXPECT_FALSE(launcher.StartStation().ok());  // The stand-in station exits at once.
+  EXPECT_THAT(WaitForLog(dir_ + "/logs/gcs.log", "gcs"),
+              HasSubstr("--reference-area 0.000 --allow-origin https://app.foxglove.dev "
+                        "--allow-origin http://viewer.local:8000"));
+}
+
 TEST(LogTail, QuotesTheLastLines) {
   const std::string dir = cartomatic::testing::TempDir();
   ASSERT_THAT(io::WriteFileAtomically(dir + "/a.log", "one\ntwo\nthree\n\n"), IsOk());

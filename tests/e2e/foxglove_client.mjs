@@ -30,11 +30,11 @@ export async function until(what, probe, timeoutMs) {
   }
 }
 
-// Starts `cartomatic mission --operator` and resolves its dashboard URL and
-// token once printed; `stop()` ends it (SIGINT, then SIGKILL after 60 s).
-export async function startMission({ bin, domain, robots, out, world }) {
+// Starts `cartomatic mission --operator` (plus `extra` flags) and resolves its
+// dashboard URL and token once printed; `stop()` ends it (SIGINT, then SIGKILL after 60 s).
+export async function startMission({ bin, domain, robots, out, world, extra = [] }) {
   const child = spawn(path.join(bin, 'cartomatic'), [
-    'mission', ...world, '--robots', String(robots), '--time-limit', '1800',
+    'mission', ...world, ...extra, '--robots', String(robots), '--time-limit', '1800',
     '--operator', '--gcs-port', '0', '--domain', String(domain), '--out', out,
   ], { stdio: ['ignore', 'pipe', 'pipe'] });
   let log = '';
@@ -51,7 +51,7 @@ export async function startMission({ bin, domain, robots, out, world }) {
   try {
     const url = await until('the dashboard URL', () => log.match(/Dashboard: (http:\/\/[^\s]+)/)?.[1], 180000);
     const token = log.match(/Operator token: ([0-9a-f]+)/)[1];
-    return { url: url.replace(/\/+$/, ''), token, stop, log: () => log };
+    return { url: url.replace(/\/+$/, ''), token, stop, log: () => log, pid: child.pid };
   } catch (e) {
     await stop();
     throw new Error(`${e.message}\n${log}`);
@@ -72,7 +72,8 @@ export async function api(base, token, method, route, body) {
 
 // A Foxglove client that subscribes to every advertised channel whose topic
 // `want(topic)` accepts and hands each decoded message to `onMessage(topic,
-// value, event)`. Resolves once the server's serverInfo arrived.
+// value, event, receivedMs)` (receivedMs: the wall clock in ms when the frame
+// reached the handler, before its JSON was decoded). Resolves once the server's serverInfo arrived.
 export function connectFoxglove(wsUrl, { want = () => true, onMessage, headers } = {}) {
   const { FoxgloveClient, WebSocket } = loadClientLibraries();
   const ws = new WebSocket(wsUrl, [FoxgloveClient.SUPPORTED_SUBPROTOCOL], { headers });
@@ -90,10 +91,11 @@ export function connectFoxglove(wsUrl, { want = () => true, onMessage, headers }
   });
   client.on('status', (s) => state.statuses.push(s));
   client.on('message', (event) => {
+    const receivedMs = performance.timeOrigin + performance.now();  // Wall clock, before decoding.
     const topic = state.topicOfSub.get(event.subscriptionId);
     if (topic === undefined || !onMessage) return;
     const bytes = new Uint8Array(event.data.buffer, event.data.byteOffset, event.data.byteLength);
-    onMessage(topic, JSON.parse(decoder.decode(bytes)), event);
+    onMessage(topic, JSON.parse(decoder.decode(bytes)), event, receivedMs);
   });
   return new Promise((resolve, reject) => {
     client.on('serverInfo', (info) => { state.serverInfo = info; resolve(state); });
