@@ -26,6 +26,7 @@
 #include "gcs_server/app/station_backend.h"
 #include "gcs_server/http/auth.h"
 #include "gcs_server/http/foxglove_output.h"
+#include "gcs_server/http/foxglove_scene.h"
 #include "gcs_server/http/hub_output.h"
 #include "gcs_server/http/server.h"
 #include "gcs_server/station/ground_station.h"
@@ -293,6 +294,10 @@ int Main(int argc, char** argv) {
   });
   station.SetLiveSink(&output);
   if (Status s = (*bridge)->Start(&station); !s.ok()) return Fail(s, 1);
+  // Issue 19: walls, rooms, objects and the 3D map on the Foxglove endpoint,
+  // from their own thread (foxglove_scene.h).
+  FoxgloveScene foxglove_scene(server.foxglove(), station);
+  foxglove_scene.Start();
   std::fprintf(stderr, "gcs-server: listening on http://%s:%u/ (DDS domain %d)\n", f.bind.c_str(),
                server.port(), f.domain);
   std::fflush(stderr);
@@ -318,6 +323,7 @@ int Main(int argc, char** argv) {
   }
 
   std::fprintf(stderr, "gcs-server: stopping\n");
+  foxglove_scene.Stop();
   (*bridge)->Stop();
   server.Stop();
   station.SetLiveSink(nullptr);

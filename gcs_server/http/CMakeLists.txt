@@ -34,6 +34,7 @@ cartomatic_library(cartomatic_gcs_http LAYER adapter
     foxglove_write_queue.cpp
     foxglove_output.cpp
     foxglove_session.cpp
+    foxglove_scene.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_gcs_station Boost::headers nlohmann_json::nlohmann_json
               Threads::Threads)
 
@@ -60,4 +61,5 @@ add_unit_test(NAME gcs_http_fuzz_test SOURCES fuzz_test.cpp testing/test_clients
   DEPS cartomatic_gcs_http_testing)
 
 # Issue 19: the Foxglove protocol's messages, hub and write queue, socket-free.
-add_unit_test(NAME gcs_http_foxglove_test SOURCES foxglove_test.cpp DEPS cartomatic_gcs_http)
+add_unit_test(NAME gcs_http_foxglove_test SOURCES foxglove_test.cpp foxglove_scene_test.cpp
+  DEPS cartomatic_gcs_http)

@@ -17,21 +17,38 @@ std::vector<std::shared_ptr<FoxgloveSink>> FoxgloveHub::LiveSinksLocked() {
   return live;
 }
 
+uint32_t FoxgloveHub::ChannelLocked(std::string_view topic, std::string_view schema_name,
+                                    const std::vector<std::shared_ptr<FoxgloveSink>>& sinks) {
+  if (auto it = by_topic_.find(topic); it != by_topic_.end()) return it->second;
+  const uint32_t id = next_id_++;
+  by_topic_.emplace(std::string(topic), id);
+  Entry& entry = channels_[id];
+  entry.channel = {id, std::string(topic), std::string(schema_name)};
+  auto advertise = std::make_shared<const std::string>(AdvertiseJson({entry.channel}));
+  for (const auto& sink : sinks) sink->DeliverAdvertise(advertise);
+  return id;
+}
+
+void FoxgloveHub::Advertise(std::string_view topic, std::string_view schema_name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  ChannelLocked(topic, schema_name, LiveSinksLocked());
+}
+
+bool FoxgloveHub::Subscribed(std::string_view topic) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = by_topic_.find(topic);
+  if (it == by_topic_.end()) return false;
+  for (const auto& sink : LiveSinksLocked()) {
+    if (sink->Wants(it->second)) return true;
+  }
+  return false;
+}
+
 void FoxgloveHub::Publish(std::string_view topic, std::string_view schema_name,
                           uint64_t log_time_ns, std::string payload, bool latest_wins) {
   std::lock_guard<std::mutex> lock(mu_);
   const std::vector<std::shared_ptr<FoxgloveSink>> sinks = LiveSinksLocked();
-  uint32_t id = 0;
-  if (auto it = by_topic_.find(topic); it != by_topic_.end()) {
-    id = it->second;
-  } else {
-    id = next_id_++;
-    by_topic_.emplace(std::string(topic), id);
-    Entry& entry = channels_[id];
-    entry.channel = {id, std::string(topic), std::string(schema_name)};
-    auto advertise = std::make_shared<const std::string>(AdvertiseJson({entry.channel}));
-    for (const auto& sink : sinks) sink->DeliverAdvertise(advertise);
-  }
+  const uint32_t id = ChannelLocked(topic, schema_name, sinks);
   FoxgloveMessage message{id, log_time_ns, std::make_shared<const std::string>(std::move(payload)),
                           latest_wins};
   channels_[id].latest = message;

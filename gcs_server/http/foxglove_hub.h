@@ -55,6 +55,13 @@ class FoxgloveHub {
   void Publish(std::string_view topic, std::string_view schema_name, uint64_t log_time_ns,
                std::string payload, bool latest_wins = true);
 
+  // Creates the channel without a message (issue 19: the scene channels, so
+  // that a client can subscribe before the first scene is computed); a no-op
+  // for a known topic.
+  void Advertise(std::string_view topic, std::string_view schema_name);
+  // Whether any session subscribes to `topic` now.
+  bool Subscribed(std::string_view topic);
+
   struct Joined {
     std::string advertise;  // Every channel so far (an "advertise" text); empty if none.
   };
@@ -72,6 +79,9 @@ class FoxgloveHub {
     std::optional<FoxgloveMessage> latest;
   };
   std::vector<std::shared_ptr<FoxgloveSink>> LiveSinksLocked();
+  // The channel id of `topic`, advertising it to `sinks` when new.
+  uint32_t ChannelLocked(std::string_view topic, std::string_view schema_name,
+                         const std::vector<std::shared_ptr<FoxgloveSink>>& sinks);
 
   std::mutex mu_;
   uint32_t next_id_ = 1;                                   // Guarded by mu_.

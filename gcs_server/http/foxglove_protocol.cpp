@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <utility>
 
+#include "gcs_server/http/foxglove_scene.h"
 #include "gcs_server/http/json_views.h"
 #include "gcs_server/http/request_handler.h"
 
@@ -115,7 +116,7 @@ std::string_view FoxgloveSchema(std::string_view schema_name) {
   if (schema_name == "cartomatic.RobotState") return s.robot_state;
   if (schema_name == "cartomatic.FleetState") return s.fleet_state;
   if (schema_name == "cartomatic.Mission") return s.mission;
-  return {};
+  return FoxgloveSceneSchema(schema_name);  // foxglove.SceneUpdate, foxglove.PointCloud.
 }
 
 std::string ServerInfoJson(std::string_view name, std::string_view session_id) {

@@ -6,8 +6,11 @@
 // sends), subscribes to every channel, and checks the decoded messages
 // against the fleet's state as GET /api/v1/fleet and the tiles route give it:
 // poses, modes, planned paths, scans, map tiles. It also checks the
-// refusals (no token, a foreign Origin, no subprotocol) and unsubscribe.
-// Time is budgeted in mission (simulated) seconds from the /fleet channel.
+// refusals (no token, a foreign Origin, no subprotocol) and unsubscribe, the
+// Origin passed with `cartomatic mission --allow-origin`, the scene channels
+// (walls and rooms as foxglove.SceneUpdate, objects, the 3D map), and the
+// mission.mcap export (every channel, counts, time ranges, events and
+// commands against events.json). Time is budgeted in mission (simulated) seconds from the /fleet channel.
 //
 //   node tests/e2e/foxglove_e2e.mjs --bin BUILD/bin --out DIR [--domain 79]
 //
@@ -39,8 +42,10 @@ const log = (s) => console.log(`[foxglove_e2e] ${s}`);
 const failures = [];
 const check = (ok, what) => { if (!ok) failures.push(what); log(`${ok ? 'ok  ' : 'FAIL'} ${what}`); };
 
+// The Foxglove web app's origin, passed by cartomatic mission to gcs-server.
+const ALLOWED_ORIGIN = 'https://app.foxglove.dev';
 const mission = await startMission({ bin, domain, robots: ROBOTS, out: path.join(out, 'mission'),
-  world: ['--generate-building', '5', '--seed', '3'] });
+  world: ['--generate-building', '5', '--seed', '3'], extra: ['--allow-origin', ALLOWED_ORIGIN] });
 let exitCode = 1;
 let fox;
 try {
@@ -54,6 +59,8 @@ try {
   check(await upgradeStatus(`${wsBase}?token=${'0'.repeat(32)}`, { protocols: proto }) === 401, 'wrong token: 401');
   check(await upgradeStatus(`${wsBase}?token=${mission.token}`, { protocols: proto, headers: { Origin: 'http://evil.example' } }) === 403,
     'foreign Origin: 403');
+  check(await upgradeStatus(`${wsBase}?token=${mission.token}`, { protocols: proto, headers: { Origin: ALLOWED_ORIGIN } }) === 101,
+    `cartomatic mission --allow-origin ${ALLOWED_ORIGIN}: that Origin is accepted`);
   check(await upgradeStatus(`${wsBase}?token=${mission.token}`, { protocols: ['chat'] }) === 400, 'no foxglove subprotocol: 400');
   check(await upgradeStatus(wsBase, { protocols: proto, headers: { Authorization: `Bearer ${mission.token}` } }) === 101,
     'bearer token header: accepted');
@@ -91,6 +98,34 @@ try {
   const tileTopics = topics.filter((t) => t.startsWith('/map/tile/'));
   check(tileTopics.length >= 4 && tileTopics.every((t) => schemaOf.get(t) === 'foxglove.Grid'), `${tileTopics.length} map tiles as foxglove.Grid channels`);
   check(fox.statuses.filter((s) => s.level === 2).length === 0, 'no error status from the server');
+
+  // --- the 3D products (foxglove_scene.h): advertised from the start, sent when subscribed ---
+  for (const [topic, schema] of [['/scene/walls', 'foxglove.SceneUpdate'], ['/scene/rooms', 'foxglove.SceneUpdate'],
+    ['/scene/objects', 'foxglove.SceneUpdate'], ['/map3d', 'foxglove.PointCloud']]) {
+    check(schemaOf.get(topic) === schema, `${topic} advertised as ${schema}`);
+  }
+  // Walls and rooms come from the 2D map (no RGB-D in this mission): wait for a
+  // scene with entities, budgeted in mission time (the station computes them
+  // at most every few seconds).
+  const sceneWith = (topic) => (byTopic.get(topic) ?? []).map((m) => m.value).filter((v) => v.entities?.length > 0).at(-1);
+  const sceneStart = missionT();
+  await until('walls and rooms on the scene channels', () => (sceneWith('/scene/walls') && sceneWith('/scene/rooms')) ||
+    missionT() - sceneStart > 60 || Date.now() - wallStart > WALL_CAP_MS, WALL_CAP_MS);
+  const walls = sceneWith('/scene/walls');
+  const wallTypes = new Set(['plaster', 'brick', 'glass', 'unknown']);
+  check(walls && walls.deletions?.[0]?.type === 1 && walls.entities.every((e) => e.frame_id === 'map' && e.cubes.length === 1 &&
+    e.cubes[0].size.x > 0 && e.cubes[0].size.z > 0 && wallTypes.has(e.metadata.find((m) => m.key === 'type')?.value)),
+  `/scene/walls: ${walls?.entities.length ?? 0} walls as cubes in frame map, each with its type`);
+  const rooms = sceneWith('/scene/rooms');
+  check(rooms && rooms.entities.every((e) => e.lines[0]?.type === 1 && e.lines[0].points.length >= 3 && e.texts[0]?.text?.length > 0),
+    `/scene/rooms: ${rooms?.entities.length ?? 0} spaces as outlines with labels`);
+  if (rooms) {
+    const topology = await api(base, mission.token, 'GET', `/api/v1/missions/${missionId}/topology.json`).catch(() => null);
+    const labels = new Set((topology?.spaces ?? []).map((sp) => sp.label));
+    const overlap = rooms.entities.filter((e) => labels.has(e.texts[0].text)).length;
+    check(topology && overlap >= Math.min(labels.size, rooms.entities.length) / 2,
+      `/scene/rooms labels match topology.json's spaces (${overlap} of ${rooms.entities.length} shown; ${labels.size} now)`);
+  }
 
   // --- poses and modes against GET /api/v1/fleet ---
   const fleet = await api(base, mission.token, 'GET', '/api/v1/fleet');
@@ -201,6 +236,21 @@ try {
     const logged = (read.channels.get('/events')?.count ?? 0) + (read.channels.get('/commands')?.count ?? 0);
     check(logged === events.events.length && (read.channels.get('/commands')?.count ?? 0) > 0,
       `mission.mcap events + commands = ${logged}, events.json ${events.events.length}`);
+    // Each log channel's count and time range against events.json's rows of its kind.
+    for (const [topic, isCommand] of [['/commands', true], ['/events', false]]) {
+      const rows = events.events.filter((e) => (e.kind === 'command') === isCommand).map((e) => e.t);
+      const c = read.channels.get(topic);
+      const spans = c && rows.length > 0 && Math.abs(Number(c.start) / 1e9 - Math.min(...rows)) < 1e-6 &&
+        Math.abs(Number(c.end) / 1e9 - Math.max(...rows)) < 1e-6;
+      check(c?.schema === 'foxglove.Log' && c.count === rows.length && spans,
+        `mission.mcap ${topic}: ${c?.count} messages = ${rows.length} rows of events.json, same time range`);
+    }
+    // Every channel: messages, a time range inside the recording's.
+    const [first, last] = [...read.channels.values()].reduce(([a, b], c) => [c.start < a ? c.start : a, c.end > b ? c.end : b],
+      [BigInt(Number.MAX_SAFE_INTEGER) * 1000n, 0n]);
+    const empty = [...read.channels].filter(([, c]) => !(c.count > 0 && c.start <= c.end)).map(([t]) => t);
+    check(empty.length === 0 && first <= last, `mission.mcap: every one of ${read.channels.size} channels has messages ` +
+      `and a time range (${Number(first) / 1e9}..${Number(last) / 1e9} s)${empty.length ? `; empty: ${empty.join(' ')}` : ''}`);
     const mcapTiles = [...read.channels.keys()].filter((t) => t.startsWith('/map/tile/'));
     check(mcapTiles.length === n, `mission.mcap has a channel per map tile (${mcapTiles.length} of ${n})`);
     check(read.channels.get('/mission')?.count === 1, 'mission.mcap /mission: the mission as it ended');
