@@ -6,6 +6,7 @@ cartomatic_library(cartomatic_exploration LAYER algorithm
     cost_matrix.cpp
     allocator.cpp
     minpos_allocator.cpp
+    minpos_ranks.cpp
     nearest_frontier_allocator.cpp
     greedy_utility_allocator.cpp
     hungarian_allocator.cpp

@@ -3,12 +3,14 @@
 #include <gmock/gmock.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <numeric>
 #include <random>
 
 #include "robot/exploration/greedy_utility_allocator.h"
 #include "robot/exploration/hungarian_allocator.h"
 #include "robot/exploration/minpos_allocator.h"
+#include "robot/exploration/minpos_ranks.h"
 #include "robot/exploration/nearest_frontier_allocator.h"
 #include "robot/exploration/test_maps.h"
 #include "shared/testing/matchers.h"
@@ -321,6 +323,63 @@ TEST(AllocatorTest, HungarianSplitsAndServesExtraRobotsInLaterRounds) {
   EXPECT_EQ(a1->rank, 0);
   EXPECT_EQ(a2->frontier, 0);  // Left over: second round, its cheapest.
   EXPECT_EQ(a2->rank, 2);
+}
+
+// The pruned K-nearest-robots wave (minpos_ranks.h) gives every robot exactly
+// the decision of AssignMinPos on the full matrix of n robot wavefronts: on
+// random grids with walls, robots sharing cells, at mirror positions (exact
+// ties) and next to each other, frontiers of scattered cells, for K from 1 on
+// and with the fallback to the reference forced by a small max_labels.
+TEST(MinPosRanksTest, EveryDecisionEqualsTheFullMatrixOnes) {
+  std::mt19937 rng(7);
+  int decided_by_pruning = 0, decisions = 0, fallbacks = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int w = 8 + static_cast<int>(rng() % 40), h = 8 + static_cast<int>(rng() % 30);
+    Grid2D<uint8_t> passable(MapLimits(0.05, Eigen::Vector2d::Zero(), w, h), 1);
+    const double walls = (rng() % 4) * 0.1;
+    for (uint8_t& v : passable.data()) v = std::uniform_real_distribution<>(0, 1)(rng) >= walls;
+    const int n = 1 + static_cast<int>(rng() % 16);
+    std::vector<CellIndex> robots;
+    for (int k = 0; k < n; ++k) {
+      CellIndex c(static_cast<int>(rng() % w), static_cast<int>(rng() % h));
+      if (k > 0 && rng() % 4 == 0) c = robots[rng() % k];                        // The same cell.
+      if (k > 0 && rng() % 4 == 0) c = CellIndex(w - 1, h - 1) - robots[k - 1];  // Mirrored.
+      robots.push_back(c);
+    }
+    std::vector<Frontier> frontiers(1 + rng() % 12);
+    for (Frontier& f : frontiers) {
+      const int cells = 1 + static_cast<int>(rng() % 6);
+      for (int c = 0; c < cells; ++c) {
+        f.cells.emplace_back(static_cast<int>(rng() % w), static_cast<int>(rng() % h));
+      }
+      f.target = f.cells.front();
+    }
+    const CostMatrix full = CostsFromRobotWavefronts(passable, robots, frontiers);
+    for (const MinPosRanksOptions options :
+         {MinPosRanksOptions{}, MinPosRanksOptions{.first_labels = 1, .max_labels = 1},
+          MinPosRanksOptions{.first_labels = 2, .max_labels = 8}}) {
+      const MinPosRanksResult got = AssignMinPosAll(passable, robots, frontiers, options);
+      ASSERT_EQ(got.decisions.size(), robots.size());
+      for (int i = 0; i < n; ++i) {
+        const Result<Assignment> want = AssignMinPos(full, i, frontiers);
+        const Result<Assignment>& have = got.decisions[i];
+        SCOPED_TRACE(::testing::Message() << "trial " << trial << " robot " << i);
+        ASSERT_EQ(have.ok(), want.ok());
+        ++decisions;
+        if (!want.ok()) continue;
+        EXPECT_EQ(have->frontier, want->frontier);
+        EXPECT_EQ(have->cost, want->cost);  // Bit for bit.
+        EXPECT_EQ(have->rank, want->rank);
+      }
+      decided_by_pruning += n - got.reference_robots;
+      fallbacks += got.reference_robots > 0;
+    }
+  }
+  // Both paths were exercised.
+  std::printf("%d of %d decisions by the pruned wave; %d calls fell back\n", decided_by_pruning,
+              decisions, fallbacks);
+  EXPECT_GT(decided_by_pruning, decisions / 2);  // Most, even with max_labels 1.
+  EXPECT_GT(fallbacks, 10);
 }
 
 }  // namespace

@@ -11,7 +11,9 @@
 // --check (the CTest smoke run), at subsample 4: every robot's MinPos decision
 // from its stopped frontier wavefronts (the paper's) equals the one from the
 // shared robot wavefronts (frontier, cost and rank), its own row of costs bit
-// for bit; and the textbook Dijkstra's distances equal the wavefront's.
+// for bit; the pruned K-nearest-robots wave (minpos_ranks.h) gives the same
+// decisions at subsamples 4 and 1; and the textbook Dijkstra's distances equal
+// the wavefront's.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -26,6 +28,7 @@
 #include "robot/exploration/frontiers.h"
 #include "robot/exploration/greedy_utility_allocator.h"
 #include "robot/exploration/minpos_allocator.h"
+#include "robot/exploration/minpos_ranks.h"
 #include "robot/sim/building_generator.h"
 #include "shared/core/map_tiles.h"
 #include "shared/core/wavefront.h"
@@ -219,6 +222,22 @@ void BM_MinPosRobotWavefrontsShared(benchmark::State& state) {
   Describe(state, s);
 }
 
+// All 16 robots' decisions from the pruned K-nearest-robots wave
+// (minpos_ranks.h), wavefronts included: the same decisions as the above.
+void BM_MinPosPrunedWave(benchmark::State& state) {
+  const Scene& s = GetScene(static_cast<int>(state.range(0)));
+  exploration::MinPosRanksResult r;
+  for (auto _ : state) {
+    r = exploration::AssignMinPosAll(s.map.passable, s.robots, s.frontiers);
+    benchmark::DoNotOptimize(r.decisions.data());
+  }
+  Describe(state, s);
+  state.counters["passes"] = r.passes;
+  state.counters["labels"] = r.last_labels;
+  state.counters["reference_robots"] = r.reference_robots;
+  state.counters["settled"] = static_cast<double>(r.settled_labels);
+}
+
 // Only the ranks (Algorithm 1) of all 16 robots on a given matrix: O(n^2 m).
 void BM_MinPosRanksOnly(benchmark::State& state) {
   const Scene& s = GetScene(static_cast<int>(state.range(0)));
@@ -291,6 +310,34 @@ CheckResult Check() {
       ++same_decisions;
     }
   }
+  // The pruned wave's decisions against the full matrix's, at both resolutions.
+  for (const int sub : {4, 1}) {
+    const Scene& t = GetScene(sub);
+    const CostMatrix full =
+        exploration::CostsFromRobotWavefronts(t.map.passable, t.robots, t.frontiers);
+    const exploration::MinPosRanksResult pruned =
+        exploration::AssignMinPosAll(t.map.passable, t.robots, t.frontiers);
+    int same = 0;
+    for (int own = 0; own < kRobots; ++own) {
+      const Result<exploration::Assignment> a = exploration::AssignMinPos(full, own, t.frontiers);
+      const Result<exploration::Assignment>& b = pruned.decisions[own];
+      if (a.ok() == b.ok() &&
+          (!a.ok() || (a->frontier == b->frontier && a->cost == b->cost && a->rank == b->rank))) {
+        ++same;
+      } else {
+        std::fprintf(stderr,
+                     "minpos_bench: FAILED: subsample %d, robot %d: full matrix chose %d (rank "
+                     "%d), the pruned wave %d (rank %d)\n",
+                     sub, own, a.ok() ? a->frontier : -1, a.ok() ? a->rank : -1,
+                     b.ok() ? b->frontier : -1, b.ok() ? b->rank : -1);
+        ok = false;
+      }
+    }
+    std::printf(
+        "check: subsample %d: %d of %d pruned-wave decisions equal the full matrix's (K = %d, "
+        "%d passes, %d robots by the reference)\n",
+        sub, same, kRobots, pruned.last_labels, pruned.passes, pruned.reference_robots);
+  }
   // Dijkstra in cells against the wavefront in metres.
   const double res = passable.limits().resolution();
   const Wavefront wf = Wavefront::Propagate(passable, std::span(s.robots).first(1));
@@ -338,6 +385,7 @@ BENCHMARK(BM_MinPosFrontierWavefronts)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MinPosRobotWavefrontsEach)->Apply(Subsample);
 BENCHMARK(BM_MinPosRobotWavefrontsShared)->Apply(Subsample);
+BENCHMARK(BM_MinPosPrunedWave)->Apply(Subsample);
 BENCHMARK(BM_MinPosRanksOnly)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GreedyRobotWavefrontsShared)->Apply(Subsample);
 BENCHMARK(BM_GreedyRanksOnly)->Arg(1)->Unit(benchmark::kMicrosecond);

@@ -1,0 +1,239 @@
+#include "robot/exploration/minpos_ranks.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "robot/exploration/cost_matrix.h"
+#include "robot/exploration/minpos_allocator.h"
+
+namespace cartomatic::exploration {
+namespace {
+
+// The wavefront's fixed point (shared/core/wavefront.cpp): the same step
+// costs, so the same keys and the same float costs.
+constexpr int kFracBits = 32;
+constexpr int64_t kStraight = int64_t{1} << kFracBits;
+constexpr int64_t kDiagonal = 6074001000;  // round(sqrt(2) * 2^32).
+constexpr int kRing = 4;
+constexpr int kMaxRobots = 32;
+
+struct PassOutput {
+  CostMatrix partial{0, 0};
+  bool overflow = false;
+  int64_t settled = 0;
+  uint32_t pruned = 0;  // Robots whose label was dropped somewhere (their row is partial).
+};
+
+// A label packs (key << kRobotBits) | robot into one int64, so comparing two
+// labels compares their keys first. A cell has S slots, filled in order.
+constexpr int kRobotBits = 5;
+constexpr int64_t kRobotMask = (int64_t{1} << kRobotBits) - 1;
+constexpr int64_t kEmpty = std::numeric_limits<int64_t>::max();
+constexpr int64_t kBlocked = -1;  // In slot 0 of a cell that is not passable.
+
+// One pruned wave keeping the labels of a cell's K nearest robots (plus those
+// within delta of them), in S >= K + 1 slots per cell.
+template <int S>
+PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex> robots,
+                      std::span<const Frontier> frontiers, int k_labels) {
+  const int n = static_cast<int>(robots.size());
+  const int m = static_cast<int>(frontiers.size());
+  PassOutput out;
+  out.partial = CostMatrix(n, m);
+  const int w = passable.width();
+  const int h = passable.height();
+  if (w == 0 || h == 0) return out;
+  const double res = passable.limits().resolution();
+
+  // delta: two float ulps at a bound of every distance (twice the grid's
+  // perimeter, rounded up to a power of two); a longer path falls back.
+  const double bound_m = std::exp2(std::ceil(std::log2(std::max(1.0, 4.0 * (w + h) * res))));
+  const double bound_cells = bound_m / res;
+  if (bound_cells >= std::exp2(62 - kRobotBits - kFracBits)) {
+    out.overflow = true;
+    return out;
+  }
+  const int64_t bound_bucket = static_cast<int64_t>(bound_cells);
+  const double ulp = std::exp2(std::floor(std::log2(bound_m)) - 23);
+  const int64_t delta =
+      static_cast<int64_t>(std::ceil(2.0 * ulp / res * static_cast<double>(kStraight)));
+
+  // Padded layout as in wavefront.cpp: guard cells are blocked.
+  const int64_t stride = int64_t{w} + 1;
+  const int64_t padded_size = 1 + (int64_t{h} + 2) * stride;
+  CARTO_CHECK(padded_size < (int64_t{1} << 32));
+  auto pad = [stride](int i, int j) {
+    return static_cast<uint32_t>(1 + (int64_t{j} + 1) * stride + i);
+  };
+  thread_local std::vector<int64_t> slots;
+  thread_local std::array<std::vector<uint64_t>, kRing> ring;
+  slots.assign(static_cast<size_t>(padded_size) * S, kEmpty);
+  int64_t* const cells = slots.data();
+  for (int64_t p = 0; p < pad(0, 0); ++p) cells[p * S] = kBlocked;
+  for (int j = 0; j < h; ++j) {
+    const uint8_t* in = &passable.at(0, j);
+    int64_t* o = &cells[int64_t{pad(0, j)} * S];
+    for (int i = 0; i <= w; ++i) o[int64_t{i} * S] = i < w && in[i] ? kEmpty : kBlocked;
+  }
+  for (int64_t p = pad(0, h); p < padded_size; ++p) cells[p * S] = kBlocked;
+  for (auto& bucket : ring) bucket.clear();
+
+  int64_t pending = 0;
+  bool overflow = false;
+  uint32_t pruned = 0;
+  auto push = [&](uint32_t q, int r, int64_t key) __attribute__((always_inline)) {
+    ring[(key >> kFracBits) & (kRing - 1)].push_back(uint64_t{q} | (uint64_t(r) << 32));
+    ++pending;
+  };
+  // Offers label (r, nd) to cell q.
+  auto relax = [&](uint32_t q, int r, int64_t nd) __attribute__((always_inline)) {
+    int64_t* L = cells + int64_t{q} * S;
+    if (L[0] == kBlocked) return;
+    const int64_t label = (nd << kRobotBits) | r;
+    const int64_t needed = nd - delta;
+    int better = 0;
+    for (int s = 0; s < S; ++s) {
+      const int64_t v = L[s];
+      if (v == kEmpty) {  // r is not here and there is room.
+        L[s] = label;
+        push(q, r, nd);
+        return;
+      }
+      if ((v & kRobotMask) == r) {
+        if (label >= v) return;
+        L[s] = label;
+        if ((v >> (kRobotBits + kFracBits)) != (nd >> kFracBits)) push(q, r, nd);
+        return;
+      }
+      better += (v >> kRobotBits) <= needed;
+      if (better >= k_labels) {  // K robots closer by delta: not needed here.
+        pruned |= uint32_t{1} << r;
+        return;
+      }
+    }
+    // Full: replace the farthest label if K others are closer than it by delta.
+    int far = 0;
+    for (int s = 1; s < S; ++s) far = L[s] > L[far] ? s : far;
+    const int64_t limit = (L[far] >> kRobotBits) - delta;
+    int closer = nd <= limit;
+    for (int s = 0; s < S; ++s) closer += s != far && (L[s] >> kRobotBits) <= limit;
+    if (closer < k_labels) {
+      overflow = true;  // Too many near-ties for S slots.
+      return;
+    }
+    pruned |= uint32_t{1} << (L[far] & kRobotMask);
+    L[far] = label;
+    push(q, r, nd);
+  };
+
+  for (int r = 0; r < n; ++r) {
+    const CellIndex& c = robots[r];
+    if (!passable.Contains(c) || !passable.at(c)) continue;
+    relax(pad(c.x(), c.y()), r, 0);
+  }
+
+  const int64_t up = stride;
+  int64_t settled = 0;
+  for (int64_t k = 0; pending > 0 && !overflow; ++k) {
+    std::vector<uint64_t>& bucket = ring[k & (kRing - 1)];
+    for (const uint64_t e : bucket) {
+      const uint32_t p = static_cast<uint32_t>(e);
+      const int r = static_cast<int>(e >> 32);
+      const int64_t* L = cells + int64_t{p} * S;
+      int s = 0;
+      while (s < S && L[s] != kEmpty && (L[s] & kRobotMask) != r) ++s;
+      if (s == S || L[s] == kEmpty) continue;  // Replaced by closer robots.
+      const int64_t d = L[s] >> kRobotBits;
+      if ((d >> kFracBits) != k) continue;  // Stale: moved to an earlier bucket.
+      ++settled;
+      const bool east = cells[int64_t{p + 1} * S] != kBlocked;
+      const bool west = cells[int64_t{p - 1} * S] != kBlocked;
+      const bool north = cells[int64_t{p + up} * S] != kBlocked;
+      const bool south = cells[int64_t{p - up} * S] != kBlocked;
+      relax(p + 1, r, d + kStraight);
+      relax(p - 1, r, d + kStraight);
+      relax(p + up, r, d + kStraight);
+      relax(p - up, r, d + kStraight);
+      if (east || north) relax(p + up + 1, r, d + kDiagonal);
+      if (west || north) relax(p + up - 1, r, d + kDiagonal);
+      if (east || south) relax(p - up + 1, r, d + kDiagonal);
+      if (west || south) relax(p - up - 1, r, d + kDiagonal);
+    }
+    pending -= static_cast<int64_t>(bucket.size());
+    bucket.clear();
+    if (k > bound_bucket) overflow = true;  // Beyond the delta's bound.
+  }
+  out.settled = settled;
+  out.overflow = overflow;
+  out.pruned = pruned;
+  if (overflow) return out;
+
+  const double scale = res / static_cast<double>(kStraight);
+  for (int j = 0; j < m; ++j) {
+    for (const CellIndex& c : frontiers[j].cells) {
+      if (!passable.Contains(c)) continue;
+      const int64_t* L = cells + int64_t{pad(c.x(), c.y())} * S;
+      for (int s = 0; s < S && L[s] != kEmpty && L[s] != kBlocked; ++s) {
+        float& cost = out.partial.at(static_cast<int>(L[s] & kRobotMask), j);
+        const double d = static_cast<double>(L[s] >> kRobotBits);
+        cost = std::min(cost, static_cast<float>(d * scale));
+      }
+    }
+  }
+  return out;
+}
+
+PassOutput RunPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex> robots,
+                   std::span<const Frontier> frontiers, int k_labels) {
+  if (k_labels <= 1) return PrunedPass<2>(passable, robots, frontiers, 1);
+  if (k_labels <= 2) return PrunedPass<3>(passable, robots, frontiers, 2);
+  if (k_labels <= 4) return PrunedPass<6>(passable, robots, frontiers, 4);
+  return PrunedPass<10>(passable, robots, frontiers, std::min(k_labels, 8));
+}
+
+}  // namespace
+
+MinPosRanksResult AssignMinPosAll(const Grid2D<uint8_t>& passable,
+                                  std::span<const CellIndex> robot_cells,
+                                  std::span<const Frontier> frontiers,
+                                  const MinPosRanksOptions& options) {
+  const int n = static_cast<int>(robot_cells.size());
+  MinPosRanksResult result;
+  result.decisions.assign(n, NotFoundError("undecided"));
+  std::vector<bool> open(n, true);
+  int left = n;
+  const int max_labels = std::min(options.max_labels, 8);
+  for (int k = std::max(1, options.first_labels);
+       left > 0 && n <= kMaxRobots && k <= max_labels && k < n; k *= 2) {
+    const PassOutput pass = RunPass(passable, robot_cells, frontiers, k);
+    ++result.passes;
+    result.last_labels = k;
+    result.settled_labels += pass.settled;
+    if (pass.overflow) continue;  // More slots next time.
+    for (int i = 0; i < n; ++i) {
+      if (!open[i]) continue;
+      // Every rank below k and its cost is exact; ranks >= k read >= k.
+      Result<Assignment> a = AssignMinPos(pass.partial, i, frontiers);
+      // A robot never pruned has its exact row: no frontier in it is no frontier.
+      const bool exact_row = (pass.pruned >> i & 1) == 0;
+      if ((a.ok() && a->rank < k) || (!a.ok() && exact_row)) {
+        result.decisions[i] = std::move(a);
+        open[i] = false;
+        --left;
+      }
+    }
+  }
+  if (left > 0) {
+    const CostMatrix full = CostsFromRobotWavefronts(passable, robot_cells, frontiers);
+    for (int i = 0; i < n; ++i) {
+      if (!open[i]) continue;
+      result.decisions[i] = AssignMinPos(full, i, frontiers);
+      ++result.reference_robots;
+    }
+  }
+  return result;
+}
+
+}  // namespace cartomatic::exploration
