@@ -297,7 +297,8 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--start", flags->start,
                   "Centre of the robots' start area X,Y[,THETA] (m, m, rad; default: the most "
                   "open point inside the building, docs/operations.md \"Where the robots start\")");
-  cmd->add_option("--strategy", flags->strategy, "Frontier allocation: minpos, nearest, greedy");
+  cmd->add_option("--strategy", flags->strategy,
+                  "Frontier allocation: minpos, nearest, greedy, hungarian");
   cmd->add_option("--speed", flags->speed, "Real-time factor; 0 = lockstep")
       ->check(CLI::Range(0.0, 1000.0));
   cmd->add_option("--seed", flags->seed, "Seed of the simulator (and of a generated building)");

@@ -69,15 +69,24 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
   };
   thread_local std::vector<int64_t> slots;
   thread_local std::array<std::vector<uint64_t>, kRing> ring;
-  slots.assign(static_cast<size_t>(padded_size) * S, kEmpty);
-  int64_t* const cells = slots.data();
-  for (int64_t p = 0; p < pad(0, 0); ++p) cells[p * S] = kBlocked;
-  for (int j = 0; j < h; ++j) {
-    const uint8_t* in = &passable.at(0, j);
-    int64_t* o = &cells[int64_t{pad(0, j)} * S];
-    for (int i = 0; i <= w; ++i) o[int64_t{i} * S] = i < w && in[i] ? kEmpty : kBlocked;
+  // Every slot is written once: slot 0 says blocked or empty, the rest empty.
+  if (slots.size() < static_cast<size_t>(padded_size) * S) {
+    slots.resize(static_cast<size_t>(padded_size) * S);
   }
-  for (int64_t p = pad(0, h); p < padded_size; ++p) cells[p * S] = kBlocked;
+  int64_t* const cells = slots.data();
+  auto fill = [cells](int64_t from, int64_t to, const uint8_t* open) {
+    for (int64_t p = from; p < to; ++p) {
+      int64_t* L = cells + p * S;
+      L[0] = open != nullptr && open[p - from] ? kEmpty : kBlocked;
+      for (int s = 1; s < S; ++s) L[s] = kEmpty;
+    }
+  };
+  fill(0, pad(0, 0), nullptr);
+  for (int j = 0; j < h; ++j) {
+    fill(pad(0, j), pad(0, j) + w, &passable.at(0, j));
+    fill(pad(0, j) + w, pad(0, j) + w + 1, nullptr);  // The guard column.
+  }
+  fill(pad(0, h), padded_size, nullptr);
   for (auto& bucket : ring) bucket.clear();
 
   int64_t pending = 0;

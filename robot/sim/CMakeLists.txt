@@ -28,7 +28,8 @@ add_unit_test(NAME sim_wander_test SOURCES wander_test.cpp DEPS cartomatic_sim $
 add_unit_test(NAME sim_building_generator_test SOURCES building_generator_test.cpp
   DEPS cartomatic_sim)
 add_unit_test(NAME sim_render_test SOURCES render_test.cpp DEPS cartomatic_sim)
-add_unit_test(NAME sim_scenario_test SOURCES scenario_test.cpp DEPS cartomatic_sim)
+add_unit_test(NAME sim_scenario_test SOURCES scenario_test.cpp
+  DEPS cartomatic_sim cartomatic_exploration)
 add_unit_test(NAME sim_world3d_test SOURCES world3d_test.cpp DEPS cartomatic_sim)
 add_unit_test(NAME sim_rgbd_camera_test SOURCES rgbd_camera_test.cpp DEPS cartomatic_sim)
 add_unit_test(NAME sim_scenario_3d_test SOURCES scenario_3d_test.cpp DEPS cartomatic_sim)

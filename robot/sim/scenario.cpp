@@ -295,8 +295,8 @@ Result<Scenario> ParseScenario(const json& v) {
   if (v.contains("strategy")) {
     const json& st = v["strategy"];
     const std::string name = st.is_string() ? st.get<std::string>() : "";
-    if (name != "minpos" && name != "nearest" && name != "greedy") {
-      return Bad("strategy", "must be minpos, nearest or greedy, got " + st.dump());
+    if (name != "minpos" && name != "nearest" && name != "greedy" && name != "hungarian") {
+      return Bad("strategy", "must be minpos, nearest, greedy or hungarian, got " + st.dump());
     }
     s.strategy = name;
   }

@@ -45,7 +45,7 @@ struct Scenario {
   Duration time_limit = std::chrono::minutes(30);  // Mission time limit (contest rule).
   double speed = 0.0;  // 0 = lockstep (as fast as the nodes allow); > 0 = real-time factor.
   uint64_t seed = 1;   // Simulator noise (and the building when generated.seed is unset).
-  std::string strategy = "minpos";   // Frontier allocation of the robots: minpos, nearest, greedy.
+  std::string strategy = "minpos";   // Frontier allocation: minpos, nearest, greedy, hungarian.
   std::vector<KidnapFault> kidnaps;  // Faults injected by the simulator.
   World3DSpec world3d;               // The 3D world's overrides (scenario_3d.h).
   RgbdSpec rgbd;                     // Simulated Kinect frames; off by default.
@@ -65,7 +65,7 @@ struct Scenario {
 //   time_limit_s number   (0, 86400], default 1800
 //   speed        number   0 (lockstep) or a real-time factor in (0, 1000]
 //   seed         integer  >= 0
-//   strategy     string   minpos | nearest | greedy
+//   strategy     string   minpos | nearest | greedy | hungarian
 //   kidnap       array    [{"robot": 0, "at_s": 60, "to": [x, y, theta]}, ...]
 //   world3d      object   the 3D world (scenario_3d.h ParseWorld3DSpec)
 //   rgbd         object   Kinect frames, rate, resolution, mounts (ParseRgbdSpec)

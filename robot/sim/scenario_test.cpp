@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "robot/exploration/allocator.h"
 #include "robot/sim/geometry.h"
 #include "robot/sim/test_worlds.h"
 #include "shared/testing/matchers.h"
@@ -52,6 +53,24 @@ TEST(ParseScenarioTest, ReadsEveryKey) {
   EXPECT_EQ(s->speed, 20.0);
   EXPECT_EQ(s->seed, 7u);
   EXPECT_EQ(s->strategy, "nearest");
+}
+
+// A mission may use every strategy bench-explore has (the allocator factory's
+// names), and only those.
+TEST(ParseScenarioTest, AcceptsEveryStrategyOfTheAllocatorFactory) {
+  for (const char* name : {"minpos", "nearest", "greedy", "hungarian"}) {
+    SCOPED_TRACE(name);
+    ASSERT_THAT(exploration::CreateAllocator(name).status(), IsOk());
+    Result<Scenario> s = ParseScenario(json{{"robots", 2}, {"strategy", name}});
+    ASSERT_THAT(s.status(), IsOk());
+    EXPECT_EQ(s->strategy, name);
+    Result<Scenario> back = ParseScenario(ScenarioToJson(*s));
+    ASSERT_THAT(back.status(), IsOk());
+    EXPECT_EQ(back->strategy, name);
+  }
+  EXPECT_FALSE(exploration::CreateAllocator("random").ok());
+  EXPECT_THAT(ParseScenario(json{{"robots", 2}, {"strategy", "random"}}).status(),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("strategy")));
 }
 
 TEST(ParseScenarioTest, BuildingSeedDefaultsToTheScenarioSeed) {
@@ -162,7 +181,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{R"({"robots": 1, "speed": "fast"})", "speed must be a number, got a string"},
         BadCase{R"({"robots": 1, "seed": -3})", "seed must be 0.."},
         BadCase{R"({"robots": 1, "strategy": "random"})",
-                "strategy must be minpos, nearest or greedy, got \"random\""}));
+                "strategy must be minpos, nearest, greedy or hungarian, got \"random\""}));
 
 TEST(ResolveStartsTest, ExplicitStartsAreKept) {
   const World world(testing::BoxRoom(4.0, 4.0, 0.05));
