@@ -332,13 +332,13 @@ TEST(AllocatorTest, HungarianSplitsAndServesExtraRobotsInLaterRounds) {
 // and with the fallback to the reference forced by a small max_labels.
 TEST(MinPosRanksTest, EveryDecisionEqualsTheFullMatrixOnes) {
   std::mt19937 rng(7);
-  int decided_by_pruning = 0, decisions = 0, fallbacks = 0;
+  int decided_by_pruning = 0, decided_wide = 0, decisions = 0, fallbacks = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const int w = 8 + static_cast<int>(rng() % 40), h = 8 + static_cast<int>(rng() % 30);
     Grid2D<uint8_t> passable(MapLimits(0.05, Eigen::Vector2d::Zero(), w, h), 1);
     const double walls = (rng() % 4) * 0.1;
     for (uint8_t& v : passable.data()) v = std::uniform_real_distribution<>(0, 1)(rng) >= walls;
-    const int n = 1 + static_cast<int>(rng() % 16);
+    const int n = 1 + static_cast<int>(rng() % 20);  // Over 16: the 64-bit labels.
     std::vector<CellIndex> robots;
     for (int k = 0; k < n; ++k) {
       CellIndex c(static_cast<int>(rng() % w), static_cast<int>(rng() % h));
@@ -372,13 +372,16 @@ TEST(MinPosRanksTest, EveryDecisionEqualsTheFullMatrixOnes) {
         EXPECT_EQ(have->rank, want->rank);
       }
       decided_by_pruning += n - got.reference_robots;
+      if (n > 16) decided_wide += n - got.reference_robots;
       fallbacks += got.reference_robots > 0;
     }
   }
   // Both paths were exercised.
-  std::printf("%d of %d decisions by the pruned wave; %d calls fell back\n", decided_by_pruning,
-              decisions, fallbacks);
-  EXPECT_GT(decided_by_pruning, decisions / 2);  // Most, even with max_labels 1.
+  std::printf(
+      "%d of %d decisions by the pruned wave (%d with over 16 robots); %d calls fell back\n",
+      decided_by_pruning, decisions, decided_wide, fallbacks);
+  EXPECT_GT(decided_by_pruning, decisions / 3);  // Many robots and few frontiers: fallbacks.
+  EXPECT_GT(decided_wide, 100);
   EXPECT_GT(fallbacks, 10);
 }
 

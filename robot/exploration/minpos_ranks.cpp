@@ -26,18 +26,47 @@ struct PassOutput {
   uint32_t pruned = 0;  // Robots whose label was dropped somewhere (their row is partial).
 };
 
-// A label packs (key << kRobotBits) | robot into one int64, so comparing two
-// labels compares their keys first. A cell has S slots, filled in order.
-constexpr int kRobotBits = 5;
-constexpr int64_t kRobotMask = (int64_t{1} << kRobotBits) - 1;
-constexpr int64_t kEmpty = std::numeric_limits<int64_t>::max();
-constexpr int64_t kBlocked = -1;  // In slot 0 of a cell that is not passable.
+// A label is one integer holding a robot and its path length to the cell; a
+// step adds a constant to it. Two encodings:
+//  - Narrow (<= 16 robots, paths < 16,000 cells): (straight steps << 18) |
+//    (diagonal steps << 4) | robot in 32 bits; the key is a * 2^32 + b * kDiagonal,
+//    the wavefront's key of the same path. 8 bytes a cell at K = 1.
+//  - Wide: (key << 5) | robot in 64 bits.
+struct NarrowLabel {
+  using T = uint32_t;
+  static constexpr T kEmpty = 0xFFFFFFFFu;
+  static constexpr T kBlocked = 0xFFFFFFFEu;  // Slot 0 of a cell that is not passable.
+  static constexpr T kStep = T{1} << 18;
+  static constexpr T kDiag = T{1} << 4;
+  static constexpr int kMaxRobots = 16;
+  static constexpr double kMaxCells = 16000;  // Steps of either kind stay below 2^14.
+  static int Robot(T v) { return static_cast<int>(v & 15); }
+  static int64_t Key(T v) {
+    return (static_cast<int64_t>(v >> 18) << kFracBits) + int64_t{(v >> 4) & 0x3FFF} * kDiagonal;
+  }
+};
+struct WideLabel {
+  using T = int64_t;
+  static constexpr T kEmpty = std::numeric_limits<int64_t>::max();
+  static constexpr T kBlocked = -1;
+  static constexpr T kStep = kStraight << 5;
+  static constexpr T kDiag = kDiagonal << 5;
+  static constexpr int kMaxRobots = 32;
+  static constexpr double kMaxCells = 1 << 24;  // (key << 5) stays below 2^61.
+  static int Robot(T v) { return static_cast<int>(v & 31); }
+  static int64_t Key(T v) { return v >> 5; }
+};
 
 // One pruned wave keeping the labels of a cell's K nearest robots (plus those
-// within delta of them), in S >= K + 1 slots per cell.
-template <int S>
+// within delta of them), in S >= K + 1 slots per cell. bound_cells: no path
+// is longer (else the pass reports an overflow).
+template <typename Codec, int S>
 PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex> robots,
-                      std::span<const Frontier> frontiers, int k_labels) {
+                      std::span<const Frontier> frontiers, int k_labels, double bound_cells,
+                      int64_t delta) {
+  using T = typename Codec::T;
+  constexpr T kEmpty = Codec::kEmpty;
+  constexpr T kBlocked = Codec::kBlocked;
   const int n = static_cast<int>(robots.size());
   const int m = static_cast<int>(frontiers.size());
   PassOutput out;
@@ -46,19 +75,7 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
   const int h = passable.height();
   if (w == 0 || h == 0) return out;
   const double res = passable.limits().resolution();
-
-  // delta: two float ulps at a bound of every distance (twice the grid's
-  // perimeter, rounded up to a power of two); a longer path falls back.
-  const double bound_m = std::exp2(std::ceil(std::log2(std::max(1.0, 4.0 * (w + h) * res))));
-  const double bound_cells = bound_m / res;
-  if (bound_cells >= std::exp2(62 - kRobotBits - kFracBits)) {
-    out.overflow = true;
-    return out;
-  }
   const int64_t bound_bucket = static_cast<int64_t>(bound_cells);
-  const double ulp = std::exp2(std::floor(std::log2(bound_m)) - 23);
-  const int64_t delta =
-      static_cast<int64_t>(std::ceil(2.0 * ulp / res * static_cast<double>(kStraight)));
 
   // Padded layout as in wavefront.cpp: guard cells are blocked.
   const int64_t stride = int64_t{w} + 1;
@@ -67,16 +84,16 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
   auto pad = [stride](int i, int j) {
     return static_cast<uint32_t>(1 + (int64_t{j} + 1) * stride + i);
   };
-  thread_local std::vector<int64_t> slots;
+  thread_local std::vector<T> slots;
   thread_local std::array<std::vector<uint64_t>, kRing> ring;
   // Every slot is written once: slot 0 says blocked or empty, the rest empty.
   if (slots.size() < static_cast<size_t>(padded_size) * S) {
     slots.resize(static_cast<size_t>(padded_size) * S);
   }
-  int64_t* const cells = slots.data();
+  T* const cells = slots.data();
   auto fill = [cells](int64_t from, int64_t to, const uint8_t* open) {
     for (int64_t p = from; p < to; ++p) {
-      int64_t* L = cells + p * S;
+      T* L = cells + p * S;
       L[0] = open != nullptr && open[p - from] ? kEmpty : kBlocked;
       for (int s = 1; s < S; ++s) L[s] = kEmpty;
     }
@@ -96,43 +113,48 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
     ring[(key >> kFracBits) & (kRing - 1)].push_back(uint64_t{q} | (uint64_t(r) << 32));
     ++pending;
   };
-  // Offers label (r, nd) to cell q.
-  auto relax = [&](uint32_t q, int r, int64_t nd) __attribute__((always_inline)) {
-    int64_t* L = cells + int64_t{q} * S;
+  // Offers `label` (robot r, key nd) to cell q.
+  auto relax = [&](uint32_t q, int r, T label) __attribute__((always_inline)) {
+    T* L = cells + int64_t{q} * S;
     if (L[0] == kBlocked) return;
-    const int64_t label = (nd << kRobotBits) | r;
+    const int64_t nd = Codec::Key(label);
     const int64_t needed = nd - delta;
     int better = 0;
     for (int s = 0; s < S; ++s) {
-      const int64_t v = L[s];
+      const T v = L[s];
       if (v == kEmpty) {  // r is not here and there is room.
         L[s] = label;
         push(q, r, nd);
         return;
       }
-      if ((v & kRobotMask) == r) {
-        if (label >= v) return;
+      const int64_t key = Codec::Key(v);
+      if (Codec::Robot(v) == r) {
+        if (nd >= key) return;
         L[s] = label;
-        if ((v >> (kRobotBits + kFracBits)) != (nd >> kFracBits)) push(q, r, nd);
+        if ((key >> kFracBits) != (nd >> kFracBits)) push(q, r, nd);
         return;
       }
-      better += (v >> kRobotBits) <= needed;
+      better += key <= needed;
       if (better >= k_labels) {  // K robots closer by delta: not needed here.
         pruned |= uint32_t{1} << r;
         return;
       }
     }
     // Full: replace the farthest label if K others are closer than it by delta.
+    std::array<int64_t, S> keys;
     int far = 0;
-    for (int s = 1; s < S; ++s) far = L[s] > L[far] ? s : far;
-    const int64_t limit = (L[far] >> kRobotBits) - delta;
+    for (int s = 0; s < S; ++s) {
+      keys[s] = Codec::Key(L[s]);
+      far = keys[s] > keys[far] ? s : far;
+    }
+    const int64_t limit = keys[far] - delta;
     int closer = nd <= limit;
-    for (int s = 0; s < S; ++s) closer += s != far && (L[s] >> kRobotBits) <= limit;
+    for (int s = 0; s < S; ++s) closer += s != far && keys[s] <= limit;
     if (closer < k_labels) {
       overflow = true;  // Too many near-ties for S slots.
       return;
     }
-    pruned |= uint32_t{1} << (L[far] & kRobotMask);
+    pruned |= uint32_t{1} << Codec::Robot(L[far]);
     L[far] = label;
     push(q, r, nd);
   };
@@ -140,7 +162,7 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
   for (int r = 0; r < n; ++r) {
     const CellIndex& c = robots[r];
     if (!passable.Contains(c) || !passable.at(c)) continue;
-    relax(pad(c.x(), c.y()), r, 0);
+    relax(pad(c.x(), c.y()), r, static_cast<T>(r));
   }
 
   const int64_t up = stride;
@@ -150,29 +172,31 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
     for (const uint64_t e : bucket) {
       const uint32_t p = static_cast<uint32_t>(e);
       const int r = static_cast<int>(e >> 32);
-      const int64_t* L = cells + int64_t{p} * S;
+      const T* L = cells + int64_t{p} * S;
       int s = 0;
-      while (s < S && L[s] != kEmpty && (L[s] & kRobotMask) != r) ++s;
+      while (s < S && L[s] != kEmpty && Codec::Robot(L[s]) != r) ++s;
       if (s == S || L[s] == kEmpty) continue;  // Replaced by closer robots.
-      const int64_t d = L[s] >> kRobotBits;
-      if ((d >> kFracBits) != k) continue;  // Stale: moved to an earlier bucket.
+      const T label = L[s];
+      if ((Codec::Key(label) >> kFracBits) != k) continue;  // Stale: moved to an earlier bucket.
       ++settled;
       const bool east = cells[int64_t{p + 1} * S] != kBlocked;
       const bool west = cells[int64_t{p - 1} * S] != kBlocked;
       const bool north = cells[int64_t{p + up} * S] != kBlocked;
       const bool south = cells[int64_t{p - up} * S] != kBlocked;
-      relax(p + 1, r, d + kStraight);
-      relax(p - 1, r, d + kStraight);
-      relax(p + up, r, d + kStraight);
-      relax(p - up, r, d + kStraight);
-      if (east || north) relax(p + up + 1, r, d + kDiagonal);
-      if (west || north) relax(p + up - 1, r, d + kDiagonal);
-      if (east || south) relax(p - up + 1, r, d + kDiagonal);
-      if (west || south) relax(p - up - 1, r, d + kDiagonal);
+      const T straight = label + Codec::kStep;
+      const T diagonal = label + Codec::kDiag;
+      relax(p + 1, r, straight);
+      relax(p - 1, r, straight);
+      relax(p + up, r, straight);
+      relax(p - up, r, straight);
+      if (east || north) relax(p + up + 1, r, diagonal);
+      if (west || north) relax(p + up - 1, r, diagonal);
+      if (east || south) relax(p - up + 1, r, diagonal);
+      if (west || south) relax(p - up - 1, r, diagonal);
     }
     pending -= static_cast<int64_t>(bucket.size());
     bucket.clear();
-    if (k > bound_bucket) overflow = true;  // Beyond the delta's bound.
+    if (k > bound_bucket) overflow = true;  // A path longer than the bound.
   }
   out.settled = settled;
   out.overflow = overflow;
@@ -183,10 +207,10 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
   for (int j = 0; j < m; ++j) {
     for (const CellIndex& c : frontiers[j].cells) {
       if (!passable.Contains(c)) continue;
-      const int64_t* L = cells + int64_t{pad(c.x(), c.y())} * S;
+      const T* L = cells + int64_t{pad(c.x(), c.y())} * S;
       for (int s = 0; s < S && L[s] != kEmpty && L[s] != kBlocked; ++s) {
-        float& cost = out.partial.at(static_cast<int>(L[s] & kRobotMask), j);
-        const double d = static_cast<double>(L[s] >> kRobotBits);
+        float& cost = out.partial.at(Codec::Robot(L[s]), j);
+        const double d = static_cast<double>(Codec::Key(L[s]));
         cost = std::min(cost, static_cast<float>(d * scale));
       }
     }
@@ -194,12 +218,41 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
   return out;
 }
 
+template <typename Codec>
+PassOutput RunPassAs(const Grid2D<uint8_t>& passable, std::span<const CellIndex> robots,
+                     std::span<const Frontier> frontiers, int k_labels, double bound_cells,
+                     int64_t delta) {
+  auto run = [&]<int S>(int k) {
+    return PrunedPass<Codec, S>(passable, robots, frontiers, k, bound_cells, delta);
+  };
+  if (k_labels <= 1) return run.template operator()<2>(1);
+  if (k_labels <= 2) return run.template operator()<3>(2);
+  if (k_labels <= 4) return run.template operator()<6>(4);
+  return run.template operator()<10>(std::min(k_labels, 8));
+}
+
 PassOutput RunPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex> robots,
                    std::span<const Frontier> frontiers, int k_labels) {
-  if (k_labels <= 1) return PrunedPass<2>(passable, robots, frontiers, 1);
-  if (k_labels <= 2) return PrunedPass<3>(passable, robots, frontiers, 2);
-  if (k_labels <= 4) return PrunedPass<6>(passable, robots, frontiers, 4);
-  return PrunedPass<10>(passable, robots, frontiers, std::min(k_labels, 8));
+  // delta: two float ulps at a bound of every path (twice the grid's
+  // perimeter, rounded up to a power of two of metres); a longer path makes
+  // the pass report an overflow (then the reference decides).
+  const double res = passable.limits().resolution();
+  const double bound_m = std::exp2(
+      std::ceil(std::log2(std::max(1.0, 2.0 * (passable.width() + passable.height()) * res))));
+  const double bound_cells = bound_m / res;
+  const double ulp = std::exp2(std::floor(std::log2(bound_m)) - 23);
+  const int64_t delta =
+      static_cast<int64_t>(std::ceil(2.0 * ulp / res * static_cast<double>(kStraight)));
+  const int n = static_cast<int>(robots.size());
+  if (n <= NarrowLabel::kMaxRobots && bound_cells < NarrowLabel::kMaxCells) {
+    return RunPassAs<NarrowLabel>(passable, robots, frontiers, k_labels, bound_cells, delta);
+  }
+  if (bound_cells < WideLabel::kMaxCells) {
+    return RunPassAs<WideLabel>(passable, robots, frontiers, k_labels, bound_cells, delta);
+  }
+  PassOutput out;
+  out.overflow = true;
+  return out;
 }
 
 }  // namespace
