@@ -257,6 +257,30 @@ PassOutput RunPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex> r
 
 }  // namespace
 
+MinPosPartialCosts PrunedMinPosCosts(const Grid2D<uint8_t>& passable,
+                                     std::span<const CellIndex> robot_cells,
+                                     std::span<const Frontier> frontiers, int labels) {
+  MinPosPartialCosts p;
+  p.labels = std::clamp(labels, 1, 8);
+  if (robot_cells.size() > static_cast<size_t>(kMaxRobots)) return p;
+  PassOutput pass = RunPass(passable, robot_cells, frontiers, p.labels);
+  p.settled_labels = pass.settled;
+  if (pass.overflow) return p;
+  p.ok = true;
+  p.costs = std::move(pass.partial);
+  p.exact_rows = ~pass.pruned;
+  return p;
+}
+
+bool IsExactMinPosDecision(const MinPosPartialCosts& p, int robot,
+                           const Result<Assignment>& decision) {
+  if (!p.ok) return false;
+  // Every rank below K and its cost is exact; ranks >= K read >= K. A robot
+  // never pruned has its exact row: no frontier in it is no frontier.
+  if (decision.ok()) return decision->rank < p.labels;
+  return decision.status().code() == StatusCode::kNotFound && (p.exact_rows >> robot & 1) != 0;
+}
+
 MinPosRanksResult AssignMinPosAll(const Grid2D<uint8_t>& passable,
                                   std::span<const CellIndex> robot_cells,
                                   std::span<const Frontier> frontiers,
@@ -269,18 +293,15 @@ MinPosRanksResult AssignMinPosAll(const Grid2D<uint8_t>& passable,
   const int max_labels = std::min(options.max_labels, 8);
   for (int k = std::max(1, options.first_labels);
        left > 0 && n <= kMaxRobots && k <= max_labels && k < n; k *= 2) {
-    const PassOutput pass = RunPass(passable, robot_cells, frontiers, k);
+    const MinPosPartialCosts pass = PrunedMinPosCosts(passable, robot_cells, frontiers, k);
     ++result.passes;
     result.last_labels = k;
-    result.settled_labels += pass.settled;
-    if (pass.overflow) continue;  // More slots next time.
+    result.settled_labels += pass.settled_labels;
+    if (!pass.ok) continue;  // More slots next time.
     for (int i = 0; i < n; ++i) {
       if (!open[i]) continue;
-      // Every rank below k and its cost is exact; ranks >= k read >= k.
-      Result<Assignment> a = AssignMinPos(pass.partial, i, frontiers);
-      // A robot never pruned has its exact row: no frontier in it is no frontier.
-      const bool exact_row = (pass.pruned >> i & 1) == 0;
-      if ((a.ok() && a->rank < k) || (!a.ok() && exact_row)) {
+      Result<Assignment> a = AssignMinPos(pass.costs, i, frontiers);
+      if (IsExactMinPosDecision(pass, i, a)) {
         result.decisions[i] = std::move(a);
         open[i] = false;
         --left;

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "robot/exploration/allocator.h"
+#include "robot/exploration/cost_matrix.h"
 #include "robot/exploration/frontiers.h"
 #include "shared/core/grid2d.h"
 #include "shared/core/status.h"
@@ -51,6 +52,26 @@ struct MinPosRanksResult {
   int reference_robots = 0;    // Robots decided by the reference (n full waves).
   int64_t settled_labels = 0;  // (cell, robot) labels made final, over all passes.
 };
+
+// One pruned pass with K = `labels` (1..8): a partial cost matrix, exact for
+// every rank below K (see the file comment). ok = false when the pass
+// overflowed (too many near-ties, or a path longer than the bound): then
+// nothing is known.
+struct MinPosPartialCosts {
+  CostMatrix costs{0, 0};
+  int labels = 0;
+  uint32_t exact_rows = 0;  // Bit i: robot i was never pruned, its row is exact.
+  bool ok = false;
+  int64_t settled_labels = 0;
+};
+MinPosPartialCosts PrunedMinPosCosts(const Grid2D<uint8_t>& passable,
+                                     std::span<const CellIndex> robot_cells,
+                                     std::span<const Frontier> frontiers, int labels);
+
+// Whether `decision` = AssignMinPos(p.costs restricted to any subset of its
+// columns, robot, ...) is the decision on the full matrix (same subset).
+bool IsExactMinPosDecision(const MinPosPartialCosts& p, int robot,
+                           const Result<Assignment>& decision);
 
 // passable, robot_cells, frontiers as for CostsFromRobotWavefronts (8-connected,
 // whole component); at most 32 robots (more: every decision from the reference).

@@ -19,6 +19,14 @@ TargetSelectionSnapshot PrepareTargetSelection(const ExplorationMap& map,
     if (const std::optional<CellIndex> p = NearestPassable(map.passable, c, snap_cells)) c = *p;
   }
   snapshot.frontiers = DetectFrontiers(map, snapshot.robot_cells, options.frontiers);
+  if (options.minpos_pruned_labels > 0 && !snapshot.frontiers.empty()) {
+    MinPosPartialCosts partial = PrunedMinPosCosts(
+        map.passable, snapshot.robot_cells, snapshot.frontiers, options.minpos_pruned_labels);
+    if (partial.ok) {
+      snapshot.minpos_passes.push_back(std::move(partial));
+      return snapshot;
+    }
+  }
   if (options.robot_wavefront_costs && options.keep_robot_wavefronts &&
       !snapshot.frontiers.empty()) {
     for (size_t k = 0; k < snapshot.robot_cells.size(); ++k) {
@@ -59,20 +67,50 @@ Result<TargetChoice> ChooseTarget(const ExplorationMap& map,
                          " of them blacklisted");
   }
 
-  std::optional<CostMatrix> costs;
-  if (snapshot.costs) {
-    costs.emplace(n, static_cast<int>(frontiers.size()));
+  // The columns of the frontiers left.
+  auto restrict = [&](const CostMatrix& all) {
+    CostMatrix c(n, static_cast<int>(frontiers.size()));
     for (int k = 0; k < n; ++k) {
-      for (size_t j = 0; j < columns.size(); ++j)
-        costs->at(k, j) = snapshot.costs->at(k, columns[j]);
+      for (size_t j = 0; j < columns.size(); ++j) c.at(k, j) = all.at(k, columns[j]);
+    }
+    return c;
+  };
+  std::optional<CostMatrix> costs;
+  AllocationInput input{.passable = map.passable,
+                        .robot_cells = snapshot.robot_cells,
+                        .own = own,
+                        .frontiers = frontiers,
+                        .costs = nullptr};
+  std::optional<Result<Assignment>> decided;
+  if (!snapshot.minpos_passes.empty() && allocator.name() == "minpos") {
+    // The pruned passes in order of K; the first whose decision is exact.
+    std::vector<MinPosPartialCosts>& passes = snapshot.minpos_passes;
+    for (size_t p = 0; !decided; ++p) {
+      if (p == passes.size()) {
+        const int k = 2 * passes.back().labels;
+        if (k > 4 || k >= n) break;
+        passes.push_back(
+            PrunedMinPosCosts(map.passable, snapshot.robot_cells, snapshot.frontiers, k));
+      }
+      if (!passes[p].ok) continue;
+      costs = restrict(passes[p].costs);
+      input.costs = &*costs;
+      Result<Assignment> a = allocator.Allocate(input);
+      if (IsExactMinPosDecision(passes[p], own, a)) decided = std::move(a);
     }
   }
-  const AllocationInput input{.passable = map.passable,
-                              .robot_cells = snapshot.robot_cells,
-                              .own = own,
-                              .frontiers = frontiers,
-                              .costs = costs ? &*costs : nullptr};
-  Result<Assignment> assignment = allocator.Allocate(input);
+  if (!decided && !snapshot.minpos_passes.empty()) {
+    // Another allocator, or a MinPos decision no pass could settle: the full matrix.
+    if (!snapshot.full_costs) {
+      snapshot.full_costs =
+          CostsFromRobotWavefronts(map.passable, snapshot.robot_cells, snapshot.frontiers);
+    }
+    costs = restrict(*snapshot.full_costs);
+  } else if (!decided && snapshot.costs) {
+    costs = restrict(*snapshot.costs);
+  }
+  input.costs = costs ? &*costs : nullptr;
+  Result<Assignment> assignment = decided ? std::move(*decided) : allocator.Allocate(input);
   if (!assignment.ok()) {
     if (assignment.status().code() != StatusCode::kNotFound) return assignment.status();
     return NotFoundError(assignment.status().message() + " (" + std::to_string(blacklisted) +

@@ -17,6 +17,7 @@
 #include "robot/exploration/cost_matrix.h"
 #include "robot/exploration/frontier_blacklist.h"
 #include "robot/exploration/frontiers.h"
+#include "robot/exploration/minpos_ranks.h"
 #include "shared/core/status.h"
 #include "shared/core/time.h"
 
@@ -37,6 +38,13 @@ struct TargetSelectionOptions {
   // (TargetSelectionSnapshot::robot_waves), e.g. to extract the chosen path
   // from the own robot's wave instead of propagating another one.
   bool keep_robot_wavefronts = false;
+  // MinPos only: instead of n robot wavefronts, one pruned wavefront keeping
+  // each cell's K nearest robots (minpos_ranks.h, K = this; 0 = off). The
+  // snapshot then holds a partial matrix; a decision it cannot settle exactly
+  // (best rank >= K) falls back to the full matrix, so the choices are the
+  // same. Overrides robot_wavefront_costs and keep_robot_wavefronts; other
+  // allocators get the full matrix. Issue 17 §2.
+  int minpos_pruned_labels = 0;
 };
 
 struct TargetChoice {
@@ -67,6 +75,12 @@ struct TargetSelectionSnapshot {
   std::optional<CostMatrix> costs;     // Robots x frontiers, with robot_wavefront_costs.
   std::vector<Wavefront> robot_waves;  // One per robot, with keep_robot_wavefronts.
   bool robot_wavefront_costs = true;   // The option it was prepared with.
+  // With minpos_pruned_labels: the pruned passes (K, 2K, ... up to 4) and
+  // the full matrix, filled lazily by ChooseTarget as decisions need them, so
+  // the robots deciding on one snapshot share them. Not safe for concurrent
+  // ChooseTarget calls on the same snapshot.
+  mutable std::vector<MinPosPartialCosts> minpos_passes;
+  mutable std::optional<CostMatrix> full_costs;
 };
 TargetSelectionSnapshot PrepareTargetSelection(const ExplorationMap& map,
                                                std::span<const CellIndex> robot_cells,

@@ -152,5 +152,41 @@ TEST(TargetSelectionTest, ASharedSnapshotChoosesAsTheOneShotCall) {
   }
 }
 
+// minpos_pruned_labels: the same choices as the full matrix for every robot,
+// with and without a blacklist, also where a robot's best rank is >= K (six
+// robots, two corridors: the fallback) and for the other allocators on the
+// same snapshot (they get the full matrix).
+TEST(TargetSelectionTest, PrunedMinPosSnapshotChoosesAsTheFullMatrix) {
+  const ExplorationMap map = TwoCorridors();
+  const std::vector<CellIndex> robots = {CellIndex(18, 15), CellIndex(16, 17), CellIndex(8, 8),
+                                         CellIndex(22, 22), CellIndex(10, 20), CellIndex(20, 9)};
+  FrontierBlacklist blacklist;
+  blacklist.Add(map.passable.limits().CellCenter(CellIndex(44, 15)), Time());
+  const TargetSelectionSnapshot full = PrepareTargetSelection(map, robots);
+  TargetSelectionOptions options;
+  options.minpos_pruned_labels = 1;
+  const TargetSelectionSnapshot pruned = PrepareTargetSelection(map, robots, options);
+  ASSERT_EQ(pruned.minpos_passes.size(), 1u);
+  ASSERT_TRUE(pruned.robot_waves.empty());
+  int beyond_k = 0;
+  for (const char* name : {"minpos", "greedy", "hungarian"}) {
+    const auto allocator = Allocator(name);
+    for (const FrontierBlacklist& b : {FrontierBlacklist(), blacklist}) {
+      for (int own = 0; own < static_cast<int>(robots.size()); ++own) {
+        SCOPED_TRACE(::testing::Message() << name << " robot " << own);
+        const auto want = ChooseTarget(map, full, own, b, Time(), *allocator);
+        const auto got = ChooseTarget(map, pruned, own, b, Time(), *allocator);
+        ASSERT_EQ(got.ok(), want.ok());
+        if (!want.ok()) continue;
+        EXPECT_EQ(got->assignment.frontier, want->assignment.frontier);
+        EXPECT_EQ(got->assignment.cost, want->assignment.cost);
+        EXPECT_EQ(got->assignment.rank, want->assignment.rank);
+        beyond_k += std::string_view(name) == "minpos" && want->assignment.rank >= 1;
+      }
+    }
+  }
+  EXPECT_GT(beyond_k, 2);  // The fallback was needed and taken.
+}
+
 }  // namespace
 }  // namespace cartomatic::exploration
