@@ -65,7 +65,9 @@ if(BUILD_TESTING)
 
   # minpos_bench --check, at subsample 4: all 16 robots' MinPos decisions the same
   # from stopped frontier wavefronts and from robot wavefronts; the binary-heap
-  # Dijkstra's distances the wavefront's (2026-12-20: 16 of 16; 0 of 28,166 cells).
+  # Dijkstra's distances the wavefront's (2026-12-20: 16 of 16; 0 of 28,166 cells);
+  # the pruned K-nearest-robots wave's decisions the full matrix's at subsamples 4
+  # and 1 (2026-12-21: 16 of 16 both).
   cartomatic_executable(minpos_bench SOURCES minpos_bench.cpp
     DEPS cartomatic_exploration cartomatic_mapping cartomatic_sim benchmark::benchmark)
   cartomatic_bench_test(NAME minpos_bench COMMAND minpos_bench --check --benchmark_min_time=0.01)
