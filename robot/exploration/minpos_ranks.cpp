@@ -109,8 +109,10 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
   int64_t pending = 0;
   bool overflow = false;
   uint32_t pruned = 0;
-  auto push = [&](uint32_t q, int r, int64_t key) __attribute__((always_inline)) {
-    ring[(key >> kFracBits) & (kRing - 1)].push_back(uint64_t{q} | (uint64_t(r) << 32));
+  // An entry: cell, robot and the slot it was put in (a hint: an eviction may move it).
+  auto push = [&](uint32_t q, int r, int s, int64_t key) __attribute__((always_inline)) {
+    ring[(key >> kFracBits) & (kRing - 1)].push_back(uint64_t{q} | (uint64_t(r) << 32) |
+                                                     (uint64_t(s) << 40));
     ++pending;
   };
   // Offers `label` (robot r, key nd) to cell q.
@@ -124,14 +126,14 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
       const T v = L[s];
       if (v == kEmpty) {  // r is not here and there is room.
         L[s] = label;
-        push(q, r, nd);
+        push(q, r, s, nd);
         return;
       }
       const int64_t key = Codec::Key(v);
       if (Codec::Robot(v) == r) {
         if (nd >= key) return;
         L[s] = label;
-        if ((key >> kFracBits) != (nd >> kFracBits)) push(q, r, nd);
+        if ((key >> kFracBits) != (nd >> kFracBits)) push(q, r, s, nd);
         return;
       }
       better += key <= needed;
@@ -156,7 +158,7 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
     }
     pruned |= uint32_t{1} << Codec::Robot(L[far]);
     L[far] = label;
-    push(q, r, nd);
+    push(q, r, far, nd);
   };
 
   for (int r = 0; r < n; ++r) {
@@ -171,11 +173,14 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
     std::vector<uint64_t>& bucket = ring[k & (kRing - 1)];
     for (const uint64_t e : bucket) {
       const uint32_t p = static_cast<uint32_t>(e);
-      const int r = static_cast<int>(e >> 32);
+      const int r = static_cast<int>((e >> 32) & 0xFF);
       const T* L = cells + int64_t{p} * S;
-      int s = 0;
-      while (s < S && L[s] != kEmpty && Codec::Robot(L[s]) != r) ++s;
-      if (s == S || L[s] == kEmpty) continue;  // Replaced by closer robots.
+      int s = static_cast<int>(e >> 40);
+      if (L[s] == kEmpty || Codec::Robot(L[s]) != r) [[unlikely]] {
+        s = 0;
+        while (s < S && L[s] != kEmpty && Codec::Robot(L[s]) != r) ++s;
+        if (s == S || L[s] == kEmpty) continue;  // Replaced by closer robots.
+      }
       const T label = L[s];
       if ((Codec::Key(label) >> kFracBits) != k) continue;  // Stale: moved to an earlier bucket.
       ++settled;
