@@ -32,7 +32,9 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 carto_install_packages
-carto_build
+# Only the programs the mission runs (and the objects model the robots load):
+# not the tests and benchmarks, which a demo does not need.
+carto_build cartomatic cartomatic-sim minirex-node gcs-server objects_model
 carto_build_web
 
 # The scenario's RGB-D settings (docs/simulator.md, key `rgbd`): the simulated

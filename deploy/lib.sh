@@ -26,15 +26,20 @@ carto_install_packages() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-# Configures (once) and builds everything into $CARTO_BUILD.
+# Configures (once) and builds into $CARTO_BUILD: everything, or only the
+# targets named as arguments (deploy/demo.sh builds just the programs it runs).
 carto_build() {
   if [ ! -f "$CARTO_BUILD/build.ninja" ]; then
     say "Configuring (Release, Ninja) in $CARTO_BUILD"
     cmake -S "$CARTO_ROOT" -B "$CARTO_BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DCARTOMATIC_DATA="$CARTOMATIC_DATA"
   fi
-  say "Building (ninja, $(nproc) jobs)"
-  cmake --build "$CARTO_BUILD" -- -j"$(nproc)"
+  say "Building ${*:-everything} (ninja, $(nproc) jobs)"
+  if [ $# -gt 0 ]; then
+    cmake --build "$CARTO_BUILD" --target "$@" -- -j"$(nproc)"
+  else
+    cmake --build "$CARTO_BUILD" -- -j"$(nproc)"
+  fi
 }
 
 # Builds the dashboard (web/ -> web/dist) with the locked npm packages. npm ci
