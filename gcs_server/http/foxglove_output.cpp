@@ -15,8 +15,19 @@ uint64_t NowNs() {
 
 }  // namespace
 
+bool FoxgloveOutput::IdleDue(int key, uint64_t now) {
+  if (hub_.session_count() > 0) return true;
+  std::lock_guard<std::mutex> lock(idle_mu_);
+  auto [it, added] = idle_last_ns_.emplace(key, now);
+  if (added) return true;
+  if (now - it->second < kIdleRefreshNs) return false;
+  it->second = now;
+  return true;
+}
+
 void FoxgloveOutput::PublishFleet(const FleetState& fleet) {
   const uint64_t now = NowNs();
+  if (!IdleDue(-1, now)) return;
   for (const FleetRobot& robot : fleet.robots) {
     const int id = robot.status.robot;
     hub_.Publish(RobotTopic(id, "pose"), "foxglove.PoseInFrame", now,
@@ -46,7 +57,9 @@ void FoxgloveOutput::PublishTiles(int64_t, const TileBatch& tiles) {
 }
 
 void FoxgloveOutput::PublishKeyframe(int robot, const Keyframe& keyframe) {
-  hub_.Publish(RobotTopic(robot, "scan"), "foxglove.LaserScan", NowNs(),
+  const uint64_t now = NowNs();
+  if (!IdleDue(robot, now)) return;
+  hub_.Publish(RobotTopic(robot, "scan"), "foxglove.LaserScan", now,
                LaserScanJson(robot, keyframe));
 }
 

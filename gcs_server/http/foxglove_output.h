@@ -10,6 +10,8 @@
 #define CARTOMATIC_GCS_SERVER_HTTP_FOXGLOVE_OUTPUT_H_
 
 #include <cstdint>
+#include <map>
+#include <mutex>
 #include <vector>
 
 #include "gcs_server/http/foxglove_hub.h"
@@ -28,8 +30,20 @@ class FoxgloveOutput final : public LiveOutput {
   // A robot's keyframe (the station's scans): /robotN/scan.
   void PublishKeyframe(int robot, const Keyframe& keyframe);
 
+  // Issue 17 (speed): with no Foxglove session connected, the fleet and scan
+  // channels are refreshed at most this often (wall time): their latest
+  // messages are all the hub keeps then, for a client that joins (it gets
+  // them on subscribing, then every update at the station's rates).
+  static constexpr uint64_t kIdleRefreshNs = 1'000'000'000;
+
  private:
+  // Whether a message of `key` (-1 the fleet, else a robot's scan) is due at
+  // `now` with no session connected; records it when it is.
+  bool IdleDue(int key, uint64_t now);
+
   FoxgloveHub& hub_;
+  std::mutex idle_mu_;
+  std::map<int, uint64_t> idle_last_ns_;  // Guarded by idle_mu_.
 };
 
 // Both outputs, in order; borrowed.

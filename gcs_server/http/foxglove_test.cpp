@@ -260,5 +260,24 @@ TEST(FoxgloveProtocolTest, LaserScanJsonRangesAreMillimetresAndNullForNoReturn) 
   EXPECT_NEAR(j["pose"]["position"]["x"].get<double>(), 1.0, 1e-9);
 }
 
+// Issue 17 (speed): no JSON at the station's 50 Hz fleet rate for nobody; the
+// channels and a latest message are still there for a client that joins, and
+// with a session every fleet goes out.
+TEST(FoxgloveOutputTest, WithoutASessionTheFleetIsRefreshedAtTheIdleRateOnly) {
+  FoxgloveHub hub;
+  FoxgloveOutput output(hub);
+  FleetState fleet;
+  fleet.robots.resize(1);
+  fleet.robots[0].status.robot = 0;
+  for (int i = 0; i < 50; ++i) output.PublishFleet(fleet);  // Well under a second.
+  const std::vector<FoxgloveChannel> channels = hub.Channels();
+  ASSERT_EQ(channels.size(), 4u);  // /robot0/pose, path, state and /fleet.
+  for (const FoxgloveChannel& c : channels) EXPECT_TRUE(hub.Latest(c.id).has_value()) << c.topic;
+  auto sink = std::make_shared<RecordingSink>();
+  hub.Join(sink);
+  for (int i = 0; i < 3; ++i) output.PublishFleet(fleet);
+  EXPECT_EQ(sink->messages.size(), 3u * 4u);
+}
+
 }  // namespace
 }  // namespace cartomatic::gcs

@@ -4,7 +4,13 @@
 
 namespace cartomatic::gcs {
 
-void HubOutput::PublishFleet(const FleetState& fleet) { hub_.PublishFleet(FleetMessage(fleet)); }
+void HubOutput::PublishFleet(const FleetState& fleet) {
+  // Issue 17 (speed): the hub keeps no fleet text for later sessions, so with
+  // none connected there is nobody to build one for (the station sends the
+  // whole fleet at least at its tick rate).
+  if (hub_.session_count() == 0) return;
+  hub_.PublishFleet(FleetMessage(fleet));
+}
 
 void HubOutput::Publish(const LiveMessage& message) { hub_.PublishText(LiveMessageText(message)); }
 

@@ -166,11 +166,41 @@ LaserScan SimulateLaserScan(const World& world, const Pose2& sensor_pose,
     }
   }
 
-  // Bodies that could be within range, nearest first does not matter: min over all.
-  std::vector<Pose2> visible;
+  // The other robots' bodies: min over all of them, each only on the beams
+  // within its circumscribed circle's angular extent (one beam of margin;
+  // RaySquareDistance misses every other beam), so that a scan costs a few
+  // dozen body tests rather than bodies x beams (issue 17, speed).
+  std::vector<double> body_range;
+  const int beams = static_cast<int>(n);
+  const int full_turn =
+      static_cast<int>(std::lround(2.0 * std::numbers::pi / options.angle_increment));
+  const double body_radius = CircumscribedRadius(body_side);
   for (const Pose2& body : other_bodies) {
-    if ((body.translation() - origin).norm() < options.range_max + body_side) {
-      visible.push_back(body);
+    const Eigen::Vector2d m = body.translation() - origin;
+    const double d = m.norm();
+    if (d >= options.range_max + body_side) continue;
+    if (body_range.empty()) body_range.assign(scan.ranges.begin(), scan.ranges.end());
+    const auto test = [&](int k) {
+      const double a = start + static_cast<double>(k) * options.angle_increment;
+      if (const auto t = RaySquareDistance(origin, Eigen::Vector2d(std::cos(a), std::sin(a)), body,
+                                           body_side)) {
+        body_range[static_cast<size_t>(k)] = std::min(body_range[static_cast<size_t>(k)], *t);
+      }
+    };
+    if (d <= body_radius || full_turn <= 0) {
+      for (int k = 0; k < beams; ++k) test(k);
+      continue;
+    }
+    const double half = std::asin(body_radius / d);
+    double rel = std::atan2(m.y(), m.x()) - start;
+    rel -= 2.0 * std::numbers::pi * std::floor(rel / (2.0 * std::numbers::pi));
+    const int k0 = static_cast<int>(std::floor((rel - half) / options.angle_increment)) - 1;
+    const int k1 = static_cast<int>(std::ceil((rel + half) / options.angle_increment)) + 1;
+    // The window is under half a turn wide (d > radius): no beam comes twice.
+    for (int k = k0; k <= k1; ++k) {
+      for (const int kk : {k, k - full_turn, k + full_turn}) {
+        if (kk >= 0 && kk < beams) test(kk);
+      }
     }
   }
   // Largest real return: a reading just under range_max stays a return.
@@ -179,10 +209,8 @@ LaserScan SimulateLaserScan(const World& world, const Pose2& sensor_pose,
   std::vector<double> true_ranges(options.intensities ? n : 0);
   for (size_t k = 0; k < scan.ranges.size(); ++k) {
     double range = scan.ranges[k];
-    if (!visible.empty()) {
-      const double a = start + static_cast<double>(k) * options.angle_increment;
-      range =
-          NearestBody(origin, Eigen::Vector2d(std::cos(a), std::sin(a)), visible, body_side, range);
+    if (!body_range.empty()) {
+      range = body_range[k];
       if (options.intensities && range < scan.ranges[k]) {
         surface[k] = BeamSurface{options.body_remission, 0.8};  // A body side at ~37°.
       }

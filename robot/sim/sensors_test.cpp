@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 
+#include "robot/sim/geometry.h"
 #include "robot/sim/test_worlds.h"
 #include "robot/sim/world3d_catalogue.h"
 
@@ -176,6 +177,41 @@ TEST(LidarTest, OtherRobotsAreVisible) {
   EXPECT_NEAR(scan.ranges[ahead], 2.0 - 0.125, 1e-5);
   // 10° off, the ray passes beside the robot and reaches the far wall.
   EXPECT_GT(scan.ranges[ahead + 40], 4.0);
+}
+
+// Issue 17 (speed): the bodies are tested only on the beams of their angular
+// extent; every beam still reads what testing every body on every beam gives
+// (bodies ahead, beside, near, across the scan's ends and in its blind sector).
+TEST(LidarTest, BodiesOnlyOnTheirBeamsReadAsEveryBodyOnEveryBeam) {
+  const World world(testing::BoxRoom(6.0, 4.0, 0.05));
+  const Pose2 pose(2.5, 2.0, 2.9);
+  const double side = 0.4;
+  const std::vector<Pose2> others = {Pose2(4.0, 2.2, 0.3),  Pose2(2.5, 2.45, 1.0),
+                                     Pose2(1.0, 2.3, -0.7), Pose2(1.2, 1.4, 0.0),
+                                     Pose2(3.5, 1.0, 0.5),  Pose2(4.8, 3.5, 0.2)};
+  LidarOptions options;
+  options.near_sigma = 0.0;
+  options.far_sigma = 0.0;
+  std::mt19937_64 rng_a(5), rng_b(5);
+  const LaserScan walls = SimulateLaserScan(world, pose, {}, side, options, rng_a, Time());
+  const LaserScan scan = SimulateLaserScan(world, pose, others, side, options, rng_b, Time());
+  ASSERT_EQ(scan.ranges.size(), walls.ranges.size());
+  const double start = pose.theta() + options.angle_min;
+  int on_bodies = 0;
+  for (size_t k = 0; k < scan.ranges.size(); ++k) {
+    const double a = start + static_cast<double>(k) * options.angle_increment;
+    double expected = walls.ranges[k];
+    for (const Pose2& body : others) {
+      if (const auto t = RaySquareDistance(pose.translation(),
+                                           Eigen::Vector2d(std::cos(a), std::sin(a)), body, side)) {
+        expected = std::min(expected, *t);
+      }
+    }
+    if (expected < walls.ranges[k]) ++on_bodies;
+    const float want = expected < options.range_min ? 0.0f : static_cast<float>(expected);
+    ASSERT_EQ(scan.ranges[k], want) << "beam " << k;
+  }
+  EXPECT_GT(on_bodies, 100);  // The near body alone covers ~50 degrees.
 }
 
 TEST(LidarTest, NoReturnReadsRangeMaxAndTooCloseReadsZero) {
