@@ -46,6 +46,11 @@ Result<ReadOnlyFile> OpenRegularFile(const std::string& path, size_t max_bytes) 
   if (::stat(path.c_str(), &st) != 0) {
     const int error = errno;
     if (error == ENOENT || error == ENOTDIR) return NotFoundError(path + ": no such file");
+    // A symlink loop or an over-long name is a bad path, not the system
+    // failing (harden5: exit 2 like any bad input, docs/operations.md).
+    if (error == ELOOP || error == ENAMETOOLONG) {
+      return InvalidArgumentError(path + ": not a usable path: " + ErrnoText(error));
+    }
     return UnavailableError(path + ": cannot stat: " + ErrnoText(error));
   }
   if (!S_ISREG(st.st_mode)) {

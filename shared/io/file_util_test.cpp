@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -59,6 +60,24 @@ TEST(FileUtilTest, RefusesDevicesAndFifosWithoutBlocking) {
   EXPECT_THAT(OpenRegularFile(fifo, 100), StatusIs(StatusCode::kInvalidArgument, ::testing::_));
 }
 
+// harden5 (issue 18 §3): a symlink loop was "UNAVAILABLE: cannot stat"
+// (exit 1, a system failure); it is a bad path (exit 2). A folder and an
+// empty file are refused or read as what they are.
+TEST(FileUtilTest, SymlinkLoopFolderAndEmptyFile) {
+  const std::string dir = ::cartomatic::testing::TempDir();
+  const std::string loop = dir + "/loop";
+  ::unlink(loop.c_str());
+  ASSERT_EQ(::symlink("loop", loop.c_str()), 0);
+  EXPECT_THAT(ReadFileToString(loop),
+              StatusIs(StatusCode::kInvalidArgument,
+                       AllOf(HasSubstr(loop), HasSubstr("not a usable path"))));
+  EXPECT_THAT(ReadFileToString(dir), StatusIs(StatusCode::kInvalidArgument, HasSubstr("folder")));
+  const std::string empty = dir + "/empty";
+  ASSERT_THAT(WriteFileAtomically(empty, ""), IsOk());
+  EXPECT_THAT(ReadFileToString(empty), IsOk());
+  EXPECT_TRUE(ReadFileToString(empty)->empty());
+}
+
 TEST(FileUtilTest, SizeCapApplies) {
   const std::string path = ::cartomatic::testing::TempDir() + "/big";
   ASSERT_THAT((WriteFileAtomically(path, std::string(1000, 'x'))), IsOk());
@@ -69,7 +88,8 @@ TEST(FileUtilTest, SizeCapApplies) {
   const Result<std::string> stat = ReadFileToString("/proc/self/stat", 1 << 20);
   ASSERT_THAT(stat, IsOk());
   EXPECT_FALSE(stat->empty());
-  EXPECT_THAT(ReadFileToString("/proc/self/stat", 4), StatusIs(StatusCode::kOutOfRange, ::testing::_));
+  EXPECT_THAT(ReadFileToString("/proc/self/stat", 4),
+              StatusIs(StatusCode::kOutOfRange, ::testing::_));
 }
 
 TEST(FileUtilTest, WriteAtomicallyAppliesTheMode) {
