@@ -71,15 +71,65 @@ std::span<const E> View(const Seq& seq) {
   return std::span<const E>(seq._buffer, seq._length);
 }
 
+// Cut at the capacity, never inside a UTF-8 sequence (harden5: a detail cut
+// mid-character was not UTF-8 on the other side).
 void CopyString(char* dst, size_t capacity, std::string_view src) {
-  const size_t n = std::min(src.size(), capacity - 1);
+  size_t n = std::min(src.size(), capacity - 1);
+  if (n < src.size()) {
+    while (n > 0 && (static_cast<unsigned char>(src[n]) & 0xC0) == 0x80) --n;
+  }
   std::memcpy(dst, src.data(), n);
   dst[n] = '\0';
 }
 
+// The length of the well-formed UTF-8 sequence at s[0] (RFC 3629: no
+// overlongs, no surrogates, at most U+10FFFF), 0 if there is none.
+size_t Utf8SequenceLength(std::string_view s) {
+  const auto b = [&](size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = b(0);
+  if (c < 0x80) return 1;
+  size_t n = 0;
+  unsigned char lo = 0x80, hi = 0xBF;  // The second byte's range.
+  if (c >= 0xC2 && c <= 0xDF) {
+    n = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;
+    if (c == 0xED) hi = 0x9F;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;
+  } else {
+    return 0;
+  }
+  if (s.size() < n || b(1) < lo || b(1) > hi) return 0;
+  for (size_t k = 2; k < n; ++k) {
+    if ((b(k) & 0xC0) != 0x80) return 0;
+  }
+  return n;
+}
+
+// A received string, with every byte that is not part of well-formed UTF-8
+// replaced by U+FFFD (harden5, issue 18 §3): the station, the runner's
+// summary.json and the dashboard serialise these texts as JSON, and
+// nlohmann's dump() throws on invalid UTF-8.
 template <size_t N>
 std::string ReadString(const char (&src)[N]) {
-  return std::string(src, strnlen(src, N));
+  const std::string_view raw(src, strnlen(src, N));
+  std::string out;
+  out.reserve(raw.size());
+  for (size_t k = 0; k < raw.size();) {
+    const size_t n = Utf8SequenceLength(raw.substr(k));
+    if (n == 0) {
+      out += "\xEF\xBF\xBD";
+      ++k;
+    } else {
+      out.append(raw.substr(k, n));
+      k += n;
+    }
+  }
+  return out;
 }
 
 std::string TileContext(const cartomatic_msgs_MapTile& m) {
@@ -304,12 +354,14 @@ Sample<cartomatic_msgs_GroundTruthPose> ToMessage(int robot_id, const StampedPos
 // --- From messages. -----------------------------------------------------------
 
 Result<SimClockState> FromMessage(const cartomatic_msgs_SimClock& m, const MessageLimits&) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("SimClock", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRange("SimClock", "speed_factor", m.speed_factor, 0.0, 1.0e6));
   return SimClockState{FromMicros(m.stamp), m.speed_factor, m.paused};
 }
 
 Result<RobotSample<LaserScan>> FromMessage(const cartomatic_msgs_LaserScan& m,
                                            const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("LaserScan", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRobot("LaserScan", m.robot_id, limits));
   const std::string ctx = Context("LaserScan", m.robot_id);
   const std::span<const float> ranges = View<float>(m.ranges);
@@ -341,6 +393,7 @@ Result<RobotSample<LaserScan>> FromMessage(const cartomatic_msgs_LaserScan& m,
 
 Result<RobotSample<TrackOdometry>> FromMessage(const cartomatic_msgs_TrackOdometry& m,
                                                const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("TrackOdometry", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRobot("TrackOdometry", m.robot_id, limits));
   const std::string ctx = Context("TrackOdometry", m.robot_id);
   CARTO_RETURN_IF_ERROR(
@@ -359,6 +412,7 @@ Result<RobotSample<TrackOdometry>> FromMessage(const cartomatic_msgs_TrackOdomet
 
 Result<RobotSample<BatteryState>> FromMessage(const cartomatic_msgs_BatteryState& m,
                                               const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("BatteryState", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRobot("BatteryState", m.robot_id, limits));
   const std::string ctx = Context("BatteryState", m.robot_id);
   CARTO_RETURN_IF_ERROR(CheckRange(ctx, "voltage", m.voltage, 0.0, 1000.0));
@@ -375,6 +429,7 @@ Result<RobotSample<BatteryState>> FromMessage(const cartomatic_msgs_BatteryState
 
 Result<RobotSample<ProximityReading>> FromMessage(const cartomatic_msgs_Proximity& m,
                                                   const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("Proximity", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRobot("Proximity", m.robot_id, limits));
   const std::string ctx = Context("Proximity", m.robot_id);
   CARTO_RETURN_IF_ERROR(CheckRange(ctx, "range_min", m.range_min, 0.0, limits.max_range));
@@ -397,6 +452,7 @@ Result<RobotSample<ProximityReading>> FromMessage(const cartomatic_msgs_Proximit
 
 Result<RobotSample<TrackCommand>> FromMessage(const cartomatic_msgs_TrackCommand& m,
                                               const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("TrackCommand", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRobot("TrackCommand", m.robot_id, limits));
   const std::string ctx = Context("TrackCommand", m.robot_id);
   CARTO_RETURN_IF_ERROR(
@@ -408,6 +464,7 @@ Result<RobotSample<TrackCommand>> FromMessage(const cartomatic_msgs_TrackCommand
 }
 
 Result<RobotStatus> FromMessage(const cartomatic_msgs_RobotState& m, const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("RobotState", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRobot("RobotState", m.robot_id, limits));
   const std::string ctx = Context("RobotState", m.robot_id);
   CARTO_RETURN_IF_ERROR(CheckPose(ctx, m.x, m.y, m.theta, limits));
@@ -470,6 +527,7 @@ Result<RobotStatus> FromMessage(const cartomatic_msgs_RobotState& m, const Messa
 
 Result<RobotSample<MapTile>> FromMessage(const cartomatic_msgs_MapTile& m,
                                          const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("MapTile", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRobot("MapTile", m.robot_id, limits));
   const std::string ctx = TileContext(m);
   if (m.level > limits.max_tile_level) {
@@ -539,6 +597,7 @@ Result<RobotSample<MapTile>> FromMessage(const cartomatic_msgs_MapTile& m,
 
 Result<RobotSample<Keyframe>> FromMessage(const cartomatic_msgs_Keyframe& m,
                                           const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("Keyframe", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRobot("Keyframe", m.robot_id, limits));
   const std::string ctx = Context("Keyframe", m.robot_id) + " seq " + std::to_string(m.seq);
   CARTO_RETURN_IF_ERROR(CheckPose(ctx, m.x, m.y, m.theta, limits));
@@ -574,6 +633,7 @@ Result<RobotSample<Keyframe>> FromMessage(const cartomatic_msgs_Keyframe& m,
 
 Result<MissionCommand> FromMessage(const cartomatic_msgs_MissionCommand& m,
                                    const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("MissionCommand", m.stamp));
   const std::string ctx = "MissionCommand " + std::to_string(m.mission_id);
   if (!MissionCommandKindFromWire(m.command)) {
     return DataLossError(ctx + ": unknown command " + std::to_string(m.command));
@@ -595,6 +655,7 @@ Result<MissionCommand> FromMessage(const cartomatic_msgs_MissionCommand& m,
 
 Result<RobotSample<StampedPose>> FromMessage(const cartomatic_msgs_GroundTruthPose& m,
                                              const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("GroundTruthPose", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRobot("GroundTruthPose", m.robot_id, limits));
   CARTO_RETURN_IF_ERROR(
       CheckPose(Context("GroundTruthPose", m.robot_id), m.x, m.y, m.theta, limits));

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "shared/core/remission.h"
@@ -499,6 +500,51 @@ TEST(GroundTruthAndClockConversion, RoundTripAndValidate) {
   EXPECT_TRUE(clock->paused);
   EXPECT_THAT(FromMessage(ToMessage(SimClockState{Time(), -1.0, false}).get(), {}),
               StatusIs(StatusCode::kOutOfRange, HasSubstr("speed_factor")));
+}
+
+// harden5 (issue 18 §3): a stamp near INT64_MAX microseconds passed every
+// check, and the station's `stamp + pose_period` then overflowed (UB); a
+// stamp 1e10 s ahead is also the station's mission clock jumping centuries.
+TEST(StampConversion, StampsBeyondTheLogsLimitAreRefusedOnEveryTopic) {
+  const int64_t edge = 10'000'000'000'000'000;  // 1e10 s.
+  for (const int64_t stamp : {edge + 1, -edge - 1, INT64_MAX, INT64_MIN}) {
+    SCOPED_TRACE(stamp);
+    const Time t{Duration(stamp)};
+    LaserScan scan = MakeScan();
+    scan.stamp = t;
+    EXPECT_THAT(FromMessage(ToMessage(0, scan).get(), Fleet(1)),
+                StatusIs(StatusCode::kOutOfRange, HasSubstr("LaserScan: stamp")));
+    RobotStatus status = MakeStatus();
+    status.stamp = t;
+    EXPECT_THAT(FromMessage(ToMessage(status).get(), Fleet(3)),
+                StatusIs(StatusCode::kOutOfRange, HasSubstr("RobotState: stamp")));
+    EXPECT_THAT(FromMessage(ToMessage(0, StampedPose{t, Pose2(1, 2, 3)}).get(), Fleet(1)),
+                StatusIs(StatusCode::kOutOfRange, HasSubstr("beyond +-1e10 s")));
+    EXPECT_THAT(FromMessage(ToMessage(SimClockState{t, 1.0, false}).get(), {}),
+                StatusIs(StatusCode::kOutOfRange, HasSubstr("SimClock: stamp")));
+  }
+  LaserScan scan = MakeScan();
+  scan.stamp = Time(Duration(edge));
+  EXPECT_THAT(FromMessage(ToMessage(0, scan).get(), Fleet(1)), IsOk());
+  scan.stamp = Time(Duration(-edge));
+  EXPECT_THAT(FromMessage(ToMessage(0, scan).get(), Fleet(1)), IsOk());
+}
+
+// harden5 (issue 18 §3): a RobotState detail that is not UTF-8 (any
+// participant can send one) reached the runner's summary.json, whose dump()
+// throws type_error 316 on it; and a long detail was cut inside a character.
+TEST(RobotStateConversion, DetailIsAlwaysUtf8) {
+  RobotStatus s = MakeStatus();
+  s.detail = "stuck \xff\xfe at \xC3\xA9tage \xED\xA0\x80 \xF0\x9F\x98";
+  auto back = FromMessage(ToMessage(s).get(), Fleet(3));
+  ASSERT_THAT(back, IsOk());
+  const std::string r = "\xEF\xBF\xBD";
+  EXPECT_EQ(back->detail, "stuck " + r + r + " at \xC3\xA9tage " + r + r + r + " " + r + r + r);
+  EXPECT_NO_THROW(nlohmann::json(back->detail).dump());
+  s.detail = std::string(kMaxDetailLength - 1, 'x') + "\xC3\xA9";  // Cut inside the é.
+  back = FromMessage(ToMessage(s).get(), Fleet(3));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->detail, std::string(kMaxDetailLength - 1, 'x'));
 }
 
 TEST(DropCounter, CountsPerTopicWithLastError) {

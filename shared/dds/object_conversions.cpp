@@ -112,6 +112,7 @@ Sample<cartomatic_msgs_ObjectDetection> ToMessage(int robot_id, const ObjectDete
 
 Result<RobotSample<ObjectDetection>> FromMessage(const cartomatic_msgs_ObjectDetection& m,
                                                  const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("ObjectDetection", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRobot("ObjectDetection", m.robot_id, limits));
   const std::string ctx = Ctx(m);
   CARTO_RETURN_IF_ERROR(CheckPose(ctx, m.x, m.y, m.theta, limits));

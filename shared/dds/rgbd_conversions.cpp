@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "shared/dds/sample_checks.h"
+
 namespace cartomatic::dds {
 namespace {
 
@@ -62,6 +64,7 @@ Sample<cartomatic_msgs_RgbdImage> ToMessage(int robot_id, const RgbdFrame& frame
 
 Result<RobotSample<RgbdFrame>> FromMessage(const cartomatic_msgs_RgbdImage& m,
                                            const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("RgbdImage", m.stamp));
   const std::string ctx = "RgbdImage robot " + std::to_string(m.robot_id);
   if (m.robot_id < 0 || (limits.max_robots > 0 && m.robot_id >= limits.max_robots)) {
     return OutOfRangeError(ctx + ": robot_id out of range");

@@ -122,6 +122,7 @@ Sample<cartomatic_msgs_RgbdKeyframe> ToMessage(int robot_id, const RgbdKeyframe&
 
 Result<RobotSample<RgbdKeyframe>> FromMessage(const cartomatic_msgs_RgbdKeyframe& m,
                                               const MessageLimits& limits) {
+  CARTO_RETURN_IF_ERROR(CheckStamp("RgbdKeyframe", m.stamp));
   CARTO_RETURN_IF_ERROR(CheckRobot("RgbdKeyframe", m.robot_id, limits));
   const std::string ctx = Ctx(m);
   CARTO_RETURN_IF_ERROR(CheckPose(ctx, m.x, m.y, m.theta, limits));

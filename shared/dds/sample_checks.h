@@ -7,6 +7,7 @@
 // rgbd_keyframe_conversions.cpp) share them so they refuse alike.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -27,6 +28,13 @@ Status CheckFinite(const std::string& ctx, std::string_view field, double v);
 
 // Finite (kDataLoss) and within [lo, hi] (kOutOfRange).
 Status CheckRange(const std::string& ctx, std::string_view field, double v, double lo, double hi);
+
+// A sample's stamp (harden5, issue 18 §3 "stamps in DDS samples"): |t| <=
+// 1e10 s, the logs' limit (docs/operations.md "Input limits"); beyond, a
+// reader's Time arithmetic (a stamp plus a period) could overflow int64
+// microseconds. kOutOfRange "<topic>: stamp 1e+13 s is beyond +-1e10 s".
+inline constexpr int64_t kMaxStampMicros = 10'000'000'000'000'000;  // 1e10 s.
+Status CheckStamp(std::string_view topic, int64_t stamp_us);
 
 // A robot's pose: x, y within limits.max_coordinate, theta within ±4π.
 Status CheckPose(const std::string& ctx, double x, double y, double theta,
