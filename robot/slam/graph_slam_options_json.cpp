@@ -1,6 +1,7 @@
 #include "robot/slam/graph_slam_options_json.h"
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <variant>
@@ -78,6 +79,11 @@ Status Read(const nlohmann::json& v, const std::string& path, const Field& field
     **b = v.get<bool>();
   } else if (int* const* i = std::get_if<int*>(&field)) {
     if (!v.is_number_integer()) return InvalidArgumentError(path + ": expected an integer");
+    // Checked before the narrowing get<int>(): 4294967298 would wrap to 2.
+    if (v.is_number_unsigned() ? v.get<uint64_t>() > static_cast<uint64_t>(INT32_MAX)
+                               : v.get<int64_t>() < INT32_MIN || v.get<int64_t>() > INT32_MAX) {
+      return InvalidArgumentError(path + ": " + v.dump() + " is beyond a 32-bit integer");
+    }
     **i = v.get<int>();
   } else {
     if (!v.is_number()) return InvalidArgumentError(path + ": expected a number");

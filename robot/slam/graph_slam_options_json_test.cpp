@@ -47,6 +47,13 @@ TEST(GraphSlamOptionsJsonTest, ReadsTheRefinementAndSearchKeys) {
       StatusIs(StatusCode::kInvalidArgument, HasSubstr("refinement.icp_edge_sigma_xy")));
 }
 
+TEST(GraphSlamOptionsJsonTest, IntegersBeyond32BitsAreRefusedNotWrapped) {
+  EXPECT_THAT(
+      ParseGraphSlamOptions(nlohmann::json::parse(R"({"submap_keyframes": 4294967306})")).status(),
+      StatusIs(StatusCode::kInvalidArgument,
+               HasSubstr("submap_keyframes: 4294967306 is beyond a 32-bit integer")));
+}
+
 TEST(GraphSlamOptionsJsonTest, BadKeysAndValuesNameTheKey) {
   EXPECT_THAT(ParseGraphSlamOptions(nlohmann::json::parse(R"({"submaps": 3})")).status(),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("loop_closure.submaps: unknown")));

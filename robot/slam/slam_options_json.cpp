@@ -1,6 +1,7 @@
 #include "robot/slam/slam_options_json.h"
 
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <numbers>
@@ -20,6 +21,11 @@ std::function<Status(const nlohmann::json&)> Field(T* field, std::string path) {
       *field = v.get<bool>();
     } else if constexpr (std::is_same_v<T, int>) {
       if (!v.is_number_integer()) return InvalidArgumentError(path + ": expected an integer");
+      // Checked before the narrowing get<int>(): 4294967298 would wrap to 2.
+      if (v.is_number_unsigned() ? v.get<uint64_t>() > static_cast<uint64_t>(INT32_MAX)
+                                 : v.get<int64_t>() < INT32_MIN || v.get<int64_t>() > INT32_MAX) {
+        return InvalidArgumentError(path + ": " + v.dump() + " is beyond a 32-bit integer");
+      }
       *field = v.get<int>();
     } else {
       if (!v.is_number()) return InvalidArgumentError(path + ": expected a number");

@@ -48,6 +48,12 @@ TEST(SlamOptionsJsonTest, RoundTripsThroughJson) {
   EXPECT_EQ(SlamOptionsToJson(*b), SlamOptionsToJson(a));
 }
 
+TEST(SlamOptionsJsonTest, IntegersBeyond32BitsAreRefusedNotWrapped) {
+  EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"matcher": {"restarts": 4294967298}})")),
+              StatusIs(StatusCode::kInvalidArgument,
+                       HasSubstr("matcher.restarts: 4294967298 is beyond a 32-bit integer")));
+}
+
 TEST(SlamOptionsJsonTest, RejectsUnknownKeysWrongTypesAndBadRanges) {
   EXPECT_THAT(ParseSlamOptions(nlohmann::json::parse(R"({"resolutoin": 0.05})")),
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("resolutoin: unknown option")));
