@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "robot/sim/geometry.h"
+#include "robot/sim/json_text.h"
 
 namespace cartomatic::sim {
 namespace {
@@ -73,8 +74,8 @@ Result<double> Number(const json& v, std::string_view key, double lo, double hi)
 Result<int64_t> Integer(const json& v, std::string_view key, int64_t lo, int64_t hi) {
   if (!v.is_number()) return Bad(key, "must be an integer, got " + KindOf(v));
   if (v.is_number_unsigned() && v.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX)) {
-    return Bad(key,
-               "must be " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + v.dump());
+    return Bad(key, "must be " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
+                        JsonValueText(v));
   }
   int64_t n = 0;
   if (v.is_number_float()) {
@@ -217,7 +218,7 @@ Result<Scenario> ParseScenario(const json& v) {
   Scenario s;
   if (v.contains("map")) {
     if (!v["map"].is_string() || v["map"].get<std::string>().empty()) {
-      return Bad("map", "must be a non-empty path, got " + v["map"].dump());
+      return Bad("map", "must be a non-empty path, got " + JsonValueText(v["map"]));
     }
     if (v.contains("building")) {
       return InvalidArgumentError("scenario: give either map or building, not both");
@@ -268,7 +269,7 @@ Result<Scenario> ParseScenario(const json& v) {
     }
     const json& near = v["start_near"];
     if (!near.is_array() || (near.size() != 2 && near.size() != 3)) {
-      return Bad("start_near", "must be [x, y] or [x, y, theta], got " + near.dump());
+      return Bad("start_near", "must be [x, y] or [x, y, theta], got " + JsonValueText(near));
     }
     Result<double> x = Number(near[0], "start_near[0]", -1.0e5, 1.0e5);
     if (!x.ok()) return x.status();
@@ -296,7 +297,7 @@ Result<Scenario> ParseScenario(const json& v) {
     const json& st = v["strategy"];
     const std::string name = st.is_string() ? st.get<std::string>() : "";
     if (name != "minpos" && name != "nearest" && name != "greedy") {
-      return Bad("strategy", "must be minpos, nearest or greedy, got " + st.dump());
+      return Bad("strategy", "must be minpos, nearest or greedy, got " + JsonValueText(st));
     }
     s.strategy = name;
   }

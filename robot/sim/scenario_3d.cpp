@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "robot/sim/json_text.h"
 #include "robot/sim/world3d_catalogue.h"
 #include "shared/core/rgbd.h"
 #include "shared/core/wall_types.h"
@@ -30,7 +31,7 @@ Status Bad(const std::string& key, const std::string& what) {
 
 Status Known(const json& object, const std::string& where,
              const std::set<std::string_view>& known) {
-  if (!object.is_object()) return Bad(where, "must be an object, got " + object.dump());
+  if (!object.is_object()) return Bad(where, "must be an object, got " + JsonValueText(object));
   for (const auto& [key, value] : object.items()) {
     if (!known.contains(key)) {
       std::string list;
@@ -43,7 +44,7 @@ Status Known(const json& object, const std::string& where,
 }
 
 Status Number(const json& v, const std::string& key, double lo, double hi, double* out) {
-  if (!v.is_number()) return Bad(key, "must be a number, got " + v.dump());
+  if (!v.is_number()) return Bad(key, "must be a number, got " + JsonValueText(v));
   const double x = v.get<double>();
   if (!std::isfinite(x) || x < lo || x > hi) {
     return Bad(key, "must be in " + Fmt(lo) + ".." + Fmt(hi) + ", got " + Fmt(x));
@@ -61,7 +62,7 @@ Status Int(const json& v, const std::string& key, int lo, int hi, int* out) {
 }
 
 Status Colour(const json& v, const std::string& key, Rgb* out) {
-  if (!v.is_array() || v.size() != 3) return Bad(key, "must be [r, g, b], got " + v.dump());
+  if (!v.is_array() || v.size() != 3) return Bad(key, "must be [r, g, b], got " + JsonValueText(v));
   int c[3];
   for (int k = 0; k < 3; ++k) {
     CARTO_RETURN_IF_ERROR(Int(v[k], key + "[" + std::to_string(k) + "]", 0, 255, &c[k]));
@@ -79,7 +80,7 @@ Status ParseMaterial(const json& v, const std::string& key, Material* m) {
     const std::string type = v["type"].is_string() ? v["type"].get<std::string>() : "";
     if (!IsWallType(type)) {
       return Bad(key + ".type",
-                 "must be plaster, brick, glass or unknown, got " + v["type"].dump());
+                 "must be plaster, brick, glass or unknown, got " + JsonValueText(v["type"]));
     }
     m->type = type;
   }
@@ -98,7 +99,7 @@ Status ParseMaterial(const json& v, const std::string& key, Material* m) {
     }
     if (!found) {
       return Bad(key + ".texture",
-                 "must be plain, stripes, tiles or bricks, got " + v["texture"].dump());
+                 "must be plain, stripes, tiles or bricks, got " + JsonValueText(v["texture"]));
     }
   }
   return Status::Ok();
@@ -145,7 +146,7 @@ Result<World3DSpec> ParseWorld3DSpec(const json& v) {
     for (size_t k = 0; k < list.size(); ++k) {
       const std::string key = "world3d.glass[" + std::to_string(k) + "]";
       if (!list[k].is_array() || list[k].size() != 4) {
-        return Bad(key, "must be [x0, y0, x1, y1], got " + list[k].dump());
+        return Bad(key, "must be [x0, y0, x1, y1], got " + JsonValueText(list[k]));
       }
       double c[4];
       for (int i = 0; i < 4; ++i) {
@@ -159,7 +160,7 @@ Result<World3DSpec> ParseWorld3DSpec(const json& v) {
   if (v.contains("objects_per_room")) {
     const json& r = v["objects_per_room"];
     if (!r.is_array() || r.size() != 2) {
-      return Bad("world3d.objects_per_room", "must be [min, max], got " + r.dump());
+      return Bad("world3d.objects_per_room", "must be [min, max], got " + JsonValueText(r));
     }
     CARTO_RETURN_IF_ERROR(Int(r[0], "world3d.objects_per_room[0]", 0, 50, &s.min_objects_per_room));
     CARTO_RETURN_IF_ERROR(Int(r[1], "world3d.objects_per_room[1]", s.min_objects_per_room, 50,
@@ -184,8 +185,9 @@ Result<World3DSpec> ParseWorld3DSpec(const json& v) {
                                    : std::string();
       const ObjectClass* c = FindObjectClass(name);
       if (c == nullptr) {
-        return Bad(key + ".class", "must be one of " + classes + ", got " +
-                                       (o.contains("class") ? o["class"].dump() : "nothing"));
+        return Bad(key + ".class",
+                   "must be one of " + classes + ", got " +
+                       (o.contains("class") ? JsonValueText(o["class"]) : "nothing"));
       }
       if (!o.contains("at") || !o["at"].is_array() || o["at"].size() != 2) {
         return Bad(key + ".at", "must be [x, y]");

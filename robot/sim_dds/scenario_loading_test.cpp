@@ -40,6 +40,37 @@ TEST(ScenarioLoading, TextThatDoesNotParseNamesTheFileAndLine) {
               StatusIs(StatusCode::kInvalidArgument, HasSubstr(".json, .yaml or .yml")));
 }
 
+// Issue 18 §3 probes. A value nested 100k deep parses (nlohmann's parser is
+// iterative) but its error message used json::dump(), which recursed once per
+// level and overflowed the stack; a YAML string that is not UTF-8 made dump()
+// throw type_error 316 out of the parser (std::terminate).
+TEST(ScenarioLoading, DeeplyNestedAndNonUtf8ValuesGiveAnErrorNotACrash) {
+  constexpr int kDepth = 100000;
+  const std::string deep = std::string(kDepth, '[') + std::string(kDepth, ']');
+  for (const char* key : {"map", "strategy", "start_near"}) {
+    SCOPED_TRACE(key);
+    Result<nlohmann::json> j = ParseScenarioText(
+        std::string(R"({"building": {"rooms": 4}, "robots": 2, ")") + key + "\": " + deep + "}",
+        "deep.json");
+    ASSERT_THAT(j, IsOk());
+    EXPECT_THAT(sim::ParseScenario(*j),
+                StatusIs(StatusCode::kInvalidArgument, HasSubstr("got an array of 1")));
+  }
+  Result<nlohmann::json> world3d = ParseScenarioText(
+      R"({"building": {"rooms": 4}, "robots": 2, "world3d": {"floor": )" + deep + "}}",
+      "deep.json");
+  ASSERT_THAT(world3d, IsOk());
+  EXPECT_FALSE(sim::ParseScenario(*world3d).ok());
+
+  Result<nlohmann::json> yaml = ParseScenarioText(
+      "building:\n  rooms: 4\nrobots: 2\nstrategy: \"\xff\xfeminpos\"\n", "s.yaml");
+  ASSERT_THAT(yaml, IsOk());
+  EXPECT_THAT(
+      sim::ParseScenario(*yaml),
+      StatusIs(StatusCode::kInvalidArgument,
+               HasSubstr("strategy must be minpos, nearest or greedy, got \"\xEF\xBF\xBD")));
+}
+
 TEST(ScenarioLoading, FileMapPathIsRelativeToTheFileAndTheWorldLoads) {
   const std::string dir = cartomatic::testing::TempDir();
   ASSERT_THAT(io::WriteRosMap(dir, "room", sim::testing::BoxRoom(4.0, 3.0, 0.05)), IsOk());
