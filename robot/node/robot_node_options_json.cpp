@@ -1,6 +1,7 @@
 #include "robot/node/robot_node_options_json.h"
 
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
@@ -26,6 +27,11 @@ Reader Number(double* field) {
 Reader Integer(int* field) {
   return [field](const nlohmann::json& v, const std::string& path) -> Status {
     if (!v.is_number_integer()) return InvalidArgumentError(path + ": expected an integer");
+    // Checked before the narrowing get<int>(): 4294967298 would wrap to 2.
+    if (v.is_number_unsigned() ? v.get<uint64_t>() > static_cast<uint64_t>(INT32_MAX)
+                               : v.get<int64_t>() < INT32_MIN || v.get<int64_t>() > INT32_MAX) {
+      return InvalidArgumentError(path + ": " + v.dump() + " is beyond a 32-bit integer");
+    }
     *field = v.get<int>();
     return Status::Ok();
   };

@@ -101,5 +101,18 @@ TEST(RobotNodeOptionsJsonTest, ErrorsNameTheKey) {
   EXPECT_THAT(error(R"([1, 2])"), HasSubstr("expected an object"));
 }
 
+// Issue 18 §3 probe: an integer beyond 32 bits used to wrap silently
+// (4294967298 -> max_failures 2, a valid value).
+TEST(RobotNodeOptionsJsonTest, IntegersBeyond32BitsAreRefusedNotWrapped) {
+  auto error = [](const char* text) {
+    return ParseRobotNodeOptions(nlohmann::json::parse(text)).status().message();
+  };
+  EXPECT_THAT(error(R"({"max_failures": 4294967298})"),
+              HasSubstr("max_failures: 4294967298 is beyond a 32-bit integer"));
+  EXPECT_THAT(error(R"({"max_failures": -4294967294})"), HasSubstr("beyond a 32-bit integer"));
+  EXPECT_THAT(error(R"({"max_failures": 18446744073709551615})"),
+              HasSubstr("beyond a 32-bit integer"));
+}
+
 }  // namespace
 }  // namespace cartomatic::node
