@@ -1,6 +1,9 @@
 #include "gcs_server/storage/data_folder.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -55,6 +58,51 @@ Result<DataFolderReport> SecureDataFolder(const fs::path& dir) {
     }
   }
   return report;
+}
+
+DataFolderLock::DataFolderLock(DataFolderLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+
+DataFolderLock& DataFolderLock::operator=(DataFolderLock&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = other.fd_;
+    other.fd_ = -1;
+  }
+  return *this;
+}
+
+DataFolderLock::~DataFolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // Releases the flock.
+}
+
+Result<DataFolderLock> LockDataFolder(const fs::path& dir) {
+  const fs::path path = dir / "gcs.lock";
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0600);
+  if (fd < 0) {
+    return UnavailableError("data folder " + dir.string() +
+                            ": cannot open gcs.lock: " + std::strerror(errno));
+  }
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    char pid[32] = {};
+    const ssize_t n = ::pread(fd, pid, sizeof(pid) - 1, 0);
+    ::close(fd);
+    std::string holder = n > 0 ? std::string(pid, static_cast<size_t>(n)) : std::string();
+    while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
+    if (error == EWOULDBLOCK) {
+      return FailedPreconditionError(
+          "data folder " + dir.string() + " is in use by another gcs-server" +
+          (holder.empty() ? std::string() : " (pid " + holder + ")") +
+          ": one station per data folder (stop it, or give this one its own --data-dir)");
+    }
+    return UnavailableError("data folder " + dir.string() +
+                            ": cannot lock gcs.lock: " + std::strerror(error));
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
+    // The lock holds all the same; only the holder's pid in a refusal is lost.
+  }
+  return DataFolderLock(fd);
 }
 
 }  // namespace cartomatic::gcs

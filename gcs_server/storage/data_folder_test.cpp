@@ -1,11 +1,14 @@
 #include "gcs_server/storage/data_folder.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
+#include "shared/testing/matchers.h"
 #include "shared/testing/test_data.h"
 
 namespace cartomatic::gcs {
@@ -62,6 +65,28 @@ TEST(DataFolderTest, CreatesAMissingFolder) {
   ASSERT_TRUE(SecureDataFolder(dir).ok());
   EXPECT_TRUE(fs::is_directory(dir));
   EXPECT_EQ(Mode(dir) & 077, 0u);
+}
+
+// harden5 (issue 18 §3): a second station on the same data folder is refused
+// with a message naming the holder; the lock goes with its holder (a crashed
+// station's restart takes it again).
+TEST(DataFolderTest, OneStationPerDataFolder) {
+  const fs::path dir = fs::path(cartomatic::testing::TempDir()) / "gcs_lock";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Result<DataFolderLock> first = LockDataFolder(dir);
+  ASSERT_THAT(first, cartomatic::testing::IsOk());
+  EXPECT_EQ(Mode(dir / "gcs.lock") & 077, 0u);
+  EXPECT_THAT(LockDataFolder(dir),
+              cartomatic::testing::StatusIs(
+                  StatusCode::kFailedPrecondition,
+                  ::testing::AllOf(::testing::HasSubstr("in use by another gcs-server"),
+                                   ::testing::HasSubstr("pid " + std::to_string(::getpid())))));
+  { DataFolderLock moved = std::move(first).value(); }  // Released here.
+  EXPECT_THAT(LockDataFolder(dir), cartomatic::testing::IsOk());
+  EXPECT_THAT(LockDataFolder(dir / "missing"),
+              cartomatic::testing::StatusIs(StatusCode::kUnavailable,
+                                            ::testing::HasSubstr("cannot open gcs.lock")));
 }
 
 }  // namespace
