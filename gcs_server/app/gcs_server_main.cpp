@@ -129,7 +129,18 @@ Status ApplyConfig(const std::string& path, Flags* f, const CLI::App& app) {
                              : f->web_root) = value.get<std::string>();
     } else if (key == "port" || key == "domain" || key == "io_threads" ||
                key == "batch_window_ms") {
+      // Checked before the narrowing get<int>(): 4294975376 would wrap to 8080.
       if (!value.is_number_integer()) return wrong("an integer");
+      const bool fits =
+          value.is_number_unsigned()
+              ? value.get<uint64_t>() <= static_cast<uint64_t>(INT32_MAX)
+              : value.get<int64_t>() >= INT32_MIN && value.get<int64_t>() <= INT32_MAX;
+      if (!fits) return wrong("an integer within 32 bits");
+      // -1 means "not given" for the domain: a config's own value is checked here.
+      if (key == "domain" &&
+          (value.get<int64_t>() < 0 || value.get<int64_t>() > dds::kMaxDomainId)) {
+        return wrong(("a DDS domain id in 0.." + std::to_string(dds::kMaxDomainId)).c_str());
+      }
       (key == "port"         ? f->port
        : key == "domain"     ? f->domain
        : key == "io_threads" ? f->io_threads
@@ -158,7 +169,8 @@ int Main(int argc, char** argv) {
   app.add_option("--port", f.port, "TCP port (0 = any free port, printed)");
   app.add_option("--data-dir", f.data_dir, "Folder of missions.db and the operator token");
   app.add_option("--web-root", f.web_root, "The built dashboard (web/dist)");
-  app.add_option("--domain", f.domain, "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN or 0)");
+  app.add_option("--domain", f.domain, "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN or 0)")
+      ->check(CLI::Range(0, static_cast<int>(dds::kMaxDomainId)));
   app.add_option("--reference-area", f.reference_area,
                  "Reachable area of the floor plan (m², evaluation only): coverage fractions");
   app.add_flag("--in-memory", f.in_memory,
@@ -232,6 +244,14 @@ int Main(int argc, char** argv) {
                  "gcs-server: data folder %s: narrowed %d folder(s) to 0700 and %d file(s) to "
                  "0600\n",
                  f.data_dir.c_str(), secured->folders_fixed, secured->files_fixed);
+  }
+  // One station per data folder (harden5): a second one would resume the same
+  // running mission and write its rows twice. Held until the process exits.
+  std::optional<DataFolderLock> folder_lock;
+  if (!f.in_memory) {
+    Result<DataFolderLock> locked = LockDataFolder(f.data_dir);
+    if (!locked.ok()) return Fail(locked.status(), 1);
+    folder_lock.emplace(std::move(locked).value());
   }
   Result<OperatorToken> token = LoadOrCreateToken(f.data_dir);
   if (!token.ok()) return Fail(token.status(), 1);

@@ -29,6 +29,7 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     station_objects_glue.cpp
     station_walls.cpp
     station_walls_glue.cpp
+    station_clock.cpp  # harden5: one robot's stamps cannot jump the mission clock.
   PUBLIC_DEPS cartomatic_gcs_fleet cartomatic_mapping cartomatic_core
     cartomatic_topology
   PRIVATE_DEPS Threads::Threads)
@@ -40,6 +41,7 @@ add_unit_test(NAME gcs_station_test SOURCES ground_station_test.cpp
 # request latency while the map works.
 add_unit_test(NAME gcs_station_guard_test SOURCES station_guard_test.cpp
   station_disk_full_test.cpp  # Issue 18 §7: a full disk under the store (tmpfs).
+  station_clock_test.cpp  # harden5: a robot's clock far ahead of the fleet's.
   DEPS cartomatic_gcs_station cartomatic_gcs_storage)
 add_unit_test(NAME gcs_station_adoption_test SOURCES ground_station_adoption_test.cpp
   DEPS cartomatic_gcs_station cartomatic_gcs_storage)

@@ -109,7 +109,8 @@ Status GroundStation::Resume() {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (map3d.ok()) KeepMap3dLocked(id, std::move(map3d).value());
-    mission_now_ = std::max(mission_now_, r.newest);
+    mission_clock_.AtLeast(r.newest);
+    mission_now_ = mission_clock_.Now();
     KeyframeLedger ledger(plan.robots, options_.keyframes);
     for (const auto& [robot, seq] : r.stored) ledger.Accept(robot, seq);
     live_mission_ = std::make_unique<Live>(Live{std::move(r.info),
@@ -142,7 +143,7 @@ void GroundStation::OnRobotState(const RobotStatus& state) {
   Outbox out;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    mission_now_ = std::max(mission_now_, state.stamp);
+    mission_now_ = mission_clock_.Observe(state.robot, state.stamp);
     fleet_changed_ = true;
     RecordFleetEvents(fleet_.OnState(state, clock_->Now()), &out);
     if (Live* m = KeyframeMission(state.robot))
@@ -173,7 +174,7 @@ void GroundStation::OnKeyframe(int robot, const Keyframe& keyframe) {
   Outbox out;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    mission_now_ = std::max(mission_now_, keyframe.stamp);
+    mission_now_ = mission_clock_.Observe(robot, keyframe.stamp);
     if (!live_mission_) {
       std::deque<Keyframe>& kept = idle_keyframes_[robot];
       kept.push_back(keyframe);
@@ -267,6 +268,7 @@ void GroundStation::Tick() {
     const Time wall = clock_->Now();
     RecordFleetEvents(fleet_.Tick(wall), &out);
     MarkAbsentRobots(wall, &out);
+    ReportClockRefusals(&out);  // harden5.
     FlushFinishing();
     if (Live* m = live_mission_ ? live_mission_.get() : finishing_.get()) {
       if (requests_) out.requests = m->ledger.DueRequests(wall);

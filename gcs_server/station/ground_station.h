@@ -39,6 +39,7 @@
 #include "gcs_server/station/mission_adoption.h"
 #include "gcs_server/station/mission_archive.h"
 #include "gcs_server/station/mission_store.h"
+#include "gcs_server/station/station_clock.h"
 #include "gcs_server/station/station_graph.h"
 #include "gcs_server/station/station_map3d.h"
 #include "gcs_server/station/station_objects.h"
@@ -278,6 +279,8 @@ class GroundStation {
   // marked lost once resume_absent_after has passed; the refused keyframe's
   // alert (the first few, then one per hundred).
   void MarkAbsentRobots(Time wall, Outbox* out);
+  // harden5: one alert per robot whose stamps ran ahead of the mission clock.
+  void ReportClockRefusals(Outbox* out);
   void RecordRefusedKeyframe(Live* mission, int robot, const Keyframe& keyframe, const Status& why,
                              Outbox* out);
   // station_guard.cpp (issue 18 §7): the store's health each tick; an alert
@@ -340,6 +343,7 @@ class GroundStation {
   std::map<int, std::deque<Keyframe>> idle_keyframes_;
   std::map<int, Pose2> truth_;
   Time mission_now_{};
+  MissionClock mission_clock_;  // harden5: what moves mission_now_ (station_clock.h).
   bool fleet_changed_ = false;  // A RobotState arrived since the last fleet state went out.
   uint64_t dropped_samples_ = 0;
   Time next_frontiers_{};

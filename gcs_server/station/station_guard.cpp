@@ -39,6 +39,24 @@ void GroundStation::MarkAbsentRobots(Time wall, Outbox* out) {
   }
 }
 
+void GroundStation::ReportClockRefusals(Outbox* out) {
+  for (const MissionClock::Refusal& r : mission_clock_.TakeNewRefusals()) {
+    EventRow row;
+    row.mission = live_mission_ ? live_mission_->info.id : 0;
+    row.kind = "alert";
+    row.severity = "warning";
+    row.robot = r.robot;
+    row.who = "system";
+    char message[192];
+    std::snprintf(message, sizeof message,
+                  "robot %d's clock is %.0f s ahead of the fleet's: its stamps do not move the "
+                  "mission clock (one alert per robot)",
+                  r.robot, ToSeconds(r.ahead));
+    row.message = message;
+    RecordEvent(std::move(row), out);
+  }
+}
+
 void GroundStation::RecordRefusedKeyframe(Live* mission, int robot, const Keyframe& keyframe,
                                           const Status& why, Outbox* out) {
   // One bad robot can send thousands: the first few, then one per hundred.

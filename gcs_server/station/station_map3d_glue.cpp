@@ -20,7 +20,7 @@ void GroundStation::OnRgbdKeyframe(int robot, const RgbdKeyframe& keyframe) {
   int64_t id = 0;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    mission_now_ = std::max(mission_now_, keyframe.frame.stamp);
+    mission_now_ = mission_clock_.Observe(robot, keyframe.frame.stamp);
     Live* mission = KeyframeMission(robot);
     if (mission == nullptr) {
       ++rgbd_outside_missions_;

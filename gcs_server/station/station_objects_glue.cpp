@@ -14,7 +14,7 @@ void GroundStation::OnObjectDetection(int robot, const ObjectDetection& detectio
   std::shared_ptr<StationObjects> objects;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    mission_now_ = std::max(mission_now_, detection.stamp);
+    mission_now_ = mission_clock_.Observe(robot, detection.stamp);
     Live* mission = KeyframeMission(robot);
     if (mission == nullptr) {
       ++objects_outside_missions_;
