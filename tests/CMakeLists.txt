@@ -190,6 +190,33 @@ if(BUILD_TESTING)
   add_test(NAME exit_code_bad_map_fifo COMMAND bash ${_expect} 2 FIFO --fifo ${_tmp}/fifo.yaml --
     $<TARGET_FILE:cartomatic> map-info ${_tmp}/fifo.yaml)
   set_tests_properties(exit_code_bad_map_fifo PROPERTIES LABELS unit TIMEOUT 90)
+
+  # harden5 (issue 18 §3 "a mission's --domain"): the DDS domain id's edges.
+  # The highest id Cyclone accepts, 232 (shared/dds/participant.h
+  # kMaxDomainId), passes the flag check (the run then stops at the missing
+  # map, before any DDS entity exists); 233 and -1 are refused with exit 2 by
+  # every executable, and by a gcs-server config file.
+  set(_domain_cases
+    "mission_domain_max_accepted|2|no_such_map.yaml|$<TARGET_FILE:cartomatic>|mission|--headless|--domain|232|--out|${_tmp}/mission_domain|--map|${_tmp}/no_such_map.yaml"
+    "mission_domain_zero_accepted|2|no_such_map.yaml|$<TARGET_FILE:cartomatic>|mission|--headless|--domain|0|--out|${_tmp}/mission_domain|--map|${_tmp}/no_such_map.yaml"
+    "mission_domain_over|2|233 not in range 0 to 232|$<TARGET_FILE:cartomatic>|mission|--headless|--domain|233|--out|${_tmp}/mission_domain|--map|${_tmp}/no_such_map.yaml"
+    "mission_domain_negative|2|-1 not in range 0 to 232|$<TARGET_FILE:cartomatic>|mission|--headless|--domain|-1|--out|${_tmp}/mission_domain|--map|${_tmp}/no_such_map.yaml"
+    "node_domain_over|2|233 not in range 0 to 232|$<TARGET_FILE:minirex-node>|--robot|0|--start|0,0,0|--domain|233"
+    "node_domain_negative|2|-1 not in range 0 to 232|$<TARGET_FILE:minirex-node>|--robot|0|--start|0,0,0|--domain|-1"
+    "sim_domain_over|2|233 not in range 0 to 232|$<TARGET_FILE:cartomatic-sim>|run|--scenario|x.json|--domain|233"
+    "gcs_domain_over|2|233 not in range 0 to 232|$<TARGET_FILE:gcs-server>|--in-memory|--domain|233"
+    "gcs_config_domain_negative|2|a DDS domain id in 0..232|$<TARGET_FILE:gcs-server>|--in-memory|--config|${_fixtures}/gcs_domain_negative.json"
+    "gcs_config_port_wraps|2|expected an integer within 32 bits|$<TARGET_FILE:gcs-server>|--in-memory|--config|${_fixtures}/gcs_port_wraps.json")
+  foreach(_case IN LISTS _domain_cases)
+    string(REPLACE "|" ";" _parts "${_case}")
+    list(POP_FRONT _parts _name _code _text)
+    add_test(NAME exit_code_${_name} COMMAND bash ${_expect} ${_code} ${_text} -- ${_parts})
+    set_tests_properties(exit_code_${_name} PROPERTIES LABELS unit TIMEOUT 90)
+  endforeach()
+  add_test(NAME exit_code_env_domain_over COMMAND ${CMAKE_COMMAND} -E env CARTOMATIC_DDS_DOMAIN=233
+    bash ${_expect} 2 "expected a domain id in 0..232" -- $<TARGET_FILE:minirex-node> --robot 0
+    --start 0,0,0)
+  set_tests_properties(exit_code_env_domain_over PROPERTIES LABELS unit TIMEOUT 90)
 endif()
 # `cartomatic calibrate` (issue 14 §3, docs/perception.md): a mis-mounted robot
 # in a generated building calibrates (status ok); a robot the scenario does not
@@ -267,3 +294,27 @@ add_test(NAME cartomatic_walls_rejects_missing_map
           $<TARGET_FILE:cartomatic> walls ${CMAKE_CURRENT_BINARY_DIR}/no_such_map.yaml
           --out ${CMAKE_BINARY_DIR}/test-artifacts/cartomatic_walls_missing)
 set_tests_properties(cartomatic_walls_rejects_missing_map PROPERTIES LABELS unit TIMEOUT 90)
+
+# harden5 (issue 18 §3, docs/operations.md "New probes of the same classes"):
+# a real gcs-server probed as an attacker and an unlucky operator would (token
+# not in the log, folder modes, a second station on the folder, chunked,
+# pipelined, header flood, oversized, deep and non-UTF-8 bodies), domain 92;
+# and a symlink loop, a folder and empty files as a map and a config.
+if(BUILD_TESTING)
+  add_test(NAME gcs_probe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gcs_probe_test.sh
+    $<TARGET_FILE:gcs-server> ${CMAKE_CURRENT_BINARY_DIR}/gcs_probe 92)
+  set_tests_properties(gcs_probe PROPERTIES LABELS "integration" TIMEOUT 180)
+  set(_h5_expect ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes/expect_exit.sh)
+  set(_h5_fixtures ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes)
+  set(_h5_cases
+    "map_symlink_loop|2|not a usable path|$<TARGET_FILE:cartomatic>|map-info|${_h5_fixtures}/loop.yaml"
+    "map_folder|2|not a regular file|$<TARGET_FILE:cartomatic>|map-info|${_h5_fixtures}"
+    "map_empty|2|expected a YAML mapping|$<TARGET_FILE:cartomatic>|map-info|${_h5_fixtures}/empty.yaml"
+    "config_empty|2|empty.json|$<TARGET_FILE:minirex-node>|--robot|0|--start|0,0,0|--config|${_h5_fixtures}/empty.json")
+  foreach(_case IN LISTS _h5_cases)
+    string(REPLACE "|" ";" _parts "${_case}")
+    list(POP_FRONT _parts _name _code _text)
+    add_test(NAME exit_code_${_name} COMMAND bash ${_h5_expect} ${_code} ${_text} -- ${_parts})
+    set_tests_properties(exit_code_${_name} PROPERTIES LABELS unit TIMEOUT 90)
+  endforeach()
+endif()

@@ -59,7 +59,8 @@ int Main(int argc, char** argv) {
   app.add_option("--robot", options.robot, "This robot's id")->required();
   app.add_option("--start", start, "Known start pose in the mission frame: X,Y,THETA")->required();
   app.add_option("--config", config, "JSON file of node options (docs/operations.md)");
-  app.add_option("--domain", domain, "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN or 0)");
+  app.add_option("--domain", domain, "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN or 0)")
+      ->check(CLI::Range(0, static_cast<int>(dds::kMaxDomainId)));
   app.add_option("--max-robots", options.max_robots, "Highest robot id + 1 accepted on the wire");
   app.add_option("--out", options.out_dir, "Write map, trajectory and stats here at exit");
   app.add_option("--journal", options.journal_dir,

@@ -317,7 +317,7 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
   cmd->add_option("--out", flags->run.out_dir, "Output folder")->required();
   cmd->add_option("--domain", flags->domain,
                   "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN, else 1 + pid % 39)")
-      ->check(CLI::Range(0, 101));
+      ->check(CLI::Range(0, static_cast<int>(dds::kMaxDomainId)));
   cmd->add_option("--node-config", flags->run.node_config, "minirex-node --config file (JSON)");
   cmd->add_option("--lockstep-timeout", flags->run.lockstep_timeout_s,
                   "Wall seconds a node has to answer the simulator's clock")

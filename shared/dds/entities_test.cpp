@@ -235,13 +235,21 @@ TEST_F(TwoParticipants, ManySamplesDoNotLeak) {
 }
 
 TEST(Participant, RejectsOutOfRangeDomainAndBadEnvironment) {
-  EXPECT_THAT(
-      Participant::Create(231),
-      ::cartomatic::testing::StatusIs(StatusCode::kInvalidArgument, ::testing::HasSubstr("231")));
+  EXPECT_THAT(Participant::Create(kMaxDomainId + 1),
+              ::cartomatic::testing::StatusIs(StatusCode::kInvalidArgument,
+                                              ::testing::HasSubstr("233 is out of 0..232")));
   setenv("CARTOMATIC_DDS_DOMAIN", "12x", 1);
   EXPECT_FALSE(DomainIdFromEnvironment().ok());
   setenv("CARTOMATIC_DDS_DOMAIN", "17", 1);
   EXPECT_EQ(*DomainIdFromEnvironment(), 17u);
+  setenv("CARTOMATIC_DDS_DOMAIN", "232", 1);
+  EXPECT_EQ(*DomainIdFromEnvironment(), 232u);
+  setenv("CARTOMATIC_DDS_DOMAIN", "233", 1);
+  EXPECT_THAT(DomainIdFromEnvironment(),
+              ::cartomatic::testing::StatusIs(StatusCode::kInvalidArgument,
+                                              ::testing::HasSubstr("in 0..232")));
+  setenv("CARTOMATIC_DDS_DOMAIN", "-1", 1);
+  EXPECT_FALSE(DomainIdFromEnvironment().ok());
   unsetenv("CARTOMATIC_DDS_DOMAIN");
   EXPECT_EQ(*DomainIdFromEnvironment(), 0u);
 }
@@ -273,6 +281,22 @@ TEST(Participant, DeployConfigFileWorks) {
   ASSERT_THAT(p, IsOk());
   auto topic = Topic<cartomatic_msgs_SimClock>::Create(*p);
   EXPECT_THAT(topic, IsOk());
+}
+
+// The limit comes from Cyclone (harden5, issue 18 §3): the first id past
+// kMaxDomainId is refused by Cyclone itself (its discovery port would pass
+// 65535), so the project's limit is not tighter than Cyclone's by accident.
+// Only the refused id is created here: the accepted edge (232) is checked by
+// the port arithmetic, without joining a domain no test owns.
+TEST(Participant, TheDomainLimitIsCyclones) {
+  EXPECT_LE(kCyclonePortBase + kCycloneDomainGain * kMaxDomainId + kCycloneMulticastOffset, 65535u);
+  EXPECT_GT(kCyclonePortBase + kCycloneDomainGain * (kMaxDomainId + 1), 65535u);
+  const std::string xml =
+      "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\" "
+      "multicast=\"true\"/></Interfaces></General></Domain></CycloneDDS>";
+  const dds_entity_t domain = dds_create_domain(kMaxDomainId + 1, xml.c_str());
+  EXPECT_LT(domain, 0) << "Cyclone now accepts domain " << kMaxDomainId + 1;
+  if (domain > 0) dds_delete(domain);
 }
 
 }  // namespace

@@ -13,9 +13,20 @@
 
 namespace cartomatic::dds {
 
-// Cyclone accepts domain ids 0..230; ids above 101 map to UDP ports inside the
-// Linux ephemeral range, so the project uses 0..101 (docs/protocol.md).
-inline constexpr uint32_t kMaxDomainId = 230;
+// The highest domain id Cyclone accepts, from its port mapping (DDSI-RTPS 2.x
+// §9.6.1.1; Cyclone's Discovery/Ports defaults: Base 7400, DomainGain 250, the
+// multicast offsets d0 = 0 and d2 = 1): a domain's ports must fit in 16 bits,
+// so 7400 + 250 * id + 1 <= 65535, id <= 232. Cyclone 0.10 refuses 233 itself
+// ("resulting port number (65650) is out of range"; checked in
+// entities_test.cpp). Ids 102..213 map to ports inside Linux's ephemeral range
+// (32768..60999): usable, but a port taken by another program makes Cyclone
+// fail to bind (docs/protocol.md "Domain ids").
+inline constexpr uint32_t kCyclonePortBase = 7400;
+inline constexpr uint32_t kCycloneDomainGain = 250;
+inline constexpr uint32_t kCycloneMulticastOffset = 1;  // max(d0, d2)
+inline constexpr uint32_t kMaxDomainId =
+    (65535 - kCyclonePortBase - kCycloneMulticastOffset) / kCycloneDomainGain;
+static_assert(kMaxDomainId == 232);
 
 // The domain id of an executable: CARTOMATIC_DDS_DOMAIN, default 0. Fails on a
 // value that is not an integer in 0..kMaxDomainId.

@@ -1,0 +1,4 @@
+building:
+  rooms: 4
+robots: 2
+strategy: "ÿþminpos"
