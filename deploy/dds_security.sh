@@ -15,7 +15,7 @@
 set -euo pipefail
 
 days=365
-domains="0-230"
+domains="0-232"
 while [ $# -gt 0 ]; do
   case "$1" in
     --days) days="$2"; shift 2 ;;
