@@ -177,6 +177,7 @@ std::string WallsSceneJson(std::span<const mapping::Wall> walls, double stamp_s)
 std::string RoomsSceneJson(const mapping::Topology& topology, double stamp_s) {
   json entities = json::array();
   for (const mapping::Space& space : topology.spaces) {
+    if (space.polygon.size() < 3) continue;  // Nothing to draw (a space of a partial map).
     const bool room = space.kind == mapping::SpaceKind::kRoom;
     const json color = room ? Rgba(0.20, 0.60, 1.00, 1.0) : Rgba(1.00, 0.70, 0.20, 1.0);
     json e = Entity("room_" + std::to_string(space.id), stamp_s);

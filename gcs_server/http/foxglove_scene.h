@@ -8,7 +8,8 @@
 //                   kWallThickness x kWallHeight, coloured by its type
 //                   (plaster, brick, glass, unknown), type and confidence as
 //                   metadata
-//   /scene/rooms    one entity per space ("room_ID"): its outline as a line
+//   /scene/rooms    one entity per space with an outline ("room_ID"; a space
+//                   of fewer than 3 outline points is left out): a line
 //                   loop and its label ("room 3", "corridor 1") as a text
 //   /scene/objects  one entity per fused object ("object_ID"): its footprint
 //                   x height as a cube and "class confidence" as a text

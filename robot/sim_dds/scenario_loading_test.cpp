@@ -67,8 +67,9 @@ TEST(ScenarioLoading, DeeplyNestedAndNonUtf8ValuesGiveAnErrorNotACrash) {
   ASSERT_THAT(yaml, IsOk());
   EXPECT_THAT(
       sim::ParseScenario(*yaml),
-      StatusIs(StatusCode::kInvalidArgument,
-               HasSubstr("strategy must be minpos, nearest or greedy, got \"\xEF\xBF\xBD")));
+      StatusIs(
+          StatusCode::kInvalidArgument,
+          HasSubstr("strategy must be minpos, nearest, greedy or hungarian, got \"\xEF\xBF\xBD")));
 }
 
 TEST(ScenarioLoading, FileMapPathIsRelativeToTheFileAndTheWorldLoads) {
