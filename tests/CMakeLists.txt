@@ -214,6 +214,15 @@ if(BUILD_TESTING AND NODE_EXECUTABLE)
     --out ${CMAKE_BINARY_DIR}/test-artifacts/topology_layers)
   set_tests_properties(topology_layers_e2e PROPERTIES LABELS e2e TIMEOUT 180
     SKIP_RETURN_CODE 77)
+  # The same layers against a real station (walls5): a 40 simulated s lockstep
+  # mission of 3 robots with the station (domain 100) writes its store, a fresh
+  # gcs-server serves it, and Chromium checks the layers, the toggles and the
+  # room panel against the station's own walls.geojson and topology.json.
+  add_test(NAME topology_layers_station_e2e COMMAND ${NODE_EXECUTABLE}
+    ${CMAKE_CURRENT_SOURCE_DIR}/e2e/topology_layers_station.mjs --bin $<TARGET_FILE_DIR:cartomatic>
+    --out ${CMAKE_BINARY_DIR}/test-artifacts/topology_layers_station --domain 100 --abort-after 40)
+  set_tests_properties(topology_layers_station_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 300
+    SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
 endif()
 
 # libFuzzer targets and their corpus replay (issue 18 §5, tests/fuzz/CMakeLists.txt).
@@ -256,11 +265,13 @@ if(BUILD_TESTING)
 endif()
 # Issue 15 §5 (walls4): `cartomatic walls` writes walls.geojson and
 # topology.json of a map file (it prints each after writing it); a missing
-# map is a clear error (exit 2, the path named).
+# map is a clear error (exit 2, the path named). Without the reference data
+# ($CARTOMATIC_DATA, else the configured folder) the smoke is skipped (77).
 add_test(NAME cartomatic_walls_smoke
-  COMMAND cartomatic walls ${CARTOMATIC_DATA}/maps/hospital_section.yaml
-          --out ${CMAKE_BINARY_DIR}/test-artifacts/cartomatic_walls)
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/walls_smoke.sh $<TARGET_FILE:cartomatic>
+          ${CARTOMATIC_DATA} ${CMAKE_BINARY_DIR}/test-artifacts/cartomatic_walls)
 set_tests_properties(cartomatic_walls_smoke PROPERTIES LABELS unit TIMEOUT 120
+  SKIP_RETURN_CODE 77 SKIP_REGULAR_EXPRESSION "SKIP: no reference map"
   PASS_REGULAR_EXPRESSION "walls +[1-9][0-9]*, [0-9.]+ m -> [^\n]*walls.geojson\ntopology +[1-9][0-9]* spaces")
 add_test(NAME cartomatic_walls_rejects_missing_map
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes/expect_exit.sh 2 no_such_map.yaml --

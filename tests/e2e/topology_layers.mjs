@@ -16,6 +16,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { COLORS, countColors, frame } from './semantic_pixels.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '..', '..');
@@ -69,13 +70,6 @@ const walls = {
     wall(4, 'steel', 10.1, -5, 10.1, -2),
   ],
 };
-// The layer colours (web/src/semantic_layers.ts), as RGB; fills are blended over the map.
-const COLORS = {
-  plaster: [0xf5, 0xc5, 0x42], brick: [0xe5, 0x48, 0x4d], glass: [0x3d, 0xd6, 0xf5],
-  unknown: [0xb4, 0x8c, 0xff], other: [0x8a, 0x8f, 0x98], door: [0xff, 0x8b, 0x1f],
-  graph: [0xe0, 0x40, 0xfb],
-};
-
 const mission = {
   id: 1, state: 'finished', robots: [1], time_limit_s: 1800, strategy: 'minpos',
   created_wall_ms: Date.now() - 600000, started_t: 0, ended_t: 600, elapsed_s: 600,
@@ -92,23 +86,6 @@ const api = {
   '/api/v1/missions/1/walls.geojson': walls,
 };
 const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.css': 'text/css', '.map': 'application/json' };
-
-// Pixels of the map canvas within `tol` of each colour.
-async function countColors(page, colors, tol = 18) {
-  return page.evaluate(({ colors, tol }) => {
-    const c = document.querySelector('#map-canvas');
-    const data = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-    const counts = {};
-    for (const k of Object.keys(colors)) counts[k] = 0;
-    for (let i = 0; i < data.length; i += 4) {
-      for (const [k, [r, g, b]] of Object.entries(colors)) {
-        if (Math.abs(data[i] - r) + Math.abs(data[i + 1] - g) + Math.abs(data[i + 2] - b) <= tol) ++counts[k];
-      }
-    }
-    return counts;
-  }, { colors, tol });
-}
-const frame = (page) => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
 
 const browser = await chromium.launch({
   executablePath: chromiumPath,

@@ -38,6 +38,10 @@ interface DebugHook {
   readonly objectsPolls: number;
   readonly objectCropsLoaded: number;
   readonly objectSelected: number | null;
+  /** The semantic layers (semantic_layers.ts, issue 15 §4): what is loaded, where a point is drawn. */
+  readonly semanticSpaces: number;
+  readonly semanticWalls: number;
+  semanticToScreen(x: number, y: number): [number, number] | null;
 }
 declare global {
   interface Window {
@@ -108,6 +112,13 @@ async function main(): Promise<void> {
     get objectSelected() {
       return objects.selected;
     },
+    get semanticSpaces() {
+      return semantic.topology?.spaces.length ?? 0;
+    },
+    get semanticWalls() {
+      return semantic.walls?.features.length ?? 0;
+    },
+    semanticToScreen: (x: number, y: number) => semantic.toScreen(x, y),
   });
 
   // ---- views ----

@@ -73,6 +73,7 @@ export class SemanticLayers implements MapOverlay {
   private mission_: number | null = null;
   private timer_: ReturnType<typeof setInterval> | null = null;
   private selected_: number | null = null;
+  private view_: MapProjection | null = null; // the last draw's, for toScreen()
   private readonly panel_: HTMLElement;
 
   constructor(
@@ -131,6 +132,15 @@ export class SemanticLayers implements MapOverlay {
     return this.topology_;
   }
 
+  get walls(): WallsFile | null {
+    return this.walls_;
+  }
+
+  /** A mission-frame point in canvas CSS pixels at the last draw (null before one). */
+  toScreen(x: number, y: number): [number, number] | null {
+    return this.view_ ? [this.view_.toScreenX(x), this.view_.toScreenY(y)] : null;
+  }
+
   async refresh(): Promise<void> {
     const id = this.mission_;
     if (id === null) return;
@@ -160,6 +170,7 @@ export class SemanticLayers implements MapOverlay {
   }
 
   draw(ctx: CanvasRenderingContext2D, v: MapProjection): void {
+    this.view_ = v;
     const t = this.topology_;
     if (t && this.layers_.rooms) this.drawSpaces_(ctx, v, t);
     if (this.walls_ && this.layers_.walls) this.drawWalls_(ctx, v, this.walls_);
