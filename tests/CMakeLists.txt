@@ -214,13 +214,13 @@ if(BUILD_TESTING AND NODE_EXECUTABLE)
     --out ${CMAKE_BINARY_DIR}/test-artifacts/topology_layers)
   set_tests_properties(topology_layers_e2e PROPERTIES LABELS e2e TIMEOUT 180
     SKIP_RETURN_CODE 77)
-  # The same layers against a real station (walls5): a 40 simulated s lockstep
+  # The same layers against a real station (walls5): a 30 simulated s lockstep
   # mission of 3 robots with the station (domain 100) writes its store, a fresh
   # gcs-server serves it, and Chromium checks the layers, the toggles and the
   # room panel against the station's own walls.geojson and topology.json.
   add_test(NAME topology_layers_station_e2e COMMAND ${NODE_EXECUTABLE}
     ${CMAKE_CURRENT_SOURCE_DIR}/e2e/topology_layers_station.mjs --bin $<TARGET_FILE_DIR:cartomatic>
-    --out ${CMAKE_BINARY_DIR}/test-artifacts/topology_layers_station --domain 100 --abort-after 40)
+    --out ${CMAKE_BINARY_DIR}/test-artifacts/topology_layers_station --domain 100 --abort-after 30)
   set_tests_properties(topology_layers_station_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 300
     SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
 endif()

@@ -20,6 +20,7 @@ cartomatic_library(cartomatic_mapping LAYER algorithm
     color_map3d.cpp
     walls.cpp
     walls_refine.cpp  # Issue 15 (walls4): type splits, collinear joins.
+    walls_colour.cpp  # Issue 15 (walls5): colour as a type cue.
   PUBLIC_DEPS cartomatic_core)
 
 add_unit_test(NAME mapping_scan_insertion_test SOURCES scan_insertion_test.cpp
@@ -57,4 +58,5 @@ cartomatic_library(cartomatic_map_products LAYER algorithm
 add_unit_test(NAME mapping_map_products_test SOURCES map_products_test.cpp
   DEPS cartomatic_map_products nlohmann_json::nlohmann_json)
 # Issue 15 §2: walls with location and type.
-add_unit_test(NAME mapping_walls_test SOURCES walls_test.cpp DEPS cartomatic_mapping)
+add_unit_test(NAME mapping_walls_test SOURCES walls_test.cpp walls_colour_test.cpp  # walls5
+  DEPS cartomatic_mapping)

@@ -222,6 +222,8 @@ cartomatic_bench_test(NAME calibration_bench
 # asserted: they are benchmark figures).
 cartomatic_executable(topology_bench SOURCES topology_bench.cpp
   DEPS cartomatic_topology cartomatic_sim cartomatic_io CLI11::CLI11 ${OpenCV_LIBS})
+# walls5: --explore (partial maps of an in-process 5-robot exploration).
+target_link_libraries(topology_bench PRIVATE cartomatic_exploration_sim)
 cartomatic_bench_test(NAME topology_bench
   COMMAND topology_bench --check --method distance --seeds 6 TIMEOUT 600)
 # --- Foxglove endpoint (issue 19 §1) ------------------------------------------

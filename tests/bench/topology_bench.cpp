@@ -7,11 +7,17 @@
 // maps and on partial maps (the free space within a geodesic reach of the
 // start, the walls next to it; scored over the explored part); times of the
 // final computation and of an update on the hospital map.
+// --explore F1,F2,...: partial maps as a mission makes them (walls5): the
+// shared map of an in-process exploration of --robots robots (MinPos,
+// robot/exploration/exploration_sim.h: the LIDAR's geometry, frontiers left
+// open, walls only where a beam ended) when it first knows each fraction of
+// the reachable area, scored over its explored part the same way.
 //
 //   topology_bench [--seeds 20] [--method distance|morphological|both]
 //                  [--reach 0.5] [--resolution 0.03] [--wall-cells 5]
 //                  [--door-width 0.9] [--corridor-width 2.4] [--check]
 //                  [--map ros.yaml --picture out.png]
+//                  [--explore 0.25,0.5,0.75,0.99 [--robots 5] [--explore-subsample 2]]
 //
 // --check: the smoke run's thresholds (mean precision and recall >= 0.90 on
 // the true and the partial maps, doors F1 >= 0.95, width within 0.1 m and
@@ -28,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "robot/exploration/exploration_sim.h"
 #include "robot/sim/building_generator.h"
 #include "shared/core/map_tiles.h"
 #include "shared/io/ros_map.h"
@@ -51,6 +58,7 @@ struct Scores {
   double max_width_error = 0.0;
   double sum_width_error = 0.0;
   double max_final_ms = 0.0;
+  double min_time = 1e18, max_time = 0.0, sum_time = 0.0;  // --explore: when (simulated s).
 
   void Add(const Scores& s) {
     recall.insert(recall.end(), s.recall.begin(), s.recall.end());
@@ -62,6 +70,9 @@ struct Scores {
     max_width_error = std::max(max_width_error, s.max_width_error);
     sum_width_error += s.sum_width_error;
     max_final_ms = std::max(max_final_ms, s.max_final_ms);
+    min_time = std::min(min_time, s.min_time);
+    max_time = std::max(max_time, s.max_time);
+    sum_time += s.sum_time;
   }
   static double Mean(const std::vector<double>& v) {
     double sum = 0.0;
@@ -247,6 +258,53 @@ void Picture(const Grid2D<uint8_t>& map, const Topology& t, const std::string& p
   cv::imwrite(path, image);
 }
 
+sim::Building MakeBuilding(int seed, double resolution, int wall_cells, double door_width,
+                           double corridor_width) {
+  sim::BuildingOptions bo;
+  bo.seed = static_cast<uint64_t>(seed);
+  bo.rooms = 6 + (seed * 7) % 25;  // 6..30, spread over the seeds.
+  bo.resolution = resolution;
+  bo.wall_cells = wall_cells;
+  bo.door_width = door_width;
+  bo.corridor_width = corridor_width;
+  // Room widths 4..~8 m: the corridor grows with the rooms on a side.
+  bo.length = std::max(40.0, (bo.rooms + 1) / 2 * 5.5);
+  return sim::GenerateBuilding(bo);
+}
+
+// --explore: per fraction, the scores of the exploration's map when it first
+// knew that fraction of the reachable area (one run per fraction: the
+// simulation is deterministic, so each run is the same mission stopped later).
+Result<std::vector<Scores>> ExploredScores(int seeds, double resolution, int wall_cells,
+                                           double door_width, double corridor_width,
+                                           const std::vector<double>& fractions, int robots,
+                                           int subsample, const TopologyOptions& o) {
+  std::vector<Scores> out(fractions.size());
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const sim::Building b = MakeBuilding(seed, resolution, wall_cells, door_width, corridor_width);
+    exploration::ExplorationSceneOptions so;
+    so.start = b.start;
+    so.map_subsample = subsample;
+    Result<exploration::ExplorationScene> scene =
+        exploration::ExplorationScene::Create(b.occupancy, so);
+    if (!scene.ok()) return scene.status().WithContext("seed " + std::to_string(seed));
+    for (size_t k = 0; k < fractions.size(); ++k) {
+      exploration::ExplorationSimOptions eo;
+      eo.robots = robots;
+      eo.seed = static_cast<uint64_t>(seed);
+      eo.stop_coverage = fractions[k];
+      Result<exploration::ExplorationSimResult> r = exploration::RunExplorationSim(*scene, eo);
+      if (!r.ok()) return r.status().WithContext("seed " + std::to_string(seed));
+      const Result<Topology> t = mapping::ComputeTopology(r->map, o);
+      if (!t.ok()) return t.status().WithContext("seed " + std::to_string(seed));
+      Scores s = Score(b, r->map, *t, o.min_space_area + 0.5);
+      s.min_time = s.max_time = s.sum_time = r->end_time;
+      out[k].Add(s);
+    }
+  }
+  return out;
+}
+
 int Run(int argc, char** argv) {
   CLI::App app{"topology_bench: rooms and doors against the generated buildings' truth"};
   int seeds = 20;
@@ -254,6 +312,9 @@ int Run(int argc, char** argv) {
   double reach = 0.5;
   bool check = false;
   std::string map_yaml, picture;
+  std::vector<double> explore;
+  int robots = 5;
+  int explore_subsample = 2;
   double resolution = 0.03;
   int wall_cells = 5;
   double door_width = 0.9, corridor_width = 2.4;
@@ -273,6 +334,14 @@ int Run(int argc, char** argv) {
   app.add_flag("--check", check, "fail unless the targets are met (the CTest smoke run)");
   app.add_option("--map", map_yaml, "also segment this ROS map (YAML) ...");
   app.add_option("--picture", picture, "... and draw it here (PNG)");
+  app.add_option("--explore", explore,
+                 "partial maps of an exploration run at these fractions of the reachable area")
+      ->delimiter(',')
+      ->check(CLI::Range(0.05, 1.0));
+  app.add_option("--robots", robots, "robots of the --explore runs")->check(CLI::Range(1, 64));
+  app.add_option("--explore-subsample", explore_subsample,
+                 "--explore map cell = this many building cells (2: 6 cm, the paper's)")
+      ->check(CLI::Range(1, 4));
   CLI11_PARSE(app, argc, argv);
   std::vector<SegmentationMethod> methods;
   if (method_name == "distance" || method_name == "both") {
@@ -293,16 +362,8 @@ int Run(int argc, char** argv) {
     o.method = method;
     Scores full, partial;
     for (int seed = 1; seed <= seeds; ++seed) {
-      sim::BuildingOptions bo;
-      bo.seed = static_cast<uint64_t>(seed);
-      bo.rooms = 6 + (seed * 7) % 25;  // 6..30, spread over the seeds.
-      bo.resolution = resolution;
-      bo.wall_cells = wall_cells;
-      bo.door_width = door_width;
-      bo.corridor_width = corridor_width;
-      // Room widths 4..~8 m: the corridor grows with the rooms on a side.
-      bo.length = std::max(40.0, (bo.rooms + 1) / 2 * 5.5);
-      const sim::Building b = sim::GenerateBuilding(bo);
+      const sim::Building b =
+          MakeBuilding(seed, resolution, wall_cells, door_width, corridor_width);
       for (int pass = 0; pass < 2; ++pass) {
         const Grid2D<uint8_t> map = pass == 0 ? b.occupancy : Partial(b, reach);
         const double c0 = CpuMs();
@@ -318,6 +379,22 @@ int Run(int argc, char** argv) {
       }
     }
     const std::string name = mapping::SegmentationMethodName(method);
+    if (!explore.empty()) {
+      Result<std::vector<Scores>> e =
+          ExploredScores(seeds, resolution, wall_cells, door_width, corridor_width, explore, robots,
+                         explore_subsample, o);
+      if (!e.ok()) {
+        std::fprintf(stderr, "--explore: %s\n", e.status().ToString().c_str());
+        return 1;
+      }
+      for (size_t k = 0; k < explore.size(); ++k) {
+        const std::string what =
+            name + ", explored " + std::to_string(static_cast<int>(explore[k] * 100 + 0.5)) + " %";
+        Print(what.c_str(), (*e)[k]);
+        std::printf("%-30s at %.0f..%.0f simulated s (mean %.0f) of %d robots\n", "",
+                    (*e)[k].min_time, (*e)[k].max_time, (*e)[k].sum_time / seeds, robots);
+      }
+    }
     Print((name + ", true maps").c_str(), full);
     Print((name + ", partial maps").c_str(), partial);
     if (method == SegmentationMethod::kDistance) {

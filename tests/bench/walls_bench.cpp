@@ -16,7 +16,17 @@
 // offset, type correct by length (per type too), extraction time on the final
 // map, the keyframe bytes with and without intensities.
 //
-//   walls_bench [--seed 1] [--glass 0.3] [--robots 5] [--spacing 1.0] [--json]
+// --rgbd (walls5, issue 15 §2 "colour where RGB-D is there"): each keyframe
+// also has a Kinect frame (160 x 120, noise on, the nominal mount) rendered at
+// its true pose and fused into the station's coloured 3D map
+// (mapping::ColorMap3d) at the keyframe's pose; the walls are scored without
+// and with mapping::ApplyWallColour (walls_colour.h) on that map's points.
+//
+// --paint-remission R: every paint reflects R at 905 nm (0.50-0.58: paints
+// whose remission falls in or next to brick's band, another kind of scene).
+//
+//   walls_bench [--seed 1] [--glass 0.3] [--robots 5] [--spacing 1.0] [--json] [--rgbd]
+//               [--paint-remission R]
 //   walls_bench --map ros.yaml --picture out.png  (walls on a real map)
 //   walls_bench --check [--targets]  (CTest smoke: seed 1, regression bounds;
 //                                     --targets: the issue's, not all met yet)
@@ -33,6 +43,7 @@
 
 #include "robot/evaluation/wall_evaluation.h"
 #include "robot/sim/building_generator.h"
+#include "robot/sim/rgbd_camera.h"
 #include "robot/sim/sensors.h"
 #include "robot/sim/world3d_catalogue.h"
 #include "shared/dds/conversions.h"
@@ -40,8 +51,10 @@
 #include "shared/io/file_util.h"
 #include "shared/io/rgb_png.h"
 #include "shared/io/ros_map.h"
+#include "shared/mapping/color_map3d.h"
 #include "shared/mapping/global_map.h"
 #include "shared/mapping/walls.h"
+#include "shared/mapping/walls_colour.h"
 
 namespace cartomatic::bench {
 namespace {
@@ -58,9 +71,11 @@ struct Flags {
   bool json = false;
   bool check = false;
   bool targets = false;
-  std::string picture;  // Where to draw the map, the true faces and the walls (PNG).
-  std::string map;      // A ROS map (YAML) to extract walls from instead (map only).
-  bool misses = false;  // List the missed stretches of the true faces.
+  std::string picture;           // Where to draw the map, the true faces and the walls (PNG).
+  std::string map;               // A ROS map (YAML) to extract walls from instead (map only).
+  bool misses = false;           // List the missed stretches of the true faces.
+  bool rgbd = false;             // Also a Kinect frame per keyframe: the colour cue, off vs on.
+  double paint_remission = 0.0;  // > 0: every paint's LIDAR remission (another kind of scene).
 };
 
 // The missed stretches (>= 0.1 m) of the observed true faces: where, how
@@ -276,8 +291,14 @@ int Run(const Flags& f) {
   const sim::World world(building.occupancy);
   sim::GeneratedWorld3DOptions wo;
   wo.glass_fraction = f.glass;
-  Result<sim::World3D> w3 =
-      sim::World3D::Create(world, sim::DescribeGeneratedBuilding(building, world, f.seed, wo));
+  sim::World3DDescription description = sim::DescribeGeneratedBuilding(building, world, f.seed, wo);
+  if (f.paint_remission > 0.0) {
+    // Another kind of scene: paints whose 905 nm reflectance is brick-like.
+    for (sim::Material& m : description.materials) {
+      if (m.type == "plaster") m.remission = f.paint_remission;
+    }
+  }
+  Result<sim::World3D> w3 = sim::World3D::Create(world, std::move(description));
   if (!w3.ok()) {
     std::fprintf(stderr, "walls_bench: %s\n", w3.status().ToString().c_str());
     return 1;
@@ -347,6 +368,72 @@ int Run(const Flags& f) {
     faces.push_back({face.a, face.b, face.normal, w3->materials()[face.material].type});
   }
   const evaluation::WallScore s = evaluation::ScoreWalls(walls->walls, faces, grid);
+  nlohmann::json colour = nullptr;
+  if (f.rgbd) {
+    // The station's coloured 3D map of the keyframes' Kinect frames, at the
+    // keyframes' (perturbed) poses, then the colour cue on a copy of the walls.
+    sim::KinectOptions ko;
+    ko.width = 160;
+    ko.height = 120;
+    mapping::ColorMap3d map3d;
+    std::mt19937_64 camera_rng(f.seed * 104729 + 7);
+    const Eigen::Isometry3d mount = NominalCameraInRobot();
+    const std::clock_t render_start = std::clock();
+    for (const Keyframe& k : keyframes) {
+      const RgbdFrame frame = sim::RenderRgbd(*w3, truth[k.seq], mount, ko, &camera_rng);
+      if (Status st = map3d.Insert(frame, LiftPose2(k.pose) * mount); !st.ok()) {
+        std::fprintf(stderr, "walls_bench: %s\n", st.ToString().c_str());
+        return 1;
+      }
+    }
+    const double render_cpu = static_cast<double>(std::clock() - render_start) / CLOCKS_PER_SEC;
+    const std::vector<mapping::ColorVoxelPoint> points = map3d.Points();
+    std::vector<mapping::Wall> coloured = walls->walls;
+    const std::clock_t colour_start = std::clock();
+    Result<mapping::WallColourStats> cs = mapping::ApplyWallColour(coloured, points);
+    const double colour_cpu = static_cast<double>(std::clock() - colour_start) / CLOCKS_PER_SEC;
+    if (!cs.ok()) {
+      std::fprintf(stderr, "walls_bench: %s\n", cs.status().ToString().c_str());
+      return 1;
+    }
+    const evaluation::WallScore sc = evaluation::ScoreWalls(coloured, faces, grid);
+    // What the samples look like per true type (the wall's own type when it
+    // is on no face of one type: printed for the record of the rule).
+    nlohmann::json samples = nlohmann::json::array();
+    for (const mapping::Wall& w : walls->walls) {
+      const mapping::WallColourSample cw = mapping::SampleWallColour(w, points);
+      if (cw.points == 0) continue;
+      samples.push_back({{"lidar_type", w.type},
+                         {"length_m", w.length()},
+                         {"remission", w.remission},
+                         {"points", cw.points},
+                         {"coverage", cw.coverage},
+                         {"luma", cw.luma},
+                         {"warmth", cw.warmth},
+                         {"chroma", cw.chroma},
+                         {"colour_type", cw.colour_type}});
+    }
+    nlohmann::json by_type_on = nlohmann::json::object();
+    for (const auto& [type, length] : sc.on_true_length_by_type) {
+      const double ok =
+          sc.correct_length_by_type.count(type) ? sc.correct_length_by_type.at(type) : 0;
+      by_type_on[type] = length > 0 ? ok / length : 0.0;
+    }
+    colour = {{"voxel_points", points.size()},
+              {"render_cpu_s", render_cpu},
+              {"colour_cpu_s", colour_cpu},
+              {"walls_sampled", cs->sampled},
+              {"walls_retyped", cs->retyped},
+              {"type_accuracy_off", s.type_accuracy()},
+              {"type_accuracy_on", sc.type_accuracy()},
+              {"by_type_on", by_type_on},
+              {"samples", samples}};
+    std::fprintf(stderr,
+                 "walls_bench --rgbd: %zu voxel points (render %.2f s CPU); %d walls sampled, %d "
+                 "retyped; type by length %.4f without colour, %.4f with (%.3f s CPU)\n",
+                 points.size(), render_cpu, cs->sampled, cs->retyped, s.type_accuracy(),
+                 sc.type_accuracy(), colour_cpu);
+  }
   if (f.misses) PrintMisses(grid, walls->walls, faces);
   if (!f.picture.empty()) {
     Result<std::string> png = io::EncodeRgbPng(DrawScore(grid, walls->walls, faces));
@@ -378,7 +465,8 @@ int Run(const Flags& f) {
       {"extract_cpu_s", cpu_seconds},
       {"keyframe_bytes_mean", static_cast<double>(bytes) / keyframes.size()},
       {"keyframe_bytes_mean_without_intensities",
-       static_cast<double>(bytes_without) / keyframes.size()}};
+       static_cast<double>(bytes_without) / keyframes.size()},
+      {"colour", colour}};
   if (f.json) {
     std::printf("%s\n", out.dump(2).c_str());
   } else {
@@ -430,6 +518,10 @@ int main(int argc, char** argv) {
   app.add_option("--picture", f.picture, "draw the map, the true faces and the walls (PNG)");
   app.add_option("--map", f.map, "extract walls from this ROS map (YAML) instead, map only");
   app.add_flag("--misses", f.misses, "list the missed stretches of the true faces");
+  app.add_flag("--rgbd", f.rgbd, "Kinect frames too: type accuracy without and with colour");
+  app.add_option("--paint-remission", f.paint_remission,
+                 "every paint's LIDAR remission (0: the catalogue's 0.60-0.80)")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_flag("--check", f.check, "fail below the regression bounds");
   app.add_flag("--targets", f.targets, "with --check: the issue's targets instead");
   CLI11_PARSE(app, argc, argv);

@@ -8,12 +8,13 @@
 //     rooms and the corridor are filled, doors and the graph are drawn;
 //   - unchecking each layer removes its colour (rooms: the fill at a room's inside changes);
 //   - a click inside a room opens the panel with its label, area and number of doors, as
-//     the station's topology.json gives them.
+//     the station's topology.json gives them;
+//   - the missions list offers walls.geojson and topology.json as downloads (the same files).
 // Everything waits for a state (the mission's exit, the station's URL, the files loaded in
 // the page, a frame drawn) with generous caps; no fixed sleeps.
 //
 //   node tests/e2e/topology_layers_station.mjs --bin BUILD/bin --out DIR [--domain 100]
-//        [--abort-after 40]
+//        [--abort-after 30]
 //
 // Exit 0 = pass, 1 = fail, 77 = skipped (no Chromium, no built dashboard, no playwright-core).
 import { spawn } from 'node:child_process';
@@ -35,7 +36,7 @@ const value = (name, fallback) => {
 const bin = path.resolve(value('bin', path.join(root, 'build', 'bin')));
 const out = path.resolve(value('out', path.join(os.tmpdir(), 'topology_layers_station')));
 const domain = value('domain', '100');
-const abortAfter = value('abort-after', '40');
+const abortAfter = value('abort-after', '30');
 const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
 
 function skip(why) {
@@ -190,7 +191,7 @@ try {
   log(`station at ${url}`);
 
   browser = await launching;
-  const context = await browser.newContext({ viewport: { width: 1440, height: 900 } });
+  const context = await browser.newContext({ viewport: { width: 1100, height: 760 } });
   const page = await context.newPage();
   const errors = [];
   page.on('pageerror', (e) => errors.push(String(e)));
@@ -219,7 +220,8 @@ try {
   const types = new Set(walls.features.map((f) => f.properties.type));
   log(`station: ${topology.spaces.length} spaces (${rooms.length} rooms), ${topology.doors.length} doors, ` +
     `${walls.features.length} walls of types ${[...types].join(', ')}`);
-  // 60 s of three robots in this building: measured 2026-12-21 (docs/benchmarks.md).
+  // 30 simulated s of three robots in this building (docs/benchmarks.md "walls5": 3-4 rooms,
+  // 2-4 doors, 20-24 walls of all four types over the runs there).
   expect(rooms.length >= 2, `fewer than 2 rooms in topology.json: ${rooms.length}`);
   expect(topology.doors.length >= 2, `fewer than 2 doors in topology.json: ${topology.doors.length}`);
   expect(topology.edges.length >= 2, `fewer than 2 graph edges: ${topology.edges.length}`);
@@ -276,7 +278,16 @@ try {
   await page.check('#semantic-toolbar input[data-layer="rooms"]');
   await frame(page);
 
-  // 5. A click inside the room opens its panel with the station's figures.
+  // 5. The missions list offers both files as downloads, and they are the API's.
+  for (const [name, body] of [['walls.geojson', walls], ['topology.json', topology]]) {
+    const link = page.locator(`#missions-list a[data-download="${name}"]`).first();
+    await link.waitFor({ state: 'attached', timeout: 20000 });
+    const href = await link.getAttribute('href');
+    const got = await page.evaluate(async (u) => (await fetch(u)).json(), href);
+    expect(JSON.stringify(got) === JSON.stringify(body), `the ${name} download differs from the API's`);
+  }
+
+  // 6. A click inside the room opens its panel with the station's figures.
   const box = await page.locator('#map-canvas').boundingBox();
   await page.mouse.click(box.x + screen[0], box.y + screen[1]);
   await page.waitForSelector('#room-panel:not([hidden])', { timeout: 10000 });

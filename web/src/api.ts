@@ -119,6 +119,7 @@ export type DownloadName =
   | 'map.png'
   | 'map3d.ply'
   | 'topology.json' // Issue 15 §3–4.
+  | 'walls.geojson' // Issue 15 §2 (walls5).
   | 'bundle.zip';
 export const DOWNLOADS: readonly DownloadName[] = [
   'map.pgm',
@@ -126,6 +127,7 @@ export const DOWNLOADS: readonly DownloadName[] = [
   'map.png',
   'map3d.ply',
   'topology.json', // Issue 15 §3–4.
+  'walls.geojson', // Issue 15 §2 (walls5).
   'bundle.zip',
 ];
 

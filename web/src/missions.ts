@@ -12,6 +12,7 @@ const LABEL: Record<DownloadName, string> = {
   'map.png': 'PNG',
   'map3d.ply': '3D PLY',
   'topology.json': 'Rooms', // Issue 15 §3–4.
+  'walls.geojson': 'Walls', // Issue 15 §2 (walls5).
   'bundle.zip': 'Bundle',
 };
 
