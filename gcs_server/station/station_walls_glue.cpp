@@ -8,6 +8,7 @@
 
 #include "gcs_server/station/ground_station.h"
 #include "gcs_server/station/store_rows.h"
+#include "shared/mapping/walls_colour.h"  // Issue 15 §2 (walls5).
 
 namespace cartomatic::gcs {
 
@@ -44,6 +45,19 @@ Result<std::shared_ptr<const MissionWalls>> GroundStation::Walls(int64_t mission
     Result<mapping::WallsResult> walls =
         mapping::ExtractWalls(*map, scans, walls_->options().walls);
     if (!walls.ok()) return walls.status().WithContext("mission " + std::to_string(mission));
+    // Issue 15 §2 (walls5): colour as a type cue where RGB-D is there, on the
+    // final walls only (once per mission: the 3D map's points are built for
+    // its map3d.ply anyway; live computations every 5 s skip it). A mission
+    // without RGB-D keyframes (kNotFound) keeps the LIDAR's types; so does one
+    // whose 3D map fails to build (its map3d.ply download reports that).
+    if (!live) {
+      Result<std::vector<mapping::ColorVoxelPoint>> points = Map3dPoints(mission);
+      if (points.ok() && !points->empty()) {
+        Result<mapping::WallColourStats> colour =
+            mapping::ApplyWallColour(walls->walls, *points, mapping::WallColourOptions{});
+        if (!colour.ok()) return colour.status().WithContext("mission " + std::to_string(mission));
+      }
+    }
     MissionWalls out;
     out.result = std::move(walls).value();
     out.keyframes = keyframes.size();
