@@ -465,3 +465,32 @@ TEST_F(MissionExportsTest, TheTimerComputesTheLiveTopology) {
 
 }  // namespace
 }  // namespace cartomatic::gcs
+
+namespace cartomatic::gcs {
+namespace {
+
+// walls5 (issue 15 §2): a mission without RGB-D keyframes keeps the LIDAR's
+// types on its final walls (the colour cue, station_walls_glue.cpp, has no
+// 3D map to sample: kNotFound is not an error). The room's scans carry no
+// remission, so every wall stays unknown: none is brick.
+double BrickShare(const std::string& geojson, double* total) {
+  const json g = json::parse(geojson);
+  double brick = 0.0;
+  *total = 0.0;
+  for (const json& f : g["features"]) {
+    const double len = f["properties"]["length_m"].get<double>();
+    *total += len;
+    if (f["properties"]["type"] == "brick") brick += len;
+  }
+  return *total > 0 ? brick / *total : 0.0;
+}
+
+TEST_F(MissionExportsTest, FinalWallsWithoutRgbdKeepTheLidarTypes) {
+  const int64_t id = RunMission();
+  double total = 0.0;
+  EXPECT_EQ(BrickShare(Get(id, "walls.geojson").body, &total), 0.0);
+  EXPECT_GT(total, 0.9 * 2 * (kW + kH)) << "the room's perimeter";
+}
+
+}  // namespace
+}  // namespace cartomatic::gcs
