@@ -71,7 +71,7 @@ function(cartomatic_check_includes name layer sources)
 endfunction()
 
 function(cartomatic_library name)
-  cmake_parse_arguments(ARG "" "LAYER" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_PCH" "LAYER" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   if(NOT ARG_LAYER MATCHES "^(core|algorithm|adapter)$")
     message(FATAL_ERROR "cartomatic_library(${name}): LAYER must be core, algorithm or adapter")
   endif()
@@ -81,14 +81,23 @@ function(cartomatic_library name)
   target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   set_target_properties(${name} PROPERTIES CARTOMATIC_LAYER ${ARG_LAYER})
   cartomatic_check_includes(${name} ${ARG_LAYER} "${ARG_SOURCES}")
+  if(NOT ARG_NO_PCH)
+    cartomatic_pch_set_for(${ARG_LAYER} _pch)
+    cartomatic_use_pch(${name} ${_pch})
+  endif()
+  cartomatic_schedule_test_costs()
 endfunction()
 
 function(cartomatic_executable name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_PCH" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${CARTOMATIC_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
   cartomatic_check_includes(${name} executable "${ARG_SOURCES}")
+  if(NOT ARG_NO_PCH)
+    cartomatic_use_pch(${name} app)
+  endif()
+  cartomatic_schedule_test_costs()
 endfunction()
 
 # Unit-test sources are compiled at -O1, not the build type's -O3: their cost is
@@ -99,15 +108,27 @@ endfunction()
 set(CARTOMATIC_TEST_OPTIMIZATION "-O1" CACHE STRING
     "Optimisation flag for unit-test sources (empty: the build type's)")
 
+# Precompiled headers, one per flag set (cmake/precompiled_headers.cmake): the
+# three functions above and add_unit_test below reuse them.
+include(${CMAKE_SOURCE_DIR}/cmake/precompiled_headers.cmake)
+# The long tests' COST, so that ctest -j2 on a clean clone starts them first
+# (cmake/test_costs.cmake): every directory that uses the functions gets it.
+include(${CMAKE_SOURCE_DIR}/cmake/test_costs.cmake)
+
 # add_unit_test(NAME foo_test SOURCES foo_test.cpp DEPS lib...)
 function(add_unit_test)
   if(NOT BUILD_TESTING)
     return()
   endif()
-  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_PCH" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_compile_options(${ARG_NAME} PRIVATE ${CARTOMATIC_WARNINGS} ${CARTOMATIC_TEST_OPTIMIZATION})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} cartomatic_testing GTest::gmock_main)
+  if(NOT ARG_NO_PCH)
+    cartomatic_pch_set_for(unit _pch)
+    cartomatic_use_pch(${ARG_NAME} ${_pch})
+  endif()
+  cartomatic_schedule_test_costs()
   # Tests that read ../shared/data get it through one setting.
   add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
   set_tests_properties(${ARG_NAME} PROPERTIES
@@ -140,3 +161,5 @@ add_subdirectory(shared)
 add_subdirectory(robot)
 add_subdirectory(gcs_server)
 add_subdirectory(tests)
+# Precompiled headers for the tests/ targets made without the functions above.
+cartomatic_pch_tests_tree()
