@@ -1,25 +1,31 @@
-# Precompiled headers (docs/benchmarks.md "Build time", branch buildtime).
+# Precompiled headers (docs/benchmarks.md "Build time", helper buildtime).
 #
-# A cold build spends most of its CPU parsing the same third-party headers in
-# every source: gtest + gmock + nlohmann-json cost ~8 s of CPU per unit-test
-# source at -O1, Boost.Beast ~7 s, CLI11 ~9 s, Eigen ~2.5 s, the standard
-# library ~1 s. Each flag set below parses them once into a PCH, owned by a
-# tiny object library (cartomatic_pch_<set>); the project's targets reuse it
-# (target_precompile_headers(REUSE_FROM), CMake >= 3.16), so there is one PCH
-# per set, not one per target.
+# A cold build spends much of its CPU parsing the same third-party headers in
+# every source: gtest + gmock + nlohmann-json + Eigen cost ~8-10 s of CPU per
+# unit-test source at -O1, Boost.Beast ~6 s, Eigen alone ~2.5 s, the standard
+# library ~1 s. Each flag set below parses them once into a GCC PCH (a .gch),
+# owned by a tiny object library (cartomatic_pch_<set>); the project's targets
+# reuse it (target_precompile_headers(REUSE_FROM)), so there is one PCH per
+# set, not one per target. Loading a PCH is not free (an empty source pays
+# 0.5 s with the core set, 1.4 s adapter, 2.3 s unit, 3 s http: the .gch is
+# 136-372 MB), which is why the sets are per layer, not one for all.
 #
-# The sets follow the flags (a PCH is only valid for the flags it was built
-# with: GCC checks them, and CMake adds -Winvalid-pch, an error under -Werror)
-# and the layers (a PCH holds only headers its layer may include, so a source
-# that forgets an #include still fails the layer-free, PCH-free build in the
-# same way it did before; tests/layering/check_layer.cmake reads the sources'
-# own #include lines and is not affected):
-#   core    : -O3, std (no iostream/fstream/filesystem) + Eigen     core, algorithm libraries
-#   adapter : -O3, core + the I/O std headers + nlohmann-json       adapter libraries
-#   http    : -O3, adapter + Boost.Beast/Asio (BOOST_ALL_NO_LIB)    gcs_server/http libraries
-#   app     : -O3, adapter + CLI11                                  executables
-#   unit    : the unit-test flags (-O1), adapter + gtest + gmock    add_unit_test
-#   unit_http : unit + Boost.Beast/Asio                             gcs_server/http tests
+# The sets follow the flags (a PCH is valid only for the flags it was built
+# with: GCC checks them, and CMake adds -Winvalid-pch, an error under -Werror,
+# so a mismatch fails the build instead of silently parsing twice) and the
+# layers: a set holds only headers its layer may include
+# (tests/layering/check_layer.cmake, which reads each source's own #include
+# lines, is unchanged), so a core source cannot lean on a precompiled JSON or
+# Beast header it could not include itself.
+#   core      : -O3, std (no iostream/fstream/filesystem) + Eigen   core and algorithm libraries
+#   adapter   : -O3, core + those three + nlohmann-json             adapter libraries, executables
+#   http      : -O3, adapter + Boost.Asio/Beast (BOOST_ALL_NO_LIB)  gcs_server/http libraries
+#   unit      : the unit-test flags (-O1), adapter + gtest + gmock  add_unit_test, mission_test
+#   unit_http : unit + Boost.Asio/Beast                             gcs_server/http tests
+# CLI11 (2.1, header-only) is not precompiled: with it in the PCH an empty
+# source costs 10.7 s at -O3 instead of 1.4 s (the header-only build compiles
+# its code again in every source), so it would cost the executables' sources
+# that do not use it more than it saves the few that do.
 #
 # ccache: a PCH build hits the cache only with sloppiness
 # pch_defines,time_macros (ccache manual, "Precompiled headers") and, as the .gch
@@ -91,10 +97,6 @@ if(CARTOMATIC_PCH)
                      DEPS Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers
                      HEADERS ${CARTOMATIC_PCH_STD} ${CARTOMATIC_PCH_EIGEN} ${CARTOMATIC_PCH_IO}
                              ${CARTOMATIC_PCH_BEAST})
-  cartomatic_pch_set(NAME app OPTIONS ${_lib_opts}
-                     DEPS Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11
-                     HEADERS ${CARTOMATIC_PCH_STD} ${CARTOMATIC_PCH_EIGEN} ${CARTOMATIC_PCH_IO}
-                             <CLI/CLI.hpp>)
   if(BUILD_TESTING)
     cartomatic_pch_set(NAME unit OPTIONS ${_unit_opts}
                        DEPS Eigen3::Eigen nlohmann_json::nlohmann_json GTest::gmock
@@ -147,7 +149,7 @@ function(cartomatic_pch_set_for kind out)
       set(_set adapter)
     endif()
   elseif(kind STREQUAL "executable")
-    set(_set app)
+    set(_set adapter)
   elseif(kind STREQUAL "unit")
     if(_http)
       set(_set unit_http)
@@ -163,7 +165,7 @@ endfunction()
 # cartomatic_pch_tests_tree(): after add_subdirectory(tests), the targets there
 # that are made with add_executable (not the functions above) and share a set's
 # flags: mission_test (unit-test flags, gtest) and the fuzz corpus replays
-# (tests/fuzz, -O3 and the warnings, the 'app' set). Called from the top level.
+# (tests/fuzz, -O3 and the warnings, the 'adapter' set). Called from the top level.
 function(cartomatic_pch_tests_tree)
   if(NOT CARTOMATIC_PCH)
     return()
@@ -175,7 +177,7 @@ function(cartomatic_pch_tests_tree)
     get_property(_fuzz DIRECTORY ${CMAKE_SOURCE_DIR}/tests/fuzz PROPERTY BUILDSYSTEM_TARGETS)
     list(FILTER _fuzz INCLUDE REGEX "_fuzz_replay$")
     foreach(_target IN LISTS _fuzz)
-      cartomatic_use_pch(${_target} app)
+      cartomatic_use_pch(${_target} adapter)
     endforeach()
   endif()
 endfunction()
