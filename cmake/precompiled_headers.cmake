@@ -34,15 +34,15 @@
 # CCACHE_SLOPPINESS for the build's compiles only. GCC needs no -fpch-preprocess
 # here: CMake includes the PCH with -include, which ccache follows.
 #
-# -DCARTOMATIC_PCH=OFF builds without (the default with a compiler other than
-# GCC, e.g. the clang fuzz build); add_unit_test(... NO_PCH) and
+# -DCARTOMATIC_PCH=ON builds with them (off by default, below; never with the
+# clang fuzz build); add_unit_test(... NO_PCH) and
 # cartomatic_library/cartomatic_executable(... NO_PCH) opt one target out.
 
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT CARTOMATIC_FUZZ)
-  set(_pch_default ON)
-else()
-  set(_pch_default OFF)
-endif()
+# OFF by default until a whole cold build with it has passed the test suite:
+# measured so far on the core library and its tests (-32 % CPU) and on a sample
+# of 14 sources (-28 %), never on the whole tree (docs/benchmarks.md "Build
+# time"). -DCARTOMATIC_PCH=ON turns it on (GCC only; not with the fuzz build).
+set(_pch_default OFF)
 option(CARTOMATIC_PCH "Precompiled headers shared per flag set (cmake/precompiled_headers.cmake)"
        ${_pch_default})
 
