@@ -15,7 +15,11 @@
 set -euo pipefail
 
 days=365
-domains="0-232"
+# Cyclone's access-control plugin cannot parse a governance document whose
+# domain range goes above 230 ("Can not parse governance file", code 137; seen
+# 2026-12-21 with 0-232), although a participant without security accepts up to
+# 232: secured missions use domains 0..230.
+domains="0-230"
 while [ $# -gt 0 ]; do
   case "$1" in
     --days) days="$2"; shift 2 ;;
