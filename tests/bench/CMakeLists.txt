@@ -126,8 +126,15 @@ cartomatic_bench_test(NAME gcs_store_bench_smoke COMMAND gcs_store_bench --keyfr
 cartomatic_executable(gcs_soak_bench SOURCES gcs_soak_bench.cpp
   DEPS cartomatic_gcs_station_backend cartomatic_gcs_storage CLI11::CLI11
        nlohmann_json::nlohmann_json)
+# The smoke's missions last 2 simulated minutes, a fifth of the default's: a
+# mission writes about 2.2-2.4 MB (its keyframes, tiles and products) whatever
+# its length, so the growth per simulated hour scales with the missions per
+# hour: 65-70 MB/h here on 2026-12-21, on main and on the session's start
+# commit alike, against the 64 MB/h meant for 10-minute missions. The bound is
+# 100 MB/h for this mission length; the per-mission check (the last mission
+# within 1.5x the first) is what catches a database that grows.
 cartomatic_bench_test(NAME gcs_soak_bench_smoke
-  COMMAND gcs_soak_bench --hours 0.2 --mission-minutes 2 TIMEOUT 120)
+  COMMAND gcs_soak_bench --hours 0.2 --mission-minutes 2 --db-mb-per-hour 100 TIMEOUT 120)
 
 # Live fan-out latency of /api/v1/live over the fake backend (gcs_server/http/testing):
 # `gcs_live_bench --clients 1,10,50 --messages 200 [--json]`. Smoke: every client
