@@ -119,8 +119,10 @@ Result<GraphSlamOptions> ParseGraphSlamOptions(const nlohmann::json& j,
 nlohmann::json GraphSlamOptionsToJson(const GraphSlamOptions& options) {
   GraphSlamOptions copy = options;
   nlohmann::json j = nlohmann::json::object();
-  for (const auto& [name, field] : Fields(copy)) {
-    std::visit([&j, &name](auto* p) { j[name] = *p; }, field);
+  for (const auto& entry : Fields(copy)) {
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one.
+    const auto& name = entry.first;
+    std::visit([&j, &name](auto* p) { j[name] = *p; }, entry.second);
   }
   return j;
 }
