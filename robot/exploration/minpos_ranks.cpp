@@ -56,6 +56,7 @@ struct WideLabel {
   static int Robot(T v) { return static_cast<int>(v & 31); }
   static int64_t Key(T v) { return v >> 5; }
 };
+static_assert(WideLabel::kMaxRobots == kMaxRobots, "a wide label holds any robot the kernel takes");
 
 // One pruned wave keeping the labels of a cell's K nearest robots (plus those
 // within delta of them), in S >= K + 1 slots per cell. bound_cells: no path
