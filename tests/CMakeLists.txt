@@ -61,7 +61,7 @@ if(BUILD_TESTING)
     ENVIRONMENT "CARTOMATIC_DDS_DOMAIN=40;CARTOMATIC_DATA=${CARTOMATIC_DATA}")
 endif()
 # Multi-process: whole missions through the built `cartomatic mission` (the
-# simulator and 3 minirex-node processes, lockstep; tests/mission_test.cpp). One
+# simulator and 3 minirex-node processes, lockstep; tests/mission_*test.cpp). One
 # CTest case per scenario, each on its own DDS domain (60..64). They share one
 # RESOURCE_LOCK: each mission runs five busy processes, so two at once on a
 # 2-core machine would only make both slower.
@@ -74,7 +74,10 @@ if(BUILD_TESTING)
     nlohmann_json::nlohmann_json)
 endif()
 if(BUILD_TESTING)
-  add_executable(mission_test mission_test.cpp)
+  # One executable for every mission case (mission_fixture.h): the runner and
+  # faults, the station's cases, the RGB-D products'.
+  add_executable(mission_test mission_test.cpp mission_station_test.cpp mission_products_test.cpp
+    mission_fixture.cpp)
   target_compile_options(mission_test PRIVATE ${CARTOMATIC_WARNINGS} ${CARTOMATIC_TEST_OPTIMIZATION})
   target_link_libraries(mission_test PRIVATE cartomatic_io cartomatic_process
     nlohmann_json::nlohmann_json GTest::gmock_main)
