@@ -374,7 +374,7 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
                   "netns exec carto_r{robot}'");
   cmd->add_option("--bin-dir", flags->bin_dir,
                   "Folder of cartomatic-sim and minirex-node (default: this program's)");
-  // Test hooks (tests/mission_test.cpp).
+  // Test hooks (tests/mission_*test.cpp).
   cmd->add_option("--abort-after", flags->run.abort_after_s,
                   "Test: abort this many simulated seconds after the start")
       ->check(CLI::Range(0.0, 86400.0));

@@ -4,7 +4,7 @@
 // (bin/objects_model.yml), and the ground station fusing their ObjectDetection
 // samples, in a generated building with >= 30 objects of >= 6 classes. Scored
 // from the mission's outputs against the scenario's world (ground truth,
-// evaluation only), as tests/mission_test.cpp's 3-robot case is:
+// evaluation only), as tests/mission_products_test.cpp's 3-robot case is:
 //  - the bundle's objects.json: its *confirmed* objects (docs/objects.md
 //    "Confirmation") matched to the world's objects within the object's
 //    footprint radius + 0.15 m: precision, objects counted twice, class

@@ -1,6 +1,6 @@
 // Scores a mission's objects.json against the simulated world's objects
 // (ground truth, evaluation only; issue 16 targets, docs/objects.md). One
-// scoring for the 3-robot mission test (tests/mission_test.cpp) and the
+// scoring for the 3-robot mission test (tests/mission_products_test.cpp) and the
 // 5-robot benchmark (tests/bench/objects_mission_bench.cpp):
 //  - the *confirmed* objects are matched to the nearest true object within its
 //    footprint radius + 0.15 m: real, counted twice (a second entry on an
