@@ -13,17 +13,13 @@
 // --check (the CTest smoke run): every size loads with exactly N points and covers at least
 // MIN_SHARE of the canvas; a wrong picture fails, a slow one only prints.
 // Exit 0 = pass, 1 = fail, 77 = skipped (no Chromium, no built dashboard, no playwright-core).
-import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 
+import { WEBGL_FLAGS, dist, launchChromium, loadChromium } from '../e2e/e2e_util.mjs';
 import { mapPointsShare as mapShare } from '../e2e/view3d_pixels.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const root = path.resolve(here, '..', '..');
-const dist = path.join(root, 'web', 'dist');
 const argv = process.argv.slice(2);
 const flag = (name) => argv.includes(`--${name}`);
 const value = (name, fallback) => {
@@ -35,7 +31,6 @@ const frames = Number(value('frames', '5'));
 const check = flag('check');
 const out = path.resolve(value('out', path.join(os.tmpdir(), 'view3d_bench')));
 const MIN_SHARE = 0.05; // of the canvas' pixels that the map's points change
-const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
 for (const n of sizes) {
   if (!Number.isInteger(n) || n <= 0) {
     console.error(`--points: "${value('points')}" is not a list of positive integers`);
@@ -43,18 +38,7 @@ for (const n of sizes) {
   }
 }
 
-function skip(why) {
-  console.log(`SKIP: ${why}`);
-  process.exit(77);
-}
-if (!fs.existsSync(chromiumPath)) skip(`no Chromium at ${chromiumPath} (apt-get install chromium)`);
-if (!fs.existsSync(path.join(dist, 'index.html'))) skip('web/dist is not built (deploy/lib.sh carto_build_web)');
-let chromium;
-try {
-  ({ chromium } = createRequire(path.join(root, 'web', 'package.json'))('playwright-core'));
-} catch {
-  skip('playwright-core is not installed in web/node_modules (npm ci in web/)');
-}
+const chromium = loadChromium();
 
 // --- a synthetic building: a 24 m x 16 m floor with 4 rooms, walls 2.5 m high ---
 function mulberry32(seed) {
@@ -126,12 +110,8 @@ const api = {
 };
 const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.css': 'text/css', '.map': 'application/json' };
 
-const browser = await chromium.launch({
-  executablePath: chromiumPath,
-  // WebGL without a GPU: ANGLE on SwiftShader (docs/operations.md, "The 3D view in tests").
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--use-angle=swiftshader',
-    '--enable-unsafe-swiftshader', '--no-first-run', '--disable-background-networking'],
-});
+// WebGL without a GPU: ANGLE on SwiftShader (docs/operations.md, "The 3D view in tests").
+const browser = await launchChromium(chromium, { extraArgs: WEBGL_FLAGS });
 fs.mkdirSync(out, { recursive: true });
 let failed = false;
 const rows = [];

@@ -18,17 +18,13 @@
 //
 // Exit 0 = pass, 1 = fail, 77 = skipped (no chromium or no built dashboard).
 import { spawn } from 'node:child_process';
-import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
+import { WEBGL_FLAGS, launchChromium, loadChromium, parseArgs, root, sleep, until } from './e2e_util.mjs';
 import { mapPointsShare as pointsShare } from './view3d_pixels.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const root = path.resolve(here, '..', '..');
-const args = Object.fromEntries(
-  process.argv.slice(2).reduce((pairs, a, i, all) => (a.startsWith('--') ? [...pairs, [a.slice(2), all[i + 1]]] : pairs), []));
+const args = parseArgs();
 const bin = args.bin ?? path.join(root, 'build', 'bin');
 // Each run keeps its own log and artifacts: --out DIR is the case's folder, the
 // run writes DIR/<run-stamp>/ (UTC time and pid) and DIR/latest points at it, so
@@ -52,21 +48,8 @@ if (view3d && !rgbd) {
 const MIN_POINTS_3D = 2000;
 const MIN_SHARE_3D = 0.02;
 const holdUntilM2 = Number(args['hold-until-m2'] ?? 0);
-const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
 
-function skip(why) {
-  console.log(`SKIP: ${why}`);
-  process.exit(77);
-}
-if (!fs.existsSync(chromiumPath)) skip(`no Chromium at ${chromiumPath} (apt-get install chromium)`);
-if (!fs.existsSync(path.join(root, 'web', 'dist', 'index.html'))) skip('web/dist is not built (deploy/lib.sh carto_build_web)');
-const require = createRequire(path.join(root, 'web', 'package.json'));
-let chromium;
-try {
-  ({ chromium } = require('playwright-core'));
-} catch {
-  skip('playwright-core is not installed in web/node_modules (npm ci in web/)');
-}
+const chromium = loadChromium();
 
 fs.mkdirSync(out, { recursive: true });
 try {
@@ -89,21 +72,6 @@ const logError = (m) => {
   testLog.write(`${m}\n`);
 };
 log(`run ${runStamp}: artifacts in ${out}`);
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-async function until(what, fn, timeoutMs) {
-  const deadline = Date.now() + timeoutMs;
-  let last;
-  while (Date.now() < deadline) {
-    try {
-      last = await fn();
-      if (last) return last;
-    } catch (e) {
-      last = e;
-    }
-    await sleep(250);
-  }
-  throw new Error(`timed out after ${timeoutMs / 1000} s waiting for ${what} (last: ${last})`);
-}
 
 // --- the mission, with the ground station, waiting for the operator ---
 const missionOut = path.join(out, 'mission');
@@ -134,12 +102,8 @@ try {
   const token = missionLog.match(/Operator token: ([0-9a-f]+)/)[1];
   log(`dashboard at ${url}`);
 
-  browser = await chromium.launch({
-    executablePath: chromiumPath,
-    // WebGL (the 3D view) without a GPU: ANGLE on SwiftShader (docs/operations.md).
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-      '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-  });
+  // WebGL (the 3D view) without a GPU: ANGLE on SwiftShader (docs/operations.md).
+  browser = await launchChromium(chromium, { extraArgs: WEBGL_FLAGS });
   const context = await browser.newContext({ viewport: { width: 1440, height: 900 }, acceptDownloads: true });
   const page = await context.newPage();
   browserPage = page;

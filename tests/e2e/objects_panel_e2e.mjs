@@ -12,37 +12,18 @@
 //
 // Exit 0 = pass, 1 = fail, 77 = skipped (no chromium or no built dashboard).
 import http from 'node:http';
-import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import zlib from 'node:zlib';
-import { fileURLToPath } from 'node:url';
+import { dist, launchChromium, loadChromium, makeLog, parseArgs } from './e2e_util.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const root = path.resolve(here, '..', '..');
-const args = Object.fromEntries(
-  process.argv.slice(2).reduce((pairs, a, i, all) => (a.startsWith('--') ? [...pairs, [a.slice(2), all[i + 1]]] : pairs), []));
+const args = parseArgs();
 const out = path.resolve(args.out ?? path.join(os.tmpdir(), 'objects_panel_e2e'));
-const dist = path.join(root, 'web', 'dist');
-const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
-
-function skip(why) {
-  console.log(`SKIP: ${why}`);
-  process.exit(77);
-}
-if (!fs.existsSync(chromiumPath)) skip(`no Chromium at ${chromiumPath} (apt-get install chromium)`);
-if (!fs.existsSync(path.join(dist, 'index.html'))) skip('web/dist is not built (deploy/lib.sh carto_build_web)');
-const require = createRequire(path.join(root, 'web', 'package.json'));
-let chromium;
-try {
-  ({ chromium } = require('playwright-core'));
-} catch {
-  skip('playwright-core is not installed in web/node_modules (npm ci in web/)');
-}
+const chromium = loadChromium();
 fs.rmSync(out, { recursive: true, force: true });
 fs.mkdirSync(out, { recursive: true });
-const log = (...m) => console.log(`[${new Date().toISOString().slice(11, 19)}]`, ...m);
+const log = makeLog();
 
 // ---- the fixed mission and its objects ----
 const mission = {
@@ -155,7 +136,7 @@ const check = (ok, what) => {
 
 await new Promise((r) => server.listen(0, '127.0.0.1', r));
 const base = `http://127.0.0.1:${server.address().port}`;
-const browser = await chromium.launch({ executablePath: chromiumPath, args: ['--no-sandbox'] });
+const browser = await launchChromium(chromium);
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   page.on('pageerror', (e) => failures.push(`page error: ${e.message}`));

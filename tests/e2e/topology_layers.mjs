@@ -11,36 +11,14 @@
 // corridor, doors, graph), each toggle removes its colour, and a click in a room opens the
 // panel with its label, area and doors. Screenshots in --out.
 // Exit 0 = pass, 1 = fail, 77 = skipped (no Chromium, no built dashboard, no playwright-core).
-import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
+import { dist, launchChromium, loadChromium, parseArgs } from './e2e_util.mjs';
 import { COLORS, countColors, frame } from './semantic_pixels.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const root = path.resolve(here, '..', '..');
-const dist = path.join(root, 'web', 'dist');
-const argv = process.argv.slice(2);
-const value = (name, fallback) => {
-  const i = argv.indexOf(`--${name}`);
-  return i >= 0 && i + 1 < argv.length ? argv[i + 1] : fallback;
-};
-const out = path.resolve(value('out', path.join(os.tmpdir(), 'topology_layers')));
-const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
-
-function skip(why) {
-  console.log(`SKIP: ${why}`);
-  process.exit(77);
-}
-if (!fs.existsSync(chromiumPath)) skip(`no Chromium at ${chromiumPath} (apt-get install chromium)`);
-if (!fs.existsSync(path.join(dist, 'index.html'))) skip('web/dist is not built (deploy/lib.sh carto_build_web)');
-let chromium;
-try {
-  ({ chromium } = createRequire(path.join(root, 'web', 'package.json'))('playwright-core'));
-} catch {
-  skip('playwright-core is not installed in web/node_modules (npm ci in web/)');
-}
+const out = path.resolve(parseArgs().out ?? path.join(os.tmpdir(), 'topology_layers'));
+const chromium = loadChromium();
 
 // Around the origin: the view starts centred on (0, 0) at 20 px/m when there are no tiles.
 const rect = (x0, y0, x1, y1) => [[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
@@ -87,10 +65,7 @@ const api = {
 };
 const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.css': 'text/css', '.map': 'application/json' };
 
-const browser = await chromium.launch({
-  executablePath: chromiumPath,
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking'],
-});
+const browser = await launchChromium(chromium);
 fs.mkdirSync(out, { recursive: true });
 let failed = false;
 let passed = 0;

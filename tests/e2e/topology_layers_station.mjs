@@ -18,39 +18,19 @@
 //
 // Exit 0 = pass, 1 = fail, 77 = skipped (no Chromium, no built dashboard, no playwright-core).
 import { spawn } from 'node:child_process';
-import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
+import { dist, launchChromium, loadChromium, makeLog, parseArgs, root, sleep, until } from './e2e_util.mjs';
 import { COLORS, countColors, frame } from './semantic_pixels.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const root = path.resolve(here, '..', '..');
-const dist = path.join(root, 'web', 'dist');
-const argv = process.argv.slice(2);
-const value = (name, fallback) => {
-  const i = argv.indexOf(`--${name}`);
-  return i >= 0 && i + 1 < argv.length ? argv[i + 1] : fallback;
-};
-const bin = path.resolve(value('bin', path.join(root, 'build', 'bin')));
-const out = path.resolve(value('out', path.join(os.tmpdir(), 'topology_layers_station')));
-const domain = value('domain', '100');
-const abortAfter = value('abort-after', '30');
-const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
+const args = parseArgs();
+const bin = path.resolve(args.bin ?? path.join(root, 'build', 'bin'));
+const out = path.resolve(args.out ?? path.join(os.tmpdir(), 'topology_layers_station'));
+const domain = args.domain ?? '100';
+const abortAfter = args['abort-after'] ?? '30';
 
-function skip(why) {
-  console.log(`SKIP: ${why}`);
-  process.exit(77);
-}
-if (!fs.existsSync(chromiumPath)) skip(`no Chromium at ${chromiumPath} (apt-get install chromium)`);
-if (!fs.existsSync(path.join(dist, 'index.html'))) skip('web/dist is not built (deploy/lib.sh carto_build_web)');
-let chromium;
-try {
-  ({ chromium } = createRequire(path.join(root, 'web', 'package.json'))('playwright-core'));
-} catch {
-  skip('playwright-core is not installed in web/node_modules (npm ci in web/)');
-}
+const chromium = loadChromium();
 for (const exe of ['cartomatic', 'gcs-server']) {
   if (!fs.existsSync(path.join(bin, exe))) {
     console.error(`FAIL: ${path.join(bin, exe)} does not exist (--bin BUILD/bin)`);
@@ -58,23 +38,7 @@ for (const exe of ['cartomatic', 'gcs-server']) {
   }
 }
 
-const t0 = Date.now();
-const log = (...m) => console.log(`[+${((Date.now() - t0) / 1000).toFixed(1)}s]`, ...m);
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-async function until(what, fn, timeoutMs) {
-  const deadline = Date.now() + timeoutMs;
-  let last;
-  while (Date.now() < deadline) {
-    try {
-      last = await fn();
-      if (last) return last;
-    } catch (e) {
-      last = e;
-    }
-    await sleep(200);
-  }
-  throw new Error(`timed out after ${timeoutMs / 1000} s waiting for ${what} (last: ${last})`);
-}
+const log = makeLog();
 
 // Spawns a process with its output in a log file; resolves its exit.
 function run(name, exe, args) {
@@ -160,10 +124,7 @@ try {
     '--domain', domain, '--lockstep-timeout', '30',
   ]);
   // Chromium starts while the mission runs.
-  const launching = chromium.launch({
-    executablePath: chromiumPath,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking'],
-  });
+  const launching = launchChromium(chromium);
   launching.then((b) => { browser = b; }, () => {});
   const ended = await Promise.race([mission.exit, sleep(300000).then(() => null)]);
   if (!ended) {
