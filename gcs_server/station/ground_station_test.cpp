@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "gcs_server/station/store_rows.h"
+#include "gcs_server/station/testing/robot_state.h"
 #include "gcs_server/station/testing/room_scan.h"
 #include "gcs_server/storage/mission_store.h"
 
@@ -63,14 +64,7 @@ StartMissionRequest Request(std::optional<int> robots, double time_limit_s) {
   return r;
 }
 
-RobotStatus State(int id, const std::string& mode, double t, double x = 1.0) {
-  RobotStatus s;
-  s.robot = id;
-  s.mode = RobotModeFromName(mode).value();
-  s.stamp = T(t);
-  s.pose = Pose2(x, 1.0, 0.0);
-  return s;
-}
+using testing::RobotState;
 
 class GroundStationTest : public ::testing::Test {
  protected:
@@ -94,8 +88,8 @@ class GroundStationTest : public ::testing::Test {
 };
 
 TEST_F(GroundStationTest, StartBuildsTheGlobalMapAndEndsWhenAllAreDone) {
-  station_.OnRobotState(State(0, "idle", 1.0));
-  station_.OnRobotState(State(1, "idle", 1.0));
+  station_.OnRobotState(RobotState(0, "idle", 1.0));
+  station_.OnRobotState(RobotState(1, "idle", 1.0));
   ASSERT_TRUE(station_.StartMission(Request(1, 1800), "session 1").ok());
   ASSERT_EQ(commands_.size(), 1u);  // Only robot 0: one addressed start.
   EXPECT_EQ(commands_[0].robot, 0);
@@ -105,7 +99,7 @@ TEST_F(GroundStationTest, StartBuildsTheGlobalMapAndEndsWhenAllAreDone) {
             StatusCode::kFailedPrecondition);
   const int64_t id = *station_.live_mission();
 
-  station_.OnRobotState(State(0, "exploring", 2.0));
+  station_.OnRobotState(RobotState(0, "exploring", 2.0));
   station_.OnKeyframe(0, BoxKeyframe(0, 2.0, Pose2(2, 1.5, 0)));
   station_.OnKeyframe(0, BoxKeyframe(1, 3.0, Pose2(4, 2.5, 1)));
   station_.Tick();
@@ -141,7 +135,7 @@ TEST_F(GroundStationTest, StartBuildsTheGlobalMapAndEndsWhenAllAreDone) {
   ASSERT_TRUE(live_map.ok());
 
   // Robot 1 is not in the mission: robot 0 done ends it.
-  station_.OnRobotState(State(0, "done", 50.0));
+  station_.OnRobotState(RobotState(0, "done", 50.0));
   station_.Tick();
   EXPECT_FALSE(station_.live_mission());
   Result<MissionInfo> mission = station_.Mission(id);
@@ -184,15 +178,15 @@ TEST_F(GroundStationTest, AsksForMissingKeyframesAndTakesThemOnceEvenAfterTheEnd
     requests.push_back(r);
     return Status::Ok();
   });
-  station_.OnRobotState(State(0, "idle", 1.0));
-  station_.OnRobotState(State(1, "idle", 1.0));
+  station_.OnRobotState(RobotState(0, "idle", 1.0));
+  station_.OnRobotState(RobotState(1, "idle", 1.0));
   station_.OnKeyframe(0, BoxKeyframe(0, 1.0, Pose2(2, 1.5, 0)));  // Before the start: kept.
   ASSERT_TRUE(station_.StartMission(Request(std::nullopt, 1800), "session 1").ok());
   const int64_t id = *station_.live_mission();
-  RobotStatus s0 = State(0, "exploring", 2.0);
+  RobotStatus s0 = RobotState(0, "exploring", 2.0);
   s0.keyframes_recorded = 4;  // Seqs 1..3 were lost on the way.
   station_.OnRobotState(s0);
-  RobotStatus s1 = State(1, "exploring", 2.0);
+  RobotStatus s1 = RobotState(1, "exploring", 2.0);
   s1.keyframes_recorded = 0;
   station_.OnRobotState(s1);
   station_.Tick();
@@ -217,8 +211,8 @@ TEST_F(GroundStationTest, AsksForMissingKeyframesAndTakesThemOnceEvenAfterTheEnd
   EXPECT_FALSE(mission->final_map);  // Running.
 
   // The mission ends with two keyframes still missing; they come afterwards.
-  station_.OnRobotState(State(0, "done", 50.0));
-  station_.OnRobotState(State(1, "done", 50.0));
+  station_.OnRobotState(RobotState(0, "done", 50.0));
+  station_.OnRobotState(RobotState(1, "done", 50.0));
   station_.Tick();
   ASSERT_FALSE(station_.live_mission());
   EXPECT_FALSE(station_.Mission(id)->final_map);  // Ended, but keyframes are missing.
@@ -256,8 +250,8 @@ TEST_F(GroundStationTest, AsksForMissingKeyframesAndTakesThemOnceEvenAfterTheEnd
 TEST_F(GroundStationTest, AbortStopAndAlertsAreEventsWithWho) {
   EXPECT_EQ(station_.StartMission(Request(std::nullopt, 1800), "s").status().code(),
             StatusCode::kUnavailable);
-  station_.OnRobotState(State(0, "idle", 1.0));
-  station_.OnRobotState(State(1, "idle", 1.0));
+  station_.OnRobotState(RobotState(0, "idle", 1.0));
+  station_.OnRobotState(RobotState(1, "idle", 1.0));
   ASSERT_TRUE(station_.StartMission(Request(std::nullopt, 600), "session 7").ok());
   ASSERT_EQ(commands_.size(), 1u);
   EXPECT_EQ(commands_[0].robot, kAllRobots);  // Everyone: one broadcast start.
@@ -303,12 +297,12 @@ TEST_F(GroundStationTest, AbortStopAndAlertsAreEventsWithWho) {
 }
 
 TEST_F(GroundStationTest, TimeLimitEndsTheMissionAndAbortsTheRobots) {
-  station_.OnRobotState(State(0, "idle", 10.0));
+  station_.OnRobotState(RobotState(0, "idle", 10.0));
   ASSERT_TRUE(station_.StartMission(Request(std::nullopt, 60), "s").ok());
-  station_.OnRobotState(State(0, "exploring", 69.0));
+  station_.OnRobotState(RobotState(0, "exploring", 69.0));
   station_.Tick();
   EXPECT_TRUE(station_.live_mission());
-  station_.OnRobotState(State(0, "returning", 70.5));
+  station_.OnRobotState(RobotState(0, "returning", 70.5));
   station_.Tick();
   EXPECT_FALSE(station_.live_mission());
   EXPECT_EQ(commands_.back().kind, MissionCommandKind::kAbort);
@@ -322,7 +316,7 @@ TEST_F(GroundStationTest, TimeLimitEndsTheMissionAndAbortsTheRobots) {
 // Every wall time the station hands out comes from the one injected clock:
 // fleet state, liveliness, event times, the mission's creation.
 TEST_F(GroundStationTest, WallTimesComeFromTheInjectedClock) {
-  station_.OnRobotState(State(0, "idle", 1.0));
+  station_.OnRobotState(RobotState(0, "idle", 1.0));
   Advance(0.25);
   const FleetState fleet = station_.Fleet();
   EXPECT_EQ(fleet.wall, clock_.Now());
@@ -343,7 +337,7 @@ TEST_F(GroundStationTest, WallTimesComeFromTheInjectedClock) {
 
 // A client subscribing to a past mission gets its stored tiles, in batches.
 TEST_F(GroundStationTest, SubscriptionToAPastMissionReadsTheStore) {
-  station_.OnRobotState(State(0, "idle", 1.0));
+  station_.OnRobotState(RobotState(0, "idle", 1.0));
   ASSERT_TRUE(station_.StartMission(Request(std::nullopt, 60), "s").ok());
   const int64_t id = *station_.live_mission();
   station_.OnKeyframe(0, BoxKeyframe(0, 2.0, Pose2(2, 1.5, 0)));
@@ -481,7 +475,7 @@ TEST(GroundStationLockTest, SlowStoreReadsDoNotStopTheStation) {
   std::thread resume([&] { EXPECT_TRUE(station.Resume().ok()); });
   store->WaitForReader();  // The rebuild is reading the keyframes.
   EXPECT_TRUE(in_time([&] {
-    station.OnRobotState(State(0, "exploring", 5.0));
+    station.OnRobotState(RobotState(0, "exploring", 5.0));
     return station.Fleet().robots.size() == 1 && !station.live_mission();  // Not swapped in yet.
   })) << "the rebuild held the state lock";
   resume.join();
@@ -492,7 +486,7 @@ TEST(GroundStationLockTest, SlowStoreReadsDoNotStopTheStation) {
   std::thread past([&] { EXPECT_TRUE(station.SubscriptionFor(resumed_id, 0).ok()); });
   store->WaitForReader();  // The past mission's tiles are being read.
   EXPECT_TRUE(in_time([&] {
-    station.OnRobotState(State(0, "done", 6.0));
+    station.OnRobotState(RobotState(0, "done", 6.0));
     return station.Fleet().robots.at(0).status.mode == RobotMode::kDone;
   })) << "a past mission's read held the state lock";
   past.join();
@@ -528,9 +522,9 @@ TEST(GroundStationRestartTest, KilledMidMissionResumesFromTheStore) {
     Result<std::unique_ptr<MissionStore>> store = OpenSqliteMissionStore(db);
     if (!store.ok()) _exit(3);
     auto* station = new GroundStation(std::move(store).value(), no_commands, &clock);
-    station->OnRobotState(State(0, "idle", 1.0));
+    station->OnRobotState(RobotState(0, "idle", 1.0));
     if (!station->StartMission(Request(std::nullopt, 1800), "session 1").ok()) _exit(4);
-    station->OnRobotState(State(0, "exploring", 2.0));
+    station->OnRobotState(RobotState(0, "exploring", 2.0));
     for (uint32_t k = 0; k < 6; ++k) {
       station->OnKeyframe(0, BoxKeyframe(k, 2.0 + k, Pose2(1.0 + 0.6 * k, 1.5, 0.2 * k)));
       station->Tick();
@@ -577,7 +571,7 @@ TEST(GroundStationRestartTest, KilledMidMissionResumesFromTheStore) {
   Result<Grid2D<uint8_t>> map = station.MissionMap(2);
   ASSERT_TRUE(map.ok()) << map.status().ToString();
   // New data continues the mission with versions above the stored ones.
-  station.OnRobotState(State(0, "exploring", 20.0));
+  station.OnRobotState(RobotState(0, "exploring", 20.0));
   station.OnKeyframe(0, BoxKeyframe(8, 20.0, Pose2(5.0, 3.0, 2.0)));
   station.Tick();
   ASSERT_FALSE(sink.batches.empty());

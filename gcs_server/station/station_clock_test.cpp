@@ -9,6 +9,7 @@
 #include <string>
 
 #include "gcs_server/station/ground_station.h"
+#include "gcs_server/station/testing/robot_state.h"
 #include "gcs_server/storage/mission_store.h"
 
 namespace cartomatic::gcs {
@@ -51,14 +52,7 @@ TEST(MissionClockTest, OneRobotCannotJumpTheClockTheFleetCan) {
   EXPECT_EQ(paused.Now(), T(600));
 }
 
-RobotStatus State(int id, const std::string& mode, double t) {
-  RobotStatus s;
-  s.robot = id;
-  s.mode = RobotModeFromName(mode).value();
-  s.stamp = T(t);
-  s.pose = Pose2(1.0, 1.0, 0.0);
-  return s;
-}
+using testing::RobotState;
 
 // On main one RobotState stamped 1e6 s (valid on the wire) moved the station's
 // mission clock past the 30-minute limit: the mission ended at once.
@@ -66,15 +60,15 @@ TEST(MissionClockTest, ARobotsClockFarAheadDoesNotEndTheMission) {
   ManualClock wall{T(1.77e9)};
   GroundStation station(
       NewMemoryMissionStore(), [](const MissionCommand&) { return Status::Ok(); }, &wall);
-  for (int id : {0, 1, 2}) station.OnRobotState(State(id, "idle", 1.0));
+  for (int id : {0, 1, 2}) station.OnRobotState(RobotState(id, "idle", 1.0));
   StartMissionRequest request;
   request.time_limit = seconds(1800);
   Result<MissionInfo> started = station.StartMission(request, "session 1");
   ASSERT_TRUE(started.ok()) << started.status().ToString();
   for (int k = 0; k < 10; ++k) {
     wall.Advance(seconds(1));
-    for (int id : {0, 2}) station.OnRobotState(State(id, "exploring", 2.0 + k));
-    station.OnRobotState(State(1, "exploring", 1.0e6 + k));  // A broken clock.
+    for (int id : {0, 2}) station.OnRobotState(RobotState(id, "exploring", 2.0 + k));
+    station.OnRobotState(RobotState(1, "exploring", 1.0e6 + k));  // A broken clock.
     station.Tick();
   }
   EXPECT_EQ(station.live_mission(), std::optional<int64_t>(started->id))
@@ -88,7 +82,7 @@ TEST(MissionClockTest, ARobotsClockFarAheadDoesNotEndTheMission) {
   }
   EXPECT_EQ(alerts, 1);
   // The fleet's own time still ends it by the limit.
-  for (int id : {0, 1, 2}) station.OnRobotState(State(id, "exploring", 1900.0));
+  for (int id : {0, 1, 2}) station.OnRobotState(RobotState(id, "exploring", 1900.0));
   station.Tick();
   EXPECT_EQ(station.live_mission(), std::nullopt);
   const Result<MissionInfo> info = station.Mission(started->id);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "gcs_server/station/ground_station.h"
+#include "gcs_server/station/testing/robot_state.h"
 #include "gcs_server/station/testing/room_scan.h"
 #include "gcs_server/storage/mission_store.h"
 
@@ -31,14 +32,7 @@ Keyframe BoxKeyframe(uint32_t seq, double t, const Pose2& pose, const Pose2& roo
   return k;
 }
 
-RobotStatus State(int id, const std::string& mode, double t) {
-  RobotStatus s;
-  s.robot = id;
-  s.mode = RobotModeFromName(mode).value();
-  s.stamp = T(t);
-  s.pose = Pose2(1.0, 1.0, 0.0);
-  return s;
-}
+using testing::RobotState;
 
 StartMissionRequest Request() {
   StartMissionRequest r;
@@ -66,10 +60,10 @@ TEST(StationGuardTest, FarKeyframesAreRefusedCountedAndAlerted) {
   GroundStationOptions options;
   options.optimize_map = false;
   GroundStation station(NewMemoryMissionStore(), NoCommands, &clock, options);
-  station.OnRobotState(State(0, "idle", 1.0));
+  station.OnRobotState(RobotState(0, "idle", 1.0));
   Result<MissionInfo> started = station.StartMission(Request(), "session 1");
   ASSERT_TRUE(started.ok());
-  station.OnRobotState(State(0, "exploring", 2.0));
+  station.OnRobotState(RobotState(0, "exploring", 2.0));
   const Pose2 home(2.0, 1.5, 0.0);
   station.OnKeyframe(0, BoxKeyframe(0, 2.0, home, home));
   station.Tick();
@@ -123,8 +117,8 @@ TEST(StationGuardTest, ResumedMissionWhoseRobotsNeverReappearEnds) {
     Result<std::unique_ptr<MissionStore>> store = OpenSqliteMissionStore(db);
     ASSERT_TRUE(store.ok()) << store.status().ToString();
     GroundStation station(std::move(store).value(), NoCommands, &clock);
-    station.OnRobotState(State(0, "idle", 1.0));
-    station.OnRobotState(State(1, "idle", 1.0));
+    station.OnRobotState(RobotState(0, "idle", 1.0));
+    station.OnRobotState(RobotState(1, "idle", 1.0));
     Result<MissionInfo> started = station.StartMission(Request(), "session 1");
     ASSERT_TRUE(started.ok());
     id = started->id;
@@ -144,11 +138,11 @@ TEST(StationGuardTest, ResumedMissionWhoseRobotsNeverReappearEnds) {
   // Robot 1 comes back; robot 0 never does.
   for (int k = 0; k < 29; ++k) {
     clock.Advance(std::chrono::seconds(1));
-    station.OnRobotState(State(1, "exploring", 10.0 + k));
+    station.OnRobotState(RobotState(1, "exploring", 10.0 + k));
     station.Tick();
   }
   EXPECT_EQ(station.live_mission(), std::optional<int64_t>(id)) << "still waiting";
-  station.OnRobotState(State(1, "done", 40.0));
+  station.OnRobotState(RobotState(1, "done", 40.0));
   clock.Advance(std::chrono::seconds(2));
   station.Tick();
   EXPECT_EQ(station.live_mission(), std::nullopt);
@@ -162,7 +156,7 @@ TEST(StationGuardTest, ResumedMissionWhoseRobotsNeverReappearEnds) {
            (e.robot == 0 && e.message.find("since the station restarted") != std::string::npos);
   }
   EXPECT_TRUE(lost);
-  station.OnRobotState(State(1, "idle", 41.0));
+  station.OnRobotState(RobotState(1, "idle", 41.0));
   EXPECT_TRUE(station.StartMission(Request(), "session 2").ok()) << "no 409 forever";
   std::filesystem::remove_all(dir);
 }
@@ -174,7 +168,7 @@ TEST(StationGuardTest, ResumedMissionWhoseRobotsNeverReappearEnds) {
 TEST(StationGuardTest, RequestsDoNotWaitBehindTheMapsWork) {
   ManualClock clock{T(1.77e9)};
   GroundStation station(NewMemoryMissionStore(), NoCommands, &clock);
-  station.OnRobotState(State(0, "idle", 1.0));
+  station.OnRobotState(RobotState(0, "idle", 1.0));
   Result<MissionInfo> started = station.StartMission(Request(), "session 1");
   ASSERT_TRUE(started.ok());
   std::atomic<bool> done{false};
@@ -196,7 +190,7 @@ TEST(StationGuardTest, RequestsDoNotWaitBehindTheMapsWork) {
   for (int j = 0; j < 10; ++j) {
     for (int i = 0; i < 10; ++i, ++seq) {
       const Pose2 at(2.0 + 6.0 * i, 1.5 + 6.0 * j, 0.0);
-      station.OnRobotState(State(0, "exploring", 2.0 + seq));
+      station.OnRobotState(RobotState(0, "exploring", 2.0 + seq));
       station.OnKeyframe(0, BoxKeyframe(seq, 2.0 + seq, at, Pose2(2.0, 1.5, 0.0)));
       clock.Advance(std::chrono::milliseconds(100));
       station.Tick();
