@@ -51,6 +51,7 @@ add_unit_test(NAME gcs_http_hardening_test SOURCES hardening_test.cpp
   DEPS cartomatic_gcs_http_testing)
 add_unit_test(NAME gcs_http_live_hub_test SOURCES live_hub_test.cpp DEPS cartomatic_gcs_http)
 add_unit_test(NAME gcs_http_live_write_queue_test SOURCES live_write_queue_test.cpp
+  subscribe_budget_test.cpp  # Issue 18: subscribe storms.
   DEPS cartomatic_gcs_http)
 # The JSON of docs/api.md and web/src/types.ts, field by field, from typed values.
 add_unit_test(NAME gcs_http_json_views_test SOURCES json_views_test.cpp DEPS cartomatic_gcs_http)

@@ -55,6 +55,11 @@ struct ServerOptions {
   // Bytes queued per client (every frame, the subscribe snapshot's tiles
   // included) before it is dropped (issue 18).
   size_t ws_write_queue_bytes = 64u << 20;
+  // Subscribes per client (subscribe_budget.h): `ws_subscribe_burst` at once,
+  // then `ws_subscribe_per_second`; beyond, a RESOURCE_EXHAUSTED error and no
+  // snapshot is built (issue 18: subscribe storms).
+  int ws_subscribe_burst = 8;
+  double ws_subscribe_per_second = 2.0;
   // Origins accepted for the WebSocket besides the rule of docs/api.md (the
   // server's own origin, http://127.0.0.1:*, http://localhost:*), exact match,
   // e.g. "http://gcs.local:8080" when bound to a LAN address.

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -447,6 +448,54 @@ TEST_F(ServerTest, NonReadingSubscriberCannotGrowTheServer) {
   }
   EXPECT_NE(ec, beast::error::timeout);
   EXPECT_LT(got, kSubscribes);
+}
+
+// harden5's leftover: each subscribe built a snapshot of the mission under the
+// station's lock, so a client sending them in a loop kept the station busy
+// for itself alone. Now a client gets its burst (ServerOptions
+// ws_subscribe_burst), then an error per subscribe beyond the rate, and no
+// snapshot is built for those; once it waits, it is served again.
+TEST_F(ServerTest, SubscribeStormBuildsOnlyTheBudgetedSnapshots) {
+  ServerOptions options;
+  options.log_client_errors = false;
+  options.ws_subscribe_burst = 4;
+  options.ws_subscribe_per_second = 1.0;
+  StartServer(options);
+  backend_.AddMission("finished");
+  WsClient client;
+  ASSERT_FALSE(client.Connect(server_->port(), Bearer()));
+  constexpr int kSubscribes = 40;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < kSubscribes; ++k) ASSERT_FALSE(client.Send(R"({"type":"subscribe"})"));
+  int hellos = 0, refusals = 0;
+  std::string refusal;
+  while (hellos + refusals < kSubscribes) {
+    WsMessage message;
+    ASSERT_FALSE(client.Read(&message));
+    if (message.binary) continue;
+    const json parsed = json::parse(message.data, nullptr, false);
+    if (parsed.value("type", "") == "hello") ++hellos;
+    if (parsed.value("type", "") == "error") {
+      EXPECT_EQ(parsed["code"], "RESOURCE_EXHAUSTED") << parsed.dump();
+      refusal = parsed["message"];
+      ++refusals;
+    }
+  }
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The burst, plus what the rate allows over the time the storm took (a loaded
+  // machine stretches it; the bound stretches with it).
+  const int allowed = 4 + static_cast<int>(std::ceil(elapsed * 1.0));
+  std::printf("%d subscribes in %.2f s: %d served, %d refused; '%s'\n", kSubscribes, elapsed,
+              hellos, refusals, refusal.c_str());
+  EXPECT_GE(hellos, 4);
+  EXPECT_LE(hellos, allowed);
+  EXPECT_EQ(backend_.subscriptions(), hellos) << "a refused subscribe built a snapshot";
+  EXPECT_THAT(refusal, HasSubstr("too many subscribes: at most 4 at once, then 1 per second"));
+  // The client is still connected and served after waiting for a token.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  ASSERT_FALSE(client.Send(R"({"type":"subscribe"})"));
+  EXPECT_TRUE(ReadUntilType(client, "hello").has_value());
 }
 
 TEST_F(ServerTest, StopReturnsWithConnectedClients) {

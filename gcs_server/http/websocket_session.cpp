@@ -4,6 +4,7 @@
 #include <boost/asio/post.hpp>
 #include <cctype>
 #include <chrono>
+#include <cstdio>
 #include <exception>
 #include <utility>
 
@@ -42,6 +43,13 @@ bool IsLoopbackOrigin(std::string_view origin) {
 
 std::shared_ptr<const std::string> Text(std::string s) {
   return std::make_shared<const std::string>(std::move(s));
+}
+
+// "2", "0.5": a rate for a message.
+std::string FormatRate(double per_second) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", per_second);
+  return text;
 }
 
 }  // namespace
@@ -114,7 +122,8 @@ WebSocketSession::WebSocketSession(beast::tcp_stream&& stream, std::shared_ptr<S
                                    std::string peer, std::string who)
     : WsSessionBase(std::move(stream), std::move(state), std::move(peer), std::move(who),
                     "websocket", /*subprotocol=*/""),
-      queue_(state_->options.ws_write_queue_limit, state_->options.ws_write_queue_bytes) {}
+      queue_(state_->options.ws_write_queue_limit, state_->options.ws_write_queue_bytes),
+      subscribes_(state_->options.ws_subscribe_burst, state_->options.ws_subscribe_per_second) {}
 
 void WebSocketSession::DeliverFleet(std::shared_ptr<const std::string> json_text) {
   net::post(executor_, [self = SelfAs<WebSocketSession>(), text = std::move(json_text)]() mutable {
@@ -159,6 +168,15 @@ void WebSocketSession::HandleMessage(const std::string& text, bool binary) {
 }
 
 void WebSocketSession::Subscribe(const LiveClientMessage& message) {
+  if (!subscribes_.Take(SubscribeBudget::Clock::now())) {
+    if (++refused_subscribes_ == 1) state_->Log(peer_, "subscribes refused: over the budget");
+    return SendError("RESOURCE_EXHAUSTED",
+                     "too many subscribes: at most " +
+                         std::to_string(state_->options.ws_subscribe_burst) + " at once, then " +
+                         FormatRate(state_->options.ws_subscribe_per_second) +
+                         " per second; this one is ignored, retry in " +
+                         std::to_string(subscribes_.RetryAfterSeconds()) + " s");
+  }
   Result<LiveSnapshot> snapshot = state_->backend.Subscribe(message.mission, message.tiles_since);
   if (!snapshot.ok()) {
     const HttpError error = HttpErrorFor(snapshot.status().code());

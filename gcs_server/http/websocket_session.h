@@ -26,6 +26,7 @@
 #include "gcs_server/http/live_write_queue.h"
 #include "gcs_server/http/request_handler.h"
 #include "gcs_server/http/shared_state.h"
+#include "gcs_server/http/subscribe_budget.h"
 #include "gcs_server/http/ws_session_base.h"
 
 namespace cartomatic::gcs {
@@ -90,6 +91,8 @@ class WebSocketSession : public WsSessionBase, public LiveSink {
   void TooSlow();  // Logs and cuts a client whose queue is full.
 
   LiveWriteQueue queue_;
+  SubscribeBudget subscribes_;
+  int64_t refused_subscribes_ = 0;  // Over the budget; the first one is logged.
   bool subscribed_ = false;
   std::optional<int64_t> mission_;  // Tiles of this mission only; nullopt = any.
 };

@@ -122,6 +122,11 @@ std::vector<std::string> FakeBackend::calls() const {
   return calls_;
 }
 
+int FakeBackend::subscriptions() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return subscriptions_;
+}
+
 bool FakeBackend::AnyRunning() const {
   for (const auto& [id, mission] : missions_) {
     if (mission.state == MissionState::kRunning) return true;
@@ -253,6 +258,7 @@ Result<std::vector<mapping::VersionedTile>> FakeBackend::Tiles(int64_t mission,
 Result<SubscriptionState> FakeBackend::SubscriptionFor(std::optional<int64_t> mission,
                                                        uint64_t tiles_since) const {
   std::lock_guard<std::mutex> lock(mu_);
+  ++subscriptions_;
   if (failure_) return *failure_;
   if (mission && !missions_.count(*mission)) {
     return NotFoundError("mission " + std::to_string(*mission) + " not found");

@@ -50,6 +50,7 @@ class FakeBackend : public Backend {
   int64_t AddMission(const std::string& state);  // A mission in this state; returns its id.
   void AddTile(int64_t mission, FakeTile tile);
   std::vector<std::string> calls() const;  // "StartMission robots=2 who=bearer", ...
+  int subscriptions() const;               // SubscriptionFor calls (snapshots built).
   // Every query and command answers this error from now on (the error-path
   // audit of issue 18: what the store might say must not reach the client).
   void FailWith(Status status);
@@ -83,6 +84,7 @@ class FakeBackend : public Backend {
   std::map<int64_t, std::vector<FakeTile>> tiles_;  // Guarded by mu_.
   std::vector<std::string> calls_;                  // Guarded by mu_.
   std::optional<Status> failure_;                   // Guarded by mu_.
+  mutable int subscriptions_ = 0;                   // Guarded by mu_.
 };
 
 }  // namespace cartomatic::gcs::testing
