@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include "robot/exploration/cost_matrix.h"
@@ -18,6 +19,8 @@ constexpr int64_t kStraight = int64_t{1} << kFracBits;
 constexpr int64_t kDiagonal = 6074001000;  // round(sqrt(2) * 2^32).
 constexpr int kRing = 4;
 constexpr int kMaxRobots = 32;
+// Queue entries whose cells are prefetched ahead of their pop.
+constexpr size_t kPrefetchAhead = 8;
 
 struct PassOutput {
   CostMatrix partial{0, 0};
@@ -58,6 +61,37 @@ struct WideLabel {
 };
 static_assert(WideLabel::kMaxRobots == kMaxRobots, "a wide label holds any robot the kernel takes");
 
+// A bucket of the ring: a plain growable array whose push is inlined into the
+// relaxation (std::vector::push_back was an out-of-line call there: 6 % of the
+// pass, kernels3). Capacity is kept across passes on the thread.
+class Bucket {
+ public:
+  Bucket() = default;
+  Bucket(const Bucket&) = delete;
+  Bucket& operator=(const Bucket&) = delete;
+  ~Bucket() { std::free(data_); }
+  __attribute__((always_inline)) void Push(uint64_t e) {
+    if (size_ == capacity_) [[unlikely]]
+      Grow();
+    data_[size_++] = e;
+  }
+  const uint64_t* begin() const { return data_; }
+  const uint64_t* end() const { return data_ + size_; }
+  size_t size() const { return size_; }
+  void Clear() { size_ = 0; }
+
+ private:
+  __attribute__((noinline)) void Grow() {
+    capacity_ = std::max<size_t>(1024, 2 * capacity_);
+    void* grown = std::realloc(data_, capacity_ * sizeof(uint64_t));
+    CARTO_CHECK(grown != nullptr);
+    data_ = static_cast<uint64_t*>(grown);
+  }
+  uint64_t* data_ = nullptr;
+  size_t size_ = 0;
+  size_t capacity_ = 0;
+};
+
 // One pruned wave keeping the labels of a cell's K nearest robots (plus those
 // within delta of them), in S >= K + 1 slots per cell. bound_cells: no path
 // is longer (else the pass reports an overflow).
@@ -86,7 +120,7 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
     return static_cast<uint32_t>(1 + (int64_t{j} + 1) * stride + i);
   };
   thread_local std::vector<T> slots;
-  thread_local std::array<std::vector<uint64_t>, kRing> ring;
+  thread_local std::array<Bucket, kRing> ring;
   // Every slot is written once: slot 0 says blocked or empty, the rest empty.
   if (slots.size() < static_cast<size_t>(padded_size) * S) {
     slots.resize(static_cast<size_t>(padded_size) * S);
@@ -105,15 +139,15 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
     fill(pad(0, j) + w, pad(0, j) + w + 1, nullptr);  // The guard column.
   }
   fill(pad(0, h), padded_size, nullptr);
-  for (auto& bucket : ring) bucket.clear();
+  for (Bucket& bucket : ring) bucket.Clear();
 
   int64_t pending = 0;
   bool overflow = false;
   uint32_t pruned = 0;
   // An entry: cell, robot and the slot it was put in (a hint: an eviction may move it).
   auto push = [&](uint32_t q, int r, int s, int64_t key) __attribute__((always_inline)) {
-    ring[(key >> kFracBits) & (kRing - 1)].push_back(uint64_t{q} | (uint64_t(r) << 32) |
-                                                     (uint64_t(s) << 40));
+    ring[(key >> kFracBits) & (kRing - 1)].Push(uint64_t{q} | (uint64_t(r) << 32) |
+                                                (uint64_t(s) << 40));
     ++pending;
   };
   // Offers `label` (robot r, key nd) to cell q.
@@ -171,8 +205,21 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
   const int64_t up = stride;
   int64_t settled = 0;
   for (int64_t k = 0; pending > 0 && !overflow; ++k) {
-    std::vector<uint64_t>& bucket = ring[k & (kRing - 1)];
-    for (const uint64_t e : bucket) {
+    Bucket& bucket = ring[k & (kRing - 1)];
+    const uint64_t* const entries = bucket.begin();
+    const size_t count = bucket.size();
+    for (size_t i = 0; i < count; ++i) {
+      // The bucket is in push order, not memory order: the cells of a few
+      // entries ahead are fetched now (their row and the rows above and
+      // below), so the loads below rarely wait for memory (kernels3: the load
+      // of the popped cell's slots was 12 % of the pass).
+      if (i + kPrefetchAhead < count) {
+        const uint32_t ahead = static_cast<uint32_t>(entries[i + kPrefetchAhead]);
+        __builtin_prefetch(cells + int64_t{ahead} * S);
+        __builtin_prefetch(cells + (int64_t{ahead} + up) * S);
+        __builtin_prefetch(cells + (int64_t{ahead} - up) * S);
+      }
+      const uint64_t e = entries[i];
       const uint32_t p = static_cast<uint32_t>(e);
       const int r = static_cast<int>((e >> 32) & 0xFF);
       const T* L = cells + int64_t{p} * S;
@@ -201,7 +248,7 @@ PassOutput PrunedPass(const Grid2D<uint8_t>& passable, std::span<const CellIndex
       if (west || south) relax(p - up - 1, r, diagonal);
     }
     pending -= static_cast<int64_t>(bucket.size());
-    bucket.clear();
+    bucket.Clear();
     if (k > bound_bucket) overflow = true;  // A path longer than the bound.
   }
   out.settled = settled;
