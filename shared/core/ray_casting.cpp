@@ -35,6 +35,10 @@ constexpr uint8_t kMinJumpCode = 1 + 8;
 // for angles that are not themselves tiny).
 constexpr double kTinyDirection = 1e-300;
 
+// A beam's direction: the one expression every path uses, so that CastScan's
+// beams are bit for bit CastExact's.
+Eigen::Vector2d Direction(double angle) { return {std::cos(angle), std::sin(angle)}; }
+
 }  // namespace
 
 RayCaster::RayCaster(Grid2D<uint8_t> walls) : walls_(std::move(walls)) {
@@ -100,7 +104,7 @@ RayCaster::RayStart RayCaster::Start(const Eigen::Vector2d& origin) const {
 
 RayCaster::Beam RayCaster::MakeBeam(const RayStart& start, double angle, double max_range) const {
   Beam b;
-  b.dir = Eigen::Vector2d(std::cos(angle), std::sin(angle));
+  b.dir = Direction(angle);
   for (int k = 0; k < 2; ++k) {
     if (std::abs(b.dir[k]) < kTinyDirection) b.dir[k] = 0.0;
     b.inv[k] = b.dir[k] != 0.0 ? 1.0 / b.dir[k] : 0.0;
@@ -322,11 +326,19 @@ AxisLanes MakeAxis(double g0, const double dir[4], const double inv[4], const in
 struct LaneState {
   AxisLanes ax, ay;
   __m128i cx, cy, remaining_x, remaining_y;
+  __m128i index;     // Of (cx, cy) in the padded grid, kept up to date.
+  __m128i row_step;  // ay.step * stride: the index change of a y step.
   __m256d t_x, t_y;
   __m128i active, hit;
 };
 
-LaneState StartLanes(const FourLanes& in) {
+// (cy + 1) * stride + cx + 1.
+inline __m128i PaddedIndex(__m128i cx, __m128i cy, __m128i stride) {
+  const __m128i one = _mm_set1_epi32(1);
+  return _mm_add_epi32(_mm_mullo_epi32(_mm_add_epi32(cy, one), stride), _mm_add_epi32(cx, one));
+}
+
+LaneState StartLanes(const FourLanes& in, __m128i stride) {
   LaneState s;
   s.ax = MakeAxis(in.grid[0], in.dir[0], in.inv[0], in.last[0]);
   s.ay = MakeAxis(in.grid[1], in.dir[1], in.inv[1], in.last[1]);
@@ -336,6 +348,8 @@ LaneState StartLanes(const FourLanes& in) {
   s.remaining_y = _mm_abs_epi32(_mm_sub_epi32(s.ay.last, s.cy));
   s.t_x = s.ax.Next(s.cx, s.remaining_x);
   s.t_y = s.ay.Next(s.cy, s.remaining_y);
+  s.index = PaddedIndex(s.cx, s.cy, stride);
+  s.row_step = _mm_mullo_epi32(s.ay.step, stride);
   s.active = _mm_set1_epi32(-1);
   s.hit = _mm_setzero_si128();
   return s;
@@ -346,8 +360,7 @@ __attribute__((always_inline)) inline bool Advance(LaneState& s, const uint8_t* 
                                                    __m128i stride) {
   const __m128i zero = _mm_setzero_si128();
   const __m128i one = _mm_set1_epi32(1);
-  const __m128i index =
-      _mm_add_epi32(_mm_mullo_epi32(_mm_add_epi32(s.cy, one), stride), _mm_add_epi32(s.cx, one));
+  const __m128i index = s.index;
   // Four scalar loads: faster than vpgatherdd on this machine's AMD cores.
   const __m128i code = _mm_setr_epi32(
       clearance[_mm_cvtsi128_si32(index)], clearance[_mm_extract_epi32(index, 1)],
@@ -376,6 +389,7 @@ __attribute__((always_inline)) inline bool Advance(LaneState& s, const uint8_t* 
     s.t_y = _mm256_blendv_pd(s.t_y, s.ay.Next(s.cy, rem_y), To64(move_y));
     s.remaining_x = _mm_blendv_epi8(s.remaining_x, rem_x, move_x);
     s.remaining_y = _mm_blendv_epi8(s.remaining_y, rem_y, move_y);
+    s.index = _mm_blendv_epi8(s.index, PaddedIndex(s.cx, s.cy, stride), jump);
   }
   if (!_mm_testz_si128(step, step)) {
     // Ties go to y.
@@ -386,6 +400,9 @@ __attribute__((always_inline)) inline bool Advance(LaneState& s, const uint8_t* 
     s.cy = _mm_add_epi32(s.cy, _mm_and_si128(sy, s.ay.step));
     s.remaining_x = _mm_add_epi32(s.remaining_x, sx);  // sx is -1 where stepping.
     s.remaining_y = _mm_add_epi32(s.remaining_y, sy);
+    // One step on one axis: no multiplication in the loop's latency chain.
+    s.index = _mm_add_epi32(
+        s.index, _mm_or_si128(_mm_and_si128(sx, s.ax.step), _mm_and_si128(sy, s.row_step)));
     s.t_x = _mm256_blendv_pd(s.t_x, s.ax.Next(s.cx, s.remaining_x), To64(sx));
     s.t_y = _mm256_blendv_pd(s.t_y, s.ay.Next(s.cy, s.remaining_y), To64(sy));
   }
@@ -398,13 +415,46 @@ void Finish(const LaneState& s, FourLanesEnd* out) {
   _mm_storeu_si128(reinterpret_cast<__m128i*>(out->cell[1]), s.cy);
 }
 
+// What MakeBeam computes from a direction, for four beams in AVX2 lanes, in
+// the same IEEE double operations (a division stays a division, no FMA):
+// components below kTinyDirection zeroed, inv = 1 / dir (0 where dir is 0),
+// the end cell floor((origin + length * dir - map_origin) / resolution).
+struct BeamSetUp {
+  double origin[2];      // World.
+  double map_origin[2];  // MapLimits::origin().
+  double resolution;
+  double length;  // min(max_range, max_length_).
+};
+void SetUpFourBeams(const BeamSetUp& set_up, const double* dir_x, const double* dir_y,
+                    FourLanes* lanes) {
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  const __m256d tiny = _mm256_set1_pd(kTinyDirection);
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d length = _mm256_set1_pd(set_up.length);
+  const __m256d resolution = _mm256_set1_pd(set_up.resolution);
+  const double* dirs[2] = {dir_x, dir_y};
+  for (int a = 0; a < 2; ++a) {
+    __m256d d = _mm256_loadu_pd(dirs[a]);
+    d = _mm256_andnot_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, d), tiny, _CMP_LT_OQ), d);
+    const __m256d nonzero = _mm256_cmp_pd(d, zero, _CMP_NEQ_OQ);
+    _mm256_storeu_pd(lanes->dir[a], d);
+    _mm256_storeu_pd(lanes->inv[a], _mm256_and_pd(nonzero, _mm256_div_pd(one, d)));
+    const __m256d end = _mm256_add_pd(_mm256_set1_pd(set_up.origin[a]), _mm256_mul_pd(length, d));
+    const __m256d grid =
+        _mm256_div_pd(_mm256_sub_pd(end, _mm256_set1_pd(set_up.map_origin[a])), resolution);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes->last[a]),
+                     _mm256_cvttpd_epi32(_mm256_floor_pd(grid)));
+  }
+}
+
 // Two groups of four, interleaved so that one group's loads and compares
 // overlap the other's.
 void TraceEightLanes(const FourLanes in[2], const uint8_t* clearance, int stride_cells,
                      FourLanesEnd out[2]) {
   const __m128i stride = _mm_set1_epi32(stride_cells);
-  LaneState a = StartLanes(in[0]);
-  LaneState b = StartLanes(in[1]);
+  LaneState a = StartLanes(in[0], stride);
+  LaneState b = StartLanes(in[1], stride);
   bool more_a = true, more_b = true;
   while (more_a && more_b) {
     more_a = Advance(a, clearance, stride);
@@ -423,42 +473,42 @@ void TraceEightLanes(const FourLanes in[2], const uint8_t* clearance, int stride
 #pragma GCC pop_options
 #endif
 
-void RayCaster::TraceEight(const RayStart& start, const Beam* beams, double max_range,
-                           float* ranges) const {
+void RayCaster::TraceEight(const RayStart& start, const double* dir_x, const double* dir_y,
+                           double max_range, float* ranges) const {
+  BeamSetUp set_up;
+  for (int a = 0; a < 2; ++a) {
+    set_up.origin[a] = start.origin[a];
+    set_up.map_origin[a] = walls_.limits().origin()[a];
+  }
+  set_up.resolution = walls_.limits().resolution();
+  set_up.length = std::min(max_range, max_length_);
   FourLanes in[2];
   for (int g = 0; g < 2; ++g) {
     for (int a = 0; a < 2; ++a) {
       in[g].grid[a] = start.grid[a];
       in[g].cell[a] = start.cell[a];
-      for (int k = 0; k < 4; ++k) {
-        in[g].dir[a][k] = beams[4 * g + k].dir[a];
-        in[g].inv[a][k] = beams[4 * g + k].inv[a];
-        in[g].last[a][k] = beams[4 * g + k].last[a];
-      }
     }
+    SetUpFourBeams(set_up, dir_x + 4 * g, dir_y + 4 * g, &in[g]);
   }
   FourLanesEnd out[2];
   TraceEightLanes(in, clearance_.data(), stride_, out);
   for (int k = 0; k < 8; ++k) {
     const FourLanesEnd& end = out[k / 4];
-    if (!end.hit[k % 4]) {
+    const FourLanes& lanes = in[k / 4];
+    const int lane = k % 4;
+    if (!end.hit[lane]) {
       ranges[k] = static_cast<float>(max_range);
       continue;
     }
     // The entry distance of Trace.
-    const Eigen::Vector2d& dir = beams[k].dir;
-    const int step_x = dir.x() > 0 ? 1 : -1;
-    const int step_y = dir.y() > 0 ? 1 : -1;
-    const int exit_x = step_x > 0 ? 1 : 0;
-    const int exit_y = step_y > 0 ? 1 : 0;
     double t = 0.0;
-    if (dir.x() != 0.0) {
-      t = std::max(
-          t, (double(end.cell[0][k % 4] - step_x + exit_x) - start.grid.x()) * beams[k].inv.x());
-    }
-    if (dir.y() != 0.0) {
-      t = std::max(
-          t, (double(end.cell[1][k % 4] - step_y + exit_y) - start.grid.y()) * beams[k].inv.y());
+    for (int a = 0; a < 2; ++a) {
+      const double d = lanes.dir[a][lane];
+      if (d == 0.0) continue;
+      const int step = d > 0 ? 1 : -1;
+      const int exit = step > 0 ? 1 : 0;
+      t = std::max(t,
+                   (double(end.cell[a][lane] - step + exit) - start.grid[a]) * lanes.inv[a][lane]);
     }
     ranges[k] = static_cast<float>(std::min(max_range, t * walls_.limits().resolution()));
   }
@@ -473,24 +523,32 @@ void RayCaster::CastScan(const Eigen::Vector2d& origin, double start_angle, doub
     std::fill(ranges.begin(), ranges.end(), 0.0f);
     return;
   }
-  // Beam set-ups first, a batch at a time: sines, cosines and divisions
-  // pipeline there, out of the latency chain of each traversal.
+  // Directions first, a batch at a time: sines and cosines pipeline there,
+  // out of the latency chain of each traversal; the rest of the set-up is
+  // done 4 beams at a time in TraceEight.
   constexpr size_t kBatch = 64;
-  Beam beams[kBatch];
+  double dir_x[kBatch];
+  double dir_y[kBatch];
   for (size_t first = 0; first < ranges.size(); first += kBatch) {
     const size_t n = std::min(kBatch, ranges.size() - first);
-    for (size_t k = 0; k < n; ++k) {
-      beams[k] = MakeBeam(start, start_angle + (first + k) * increment, max_range);
-    }
     size_t k = 0;
 #ifdef CARTOMATIC_RAY_AVX2
     static const bool avx2 = __builtin_cpu_supports("avx2");
     if (avx2) {
-      for (; k + 8 <= n; k += 8) TraceEight(start, &beams[k], max_range, &ranges[first + k]);
+      const size_t eights = n / 8 * 8;
+      for (size_t b = 0; b < eights; ++b) {
+        const Eigen::Vector2d d = Direction(start_angle + (first + b) * increment);
+        dir_x[b] = d.x();
+        dir_y[b] = d.y();
+      }
+      for (; k < eights; k += 8) {
+        TraceEight(start, &dir_x[k], &dir_y[k], max_range, &ranges[first + k]);
+      }
     }
 #endif
     for (; k < n; ++k) {
-      ranges[first + k] = static_cast<float>(Trace<true>(start, beams[k], max_range).range);
+      const Beam beam = MakeBeam(start, start_angle + (first + k) * increment, max_range);
+      ranges[first + k] = static_cast<float>(Trace<true>(start, beam, max_range).range);
     }
   }
 }

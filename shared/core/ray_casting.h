@@ -79,10 +79,12 @@ class RayCaster {
   // REQUIRES: start.inside, max_range >= 0.
   template <bool kJump>
   RayHit Trace(const RayStart& start, const Beam& beam, double max_range) const;
-  // Trace<true> of 8 beams at once in AVX2 lanes (two groups of 4), each
-  // lane taking exactly the scalar decisions (ray_casting.cpp); ranges[k] =
-  // beam k's range. REQUIRES: start.inside, the CPU has AVX2.
-  void TraceEight(const RayStart& start, const Beam* beams, double max_range, float* ranges) const;
+  // MakeBeam and Trace<true> of 8 beams at once in AVX2 lanes (two groups of
+  // 4), each lane computing exactly the scalar values and taking exactly the
+  // scalar decisions (ray_casting.cpp); ranges[k] = the range of the beam of
+  // direction (dir_x[k], dir_y[k]). REQUIRES: start.inside, the CPU has AVX2.
+  void TraceEight(const RayStart& start, const double* dir_x, const double* dir_y, double max_range,
+                  float* ranges) const;
 
   Grid2D<uint8_t> walls_;
   double max_length_ = 0.0;  // Metres; longer rays leave the grid.
