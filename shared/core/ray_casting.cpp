@@ -233,11 +233,6 @@ struct FourLanes {
   double inv[2][4];
   int last[2][4];
 };
-struct FourLanesEnd {
-  int hit[4];  // -1: stopped in a wall cell, 0: reached the end point.
-  int cell[2][4];
-};
-
 }  // namespace
 
 // clang (the fuzz build, deploy/fuzz.sh) has no GCC target pragma: the same
@@ -409,10 +404,28 @@ __attribute__((always_inline)) inline bool Advance(LaneState& s, const uint8_t* 
   return true;
 }
 
-void Finish(const LaneState& s, FourLanesEnd* out) {
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(out->hit), s.hit);
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(out->cell[0]), s.cx);
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(out->cell[1]), s.cy);
+// Trace's range for the four lanes: max_range for a miss, else the entry
+// distance, the larger of the slab entry parameters (0 in the start cell),
+// in the scalar code's operations and with its tie rules (std::max(t, c)
+// keeps t on equality, as _mm256_max_pd(c, t) does; std::min(max_range, r)
+// keeps max_range, as _mm256_min_pd(r, max_range) does).
+void Finish(const LaneState& s, double max_range, double resolution, float* ranges) {
+  const __m128i one = _mm_set1_epi32(1);
+  __m256d t = _mm256_setzero_pd();
+  const AxisLanes* axes[2] = {&s.ax, &s.ay};
+  const __m128i cells[2] = {s.cx, s.cy};
+  for (int a = 0; a < 2; ++a) {
+    const AxisLanes& ax = *axes[a];
+    // The entry edge: cell - step + exit = cell + 1 - exit.
+    const __m128i edge = _mm_sub_epi32(_mm_add_epi32(cells[a], one), ax.exit);
+    const __m256d entry = _mm256_mul_pd(_mm256_sub_pd(_mm256_cvtepi32_pd(edge), ax.g0), ax.inv);
+    const __m256d moving = _mm256_cmp_pd(ax.dir, _mm256_setzero_pd(), _CMP_NEQ_OQ);
+    t = _mm256_blendv_pd(t, _mm256_max_pd(entry, t), moving);
+  }
+  const __m256d limit = _mm256_set1_pd(max_range);
+  const __m256d range = _mm256_blendv_pd(
+      limit, _mm256_min_pd(_mm256_mul_pd(t, _mm256_set1_pd(resolution)), limit), To64(s.hit));
+  _mm_storeu_ps(ranges, _mm256_cvtpd_ps(range));
 }
 
 // What MakeBeam computes from a direction, for four beams in AVX2 lanes, in
@@ -451,7 +464,7 @@ void SetUpFourBeams(const BeamSetUp& set_up, const double* dir_x, const double* 
 // Two groups of four, interleaved so that one group's loads and compares
 // overlap the other's.
 void TraceEightLanes(const FourLanes in[2], const uint8_t* clearance, int stride_cells,
-                     FourLanesEnd out[2]) {
+                     double max_range, double resolution, float* ranges) {
   const __m128i stride = _mm_set1_epi32(stride_cells);
   LaneState a = StartLanes(in[0], stride);
   LaneState b = StartLanes(in[1], stride);
@@ -462,8 +475,8 @@ void TraceEightLanes(const FourLanes in[2], const uint8_t* clearance, int stride
   }
   while (more_a) more_a = Advance(a, clearance, stride);
   while (more_b) more_b = Advance(b, clearance, stride);
-  Finish(a, &out[0]);
-  Finish(b, &out[1]);
+  Finish(a, max_range, resolution, ranges);
+  Finish(b, max_range, resolution, ranges + 4);
 }
 
 }  // namespace
@@ -490,28 +503,7 @@ void RayCaster::TraceEight(const RayStart& start, const double* dir_x, const dou
     }
     SetUpFourBeams(set_up, dir_x + 4 * g, dir_y + 4 * g, &in[g]);
   }
-  FourLanesEnd out[2];
-  TraceEightLanes(in, clearance_.data(), stride_, out);
-  for (int k = 0; k < 8; ++k) {
-    const FourLanesEnd& end = out[k / 4];
-    const FourLanes& lanes = in[k / 4];
-    const int lane = k % 4;
-    if (!end.hit[lane]) {
-      ranges[k] = static_cast<float>(max_range);
-      continue;
-    }
-    // The entry distance of Trace.
-    double t = 0.0;
-    for (int a = 0; a < 2; ++a) {
-      const double d = lanes.dir[a][lane];
-      if (d == 0.0) continue;
-      const int step = d > 0 ? 1 : -1;
-      const int exit = step > 0 ? 1 : 0;
-      t = std::max(t,
-                   (double(end.cell[a][lane] - step + exit) - start.grid[a]) * lanes.inv[a][lane]);
-    }
-    ranges[k] = static_cast<float>(std::min(max_range, t * walls_.limits().resolution()));
-  }
+  TraceEightLanes(in, clearance_.data(), stride_, max_range, set_up.resolution, ranges);
 }
 #endif
 
