@@ -351,3 +351,21 @@ if(BUILD_TESTING)
     set_tests_properties(exit_code_${_name} PROPERTIES LABELS unit TIMEOUT 90)
   endforeach()
 endif()
+
+# fox6 (issue 19 leftovers): the two DDS benches take every domain id the
+# executables take (0..232, shared/dds/participant.h kMaxDomainId): 232 passes
+# the flag check (the run then stops at the missing binary), 233 exits 2.
+if(BUILD_TESTING AND TARGET gcs_latency_bench AND TARGET ros2_bridge_bench)
+  set(_fox6_expect ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes/expect_exit.sh)
+  set(_fox6_cases
+    "gcs_latency_bench_domain_max_accepted|1|no_such_gcs_server|$<TARGET_FILE:gcs_latency_bench>|--domain|232|--gcs|${CMAKE_CURRENT_BINARY_DIR}/no_such_gcs_server"
+    "gcs_latency_bench_domain_over|2|233 not in range 0 to 232|$<TARGET_FILE:gcs_latency_bench>|--domain|233"
+    "ros2_bridge_bench_domain_max_accepted|1|no_such_bridge|$<TARGET_FILE:ros2_bridge_bench>|--bridge|${CMAKE_CURRENT_BINARY_DIR}/no_such_bridge|--domain|232|--seconds|1"
+    "ros2_bridge_bench_domain_over|2|233 not in range 0 to 232|$<TARGET_FILE:ros2_bridge_bench>|--bridge|x|--domain|233")
+  foreach(_case IN LISTS _fox6_cases)
+    string(REPLACE "|" ";" _parts "${_case}")
+    list(POP_FRONT _parts _name _code _text)
+    add_test(NAME exit_code_${_name} COMMAND bash ${_fox6_expect} ${_code} ${_text} -- ${_parts})
+    set_tests_properties(exit_code_${_name} PROPERTIES LABELS unit TIMEOUT 90)
+  endforeach()
+endif()

@@ -43,10 +43,11 @@ cartomatic_executable(cartomatic-ros2-bridge
 add_unit_test(NAME gcs_ros2_bridge_test SOURCES ros2_bridge_test.cpp
   DEPS cartomatic_gcs_ros2_bridge cartomatic_process)
 if(TARGET gcs_ros2_bridge_test)
-  target_compile_definitions(gcs_ros2_bridge_test PRIVATE CARTOMATIC_TEST_DOMAIN=87
+  # fox6: domain 45 (its own; 87 stays ros2_bridge_bench_smoke's).
+  target_compile_definitions(gcs_ros2_bridge_test PRIVATE CARTOMATIC_TEST_DOMAIN=45
     CARTOMATIC_ROS2_BRIDGE="$<TARGET_FILE:cartomatic-ros2-bridge>")
   add_dependencies(gcs_ros2_bridge_test cartomatic-ros2-bridge)
 endif()
 if(TEST gcs_ros2_bridge_test)
-  set_tests_properties(gcs_ros2_bridge_test PROPERTIES RESOURCE_LOCK dds_domain_87)
+  set_tests_properties(gcs_ros2_bridge_test PROPERTIES RESOURCE_LOCK dds_domain_45)
 endif()

@@ -136,9 +136,15 @@ Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::Create(const Ros2BridgeOptions& 
         &b->scan_endpoints_.back()->reader<cartomatic_msgs_LaserScan>(),
         [self, guard](dds::RobotSample<LaserScan> s) { guard(self->PublishScan(s)); }));
   }
-  CARTO_RETURN_IF_ERROR(
-      b->loop_->Subscribe(&b->endpoints_->reader<cartomatic_msgs_RobotState>(),
-                          [self, guard](RobotStatus s) { guard(self->PublishPose(s)); }));
+  CARTO_RETURN_IF_ERROR(b->loop_->Subscribe(
+      &b->endpoints_->reader<cartomatic_msgs_RobotState>(), [self, guard](RobotStatus s) {
+        guard(self->PublishPose(s));
+        guard(self->PublishClock(s.stamp, /*from_simulator=*/false));
+      }));
+  CARTO_RETURN_IF_ERROR(b->loop_->Subscribe(
+      &b->endpoints_->reader<cartomatic_msgs_SimClock>(), [self, guard](dds::SimClockState c) {
+        guard(self->PublishClock(c.stamp, /*from_simulator=*/true));
+      }));
   CARTO_RETURN_IF_ERROR(
       b->loop_->Subscribe(&b->endpoints_->reader<cartomatic_msgs_MapTile>(),
                           [self, guard](dds::RobotSample<MapTile> t) { guard(self->OnTile(t)); }));
@@ -167,6 +173,16 @@ Result<std::unique_ptr<Ros2Bridge>> Ros2Bridge::Create(const Ros2BridgeOptions& 
       CreateWriter(*b->ros_, *static_topic, "rt/tf_static", static_qos);
   if (!static_writer.ok()) return static_writer.status();
   b->tf_static_writer_ = *static_writer;
+  // /clock as rclcpp's clock publishers keep it: keep last 1, volatile;
+  // reliable, so that both reliable and best-effort (rclcpp::ClockQoS)
+  // subscribers match.
+  const dds::Qos clock_qos = RosQos(1, /*transient_local=*/false);
+  Result<dds_entity_t> clock_topic =
+      CreateTopic(*b->ros_, RosDescriptor<RosClock>(), "rt/clock", clock_qos);
+  if (!clock_topic.ok()) return clock_topic.status();
+  Result<dds_entity_t> clock_writer = CreateWriter(*b->ros_, *clock_topic, "rt/clock", clock_qos);
+  if (!clock_writer.ok()) return clock_writer.status();
+  b->clock_writer_ = *clock_writer;
   return b;
 }
 
@@ -240,6 +256,21 @@ Status Ros2Bridge::PublishStaticTf() {
   const dds_return_t rc = dds_write(tf_static_writer_, &tf.get());
   if (rc < 0) return dds::DdsError(rc, "dds_write(rt/tf_static)");
   bytes_.Add("rt/tf_static", WireSize(tf.get()));
+  return Status::Ok();
+}
+
+Status Ros2Bridge::PublishClock(Time t, bool from_simulator) {
+  if (from_simulator) {
+    simulator_clock_ = true;
+  } else if (simulator_clock_) {
+    return Status::Ok();  // The simulator's clock rules.
+  }
+  if (last_clock_.has_value() && t <= *last_clock_) return Status::Ok();
+  const RosClock m = ToRosClock(t);
+  const dds_return_t rc = dds_write(clock_writer_, &m);
+  if (rc < 0) return dds::DdsError(rc, "dds_write(rt/clock)");
+  bytes_.Add("rt/clock", dds::CdrSize().Fixed(2, 4).bytes());
+  last_clock_ = t;
   return Status::Ok();
 }
 

@@ -11,6 +11,10 @@
 //   rt/tf                tf2_msgs/TFMessage        map -> robotN/base_link, with each pose
 //   rt/tf_static         tf2_msgs/TFMessage        robotN/base_link -> robotN/laser
 //                                                  (laser_in_robot), transient-local
+//   rt/clock             rosgraph_msgs/Clock       the mission clock: cartomatic/SimClock
+//                                                  (the simulator), else the newest
+//                                                  RobotState stamp (real robots);
+//                                                  written when it advances
 // Robots appear on the ROS side with their first sample. Types and encoding:
 // ros2_messages.h and shared/msgs/ros2_msgs.idl.
 //
@@ -89,9 +93,9 @@ class Ros2Bridge {
 
  private:
   struct RobotLink;
-  using FleetEndpoints =
-      dds::Endpoints<dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile>,
-                     dds::Writes<cartomatic_msgs_GoalCommand>>;
+  using FleetEndpoints = dds::Endpoints<
+      dds::Reads<cartomatic_msgs_RobotState, cartomatic_msgs_MapTile, cartomatic_msgs_SimClock>,
+      dds::Writes<cartomatic_msgs_GoalCommand>>;
   // One per robot: the scans are a per-robot topic.
   using ScanEndpoints = dds::Endpoints<dds::Reads<cartomatic_msgs_LaserScan>, dds::Writes<>>;
 
@@ -103,6 +107,9 @@ class Ros2Bridge {
   Status TakeGoals(RobotLink* link);
   Status PublishMap();
   Status PublishStaticTf();
+  // rt/clock at `t` if it is later than the last one written; a RobotState's
+  // stamp counts only while no simulator clock was seen.
+  Status PublishClock(Time t, bool from_simulator);
 
   Ros2BridgeOptions options_;
   std::optional<dds::Participant> fleet_;
@@ -116,6 +123,9 @@ class Ros2Bridge {
   dds_entity_t map_writer_ = 0;
   dds_entity_t tf_writer_ = 0;
   dds_entity_t tf_static_writer_ = 0;
+  dds_entity_t clock_writer_ = 0;
+  std::optional<Time> last_clock_;
+  bool simulator_clock_ = false;  // A SimClock sample arrived.
   MapMosaic mosaic_;
   bool map_dirty_ = false;
   std::chrono::steady_clock::time_point last_map_{};

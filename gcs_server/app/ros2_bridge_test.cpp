@@ -223,6 +223,8 @@ TEST(Ros2Messages, TypeNamesAreRmwCycloneddsNames) {
   EXPECT_STREQ(RosDescriptor<RosOccupancyGrid>()->m_typename,
                "nav_msgs::msg::dds_::OccupancyGrid_");
   EXPECT_STREQ(RosDescriptor<RosTfMessage>()->m_typename, "tf2_msgs::msg::dds_::TFMessage_");
+  EXPECT_STREQ(RosDescriptor<RosClock>()->m_typename, "rosgraph_msgs::msg::dds_::Clock_");
+  EXPECT_EQ(RosDescriptor<RosClock>()->m_nkeys, 0u);
   // Keyless, as every ROS 2 message.
   EXPECT_EQ(RosDescriptor<RosLaserScan>()->m_nkeys, 0u);
   EXPECT_EQ(RosDescriptor<RosPoseStamped>()->m_nkeys, 0u);
@@ -367,6 +369,24 @@ TEST(Ros2Wire, TfMessageSerialisesAsTheMessageDefinitionsLayout) {
   ExpectSameCdr(*bytes, c.bytes());
 }
 
+// fox6: rosgraph_msgs/Clock is one builtin_interfaces/Time: int32 sec, uint32
+// nanosec, 12 bytes with the encapsulation header.
+TEST(Ros2Wire, ClockSerialisesAsTheMessageDefinitionsLayout) {
+  Result<dds::Participant> p = dds::Participant::Create(CARTOMATIC_TEST_DOMAIN);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  RosEndpoint e =
+      MakeRosEndpoint(*p, RosDescriptor<RosClock>(),
+                      "rt/wire_test_" + std::to_string(getpid()) + "/clock", false, true);
+  const RosClock m = ToRosClock(Time(Duration(-1700000)));  // -1.7 s = {-2, 3e8}.
+  ASSERT_GE(dds_write(e.writer, &m), 0);
+  auto bytes = PollFor([&] { return TakeCdr(e.reader); }, std::chrono::seconds(10));
+  ASSERT_TRUE(bytes.has_value());
+  Cdr c;
+  c.Put<int32_t>(-2).Put<uint32_t>(300000000);
+  ExpectSameCdr(*bytes, c.bytes());
+  EXPECT_EQ(bytes->size(), 12u);
+}
+
 // --- Across processes: the bridge process and a subscriber of the same IDL. ---
 TEST(Ros2Bridge, ProcessPublishesTheFleetAsRos2TopicsAndForwardsGoals) {
   const std::string stats_path =
@@ -403,6 +423,19 @@ TEST(Ros2Bridge, ProcessPublishesTheFleetAsRos2TopicsAndForwardsGoals) {
       MakeRosEndpoint(*p, RosDescriptor<RosTfMessage>(), "rt/tf_static", true, false);
   RosEndpoint goal =
       MakeRosEndpoint(*p, RosDescriptor<RosPoseStamped>(), "rt/robot1/goal_pose", false, true);
+  RosEndpoint clock = MakeRosEndpoint(*p, RosDescriptor<RosClock>(), "rt/clock", false, false);
+  auto sim_clock_topic = dds::Topic<cartomatic_msgs_SimClock>::Create(*p);
+  ASSERT_TRUE(sim_clock_topic.ok());
+  auto sim_clock_writer = dds::Writer<cartomatic_msgs_SimClock>::Create(*p, *sim_clock_topic);
+  ASSERT_TRUE(sim_clock_writer.ok());
+  // The simulator's clock at 42.5 s: rt/clock says so (the RobotStates'
+  // -1.7 s may come first, before the bridge saw a SimClock, never after).
+  dds::Sample<cartomatic_msgs_SimClock> sim_clock_msg =
+      dds::ToMessage(dds::SimClockState{Time(Duration(42500000)), 1.0, false});
+  Cdr clock_expected;
+  clock_expected.Put<int32_t>(42).Put<uint32_t>(500000000);
+  bool clock_seen = false;
+  int clocks_after = 0;  // rt/clock samples after 42.5 s was seen: none is earlier.
 
   dds::Sample<cartomatic_msgs_LaserScan> scan_msg = dds::ToMessage(1, TestScan());
   dds::Sample<cartomatic_msgs_RobotState> state_msg = dds::ToMessage(TestStatus(1));
@@ -413,10 +446,15 @@ TEST(Ros2Bridge, ProcessPublishesTheFleetAsRos2TopicsAndForwardsGoals) {
   // The fleet keeps publishing (as it does); the ROS side takes what arrives.
   std::optional<std::vector<uint8_t>> scan_bytes, pose_bytes, map_bytes, static_bytes;
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while ((!scan_bytes || !pose_bytes || !map_bytes || !static_bytes) &&
+  while ((!scan_bytes || !pose_bytes || !map_bytes || !static_bytes || !clock_seen) &&
          std::chrono::steady_clock::now() < end) {
     ASSERT_TRUE(scan_writer->Write(scan_msg).ok());
     ASSERT_TRUE(state_writer->Write(state_msg).ok());
+    ASSERT_TRUE(sim_clock_writer->Write(sim_clock_msg).ok());
+    while (auto clock_bytes = TakeCdr(clock.reader)) {
+      if (clock_seen) ++clocks_after;
+      if (*clock_bytes == clock_expected.bytes()) clock_seen = true;
+    }
     if (!scan_bytes) scan_bytes = TakeCdr(scan.reader);
     if (!pose_bytes) pose_bytes = TakeCdr(pose.reader);
     if (!map_bytes) map_bytes = TakeCdr(map.reader);
@@ -427,6 +465,9 @@ TEST(Ros2Bridge, ProcessPublishesTheFleetAsRos2TopicsAndForwardsGoals) {
   ASSERT_TRUE(pose_bytes.has_value()) << "no rt/robot1/pose within 60 s";
   ASSERT_TRUE(map_bytes.has_value()) << "no rt/map within 60 s";
   ASSERT_TRUE(static_bytes.has_value()) << "no rt/tf_static within 60 s";
+  ASSERT_TRUE(clock_seen) << "no rt/clock of the SimClock's 42.5 s within 60 s";
+  // Written when it advances only: the same 42.5 s again is not re-sent.
+  EXPECT_EQ(clocks_after, 0);
   Cdr mount;  // --laser-mount 0.2,0,0 above.
   mount.Put<uint32_t>(1)
       .Header(0, 0, "robot1/base_link")
@@ -488,6 +529,10 @@ TEST(Ros2Bridge, ProcessPublishesTheFleetAsRos2TopicsAndForwardsGoals) {
   EXPECT_EQ(stats["topics"]["rt/robot1/scan"]["bytes"].get<size_t>() /
                 stats["topics"]["rt/robot1/scan"]["samples"].get<size_t>(),
             ExpectedScan(TestScan(), "robot1/laser").size());
+  EXPECT_GE(stats["topics"]["rt/clock"]["samples"].get<int>(), 1);
+  EXPECT_EQ(stats["topics"]["rt/clock"]["bytes"].get<size_t>() /
+                stats["topics"]["rt/clock"]["samples"].get<size_t>(),
+            12u);
   std::remove(stats_path.c_str());
 }
 

@@ -51,6 +51,12 @@ RosTime ToRosTime(Time t) {
   return RosTime{static_cast<int32_t>(sec), static_cast<uint32_t>(rem_us * 1000)};
 }
 
+RosClock ToRosClock(Time t) {
+  RosClock c{};
+  c.clock = ToRosTime(t);
+  return c;
+}
+
 Time FromRosTime(const RosTime& t) {
   return Time(Duration(int64_t{t.sec} * 1000000 + int64_t{t.nanosec} / 1000));
 }

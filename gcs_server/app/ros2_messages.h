@@ -37,6 +37,7 @@ using RosLaserScan = sensor_msgs_msg_dds__LaserScan_;
 using RosPoseStamped = geometry_msgs_msg_dds__PoseStamped_;
 using RosOccupancyGrid = nav_msgs_msg_dds__OccupancyGrid_;
 using RosTfMessage = tf2_msgs_msg_dds__TFMessage_;
+using RosClock = rosgraph_msgs_msg_dds__Clock_;
 
 // The idlc descriptor of a ROS type (its DDS type name is m_typename).
 template <typename T>
@@ -57,6 +58,10 @@ inline const dds_topic_descriptor_t* RosDescriptor<RosOccupancyGrid>() {
 template <>
 inline const dds_topic_descriptor_t* RosDescriptor<RosTfMessage>() {
   return &tf2_msgs_msg_dds__TFMessage__desc;
+}
+template <>
+inline const dds_topic_descriptor_t* RosDescriptor<RosClock>() {
+  return &rosgraph_msgs_msg_dds__Clock__desc;
 }
 
 // An owned ROS message whose strings and sequences (dds_alloc'ed) it frees.
@@ -94,6 +99,8 @@ class RosSample {
 // negative times (-1.7 s = {-2, 3e8}), seconds saturated to int32.
 RosTime ToRosTime(Time t);
 Time FromRosTime(const RosTime& t);
+// rosgraph_msgs/Clock of mission time `t` (no strings: a plain value).
+RosClock ToRosClock(Time t);
 
 // "rt/robot<id>/<leaf>": a ROS 2 topic name on DDS (rmw's "rt/" prefix).
 std::string RosRobotTopic(int robot_id, std::string_view leaf);

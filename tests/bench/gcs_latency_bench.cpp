@@ -573,7 +573,8 @@ int Main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 10000.0));
   app.add_option("--tick-hz", o.tick_hz, "gcs-server --tick-hz (fleet frame rate)")
       ->check(CLI::Range(0.1, 100.0));
-  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 230));
+  app.add_option("--domain", o.domain, "DDS domain id")
+      ->check(CLI::Range(0, static_cast<int>(dds::kMaxDomainId)));
   app.add_option("--client-threads", o.client_threads, "Threads running the clients")
       ->check(CLI::Range(1, 2));
   app.add_option("--gcs", o.gcs, "The gcs-server binary (default: beside this one)");
@@ -581,7 +582,7 @@ int Main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;  // Bad input exits 2, as every executable's.
   }
   o.clients = testing::ParsePositiveList(clients_text);
   if (o.clients.empty()) {

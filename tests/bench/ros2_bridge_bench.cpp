@@ -32,6 +32,7 @@
 #include "gcs_server/app/ros2_messages.h"
 #include "shared/dds/conversions.h"
 #include "shared/dds/entities.h"
+#include "shared/dds/participant.h"
 #include "shared/process/process_group.h"
 
 namespace cartomatic::bench {
@@ -109,12 +110,16 @@ int Main(int argc, char** argv) {
   app.add_option("--bridge", bridge, "Path of cartomatic-ros2-bridge")->required();
   app.add_option("--robots", robots)->check(CLI::Range(1, 32));
   app.add_option("--seconds", seconds)->check(CLI::Range(1.0, 3600.0));
-  app.add_option("--domain", domain)->check(CLI::Range(0, 230));
+  app.add_option("--domain", domain)->check(CLI::Range(0, static_cast<int>(dds::kMaxDomainId)));
   app.add_option("--tiles", tiles, "Changed tiles per robot per second")->check(CLI::Range(0, 64));
   app.add_flag("--check", check);
   app.add_option("--max-cpu-per-robot", max_cpu, "Fraction of one core (0: not checked)");
   app.add_option("--min-delivered", min_delivered, "Share of scans that must reach ROS 2");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // Bad input exits 2, as every executable's.
+  }
 
   const std::string stats_path = "/tmp/ros2_bridge_bench_" + std::to_string(getpid()) + ".json";
   process::ProcessGroup group;
