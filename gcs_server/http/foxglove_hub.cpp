@@ -44,6 +44,22 @@ bool FoxgloveHub::Subscribed(std::string_view topic) {
   return false;
 }
 
+bool FoxgloveHub::Due(std::string_view topic, uint64_t now_ns, uint64_t idle_refresh_ns) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto it = by_topic_.find(topic);
+  if (it == by_topic_.end()) return true;
+  for (const auto& sink : LiveSinksLocked()) {
+    if (sink->Wants(it->second)) return true;
+  }
+  Entry& entry = channels_[it->second];
+  if (entry.latest.has_value() && entry.idle_refreshed_ns != 0 &&
+      now_ns >= entry.idle_refreshed_ns && now_ns - entry.idle_refreshed_ns < idle_refresh_ns) {
+    return false;
+  }
+  entry.idle_refreshed_ns = now_ns;
+  return true;
+}
+
 void FoxgloveHub::Publish(std::string_view topic, std::string_view schema_name,
                           uint64_t log_time_ns, std::string payload, bool latest_wins) {
   std::lock_guard<std::mutex> lock(mu_);

@@ -61,6 +61,13 @@ class FoxgloveHub {
   void Advertise(std::string_view topic, std::string_view schema_name);
   // Whether any session subscribes to `topic` now.
   bool Subscribed(std::string_view topic);
+  // fox6: whether a new message of `topic` is worth building at station time
+  // `now_ns`: a session subscribes to it, or the topic is new, or nobody
+  // subscribes and the last idle refresh is `idle_refresh_ns` old (it is then
+  // claimed: the caller publishes). A channel nobody subscribes to keeps a
+  // latest message (what a subscriber gets first) at most that old, and the
+  // station serialises at its full rates only what is watched.
+  bool Due(std::string_view topic, uint64_t now_ns, uint64_t idle_refresh_ns);
 
   struct Joined {
     std::string advertise;  // Every channel so far (an "advertise" text); empty if none.
@@ -77,6 +84,7 @@ class FoxgloveHub {
   struct Entry {
     FoxgloveChannel channel;
     std::optional<FoxgloveMessage> latest;
+    uint64_t idle_refreshed_ns = 0;  // Due()'s last unsubscribed refresh; 0: none.
   };
   std::vector<std::shared_ptr<FoxgloveSink>> LiveSinksLocked();
   // The channel id of `topic`, advertising it to `sinks` when new.

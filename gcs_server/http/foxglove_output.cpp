@@ -15,27 +15,29 @@ uint64_t NowNs() {
 
 }  // namespace
 
-bool FoxgloveOutput::IdleDue(int key, uint64_t now) {
-  if (hub_.session_count() > 0) return true;
-  std::lock_guard<std::mutex> lock(idle_mu_);
-  auto [it, added] = idle_last_ns_.emplace(key, now);
-  if (added) return true;
-  if (now - it->second < kIdleRefreshNs) return false;
-  it->second = now;
-  return true;
-}
-
 void FoxgloveOutput::PublishFleet(const FleetState& fleet) {
   const uint64_t now = NowNs();
-  if (!IdleDue(-1, now)) return;
+  // The fleet state's own time (when the station built it), so that a
+  // client's latency is "built -> received" from the 13-byte header.
+  const int64_t wall_ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(fleet.wall.time_since_epoch()).count();
+  const uint64_t stamp = wall_ns > 0 ? static_cast<uint64_t>(wall_ns) : now;
+  // /fleet first: the one message that holds everything.
+  if (hub_.Due("/fleet", now, kIdleRefreshNs)) {
+    hub_.Publish("/fleet", "cartomatic.FleetState", stamp, FleetStateJson(fleet));
+  }
   for (const FleetRobot& robot : fleet.robots) {
     const int id = robot.status.robot;
-    hub_.Publish(RobotTopic(id, "pose"), "foxglove.PoseInFrame", now,
-                 PoseInFrameJson(robot.status));
-    hub_.Publish(RobotTopic(id, "path"), "foxglove.PosesInFrame", now, PathJson(robot.status));
-    hub_.Publish(RobotTopic(id, "state"), "cartomatic.RobotState", now, RobotStateJson(robot));
+    if (const std::string topic = RobotTopic(id, "pose"); hub_.Due(topic, now, kIdleRefreshNs)) {
+      hub_.Publish(topic, "foxglove.PoseInFrame", stamp, PoseInFrameJson(robot.status));
+    }
+    if (const std::string topic = RobotTopic(id, "path"); hub_.Due(topic, now, kIdleRefreshNs)) {
+      hub_.Publish(topic, "foxglove.PosesInFrame", stamp, PathJson(robot.status));
+    }
+    if (const std::string topic = RobotTopic(id, "state"); hub_.Due(topic, now, kIdleRefreshNs)) {
+      hub_.Publish(topic, "cartomatic.RobotState", stamp, RobotStateJson(robot));
+    }
   }
-  hub_.Publish("/fleet", "cartomatic.FleetState", now, FleetStateJson(fleet));
 }
 
 void FoxgloveOutput::Publish(const LiveMessage& message) {
@@ -58,9 +60,9 @@ void FoxgloveOutput::PublishTiles(int64_t, const TileBatch& tiles) {
 
 void FoxgloveOutput::PublishKeyframe(int robot, const Keyframe& keyframe) {
   const uint64_t now = NowNs();
-  if (!IdleDue(robot, now)) return;
-  hub_.Publish(RobotTopic(robot, "scan"), "foxglove.LaserScan", now,
-               LaserScanJson(robot, keyframe));
+  const std::string topic = RobotTopic(robot, "scan");
+  if (!hub_.Due(topic, now, kIdleRefreshNs)) return;
+  hub_.Publish(topic, "foxglove.LaserScan", now, LaserScanJson(robot, keyframe));
 }
 
 }  // namespace cartomatic::gcs

@@ -10,8 +10,6 @@
 #define CARTOMATIC_GCS_SERVER_HTTP_FOXGLOVE_OUTPUT_H_
 
 #include <cstdint>
-#include <map>
-#include <mutex>
 #include <vector>
 
 #include "gcs_server/http/foxglove_hub.h"
@@ -30,20 +28,16 @@ class FoxgloveOutput final : public LiveOutput {
   // A robot's keyframe (the station's scans): /robotN/scan.
   void PublishKeyframe(int robot, const Keyframe& keyframe);
 
-  // Issue 17 (speed): with no Foxglove session connected, the fleet and scan
-  // channels are refreshed at most this often (wall time): their latest
-  // messages are all the hub keeps then, for a client that joins (it gets
-  // them on subscribing, then every update at the station's rates).
+  // Issue 17 (speed), fox6: a fleet or scan channel that no session
+  // subscribes to is refreshed at most this often (wall time): its latest
+  // message is all the hub keeps then, for a client that subscribes later (it
+  // gets it on subscribing, then every update at the station's rates). The
+  // fleet's channels carry the fleet state's own time (FleetState::wall) as
+  // their log time, so a client can time a message from its header alone.
   static constexpr uint64_t kIdleRefreshNs = 1'000'000'000;
 
  private:
-  // Whether a message of `key` (-1 the fleet, else a robot's scan) is due at
-  // `now` with no session connected; records it when it is.
-  bool IdleDue(int key, uint64_t now);
-
   FoxgloveHub& hub_;
-  std::mutex idle_mu_;
-  std::map<int, uint64_t> idle_last_ns_;  // Guarded by idle_mu_.
 };
 
 // Both outputs, in order; borrowed.

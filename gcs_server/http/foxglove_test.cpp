@@ -124,8 +124,11 @@ class RecordingSink : public FoxgloveSink {
     advertised.push_back(*text);
   }
   void DeliverMessage(const FoxgloveMessage& m) override { messages.push_back(m); }
-  bool Wants(uint32_t channel) const override { return channel != unwanted; }
+  bool Wants(uint32_t channel) const override {
+    return only != 0 ? channel == only : channel != unwanted;
+  }
   uint32_t unwanted = 0;
+  uint32_t only = 0;  // Non-zero: the one channel wanted.
   std::vector<std::string> advertised;
   std::vector<FoxgloveMessage> messages;
 };
@@ -277,6 +280,45 @@ TEST(FoxgloveOutputTest, WithoutASessionTheFleetIsRefreshedAtTheIdleRateOnly) {
   hub.Join(sink);
   for (int i = 0; i < 3; ++i) output.PublishFleet(fleet);
   EXPECT_EQ(sink->messages.size(), 3u * 4u);
+}
+
+// fox6: the fleet's channels carry the fleet state's time in their header;
+// with a session subscribed to /fleet only, /fleet goes out at every fleet
+// state and the robots' channels (nobody's) are serialised at the idle rate.
+TEST(FoxgloveOutputTest, UnsubscribedChannelsAreRefreshedAtTheIdleRateOnly) {
+  FoxgloveHub hub;
+  FoxgloveOutput output(hub);
+  auto sink = std::make_shared<RecordingSink>();
+  hub.Join(sink);
+  FleetState fleet;
+  fleet.robots.resize(2);
+  fleet.robots[0].status.robot = 0;
+  fleet.robots[1].status.robot = 1;
+  fleet.wall = Time(Duration(5));  // 5 us of the station clock.
+  output.PublishFleet(fleet);
+  ASSERT_EQ(sink->messages.size(), 7u);  // /fleet, then 3 channels a robot.
+  EXPECT_EQ(sink->messages[0].log_time_ns, 5000u);
+  uint32_t fleet_channel = sink->messages[0].channel;
+  uint32_t path_channel = 0;
+  for (const FoxgloveChannel& c : hub.Channels()) {
+    if (c.topic == "/fleet") {
+      EXPECT_EQ(c.id, fleet_channel);
+    }
+    if (c.topic == "/robot1/path") path_channel = c.id;
+  }
+  ASSERT_NE(path_channel, 0u);
+  sink->only = fleet_channel;
+  for (int i = 0; i < 10; ++i) {  // Well under a second.
+    fleet.wall = Time(Duration(100 + i));
+    output.PublishFleet(fleet);
+  }
+  ASSERT_EQ(sink->messages.size(), 17u);
+  EXPECT_EQ(sink->messages.back().log_time_ns, 109000u);
+  // The path's latest: its first unsubscribed refresh (the 1st of the 10),
+  // none after it.
+  ASSERT_TRUE(hub.Latest(path_channel).has_value());
+  EXPECT_EQ(hub.Latest(path_channel)->log_time_ns, 100000u);
+  EXPECT_EQ(hub.Latest(fleet_channel)->log_time_ns, 109000u);
 }
 
 }  // namespace

@@ -245,12 +245,14 @@ cartomatic_bench_test(NAME topology_bench
 # delivered /fleet message <= 1.5 ms (everything the station does, divided:
 # 0.15-0.19 ms measured at load 25-30); no latency bound (--p99-ms 0; the
 # 30 ms target is measured on an idle machine). Skips (77) without
-# web/node_modules.
+# web/node_modules. fox6: --decode 10 (every 10th /fleet message decoded, the
+# rest timed from the header) also checks that a decoded message's header log
+# time is its wall_ns (the fleet state's build time).
 if(NODE_EXECUTABLE AND BUILD_TESTING)
   cartomatic_bench_test(NAME foxglove_latency_bench_smoke
     COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_latency_bench.mjs
       --bin $<TARGET_FILE_DIR:cartomatic> --clients 50 --samples 100 --domain 79 --check --p99-ms 0
-      --cpu-us-per-message 1500
+      --cpu-us-per-message 1500 --decode 10
     TIMEOUT 600)
   set_tests_properties(foxglove_latency_bench_smoke PROPERTIES SKIP_RETURN_CODE 77
     RESOURCE_LOCK cartomatic_mission)

@@ -73,8 +73,11 @@ export async function api(base, token, method, route, body) {
 // A Foxglove client that subscribes to every advertised channel whose topic
 // `want(topic)` accepts and hands each decoded message to `onMessage(topic,
 // value, event, receivedMs)` (receivedMs: the wall clock in ms when the frame
-// reached the handler, before its JSON was decoded). Resolves once the server's serverInfo arrived.
-export function connectFoxglove(wsUrl, { want = () => true, onMessage, headers } = {}) {
+// reached the handler, before its JSON was decoded). `decode(topic, event)`
+// (default: always) says whether to JSON-decode a message; value is null when
+// not (the bench takes most of its samples from the message header's log
+// time). Resolves once the server's serverInfo arrived.
+export function connectFoxglove(wsUrl, { want = () => true, onMessage, headers, decode = () => true } = {}) {
   const { FoxgloveClient, WebSocket } = loadClientLibraries();
   const ws = new WebSocket(wsUrl, [FoxgloveClient.SUPPORTED_SUBPROTOCOL], { headers });
   const client = new FoxgloveClient({ ws });
@@ -95,7 +98,7 @@ export function connectFoxglove(wsUrl, { want = () => true, onMessage, headers }
     const topic = state.topicOfSub.get(event.subscriptionId);
     if (topic === undefined || !onMessage) return;
     const bytes = new Uint8Array(event.data.buffer, event.data.byteOffset, event.data.byteLength);
-    onMessage(topic, JSON.parse(decoder.decode(bytes)), event, receivedMs);
+    onMessage(topic, decode(topic, event) ? JSON.parse(decoder.decode(bytes)) : null, event, receivedMs);
   });
   return new Promise((resolve, reject) => {
     client.on('serverInfo', (info) => { state.serverInfo = info; resolve(state); });
