@@ -32,7 +32,7 @@ add_unit_test(NAME gcs_objects_export_test SOURCES objects_export_test.cpp
 
 # Issue 19 §3: the ROS 2 wire-compatible bridge (ros2_bridge.h): its library,
 # the cartomatic-ros2-bridge process, and its test (byte layouts, and the
-# process's topics received by a subscriber of the same IDL on DDS domain 87).
+# process's topics received by a subscriber of the same IDL on DDS domain 45, fox6).
 cartomatic_library(cartomatic_gcs_ros2_bridge LAYER adapter
   SOURCES ros2_messages.cpp ros2_bridge.cpp
   PUBLIC_DEPS cartomatic_dds cartomatic_ros2_msgs)

@@ -6,7 +6,7 @@
 // the end of the 4-byte header; strings as uint32 length with the NUL, then
 // the bytes and the NUL; sequences as uint32 count, then the elements), and a
 // subscriber of the same IDL in this process receives what the
-// cartomatic-ros2-bridge process publishes (DDS domain 87).
+// cartomatic-ros2-bridge process publishes (DDS domain 45).
 #include "gcs_server/app/ros2_bridge.h"
 
 #include <dds/dds.h>

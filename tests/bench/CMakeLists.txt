@@ -293,8 +293,8 @@ cartomatic_bench_test(NAME walls_bench_smoke COMMAND walls_bench --check TIMEOUT
 # fleet's rates (docs/benchmarks.md "ROS 2 bridge"):
 # `ros2_bridge_bench --bridge PATH --robots 5 --seconds 20`. Smoke (--check):
 # 2 robots for 3 s, >= 80 % of the scans reach the ROS side (best-effort fleet
-# scans) and a map arrives. DDS domain 87, shared with gcs_ros2_bridge_test
-# (resource lock).
+# scans) and a map arrives. DDS domain 87, its resource lock
+# (gcs_ros2_bridge_test, which shared it, is on 45 since fox6).
 cartomatic_executable(ros2_bridge_bench SOURCES ros2_bridge_bench.cpp
   DEPS cartomatic_gcs_ros2_bridge cartomatic_process CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(ros2_bridge_bench cartomatic-ros2-bridge)
