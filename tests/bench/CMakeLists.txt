@@ -239,7 +239,7 @@ cartomatic_bench_test(NAME topology_bench
 # Fleet-state latency at 50 clients of the npm @foxglove/ws-protocol client
 # against a real mission (domain 79) and bytes per map update (figures:
 # docs/benchmarks.md "Foxglove endpoint and MCAP", "Foxglove at 50 clients").
-# The clients run in 5 worker threads. The smoke's --check does not depend on
+# The clients run in 2 worker threads (5 before fox6). The smoke's --check does not depend on
 # the machine's load: every client gets its samples in the station's order
 # without being dropped, tile updates < 6.5 kB, and the station's CPU per
 # delivered /fleet message <= 1.5 ms (everything the station does, divided:

@@ -16,7 +16,7 @@
 // does not depend on how loaded the machine is (the wall-clock latency does).
 //
 //   node tests/bench/foxglove_latency_bench.mjs --bin BUILD/bin [--clients 50]
-//        [--samples 200] [--workers 5] [--decode every|K] [--domain 79] [--check] [--p99-ms 30]
+//        [--samples 200] [--workers 2] [--decode every|K] [--domain 79] [--check] [--p99-ms 30]
 //        [--cpu-us-per-message 1500]
 //
 // fox6: the bench also splits each sample's latency at the first client that
@@ -111,7 +111,10 @@ const args = Object.fromEntries(
 const bin = args.bin ?? path.join(root, 'build', 'bin');
 const CLIENTS = Number(args.clients ?? 50);
 const SAMPLES = Number(args.samples ?? 200);  // /fleet messages per client measured.
-const WORKERS = Math.min(CLIENTS, Number(args.workers ?? 5));
+// fox6: 2 by default (the machine's cores): each worker thread costs CPU of
+// its own (clients' CPU per message 116-173 us on 2 workers, 223-358 us on
+// 5, 264 us on 10; docs/benchmarks.md "fox6").
+const WORKERS = Math.min(CLIENTS, Number(args.workers ?? 2));
 const check = Boolean(args.check);
 // Which /fleet messages the clients JSON-decode: 'every' (the bench before
 // fox6), or every K-th (the rest are timed from the message header).
