@@ -32,7 +32,7 @@ add_unit_test(NAME gcs_objects_export_test SOURCES objects_export_test.cpp
 
 # Issue 19 §3: the ROS 2 wire-compatible bridge (ros2_bridge.h): its library,
 # the cartomatic-ros2-bridge process, and its test (byte layouts, and the
-# process's topics received by a subscriber of the same IDL on DDS domain 87).
+# process's topics received by a subscriber of the same IDL on DDS domain 45, fox6).
 cartomatic_library(cartomatic_gcs_ros2_bridge LAYER adapter
   SOURCES ros2_messages.cpp ros2_bridge.cpp
   PUBLIC_DEPS cartomatic_dds cartomatic_ros2_msgs)
@@ -43,10 +43,11 @@ cartomatic_executable(cartomatic-ros2-bridge
 add_unit_test(NAME gcs_ros2_bridge_test SOURCES ros2_bridge_test.cpp
   DEPS cartomatic_gcs_ros2_bridge cartomatic_process)
 if(TARGET gcs_ros2_bridge_test)
-  target_compile_definitions(gcs_ros2_bridge_test PRIVATE CARTOMATIC_TEST_DOMAIN=87
+  # fox6: domain 45 (its own; 87 stays ros2_bridge_bench_smoke's).
+  target_compile_definitions(gcs_ros2_bridge_test PRIVATE CARTOMATIC_TEST_DOMAIN=45
     CARTOMATIC_ROS2_BRIDGE="$<TARGET_FILE:cartomatic-ros2-bridge>")
   add_dependencies(gcs_ros2_bridge_test cartomatic-ros2-bridge)
 endif()
 if(TEST gcs_ros2_bridge_test)
-  set_tests_properties(gcs_ros2_bridge_test PROPERTIES RESOURCE_LOCK dds_domain_87)
+  set_tests_properties(gcs_ros2_bridge_test PROPERTIES RESOURCE_LOCK dds_domain_45)
 endif()

@@ -239,18 +239,20 @@ cartomatic_bench_test(NAME topology_bench
 # Fleet-state latency at 50 clients of the npm @foxglove/ws-protocol client
 # against a real mission (domain 79) and bytes per map update (figures:
 # docs/benchmarks.md "Foxglove endpoint and MCAP", "Foxglove at 50 clients").
-# The clients run in 5 worker threads. The smoke's --check does not depend on
+# The clients run in 2 worker threads (5 before fox6). The smoke's --check does not depend on
 # the machine's load: every client gets its samples in the station's order
 # without being dropped, tile updates < 6.5 kB, and the station's CPU per
 # delivered /fleet message <= 1.5 ms (everything the station does, divided:
 # 0.15-0.19 ms measured at load 25-30); no latency bound (--p99-ms 0; the
 # 30 ms target is measured on an idle machine). Skips (77) without
-# web/node_modules.
+# web/node_modules. fox6: --decode 10 (every 10th /fleet message decoded, the
+# rest timed from the header) also checks that a decoded message's header log
+# time is its wall_ns (the fleet state's build time).
 if(NODE_EXECUTABLE AND BUILD_TESTING)
   cartomatic_bench_test(NAME foxglove_latency_bench_smoke
     COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/foxglove_latency_bench.mjs
       --bin $<TARGET_FILE_DIR:cartomatic> --clients 50 --samples 100 --domain 79 --check --p99-ms 0
-      --cpu-us-per-message 1500
+      --cpu-us-per-message 1500 --decode 10
     TIMEOUT 600)
   set_tests_properties(foxglove_latency_bench_smoke PROPERTIES SKIP_RETURN_CODE 77
     RESOURCE_LOCK cartomatic_mission)
@@ -291,8 +293,8 @@ cartomatic_bench_test(NAME walls_bench_smoke COMMAND walls_bench --check TIMEOUT
 # fleet's rates (docs/benchmarks.md "ROS 2 bridge"):
 # `ros2_bridge_bench --bridge PATH --robots 5 --seconds 20`. Smoke (--check):
 # 2 robots for 3 s, >= 80 % of the scans reach the ROS side (best-effort fleet
-# scans) and a map arrives. DDS domain 87, shared with gcs_ros2_bridge_test
-# (resource lock).
+# scans) and a map arrives. DDS domain 87, its resource lock
+# (gcs_ros2_bridge_test, which shared it, is on 45 since fox6).
 cartomatic_executable(ros2_bridge_bench SOURCES ros2_bridge_bench.cpp
   DEPS cartomatic_gcs_ros2_bridge cartomatic_process CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(ros2_bridge_bench cartomatic-ros2-bridge)
