@@ -51,10 +51,22 @@ void FoxgloveOutput::Publish(const LiveMessage& message) {
   // Coverage and frontiers are the dashboard's; the state channels carry the rest.
 }
 
-void FoxgloveOutput::PublishTiles(int64_t, const TileBatch& tiles) {
+void FoxgloveOutput::PublishTiles(int64_t mission, const TileBatch& tiles) {
   const uint64_t now = NowNs();
+  std::lock_guard<std::mutex> lock(tiles_mu_);
   for (const mapping::VersionedTile& tile : tiles) {
+    const auto [it, first] = tile_versions_.try_emplace(
+        {mission, tile.tile.key.tx, tile.tile.key.ty}, tile.tile.version);
+    if (!first && tile.tile.version <= it->second) continue;  // An older batch, overtaken.
+    it->second = tile.tile.version;
     hub_.Publish(TileTopic(tile.tile.key), "foxglove.Grid", now, TileGridJson(tile));
+  }
+  // Only the newest missions' versions are kept (a mission's tiles come from
+  // its own map; older missions publish no more).
+  while (!tile_versions_.empty() &&
+         std::get<0>(tile_versions_.rbegin()->first) - std::get<0>(tile_versions_.begin()->first) >=
+             static_cast<int64_t>(kMissionsKept)) {
+    tile_versions_.erase(tile_versions_.begin());
   }
 }
 

@@ -10,6 +10,9 @@
 #define CARTOMATIC_GCS_SERVER_HTTP_FOXGLOVE_OUTPUT_H_
 
 #include <cstdint>
+#include <map>
+#include <mutex>
+#include <tuple>
 #include <vector>
 
 #include "gcs_server/http/foxglove_hub.h"
@@ -38,6 +41,17 @@ class FoxgloveOutput final : public LiveOutput {
 
  private:
   FoxgloveHub& hub_;
+  // The newest tile version published per (mission, tile). The station hands
+  // out its outboxes outside its lock from several threads (the tick, the
+  // graph's worker, DDS callbacks), so two batches holding one tile can arrive
+  // here newest first. The dashboard's tile store drops the older one by its
+  // version; a foxglove.Grid carries none and the hub keeps the last published
+  // as the channel's latest, so here an older version is dropped instead (a
+  // tile stale for good once the map stops changing, foxglove_e2e's "4 of 48
+  // tiles" failure). The check and the publish hold tiles_mu_ together.
+  std::mutex tiles_mu_;
+  std::map<std::tuple<int64_t, int, int>, uint64_t> tile_versions_;  // Guarded.
+  static constexpr size_t kMissionsKept = 2;  // The live one and the one finishing.
 };
 
 // Both outputs, in order; borrowed.

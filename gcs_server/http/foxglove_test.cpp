@@ -165,13 +165,44 @@ TEST(FoxgloveOutputTest, AMapUpdateSendsOnlyTheChangedTiles) {
   hub.Join(sink);
   TileBatch batch(2);
   batch[0].tile.key = {0, 0};
+  batch[0].tile.version = 1;
   batch[1].tile.key = {1, 0};
+  batch[1].tile.version = 2;
   output.PublishTiles(1, batch);
+  batch[1].tile.version = 3;
   output.PublishTiles(1, TileBatch{batch[1]});
   EXPECT_EQ(hub.Channels().size(), 2u);
   ASSERT_EQ(sink->messages.size(), 3u);
   // One tile's message: 4096 cells in base64 plus the Grid's fields.
   EXPECT_LT(sink->messages[2].payload->size(), 6000u);
+}
+
+// The station hands out its tile batches outside its lock from several
+// threads, so a batch can arrive after a newer one holding the same tile. The
+// channel's latest (what a subscriber gets, and what stays once the map stops
+// changing) must be the newest version; before, it was whichever came last.
+TEST(FoxgloveOutputTest, AnOvertakenOlderTileIsNotPublished) {
+  FoxgloveHub hub;
+  FoxgloveOutput output(hub);
+  auto sink = std::make_shared<RecordingSink>();
+  hub.Join(sink);
+  mapping::VersionedTile newer;
+  newer.tile.key = {2, 3};
+  newer.tile.version = 8;
+  newer.tile.cells.fill(100);
+  mapping::VersionedTile older = newer;
+  older.tile.version = 7;
+  older.tile.cells.fill(0);
+  output.PublishTiles(4, TileBatch{newer});
+  output.PublishTiles(4, TileBatch{older});
+  ASSERT_EQ(sink->messages.size(), 1u);
+  const std::optional<FoxgloveMessage> latest = hub.Latest(sink->messages[0].channel);
+  ASSERT_TRUE(latest.has_value());
+  EXPECT_EQ(*latest->payload, *sink->messages[0].payload);
+  // The next mission's map starts its versions again: not held against it.
+  older.tile.version = 1;
+  output.PublishTiles(5, TileBatch{older});
+  EXPECT_EQ(sink->messages.size(), 2u);
 }
 
 std::vector<std::string> Drain(FoxgloveWriteQueue& queue) {
