@@ -268,10 +268,11 @@ TEST(LoadRosMapTest, HugePngHeaderIsRefusedBeforeDecoding) {
   WriteBytes(dir + "/m.yaml", "image: m.png\nresolution: 1\norigin: [0, 0, 0]\n");
   // Signature, IHDR length 13, "IHDR", width = height = 100000 (0x000186A0),
   // then junk where the rest of the chunk and the CRC would be.
-  const std::string png(
+  // (33 bytes; the length was given as 37, which read past the literal.)
+  constexpr char kPng[] =
       "\x89PNG\r\n\x1a\n\x00\x00\x00\x0dIHDR\x00\x01\x86\xa0\x00\x01\x86\xa0"
-      "\x08\x00\x00\x00\x00junk",
-      37);
+      "\x08\x00\x00\x00\x00junk";
+  const std::string png(kPng, sizeof kPng - 1);
   WriteBytes(dir + "/m.png", png);
   EXPECT_THAT(LoadRosMap(dir + "/m.yaml"),
               StatusIs(StatusCode::kOutOfRange, HasSubstr("100000x100000")));
@@ -283,10 +284,10 @@ TEST(LoadRosMapTest, DecodedBytesAreCheckedFromTheHeader) {
   const std::string dir = ::cartomatic::testing::TempDir();
   WriteBytes(dir + "/m.yaml", "image: m.png\nresolution: 1\norigin: [0, 0, 0]\n");
   // IHDR 10000 x 10000 (0x2710), bit depth 16, colour type 6 (RGBA).
-  const std::string png(
+  constexpr char kPng[] =
       "\x89PNG\r\n\x1a\n\x00\x00\x00\x0dIHDR\x00\x00\x27\x10\x00\x00\x27\x10"
-      "\x10\x06\x00\x00\x00junk",
-      37);
+      "\x10\x06\x00\x00\x00junk";
+  const std::string png(kPng, sizeof kPng - 1);
   WriteBytes(dir + "/m.png", png);
   EXPECT_THAT(LoadRosMap(dir + "/m.yaml"),
               StatusIs(StatusCode::kOutOfRange,
