@@ -6,8 +6,10 @@
 #include <deque>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <unordered_map>
 #include <utility>
 
@@ -306,6 +308,60 @@ std::vector<Space> DescribeSpaces(const std::vector<int32_t>& labels, int n,
   return spaces;
 }
 
+// The opening a door's boundary piece passes through, from the jambs: the
+// shortest chord through one of the piece's cells whose two ends are
+// occupied cells (unknown cells on the way are allowed: an opening seen only
+// in part). Its middle is the door's position and its free length the width,
+// whatever part of the opening the free cells show. A piece that is not in
+// an opening (both ends of every short chord not walls) gives nullopt.
+struct Opening {
+  Eigen::Vector2d middle;  // Cells (continuous, cell centres at integers).
+  double width = 0.0;      // Cells.
+};
+
+std::optional<Opening> ShortestChord(const Grid2D<uint8_t>& classes, const std::vector<int>& cells,
+                                     double min_cells, double max_cells) {
+  const int w = classes.width();
+  const int h = classes.height();
+  const std::vector<uint8_t>& c = classes.data();
+  constexpr int kDirections = 36;  // 5 degrees apart.
+  constexpr double kStep = 0.25;   // Cells.
+  // March from p along u until an occupied cell: the distance, or -1 when
+  // none within `limit` (or the map's edge).
+  auto march = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& u, double limit) {
+    for (double t = kStep; t <= limit; t += kStep) {
+      const Eigen::Vector2d q = p + t * u;
+      const int i = static_cast<int>(std::lround(q.x()));
+      const int j = static_cast<int>(std::lround(q.y()));
+      if (i < 0 || j < 0 || i >= w || j >= h) return -1.0;
+      if (c[j * w + i] == kOccupiedClass) return t;
+    }
+    return -1.0;
+  };
+  // At most 24 of the piece's cells, spread over it.
+  const size_t stride = std::max<size_t>(1, cells.size() / 24);
+  std::optional<Opening> best;
+  for (size_t n = 0; n < cells.size(); n += stride) {
+    const Eigen::Vector2d p(cells[n] % w, cells[n] / w);
+    for (int k = 0; k < kDirections; ++k) {
+      const double a = std::numbers::pi * k / kDirections;
+      const Eigen::Vector2d u(std::cos(a), std::sin(a));
+      const double limit = best ? best->width : max_cells;
+      const double t1 = march(p, u, limit);
+      if (t1 < 0.0) continue;
+      const double t2 = march(p, -u, limit - t1);
+      if (t2 < 0.0) continue;
+      // Each end lies up to one step into its wall cell: the free length is
+      // the chord less half a step at each end.
+      const double width = t1 + t2 - kStep;
+      // Narrower is a gap in a wall's line of hits, not an opening.
+      if (width < min_cells) continue;
+      if (!best || width < best->width) best = Opening{p + 0.5 * (t1 - t2) * u, width};
+    }
+  }
+  return best;
+}
+
 // Seeds of the chosen method into `seeds` (-1 elsewhere); returns their count.
 int Seed(const Grid2D<uint8_t>& classes, const cv::Mat& dist, const TopologyOptions& o,
          const double* radius_hint, int cores_hint, std::vector<int32_t>& seeds, double& radius) {
@@ -439,8 +495,17 @@ Result<Topology> Segment(const Grid2D<uint8_t>& classes, const TopologyOptions& 
       d.position = 0.5 * (ma + mb);
       d.yaw = std::atan2(mb.y() - ma.y(), mb.x() - ma.x());
       // The opening is as wide as twice the clearance at its middle, unless
-      // the boundary itself is shorter (a door half in the unknown).
+      // the boundary itself is shorter (a door half in the unknown) ...
       d.width_m = std::min(p->extent_m, 2.0 * p->max_dist_m);
+      // ... or, where both jambs are mapped, the chord between them: on a
+      // partial map the free cells may show only part of the opening.
+      std::vector<int> piece = p->cells_a;
+      piece.insert(piece.end(), p->cells_b.begin(), p->cells_b.end());
+      if (const std::optional<Opening> opening =
+              ShortestChord(classes, piece, o.min_door_width / res, o.max_door_width / res)) {
+        d.position = limits.CellCenter(CellIndex(0, 0)) + opening->middle * res;
+        d.width_m = opening->width * res;
+      }
       t.doors.push_back(d);
       t.edges.push_back({p->a, p->b, d.id});
       t.spaces[p->a].doors.push_back(d.id);

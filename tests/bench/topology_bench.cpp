@@ -13,11 +13,18 @@
 // open, walls only where a beam ended) when it first knows each fraction of
 // the reachable area, scored over its explored part the same way.
 //
-//   topology_bench [--seeds 20] [--method distance|morphological|both]
+//   topology_bench [--seeds 20] [--first-seed 1] [--method distance|morphological|both]
 //                  [--reach 0.5] [--resolution 0.03] [--wall-cells 5]
 //                  [--door-width 0.9] [--corridor-width 2.4] [--check]
 //                  [--map ros.yaml --picture out.png]
-//                  [--explore 0.25,0.5,0.75,0.99 [--robots 5] [--explore-subsample 2]]
+//                  [--explore 0.25,0.5,0.75,0.99 [--robots 5] [--explore-subsample 2]
+//                   [--explore-cache DIR] [--door-errors DIR]]
+//
+// --explore-cache DIR: the exploration's maps are kept there (PNG of the wire
+// bytes, one per seed and fraction) and read back on the next run, so two
+// versions of the extractor are scored on the same maps without re-running
+// the exploration. --door-errors DIR: every missed and every false door of
+// the --explore stages printed, with a picture of the map around it.
 //
 // --check: the smoke run's thresholds (mean precision and recall >= 0.90 on
 // the true and the partial maps, doors F1 >= 0.95, width within 0.1 m and
@@ -28,6 +35,8 @@
 #include <cstdio>
 #include <ctime>
 #include <deque>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -59,6 +68,8 @@ struct Scores {
   double sum_width_error = 0.0;
   double max_final_ms = 0.0;
   double min_time = 1e18, max_time = 0.0, sum_time = 0.0;  // --explore: when (simulated s).
+  std::vector<Eigen::Vector2d> missed;                     // True doors counted and not found.
+  std::vector<Eigen::Vector2d> false_doors;                // Doors found on no true door.
 
   void Add(const Scores& s) {
     recall.insert(recall.end(), s.recall.begin(), s.recall.end());
@@ -199,6 +210,17 @@ Scores Score(const sim::Building& b, const Grid2D<uint8_t>& map, const Topology&
     out.sum_width_error += we;
   }
   out.doors_found = static_cast<int>(t.doors.size());
+  for (size_t d = 0; d < b.doors.size(); ++d) {
+    if (!counted[d] || map.at(limits.WorldToCell(b.doors[d].center())) != 0) continue;
+    bool found = false;
+    for (size_t k = 0; k < t.doors.size(); ++k) {
+      found = found || (used[k] && (t.doors[k].position - b.doors[d].center()).norm() <= 0.2);
+    }
+    if (!found) out.missed.push_back(b.doors[d].center());
+  }
+  for (size_t k = 0; k < t.doors.size(); ++k) {
+    if (!used[k]) out.false_doors.push_back(t.doors[k].position);
+  }
   return out;
 }
 
@@ -272,15 +294,86 @@ sim::Building MakeBuilding(int seed, double resolution, int wall_cells, double d
   return sim::GenerateBuilding(bo);
 }
 
+// --door-errors: one line and one picture (8 x 8 m around it: the spaces,
+// the doors found in red, the error ringed, green missed, blue false) per
+// missed or false door.
+void ReportDoorErrors(const std::string& dir, int seed, double fraction, const Grid2D<uint8_t>& map,
+                      const Topology& t, const Scores& s) {
+  const std::string stage =
+      "seed" + std::to_string(seed) + "_" + std::to_string(static_cast<int>(fraction * 100 + 0.5));
+  const std::string whole = dir + "/" + stage + ".png";
+  Picture(map, t, whole);
+  const cv::Mat image = cv::imread(whole);
+  const double res = map.limits().resolution();
+  const int half = static_cast<int>(4.0 / res);
+  auto one = [&](const Eigen::Vector2d& p, const char* kind, int n, const cv::Scalar& colour) {
+    const Eigen::Vector2d q = (p - map.limits().origin()) / res;
+    const cv::Point c(static_cast<int>(q.x()), image.rows - 1 - static_cast<int>(q.y()));
+    const cv::Rect box = cv::Rect(c.x - half, c.y - half, 2 * half, 2 * half) &
+                         cv::Rect(0, 0, image.cols, image.rows);
+    cv::Mat crop = image.clone();
+    cv::circle(crop, c, static_cast<int>(0.5 / res), colour, 2);
+    const std::string path = dir + "/" + stage + "_" + kind + std::to_string(n) + ".png";
+    cv::imwrite(path, crop(box));
+    std::printf("door error: seed %d at %.0f %%: %s door at (%.2f, %.2f) -> %s\n", seed,
+                fraction * 100, kind, p.x(), p.y(), path.c_str());
+  };
+  for (size_t k = 0; k < s.missed.size(); ++k) one(s.missed[k], "missed", k, {0, 255, 0});
+  for (size_t k = 0; k < s.false_doors.size(); ++k) {
+    one(s.false_doors[k], "false", k, {255, 0, 0});
+  }
+}
+
+// The exploration's map of `seed` at `fraction`: read from `cache` if it is
+// there, else run (and written there when `cache` is set). The PNG holds the
+// wire bytes; the limits are the scene's.
+Result<Grid2D<uint8_t>> ExploredMap(const exploration::ExplorationScene& scene, int seed,
+                                    double fraction, int robots, const std::string& cache,
+                                    double* end_time) {
+  const std::string path =
+      cache.empty() ? std::string()
+                    : cache + "/explore_s" + std::to_string(seed) + "_r" + std::to_string(robots) +
+                          "_f" + std::to_string(static_cast<int>(fraction * 1000)) + ".png";
+  if (!path.empty() && std::filesystem::exists(path)) {
+    const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
+    Grid2D<uint8_t> map(scene.map_limits(), kUnknownCell);
+    if (image.type() != CV_8U || image.rows != map.height() || image.cols != map.width()) {
+      return FailedPreconditionError("--explore-cache: " + path +
+                                     " is not an 8-bit map of this scene's size");
+    }
+    std::copy(image.data, image.data + image.total(), map.data().begin());
+    std::ifstream time_file(path + ".time");  // The simulated s it was taken at.
+    if (!(time_file >> *end_time)) *end_time = 0.0;
+    return map;
+  }
+  exploration::ExplorationSimOptions eo;
+  eo.robots = robots;
+  eo.seed = static_cast<uint64_t>(seed);
+  eo.stop_coverage = fraction;
+  Result<exploration::ExplorationSimResult> r = exploration::RunExplorationSim(scene, eo);
+  if (!r.ok()) return r.status();
+  *end_time = r->end_time;
+  if (!path.empty()) {
+    const cv::Mat image(r->map.height(), r->map.width(), CV_8U, r->map.data().data());
+    std::ofstream time_file(path + ".time");
+    time_file << r->end_time << "\n";
+    if (!cv::imwrite(path, image) || !time_file) {
+      return InternalError("--explore-cache: cannot write " + path);
+    }
+  }
+  return std::move(r->map);
+}
+
 // --explore: per fraction, the scores of the exploration's map when it first
 // knew that fraction of the reachable area (one run per fraction: the
 // simulation is deterministic, so each run is the same mission stopped later).
-Result<std::vector<Scores>> ExploredScores(int seeds, double resolution, int wall_cells,
-                                           double door_width, double corridor_width,
+Result<std::vector<Scores>> ExploredScores(int first_seed, int seeds, double resolution,
+                                           int wall_cells, double door_width, double corridor_width,
                                            const std::vector<double>& fractions, int robots,
-                                           int subsample, const TopologyOptions& o) {
+                                           int subsample, const std::string& cache,
+                                           const std::string& errors, const TopologyOptions& o) {
   std::vector<Scores> out(fractions.size());
-  for (int seed = 1; seed <= seeds; ++seed) {
+  for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
     const sim::Building b = MakeBuilding(seed, resolution, wall_cells, door_width, corridor_width);
     exploration::ExplorationSceneOptions so;
     so.start = b.start;
@@ -289,16 +382,15 @@ Result<std::vector<Scores>> ExploredScores(int seeds, double resolution, int wal
         exploration::ExplorationScene::Create(b.occupancy, so);
     if (!scene.ok()) return scene.status().WithContext("seed " + std::to_string(seed));
     for (size_t k = 0; k < fractions.size(); ++k) {
-      exploration::ExplorationSimOptions eo;
-      eo.robots = robots;
-      eo.seed = static_cast<uint64_t>(seed);
-      eo.stop_coverage = fractions[k];
-      Result<exploration::ExplorationSimResult> r = exploration::RunExplorationSim(*scene, eo);
-      if (!r.ok()) return r.status().WithContext("seed " + std::to_string(seed));
-      const Result<Topology> t = mapping::ComputeTopology(r->map, o);
+      double end_time = 0.0;
+      Result<Grid2D<uint8_t>> map =
+          ExploredMap(*scene, seed, fractions[k], robots, cache, &end_time);
+      if (!map.ok()) return map.status().WithContext("seed " + std::to_string(seed));
+      const Result<Topology> t = mapping::ComputeTopology(*map, o);
       if (!t.ok()) return t.status().WithContext("seed " + std::to_string(seed));
-      Scores s = Score(b, r->map, *t, o.min_space_area + 0.5);
-      s.min_time = s.max_time = s.sum_time = r->end_time;
+      Scores s = Score(b, *map, *t, o.min_space_area + 0.5);
+      s.min_time = s.max_time = s.sum_time = end_time;
+      if (!errors.empty()) ReportDoorErrors(errors, seed, fractions[k], *map, *t, s);
       out[k].Add(s);
     }
   }
@@ -308,6 +400,8 @@ Result<std::vector<Scores>> ExploredScores(int seeds, double resolution, int wal
 int Run(int argc, char** argv) {
   CLI::App app{"topology_bench: rooms and doors against the generated buildings' truth"};
   int seeds = 20;
+  int first_seed = 1;
+  std::string explore_cache, door_errors;
   std::string method_name = "both";
   double reach = 0.5;
   bool check = false;
@@ -320,6 +414,8 @@ int Run(int argc, char** argv) {
   double door_width = 0.9, corridor_width = 2.4;
   app.add_option("--seeds", seeds, "buildings (rooms 6..30 over the seeds)")
       ->check(CLI::Range(1, 1000));
+  app.add_option("--first-seed", first_seed, "first building's seed (the CTest run uses 1..6)")
+      ->check(CLI::Range(1, 100000));
   app.add_option("--method", method_name, "distance, morphological or both");
   app.add_option("--reach", reach, "partial maps: fraction of the free space explored")
       ->check(CLI::Range(0.05, 1.0));
@@ -342,6 +438,10 @@ int Run(int argc, char** argv) {
   app.add_option("--explore-subsample", explore_subsample,
                  "--explore map cell = this many building cells (2: 6 cm, the paper's)")
       ->check(CLI::Range(1, 4));
+  app.add_option("--explore-cache", explore_cache,
+                 "--explore maps kept in (and read back from) this folder");
+  app.add_option("--door-errors", door_errors,
+                 "--explore: print every missed and false door, pictures in this folder");
   CLI11_PARSE(app, argc, argv);
   std::vector<SegmentationMethod> methods;
   if (method_name == "distance" || method_name == "both") {
@@ -361,7 +461,7 @@ int Run(int argc, char** argv) {
     TopologyOptions o;
     o.method = method;
     Scores full, partial;
-    for (int seed = 1; seed <= seeds; ++seed) {
+    for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
       const sim::Building b =
           MakeBuilding(seed, resolution, wall_cells, door_width, corridor_width);
       for (int pass = 0; pass < 2; ++pass) {
@@ -381,8 +481,8 @@ int Run(int argc, char** argv) {
     const std::string name = mapping::SegmentationMethodName(method);
     if (!explore.empty()) {
       Result<std::vector<Scores>> e =
-          ExploredScores(seeds, resolution, wall_cells, door_width, corridor_width, explore, robots,
-                         explore_subsample, o);
+          ExploredScores(first_seed, seeds, resolution, wall_cells, door_width, corridor_width,
+                         explore, robots, explore_subsample, explore_cache, door_errors, o);
       if (!e.ok()) {
         std::fprintf(stderr, "--explore: %s\n", e.status().ToString().c_str());
         return 1;
