@@ -502,7 +502,9 @@ Result<Topology> Segment(const Grid2D<uint8_t>& classes, const TopologyOptions& 
       std::vector<int> piece = p->cells_a;
       piece.insert(piece.end(), p->cells_b.begin(), p->cells_b.end());
       if (const std::optional<Opening> opening =
-              ShortestChord(classes, piece, o.min_door_width / res, o.max_door_width / res)) {
+              !o.door_from_jambs
+                  ? std::nullopt
+                  : ShortestChord(classes, piece, o.min_door_width / res, o.max_door_width / res)) {
         d.position = limits.CellCenter(CellIndex(0, 0)) + opening->middle * res;
         d.width_m = opening->width * res;
       }

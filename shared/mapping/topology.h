@@ -74,6 +74,12 @@ struct TopologyOptions {
   // Narrower boundary pieces are noise, not doors (m): they still join the
   // two spaces' graph only if there is no other door between them.
   double min_door_width = 0.4;
+  // A door's position and width from the shortest chord between its two
+  // jambs (walls at both ends, unknown cells allowed on the way) where there
+  // is one; false: from the boundary between the two spaces only (the
+  // free cells' meeting line, which on a partial map may cover only the part
+  // of the opening a robot saw through).
+  bool door_from_jambs = true;
   // Spaces smaller than this join their main neighbour (m²).
   double min_space_area = 1.5;
   // Long and narrow spaces are corridors: area / (2 r_in)² at least this.

@@ -153,6 +153,33 @@ TEST_P(TopologyMethods, PartialMapFrontiersMakeNoRoomsOrDoors) {
   EXPECT_TRUE(TopologyIsConsistent(*t, &why)) << why;
 }
 
+TEST(TopologyTest, DoorSeenThroughOneSideIsAtItsJambs) {
+  // A corridor [1, 11] x [1, 3.4] and a room north of it behind a 0.9 m door
+  // at x in [5.5, 6.4]. The robots saw the room only through the door's east
+  // half: the west half of the opening and the room beyond a 1.2 m wedge
+  // are unknown; the jambs are mapped.
+  Floor f(12.0, 9.0);
+  f.Room(1, 1, 11, 3.4).Room(1, 3.55, 11, 8).Open(5.5, 3.4, 6.4, 3.55);
+  f.Unknown(1, 3.55, 11, 8).Unknown(5.5, 3.4, 5.95, 3.55).Open(5.95, 3.55, 7.2, 6.5);
+  for (bool jambs : {true, false}) {
+    TopologyOptions o;
+    o.door_from_jambs = jambs;
+    const Result<Topology> t = ComputeTopology(f.grid(), o);
+    ASSERT_TRUE(t.ok()) << t.status().ToString();
+    ASSERT_EQ(t->spaces.size(), 2u) << "jambs " << jambs;
+    ASSERT_EQ(t->doors.size(), 1u) << "jambs " << jambs;
+    const Door& d = t->doors[0];
+    const double error = (d.position - Eigen::Vector2d(5.95, 3.475)).norm();
+    if (jambs) {
+      EXPECT_LE(error, 0.1);
+      EXPECT_NEAR(d.width_m, 0.9, 0.1);
+    } else {
+      // The boundary's middle: the middle of the half a robot saw through.
+      EXPECT_GT(error, 0.15);
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Both, TopologyMethods,
                          ::testing::Values(SegmentationMethod::kDistance,
                                            SegmentationMethod::kMorphological),

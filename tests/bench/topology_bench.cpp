@@ -63,6 +63,7 @@ struct Scores {
   int doors_true = 0;
   int doors_found = 0;
   int doors_matched = 0;
+  int doors_ignored = 0;  // Found on a true door not counted yet: neither.
   double max_position_error = 0.0;
   double max_width_error = 0.0;
   double sum_width_error = 0.0;
@@ -77,6 +78,7 @@ struct Scores {
     doors_true += s.doors_true;
     doors_found += s.doors_found;
     doors_matched += s.doors_matched;
+    doors_ignored += s.doors_ignored;
     max_position_error = std::max(max_position_error, s.max_position_error);
     max_width_error = std::max(max_width_error, s.max_width_error);
     sum_width_error += s.sum_width_error;
@@ -187,6 +189,7 @@ Scores Score(const sim::Building& b, const Grid2D<uint8_t>& map, const Topology&
   }
   // Doors: the true ones whose room counts and whose opening is explored.
   std::vector<bool> used(t.doors.size(), false);
+  std::vector<bool> matched(b.doors.size(), false);
   for (size_t d = 0; d < b.doors.size(); ++d) {
     if (!counted[d]) continue;
     const Eigen::Vector2d c = b.doors[d].center();
@@ -203,23 +206,36 @@ Scores Score(const sim::Building& b, const Grid2D<uint8_t>& map, const Topology&
     }
     if (best < 0) continue;
     used[best] = true;
+    matched[d] = true;
     ++out.doors_matched;
     const double we = std::abs(t.doors[best].width_m - width);
     out.max_position_error = std::max(out.max_position_error, (t.doors[best].position - c).norm());
     out.max_width_error = std::max(out.max_width_error, we);
     out.sum_width_error += we;
   }
-  out.doors_found = static_cast<int>(t.doors.size());
+  // A door found on a true door that is not counted yet (its room has under
+  // min_true_area explored, or its opening's middle is not explored free) is
+  // neither a match nor an error: the rule that leaves the true door out
+  // leaves its detection out too (walls6; before, such a detection was
+  // counted false).
+  for (size_t k = 0; k < t.doors.size(); ++k) {
+    if (used[k]) continue;
+    for (size_t d = 0; d < b.doors.size() && !used[k]; ++d) {
+      const Eigen::Vector2d c = b.doors[d].center();
+      const bool counts = counted[d] && map.at(limits.WorldToCell(c)) == 0;
+      if (!counts && (t.doors[k].position - c).norm() <= 0.2) {
+        used[k] = true;
+        ++out.doors_ignored;
+      }
+    }
+  }
+  out.doors_found = static_cast<int>(t.doors.size()) - out.doors_ignored;
   for (size_t d = 0; d < b.doors.size(); ++d) {
     if (!counted[d] || map.at(limits.WorldToCell(b.doors[d].center())) != 0) continue;
-    bool found = false;
-    for (size_t k = 0; k < t.doors.size(); ++k) {
-      found = found || (used[k] && (t.doors[k].position - b.doors[d].center()).norm() <= 0.2);
-    }
-    if (!found) out.missed.push_back(b.doors[d].center());
+    if (!matched[d]) out.missed.push_back(b.doors[d].center());
   }
   for (size_t k = 0; k < t.doors.size(); ++k) {
-    if (!used[k]) out.false_doors.push_back(t.doors[k].position);
+    if (!used[k]) out.false_doors.push_back(t.doors[k].position);  // Ignored ones are used.
   }
   return out;
 }
@@ -227,13 +243,14 @@ Scores Score(const sim::Building& b, const Grid2D<uint8_t>& map, const Topology&
 void Print(const char* what, const Scores& s) {
   std::printf(
       "%-30s recall %.3f (min %.3f, %zu rooms)  precision %.3f (min %.3f, %zu segments)  doors "
-      "F1 %.3f (%d true, %d found, %d matched)  position <= %.3f m  width mean %.3f max %.3f m  "
+      "F1 %.3f (%d true, %d found, %d matched, %d on doors not counted yet)  position <= %.3f m  "
+      "width mean %.3f max %.3f m  "
       "final <= %.0f ms CPU\n",
       what, Scores::Mean(s.recall),
       s.recall.empty() ? 0.0 : *std::min_element(s.recall.begin(), s.recall.end()), s.recall.size(),
       Scores::Mean(s.precision),
       s.precision.empty() ? 0.0 : *std::min_element(s.precision.begin(), s.precision.end()),
-      s.precision.size(), s.F1(), s.doors_true, s.doors_found, s.doors_matched,
+      s.precision.size(), s.F1(), s.doors_true, s.doors_found, s.doors_matched, s.doors_ignored,
       s.max_position_error, s.doors_matched ? s.sum_width_error / s.doors_matched : 0.0,
       s.max_width_error, s.max_final_ms);
 }
@@ -324,16 +341,18 @@ void ReportDoorErrors(const std::string& dir, int seed, double fraction, const G
   }
 }
 
+std::string CachePath(const std::string& cache, int seed, int robots, double fraction) {
+  return cache + "/explore_s" + std::to_string(seed) + "_r" + std::to_string(robots) + "_f" +
+         std::to_string(static_cast<int>(fraction * 1000)) + ".png";
+}
+
 // The exploration's map of `seed` at `fraction`: read from `cache` if it is
 // there, else run (and written there when `cache` is set). The PNG holds the
 // wire bytes; the limits are the scene's.
 Result<Grid2D<uint8_t>> ExploredMap(const exploration::ExplorationScene& scene, int seed,
                                     double fraction, int robots, const std::string& cache,
                                     double* end_time) {
-  const std::string path =
-      cache.empty() ? std::string()
-                    : cache + "/explore_s" + std::to_string(seed) + "_r" + std::to_string(robots) +
-                          "_f" + std::to_string(static_cast<int>(fraction * 1000)) + ".png";
+  const std::string path = cache.empty() ? std::string() : CachePath(cache, seed, robots, fraction);
   if (!path.empty() && std::filesystem::exists(path)) {
     const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
     Grid2D<uint8_t> map(scene.map_limits(), kUnknownCell);
@@ -371,9 +390,21 @@ Result<std::vector<Scores>> ExploredScores(int first_seed, int seeds, double res
                                            int wall_cells, double door_width, double corridor_width,
                                            const std::vector<double>& fractions, int robots,
                                            int subsample, const std::string& cache,
-                                           const std::string& errors, const TopologyOptions& o) {
+                                           const std::string& errors, bool cached_only,
+                                           const TopologyOptions& o, int* scored) {
   std::vector<Scores> out(fractions.size());
+  *scored = 0;
   for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
+    if (cached_only) {
+      bool all = true;
+      for (double f : fractions)
+        all = all && std::filesystem::exists(CachePath(cache, seed, robots, f));
+      if (!all) {
+        std::printf("seed %d: not all its maps are in %s, skipped\n", seed, cache.c_str());
+        continue;
+      }
+    }
+    ++*scored;
     const sim::Building b = MakeBuilding(seed, resolution, wall_cells, door_width, corridor_width);
     exploration::ExplorationSceneOptions so;
     so.start = b.start;
@@ -402,6 +433,7 @@ int Run(int argc, char** argv) {
   int seeds = 20;
   int first_seed = 1;
   std::string explore_cache, door_errors;
+  bool legacy_doors = false, cached_only = false;
   std::string method_name = "both";
   double reach = 0.5;
   bool check = false;
@@ -442,7 +474,16 @@ int Run(int argc, char** argv) {
                  "--explore maps kept in (and read back from) this folder");
   app.add_option("--door-errors", door_errors,
                  "--explore: print every missed and false door, pictures in this folder");
+  app.add_flag("--legacy-doors", legacy_doors,
+               "doors from the spaces' boundary only (door_from_jambs off: the figures before "
+               "walls6)");
+  app.add_flag("--explore-cached-only", cached_only,
+               "--explore: score only the seeds whose maps are all in --explore-cache");
   CLI11_PARSE(app, argc, argv);
+  if (cached_only && explore_cache.empty()) {
+    std::fprintf(stderr, "--explore-cached-only needs --explore-cache DIR\n");
+    return 2;
+  }
   std::vector<SegmentationMethod> methods;
   if (method_name == "distance" || method_name == "both") {
     methods.push_back(SegmentationMethod::kDistance);
@@ -460,6 +501,7 @@ int Run(int argc, char** argv) {
   for (SegmentationMethod method : methods) {
     TopologyOptions o;
     o.method = method;
+    o.door_from_jambs = !legacy_doors;
     Scores full, partial;
     for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
       const sim::Building b =
@@ -480,9 +522,10 @@ int Run(int argc, char** argv) {
     }
     const std::string name = mapping::SegmentationMethodName(method);
     if (!explore.empty()) {
-      Result<std::vector<Scores>> e =
-          ExploredScores(first_seed, seeds, resolution, wall_cells, door_width, corridor_width,
-                         explore, robots, explore_subsample, explore_cache, door_errors, o);
+      int scored = 0;
+      Result<std::vector<Scores>> e = ExploredScores(
+          first_seed, seeds, resolution, wall_cells, door_width, corridor_width, explore, robots,
+          explore_subsample, explore_cache, door_errors, cached_only, o, &scored);
       if (!e.ok()) {
         std::fprintf(stderr, "--explore: %s\n", e.status().ToString().c_str());
         return 1;
@@ -492,7 +535,9 @@ int Run(int argc, char** argv) {
             name + ", explored " + std::to_string(static_cast<int>(explore[k] * 100 + 0.5)) + " %";
         Print(what.c_str(), (*e)[k]);
         std::printf("%-30s at %.0f..%.0f simulated s (mean %.0f) of %d robots\n", "",
-                    (*e)[k].min_time, (*e)[k].max_time, (*e)[k].sum_time / seeds, robots);
+                    (*e)[k].min_time, (*e)[k].max_time, (*e)[k].sum_time / std::max(1, scored),
+                    robots);
+        std::printf("%-30s %d buildings\n", "", scored);
       }
     }
     Print((name + ", true maps").c_str(), full);
