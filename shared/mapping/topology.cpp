@@ -371,8 +371,15 @@ int Seed(const Grid2D<uint8_t>& classes, const cv::Mat& dist, const TopologyOpti
     int best = -1;
     double best_r = o.min_radius;
     if (radius_hint) {
-      const int n = CountComponents(Core(classes, dist, *radius_hint / res, nullptr), min_cells);
-      if (n >= cores_hint) best = n, best_r = *radius_hint;
+      // One core and one labelling at the previous radius: its components
+      // are the seeds unless they are fewer than before.
+      const int n = TakeComponents(Core(classes, dist, *radius_hint / res, nullptr), min_cells,
+                                   std::numeric_limits<int>::max(), 0, seeds);
+      if (n >= cores_hint) {
+        radius = *radius_hint;
+        return n;
+      }
+      std::fill(seeds.begin(), seeds.end(), -1);
     }
     if (best < 0) {
       for (double r = o.min_radius; r <= o.max_radius + 1e-9; r += o.radius_step) {
