@@ -25,6 +25,9 @@ Status ValidateRgbdKeyframerOptions(const RgbdKeyframerOptions& o) {
   if (!(o.max_turn_rate > 0.0)) {
     return InvalidArgumentError("rgbd keyframes: max_turn_rate must be positive");
   }
+  if (!(o.fast_turn_rotation >= 0.0) || !std::isfinite(o.fast_turn_rotation)) {
+    return InvalidArgumentError("rgbd keyframes: fast_turn_rotation must be >= 0 (0 = never)");
+  }
   if (!(o.max_pose_gap > 0.0)) {
     return InvalidArgumentError("rgbd keyframes: max_pose_gap must be positive");
   }
@@ -126,13 +129,15 @@ Status RgbdKeyframer::OnFrame(const RgbdFrame& frame) {
   return Status::Ok();
 }
 
-bool RgbdKeyframer::Due(const Pose2& pose, Time stamp, double turn_rate) const {
-  if (std::abs(turn_rate) > options_.max_turn_rate) return false;
-  if (!last_keyframe_) return true;
+bool RgbdKeyframer::Due(const Pose2& pose, Time stamp, bool fast) const {
+  if (fast && !(options_.fast_turn_rotation > 0.0)) return false;
+  if (!last_keyframe_) return !fast;
   if (ToSeconds(stamp) - ToSeconds(last_keyframe_->first) < options_.min_period) return false;
   const Pose2& last = last_keyframe_->second;
+  const double turned = std::abs(NormalizeAngle(pose.theta() - last.theta()));
+  if (fast) return turned >= options_.fast_turn_rotation;
   return (pose.translation() - last.translation()).norm() >= options_.min_translation ||
-         std::abs(NormalizeAngle(pose.theta() - last.theta())) >= options_.min_rotation;
+         turned >= options_.min_rotation;
 }
 
 void RgbdKeyframer::OnPose(Time stamp, const Pose2& pose, uint32_t lidar_keyframe_seq,
@@ -146,6 +151,7 @@ void RgbdKeyframer::OnPose(Time stamp, const Pose2& pose, uint32_t lidar_keyfram
   // Frames in (before, stamp]; the latest due one becomes the keyframe.
   std::optional<size_t> chosen;
   Pose2 chosen_pose;
+  bool chosen_fast = false;
   size_t consumed = 0;
   for (size_t i = 0; i < frames_.size(); ++i) {
     const RgbdFrame& f = frames_[i];
@@ -157,13 +163,13 @@ void RgbdKeyframer::OnPose(Time stamp, const Pose2& pose, uint32_t lidar_keyfram
     }
     const double t = (ToSeconds(f.stamp) - ToSeconds(before->first)) / gap;
     const Pose2 at = Interpolate(before->second, pose, t);
-    if (std::abs(turn_rate) > options_.max_turn_rate) {
-      ++stats_.too_fast;
-      continue;
-    }
-    if (!chosen && Due(at, f.stamp, turn_rate)) {
+    const bool fast = std::abs(turn_rate) > options_.max_turn_rate;
+    if (!chosen && Due(at, f.stamp, fast)) {
       chosen = i;
       chosen_pose = at;
+      chosen_fast = fast;
+    } else if (fast) {
+      ++stats_.too_fast;
     }
   }
   if (chosen) {
@@ -175,6 +181,7 @@ void RgbdKeyframer::OnPose(Time stamp, const Pose2& pose, uint32_t lidar_keyfram
     k.frame = std::move(frames_[*chosen]);
     last_keyframe_ = {k.frame.stamp, chosen_pose};
     ++stats_.keyframes;
+    stats_.fast_turn += chosen_fast;
     RgbdKeyframe small = k;
     small.frame =
         DecimateRgbdFrame(k.frame, std::max(1, k.frame.intrinsics.width / options_.max_width));

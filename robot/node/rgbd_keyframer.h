@@ -5,7 +5,14 @@
 // keyframes, and of RGB-D SLAM systems such as Endres et al., "3-D Mapping
 // With an RGB-D Camera", IEEE T-RO 2014), at most once per min_period, and
 // not while the robot turns faster than max_turn_rate (a 30 Hz frame's pose is
-// then least certain). Its pose is the SLAM pose interpolated to the frame's
+// then least certain) — unless the view turned by fast_turn_rotation since the
+// last keyframe: a robot turning in place faster than that would otherwise
+// sweep whole walls past the camera with no keyframe (rgbd4 measured 9 % of
+// the hospital's wall passed in view but in no keyframe). The simulated
+// camera has no motion blur and the frame's pose is interpolated to its
+// stamp, so such a frame costs only the pose's turn-rate uncertainty; the
+// rate cap (min_period) holds for it too, so the bandwidth's peak does not
+// change (docs/protocol.md "RgbdKeyframe"). Its pose is the SLAM pose interpolated to the frame's
 // stamp between the two scan poses that bracket it (scans at 40 Hz, frames at
 // 30 Hz: a frame waits for the next scan), so the pose error is SLAM's, not a
 // frame-to-scan delay's (0.5 m/s x 25 ms = 12 mm otherwise).
@@ -36,8 +43,11 @@ struct RgbdKeyframerOptions {
   double min_translation = 0.3;  // m since the last keyframe...
   double min_rotation = 0.26;    // ...or rad (15°).
   double min_period = 1.0;       // s between keyframes at most once (the rate cap).
-  double max_turn_rate = 0.6;    // rad/s: no keyframe while turning faster.
-  double max_pose_gap = 0.2;     // s: bracketing scan poses further apart are not interpolated.
+  double max_turn_rate = 0.6;    // rad/s: no keyframe while turning faster...
+  // ...unless the view turned at least this much (rad, ~half the Kinect's
+  // 57° field of view) since the last keyframe; 0 = never.
+  double fast_turn_rotation = 0.5;
+  double max_pose_gap = 0.2;  // s: bracketing scan poses further apart are not interpolated.
   // Sent image at most this wide: decimated by max(1, width / max_width)
   // on both axes (640 x 480 -> 160 x 120; a 160 x 120 camera is sent as is).
   int max_width = 160;
@@ -56,6 +66,7 @@ struct RgbdKeyframerStats {
   uint64_t refused = 0;          // Invalid, or too flat for the decimation.
   uint64_t keyframes = 0;        // Selected.
   uint64_t too_fast = 0;         // Skipped while turning faster than max_turn_rate.
+  uint64_t fast_turn = 0;        // Keyframes taken so (fast_turn_rotation).
   uint64_t unbracketed = 0;      // Dropped: no scan pose pair around them.
   uint64_t dropped_pending = 0;  // Keyframes nobody took in time.
 };
@@ -86,7 +97,8 @@ class RgbdKeyframer {
   const RgbdKeyframerStats& stats() const { return stats_; }
 
  private:
-  bool Due(const Pose2& pose, Time stamp, double turn_rate) const;
+  // `fast`: turning faster than max_turn_rate.
+  bool Due(const Pose2& pose, Time stamp, bool fast) const;
 
   RgbdKeyframerOptions options_;
   std::deque<RgbdFrame> frames_;

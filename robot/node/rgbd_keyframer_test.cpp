@@ -76,7 +76,9 @@ TEST(RgbdKeyframerTest, SelectsOnMotionWithTheRateCap) {
 }
 
 TEST(RgbdKeyframerTest, StandingStillOrTurningFastGivesNoNewKeyframes) {
-  RgbdKeyframer k({});
+  RgbdKeyframerOptions o;
+  o.fast_turn_rotation = 0.0;  // The rule without keyframes on fast turns.
+  RgbdKeyframer k(o);
   const Eigen::Isometry3d mount = NominalCameraInRobot();
   for (int i = 0; i <= 200; ++i) {  // 5 s standing.
     const double t = i / 40.0;
@@ -91,6 +93,37 @@ TEST(RgbdKeyframerTest, StandingStillOrTurningFastGivesNoNewKeyframes) {
   }
   EXPECT_TRUE(k.Take().empty());
   EXPECT_GT(k.stats().too_fast, 100u);
+}
+
+// rgbd5: a robot turning in place faster than max_turn_rate still leaves a
+// keyframe each time the view turned by fast_turn_rotation, within the rate
+// cap; a slow turn below it is the ordinary rule's.
+TEST(RgbdKeyframerTest, FastTurnsInPlaceKeepAKeyframePerNewView) {
+  RgbdKeyframer k({});
+  const Eigen::Isometry3d mount = NominalCameraInRobot();
+  ASSERT_TRUE(k.OnFrame(Frame(-0.01)).ok());
+  k.OnPose(At(-0.01), Pose2(1, 1, 0), 0, mount);
+  k.OnPose(At(0.0), Pose2(1, 1, 0), 0, mount);
+  ASSERT_EQ(k.Take().size(), 1u);   // The first view.
+  for (int i = 1; i <= 200; ++i) {  // 5 s turning at 1.5 rad/s; frames at 30 Hz.
+    const double t = i / 40.0;
+    ASSERT_TRUE(k.OnFrame(Frame(t - 0.01)).ok());
+    k.OnPose(At(t), Pose2(1, 1, NormalizeAngle(1.5 * t)), 0, mount);
+  }
+  const std::vector<RgbdKeyframe> keys = k.Take();
+  // 7.5 rad turned: one keyframe a second (the cap), each ≥ 0.5 rad on.
+  ASSERT_GE(keys.size(), 4u);
+  ASSERT_LE(keys.size(), 5u);
+  EXPECT_EQ(k.stats().fast_turn, keys.size());
+  for (size_t i = 1; i < keys.size(); ++i) {
+    EXPECT_GE(ToSeconds(keys[i].frame.stamp) - ToSeconds(keys[i - 1].frame.stamp), 1.0 - 1e-9);
+    EXPECT_GE(std::abs(NormalizeAngle(keys[i].pose.theta() - keys[i - 1].pose.theta())), 0.5);
+  }
+  EXPECT_GT(k.stats().too_fast, 100u);  // The frames between them are still skipped.
+  RgbdKeyframerOptions bad;
+  bad.fast_turn_rotation = -0.1;
+  EXPECT_NE(ValidateRgbdKeyframerOptions(bad).message().find("fast_turn_rotation"),
+            std::string::npos);
 }
 
 TEST(RgbdKeyframerTest, BadInputIsRefused) {

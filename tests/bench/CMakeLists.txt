@@ -183,7 +183,10 @@ endif()
 # (map3d_mission.cpp): a mission's bundle against the same targets (issue 14 §4 over DDS).
 # `map3d_bench --db missions.db --mission 1 --scenario S --truth-dir OUT/trajectories`
 # (map3d_keyframes.cpp): a mission's stored keyframes at the served and at the true poses.
+# `map3d_bench --keyframer-replay OUT/trajectories --scenario S` (map3d_keyframer_replay.cpp,
+# rgbd5): the node's RGB-D keyframe rule replayed on a mission's estimated trajectories.
 cartomatic_executable(map3d_bench SOURCES map3d_bench.cpp map3d_mission.cpp map3d_keyframes.cpp
+  map3d_keyframer_replay.cpp
   DEPS cartomatic_sim cartomatic_slam cartomatic_control cartomatic_evaluation cartomatic_node
        cartomatic_dds cartomatic_io cartomatic_sim_dds cartomatic_gcs_station cartomatic_gcs_storage
        CLI11::CLI11 nlohmann_json::nlohmann_json)

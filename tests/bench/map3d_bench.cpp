@@ -401,7 +401,17 @@ int main(int argc, char** argv) {
   bool align_gauge = false;
   app.add_flag("--align-gauge", align_gauge,
                "With --db: the graph's gauge fitted to the front ends (pose_corrections.h)");
+  std::string keyframer_replay;
+  app.add_option("--keyframer-replay", keyframer_replay,
+                 "The RGB-D keyframe rule on this trajectories/ folder (with --scenario)");
   CLI11_PARSE(app, argc, argv);
+  if (!keyframer_replay.empty()) {
+    if (scenario.empty()) {
+      std::fprintf(stderr, "map3d_bench: --keyframer-replay needs --scenario\n");
+      return 2;
+    }
+    return cartomatic::bench::ReplayKeyframer(keyframer_replay, scenario, out_prefix);
+  }
   if (!db.empty()) {
     if (scenario.empty() || truth_dir.empty()) {
       std::fprintf(stderr, "map3d_bench: --db needs --scenario and --truth-dir\n");

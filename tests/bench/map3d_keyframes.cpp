@@ -29,9 +29,6 @@
 #include "shared/mapping/color_map3d.h"
 
 namespace cartomatic::bench {
-namespace {
-
-using Track = std::vector<std::pair<double, Pose2>>;  // (t, pose), sorted.
 
 Result<Track> ReadTruth(const std::string& path) {
   std::ifstream in(path);
@@ -62,6 +59,8 @@ Pose2 At(const Track& track, double t) {
   return Pose2(p0.x() + a * (p1.x() - p0.x()), p0.y() + a * (p1.y() - p0.y()),
                p0.theta() + a * dth);
 }
+
+namespace {
 
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;

@@ -6,8 +6,20 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
+
+#include "shared/core/pose2.h"
+#include "shared/core/status.h"
 
 namespace cartomatic::bench {
+
+using Track = std::vector<std::pair<double, Pose2>>;  // (t, pose), sorted.
+
+// A trajectories/robot_N_{truth,estimated}.txt file ("t x y theta" lines).
+Result<Track> ReadTruth(const std::string& path);
+// The pose at `t`, interpolated (clamped at the ends).
+Pose2 At(const Track& track, double t);
 
 // Prints the figures (JSON) and writes out_prefix_{served,truth}.ply and
 // out_prefix_keyframes.json; 2 on bad input (the message names it).
@@ -15,6 +27,17 @@ namespace cartomatic::bench {
 int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::string& scenario,
                            const std::string& truth_dir, const std::string& out_prefix,
                            bool align_gauge);
+
+// map3d_bench --keyframer-replay DIR (rgbd5): the node's RGB-D keyframe rule
+// (robot/node/rgbd_keyframer.h) replayed on a mission's estimated
+// trajectories (DIR/robot_N_estimated.txt, interpolated to 40 Hz scan poses;
+// frames at the scenario's RGB-D rate), with the rule's options as given and
+// without keyframes on fast turns; per rule the keyframes and too_fast
+// counts, and the true poses of the keyframes written as
+// OUT_{rule}_views.json (a trajectories.json for map3d_bench --ply: the wall
+// area the keyframes saw). Evaluation only.
+int ReplayKeyframer(const std::string& traj_dir, const std::string& scenario,
+                    const std::string& out_prefix);
 
 }  // namespace cartomatic::bench
 
