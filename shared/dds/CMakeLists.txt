@@ -16,6 +16,7 @@ cartomatic_library(cartomatic_dds LAYER adapter
     rgbd_conversions.cpp
     object_conversions.cpp  # Issue 16 §4.
     sample_checks.cpp
+    sample_guards.cpp  # Issue 18 §3: stamps and UTF-8.
     dds_loop.cpp
     fault_config.cpp
   PUBLIC_DEPS cartomatic_core cartomatic_msgs CycloneDDS::ddsc
@@ -35,7 +36,8 @@ if(BUILD_TESTING)
   target_compile_options(dds_test_peer PRIVATE ${CARTOMATIC_WARNINGS})
   target_link_libraries(dds_test_peer PRIVATE cartomatic_dds)
 
-  dds_unit_test(dds_conversions_test 110 SOURCES conversions_test.cpp DEPS cartomatic_dds ZLIB::ZLIB)
+  dds_unit_test(dds_conversions_test 110 SOURCES conversions_test.cpp sample_guards_test.cpp
+    DEPS cartomatic_dds ZLIB::ZLIB)
   dds_unit_test(dds_rgbd_keyframe_conversions_test 110 SOURCES rgbd_keyframe_conversions_test.cpp
     DEPS cartomatic_dds ZLIB::ZLIB)
   add_unit_test(NAME dds_rgbd_conversions_test SOURCES rgbd_conversions_test.cpp

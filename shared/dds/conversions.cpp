@@ -11,6 +11,7 @@
 #include "shared/core/range_encoding.h"
 #include "shared/core/remission.h"
 #include "shared/dds/sample_checks.h"
+#include "shared/dds/sample_guards.h"
 
 namespace cartomatic::dds {
 namespace {
@@ -69,67 +70,6 @@ template <typename E, typename Seq>
 std::span<const E> View(const Seq& seq) {
   if (seq._length == 0 || seq._buffer == nullptr) return {};
   return std::span<const E>(seq._buffer, seq._length);
-}
-
-// Cut at the capacity, never inside a UTF-8 sequence (harden5: a detail cut
-// mid-character was not UTF-8 on the other side).
-void CopyString(char* dst, size_t capacity, std::string_view src) {
-  size_t n = std::min(src.size(), capacity - 1);
-  if (n < src.size()) {
-    while (n > 0 && (static_cast<unsigned char>(src[n]) & 0xC0) == 0x80) --n;
-  }
-  std::memcpy(dst, src.data(), n);
-  dst[n] = '\0';
-}
-
-// The length of the well-formed UTF-8 sequence at s[0] (RFC 3629: no
-// overlongs, no surrogates, at most U+10FFFF), 0 if there is none.
-size_t Utf8SequenceLength(std::string_view s) {
-  const auto b = [&](size_t k) { return static_cast<unsigned char>(s[k]); };
-  const unsigned char c = b(0);
-  if (c < 0x80) return 1;
-  size_t n = 0;
-  unsigned char lo = 0x80, hi = 0xBF;  // The second byte's range.
-  if (c >= 0xC2 && c <= 0xDF) {
-    n = 2;
-  } else if (c >= 0xE0 && c <= 0xEF) {
-    n = 3;
-    if (c == 0xE0) lo = 0xA0;
-    if (c == 0xED) hi = 0x9F;
-  } else if (c >= 0xF0 && c <= 0xF4) {
-    n = 4;
-    if (c == 0xF0) lo = 0x90;
-    if (c == 0xF4) hi = 0x8F;
-  } else {
-    return 0;
-  }
-  if (s.size() < n || b(1) < lo || b(1) > hi) return 0;
-  for (size_t k = 2; k < n; ++k) {
-    if ((b(k) & 0xC0) != 0x80) return 0;
-  }
-  return n;
-}
-
-// A received string, with every byte that is not part of well-formed UTF-8
-// replaced by U+FFFD (harden5, issue 18 §3): the station, the runner's
-// summary.json and the dashboard serialise these texts as JSON, and
-// nlohmann's dump() throws on invalid UTF-8.
-template <size_t N>
-std::string ReadString(const char (&src)[N]) {
-  const std::string_view raw(src, strnlen(src, N));
-  std::string out;
-  out.reserve(raw.size());
-  for (size_t k = 0; k < raw.size();) {
-    const size_t n = Utf8SequenceLength(raw.substr(k));
-    if (n == 0) {
-      out += "\xEF\xBF\xBD";
-      ++k;
-    } else {
-      out.append(raw.substr(k, n));
-      k += n;
-    }
-  }
-  return out;
 }
 
 std::string TileContext(const cartomatic_msgs_MapTile& m) {

@@ -45,11 +45,4 @@ Status CheckPose(const std::string& ctx, double x, double y, double theta,
   return CheckRange(ctx, "pose theta", theta, -4.0 * std::numbers::pi, 4.0 * std::numbers::pi);
 }
 
-Status CheckStamp(std::string_view topic, int64_t stamp_us) {
-  if (stamp_us >= -kMaxStampMicros && stamp_us <= kMaxStampMicros) return Status::Ok();
-  return OutOfRangeError(std::string(topic) + ": stamp " +
-                         FormatNumber(static_cast<double>(stamp_us) * 1e-6) +
-                         " s is beyond +-1e10 s");
-}
-
 }  // namespace cartomatic::dds

@@ -13,6 +13,7 @@
 
 #include "shared/core/status.h"
 #include "shared/dds/conversions.h"
+#include "shared/dds/sample_guards.h"  // CheckStamp, for the conversions that include this.
 
 namespace cartomatic::dds {
 
@@ -28,13 +29,6 @@ Status CheckFinite(const std::string& ctx, std::string_view field, double v);
 
 // Finite (kDataLoss) and within [lo, hi] (kOutOfRange).
 Status CheckRange(const std::string& ctx, std::string_view field, double v, double lo, double hi);
-
-// A sample's stamp (harden5, issue 18 §3 "stamps in DDS samples"): |t| <=
-// 1e10 s, the logs' limit (docs/operations.md "Input limits"); beyond, a
-// reader's Time arithmetic (a stamp plus a period) could overflow int64
-// microseconds. kOutOfRange "<topic>: stamp 1e+13 s is beyond +-1e10 s".
-inline constexpr int64_t kMaxStampMicros = 10'000'000'000'000'000;  // 1e10 s.
-Status CheckStamp(std::string_view topic, int64_t stamp_us);
 
 // A robot's pose: x, y within limits.max_coordinate, theta within ±4π.
 Status CheckPose(const std::string& ctx, double x, double y, double theta,
