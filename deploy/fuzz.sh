@@ -4,26 +4,31 @@
 # (docs/operations.md "Fuzzing"). A finding (crash, sanitizer report, leak,
 # timeout) stops the script with exit 1 and leaves the input in
 # build-fuzz/findings/<target>/; add it to tests/fuzz/corpus/<target>/ once fixed.
-# Usage: deploy/fuzz.sh [--time S] [--jobs N] [--runs N] [TARGET...]
+# Usage: deploy/fuzz.sh [--time S] [--runs N] [--no-build] [TARGET...]
 #   --time S   seconds per target (default 60); --runs N: stop after N executions instead
+#   --no-build run the targets as built (while another ninja builds the rest)
 #   TARGET     names as in tests/fuzz (carmen_log, http_request, ...); default: all
-# Prints one line per target: executions, executions/s, coverage, findings.
+# Prints one line per target: executions, executions/s, wall seconds, coverage
+# (cov: edges, ft: features), the work corpus's size, findings.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 time_s=60
 runs=""
+build=1
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --time) time_s="$2"; shift 2 ;;
     --runs) runs="$2"; shift 2 ;;
-    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    --no-build) build=0; shift ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
   esac
 done
 case "$time_s" in ''|*[!0-9]*) echo "fuzz.sh: --time must be whole seconds, got '$time_s'" >&2; exit 2 ;; esac
+case "$runs" in *[!0-9]*) echo "fuzz.sh: --runs must be a whole number of executions, got '$runs'" >&2; exit 2 ;; esac
 
 FUZZ_BUILD="${CARTO_FUZZ_BUILD:-$CARTO_ROOT/build-fuzz}"
 CORPUS="$CARTO_ROOT/tests/fuzz/corpus"
@@ -56,8 +61,15 @@ if [ ! -f "$FUZZ_BUILD/build.ninja" ]; then
     -DCMAKE_C_COMPILER="$CC_FUZZ" -DCMAKE_CXX_COMPILER="$CXX_FUZZ" -DCARTOMATIC_FUZZ=ON \
     -DCARTOMATIC_DATA="$CARTOMATIC_DATA" "${launcher[@]}" >/dev/null
 fi
-say "Building ${#targets[@]} fuzz targets (ninja, $(nproc) jobs)"
-ninja -C "$FUZZ_BUILD" -j"$(nproc)" "${targets[@]/%/_fuzz}"
+if [ "$build" -eq 1 ]; then
+  say "Building ${#targets[@]} fuzz targets (ninja, $(nproc) jobs)"
+  ninja -C "$FUZZ_BUILD" -j"$(nproc)" "${targets[@]/%/_fuzz}"
+else
+  for t in "${targets[@]}"; do
+    [ -x "$FUZZ_BUILD/bin/${t}_fuzz" ] ||
+      { echo "fuzz.sh: --no-build: $FUZZ_BUILD/bin/${t}_fuzz is not built" >&2; exit 2; }
+  done
+fi
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:allocator_may_return_null=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
@@ -71,6 +83,7 @@ for t in "${targets[@]}"; do
   [ -n "$runs" ] && limit=(-runs="$runs")
   say "Fuzzing $t (${runs:+$runs runs}${runs:-$time_s s})"
   # The new inputs go to the work corpus; the committed seeds are read-only.
+  start_s=$SECONDS
   if "$FUZZ_BUILD/bin/${t}_fuzz" "${limit[@]}" -rss_limit_mb=2048 -timeout=10 -max_len=65536 \
       -print_final_stats=1 -artifact_prefix="$findings/" "$work" "$CORPUS/$t" >"$log" 2>&1; then
     status="no finding"
@@ -81,7 +94,10 @@ for t in "${targets[@]}"; do
   execs="$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo '?')"
   rate="$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo '?')"
   cov="$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo '?')"
-  printf 'fuzz %-18s %12s execs %8s/s  cov %6s  %s\n' "$t" "$execs" "$rate" "$cov" "$status"
+  ft="$(grep -o 'ft: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo '?')"
+  corpus_n="$(find "$work" -type f | wc -l)"
+  printf 'fuzz %-18s %10s execs %7s/s %6s s  cov %5s ft %6s  corpus %5s  %s\n' "$t" "$execs" \
+    "$rate" "$((SECONDS - start_s))" "$cov" "$ft" "$corpus_n" "$status"
 done
 if [ ${#failed[@]} -gt 0 ]; then
   say "Findings in: ${failed[*]}"
