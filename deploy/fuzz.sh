@@ -81,7 +81,7 @@ for t in "${targets[@]}"; do
   log="$FUZZ_BUILD/findings/$t.log"
   limit=(-max_total_time="$time_s")
   [ -n "$runs" ] && limit=(-runs="$runs")
-  say "Fuzzing $t (${runs:+$runs runs}${runs:-$time_s s})"
+  if [ -n "$runs" ]; then say "Fuzzing $t ($runs runs)"; else say "Fuzzing $t ($time_s s)"; fi
   # The new inputs go to the work corpus; the committed seeds are read-only.
   start_s=$SECONDS
   if "$FUZZ_BUILD/bin/${t}_fuzz" "${limit[@]}" -rss_limit_mb=2048 -timeout=10 -max_len=65536 \
