@@ -55,14 +55,14 @@ target_link_libraries(fuzz_seed_writer PRIVATE cartomatic_io cartomatic_msgs)
 # error shows on each CI run, not first in the hour-long sanitizer build.
 # Skips (with the reason) when clang++ is missing.
 if(NOT CARTOMATIC_FUZZ AND BUILD_TESTING)
-  # Three shares (~20 s CPU each), run in parallel by ctest -j; the timeout
-  # leaves room for a machine loaded many times over.
+  # Three shares of ~20 s CPU each, run in parallel by ctest -j; the timeout
+  # is for a machine loaded many times over (190-300 s wall each at load 30).
   foreach(_part RANGE 2)
     add_test(NAME fuzz_clang_syntax_${_part}
              COMMAND ${CMAKE_COMMAND} -DCOMMANDS=${CMAKE_BINARY_DIR}/compile_commands.json
                      -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DPART=${_part} -DPARTS=3
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/clang_syntax_check.cmake)
-    set_tests_properties(fuzz_clang_syntax_${_part} PROPERTIES LABELS "unit;fuzz" TIMEOUT 300
+    set_tests_properties(fuzz_clang_syntax_${_part} PROPERTIES LABELS "unit;fuzz" TIMEOUT 600
                          SKIP_REGULAR_EXPRESSION "fuzz_clang_syntax: SKIPPED")
   endforeach()
 endif()
