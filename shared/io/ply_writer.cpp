@@ -149,6 +149,14 @@ Result<std::vector<ColoredPoint>> ParsePly(const std::string& bytes) {
     }
     return points;
   }
+  // An ASCII vertex is six numbers of at least one character and their
+  // separators: n vertices need at least 12n - 1 bytes. Checked before the
+  // reserve (fuzz6: a header declaring 2e16 vertices made the reserve abort).
+  const size_t body_bytes = bytes.size() - body;
+  if (count > (body_bytes + 1) / 12) {
+    return DataLossError("ply: body holds " + std::to_string(body_bytes) + " bytes, too few for " +
+                         std::to_string(count) + " ASCII vertices");
+  }
   std::istringstream in(bytes.substr(body));
   points.reserve(count);
   for (size_t k = 0; k < count; ++k) {

@@ -147,5 +147,24 @@ TEST(ReadPlyTest, MalformedFilesNameTheFault) {
               StatusIs(StatusCode::kNotFound, HasSubstr("such.ply")));
 }
 
+// fuzz6 (ply_fuzz, 519,479 executions into its long run): an ASCII header
+// declaring 2e16 vertices made ParsePly reserve them before reading any and
+// abort on the allocation; now it is refused against the body's size.
+TEST(ReadPlyTest, AsciiVertexCountBeyondTheBodyIsRefusedBeforeAllocating) {
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 20000000000000002\nproperty float x\n"
+      "property float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
+      "property uchar blue\nend_header\n";
+  EXPECT_THAT(ParsePly(header + "0 0 0 0 0 0\n").status(),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("too few for 20000000000000002")));
+  std::string two = header;
+  two.replace(two.find("20000000000000002"), 17, "2");
+  Result<std::vector<ColoredPoint>> ok = ParsePly(two + "0 0 0 0 0 0\n1 1 1 1 1 1");  // 23 bytes.
+  ASSERT_THAT(ok.status(), IsOk());
+  EXPECT_EQ(ok->size(), 2u);
+  EXPECT_THAT(ParsePly(two + "0 0 0 0 0 0").status(),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("too few for 2")));
+}
+
 }  // namespace
 }  // namespace cartomatic::io
