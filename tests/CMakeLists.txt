@@ -173,6 +173,31 @@ if(BUILD_TESTING)
 endif()
 add_subdirectory(bench)
 
+# One CTest `exit_code_NAME` per case "NAME|CODE|TEXT|COMMAND|ARG|...":
+# tests/exit_codes/expect_exit.sh runs the command and expects exit CODE with
+# TEXT in its output. A case that reads the reference data (an argument under
+# CARTOMATIC_DATA) skips (77) where it is missing.
+function(carto_add_exit_code_tests)
+  foreach(_case IN LISTS ARGN)
+    string(REPLACE "|" ";" _parts "${_case}")
+    list(POP_FRONT _parts _name _code _text)
+    set(_needs)
+    foreach(_arg IN LISTS _parts)
+      string(FIND "${_arg}" "${CARTOMATIC_DATA}/" _at)
+      if(_at EQUAL 0)
+        set(_needs --needs ${_arg})
+      endif()
+    endforeach()
+    add_test(NAME exit_code_${_name}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes/expect_exit.sh ${_code} ${_text}
+              ${_needs} -- ${_parts})
+    set_tests_properties(exit_code_${_name} PROPERTIES LABELS unit TIMEOUT 90)
+    if(_needs)
+      set_tests_properties(exit_code_${_name} PROPERTIES SKIP_RETURN_CODE 77)
+    endif()
+  endforeach()
+endfunction()
+
 # The exit-code table (docs/operations.md "Exit codes", shared/core/exit_codes.h):
 # one CTest per row, each running a command on an input that produces it (issue
 # 18 "Contracts"). Row 3 (a robot node crashed) is MissionExitCode in
@@ -195,23 +220,7 @@ if(BUILD_TESTING)
     "node_bad_config|2|/dev/zero|$<TARGET_FILE:minirex-node>|--robot|0|--start|0,0,0|--config|/dev/zero"
     "sim_bad_flag|2|--no-such-flag|$<TARGET_FILE:cartomatic-sim>|run|--no-such-flag"
     "gcs_bad_flag|2|--no-such-flag|$<TARGET_FILE:gcs-server>|--no-such-flag")
-  foreach(_case IN LISTS _exit_cases)
-    string(REPLACE "|" ";" _parts "${_case}")
-    list(POP_FRONT _parts _name _code _text)
-    # A row that reads the reference data skips (77) where it is missing.
-    set(_needs)
-    foreach(_arg IN LISTS _parts)
-      string(FIND "${_arg}" "${CARTOMATIC_DATA}/" _at)
-      if(_at EQUAL 0)
-        set(_needs --needs ${_arg})
-      endif()
-    endforeach()
-    add_test(NAME exit_code_${_name} COMMAND bash ${_expect} ${_code} ${_text} ${_needs} -- ${_parts})
-    set_tests_properties(exit_code_${_name} PROPERTIES LABELS unit TIMEOUT 90)
-    if(_needs)
-      set_tests_properties(exit_code_${_name} PROPERTIES SKIP_RETURN_CODE 77)
-    endif()
-  endforeach()
+  carto_add_exit_code_tests(${_exit_cases})
   add_test(NAME exit_code_bad_map_fifo COMMAND bash ${_expect} 2 FIFO --fifo ${_tmp}/fifo.yaml --
     $<TARGET_FILE:cartomatic> map-info ${_tmp}/fifo.yaml)
   set_tests_properties(exit_code_bad_map_fifo PROPERTIES LABELS unit TIMEOUT 90)
@@ -232,12 +241,7 @@ if(BUILD_TESTING)
     "gcs_domain_over|2|233 not in range 0 to 232|$<TARGET_FILE:gcs-server>|--in-memory|--domain|233"
     "gcs_config_domain_negative|2|a DDS domain id in 0..232|$<TARGET_FILE:gcs-server>|--in-memory|--config|${_fixtures}/gcs_domain_negative.json"
     "gcs_config_port_wraps|2|expected an integer within 32 bits|$<TARGET_FILE:gcs-server>|--in-memory|--config|${_fixtures}/gcs_port_wraps.json")
-  foreach(_case IN LISTS _domain_cases)
-    string(REPLACE "|" ";" _parts "${_case}")
-    list(POP_FRONT _parts _name _code _text)
-    add_test(NAME exit_code_${_name} COMMAND bash ${_expect} ${_code} ${_text} -- ${_parts})
-    set_tests_properties(exit_code_${_name} PROPERTIES LABELS unit TIMEOUT 90)
-  endforeach()
+  carto_add_exit_code_tests(${_domain_cases})
   add_test(NAME exit_code_env_domain_over COMMAND ${CMAKE_COMMAND} -E env CARTOMATIC_DDS_DOMAIN=233
     bash ${_expect} 2 "expected a domain id in 0..232" -- $<TARGET_FILE:minirex-node> --robot 0
     --start 0,0,0)
@@ -340,35 +344,23 @@ if(BUILD_TESTING)
   add_test(NAME gcs_probe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gcs_probe_test.sh
     $<TARGET_FILE:gcs-server> ${CMAKE_CURRENT_BINARY_DIR}/gcs_probe 92)
   set_tests_properties(gcs_probe PROPERTIES LABELS "integration" TIMEOUT 180)
-  set(_h5_expect ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes/expect_exit.sh)
   set(_h5_fixtures ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes)
   set(_h5_cases
     "map_symlink_loop|2|not a usable path|$<TARGET_FILE:cartomatic>|map-info|${_h5_fixtures}/loop.yaml"
     "map_folder|2|not a regular file|$<TARGET_FILE:cartomatic>|map-info|${_h5_fixtures}"
     "map_empty|2|expected a YAML mapping|$<TARGET_FILE:cartomatic>|map-info|${_h5_fixtures}/empty.yaml"
     "config_empty|2|empty.json|$<TARGET_FILE:minirex-node>|--robot|0|--start|0,0,0|--config|${_h5_fixtures}/empty.json")
-  foreach(_case IN LISTS _h5_cases)
-    string(REPLACE "|" ";" _parts "${_case}")
-    list(POP_FRONT _parts _name _code _text)
-    add_test(NAME exit_code_${_name} COMMAND bash ${_h5_expect} ${_code} ${_text} -- ${_parts})
-    set_tests_properties(exit_code_${_name} PROPERTIES LABELS unit TIMEOUT 90)
-  endforeach()
+  carto_add_exit_code_tests(${_h5_cases})
 endif()
 
 # fox6 (issue 19 leftovers): the two DDS benches take every domain id the
 # executables take (0..232, shared/dds/participant.h kMaxDomainId): 232 passes
 # the flag check (the run then stops at the missing binary), 233 exits 2.
 if(BUILD_TESTING AND TARGET gcs_latency_bench AND TARGET ros2_bridge_bench)
-  set(_fox6_expect ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes/expect_exit.sh)
   set(_fox6_cases
     "gcs_latency_bench_domain_max_accepted|1|no_such_gcs_server|$<TARGET_FILE:gcs_latency_bench>|--domain|232|--gcs|${CMAKE_CURRENT_BINARY_DIR}/no_such_gcs_server"
     "gcs_latency_bench_domain_over|2|233 not in range 0 to 232|$<TARGET_FILE:gcs_latency_bench>|--domain|233"
     "ros2_bridge_bench_domain_max_accepted|1|no_such_bridge|$<TARGET_FILE:ros2_bridge_bench>|--bridge|${CMAKE_CURRENT_BINARY_DIR}/no_such_bridge|--domain|232|--seconds|1"
     "ros2_bridge_bench_domain_over|2|233 not in range 0 to 232|$<TARGET_FILE:ros2_bridge_bench>|--bridge|x|--domain|233")
-  foreach(_case IN LISTS _fox6_cases)
-    string(REPLACE "|" ";" _parts "${_case}")
-    list(POP_FRONT _parts _name _code _text)
-    add_test(NAME exit_code_${_name} COMMAND bash ${_fox6_expect} ${_code} ${_text} -- ${_parts})
-    set_tests_properties(exit_code_${_name} PROPERTIES LABELS unit TIMEOUT 90)
-  endforeach()
+  carto_add_exit_code_tests(${_fox6_cases})
 endif()
