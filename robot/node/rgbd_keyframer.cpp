@@ -179,6 +179,7 @@ void RgbdKeyframer::OnPose(Time stamp, const Pose2& pose, uint32_t lidar_keyfram
     k.camera_in_robot = camera_in_robot;
     k.lidar_keyframe_seq = lidar_keyframe_seq;
     k.frame = std::move(frames_[*chosen]);
+    k.fast_turn = chosen_fast;
     last_keyframe_ = {k.frame.stamp, chosen_pose};
     ++stats_.keyframes;
     stats_.fast_turn += chosen_fast;

@@ -104,8 +104,10 @@ TEST(RgbdKeyframerTest, FastTurnsInPlaceKeepAKeyframePerNewView) {
   ASSERT_TRUE(k.OnFrame(Frame(-0.01)).ok());
   k.OnPose(At(-0.01), Pose2(1, 1, 0), 0, mount);
   k.OnPose(At(0.0), Pose2(1, 1, 0), 0, mount);
-  ASSERT_EQ(k.Take().size(), 1u);   // The first view.
-  for (int i = 1; i <= 200; ++i) {  // 5 s turning at 1.5 rad/s; frames at 30 Hz.
+  const std::vector<RgbdKeyframe> first = k.Take();
+  ASSERT_EQ(first.size(), 1u);       // The first view, standing still:
+  EXPECT_FALSE(first[0].fast_turn);  // the object detector sees it.
+  for (int i = 1; i <= 200; ++i) {   // 5 s turning at 1.5 rad/s; frames at 30 Hz.
     const double t = i / 40.0;
     ASSERT_TRUE(k.OnFrame(Frame(t - 0.01)).ok());
     k.OnPose(At(t), Pose2(1, 1, NormalizeAngle(1.5 * t)), 0, mount);
@@ -115,6 +117,8 @@ TEST(RgbdKeyframerTest, FastTurnsInPlaceKeepAKeyframePerNewView) {
   ASSERT_GE(keys.size(), 4u);
   ASSERT_LE(keys.size(), 5u);
   EXPECT_EQ(k.stats().fast_turn, keys.size());
+  // Marked, so that the object detector skips them (robot_node_rgbd.cpp).
+  for (const RgbdKeyframe& key : keys) EXPECT_TRUE(key.fast_turn) << key.seq;
   for (size_t i = 1; i < keys.size(); ++i) {
     EXPECT_GE(ToSeconds(keys[i].frame.stamp) - ToSeconds(keys[i - 1].frame.stamp), 1.0 - 1e-9);
     EXPECT_GE(std::abs(NormalizeAngle(keys[i].pose.theta() - keys[i - 1].pose.theta())), 0.5);

@@ -26,7 +26,11 @@ std::vector<RgbdKeyframe> RobotNode::TakeRgbdKeyframes() {
         lidar.push_back(p.cast<double>());
       }
     }
-    for (const RgbdKeyframe& k : keyframes) objects_->OnKeyframe(k, lidar);
+    // Not the views of a fast turn (rgbd5's keyframes for the 3D map): with
+    // them the 3-robot objects mission listed the start area's chair twice.
+    for (const RgbdKeyframe& k : keyframes) {
+      if (!k.fast_turn) objects_->OnKeyframe(k, lidar);
+    }
     QueueObjectDetections(objects_->Take());  // To the station (object_outbox.h).
   }
   return keyframes;

@@ -104,6 +104,11 @@ struct RgbdKeyframe {
   // the station can re-place it at that keyframe's optimised pose.
   uint32_t lidar_keyframe_seq = 0;
   RgbdFrame frame;
+  // On the robot only (not on the wire): taken while the robot turned faster
+  // than the keyframer's max_turn_rate (rgbd_keyframer.h fast_turn_rotation).
+  // Such a view is kept for the 3D map, but the object detector does not see
+  // it (the pose is interpolated through a fast turn).
+  bool fast_turn = false;
 };
 
 }  // namespace cartomatic
