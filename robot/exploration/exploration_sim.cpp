@@ -201,6 +201,13 @@ Status ValidateExplorationSimOptions(const ExplorationSimOptions& o) {
   if (o.start_radius < 0 || o.start_spacing < 0) {
     return InvalidArgumentError("start_radius and start_spacing must not be negative");
   }
+  for (size_t k = 0; k < o.snapshot_coverage.size(); ++k) {
+    const double f = o.snapshot_coverage[k];
+    if (!(f > 0) || (k > 0 && !(f > o.snapshot_coverage[k - 1]))) {
+      return InvalidArgumentError("snapshot_coverage must be positive and ascending, got " +
+                                  std::to_string(f) + " at " + std::to_string(k));
+    }
+  }
   return CreateAllocator(o.strategy, o.allocator).status();
 }
 
@@ -370,8 +377,18 @@ Result<ExplorationSimResult> RunExplorationSim(const ExplorationScene& scene,
     drop_goal(robots[i]);
   };
 
+  // Kept where a run with that stop_coverage stops (the check just below).
+  auto keep_map = [&] {
+    const double f = options.snapshot_coverage[result.snapshots.size()];
+    result.snapshots.push_back({f, coverage() >= f, now, map.encoded()});
+  };
+
   result.end = SimEnd::kTimeLimit;
   while (true) {
+    while (result.snapshots.size() < options.snapshot_coverage.size() &&
+           coverage() >= options.snapshot_coverage[result.snapshots.size()]) {
+      keep_map();
+    }
     if (coverage() >= options.stop_coverage) {
       result.end = SimEnd::kCoverageReached;
       break;
@@ -498,6 +515,7 @@ Result<ExplorationSimResult> RunExplorationSim(const ExplorationScene& scene,
   result.overlap = map.Overlap();
   for (int64_t w : map.discovered()) result.robot_discovered.push_back(double(w) / total_weight);
   result.map = map.encoded();
+  while (result.snapshots.size() < options.snapshot_coverage.size()) keep_map();
   return result;
 }
 

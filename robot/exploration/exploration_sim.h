@@ -93,8 +93,12 @@ struct ExplorationSimOptions {
   double time_step = 0.2;           // Simulated seconds per step (0.08 m at 0.4 m/s).
   double max_time = 3600.0;         // The run stops here if not done (simulated s).
   double stop_coverage = 0.99;      // ... or when this fraction of the reachable area is known.
-  double sensor_range = 10.0;       // Beam range (m): the UTM-30LX's accurate class.
-  double field_of_view = 1.5 * std::numbers::pi;     // Centred on the heading (rad): 270°.
+  // The shared map is kept (ExplorationSimResult::snapshots) when it first
+  // knows each of these fractions of the reachable area, ascending: one run
+  // gives the maps that runs stopped at each fraction would end with.
+  std::vector<double> snapshot_coverage;
+  double sensor_range = 10.0;                     // Beam range (m): the UTM-30LX's accurate class.
+  double field_of_view = 1.5 * std::numbers::pi;  // Centred on the heading (rad): 270°.
   double beam_increment = std::numbers::pi / 180.0;  // Between beams (rad): every 4th beam.
   double start_radius = 2.0;     // Random start positions within this of the start point (m) ...
   double start_spacing = 0.5;    // ... at least this far apart (m), in line of sight of it.
@@ -124,6 +128,16 @@ struct CoverageSample {
   double coverage = 0.0;  // Fraction of the reachable area known.
 };
 
+// The shared map when it first knew a fraction of the reachable area: the
+// same map and time as a run with that stop_coverage ends with (the run is
+// deterministic). A fraction never reached gets the run's final map.
+struct MapSnapshot {
+  double stop_coverage = 0.0;  // The fraction asked for.
+  bool reached = false;        // False: the run ended short of it; map and time are its end's.
+  double time = 0.0;           // Simulated s.
+  Grid2D<uint8_t> map;         // Wire encoding.
+};
+
 struct ExplorationSimResult {
   std::optional<double> time_to_90;  // Simulated s to 90 % of the reachable area; nullopt: never.
   std::optional<double> time_to_99;  // ... to 99 %.
@@ -146,6 +160,7 @@ struct ExplorationSimResult {
   std::vector<Pose2> start_poses;
   std::vector<CoverageSample> coverage;  // Every coverage_period, and the last step.
   Grid2D<uint8_t> map;                   // The final shared map (wire encoding).
+  std::vector<MapSnapshot> snapshots;    // One per options.snapshot_coverage, in its order.
 };
 
 // One run. Errors: kInvalidArgument for bad options, kFailedPrecondition when

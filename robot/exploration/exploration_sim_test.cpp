@@ -84,6 +84,34 @@ TEST(ExplorationSimTest, DeterministicGivenTheSeed) {
   EXPECT_NE(a->start_poses[0].translation(), c->start_poses[0].translation());
 }
 
+TEST(ExplorationSimTest, SnapshotsAreTheMapsOfRunsStoppedThere) {
+  ExplorationSimOptions o = Options("minpos", 3);
+  o.stop_coverage = 0.8;
+  o.snapshot_coverage = {0.3, 0.55, 0.8, 1.5};  // 1.5: never reached, the final map.
+  const auto r = RunExplorationSim(SixRooms(), o);
+  ASSERT_THAT(r, IsOk());
+  ASSERT_EQ(r->snapshots.size(), 4u);
+  for (int k = 0; k < 3; ++k) {
+    ExplorationSimOptions stop = Options("minpos", 3);
+    stop.stop_coverage = o.snapshot_coverage[k];
+    const auto s = RunExplorationSim(SixRooms(), stop);
+    ASSERT_THAT(s, IsOk());
+    EXPECT_TRUE(r->snapshots[k].reached) << k;
+    EXPECT_EQ(r->snapshots[k].stop_coverage, stop.stop_coverage);
+    EXPECT_EQ(r->snapshots[k].time, s->end_time) << k;
+    EXPECT_EQ(r->snapshots[k].map.data(), s->map.data()) << k;
+    if (k > 0) {
+      EXPECT_GT(r->snapshots[k].time, r->snapshots[k - 1].time);
+    }
+  }
+  EXPECT_FALSE(r->snapshots[3].reached);
+  EXPECT_EQ(r->snapshots[3].time, r->end_time);
+  EXPECT_EQ(r->snapshots[3].map.data(), r->map.data());
+  o.snapshot_coverage = {0.5, 0.5};
+  EXPECT_THAT(RunExplorationSim(SixRooms(), o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("snapshot_coverage")));
+}
+
 TEST(ExplorationSimTest, StartPosesAreApartNearTheStartPoint) {
   ExplorationSimOptions o = Options("nearest", 8);
   o.max_time = 0.2;

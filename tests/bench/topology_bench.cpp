@@ -23,7 +23,8 @@
 // --explore-cache DIR: the exploration's maps are kept there (PNG of the wire
 // bytes, one per seed and fraction) and read back on the next run, so two
 // versions of the extractor are scored on the same maps without re-running
-// the exploration. --door-errors DIR: every missed and every false door of
+// the exploration. One exploration per seed gives all the fractions' maps
+// (walls7; before, one run per fraction). --door-errors DIR: every missed and every false door of
 // the --explore stages printed, with a picture of the map around it.
 //
 // --check: the smoke run's thresholds (mean precision and recall >= 0.90 on
@@ -346,46 +347,68 @@ std::string CachePath(const std::string& cache, int seed, int robots, double fra
          std::to_string(static_cast<int>(fraction * 1000)) + ".png";
 }
 
-// The exploration's map of `seed` at `fraction`: read from `cache` if it is
-// there, else run (and written there when `cache` is set). The PNG holds the
-// wire bytes; the limits are the scene's.
-Result<Grid2D<uint8_t>> ExploredMap(const exploration::ExplorationScene& scene, int seed,
-                                    double fraction, int robots, const std::string& cache,
-                                    double* end_time) {
-  const std::string path = cache.empty() ? std::string() : CachePath(cache, seed, robots, fraction);
-  if (!path.empty() && std::filesystem::exists(path)) {
-    const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
-    Grid2D<uint8_t> map(scene.map_limits(), kUnknownCell);
-    if (image.type() != CV_8U || image.rows != map.height() || image.cols != map.width()) {
-      return FailedPreconditionError("--explore-cache: " + path +
-                                     " is not an 8-bit map of this scene's size");
+struct ExploredMap {
+  Grid2D<uint8_t> map;
+  double time = 0.0;  // Simulated s.
+};
+
+// The exploration's maps of `seed` at each of `fractions` (ascending): read
+// from `cache` if they are all there, else one run that keeps the map at each
+// fraction (the same maps as runs stopped there: exploration_sim.h
+// MapSnapshot), written there when `cache` is set. The PNG holds the wire
+// bytes; the limits are the scene's.
+Result<std::vector<ExploredMap>> ExploredMaps(const exploration::ExplorationScene& scene, int seed,
+                                              const std::vector<double>& fractions, int robots,
+                                              const std::string& cache) {
+  std::vector<ExploredMap> out;
+  bool all_cached = !cache.empty();
+  for (double f : fractions) {
+    all_cached = all_cached && std::filesystem::exists(CachePath(cache, seed, robots, f));
+  }
+  if (all_cached) {
+    for (double f : fractions) {
+      const std::string path = CachePath(cache, seed, robots, f);
+      const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
+      Grid2D<uint8_t> map(scene.map_limits(), kUnknownCell);
+      if (image.type() != CV_8U || image.rows != map.height() || image.cols != map.width()) {
+        return FailedPreconditionError("--explore-cache: " + path +
+                                       " is not an 8-bit map of this scene's size");
+      }
+      std::copy(image.data, image.data + image.total(), map.data().begin());
+      double time = 0.0;
+      std::ifstream time_file(path + ".time");  // The simulated s it was taken at.
+      if (!(time_file >> time)) time = 0.0;
+      out.push_back({std::move(map), time});
     }
-    std::copy(image.data, image.data + image.total(), map.data().begin());
-    std::ifstream time_file(path + ".time");  // The simulated s it was taken at.
-    if (!(time_file >> *end_time)) *end_time = 0.0;
-    return map;
+    return out;
   }
   exploration::ExplorationSimOptions eo;
   eo.robots = robots;
   eo.seed = static_cast<uint64_t>(seed);
-  eo.stop_coverage = fraction;
+  eo.stop_coverage = fractions.back();
+  eo.snapshot_coverage = fractions;
   Result<exploration::ExplorationSimResult> r = exploration::RunExplorationSim(scene, eo);
   if (!r.ok()) return r.status();
-  *end_time = r->end_time;
-  if (!path.empty()) {
-    const cv::Mat image(r->map.height(), r->map.width(), CV_8U, r->map.data().data());
-    std::ofstream time_file(path + ".time");
-    time_file << r->end_time << "\n";
-    if (!cv::imwrite(path, image) || !time_file) {
-      return InternalError("--explore-cache: cannot write " + path);
+  for (size_t k = 0; k < fractions.size(); ++k) {
+    exploration::MapSnapshot& m = r->snapshots[k];
+    if (!cache.empty()) {
+      const std::string path = CachePath(cache, seed, robots, fractions[k]);
+      const cv::Mat image(m.map.height(), m.map.width(), CV_8U, m.map.data().data());
+      std::ofstream time_file(path + ".time");
+      time_file << m.time << "\n";
+      if (!cv::imwrite(path, image) || !(time_file << std::flush)) {
+        return InternalError("--explore-cache: cannot write " + path);
+      }
     }
+    out.push_back({std::move(m.map), m.time});
   }
-  return std::move(r->map);
+  return out;
 }
 
 // --explore: per fraction, the scores of the exploration's map when it first
-// knew that fraction of the reachable area (one run per fraction: the
-// simulation is deterministic, so each run is the same mission stopped later).
+// knew that fraction of the reachable area (one run per seed, its map kept at
+// each fraction: the same maps as runs stopped there, the run being
+// deterministic).
 Result<std::vector<Scores>> ExploredScores(int first_seed, int seeds, double resolution,
                                            int wall_cells, double door_width, double corridor_width,
                                            const std::vector<double>& fractions, int robots,
@@ -412,16 +435,16 @@ Result<std::vector<Scores>> ExploredScores(int first_seed, int seeds, double res
     Result<exploration::ExplorationScene> scene =
         exploration::ExplorationScene::Create(b.occupancy, so);
     if (!scene.ok()) return scene.status().WithContext("seed " + std::to_string(seed));
+    const Result<std::vector<ExploredMap>> maps =
+        ExploredMaps(*scene, seed, fractions, robots, cache);
+    if (!maps.ok()) return maps.status().WithContext("seed " + std::to_string(seed));
     for (size_t k = 0; k < fractions.size(); ++k) {
-      double end_time = 0.0;
-      Result<Grid2D<uint8_t>> map =
-          ExploredMap(*scene, seed, fractions[k], robots, cache, &end_time);
-      if (!map.ok()) return map.status().WithContext("seed " + std::to_string(seed));
-      const Result<Topology> t = mapping::ComputeTopology(*map, o);
+      const Grid2D<uint8_t>& map = (*maps)[k].map;
+      const Result<Topology> t = mapping::ComputeTopology(map, o);
       if (!t.ok()) return t.status().WithContext("seed " + std::to_string(seed));
-      Scores s = Score(b, *map, *t, o.min_space_area + 0.5);
-      s.min_time = s.max_time = s.sum_time = end_time;
-      if (!errors.empty()) ReportDoorErrors(errors, seed, fractions[k], *map, *t, s);
+      Scores s = Score(b, map, *t, o.min_space_area + 0.5);
+      s.min_time = s.max_time = s.sum_time = (*maps)[k].time;
+      if (!errors.empty()) ReportDoorErrors(errors, seed, fractions[k], map, *t, s);
       out[k].Add(s);
     }
   }
@@ -480,6 +503,11 @@ int Run(int argc, char** argv) {
   app.add_flag("--explore-cached-only", cached_only,
                "--explore: score only the seeds whose maps are all in --explore-cache");
   CLI11_PARSE(app, argc, argv);
+  if (!std::is_sorted(explore.begin(), explore.end()) ||
+      std::adjacent_find(explore.begin(), explore.end()) != explore.end()) {
+    std::fprintf(stderr, "--explore: the fractions must be ascending\n");
+    return 2;
+  }
   if (cached_only && explore_cache.empty()) {
     std::fprintf(stderr, "--explore-cached-only needs --explore-cache DIR\n");
     return 2;
