@@ -362,6 +362,83 @@ std::optional<Opening> ShortestChord(const Grid2D<uint8_t>& classes, const std::
   return best;
 }
 
+// When no chord crosses the boundary piece itself: the opening near it. On a
+// partial map the two spaces' fronts can meet off the opening — a room seen
+// only as a narrow wedge through one end of its door: the corridor's front
+// comes through the opening before the wedge's reaches it, and the boundary
+// lies inside the room, where no chord ends on both jambs (walls7: doors
+// found 0.42 m from the true one). The opening is then the closest pair of
+// wall cells near the piece (ends within the widest door of it, the middle
+// within half of it) that an opening would have between its jambs:
+//  - as far apart as a door (min_cells..max_cells of free length),
+//  - nothing but free or unknown cells between them, at least one of them a
+//    free cell of one of the two spaces (it is the passage between them),
+//  - the middle at least kMinMiddleClearance x the width from every wall: an
+//    opening's middle is half its width from both jambs, while a pair on one
+//    wall face or across a corner has its middle close to a wall.
+constexpr double kMinMiddleClearance = 0.4;
+
+std::optional<Opening> JambsNearPiece(const Grid2D<uint8_t>& classes, const cv::Mat& dist,
+                                      const std::vector<int32_t>& labels, int a, int b,
+                                      const std::vector<int>& piece, double min_cells,
+                                      double max_cells) {
+  const int w = classes.width();
+  const int h = classes.height();
+  const std::vector<uint8_t>& c = classes.data();
+  const float* d = dist.ptr<float>();
+  int i0 = w, i1 = -1, j0 = h, j1 = -1;
+  for (int k : piece) {
+    i0 = std::min(i0, k % w), i1 = std::max(i1, k % w);
+    j0 = std::min(j0, k / w), j1 = std::max(j1, k / w);
+  }
+  const int reach = static_cast<int>(std::ceil(max_cells));
+  // Wall cells with a free or unknown 4-neighbour: where a jamb can be.
+  std::vector<Eigen::Vector2i> edge;
+  for (int j = std::max(1, j0 - reach); j <= std::min(h - 2, j1 + reach); ++j) {
+    for (int i = std::max(1, i0 - reach); i <= std::min(w - 2, i1 + reach); ++i) {
+      const int k = j * w + i;
+      if (c[k] != kOccupiedClass) continue;
+      if (c[k - 1] != kOccupiedClass || c[k + 1] != kOccupiedClass || c[k - w] != kOccupiedClass ||
+          c[k + w] != kOccupiedClass) {
+        edge.emplace_back(i, j);
+      }
+    }
+  }
+  const double half_reach = 0.5 * max_cells;
+  auto near_piece = [&](const Eigen::Vector2d& m) {
+    const double dx = std::max({i0 - m.x(), 0.0, m.x() - i1});
+    const double dy = std::max({j0 - m.y(), 0.0, m.y() - j1});
+    return dx * dx + dy * dy <= half_reach * half_reach;
+  };
+  std::optional<Opening> best;
+  for (size_t p = 0; p < edge.size(); ++p) {
+    for (size_t q = p + 1; q < edge.size(); ++q) {
+      const Eigen::Vector2d e1 = edge[p].cast<double>(), e2 = edge[q].cast<double>();
+      const double length = (e2 - e1).norm();
+      const double width = length - 1.0;  // Between the two cells' inner sides.
+      if (width < min_cells || width > max_cells || (best && width >= best->width)) continue;
+      const Eigen::Vector2d middle = 0.5 * (e1 + e2);
+      if (!near_piece(middle)) continue;
+      const int mi = static_cast<int>(std::lround(middle.x()));
+      const int mj = static_cast<int>(std::lround(middle.y()));
+      if (d[mj * w + mi] < kMinMiddleClearance * width) continue;
+      // Between the two: no wall, and a free cell of one of the spaces.
+      bool clear = true, passage = false;
+      const int steps = static_cast<int>(std::ceil(2.0 * length));
+      for (int n = 1; n < steps && clear; ++n) {
+        const Eigen::Vector2d x = e1 + (e2 - e1) * (static_cast<double>(n) / steps);
+        const int k =
+            static_cast<int>(std::lround(x.y())) * w + static_cast<int>(std::lround(x.x()));
+        if (k == edge[p].y() * w + edge[p].x() || k == edge[q].y() * w + edge[q].x()) continue;
+        clear = c[k] != kOccupiedClass;
+        passage = passage || (c[k] == kFreeClass && (labels[k] == a || labels[k] == b));
+      }
+      if (clear && passage) best = Opening{middle, width};
+    }
+  }
+  return best;
+}
+
 // Seeds of the chosen method into `seeds` (-1 elsewhere); returns their count.
 int Seed(const Grid2D<uint8_t>& classes, const cv::Mat& dist, const TopologyOptions& o,
          const double* radius_hint, int cores_hint, std::vector<int32_t>& seeds, double& radius) {
@@ -508,10 +585,15 @@ Result<Topology> Segment(const Grid2D<uint8_t>& classes, const TopologyOptions& 
       // partial map the free cells may show only part of the opening.
       std::vector<int> piece = p->cells_a;
       piece.insert(piece.end(), p->cells_b.begin(), p->cells_b.end());
-      if (const std::optional<Opening> opening =
-              !o.door_from_jambs
-                  ? std::nullopt
-                  : ShortestChord(classes, piece, o.min_door_width / res, o.max_door_width / res)) {
+      std::optional<Opening> opening;
+      if (o.door_from_jambs) {
+        const double min_cells = o.min_door_width / res, max_cells = o.max_door_width / res;
+        opening = ShortestChord(classes, piece, min_cells, max_cells);
+        if (!opening && o.door_chord_near_boundary) {
+          opening = JambsNearPiece(classes, dist, labels, p->a, p->b, piece, min_cells, max_cells);
+        }
+      }
+      if (opening) {
         d.position = limits.CellCenter(CellIndex(0, 0)) + opening->middle * res;
         d.width_m = opening->width * res;
       }

@@ -80,6 +80,10 @@ struct TopologyOptions {
   // free cells' meeting line, which on a partial map may cover only the part
   // of the opening a robot saw through).
   bool door_from_jambs = true;
+  // With door_from_jambs, a piece no jamb-to-jamb chord crosses looks for the
+  // opening among the free cells near it (the two spaces' fronts can meet off
+  // the opening on a partial map); false: it keeps the boundary's estimate.
+  bool door_chord_near_boundary = true;
   // Spaces smaller than this join their main neighbour (m²).
   double min_space_area = 1.5;
   // Long and narrow spaces are corridors: area / (2 r_in)² at least this.

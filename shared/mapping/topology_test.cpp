@@ -180,6 +180,48 @@ TEST(TopologyTest, DoorSeenThroughOneSideIsAtItsJambs) {
   }
 }
 
+TEST(TopologyTest, DoorOfARoomSeenAsAWedgeIsAtItsOpening) {
+  // A corridor [1, 11] x [1, 3.4] and a room north of it behind a 0.9 m door
+  // at x in [5.5, 6.4]. The robots saw the room only as a narrow wedge of
+  // beams through the door's east end, rising east at 20 degrees: the rest of
+  // the room and the opening's west part are unknown, both jambs mapped. The
+  // corridor's front comes through the opening before the wedge's, so the two
+  // spaces meet inside the room, where no chord between the jambs crosses.
+  Floor f(12.0, 9.0);
+  f.Room(1, 1, 11, 3.4).Room(1, 3.55, 11, 8).Open(5.5, 3.4, 6.4, 3.55);
+  f.Unknown(1, 3.55, 11, 8).Unknown(5.5, 3.4, 6.1, 3.55);
+  Grid2D<uint8_t> map = f.grid();
+  const Eigen::Vector2d root(6.25, 3.5);
+  const Eigen::Vector2d along(std::cos(0.35), std::sin(0.35));
+  for (int j = 0; j < map.height(); ++j) {
+    for (int i = 0; i < map.width(); ++i) {
+      const Eigen::Vector2d q = map.limits().CellCenter(CellIndex(i, j)) - root;
+      const double s = q.dot(along);
+      const double off = std::abs(q.x() * along.y() - q.y() * along.x());
+      if (map.at(i, j) == kUnknownCell && s >= 0.0 && s <= 4.0 && off <= 0.1 + 0.15 * s) {
+        map.at(i, j) = 0;
+      }
+    }
+  }
+  for (bool near : {true, false}) {
+    TopologyOptions o;
+    o.door_chord_near_boundary = near;
+    const Result<Topology> t = ComputeTopology(map, o);
+    ASSERT_TRUE(t.ok()) << t.status().ToString();
+    ASSERT_EQ(t->spaces.size(), 2u) << "near " << near;
+    ASSERT_EQ(t->doors.size(), 1u) << "near " << near;
+    const Door& d = t->doors[0];
+    const double error = (d.position - Eigen::Vector2d(5.95, 3.475)).norm();
+    if (near) {
+      EXPECT_LE(error, 0.1) << d.position.transpose();
+      EXPECT_NEAR(d.width_m, 0.9, 0.1);
+    } else {
+      // The boundary's middle, inside the wedge.
+      EXPECT_GT(error, 0.2) << d.position.transpose();
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Both, TopologyMethods,
                          ::testing::Values(SegmentationMethod::kDistance,
                                            SegmentationMethod::kMorphological),

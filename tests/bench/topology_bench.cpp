@@ -312,29 +312,62 @@ sim::Building MakeBuilding(int seed, double resolution, int wall_cells, double d
   return sim::GenerateBuilding(bo);
 }
 
-// --door-errors: one line and one picture (8 x 8 m around it: the spaces,
-// the doors found in red, the error ringed, green missed, blue false) per
-// missed or false door.
-void ReportDoorErrors(const std::string& dir, int seed, double fraction, const Grid2D<uint8_t>& map,
-                      const Topology& t, const Scores& s) {
+// --door-errors: one line and one picture (8 x 8 m around it, drawn 3x: the
+// spaces, the true doors' openings as yellow boxes, the doors found in red,
+// the error ringed, green missed, blue false) per missed or false door, with
+// the nearest true door and whether the score counts it (a false door near a
+// true door that is not counted yet, or a missed one, tells the kind).
+void ReportDoorErrors(const std::string& dir, int seed, double fraction, const sim::Building& b,
+                      const Grid2D<uint8_t>& map, const Topology& t, const Scores& s,
+                      double min_true_area) {
   const std::string stage =
       "seed" + std::to_string(seed) + "_" + std::to_string(static_cast<int>(fraction * 100 + 0.5));
   const std::string whole = dir + "/" + stage + ".png";
   Picture(map, t, whole);
-  const cv::Mat image = cv::imread(whole);
-  const double res = map.limits().resolution();
+  cv::Mat image = cv::imread(whole);
+  const MapLimits& limits = map.limits();
+  const double res = limits.resolution();
+  auto pixel = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d q = (p - limits.origin()) / res;
+    return cv::Point(static_cast<int>(q.x()), image.rows - 1 - static_cast<int>(q.y()));
+  };
+  for (const Eigen::AlignedBox2d& d : b.doors) {
+    cv::rectangle(image, pixel(d.min()), pixel(d.max()), cv::Scalar(0, 220, 255), 1);
+  }
+  // The explored free area of each true room (the score's rule for counting
+  // its door).
+  std::vector<double> explored(b.rooms.size(), 0.0);
+  for (int j = 0; j < limits.height(); ++j) {
+    for (int i = 0; i < limits.width(); ++i) {
+      if (map.at(i, j) != 0) continue;
+      const Eigen::Vector2d p = limits.CellCenter(CellIndex(i, j));
+      for (size_t r = 0; r < b.rooms.size(); ++r) {
+        if (b.rooms[r].contains(p)) explored[r] += res * res;
+      }
+    }
+  }
   const int half = static_cast<int>(4.0 / res);
   auto one = [&](const Eigen::Vector2d& p, const char* kind, int n, const cv::Scalar& colour) {
-    const Eigen::Vector2d q = (p - map.limits().origin()) / res;
-    const cv::Point c(static_cast<int>(q.x()), image.rows - 1 - static_cast<int>(q.y()));
+    const cv::Point c = pixel(p);
     const cv::Rect box = cv::Rect(c.x - half, c.y - half, 2 * half, 2 * half) &
                          cv::Rect(0, 0, image.cols, image.rows);
     cv::Mat crop = image.clone();
-    cv::circle(crop, c, static_cast<int>(0.5 / res), colour, 2);
+    cv::circle(crop, c, static_cast<int>(0.5 / res), colour, 1);
+    cv::Mat big;
+    cv::resize(crop(box), big, cv::Size(), 3.0, 3.0, cv::INTER_NEAREST);
     const std::string path = dir + "/" + stage + "_" + kind + std::to_string(n) + ".png";
-    cv::imwrite(path, crop(box));
-    std::printf("door error: seed %d at %.0f %%: %s door at (%.2f, %.2f) -> %s\n", seed,
-                fraction * 100, kind, p.x(), p.y(), path.c_str());
+    cv::imwrite(path, big);
+    size_t near = 0;
+    for (size_t d = 1; d < b.doors.size(); ++d) {
+      if ((b.doors[d].center() - p).norm() < (b.doors[near].center() - p).norm()) near = d;
+    }
+    const Eigen::Vector2d c_true = b.doors[near].center();
+    std::printf(
+        "door error: seed %d at %.0f %%: %s door at (%.2f, %.2f) -> %s; nearest true door %zu at "
+        "(%.2f, %.2f), %.2f m off, its room %.1f m2 explored (counted from %.1f), its middle %s\n",
+        seed, fraction * 100, kind, p.x(), p.y(), path.c_str(), near, c_true.x(), c_true.y(),
+        (c_true - p).norm(), explored[near], min_true_area,
+        map.at(limits.WorldToCell(c_true)) == 0 ? "free" : "not free");
   };
   for (size_t k = 0; k < s.missed.size(); ++k) one(s.missed[k], "missed", k, {0, 255, 0});
   for (size_t k = 0; k < s.false_doors.size(); ++k) {
@@ -444,7 +477,9 @@ Result<std::vector<Scores>> ExploredScores(int first_seed, int seeds, double res
       if (!t.ok()) return t.status().WithContext("seed " + std::to_string(seed));
       Scores s = Score(b, map, *t, o.min_space_area + 0.5);
       s.min_time = s.max_time = s.sum_time = (*maps)[k].time;
-      if (!errors.empty()) ReportDoorErrors(errors, seed, fractions[k], map, *t, s);
+      if (!errors.empty()) {
+        ReportDoorErrors(errors, seed, fractions[k], b, map, *t, s, o.min_space_area + 0.5);
+      }
       out[k].Add(s);
     }
   }
@@ -456,7 +491,7 @@ int Run(int argc, char** argv) {
   int seeds = 20;
   int first_seed = 1;
   std::string explore_cache, door_errors;
-  bool legacy_doors = false, cached_only = false;
+  bool legacy_doors = false, cached_only = false, no_chord_near = false;
   std::string method_name = "both";
   double reach = 0.5;
   bool check = false;
@@ -500,6 +535,9 @@ int Run(int argc, char** argv) {
   app.add_flag("--legacy-doors", legacy_doors,
                "doors from the spaces' boundary only (door_from_jambs off: the figures before "
                "walls6)");
+  app.add_flag("--no-chord-near-boundary", no_chord_near,
+               "a door no jamb chord crosses keeps the boundary's estimate (door_chord_near_"
+               "boundary off: the figures before walls7)");
   app.add_flag("--explore-cached-only", cached_only,
                "--explore: score only the seeds whose maps are all in --explore-cache");
   CLI11_PARSE(app, argc, argv);
@@ -530,6 +568,7 @@ int Run(int argc, char** argv) {
     TopologyOptions o;
     o.method = method;
     o.door_from_jambs = !legacy_doors;
+    o.door_chord_near_boundary = !no_chord_near;
     Scores full, partial;
     for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
       const sim::Building b =
