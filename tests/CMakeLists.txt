@@ -240,7 +240,11 @@ if(BUILD_TESTING)
     "sim_domain_over|2|233 not in range 0 to 232|$<TARGET_FILE:cartomatic-sim>|run|--scenario|x.json|--domain|233"
     "gcs_domain_over|2|233 not in range 0 to 232|$<TARGET_FILE:gcs-server>|--in-memory|--domain|233"
     "gcs_config_domain_negative|2|a DDS domain id in 0..232|$<TARGET_FILE:gcs-server>|--in-memory|--config|${_fixtures}/gcs_domain_negative.json"
-    "gcs_config_port_wraps|2|expected an integer within 32 bits|$<TARGET_FILE:gcs-server>|--in-memory|--config|${_fixtures}/gcs_port_wraps.json")
+    "gcs_config_port_wraps|2|expected an integer within 32 bits|$<TARGET_FILE:gcs-server>|--in-memory|--config|${_fixtures}/gcs_port_wraps.json"
+    # fuzz7: an unknown key threw CLI::OptionNotFound out of main (abort,
+    # exit 134); a fleet rate of 0 was never checked.
+    "gcs_config_unknown_key|2|unknown key 'no_such_key'|$<TARGET_FILE:gcs-server>|--in-memory|--config|${_fixtures}/gcs_unknown_key.json"
+    "gcs_config_fleet_hz_zero|2|--fleet-hz must be in|$<TARGET_FILE:gcs-server>|--in-memory|--config|${_fixtures}/gcs_fleet_hz_zero.json")
   carto_add_exit_code_tests(${_domain_cases})
   add_test(NAME exit_code_env_domain_over COMMAND ${CMAKE_COMMAND} -E env CARTOMATIC_DDS_DOMAIN=233
     bash ${_expect} 2 "expected a domain id in 0..232" -- $<TARGET_FILE:minirex-node> --robot 0

@@ -19,9 +19,18 @@ cartomatic_library(cartomatic_gcs_bridge LAYER adapter
 add_unit_test(NAME gcs_station_exports_test SOURCES mission_exports_test.cpp
   DEPS cartomatic_gcs_station_backend cartomatic_gcs_storage cartomatic_io opencv_imgcodecs)
 
+# gcs-server's options and the pure parse of its --config file (issue 18 §5:
+# unit-tested here, fuzzed by tests/fuzz/gcs_config_fuzz.cpp).
+cartomatic_library(cartomatic_gcs_server_options LAYER adapter
+  SOURCES gcs_server_options.cpp
+  PUBLIC_DEPS cartomatic_core cartomatic_mapping
+  PRIVATE_DEPS cartomatic_dds nlohmann_json::nlohmann_json)
+add_unit_test(NAME gcs_server_options_test SOURCES gcs_server_options_test.cpp
+  DEPS cartomatic_gcs_server_options)
+
 cartomatic_executable(gcs-server
   SOURCES gcs_server_main.cpp
-  DEPS cartomatic_gcs_bridge cartomatic_gcs_station_backend cartomatic_gcs_http
+  DEPS cartomatic_gcs_server_options cartomatic_gcs_bridge cartomatic_gcs_station_backend cartomatic_gcs_http
        cartomatic_gcs_storage cartomatic_io cartomatic_process CLI11::CLI11)
 # The dashboard the server serves by default (built by deploy/lib.sh: npm run build).
 target_compile_definitions(gcs-server PRIVATE CARTOMATIC_WEB_ROOT="${CMAKE_SOURCE_DIR}/web/dist")

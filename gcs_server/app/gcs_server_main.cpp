@@ -14,15 +14,14 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
 
 #include "gcs_server/app/gcs_bridge.h"
+#include "gcs_server/app/gcs_server_options.h"
 #include "gcs_server/app/station_backend.h"
 #include "gcs_server/http/auth.h"
 #include "gcs_server/http/foxglove_output.h"
@@ -65,105 +64,10 @@ int Fail(const Status& s, int code) {
   return code;
 }
 
-struct Flags {
-  std::string bind = "127.0.0.1";
-  int port = 8080;
-  std::string data_dir = "gcs-data";
-  std::string web_root = CARTOMATIC_WEB_ROOT;
-  int domain = -1;
-  double reference_area = 0.0;
-  bool in_memory = false;
-  int io_threads = 2;
-  double tick_hz = 10.0;
-  double fleet_hz = 50.0;
-  int batch_window_ms = 200;
-  std::string map_extent;    // "XMIN,YMIN,XMAX,YMAX" (m); empty = only the cell cap.
-  double max_map_cells = 0;  // 0 = mapping::GlobalMapOptions' default.
-  // Issue 19 leftovers: WebSocket origins accepted besides the default rule,
-  // e.g. the Foxglove web app's https://app.foxglove.dev (docs/operations.md).
-  std::vector<std::string> allow_origins;
-  // Issue 14 §4: points in a map3d.ply; -1 = StationMap3dOptions' default, 0 = no cap.
-  double map3d_max_points = -1;
-};
-
-// Issue 18 §2: the mission's area, from the runner (the floor plan's limits
-// with a margin) or the operator.
-Result<mapping::MapExtent> ParseExtent(const std::string& text) {
-  double v[4];
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &v[3], &tail) != 4) {
-    return InvalidArgumentError("--map-extent '" + text.substr(0, 64) +
-                                "': expected XMIN,YMIN,XMAX,YMAX in metres");
-  }
-  for (double x : v) {
-    if (!std::isfinite(x) || std::abs(x) > 1e4) {
-      return InvalidArgumentError("--map-extent: coordinates must be finite and within 10 km");
-    }
-  }
-  if (!(v[2] > v[0] && v[3] > v[1])) {
-    return InvalidArgumentError("--map-extent: XMAX must exceed XMIN and YMAX exceed YMIN");
-  }
-  return mapping::MapExtent{Eigen::Vector2d(v[0], v[1]), Eigen::Vector2d(v[2], v[3])};
-}
-
-// Config file keys are the flags' long names with '_' for '-'; flags win.
-Status ApplyConfig(const std::string& path, Flags* f, const CLI::App& app) {
-  Result<std::string> text = io::ReadFileToString(path);
-  if (!text.ok()) return text.status();
-  const nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return InvalidArgumentError(path + ": not a JSON object");
-  for (const auto& [key, value] : j.items()) {
-    const std::string flag = "--" + [&] {
-      std::string k = key;
-      std::replace(k.begin(), k.end(), '_', '-');
-      return k;
-    }();
-    if (app.count(flag) > 0) continue;  // Given on the command line.
-    auto wrong = [&](const char* what) {
-      return InvalidArgumentError(path + ": key '" + key + "': expected " + what);
-    };
-    if (key == "bind" || key == "data_dir" || key == "web_root" || key == "map_extent") {
-      if (!value.is_string()) return wrong("a string");
-      (key == "bind"         ? f->bind
-       : key == "data_dir"   ? f->data_dir
-       : key == "map_extent" ? f->map_extent
-                             : f->web_root) = value.get<std::string>();
-    } else if (key == "port" || key == "domain" || key == "io_threads" ||
-               key == "batch_window_ms") {
-      // Checked before the narrowing get<int>(): 4294975376 would wrap to 8080.
-      if (!value.is_number_integer()) return wrong("an integer");
-      const bool fits =
-          value.is_number_unsigned()
-              ? value.get<uint64_t>() <= static_cast<uint64_t>(INT32_MAX)
-              : value.get<int64_t>() >= INT32_MIN && value.get<int64_t>() <= INT32_MAX;
-      if (!fits) return wrong("an integer within 32 bits");
-      // -1 means "not given" for the domain: a config's own value is checked here.
-      if (key == "domain" &&
-          (value.get<int64_t>() < 0 || value.get<int64_t>() > dds::kMaxDomainId)) {
-        return wrong(("a DDS domain id in 0.." + std::to_string(dds::kMaxDomainId)).c_str());
-      }
-      (key == "port"         ? f->port
-       : key == "domain"     ? f->domain
-       : key == "io_threads" ? f->io_threads
-                             : f->batch_window_ms) = value.get<int>();
-    } else if (key == "reference_area" || key == "tick_hz" || key == "fleet_hz" ||
-               key == "max_map_cells" || key == "map3d_max_points") {
-      if (!value.is_number()) return wrong("a number");
-      (key == "reference_area"  ? f->reference_area
-       : key == "tick_hz"       ? f->tick_hz
-       : key == "fleet_hz"      ? f->fleet_hz
-       : key == "max_map_cells" ? f->max_map_cells
-                                : f->map3d_max_points) = value.get<double>();
-    } else {
-      return InvalidArgumentError(path + ": unknown key '" + key + "'");
-    }
-  }
-  return Status::Ok();
-}
-
 int Main(int argc, char** argv) {
   CLI::App app{"gcs-server: the Cart-O-matic ground control station"};
-  Flags f;
+  GcsServerOptions f;
+  f.web_root = CARTOMATIC_WEB_ROOT;
   std::string config;
   app.add_option("--config", config, "JSON file with any of the options below");
   app.add_option("--bind", f.bind, "Address to listen on (default 127.0.0.1)");
@@ -197,36 +101,21 @@ int Main(int argc, char** argv) {
     return app.exit(e) == 0 ? kExitOk : kExitBadInput;
   }
   if (!config.empty()) {
-    if (Status s = ApplyConfig(config, &f, app); !s.ok()) return Fail(s, 2);
+    Result<std::string> text = io::ReadFileToString(config);
+    if (!text.ok()) return Fail(text.status(), 2);
+    // Flags win over the config's keys (get_option_no_throw: never throws
+    // on a name that is no flag).
+    const FlagGiven given = [&app](std::string_view flag) {
+      const CLI::Option* option = app.get_option_no_throw(std::string(flag));
+      return option != nullptr && option->count() > 0;
+    };
+    Result<GcsServerOptions> configured = ApplyGcsServerConfig(*text, config, f, given);
+    if (!configured.ok()) return Fail(configured.status(), 2);
+    f = std::move(configured).value();
   }
-  if (f.port < 0 || f.port > 65535) return Fail(InvalidArgumentError("--port must be 0..65535"), 2);
-  if (!(f.tick_hz > 0 && f.tick_hz <= 100))
-    return Fail(InvalidArgumentError("--tick-hz must be in (0, 100]"), 2);
-  for (const std::string& origin : f.allow_origins) {
-    const bool scheme = origin.rfind("http://", 0) == 0 || origin.rfind("https://", 0) == 0;
-    if (!scheme || origin.back() == '/' || origin.find_first_of(" ,") != std::string::npos) {
-      return Fail(InvalidArgumentError("--allow-origin '" + origin.substr(0, 80) +
-                                       "': expected an origin such as https://app.foxglove.dev "
-                                       "(scheme and host, no path or trailing slash)"),
-                  2);
-    }
-  }
-  if (f.io_threads < 1 || f.io_threads > 64)
-    return Fail(InvalidArgumentError("--io-threads must be 1..64"), 2);
-  if (f.batch_window_ms < 1) return Fail(InvalidArgumentError("--batch-window-ms must be >= 1"), 2);
+  if (Status s = ValidateGcsServerOptions(f); !s.ok()) return Fail(s, 2);
   std::optional<mapping::MapExtent> extent;
-  if (!f.map_extent.empty()) {
-    Result<mapping::MapExtent> parsed = ParseExtent(f.map_extent);
-    if (!parsed.ok()) return Fail(parsed.status(), 2);
-    extent = *parsed;
-  }
-  if (f.max_map_cells != 0 && !(f.max_map_cells >= 4096 && f.max_map_cells <= 1e9)) {
-    return Fail(InvalidArgumentError("--max-map-cells must be in [4096, 1e9]"), 2);
-  }
-  if (f.map3d_max_points != -1 && !(f.map3d_max_points >= 0 && f.map3d_max_points <= 1e9 &&
-                                    f.map3d_max_points == std::floor(f.map3d_max_points))) {
-    return Fail(InvalidArgumentError("--map3d-max-points must be an integer in [0, 1e9]"), 2);
-  }
+  if (!f.map_extent.empty()) extent = ParseMapExtent(f.map_extent).value();
   if (f.domain < 0) {
     Result<uint32_t> d = dds::DomainIdFromEnvironment();
     if (!d.ok()) return Fail(d.status(), 2);

@@ -44,6 +44,7 @@ cartomatic_fuzz_target(node_options DEPS cartomatic_node)
 cartomatic_fuzz_target(http_request DEPS cartomatic_gcs_http_testing)
 cartomatic_fuzz_target(websocket_message DEPS cartomatic_gcs_http_testing)
 cartomatic_fuzz_target(dds_conversions DEPS cartomatic_dds cartomatic_msgs)
+cartomatic_fuzz_target(gcs_config DEPS cartomatic_gcs_server_options)
 
 # Writes the binary seeds (run by hand; see seed_writer.cpp).
 add_executable(fuzz_seed_writer ${CMAKE_CURRENT_SOURCE_DIR}/seed_writer.cpp)
