@@ -77,6 +77,7 @@ if(BUILD_TESTING)
   # One executable for every mission case (mission_fixture.h): the runner and
   # faults, the station's cases, the RGB-D products'.
   add_executable(mission_test mission_test.cpp mission_station_test.cpp mission_products_test.cpp
+    mission_place_test.cpp  # Issue 17 §6: the start dialog's placement.
     mission_fixture.cpp)
   target_compile_options(mission_test PRIVATE ${CARTOMATIC_WARNINGS} ${CARTOMATIC_TEST_OPTIMIZATION})
   target_link_libraries(mission_test PRIVATE cartomatic_io cartomatic_process
@@ -85,6 +86,7 @@ if(BUILD_TESTING)
   target_link_libraries(mission_test PRIVATE cartomatic_objects_scoring)  # Issue 16.
   # Issue 14 §4: the RGB-D mission's map3d.ply against the scenario's true surfaces.
   target_link_libraries(mission_test PRIVATE cartomatic_sim_dds cartomatic_evaluation)
+  target_link_libraries(mission_test PRIVATE cartomatic_http_client)  # Issue 17 §6.
   add_dependencies(mission_test cartomatic cartomatic-sim minirex-node gcs-server)
   # Issue 16: the objects case loads the build's classifier (bin/objects_model.yml).
   add_dependencies(mission_test objects_model)
@@ -107,7 +109,9 @@ if(BUILD_TESTING)
     # Issue 17 §3 (helper ddspath): two lockstep runs, the same outcome.
     "reproducible:LockstepMissionIsReproducible:88"
     # Issue 16: the objects of the world found, classified and placed.
-    "objects:ThreeRobotsFindTheObjectsOfTheWorld:77")
+    "objects:ThreeRobotsFindTheObjectsOfTheWorld:77"
+    # Issue 17 §6 (helper start7): the start area moved through the station.
+    "place:PlaceCommandMovesTheRobotsStarts:108")
   foreach(_case IN LISTS _mission_cases)
     string(REPLACE ":" ";" _parts ${_case})
     list(GET _parts 0 _name)
@@ -160,6 +164,14 @@ if(BUILD_TESTING)
       ${CMAKE_CURRENT_SOURCE_DIR}/e2e/foxglove_e2e.mjs --bin $<TARGET_FILE_DIR:cartomatic>
       --out ${CMAKE_BINARY_DIR}/test-artifacts/foxglove_e2e --domain 79)
     set_tests_properties(foxglove_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 600
+      SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
+    # Issue 17 §6 (helper start7): the start dialog — a pick on the floor plan
+    # with a dragged heading, "placed", then the mission from the UI at the
+    # placed starts — against the real processes, domain 109.
+    add_test(NAME dashboard_start_dialog_e2e COMMAND ${NODE_EXECUTABLE}
+      ${CMAKE_CURRENT_SOURCE_DIR}/e2e/start_dialog_e2e.mjs --bin $<TARGET_FILE_DIR:cartomatic>
+      --out ${CMAKE_BINARY_DIR}/test-artifacts/start_dialog_e2e --domain 109)
+    set_tests_properties(dashboard_start_dialog_e2e PROPERTIES LABELS "mission;e2e" TIMEOUT 600
       SKIP_RETURN_CODE 77 RESOURCE_LOCK cartomatic_mission)
     # Issue 16 §4: the dashboard's objects (web/src/objects.ts) in headless
     # Chromium against a stub API serving a fixed objects.json: footprints on

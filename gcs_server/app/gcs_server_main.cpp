@@ -36,6 +36,7 @@
 #include "shared/core/exit_codes.h"
 #include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
+#include "shared/io/ros_map.h"
 #include "shared/process/shutdown_signal.h"
 
 namespace cartomatic::gcs {
@@ -77,7 +78,10 @@ struct Flags {
   double tick_hz = 10.0;
   double fleet_hz = 50.0;
   int batch_window_ms = 200;
-  std::string map_extent;    // "XMIN,YMIN,XMAX,YMAX" (m); empty = only the cell cap.
+  std::string map_extent;  // "XMIN,YMIN,XMAX,YMAX" (m); empty = only the cell cap.
+  // Issue 17 §6: a ROS map YAML; placements are checked on it and the start
+  // dialog shows it. Empty = none (the launcher checks placements alone).
+  std::string floor_plan;
   double max_map_cells = 0;  // 0 = mapping::GlobalMapOptions' default.
   // Issue 19 leftovers: WebSocket origins accepted besides the default rule,
   // e.g. the Foxglove web app's https://app.foxglove.dev (docs/operations.md).
@@ -122,11 +126,13 @@ Status ApplyConfig(const std::string& path, Flags* f, const CLI::App& app) {
     auto wrong = [&](const char* what) {
       return InvalidArgumentError(path + ": key '" + key + "': expected " + what);
     };
-    if (key == "bind" || key == "data_dir" || key == "web_root" || key == "map_extent") {
+    if (key == "bind" || key == "data_dir" || key == "web_root" || key == "map_extent" ||
+        key == "floor_plan") {
       if (!value.is_string()) return wrong("a string");
       (key == "bind"         ? f->bind
        : key == "data_dir"   ? f->data_dir
        : key == "map_extent" ? f->map_extent
+       : key == "floor_plan" ? f->floor_plan
                              : f->web_root) = value.get<std::string>();
     } else if (key == "port" || key == "domain" || key == "io_threads" ||
                key == "batch_window_ms") {
@@ -187,6 +193,8 @@ int Main(int argc, char** argv) {
                  "SQLite commit window (ms): the most a crash can lose");
   app.add_option("--map-extent", f.map_extent,
                  "The mission's area XMIN,YMIN,XMAX,YMAX (m): keyframes outside are refused");
+  app.add_option("--floor-plan", f.floor_plan,
+                 "ROS map YAML the start dialog shows and checks placements on (issue 17 §6)");
   app.add_option("--max-map-cells", f.max_map_cells,
                  "Cap on the global map's cells (default 16 M: 200 m x 200 m at 5 cm)");
   app.add_option("--map3d-max-points", f.map3d_max_points,
@@ -226,6 +234,12 @@ int Main(int argc, char** argv) {
   if (f.map3d_max_points != -1 && !(f.map3d_max_points >= 0 && f.map3d_max_points <= 1e9 &&
                                     f.map3d_max_points == std::floor(f.map3d_max_points))) {
     return Fail(InvalidArgumentError("--map3d-max-points must be an integer in [0, 1e9]"), 2);
+  }
+  std::shared_ptr<const Grid2D<uint8_t>> floor_plan;
+  if (!f.floor_plan.empty()) {
+    Result<io::LoadedMap> map = io::LoadRosMap(f.floor_plan);
+    if (!map.ok()) return Fail(map.status().WithContext("--floor-plan"), 2);
+    floor_plan = std::make_shared<const Grid2D<uint8_t>>(std::move(map->occupancy));
   }
   if (f.domain < 0) {
     Result<uint32_t> d = dds::DomainIdFromEnvironment();
@@ -281,6 +295,7 @@ int Main(int argc, char** argv) {
   GroundStationOptions station_options;
   station_options.reference_area_m2 = f.reference_area;
   station_options.map.extent = extent;
+  station_options.floor_plan = floor_plan;
   if (f.max_map_cells > 0) station_options.map.max_cells = static_cast<size_t>(f.max_map_cells);
   if (f.map3d_max_points >= 0) {
     station_options.map3d.max_points = static_cast<size_t>(f.map3d_max_points);

@@ -2,6 +2,7 @@
 
 #include "gcs_server/app/mission_exports.h"
 #include "gcs_server/app/objects_export.h"
+#include "shared/io/ros_map.h"
 
 namespace cartomatic::gcs {
 namespace {
@@ -38,6 +39,25 @@ class StationBackend final : public Backend {
   }
   void RecordSecurityEvent(const std::string& message) override {
     station_.RecordSecurityEvent(message);
+  }
+  // Issue 17 §6.
+  Result<PlacementInfo> PlaceStart(const PlacementRequest& request,
+                                   const std::string& who) override {
+    return station_.PlaceStart(request, who);
+  }
+  Result<PlacementInfo> AnswerPlacement(uint32_t id, bool placed, std::string message,
+                                        std::vector<Pose2> starts,
+                                        const std::string& who) override {
+    return station_.AnswerPlacement(id, placed, std::move(message), std::move(starts), who);
+  }
+  std::optional<PlacementInfo> Placement() const override { return station_.Placement(); }
+  std::shared_ptr<const Grid2D<uint8_t>> FloorPlan() const override { return station_.FloorPlan(); }
+  Result<Download> FloorPlanPng() const override {
+    const std::shared_ptr<const Grid2D<uint8_t>>& plan = station_.FloorPlan();
+    if (!plan) return Backend::FloorPlanPng();
+    Result<std::string> png = io::EncodePng(*plan);
+    if (!png.ok()) return png.status();
+    return Download{"image/png", "floor_plan.png", std::move(png).value()};
   }
   // Issue 16 §4.
   Result<std::string> ObjectsPoll(int64_t mission, std::optional<uint64_t> since) const override {

@@ -46,6 +46,9 @@ cartomatic_library(cartomatic_gcs_http_testing LAYER adapter
 add_unit_test(NAME gcs_http_auth_test SOURCES auth_test.cpp DEPS cartomatic_gcs_http)
 add_unit_test(NAME gcs_http_request_handler_test SOURCES request_handler_test.cpp
   DEPS cartomatic_gcs_http_testing)
+# Issue 17 §6: the start dialog's routes.
+add_unit_test(NAME gcs_http_placement_routes_test SOURCES placement_routes_test.cpp
+  DEPS cartomatic_gcs_http_testing)
 # Issue 18 §4: login throttling, security events, the error-path audit.
 add_unit_test(NAME gcs_http_hardening_test SOURCES hardening_test.cpp
   DEPS cartomatic_gcs_http_testing)

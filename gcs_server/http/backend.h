@@ -8,6 +8,7 @@
 #define CARTOMATIC_GCS_SERVER_HTTP_BACKEND_H_
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -75,6 +76,31 @@ class Backend {
   virtual Result<std::string> ObjectsPoll(int64_t mission, std::optional<uint64_t> since) const {
     (void)since;
     return NotFoundError("mission " + std::to_string(mission) + " has no objects");
+  }
+
+  // Issue 17 §6, the start dialog (docs/api.md "Placement"): the operator's
+  // start area, the launcher's answer, the last placement and the floor plan
+  // it is checked on. A backend without them refuses placements
+  // (kFailedPrecondition) and has no floor plan (null; FloorPlanPng
+  // kNotFound).
+  virtual Result<PlacementInfo> PlaceStart(const PlacementRequest& request,
+                                           const std::string& who) {
+    (void)request;
+    (void)who;
+    return FailedPreconditionError("this station cannot move the robots' start area");
+  }
+  virtual Result<PlacementInfo> AnswerPlacement(uint32_t id, bool placed, std::string message,
+                                                std::vector<Pose2> starts, const std::string& who) {
+    (void)placed;
+    (void)message;
+    (void)starts;
+    (void)who;
+    return NotFoundError("no placement " + std::to_string(id));
+  }
+  virtual std::optional<PlacementInfo> Placement() const { return std::nullopt; }
+  virtual std::shared_ptr<const Grid2D<uint8_t>> FloorPlan() const { return nullptr; }
+  virtual Result<Download> FloorPlanPng() const {
+    return NotFoundError("the station has no floor plan (gcs-server --floor-plan)");
   }
 
   // SubscriptionFor as the socket sends it: the "hello" and "fleet" texts and

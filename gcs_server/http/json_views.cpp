@@ -167,6 +167,37 @@ json StoreJson(const StoreHealth& store) {
                store.blocked_since ? json(UnixMillis(*store.blocked_since)) : json(nullptr)}};
 }
 
+json PlacementJson(const PlacementInfo& p) {
+  json starts = json::array();
+  for (const Pose2& s : p.starts) {
+    starts.push_back({RoundTo(s.x(), 1e-3), RoundTo(s.y(), 1e-3), RoundTo(s.theta(), 1e-3)});
+  }
+  return json{{"id", p.id},
+              {"state", std::string(PlacementStateName(p.state))},
+              {"x", p.request.point.x()},
+              {"y", p.request.point.y()},
+              {"theta", p.request.heading ? json(*p.request.heading) : json(nullptr)},
+              {"message", p.message},
+              {"starts", starts},
+              {"requested_wall_ms", UnixMillis(p.requested)},
+              {"answered_wall_ms", p.answered ? json(UnixMillis(*p.answered)) : json(nullptr)}};
+}
+
+json PlacementStateJson(const std::optional<PlacementInfo>& placement,
+                        const Grid2D<uint8_t>* floor_plan) {
+  json plan = nullptr;
+  if (floor_plan != nullptr) {
+    const MapLimits& l = floor_plan->limits();
+    plan = {{"resolution", l.resolution()},
+            {"origin", {l.origin().x(), l.origin().y()}},
+            {"width", l.width()},
+            {"height", l.height()},
+            {"image", "/api/v1/floor_plan.png"}};
+  }
+  return json{{"placement", placement ? PlacementJson(*placement) : json(nullptr)},
+              {"floor_plan", plan}};
+}
+
 json FleetJson(const FleetState& fleet) {
   json robots = json::array();
   for (const FleetRobot& robot : fleet.robots) robots.push_back(RobotJson(robot));
@@ -175,7 +206,8 @@ json FleetJson(const FleetState& fleet) {
               {"mission", fleet.mission ? MissionJson(*fleet.mission) : json(nullptr)},
               {"robots", robots},
               {"dropped_samples", fleet.dropped_samples},
-              {"store", StoreJson(fleet.store)}};
+              {"store", StoreJson(fleet.store)},
+              {"placement", fleet.placement ? PlacementJson(*fleet.placement) : json(nullptr)}};
 }
 
 std::string FleetMessage(const FleetState& fleet) {

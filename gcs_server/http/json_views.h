@@ -30,6 +30,11 @@ nlohmann::json MissionsJson(const std::vector<MissionInfo>& missions);
 nlohmann::json EventJson(const EventRow& event);
 // GET /api/v1/fleet: the "fleet" message without "type".
 nlohmann::json FleetJson(const FleetState& fleet);
+// Issue 17 §6, docs/api.md "Placement".
+nlohmann::json PlacementJson(const PlacementInfo& placement);
+// GET /api/v1/placement: {"placement": Placement|null, "floor_plan": {...}|null}.
+nlohmann::json PlacementStateJson(const std::optional<PlacementInfo>& placement,
+                                  const Grid2D<uint8_t>* floor_plan);
 
 // Text messages of the live stream, serialised.
 std::string FleetMessage(const FleetState& fleet);

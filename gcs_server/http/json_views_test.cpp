@@ -171,7 +171,8 @@ TEST(JsonViewsTest, FleetIsTheApiFleet) {
   FleetState fleet = OneRobotFleet();
   json j = FleetJson(fleet);
   EXPECT_EQ(Keys(j), (std::set<std::string>{"t", "wall_ms", "mission", "robots", "dropped_samples",
-                                            "store"}));
+                                            "store", "placement"}));
+  EXPECT_TRUE(j["placement"].is_null());
   EXPECT_EQ(j["t"], 96.4);
   EXPECT_EQ(j["wall_ms"], 1797000012345);
   EXPECT_TRUE(j["mission"].is_null());

@@ -30,6 +30,16 @@ HttpResponse HandleAbort(const HttpRequest& request, RequestContext& context, in
 HttpResponse HandleRobotStop(const HttpRequest& request, RequestContext& context, int64_t id,
                              const std::string& who);
 
+// Issue 17 §6 (docs/api.md "Placement"): GET /api/v1/placement (the last
+// placement and the floor plan) or POST (a new one, 202).
+HttpResponse HandlePlacement(const HttpRequest& request, RequestContext& context, bool is_post,
+                             const nlohmann::json& body, const std::string& who);
+// POST /api/v1/placement/{id}/outcome: the launcher's answer.
+HttpResponse HandlePlacementOutcome(const HttpRequest& request, RequestContext& context, int64_t id,
+                                    const nlohmann::json& body, const std::string& who);
+// GET /api/v1/floor_plan.png: the floor plan as the start dialog draws it.
+HttpResponse HandleFloorPlan(const HttpRequest& request, RequestContext& context);
+
 }  // namespace cartomatic::gcs::http_internal
 
 #endif  // CARTOMATIC_GCS_SERVER_HTTP_MISSION_ROUTES_H_

@@ -23,11 +23,14 @@ using http_internal::Error;
 using http_internal::HandleAbort;
 using http_internal::HandleDownload;
 using http_internal::HandleFleet;
+using http_internal::HandleFloorPlan;
 using http_internal::HandleLogin;
 using http_internal::HandleLogout;
 using http_internal::HandleMission;
 using http_internal::HandleMissions;
 using http_internal::HandleObjects;
+using http_internal::HandlePlacement;
+using http_internal::HandlePlacementOutcome;
 using http_internal::HandleRobotStop;
 using http_internal::HandleSession;
 using http_internal::HandleTiles;
@@ -59,6 +62,10 @@ enum class Endpoint {
   kTiles,
   kLive,
   kObjects,  // Issue 16 §4.
+  // Issue 17 §6: the start dialog.
+  kPlacement,
+  kPlacementOutcome,
+  kFloorPlan,
 };
 
 struct Match {
@@ -77,6 +84,8 @@ std::optional<Match> MatchApi(const std::vector<std::string_view>& s) {
     if (s[0] == "fleet") return Match{Endpoint::kFleet, "GET", {}, {}};
     if (s[0] == "missions") return Match{Endpoint::kMissions, "GET, POST", {}, {}};
     if (s[0] == "live") return Match{Endpoint::kLive, "GET", {}, {}};
+    if (s[0] == "placement") return Match{Endpoint::kPlacement, "GET, POST", {}, {}};
+    if (s[0] == "floor_plan.png") return Match{Endpoint::kFloorPlan, "GET", {}, {}};
   } else if (s.size() == 2 && s[0] == "missions" && !s[1].empty()) {
     return Match{Endpoint::kMission, "GET", s[1], {}};
   } else if (s.size() == 3 && !s[1].empty()) {
@@ -86,6 +95,8 @@ std::optional<Match> MatchApi(const std::vector<std::string_view>& s) {
       if (IsDownloadName(s[2])) {
         return Match{Endpoint::kDownload, "GET", s[1], s[2]};
       }
+    } else if (s[0] == "placement" && s[2] == "outcome") {
+      return Match{Endpoint::kPlacementOutcome, "POST", s[1], {}};
     } else if (s[0] == "robots" && s[2] == "stop") {
       return Match{Endpoint::kRobotStop, "POST", s[1], {}};
     }
@@ -149,7 +160,8 @@ HttpResponse RouteApi(const HttpRequest& request, RequestContext& context, std::
     // docs/api.md: unknown fields are refused. Logout, abort and stop take none
     // (login and missions name theirs in their own parsers).
     const bool takes_fields =
-        match->endpoint == Endpoint::kLogin || match->endpoint == Endpoint::kMissions;
+        match->endpoint == Endpoint::kLogin || match->endpoint == Endpoint::kMissions ||
+        match->endpoint == Endpoint::kPlacement || match->endpoint == Endpoint::kPlacementOutcome;
     if (!takes_fields && !body->empty()) {
       return Error(request, http::status::bad_request, "INVALID_ARGUMENT",
                    "field '" + http_internal::Excerpt(body->begin().key()) +
@@ -159,8 +171,9 @@ HttpResponse RouteApi(const HttpRequest& request, RequestContext& context, std::
   std::optional<int64_t> id;
   if (!match->id.empty()) {
     const int64_t min = match->endpoint == Endpoint::kRobotStop ? 0 : 1;
-    const int64_t max = match->endpoint == Endpoint::kRobotStop
-                            ? std::numeric_limits<int>::max()
+    const int64_t max = match->endpoint == Endpoint::kRobotStop ? std::numeric_limits<int>::max()
+                        : match->endpoint == Endpoint::kPlacementOutcome
+                            ? int64_t{std::numeric_limits<uint32_t>::max()}
                             : std::numeric_limits<int64_t>::max();
     id = ParseId(match->id, min, max);
     if (!id) return BadId(request, match->id, min);
@@ -192,6 +205,12 @@ HttpResponse RouteApi(const HttpRequest& request, RequestContext& context, std::
       return HandleTiles(request, context, *id, query);
     case Endpoint::kObjects:
       return HandleObjects(request, context, *id, query);
+    case Endpoint::kPlacement:
+      return HandlePlacement(request, context, is_post, *body, *who);
+    case Endpoint::kPlacementOutcome:
+      return HandlePlacementOutcome(request, context, *id, *body, *who);
+    case Endpoint::kFloorPlan:
+      return HandleFloorPlan(request, context);
     case Endpoint::kLive:
       // The server upgrades /api/v1/live before it reaches here.
       return Error(request, http::status::bad_request, "INVALID_ARGUMENT",

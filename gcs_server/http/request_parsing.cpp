@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <string>
@@ -155,6 +156,79 @@ Result<StartMissionRequest> ParseStartMission(const json& body) {
       return InvalidArgumentError(field + "unknown (expected robots, time_limit_s, strategy)");
     }
   }
+  return out;
+}
+
+namespace {
+
+// A JSON number that is finite (nlohmann parses 1e999 as infinity, which the
+// body parser already refuses; this also refuses non-numbers).
+std::optional<double> FiniteNumber(const json& value) {
+  if (!value.is_number()) return std::nullopt;
+  const double v = value.get<double>();
+  return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
+}
+
+}  // namespace
+
+Result<PlacementRequest> ParsePlacement(const json& body) {
+  PlacementRequest out;
+  bool has_x = false;
+  bool has_y = false;
+  for (const auto& [key, value] : body.items()) {
+    const std::string field = "field '" + Excerpt(key) + "': ";
+    if (key == "x" || key == "y") {
+      const std::optional<double> v = FiniteNumber(value);
+      if (!v) return InvalidArgumentError(field + "must be a finite number (m)");
+      (key == "x" ? out.point.x() : out.point.y()) = *v;
+      (key == "x" ? has_x : has_y) = true;
+    } else if (key == "theta") {
+      if (value.is_null()) continue;  // Same as absent: the layout's own heading.
+      const std::optional<double> v = FiniteNumber(value);
+      if (!v) return InvalidArgumentError(field + "must be a finite number (rad) or null");
+      out.heading = *v;
+    } else {
+      return InvalidArgumentError(field + "unknown (expected x, y, theta)");
+    }
+  }
+  if (!has_x) return InvalidArgumentError("field 'x': missing");
+  if (!has_y) return InvalidArgumentError("field 'y': missing");
+  return out;
+}
+
+Result<PlacementOutcome> ParsePlacementOutcome(const json& body) {
+  constexpr size_t kMaxStarts = 64;
+  constexpr size_t kMaxMessage = 500;
+  PlacementOutcome out;
+  bool has_placed = false;
+  for (const auto& [key, value] : body.items()) {
+    const std::string field = "field '" + Excerpt(key) + "': ";
+    if (key == "placed") {
+      if (!value.is_boolean()) return InvalidArgumentError(field + "must be true or false");
+      out.placed = value.get<bool>();
+      has_placed = true;
+    } else if (key == "message") {
+      if (!value.is_string()) return InvalidArgumentError(field + "must be a string");
+      out.message = value.get<std::string>().substr(0, kMaxMessage);
+    } else if (key == "starts") {
+      if (!value.is_array() || value.size() > kMaxStarts) {
+        return InvalidArgumentError(field + "must be an array of at most 64 [x, y, theta]");
+      }
+      for (const json& p : value) {
+        std::optional<double> v[3];
+        if (p.is_array() && p.size() == 3) {
+          for (int k = 0; k < 3; ++k) v[k] = FiniteNumber(p[k]);
+        }
+        if (!v[0] || !v[1] || !v[2]) {
+          return InvalidArgumentError(field + "each start must be [x, y, theta], finite numbers");
+        }
+        out.starts.emplace_back(*v[0], *v[1], *v[2]);
+      }
+    } else {
+      return InvalidArgumentError(field + "unknown (expected placed, message, starts)");
+    }
+  }
+  if (!has_placed) return InvalidArgumentError("field 'placed': missing");
   return out;
 }
 

@@ -36,6 +36,18 @@ Result<nlohmann::json> ParseJsonBody(const HttpRequest& request);
 
 // The body of POST /api/v1/missions, field by field.
 Result<StartMissionRequest> ParseStartMission(const nlohmann::json& body);
+// Issue 17 §6: POST /api/v1/placement {"x", "y", "theta"?} (theta null =
+// absent). kInvalidArgument naming the field: missing x or y, a value that
+// is not a number, an unknown field. The floor plan is the station's check.
+Result<PlacementRequest> ParsePlacement(const nlohmann::json& body);
+// POST /api/v1/placement/{id}/outcome {"placed", "message"?, "starts"?}:
+// starts [[x, y, theta], ...] (finite numbers), at most 64.
+struct PlacementOutcome {
+  bool placed = false;
+  std::string message;
+  std::vector<Pose2> starts;
+};
+Result<PlacementOutcome> ParsePlacementOutcome(const nlohmann::json& body);
 
 // Mission seconds of a query parameter as mission-clock time; beyond any
 // mission (a typo, 1e300) it saturates instead of overflowing the clock.

@@ -9,6 +9,8 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     ground_station.cpp
     ground_station_reads.cpp
     ground_station_adoption.cpp
+    ground_station_placement.cpp  # Issue 17 §6: the start dialog.
+    station_placement.cpp
     keyframe_ledger.cpp
     mission_adoption.cpp
     mission_archive.cpp
@@ -44,6 +46,9 @@ add_unit_test(NAME gcs_station_guard_test SOURCES station_guard_test.cpp
   station_clock_test.cpp  # harden5: a robot's clock far ahead of the fleet's.
   DEPS cartomatic_gcs_station cartomatic_gcs_storage)
 add_unit_test(NAME gcs_station_adoption_test SOURCES ground_station_adoption_test.cpp
+  DEPS cartomatic_gcs_station cartomatic_gcs_storage)
+# Issue 17 §6: placements checked, numbered, answered and expired; the station's side.
+add_unit_test(NAME gcs_station_placement_test SOURCES station_placement_test.cpp
   DEPS cartomatic_gcs_station cartomatic_gcs_storage)
 add_unit_test(NAME gcs_station_store_rows_test SOURCES store_rows_test.cpp
   DEPS cartomatic_gcs_station)

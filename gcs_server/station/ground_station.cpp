@@ -54,6 +54,7 @@ GroundStation::GroundStation(std::unique_ptr<MissionStore> store, CommandSink co
       commands_(std::move(commands)),
       clock_(clock),
       fleet_(options.fleet),
+      placements_(options.placement),
       walls_(std::make_unique<StationWalls>(options.walls, clock)) {}
 
 GroundStation::~GroundStation() {
@@ -268,7 +269,8 @@ void GroundStation::Tick() {
     const Time wall = clock_->Now();
     RecordFleetEvents(fleet_.Tick(wall), &out);
     MarkAbsentRobots(wall, &out);
-    ReportClockRefusals(&out);  // harden5.
+    ExpirePlacementLocked(&out);  // Issue 17 §6.
+    ReportClockRefusals(&out);    // harden5.
     FlushFinishing();
     if (Live* m = live_mission_ ? live_mission_.get() : finishing_.get()) {
       if (requests_) out.requests = m->ledger.DueRequests(wall);
@@ -492,6 +494,7 @@ FleetState GroundStation::FleetLocked(Time wall) const {
   }
   fleet.dropped_samples = dropped_samples_;
   fleet.store = store_health_;
+  fleet.placement = placements_.last();
   return fleet;
 }
 
@@ -540,6 +543,11 @@ Result<MissionInfo> GroundStation::StartMission(const StartMissionRequest& reque
                                      " is running; abort it first");
     }
     if (starting_) return FailedPreconditionError("a mission is starting");
+    if (placements_.placing()) {  // Issue 17 §6: the robots are restarting.
+      return FailedPreconditionError("the robots are being placed (placement " +
+                                     std::to_string(placements_.last()->id) +
+                                     "); start once it is placed");
+    }
     const std::vector<int> robots = ChooseMissionRobots(fleet_, request.robots);
     const int alive = static_cast<int>(fleet_.AliveRobots().size());
     if (robots.empty()) {
@@ -624,6 +632,11 @@ Result<MissionInfo> GroundStation::AbortMission(int64_t id, const std::string& w
                                        std::string(MissionStateName(known->state)) + ")");
       }
       if (starting_) return FailedPreconditionError("a mission is starting");
+      if (placements_.placing()) {  // Issue 17 §6: the robots are restarting.
+        return FailedPreconditionError("the robots are being placed (placement " +
+                                       std::to_string(placements_.last()->id) +
+                                       "); start once it is placed");
+      }
     } else {
       out.commands.push_back(Command(MissionCommandKind::kAbort, id));
       RecordEvent(MakeEvent(id, "command", "abort " + MissionName(id), std::nullopt, "info", who),

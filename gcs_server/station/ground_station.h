@@ -120,6 +120,11 @@ struct GroundStationOptions {
   StationObjectsOptions objects;
   // Issue 15 §2–4: the walls (station_walls.h).
   StationWallsOptions walls;
+  // Issue 17 §6 (station_placement.h): the floor plan placements are checked
+  // on and the start dialog shows (null = none: only the launcher checks),
+  // and how long the launcher has to answer one.
+  std::shared_ptr<const Grid2D<uint8_t>> floor_plan;
+  StartPlacementsOptions placement;
 };
 
 class GroundStation {
@@ -181,6 +186,16 @@ class GroundStation {
   Result<MissionInfo> StartMission(const StartMissionRequest& request, const std::string& who);
   Result<MissionInfo> AbortMission(int64_t id, const std::string& who);
   Status StopRobot(int robot, const std::string& who);
+  // Issue 17 §6 (ground_station_placement.cpp): the operator's start area,
+  // checked (kInvalidArgument) and sent to the fleet as a MissionCommand
+  // kPlace; kFailedPrecondition while a mission runs or another placement is
+  // under way. The launcher's answer (kNotFound, kFailedPrecondition: not
+  // the placement under way). The floor plan (null without one).
+  Result<PlacementInfo> PlaceStart(const PlacementRequest& request, const std::string& who);
+  Result<PlacementInfo> AnswerPlacement(uint32_t id, bool placed, std::string message,
+                                        std::vector<Pose2> starts, const std::string& who);
+  std::optional<PlacementInfo> Placement() const;
+  const std::shared_ptr<const Grid2D<uint8_t>>& FloorPlan() const { return options_.floor_plan; }
   // The mission's global map as tiles, each at its latest version with t <=
   // `until` (mission clock), or the latest of all without it.
   Result<std::vector<mapping::VersionedTile>> Tiles(int64_t mission,
@@ -338,8 +353,11 @@ class GroundStation {
   // The mission ended last, as it is being committed: a request that comes
   // before the store has it still sees its final state.
   std::optional<MissionInfo> last_ended_;
-  bool starting_ = false;     // StartMission is creating the mission row (outside the lock).
-  MissionAdoption adoption_;  // Starts seen on the bus, for a mission to adopt.
+  bool starting_ = false;       // StartMission is creating the mission row (outside the lock).
+  MissionAdoption adoption_;    // Starts seen on the bus, for a mission to adopt.
+  StartPlacements placements_;  // Issue 17 §6.
+  // Tick's hook (ground_station_placement.cpp): a placement nobody answered.
+  void ExpirePlacementLocked(Outbox* out);
   std::map<int, std::deque<Keyframe>> idle_keyframes_;
   std::map<int, Pose2> truth_;
   Time mission_now_{};

@@ -17,6 +17,7 @@
 
 #include "gcs_server/station/keyframe_ledger.h"
 #include "gcs_server/station/mission_store.h"
+#include "gcs_server/station/station_placement.h"
 #include "shared/core/fleet.h"
 #include "shared/core/pose2.h"
 #include "shared/core/time.h"
@@ -120,6 +121,8 @@ struct FleetState {
   std::vector<FleetRobot> robots;      // By id.
   uint64_t dropped_samples = 0;        // Malformed DDS samples refused by the bridge.
   StoreHealth store;                   // Issue 18 §7.
+  // Issue 17 §6: the last start-area placement and what became of it.
+  std::optional<PlacementInfo> placement;
 };
 
 // Map tiles travel in batches of at most this many (one binary frame each,

@@ -12,6 +12,7 @@ cartomatic_executable(cartomatic
     bench_explore_command.cpp
     mission_command.cpp
     mission_runner.cpp
+    mission_runner_place.cpp
     mission_runner_station.cpp
     calibrate_command.cpp
     objects_train_command.cpp

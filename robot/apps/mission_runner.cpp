@@ -19,6 +19,7 @@
 #include "robot/mission_run/mission_report.h"
 #include "shared/gcs_client/station_client.h"
 #include "shared/io/file_util.h"
+#include "shared/io/ros_map.h"
 #include "shared/process/shutdown_signal.h"
 
 namespace cartomatic::apps {
@@ -38,7 +39,7 @@ mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
   o.out_dir = options_.out_dir;
   o.domain = options_.domain;
   o.scenario_file = options_.out_dir + "/scenario.json";
-  o.starts = world_.starts;
+  o.starts = starts_;
   o.node_config = options_.node_config;
   o.rgbd = world_.scenario.rgbd.enabled;  // The robots calibrate their Kinects (issue 14 §3).
   // Issue 16: the model the build trains (robot/apps/CMakeLists.txt), when there.
@@ -68,33 +69,32 @@ mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
                 limits.origin().y() - kMarginM, limits.max().x() + kMarginM,
                 limits.max().y() + kMarginM);
   o.map_extent = extent;
+  // Issue 17 §6: the station checks placements against it and shows it.
+  o.floor_plan = options_.out_dir + "/floor_plan.yaml";
   o.sim_wrapper = options_.sim_wrapper;  // Issue 17 §5.
   o.robot_wrapper = options_.robot_wrapper;
   return o;
 }
 
-Status Mission::Prepare() {
-  robots_ = world_.scenario.robots;
-  std::error_code ec;
-  for (const std::string& dir :
-       {options_.out_dir, options_.out_dir + "/logs", options_.out_dir + "/trajectories"}) {
-    std::filesystem::create_directories(dir, ec);
-    if (ec) return UnavailableError("cannot create " + dir + ": " + ec.message());
-  }
+Status Mission::WriteResolvedScenario() const {
   // The simulator gets the resolved scenario: every start explicit, the map
   // path absolute (scenario.json lives in the output folder).
   sim::Scenario resolved = world_.scenario;
-  resolved.starts = world_.starts;
+  resolved.starts = starts_;
   resolved.start_near.reset();
+  resolved.start_heading.reset();
   if (!resolved.map_path.empty()) {
+    std::error_code ec;
     resolved.map_path =
         std::filesystem::absolute(resolved.map_path, ec).lexically_normal().string();
   }
-  CARTO_RETURN_IF_ERROR(sim_dds::WriteScenarioFile(options_.out_dir + "/scenario.json", resolved));
+  return sim_dds::WriteScenarioFile(options_.out_dir + "/scenario.json", resolved);
+}
 
+Grid2D<uint8_t> Mission::ReachableFromStarts() {
   // Coverage counts against what a robot's footprint can reach from the starts.
   std::vector<CellIndex> start_cells;
-  for (const Pose2& p : world_.starts) {
+  for (const Pose2& p : starts_) {
     start_cells.push_back(world_.occupancy.limits().WorldToCell(p.translation()));
   }
   Grid2D<uint8_t> reachable =
@@ -103,6 +103,23 @@ Status Mission::Prepare() {
   reachable_m2_ = cell_area * static_cast<double>(std::count_if(reachable.data().begin(),
                                                                 reachable.data().end(),
                                                                 [](uint8_t v) { return v != 0; }));
+  return reachable;
+}
+
+Status Mission::Prepare() {
+  robots_ = world_.scenario.robots;
+  starts_ = world_.starts;
+  std::error_code ec;
+  for (const std::string& dir :
+       {options_.out_dir, options_.out_dir + "/logs", options_.out_dir + "/trajectories"}) {
+    std::filesystem::create_directories(dir, ec);
+    if (ec) return UnavailableError("cannot create " + dir + ": " + ec.message());
+  }
+  CARTO_RETURN_IF_ERROR(WriteResolvedScenario());
+  if (options_.gcs) {  // Issue 17 §6: the floor plan the station shows and checks placements on.
+    CARTO_RETURN_IF_ERROR(io::WriteRosMap(options_.out_dir, "floor_plan", world_.occupancy));
+  }
+  Grid2D<uint8_t> reachable = ReachableFromStarts();
 
   mission::MissionSupervisorOptions s;
   s.monitor.robots = robots_;
@@ -221,6 +238,7 @@ void Mission::FollowTheMission(const process::ShutdownSignal& shutdown) {
     StationCrash();
     SimCrash();
     StationLate();
+    FollowPlacements();
     // CPU of the children, for those that die before their own stats.
     if (SteadyClock::now() >= next_cpu_sample) {
       launcher_->SampleCpu();

@@ -87,6 +87,19 @@ class Mission : public mission::SupervisorActions {
   // Per robot in a final mode: the keyframes_recorded of its last RobotState.
   std::map<int, uint32_t> FinalCounts() const;
   bool FinalCountsStored(const gcs_client::StationMission& m) const;
+  // Issue 17 §6 (mission_runner_place.cpp): a placement from the station
+  // (its MissionCommand kPlace, before the start) puts the start area
+  // there: World::StartArea near the point, the simulator and the nodes
+  // restarted at the new starts, "placed" reported once every robot is idle
+  // again (or why not). Called every round.
+  void FollowPlacements();
+  void Place(const StartPlacement& place);
+  Result<std::vector<Pose2>> PlacedStarts(const StartPlacement& place) const;
+  void ReportPlacement(uint32_t id, bool placed, const std::string& message);
+  // The scenario the simulator runs, with every start explicit (scenario.json).
+  Status WriteResolvedScenario() const;
+  // The floor plan's area reachable from starts_ (sets reachable_m2_).
+  Grid2D<uint8_t> ReachableFromStarts();
   void FollowTheMission(const process::ShutdownSignal& shutdown);
   void CollectFromTheStation();
   int Finish(const process::ShutdownSignal& shutdown);
@@ -96,7 +109,10 @@ class Mission : public mission::SupervisorActions {
   const sim_dds::LoadedScenario& world_;
   MissionRunOptions options_;
   int robots_ = 0;
+  std::vector<Pose2> starts_;  // The robots' starts: the scenario's, or a placement's.
   double reachable_m2_ = 0.0;
+  std::optional<uint32_t> placing_;  // A placement restarted the fleet: its id.
+  SteadyClock::time_point placing_since_{};
   const WallClock wall_;
   std::unique_ptr<mission::MissionSupervisor> supervisor_;
   std::optional<mission_run::FleetLauncher> launcher_;  // From Prepare().

@@ -39,7 +39,7 @@ MissionSupervisor::MissionSupervisor(Grid2D<uint8_t> reachable,
     : options_(options),
       actions_(actions),
       wall_(wall),
-      monitor_(std::move(reachable), options.monitor) {
+      monitor_(std::make_unique<MissionMonitor>(std::move(reachable), options.monitor)) {
   CARTO_CHECK(actions != nullptr && wall != nullptr);
   wall_start_ = wall_->Now();
   next_wait_note_ = wall_start_ + options_.wait_note_period;
@@ -49,29 +49,29 @@ MissionSupervisor::MissionSupervisor(Grid2D<uint8_t> reachable,
 
 void MissionSupervisor::OnClock(Time now) {
   if (!clock_ || now > *clock_) clock_ = now;
-  monitor_.OnClock(now);
+  monitor_->OnClock(now);
 }
 
 Status MissionSupervisor::OnRobotReport(const RobotReport& report) {
-  return monitor_.OnRobotReport(report);
+  return monitor_->OnRobotReport(report);
 }
 
 Status MissionSupervisor::OnMapTile(int robot, const MapTile& tile) {
-  return monitor_.OnMapTile(robot, tile);
+  return monitor_->OnMapTile(robot, tile);
 }
 
 Status MissionSupervisor::OnGroundTruth(int robot, const StampedPose2& pose) {
-  return monitor_.OnGroundTruth(robot, pose);
+  return monitor_->OnGroundTruth(robot, pose);
 }
 
 void MissionSupervisor::OnRobotLost(int robot, std::string reason) {
-  if (over() || robot < 0 || robot >= monitor_.num_robots()) return;
-  monitor_.OnRobotLost(robot, std::move(reason));
+  if (over() || robot < 0 || robot >= monitor_->num_robots()) return;
+  monitor_->OnRobotLost(robot, std::move(reason));
 }
 
 void MissionSupervisor::OnRobotSilent(int robot, std::string reason) {
-  if (over() || robot < 0 || robot >= monitor_.num_robots()) return;
-  monitor_.OnRobotSilent(robot, std::move(reason));
+  if (over() || robot < 0 || robot >= monitor_->num_robots()) return;
+  monitor_->OnRobotSilent(robot, std::move(reason));
 }
 
 void MissionSupervisor::OnCommandObserved(const MissionCommand& c) {
@@ -84,6 +84,17 @@ void MissionSupervisor::OnCommandObserved(const MissionCommand& c) {
     return;
   }
   if (!options_.via_station) return;
+  if (c.kind == MissionCommandKind::kPlace && c.place) {
+    // Issue 17 §6: the launcher moves the start area, before the start only.
+    if (placed_ids_.count(c.place->id) != 0) return;  // Seen (the history again).
+    placed_ids_.insert(c.place->id);
+    if (stage_ == Stage::kStartup && !observed_start_) {
+      pending_place_ = *c.place;
+    } else {
+      refused_place_ = std::make_pair(*c.place, std::string("a mission is running"));
+    }
+    return;
+  }
   if (c.kind == MissionCommandKind::kStart) {
     if (observed_start_ && c.mission_id < observed_start_->mission_id) return;  // History.
     if (!observed_start_ || c.mission_id != observed_start_->mission_id) {
@@ -96,11 +107,32 @@ void MissionSupervisor::OnCommandObserved(const MissionCommand& c) {
   }
 }
 
+std::optional<StartPlacement> MissionSupervisor::TakePlacement() {
+  std::optional<StartPlacement> place = std::move(pending_place_);
+  pending_place_.reset();
+  return place;
+}
+
+std::optional<std::pair<StartPlacement, std::string>> MissionSupervisor::TakeRefusedPlacement() {
+  std::optional<std::pair<StartPlacement, std::string>> refused = std::move(refused_place_);
+  refused_place_.reset();
+  return refused;
+}
+
+void MissionSupervisor::RestartStartup(Grid2D<uint8_t> reachable) {
+  CARTO_CHECK(stage_ == Stage::kStartup);
+  monitor_ = std::make_unique<MissionMonitor>(std::move(reachable), options_.monitor);
+  clock_.reset();
+  paused_at_.reset();
+  wall_start_ = wall_->Now();
+  next_wait_note_ = wall_start_ + options_.wait_note_period;
+}
+
 // --- the run ---
 
 void MissionSupervisor::OnRobotProcessExit(int robot, std::string description) {
   if (over()) return;
-  monitor_.OnRobotLost(robot, std::move(description));
+  monitor_->OnRobotLost(robot, std::move(description));
 }
 
 void MissionSupervisor::OnSimulatorExit(bool clean, std::string description) {
@@ -145,7 +177,7 @@ void MissionSupervisor::Step() {
     case Stage::kOver:
       return;
   }
-  if (stage_ != Stage::kStartup && monitor_.started() && monitor_.now() >= next_progress_) {
+  if (stage_ != Stage::kStartup && monitor_->started() && monitor_->now() >= next_progress_) {
     Note(ProgressLine());
     next_progress_ += options_.progress_period;
   }
@@ -159,16 +191,16 @@ void MissionSupervisor::StepStartup() {
   } else if (wall_->Now() - wall_start_ > options_.startup_timeout) {
     StartTimeout();
   } else if (wall_->Now() >= next_wait_note_) {
-    Note(Format("waiting for the processes: %d of %d robots reported%s", monitor_.robots_seen(),
-                monitor_.num_robots(), clock_ ? "" : ", no SimClock yet"));
+    Note(Format("waiting for the processes: %d of %d robots reported%s", monitor_->robots_seen(),
+                monitor_->num_robots(), clock_ ? "" : ", no SimClock yet"));
     next_wait_note_ += options_.wait_note_period;
   }
 }
 
 void MissionSupervisor::StartTimeout() {
   std::string missing;
-  for (int r = 0; r < monitor_.num_robots(); ++r) {
-    const RobotRecord& rec = monitor_.robot(r);
+  for (int r = 0; r < monitor_->num_robots(); ++r) {
+    const RobotRecord& rec = monitor_->robot(r);
     if (!rec.lost && (!rec.seen || rec.mode != RobotMode::kIdle)) {
       missing += ' ';
       missing += RobotName(r);
@@ -178,8 +210,8 @@ void MissionSupervisor::StartTimeout() {
   if (!clock_) missing += " sim (no SimClock)";
   if (options_.keep_going && clock_) {
     Note("starting without" + missing);
-    for (int r = 0; r < monitor_.num_robots(); ++r) {
-      if (!monitor_.robot(r).seen) monitor_.OnRobotLost(r, "never reported");
+    for (int r = 0; r < monitor_->num_robots(); ++r) {
+      if (!monitor_->robot(r).seen) monitor_->OnRobotLost(r, "never reported");
     }
     if (ReadyToStart()) StartMission();
   }
@@ -194,8 +226,8 @@ void MissionSupervisor::StartTimeout() {
 bool MissionSupervisor::ReadyToStart() const {
   if (!clock_) return false;
   int up = 0;
-  for (int r = 0; r < monitor_.num_robots(); ++r) {
-    const RobotRecord& rec = monitor_.robot(r);
+  for (int r = 0; r < monitor_->num_robots(); ++r) {
+    const RobotRecord& rec = monitor_->robot(r);
     if (rec.lost) continue;
     if (!rec.seen || rec.mode != RobotMode::kIdle) return false;
     ++up;
@@ -216,9 +248,9 @@ void MissionSupervisor::FollowStationStart() {
     mission_id_ = observed_start_->mission_id;
     if (!observed_start_->robots.empty()) {
       const std::vector<int>& in = observed_start_->robots;
-      for (int r = 0; r < monitor_.num_robots(); ++r) {
+      for (int r = 0; r < monitor_->num_robots(); ++r) {
         if (std::find(in.begin(), in.end(), r) == in.end()) {
-          monitor_.OnRobotLost(r, "not in the mission");
+          monitor_->OnRobotLost(r, "not in the mission");
         }
       }
     }
@@ -236,7 +268,7 @@ void MissionSupervisor::FollowStationStart() {
   }
   if (start_requested_ || wall < next_start_try_) return;
   const Status s =
-      actions_->RequestStart(Command(MissionCommandKind::kStart), monitor_.num_robots());
+      actions_->RequestStart(Command(MissionCommandKind::kStart), monitor_->num_robots());
   if (s.ok()) {
     start_requested_ = true;
     return;
@@ -260,18 +292,18 @@ void MissionSupervisor::StartMission() {
   }
   BeginRunning();
   Note(Format("started at t = %.1f s (simulated), %d robots, strategy %s", ToSeconds(*clock_),
-              monitor_.num_robots(), options_.strategy.c_str()));
+              monitor_->num_robots(), options_.strategy.c_str()));
 }
 
 void MissionSupervisor::BeginRunning() {
-  monitor_.Start(*clock_);
+  monitor_->Start(*clock_);
   wall_mission_start_ = wall_->Now();
   next_progress_ = *clock_ + options_.progress_period;
   stage_ = Stage::kRunning;
 }
 
 void MissionSupervisor::StepRunning() {
-  const Duration elapsed = monitor_.now() - *monitor_.start_time();
+  const Duration elapsed = monitor_->now() - *monitor_->start_time();
   if (options_.kill_robot_after && !kill_done_ && elapsed >= options_.kill_robot_after->second) {
     kill_done_ = true;
     actions_->KillRobot(options_.kill_robot_after->first);
@@ -281,12 +313,12 @@ void MissionSupervisor::StepRunning() {
     BeginAbort(MissionEnd::kAborted);
   } else if (options_.abort_after && elapsed >= *options_.abort_after) {
     BeginAbort(MissionEnd::kAborted);
-  } else if (std::optional<MissionEnd> done = monitor_.Done()) {
+  } else if (std::optional<MissionEnd> done = monitor_->Done()) {
     // Issue 17 §3: end at the settle time (the simulator holds there in
     // lockstep), so the outcome is the same on every run; bounded in wall
     // time for a simulator that does not hold.
     if (!wall_done_) wall_done_ = wall_->Now();
-    const Time settle = monitor_.SettleTime();
+    const Time settle = monitor_->SettleTime();
     const bool settled = settle == Time() || (paused_at_ && *paused_at_ >= settle);
     if (settled || wall_->Now() - *wall_done_ > options_.settle_wall_timeout) {
       Finish(*done);
@@ -307,17 +339,17 @@ void MissionSupervisor::BeginAbort(MissionEnd why) {
       Note("cannot publish the abort: " + s.ToString());
     }
   }
-  monitor_.MarkAborted(monitor_.now());
+  monitor_->MarkAborted(monitor_->now());
   wall_abort_ = wall_->Now();
   pending_end_ = why;
   stage_ = Stage::kAborting;
   Note(Format("abort (%s) at %.1f s of the mission", std::string(MissionEndName(why)).c_str(),
-              monitor_.elapsed_s()));
+              monitor_->elapsed_s()));
 }
 
 void MissionSupervisor::StepAborting() {
   const bool settled =
-      monitor_.AllFinished() && monitor_.now() >= *monitor_.abort_time() + options_.abort_settle;
+      monitor_->AllFinished() && monitor_->now() >= *monitor_->abort_time() + options_.abort_settle;
   if (settled) {
     Finish(pending_end_);
   } else if (wall_->Now() - *wall_abort_ > options_.abort_wall_timeout) {
@@ -351,15 +383,15 @@ double MissionSupervisor::mission_wall_seconds() const {
 
 std::string MissionSupervisor::ProgressLine() const {
   std::string states;
-  for (int r = 0; r < monitor_.num_robots(); ++r) {
-    const RobotRecord& rec = monitor_.robot(r);
+  for (int r = 0; r < monitor_->num_robots(); ++r) {
+    const RobotRecord& rec = monitor_->robot(r);
     if (!states.empty()) states += ' ';
     states += rec.lost ? "lost" : std::string(RobotModeName(rec.mode));
   }
   const double wall = wall_mission_start_ ? ToSeconds(wall_->Now() - *wall_mission_start_) : 0.0;
-  return Format("%6.0f s  coverage %5.1f %%  [%s]  x%.2f real time", monitor_.elapsed_s(),
-                100.0 * monitor_.last_coverage(), states.c_str(),
-                wall > 0 ? monitor_.elapsed_s() / wall : 0.0);
+  return Format("%6.0f s  coverage %5.1f %%  [%s]  x%.2f real time", monitor_->elapsed_s(),
+                100.0 * monitor_->last_coverage(), states.c_str(),
+                wall > 0 ? monitor_->elapsed_s() / wall : 0.0);
 }
 
 }  // namespace cartomatic::mission

@@ -19,7 +19,9 @@
 #define CARTOMATIC_ROBOT_MISSION_MISSION_SUPERVISOR_H_
 
 #include <cstdint>
+#include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -133,6 +135,19 @@ class MissionSupervisor {
   // A MissionCommand on the bus (the station's, ours or anyone's).
   void OnCommandObserved(const MissionCommand& command);
 
+  // --- issue 17 §6: the start area moved from the station (via_station) ---
+  // A placement the launcher is to act on (once each: the next call returns
+  // none): one seen while the robots wait for the start.
+  std::optional<StartPlacement> TakePlacement();
+  // A placement seen too late (a mission started), with why; once each.
+  std::optional<std::pair<StartPlacement, std::string>> TakeRefusedPlacement();
+  // The launcher restarted the simulator and the nodes at new starts: the
+  // monitor begins again on `reachable` (the area reachable from them), and
+  // the startup timeout counts from now. REQUIRES: stage() == kStartup.
+  void RestartStartup(Grid2D<uint8_t> reachable);
+  // Every robot idle and the simulator's clock running (a start may be given).
+  bool ReadyToStart() const;
+
   // --- the run ---
   void OnRobotProcessExit(int robot, std::string description);
   void OnSimulatorExit(bool clean, std::string description);
@@ -146,7 +161,7 @@ class MissionSupervisor {
   // each round of events.
   void Step();
   // After the processes stopped: a last coverage sample.
-  void Close() { monitor_.Finish(); }
+  void Close() { monitor_->Finish(); }
 
   // --- state ---
   Stage stage() const { return stage_; }
@@ -159,7 +174,7 @@ class MissionSupervisor {
   std::optional<Time> clock() const { return clock_; }
   // Wall seconds from the start to the end of the mission (0 before).
   double mission_wall_seconds() const;
-  const MissionMonitor& monitor() const { return monitor_; }
+  const MissionMonitor& monitor() const { return *monitor_; }
   // "  84 s  coverage  43.1 %  [exploring done lost]  x2.50 real time".
   std::string ProgressLine() const;
 
@@ -174,7 +189,6 @@ class MissionSupervisor {
   void StepRunning();
   void StepAborting();
   void StartTimeout();
-  bool ReadyToStart() const;
   void FollowStationStart();
   void StartMission();
   void BeginRunning();
@@ -186,7 +200,7 @@ class MissionSupervisor {
   MissionSupervisorOptions options_;
   SupervisorActions* actions_;
   const Clock* wall_;
-  MissionMonitor monitor_;
+  std::unique_ptr<MissionMonitor> monitor_;  // New at RestartStartup().
 
   Stage stage_ = Stage::kStartup;
   std::optional<MissionOutcome> outcome_;
@@ -214,6 +228,10 @@ class MissionSupervisor {
   bool operator_prompted_ = false;
   std::optional<ObservedStart> observed_start_;
   bool observed_abort_ = false;
+  // Issue 17 §6.
+  std::set<uint32_t> placed_ids_;  // Placements seen (the history comes again).
+  std::optional<StartPlacement> pending_place_;
+  std::optional<std::pair<StartPlacement, std::string>> refused_place_;
 };
 
 }  // namespace cartomatic::mission

@@ -307,6 +307,51 @@ TEST_F(SupervisorTest, AnOperatorAbortSeenOnTheBusEndsAborted) {
   EXPECT_THAT(supervisor_->outcome(), Optional(MissionOutcome(MissionEnd::kAborted)));
 }
 
+// Issue 17 §6: a placement before the start is handed to the launcher once
+// (the history brings it again); after a restart the startup begins anew
+// (the old clock and robots forgotten); one seen once running is refused.
+TEST_F(SupervisorTest, APlacementBeforeTheStartIsTakenOnceAndRefusedOnceRunning) {
+  MissionSupervisorOptions o = Options(2);
+  o.via_station = true;
+  o.operator_start = true;
+  Make(o);
+  Tick(0.0, {kIdle, kIdle});
+  ASSERT_TRUE(supervisor_->ReadyToStart());
+  MissionCommand place = MissionCommand::Of(MissionCommandKind::kPlace);
+  place.place = StartPlacement{17, Eigen::Vector2d(4.0, 2.5), 1.5};
+  supervisor_->OnCommandObserved(place);
+  supervisor_->OnCommandObserved(place);  // The durable history again.
+  const std::optional<StartPlacement> taken = supervisor_->TakePlacement();
+  ASSERT_TRUE(taken.has_value());
+  EXPECT_EQ(taken->id, 17u);
+  EXPECT_EQ(taken->point, Eigen::Vector2d(4.0, 2.5));
+  EXPECT_FALSE(supervisor_->TakePlacement().has_value());
+
+  // The launcher restarted the fleet: nothing is known of it until it reports.
+  wall_.Advance(std::chrono::seconds(100));
+  supervisor_->RestartStartup(Grid2D<uint8_t>(MapLimits(0.1, Eigen::Vector2d::Zero(), 20, 20), 1));
+  EXPECT_FALSE(supervisor_->ReadyToStart());
+  EXPECT_EQ(supervisor_->monitor().robots_seen(), 0);
+  wall_.Advance(std::chrono::seconds(100));  // The startup timeout counts from the restart.
+  supervisor_->Step();
+  EXPECT_EQ(supervisor_->stage(), MissionSupervisor::Stage::kStartup);
+  Tick(0.0, {kIdle, kIdle});
+  EXPECT_TRUE(supervisor_->ReadyToStart());
+
+  MissionCommand start = MissionCommand::Of(MissionCommandKind::kStart);
+  start.mission_id = 1;
+  supervisor_->OnCommandObserved(start);
+  Tick(0.5, {kIdle, kIdle});
+  ASSERT_EQ(supervisor_->stage(), MissionSupervisor::Stage::kRunning);
+  place.place->id = 18;
+  supervisor_->OnCommandObserved(place);
+  EXPECT_FALSE(supervisor_->TakePlacement().has_value());
+  const auto refused = supervisor_->TakeRefusedPlacement();
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_EQ(refused->first.id, 18u);
+  EXPECT_THAT(refused->second, HasSubstr("a mission is running"));
+}
+
 // --station-late: the supervisor starts the mission over DDS itself; the
 // station, up later, adopts it. Its abort is followed, ours asked of it.
 TEST_F(SupervisorTest, WithALateStationItStartsOverDdsAndFollowsTheStationsAbort) {

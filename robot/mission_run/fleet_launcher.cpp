@@ -5,9 +5,11 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 #include <thread>
 
@@ -124,6 +126,10 @@ Result<gcs_client::StationAddress> FleetLauncher::StartStation() {
   if (!options_.map_extent.empty()) {
     argv.push_back("--map-extent");
     argv.push_back(options_.map_extent);
+  }
+  if (!options_.floor_plan.empty()) {
+    argv.push_back("--floor-plan");
+    argv.push_back(options_.floor_plan);
   }
   for (const std::string& origin : options_.station_allow_origins) {
     argv.push_back("--allow-origin");
@@ -245,6 +251,11 @@ ChildRecord* FleetLauncher::Record(const process::ChildExit& exit, bool during_m
 }
 
 const ChildRecord* FleetLauncher::PollExit(bool during_mission) {
+  while (!pending_exits_.empty()) {
+    const process::ChildExit exit = pending_exits_.front();
+    pending_exits_.erase(pending_exits_.begin());
+    if (const ChildRecord* c = Record(exit, during_mission)) return c;
+  }
   while (std::optional<process::ChildExit> exit = group_.Poll()) {
     if (const ChildRecord* c = Record(*exit, during_mission)) return c;
   }
@@ -272,6 +283,44 @@ Status FleetLauncher::KillSimulator() {
   if (fleet_.empty() || fleet_[0].exit) return NotFoundError("no running simulator to kill");
   SampleCpu();
   return group_.Kill(fleet_[0].name, SIGKILL);
+}
+
+Status FleetLauncher::RestartFleet(std::vector<Pose2> starts, Duration grace) {
+  CARTO_CHECK(starts.size() == options_.starts.size());
+  std::vector<std::string> names;
+  for (const ChildRecord& c : fleet_) {
+    if (c.exit) continue;
+    names.push_back(c.name);
+    (void)group_.Kill(c.name, SIGTERM);
+  }
+  auto running = [&] {
+    return std::any_of(names.begin(), names.end(),
+                       [&](const std::string& n) { return group_.Contains(n); });
+  };
+  auto wait = [&](Duration d) {
+    const auto deadline = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(d);
+    while (running() && SteadyClock::now() < deadline) {
+      std::optional<process::ChildExit> exit = group_.WaitAny(std::chrono::milliseconds(100));
+      // Another child's exit (the station) is kept for PollExit.
+      if (exit && std::find(names.begin(), names.end(), exit->name) == names.end()) {
+        pending_exits_.push_back(*exit);
+      }
+    }
+  };
+  wait(grace);
+  for (const std::string& n : names) {
+    if (group_.Contains(n)) (void)group_.Kill(n, SIGKILL);
+  }
+  wait(std::chrono::seconds(5));
+  if (running()) return InternalError("the simulator or a node outlived SIGKILL");
+  // The idle nodes' files (journal, map, stats) belong to the old starts.
+  for (size_t r = 0; r < starts.size(); ++r) {
+    std::error_code ec;
+    std::filesystem::remove_all(options_.out_dir + "/robot_" + std::to_string(r), ec);
+  }
+  fleet_.clear();
+  options_.starts = std::move(starts);
+  return StartFleet();
 }
 
 void FleetLauncher::StopAll(Duration grace) {

@@ -65,6 +65,9 @@ struct FleetLaunchOptions {
   // gcs-server --map-extent XMIN,YMIN,XMAX,YMAX (issue 18: the floor plan's
   // limits with a margin); empty = none.
   std::string map_extent;
+  // gcs-server --floor-plan MAP.yaml (issue 17 §6: placements are checked on
+  // it and the dashboard's start dialog shows it); empty = none.
+  std::string floor_plan;
   Duration station_startup_timeout = std::chrono::seconds(30);  // Wall: until it answers.
   // Issue 17 §5, several hosts (docs/operations.md "Several hosts"): words put
   // before the simulator's and each node's command line, e.g. {"ip", "netns",
@@ -107,6 +110,13 @@ class FleetLauncher {
   // SIGKILL to the simulator (test hook, harden3), as a crash (its exit is
   // not marked killed_by_test).
   Status KillSimulator();
+  // Issue 17 §6, a new start area before the start: SIGTERM to the simulator
+  // and the nodes (SIGKILL after `grace`), their records and the nodes'
+  // output folders dropped, then StartFleet() again with `starts` (the
+  // simulator reads the scenario file, which the caller rewrote). The
+  // station keeps running; an exit of it meanwhile is returned by the next
+  // PollExit(). REQUIRES: starts.size() is the robot count.
+  Status RestartFleet(std::vector<Pose2> starts, Duration grace);
   // SIGTERM to every child (the nodes write their files), SIGKILL after
   // `grace`; records the exits.
   void StopAll(Duration grace);
@@ -130,6 +140,7 @@ class FleetLauncher {
   process::ProcessGroup group_;
   std::vector<ChildRecord> fleet_;  // [0] = sim, [1 + r] = robot r.
   std::optional<ChildRecord> station_;
+  std::vector<process::ChildExit> pending_exits_;  // Seen by RestartFleet, for PollExit.
 };
 
 }  // namespace cartomatic::mission_run

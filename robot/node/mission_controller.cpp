@@ -63,6 +63,8 @@ Status MissionController::OnCommand(const MissionCommand& command, Time now) {
       }
       GoHome(now, "return commanded");
       return Status::Ok();
+    case MissionCommandKind::kPlace:  // For the launcher (issue 17 §6), not the robot.
+      return Status::Ok();
   }
   return InternalError("unknown mission command");
 }

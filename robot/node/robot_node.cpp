@@ -325,7 +325,10 @@ Status RobotNode::OnPeerTile(int robot, const MapTile& tile) {
 }
 
 Status RobotNode::OnCommand(const MissionCommand& command, Time now) {
-  if (!command.Addresses(robot_)) return Status::Ok();
+  // Issue 17 §6: a placement is for the launcher, which restarts this node.
+  if (!command.Addresses(robot_) || command.kind == MissionCommandKind::kPlace) {
+    return Status::Ok();
+  }
   if (command.kind == MissionCommandKind::kStart && command.strategy && !mission_.on_mission()) {
     Result<std::unique_ptr<exploration::FrontierAllocator>> allocator =
         exploration::CreateAllocator(*command.strategy, options_.allocator);
@@ -343,6 +346,8 @@ Status RobotNode::OnCommand(const MissionCommand& command, Time now) {
     case MissionCommandKind::kReturnHome:  // A new home goal.
       path_.clear();
       PlanToGoal(now);
+      break;
+    case MissionCommandKind::kPlace:
       break;
   }
   return Status::Ok();

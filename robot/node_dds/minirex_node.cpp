@@ -180,7 +180,8 @@ Status MinirexNode::Subscribe() {
       }));
   CARTO_RETURN_IF_ERROR(
       loop_->Subscribe(&e.reader<cartomatic_msgs_MissionCommand>(), [this, self](MissionCommand c) {
-        if (!c.Addresses(self)) return;
+        // Issue 17 §6: a placement is for the launcher that runs the fleet.
+        if (!c.Addresses(self) || c.kind == MissionCommandKind::kPlace) return;
         Hold(c.stamp, InputKind::kCommand, -1, [this, self, c] {
           if (RadioOff()) {
             ++radio_dropped_in_;

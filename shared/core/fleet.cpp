@@ -11,7 +11,7 @@ constexpr std::array<std::string_view, kRobotModeCount> kModeNames = {
     "idle", "exploring", "returning", "done", "aborted", "stuck", "failed"};
 
 constexpr std::array<std::string_view, kMissionCommandKindCount> kCommandNames = {
-    "start", "abort", "stop_robot", "return_home"};
+    "start", "abort", "stop_robot", "return_home", "place"};
 
 constexpr std::array<std::string_view, kLocalisationStateCount> kLocalisationNames = {
     "ok", "degraded", "lost"};

@@ -86,10 +86,22 @@ enum class MissionCommandKind : uint8_t {
   kAbort = 1,       // Stop every robot now.
   kStopRobot = 2,   // Stop one robot now (an abort addressed to one robot).
   kReturnHome = 3,  // Stop exploring and drive back to the start.
+  // Issue 17 §6: before a start, put the robots' start area at `place` (the
+  // process that runs the fleet, `cartomatic mission`, restarts the simulator
+  // and the nodes there). Not for the robots: they ignore it.
+  kPlace = 4,
 };
-inline constexpr uint8_t kMissionCommandKindCount = 4;
+inline constexpr uint8_t kMissionCommandKindCount = 5;
 std::string_view MissionCommandKindName(MissionCommandKind kind);
 std::optional<MissionCommandKind> MissionCommandKindFromWire(uint8_t value);
+
+// Issue 17 §6: where an operator wants the robots' start area (the centre of
+// World::StartArea's layout), numbered by the station that asked.
+struct StartPlacement {
+  uint32_t id = 0;                  // The station's request number (> 0).
+  Eigen::Vector2d point{0.0, 0.0};  // Mission frame (m).
+  std::optional<double> heading;    // The robots' heading (rad); none = the layout's own.
+};
 
 // An operator's (or supervisor's) command to the fleet.
 struct MissionCommand {
@@ -99,6 +111,7 @@ struct MissionCommand {
   std::optional<Duration> time_limit;   // kStart: mission length (none = the robot's default).
   std::optional<std::string> strategy;  // kStart: exploration strategy (none = default).
   Time stamp{};                         // When it was issued (mission clock).
+  std::optional<StartPlacement> place;  // kPlace (mission_id 0): where the start area goes.
 
   // True when the command addresses `robot_id`.
   bool Addresses(int robot_id) const { return robot == kAllRobots || robot == robot_id; }

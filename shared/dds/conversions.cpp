@@ -101,7 +101,8 @@ static_assert(static_cast<uint8_t>(MissionCommandKind::kStopRobot) ==
               cartomatic_msgs_MISSION_STOP_ROBOT);
 static_assert(static_cast<uint8_t>(MissionCommandKind::kReturnHome) ==
               cartomatic_msgs_MISSION_RETURN_HOME);
-static_assert(kMissionCommandKindCount == cartomatic_msgs_MISSION_RETURN_HOME + 1);
+static_assert(static_cast<uint8_t>(MissionCommandKind::kPlace) == cartomatic_msgs_MISSION_PLACE);
+static_assert(kMissionCommandKindCount == cartomatic_msgs_MISSION_PLACE + 1);
 static_assert(kAllRobots == cartomatic_msgs_ALL_ROBOTS);
 static_assert(static_cast<uint8_t>(LocalisationState::kOk) == cartomatic_msgs_LOCALISATION_OK);
 static_assert(static_cast<uint8_t>(LocalisationState::kDegraded) ==
@@ -278,6 +279,13 @@ Sample<cartomatic_msgs_MissionCommand> ToMessage(const MissionCommand& command) 
   s->time_limit_s = command.time_limit ? static_cast<float>(ToSeconds(*command.time_limit)) : 0.0f;
   CopyString(s->strategy, sizeof(s->strategy), command.strategy.value_or(""));
   s->stamp = ToMicros(command.stamp);
+  if (command.place) {  // Issue 17 §6.
+    s->place_id = command.place->id;
+    s->place_x = command.place->point.x();
+    s->place_y = command.place->point.y();
+    s->place_has_heading = command.place->heading.has_value();
+    s->place_heading = command.place->heading.value_or(0.0);
+  }
   return s;
 }
 
@@ -590,6 +598,22 @@ Result<MissionCommand> FromMessage(const cartomatic_msgs_MissionCommand& m,
   std::string strategy = ReadString(m.strategy);
   if (!strategy.empty()) out.strategy = std::move(strategy);
   out.stamp = FromMicros(m.stamp);
+  // Issue 17 §6: a placement carries its request number and a point (and a
+  // heading) that a launcher can act on; the other commands carry none.
+  if (out.kind == MissionCommandKind::kPlace) {
+    if (m.mission_id != 0) return DataLossError(ctx + ": a place command must have mission id 0");
+    if (m.place_id == 0) return DataLossError(ctx + ": place command without a request number");
+    CARTO_RETURN_IF_ERROR(CheckPose(ctx + " place", m.place_x, m.place_y,
+                                    m.place_has_heading ? m.place_heading : 0.0, limits));
+    StartPlacement place;
+    place.id = m.place_id;
+    place.point = Eigen::Vector2d(m.place_x, m.place_y);
+    if (m.place_has_heading) place.heading = m.place_heading;
+    out.place = place;
+  } else if (m.place_id != 0 || m.place_has_heading) {
+    return DataLossError(ctx + ": " + std::string(MissionCommandKindName(out.kind)) +
+                         " command with a placement");
+  }
   return out;
 }
 

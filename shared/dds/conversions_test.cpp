@@ -485,6 +485,51 @@ TEST(MissionCommandConversion, RoundTripsAndValidates) {
   EXPECT_EQ(truncated->strategy.value_or("").size(), kMaxStrategyLength);
 }
 
+// Issue 17 §6: a place command carries its request number, point and heading.
+TEST(MissionCommandConversion, PlaceRoundTripsAndIsGuarded) {
+  MissionCommand place = MissionCommand::Of(MissionCommandKind::kPlace);
+  place.place = StartPlacement{7, Eigen::Vector2d(3.5, -8.25), 1.5};
+  auto back = FromMessage(ToMessage(place).get(), Fleet(3));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_EQ(back->kind, MissionCommandKind::kPlace);
+  ASSERT_TRUE(back->place.has_value());
+  EXPECT_EQ(back->place->id, 7u);
+  EXPECT_EQ(back->place->point, Eigen::Vector2d(3.5, -8.25));
+  EXPECT_EQ(back->place->heading, 1.5);
+  place.place->heading.reset();  // A pick without a heading.
+  back = FromMessage(ToMessage(place).get(), Fleet(3));
+  ASSERT_THAT(back, IsOk());
+  EXPECT_FALSE(back->place->heading.has_value());
+
+  auto msg = ToMessage(place);
+  msg->place_x = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, "MissionCommand 0 place: pose x is NaN"));
+  msg = ToMessage(place);
+  msg->place_y = 1e9;
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kOutOfRange, HasSubstr("pose y")));
+  msg = ToMessage(place);
+  msg->place_has_heading = true;
+  msg->place_heading = std::numeric_limits<double>::infinity();
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("pose theta is infinite")));
+  msg = ToMessage(place);
+  msg->place_id = 0;
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("without a request number")));
+  msg = ToMessage(place);
+  msg->mission_id = 4;
+  EXPECT_THAT(FromMessage(msg.get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("must have mission id 0")));
+  // Another command with a placement is malformed, not a placement.
+  MissionCommand start = MissionCommand::Of(MissionCommandKind::kStart);
+  start.mission_id = 2;
+  start.place = StartPlacement{3, Eigen::Vector2d(1, 1), std::nullopt};
+  EXPECT_THAT(FromMessage(ToMessage(start).get(), Fleet(3)),
+              StatusIs(StatusCode::kDataLoss, "MissionCommand 2: start command with a placement"));
+}
+
 TEST(GroundTruthAndClockConversion, RoundTripAndValidate) {
   auto gt =
       FromMessage(ToMessage(0, StampedPose{TimeFromSeconds(1), Pose2(1, 2, 3)}).get(), Fleet(1));

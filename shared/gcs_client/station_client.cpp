@@ -164,6 +164,14 @@ Result<StationMission> StationClient::AbortMission(uint32_t id) const {
   return MissionCall("POST", Target(id, "/abort"), 200, "{}");
 }
 
+Status StationClient::ReportPlacement(uint32_t id, bool placed, const std::string& message,
+                                      const std::vector<Pose2>& starts) const {
+  json body = {{"placed", placed}, {"message", message}, {"starts", json::array()}};
+  for (const Pose2& p : starts) body["starts"].push_back({p.x(), p.y(), p.theta()});
+  return Call("POST", "/api/v1/placement/" + std::to_string(id) + "/outcome", 200, body.dump())
+      .status();
+}
+
 Result<StationMission> StationClient::GetMission(uint32_t id) const {
   return MissionCall("GET", Target(id), 200);
 }

@@ -105,6 +105,11 @@ class StationClient {
   Result<std::string> DownloadBundle(uint32_t id) const;
   // GET /api/v1/missions/{id}/mission.mcap (issue 19 §2): the recording's bytes.
   Result<std::string> DownloadMcap(uint32_t id) const;
+  // Issue 17 §6: POST /api/v1/placement/{id}/outcome, the launcher's answer
+  // to the station's place command `id`: placed at `starts` (one per robot),
+  // or not, with why. kFailedPrecondition: the station is not waiting for it.
+  Status ReportPlacement(uint32_t id, bool placed, const std::string& message,
+                         const std::vector<Pose2>& starts) const;
 
  private:
   struct Reply {

@@ -6,6 +6,9 @@ import type {
   Fleet,
   Mission,
   MissionList,
+  Placement,
+  PlaceRequest,
+  PlacementStatus,
   StartMissionRequest,
   Trajectories,
 } from './types';
@@ -77,6 +80,14 @@ export const api = {
   startMission: (req: StartMissionRequest) => json<Mission>('POST', '/missions', req),
   abortMission: (id: number) => json<Mission>('POST', `/missions/${id}/abort`, {}),
   stopRobot: (id: number) => json<{ ok: boolean }>('POST', `/robots/${id}/stop`, {}),
+  // Issue 17 §6: the start dialog.
+  placement: () => json<PlacementStatus>('GET', '/placement'),
+  place: (req: PlaceRequest) => json<Placement>('POST', '/placement', req),
+  /** The floor plan's PNG (row 0 = the plan's top). */
+  async floorPlan(): Promise<Blob> {
+    const response = await request('GET', '/floor_plan.png');
+    return response.blob();
+  },
 
   trajectories: (id: number) => json<Trajectories>('GET', `/missions/${id}/trajectories.json`),
   coverage: (id: number) => json<CoverageFile>('GET', `/missions/${id}/coverage.json`),

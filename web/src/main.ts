@@ -19,6 +19,7 @@ import { TrailStore } from './trails';
 import type { Fleet, Mission, Point, ServerMessage, TileFrame } from './types';
 import { View3d, type View3dState } from './view3d';
 import { StoreBanner } from './store_banner'; // Issue 18 §7.
+import { StartDialog } from './start_dialog'; // Issue 17 §6.
 
 /** Read-only counters for the end-to-end test (tests/), updated live. */
 interface DebugHook {
@@ -163,6 +164,7 @@ async function main(): Promise<void> {
     notify,
     onMission: (m) => onMission(m, false),
   });
+  const startDialog = new StartDialog({ notify, onPlacement: (p) => controls.setPlacement(p) }); // Issue 17 §6.
   const replay = new Replay({
     onScene: (scene) => {
       replaying = scene !== null;
@@ -258,6 +260,8 @@ async function main(): Promise<void> {
     if (f.mission) onMission(f.mission, false);
     fleet.update(f.robots);
     controls.setLiveRobots(fleet.liveCount);
+    controls.setPlacement(f.placement ?? null);
+    startDialog.update(f.placement ?? null, f.robots, f.mission?.state === 'running');
     const robots: RobotMarker[] = [];
     paths.clear();
     targets.clear();

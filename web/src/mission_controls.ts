@@ -5,7 +5,7 @@ import { missionStateClass } from './colors';
 import { confirmAction } from './confirm';
 import { byId, setText } from './dom';
 import { formatArea, formatClock, formatPercent } from './format';
-import type { Mission, Strategy } from './types';
+import type { Mission, Placement, Strategy } from './types';
 
 export interface MissionControlsOptions {
   notify(severity: 'info' | 'error', message: string): void;
@@ -38,6 +38,7 @@ export class MissionControls {
   private liveRobots_ = 0;
   private robotsEdited_ = false;
   private busy_ = false;
+  private placement_: Placement | null = null; // Issue 17 §6.
 
   constructor(private readonly options: MissionControlsOptions) {
     this.robots_.addEventListener('input', () => (this.robotsEdited_ = true));
@@ -61,6 +62,12 @@ export class MissionControls {
       this.robots_.value = String(Math.max(1, Math.min(16, n || 1)));
     }
     this.robots_.max = String(Math.max(1, Math.min(16, n || 16)));
+    this.renderButtons_();
+  }
+
+  /** Issue 17 §6: no start while the robots are being placed (the station refuses it too). */
+  setPlacement(placement: Placement | null): void {
+    this.placement_ = placement;
     this.renderButtons_();
   }
 
@@ -127,9 +134,14 @@ export class MissionControls {
 
   private renderButtons_(): void {
     const running = this.running_();
-    this.start_.disabled = this.busy_ || running;
+    const placing = this.placement_?.state === 'placing';
+    this.start_.disabled = this.busy_ || running || placing;
     this.abort_.disabled = this.busy_ || !running;
-    this.start_.title = running ? 'A mission is running' : '';
+    this.start_.title = running
+      ? 'A mission is running'
+      : placing
+        ? 'The robots are being placed: start once they are placed'
+        : '';
   }
 
   private readForm_(): { robots: number; timeLimitS: number; strategy: Strategy } | string {
@@ -147,7 +159,7 @@ export class MissionControls {
   }
 
   async start(): Promise<void> {
-    if (this.busy_ || this.running_()) return;
+    if (this.busy_ || this.running_() || this.placement_?.state === 'placing') return;
     const form = this.readForm_();
     if (typeof form === 'string') {
       this.showMessage_(form, true);

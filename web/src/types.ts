@@ -96,6 +96,40 @@ export interface Fleet {
   mission: Mission | null;
   robots: RobotState[];
   store?: StoreHealth; // Issue 18 §7.
+  placement?: Placement | null; // Issue 17 §6.
+}
+
+/** Issue 17 §6: a start-area placement and what became of it (docs/api.md "Placement"). */
+export type PlacementState = 'placing' | 'placed' | 'refused';
+export interface Placement {
+  id: number;
+  state: PlacementState;
+  x: number;
+  y: number;
+  theta: number | null;
+  message: string;
+  /** One [x, y, theta] per robot once placed. */
+  starts: [number, number, number][];
+  requested_wall_ms: number;
+  answered_wall_ms: number | null;
+}
+
+/** GET /api/v1/placement: the last placement and the floor plan it is checked on. */
+export interface PlacementStatus {
+  placement: Placement | null;
+  floor_plan: {
+    resolution: number;
+    origin: [number, number];
+    width: number;
+    height: number;
+    image: string;
+  } | null;
+}
+
+export interface PlaceRequest {
+  x: number;
+  y: number;
+  theta: number | null;
 }
 
 /** Issue 18 §7: whether the station's mission database can be written (docs/api.md "fleet"). */

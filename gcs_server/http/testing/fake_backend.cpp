@@ -1,5 +1,6 @@
 #include "gcs_server/http/testing/fake_backend.h"
 
+#include <cstdio>
 #include <cstring>
 
 namespace cartomatic::gcs::testing {
@@ -115,6 +116,45 @@ void FakeBackend::FailWith(Status status) {
 void FakeBackend::RecordSecurityEvent(const std::string& message) {
   std::lock_guard<std::mutex> lock(mu_);
   calls_.push_back("SecurityEvent " + message);
+}
+
+Result<PlacementInfo> FakeBackend::PlaceStart(const PlacementRequest& request,
+                                              const std::string& who) {
+  std::lock_guard<std::mutex> lock(mu_);
+  char call[160];
+  std::snprintf(call, sizeof call, "PlaceStart x=%g y=%g theta=%s who=%s", request.point.x(),
+                request.point.y(),
+                request.heading ? std::to_string(*request.heading).c_str() : "none", who.c_str());
+  calls_.push_back(call);
+  if (failure_) return *failure_;
+  if (AnyRunning()) return FailedPreconditionError("a mission is running");
+  if (placement_ && placement_->state == PlacementState::kPlacing) {
+    return FailedPreconditionError("a placement is under way");
+  }
+  PlacementInfo p;
+  p.id = placement_ ? placement_->id + 1 : 1;
+  p.request = request;
+  placement_ = p;
+  return p;
+}
+
+Result<PlacementInfo> FakeBackend::AnswerPlacement(uint32_t id, bool placed, std::string message,
+                                                   std::vector<Pose2> starts,
+                                                   const std::string& who) {
+  std::lock_guard<std::mutex> lock(mu_);
+  calls_.push_back("AnswerPlacement " + std::to_string(id) + " placed=" + std::to_string(placed) +
+                   " starts=" + std::to_string(starts.size()) + " who=" + who);
+  if (!placement_ || placement_->id != id)
+    return NotFoundError("no placement " + std::to_string(id));
+  placement_->state = placed ? PlacementState::kPlaced : PlacementState::kRefused;
+  placement_->message = std::move(message);
+  placement_->starts = std::move(starts);
+  return *placement_;
+}
+
+std::optional<PlacementInfo> FakeBackend::Placement() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return placement_;
 }
 
 std::vector<std::string> FakeBackend::calls() const {

@@ -72,6 +72,14 @@ class FakeBackend : public Backend {
                                             uint64_t tiles_since) const override;
   // Kept in calls() as "SecurityEvent <message>".
   void RecordSecurityEvent(const std::string& message) override;
+  // Issue 17 §6: kept in calls() as "PlaceStart x=1.5 y=2 theta=none
+  // who=bearer" and "AnswerPlacement 1 placed=1 starts=2 who=bearer"; one
+  // placement at a time, ids from 1; 409 while a mission runs.
+  Result<PlacementInfo> PlaceStart(const PlacementRequest& request,
+                                   const std::string& who) override;
+  Result<PlacementInfo> AnswerPlacement(uint32_t id, bool placed, std::string message,
+                                        std::vector<Pose2> starts, const std::string& who) override;
+  std::optional<PlacementInfo> Placement() const override;
 
  private:
   MissionInfo NewMission(int64_t id, MissionState state) const;
@@ -85,6 +93,7 @@ class FakeBackend : public Backend {
   std::vector<std::string> calls_;                  // Guarded by mu_.
   std::optional<Status> failure_;                   // Guarded by mu_.
   mutable int subscriptions_ = 0;                   // Guarded by mu_.
+  std::optional<PlacementInfo> placement_;          // Guarded by mu_.
 };
 
 }  // namespace cartomatic::gcs::testing

@@ -1,0 +1,127 @@
+// Issue 17 §6, the start area set from the dashboard's start dialog: the
+// station publishes the operator's placement as a MissionCommand kPlace
+// (docs/protocol.md), and this runner — which owns the scenario and the
+// processes — puts the start area there (World::StartArea near the point),
+// restarts the simulator and the nodes at the new starts and answers the
+// station once every robot is idle again (docs/operations.md "Where the
+// robots start").
+#include <cmath>
+#include <cstdio>
+
+#include "robot/apps/mission_runner_internal.h"
+#include "robot/sim/scenario.h"
+#include "robot/sim/world.h"
+
+namespace cartomatic::apps::mission_runner_internal {
+namespace {
+
+std::string Fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+
+// One snprintf: GCC 12's -Wrestrict misfires on "(" + std::string at -O3.
+std::string PointText(const Eigen::Vector2d& p) {
+  char buf[80];
+  std::snprintf(buf, sizeof buf, "(%.2f, %.2f)", p.x(), p.y());
+  return buf;
+}
+
+// Wall seconds the restarted nodes have to report idle before the placement
+// counts as failed (the supervisor's own startup timeout ends the run later).
+constexpr double kPlaceTimeoutS = 120.0;
+
+}  // namespace
+
+Result<std::vector<Pose2>> Mission::PlacedStarts(const StartPlacement& place) const {
+  const MapLimits& limits = world_.occupancy.limits();
+  if (!std::isfinite(place.point.x()) || !std::isfinite(place.point.y()) ||
+      (place.heading && !std::isfinite(*place.heading))) {
+    return InvalidArgumentError("the start " + PointText(place.point) + " is not finite");
+  }
+  if (!limits.Contains(limits.WorldToCell(place.point))) {
+    return OutOfRangeError("the start " + PointText(place.point) + " is outside the floor plan (" +
+                           Fmt(limits.origin().x()) + ".." + Fmt(limits.max().x()) + ", " +
+                           Fmt(limits.origin().y()) + ".." + Fmt(limits.max().y()) + ")");
+  }
+  const sim::World world(world_.occupancy);
+  if (world.IsWall(place.point)) {
+    return FailedPreconditionError("the start " + PointText(place.point) + " is in a wall");
+  }
+  sim::Scenario scenario = world_.scenario;
+  scenario.starts.clear();
+  scenario.start_near = place.point;
+  scenario.start_heading = place.heading;
+  return sim::ResolveStarts(world, scenario);
+}
+
+void Mission::ReportPlacement(uint32_t id, bool placed, const std::string& message) {
+  Note(std::string(placed ? "placed" : "not placed") + " (placement " + std::to_string(id) +
+       "): " + message);
+  if (!station_) return;
+  const std::vector<Pose2> none;
+  if (Status s = station_->ReportPlacement(id, placed, message, placed ? starts_ : none); !s.ok()) {
+    Note("could not tell the ground station: " + s.ToString());
+  }
+}
+
+void Mission::Place(const StartPlacement& place) {
+  Note("placement " + std::to_string(place.id) + ": the start area near " + PointText(place.point) +
+       (place.heading ? ", heading " + Fmt(*place.heading) + " rad" : std::string()));
+  Result<std::vector<Pose2>> starts = PlacedStarts(place);
+  if (!starts.ok()) {
+    ReportPlacement(place.id, false, starts.status().message());
+    return;
+  }
+  const std::vector<Pose2> before = starts_;
+  starts_ = std::move(starts).value();
+  if (Status s = WriteResolvedScenario(); !s.ok()) {
+    starts_ = before;
+    ReportPlacement(place.id, false, "cannot write the scenario: " + s.ToString());
+    return;
+  }
+  Note("restarting the simulator and the robots at the new starts");
+  if (Status s = launcher_->RestartFleet(starts_, FromSeconds(options_.stop_grace_s)); !s.ok()) {
+    // The fleet is gone: the supervisor's startup timeout ends the run.
+    ReportPlacement(place.id, false, "restarting the fleet: " + s.ToString());
+    return;
+  }
+  // The old nodes' last samples (their goodbyes) belong to the old monitor.
+  const auto drain_until = SteadyClock::now() + std::chrono::milliseconds(300);
+  while (SteadyClock::now() < drain_until) (void)bus_->RunOnce(std::chrono::milliseconds(20));
+  supervisor_->RestartStartup(ReachableFromStarts());
+  placing_ = place.id;
+  placing_since_ = SteadyClock::now();
+}
+
+void Mission::FollowPlacements() {
+  if (!options_.gcs || supervisor_->over()) return;
+  if (auto refused = supervisor_->TakeRefusedPlacement()) {
+    ReportPlacement(refused->first.id, false, refused->second);
+  }
+  if (std::optional<StartPlacement> place = supervisor_->TakePlacement()) {
+    if (supervisor_->stage() != mission::MissionSupervisor::Stage::kStartup) {
+      ReportPlacement(place->id, false, "a mission is running");
+    } else {
+      Place(*place);
+    }
+  }
+  if (!placing_) return;
+  if (supervisor_->ReadyToStart()) {
+    std::string where;
+    for (const Pose2& p : starts_) {
+      where += (where.empty() ? "" : ", ") + PointText(p.translation());
+    }
+    ReportPlacement(*placing_, true, std::to_string(starts_.size()) + " robots ready at " + where);
+    placing_.reset();
+  } else if (std::chrono::duration<double>(SteadyClock::now() - placing_since_).count() >
+             kPlaceTimeoutS) {
+    ReportPlacement(*placing_, false,
+                    "the robots did not come up at the new starts within " + Fmt(kPlaceTimeoutS) +
+                        " s; see " + options_.out_dir + "/logs");
+    placing_.reset();
+  }
+}
+
+}  // namespace cartomatic::apps::mission_runner_internal
