@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -93,7 +94,7 @@ Eigen::Vector2d FarOpenPoint(const sim::World& world, const Eigen::Vector2d& fro
 // A generated building of 6 rooms, 3 robots, lockstep, --operator: the
 // placement (a heading given) is refused in a wall (400), accepted far from
 // the default start, answered "placed" with three starts around the point at
-// that heading, and the mission started then (20 s simulated) begins there:
+// that heading, and the mission started then (aborted after 15 s) begins there:
 // each robot's true trajectory (the simulator's) starts at its placed start.
 // Budget: 20 s of simulated time, 2 fleet starts.
 TEST(MissionTest, PlaceCommandMovesTheRobotsStarts) {
@@ -106,8 +107,10 @@ TEST(MissionTest, PlaceCommandMovesTheRobotsStarts) {
   json scenario_after;
   std::vector<Pose2> before;
   const MissionRun run = RunMission(
-      {"--scenario", scenario, "--operator", "--gcs-port", std::to_string(port)}, out, Domain(108),
-      std::chrono::seconds(480), [&](process::ProcessGroup&, const std::string& log) {
+      {"--scenario", scenario, "--operator", "--gcs-port", std::to_string(port), "--abort-after",
+       "15"},
+      out, Domain(108), std::chrono::seconds(480),
+      [&](process::ProcessGroup& group, const std::string& log) {
         Station station{port, ""};
         ASSERT_TRUE(WaitFor(std::chrono::seconds(120),
                             [&] {
@@ -173,10 +176,19 @@ TEST(MissionTest, PlaceCommandMovesTheRobotsStarts) {
         const http::HttpClientReply start =
             station.Call("POST", "/api/v1/missions", R"({"time_limit_s": 20})");
         EXPECT_EQ(start.status, 201) << start.body;
+        // --operator keeps the dashboard up after the mission: Ctrl-C then.
+        EXPECT_TRUE(WaitFor(std::chrono::seconds(300), [&] {
+          Result<std::string> text = io::ReadFileToString(log);
+          return text.ok() && text->find("The dashboard stays up") != std::string::npos;
+        })) << FileBytes(log);
+        (void)group.Kill("mission", SIGINT);
       });
   ASSERT_TRUE(run.exit.has_value());
   EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
-  EXPECT_EQ(run.summary["outcome"], "time_limit") << run.log;
+  // The robots' 20 s limit (they go home) or --abort-after 15, whichever comes first.
+  EXPECT_THAT(run.summary["outcome"].get<std::string>(),
+              ::testing::AnyOf("all_finished", "aborted"))
+      << run.log;
   ASSERT_EQ(placed["starts"].size(), 3u);
   // The simulator ran the new starts: the scenario it read, and each robot's
   // true pose at the start of the mission (simulated t = 0).

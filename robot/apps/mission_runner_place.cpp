@@ -82,15 +82,22 @@ void Mission::Place(const StartPlacement& place) {
     return;
   }
   Note("restarting the simulator and the robots at the new starts");
-  if (Status s = launcher_->RestartFleet(starts_, FromSeconds(options_.stop_grace_s)); !s.ok()) {
+  // Between the old processes' end and the new ones' start: the old nodes'
+  // last samples (their goodbyes) go to the old monitor, then a new one
+  // waits for the new nodes, whose first idle state (their only one while
+  // the simulator holds at t = 0) must reach it.
+  auto forget_the_old_fleet = [this] {
+    const auto drain_until = SteadyClock::now() + std::chrono::milliseconds(300);
+    while (SteadyClock::now() < drain_until) (void)bus_->RunOnce(std::chrono::milliseconds(20));
+    supervisor_->RestartStartup(ReachableFromStarts());
+  };
+  if (Status s = launcher_->RestartFleet(starts_, FromSeconds(options_.stop_grace_s),
+                                         forget_the_old_fleet);
+      !s.ok()) {
     // The fleet is gone: the supervisor's startup timeout ends the run.
     ReportPlacement(place.id, false, "restarting the fleet: " + s.ToString());
     return;
   }
-  // The old nodes' last samples (their goodbyes) belong to the old monitor.
-  const auto drain_until = SteadyClock::now() + std::chrono::milliseconds(300);
-  while (SteadyClock::now() < drain_until) (void)bus_->RunOnce(std::chrono::milliseconds(20));
-  supervisor_->RestartStartup(ReachableFromStarts());
   placing_ = place.id;
   placing_since_ = SteadyClock::now();
 }

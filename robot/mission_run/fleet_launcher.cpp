@@ -285,7 +285,8 @@ Status FleetLauncher::KillSimulator() {
   return group_.Kill(fleet_[0].name, SIGKILL);
 }
 
-Status FleetLauncher::RestartFleet(std::vector<Pose2> starts, Duration grace) {
+Status FleetLauncher::RestartFleet(std::vector<Pose2> starts, Duration grace,
+                                   const std::function<void()>& between) {
   CARTO_CHECK(starts.size() == options_.starts.size());
   std::vector<std::string> names;
   for (const ChildRecord& c : fleet_) {
@@ -320,6 +321,7 @@ Status FleetLauncher::RestartFleet(std::vector<Pose2> starts, Duration grace) {
   }
   fleet_.clear();
   options_.starts = std::move(starts);
+  if (between) between();
   return StartFleet();
 }
 

@@ -8,6 +8,7 @@
 #include <sys/types.h>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -115,8 +116,13 @@ class FleetLauncher {
   // output folders dropped, then StartFleet() again with `starts` (the
   // simulator reads the scenario file, which the caller rewrote). The
   // station keeps running; an exit of it meanwhile is returned by the next
-  // PollExit(). REQUIRES: starts.size() is the robot count.
-  Status RestartFleet(std::vector<Pose2> starts, Duration grace);
+  // PollExit(). `between` (may be empty) runs after the old processes are
+  // gone and before the new ones start: the caller forgets what it knew of
+  // them there, so that the new nodes' first states (their only ones while
+  // the simulator holds) reach the new bookkeeping. REQUIRES: starts.size()
+  // is the robot count.
+  Status RestartFleet(std::vector<Pose2> starts, Duration grace,
+                      const std::function<void()>& between = {});
   // SIGTERM to every child (the nodes write their files), SIGKILL after
   // `grace`; records the exits.
   void StopAll(Duration grace);

@@ -3,7 +3,7 @@
 // --operator` starts gcs-server, the simulator and 3 minirex-node processes on DDS; the test logs
 // in, opens the start dialog, sees the floor plan drawn, clicks a free point far from the robots
 // and drags for a heading of 90°, places the robots, waits for "placed" (Start disabled while
-// placing), then starts the mission from the UI. The mission (20 s simulated) must begin at the
+// placing), then starts the mission from the UI. The mission (aborted after 15 s) must begin at the
 // placed starts: each robot's true trajectory (the simulator's) starts there. Screenshots in --out.
 //
 //   node tests/e2e/start_dialog_e2e.mjs --bin BUILD/bin --out DIR [--domain 109]
@@ -27,7 +27,8 @@ fs.mkdirSync(out, { recursive: true });
 const log = makeLog();
 const missionOut = path.join(out, 'mission');
 const mission = spawn(path.join(bin, 'cartomatic'), [
-  'mission', '--generate-building', '5', '--seed', '3', '--robots', '3', '--time-limit', '20',
+  'mission', '--generate-building', '5', '--seed', '3', '--robots', '3', '--time-limit', '600',
+  '--abort-after', '15',
   '--operator', '--gcs-port', '0', '--domain', domain, '--out', missionOut,
 ], { stdio: ['ignore', 'pipe', 'pipe'] });
 let missionLog = '';
@@ -76,21 +77,24 @@ try {
     ctx.drawImage(img, 0, 0);
     const px = ctx.getImageData(0, 0, img.width, img.height).data;
     const free = (i, j) => i >= 0 && j >= 0 && i < img.width && j < img.height && px[4 * (j * img.width + i)] === 254;
-    let best = null;
-    for (let j = 0; j < img.height; j += 3) {
-      for (let i = 0; i < img.width; i += 3) {
+    // The first point (scan order) 5 m from every robot whose surroundings up to 0.7 m are
+    // free, sampled on rings (cheap enough for a loaded machine).
+    const rMax = Math.ceil(0.7 / plan.resolution);
+    const rings = [0.25, 0.5, 0.75, 1].map((f) => Math.max(1, Math.round(f * rMax)));
+    for (let j = 0; j < img.height; j += 5) {
+      for (let i = 0; i < img.width; i += 5) {
+        if (!free(i, j)) continue;
         const x = plan.origin[0] + (i + 0.5) * plan.resolution;
         const y = plan.origin[1] + (img.height - j - 0.5) * plan.resolution;
         if (before.some(([bx, by]) => Math.hypot(x - bx, y - by) < 5)) continue;
-        let r = 0;
-        while (r < 24 && [...Array(8 * (r + 1)).keys()].every((k) => {
-          const a = (k / (8 * (r + 1))) * 2 * Math.PI;
-          return free(Math.round(i + (r + 1) * Math.cos(a)), Math.round(j + (r + 1) * Math.sin(a)));
-        }) && free(i, j)) ++r;
-        if (!best || r > best.r) best = { r, i, j, x, y };
+        const clear = rings.every((r) => [...Array(16).keys()].every((k) => {
+          const a = (k / 16) * 2 * Math.PI;
+          return free(Math.round(i + r * Math.cos(a)), Math.round(j + r * Math.sin(a)));
+        }));
+        if (clear) return { r: rMax, i, j, x, y };
       }
     }
-    return best;
+    return null;
   }, { plan, before });
   if (!target || target.r * plan.resolution < 0.6) throw new Error(`no open point away from the robots: ${JSON.stringify(target)}`);
   log(`target (${target.x.toFixed(2)}, ${target.y.toFixed(2)}), ${(target.r * plan.resolution).toFixed(2)} m clear`);
@@ -148,11 +152,14 @@ try {
   await until('the mission to run', async () => /running|finished/i.test(await page.textContent('#mission-state')), 30000);
   log('mission running');
   await page.screenshot({ path: path.join(out, '3_running.png') });
-  exited = await Promise.race([missionExit, new Promise((r) => setTimeout(() => r(null), 300000))]);
-  if (!exited) throw new Error('the 20 s mission did not end within 300 s');
+  // --operator keeps the dashboard up after the mission: Ctrl-C then.
+  await until('the mission to end', () => /The dashboard stays up/.test(missionLog), 300000, 500);
+  mission.kill('SIGINT');
+  exited = await Promise.race([missionExit, new Promise((r) => setTimeout(() => r(null), 120000))]);
+  if (!exited) throw new Error('cartomatic mission did not stop within 120 s of Ctrl-C');
   log(`cartomatic mission exited: ${JSON.stringify(exited)}`);
   const summary = JSON.parse(fs.readFileSync(path.join(missionOut, 'summary.json'), 'utf8'));
-  if (summary.outcome !== 'time_limit') throw new Error(`outcome ${summary.outcome}`);
+  if (summary.outcome !== 'aborted') throw new Error(`outcome ${summary.outcome} (--abort-after 15)`);
   // The simulator ran the placed starts: each robot's first true pose.
   placement.starts.forEach(([x, y], r) => {
     const first = fs.readFileSync(path.join(missionOut, 'trajectories', `robot_${r}_truth.txt`), 'utf8')
