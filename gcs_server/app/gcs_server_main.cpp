@@ -35,6 +35,7 @@
 #include "shared/core/exit_codes.h"
 #include "shared/dds/participant.h"
 #include "shared/io/file_util.h"
+#include "shared/io/ros_map.h"
 #include "shared/process/shutdown_signal.h"
 
 namespace cartomatic::gcs {
@@ -91,6 +92,8 @@ int Main(int argc, char** argv) {
                  "SQLite commit window (ms): the most a crash can lose");
   app.add_option("--map-extent", f.map_extent,
                  "The mission's area XMIN,YMIN,XMAX,YMAX (m): keyframes outside are refused");
+  app.add_option("--floor-plan", f.floor_plan,
+                 "ROS map YAML the start dialog shows and checks placements on (issue 17 §6)");
   app.add_option("--max-map-cells", f.max_map_cells,
                  "Cap on the global map's cells (default 16 M: 200 m x 200 m at 5 cm)");
   app.add_option("--map3d-max-points", f.map3d_max_points,
@@ -116,6 +119,12 @@ int Main(int argc, char** argv) {
   if (Status s = ValidateGcsServerOptions(f); !s.ok()) return Fail(s, 2);
   std::optional<mapping::MapExtent> extent;
   if (!f.map_extent.empty()) extent = ParseMapExtent(f.map_extent).value();
+  std::shared_ptr<const Grid2D<uint8_t>> floor_plan;
+  if (!f.floor_plan.empty()) {
+    Result<io::LoadedMap> map = io::LoadRosMap(f.floor_plan);
+    if (!map.ok()) return Fail(map.status().WithContext("--floor-plan"), 2);
+    floor_plan = std::make_shared<const Grid2D<uint8_t>>(std::move(map->occupancy));
+  }
   if (f.domain < 0) {
     Result<uint32_t> d = dds::DomainIdFromEnvironment();
     if (!d.ok()) return Fail(d.status(), 2);
@@ -170,6 +179,7 @@ int Main(int argc, char** argv) {
   GroundStationOptions station_options;
   station_options.reference_area_m2 = f.reference_area;
   station_options.map.extent = extent;
+  station_options.floor_plan = floor_plan;
   if (f.max_map_cells > 0) station_options.map.max_cells = static_cast<size_t>(f.max_map_cells);
   if (f.map3d_max_points >= 0) {
     station_options.map3d.max_points = static_cast<size_t>(f.map3d_max_points);

@@ -66,6 +66,7 @@ Result<GcsServerOptions> ApplyGcsServerConfig(std::string_view text, std::string
                                : key == "data_dir"   ? &options.data_dir
                                : key == "web_root"   ? &options.web_root
                                : key == "map_extent" ? &options.map_extent
+                               : key == "floor_plan" ? &options.floor_plan
                                                      : nullptr;
     int* int_option = key == "port"              ? &options.port
                       : key == "domain"          ? &options.domain
@@ -139,8 +140,10 @@ Result<mapping::MapExtent> ParseMapExtent(std::string_view text) {
 
 Status ValidateGcsServerOptions(const GcsServerOptions& o) {
   // A NUL inside a path or an address would cut it short in the C calls.
-  const std::pair<const char*, const std::string*> paths[] = {
-      {"--bind", &o.bind}, {"--data-dir", &o.data_dir}, {"--web-root", &o.web_root}};
+  const std::pair<const char*, const std::string*> paths[] = {{"--bind", &o.bind},
+                                                              {"--data-dir", &o.data_dir},
+                                                              {"--web-root", &o.web_root},
+                                                              {"--floor-plan", &o.floor_plan}};
   for (const auto& [flag, value] : paths) {
     if (value->find('\0') != std::string::npos) {
       return InvalidArgumentError(std::string(flag) + " must not contain a NUL character");

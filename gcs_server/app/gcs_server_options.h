@@ -29,7 +29,10 @@ struct GcsServerOptions {
   double fleet_hz = 50.0;             // Most fleet states per second, [1/60, 1000].
   int batch_window_ms = 200;          // SQLite commit window (ms): the most a crash can lose.
   std::string map_extent;             // "XMIN,YMIN,XMAX,YMAX" (m); empty = only the cell cap.
-  double max_map_cells = 0;           // Cap on the global map's cells; 0 = GlobalMapOptions'.
+  // Issue 17 §6: a ROS map YAML; placements are checked on it and the start
+  // dialog shows it. Empty = none (the launcher checks placements alone).
+  std::string floor_plan;
+  double max_map_cells = 0;  // Cap on the global map's cells; 0 = GlobalMapOptions'.
   // Issue 19 leftovers: WebSocket origins accepted besides the default rule,
   // e.g. the Foxglove web app's https://app.foxglove.dev (docs/operations.md).
   std::vector<std::string> allow_origins;

@@ -30,7 +30,7 @@ TEST(GcsServerConfigTest, EveryKeySetsItsOption) {
     "bind": "0.0.0.0", "port": 9000, "data_dir": "/srv/gcs", "web_root": "/srv/web",
     "domain": 232, "reference_area": 812.5, "in_memory": true, "io_threads": 4,
     "tick_hz": 20, "fleet_hz": 25.5, "batch_window_ms": 50,
-    "map_extent": "-10,-5,40,30", "max_map_cells": 4096, "map3d_max_points": 0,
+    "map_extent": "-10,-5,40,30", "floor_plan": "plan/floor_plan.yaml", "max_map_cells": 4096, "map3d_max_points": 0,
     "allow_origin": ["https://app.foxglove.dev", "http://localhost:5173"]})");
   ASSERT_THAT(o, IsOk());
   EXPECT_EQ(o->bind, "0.0.0.0");
@@ -45,6 +45,7 @@ TEST(GcsServerConfigTest, EveryKeySetsItsOption) {
   EXPECT_DOUBLE_EQ(o->fleet_hz, 25.5);
   EXPECT_EQ(o->batch_window_ms, 50);
   EXPECT_EQ(o->map_extent, "-10,-5,40,30");
+  EXPECT_EQ(o->floor_plan, "plan/floor_plan.yaml");
   EXPECT_DOUBLE_EQ(o->max_map_cells, 4096);
   EXPECT_DOUBLE_EQ(o->map3d_max_points, 0);
   EXPECT_THAT(o->allow_origins, ElementsAre("https://app.foxglove.dev", "http://localhost:5173"));
