@@ -19,7 +19,22 @@ cartomatic_executable(cartomatic
   DEPS cartomatic_io cartomatic_sim cartomatic_slam cartomatic_evaluation cartomatic_planning cartomatic_perception cartomatic_object_training
        cartomatic_map_products cartomatic_exploration_sim cartomatic_mission_run cartomatic_sim_dds cartomatic_dds cartomatic_process
        CLI11::CLI11 nlohmann_json::nlohmann_json)
+# Every command source includes CLI11 2.1, which is header-only: including it
+# costs ~10 s of CPU per source at -O3 (its validators and inline functions are
+# compiled again in each; docs/benchmarks.md "ci8"). The commands are compiled
+# as two unity sources, so CLI11 is compiled twice for the executable instead
+# of once per command, and the two still build in parallel.
+set_target_properties(cartomatic PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+set_source_files_properties(
+    cartomatic_main.cpp map_info_command.cpp gen_building_command.cpp sim_bench_command.cpp
+    slam_command.cpp eval_command.cpp
+  PROPERTIES UNITY_GROUP commands_a)
+set_source_files_properties(
+    bench_plan_command.cpp mission_command.cpp calibrate_command.cpp objects_train_command.cpp
+    walls_command.cpp
+  PROPERTIES UNITY_GROUP commands_b)
 # The default map of bench-explore: $CARTOMATIC_DATA, else the configured folder.
+# (A source with its own definitions stays out of the unity sources.)
 set_source_files_properties(bench_explore_command.cpp PROPERTIES
   COMPILE_DEFINITIONS "CARTOMATIC_DATA_DEFAULT=\"${CARTOMATIC_DATA}\"")
 

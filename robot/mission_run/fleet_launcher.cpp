@@ -77,11 +77,19 @@ std::vector<std::string> Wrapped(const std::vector<std::string>& wrapper, int ro
   if (wrapper.empty()) return argv;
   std::vector<std::string> out;
   out.reserve(wrapper.size() + argv.size());
-  for (std::string word : wrapper) {
-    for (size_t at = word.find("{robot}"); at != std::string::npos; at = word.find("{robot}")) {
-      word.replace(at, 7, std::to_string(robot));
+  // Built by appending, not string::replace: GCC 12 warns falsely
+  // (-Wstringop-overflow) on replace once a precompiled header changes inlining.
+  const std::string token = "{robot}";
+  const std::string id = std::to_string(robot);
+  for (const std::string& word : wrapper) {
+    std::string expanded;
+    size_t from = 0;
+    for (size_t at = word.find(token); at != std::string::npos; at = word.find(token, from)) {
+      expanded.append(word, from, at - from).append(id);
+      from = at + token.size();
     }
-    out.push_back(std::move(word));
+    expanded.append(word, from, std::string::npos);
+    out.push_back(std::move(expanded));
   }
   out.insert(out.end(), std::make_move_iterator(argv.begin()), std::make_move_iterator(argv.end()));
   return out;

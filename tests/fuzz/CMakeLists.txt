@@ -9,6 +9,13 @@
 set(_corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
 add_custom_target(cartomatic_fuzzers)
 
+# The plain driver is compiled once and linked into every replay (it was
+# compiled once per target: 14 times ~4 s of CPU in a cold build).
+if(NOT CARTOMATIC_FUZZ)
+  add_library(cartomatic_fuzz_replay_main OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
+  target_compile_options(cartomatic_fuzz_replay_main PRIVATE ${CARTOMATIC_WARNINGS})
+endif()
+
 function(cartomatic_fuzz_target name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   set(_src ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzz.cpp)
@@ -18,7 +25,7 @@ function(cartomatic_fuzz_target name)
     target_link_options(${_exe} PRIVATE -fsanitize=fuzzer)
   else()
     set(_exe ${name}_fuzz_replay)
-    add_executable(${_exe} ${_src} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
+    add_executable(${_exe} ${_src} $<TARGET_OBJECTS:cartomatic_fuzz_replay_main>)
     if(BUILD_TESTING)
       add_test(NAME fuzz_replay_${name} COMMAND ${_exe} ${_corpus}/${name})
       set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS "unit;fuzz" TIMEOUT 120)
