@@ -79,7 +79,9 @@ Result<json> ParseScenarioText(std::string_view text, std::string_view source_na
   if (EndsWith(source, ".json")) {
     try {
       return json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+      // Not only parse_error: a number beyond a double ("22E2222222") throws
+      // out_of_range (found by the scenario fuzz target, fuzz7's long run).
       return DataLossError(source + ": " + e.what());
     }
   }

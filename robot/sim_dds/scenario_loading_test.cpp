@@ -40,6 +40,16 @@ TEST(ScenarioLoading, TextThatDoesNotParseNamesTheFileAndLine) {
               StatusIs(StatusCode::kInvalidArgument, HasSubstr(".json, .yaml or .yml")));
 }
 
+// The scenario fuzz target's finding (2026-12-21): a number that overflows a
+// double is an out_of_range exception of the JSON parser, not a parse_error,
+// and escaped as std::terminate.
+TEST(ScenarioLoading, ANumberBeyondADoubleIsAnErrorNotACrash) {
+  EXPECT_THAT(ParseScenarioText("{\"map\":22E2222222}", "s.json"),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("number overflow")));
+  EXPECT_THAT(ParseScenarioText("{\"robots\": 1e999}", "s.json"),
+              StatusIs(StatusCode::kDataLoss, HasSubstr("s.json")));
+}
+
 // Issue 18 §3 probes. A value nested 100k deep parses (nlohmann's parser is
 // iterative) but its error message used json::dump(), which recursed once per
 // level and overflowed the stack; a YAML string that is not UTF-8 made dump()
