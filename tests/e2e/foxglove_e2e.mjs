@@ -128,7 +128,7 @@ try {
   }
 
   // --- poses and modes against GET /api/v1/fleet ---
-  const fleet = await api(base, mission.token, 'GET', '/api/v1/fleet');
+  let fleet = await api(base, mission.token, 'GET', '/api/v1/fleet');
   const poseMatches = (robot) => (byTopic.get(`/robot${robot.id}/pose`) ?? []).some(({ value: p }) => {
     const yaw = 2 * Math.atan2(p.pose.orientation.z, p.pose.orientation.w);
     const dTheta = Math.abs(Math.atan2(Math.sin(yaw - robot.theta), Math.cos(yaw - robot.theta)));
@@ -136,8 +136,15 @@ try {
   });
   const stateMatches = (robot) => (byTopic.get(`/robot${robot.id}/state`) ?? []).some(({ value: s }) => s.mode === robot.mode && s.id === robot.id);
   // Whatever the REST answer saw reaches the socket soon after; how soon depends on the
-  // machine's load, so wait for it (capped) instead of for a fixed time.
-  await until('the Foxglove poses and states of the REST fleet', () => fleet.robots.every((r) => poseMatches(r) && stateMatches(r)), 30000).catch(() => {});
+  // machine's load, so wait for it (capped) instead of for a fixed time. The REST fleet is
+  // read again on each try: it answers the latest RobotState, and a fleet state (what the
+  // Foxglove channels carry, at most --fleet-hz) can carry a newer one instead when a core
+  // is late, so one REST sample may never be on the socket (seen at load 5, 2026-12-21).
+  await until('the Foxglove poses and states of the REST fleet', async () => {
+    if (fleet.robots.every((r) => poseMatches(r) && stateMatches(r))) return true;
+    fleet = await api(base, mission.token, 'GET', '/api/v1/fleet');
+    return fleet.robots.every((r) => poseMatches(r) && stateMatches(r));
+  }, 30000).catch(() => {});
   for (const robot of fleet.robots) {
     check(poseMatches(robot), `robot ${robot.id}: a Foxglove pose equals the REST fleet's (${robot.x}, ${robot.y}, ${robot.theta})`);
     check(stateMatches(robot), `robot ${robot.id}: state channel reports mode ${robot.mode}`);
