@@ -4,18 +4,12 @@
 // and answered by the launcher that runs the fleet (cartomatic mission,
 // robot/apps/mission_runner_place.cpp) through POST
 // /api/v1/placement/{id}/outcome.
-#include <cstdio>
 
 #include "gcs_server/station/ground_station.h"
+#include "shared/core/text_format.h"
 
 namespace cartomatic::gcs {
 namespace {
-
-std::string Fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
-}
 
 // `kind`: "command" for the operator's request, "mission" for its outcome.
 EventRow PlacementEvent(std::string kind, std::string message, std::string severity,
@@ -53,12 +47,13 @@ Result<PlacementInfo> GroundStation::PlaceStart(const PlacementRequest& request,
     c.place = StartPlacement{placement.id, request.point, request.heading};
     out.commands.push_back(c);
     RecordEvent(
-        PlacementEvent(
-            "command",
-            "placement " + std::to_string(placement.id) + ": the start area near (" +
-                Fmt(request.point.x()) + ", " + Fmt(request.point.y()) + ")" +
-                (request.heading ? ", heading " + Fmt(*request.heading) + " rad" : std::string()),
-            "info", who),
+        PlacementEvent("command",
+                       "placement " + std::to_string(placement.id) + ": the start area near (" +
+                           FormatFixed2(request.point.x()) + ", " +
+                           FormatFixed2(request.point.y()) + ")" +
+                           (request.heading ? ", heading " + FormatFixed2(*request.heading) + " rad"
+                                            : std::string()),
+                       "info", who),
         &out);
     fleet_changed_ = true;
   }

@@ -2,28 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 
 #include "shared/core/map_tiles.h"
+#include "shared/core/text_format.h"
 
 namespace cartomatic::gcs {
-namespace {
-
-std::string Fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
-}
-
-// "(x, y)" (one snprintf: GCC 12's -Wrestrict misfires on "(" + std::string at -O3).
-std::string PointText(const Eigen::Vector2d& p) {
-  char buf[80];
-  std::snprintf(buf, sizeof buf, "(%.2f, %.2f)", p.x(), p.y());
-  return buf;
-}
-
-}  // namespace
 
 std::string_view PlacementStateName(PlacementState state) {
   switch (state) {
@@ -47,11 +31,12 @@ Status CheckPlacement(const PlacementRequest& request, const Grid2D<uint8_t>* fl
   }
   if (floor_plan == nullptr) return Status::Ok();  // The launcher checks it on its own plan.
   const MapLimits& limits = floor_plan->limits();
-  const std::string where = PointText(p);
+  const std::string where = FormatPoint2(p);
   if (!limits.Contains(p)) {
-    return InvalidArgumentError("the start " + where + " is outside the floor plan (x " +
-                                Fmt(limits.origin().x()) + ".." + Fmt(limits.max().x()) + ", y " +
-                                Fmt(limits.origin().y()) + ".." + Fmt(limits.max().y()) + " m)");
+    return InvalidArgumentError(
+        "the start " + where + " is outside the floor plan (x " +
+        FormatFixed2(limits.origin().x()) + ".." + FormatFixed2(limits.max().x()) + ", y " +
+        FormatFixed2(limits.origin().y()) + ".." + FormatFixed2(limits.max().y()) + " m)");
   }
   const uint8_t cell = floor_plan->at(limits.WorldToCell(p));
   if (cell == kUnknownCell) {
@@ -97,7 +82,8 @@ Result<PlacementInfo> StartPlacements::Answer(uint32_t id, bool placed, std::str
 std::optional<PlacementInfo> StartPlacements::Expire(Time now) {
   if (!placing() || now - last_->requested < options_.answer_timeout) return std::nullopt;
   last_->state = PlacementState::kRefused;
-  last_->message = "no launcher answered within " + Fmt(ToSeconds(options_.answer_timeout)) +
+  last_->message = "no launcher answered within " +
+                   FormatFixed2(ToSeconds(options_.answer_timeout)) +
                    " s (is the fleet run by cartomatic mission --operator?)";
   last_->answered = now;
   return *last_;

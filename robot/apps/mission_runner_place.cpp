@@ -6,27 +6,14 @@
 // station once every robot is idle again (docs/operations.md "Where the
 // robots start").
 #include <cmath>
-#include <cstdio>
 
 #include "robot/apps/mission_runner_internal.h"
 #include "robot/sim/scenario.h"
 #include "robot/sim/world.h"
+#include "shared/core/text_format.h"
 
 namespace cartomatic::apps::mission_runner_internal {
 namespace {
-
-std::string Fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
-}
-
-// One snprintf: GCC 12's -Wrestrict misfires on "(" + std::string at -O3.
-std::string PointText(const Eigen::Vector2d& p) {
-  char buf[80];
-  std::snprintf(buf, sizeof buf, "(%.2f, %.2f)", p.x(), p.y());
-  return buf;
-}
 
 // Wall seconds the restarted nodes have to report idle before the placement
 // counts as failed (the supervisor's own startup timeout ends the run later).
@@ -38,16 +25,17 @@ Result<std::vector<Pose2>> Mission::PlacedStarts(const StartPlacement& place) co
   const MapLimits& limits = world_.occupancy.limits();
   if (!std::isfinite(place.point.x()) || !std::isfinite(place.point.y()) ||
       (place.heading && !std::isfinite(*place.heading))) {
-    return InvalidArgumentError("the start " + PointText(place.point) + " is not finite");
+    return InvalidArgumentError("the start " + FormatPoint2(place.point) + " is not finite");
   }
   if (!limits.Contains(limits.WorldToCell(place.point))) {
-    return OutOfRangeError("the start " + PointText(place.point) + " is outside the floor plan (" +
-                           Fmt(limits.origin().x()) + ".." + Fmt(limits.max().x()) + ", " +
-                           Fmt(limits.origin().y()) + ".." + Fmt(limits.max().y()) + ")");
+    return OutOfRangeError(
+        "the start " + FormatPoint2(place.point) + " is outside the floor plan (" +
+        FormatFixed2(limits.origin().x()) + ".." + FormatFixed2(limits.max().x()) + ", " +
+        FormatFixed2(limits.origin().y()) + ".." + FormatFixed2(limits.max().y()) + ")");
   }
   const sim::World world(world_.occupancy);
   if (world.IsWall(place.point)) {
-    return FailedPreconditionError("the start " + PointText(place.point) + " is in a wall");
+    return FailedPreconditionError("the start " + FormatPoint2(place.point) + " is in a wall");
   }
   sim::Scenario scenario = world_.scenario;
   scenario.starts.clear();
@@ -67,8 +55,9 @@ void Mission::ReportPlacement(uint32_t id, bool placed, const std::string& messa
 }
 
 void Mission::Place(const StartPlacement& place) {
-  Note("placement " + std::to_string(place.id) + ": the start area near " + PointText(place.point) +
-       (place.heading ? ", heading " + Fmt(*place.heading) + " rad" : std::string()));
+  Note("placement " + std::to_string(place.id) + ": the start area near " +
+       FormatPoint2(place.point) +
+       (place.heading ? ", heading " + FormatFixed2(*place.heading) + " rad" : std::string()));
   Result<std::vector<Pose2>> starts = PlacedStarts(place);
   if (!starts.ok()) {
     ReportPlacement(place.id, false, starts.status().message());
@@ -118,15 +107,15 @@ void Mission::FollowPlacements() {
   if (supervisor_->ReadyToStart()) {
     std::string where;
     for (const Pose2& p : starts_) {
-      where += (where.empty() ? "" : ", ") + PointText(p.translation());
+      where += (where.empty() ? "" : ", ") + FormatPoint2(p.translation());
     }
     ReportPlacement(*placing_, true, std::to_string(starts_.size()) + " robots ready at " + where);
     placing_.reset();
   } else if (std::chrono::duration<double>(SteadyClock::now() - placing_since_).count() >
              kPlaceTimeoutS) {
     ReportPlacement(*placing_, false,
-                    "the robots did not come up at the new starts within " + Fmt(kPlaceTimeoutS) +
-                        " s; see " + options_.out_dir + "/logs");
+                    "the robots did not come up at the new starts within " +
+                        FormatFixed2(kPlaceTimeoutS) + " s; see " + options_.out_dir + "/logs");
     placing_.reset();
   }
 }

@@ -17,6 +17,7 @@ cartomatic_library(cartomatic_core LAYER core
 add_unit_test(NAME core_status_test SOURCES status_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_time_test SOURCES time_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_exit_codes_test SOURCES exit_codes_test.cpp DEPS cartomatic_core)
+add_unit_test(NAME core_text_format_test SOURCES text_format_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_pose2_test SOURCES pose2_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_map_limits_test SOURCES map_limits_test.cpp DEPS cartomatic_core)
 add_unit_test(NAME core_grid_traversal_test SOURCES grid_traversal_test.cpp DEPS cartomatic_core)
