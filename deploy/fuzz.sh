@@ -84,9 +84,17 @@ for t in "${targets[@]}"; do
   if [ -n "$runs" ]; then say "Fuzzing $t ($runs runs)"; else say "Fuzzing $t ($time_s s)"; fi
   # The new inputs go to the work corpus; the committed seeds are read-only.
   start_s=$SECONDS
-  if "$FUZZ_BUILD/bin/${t}_fuzz" "${limit[@]}" -rss_limit_mb=2048 -timeout=10 -max_len=65536 \
-      -print_final_stats=1 -artifact_prefix="$findings/" "$work" "$CORPUS/$t" >"$log" 2>&1; then
+  corpus_before="$(find "$work" -type f | wc -l)"
+  rc=0
+  "$FUZZ_BUILD/bin/${t}_fuzz" "${limit[@]}" -rss_limit_mb=2048 -timeout=10 -max_len=65536 \
+    -print_final_stats=1 -artifact_prefix="$findings/" "$work" "$CORPUS/$t" >"$log" 2>&1 || rc=$?
+  interrupted=0
+  if [ "$rc" -eq 0 ]; then
     status="no finding"
+  elif grep -q 'libFuzzer: run interrupted' "$log"; then
+    # Ctrl-C (SIGINT) or SIGTERM: libFuzzer stops cleanly (exit 72); nothing was found.
+    status="interrupted after the executions shown, no finding"
+    interrupted=1
   else
     status="FINDING (see $log, input in $findings/)"
     failed+=("$t")
@@ -96,8 +104,13 @@ for t in "${targets[@]}"; do
   cov="$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo '?')"
   ft="$(grep -o 'ft: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo '?')"
   corpus_n="$(find "$work" -type f | wc -l)"
-  printf 'fuzz %-18s %10s execs %7s/s %6s s  cov %5s ft %6s  corpus %5s  %s\n' "$t" "$execs" \
-    "$rate" "$((SECONDS - start_s))" "$cov" "$ft" "$corpus_n" "$status"
+  printf 'fuzz %-18s %10s execs %7s/s %6s s  cov %5s ft %6s  corpus %5s (+%s this run)  %s\n' \
+    "$t" "$execs" "$rate" "$((SECONDS - start_s))" "$cov" "$ft" "$corpus_n" \
+    "$((corpus_n - corpus_before))" "$status"
+  if [ "$interrupted" -eq 1 ]; then
+    say "Interrupted during $t; the targets after it did not run"
+    exit 130
+  fi
 done
 if [ ${#failed[@]} -gt 0 ]; then
   say "Findings in: ${failed[*]}"

@@ -4,10 +4,7 @@
 // start area there, restarts the simulator and the nodes at the new starts
 // and reports "placed"; the mission started afterwards begins there. One
 // executable with tests/mission_test.cpp (mission_fixture.h).
-#include <arpa/inet.h>
 #include <gmock/gmock.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -33,21 +30,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace mission_test;  // NOLINT(build/namespaces): the cases' shared vocabulary.
 using SteadyClock = std::chrono::steady_clock;
-
-uint16_t FreePort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof addr;
-  uint16_t port = 0;
-  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
-      getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
-    port = ntohs(addr.sin_port);
-  }
-  close(fd);
-  return port;
-}
 
 struct Station {
   uint16_t port = 0;
@@ -100,8 +82,9 @@ Eigen::Vector2d FarOpenPoint(const sim::World& world, const Eigen::Vector2d& fro
 TEST(MissionTest, PlaceCommandMovesTheRobotsStarts) {
   const std::string out = OutDir("place");
   const std::string scenario = WriteScenario(out, 20.0);
-  const uint16_t port = FreePort();
-  ASSERT_NE(port, 0);
+  Result<uint16_t> free_port = http::FreeLoopbackPort();
+  ASSERT_TRUE(free_port.ok()) << free_port.status().message();
+  const uint16_t port = *free_port;
   constexpr double kHeading = 1.5;
   json placed;
   json scenario_after;

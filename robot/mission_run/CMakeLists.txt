@@ -10,7 +10,7 @@ cartomatic_library(cartomatic_mission_run LAYER adapter
     mission_report.cpp
   PUBLIC_DEPS cartomatic_mission cartomatic_sim_dds cartomatic_gcs_client cartomatic_process
               cartomatic_dds nlohmann_json::nlohmann_json
-  PRIVATE_DEPS cartomatic_evaluation cartomatic_io)
+  PRIVATE_DEPS cartomatic_evaluation cartomatic_io cartomatic_http_client)
 
 add_unit_test(NAME mission_run_fleet_launcher_test SOURCES fleet_launcher_test.cpp
   DEPS cartomatic_mission_run cartomatic_io LABELS process)

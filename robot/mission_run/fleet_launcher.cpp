@@ -1,8 +1,5 @@
 #include "robot/mission_run/fleet_launcher.h"
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +10,7 @@
 #include <sstream>
 #include <thread>
 
+#include "shared/http/http_client.h"
 #include "shared/io/file_util.h"
 
 namespace cartomatic::mission_run {
@@ -47,24 +45,6 @@ std::optional<double> ProcPeakRssMib(pid_t pid) {
   if (at == std::string::npos) return std::nullopt;
   const double kib = std::strtod(text->c_str() + at + 6, nullptr);  // "VmHWM:  123456 kB".
   return kib / 1024.0;
-}
-
-// A free TCP port on the loopback (the kernel's choice; released at once, so
-// another process could take it first — the server then fails to bind, loudly).
-uint16_t FreeLoopbackPort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  if (fd < 0) return 0;
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof addr;
-  uint16_t port = 0;
-  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
-      getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
-    port = ntohs(addr.sin_port);
-  }
-  close(fd);
-  return port;
 }
 
 std::string Number(const char* format, double value) {
@@ -116,8 +96,16 @@ FleetLauncher::FleetLauncher(FleetLaunchOptions options) : options_(std::move(op
 Result<gcs_client::StationAddress> FleetLauncher::StartStation() {
   gcs_client::StationAddress address;
   address.host = options_.station_bind;
-  address.port = options_.station_port != 0 ? options_.station_port : FreeLoopbackPort();
-  if (address.port == 0) return UnavailableError("no free TCP port for the ground station");
+  if (options_.station_port != 0) {
+    address.port = options_.station_port;
+  } else {
+    Result<uint16_t> port = http::FreeLoopbackPort();
+    if (!port.ok()) {
+      return UnavailableError("no free TCP port for the ground station: " +
+                              port.status().message());
+    }
+    address.port = *port;
+  }
   options_.station_port = address.port;  // A restart comes back on the same port.
   const std::string data_dir = options_.out_dir + "/gcs";
   std::vector<std::string> argv = {options_.bin_dir + "/gcs-server",

@@ -82,4 +82,17 @@ Result<HttpClientReply> HttpFetch(const std::string& host, uint16_t port,
   }
 }
 
+Result<uint16_t> FreeLoopbackPort() {
+  net::io_context ioc;
+  tcp::acceptor acceptor(ioc);
+  beast::error_code ec;
+  acceptor.open(tcp::v4(), ec);
+  if (!ec) acceptor.bind(tcp::endpoint(net::ip::make_address("127.0.0.1"), 0), ec);
+  if (ec) return UnavailableError("cannot bind 127.0.0.1:0: " + ec.message());
+  const uint16_t port = acceptor.local_endpoint(ec).port();
+  if (ec) return UnavailableError("cannot read the bound port of 127.0.0.1:0: " + ec.message());
+  acceptor.close(ec);
+  return port;
+}
+
 }  // namespace cartomatic::http

@@ -40,6 +40,12 @@ Result<HttpClientReply> HttpFetch(const std::string& host, uint16_t port,
                                   const HttpClientRequest& request,
                                   std::chrono::milliseconds timeout = std::chrono::seconds(10));
 
+// A TCP port that was free on 127.0.0.1 a moment ago: bound to port 0 (the
+// kernel's choice), read and closed. Another process may take it before the
+// caller binds it; a server started on it then fails to bind, loudly.
+// Errors: kUnavailable (no socket could be bound), with the system's reason.
+Result<uint16_t> FreeLoopbackPort();
+
 }  // namespace cartomatic::http
 
 #endif  // CARTOMATIC_SHARED_HTTP_HTTP_CLIENT_H_

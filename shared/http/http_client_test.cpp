@@ -161,14 +161,24 @@ TEST(HttpFetchTest, ASilentServerIsADeadlineNamingTheRequest) {
   EXPECT_LT(waited, 5s);
 }
 
+TEST(FreeLoopbackPortTest, GivesAPortThatCanBeBoundOnTheLoopback) {
+  Result<uint16_t> port = FreeLoopbackPort();
+  ASSERT_TRUE(port.ok()) << port.status().message();
+  EXPECT_GT(*port, 0);
+  net::io_context ioc;
+  tcp::acceptor acceptor(ioc);
+  beast::error_code ec;
+  acceptor.open(tcp::v4(), ec);
+  ASSERT_FALSE(ec) << ec.message();
+  acceptor.bind(tcp::endpoint(net::ip::make_address("127.0.0.1"), *port), ec);
+  EXPECT_FALSE(ec) << "port " << *port << ": " << ec.message();
+}
+
 TEST(HttpFetchTest, NobodyListeningIsUnavailableNamingHostAndPort) {
-  uint16_t port = 0;
-  {
-    // A port that was free a moment ago and has no listener now.
-    net::io_context ioc;
-    tcp::acceptor probe(ioc, tcp::endpoint(net::ip::make_address("127.0.0.1"), 0));
-    port = probe.local_endpoint().port();
-  }
+  // A port that was free a moment ago and has no listener now.
+  Result<uint16_t> free_port = FreeLoopbackPort();
+  ASSERT_TRUE(free_port.ok()) << free_port.status().message();
+  const uint16_t port = *free_port;
   Result<HttpClientReply> reply = HttpFetch("127.0.0.1", port, HttpClientRequest{}, 10s);
   ASSERT_FALSE(reply.ok());
   EXPECT_EQ(reply.status().code(), StatusCode::kUnavailable);

@@ -252,19 +252,6 @@ class TempDir {
   std::string path_;
 };
 
-// A port free on 127.0.0.1 a moment ago (bound to 0, read, closed).
-Result<uint16_t> FreeLoopbackPort() {
-  net::io_context ioc;
-  tcp::acceptor acceptor(ioc);
-  beast::error_code ec;
-  acceptor.open(tcp::v4(), ec);
-  if (!ec) acceptor.bind(tcp::endpoint(net::ip::make_address("127.0.0.1"), 0), ec);
-  if (ec) return UnavailableError("cannot bind 127.0.0.1:0: " + ec.message());
-  const uint16_t port = acceptor.local_endpoint().port();
-  acceptor.close(ec);
-  return port;
-}
-
 std::string ReadText(const fs::path& path) {
   std::ifstream in(path);
   std::stringstream text;
@@ -289,7 +276,7 @@ struct ServerHandle {
 Result<ServerHandle> StartServer(process::ProcessGroup& group, const std::string& gcs,
                                  const std::string& dir, int domain, double tick_hz,
                                  const process::ShutdownSignal& shutdown) {
-  Result<uint16_t> port = FreeLoopbackPort();
+  Result<uint16_t> port = http::FreeLoopbackPort();
   if (!port.ok()) return port.status();
   ServerHandle server;
   server.port = *port;

@@ -17,11 +17,10 @@
 //        [--rgbd on|JSON] [--view3d 1]
 //
 // Exit 0 = pass, 1 = fail, 77 = skipped (no chromium or no built dashboard).
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { WEBGL_FLAGS, launchChromium, loadChromium, parseArgs, root, sleep, until } from './e2e_util.mjs';
+import { WEBGL_FLAGS, launchChromium, loadChromium, parseArgs, root, sleep, spawnMission, until } from './e2e_util.mjs';
 import { mapPointsShare as pointsShare } from './view3d_pixels.mjs';
 
 const args = parseArgs();
@@ -84,22 +83,17 @@ if (rgbd) {
   fs.writeFileSync(scenarioPath, JSON.stringify(scenario, null, 2));
   world = ['--scenario', scenarioPath];
 }
-const mission = spawn(path.join(bin, 'cartomatic'), [
-  'mission', ...world, '--robots', robots, '--time-limit', '1800',
+const mission = spawnMission(bin, [
+  ...world, '--robots', robots, '--time-limit', '1800',
   '--operator', '--gcs-port', '0', '--domain', domain, '--out', missionOut,
-], { stdio: ['ignore', 'pipe', 'pipe'] });
-let missionLog = '';
-mission.stdout.on('data', (d) => { missionLog += d; });
-mission.stderr.on('data', (d) => { missionLog += d; });
-const missionExit = new Promise((resolve) => mission.on('exit', (code, signal) => resolve({ code, signal })));
+]);
 
 let browser;
 let browserPage = null;
 const consoleErrors = [];
 let failed = false;
 try {
-  const url = await until('the dashboard URL', () => missionLog.match(/Dashboard: (http:\/\/[^\s]+)/)?.[1], 180000);
-  const token = missionLog.match(/Operator token: ([0-9a-f]+)/)[1];
+  const { url, token } = await mission.dashboard();
   log(`dashboard at ${url}`);
 
   // WebGL (the 3D view) without a GPU: ANGLE on SwiftShader (docs/operations.md).
@@ -232,17 +226,14 @@ try {
 } catch (e) {
   failed = true;
   logError(`${stamp()} FAIL: ${e.stack ?? e}`);
-  logError(`--- cartomatic mission output (tail) ---\n${missionLog.split('\n').slice(-30).join('\n')}`);
+  logError(`--- cartomatic mission output (tail) ---\n${mission.tail()}`);
   if (consoleErrors.length) logError(`browser console errors: ${consoleErrors.slice(0, 10).join(' | ')}`);
   if (browserPage) await browserPage.screenshot({ path: path.join(out, 'fail.png') }).catch(() => {});
 } finally {
   if (browser) await browser.close().catch(() => {});
-  mission.kill('SIGINT');
-  const killer = setTimeout(() => mission.kill('SIGKILL'), 60000);
-  const exit = await missionExit;
-  clearTimeout(killer);
+  const exit = await mission.stop();
   log(`cartomatic mission exited: ${JSON.stringify(exit)}`);
-  fs.writeFileSync(path.join(out, 'mission.log'), missionLog);
+  fs.writeFileSync(path.join(out, 'mission.log'), mission.log());
   await new Promise((r) => testLog.end(r));
 }
 process.exit(failed ? 1 : 0);

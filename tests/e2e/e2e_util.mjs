@@ -2,7 +2,9 @@
 // tests/bench/view3d_bench.mjs): their command line, the skip rule (exit 77
 // when Chromium, playwright-core or the built dashboard is missing), one way
 // to start Debian's Chromium headless with a fresh profile, polling for a
-// state with a cap, and a log with the time since the start.
+// state with a cap, a log with the time since the start, and the mission
+// with its ground station (`cartomatic mission --operator`) that they drive.
+import { spawn } from 'node:child_process';
 import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import path from 'node:path';
@@ -79,4 +81,43 @@ export function makeLog(t0 = Date.now()) {
   const log = (...m) => console.log(stamp(), ...m);
   log.stamp = stamp;
   return log;
+}
+
+// Starts `cartomatic mission` with `args` (the caller's flags; `--operator
+// --gcs-port 0` for a dashboard) and collects its output. `dashboard()` waits
+// for the printed URL and operator token (180 s cap; the output is in the
+// error); `interrupt()` sends SIGINT (Ctrl-C) and returns; `stop()` sends
+// SIGINT, SIGKILL after 60 s, and resolves the exit ({code, signal});
+// `exited` resolves when the process ends.
+export function spawnMission(bin, args) {
+  const child = spawn(path.join(bin, 'cartomatic'), ['mission', ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
+  let text = '';
+  child.stdout.on('data', (d) => { text += d; });
+  child.stderr.on('data', (d) => { text += d; });
+  let exit = null;
+  const exited = new Promise((resolve) => child.on('exit', (code, signal) => {
+    exit = { code, signal };
+    resolve(exit);
+  }));
+  const log = () => text;
+  const stop = async () => {
+    if (exit) return exit;
+    child.kill('SIGINT');
+    const killer = setTimeout(() => child.kill('SIGKILL'), 60000);
+    const result = await exited;
+    clearTimeout(killer);
+    return result;
+  };
+  const dashboard = async () => {
+    try {
+      const url = await until('the dashboard URL', () => text.match(/Dashboard: (http:\/\/[^\s]+)/)?.[1], 180000);
+      const token = text.match(/Operator token: ([0-9a-f]+)/)[1];
+      return { url, token };
+    } catch (e) {
+      throw new Error(`${e.message}\n--- cartomatic mission output ---\n${text}`);
+    }
+  };
+  const tail = (lines = 30) => text.split('\n').slice(-lines).join('\n');
+  const interrupt = () => child.kill('SIGINT');
+  return { pid: child.pid, log, tail, exited, interrupt, stop, dashboard };
 }

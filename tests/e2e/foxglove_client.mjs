@@ -3,13 +3,11 @@
 // REST API), and a Foxglove WebSocket client from the npm package
 // @foxglove/ws-protocol (the library Foxglove's own viewer is built on) over
 // the `ws` package, decoding each JSON message.
-import { spawn } from 'node:child_process';
 import { createRequire } from 'node:module';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
+import { root, sleep, spawnMission, until } from './e2e_util.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-export const root = path.resolve(here, '..', '..');
+export { root, sleep, until };
 const require = createRequire(path.join(root, 'web', 'package.json'));
 
 export function loadClientLibraries() {
@@ -18,43 +16,19 @@ export function loadClientLibraries() {
   return { FoxgloveClient, WebSocket };
 }
 
-export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-export async function until(what, probe, timeoutMs) {
-  const deadline = Date.now() + timeoutMs;
-  for (;;) {
-    const value = await probe();
-    if (value) return value;
-    if (Date.now() > deadline) throw new Error(`timed out waiting for ${what}`);
-    await sleep(100);
-  }
-}
-
 // Starts `cartomatic mission --operator` (plus `extra` flags) and resolves its
 // dashboard URL and token once printed; `stop()` ends it (SIGINT, then SIGKILL after 60 s).
 export async function startMission({ bin, domain, robots, out, world, extra = [] }) {
-  const child = spawn(path.join(bin, 'cartomatic'), [
-    'mission', ...world, ...extra, '--robots', String(robots), '--time-limit', '1800',
+  const mission = spawnMission(bin, [
+    ...world, ...extra, '--robots', String(robots), '--time-limit', '1800',
     '--operator', '--gcs-port', '0', '--domain', String(domain), '--out', out,
-  ], { stdio: ['ignore', 'pipe', 'pipe'] });
-  let log = '';
-  child.stdout.on('data', (d) => { log += d; });
-  child.stderr.on('data', (d) => { log += d; });
-  const exited = new Promise((resolve) => child.on('exit', (code, signal) => resolve({ code, signal })));
-  const stop = async () => {
-    child.kill('SIGINT');
-    const killer = setTimeout(() => child.kill('SIGKILL'), 60000);
-    const result = await exited;
-    clearTimeout(killer);
-    return result;
-  };
+  ]);
   try {
-    const url = await until('the dashboard URL', () => log.match(/Dashboard: (http:\/\/[^\s]+)/)?.[1], 180000);
-    const token = log.match(/Operator token: ([0-9a-f]+)/)[1];
-    return { url: url.replace(/\/+$/, ''), token, stop, log: () => log, pid: child.pid };
+    const { url, token } = await mission.dashboard();
+    return { url: url.replace(/\/+$/, ''), token, stop: mission.stop, log: mission.log, pid: mission.pid };
   } catch (e) {
-    await stop();
-    throw new Error(`${e.message}\n${log}`);
+    await mission.stop();
+    throw e;
   }
 }
 

@@ -9,11 +9,10 @@
 //   node tests/e2e/start_dialog_e2e.mjs --bin BUILD/bin --out DIR [--domain 109]
 //
 // Exit 0 = pass, 1 = fail, 77 = skipped (no chromium or no built dashboard).
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { launchChromium, loadChromium, makeLog, parseArgs, root, until } from './e2e_util.mjs';
+import { launchChromium, loadChromium, makeLog, parseArgs, root, spawnMission, until } from './e2e_util.mjs';
 
 const args = parseArgs();
 const bin = args.bin ?? path.join(root, 'build', 'bin');
@@ -26,23 +25,18 @@ fs.rmSync(out, { recursive: true, force: true });
 fs.mkdirSync(out, { recursive: true });
 const log = makeLog();
 const missionOut = path.join(out, 'mission');
-const mission = spawn(path.join(bin, 'cartomatic'), [
-  'mission', '--generate-building', '5', '--seed', '3', '--robots', '3', '--time-limit', '600',
+const mission = spawnMission(bin, [
+  '--generate-building', '5', '--seed', '3', '--robots', '3', '--time-limit', '600',
   '--abort-after', '15',
   '--operator', '--gcs-port', '0', '--domain', domain, '--out', missionOut,
-], { stdio: ['ignore', 'pipe', 'pipe'] });
-let missionLog = '';
-mission.stdout.on('data', (d) => { missionLog += d; });
-mission.stderr.on('data', (d) => { missionLog += d; });
-const missionExit = new Promise((resolve) => mission.on('exit', (code, signal) => resolve({ code, signal })));
+]);
 
 let browser;
 let page = null;
 let failed = false;
 let exited = null;
 try {
-  const url = await until('the dashboard URL', () => missionLog.match(/Dashboard: (http:\/\/[^\s]+)/)?.[1], 180000);
-  const token = missionLog.match(/Operator token: ([0-9a-f]+)/)[1];
+  const { url, token } = await mission.dashboard();
   log(`dashboard at ${url}`);
   browser = await launchChromium(chromium);
   const context = await browser.newContext({ viewport: { width: 1440, height: 900 } });
@@ -153,9 +147,9 @@ try {
   log('mission running');
   await page.screenshot({ path: path.join(out, '3_running.png') });
   // --operator keeps the dashboard up after the mission: Ctrl-C then.
-  await until('the mission to end', () => /The dashboard stays up/.test(missionLog), 300000, 500);
-  mission.kill('SIGINT');
-  exited = await Promise.race([missionExit, new Promise((r) => setTimeout(() => r(null), 120000))]);
+  await until('the mission to end', () => /The dashboard stays up/.test(mission.log()), 300000, 500);
+  mission.interrupt();
+  exited = await Promise.race([mission.exited, new Promise((r) => setTimeout(() => r(null), 120000))]);
   if (!exited) throw new Error('cartomatic mission did not stop within 120 s of Ctrl-C');
   log(`cartomatic mission exited: ${JSON.stringify(exited)}`);
   const summary = JSON.parse(fs.readFileSync(path.join(missionOut, 'summary.json'), 'utf8'));
@@ -173,16 +167,11 @@ try {
 } catch (e) {
   failed = true;
   console.error(`FAIL: ${e.stack ?? e}`);
-  console.error(`--- cartomatic mission output (tail) ---\n${missionLog.split('\n').slice(-30).join('\n')}`);
+  console.error(`--- cartomatic mission output (tail) ---\n${mission.tail()}`);
   if (page) await page.screenshot({ path: path.join(out, 'fail.png') }).catch(() => {});
 } finally {
   if (browser) await browser.close().catch(() => {});
-  if (!exited) {
-    mission.kill('SIGINT');
-    const killer = setTimeout(() => mission.kill('SIGKILL'), 60000);
-    await missionExit;
-    clearTimeout(killer);
-  }
-  fs.writeFileSync(path.join(out, 'mission.log'), missionLog);
+  if (!exited) await mission.stop();
+  fs.writeFileSync(path.join(out, 'mission.log'), mission.log());
 }
 process.exit(failed ? 1 : 0);
