@@ -266,7 +266,10 @@ async function check3dView(page) {
   log(`3D view: the points change ${(100 * share).toFixed(1)} % of the canvas`);
   if (share < MIN_SHARE_3D) throw new Error(`the 3D map's points change ${(100 * share).toFixed(1)} % of the canvas (< ${100 * MIN_SHARE_3D} %)`);
   await page.screenshot({ path: path.join(out, '2b_view3d.png') });
-  await page.click('#view-2d');
+  // The click waits for the page's main thread, which a software-rendered (SwiftShader) draw
+  // of ~50k points can hold for seconds on a loaded machine: a cap of 120 s, not a timing
+  // assertion (30 s ran out once at load 23, 2026-12-21).
+  await page.click('#view-2d', { timeout: 120000 });
 }
 
 
