@@ -6,6 +6,8 @@
 // command fails (exit 1) unless every segment of every heuristic found a path:
 // the points are seeded, so that is a fixed count (the CTest smoke run gives
 // budgets no loaded machine reaches, so that the check is not a timing one).
+#include <time.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <map>
@@ -39,9 +41,13 @@ struct Tally {
   double search_ms = 0.0;
   double wavefront_ms = 0.0;
   int64_t expansions = 0;
-  double path_m = 0.0;     // Over successful segments.
-  double cost_s = 0.0;     // Over successful segments.
-  std::vector<double> ms;  // Per segment, for the common-subset speed-ups.
+  int64_t heading_expansions = 0;  // The heading bound's backward search.
+  double path_m = 0.0;             // Over successful segments.
+  double cost_s = 0.0;             // Over successful segments.
+  std::vector<double> ms;          // Per segment, for the common-subset speed-ups.
+  // CPU ms of this thread per segment (CLOCK_THREAD_CPUTIME_ID): the fair
+  // figure on a loaded machine, where wall time includes waiting for a core.
+  std::vector<double> cpu_ms;
 
   int count(planning::PlanOutcome o) const {
     auto it = outcomes.find(o);
@@ -54,7 +60,26 @@ struct Tally {
     for (int i = 0; i < n; ++i) s += ms[i];
     return n > 0 ? s / n : 0.0;
   }
+  double MeanCpu() const {
+    double s = 0.0;
+    for (const double v : cpu_ms) s += v;
+    return cpu_ms.empty() ? 0.0 : s / static_cast<double>(cpu_ms.size());
+  }
+  // Nearest-rank 95th percentile of the per-segment CPU ms.
+  double P95Cpu() const {
+    if (cpu_ms.empty()) return 0.0;
+    std::vector<double> sorted = cpu_ms;
+    std::sort(sorted.begin(), sorted.end());
+    const size_t rank = static_cast<size_t>(std::ceil(0.95 * static_cast<double>(sorted.size())));
+    return sorted[std::max<size_t>(rank, 1) - 1];
+  }
 };
+
+double ThreadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
 
 struct Point {
   Eigen::Vector2d position;
@@ -125,6 +150,7 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
     double length = 60.0;
     uint64_t building_seed = 1;
     planning::LatticePlannerOptions planner;
+    std::vector<std::string> heuristics = {"none", "euclidean", "wavefront"};
     bool json = false;
     bool check = false;
   };
@@ -158,6 +184,11 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
                   "Hybrid-A* obstacle-free cost table radius (lattice cells), 0 = off")
       ->check(CLI::Range(0, 200))
       ->capture_default_str();
+  cmd->add_flag("--heading-bound", flags->planner.heading_bound,
+                "Wavefront rows: also bound h by the (cell, heading) relaxed cost-to-go");
+  cmd->add_flag("--octile-correction", flags->planner.octile_correction,
+                "Divide the wavefront distance by 1.0824: strictly admissible, so weight 1 is "
+                "optimal on the lattice");
   cmd->add_option("--penalty-weight", flags->planner.penalty_weight,
                   "Obstacle penalty weight (m), 0 = travel time only")
       ->check(CLI::NonNegativeNumber)
@@ -169,6 +200,10 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--building-seed", flags->building_seed, "Generated building: seed")
+      ->capture_default_str();
+  cmd->add_option("--heuristics", flags->heuristics,
+                  "Heuristics to run (rows): none, euclidean, wavefront")
+      ->check(CLI::IsMember({"none", "euclidean", "wavefront"}))
       ->capture_default_str();
   cmd->add_flag("--json", flags->json, "Print JSON");
   cmd->add_flag("--check", flags->check,
@@ -231,8 +266,13 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
       const int segments = static_cast<int>(points.size()) - 1;
       const int none_segments = std::min(segments, flags->none_points - 1);
 
+      const auto selected = [&](Heuristic h) {
+        return std::find(flags->heuristics.begin(), flags->heuristics.end(),
+                         planning::HeuristicName(h)) != flags->heuristics.end();
+      };
       std::map<Heuristic, Tally> tallies;
       for (const Heuristic h : {Heuristic::kWavefront, Heuristic::kEuclidean, Heuristic::kNone}) {
+        if (!selected(h)) continue;
         Tally& tally = tallies[h];
         planning::LatticePlanner& p = h == Heuristic::kNone ? none_planner : planner;
         const int n = h == Heuristic::kNone ? none_segments : segments;
@@ -240,13 +280,16 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
           planning::PlanRequest request;
           request.start = Pose2(points[k].position, points[k].heading);
           request.goal = points[k + 1].position;
+          const double cpu0 = ThreadCpuMs();
           const planning::PlanResult r = p.Plan(request, h);
+          tally.cpu_ms.push_back(ThreadCpuMs() - cpu0);
           ++tally.segments;
           ++tally.outcomes[r.outcome];
           tally.total_ms += r.stats.total_ms;
           tally.search_ms += r.stats.search_ms;
           tally.wavefront_ms += r.stats.wavefront_ms;
           tally.expansions += r.stats.expansions;
+          tally.heading_expansions += r.stats.heading_expansions;
           tally.ms.push_back(r.stats.total_ms);
           if (r.ok()) {
             tally.path_m += planning::PathLength(r.trajectory);
@@ -276,6 +319,7 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
       if (flags->json) {
         nlohmann::json rows = nlohmann::json::array();
         for (const Heuristic h : {Heuristic::kNone, Heuristic::kEuclidean, Heuristic::kWavefront}) {
+          if (!selected(h)) continue;
           const Tally& t = tallies[h];
           const int ok = t.count(PlanOutcome::kOk);
           rows.push_back({
@@ -289,7 +333,10 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
               {"mean_ms", t.Mean(t.total_ms)},
               {"mean_search_ms", t.Mean(t.search_ms)},
               {"mean_wavefront_ms", t.Mean(t.wavefront_ms)},
+              {"mean_cpu_ms", t.MeanCpu()},
+              {"p95_cpu_ms", t.P95Cpu()},
               {"mean_expansions", t.Mean(static_cast<double>(t.expansions))},
+              {"mean_heading_expansions", t.Mean(static_cast<double>(t.heading_expansions))},
               {"mean_path_m", ok > 0 ? t.path_m / ok : 0.0},
               {"mean_cost_s", ok > 0 ? t.cost_s / ok : 0.0},
               {"paper_ms", paper_ms(h)},
@@ -310,6 +357,9 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
             {"none_budget_ms", flags->none_budget_ms},
             {"heuristic_weight", options.heuristic_weight},
             {"penalty_weight", options.penalty_weight},
+            {"octile_correction", options.octile_correction},
+            {"heading_bound", options.heading_bound},
+            {"free_space_table_radius", options.free_space_table_radius},
             {"heuristics", rows},
             {"speedup_wavefront_over_none", speedup_none},
             {"speedup_wavefront_over_euclidean", speedup_euclid},
@@ -329,18 +379,20 @@ void AddBenchPlanCommand(CLI::App& app, CommandRunner& runner) {
           "points     %zu (seed %llu): %d segments; none: first %d segments, budget %.0f ms\n",
           points.size(), static_cast<unsigned long long>(flags->seed), segments, none_segments,
           flags->none_budget_ms);
-      std::printf("\n%-10s %8s %6s %7s %7s %9s %9s %9s %11s %8s %8s %9s\n", "heuristic", "segments",
-                  "ok", "budget", "no_path", "mean_ms", "A*_ms", "wave_ms", "expansions", "path_m",
-                  "cost_s", "paper_ms");
+      std::printf("\n%-10s %8s %6s %7s %7s %9s %9s %9s %9s %9s %11s %8s %8s %9s\n", "heuristic",
+                  "segments", "ok", "budget", "no_path", "mean_ms", "A*_ms", "wave_ms", "cpu_ms",
+                  "cpu_p95", "expansions", "path_m", "cost_s", "paper_ms");
       for (const Heuristic h : {Heuristic::kNone, Heuristic::kEuclidean, Heuristic::kWavefront}) {
+        if (!selected(h)) continue;
         const Tally& t = tallies[h];
         const int ok = t.count(PlanOutcome::kOk);
-        std::printf("%-10s %8d %6d %7d %7d %9.2f %9.2f %9.2f %11.0f %8.2f %8.2f %9.1f\n",
-                    std::string(planning::HeuristicName(h)).c_str(), t.segments, ok,
-                    t.count(PlanOutcome::kBudgetExceeded), t.count(PlanOutcome::kNoPath),
-                    t.Mean(t.total_ms), t.Mean(t.search_ms), t.Mean(t.wavefront_ms),
-                    t.Mean(static_cast<double>(t.expansions)), ok > 0 ? t.path_m / ok : 0.0,
-                    ok > 0 ? t.cost_s / ok : 0.0, paper_ms(h));
+        std::printf(
+            "%-10s %8d %6d %7d %7d %9.2f %9.2f %9.2f %9.2f %9.2f %11.0f %8.2f %8.2f %9.1f\n",
+            std::string(planning::HeuristicName(h)).c_str(), t.segments, ok,
+            t.count(PlanOutcome::kBudgetExceeded), t.count(PlanOutcome::kNoPath),
+            t.Mean(t.total_ms), t.Mean(t.search_ms), t.Mean(t.wavefront_ms), t.MeanCpu(),
+            t.P95Cpu(), t.Mean(static_cast<double>(t.expansions)), ok > 0 ? t.path_m / ok : 0.0,
+            ok > 0 ? t.cost_s / ok : 0.0, paper_ms(h));
       }
       std::printf("\nspeed-up of wavefront over none (same %d segments): %.1fx (paper %.1fx)%s\n",
                   none_segments, speedup_none, 264.2 / 14.6,

@@ -152,7 +152,15 @@ LatticePlanner::LatticePlanner(const DistanceMap& distance_map,
       cell_class_.at(c) = lo_d >= radius ? kClear : (hi_d < radius ? kBlocked : kMixed);
     }
   }
-  table_.resize(1 << 16);
+  cell_block_.assign(static_cast<size_t>(lattice_limits_.num_cells()), 0);
+  cell_stamp_.assign(static_cast<size_t>(lattice_limits_.num_cells()), 0);
+  if (options.heading_bound) {
+    heading_bound_ = std::make_unique<HeadingBound>(primitives_, heading_bound_grids());
+  }
+}
+
+HeadingBoundGrids LatticePlanner::heading_bound_grids() const {
+  return {&passable_, &cell_class_, kBlocked, &penalty_rate_, &wave_passable_};
 }
 
 bool LatticePlanner::IsClear(const Eigen::Vector2d& point) const {
@@ -199,26 +207,17 @@ std::optional<double> LatticePlanner::PrimitiveCost(const CellIndex& cell,
 }
 
 uint32_t LatticePlanner::FindOrAddNode(uint32_t state) {
-  if (2 * (nodes_.size() + 1) > table_.size()) {
-    std::vector<Slot> bigger(table_.size() * 2, Slot{0, 0, 0});
-    const uint64_t mask = bigger.size() - 1;
-    for (uint32_t n = 0; n < nodes_.size(); ++n) {
-      uint64_t h = (uint64_t{nodes_[n].state} * 0x9E3779B97F4A7C15ull) >> 20 & mask;
-      while (bigger[h].generation == generation_) h = (h + 1) & mask;
-      bigger[h] = {nodes_[n].state, n, generation_};
+  const uint32_t per_cell = static_cast<uint32_t>(kNumHeadings * primitives_.num_speeds());
+  const uint32_t cell = state / per_cell;
+  if (cell_stamp_[cell] != generation_) {  // First state of this cell: add its block.
+    cell_stamp_[cell] = generation_;
+    cell_block_[cell] = static_cast<uint32_t>(nodes_.size());
+    for (uint32_t k = 0; k < per_cell; ++k) {
+      nodes_.push_back(
+          {cell * per_cell + k, kNoNode, -1, std::numeric_limits<double>::infinity(), false});
     }
-    table_ = std::move(bigger);
   }
-  const uint64_t mask = table_.size() - 1;
-  uint64_t h = (uint64_t{state} * 0x9E3779B97F4A7C15ull) >> 20 & mask;
-  while (table_[h].generation == generation_) {
-    if (table_[h].state == state) return table_[h].node;
-    h = (h + 1) & mask;
-  }
-  const uint32_t n = static_cast<uint32_t>(nodes_.size());
-  table_[h] = {state, n, generation_};
-  nodes_.push_back({state, kNoNode, -1, std::numeric_limits<double>::infinity(), false});
-  return n;
+  return cell_block_[cell] + state % per_cell;
 }
 
 PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic) {
@@ -284,6 +283,9 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
                                             Where(request.start.translation()) + " (wavefront)");
     }
   }
+  HeadingBound* const heading_bound =
+      heuristic == Heuristic::kWavefront ? heading_bound_.get() : nullptr;
+  if (heading_bound) heading_bound->Start(*goal_cell, goal_heading, *start_cell);
   const double res = lattice_limits_.resolution();
   const double scale = options_.octile_correction ? 1.0 / kOctileRatio : 1.0;
   const auto h_of = [&](const CellIndex& c, int heading, int speed) -> double {
@@ -301,12 +303,18 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
       seconds = std::max(seconds, free_space_->LowerBound(c.x() - goal_cell->x(),
                                                           c.y() - goal_cell->y(), heading, speed));
     }
+    if (heading_bound) {  // What the backward search knows already; never advances it.
+      const double excess = (c == *goal_cell).all() ? 0.0 : heading_bound->SpeedExcess(speed);
+      seconds = std::max(
+          seconds,
+          heading_bound->Bound(c, heading, -std::numeric_limits<double>::infinity()) + excess);
+    }
     return options_.heuristic_weight * seconds;
   };
 
   // A* over the lattice; states are popped by f, ties to the deeper one.
   if (++generation_ == 0) {
-    std::fill(table_.begin(), table_.end(), Slot{0, 0, 0});
+    std::fill(cell_stamp_.begin(), cell_stamp_.end(), 0u);
     generation_ = 1;
   }
   nodes_.clear();
@@ -326,7 +334,6 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
     open_.pop_back();
     Node& node = nodes_[top.node];
     if (node.closed || top.g > node.g) continue;  // Stale entry.
-    node.closed = true;
     const uint32_t state = node.state;
     const double g = node.g;
     const int speed = static_cast<int>(state % num_speeds);
@@ -338,6 +345,23 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
       goal_node = top.node;
       break;
     }
+    if (heading_bound) {
+      // Advance the backward search until this state's bound is exact or lifts
+      // its f above the one it was popped with; then put it back (heading_bound.h).
+      const double weight = options_.heuristic_weight;
+      const double excess = (cell == *goal_cell).all() ? 0.0 : heading_bound->SpeedExcess(speed);
+      const double bound =
+          heading_bound->Bound(cell, heading, (top.f - g) / weight - excess) + excess;
+      if (g + weight * bound > top.f) {
+        ++result.stats.reevaluations;
+        if (bound != std::numeric_limits<double>::infinity()) {
+          open_.push_back({g + weight * bound, g, top.node});
+          std::push_heap(open_.begin(), open_.end(), worse);
+        }
+        continue;
+      }
+    }
+    node.closed = true;
     if (++result.stats.expansions > options_.max_expansions) {
       result.stats.search_ms = Ms(clock_->Now() - search_start);
       return fail(PlanOutcome::kBudgetExceeded,
@@ -371,11 +395,14 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
       child.primitive = id;
       child.closed = false;  // Reopened if the heuristic was not consistent here.
       ++result.stats.generated;
-      open_.push_back({next_g + h_of(next, p.end_heading, p.end_speed), next_g, n});
+      const double h = h_of(next, p.end_heading, p.end_speed);
+      if (h == std::numeric_limits<double>::infinity()) continue;  // Cannot reach the goal.
+      open_.push_back({next_g + h, next_g, n});
       std::push_heap(open_.begin(), open_.end(), worse);
     }
   }
   result.stats.search_ms = Ms(clock_->Now() - search_start);
+  if (heading_bound) result.stats.heading_expansions = heading_bound->expansions();
   if (goal_node == kNoNode) {
     return fail(PlanOutcome::kNoPath, "no path from " + Where(request.start.translation()) +
                                           " to " + Where(request.goal) + " after " +

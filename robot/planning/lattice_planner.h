@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "robot/planning/free_space_heuristic.h"
+#include "robot/planning/heading_bound.h"
 #include "robot/planning/motion_primitives.h"
 #include "robot/planning/trajectory.h"
 #include "shared/core/distance_map.h"
@@ -61,6 +62,11 @@ struct LatticePlannerOptions {
   // table): accounts for heading, speed and braking near the goal. Admissible,
   // so weight 1 stays optimal. 0 = off (the paper's heuristic alone).
   int free_space_table_radius = 0;
+  // Issue 17 §2: also bound h below by the cost-to-go of the lattice relaxed
+  // to (cell, heading) (heading_bound.h): turns, walls and the penalty at any
+  // distance, computed lazily per plan. Admissible and consistent, so weight 1
+  // stays optimal. kWavefront only.
+  bool heading_bound = false;
 };
 
 // Least time (s) to travel `distance` from `speed` and stop, with |dv/dt| <=
@@ -92,12 +98,14 @@ enum class PlanOutcome {
 std::string_view PlanOutcomeName(PlanOutcome outcome);
 
 struct PlanStats {
-  int64_t expansions = 0;       // States popped and expanded.
-  int64_t generated = 0;        // Successors that passed the collision check.
-  double search_ms = 0.0;       // A* alone.
-  double wavefront_ms = 0.0;    // Heuristic wavefront (kWavefront only), reported apart.
-  int64_t wavefront_cells = 0;  // Cells the wavefront settled.
-  double total_ms = 0.0;        // Everything in Plan.
+  int64_t expansions = 0;          // States popped and expanded.
+  int64_t generated = 0;           // Successors that passed the collision check.
+  double search_ms = 0.0;          // A* alone.
+  double wavefront_ms = 0.0;       // Heuristic wavefront (kWavefront only), reported apart.
+  int64_t wavefront_cells = 0;     // Cells the wavefront settled.
+  int64_t heading_expansions = 0;  // States the heading bound's backward search closed.
+  int64_t reevaluations = 0;       // Pops put back with a larger heading bound.
+  double total_ms = 0.0;           // Everything in Plan.
 };
 
 struct PlanResult {
@@ -136,6 +144,8 @@ class LatticePlanner {
   // Whether a point (m) is clear of the inflated obstacles (the collision test).
   bool IsClear(const Eigen::Vector2d& point) const;
   const MotionPrimitiveSet& primitives() const { return primitives_; }
+  // The grids the heading bound reads (for tests and tools; borrowed from this planner).
+  HeadingBoundGrids heading_bound_grids() const;
   const LatticePlannerOptions& options() const { return options_; }
 
  private:
@@ -165,6 +175,7 @@ class LatticePlanner {
   std::optional<WallClock> own_clock_;
   MotionPrimitiveSet primitives_;
   std::shared_ptr<const FreeSpaceCostTable> free_space_;  // Null when the option is 0.
+  std::unique_ptr<HeadingBound> heading_bound_;           // Null unless options.heading_bound.
   Grid2D<float> fine_distance_;                           // Metres, the distance map's resolution.
   MapLimits lattice_limits_;
   Grid2D<uint8_t> passable_;       // Centre clear of the inflated obstacles.
@@ -172,17 +183,14 @@ class LatticePlanner {
   Grid2D<uint8_t> cell_class_;     // kClear / kMixed / kBlocked over the cell's area.
   Grid2D<float> penalty_rate_;     // Penalty seconds per second at the cell centre.
 
-  // Search buffers, reused across calls. The node table is an open-addressing
-  // hash map keyed by state whose slots are valid for one generation only, so
-  // a new search starts without clearing it.
+  // Search buffers, reused across calls. Nodes come in blocks of one cell's
+  // states (every heading and speed), found through a dense per-cell index
+  // valid for one generation (cell_stamp_), so a new search starts without
+  // clearing it and the states of neighbouring cells are close in memory.
   std::vector<Node> nodes_;
   std::vector<OpenEntry> open_;
-  struct Slot {
-    uint32_t state;
-    uint32_t node;
-    uint32_t generation;
-  };
-  std::vector<Slot> table_;
+  std::vector<uint32_t> cell_block_;  // First node of the cell's block.
+  std::vector<uint32_t> cell_stamp_;  // generation_ when the block is valid.
   uint32_t generation_ = 0;
 };
 
