@@ -102,6 +102,7 @@ LatticePlanner::LatticePlanner(const DistanceMap& distance_map,
   CARTO_CHECK(options.penalty_weight >= 0.0 && options.penalty_distance > 0.0);
   if (clock_ == nullptr) clock_ = &own_clock_.emplace();
   CARTO_CHECK(options.free_space_table_radius >= 0);
+  CARTO_CHECK(primitives_.all().size() <= 32767);  // Node::primitive is 16 bits.
   if (options.free_space_table_radius > 0) {
     free_space_ = SharedFreeSpaceCostTable(primitives_, options.free_space_table_radius);
   }
@@ -206,16 +207,22 @@ std::optional<double> LatticePlanner::PrimitiveCost(const CellIndex& cell,
   return p.duration + penalty;
 }
 
+uint32_t LatticePlanner::StateOf(uint32_t node) const {
+  const uint32_t per_cell = static_cast<uint32_t>(kNumHeadings * primitives_.num_speeds());
+  return block_cell_[node / per_cell] * per_cell + node % per_cell;
+}
+
 uint32_t LatticePlanner::FindOrAddNode(uint32_t state) {
   const uint32_t per_cell = static_cast<uint32_t>(kNumHeadings * primitives_.num_speeds());
   const uint32_t cell = state / per_cell;
   if (cell_stamp_[cell] != generation_) {  // First state of this cell: add its block.
     cell_stamp_[cell] = generation_;
     cell_block_[cell] = static_cast<uint32_t>(nodes_.size());
-    for (uint32_t k = 0; k < per_cell; ++k) {
-      nodes_.push_back(
-          {cell * per_cell + k, kNoNode, -1, std::numeric_limits<double>::infinity(), false});
-    }
+    block_cell_.push_back(cell);
+    nodes_.resize(nodes_.size() + per_cell,
+                  Node{std::numeric_limits<double>::infinity(), kNoNode, -1, false});
+    h_cache_.insert(h_cache_.end(), primitives_.num_speeds(),
+                    std::numeric_limits<double>::quiet_NaN());
   }
   return cell_block_[cell] + state % per_cell;
 }
@@ -288,17 +295,23 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
   if (heading_bound) heading_bound->Start(*goal_cell, goal_heading, *start_cell);
   const double res = lattice_limits_.resolution();
   const double scale = options_.octile_correction ? 1.0 / kOctileRatio : 1.0;
-  const auto h_of = [&](const CellIndex& c, int heading, int speed) -> double {
+  const uint32_t per_cell = static_cast<uint32_t>(kNumHeadings * num_speeds);
+  // h of a state; `node` is its node (the distance bound is cached per cell and speed).
+  const auto h_of = [&](const CellIndex& c, int heading, int speed, uint32_t node) -> double {
     if (heuristic == Heuristic::kNone) return 0.0;
-    double distance = res * std::hypot(c.x() - goal_cell->x(), c.y() - goal_cell->y());
-    if (heuristic == Heuristic::kWavefront) {
-      float d = wave->Distance(c);
-      // The wavefront stopped at the start: unsettled cells are at least that far.
-      if (d == Wavefront::kUnreached) d = start_wave;
-      distance = std::max(distance, scale * d);
+    double& cached = h_cache_[node / per_cell * num_speeds + speed];
+    if (std::isnan(cached)) {
+      double distance = res * std::hypot(c.x() - goal_cell->x(), c.y() - goal_cell->y());
+      if (heuristic == Heuristic::kWavefront) {
+        float d = wave->Distance(c);
+        // The wavefront stopped at the start: unsettled cells are at least that far.
+        if (d == Wavefront::kUnreached) d = start_wave;
+        distance = std::max(distance, scale * d);
+      }
+      cached = MinTravelTime(distance, primitives_.speed(speed), primitives_.top_speed(),
+                             options_.lattice.limits.max_track_acceleration);
     }
-    double seconds = MinTravelTime(distance, primitives_.speed(speed), primitives_.top_speed(),
-                                   options_.lattice.limits.max_track_acceleration);
+    double seconds = cached;
     if (free_space_) {
       seconds = std::max(seconds, free_space_->LowerBound(c.x() - goal_cell->x(),
                                                           c.y() - goal_cell->y(), heading, speed));
@@ -318,6 +331,8 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
     generation_ = 1;
   }
   nodes_.clear();
+  block_cell_.clear();
+  h_cache_.clear();
   open_.clear();
   const auto worse = [](const OpenEntry& a, const OpenEntry& b) {
     return a.f > b.f || (a.f == b.f && a.g < b.g);
@@ -325,7 +340,7 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
   const Time search_start = clock_->Now();
   const uint32_t start_node = FindOrAddNode(state_of(*start_cell, start_heading, start_speed));
   nodes_[start_node].g = 0.0;
-  open_.push_back({h_of(*start_cell, start_heading, start_speed), 0.0, start_node});
+  open_.push_back({h_of(*start_cell, start_heading, start_speed, start_node), 0.0, start_node});
   const int64_t time_check_every = 256;
   uint32_t goal_node = kNoNode;
   while (!open_.empty()) {
@@ -334,7 +349,7 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
     open_.pop_back();
     Node& node = nodes_[top.node];
     if (node.closed || top.g > node.g) continue;  // Stale entry.
-    const uint32_t state = node.state;
+    const uint32_t state = StateOf(top.node);
     const double g = node.g;
     const int speed = static_cast<int>(state % num_speeds);
     const int heading = static_cast<int>(state / num_speeds % kNumHeadings);
@@ -392,10 +407,10 @@ PlanResult LatticePlanner::Plan(const PlanRequest& request, Heuristic heuristic)
       Node& child = nodes_[n];
       child.g = next_g;
       child.parent = parent;
-      child.primitive = id;
+      child.primitive = static_cast<int16_t>(id);
       child.closed = false;  // Reopened if the heuristic was not consistent here.
       ++result.stats.generated;
-      const double h = h_of(next, p.end_heading, p.end_speed);
+      const double h = h_of(next, p.end_heading, p.end_speed, n);
       if (h == std::numeric_limits<double>::infinity()) continue;  // Cannot reach the goal.
       open_.push_back({next_g + h, next_g, n});
       std::push_heap(open_.begin(), open_.end(), worse);
@@ -423,7 +438,7 @@ Trajectory LatticePlanner::Reconstruct(uint32_t goal_node) const {
   }
   std::reverse(chain.begin(), chain.end());
   const int num_speeds = primitives_.num_speeds();
-  const uint32_t start = nodes_[n].state;
+  const uint32_t start = StateOf(n);
   const uint32_t cell_index = start / num_speeds / kNumHeadings;
   CellIndex cell(static_cast<int>(cell_index % lattice_limits_.width()),
                  static_cast<int>(cell_index / lattice_limits_.width()));

@@ -149,13 +149,13 @@ class LatticePlanner {
   const LatticePlannerOptions& options() const { return options_; }
 
  private:
-  struct Node {
-    uint32_t state;
-    uint32_t parent;  // Node index; kNoParent for the start.
-    int32_t primitive;
+  struct Node {  // 16 bytes: the search reads nodes at random, so keep them small.
     double g;
+    uint32_t parent;    // Node index; kNoNode for the start.
+    int16_t primitive;  // From the parent; -1 for the start.
     bool closed;
   };
+
   struct OpenEntry {
     double f;
     double g;
@@ -168,6 +168,7 @@ class LatticePlanner {
   // Collision test and penalty of primitive from cell; nullopt if it hits.
   std::optional<double> PrimitiveCost(const CellIndex& cell, const MotionPrimitive& p) const;
   uint32_t FindOrAddNode(uint32_t state);
+  uint32_t StateOf(uint32_t node) const;
   Trajectory Reconstruct(uint32_t goal_node) const;
 
   LatticePlannerOptions options_;
@@ -190,7 +191,9 @@ class LatticePlanner {
   std::vector<Node> nodes_;
   std::vector<OpenEntry> open_;
   std::vector<uint32_t> cell_block_;  // First node of the cell's block.
+  std::vector<uint32_t> block_cell_;  // The lattice cell of each block.
   std::vector<uint32_t> cell_stamp_;  // generation_ when the block is valid.
+  std::vector<double> h_cache_;       // Per block and speed: the distance bound (s), NaN = not yet.
   uint32_t generation_ = 0;
 };
 
