@@ -130,6 +130,9 @@ int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::st
   std::vector<Bin> by_pose(pose_edges.size()), by_depth(depth_edges.size());
   std::vector<double> served_all, truth_all, pose_errors, heading_errors;
   nlohmann::json per_keyframe = nlohmann::json::array();
+  // The keyframes' true poses as a trajectories.json ("robots": {r: [[t, x,
+  // y, theta], ...]}): map3d_bench --ply's denominator from the keyframes.
+  nlohmann::json views = nlohmann::json::object();
   const double cap = 1.0;
   for (const gcs::RgbdKeyframeRow& row : *rows) {
     Result<RgbdKeyframe> k = gcs::RgbdKeyframeOfRow(row);
@@ -142,6 +145,7 @@ int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::st
     const double stamp = ToSeconds(k->frame.stamp);
     const Pose2 served = replayed.corrections.CorrectedAt(row.robot, k->frame.stamp, k->pose);
     const Pose2 real = At(truth[row.robot], stamp);
+    views[std::to_string(row.robot)].push_back({stamp, real.x(), real.y(), real.theta()});
     const Eigen::Isometry3d cam_served = LiftPose2(served) * k->camera_in_robot;
     const Eigen::Isometry3d cam_truth = LiftPose2(real) * k->camera_in_robot;
     (void)at_served.Insert(k->frame, cam_served);
@@ -234,6 +238,7 @@ int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::st
       {"plys", {out_prefix + "_served.ply", out_prefix + "_truth.ply"}}};
   std::printf("%s\n", out.dump(2).c_str());
   std::ofstream(out_prefix + "_keyframes.json") << per_keyframe.dump();
+  std::ofstream(out_prefix + "_views.json") << nlohmann::json({{"robots", views}}).dump();
   return 0;
 }
 

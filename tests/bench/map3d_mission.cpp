@@ -132,6 +132,14 @@ int EvaluateMissionPly(const std::string& ply, const std::string& scenario_path,
   Result<double> covered =
       passed.empty() ? Result<double>(0.0) : evaluation::CoveredFraction(passed, points, 0.05);
   const double coverage = covered.ok() ? *covered : 0.0;
+  // Coverage within wider radii: a sample covered within 10-20 cm but not 5 cm
+  // is (mostly) pose error; one not even within 20 cm was in no keyframe.
+  nlohmann::json wider = nlohmann::json::object();
+  for (const double r : {0.10, 0.20}) {
+    Result<double> c =
+        passed.empty() ? Result<double>(0.0) : evaluation::CoveredFraction(passed, points, r);
+    wider[r == 0.10 ? "10cm" : "20cm"] = c.ok() ? *c : 0.0;
+  }
   const nlohmann::json out = {{"points", a->points},
                               {"mean_m", a->mean},
                               {"median_m", a->median},
@@ -141,6 +149,7 @@ int EvaluateMissionPly(const std::string& ply, const std::string& scenario_path,
                               {"wall_samples_passed", passed.size()},
                               {"passed_area_m2", passed.size() * kStep * kStep},
                               {"coverage_of_passed", coverage},
+                              {"coverage_of_passed_within", wider},
                               {"trajectory_poses", cams.size()}};
   std::printf("%s\n", out.dump(2).c_str());
   if (!check) return 0;
