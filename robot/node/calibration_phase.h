@@ -36,10 +36,6 @@ struct CalibrationPhaseOptions {
   double heading_tolerance = 0.05;                   // A step is done within this (rad).
   Duration settle = std::chrono::milliseconds(300);  // At rest before a view is taken.
   Duration max_pair_gap = std::chrono::milliseconds(40);  // Frame-scan stamp difference.
-  // While the phase runs, the node's SLAM inserts no scan (once it has one):
-  // the spin is localised against the map made at the known start pose
-  // (RobotNode::AddScanToSlam). False: the spin's scans go in as any others.
-  bool hold_map = true;
 };
 
 class CalibrationPhase {

@@ -182,15 +182,7 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
   // none once the robot is in a final mode: what it recorded is then complete
   // and announced (docs/node.md "Keeping the keyframes").
   const bool after_bad_scan = monitor_.assessment().last == ScanVerdict::kBad;
-  // Issue 14: while the robot turns in place to calibrate its Kinect (§IV),
-  // it matches against the map of the scans taken at its known start pose
-  // (Slam-O-matic's scan-to-map match, §II) and inserts none of the spin's
-  // scans, so neither its own map nor the keyframes it gives the station's
-  // graph (§III) carry the spin's drift: the heading after the spin is the
-  // start scan's (docs/slam.md "Insertions").
-  const bool calibrating = calibration_.status() == CalibrationState::kRunning &&
-                           options_.calibration.hold_map && slam_.keyframes() > 0;
-  slam_.set_insertions(!after_bad_scan && recording_keyframes() && !calibrating);
+  slam_.set_insertions(!after_bad_scan && recording_keyframes());
   const slam::SlamUpdate& u = last_update_ = slam_.AddScan(scan, wheels);
   if (after_bad_scan) ++scans_not_inserted_;
   if (slam_.scans() > 1) {
@@ -264,21 +256,7 @@ void RobotNode::AddScanToSlam(const LaserScan& scan) {
   }
   last_pose_ = u.pose;
   last_pose_stamp_ = scan.stamp;
-  // The spin's scans stay out of the front end's map but still go to the
-  // station at the keyframe spacing (a view all round the known start pose
-  // for its graph), with the poses matched against the start map.
-  const bool spin_keyframe =
-      calibrating && !after_bad_scan && recording_keyframes() &&
-      (std::abs(NormalizeAngle(u.pose.theta() - last_station_keyframe_.theta())) >=
-           options_.slam.keyframe_angle ||
-       (u.pose.translation() - last_station_keyframe_.translation()).norm() >=
-           options_.slam.keyframe_distance ||
-       ToSeconds(scan.stamp - last_station_keyframe_stamp_) >= options_.slam.keyframe_interval);
-  if (u.inserted || spin_keyframe) {
-    broadcaster_.AddKeyframe(scan, u.pose);
-    last_station_keyframe_ = u.pose;
-    last_station_keyframe_stamp_ = scan.stamp;
-  }
+  if (u.inserted) broadcaster_.AddKeyframe(scan, u.pose);
   // The nearest LIDAR keyframe is the latest one recorded (seq 0 before any).
   const uint32_t recorded = broadcaster_.keyframes_recorded();
   rgbd_keyframer_.OnPose(scan.stamp, u.pose, recorded > 0 ? recorded - 1 : 0, RgbdKeyframeMount());

@@ -271,10 +271,6 @@ class RobotNode {
   bool ticked_ = false;
   Pose2 last_pose_;
   Time last_pose_stamp_{};
-  // The last LIDAR keyframe given to the station (the spin's keyframes are
-  // spaced from it while the calibration holds the SLAM map).
-  Pose2 last_station_keyframe_;
-  Time last_station_keyframe_stamp_{};
   slam::SlamUpdate last_update_;
   double linear_velocity_ = 0.0;
   double angular_velocity_ = 0.0;

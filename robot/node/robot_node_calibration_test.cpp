@@ -5,7 +5,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <numbers>
 
 #include "robot/node/robot_node.h"
@@ -18,11 +17,8 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 struct DriveResult {
   CalibrationState state = CalibrationState::kNone;
-  double turned = 0.0;                 // Total heading change (rad).
-  double seconds_to_done = -1.0;       // Simulated time to OK / REFUSED.
-  int keyframes_at_done = -1;          // SLAM keyframes when the phase ended.
-  int sent_at_done = -1;               // LIDAR keyframes for the station by then.
-  double heading_error_at_done = 0.0;  // SLAM - true heading then (rad).
+  double turned = 0.0;            // Total heading change (rad).
+  double seconds_to_done = -1.0;  // Simulated time to OK / REFUSED.
 };
 
 DriveResult Drive(RobotNode& node, const Eigen::Isometry3d& mount, double seconds) {
@@ -55,9 +51,6 @@ DriveResult Drive(RobotNode& node, const Eigen::Isometry3d& mount, double second
     if (run.seconds_to_done < 0.0 &&
         (s == CalibrationState::kOk || s == CalibrationState::kRefused)) {
       run.seconds_to_done = 0.025 * k;
-      run.keyframes_at_done = node.slam().keyframes();
-      run.sent_at_done = static_cast<int>(node.TakeKeyframes().size());
-      run.heading_error_at_done = NormalizeAngle(node.slam().pose().theta() - truth.theta());
     }
     run.state = s;
   }
@@ -82,32 +75,6 @@ TEST(RobotNodeCalibrationTest, CalibratesTurningInPlaceBeforeExploring) {
   EXPECT_LT((node.camera_in_robot().translation() - mount.translation()).norm(), 0.01);
   EXPECT_GT(node.status().calibration_residual, 0.0);
   EXPECT_LT(node.status().calibration_residual, 0.01);
-}
-
-// The spin is localised against the map of the start pose's scans: none of
-// its scans goes into the SLAM map, the station gets them as LIDAR keyframes
-// as before, and insertions resume after the phase. (The heading bound is loose: in this
-// synthetic room the match at rest is 0.3-0.6 deg off with either rule.)
-TEST(RobotNodeCalibrationTest, TheSpinInsertsNoScan) {
-  RobotNodeOptions options;
-  options.rgbd = true;
-  RobotNode node(0, Pose2(2.0, 1.8, 0.0), options);
-  const DriveResult run = Drive(node, NominalCameraInRobot(), 20.0);
-  ASSERT_EQ(run.state, CalibrationState::kOk) << node.calibration().refusal();
-  EXPECT_EQ(run.keyframes_at_done, 1);  // The first scan only, at the start pose.
-  EXPECT_LT(std::abs(run.heading_error_at_done), 1.0 * kDeg);
-  EXPECT_GE(node.slam().keyframes(), 2);  // Inserting again after the phase.
-  // The station still gets the spin's views at the keyframe spacing (15 deg).
-  EXPECT_GE(run.sent_at_done, 20);
-
-  RobotNodeOptions spin_inserts = options;
-  spin_inserts.calibration.hold_map = false;
-  RobotNode old_rule(0, Pose2(2.0, 1.8, 0.0), spin_inserts);
-  const DriveResult before = Drive(old_rule, NominalCameraInRobot(), 20.0);
-  ASSERT_EQ(before.state, CalibrationState::kOk);
-  EXPECT_GT(before.keyframes_at_done, 10);  // A keyframe each 15 deg of the 330.
-  EXPECT_NEAR(before.sent_at_done, run.sent_at_done, 3);
-  EXPECT_LT(std::abs(before.heading_error_at_done), 1.0 * kDeg);
 }
 
 TEST(RobotNodeCalibrationTest, SkippedWithRgbdOff) {
