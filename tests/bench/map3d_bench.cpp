@@ -401,6 +401,10 @@ int main(int argc, char** argv) {
   bool align_gauge = false;
   app.add_flag("--align-gauge", align_gauge,
                "With --db: the graph's gauge fitted to the front ends (pose_corrections.h)");
+  int solve_every = 0;
+  app.add_option("--replay-solve-every", solve_every,
+                 "With --db: also solve the replayed graph every N keyframes (0: once)")
+      ->check(CLI::Range(0, 1000000));
   std::string keyframer_replay;
   app.add_option("--keyframer-replay", keyframer_replay,
                  "The RGB-D keyframe rule on this trajectories/ folder (with --scenario)");
@@ -418,7 +422,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     return cartomatic::bench::AnalyzeStoredKeyframes(db, mission, scenario, truth_dir, out_prefix,
-                                                     align_gauge);
+                                                     align_gauge, solve_every);
   }
   if (!ply.empty()) {
     if (scenario.empty() || trajectories.empty()) {

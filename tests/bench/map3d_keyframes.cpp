@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -88,7 +89,7 @@ std::vector<io::ColoredPoint> ToPly(const std::vector<mapping::ColorVoxelPoint>&
 
 int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::string& scenario_path,
                            const std::string& truth_dir, const std::string& out_prefix,
-                           bool align_gauge) {
+                           bool align_gauge, int solve_every) {
   const auto fail = [](const Status& s) {
     std::fprintf(stderr, "map3d_bench: %s\n", s.ToString().c_str());
     return 2;
@@ -99,6 +100,9 @@ int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::st
   if (!loaded.ok()) return fail(loaded.status());
   if (loaded->world3d == nullptr) return fail(InvalidArgumentError("the scenario has no 3D world"));
   const sim::World3D& world = *loaded->world3d;
+  // The store would create a missing file: a typo must not pass for an empty mission.
+  if (std::error_code ec; !std::filesystem::is_regular_file(db, ec))
+    return fail(NotFoundError("--db " + db + ": no such file"));
   Result<std::unique_ptr<gcs::MissionStore>> store = gcs::OpenSqliteMissionStore(db);
   if (!store.ok()) return fail(store.status());
   Result<std::vector<gcs::RgbdKeyframeRow>> rows = (*store)->RgbdKeyframes(mission);
@@ -117,7 +121,25 @@ int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::st
   graph.map = station.map;
   gcs::GaugeAlignment gauge;
   gauge.enabled = align_gauge;
-  const gcs::ReplayedGraph replayed = gcs::ReplayStoredGraph(graph, std::move(keyframes), gauge);
+  gcs::ReplayedGraph replayed;
+  if (solve_every <= 0) {
+    replayed = gcs::ReplayStoredGraph(graph, std::move(keyframes), gauge);
+  } else {
+    std::stable_sort(keyframes.begin(), keyframes.end(),
+                     [](const auto& a, const auto& b) { return a.second.stamp < b.second.stamp; });
+    mapping::FleetGraphMap fleet(graph);
+    int added = 0;
+    for (const auto& [robot, keyframe] : keyframes) {
+      if (!fleet.Add(robot, keyframe).ok()) {
+        ++replayed.refused;
+      } else if (++added % solve_every == 0) {
+        fleet.Optimize();
+      }
+    }
+    fleet.Optimize();
+    replayed.corrections = gcs::PoseCorrections::FromTrajectories(fleet.Trajectories(), gauge);
+    replayed.stats = fleet.stats();
+  }
   std::map<int, Track> truth;
   mapping::ColorMap3d at_served(station.map3d.map), at_truth(station.map3d.map);
   struct Bin {

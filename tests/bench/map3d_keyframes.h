@@ -24,9 +24,12 @@ Pose2 At(const Track& track, double t);
 // Prints the figures (JSON) and writes out_prefix_{served,truth}.ply and
 // out_prefix_keyframes.json; 2 on bad input (the message names it).
 // align_gauge: the station's poses with gcs::GaugeAlignment on (pose_corrections.h).
+// solve_every > 0: the graph is also solved after every solve_every keyframes
+// of the replay (as the live station solves while the graph grows), not only
+// once at the end (gcs::ReplayStoredGraph).
 int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::string& scenario,
                            const std::string& truth_dir, const std::string& out_prefix,
-                           bool align_gauge);
+                           bool align_gauge, int solve_every = 0);
 
 // map3d_bench --keyframer-replay DIR (rgbd5): the node's RGB-D keyframe rule
 // (robot/node/rgbd_keyframer.h) replayed on a mission's estimated
