@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -88,7 +89,7 @@ std::vector<io::ColoredPoint> ToPly(const std::vector<mapping::ColorVoxelPoint>&
 
 int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::string& scenario_path,
                            const std::string& truth_dir, const std::string& out_prefix,
-                           bool align_gauge) {
+                           bool align_gauge, int solve_every) {
   const auto fail = [](const Status& s) {
     std::fprintf(stderr, "map3d_bench: %s\n", s.ToString().c_str());
     return 2;
@@ -99,6 +100,9 @@ int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::st
   if (!loaded.ok()) return fail(loaded.status());
   if (loaded->world3d == nullptr) return fail(InvalidArgumentError("the scenario has no 3D world"));
   const sim::World3D& world = *loaded->world3d;
+  // The store would create a missing file: a typo must not pass for an empty mission.
+  if (std::error_code ec; !std::filesystem::is_regular_file(db, ec))
+    return fail(NotFoundError("--db " + db + ": no such file"));
   Result<std::unique_ptr<gcs::MissionStore>> store = gcs::OpenSqliteMissionStore(db);
   if (!store.ok()) return fail(store.status());
   Result<std::vector<gcs::RgbdKeyframeRow>> rows = (*store)->RgbdKeyframes(mission);
@@ -117,7 +121,25 @@ int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::st
   graph.map = station.map;
   gcs::GaugeAlignment gauge;
   gauge.enabled = align_gauge;
-  const gcs::ReplayedGraph replayed = gcs::ReplayStoredGraph(graph, std::move(keyframes), gauge);
+  gcs::ReplayedGraph replayed;
+  if (solve_every <= 0) {
+    replayed = gcs::ReplayStoredGraph(graph, std::move(keyframes), gauge);
+  } else {
+    std::stable_sort(keyframes.begin(), keyframes.end(),
+                     [](const auto& a, const auto& b) { return a.second.stamp < b.second.stamp; });
+    mapping::FleetGraphMap fleet(graph);
+    int added = 0;
+    for (const auto& [robot, keyframe] : keyframes) {
+      if (!fleet.Add(robot, keyframe).ok()) {
+        ++replayed.refused;
+      } else if (++added % solve_every == 0) {
+        fleet.Optimize();
+      }
+    }
+    fleet.Optimize();
+    replayed.corrections = gcs::PoseCorrections::FromTrajectories(fleet.Trajectories(), gauge);
+    replayed.stats = fleet.stats();
+  }
   std::map<int, Track> truth;
   mapping::ColorMap3d at_served(station.map3d.map), at_truth(station.map3d.map);
   struct Bin {
@@ -130,6 +152,9 @@ int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::st
   std::vector<Bin> by_pose(pose_edges.size()), by_depth(depth_edges.size());
   std::vector<double> served_all, truth_all, pose_errors, heading_errors;
   nlohmann::json per_keyframe = nlohmann::json::array();
+  // The keyframes' true poses as a trajectories.json ("robots": {r: [[t, x,
+  // y, theta], ...]}): map3d_bench --ply's denominator from the keyframes.
+  nlohmann::json views = nlohmann::json::object();
   const double cap = 1.0;
   for (const gcs::RgbdKeyframeRow& row : *rows) {
     Result<RgbdKeyframe> k = gcs::RgbdKeyframeOfRow(row);
@@ -142,6 +167,7 @@ int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::st
     const double stamp = ToSeconds(k->frame.stamp);
     const Pose2 served = replayed.corrections.CorrectedAt(row.robot, k->frame.stamp, k->pose);
     const Pose2 real = At(truth[row.robot], stamp);
+    views[std::to_string(row.robot)].push_back({stamp, real.x(), real.y(), real.theta()});
     const Eigen::Isometry3d cam_served = LiftPose2(served) * k->camera_in_robot;
     const Eigen::Isometry3d cam_truth = LiftPose2(real) * k->camera_in_robot;
     (void)at_served.Insert(k->frame, cam_served);
@@ -234,6 +260,7 @@ int AnalyzeStoredKeyframes(const std::string& db, int64_t mission, const std::st
       {"plys", {out_prefix + "_served.ply", out_prefix + "_truth.ply"}}};
   std::printf("%s\n", out.dump(2).c_str());
   std::ofstream(out_prefix + "_keyframes.json") << per_keyframe.dump();
+  std::ofstream(out_prefix + "_views.json") << nlohmann::json({{"robots", views}}).dump();
   return 0;
 }
 
