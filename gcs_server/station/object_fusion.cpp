@@ -213,6 +213,23 @@ void ObjectFuser::Merge(const Entry& from, Entry* into) {
   }
 }
 
+bool ObjectFuser::SameObject(const Entry& a, const Entry& b) const {
+  if (std::isfinite(Cost(b.Position(), b.Sigma(), b.Half(), b.Yaw(), b.Probabilities(), a))) {
+    return true;
+  }
+  if (!options_.merge_centre_inside) return false;
+  const auto inside = [](const Eigen::Vector2d& p, const Entry& e) {
+    const Eigen::Vector2d local = Eigen::Rotation2Dd(-e.Yaw()) * (p - e.Position());
+    const Eigen::Vector2d half = e.Half();
+    return std::abs(local.x()) <= half.x() && std::abs(local.y()) <= half.y();
+  };
+  if (!inside(a.Position(), b) && !inside(b.Position(), a)) return false;
+  // The same most probable class: a chair pushed under a table stays apart.
+  const std::array<double, kNumObjectClasses> pa = a.Probabilities(), pb = b.Probabilities();
+  return std::max_element(pa.begin(), pa.end()) - pa.begin() ==
+         std::max_element(pb.begin(), pb.end()) - pb.begin();
+}
+
 Eigen::Vector2d ObjectFuser::RobustPosition(const Entry& e) const {
   Eigen::Vector2d p = e.Position();
   if (options_.robust_scale <= 0.0 || e.centres.size() < 3) return p;
@@ -266,8 +283,7 @@ std::vector<FusedObject> ObjectFuser::Objects() const {
     for (size_t i = 0; i < entries.size() && !merged; ++i) {
       for (size_t j = i + 1; j < entries.size() && !merged; ++j) {
         const Entry& b = entries[j];
-        if (std::isfinite(
-                Cost(b.Position(), b.Sigma(), b.Half(), b.Yaw(), b.Probabilities(), entries[i]))) {
+        if (SameObject(entries[i], b)) {
           Merge(b, &entries[i]);
           entries.erase(entries.begin() + static_cast<std::ptrdiff_t>(j));
           merged = true;

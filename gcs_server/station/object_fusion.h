@@ -30,8 +30,13 @@
 //    under-measure the extent), the rectangle's yaw averaged modulo pi/2 (a
 //    rectangle's axes are interchangeable) with the half extents aligned to it.
 //  - Entries that drifted together (early uncertain views) are merged when
-//    read (their statistics add); an entry is reported once it has min_views
-//    views.
+//    read (their statistics add): when compatible as above, or when one's
+//    centre lies inside the other's footprint and both have the same most
+//    probable class (a
+//    large object seen in parts — a table's halves from two sides, each
+//    completed to a whole table — gives two entries whose centres are more
+//    than the gate apart but inside each other's footprints); an entry is
+//    reported once it has min_views views.
 //  - Confirmation (issue 16 leftovers, objects4): an entry is *confirmed*
 //    once two of its views were taken from places at least min_baseline
 //    apart and its class confidence reached min_confidence; until then it is
@@ -83,6 +88,9 @@ struct ObjectFusionOptions {
   // header), which a few bad views (a truncated table completed the wrong
   // way) cannot drag as they drag the mean. 0: the weighted mean.
   double robust_scale = 0.1;
+  // Merge two entries when one's centre lies inside the other's footprint
+  // (and their most probable classes agree; header).
+  bool merge_centre_inside = true;
 };
 
 Status ValidateObjectFusionOptions(const ObjectFusionOptions& options);
@@ -187,6 +195,8 @@ class ObjectFuser {
   // The M-estimate of the entry's position (robust_scale; header).
   Eigen::Vector2d RobustPosition(const Entry& entry) const;
   static void Merge(const Entry& from, Entry* into);
+  // Whether the entries a and b are one object (the merge when read).
+  bool SameObject(const Entry& a, const Entry& b) const;
   // Association cost of a view (or another entry's summary) to an entry;
   // infinite: not compatible.
   double Cost(const Eigen::Vector2d& centre, double sigma, const Eigen::Vector2d& half, double yaw,

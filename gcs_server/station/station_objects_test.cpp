@@ -330,6 +330,42 @@ TEST_F(StationObjectsTest, AnObjectIsConfirmedFromTwoPlacesWithAConfidentClass) 
   EXPECT_EQ(confirmed, 1);
 }
 
+// Issue 16 leftovers (objects7; docs/objects.md): one table seen from two
+// sides, each side's views completed to a whole table, gives two entries half
+// a table apart — beyond the gate, their footprints overlapping by a third.
+// One's centre lies inside the other's footprint: they are one table. A chair
+// whose centre lies inside that table's footprint stays apart (another class).
+TEST_F(StationObjectsTest, EntriesMergeWhenOnesCentreIsInsideTheOthersFootprint) {
+  const Eigen::Vector2d half(0.6, 0.35);
+  const Eigen::Vector2d a(4.0, 2.0), b(4.45, 2.3), chair(4.5, 2.3);
+  for (const bool rule : {false, true}) {
+    StationObjectsOptions o;
+    o.fusion.merge_centre_inside = rule;
+    StationObjects objects(o, &clock_);
+    for (int i = 0; i < 4; ++i) {
+      Add(&objects, 0,
+          View(Pose2(1.0 + 0.3 * i, 0.5, 0.5), a, half, 0.0, kTable, 0.9F, i, &rng_, 0.0));
+      Add(&objects, 1,
+          View(Pose2(7.0, 4.0 - 0.3 * i, -2.5), b, half, 0.0, kTable, 0.9F, 10 + i, &rng_, 0.0));
+    }
+    const ObjectsSnapshot snap = objects.Snapshot(Identity, -1);
+    ASSERT_EQ(snap.objects.size(), rule ? 1u : 2u);
+    if (rule) {
+      EXPECT_EQ(snap.objects[0].object.views, 8);
+      EXPECT_LT((snap.objects[0].object.position - 0.5 * (a + b)).norm(), 0.05);
+    }
+  }
+  StationObjects objects({}, &clock_);
+  for (int i = 0; i < 4; ++i) {
+    Add(&objects, 0,
+        View(Pose2(1.0 + 0.3 * i, 0.5, 0.5), a, half, 0.0, kTable, 0.9F, i, &rng_, 0.0));
+    Add(&objects, 1,
+        View(Pose2(7.0, 4.0 - 0.3 * i, -2.5), chair, {0.22, 0.22}, 0.0, kChair, 0.9F, 10 + i, &rng_,
+             0.0));
+  }
+  EXPECT_EQ(objects.Snapshot(Identity, -1).objects.size(), 2u);
+}
+
 TEST(StationObjectsOptionsTest, BadOptionsAreRefused) {
   EXPECT_TRUE(ValidateStationObjectsOptions({}).ok());
   StationObjectsOptions o;

@@ -10,6 +10,10 @@ Status ValidateObjectReporterOptions(const ObjectReporterOptions& o) {
   }
   if (o.max_per_frame < 1) return InvalidArgumentError("objects.max_per_frame must be >= 1");
   if (o.max_pending < 1) return InvalidArgumentError("objects.max_pending must be >= 1");
+  if (o.lidar_veto_beams < 0) return InvalidArgumentError("objects.lidar_veto_beams must be >= 0");
+  if (!(o.lidar_veto_margin >= 0.0) || !(o.lidar_veto_height >= 0.0)) {
+    return InvalidArgumentError("objects.lidar_veto_margin and lidar_veto_height must be >= 0 (m)");
+  }
   if (Status s = perception::ValidateObjectDetectionOptions(o.detection); !s.ok()) {
     return s.WithContext("objects.detection");
   }
@@ -36,9 +40,23 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
   stats_.candidates += r->candidates.size();
   std::vector<ObjectDetection> kept;
   for (perception::ObjectCandidate& c : r->candidates) {
-    classifier_->Classify(kf.camera_in_robot, c);
+    // The footprint the view saw (a truncated view's completion may go the
+    // wrong way: the veto tests only what was seen there).
+    ObjectDetection seen;
+    seen.footprint_centre = c.detection.footprint_centre;
+    seen.footprint_half = c.detection.footprint_half;
+    seen.footprint_yaw = c.detection.footprint_yaw;
+    classifier_->Classify(kf.camera_in_robot, c, options_.classify);
     if (c.detection.objectness < options_.min_objectness) {
       ++stats_.rejected;
+      continue;
+    }
+    if (options_.lidar_veto_beams > 0 && c.detection.height >= options_.lidar_veto_height &&
+        perception::LidarBeamsThrough(c.detection.truncated ? seen : c.detection, lidar_points,
+                                      options_.lidar_origin,
+                                      options_.lidar_veto_margin) >= options_.lidar_veto_beams) {
+      ++stats_.rejected;
+      ++stats_.vetoed;
       continue;
     }
     kept.push_back(std::move(c.detection));

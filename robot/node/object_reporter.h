@@ -30,6 +30,16 @@ struct ObjectReporterOptions {
   size_t max_pending = 64;      // Untaken detections kept, oldest dropped.
   bool send_crops = true;       // Crops (at most detection.crop_max_side px) with each detection.
   perception::ObjectDetectionOptions detection;
+  perception::ObjectClassifyOptions classify;
+  // The LIDAR veto (perception::LidarBeamsThrough): a candidate reaching
+  // lidar_veto_height above the floor (the scan plane, 0.40 m, and a margin)
+  // through whose footprint, shrunk by lidar_veto_margin, at least
+  // lidar_veto_beams of the last scan's beams passed is not an object: a
+  // solid object there would have stopped them. 0 beams: no veto.
+  int lidar_veto_beams = 3;
+  double lidar_veto_margin = 0.06;                         // m.
+  double lidar_veto_height = 0.45;                         // m.
+  Eigen::Vector2d lidar_origin = Eigen::Vector2d::Zero();  // The LIDAR in the robot frame (m).
 };
 
 Status ValidateObjectReporterOptions(const ObjectReporterOptions& options);
@@ -39,6 +49,7 @@ struct ObjectReporterStats {
   uint64_t failed = 0;      // Frames the detector refused (bad frame).
   uint64_t candidates = 0;  // Segments found.
   uint64_t rejected = 0;    // Below min_objectness or over max_per_frame.
+  uint64_t vetoed = 0;      // Of those, by the LIDAR veto.
   uint64_t detections = 0;  // Queued.
   uint64_t dropped = 0;     // Not taken in time.
 };
@@ -50,8 +61,9 @@ class ObjectReporter {
                  std::shared_ptr<const perception::ObjectClassifier> classifier);
 
   // Detects and classifies the objects of one keyframe; lidar_points: the
-  // LIDAR's points in the robot frame near the frame's time (may be empty).
-  // Returns how many detections it queued.
+  // LIDAR's points in the robot frame near the frame's time (may be empty),
+  // for the detector and the LIDAR veto. Returns how many detections it
+  // queued.
   int OnKeyframe(const RgbdKeyframe& keyframe, std::span<const Eigen::Vector2d> lidar_points);
 
   std::vector<ObjectDetection> Take();

@@ -6,6 +6,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "robot/perception/object_training.h"
@@ -104,6 +106,41 @@ TEST(ObjectReporterTest, BoundsTheQueueAndDropsTheOldest) {
   EXPECT_GT(reporter.stats().dropped, 0u);
   EXPECT_EQ(d.back().seq + 1, reporter.stats().detections);
   EXPECT_TRUE(d.back().crop.empty());
+}
+
+// Issue 16 leftovers (objects7): the LIDAR veto. A tall candidate through
+// whose footprint the scan's beams passed is not sent; the same candidate
+// with the beams stopped at its near face is.
+TEST(ObjectReporterTest, TheLidarVetoesATallCandidateItSeesThrough) {
+  const RgbdKeyframe kf = Keyframe(1);
+  const Eigen::Vector2d chair = kf.pose.inverse() * Eigen::Vector2d(3.0, 2.2);  // Robot frame.
+  const double bearing = std::atan2(chair.y(), chair.x());
+  std::vector<Eigen::Vector2d> through, stopped;
+  for (int k = -4; k <= 4; ++k) {
+    const Eigen::Vector2d ray(std::cos(bearing + 0.01 * k), std::sin(bearing + 0.01 * k));
+    through.push_back(5.0 * ray);
+    stopped.push_back((chair.norm() - 0.25) * ray);
+  }
+  const auto near_chair = [](const std::vector<ObjectDetection>& d) {
+    return std::count_if(d.begin(), d.end(), [](const ObjectDetection& x) {
+      return (x.MissionCentre() - Eigen::Vector2d(3.0, 2.2)).norm() < 0.3;
+    });
+  };
+  ObjectReporterOptions o;
+  o.min_objectness = 0.0;
+  ObjectReporter seen_through(o, SmallModel());
+  seen_through.OnKeyframe(kf, through);
+  EXPECT_EQ(near_chair(seen_through.Take()), 0);
+  EXPECT_GE(seen_through.stats().vetoed, 1u);
+  ObjectReporter blocked(o, SmallModel());
+  blocked.OnKeyframe(kf, stopped);
+  EXPECT_EQ(near_chair(blocked.Take()), 1);
+  EXPECT_EQ(blocked.stats().vetoed, 0u);
+  // The veto off.
+  o.lidar_veto_beams = 0;
+  ObjectReporter off(o, SmallModel());
+  off.OnKeyframe(kf, through);
+  EXPECT_EQ(near_chair(off.Take()), 1);
 }
 
 TEST(ObjectReporterTest, RefusesBadOptions) {

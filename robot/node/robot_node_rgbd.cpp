@@ -83,7 +83,9 @@ void RobotNode::SetObjectClassifier(
     objects_.reset();
     return;
   }
-  objects_.emplace(options_.objects, std::move(classifier));
+  ObjectReporterOptions objects = options_.objects;
+  objects.lidar_origin = options_.slam.sensor_in_robot.translation();  // For the LIDAR veto.
+  objects_.emplace(objects, std::move(classifier));
 }
 
 // --- Objects (issue 16 §4). ---

@@ -625,6 +625,9 @@ Status MinirexNode::WriteOutputs() const {
                                     : 0.0},
         {"peak_bytes_per_s", objects_peak_bytes_per_s_},
         {"frames", objects_frames_},
+        {"candidates", node_.object_stats().candidates},
+        {"rejected", node_.object_stats().rejected},
+        {"lidar_vetoed", node_.object_stats().vetoed},
         {"cpu_ms_per_frame", objects_frames_ > 0 ? 1e3 * objects_cpu_s_ / objects_frames_ : 0.0}}},
   };
   return io::WriteFileAtomically(dir + "/stats.json", stats.dump(2) + "\n");

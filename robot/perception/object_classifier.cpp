@@ -333,15 +333,19 @@ Result<ObjectClassifier> ObjectClassifier::Train(const std::vector<LabelledFeatu
   } catch (const cv::Exception& e) {
     return InternalError(std::string("object classifier: training failed: ") + e.what());
   }
-  // Class sizes: medians of the training instances.
+  // Class sizes: medians of the training instances, and their range.
   for (int k = 0; k < kNumObjectClasses; ++k) {
     std::array<std::vector<double>, 3> v;
     for (const LabelledFeatures& s : train) {
       if (s.label != k) continue;
       for (int a = 0; a < 3; ++a) v[static_cast<size_t>(a)].push_back(s.true_size(a));
     }
+    const size_t kk = static_cast<size_t>(k);
     for (int a = 0; a < 3; ++a) {
-      c.class_size_[static_cast<size_t>(k)](a) = Percentile(v[static_cast<size_t>(a)], 0.5);
+      const std::vector<double>& va = v[static_cast<size_t>(a)];
+      c.class_size_[kk](a) = Percentile(va, 0.5);
+      c.class_size_min_[kk](a) = Percentile(va, 0.0);
+      c.class_size_max_[kk](a) = Percentile(va, 1.0);
     }
   }
   // Calibration: held-out confusion per truncation, Laplace prior.
@@ -377,21 +381,54 @@ std::array<float, kNumObjectLabels> ObjectClassifier::Probabilities(const Object
 }
 
 void ObjectClassifier::Classify(const Eigen::Isometry3d& camera_in_robot,
-                                ObjectCandidate& candidate) const {
+                                ObjectCandidate& candidate,
+                                const ObjectClassifyOptions& options) const {
   const ObjectFeatures f = ComputeObjectFeatures(candidate, camera_in_robot);
   const std::array<float, kNumObjectLabels> p = Probabilities(f, candidate.detection.truncated);
   ObjectDetection& d = candidate.detection;
-  const float object = std::max(1e-6F, 1.0F - p[kNotAnObject]);
-  d.objectness = 1.0F - p[kNotAnObject];
+  // The class-size test (header): the classes the visible extent rules out
+  // lose their probability; the objectness keeps the consistent share.
+  const Eigen::Vector3d seen(2.0 * d.footprint_half.maxCoeff(), 2.0 * d.footprint_half.minCoeff(),
+                             d.height);
+  float consistent = 0.0F;
+  std::array<float, kNumObjectClasses> q{};
   for (int k = 0; k < kNumObjectClasses; ++k) {
-    d.class_probabilities[static_cast<size_t>(k)] = p[static_cast<size_t>(k)] / object;
+    const size_t kk = static_cast<size_t>(k);
+    if (!options.size_test ||
+        ViewFitsClassSize(seen, !candidate.cut_top, class_size_min_[kk], class_size_max_[kk])) {
+      q[kk] = p[kk];
+      consistent += p[kk];
+    }
+  }
+  if (consistent <= 0.0F) {  // No class has this size: not an object.
+    d.objectness = 0.0F;
+    for (int k = 0; k < kNumObjectClasses; ++k) {
+      d.class_probabilities[static_cast<size_t>(k)] = 1.0F / kNumObjectClasses;
+    }
+    return;
+  }
+  d.objectness = consistent;
+  for (int k = 0; k < kNumObjectClasses; ++k) {
+    d.class_probabilities[static_cast<size_t>(k)] = q[static_cast<size_t>(k)] / consistent;
   }
   const int best = d.best_class();
-  CompleteFootprint(camera_in_robot.translation().head<2>(), class_size(best).head<2>(), d);
+  CompleteFootprint(camera_in_robot.translation().head<2>(), class_size(best).head<2>(), d,
+                    options.complete_towards_cut ? candidate.cut_side : Eigen::Vector2d::Zero(),
+                    options.resolve_side_ties);
+}
+
+bool ViewFitsClassSize(const Eigen::Vector3d& seen, bool top_seen, const Eigen::Vector3d& size_min,
+                       const Eigen::Vector3d& size_max) {
+  constexpr double kShare = 0.10, kFootprintSlack = 0.12, kHeightSlack = 0.08;
+  if (seen.x() > size_max.x() * (1.0 + kShare) + kFootprintSlack) return false;
+  if (seen.y() > size_max.y() * (1.0 + kShare) + kFootprintSlack) return false;
+  if (seen.z() > size_max.z() * (1.0 + kShare) + kHeightSlack) return false;
+  if (top_seen && seen.z() < size_min.z() * (1.0 - kShare) - kHeightSlack) return false;
+  return true;
 }
 
 void CompleteFootprint(const Eigen::Vector2d& camera, const Eigen::Vector2d& class_sides,
-                       ObjectDetection& d) {
+                       ObjectDetection& d, const Eigen::Vector2d& cut_side, bool resolve_ties) {
   const Eigen::Vector2d a(std::cos(d.footprint_yaw), std::sin(d.footprint_yaw));
   const Eigen::Vector2d b(-a.y(), a.x());
   const Eigen::Vector2d seen = 2.0 * d.footprint_half;
@@ -400,19 +437,37 @@ void CompleteFootprint(const Eigen::Vector2d& camera, const Eigen::Vector2d& cla
            std::pow(std::max(0.0, seen.y() - along_b), 2);
   };
   // Which visible axis is the class's long side: the assignment the view
-  // exceeds least.
+  // exceeds least. When both fit (the view saw less than the class's short
+  // side on either axis), a whole view's longer visible side is a side of the
+  // object — the class side nearest its length — and a partial view's longer
+  // visible side is taken as the long one (furniture stands with a long side
+  // along the wall it is seen from). Without this the tie went by the order
+  // minAreaRect gave the axes: half a table's partial views grew the wrong way.
+  const double excess_a = excess(class_sides.x(), class_sides.y());
+  const double excess_b = excess(class_sides.y(), class_sides.x());
+  bool long_on_a = excess_a <= excess_b;
+  if (resolve_ties && std::abs(excess_a - excess_b) < 1e-9) {
+    const int i = seen.x() >= seen.y() ? 0 : 1;
+    const bool long_here =
+        d.truncated || std::abs(seen(i) - class_sides.x()) < std::abs(seen(i) - class_sides.y());
+    long_on_a = (i == 0) == long_here;
+  }
   const Eigen::Vector2d target =
-      excess(class_sides.x(), class_sides.y()) <= excess(class_sides.y(), class_sides.x())
-          ? class_sides
-          : Eigen::Vector2d(class_sides.y(), class_sides.x());
+      long_on_a ? class_sides : Eigen::Vector2d(class_sides.y(), class_sides.x());
   const Eigen::Vector2d away = d.footprint_centre - camera;
+  // The axis nearest the cut side grows towards it (the rest of the object is
+  // where the view was cut); the other away from the camera.
+  const int cut_axis = cut_side.squaredNorm() < 0.25                            ? -1
+                       : std::abs(cut_side.dot(a)) >= std::abs(cut_side.dot(b)) ? 0
+                                                                                : 1;
   Eigen::Vector2d centre = d.footprint_centre;
   Eigen::Vector2d half = d.footprint_half;
   for (int i = 0; i < 2; ++i) {
     const Eigen::Vector2d axis = i == 0 ? a : b;
     const double grow = target(i) - seen(i);
     if (grow <= 0.0) continue;
-    const double sign = away.dot(axis) >= 0.0 ? 1.0 : -1.0;
+    const Eigen::Vector2d towards = i == cut_axis ? cut_side : away;
+    const double sign = towards.dot(axis) >= 0.0 ? 1.0 : -1.0;
     centre += 0.5 * grow * sign * axis;
     half(i) = 0.5 * target(i);
   }
@@ -436,6 +491,13 @@ std::string ObjectClassifier::Serialize() const {
   std::vector<double> sizes;
   for (const Eigen::Vector3d& s : class_size_) sizes.insert(sizes.end(), {s.x(), s.y(), s.z()});
   fs << "class_size" << sizes;
+  std::vector<double> lo, hi;
+  for (size_t k = 0; k < class_size_min_.size(); ++k) {
+    lo.insert(lo.end(), {class_size_min_[k].x(), class_size_min_[k].y(), class_size_min_[k].z()});
+    hi.insert(hi.end(), {class_size_max_[k].x(), class_size_max_[k].y(), class_size_max_[k].z()});
+  }
+  fs << "class_size_min" << lo;
+  fs << "class_size_max" << hi;
   fs << "model"
      << "{";
   model_->model->write(fs);
@@ -459,7 +521,9 @@ Result<ObjectClassifier> ObjectClassifier::Deserialize(std::string_view text) {
     if (!k.ok()) return k.status().WithContext("object model");
     c.kind_ = *k;
     std::vector<float> mean, scale, cal;
-    std::vector<double> sizes;
+    std::vector<double> sizes, lo, hi;
+    fs["class_size_min"] >> lo;
+    fs["class_size_max"] >> hi;
     fs["mean"] >> mean;
     fs["scale"] >> scale;
     fs["calibration"] >> cal;
@@ -482,8 +546,15 @@ Result<ObjectClassifier> ObjectClassifier::Deserialize(std::string_view text) {
         for (float& v : p) v = cal[q++];
       }
     }
+    if (lo.size() != sizes.size() || hi.size() != sizes.size()) {
+      return InvalidArgumentError(
+          "object model: class_size_min and class_size_max need 3 sizes per class (a model "
+          "from before the class-size test: train it again)");
+    }
     for (size_t i = 0; i < c.class_size_.size(); ++i) {
       c.class_size_[i] = {sizes[3 * i], sizes[3 * i + 1], sizes[3 * i + 2]};
+      c.class_size_min_[i] = {lo[3 * i], lo[3 * i + 1], lo[3 * i + 2]};
+      c.class_size_max_[i] = {hi[3 * i], hi[3 * i + 1], hi[3 * i + 2]};
     }
     const cv::FileNode node = fs["model"];
     if (node.empty()) return InvalidArgumentError("object model: no 'model' node");

@@ -20,10 +20,19 @@
 // the columns of the held-out confusion matrix (with a Laplace prior), so a
 // partial view says less than a full one. objectness = 1 - P(not an object).
 //
+// Class-size test (docs/objects.md): a view whose visible extent no instance
+// of a class can have (taller than the class's tallest, or — its top seen —
+// shorter than its shortest; a footprint side longer than the class's) is not
+// of that class; the class's probability goes to zero and the objectness
+// keeps only the consistent classes' share, so a detection that no class
+// fits is no object (a wall corner's 0.6 m "ball").
+//
 // Footprint completion: one view sees an object's near faces only, so the
-// visible footprint is shallow. Once classified, the footprint is grown away
-// from the camera to the class's typical extent (medians of the training
-// instances, stored in the model) where the view saw less.
+// visible footprint is shallow. Once classified, the footprint is grown to
+// the class's typical extent (medians of the training instances, stored in
+// the model) where the view saw less: away from the camera, and across the
+// view towards the side that was cut (ObjectCandidate::cut_side: the image
+// border or an occluder hid the rest there).
 #ifndef CARTOMATIC_ROBOT_PERCEPTION_OBJECT_CLASSIFIER_H_
 #define CARTOMATIC_ROBOT_PERCEPTION_OBJECT_CLASSIFIER_H_
 
@@ -67,6 +76,13 @@ struct ObjectClassifierOptions {
   int tree_depth = 12;
 };
 
+// How Classify uses what the view saw beyond the features.
+struct ObjectClassifyOptions {
+  bool size_test = true;             // The class-size test (header).
+  bool complete_towards_cut = true;  // Completion towards the cut side (header).
+  bool resolve_side_ties = true;     // Completion: which side is long when both fit (header).
+};
+
 struct LabelledFeatures {
   ObjectFeatures features{};
   int label = kNotAnObject;
@@ -108,12 +124,21 @@ class ObjectClassifier {
                                                     bool truncated) const;
   // Fills class_probabilities and objectness, and completes the footprint
   // with the class's typical extent (see the header comment).
-  void Classify(const Eigen::Isometry3d& camera_in_robot, ObjectCandidate& candidate) const;
+  void Classify(const Eigen::Isometry3d& camera_in_robot, ObjectCandidate& candidate,
+                const ObjectClassifyOptions& options = {}) const;
 
   ClassifierKind kind() const { return kind_; }
   // Median (footprint long side, short side, height) of a class's training
   // instances (m).
   const Eigen::Vector3d& class_size(int k) const { return class_size_[static_cast<size_t>(k)]; }
+  // The smallest and largest (long side, short side, height) of a class's
+  // training instances (m): the class-size test's range.
+  const Eigen::Vector3d& class_size_min(int k) const {
+    return class_size_min_[static_cast<size_t>(k)];
+  }
+  const Eigen::Vector3d& class_size_max(int k) const {
+    return class_size_max_[static_cast<size_t>(k)];
+  }
 
   ObjectClassifier();
   ~ObjectClassifier();
@@ -128,13 +153,30 @@ class ObjectClassifier {
   // calibration_[truncated][predicted][true], each column summing to 1.
   std::array<std::array<std::array<float, kNumObjectLabels>, kNumObjectLabels>, 2> calibration_{};
   std::array<Eigen::Vector3d, kNumObjectClasses> class_size_{};
+  std::array<Eigen::Vector3d, kNumObjectClasses> class_size_min_{}, class_size_max_{};
 };
 
-// Grows the footprint of a classified detection away from the camera (robot
-// frame position `camera`) to the class's long and short sides where the view
-// saw less. Pure geometry; exposed for the tests.
+// The class-size test (header): can a view that saw `seen` = (footprint long
+// side, short side, height), m, be of a class whose instances span
+// [size_min, size_max]? top_seen: the view saw the object's top (not cut by
+// the image or an occluder), so its height is the object's; else only an
+// upper bound applies. Margins: 10 % and 12 cm on the footprint (mixed
+// pixels, the LIDAR's points joining), 10 % and 8 cm on the height.
+bool ViewFitsClassSize(const Eigen::Vector3d& seen, bool top_seen, const Eigen::Vector3d& size_min,
+                       const Eigen::Vector3d& size_max);
+
+// Grows the footprint of a classified detection to the class's long and
+// short sides where the view saw less: along the footprint axis nearest the
+// view's cut side (`cut_side`, robot frame, zero when none) towards it, along
+// the other axes away from the camera (robot frame position `camera`). Which
+// visible axis takes the long side: the one the view exceeds least; when both
+// fit (resolve_ties), a whole view's longer visible side takes the class side
+// nearest its length, a truncated view's the long side. Pure geometry;
+// exposed for the tests.
 void CompleteFootprint(const Eigen::Vector2d& camera, const Eigen::Vector2d& class_sides,
-                       ObjectDetection& detection);
+                       ObjectDetection& detection,
+                       const Eigen::Vector2d& cut_side = Eigen::Vector2d::Zero(),
+                       bool resolve_ties = true);
 
 // The baseline: nearest class centroid in (chromaticity r, g, height,
 // footprint long side), standardised. What the learned model has to beat.

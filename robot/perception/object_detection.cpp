@@ -337,6 +337,8 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
     std::vector<double> heights, ranges;
     std::vector<cv::Point2f> floor_pts;
     bool truncated = false;
+    int cut_left = 0, cut_right = 0;  // Pixels cut on the image's left and right.
+    bool cut_top = false;
     Eigen::Vector3d rgb_sum = Eigen::Vector3d::Zero();
     const int label = static_cast<int>(sidx);
     for (const int id : seg) {
@@ -374,16 +376,28 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
       }
       c.normals.push_back(normal);
       // Truncation: the image border, the range limit, a nearer neighbour
-      // (occluded). A missing neighbour is background beyond the range.
+      // (occluded) — another segment or a wall (a door jamb, a wall end in
+      // front of the object). A missing neighbour is background beyond the
+      // range; a floor pixel in front of the object's foot is not an
+      // occluder. Each cut counts for the side (image left, right, top) it
+      // hides.
       if (i == 0 || j == 0 || i == g.w - 1 || j == g.h - 1) truncated = true;
+      cut_left += i == 0;
+      cut_right += i == g.w - 1;
+      cut_top = cut_top || j == 0;
       if (g.z[sid] > max_range - 0.15) truncated = true;
       const int ni[4] = {i - 1, i + 1, i, i};
       const int nj[4] = {j, j, j - 1, j + 1};
       for (int q = 0; q < 4; ++q) {
         if (ni[q] < 0 || nj[q] < 0 || ni[q] >= g.w || nj[q] >= g.h) continue;
         const size_t nb = static_cast<size_t>(g.idx(ni[q], nj[q]));
-        if (g.label[nb] >= 0 && g.label[nb] != label && g.z[nb] < g.z[sid] - 0.1F) {
+        const bool occluder =
+            (g.label[nb] >= 0 && g.label[nb] != label) || (o.walls_occlude && g.label[nb] == kWall);
+        if (occluder && g.z[nb] < g.z[sid] - 0.1F) {
           truncated = true;
+          cut_left += q == 0;
+          cut_right += q == 1;
+          cut_top = cut_top || q == 2;
         }
       }
     }
@@ -433,10 +447,52 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
                   static_cast<uint8_t>(std::lround(mean.y())),
                   static_cast<uint8_t>(std::lround(mean.z()))};
     d.truncated = truncated;
+    // The side that was cut, across the view: the camera's x axis (image u)
+    // in the robot frame, when one side has clearly more cut pixels.
+    const Eigen::Vector2d image_right = camera_in_robot.linear().col(0).head<2>();
+    if (image_right.norm() > 1e-6) {
+      if (cut_right > 2 * cut_left) c.cut_side = image_right.normalized();
+      if (cut_left > 2 * cut_right) c.cut_side = -image_right.normalized();
+    }
+    c.cut_top = cut_top;
     if (o.crop_max_side > 0) d.crop = Crop(frame, c.u0, c.v0, c.u1, c.v1, o.crop_max_side);
     result.candidates.push_back(std::move(c));
   }
   return result;
+}
+
+int LidarBeamsThrough(const ObjectDetection& d, std::span<const Eigen::Vector2d> lidar_points,
+                      const Eigen::Vector2d& lidar_origin, double margin) {
+  const Eigen::Vector2d half = (d.footprint_half.array() - margin).matrix();
+  if (half.x() <= 0.0 || half.y() <= 0.0) return 0;
+  // In the rectangle's frame: a beam from the origin to its point (stopping
+  // `margin` short of it: the point is a surface) meets the shrunk box
+  // (slab test, Kay & Kajiya 1986).
+  const Eigen::Rotation2Dd to_box(-d.footprint_yaw);
+  const Eigen::Vector2d o = to_box * (lidar_origin - d.footprint_centre);
+  int through = 0;
+  for (const Eigen::Vector2d& p : lidar_points) {
+    const Eigen::Vector2d e = to_box * (p - d.footprint_centre);
+    const Eigen::Vector2d dir = e - o;
+    const double length = dir.norm();
+    if (length <= margin) continue;
+    const double t_end = (length - margin) / length;
+    double t0 = 0.0, t1 = t_end;
+    bool hit = true;
+    for (int a = 0; a < 2 && hit; ++a) {
+      if (std::abs(dir(a)) < 1e-12) {
+        hit = std::abs(o(a)) <= half(a);
+        continue;
+      }
+      double lo = (-half(a) - o(a)) / dir(a), hi = (half(a) - o(a)) / dir(a);
+      if (lo > hi) std::swap(lo, hi);
+      t0 = std::max(t0, lo);
+      t1 = std::min(t1, hi);
+      hit = t0 <= t1;
+    }
+    through += hit;
+  }
+  return through;
 }
 
 }  // namespace cartomatic::perception

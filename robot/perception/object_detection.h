@@ -24,8 +24,10 @@
 //    the floor (rotating calipers, OpenCV minAreaRect; Freeman & Shapira
 //    1975), the LIDAR's points on it where the object reaches the LIDAR's
 //    plane (more precise than the Kinect's depth), height above the floor,
-//    colour statistics, truncation (image border, range limit, a missing or
-//    nearer neighbour) and a crop.
+//    colour statistics, truncation (image border, range limit, a nearer
+//    neighbour — another segment or a wall: a door jamb in front of an
+//    object hides part of it, it does not make it a smaller object) with the
+//    side the view was cut on, and a crop.
 // 6. Wall pieces: a segment that is a vertical plane whose surface goes on
 //    above the segment's top (points of the frame on the same plane, within
 //    the segment's width, more than wall_piece_margin higher) is part of a
@@ -68,6 +70,9 @@ struct ObjectDetectionOptions {
   // Step 6: a vertical planar segment whose plane has points this much above
   // its top is a wall piece (m); 0 turns the test off.
   double wall_piece_margin = 0.08;
+  // A nearer wall pixel next to a segment truncates it (step 5), as a nearer
+  // segment does.
+  bool walls_occlude = true;
 };
 
 // A candidate with what the classifier needs beyond the ObjectDetection.
@@ -82,6 +87,13 @@ struct ObjectCandidate {
   int pixels = 0;
   double range = 0.0;  // Median distance from the camera (m).
   int lidar_points = 0;
+  // Where a truncated view was cut (robot frame): the unit direction across
+  // the view towards the side the image border or a nearer occluder hid,
+  // zero when neither side (or both) was; footprint completion grows that way
+  // (object_classifier.h). cut_top: the top was hidden (the border or an
+  // occluder above), so the height is a lower bound.
+  Eigen::Vector2d cut_side = Eigen::Vector2d::Zero();
+  bool cut_top = false;
 };
 
 struct ObjectDetectionResult {
@@ -102,6 +114,16 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
                                             const ObjectDetectionOptions& options);
 
 Status ValidateObjectDetectionOptions(const ObjectDetectionOptions& options);
+
+// The LIDAR veto (docs/objects.md "The LIDAR veto"): how many of the scan's
+// beams (robot frame points, from `lidar_origin`) pass through the footprint
+// of a detection shrunk by `margin` on every side — through where a solid
+// object reaching the scan plane would have stopped them. A tall candidate
+// with several is not an object there (mixed depth pixels, a wall corner, a
+// view through a door). Pure geometry.
+int LidarBeamsThrough(const ObjectDetection& detection,
+                      std::span<const Eigen::Vector2d> lidar_points,
+                      const Eigen::Vector2d& lidar_origin, double margin);
 
 }  // namespace cartomatic::perception
 

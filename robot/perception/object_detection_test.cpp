@@ -24,8 +24,9 @@ using ::testing::HasSubstr;
 // A 7 x 5 m room (free space [0.05, 7.05] x [0.05, 5.05]) with the objects.
 struct Scene {
   explicit Scene(std::vector<sim::WorldObject> objects, bool bricks = false)
-      : world(sim::testing::BoxRoom(7.0, 5.0, 0.05)),
-        world3d(Make(world, std::move(objects), bricks)) {}
+      : Scene(sim::testing::BoxRoom(7.0, 5.0, 0.05), std::move(objects), bricks) {}
+  Scene(Grid2D<uint8_t> grid, std::vector<sim::WorldObject> objects, bool bricks = false)
+      : world(std::move(grid)), world3d(Make(world, std::move(objects), bricks)) {}
   static sim::World3D Make(const sim::World& world, std::vector<sim::WorldObject> objects,
                            bool bricks) {
     sim::World3DDescription d = sim::DefaultDescription(world);
@@ -176,6 +177,68 @@ TEST(ObjectDetectionTest, TheLidarSharpensATallObjectsFootprint) {
   EXPECT_NEAR(
       2.0 * std::max(table->detection.footprint_half.x(), table->detection.footprint_half.y()), 0.7,
       0.06);
+}
+
+// Issue 16 leftovers (objects7): a wall in front of an object cuts its view —
+// the object is partial, not smaller, and the cut is on the wall's side.
+TEST(ObjectDetectionTest, AWallInFrontCutsTheViewOnItsSide) {
+  // A wall stub from the south wall to y = 2.30 at x = 2.0-2.15 (a door
+  // jamb); a chair (0.45 x 0.45) behind it at (3.3, 2.35): from (0.8, 2.27)
+  // facing east the stub hides the chair's south part (y < 2.33). The stub's
+  // face is a wall for the detector (wall_min_length: its 0.7 m in view).
+  Grid2D<uint8_t> grid = sim::testing::BoxRoom(7.0, 5.0, 0.05);
+  for (int i = 40; i <= 42; ++i) {
+    for (int j = 1; j <= 45; ++j) grid.at(i, j) = 100;
+  }
+  const Pose2 pose(0.8, 2.27, 0.0);
+  const Eigen::Vector2d chair(3.3, 2.35);
+  ObjectDetectionOptions o;
+  o.wall_min_length = 0.5;
+  struct Case {
+    bool stub, walls_occlude;
+  };
+  for (const Case k : {Case{false, true}, Case{true, false}, Case{true, true}}) {
+    const Scene s(k.stub ? grid : sim::testing::BoxRoom(7.0, 5.0, 0.05),
+                  {Object("chair", chair.x(), chair.y())});
+    o.walls_occlude = k.walls_occlude;
+    const Result<ObjectDetectionResult> r =
+        DetectObjects(s.Render(pose, 5), NominalCameraInRobot(), {}, o);
+    ASSERT_THAT(r, IsOk());
+    const ObjectCandidate* c = Nearest(*r, pose, chair, 0.35);
+    ASSERT_NE(c, nullptr) << "stub " << k.stub << ", walls occlude " << k.walls_occlude;
+    EXPECT_EQ(c->detection.truncated, k.stub && k.walls_occlude) << "stub " << k.stub;
+    if (k.stub && k.walls_occlude) {
+      // The image's right is the robot's -y here: cut towards the south.
+      EXPECT_LT(c->cut_side.y(), -0.9) << c->cut_side.transpose();
+      EXPECT_LT(2.0 * c->detection.footprint_half.maxCoeff(), 0.35);
+    } else {
+      EXPECT_NEAR(c->cut_side.norm(), 0.0, 1e-12);
+    }
+    EXPECT_FALSE(c->cut_top);
+  }
+}
+
+// The LIDAR veto's geometry: beams through a footprint, not those that end on
+// its near face or pass beside it.
+TEST(ObjectDetectionTest, CountsTheLidarBeamsThroughAFootprint) {
+  ObjectDetection d;
+  d.footprint_centre = {2.0, 0.0};
+  d.footprint_half = {0.225, 0.225};
+  d.footprint_yaw = 0.3;
+  std::vector<Eigen::Vector2d> beyond, on_face, beside;
+  for (int k = -5; k <= 5; ++k) {
+    const double a = 0.01 * k;  // Within the shrunk footprint's +-0.08 rad.
+    beyond.emplace_back(5.0 * std::cos(a), 5.0 * std::sin(a));
+    // Where the near face stops the beam (within 3 cm of the rotated face).
+    on_face.emplace_back(1.76 * std::cos(a), 1.76 * std::sin(a));
+    beside.emplace_back(5.0 * std::cos(0.2 + a), 5.0 * std::sin(0.2 + a));
+  }
+  const Eigen::Vector2d origin(0.1, 0.0);
+  EXPECT_EQ(LidarBeamsThrough(d, beyond, origin, 0.06), 11);
+  EXPECT_EQ(LidarBeamsThrough(d, on_face, origin, 0.06), 0);
+  EXPECT_EQ(LidarBeamsThrough(d, beside, origin, 0.06), 0);
+  // A beam ending inside the footprint went through its near part.
+  EXPECT_EQ(LidarBeamsThrough(d, std::vector<Eigen::Vector2d>{{2.1, 0.0}}, origin, 0.06), 1);
 }
 
 TEST(ObjectDetectionTest, RejectsBadInput) {

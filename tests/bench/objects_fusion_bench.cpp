@@ -64,6 +64,7 @@ struct Flags {
   bool check = false;
   bool verbose = false;
   perception::ObjectDetectionOptions detection;
+  perception::ObjectClassifyOptions classify;
   std::string model;  // A trained model (YAML) instead of training one here.
   // Near the measured figures (docs/benchmarks.md, objects4: confirmed objects,
   // stops jittered): 1.000, 0.906, 1.000, 0.106 m. Precision at the issue's
@@ -89,6 +90,23 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
       f->detection.wall_piece_margin = std::strtod(argv[++k], nullptr);
       continue;
     }
+    // objects7's rules off, one at a time (docs/objects.md), to measure each.
+    if (a == "--no-walls-occlude") {
+      f->detection.walls_occlude = false;
+      continue;
+    }
+    if (a == "--no-size-test") {
+      f->classify.size_test = false;
+      continue;
+    }
+    if (a == "--no-cut-completion") {
+      f->classify.complete_towards_cut = false;
+      continue;
+    }
+    if (a == "--no-side-ties") {
+      f->classify.resolve_side_ties = false;
+      continue;
+    }
     if (a == "--all-objects") {
       f->all_objects = true;
       continue;
@@ -112,7 +130,8 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
       std::fprintf(stderr,
                    "usage: objects_fusion_bench [--seed S] [--building-seed S] [--rooms N] "
                    "[--visit-share F] [--stop-jitter M] [--robust-scale M] [--all-objects] "
-                   "[--model MODEL.yml] [--verbose] "
+                   "[--model MODEL.yml] [--no-walls-occlude] [--no-size-test] "
+                   "[--no-cut-completion] [--no-side-ties] [--verbose] "
                    "[--check]\n(flag '%s' wants "
                    "a positive number)\n",
                    a.c_str());
@@ -269,7 +288,7 @@ int Run(const Flags& f) {
             bias * Pose2(pose.x() + 0.03 * noise(rng), pose.y() + 0.03 * noise(rng),
                          pose.theta() + 0.5 * kDeg * noise(rng));
         for (perception::ObjectCandidate& c : result->candidates) {
-          model->Classify(nominal, c);
+          model->Classify(nominal, c, f.classify);
           ObjectDetection d = c.detection;
           d.seq = seq[static_cast<size_t>(r)]++;
           d.stamp = TimeFromSeconds(t);

@@ -18,7 +18,8 @@
 //    time per RGB-D frame on the robot (stats.json "objects".cpu_ms_per_frame).
 //
 // `objects_mission_bench [--robots N] [--rooms N] [--building-seed S]
-//  [--mission-seconds S] [--domain D] [--out DIR] [--check] [--rescore]`. The smoke run
+//  [--mission-seconds S] [--domain D] [--out DIR] [--node-config FILE] [--check] [--rescore]
+//  [--verbose]`. The smoke run
 // (CTest objects_mission_bench_smoke): --mission-seconds 30 --check (the
 // thresholds below, loose: 30 s of mission see a few objects); the long run
 // (on demand): --mission-seconds 300 (figures in docs/benchmarks.md).
@@ -58,11 +59,16 @@ struct Flags {
   double mission_seconds = 300.0;
   int domain = 78;
   std::string out = "objects_mission_bench_out";
+  // --node-config: passed to `cartomatic mission` (minirex-node --config), e.g.
+  // {"objects": {"lidar_veto_beams": 0}} to measure a rule's share.
+  std::string node_config;
   bool check = false;
   // --rescore: score the mission already in --out (same flags) instead of
   // running it again: lockstep missions are reproducible, so a change of the
   // scoring or its printout needs no new mission.
   bool rescore = false;
+  // --verbose: every confirmed real entry and every missed object too.
+  bool verbose = false;
   // --check: regression bounds of the smoke run (30 s of mission).
   double min_precision = 0.75;
   int min_in_view = 3;
@@ -82,6 +88,10 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
       f->rescore = true;
       continue;
     }
+    if (a == "--verbose") {
+      f->verbose = true;
+      continue;
+    }
     if (k + 1 >= argc) {
       std::fprintf(stderr, "objects_mission_bench: flag '%s' wants a value\n", a.c_str());
       return false;
@@ -89,6 +99,10 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
     const std::string v = argv[++k];
     if (a == "--out") {
       f->out = v;
+      continue;
+    }
+    if (a == "--node-config") {
+      f->node_config = fs::absolute(v).string();
       continue;
     }
     char* end = nullptr;
@@ -111,7 +125,8 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
     } else {
       std::fprintf(stderr,
                    "usage: objects_mission_bench [--robots N] [--rooms N] [--building-seed S] "
-                   "[--mission-seconds S] [--domain D] [--out DIR] [--check] [--rescore]\n(unknown "
+                   "[--mission-seconds S] [--domain D] [--out DIR] [--node-config FILE] [--check] "
+                   "[--rescore] [--verbose]\n(unknown "
                    "flag "
                    "'%s')\n",
                    a.c_str());
@@ -180,18 +195,22 @@ int Run(const Flags& f) {
               static_cast<unsigned long long>(f.building_seed), f.rooms, truth.size(),
               classes.size(), f.robots, f.mission_seconds);
 
-  const std::vector<std::string> argv = {bin + "/cartomatic",
-                                         "mission",
-                                         "--scenario",
-                                         scenario_path,
-                                         "--abort-after",
-                                         std::to_string(f.mission_seconds),
-                                         "--out",
-                                         out + "/mission",
-                                         "--domain",
-                                         std::to_string(f.domain),
-                                         "--lockstep-timeout",
-                                         "30"};
+  std::vector<std::string> argv = {bin + "/cartomatic",
+                                   "mission",
+                                   "--scenario",
+                                   scenario_path,
+                                   "--abort-after",
+                                   std::to_string(f.mission_seconds),
+                                   "--out",
+                                   out + "/mission",
+                                   "--domain",
+                                   std::to_string(f.domain),
+                                   "--lockstep-timeout",
+                                   "30"};
+  if (!f.node_config.empty()) {
+    argv.push_back("--node-config");
+    argv.push_back(f.node_config);
+  }
   double wall_s = 0.0;  // Of the mission (0 with --rescore).
   if (!f.rescore) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -225,7 +244,7 @@ int Run(const Flags& f) {
   Result<std::vector<std::vector<Eigen::Vector2d>>> viewpoints =
       scoring::ObjectViewpoints(w, out + "/mission/trajectories", f.robots);
   if (!viewpoints.ok()) return Fail(viewpoints.status().ToString());
-  const scoring::ObjectScore score = scoring::ScoreObjects(doc, truth, *viewpoints);
+  const scoring::ObjectScore score = scoring::ScoreObjects(doc, truth, *viewpoints, f.verbose);
   const int confirmed = score.confirmed();
   const double precision = score.precision();
   const double recall = score.recall();
@@ -259,9 +278,11 @@ int Run(const Flags& f) {
     worst_peak = std::max(worst_peak, o.value("peak_bytes_per_s", 0.0));
     std::printf(
         "robot %d: %lld detections sent (%lld crops), %.0f B/s average, %.0f B/s peak; detector "
-        "%lld frames, %.1f ms CPU a frame\n",
+        "%lld frames, %.1f ms CPU a frame; %lld candidates, %lld not sent (%lld by the LIDAR "
+        "veto)\n",
         r, o.value("sent", 0LL), o.value("crops_sent", 0LL), o.value("average_bytes_per_s", 0.0),
-        o.value("peak_bytes_per_s", 0.0), o.value("frames", 0LL), o.value("cpu_ms_per_frame", 0.0));
+        o.value("peak_bytes_per_s", 0.0), o.value("frames", 0LL), o.value("cpu_ms_per_frame", 0.0),
+        o.value("candidates", 0LL), o.value("rejected", 0LL), o.value("lidar_vetoed", 0LL));
   }
 
   if (!f.check) return 0;

@@ -75,7 +75,8 @@ std::string NearestTruth(const std::vector<sim::WorldObject>& truth, const Eigen
 }  // namespace
 
 ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::WorldObject>& truth,
-                         const std::vector<std::vector<Eigen::Vector2d>>& viewpoints) {
+                         const std::vector<std::vector<Eigen::Vector2d>>& viewpoints,
+                         bool verbose) {
   ObjectScore s;
   std::vector<int> claimed(truth.size(), 0);
   for (const nlohmann::json& o : doc["objects"]) {
@@ -104,7 +105,19 @@ ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::World
       ++s.real;
       s.error_sum += best_d;
       s.error_max = std::max(s.error_max, best_d);
-      if (o["class"] == truth[static_cast<size_t>(best)].class_name) ++s.class_right;
+      const sim::WorldObject& t = truth[static_cast<size_t>(best)];
+      if (o["class"] == t.class_name) ++s.class_right;
+      if (verbose) {
+        const Eigen::Vector2d e = p - t.position;
+        std::printf(
+            "  real: %s (true %s at (%.2f, %.2f), %.2f x %.2f x %.2f m): error %.3f m (%+.3f, "
+            "%+.3f); footprint %.2f x %.2f, height %.2f; %d views, %zu robots\n",
+            o["class"].get<std::string>().c_str(), t.class_name.c_str(), t.position.x(),
+            t.position.y(), t.size.x(), t.size.y(), t.size.z(), best_d, e.x(), e.y(),
+            2.0 * o["footprint"]["half"][0].get<double>(),
+            2.0 * o["footprint"]["half"][1].get<double>(), o.value("height_m", 0.0),
+            o.value("views", 0), o["robots"].size());
+      }
     }
   }
   for (size_t i = 0; i < truth.size() && i < viewpoints.size(); ++i) {
@@ -114,7 +127,13 @@ ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::World
     }
     if (baseline < kMinBaseline) continue;
     ++s.in_view;
-    if (claimed[i] > 0) ++s.found;
+    if (claimed[i] > 0) {
+      ++s.found;
+    } else if (verbose) {
+      std::printf("  missed: %s at (%.2f, %.2f), %.2f x %.2f x %.2f m, in view from %zu places\n",
+                  truth[i].class_name.c_str(), truth[i].position.x(), truth[i].position.y(),
+                  truth[i].size.x(), truth[i].size.y(), truth[i].size.z(), viewpoints[i].size());
+    }
   }
   return s;
 }

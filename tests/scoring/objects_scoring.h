@@ -50,9 +50,12 @@ struct ObjectScore {
 
 // Scores doc["objects"] (docs/api.md "objects.json"); prints each spurious and
 // twice-counted entry to stdout with the nearest true object, so that a
-// failing run says which.
+// failing run says which. verbose: every confirmed real entry too (its
+// position error, class, size against the true object's) and each object in
+// view from two places that no confirmed entry claimed.
 ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::WorldObject>& truth,
-                         const std::vector<std::vector<Eigen::Vector2d>>& viewpoints);
+                         const std::vector<std::vector<Eigen::Vector2d>>& viewpoints,
+                         bool verbose = false);
 
 }  // namespace cartomatic::scoring
 
