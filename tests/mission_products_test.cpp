@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -114,9 +115,16 @@ TEST(MissionTest, ThreeRobotsFindTheObjectsOfTheWorld) {
   ASSERT_TRUE(io::WriteFileAtomically(path, scenario.dump(2)).ok());
   ASSERT_TRUE(fs::exists(BinDir() + "/objects_model.yml"))
       << "the build's object model (target objects_model) is missing";
+  // CARTOMATIC_TEST_NODE_CONFIG (a minirex-node --config file): runs the case
+  // with the node's object rules switched, e.g. {"objects": {"size_test":
+  // false}}, to measure one rule's share (docs/objects.md "The rules' switches").
+  std::vector<std::string> args = {"--scenario", path, "--abort-after", "60"};
+  if (const char* config = std::getenv("CARTOMATIC_TEST_NODE_CONFIG"); config && *config) {
+    args.insert(args.end(), {"--node-config", fs::absolute(config).string()});
+    std::printf("node config %s\n", config);
+  }
   const auto t0 = std::chrono::steady_clock::now();
-  const MissionRun run = RunMission({"--scenario", path, "--abort-after", "60"}, out, Domain(77),
-                                    std::chrono::seconds(300));
+  const MissionRun run = RunMission(args, out, Domain(77), std::chrono::seconds(300));
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_TRUE(run.exit.has_value());

@@ -11,6 +11,11 @@ Status ValidateObjectReporterOptions(const ObjectReporterOptions& o) {
   if (o.max_per_frame < 1) return InvalidArgumentError("objects.max_per_frame must be >= 1");
   if (o.max_pending < 1) return InvalidArgumentError("objects.max_pending must be >= 1");
   if (o.lidar_veto_beams < 0) return InvalidArgumentError("objects.lidar_veto_beams must be >= 0");
+  if (!(o.lidar_wall_length >= 0.0) || !(o.lidar_wall_tolerance >= 0.0) ||
+      !(o.lidar_wall_gap >= 0.0)) {
+    return InvalidArgumentError(
+        "objects.lidar_wall_length, lidar_wall_tolerance and lidar_wall_gap must be >= 0 (m)");
+  }
   if (!(o.lidar_veto_margin >= 0.0) || !(o.lidar_veto_height >= 0.0)) {
     return InvalidArgumentError("objects.lidar_veto_margin and lidar_veto_height must be >= 0 (m)");
   }
@@ -39,6 +44,7 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
   }
   stats_.candidates += r->candidates.size();
   std::vector<ObjectDetection> kept;
+  std::vector<size_t> kept_records;  // Index of each kept one's record.
   for (perception::ObjectCandidate& c : r->candidates) {
     // The footprint the view saw (a truncated view's completion may go the
     // wrong way: the veto tests only what was seen there).
@@ -47,28 +53,66 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
     seen.footprint_half = c.detection.footprint_half;
     seen.footprint_yaw = c.detection.footprint_yaw;
     classifier_->Classify(kf.camera_in_robot, c, options_.classify);
+    ObjectCandidateRecord record;
+    const auto outcome = [&](const char* what) {
+      if (!options_.keep_records) return;
+      record.stamp = kf.frame.stamp;
+      record.robot_pose = kf.pose;
+      record.detection = c.detection;
+      record.detection.crop = {};
+      record.seen_half = seen.footprint_half;
+      record.outcome = what;
+      records_.push_back(std::move(record));
+    };
     if (c.detection.objectness < options_.min_objectness) {
       ++stats_.rejected;
+      outcome("objectness");
       continue;
     }
-    if (options_.lidar_veto_beams > 0 && c.detection.height >= options_.lidar_veto_height &&
-        perception::LidarBeamsThrough(c.detection.truncated ? seen : c.detection, lidar_points,
-                                      options_.lidar_origin,
-                                      options_.lidar_veto_margin) >= options_.lidar_veto_beams) {
-      ++stats_.rejected;
-      ++stats_.vetoed;
-      continue;
+    const bool reaches_scan = c.detection.height >= options_.lidar_veto_height;
+    if (options_.lidar_veto_beams > 0 && reaches_scan) {
+      record.lidar_beams_through =
+          perception::LidarBeamsThrough(c.detection.truncated ? seen : c.detection, lidar_points,
+                                        options_.lidar_origin, options_.lidar_veto_margin);
+      if (record.lidar_beams_through >= options_.lidar_veto_beams) {
+        ++stats_.rejected;
+        ++stats_.vetoed;
+        outcome("lidar_veto");
+        continue;
+      }
     }
-    kept.push_back(std::move(c.detection));
+    // The LIDAR's wall extent of the face the view saw.
+    if (reaches_scan && !lidar_points.empty()) {
+      record.lidar_wall_extent =
+          perception::LidarWallExtent(seen, lidar_points, options_.lidar_origin,
+                                      options_.lidar_wall_tolerance, options_.lidar_wall_gap);
+      if (options_.lidar_wall_length > 0.0 &&
+          record.lidar_wall_extent >= options_.lidar_wall_length) {
+        ++stats_.rejected;
+        ++stats_.wall_vetoed;
+        outcome("wall_extent");
+        continue;
+      }
+    }
+    kept.push_back(c.detection);
+    outcome("sent");
+    kept_records.push_back(records_.size() - 1);
   }
-  std::stable_sort(kept.begin(), kept.end(),
-                   [](const ObjectDetection& a, const ObjectDetection& b) {
-                     return a.objectness > b.objectness;
-                   });
-  if (static_cast<int>(kept.size()) > options_.max_per_frame) {
-    stats_.rejected += kept.size() - static_cast<size_t>(options_.max_per_frame);
-    kept.resize(static_cast<size_t>(options_.max_per_frame));
+  std::vector<size_t> order(kept.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&kept](size_t a, size_t b) { return kept[a].objectness > kept[b].objectness; });
+  if (static_cast<int>(order.size()) > options_.max_per_frame) {
+    stats_.rejected += order.size() - static_cast<size_t>(options_.max_per_frame);
+    for (size_t i = static_cast<size_t>(options_.max_per_frame); i < order.size(); ++i) {
+      if (options_.keep_records) records_[kept_records[order[i]]].outcome = "max_per_frame";
+    }
+    order.resize(static_cast<size_t>(options_.max_per_frame));
   }
+  std::vector<ObjectDetection> sorted;
+  sorted.reserve(order.size());
+  for (const size_t i : order) sorted.push_back(std::move(kept[i]));
+  kept = std::move(sorted);
   for (ObjectDetection& d : kept) {
     d.seq = next_seq_++;
     d.stamp = kf.frame.stamp;

@@ -14,11 +14,13 @@
 #include <deque>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "robot/perception/object_classifier.h"
 #include "robot/perception/object_detection.h"
 #include "shared/core/objects.h"
+#include "shared/core/pose2.h"
 #include "shared/core/rgbd.h"
 #include "shared/core/status.h"
 
@@ -40,18 +42,41 @@ struct ObjectReporterOptions {
   double lidar_veto_margin = 0.06;                         // m.
   double lidar_veto_height = 0.45;                         // m.
   Eigen::Vector2d lidar_origin = Eigen::Vector2d::Zero();  // The LIDAR in the robot frame (m).
+  // The LIDAR's wall extent (perception::LidarWallExtent, objects8): a
+  // candidate reaching lidar_veto_height whose visible face the scan
+  // continues, as one line with gaps of at most lidar_wall_gap, to at least
+  // lidar_wall_length is a piece of a wall, not an object. 0: off.
+  double lidar_wall_length = 2.0;      // m.
+  double lidar_wall_tolerance = 0.05;  // m, across the face's line.
+  double lidar_wall_gap = 0.15;        // m, along it.
+  // Keep a record of every classified candidate (ObjectCandidateRecord), for
+  // the robot's objects.jsonl: tracing a fused object to its views.
+  bool keep_records = false;
+};
+
+// What became of one classified candidate (keep_records).
+struct ObjectCandidateRecord {
+  Time stamp;
+  Pose2 robot_pose;           // SLAM pose at the frame (mission frame).
+  ObjectDetection detection;  // Classified and completed, without its crop.
+  Eigen::Vector2d seen_half = Eigen::Vector2d::Zero();  // The visible footprint's half extents.
+  double lidar_wall_extent = -1.0;  // m; -1: not measured (below the scan plane, no scan).
+  int lidar_beams_through = -1;     // -1: not tested.
+  // "sent", "objectness", "lidar_veto", "wall_extent", "max_per_frame".
+  std::string outcome;
 };
 
 Status ValidateObjectReporterOptions(const ObjectReporterOptions& options);
 
 struct ObjectReporterStats {
-  uint64_t frames = 0;      // Keyframes run.
-  uint64_t failed = 0;      // Frames the detector refused (bad frame).
-  uint64_t candidates = 0;  // Segments found.
-  uint64_t rejected = 0;    // Below min_objectness or over max_per_frame.
-  uint64_t vetoed = 0;      // Of those, by the LIDAR veto.
-  uint64_t detections = 0;  // Queued.
-  uint64_t dropped = 0;     // Not taken in time.
+  uint64_t frames = 0;       // Keyframes run.
+  uint64_t failed = 0;       // Frames the detector refused (bad frame).
+  uint64_t candidates = 0;   // Segments found.
+  uint64_t rejected = 0;     // Below min_objectness or over max_per_frame.
+  uint64_t vetoed = 0;       // Of those, by the LIDAR veto.
+  uint64_t wall_vetoed = 0;  // Of those, by the LIDAR's wall extent.
+  uint64_t detections = 0;   // Queued.
+  uint64_t dropped = 0;      // Not taken in time.
 };
 
 class ObjectReporter {
@@ -68,6 +93,7 @@ class ObjectReporter {
 
   std::vector<ObjectDetection> Take();
   const ObjectReporterStats& stats() const { return stats_; }
+  const std::vector<ObjectCandidateRecord>& records() const { return records_; }
 
  private:
   ObjectReporterOptions options_;
@@ -75,6 +101,7 @@ class ObjectReporter {
   std::deque<ObjectDetection> pending_;
   uint32_t next_seq_ = 0;
   ObjectReporterStats stats_;
+  std::vector<ObjectCandidateRecord> records_;
 };
 
 }  // namespace cartomatic::node

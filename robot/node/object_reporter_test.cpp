@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "robot/perception/object_training.h"
@@ -140,6 +141,87 @@ TEST(ObjectReporterTest, TheLidarVetoesATallCandidateItSeesThrough) {
   o.lidar_veto_beams = 0;
   ObjectReporter off(o, SmallModel());
   off.OnKeyframe(kf, through);
+  EXPECT_EQ(near_chair(off.Take()), 1);
+}
+
+// objects8: the LIDAR's wall extent. The chair's visible face continued by
+// scan points on its line for 1.5 m each way (a wall there) is not sent; the
+// scan stopped at the face alone is. The records say what became of each.
+TEST(ObjectReporterTest, AFaceTheScanContinuesAsAWallIsNotSent) {
+  const RgbdKeyframe kf = Keyframe(1);
+  const Eigen::Vector2d chair = kf.pose.inverse() * Eigen::Vector2d(3.0, 2.2);  // Robot frame.
+  const double bearing = std::atan2(chair.y(), chair.x());
+  std::vector<Eigen::Vector2d> stopped;
+  for (int k = -4; k <= 4; ++k) {
+    stopped.push_back((chair.norm() - 0.25) *
+                      Eigen::Vector2d(std::cos(bearing + 0.01 * k), std::sin(bearing + 0.01 * k)));
+  }
+  ObjectReporterOptions o;
+  o.min_objectness = 0.0;
+  o.keep_records = true;
+  ObjectReporter alone(o, SmallModel());
+  alone.OnKeyframe(kf, stopped);
+  const auto near_chair = [](const std::vector<ObjectDetection>& d) {
+    return std::count_if(d.begin(), d.end(), [](const ObjectDetection& x) {
+      return (x.MissionCentre() - Eigen::Vector2d(3.0, 2.2)).norm() < 0.3;
+    });
+  };
+  EXPECT_EQ(near_chair(alone.Take()), 1);
+  EXPECT_EQ(alone.stats().wall_vetoed, 0u);
+  // The chair's record: the face it saw, and a wall on that face's line.
+  const ObjectCandidateRecord* record = nullptr;
+  for (const ObjectCandidateRecord& r : alone.records()) {
+    if ((r.robot_pose * r.detection.footprint_centre - Eigen::Vector2d(3.0, 2.2)).norm() < 0.3) {
+      record = &r;
+    }
+  }
+  ASSERT_NE(record, nullptr);
+  EXPECT_EQ(record->outcome, "sent");
+  EXPECT_GE(record->lidar_wall_extent, 0.0);
+  EXPECT_LT(record->lidar_wall_extent, o.lidar_wall_length);
+  ObjectDetection seen;  // The visible footprint (before completion).
+  seen.footprint_half = record->seen_half;
+  seen.footprint_yaw = record->detection.footprint_yaw;
+  std::vector<Eigen::Vector2d> wall = stopped;
+  {
+    // The visible centre: the detector's, before the classifier moved it.
+    Result<perception::ObjectDetectionResult> r =
+        perception::DetectObjects(kf.frame, kf.camera_in_robot, stopped, o.detection);
+    ASSERT_TRUE(r.ok());
+    for (const perception::ObjectCandidate& c : r->candidates) {
+      if ((kf.pose * c.detection.footprint_centre - Eigen::Vector2d(3.0, 2.2)).norm() < 0.4) {
+        seen = c.detection;
+      }
+    }
+  }
+  // The wall on the line of the visible footprint's long side nearer the
+  // LIDAR (the face it saw), from 1.5 m before it to 1.5 m beyond.
+  const int along = seen.footprint_half.x() >= seen.footprint_half.y() ? 0 : 1;
+  const double yaw = seen.footprint_yaw + (along == 0 ? 0.0 : 0.5 * std::numbers::pi);
+  const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw));
+  Eigen::Vector2d normal(-axis.y(), axis.x());
+  if ((o.lidar_origin - seen.footprint_centre).dot(normal) < 0.0) normal = -normal;
+  const Eigen::Vector2d face = seen.footprint_centre + seen.footprint_half(1 - along) * normal;
+  for (double u = -1.5 - seen.footprint_half(along); u <= 1.5 + seen.footprint_half(along);
+       u += 0.03) {
+    if (std::abs(u) > seen.footprint_half(along)) wall.push_back(face + u * axis);
+  }
+  ObjectReporter walled(o, SmallModel());
+  walled.OnKeyframe(kf, wall);
+  EXPECT_EQ(near_chair(walled.Take()), 0);
+  EXPECT_GE(walled.stats().wall_vetoed, 1u);
+  bool recorded = false;
+  for (const ObjectCandidateRecord& r : walled.records()) {
+    if (r.outcome == "wall_extent") {
+      recorded = true;
+      EXPECT_GE(r.lidar_wall_extent, 3.0);
+    }
+  }
+  EXPECT_TRUE(recorded);
+  // The rule off.
+  o.lidar_wall_length = 0.0;
+  ObjectReporter off(o, SmallModel());
+  off.OnKeyframe(kf, wall);
   EXPECT_EQ(near_chair(off.Take()), 1);
 }
 

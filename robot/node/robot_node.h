@@ -328,6 +328,12 @@ class RobotNode {
   ObjectReporterStats object_stats() const {
     return objects_ ? objects_->stats() : ObjectReporterStats{};
   }
+  // Every classified candidate and its outcome (ObjectReporterOptions::
+  // keep_records; empty while off).
+  const std::vector<ObjectCandidateRecord>& object_records() const {
+    static const std::vector<ObjectCandidateRecord> kNone;
+    return objects_ ? objects_->records() : kNone;
+  }
 
  private:
   std::optional<ObjectReporter> objects_;

@@ -59,9 +59,21 @@ Result<std::unique_ptr<MinirexNode>> MinirexNode::Create(const MinirexNodeOption
   return n;
 }
 
+namespace {
+
+// The node's options, with the candidates' records kept when there is an
+// output folder for objects.jsonl.
+node::RobotNodeOptions WithRecords(const MinirexNodeOptions& options) {
+  node::RobotNodeOptions o = options.node;
+  o.objects.keep_records = !options.out_dir.empty();
+  return o;
+}
+
+}  // namespace
+
 MinirexNode::MinirexNode(const MinirexNodeOptions& options)
     : options_(options),
-      node_(options.robot, options.start, options.node),
+      node_(options.robot, options.start, WithRecords(options)),
       uploader_(options.upload) {}
 
 MinirexNode::~MinirexNode() = default;
@@ -386,6 +398,43 @@ void MinirexNode::PublishRgbdKeyframes(Time now) {
   rgbd_peak_bytes_per_s_ = std::max(rgbd_peak_bytes_per_s_, in_window);
 }
 
+namespace {
+
+// One line of objects.jsonl: a classified candidate, what became of it, its
+// footprint also in the mission frame at the robot's SLAM pose (the station
+// re-places it at the corrected pose; this is the robot's own view).
+std::string CandidateLine(const node::ObjectCandidateRecord& r) {
+  const ObjectDetection& d = r.detection;
+  const Pose2& pose = r.robot_pose;
+  const Eigen::Vector2d centre = pose * d.footprint_centre;
+  nlohmann::json probabilities = nlohmann::json::object();
+  for (int k = 0; k < kNumObjectClasses; ++k) {
+    probabilities[std::string(kObjectClassNames[static_cast<size_t>(k)])] =
+        d.class_probabilities[static_cast<size_t>(k)];
+  }
+  const nlohmann::json line = {
+      {"stamp", ToSeconds(r.stamp)},
+      {"outcome", r.outcome},
+      {"robot_pose", {pose.x(), pose.y(), pose.theta()}},
+      {"centre", {centre.x(), centre.y()}},
+      {"centre_robot", {d.footprint_centre.x(), d.footprint_centre.y()}},
+      {"half", {d.footprint_half.x(), d.footprint_half.y()}},
+      {"seen_half", {r.seen_half.x(), r.seen_half.y()}},
+      {"yaw", pose.theta() + d.footprint_yaw},
+      {"height", d.height},
+      {"sigma", d.position_sigma},
+      {"objectness", d.objectness},
+      {"class", std::string(kObjectClassNames[static_cast<size_t>(d.best_class())])},
+      {"class_probabilities", probabilities},
+      {"points", d.num_points},
+      {"truncated", d.truncated},
+      {"lidar_beams_through", r.lidar_beams_through},
+      {"lidar_wall_extent", r.lidar_wall_extent}};
+  return line.dump();
+}
+
+}  // namespace
+
 void MinirexNode::PublishObjectDetections(Time now) {
   for (ObjectDetection& detection : node_.TakeObjectDetections()) {
     detection.lidar_keyframe_seq += seq_base_;  // The numbering the station knows.
@@ -629,8 +678,13 @@ Status MinirexNode::WriteOutputs() const {
         {"candidates", node_.object_stats().candidates},
         {"rejected", node_.object_stats().rejected},
         {"lidar_vetoed", node_.object_stats().vetoed},
+        {"wall_vetoed", node_.object_stats().wall_vetoed},
         {"cpu_ms_per_frame", objects_frames_ > 0 ? 1e3 * objects_cpu_s_ / objects_frames_ : 0.0}}},
   };
+  std::string log;
+  for (const node::ObjectCandidateRecord& r : node_.object_records())
+    log += CandidateLine(r) + "\n";
+  CARTO_RETURN_IF_ERROR(io::WriteFileAtomically(dir + "/objects.jsonl", log));
   return io::WriteFileAtomically(dir + "/stats.json", stats.dump(2) + "\n");
 }
 

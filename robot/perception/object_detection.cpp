@@ -495,4 +495,35 @@ int LidarBeamsThrough(const ObjectDetection& d, std::span<const Eigen::Vector2d>
   return through;
 }
 
+double LidarWallExtent(const ObjectDetection& d, std::span<const Eigen::Vector2d> lidar_points,
+                       const Eigen::Vector2d& viewpoint, double tolerance, double max_gap) {
+  // The face's line: the footprint's long side nearer the viewpoint.
+  const int along = d.footprint_half.x() >= d.footprint_half.y() ? 0 : 1;
+  const double yaw = d.footprint_yaw + (along == 0 ? 0.0 : 0.5 * std::numbers::pi);
+  const Eigen::Vector2d a(std::cos(yaw), std::sin(yaw));
+  Eigen::Vector2d b(-a.y(), a.x());
+  if ((viewpoint - d.footprint_centre).dot(b) < 0.0) b = -b;
+  const double half = d.footprint_half(along);
+  const Eigen::Vector2d on_face = d.footprint_centre + d.footprint_half(1 - along) * b;
+  std::vector<double> right, left;  // Distances along the line beyond the face.
+  for (const Eigen::Vector2d& p : lidar_points) {
+    const Eigen::Vector2d r = p - on_face;
+    if (std::abs(r.dot(b)) > tolerance) continue;
+    const double u = r.dot(a);
+    if (u > half) right.push_back(u - half);
+    if (u < -half) left.push_back(-u - half);
+  }
+  // How far a side's points continue the face with gaps of at most max_gap.
+  const auto reach = [max_gap](std::vector<double>& v) {
+    std::sort(v.begin(), v.end());
+    double end = 0.0;
+    for (const double u : v) {
+      if (u > end + max_gap) break;
+      end = std::max(end, u);
+    }
+    return end;
+  };
+  return 2.0 * half + reach(right) + reach(left);
+}
+
 }  // namespace cartomatic::perception

@@ -125,6 +125,20 @@ int LidarBeamsThrough(const ObjectDetection& detection,
                       std::span<const Eigen::Vector2d> lidar_points,
                       const Eigen::Vector2d& lidar_origin, double margin);
 
+// The LIDAR's wall extent (objects8, docs/objects.md "The LIDAR's wall
+// extent"): the length (m) of the run of scan points (robot frame) that lie
+// on the line of a detection's visible face — the footprint's long side
+// nearer `viewpoint` (the LIDAR), within `tolerance` across — and continue it
+// with no gap longer than `max_gap` along the line, the face's own extent
+// included. The camera's 57° sees a piece of a wall (a door jamb, the wall
+// between two doors, a wall seen close with its top cut by the image) as a
+// short plane; the LIDAR's wider view sees the wall go on. An object's face
+// ends where the object does: beyond it the scan meets what stands behind (a
+// wall at the object's depth or more), off the line. Pure geometry.
+double LidarWallExtent(const ObjectDetection& detection,
+                       std::span<const Eigen::Vector2d> lidar_points,
+                       const Eigen::Vector2d& viewpoint, double tolerance, double max_gap);
+
 }  // namespace cartomatic::perception
 
 #endif  // CARTOMATIC_ROBOT_PERCEPTION_OBJECT_DETECTION_H_

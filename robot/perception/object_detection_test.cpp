@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "robot/sim/rgbd_camera.h"
@@ -239,6 +240,42 @@ TEST(ObjectDetectionTest, CountsTheLidarBeamsThroughAFootprint) {
   EXPECT_EQ(LidarBeamsThrough(d, beside, origin, 0.06), 0);
   // A beam ending inside the footprint went through its near part.
   EXPECT_EQ(LidarBeamsThrough(d, std::vector<Eigen::Vector2d>{{2.1, 0.0}}, origin, 0.06), 1);
+}
+
+// objects8: a face the scan continues along one line is a piece of a wall; an
+// object's face ends with the object (the wall behind it is off the line).
+TEST(ObjectDetectionTest, MeasuresTheLidarsWallExtentThroughAFace) {
+  const Eigen::Vector2d kOrigin(0.1, 0.0);  // The LIDAR.
+  ObjectDetection face;                     // A 0.6 m face 2 m ahead, across the view (along y).
+  face.footprint_centre = {2.0, 0.0};
+  face.footprint_half = {0.02, 0.3};
+  face.footprint_yaw = 0.0;
+  std::vector<Eigen::Vector2d> wall, cabinet, door;
+  for (double y = -2.0; y <= 2.0; y += 0.02) {
+    wall.emplace_back(2.0 + 0.01 * std::sin(7.0 * y), y);  // The wall on, 1 cm of noise.
+    // A cabinet 0.8 m wide, its face on the line, a wall 0.5 m behind it.
+    cabinet.emplace_back(std::abs(y) <= 0.4 ? 2.0 : 2.5, y);
+    // A wall with a door 0.9 m wide from y = 0.5 (beyond: the room behind).
+    door.emplace_back(y > 0.5 && y < 1.4 ? 6.0 : 2.0, y);
+  }
+  EXPECT_NEAR(LidarWallExtent(face, wall, kOrigin, 0.05, 0.15), 4.0, 0.03);
+  EXPECT_NEAR(LidarWallExtent(face, cabinet, kOrigin, 0.05, 0.15), 0.8, 0.03);
+  // The run stops at the door: from y = -2 to 0.5.
+  EXPECT_NEAR(LidarWallExtent(face, door, kOrigin, 0.05, 0.15), 2.5, 0.03);
+  // The same face with its axes the other way round (half along x, yaw 90°).
+  ObjectDetection turned = face;
+  turned.footprint_half = {0.3, 0.02};
+  turned.footprint_yaw = 0.5 * std::numbers::pi;
+  EXPECT_NEAR(LidarWallExtent(turned, wall, kOrigin, 0.05, 0.15), 4.0, 0.03);
+  // Two faces seen (0.3 m deep): the near side, at x = 1.85, is the line.
+  ObjectDetection deep = face;
+  deep.footprint_half = {0.15, 0.3};
+  EXPECT_NEAR(LidarWallExtent(deep, wall, kOrigin, 0.05, 0.15), 0.6, 0.03);
+  deep.footprint_centre = {2.15, 0.0};
+  EXPECT_NEAR(LidarWallExtent(deep, wall, kOrigin, 0.05, 0.15), 4.0, 0.03);
+  // No scan: the face alone.
+  EXPECT_NEAR(LidarWallExtent(face, std::vector<Eigen::Vector2d>{}, kOrigin, 0.05, 0.15), 0.6,
+              1e-9);
 }
 
 TEST(ObjectDetectionTest, RejectsBadInput) {
