@@ -16,6 +16,9 @@ Status ValidateObjectReporterOptions(const ObjectReporterOptions& o) {
     return InvalidArgumentError(
         "objects.lidar_wall_length, lidar_wall_tolerance and lidar_wall_gap must be >= 0 (m)");
   }
+  if (!(o.min_seen_share >= 0.0 && o.min_seen_share <= 1.0)) {
+    return InvalidArgumentError("objects.min_seen_share must be in [0, 1]");
+  }
   if (!(o.lidar_veto_margin >= 0.0) || !(o.lidar_veto_height >= 0.0)) {
     return InvalidArgumentError("objects.lidar_veto_margin and lidar_veto_height must be >= 0 (m)");
   }
@@ -31,6 +34,11 @@ ObjectReporter::ObjectReporter(const ObjectReporterOptions& options,
   CARTO_CHECK(classifier_ != nullptr);
   CARTO_CHECK(ValidateObjectReporterOptions(options_).ok());
   if (!options_.send_crops) options_.detection.crop_max_side = 0;
+}
+
+bool IsFragment(const Eigen::Vector2d& seen_half, bool truncated, double class_short_side,
+                double min_seen_share) {
+  return truncated && 2.0 * seen_half.maxCoeff() < min_seen_share * class_short_side;
 }
 
 int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
@@ -67,6 +75,14 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
     if (c.detection.objectness < options_.min_objectness) {
       ++stats_.rejected;
       outcome("objectness");
+      continue;
+    }
+    if (IsFragment(seen.footprint_half, c.detection.truncated,
+                   classifier_->class_size(c.detection.best_class()).y(),
+                   options_.min_seen_share)) {
+      ++stats_.rejected;
+      ++stats_.fragments;
+      outcome("fragment");
       continue;
     }
     const bool reaches_scan = c.detection.height >= options_.lidar_veto_height;

@@ -49,6 +49,12 @@ struct ObjectReporterOptions {
   double lidar_wall_length = 2.0;      // m.
   double lidar_wall_tolerance = 0.05;  // m, across the face's line.
   double lidar_wall_gap = 0.15;        // m, along it.
+  // Fragments (objects8): a truncated view whose visible footprint is, on
+  // both sides, below min_seen_share of its class's short side (the model's
+  // median) is not sent — completing a sliver (mixed pixels at a
+  // silhouette, a corner behind a jamb) to a whole object places it only to
+  // within the object's size. 0: off.
+  double min_seen_share = 0.5;
   // Keep a record of every classified candidate (ObjectCandidateRecord), for
   // the robot's objects.jsonl: tracing a fused object to its views.
   bool keep_records = false;
@@ -62,11 +68,17 @@ struct ObjectCandidateRecord {
   Eigen::Vector2d seen_half = Eigen::Vector2d::Zero();  // The visible footprint's half extents.
   double lidar_wall_extent = -1.0;  // m; -1: not measured (below the scan plane, no scan).
   int lidar_beams_through = -1;     // -1: not tested.
-  // "sent", "objectness", "lidar_veto", "wall_extent", "max_per_frame".
+  // "sent", "objectness", "fragment", "lidar_veto", "wall_extent", "max_per_frame".
   std::string outcome;
 };
 
 Status ValidateObjectReporterOptions(const ObjectReporterOptions& options);
+
+// The fragment rule (ObjectReporterOptions::min_seen_share): a truncated view
+// whose visible footprint (half extents, m) is shorter on both sides than
+// min_seen_share of its class's short side (m). 0 never is.
+bool IsFragment(const Eigen::Vector2d& seen_half, bool truncated, double class_short_side,
+                double min_seen_share);
 
 struct ObjectReporterStats {
   uint64_t frames = 0;       // Keyframes run.
@@ -75,6 +87,7 @@ struct ObjectReporterStats {
   uint64_t rejected = 0;     // Below min_objectness or over max_per_frame.
   uint64_t vetoed = 0;       // Of those, by the LIDAR veto.
   uint64_t wall_vetoed = 0;  // Of those, by the LIDAR's wall extent.
+  uint64_t fragments = 0;    // Of those, truncated fragments (min_seen_share).
   uint64_t detections = 0;   // Queued.
   uint64_t dropped = 0;      // Not taken in time.
 };

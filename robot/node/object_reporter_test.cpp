@@ -225,6 +225,21 @@ TEST(ObjectReporterTest, AFaceTheScanContinuesAsAWallIsNotSent) {
   EXPECT_EQ(near_chair(off.Take()), 1);
 }
 
+// objects8: a truncated sliver is a fragment; a whole small view is not, nor
+// a truncated view that saw half the class's short side.
+TEST(ObjectReporterTest, ATruncatedSliverIsAFragment) {
+  const double chair = 0.45;                                  // The class's short side (m).
+  EXPECT_TRUE(IsFragment({0.0, 0.01}, true, chair, 0.5));     // Mixed pixels.
+  EXPECT_TRUE(IsFragment({0.075, 0.015}, true, chair, 0.5));  // 0.15 m of a corner.
+  EXPECT_FALSE(IsFragment({0.12, 0.005}, true, chair, 0.5));  // 0.24 m of a face.
+  EXPECT_FALSE(IsFragment({0.05, 0.05}, false, chair, 0.5));  // A whole small view.
+  EXPECT_FALSE(IsFragment({0.0, 0.01}, true, chair, 0.0));    // The rule off.
+  ObjectReporterOptions o;
+  o.min_seen_share = 1.5;
+  EXPECT_THAT(ValidateObjectReporterOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("min_seen_share")));
+}
+
 TEST(ObjectReporterTest, RefusesBadOptions) {
   ObjectReporterOptions o;
   o.min_objectness = 1.5;

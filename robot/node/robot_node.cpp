@@ -153,8 +153,13 @@ RobotNode::RobotNode(int robot, const Pose2& start, const RobotNodeOptions& opti
 RobotNode::~RobotNode() = default;
 
 void RobotNode::OnScan(const LaserScan& scan) {
-  calibration_.OnScan(scan);        // Issue 14 §3: kept while calibrating.
-  if (objects_) last_scan_ = scan;  // Issue 16: the LIDAR's view of the objects.
+  calibration_.OnScan(scan);  // Issue 14 §3: kept while calibrating.
+  if (objects_) {             // Issue 16: the LIDAR's view of the objects, 3 s of scans.
+    recent_scans_.push_back(scan);
+    while (recent_scans_.front().stamp < scan.stamp - std::chrono::seconds(3)) {
+      recent_scans_.pop_front();
+    }
+  }
   // Issue 17 §3: each peer's body predicted to the scan's time (peer_filter.h).
   std::vector<PeerBody> peers;
   for (const PeerState& peer : peers_.Active(scan.stamp)) {

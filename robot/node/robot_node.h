@@ -337,8 +337,13 @@ class RobotNode {
 
  private:
   std::optional<ObjectReporter> objects_;
-  std::optional<LaserScan> last_scan_;  // For the LIDAR's view of the objects.
-  ObjectOutbox object_outbox_;          // Issue 16 §4.
+  // The last scans (kRecentScans of mission time), for the LIDAR's view of
+  // the objects: each keyframe takes the scan nearest its frame's stamp, not
+  // the last one (objects8: a keyframe is handed over up to a second after
+  // its frame; the robot turned meanwhile and the veto saw beams through
+  // real chairs).
+  std::deque<LaserScan> recent_scans_;
+  ObjectOutbox object_outbox_;  // Issue 16 §4.
 };
 
 }  // namespace cartomatic::node

@@ -2,6 +2,7 @@
 // consumes them at the start (issue 14 §3), the RGB-D keyframes and their
 // end-of-run upload (issue 14 §4), and the object detector that sees each
 // keyframe (issue 16). The rest of RobotNode is in robot_node.cpp.
+#include <chrono>
 #include <iterator>
 #include <utility>
 
@@ -20,16 +21,25 @@ std::vector<RgbdKeyframe> RobotNode::TakeRgbdKeyframes() {
   }
   // Issue 16: the object detector sees each keyframe.
   if (objects_ && !keyframes.empty()) {
-    std::vector<Eigen::Vector2d> lidar;
-    if (last_scan_) {
-      for (const Eigen::Vector2f& p : slam_.ScanPoints(*last_scan_, 6.0)) {
-        lidar.push_back(p.cast<double>());
-      }
-    }
     // Not the views of a fast turn (rgbd5's keyframes for the 3D map): with
     // them the 3-robot objects mission listed the start area's chair twice.
     for (const RgbdKeyframe& k : keyframes) {
-      if (!k.fast_turn) objects_->OnKeyframe(k, lidar);
+      if (k.fast_turn) continue;
+      // The scan nearest the frame's stamp (robot frame at the scan's time).
+      const LaserScan* nearest = nullptr;
+      for (const LaserScan& scan : recent_scans_) {
+        if (nearest == nullptr || std::chrono::abs(scan.stamp - k.frame.stamp) <
+                                      std::chrono::abs(nearest->stamp - k.frame.stamp)) {
+          nearest = &scan;
+        }
+      }
+      std::vector<Eigen::Vector2d> lidar;
+      if (nearest != nullptr) {
+        for (const Eigen::Vector2f& p : slam_.ScanPoints(*nearest, 6.0)) {
+          lidar.push_back(p.cast<double>());
+        }
+      }
+      objects_->OnKeyframe(k, lidar);
     }
     QueueObjectDetections(objects_->Take());  // To the station (object_outbox.h).
   }

@@ -679,6 +679,7 @@ Status MinirexNode::WriteOutputs() const {
         {"rejected", node_.object_stats().rejected},
         {"lidar_vetoed", node_.object_stats().vetoed},
         {"wall_vetoed", node_.object_stats().wall_vetoed},
+        {"fragments", node_.object_stats().fragments},
         {"cpu_ms_per_frame", objects_frames_ > 0 ? 1e3 * objects_cpu_s_ / objects_frames_ : 0.0}}},
   };
   std::string log;
