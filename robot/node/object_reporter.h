@@ -14,11 +14,13 @@
 #include <deque>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "robot/perception/object_classifier.h"
 #include "robot/perception/object_detection.h"
 #include "shared/core/objects.h"
+#include "shared/core/pose2.h"
 #include "shared/core/rgbd.h"
 #include "shared/core/status.h"
 
@@ -30,17 +32,64 @@ struct ObjectReporterOptions {
   size_t max_pending = 64;      // Untaken detections kept, oldest dropped.
   bool send_crops = true;       // Crops (at most detection.crop_max_side px) with each detection.
   perception::ObjectDetectionOptions detection;
+  perception::ObjectClassifyOptions classify;
+  // The LIDAR veto (perception::LidarBeamsThrough): a candidate reaching
+  // lidar_veto_height above the floor (the scan plane, 0.40 m, and a margin)
+  // through whose footprint, shrunk by lidar_veto_margin, at least
+  // lidar_veto_beams of the last scan's beams passed is not an object: a
+  // solid object there would have stopped them. 0 beams: no veto.
+  int lidar_veto_beams = 3;
+  double lidar_veto_margin = 0.06;                         // m.
+  double lidar_veto_height = 0.45;                         // m.
+  Eigen::Vector2d lidar_origin = Eigen::Vector2d::Zero();  // The LIDAR in the robot frame (m).
+  // The LIDAR's wall extent (perception::LidarWallExtent, objects8): a
+  // candidate reaching lidar_veto_height whose visible face the scan
+  // continues, as one line with gaps of at most lidar_wall_gap, to at least
+  // lidar_wall_length is a piece of a wall, not an object. 0: off.
+  double lidar_wall_length = 2.0;      // m.
+  double lidar_wall_tolerance = 0.05;  // m, across the face's line.
+  double lidar_wall_gap = 0.15;        // m, along it.
+  // Fragments (objects8): a truncated view whose visible footprint is, on
+  // both sides, below min_seen_share of its class's short side (the model's
+  // median) is not sent — completing a sliver (mixed pixels at a
+  // silhouette, a corner behind a jamb) to a whole object places it only to
+  // within the object's size. 0: off.
+  double min_seen_share = 0.5;
+  // Keep a record of every classified candidate (ObjectCandidateRecord), for
+  // the robot's objects.jsonl: tracing a fused object to its views.
+  bool keep_records = false;
+};
+
+// What became of one classified candidate (keep_records).
+struct ObjectCandidateRecord {
+  Time stamp;
+  Pose2 robot_pose;           // SLAM pose at the frame (mission frame).
+  ObjectDetection detection;  // Classified and completed, without its crop.
+  Eigen::Vector2d seen_half = Eigen::Vector2d::Zero();  // The visible footprint's half extents.
+  double lidar_wall_extent = -1.0;  // m; -1: not measured (below the scan plane, no scan).
+  int lidar_beams_through = -1;     // -1: not tested.
+  // "sent", "objectness", "fragment", "lidar_veto", "wall_extent", "max_per_frame".
+  std::string outcome;
 };
 
 Status ValidateObjectReporterOptions(const ObjectReporterOptions& options);
 
+// The fragment rule (ObjectReporterOptions::min_seen_share): a truncated view
+// whose visible footprint (half extents, m) is shorter on both sides than
+// min_seen_share of its class's short side (m). 0 never is.
+bool IsFragment(const Eigen::Vector2d& seen_half, bool truncated, double class_short_side,
+                double min_seen_share);
+
 struct ObjectReporterStats {
-  uint64_t frames = 0;      // Keyframes run.
-  uint64_t failed = 0;      // Frames the detector refused (bad frame).
-  uint64_t candidates = 0;  // Segments found.
-  uint64_t rejected = 0;    // Below min_objectness or over max_per_frame.
-  uint64_t detections = 0;  // Queued.
-  uint64_t dropped = 0;     // Not taken in time.
+  uint64_t frames = 0;       // Keyframes run.
+  uint64_t failed = 0;       // Frames the detector refused (bad frame).
+  uint64_t candidates = 0;   // Segments found.
+  uint64_t rejected = 0;     // Below min_objectness or over max_per_frame.
+  uint64_t vetoed = 0;       // Of those, by the LIDAR veto.
+  uint64_t wall_vetoed = 0;  // Of those, by the LIDAR's wall extent.
+  uint64_t fragments = 0;    // Of those, truncated fragments (min_seen_share).
+  uint64_t detections = 0;   // Queued.
+  uint64_t dropped = 0;      // Not taken in time.
 };
 
 class ObjectReporter {
@@ -50,12 +99,14 @@ class ObjectReporter {
                  std::shared_ptr<const perception::ObjectClassifier> classifier);
 
   // Detects and classifies the objects of one keyframe; lidar_points: the
-  // LIDAR's points in the robot frame near the frame's time (may be empty).
-  // Returns how many detections it queued.
+  // LIDAR's points in the robot frame near the frame's time (may be empty),
+  // for the detector and the LIDAR veto. Returns how many detections it
+  // queued.
   int OnKeyframe(const RgbdKeyframe& keyframe, std::span<const Eigen::Vector2d> lidar_points);
 
   std::vector<ObjectDetection> Take();
   const ObjectReporterStats& stats() const { return stats_; }
+  const std::vector<ObjectCandidateRecord>& records() const { return records_; }
 
  private:
   ObjectReporterOptions options_;
@@ -63,6 +114,7 @@ class ObjectReporter {
   std::deque<ObjectDetection> pending_;
   uint32_t next_seq_ = 0;
   ObjectReporterStats stats_;
+  std::vector<ObjectCandidateRecord> records_;
 };
 
 }  // namespace cartomatic::node

@@ -6,6 +6,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include "robot/perception/object_training.h"
@@ -104,6 +107,137 @@ TEST(ObjectReporterTest, BoundsTheQueueAndDropsTheOldest) {
   EXPECT_GT(reporter.stats().dropped, 0u);
   EXPECT_EQ(d.back().seq + 1, reporter.stats().detections);
   EXPECT_TRUE(d.back().crop.empty());
+}
+
+// Issue 16 leftovers (objects7): the LIDAR veto. A tall candidate through
+// whose footprint the scan's beams passed is not sent; the same candidate
+// with the beams stopped at its near face is.
+TEST(ObjectReporterTest, TheLidarVetoesATallCandidateItSeesThrough) {
+  const RgbdKeyframe kf = Keyframe(1);
+  const Eigen::Vector2d chair = kf.pose.inverse() * Eigen::Vector2d(3.0, 2.2);  // Robot frame.
+  const double bearing = std::atan2(chair.y(), chair.x());
+  std::vector<Eigen::Vector2d> through, stopped;
+  for (int k = -4; k <= 4; ++k) {
+    const Eigen::Vector2d ray(std::cos(bearing + 0.01 * k), std::sin(bearing + 0.01 * k));
+    through.push_back(5.0 * ray);
+    stopped.push_back((chair.norm() - 0.25) * ray);
+  }
+  const auto near_chair = [](const std::vector<ObjectDetection>& d) {
+    return std::count_if(d.begin(), d.end(), [](const ObjectDetection& x) {
+      return (x.MissionCentre() - Eigen::Vector2d(3.0, 2.2)).norm() < 0.3;
+    });
+  };
+  ObjectReporterOptions o;
+  o.min_objectness = 0.0;
+  ObjectReporter seen_through(o, SmallModel());
+  seen_through.OnKeyframe(kf, through);
+  EXPECT_EQ(near_chair(seen_through.Take()), 0);
+  EXPECT_GE(seen_through.stats().vetoed, 1u);
+  ObjectReporter blocked(o, SmallModel());
+  blocked.OnKeyframe(kf, stopped);
+  EXPECT_EQ(near_chair(blocked.Take()), 1);
+  EXPECT_EQ(blocked.stats().vetoed, 0u);
+  // The veto off.
+  o.lidar_veto_beams = 0;
+  ObjectReporter off(o, SmallModel());
+  off.OnKeyframe(kf, through);
+  EXPECT_EQ(near_chair(off.Take()), 1);
+}
+
+// objects8: the LIDAR's wall extent. The chair's visible face continued by
+// scan points on its line for 1.5 m each way (a wall there) is not sent; the
+// scan stopped at the face alone is. The records say what became of each.
+TEST(ObjectReporterTest, AFaceTheScanContinuesAsAWallIsNotSent) {
+  const RgbdKeyframe kf = Keyframe(1);
+  const Eigen::Vector2d chair = kf.pose.inverse() * Eigen::Vector2d(3.0, 2.2);  // Robot frame.
+  const double bearing = std::atan2(chair.y(), chair.x());
+  std::vector<Eigen::Vector2d> stopped;
+  for (int k = -4; k <= 4; ++k) {
+    stopped.push_back((chair.norm() - 0.25) *
+                      Eigen::Vector2d(std::cos(bearing + 0.01 * k), std::sin(bearing + 0.01 * k)));
+  }
+  ObjectReporterOptions o;
+  o.min_objectness = 0.0;
+  o.keep_records = true;
+  ObjectReporter alone(o, SmallModel());
+  alone.OnKeyframe(kf, stopped);
+  const auto near_chair = [](const std::vector<ObjectDetection>& d) {
+    return std::count_if(d.begin(), d.end(), [](const ObjectDetection& x) {
+      return (x.MissionCentre() - Eigen::Vector2d(3.0, 2.2)).norm() < 0.3;
+    });
+  };
+  EXPECT_EQ(near_chair(alone.Take()), 1);
+  EXPECT_EQ(alone.stats().wall_vetoed, 0u);
+  // The chair's record: the face it saw, and a wall on that face's line.
+  const ObjectCandidateRecord* record = nullptr;
+  for (const ObjectCandidateRecord& r : alone.records()) {
+    if ((r.robot_pose * r.detection.footprint_centre - Eigen::Vector2d(3.0, 2.2)).norm() < 0.3) {
+      record = &r;
+    }
+  }
+  ASSERT_NE(record, nullptr);
+  EXPECT_EQ(record->outcome, "sent");
+  EXPECT_GE(record->lidar_wall_extent, 0.0);
+  EXPECT_LT(record->lidar_wall_extent, o.lidar_wall_length);
+  ObjectDetection seen;  // The visible footprint (before completion).
+  seen.footprint_half = record->seen_half;
+  seen.footprint_yaw = record->detection.footprint_yaw;
+  std::vector<Eigen::Vector2d> wall = stopped;
+  {
+    // The visible centre: the detector's, before the classifier moved it.
+    Result<perception::ObjectDetectionResult> r =
+        perception::DetectObjects(kf.frame, kf.camera_in_robot, stopped, o.detection);
+    ASSERT_TRUE(r.ok());
+    for (const perception::ObjectCandidate& c : r->candidates) {
+      if ((kf.pose * c.detection.footprint_centre - Eigen::Vector2d(3.0, 2.2)).norm() < 0.4) {
+        seen = c.detection;
+      }
+    }
+  }
+  // The wall on the line of the visible footprint's long side nearer the
+  // LIDAR (the face it saw), from 1.5 m before it to 1.5 m beyond.
+  const int along = seen.footprint_half.x() >= seen.footprint_half.y() ? 0 : 1;
+  const double yaw = seen.footprint_yaw + (along == 0 ? 0.0 : 0.5 * std::numbers::pi);
+  const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw));
+  Eigen::Vector2d normal(-axis.y(), axis.x());
+  if ((o.lidar_origin - seen.footprint_centre).dot(normal) < 0.0) normal = -normal;
+  const Eigen::Vector2d face = seen.footprint_centre + seen.footprint_half(1 - along) * normal;
+  for (double u = -1.5 - seen.footprint_half(along); u <= 1.5 + seen.footprint_half(along);
+       u += 0.03) {
+    if (std::abs(u) > seen.footprint_half(along)) wall.push_back(face + u * axis);
+  }
+  ObjectReporter walled(o, SmallModel());
+  walled.OnKeyframe(kf, wall);
+  EXPECT_EQ(near_chair(walled.Take()), 0);
+  EXPECT_GE(walled.stats().wall_vetoed, 1u);
+  bool recorded = false;
+  for (const ObjectCandidateRecord& r : walled.records()) {
+    if (r.outcome == "wall_extent") {
+      recorded = true;
+      EXPECT_GE(r.lidar_wall_extent, 3.0);
+    }
+  }
+  EXPECT_TRUE(recorded);
+  // The rule off.
+  o.lidar_wall_length = 0.0;
+  ObjectReporter off(o, SmallModel());
+  off.OnKeyframe(kf, wall);
+  EXPECT_EQ(near_chair(off.Take()), 1);
+}
+
+// objects8: a truncated sliver is a fragment; a whole small view is not, nor
+// a truncated view that saw half the class's short side.
+TEST(ObjectReporterTest, ATruncatedSliverIsAFragment) {
+  const double chair = 0.45;                                  // The class's short side (m).
+  EXPECT_TRUE(IsFragment({0.0, 0.01}, true, chair, 0.5));     // Mixed pixels.
+  EXPECT_TRUE(IsFragment({0.075, 0.015}, true, chair, 0.5));  // 0.15 m of a corner.
+  EXPECT_FALSE(IsFragment({0.12, 0.005}, true, chair, 0.5));  // 0.24 m of a face.
+  EXPECT_FALSE(IsFragment({0.05, 0.05}, false, chair, 0.5));  // A whole small view.
+  EXPECT_FALSE(IsFragment({0.0, 0.01}, true, chair, 0.0));    // The rule off.
+  ObjectReporterOptions o;
+  o.min_seen_share = 1.5;
+  EXPECT_THAT(ValidateObjectReporterOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("min_seen_share")));
 }
 
 TEST(ObjectReporterTest, RefusesBadOptions) {
