@@ -14,6 +14,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
     relocaliser.cpp
     rgbd_keyframer.cpp
     rgbd_journal.cpp  # Issue 14 §4: the end-of-run upload.
+    path_check.cpp
     robot_node.cpp
     robot_node_rgbd.cpp
     robot_node_options_json.cpp
@@ -35,6 +36,7 @@ add_unit_test(NAME node_localisation_monitor_test SOURCES localisation_monitor_t
   DEPS cartomatic_node)
 add_unit_test(NAME node_relocaliser_test SOURCES relocaliser_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_path_staging_test SOURCES path_staging_test.cpp DEPS cartomatic_node)
+add_unit_test(NAME node_path_check_test SOURCES path_check_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_robot_node_test SOURCES robot_node_test.cpp
   DEPS cartomatic_node cartomatic_sim cartomatic_evaluation)
 add_unit_test(NAME node_kidnap_test SOURCES kidnap_test.cpp DEPS cartomatic_node cartomatic_sim)

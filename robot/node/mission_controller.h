@@ -36,7 +36,12 @@
 namespace cartomatic::node {
 
 struct MissionControllerOptions {
-  double replan_period = 2.0;        // Re-plan the path this often; after a failure, wait this (s).
+  // Check or re-plan the path this often; after a failure, wait this (s).
+  double replan_period = 2.0;
+  // Issue 17: at the replan period keep the current path while it provably
+  // holds (path_check.h) instead of planning afresh. Off: the kidnap test's
+  // relocalisation failed with it on (docs/benchmarks.md "cpu8").
+  bool keep_clear_path = false;
   double reselect_period = 6.0;      // Re-run the allocator this often even if not arrived (s).
   double progress_timeout = 12.0;    // No progress towards the goal for this long: give it up (s).
   double progress_distance = 0.25;   // Getting this much closer to the goal is progress (m).

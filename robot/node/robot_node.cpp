@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "robot/exploration/frontiers.h"
+#include "robot/node/path_check.h"
 #include "robot/node/path_staging.h"
 #include "shared/core/distance_map.h"
 
@@ -485,6 +486,7 @@ bool RobotNode::PlanToGoal(Time now) {
   if (!mission_.goal()) return false;
   const Eigen::Vector2d goal_point = mission_.goal()->point;
   last_plan_ = now;
+  ++plans_;
   const Grid2D<uint8_t> merged = FleetView(now);
   if (merged.limits().num_cells() == 0) return false;
   const double max_distance =
@@ -534,7 +536,33 @@ bool RobotNode::PlanToGoal(Time now) {
     return false;
   }
   path_ = result.trajectory;
+  planned_goal_ = goal_point;
   follower_.SetTrajectory(result.trajectory);
+  return true;
+}
+
+bool RobotNode::KeepPath(Time now) {
+  // A plan takes the merged view, an exact distance map and a lattice over the
+  // whole map (~1/3 of a node's CPU late in a mission, docs/benchmarks.md):
+  // keep the trajectory while it is provably still one the planner accepts.
+  if (!options_.mission.keep_clear_path) return false;
+  if (!mission_.goal() || mission_.goal()->point != planned_goal_) return false;
+  switch (follower_state_) {
+    case control::FollowerState::kFollowing:
+    case control::FollowerState::kTurningInPlace:
+      break;
+    default:  // No trajectory, at its end, or stopped by the map or the sonar: plan again.
+      return false;
+  }
+  last_plan_ = now;  // The next check in replan_period.
+  PathCheckOptions check;
+  check.inflation_radius = options_.planner.inflation_radius;
+  check.occupied_percent = options_.map.occupied_percent;
+  if (CheckPath(FleetView(now), path_, follower_.progress(), slam_.pose().translation(), check)
+          .verdict != PathVerdict::kClear) {
+    return false;
+  }
+  ++paths_kept_;
   return true;
 }
 
@@ -603,7 +631,8 @@ control::TrackCommand RobotNode::Step(Time now) {
     case GoalProgress::kOnTheWay:
       break;
   }
-  if (path_.empty() || ToSeconds(now) - ToSeconds(last_plan_) >= options_.mission.replan_period) {
+  if (path_.empty() || (ToSeconds(now) - ToSeconds(last_plan_) >= options_.mission.replan_period &&
+                        !KeepPath(now))) {
     if (!PlanToGoal(now)) return Stop();
   }
   control::TrackCommand command =
@@ -659,6 +688,8 @@ NodeDiagnostics RobotNode::diagnostics() const {
   d.goals_reached = mission_.goals_reached();
   d.goals_failed = mission_.goals_failed();
   d.recoveries = recovery_.recoveries();
+  d.plans = plans_;
+  d.paths_kept = paths_kept_;
   d.beams_on_peers = beams_on_peers_;
   d.follower = follower_state_;
   d.losses = monitor_.losses();

@@ -107,6 +107,8 @@ struct NodeDiagnostics {
   int goals_reached = 0;
   int goals_failed = 0;
   int recoveries = 0;          // Times the robot backed off a blocked position.
+  int plans = 0;               // Lattice plans run (PlanToGoal).
+  int paths_kept = 0;          // Replan checks that kept the path (still clear, docs/planning.md).
   int64_t beams_on_peers = 0;  // LIDAR returns dropped because they hit another robot.
   control::FollowerState follower = control::FollowerState::kIdle;  // Last control step.
   int losses = 0;                   // Times the localisation monitor declared the robot lost.
@@ -239,6 +241,10 @@ class RobotNode {
   // Plans from the current pose to the mission's goal; false if it cannot (a
   // failure gives the goal up).
   bool PlanToGoal(Time now);
+  // At the replan period: whether the current path still holds (the same goal,
+  // the follower on it, every sample ahead clear on a fresh fleet view); if
+  // not, the caller plans afresh. docs/planning.md "When the node re-plans".
+  bool KeepPath(Time now);
   // The mission controller's GiveUpGoal and GoHome, with the path they imply.
   void GiveUpGoal(Time now, const std::string& why);
   void GoHome(Time now, std::string why);
@@ -258,7 +264,11 @@ class RobotNode {
 
   planning::Trajectory path_;
   bool planned_to_waypoint_ = false;  // path_ ends at a stage waypoint, not at the goal.
-  std::string last_plan_failure_;     // The planner's message when PlanToGoal failed.
+  Eigen::Vector2d planned_goal_ =
+      Eigen::Vector2d::Zero();     // The mission goal path_ was planned for.
+  int plans_ = 0;                  // NodeDiagnostics::plans.
+  int paths_kept_ = 0;             // NodeDiagnostics::paths_kept.
+  std::string last_plan_failure_;  // The planner's message when PlanToGoal failed.
   // Issue 19: what became of the last operator goal (refused, reached), shown
   // as the state's detail until goal_report_until_ so that the 5 Hz state
   // carries it even when the next allocation writes its own detail at once.

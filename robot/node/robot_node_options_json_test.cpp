@@ -15,11 +15,12 @@ TEST(RobotNodeOptionsJsonTest, EmptyObjectGivesTheDefaults) {
   ASSERT_THAT(o, IsOk());
   EXPECT_EQ(o->strategy, "minpos");
   EXPECT_DOUBLE_EQ(o->mission.replan_period, RobotNodeOptions().mission.replan_period);
+  EXPECT_FALSE(o->mission.keep_clear_path);
 }
 
 TEST(RobotNodeOptionsJsonTest, OverridesNestedAndTopLevelKeys) {
   const nlohmann::json j = nlohmann::json::parse(R"({
-    "strategy": "greedy", "replan_period": 3.5, "max_failures": 2,
+    "strategy": "greedy", "replan_period": 3.5, "keep_clear_path": true, "max_failures": 2,
     "planner": {"inflation_radius": 0.22}, "slam": {"resolution": 0.04},
     "blacklist": {"duration": 30}, "default_time_limit": 600,
     "prediction": "none", "odometry": {"track_separation": 0.26}
@@ -28,6 +29,7 @@ TEST(RobotNodeOptionsJsonTest, OverridesNestedAndTopLevelKeys) {
   ASSERT_THAT(o, IsOk());
   EXPECT_EQ(o->strategy, "greedy");
   EXPECT_DOUBLE_EQ(o->mission.replan_period, 3.5);
+  EXPECT_TRUE(o->mission.keep_clear_path);
   EXPECT_EQ(o->mission.max_failures, 2);
   EXPECT_DOUBLE_EQ(o->planner.inflation_radius, 0.22);
   EXPECT_DOUBLE_EQ(o->slam.resolution, 0.04);

@@ -590,6 +590,8 @@ Status MinirexNode::WriteOutputs() const {
       {"goals_reached", d.goals_reached},
       {"goals_failed", d.goals_failed},
       {"recoveries", d.recoveries},
+      {"plans", d.plans},
+      {"paths_kept", d.paths_kept},
       {"clock_regressions", clock_regressions_},
       {"late_inputs", late_inputs_},  // Issue 17 §3.
       {"write_errors", write_errors_},

@@ -162,5 +162,116 @@ TEST(FleetGraphMapOptionsTest, BadOptionsAndKeyframesAreRefused) {
   EXPECT_EQ(graph.Corrected(3, k).x(), 1.0);
 }
 
+// How two maps of the same keyframes differ, cell by cell in the mission
+// frame (their grids may cover different areas; beyond a grid, unknown).
+struct MapDifference {
+  int known = 0;   // Cells known in either map.
+  int values = 0;  // Cells whose encoded value differs.
+  int states = 0;  // Cells free in one and occupied (>= 65 %) in the other, or known in one only.
+};
+MapDifference Compare(const GlobalMap& a, const GlobalMap& b) {
+  const Grid2D<uint8_t> ea = a.Encoded(), eb = b.Encoded();
+  MapDifference d;
+  auto value = [](const Grid2D<uint8_t>& g, const Eigen::Vector2d& p) {
+    return g.ValueOr(g.limits().WorldToCell(p), kUnknownCell);
+  };
+  auto state = [](uint8_t v) { return v == kUnknownCell ? 0 : (v >= 65 ? 2 : 1); };
+  auto scan = [&](const Grid2D<uint8_t>& g, const Grid2D<uint8_t>& other, bool count_both) {
+    for (int j = 0; j < g.height(); ++j) {
+      for (int i = 0; i < g.width(); ++i) {
+        const Eigen::Vector2d p = g.limits().CellCenter(CellIndex(i, j));
+        const uint8_t u = g.at(i, j), v = value(other, p);
+        if (!count_both && v != kUnknownCell) continue;  // Counted from the other side.
+        if (u == kUnknownCell && v == kUnknownCell) continue;
+        ++d.known;
+        d.values += u != v;
+        d.states += state(u) != state(v);
+      }
+    }
+  };
+  scan(ea, eb, true);
+  scan(eb, ea, false);
+  return d;
+}
+
+// A map after every keyframe (the station builds one after each solve; this
+// small hall has few), then the final one. Returns the least share of the
+// keyframes that one of the builds with moved keyframes inserted.
+double BuildAsTheStationDoes(const std::vector<Drive>& drives, FleetGraphMap* graph) {
+  double least = 1.0;
+  auto build = [&] {
+    (void)graph->BuildMap();
+    const FleetGraphStats s = graph->stats();
+    if (s.rebuild_tiles > 0) {
+      least = std::min(least, static_cast<double>(s.rebuild_keyframes) / s.keyframes);
+    }
+  };
+  for (size_t k = 0; k < drives[0].keyframes.size(); ++k) {
+    for (const Drive& d : drives) {
+      const Result<bool> solved = graph->Add(d.robot, d.keyframes[k]);
+      EXPECT_TRUE(solved.ok());
+      if (solved.ok()) build();
+    }
+  }
+  graph->Optimize();
+  build();
+  return least;
+}
+
+// Rays cut at 3 m, so that a keyframe covers part of the 20 m hall only.
+FleetGraphMapOptions ShortRays() {
+  FleetGraphMapOptions options;
+  options.map.insertion.max_insert_range = 3.0;
+  options.map.insertion.clear_range = 3.0;
+  return options;
+}
+
+// Tile by tile, the incremental map is exactly the map of every keyframe at
+// the pose it has in it (a cell depends only on the keyframes that touch it).
+TEST_F(FleetGraphMapTest, TheIncrementalMapIsTheMapOfItsPosesCellForCell) {
+  const FleetGraphMapOptions options = ShortRays();
+  FleetGraphMap graph(options);
+  const double least = BuildAsTheStationDoes(drives_, &graph);
+  EXPECT_LT(least, 0.9);  // Some builds re-inserted part of the keyframes only.
+  const GlobalMap incremental = graph.BuildMap();
+  const std::vector<Pose2> poses = graph.MapPoses();
+  ASSERT_EQ(static_cast<int>(poses.size()), graph.num_keyframes());
+  GlobalMap reference(options.map);
+  for (int n = 0; n < graph.num_keyframes(); ++n) {
+    const LoopClosureKeyframe& k = graph.closure().keyframe(n);
+    Keyframe at;
+    at.seq = static_cast<uint32_t>(k.sequence);
+    at.stamp = k.stamp;
+    at.pose = poses[n];
+    at.sensor_in_robot = k.sensor_in_robot;
+    at.scan = k.scan;
+    ASSERT_TRUE(reference.Insert(at, ToSeconds(k.stamp)).ok());
+  }
+  const MapDifference d = Compare(incremental, reference);
+  EXPECT_GT(d.known, 10000);
+  EXPECT_EQ(d.values, 0);
+}
+
+TEST_F(FleetGraphMapTest, AtZeroToleranceTheMapIsTheFullRebuild) {
+  FleetGraphMapOptions options = ShortRays();
+  options.rebuild_tolerance = 0.0;
+  options.scratch_share = 1.0;  // Every move through the tiles.
+  FleetGraphMap graph(options);
+  BuildAsTheStationDoes(drives_, &graph);
+  const MapDifference d = Compare(graph.BuildMap(), graph.BuildFullMap());
+  EXPECT_GT(d.known, 10000);
+  EXPECT_EQ(d.values, 0);
+}
+
+TEST_F(FleetGraphMapTest, TheIncrementalMapIsTheFullRebuildWithinTheTolerance) {
+  FleetGraphMap graph(ShortRays());  // The station's tolerance.
+  const double least = BuildAsTheStationDoes(drives_, &graph);
+  EXPECT_LT(least, 0.9);
+  const MapDifference d = Compare(graph.BuildMap(), graph.BuildFullMap());
+  EXPECT_GT(d.known, 10000);
+  // Rays within 1 cm of the rebuild's: a cell's state differs at the edges only.
+  EXPECT_LT(static_cast<double>(d.states) / d.known, 0.01);
+}
+
 }  // namespace
 }  // namespace cartomatic::mapping
