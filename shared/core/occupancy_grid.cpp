@@ -1,7 +1,6 @@
 #include "shared/core/occupancy_grid.h"
 
 #include <algorithm>
-#include <cmath>
 
 namespace cartomatic {
 namespace {
@@ -82,28 +81,6 @@ bool OccupancyGrid::GrowToInclude(const Eigen::Vector2d& p, double margin) {
   known_ = std::move(grown.known_);
   global_offset_ = grown.global_offset_;
   return true;
-}
-
-void OccupancyGrid::CopyTile(const OccupancyGrid& from, const TileKey& key) {
-  CARTO_CHECK(std::abs(from.limits().resolution() - limits().resolution()) <
-              1e-9 * limits().resolution());
-  const double res = limits().resolution();
-  const Eigen::Vector2d lo(key.tx * kTileSize * res, key.ty * kTileSize * res);
-  // The tile's centre, half a tile of margin less a quarter cell: whole tile, no more.
-  const double half = 0.5 * kTileSize * res;
-  GrowToInclude(lo + Eigen::Vector2d(half, half), half - 0.25 * res);
-  const CellIndex first(key.tx * kTileSize, key.ty * kTileSize);  // Global cell.
-  for (int j = 0; j < kTileSize; ++j) {
-    for (int i = 0; i < kTileSize; ++i) {
-      const CellIndex g = first + CellIndex(i, j);
-      const CellIndex here = g - global_offset_;
-      const CellIndex there = g - from.global_offset_;
-      const bool inside = from.limits().Contains(there);
-      log_odds_.at(here) = inside ? from.log_odds_.at(there) : 0.0f;
-      known_.at(here) = inside ? from.known_.at(there) : 0;
-    }
-  }
-  tiles_.MarkDirty(key);
 }
 
 Grid2D<uint8_t> OccupancyGrid::Encode() const {

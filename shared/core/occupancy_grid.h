@@ -80,11 +80,6 @@ class OccupancyGrid {
   // GlobalCellOffset(old limits) - GlobalCellOffset(limits()).
   bool GrowToInclude(const Eigen::Vector2d& p, double margin);
 
-  // The cells of global tile `key` from `from` (the same resolution; unknown
-  // where `from` has no cell), grown to include the tile first; the tile is
-  // marked changed. For rebuilding part of a map (FleetGraphMap::BuildMap).
-  void CopyTile(const OccupancyGrid& from, const TileKey& key);
-
   TileTracker& tiles() { return tiles_; }
   const TileTracker& tiles() const { return tiles_; }
 

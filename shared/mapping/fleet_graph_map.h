@@ -48,15 +48,6 @@ struct FleetGraphMapOptions {
   // spacing (m) and at most this range (m), as the robots' front end does.
   double point_spacing = 0.03;
   double max_point_range = 15.0;
-  // Issue 17: after a solve, a keyframe whose LIDAR rays moved by at most this
-  // (m, end points: the LIDAR's shift plus the scan's reach times its turn)
-  // since it went into the map keeps its cells, and only the tiles that the
-  // moved keyframes cover (before and after) are rebuilt. 0: every moved
-  // keyframe counts, and BuildMap equals BuildFullMap cell for cell.
-  double rebuild_tolerance = 0.01;
-  // More moved keyframes than this share of the map's: rebuild from scratch
-  // (cheaper than the tiles then).
-  double scratch_share = 0.5;
 
   // The station's defaults: LoopClosureOptions with every trajectory anchored
   // and fewer solves (closures are many with five robots).
@@ -79,10 +70,6 @@ struct FleetGraphStats {
   double max_solve_ms = 0.0;
   double total_solve_ms = 0.0;
   double search_s = 0.0;  // Submaps, correlative searches and refinements, in total.
-  // The last BuildMap: keyframes inserted (all of them when it rebuilt from
-  // scratch) and tiles rebuilt.
-  int rebuild_keyframes = 0;
-  int rebuild_tiles = 0;
   // Mission time (s) of the newest keyframe in the graph at the last solve.
   std::optional<double> last_optimized_t;
 };
@@ -116,44 +103,22 @@ class FleetGraphMap {
   Pose2 Corrected(int robot, const Keyframe& keyframe) const;
   // Every keyframe in the graph, in (robot, seq) order.
   std::vector<OptimizedPose> Trajectories() const;
-  // A map of every keyframe in the graph at its optimised pose (within
-  // options.rebuild_tolerance), as if inserted in arrival order, stamped with
-  // its mission time; swap it into the live map with GlobalMap::Replace.
-  // Incremental: it keeps the map it built last and re-inserts only the
-  // keyframes on the tiles that moved keyframes cover (docs/api.md "The
-  // station's map"); from scratch the first time and when more than
-  // options.scratch_share of the keyframes moved.
-  GlobalMap BuildMap();
-  // The same from scratch, every keyframe at its optimised pose.
-  GlobalMap BuildFullMap() const;
-  // The pose each keyframe has in the last BuildMap's map, by node (within
-  // the tolerance of its optimised pose; empty before the first).
-  std::vector<Pose2> MapPoses() const;
+  // A new map of every keyframe in the graph at its optimised pose, inserted
+  // in arrival order, stamped with its mission time; swap it into the live
+  // map with GlobalMap::Replace.
+  GlobalMap BuildMap() const;
 
   FleetGraphStats stats() const;
   const LoopClosure& closure() const { return closure_; }
 
  private:
   void Solved();
-  // Keyframe n at `pose` (robot), as the map inserts it.
-  Keyframe AtPose(int n, const Pose2& pose) const;
-
-  // How keyframe n is in built_: its robot and LIDAR poses, and how far its
-  // rays reach from the LIDAR (m, a cell of margin included).
-  struct Inserted {
-    Pose2 pose;
-    Pose2 sensor;
-    double reach = 0.0;
-  };
-  Inserted Insert(int n, const Pose2& pose, GlobalMap* map) const;
 
   FleetGraphMapOptions options_;
   LoopClosure closure_;  // Node k: the k-th keyframe added (its scan builds the map).
   std::map<int, std::map<uint32_t, int>> nodes_;  // Per robot: seq -> node.
   double newest_t_ = 0.0;                         // Mission time of the newest keyframe.
-  FleetGraphStats stats_;           // The solve figures; the rest is read from closure_.
-  std::optional<GlobalMap> built_;  // The last BuildMap's map...
-  std::vector<Inserted> built_at_;  // ...and how each keyframe is in it (by node).
+  FleetGraphStats stats_;  // The solve figures; the rest is read from closure_.
 };
 
 }  // namespace cartomatic::mapping

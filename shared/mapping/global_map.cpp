@@ -90,16 +90,6 @@ void GlobalMap::Replace(GlobalMap&& rebuilt) {
   last_t_ = std::max(last_t_, rebuilt.last_t_);
 }
 
-void GlobalMap::CopyTiles(const GlobalMap& from, const std::vector<TileKey>& keys) {
-  CARTO_CHECK(grid_.has_value());
-  if (keys.empty()) return;
-  // Nothing in `from`: a one-tile grid of unknown cells as the source.
-  const OccupancyGrid none = OccupancyGrid::Covering(options_.resolution, grid_->limits().origin(),
-                                                     grid_->limits().origin(), grid_->options());
-  const OccupancyGrid& source = from.grid_ ? *from.grid_ : none;
-  for (const TileKey& key : keys) grid_->CopyTile(source, key);
-}
-
 std::vector<VersionedTile> GlobalMap::TakeChanged() {
   std::vector<VersionedTile> out;
   std::vector<TileKey> dirty = std::move(stale_);

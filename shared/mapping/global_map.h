@@ -111,11 +111,6 @@ class GlobalMap {
   // rebuilt map no longer covers included (then unknown).
   void Replace(GlobalMap&& rebuilt);
 
-  // Overwrites the cells of `keys` with `from`'s (unknown where `from` has
-  // none), growing to cover them: part of a rebuild (FleetGraphMap::BuildMap).
-  // REQUIRES: `from` has this map's options; this map is not empty.
-  void CopyTiles(const GlobalMap& from, const std::vector<TileKey>& keys);
-
   // The tiles changed since the last call, each with a new version.
   std::vector<VersionedTile> TakeChanged();
   // The latest version of every tile with a version above `since`, in version order.

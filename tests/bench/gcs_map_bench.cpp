@@ -14,16 +14,10 @@
 //                 [--trajectories out/demo/trajectories] [--graph on|off]
 //                 [--resolution 0.05] [--hit-gap 0.1] [--grazing-cells 1] [--png map.png]
 //                 [--json] [--min-precision P --min-recall R --max-rmse M]
-//                 [--live-rebuilds incremental|full] [--rebuild-tolerance M]
-//
-// --live-rebuilds: a map after every solve, as the station's worker makes one
-// after each live optimisation, incremental (FleetGraphMap::BuildMap) or from
-// scratch (BuildFullMap); prints their count, CPU time and keyframes inserted.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <nlohmann/json.hpp>
 
 #include "gcs_server/station/store_rows.h"
@@ -37,12 +31,6 @@
 
 namespace cartomatic::gcs {
 namespace {
-
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -106,11 +94,6 @@ int Main(int argc, char** argv) {
   app.add_option("--max-refined", lc.max_refined_distance, "Closure refined distance (m)");
   app.add_option("--min-score", lc.search.min_score, "Closure search score");
   app.add_option("--max-chi2", lc.max_closure_chi2, "Closures above are removed after a solve");
-  std::string live_rebuilds;
-  app.add_option("--live-rebuilds", live_rebuilds, "A map after every solve: incremental or full")
-      ->check(CLI::IsMember({"incremental", "full"}));
-  app.add_option("--rebuild-tolerance", graph_options.rebuild_tolerance,
-                 "Keyframes moved less keep their cells (m)");
   CLI11_PARSE(app, argc, argv);
 
   Result<std::unique_ptr<MissionStore>> store = OpenSqliteMissionStore(db);
@@ -129,9 +112,6 @@ int Main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   int solves = 0;
   double graph_s = 0.0, rebuild_s = 0.0, max_step_s = 0.0;
-  int live_builds = 0;
-  int64_t live_inserted = 0, live_keyframes = 0;
-  double live_cpu_s = 0.0;
   for (const KeyframeRow& k : ordered) {
     const Keyframe keyframe = KeyframeOfRow(k);
     if (graph == "off") {
@@ -149,24 +129,6 @@ int Main(int argc, char** argv) {
       continue;
     }
     solves += *solved ? 1 : 0;
-    if (*solved && !live_rebuilds.empty()) {
-      const double c0 = ThreadCpuSeconds();
-      const mapping::GlobalMap built =
-          live_rebuilds == "full" ? fleet.BuildFullMap() : fleet.BuildMap();
-      live_cpu_s += ThreadCpuSeconds() - c0;
-      ++live_builds;
-      live_inserted +=
-          live_rebuilds == "full" ? fleet.num_keyframes() : fleet.stats().rebuild_keyframes;
-      live_keyframes += fleet.num_keyframes();
-    }
-  }
-  if (!live_rebuilds.empty()) {
-    std::printf(
-        "live rebuilds (%s, tolerance %.3f m): %d after %d solves, %.2f CPU s, %lld of %lld "
-        "keyframes inserted (%.1f %%)\n",
-        live_rebuilds.c_str(), graph_options.rebuild_tolerance, live_builds, solves, live_cpu_s,
-        static_cast<long long>(live_inserted), static_cast<long long>(live_keyframes),
-        live_keyframes ? 100.0 * live_inserted / live_keyframes : 0.0);
   }
   mapping::PoseGraphSummary final_solve;
   if (graph == "on") {
