@@ -546,6 +546,10 @@ bool RobotNode::KeepPath(Time now) {
   // whole map (~1/3 of a node's CPU late in a mission, docs/benchmarks.md):
   // keep the trajectory while it is provably still one the planner accepts.
   if (!options_.mission.keep_clear_path) return false;
+  // A way home is re-planned as before: a kept one is not re-optimised as the
+  // map grows, and the return has a deadline (mission_reproducible's robots
+  // came home late with it kept).
+  if (mission_.mode() == RobotMode::kReturning) return false;
   if (!mission_.goal() || mission_.goal()->point != planned_goal_) return false;
   switch (follower_state_) {
     case control::FollowerState::kFollowing:
