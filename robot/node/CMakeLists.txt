@@ -16,6 +16,7 @@ cartomatic_library(cartomatic_node LAYER algorithm
     rgbd_journal.cpp  # Issue 14 §4: the end-of-run upload.
     path_check.cpp
     robot_node.cpp
+    robot_node_keep_path.cpp
     robot_node_rgbd.cpp
     robot_node_options_json.cpp
     calibration_phase.cpp
