@@ -72,6 +72,9 @@ if(BUILD_TESTING)
   target_compile_options(cartomatic_objects_scoring PRIVATE ${CARTOMATIC_WARNINGS})
   target_link_libraries(cartomatic_objects_scoring PUBLIC cartomatic_sim cartomatic_core
     nlohmann_json::nlohmann_json)
+  # Which entry is the object and which its double, whatever the list's order.
+  add_unit_test(NAME objects_scoring_test SOURCES scoring/objects_scoring_test.cpp
+    DEPS cartomatic_objects_scoring)
 endif()
 if(BUILD_TESTING)
   # One executable for every mission case (mission_fixture.h): the runner and

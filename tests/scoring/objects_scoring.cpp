@@ -7,6 +7,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "shared/core/pose2.h"
 #include "shared/core/rgbd.h"
@@ -78,8 +79,8 @@ ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::World
                          const std::vector<std::vector<Eigen::Vector2d>>& viewpoints,
                          bool verbose) {
   ObjectScore s;
-  std::vector<int> claimed(truth.size(), 0);
-  for (const nlohmann::json& o : doc["objects"]) {
+  // Each confirmed entry's nearest true object within the match radius (-1: none).
+  const auto match = [&truth](const nlohmann::json& o) {
     const Eigen::Vector2d p(o["position"][0].get<double>(), o["position"][1].get<double>());
     int best = -1;
     double best_d = 1e9;
@@ -90,6 +91,25 @@ ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::World
         best_d = d;
       }
     }
+    return std::make_pair(best, best_d);
+  };
+  // The entry that counts as the object is its nearest one, whatever the list's
+  // order; the others on it are the doubles (first in the list on a tie).
+  std::vector<int> nearest_entry(truth.size(), -1);
+  std::vector<double> nearest_d(truth.size(), 1e9);
+  for (size_t k = 0; k < doc["objects"].size(); ++k) {
+    const nlohmann::json& o = doc["objects"][k];
+    if (!o.value("confirmed", true)) continue;
+    const auto [best, best_d] = match(o);
+    if (best >= 0 && best_d < nearest_d[static_cast<size_t>(best)]) {
+      nearest_entry[static_cast<size_t>(best)] = static_cast<int>(k);
+      nearest_d[static_cast<size_t>(best)] = best_d;
+    }
+  }
+  for (size_t k = 0; k < doc["objects"].size(); ++k) {
+    const nlohmann::json& o = doc["objects"][k];
+    const Eigen::Vector2d p(o["position"][0].get<double>(), o["position"][1].get<double>());
+    const auto [best, best_d] = match(o);
     if (!o.value("confirmed", true)) {
       ++s.tentative;
       if (best >= 0) ++s.tentative_real;
@@ -98,7 +118,7 @@ ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::World
     if (best < 0) {
       ++s.spurious;
       std::printf("  spurious (%s): %s\n", NearestTruth(truth, p).c_str(), o.dump().c_str());
-    } else if (claimed[static_cast<size_t>(best)]++ > 0) {
+    } else if (nearest_entry[static_cast<size_t>(best)] != static_cast<int>(k)) {
       ++s.twice;
       std::printf("  counted twice (%s): %s\n", NearestTruth(truth, p).c_str(), o.dump().c_str());
     } else {
@@ -127,7 +147,7 @@ ObjectScore ScoreObjects(const nlohmann::json& doc, const std::vector<sim::World
     }
     if (baseline < kMinBaseline) continue;
     ++s.in_view;
-    if (claimed[i] > 0) {
+    if (nearest_entry[i] >= 0) {
       ++s.found;
     } else if (verbose) {
       std::printf("  missed: %s at (%.2f, %.2f), %.2f x %.2f x %.2f m, in view from %zu places\n",

@@ -3,9 +3,10 @@
 // scoring for the 3-robot mission test (tests/mission_products_test.cpp) and the
 // 5-robot benchmark (tests/bench/objects_mission_bench.cpp):
 //  - the *confirmed* objects are matched to the nearest true object within its
-//    footprint radius + 0.15 m: real, counted twice (a second entry on an
-//    object already claimed) or spurious; class and position error of the
-//    real ones;
+//    footprint radius + 0.15 m: real (the entry nearest to its true object,
+//    whatever the list's order), counted twice (another entry on an object
+//    that has a nearer one) or spurious; class and position error of the real
+//    ones;
 //  - recall is over the objects the robots' true trajectories (one pose a
 //    simulated second) had in the camera's field of view within 4.3 m,
 //    unoccluded (an exact ray cast), from two places at least 0.5 m apart —
