@@ -52,7 +52,8 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
   }
   stats_.candidates += r->candidates.size();
   std::vector<ObjectDetection> kept;
-  std::vector<size_t> kept_records;  // Index of each kept one's record.
+  constexpr size_t kNoRecord = static_cast<size_t>(-1);
+  std::vector<size_t> kept_records;  // Index of each kept one's record, or kNoRecord.
   for (perception::ObjectCandidate& c : r->candidates) {
     // The footprint the view saw (a truncated view's completion may go the
     // wrong way: the veto tests only what was seen there).
@@ -63,7 +64,11 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
     classifier_->Classify(kf.camera_in_robot, c, options_.classify);
     ObjectCandidateRecord record;
     const auto outcome = [&](const char* what) {
-      if (!options_.keep_records) return;
+      if (!options_.keep_records) return false;
+      if (records_.size() >= options_.max_records) {
+        ++stats_.records_dropped;
+        return false;
+      }
       record.stamp = kf.frame.stamp;
       record.robot_pose = kf.pose;
       record.detection = c.detection;
@@ -71,6 +76,7 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
       record.seen_half = seen.footprint_half;
       record.outcome = what;
       records_.push_back(std::move(record));
+      return true;
     };
     if (c.detection.objectness < options_.min_objectness) {
       ++stats_.rejected;
@@ -111,8 +117,7 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
       }
     }
     kept.push_back(c.detection);
-    outcome("sent");
-    kept_records.push_back(records_.size() - 1);
+    kept_records.push_back(outcome("sent") ? records_.size() - 1 : kNoRecord);
   }
   std::vector<size_t> order(kept.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -121,7 +126,8 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
   if (static_cast<int>(order.size()) > options_.max_per_frame) {
     stats_.rejected += order.size() - static_cast<size_t>(options_.max_per_frame);
     for (size_t i = static_cast<size_t>(options_.max_per_frame); i < order.size(); ++i) {
-      if (options_.keep_records) records_[kept_records[order[i]]].outcome = "max_per_frame";
+      const size_t record = kept_records[order[i]];
+      if (record != kNoRecord) records_[record].outcome = "max_per_frame";
     }
     order.resize(static_cast<size_t>(options_.max_per_frame));
   }

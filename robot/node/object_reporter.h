@@ -58,6 +58,10 @@ struct ObjectReporterOptions {
   // Keep a record of every classified candidate (ObjectCandidateRecord), for
   // the robot's objects.jsonl: tracing a fused object to its views.
   bool keep_records = false;
+  // At most this many records (~0.3 kB each): later candidates are counted in
+  // ObjectReporterStats::records_dropped, not kept, so a long mission's memory
+  // stays bounded.
+  size_t max_records = 20000;
 };
 
 // What became of one classified candidate (keep_records).
@@ -81,15 +85,16 @@ bool IsFragment(const Eigen::Vector2d& seen_half, bool truncated, double class_s
                 double min_seen_share);
 
 struct ObjectReporterStats {
-  uint64_t frames = 0;       // Keyframes run.
-  uint64_t failed = 0;       // Frames the detector refused (bad frame).
-  uint64_t candidates = 0;   // Segments found.
-  uint64_t rejected = 0;     // Below min_objectness or over max_per_frame.
-  uint64_t vetoed = 0;       // Of those, by the LIDAR veto.
-  uint64_t wall_vetoed = 0;  // Of those, by the LIDAR's wall extent.
-  uint64_t fragments = 0;    // Of those, truncated fragments (min_seen_share).
-  uint64_t detections = 0;   // Queued.
-  uint64_t dropped = 0;      // Not taken in time.
+  uint64_t frames = 0;           // Keyframes run.
+  uint64_t failed = 0;           // Frames the detector refused (bad frame).
+  uint64_t candidates = 0;       // Segments found.
+  uint64_t rejected = 0;         // Below min_objectness or over max_per_frame.
+  uint64_t vetoed = 0;           // Of those, by the LIDAR veto.
+  uint64_t wall_vetoed = 0;      // Of those, by the LIDAR's wall extent.
+  uint64_t fragments = 0;        // Of those, truncated fragments (min_seen_share).
+  uint64_t detections = 0;       // Queued.
+  uint64_t dropped = 0;          // Not taken in time.
+  uint64_t records_dropped = 0;  // Candidates not recorded: max_records reached.
 };
 
 class ObjectReporter {

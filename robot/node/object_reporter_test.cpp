@@ -109,6 +109,26 @@ TEST(ObjectReporterTest, BoundsTheQueueAndDropsTheOldest) {
   EXPECT_TRUE(d.back().crop.empty());
 }
 
+// The candidates' records are bounded: past max_records they are counted, not
+// kept, and the detections still go out (and a dropped record is never
+// relabelled for another candidate).
+TEST(ObjectReporterTest, KeepsAtMostMaxRecordsAndCountsTheRest) {
+  ObjectReporterOptions o;
+  o.min_objectness = 0.0;
+  o.keep_records = true;
+  o.max_records = 3;
+  o.max_per_frame = 1;
+  ObjectReporter reporter(o, SmallModel());
+  int sent = 0;
+  for (uint32_t s = 0; s < 3; ++s) sent += reporter.OnKeyframe(Keyframe(s), {});
+  EXPECT_EQ(sent, 3) << "one detection a frame, records or not";
+  EXPECT_EQ(reporter.records().size(), 3u);
+  EXPECT_GT(reporter.stats().records_dropped, 0u);
+  // Every candidate has one outcome: recorded or counted.
+  EXPECT_EQ(reporter.records().size() + reporter.stats().records_dropped,
+            reporter.stats().candidates);
+}
+
 // Issue 16 leftovers (objects7): the LIDAR veto. A tall candidate through
 // whose footprint the scan's beams passed is not sent; the same candidate
 // with the beams stopped at its near face is.
