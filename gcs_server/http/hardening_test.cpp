@@ -35,13 +35,7 @@ class HardeningTest : public ::testing::Test {
 
   HttpResponse Call(http::verb method, const std::string& target, const std::string& body,
                     const Headers& headers, const std::string& peer = "10.0.0.7:40001") {
-    HttpRequest request{method, target, 11};
-    request.set(http::field::host, "127.0.0.1:8080");
-    for (const auto& [name, value] : headers) request.set(name, value);
-    request.body() = body;
-    request.prepare_payload();
-    RequestContext context{backend_, auth_, options_, peer};
-    return HandleRequest(request, context);
+    return testing::CallHandler({backend_, auth_, options_, peer}, method, target, body, headers);
   }
   HttpResponse Login(const std::string& token, const std::string& peer = "10.0.0.7:40001") {
     return Call(http::verb::post, "/api/v1/login", json{{"token", token}}.dump(),

@@ -51,13 +51,8 @@ class HandlerTest : public ::testing::Test {
 
   HttpResponse Call(http::verb method, const std::string& target, const std::string& body = "",
                     const std::vector<std::pair<std::string, std::string>>& headers = {}) {
-    HttpRequest request{method, target, 11};
-    request.set(http::field::host, "127.0.0.1:8080");
-    for (const auto& [name, value] : headers) request.set(name, value);
-    request.body() = body;
-    request.prepare_payload();
-    RequestContext context{backend_, auth_, options_, "test-peer"};
-    return HandleRequest(request, context);
+    return testing::CallHandler({backend_, auth_, options_, "test-peer"}, method, target, body,
+                                headers);
   }
   HttpResponse Get(const std::string& target, bool authed = false) {
     return Call(http::verb::get, target, "", authed ? Bearer() : Headers{});

@@ -4,6 +4,17 @@
 #include <cstring>
 
 namespace cartomatic::gcs::testing {
+
+HttpResponse CallHandler(RequestContext context, http::verb method, const std::string& target,
+                         const std::string& body,
+                         const std::vector<std::pair<std::string, std::string>>& headers) {
+  HttpRequest request{method, target, 11};
+  request.set(http::field::host, "127.0.0.1:8080");
+  for (const auto& [name, value] : headers) request.set(name, value);
+  request.body() = body;
+  request.prepare_payload();
+  return HandleRequest(request, context);
+}
 namespace {
 
 using json = nlohmann::json;

@@ -16,8 +16,16 @@
 #include <vector>
 
 #include "gcs_server/http/backend.h"
+#include "gcs_server/http/request_handler.h"
 
 namespace cartomatic::gcs::testing {
+
+// Builds one HTTP/1.1 request (Host 127.0.0.1:8080, the given headers, the
+// body with its Content-Length) and routes it through HandleRequest with
+// `context`: the handler tests' one way to call the handler.
+HttpResponse CallHandler(RequestContext context, http::verb method, const std::string& target,
+                         const std::string& body = "",
+                         const std::vector<std::pair<std::string, std::string>>& headers = {});
 
 struct FakeTile {
   int32_t tx = 0;
