@@ -486,12 +486,13 @@ void RobotNode::SelectFrontier(Time now) {
   }
 }
 
-bool RobotNode::PlanToGoal(Time now) {
+bool RobotNode::PlanToGoal(Time now, const Grid2D<uint8_t>* view) {
   if (!mission_.goal()) return false;
   const Eigen::Vector2d goal_point = mission_.goal()->point;
   last_plan_ = now;
   ++plans_;
-  const Grid2D<uint8_t> merged = FleetView(now);
+  std::optional<Grid2D<uint8_t>> built;
+  const Grid2D<uint8_t>& merged = view != nullptr ? *view : built.emplace(FleetView(now));
   if (merged.limits().num_cells() == 0) return false;
   const double max_distance =
       std::max(options_.planner.penalty_distance, options_.planner.inflation_radius) +
@@ -610,9 +611,10 @@ control::TrackCommand RobotNode::Step(Time now) {
     case GoalProgress::kOnTheWay:
       break;
   }
+  std::optional<Grid2D<uint8_t>> view;  // Built once for the path check and the plan.
   if (path_.empty() || (ToSeconds(now) - ToSeconds(last_plan_) >= options_.mission.replan_period &&
-                        !KeepPath(now))) {
-    if (!PlanToGoal(now)) return Stop();
+                        !KeepPath(now, &view))) {
+    if (!PlanToGoal(now, view ? &*view : nullptr)) return Stop();
   }
   control::TrackCommand command =
       follower_.Update(slam_.pose(), dt, &slam_.distance_map(), front_range_);

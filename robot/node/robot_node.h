@@ -239,12 +239,13 @@ class RobotNode {
   // Runs the allocator and tells the mission controller what it found.
   void SelectFrontier(Time now);
   // Plans from the current pose to the mission's goal; false if it cannot (a
-  // failure gives the goal up).
-  bool PlanToGoal(Time now);
+  // failure gives the goal up). `view`: FleetView(now) if already built.
+  bool PlanToGoal(Time now, const Grid2D<uint8_t>* view = nullptr);
   // At the replan period: whether the current path still holds (the same goal,
   // the follower on it, every sample ahead clear on a fresh fleet view); if
-  // not, the caller plans afresh. docs/planning.md "When the node re-plans".
-  bool KeepPath(Time now);
+  // not, the caller plans afresh, with the fleet view left in `*view` when the
+  // check built one. docs/planning.md "When the node re-plans".
+  bool KeepPath(Time now, std::optional<Grid2D<uint8_t>>* view);
   // The mission controller's GiveUpGoal and GoHome, with the path they imply.
   void GiveUpGoal(Time now, const std::string& why);
   void GoHome(Time now, std::string why);

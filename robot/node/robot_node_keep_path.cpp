@@ -6,7 +6,7 @@
 
 namespace cartomatic::node {
 
-bool RobotNode::KeepPath(Time now) {
+bool RobotNode::KeepPath(Time now, std::optional<Grid2D<uint8_t>>* view) {
   // A plan takes the merged view, an exact distance map and a lattice over the
   // whole map (~1/3 of a node's CPU late in a mission, docs/benchmarks.md):
   // keep the trajectory while it is provably still one the planner accepts.
@@ -27,8 +27,9 @@ bool RobotNode::KeepPath(Time now) {
   PathCheckOptions check;
   check.inflation_radius = options_.planner.inflation_radius;
   check.occupied_percent = options_.map.occupied_percent;
-  if (CheckPath(FleetView(now), path_, follower_.progress(), slam_.pose().translation(), check)
-          .verdict != PathVerdict::kClear) {
+  *view = FleetView(now);
+  if (CheckPath(**view, path_, follower_.progress(), slam_.pose().translation(), check).verdict !=
+      PathVerdict::kClear) {
     return false;
   }
   ++paths_kept_;
