@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <utility>
 
 #include "gcs_server/station/store_rows.h"
 
@@ -133,8 +134,9 @@ Status GroundStation::Resume() {
                               std::to_string(r.keyframes) + " stored keyframes"),
                 &out);
     resumed_at_ = clock_->Now();
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
   return Status::Ok();
 }
 
@@ -158,8 +160,9 @@ void GroundStation::OnRobotState(const RobotStatus& state) {
         next = state.stamp + options_.pose_period;
       }
     }
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
 }
 
 void GroundStation::OnRobotLost(int robot, const std::string& reason) {
@@ -167,8 +170,9 @@ void GroundStation::OnRobotLost(int robot, const std::string& reason) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     RecordFleetEvents(fleet_.OnLost(robot, reason), &out);
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
 }
 
 void GroundStation::OnKeyframe(int robot, const Keyframe& keyframe) {
@@ -182,8 +186,9 @@ void GroundStation::OnKeyframe(int robot, const Keyframe& keyframe) {
       while (kept.size() > options_.idle_keyframes) kept.pop_front();
     }
     if (Live* mission = KeyframeMission(robot)) TakeKeyframe(mission, robot, keyframe, &out);
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
 }
 
 GroundStation::Live* GroundStation::KeyframeMission(int robot) {
@@ -304,8 +309,12 @@ void GroundStation::Tick() {
       }
     }
     WatchStore(wall, &out);  // Issue 18 §7.
-    out.fleet = FleetLocked(wall);
-    fleet_changed_ = false;
+    // With a snapshot, the fleet frame goes out after its figures (below).
+    if (!snapshot) {
+      out.fleet = FleetLocked(wall);
+      fleet_changed_ = false;
+    }
+    Post(&out);
   }
   if (snapshot) {
     // Outside the lock: requests and DDS callbacks go on meanwhile.
@@ -331,11 +340,6 @@ void GroundStation::Tick() {
       if (live) {
         live->info.explored_m2 = explored_m2;
         live->info.coverage = coverage;
-        // The fleet frame of this tick shows the new figures.
-        if (out.fleet && out.fleet->mission && out.fleet->mission->id == snapshot_mission) {
-          out.fleet->mission->explored_m2 = explored_m2;
-          out.fleet->mission->coverage = coverage;
-        }
       }
       const CoverageRow sample{snapshot_mission, ToSeconds(sample_now),
                                ToSeconds(sample_now - sample_started), explored_m2, coverage};
@@ -345,8 +349,11 @@ void GroundStation::Tick() {
     if (frontiers_due && live) {
       out.messages.emplace_back(FrontierUpdate{sample_now, std::move(frontiers)});
     }
+    out.fleet = FleetLocked(clock_->Now());  // It shows the new figures.
+    fleet_changed_ = false;
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
   if (topology_mission != 0) RefreshTopologyOnTimer(topology_mission);
 }
 
@@ -357,8 +364,9 @@ void GroundStation::PublishFleetIfChanged() {
     if (!fleet_changed_) return;
     out.fleet = FleetLocked(clock_->Now());
     fleet_changed_ = false;
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
 }
 
 void GroundStation::FlushTiles(Outbox* out) {
@@ -421,7 +429,40 @@ void GroundStation::RecordFleetEvents(const std::vector<FleetEvent>& events, Out
   }
 }
 
-void GroundStation::Send(Outbox outbox) {
+namespace {
+// The station whose outboxes this thread is delivering (a sink calling back).
+thread_local const GroundStation* delivering = nullptr;
+}  // namespace
+
+void GroundStation::Post(Outbox* out) {
+  if (!out->mission_update && out->commands.empty() && out->requests.empty() &&
+      out->tiles.empty() && out->messages.empty() && !out->fleet) {
+    return;
+  }
+  posted_.push_back(std::exchange(*out, Outbox{}));
+}
+
+void GroundStation::Deliver() {
+  if (delivering == this) return;  // The loop below sends it next.
+  std::lock_guard<std::mutex> send(send_mu_);
+  struct Mark {  // This thread delivers this station's outboxes until the scope ends.
+    explicit Mark(const GroundStation* station) : outer(delivering) { delivering = station; }
+    ~Mark() { delivering = outer; }
+    const GroundStation* outer;
+  } mark(this);
+  for (;;) {
+    Outbox next;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (posted_.empty()) break;
+      next = std::move(posted_.front());
+      posted_.pop_front();
+    }
+    DeliverOne(std::move(next));
+  }
+}
+
+void GroundStation::DeliverOne(Outbox outbox) {
   if (outbox.mission_update) {
     if (Status s = store_->UpdateMission(*outbox.mission_update); !s.ok()) {
       std::fprintf(stderr, "gcs-server: %s\n", s.ToString().c_str());
@@ -593,8 +634,9 @@ Result<MissionInfo> GroundStation::StartMission(const StartMissionRequest& reque
                 &out);
     mission = WithElapsed(mission);
     out.messages.emplace_back(mission);
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
   return mission;
 }
 
@@ -644,6 +686,7 @@ Result<MissionInfo> GroundStation::AbortMission(int64_t id, const std::string& w
       EndMission(MissionEnd::kAborted, &out);
       aborted = *last_ended_;
     }
+    Post(&out);
   }
   if (aborted.id == 0) {  // Not a mission this process knows: ask the store.
     Result<MissionInfo> stored = archive_.Mission(id);
@@ -651,7 +694,7 @@ Result<MissionInfo> GroundStation::AbortMission(int64_t id, const std::string& w
     return FailedPreconditionError(MissionName(id) + " is not running (" +
                                    std::string(MissionStateName(stored->state)) + ")");
   }
-  Send(std::move(out));
+  Deliver();
   return aborted;
 }
 
@@ -666,8 +709,9 @@ Status GroundStation::StopRobot(int robot, const std::string& who) {
     out.commands.push_back(Command(MissionCommandKind::kStopRobot, id, robot));
     RecordEvent(MakeEvent(id, "command", "stop robot " + std::to_string(robot), robot, "info", who),
                 &out);
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
   return Status::Ok();
 }
 

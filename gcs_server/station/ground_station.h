@@ -273,6 +273,9 @@ class GroundStation {
     int refused_keyframes = 0;  // Stored, but refused by the map.
   };
   // Built under the lock, carried out after it is released, in this order.
+  // Outboxes go out in the order they were posted (under the lock), whole and
+  // one at a time: a mission's "finished" is never overtaken by a "running"
+  // built before it on another thread.
   struct Outbox {
     std::optional<MissionRow> mission_update;  // Committed, then the store flushed.
     std::vector<MissionCommand> commands;
@@ -283,7 +286,16 @@ class GroundStation {
     std::optional<FleetState> fleet;
   };
 
-  void Send(Outbox outbox);
+  // Queues *out (emptied) for delivery in posting order. REQUIRES mu_ held.
+  void Post(Outbox* out);
+  // Delivers every posted outbox, this thread's included, before it returns;
+  // one thread at a time. Called from inside a delivery (a sink calling the
+  // station back), it returns at once: the delivery under way sends the new
+  // outbox after its current one. REQUIRES mu_ not held.
+  void Deliver();
+  // One outbox: the store, the DDS commands and requests, the live sink.
+  // REQUIRES send_mu_ held, mu_ not held.
+  void DeliverOne(Outbox outbox);
   // ground_station_adoption.cpp: a settled start from the bus becomes the live
   // mission (the store's row created outside the lock, like StartMission).
   void AdoptDue();
@@ -339,7 +351,10 @@ class GroundStation {
   CommandSink commands_;
   const Clock* clock_;
 
+  // Held while outboxes are delivered; taken only without mu_ held.
+  std::mutex send_mu_;
   mutable std::mutex mu_;
+  std::deque<Outbox> posted_;  // Not delivered yet, oldest first. Guarded by mu_.
   LiveOutput* live_ = nullptr;
   FleetRegistry fleet_;
   std::unique_ptr<Live> live_mission_;

@@ -56,8 +56,9 @@ void GroundStation::OnMissionCommand(const MissionCommand& command) {
                   &out);
       EndMission(MissionEnd::kAborted, &out);
     }
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
 }
 
 void GroundStation::AdoptDue() {
@@ -93,9 +94,10 @@ void GroundStation::AdoptDue() {
                                      "robots is alive here: not adopted"),
                     &refused);
       }
+      Post(&refused);
     }
     if (mission.id == 0) {
-      Send(std::move(refused));
+      Deliver();
       return;
     }
   }
@@ -138,8 +140,9 @@ void GroundStation::AdoptDue() {
         EndMission(MissionEnd::kAborted, &out);
       }
     }
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
 }
 
 }  // namespace cartomatic::gcs

@@ -56,8 +56,9 @@ Result<PlacementInfo> GroundStation::PlaceStart(const PlacementRequest& request,
                        "info", who),
         &out);
     fleet_changed_ = true;
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
   return placement;
 }
 
@@ -86,8 +87,9 @@ Result<PlacementInfo> GroundStation::AnswerPlacement(uint32_t id, bool placed, s
                                placed ? "info" : "warning", who),
                 &out);
     fleet_changed_ = true;
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
   return placement;
 }
 

@@ -581,5 +581,89 @@ TEST(GroundStationRestartTest, KilledMidMissionResumesFromTheStore) {
   std::filesystem::remove_all(dir);
 }
 
+// A live output whose first message waits until Open(); each event is
+// recorded as its Publish returns, so a delivery that overtakes another shows.
+// on_event (optional) runs for each event before it is recorded.
+class GatedSink : public LiveOutput {
+ public:
+  void PublishFleet(const FleetState&) override {}
+  void PublishTiles(int64_t, const TileBatch&) override {}
+  void Publish(const LiveMessage& message) override {
+    const EventRow* event = std::get_if<EventRow>(&message);
+    if (event == nullptr) return;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      if (!held_) {
+        held_ = true;
+        cv_.notify_all();
+        cv_.wait(lock, [this] { return open_; });
+      }
+    }
+    if (on_event) on_event(*event);
+    std::lock_guard<std::mutex> lock(mu_);
+    done_.push_back(event->message);
+  }
+  void AwaitHeld() {
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_.wait(lock, [this] { return held_; });
+  }
+  void Open() {
+    std::lock_guard<std::mutex> lock(mu_);
+    open_ = true;
+    cv_.notify_all();
+  }
+  std::vector<std::string> Done() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return done_;
+  }
+  std::function<void(const EventRow&)> on_event;
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool held_ = false;
+  bool open_ = false;
+  std::vector<std::string> done_;
+};
+
+TEST(GroundStationDeliveryTest, OutboxesGoOutInTheOrderTheyWereBuilt) {
+  ManualClock clock{T(1.77e9)};
+  GroundStation station(
+      NewMemoryMissionStore(), [](const MissionCommand&) { return Status::Ok(); }, &clock);
+  GatedSink sink;
+  station.SetLiveSink(&sink);
+  std::thread first([&] { station.RecordSecurityEvent("first"); });
+  sink.AwaitHeld();  // "first" is being delivered, and waits.
+  std::thread second([&] { station.RecordSecurityEvent("second"); });
+  // "second" is built (stored) while "first" is still on its way out.
+  for (int i = 0; i < 1000; ++i) {
+    Result<std::vector<EventRow>> stored = station.Events(0);
+    ASSERT_TRUE(stored.ok()) << stored.status().ToString();
+    if (stored->size() >= 2) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(station.Events(0)->size(), 2u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_TRUE(sink.Done().empty()) << "\"" << sink.Done().front() << "\" overtook \"first\"";
+  sink.Open();
+  first.join();
+  second.join();  // Its call returned with its own outbox delivered.
+  EXPECT_EQ(sink.Done(), (std::vector<std::string>{"security: first", "security: second"}));
+}
+
+TEST(GroundStationDeliveryTest, ASinkCallingTheStationBackIsDeliveredAfterItsMessage) {
+  ManualClock clock{T(1.77e9)};
+  GroundStation station(
+      NewMemoryMissionStore(), [](const MissionCommand&) { return Status::Ok(); }, &clock);
+  GatedSink sink;
+  sink.Open();
+  sink.on_event = [&](const EventRow& e) {
+    if (e.message == "security: first") station.RecordSecurityEvent("from the sink");
+  };
+  station.SetLiveSink(&sink);
+  station.RecordSecurityEvent("first");  // Neither deadlocks nor sends the call-back first.
+  EXPECT_EQ(sink.Done(), (std::vector<std::string>{"security: first", "security: from the sink"}));
+}
+
 }  // namespace
 }  // namespace cartomatic::gcs

@@ -63,8 +63,9 @@ void GroundStation::OnGraphMap(int64_t mission, mapping::GlobalMap rebuilt,
         last_ended_->coverage = m->info.coverage;
       }
     }
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
 }
 
 void GroundStation::AwaitFinalMap(int64_t mission) const {

@@ -85,8 +85,9 @@ void GroundStation::RecordSecurityEvent(const std::string& message) {
     row.severity = "warning";
     row.who = "system";
     RecordEvent(std::move(row), &out);
+    Post(&out);
   }
-  Send(std::move(out));
+  Deliver();
 }
 
 // Issue 18 §7. The SQLite store keeps a batch it could not write (a full
