@@ -4,6 +4,7 @@
 // decodes; any bytes give a map within the limits or an error.
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -12,20 +13,30 @@
 
 namespace {
 
+std::filesystem::path MakeFolder() {
+  std::filesystem::path d = std::filesystem::temp_directory_path() /
+                            ("cartomatic_map_image_fuzz." + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  std::ofstream(d / "map.yaml") << "image: map.img\nresolution: 0.05\norigin: [0, 0, 0]\n"
+                                   "occupied_thresh: 0.65\nfree_thresh: 0.196\nnegate: 0\n";
+  return d;
+}
+
+void RemoveFolder();
+
 const std::filesystem::path& Folder() {
-  static const std::filesystem::path dir = [] {
-    std::filesystem::path d = std::filesystem::temp_directory_path() /
-                              ("cartomatic_map_image_fuzz." + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
-    std::ofstream(d / "map.yaml") << "image: map.img\nresolution: 0.05\norigin: [0, 0, 0]\n"
-                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\nnegate: 0\n";
-    std::atexit([] {
-      std::error_code ec;
-      std::filesystem::remove_all(Folder(), ec);
-    });
-    return d;
-  }();
+  static const std::filesystem::path dir = MakeFolder();
+  // Registered once dir exists, so that it runs before dir is destroyed (a
+  // handler registered during dir's initialisation ran after, and removed
+  // nothing: every run left its folder in /tmp).
+  static const bool registered = std::atexit(RemoveFolder) == 0;
+  (void)registered;
   return dir;
+}
+
+void RemoveFolder() {
+  std::error_code ec;
+  std::filesystem::remove_all(Folder(), ec);
 }
 
 }  // namespace
