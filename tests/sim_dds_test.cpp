@@ -29,6 +29,7 @@
 #include "shared/dds/entities.h"
 #include "shared/dds/participant.h"
 #include "shared/process/process_group.h"
+#include "shared/testing/test_data.h"
 
 namespace cartomatic {
 namespace {
@@ -53,9 +54,9 @@ std::string ReadAll(const std::string& path) {
 
 // A fresh folder for one test's files.
 std::string TestDir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) /
-                                    ("sim_dds_test_" + std::to_string(getpid())) / name;
-  std::filesystem::remove_all(dir);
+  // The process's folder under the project's temp root, removed at exit when
+  // every test passed (shared/testing/test_data.h).
+  const std::filesystem::path dir = std::filesystem::path(cartomatic::testing::TempDir()) / name;
   std::filesystem::create_directories(dir);
   return dir.string();
 }

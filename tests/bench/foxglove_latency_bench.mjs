@@ -156,8 +156,10 @@ try {
   console.log(`SKIP: @foxglove/ws-protocol or ws missing in web/node_modules: ${e.message}`);
   process.exit(77);
 }
+// The mission's folder: removed after a good run, kept (and named) after a failed one.
+const outDir = path.join(os.tmpdir(), `foxglove_bench_${process.pid}`);
 const mission = await startMission({ bin, domain: args.domain ?? '79', robots: 3,
-  out: path.join(os.tmpdir(), `foxglove_bench_${process.pid}`), world: ['--generate-building', '5', '--seed', '3'] });
+  out: outDir, world: ['--generate-building', '5', '--seed', '3'] });
 let ok = false;
 const workers = [];
 let tiles;
@@ -298,4 +300,6 @@ try {
   await sleep(200);
   await mission.stop();
 }
+if (ok) fs.rmSync(outDir, { recursive: true, force: true });
+else console.log(`foxglove_latency_bench: the mission's files are kept in ${outDir}`);
 process.exit(!check || ok ? 0 : 1);
