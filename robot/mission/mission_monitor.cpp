@@ -57,6 +57,7 @@ void MissionMonitor::OnClock(Time now) {
       std::snprintf(for_s, sizeof for_s, " for %.1f s (simulated)",
                     ToSeconds(now_ - *r.silent_since));
       r.lost = true;
+      r.lost_silent = true;
       r.lost_reason = r.silent_reason + for_s;
     }
   }
@@ -110,6 +111,13 @@ Status MissionMonitor::OnRobotReport(const RobotReport& report) {
     if (!r.first_lost_at) r.first_lost_at = report.stamp;
   }
   r.silent_since.reset();  // It writes again.
+  if (r.lost && r.lost_silent) {
+    // Lost for its silence only: it was alive (a lapsed wall-clock lease).
+    r.lost = false;
+    r.lost_silent = false;
+    ++r.returns;
+    r.lost_reason = "taken back after: " + r.lost_reason;
+  }
   r.localisation = report.localisation;
   r.calibration = report.calibration;
   r.calibration_residual = report.calibration_residual;
@@ -158,8 +166,9 @@ Status MissionMonitor::OnGroundTruth(int robot, const StampedPose2& pose) {
 void MissionMonitor::OnRobotLost(int robot, std::string reason) {
   if (!ValidRobot(robot)) return;
   RobotRecord& r = robots_[robot];
-  if (r.lost) return;
+  if (r.lost && !r.lost_silent) return;
   r.lost = true;
+  r.lost_silent = false;  // Gone for good: no report takes it back.
   r.lost_reason = std::move(reason);
 }
 

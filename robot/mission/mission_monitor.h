@@ -97,6 +97,10 @@ struct RobotRecord {
   bool seen = false;  // At least one RobotReport arrived.
   bool lost = false;  // Its process is gone, or its DDS writer for silent_grace.
   std::string lost_reason;
+  // Lost only for its silence (not a process exit): a report takes it back
+  // (not lost again, `returns` counts it, lost_reason keeps the last episode).
+  bool lost_silent = false;
+  int returns = 0;
   // Its RobotState writer lost liveliness at this simulated time and has not
   // written since (a report clears it); `silences` counts such episodes.
   std::optional<Time> silent_since;
@@ -150,7 +154,9 @@ class MissionMonitor {
   // the reason kept.
   void OnRobotLost(int robot, std::string reason);
   // Its writer lost liveliness: silent until it reports again, lost once
-  // silent for options.silent_grace (simulated).
+  // silent for options.silent_grace (simulated); a robot lost that way is
+  // taken back by its next report (a stalled machine let the lease lapse; the
+  // node was alive). A robot lost through OnRobotLost stays lost.
   void OnRobotSilent(int robot, std::string reason);
 
   // The start command went out at `now`: coverage time counts from here.

@@ -145,6 +145,52 @@ TEST(MissionMonitorTest, SilentRobotsAreLostOnlyAfterTheGraceInSimulatedTime) {
   EXPECT_EQ(m.Done(), MissionEnd::kAllFinished);
 }
 
+// A robot lost for a long silence was alive (scale: a starved machine let the
+// 10 s lease lapse for nodes that answered every clock): its next report takes
+// it back, so the mission neither ends early nor writes off its map. A robot
+// whose process exited stays lost whatever arrives after.
+TEST(MissionMonitorTest, ARobotLostForItsSilenceIsTakenBackByItsNextReport) {
+  MissionMonitorOptions o = Options(3);
+  o.silent_grace = std::chrono::seconds(10);
+  MissionMonitor m(Reachable(), o);
+  for (int r = 0; r < 3; ++r)
+    ASSERT_THAT(m.OnRobotReport(Report(r, 0.0, RobotMode::kIdle)), IsOk());
+  m.Start(TimeFromSeconds(0.0));
+  ASSERT_THAT(m.OnRobotReport(Report(0, 1.0, RobotMode::kDone)), IsOk());
+  m.OnClock(TimeFromSeconds(2.0));
+  m.OnRobotSilent(1, "no writer");
+  m.OnClock(TimeFromSeconds(12.0));
+  ASSERT_TRUE(m.robot(1).lost);
+  EXPECT_EQ(m.LostRobots(), std::vector<int>{});  // Its own reports never said lost.
+  m.OnRobotLost(2, "robot_2 (pid 7) killed by SIGKILL");
+  EXPECT_EQ(m.Done(), MissionEnd::kAllFinished);  // 0 done, 1 and 2 lost.
+
+  // Robot 1 writes again: taken back, the mission goes on until it finishes.
+  ASSERT_THAT(m.OnRobotReport(Report(1, 12.5, RobotMode::kExploring)), IsOk());
+  EXPECT_FALSE(m.robot(1).lost);
+  EXPECT_EQ(m.robot(1).returns, 1);
+  EXPECT_EQ(m.robot(1).silences, 1);
+  EXPECT_THAT(m.robot(1).lost_reason, ::testing::HasSubstr("taken back after: no writer"));
+  EXPECT_EQ(m.Done(), std::nullopt);
+  ASSERT_THAT(m.OnRobotReport(Report(1, 20.0, RobotMode::kDone)), IsOk());
+  EXPECT_EQ(m.Done(), MissionEnd::kAllFinished);
+
+  // A report after the process exit (one queued in DDS) does not revive robot 2.
+  ASSERT_THAT(m.OnRobotReport(Report(2, 13.0, RobotMode::kExploring)), IsOk());
+  EXPECT_TRUE(m.robot(2).lost);
+  EXPECT_EQ(m.robot(2).returns, 0);
+
+  // Silent, lost, then its process exits: lost for good.
+  m.OnClock(TimeFromSeconds(21.0));
+  m.OnRobotSilent(1, "no writer");
+  m.OnClock(TimeFromSeconds(31.0));
+  ASSERT_TRUE(m.robot(1).lost);
+  m.OnRobotLost(1, "robot_1 (pid 8) exited with 1");
+  ASSERT_THAT(m.OnRobotReport(Report(1, 31.5, RobotMode::kExploring)), IsOk());
+  EXPECT_TRUE(m.robot(1).lost);
+  EXPECT_THAT(m.robot(1).lost_reason, ::testing::HasSubstr("exited with 1"));
+}
+
 TEST(MissionMonitorTest, CountsLossesAndTheTimeSpentLost) {
   MissionMonitor m(Reachable(), Options(2));
   m.Start(TimeFromSeconds(0.0));

@@ -94,6 +94,7 @@ json RobotSummary(const MissionReportInput& in, int robot) {
       {"lost", rec.lost},
       {"lost_reason", rec.lost_reason},
       {"silences", rec.silences},  // Writer liveliness lapses, each ended or turned lost.
+      {"returns", rec.returns},    // Lost for a silence, then taken back by a report.
       {"distance_m", rec.distance_estimated},
       {"distance_truth_m", rec.distance_truth},
       {"trajectory_pairs", error.pairs},

@@ -45,11 +45,13 @@ struct RunFigures {
   std::string failure;  // Empty when the mission reported none.
   double sim_s = 0, wall_s = 0, rtf = 0, coverage = 0;
   std::optional<double> t90, t99;
-  double cpu_total_s = 0;          // Every process of the mission.
-  double cpu_cores = 0;            // cpu_total_s / wall_s.
-  double node_cpu_per_sim = 0;     // Mean CPU s of a node per simulated s.
-  double sim_cpu_per_sim = 0;      // The simulator's CPU s per simulated s.
-  double bw_mean = 0, bw_max = 0;  // RobotState + MapTile bytes per simulated s per robot.
+  double cpu_total_s = 0;           // Every process of the mission.
+  double cpu_cores = 0;             // cpu_total_s / wall_s.
+  double node_cpu_per_sim = 0;      // Mean CPU s of a node per simulated s.
+  double sim_cpu_per_sim = 0;       // The simulator's CPU s per simulated s.
+  double station_cpu_per_sim = 0;   // The ground station's CPU s per simulated s.
+  double node_cpu_max_per_sim = 0;  // The busiest node's CPU s per simulated s.
+  double bw_mean = 0, bw_max = 0;   // RobotState + MapTile bytes per simulated s per robot.
   double node_rss_max = 0, station_rss = 0, sim_rss = 0;  // MiB.
   double db_bytes = 0;                                    // The station's data folder.
   double load_before = 0, load_after = 0;
@@ -135,8 +137,10 @@ RunFigures Figures(int robots, const json& s, const fs::path& out) {
       node_cpu += cpu;
       ++nodes;
       f.node_rss_max = std::max(f.node_rss_max, rss);
+      if (f.sim_s > 0) f.node_cpu_max_per_sim = std::max(f.node_cpu_max_per_sim, cpu / f.sim_s);
     } else if (name == "gcs") {
       f.station_rss = rss;
+      if (f.sim_s > 0) f.station_cpu_per_sim = cpu / f.sim_s;
     } else if (name == "sim") {
       f.sim_rss = rss;
       if (f.sim_s > 0) f.sim_cpu_per_sim = cpu / f.sim_s;
@@ -168,7 +172,9 @@ json ToJson(const RunFigures& f) {
           {"cpu_total_s", f.cpu_total_s},
           {"cpu_cores", f.cpu_cores},
           {"node_cpu_s_per_sim_s", f.node_cpu_per_sim},
+          {"node_cpu_s_per_sim_s_max", f.node_cpu_max_per_sim},
           {"sim_cpu_s_per_sim_s", f.sim_cpu_per_sim},
+          {"station_cpu_s_per_sim_s", f.station_cpu_per_sim},
           {"bandwidth_per_robot_mean_Bps", f.bw_mean},
           {"bandwidth_per_robot_max_Bps", f.bw_max},
           {"node_peak_rss_max_mib", f.node_rss_max},
@@ -275,6 +281,7 @@ struct Flags {
   double time_limit = 120.0;
   uint64_t seed = 1;
   int domain = 101;
+  int gcs_port = 0;  // 0: cartomatic mission picks a free one.
   std::string out = "scale_bench_out";
   std::string svg;
   std::string json_path;
@@ -316,6 +323,10 @@ std::optional<RunFigures> RunOne(const Flags& flags, const json& world, int robo
                                    "--startup-timeout",
                                    "600"};
   if (!flags.station) argv.push_back("--headless");
+  if (flags.station && flags.gcs_port > 0) {
+    argv.push_back("--gcs-port");
+    argv.push_back(std::to_string(flags.gcs_port));
+  }
   const std::string log = out.string() + ".log";
   RunFigures figures;
   figures.load_before = Load1();
@@ -364,6 +375,8 @@ int Main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", flags.seed, "Simulator seed")->capture_default_str();
   app.add_option("--domain", flags.domain, "DDS domain")->capture_default_str();
+  app.add_option("--gcs-port", flags.gcs_port, "Ground station port (default: a free one)")
+      ->check(CLI::Range(0, 65535));
   app.add_option("--out", flags.out, "Output folder")->capture_default_str();
   app.add_option("--svg", flags.svg, "Write the plot here");
   app.add_option("--json", flags.json_path, "Write the figures here (default OUT/scale.json)");
