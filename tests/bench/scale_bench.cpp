@@ -185,6 +185,24 @@ json ToJson(const RunFigures& f) {
           {"load_after", f.load_after}};
 }
 
+// The figures ToJson wrote (what the plot needs and the checks read).
+RunFigures FromJson(const json& j) {
+  RunFigures f;
+  f.robots = j.value("robots", 0);
+  f.outcome = j.value("outcome", "");
+  if (j.contains("failure") && j["failure"].is_string()) f.failure = j["failure"];
+  f.sim_s = Num(j, "simulated_s");
+  f.wall_s = Num(j, "mission_wall_s");
+  f.rtf = Num(j, "real_time_factor");
+  f.coverage = Num(j, "coverage");
+  f.cpu_total_s = Num(j, "cpu_total_s");
+  f.cpu_cores = Num(j, "cpu_cores");
+  f.node_cpu_per_sim = Num(j, "node_cpu_s_per_sim_s");
+  f.bw_mean = Num(j, "bandwidth_per_robot_mean_Bps");
+  f.bw_max = Num(j, "bandwidth_per_robot_max_Bps");
+  return f;
+}
+
 // One panel of the plot: y against robot count on a log axis, with an
 // optional dashed target line.
 struct Series {
@@ -247,18 +265,23 @@ void Panel(std::ostringstream& svg, double x0, const std::string& title,
   }
 }
 
-// The three panels: real-time factor, CPU, bandwidth per robot.
+// The three panels: real-time factor (measured, and the ceiling on two idle
+// cores from the CPU per simulated second, which holds on a loaded machine),
+// CPU, bandwidth per robot.
 std::string PlotSvg(const std::vector<RunFigures>& runs, const std::string& caption) {
   std::vector<int> robots;
-  Series rtf{"real-time factor (lockstep)", "#1f6fd0", {}};
-  Series cores{"CPU cores busy (all processes)", "#d06f1f", {}};
+  Series rtf{"real-time factor (lockstep, measured)", "#1f6fd0", {}};
+  Series ceiling{"ceiling on 2 idle cores (2 / all CPU s per sim s)", "#9f1f6f", {}};
+  Series all{"CPU s per simulated s, all processes", "#d06f1f", {}};
   Series node{"CPU s per simulated s, per node", "#2f9f4f", {}};
   Series mean{"mean per robot (kB/s)", "#1f6fd0", {}};
   Series max{"max per robot (kB/s)", "#7f3fbf", {}};
   for (const RunFigures& f : runs) {
     robots.push_back(f.robots);
     rtf.y.push_back(f.rtf);
-    cores.y.push_back(f.cpu_cores);
+    const double per_sim = f.sim_s > 0 ? f.cpu_total_s / f.sim_s : 0.0;
+    ceiling.y.push_back(per_sim > 0 ? 2.0 / per_sim : 0.0);
+    all.y.push_back(per_sim);
     node.y.push_back(f.node_cpu_per_sim);
     mean.y.push_back(f.bw_mean / 1000.0);
     max.y.push_back(f.bw_max / 1000.0);
@@ -266,8 +289,8 @@ std::string PlotSvg(const std::vector<RunFigures>& runs, const std::string& capt
   std::ostringstream svg;
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='920' height='300' "
          "font-family='sans-serif'>\n<rect width='920' height='300' fill='white'/>\n";
-  Panel(svg, 0, "Real-time factor", robots, {rtf}, 2.0, "target 2x at 20 robots");
-  Panel(svg, 305, "CPU", robots, {cores, node}, std::nullopt, "");
+  Panel(svg, 0, "Real-time factor", robots, {rtf, ceiling}, 2.0, "target 2x at 20 robots");
+  Panel(svg, 305, "CPU", robots, {all, node}, std::nullopt, "");
   Panel(svg, 610, "DDS bandwidth per robot", robots, {mean, max}, kBandwidthLimit / 1000.0,
         "limit 20 kB/s");
   svg << "<text x='460' y='292' text-anchor='middle' font-size='10' fill='#555'>" << caption
@@ -290,6 +313,7 @@ struct Flags {
   double min_coverage = 0.0;
   double wall_cap_s = 7200.0;
   std::string caption;
+  std::string replot;  // Plot the runs of this scale.json instead of running missions.
 };
 
 // Runs one mission; nullopt (and a message) when it produced no summary.
@@ -387,6 +411,8 @@ int Main(int argc, char** argv) {
   app.add_option("--wall-cap", flags.wall_cap_s, "Wall seconds a mission may take")
       ->check(CLI::PositiveNumber);
   app.add_option("--caption", flags.caption, "Caption under the plot");
+  app.add_option("--replot", flags.replot, "Plot the runs of this JSON (no missions; with --svg)")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   if (flags.robots.empty() || !std::is_sorted(flags.robots.begin(), flags.robots.end()) ||
       flags.robots.front() < 1) {
@@ -402,7 +428,21 @@ int Main(int argc, char** argv) {
   std::vector<RunFigures> runs;
   std::vector<std::string> problems;
   json all = json::array();
-  for (int robots : flags.robots) {
+  if (!flags.replot.empty()) {
+    Result<std::string> text = io::ReadFileToString(flags.replot);
+    const json doc = text.ok() ? json::parse(*text, nullptr, false) : json();
+    if (!doc.is_object() || !doc.contains("runs") || !doc["runs"].is_array() || flags.svg.empty()) {
+      std::fprintf(stderr, "scale_bench: --replot %s: %s\n", flags.replot.c_str(),
+                   flags.svg.empty() ? "needs --svg" : "not a scale_bench JSON with \"runs\"");
+      return 2;
+    }
+    flags.robots.clear();
+    for (const json& r : doc["runs"]) {
+      runs.push_back(FromJson(r));
+      flags.robots.push_back(runs.back().robots);
+    }
+  }
+  for (int robots : flags.replot.empty() ? flags.robots : std::vector<int>{}) {
     std::optional<RunFigures> f = RunOne(flags, *world, robots, &error);
     if (!f) {
       problems.push_back(std::to_string(robots) + " robots: " + error);
@@ -429,7 +469,9 @@ int Main(int argc, char** argv) {
                     {"time_limit_s", flags.time_limit},
                     {"station", flags.station},
                     {"runs", all}};
-  if (Status s = io::WriteFileAtomically(json_path, doc.dump(2) + "\n"); !s.ok()) {
+  if (!flags.replot.empty()) {
+    // The figures are the replotted file's: nothing new to write.
+  } else if (Status s = io::WriteFileAtomically(json_path, doc.dump(2) + "\n"); !s.ok()) {
     problems.push_back(s.ToString());
   }
   if (!flags.svg.empty()) {
@@ -448,7 +490,7 @@ int Main(int argc, char** argv) {
         ++points;
       }
       std::printf("scale_bench: wrote %s (%zu points)\n", flags.svg.c_str(), points);
-      if (points != 5 * runs.size() || runs.size() != flags.robots.size()) {
+      if (points != 6 * runs.size() || runs.size() != flags.robots.size()) {
         problems.push_back("the plot holds " + std::to_string(points) + " points for " +
                            std::to_string(flags.robots.size()) + " robot counts");
       }
