@@ -153,6 +153,16 @@ GoalProgress MissionController::TrackGoal(Time now, const Eigen::Vector2d& posit
   return GoalProgress::kOnTheWay;
 }
 
+void MissionController::OnPathDistance(Time now, double metres) {
+  if (!goal_ || !std::isfinite(metres) || metres < 0.0) return;
+  if (metres < goal_->best_path - options_.progress_distance) {
+    // The first report (best_path infinite) only sets the mark; the
+    // straight-line test of TrackGoal goes on beside this one.
+    if (std::isfinite(goal_->best_path)) goal_->last_progress = now;
+    goal_->best_path = metres;
+  }
+}
+
 std::optional<std::string> MissionController::ObserveMappedArea(int64_t known_cells,
                                                                 double cell_area, Time now) {
   // Frontiers that no robot can resolve (pockets seen only through gaps, noise

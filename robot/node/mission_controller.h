@@ -63,8 +63,11 @@ struct MissionGoal {
   bool home = false;      // The start, not a frontier.
   Time since{};           // When it was chosen.
   Time last_progress{};   // Last time the distance to it shrank by progress_distance.
-  double best_distance = std::numeric_limits<double>::infinity();
+  double best_distance = std::numeric_limits<double>::infinity();  // Straight line (m).
   bool operator_goal = false;  // An operator's (SetOperatorGoal), not a frontier.
+  // The shortest distance along the planned way the node has reported
+  // (OnPathDistance, m): shrinking by progress_distance is progress too.
+  double best_path = std::numeric_limits<double>::infinity();
 };
 
 // What giving up a goal led to.
@@ -127,6 +130,13 @@ class MissionController {
   // Tracks progress towards the goal from `position`; kHome also ends the
   // mission (done). REQUIRES: goal().
   GoalProgress TrackGoal(Time now, const Eigen::Vector2d& position);
+  // The node planned: the goal is `metres` away along the way it found.
+  // Progress is the straight-line distance or this one shrinking by
+  // progress_distance: in a large building the way to a goal can lead away
+  // from it for longer than progress_timeout (a wing's corridor), which is
+  // no reason to give the goal up. No-op without a goal or for a non-finite
+  // or negative distance.
+  void OnPathDistance(Time now, double metres);
 
   // --- what the allocator found ---
   // The allocator runs now (selection_due counts from here).

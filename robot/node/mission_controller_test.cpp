@@ -244,6 +244,45 @@ TEST(MissionControllerTest, GivesUpAGoalWithoutProgress) {
   EXPECT_EQ(mission.goals_failed(), 1);
 }
 
+// scale11, the whole hospital floor: the way home from the end of a wing's
+// corridor first leads away from the start for longer than progress_timeout.
+// Getting closer along the planned way is progress; a way that stops
+// shrinking is not, and the straight line alone still counts as before.
+TEST(MissionControllerTest, ProgressAlongThePlannedWayCountsWhenItLeadsAway) {
+  MissionControllerOptions options;
+  options.progress_timeout = 12.0;
+  options.progress_distance = 0.25;
+  MissionController mission = Exploring(options);
+  mission.GoHome(At(10.0), "test");  // Home is (1, 2).
+  Eigen::Vector2d at(1.0, 62.0);     // 60 m away in a straight line, 90 m along the way.
+  mission.OnPathDistance(At(10.0), 90.0);
+  EXPECT_EQ(mission.TrackGoal(At(10.0), at), GoalProgress::kOnTheWay);
+  // 0.4 m/s down a corridor that leads away for 30 s, a plan every 2 s.
+  for (double t = 12.0; t <= 40.0; t += 2.0) {
+    at.y() += 0.8;
+    mission.OnPathDistance(At(t), 90.0 - 0.4 * (t - 10.0));
+    ASSERT_EQ(mission.TrackGoal(At(t), at), GoalProgress::kOnTheWay) << "t = " << t;
+  }
+  // Then stuck: the way stops shrinking (and a longer way after a detour
+  // found in the map is no progress either).
+  mission.OnPathDistance(At(45.0), 80.0);
+  EXPECT_EQ(mission.TrackGoal(At(52.0), at), GoalProgress::kOnTheWay);
+  EXPECT_EQ(mission.TrackGoal(At(52.1), at), GoalProgress::kNoProgress);
+  EXPECT_DOUBLE_EQ(mission.goal()->best_path, 78.0);
+
+  // Nonsense is ignored; without a goal nothing happens.
+  MissionController other = Exploring(options);
+  other.OnPathDistance(At(11.0), 5.0);  // No goal: no-op.
+  ASSERT_TRUE(other.OnFrontier(At(12.0), Eigen::Vector2d(5.0, 2.0), 0, 1));
+  other.OnPathDistance(At(12.0), std::nan(""));
+  other.OnPathDistance(At(13.0), -1.0);
+  EXPECT_EQ(other.goal()->best_path, std::numeric_limits<double>::infinity());
+  // The first distance of a goal sets the mark, it is no progress by itself.
+  other.OnPathDistance(At(14.0), 30.0);
+  EXPECT_EQ(other.goal()->best_path, 30.0);
+  EXPECT_EQ(other.goal()->last_progress, At(12.0));
+}
+
 TEST(MissionControllerTest, ArrivesHomeWithinTheTolerance) {
   MissionControllerOptions options;
   options.home_tolerance = 0.35;

@@ -42,6 +42,28 @@ TEST(PathStagingTest, AFarGoalIsReachedInStagesAlongThePath) {
   EXPECT_EQ(StageWaypoint(map, *waypoint, Eigen::Vector2d(15.0, 10.0)), std::nullopt);
 }
 
+TEST(PathStagingTest, StagePathReportsTheDistanceAlongThePath) {
+  Grid2D<uint8_t> map = Blocked();
+  Carve(Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(15.0, 1.0), &map);
+  Carve(Eigen::Vector2d(15.0, 1.0), Eigen::Vector2d(15.0, 10.0), &map);
+  // The L: 14 m + 9 m along the corridor (8-connected, cutting the corner).
+  const PathStage far = StagePath(map, Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(15.0, 10.0));
+  ASSERT_TRUE(far.waypoint.has_value());
+  EXPECT_THAT(far.path_distance, Optional(::testing::DoubleNear(23.0, 0.5)));
+  // 13 m along the way but 9.8 m straight: no wavefront, no distance.
+  const PathStage near = StagePath(map, *far.waypoint, Eigen::Vector2d(15.0, 10.0));
+  EXPECT_EQ(near.waypoint, std::nullopt);
+  EXPECT_EQ(near.path_distance, std::nullopt);
+  // 17 m along a straight corridor: the straight line, measured.
+  Carve(Eigen::Vector2d(1.0, 15.0), Eigen::Vector2d(19.0, 15.0), &map);
+  const PathStage line = StagePath(map, Eigen::Vector2d(1.0, 15.0), Eigen::Vector2d(18.0, 15.0));
+  EXPECT_TRUE(line.waypoint.has_value());
+  EXPECT_THAT(line.path_distance, Optional(::testing::DoubleNear(17.0, 0.2)));
+  // No path (another corridor): nothing measured.
+  EXPECT_EQ(StagePath(map, Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(19.0, 15.0)).path_distance,
+            std::nullopt);
+}
+
 TEST(PathStagingTest, TheStageLengthIsAParameter) {
   Grid2D<uint8_t> map = Blocked();
   Carve(Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(19.0, 1.0), &map);

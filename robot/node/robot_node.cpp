@@ -8,6 +8,7 @@
 
 #include "robot/exploration/frontiers.h"
 #include "robot/node/path_staging.h"
+#include "robot/planning/trajectory.h"
 #include "shared/core/distance_map.h"
 
 namespace cartomatic::node {
@@ -524,9 +525,9 @@ bool RobotNode::PlanToGoal(Time now, const Grid2D<uint8_t>* view) {
   request.goal = goal.value_or(goal_point);
   // Far goals go in stages (path_staging.h).
   planned_to_waypoint_ = false;
-  if (std::optional<Eigen::Vector2d> waypoint =
-          StageWaypoint(planner.passable(), request.start.translation(), request.goal)) {
-    request.goal = *waypoint;
+  const PathStage stage = StagePath(planner.passable(), request.start.translation(), request.goal);
+  if (stage.waypoint) {
+    request.goal = *stage.waypoint;
     planned_to_waypoint_ = true;
   }
   planning::PlanResult result = planner.Plan(request, planning::Heuristic::kWavefront);
@@ -542,6 +543,11 @@ bool RobotNode::PlanToGoal(Time now, const Grid2D<uint8_t>* view) {
   }
   path_ = result.trajectory;
   planned_goal_ = goal_point;
+  // Progress along the way, not only in a straight line (path_staging.h): the
+  // measured 2D path, or this plan's length when it goes to the goal in one.
+  mission_.OnPathDistance(now, stage.path_distance.value_or(
+                                   planned_to_waypoint_ ? std::numeric_limits<double>::infinity()
+                                                        : planning::PathLength(result.trajectory)));
   follower_.SetTrajectory(result.trajectory);
   return true;
 }
