@@ -18,7 +18,10 @@ PathStage StagePath(const Grid2D<uint8_t>& passable, const Eigen::Vector2d& star
   const CellIndex sources[] = {*to};
   const Wavefront wave = Wavefront::Propagate(passable, sources, {}, *from);
   const float total = wave.Distance(*from);
-  if (total == Wavefront::kUnreached) return stage;
+  if (total == Wavefront::kUnreached) {
+    stage.no_path = true;
+    return stage;
+  }
   stage.path_distance = total;
   if (total < 1.2 * stage_distance) return stage;
   // Descend the distance field from the start until stage_distance is covered.

@@ -24,6 +24,10 @@ struct PathStage {
   // nullopt when not measured (the goal is near in a straight line, or a
   // start or goal is not passable) or when there is no path.
   std::optional<double> path_distance;
+  // The wavefront ran from a passable start and goal and did not reach the
+  // goal: no 8-connected way, so no lattice path either (the node gives the
+  // goal up without spending A*'s expansion budget on it).
+  bool no_path = false;
 };
 
 // StageWaypoint's answer with the path length it measured on the way: the

@@ -59,9 +59,15 @@ TEST(PathStagingTest, StagePathReportsTheDistanceAlongThePath) {
   const PathStage line = StagePath(map, Eigen::Vector2d(1.0, 15.0), Eigen::Vector2d(18.0, 15.0));
   EXPECT_TRUE(line.waypoint.has_value());
   EXPECT_THAT(line.path_distance, Optional(::testing::DoubleNear(17.0, 0.2)));
-  // No path (another corridor): nothing measured.
-  EXPECT_EQ(StagePath(map, Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(19.0, 15.0)).path_distance,
-            std::nullopt);
+  EXPECT_FALSE(far.no_path);
+  EXPECT_FALSE(near.no_path);  // Not measured is not "no path".
+  // No path (another corridor): nothing measured, and said so.
+  const PathStage none = StagePath(map, Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(19.0, 15.0));
+  EXPECT_EQ(none.path_distance, std::nullopt);
+  EXPECT_EQ(none.waypoint, std::nullopt);
+  EXPECT_TRUE(none.no_path);
+  // A goal in the wall (nothing passable within 3 cells): unknown, not "no path".
+  EXPECT_FALSE(StagePath(map, Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(19.0, 8.0)).no_path);
 }
 
 TEST(PathStagingTest, TheStageLengthIsAParameter) {

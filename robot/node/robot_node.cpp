@@ -526,6 +526,13 @@ bool RobotNode::PlanToGoal(Time now, const Grid2D<uint8_t>* view) {
   // Far goals go in stages (path_staging.h).
   planned_to_waypoint_ = false;
   const PathStage stage = StagePath(planner.passable(), request.start.translation(), request.goal);
+  if (stage.no_path) {
+    // The 2D way does not exist on the planner's grid: A* would only burn its
+    // expansion budget (2M states, seconds of CPU on a whole floor) to say so.
+    last_plan_failure_ = "no path on the planner's grid (2D wavefront)";
+    GiveUpGoal(now, "planning failed: " + last_plan_failure_);
+    return false;
+  }
   if (stage.waypoint) {
     request.goal = *stage.waypoint;
     planned_to_waypoint_ = true;
