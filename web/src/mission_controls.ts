@@ -13,6 +13,10 @@ export interface MissionControlsOptions {
   onMission(mission: Mission): void;
 }
 
+// The largest fleet the start form offers: a scenario's limit (kMaxScenarioRobots,
+// `deploy/demo.sh --robots` 1..32); the station's API takes up to 64.
+const MAX_ROBOTS = 32;
+
 const STRATEGY_LABEL: Record<Strategy, string> = {
   minpos: 'MinPos',
   nearest: 'Nearest frontier',
@@ -59,9 +63,9 @@ export class MissionControls {
   setLiveRobots(n: number): void {
     this.liveRobots_ = n;
     if (!this.robotsEdited_ || this.robots_.value === '') {
-      this.robots_.value = String(Math.max(1, Math.min(16, n || 1)));
+      this.robots_.value = String(Math.max(1, Math.min(MAX_ROBOTS, n || 1)));
     }
-    this.robots_.max = String(Math.max(1, Math.min(16, n || 16)));
+    this.robots_.max = String(Math.max(1, Math.min(MAX_ROBOTS, n || MAX_ROBOTS)));
     this.renderButtons_();
   }
 
@@ -146,7 +150,9 @@ export class MissionControls {
 
   private readForm_(): { robots: number; timeLimitS: number; strategy: Strategy } | string {
     const robots = Number(this.robots_.value);
-    if (!Number.isInteger(robots) || robots < 1 || robots > 16) return 'Robots: a whole number 1..16';
+    if (!Number.isInteger(robots) || robots < 1 || robots > MAX_ROBOTS) {
+      return `Robots: a whole number 1..${MAX_ROBOTS}`;
+    }
     const minutes = Number(this.limit_.value);
     if (!Number.isFinite(minutes) || minutes <= 0 || minutes > 24 * 60) {
       return 'Time limit: minutes, more than 0';
