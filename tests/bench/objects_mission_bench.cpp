@@ -19,7 +19,7 @@
 //
 // `objects_mission_bench [--robots N] [--rooms N] [--building-seed S]
 //  [--mission-seconds S] [--domain D] [--out DIR] [--node-config FILE] [--check] [--rescore]
-//  [--verbose]`. The smoke run
+//  [--world-only] [--verbose]`. The smoke run
 // (CTest objects_mission_bench_smoke): --mission-seconds 30 --check (the
 // thresholds below, loose: 30 s of mission see a few objects); the long run
 // (on demand): --mission-seconds 300 (figures in docs/benchmarks.md).
@@ -32,6 +32,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
@@ -67,6 +68,9 @@ struct Flags {
   // running it again: lockstep missions are reproducible, so a change of the
   // scoring or its printout needs no new mission.
   bool rescore = false;
+  // --world-only: print the building's objects per class and stop (no
+  // mission): to find building seeds with >= 30 objects of >= 6 classes.
+  bool world_only = false;
   // --verbose: every confirmed real entry and every missed object too.
   bool verbose = false;
   // --check: regression bounds of the smoke run (30 s of mission).
@@ -90,6 +94,10 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
     }
     if (a == "--verbose") {
       f->verbose = true;
+      continue;
+    }
+    if (a == "--world-only") {
+      f->world_only = true;
       continue;
     }
     if (k + 1 >= argc) {
@@ -126,7 +134,7 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
       std::fprintf(stderr,
                    "usage: objects_mission_bench [--robots N] [--rooms N] [--building-seed S] "
                    "[--mission-seconds S] [--domain D] [--out DIR] [--node-config FILE] [--check] "
-                   "[--rescore] [--verbose]\n(unknown "
+                   "[--rescore] [--world-only] [--verbose]\n(unknown "
                    "flag "
                    "'%s')\n",
                    a.c_str());
@@ -161,7 +169,7 @@ int Run(const Flags& f) {
   if (f.rescore && !fs::exists(out + "/mission/summary.json")) {
     return Fail("--rescore: no mission in " + out + " (mission/summary.json)");
   }
-  if (!f.rescore) {
+  if (!f.rescore && !f.world_only) {
     fs::remove_all(out);
     fs::create_directories(out);
   }
@@ -177,6 +185,7 @@ int Run(const Flags& f) {
                          {"time_limit_s", f.mission_seconds + 60.0},
                          {"strategy", "minpos"},
                          {"rgbd", {{"rate_hz", 2}, {"width", 160}, {"height", 120}}}};
+  if (f.world_only) fs::create_directories(out);
   const std::string scenario_path = out + "/objects_scenario.json";
   if (!io::WriteFileAtomically(scenario_path, scenario.dump(2)).ok()) {
     return Fail("cannot write " + scenario_path);
@@ -194,6 +203,12 @@ int Run(const Flags& f) {
   std::printf("building seed %llu: %d rooms, %zu objects of %zu classes; %d robots, %.0f s\n",
               static_cast<unsigned long long>(f.building_seed), f.rooms, truth.size(),
               classes.size(), f.robots, f.mission_seconds);
+  if (f.world_only) {
+    std::map<std::string, int> per_class;
+    for (const sim::WorldObject& o : truth) ++per_class[o.class_name];
+    for (const auto& [name, n] : per_class) std::printf("  %s %d\n", name.c_str(), n);
+    return 0;
+  }
 
   std::vector<std::string> argv = {bin + "/cartomatic",
                                    "mission",
