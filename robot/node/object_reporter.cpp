@@ -74,6 +74,9 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
       record.detection = c.detection;
       record.detection.crop = {};
       record.seen_half = seen.footprint_half;
+      record.cut_top = c.cut_top;
+      record.range = c.range;
+      record.image_box = {c.u0, c.v0, c.u1, c.v1};
       record.outcome = what;
       records_.push_back(std::move(record));
       return true;
@@ -106,8 +109,12 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
     // The LIDAR's wall extent of the face the view saw.
     if (reaches_scan && !lidar_points.empty()) {
       record.lidar_wall_extent =
-          perception::LidarWallExtent(seen, lidar_points, options_.lidar_origin,
-                                      options_.lidar_wall_tolerance, options_.lidar_wall_gap);
+          options_.lidar_wall_refit
+              ? perception::LidarWallExtentOnScanLine(seen, lidar_points, options_.lidar_origin,
+                                                      options_.lidar_wall_tolerance,
+                                                      options_.lidar_wall_gap)
+              : perception::LidarWallExtent(seen, lidar_points, options_.lidar_origin,
+                                            options_.lidar_wall_tolerance, options_.lidar_wall_gap);
       if (options_.lidar_wall_length > 0.0 &&
           record.lidar_wall_extent >= options_.lidar_wall_length) {
         ++stats_.rejected;

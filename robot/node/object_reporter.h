@@ -10,6 +10,7 @@
 #define CARTOMATIC_ROBOT_NODE_OBJECT_REPORTER_H_
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -49,6 +50,10 @@ struct ObjectReporterOptions {
   double lidar_wall_length = 2.0;      // m.
   double lidar_wall_tolerance = 0.05;  // m, across the face's line.
   double lidar_wall_gap = 0.15;        // m, along it.
+  // objects11: measure the wall extent on a line fitted to the scan points on
+  // the face (perception::LidarWallExtentOnScanLine) rather than on the Kinect
+  // rectangle's near side. false: objects8's line.
+  bool lidar_wall_refit = true;
   // Fragments (objects8): a truncated view whose visible footprint is, on
   // both sides, below min_seen_share of its class's short side (the model's
   // median) is not sent — completing a sliver (mixed pixels at a
@@ -72,6 +77,9 @@ struct ObjectCandidateRecord {
   Eigen::Vector2d seen_half = Eigen::Vector2d::Zero();  // The visible footprint's half extents.
   double lidar_wall_extent = -1.0;  // m; -1: not measured (below the scan plane, no scan).
   int lidar_beams_through = -1;     // -1: not tested.
+  bool cut_top = false;             // The view's top was hidden (ObjectCandidate::cut_top).
+  double range = 0.0;               // Median distance from the camera (m).
+  std::array<int, 4> image_box = {0, 0, 0, 0};  // u0, v0, u1, v1 (pixels, inclusive).
   // "sent", "objectness", "fragment", "lidar_veto", "wall_extent", "max_per_frame".
   std::string outcome;
 };

@@ -428,6 +428,9 @@ std::string CandidateLine(const node::ObjectCandidateRecord& r) {
       {"class_probabilities", probabilities},
       {"points", d.num_points},
       {"truncated", d.truncated},
+      {"cut_top", r.cut_top},
+      {"range", r.range},
+      {"image_box", r.image_box},
       {"lidar_beams_through", r.lidar_beams_through},
       {"lidar_wall_extent", r.lidar_wall_extent}};
   return line.dump();

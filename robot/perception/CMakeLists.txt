@@ -7,6 +7,7 @@ cartomatic_library(cartomatic_perception LAYER algorithm
     kinect_calibration.cpp
     calibration_json.cpp
     object_detection.cpp
+    footprint_fit.cpp
     object_classifier.cpp
   PUBLIC_DEPS cartomatic_core opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
 

@@ -8,7 +8,9 @@
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <utility>
 
+#include "robot/perception/footprint_fit.h"
 #include "robot/perception/plane_fit.h"
 
 namespace cartomatic::perception {
@@ -428,16 +430,31 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
           ++c.lidar_points;
         }
       }
-      if (c.lidar_points >= 3) rect = cv::minAreaRect(with_lidar);
+      if (c.lidar_points >= 3) {
+        rect = cv::minAreaRect(with_lidar);
+        floor_pts = std::move(with_lidar);
+      }
     }
-    const double side = std::max(rect.size.width, rect.size.height);
+    FootprintRectangle footprint;
+    footprint.centre = {rect.center.x, rect.center.y};
+    footprint.half = {0.5 * rect.size.width, 0.5 * rect.size.height};
+    footprint.yaw = rect.angle * std::numbers::pi / 180.0;
+    // objects11: the orientation the faces give, not the minimum area's coin
+    // toss for an L of two faces (footprint_fit.h).
+    if (o.face_aligned_footprint) {
+      std::vector<Eigen::Vector2d> pts;
+      pts.reserve(floor_pts.size());
+      for (const cv::Point2f& q : floor_pts) pts.emplace_back(q.x, q.y);
+      footprint = FaceAlignedFootprint(pts, footprint);
+    }
+    const double side = 2.0 * footprint.half.maxCoeff();
     if (side > o.max_footprint) continue;
 
     ObjectDetection& d = c.detection;
     d.stamp = frame.stamp;
-    d.footprint_centre = {rect.center.x, rect.center.y};
-    d.footprint_half = {0.5 * rect.size.width, 0.5 * rect.size.height};
-    d.footprint_yaw = rect.angle * std::numbers::pi / 180.0;
+    d.footprint_centre = footprint.centre;
+    d.footprint_half = footprint.half;
+    d.footprint_yaw = footprint.yaw;
     d.height = top;
     const double sigma_z = kAxialNoise * c.range * c.range;
     d.position_sigma = std::sqrt(0.01 * 0.01 + sigma_z * sigma_z + 0.0025 * c.range * c.range);
@@ -524,6 +541,112 @@ double LidarWallExtent(const ObjectDetection& d, std::span<const Eigen::Vector2d
     return end;
   };
   return 2.0 * half + reach(right) + reach(left);
+}
+
+namespace {
+
+// A line through `points` (total least squares: the centroid and the
+// principal axis of their scatter) and the rms distance of the points from
+// it. REQUIRES: points not empty.
+struct FittedLine {
+  Eigen::Vector2d centre;
+  Eigen::Vector2d direction;  // Unit.
+  double rms_across = 0.0;
+};
+
+FittedLine FitLine(const std::vector<Eigen::Vector2d>& points) {
+  FittedLine line;
+  line.centre = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : points) line.centre += p;
+  line.centre /= static_cast<double>(points.size());
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (const Eigen::Vector2d& p : points) {
+    const Eigen::Vector2d r = p - line.centre;
+    scatter += r * r.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
+  line.direction = eig.eigenvectors().col(1).normalized();  // The larger eigenvalue's.
+  line.rms_across =
+      std::sqrt(std::max(0.0, eig.eigenvalues()(0)) / static_cast<double>(points.size()));
+  return line;
+}
+
+}  // namespace
+
+double LidarWallExtentOnScanLine(const ObjectDetection& d,
+                                 std::span<const Eigen::Vector2d> lidar_points,
+                                 const Eigen::Vector2d& viewpoint, double tolerance,
+                                 double max_gap) {
+  const Eigen::Vector2d ax(std::cos(d.footprint_yaw), std::sin(d.footprint_yaw));
+  const Eigen::Vector2d ay(-ax.y(), ax.x());
+  // The scan's points on the footprint (grown by the tolerance): the face as
+  // the LIDAR saw it.
+  std::vector<Eigen::Vector2d> on;
+  for (const Eigen::Vector2d& p : lidar_points) {
+    const Eigen::Vector2d r = p - d.footprint_centre;
+    if (std::abs(r.dot(ax)) <= d.footprint_half.x() + tolerance &&
+        std::abs(r.dot(ay)) <= d.footprint_half.y() + tolerance) {
+      on.push_back(p);
+    }
+  }
+  const double fallback = LidarWallExtent(d, lidar_points, viewpoint, tolerance, max_gap);
+  constexpr size_t kMinPoints = 4;
+  constexpr double kMinSpread = 0.1;  // m along the line.
+  if (on.size() < kMinPoints) return fallback;
+  FittedLine line = FitLine(on);
+  if (line.rms_across > 0.5 * tolerance) return fallback;
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -lo;
+  for (const Eigen::Vector2d& p : on) {
+    const double u = (p - line.centre).dot(line.direction);
+    lo = std::min(lo, u);
+    hi = std::max(hi, u);
+  }
+  if (hi - lo < kMinSpread) return fallback;
+  // Grow the run along the line from the face's points, refitting the line to
+  // the run (a few times: each refit straightens it over a longer base).
+  constexpr int kRefits = 3;
+  for (int pass = 0; pass < kRefits; ++pass) {
+    const Eigen::Vector2d normal(-line.direction.y(), line.direction.x());
+    std::vector<std::pair<double, Eigen::Vector2d>> band;  // (u, point) within the tolerance.
+    for (const Eigen::Vector2d& p : lidar_points) {
+      const Eigen::Vector2d r = p - line.centre;
+      if (std::abs(r.dot(normal)) <= tolerance) band.emplace_back(r.dot(line.direction), p);
+    }
+    std::sort(band.begin(), band.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    // The run: from the face's extent [lo, hi], on each side while the gaps
+    // stay at most max_gap.
+    double run_lo = lo, run_hi = hi;
+    for (const auto& [u, p] : band) {
+      if (u <= hi) continue;
+      if (u > run_hi + max_gap) break;
+      run_hi = u;
+    }
+    for (auto it = band.rbegin(); it != band.rend(); ++it) {
+      if (it->first >= lo) continue;
+      if (it->first < run_lo - max_gap) break;
+      run_lo = it->first;
+    }
+    std::vector<Eigen::Vector2d> run;
+    for (const auto& [u, p] : band) {
+      if (u >= run_lo && u <= run_hi) run.push_back(p);
+    }
+    const double length = run_hi - run_lo;
+    if (pass + 1 == kRefits || run.size() < kMinPoints) return std::max(fallback, length);
+    const FittedLine refit = FitLine(run);
+    if (refit.rms_across > 0.5 * tolerance) return std::max(fallback, length);
+    // The face's extent on the refitted line.
+    line = refit;
+    lo = std::numeric_limits<double>::infinity();
+    hi = -lo;
+    for (const Eigen::Vector2d& p : on) {
+      const double u = (p - line.centre).dot(line.direction);
+      lo = std::min(lo, u);
+      hi = std::max(hi, u);
+    }
+  }
+  return fallback;
 }
 
 }  // namespace cartomatic::perception

@@ -73,6 +73,10 @@ struct ObjectDetectionOptions {
   // A nearer wall pixel next to a segment truncates it (step 5), as a nearer
   // segment does.
   bool walls_occlude = true;
+  // objects11: the footprint's orientation by the closeness of the points to
+  // its edges (footprint_fit.h: two faces seen at a corner, whose minimum-area
+  // rectangle may lie on the diagonal), not by the minimum area alone.
+  bool face_aligned_footprint = true;
 };
 
 // A candidate with what the classifier needs beyond the ObjectDetection.
@@ -138,6 +142,21 @@ int LidarBeamsThrough(const ObjectDetection& detection,
 double LidarWallExtent(const ObjectDetection& detection,
                        std::span<const Eigen::Vector2d> lidar_points,
                        const Eigen::Vector2d& viewpoint, double tolerance, double max_gap);
+
+// The LIDAR's wall extent on the scan's own line (objects11, docs/objects.md
+// "The scan's own line"): as LidarWallExtent, but the line is fitted to the
+// scan points (total least squares) that lie on the detection's footprint
+// grown by `tolerance`, and refitted as the run grows along it — not the
+// Kinect rectangle's near side, whose few centimetres of offset and few
+// degrees of yaw put a wall's scan points off a 5 cm band within a metre
+// (seen: a wall seen obliquely measured 0.4–1.5 m). Falls back to
+// LidarWallExtent when fewer than 4 scan points lie on the footprint, when
+// they spread less than 0.1 m along their line, or when they do not lie on
+// one line (rms across above tolerance / 2: a corner). Pure geometry.
+double LidarWallExtentOnScanLine(const ObjectDetection& detection,
+                                 std::span<const Eigen::Vector2d> lidar_points,
+                                 const Eigen::Vector2d& viewpoint, double tolerance,
+                                 double max_gap);
 
 }  // namespace cartomatic::perception
 

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <random>
 
+#include "robot/perception/footprint_fit.h"
 #include "robot/sim/rgbd_camera.h"
 #include "robot/sim/test_worlds.h"
 #include "robot/sim/world3d_catalogue.h"
@@ -276,6 +277,100 @@ TEST(ObjectDetectionTest, MeasuresTheLidarsWallExtentThroughAFace) {
   // No scan: the face alone.
   EXPECT_NEAR(LidarWallExtent(face, std::vector<Eigen::Vector2d>{}, kOrigin, 0.05, 0.15), 0.6,
               1e-9);
+}
+
+// objects11: the wall extent on the scan's own line. The Kinect's rectangle of
+// a wall piece is a few centimetres and degrees off the wall: on its near side
+// the scan's wall points leave the 5 cm band within a metre, on a line fitted
+// to the scan they run on. An object's face still ends with the object, and a
+// corner (two faces) falls back to the rectangle's line.
+TEST(ObjectDetectionTest, MeasuresTheWallExtentOnTheScansOwnLine) {
+  const Eigen::Vector2d kOrigin(0.1, 0.0);
+  std::vector<Eigen::Vector2d> wall, cabinet, corner;
+  for (double y = -2.0; y <= 2.0; y += 0.02) {
+    wall.emplace_back(2.0 + 0.01 * std::sin(7.0 * y), y);  // 4 m of wall, 1 cm of noise.
+    cabinet.emplace_back(std::abs(y) <= 0.4 ? 2.0 : 2.5, y);
+  }
+  for (double t = 0.0; t <= 1.5; t += 0.02) {
+    corner.emplace_back(2.0, -t);       // A face along y up to the corner at (2, 0),
+    corner.emplace_back(2.0 + t, 0.0);  // and one away from the LIDAR along x.
+  }
+  // The wall piece as the Kinect fitted it: 4° off and its near side 3 cm in
+  // front of the wall.
+  ObjectDetection piece;
+  piece.footprint_centre = {1.99, 0.1};
+  piece.footprint_half = {0.02, 0.35};
+  piece.footprint_yaw = 4.0 * std::numbers::pi / 180.0;
+  const double on_rectangle = LidarWallExtent(piece, wall, kOrigin, 0.05, 0.15);
+  EXPECT_LT(on_rectangle, 2.0);  // objects8's line misses the wall.
+  EXPECT_NEAR(LidarWallExtentOnScanLine(piece, wall, kOrigin, 0.05, 0.15), 4.0, 0.05);
+  // A cabinet's 0.8 m face with the wall 0.5 m behind it: the face alone.
+  ObjectDetection face = piece;
+  face.footprint_centre = {2.0, 0.0};
+  face.footprint_yaw = 0.0;
+  EXPECT_NEAR(LidarWallExtentOnScanLine(face, cabinet, kOrigin, 0.05, 0.15), 0.8, 0.05);
+  // Seen at 4° too: still the face alone.
+  EXPECT_NEAR(LidarWallExtentOnScanLine(piece, cabinet, kOrigin, 0.05, 0.15), 0.8, 0.05);
+  // A footprint on a corner: the scan points on it lie on two lines; the
+  // rectangle's line is used.
+  ObjectDetection on_corner;
+  on_corner.footprint_centre = {2.15, -0.15};
+  on_corner.footprint_half = {0.15, 0.15};
+  EXPECT_DOUBLE_EQ(LidarWallExtentOnScanLine(on_corner, corner, kOrigin, 0.05, 0.15),
+                   LidarWallExtent(on_corner, corner, kOrigin, 0.05, 0.15));
+  // Too few scan points on the footprint (none): the rectangle's line.
+  EXPECT_NEAR(LidarWallExtentOnScanLine(face, std::vector<Eigen::Vector2d>{}, kOrigin, 0.05, 0.15),
+              0.7, 1e-9);
+}
+
+// objects11: two faces of a table seen at a corner (an L, no top) have two
+// minimum-area rectangles, on the legs and on the diagonal; the closeness of
+// the points to the edges picks the legs. A filled footprint and a disc keep
+// their minimum-area rectangle's size.
+TEST(ObjectDetectionTest, FitsTheFootprintOfTwoFacesOnTheirSides) {
+  const double yaw = 0.3;
+  const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw)), ay(-ax.y(), ax.x());
+  const Eigen::Vector2d corner(2.0, 0.5);
+  std::vector<Eigen::Vector2d> l_shape;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (double t = 0.0; t <= 1.08; t += 0.01) {
+    l_shape.push_back(corner + t * ax + noise(rng) * ay);
+  }
+  for (double t = 0.0; t <= 0.63; t += 0.01) {
+    l_shape.push_back(corner + t * ay + noise(rng) * ax);
+  }
+  // The diagonal rectangle: the hypotenuse's direction, the same area.
+  const Eigen::Vector2d hyp = (0.63 * ay - 1.08 * ax).normalized();
+  FootprintRectangle diagonal = BoundingRectangleAt(l_shape, std::atan2(hyp.y(), hyp.x()));
+  const FootprintRectangle on_legs = BoundingRectangleAt(l_shape, yaw);
+  EXPECT_NEAR(diagonal.area(), on_legs.area(), 0.1 * on_legs.area());
+  const FootprintRectangle fitted = FaceAlignedFootprint(l_shape, diagonal);
+  const double yaw_error = std::remainder(fitted.yaw - yaw, 0.5 * std::numbers::pi);
+  EXPECT_NEAR(yaw_error, 0.0, 0.03);
+  const Eigen::Vector2d true_centre = corner + 0.54 * ax + 0.315 * ay;
+  EXPECT_LT((fitted.centre - true_centre).norm(), 0.03);
+  EXPECT_NEAR(fitted.half.maxCoeff(), 0.54, 0.03);
+  EXPECT_NEAR(fitted.half.minCoeff(), 0.315, 0.03);
+  // A filled rectangle (a top seen from above) keeps its orientation.
+  std::vector<Eigen::Vector2d> filled;
+  for (double u = -0.3; u <= 0.3; u += 0.02) {
+    for (double v = -0.2; v <= 0.2; v += 0.02) filled.push_back(corner + u * ax + v * ay);
+  }
+  const FootprintRectangle top = FaceAlignedFootprint(filled, BoundingRectangleAt(filled, yaw));
+  EXPECT_NEAR(std::remainder(top.yaw - yaw, 0.5 * std::numbers::pi), 0.0, 0.03);
+  EXPECT_NEAR(top.area(), 0.6 * 0.4, 0.02);
+  // A disc (a bin's top): any orientation; the area stays near the smallest.
+  std::vector<Eigen::Vector2d> disc;
+  for (int k = 0; k < 200; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / 200.0;
+    disc.push_back(corner + 0.16 * Eigen::Vector2d(std::cos(a), std::sin(a)));
+  }
+  const FootprintRectangle smallest = BoundingRectangleAt(disc, 0.0);
+  EXPECT_LE(FaceAlignedFootprint(disc, smallest).area(), 1.2 * smallest.area() + 1e-9);
+  // Fewer than 3 points: the rectangle given.
+  EXPECT_DOUBLE_EQ(FaceAlignedFootprint(std::vector<Eigen::Vector2d>{corner}, diagonal).yaw,
+                   diagonal.yaw);
 }
 
 TEST(ObjectDetectionTest, RejectsBadInput) {

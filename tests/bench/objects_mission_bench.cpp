@@ -207,6 +207,13 @@ int Run(const Flags& f) {
     std::map<std::string, int> per_class;
     for (const sim::WorldObject& o : truth) ++per_class[o.class_name];
     for (const auto& [name, n] : per_class) std::printf("  %s %d\n", name.c_str(), n);
+    if (f.verbose) {
+      for (const sim::WorldObject& o : truth) {
+        std::printf("  object %s at (%.2f, %.2f) yaw %.2f, %.2f x %.2f x %.2f m\n",
+                    o.class_name.c_str(), o.position.x(), o.position.y(), o.yaw, o.size.x(),
+                    o.size.y(), o.size.z());
+      }
+    }
     return 0;
   }
 
