@@ -16,6 +16,7 @@ Status ValidateObjectReporterOptions(const ObjectReporterOptions& o) {
     return InvalidArgumentError(
         "objects.lidar_wall_length, lidar_wall_tolerance and lidar_wall_gap must be >= 0 (m)");
   }
+  if (o.min_image_side < 0) return InvalidArgumentError("objects.min_image_side must be >= 0");
   if (!(o.min_seen_share >= 0.0 && o.min_seen_share <= 1.0)) {
     return InvalidArgumentError("objects.min_seen_share must be in [0, 1]");
   }
@@ -39,6 +40,10 @@ ObjectReporter::ObjectReporter(const ObjectReporterOptions& options,
 bool IsFragment(const Eigen::Vector2d& seen_half, bool truncated, double class_short_side,
                 double min_seen_share) {
   return truncated && 2.0 * seen_half.maxCoeff() < min_seen_share * class_short_side;
+}
+
+bool IsSliver(int u0, int v0, int u1, int v1, int min_side) {
+  return u1 - u0 + 1 < min_side || v1 - v0 + 1 < min_side;
 }
 
 int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
@@ -84,6 +89,12 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
     if (c.detection.objectness < options_.min_objectness) {
       ++stats_.rejected;
       outcome("objectness");
+      continue;
+    }
+    if (IsSliver(c.u0, c.v0, c.u1, c.v1, options_.min_image_side)) {
+      ++stats_.rejected;
+      ++stats_.slivers;
+      outcome("sliver");
       continue;
     }
     if (IsFragment(seen.footprint_half, c.detection.truncated,

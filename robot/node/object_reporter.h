@@ -60,6 +60,13 @@ struct ObjectReporterOptions {
   // silhouette, a corner behind a jamb) to a whole object places it only to
   // within the object's size. 0: off.
   double min_seen_share = 0.5;
+  // Slivers (objects11): a candidate whose image box is narrower than
+  // min_image_side pixels across or down is a silhouette's mixed pixels (one
+  // column or row of them), whole or truncated: no shape is measured from
+  // it. The smallest catalogue object (a ball, ~0.18 m) spans ~6 px of the
+  // mission's 160 px, 57° image at the 4.3 m range limit; half of that is 3.
+  // 0: off.
+  int min_image_side = 3;
   // Keep a record of every classified candidate (ObjectCandidateRecord), for
   // the robot's objects.jsonl: tracing a fused object to its views.
   bool keep_records = false;
@@ -80,7 +87,8 @@ struct ObjectCandidateRecord {
   bool cut_top = false;             // The view's top was hidden (ObjectCandidate::cut_top).
   double range = 0.0;               // Median distance from the camera (m).
   std::array<int, 4> image_box = {0, 0, 0, 0};  // u0, v0, u1, v1 (pixels, inclusive).
-  // "sent", "objectness", "fragment", "lidar_veto", "wall_extent", "max_per_frame".
+  // "sent", "objectness", "sliver", "fragment", "lidar_veto", "wall_extent",
+  // "max_per_frame".
   std::string outcome;
 };
 
@@ -92,6 +100,11 @@ Status ValidateObjectReporterOptions(const ObjectReporterOptions& options);
 bool IsFragment(const Eigen::Vector2d& seen_half, bool truncated, double class_short_side,
                 double min_seen_share);
 
+// The sliver rule (ObjectReporterOptions::min_image_side): the image box
+// (inclusive pixel bounds) is narrower than min_side pixels either way.
+// min_side 0 never is.
+bool IsSliver(int u0, int v0, int u1, int v1, int min_side);
+
 struct ObjectReporterStats {
   uint64_t frames = 0;           // Keyframes run.
   uint64_t failed = 0;           // Frames the detector refused (bad frame).
@@ -100,6 +113,7 @@ struct ObjectReporterStats {
   uint64_t vetoed = 0;           // Of those, by the LIDAR veto.
   uint64_t wall_vetoed = 0;      // Of those, by the LIDAR's wall extent.
   uint64_t fragments = 0;        // Of those, truncated fragments (min_seen_share).
+  uint64_t slivers = 0;          // Of those, slivers (min_image_side).
   uint64_t detections = 0;       // Queued.
   uint64_t dropped = 0;          // Not taken in time.
   uint64_t records_dropped = 0;  // Candidates not recorded: max_records reached.

@@ -260,6 +260,35 @@ TEST(ObjectReporterTest, ATruncatedSliverIsAFragment) {
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("min_seen_share")));
 }
 
+// objects11: one column or row of an image box is a silhouette's mixed
+// pixels; the smallest object at the range limit spans ~6 px.
+TEST(ObjectReporterTest, AOnePixelWideSegmentIsASliver) {
+  EXPECT_TRUE(IsSliver(15, 77, 15, 116, 3));   // One column, 40 rows.
+  EXPECT_TRUE(IsSliver(145, 70, 159, 70, 3));  // One row.
+  EXPECT_TRUE(IsSliver(10, 10, 11, 40, 3));    // Two columns.
+  EXPECT_FALSE(IsSliver(68, 69, 72, 74, 3));   // 5 x 6 px: a ball at 4 m.
+  EXPECT_FALSE(IsSliver(15, 77, 15, 116, 0));  // The rule off.
+  // In the reporter: the test keyframe's chair with a box too small for any
+  // segment is a sliver, recorded so; with the rule off it is sent.
+  const RgbdKeyframe kf = Keyframe(1);
+  ObjectReporterOptions o;
+  o.min_objectness = 0.0;
+  o.keep_records = true;
+  o.min_image_side = 1000;
+  ObjectReporter all_slivers(o, SmallModel());
+  EXPECT_EQ(all_slivers.OnKeyframe(kf, {}), 0);
+  EXPECT_GE(all_slivers.stats().slivers, 1u);
+  ASSERT_FALSE(all_slivers.records().empty());
+  EXPECT_EQ(all_slivers.records().front().outcome, "sliver");
+  o.min_image_side = 0;
+  ObjectReporter off(o, SmallModel());
+  EXPECT_GE(off.OnKeyframe(kf, {}), 1);
+  EXPECT_EQ(off.stats().slivers, 0u);
+  o.min_image_side = -1;
+  EXPECT_THAT(ValidateObjectReporterOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("min_image_side")));
+}
+
 TEST(ObjectReporterTest, RefusesBadOptions) {
   ObjectReporterOptions o;
   o.min_objectness = 1.5;

@@ -685,6 +685,7 @@ Status MinirexNode::WriteOutputs() const {
         {"lidar_vetoed", node_.object_stats().vetoed},
         {"wall_vetoed", node_.object_stats().wall_vetoed},
         {"fragments", node_.object_stats().fragments},
+        {"slivers", node_.object_stats().slivers},
         {"records_dropped", node_.object_stats().records_dropped},
         {"cpu_ms_per_frame", objects_frames_ > 0 ? 1e3 * objects_cpu_s_ / objects_frames_ : 0.0}}},
   };
