@@ -16,6 +16,9 @@ Status ValidateObjectReporterOptions(const ObjectReporterOptions& o) {
     return InvalidArgumentError(
         "objects.lidar_wall_length, lidar_wall_tolerance and lidar_wall_gap must be >= 0 (m)");
   }
+  if (!(o.min_pixel_share >= 0.0 && o.min_pixel_share <= 1.0)) {
+    return InvalidArgumentError("objects.min_pixel_share must be in [0, 1]");
+  }
   if (o.min_image_side < 0) return InvalidArgumentError("objects.min_image_side must be >= 0");
   if (!(o.min_seen_share >= 0.0 && o.min_seen_share <= 1.0)) {
     return InvalidArgumentError("objects.min_seen_share must be in [0, 1]");
@@ -44,6 +47,13 @@ bool IsFragment(const Eigen::Vector2d& seen_half, bool truncated, double class_s
 
 bool IsSliver(int u0, int v0, int u1, int v1, int min_side) {
   return u1 - u0 + 1 < min_side || v1 - v0 + 1 < min_side;
+}
+
+bool IsUndersized(int pixels, bool truncated, double range, double focal_px,
+                  double class_short_side, double class_height, double min_share) {
+  if (truncated || min_share <= 0.0 || !(range > 0.0)) return false;
+  const double scale = focal_px / range;  // Pixels per metre at the range.
+  return pixels < min_share * class_short_side * class_height * scale * scale;
 }
 
 int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
@@ -96,6 +106,16 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
       ++stats_.slivers;
       outcome("sliver");
       continue;
+    }
+    {
+      const Eigen::Vector3d& smallest = classifier_->class_size_min(c.detection.best_class());
+      if (IsUndersized(c.pixels, c.detection.truncated, c.range, kf.frame.intrinsics.fx,
+                       smallest.y(), smallest.z(), options_.min_pixel_share)) {
+        ++stats_.rejected;
+        ++stats_.undersized;
+        outcome("undersized");
+        continue;
+      }
     }
     if (IsFragment(seen.footprint_half, c.detection.truncated,
                    classifier_->class_size(c.detection.best_class()).y(),

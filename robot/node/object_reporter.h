@@ -67,6 +67,12 @@ struct ObjectReporterOptions {
   // mission's 160 px, 57° image at the 4.3 m range limit; half of that is 3.
   // 0: off.
   int min_image_side = 3;
+  // Undersized whole views (objects11): a view not truncated whose segment
+  // covers fewer than min_pixel_share of the pixels that its class's smallest
+  // instance (short side x height, the model's) would cover at the view's
+  // range is a piece of something (a far table's edge, a jamb's corner), not
+  // that object whole. 0: off.
+  double min_pixel_share = 0.5;
   // Keep a record of every classified candidate (ObjectCandidateRecord), for
   // the robot's objects.jsonl: tracing a fused object to its views.
   bool keep_records = false;
@@ -87,7 +93,7 @@ struct ObjectCandidateRecord {
   bool cut_top = false;             // The view's top was hidden (ObjectCandidate::cut_top).
   double range = 0.0;               // Median distance from the camera (m).
   std::array<int, 4> image_box = {0, 0, 0, 0};  // u0, v0, u1, v1 (pixels, inclusive).
-  // "sent", "objectness", "sliver", "fragment", "lidar_veto", "wall_extent",
+  // "sent", "objectness", "sliver", "undersized", "fragment", "lidar_veto", "wall_extent",
   // "max_per_frame".
   std::string outcome;
 };
@@ -105,6 +111,13 @@ bool IsFragment(const Eigen::Vector2d& seen_half, bool truncated, double class_s
 // min_side 0 never is.
 bool IsSliver(int u0, int v0, int u1, int v1, int min_side);
 
+// The undersized rule (ObjectReporterOptions::min_pixel_share): a whole view
+// of `pixels` at `range` (m) with a camera of focal length `focal_px` covers
+// less than min_share of class_short_side x class_height (m, the class's
+// smallest) projected there. Truncated views and min_share 0 never are.
+bool IsUndersized(int pixels, bool truncated, double range, double focal_px,
+                  double class_short_side, double class_height, double min_share);
+
 struct ObjectReporterStats {
   uint64_t frames = 0;           // Keyframes run.
   uint64_t failed = 0;           // Frames the detector refused (bad frame).
@@ -114,6 +127,7 @@ struct ObjectReporterStats {
   uint64_t wall_vetoed = 0;      // Of those, by the LIDAR's wall extent.
   uint64_t fragments = 0;        // Of those, truncated fragments (min_seen_share).
   uint64_t slivers = 0;          // Of those, slivers (min_image_side).
+  uint64_t undersized = 0;       // Of those, undersized whole views (min_pixel_share).
   uint64_t detections = 0;       // Queued.
   uint64_t dropped = 0;          // Not taken in time.
   uint64_t records_dropped = 0;  // Candidates not recorded: max_records reached.

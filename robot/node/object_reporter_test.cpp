@@ -289,6 +289,32 @@ TEST(ObjectReporterTest, AOnePixelWideSegmentIsASliver) {
               StatusIs(StatusCode::kInvalidArgument, HasSubstr("min_image_side")));
 }
 
+// objects11: a whole view must be as large as its class's smallest instance
+// can be at its range (seed 53: 16-37 px "box"es and "bin"s on a table's edge
+// 4 m away).
+TEST(ObjectReporterTest, AWholeViewSmallerThanItsClassCanBeIsUndersized) {
+  const double f = 147.4;  // px: 160 px over 57°.
+  // A box's smallest face, 0.22 x 0.22 m, at 4.45 m covers ~53 px.
+  EXPECT_TRUE(IsUndersized(23, false, 4.45, f, 0.22, 0.22, 0.5));
+  EXPECT_FALSE(IsUndersized(60, false, 4.45, f, 0.22, 0.22, 0.5));
+  // A real ball, 0.25 m at 4 m (~53 px of disc), against the smallest ball
+  // (0.18 m: ~44 px of square).
+  EXPECT_FALSE(IsUndersized(53, false, 4.0, f, 0.18, 0.18, 0.5));
+  EXPECT_FALSE(IsUndersized(23, true, 4.45, f, 0.22, 0.22, 0.5));   // Truncated: partial.
+  EXPECT_FALSE(IsUndersized(23, false, 4.45, f, 0.22, 0.22, 0.0));  // The rule off.
+  // In the reporter: the test keyframe's chair and ball, whole, are as large
+  // as their classes are, even at a share of 1.
+  ObjectReporterOptions o;
+  o.min_objectness = 0.0;
+  o.min_pixel_share = 1.0;
+  ObjectReporter reporter(o, SmallModel());
+  EXPECT_GE(reporter.OnKeyframe(Keyframe(1), {}), 1);
+  EXPECT_EQ(reporter.stats().undersized, 0u);
+  o.min_pixel_share = 1.5;
+  EXPECT_THAT(ValidateObjectReporterOptions(o),
+              StatusIs(StatusCode::kInvalidArgument, HasSubstr("min_pixel_share")));
+}
+
 TEST(ObjectReporterTest, RefusesBadOptions) {
   ObjectReporterOptions o;
   o.min_objectness = 1.5;

@@ -686,6 +686,7 @@ Status MinirexNode::WriteOutputs() const {
         {"wall_vetoed", node_.object_stats().wall_vetoed},
         {"fragments", node_.object_stats().fragments},
         {"slivers", node_.object_stats().slivers},
+        {"undersized", node_.object_stats().undersized},
         {"records_dropped", node_.object_stats().records_dropped},
         {"cpu_ms_per_frame", objects_frames_ > 0 ? 1e3 * objects_cpu_s_ / objects_frames_ : 0.0}}},
   };

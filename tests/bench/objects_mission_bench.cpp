@@ -301,11 +301,12 @@ int Run(const Flags& f) {
     std::printf(
         "robot %d: %lld detections sent (%lld crops), %.0f B/s average, %.0f B/s peak; detector "
         "%lld frames, %.1f ms CPU a frame; %lld candidates, %lld not sent (%lld by the LIDAR "
-        "veto, %lld by the LIDAR's wall extent, %lld fragments, %lld slivers)\n",
+        "veto, %lld by the LIDAR's wall extent, %lld fragments, %lld slivers, %lld undersized)\n",
         r, o.value("sent", 0LL), o.value("crops_sent", 0LL), o.value("average_bytes_per_s", 0.0),
         o.value("peak_bytes_per_s", 0.0), o.value("frames", 0LL), o.value("cpu_ms_per_frame", 0.0),
         o.value("candidates", 0LL), o.value("rejected", 0LL), o.value("lidar_vetoed", 0LL),
-        o.value("wall_vetoed", 0LL), o.value("fragments", 0LL), o.value("slivers", 0LL));
+        o.value("wall_vetoed", 0LL), o.value("fragments", 0LL), o.value("slivers", 0LL),
+        o.value("undersized", 0LL));
   }
 
   if (!f.check) return 0;
