@@ -16,6 +16,10 @@ Status ValidateObjectReporterOptions(const ObjectReporterOptions& o) {
     return InvalidArgumentError(
         "objects.lidar_wall_length, lidar_wall_tolerance and lidar_wall_gap must be >= 0 (m)");
   }
+  if (!(o.min_pixel_share >= 0.0 && o.min_pixel_share <= 1.0)) {
+    return InvalidArgumentError("objects.min_pixel_share must be in [0, 1]");
+  }
+  if (o.min_image_side < 0) return InvalidArgumentError("objects.min_image_side must be >= 0");
   if (!(o.min_seen_share >= 0.0 && o.min_seen_share <= 1.0)) {
     return InvalidArgumentError("objects.min_seen_share must be in [0, 1]");
   }
@@ -39,6 +43,17 @@ ObjectReporter::ObjectReporter(const ObjectReporterOptions& options,
 bool IsFragment(const Eigen::Vector2d& seen_half, bool truncated, double class_short_side,
                 double min_seen_share) {
   return truncated && 2.0 * seen_half.maxCoeff() < min_seen_share * class_short_side;
+}
+
+bool IsSliver(int u0, int v0, int u1, int v1, int min_side) {
+  return u1 - u0 + 1 < min_side || v1 - v0 + 1 < min_side;
+}
+
+bool IsUndersized(int pixels, bool truncated, double range, double focal_px,
+                  double class_short_side, double class_height, double min_share) {
+  if (truncated || min_share <= 0.0 || !(range > 0.0)) return false;
+  const double scale = focal_px / range;  // Pixels per metre at the range.
+  return pixels < min_share * class_short_side * class_height * scale * scale;
 }
 
 int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
@@ -74,6 +89,9 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
       record.detection = c.detection;
       record.detection.crop = {};
       record.seen_half = seen.footprint_half;
+      record.cut_top = c.cut_top;
+      record.range = c.range;
+      record.image_box = {c.u0, c.v0, c.u1, c.v1};
       record.outcome = what;
       records_.push_back(std::move(record));
       return true;
@@ -82,6 +100,22 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
       ++stats_.rejected;
       outcome("objectness");
       continue;
+    }
+    if (IsSliver(c.u0, c.v0, c.u1, c.v1, options_.min_image_side)) {
+      ++stats_.rejected;
+      ++stats_.slivers;
+      outcome("sliver");
+      continue;
+    }
+    {
+      const Eigen::Vector3d& smallest = classifier_->class_size_min(c.detection.best_class());
+      if (IsUndersized(c.pixels, c.detection.truncated, c.range, kf.frame.intrinsics.fx,
+                       smallest.y(), smallest.z(), options_.min_pixel_share)) {
+        ++stats_.rejected;
+        ++stats_.undersized;
+        outcome("undersized");
+        continue;
+      }
     }
     if (IsFragment(seen.footprint_half, c.detection.truncated,
                    classifier_->class_size(c.detection.best_class()).y(),
@@ -106,8 +140,12 @@ int ObjectReporter::OnKeyframe(const RgbdKeyframe& kf,
     // The LIDAR's wall extent of the face the view saw.
     if (reaches_scan && !lidar_points.empty()) {
       record.lidar_wall_extent =
-          perception::LidarWallExtent(seen, lidar_points, options_.lidar_origin,
-                                      options_.lidar_wall_tolerance, options_.lidar_wall_gap);
+          options_.lidar_wall_refit
+              ? perception::LidarWallExtentOnScanLine(seen, lidar_points, options_.lidar_origin,
+                                                      options_.lidar_wall_tolerance,
+                                                      options_.lidar_wall_gap)
+              : perception::LidarWallExtent(seen, lidar_points, options_.lidar_origin,
+                                            options_.lidar_wall_tolerance, options_.lidar_wall_gap);
       if (options_.lidar_wall_length > 0.0 &&
           record.lidar_wall_extent >= options_.lidar_wall_length) {
         ++stats_.rejected;

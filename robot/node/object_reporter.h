@@ -10,6 +10,7 @@
 #define CARTOMATIC_ROBOT_NODE_OBJECT_REPORTER_H_
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -49,12 +50,29 @@ struct ObjectReporterOptions {
   double lidar_wall_length = 2.0;      // m.
   double lidar_wall_tolerance = 0.05;  // m, across the face's line.
   double lidar_wall_gap = 0.15;        // m, along it.
+  // objects11: measure the wall extent on a line fitted to the scan points on
+  // the face (perception::LidarWallExtentOnScanLine) rather than on the Kinect
+  // rectangle's near side. false: objects8's line.
+  bool lidar_wall_refit = true;
   // Fragments (objects8): a truncated view whose visible footprint is, on
   // both sides, below min_seen_share of its class's short side (the model's
   // median) is not sent — completing a sliver (mixed pixels at a
   // silhouette, a corner behind a jamb) to a whole object places it only to
   // within the object's size. 0: off.
   double min_seen_share = 0.5;
+  // Slivers (objects11): a candidate whose image box is narrower than
+  // min_image_side pixels across or down is a silhouette's mixed pixels (one
+  // column or row of them), whole or truncated: no shape is measured from
+  // it. The smallest catalogue object (a ball, ~0.18 m) spans ~6 px of the
+  // mission's 160 px, 57° image at the 4.3 m range limit; half of that is 3.
+  // 0: off.
+  int min_image_side = 3;
+  // Undersized whole views (objects11): a view not truncated whose segment
+  // covers fewer than min_pixel_share of the pixels that its class's smallest
+  // instance (short side x height, the model's) would cover at the view's
+  // range is a piece of something (a far table's edge, a jamb's corner), not
+  // that object whole. 0: off.
+  double min_pixel_share = 0.5;
   // Keep a record of every classified candidate (ObjectCandidateRecord), for
   // the robot's objects.jsonl: tracing a fused object to its views.
   bool keep_records = false;
@@ -72,7 +90,11 @@ struct ObjectCandidateRecord {
   Eigen::Vector2d seen_half = Eigen::Vector2d::Zero();  // The visible footprint's half extents.
   double lidar_wall_extent = -1.0;  // m; -1: not measured (below the scan plane, no scan).
   int lidar_beams_through = -1;     // -1: not tested.
-  // "sent", "objectness", "fragment", "lidar_veto", "wall_extent", "max_per_frame".
+  bool cut_top = false;             // The view's top was hidden (ObjectCandidate::cut_top).
+  double range = 0.0;               // Median distance from the camera (m).
+  std::array<int, 4> image_box = {0, 0, 0, 0};  // u0, v0, u1, v1 (pixels, inclusive).
+  // "sent", "objectness", "sliver", "undersized", "fragment", "lidar_veto", "wall_extent",
+  // "max_per_frame".
   std::string outcome;
 };
 
@@ -84,6 +106,18 @@ Status ValidateObjectReporterOptions(const ObjectReporterOptions& options);
 bool IsFragment(const Eigen::Vector2d& seen_half, bool truncated, double class_short_side,
                 double min_seen_share);
 
+// The sliver rule (ObjectReporterOptions::min_image_side): the image box
+// (inclusive pixel bounds) is narrower than min_side pixels either way.
+// min_side 0 never is.
+bool IsSliver(int u0, int v0, int u1, int v1, int min_side);
+
+// The undersized rule (ObjectReporterOptions::min_pixel_share): a whole view
+// of `pixels` at `range` (m) with a camera of focal length `focal_px` covers
+// less than min_share of class_short_side x class_height (m, the class's
+// smallest) projected there. Truncated views and min_share 0 never are.
+bool IsUndersized(int pixels, bool truncated, double range, double focal_px,
+                  double class_short_side, double class_height, double min_share);
+
 struct ObjectReporterStats {
   uint64_t frames = 0;           // Keyframes run.
   uint64_t failed = 0;           // Frames the detector refused (bad frame).
@@ -92,6 +126,8 @@ struct ObjectReporterStats {
   uint64_t vetoed = 0;           // Of those, by the LIDAR veto.
   uint64_t wall_vetoed = 0;      // Of those, by the LIDAR's wall extent.
   uint64_t fragments = 0;        // Of those, truncated fragments (min_seen_share).
+  uint64_t slivers = 0;          // Of those, slivers (min_image_side).
+  uint64_t undersized = 0;       // Of those, undersized whole views (min_pixel_share).
   uint64_t detections = 0;       // Queued.
   uint64_t dropped = 0;          // Not taken in time.
   uint64_t records_dropped = 0;  // Candidates not recorded: max_records reached.

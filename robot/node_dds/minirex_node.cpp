@@ -428,6 +428,9 @@ std::string CandidateLine(const node::ObjectCandidateRecord& r) {
       {"class_probabilities", probabilities},
       {"points", d.num_points},
       {"truncated", d.truncated},
+      {"cut_top", r.cut_top},
+      {"range", r.range},
+      {"image_box", r.image_box},
       {"lidar_beams_through", r.lidar_beams_through},
       {"lidar_wall_extent", r.lidar_wall_extent}};
   return line.dump();
@@ -682,6 +685,8 @@ Status MinirexNode::WriteOutputs() const {
         {"lidar_vetoed", node_.object_stats().vetoed},
         {"wall_vetoed", node_.object_stats().wall_vetoed},
         {"fragments", node_.object_stats().fragments},
+        {"slivers", node_.object_stats().slivers},
+        {"undersized", node_.object_stats().undersized},
         {"records_dropped", node_.object_stats().records_dropped},
         {"cpu_ms_per_frame", objects_frames_ > 0 ? 1e3 * objects_cpu_s_ / objects_frames_ : 0.0}}},
   };
