@@ -214,10 +214,17 @@ void GroundStation::TakeKeyframe(Live* mission, int robot, const Keyframe& keyfr
   store_->AppendKeyframe(RowOfKeyframe(mission->info.id, robot, keyframe));
 }
 
-void GroundStation::FlushFinishing() {
+void GroundStation::FlushFinishing(Outbox* out) {
   if (!finishing_) return;
-  for (const mapping::VersionedTile& v : finishing_->map.TakeChanged()) {
+  const std::vector<mapping::VersionedTile> changed = finishing_->map.TakeChanged();
+  for (const mapping::VersionedTile& v : changed) {
     store_->AppendTile(RowOfTile(finishing_->info.id, kGlobalLayer, v));
+  }
+  // What the late keyframes changed goes to the live views too, as the store
+  // has it (before, only the store: the dashboard and the Foxglove channels
+  // kept the tiles of the end).
+  for (TileBatch& batch : SplitIntoBatches(changed)) {
+    out->tiles.push_back({finishing_->info.id, std::move(batch)});
   }
   finishing_->info.keyframes = finishing_->ledger.Counts();
   finishing_->info.map_keyframes = finishing_->map.keyframes();
@@ -276,7 +283,7 @@ void GroundStation::Tick() {
     MarkAbsentRobots(wall, &out);
     ExpirePlacementLocked(&out);  // Issue 17 §6.
     ReportClockRefusals(&out);    // harden5.
-    FlushFinishing();
+    FlushFinishing(&out);
     if (Live* m = live_mission_ ? live_mission_.get() : finishing_.get()) {
       if (requests_) out.requests = m->ledger.DueRequests(wall);
     }
@@ -376,8 +383,9 @@ void GroundStation::FlushTiles(Outbox* out) {
   for (const mapping::VersionedTile& v : changed) {
     store_->AppendTile(RowOfTile(live.info.id, kGlobalLayer, v));
   }
-  for (TileBatch& batch : SplitIntoBatches(changed)) out->tiles.push_back(std::move(batch));
-  out->tile_mission = live.info.id;
+  for (TileBatch& batch : SplitIntoBatches(changed)) {
+    out->tiles.push_back({live.info.id, std::move(batch)});
+  }
 }
 
 void GroundStation::UpdateCoverage(Live* live) const {
@@ -493,7 +501,7 @@ void GroundStation::DeliverOne(Outbox outbox) {
     }
   }
   if (sink == nullptr) return;
-  for (const TileBatch& batch : outbox.tiles) sink->PublishTiles(outbox.tile_mission, batch);
+  for (const Outbox::Tiles& t : outbox.tiles) sink->PublishTiles(t.mission, t.batch);
   for (const LiveMessage& message : outbox.messages) sink->Publish(message);
   if (outbox.fleet) sink->PublishFleet(*outbox.fleet);
 }
@@ -642,7 +650,7 @@ Result<MissionInfo> GroundStation::StartMission(const StartMissionRequest& reque
 
 std::unique_ptr<GroundStation::Live> GroundStation::OpenLive(const MissionInfo& mission,
                                                              Outbox* out) {
-  FlushFinishing();  // The last mission's late keyframes end here.
+  FlushFinishing(out);  // The last mission's late keyframes end here.
   std::unique_ptr<Live> ended = std::move(finishing_);
   auto live = std::make_unique<Live>(
       Live{mission,

@@ -280,8 +280,11 @@ class GroundStation {
     std::optional<MissionRow> mission_update;  // Committed, then the store flushed.
     std::vector<MissionCommand> commands;
     std::vector<KeyframeRequest> requests;
-    int64_t tile_mission = 0;
-    std::vector<TileBatch> tiles;
+    struct Tiles {
+      int64_t mission = 0;
+      TileBatch batch;
+    };
+    std::vector<Tiles> tiles;  // The live mission's, or a finished one's late ones.
     std::vector<LiveMessage> messages;
     std::optional<FleetState> fleet;
   };
@@ -326,8 +329,8 @@ class GroundStation {
   // The mission that takes `robot`'s keyframes now: the live one, else the
   // one that ended last if the robot took part (late uploads), else none.
   Live* KeyframeMission(int robot);
-  // The ended mission's late keyframes: tiles to the store, counts updated.
-  void FlushFinishing();
+  // The ended mission's late keyframes: tiles to the store and *out, counts updated.
+  void FlushFinishing(Outbox* out);
   // The mission ended and the map its downloads serve (the stored tiles)
   // holds every keyframe it stored: every robot's recorded ones stored, none
   // refused, and with a graph its final optimisation applied with all of them.

@@ -220,9 +220,13 @@ TEST_F(GroundStationTest, AsksForMissingKeyframesAndTakesThemOnceEvenAfterTheEnd
   station_.Tick();  // Still asked for after the end.
   ASSERT_EQ(requests.size(), 2u);
   EXPECT_EQ(requests[1].ranges[0], (SeqRange{2, 2}));
+  const size_t batches_at_end = sink_.batches.size();
   station_.OnKeyframe(0, BoxKeyframe(2, 4.0, Pose2(4, 2.5, 1.0)));
   station_.OnKeyframe(0, BoxKeyframe(3, 5.0, Pose2(4.5, 2.5, 1.5)));
   station_.Tick();
+  // What they changed reaches the live views, not only the store.
+  ASSERT_GT(sink_.batches.size(), batches_at_end);
+  EXPECT_EQ(sink_.tile_missions.back(), id);
   mission = station_.Mission(id);
   ASSERT_TRUE(mission.ok());
   EXPECT_EQ(mission->state, MissionState::kFinished);

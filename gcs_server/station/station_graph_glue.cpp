@@ -54,8 +54,8 @@ void GroundStation::OnGraphMap(int64_t mission, mapping::GlobalMap rebuilt,
       for (const mapping::VersionedTile& v : changed) {
         store_->AppendTile(RowOfTile(mission, kGlobalLayer, v));
       }
-      for (TileBatch& batch : SplitIntoBatches(changed)) out.tiles.push_back(std::move(batch));
-      out.tile_mission = mission;
+      for (TileBatch& batch : SplitIntoBatches(changed))
+        out.tiles.push_back({mission, std::move(batch)});
       UpdateCoverage(m);
       if (last_ended_ && last_ended_->id == mission) {
         last_ended_->optimization = o;
