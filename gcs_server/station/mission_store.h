@@ -66,6 +66,8 @@ struct KeyframeRow {
   uint32_t seq = 0;
   double t = 0.0;  // Mission clock (s).
   Pose2 pose;      // Mission frame.
+  // The LIDAR's mount in the robot frame (schema version 5; 0 in older rows).
+  Pose2 sensor_in_robot;
   double angle_min = 0.0;
   double angle_increment = 0.0;
   float range_min = 0.0f;

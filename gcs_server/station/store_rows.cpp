@@ -83,6 +83,7 @@ KeyframeRow RowOfKeyframe(int64_t mission, int robot, const Keyframe& keyframe) 
   row.seq = keyframe.seq;
   row.t = ToSeconds(keyframe.stamp);
   row.pose = keyframe.pose;
+  row.sensor_in_robot = keyframe.sensor_in_robot;
   row.angle_min = scan.angle_min;
   row.angle_increment = scan.angle_increment;
   row.range_min = static_cast<float>(scan.range_min);
@@ -101,6 +102,7 @@ Keyframe KeyframeOfRow(const KeyframeRow& row) {
   k.seq = row.seq;
   k.stamp = TimeOfSeconds(row.t);
   k.pose = row.pose;
+  k.sensor_in_robot = row.sensor_in_robot;
   LaserScan& scan = k.scan;
   scan.stamp = k.stamp;
   scan.angle_min = row.angle_min;

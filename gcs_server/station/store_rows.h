@@ -38,10 +38,9 @@ Result<MissionInfo> MissionOfRow(const MissionRow& row);
 MissionRow RowOfMission(const MissionInfo& mission);
 
 // A keyframe as stored: its ranges in millimetres as the Keyframe message
-// carried them (EncodeRangeMm; 0 = no valid return). The sensor mount is not
-// stored; KeyframeOfRow leaves it at identity, every robot's mount today
-// (sim::LidarOptions::mount), so a resumed mission with another mount would
-// be rebuilt wrong until the rows keep it.
+// carried them (EncodeRangeMm; 0 = no valid return), with the LIDAR's mount
+// (schema version 5; rows of older stores read as mount 0, the simulated
+// LIDAR's, sim::LidarOptions::mount).
 KeyframeRow RowOfKeyframe(int64_t mission, int robot, const Keyframe& keyframe);
 Keyframe KeyframeOfRow(const KeyframeRow& row);
 

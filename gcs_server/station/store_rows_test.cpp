@@ -89,6 +89,7 @@ TEST(StoreRowsTest, KeyframeRangesAreStoredInMillimetres) {
   k.seq = 42;
   k.stamp = Time(microseconds(5250000));
   k.pose = Pose2(1.5, -2.0, 0.3);
+  k.sensor_in_robot = Pose2(0.12, -0.03, 0.02);  // A LIDAR off the robot's centre.
   k.scan.angle_min = -1.0;
   k.scan.angle_increment = 0.01;
   k.scan.range_min = 0.1;
@@ -111,6 +112,10 @@ TEST(StoreRowsTest, KeyframeRangesAreStoredInMillimetres) {
   EXPECT_EQ(back.scan.stamp, k.stamp);
   EXPECT_EQ(back.pose.translation(), k.pose.translation());
   EXPECT_EQ(back.pose.theta(), k.pose.theta());
+  EXPECT_EQ(row.sensor_in_robot.translation(), k.sensor_in_robot.translation());
+  EXPECT_EQ(back.sensor_in_robot.translation(), k.sensor_in_robot.translation())
+      << "the LIDAR's mount comes back (schema version 5)";
+  EXPECT_EQ(back.sensor_in_robot.theta(), k.sensor_in_robot.theta());
   EXPECT_DOUBLE_EQ(back.scan.angle_min, k.scan.angle_min);
   EXPECT_DOUBLE_EQ(back.scan.angle_increment, k.scan.angle_increment);
   ASSERT_EQ(back.scan.ranges.size(), 4u);

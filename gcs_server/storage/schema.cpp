@@ -146,11 +146,18 @@ constexpr const char* kSchemaV4 = R"sql(
 ALTER TABLE keyframes ADD COLUMN intensities BLOB;
 )sql";
 
+// Version 5 (issue 14, rgbd11): the LIDAR's mount in the robot frame (m, m,
+// rad), so that a keyframe read back is inserted from where its scan was
+// taken. Rows of older stores read as mount 0 (the simulated LIDAR sits at
+// the robot's centre, as every robot's mount did when they were written).
+constexpr const char* kSchemaV5 = R"sql(
+ALTER TABLE keyframes ADD COLUMN sensor_x REAL NOT NULL DEFAULT 0;
+ALTER TABLE keyframes ADD COLUMN sensor_y REAL NOT NULL DEFAULT 0;
+ALTER TABLE keyframes ADD COLUMN sensor_theta REAL NOT NULL DEFAULT 0;
+)sql";
+
 constexpr Migration kMigrations[] = {
-    {1, kSchemaV1},
-    {2, kSchemaV2},
-    {3, kSchemaV3},
-    {4, kSchemaV4},
+    {1, kSchemaV1}, {2, kSchemaV2}, {3, kSchemaV3}, {4, kSchemaV4}, {5, kSchemaV5},
 };
 
 // The ASCII of "CaRt" (MBTiles marks its files with 'MPBX' the same way).

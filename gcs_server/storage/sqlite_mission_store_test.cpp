@@ -441,7 +441,46 @@ TEST(SqliteMissionStoreTest, VersionTwoDatabaseOpensAndGainsTheRgbdTable) {
   auto rgbd = store->RgbdKeyframes(5);
   ASSERT_THAT(rgbd, IsOk());
   EXPECT_EQ(rgbd->size(), 1u);
-  EXPECT_EQ(CurrentSchemaVersion(), 4);
+  EXPECT_EQ(CurrentSchemaVersion(), 5);
+}
+
+// Schema version 5 (rgbd11): keyframes written by a version-4 store (no
+// mount columns) read back with the LIDAR at the robot's centre; new rows
+// keep their mount.
+TEST(SqliteMissionStoreTest, VersionFourKeyframesReadWithTheMountAtZero) {
+  ScopedTempDir dir;
+  const std::string path = dir.File("missions.db");
+  {
+    auto db = internal::Db::Open(path, /*read_only=*/false);
+    ASSERT_THAT(db, IsOk());
+    const internal::Schema& current = internal::MissionStoreSchema();
+    const internal::Schema v4{current.application_id, current.steps.first(4)};
+    ASSERT_THAT(internal::Migrate(**db, v4), IsOk());
+    ASSERT_THAT((*db)->Exec("INSERT INTO missions (id, state, time_limit_s, strategy, "
+                            "created_wall_ms, explored_m2) VALUES (7, 'finished', 0, '', 1, 2)",
+                            "test insert"),
+                IsOk());
+    ASSERT_THAT(
+        (*db)->Exec("INSERT INTO keyframes (mission, robot, seq, t, x, y, theta, "
+                    "angle_min, angle_increment, range_min, range_max, beams, ranges) "
+                    "VALUES (7, 1, 0, 2.5, 1, 2, 0.5, -1, 0.5, 0.1, 30, 0, x'789c030000000001')",
+                    "test insert"),
+        IsOk());
+  }
+  auto store = MustOpen(path);
+  ASSERT_NE(store, nullptr);
+  KeyframeRow fresh = SampleKeyframe(7, 1, 1);
+  store->AppendKeyframe(fresh);
+  ASSERT_THAT(store->Flush(), IsOk());
+  auto keyframes = store->Keyframes(7);
+  ASSERT_THAT(keyframes, IsOk());
+  ASSERT_EQ(keyframes->size(), 2u);
+  const KeyframeRow& old = (*keyframes)[0];
+  EXPECT_EQ(old.pose.x(), 1.0);
+  EXPECT_EQ(old.sensor_in_robot.x(), 0.0);
+  EXPECT_EQ(old.sensor_in_robot.y(), 0.0);
+  EXPECT_EQ(old.sensor_in_robot.theta(), 0.0);
+  ExpectSameKeyframe((*keyframes)[1], fresh);
 }
 
 // The durability contract: everything flushed before a SIGKILL is there after

@@ -156,7 +156,8 @@ Result<std::vector<KeyframeRow>> SqliteReads::Keyframes(int64_t mission,
   auto s = Stmt::Prepare(
       db,
       "SELECT robot, seq, t, x, y, theta, angle_min, angle_increment, range_min, range_max, "
-      "beams, ranges, intensities FROM keyframes WHERE mission = ?1 AND (?2 IS NULL OR robot = ?2) "
+      "beams, ranges, intensities, sensor_x, sensor_y, sensor_theta FROM keyframes WHERE mission = "
+      "?1 AND (?2 IS NULL OR robot = ?2) "
       "ORDER BY robot, seq");
   if (!s.ok()) return s.status();
   s->Bind(1, mission);
@@ -174,6 +175,7 @@ Result<std::vector<KeyframeRow>> SqliteReads::Keyframes(int64_t mission,
     k.angle_increment = row.Double(7);
     k.range_min = static_cast<float>(row.Double(8));
     k.range_max = static_cast<float>(row.Double(9));
+    k.sensor_in_robot = Pose2(row.Double(13), row.Double(14), row.Double(15));
     const int64_t beams = row.Int(10);
     if (beams < 0 || beams > (int64_t{1} << 24)) {
       return DataLossError(path_ + ": " + Describe(k) + ": implausible beam count " +

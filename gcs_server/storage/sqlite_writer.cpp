@@ -37,8 +37,9 @@ Result<WriteStatements> WriteStatements::Prepare(Db& db) {
        "INSERT INTO mission_robots (mission, position, robot) VALUES (?1, ?2, ?3)"},
       {&w.insert_keyframe,
        "INSERT OR REPLACE INTO keyframes (mission, robot, seq, t, x, y, theta, angle_min, "
-       "angle_increment, range_min, range_max, beams, ranges, intensities) "
-       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)"},
+       "angle_increment, range_min, range_max, beams, ranges, intensities, sensor_x, sensor_y, "
+       "sensor_theta) "
+       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17)"},
       {&w.insert_tile,
        "INSERT OR REPLACE INTO map_tiles (mission, layer, level, tx, ty, version, t, "
        "resolution, data) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"},
@@ -489,6 +490,9 @@ Status SqliteWriter::WriteRow(const KeyframeRow& k) {
     if (!codes.ok()) return codes.status().WithContext(path_ + ": " + Describe(k));
     s.Bind(14, *codes);
   }
+  s.Bind(15, k.sensor_in_robot.x());
+  s.Bind(16, k.sensor_in_robot.y());
+  s.Bind(17, k.sensor_in_robot.theta());
   return s.Run(Describe(k));
 }
 

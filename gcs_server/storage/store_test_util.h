@@ -54,6 +54,7 @@ inline KeyframeRow SampleKeyframe(int64_t mission, int robot, uint32_t seq) {
   k.seq = seq;
   k.t = 10.0 + 0.125 * seq;
   k.pose = Pose2(1.5 + seq, -2.25 * robot, 0.1 * seq - 1.0);
+  k.sensor_in_robot = Pose2(0.125, -0.0625 * robot, 0.01 * seq);  // Schema version 5.
   k.angle_min = -2.356194490192345;
   k.angle_increment = 0.004363323129985824;
   k.range_min = 0.1f;
@@ -118,6 +119,7 @@ inline void ExpectSameKeyframe(const KeyframeRow& actual, const KeyframeRow& exp
   EXPECT_EQ(actual.seq, expected.seq);
   EXPECT_EQ(actual.t, expected.t);
   ExpectSamePose(actual.pose, expected.pose);
+  ExpectSamePose(actual.sensor_in_robot, expected.sensor_in_robot);
   EXPECT_EQ(actual.angle_min, expected.angle_min);
   EXPECT_EQ(actual.angle_increment, expected.angle_increment);
   EXPECT_EQ(actual.range_min, expected.range_min);
