@@ -16,7 +16,12 @@ SlamOMatic::SlamOMatic(const SlamOptions& options, const Pose2& start)
       distance_(grid_.limits(), options.distance_radius),
       pose_(start),
       previous_pose_(start),
-      last_keyframe_pose_(start) {}
+      last_keyframe_pose_(start) {
+  if (options_.sub_cell_points) {
+    distance_.EnableSubCellPoints();
+    hit_sums_ = Grid2D<CellHits>(grid_.limits(), CellHits{});
+  }
+}
 
 std::vector<Eigen::Vector2f> SlamOMatic::ScanPoints(const LaserScan& scan) const {
   return ScanPoints(scan, options_.max_match_range);
@@ -219,13 +224,99 @@ void SlamOMatic::Insert(const LaserScan& scan, const Pose2& pose) {
                                         &grid_, &changes);
   // Growth re-lays the distance map over the new limits.
   if (grew) distance_.Regrid(grid_.limits());
-  // A cell can flip more than once within a scan: follow its final state.
-  // Removals first, so that their local recompute sees only old obstacles.
+  if (!options_.sub_cell_points) {
+    // A cell can flip more than once within a scan: follow its final state.
+    // Removals first, so that their local recompute sees only old obstacles.
+    for (const CellIndex& c : changes.stopped_being_obstacle) {
+      if (!grid_.IsObstacle(c)) distance_.RemoveObstacle(c);
+    }
+    for (const CellIndex& c : changes.became_obstacle) {
+      if (grid_.IsObstacle(c)) distance_.AddObstacle(c);
+    }
+    return;
+  }
+  // Sub-cell points: the hits of this scan (the returns InsertScan counted
+  // as hits) summed into their cells; a cell's point is the mean of all the
+  // hits it has had. A point that moved by more than a tenth of a cell is
+  // restamped (counts 2, 4, 8, ... only, so each cell costs O(log hits)).
+  if (grew) {
+    Grid2D<CellHits> sums(grid_.limits(), CellHits{});
+    const MapLimits& old = hit_sums_.limits();
+    for (int j = 0; j < old.height(); ++j) {
+      for (int i = 0; i < old.width(); ++i) {
+        const CellHits& h = hit_sums_.at(i, j);
+        if (h.n == 0) continue;
+        const CellIndex to = grid_.limits().WorldToCell(old.CellCenter(CellIndex(i, j)));
+        if (sums.Contains(to)) sums.at(to) = h;
+      }
+    }
+    hit_sums_ = std::move(sums);
+  }
+  const mapping::ScanRays rays =
+      mapping::ComputeScanRays(pose * options_.sensor_in_robot, scan, options_.insertion);
+  const double max_hit = options_.insertion.max_hit_range;
+  std::vector<CellIndex> touched;
+  for (const mapping::ScanRays::Ray& r : rays.rays) {
+    if (!r.hit || (r.end - rays.origin).norm() > max_hit) continue;
+    const CellIndex c = grid_.limits().WorldToCell(r.end);
+    if (!hit_sums_.Contains(c)) continue;
+    CellHits& h = hit_sums_.at(c);
+    if (h.n == 0 || (h.n & (h.n - 1)) == 0) touched.push_back(c);
+    h.Add(r.end);
+  }
+  // A cell's surface from the hits of the obstacle cells around it (3 x 3):
+  // a wall that runs along a cell boundary splits its hits between two cells,
+  // and each cell's own mean would sit off the wall by the noise's half
+  // (≈ 0.8 σ) on its side. Its point is the foot of the cell centre on the
+  // fitted line; without a line (a corner, a post), its own hits' mean.
+  struct Surface {
+    Eigen::Vector2d point, normal;
+  };
+  auto surface = [&](const CellIndex& c) {
+    CellHits block;
+    for (int dj = -1; dj <= 1; ++dj) {
+      for (int di = -1; di <= 1; ++di) {
+        const CellIndex q = c + CellIndex(di, dj);
+        if (!hit_sums_.Contains(q) || !grid_.IsObstacle(q)) continue;
+        const CellHits& h = hit_sums_.at(q);
+        block.sx += h.sx, block.sy += h.sy, block.sxx += h.sxx, block.sxy += h.sxy,
+            block.syy += h.syy, block.n += h.n;
+      }
+    }
+    const CellHits& own = hit_sums_.at(c);
+    const Eigen::Vector2d centre = grid_.limits().CellCenter(c);
+    if (block.n == 0) return Surface{centre, Eigen::Vector2d::Zero()};
+    const Eigen::Vector2d n = block.Normal(options_.sub_cell_min_hits);
+    if (n.squaredNorm() == 0) {
+      return Surface{own.n > 0 ? own.Mean() : block.Mean(), Eigen::Vector2d::Zero()};
+    }
+    const Eigen::Vector2d m = block.Mean();
+    return Surface{centre - n * n.dot(centre - m), n};
+  };
   for (const CellIndex& c : changes.stopped_being_obstacle) {
     if (!grid_.IsObstacle(c)) distance_.RemoveObstacle(c);
   }
   for (const CellIndex& c : changes.became_obstacle) {
-    if (grid_.IsObstacle(c)) distance_.AddObstacle(c);
+    if (grid_.IsObstacle(c) && !distance_.IsObstacle(c)) {
+      const Surface f = surface(c);
+      distance_.AddObstacle(c, f.point, f.normal);
+    }
+  }
+  // The touched cells are refitted (their neighbours' blocks changed too, but
+  // a wall's cells are all hit as it is seen: each is refitted at its own
+  // counts, which keeps the restamps to O(log hits) per cell).
+  const double min_move = 0.1 * grid_.limits().resolution();
+  for (const CellIndex& c : touched) {
+    if (!hit_sums_.Contains(c) || !grid_.IsObstacle(c) || !distance_.IsObstacle(c)) continue;
+    const Surface f = surface(c);
+    const Eigen::Vector2d old_n = distance_.ObstacleNormal(c);
+    // A new or lost normal, one turned by more than ~5°, or a moved point.
+    const bool normal_changed =
+        (f.normal.squaredNorm() > 0) != (old_n.squaredNorm() > 0) ||
+        std::abs(f.normal.x() * old_n.y() - f.normal.y() * old_n.x()) > 0.09;
+    if (normal_changed || (f.point - distance_.ObstaclePoint(c)).norm() > min_move) {
+      distance_.MoveObstaclePoint(c, f.point, f.normal);
+    }
   }
 }
 
@@ -237,6 +328,10 @@ void SlamOMatic::RebuildMap(std::span<const MapScan> scans, const Pose2& correct
   grid_ = OccupancyGrid::Covering(options_.resolution, c.array() - options_.insertion.grow_margin,
                                   c.array() + options_.insertion.grow_margin, options_.occupancy);
   distance_ = DistanceMap(grid_.limits(), options_.distance_radius);
+  if (options_.sub_cell_points) {
+    distance_.EnableSubCellPoints();
+    hit_sums_ = Grid2D<CellHits>(grid_.limits(), CellHits{});
+  }
   for (const MapScan& s : scans) Insert(*s.scan, s.pose);
 }
 

@@ -113,6 +113,13 @@ struct SlamOptions {
   // (weak_direction.h). Only a measured prediction: a constant-velocity guess
   // carries no information there (on MIT CSAIL, at 5 Hz, holding it diverged).
   bool hold_weak_axis = true;
+  // Sub-cell hit points (docs/slam.md "Sub-cell hit points"): each obstacle
+  // cell of the distance map keeps the mean of the hits that fell in it and,
+  // when they lie along a line, its normal; the match measures distances to
+  // those surfaces instead of to cell centres. Off: the offline logs and the
+  // hospital mission measured worse with it (a heading bias; docs/slam.md).
+  bool sub_cell_points = false;
+  int sub_cell_min_hits = 6;  // A cell's 3 x 3 block needs this many hits for a normal.
 };
 
 // What the recovery did for one scan.
@@ -216,6 +223,9 @@ class SlamOMatic {
   int scans_ = 0;
   int keyframes_ = 0;
   bool insertions_ = true;
+  // With sub_cell_points: per cell, the hits inserted into it; the distance
+  // map's point is their mean, its normal their scatter's minor axis.
+  Grid2D<CellHits> hit_sums_;
 };
 
 }  // namespace cartomatic::slam

@@ -128,6 +128,8 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"keyframe_angle", Field(&o.keyframe_angle, "keyframe_angle")},
       {"keyframe_interval", Field(&o.keyframe_interval, "keyframe_interval")},
       {"hold_weak_axis", Field(&o.hold_weak_axis, "hold_weak_axis")},
+      {"sub_cell_points", Field(&o.sub_cell_points, "sub_cell_points")},
+      {"sub_cell_min_hits", Field(&o.sub_cell_min_hits, "sub_cell_min_hits")},
       {"grow_margin", Field(&in.grow_margin, "grow_margin")},
       {"hit_free_gap", Field(&in.hit_free_gap, "hit_free_gap")},
       {"grazing_free_cells", Field(&in.grazing_free_cells, "grazing_free_cells")},
@@ -146,6 +148,7 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
   // Ranges the algorithms rely on.
   if (!(o.resolution > 0.0)) return InvalidArgumentError("resolution: must be > 0");
   if (o.open_space_points < 0) return InvalidArgumentError("open_space_points: must be >= 0");
+  if (o.sub_cell_min_hits < 2) return InvalidArgumentError("sub_cell_min_hits: must be >= 2");
   if (o.distance_radius < o.resolution) {
     return InvalidArgumentError("distance_radius: must be at least one cell (resolution)");
   }
@@ -212,6 +215,8 @@ nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
       {"keyframe_angle", o.keyframe_angle},
       {"keyframe_interval", o.keyframe_interval},
       {"hold_weak_axis", o.hold_weak_axis},
+      {"sub_cell_points", o.sub_cell_points},
+      {"sub_cell_min_hits", o.sub_cell_min_hits},
       {"grow_margin", o.insertion.grow_margin},
       {"hit_free_gap", o.insertion.hit_free_gap},
       {"grazing_free_cells", o.insertion.grazing_free_cells},

@@ -141,5 +141,63 @@ TEST(DistanceMapTest, RegridKeepsValuesAtTheSameWorldPlace) {
   EXPECT_NEAR(f.At(CellIndex(21, 10)), 0.2, 1e-6);
 }
 
+// Sub-cell points (rgbd11): each cell holds the obstacle point nearest to its
+// centre, exactly (brute force over the obstacles' points), through adds,
+// moved points, removals and a regrid.
+TEST(DistanceMapTest, SubCellPointsAreTheNearestObstaclePoints) {
+  const MapLimits limits(0.05, Eigen::Vector2d(-1.0, 2.0), 40, 30);
+  DistanceMap d(limits, 0.3);
+  d.EnableSubCellPoints();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<CellIndex> cells;
+  for (int k = 0; k < 60; ++k) {
+    const CellIndex c(static_cast<int>(u(rng) * 40), static_cast<int>(u(rng) * 30));
+    const Eigen::Vector2d p =
+        limits.origin() + Eigen::Vector2d(c.x() + u(rng), c.y() + u(rng)) * limits.resolution();
+    d.AddObstacle(c, p);
+    cells.push_back(c);
+  }
+  for (int k = 0; k < 10; ++k) d.RemoveObstacle(cells[k]);
+  for (int k = 10; k < 20; ++k) {
+    d.MoveObstaclePoint(cells[k], limits.CellCenter(cells[k]) + Eigen::Vector2d(0.02, -0.02));
+  }
+  auto check = [](const DistanceMap& m, const std::vector<CellIndex>& obstacle_cells) {
+    const MapLimits& l = m.limits();
+    const double r = std::floor(0.3 / l.resolution() + 1e-9);
+    int compared = 0;
+    for (int j = 0; j < l.height(); ++j) {
+      for (int i = 0; i < l.width(); ++i) {
+        const Eigen::Vector2d centre(i + 0.5, j + 0.5);
+        double best = INFINITY;
+        for (const CellIndex& c : obstacle_cells) {
+          if (!m.IsObstacle(c)) continue;
+          const Eigen::Vector2d g = l.WorldToGrid(m.ObstaclePoint(c));
+          best = std::min(best, (g - centre).norm());
+        }
+        const size_t k = static_cast<size_t>(j) * l.width() + i;
+        const float* q = &m.nearest_points()[DistanceMap::kPointStride * k];
+        if (best > r) {
+          EXPECT_EQ(q[0], DistanceMap::kNoNearestPoint) << i << "," << j;
+          continue;
+        }
+        ASSERT_NE(q[0], DistanceMap::kNoNearestPoint) << i << "," << j;
+        EXPECT_NEAR((Eigen::Vector2d(q[0], q[1]) - centre).norm(), best, 1e-4) << i << "," << j;
+        ++compared;
+      }
+    }
+    EXPECT_GT(compared, 300);
+  };
+  check(d, cells);
+  EXPECT_NEAR(d.ObstaclePoint(cells[12]).x(), limits.CellCenter(cells[12]).x() + 0.02, 1e-6);
+  // A regrid moves the points with their cells (world positions unchanged).
+  const Eigen::Vector2d before = d.ObstaclePoint(cells[30]);
+  d.Regrid(MapLimits(0.05, Eigen::Vector2d(-2.0, 1.5), 70, 50));
+  std::vector<CellIndex> moved;
+  for (const CellIndex& c : cells) moved.push_back(c + CellIndex(20, 10));
+  EXPECT_NEAR((d.ObstaclePoint(moved[30]) - before).norm(), 0.0, 1e-5);
+  check(d, moved);
+}
+
 }  // namespace
 }  // namespace cartomatic

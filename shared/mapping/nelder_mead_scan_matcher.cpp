@@ -169,6 +169,47 @@ __attribute__((target("avx2"))) float SumAvx2(const CostFrame& f, const float* p
 }
 #endif
 
+// Sub-cell kernel (DistanceMap::EnableSubCellPoints; docs/slam.md "Sub-cell
+// hit points"): a point's distance to the nearest of the obstacle points held
+// by the 2 x 2 cells whose centres surround it, capped at the truncation. An
+// obstacle point with a normal stands for the surface through it across its
+// cell: the distance along the normal, plus what lies beyond half a cell
+// along the surface; one without is a point. Portable only: it reads
+// `nearest` instead of the distances.
+float SumSubCell(const CostFrame& f, const float* nearest, float res, const float* px,
+                 const float* py, size_t n) {
+  constexpr size_t kStride = DistanceMap::kPointStride;
+  float lane[kLanes] = {};
+  const float trunc_cells = f.trunc / res;
+  for (size_t k = 0; k < n; ++k) {
+    const float gx = (f.c * px[k] - f.s * py[k]) + f.bx;
+    const float gy = (f.s * px[k] + f.c * py[k]) + f.by;
+    float v = f.trunc;
+    if (gx >= 0.0f && gy >= 0.0f && gx < f.max_gx && gy < f.max_gy) {
+      const int i = static_cast<int>(gx), j = static_cast<int>(gy);
+      // The point in the coordinates of the stored points (cell (i, j) spans [i, i + 1)).
+      const float x = gx + 0.5f, y = gy + 0.5f;
+      const float* r0 = nearest + kStride * (static_cast<size_t>(j) * f.width + i);
+      const float* r1 = r0 + kStride * f.width;
+      float best = trunc_cells * trunc_cells;
+      for (const float* q : {r0, r0 + kStride, r1, r1 + kStride}) {
+        const float dx = x - q[0], dy = y - q[1];
+        const float across = q[2] * dx + q[3] * dy;
+        const float along2 = std::max(0.0f, (dx * dx + dy * dy) - across * across);
+        const float half = 0.5f * (q[2] * q[2] + q[3] * q[3]);  // 0.5 with a normal, else 0.
+        // Within half a cell along the surface (most points): no square root.
+        const float beyond = along2 > half * half ? std::sqrt(along2) - half : 0.0f;
+        const float d2 = across * across + beyond * beyond;
+        best = d2 < best ? d2 : best;
+      }
+      const float d = std::sqrt(best) * res;
+      v = d < f.trunc ? d : f.trunc;
+    }
+    lane[k % kLanes] += v;
+  }
+  return ReduceLanes(lane);
+}
+
 using SumKernel = float (*)(const CostFrame&, const float*, const float*, size_t);
 
 SumKernel SelectKernel(CostKernel kernel) {
@@ -191,11 +232,17 @@ SumKernel SelectKernel(CostKernel kernel) {
   return best;
 }
 
+// sub_cell: read the map's sub-cell surfaces (when it keeps them) rather
+// than its cell-centre distances.
 double MeanDistance(const DistanceMap& map, const PackedPoints& points, const Pose2& pose,
-                    double truncation, SumKernel kernel) {
+                    double truncation, SumKernel kernel, bool sub_cell = true) {
   if (points.size() == 0) return 0.0;
   const CostFrame frame = MakeFrame(map, pose, truncation);
-  const double sum = kernel(frame, points.x.data(), points.y.data(), points.size());
+  const double sum = sub_cell && map.sub_cell_points()
+                         ? SumSubCell(frame, map.nearest_points().data(),
+                                      static_cast<float>(map.limits().resolution()),
+                                      points.x.data(), points.y.data(), points.size())
+                         : kernel(frame, points.x.data(), points.y.data(), points.size());
   return sum / static_cast<double>(points.size());
 }
 
@@ -240,8 +287,12 @@ ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2
                             : 1;
   const PackedPoints coarse = stride > 1 ? Pack(points, stride) : PackedPoints();
   const PackedPoints* active = stride > 1 ? &coarse : &all;
+  // With sub-cell surfaces, the runs on the subset (which only find the
+  // basin) read the cell-centre distances with the vector kernel; the
+  // restarts on every point, the score and the probes read the surfaces.
   auto cost = [&](const Eigen::Vector3d& v) {
-    return MeanDistance(map, *active, Pose2(v.x(), v.y(), v.z()), options.truncation, kernel);
+    return MeanDistance(map, *active, Pose2(v.x(), v.y(), v.z()), options.truncation, kernel,
+                        /*sub_cell=*/active == &all);
   };
   const Eigen::Vector3d step(options.initial_step_xy, options.initial_step_xy,
                              options.initial_step_theta);

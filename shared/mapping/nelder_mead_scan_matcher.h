@@ -13,7 +13,10 @@
 // Speed: the runs from the prediction and the heading seeds use an evenly
 // spaced subset of the points, the restarts every point; Cd is evaluated 8
 // points at a time with AVX2 gathers where the CPU has them, with a portable
-// fallback that returns the same value bit for bit.
+// fallback that returns the same value bit for bit. A map with sub-cell hit
+// points (DistanceMap::EnableSubCellPoints) is read through them instead: D
+// is then the distance to the nearest obstacle point of the 2 x 2 cells around
+// the point (portable kernel only).
 //
 // Pure function of its inputs: no state, no I/O. Safe for concurrent use.
 #ifndef CARTOMATIC_SHARED_MAPPING_NELDER_MEAD_SCAN_MATCHER_H_

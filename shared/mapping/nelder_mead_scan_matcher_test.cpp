@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 
+#include <map>
 #include <random>
 
 #include "shared/mapping/mapping_test_util.h"
@@ -166,6 +167,55 @@ TEST(ScanMatcherTest, FeaturelessCorridorIsLowConfidence) {
   // Across the corridor and in heading it is still right.
   EXPECT_NEAR(r.pose.y(), truth.y(), 0.03);  // Half a cell: the rays end on cell faces.
   EXPECT_NEAR(r.pose.theta(), truth.theta(), DegToRad(0.5));
+}
+
+// Sub-cell points (rgbd11, docs/slam.md "Sub-cell hit points"): walls that lie
+// off the cells' centres. Against cell centres the match is pulled by up to
+// half a cell; against the hits' means it lands on the truth.
+TEST(ScanMatcherTest, SubCellPointsRemoveTheCellCentrePull) {
+  // A 4 x 3 m room whose walls are at x = 0.013, 4.031 and y = 0.022, 3.008:
+  // none on a cell centre or boundary of the 0.05 m grid.
+  const MapLimits limits(0.05, Eigen::Vector2d(-0.5, -0.5), 110, 90);
+  std::vector<Eigen::Vector2d> hits;
+  for (double s = 0.0; s <= 1.0; s += 0.0025) {
+    hits.emplace_back(0.013, 0.022 + s * 2.986);
+    hits.emplace_back(4.031, 0.022 + s * 2.986);
+    hits.emplace_back(0.013 + s * 4.018, 0.022);
+    hits.emplace_back(0.013 + s * 4.018, 3.008);
+  }
+  Grid2D<uint8_t> mask(limits, 0);
+  std::map<std::pair<int, int>, CellHits> cells;
+  for (const Eigen::Vector2d& h : hits) {
+    const CellIndex c = limits.WorldToCell(h);
+    mask.at(c) = 1;
+    cells[{c.x(), c.y()}].Add(h);
+  }
+  const DistanceMap centres = DistanceMap::ComputeExact(mask, 0.3);
+  DistanceMap sub(limits, 0.3);
+  sub.EnableSubCellPoints();
+  for (const auto& [key, h] : cells) {
+    sub.AddObstacle(CellIndex(key.first, key.second), h.Mean(), h.Normal());
+  }
+  // The scan from the truth: the hits seen from (1.3, 1.1, 0.2), every 3rd
+  // (the four walls' hits alternate).
+  const Pose2 truth(1.3, 1.1, 0.2);
+  std::vector<Eigen::Vector2f> points;
+  for (size_t k = 0; k < hits.size(); k += 3) {
+    points.push_back((truth.inverse() * hits[k]).cast<float>());
+  }
+  ScanMatcherOptions options;
+  const ScanMatchResult a = MatchScan(centres, points, truth, options);
+  const ScanMatchResult b = MatchScan(sub, points, truth, options);
+  const double a_err = (a.pose.translation() - truth.translation()).norm();
+  const double b_err = (b.pose.translation() - truth.translation()).norm();
+  EXPECT_GT(a_err, 0.008) << "the cell centres pull the pose (this room: about 1.5 cm)";
+  EXPECT_LT(b_err, 0.002) << "cost at truth " << MeanPointDistance(sub, points, truth, 0.3)
+                          << " at the match " << b.score << " pose " << b.pose.x() << " "
+                          << b.pose.y() << " " << b.pose.theta();
+  EXPECT_LT(std::abs(NormalizeAngle(b.pose.theta() - truth.theta())), 0.0005);
+  // From a perturbed start too.
+  const ScanMatchResult c = MatchScan(sub, points, Pose2(1.35, 1.06, 0.23), options);
+  EXPECT_LT((c.pose.translation() - truth.translation()).norm(), 0.002);
 }
 
 TEST(ScanMatcherTest, NoPointsIsLowConfidenceAndKeepsInitial) {

@@ -347,3 +347,11 @@ cartomatic_bench_test(NAME scale_bench_smoke
 if(TEST scale_bench_smoke)
   set_tests_properties(scale_bench_smoke PROPERTIES RESOURCE_LOCK cartomatic_mission)
 endif()
+
+# The front end at rest and through the calibration spin, at the missions'
+# start poses (issue 14, rgbd11). Smoke: the hospital's five starts, 390° spin,
+# the node's sub-cell surfaces; 2026-12-21: max 0.108° after the spin (seed 1),
+# the cell-centre cost 0.260°.
+cartomatic_executable(slam_rest_bench SOURCES slam_rest_bench.cpp
+  DEPS cartomatic_sim cartomatic_slam cartomatic_io ${OpenCV_LIBS})
+cartomatic_bench_test(NAME slam_rest_bench COMMAND slam_rest_bench --max-heading 0.2)
