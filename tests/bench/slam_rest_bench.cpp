@@ -14,7 +14,8 @@
 // Prediction "truth": the wheel prediction is the simulator's true pose (its
 // increments only: the match decides the pose); "none": constant velocity.
 // --max-heading: exit 1 when any |heading error| after the spin exceeds it.
-// SLAM_REST_TRACE=1 in the environment prints the error after each turn.
+// SLAM_REST_TRACE=1 in the environment prints the error after each turn;
+// SLAM_REST_CW=1 spins clockwise.
 // Sub-cell surfaces on by default (the robots' front end keeps them off:
 // docs/slam.md); --config with {"sub_cell_points": false} measures the
 // cell-centre cost.
@@ -81,7 +82,7 @@ Run RunOne(const Grid2D<uint8_t>& occupancy, const Pose2& start, uint64_t seed, 
   while (slam.scans() < rest_scans) step(0, 0);
   run.rest = Diff(slam.pose(), sim.TruePose(robot));
   // The spin: 13 steps of 30° at 0.6 rad/s, 0.5 s pause after each.
-  const double rate = 0.6;
+  const double rate = std::getenv("SLAM_REST_CW") ? -0.6 : 0.6;
   double turned = 0.0;
   double last = sim.TruePose(robot).theta();
   for (int k = 1; k <= 13; ++k) {
