@@ -9,6 +9,7 @@ cartomatic_library(cartomatic_gcs_station LAYER algorithm
     ground_station.cpp
     ground_station_reads.cpp
     ground_station_adoption.cpp
+    ground_station_delivery.cpp
     ground_station_placement.cpp  # Issue 17 §6: the start dialog.
     station_placement.cpp
     keyframe_ledger.cpp
