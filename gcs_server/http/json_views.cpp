@@ -117,6 +117,9 @@ json MapOptimizationJson(const MissionInfo& m) {
           {"max_solve_ms", RoundTo(o.max_solve_ms, 0.01)},
           {"last_rebuild_ms", RoundTo(o.last_rebuild_ms, 0.01)},
           {"queued", o.queued},
+          {"submap_mb", RoundTo(o.submap_mb, 0.01)},
+          {"peak_submap_mb", RoundTo(o.peak_submap_mb, 0.01)},
+          {"submap_releases", o.submap_releases},
           {"final", o.final}};
 }
 

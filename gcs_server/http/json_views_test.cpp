@@ -57,12 +57,16 @@ TEST(JsonViewsTest, MissionIsTheApiMission) {
   o.last_solve_ms = 135.3;
   o.max_solve_ms = 330.3;
   o.last_rebuild_ms = 2730.5;
+  o.submap_mb = 255.96;
+  o.peak_submap_mb = 259.4;
+  o.submap_releases = 312;
   o.final = true;
   optimized.optimization = o;
   EXPECT_EQ(MissionJson(optimized)["map_optimization"].dump(),
             R"({"closures":1712,"final":true,"inter_robot_closures":1409,"keyframes":2571,)"
             R"("last_rebuild_ms":2730.5,"last_solve_ms":135.3,"last_t":507.3,)"
-            R"("last_wall_ms":1797000512345,"max_solve_ms":330.3,"optimizations":61,"queued":0})");
+            R"("last_wall_ms":1797000512345,"max_solve_ms":330.3,"optimizations":61,)"
+            R"("peak_submap_mb":259.4,"queued":0,"submap_mb":255.96,"submap_releases":312})");
   MissionInfo adopted = Finished();
   adopted.adopted = Time(microseconds(40250000));  // A station that started late.
   EXPECT_EQ(MissionJson(adopted)["adopted_t"], 40.25);

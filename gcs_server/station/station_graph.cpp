@@ -163,6 +163,9 @@ void StationGraph::Optimize(mapping::FleetGraphMap& graph, bool final) {
     if (stats.last_optimized_t) status_.last_t = TimeFromSeconds(*stats.last_optimized_t);
     status_.last_wall = clock_->Now();
     status_.queued = static_cast<int>(queue_.size());
+    status_.submap_mb = static_cast<double>(stats.built_submap_bytes) / (1 << 20);
+    status_.peak_submap_mb = static_cast<double>(stats.peak_built_submap_bytes) / (1 << 20);
+    status_.submap_releases = stats.submap_releases;
     status = status_;
     status.final = final;
   }

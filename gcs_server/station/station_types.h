@@ -47,7 +47,12 @@ struct MapOptimization {
   std::optional<Time> last_t;     // Mission time of the newest keyframe in the last optimisation.
   std::optional<Time> last_wall;  // Station clock when it was applied.
   int queued = 0;                 // Keyframes waiting for the graph then (0: it keeps pace).
-  bool final = false;             // The final optimisation (mission ended) is applied.
+  // The closure search's built submaps: held now, the most at once (MB), and
+  // how many were freed for the memory bound (built again when searched).
+  double submap_mb = 0.0;
+  double peak_submap_mb = 0.0;
+  int64_t submap_releases = 0;
+  bool final = false;  // The final optimisation (mission ended) is applied.
 };
 
 // A mission as the operator sees it (docs/api.md "Mission").

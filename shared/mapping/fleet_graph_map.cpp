@@ -133,6 +133,9 @@ FleetGraphStats FleetGraphMap::stats() const {
   s.rejected = c.rejected_score + c.rejected_residual;
   s.optimizations = c.optimizations;
   s.search_s = c.search_seconds;
+  s.built_submap_bytes = c.built_submap_bytes;
+  s.peak_built_submap_bytes = c.peak_built_submap_bytes;
+  s.submap_releases = c.submap_releases;
   return s;
 }
 

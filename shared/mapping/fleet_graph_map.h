@@ -70,6 +70,10 @@ struct FleetGraphStats {
   double max_solve_ms = 0.0;
   double total_solve_ms = 0.0;
   double search_s = 0.0;  // Submaps, correlative searches and refinements, in total.
+  // The closure search's built submaps (LoopClosureOptions::max_built_submap_bytes).
+  int64_t built_submap_bytes = 0;       // Held now.
+  int64_t peak_built_submap_bytes = 0;  // The most held at once.
+  int64_t submap_releases = 0;          // Freed for the bound (built again when searched).
   // Mission time (s) of the newest keyframe in the graph at the last solve.
   std::optional<double> last_optimized_t;
 };

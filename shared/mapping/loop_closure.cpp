@@ -52,6 +52,7 @@ Status ValidateLoopClosureOptions(const LoopClosureOptions& o) {
   }
   if (!(o.low_confidence_factor >= 1.0)) return bad("low_confidence_factor", "must be >= 1");
   if (o.optimize_every < 1) return bad("optimize_every", "must be at least 1");
+  if (o.max_built_submap_bytes < 0) return bad("max_built_submap_bytes", "must be >= 0");
   if (!(o.solve_on_correction >= 0.0)) return bad("solve_on_correction", "must be >= 0");
   if (Status s = ValidateSearchOptions(o.search); !s.ok()) {
     return s.WithContext("loop_closure.search");
@@ -200,8 +201,38 @@ void LoopClosure::Build(Submap& submap) {
   }
   submap.distance.emplace(DistanceMap::ComputeExact(obstacles, options_.distance_radius));
   submap.field.emplace(SearchField::FromDistanceMap(*submap.distance, options_.field));
-  stats_.submap_cells += obstacles.limits().num_cells();
+  // The distance map's floats and obstacle bytes, and the field's levels.
+  submap.bytes = obstacles.limits().num_cells() * static_cast<int64_t>(sizeof(float) + 1);
+  for (int h = 0; h < submap.field->levels(); ++h) {
+    submap.bytes += submap.field->level(h).limits().num_cells();
+  }
+  if (submap.last_used == 0) {  // The first build (a rebuild was searched before).
+    stats_.submap_cells += obstacles.limits().num_cells();
+  }
+  ++stats_.submap_builds;
+  stats_.built_submap_bytes += submap.bytes;
+  stats_.peak_built_submap_bytes =
+      std::max(stats_.peak_built_submap_bytes, stats_.built_submap_bytes);
+  ReleaseSubmaps(submap);
   stats_.submap_seconds += Since(t0);
+}
+
+void LoopClosure::ReleaseSubmaps(const Submap& keep) {
+  if (options_.max_built_submap_bytes <= 0) return;
+  while (stats_.built_submap_bytes > options_.max_built_submap_bytes) {
+    Submap* oldest = nullptr;
+    for (const std::unique_ptr<Submap>& s : submaps_) {
+      if (!s->built || s.get() == &keep) continue;
+      if (oldest == nullptr || s->last_used < oldest->last_used) oldest = s.get();
+    }
+    if (oldest == nullptr) return;  // `keep` alone is over the bound.
+    oldest->built = false;
+    oldest->field.reset();
+    oldest->distance.reset();
+    stats_.built_submap_bytes -= oldest->bytes;
+    oldest->bytes = 0;
+    ++stats_.submap_releases;
+  }
 }
 
 void LoopClosure::SearchClosures(int node) {
@@ -242,6 +273,7 @@ void LoopClosure::SearchClosures(int node) {
   for (const auto& [distance, s] : candidates) {
     Submap& sub = *submaps_[s];
     Build(sub);
+    sub.last_used = stats_.searches + 1;
     const int anchor = sub.nodes.front();
     // The keyframe's estimate in the submap's frame.
     const Pose2 center = sub.anchor_at_build * Between(pose(anchor), estimate);

@@ -8,7 +8,8 @@
 // edges (the front end's relative motion; information from its match
 // confidence). Every `submap_keyframes` consecutive keyframes of a trajectory
 // form a submap, anchored to its first keyframe's node. When a finished
-// submap is first searched it is built at its keyframes' estimates then: an
+// submap is first searched it is built at its keyframes' estimates then (and
+// again after it was freed to bound the memory, max_built_submap_bytes): an
 // obstacle grid of their matching points (or, with submap_free_space, an
 // occupancy grid of their scans), its DistanceMap (Nelder–Mead refinement)
 // and SearchField (the correlative search). Each new keyframe is searched against the finished
@@ -126,6 +127,13 @@ struct LoopClosureOptions {
   double solve_on_correction = 0.10;
   bool anchor_trajectories = true;  // Every trajectory's first keyframe is fixed.
   PoseGraphOptions solver;
+  // Memory of the built submaps (their distance maps and search fields, ~11
+  // bytes a cell) held at once, in bytes; 0: no bound. Beyond it the least
+  // recently searched submaps are freed, and built again (at the estimates
+  // then) when next searched. A whole-floor mission builds hundreds of
+  // submaps of a few MB each; without a bound the station's memory grows
+  // with the mission (docs/benchmarks.md, "int12").
+  int64_t max_built_submap_bytes = int64_t{128} << 20;
 };
 
 // OK, or INVALID_ARGUMENT naming the first bad field.
@@ -140,10 +148,14 @@ struct LoopClosureStats {
   int rejected_residual = 0;  // Removed after a solve (large chi²).
   int closures = 0;           // In the graph now.
   int optimizations = 0;
-  double search_seconds = 0.0;  // Building submap fields, searching, refining.
-  double submap_seconds = 0.0;  // Of which building the submaps (grid, distance map, field).
-  int64_t submap_cells = 0;     // Cells of the finished submaps' grids.
-  double solve_seconds = 0.0;   // Total of the solves.
+  double search_seconds = 0.0;     // Building submap fields, searching, refining.
+  double submap_seconds = 0.0;     // Of which building the submaps (grid, distance map, field).
+  int64_t submap_cells = 0;        // Cells of the finished submaps' grids.
+  int64_t submap_builds = 0;       // Submaps built, rebuilds after a release included.
+  int64_t submap_releases = 0;     // Built submaps freed for max_built_submap_bytes.
+  int64_t built_submap_bytes = 0;  // Held now.
+  int64_t peak_built_submap_bytes = 0;  // The most held at once.
+  double solve_seconds = 0.0;           // Total of the solves.
   double max_solve_seconds = 0.0;
 };
 
@@ -186,6 +198,8 @@ class LoopClosure {
     Pose2 anchor_at_build;  // The anchor's estimate when it was built: the field's frame.
     std::optional<SearchField> field;
     std::optional<DistanceMap> distance;
+    int64_t bytes = 0;      // Of field and distance while built.
+    int64_t last_used = 0;  // The search count when it was last searched.
   };
   struct Trajectory {
     std::map<int64_t, int> nodes;  // Sequence -> node.
@@ -198,6 +212,9 @@ class LoopClosure {
 
   void AddToSubmap(Trajectory& t, int node);
   void Build(Submap& submap);
+  // Frees the least recently searched built submaps other than `keep` until
+  // the built ones fit max_built_submap_bytes.
+  void ReleaseSubmaps(const Submap& keep);
   void SearchClosures(int node);
   PoseGraphSummary Solve();
   Eigen::Matrix3d Information(double sigma_xy, double sigma_theta) const;

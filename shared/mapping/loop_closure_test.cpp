@@ -199,6 +199,39 @@ TEST(LoopClosureTest, LoopDriveClosesAndRemovesTheDrift) {
   EXPECT_LT(after, before / 4);
 }
 
+// With the built submaps' memory bounded to a few of them, the least recently
+// searched are freed and built again when searched: the memory held stays
+// within the bound and the loop still closes.
+TEST(LoopClosureTest, BoundedSubmapMemoryStillCloses) {
+  const std::vector<Pose2> truth = LoopTruth();
+  const std::vector<LoopClosureKeyframe> keyframes =
+      Keyframes(LoopWorld(), truth, {.heading_bias = 0.001, .scale = 1.01}, 30.0, 1);
+  const ClosureRun unbounded = RunClosure(keyframes, truth);
+  LoopClosureOptions tight;
+  tight.max_built_submap_bytes = unbounded.stats.peak_built_submap_bytes / 4;
+  const ClosureRun run = RunClosure(keyframes, truth, tight);
+  std::printf(
+      "bounded submaps: peak %lld -> %lld bytes (bound %lld), %lld builds, %lld releases, "
+      "closures %d -> %d\n",
+      static_cast<long long>(unbounded.stats.peak_built_submap_bytes),
+      static_cast<long long>(run.stats.peak_built_submap_bytes),
+      static_cast<long long>(tight.max_built_submap_bytes),
+      static_cast<long long>(run.stats.submap_builds),
+      static_cast<long long>(run.stats.submap_releases), unbounded.stats.closures,
+      run.stats.closures);
+  ASSERT_GT(unbounded.stats.peak_built_submap_bytes, 0);
+  EXPECT_EQ(unbounded.stats.submap_releases, 0);
+  EXPECT_GT(run.stats.submap_releases, 0);
+  EXPECT_GT(run.stats.submap_builds, unbounded.stats.submap_builds);
+  // At most the bound plus the one being searched (a single submap may exceed it).
+  EXPECT_LE(run.stats.built_submap_bytes, tight.max_built_submap_bytes);
+  EXPECT_LT(run.stats.peak_built_submap_bytes, unbounded.stats.peak_built_submap_bytes / 2);
+  EXPECT_GT(run.stats.submap_cells, 0);
+  EXPECT_GE(run.stats.closures, 10);
+  EXPECT_EQ(run.false_closures, 0);
+  EXPECT_LT(RevisitError(truth, run.after, 60), 0.05);
+}
+
 TEST(LoopClosureTest, RepeatableClosures) {
   const std::vector<Pose2> truth = LoopTruth();
   const std::vector<LoopClosureKeyframe> keyframes =

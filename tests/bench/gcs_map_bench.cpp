@@ -13,7 +13,9 @@
 //   gcs_map_bench --db out/demo/gcs/missions.db --mission 1 --floor-plan hospital_section.yaml
 //                 [--trajectories out/demo/trajectories] [--graph on|off]
 //                 [--resolution 0.05] [--hit-gap 0.1] [--grazing-cells 1] [--png map.png]
-//                 [--json] [--min-precision P --min-recall R --max-rmse M]
+//                 [--json] [--min-precision P --min-recall R --max-rmse M] [--submap-mb MB]
+#include <sys/resource.h>
+
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
@@ -31,6 +33,13 @@
 
 namespace cartomatic::gcs {
 namespace {
+
+// This process's peak resident memory (MiB).
+double PeakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: KiB.
+}
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -94,7 +103,11 @@ int Main(int argc, char** argv) {
   app.add_option("--max-refined", lc.max_refined_distance, "Closure refined distance (m)");
   app.add_option("--min-score", lc.search.min_score, "Closure search score");
   app.add_option("--max-chi2", lc.max_closure_chi2, "Closures above are removed after a solve");
+  double submap_mb = static_cast<double>(lc.max_built_submap_bytes) / (1 << 20);
+  app.add_option("--submap-mb", submap_mb, "Built closure submaps held at once (MiB; 0: no bound)")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
+  lc.max_built_submap_bytes = static_cast<int64_t>(submap_mb * (1 << 20));
 
   Result<std::unique_ptr<MissionStore>> store = OpenSqliteMissionStore(db);
   if (!store.ok()) return std::fprintf(stderr, "%s\n", store.status().ToString().c_str()), 1;
@@ -267,6 +280,8 @@ int Main(int argc, char** argv) {
         {"final_solve_ms", stats.last_solve_ms},
         {"final_iterations", final_solve.iterations},
         {"search_s", stats.search_s},
+        {"peak_submap_mb", static_cast<double>(stats.peak_built_submap_bytes) / (1 << 20)},
+        {"submap_releases", stats.submap_releases},
         {"graph_s", graph_s},
         {"max_keyframe_s", max_step_s},
         {"rebuild_s", rebuild_s},
@@ -280,6 +295,7 @@ int Main(int argc, char** argv) {
                            {"hit_free_gap_m", options.insertion.hit_free_gap},
                            {"grazing_free_cells", options.insertion.grazing_free_cells},
                            {"insert_s", insert_s},
+                           {"peak_rss_mb", PeakRssMb()},
                            {"explored_m2", map.ExploredArea()},
                            {"precision", acc.precision()},
                            {"recall", acc.recall()},
@@ -297,10 +313,13 @@ int Main(int argc, char** argv) {
       std::printf(
           "graph: %d nodes, %d edges, %d closures (%d between robots, %d rejected), %d solves, "
           "solve max %.1f ms / final %.1f ms, search %.2f s, slowest keyframe %.3f s, rebuild "
-          "%.2f s, %zu tiles changed (%.3f s)\n",
+          "%.2f s, %zu tiles changed (%.3f s); built submaps peak %.1f MiB (%lld freed for "
+          "the bound); peak RSS %.1f MiB\n",
           stats.nodes, stats.edges, stats.closures, stats.inter_robot_closures, stats.rejected,
           stats.optimizations, stats.max_solve_ms, stats.last_solve_ms, stats.search_s, max_step_s,
-          rebuild_s, changed_tiles, take_changed_s);
+          rebuild_s, changed_tiles, take_changed_s,
+          static_cast<double>(stats.peak_built_submap_bytes) / (1 << 20),
+          static_cast<long long>(stats.submap_releases), PeakRssMb());
     }
     if (!closure_error.is_null()) {
       std::printf("closures against the truth: %d, mean error %+.4f, %+.4f m, RMS %.4f m\n",
