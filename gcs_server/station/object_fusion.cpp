@@ -72,6 +72,11 @@ Status ValidateObjectFusionOptions(const ObjectFusionOptions& o) {
   if (!(std::isfinite(o.robust_scale) && o.robust_scale >= 0.0)) {
     return InvalidArgumentError("object fusion: robust_scale must be >= 0 (m)");
   }
+  if (!(std::isfinite(o.height_tolerance) && o.height_tolerance >= 0.0) ||
+      !(std::isfinite(o.height_tolerance_share) && o.height_tolerance_share >= 0.0)) {
+    return InvalidArgumentError(
+        "object fusion: height_tolerance (m) and height_tolerance_share must be >= 0");
+  }
   return Status::Ok();
 }
 
@@ -127,9 +132,19 @@ void ObjectFuser::Clear() {
   stats_ = {};
 }
 
+std::pair<double, double> ObjectFuser::HeightBounds(const PlacedView& v) const {
+  const double tol = options_.height_tolerance + options_.height_tolerance_share * v.height;
+  // What a view saw of an object's height is at most its height (up to the
+  // measure's tolerance); only a whole view saw all of it.
+  return {v.height - tol, v.truncated || v.top_hidden ? kInf : v.height + tol};
+}
+
 double ObjectFuser::Cost(const Eigen::Vector2d& centre, double sigma, const Eigen::Vector2d& half,
                          double yaw, const std::array<double, kNumObjectClasses>& p,
-                         const Entry& e) const {
+                         double height_lo, double height_hi, const Entry& e) const {
+  if (options_.height_gate && std::max(height_lo, e.height_lo) > std::min(height_hi, e.height_hi)) {
+    return kInf;  // Heights no one object can have (header).
+  }
   const Eigen::Vector2d pos = e.Position();
   const double dist = (centre - pos).norm();
   if (dist > options_.max_distance) return kInf;
@@ -156,6 +171,10 @@ void ObjectFuser::Absorb(const PlacedView& v, Entry* e) const {
   e->sum_half += tw * half;
   e->sum_yaw4 += tw * Eigen::Vector2d(std::cos(4 * yaw), std::sin(4 * yaw));
   e->sum_height += tw * v.height;
+  const auto [height_lo, height_hi] = HeightBounds(v);
+  e->height_lo = e->views == 0 ? height_lo : std::max(e->height_lo, height_lo);
+  e->height_hi = std::min(e->height_hi, height_hi);
+  if (!v.top_hidden) ++e->top_views;
   const double wc = v.objectness * tw;
   for (size_t k = 0; k < e->log_p.size(); ++k) {
     e->log_p[k] += wc * std::log(std::max<double>(v.class_probabilities[k], options_.class_floor));
@@ -205,6 +224,9 @@ void ObjectFuser::Merge(const Entry& from, Entry* into) {
   }
   into->viewpoints.insert(into->viewpoints.end(), from.viewpoints.begin(), from.viewpoints.end());
   into->centres.insert(into->centres.end(), from.centres.begin(), from.centres.end());
+  into->top_views += from.top_views;
+  into->height_lo = std::max(into->height_lo, from.height_lo);
+  into->height_hi = std::min(into->height_hi, from.height_hi);
   if (from.best_score > into->best_score) {
     into->best_score = from.best_score;
     into->crop = from.crop;
@@ -214,10 +236,15 @@ void ObjectFuser::Merge(const Entry& from, Entry* into) {
 }
 
 bool ObjectFuser::SameObject(const Entry& a, const Entry& b) const {
-  if (std::isfinite(Cost(b.Position(), b.Sigma(), b.Half(), b.Yaw(), b.Probabilities(), a))) {
+  if (std::isfinite(Cost(b.Position(), b.Sigma(), b.Half(), b.Yaw(), b.Probabilities(), b.height_lo,
+                         b.height_hi, a))) {
     return true;
   }
   if (!options_.merge_centre_inside) return false;
+  if (options_.height_gate &&
+      std::max(a.height_lo, b.height_lo) > std::min(a.height_hi, b.height_hi)) {
+    return false;
+  }
   const auto inside = [](const Eigen::Vector2d& p, const Entry& e) {
     const Eigen::Vector2d local = Eigen::Rotation2Dd(-e.Yaw()) * (p - e.Position());
     const Eigen::Vector2d half = e.Half();
@@ -260,8 +287,9 @@ void ObjectFuser::Add(const PlacedView& v) {
   for (size_t k = 0; k < p.size(); ++k) p[k] = v.class_probabilities[k];
   double best = kInf;
   Entry* into = nullptr;
+  const auto [height_lo, height_hi] = HeightBounds(v);
   for (Entry& e : entries_) {
-    const double c = Cost(v.centre, v.sigma, v.half, v.yaw, p, e);
+    const double c = Cost(v.centre, v.sigma, v.half, v.yaw, p, height_lo, height_hi, e);
     if (c < best) {
       best = c;
       into = &e;
@@ -319,7 +347,9 @@ std::vector<FusedObject> ObjectFuser::Objects() const {
     o.crop_seq = e.crop_seq;
     o.members = e.members;
     o.baseline = e.baseline;
-    o.confirmed = e.baseline >= options_.min_baseline && o.confidence >= options_.min_confidence;
+    o.top_views = e.top_views;
+    o.confirmed = e.baseline >= options_.min_baseline && o.confidence >= options_.min_confidence &&
+                  (!options_.require_top_view || e.top_views > 0);
     out.push_back(std::move(o));
   }
   std::sort(out.begin(), out.end(), [](const FusedObject& a, const FusedObject& b) {

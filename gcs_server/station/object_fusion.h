@@ -48,12 +48,24 @@
 //    which keeps an object instance only once it was detected again). A
 //    confidence near the
 //    prior (six classes: 1/6; two confused classes: 1/2) says nothing.
+//  - The top (objects12): a confirmed entry also needs one view that saw the
+//    object's top (PlacedView::top_hidden false). A piece of a wall seen from
+//    close by (a jamb, the wall between a door and a corner) never shows its
+//    top — a wall is higher than the camera's view reaches at any range it
+//    detects — while a real object is seen whole from some distance.
+//  - Heights (objects12): each view bounds the object's height — from below
+//    by what it saw (h - tol), from above only when it was whole (h + tol;
+//    tol = height_tolerance + height_tolerance_share * h, the class-size
+//    test's allowance for a measured height): a view joins an entry, and two
+//    entries merge, only when their bounds intersect. A 0.24 m ball and the
+//    0.8 m of a jamb beside it are two things, whatever their centres.
 #ifndef CARTOMATIC_GCS_SERVER_STATION_OBJECT_FUSION_H_
 #define CARTOMATIC_GCS_SERVER_STATION_OBJECT_FUSION_H_
 
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <set>
 #include <utility>
@@ -91,6 +103,13 @@ struct ObjectFusionOptions {
   // Merge two entries when one's centre lies inside the other's footprint
   // (and their most probable classes agree; header).
   bool merge_centre_inside = true;
+  // objects12 (header): confirmation needs a view that saw the object's top.
+  bool require_top_view = true;
+  // objects12 (header): views and entries whose height bounds do not
+  // intersect are not one object; tolerance (m) + share of the height.
+  bool height_gate = true;
+  double height_tolerance = 0.08;
+  double height_tolerance_share = 0.1;
 };
 
 Status ValidateObjectFusionOptions(const ObjectFusionOptions& options);
@@ -114,6 +133,7 @@ struct PlacedView {
   double objectness = 0.0;
   int num_points = 0;
   bool truncated = false;
+  bool top_hidden = false;                   // Its top was hidden: `height` is a lower bound.
   std::shared_ptr<const RgbThumbnail> crop;  // May be null.
 };
 
@@ -139,6 +159,7 @@ struct FusedObject {
   // whether it is confirmed (header) rather than tentative.
   double baseline = 0.0;
   bool confirmed = false;
+  int top_views = 0;  // Views that saw its top (require_top_view).
 };
 
 struct ObjectFusionStats {
@@ -183,6 +204,11 @@ class ObjectFuser {
     double baseline = 0.0;                    // Their largest distance.
     // Each view's centre and inverse-variance weight (the robust position).
     std::vector<std::pair<Eigen::Vector2d, double>> centres;
+    int top_views = 0;
+    // The object's height as its views bound it (height_gate): the largest
+    // lower bound and the smallest upper bound (infinite: no whole view).
+    double height_lo = 0.0;
+    double height_hi = std::numeric_limits<double>::infinity();
 
     Eigen::Vector2d Position() const { return sum_pos / w_pos; }
     double Sigma() const;
@@ -199,8 +225,12 @@ class ObjectFuser {
   bool SameObject(const Entry& a, const Entry& b) const;
   // Association cost of a view (or another entry's summary) to an entry;
   // infinite: not compatible.
+  // height_lo, height_hi: the view's (or other entry's) height bounds.
   double Cost(const Eigen::Vector2d& centre, double sigma, const Eigen::Vector2d& half, double yaw,
-              const std::array<double, kNumObjectClasses>& p, const Entry& entry) const;
+              const std::array<double, kNumObjectClasses>& p, double height_lo, double height_hi,
+              const Entry& entry) const;
+  // A view's height bounds (height_gate; header).
+  std::pair<double, double> HeightBounds(const PlacedView& view) const;
 
   ObjectFusionOptions options_;
   std::vector<Entry> entries_;

@@ -71,6 +71,7 @@ void StationObjects::Fuse(const Held& held, const Placer& placer) {
   v.objectness = d.objectness;
   v.num_points = d.num_points;
   v.truncated = d.truncated;
+  v.top_hidden = d.top_hidden;
   v.crop = held.crop;
   fuser_.Add(v);
 }

@@ -366,6 +366,100 @@ TEST_F(StationObjectsTest, EntriesMergeWhenOnesCentreIsInsideTheOthersFootprint)
   EXPECT_EQ(objects.Snapshot(Identity, -1).objects.size(), 2u);
 }
 
+// objects12 (docs/objects.md "The top, heights"): a piece of a wall seen from
+// close by never shows its top. Six confident "cabinet" views from places a
+// metre apart, all with the top cut, leave it tentative (confirmed with the
+// rule off); one view that saw the top confirms it.
+TEST_F(StationObjectsTest, AnObjectIsConfirmedOnlyOnceAViewSawItsTop) {
+  const Eigen::Vector2d piece(3.0, 2.0), half(0.24, 0.43);
+  for (const bool rule : {false, true}) {
+    StationObjectsOptions o;
+    o.fusion.require_top_view = rule;
+    StationObjects objects(o, &clock_);
+    for (int i = 0; i < 6; ++i) {
+      ObjectDetection d =
+          View(Pose2(1.0 + 0.2 * i, 0.5 + 0.2 * i, 0.6), piece, half, 0.0, 5, 0.9F, i, &rng_);
+      d.height = 0.8 + 0.05 * i;
+      d.truncated = d.top_hidden = true;
+      Add(&objects, i % 2, d);
+    }
+    ObjectsSnapshot snap = objects.Snapshot(Identity, -1);
+    ASSERT_EQ(snap.objects.size(), 1u);
+    EXPECT_EQ(snap.objects[0].object.top_views, 0);
+    EXPECT_GE(snap.objects[0].object.baseline, 1.0);
+    EXPECT_EQ(snap.objects[0].object.confirmed, !rule);
+    // A view from 2.5 m that saw a 1.2 m top.
+    ObjectDetection d = View(Pose2(0.5, 1.0, 0.4), piece, half, 0.0, 5, 0.9F, 10, &rng_);
+    d.height = 1.2;
+    Add(&objects, 2, d);
+    snap = objects.Snapshot(Identity, -1);
+    ASSERT_EQ(snap.objects.size(), 1u);
+    EXPECT_EQ(snap.objects[0].object.top_views, 1);
+    EXPECT_TRUE(snap.objects[0].object.confirmed);
+  }
+}
+
+// objects12: each view bounds the object's height, from below by what it saw
+// and from above when it was whole. A whole 0.24 m "ball" and the 0.8 m of a
+// jamb 0.3 m beside it (its top cut, completed to a cabinet's footprint that
+// covers the ball), their classes doubtful enough to be compatible, are one entry without the gate
+// and two with it; a cabinet's whole 1.25 m views and its close views cut at 0.85-0.95 m stay one;
+// two whole views 0.3 and 0.9 m high do not join.
+TEST_F(StationObjectsTest, ViewsOfHeightsNoOneObjectHasStayApart) {
+  constexpr int kBall = 3, kCabinet = 5;
+  const Eigen::Vector2d ball(3.0, 2.0), jamb(3.0, 2.3), cabinet(7.0, 2.0);
+  for (const bool gate : {false, true}) {
+    StationObjectsOptions o;
+    o.fusion.height_gate = gate;
+    StationObjects objects(o, &clock_);
+    for (int i = 0; i < 3; ++i) {
+      ObjectDetection b =
+          View(Pose2(1.0, 0.5 + 0.4 * i, 0.6), ball, {0.12, 0.12}, 0.0, kBall, 0.6F, i, &rng_, 0.0);
+      b.height = 0.24;
+      Add(&objects, 0, b);
+      ObjectDetection j = View(Pose2(1.5 + 0.4 * i, 3.0, -0.4), jamb, {0.24, 0.43}, 0.0, kCabinet,
+                               0.6F, 5 + i, &rng_, 0.0);
+      j.height = 0.8 + 0.05 * i;
+      j.truncated = j.top_hidden = true;
+      Add(&objects, 1, j);
+      ObjectDetection c = View(Pose2(4.5, 1.0 + 0.5 * i, 0.3), cabinet, {0.42, 0.24}, 0.0, kCabinet,
+                               0.9F, 10 + i, &rng_, 0.02);
+      c.height = 1.23 + 0.01 * i;
+      Add(&objects, 2, c);
+      ObjectDetection close = View(Pose2(6.0, 1.2 + 0.3 * i, 0.8), cabinet, {0.42, 0.24}, 0.0,
+                                   kCabinet, 0.9F, 20 + i, &rng_, 0.02);
+      close.height = 0.85 + 0.05 * i;
+      close.truncated = close.top_hidden = true;
+      Add(&objects, 2, close);
+    }
+    const ObjectsSnapshot snap = objects.Snapshot(Identity, -1);
+    int near_ball = 0;
+    for (const StationObject& so : snap.objects) {
+      if ((so.object.position - cabinet).norm() < 0.1) {
+        EXPECT_EQ(so.object.views, 6);
+        EXPECT_TRUE(so.object.confirmed);
+      } else {
+        ++near_ball;
+      }
+    }
+    EXPECT_EQ(near_ball, gate ? 2 : 1);
+    EXPECT_EQ(snap.objects.size(), gate ? 3u : 2u);
+  }
+  // Two whole views of 0.3 and 0.9 m at one place: never one object.
+  StationObjects objects({}, &clock_);
+  for (int i = 0; i < 2; ++i) {
+    ObjectDetection low =
+        View(Pose2(1.0, 0.5 + 0.6 * i, 0.6), ball, {0.2, 0.2}, 0.0, kBox, 0.9F, 2 * i, &rng_, 0.0);
+    low.height = 0.3;
+    Add(&objects, 0, low);
+    ObjectDetection high = low;
+    high.stamp = TimeFromSeconds(2 * i + 1);
+    high.height = 0.9;
+    Add(&objects, 0, high);
+  }
+  EXPECT_EQ(objects.Snapshot(Identity, -1).objects.size(), 2u);
+}
+
 TEST(StationObjectsOptionsTest, BadOptionsAreRefused) {
   EXPECT_TRUE(ValidateStationObjectsOptions({}).ok());
   StationObjectsOptions o;
@@ -382,6 +476,9 @@ TEST(StationObjectsOptionsTest, BadOptionsAreRefused) {
   EXPECT_FALSE(ValidateStationObjectsOptions(o).ok());
   o = {};
   o.fusion.min_confidence = 1.5;
+  EXPECT_FALSE(ValidateStationObjectsOptions(o).ok());
+  o = {};
+  o.fusion.height_tolerance = -0.01;
   EXPECT_FALSE(ValidateStationObjectsOptions(o).ok());
 }
 

@@ -258,6 +258,12 @@ int RunMissionCommand(MissionFlags& flags) {
     return ReportError(NotFoundError("--node-config " + run.node_config + ": no such file"));
   }
   if (!run.node_config.empty()) run.node_config = std::filesystem::absolute(run.node_config);
+  if (!run.station_config.empty() && !std::filesystem::exists(run.station_config)) {
+    return ReportError(NotFoundError("--station-config " + run.station_config + ": no such file"));
+  }
+  if (!run.station_config.empty()) {
+    run.station_config = std::filesystem::absolute(run.station_config);
+  }
   run.out_dir = std::filesystem::absolute(run.out_dir).lexically_normal().string();
   run.coverage_period = FromSeconds(flags.coverage_period);
   run.progress_period = FromSeconds(flags.progress_period);
@@ -341,6 +347,8 @@ void AddMissionCommand(CLI::App& app, CommandRunner& runner) {
                   "DDS domain id (default: $CARTOMATIC_DDS_DOMAIN, else 1 + pid % 39)")
       ->check(CLI::Range(0, static_cast<int>(dds::kMaxDomainId)));
   cmd->add_option("--node-config", flags->run.node_config, "minirex-node --config file (JSON)");
+  cmd->add_option("--station-config", flags->run.station_config,
+                  "gcs-server --config file (JSON, docs/operations.md)");
   cmd->add_option("--lockstep-timeout", flags->run.lockstep_timeout_s,
                   "Wall seconds a node has to answer the simulator's clock")
       ->check(CLI::Range(0.1, 3600.0))

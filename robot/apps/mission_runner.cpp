@@ -41,6 +41,7 @@ mission_run::FleetLaunchOptions Mission::LaunchOptions() const {
   o.scenario_file = options_.out_dir + "/scenario.json";
   o.starts = starts_;
   o.node_config = options_.node_config;
+  o.station_config = options_.station_config;
   o.rgbd = world_.scenario.rgbd.enabled;  // The robots calibrate their Kinects (issue 14 §3).
   // Issue 16: the model the build trains (robot/apps/CMakeLists.txt), when there.
   if (o.rgbd && std::filesystem::exists(options_.bin_dir + "/objects_model.yml")) {

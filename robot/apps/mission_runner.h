@@ -24,6 +24,7 @@ struct MissionRunOptions {
   std::string bin_dir;         // cartomatic-sim and minirex-node live here.
   uint32_t domain = 0;         // DDS domain of every process.
   std::string node_config;     // minirex-node --config; empty = the node's defaults.
+  std::string station_config;  // gcs-server --config; empty = the station's defaults.
   double robot_radius = 0.18;  // Footprint for the reachable area (m).
   Duration coverage_period = std::chrono::seconds(2);   // Coverage sampling (simulated).
   Duration progress_period = std::chrono::seconds(10);  // Progress line (simulated).

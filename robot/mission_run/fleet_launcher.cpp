@@ -131,6 +131,10 @@ Result<gcs_client::StationAddress> FleetLauncher::StartStation() {
     argv.push_back("--allow-origin");
     argv.push_back(origin);
   }
+  if (!options_.station_config.empty()) {
+    argv.push_back("--config");
+    argv.push_back(options_.station_config);
+  }
   Result<ChildRecord> gcs =
       Spawn(ChildRecord::Role::kStation, -1, "gcs", std::move(argv), /*env=*/{});
   if (!gcs.ok()) return gcs.status();

@@ -46,6 +46,7 @@ struct FleetLaunchOptions {
   std::string scenario_file;         // The resolved scenario the simulator runs.
   std::vector<Pose2> starts;         // One per robot (minirex-node --start).
   std::string node_config;           // minirex-node --config; empty = the node's defaults.
+  std::string station_config;        // gcs-server --config; empty = the station's defaults.
   bool rgbd = false;                 // The scenario's robots have Kinects (minirex-node --rgbd).
   double lockstep_timeout_s = 10.0;  // cartomatic-sim --lockstep-timeout (wall).
   // The simulator's CYCLONEDDS_URI (the on-board links of a lossy mission,

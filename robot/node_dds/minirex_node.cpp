@@ -429,6 +429,7 @@ std::string CandidateLine(const node::ObjectCandidateRecord& r) {
       {"points", d.num_points},
       {"truncated", d.truncated},
       {"cut_top", r.cut_top},
+      {"top_hidden", d.top_hidden},
       {"range", r.range},
       {"image_box", r.image_box},
       {"lidar_beams_through", r.lidar_beams_through},

@@ -341,6 +341,10 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
     bool truncated = false;
     int cut_left = 0, cut_right = 0;  // Pixels cut on the image's left and right.
     bool cut_top = false;
+    // Per image column, the segment's topmost pixel and whether it was cut
+    // there (the border or a nearer occluder above): top_hidden (objects12).
+    std::vector<int> column_top(static_cast<size_t>(g.w), g.h);
+    std::vector<char> column_cut(static_cast<size_t>(g.w), 0);
     Eigen::Vector3d rgb_sum = Eigen::Vector3d::Zero();
     const int label = static_cast<int>(sidx);
     for (const int id : seg) {
@@ -390,6 +394,11 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
       if (g.z[sid] > max_range - 0.15) truncated = true;
       const int ni[4] = {i - 1, i + 1, i, i};
       const int nj[4] = {j, j, j - 1, j + 1};
+      const bool column_topmost = j < column_top[static_cast<size_t>(i)];
+      if (column_topmost) {
+        column_top[static_cast<size_t>(i)] = j;
+        column_cut[static_cast<size_t>(i)] = j == 0;
+      }
       for (int q = 0; q < 4; ++q) {
         if (ni[q] < 0 || nj[q] < 0 || ni[q] >= g.w || nj[q] >= g.h) continue;
         const size_t nb = static_cast<size_t>(g.idx(ni[q], nj[q]));
@@ -400,6 +409,7 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
           cut_left += q == 0;
           cut_right += q == 1;
           cut_top = cut_top || q == 2;
+          if (q == 2 && column_topmost) column_cut[static_cast<size_t>(i)] = 1;
         }
       }
     }
@@ -472,6 +482,15 @@ Result<ObjectDetectionResult> DetectObjects(const RgbdFrame& frame,
       if (cut_left > 2 * cut_right) c.cut_side = -image_right.normalized();
     }
     c.cut_top = cut_top;
+    {
+      int columns = 0, cut_columns = 0;
+      for (size_t i = 0; i < column_top.size(); ++i) {
+        if (column_top[i] >= g.h) continue;
+        ++columns;
+        cut_columns += column_cut[i];
+      }
+      d.top_hidden = 2 * cut_columns > columns;
+    }
     if (o.crop_max_side > 0) d.crop = Crop(frame, c.u0, c.v0, c.u1, c.v1, o.crop_max_side);
     result.candidates.push_back(std::move(c));
   }

@@ -98,6 +98,8 @@ struct ObjectCandidate {
   // occluder above), so the height is a lower bound.
   Eigen::Vector2d cut_side = Eigen::Vector2d::Zero();
   bool cut_top = false;
+  // objects12: detection.top_hidden — the top was cut in most of the
+  // segment's image columns (cut_top: in any), so the view did not see it.
 };
 
 struct ObjectDetectionResult {

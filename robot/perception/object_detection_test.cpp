@@ -220,6 +220,34 @@ TEST(ObjectDetectionTest, AWallInFrontCutsTheViewOnItsSide) {
   }
 }
 
+// objects12: whether a view saw an object's top. A 1.2 m cabinet (top
+// visible from the 0.45 m camera beyond ~1.84 m) seen square from 3.3 m: top
+// seen; from 1.2 m: the image's top border cuts every column (top hidden);
+// turned 45 degrees with its near corner at 1.8 m: cut at the corner only, so
+// cut_top but most of the top seen.
+TEST(ObjectDetectionTest, TellsAViewThatSawTheTopFromOneCutAtTheTop) {
+  const Eigen::Vector2d at(4.0, 2.5);
+  struct Case {
+    double yaw, robot_x;
+    bool cut_top, top_hidden;
+  };
+  // Face at x = 3.6 (yaw 0, the 0.8 m side along x); the camera 0.08 m ahead
+  // of the robot; the turned cabinet's near corner at x = 4.0 - 0.442.
+  for (const Case k :
+       {Case{0.0, 3.6 - 3.3 - 0.08, false, false}, Case{0.0, 3.6 - 1.2 - 0.08, true, true},
+        Case{0.25 * std::numbers::pi, 4.0 - 0.442 - 1.8 - 0.08, true, false}}) {
+    const Scene s({Object("cabinet", at.x(), at.y(), k.yaw)});
+    const Pose2 pose(k.robot_x, at.y(), 0.0);
+    const Result<ObjectDetectionResult> r =
+        DetectObjects(s.Render(pose, 9), NominalCameraInRobot(), {}, ObjectDetectionOptions{});
+    ASSERT_THAT(r, IsOk());
+    const ObjectCandidate* c = Nearest(*r, pose, at, 0.6);
+    ASSERT_NE(c, nullptr) << "robot at x " << k.robot_x;
+    EXPECT_EQ(c->cut_top, k.cut_top) << "robot at x " << k.robot_x;
+    EXPECT_EQ(c->detection.top_hidden, k.top_hidden) << "robot at x " << k.robot_x;
+  }
+}
+
 // The LIDAR veto's geometry: beams through a footprint, not those that end on
 // its near face or pass beside it.
 TEST(ObjectDetectionTest, CountsTheLidarBeamsThroughAFootprint) {

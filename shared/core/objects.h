@@ -76,6 +76,12 @@ struct ObjectDetection {
   int num_points = 0;
   std::array<uint8_t, 3> mean_rgb{};
   bool truncated = false;
+  // The view did not see the object's top: in most of the segment's image
+  // columns its topmost pixel lies on the image's top border or under a
+  // nearer occluder (objects12; the station confirms an object only once one
+  // of its views saw the top). A view cut at the top in a few columns only (a
+  // cabinet's near corner at the border) saw most of the top and is not.
+  bool top_hidden = false;
   // Optional crop of the object in this frame (small, see docs/protocol.md);
   // empty when the robot does not send one.
   RgbThumbnail crop;

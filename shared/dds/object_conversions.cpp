@@ -91,6 +91,7 @@ Sample<cartomatic_msgs_ObjectDetection> ToMessage(int robot_id, const ObjectDete
   s->num_points = d.num_points;
   for (int c = 0; c < 3; ++c) s->mean_rgb[c] = d.mean_rgb[static_cast<size_t>(c)];
   s->truncated = d.truncated;
+  s->top_hidden = d.top_hidden;
   s->crop_encoding = cartomatic_msgs_RGBD_ENCODING_NONE;
   if (CropFits(d.crop)) {
     s->crop_width = static_cast<uint16_t>(d.crop.width);
@@ -159,6 +160,7 @@ Result<RobotSample<ObjectDetection>> FromMessage(const cartomatic_msgs_ObjectDet
   d.num_points = m.num_points;
   for (int c = 0; c < 3; ++c) d.mean_rgb[static_cast<size_t>(c)] = m.mean_rgb[c];
   d.truncated = m.truncated;
+  d.top_hidden = m.top_hidden;
   CARTO_RETURN_IF_ERROR(UnpackCrop(ctx, m, &d.crop));
   return out;
 }

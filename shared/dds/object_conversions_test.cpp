@@ -32,6 +32,7 @@ ObjectDetection MakeDetection(int crop_side) {
   d.num_points = 812;
   d.mean_rgb = {200, 120, 40};
   d.truncated = true;
+  d.top_hidden = true;
   if (crop_side > 0) {
     d.crop.width = crop_side;
     d.crop.height = crop_side - 8;
@@ -66,6 +67,7 @@ TEST(ObjectConversionsTest, RoundTripKeepsEveryField) {
     EXPECT_EQ(b.num_points, 812);
     EXPECT_EQ(b.mean_rgb, d.mean_rgb);
     EXPECT_TRUE(b.truncated);
+    EXPECT_TRUE(b.top_hidden);
     EXPECT_EQ(b.crop.width, d.crop.width);
     EXPECT_EQ(b.crop.height, d.crop.height);
     EXPECT_EQ(b.crop.rgb, d.crop.rgb);

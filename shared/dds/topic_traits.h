@@ -288,6 +288,7 @@ struct TopicTraits<cartomatic_msgs_ObjectDetection> {
         .Fixed(2, 2)
         .Add(1, 1)
         .Sequence(m.crop._length, 1, 1)
+        .Add(1, 1)  // top_hidden (objects12).
         .bytes();
   }
 };

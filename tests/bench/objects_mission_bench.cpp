@@ -18,7 +18,8 @@
 //    time per RGB-D frame on the robot (stats.json "objects".cpu_ms_per_frame).
 //
 // `objects_mission_bench [--robots N] [--rooms N] [--building-seed S]
-//  [--mission-seconds S] [--domain D] [--out DIR] [--node-config FILE] [--check] [--rescore]
+//  [--mission-seconds S] [--domain D] [--out DIR] [--node-config FILE]
+//  [--station-config FILE] [--check] [--rescore]
 //  [--world-only] [--verbose]`. The smoke run
 // (CTest objects_mission_bench_smoke): --mission-seconds 30 --check (the
 // thresholds below, loose: 30 s of mission see a few objects); the long run
@@ -63,6 +64,9 @@ struct Flags {
   // --node-config: passed to `cartomatic mission` (minirex-node --config), e.g.
   // {"objects": {"lidar_veto_beams": 0}} to measure a rule's share.
   std::string node_config;
+  // --station-config: passed to `cartomatic mission` (gcs-server --config),
+  // e.g. {"no_object_top_view": true} to measure a station rule's share.
+  std::string station_config;
   bool check = false;
   // --rescore: score the mission already in --out (same flags) instead of
   // running it again: lockstep missions are reproducible, so a change of the
@@ -111,6 +115,10 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
     }
     if (a == "--node-config") {
       f->node_config = fs::absolute(v).string();
+      continue;
+    }
+    if (a == "--station-config") {
+      f->station_config = fs::absolute(v).string();
       continue;
     }
     char* end = nullptr;
@@ -232,6 +240,10 @@ int Run(const Flags& f) {
   if (!f.node_config.empty()) {
     argv.push_back("--node-config");
     argv.push_back(f.node_config);
+  }
+  if (!f.station_config.empty()) {
+    argv.push_back("--station-config");
+    argv.push_back(f.station_config);
   }
   double wall_s = 0.0;  // Of the mission (0 with --rescore).
   if (!f.rescore) {
