@@ -96,8 +96,8 @@ int Main(int argc, char** argv) {
                  "ROS map YAML the start dialog shows and checks placements on (issue 17 §6)");
   app.add_option("--max-map-cells", f.max_map_cells,
                  "Cap on the global map's cells (default 16 M: 200 m x 200 m at 5 cm)");
-  app.add_flag("--no-object-top-view", f.no_object_top_view,
-               "Objects: confirm without a view that saw the object's top (docs/objects.md)");
+  app.add_flag("--object-top-view", f.object_top_view,
+               "Objects: confirm only once a view saw the object's top (docs/objects.md)");
   app.add_flag("--no-object-height-gate", f.no_object_height_gate,
                "Objects: fuse views whatever their heights (docs/objects.md)");
   app.add_option("--map3d-max-points", f.map3d_max_points,
@@ -188,7 +188,7 @@ int Main(int argc, char** argv) {
   if (f.map3d_max_points >= 0) {
     station_options.map3d.max_points = static_cast<size_t>(f.map3d_max_points);
   }
-  station_options.objects.fusion.require_top_view = !f.no_object_top_view;
+  station_options.objects.fusion.require_top_view = f.object_top_view;
   station_options.objects.fusion.height_gate = !f.no_object_height_gate;
   GroundStation station(
       std::move(store), [&](const MissionCommand& c) { return (*bridge)->Publish(c); }, &clock,

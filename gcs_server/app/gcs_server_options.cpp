@@ -81,7 +81,7 @@ Result<GcsServerOptions> ApplyGcsServerConfig(std::string_view text, std::string
                                                         : nullptr;
     const bool known = text_option != nullptr || int_option != nullptr ||
                        number_option != nullptr || key == "in_memory" || key == "allow_origin" ||
-                       key == "no_object_top_view" || key == "no_object_height_gate";
+                       key == "object_top_view" || key == "no_object_height_gate";
     if (!known) return InvalidArgumentError(where + ": unknown key '" + Printable(key) + "'");
     if (given && given(FlagOf(key))) continue;  // Given on the command line: the flag wins.
     if (text_option != nullptr) {
@@ -99,12 +99,11 @@ Result<GcsServerOptions> ApplyGcsServerConfig(std::string_view text, std::string
     } else if (number_option != nullptr) {
       if (!value.is_number()) return wrong("a number");
       *number_option = value.get<double>();
-    } else if (key == "in_memory" || key == "no_object_top_view" ||
-               key == "no_object_height_gate") {
+    } else if (key == "in_memory" || key == "object_top_view" || key == "no_object_height_gate") {
       if (!value.is_boolean()) return wrong("true or false");
-      (key == "in_memory"            ? options.in_memory
-       : key == "no_object_top_view" ? options.no_object_top_view
-                                     : options.no_object_height_gate) = value.get<bool>();
+      (key == "in_memory"         ? options.in_memory
+       : key == "object_top_view" ? options.object_top_view
+                                  : options.no_object_height_gate) = value.get<bool>();
     } else {  // allow_origin: one origin or a list, as the repeatable flag.
       std::vector<std::string> origins;
       if (value.is_string()) {

@@ -39,8 +39,8 @@ struct GcsServerOptions {
   // Issue 14 §4: points in a map3d.ply; -1 = StationMap3dOptions' default, 0 = no cap.
   double map3d_max_points = -1;
   // objects12, to measure the station's object rules (docs/objects.md): turn
-  // off the top-view requirement / the height gate of the fusion.
-  bool no_object_top_view = false;
+  // on the top-view requirement (off by default) / off the height gate.
+  bool object_top_view = false;
   bool no_object_height_gate = false;
 };
 
@@ -51,7 +51,7 @@ using FlagGiven = std::function<bool(std::string_view flag)>;
 // Applies a `--config` file's text (`source` names it in errors) to `options`,
 // which hold the defaults and the flags. The text is one JSON object whose keys
 // are the flags' long names with '_' for '-' ("data_dir"; "allow_origin" takes
-// a string or an array of strings, "in_memory", "no_object_top_view" and
+// a string or an array of strings, "in_memory", "object_top_view" and
 // "no_object_height_gate" a boolean). Returns the options
 // or INVALID_ARGUMENT naming the source and the key: not JSON, not an object,
 // an unknown key, a wrong type, an integer beyond 32 bits, a domain id outside

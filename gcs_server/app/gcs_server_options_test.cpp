@@ -31,7 +31,7 @@ TEST(GcsServerConfigTest, EveryKeySetsItsOption) {
     "domain": 232, "reference_area": 812.5, "in_memory": true, "io_threads": 4,
     "tick_hz": 20, "fleet_hz": 25.5, "batch_window_ms": 50,
     "map_extent": "-10,-5,40,30", "floor_plan": "plan/floor_plan.yaml", "max_map_cells": 4096, "map3d_max_points": 0,
-    "no_object_top_view": true, "no_object_height_gate": true,
+    "object_top_view": true, "no_object_height_gate": true,
     "allow_origin": ["https://app.foxglove.dev", "http://localhost:5173"]})");
   ASSERT_THAT(o, IsOk());
   EXPECT_EQ(o->bind, "0.0.0.0");
@@ -49,7 +49,7 @@ TEST(GcsServerConfigTest, EveryKeySetsItsOption) {
   EXPECT_EQ(o->floor_plan, "plan/floor_plan.yaml");
   EXPECT_DOUBLE_EQ(o->max_map_cells, 4096);
   EXPECT_DOUBLE_EQ(o->map3d_max_points, 0);
-  EXPECT_TRUE(o->no_object_top_view);
+  EXPECT_TRUE(o->object_top_view);
   EXPECT_TRUE(o->no_object_height_gate);
   EXPECT_THAT(o->allow_origins, ElementsAre("https://app.foxglove.dev", "http://localhost:5173"));
   EXPECT_THAT(ValidateGcsServerOptions(*o), IsOk());
@@ -123,7 +123,7 @@ TEST(GcsServerConfigTest, WrongTypesNameTheKeyAndTheExpectedType) {
       {R"({"tick_hz": "10"})", "key 'tick_hz': expected a number"},
       {R"({"fleet_hz": false})", "key 'fleet_hz': expected a number"},
       {R"({"in_memory": 1})", "key 'in_memory': expected true or false"},
-      {R"({"no_object_top_view": "yes"})", "key 'no_object_top_view': expected true or false"},
+      {R"({"object_top_view": "yes"})", "key 'object_top_view': expected true or false"},
       {R"({"allow_origin": 5})", "key 'allow_origin': expected a string or an array of strings"},
       {R"({"allow_origin": ["https://a.example", 5]})",
        "key 'allow_origin': expected a string or an array of strings"},

@@ -48,11 +48,12 @@
 //    which keeps an object instance only once it was detected again). A
 //    confidence near the
 //    prior (six classes: 1/6; two confused classes: 1/2) says nothing.
-//  - The top (objects12): a confirmed entry also needs one view that saw the
-//    object's top (PlacedView::top_hidden false). A piece of a wall seen from
-//    close by (a jamb, the wall between a door and a corner) never shows its
-//    top — a wall is higher than the camera's view reaches at any range it
-//    detects — while a real object is seen whole from some distance.
+//  - The top (objects12, require_top_view, off by default): a confirmed
+//    entry also needs one view that saw the object's top (PlacedView::
+//    top_hidden false). A piece of a wall seen from close by (a jamb, the wall
+//    between a door and a corner) never shows its top — a wall is higher than
+//    the camera's view reaches at any range it detects — but neither does a
+//    real cabinet that the robots only passed close by.
 //  - Heights (objects12): each view bounds the object's height — from below
 //    by what it saw (h - tol), from above only when it was whole (h + tol;
 //    tol = height_tolerance + height_tolerance_share * h, the class-size
@@ -104,7 +105,9 @@ struct ObjectFusionOptions {
   // (and their most probable classes agree; header).
   bool merge_centre_inside = true;
   // objects12 (header): confirmation needs a view that saw the object's top.
-  bool require_top_view = true;
+  // Off by default: it removed a wall piece on one seed and a real cabinet
+  // seen only from too close on another (docs/benchmarks.md "objects12").
+  bool require_top_view = false;
   // objects12 (header): views and entries whose height bounds do not
   // intersect are not one object; tolerance (m) + share of the height.
   bool height_gate = true;

@@ -65,7 +65,7 @@ struct Flags {
   // {"objects": {"lidar_veto_beams": 0}} to measure a rule's share.
   std::string node_config;
   // --station-config: passed to `cartomatic mission` (gcs-server --config),
-  // e.g. {"no_object_top_view": true} to measure a station rule's share.
+  // e.g. {"object_top_view": true} to measure a station rule's share.
   std::string station_config;
   bool check = false;
   // --rescore: score the mission already in --out (same flags) instead of
