@@ -15,8 +15,10 @@ cartomatic_library(cartomatic_node LAYER algorithm
     rgbd_keyframer.cpp
     rgbd_journal.cpp  # Issue 14 §4: the end-of-run upload.
     path_check.cpp
+    parking.cpp  # Issue 17 §4: parking off a walled-in start.
     robot_node.cpp
     robot_node_keep_path.cpp
+    robot_node_fleet.cpp
     robot_node_rgbd.cpp
     robot_node_options_json.cpp
     calibration_phase.cpp
@@ -37,9 +39,13 @@ add_unit_test(NAME node_localisation_monitor_test SOURCES localisation_monitor_t
   DEPS cartomatic_node)
 add_unit_test(NAME node_relocaliser_test SOURCES relocaliser_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_path_staging_test SOURCES path_staging_test.cpp DEPS cartomatic_node)
+add_unit_test(NAME node_parking_test SOURCES parking_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_path_check_test SOURCES path_check_test.cpp DEPS cartomatic_node)
 add_unit_test(NAME node_robot_node_test SOURCES robot_node_test.cpp
   DEPS cartomatic_node cartomatic_sim cartomatic_evaluation)
+# Issue 17 §4: robots meeting on the way (in-process, the simulator's bodies).
+add_unit_test(NAME node_fleet_passing_test SOURCES fleet_passing_test.cpp
+  DEPS cartomatic_node cartomatic_sim)
 add_unit_test(NAME node_kidnap_test SOURCES kidnap_test.cpp DEPS cartomatic_node cartomatic_sim)
 add_unit_test(NAME node_robot_node_options_json_test SOURCES robot_node_options_json_test.cpp
   DEPS cartomatic_node)

@@ -139,7 +139,7 @@ GoalProgress MissionController::TrackGoal(Time now, const Eigen::Vector2d& posit
     return GoalProgress::kOperatorGoalReached;
   }
   if (goal_->home && to_goal < options_.home_tolerance) {
-    Transition(RobotMode::kDone, "back at the start");
+    Transition(RobotMode::kDone, goal_->parking_spot ? parking_note_ : "back at the start");
     goal_.reset();
     return GoalProgress::kHome;
   }
@@ -208,6 +208,30 @@ void MissionController::GoHome(Time now, std::string why) {
   Transition(RobotMode::kReturning, std::move(why));
 }
 
+bool MissionController::Hold(Time now, double seconds, std::string why) {
+  if (!goal_ || goal_->held + seconds > options_.max_hold) return false;
+  goal_->held += seconds;
+  goal_->hold_until = now + FromSeconds(seconds);
+  // Standing still for peers is not a lack of progress.
+  goal_->last_progress = std::max(goal_->last_progress, goal_->hold_until);
+  detail_ = std::move(why);
+  return true;
+}
+
+void MissionController::ParkInstead(Time now, const Eigen::Vector2d& spot, std::string why) {
+  CARTO_CHECK(goal_.has_value() && goal_->home);
+  goal_->point = spot;
+  goal_->parking_spot = true;
+  goal_->best_distance = std::numeric_limits<double>::infinity();
+  goal_->best_path = std::numeric_limits<double>::infinity();
+  goal_->last_progress = now;
+  char text[96];
+  std::snprintf(text, sizeof text, "parked at %s, %.2f m from its start: ", PointText(spot).c_str(),
+                (spot - home_.translation()).norm());
+  parking_note_ = text + why;
+  detail_ = "parking at " + PointText(spot) + " instead of the start: " + why;
+}
+
 GiveUpOutcome MissionController::GiveUpGoal(Time now, const std::string& why) {
   if (!goal_) return GiveUpOutcome::kNoGoal;
   if (goal_->operator_goal) {
@@ -261,6 +285,7 @@ void MissionController::RebaseTime(Duration shift) {
   if (goal_) {
     goal_->since += shift;
     goal_->last_progress += shift;
+    if (goal_->hold_until != Time()) goal_->hold_until += shift;
   }
   if (no_frontier_since_) *no_frontier_since_ += shift;
 }

@@ -54,6 +54,9 @@ struct MissionControllerOptions {
   double stale_timeout = 120.0;      // The fleet's map grew by less than the larger of growth_area
   double growth_area = 2.0;        // (m²) and growth_fraction of its known area for this long: go
   double growth_fraction = 0.005;  // home, whatever frontiers are left (edge noise keeps growing).
+  // Issue 17 §4: how long in all a robot waits on one goal for peers that
+  // stand in its way (Hold) before it gives the goal up (s).
+  double max_hold = 30.0;
   Duration default_time_limit = std::chrono::minutes(30);  // Contest rule, if the command has none.
 };
 
@@ -68,6 +71,10 @@ struct MissionGoal {
   // The shortest distance along the planned way the node has reported
   // (OnPathDistance, m): shrinking by progress_distance is progress too.
   double best_path = std::numeric_limits<double>::infinity();
+  double held = 0.0;  // Time held for peers standing in the way (Hold, s)...
+  Time hold_until{};  // ...and until when the robot stands still now.
+  // A home goal moved off the start (ParkInstead): where the robot parks.
+  bool parking_spot = false;
 };
 
 // What giving up a goal led to.
@@ -120,6 +127,8 @@ class MissionController {
   }
   // No goal since one was given up, and not yet time to choose the next.
   bool Waiting(Time now) const { return !goal_ && now < retry_after_; }
+  // Held (Hold): keep the goal and stand still until then.
+  bool Held(Time now) const { return goal_.has_value() && now < goal_->hold_until; }
   // While exploring: why to leave for home now ("battery low", "time nearly
   // up": elapsed + 1.5 x the straight line home / return_speed + the margin
   // reach the time limit), or nullopt.
@@ -154,6 +163,16 @@ class MissionController {
   // --- what became of the goal ---
   // Heads home (returning) with a new home goal: plan to it.
   void GoHome(Time now, std::string why);
+  // Issue 17 §4: no way to the goal while peers stand in it (a fleet leaving
+  // its start block, two robots meeting head-on): keep the goal, stand still
+  // for `seconds` and plan again, without counting a failure or a lack of
+  // progress. False (nothing held) without a goal or once the goal has been
+  // held for max_hold in all: then the node gives it up as usual.
+  bool Hold(Time now, double seconds, std::string why);
+  // Issue 17 §4: the start is walled in by parked peers: the home goal moves
+  // to `spot` (the nearest free place of the start area); at it the robot is
+  // done, with `why` in its detail. REQUIRES: goal() and goal()->home.
+  void ParkInstead(Time now, const Eigen::Vector2d& spot, std::string why);
   // Gives up the goal (planning failed, no progress); a frontier is blacklisted.
   GiveUpOutcome GiveUpGoal(Time now, const std::string& why);
   // Arrived at the frontier goal, standing at `position`: if it is still a
@@ -170,6 +189,7 @@ class MissionController {
   void RebaseTime(Duration shift);
 
   RobotMode mode() const { return mode_; }
+  const Pose2& home() const { return home_; }
   const std::string& detail() const { return detail_; }
   const std::optional<MissionGoal>& goal() const { return goal_; }
   const exploration::FrontierBlacklist& blacklist() const { return blacklist_; }
@@ -192,7 +212,8 @@ class MissionController {
   std::optional<MissionGoal> goal_;
   Time last_select_{};
   std::optional<Time> no_frontier_since_;
-  Time retry_after_{};  // After a failed goal, no new one before this.
+  Time retry_after_{};        // After a failed goal, no new one before this.
+  std::string parking_note_;  // Why the robot parks off its start (ParkInstead).
   int consecutive_failures_ = 0;
   int goals_reached_ = 0;
   int goals_failed_ = 0;

@@ -411,5 +411,49 @@ TEST(MissionControllerTest, OperatorGoalOnlyWhileExploringAndFinite) {
   EXPECT_TRUE(mission.goal()->home);  // The way home stands.
 }
 
+TEST(MissionControllerTest, HoldKeepsTheGoalWithoutAFailureUntilMaxHold) {
+  MissionControllerOptions options;
+  options.progress_timeout = 12.0;
+  options.max_hold = 6.0;
+  MissionController mission = Exploring(options);
+  ASSERT_TRUE(mission.OnFrontier(At(10.0), Eigen::Vector2d(5.0, 2.0), 0, 1));
+  EXPECT_FALSE(mission.Held(At(10.0)));
+  // A peer stands in the way: held for 2 s, three times, with no progress.
+  for (int k = 0; k < 3; ++k) {
+    const double t = 20.0 + 2.0 * k;
+    ASSERT_TRUE(mission.Hold(At(t), 2.0, "waiting for robot 3"));
+    EXPECT_TRUE(mission.Held(At(t + 1.0)));
+    EXPECT_FALSE(mission.Held(At(t + 2.0)));
+    EXPECT_EQ(mission.detail(), "waiting for robot 3");
+  }
+  // 12 s after the goal and no closer, but held until 26 s: not a lack of progress.
+  EXPECT_EQ(mission.TrackGoal(At(26.0), Eigen::Vector2d(1.0, 2.0)), GoalProgress::kOnTheWay);
+  EXPECT_EQ(mission.goals_failed(), 0);
+  // 6 s held in all: no more; the goal is still there to be given up.
+  EXPECT_FALSE(mission.Hold(At(26.0), 2.0, "waiting for robot 3"));
+  ASSERT_TRUE(mission.goal());
+  EXPECT_EQ(mission.TrackGoal(At(38.5), Eigen::Vector2d(1.0, 2.0)), GoalProgress::kNoProgress);
+  // A new goal has its own allowance.
+  ASSERT_TRUE(mission.OnFrontier(At(40.0), Eigen::Vector2d(-5.0, 2.0), 0, 1));
+  EXPECT_TRUE(mission.Hold(At(40.0), 2.0, "waiting"));
+}
+
+TEST(MissionControllerTest, ParkingInsteadOfAWalledInStartEndsDoneThere) {
+  MissionController mission = Exploring();
+  mission.GoHome(At(20.0), "no frontier left");
+  const Eigen::Vector2d spot(2.0, 3.0);
+  mission.ParkInstead(At(30.0), spot, "the start is walled in by parked robots 2, 4");
+  ASSERT_TRUE(mission.goal());
+  EXPECT_TRUE(mission.goal()->home);
+  EXPECT_THAT(mission.detail(), HasSubstr("parking at (2.00, 3.00) instead of the start"));
+  // At the start itself it is not done: the goal is the spot.
+  EXPECT_EQ(mission.TrackGoal(At(31.0), kHome.translation()), GoalProgress::kOnTheWay);
+  EXPECT_EQ(mission.TrackGoal(At(35.0), Eigen::Vector2d(2.1, 3.0)), GoalProgress::kHome);
+  EXPECT_EQ(mission.mode(), RobotMode::kDone);
+  EXPECT_EQ(mission.detail(),
+            "parked at (2.00, 3.00), 1.41 m from its start: the start is walled in by parked "
+            "robots 2, 4");
+}
+
 }  // namespace
 }  // namespace cartomatic::node

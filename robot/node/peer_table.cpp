@@ -9,11 +9,24 @@ PeerTable::PeerTable(int own_robot, const PeerTableOptions& options)
 
 void PeerTable::Update(const PeerState& state) {
   if (state.robot == own_) return;
-  Peer& p = peers_[state.robot];
+  auto [it, first] = peers_.try_emplace(state.robot);
+  Peer& p = it->second;
   // Out of order, unless far older (the peer's clock restarted).
-  if (state.stamp < p.state.stamp && state.stamp > p.state.stamp - std::chrono::seconds(1)) return;
+  if (!first && state.stamp < p.state.stamp &&
+      state.stamp > p.state.stamp - std::chrono::seconds(1)) {
+    return;
+  }
+  const bool restarted = !first && state.stamp < p.state.stamp;
+  const Time still_since = p.state.still_since;
   p.state = state;
   p.lost = false;
+  if (first || restarted ||
+      (state.pose.translation() - p.anchor).norm() > options_.still_distance) {
+    p.anchor = state.pose.translation();
+    p.state.still_since = state.stamp;
+  } else {
+    p.state.still_since = still_since;
+  }
 }
 
 void PeerTable::MarkLost(int robot) {
@@ -32,7 +45,10 @@ std::vector<PeerState> PeerTable::Active(Time now) const {
 }
 
 void PeerTable::RebaseTime(Duration shift) {
-  for (auto& [id, peer] : peers_) peer.state.stamp += shift;
+  for (auto& [id, peer] : peers_) {
+    peer.state.stamp += shift;
+    peer.state.still_since += shift;
+  }
 }
 
 }  // namespace cartomatic::node

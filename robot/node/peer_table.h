@@ -4,6 +4,7 @@
 #ifndef CARTOMATIC_ROBOT_NODE_PEER_TABLE_H_
 #define CARTOMATIC_ROBOT_NODE_PEER_TABLE_H_
 
+#include <Eigen/Core>
 #include <map>
 #include <vector>
 
@@ -22,10 +23,20 @@ struct PeerState {
   // As reported (RobotState), for the body's prediction (peer_filter.h).
   double linear_velocity = 0.0;   // m/s, signed.
   double angular_velocity = 0.0;  // rad/s.
+  // Filled in by PeerTable: since when the peer has stayed within
+  // PeerTableOptions::still_distance of where it stood then (its first state's
+  // stamp if it never moved). Not on the wire.
+  Time still_since{};
 };
 
 struct PeerTableOptions {
   double timeout = 3.0;  // A peer silent for this long (simulated s) leaves the ranks.
+  // A peer that moves less than this (m) from where it stood stands still
+  // (the estimate jitters by a few cm at rest).
+  double still_distance = 0.10;
+  // Issue 17 §4: a driving peer that has stood still this long (s) is an
+  // obstacle in the node's plans (RobotNode::FleetView), not free space.
+  double standing_time = 1.0;
 };
 
 // Pure bookkeeping: time is passed in. Not thread-safe; owned by the node's thread.
@@ -35,7 +46,8 @@ class PeerTable {
 
   // Keeps the newest state of each peer. The own robot's state (DDS delivers
   // it back) is ignored, so is one older than the stored state unless it is
-  // more than a second older (the peer's clock restarted).
+  // more than a second older (the peer's clock restarted). Tracks since when
+  // the peer stands still (PeerState::still_since).
   void Update(const PeerState& state);
   // The peer's writer is gone (DDS liveliness lost): out of the ranks until it
   // reports again.
@@ -52,6 +64,7 @@ class PeerTable {
   struct Peer {
     PeerState state;
     bool lost = false;
+    Eigen::Vector2d anchor = Eigen::Vector2d::Zero();  // Where it stood at state.still_since.
   };
   int own_;
   PeerTableOptions options_;

@@ -61,5 +61,19 @@ TEST(PeerTableTest, RebaseMovesTheStampsToTheNewClock) {
   EXPECT_EQ(active[0].stamp, At(1.0));
 }
 
+TEST(PeerTableTest, APeerStandsStillSinceItLastMovedMoreThanStillDistance) {
+  PeerTable table(0, PeerTableOptions{.timeout = 3.0, .still_distance = 0.10});
+  table.Update(State(1, 10.0, 1.0));
+  table.Update(State(1, 11.0, 1.05));  // Jitter: still since 10 s.
+  ASSERT_EQ(table.Active(At(11.0)).size(), 1u);
+  EXPECT_EQ(table.Active(At(11.0))[0].still_since, At(10.0));
+  table.Update(State(1, 12.0, 1.2));  // Moved 0.2 m from where it stood.
+  EXPECT_EQ(table.Active(At(12.0))[0].still_since, At(12.0));
+  table.Update(State(1, 13.0, 1.25));
+  EXPECT_EQ(table.Active(At(13.0))[0].still_since, At(12.0));
+  table.RebaseTime(-FromSeconds(12.0));
+  EXPECT_EQ(table.Active(At(1.0))[0].still_since, At(0.0));
+}
+
 }  // namespace
 }  // namespace cartomatic::node

@@ -44,34 +44,6 @@ Grid2D<uint8_t> KnownObstacles(const Grid2D<uint8_t>& merged, int occupied_perce
   return obstacles;
 }
 
-// Robots see each other: a peer's body is an obstacle in the maps of the robots
-// that saw it, and the cells under a robot's own body are unknown to its own
-// LIDAR. Where a robot stands now is neither a wall nor unexplored.
-constexpr double kFootprintRadius = 0.25;  // Circumscribes MiniRex's 0.25 m square, with margin.
-
-// A parked robot as an obstacle: its body (half-side 0.125 m) plus margin, but
-// no more: robots park 0.6 m apart in the start area, and the planner inflates
-// obstacles by another 0.20 m, so a larger disc would cover a neighbour's home.
-constexpr double kParkedRadius = 0.15;
-
-// Sets the cells within `radius` of each centre to `value`.
-void StampFootprints(const std::vector<Eigen::Vector2d>& centres, double radius, uint8_t value,
-                     Grid2D<uint8_t>* map) {
-  const MapLimits& limits = map->limits();
-  const int r = static_cast<int>(std::ceil(radius / limits.resolution()));
-  for (const Eigen::Vector2d& p : centres) {
-    const CellIndex c = limits.WorldToCell(p);
-    for (int dj = -r; dj <= r; ++dj) {
-      for (int di = -r; di <= r; ++di) {
-        const CellIndex cell(c.x() + di, c.y() + dj);
-        if (!limits.Contains(cell)) continue;
-        if ((limits.CellCenter(cell) - p).norm() > radius) continue;
-        map->at(cell) = value;
-      }
-    }
-  }
-}
-
 }  // namespace
 
 Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
@@ -99,6 +71,8 @@ Status ValidateRobotNodeOptions(const RobotNodeOptions& o) {
         {"home_tolerance", o.mission.home_tolerance},
         {"return_speed", o.mission.return_speed},
         {"peer_timeout", o.peers.timeout},
+        {"peer_standing_time", o.peers.standing_time},
+        {"max_hold", o.mission.max_hold},
         {"blocked_timeout", o.recovery.blocked_timeout},
         {"recovery_speed", o.recovery.speed},
         {"recovery_time", o.recovery.duration},
@@ -425,26 +399,11 @@ void RobotNode::GiveUpGoal(Time now, const std::string& why) {
   }
 }
 
-Grid2D<uint8_t> RobotNode::FleetView(Time now) {
-  broadcaster_.Refresh();
-  Grid2D<uint8_t> merged = fleet_.Merge();
-  // Where a robot drives now is free; where one is parked (idle, done,
-  // aborted, stuck) is an obstacle for as long as it stays there. The SLAM maps
-  // do not hold robot bodies (OnScan drops the returns off peers).
-  std::vector<Eigen::Vector2d> moving = {slam_.pose().translation()};
-  std::vector<Eigen::Vector2d> parked;
-  for (const PeerState& peer : peers_.Active(now)) {
-    const bool drives = peer.mode == RobotMode::kExploring || peer.mode == RobotMode::kReturning;
-    (drives ? moving : parked).push_back(peer.pose.translation());
-  }
-  StampFootprints(moving, kFootprintRadius, 0, &merged);
-  StampFootprints(parked, kParkedRadius, 100, &merged);
-  return merged;
-}
-
 void RobotNode::SelectFrontier(Time now) {
   mission_.MarkSelection(now);
-  const Grid2D<uint8_t> merged = FleetView(now);
+  // Peers standing still are no obstacle for the choice (a robot in the start
+  // block would find no frontier reachable): the plan to it waits for them.
+  const Grid2D<uint8_t> merged = FleetView(now, /*standing_peers_block=*/false);
   if (merged.limits().num_cells() == 0) return;
   const int64_t known = std::count_if(merged.data().begin(), merged.data().end(),
                                       [](uint8_t v) { return v != kUnknownCell; });
@@ -453,7 +412,12 @@ void RobotNode::SelectFrontier(Time now) {
     GoHome(now, std::move(*why));
     return;
   }
-  const exploration::ExplorationMap map = exploration::BuildExplorationMap(merged, options_.map);
+  // One footprint for frontiers and plans: a frontier passable for a smaller
+  // radius than the planner inflates by is a goal no plan reaches (scale11:
+  // 0.18 vs 0.20 m, 2M expansions spent on one such goal).
+  exploration::ExplorationMapOptions map_options = options_.map;
+  map_options.robot_radius = options_.planner.inflation_radius;
+  const exploration::ExplorationMap map = exploration::BuildExplorationMap(merged, map_options);
   const MapLimits& limits = map.passable.limits();
   const int search = static_cast<int>(std::ceil(0.6 / limits.resolution()));
 
@@ -530,8 +494,8 @@ bool RobotNode::PlanToGoal(Time now, const Grid2D<uint8_t>* view) {
     // The 2D way does not exist on the planner's grid: A* would only burn its
     // expansion budget (2M states, seconds of CPU on a whole floor) to say so.
     last_plan_failure_ = "no path on the planner's grid (2D wavefront)";
-    GiveUpGoal(now, "planning failed: " + last_plan_failure_);
-    return false;
+    return OnPlanFailed(now, merged, planner.passable(), request.start.translation(),
+                        "planning failed: " + last_plan_failure_);
   }
   if (stage.waypoint) {
     request.goal = *stage.waypoint;
@@ -545,8 +509,8 @@ bool RobotNode::PlanToGoal(Time now, const Grid2D<uint8_t>* view) {
   }
   if (!result.ok()) {
     last_plan_failure_ = result.message;
-    GiveUpGoal(now, "planning failed: " + result.message);
-    return false;
+    return OnPlanFailed(now, merged, planner.passable(), request.start.translation(),
+                        "planning failed: " + result.message);
   }
   path_ = result.trajectory;
   planned_goal_ = goal_point;
@@ -597,6 +561,8 @@ control::TrackCommand RobotNode::Step(Time now) {
   // Lost: stand still while the relocaliser searches (a robot that does not
   // know where it is cannot follow a plan), then plan afresh.
   if (monitor_.lost()) return Stop();
+  // Waiting for peers that stand in the way (OnPlanFailed), then plan again.
+  if (mission_.Held(now)) return Stop();
   const Eigen::Vector2d position = slam_.pose().translation();
   if (mission_.mode() == RobotMode::kExploring) {
     if (std::optional<std::string> why = mission_.ReasonToGoHome(now, position, state_of_charge_)) {
@@ -623,6 +589,14 @@ control::TrackCommand RobotNode::Step(Time now) {
       return Stop();
     case GoalProgress::kOnTheWay:
       break;
+  }
+  // Issue 17 §4: meeting a lower-id robot head-on, stop and let it plan
+  // around this one (it does once this one has stood still).
+  if (const std::optional<int> peer = YieldTo(now)) {
+    if (mission_.Hold(now, 1.0, "giving way to robot " + std::to_string(*peer))) {
+      path_.clear();
+      return Stop();
+    }
   }
   std::optional<Grid2D<uint8_t>> view;  // Built once for the path check and the plan.
   if (path_.empty() || (ToSeconds(now) - ToSeconds(last_plan_) >= options_.mission.replan_period &&

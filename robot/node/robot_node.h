@@ -59,8 +59,10 @@ struct RobotNodeOptions {
   // prediction, which loses track in corridors with hidden ends).
   std::string prediction = "wheels";
   WheelOdometryOptions odometry;
-  MapBroadcasterOptions broadcast;              // Tiles (share_level, tile_period), keyframes.
-  exploration::ExplorationMapOptions map;       // Obstacle threshold and footprint for exploration.
+  MapBroadcasterOptions broadcast;  // Tiles (share_level, tile_period), keyframes.
+  // Obstacle threshold for exploration; its robot_radius is not used: frontiers
+  // take planner.inflation_radius, the plans' footprint (one setting).
+  exploration::ExplorationMapOptions map;
   exploration::TargetSelectionOptions targets;  // Frontier clustering.
   exploration::FrontierBlacklistOptions blacklist;
   std::string strategy = "minpos";  // Allocator: minpos, nearest or greedy.
@@ -234,8 +236,19 @@ class RobotNode {
   void Relocalise(const LaserScan& scan, const std::optional<Pose2>& wheels);
   void RebaseTime(Duration shift);
   // The merged map with the own and every driving peer's footprint cleared
-  // and every parked peer's footprint an obstacle.
-  Grid2D<uint8_t> FleetView(Time now);
+  // and every parked peer's footprint an obstacle; with standing_peers_block,
+  // so is a driving peer's that has stood still for peers.standing_time
+  // (robot_node_fleet.cpp). Leaves the obstacle peers in view_obstacles_.
+  Grid2D<uint8_t> FleetView(Time now, bool standing_peers_block = true);
+  // A plan from `start` on `view` (its planner grid `passable`) failed with
+  // `why`: park beside a start walled in by parked peers (and plan there),
+  // hold for peers standing in the way, or give the goal up. The result of
+  // the plan there, false otherwise. REQUIRES: mission_.goal().
+  // The lower-id peer this robot gives way to: a driving one within 2 m,
+  // the two heading at each other (robot_node_fleet.cpp), or nullopt.
+  std::optional<int> YieldTo(Time now) const;
+  bool OnPlanFailed(Time now, const Grid2D<uint8_t>& view, const Grid2D<uint8_t>& passable,
+                    const Eigen::Vector2d& start, const std::string& why);
   // Runs the allocator and tells the mission controller what it found.
   void SelectFrontier(Time now);
   // Plans from the current pose to the mission's goal; false if it cannot (a
@@ -262,6 +275,15 @@ class RobotNode {
   MissionController mission_;
   std::unique_ptr<exploration::FrontierAllocator> allocator_;
   control::TrajectoryFollower follower_;
+
+  // The peers that were obstacles in the last FleetView: parked, or driving
+  // and standing still.
+  struct ViewObstacle {
+    int robot = 0;
+    Eigen::Vector2d position = Eigen::Vector2d::Zero();
+    bool drives = false;  // Exploring or returning (standing still), not parked.
+  };
+  std::vector<ViewObstacle> view_obstacles_;
 
   planning::Trajectory path_;
   bool planned_to_waypoint_ = false;  // path_ ends at a stage waypoint, not at the goal.

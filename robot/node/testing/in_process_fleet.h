@@ -71,6 +71,17 @@ class InProcessFleet {
     errors_.resize(n);
   }
 
+  // Robots at the given starts on a floor plan (0 free, 100 wall).
+  InProcessFleet(Grid2D<uint8_t> occupancy, const std::vector<Pose2>& starts,
+                 const RobotNodeOptions& options, uint64_t sim_seed = 3)
+      : truth_(occupancy), sim_(sim::World(std::move(occupancy)), SimOptions(sim_seed)) {
+    for (int k = 0; k < static_cast<int>(starts.size()); ++k) {
+      CARTO_CHECK(sim_.AddRobot(starts[k]).value() == k);
+      nodes_.push_back(std::make_unique<RobotNode>(k, starts[k], options));
+    }
+    errors_.resize(starts.size());
+  }
+
   static sim::SimulatorOptions SimOptions(uint64_t seed) {
     sim::SimulatorOptions o;
     o.seed = seed;
