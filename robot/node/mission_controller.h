@@ -3,7 +3,8 @@
 //
 //   idle --start--> exploring --(no frontier for no_frontier_grace | map stale
 //        | time nearly up | battery low | return commanded)--> returning
-//   returning --(within home_tolerance of the start)--> done
+//   returning --(within home_tolerance of the start, or of the place it parks
+//                at instead when parked peers wall the start in)--> done
 //   any --abort / stop_robot--> aborted
 //   exploring --(max_failures goals given up in a row)--> returning
 //   returning --(max_failures tries of the way home failed)--> stuck
