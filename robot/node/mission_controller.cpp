@@ -214,7 +214,7 @@ bool MissionController::Hold(Time now, double seconds, std::string why) {
   goal_->hold_until = now + FromSeconds(seconds);
   // Standing still for peers is not a lack of progress.
   goal_->last_progress = std::max(goal_->last_progress, goal_->hold_until);
-  detail_ = std::move(why);
+  hold_note_ = std::move(why);
   return true;
 }
 

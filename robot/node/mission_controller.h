@@ -130,6 +130,10 @@ class MissionController {
   bool Waiting(Time now) const { return !goal_ && now < retry_after_; }
   // Held (Hold): keep the goal and stand still until then.
   bool Held(Time now) const { return goal_.has_value() && now < goal_->hold_until; }
+  // Why the robot is held (the last Hold's `why`); the detail stays the
+  // mode's reason (a transition's event keeps it), the node adds this to it
+  // while Held.
+  const std::string& hold_note() const { return hold_note_; }
   // While exploring: why to leave for home now ("battery low", "time nearly
   // up": elapsed + 1.5 x the straight line home / return_speed + the margin
   // reach the time limit), or nullopt.
@@ -168,7 +172,8 @@ class MissionController {
   // its start block, two robots meeting head-on): keep the goal, stand still
   // for `seconds` and plan again, without counting a failure or a lack of
   // progress. False (nothing held) without a goal or once the goal has been
-  // held for max_hold in all: then the node gives it up as usual.
+  // held for max_hold in all: then the node gives it up as usual. `why` is
+  // hold_note(), not the detail.
   bool Hold(Time now, double seconds, std::string why);
   // Issue 17 §4: the start is walled in by parked peers: the home goal moves
   // to `spot` (the nearest free place of the start area); at it the robot is
@@ -215,6 +220,7 @@ class MissionController {
   std::optional<Time> no_frontier_since_;
   Time retry_after_{};        // After a failed goal, no new one before this.
   std::string parking_note_;  // Why the robot parks off its start (ParkInstead).
+  std::string hold_note_;     // Why it is held (Hold).
   int consecutive_failures_ = 0;
   int goals_reached_ = 0;
   int goals_failed_ = 0;

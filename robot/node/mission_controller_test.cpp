@@ -424,7 +424,8 @@ TEST(MissionControllerTest, HoldKeepsTheGoalWithoutAFailureUntilMaxHold) {
     ASSERT_TRUE(mission.Hold(At(t), 2.0, "waiting for robot 3"));
     EXPECT_TRUE(mission.Held(At(t + 1.0)));
     EXPECT_FALSE(mission.Held(At(t + 2.0)));
-    EXPECT_EQ(mission.detail(), "waiting for robot 3");
+    EXPECT_EQ(mission.hold_note(), "waiting for robot 3");
+    EXPECT_THAT(mission.detail(), HasSubstr("frontier at"));  // The reason stays.
   }
   // 12 s after the goal and no closer, but held until 26 s: not a lack of progress.
   EXPECT_EQ(mission.TrackGoal(At(26.0), Eigen::Vector2d(1.0, 2.0)), GoalProgress::kOnTheWay);

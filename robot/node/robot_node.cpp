@@ -585,6 +585,7 @@ control::TrackCommand RobotNode::Step(Time now) {
       path_.clear();
       return Stop();
     case GoalProgress::kNoProgress:
+      if (ParkBesideWalledInStart(now)) return Stop();
       GiveUpGoal(now, "no progress towards the goal");
       return Stop();
     case GoalProgress::kOnTheWay:
@@ -643,6 +644,7 @@ RobotStatus RobotNode::status() const {
   s.distance = distance_;
   s.frontiers = mission_.frontiers_seen();
   s.detail = mission_.detail();
+  if (mission_.Held(last_tick_)) s.detail += "; " + mission_.hold_note();
   if (!goal_report_.empty() && last_tick_ <= goal_report_until_) s.detail = goal_report_;
   s.localisation = monitor_.state();
   s.localisation_quality = monitor_.assessment().quality;

@@ -247,6 +247,10 @@ class RobotNode {
   // The lower-id peer this robot gives way to: a driving one within 2 m,
   // the two heading at each other (robot_node_fleet.cpp), or nullopt.
   std::optional<int> YieldTo(Time now) const;
+  // No progress on the way home within 3 m of a start that parked peers wall
+  // in (a plan found a way the robot cannot drive: the gap between two of
+  // them): park where it stands, if 0.5 m clear of every peer. True if so.
+  bool ParkBesideWalledInStart(Time now);
   bool OnPlanFailed(Time now, const Grid2D<uint8_t>& view, const Grid2D<uint8_t>& passable,
                     const Eigen::Vector2d& start, const std::string& why);
   // Runs the allocator and tells the mission controller what it found.

@@ -32,6 +32,13 @@ constexpr double kBlockingRange = 1.5;
 // start block's neighbours, 0.6 m and 0.85 m away.
 constexpr double kWalledIn = 1.0;
 
+// A robot that makes no progress into a walled-in start parks where it stands
+// when it is this close to the start (m)...
+constexpr double kParkHere = 3.0;
+// ...and at least this far from every peer that is an obstacle (m): the
+// start block's spacing, less a margin for the estimates.
+constexpr double kParkSpacing = 0.5;
+
 // Yield rule (issue 17 §4): two driving robots closer than this (m), each
 // heading at the other (within kYieldCone of the line between them): the one
 // with the higher id stops, so that the other sees it standing and plans
@@ -112,6 +119,23 @@ std::optional<int> RobotNode::YieldTo(Time now) const {
     if (own_heading.dot(u) > kYieldCone && peer_heading.dot(-u) > kYieldCone) return peer.robot;
   }
   return std::nullopt;
+}
+
+bool RobotNode::ParkBesideWalledInStart(Time now) {
+  const std::optional<MissionGoal>& goal = mission_.goal();
+  if (!goal || !goal->home || goal->parking_spot) return false;
+  const Eigen::Vector2d position = slam_.pose().translation();
+  if ((position - goal->point).norm() > kParkHere) return false;
+  std::vector<int> walling;
+  for (const ViewObstacle& o : view_obstacles_) {
+    if ((o.position - position).norm() < kParkSpacing) return false;
+    if (!o.drives && (o.position - goal->point).norm() <= kWalledIn) walling.push_back(o.robot);
+  }
+  if (walling.empty()) return false;
+  mission_.ParkInstead(now, position, "no way into the start between parked " + RobotList(walling));
+  path_.clear();
+  follower_.SetTrajectory({});
+  return true;
 }
 
 bool RobotNode::OnPlanFailed(Time now, const Grid2D<uint8_t>& view, const Grid2D<uint8_t>& passable,
