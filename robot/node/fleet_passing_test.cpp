@@ -3,9 +3,11 @@
 // DDS), deterministic, outcomes asserted in simulated time.
 #include <gmock/gmock.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "robot/node/robot_node.h"
 #include "robot/node/testing/in_process_fleet.h"
@@ -76,6 +78,58 @@ TEST(FleetPassingTest, TwoRobotsMeetingHeadOnInACorridorPass) {
     EXPECT_EQ(fleet.node(r).diagnostics().losses, 0) << "robot " << r;
   }
   std::printf("head-on: both through after %.1f simulated s\n", k * 0.05);
+}
+
+// An open room (`side` m square inside) with a wall across its middle, a
+// door in it: something to explore beyond the start.
+Grid2D<uint8_t> Room(double side) {
+  const double res = 0.05;
+  const int n = static_cast<int>((side + 1.0) / res);
+  Grid2D<uint8_t> plan(MapLimits(res, Eigen::Vector2d(-0.5, -0.5), n, n), 100);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d p = plan.limits().CellCenter(CellIndex(i, j));
+      const bool inside = p.x() > 0.0 && p.x() < side && p.y() > 0.0 && p.y() < side;
+      const bool wall = std::abs(p.x() - 0.5 * side) < 0.1 && std::abs(p.y() - 1.0) > 0.6;
+      if (inside && !wall) plan.at(i, j) = 0;
+    }
+  }
+  return plan;
+}
+
+// Nine robots in a 3 x 3 block 0.6 m apart should all leave it, none lost.
+// DISABLED: it reproduces an open fault (docs/benchmarks.md "scale12"). With
+// the states going round before the start (as on DDS), the three robots of
+// the column by the wall find "0 reachable" frontiers and go home at once
+// ("no frontier left"; the 20-robot mission's rear robots 18 and 19 did the
+// same at 12 s); started before any state went round, all nine leave with
+// no loss. Tried and not kept: leaving in id order (1 s per lower-id
+// neighbour: one loss here), and not counting no-frontier while an exploring
+// peer is within 1.5 m (robots 0 and 1 then wait for each other with 0
+// reachable frontiers after the others have left: the cause is elsewhere).
+TEST(FleetPassingTest, DISABLED_ABlockOfNineLeavesWithoutALoss) {
+  std::vector<Pose2> starts;
+  for (int k = 0; k < 9; ++k) starts.emplace_back(1.2 + 0.6 * (k / 3), 3.0 + 0.6 * (k % 3), 0.0);
+  InProcessFleet fleet(Room(8.0), starts, RobotNodeOptions());
+  for (int k = 0; k < 20; ++k) fleet.Step();  // Idle: the states go round.
+  fleet.Command(MissionCommand::Of(MissionCommandKind::kStart));
+  double left_at[9];
+  for (double& t : left_at) t = -1.0;
+  const int budget = 20 * 40;  // 40 simulated s.
+  for (int k = 0; k < budget; ++k) {
+    fleet.Step();
+    Trace(fleet, k);
+    for (int r = 0; r < 9; ++r) {
+      const double moved = (fleet.sim().TruePose(r).translation() - starts[r].translation()).norm();
+      if (left_at[r] < 0.0 && moved > 1.0) left_at[r] = k * 0.05;
+    }
+  }
+  for (int r = 0; r < 9; ++r) {
+    EXPECT_GE(left_at[r], 0.0) << "robot " << r << ": " << fleet.node(r).status().detail;
+    EXPECT_EQ(fleet.node(r).diagnostics().losses, 0) << "robot " << r;
+    std::printf("robot %d: 1 m from its start at %.1f s, %d losses\n", r, left_at[r],
+                fleet.node(r).diagnostics().losses);
+  }
 }
 
 }  // namespace
