@@ -105,7 +105,31 @@ void LocalisationMonitor::Set(LocalisationState state, std::string reason) {
 const LocalisationAssessment& LocalisationMonitor::Observe(const LocalisationEvidence& e) {
   const LocalisationMonitorOptions& o = options_;
   std::string why;
-  const ScanVerdict verdict = Classify(e, &why);
+  ScanVerdict verdict = Classify(e, &why);
+  // A jump the wheels did not make: bad for as long as the estimate stays
+  // displaced from the wheels' track since (the matcher's fit at the new
+  // place is no evidence; docs/node.md "Knowing when it is lost").
+  if (e.odometry_offset) {
+    const double turn = e.odometry_turn.value_or(0.0);
+    auto displaced = [&](const Eigen::Vector2d& offset, double t) {
+      return offset.norm() > o.bad_odometry_offset || std::abs(t) > o.bad_odometry_turn;
+    };
+    if (held_jump_) {
+      held_jump_->offset += *e.odometry_offset;
+      held_jump_->turn += turn;
+      if (!displaced(held_jump_->offset, held_jump_->turn)) {
+        held_jump_.reset();
+      } else if (verdict != ScanVerdict::kBad) {
+        char buffer[96];
+        std::snprintf(buffer, sizeof(buffer), "estimate held %.2f m, %.0f deg from the wheels",
+                      held_jump_->offset.norm(), std::abs(held_jump_->turn) * 180.0 / M_PI);
+        why = buffer;
+        verdict = ScanVerdict::kBad;
+      }
+    } else if (displaced(*e.odometry_offset, turn)) {
+      held_jump_ = HeldJump{*e.odometry_offset, turn};
+    }
+  }
   assessment_.last = verdict;
   assessment_.changed = false;
 
@@ -166,6 +190,7 @@ const LocalisationAssessment& LocalisationMonitor::Observe(const LocalisationEvi
     Set(LocalisationState::kLost, buffer);
     ++losses_;
     lost_since_ = e.stamp;
+    held_jump_.reset();
     bad_streak_ = 0;
     weak_streak_ = 0;
     weak_slide_.setZero();
@@ -189,6 +214,7 @@ void LocalisationMonitor::Relocalised() {
   if (!lost()) return;
   Set(LocalisationState::kDegraded, "relocalised");
   lost_since_.reset();
+  held_jump_.reset();
   good_streak_ = 0;
   bad_streak_ = 0;
   weak_streak_ = 0;

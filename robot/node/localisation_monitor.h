@@ -18,6 +18,11 @@
 //   ok/degraded --(`lost_after` bad scans in a row, the estimate `max_jump`
 //              off the wheels within `jump_window`, or `max_weak_slide` off
 //              them within one spell of weak scans)--> lost
+// A scan whose match jumps more than `bad_odometry_offset` (or
+// `bad_odometry_turn`) from the wheels is bad, and so is every later scan
+// while the estimate stays that far from where the wheels put it since the
+// jump: a false fit that then matches well (a kidnap onto a look-alike place
+// within max_jump) is `lost_after` bad scans, not one.
 //   degraded --(`recover_after` good scans in a row)--> ok
 //   lost --(an accepted relocalisation, then `recover_after` good scans)--> ok
 // The quality figure is a smoothed product of the near fraction and the
@@ -149,6 +154,13 @@ class LocalisationMonitor {
   Eigen::Vector2d recent_sum_ = Eigen::Vector2d::Zero();
   int losses_ = 0;
   std::optional<Time> lost_since_;
+  // A jump from the wheels that the estimate has not come back from: the
+  // offsets summed since the jump (m, rad).
+  struct HeldJump {
+    Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+    double turn = 0.0;
+  };
+  std::optional<HeldJump> held_jump_;
 };
 
 }  // namespace cartomatic::node

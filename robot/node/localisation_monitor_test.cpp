@@ -119,6 +119,42 @@ TEST(LocalisationMonitorTest, AJumpToAPlaceThatMatchesWellIsStillALoss) {
   EXPECT_NE(m.assessment().reason.find("jumped"), std::string::npos) << m.assessment().reason;
 }
 
+TEST(LocalisationMonitorTest, AJumpBelowMaxJumpThatTheEstimateHoldsIsALoss) {
+  // A kidnap onto a look-alike place 0.38 m from the wheels' track (the
+  // sub-cell front end in node_kidnap_test): one scan jumps, the next ones
+  // match perfectly there. Under max_jump, but held for lost_after scans.
+  LocalisationMonitorOptions o;
+  o.lost_after = 12;
+  LocalisationMonitor m(o);
+  int k = 0;
+  for (; k < 50; ++k) m.Observe(Good(k));
+  LocalisationEvidence jump = Good(k++);
+  jump.odometry_offset = Eigen::Vector2d(-0.30, 0.22);  // Against Good()'s drift: no max_jump.
+  EXPECT_EQ(m.Observe(jump).state, LocalisationState::kDegraded);
+  for (int i = 0; i < 10; ++i, ++k) {
+    EXPECT_EQ(m.Observe(Good(k)).state, LocalisationState::kDegraded) << i;
+    EXPECT_EQ(m.assessment().last, ScanVerdict::kBad) << "held: in doubt, not inserted";
+  }
+  EXPECT_EQ(m.Observe(Good(k)).state, LocalisationState::kLost);
+  EXPECT_NE(m.assessment().reason.find("held"), std::string::npos) << m.assessment().reason;
+}
+
+TEST(LocalisationMonitorTest, AJumpTheEstimateComesBackFromIsNoLoss) {
+  LocalisationMonitor m;
+  int k = 0;
+  for (; k < 50; ++k) m.Observe(Good(k));
+  LocalisationEvidence jump = Good(k++);
+  jump.odometry_offset = Eigen::Vector2d(0.3, 0.0);
+  m.Observe(jump);
+  LocalisationEvidence back = Good(k++);
+  back.odometry_offset = Eigen::Vector2d(-0.29, 0.0);  // A glitch of one scan, undone.
+  m.Observe(back);
+  EXPECT_EQ(m.assessment().last, ScanVerdict::kBad) << "the scan back is itself a jump";
+  for (int i = 0; i < 40; ++i, ++k) m.Observe(Good(k));
+  EXPECT_EQ(m.state(), LocalisationState::kOk);
+  EXPECT_EQ(m.losses(), 0);
+}
+
 TEST(LocalisationMonitorTest, SmallCorrectionsOfTheWheelsAreNoJump) {
   LocalisationMonitor m;
   // 5 mm per scan the same way (0.2 m/s of track slip corrected by the

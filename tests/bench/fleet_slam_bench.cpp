@@ -8,13 +8,20 @@
 //
 //   fleet_slam_bench [--runs N] [--seconds S] [--robots R] [--first-seed K]
 //                    [--prediction wheels|none] [--hold-weak-axis on|off]
-//                    [--min-coverage C] [--max-rmse M]
+//                    [--min-coverage C] [--max-rmse M] [--config FILE]
+//
+// --config reads robot options (minirex-node --config's JSON) over the
+// defaults; CARTOMATIC_TRACE=1 prints each robot's mode, localisation and
+// distance every simulated second.
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "robot/node/robot_node_options_json.h"
 #include "robot/node/testing/in_process_fleet.h"
 
 namespace cartomatic::node {
@@ -59,6 +66,20 @@ int Main(int argc, char** argv) {
       min_coverage = std::atof(argv[i + 1]);
     } else if (flag == "--max-rmse") {
       max_rmse = std::atof(argv[i + 1]);
+    } else if (flag == "--config") {
+      std::ifstream in(argv[i + 1]);
+      const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+      if (!in || j.is_discarded()) {
+        std::fprintf(stderr, "fleet_slam_bench: cannot read JSON from %s\n", argv[i + 1]);
+        return 2;
+      }
+      const Result<RobotNodeOptions> parsed = ParseRobotNodeOptions(j, options);
+      if (!parsed.ok()) {
+        std::fprintf(stderr, "fleet_slam_bench: %s: %s\n", argv[i + 1],
+                     parsed.status().message().c_str());
+        return 2;
+      }
+      options = *parsed;
     } else {
       std::fprintf(stderr, "fleet_slam_bench: unknown flag %s\n", argv[i]);
       return 2;
@@ -81,6 +102,21 @@ int Main(int argc, char** argv) {
     std::vector<double> reported(fleet.size(), 0.1);
     while (fleet.steps() < max_steps && !fleet.AllFinal()) {
       fleet.Step();
+      if (trace && fleet.steps() % 20 == 0) {
+        std::printf("  t=%.0f coverage %.3f:", fleet.steps() * 0.05, fleet.Coverage());
+        for (int r = 0; r < fleet.size(); ++r) {
+          const RobotStatus s = fleet.node(r).status();
+          const NodeDiagnostics d = fleet.node(r).diagnostics();
+          std::printf(" r%d (%.2f %.2f) %s/%s %.1f m, %d losses, %s, goals %d/%d, plans %d, %s;", r,
+                      fleet.sim().TruePose(r).x(), fleet.sim().TruePose(r).y(),
+                      std::string(RobotModeName(fleet.node(r).mode())).c_str(),
+                      std::string(LocalisationStateName(s.localisation)).c_str(),
+                      fleet.sim().DistanceTravelled(r), d.losses,
+                      std::string(control::FollowerStateName(d.follower)).c_str(), d.goals_reached,
+                      d.goals_failed, d.plans, s.detail.c_str());
+        }
+        std::printf("\n");
+      }
       for (int r = 0; trace && r < fleet.size(); ++r) {
         const Pose2 truth = fleet.sim().TruePose(r);
         const RobotStatus s = fleet.node(r).status();
