@@ -220,8 +220,10 @@ void SlamOMatic::Relocalise(const Pose2& pose, Time stamp, const std::optional<P
 
 void SlamOMatic::Insert(const LaserScan& scan, const Pose2& pose) {
   mapping::ObstacleChanges changes;
-  const bool grew = mapping::InsertScan(pose * options_.sensor_in_robot, scan, options_.insertion,
-                                        &grid_, &changes);
+  // The rays once: the sub-cell sums below read the same hits.
+  const mapping::ScanRays rays =
+      mapping::ComputeScanRays(pose * options_.sensor_in_robot, scan, options_.insertion);
+  const bool grew = mapping::InsertScanRays(rays, options_.insertion, &grid_, &changes);
   // Growth re-lays the distance map over the new limits.
   if (grew) distance_.Regrid(grid_.limits());
   if (!options_.sub_cell_points) {
@@ -252,8 +254,6 @@ void SlamOMatic::Insert(const LaserScan& scan, const Pose2& pose) {
     }
     hit_sums_ = std::move(sums);
   }
-  const mapping::ScanRays rays =
-      mapping::ComputeScanRays(pose * options_.sensor_in_robot, scan, options_.insertion);
   const double max_hit = options_.insertion.max_hit_range;
   std::vector<CellIndex> touched;
   for (const mapping::ScanRays::Ray& r : rays.rays) {
