@@ -210,7 +210,94 @@ float SumSubCell(const CostFrame& f, const float* nearest, float res, const floa
   return ReduceLanes(lane);
 }
 
+#ifdef CARTOMATIC_HAVE_X86_KERNELS
+// SumSubCell eight points at a time: each of the 2 x 2 cells' (gx, gy, nx, ny)
+// fetched with four gathers, every operation the IEEE single-precision one of
+// SumSubCell in the same order (AVX2 only, no FMA; the square roots are
+// correctly rounded in both), so the two return the same float, bit for bit.
+__attribute__((target("avx2"))) float SumSubCellAvx2(const CostFrame& f, const float* nearest,
+                                                     float res, const float* px, const float* py,
+                                                     size_t n) {
+  constexpr int kStride = static_cast<int>(DistanceMap::kPointStride);
+  // Float offsets (cell * kStride + 3) must fit in 32 bits.
+  CARTO_CHECK((static_cast<int64_t>(f.max_gy) + 1) * f.width * kStride < (int64_t{1} << 31));
+  const __m256 c = _mm256_set1_ps(f.c), s = _mm256_set1_ps(f.s);
+  const __m256 bx = _mm256_set1_ps(f.bx), by = _mm256_set1_ps(f.by);
+  const __m256 max_gx = _mm256_set1_ps(f.max_gx), max_gy = _mm256_set1_ps(f.max_gy);
+  const __m256 trunc = _mm256_set1_ps(f.trunc), zero = _mm256_setzero_ps();
+  const __m256 half_cell = _mm256_set1_ps(0.5f), res_v = _mm256_set1_ps(res);
+  const float trunc_cells = f.trunc / res;
+  const __m256 best0 = _mm256_set1_ps(trunc_cells * trunc_cells);
+  const __m256i width = _mm256_set1_epi32(f.width);
+  const __m256i stride = _mm256_set1_epi32(kStride);
+  const __m256i lane_index = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  // Float offsets of the four cells of the block from cell (i, j).
+  const int corner[4] = {0, kStride, kStride * f.width, kStride * (f.width + 1)};
+  __m256 sum = _mm256_setzero_ps();
+  for (size_t k = 0; k < n; k += kLanes) {
+    __m256 x, y, live;
+    if (k + kLanes <= n) {
+      x = _mm256_loadu_ps(px + k);
+      y = _mm256_loadu_ps(py + k);
+      live = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+    } else {  // The last, partial block: dead lanes add +0.
+      const __m256i remaining = _mm256_set1_epi32(static_cast<int>(n - k));
+      const __m256i mask = _mm256_cmpgt_epi32(remaining, lane_index);
+      x = _mm256_maskload_ps(px + k, mask);
+      y = _mm256_maskload_ps(py + k, mask);
+      live = _mm256_castsi256_ps(mask);
+    }
+    const __m256 gx = _mm256_add_ps(_mm256_sub_ps(_mm256_mul_ps(c, x), _mm256_mul_ps(s, y)), bx);
+    const __m256 gy = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(s, x), _mm256_mul_ps(c, y)), by);
+    const __m256 inside = _mm256_and_ps(
+        _mm256_and_ps(_mm256_cmp_ps(gx, zero, _CMP_GE_OQ), _mm256_cmp_ps(gy, zero, _CMP_GE_OQ)),
+        _mm256_and_ps(_mm256_cmp_ps(gx, max_gx, _CMP_LT_OQ),
+                      _mm256_cmp_ps(gy, max_gy, _CMP_LT_OQ)));
+    const __m256i i = _mm256_cvttps_epi32(gx), j = _mm256_cvttps_epi32(gy);
+    // Outside lanes read cell 0 (always valid) and are replaced below.
+    const __m256i cell = _mm256_and_si256(_mm256_add_epi32(_mm256_mullo_epi32(j, width), i),
+                                          _mm256_castps_si256(inside));
+    const __m256i base = _mm256_mullo_epi32(cell, stride);
+    const __m256 qx0 = _mm256_add_ps(gx, half_cell), qy0 = _mm256_add_ps(gy, half_cell);
+    __m256 best = best0;
+    for (int q = 0; q < 4; ++q) {
+      const __m256i at = _mm256_add_epi32(base, _mm256_set1_epi32(corner[q]));
+      const __m256 ox = _mm256_i32gather_ps(nearest, at, 4);
+      const __m256 oy = _mm256_i32gather_ps(nearest + 1, at, 4);
+      const __m256 nx = _mm256_i32gather_ps(nearest + 2, at, 4);
+      const __m256 ny = _mm256_i32gather_ps(nearest + 3, at, 4);
+      const __m256 dx = _mm256_sub_ps(qx0, ox), dy = _mm256_sub_ps(qy0, oy);
+      const __m256 across = _mm256_add_ps(_mm256_mul_ps(nx, dx), _mm256_mul_ps(ny, dy));
+      const __m256 across2 = _mm256_mul_ps(across, across);
+      const __m256 along2 = _mm256_max_ps(
+          _mm256_sub_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), across2),
+          zero);
+      const __m256 half =
+          _mm256_mul_ps(half_cell, _mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_mul_ps(ny, ny)));
+      const __m256 far = _mm256_cmp_ps(along2, _mm256_mul_ps(half, half), _CMP_GT_OQ);
+      const __m256 beyond = _mm256_and_ps(_mm256_sub_ps(_mm256_sqrt_ps(along2), half), far);
+      const __m256 d2 = _mm256_add_ps(across2, _mm256_mul_ps(beyond, beyond));
+      best = _mm256_min_ps(d2, best);
+    }
+    const __m256 d = _mm256_mul_ps(_mm256_sqrt_ps(best), res_v);
+    const __m256 v = _mm256_blendv_ps(trunc, _mm256_min_ps(d, trunc), inside);
+    sum = _mm256_add_ps(sum, _mm256_and_ps(v, live));
+  }
+  alignas(32) float lane[kLanes];
+  _mm256_store_ps(lane, sum);
+  return ReduceLanes(lane);
+}
+#endif
+
 using SumKernel = float (*)(const CostFrame&, const float*, const float*, size_t);
+using SubCellKernel = float (*)(const CostFrame&, const float*, float, const float*, const float*,
+                                size_t);
+
+// The kernels for one call: cell-centre distances and sub-cell surfaces.
+struct Kernels {
+  SumKernel plain;
+  SubCellKernel sub_cell;
+};
 
 SumKernel SelectKernel(CostKernel kernel) {
   switch (kernel) {
@@ -232,17 +319,25 @@ SumKernel SelectKernel(CostKernel kernel) {
   return best;
 }
 
+Kernels SelectKernels(CostKernel kernel) {
+  const SumKernel plain = SelectKernel(kernel);
+#ifdef CARTOMATIC_HAVE_X86_KERNELS
+  if (plain == &SumAvx2) return {plain, &SumSubCellAvx2};
+#endif
+  return {plain, &SumSubCell};
+}
+
 // sub_cell: read the map's sub-cell surfaces (when it keeps them) rather
 // than its cell-centre distances.
 double MeanDistance(const DistanceMap& map, const PackedPoints& points, const Pose2& pose,
-                    double truncation, SumKernel kernel, bool sub_cell = true) {
+                    double truncation, const Kernels& kernels, bool sub_cell = true) {
   if (points.size() == 0) return 0.0;
   const CostFrame frame = MakeFrame(map, pose, truncation);
   const double sum = sub_cell && map.sub_cell_points()
-                         ? SumSubCell(frame, map.nearest_points().data(),
-                                      static_cast<float>(map.limits().resolution()),
-                                      points.x.data(), points.y.data(), points.size())
-                         : kernel(frame, points.x.data(), points.y.data(), points.size());
+                         ? kernels.sub_cell(frame, map.nearest_points().data(),
+                                            static_cast<float>(map.limits().resolution()),
+                                            points.x.data(), points.y.data(), points.size())
+                         : kernels.plain(frame, points.x.data(), points.y.data(), points.size());
   return sum / static_cast<double>(points.size());
 }
 
@@ -265,7 +360,7 @@ bool IsCostKernelAvailable(CostKernel kernel) {
 
 double MeanPointDistance(const DistanceMap& map, std::span<const Eigen::Vector2f> points,
                          const Pose2& pose, double truncation, CostKernel kernel) {
-  return MeanDistance(map, Pack(points, 1), pose, truncation, SelectKernel(kernel));
+  return MeanDistance(map, Pack(points, 1), pose, truncation, SelectKernels(kernel));
 }
 
 ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2f> points,
@@ -276,7 +371,7 @@ ScanMatchResult MatchScan(const DistanceMap& map, std::span<const Eigen::Vector2
     result.low_confidence = true;
     return result;
   }
-  const SumKernel kernel = SelectKernel(CostKernel::kAuto);
+  const Kernels kernel = SelectKernels(CostKernel::kAuto);
   // Coarse to fine in the points, not in the map (a coarser map misleads, see
   // docs/slam.md): the search from the prediction and the heading seeds runs
   // on an evenly spaced subset, the restarts on every point.

@@ -218,6 +218,45 @@ TEST(ScanMatcherTest, SubCellPointsRemoveTheCellCentrePull) {
   EXPECT_LT((c.pose.translation() - truth.translation()).norm(), 0.002);
 }
 
+TEST(ScanMatcherTest, SubCellKernelsAgreeBitForBit) {
+  if (!IsCostKernelAvailable(CostKernel::kAvx2)) GTEST_SKIP() << "no AVX2 on this CPU";
+  // The room's obstacle cells, each with a point off its centre and a normal
+  // (every third without one: a corner's point), and cells far from any.
+  const Grid2D<uint8_t> walls = Room();
+  DistanceMap map(walls.limits(), 0.3);
+  map.EnableSubCellPoints();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.02, 0.02), angle(-M_PI, M_PI);
+  int k = 0;
+  for (int j = 0; j < walls.limits().height(); ++j) {
+    for (int i = 0; i < walls.limits().width(); ++i) {
+      if (!walls.at(i, j)) continue;
+      const CellIndex c(i, j);
+      const Eigen::Vector2d point =
+          walls.limits().CellCenter(c) + Eigen::Vector2d(jitter(rng), jitter(rng));
+      const double a = angle(rng);
+      map.AddObstacle(c, point,
+                      k++ % 3 == 0 ? Eigen::Vector2d::Zero() : Eigen::Vector2d(cos(a), sin(a)));
+    }
+  }
+  std::uniform_real_distribution<float> u(-6.0f, 6.0f);
+  int felt = 0;  // Calls where some point is within the truncation of a surface.
+  for (int n = 0; n < 40; ++n) {
+    std::vector<Eigen::Vector2f> points(n);
+    for (Eigen::Vector2f& p : points) p = Eigen::Vector2f(u(rng), u(rng));
+    for (const Pose2& pose : {Pose2(3.0, 3.0, 0.3), Pose2(0.2, 5.9, -2.0), Pose2(-3.0, 8.0, 1.0),
+                              Pose2(7.97, 0.01, 3.1)}) {
+      for (double truncation : {0.1, 0.3}) {
+        const double scalar = MeanPointDistance(map, points, pose, truncation, CostKernel::kScalar);
+        EXPECT_EQ(MeanPointDistance(map, points, pose, truncation, CostKernel::kAvx2), scalar)
+            << n << " points at " << pose.DebugString();
+        felt += scalar < truncation;
+      }
+    }
+  }
+  EXPECT_GT(felt, 100) << "the sums must not be all truncation";
+}
+
 TEST(ScanMatcherTest, NoPointsIsLowConfidenceAndKeepsInitial) {
   const DistanceMap map(MapLimits(0.05, Eigen::Vector2d::Zero(), 10, 10), 0.3);
   const ScanMatchResult r = MatchScan(map, {}, Pose2(1, 2, 3));
