@@ -82,8 +82,16 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
                      options_.recovery.search.max_point_range > options_.max_match_range;
     update.match_range = far ? options_.recovery.search.max_point_range : options_.max_match_range;
     std::vector<Eigen::Vector2f> points = ScanPoints(scan, update.match_range);
+    const auto spread_points = [&] {
+      if (options_.min_point_spacing >= options_.open_space_spacing) return points.size();
+      return mapping::ScanEndPoints(
+                 scan, options_.sensor_in_robot,
+                 std::min(options_.insertion.max_insert_range, update.match_range),
+                 options_.open_space_spacing)
+          .size();
+    };
     if (!far && update.odometry && options_.open_space_points > 0 &&
-        static_cast<int>(points.size()) < options_.open_space_points &&
+        static_cast<int>(spread_points()) < options_.open_space_points &&
         options_.insertion.max_insert_range > update.match_range) {
       update.match_range = options_.insertion.max_insert_range;
       points = ScanPoints(scan, update.match_range);

@@ -92,6 +92,11 @@ struct SlamOptions {
   // they are in the map. 0 = never. Without odometry (the offline logs) the
   // near points are kept, as before.
   int open_space_points = 100;
+  // The returns counted for open_space_points are thinned at this spacing (m)
+  // whatever min_point_spacing is: without thinning (the robots) a building
+  // corner near the robot gives hundreds of returns and would hide the open
+  // space (mission_open_space: the robots lost their heading in the yard).
+  double open_space_spacing = 0.03;
   double min_point_spacing = 0.03;  // Scan points closer than this to the last kept one are
                                     // skipped for matching (m).
   // Keyframes: every insertion also erodes walls a little (misses along

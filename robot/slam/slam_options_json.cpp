@@ -138,6 +138,7 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
       {"max_hit_range", Field(&in.max_hit_range, "max_hit_range")},
       {"max_match_range", Field(&o.max_match_range, "max_match_range")},
       {"open_space_points", Field(&o.open_space_points, "open_space_points")},
+      {"open_space_spacing", Field(&o.open_space_spacing, "open_space_spacing")},
       {"max_odometry_speed", Field(&o.max_odometry_speed, "max_odometry_speed")},
       {"max_odometry_turn_rate", Field(&o.max_odometry_turn_rate, "max_odometry_turn_rate")},
       {"matcher", [&](const nlohmann::json& v) { return ReadObject(v, "matcher", matcher); }},
@@ -148,6 +149,9 @@ Result<SlamOptions> ParseSlamOptions(const nlohmann::json& j, const SlamOptions&
   // Ranges the algorithms rely on.
   if (!(o.resolution > 0.0)) return InvalidArgumentError("resolution: must be > 0");
   if (o.open_space_points < 0) return InvalidArgumentError("open_space_points: must be >= 0");
+  if (!(o.open_space_spacing >= 0.0)) {
+    return InvalidArgumentError("open_space_spacing: must be >= 0");
+  }
   if (o.sub_cell_min_hits < 2) return InvalidArgumentError("sub_cell_min_hits: must be >= 2");
   if (o.distance_radius < o.resolution) {
     return InvalidArgumentError("distance_radius: must be at least one cell (resolution)");
@@ -225,6 +229,7 @@ nlohmann::json SlamOptionsToJson(const SlamOptions& o) {
       {"max_hit_range", o.insertion.max_hit_range},
       {"max_match_range", o.max_match_range},
       {"open_space_points", o.open_space_points},
+      {"open_space_spacing", o.open_space_spacing},
       {"max_odometry_speed", o.max_odometry_speed},
       {"max_odometry_turn_rate", o.max_odometry_turn_rate},
       {"recovery",
