@@ -82,8 +82,16 @@ SlamUpdate SlamOMatic::AddScan(const LaserScan& scan, const std::optional<Pose2>
                      options_.recovery.search.max_point_range > options_.max_match_range;
     update.match_range = far ? options_.recovery.search.max_point_range : options_.max_match_range;
     std::vector<Eigen::Vector2f> points = ScanPoints(scan, update.match_range);
+    const auto spread_points = [&] {
+      if (options_.min_point_spacing >= options_.open_space_spacing) return points.size();
+      return mapping::ScanEndPoints(
+                 scan, options_.sensor_in_robot,
+                 std::min(options_.insertion.max_insert_range, update.match_range),
+                 options_.open_space_spacing)
+          .size();
+    };
     if (!far && update.odometry && options_.open_space_points > 0 &&
-        static_cast<int>(points.size()) < options_.open_space_points &&
+        static_cast<int>(spread_points()) < options_.open_space_points &&
         options_.insertion.max_insert_range > update.match_range) {
       update.match_range = options_.insertion.max_insert_range;
       points = ScanPoints(scan, update.match_range);
@@ -220,8 +228,10 @@ void SlamOMatic::Relocalise(const Pose2& pose, Time stamp, const std::optional<P
 
 void SlamOMatic::Insert(const LaserScan& scan, const Pose2& pose) {
   mapping::ObstacleChanges changes;
-  const bool grew = mapping::InsertScan(pose * options_.sensor_in_robot, scan, options_.insertion,
-                                        &grid_, &changes);
+  // The rays once: the sub-cell sums below read the same hits.
+  const mapping::ScanRays rays =
+      mapping::ComputeScanRays(pose * options_.sensor_in_robot, scan, options_.insertion);
+  const bool grew = mapping::InsertScanRays(rays, options_.insertion, &grid_, &changes);
   // Growth re-lays the distance map over the new limits.
   if (grew) distance_.Regrid(grid_.limits());
   if (!options_.sub_cell_points) {
@@ -252,8 +262,6 @@ void SlamOMatic::Insert(const LaserScan& scan, const Pose2& pose) {
     }
     hit_sums_ = std::move(sums);
   }
-  const mapping::ScanRays rays =
-      mapping::ComputeScanRays(pose * options_.sensor_in_robot, scan, options_.insertion);
   const double max_hit = options_.insertion.max_hit_range;
   std::vector<CellIndex> touched;
   for (const mapping::ScanRays::Ray& r : rays.rays) {
