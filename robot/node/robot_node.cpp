@@ -537,15 +537,21 @@ control::TrackCommand RobotNode::Tick(Time now) {
 }
 
 control::TrackCommand RobotNode::Step(Time now) {
+  bool restarted = false;
   if (ticked_ && now < last_tick_ - std::chrono::seconds(1)) {
     // The clock restarted (a simulator restart): keep map and mission, move
     // every deadline to the new time base.
     RebaseTime(now - last_tick_);
     last_tick_ = now;
+    restarted = true;
   }
-  const double dt = ticked_ ? std::clamp(ToSeconds(now) - ToSeconds(last_tick_), 0.0, 0.5) : 0.05;
+  // The first tick, and the first after a restart, count one nominal period.
+  const double dt =
+      ticked_ && !restarted ? std::clamp(ToSeconds(now) - ToSeconds(last_tick_), 0.0, 0.5) : 0.05;
   ticked_ = true;
   last_tick_ = now;
+  // The same instant again (or a clock a little behind): nothing new to do.
+  if (dt <= 0.0) return last_command_;
   if (!mission_.on_mission() || mission_.Waiting(now)) return Stop();
   // Issue 14 §3: calibrate the Kinect at the mission's start, turning in
   // place, before exploring (a no-op with RGB-D off).

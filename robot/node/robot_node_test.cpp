@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <variant>
@@ -107,6 +108,23 @@ TEST(RobotNodeTest, ReturnsHomeBeforeTheTimeLimit) {
   EXPECT_LT(
       (fleet.sim().TruePose(0).translation() - fleet.node(0).status().pose.translation()).norm(),
       0.1);
+}
+
+// A simulator restart mid-drive (its clock back to t = 0) or a repeated
+// instant: the node goes on with its map and mission; it used to abort in the
+// follower (dt = 0 after the time base moved).
+TEST(RobotNodeTest, AClockThatGoesBackMidDriveIsNoCrash) {
+  InProcessFleet fleet(SmallBuilding(), 1, RobotNodeOptions());
+  fleet.Command(MissionCommand::Of(MissionCommandKind::kStart));
+  for (int k = 0; k < 20 * 30; ++k) fleet.Step();  // Past the calibration spin, driving.
+  RobotNode& node = fleet.node(0);
+  ASSERT_EQ(node.mode(), RobotMode::kExploring) << node.status().detail;
+  const Time last = node.status().stamp;
+  node.Tick(last);  // The same instant again.
+  const control::TrackCommand after = node.Tick(Time() + std::chrono::milliseconds(50));
+  EXPECT_TRUE(std::isfinite(after.left) && std::isfinite(after.right));
+  node.Tick(Time() + std::chrono::milliseconds(100));
+  EXPECT_EQ(node.mode(), RobotMode::kExploring) << node.status().detail;
 }
 
 TEST(RobotNodeTest, ThreeRobotsExploreASmallBuilding) {
