@@ -102,40 +102,57 @@ float SumScalar(const CostFrame& f, const float* px, const float* py, size_t n) 
 }
 
 #ifdef CARTOMATIC_HAVE_X86_KERNELS
+// Points k..k+7 (fewer at the end: the dead lanes' `live` is 0, they add +0)
+// in grid coordinates, and which of them fall on the grid: the first steps of
+// both AVX2 kernels, the operations of SumScalar in its order.
+struct GridLanes {
+  __m256 gx, gy, live, inside;
+};
+__attribute__((target("avx2"), always_inline)) inline GridLanes LoadGridLanes(const CostFrame& f,
+                                                                              const float* px,
+                                                                              const float* py,
+                                                                              size_t k, size_t n) {
+  const __m256 c = _mm256_set1_ps(f.c), s = _mm256_set1_ps(f.s);
+  const __m256 bx = _mm256_set1_ps(f.bx), by = _mm256_set1_ps(f.by);
+  const __m256 max_gx = _mm256_set1_ps(f.max_gx), max_gy = _mm256_set1_ps(f.max_gy);
+  const __m256 zero = _mm256_setzero_ps();
+  __m256 x, y;
+  GridLanes g;
+  if (k + kLanes <= n) {
+    x = _mm256_loadu_ps(px + k);
+    y = _mm256_loadu_ps(py + k);
+    g.live = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+  } else {
+    const __m256i lane_index = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m256i remaining = _mm256_set1_epi32(static_cast<int>(n - k));
+    const __m256i mask = _mm256_cmpgt_epi32(remaining, lane_index);
+    x = _mm256_maskload_ps(px + k, mask);
+    y = _mm256_maskload_ps(py + k, mask);
+    g.live = _mm256_castsi256_ps(mask);
+  }
+  g.gx = _mm256_add_ps(_mm256_sub_ps(_mm256_mul_ps(c, x), _mm256_mul_ps(s, y)), bx);
+  g.gy = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(s, x), _mm256_mul_ps(c, y)), by);
+  g.inside = _mm256_and_ps(
+      _mm256_and_ps(_mm256_cmp_ps(g.gx, zero, _CMP_GE_OQ), _mm256_cmp_ps(g.gy, zero, _CMP_GE_OQ)),
+      _mm256_and_ps(_mm256_cmp_ps(g.gx, max_gx, _CMP_LT_OQ),
+                    _mm256_cmp_ps(g.gy, max_gy, _CMP_LT_OQ)));
+  return g;
+}
+
 // AVX2 kernel: eight points at a time, the four corners of each bilinear
 // block fetched with gathers. Compiled for AVX2 only (no FMA), so every
 // operation is the IEEE single-precision one of SumScalar.
 __attribute__((target("avx2"))) float SumAvx2(const CostFrame& f, const float* px, const float* py,
                                               size_t n) {
-  const __m256 c = _mm256_set1_ps(f.c), s = _mm256_set1_ps(f.s);
-  const __m256 bx = _mm256_set1_ps(f.bx), by = _mm256_set1_ps(f.by);
-  const __m256 max_gx = _mm256_set1_ps(f.max_gx), max_gy = _mm256_set1_ps(f.max_gy);
-  const __m256 trunc = _mm256_set1_ps(f.trunc), zero = _mm256_setzero_ps();
+  const __m256 trunc = _mm256_set1_ps(f.trunc);
   const __m256i width = _mm256_set1_epi32(f.width);
-  const __m256i lane_index = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256i pair_order = _mm256_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7);
   const long long* row0 = reinterpret_cast<const long long*>(f.d);
   const long long* row1 = reinterpret_cast<const long long*>(f.d + f.width);
   __m256 sum = _mm256_setzero_ps();
   for (size_t k = 0; k < n; k += kLanes) {
-    __m256 x, y, live;
-    if (k + kLanes <= n) {
-      x = _mm256_loadu_ps(px + k);
-      y = _mm256_loadu_ps(py + k);
-      live = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-    } else {  // The last, partial block: dead lanes add +0.
-      const __m256i remaining = _mm256_set1_epi32(static_cast<int>(n - k));
-      const __m256i mask = _mm256_cmpgt_epi32(remaining, lane_index);
-      x = _mm256_maskload_ps(px + k, mask);
-      y = _mm256_maskload_ps(py + k, mask);
-      live = _mm256_castsi256_ps(mask);
-    }
-    const __m256 gx = _mm256_add_ps(_mm256_sub_ps(_mm256_mul_ps(c, x), _mm256_mul_ps(s, y)), bx);
-    const __m256 gy = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(s, x), _mm256_mul_ps(c, y)), by);
-    const __m256 inside = _mm256_and_ps(
-        _mm256_and_ps(_mm256_cmp_ps(gx, zero, _CMP_GE_OQ), _mm256_cmp_ps(gy, zero, _CMP_GE_OQ)),
-        _mm256_and_ps(_mm256_cmp_ps(gx, max_gx, _CMP_LT_OQ),
-                      _mm256_cmp_ps(gy, max_gy, _CMP_LT_OQ)));
+    const GridLanes g = LoadGridLanes(f, px, py, k, n);
+    const __m256 gx = g.gx, gy = g.gy, inside = g.inside, live = g.live;
     const __m256i i = _mm256_cvttps_epi32(gx), j = _mm256_cvttps_epi32(gy);
     const __m256 ax = _mm256_sub_ps(gx, _mm256_cvtepi32_ps(i));
     const __m256 ay = _mm256_sub_ps(gy, _mm256_cvtepi32_ps(j));
@@ -221,38 +238,18 @@ __attribute__((target("avx2"))) float SumSubCellAvx2(const CostFrame& f, const f
   constexpr int kStride = static_cast<int>(DistanceMap::kPointStride);
   // Float offsets (cell * kStride + 3) must fit in 32 bits.
   CARTO_CHECK((static_cast<int64_t>(f.max_gy) + 1) * f.width * kStride < (int64_t{1} << 31));
-  const __m256 c = _mm256_set1_ps(f.c), s = _mm256_set1_ps(f.s);
-  const __m256 bx = _mm256_set1_ps(f.bx), by = _mm256_set1_ps(f.by);
-  const __m256 max_gx = _mm256_set1_ps(f.max_gx), max_gy = _mm256_set1_ps(f.max_gy);
   const __m256 trunc = _mm256_set1_ps(f.trunc), zero = _mm256_setzero_ps();
   const __m256 half_cell = _mm256_set1_ps(0.5f), res_v = _mm256_set1_ps(res);
   const float trunc_cells = f.trunc / res;
   const __m256 best0 = _mm256_set1_ps(trunc_cells * trunc_cells);
   const __m256i width = _mm256_set1_epi32(f.width);
   const __m256i stride = _mm256_set1_epi32(kStride);
-  const __m256i lane_index = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   // Float offsets of the four cells of the block from cell (i, j).
   const int corner[4] = {0, kStride, kStride * f.width, kStride * (f.width + 1)};
   __m256 sum = _mm256_setzero_ps();
   for (size_t k = 0; k < n; k += kLanes) {
-    __m256 x, y, live;
-    if (k + kLanes <= n) {
-      x = _mm256_loadu_ps(px + k);
-      y = _mm256_loadu_ps(py + k);
-      live = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-    } else {  // The last, partial block: dead lanes add +0.
-      const __m256i remaining = _mm256_set1_epi32(static_cast<int>(n - k));
-      const __m256i mask = _mm256_cmpgt_epi32(remaining, lane_index);
-      x = _mm256_maskload_ps(px + k, mask);
-      y = _mm256_maskload_ps(py + k, mask);
-      live = _mm256_castsi256_ps(mask);
-    }
-    const __m256 gx = _mm256_add_ps(_mm256_sub_ps(_mm256_mul_ps(c, x), _mm256_mul_ps(s, y)), bx);
-    const __m256 gy = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(s, x), _mm256_mul_ps(c, y)), by);
-    const __m256 inside = _mm256_and_ps(
-        _mm256_and_ps(_mm256_cmp_ps(gx, zero, _CMP_GE_OQ), _mm256_cmp_ps(gy, zero, _CMP_GE_OQ)),
-        _mm256_and_ps(_mm256_cmp_ps(gx, max_gx, _CMP_LT_OQ),
-                      _mm256_cmp_ps(gy, max_gy, _CMP_LT_OQ)));
+    const GridLanes g = LoadGridLanes(f, px, py, k, n);
+    const __m256 gx = g.gx, gy = g.gy, inside = g.inside, live = g.live;
     const __m256i i = _mm256_cvttps_epi32(gx), j = _mm256_cvttps_epi32(gy);
     // Outside lanes read cell 0 (always valid) and are replaced below.
     const __m256i cell = _mm256_and_si256(_mm256_add_epi32(_mm256_mullo_epi32(j, width), i),
