@@ -52,21 +52,13 @@
 
 namespace cartomatic::node {
 
-// The robots' front end (issue 14): the sub-cell surfaces without the points'
-// thinning. The hospital's walls lie off the 0.05 m cell centres (its plan is
-// drawn at 0.04 m), and the cell-centre cost pulled each pose by up to half a
-// cell; the thinning in beam order then biased the surfaces' heading
-// (docs/slam.md "Sub-cell hit points"). The offline `cartomatic slam` keeps
-// SlamOptions' own defaults.
-inline slam::SlamOptions RobotSlamDefaults() {
-  slam::SlamOptions o;
-  o.sub_cell_points = true;
-  o.min_point_spacing = 0.0;
-  return o;
-}
-
 struct RobotNodeOptions {
-  slam::SlamOptions slam = RobotSlamDefaults();  // Mapping and localisation (robot/slam).
+  // Mapping and localisation (robot/slam). Issue 14: `{"slam": {"sub_cell_points":
+  // true, "min_point_spacing": 0.0}}` meets the hospital's 3D targets in every
+  // run measured, but is not the default yet: with the fleet's traffic rules
+  // (scale12) it let a robot's estimate jump 0.26 m unnoticed in
+  // RobotNodeTest.ThreeRobotsExploreASmallBuilding (docs/slam.md "Sub-cell hit points").
+  slam::SlamOptions slam;
   // The matcher's initial guess: "wheels" (the tracks' increments, see
   // wheel_odometry.h) or "none" (constant velocity, the paper's odometry-free
   // prediction, which loses track in corridors with hidden ends).
