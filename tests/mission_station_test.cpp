@@ -161,28 +161,31 @@ TEST(MissionTest, RestartedStationEndsWithEveryKeyframe) {
   ExpectNoOrphans(run.summary);
 }
 
-// The station starts 15 s into the mission (`--station-late 15`): the runner
+// The station starts 10 s into the mission (`--station-late 10`): the runner
 // started the mission over DDS, the station adopts it from the fleet's
 // durable MissionCommand history, asks every robot for what it recorded
-// before, and aborts the mission itself at 60 s (the runner's --abort-after
+// before, and aborts the mission itself at 100 s (the runner's --abort-after
 // goes through it). Its final map holds every keyframe and is as large as
-// the robots' merged map. 45 simulated seconds to catch up (about 9 s of
-// wall time here): the catch-up is paced on wall time (20 keyframes per
-// robot every 2 s) and took 3.6–4.1 s of wall time (docs/benchmarks.md).
+// the robots' merged map. The catch-up is paced on wall time (20 keyframes
+// per robot every 2 s) and took 3.6–5.1 s of wall time (docs/benchmarks.md);
+// on an idle machine the lockstep runs at ~12x, so the 45 simulated seconds
+// this test once gave it were ~3.8 s of wall time and it failed (int12):
+// now 90 simulated seconds (~8 s wall at 12x; it took 42.5-60.2 s, 4.0-5.1 s
+// wall, in int12's runs) for a third less backlog.
 TEST(MissionTest, LateStationAdoptsTheMissionWithEveryKeyframe) {
   const std::string out = OutDir("gcs_late");
   const std::string scenario = WriteScenario(out, 900.0);
   const MissionRun run = RunMission(
-      {"--scenario", scenario, "--abort-after", "60", "--station-late", "15"}, out, Domain(71));
+      {"--scenario", scenario, "--abort-after", "100", "--station-late", "10"}, out, Domain(71));
   ASSERT_TRUE(run.exit.has_value());
   EXPECT_TRUE(run.exit->clean()) << run.exit->ToString() << "\n" << run.log;
   ASSERT_TRUE(run.summary.contains("gcs")) << run.log;
   EXPECT_EQ(run.summary["outcome"], "aborted") << run.log;
   const json& late = run.summary["gcs"]["late"];
   ASSERT_TRUE(late.is_object()) << run.summary["gcs"].dump(2);
-  EXPECT_GE(late["started_s"].get<double>(), 15.0);
+  EXPECT_GE(late["started_s"].get<double>(), 10.0);
   EXPECT_TRUE(late["adopted"].get<bool>()) << late.dump();
-  EXPECT_GE(late["adopted_t"].get<double>(), 15.0) << late.dump();
+  EXPECT_GE(late["adopted_t"].get<double>(), 10.0) << late.dump();
   // Caught up before the end (an outcome); how long it took is a timing figure
   // (the station's start-up is wall time while the simulation runs on), printed
   // and recorded in docs/benchmarks.md, not asserted.
