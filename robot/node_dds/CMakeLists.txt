@@ -1,7 +1,7 @@
 # Layer 3 (adapter): the node on DDS (minirex_node.h) — one RobotNode wired to
 # the sensor, fleet and mission topics; `minirex-node` is its executable.
 cartomatic_library(cartomatic_node_dds LAYER adapter
-  SOURCES minirex_node.cpp
+  SOURCES minirex_node.cpp minirex_node_rgbd.cpp
   PUBLIC_DEPS cartomatic_node cartomatic_dds cartomatic_io cartomatic_process
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
